@@ -1,0 +1,182 @@
+//! Contact with the vertical compliant wall at x = x_bar (Sec. II-B and [17]).
+//!
+//! Penetration `delta = x_e - x_bar` with x_e the inertial x of the end effector (p_e^i). The force
+//! f_c >= 0 acts on the end effector along -x.
+//! - Kelvin-Voigt: `f_c = k delta + b delta_dot`
+//! - Hunt-Crossley: `f_c = k delta^n + lambda delta^n delta_dot`
+//!
+//! `f_c = 0` for `delta <= 0`; a unilateral wall (the default) never pulls: `f_c = max(f_c, 0)`.
+//!
+//! ## Contact as a hybrid system
+//! The force law is not smooth where contact starts (KV jumps by `b delta_dot`) or ends (the
+//! `max(., 0)` kink), so integrating straight across a switch costs accuracy. The plant therefore
+//! carries a discrete mode (in contact or not) and a guard function that is positive while the
+//! mode is valid; integrators locate the guard's zero inside a step and switch there. Within a mode
+//! the force law is the smooth continuation of the active branch.
+
+/// A contact law of the wall.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ContactLaw {
+    /// No wall.
+    None,
+    /// Kelvin-Voigt spring-damper: stiffness k [N/m], damping b [N s/m].
+    KelvinVoigt {
+        /// k [N/m]
+        stiffness: f64,
+        /// b [N s/m]
+        damping: f64,
+    },
+    /// Hunt-Crossley: stiffness k [N/m^n], damping lambda [N s/m^(n+1)], exponent n.
+    HuntCrossley {
+        /// k [N/m^n]
+        stiffness: f64,
+        /// lambda [N s/m^(n+1)]
+        damping: f64,
+        /// n [-]
+        exponent: f64,
+    },
+}
+
+/// The wall: where it is, its law, and whether it may pull.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Wall {
+    /// Position of the vertical surface x_bar [m].
+    pub x: f64,
+    /// Force law.
+    pub law: ContactLaw,
+    /// A unilateral wall never pulls (`f_c = max(f_c, 0)`); `false` makes it adhesive while
+    /// `delta > 0` (for studies only; the paper's wall is unilateral).
+    pub unilateral: bool,
+}
+
+/// Contact quantities at one instant (for output and monitors).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ContactState {
+    /// Penetration delta = x_e - x_bar [m] (negative: clear of the wall).
+    pub penetration: f64,
+    /// Penetration rate delta_dot [m/s].
+    pub penetration_rate: f64,
+    /// Contact force f_c >= 0 [N], pushing the end effector in -x.
+    pub force: f64,
+    /// Whether the wall is in contact (pushing) at this instant.
+    pub active: bool,
+}
+
+impl Wall {
+    /// No wall at all.
+    pub const NONE: Self = Self { x: f64::INFINITY, law: ContactLaw::None, unilateral: true };
+
+    /// Whether there is a wall.
+    pub fn exists(&self) -> bool {
+        !matches!(self.law, ContactLaw::None)
+    }
+
+    /// The smooth force branch used while in contact (may be slightly negative near a switch).
+    #[inline]
+    pub fn branch_force(&self, delta: f64, delta_dot: f64) -> f64 {
+        match self.law {
+            ContactLaw::None => 0.0,
+            ContactLaw::KelvinVoigt { stiffness, damping } => stiffness * delta + damping * delta_dot,
+            ContactLaw::HuntCrossley { stiffness, damping, exponent } => {
+                let dn = libm::copysign(libm::pow(libm::fabs(delta), exponent), delta);
+                dn * (stiffness + damping * delta_dot)
+            }
+        }
+    }
+
+    /// The contract's force law: 0 for delta <= 0, else the law, clipped at 0 if unilateral.
+    #[inline]
+    pub fn force(&self, delta: f64, delta_dot: f64) -> f64 {
+        if !self.exists() || delta <= 0.0 {
+            return 0.0;
+        }
+        let f = self.branch_force(delta, delta_dot);
+        if self.unilateral {
+            f.max(0.0)
+        } else {
+            f
+        }
+    }
+
+    /// Contact indicator phi: the wall is in contact iff phi > 0. Continuous in the state, so a
+    /// sign change of phi within a step brackets a switch.
+    #[inline]
+    pub fn indicator(&self, delta: f64, delta_dot: f64) -> f64 {
+        match self.law {
+            ContactLaw::None => -1.0,
+            _ if !self.unilateral => delta,
+            // the force's sign for delta > 0, scaled to a length so both arguments share units
+            ContactLaw::KelvinVoigt { stiffness, damping } => {
+                let scale = if stiffness > 0.0 { stiffness } else { 1.0 };
+                delta.min((stiffness * delta + damping * delta_dot) / scale)
+            }
+            ContactLaw::HuntCrossley { stiffness, damping, .. } => {
+                let scale = if stiffness > 0.0 { stiffness } else { 1.0 };
+                delta.min((stiffness + damping * delta_dot) / scale)
+            }
+        }
+    }
+
+    /// All contact quantities from the penetration and its rate.
+    pub fn state(&self, delta: f64, delta_dot: f64) -> ContactState {
+        let force = self.force(delta, delta_dot);
+        ContactState {
+            penetration: delta,
+            penetration_rate: delta_dot,
+            force,
+            active: self.exists() && self.indicator(delta, delta_dot) > 0.0,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const KV: Wall = Wall { x: 1.0, law: ContactLaw::KelvinVoigt { stiffness: 1000.0, damping: 10.0 }, unilateral: true };
+    const HC: Wall = Wall {
+        x: 1.0,
+        law: ContactLaw::HuntCrossley { stiffness: 1000.0, damping: 10.0, exponent: 1.5 },
+        unilateral: true,
+    };
+
+    #[test]
+    fn kelvin_voigt_follows_the_contract() {
+        assert_eq!(KV.force(-0.01, 5.0), 0.0);
+        assert_eq!(KV.force(0.0, 5.0), 0.0);
+        assert!((KV.force(0.01, 0.2) - 12.0).abs() < 1e-12);
+        // never pulls: a fast withdrawal would make k d + b d_dot negative
+        assert_eq!(KV.force(0.01, -2.0), 0.0);
+        let sticky = Wall { unilateral: false, ..KV };
+        assert!((sticky.force(0.01, -2.0) + 10.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn hunt_crossley_follows_the_contract() {
+        let d: f64 = 0.01;
+        let want = 1000.0 * d.powf(1.5) + 10.0 * d.powf(1.5) * 0.3;
+        assert!((HC.force(d, 0.3) - want).abs() < 1e-12);
+        assert_eq!(HC.force(-d, 0.3), 0.0);
+        assert_eq!(HC.force(d, -200.0), 0.0);
+        // HC is continuous at first touch: the force vanishes with delta whatever the rate
+        assert!(HC.force(1e-12, 100.0) < 1e-12);
+    }
+
+    #[test]
+    fn indicator_sign_agrees_with_the_force() {
+        for &w in &[KV, HC] {
+            for &d in &[-0.02, -1e-6, 1e-6, 0.01, 0.05] {
+                for &v in &[-300.0, -1.0, 0.0, 1.0] {
+                    let st = w.state(d, v);
+                    assert_eq!(st.active, st.force > 0.0 || (st.force == 0.0 && w.indicator(d, v) > 0.0));
+                    if st.force > 0.0 {
+                        assert!(w.indicator(d, v) > 0.0);
+                    }
+                    if d <= 0.0 {
+                        assert!(!st.active);
+                    }
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,331 @@
+//! The controllers of Sec. III: a sampled function of (measured state, reference, parameters)
+//! returning clamped inputs, with its internal state explicit.
+//!
+//! - [`ControllerKind::Paper`]: arm law eqs. (7)-(9), position law eqs. (17)-(18), modified thrust
+//!   vectoring eq. (16) (with the missing eq. (13)), attitude law eqs. (20)-(22).
+//! - [`ControllerKind::VtolBaseline`]: standard thrust vectoring that ignores the arm's reaction
+//!   forces: `T = |v_c|`, `theta_c = arg(v_c)`, `tau = tau_FB`; the arm keeps eqs. (7)-(8).
+//! - [`ControllerKind::OpenLoop`]: a constant input.
+//!
+//! ## Conventions (scenario contract, paper/NOTES.md)
+//! - Eq. (7) prints `+kappa_m`; with `d_tilde = d - d*` that is positive feedback. The
+//!   stabilizing law is `-kappa_m` ([`ArmLaw::kappa_sign`] = -1, the default; +1 reproduces the
+//!   printed, diverging law).
+//! - `arg(v) = atan2(-v_x, v_y)`; sigma is componentwise.
+//! - Eq. (16) uses the arm forces actually applied (after clamping), and
+//!   `s = sqrt(max(|v_c|^2 - f_e^2, 0))` so the law stays defined when `|v_c| < |f_e|`.
+//! - Eq. (22) is kept as printed: `tau_FB = -k_P((theta - theta_c) + k_D theta_dot)`.
+
+use crate::math::{arg, NestedSaturation};
+use crate::params::ActuatorLimits;
+use crate::reference::ReferenceSample;
+use crate::{idx, Input, State};
+use nalgebra::{Matrix2, Vector2};
+
+/// Arm law, eqs. (7)-(9).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArmLaw {
+    /// Nested-saturation gains k_i^m, lambda_i^m, eq. (9).
+    pub gains: NestedSaturation,
+    /// End-effector mass m the law compensates [kg].
+    pub mass: f64,
+    /// Gravity g [m/s^2].
+    pub gravity: f64,
+    /// Sign in front of kappa_m in eq. (7): -1 stabilizes (default); +1 is the printed sign.
+    pub kappa_sign: f64,
+}
+
+impl ArmLaw {
+    /// Commanded `[f_e, f_m]` before clamping:
+    /// `R(theta)^T [0, m g] + m [dd_e*, dd_m*] + kappa_sign * kappa_m`.
+    #[inline]
+    pub fn forces(&self, x: &State, r: &ReferenceSample) -> Vector2<f64> {
+        let (s, c) = libm::sincos(x[idx::THETA]);
+        let mg = self.mass * self.gravity;
+        let e = Vector2::new(x[idx::D_E] - r.d_e.value, x[idx::D_M] - r.d_m.value);
+        let e_dot = Vector2::new(x[idx::RATE + idx::D_E] - r.d_e.d1, x[idx::RATE + idx::D_M] - r.d_m.d1);
+        let kappa = self.gains.eval(e, e_dot);
+        // R^T [0, m g] = [S m g, C m g]
+        Vector2::new(s * mg, c * mg) + Vector2::new(r.d_e.d2, r.d_m.d2) * self.mass + kappa * self.kappa_sign
+    }
+
+    /// Prop. 1 bound on |[f_e, f_m]|: `m g + m |[dd_e*, dd_m*]|_inf + sqrt(2) lambda_2^m` [N].
+    pub fn force_bound(&self, max_ref_accel: f64) -> f64 {
+        self.mass * self.gravity + self.mass * max_ref_accel + self.gains.bound()
+    }
+}
+
+/// Position law, eqs. (17)-(18): `v_c = [0, M g] - kappa(x_tilde, x_tilde_dot)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PositionLaw {
+    /// Nested-saturation gains k_i, lambda_i, eq. (18).
+    pub gains: NestedSaturation,
+    /// UAV mass M [kg].
+    pub mass: f64,
+    /// Gravity g [m/s^2].
+    pub gravity: f64,
+}
+
+impl PositionLaw {
+    /// The control vector v_c [N]. No acceleration feed-forward (the paper's x*, y* are constant).
+    #[inline]
+    pub fn control_vector(&self, x: &State, r: &ReferenceSample) -> Vector2<f64> {
+        let e = Vector2::new(x[idx::X] - r.x.value, x[idx::Y] - r.y.value);
+        let e_dot = Vector2::new(x[idx::RATE + idx::X] - r.x.d1, x[idx::RATE + idx::Y] - r.y.d1);
+        Vector2::new(0.0, self.mass * self.gravity) - self.gains.eval(e, e_dot)
+    }
+}
+
+/// Attitude law, eqs. (20)-(22), and the flap mapping `F = tau / c`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AttitudeLaw {
+    /// k_P [N m/rad]
+    pub kp: f64,
+    /// k_D [s] (printed form: the derivative gain is k_P k_D)
+    pub kd: f64,
+    /// r [m]
+    pub r: f64,
+    /// h [m]
+    pub h: f64,
+    /// c [m]
+    pub c: f64,
+}
+
+impl AttitudeLaw {
+    /// Feed-forward `tau_FF = -(d_m - h) f_e + (r + d_e) f_m`, eq. (21) [N m].
+    #[inline]
+    pub fn feed_forward(&self, x: &State, f_e: f64, f_m: f64) -> f64 {
+        -(x[idx::D_M] - self.h) * f_e + (self.r + x[idx::D_E]) * f_m
+    }
+    /// Feedback `tau_FB = -k_P((theta - theta_c) + k_D theta_dot)`, eq. (22) [N m].
+    #[inline]
+    pub fn feedback(&self, x: &State, theta_c: f64) -> f64 {
+        -self.kp * ((x[idx::THETA] - theta_c) + self.kd * x[idx::RATE + idx::THETA])
+    }
+}
+
+/// Which control law.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ControllerKind {
+    /// The paper's modified thrust vectoring (Sec. III).
+    Paper,
+    /// Standard thrust vectoring that ignores the arm's reaction forces (Fig. 2, left).
+    VtolBaseline,
+    /// A constant input `u = [T, F, f_m, f_e]`.
+    OpenLoop(Input),
+}
+
+/// A complete controller: the laws, their parameters and the actuator ranges.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Controller {
+    /// Which law.
+    pub kind: ControllerKind,
+    /// Arm law (eqs. 7-9).
+    pub arm: ArmLaw,
+    /// Position law (eqs. 17-18).
+    pub position: PositionLaw,
+    /// Attitude law (eqs. 20-22).
+    pub attitude: AttitudeLaw,
+    /// Actuator ranges every input is clamped to.
+    pub limits: ActuatorLimits,
+}
+
+/// Internal state of a controller between samples. The paper's laws are static, so this holds
+/// only the last output (for monitors); it is explicit so that dynamic extensions have a home.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ControllerMemory {
+    /// Number of samples taken so far.
+    pub samples: u64,
+}
+
+/// Everything a control sample produces.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ControlOutput {
+    /// Inputs applied (clamped to the actuator ranges).
+    pub input: Input,
+    /// Inputs commanded before clamping.
+    pub commanded: Input,
+    /// Which of [T, F, f_m, f_e] were clamped.
+    pub saturated: [bool; 4],
+    /// Attitude reference theta_c [rad] (NaN for open loop).
+    pub theta_c: f64,
+    /// Control vector v_c [N] (NaN for open loop).
+    pub v_c: [f64; 2],
+    /// Assumption (15) violated at this sample: |v_c| = 0 or |T_c - f_m| = 0.
+    pub assumption_15_violated: bool,
+    /// |v_c|^2 < f_e^2 at this sample (eq. 16's square root clipped at zero).
+    pub vc_below_fe: bool,
+}
+
+impl Controller {
+    /// One control sample at the measured state `x` with references `r`.
+    pub fn update(&self, mem: &mut ControllerMemory, x: &State, r: &ReferenceSample) -> ControlOutput {
+        mem.samples += 1;
+        let lim = &self.limits;
+        if let ControllerKind::OpenLoop(u) = self.kind {
+            let (input, saturated) = clamp_all(lim, &u);
+            return ControlOutput {
+                input,
+                commanded: u,
+                saturated,
+                theta_c: f64::NAN,
+                v_c: [f64::NAN; 2],
+                ..ControlOutput::default()
+            };
+        }
+        // Arm (eqs. 7-9), clamped: the UAV law uses the forces actually applied.
+        let fa = self.arm.forces(x, r);
+        let (f_e, sat_fe) = lim.f_e.clamp(fa.x);
+        let (f_m, sat_fm) = lim.f_m.clamp(fa.y);
+        // Position (eqs. 17-18).
+        let v_c = self.position.control_vector(x, r);
+        let vc2 = v_c.norm_squared();
+        let (t_c, theta_c, tau, s) = match self.kind {
+            ControllerKind::Paper => {
+                // eq. (16) (with eq. 13): R(theta_c)[-f_e, T_c - f_m] = v_c
+                let s = libm::sqrt((vc2 - f_e * f_e).max(0.0));
+                let theta_c = arg(v_c) + arg(Vector2::new(f_e, s));
+                let tau = self.attitude.feed_forward(x, f_e, f_m) + self.attitude.feedback(x, theta_c);
+                (s + f_m, theta_c, tau, s)
+            }
+            ControllerKind::VtolBaseline => {
+                let theta_c = arg(v_c);
+                let tau = self.attitude.feedback(x, theta_c);
+                let t = libm::sqrt(vc2);
+                (t, theta_c, tau, t)
+            }
+            ControllerKind::OpenLoop(_) => unreachable!("handled above"),
+        };
+        let commanded = Input { thrust: t_c, flap: tau / self.attitude.c, f_m: fa.y, f_e: fa.x };
+        let (thrust, sat_t) = lim.thrust.clamp(t_c);
+        let (flap, sat_f) = lim.flap.clamp(commanded.flap);
+        ControlOutput {
+            input: Input { thrust, flap, f_m, f_e },
+            commanded,
+            saturated: [sat_t, sat_f, sat_fm, sat_fe],
+            theta_c,
+            v_c: [v_c.x, v_c.y],
+            assumption_15_violated: vc2 <= 0.0 || s <= 0.0,
+            vc_below_fe: vc2 < f_e * f_e,
+        }
+    }
+
+    /// Check of eq. (16): `R(theta_c) [-f_e, T_c - f_m] - v_c` for an unclamped output
+    /// (zero when |v_c| >= |f_e|). Used by the tests.
+    pub fn thrust_vectoring_residual(out: &ControlOutput) -> Vector2<f64> {
+        let c = &out.commanded;
+        let r = crate::math::rot(out.theta_c);
+        let lhs = r * Vector2::new(-out.input.f_e, c.thrust - out.input.f_m);
+        lhs - Vector2::new(out.v_c[0], out.v_c[1])
+    }
+}
+
+fn clamp_all(lim: &ActuatorLimits, u: &Input) -> (Input, [bool; 4]) {
+    let (t, a) = lim.thrust.clamp(u.thrust);
+    let (f, b) = lim.flap.clamp(u.flap);
+    let (m, c) = lim.f_m.clamp(u.f_m);
+    let (e, d) = lim.f_e.clamp(u.f_e);
+    (Input { thrust: t, flap: f, f_m: m, f_e: e }, [a, b, c, d])
+}
+
+#[allow(dead_code)]
+fn _rot_is_so2(m: Matrix2<f64>) -> bool {
+    (m.determinant() - 1.0).abs() < 1e-12
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::{ActuatorLimits, PlantParams};
+    use crate::reference::{Sample, ReferenceSample};
+    use approx::assert_relative_eq;
+
+    fn controller(kind: ControllerKind) -> Controller {
+        let p = PlantParams::TABLE_I;
+        Controller {
+            kind,
+            arm: ArmLaw {
+                gains: NestedSaturation::scheduled(1.0, 150.0, 5.0, 150.0, 0.2),
+                mass: p.effector_mass,
+                gravity: p.gravity,
+                kappa_sign: -1.0,
+            },
+            position: PositionLaw { gains: NestedSaturation::scheduled(1.0, 150.0, 5.0, 150.0, 0.3), mass: p.uav_mass, gravity: p.gravity },
+            attitude: AttitudeLaw { kp: 80.0, kd: 0.35, r: p.r, h: p.h, c: p.c },
+            limits: ActuatorLimits { thrust: crate::params::Range::new(-1e9, 1e9), flap: crate::params::Range::new(-1e9, 1e9), ..ActuatorLimits::TABLE_I },
+        }
+    }
+
+    fn refs(x: f64, y: f64, dm: f64, de: f64) -> ReferenceSample {
+        let c = |v| Sample { value: v, ..Sample::default() };
+        ReferenceSample { x: c(x), y: c(y), d_m: c(dm), d_e: c(de) }
+    }
+
+    #[test]
+    fn thrust_vectoring_solves_eq_16_exactly() {
+        let ctl = controller(ControllerKind::Paper);
+        let mut mem = ControllerMemory::default();
+        let mut x = State::zeros();
+        x[0] = 0.3;
+        x[1] = 0.8;
+        x[2] = 0.1;
+        x[4] = 0.1;
+        x[5] = -0.2;
+        x[8] = 0.3;
+        let out = ctl.update(&mut mem, &x, &refs(0.0, 1.0, 0.02, 0.2));
+        assert!(!out.vc_below_fe);
+        assert_relative_eq!(Controller::thrust_vectoring_residual(&out), Vector2::zeros(), epsilon = 1e-12);
+    }
+
+    #[test]
+    fn hover_equilibrium_commands_the_static_forces() {
+        let p = PlantParams::TABLE_I;
+        let ctl = controller(ControllerKind::Paper);
+        let mut mem = ControllerMemory::default();
+        let mut x = State::zeros();
+        x[1] = 1.0;
+        x[4] = 0.05;
+        let out = ctl.update(&mut mem, &x, &refs(0.0, 1.0, 0.0, 0.05));
+        let mg = p.effector_mass * p.gravity;
+        assert_relative_eq!(out.input.f_m, mg, epsilon = 1e-12);
+        assert_relative_eq!(out.input.f_e, 0.0, epsilon = 1e-12);
+        assert_relative_eq!(out.input.thrust, p.uav_mass * p.gravity + mg, epsilon = 1e-12);
+        assert_relative_eq!(out.theta_c, 0.0, epsilon = 1e-12);
+        // F c = tau_FF = (r + d_e) f_m balances the arm's weight torque
+        assert_relative_eq!(out.input.flap * p.c, (p.r + 0.05) * mg, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn arm_feedback_sign_is_stabilizing_by_default() {
+        let ctl = controller(ControllerKind::Paper);
+        let mut x = State::zeros();
+        x[4] = 0.10; // d_e above its reference
+        let f = ctl.arm.forces(&x, &refs(0.0, 0.0, 0.0, 0.05));
+        assert!(f.x < 0.0, "an over-extended arm must be pulled back: f_e = {}", f.x);
+        let printed = ArmLaw { kappa_sign: 1.0, ..ctl.arm };
+        assert!(printed.forces(&x, &refs(0.0, 0.0, 0.0, 0.05)).x > 0.0);
+    }
+
+    #[test]
+    fn baseline_ignores_the_arm() {
+        let ctl = controller(ControllerKind::VtolBaseline);
+        let mut mem = ControllerMemory::default();
+        let mut x = State::zeros();
+        x[1] = 1.0;
+        x[4] = 0.05;
+        let out = ctl.update(&mut mem, &x, &refs(0.0, 1.0, 0.0, 0.05));
+        let p = PlantParams::TABLE_I;
+        assert_relative_eq!(out.input.thrust, p.uav_mass * p.gravity, epsilon = 1e-12);
+        assert_relative_eq!(out.input.flap, 0.0, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn open_loop_is_clamped_and_has_no_attitude_reference() {
+        let mut ctl = controller(ControllerKind::OpenLoop(Input { thrust: 50.0, flap: -9.0, f_m: 1.0, f_e: 0.0 }));
+        ctl.limits = ActuatorLimits::TABLE_I;
+        let out = ctl.update(&mut ControllerMemory::default(), &State::zeros(), &refs(0.0, 0.0, 0.0, 0.0));
+        assert_eq!(out.input, Input { thrust: 30.0, flap: -3.0, f_m: 1.0, f_e: 0.0 });
+        assert_eq!(out.saturated, [true, true, false, false]);
+        assert!(out.theta_c.is_nan());
+    }
+}

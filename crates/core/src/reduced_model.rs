@@ -1,0 +1,62 @@
+//! The approximated model of Sec. II-C, eqs. (4)-(6), exactly as printed.
+//!
+//! It neglects the link mass m_m, the inertias J_m, J_e, the damping D and the flap's small-body
+//! force on the position dynamics (the paper's Remark). `m` is the end-effector mass m_e.
+//!
+//! - eq. (4): `m [d_e_ddot, d_m_ddot] = [f_e, f_m] - R(theta)^T [f_c, m g]`
+//! - eq. (5): `M [x_ddot, y_ddot] = -R(theta) [f_e, f_m] + R(theta) [0, T] - [0, M g]`
+//! - eq. (6): `J_uav theta_ddot = tau + (d_m - h) f_e - (r + d_e) f_m`, `tau = F c`
+//!
+//! f_c >= 0 pushes the end effector in -x (NOTES.md); in this model it acts on the arm joints
+//! only, the UAV feels it through the arm forces f_e, f_m.
+
+use crate::params::PlantParams;
+use crate::{idx, Coords, Input};
+
+/// Generalized accelerations `[x, y, theta, d_m, d_e]_ddot` of eqs. (4)-(6).
+pub fn accelerations(q: &Coords, u: &Input, f_c: f64, p: &PlantParams) -> Coords {
+    let (s, c) = libm::sincos(q[idx::THETA]);
+    let m = p.effector_mass;
+    let mg = m * p.gravity;
+    // eq. (4): R^T [f_c, m g] = [C f_c + S m g, -S f_c + C m g]
+    let dde = (u.f_e - (c * f_c + s * mg)) / m;
+    let ddm = (u.f_m - (-s * f_c + c * mg)) / m;
+    // eq. (5): R [-f_e, T - f_m] - [0, M g]
+    let (vx, vy) = (-u.f_e, u.thrust - u.f_m);
+    let ddx = (c * vx - s * vy) / p.uav_mass;
+    let ddy = (s * vx + c * vy) / p.uav_mass - p.gravity;
+    // eq. (6)
+    let tau = u.flap * p.c;
+    let ddth = (tau + (q[idx::D_M] - p.h) * u.f_e - (p.r + q[idx::D_E]) * u.f_m) / p.uav_inertia;
+    Coords::new(ddx, ddy, ddth, ddm, dde)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn static_hover_is_an_equilibrium() {
+        // Arm holds the effector (f_m = m g), thrust carries everything: T = (M + m) g.
+        let p = PlantParams::TABLE_I;
+        let m = p.effector_mass;
+        let q = Coords::new(0.0, 1.0, 0.0, 0.0, 0.05);
+        let u = Input { thrust: (p.uav_mass + m) * p.gravity, flap: 0.0, f_m: m * p.gravity, f_e: 0.0 };
+        let a = accelerations(&q, &u, 0.0, &p);
+        // the torque (r + d_e) m g must be balanced by the flap: F c = (r + d_e) f_m
+        let flap = (p.r + q[4]) * u.f_m / p.c;
+        let a2 = accelerations(&q, &Input { flap, ..u }, 0.0, &p);
+        assert!(a[2] < 0.0);
+        assert_relative_eq!(a2, Coords::zeros(), epsilon = 1e-12);
+    }
+
+    #[test]
+    fn contact_force_pushes_the_effector_back() {
+        let p = PlantParams::TABLE_I;
+        let q = Coords::new(0.0, 1.0, 0.0, 0.0, 0.05);
+        let u = Input::default();
+        let a = accelerations(&q, &u, 1.0, &p) - accelerations(&q, &u, 0.0, &p);
+        assert_relative_eq!(a[4], -1.0 / p.effector_mass, epsilon = 1e-12);
+    }
+}
