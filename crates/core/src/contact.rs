@@ -133,7 +133,8 @@ impl Wall {
 mod tests {
     use super::*;
 
-    const KV: Wall = Wall { x: 1.0, law: ContactLaw::KelvinVoigt { stiffness: 1000.0, damping: 10.0 }, unilateral: true };
+    const KV: Wall =
+        Wall { x: 1.0, law: ContactLaw::KelvinVoigt { stiffness: 1000.0, damping: 10.0 }, unilateral: true };
     const HC: Wall = Wall {
         x: 1.0,
         law: ContactLaw::HuntCrossley { stiffness: 1000.0, damping: 10.0, exponent: 1.5 },

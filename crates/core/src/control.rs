@@ -237,7 +237,7 @@ fn _rot_is_so2(m: Matrix2<f64>) -> bool {
 mod tests {
     use super::*;
     use crate::params::{ActuatorLimits, PlantParams};
-    use crate::reference::{Sample, ReferenceSample};
+    use crate::reference::{ReferenceSample, Sample};
     use approx::assert_relative_eq;
 
     fn controller(kind: ControllerKind) -> Controller {
@@ -250,9 +250,17 @@ mod tests {
                 gravity: p.gravity,
                 kappa_sign: -1.0,
             },
-            position: PositionLaw { gains: NestedSaturation::scheduled(1.0, 150.0, 5.0, 150.0, 0.3), mass: p.uav_mass, gravity: p.gravity },
+            position: PositionLaw {
+                gains: NestedSaturation::scheduled(1.0, 150.0, 5.0, 150.0, 0.3),
+                mass: p.uav_mass,
+                gravity: p.gravity,
+            },
             attitude: AttitudeLaw { kp: 80.0, kd: 0.35, r: p.r, h: p.h, c: p.c },
-            limits: ActuatorLimits { thrust: crate::params::Range::new(-1e9, 1e9), flap: crate::params::Range::new(-1e9, 1e9), ..ActuatorLimits::TABLE_I },
+            limits: ActuatorLimits {
+                thrust: crate::params::Range::new(-1e9, 1e9),
+                flap: crate::params::Range::new(-1e9, 1e9),
+                ..ActuatorLimits::TABLE_I
+            },
         }
     }
 

@@ -110,13 +110,7 @@ pub fn generalized_forces(q: &Coords, q_dot: &Coords, u: &Input, f_c: f64, p: &P
 
 fn generalized_forces_of(t: &Terms, q_dot: &Coords, u: &Input, f_c: f64, p: &PlantParams) -> Coords {
     let (s, c) = (t.f.s, t.f.c);
-    let mut xi = Coords::new(
-        -s * u.thrust + c * u.flap,
-        c * u.thrust + s * u.flap,
-        p.c * u.flap,
-        u.f_m,
-        u.f_e,
-    );
+    let mut xi = Coords::new(-s * u.thrust + c * u.flap, c * u.thrust + s * u.flap, p.c * u.flap, u.f_m, u.f_e);
     for k in 0..5 {
         xi[k] -= p.damping[k] * q_dot[k];
     }
@@ -195,11 +189,31 @@ mod tests {
         let (mm, me) = (p.link_mass, p.effector_mass);
         let ma = mm + me;
         let want = Matrix5::new(
-            p.uav_mass + ma, 0.0, -mm * (s * p.r + c * a) - me * (s * b + c * a), -ma * s, me * c,
-            0.0, p.uav_mass + ma, mm * (c * p.r - s * a) + me * (c * b - s * a), ma * c, me * s,
-            0.0, 0.0, pitch_inertia(&p) + mm * (a * a + p.r * p.r) + me * (a * a + b * b), mm * p.r + me * b, -me * a,
-            0.0, 0.0, 0.0, ma, 0.0,
-            0.0, 0.0, 0.0, 0.0, me,
+            p.uav_mass + ma,
+            0.0,
+            -mm * (s * p.r + c * a) - me * (s * b + c * a),
+            -ma * s,
+            me * c,
+            0.0,
+            p.uav_mass + ma,
+            mm * (c * p.r - s * a) + me * (c * b - s * a),
+            ma * c,
+            me * s,
+            0.0,
+            0.0,
+            pitch_inertia(&p) + mm * (a * a + p.r * p.r) + me * (a * a + b * b),
+            mm * p.r + me * b,
+            -me * a,
+            0.0,
+            0.0,
+            0.0,
+            ma,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            me,
         );
         for i in 0..5 {
             for j in i..5 {

@@ -81,10 +81,10 @@ impl Plant {
         self.wall.exists() && self.guard(x, true) > 0.0
     }
 
-    /// Contact quantities at a state, by the contract's force law.
+    /// Contact quantities at a state, by the contract's force law (penetration NaN without a wall).
     pub fn contact_state(&self, x: &State) -> ContactState {
         if !self.wall.exists() {
-            return ContactState::default();
+            return ContactState { penetration: f64::NAN, penetration_rate: f64::NAN, force: 0.0, active: false };
         }
         let (d, dd) = self.penetration(x);
         self.wall.state(d, dd)

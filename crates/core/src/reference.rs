@@ -68,7 +68,9 @@ impl Signal<'_> {
             Signal::Sine(s) => libm::fabs(s.amplitude) * (TAU * s.frequency) * (TAU * s.frequency),
             Signal::Knots(k) => k
                 .windows(2)
-                .map(|w| 10.0 / libm::sqrt(3.0) * libm::fabs(w[1][1] - w[0][1]) / ((w[1][0] - w[0][0]) * (w[1][0] - w[0][0])))
+                .map(|w| {
+                    10.0 / libm::sqrt(3.0) * libm::fabs(w[1][1] - w[0][1]) / ((w[1][0] - w[0][0]) * (w[1][0] - w[0][0]))
+                })
                 .fold(0.0, f64::max),
         }
     }
@@ -155,7 +157,11 @@ mod tests {
         assert_relative_eq!(sig.sample(35.0).value, 0.125, epsilon = 1e-15);
         let s = sig.sample(32.0);
         let sn = 0.2f64;
-        assert_relative_eq!(s.value, 0.05 + 0.15 * (10.0 * sn.powi(3) - 15.0 * sn.powi(4) + 6.0 * sn.powi(5)), epsilon = 1e-15);
+        assert_relative_eq!(
+            s.value,
+            0.05 + 0.15 * (10.0 * sn.powi(3) - 15.0 * sn.powi(4) + 6.0 * sn.powi(5)),
+            epsilon = 1e-15
+        );
         // zero velocity and acceleration at knots
         let at = sig.sample(40.0 - 1e-12);
         assert!(at.d1.abs() < 1e-9 && at.d2.abs() < 1e-9);

@@ -1,1 +1,10 @@
+//! # aeroarm-sim
+//!
+//! Simulation on top of `aeroarm-core`: generic integrators ([`integrate`]), scenario loading and
+//! validation ([`scenario`]), and the runner that owns time, zero-order-hold sampling and
+//! recording ([`runner`]).
+#![warn(missing_docs)]
+
 pub mod integrate;
+pub mod runner;
+pub mod scenario;
