@@ -118,3 +118,53 @@ fn docking_pushes_on_the_wall_with_bounded_arm_forces() {
     let last = rec.rows.last().unwrap();
     assert!((last.state[1] - 1.0).abs() < 0.05 && (last.state[0] - 0.75).abs() < 0.3, "{:?}", last.state);
 }
+
+/// A short closed-loop contact scenario: the arm extends into a stiff wall and stays there.
+const CONTACT: &str = r#"duration = 3.0
+[initial]
+q = [0.0, 1.0, 0.0, 0.0, 0.05]
+[contact]
+model = "kelvin-voigt"
+wall_x = 0.28
+stiffness = 5000.0
+damping = 20.0
+[reference]
+d_e = [[0.2, 0.05], [1.2, 0.2]]
+[sim]
+output_rate = 100.0
+"#;
+
+fn final_state(text: &str) -> (aeroarm_core::State, aeroarm_sim::runner::RunReport) {
+    let (_, _, rep) = simulate(text);
+    (rep.final_state, rep)
+}
+
+#[test]
+fn rk4_converges_at_order_four_through_contact_onset() {
+    // Same controller samples (1 kHz) for every step size: the only difference is integration.
+    let (reference, rep) =
+        final_state(&CONTACT.replace("[sim]", "[sim]\nintegrator = \"dp5\"\nrtol = 1e-12\natol = 1e-14\nstep = 1e-4"));
+    assert!(rep.metrics.contact_onsets >= 1 && rep.metrics.time_in_contact > 1.0, "{:?}", rep.metrics);
+    let err = |h: f64| {
+        let (x, _) = final_state(&CONTACT.replace("[sim]", &format!("[sim]\nstep = {h}")));
+        (x - reference).amax()
+    };
+    let e: Vec<f64> = [1e-3, 5e-4, 2.5e-4].iter().map(|&h| err(h)).collect();
+    let orders: Vec<f64> = e.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
+    eprintln!("RK4 through contact: errors {e:?}, observed orders {orders:?}");
+    for o in &orders {
+        assert!(*o > 3.5, "RK4 order through contact: {orders:?} (errors {e:?})");
+    }
+}
+
+#[test]
+fn dp5_and_rk4_agree_on_docking() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/docking.toml");
+    let text = std::fs::read_to_string(path).unwrap().replace("duration = 60.0", "duration = 40.0");
+    let (a, ra) = final_state(&text);
+    let (b, rb) = final_state(&text.replace("integrator = \"rk4\"", "integrator = \"dp5\""));
+    eprintln!("docking 40 s: |rk4 - dp5| = {:e}, steps rk4 {} dp5 {}", (a - b).amax(), ra.stats.steps, rb.stats.steps);
+    assert!((a - b).amax() < 1e-7, "rk4 vs dp5 final states differ by {}", (a - b).amax());
+    assert!((ra.metrics.time_in_contact - rb.metrics.time_in_contact).abs() < 1e-6);
+    assert!(rb.stats.steps < ra.stats.steps, "dp5 should need fewer steps than rk4 at 1e-4 s");
+}
