@@ -93,13 +93,15 @@ fn cmd_run(path: &Path, out: &Path, quiet: bool) -> ExitCode {
             b.set_position((f * 1000.0) as u64);
         }
     };
+    let started = std::time::Instant::now();
     let result = runner::run(&scn, &mut rec, &mut on_progress);
+    let wall_time = started.elapsed().as_secs_f64();
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
     match result {
         Ok(report) => {
-            let summary = output::summary(&scn, &report);
+            let summary = output::summary(&scn, &report, wall_time);
             if let Err(e) = rec.finish().and_then(|_| output::write_summary(out, &summary)) {
                 eprintln!("error: writing results into {} failed: {e}", out.display());
                 return ExitCode::from(EXIT_IO);
@@ -110,9 +112,9 @@ fn cmd_run(path: &Path, out: &Path, quiet: bool) -> ExitCode {
                     "{}: {} s simulated in {:.3} s ({:.0} steps/s, {:.0}x real time); max position error {:.4} m, max |f_e| {:.3} N, max |f_m| {:.3} N, max f_c {:.3} N, {:.2} s in contact -> {}",
                     scn.name,
                     scn.duration,
-                    report.wall_time,
-                    scn.sim.steps as f64 / report.wall_time.max(1e-12),
-                    scn.duration / report.wall_time.max(1e-12),
+                    wall_time,
+                    scn.sim.steps as f64 / wall_time.max(1e-12),
+                    scn.duration / wall_time.max(1e-12),
                     m.max_position_error,
                     m.max_abs_f_e,
                     m.max_abs_f_m,

@@ -148,10 +148,10 @@ fn state_json(s: &aeroarm_core::State) -> serde_json::Value {
 }
 
 /// The summary of a completed run.
-pub fn summary(scn: &Scenario, rep: &RunReport) -> serde_json::Value {
+pub fn summary(scn: &Scenario, rep: &RunReport, wall_time: f64) -> serde_json::Value {
     let m = &rep.metrics;
     let steps = scn.sim.steps;
-    let sim_rate = if rep.wall_time > 0.0 { steps as f64 / rep.wall_time } else { f64::INFINITY };
+    let sim_rate = if wall_time > 0.0 { steps as f64 / wall_time } else { f64::INFINITY };
     let arm = &scn.controller.arm;
     let max_ref_acc = scn.reference.d_e.signal().max_abs_d2().hypot(scn.reference.d_m.signal().max_abs_d2());
     json!({
@@ -169,9 +169,9 @@ pub fn summary(scn: &Scenario, rep: &RunReport) -> serde_json::Value {
         "derivative_evaluations": rep.stats.evaluations,
         "control_samples": rep.samples,
         "rows": rep.rows,
-        "wall_clock_s": rep.wall_time,
+        "wall_clock_s": wall_time,
         "steps_per_s": sim_rate,
-        "real_time_factor": if rep.wall_time > 0.0 { scn.duration / rep.wall_time } else { f64::INFINITY },
+        "real_time_factor": if wall_time > 0.0 { scn.duration / wall_time } else { f64::INFINITY },
         "max_position_error": m.max_position_error,
         "max_abs_theta": m.max_abs_theta,
         "max_abs_f_e": m.max_abs_f_e,

@@ -14,7 +14,6 @@ use aeroarm_core::kinematics::p_e;
 use aeroarm_core::plant::Plant;
 use aeroarm_core::reference::ReferenceSample;
 use aeroarm_core::{coords, idx, Input, State};
-use std::time::Instant;
 
 /// The plant with its input held (zero-order hold): the system the integrator steps.
 pub struct HeldInput<'a> {
@@ -124,8 +123,6 @@ pub struct RunReport {
     pub rows: u64,
     /// Integration work.
     pub stats: Stats,
-    /// Wall-clock time of the run [s].
-    pub wall_time: f64,
     /// Metrics.
     pub metrics: Metrics,
     /// Final state.
@@ -150,6 +147,8 @@ pub enum RunError {
 }
 
 /// Run a scenario, sending rows to `rec` and progress (fraction of simulated time) to `progress`.
+///
+/// The runner reads no clock (so it runs unchanged on `wasm32-unknown-unknown`); callers time it.
 pub fn run(scn: &Scenario, rec: &mut dyn Recorder, progress: &mut dyn FnMut(f64)) -> Result<RunReport, RunError> {
     match scn.sim.integrator {
         IntegratorConfig::Rk4 => run_with(scn, Rk4 { step: scn.sim.step }, rec, progress),
@@ -166,7 +165,6 @@ fn run_with<I: Integrator>(
     rec: &mut dyn Recorder,
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunReport, RunError> {
-    let start = Instant::now();
     let sim = &scn.sim;
     let h = sim.step;
     let plant = &scn.plant;
@@ -244,7 +242,6 @@ fn run_with<I: Integrator>(
         samples,
         rows,
         stats,
-        wall_time: start.elapsed().as_secs_f64(),
         metrics: m,
         final_state: x,
         final_in_contact: in_contact,
