@@ -28,6 +28,9 @@ enum Command {
         /// No progress bar and no summary on stderr.
         #[arg(long, short)]
         quiet: bool,
+        /// Write into DIR even if it holds files that are not an earlier aeroarm result.
+        #[arg(long)]
+        force: bool,
     },
     /// Parse and validate a scenario without running it.
     Validate {
@@ -36,15 +39,19 @@ enum Command {
     },
 }
 
-/// Exit codes: 0 ok, 2 bad input (scenario or arguments), 3 the simulation failed, 4 I/O.
+/// Exit codes (docs/hardening.md): 0 ok; 1 a check failed (`check`); 2 bad input (scenario,
+/// arguments, or an output directory that is not aeroarm's); 3 diverged; 4 crashed; 5 left the
+/// envelope (limit); 6 an I/O error writing results.
 const EXIT_INPUT: u8 = 2;
-const EXIT_SIM: u8 = 3;
-const EXIT_IO: u8 = 4;
+const EXIT_DIVERGED: u8 = 3;
+const EXIT_CRASHED: u8 = 4;
+const EXIT_LIMIT: u8 = 5;
+const EXIT_IO: u8 = 6;
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Run { scenario, out, quiet } => cmd_run(&scenario, &out, quiet),
+        Command::Run { scenario, out, quiet, force } => cmd_run(&scenario, &out, quiet, force),
         Command::Validate { scenario } => match Scenario::load(&scenario) {
             Ok(s) => {
                 println!("{}: ok ({} s, {} steps)", scenario.display(), s.duration, s.sim.steps);
@@ -58,7 +65,7 @@ fn main() -> ExitCode {
     }
 }
 
-fn cmd_run(path: &Path, out: &Path, quiet: bool) -> ExitCode {
+fn cmd_run(path: &Path, out: &Path, quiet: bool, force: bool) -> ExitCode {
     let scn = match Scenario::load(path) {
         Ok(s) => s,
         Err(e) => {
@@ -66,19 +73,15 @@ fn cmd_run(path: &Path, out: &Path, quiet: bool) -> ExitCode {
             return ExitCode::from(EXIT_INPUT);
         }
     };
-    if let Err(e) = std::fs::create_dir_all(out) {
-        eprintln!("error: cannot create output directory {}: {e}", out.display());
-        return ExitCode::from(EXIT_IO);
+    for w in &scn.warnings {
+        eprintln!("warning: {}: {w}", path.display());
     }
-    // A stale summary next to a new partial trajectory would look complete: remove it first.
-    for stale in ["summary.json", "trajectory.csv"] {
-        let p = out.join(stale);
-        if p.exists() {
-            if let Err(e) = std::fs::remove_file(&p) {
-                eprintln!("error: cannot remove stale {}: {e}", p.display());
-                return ExitCode::from(EXIT_IO);
-            }
-        }
+    if let Err(e) = output::prepare_dir(out, force) {
+        eprintln!("error: {e}");
+        return ExitCode::from(match e {
+            output::DirError::NotOurs(..) => EXIT_INPUT,
+            output::DirError::Io(..) => EXIT_IO,
+        });
     }
     let mut rec = match output::CsvRecorder::create(out) {
         Ok(r) => r,
@@ -99,46 +102,58 @@ fn cmd_run(path: &Path, out: &Path, quiet: bool) -> ExitCode {
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    match result {
-        Ok(report) => {
-            let summary = output::summary(&scn, &report, wall_time);
-            if let Err(e) = rec.finish().and_then(|_| output::write_summary(out, &summary)) {
-                eprintln!("error: writing results into {} failed: {e}", out.display());
-                return ExitCode::from(EXIT_IO);
-            }
-            if !quiet {
-                let m = &report.metrics;
-                eprintln!(
-                    "{}: {} s simulated in {:.3} s ({:.0} steps/s, {:.0}x real time); max position error {:.4} m, max |f_e| {:.3} N, max |f_m| {:.3} N, max f_c {:.3} N, {:.2} s in contact -> {}",
-                    scn.name,
-                    scn.duration,
-                    wall_time,
-                    scn.sim.steps as f64 / wall_time.max(1e-12),
-                    scn.duration / wall_time.max(1e-12),
-                    m.max_position_error,
-                    m.max_abs_f_e,
-                    m.max_abs_f_m,
-                    m.max_f_c,
-                    m.time_in_contact,
-                    out.display()
-                );
-            }
-            ExitCode::SUCCESS
-        }
+    let report = match result {
+        Ok(r) => r,
         Err(e) => {
-            // Keep the rows up to the failure under their partial name, and say so.
-            drop(rec);
+            // The rows so far stay under their partial name; no summary: nothing looks complete.
             eprintln!(
-                "error: {}: {e}; rows up to the failure are in {} (incomplete)",
+                "error: {}: {e}; rows so far are in {} (incomplete)",
                 scn.name,
                 out.join("trajectory.csv.partial").display()
             );
-            match e {
-                runner::RunError::Integration { .. } => ExitCode::from(EXIT_SIM),
-                runner::RunError::Record(_) => ExitCode::from(EXIT_IO),
-            }
+            return ExitCode::from(EXIT_IO);
         }
+    };
+    // Trajectory first, summary last: summary.json is the mark of a finished result.
+    let summary = output::summary(&scn, &report, wall_time);
+    if let Err(e) = rec.finish().and_then(|_| output::write_summary(out, &summary)) {
+        eprintln!("error: writing results into {} failed: {e}", out.display());
+        return ExitCode::from(EXIT_IO);
     }
+    let m = &report.metrics;
+    if let Some(stop) = &report.stop {
+        eprintln!(
+            "{}: {} at t = {:.4} s: {}; rows up to then are in {}, summary.json has status \"{}\"",
+            scn.name,
+            stop.kind.as_str(),
+            stop.t,
+            stop.reason,
+            out.join("trajectory.csv").display(),
+            stop.kind.as_str()
+        );
+        return ExitCode::from(match stop.kind {
+            runner::StopKind::Diverged => EXIT_DIVERGED,
+            runner::StopKind::Crashed => EXIT_CRASHED,
+            runner::StopKind::Limit => EXIT_LIMIT,
+        });
+    }
+    if !quiet {
+        eprintln!(
+            "{}: {} s simulated in {:.3} s ({:.0} steps/s, {:.0}x real time); max position error {:.4} m, max |f_e| {:.3} N, max |f_m| {:.3} N, max f_c {:.3} N, {:.2} s in contact -> {}",
+            scn.name,
+            scn.duration,
+            wall_time,
+            scn.sim.steps as f64 / wall_time.max(1e-12),
+            scn.duration / wall_time.max(1e-12),
+            m.max_position_error,
+            m.max_abs_f_e,
+            m.max_abs_f_m,
+            m.max_f_c,
+            m.time_in_contact,
+            out.display()
+        );
+    }
+    ExitCode::SUCCESS
 }
 
 fn progress_bar(scn: &Scenario, quiet: bool) -> Option<indicatif::ProgressBar> {

@@ -125,6 +125,57 @@ impl Recorder for CsvRecorder {
     }
 }
 
+/// The marker that says a directory holds aeroarm results (and may be replaced by a new run).
+pub const MARKER: &str = ".aeroarm-output";
+
+/// Why an output directory cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum DirError {
+    /// It holds a file of an output's name that aeroarm did not write.
+    #[error("output directory {} already holds {} which aeroarm did not write (no {MARKER} marker); choose another --out or pass --force to replace it", .0.display(), .1)]
+    NotOurs(PathBuf, String),
+    /// It cannot be created or cleaned.
+    #[error("cannot prepare output directory {}: {}", .0.display(), .1)]
+    Io(PathBuf, std::io::Error),
+}
+
+/// Whether a file name is one of the outputs a run writes.
+fn is_result_name(name: &str) -> bool {
+    let ext = Path::new(name).extension().and_then(|e| e.to_str()).unwrap_or("");
+    matches!(name, "trajectory.csv" | "summary.json" | "view.html")
+        || name.ends_with(".partial")
+        || matches!(ext, "png" | "svg" | "gif")
+}
+
+/// Make `dir` ready for a new result. Files of other names (a scenario kept next to its results,
+/// say) are never touched. Output files of an earlier aeroarm run (the directory has the marker)
+/// are removed, summary.json first so that nothing stale looks complete; output-named files that
+/// aeroarm did not write are never overwritten unless `force`.
+pub fn prepare_dir(dir: &Path, force: bool) -> Result<(), DirError> {
+    let io = |e| DirError::Io(dir.to_path_buf(), e);
+    std::fs::create_dir_all(dir).map_err(io)?;
+    let ours = dir.join(MARKER).exists();
+    let mut results = Vec::new();
+    for entry in std::fs::read_dir(dir).map_err(io)? {
+        let p = entry.map_err(io)?.path();
+        if p.is_file() && p.file_name().and_then(|n| n.to_str()).is_some_and(is_result_name) {
+            results.push(p);
+        }
+    }
+    if !ours && !force {
+        if let Some(p) = results.first() {
+            let name = p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+            return Err(DirError::NotOurs(dir.to_path_buf(), name));
+        }
+    }
+    results.sort_by_key(|p| !p.ends_with("summary.json"));
+    for p in &results {
+        std::fs::remove_file(p).map_err(io)?;
+    }
+    std::fs::write(dir.join(MARKER), "This directory holds the output of `aeroarm run`; a new run replaces it.\n")
+        .map_err(io)
+}
+
 /// Write `dir/summary.json` atomically (temporary name, then rename).
 pub fn write_summary(dir: &Path, value: &serde_json::Value) -> std::io::Result<()> {
     let tmp = dir.join("summary.json.partial");
@@ -154,8 +205,15 @@ pub fn summary(scn: &Scenario, rep: &RunReport, wall_time: f64) -> serde_json::V
     let sim_rate = if wall_time > 0.0 { steps as f64 / wall_time } else { f64::INFINITY };
     let arm = &scn.controller.arm;
     let max_ref_acc = scn.reference.d_e.signal().max_abs_d2().hypot(scn.reference.d_m.signal().max_abs_d2());
+    let (status, stop) = match &rep.stop {
+        None => ("ok", serde_json::Value::Null),
+        Some(s) => (s.kind.as_str(), json!({ "t": s.t, "reason": s.reason })),
+    };
     json!({
-        "status": "ok",
+        "status": status,
+        "stop": stop,
+        "t_end": rep.t_end,
+        "warnings": scn.warnings,
         "scenario": scn.name,
         "model": scn.file.plant.model.as_str(),
         "controller": scn.file.controller.kind.as_str(),

@@ -119,24 +119,3 @@ fn bad_input_is_a_clear_error_without_output() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent/s.toml"));
 }
-
-#[test]
-fn a_failed_run_leaves_no_complete_looking_result() {
-    let tmp = tempfile::tempdir().unwrap();
-    let out = tmp.path().join("out");
-    // first a good run, so that a stale complete result exists
-    let good = write(tmp.path(), "g.toml", "duration = 0.1\n");
-    assert!(aeroarm(&["run", &good, "--out", out.to_str().unwrap()]).status.success());
-    assert!(out.join("summary.json").exists());
-    // then a run that blows up: no thrust limit, absurd thrust, dense output of a runaway
-    let bad = write(
-        tmp.path(),
-        "b.toml",
-        "duration = 10.0\n[actuators]\nthrust = [1e300, 1e300]\n[controller]\nkind = \"open-loop\"\ninput = [1e300, 0, 0, 0]\n",
-    );
-    let o = aeroarm(&["run", &bad, "--out", out.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(3), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(!out.join("summary.json").exists(), "a stale summary would make the failed run look complete");
-    assert!(!out.join("trajectory.csv").exists());
-    assert!(out.join("trajectory.csv.partial").exists());
-}

@@ -180,4 +180,22 @@ mod tests {
             }
         }
     }
+
+    #[test]
+    fn hunt_crossley_edge_cases_are_finite_and_never_pull() {
+        for &d in &[-1.0, -1e-300, 0.0, 1e-300, 1e-12, 1e-3, 0.5] {
+            for &v in &[-1e12, -1e3, -100.0, 0.0, 1e3, 1e12] {
+                let f = HC.force(d, v);
+                assert!(f.is_finite() && f >= 0.0, "f({d}, {v}) = {f}");
+                if d <= 0.0 {
+                    assert_eq!(f, 0.0);
+                }
+                assert!(HC.indicator(d, v).is_finite());
+                assert!(HC.branch_force(d, v).is_finite());
+            }
+        }
+        // at a fast withdrawal lambda delta_dot < -k the law would pull: clipped to zero
+        assert_eq!(HC.force(0.01, -101.0), 0.0);
+        assert!(HC.force(0.01, -99.0) > 0.0);
+    }
 }

@@ -336,4 +336,40 @@ mod tests {
         assert_eq!(out.saturated, [true, true, false, false]);
         assert!(out.theta_c.is_nan());
     }
+
+    #[test]
+    fn vanishing_control_vector_gives_finite_inputs() {
+        // Assumption (15) fails: v_c = 0 (the position loop cancels gravity compensation exactly).
+        let mut ctl = controller(ControllerKind::Paper);
+        ctl.position.gains = NestedSaturation { k1: 1.0, k2: 1.0, lambda1: 1e9, lambda2: 1e9 };
+        let mut x = State::zeros();
+        // choose y_dot so that kappa_y = k2 (y_dot + k1 y_tilde) = M g exactly, x error zero
+        let mg = ctl.position.mass * ctl.position.gravity;
+        x[6] = mg;
+        x[4] = 0.05;
+        let out = ctl.update(&mut ControllerMemory::default(), &x, &refs(0.0, 0.0, 0.0, 0.05));
+        assert_eq!(out.v_c, [0.0, 0.0]);
+        assert!(out.assumption_15_violated);
+        assert!(out.input.to_array().iter().all(|v| v.is_finite()) && out.theta_c.is_finite(), "{out:?}");
+        // T_c = s + f_m with s = 0: the thrust only carries the arm
+        assert_relative_eq!(out.commanded.thrust, out.input.f_m, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn control_vector_smaller_than_the_arm_force_clips_the_root() {
+        // |v_c| < |f_e|: eq. (16) has no real solution; s = sqrt(max(.., 0)) = 0 and theta_c
+        // points the thrust to cancel as much of f_e as possible.
+        let mut ctl = controller(ControllerKind::Paper);
+        ctl.position.mass = 0.01; // |v_c| ~ 0.1 N
+        ctl.limits.f_e = crate::params::Range::new(-7.0, 7.0);
+        let mut x = State::zeros();
+        x[4] = 0.0;
+        x[9] = -1.0; // d_e moving back fast: a large f_e demand
+        let out = ctl.update(&mut ControllerMemory::default(), &x, &refs(0.0, 0.0, 0.0, 0.1));
+        assert!(out.vc_below_fe && out.assumption_15_violated, "{out:?}");
+        assert!(out.input.to_array().iter().all(|v| v.is_finite()) && out.theta_c.is_finite());
+        // arg([f_e, 0]) = -pi/2 sign(f_e): the commanded direction is rotated a quarter turn
+        let a = crate::math::arg(Vector2::new(out.v_c[0], out.v_c[1]));
+        assert_relative_eq!(out.theta_c, a - core::f64::consts::FRAC_PI_2 * out.input.f_e.signum(), epsilon = 1e-12);
+    }
 }

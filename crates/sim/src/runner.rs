@@ -129,21 +129,92 @@ pub struct RunReport {
     pub final_state: State,
     /// Final contact mode.
     pub final_in_contact: bool,
+    /// Why the run ended before `duration`, if it did.
+    pub stop: Option<Stop>,
+    /// Simulated time reached [s] (`duration` unless stopped early).
+    pub t_end: f64,
 }
 
-/// Why a run stopped early.
+/// How a run that did not reach its duration ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StopKind {
+    /// The state became non-finite, the adaptive step collapsed, or contact chattered.
+    Diverged,
+    /// The UAV went below the ground plane (`limits.ground_y`).
+    Crashed,
+    /// The state left a configured envelope (tilt, joint strokes).
+    Limit,
+}
+
+impl StopKind {
+    /// The status word written to summary.json.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            StopKind::Diverged => "diverged",
+            StopKind::Crashed => "crashed",
+            StopKind::Limit => "limit",
+        }
+    }
+}
+
+/// An early end of a run: what, when, why.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Stop {
+    /// What kind of stop.
+    pub kind: StopKind,
+    /// Simulated time of the stop [s].
+    pub t: f64,
+    /// A sentence naming the quantity, its value and the limit.
+    pub reason: String,
+}
+
+/// A run that could not be carried out at all (a physical stop is not an error: see [`Stop`]).
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
-    /// The integrator failed (divergence, step collapse, chatter).
-    #[error("integration failed: {source}")]
-    Integration {
-        /// cause
-        #[from]
-        source: IntegrationError,
-    },
     /// The recorder failed.
     #[error("writing output failed: {0}")]
     Record(#[from] std::io::Error),
+}
+
+/// Check the envelope of [`crate::scenario::Limits`] at a state.
+fn envelope_violation(lim: &crate::scenario::Limits, x: &State, t: f64) -> Option<Stop> {
+    let stop = |kind, reason: String| Some(Stop { kind, t, reason });
+    if let Some(g) = lim.ground_y {
+        if x[idx::Y] < g {
+            return stop(
+                StopKind::Crashed,
+                format!("UAV below the ground: y = {:.6} m < limits.ground_y = {g} m", x[idx::Y]),
+            );
+        }
+    }
+    if let Some(mt) = lim.max_tilt {
+        if x[idx::THETA].abs() > mt {
+            return stop(
+                StopKind::Limit,
+                format!("tilt |theta| = {:.6} rad > limits.max_tilt = {mt} rad", x[idx::THETA].abs()),
+            );
+        }
+    }
+    for (name, i, r) in [("d_m", idx::D_M, lim.d_m), ("d_e", idx::D_E, lim.d_e)] {
+        if let Some([lo, hi]) = r {
+            if !(lo..=hi).contains(&x[i]) {
+                return stop(
+                    StopKind::Limit,
+                    format!("joint {name} = {:.6} m outside limits.{name} = [{lo}, {hi}] m", x[i]),
+                );
+            }
+        }
+    }
+    None
+}
+
+fn integration_stop(e: IntegrationError) -> Stop {
+    let t = match e {
+        IntegrationError::NonFinite { t }
+        | IntegrationError::StepSizeCollapse { t, .. }
+        | IntegrationError::Chatter { t, .. } => t,
+    };
+    Stop { kind: StopKind::Diverged, t, reason: e.to_string() }
 }
 
 /// Run a scenario, sending rows to `rec` and progress (fraction of simulated time) to `progress`.
@@ -181,6 +252,8 @@ fn run_with<I: Integrator>(
     let mut contact_since = if in_contact { Some(0.0) } else { None };
     let progress_every = (sim.steps / 100).max(1);
     let mut next_progress = progress_every;
+    let mut stop = envelope_violation(&scn.limits, &x, 0.0);
+    let mut t_end = scn.duration;
 
     let mut n: u64 = 0;
     loop {
@@ -193,20 +266,20 @@ fn run_with<I: Integrator>(
             accumulate(&mut m, &mut sat_count, &x, &r, &control);
         }
         let output_now = n.is_multiple_of(sim.steps_per_output);
-        if output_now || n == sim.steps {
-            let t = if output_now { (n / sim.steps_per_output) as f64 / sim.output_rate } else { scn.duration };
-            let cs = plant.contact_state(&x);
-            m.max_f_c = m.max_f_c.max(cs.force);
-            let pe = p_e(&coords(&x), plant.params.r, plant.params.h);
-            rec.record(&Row {
-                t,
-                state: x,
-                reference: reference.sample(t),
-                control,
-                contact: cs,
-                effector: [pe.x, pe.y],
-            })?;
+        if output_now || n == sim.steps || stop.is_some() {
+            let t = match &stop {
+                Some(s) => s.t,
+                None if output_now => (n / sim.steps_per_output) as f64 / sim.output_rate,
+                None => scn.duration,
+            };
+            let row = make_row(plant, &reference, t, &x, &control);
+            m.max_f_c = m.max_f_c.max(row.contact.force);
+            rec.record(&row)?;
             rows += 1;
+        }
+        if let Some(s) = &stop {
+            t_end = s.t;
+            break;
         }
         if n >= sim.steps {
             break;
@@ -224,28 +297,51 @@ fn run_with<I: Integrator>(
                 m.time_in_contact += s.t - t0;
             }
         };
-        stats += integrator.advance(&sys, n as f64 * h, n1 as f64 * h, &mut x, &mut in_contact, &mut on_switch)?;
+        match integrator.advance(&sys, n as f64 * h, n1 as f64 * h, &mut x, &mut in_contact, &mut on_switch) {
+            Ok(st) => stats += st,
+            Err(e) => {
+                // The state is the last finite one; no row is made from it.
+                let s = integration_stop(e);
+                t_end = s.t;
+                stop = Some(s);
+                break;
+            }
+        }
         n = n1;
+        stop = envelope_violation(&scn.limits, &x, n as f64 * h);
         if n >= next_progress {
             progress(n as f64 / sim.steps as f64);
             next_progress = n + progress_every;
         }
     }
     if let Some(t0) = contact_since {
-        m.time_in_contact += scn.duration - t0;
+        m.time_in_contact += t_end - t0;
     }
     for (i, c) in sat_count.iter().enumerate() {
         m.saturation_fraction[i] = *c as f64 / samples.max(1) as f64;
     }
-    progress(1.0);
-    Ok(RunReport {
-        samples,
-        rows,
-        stats,
-        metrics: m,
-        final_state: x,
-        final_in_contact: in_contact,
-    })
+    if stop.is_none() {
+        progress(1.0);
+    }
+    Ok(RunReport { samples, rows, stats, metrics: m, final_state: x, final_in_contact: in_contact, stop, t_end })
+}
+
+fn make_row(
+    plant: &Plant,
+    reference: &aeroarm_core::reference::Reference,
+    t: f64,
+    x: &State,
+    control: &ControlOutput,
+) -> Row {
+    let pe = p_e(&coords(x), plant.params.r, plant.params.h);
+    Row {
+        t,
+        state: *x,
+        reference: reference.sample(t),
+        control: *control,
+        contact: plant.contact_state(x),
+        effector: [pe.x, pe.y],
+    }
 }
 
 fn accumulate(m: &mut Metrics, sat: &mut [u64; 4], x: &State, r: &ReferenceSample, c: &ControlOutput) {

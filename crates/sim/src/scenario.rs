@@ -67,6 +67,25 @@ pub struct ScenarioFile {
     /// `[sim]`
     #[serde(default)]
     pub sim: SimSection,
+    /// `[limits]` (extension): the envelope outside which a run stops.
+    #[serde(default)]
+    pub limits: Limits,
+}
+
+/// `[limits]` (extension): the envelope of a run. Each check is off unless configured, so that a
+/// contract scenario (e.g. an open-loop fall) is simulated as written; the shipped scenarios turn
+/// the ground and tilt checks on.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
+#[serde(default, deny_unknown_fields)]
+pub struct Limits {
+    /// The ground plane: the run stops as `crashed` when y < ground_y [m] (e.g. 0.0).
+    pub ground_y: Option<f64>,
+    /// The run stops as `limit` when |theta| > max_tilt [rad].
+    pub max_tilt: Option<f64>,
+    /// Stroke of the first joint [lo, hi] [m]: the run stops as `limit` outside it.
+    pub d_m: Option<[f64; 2]>,
+    /// Stroke of the second joint [lo, hi] [m].
+    pub d_e: Option<[f64; 2]>,
 }
 
 /// `plant.model`
@@ -368,18 +387,66 @@ names! {
 /// One problem with one key.
 #[derive(Clone, Debug, PartialEq)]
 pub struct KeyError {
-    /// Dotted key, e.g. `plant.uav_mass`.
+    /// Dotted key, e.g. `plant.uav_mass`, `initial.q[2]`.
     pub key: String,
-    /// The offending value as written.
+    /// The offending value.
     pub value: String,
     /// What is allowed.
     pub allowed: String,
+    /// Line and column (1-based) of the value in the file; `None` when the key is not in the file
+    /// (its default, or a combination of keys, is at fault).
+    pub location: Option<(usize, usize)>,
 }
 
 impl fmt::Display for KeyError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.location {
+            Some((line, col)) => write!(f, "line {line}, column {col}: ")?,
+            None => write!(f, "(not set in the file, default used): ")?,
+        }
         write!(f, "{} = {}: {}", self.key, self.value, self.allowed)
     }
+}
+
+/// Find the line and column of a dotted key path (`a.b[2][0].c`) in TOML text.
+fn locate(text: &str, key: &str) -> Option<(usize, usize)> {
+    let doc = toml_edit::ImDocument::parse(text).ok()?;
+    let mut item: &toml_edit::Item = doc.as_item();
+    let mut value: Option<&toml_edit::Value> = None;
+    let mut span = None;
+    for part in key.split('.') {
+        let (name, indices) = match part.find('[') {
+            Some(i) => (&part[..i], &part[i..]),
+            None => (part, ""),
+        };
+        if !name.is_empty() {
+            match value {
+                None => {
+                    let (k, it) = item.as_table_like()?.get_key_value(name)?;
+                    span = k.span();
+                    item = it;
+                    value = it.as_value();
+                }
+                Some(v) => {
+                    let (k, v2) = v.as_inline_table()?.get_key_value(name)?;
+                    span = k.span();
+                    value = Some(v2.as_value()?);
+                }
+            }
+            span = value.and_then(|v| v.span()).or(span);
+        }
+        for idx in indices.split(['[', ']']).filter(|s| !s.is_empty()) {
+            let i: usize = idx.parse().ok()?;
+            let v = value?.as_array()?.get(i)?;
+            span = v.span().or(span);
+            value = Some(v);
+        }
+    }
+    let start = span?.start;
+    let before = &text[..start.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    Some((line, col))
 }
 
 /// Why a scenario could not be loaded.
@@ -483,6 +550,10 @@ pub struct Scenario {
     pub reference: ReferenceSpec,
     /// Timing.
     pub sim: SimConfig,
+    /// The envelope (copied from the file).
+    pub limits: Limits,
+    /// Things that are allowed but probably not meant (e.g. a hover point outside an actuator range).
+    pub warnings: Vec<String>,
     /// The file as parsed (for reports and sweeps).
     pub file: ScenarioFile,
 }
@@ -503,8 +574,14 @@ impl Scenario {
             path: origin.to_string(),
             message: e.to_string().trim_end().to_string(),
         })?;
-        Self::from_file(file, default_name)
-            .map_err(|errors| ScenarioError::Invalid { path: origin.to_string(), errors })
+        Self::from_file(file, default_name).map_err(|mut errors| {
+            for e in &mut errors {
+                e.location = locate(text, &e.key);
+            }
+            // in file order; problems with defaults last
+            errors.sort_by_key(|e| e.location.unwrap_or((usize::MAX, 0)));
+            ScenarioError::Invalid { path: origin.to_string(), errors }
+        })
     }
 
     /// Validate a parsed file and build the runtime types. Returns every problem found.
@@ -575,6 +652,19 @@ impl Scenario {
         for (name, spec, _) in &entries {
             if let Some(s) = spec {
                 v.signal(&format!("reference.{name}"), s);
+            }
+        }
+
+        let lim = &f.limits;
+        if let Some(g) = lim.ground_y {
+            v.finite("limits.ground_y", g);
+        }
+        if let Some(t) = lim.max_tilt {
+            v.positive("limits.max_tilt", t);
+        }
+        for (key, r) in [("limits.d_m", lim.d_m), ("limits.d_e", lim.d_e)] {
+            if let Some(r) = r {
+                v.range(key, r);
             }
         }
 
@@ -688,9 +778,42 @@ impl Scenario {
                 steps_per_output,
                 output_rate: s.output_rate,
             },
+            limits: f.limits,
+            warnings: hover_warnings(&plant, &controller, &f.initial.q),
             file,
         })
     }
+}
+
+/// Warn when the static hover point lies outside an actuator range the closed loop needs.
+fn hover_warnings(plant: &Plant, ctl: &Controller, q0: &[f64; 5]) -> Vec<String> {
+    if matches!(ctl.kind, ControllerKind::OpenLoop(_)) {
+        return Vec::new();
+    }
+    let p = &plant.params;
+    let weight = p.total_mass() * p.gravity;
+    let f_m = p.effector_mass * p.gravity;
+    let flap = (p.r + q0[4]) * f_m / p.c;
+    let l = &ctl.limits;
+    let mut w = Vec::new();
+    for (key, range, need, what) in [
+        ("actuators.thrust", l.thrust, weight, "the total weight (M + m_m + m_e) g"),
+        ("actuators.f_m", l.f_m, f_m, "the effector weight m_e g the arm must hold"),
+        (
+            "actuators.flap",
+            l.flap,
+            flap,
+            "the flap force (r + d_e) m_e g / c that holds the arm's weight torque at the start",
+        ),
+    ] {
+        if !range.contains(need) {
+            w.push(format!(
+                "{key} = [{}, {}] does not contain {what} = {need:.4} N: the controller cannot hold hover",
+                range.lo, range.hi
+            ));
+        }
+    }
+    w
 }
 
 #[derive(Default)]
@@ -700,7 +823,12 @@ struct Validator {
 
 impl Validator {
     fn fail(&mut self, key: &str, value: impl fmt::Display, allowed: &str) {
-        self.errors.push(KeyError { key: key.to_string(), value: value.to_string(), allowed: allowed.to_string() });
+        self.errors.push(KeyError {
+            key: key.to_string(),
+            value: value.to_string(),
+            allowed: allowed.to_string(),
+            location: None,
+        });
     }
     fn finite(&mut self, key: &str, x: f64) -> bool {
         if x.is_finite() {
