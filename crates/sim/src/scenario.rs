@@ -272,8 +272,7 @@ impl Default for ControllerSection {
 }
 
 /// One reference entry as written: a number, a knot list or a sine table.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(untagged)]
+#[derive(Clone, Debug)]
 pub enum SignalSpec {
     /// `x = 0.5`
     Constant(f64),
@@ -284,16 +283,87 @@ pub enum SignalSpec {
 }
 
 /// A sine as written; `offset` and `phase` default to 0.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Debug)]
 #[allow(missing_docs)]
 pub struct SineSpec {
-    #[serde(default)]
     pub offset: f64,
     pub amplitude: f64,
     pub frequency: f64,
-    #[serde(default)]
     pub phase: f64,
+}
+
+const SIGNAL_FORMS: &str =
+    "a number, a knot list [[t0, v0], [t1, v1], ...], or a sine { offset, amplitude, frequency, phase }";
+
+impl<'de> Deserialize<'de> for SignalSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::{self, MapAccess, SeqAccess, Visitor};
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = SignalSpec;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str(SIGNAL_FORMS)
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<SignalSpec, E> {
+                Ok(SignalSpec::Constant(v))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<SignalSpec, E> {
+                Ok(SignalSpec::Constant(v as f64))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<SignalSpec, E> {
+                Ok(SignalSpec::Constant(v as f64))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<SignalSpec, A::Error> {
+                let mut knots = Vec::new();
+                loop {
+                    let bad = |n: usize, why: &str| {
+                        de::Error::custom(format!("knot {n} of a knot list must be a pair [t, v] of numbers: {why}"))
+                    };
+                    match seq.next_element::<Vec<f64>>() {
+                        Ok(Some(k)) if k.len() == 2 => knots.push([k[0], k[1]]),
+                        Ok(Some(k)) => return Err(bad(knots.len(), &format!("it has {} numbers", k.len()))),
+                        Ok(None) => break,
+                        Err(e) => {
+                            let msg = e.to_string();
+                            return Err(bad(knots.len(), msg.trim().lines().last().unwrap_or("")));
+                        }
+                    }
+                }
+                Ok(SignalSpec::Knots(knots))
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<SignalSpec, A::Error> {
+                let (mut offset, mut amplitude, mut frequency, mut phase) = (None, None, None, None);
+                while let Some(key) = map.next_key::<String>()? {
+                    let slot = match key.as_str() {
+                        "offset" => &mut offset,
+                        "amplitude" => &mut amplitude,
+                        "frequency" => &mut frequency,
+                        "phase" => &mut phase,
+                        other => {
+                            return Err(de::Error::custom(format!(
+                                "unknown sine key `{other}`, expected `offset`, `amplitude`, `frequency` or `phase`"
+                            )))
+                        }
+                    };
+                    *slot = Some(map.next_value::<f64>()?);
+                }
+                let need = |v: Option<f64>, k: &str| {
+                    v.ok_or_else(|| {
+                        de::Error::custom(format!(
+                            "a sine needs `amplitude` and `frequency` (`offset` and `phase` default to 0); `{k}` is missing"
+                        ))
+                    })
+                };
+                Ok(SignalSpec::Sine(SineSpec {
+                    offset: offset.unwrap_or(0.0),
+                    amplitude: need(amplitude, "amplitude")?,
+                    frequency: need(frequency, "frequency")?,
+                    phase: phase.unwrap_or(0.0),
+                }))
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 impl SignalSpec {
