@@ -43,6 +43,16 @@ pub const COLUMNS: &[&str] = &[
     "f_e_cmd",
     "v_c_x",
     "v_c_y",
+    "f_t",
+    "f_uav_x",
+    "f_uav_y",
+    "f_eff_x",
+    "f_eff_y",
+    "x_meas",
+    "y_meas",
+    "theta_meas",
+    "d_m_meas",
+    "d_e_meas",
 ];
 
 /// Streams rows to `trajectory.csv.partial`; [`CsvRecorder::finish`] renames it into place.
@@ -96,10 +106,10 @@ impl Recorder for CsvRecorder {
             r.d_m.value,
             r.d_e.value,
             c.theta_c,
-            c.input.thrust,
-            c.input.flap,
-            c.input.f_m,
-            c.input.f_e,
+            row.applied.thrust,
+            row.applied.flap,
+            row.applied.f_m,
+            row.applied.f_e,
             row.contact.force,
             row.effector[0],
             row.effector[1],
@@ -112,6 +122,16 @@ impl Recorder for CsvRecorder {
             c.commanded.f_e,
             c.v_c[0],
             c.v_c[1],
+            row.friction,
+            row.external.uav[0],
+            row.external.uav[1],
+            row.external.effector[0],
+            row.external.effector[1],
+            row.measured[0],
+            row.measured[1],
+            row.measured[2],
+            row.measured[3],
+            row.measured[4],
         ];
         for (i, v) in vals.iter().enumerate() {
             if i > 0 {

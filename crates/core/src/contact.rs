@@ -47,6 +47,43 @@ pub struct Wall {
     /// A unilateral wall never pulls (`f_c = max(f_c, 0)`); `false` makes it adhesive while
     /// `delta > 0` (for studies only; the paper's wall is unilateral).
     pub unilateral: bool,
+    /// Friction along the surface (the paper's wall is frictionless).
+    pub friction: Friction,
+}
+
+/// Friction of the wall's surface on the end effector, tangential (along y):
+/// `f_t = -(mu_v y_e_dot + mu f_c tanh(y_e_dot / v_s))` while in contact.
+/// The Coulomb part is regularized over the velocity scale `v_s` (a true sign() makes the contact
+/// stick-slip a discontinuous ODE); `v_s -> 0` approaches the ideal law.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Friction {
+    /// Viscous coefficient mu_v [N s/m].
+    pub viscous: f64,
+    /// Coulomb coefficient mu [-].
+    pub coulomb: f64,
+    /// Regularization velocity v_s [m/s] (> 0 when `coulomb > 0`).
+    pub velocity_scale: f64,
+}
+
+impl Friction {
+    /// No friction.
+    pub const NONE: Self = Self { viscous: 0.0, coulomb: 0.0, velocity_scale: 1e-3 };
+
+    /// Tangential force f_t [N] on the end effector for a normal force `f_c >= 0` and sliding
+    /// velocity `v` [m/s] along the wall. Always opposes the sliding: `f_t v <= 0`.
+    #[inline]
+    pub fn force(&self, f_c: f64, v: f64) -> f64 {
+        let mut f = -self.viscous * v;
+        if self.coulomb > 0.0 {
+            f -= self.coulomb * f_c.max(0.0) * libm::tanh(v / self.velocity_scale);
+        }
+        f
+    }
+
+    /// Whether there is any friction.
+    pub fn exists(&self) -> bool {
+        self.viscous != 0.0 || self.coulomb != 0.0
+    }
 }
 
 /// Contact quantities at one instant (for output and monitors).
@@ -64,7 +101,7 @@ pub struct ContactState {
 
 impl Wall {
     /// No wall at all.
-    pub const NONE: Self = Self { x: f64::INFINITY, law: ContactLaw::None, unilateral: true };
+    pub const NONE: Self = Self { x: f64::INFINITY, law: ContactLaw::None, unilateral: true, friction: Friction::NONE };
 
     /// Whether there is a wall.
     pub fn exists(&self) -> bool {
@@ -133,12 +170,17 @@ impl Wall {
 mod tests {
     use super::*;
 
-    const KV: Wall =
-        Wall { x: 1.0, law: ContactLaw::KelvinVoigt { stiffness: 1000.0, damping: 10.0 }, unilateral: true };
+    const KV: Wall = Wall {
+        x: 1.0,
+        law: ContactLaw::KelvinVoigt { stiffness: 1000.0, damping: 10.0 },
+        unilateral: true,
+        friction: Friction::NONE,
+    };
     const HC: Wall = Wall {
         x: 1.0,
         law: ContactLaw::HuntCrossley { stiffness: 1000.0, damping: 10.0, exponent: 1.5 },
         unilateral: true,
+        friction: Friction::NONE,
     };
 
     #[test]
@@ -197,5 +239,18 @@ mod tests {
         // at a fast withdrawal lambda delta_dot < -k the law would pull: clipped to zero
         assert_eq!(HC.force(0.01, -101.0), 0.0);
         assert!(HC.force(0.01, -99.0) > 0.0);
+    }
+
+    #[test]
+    fn friction_opposes_sliding() {
+        let f = Friction { viscous: 2.0, coulomb: 0.5, velocity_scale: 1e-3 };
+        for &v in &[-1.0, -1e-2, -1e-5, 0.0, 1e-5, 1e-2, 1.0] {
+            for &fc in &[0.0, 1.0, 10.0] {
+                assert!(f.force(fc, v) * v <= 0.0, "f_t({fc}, {v}) = {}", f.force(fc, v));
+            }
+        }
+        // well beyond v_s the Coulomb part is mu f_c
+        assert!((f.force(10.0, 0.1) - (-0.2 - 5.0)).abs() < 1e-9);
+        assert_eq!(f.force(10.0, 0.0), 0.0);
     }
 }

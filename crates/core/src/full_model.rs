@@ -123,9 +123,27 @@ fn generalized_forces_of(t: &Terms, q_dot: &Coords, u: &Input, f_c: f64, p: &Pla
 
 /// Generalized accelerations q_ddot = M(q)^{-1} (xi - C q_dot - G) of the full model.
 pub fn accelerations(q: &Coords, q_dot: &Coords, u: &Input, f_c: f64, p: &PlantParams) -> Coords {
+    accelerations_loaded(q, q_dot, u, [-f_c, 0.0], [0.0, 0.0], p)
+}
+
+/// Generalized accelerations with an inertial force `effector_force` on the end effector (the
+/// wall's `[-f_c, f_t]` plus any disturbance) and `uav_force` at the UAV c.g. [N]:
+/// `xi = U(q) u - D q_dot + J_e(q)^T effector_force + [uav_force; 0; 0; 0]`.
+pub fn accelerations_loaded(
+    q: &Coords,
+    q_dot: &Coords,
+    u: &Input,
+    effector_force: [f64; 2],
+    uav_force: [f64; 2],
+    p: &PlantParams,
+) -> Coords {
     let t = Terms::new(q, p);
     let m = mass_matrix_of(&t, p);
-    let rhs = generalized_forces_of(&t, q_dot, u, f_c, p) - coriolis_of(&t, q_dot, p) - gravity_of(&t, p);
+    let mut xi = generalized_forces_of(&t, q_dot, u, 0.0, p);
+    xi += t.je.transpose() * Vector2::new(effector_force[0], effector_force[1]);
+    xi[idx::X] += uav_force[0];
+    xi[idx::Y] += uav_force[1];
+    let rhs = xi - coriolis_of(&t, q_dot, p) - gravity_of(&t, p);
     // M(q) is symmetric positive definite whenever M, m_e > 0 (tested): Cholesky is exact and cheap.
     match m.cholesky() {
         Some(ch) => ch.solve(&rhs),
@@ -301,5 +319,25 @@ mod tests {
         assert_relative_eq!(with - without, want, epsilon = 1e-14);
         // A push in -x: the UAV is pushed back, and the d_e joint (aligned with x at theta = 0) too.
         assert!(want[0] < 0.0);
+    }
+
+    #[test]
+    fn external_forces_obey_newtons_law_for_the_whole_system() {
+        // With no input, the system's total momentum changes only by the external forces:
+        // sum_i m_i p_i_ddot = F_uav + F_effector - M_t g e_y (internal forces cancel).
+        let p = params();
+        let q = Coords::new(0.1, 1.0, 0.4, 0.1, 0.2);
+        let qd = Coords::new(0.3, -0.2, 0.9, 0.5, -0.4);
+        let (fu, fe) = ([0.7, -0.3], [-1.5, 0.4]);
+        let qdd = accelerations_loaded(&q, &qd, &Input::default(), fe, fu, &p);
+        let t = Terms::new(&q, &p);
+        let gm = point_bias_acceleration(&t.f, p.r, 0.0, qd[3], qd[2]);
+        let ge = point_bias_acceleration(&t.f, t.f.b, qd[4], qd[3], qd[2]);
+        let ab = Vector2::new(qdd[0], qdd[1]);
+        let am = t.jm * qdd + gm;
+        let ae = t.je * qdd + ge;
+        let momentum_rate = ab * p.uav_mass + am * p.link_mass + ae * p.effector_mass;
+        let want = Vector2::new(fu[0] + fe[0], fu[1] + fe[1] - p.total_mass() * p.gravity);
+        assert_relative_eq!(momentum_rate, want, epsilon = 1e-12);
     }
 }

@@ -5,6 +5,20 @@ use crate::contact::{ContactState, Wall};
 use crate::params::PlantParams;
 use crate::{coords, full_model, kinematics, rates, reduced_model, Input, State};
 
+/// External (disturbance) forces in the inertial frame [N].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ExternalForces {
+    /// Force at the UAV c.g. (wind, gusts).
+    pub uav: [f64; 2],
+    /// Force at the end effector (a push, a pulse).
+    pub effector: [f64; 2],
+}
+
+impl ExternalForces {
+    /// No external force.
+    pub const ZERO: Self = Self { uav: [0.0; 2], effector: [0.0; 2] };
+}
+
 /// Which dynamic model to integrate.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ModelKind {
@@ -46,8 +60,31 @@ impl Plant {
     /// State derivative `[q_dot, q_ddot]` with the contact force of the given mode.
     #[inline]
     pub fn derivative(&self, x: &State, u: &Input, in_contact: bool) -> State {
+        if self.wall.friction.exists() {
+            return self.derivative_loaded(x, u, in_contact, &ExternalForces::ZERO);
+        }
         let f_c = self.mode_force(x, in_contact);
         self.derivative_with_force(x, u, f_c)
+    }
+
+    /// State derivative with the contact (and friction) forces of the given mode plus external
+    /// disturbance forces.
+    pub fn derivative_loaded(&self, x: &State, u: &Input, in_contact: bool, ext: &ExternalForces) -> State {
+        let (q, qd) = (coords(x), rates(x));
+        let mut fe = ext.effector;
+        if in_contact {
+            let f = kinematics::Frame::new(&q, self.params.r, self.params.h);
+            let v = kinematics::point_jacobian(&f, f.b, true) * qd;
+            let pe_x = q[0] + f.c * f.b - f.s * f.a;
+            let f_c = self.wall.branch_force(pe_x - self.wall.x, v.x);
+            fe[0] -= f_c;
+            fe[1] += self.wall.friction.force(f_c, v.y);
+        }
+        let qdd = match self.model {
+            ModelKind::Full => full_model::accelerations_loaded(&q, &qd, u, fe, ext.uav, &self.params),
+            ModelKind::Reduced => reduced_model::accelerations_loaded(&q, u, fe, ext.uav, &self.params),
+        };
+        crate::state_from(&qd, &qdd)
     }
 
     /// State derivative with an explicitly given contact force f_c [N].
@@ -79,6 +116,17 @@ impl Plant {
     /// The contact mode a state is in when nothing else is known (start of a run).
     pub fn contact_mode(&self, x: &State) -> bool {
         self.wall.exists() && self.guard(x, true) > 0.0
+    }
+
+    /// Tangential friction force on the end effector at a state [N] (0 out of contact).
+    pub fn friction_force(&self, x: &State) -> f64 {
+        if !self.wall.friction.exists() || !self.wall.exists() {
+            return 0.0;
+        }
+        let (q, qd) = (coords(x), rates(x));
+        let f = kinematics::Frame::new(&q, self.params.r, self.params.h);
+        let vy = (kinematics::point_jacobian(&f, f.b, true) * qd).y;
+        self.wall.friction.force(self.contact_state(x).force, vy)
     }
 
     /// Contact quantities at a state, by the contract's force law (penetration NaN without a wall).

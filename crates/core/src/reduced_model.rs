@@ -15,16 +15,31 @@ use crate::{idx, Coords, Input};
 
 /// Generalized accelerations `[x, y, theta, d_m, d_e]_ddot` of eqs. (4)-(6).
 pub fn accelerations(q: &Coords, u: &Input, f_c: f64, p: &PlantParams) -> Coords {
+    accelerations_loaded(q, u, [-f_c, 0.0], [0.0, 0.0], p)
+}
+
+/// Eqs. (4)-(6) with a general inertial force on the end effector (eq. 4 has `[-f_c, 0]`; friction
+/// and disturbances add to it) and a disturbance force at the UAV c.g., both [N]:
+/// `m d_ddot = f - R^T [0, m g] + R^T effector_force`, `M p_ddot = (eq. 5) + uav_force`.
+pub fn accelerations_loaded(
+    q: &Coords,
+    u: &Input,
+    effector_force: [f64; 2],
+    uav_force: [f64; 2],
+    p: &PlantParams,
+) -> Coords {
     let (s, c) = libm::sincos(q[idx::THETA]);
     let m = p.effector_mass;
     let mg = m * p.gravity;
-    // eq. (4): R^T [f_c, m g] = [C f_c + S m g, -S f_c + C m g]
-    let dde = (u.f_e - (c * f_c + s * mg)) / m;
-    let ddm = (u.f_m - (-s * f_c + c * mg)) / m;
+    // R^T (effector_force - [0, m g]) in body axes [along d_e, along d_m]; with [-f_c, 0] this is
+    // eq. (4)'s -R^T [f_c, m g] = -[C f_c + S m g, -S f_c + C m g].
+    let (fx, fy) = (effector_force[0], effector_force[1] - mg);
+    let dde = (u.f_e + c * fx + s * fy) / m;
+    let ddm = (u.f_m - s * fx + c * fy) / m;
     // eq. (5): R [-f_e, T - f_m] - [0, M g]
     let (vx, vy) = (-u.f_e, u.thrust - u.f_m);
-    let ddx = (c * vx - s * vy) / p.uav_mass;
-    let ddy = (s * vx + c * vy) / p.uav_mass - p.gravity;
+    let ddx = (c * vx - s * vy + uav_force[0]) / p.uav_mass;
+    let ddy = (s * vx + c * vy + uav_force[1]) / p.uav_mass - p.gravity;
     // eq. (6)
     let tau = u.flap * p.c;
     let ddth = (tau + (q[idx::D_M] - p.h) * u.f_e - (p.r + q[idx::D_E]) * u.f_m) / p.uav_inertia;

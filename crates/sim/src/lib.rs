@@ -6,5 +6,6 @@
 #![warn(missing_docs)]
 
 pub mod integrate;
+pub mod realism;
 pub mod runner;
 pub mod scenario;

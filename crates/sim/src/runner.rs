@@ -11,23 +11,36 @@ use crate::scenario::{IntegratorConfig, Scenario};
 use aeroarm_core::contact::ContactState;
 use aeroarm_core::control::{ControlOutput, ControllerMemory};
 use aeroarm_core::kinematics::p_e;
-use aeroarm_core::plant::Plant;
+use aeroarm_core::plant::{ExternalForces, Plant};
 use aeroarm_core::reference::ReferenceSample;
 use aeroarm_core::{coords, idx, Input, State};
 
-/// The plant with its input held (zero-order hold): the system the integrator steps.
+/// The plant with its input (and disturbance forces) held (zero-order hold): the system the
+/// integrator steps.
 pub struct HeldInput<'a> {
     /// The plant.
     pub plant: &'a Plant,
     /// The held input.
     pub input: Input,
+    /// Held external forces; `None` when there are none.
+    pub external: Option<ExternalForces>,
+}
+
+impl<'a> HeldInput<'a> {
+    /// The plant with `input` held and no external force.
+    pub fn new(plant: &'a Plant, input: Input) -> Self {
+        Self { plant, input, external: None }
+    }
 }
 
 impl HybridSystem<10> for HeldInput<'_> {
     type Mode = bool;
     #[inline]
     fn derivative(&self, _t: f64, x: &State, in_contact: bool) -> State {
-        self.plant.derivative(x, &self.input, in_contact)
+        match &self.external {
+            None => self.plant.derivative(x, &self.input, in_contact),
+            Some(ext) => self.plant.derivative_loaded(x, &self.input, in_contact, ext),
+        }
     }
     #[inline]
     fn guard(&self, _t: f64, x: &State, in_contact: bool) -> f64 {
@@ -48,8 +61,17 @@ pub struct Row {
     pub state: State,
     /// References at t.
     pub reference: ReferenceSample,
-    /// The control sample being applied at t.
+    /// The latest control sample (commanded and clamped inputs, theta_c, v_c).
     pub control: ControlOutput,
+    /// The input applied to the plant at t (the clamped command, through the actuator dynamics
+    /// when configured).
+    pub applied: Input,
+    /// What the controller measured at its latest sample.
+    pub measured: State,
+    /// External (disturbance) forces acting at t [N].
+    pub external: ExternalForces,
+    /// Friction force along the wall on the end effector [N].
+    pub friction: f64,
     /// Contact quantities at t (contract force law).
     pub contact: ContactState,
     /// End-effector position p_e^i [m].
@@ -253,6 +275,12 @@ fn run_with<I: Integrator>(
     let progress_every = (sim.steps / 100).max(1);
     let mut next_progress = progress_every;
     let mut stop = envelope_violation(&scn.limits, &x, 0.0);
+    let mut sensors = scn.realism.sensors.clone();
+    let mut actuators = scn.realism.actuators.clone();
+    let mut disturbances = scn.realism.disturbances.clone();
+    let mut measured = x;
+    let mut external = ExternalForces::ZERO;
+    let mut applied = Input::default();
     let mut t_end = scn.duration;
 
     let mut n: u64 = 0;
@@ -261,9 +289,20 @@ fn run_with<I: Integrator>(
             let k = n / sim.steps_per_control;
             let t_k = k as f64 / scn.rate;
             let r = reference.sample(t_k);
-            control = ctl.update(&mut mem, &x, &r);
+            measured = match &mut sensors {
+                Some(s) => s.measure(&x),
+                None => x,
+            };
+            control = ctl.update(&mut mem, &measured, &r);
+            if let Some(d) = &mut disturbances {
+                external = d.sample(t_k);
+            }
+            applied = match &actuators {
+                Some(a) => a.output(&control.input),
+                None => control.input,
+            };
             samples += 1;
-            accumulate(&mut m, &mut sat_count, &x, &r, &control);
+            accumulate(&mut m, &mut sat_count, &x, &r, &control, &applied);
         }
         let output_now = n.is_multiple_of(sim.steps_per_output);
         if output_now || n == sim.steps || stop.is_some() {
@@ -272,7 +311,13 @@ fn run_with<I: Integrator>(
                 None if output_now => (n / sim.steps_per_output) as f64 / sim.output_rate,
                 None => scn.duration,
             };
-            let row = make_row(plant, &reference, t, &x, &control);
+            let row = Row {
+                measured,
+                external,
+                applied,
+                friction: plant.friction_force(&x),
+                ..make_row(plant, &reference, t, &x, &control)
+            };
             m.max_f_c = m.max_f_c.max(row.contact.force);
             rec.record(&row)?;
             rows += 1;
@@ -287,8 +332,12 @@ fn run_with<I: Integrator>(
         // next breakpoint: the next control sample, output row, or the end
         let next_c = (n / sim.steps_per_control + 1) * sim.steps_per_control;
         let next_o = (n / sim.steps_per_output + 1) * sim.steps_per_output;
-        let n1 = next_c.min(next_o).min(sim.steps);
-        let sys = HeldInput { plant, input: control.input };
+        let mut n1 = next_c.min(next_o).min(sim.steps);
+        if actuators.is_some() {
+            // actuator dynamics advance on the step grid: the applied input is held per step
+            n1 = n + 1;
+        }
+        let sys = HeldInput { plant, input: applied, external: disturbances.as_ref().map(|_| external) };
         let mut on_switch = |s: Switch<bool>| {
             if s.to {
                 m.contact_onsets += 1;
@@ -306,6 +355,9 @@ fn run_with<I: Integrator>(
                 stop = Some(s);
                 break;
             }
+        }
+        if let Some(a) = &mut actuators {
+            applied = a.step(&control.input, h);
         }
         n = n1;
         stop = envelope_violation(&scn.limits, &x, n as f64 * h);
@@ -339,19 +391,23 @@ fn make_row(
         state: *x,
         reference: reference.sample(t),
         control: *control,
+        applied: control.input,
+        measured: *x,
+        external: ExternalForces::ZERO,
+        friction: 0.0,
         contact: plant.contact_state(x),
         effector: [pe.x, pe.y],
     }
 }
 
-fn accumulate(m: &mut Metrics, sat: &mut [u64; 4], x: &State, r: &ReferenceSample, c: &ControlOutput) {
+fn accumulate(m: &mut Metrics, sat: &mut [u64; 4], x: &State, r: &ReferenceSample, c: &ControlOutput, u: &Input) {
     let ex = x[idx::X] - r.x.value;
     let ey = x[idx::Y] - r.y.value;
     m.max_position_error = m.max_position_error.max(ex.hypot(ey));
     m.max_abs_theta = m.max_abs_theta.max(x[idx::THETA].abs());
-    m.max_abs_f_e = m.max_abs_f_e.max(c.input.f_e.abs());
-    m.max_abs_f_m = m.max_abs_f_m.max(c.input.f_m.abs());
-    m.max_arm_force = m.max_arm_force.max(c.input.f_e.hypot(c.input.f_m));
+    m.max_abs_f_e = m.max_abs_f_e.max(u.f_e.abs());
+    m.max_abs_f_m = m.max_abs_f_m.max(u.f_m.abs());
+    m.max_arm_force = m.max_arm_force.max(u.f_e.hypot(u.f_m));
     m.max_arm_force_commanded = m.max_arm_force_commanded.max(c.commanded.f_e.hypot(c.commanded.f_m));
     for (i, s) in c.saturated.iter().enumerate() {
         sat[i] += *s as u64;

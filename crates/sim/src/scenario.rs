@@ -70,6 +70,150 @@ pub struct ScenarioFile {
     /// `[limits]` (extension): the envelope outside which a run stops.
     #[serde(default)]
     pub limits: Limits,
+    /// `[sensors]` (extension): noise, bias, delay of the measurements.
+    #[serde(default)]
+    pub sensors: SensorSection,
+    /// `[disturbances]` (extension): wind, gusts, pushes.
+    #[serde(default)]
+    pub disturbances: DisturbanceSection,
+}
+
+/// A value per measured state, by state name (unset = 0).
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
+#[serde(default, deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct PerState {
+    pub x: f64,
+    pub y: f64,
+    pub theta: f64,
+    pub d_m: f64,
+    pub d_e: f64,
+    pub x_dot: f64,
+    pub y_dot: f64,
+    pub theta_dot: f64,
+    pub d_m_dot: f64,
+    pub d_e_dot: f64,
+}
+
+impl PerState {
+    /// In state order.
+    pub fn to_array(self) -> [f64; 10] {
+        [
+            self.x,
+            self.y,
+            self.theta,
+            self.d_m,
+            self.d_e,
+            self.x_dot,
+            self.y_dot,
+            self.theta_dot,
+            self.d_m_dot,
+            self.d_e_dot,
+        ]
+    }
+}
+
+/// `[sensors]` (extension). Off by default.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
+#[serde(default, deny_unknown_fields)]
+pub struct SensorSection {
+    /// Seed of the noise [-].
+    pub seed: u64,
+    /// Measurement delay in whole control periods [-].
+    pub delay: u32,
+    /// Standard deviation of Gaussian noise per state [unit of the state].
+    pub noise: PerState,
+    /// Constant bias per state [unit of the state].
+    pub bias: PerState,
+}
+
+/// A value per input, by input name.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct PerInput {
+    #[serde(default)]
+    pub thrust: Option<f64>,
+    #[serde(default)]
+    pub flap: Option<f64>,
+    #[serde(default)]
+    pub f_m: Option<f64>,
+    #[serde(default)]
+    pub f_e: Option<f64>,
+}
+
+impl PerInput {
+    fn to_array(self, default: f64) -> [f64; 4] {
+        [self.thrust, self.flap, self.f_m, self.f_e].map(|v| v.unwrap_or(default))
+    }
+}
+
+/// `disturbances.gust.model`
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+#[allow(missing_docs)]
+pub enum GustName {
+    #[default]
+    None,
+    Dryden,
+    OneMinusCosine,
+}
+
+/// `[disturbances.gust]`
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(default, deny_unknown_fields)]
+pub struct GustSection {
+    /// "none", "dryden" or "one-minus-cosine".
+    pub model: GustName,
+    /// Dryden: standard deviation of the gust force per axis [N].
+    pub intensity: [f64; 2],
+    /// Dryden: correlation time [s].
+    pub correlation_time: f64,
+    /// 1-cosine: peak force per axis [N].
+    pub amplitude: [f64; 2],
+    /// 1-cosine: start [s].
+    pub start: f64,
+    /// 1-cosine: length [s].
+    pub length: f64,
+}
+
+impl Default for GustSection {
+    fn default() -> Self {
+        Self {
+            model: GustName::None,
+            intensity: [0.0; 2],
+            correlation_time: 1.0,
+            amplitude: [0.0; 2],
+            start: 0.0,
+            length: 1.0,
+        }
+    }
+}
+
+/// `[disturbances.effector_pulse]`
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PulseSection {
+    /// Force on the end effector, inertial frame [N].
+    pub force: [f64; 2],
+    /// Start [s].
+    pub start: f64,
+    /// Length [s].
+    pub length: f64,
+}
+
+/// `[disturbances]` (extension). Off by default.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
+#[serde(default, deny_unknown_fields)]
+pub struct DisturbanceSection {
+    /// Seed of the gusts [-].
+    pub seed: u64,
+    /// Constant wind force on the UAV c.g., inertial frame [N].
+    pub wind: [f64; 2],
+    /// Gusts on the UAV.
+    pub gust: GustSection,
+    /// A push on the end effector.
+    pub effector_pulse: Option<PulseSection>,
 }
 
 /// `[limits]` (extension): the envelope of a run. Each check is off unless configured, so that a
@@ -147,13 +291,24 @@ pub struct ActuatorSection {
     pub flap: [f64; 2],
     pub f_m: [f64; 2],
     pub f_e: [f64; 2],
+    /// Extension: first-order lag time constant per input [s] (unset = no lag).
+    pub time_constant: Option<PerInput>,
+    /// Extension: rate limit per input [N/s] (unset = none).
+    pub rate_limit: Option<PerInput>,
 }
 
 impl Default for ActuatorSection {
     fn default() -> Self {
         let a = ActuatorLimits::TABLE_I;
         let r = |r: Range| [r.lo, r.hi];
-        Self { thrust: r(a.thrust), flap: r(a.flap), f_m: r(a.f_m), f_e: r(a.f_e) }
+        Self {
+            thrust: r(a.thrust),
+            flap: r(a.flap),
+            f_m: r(a.f_m),
+            f_e: r(a.f_e),
+            time_constant: None,
+            rate_limit: None,
+        }
     }
 }
 
@@ -195,6 +350,12 @@ pub struct ContactSection {
     pub exponent: f64,
     /// Extension: `false` lets the wall pull while penetrated (default `true`, never pulls).
     pub unilateral: bool,
+    /// Extension: viscous friction along the wall mu_v [N s/m] (default 0).
+    pub friction_viscous: f64,
+    /// Extension: Coulomb friction coefficient mu [-] (default 0).
+    pub friction_coulomb: f64,
+    /// Extension: Coulomb regularization velocity v_s [m/s] (default 1e-3).
+    pub friction_velocity: f64,
 }
 
 impl Default for ContactSection {
@@ -206,6 +367,9 @@ impl Default for ContactSection {
             damping: 10.0,
             exponent: 1.5,
             unilateral: true,
+            friction_viscous: 0.0,
+            friction_coulomb: 0.0,
+            friction_velocity: 1e-3,
         }
     }
 }
@@ -601,6 +765,17 @@ impl ReferenceSpec {
     }
 }
 
+/// The realism models of a scenario, validated; `None` where ideal.
+#[derive(Clone, Debug, Default)]
+pub struct Realism {
+    /// Sensors.
+    pub sensors: Option<crate::realism::Sensors>,
+    /// Actuator dynamics.
+    pub actuators: Option<crate::realism::Actuators>,
+    /// Disturbances.
+    pub disturbances: Option<crate::realism::Disturbances>,
+}
+
 /// A validated, ready-to-run scenario.
 #[derive(Clone, Debug)]
 pub struct Scenario {
@@ -622,6 +797,8 @@ pub struct Scenario {
     pub sim: SimConfig,
     /// The envelope (copied from the file).
     pub limits: Limits,
+    /// Sensors, actuator dynamics, disturbances (each `None` when ideal).
+    pub realism: Realism,
     /// Things that are allowed but probably not meant (e.g. a hover point outside an actuator range).
     pub warnings: Vec<String>,
     /// The file as parsed (for reports and sweeps).
@@ -697,6 +874,9 @@ impl Scenario {
         if !(c.exponent.is_finite() && c.exponent > 0.0 && c.exponent <= 10.0) {
             v.fail("contact.exponent", c.exponent, "a number in (0, 10]");
         }
+        v.non_negative("contact.friction_viscous", c.friction_viscous);
+        v.non_negative("contact.friction_coulomb", c.friction_coulomb);
+        v.positive("contact.friction_velocity", c.friction_velocity);
 
         let k = &f.controller;
         v.positive("controller.rate", k.rate);
@@ -723,6 +903,52 @@ impl Scenario {
             if let Some(s) = spec {
                 v.signal(&format!("reference.{name}"), s);
             }
+        }
+
+        let sn = &f.sensors;
+        for (i, (n, b)) in sn.noise.to_array().iter().zip(sn.bias.to_array()).enumerate() {
+            let name = crate::realism::STATE_NAMES[i];
+            v.non_negative(&format!("sensors.noise.{name}"), *n);
+            v.finite(&format!("sensors.bias.{name}"), b);
+        }
+        if sn.delay > 10_000 {
+            v.fail("sensors.delay", sn.delay, "at most 10000 control periods");
+        }
+        for (key, per) in [("actuators.time_constant", &a.time_constant), ("actuators.rate_limit", &a.rate_limit)] {
+            if let Some(p) = per {
+                for (name, val) in [("thrust", p.thrust), ("flap", p.flap), ("f_m", p.f_m), ("f_e", p.f_e)] {
+                    if let Some(x) = val {
+                        if key.ends_with("rate_limit") {
+                            v.positive(&format!("{key}.{name}"), x);
+                        } else {
+                            v.non_negative(&format!("{key}.{name}"), x);
+                        }
+                    }
+                }
+            }
+        }
+        let d = &f.disturbances;
+        v.finite("disturbances.wind[0]", d.wind[0]);
+        v.finite("disturbances.wind[1]", d.wind[1]);
+        match d.gust.model {
+            GustName::None => {}
+            GustName::Dryden => {
+                v.non_negative("disturbances.gust.intensity[0]", d.gust.intensity[0]);
+                v.non_negative("disturbances.gust.intensity[1]", d.gust.intensity[1]);
+                v.positive("disturbances.gust.correlation_time", d.gust.correlation_time);
+            }
+            GustName::OneMinusCosine => {
+                v.finite("disturbances.gust.amplitude[0]", d.gust.amplitude[0]);
+                v.finite("disturbances.gust.amplitude[1]", d.gust.amplitude[1]);
+                v.finite("disturbances.gust.start", d.gust.start);
+                v.positive("disturbances.gust.length", d.gust.length);
+            }
+        }
+        if let Some(p) = &d.effector_pulse {
+            v.finite("disturbances.effector_pulse.force[0]", p.force[0]);
+            v.finite("disturbances.effector_pulse.force[1]", p.force[1]);
+            v.finite("disturbances.effector_pulse.start", p.start);
+            v.positive("disturbances.effector_pulse.length", p.length);
         }
 
         let lim = &f.limits;
@@ -789,8 +1015,16 @@ impl Scenario {
                 ContactLaw::HuntCrossley { stiffness: c.stiffness, damping: c.damping, exponent: c.exponent }
             }
         };
-        let wall =
-            if law == ContactLaw::None { Wall::NONE } else { Wall { x: c.wall_x, law, unilateral: c.unilateral } };
+        let wall = if law == ContactLaw::None {
+            Wall::NONE
+        } else {
+            let friction = aeroarm_core::contact::Friction {
+                viscous: c.friction_viscous,
+                coulomb: c.friction_coulomb,
+                velocity_scale: c.friction_velocity,
+            };
+            Wall { x: c.wall_x, law, unilateral: c.unilateral, friction }
+        };
         let plant = Plant {
             model: match p.model {
                 ModelName::Full => ModelKind::Full,
@@ -850,8 +1084,34 @@ impl Scenario {
             },
             limits: f.limits,
             warnings: hover_warnings(&plant, &controller, &f.initial.q),
+            realism: realism_of(f),
             file,
         })
+    }
+}
+
+fn realism_of(f: &ScenarioFile) -> Realism {
+    use crate::realism::{Actuators, Disturbances, Gust, Pulse, Sensors};
+    let sn = &f.sensors;
+    let sensors = Sensors::new(sn.noise.to_array(), sn.bias.to_array(), sn.delay as usize, sn.seed);
+    let a = &f.actuators;
+    let actuators = Actuators::new(
+        a.time_constant.map_or([0.0; 4], |p| p.to_array(0.0)),
+        a.rate_limit.map_or([f64::INFINITY; 4], |p| p.to_array(f64::INFINITY)),
+    );
+    let d = &f.disturbances;
+    let g = &d.gust;
+    let gust = match g.model {
+        GustName::None => Gust::None,
+        GustName::Dryden => Gust::Dryden { intensity: g.intensity, correlation_time: g.correlation_time },
+        GustName::OneMinusCosine => Gust::OneMinusCosine { amplitude: g.amplitude, start: g.start, length: g.length },
+    };
+    let pulse = d.effector_pulse.map(|p| Pulse { force: p.force, start: p.start, length: p.length });
+    let disturbances = Disturbances::new(d.wind, gust, pulse, d.seed);
+    Realism {
+        sensors: (!sensors.is_ideal()).then_some(sensors),
+        actuators: (!actuators.is_ideal()).then_some(actuators),
+        disturbances: (!disturbances.is_none()).then_some(disturbances),
     }
 }
 

@@ -22,7 +22,7 @@ fn plant(params: PlantParams) -> Plant {
 #[test]
 fn full_model_conserves_energy_without_input_or_damping() {
     let p = plant(PlantParams::TABLE_I);
-    let sys = HeldInput { plant: &p, input: Input::default() };
+    let sys = HeldInput::new(&p, Input::default());
     let mut x = moving_state();
     let e0 = p.energy(&x);
     let mut rk = Rk4 { step: 1e-4 };
@@ -41,7 +41,7 @@ fn full_model_conserves_energy_without_input_or_damping() {
 #[test]
 fn damping_never_increases_energy() {
     let p = plant(PlantParams { damping: [0.2, 0.2, 0.01, 0.5, 0.5], ..PlantParams::TABLE_I });
-    let sys = HeldInput { plant: &p, input: Input::default() };
+    let sys = HeldInput::new(&p, Input::default());
     let mut x = moving_state();
     let mut e = p.energy(&x);
     let e0 = e;

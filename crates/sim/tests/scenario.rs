@@ -141,7 +141,9 @@ fn unknown_keys_are_errors_naming_the_key() {
         ("duration = 1.0\n[initial]\nqdot = [0,0,0,0,0]", "qdot"),
         ("duration = 1.0\n[actuators]\ntorque = [0, 1]", "torque"),
         ("duration = 1.0\n[reference]\ntheta = 0.0", "theta"),
-        ("duration = 1.0\n[sensors]\nnoise = 1", "sensors"),
+        ("duration = 1.0\n[sensor]\nnoise = 1", "sensor"),
+        ("duration = 1.0\n[sensors.noise]\ntheta_dott = 0.1", "theta_dott"),
+        ("duration = 1.0\n[disturbances.gust]\nmodel = \"dryden\"\nsigma = 1.0", "sigma"),
     ] {
         let e = err(text);
         assert!(e.contains(key), "error for unknown key `{key}` does not name it: {e}");
