@@ -1,6 +1,7 @@
 //! `aeroarm`: simulate aerial-manipulator scenarios.
 
 mod output;
+mod sweep_cmd;
 
 use aeroarm_sim::runner;
 use aeroarm_sim::scenario::Scenario;
@@ -32,6 +33,35 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// Run a campaign: a grid and/or Monte Carlo samples over a base scenario (docs/robustness.md).
+    Sweep {
+        /// Sweep file (TOML).
+        sweep: PathBuf,
+        /// Output directory: runs.csv, summary.json, figures.
+        #[arg(long, short)]
+        out: PathBuf,
+        /// Worker threads (0: one per core).
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// Run only shard K of N (1-based), e.g. `--shard 3/8`; join shards with `aeroarm merge`.
+        #[arg(long, value_parser = sweep_cmd::parse_shard)]
+        shard: Option<(usize, usize)>,
+        /// Write into DIR even if it holds files that are not an earlier aeroarm result.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Join the output directories of sweep shards into one result.
+    Merge {
+        /// Shard output directories.
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long, short)]
+        out: PathBuf,
+        /// Write into DIR even if it holds files that are not an earlier aeroarm result.
+        #[arg(long)]
+        force: bool,
+    },
     /// Parse and validate a scenario without running it.
     Validate {
         /// Scenario file.
@@ -42,16 +72,20 @@ enum Command {
 /// Exit codes (docs/hardening.md): 0 ok; 1 a check failed (`check`); 2 bad input (scenario,
 /// arguments, or an output directory that is not aeroarm's); 3 diverged; 4 crashed; 5 left the
 /// envelope (limit); 6 an I/O error writing results.
-const EXIT_INPUT: u8 = 2;
+pub(crate) const EXIT_INPUT: u8 = 2;
 const EXIT_DIVERGED: u8 = 3;
 const EXIT_CRASHED: u8 = 4;
 const EXIT_LIMIT: u8 = 5;
-const EXIT_IO: u8 = 6;
+pub(crate) const EXIT_IO: u8 = 6;
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Run { scenario, out, quiet, force } => cmd_run(&scenario, &out, quiet, force),
+        Command::Sweep { sweep, out, threads, shard, force } => {
+            sweep_cmd::cmd_sweep(&sweep, &out, threads, shard, force)
+        }
+        Command::Merge { shards, out, force } => sweep_cmd::cmd_merge(&shards, &out, force),
         Command::Validate { scenario } => match Scenario::load(&scenario) {
             Ok(s) => {
                 println!("{}: ok ({} s, {} steps)", scenario.display(), s.duration, s.sim.steps);

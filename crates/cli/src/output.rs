@@ -162,7 +162,7 @@ pub enum DirError {
 /// Whether a file name is one of the outputs a run writes.
 fn is_result_name(name: &str) -> bool {
     let ext = Path::new(name).extension().and_then(|e| e.to_str()).unwrap_or("");
-    matches!(name, "trajectory.csv" | "summary.json" | "view.html")
+    matches!(name, "trajectory.csv" | "summary.json" | "view.html" | "runs.csv")
         || name.ends_with(".partial")
         || matches!(ext, "png" | "svg" | "gif")
 }

@@ -1,0 +1,204 @@
+//! `aeroarm sweep` and `aeroarm merge`: campaigns on the command line.
+
+use crate::output;
+use aeroarm_sweep::{merge_runs_csv, parse_runs_csv, runs_csv, shard_indices, tallies, RunRecord, Sweep};
+use serde_json::json;
+use std::io::IsTerminal;
+use std::path::Path;
+use std::process::ExitCode;
+
+/// Parse `K/N` (1 <= K <= N).
+pub fn parse_shard(s: &str) -> Result<(usize, usize), String> {
+    let (k, n) = s.split_once('/').ok_or_else(|| format!("--shard {s}: expected K/N, e.g. 2/8"))?;
+    let k: usize = k.trim().parse().map_err(|_| format!("--shard {s}: K is not a whole number"))?;
+    let n: usize = n.trim().parse().map_err(|_| format!("--shard {s}: N is not a whole number"))?;
+    if n == 0 || k == 0 || k > n {
+        return Err(format!("--shard {s}: need 1 <= K <= N"));
+    }
+    Ok((k, n))
+}
+
+/// Run a sweep (or one shard of it) into `out`.
+pub fn cmd_sweep(path: &Path, out: &Path, threads: usize, shard: Option<(usize, usize)>, force: bool) -> ExitCode {
+    let sweep = match Sweep::load(path) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(crate::EXIT_INPUT);
+        }
+    };
+    if let Err(e) = output::prepare_dir(out, force) {
+        eprintln!("error: {e}");
+        return ExitCode::from(crate::EXIT_INPUT);
+    }
+    let total = sweep.total();
+    let (k, n) = shard.unwrap_or((1, 1));
+    let indices = shard_indices(total, k, n);
+    let bar = (std::io::stderr().is_terminal() && indices.len() > 1).then(|| {
+        let b = indicatif::ProgressBar::new(indices.len() as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} runs, {per_sec}, eta {eta}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b.set_message(sweep.name.clone());
+        b
+    });
+    let started = std::time::Instant::now();
+    let records = sweep.run(&indices, threads, &|done| {
+        if let Some(b) = &bar {
+            b.set_position(done as u64);
+        }
+    });
+    let wall = started.elapsed().as_secs_f64();
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let keys = sweep.parameter_keys();
+    let csv = runs_csv(&keys, &records);
+    let summary = summary(&sweep, &keys, &records, Some(wall), (k, n));
+    match write_results(out, &csv, &summary) {
+        Ok(()) => {
+            let passed = records.iter().filter(|r| r.pass).count();
+            eprintln!(
+                "{}: {} runs{} in {:.1} s ({:.2} runs/s): {} passed ({:.1}%) -> {}",
+                sweep.name,
+                records.len(),
+                if n > 1 { format!(" (shard {k}/{n} of {total})") } else { String::new() },
+                wall,
+                records.len() as f64 / wall.max(1e-9),
+                passed,
+                100.0 * passed as f64 / records.len().max(1) as f64,
+                out.display()
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: writing {} failed: {e}", out.display());
+            ExitCode::from(crate::EXIT_IO)
+        }
+    }
+}
+
+/// Merge shard directories into `out`.
+pub fn cmd_merge(dirs: &[std::path::PathBuf], out: &Path, force: bool) -> ExitCode {
+    let fail = |msg: String| {
+        eprintln!("error: {msg}");
+        ExitCode::from(crate::EXIT_INPUT)
+    };
+    let mut texts = Vec::new();
+    let mut meta: Option<serde_json::Value> = None;
+    for d in dirs {
+        let csv = match std::fs::read_to_string(d.join("runs.csv")) {
+            Ok(t) => t,
+            Err(e) => return fail(format!("{}: cannot read runs.csv: {e}", d.display())),
+        };
+        let sum: serde_json::Value = match std::fs::read_to_string(d.join("summary.json"))
+            .map_err(|e| e.to_string())
+            .and_then(|t| serde_json::from_str(&t).map_err(|e| e.to_string()))
+        {
+            Ok(v) => v,
+            Err(e) => return fail(format!("{}: no readable summary.json ({e}): is it a finished shard?", d.display())),
+        };
+        let sweep_meta = sum["sweep"].clone();
+        if let Some(m) = &meta {
+            if *m != sweep_meta {
+                return fail(format!("{}: a shard of a different sweep (its definition differs)", d.display()));
+            }
+        }
+        meta = Some(sweep_meta);
+        texts.push(csv);
+    }
+    let Some(meta) = meta else { return fail("no shard directories given".into()) };
+    let total = meta["total_runs"].as_u64().unwrap_or(0) as usize;
+    let merged = match merge_runs_csv(&texts, total) {
+        Ok(m) => m,
+        Err(e) => return fail(e),
+    };
+    let (keys, records) = match parse_runs_csv(&merged) {
+        Ok(x) => x,
+        Err(e) => return fail(e),
+    };
+    if let Err(e) = output::prepare_dir(out, force) {
+        return fail(e.to_string());
+    }
+    let grid_points = meta["grid_points"].as_u64().unwrap_or(1) as usize;
+    let summary = summary_from(&meta, &keys, &records, None, (1, 1), grid_points);
+    match write_results(out, &merged, &summary) {
+        Ok(()) => {
+            eprintln!("merged {} shards: {} runs -> {}", dirs.len(), records.len(), out.display());
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: writing {} failed: {e}", out.display());
+            ExitCode::from(crate::EXIT_IO)
+        }
+    }
+}
+
+fn write_results(out: &Path, csv: &str, summary: &serde_json::Value) -> std::io::Result<()> {
+    let tmp = out.join("runs.csv.partial");
+    std::fs::write(&tmp, csv)?;
+    std::fs::rename(&tmp, out.join("runs.csv"))?;
+    output::write_summary(out, summary)
+}
+
+fn sweep_meta(sweep: &Sweep) -> serde_json::Value {
+    json!({
+        "name": sweep.name,
+        "base": sweep.base_path.display().to_string(),
+        "seed": sweep.file.seed,
+        "total_runs": sweep.total(),
+        "grid_points": sweep.grid_points(),
+        "samples_per_point": sweep.samples,
+        "axes": sweep.axes.iter().map(|(k, v)| json!({
+            "key": k,
+            "values": v.iter().map(aeroarm_sweep::value_text).collect::<Vec<_>>(),
+        })).collect::<Vec<_>>(),
+        "parameters": sweep.parameter_keys(),
+        "criteria": format!("{:?}", sweep.file.criteria),
+    })
+}
+
+fn summary(
+    sweep: &Sweep,
+    keys: &[String],
+    recs: &[RunRecord],
+    wall: Option<f64>,
+    shard: (usize, usize),
+) -> serde_json::Value {
+    summary_from(&sweep_meta(sweep), keys, recs, wall, shard, sweep.grid_points())
+}
+
+fn summary_from(
+    meta: &serde_json::Value,
+    keys: &[String],
+    recs: &[RunRecord],
+    wall: Option<f64>,
+    shard: (usize, usize),
+    grid_points: usize,
+) -> serde_json::Value {
+    let (per_point, per_axis) = tallies(keys, recs, grid_points);
+    let passed = recs.iter().filter(|r| r.pass).count();
+    let mut status = serde_json::Map::new();
+    for r in recs {
+        let e = status.entry(r.status.clone()).or_insert(json!(0));
+        *e = json!(e.as_u64().unwrap_or(0) + 1);
+    }
+    json!({
+        "status": "ok",
+        "sweep": meta,
+        "shard": format!("{}/{}", shard.0, shard.1),
+        "runs": recs.len(),
+        "passed": passed,
+        "failed": recs.len() - passed,
+        "success_rate": if recs.is_empty() { serde_json::Value::Null } else { json!(passed as f64 / recs.len() as f64) },
+        "status_counts": status,
+        "wall_clock_s": wall,
+        "runs_per_s": wall.map(|w| recs.len() as f64 / w.max(1e-9)),
+        "per_grid_point": per_point.iter().enumerate().map(|(g, t)| json!({"grid_index": g, "runs": t.runs, "passed": t.passed, "success_rate": t.rate()})).collect::<Vec<_>>(),
+        "per_value": per_axis.iter().map(|(k, vals)| json!({
+            "key": k,
+            "values": vals.iter().map(|(v, t)| json!({"value": v, "runs": t.runs, "passed": t.passed, "success_rate": t.rate()})).collect::<Vec<_>>(),
+        })).collect::<Vec<_>>(),
+    })
+}

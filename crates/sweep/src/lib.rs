@@ -1,0 +1,732 @@
+//! # aeroarm-sweep
+//!
+//! Campaigns over scenarios: a base scenario plus a grid of axes and/or Monte Carlo samples over
+//! any scenario key by dotted path (`contact.stiffness`, `controller.epsilon_m`,
+//! `sensors.noise.theta`, `disturbances.wind[0]`), run in parallel (rayon), each run judged
+//! against the criteria the sweep declares.
+//!
+//! Reproducibility: run `i = g * samples + j` (grid point g, sample j) draws its Monte Carlo
+//! parameters and its noise seeds from generators seeded by `(sweep seed, j)` only, so results
+//! are identical for any thread count and any shard split, and every grid point sees the same
+//! samples (paired comparisons: paper vs baseline on the same noise, walls and lags).
+#![warn(missing_docs)]
+
+use aeroarm_sim::runner::{run, Recorder, Row, StopKind};
+use aeroarm_sim::scenario::Scenario;
+use rand::{Rng, SeedableRng};
+use rand_distr::{Distribution, Normal};
+use rand_pcg::Pcg64Mcg;
+use rayon::prelude::*;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use toml::{Table, Value};
+
+/// A sweep file.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepFile {
+    /// Free text; defaults to the file stem.
+    pub name: Option<String>,
+    /// The base scenario, relative to the sweep file.
+    pub base: String,
+    /// The campaign's seed.
+    #[serde(default)]
+    pub seed: u64,
+    /// Values set on every run, by dotted key (e.g. `duration = 30.0`, `"sim.output_rate" = 10.0`).
+    #[serde(default)]
+    pub set: Table,
+    /// Grid axes, in order (the last varies fastest).
+    #[serde(default)]
+    pub grid: Vec<Axis>,
+    /// Monte Carlo sampling.
+    pub monte_carlo: Option<MonteCarlo>,
+    /// Pass/fail criteria.
+    #[serde(default)]
+    pub criteria: Criteria,
+}
+
+/// One grid axis: `key` and exactly one of `values`, `linspace`, `logspace`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Axis {
+    /// Dotted scenario key.
+    pub key: String,
+    /// Explicit values (numbers, strings, booleans).
+    pub values: Option<Vec<Value>>,
+    /// `[start, stop, n]`: n evenly spaced values, both ends included.
+    pub linspace: Option<[f64; 3]>,
+    /// `[start, stop, n]`: n logarithmically spaced values, both ends included.
+    pub logspace: Option<[f64; 3]>,
+}
+
+/// Monte Carlo sampling: `samples` draws of every parameter.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MonteCarlo {
+    /// Number of samples.
+    pub samples: usize,
+    /// Sampled parameters.
+    #[serde(default)]
+    pub parameters: Vec<Parameter>,
+}
+
+/// A sampled parameter: `key` and exactly one distribution.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Parameter {
+    /// Dotted scenario key.
+    pub key: String,
+    /// `[low, high]`
+    pub uniform: Option<[f64; 2]>,
+    /// `[mean, std]`
+    pub normal: Option<[f64; 2]>,
+    /// `[low, high]`, both > 0: uniform in log.
+    pub log_uniform: Option<[f64; 2]>,
+}
+
+/// Pass/fail criteria. A run passes when its status is `ok` and every configured bound holds.
+/// Bounds on the motion apply from `after` seconds on (to leave out the take-off transient).
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
+#[serde(default, deny_unknown_fields)]
+pub struct Criteria {
+    /// Time from which the motion bounds apply [s].
+    pub after: f64,
+    /// Largest allowed UAV position error |[x - x*, y - y*]| [m].
+    pub max_position_error: Option<f64>,
+    /// Largest allowed |theta| [rad].
+    pub max_abs_theta: Option<f64>,
+    /// Largest allowed applied |[f_e, f_m]| [N].
+    pub max_arm_force: Option<f64>,
+    /// Least time in contact [s].
+    pub min_time_in_contact: Option<f64>,
+    /// The effector must still be on the wall at the end (no loss of contact).
+    pub contact_at_end: bool,
+}
+
+/// Why a sweep cannot be set up.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// The sweep file cannot be read.
+    #[error("cannot read sweep {path}: {source}")]
+    Io {
+        /// path
+        path: String,
+        /// cause
+        source: std::io::Error,
+    },
+    /// The sweep file is malformed.
+    #[error("{path}: {message}")]
+    Invalid {
+        /// path
+        path: String,
+        /// what is wrong
+        message: String,
+    },
+}
+
+/// What one run's row says.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunRecord {
+    /// Run index.
+    pub index: usize,
+    /// Grid point.
+    pub grid_index: usize,
+    /// Monte Carlo sample.
+    pub sample: usize,
+    /// Seed given to the run's sensors and disturbances.
+    pub seed: u64,
+    /// The run's parameter values, in [`Sweep::parameter_keys`] order.
+    pub params: Vec<String>,
+    /// `ok`, `diverged`, `crashed`, `limit`, or `invalid` (the sample made an invalid scenario).
+    pub status: String,
+    /// Whether the run passed the criteria.
+    pub pass: bool,
+    /// Why it failed (empty when it passed).
+    pub reason: String,
+    /// Metrics, in [`METRICS`] order.
+    pub metrics: Vec<f64>,
+}
+
+/// Metric columns of runs.csv.
+pub const METRICS: [&str; 12] = [
+    "t_end",
+    "max_position_error",
+    "max_position_error_after",
+    "final_position_error",
+    "max_abs_theta_after",
+    "max_arm_force",
+    "max_f_c",
+    "time_in_contact",
+    "final_in_contact",
+    "saturation_T",
+    "saturation_F",
+    "saturation_f_e",
+];
+
+/// A loaded sweep: the base scenario's text and the expanded run plan.
+#[derive(Clone, Debug)]
+pub struct Sweep {
+    /// Name.
+    pub name: String,
+    /// The sweep file.
+    pub file: SweepFile,
+    /// The base scenario as a TOML table (with `set` applied).
+    pub base: Table,
+    /// Path of the base scenario (for messages).
+    pub base_path: PathBuf,
+    /// Grid axes' values.
+    pub axes: Vec<(String, Vec<Value>)>,
+    /// Monte Carlo samples per grid point (1 without Monte Carlo).
+    pub samples: usize,
+}
+
+/// splitmix64: a bijective mixer, to derive independent seeds.
+pub fn mix(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+impl Sweep {
+    /// Read a sweep file and its base scenario.
+    pub fn load(path: &Path) -> Result<Self, SweepError> {
+        let p = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| SweepError::Io { path: p.clone(), source })?;
+        let file: SweepFile = toml::from_str(&text)
+            .map_err(|e| SweepError::Invalid { path: p.clone(), message: e.to_string().trim_end().to_string() })?;
+        let base_path = path.parent().unwrap_or(Path::new(".")).join(&file.base);
+        let base_text = std::fs::read_to_string(&base_path)
+            .map_err(|source| SweepError::Io { path: format!("{} (the sweep's base)", base_path.display()), source })?;
+        let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        Self::new(file, &base_text, base_path, &stem).map_err(|message| SweepError::Invalid { path: p, message })
+    }
+
+    /// Build a sweep from its parts (the base scenario as text).
+    pub fn new(file: SweepFile, base_text: &str, base_path: PathBuf, default_name: &str) -> Result<Self, String> {
+        let mut base: Table =
+            base_text.parse().map_err(|e: toml::de::Error| format!("base scenario {}: {e}", base_path.display()))?;
+        for (k, v) in &file.set {
+            set_path(&mut base, k, v.clone()).map_err(|e| format!("set.{k}: {e}"))?;
+        }
+        let mut axes = Vec::new();
+        for (i, a) in file.grid.iter().enumerate() {
+            let forms = [a.values.is_some(), a.linspace.is_some(), a.logspace.is_some()];
+            if forms.iter().filter(|f| **f).count() != 1 {
+                return Err(format!("grid[{i}] ({}): give exactly one of `values`, `linspace`, `logspace`", a.key));
+            }
+            let values = if let Some(v) = &a.values {
+                v.clone()
+            } else {
+                let [lo, hi, n] = a.linspace.or(a.logspace).expect("one form is set");
+                if !(n >= 1.0 && n.fract() == 0.0 && n <= 1e6) {
+                    return Err(format!("grid[{i}] ({}): the count {n} must be a whole number in [1, 1e6]", a.key));
+                }
+                let log = a.logspace.is_some();
+                if log && !(lo > 0.0 && hi > 0.0) {
+                    return Err(format!("grid[{i}] ({}): logspace ends must be > 0, got [{lo}, {hi}]", a.key));
+                }
+                let n = n as usize;
+                (0..n)
+                    .map(|k| {
+                        let s = if n == 1 { 0.0 } else { k as f64 / (n - 1) as f64 };
+                        let v = if k == 0 {
+                            lo
+                        } else if k == n - 1 {
+                            hi
+                        } else if log {
+                            (lo.ln() + s * (hi.ln() - lo.ln())).exp()
+                        } else {
+                            lo + s * (hi - lo)
+                        };
+                        Value::Float(v)
+                    })
+                    .collect()
+            };
+            if values.is_empty() {
+                return Err(format!("grid[{i}] ({}): no values", a.key));
+            }
+            axes.push((a.key.clone(), values));
+        }
+        let samples = match &file.monte_carlo {
+            None => 1,
+            Some(mc) => {
+                if mc.samples == 0 {
+                    return Err("monte_carlo.samples must be >= 1".into());
+                }
+                for (i, p) in mc.parameters.iter().enumerate() {
+                    let n = [p.uniform.is_some(), p.normal.is_some(), p.log_uniform.is_some()]
+                        .iter()
+                        .filter(|f| **f)
+                        .count();
+                    if n != 1 {
+                        return Err(format!(
+                            "monte_carlo.parameters[{i}] ({}): give exactly one of `uniform`, `normal`, `log_uniform`",
+                            p.key
+                        ));
+                    }
+                    let bad = |m: String| Err(format!("monte_carlo.parameters[{i}] ({}): {m}", p.key));
+                    if let Some([lo, hi]) = p.uniform {
+                        if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+                            return bad(format!("uniform = [{lo}, {hi}] needs finite low <= high"));
+                        }
+                    }
+                    if let Some([m, s]) = p.normal {
+                        if !(m.is_finite() && s.is_finite() && s >= 0.0) {
+                            return bad(format!("normal = [{m}, {s}] needs a finite mean and std >= 0"));
+                        }
+                    }
+                    if let Some([lo, hi]) = p.log_uniform {
+                        if !(lo > 0.0 && hi >= lo && hi.is_finite()) {
+                            return bad(format!("log_uniform = [{lo}, {hi}] needs 0 < low <= high"));
+                        }
+                    }
+                }
+                mc.samples
+            }
+        };
+        let name = file.name.clone().unwrap_or_else(|| default_name.to_string());
+        let sweep = Sweep { name, file, base, base_path, axes, samples };
+        // the base itself must be a valid scenario
+        sweep.scenario(0).map_err(|e| format!("the base scenario with run 0's values is invalid: {e}"))?;
+        Ok(sweep)
+    }
+
+    /// Number of grid points.
+    pub fn grid_points(&self) -> usize {
+        self.axes.iter().map(|(_, v)| v.len()).product()
+    }
+
+    /// Total number of runs.
+    pub fn total(&self) -> usize {
+        self.grid_points() * self.samples
+    }
+
+    /// Parameter column names: grid axes, then Monte Carlo parameters.
+    pub fn parameter_keys(&self) -> Vec<String> {
+        let mut k: Vec<String> = self.axes.iter().map(|(k, _)| k.clone()).collect();
+        if let Some(mc) = &self.file.monte_carlo {
+            k.extend(mc.parameters.iter().map(|p| p.key.clone()));
+        }
+        k
+    }
+
+    /// The seed of sample j (same for every grid point).
+    pub fn sample_seed(&self, sample: usize) -> u64 {
+        mix(self.file.seed ^ mix(sample as u64 + 1))
+    }
+
+    /// The values of run `index`: (grid index, sample, seed, [(key, value)]).
+    pub fn values(&self, index: usize) -> (usize, usize, u64, Vec<(String, Value)>) {
+        let (g, j) = (index / self.samples, index % self.samples);
+        let mut vals = Vec::new();
+        let mut rest = g;
+        let mut picks = vec![0; self.axes.len()];
+        for (a, (_, v)) in self.axes.iter().enumerate().rev() {
+            picks[a] = rest % v.len();
+            rest /= v.len();
+        }
+        for (a, (k, v)) in self.axes.iter().enumerate() {
+            vals.push((k.clone(), v[picks[a]].clone()));
+        }
+        let seed = self.sample_seed(j);
+        if let Some(mc) = &self.file.monte_carlo {
+            let mut rng = Pcg64Mcg::seed_from_u64(mix(seed ^ 0x5EED));
+            for p in &mc.parameters {
+                let x = if let Some([lo, hi]) = p.uniform {
+                    if lo == hi {
+                        lo
+                    } else {
+                        rng.gen_range(lo..hi)
+                    }
+                } else if let Some([m, s]) = p.normal {
+                    Normal::new(m, s).map(|d| d.sample(&mut rng)).unwrap_or(m)
+                } else {
+                    let [lo, hi] = p.log_uniform.expect("validated");
+                    if lo == hi {
+                        lo
+                    } else {
+                        rng.gen_range(lo.ln()..hi.ln()).exp()
+                    }
+                };
+                vals.push((p.key.clone(), Value::Float(x)));
+            }
+        }
+        (g, j, seed, vals)
+    }
+
+    /// The scenario text of run `index`.
+    pub fn scenario_text(&self, index: usize) -> Result<String, String> {
+        let (_, _, seed, vals) = self.values(index);
+        let mut t = self.base.clone();
+        // noise seeds from the sample (unless the sweep sets them itself)
+        for key in ["sensors.seed", "disturbances.seed"] {
+            if !vals.iter().any(|(k, _)| k == key) && !self.file.set.contains_key(key) {
+                set_path(&mut t, key, Value::Integer((seed >> 1) as i64))?;
+            }
+        }
+        for (k, v) in vals {
+            set_path(&mut t, &k, v).map_err(|e| format!("{k}: {e}"))?;
+        }
+        toml::to_string(&t).map_err(|e| e.to_string())
+    }
+
+    /// The scenario of run `index`.
+    pub fn scenario(&self, index: usize) -> Result<Scenario, String> {
+        let text = self.scenario_text(index)?;
+        Scenario::parse(&text, &format!("run {index}"), &self.name).map_err(|e| e.to_string())
+    }
+
+    /// Run the runs `indices` (e.g. a shard) on `threads` threads (0: all cores), calling
+    /// `progress(done)` as runs finish. Records come back in index order.
+    pub fn run(&self, indices: &[usize], threads: usize, progress: &(dyn Fn(usize) + Sync)) -> Vec<RunRecord> {
+        let done = AtomicUsize::new(0);
+        let work = || {
+            indices
+                .par_iter()
+                .map(|&i| {
+                    let r = self.run_one(i);
+                    progress(done.fetch_add(1, Ordering::Relaxed) + 1);
+                    r
+                })
+                .collect::<Vec<_>>()
+        };
+        match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
+            Ok(pool) => pool.install(work),
+            Err(_) => work(),
+        }
+    }
+
+    /// Run one index.
+    pub fn run_one(&self, index: usize) -> RunRecord {
+        let (g, j, seed, vals) = self.values(index);
+        let params = vals.iter().map(|(_, v)| value_text(v)).collect();
+        let mut rec = RunRecord {
+            index,
+            grid_index: g,
+            sample: j,
+            seed: seed >> 1,
+            params,
+            status: String::new(),
+            pass: false,
+            reason: String::new(),
+            metrics: vec![f64::NAN; METRICS.len()],
+        };
+        let scn = match self.scenario(index) {
+            Ok(s) => s,
+            Err(e) => {
+                rec.status = "invalid".into();
+                rec.reason = e.replace('\n', " ");
+                return rec;
+            }
+        };
+        let crit = self.file.criteria;
+        let mut m = SweepRecorder { after: crit.after, ..SweepRecorder::default() };
+        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run(&scn, &mut m, &mut |_| {})));
+        let report = match outcome {
+            Ok(Ok(r)) => r,
+            Ok(Err(e)) => {
+                rec.status = "error".into();
+                rec.reason = e.to_string();
+                return rec;
+            }
+            Err(_) => {
+                rec.status = "panic".into();
+                rec.reason = "the run panicked (a bug: please report it with this sweep)".into();
+                return rec;
+            }
+        };
+        let mt = &report.metrics;
+        rec.metrics = vec![
+            report.t_end,
+            mt.max_position_error,
+            m.max_position_error_after,
+            m.final_position_error,
+            m.max_abs_theta_after,
+            mt.max_arm_force,
+            mt.max_f_c,
+            mt.time_in_contact,
+            if report.final_in_contact { 1.0 } else { 0.0 },
+            mt.saturation_fraction[0],
+            mt.saturation_fraction[1],
+            mt.saturation_fraction[3],
+        ];
+        let mut fails = Vec::new();
+        match &report.stop {
+            Some(s) => {
+                rec.status = s.kind.as_str().into();
+                let what = match s.kind {
+                    StopKind::Diverged => "diverged",
+                    StopKind::Crashed => "crashed",
+                    StopKind::Limit => "left the envelope",
+                };
+                fails.push(format!("{what} at t = {:.3} s: {}", s.t, s.reason));
+            }
+            None => rec.status = "ok".into(),
+        }
+        let mut bound = |name: &str, value: f64, limit: Option<f64>, upper: bool| {
+            if let Some(l) = limit {
+                let ok = if upper { value <= l } else { value >= l };
+                if !ok {
+                    fails.push(format!("{name} = {value:.4} {} {l}", if upper { ">" } else { "<" }));
+                }
+            }
+        };
+        bound("max_position_error_after", m.max_position_error_after, crit.max_position_error, true);
+        bound("max_abs_theta_after", m.max_abs_theta_after, crit.max_abs_theta, true);
+        bound("max_arm_force", mt.max_arm_force, crit.max_arm_force, true);
+        bound("time_in_contact", mt.time_in_contact, crit.min_time_in_contact, false);
+        if crit.contact_at_end && !report.final_in_contact {
+            fails.push("lost contact with the wall".into());
+        }
+        rec.pass = fails.is_empty();
+        rec.reason = fails.join("; ");
+        rec
+    }
+}
+
+/// Metrics the sweep computes from the rows (after the criteria's start time).
+#[derive(Default)]
+struct SweepRecorder {
+    after: f64,
+    max_position_error_after: f64,
+    max_abs_theta_after: f64,
+    final_position_error: f64,
+}
+
+impl Recorder for SweepRecorder {
+    fn record(&mut self, row: &Row) -> std::io::Result<()> {
+        let e = (row.state[0] - row.reference.x.value).hypot(row.state[1] - row.reference.y.value);
+        self.final_position_error = e;
+        if row.t >= self.after {
+            self.max_position_error_after = self.max_position_error_after.max(e);
+            self.max_abs_theta_after = self.max_abs_theta_after.max(row.state[2].abs());
+        }
+        Ok(())
+    }
+}
+
+/// A value as written in runs.csv.
+pub fn value_text(v: &Value) -> String {
+    match v {
+        Value::String(s) => s.clone(),
+        Value::Float(f) => format!("{f}"),
+        other => other.to_string(),
+    }
+}
+
+/// Set a dotted key (`a.b.c`, with an optional `[i]` on the last part) in a TOML table,
+/// creating tables on the way.
+pub fn set_path(t: &mut Table, key: &str, value: Value) -> Result<(), String> {
+    let parts: Vec<&str> = key.split('.').collect();
+    let (last, tables) = parts.split_last().ok_or("empty key")?;
+    let mut cur = t;
+    for p in tables {
+        let entry = cur.entry(p.to_string()).or_insert_with(|| Value::Table(Table::new()));
+        cur = entry.as_table_mut().ok_or_else(|| format!("`{p}` is not a table"))?;
+    }
+    match last.find('[') {
+        None => {
+            cur.insert(last.to_string(), value);
+        }
+        Some(i) => {
+            let name = &last[..i];
+            let idx: usize =
+                last[i + 1..].trim_end_matches(']').parse().map_err(|_| format!("bad index in `{last}`"))?;
+            let arr =
+                cur.get_mut(name).and_then(Value::as_array_mut).ok_or_else(|| format!("`{name}` is not an array"))?;
+            let slot = arr.get_mut(idx).ok_or_else(|| format!("`{name}` has no element {idx}"))?;
+            *slot = value;
+        }
+    }
+    Ok(())
+}
+
+/// The runs.csv text of records (deterministic: shortest round-trip numbers, index order).
+pub fn runs_csv(sweep_keys: &[String], records: &[RunRecord]) -> String {
+    let mut out = String::new();
+    let mut header = vec!["index".to_string(), "grid_index".into(), "sample".into(), "seed".into()];
+    header.extend(sweep_keys.iter().cloned());
+    header.extend(["status", "pass"].map(String::from));
+    header.extend(METRICS.iter().map(|s| s.to_string()));
+    header.push("reason".into());
+    out.push_str(&header.join(","));
+    out.push('\n');
+    for r in records {
+        let mut f = vec![r.index.to_string(), r.grid_index.to_string(), r.sample.to_string(), r.seed.to_string()];
+        f.extend(r.params.iter().map(|p| csv_field(p)));
+        f.push(r.status.clone());
+        f.push(if r.pass { "1" } else { "0" }.into());
+        f.extend(r.metrics.iter().map(|m| format!("{m}")));
+        f.push(csv_field(&r.reason));
+        out.push_str(&f.join(","));
+        out.push('\n');
+    }
+    out
+}
+
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// Merge the runs.csv texts of shards: same header required; rows sorted by index; duplicates
+/// and gaps (against `total`) are errors.
+pub fn merge_runs_csv(parts: &[String], total: usize) -> Result<String, String> {
+    let mut header: Option<&str> = None;
+    let mut rows: Vec<(usize, &str)> = Vec::new();
+    for (i, p) in parts.iter().enumerate() {
+        let mut lines = p.lines();
+        let h = lines.next().ok_or(format!("shard {i}: empty runs.csv"))?;
+        match header {
+            None => header = Some(h),
+            Some(h0) if h0 != h => return Err(format!("shard {i}: its runs.csv columns differ from shard 0's")),
+            _ => {}
+        }
+        for l in lines.filter(|l| !l.is_empty()) {
+            let idx: usize =
+                l.split(',').next().and_then(|s| s.parse().ok()).ok_or(format!("shard {i}: bad row `{l}`"))?;
+            rows.push((idx, l));
+        }
+    }
+    rows.sort_by_key(|r| r.0);
+    for (k, w) in rows.windows(2).enumerate() {
+        if w[0].0 == w[1].0 {
+            return Err(format!("run {} appears twice (row {k})", w[0].0));
+        }
+    }
+    if rows.len() != total || rows.iter().enumerate().any(|(k, r)| r.0 != k) {
+        let have: std::collections::BTreeSet<usize> = rows.iter().map(|r| r.0).collect();
+        let missing: Vec<usize> = (0..total).filter(|i| !have.contains(i)).take(10).collect();
+        return Err(format!("the shards hold {} of {total} runs; missing e.g. {missing:?}", rows.len()));
+    }
+    let mut out = String::from(header.unwrap_or(""));
+    out.push('\n');
+    for (_, l) in rows {
+        out.push_str(l);
+        out.push('\n');
+    }
+    Ok(out)
+}
+
+/// The run indices of shard `k` of `n` (1-based k): every n-th run, interleaved for balance.
+pub fn shard_indices(total: usize, k: usize, n: usize) -> Vec<usize> {
+    (0..total).filter(|i| i % n == k - 1).collect()
+}
+
+/// Split one CSV line (fields may be quoted with `"`, quotes doubled inside).
+fn split_csv(line: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut cur = String::new();
+    let mut quoted = false;
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                cur.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => out.push(std::mem::take(&mut cur)),
+            _ => cur.push(c),
+        }
+    }
+    out.push(cur);
+    out
+}
+
+/// Parse runs.csv text back into (parameter keys, records).
+pub fn parse_runs_csv(text: &str) -> Result<(Vec<String>, Vec<RunRecord>), String> {
+    let mut lines = text.lines();
+    let header = split_csv(lines.next().ok_or("empty runs.csv")?);
+    let fixed = 4 + 2 + METRICS.len() + 1;
+    if header.len() < fixed || header[..4] != ["index", "grid_index", "sample", "seed"] {
+        return Err("runs.csv does not have the sweep's columns".into());
+    }
+    let np = header.len() - fixed;
+    let keys = header[4..4 + np].to_vec();
+    let mut recs = Vec::new();
+    for (n, l) in lines.enumerate().filter(|(_, l)| !l.is_empty()) {
+        let f = split_csv(l);
+        if f.len() != header.len() {
+            return Err(format!("runs.csv row {}: {} fields, expected {}", n + 1, f.len(), header.len()));
+        }
+        let num =
+            |i: usize| f[i].parse::<usize>().map_err(|_| format!("runs.csv row {}: bad number `{}`", n + 1, f[i]));
+        recs.push(RunRecord {
+            index: num(0)?,
+            grid_index: num(1)?,
+            sample: num(2)?,
+            seed: f[3].parse().map_err(|_| format!("runs.csv row {}: bad seed", n + 1))?,
+            params: f[4..4 + np].to_vec(),
+            status: f[4 + np].clone(),
+            pass: f[5 + np] == "1",
+            metrics: f[6 + np..6 + np + METRICS.len()].iter().map(|v| v.parse().unwrap_or(f64::NAN)).collect(),
+            reason: f[header.len() - 1].clone(),
+        });
+    }
+    Ok((keys, recs))
+}
+
+/// Success statistics of a set of records.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Tally {
+    /// Runs.
+    pub runs: usize,
+    /// Passed.
+    pub passed: usize,
+}
+
+impl Tally {
+    /// passed / runs (NaN for no runs).
+    pub fn rate(&self) -> f64 {
+        if self.runs == 0 {
+            f64::NAN
+        } else {
+            self.passed as f64 / self.runs as f64
+        }
+    }
+    fn add(&mut self, pass: bool) {
+        self.runs += 1;
+        self.passed += pass as usize;
+    }
+}
+
+/// Success per value of one parameter column: `(key, [(value, tally)])`.
+pub type ValueTallies = (String, Vec<(String, Tally)>);
+
+/// Success per grid point (index = grid_index), and per value of each parameter column that has
+/// few distinct values (the grid axes): `(key, [(value, tally)])`.
+pub fn tallies(keys: &[String], records: &[RunRecord], grid_points: usize) -> (Vec<Tally>, Vec<ValueTallies>) {
+    let mut per_point = vec![Tally::default(); grid_points];
+    for r in records {
+        if let Some(t) = per_point.get_mut(r.grid_index) {
+            t.add(r.pass);
+        }
+    }
+    let mut per_axis = Vec::new();
+    for (c, k) in keys.iter().enumerate() {
+        let mut vals: Vec<(String, Tally)> = Vec::new();
+        for r in records {
+            match vals.iter_mut().find(|(v, _)| *v == r.params[c]) {
+                Some((_, t)) => t.add(r.pass),
+                None => {
+                    let mut t = Tally::default();
+                    t.add(r.pass);
+                    vals.push((r.params[c].clone(), t));
+                }
+            }
+            if vals.len() > 64 {
+                break;
+            }
+        }
+        if vals.len() <= 64 {
+            per_axis.push((k.clone(), vals));
+        }
+    }
+    (per_point, per_axis)
+}
