@@ -153,7 +153,9 @@ pub struct ControlOutput {
     pub v_c: [f64; 2],
     /// Assumption (15) violated at this sample: |v_c| = 0 or |T_c - f_m| = 0.
     pub assumption_15_violated: bool,
-    /// |v_c|^2 < f_e^2 at this sample (eq. 16's square root clipped at zero).
+    /// |v_c|^2 < f_e^2 at this sample, so eq. (16)'s square root was clipped at zero: `s = 0`,
+    /// `T_c = f_m`, `theta_c = arg(v_c) - sign(f_e) pi/2`; the force achieved then points along
+    /// v_c but has magnitude |f_e| > |v_c|. Paper law only (the baseline takes no such root).
     pub vc_below_fe: bool,
 }
 
@@ -206,7 +208,8 @@ impl Controller {
             theta_c,
             v_c: [v_c.x, v_c.y],
             assumption_15_violated: vc2 <= 0.0 || s <= 0.0,
-            vc_below_fe: vc2 < f_e * f_e,
+            // Only the paper's law takes this root; the baseline's T = |v_c| never clips.
+            vc_below_fe: self.kind == ControllerKind::Paper && vc2 < f_e * f_e,
         }
     }
 

@@ -15,6 +15,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod conditions;
 pub mod contact;
 pub mod control;
 pub mod full_model;

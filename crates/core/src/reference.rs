@@ -74,6 +74,37 @@ impl Signal<'_> {
                 .fold(0.0, f64::max),
         }
     }
+
+    /// The largest |third derivative| over all time (the jerk bound of Prop. 3, eq. 23's
+    /// `|d_e^(3)*|_inf`). Exact for constants, sines (`|a| w^3`) and knot lists: the quintic's
+    /// `p'''(s) = 60 - 360 s + 360 s^2` peaks in magnitude at the knots (`|p'''| = 60`, a jump
+    /// from zero: the jerk is bounded but not continuous there).
+    pub fn max_abs_d3(&self) -> f64 {
+        match *self {
+            Signal::Constant(_) => 0.0,
+            Signal::Sine(s) => {
+                let w = TAU * s.frequency;
+                libm::fabs(s.amplitude) * w * w * w
+            }
+            Signal::Knots(k) => k
+                .windows(2)
+                .map(|w| {
+                    let dt = w[1][0] - w[0][0];
+                    60.0 * libm::fabs(w[1][1] - w[0][1]) / (dt * dt * dt)
+                })
+                .fold(0.0, f64::max),
+        }
+    }
+
+    /// Whether the signal never changes (a constant, a zero-amplitude or zero-frequency sine, or
+    /// a knot list whose values are all equal).
+    pub fn is_constant(&self) -> bool {
+        match *self {
+            Signal::Constant(_) => true,
+            Signal::Sine(s) => s.amplitude == 0.0 || s.frequency == 0.0,
+            Signal::Knots(k) => k.windows(2).all(|w| w[0][1] == w[1][1]),
+        }
+    }
 }
 
 fn knots_sample(k: &[Knot], t: f64) -> Sample {
@@ -130,6 +161,14 @@ impl Reference<'_> {
     pub fn sample(&self, t: f64) -> ReferenceSample {
         ReferenceSample { x: self.x.sample(t), y: self.y.sample(t), d_m: self.d_m.sample(t), d_e: self.d_e.sample(t) }
     }
+
+    /// An upper bound on `|[dd_e*, dd_m*]|_inf` (Prop. 1, eq. 23) [m/s^2]: the hypot of the two
+    /// joints' peak accelerations. It is exact when at most one joint reference moves (or both
+    /// peak at the same instant); otherwise the true sup of the vector norm may be smaller, so
+    /// conditions using it are conservative.
+    pub fn arm_accel_bound(&self) -> f64 {
+        libm::hypot(self.d_e.max_abs_d2(), self.d_m.max_abs_d2())
+    }
 }
 
 #[cfg(test)]
@@ -177,5 +216,32 @@ mod tests {
         assert_relative_eq!(sig.sample(0.0).value, 0.1 + 0.05 * 0.3f64.sin(), epsilon = 1e-15);
         check_derivatives(&sig, &[0.0, 0.7, 3.1]);
         assert_relative_eq!(sig.max_abs_d2(), 0.05 * (TAU * 0.2).powi(2), epsilon = 1e-15);
+        assert_relative_eq!(sig.max_abs_d3(), 0.05 * (TAU * 0.2).powi(3), epsilon = 1e-15);
+        let peak = (0..20000).map(|i| sig.sample(i as f64 * 1e-3).d3.abs()).fold(0.0, f64::max);
+        assert_relative_eq!(peak, sig.max_abs_d3(), max_relative = 1e-6);
+        assert!(!sig.is_constant());
+        assert!(Signal::Sine(Sine { offset: 0.1, amplitude: 0.05, frequency: 0.0, phase: 0.3 }).is_constant());
+    }
+
+    #[test]
+    fn jerk_bound_of_a_knot_list_is_its_peak_over_every_segment() {
+        // two segments: the second, faster one sets both bounds
+        let k = [[0.0, 0.0], [10.0, 1.0], [12.0, 0.5]];
+        let sig = Signal::Knots(&k);
+        let peak =
+            |d: fn(Sample) -> f64| (0..1_200_000).map(|i| d(sig.sample(i as f64 * 1e-5)).abs()).fold(0.0, f64::max);
+        assert_relative_eq!(sig.max_abs_d3(), 60.0 * 0.5 / 8.0, epsilon = 1e-15);
+        assert_relative_eq!(peak(|s| s.d3), sig.max_abs_d3(), max_relative = 1e-3);
+        assert_relative_eq!(peak(|s| s.d2), sig.max_abs_d2(), max_relative = 1e-6);
+        assert!(!sig.is_constant());
+        assert!(Signal::Knots(&[[0.0, 0.2], [5.0, 0.2]]).is_constant());
+        assert!(Signal::Constant(3.0).is_constant());
+        let refs =
+            Reference { x: Signal::Constant(0.0), y: Signal::Constant(1.0), d_m: sig, d_e: Signal::Knots(&k[..2]) };
+        assert_relative_eq!(
+            refs.arm_accel_bound(),
+            sig.max_abs_d2().hypot(10.0 / 3f64.sqrt() / 100.0),
+            epsilon = 1e-15
+        );
     }
 }
