@@ -122,6 +122,7 @@ fn cmd_run(path: &Path, out: &Path, quiet: bool) -> ExitCode {
                     m.time_in_contact,
                     out.display()
                 );
+                eprintln!("{}", output::monitor_line(&scn, m));
             }
             ExitCode::SUCCESS
         }

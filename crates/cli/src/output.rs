@@ -1,7 +1,8 @@
 //! File output at the edge: `trajectory.csv` (streamed) and `summary.json`, written under
 //! temporary names and renamed into place only when complete.
 
-use aeroarm_sim::runner::{Recorder, Row, RunReport};
+use aeroarm_core::control::ControllerKind;
+use aeroarm_sim::runner::{Metrics, Recorder, Row, RunReport};
 use aeroarm_sim::scenario::Scenario;
 use serde_json::json;
 use std::fs::File;
@@ -147,14 +148,61 @@ fn state_json(s: &aeroarm_core::State) -> serde_json::Value {
     serde_json::Value::Object(map)
 }
 
+/// How eq. (16) treats `|v_c| < |f_e|` (written into summary.json next to the counts).
+pub const VC_BELOW_FE_HANDLING: &str = "root clipped at zero: s = sqrt(max(|v_c|^2 - f_e^2, 0)) = 0, T_c = f_m, \
+theta_c = arg(v_c) - sign(f_e) pi/2; the force R(theta_c)[-f_e, T_c - f_m] then points along v_c with magnitude \
+|f_e|, too large by |f_e| - |v_c| (max in vc_below_fe_max_excess)";
+
+/// One compact line about the runtime monitors, for stderr: assumption (15), eq. (16)'s root,
+/// actuator saturation and Prop. 1's bound.
+pub fn monitor_line(scn: &Scenario, m: &Metrics) -> String {
+    let t = |x: Option<f64>| x.map_or_else(String::new, |t| format!(" from t = {t:.3} s"));
+    let mut parts = Vec::new();
+    if m.assumption_15_violations == 0 {
+        parts.push("(15) held".to_string());
+    } else {
+        parts.push(format!("(15) violated at {} samples{}", m.assumption_15_violations, t(m.assumption_15_first_t)));
+    }
+    if m.vc_below_fe_samples > 0 {
+        parts.push(format!(
+            "|v_c| < |f_e| at {} samples{} (root clipped at 0, force too large by up to {:.3} N)",
+            m.vc_below_fe_samples,
+            t(m.vc_below_fe_first_t),
+            m.vc_below_fe_max_excess
+        ));
+    }
+    let names = ["T", "F", "f_m", "f_e"];
+    let sat: Vec<String> = (0..4)
+        .filter(|&i| m.saturation_first_t[i].is_some())
+        .map(|i| format!("{} {:.3} s{}", names[i], m.saturation_seconds[i], t(m.saturation_first_t[i])))
+        .collect();
+    parts.push(if sat.is_empty() {
+        "no actuator saturated".to_string()
+    } else {
+        format!("saturated: {}", sat.join(", "))
+    });
+    if !matches!(scn.controller.kind, ControllerKind::OpenLoop(_)) {
+        parts.push(format!(
+            "max |[f_e, f_m]| {:.3} N (commanded {:.3} N) {} Prop. 1 bound {:.3} N ({:.2}x)",
+            m.max_arm_force,
+            m.max_arm_force_commanded,
+            if m.prop1_bound_held() { "within" } else { "BEYOND" },
+            m.prop1_force_bound,
+            m.prop1_ratio_commanded()
+        ));
+    }
+    format!("monitors: {}", parts.join("; "))
+}
+
 /// The summary of a completed run.
 pub fn summary(scn: &Scenario, rep: &RunReport, wall_time: f64) -> serde_json::Value {
     let m = &rep.metrics;
     let steps = scn.sim.steps;
     let sim_rate = if wall_time > 0.0 { steps as f64 / wall_time } else { f64::INFINITY };
-    let arm = &scn.controller.arm;
-    let max_ref_acc = scn.reference.d_e.signal().max_abs_d2().hypot(scn.reference.d_m.signal().max_abs_d2());
-    json!({
+    let sat4 = |v: [f64; 4]| json!({ "T": v[0], "F": v[1], "f_m": v[2], "f_e": v[3] });
+    let first4 = |v: [Option<f64>; 4]| json!({ "T": v[0], "F": v[1], "f_m": v[2], "f_e": v[3] });
+    let closed_loop = !matches!(scn.controller.kind, ControllerKind::OpenLoop(_));
+    let mut summary = json!({
         "status": "ok",
         "scenario": scn.name,
         "model": scn.file.plant.model.as_str(),
@@ -178,7 +226,6 @@ pub fn summary(scn: &Scenario, rep: &RunReport, wall_time: f64) -> serde_json::V
         "max_abs_f_m": m.max_abs_f_m,
         "max_arm_force": m.max_arm_force,
         "max_arm_force_commanded": m.max_arm_force_commanded,
-        "prop1_force_bound": arm.force_bound(max_ref_acc),
         "max_f_c": m.max_f_c,
         "time_in_contact": m.time_in_contact,
         "contact_onsets": m.contact_onsets,
@@ -193,5 +240,22 @@ pub fn summary(scn: &Scenario, rep: &RunReport, wall_time: f64) -> serde_json::V
         "vc_below_fe_samples": m.vc_below_fe_samples,
         "final_state": state_json(&rep.final_state),
         "final_in_contact": rep.final_in_contact,
-    })
+    });
+    // Runtime monitors (a second literal: one would exceed the json! macro's recursion limit).
+    let monitors = json!({
+        "prop1_force_bound": m.prop1_force_bound,
+        "prop1_ratio": m.prop1_ratio(),
+        "prop1_ratio_commanded": m.prop1_ratio_commanded(),
+        "prop1_bound_held": if closed_loop { json!(m.prop1_bound_held()) } else { serde_json::Value::Null },
+        "saturation_seconds": sat4(m.saturation_seconds),
+        "saturation_first_t": first4(m.saturation_first_t),
+        "assumption_15_first_t": m.assumption_15_first_t,
+        "vc_below_fe_first_t": m.vc_below_fe_first_t,
+        "vc_below_fe_max_excess": m.vc_below_fe_max_excess,
+        "vc_below_fe_handling": VC_BELOW_FE_HANDLING,
+    });
+    if let (Some(all), serde_json::Value::Object(more)) = (summary.as_object_mut(), monitors) {
+        all.extend(more);
+    }
+    summary
 }

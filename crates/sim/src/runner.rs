@@ -108,10 +108,41 @@ pub struct Metrics {
     pub contact_onsets: u64,
     /// Fraction of time each input [T, F, f_m, f_e] was clamped.
     pub saturation_fraction: [f64; 4],
-    /// Control samples where assumption (15) failed.
+    /// Time each input [T, F, f_m, f_e] was clamped [s]: the hold time of every control sample
+    /// whose command was outside its range (the last sample, at t = duration, holds for 0 s).
+    pub saturation_seconds: [f64; 4],
+    /// First control sample at which each input [T, F, f_m, f_e] was clamped [s].
+    pub saturation_first_t: [Option<f64>; 4],
+    /// Control samples where assumption (15) failed (`|v_c| = 0` or `|T_c - f_m| = 0`).
     pub assumption_15_violations: u64,
-    /// Control samples where |v_c|^2 < f_e^2 (eq. 16's root clipped).
+    /// First such sample [s].
+    pub assumption_15_first_t: Option<f64>,
+    /// Control samples where |v_c|^2 < f_e^2 (eq. 16's root clipped at zero; paper law only).
     pub vc_below_fe_samples: u64,
+    /// First such sample [s].
+    pub vc_below_fe_first_t: Option<f64>,
+    /// Largest `|f_e| - |v_c|` over those samples [N]: with the root clipped the achieved force
+    /// `R(theta_c)[-f_e, T_c - f_m]` points along v_c with magnitude |f_e|, this much too large.
+    pub vc_below_fe_max_excess: f64,
+    /// Prop. 1's bound `m g + m |[dd_e*, dd_m*]|_inf + sqrt2 lambda_2^m` for this scenario's
+    /// gains and references (the acceleration term through the hypot upper bound) [N].
+    pub prop1_force_bound: f64,
+}
+
+impl Metrics {
+    /// `max |[f_e, f_m]|` applied over Prop. 1's bound (<= 1 when the bound held).
+    pub fn prop1_ratio(&self) -> f64 {
+        self.max_arm_force / self.prop1_force_bound
+    }
+    /// `max |[f_e, f_m]|` commanded by eq. (7), before clamping, over Prop. 1's bound.
+    pub fn prop1_ratio_commanded(&self) -> f64 {
+        self.max_arm_force_commanded / self.prop1_force_bound
+    }
+    /// Whether the arm forces eq. (7) commanded stayed within Prop. 1's bound (the applied ones,
+    /// clamped componentwise, are never larger). Rounding slack: 1e-12 relative.
+    pub fn prop1_bound_held(&self) -> bool {
+        self.max_arm_force_commanded <= self.prop1_force_bound * (1.0 + 1e-12)
+    }
 }
 
 /// Result of a completed run.
@@ -174,10 +205,10 @@ fn run_with<I: Integrator>(
     let mut x = scn.initial;
     let mut in_contact = plant.contact_mode(&x);
     let mut control = ControlOutput::default();
-    let mut m = Metrics::default();
+    let mut m = Metrics { prop1_force_bound: ctl.arm.force_bound(reference.arm_accel_bound()), ..Metrics::default() };
     let mut stats = Stats::default();
     let (mut samples, mut rows) = (0u64, 0u64);
-    let mut sat_count = [0u64; 4];
+    let mut sat = SaturationCounts::default();
     let mut contact_since = if in_contact { Some(0.0) } else { None };
     let progress_every = (sim.steps / 100).max(1);
     let mut next_progress = progress_every;
@@ -190,7 +221,9 @@ fn run_with<I: Integrator>(
             let r = reference.sample(t_k);
             control = ctl.update(&mut mem, &x, &r);
             samples += 1;
-            accumulate(&mut m, &mut sat_count, &x, &r, &control);
+            // grid steps this sample is held for (0 for a last sample at t = duration)
+            let hold = ((k + 1) * sim.steps_per_control).min(sim.steps) - n;
+            accumulate(&mut m, &mut sat, t_k, hold, &x, &r, &control);
         }
         let output_now = n.is_multiple_of(sim.steps_per_output);
         if output_now || n == sim.steps {
@@ -234,21 +267,31 @@ fn run_with<I: Integrator>(
     if let Some(t0) = contact_since {
         m.time_in_contact += scn.duration - t0;
     }
-    for (i, c) in sat_count.iter().enumerate() {
-        m.saturation_fraction[i] = *c as f64 / samples.max(1) as f64;
+    for i in 0..4 {
+        m.saturation_fraction[i] = sat.samples[i] as f64 / samples.max(1) as f64;
+        m.saturation_seconds[i] = sat.steps[i] as f64 * h;
     }
     progress(1.0);
-    Ok(RunReport {
-        samples,
-        rows,
-        stats,
-        metrics: m,
-        final_state: x,
-        final_in_contact: in_contact,
-    })
+    Ok(RunReport { samples, rows, stats, metrics: m, final_state: x, final_in_contact: in_contact })
 }
 
-fn accumulate(m: &mut Metrics, sat: &mut [u64; 4], x: &State, r: &ReferenceSample, c: &ControlOutput) {
+/// Saturation counters per input [T, F, f_m, f_e]: samples clamped and grid steps held clamped.
+#[derive(Default)]
+struct SaturationCounts {
+    samples: [u64; 4],
+    steps: [u64; 4],
+}
+
+/// Per-sample monitors: a few comparisons, no allocation.
+fn accumulate(
+    m: &mut Metrics,
+    sat: &mut SaturationCounts,
+    t: f64,
+    hold_steps: u64,
+    x: &State,
+    r: &ReferenceSample,
+    c: &ControlOutput,
+) {
     let ex = x[idx::X] - r.x.value;
     let ey = x[idx::Y] - r.y.value;
     m.max_position_error = m.max_position_error.max(ex.hypot(ey));
@@ -258,8 +301,20 @@ fn accumulate(m: &mut Metrics, sat: &mut [u64; 4], x: &State, r: &ReferenceSampl
     m.max_arm_force = m.max_arm_force.max(c.input.f_e.hypot(c.input.f_m));
     m.max_arm_force_commanded = m.max_arm_force_commanded.max(c.commanded.f_e.hypot(c.commanded.f_m));
     for (i, s) in c.saturated.iter().enumerate() {
-        sat[i] += *s as u64;
+        if *s {
+            sat.samples[i] += 1;
+            sat.steps[i] += hold_steps;
+            m.saturation_first_t[i].get_or_insert(t);
+        }
     }
-    m.assumption_15_violations += c.assumption_15_violated as u64;
-    m.vc_below_fe_samples += c.vc_below_fe as u64;
+    if c.assumption_15_violated {
+        m.assumption_15_violations += 1;
+        m.assumption_15_first_t.get_or_insert(t);
+    }
+    if c.vc_below_fe {
+        m.vc_below_fe_samples += 1;
+        m.vc_below_fe_first_t.get_or_insert(t);
+        let excess = c.input.f_e.abs() - c.v_c[0].hypot(c.v_c[1]);
+        m.vc_below_fe_max_excess = m.vc_below_fe_max_excess.max(excess);
+    }
 }

@@ -112,6 +112,10 @@ fn docking_pushes_on_the_wall_with_bounded_arm_forces() {
     let r = s.reference.reference();
     let bound = s.controller.arm.force_bound(r.d_e.max_abs_d2().hypot(r.d_m.max_abs_d2()));
     assert!(m.max_arm_force_commanded <= bound);
+    // the runtime monitor agrees: Prop. 1's bound held, whatever f_c was
+    assert_eq!(m.prop1_force_bound, bound);
+    assert!(m.prop1_bound_held() && m.prop1_ratio_commanded() < 1.0 && m.prop1_ratio() <= m.prop1_ratio_commanded());
+    assert_eq!(m.assumption_15_violations, 0);
     // the wall never pulls
     assert!(rec.rows.iter().all(|row| row.contact.force >= 0.0));
     // the UAV is still flying near its set point at the end
