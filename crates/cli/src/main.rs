@@ -1,5 +1,6 @@
 //! `aeroarm`: simulate aerial-manipulator scenarios.
 
+mod check;
 mod output;
 
 use aeroarm_sim::runner;
@@ -29,6 +30,17 @@ enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// Check the paper's design conditions (10), (23), Props. 1-2 and (15) for a scenario's gains.
+    ///
+    /// Exit status: 0 when every condition holds, 1 when some fails (they are sufficient, not
+    /// necessary, conditions), 2 on bad input.
+    Check {
+        /// Scenario file.
+        scenario: PathBuf,
+        /// Print machine-readable JSON on stdout instead of the table.
+        #[arg(long)]
+        json: bool,
+    },
     /// Parse and validate a scenario without running it.
     Validate {
         /// Scenario file.
@@ -36,7 +48,9 @@ enum Command {
     },
 }
 
-/// Exit codes: 0 ok, 2 bad input (scenario or arguments), 3 the simulation failed, 4 I/O.
+/// Exit codes: 0 ok, 1 (`check` only) some design condition fails, 2 bad input (scenario or
+/// arguments), 3 the simulation failed, 4 I/O.
+const EXIT_CONDITION_FAILS: u8 = 1;
 const EXIT_INPUT: u8 = 2;
 const EXIT_SIM: u8 = 3;
 const EXIT_IO: u8 = 4;
@@ -45,6 +59,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Run { scenario, out, quiet } => cmd_run(&scenario, &out, quiet),
+        Command::Check { scenario, json } => cmd_check(&scenario, json),
         Command::Validate { scenario } => match Scenario::load(&scenario) {
             Ok(s) => {
                 println!("{}: ok ({} s, {} steps)", scenario.display(), s.duration, s.sim.steps);
@@ -55,6 +70,33 @@ fn main() -> ExitCode {
                 ExitCode::from(EXIT_INPUT)
             }
         },
+    }
+}
+
+fn cmd_check(path: &Path, json: bool) -> ExitCode {
+    let scn = match Scenario::load(path) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(EXIT_INPUT);
+        }
+    };
+    let check = check::Check::of(&scn, &path.display().to_string());
+    if json {
+        match serde_json::to_string_pretty(&check.json()) {
+            Ok(s) => println!("{s}"),
+            Err(e) => {
+                eprintln!("error: cannot format the report as JSON: {e}");
+                return ExitCode::from(EXIT_IO);
+            }
+        }
+    } else {
+        print!("{}", check.text());
+    }
+    if check.all_hold() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(EXIT_CONDITION_FAILS)
     }
 }
 

@@ -4,6 +4,7 @@
 //! Parsing (serde) and validation are separate: [`ScenarioFile`] mirrors the file one to one;
 //! [`Scenario::from_file`] checks it and builds the core's runtime types.
 
+use aeroarm_core::conditions::{DesignInputs, ReferenceBounds, StarGains};
 use aeroarm_core::contact::{ContactLaw, Wall};
 use aeroarm_core::control::{ArmLaw, AttitudeLaw, Controller, ControllerKind, PositionLaw};
 use aeroarm_core::math::NestedSaturation;
@@ -488,6 +489,23 @@ pub struct Scenario {
 }
 
 impl Scenario {
+    /// What the paper's design conditions depend on (`aeroarm check`): the masses M, m, the star
+    /// gains, eps, eps_m, the actuator ranges and the peak derivatives of the references.
+    pub fn design_inputs(&self) -> DesignInputs {
+        let p = &self.plant.params;
+        let k = &self.file.controller;
+        DesignInputs {
+            uav_mass: p.uav_mass,
+            effector_mass: p.effector_mass,
+            gravity: p.gravity,
+            gains: StarGains { k1: k.k1, k2: k.k2, lambda1: k.lambda1, lambda2: k.lambda2 },
+            epsilon: k.epsilon,
+            epsilon_m: k.epsilon_m,
+            limits: self.controller.limits,
+            references: ReferenceBounds::of(&self.reference.reference()),
+        }
+    }
+
     /// Read, parse and validate a scenario file.
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
         let text = std::fs::read_to_string(path)

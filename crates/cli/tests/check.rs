@@ -1,0 +1,182 @@
+//! `aeroarm check` end to end (exit status, table, JSON) and the runtime monitors that every
+//! `aeroarm run` writes into summary.json.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn aeroarm(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_aeroarm")).args(args).output().expect("run aeroarm")
+}
+
+fn shipped(name: &str) -> String {
+    let p: PathBuf = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios").join(name);
+    p.display().to_string()
+}
+
+fn json_of(o: &Output) -> serde_json::Value {
+    serde_json::from_slice(&o.stdout)
+        .unwrap_or_else(|e| panic!("not JSON ({e}): {}", String::from_utf8_lossy(&o.stdout)))
+}
+
+fn close(a: &serde_json::Value, b: f64, tol: f64) -> bool {
+    a.as_f64().is_some_and(|a| (a - b).abs() <= tol)
+}
+
+const SQRT2: f64 = std::f64::consts::SQRT_2;
+
+#[test]
+fn table_ii_satisfies_10_and_cannot_satisfy_23() {
+    let path = shipped("table2_printed.toml");
+    let o = aeroarm(&["check", &path]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(1), "{text}");
+    assert!(text.contains("(10) hold (margins 1.25x, 1.875x, 1.042x)"), "{text}");
+    assert!(
+        text.contains("(23) infeasible: sqrt2 lambda2*(eps+eps_m) = 31.82 N exceeds (M-m)g - m|d''*| = 16.68 N"),
+        "{text}"
+    );
+    assert!(text.contains("sufficient conditions, not necessary"), "{text}");
+
+    let o = aeroarm(&["check", &path, "--json"]);
+    assert_eq!(o.status.code(), Some(1));
+    let j = json_of(&o);
+    assert_eq!(j["all_hold"], false);
+    assert_eq!(j["eq10"]["holds"], true);
+    let ratios = j["eq10"]["margin_ratios"].as_array().unwrap();
+    assert!(close(&ratios[0], 1.25, 1e-12) && close(&ratios[1], 1.875, 1e-12) && close(&ratios[2], 25.0 / 24.0, 1e-12));
+    let e = &j["eq23"];
+    assert_eq!(e["feasible"], false);
+    assert!(e["v_lower_interval"].is_null());
+    // NOTES.md: together they need sqrt2 lambda2* (eps + eps_m) <= (M - m) g - m|dd*|: 31.8 N against 16.7 N
+    assert!(close(&e["position_term"], SQRT2 * 15.0, 1e-9));
+    assert!(close(&e["arm_term"], SQRT2 * 7.5, 1e-9));
+    assert!(close(&e["budget"], 1.7 * 9.81, 1e-9));
+    assert!(close(&e["excess"], SQRT2 * 22.5 - 1.7 * 9.81, 1e-9));
+    assert!(close(&e["max_epsilon_sum"], 0.0786, 5e-5));
+    assert!(e["max_epsilon_m"].is_null(), "eps = 0.1 leaves no room for any eps_m");
+    let failed: Vec<&str> = j["failed"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
+    assert!(failed.contains(&"eq23_together") && failed.contains(&"eq23_position"), "{failed:?}");
+    assert!(!failed.iter().any(|f| f.starts_with("eq10")), "{failed:?}");
+    // every condition line has its numbers and verdict
+    for c in j["conditions"].as_array().unwrap() {
+        let holds = c["holds"].as_bool().unwrap();
+        let (v, l) = (c["value"].as_f64().unwrap(), c["limit"].as_f64().unwrap());
+        let expected = if c["relation"] == "<" { v < l } else { v <= l };
+        assert_eq!(holds, expected, "{c}");
+        assert!(close(&c["margin_difference"], l - v, 1e-12), "{c}");
+    }
+}
+
+#[test]
+fn the_feasible_scenario_passes_with_its_v_lower_interval() {
+    let path = shipped("table2_feasible.toml");
+    let o = aeroarm(&["check", &path]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{text}");
+    assert!(text.contains("(23) feasible: v_lower in ["), "{text}");
+    assert!(!text.contains("FAIL"), "{text}");
+
+    let j = json_of(&aeroarm(&["check", &path, "--json"]));
+    assert_eq!(j["all_hold"], true);
+    assert_eq!(j["eq23"]["feasible"], true);
+    // d_e* = 0.05 -> 0.15 m over 10 s: peak |dd_e*| = 10/sqrt(3) * 0.1/100, peak |d_e*'''| = 60 * 0.1/1000
+    let acc = 10.0 / 3f64.sqrt() * 0.1 / 100.0;
+    assert!(close(&j["references"]["max_abs_dd_e"], acc, 1e-15));
+    assert!(close(&j["references"]["max_abs_ddd_e"], 0.006, 1e-15));
+    let iv = j["eq23"]["v_lower_interval"].as_array().unwrap();
+    assert!(close(&iv[0], 0.1 * 9.81 + 0.1 * acc + SQRT2 * 150.0 * 0.025, 1e-9), "{iv:?}");
+    assert!(close(&iv[1], 1.8 * 9.81 - SQRT2 * 150.0 * 0.04, 1e-9), "{iv:?}");
+    let open = j["eq23"]["open_interval"].as_array().unwrap();
+    assert!(open[0].as_f64() < iv[0].as_f64() && iv[1].as_f64() < open[1].as_f64());
+    assert_eq!(j["prop1"]["bounded_by"], "nested saturation");
+    assert_eq!(j["eq15"]["vc_above_fe_guaranteed"], true);
+}
+
+#[test]
+fn the_table_is_aligned_in_columns() {
+    let o = aeroarm(&["check", &shipped("docking.toml")]);
+    let text = String::from_utf8_lossy(&o.stdout).to_string();
+    let rows: Vec<&str> = text.lines().filter(|l| l.ends_with(" OK") || l.ends_with(" FAIL")).collect();
+    assert_eq!(rows.len(), 12, "{text}");
+    let header = text.lines().find(|l| l.contains("condition") && l.contains("equation")).unwrap();
+    // numbers are right-aligned: every row's "value" column ends where the header's does
+    let value_end = header.find("value").unwrap() + "value".len();
+    let ratio_end = header.find("ratio").unwrap() + "ratio".len();
+    for r in &rows {
+        let before = &r[..value_end];
+        assert!(before.ends_with(|c: char| c.is_ascii_digit() || c == 'N'), "misaligned value column: {r:?}");
+        assert_eq!(r.as_bytes()[value_end], b' ', "{r:?}");
+        assert!(r[..ratio_end].ends_with('x') || r[..ratio_end].ends_with('-'), "misaligned ratio column: {r:?}");
+    }
+    // docking's x* moves: Prop. 3 is about set points, which the report notes
+    assert!(text.contains("note: x*, y* are not constant"), "{text}");
+}
+
+#[test]
+fn check_rejects_bad_input_like_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path().join("bad.toml");
+    std::fs::write(&p, "duration = 1.0\n[controller]\nepsilon = -0.1\n").unwrap();
+    let o = aeroarm(&["check", p.to_str().unwrap(), "--json"]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("controller.epsilon") && err.contains("> 0"), "{err}");
+    assert!(o.stdout.is_empty(), "no half report on stdout");
+    let o = aeroarm(&["check", "/nonexistent/x.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+/// A huge, fast arm-force demand (d_e* a 0.2 m sine at 5 Hz: m |dd_e*| = 19.7 N > M g) with wide
+/// f_e limits: |v_c| < |f_e| at many samples. summary.json must count exactly the samples where
+/// trajectory.csv (one row per control sample) shows |v_c|^2 < f_e^2.
+#[test]
+fn monitors_record_vc_below_fe_and_saturation_exactly() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path().join("demand.toml");
+    std::fs::write(
+        &p,
+        "duration = 1.0\n[plant]\nmodel = \"reduced\"\n[actuators]\nf_e = [-50.0, 50.0]\n\
+         [reference]\nd_e = { offset = 0.05, amplitude = 0.2, frequency = 5.0 }\n[sim]\noutput_rate = 1000.0\n",
+    )
+    .unwrap();
+    let out = tmp.path().join("out");
+    let o = aeroarm(&["run", p.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("monitors: (15) violated at") && err.contains("|v_c| < |f_e| at"), "{err}");
+
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    assert_eq!(rows.len() as u64, s["control_samples"].as_u64().unwrap(), "one row per control sample");
+    let clipped: Vec<&Vec<f64>> =
+        rows.iter().filter(|r| r[col("v_c_x")].powi(2) + r[col("v_c_y")].powi(2) < r[col("f_e")].powi(2)).collect();
+    assert!(clipped.len() > 10, "the scenario should force |v_c| < |f_e|: {}", clipped.len());
+    assert_eq!(s["vc_below_fe_samples"].as_u64().unwrap(), clipped.len() as u64);
+    assert!(close(&s["vc_below_fe_first_t"], clipped[0][col("t")], 1e-12), "{}", s["vc_below_fe_first_t"]);
+    let excess =
+        clipped.iter().map(|r| r[col("f_e")].abs() - r[col("v_c_x")].hypot(r[col("v_c_y")])).fold(0.0, f64::max);
+    assert!(close(&s["vc_below_fe_max_excess"], excess, 1e-9));
+    // where the root is clipped, T_c = f_m (commanded thrust equals the applied f_m)
+    for r in &clipped {
+        assert!((r[col("T_cmd")] - r[col("f_m")]).abs() < 1e-12, "{r:?}");
+    }
+    assert!(s["assumption_15_violations"].as_u64() >= s["vc_below_fe_samples"].as_u64());
+    assert!(s["vc_below_fe_handling"].as_str().unwrap().contains("clipped at zero"));
+    // saturation: the thrust clamp, sample by sample, each held 1 ms (the last one, at t = 1 s, 0 s)
+    let t_sat: Vec<&Vec<f64>> = rows.iter().filter(|r| r[col("T")] != r[col("T_cmd")]).collect();
+    assert!(!t_sat.is_empty());
+    let held = t_sat.iter().filter(|r| r[col("t")] < 1.0).count() as f64 * 1e-3;
+    assert!(close(&s["saturation_seconds"]["T"], held, 1e-9), "{} vs {held}", s["saturation_seconds"]["T"]);
+    assert!(close(&s["saturation_first_t"]["T"], t_sat[0][col("t")], 1e-12));
+    assert!(close(&s["saturation_fraction"]["T"], t_sat.len() as f64 / rows.len() as f64, 1e-12));
+    assert!(s["saturation_first_t"]["f_m"].is_null() && close(&s["saturation_seconds"]["f_m"], 0.0, 0.0));
+    // Prop. 1: the commanded forces never exceed the bound, and the ratio is what it says
+    assert_eq!(s["prop1_bound_held"], true);
+    let ratio = s["max_arm_force_commanded"].as_f64().unwrap() / s["prop1_force_bound"].as_f64().unwrap();
+    assert!(close(&s["prop1_ratio_commanded"], ratio, 1e-12));
+}
