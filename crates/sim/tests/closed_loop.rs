@@ -172,3 +172,23 @@ fn dp5_and_rk4_agree_on_docking() {
     assert!((ra.metrics.time_in_contact - rb.metrics.time_in_contact).abs() < 1e-6);
     assert!(rb.stats.steps < ra.stats.steps, "dp5 should need fewer steps than rk4 at 1e-4 s");
 }
+
+/// docs/paper.md, Fig. 4: when x* moves on into the wall while the arm pushes, the paper's law
+/// keeps x on x* (it compensates the arm force it applies; f_c reaches the UAV only through the
+/// arm) and the soft arm yields. In the design model, where this is exact, x ends on x*.
+#[test]
+fn moving_the_set_point_into_the_wall_compresses_the_arm_not_the_uav() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/docking_into_wall.toml");
+    let text = std::fs::read_to_string(path).unwrap().replace("model = \"full\"", "model = \"reduced\"");
+    let (_, rows, rep) = simulate(&text);
+    let last = rows.last().unwrap();
+    assert_eq!(last.reference.x.value, 0.95);
+    assert!((last.state[0] - 0.95).abs() < 1e-3, "x = {} should follow x* = 0.95", last.state[0]);
+    // the arm was pushed back by (nearly) the 0.2 m the set point moved
+    assert!(last.state[4] < 0.02, "d_e = {}", last.state[4]);
+    assert!(last.contact.force > 0.5 && last.contact.active, "f_c = {}", last.contact.force);
+    // the vehicle leans back against the arm's push: theta ~ -f_e / T
+    let lean = -last.control.input.f_e / last.control.input.thrust;
+    assert!((last.state[2] - lean).abs() < 0.1 * lean.abs(), "theta {} vs -f_e/T {}", last.state[2], lean);
+    assert!(rep.metrics.prop1_bound_held());
+}
