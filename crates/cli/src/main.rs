@@ -1,5 +1,6 @@
 //! `aeroarm`: simulate aerial-manipulator scenarios.
 
+mod check;
 mod output;
 mod sweep_cmd;
 
@@ -62,6 +63,17 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// Check the paper's design conditions (10), (23), Props. 1-2 and (15) for a scenario's gains.
+    ///
+    /// Exit status: 0 when every condition holds, 1 when some fails (they are sufficient, not
+    /// necessary, conditions), 2 on bad input.
+    Check {
+        /// Scenario file.
+        scenario: PathBuf,
+        /// Print machine-readable JSON on stdout instead of the table.
+        #[arg(long)]
+        json: bool,
+    },
     /// Parse and validate a scenario without running it.
     Validate {
         /// Scenario file.
@@ -72,6 +84,7 @@ enum Command {
 /// Exit codes (docs/hardening.md): 0 ok; 1 a check failed (`check`); 2 bad input (scenario,
 /// arguments, or an output directory that is not aeroarm's); 3 diverged; 4 crashed; 5 left the
 /// envelope (limit); 6 an I/O error writing results.
+const EXIT_CONDITION_FAILS: u8 = 1;
 pub(crate) const EXIT_INPUT: u8 = 2;
 const EXIT_DIVERGED: u8 = 3;
 const EXIT_CRASHED: u8 = 4;
@@ -86,6 +99,7 @@ fn main() -> ExitCode {
             sweep_cmd::cmd_sweep(&sweep, &out, threads, shard, force)
         }
         Command::Merge { shards, out, force } => sweep_cmd::cmd_merge(&shards, &out, force),
+        Command::Check { scenario, json } => cmd_check(&scenario, json),
         Command::Validate { scenario } => match Scenario::load(&scenario) {
             Ok(s) => {
                 println!("{}: ok ({} s, {} steps)", scenario.display(), s.duration, s.sim.steps);
@@ -96,6 +110,33 @@ fn main() -> ExitCode {
                 ExitCode::from(EXIT_INPUT)
             }
         },
+    }
+}
+
+fn cmd_check(path: &Path, json: bool) -> ExitCode {
+    let scn = match Scenario::load(path) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(EXIT_INPUT);
+        }
+    };
+    let check = check::Check::of(&scn, &path.display().to_string());
+    if json {
+        match serde_json::to_string_pretty(&check.json()) {
+            Ok(s) => println!("{s}"),
+            Err(e) => {
+                eprintln!("error: cannot format the report as JSON: {e}");
+                return ExitCode::from(EXIT_IO);
+            }
+        }
+    } else {
+        print!("{}", check.text());
+    }
+    if check.all_hold() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(EXIT_CONDITION_FAILS)
     }
 }
 
@@ -186,6 +227,7 @@ fn cmd_run(path: &Path, out: &Path, quiet: bool, force: bool) -> ExitCode {
             m.time_in_contact,
             out.display()
         );
+        eprintln!("{}", output::monitor_line(&scn, m));
     }
     ExitCode::SUCCESS
 }
