@@ -1,0 +1,952 @@
+//! The four figures of a run (or of several runs overlaid), as PNG and SVG.
+//!
+//! A figure is first described as data ([`Spec`]: panels of decimated series, bands and shaded
+//! spans), then rendered by one function on any plotters backend, so PNG and SVG show the same
+//! thing. Text is rasterized with the DejaVu Sans font embedded in this crate (no system font
+//! library is consulted).
+
+use crate::data::Run;
+use crate::PlotError;
+use plotters::coord::Shift;
+use plotters::element::DashedPathElement;
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+/// The font family name every text element uses (registered from the embedded font; SVG files
+/// name it and let the viewer substitute its own sans-serif).
+pub const FONT: &str = "sans-serif";
+
+static FONT_BYTES: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
+
+/// Register the embedded font with plotters (once per process).
+fn ensure_font() -> Result<(), PlotError> {
+    static REGISTERED: OnceLock<bool> = OnceLock::new();
+    let ok = *REGISTERED.get_or_init(|| plotters::style::register_font(FONT, FontStyle::Normal, FONT_BYTES).is_ok());
+    if ok {
+        Ok(())
+    } else {
+        Err(PlotError::Draw("the embedded font fonts/DejaVuSans.ttf could not be parsed".into()))
+    }
+}
+
+/// Figure width [px] (PNG; the SVG uses the same user units).
+pub const WIDTH: u32 = 1400;
+const TITLE_H: u32 = 84;
+const PANEL_H: u32 = 300;
+const BOTTOM_EXTRA: u32 = 30;
+const LEGEND_W: u32 = 290;
+const Y_LABEL_W: u32 = 110;
+const X_LABELS: usize = 13;
+/// Height of one run's contact strip, as a fraction of the panel's data span.
+const STRIP_FRACTION: f64 = 0.035;
+const Y_LABELS: usize = 7;
+/// Buckets of the min/max decimation: about one per pixel column of the plotting area.
+pub const DECIMATION_BUCKETS: usize = 1000;
+
+/// The figures every run gets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Figure {
+    /// The paper's Fig. 4: x, y, theta against x*, y*, theta_c, contact shaded.
+    Uav,
+    /// Arm joints d_e, d_m against d_e*, d_m*.
+    Arm,
+    /// Inputs T, F, f_m, f_e with the actuator limits.
+    Inputs,
+    /// Contact force f_c and penetration delta.
+    Contact,
+}
+
+impl Figure {
+    /// All figures, in file order.
+    pub const ALL: [Figure; 4] = [Figure::Uav, Figure::Arm, Figure::Inputs, Figure::Contact];
+
+    /// File stem (`fig4_uav` → `fig4_uav.png`, `fig4_uav.svg`).
+    pub fn stem(self) -> &'static str {
+        match self {
+            Figure::Uav => "fig4_uav",
+            Figure::Arm => "arm",
+            Figure::Inputs => "inputs",
+            Figure::Contact => "contact",
+        }
+    }
+
+    fn panels(self) -> u32 {
+        match self {
+            Figure::Uav => 3,
+            Figure::Arm | Figure::Contact => 2,
+            Figure::Inputs => 4,
+        }
+    }
+
+    /// Size in pixels (width, height).
+    pub fn size(self) -> (u32, u32) {
+        (WIDTH, TITLE_H + self.panels() * PANEL_H + BOTTOM_EXTRA)
+    }
+
+    fn caption(self) -> &'static str {
+        match self {
+            Figure::Uav => "UAV position and attitude against their references (paper Fig. 4)",
+            Figure::Arm => "arm joints against their references",
+            Figure::Inputs => "inputs u = [T, F, f_m, f_e] and actuator limits",
+            Figure::Contact => "wall contact force and penetration",
+        }
+    }
+
+    /// The file names this figure writes.
+    pub fn file_names(self) -> [String; 2] {
+        [format!("{}.png", self.stem()), format!("{}.svg", self.stem())]
+    }
+}
+
+/// Every file name [`draw_all`] writes.
+pub fn all_file_names() -> Vec<String> {
+    Figure::ALL.iter().flat_map(|f| f.file_names()).collect()
+}
+
+// ---------------------------------------------------------------- figure description
+
+/// How a set of time spans is drawn.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum ShadeMode {
+    /// Full-height translucent span (one run).
+    Full,
+    /// A strip along the top edge, `index` of `count` (several runs).
+    Strip { index: usize, count: usize },
+}
+
+#[derive(Clone, Debug)]
+struct Shade {
+    spans: Vec<(f64, f64)>,
+    color: RGBColor,
+    mode: ShadeMode,
+    label: String,
+}
+
+/// An allowed range [lo, hi]: lines at the limits, the saturated region beyond them tinted.
+#[derive(Clone, Debug)]
+struct Band {
+    lo: f64,
+    hi: f64,
+    color: RGBColor,
+    label: String,
+}
+
+#[derive(Clone, Debug)]
+struct Series {
+    label: String,
+    color: RGBColor,
+    dashed: bool,
+    width: u32,
+    /// Polyline pieces (split where the data is not finite).
+    segments: Vec<Vec<(f64, f64)>>,
+}
+
+#[derive(Clone, Debug, Default)]
+struct Panel {
+    y_label: String,
+    series: Vec<Series>,
+    bands: Vec<Band>,
+    shades: Vec<Shade>,
+    /// Text shown inside the panel (e.g. "no wall").
+    note: Option<String>,
+    /// Smallest y span shown, so that numerical noise is not blown up to the panel height.
+    min_span: f64,
+    /// Lower y bound imposed on the range (values below are clipped, e.g. clearance from the wall).
+    floor: Option<f64>,
+    /// Whether the legend lists the per-run contact strips (only the first panel does).
+    legend_shades: bool,
+}
+
+/// A figure as data.
+#[derive(Clone, Debug)]
+struct Spec {
+    title: String,
+    subtitle: String,
+    t_range: (f64, f64),
+    panels: Vec<Panel>,
+}
+
+const REF_COLOR: RGBColor = RGBColor(20, 20, 20);
+const SHADE_COLOR: RGBColor = RGBColor(255, 160, 40);
+const LIMIT_COLOR: RGBColor = RGBColor(70, 70, 70);
+/// tab10
+const PALETTE: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
+
+fn run_color(i: usize) -> RGBColor {
+    PALETTE[i % PALETTE.len()]
+}
+
+/// Min/max decimation over `buckets` equal time buckets of `[t0, t1]`: each bucket keeps its
+/// smallest and largest finite sample in time order, so every extremum survives; series short
+/// enough are kept whole. Non-finite samples split the polyline.
+pub fn decimate(t: &[f64], v: &[f64], t0: f64, t1: f64, buckets: usize) -> Vec<Vec<(f64, f64)>> {
+    let n = t.len().min(v.len());
+    let mut segments: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut current: Vec<(f64, f64)> = Vec::new();
+    let flush = |cur: &mut Vec<(f64, f64)>, segs: &mut Vec<Vec<(f64, f64)>>| {
+        if !cur.is_empty() {
+            segs.push(std::mem::take(cur));
+        }
+    };
+    if n <= 2 * buckets || buckets == 0 || t1 <= t0 {
+        for i in 0..n {
+            if v[i].is_finite() && t[i].is_finite() {
+                current.push((t[i], v[i]));
+            } else {
+                flush(&mut current, &mut segments);
+            }
+        }
+        flush(&mut current, &mut segments);
+        return segments;
+    }
+    let width = (t1 - t0) / buckets as f64;
+    let bucket_of = |ti: f64| (((ti - t0) / width).floor().max(0.0) as usize).min(buckets - 1);
+    let mut i = 0;
+    while i < n {
+        if !(v[i].is_finite() && t[i].is_finite()) {
+            flush(&mut current, &mut segments);
+            i += 1;
+            continue;
+        }
+        let b = bucket_of(t[i]);
+        let (mut lo, mut hi) = (i, i);
+        let mut j = i + 1;
+        while j < n && v[j].is_finite() && t[j].is_finite() && bucket_of(t[j]) == b {
+            if v[j] < v[lo] {
+                lo = j;
+            }
+            if v[j] > v[hi] {
+                hi = j;
+            }
+            j += 1;
+        }
+        // first and last of the bucket too, so joins between buckets are exact
+        let mut keep = [i, lo, hi, j - 1];
+        keep.sort_unstable();
+        let mut last = usize::MAX;
+        for k in keep {
+            if k != last {
+                current.push((t[k], v[k]));
+                last = k;
+            }
+        }
+        i = j;
+    }
+    flush(&mut current, &mut segments);
+    segments
+}
+
+/// Drop the points below `floor`, splitting the polylines there.
+fn clip_below(segments: Vec<Vec<(f64, f64)>>, floor: f64) -> Vec<Vec<(f64, f64)>> {
+    let mut out = Vec::new();
+    for seg in segments {
+        let mut cur = Vec::new();
+        for p in seg {
+            if p.1 >= floor {
+                cur.push(p);
+            } else if !cur.is_empty() {
+                out.push(std::mem::take(&mut cur));
+            }
+        }
+        if !cur.is_empty() {
+            out.push(cur);
+        }
+    }
+    out
+}
+
+/// Contiguous spans `[t_start, t_end]` where `flag` holds (a span ends at the first row after it).
+fn spans(t: &[f64], flag: &[bool]) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    let mut start: Option<f64> = None;
+    for (i, (&ti, &f)) in t.iter().zip(flag).enumerate() {
+        match (f, start) {
+            (true, None) => start = Some(ti),
+            (false, Some(s)) => {
+                out.push((s, ti));
+                start = None;
+            }
+            _ => {}
+        }
+        if i + 1 == t.len() {
+            if let Some(s) = start {
+                out.push((s, ti));
+            }
+        }
+    }
+    out
+}
+
+fn truncate(s: &str, n: usize) -> String {
+    if s.chars().count() <= n {
+        s.to_string()
+    } else {
+        let mut t: String = s.chars().take(n - 1).collect();
+        t.push('…');
+        t
+    }
+}
+
+/// The measured/reference layout shared by the time-series figures.
+struct Builder<'a> {
+    runs: &'a [Run],
+    t0: f64,
+    t1: f64,
+}
+
+impl<'a> Builder<'a> {
+    fn new(runs: &'a [Run]) -> Result<Self, PlotError> {
+        let mut t0 = f64::INFINITY;
+        let mut t1 = f64::NEG_INFINITY;
+        for r in runs {
+            let t = r.trajectory.t()?;
+            t0 = t0.min(t.iter().copied().fold(f64::INFINITY, f64::min));
+            t1 = t1.max(t.iter().copied().fold(f64::NEG_INFINITY, f64::max));
+        }
+        if !(t0.is_finite() && t1.is_finite()) {
+            return Err(PlotError::Draw("no finite time values".into()));
+        }
+        if t1 <= t0 {
+            t1 = t0 + 1.0;
+        }
+        Ok(Self { runs, t0, t1 })
+    }
+
+    fn single(&self) -> bool {
+        self.runs.len() == 1
+    }
+
+    fn series(&self, run: &Run, column: &str, scale: f64) -> Option<Vec<Vec<(f64, f64)>>> {
+        let t = run.trajectory.get("t")?;
+        let v: Vec<f64> = run.trajectory.get(column)?.iter().map(|x| x * scale).collect();
+        let segs = decimate(t, &v, self.t0, self.t1, DECIMATION_BUCKETS);
+        if segs.is_empty() {
+            None
+        } else {
+            Some(segs)
+        }
+    }
+
+    fn label(&self, symbol: &str, run: &Run) -> String {
+        if self.single() {
+            symbol.to_string()
+        } else {
+            format!("{symbol}: {}", truncate(&run.label, 22))
+        }
+    }
+
+    /// A panel of `measured` (solid, one per run) against `reference` (dashed; drawn once in
+    /// black when all runs share it, else per run in its color).
+    fn panel(
+        &self,
+        y_label: &str,
+        measured: (&str, &str),
+        reference: Option<(&str, &str)>,
+        scale: f64,
+        min_span: f64,
+    ) -> Panel {
+        let mut p = Panel { y_label: y_label.into(), min_span, ..Panel::default() };
+        self.add_shades(&mut p);
+        for (i, run) in self.runs.iter().enumerate() {
+            if let Some(segments) = self.series(run, measured.0, scale) {
+                let color = if self.single() { PALETTE[0] } else { run_color(i) };
+                p.series.push(Series { label: self.label(measured.1, run), color, dashed: false, width: 2, segments });
+            }
+        }
+        if let Some((col, sym)) = reference {
+            let shared = self.runs.windows(2).all(|w| {
+                match (
+                    w[0].trajectory.get(col),
+                    w[1].trajectory.get(col),
+                    w[0].trajectory.get("t"),
+                    w[1].trajectory.get("t"),
+                ) {
+                    (Some(a), Some(b), Some(ta), Some(tb)) => {
+                        a.len() == b.len()
+                            && ta == tb
+                            && a.iter()
+                                .zip(b)
+                                .all(|(x, y)| (x - y).abs() <= 1e-12 * (1.0 + x.abs()) || (x.is_nan() && y.is_nan()))
+                    }
+                    _ => false,
+                }
+            });
+            if shared {
+                if let Some(segments) = self.series(&self.runs[0], col, scale) {
+                    p.series.push(Series {
+                        label: sym.to_string(),
+                        color: REF_COLOR,
+                        dashed: true,
+                        width: 2,
+                        segments,
+                    });
+                }
+            } else {
+                for (i, run) in self.runs.iter().enumerate() {
+                    if let Some(segments) = self.series(run, col, scale) {
+                        let color = if self.single() { REF_COLOR } else { run_color(i) };
+                        p.series.push(Series { label: self.label(sym, run), color, dashed: true, width: 2, segments });
+                    }
+                }
+            }
+        }
+        p
+    }
+
+    fn add_shades(&self, p: &mut Panel) {
+        let count = self.runs.len();
+        for (i, run) in self.runs.iter().enumerate() {
+            let (Ok(t), Ok(flag)) = (run.trajectory.t(), run.trajectory.in_contact()) else { continue };
+            let s = spans(t, &flag);
+            if s.is_empty() {
+                continue;
+            }
+            if self.single() {
+                p.shades.push(Shade {
+                    spans: s,
+                    color: SHADE_COLOR,
+                    mode: ShadeMode::Full,
+                    label: "in contact".into(),
+                });
+            } else {
+                p.shades.push(Shade {
+                    spans: s,
+                    color: run_color(i),
+                    mode: ShadeMode::Strip { index: i, count },
+                    label: format!("contact: {}", truncate(&run.label, 18)),
+                });
+            }
+        }
+    }
+
+    fn title(&self, fig: Figure) -> String {
+        let names: Vec<&str> = self.runs.iter().map(|r| r.label.as_str()).collect();
+        let who =
+            if self.single() { names[0].to_string() } else { format!("compare {}", truncate(&names.join(" vs "), 60)) };
+        format!("{who} — {}", fig.caption())
+    }
+
+    fn subtitle(&self, extra: &str) -> String {
+        let mut s = if self.single() {
+            let i = &self.runs[0].info;
+            let wall = match i.wall_x {
+                Some(x) => format!("{} wall at x_wall = {x} m", i.contact_model),
+                None => "no wall".into(),
+            };
+            format!("controller {} · {} model · {wall}", i.controller, i.model)
+        } else {
+            let parts: Vec<String> = self
+                .runs
+                .iter()
+                .map(|r| format!("{}: {} controller, {} model", r.label, r.info.controller, r.info.model))
+                .collect();
+            truncate(&parts.join(" · "), 150)
+        };
+        let has_contact = self.runs.iter().any(|r| r.trajectory.in_contact().is_ok_and(|c| c.iter().any(|&b| b)));
+        if has_contact {
+            s.push_str(if self.single() {
+                " · shaded: in contact"
+            } else {
+                " · strips at the top: contact phase of each run"
+            });
+        }
+        if !extra.is_empty() {
+            s.push_str(" · ");
+            s.push_str(extra);
+        }
+        s
+    }
+
+    fn spec(&self, fig: Figure) -> Spec {
+        let panels: Vec<Panel> = match fig {
+            Figure::Uav => vec![
+                self.panel("x [m]", ("x", "x"), Some(("x_ref", "x* (reference)")), 1.0, 0.01),
+                self.panel("y [m]", ("y", "y"), Some(("y_ref", "y* (reference)")), 1.0, 0.01),
+                self.panel(
+                    "θ [deg]",
+                    ("theta", "θ"),
+                    Some(("theta_c", if self.single() { "θ_c (commanded)" } else { "θ_c" })),
+                    180.0 / std::f64::consts::PI,
+                    1.0,
+                ),
+            ],
+            Figure::Arm => vec![
+                self.panel("d_e [m]", ("d_e", "d_e"), Some(("d_e_ref", "d_e* (reference)")), 1.0, 0.01),
+                self.panel("d_m [m]", ("d_m", "d_m"), Some(("d_m_ref", "d_m* (reference)")), 1.0, 0.01),
+            ],
+            Figure::Inputs => {
+                let limits = |run: &Run| run.info.actuators.map(|a| [a.thrust, a.flap, a.f_m, a.f_e]);
+                let rows = [
+                    ("T [N]", "T", "thrust"),
+                    ("F [N]", "F", "flap"),
+                    ("f_m [N]", "f_m", "f_m"),
+                    ("f_e [N]", "f_e", "f_e"),
+                ];
+                rows.iter()
+                    .enumerate()
+                    .map(|(k, (label, col, _key))| {
+                        let mut p = self.panel(label, (col, col), None, 1.0, 0.1);
+                        let mut seen: Vec<[f64; 2]> = Vec::new();
+                        for (i, run) in self.runs.iter().enumerate() {
+                            if let Some(l) = limits(run) {
+                                let lim = l[k];
+                                if seen.contains(&lim) {
+                                    continue;
+                                }
+                                seen.push(lim);
+                                let (color, label) = if self.single() || i == 0 {
+                                    (LIMIT_COLOR, "actuator limits".to_string())
+                                } else {
+                                    (run_color(i), format!("limits: {}", truncate(&run.label, 18)))
+                                };
+                                p.bands.push(Band { lo: lim[0], hi: lim[1], color, label });
+                            }
+                        }
+                        p
+                    })
+                    .collect()
+            }
+            Figure::Contact => {
+                let any_wall = self.runs.iter().any(|r| r.info.wall_x.is_some());
+                let mut f = self.panel("f_c [N]", ("f_c", "f_c"), None, 1.0, 0.1);
+                let mut d = self.panel("δ = x_e − x_wall [mm]", ("penetration", "δ"), None, 1000.0, 1.0);
+                if any_wall {
+                    // Clearance before the first touch dwarfs the sub-millimetre penetration:
+                    // show the penetrated side and clip the approach.
+                    let max_pen = self
+                        .runs
+                        .iter()
+                        .filter_map(|r| r.trajectory.get("penetration"))
+                        .flat_map(|c| c.iter().copied())
+                        .filter(|v| v.is_finite())
+                        .fold(f64::NEG_INFINITY, f64::max)
+                        * 1000.0;
+                    if max_pen > 0.0 {
+                        let floor = -max_pen.max(0.5);
+                        d.floor = Some(floor);
+                        for s in &mut d.series {
+                            s.segments = clip_below(std::mem::take(&mut s.segments), floor);
+                        }
+                        d.note = Some("δ < 0: clear of the wall (off scale below)".into());
+                    }
+                    d.series.push(Series {
+                        label: "wall surface δ = 0".into(),
+                        color: REF_COLOR,
+                        dashed: true,
+                        width: 1,
+                        segments: vec![vec![(self.t0, 0.0), (self.t1, 0.0)]],
+                    });
+                } else {
+                    let msg = "no wall in this scenario (contact.model = \"none\")";
+                    f.series.clear();
+                    d.series.clear();
+                    f.note = Some(msg.into());
+                    d.note = Some(msg.into());
+                }
+                vec![f, d]
+            }
+        };
+        let extra = match fig {
+            Figure::Inputs if self.runs.iter().all(|r| r.info.actuators.is_none()) => {
+                "actuator limits unknown (old summary.json)"
+            }
+            Figure::Inputs => "tinted: beyond the actuator limits",
+            _ => "",
+        };
+        let mut panels = panels;
+        if let Some(p) = panels.first_mut() {
+            p.legend_shades = true;
+        }
+        Spec { title: self.title(fig), subtitle: self.subtitle(extra), t_range: (self.t0, self.t1), panels }
+    }
+}
+
+// ---------------------------------------------------------------- rendering
+
+fn draw_err<E: std::fmt::Display>(e: E) -> PlotError {
+    PlotError::Draw(e.to_string())
+}
+
+fn y_range(p: &Panel) -> (f64, f64) {
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    for s in &p.series {
+        for seg in &s.segments {
+            for &(_, v) in seg {
+                lo = lo.min(v);
+                hi = hi.max(v);
+            }
+        }
+    }
+    for b in &p.bands {
+        lo = lo.min(b.lo);
+        hi = hi.max(b.hi);
+    }
+    if let Some(f) = p.floor {
+        lo = lo.max(f);
+    }
+    if !(lo.is_finite() && hi.is_finite()) {
+        return (-1.0, 1.0);
+    }
+    if hi - lo < p.min_span {
+        let c = 0.5 * (hi + lo);
+        lo = c - 0.5 * p.min_span;
+        hi = c + 0.5 * p.min_span;
+    }
+    let pad = 0.07 * (hi - lo);
+    // room at the top for the contact strips of several runs
+    let strips = p.shades.iter().filter(|s| matches!(s.mode, ShadeMode::Strip { .. })).count();
+    let top = STRIP_FRACTION * strips as f64 * (hi - lo);
+    (lo - pad, hi + pad + top)
+}
+
+/// Tick labels with as many decimals as the finest tick step needs (`labels` ticks at most).
+fn tick_formatter(span: f64, labels: usize) -> impl Fn(&f64) -> String {
+    let decimals = (-(span / (labels + 1) as f64).log10()).ceil().clamp(0.0, 6.0) as usize;
+    move |v: &f64| {
+        let s = format!("{v:.decimals$}");
+        // no "-0.00"
+        if s.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+            s.trim_start_matches('-').to_string()
+        } else {
+            s
+        }
+    }
+}
+
+/// How thick polylines are drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Joins {
+    /// One path per polyline (SVG: the viewer joins with a miter limit).
+    Path,
+    /// One path per piece (bitmap: no joins, so no miter spikes).
+    Separate,
+}
+
+/// Dashes along a polyline, `on` pixels drawn and `off` skipped, as data-space pieces; `px` is
+/// pixels per data unit along (t, y).
+fn dash_pieces(seg: &[(f64, f64)], px: (f64, f64), on: f64, off: f64) -> Vec<((f64, f64), (f64, f64))> {
+    let mut out = Vec::new();
+    let mut drawing = true;
+    let mut left = on; // pixels left in the current dash or gap
+    for w in seg.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let len = ((b.0 - a.0) * px.0).hypot((b.1 - a.1) * px.1);
+        if len <= 0.0 || !len.is_finite() {
+            continue;
+        }
+        let at = |s: f64| (a.0 + (b.0 - a.0) * s / len, a.1 + (b.1 - a.1) * s / len);
+        let mut pos = 0.0;
+        while pos < len {
+            let step = left.min(len - pos);
+            if drawing {
+                out.push((at(pos), at(pos + step)));
+            }
+            pos += step;
+            left -= step;
+            if left <= 1e-9 {
+                drawing = !drawing;
+                left = if drawing { on } else { off };
+            }
+        }
+    }
+    out
+}
+
+fn render<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, spec: &Spec, mode: Joins) -> Result<(), PlotError> {
+    root.fill(&WHITE).map_err(draw_err)?;
+    let (head, body) = root.split_vertically(TITLE_H);
+    let title_style = TextStyle::from((FONT, 26).into_font()).color(&BLACK);
+    let sub_style = TextStyle::from((FONT, 17).into_font()).color(&RGBColor(80, 80, 80));
+    head.draw(&Text::new(spec.title.clone(), (24, 14), title_style)).map_err(draw_err)?;
+    head.draw(&Text::new(spec.subtitle.clone(), (24, 52), sub_style)).map_err(draw_err)?;
+
+    let n = spec.panels.len();
+    let mut rest = body;
+    for (k, panel) in spec.panels.iter().enumerate() {
+        let last = k + 1 == n;
+        let area = if last {
+            rest.clone()
+        } else {
+            let (a, b) = rest.split_vertically(PANEL_H);
+            rest = b;
+            a
+        };
+        draw_panel(&area, panel, spec.t_range, last, mode)?;
+    }
+    root.present().map_err(draw_err)
+}
+
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    p: &Panel,
+    (t0, t1): (f64, f64),
+    last: bool,
+    mode: Joins,
+) -> Result<(), PlotError> {
+    let (w, _) = area.dim_in_pixel();
+    let (plot_area, legend_area) = area.split_horizontally(w.saturating_sub(LEGEND_W));
+    let (y0, y1) = y_range(p);
+    let mut chart = ChartBuilder::on(&plot_area)
+        .margin_top(10)
+        .margin_right(16)
+        .margin_left(8)
+        .x_label_area_size(if last { 34 + BOTTOM_EXTRA } else { 34 })
+        .y_label_area_size(Y_LABEL_W)
+        .build_cartesian_2d(t0..t1, y0..y1)
+        .map_err(draw_err)?;
+    let xf = tick_formatter(t1 - t0, X_LABELS);
+    let yf = tick_formatter(y1 - y0, Y_LABELS);
+    chart
+        .configure_mesh()
+        .x_desc(if last { "t [s]" } else { "" })
+        .y_desc(p.y_label.clone())
+        .label_style((FONT, 17))
+        .axis_desc_style((FONT, 20))
+        .x_labels(X_LABELS)
+        .y_labels(Y_LABELS)
+        .x_label_formatter(&xf)
+        .y_label_formatter(&yf)
+        .bold_line_style(RGBColor(215, 215, 215))
+        .light_line_style(RGBColor(244, 244, 244))
+        .max_light_lines(1)
+        .axis_style(RGBColor(90, 90, 90))
+        .draw()
+        .map_err(draw_err)?;
+
+    // shaded spans first, under everything
+    for s in &p.shades {
+        let (lo, hi, alpha) = match s.mode {
+            ShadeMode::Full => (y0, y1, 0.22),
+            ShadeMode::Strip { index, count } => {
+                // y_range reserved STRIP_FRACTION of the data span per run above the data
+                let span = (y1 - y0) / (1.0 + 2.0 * 0.07 + STRIP_FRACTION * count as f64);
+                let h = STRIP_FRACTION * span;
+                let top = y1 - index as f64 * h;
+                (top - 0.7 * h, top, 0.8)
+            }
+        };
+        chart
+            .draw_series(s.spans.iter().map(|&(a, b)| Rectangle::new([(a, lo), (b, hi)], s.color.mix(alpha).filled())))
+            .map_err(draw_err)?;
+    }
+    // saturated regions beyond the limits, and the limit lines
+    for b in &p.bands {
+        let tint = b.color.mix(0.09).filled();
+        if b.hi < y1 {
+            chart.draw_series(std::iter::once(Rectangle::new([(t0, b.hi), (t1, y1)], tint))).map_err(draw_err)?;
+        }
+        if b.lo > y0 {
+            chart.draw_series(std::iter::once(Rectangle::new([(t0, y0), (t1, b.lo)], tint))).map_err(draw_err)?;
+        }
+        for v in [b.lo, b.hi] {
+            chart
+                .draw_series(DashedLineSeries::new(vec![(t0, v), (t1, v)], 10, 6, b.color.stroke_width(2)))
+                .map_err(draw_err)?;
+        }
+    }
+    let (pw, ph) = chart.plotting_area().dim_in_pixel();
+    let px = (pw as f64 / (t1 - t0), ph as f64 / (y1 - y0));
+    for s in &p.series {
+        let style = s.color.stroke_width(s.width);
+        for seg in &s.segments {
+            if seg.len() == 1 {
+                chart.draw_series(std::iter::once(Circle::new(seg[0], 2, s.color.filled()))).map_err(draw_err)?;
+            } else if mode == Joins::Separate {
+                // plotters joins thick polylines with unlimited miters: a sharp reversal (a
+                // decimated min/max zigzag) would draw a long spike. Separate pieces have no joins.
+                let pieces = if s.dashed {
+                    dash_pieces(seg, px, 9.0, 6.0)
+                } else {
+                    seg.windows(2).map(|w| (w[0], w[1])).collect()
+                };
+                chart
+                    .draw_series(pieces.into_iter().map(|(a, b)| PathElement::new(vec![a, b], style)))
+                    .map_err(draw_err)?;
+            } else if s.dashed {
+                chart.draw_series(DashedLineSeries::new(seg.iter().copied(), 9, 6, style)).map_err(draw_err)?;
+            } else {
+                chart.draw_series(LineSeries::new(seg.iter().copied(), style)).map_err(draw_err)?;
+            }
+        }
+    }
+    if let Some(note) = &p.note {
+        let (pw, ph) = chart.plotting_area().dim_in_pixel();
+        let style = TextStyle::from((FONT, 18).into_font()).color(&RGBColor(90, 90, 90));
+        let no_data = p.series.is_empty();
+        let pos = if no_data { (pw as i32 / 2 - 230, ph as i32 / 2 - 10) } else { (10, ph as i32 - 28) };
+        chart.plotting_area().strip_coord_spec().draw(&Text::new(note.clone(), pos, style)).map_err(draw_err)?;
+    }
+    draw_legend(&legend_area, p)
+}
+
+fn draw_legend<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> Result<(), PlotError> {
+    let style = TextStyle::from((FONT, 17).into_font()).color(&BLACK);
+    let mut y = 22;
+    let x0 = 8;
+    for s in p.shades.iter().filter(|s| p.legend_shades || matches!(s.mode, ShadeMode::Full)) {
+        let alpha = if matches!(s.mode, ShadeMode::Full) { 0.22 } else { 0.8 };
+        area.draw(&Rectangle::new([(x0, y - 7), (x0 + 34, y + 7)], s.color.mix(alpha).filled())).map_err(draw_err)?;
+        area.draw(&Text::new(s.label.clone(), (x0 + 44, y - 9), style.clone())).map_err(draw_err)?;
+        y += 26;
+    }
+    for b in &p.bands {
+        area.draw(&DashedPathElement::new(vec![(x0, y), (x0 + 34, y)], 8, 5, b.color.stroke_width(2)))
+            .map_err(draw_err)?;
+        area.draw(&Text::new(b.label.clone(), (x0 + 44, y - 9), style.clone())).map_err(draw_err)?;
+        y += 26;
+    }
+    for s in &p.series {
+        let st = s.color.stroke_width(s.width.max(2));
+        if s.dashed {
+            area.draw(&DashedPathElement::new(vec![(x0, y), (x0 + 34, y)], 8, 5, st)).map_err(draw_err)?;
+        } else {
+            area.draw(&PathElement::new(vec![(x0, y), (x0 + 34, y)], st)).map_err(draw_err)?;
+        }
+        area.draw(&Text::new(s.label.clone(), (x0 + 44, y - 9), style.clone())).map_err(draw_err)?;
+        y += 26;
+    }
+    Ok(())
+}
+
+// ---------------------------------------------------------------- files
+
+/// Write `bytes` to `path` under a temporary name first, so that no half-written figure exists.
+fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), PlotError> {
+    let tmp = path.with_extension(format!("{}.partial", path.extension().and_then(|e| e.to_str()).unwrap_or("")));
+    let io = |source| PlotError::Io { path: path.to_path_buf(), source, hint: "" };
+    std::fs::write(&tmp, bytes).map_err(io)?;
+    std::fs::rename(&tmp, path).map_err(io)
+}
+
+fn encode_png(rgb: &[u8], (w, h): (u32, u32)) -> Result<Vec<u8>, PlotError> {
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, w, h);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_compression(png::Compression::Fast);
+        let mut writer = enc.write_header().map_err(draw_err)?;
+        writer.write_image_data(rgb).map_err(draw_err)?;
+    }
+    Ok(out)
+}
+
+/// Render one figure of `runs` (one run, or several overlaid) into PNG bytes and SVG text.
+pub fn render_figure(runs: &[Run], fig: Figure) -> Result<(Vec<u8>, String), PlotError> {
+    if runs.is_empty() {
+        return Err(PlotError::Draw("no runs to draw".into()));
+    }
+    ensure_font()?;
+    let spec = Builder::new(runs)?.spec(fig);
+    let size = fig.size();
+    let mut rgb = vec![255u8; (size.0 * size.1 * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
+        render(&root, &spec, Joins::Separate)?;
+    }
+    let png = encode_png(&rgb, size)?;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        render(&root, &spec, Joins::Path)?;
+    }
+    Ok((png, svg))
+}
+
+/// Draw all four figures of `runs` into `dir` (`fig4_uav.png`, `fig4_uav.svg`, ...); one run gets
+/// its own figures, several runs are overlaid. Returns the files written.
+pub fn draw_all(runs: &[Run], dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+    let mut written = Vec::new();
+    for fig in Figure::ALL {
+        let (png, svg) = render_figure(runs, fig)?;
+        let [png_name, svg_name] = fig.file_names();
+        for (name, bytes) in [(png_name, png.as_slice()), (svg_name, svg.as_bytes())] {
+            let path = dir.join(name);
+            write_atomic(&path, bytes)?;
+            written.push(path);
+        }
+    }
+    Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn decimation_keeps_every_extremum_and_endpoints() {
+        // 60 001 samples of a fast oscillation with one spike: far more than the buckets
+        let n = 60_001;
+        let t: Vec<f64> = (0..n).map(|i| i as f64 * 1e-3).collect();
+        let mut v: Vec<f64> = t.iter().map(|&x| (2.0 * std::f64::consts::PI * 37.0 * x).sin()).collect();
+        v[12_345] = 5.0;
+        v[40_000] = -4.0;
+        let segs = decimate(&t, &v, 0.0, 60.0, 1000);
+        assert_eq!(segs.len(), 1);
+        let s = &segs[0];
+        assert!(s.len() <= 4 * 1000, "{} points", s.len());
+        assert!(s.len() < n / 10);
+        assert!(s.contains(&(t[12_345], 5.0)) && s.contains(&(t[40_000], -4.0)));
+        assert_eq!(s.first(), Some(&(0.0, v[0])));
+        assert_eq!(s.last(), Some(&(t[n - 1], v[n - 1])));
+        assert!(s.windows(2).all(|w| w[0].0 < w[1].0), "time order");
+        // every bucket's max and min survive: the envelope matches
+        for b in 0..1000 {
+            let (a, z) = (b * 60, (b + 1) * 60);
+            let in_b = |p: &&(f64, f64)| p.0 >= a as f64 * 1e-3 - 1e-12 && p.0 < z as f64 * 1e-3 - 1e-12;
+            let kept_max = s.iter().filter(in_b).map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+            let true_max = v[a..z.min(n)].iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            assert_eq!(kept_max, true_max, "bucket {b}");
+        }
+    }
+
+    #[test]
+    fn decimation_splits_at_non_finite_and_keeps_short_series() {
+        let t = [0.0, 1.0, 2.0, 3.0, 4.0];
+        let v = [1.0, f64::NAN, 2.0, 3.0, f64::INFINITY];
+        assert_eq!(decimate(&t, &v, 0.0, 4.0, 1000), vec![vec![(0.0, 1.0)], vec![(2.0, 2.0), (3.0, 3.0)]]);
+        assert!(decimate(&t, &[f64::NAN; 5], 0.0, 4.0, 1000).is_empty());
+    }
+
+    #[test]
+    fn dashes_alternate_along_the_pixel_length() {
+        // 30 px along t at 1 px per unit: dashes [0, 9], [15, 24], then [30, 30] is empty
+        let d = dash_pieces(&[(0.0, 0.0), (10.0, 0.0), (30.0, 0.0)], (1.0, 1.0), 9.0, 6.0);
+        let ends: Vec<(f64, f64)> = d.iter().map(|(a, b)| (a.0, b.0)).collect();
+        assert_eq!(ends, vec![(0.0, 9.0), (15.0, 24.0)]);
+        // a dash crossing a vertex continues on the next piece
+        let d = dash_pieces(&[(0.0, 0.0), (5.0, 0.0), (5.0, 10.0)], (1.0, 1.0), 9.0, 6.0);
+        assert_eq!(d[0], ((0.0, 0.0), (5.0, 0.0)));
+        assert_eq!(d[1], ((5.0, 0.0), (5.0, 4.0)));
+    }
+
+    #[test]
+    fn contact_spans() {
+        let t = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0];
+        assert_eq!(spans(&t, &[false, true, true, false, true, true]), vec![(1.0, 3.0), (4.0, 5.0)]);
+        assert!(spans(&t, &[false; 6]).is_empty());
+    }
+
+    #[test]
+    fn ticks_have_enough_decimals_and_no_negative_zero() {
+        let f = tick_formatter(0.01, 7);
+        assert_eq!(f(&0.995), "0.995");
+        assert_eq!(tick_formatter(60.0, 13)(&-0.0), "0");
+        assert_eq!(tick_formatter(1.0, 7)(&-0.0001), "0.0");
+        assert_eq!(tick_formatter(35.0, 7)(&30.0), "30");
+    }
+}
