@@ -18,7 +18,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Simulate a scenario and write trajectory.csv and summary.json into DIR.
+    /// Simulate a scenario and write trajectory.csv, summary.json and the figures into DIR.
     Run {
         /// Scenario file (TOML, see docs/scenario.md).
         scenario: PathBuf,
@@ -28,6 +28,32 @@ enum Command {
         /// No progress bar and no summary on stderr.
         #[arg(long, short)]
         quiet: bool,
+        /// Do not draw the figures (fig4_uav, arm, inputs, contact; PNG and SVG).
+        #[arg(long)]
+        no_plots: bool,
+    },
+    /// Redraw the figures of a finished run from DIR/trajectory.csv and DIR/summary.json.
+    Plot {
+        /// Output directory of `aeroarm run`.
+        dir: PathBuf,
+    },
+    /// Run several scenarios, overlay them in the same figures and tabulate their metrics.
+    ///
+    /// Each scenario runs into DIR/<name>/ (its own trajectory, summary, figures); DIR gets the
+    /// overlaid figures, compare.md and compare.json.
+    Compare {
+        /// Scenario files (two or more).
+        #[arg(required = true, num_args = 2..)]
+        scenarios: Vec<PathBuf>,
+        /// Output directory (created if missing).
+        #[arg(long, short)]
+        out: PathBuf,
+        /// No per-run summaries on stderr.
+        #[arg(long, short)]
+        quiet: bool,
+        /// Tables only: no figures, neither per run nor overlaid.
+        #[arg(long)]
+        no_plots: bool,
     },
     /// Parse and validate a scenario without running it.
     Validate {
@@ -43,88 +69,117 @@ const EXIT_IO: u8 = 4;
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    match cli.command {
-        Command::Run { scenario, out, quiet } => cmd_run(&scenario, &out, quiet),
+    let result = match cli.command {
+        Command::Run { scenario, out, quiet, no_plots } => cmd_run(&scenario, &out, quiet, !no_plots),
+        Command::Plot { dir } => cmd_plot(&dir),
+        Command::Compare { scenarios, out, quiet, no_plots } => cmd_compare(&scenarios, &out, quiet, !no_plots),
         Command::Validate { scenario } => match Scenario::load(&scenario) {
             Ok(s) => {
                 println!("{}: ok ({} s, {} steps)", scenario.display(), s.duration, s.sim.steps);
-                ExitCode::SUCCESS
+                Ok(())
             }
-            Err(e) => {
-                eprintln!("error: {e}");
-                ExitCode::from(EXIT_INPUT)
-            }
+            Err(e) => fail(EXIT_INPUT, format!("{e}")),
         },
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(Exit(code)) => ExitCode::from(code),
     }
 }
 
-fn cmd_run(path: &Path, out: &Path, quiet: bool) -> ExitCode {
-    let scn = match Scenario::load(path) {
-        Ok(s) => s,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(EXIT_INPUT);
-        }
-    };
-    if let Err(e) = std::fs::create_dir_all(out) {
-        eprintln!("error: cannot create output directory {}: {e}", out.display());
-        return ExitCode::from(EXIT_IO);
-    }
-    // A stale summary next to a new partial trajectory would look complete: remove it first.
-    for stale in ["summary.json", "trajectory.csv"] {
-        let p = out.join(stale);
+/// A failure already reported on stderr; the process exits with this code.
+struct Exit(u8);
+
+fn fail(code: u8, message: String) -> Result<(), Exit> {
+    eprintln!("error: {message}");
+    Err(Exit(code))
+}
+
+fn load(path: &Path) -> Result<Scenario, Exit> {
+    Scenario::load(path).map_err(|e| {
+        eprintln!("error: {e}");
+        Exit(EXIT_INPUT)
+    })
+}
+
+/// Remove files of an earlier result that the new one will replace, so that a failure cannot
+/// leave an old, complete-looking result behind.
+fn remove_stale(dir: &Path, names: impl IntoIterator<Item = String>) -> Result<(), Exit> {
+    for name in names {
+        let p = dir.join(&name);
         if p.exists() {
             if let Err(e) = std::fs::remove_file(&p) {
-                eprintln!("error: cannot remove stale {}: {e}", p.display());
-                return ExitCode::from(EXIT_IO);
+                return fail(EXIT_IO, format!("cannot remove stale {}: {e}", p.display()));
             }
         }
     }
+    Ok(())
+}
+
+fn cmd_run(path: &Path, out: &Path, quiet: bool, plots: bool) -> Result<(), Exit> {
+    let scn = load(path)?;
+    run_into(&scn, out, quiet, plots)
+}
+
+/// Draw the figures of the run in `dir` (or of the runs in `dirs`, overlaid, into `dir`).
+fn draw(runs: &[aeroarm_plot::Run], dir: &Path, quiet: bool) -> Result<(), Exit> {
+    let started = std::time::Instant::now();
+    match aeroarm_plot::draw_all(runs, dir) {
+        Ok(files) => {
+            if !quiet {
+                eprintln!(
+                    "{} figures (PNG + SVG) in {:.2} s -> {}",
+                    files.len() / 2,
+                    started.elapsed().as_secs_f64(),
+                    dir.display()
+                );
+            }
+            Ok(())
+        }
+        Err(e) => fail(EXIT_IO, format!("drawing the figures into {} failed: {e}", dir.display())),
+    }
+}
+
+fn load_run(dir: &Path) -> Result<aeroarm_plot::Run, Exit> {
+    aeroarm_plot::Run::load(dir).map_err(|e| {
+        eprintln!("error: {e}");
+        Exit(EXIT_INPUT)
+    })
+}
+
+fn cmd_plot(dir: &Path) -> Result<(), Exit> {
+    let run = load_run(dir)?;
+    draw(&[run], dir, false)
+}
+
+/// Simulate `scn` into `out`: trajectory.csv, summary.json, and the figures when `plots`.
+fn run_into(scn: &Scenario, out: &Path, quiet: bool, plots: bool) -> Result<(), Exit> {
+    if let Err(e) = std::fs::create_dir_all(out) {
+        return fail(EXIT_IO, format!("cannot create output directory {}: {e}", out.display()));
+    }
+    // A stale summary next to a new partial trajectory would look complete: remove it first.
+    let stale = ["summary.json".to_string(), "trajectory.csv".to_string()]
+        .into_iter()
+        .chain(aeroarm_plot::figures::all_file_names());
+    remove_stale(out, stale)?;
     let mut rec = match output::CsvRecorder::create(out) {
         Ok(r) => r,
-        Err(e) => {
-            eprintln!("error: cannot write into {}: {e}", out.display());
-            return ExitCode::from(EXIT_IO);
-        }
+        Err(e) => return fail(EXIT_IO, format!("cannot write into {}: {e}", out.display())),
     };
-    let bar = progress_bar(&scn, quiet);
+    let bar = progress_bar(scn, quiet);
     let mut on_progress = |f: f64| {
         if let Some(b) = &bar {
             b.set_position((f * 1000.0) as u64);
         }
     };
     let started = std::time::Instant::now();
-    let result = runner::run(&scn, &mut rec, &mut on_progress);
+    let result = runner::run(scn, &mut rec, &mut on_progress);
     let wall_time = started.elapsed().as_secs_f64();
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    match result {
-        Ok(report) => {
-            let summary = output::summary(&scn, &report, wall_time);
-            if let Err(e) = rec.finish().and_then(|_| output::write_summary(out, &summary)) {
-                eprintln!("error: writing results into {} failed: {e}", out.display());
-                return ExitCode::from(EXIT_IO);
-            }
-            if !quiet {
-                let m = &report.metrics;
-                eprintln!(
-                    "{}: {} s simulated in {:.3} s ({:.0} steps/s, {:.0}x real time); max position error {:.4} m, max |f_e| {:.3} N, max |f_m| {:.3} N, max f_c {:.3} N, {:.2} s in contact -> {}",
-                    scn.name,
-                    scn.duration,
-                    wall_time,
-                    scn.sim.steps as f64 / wall_time.max(1e-12),
-                    scn.duration / wall_time.max(1e-12),
-                    m.max_position_error,
-                    m.max_abs_f_e,
-                    m.max_abs_f_m,
-                    m.max_f_c,
-                    m.time_in_contact,
-                    out.display()
-                );
-            }
-            ExitCode::SUCCESS
-        }
+    let report = match result {
+        Ok(report) => report,
         Err(e) => {
             // Keep the rows up to the failure under their partial name, and say so.
             drop(rec);
@@ -133,12 +188,116 @@ fn cmd_run(path: &Path, out: &Path, quiet: bool) -> ExitCode {
                 scn.name,
                 out.join("trajectory.csv.partial").display()
             );
-            match e {
-                runner::RunError::Integration { .. } => ExitCode::from(EXIT_SIM),
-                runner::RunError::Record(_) => ExitCode::from(EXIT_IO),
-            }
+            return Err(Exit(match e {
+                runner::RunError::Integration { .. } => EXIT_SIM,
+                runner::RunError::Record(_) => EXIT_IO,
+            }));
+        }
+    };
+    let summary = output::summary(scn, &report, wall_time);
+    if let Err(e) = rec.finish().and_then(|_| output::write_summary(out, &summary)) {
+        return fail(EXIT_IO, format!("writing results into {} failed: {e}", out.display()));
+    }
+    if !quiet {
+        let m = &report.metrics;
+        eprintln!(
+            "{}: {} s simulated in {:.3} s ({:.0} steps/s, {:.0}x real time); max position error {:.4} m, max |f_e| {:.3} N, max |f_m| {:.3} N, max f_c {:.3} N, {:.2} s in contact -> {}",
+            scn.name,
+            scn.duration,
+            wall_time,
+            scn.sim.steps as f64 / wall_time.max(1e-12),
+            scn.duration / wall_time.max(1e-12),
+            m.max_position_error,
+            m.max_abs_f_e,
+            m.max_abs_f_m,
+            m.max_f_c,
+            m.time_in_contact,
+            out.display()
+        );
+    }
+    if plots {
+        let run = load_run(out)?;
+        draw(&[run], out, quiet)?;
+    }
+    Ok(())
+}
+
+/// A directory name from a scenario name: letters, digits, `-`, `_`, `.` kept, others `_`.
+fn dir_name(s: &str) -> String {
+    let n: String = s.chars().map(|c| if c.is_ascii_alphanumeric() || "-_.".contains(c) { c } else { '_' }).collect();
+    let n = n.trim_matches('.').to_string();
+    if n.is_empty() {
+        "run".into()
+    } else {
+        n
+    }
+}
+
+/// One subdirectory per scenario: its name, or its file stem where names collide, made unique.
+fn run_labels(scenarios: &[(PathBuf, Scenario)]) -> Vec<String> {
+    let names: Vec<String> = scenarios.iter().map(|(_, s)| dir_name(&s.name)).collect();
+    let mut labels: Vec<String> = Vec::new();
+    for (i, (path, _)) in scenarios.iter().enumerate() {
+        let mut l = names[i].clone();
+        if names.iter().filter(|n| **n == l).count() > 1 {
+            l = dir_name(&path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default());
+        }
+        let base = l.clone();
+        let mut k = 2;
+        while labels.contains(&l) {
+            l = format!("{base}-{k}");
+            k += 1;
+        }
+        labels.push(l);
+    }
+    labels
+}
+
+fn cmd_compare(paths: &[PathBuf], out: &Path, quiet: bool, plots: bool) -> Result<(), Exit> {
+    // Every scenario must be valid before anything runs or is written.
+    let scenarios: Vec<(PathBuf, Scenario)> =
+        paths.iter().map(|p| load(p).map(|s| (p.clone(), s))).collect::<Result<_, _>>()?;
+    let labels = run_labels(&scenarios);
+    if let Err(e) = std::fs::create_dir_all(out) {
+        return fail(EXIT_IO, format!("cannot create output directory {}: {e}", out.display()));
+    }
+    let stale = ["compare.md".to_string(), "compare.json".to_string()]
+        .into_iter()
+        .chain(aeroarm_plot::figures::all_file_names());
+    remove_stale(out, stale)?;
+    let mut runs = Vec::new();
+    for ((_, scn), label) in scenarios.iter().zip(&labels) {
+        let dir = out.join(label);
+        run_into(scn, &dir, quiet, plots)?;
+        let mut run = load_run(&dir)?;
+        run.label = label.clone();
+        runs.push(run);
+    }
+    let metrics: Vec<_> = match runs.iter().map(aeroarm_plot::compare::metrics).collect::<Result<_, _>>() {
+        Ok(m) => m,
+        Err(e) => return fail(EXIT_INPUT, format!("{e}")),
+    };
+    let md = aeroarm_plot::compare::markdown(&metrics);
+    let js = aeroarm_plot::compare::json(&metrics);
+    let js_text = match serde_json::to_string_pretty(&js) {
+        Ok(t) => t + "\n",
+        Err(e) => return fail(EXIT_IO, format!("encoding compare.json: {e}")),
+    };
+    if plots {
+        draw(&runs, out, quiet)?;
+    }
+    // The tables last: they exist only when everything else succeeded.
+    for (name, bytes) in [("compare.json", js_text.as_bytes()), ("compare.md", md.as_bytes())] {
+        let p = out.join(name);
+        if let Err(e) = output::write_atomic(&p, bytes) {
+            return fail(EXIT_IO, format!("cannot write {}: {e}", p.display()));
         }
     }
+    print!("{md}");
+    if !quiet {
+        eprintln!("compare: {} runs -> {} (compare.md, compare.json)", runs.len(), out.display());
+    }
+    Ok(())
 }
 
 fn progress_bar(scn: &Scenario, quiet: bool) -> Option<indicatif::ProgressBar> {

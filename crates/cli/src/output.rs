@@ -138,6 +138,19 @@ pub fn write_summary(dir: &Path, value: &serde_json::Value) -> std::io::Result<(
     std::fs::rename(&tmp, dir.join("summary.json"))
 }
 
+/// Write `path` atomically: a temporary name next to it, then a rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".partial");
+    let tmp = PathBuf::from(tmp);
+    {
+        let mut f = File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+    }
+    std::fs::rename(&tmp, path)
+}
+
 fn state_json(s: &aeroarm_core::State) -> serde_json::Value {
     let names = ["x", "y", "theta", "d_m", "d_e", "x_dot", "y_dot", "theta_dot", "d_m_dot", "d_e_dot"];
     let mut map = serde_json::Map::new();
@@ -161,6 +174,13 @@ pub fn summary(scn: &Scenario, rep: &RunReport, wall_time: f64) -> serde_json::V
         "controller": scn.file.controller.kind.as_str(),
         "kappa_m_sign": scn.file.controller.kappa_m_sign.as_str(),
         "contact_model": scn.file.contact.model.as_str(),
+        "wall_x": scn.file.contact.wall_x,
+        "actuators": {
+            "T": scn.file.actuators.thrust,
+            "F": scn.file.actuators.flap,
+            "f_m": scn.file.actuators.f_m,
+            "f_e": scn.file.actuators.f_e,
+        },
         "integrator": scn.file.sim.integrator.as_str(),
         "duration": scn.duration,
         "steps": steps,
