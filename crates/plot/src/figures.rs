@@ -613,9 +613,32 @@ fn y_range(p: &Panel) -> (f64, f64) {
     (lo - pad, hi + pad + top)
 }
 
-/// Tick labels with as many decimals as the finest tick step needs (`labels` ticks at most).
+/// The finest tick step plotters may choose for `span` with at most `labels` ticks: it picks
+/// steps of 1, 2 or 5 times a power of ten, counting the ticks inside the range, so a step with
+/// up to `labels + 1` intervals can pass.
+fn finest_tick_step(span: f64, labels: usize) -> f64 {
+    if !(span.is_finite() && span > 0.0) {
+        return 1.0;
+    }
+    let mut best = 10f64.powf(span.log10().floor() + 1.0);
+    let mut k = span.log10().floor() as i32;
+    'search: loop {
+        for m in [5.0, 2.0, 1.0] {
+            let step = m * 10f64.powi(k);
+            if span / step > (labels + 1) as f64 {
+                break 'search;
+            }
+            best = step;
+        }
+        k -= 1;
+    }
+    best
+}
+
+/// Tick labels with as many decimals as the finest possible tick step needs, no more.
 fn tick_formatter(span: f64, labels: usize) -> impl Fn(&f64) -> String {
-    let decimals = (-(span / (labels + 1) as f64).log10()).ceil().clamp(0.0, 6.0) as usize;
+    let step = finest_tick_step(span, labels);
+    let decimals = (-(step.log10() + 1e-9).floor()).clamp(0.0, 9.0) as usize;
     move |v: &f64| {
         let s = format!("{v:.decimals$}");
         // no "-0.00"
@@ -702,7 +725,7 @@ fn draw_panel<DB: DrawingBackend>(
     let (y0, y1) = y_range(p);
     let mut chart = ChartBuilder::on(&plot_area)
         .margin_top(10)
-        .margin_right(16)
+        .margin_right(26)
         .margin_left(8)
         .x_label_area_size(if last { 34 + BOTTOM_EXTRA } else { 34 })
         .y_label_area_size(Y_LABEL_W)
@@ -948,5 +971,15 @@ mod tests {
         assert_eq!(tick_formatter(60.0, 13)(&-0.0), "0");
         assert_eq!(tick_formatter(1.0, 7)(&-0.0001), "0.0");
         assert_eq!(tick_formatter(35.0, 7)(&30.0), "30");
+        assert_eq!(tick_formatter(10.0, 13)(&3.0), "3", "integer steps, no decimals");
+        assert_eq!(tick_formatter(0.5, 13)(&0.25), "0.25", "a 0.05 step needs two");
+    }
+
+    #[test]
+    fn tick_steps_are_one_two_five() {
+        assert_eq!(finest_tick_step(10.0, 13), 1.0);
+        assert_eq!(finest_tick_step(60.0, 13), 5.0);
+        assert_eq!(finest_tick_step(1.0, 7), 0.2);
+        assert!((finest_tick_step(0.01, 7) - 0.002).abs() < 1e-15);
     }
 }
