@@ -282,8 +282,8 @@ pub fn json(ms: &[RunMetrics]) -> serde_json::Value {
             "contact": "rows with contact = 1",
             "arm_phase": "from the first row where d_e_ref or d_m_ref left its initial value (or the first contact) to the end",
             "contact_force_settling_s": format!(
-                "time from the first contact until f_c stays within {} of its final value, held at least {SETTLE_HOLD} s before the end; null when n/a",
-                SETTLE_BAND
+                "time from the first contact until f_c stays within {} % of its final value, held at least {SETTLE_HOLD} s before the end; null when n/a",
+                SETTLE_BAND * 100.0
             ),
         }
     })
