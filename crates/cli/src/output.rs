@@ -163,7 +163,7 @@ pub enum DirError {
 /// Whether a file name is one of the outputs a run writes.
 fn is_result_name(name: &str) -> bool {
     let ext = Path::new(name).extension().and_then(|e| e.to_str()).unwrap_or("");
-    matches!(name, "trajectory.csv" | "summary.json" | "view.html" | "runs.csv")
+    matches!(name, "trajectory.csv" | "summary.json" | "view.html" | "runs.csv" | "compare.md" | "compare.json")
         || name.ends_with(".partial")
         || matches!(ext, "png" | "svg" | "gif")
 }
@@ -208,6 +208,19 @@ pub fn write_summary(dir: &Path, value: &serde_json::Value) -> std::io::Result<(
         f.get_ref().sync_all()?;
     }
     std::fs::rename(&tmp, dir.join("summary.json"))
+}
+
+/// Write `path` atomically: a temporary name next to it, then a rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".partial");
+    let tmp = PathBuf::from(tmp);
+    {
+        let mut f = File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+    }
+    std::fs::rename(&tmp, path)
 }
 
 fn state_json(s: &aeroarm_core::State) -> serde_json::Value {
@@ -287,6 +300,13 @@ pub fn summary(scn: &Scenario, rep: &RunReport, wall_time: f64) -> serde_json::V
         "controller": scn.file.controller.kind.as_str(),
         "kappa_m_sign": scn.file.controller.kappa_m_sign.as_str(),
         "contact_model": scn.file.contact.model.as_str(),
+        "wall_x": scn.file.contact.wall_x,
+        "actuators": {
+            "T": scn.file.actuators.thrust,
+            "F": scn.file.actuators.flap,
+            "f_m": scn.file.actuators.f_m,
+            "f_e": scn.file.actuators.f_e,
+        },
         "integrator": scn.file.sim.integrator.as_str(),
         "duration": scn.duration,
         "steps": steps,
