@@ -1,6 +1,7 @@
 //! `aeroarm sweep` and `aeroarm merge`: campaigns on the command line.
 
 use crate::output;
+use aeroarm_plot::campaign::{Campaign, CampaignRun};
 use aeroarm_sweep::{merge_runs_csv, parse_runs_csv, runs_csv, shard_indices, tallies, RunRecord, Sweep};
 use serde_json::json;
 use std::io::IsTerminal;
@@ -56,7 +57,7 @@ pub fn cmd_sweep(path: &Path, out: &Path, threads: usize, shard: Option<(usize, 
     let keys = sweep.parameter_keys();
     let csv = runs_csv(&keys, &records);
     let summary = summary(&sweep, &keys, &records, Some(wall), (k, n));
-    match write_results(out, &csv, &summary) {
+    match write_results(out, &csv, &summary, &campaign(&summary["sweep"], &keys, &records)) {
         Ok(()) => {
             let passed = records.iter().filter(|r| r.pass).count();
             eprintln!(
@@ -123,7 +124,7 @@ pub fn cmd_merge(dirs: &[std::path::PathBuf], out: &Path, force: bool) -> ExitCo
     }
     let grid_points = meta["grid_points"].as_u64().unwrap_or(1) as usize;
     let summary = summary_from(&meta, &keys, &records, None, (1, 1), grid_points);
-    match write_results(out, &merged, &summary) {
+    match write_results(out, &merged, &summary, &campaign(&meta, &keys, &records)) {
         Ok(()) => {
             eprintln!("merged {} shards: {} runs -> {}", dirs.len(), records.len(), out.display());
             ExitCode::SUCCESS
@@ -135,11 +136,47 @@ pub fn cmd_merge(dirs: &[std::path::PathBuf], out: &Path, force: bool) -> ExitCo
     }
 }
 
-fn write_results(out: &Path, csv: &str, summary: &serde_json::Value) -> std::io::Result<()> {
+/// runs.csv, then the figures, then summary.json (the mark of a finished result).
+fn write_results(out: &Path, csv: &str, summary: &serde_json::Value, c: &Campaign) -> std::io::Result<()> {
     let tmp = out.join("runs.csv.partial");
     std::fs::write(&tmp, csv)?;
     std::fs::rename(&tmp, out.join("runs.csv"))?;
+    aeroarm_plot::campaign::draw_campaign(c, out).map_err(std::io::Error::other)?;
     output::write_summary(out, summary)
+}
+
+/// The figures' view of a campaign: success per grid point, and the position error after the
+/// criteria's start time against the sampled parameters.
+fn campaign(meta: &serde_json::Value, keys: &[String], recs: &[RunRecord]) -> Campaign {
+    let axes = meta["axes"]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .map(|ax| {
+                    let vals = ax["values"]
+                        .as_array()
+                        .map(|v| v.iter().filter_map(|x| x.as_str().map(String::from)).collect());
+                    (ax["key"].as_str().unwrap_or("").to_string(), vals.unwrap_or_default())
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    let col = aeroarm_sweep::METRICS.iter().position(|m| *m == "max_position_error_after").unwrap_or(0);
+    Campaign {
+        name: meta["name"].as_str().unwrap_or("sweep").to_string(),
+        axes,
+        keys: keys.to_vec(),
+        metric_label: format!("max position error after {} s [m]", meta["criteria_after"].as_f64().unwrap_or(0.0)),
+        runs: recs
+            .iter()
+            .map(|r| CampaignRun {
+                grid_index: r.grid_index,
+                params: r.params.clone(),
+                pass: r.pass,
+                metric: r.metrics[col],
+            })
+            .collect(),
+    }
 }
 
 fn sweep_meta(sweep: &Sweep) -> serde_json::Value {
@@ -156,6 +193,7 @@ fn sweep_meta(sweep: &Sweep) -> serde_json::Value {
         })).collect::<Vec<_>>(),
         "parameters": sweep.parameter_keys(),
         "criteria": format!("{:?}", sweep.file.criteria),
+        "criteria_after": sweep.file.criteria.after,
     })
 }
 

@@ -40,3 +40,38 @@ fn sharded_sweep_merges_into_the_unsharded_result() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("1 <= K <= N"));
 }
+
+fn png_size(path: &std::path::Path) -> (u32, u32) {
+    let b = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert_eq!(&b[..8], b"\x89PNG\r\n\x1a\n");
+    (u32::from_be_bytes(b[16..20].try_into().unwrap()), u32::from_be_bytes(b[20..24].try_into().unwrap()))
+}
+
+#[test]
+fn sweeps_draw_the_figures_that_fit_them() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    std::fs::write(d.join("base.toml"), "duration = 0.2\n[sim]\noutput_rate = 50.0\n").unwrap();
+    let grid2 = "base = \"base.toml\"\n[[grid]]\nkey = \"controller.epsilon\"\nvalues = [0.1, 0.3]\n\
+                 [[grid]]\nkey = \"controller.kp\"\nvalues = [40.0, 80.0, 120.0]\n";
+    let grid1 = "base = \"base.toml\"\n[[grid]]\nkey = \"controller.kind\"\nvalues = [\"paper\", \"vtol-baseline\"]\n";
+    let mc =
+        "base = \"base.toml\"\n[monte_carlo]\nsamples = 6\n[[monte_carlo.parameters]]\nkey = \"sensors.noise.x\"\n\
+              uniform = [0.0, 0.01]\n";
+    for (name, text, files) in
+        [("g2", grid2, &["success_map"][..]), ("g1", grid1, &["success_rate"]), ("mc", mc, &["scatter", "histogram"])]
+    {
+        let f = d.join(format!("{name}.toml"));
+        std::fs::write(&f, text).unwrap();
+        let out = d.join(name);
+        let o = aeroarm(&["sweep", f.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        for stem in files {
+            let (w, h) = png_size(&out.join(format!("{stem}.png")));
+            assert!(w >= 1000 && h >= 400, "{stem}: {w}x{h}");
+            assert!(std::fs::metadata(out.join(format!("{stem}.png"))).unwrap().len() > 10_000);
+            let svg = std::fs::read_to_string(out.join(format!("{stem}.svg"))).unwrap();
+            assert!(svg.starts_with("<svg") && svg.contains(&format!("{name}:")), "{stem}: the title names the sweep");
+        }
+    }
+}

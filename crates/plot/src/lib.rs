@@ -9,6 +9,7 @@
 //! Plotting uses plotters without system font libraries: text is rasterized by ab_glyph from the
 //! DejaVu Sans font embedded in this crate (`fonts/`, Bitstream Vera license).
 
+pub mod campaign;
 pub mod compare;
 pub mod data;
 pub mod figures;
