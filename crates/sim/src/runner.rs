@@ -238,14 +238,7 @@ fn run_with<I: Integrator>(
         m.saturation_fraction[i] = *c as f64 / samples.max(1) as f64;
     }
     progress(1.0);
-    Ok(RunReport {
-        samples,
-        rows,
-        stats,
-        metrics: m,
-        final_state: x,
-        final_in_contact: in_contact,
-    })
+    Ok(RunReport { samples, rows, stats, metrics: m, final_state: x, final_in_contact: in_contact })
 }
 
 fn accumulate(m: &mut Metrics, sat: &mut [u64; 4], x: &State, r: &ReferenceSample, c: &ControlOutput) {
