@@ -1,6 +1,8 @@
 //! `aeroarm`: simulate aerial-manipulator scenarios.
 
+mod animate;
 mod output;
+mod view;
 
 use aeroarm_sim::runner;
 use aeroarm_sim::scenario::Scenario;
@@ -18,7 +20,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Simulate a scenario and write trajectory.csv and summary.json into DIR.
+    /// Simulate a scenario and write trajectory.csv, summary.json and view.html into DIR.
     Run {
         /// Scenario file (TOML, see docs/scenario.md).
         scenario: PathBuf,
@@ -33,6 +35,37 @@ enum Command {
     Validate {
         /// Scenario file.
         scenario: PathBuf,
+    },
+    /// (Re)write DIR/view.html, the self-contained animation of a finished run, and print its path.
+    View {
+        /// Output directory of `aeroarm run` (holds trajectory.csv and summary.json).
+        dir: PathBuf,
+    },
+    /// Render a finished run as an animated GIF (for slides and papers).
+    Animate {
+        /// Output directory of `aeroarm run`.
+        dir: PathBuf,
+        /// The GIF to write.
+        #[arg(long)]
+        gif: PathBuf,
+        /// Frames per second of the GIF, in (0, 50].
+        #[arg(long, default_value_t = 20.0)]
+        fps: f64,
+        /// Duration scale: simulated seconds per second of GIF.
+        #[arg(long, default_value_t = 4.0)]
+        speed: f64,
+        /// Width in pixels, [64, 4096].
+        #[arg(long, default_value_t = 640)]
+        width: u32,
+        /// Height in pixels, [64, 4096].
+        #[arg(long, default_value_t = 360)]
+        height: u32,
+        /// First simulated instant shown [s] (default: the start of the run).
+        #[arg(long)]
+        start: Option<f64>,
+        /// Last simulated instant shown [s] (default: the end of the run).
+        #[arg(long)]
+        end: Option<f64>,
     },
 }
 
@@ -55,6 +88,31 @@ fn main() -> ExitCode {
                 ExitCode::from(EXIT_INPUT)
             }
         },
+        Command::View { dir } => match view::write_view(&dir) {
+            Ok(path) => {
+                println!("{}", path.display());
+                ExitCode::SUCCESS
+            }
+            Err(e) => view_error(e),
+        },
+        Command::Animate { dir, gif, fps, speed, width, height, start, end } => {
+            let opts = animate::GifOptions { fps, speed, width, height, start, end };
+            match view::load_run(&dir).and_then(|run| animate::write_gif(&run, &opts, &gif)) {
+                Ok(frames) => {
+                    println!("{}: {frames} frames, {width} x {height} px", gif.display());
+                    ExitCode::SUCCESS
+                }
+                Err(e) => view_error(e),
+            }
+        }
+    }
+}
+
+fn view_error(e: view::ViewError) -> ExitCode {
+    eprintln!("error: {e}");
+    match e {
+        view::ViewError::Input(_) => ExitCode::from(EXIT_INPUT),
+        view::ViewError::Io { .. } => ExitCode::from(EXIT_IO),
     }
 }
 
@@ -71,7 +129,7 @@ fn cmd_run(path: &Path, out: &Path, quiet: bool) -> ExitCode {
         return ExitCode::from(EXIT_IO);
     }
     // A stale summary next to a new partial trajectory would look complete: remove it first.
-    for stale in ["summary.json", "trajectory.csv"] {
+    for stale in ["summary.json", "trajectory.csv", "view.html"] {
         let p = out.join(stale);
         if p.exists() {
             if let Err(e) = std::fs::remove_file(&p) {
@@ -104,6 +162,11 @@ fn cmd_run(path: &Path, out: &Path, quiet: bool) -> ExitCode {
             let summary = output::summary(&scn, &report, wall_time);
             if let Err(e) = rec.finish().and_then(|_| output::write_summary(out, &summary)) {
                 eprintln!("error: writing results into {} failed: {e}", out.display());
+                return ExitCode::from(EXIT_IO);
+            }
+            // the page is built from the files just written, exactly as `aeroarm view` does
+            if let Err(e) = view::write_view(out) {
+                eprintln!("error: writing {} failed: {e}", out.join("view.html").display());
                 return ExitCode::from(EXIT_IO);
             }
             if !quiet {

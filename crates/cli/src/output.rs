@@ -147,6 +147,15 @@ fn state_json(s: &aeroarm_core::State) -> serde_json::Value {
     serde_json::Value::Object(map)
 }
 
+/// What a viewer needs to draw the scene to scale: the arm base offsets r, h and the flap lever
+/// arm c [m] (Sec. II-A), and the wall position x-bar [m] (`null` without a wall).
+fn geometry_json(scn: &Scenario) -> serde_json::Value {
+    let p = &scn.file.plant;
+    let c = &scn.file.contact;
+    let wall_x = if c.model == aeroarm_sim::scenario::ContactName::None { None } else { Some(c.wall_x) };
+    json!({ "r": p.r, "h": p.h, "c": p.c, "wall_x": wall_x })
+}
+
 /// The summary of a completed run.
 pub fn summary(scn: &Scenario, rep: &RunReport, wall_time: f64) -> serde_json::Value {
     let m = &rep.metrics;
@@ -193,5 +202,12 @@ pub fn summary(scn: &Scenario, rep: &RunReport, wall_time: f64) -> serde_json::V
         "vc_below_fe_samples": m.vc_below_fe_samples,
         "final_state": state_json(&rep.final_state),
         "final_in_contact": rep.final_in_contact,
+        "geometry": geometry_json(scn),
+        "actuators": {
+            "thrust": scn.file.actuators.thrust,
+            "flap": scn.file.actuators.flap,
+            "f_m": scn.file.actuators.f_m,
+            "f_e": scn.file.actuators.f_e,
+        },
     })
 }

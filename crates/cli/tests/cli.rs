@@ -137,6 +137,7 @@ fn a_failed_run_leaves_no_complete_looking_result() {
     let o = aeroarm(&["run", &bad, "--out", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(3), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(!out.join("summary.json").exists(), "a stale summary would make the failed run look complete");
+    assert!(!out.join("view.html").exists(), "a stale view.html would show the previous run");
     assert!(!out.join("trajectory.csv").exists());
     assert!(out.join("trajectory.csv.partial").exists());
 }

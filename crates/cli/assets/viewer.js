@@ -1,0 +1,782 @@
+/* aeroarm viewer: animates one run of the planar ducted-fan aerial manipulator on a <canvas>, with
+ * play/pause, speed, a time scrubber and time-series plots whose cursor follows the animation.
+ *
+ * Shared, unchanged, by every run's self-contained view.html (the CLI embeds this file with
+ * include_str!) and by the live page web/index.html (web/build.sh copies it there). No network,
+ * no dependencies.
+ *
+ * Data: a run is {meta, columns}: meta as written by the CLI (crates/cli/src/view.rs) or the wasm
+ * module (crates/wasm): scenario, controller, duration, geometry {r, h, c, wall_x|null}, actuators
+ * {thrust: [lo, hi], ...}, metrics; columns named as in trajectory.csv (t, x, y, theta, d_m, d_e,
+ * x_ref, y_ref, theta_c, T, F, f_m, f_e, f_c, x_e, y_e, contact ...).
+ *
+ * Kinematics drawn (docs/conventions.md, crates/core/src/kinematics.rs), with a = d_m - h,
+ * b = r + d_e and the body axes t = [cos theta, sin theta], n = [-sin theta, cos theta]:
+ *   arm base      p + r t - h n      (on the body; the first prismatic joint slides along n)
+ *   O_m = p_m^i = p + r t + a n      (end of the first link, base of the second joint)
+ *   O_e = p_e^i = p + b t + a n      (end effector; the second link slides along t)
+ * The thrust T acts along n, the flap force F along t at c below the c.g., the contact force f_c
+ * on the end effector along -x.
+ */
+(function (global) {
+  'use strict';
+
+  const COLOR = {
+    bg: '#fbfbfd',
+    grid: '#e6e8ee',
+    gridText: '#8a90a0',
+    duct: '#3d4a5c',
+    ductFill: '#5b6b82',
+    fan: '#1f2733',
+    hub: '#8795a8',
+    vane: '#e08a1e',
+    arm: '#6b7280',
+    armRod: '#9aa3af',
+    effector: '#111827',
+    wall: '#b08d6a',
+    wallFill: '#efe3d3',
+    trace: '#2563eb',
+    ghost: '#c7d2fe',
+    setpoint: '#16a34a',
+    thrust: '#7c3aed',
+    flap: '#e08a1e',
+    contact: '#dc2626',
+    text: '#1f2937',
+    muted: '#6b7280',
+    cursor: '#dc2626',
+  };
+
+  // ---------------------------------------------------------------------------------------------
+  // Data
+
+  function toColumn(values) {
+    const a = new Float64Array(values.length);
+    for (let i = 0; i < values.length; i++) {
+      const v = values[i];
+      a[i] = v === null || v === undefined ? NaN : v;
+    }
+    return a;
+  }
+
+  /** A run from the embedded JSON {meta, columns: {name: [number|null, ...]}}. */
+  function runFromJson(obj) {
+    const cols = {};
+    for (const k of Object.keys(obj.columns)) cols[k] = toColumn(obj.columns[k]);
+    return makeRun(obj.meta, cols);
+  }
+
+  /** A run from row-major values (the wasm module's buffer), meta.columns naming each value. */
+  function runFromRows(meta, flat) {
+    const names = meta.columns;
+    const w = names.length;
+    const n = Math.floor(flat.length / w);
+    const cols = {};
+    names.forEach((name, j) => {
+      const a = new Float64Array(n);
+      for (let i = 0; i < n; i++) a[i] = flat[i * w + j];
+      cols[name] = a;
+    });
+    return makeRun(meta, cols);
+  }
+
+  function makeRun(meta, cols) {
+    for (const k of ['t', 'x', 'y', 'theta', 'd_m', 'd_e']) {
+      if (!cols[k]) throw new Error('aeroarm viewer: the run has no column ' + k);
+    }
+    const n = cols.t.length;
+    const g = Object.assign({ r: 0.15, h: 0, c: 0.2, wall_x: null }, meta.geometry || {});
+    const act = Object.assign({ thrust: [0, 30], flap: [-3, 3], f_m: [-7, 7], f_e: [-7, 7] }, meta.actuators || {});
+    const t0 = n ? cols.t[0] : 0;
+    const t1 = n ? cols.t[n - 1] : 0;
+    let maxFc = 0;
+    if (cols.f_c) for (let i = 0; i < n; i++) if (cols.f_c[i] > maxFc) maxFc = cols.f_c[i];
+    return { meta, cols, n, t0, t1, geometry: g, actuators: act, maxFc };
+  }
+
+  function col(run, name) {
+    return run.cols[name];
+  }
+
+  /** Index i with t[i] <= t < t[i+1] (clamped). */
+  function findIndex(run, t) {
+    const ts = run.cols.t;
+    let lo = 0;
+    let hi = run.n - 1;
+    if (t <= ts[0]) return 0;
+    if (t >= ts[hi]) return hi;
+    while (hi - lo > 1) {
+      const mid = (lo + hi) >> 1;
+      if (ts[mid] <= t) lo = mid;
+      else hi = mid;
+    }
+    return lo;
+  }
+
+  const SAMPLED = ['x', 'y', 'theta', 'd_m', 'd_e', 'x_ref', 'y_ref', 'theta_c', 'T', 'F', 'f_m', 'f_e', 'f_c', 'x_e', 'y_e'];
+
+  /** The state at time t, linearly interpolated between rows. */
+  function sampleAt(run, t) {
+    const i = findIndex(run, t);
+    const j = Math.min(i + 1, run.n - 1);
+    const ts = run.cols.t;
+    const u = j > i && ts[j] > ts[i] ? Math.min(Math.max((t - ts[i]) / (ts[j] - ts[i]), 0), 1) : 0;
+    const s = { t: Math.min(Math.max(t, run.t0), run.t1), i };
+    for (const k of SAMPLED) {
+      const c = run.cols[k];
+      s[k] = c ? c[i] + (c[j] - c[i]) * u : NaN;
+    }
+    const contact = run.cols.contact;
+    s.contact = contact ? contact[u < 0.5 ? i : j] > 0.5 : s.f_c > 0;
+    return s;
+  }
+
+  // ---------------------------------------------------------------------------------------------
+  // The scene
+
+  /** Body-frame dimensions of the drawn ducted fan [m], scaled to the arm geometry. */
+  function bodyShape(g) {
+    const w = Math.max(0.04, Math.min(0.1, 0.72 * Math.abs(g.r || 0.15)));
+    const c = Math.abs(g.c || 0.2);
+    const top = 0.07;
+    const bottom = -Math.max(0.06, Math.min(c - 0.03, 0.17));
+    return { w, wall: 0.02, top, bottom, c };
+  }
+
+  function sceneBounds(run) {
+    const g = run.geometry;
+    const xs = [run.cols.x, run.cols.x_e, run.cols.x_ref];
+    const ys = [run.cols.y, run.cols.y_e, run.cols.y_ref];
+    let x0 = Infinity, x1 = -Infinity, y0 = Infinity, y1 = -Infinity;
+    for (const a of xs) if (a) for (let i = 0; i < a.length; i++) if (isFinite(a[i])) { x0 = Math.min(x0, a[i]); x1 = Math.max(x1, a[i]); }
+    for (const a of ys) if (a) for (let i = 0; i < a.length; i++) if (isFinite(a[i])) { y0 = Math.min(y0, a[i]); y1 = Math.max(y1, a[i]); }
+    if (!isFinite(x0)) { x0 = -0.5; x1 = 0.5; y0 = 0.5; y1 = 1.5; }
+    const reach = Math.abs(g.r) + 0.3;
+    x0 -= reach; x1 += 0.25;
+    if (g.wall_x !== null && isFinite(g.wall_x)) x1 = Math.max(x1, g.wall_x + 0.25);
+    y0 -= Math.max(0.3, Math.abs(g.c) + 0.15);
+    y1 += 0.55;
+    return { x0, x1, y0, y1 };
+  }
+
+  function niceStep(span, count) {
+    const raw = span / Math.max(count, 1);
+    const p = Math.pow(10, Math.floor(Math.log10(raw)));
+    const m = raw / p;
+    return (m < 1.5 ? 1 : m < 3.5 ? 2 : m < 7.5 ? 5 : 10) * p;
+  }
+
+  function roundedRect(ctx, x0, y0, x1, y1, r) {
+    const rr = Math.min(r, Math.abs(x1 - x0) / 2, Math.abs(y1 - y0) / 2);
+    ctx.beginPath();
+    ctx.moveTo(x0 + rr, y0);
+    ctx.lineTo(x1 - rr, y0);
+    ctx.quadraticCurveTo(x1, y0, x1, y0 + rr);
+    ctx.lineTo(x1, y1 - rr);
+    ctx.quadraticCurveTo(x1, y1, x1 - rr, y1);
+    ctx.lineTo(x0 + rr, y1);
+    ctx.quadraticCurveTo(x0, y1, x0, y1 - rr);
+    ctx.lineTo(x0, y0 + rr);
+    ctx.quadraticCurveTo(x0, y0, x0 + rr, y0);
+    ctx.closePath();
+  }
+
+  /** Arrow from (x, y) along (dx, dy) in the current (world or body) frame; px = one pixel. */
+  function arrow(ctx, x, y, dx, dy, color, width, px) {
+    const len = Math.hypot(dx, dy);
+    if (!(len > 2 * px)) return;
+    const ux = dx / len, uy = dy / len;
+    const head = Math.min(len * 0.45, 11 * px);
+    ctx.strokeStyle = color;
+    ctx.fillStyle = color;
+    ctx.lineWidth = width;
+    ctx.lineCap = 'round';
+    ctx.beginPath();
+    ctx.moveTo(x, y);
+    ctx.lineTo(x + dx - ux * head * 0.8, y + dy - uy * head * 0.8);
+    ctx.stroke();
+    ctx.beginPath();
+    ctx.moveTo(x + dx, y + dy);
+    ctx.lineTo(x + dx - ux * head - uy * head * 0.45, y + dy - uy * head + ux * head * 0.45);
+    ctx.lineTo(x + dx - ux * head + uy * head * 0.45, y + dy - uy * head - ux * head * 0.45);
+    ctx.closePath();
+    ctx.fill();
+  }
+
+  /** The ducted fan and the arm, in the body frame (origin at the c.g., +x = t, +y = n). */
+  function drawBody(ctx, run, s, px) {
+    const g = run.geometry;
+    const B = bodyShape(g);
+    const w = B.w, ww = B.wall;
+    // stator struts and vane supports (behind the duct walls)
+    ctx.strokeStyle = COLOR.hub;
+    ctx.lineWidth = 2.5 * px;
+    ctx.beginPath();
+    for (const yy of [B.top - 0.055, B.bottom + 0.035]) { ctx.moveTo(-w, yy); ctx.lineTo(w, yy); }
+    const vx = 0.55 * w;
+    ctx.moveTo(-vx, B.bottom); ctx.lineTo(-vx, -B.c);
+    ctx.moveTo(vx, B.bottom); ctx.lineTo(vx, -B.c);
+    ctx.stroke();
+    // centre body: motor and stator hub, with a nose
+    ctx.fillStyle = COLOR.hub;
+    ctx.strokeStyle = COLOR.duct;
+    ctx.lineWidth = 1.5 * px;
+    roundedRect(ctx, -0.022, B.bottom + 0.015, 0.022, B.top - 0.02, 0.012);
+    ctx.fill(); ctx.stroke();
+    // rotor disc across the duct
+    ctx.fillStyle = COLOR.fan;
+    ctx.beginPath();
+    ctx.ellipse(0, B.top - 0.022, w - 0.004, 0.006, 0, 0, 2 * Math.PI);
+    ctx.fill();
+    ctx.fillStyle = COLOR.ductFill;
+    roundedRect(ctx, -0.012, B.top - 0.032, 0.012, B.top - 0.008, 0.004);
+    ctx.fill();
+    // duct walls (section): an inlet lip at the top, straight walls
+    for (const side of [-1, 1]) {
+      const xi = side * w, xo = side * (w + ww);
+      ctx.fillStyle = COLOR.ductFill;
+      ctx.strokeStyle = COLOR.duct;
+      ctx.lineWidth = 1.5 * px;
+      ctx.beginPath();
+      ctx.moveTo(xi, B.bottom);
+      ctx.lineTo(xi, B.top - 0.012);
+      ctx.quadraticCurveTo(xi, B.top + 0.004, (xi + xo) / 2, B.top + 0.006);
+      ctx.quadraticCurveTo(xo, B.top + 0.004, xo, B.top - 0.012);
+      ctx.lineTo(xo, B.bottom + 0.01);
+      ctx.lineTo(xi, B.bottom);
+      ctx.closePath();
+      ctx.fill(); ctx.stroke();
+    }
+    // control vanes (the flap) at c below the c.g.
+    ctx.fillStyle = COLOR.vane;
+    const deflect = isFinite(s.F) && run.actuators.flap[1] > 0 ? 0.35 * Math.max(-1, Math.min(1, s.F / run.actuators.flap[1])) : 0;
+    for (const xx of [-vx, 0, vx]) {
+      ctx.beginPath();
+      ctx.ellipse(xx, -B.c, 0.006, 0.022, deflect, 0, 2 * Math.PI);
+      ctx.fill();
+    }
+    // c.g. marker
+    const rc = Math.max(0.011, 5 * px);
+    ctx.fillStyle = '#fff';
+    ctx.beginPath(); ctx.arc(0, 0, rc, 0, 2 * Math.PI); ctx.fill();
+    ctx.fillStyle = COLOR.fan;
+    ctx.beginPath(); ctx.moveTo(0, 0); ctx.arc(0, 0, rc, 0, Math.PI / 2); ctx.closePath(); ctx.fill();
+    ctx.beginPath(); ctx.moveTo(0, 0); ctx.arc(0, 0, rc, Math.PI, 1.5 * Math.PI); ctx.closePath(); ctx.fill();
+    ctx.strokeStyle = COLOR.fan; ctx.lineWidth = px;
+    ctx.beginPath(); ctx.arc(0, 0, rc, 0, 2 * Math.PI); ctx.stroke();
+
+    // the arm: base plate at r t - h n, first joint along n, second along t
+    const r = g.r, h = g.h;
+    const a = s.d_m - h, b = r + s.d_e;
+    ctx.strokeStyle = COLOR.arm;
+    ctx.lineCap = 'butt';
+    ctx.lineWidth = 5 * px;
+    ctx.beginPath();
+    ctx.moveTo(Math.sign(r || 1) * (w + ww), -h);
+    ctx.lineTo(r, -h);
+    ctx.stroke();
+    // first prismatic joint: guide at the base, link from the base to O_m
+    ctx.fillStyle = COLOR.arm;
+    roundedRect(ctx, r - 0.009, -h - 0.035, r + 0.009, -h + 0.035, 0.003);
+    ctx.fill();
+    ctx.strokeStyle = COLOR.armRod;
+    ctx.lineWidth = Math.max(0.007, 3 * px);
+    ctx.beginPath(); ctx.moveTo(r, -h); ctx.lineTo(r, a); ctx.stroke();
+    // second prismatic joint: housing at O_m, link from O_m to O_e
+    ctx.fillStyle = COLOR.arm;
+    roundedRect(ctx, r - 0.012, a - 0.011, r + 0.045, a + 0.011, 0.004);
+    ctx.fill();
+    ctx.strokeStyle = COLOR.armRod;
+    ctx.lineWidth = Math.max(0.008, 3 * px);
+    ctx.beginPath(); ctx.moveTo(r + 0.04, a); ctx.lineTo(b - 0.008, a); ctx.stroke();
+    ctx.strokeStyle = COLOR.effector;
+    ctx.lineWidth = px;
+    ctx.beginPath(); ctx.moveTo(r + 0.045, a - 0.004); ctx.lineTo(b - 0.008, a - 0.004); ctx.stroke();
+    // joint markers: O_m
+    ctx.fillStyle = '#fff';
+    ctx.strokeStyle = COLOR.effector;
+    ctx.beginPath(); ctx.arc(r, a, Math.max(0.006, 3 * px), 0, 2 * Math.PI); ctx.fill(); ctx.stroke();
+    // end-effector pad, its face at O_e
+    ctx.fillStyle = s.contact ? COLOR.contact : COLOR.effector;
+    roundedRect(ctx, b - 0.012, a - 0.03, b, a + 0.03, 0.003);
+    ctx.fill();
+  }
+
+  /** Draw the scene at sample s. view: {x0, x1, y0, y1} in metres (fit) or null (follow). */
+  function drawScene(canvas, run, s, opts) {
+    const ctx = canvas.getContext('2d');
+    const dpr = opts.dpr || 1;
+    const W = canvas.width / dpr, H = canvas.height / dpr;
+    ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
+    ctx.fillStyle = COLOR.bg;
+    ctx.fillRect(0, 0, W, H);
+    if (!run || !run.n) {
+      ctx.fillStyle = COLOR.muted;
+      ctx.font = '14px sans-serif';
+      ctx.fillText('no data', 20, 30);
+      return;
+    }
+    const g = run.geometry;
+    // camera: the whole run to scale, or following the UAV
+    let bx = opts.bounds;
+    if (opts.follow) {
+      const span = 1.6;
+      bx = { x0: s.x - span / 2, x1: s.x + span / 2, y0: s.y - 0.45, y1: s.y + 0.55 };
+    }
+    const k = Math.min(W / (bx.x1 - bx.x0), H / (bx.y1 - bx.y0));
+    const cx = (bx.x0 + bx.x1) / 2, cy = (bx.y0 + bx.y1) / 2;
+    const ox = W / 2 - cx * k, oy = H / 2 + cy * k;
+    const px = 1 / k;
+    const wx0 = -ox / k, wx1 = (W - ox) / k, wy0 = (oy - H) / k, wy1 = oy / k;
+    const X = (x) => ox + x * k, Y = (y) => oy - y * k;
+
+    // grid in metres
+    const step = niceStep(wx1 - wx0, 10);
+    ctx.strokeStyle = COLOR.grid;
+    ctx.lineWidth = 1;
+    ctx.beginPath();
+    for (let x = Math.ceil(wx0 / step) * step; x <= wx1; x += step) { ctx.moveTo(Math.round(X(x)) + 0.5, 0); ctx.lineTo(Math.round(X(x)) + 0.5, H); }
+    for (let y = Math.ceil(wy0 / step) * step; y <= wy1; y += step) { ctx.moveTo(0, Math.round(Y(y)) + 0.5); ctx.lineTo(W, Math.round(Y(y)) + 0.5); }
+    ctx.stroke();
+    ctx.fillStyle = COLOR.gridText;
+    ctx.font = '10px sans-serif';
+    const dec = Math.max(0, -Math.floor(Math.log10(step) + 1e-9));
+    for (let x = Math.ceil(wx0 / step) * step; x <= wx1; x += step) ctx.fillText(x.toFixed(dec), X(x) + 2, H - 4);
+    for (let y = Math.ceil(wy0 / step) * step; y <= wy1; y += step) ctx.fillText(y.toFixed(dec), 3, Y(y) - 2);
+
+    // wall
+    if (g.wall_x !== null && isFinite(g.wall_x)) {
+      const xw = X(g.wall_x);
+      if (xw < W) {
+        ctx.fillStyle = COLOR.wallFill;
+        ctx.fillRect(xw, 0, W - xw, H);
+        ctx.save();
+        ctx.beginPath(); ctx.rect(xw, 0, W - xw, H); ctx.clip();
+        ctx.strokeStyle = COLOR.wall;
+        ctx.lineWidth = 1;
+        ctx.beginPath();
+        for (let d = -H; d < W - xw + H; d += 12) { ctx.moveTo(xw + d, H); ctx.lineTo(xw + d + H, 0); }
+        ctx.globalAlpha = 0.35; ctx.stroke(); ctx.globalAlpha = 1;
+        ctx.restore();
+        ctx.strokeStyle = COLOR.wall;
+        ctx.lineWidth = 2.5;
+        ctx.beginPath(); ctx.moveTo(xw, 0); ctx.lineTo(xw, H); ctx.stroke();
+        ctx.fillStyle = COLOR.wall;
+        ctx.font = '12px sans-serif';
+        ctx.fillText('wall  x\u0304 = ' + g.wall_x.toFixed(3) + ' m', Math.min(xw + 6, W - 130), 18);
+      }
+    }
+
+    // world frame from here (y up, metres)
+    ctx.save();
+    ctx.setTransform(k * dpr, 0, 0, -k * dpr, ox * dpr, oy * dpr);
+    const xs = run.cols.x, ys = run.cols.y;
+    // the whole path, faint; then the trace so far
+    ctx.lineJoin = 'round';
+    ctx.strokeStyle = COLOR.ghost;
+    ctx.lineWidth = 1.5 * px;
+    ctx.setLineDash([4 * px, 4 * px]);
+    polyline(ctx, xs, ys, 0, run.n - 1, px);
+    ctx.setLineDash([]);
+    ctx.strokeStyle = COLOR.trace;
+    ctx.lineWidth = 2 * px;
+    polyline(ctx, xs, ys, 0, s.i, px, s.x, s.y);
+    // body and arm
+    ctx.save();
+    ctx.translate(s.x, s.y);
+    ctx.rotate(s.theta);
+    drawBody(ctx, run, s, px);
+    const B = bodyShape(g);
+    // thrust along n (drawn from the duct's inlet), flap force along t at the vanes
+    const tMax = Math.max(run.actuators.thrust[1], 1e-9);
+    if (isFinite(s.T)) arrow(ctx, 0, B.top + 0.012, 0, 0.45 * s.T / tMax, COLOR.thrust, 3.5 * px, px);
+    const fMax = Math.max(Math.abs(run.actuators.flap[0]), Math.abs(run.actuators.flap[1]), 1e-9);
+    if (isFinite(s.F)) arrow(ctx, 0, -B.c - 0.035, 0.15 * s.F / fMax, 0, COLOR.flap, 2.5 * px, px);
+    ctx.restore();
+    // set point, on top of the body (with a light halo)
+    if (isFinite(s.x_ref) && isFinite(s.y_ref)) {
+      const rr = 9 * px;
+      ctx.beginPath();
+      ctx.arc(s.x_ref, s.y_ref, rr * 0.6, 0, 2 * Math.PI);
+      ctx.moveTo(s.x_ref - rr, s.y_ref); ctx.lineTo(s.x_ref + rr, s.y_ref);
+      ctx.moveTo(s.x_ref, s.y_ref - rr); ctx.lineTo(s.x_ref, s.y_ref + rr);
+      ctx.strokeStyle = 'rgba(255,255,255,0.9)';
+      ctx.lineWidth = 4.5 * px;
+      ctx.stroke();
+      ctx.strokeStyle = COLOR.setpoint;
+      ctx.lineWidth = 2 * px;
+      ctx.stroke();
+    }
+    // contact force on the end effector, along -x
+    if (s.f_c > 0 && isFinite(s.x_e)) {
+      const scale = 0.25 / Math.max(run.maxFc, 1e-9);
+      arrow(ctx, s.x_e, s.y_e, -s.f_c * scale, 0, COLOR.contact, 4 * px, px);
+    }
+    ctx.restore();
+
+    // overlay text (screen frame)
+    ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
+    const deg = 180 / Math.PI;
+    const lines = [
+      't = ' + s.t.toFixed(2) + ' s',
+      'x = ' + fmt(s.x, 3) + ' m   y = ' + fmt(s.y, 3) + ' m   \u03b8 = ' + fmt(s.theta * deg, 2) + '\u00b0',
+      'd_m = ' + fmt(s.d_m, 3) + ' m   d_e = ' + fmt(s.d_e, 3) + ' m',
+      'T = ' + fmt(s.T, 2) + ' N   F = ' + fmt(s.F, 2) + ' N   f_c = ' + fmt(s.f_c, 3) + ' N' + (s.contact ? '   in contact' : ''),
+    ];
+    ctx.font = '12px ui-monospace, Menlo, Consolas, monospace';
+    let tw = 0;
+    for (const l of lines) tw = Math.max(tw, ctx.measureText(l).width);
+    ctx.fillStyle = 'rgba(255,255,255,0.85)';
+    ctx.fillRect(8, 8, tw + 16, lines.length * 16 + 10);
+    ctx.fillStyle = COLOR.text;
+    lines.forEach((l, i) => ctx.fillText(l, 16, 24 + i * 16));
+    // scale bar
+    const bar = niceStep((wx1 - wx0) * 0.5, 4);
+    const bx0 = 16, byy = H - 22;
+    ctx.strokeStyle = COLOR.text;
+    ctx.lineWidth = 2;
+    ctx.beginPath();
+    ctx.moveTo(bx0, byy - 4); ctx.lineTo(bx0, byy); ctx.lineTo(bx0 + bar * k, byy); ctx.lineTo(bx0 + bar * k, byy - 4);
+    ctx.stroke();
+    ctx.fillStyle = COLOR.text;
+    ctx.font = '11px sans-serif';
+    ctx.fillText(fmt(bar, 2) + ' m', bx0 + bar * k + 6, byy);
+    // legend
+    const legend = [
+      [COLOR.trace, 'UAV trace'],
+      [COLOR.setpoint, 'set point (x*, y*)'],
+      [COLOR.thrust, 'thrust T (' + fmt(0.45, 2) + ' m = ' + fmt(tMax, 0) + ' N)'],
+      [COLOR.flap, 'flap force F'],
+    ];
+    if (run.maxFc > 0) legend.push([COLOR.contact, 'contact force f_c (0.25 m = ' + fmt(run.maxFc, 2) + ' N)']);
+    ctx.font = '11px sans-serif';
+    let lw = 0;
+    for (const [, l] of legend) lw = Math.max(lw, ctx.measureText(l).width);
+    const lx = W - lw - 40, ly = H - legend.length * 15 - 12;
+    ctx.fillStyle = 'rgba(255,255,255,0.85)';
+    ctx.fillRect(lx - 8, ly - 6, lw + 44, legend.length * 15 + 10);
+    legend.forEach(([c, l], i) => {
+      ctx.fillStyle = c;
+      ctx.fillRect(lx, ly + i * 15 + 3, 18, 4);
+      ctx.fillStyle = COLOR.text;
+      ctx.fillText(l, lx + 24, ly + i * 15 + 9);
+    });
+  }
+
+  function fmt(v, d) {
+    if (!isFinite(v)) return '\u2013';
+    const s = v.toFixed(d);
+    return s === '-' + (0).toFixed(d) ? (0).toFixed(d) : s;
+  }
+
+  /** Polyline of (xs[i], ys[i]) for i in [i0, i1] (plus an optional end point), skipping
+   *  points closer than a pixel to the previous one. */
+  function polyline(ctx, xs, ys, i0, i1, px, xe, ye) {
+    ctx.beginPath();
+    let started = false, lx = 0, ly = 0;
+    for (let i = i0; i <= i1; i++) {
+      const x = xs[i], y = ys[i];
+      if (!isFinite(x) || !isFinite(y)) { started = false; continue; }
+      if (!started) { ctx.moveTo(x, y); started = true; lx = x; ly = y; continue; }
+      if (Math.abs(x - lx) < px && Math.abs(y - ly) < px && i < i1) continue;
+      ctx.lineTo(x, y); lx = x; ly = y;
+    }
+    if (started && xe !== undefined && isFinite(xe)) ctx.lineTo(xe, ye);
+    ctx.stroke();
+  }
+
+  // ---------------------------------------------------------------------------------------------
+  // Time-series plots
+
+  const PLOTS = [
+    { title: 'x [m]', series: [['x', COLOR.trace, 'x', false], ['x_ref', COLOR.setpoint, 'x*', true]] },
+    { title: 'y [m]', series: [['y', COLOR.trace, 'y', false], ['y_ref', COLOR.setpoint, 'y*', true]] },
+    { title: '\u03b8 [deg]', scale: 180 / Math.PI, series: [['theta', COLOR.trace, '\u03b8', false], ['theta_c', COLOR.thrust, '\u03b8_c', true]] },
+    { title: 'f_c [N]', series: [['f_c', COLOR.contact, 'f_c', false]] },
+  ];
+
+  function plotRange(run, p) {
+    let lo = Infinity, hi = -Infinity;
+    const sc = p.scale || 1;
+    for (const [name] of p.series) {
+      const c = run.cols[name];
+      if (!c) continue;
+      for (let i = 0; i < c.length; i++) { const v = c[i] * sc; if (isFinite(v)) { if (v < lo) lo = v; if (v > hi) hi = v; } }
+    }
+    if (!isFinite(lo)) { lo = 0; hi = 1; }
+    if (hi - lo < 1e-9 * Math.max(1, Math.abs(hi))) { const d = Math.max(Math.abs(hi) * 0.1, 0.1); lo -= d; hi += d; }
+    const pad = (hi - lo) * 0.08;
+    return [lo - pad, hi + pad];
+  }
+
+  const PM = { l: 46, r: 10, t: 18, b: 18 };
+
+  /** The static part of a plot (axes, series) into an offscreen canvas. */
+  function renderPlot(off, run, p, W, H, dpr) {
+    off.width = Math.max(1, Math.round(W * dpr));
+    off.height = Math.max(1, Math.round(H * dpr));
+    const ctx = off.getContext('2d');
+    ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
+    ctx.fillStyle = '#fff';
+    ctx.fillRect(0, 0, W, H);
+    const [lo, hi] = plotRange(run, p);
+    const x0 = PM.l, x1 = W - PM.r, y0 = PM.t, y1 = H - PM.b;
+    const T0 = run.t0, T1 = Math.max(run.t1, run.t0 + 1e-9);
+    const X = (t) => x0 + (t - T0) / (T1 - T0) * (x1 - x0);
+    const Y = (v) => y1 - (v - lo) / (hi - lo) * (y1 - y0);
+    ctx.strokeStyle = COLOR.grid;
+    ctx.fillStyle = COLOR.gridText;
+    ctx.font = '10px sans-serif';
+    ctx.lineWidth = 1;
+    const vs = niceStep(hi - lo, 4);
+    const vd = Math.max(0, -Math.floor(Math.log10(vs) + 1e-9));
+    ctx.beginPath();
+    for (let v = Math.ceil(lo / vs) * vs; v <= hi; v += vs) {
+      const yy = Math.round(Y(v)) + 0.5;
+      ctx.moveTo(x0, yy); ctx.lineTo(x1, yy);
+      ctx.fillText(fmt(v, vd), 2, yy + 3);
+    }
+    const ts = niceStep(T1 - T0, 6);
+    for (let t = Math.ceil(T0 / ts) * ts; t <= T1 + 1e-9; t += ts) {
+      const xx = Math.round(X(t)) + 0.5;
+      ctx.moveTo(xx, y0); ctx.lineTo(xx, y1);
+      ctx.fillText(fmt(t, Math.max(0, -Math.floor(Math.log10(ts) + 1e-9))), xx - 6, H - 5);
+    }
+    ctx.stroke();
+    ctx.strokeStyle = '#c9cdd6';
+    ctx.strokeRect(x0 + 0.5, y0 + 0.5, x1 - x0 - 1, y1 - y0 - 1);
+    ctx.save();
+    ctx.beginPath(); ctx.rect(x0, y0, x1 - x0, y1 - y0); ctx.clip();
+    const sc = p.scale || 1;
+    const tcol = run.cols.t;
+    for (const [name, color, , dashed] of p.series) {
+      const c = run.cols[name];
+      if (!c) continue;
+      ctx.strokeStyle = color;
+      ctx.lineWidth = dashed ? 1.2 : 1.6;
+      ctx.setLineDash(dashed ? [5, 4] : []);
+      ctx.beginPath();
+      // at most a min/max pair per pixel column
+      let started = false, colX = -1, mn = 0, mx = 0, last = 0;
+      const flush = () => { if (colX >= 0) { ctx.lineTo(colX, Y(mn)); ctx.lineTo(colX, Y(mx)); ctx.lineTo(colX, Y(last)); } };
+      for (let i = 0; i < run.n; i++) {
+        const v = c[i] * sc;
+        if (!isFinite(v)) { flush(); colX = -1; started = false; continue; }
+        const xx = Math.round(X(tcol[i]));
+        if (!started) { ctx.moveTo(xx, Y(v)); started = true; colX = xx; mn = mx = last = v; continue; }
+        if (xx === colX) { if (v < mn) mn = v; if (v > mx) mx = v; last = v; continue; }
+        flush();
+        colX = xx; mn = mx = last = v;
+      }
+      flush();
+      ctx.stroke();
+    }
+    ctx.setLineDash([]);
+    ctx.restore();
+    ctx.fillStyle = COLOR.text;
+    ctx.font = 'bold 11px sans-serif';
+    ctx.fillText(p.title, x0 + 4, 12);
+    return { X, Y, lo, hi };
+  }
+
+  // ---------------------------------------------------------------------------------------------
+  // The player
+
+  const SPEEDS = [0.1, 0.25, 0.5, 1, 2, 4, 8, 16];
+
+  function el(tag, attrs, parent) {
+    const e = document.createElement(tag);
+    for (const k of Object.keys(attrs || {})) {
+      if (k === 'text') e.textContent = attrs[k];
+      else e.setAttribute(k, attrs[k]);
+    }
+    if (parent) parent.appendChild(e);
+    return e;
+  }
+
+  /** Build the viewer inside `root` and show `run`. opts: {autoplay, speed}. */
+  function mount(root, run, opts) {
+    opts = opts || {};
+    root.classList.add('aa-viewer');
+    const sceneWrap = el('div', { class: 'aa-scene-wrap' }, root);
+    const canvas = el('canvas', { class: 'aa-scene', 'aria-label': 'animation of the aerial manipulator' }, sceneWrap);
+    const bar = el('div', { class: 'aa-controls' }, root);
+    const play = el('button', { class: 'aa-play', type: 'button', title: 'play / pause (space)' }, bar);
+    const speedLabel = el('label', { class: 'aa-speed-label' }, bar);
+    speedLabel.appendChild(document.createTextNode('speed '));
+    const speed = el('select', { class: 'aa-speed' }, speedLabel);
+    const speeds = SPEEDS.slice();
+    const want = Number(opts.speed) > 0 ? Number(opts.speed) : 2;
+    if (!speeds.includes(want)) { speeds.push(want); speeds.sort((a, b) => a - b); }
+    for (const v of speeds) el('option', { value: String(v), text: v + '\u00d7' }, speed);
+    speed.value = String(want);
+    const scrub = el('input', { class: 'aa-scrub', type: 'range', min: '0', max: '1', step: 'any', value: '0', 'aria-label': 'time' }, bar);
+    const clock = el('span', { class: 'aa-clock' }, bar);
+    const followLabel = el('label', {}, bar);
+    const follow = el('input', { type: 'checkbox', class: 'aa-follow' }, followLabel);
+    followLabel.appendChild(document.createTextNode(' follow'));
+    const loopLabel = el('label', {}, bar);
+    const loop = el('input', { type: 'checkbox', class: 'aa-loop' }, loopLabel);
+    loop.checked = true;
+    loopLabel.appendChild(document.createTextNode(' loop'));
+    const plotsWrap = el('div', { class: 'aa-plots' }, root);
+    const plots = PLOTS.map((p) => {
+      const c = el('canvas', { class: 'aa-plot', 'aria-label': 'plot of ' + p.title }, plotsWrap);
+      return { def: p, canvas: c, off: document.createElement('canvas'), axes: null, w: 0, h: 0 };
+    });
+
+    const state = {
+      run: null, time: 0, playing: false, bounds: null, dpr: 1, frames: 0, dirty: true, lastWall: null, sample: null,
+    };
+
+    function setRun(r, keepTime) {
+      state.run = r;
+      state.bounds = r && r.n ? sceneBounds(r) : { x0: -1, x1: 1, y0: 0, y1: 2 };
+      const t0 = r ? r.t0 : 0, t1 = r ? r.t1 : 1;
+      scrub.min = String(t0);
+      scrub.max = String(t1 > t0 ? t1 : t0 + 1);
+      state.time = keepTime ? Math.min(Math.max(state.time, t0), t1) : t0;
+      for (const p of plots) p.w = 0; // re-render
+      state.dirty = true;
+    }
+
+    function resize() {
+      const dpr = window.devicePixelRatio || 1;
+      state.dpr = dpr;
+      const fit = (c) => {
+        const w = Math.max(1, Math.round(c.clientWidth * dpr)), h = Math.max(1, Math.round(c.clientHeight * dpr));
+        if (c.width !== w || c.height !== h) { c.width = w; c.height = h; return true; }
+        return false;
+      };
+      fit(canvas);
+      for (const p of plots) if (fit(p.canvas)) p.w = 0;
+      state.dirty = true;
+    }
+
+    function drawPlots() {
+      const r = state.run;
+      for (const p of plots) {
+        const W = p.canvas.width / state.dpr, H = p.canvas.height / state.dpr;
+        if (!r || !r.n) continue;
+        if (p.w !== W || p.h !== H) { p.axes = renderPlot(p.off, r, p.def, W, H, state.dpr); p.w = W; p.h = H; }
+        const ctx = p.canvas.getContext('2d');
+        ctx.setTransform(1, 0, 0, 1, 0, 0);
+        ctx.drawImage(p.off, 0, 0);
+        ctx.setTransform(state.dpr, 0, 0, state.dpr, 0, 0);
+        const xx = Math.round(p.axes.X(state.sample.t)) + 0.5;
+        ctx.strokeStyle = COLOR.cursor;
+        ctx.lineWidth = 1;
+        ctx.beginPath(); ctx.moveTo(xx, PM.t); ctx.lineTo(xx, H - PM.b); ctx.stroke();
+        // current values, top right
+        ctx.font = '11px ui-monospace, Menlo, Consolas, monospace';
+        const sc = p.def.scale || 1;
+        let tx = W - PM.r - 4;
+        for (let k = p.def.series.length - 1; k >= 0; k--) {
+          const [name, color, label] = p.def.series[k];
+          const v = state.sample[name] * sc;
+          if (!r.cols[name]) continue;
+          const text = label + ' = ' + fmt(v, Math.abs(v) >= 100 ? 1 : 3);
+          const w = ctx.measureText(text).width;
+          tx -= w;
+          ctx.fillStyle = color;
+          ctx.fillText(text, tx, 12);
+          tx -= 12;
+          if (isFinite(v)) {
+            ctx.beginPath(); ctx.arc(xx, p.axes.Y(v), 2.5, 0, 2 * Math.PI); ctx.fill();
+          }
+        }
+      }
+    }
+
+    function draw() {
+      const r = state.run;
+      state.sample = r && r.n ? sampleAt(r, state.time) : null;
+      drawScene(canvas, r, state.sample, { dpr: state.dpr, bounds: state.bounds, follow: follow.checked });
+      if (state.sample) drawPlots();
+      scrub.value = String(state.time);
+      const t1 = r ? r.t1 : 0;
+      clock.textContent = 't = ' + state.time.toFixed(2) + ' / ' + t1.toFixed(2) + ' s';
+      play.textContent = state.playing ? '\u275a\u275a Pause' : '\u25b6 Play';
+      state.frames++;
+      state.dirty = false;
+    }
+
+    function tick(now) {
+      if (state.playing && state.run) {
+        if (state.lastWall !== null) {
+          const dt = Math.min((now - state.lastWall) / 1000, 0.1);
+          state.time += dt * Number(speed.value);
+          if (state.time >= state.run.t1) {
+            if (loop.checked) state.time = state.run.t0;
+            else { state.time = state.run.t1; state.playing = false; }
+          }
+          state.dirty = true;
+        }
+        state.lastWall = now;
+      } else {
+        state.lastWall = null;
+      }
+      if (state.dirty) draw();
+      requestAnimationFrame(tick);
+    }
+
+    function setTime(t) {
+      const r = state.run;
+      state.time = r ? Math.min(Math.max(t, r.t0), r.t1) : 0;
+      state.dirty = true;
+    }
+    function setPlaying(p) {
+      if (p && state.run && state.time >= state.run.t1) state.time = state.run.t0;
+      state.playing = p;
+      state.lastWall = null;
+      state.dirty = true;
+    }
+
+    play.addEventListener('click', () => setPlaying(!state.playing));
+    scrub.addEventListener('input', () => setTime(Number(scrub.value)));
+    follow.addEventListener('change', () => { state.dirty = true; });
+    for (const p of plots) {
+      const seek = (ev) => {
+        if (!p.axes || !state.run) return;
+        const rect = p.canvas.getBoundingClientRect();
+        const x = ev.clientX - rect.left;
+        const W = rect.width;
+        const f = (x - PM.l) / Math.max(W - PM.l - PM.r, 1);
+        setTime(state.run.t0 + f * (state.run.t1 - state.run.t0));
+      };
+      p.canvas.addEventListener('pointerdown', (ev) => { seek(ev); p.canvas.setPointerCapture(ev.pointerId); });
+      p.canvas.addEventListener('pointermove', (ev) => { if (ev.buttons & 1) seek(ev); });
+    }
+    document.addEventListener('keydown', (ev) => {
+      const tag = (ev.target && ev.target.tagName) || '';
+      if (tag === 'INPUT' || tag === 'SELECT' || tag === 'TEXTAREA' || tag === 'BUTTON') return;
+      if (ev.key === ' ') { setPlaying(!state.playing); ev.preventDefault(); }
+      else if (ev.key === 'ArrowRight') setTime(state.time + 0.1 * Number(speed.value));
+      else if (ev.key === 'ArrowLeft') setTime(state.time - 0.1 * Number(speed.value));
+    });
+    if (typeof ResizeObserver !== 'undefined') new ResizeObserver(resize).observe(root);
+    window.addEventListener('resize', resize);
+
+    setRun(run);
+    resize();
+    draw();
+    if (opts.autoplay) setPlaying(true);
+    requestAnimationFrame(tick);
+
+    return {
+      setRun(r, keepTime) { setRun(r, keepTime); },
+      setTime,
+      play() { setPlaying(true); },
+      pause() { setPlaying(false); },
+      get playing() { return state.playing; },
+      get time() { return state.time; },
+      get run() { return state.run; },
+      get frames() { return state.frames; },
+      get sample() { return state.sample; },
+      canvas,
+      /** Draw now (tests and screenshots do not wait for an animation frame). */
+      redraw() { resize(); draw(); },
+    };
+  }
+
+  global.AeroarmViewer = { runFromJson, runFromRows, mount, sampleAt, drawScene, sceneBounds, bodyShape, col };
+})(typeof window !== 'undefined' ? window : this);

@@ -1,0 +1,315 @@
+//! # aeroarm-wasm
+//!
+//! The live page's simulation: `aeroarm-sim` (scenario parsing, validation, the runner, the
+//! integrators) compiled to `wasm32-unknown-unknown`, behind a handful of plain `extern "C"`
+//! exports that hand-written JavaScript calls (no wasm-bindgen). The module imports nothing.
+//!
+//! The protocol, as `web/worker.js` uses it:
+//! 1. `alloc_bytes(n)` twice, copy the base scenario TOML (empty: the built-in docking scenario)
+//!    and the overrides TOML (the page's sliders) into the buffers as UTF-8;
+//! 2. `simulate(base_ptr, base_len, over_ptr, over_len)` returns a [`Status`] code; it frees
+//!    neither buffer (`free_bytes` does);
+//! 3. `rows_ptr()` / `rows_len()`: the recorded rows, row-major `f64`, [`COLUMNS`] per row (on
+//!    failure, the rows up to the failure);
+//! 4. `text_ptr(k)` / `text_len(k)` for `k` a [`Text`]: the message, the meta JSON (columns,
+//!    geometry, actuator ranges, metrics), the merged scenario TOML that was simulated (the CLI
+//!    gives the same result on it), and the built-in docking scenario.
+//!
+//! Everything is also reachable from Rust ([`run_live`]), which is what the host tests use.
+
+use aeroarm_sim::runner::{self, MemoryRecorder, Row, RunError};
+use aeroarm_sim::scenario::{ContactName, Scenario};
+use serde_json::json;
+use std::sync::Mutex;
+
+/// The docking scenario shipped in `scenarios/`: the default base of the live page.
+pub const DOCKING_TOML: &str = include_str!("../../../scenarios/docking.toml");
+
+/// The columns of each recorded row, named as in `trajectory.csv`.
+pub const COLUMNS: &[&str] = &[
+    "t", "x", "y", "theta", "d_m", "d_e", "x_ref", "y_ref", "d_m_ref", "d_e_ref", "theta_c", "T", "F", "f_m", "f_e",
+    "f_c", "x_e", "y_e", "contact",
+];
+
+/// Result codes of `simulate`, the same as the CLI's exit codes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u32)]
+pub enum Status {
+    /// Simulated to the end.
+    Ok = 0,
+    /// The TOML or a value in it is invalid (the message names the key).
+    BadInput = 2,
+    /// The simulation failed (e.g. the state became non-finite); rows up to the failure are kept.
+    SimulationFailed = 3,
+}
+
+/// Which text `text_ptr` / `text_len` return.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u32)]
+pub enum Text {
+    /// Error message (empty after a successful run).
+    Message = 0,
+    /// Meta JSON: columns, geometry, actuator ranges, metrics.
+    Meta = 1,
+    /// The merged scenario TOML that was simulated.
+    Scenario = 2,
+    /// The built-in docking scenario.
+    Docking = 3,
+}
+
+/// The outcome of one live run.
+#[derive(Clone, Debug, Default)]
+pub struct LiveResult {
+    /// Status code ([`Status`] as u32).
+    pub status: u32,
+    /// Rows, row-major, [`COLUMNS`] values each.
+    pub rows: Vec<f64>,
+    /// Error message, empty on success.
+    pub message: String,
+    /// Meta JSON (empty if the scenario did not parse).
+    pub meta: String,
+    /// The merged scenario TOML (empty if base or overrides did not parse).
+    pub scenario: String,
+}
+
+/// Deep merge: keys of `over` replace those of `base`; tables are merged recursively.
+fn merge(base: &mut toml::Table, over: toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
+    }
+}
+
+/// Merge `overrides` into `base` (both TOML text) and return the merged scenario text.
+pub fn merge_scenario(base: &str, overrides: &str) -> Result<String, String> {
+    let mut b: toml::Table = base.parse().map_err(|e: toml::de::Error| format!("base scenario: {}", e.message()))?;
+    let o: toml::Table = overrides.parse().map_err(|e: toml::de::Error| format!("overrides: {}", e.message()))?;
+    merge(&mut b, o);
+    toml::to_string(&b).map_err(|e| format!("cannot write the merged scenario: {e}"))
+}
+
+/// One row's values, in [`COLUMNS`] order.
+pub fn row_values(row: &Row) -> [f64; 19] {
+    let s = &row.state;
+    let r = &row.reference;
+    let c = &row.control;
+    [
+        row.t,
+        s[0],
+        s[1],
+        s[2],
+        s[3],
+        s[4],
+        r.x.value,
+        r.y.value,
+        r.d_m.value,
+        r.d_e.value,
+        c.theta_c,
+        c.input.thrust,
+        c.input.flap,
+        c.input.f_m,
+        c.input.f_e,
+        row.contact.force,
+        row.effector[0],
+        row.effector[1],
+        if row.contact.active { 1.0 } else { 0.0 },
+    ]
+}
+
+/// What the viewer needs besides the rows: names, geometry to draw the scene to scale, actuator
+/// ranges to scale the force arrows, and the run's metrics. Same keys as the CLI's view data.
+fn meta_json(scn: &Scenario, report: Option<&runner::RunReport>, error: Option<&str>, rows: usize) -> String {
+    let f = &scn.file;
+    let wall_x = if f.contact.model == ContactName::None { None } else { Some(f.contact.wall_x) };
+    let metrics = report.map(|r| {
+        let m = &r.metrics;
+        json!({
+            "max_position_error": m.max_position_error,
+            "max_abs_theta": m.max_abs_theta,
+            "max_arm_force": m.max_arm_force,
+            "max_f_c": m.max_f_c,
+            "time_in_contact": m.time_in_contact,
+            "contact_onsets": m.contact_onsets,
+        })
+    });
+    json!({
+        "scenario": scn.name,
+        "status": if error.is_some() { "failed" } else { "ok" },
+        "error": error,
+        "model": f.plant.model.as_str(),
+        "controller": f.controller.kind.as_str(),
+        "contact_model": f.contact.model.as_str(),
+        "integrator": f.sim.integrator.as_str(),
+        "duration": scn.duration,
+        "steps": scn.sim.steps,
+        "rows": rows,
+        "columns": COLUMNS,
+        "geometry": { "r": f.plant.r, "h": f.plant.h, "c": f.plant.c, "wall_x": wall_x },
+        "actuators": {
+            "thrust": f.actuators.thrust,
+            "flap": f.actuators.flap,
+            "f_m": f.actuators.f_m,
+            "f_e": f.actuators.f_e,
+        },
+        "metrics": metrics,
+        // the values the live page's controls start from (those of the base scenario)
+        "values": {
+            "duration": scn.duration,
+            "plant": { "model": f.plant.model.as_str() },
+            "controller": {
+                "kind": f.controller.kind.as_str(),
+                "epsilon": f.controller.epsilon,
+                "epsilon_m": f.controller.epsilon_m,
+                "kp": f.controller.kp,
+                "kd": f.controller.kd,
+            },
+            "contact": { "model": f.contact.model.as_str(), "wall_x": f.contact.wall_x, "stiffness": f.contact.stiffness },
+            "sim": { "step": f.sim.step, "output_rate": f.sim.output_rate },
+        },
+    })
+    .to_string()
+}
+
+/// Merge, parse, validate and run; never panics on bad input.
+pub fn run_live(base: &str, overrides: &str) -> LiveResult {
+    let base = if base.trim().is_empty() { DOCKING_TOML } else { base };
+    let scenario = match merge_scenario(base, overrides) {
+        Ok(s) => s,
+        Err(message) => return LiveResult { status: Status::BadInput as u32, message, ..Default::default() },
+    };
+    let scn = match Scenario::parse(&scenario, "live scenario", "live") {
+        Ok(s) => s,
+        Err(e) => {
+            return LiveResult {
+                status: Status::BadInput as u32,
+                message: e.to_string(),
+                scenario,
+                ..Default::default()
+            }
+        }
+    };
+    let mut rec = MemoryRecorder::default();
+    let result = runner::run(&scn, &mut rec, &mut |_| {});
+    let mut rows = Vec::with_capacity(rec.rows.len() * COLUMNS.len());
+    for r in &rec.rows {
+        rows.extend_from_slice(&row_values(r));
+    }
+    let n = rec.rows.len();
+    match result {
+        Ok(report) => LiveResult {
+            status: Status::Ok as u32,
+            rows,
+            message: String::new(),
+            meta: meta_json(&scn, Some(&report), None, n),
+            scenario,
+        },
+        Err(e) => {
+            let message = match &e {
+                RunError::Integration { .. } => format!("{}: {e}", scn.name),
+                RunError::Record(_) => e.to_string(),
+            };
+            LiveResult {
+                status: Status::SimulationFailed as u32,
+                rows,
+                meta: meta_json(&scn, None, Some(&message), n),
+                message,
+                scenario,
+            }
+        }
+    }
+}
+
+/// The last result, read by the getters (the module is single-threaded).
+static LAST: Mutex<Option<LiveResult>> = Mutex::new(None);
+
+fn with_last<T>(f: impl FnOnce(&LiveResult) -> T) -> T {
+    let guard = LAST.lock().unwrap_or_else(|p| p.into_inner());
+    match guard.as_ref() {
+        Some(r) => f(r),
+        None => f(&LiveResult::default()),
+    }
+}
+
+/// Allocate `len` bytes for the caller to fill (free with [`free_bytes`]).
+#[no_mangle]
+pub extern "C" fn alloc_bytes(len: usize) -> *mut u8 {
+    let mut v = Vec::<u8>::with_capacity(len.max(1));
+    let p = v.as_mut_ptr();
+    std::mem::forget(v);
+    p
+}
+
+/// Free a buffer from [`alloc_bytes`].
+///
+/// # Safety
+/// `ptr` must come from `alloc_bytes(len)` with the same `len`, and not be freed twice.
+#[no_mangle]
+pub unsafe extern "C" fn free_bytes(ptr: *mut u8, len: usize) {
+    if !ptr.is_null() {
+        drop(Vec::from_raw_parts(ptr, 0, len.max(1)));
+    }
+}
+
+unsafe fn text_arg(ptr: *const u8, len: usize) -> Result<String, String> {
+    if len == 0 || ptr.is_null() {
+        return Ok(String::new());
+    }
+    let bytes = std::slice::from_raw_parts(ptr, len);
+    String::from_utf8(bytes.to_vec()).map_err(|e| format!("scenario text is not UTF-8: {e}"))
+}
+
+/// Simulate `base` (empty: the built-in docking scenario) with `overrides` merged in; returns a
+/// [`Status`] code. Results stay available through the getters until the next call.
+///
+/// # Safety
+/// Each `(ptr, len)` must describe readable memory (e.g. from [`alloc_bytes`]), or have `len` 0.
+#[no_mangle]
+pub unsafe extern "C" fn simulate(base_ptr: *const u8, base_len: usize, over_ptr: *const u8, over_len: usize) -> u32 {
+    let result = match (text_arg(base_ptr, base_len), text_arg(over_ptr, over_len)) {
+        (Ok(b), Ok(o)) => run_live(&b, &o),
+        (Err(message), _) | (_, Err(message)) => {
+            LiveResult { status: Status::BadInput as u32, message, ..Default::default() }
+        }
+    };
+    let status = result.status;
+    *LAST.lock().unwrap_or_else(|p| p.into_inner()) = Some(result);
+    status
+}
+
+/// Pointer to the last run's rows (row-major f64, `COLUMNS` per row).
+#[no_mangle]
+pub extern "C" fn rows_ptr() -> *const f64 {
+    with_last(|r| r.rows.as_ptr())
+}
+
+/// Number of f64 values at [`rows_ptr`].
+#[no_mangle]
+pub extern "C" fn rows_len() -> usize {
+    with_last(|r| r.rows.len())
+}
+
+fn text_of(kind: u32, f: impl FnOnce(&str) -> usize) -> usize {
+    match kind {
+        0 => with_last(|r| f(&r.message)),
+        1 => with_last(|r| f(&r.meta)),
+        2 => with_last(|r| f(&r.scenario)),
+        3 => f(DOCKING_TOML),
+        _ => f(""),
+    }
+}
+
+/// Pointer to text `kind` ([`Text`]) as UTF-8.
+#[no_mangle]
+pub extern "C" fn text_ptr(kind: u32) -> *const u8 {
+    text_of(kind, |s| s.as_ptr() as usize) as *const u8
+}
+
+/// Length in bytes of text `kind` ([`Text`]).
+#[no_mangle]
+pub extern "C" fn text_len(kind: u32) -> usize {
+    text_of(kind, |s| s.len())
+}
