@@ -29,6 +29,8 @@
   let pending = null;
   let timer = null;
   let downloadUrl = null;
+  let shown = null; // the run on screen
+  let previous = null; // the one before, drawn in grey beneath
 
   /** A TOML float: always with a decimal point or an exponent. */
   function tomlFloat(v) {
@@ -152,8 +154,10 @@
     live.lastMeta = meta;
     if (!base) { base = meta.values; setControls(base); }
     const run = AeroarmViewer.runFromRows(meta, m.rows);
+    previous = shown;
+    shown = run;
     if (!live.viewer) live.viewer = AeroarmViewer.mount($('viewer'), run, { autoplay: true, speed: 4 });
-    else live.viewer.setRun(run, true);
+    else live.viewer.setRun(run, true, $('compare').checked ? previous : null);
     if (m.status === 0) {
       const k = meta.metrics;
       status('', meta.duration + ' s simulated in ' + fmt(m.ms, 0, 'ms') + ' in WebAssembly (' + meta.steps + ' RK4 steps, ' +
@@ -176,4 +180,7 @@
   }
   for (const id of ['kind', 'model', 'duration', 'step']) $(id).addEventListener('change', () => schedule(0));
   $('reset').addEventListener('click', () => { if (base) { setControls(base); schedule(0); } });
+  $('compare').addEventListener('change', () => {
+    if (live.viewer && shown) live.viewer.setRun(shown, true, $('compare').checked ? previous : null);
+  });
 })();

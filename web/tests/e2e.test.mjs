@@ -197,6 +197,8 @@ test('the live page simulates in wasm, recomputes when a slider moves, and match
     assert.match(live.toml, /^duration = 20\.0$/m);
     assert.equal(await page.textContent('output[for="kp"]'), '50');
     assert.notDeepEqual(live.cols.theta, before, 'k_P must change the attitude response');
+    // the run before is drawn in grey beneath (compare is on by default)
+    assert.deepEqual(await page.evaluate(() => Array.from(window.aeroarmLive.viewer.previous.cols.theta)), before);
 
     // the CLI on the same scenario gives the same trajectory
     const toml = path.join(tmp, 'live.toml');

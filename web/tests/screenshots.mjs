@@ -1,7 +1,8 @@
 // Regenerate the screenshots in docs/img/ (see docs/viewer.md) with headless Chromium:
 //   AEROARM_BIN=target/release/aeroarm node web/tests/screenshots.mjs
 // view.png: the docking run's view.html at t = 45 s (pushing on the wall);
-// live.png: the live page after simulating the docking scenario, at the same instant.
+// live.png: the live page after simulating the docking scenario and then switching the controller
+// to vtol-baseline (the paper controller's run in grey), at the same instant.
 import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
@@ -30,6 +31,9 @@ try {
   try {
     await page.goto(`http://127.0.0.1:${server.address().port}/index.html`);
     await page.waitForFunction(() => window.aeroarmLive && window.aeroarmLive.runs >= 1, null, { timeout: 180000 });
+    // then the baseline controller: the paper's run stays on screen in grey
+    await page.selectOption('#kind', 'vtol-baseline');
+    await page.waitForFunction(() => window.aeroarmLive.runs >= 2, null, { timeout: 180000 });
     await page.evaluate(() => { const v = window.aeroarmLive.viewer; v.pause(); v.setTime(45); });
     await page.waitForTimeout(300);
     await page.screenshot({ path: path.join(img, 'live.png'), fullPage: true });

@@ -44,6 +44,8 @@
     text: '#1f2937',
     muted: '#6b7280',
     cursor: '#dc2626',
+    previous: '#c4c9d2',
+    previousText: '#8a90a0',
   };
 
   // ---------------------------------------------------------------------------------------------
@@ -377,6 +379,11 @@
     ctx.setLineDash([4 * px, 4 * px]);
     polyline(ctx, xs, ys, 0, run.n - 1, px);
     ctx.setLineDash([]);
+    if (opts.prev && opts.prev.n) {
+      ctx.strokeStyle = COLOR.previous;
+      ctx.lineWidth = 2.5 * px;
+      polyline(ctx, opts.prev.cols.x, opts.prev.cols.y, 0, opts.prev.n - 1, px);
+    }
     ctx.strokeStyle = COLOR.trace;
     ctx.lineWidth = 2 * px;
     polyline(ctx, xs, ys, 0, s.i, px, s.x, s.y);
@@ -494,31 +501,61 @@
     { title: 'f_c [N]', series: [['f_c', COLOR.contact, 'f_c', false]] },
   ];
 
-  function plotRange(run, p) {
+  /** Value range of the plot's series over the run (and over `prev` where it overlaps in time). */
+  function plotRange(run, p, prev) {
     let lo = Infinity, hi = -Infinity;
     const sc = p.scale || 1;
-    for (const [name] of p.series) {
-      const c = run.cols[name];
-      if (!c) continue;
-      for (let i = 0; i < c.length; i++) { const v = c[i] * sc; if (isFinite(v)) { if (v < lo) lo = v; if (v > hi) hi = v; } }
-    }
+    const scan = (r, names, t1) => {
+      for (const name of names) {
+        const c = r.cols[name];
+        if (!c) continue;
+        for (let i = 0; i < c.length; i++) {
+          if (r.cols.t[i] > t1) break;
+          const v = c[i] * sc;
+          if (isFinite(v)) { if (v < lo) lo = v; if (v > hi) hi = v; }
+        }
+      }
+    };
+    scan(run, p.series.map((s) => s[0]), Infinity);
+    if (prev && prev.n) scan(prev, [p.series[0][0]], run.t1);
     if (!isFinite(lo)) { lo = 0; hi = 1; }
     if (hi - lo < 1e-9 * Math.max(1, Math.abs(hi))) { const d = Math.max(Math.abs(hi) * 0.1, 0.1); lo -= d; hi += d; }
     const pad = (hi - lo) * 0.08;
     return [lo - pad, hi + pad];
   }
 
+  /** One series, with at most a min/max pair per pixel column. */
+  function drawSeries(ctx, run, name, sc, X, Y) {
+    const c = run.cols[name];
+    if (!c) return;
+    const tcol = run.cols.t;
+    ctx.beginPath();
+    let started = false, colX = -1, mn = 0, mx = 0, last = 0;
+    const flush = () => { if (colX >= 0) { ctx.lineTo(colX, Y(mn)); ctx.lineTo(colX, Y(mx)); ctx.lineTo(colX, Y(last)); } };
+    for (let i = 0; i < run.n; i++) {
+      const v = c[i] * sc;
+      if (!isFinite(v)) { flush(); colX = -1; started = false; continue; }
+      const xx = Math.round(X(tcol[i]));
+      if (!started) { ctx.moveTo(xx, Y(v)); started = true; colX = xx; mn = mx = last = v; continue; }
+      if (xx === colX) { if (v < mn) mn = v; if (v > mx) mx = v; last = v; continue; }
+      flush();
+      colX = xx; mn = mx = last = v;
+    }
+    flush();
+    ctx.stroke();
+  }
+
   const PM = { l: 46, r: 10, t: 18, b: 18 };
 
   /** The static part of a plot (axes, series) into an offscreen canvas. */
-  function renderPlot(off, run, p, W, H, dpr) {
+  function renderPlot(off, run, p, W, H, dpr, prev) {
     off.width = Math.max(1, Math.round(W * dpr));
     off.height = Math.max(1, Math.round(H * dpr));
     const ctx = off.getContext('2d');
     ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
     ctx.fillStyle = '#fff';
     ctx.fillRect(0, 0, W, H);
-    const [lo, hi] = plotRange(run, p);
+    const [lo, hi] = plotRange(run, p, prev);
     const x0 = PM.l, x1 = W - PM.r, y0 = PM.t, y1 = H - PM.b;
     const T0 = run.t0, T1 = Math.max(run.t1, run.t0 + 1e-9);
     const X = (t) => x0 + (t - T0) / (T1 - T0) * (x1 - x0);
@@ -547,34 +584,30 @@
     ctx.save();
     ctx.beginPath(); ctx.rect(x0, y0, x1 - x0, y1 - y0); ctx.clip();
     const sc = p.scale || 1;
-    const tcol = run.cols.t;
+    if (prev && prev.n) {
+      // the previous run (live page), under the current one
+      ctx.strokeStyle = COLOR.previous;
+      ctx.lineWidth = 2.2;
+      ctx.setLineDash([]);
+      drawSeries(ctx, prev, p.series[0][0], sc, X, Y);
+    }
     for (const [name, color, , dashed] of p.series) {
-      const c = run.cols[name];
-      if (!c) continue;
       ctx.strokeStyle = color;
       ctx.lineWidth = dashed ? 1.2 : 1.6;
       ctx.setLineDash(dashed ? [5, 4] : []);
-      ctx.beginPath();
-      // at most a min/max pair per pixel column
-      let started = false, colX = -1, mn = 0, mx = 0, last = 0;
-      const flush = () => { if (colX >= 0) { ctx.lineTo(colX, Y(mn)); ctx.lineTo(colX, Y(mx)); ctx.lineTo(colX, Y(last)); } };
-      for (let i = 0; i < run.n; i++) {
-        const v = c[i] * sc;
-        if (!isFinite(v)) { flush(); colX = -1; started = false; continue; }
-        const xx = Math.round(X(tcol[i]));
-        if (!started) { ctx.moveTo(xx, Y(v)); started = true; colX = xx; mn = mx = last = v; continue; }
-        if (xx === colX) { if (v < mn) mn = v; if (v > mx) mx = v; last = v; continue; }
-        flush();
-        colX = xx; mn = mx = last = v;
-      }
-      flush();
-      ctx.stroke();
+      drawSeries(ctx, run, name, sc, X, Y);
     }
     ctx.setLineDash([]);
     ctx.restore();
     ctx.fillStyle = COLOR.text;
     ctx.font = 'bold 11px sans-serif';
     ctx.fillText(p.title, x0 + 4, 12);
+    if (prev && prev.n) {
+      const w = ctx.measureText(p.title).width;
+      ctx.font = '11px sans-serif';
+      ctx.fillStyle = COLOR.previousText;
+      ctx.fillText('grey: previous run', x0 + 14 + w, 12);
+    }
     return { X, Y, lo, hi };
   }
 
@@ -625,11 +658,12 @@
     });
 
     const state = {
-      run: null, time: 0, playing: false, bounds: null, dpr: 1, frames: 0, dirty: true, lastWall: null, sample: null,
+      run: null, prev: null, time: 0, playing: false, bounds: null, dpr: 1, frames: 0, dirty: true, lastWall: null, sample: null,
     };
 
-    function setRun(r, keepTime) {
+    function setRun(r, keepTime, prev) {
       state.run = r;
+      state.prev = prev || null;
       state.bounds = r && r.n ? sceneBounds(r) : { x0: -1, x1: 1, y0: 0, y1: 2 };
       const t0 = r ? r.t0 : 0, t1 = r ? r.t1 : 1;
       scrub.min = String(t0);
@@ -657,7 +691,7 @@
       for (const p of plots) {
         const W = p.canvas.width / state.dpr, H = p.canvas.height / state.dpr;
         if (!r || !r.n) continue;
-        if (p.w !== W || p.h !== H) { p.axes = renderPlot(p.off, r, p.def, W, H, state.dpr); p.w = W; p.h = H; }
+        if (p.w !== W || p.h !== H) { p.axes = renderPlot(p.off, r, p.def, W, H, state.dpr, state.prev); p.w = W; p.h = H; }
         const ctx = p.canvas.getContext('2d');
         ctx.setTransform(1, 0, 0, 1, 0, 0);
         ctx.drawImage(p.off, 0, 0);
@@ -690,7 +724,7 @@
     function draw() {
       const r = state.run;
       state.sample = r && r.n ? sampleAt(r, state.time) : null;
-      drawScene(canvas, r, state.sample, { dpr: state.dpr, bounds: state.bounds, follow: follow.checked });
+      drawScene(canvas, r, state.sample, { dpr: state.dpr, bounds: state.bounds, follow: follow.checked, prev: state.prev });
       if (state.sample) drawPlots();
       scrub.value = String(state.time);
       const t1 = r ? r.t1 : 0;
@@ -763,13 +797,15 @@
     requestAnimationFrame(tick);
 
     return {
-      setRun(r, keepTime) { setRun(r, keepTime); },
+      /** Show run `r`; keepTime: stay at the current time; prev: a run drawn in grey beneath. */
+      setRun(r, keepTime, prev) { setRun(r, keepTime, prev); },
       setTime,
       play() { setPlaying(true); },
       pause() { setPlaying(false); },
       get playing() { return state.playing; },
       get time() { return state.time; },
       get run() { return state.run; },
+      get previous() { return state.prev; },
       get frames() { return state.frames; },
       get sample() { return state.sample; },
       canvas,
