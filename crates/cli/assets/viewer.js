@@ -658,13 +658,17 @@
     });
 
     const state = {
-      run: null, prev: null, time: 0, playing: false, bounds: null, dpr: 1, frames: 0, dirty: true, lastWall: null, sample: null,
+      run: null, prev: null, followChosen: false, time: 0, playing: false, bounds: null, dpr: 1, frames: 0, dirty: true, lastWall: null, sample: null,
     };
 
     function setRun(r, keepTime, prev) {
       state.run = r;
       state.prev = prev || null;
       state.bounds = r && r.n ? sceneBounds(r) : { x0: -1, x1: 1, y0: 0, y1: 2 };
+      // a run that wanders far would shrink the UAV to a few pixels: follow it instead (until
+      // the user chooses)
+      const b = state.bounds;
+      if (!state.followChosen) follow.checked = Math.max(b.x1 - b.x0, b.y1 - b.y0) > 6;
       const t0 = r ? r.t0 : 0, t1 = r ? r.t1 : 1;
       scrub.min = String(t0);
       scrub.max = String(t1 > t0 ? t1 : t0 + 1);
@@ -767,7 +771,7 @@
 
     play.addEventListener('click', () => setPlaying(!state.playing));
     scrub.addEventListener('input', () => setTime(Number(scrub.value)));
-    follow.addEventListener('change', () => { state.dirty = true; });
+    follow.addEventListener('change', () => { state.followChosen = true; state.dirty = true; });
     for (const p of plots) {
       const seek = (ev) => {
         if (!p.axes || !state.run) return;
