@@ -4,8 +4,9 @@
 //! the live page in `web/`), its styles, and the run embedded as JSON: `{meta, columns}`, where
 //! `meta` comes from `summary.json` (geometry, actuator ranges, metrics) and `columns` holds the
 //! [`VIEW_COLUMNS`] of `trajectory.csv`, every `stride`-th row so that at most [`MAX_ROWS`] rows
-//! are embedded (a 60 s run at 1 kHz gives about 1.5 MB). `aeroarm run` writes it; `aeroarm view`
-//! rewrites it from the files of a finished run, and `aeroarm animate` reads the same data.
+//! are embedded (the docking run at 1 kHz output, 60 001 rows, gives 1.3 MB). `aeroarm run`
+//! writes it; `aeroarm view` rewrites it from the files of a finished run, and `aeroarm animate`
+//! reads the same data.
 
 use serde_json::{json, Value};
 use std::fmt::Write as _;
