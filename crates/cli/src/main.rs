@@ -1,8 +1,10 @@
 //! `aeroarm`: simulate aerial-manipulator scenarios.
 
+mod animate;
 mod check;
 mod output;
 mod sweep_cmd;
+mod view;
 
 use aeroarm_sim::runner;
 use aeroarm_sim::scenario::Scenario;
@@ -108,6 +110,37 @@ enum Command {
         /// Scenario file.
         scenario: PathBuf,
     },
+    /// (Re)write DIR/view.html, the self-contained animation of a finished run, and print its path.
+    View {
+        /// Output directory of `aeroarm run` (holds trajectory.csv and summary.json).
+        dir: PathBuf,
+    },
+    /// Render a finished run as an animated GIF (for slides and papers).
+    Animate {
+        /// Output directory of `aeroarm run`.
+        dir: PathBuf,
+        /// The GIF to write.
+        #[arg(long)]
+        gif: PathBuf,
+        /// Frames per second of the GIF, in (0, 50].
+        #[arg(long, default_value_t = 20.0)]
+        fps: f64,
+        /// Duration scale: simulated seconds per second of GIF.
+        #[arg(long, default_value_t = 4.0)]
+        speed: f64,
+        /// Width in pixels, [64, 4096].
+        #[arg(long, default_value_t = 640)]
+        width: u32,
+        /// Height in pixels, [64, 4096].
+        #[arg(long, default_value_t = 360)]
+        height: u32,
+        /// First simulated instant shown [s] (default: the start of the run).
+        #[arg(long)]
+        start: Option<f64>,
+        /// Last simulated instant shown [s] (default: the end of the run).
+        #[arg(long)]
+        end: Option<f64>,
+    },
 }
 
 /// Exit codes (docs/hardening.md): 0 ok; 1 a check failed (`check`); 2 bad input (scenario,
@@ -133,6 +166,23 @@ fn main() -> ExitCode {
         }
         Command::Merge { shards, out, force } => code(sweep_cmd::cmd_merge(&shards, &out, force)),
         Command::Check { scenario, json } => cmd_check(&scenario, json),
+        Command::View { dir } => match view::write_view(&dir) {
+            Ok(path) => {
+                println!("{}", path.display());
+                Ok(())
+            }
+            Err(e) => view_error(e),
+        },
+        Command::Animate { dir, gif, fps, speed, width, height, start, end } => {
+            let opts = animate::GifOptions { fps, speed, width, height, start, end };
+            match view::load_run(&dir).and_then(|run| animate::write_gif(&run, &opts, &gif)) {
+                Ok(frames) => {
+                    println!("{}: {frames} frames, {width} x {height} px", gif.display());
+                    Ok(())
+                }
+                Err(e) => view_error(e),
+            }
+        }
         Command::Validate { scenario } => match Scenario::load(&scenario) {
             Ok(s) => {
                 println!("{}: ok ({} s, {} steps)", scenario.display(), s.duration, s.sim.steps);
@@ -149,6 +199,14 @@ fn main() -> ExitCode {
 
 /// A failure already reported on stderr; the process exits with this code.
 struct Exit(u8);
+
+fn view_error(e: view::ViewError) -> Result<(), Exit> {
+    let code = match e {
+        view::ViewError::Input(_) => EXIT_INPUT,
+        view::ViewError::Io { .. } => EXIT_IO,
+    };
+    fail(code, e.to_string())
+}
 
 /// An `ExitCode`-returning command as a `Result`.
 fn code(c: ExitCode) -> Result<(), Exit> {
@@ -308,6 +366,10 @@ fn run_into(scn: &Scenario, out: &Path, quiet: bool, plots: bool) -> Result<(), 
             out.display()
         );
         eprintln!("{}", output::monitor_line(scn, m));
+    }
+    // the page is built from the files just written, exactly as `aeroarm view` does
+    if let Err(e) = view::write_view(out) {
+        return fail(EXIT_IO, format!("writing {} failed: {e}", out.join("view.html").display()));
     }
     if plots {
         let run = load_run(out)?;

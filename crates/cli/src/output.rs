@@ -278,6 +278,15 @@ pub fn monitor_line(scn: &Scenario, m: &Metrics) -> String {
     format!("monitors: {}", parts.join("; "))
 }
 
+/// What a viewer needs to draw the scene to scale: the arm base offsets r, h and the flap lever
+/// arm c [m] (Sec. II-A), and the wall position x-bar [m] (`null` without a wall).
+fn geometry_json(scn: &Scenario) -> serde_json::Value {
+    let p = &scn.file.plant;
+    let c = &scn.file.contact;
+    let wall_x = if c.model == aeroarm_sim::scenario::ContactName::None { None } else { Some(c.wall_x) };
+    json!({ "r": p.r, "h": p.h, "c": p.c, "wall_x": wall_x })
+}
+
 /// The summary of a completed run.
 pub fn summary(scn: &Scenario, rep: &RunReport, wall_time: f64) -> serde_json::Value {
     let m = &rep.metrics;
@@ -351,6 +360,7 @@ pub fn summary(scn: &Scenario, rep: &RunReport, wall_time: f64) -> serde_json::V
         "vc_below_fe_first_t": m.vc_below_fe_first_t,
         "vc_below_fe_max_excess": m.vc_below_fe_max_excess,
         "vc_below_fe_handling": VC_BELOW_FE_HANDLING,
+        "geometry": geometry_json(scn),
     });
     if let (Some(all), serde_json::Value::Object(more)) = (summary.as_object_mut(), monitors) {
         all.extend(more);
