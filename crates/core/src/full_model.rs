@@ -121,8 +121,196 @@ fn generalized_forces_of(t: &Terms, q_dot: &Coords, u: &Input, f_c: f64, p: &Pla
     xi
 }
 
-/// Generalized accelerations q_ddot = M(q)^{-1} (xi - C q_dot - G) of the full model.
+/// Generalized accelerations q_ddot = M(q)^{-1} (xi - C q_dot - G) of the full model [m/s^2, rad/s^2].
+///
+/// This is the hot path of every full-model simulation. It evaluates the same equation as
+/// [`accelerations_cholesky`] (the straightforward `J^T J` assembly and a 5x5 Cholesky solve), but
+/// written in the body frame, where M(q) is almost constant, and solved in closed form.
+///
+/// ## The body-frame form
+/// Project the x, y rows on the body axes t = [C, S], n = [-S, C] (`a_t = t . [x_ddot, y_ddot]`,
+/// `a_n = n . [x_ddot, y_ddot]`, and the same for the right-hand side). In the unknowns
+/// `[a_t, a_n, theta_ddot, d_m_ddot, d_e_ddot]` the mass matrix is
+/// ```text
+/// [ M_t    0     -m_a a   0     m_e   ]
+/// [ 0      M_t    b_n     m_a   0     ]
+/// [ -m_a a b_n    M33     b_n   -m_e a]      b_n = M34 = m_m r + m_e b
+/// [ 0      m_a    b_n     m_a   0     ]
+/// [ m_e    0     -m_e a   0     m_e   ]
+/// ```
+/// (M33 as in the module doc). Without the theta row and column it splits into two constant 2x2
+/// blocks, `(a_t, d_e)`: `[[M_t, m_e], [m_e, m_e]]` and `(a_n, d_m)`: `[[M_t, m_a], [m_a, m_a]]`,
+/// whose inverses are exact with the pivots `M + m_m`, `m_e`, `M`, `m_a`. Eliminating them leaves
+/// the Schur complement of the theta pivot,
+/// `I_theta + m_m M a^2 / (M + m_m) + m_m m_e d_e^2 / m_a  > 0`,
+/// so one division and one `sincos` per evaluation (instead of the 5x5 factorisation's chain of
+/// dependent divisions and square roots). The velocity-product and
+/// gravity terms are also simplest in the body frame: a point at `l t + a n` has
+/// `gamma = [-theta_dot^2 l - 2 theta_dot a_dot, -theta_dot^2 a + 2 theta_dot l_dot]` there.
+///
+/// The four pivots and the Schur complement share one division here (they are multiplied back
+/// out of `1 / (s_num M m_e (M + m_m) m_a)`); [`BodyFrameSolver`] keeps the pivots for callers
+/// that evaluate one plant many times. It requires `M > 0`, `m_e > 0`,
+/// `m_m >= 0` and `I_theta > 0` (always true for a valid scenario; then the Schur complement is
+/// positive); otherwise this falls back to [`accelerations_cholesky`], which returns NaN when
+/// M(q) is not positive definite. Agreement with [`accelerations_cholesky`] to round-off is tested.
+#[inline]
 pub fn accelerations(q: &Coords, q_dot: &Coords, u: &Input, f_c: f64, p: &PlantParams) -> Coords {
+    let (big_m, mm, me) = (p.uav_mass, p.link_mass, p.effector_mass);
+    let i_theta = pitch_inertia(p);
+    if !(big_m > 0.0 && me > 0.0 && mm >= 0.0 && i_theta > 0.0) {
+        return accelerations_cholesky(q, q_dot, u, f_c, p);
+    }
+    // All five reciprocals (four pivots and the Schur complement) from one division: with
+    // schur = s_num / q1, q1 = (M + m_m) m_a, take inv = 1 / (s_num M m_e q1) and multiply back.
+    // The division depends on q only, so it overlaps with the trigonometry.
+    let (a, de) = (q[idx::D_M] - p.h, q[idx::D_E]);
+    let (m_plus_mm, ma) = (big_m + mm, mm + me);
+    let q1 = m_plus_mm * ma;
+    let s_num = i_theta * q1 + mm * big_m * ma * (a * a) + mm * me * m_plus_mm * (de * de);
+    let m_me = big_m * me;
+    let m_me_q1 = m_me * q1;
+    let denominator = s_num * m_me_q1;
+    let inv = 1.0 / denominator;
+    if !(denominator.is_normal() && inv.is_normal()) {
+        // extreme parameters: separate divisions
+        return match BodyFrameSolver::new(p) {
+            Some(solver) => solver.accelerations(q, q_dot, u, f_c, p),
+            None => accelerations_cholesky(q, q_dot, u, f_c, p),
+        };
+    }
+    let w = inv * s_num; // 1 / (M m_e q1)
+    let pivots = Pivots {
+        inv_m_plus_mm: w * m_me * ma,
+        inv_m: w * me * q1,
+        inv_ma: w * m_me * m_plus_mm,
+        inv_me: w * big_m * q1,
+    };
+    let inv_schur = inv * m_me_q1 * q1;
+    body_frame_solve(q, q_dot, u, f_c, p, &pivots, inv_schur)
+}
+
+/// Reciprocal pivots of the two constant 2x2 blocks of the body-frame mass matrix.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Pivots {
+    /// 1 / (M + m_m) [1/kg], pivot of the (a_t, d_e) block.
+    inv_m_plus_mm: f64,
+    /// 1 / M [1/kg], pivot of the (a_n, d_m) block.
+    inv_m: f64,
+    /// 1 / (m_m + m_e) [1/kg].
+    inv_ma: f64,
+    /// 1 / m_e [1/kg].
+    inv_me: f64,
+}
+
+/// The parameter-only part of [`accelerations`]: the reciprocal pivots of the body-frame
+/// elimination, computed once so that an evaluation has a single (state-dependent) division.
+///
+/// Built by [`BodyFrameSolver::new`] from parameters with `M > 0`, `m_e > 0`, `m_m >= 0` and
+/// `I_theta > 0` (every valid scenario); a caller that evaluates many states of one plant can
+/// keep it and call [`BodyFrameSolver::accelerations`] directly.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BodyFrameSolver {
+    pivots: Pivots,
+    /// m_m M / (M + m_m) [kg], coefficient of a^2 in the Schur complement.
+    schur_a2: f64,
+    /// m_m m_e / (m_m + m_e) [kg], coefficient of d_e^2 in the Schur complement.
+    schur_de2: f64,
+    /// I_theta = J_uav + J_m + J_e [kg m^2].
+    pitch_inertia: f64,
+}
+
+impl BodyFrameSolver {
+    /// Precompute the pivots, or `None` when the parameters are outside the solver's assumptions
+    /// (then M(q) may be singular: use [`accelerations_cholesky`]).
+    #[inline]
+    pub fn new(p: &PlantParams) -> Option<Self> {
+        let (big_m, mm, me) = (p.uav_mass, p.link_mass, p.effector_mass);
+        let i_theta = pitch_inertia(p);
+        if !(big_m > 0.0 && me > 0.0 && mm >= 0.0 && i_theta > 0.0 && big_m.is_finite() && mm.is_finite()) {
+            return None;
+        }
+        let inv_m_plus_mm = 1.0 / (big_m + mm);
+        let inv_ma = 1.0 / (mm + me);
+        Some(Self {
+            pivots: Pivots { inv_m_plus_mm, inv_m: 1.0 / big_m, inv_ma, inv_me: 1.0 / me },
+            schur_a2: mm * big_m * inv_m_plus_mm,
+            schur_de2: mm * me * inv_ma,
+            pitch_inertia: i_theta,
+        })
+    }
+
+    /// q_ddot of the full model, as [`accelerations`] (which documents the method). `p` must be
+    /// the parameters this solver was built from.
+    #[inline]
+    pub fn accelerations(&self, q: &Coords, q_dot: &Coords, u: &Input, f_c: f64, p: &PlantParams) -> Coords {
+        let (a, de) = (q[idx::D_M] - p.h, q[idx::D_E]);
+        let schur = self.pitch_inertia + self.schur_a2 * (a * a) + self.schur_de2 * (de * de);
+        body_frame_solve(q, q_dot, u, f_c, p, &self.pivots, 1.0 / schur)
+    }
+}
+
+/// The body-frame right-hand side and the closed-form elimination of [`accelerations`], given
+/// the reciprocal pivots and the reciprocal Schur complement at `q`.
+#[inline(always)]
+fn body_frame_solve(
+    q: &Coords,
+    q_dot: &Coords,
+    u: &Input,
+    f_c: f64,
+    p: &PlantParams,
+    piv: &Pivots,
+    inv_schur: f64,
+) -> Coords {
+    let (s, c) = libm::sincos(q[idx::THETA]);
+    let (mm, me) = (p.link_mass, p.effector_mass);
+    let a = q[idx::D_M] - p.h;
+    let b = p.r + q[idx::D_E];
+    let ma = mm + me;
+    let mt = p.uav_mass + ma;
+    let bn = mm * p.r + me * b;
+    let (xd, yd, thd, ad, ld) = (q_dot[0], q_dot[1], q_dot[idx::THETA], q_dot[idx::D_M], q_dot[idx::D_E]);
+    let g = p.gravity;
+    let d = &p.damping;
+
+    // Velocity-product accelerations in the body frame: O_m (l = r, l_dot = 0), O_e (l = b).
+    let thd2 = thd * thd;
+    let gm_t = -thd2 * p.r - 2.0 * thd * ad;
+    let gm_n = -thd2 * a;
+    let ge_t = -thd2 * b - 2.0 * thd * ad;
+    let ge_n = -thd2 * a + 2.0 * thd * ld;
+
+    // Right-hand side xi - C q_dot - G, rows (t, n, theta, d_m, d_e).
+    let (dx, dy) = (d[idx::X] * xd, d[idx::Y] * yd);
+    let r_t = u.flap - (c * dx + s * dy) - c * f_c - (mm * gm_t + me * ge_t) - g * mt * s;
+    let r_n = u.thrust - (c * dy - s * dx) + s * f_c - (mm * gm_n + me * ge_n) - g * mt * c;
+    let r_th = p.c * u.flap - d[idx::THETA] * thd + f_c * (s * b + c * a)
+        - (mm * (p.r * gm_n - a * gm_t) + me * (b * ge_n - a * ge_t))
+        - g * (c * bn - ma * a * s);
+    let r_dm = u.f_m - d[idx::D_M] * ad + s * f_c - (mm * gm_n + me * ge_n) - g * ma * c;
+    let r_de = u.f_e - d[idx::D_E] * ld - c * f_c - me * ge_t - g * me * s;
+
+    // Eliminate the two 2x2 blocks: z = A^-1 r, y = A^-1 (theta column).
+    let z_t = (r_t - r_de) * piv.inv_m_plus_mm;
+    let z_de = r_de * piv.inv_me - z_t;
+    let z_n = (r_n - r_dm) * piv.inv_m;
+    let z_dm = r_dm * piv.inv_ma - z_n;
+    let y_t = -mm * a * piv.inv_m_plus_mm;
+    let y_de = -a - y_t;
+    let y_dm = bn * piv.inv_ma;
+    // theta row: (theta column) . z + schur theta_ddot = r_th
+    let bz = -ma * a * z_t + bn * (z_n + z_dm) - me * a * z_de;
+    let thdd = (r_th - bz) * inv_schur;
+    let a_t = z_t - y_t * thdd;
+    let a_n = z_n;
+    Coords::new(c * a_t - s * a_n, s * a_t + c * a_n, thdd, z_dm - y_dm * thdd, z_de - y_de * thdd)
+}
+
+/// Generalized accelerations by the straightforward formulation: assemble `M(q)` from
+/// `J^T J`, `C q_dot` and `G` in the inertial frame and solve with a 5x5 Cholesky factorisation.
+/// Returns NaN when M(q) is not positive definite. [`accelerations`] computes the same thing
+/// faster; this one is the reference it is tested against.
+pub fn accelerations_cholesky(q: &Coords, q_dot: &Coords, u: &Input, f_c: f64, p: &PlantParams) -> Coords {
     let t = Terms::new(q, p);
     let m = mass_matrix_of(&t, p);
     let rhs = generalized_forces_of(&t, q_dot, u, f_c, p) - coriolis_of(&t, q_dot, p) - gravity_of(&t, p);
@@ -277,6 +465,87 @@ mod tests {
             let residual = ddt - dl_dq - xi;
             prop_assert!(residual.amax() < 1e-5 * (1.0 + xi.amax()), "residual {:?}", residual);
         }
+    }
+
+    proptest! {
+        #[test]
+        fn closed_form_solve_agrees_with_the_cholesky_formulation(
+            th in -7.0f64..7.0, dm in -0.6f64..0.6, de in -0.6f64..0.6,
+            x in -3.0f64..3.0, y in -3.0f64..3.0,
+            v in proptest::array::uniform5(-5.0f64..5.0),
+            uin in proptest::array::uniform4(-30.0f64..30.0),
+            f_c in 0.0f64..50.0,
+            damping in proptest::array::uniform5(0.0f64..2.0),
+            masses in proptest::array::uniform3(0.0f64..1.0),
+            geometry in proptest::array::uniform3(-0.3f64..0.3),
+        ) {
+            // Random states, inputs, contact forces and parameters (link mass down to 0).
+            let p = PlantParams {
+                uav_mass: 0.5 + 3.0 * masses[0],
+                link_mass: 0.2 * masses[1],
+                effector_mass: 0.01 + 0.5 * masses[2],
+                r: geometry[0],
+                h: geometry[1],
+                c: 0.2 + geometry[2],
+                damping,
+                ..PlantParams::TABLE_I
+            };
+            let q = Coords::new(x, y, th, dm, de);
+            let qd = Coords::from_row_slice(&v);
+            let u = Input::from_array(uin);
+            let fast = accelerations(&q, &qd, &u, f_c, &p);
+            let reference = accelerations_cholesky(&q, &qd, &u, f_c, &p);
+            let err = (fast - reference).amax() / reference.amax().max(1.0);
+            prop_assert!(err < 1e-12, "relative difference {err:e}: {fast:?} vs {reference:?}");
+            let solver = BodyFrameSolver::new(&p).expect("valid parameters");
+            let prebuilt = solver.accelerations(&q, &qd, &u, f_c, &p);
+            let err = (prebuilt - reference).amax() / reference.amax().max(1.0);
+            prop_assert!(err < 1e-12, "prebuilt solver: relative difference {err:e}");
+        }
+    }
+
+    #[test]
+    fn closed_form_solve_agrees_at_the_default_parameters() {
+        // The shipped parameters, over a sweep of attitudes and arm strokes, to round-off.
+        let p = PlantParams::TABLE_I;
+        let u = Input { thrust: 18.0, flap: 0.4, f_m: 1.0, f_e: -0.5 };
+        let qd = Coords::new(0.3, -0.2, 0.9, 0.5, -0.4);
+        for i in 0..200 {
+            let t = i as f64 / 200.0;
+            let q = Coords::new(0.1, 1.0, -3.2 + 6.4 * t, -0.2 + 0.4 * t, 0.3 - 0.35 * t);
+            let fast = accelerations(&q, &qd, &u, 3.0 * t, &p);
+            let reference = accelerations_cholesky(&q, &qd, &u, 3.0 * t, &p);
+            assert!((fast - reference).amax() <= 1e-12 * reference.amax(), "{fast:?} vs {reference:?}");
+        }
+    }
+
+    #[test]
+    fn closed_form_solve_falls_back_outside_its_assumptions() {
+        // A zero effector mass makes M(q) singular: both formulations report NaN.
+        let p = PlantParams { effector_mass: 0.0, ..PlantParams::TABLE_I };
+        let q = Coords::new(0.0, 1.0, 0.2, 0.0, 0.05);
+        let qdd = accelerations(&q, &Coords::zeros(), &Input::default(), 0.0, &p);
+        assert!(qdd.iter().all(|v| v.is_nan()), "{qdd:?}");
+        assert!(BodyFrameSolver::new(&p).is_none());
+        // Masses and inertias in units of 1e60 kg overflow the shared denominator: separate
+        // divisions are used, and the accelerations are those of the same system in kg.
+        let k = 1e60;
+        let t = PlantParams::TABLE_I;
+        let heavy = PlantParams {
+            uav_mass: t.uav_mass * k,
+            link_mass: t.link_mass * k,
+            effector_mass: t.effector_mass * k,
+            uav_inertia: t.uav_inertia * k,
+            link_inertia: t.link_inertia * k,
+            effector_inertia: t.effector_inertia * k,
+            ..t
+        };
+        let u = Input { thrust: 18.0, flap: 0.4, f_m: 1.0, f_e: -0.5 };
+        let scaled = Input { thrust: u.thrust * k, flap: u.flap * k, f_m: u.f_m * k, f_e: u.f_e * k };
+        let qd = Coords::new(0.1, 0.0, 0.2, 0.0, 0.1);
+        let fast = accelerations(&q, &qd, &scaled, 0.0, &heavy);
+        let reference = accelerations_cholesky(&q, &qd, &u, 0.0, &t);
+        assert!((fast - reference).amax() <= 1e-12 * reference.amax(), "{fast:?} vs {reference:?}");
     }
 
     #[test]

@@ -85,14 +85,18 @@ pub fn point_bias_acceleration(f: &Frame, l: f64, l_dot: f64, a_dot: f64, theta_
     -rho * (theta_dot * theta_dot) + (f.n() * l_dot - f.t() * a_dot) * (2.0 * theta_dot)
 }
 
-/// Penetration-side kinematics of the end effector: `(x_e, y_e, x_e_dot)`.
+/// Penetration-side kinematics of the end effector: `(x_e, y_e, x_e_dot)`, with
+/// `x_e = x + C b - S a`, `y_e = y + S b + C a` and `x_e_dot` the first row of J(q) times q_dot,
+/// eq. (2). Evaluated on every contact-force and guard evaluation, so written out by hand.
 #[inline]
 pub fn effector_x_and_rate(q: &Coords, q_dot: &Coords, r: f64, h: f64) -> (f64, f64, f64) {
-    let f = Frame::new(q, r, h);
-    let pe = Vector2::new(q[0], q[1]) + f.t() * f.b + f.n() * f.a;
-    let je = point_jacobian(&f, f.b, true);
-    let v = je * q_dot;
-    (pe.x, pe.y, v.x)
+    let (s, c) = libm::sincos(q[idx::THETA]);
+    let a = q[idx::D_M] - h;
+    let b = r + q[idx::D_E];
+    let xe = q[idx::X] + (c * b - s * a);
+    let ye = q[idx::Y] + (s * b + c * a);
+    let xe_dot = q_dot[idx::X] + (-s * b - c * a) * q_dot[idx::THETA] - s * q_dot[idx::D_M] + c * q_dot[idx::D_E];
+    (xe, ye, xe_dot)
 }
 
 #[cfg(test)]
@@ -141,6 +145,19 @@ mod tests {
             let (s, c) = (q[2].sin(), q[2].cos());
             assert_relative_eq!(j[(0, 2)], -s * (q[4] + r) - c * (q[3] - h), epsilon = 1e-14);
             assert_relative_eq!(j[(1, 2)], c * (q[4] + r) - s * (q[3] - h), epsilon = 1e-14);
+        }
+    }
+
+    #[test]
+    fn effector_x_and_rate_matches_position_and_jacobian() {
+        let (r, h) = (0.15, 0.03);
+        let qd = Coords::new(0.4, -0.3, 1.3, 0.2, -0.7);
+        for q in sample_qs() {
+            let (xe, ye, xe_dot) = effector_x_and_rate(&q, &qd, r, h);
+            let pe = p_e(&q, r, h);
+            assert_relative_eq!(xe, pe.x, epsilon = 1e-14);
+            assert_relative_eq!(ye, pe.y, epsilon = 1e-14);
+            assert_relative_eq!(xe_dot, (jacobian(&q, r, h) * qd)[0], epsilon = 1e-14);
         }
     }
 

@@ -14,20 +14,25 @@ use crate::params::PlantParams;
 use crate::{idx, Coords, Input};
 
 /// Generalized accelerations `[x, y, theta, d_m, d_e]_ddot` of eqs. (4)-(6).
+///
+/// One `sincos` and three divisions (the reciprocal masses and inertia, independent of the state,
+/// so they overlap with the trigonometry).
+#[inline]
 pub fn accelerations(q: &Coords, u: &Input, f_c: f64, p: &PlantParams) -> Coords {
     let (s, c) = libm::sincos(q[idx::THETA]);
     let m = p.effector_mass;
+    let (inv_m, inv_big_m, inv_j) = (1.0 / m, 1.0 / p.uav_mass, 1.0 / p.uav_inertia);
     let mg = m * p.gravity;
     // eq. (4): R^T [f_c, m g] = [C f_c + S m g, -S f_c + C m g]
-    let dde = (u.f_e - (c * f_c + s * mg)) / m;
-    let ddm = (u.f_m - (-s * f_c + c * mg)) / m;
+    let dde = (u.f_e - (c * f_c + s * mg)) * inv_m;
+    let ddm = (u.f_m - (-s * f_c + c * mg)) * inv_m;
     // eq. (5): R [-f_e, T - f_m] - [0, M g]
     let (vx, vy) = (-u.f_e, u.thrust - u.f_m);
-    let ddx = (c * vx - s * vy) / p.uav_mass;
-    let ddy = (s * vx + c * vy) / p.uav_mass - p.gravity;
+    let ddx = (c * vx - s * vy) * inv_big_m;
+    let ddy = (s * vx + c * vy) * inv_big_m - p.gravity;
     // eq. (6)
     let tau = u.flap * p.c;
-    let ddth = (tau + (q[idx::D_M] - p.h) * u.f_e - (p.r + q[idx::D_E]) * u.f_m) / p.uav_inertia;
+    let ddth = (tau + (q[idx::D_M] - p.h) * u.f_e - (p.r + q[idx::D_E]) * u.f_m) * inv_j;
     Coords::new(ddx, ddy, ddth, ddm, dde)
 }
 
