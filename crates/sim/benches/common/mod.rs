@@ -1,0 +1,135 @@
+//! Shared by the benches: scenario loading and a CSV recorder that mirrors the CLI's.
+
+#![allow(dead_code)]
+
+use aeroarm_sim::runner::{Recorder, Row};
+use aeroarm_sim::scenario::Scenario;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use criterion::measurement::{Measurement, ValueFormatter, WallTime};
+
+/// CPU time of the benchmarking thread (`CLOCK_THREAD_CPUTIME_ID`) as a criterion measurement.
+///
+/// The benchmark machine is shared (2 cores, load averages well above 2 while other jobs build):
+/// wall-clock time then counts the time the thread waits for a core. Thread CPU time does not,
+/// so the numbers are what one core delivers (cache and frequency effects of the neighbours
+/// remain). Values are in nanoseconds, formatted like wall time.
+pub struct ThreadCpuTime;
+
+fn thread_cpu_ns() -> u64 {
+    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: clock_gettime writes one timespec into the valid, exclusively borrowed `ts`.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    assert_eq!(rc, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID) failed");
+    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
+}
+
+impl Measurement for ThreadCpuTime {
+    type Intermediate = u64;
+    type Value = Duration;
+    fn start(&self) -> u64 {
+        thread_cpu_ns()
+    }
+    fn end(&self, started: u64) -> Duration {
+        Duration::from_nanos(thread_cpu_ns().saturating_sub(started))
+    }
+    fn add(&self, a: &Duration, b: &Duration) -> Duration {
+        *a + *b
+    }
+    fn zero(&self) -> Duration {
+        Duration::ZERO
+    }
+    fn to_f64(&self, v: &Duration) -> f64 {
+        v.as_nanos() as f64
+    }
+    fn formatter(&self) -> &dyn ValueFormatter {
+        static WALL: WallTime = WallTime;
+        WALL.formatter()
+    }
+}
+
+/// A shipped scenario by file name (`scenarios/NAME`).
+pub fn scenario(name: &str) -> Scenario {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios").join(name);
+    Scenario::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// The same file format, buffer size and number formatting as `crates/cli/src/output.rs`
+/// (`CsvRecorder`), so the bench measures what `aeroarm run` pays for its output; only the
+/// final `sync_all` and rename are left out (disk latency is not the simulator's).
+pub struct BenchCsvRecorder {
+    out: BufWriter<File>,
+    line: String,
+    /// Where it writes.
+    pub path: PathBuf,
+}
+
+impl BenchCsvRecorder {
+    /// Create (truncate) `path` and write the header (same 32 columns as the CLI).
+    pub fn create(path: &Path) -> std::io::Result<Self> {
+        let mut out = BufWriter::with_capacity(1 << 16, File::create(path)?);
+        writeln!(out, "t,x,y,theta,d_m,d_e,x_dot,y_dot,theta_dot,d_m_dot,d_e_dot,x_ref,y_ref,d_m_ref,d_e_ref,theta_c,T,F,f_m,f_e,f_c,x_e,y_e,penetration,penetration_rate,contact,T_cmd,F_cmd,f_m_cmd,f_e_cmd,v_c_x,v_c_y")?;
+        Ok(Self { out, line: String::with_capacity(512), path: path.to_path_buf() })
+    }
+
+    /// Flush the buffer.
+    pub fn finish(mut self) -> std::io::Result<()> {
+        self.out.flush()
+    }
+}
+
+impl Recorder for BenchCsvRecorder {
+    fn record(&mut self, row: &Row) -> std::io::Result<()> {
+        use std::fmt::Write as _;
+        let s = &row.state;
+        let r = &row.reference;
+        let c = &row.control;
+        let l = &mut self.line;
+        l.clear();
+        let vals = [
+            row.t,
+            s[0],
+            s[1],
+            s[2],
+            s[3],
+            s[4],
+            s[5],
+            s[6],
+            s[7],
+            s[8],
+            s[9],
+            r.x.value,
+            r.y.value,
+            r.d_m.value,
+            r.d_e.value,
+            c.theta_c,
+            c.input.thrust,
+            c.input.flap,
+            c.input.f_m,
+            c.input.f_e,
+            row.contact.force,
+            row.effector[0],
+            row.effector[1],
+            row.contact.penetration,
+            row.contact.penetration_rate,
+            if row.contact.active { 1.0 } else { 0.0 },
+            c.commanded.thrust,
+            c.commanded.flap,
+            c.commanded.f_m,
+            c.commanded.f_e,
+            c.v_c[0],
+            c.v_c[1],
+        ];
+        for (i, v) in vals.iter().enumerate() {
+            if i > 0 {
+                l.push(',');
+            }
+            let _ = write!(l, "{v}");
+        }
+        l.push('\n');
+        self.out.write_all(l.as_bytes())
+    }
+}

@@ -1,0 +1,137 @@
+//! Micro-benchmarks of the per-step work: plant derivative (full and reduced model, with and
+//! without contact), the full model's closed-form solve against the Cholesky reference, the
+//! controller, one RK4 step and one Dormand-Prince step, all at a docking state with the
+//! parameters of `scenarios/docking.toml`. Numbers are in docs/performance.md.
+//!
+//! `cargo bench -p aeroarm-sim --bench hot_path`
+
+mod common;
+
+use aeroarm_core::plant::{ModelKind, Plant};
+use aeroarm_core::{full_model, reduced_model, Coords, Input, State};
+use aeroarm_sim::integrate::{DormandPrince, Integrator, Rk4};
+use aeroarm_sim::runner::HeldInput;
+use criterion::{criterion_group, criterion_main, Criterion};
+use std::hint::black_box;
+use std::time::Duration;
+
+/// A state pushing on the docking wall (x_e - wall_x = +1 mm, moving in).
+fn docking_state(plant: &Plant) -> State {
+    let de = plant.wall.x - 0.75 - plant.params.r + 1e-3;
+    State::from_row_slice(&[0.75, 1.0, 0.01, 0.0, de, 0.01, -0.02, 0.05, 0.0, 0.01])
+}
+
+fn hover_input() -> Input {
+    Input { thrust: 18.7, flap: 0.3, f_m: 0.98, f_e: 0.5 }
+}
+
+fn derivatives(c: &mut Criterion<common::ThreadCpuTime>) {
+    let scn = common::scenario("docking.toml");
+    let full = scn.plant;
+    let reduced = Plant { model: ModelKind::Reduced, ..full };
+    let x = docking_state(&full);
+    assert!(full.contact_mode(&x), "the bench state must be in contact");
+    let u = hover_input();
+    let mut g = c.benchmark_group("derivative");
+    for (name, plant, contact) in [
+        ("full/free", &full, false),
+        ("full/contact", &full, true),
+        ("reduced/free", &reduced, false),
+        ("reduced/contact", &reduced, true),
+    ] {
+        g.bench_function(name, |b| b.iter(|| plant.derivative(black_box(&x), black_box(&u), black_box(contact))));
+    }
+    g.bench_function("full/guard", |b| b.iter(|| full.guard(black_box(&x), black_box(true))));
+    g.finish();
+
+    let p = full.params;
+    let q = Coords::new(0.75, 1.0, 0.01, 0.0, 0.2);
+    let qd = Coords::new(0.01, -0.02, 0.05, 0.0, 0.01);
+    let mut g = c.benchmark_group("accelerations");
+    g.bench_function("full/closed_form", |b| {
+        b.iter(|| full_model::accelerations(black_box(&q), black_box(&qd), black_box(&u), black_box(1.0), &p))
+    });
+    g.bench_function("full/cholesky_reference", |b| {
+        b.iter(|| full_model::accelerations_cholesky(black_box(&q), black_box(&qd), black_box(&u), black_box(1.0), &p))
+    });
+    let solver = full_model::BodyFrameSolver::new(&p).expect("valid parameters");
+    g.bench_function("full/closed_form_prebuilt", |b| {
+        b.iter(|| solver.accelerations(black_box(&q), black_box(&qd), black_box(&u), black_box(1.0), &p))
+    });
+    g.bench_function("reduced", |b| {
+        b.iter(|| reduced_model::accelerations(black_box(&q), black_box(&u), black_box(1.0), &p))
+    });
+    g.finish();
+
+    // Building blocks: the core's trigonometry (libm, no_std) against std's (the platform libm).
+    let mut g = c.benchmark_group("building_blocks");
+    g.bench_function("libm_sincos", |b| b.iter(|| libm::sincos(black_box(0.37))));
+    g.bench_function("std_sin_cos", |b| b.iter(|| black_box(0.37f64).sin_cos()));
+    g.bench_function("libm_atan2", |b| b.iter(|| libm::atan2(black_box(0.37), black_box(18.0))));
+    g.finish();
+}
+
+fn controller(c: &mut Criterion<common::ThreadCpuTime>) {
+    let scn = common::scenario("docking.toml");
+    let x = docking_state(&scn.plant);
+    let reference = scn.reference.reference();
+    let r = reference.sample(35.0);
+    let ctl = scn.controller;
+    let mut g = c.benchmark_group("controller");
+    g.bench_function("paper/update", |b| {
+        let mut mem = Default::default();
+        b.iter(|| ctl.update(&mut mem, black_box(&x), black_box(&r)))
+    });
+    g.bench_function("reference/sample", |b| b.iter(|| reference.sample(black_box(35.0))));
+    g.finish();
+}
+
+fn steps(c: &mut Criterion<common::ThreadCpuTime>) {
+    let scn = common::scenario("docking.toml");
+    let plant = scn.plant;
+    let x0 = docking_state(&plant);
+    let sys = HeldInput { plant: &plant, input: hover_input() };
+    let mut g = c.benchmark_group("step");
+    for (name, contact) in [("rk4/free", false), ("rk4/contact", true)] {
+        let x_free =
+            if contact { x0 } else { State::from_row_slice(&[0.0, 1.0, 0.0, 0.0, 0.05, 0.0, 0.0, 0.0, 0.0, 0.0]) };
+        g.bench_function(name, |b| {
+            let mut rk4 = Rk4::new(1e-4);
+            b.iter(|| {
+                let (mut x, mut mode) = (x_free, contact);
+                let st = rk4.advance(&sys, 35.0, 35.0 + 1e-4, &mut x, &mut mode, &mut |_| {});
+                (x, st)
+            })
+        });
+    }
+    // One accepted DP5 step of 1 ms (7 stages, FSAL not reused across calls) at the docking
+    // scenario's tolerances.
+    let mut dp_probe = DormandPrince { rtol: 1e-9, atol: 1e-12, max_step: 1e-3, min_step: 1e-14, h: 1e-3 };
+    let (mut xp, mut mp) = (x0, true);
+    let st = dp_probe.advance(&sys, 35.0, 35.001, &mut xp, &mut mp, &mut |_| {}).expect("dp5 probe");
+    eprintln!(
+        "dp5 over 1 ms at the bench state: {} accepted, {} rejected, {} evaluations",
+        st.steps, st.rejected, st.evaluations
+    );
+    g.bench_function("dp5/contact_1ms", |b| {
+        b.iter(|| {
+            let mut dp = DormandPrince { rtol: 1e-9, atol: 1e-12, max_step: 1e-3, min_step: 1e-14, h: 1e-3 };
+            let (mut x, mut mode) = (x0, true);
+            let st = dp.advance(&sys, 35.0, 35.001, &mut x, &mut mode, &mut |_| {});
+            (x, st)
+        })
+    });
+    g.finish();
+}
+
+fn config() -> Criterion<common::ThreadCpuTime> {
+    // The machine is shared (2 cores): short, few samples.
+    Criterion::default()
+        .with_measurement(common::ThreadCpuTime)
+        .sample_size(30)
+        .warm_up_time(Duration::from_millis(300))
+        .measurement_time(Duration::from_secs(1))
+}
+
+criterion_group! { name = benches; config = config(); targets = derivatives, controller, steps }
+criterion_main!(benches);
