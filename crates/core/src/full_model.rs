@@ -156,14 +156,34 @@ fn generalized_forces_of(t: &Terms, q_dot: &Coords, u: &Input, f_c: f64, p: &Pla
 /// M(q) is not positive definite. Agreement with [`accelerations_cholesky`] to round-off is tested.
 #[inline]
 pub fn accelerations(q: &Coords, q_dot: &Coords, u: &Input, f_c: f64, p: &PlantParams) -> Coords {
+    match shared_reciprocals(q, p) {
+        Some((pivots, inv_schur)) => body_frame_solve(q, q_dot, u, f_c, p, &pivots, inv_schur),
+        None => accelerations_fallback(q, q_dot, u, f_c, p),
+    }
+}
+
+/// Outside [`shared_reciprocals`]' range: separate divisions, or Cholesky (NaN if singular).
+#[cold]
+#[inline(never)]
+fn accelerations_fallback(q: &Coords, q_dot: &Coords, u: &Input, f_c: f64, p: &PlantParams) -> Coords {
+    match BodyFrameSolver::new(p) {
+        Some(solver) => solver.accelerations(q, q_dot, u, f_c, p),
+        None => accelerations_cholesky(q, q_dot, u, f_c, p),
+    }
+}
+
+/// The four reciprocal pivots and the reciprocal Schur complement at `q` from one division:
+/// with `schur = s_num / q1`, `q1 = (M + m_m) m_a`, take `inv = 1 / (s_num M m_e q1)` and
+/// multiply back. The division depends on q only, so it overlaps with the trigonometry. `None`
+/// when the parameters are outside the solver's assumptions or the product leaves the normal
+/// range (masses far from 1 kg in magnitude).
+#[inline(always)]
+fn shared_reciprocals(q: &Coords, p: &PlantParams) -> Option<(Pivots, f64)> {
     let (big_m, mm, me) = (p.uav_mass, p.link_mass, p.effector_mass);
     let i_theta = pitch_inertia(p);
     if !(big_m > 0.0 && me > 0.0 && mm >= 0.0 && i_theta > 0.0) {
-        return accelerations_cholesky(q, q_dot, u, f_c, p);
+        return None;
     }
-    // All five reciprocals (four pivots and the Schur complement) from one division: with
-    // schur = s_num / q1, q1 = (M + m_m) m_a, take inv = 1 / (s_num M m_e q1) and multiply back.
-    // The division depends on q only, so it overlaps with the trigonometry.
     let (a, de) = (q[idx::D_M] - p.h, q[idx::D_E]);
     let (m_plus_mm, ma) = (big_m + mm, mm + me);
     let q1 = m_plus_mm * ma;
@@ -173,11 +193,7 @@ pub fn accelerations(q: &Coords, q_dot: &Coords, u: &Input, f_c: f64, p: &PlantP
     let denominator = s_num * m_me_q1;
     let inv = 1.0 / denominator;
     if !(denominator.is_normal() && inv.is_normal()) {
-        // extreme parameters: separate divisions
-        return match BodyFrameSolver::new(p) {
-            Some(solver) => solver.accelerations(q, q_dot, u, f_c, p),
-            None => accelerations_cholesky(q, q_dot, u, f_c, p),
-        };
+        return None;
     }
     let w = inv * s_num; // 1 / (M m_e q1)
     let pivots = Pivots {
@@ -186,8 +202,37 @@ pub fn accelerations(q: &Coords, q_dot: &Coords, u: &Input, f_c: f64, p: &PlantP
         inv_ma: w * m_me * m_plus_mm,
         inv_me: w * big_m * q1,
     };
-    let inv_schur = inv * m_me_q1 * q1;
-    body_frame_solve(q, q_dot, u, f_c, p, &pivots, inv_schur)
+    Some((pivots, inv * m_me_q1 * q1))
+}
+
+/// [`accelerations`] with a wall force that depends on the end effector's penetration, sharing
+/// one `sincos` between the contact kinematics and the dynamics.
+///
+/// `force(delta, delta_dot)` gets the penetration `delta = x_e - wall_x` [m] and its rate
+/// [m/s] (as [`crate::kinematics::effector_x_and_rate`]) and returns f_c [N] (>= 0 pushes the end
+/// effector in -x). Returns `(q_ddot, f_c)`. The plant evaluates the penetration and the
+/// accelerations separately, with two `sincos` of the same angle; this is the fused form a
+/// contact-aware derivative can use (the `derivative/full/contact_fused` bench measures it).
+#[inline]
+pub fn accelerations_with_wall(
+    q: &Coords,
+    q_dot: &Coords,
+    u: &Input,
+    wall_x: f64,
+    force: impl FnOnce(f64, f64) -> f64,
+    p: &PlantParams,
+) -> (Coords, f64) {
+    let (s, c) = libm::sincos(q[idx::THETA]);
+    let a = q[idx::D_M] - p.h;
+    let b = p.r + q[idx::D_E];
+    let delta = q[idx::X] + (c * b - s * a) - wall_x;
+    let delta_dot = q_dot[idx::X] + (-s * b - c * a) * q_dot[idx::THETA] - s * q_dot[idx::D_M] + c * q_dot[idx::D_E];
+    let f_c = force(delta, delta_dot);
+    let qdd = match shared_reciprocals(q, p) {
+        Some((pivots, inv_schur)) => body_frame_solve_sc(s, c, q, q_dot, u, f_c, p, &pivots, inv_schur),
+        None => accelerations_fallback(q, q_dot, u, f_c, p),
+    };
+    (qdd, f_c)
 }
 
 /// Reciprocal pivots of the two constant 2x2 blocks of the body-frame mass matrix.
@@ -263,6 +308,23 @@ fn body_frame_solve(
     inv_schur: f64,
 ) -> Coords {
     let (s, c) = libm::sincos(q[idx::THETA]);
+    body_frame_solve_sc(s, c, q, q_dot, u, f_c, p, piv, inv_schur)
+}
+
+/// [`body_frame_solve`] with `(sin theta, cos theta)` given.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn body_frame_solve_sc(
+    s: f64,
+    c: f64,
+    q: &Coords,
+    q_dot: &Coords,
+    u: &Input,
+    f_c: f64,
+    p: &PlantParams,
+    piv: &Pivots,
+    inv_schur: f64,
+) -> Coords {
     let (mm, me) = (p.link_mass, p.effector_mass);
     let a = q[idx::D_M] - p.h;
     let b = p.r + q[idx::D_E];
@@ -501,6 +563,24 @@ mod tests {
             let prebuilt = solver.accelerations(&q, &qd, &u, f_c, &p);
             let err = (prebuilt - reference).amax() / reference.amax().max(1.0);
             prop_assert!(err < 1e-12, "prebuilt solver: relative difference {err:e}");
+        }
+    }
+
+    #[test]
+    fn fused_wall_form_agrees_with_separate_evaluation() {
+        let p = params();
+        let u = Input { thrust: 18.0, flap: 0.4, f_m: 1.0, f_e: -0.5 };
+        let qd = Coords::new(0.3, -0.2, 0.9, 0.5, -0.4);
+        let kv = |d: f64, dd: f64| if d > 0.0 { (1000.0 * d + 10.0 * dd).max(0.0) } else { 0.0 };
+        for i in 0..50 {
+            let t = i as f64 / 50.0;
+            let q = Coords::new(0.75, 1.0, -0.3 + 0.6 * t, 0.02, 0.15 + 0.1 * t);
+            let (xe, _, xe_dot) = crate::kinematics::effector_x_and_rate(&q, &qd, p.r, p.h);
+            let f_c = kv(xe - 1.1, xe_dot);
+            let (qdd, f) = accelerations_with_wall(&q, &qd, &u, 1.1, kv, &p);
+            assert_eq!(f, f_c);
+            let reference = accelerations_cholesky(&q, &qd, &u, f_c, &p);
+            assert!((qdd - reference).amax() <= 1e-12 * reference.amax(), "{qdd:?} vs {reference:?}");
         }
     }
 

@@ -49,6 +49,7 @@ pub mod idx {
 }
 
 /// Build a state from positions and rates.
+#[inline]
 pub fn state_from(q: &Coords, q_dot: &Coords) -> State {
     let mut s = State::zeros();
     s.fixed_rows_mut::<5>(0).copy_from(q);
@@ -57,11 +58,13 @@ pub fn state_from(q: &Coords, q_dot: &Coords) -> State {
 }
 
 /// Positions `q` of a state.
+#[inline]
 pub fn coords(s: &State) -> Coords {
     s.fixed_rows::<5>(0).into_owned()
 }
 
 /// Rates `q_dot` of a state.
+#[inline]
 pub fn rates(s: &State) -> Coords {
     s.fixed_rows::<5>(5).into_owned()
 }

@@ -41,6 +41,25 @@ fn derivatives(c: &mut Criterion<common::ThreadCpuTime>) {
     ] {
         g.bench_function(name, |b| b.iter(|| plant.derivative(black_box(&x), black_box(&u), black_box(contact))));
     }
+    // What the plant's derivative costs when the penetration and the dynamics share one sincos
+    // (full_model::accelerations_with_wall), for the runner-level proposal in docs/performance.md.
+    let wall = full.wall;
+    let params = full.params;
+    g.bench_function("full/contact_fused", |b| {
+        b.iter(|| {
+            let x = black_box(&x);
+            let (q, qd) = (aeroarm_core::coords(x), aeroarm_core::rates(x));
+            let (qdd, _) = full_model::accelerations_with_wall(
+                &q,
+                &qd,
+                black_box(&u),
+                wall.x,
+                |d, dd| wall.branch_force(d, dd),
+                &params,
+            );
+            aeroarm_core::state_from(&qd, &qdd)
+        })
+    });
     g.bench_function("full/guard", |b| b.iter(|| full.guard(black_box(&x), black_box(true))));
     g.finish();
 
