@@ -48,25 +48,90 @@ impl HybridSystem<10> for FusedFullKv<'_> {
     }
 }
 
+/// The same prototype with the parameter-only pivots hoisted out of the step loop
+/// (`full_model::BodyFrameSolver` built once, as a `Plant` could hold it); penetration and
+/// dynamics each take their own sincos, as in `Plant::derivative` today.
+struct PrebuiltFullKv<'a> {
+    plant: &'a Plant,
+    solver: full_model::BodyFrameSolver,
+    stiffness: f64,
+    damping: f64,
+    input: Input,
+}
+
+impl HybridSystem<10> for PrebuiltFullKv<'_> {
+    type Mode = bool;
+    #[inline(always)]
+    fn derivative(&self, _t: f64, x: &State, in_contact: bool) -> State {
+        let (q, qd) = (coords(x), rates(x));
+        let p = &self.plant.params;
+        let f_c = if in_contact {
+            let (xe, _, xe_dot) = kinematics::effector_x_and_rate(&q, &qd, p.r, p.h);
+            self.stiffness * (xe - self.plant.wall.x) + self.damping * xe_dot
+        } else {
+            0.0
+        };
+        let qdd = self.solver.accelerations(&q, &qd, &self.input, f_c, p);
+        state_from(&qd, &qdd)
+    }
+    #[inline(always)]
+    fn guard(&self, _t: f64, x: &State, in_contact: bool) -> f64 {
+        self.plant.guard(x, in_contact)
+    }
+    #[inline(always)]
+    fn switch(&self, _t: f64, x: &State, in_contact: bool) -> (bool, State) {
+        (!in_contact, *x)
+    }
+}
+
+/// Either prototype system, with its held input settable by the loop.
+trait Prototype: HybridSystem<10, Mode = bool> {
+    fn set_input(&mut self, u: Input);
+}
+impl Prototype for FusedFullKv<'_> {
+    fn set_input(&mut self, u: Input) {
+        self.input = u;
+    }
+}
+impl Prototype for PrebuiltFullKv<'_> {
+    fn set_input(&mut self, u: Input) {
+        self.input = u;
+    }
+}
+
 /// The runner's loop for an RK4 full-model Kelvin-Voigt scenario, rows computed (as `make_row`
 /// does: effector position, contact state, reference) and dropped. Returns the final state.
-fn prototype_run(scn: &Scenario) -> (State, u64) {
+fn kv(scn: &Scenario) -> (f64, f64) {
     let aeroarm_core::contact::ContactLaw::KelvinVoigt { stiffness, damping } = scn.plant.wall.law else {
         panic!("the prototype is for a Kelvin-Voigt wall");
     };
+    (stiffness, damping)
+}
+
+fn fused(scn: &Scenario) -> FusedFullKv<'_> {
+    let (stiffness, damping) = kv(scn);
+    FusedFullKv { plant: &scn.plant, stiffness, damping, input: Input::default() }
+}
+
+fn prebuilt(scn: &Scenario) -> PrebuiltFullKv<'_> {
+    let (stiffness, damping) = kv(scn);
+    let solver = full_model::BodyFrameSolver::new(&scn.plant.params).expect("valid parameters");
+    PrebuiltFullKv { plant: &scn.plant, solver, stiffness, damping, input: Input::default() }
+}
+
+fn prototype_run(scn: &Scenario, mut sys: impl Prototype) -> (State, u64) {
     let (sim, plant, ctl) = (&scn.sim, &scn.plant, &scn.controller);
     let reference = scn.reference.reference();
     let mut rk4 = Rk4::new(sim.step);
     let mut mem = ControllerMemory::default();
     let mut x = scn.initial;
     let mut in_contact = plant.contact_mode(&x);
-    let mut sys = FusedFullKv { plant, stiffness, damping, input: Input::default() };
     let mut checksum = 0.0;
     let mut n = 0u64;
     loop {
         if n.is_multiple_of(sim.steps_per_control) {
             let r = reference.sample((n / sim.steps_per_control) as f64 / scn.rate);
-            sys.input = ctl.update(&mut mem, &x, &r).input;
+            sys.set_input(ctl.update(&mut mem, &x, &r).input);
         }
         if n.is_multiple_of(sim.steps_per_output) {
             let pe = kinematics::p_e(&coords(&x), plant.params.r, plant.params.h);
@@ -95,11 +160,15 @@ fn docking(c: &mut Criterion<common::ThreadCpuTime>) {
     });
     // The prototype must reproduce the runner's trajectory before its speed means anything.
     let reference = run(&scn, &mut NullRecorder, &mut |_| {}).expect("run").final_state;
-    let (proto, _) = prototype_run(&scn);
-    let diff = (proto - reference).amax();
-    assert!(diff < 1e-9, "prototype and runner disagree by {diff:e}");
-    eprintln!("prototype vs runner: final states differ by {diff:.1e}");
-    g.bench_function("prototype_fused_monomorphic", |b| b.iter(|| prototype_run(&scn)));
+    for (name, proto) in
+        [("fused", prototype_run(&scn, fused(&scn)).0), ("prebuilt", prototype_run(&scn, prebuilt(&scn)).0)]
+    {
+        let diff = (proto - reference).amax();
+        assert!(diff < 1e-9, "prototype {name} and runner disagree by {diff:e}");
+        eprintln!("prototype {name} vs runner: final states differ by {diff:.1e}");
+    }
+    g.bench_function("prototype_fused_monomorphic", |b| b.iter(|| prototype_run(&scn, fused(&scn))));
+    g.bench_function("prototype_prebuilt_solver", |b| b.iter(|| prototype_run(&scn, prebuilt(&scn))));
     let path = std::env::temp_dir().join(format!("aeroarm-bench-{}.csv", std::process::id()));
     g.bench_function("csv", |b| {
         b.iter(|| {
