@@ -14,8 +14,26 @@ use crate::params::PlantParams;
 use crate::{idx, Coords, Input};
 
 /// Generalized accelerations `[x, y, theta, d_m, d_e]_ddot` of eqs. (4)-(6).
+///
+/// One `sincos` and three divisions (the reciprocal masses and inertia, independent of the state,
+/// so they overlap with the trigonometry).
+#[inline]
 pub fn accelerations(q: &Coords, u: &Input, f_c: f64, p: &PlantParams) -> Coords {
-    accelerations_loaded(q, u, [-f_c, 0.0], [0.0, 0.0], p)
+    let (s, c) = libm::sincos(q[idx::THETA]);
+    let m = p.effector_mass;
+    let (inv_m, inv_big_m, inv_j) = (1.0 / m, 1.0 / p.uav_mass, 1.0 / p.uav_inertia);
+    let mg = m * p.gravity;
+    // eq. (4): R^T [f_c, m g] = [C f_c + S m g, -S f_c + C m g]
+    let dde = (u.f_e - (c * f_c + s * mg)) * inv_m;
+    let ddm = (u.f_m - (-s * f_c + c * mg)) * inv_m;
+    // eq. (5): R [-f_e, T - f_m] - [0, M g]
+    let (vx, vy) = (-u.f_e, u.thrust - u.f_m);
+    let ddx = (c * vx - s * vy) * inv_big_m;
+    let ddy = (s * vx + c * vy) * inv_big_m - p.gravity;
+    // eq. (6)
+    let tau = u.flap * p.c;
+    let ddth = (tau + (q[idx::D_M] - p.h) * u.f_e - (p.r + q[idx::D_E]) * u.f_m) * inv_j;
+    Coords::new(ddx, ddy, ddth, ddm, dde)
 }
 
 /// Eqs. (4)-(6) with a general inertial force on the end effector (eq. 4 has `[-f_c, 0]`; friction
@@ -36,11 +54,9 @@ pub fn accelerations_loaded(
     let (fx, fy) = (effector_force[0], effector_force[1] - mg);
     let dde = (u.f_e + c * fx + s * fy) / m;
     let ddm = (u.f_m - s * fx + c * fy) / m;
-    // eq. (5): R [-f_e, T - f_m] - [0, M g]
     let (vx, vy) = (-u.f_e, u.thrust - u.f_m);
     let ddx = (c * vx - s * vy + uav_force[0]) / p.uav_mass;
     let ddy = (s * vx + c * vy + uav_force[1]) / p.uav_mass - p.gravity;
-    // eq. (6)
     let tau = u.flap * p.c;
     let ddth = (tau + (q[idx::D_M] - p.h) * u.f_e - (p.r + q[idx::D_E]) * u.f_m) / p.uav_inertia;
     Coords::new(ddx, ddy, ddth, ddm, dde)
@@ -73,5 +89,15 @@ mod tests {
         let u = Input::default();
         let a = accelerations(&q, &u, 1.0, &p) - accelerations(&q, &u, 0.0, &p);
         assert_relative_eq!(a[4], -1.0 / p.effector_mass, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn loaded_form_reduces_to_eq_4_with_the_normal_force() {
+        let p = PlantParams::TABLE_I;
+        let q = Coords::new(0.0, 1.0, 0.3, 0.02, 0.1);
+        let u = Input { thrust: 18.0, flap: 0.4, f_m: 1.0, f_e: -0.5 };
+        let a = accelerations_loaded(&q, &u, [-1.5, 0.0], [0.0, 0.0], &p);
+        let b = accelerations(&q, &u, 1.5, &p);
+        assert_relative_eq!(a, b, epsilon = 1e-12);
     }
 }
