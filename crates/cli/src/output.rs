@@ -9,52 +9,8 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-/// The contract's columns, then extensions.
-pub const COLUMNS: &[&str] = &[
-    "t",
-    "x",
-    "y",
-    "theta",
-    "d_m",
-    "d_e",
-    "x_dot",
-    "y_dot",
-    "theta_dot",
-    "d_m_dot",
-    "d_e_dot",
-    "x_ref",
-    "y_ref",
-    "d_m_ref",
-    "d_e_ref",
-    "theta_c",
-    "T",
-    "F",
-    "f_m",
-    "f_e",
-    "f_c",
-    "x_e",
-    "y_e",
-    // extensions
-    "penetration",
-    "penetration_rate",
-    "contact",
-    "T_cmd",
-    "F_cmd",
-    "f_m_cmd",
-    "f_e_cmd",
-    "v_c_x",
-    "v_c_y",
-    "f_t",
-    "f_uav_x",
-    "f_uav_y",
-    "f_eff_x",
-    "f_eff_y",
-    "x_meas",
-    "y_meas",
-    "theta_meas",
-    "d_m_meas",
-    "d_e_meas",
-];
+/// The columns of trajectory.csv.
+pub use aeroarm_sim::runner::COLUMNS;
 
 /// Streams rows to `trajectory.csv.partial`; [`CsvRecorder::finish`] renames it into place.
 pub struct CsvRecorder {
@@ -85,55 +41,9 @@ impl CsvRecorder {
 impl Recorder for CsvRecorder {
     fn record(&mut self, row: &Row) -> std::io::Result<()> {
         use std::fmt::Write as _;
-        let s = &row.state;
-        let r = &row.reference;
-        let c = &row.control;
         let l = &mut self.line;
         l.clear();
-        let vals = [
-            row.t,
-            s[0],
-            s[1],
-            s[2],
-            s[3],
-            s[4],
-            s[5],
-            s[6],
-            s[7],
-            s[8],
-            s[9],
-            r.x.value,
-            r.y.value,
-            r.d_m.value,
-            r.d_e.value,
-            c.theta_c,
-            row.applied.thrust,
-            row.applied.flap,
-            row.applied.f_m,
-            row.applied.f_e,
-            row.contact.force,
-            row.effector[0],
-            row.effector[1],
-            row.contact.penetration,
-            row.contact.penetration_rate,
-            if row.contact.active { 1.0 } else { 0.0 },
-            c.commanded.thrust,
-            c.commanded.flap,
-            c.commanded.f_m,
-            c.commanded.f_e,
-            c.v_c[0],
-            c.v_c[1],
-            row.friction,
-            row.external.uav[0],
-            row.external.uav[1],
-            row.external.effector[0],
-            row.external.effector[1],
-            row.measured[0],
-            row.measured[1],
-            row.measured[2],
-            row.measured[3],
-            row.measured[4],
-        ];
+        let vals = row.values();
         for (i, v) in vals.iter().enumerate() {
             if i > 0 {
                 l.push(',');

@@ -92,32 +92,13 @@ pub fn merge_scenario(base: &str, overrides: &str) -> Result<String, String> {
     toml::to_string(&b).map_err(|e| format!("cannot write the merged scenario: {e}"))
 }
 
-/// One row's values, in [`COLUMNS`] order.
+/// Where each of [`COLUMNS`] sits in [`Row::values`] (checked by a test).
+const PICK: [usize; 19] = [0, 1, 2, 3, 4, 5, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 25];
+
+/// One row's values, in [`COLUMNS`] order (a subset of trajectory.csv's, the same numbers).
 pub fn row_values(row: &Row) -> [f64; 19] {
-    let s = &row.state;
-    let r = &row.reference;
-    let c = &row.control;
-    [
-        row.t,
-        s[0],
-        s[1],
-        s[2],
-        s[3],
-        s[4],
-        r.x.value,
-        r.y.value,
-        r.d_m.value,
-        r.d_e.value,
-        c.theta_c,
-        c.input.thrust,
-        c.input.flap,
-        c.input.f_m,
-        c.input.f_e,
-        row.contact.force,
-        row.effector[0],
-        row.effector[1],
-        if row.contact.active { 1.0 } else { 0.0 },
-    ]
+    let all = row.values();
+    PICK.map(|i| all[i])
 }
 
 /// What the viewer needs besides the rows: names, geometry to draw the scene to scale, actuator
@@ -316,4 +297,16 @@ pub extern "C" fn text_ptr(kind: u32) -> *const u8 {
 #[no_mangle]
 pub extern "C" fn text_len(kind: u32) -> usize {
     text_of(kind, |s| s.len())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn picked_columns_are_the_trajectory_columns_of_the_same_name() {
+        for (name, i) in COLUMNS.iter().zip(PICK) {
+            assert_eq!(*name, runner::COLUMNS[i]);
+        }
+    }
 }

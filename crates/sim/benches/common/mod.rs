@@ -68,10 +68,10 @@ pub struct BenchCsvRecorder {
 }
 
 impl BenchCsvRecorder {
-    /// Create (truncate) `path` and write the header (same 32 columns as the CLI).
+    /// Create (truncate) `path` and write the header (the CLI's columns).
     pub fn create(path: &Path) -> std::io::Result<Self> {
         let mut out = BufWriter::with_capacity(1 << 16, File::create(path)?);
-        writeln!(out, "t,x,y,theta,d_m,d_e,x_dot,y_dot,theta_dot,d_m_dot,d_e_dot,x_ref,y_ref,d_m_ref,d_e_ref,theta_c,T,F,f_m,f_e,f_c,x_e,y_e,penetration,penetration_rate,contact,T_cmd,F_cmd,f_m_cmd,f_e_cmd,v_c_x,v_c_y")?;
+        writeln!(out, "{}", aeroarm_sim::runner::COLUMNS.join(","))?;
         Ok(Self { out, line: String::with_capacity(512), path: path.to_path_buf() })
     }
 
@@ -84,45 +84,9 @@ impl BenchCsvRecorder {
 impl Recorder for BenchCsvRecorder {
     fn record(&mut self, row: &Row) -> std::io::Result<()> {
         use std::fmt::Write as _;
-        let s = &row.state;
-        let r = &row.reference;
-        let c = &row.control;
         let l = &mut self.line;
         l.clear();
-        let vals = [
-            row.t,
-            s[0],
-            s[1],
-            s[2],
-            s[3],
-            s[4],
-            s[5],
-            s[6],
-            s[7],
-            s[8],
-            s[9],
-            r.x.value,
-            r.y.value,
-            r.d_m.value,
-            r.d_e.value,
-            c.theta_c,
-            c.input.thrust,
-            c.input.flap,
-            c.input.f_m,
-            c.input.f_e,
-            row.contact.force,
-            row.effector[0],
-            row.effector[1],
-            row.contact.penetration,
-            row.contact.penetration_rate,
-            if row.contact.active { 1.0 } else { 0.0 },
-            c.commanded.thrust,
-            c.commanded.flap,
-            c.commanded.f_m,
-            c.commanded.f_e,
-            c.v_c[0],
-            c.v_c[1],
-        ];
+        let vals = row.values();
         for (i, v) in vals.iter().enumerate() {
             if i > 0 {
                 l.push(',');
