@@ -87,7 +87,39 @@ impl Plant {
         crate::state_from(&qd, &qdd)
     }
 
+    /// The full model's parameter-only solver data (`None` for the reduced model or parameters
+    /// outside the closed-form solver's range), to build once per run for
+    /// [`Plant::derivative_with_solver`].
+    pub fn solver(&self) -> Option<full_model::BodyFrameSolver> {
+        match self.model {
+            ModelKind::Full => full_model::BodyFrameSolver::new(&self.params),
+            ModelKind::Reduced => None,
+        }
+    }
+
+    /// [`Plant::derivative`] with the full model's solver built beforehand (from
+    /// [`Plant::solver`] of this plant): the same derivative, without the per-evaluation work
+    /// that depends on the parameters only.
+    #[inline]
+    pub fn derivative_with_solver(
+        &self,
+        x: &State,
+        u: &Input,
+        in_contact: bool,
+        solver: Option<&full_model::BodyFrameSolver>,
+    ) -> State {
+        match solver {
+            Some(sv) if self.model == ModelKind::Full && !self.wall.friction.exists() => {
+                let f_c = self.mode_force(x, in_contact);
+                let (q, qd) = (coords(x), rates(x));
+                crate::state_from(&qd, &sv.accelerations(&q, &qd, u, f_c, &self.params))
+            }
+            _ => self.derivative(x, u, in_contact),
+        }
+    }
+
     /// State derivative with an explicitly given contact force f_c [N].
+    #[inline]
     pub fn derivative_with_force(&self, x: &State, u: &Input, f_c: f64) -> State {
         let q = coords(x);
         let qd = rates(x);

@@ -24,12 +24,14 @@ pub struct HeldInput<'a> {
     pub input: Input,
     /// Held external forces; `None` when there are none.
     pub external: Option<ExternalForces>,
+    /// The full model's parameter-only solver data, built once per run ([`Plant::solver`]).
+    pub solver: Option<aeroarm_core::full_model::BodyFrameSolver>,
 }
 
 impl<'a> HeldInput<'a> {
     /// The plant with `input` held and no external force.
     pub fn new(plant: &'a Plant, input: Input) -> Self {
-        Self { plant, input, external: None }
+        Self { plant, input, external: None, solver: plant.solver() }
     }
 }
 
@@ -38,7 +40,7 @@ impl HybridSystem<10> for HeldInput<'_> {
     #[inline]
     fn derivative(&self, _t: f64, x: &State, in_contact: bool) -> State {
         match &self.external {
-            None => self.plant.derivative(x, &self.input, in_contact),
+            None => self.plant.derivative_with_solver(x, &self.input, in_contact, self.solver.as_ref()),
             Some(ext) => self.plant.derivative_loaded(x, &self.input, in_contact, ext),
         }
     }
@@ -412,6 +414,7 @@ fn run_with<I: Integrator>(
     let mut measured = x;
     let mut external = ExternalForces::ZERO;
     let mut applied = Input::default();
+    let solver = plant.solver();
     let mut t_end = scn.duration;
 
     let mut n: u64 = 0;
@@ -470,7 +473,7 @@ fn run_with<I: Integrator>(
             // actuator dynamics advance on the step grid: the applied input is held per step
             n1 = n + 1;
         }
-        let sys = HeldInput { plant, input: applied, external: disturbances.as_ref().map(|_| external) };
+        let sys = HeldInput { plant, input: applied, external: disturbances.as_ref().map(|_| external), solver };
         let mut on_switch = |s: Switch<bool>| {
             if s.to {
                 m.contact_onsets += 1;

@@ -106,3 +106,27 @@ fn full_and_reduced_models_agree_when_the_arm_is_light() {
     assert!(gaps[2] < gaps[1] / 8.0, "gaps {gaps:?}");
     assert!(gaps[2] < 2e-3, "gaps {gaps:?}");
 }
+
+#[test]
+fn prebuilt_solver_gives_the_same_derivative() {
+    use aeroarm_core::contact::{ContactLaw, Friction};
+    let wall = Wall {
+        x: 0.25,
+        law: ContactLaw::KelvinVoigt { stiffness: 1000.0, damping: 10.0 },
+        unilateral: true,
+        friction: Friction::NONE,
+    };
+    let p = Plant { wall, ..plant(PlantParams { h: 0.02, damping: [0.1; 5], ..PlantParams::TABLE_I }) };
+    let solver = p.solver().expect("Table I parameters are in range");
+    let u = Input { thrust: 18.5, flap: 0.7, f_m: 1.1, f_e: -0.4 };
+    let mut x = moving_state();
+    for k in 0..50 {
+        x[2] = -1.5 + 0.06 * k as f64;
+        x[4] = 0.05 + 0.004 * k as f64;
+        for mode in [false, true] {
+            let a = p.derivative(&x, &u, mode);
+            let b = p.derivative_with_solver(&x, &u, mode, Some(&solver));
+            assert!((a - b).amax() <= 1e-12 * (1.0 + a.amax()), "k = {k}, mode {mode}: {:e}", (a - b).amax());
+        }
+    }
+}
