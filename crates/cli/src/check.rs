@@ -57,6 +57,8 @@ pub struct Check {
     pub name: String,
     /// Where it came from.
     pub origin: String,
+    /// The sampled attitude loop at the scenario's rate (not a condition of the paper).
+    pub attitude: aeroarm_core::conditions::SampledAttitude,
     /// Remarks that do not change the exit status (the scenario lies outside a proposition's
     /// hypotheses, or the gains are not used).
     pub notes: Vec<String>,
@@ -92,7 +94,22 @@ impl Check {
                     .to_string(),
             );
         }
-        Self { report, name: scn.name.clone(), origin: origin.to_string(), notes }
+        let k = &scn.file.controller;
+        let attitude = aeroarm_core::conditions::sampled_attitude(k.kp, k.kd, scn.plant.params.uav_inertia, k.rate);
+        if !attitude.stable() && scn.file.controller.kind != ControllerName::OpenLoop {
+            notes.push(format!(
+                "the attitude loop (22) sampled at {} Hz with zero-order hold is UNSTABLE on J_uav theta'' = tau \
+                 (spectral radius {:.3}): k_P = {}, k_D = {} (derivative gain k_P k_D = {} N m s) needs a controller \
+                 rate above {:.0} Hz. Not one of the paper's conditions, but what the run will show (flap chatter)",
+                k.rate,
+                attitude.spectral_radius,
+                k.kp,
+                k.kd,
+                k.kp * k.kd,
+                attitude.min_rate
+            ));
+        }
+        Self { report, name: scn.name.clone(), origin: origin.to_string(), attitude, notes }
     }
 
     /// Whether every condition holds (exit status 0).
@@ -424,6 +441,12 @@ impl Check {
             "scenario": self.name,
             "file": self.origin,
             "all_hold": self.all_hold(),
+            "attitude_loop": {
+                "sampled_spectral_radius": self.attitude.spectral_radius,
+                "stable_at_rate": self.attitude.stable(),
+                "min_stable_rate_hz": if self.attitude.min_rate.is_finite() { json!(self.attitude.min_rate) } else { Value::Null },
+                "model": "J_uav theta'' = tau, zero-order hold at controller.rate (eq. 22 as printed)",
+            },
             "failed": failed,
             "inputs": {
                 "uav_mass": i.uav_mass,

@@ -180,3 +180,19 @@ fn monitors_record_vc_below_fe_and_saturation_exactly() {
     let ratio = s["max_arm_force_commanded"].as_f64().unwrap() / s["prop1_force_bound"].as_f64().unwrap();
     assert!(close(&s["prop1_ratio_commanded"], ratio, 1e-12));
 }
+
+#[test]
+fn the_sampled_attitude_loop_of_table_ii_as_printed_is_flagged() {
+    let o = aeroarm(&["check", &shipped("table2_printed.toml"), "--json"]);
+    let a = &json_of(&o)["attitude_loop"];
+    assert_eq!(a["stable_at_rate"], false, "{a}");
+    // NOTES.md: needs a controller rate above about 7 kHz (k_P k_D / (2 J_uav) = 7.1 kHz)
+    assert!(close(&a["min_stable_rate_hz"], 270.0 / (2.0 * 0.019), 0.02 * 7105.0), "{a}");
+    let text = String::from_utf8_lossy(&aeroarm(&["check", &shipped("table2_printed.toml")]).stdout).to_string();
+    assert!(text.contains("UNSTABLE") && text.contains("7105 Hz"), "{text}");
+    // the PD reading of Table II and the docking gains are stable at 1 kHz
+    for s in ["table2_pd_reading.toml", "docking.toml"] {
+        let o = aeroarm(&["check", &shipped(s), "--json"]);
+        assert_eq!(json_of(&o)["attitude_loop"]["stable_at_rate"], true, "{s}");
+    }
+}

@@ -635,3 +635,92 @@ mod tests {
         }
     }
 }
+
+/// The attitude loop (20)-(22) as it is implemented: sampled with period T and zero-order hold on
+/// the design model's pitch dynamics `J theta'' = tau` (eq. 6 with the feed-forward cancelling the
+/// arm torque). Not one of the paper's conditions, which are for the continuous-time law; this
+/// is the one Table II's printed gains fail (NOTES.md: k_P k_D = 270 N m s on J ~ 0.02 needs a
+/// rate above ~7 kHz).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SampledAttitude {
+    /// Spectral radius of the sampled closed loop at the scenario's rate (< 1: stable).
+    pub spectral_radius: f64,
+    /// The lowest controller rate [Hz] at which the sampled loop is stable (NaN if none <= 1 MHz).
+    pub min_rate: f64,
+}
+
+impl SampledAttitude {
+    /// Whether the sampled loop is stable at the scenario's rate.
+    pub fn stable(&self) -> bool {
+        self.spectral_radius < 1.0
+    }
+}
+
+/// Spectral radius of `A - B K` for `theta'' = tau / J`, ZOH period `t`, `tau = -k_P(theta + k_D theta')`:
+/// `A = [[1, t], [0, 1]]`, `B = [t^2/(2J), t/J]`, `K = k_P [1, k_D]`.
+pub fn sampled_attitude_radius(kp: f64, kd: f64, inertia: f64, t: f64) -> f64 {
+    let (b1, b2) = (t * t / (2.0 * inertia), t / inertia);
+    let (k1, k2) = (kp, kp * kd);
+    let (a11, a12, a21, a22) = (1.0 - b1 * k1, t - b1 * k2, -b2 * k1, 1.0 - b2 * k2);
+    let tr = a11 + a22;
+    let det = a11 * a22 - a12 * a21;
+    let disc = tr * tr - 4.0 * det;
+    if disc >= 0.0 {
+        let r = libm::sqrt(disc);
+        libm::fabs(0.5 * (tr + r)).max(libm::fabs(0.5 * (tr - r)))
+    } else {
+        // complex pair: |lambda|^2 = det
+        libm::sqrt(det.max(0.0))
+    }
+}
+
+/// The sampled attitude loop at `rate` [Hz], and the lowest stable rate (bisection in log rate).
+pub fn sampled_attitude(kp: f64, kd: f64, inertia: f64, rate: f64) -> SampledAttitude {
+    let radius = |r: f64| sampled_attitude_radius(kp, kd, inertia, 1.0 / r);
+    let spectral_radius = radius(rate);
+    let (mut lo, mut hi) = (1e-3f64, 1e6f64);
+    let min_rate = if radius(hi) >= 1.0 {
+        f64::NAN
+    } else if radius(lo) < 1.0 {
+        lo
+    } else {
+        for _ in 0..100 {
+            let mid = libm::sqrt(lo * hi);
+            if radius(mid) < 1.0 {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        hi
+    };
+    SampledAttitude { spectral_radius, min_rate }
+}
+
+#[cfg(test)]
+mod sampled_tests {
+    use super::*;
+
+    #[test]
+    fn table_ii_printed_attitude_gains_need_about_7_khz() {
+        // NOTES.md: k_P = 30, k_D = 9 on J ~ 0.019: unstable at 1 kHz, needs > ~7 kHz.
+        let a = sampled_attitude(30.0, 9.0, 0.019, 1000.0);
+        assert!(!a.stable(), "radius {}", a.spectral_radius);
+        // the derivative term alone: |1 - T k_P k_D / J| < 1 <=> rate > k_P k_D / (2 J) = 7.1 kHz
+        assert!((a.min_rate - 270.0 / (2.0 * 0.019)).abs() / a.min_rate < 0.02, "{}", a.min_rate);
+        // the PD reading (k_D = 0.3) and the docking gains are stable at 1 kHz
+        assert!(sampled_attitude(30.0, 0.3, 0.019, 1000.0).stable());
+        assert!(sampled_attitude(80.0, 0.35, 0.019, 1000.0).stable());
+    }
+
+    #[test]
+    fn sampled_radius_tends_to_the_continuous_loop() {
+        // for small T the discrete poles are exp(s T) of the continuous poles of J s^2 + kp kd s + kp
+        let (kp, kd, j, t) = (80.0, 0.35, 0.019, 1e-6);
+        let (a, b) = (kp * kd / j, kp / j);
+        let disc: f64 = a * a - 4.0 * b;
+        let s_slow = if disc >= 0.0 { (-a + disc.sqrt()) / 2.0 } else { -a / 2.0 };
+        let want = (s_slow * t).exp();
+        assert!((sampled_attitude_radius(kp, kd, j, t) - want).abs() < 1e-9);
+    }
+}
