@@ -40,19 +40,9 @@ impl CsvRecorder {
 
 impl Recorder for CsvRecorder {
     fn record(&mut self, row: &Row) -> std::io::Result<()> {
-        use std::fmt::Write as _;
-        let l = &mut self.line;
-        l.clear();
-        let vals = row.values();
-        for (i, v) in vals.iter().enumerate() {
-            if i > 0 {
-                l.push(',');
-            }
-            // Display of f64 is the shortest representation that round-trips.
-            let _ = write!(l, "{v}");
-        }
-        l.push('\n');
-        self.out.write_all(l.as_bytes())
+        self.line.clear();
+        row.write_csv(&mut self.line);
+        self.out.write_all(self.line.as_bytes())
     }
 }
 

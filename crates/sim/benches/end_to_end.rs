@@ -48,52 +48,11 @@ impl HybridSystem<10> for FusedFullKv<'_> {
     }
 }
 
-/// The same prototype with the parameter-only pivots hoisted out of the step loop
-/// (`full_model::BodyFrameSolver` built once, as a `Plant` could hold it); penetration and
-/// dynamics each take their own sincos, as in `Plant::derivative` today.
-struct PrebuiltFullKv<'a> {
-    plant: &'a Plant,
-    solver: full_model::BodyFrameSolver,
-    stiffness: f64,
-    damping: f64,
-    input: Input,
-}
-
-impl HybridSystem<10> for PrebuiltFullKv<'_> {
-    type Mode = bool;
-    #[inline(always)]
-    fn derivative(&self, _t: f64, x: &State, in_contact: bool) -> State {
-        let (q, qd) = (coords(x), rates(x));
-        let p = &self.plant.params;
-        let f_c = if in_contact {
-            let (xe, _, xe_dot) = kinematics::effector_x_and_rate(&q, &qd, p.r, p.h);
-            self.stiffness * (xe - self.plant.wall.x) + self.damping * xe_dot
-        } else {
-            0.0
-        };
-        let qdd = self.solver.accelerations(&q, &qd, &self.input, f_c, p);
-        state_from(&qd, &qdd)
-    }
-    #[inline(always)]
-    fn guard(&self, _t: f64, x: &State, in_contact: bool) -> f64 {
-        self.plant.guard(x, in_contact)
-    }
-    #[inline(always)]
-    fn switch(&self, _t: f64, x: &State, in_contact: bool) -> (bool, State) {
-        (!in_contact, *x)
-    }
-}
-
-/// Either prototype system, with its held input settable by the loop.
+/// A prototype system, with its held input settable by the loop.
 trait Prototype: HybridSystem<10, Mode = bool> {
     fn set_input(&mut self, u: Input);
 }
 impl Prototype for FusedFullKv<'_> {
-    fn set_input(&mut self, u: Input) {
-        self.input = u;
-    }
-}
-impl Prototype for PrebuiltFullKv<'_> {
     fn set_input(&mut self, u: Input) {
         self.input = u;
     }
@@ -111,12 +70,6 @@ fn kv(scn: &Scenario) -> (f64, f64) {
 fn fused(scn: &Scenario) -> FusedFullKv<'_> {
     let (stiffness, damping) = kv(scn);
     FusedFullKv { plant: &scn.plant, stiffness, damping, input: Input::default() }
-}
-
-fn prebuilt(scn: &Scenario) -> PrebuiltFullKv<'_> {
-    let (stiffness, damping) = kv(scn);
-    let solver = full_model::BodyFrameSolver::new(&scn.plant.params).expect("valid parameters");
-    PrebuiltFullKv { plant: &scn.plant, solver, stiffness, damping, input: Input::default() }
 }
 
 fn prototype_run(scn: &Scenario, mut sys: impl Prototype) -> (State, u64) {
@@ -160,15 +113,11 @@ fn docking(c: &mut Criterion<common::ThreadCpuTime>) {
     });
     // The prototype must reproduce the runner's trajectory before its speed means anything.
     let reference = run(&scn, &mut NullRecorder, &mut |_| {}).expect("run").final_state;
-    for (name, proto) in
-        [("fused", prototype_run(&scn, fused(&scn)).0), ("prebuilt", prototype_run(&scn, prebuilt(&scn)).0)]
-    {
-        let diff = (proto - reference).amax();
-        assert!(diff < 1e-9, "prototype {name} and runner disagree by {diff:e}");
-        eprintln!("prototype {name} vs runner: final states differ by {diff:.1e}");
-    }
+    // (The "prebuilt solver" prototype is gone: the runner now builds the solver once per run.)
+    let diff = (prototype_run(&scn, fused(&scn)).0 - reference).amax();
+    assert!(diff < 1e-9, "the fused prototype and the runner disagree by {diff:e}");
+    eprintln!("fused prototype vs runner: final states differ by {diff:.1e}");
     g.bench_function("prototype_fused_monomorphic", |b| b.iter(|| prototype_run(&scn, fused(&scn))));
-    g.bench_function("prototype_prebuilt_solver", |b| b.iter(|| prototype_run(&scn, prebuilt(&scn))));
     let path = std::env::temp_dir().join(format!("aeroarm-bench-{}.csv", std::process::id()));
     g.bench_function("csv", |b| {
         b.iter(|| {

@@ -180,6 +180,21 @@ impl Row {
     }
 }
 
+impl Row {
+    /// Append the row as one CSV line (values in [`COLUMNS`] order, comma separated, newline
+    /// terminated) to `line`. f64's Display is the shortest representation that round-trips.
+    pub fn write_csv(&self, line: &mut String) {
+        use std::fmt::Write as _;
+        for (i, v) in self.values().iter().enumerate() {
+            if i > 0 {
+                line.push(',');
+            }
+            let _ = write!(line, "{v}");
+        }
+        line.push('\n');
+    }
+}
+
 /// Where rows go (a CSV file, memory, nothing).
 pub trait Recorder {
     /// Record one row.
