@@ -1,5 +1,12 @@
 //! The controllers of Sec. III: a sampled function of (measured state, reference, parameters)
-//! returning clamped inputs, with its internal state explicit.
+//! returning the commanded inputs, with its internal state explicit.
+//!
+//! [`Controller`] is the seam: any type implementing it runs through the runner (zero-order
+//! hold at the control rate, clamping to the actuator ranges, realism models, metrics,
+//! recording). The runner clamps every command to the model's actuator ranges, so a law need not
+//! clamp; the shipped laws clamp the arm forces themselves because eq. (16) must use the forces
+//! actually applied (clamping twice gives the same numbers). [`ShippedController`] dispatches over
+//! the laws a scenario file can name:
 //!
 //! - [`ControllerKind::Paper`]: arm law eqs. (7)-(9), position law eqs. (17)-(18), modified thrust
 //!   vectoring eq. (16) (with the missing eq. (13)), attitude law eqs. (20)-(22).
@@ -20,7 +27,7 @@ use crate::math::{arg, NestedSaturation};
 use crate::params::ActuatorLimits;
 use crate::reference::ReferenceSample;
 use crate::{idx, Input, State};
-use nalgebra::{Matrix2, Vector2};
+use nalgebra::Vector2;
 
 /// Arm law, eqs. (7)-(9).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -115,9 +122,55 @@ pub enum ControllerKind {
     OpenLoop(Input),
 }
 
-/// A complete controller: the laws, their parameters and the actuator ranges.
+/// A sampled control law: `update` is called every control period with the measured state and
+/// the reference sample; its state between samples lives in [`Controller::Memory`], owned by the
+/// caller (the runner keeps it in its mutable run data), so the law itself stays constant and can
+/// be shared by many runs.
+///
+/// The returned [`ControlOutput::commanded`] is what the law asks for; the runner clamps it to the
+/// actuator ranges (filling `input` and `saturated`). Laws without an attitude reference or a
+/// control vector leave `theta_c` and `v_c` NaN ([`ControlOutput::from_command`]).
+pub trait Controller {
+    /// The law's state between samples (integrators, observers, filters); `()` for static laws.
+    type Memory: Clone + core::fmt::Debug;
+
+    /// The memory at the start of a run.
+    fn init(&self) -> Self::Memory;
+
+    /// Put `mem` back to the start-of-run state.
+    fn reset(&self, mem: &mut Self::Memory) {
+        *mem = self.init();
+    }
+
+    /// One control sample at time `t` [s]: `measured` is the state `[q, q_dot]` as the sensors
+    /// report it, `reference` the reference sample at `t`.
+    fn update(&self, mem: &mut Self::Memory, t: f64, measured: &State, reference: &ReferenceSample) -> ControlOutput;
+
+    /// Prop. 1's bound on `|[f_e, f_m]|` for references whose joint accelerations are bounded by
+    /// `max_ref_accel` [m/s^2], if the law has such a bound (monitors report the ratio) [N].
+    fn arm_force_bound(&self, max_ref_accel: f64) -> Option<f64> {
+        let _ = max_ref_accel;
+        None
+    }
+}
+
+impl<C: Controller + ?Sized> Controller for &C {
+    type Memory = C::Memory;
+    fn init(&self) -> Self::Memory {
+        (**self).init()
+    }
+    fn update(&self, mem: &mut Self::Memory, t: f64, measured: &State, reference: &ReferenceSample) -> ControlOutput {
+        (**self).update(mem, t, measured, reference)
+    }
+    fn arm_force_bound(&self, max_ref_accel: f64) -> Option<f64> {
+        (**self).arm_force_bound(max_ref_accel)
+    }
+}
+
+/// The controllers a scenario file can name (`controller.kind`): the laws, their parameters and
+/// the actuator ranges the arm forces are clamped to before eq. (16).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Controller {
+pub struct ShippedController {
     /// Which law.
     pub kind: ControllerKind,
     /// Arm law (eqs. 7-9).
@@ -159,21 +212,65 @@ pub struct ControlOutput {
     pub vc_below_fe: bool,
 }
 
-impl Controller {
-    /// One control sample at the measured state `x` with references `r`.
-    pub fn update(&self, mem: &mut ControllerMemory, x: &State, r: &ReferenceSample) -> ControlOutput {
+impl Controller for ShippedController {
+    type Memory = ControllerMemory;
+    fn init(&self) -> ControllerMemory {
+        ControllerMemory::default()
+    }
+    fn update(&self, mem: &mut ControllerMemory, _t: f64, x: &State, r: &ReferenceSample) -> ControlOutput {
+        self.sample(mem, x, r)
+    }
+    fn arm_force_bound(&self, max_ref_accel: f64) -> Option<f64> {
+        Some(self.arm.force_bound(max_ref_accel))
+    }
+}
+
+/// A law whose command is set from outside before each control period: the memory *is* the
+/// command. For hardware-in-the-loop loops, agents (reinforcement learning) and bindings to other
+/// languages: write `data.memory = u` and step the runner; clamping, actuator dynamics, metrics and
+/// recording apply as for any law.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ExternalCommand {
+    /// The command before the first one is set (e.g. hover thrust) [T, F, f_m, f_e].
+    pub initial: Input,
+}
+
+impl Controller for ExternalCommand {
+    type Memory = Input;
+    fn init(&self) -> Input {
+        self.initial
+    }
+    fn update(&self, mem: &mut Input, _t: f64, _measured: &State, _reference: &ReferenceSample) -> ControlOutput {
+        ControlOutput::from_command(*mem)
+    }
+}
+
+impl ControlOutput {
+    /// The output of a law that only commands inputs: `input = commanded = u` (the runner clamps
+    /// it), no attitude reference or control vector (NaN), no assumption flags.
+    pub fn from_command(u: Input) -> Self {
+        Self { input: u, commanded: u, theta_c: f64::NAN, v_c: [f64::NAN; 2], ..Self::default() }
+    }
+
+    /// Clamp the command to the actuator ranges: `input` and `saturated` are recomputed from
+    /// `commanded` (idempotent for an output that was clamped already).
+    #[inline]
+    pub fn clamp_to(&mut self, limits: &ActuatorLimits) {
+        let (input, saturated) = clamp_all(limits, &self.commanded);
+        self.input = input;
+        self.saturated = saturated;
+    }
+}
+
+impl ShippedController {
+    /// One control sample at the measured state `x` with references `r` (the law is static: `t`
+    /// enters only through `r`).
+    pub fn sample(&self, mem: &mut ControllerMemory, x: &State, r: &ReferenceSample) -> ControlOutput {
         mem.samples += 1;
         let lim = &self.limits;
         if let ControllerKind::OpenLoop(u) = self.kind {
             let (input, saturated) = clamp_all(lim, &u);
-            return ControlOutput {
-                input,
-                commanded: u,
-                saturated,
-                theta_c: f64::NAN,
-                v_c: [f64::NAN; 2],
-                ..ControlOutput::default()
-            };
+            return ControlOutput { input, saturated, ..ControlOutput::from_command(u) };
         }
         // Arm (eqs. 7-9), clamped: the UAV law uses the forces actually applied.
         let fa = self.arm.forces(x, r);
@@ -231,11 +328,6 @@ fn clamp_all(lim: &ActuatorLimits, u: &Input) -> (Input, [bool; 4]) {
     (Input { thrust: t, flap: f, f_m: m, f_e: e }, [a, b, c, d])
 }
 
-#[allow(dead_code)]
-fn _rot_is_so2(m: Matrix2<f64>) -> bool {
-    (m.determinant() - 1.0).abs() < 1e-12
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -243,9 +335,9 @@ mod tests {
     use crate::reference::{ReferenceSample, Sample};
     use approx::assert_relative_eq;
 
-    fn controller(kind: ControllerKind) -> Controller {
+    fn controller(kind: ControllerKind) -> ShippedController {
         let p = PlantParams::TABLE_I;
-        Controller {
+        ShippedController {
             kind,
             arm: ArmLaw {
                 gains: NestedSaturation::scheduled(1.0, 150.0, 5.0, 150.0, 0.2),
@@ -283,9 +375,9 @@ mod tests {
         x[4] = 0.1;
         x[5] = -0.2;
         x[8] = 0.3;
-        let out = ctl.update(&mut mem, &x, &refs(0.0, 1.0, 0.02, 0.2));
+        let out = ctl.sample(&mut mem, &x, &refs(0.0, 1.0, 0.02, 0.2));
         assert!(!out.vc_below_fe);
-        assert_relative_eq!(Controller::thrust_vectoring_residual(&out), Vector2::zeros(), epsilon = 1e-12);
+        assert_relative_eq!(ShippedController::thrust_vectoring_residual(&out), Vector2::zeros(), epsilon = 1e-12);
     }
 
     #[test]
@@ -296,7 +388,7 @@ mod tests {
         let mut x = State::zeros();
         x[1] = 1.0;
         x[4] = 0.05;
-        let out = ctl.update(&mut mem, &x, &refs(0.0, 1.0, 0.0, 0.05));
+        let out = ctl.sample(&mut mem, &x, &refs(0.0, 1.0, 0.0, 0.05));
         let mg = p.effector_mass * p.gravity;
         assert_relative_eq!(out.input.f_m, mg, epsilon = 1e-12);
         assert_relative_eq!(out.input.f_e, 0.0, epsilon = 1e-12);
@@ -324,7 +416,7 @@ mod tests {
         let mut x = State::zeros();
         x[1] = 1.0;
         x[4] = 0.05;
-        let out = ctl.update(&mut mem, &x, &refs(0.0, 1.0, 0.0, 0.05));
+        let out = ctl.sample(&mut mem, &x, &refs(0.0, 1.0, 0.0, 0.05));
         let p = PlantParams::TABLE_I;
         assert_relative_eq!(out.input.thrust, p.uav_mass * p.gravity, epsilon = 1e-12);
         assert_relative_eq!(out.input.flap, 0.0, epsilon = 1e-12);
@@ -334,7 +426,7 @@ mod tests {
     fn open_loop_is_clamped_and_has_no_attitude_reference() {
         let mut ctl = controller(ControllerKind::OpenLoop(Input { thrust: 50.0, flap: -9.0, f_m: 1.0, f_e: 0.0 }));
         ctl.limits = ActuatorLimits::TABLE_I;
-        let out = ctl.update(&mut ControllerMemory::default(), &State::zeros(), &refs(0.0, 0.0, 0.0, 0.0));
+        let out = ctl.sample(&mut ControllerMemory::default(), &State::zeros(), &refs(0.0, 0.0, 0.0, 0.0));
         assert_eq!(out.input, Input { thrust: 30.0, flap: -3.0, f_m: 1.0, f_e: 0.0 });
         assert_eq!(out.saturated, [true, true, false, false]);
         assert!(out.theta_c.is_nan());
@@ -350,7 +442,7 @@ mod tests {
         let mg = ctl.position.mass * ctl.position.gravity;
         x[6] = mg;
         x[4] = 0.05;
-        let out = ctl.update(&mut ControllerMemory::default(), &x, &refs(0.0, 0.0, 0.0, 0.05));
+        let out = ctl.sample(&mut ControllerMemory::default(), &x, &refs(0.0, 0.0, 0.0, 0.05));
         assert_eq!(out.v_c, [0.0, 0.0]);
         assert!(out.assumption_15_violated);
         assert!(out.input.to_array().iter().all(|v| v.is_finite()) && out.theta_c.is_finite(), "{out:?}");
@@ -368,7 +460,7 @@ mod tests {
         let mut x = State::zeros();
         x[4] = 0.0;
         x[9] = -1.0; // d_e moving back fast: a large f_e demand
-        let out = ctl.update(&mut ControllerMemory::default(), &x, &refs(0.0, 0.0, 0.0, 0.1));
+        let out = ctl.sample(&mut ControllerMemory::default(), &x, &refs(0.0, 0.0, 0.0, 0.1));
         assert!(out.vc_below_fe && out.assumption_15_violated, "{out:?}");
         assert!(out.input.to_array().iter().all(|v| v.is_finite()) && out.theta_c.is_finite());
         // arg([f_e, 0]) = -pi/2 sign(f_e): the commanded direction is rotated a quarter turn

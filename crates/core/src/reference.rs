@@ -156,6 +156,30 @@ pub struct ReferenceSample {
     pub d_e: Sample,
 }
 
+/// A reference generator: what the controller is asked to follow, sampled at any time. The
+/// shipped [`Reference`] (four [`Signal`]s) implements it; a planner, a teleoperation input or a
+/// recorded trajectory can too.
+pub trait ReferenceSignal {
+    /// The reference sample (values and time derivatives) at time `t` [s].
+    fn sample(&self, t: f64) -> ReferenceSample;
+
+    /// An upper bound on `|[dd_e*, dd_m*]|_inf` over the run [m/s^2], for Prop. 1's and
+    /// Prop. 3's bounds; NaN (the default) when the generator cannot say.
+    fn arm_accel_bound(&self) -> f64 {
+        f64::NAN
+    }
+}
+
+impl ReferenceSignal for Reference<'_> {
+    #[inline]
+    fn sample(&self, t: f64) -> ReferenceSample {
+        Reference::sample(self, t)
+    }
+    fn arm_accel_bound(&self) -> f64 {
+        Reference::arm_accel_bound(self)
+    }
+}
+
 impl Reference<'_> {
     /// Sample every signal at time t [s].
     pub fn sample(&self, t: f64) -> ReferenceSample {

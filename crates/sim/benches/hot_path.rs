@@ -99,7 +99,7 @@ fn controller(c: &mut Criterion<common::ThreadCpuTime>) {
     let mut g = c.benchmark_group("controller");
     g.bench_function("paper/update", |b| {
         let mut mem = Default::default();
-        b.iter(|| ctl.update(&mut mem, black_box(&x), black_box(&r)))
+        b.iter(|| ctl.sample(&mut mem, black_box(&x), black_box(&r)))
     });
     g.bench_function("reference/sample", |b| b.iter(|| reference.sample(black_box(35.0))));
     g.finish();

@@ -7,12 +7,14 @@
 //! onset and release located inside steps by the integrator.
 
 use crate::integrate::{DormandPrince, HybridSystem, IntegrationError, Integrator, Rk4, Stats, Switch};
-use crate::scenario::{IntegratorConfig, Scenario};
+use crate::scenario::{IntegratorConfig, Limits, Realism, Scenario, SimConfig};
 use aeroarm_core::contact::ContactState;
-use aeroarm_core::control::{ControlOutput, ControllerMemory};
+use aeroarm_core::control::{ControlOutput, Controller, ShippedController};
 use aeroarm_core::kinematics::p_e;
+use aeroarm_core::params::{ActuatorLimits, PlantParams};
 use aeroarm_core::plant::{ExternalForces, Plant};
 use aeroarm_core::reference::ReferenceSample;
+use aeroarm_core::reference::ReferenceSignal;
 use aeroarm_core::{coords, idx, Input, State};
 
 /// The plant with its input (and disturbance forces) held (zero-order hold): the system the
@@ -387,156 +389,393 @@ fn integration_stop(e: IntegrationError) -> Stop {
     Stop { kind: StopKind::Diverged, t, reason: e.to_string() }
 }
 
-/// Run a scenario, sending rows to `rec` and progress (fraction of simulated time) to `progress`.
-///
-/// The runner reads no clock (so it runs unchanged on `wasm32-unknown-unknown`); callers time it.
-pub fn run(scn: &Scenario, rec: &mut dyn Recorder, progress: &mut dyn FnMut(f64)) -> Result<RunReport, RunError> {
-    match scn.sim.integrator {
-        IntegratorConfig::Rk4 => run_with(scn, Rk4 { step: scn.sim.step }, rec, progress),
-        IntegratorConfig::Dp5 { rtol, atol, max_step } => {
-            let dp = DormandPrince { rtol, atol, max_step, min_step: 1e-14 * scn.duration.max(1.0), h: 0.0 };
-            run_with(scn, dp, rec, progress)
+/// The integrator of a run with its working state (the adaptive step of DP5 carries over between
+/// calls), dispatched over the shipped methods.
+#[derive(Clone, Copy, Debug)]
+pub enum Stepper {
+    /// Classic RK4 on the step grid.
+    Rk4(Rk4),
+    /// Dormand-Prince 5(4) with dense output.
+    Dp5(DormandPrince),
+}
+
+impl Stepper {
+    /// The integrator a scenario configures.
+    pub fn new(sim: &SimConfig, duration: f64) -> Self {
+        match sim.integrator {
+            IntegratorConfig::Rk4 => Stepper::Rk4(Rk4 { step: sim.step }),
+            IntegratorConfig::Dp5 { rtol, atol, max_step } => {
+                Stepper::Dp5(DormandPrince { rtol, atol, max_step, min_step: 1e-14 * duration.max(1.0), h: 0.0 })
+            }
         }
     }
 }
 
-fn run_with<I: Integrator>(
-    scn: &Scenario,
-    mut integrator: I,
-    rec: &mut dyn Recorder,
-    progress: &mut dyn FnMut(f64),
-) -> Result<RunReport, RunError> {
-    let sim = &scn.sim;
-    let h = sim.step;
-    let plant = &scn.plant;
-    let reference = scn.reference.reference();
-    let ctl = &scn.controller;
-    let mut mem = ControllerMemory::default();
-    let mut x = scn.initial;
-    let mut in_contact = plant.contact_mode(&x);
-    let mut control = ControlOutput::default();
-    let mut m = Metrics { prop1_force_bound: ctl.arm.force_bound(reference.arm_accel_bound()), ..Metrics::default() };
-    let mut stats = Stats::default();
-    let (mut samples, mut rows) = (0u64, 0u64);
-    let mut sat = SaturationCounts::default();
-    let mut contact_since = if in_contact { Some(0.0) } else { None };
-    let progress_every = (sim.steps / 100).max(1);
-    let mut next_progress = progress_every;
-    let mut stop = envelope_violation(&scn.limits, &x, 0.0);
-    let mut sensors = scn.realism.sensors.clone();
-    let mut actuators = scn.realism.actuators.clone();
-    let mut disturbances = scn.realism.disturbances.clone();
-    let mut measured = x;
-    let mut external = ExternalForces::ZERO;
-    let mut applied = Input::default();
-    let solver = plant.solver();
-    let mut t_end = scn.duration;
+impl Integrator for Stepper {
+    #[inline]
+    fn advance<const N: usize, S: HybridSystem<N>>(
+        &mut self,
+        sys: &S,
+        t0: f64,
+        t1: f64,
+        x: &mut nalgebra::SVector<f64, N>,
+        mode: &mut S::Mode,
+        on_switch: &mut dyn FnMut(Switch<S::Mode>),
+    ) -> Result<Stats, IntegrationError> {
+        match self {
+            Stepper::Rk4(i) => i.advance(sys, t0, t1, x, mode, on_switch),
+            Stepper::Dp5(i) => i.advance(sys, t0, t1, x, mode, on_switch),
+        }
+    }
+}
 
-    let mut n: u64 = 0;
-    loop {
+/// Everything constant during a run (MuJoCo's `mjModel`): the true plant, the controller (built
+/// from the nominal parameters it believes), the actuator ranges every command is clamped to, the
+/// references, the realism models' configuration, the envelope and the timing. A run's mutable
+/// part is [`SimData`]; [`step`] advances one control period.
+///
+/// `C` is any [`Controller`]: [`Scenario::model`] builds the file's [`ShippedController`];
+/// [`Model::with_controller`] swaps in a law written anywhere else.
+pub struct Model<C: Controller = ShippedController> {
+    /// The true plant: model, parameters, wall.
+    pub plant: Plant,
+    /// The parameters the controller was designed with (`[controller.model]`, defaulting to the
+    /// plant's).
+    pub nominal: PlantParams,
+    /// The control law.
+    pub controller: C,
+    /// Actuator ranges every command is clamped to (the runner clamps, not the law).
+    pub actuator_limits: ActuatorLimits,
+    /// The references.
+    pub reference: Box<dyn ReferenceSignal + Send + Sync>,
+    /// Controller rate [Hz].
+    pub rate: f64,
+    /// Duration [s].
+    pub duration: f64,
+    /// Initial state `[q, q_dot]`.
+    pub initial: State,
+    /// Timing on the integration-step grid.
+    pub sim: SimConfig,
+    /// The envelope (ground, tilt, joint strokes).
+    pub envelope: Limits,
+    /// Sensors, actuator dynamics, disturbances as configured (their run state is in [`SimData`]).
+    pub realism: Realism,
+}
+
+impl<C: Controller> Model<C> {
+    /// The same model with another control law (the references, realism, limits and timing stay).
+    pub fn with_controller<D: Controller>(self, controller: D) -> Model<D> {
+        Model {
+            plant: self.plant,
+            nominal: self.nominal,
+            controller,
+            actuator_limits: self.actuator_limits,
+            reference: self.reference,
+            rate: self.rate,
+            duration: self.duration,
+            initial: self.initial,
+            sim: self.sim,
+            envelope: self.envelope,
+            realism: self.realism,
+        }
+    }
+
+    /// The same model with other references.
+    pub fn with_reference(mut self, reference: impl ReferenceSignal + Send + Sync + 'static) -> Self {
+        self.reference = Box::new(reference);
+        self
+    }
+
+    /// Time of grid step `n` [s].
+    #[inline]
+    pub fn time_of(&self, n: u64) -> f64 {
+        n as f64 * self.sim.step
+    }
+}
+
+impl Scenario {
+    /// The scenario as a [`Model`] with the controller its file names.
+    pub fn model(&self) -> Model<ShippedController> {
+        Model {
+            plant: self.plant,
+            nominal: self.nominal,
+            controller: self.controller,
+            actuator_limits: self.controller.limits,
+            reference: Box::new(self.reference.clone()),
+            rate: self.rate,
+            duration: self.duration,
+            initial: self.initial,
+            sim: self.sim,
+            envelope: self.limits,
+            realism: self.realism.clone(),
+        }
+    }
+}
+
+/// The mutable part of a run (MuJoCo's `mjData`): time, state, contact mode, the controller's
+/// memory, the held input, the realism models' state, the integrator's state and the metrics.
+/// Make it with [`SimData::new`], advance it with [`step`].
+#[derive(Clone, Debug)]
+pub struct SimData<M> {
+    /// Grid step index: the time is `n * sim.step`.
+    pub n: u64,
+    /// Plant state `[q, q_dot]` at grid step `n`.
+    pub state: State,
+    /// Contact mode at grid step `n`.
+    pub in_contact: bool,
+    /// The controller's memory.
+    pub memory: M,
+    /// The latest control sample (clamped).
+    pub control: ControlOutput,
+    /// The input applied to the plant (the clamped command through the actuator dynamics).
+    pub applied: Input,
+    /// What the controller measured at its latest sample.
+    pub measured: State,
+    /// External (disturbance) forces held since the latest sample [N].
+    pub external: ExternalForces,
+    /// Control samples taken.
+    pub samples: u64,
+    /// Rows recorded.
+    pub rows: u64,
+    /// Integration work so far.
+    pub stats: Stats,
+    /// Metrics so far (finalized when the run ends).
+    pub metrics: Metrics,
+    /// Why the run stopped early, once it has.
+    pub stop: Option<Stop>,
+    /// Whether the run is over (duration reached or stopped).
+    pub done: bool,
+    /// Simulated time reached when the run ended [s].
+    pub t_end: f64,
+    sensors: Option<crate::realism::Sensors>,
+    actuators: Option<crate::realism::Actuators>,
+    disturbances: Option<crate::realism::Disturbances>,
+    stepper: Stepper,
+    solver: Option<aeroarm_core::full_model::BodyFrameSolver>,
+    saturation: SaturationCounts,
+    contact_since: Option<f64>,
+}
+
+impl<M> SimData<M> {
+    /// Simulated time [s].
+    pub fn t(&self, sim: &SimConfig) -> f64 {
+        self.n as f64 * sim.step
+    }
+}
+
+impl<M: Clone + core::fmt::Debug> SimData<M> {
+    /// The start of a run of `model`: the initial state, the controller's initial memory, the
+    /// realism models freshly seeded.
+    pub fn new<C: Controller<Memory = M>>(model: &Model<C>) -> Self {
+        let x = model.initial;
+        let in_contact = model.plant.contact_mode(&x);
+        let bound = model.controller.arm_force_bound(model.reference.arm_accel_bound()).unwrap_or(f64::NAN);
+        SimData {
+            n: 0,
+            state: x,
+            in_contact,
+            memory: model.controller.init(),
+            control: ControlOutput::default(),
+            applied: Input::default(),
+            measured: x,
+            external: ExternalForces::ZERO,
+            samples: 0,
+            rows: 0,
+            stats: Stats::default(),
+            metrics: Metrics { prop1_force_bound: bound, ..Metrics::default() },
+            stop: envelope_violation(&model.envelope, &x, 0.0),
+            done: false,
+            t_end: model.duration,
+            sensors: model.realism.sensors.clone(),
+            actuators: model.realism.actuators.clone(),
+            disturbances: model.realism.disturbances.clone(),
+            stepper: Stepper::new(&model.sim, model.duration),
+            solver: model.plant.solver(),
+            saturation: SaturationCounts::default(),
+            contact_since: if in_contact { Some(0.0) } else { None },
+        }
+    }
+
+    /// The report of the run so far (complete once `done`).
+    pub fn report(&self) -> RunReport {
+        RunReport {
+            samples: self.samples,
+            rows: self.rows,
+            stats: self.stats,
+            metrics: self.metrics.clone(),
+            final_state: self.state,
+            final_in_contact: self.in_contact,
+            stop: self.stop.clone(),
+            t_end: self.t_end,
+        }
+    }
+}
+
+/// Advance a run by one control period: take the control sample at the current grid point (zero-
+/// order hold at `controller.rate`), clamp it, apply it through the actuator model, record the
+/// output rows that fall inside the period, and integrate to the next control sample. At the end
+/// of the run (duration reached, envelope left, integration failed) it records the last row,
+/// finalizes the metrics and sets `data.done`; further calls do nothing.
+pub fn step<C: Controller>(
+    model: &Model<C>,
+    data: &mut SimData<C::Memory>,
+    rec: &mut dyn Recorder,
+) -> Result<(), RunError> {
+    let sim = &model.sim;
+    let h = sim.step;
+    let plant = &model.plant;
+    while !data.done {
+        let n = data.n;
         if n.is_multiple_of(sim.steps_per_control) {
             let k = n / sim.steps_per_control;
-            let t_k = k as f64 / scn.rate;
-            let r = reference.sample(t_k);
-            measured = match &mut sensors {
-                Some(s) => s.measure(&x),
-                None => x,
+            let t_k = k as f64 / model.rate;
+            let r = model.reference.sample(t_k);
+            data.measured = match &mut data.sensors {
+                Some(s) => s.measure(&data.state),
+                None => data.state,
             };
-            control = ctl.update(&mut mem, &measured, &r);
-            if let Some(d) = &mut disturbances {
-                external = d.sample(t_k);
+            let mut control = model.controller.update(&mut data.memory, t_k, &data.measured, &r);
+            control.clamp_to(&model.actuator_limits);
+            data.control = control;
+            if let Some(d) = &mut data.disturbances {
+                data.external = d.sample(t_k);
             }
-            applied = match &actuators {
-                Some(a) => a.output(&control.input),
-                None => control.input,
+            data.applied = match &data.actuators {
+                Some(a) => a.output(&data.control.input),
+                None => data.control.input,
             };
-            samples += 1;
+            data.samples += 1;
             // grid steps this sample is held for (0 for a last sample at t = duration)
             let hold = ((k + 1) * sim.steps_per_control).min(sim.steps) - n;
-            sat.accumulate(&mut m, (t_k, hold), &x, &r, &control, &applied);
+            data.saturation.accumulate(&mut data.metrics, (t_k, hold), &data.state, &r, &data.control, &data.applied);
         }
         let output_now = n.is_multiple_of(sim.steps_per_output);
-        if output_now || n == sim.steps || stop.is_some() {
-            let t = match &stop {
+        if output_now || n == sim.steps || data.stop.is_some() {
+            let t = match &data.stop {
                 Some(s) => s.t,
                 None if output_now => (n / sim.steps_per_output) as f64 / sim.output_rate,
-                None => scn.duration,
+                None => model.duration,
             };
             let row = Row {
-                measured,
-                external,
-                applied,
-                friction: plant.friction_force(&x),
-                ..make_row(plant, &reference, t, &x, &control)
+                measured: data.measured,
+                external: data.external,
+                applied: data.applied,
+                friction: plant.friction_force(&data.state),
+                ..make_row(plant, &*model.reference, t, &data.state, &data.control)
             };
-            m.max_f_c = m.max_f_c.max(row.contact.force);
+            data.metrics.max_f_c = data.metrics.max_f_c.max(row.contact.force);
             rec.record(&row)?;
-            rows += 1;
+            data.rows += 1;
         }
-        if let Some(s) = &stop {
-            t_end = s.t;
+        if let Some(s) = &data.stop {
+            data.t_end = s.t;
+            finish(data, h);
             break;
         }
         if n >= sim.steps {
+            finish(data, h);
             break;
         }
         // next breakpoint: the next control sample, output row, or the end
         let next_c = (n / sim.steps_per_control + 1) * sim.steps_per_control;
         let next_o = (n / sim.steps_per_output + 1) * sim.steps_per_output;
         let mut n1 = next_c.min(next_o).min(sim.steps);
-        if actuators.is_some() {
+        if data.actuators.is_some() {
             // actuator dynamics advance on the step grid: the applied input is held per step
             n1 = n + 1;
         }
-        let sys = HeldInput { plant, input: applied, external: disturbances.as_ref().map(|_| external), solver };
+        let sys = HeldInput {
+            plant,
+            input: data.applied,
+            external: data.disturbances.as_ref().map(|_| data.external),
+            solver: data.solver,
+        };
+        let metrics = &mut data.metrics;
+        let contact_since = &mut data.contact_since;
         let mut on_switch = |s: Switch<bool>| {
             if s.to {
-                m.contact_onsets += 1;
-                contact_since = Some(s.t);
+                metrics.contact_onsets += 1;
+                *contact_since = Some(s.t);
             } else if let Some(t0) = contact_since.take() {
-                m.time_in_contact += s.t - t0;
+                metrics.time_in_contact += s.t - t0;
             }
         };
-        match integrator.advance(&sys, n as f64 * h, n1 as f64 * h, &mut x, &mut in_contact, &mut on_switch) {
-            Ok(st) => stats += st,
+        let advanced = data.stepper.advance(
+            &sys,
+            n as f64 * h,
+            n1 as f64 * h,
+            &mut data.state,
+            &mut data.in_contact,
+            &mut on_switch,
+        );
+        match advanced {
+            Ok(st) => data.stats += st,
             Err(e) => {
                 // The state is the last finite one; no row is made from it.
                 let s = integration_stop(e);
-                t_end = s.t;
-                stop = Some(s);
+                data.t_end = s.t;
+                data.stop = Some(s);
+                finish(data, h);
                 break;
             }
         }
-        if let Some(a) = &mut actuators {
-            applied = a.step(&control.input, h);
+        if let Some(a) = &mut data.actuators {
+            data.applied = a.step(&data.control.input, h);
         }
-        n = n1;
-        stop = envelope_violation(&scn.limits, &x, n as f64 * h);
-        if n >= next_progress {
-            progress(n as f64 / sim.steps as f64);
-            next_progress = n + progress_every;
+        data.n = n1;
+        data.stop = envelope_violation(&model.envelope, &data.state, n1 as f64 * h);
+        if n1.is_multiple_of(sim.steps_per_control) && n1 < sim.steps {
+            break;
         }
     }
-    if let Some(t0) = contact_since {
-        m.time_in_contact += t_end - t0;
-    }
-    for i in 0..4 {
-        m.saturation_fraction[i] = sat.samples[i] as f64 / samples.max(1) as f64;
-        m.saturation_seconds[i] = sat.steps[i] as f64 * h;
-    }
-    if stop.is_none() {
-        progress(1.0);
-    }
-    Ok(RunReport { samples, rows, stats, metrics: m, final_state: x, final_in_contact: in_contact, stop, t_end })
+    Ok(())
 }
 
-fn make_row(
-    plant: &Plant,
-    reference: &aeroarm_core::reference::Reference,
-    t: f64,
-    x: &State,
-    control: &ControlOutput,
-) -> Row {
+/// Close the metrics of a run that has ended.
+fn finish<M>(data: &mut SimData<M>, h: f64) {
+    data.done = true;
+    if let Some(t0) = data.contact_since.take() {
+        data.metrics.time_in_contact += data.t_end - t0;
+    }
+    let samples = data.samples.max(1) as f64;
+    for i in 0..4 {
+        data.metrics.saturation_fraction[i] = data.saturation.samples[i] as f64 / samples;
+        data.metrics.saturation_seconds[i] = data.saturation.steps[i] as f64 * h;
+    }
+}
+
+/// Run a scenario with the controller its file names, sending rows to `rec` and progress
+/// (fraction of simulated time) to `progress`.
+///
+/// The runner reads no clock (so it runs unchanged on `wasm32-unknown-unknown`); callers time it.
+pub fn run(scn: &Scenario, rec: &mut dyn Recorder, progress: &mut dyn FnMut(f64)) -> Result<RunReport, RunError> {
+    run_model(&scn.model(), rec, progress)
+}
+
+/// Run any [`Model`] to its end: [`step`] until done.
+pub fn run_model<C: Controller>(
+    model: &Model<C>,
+    rec: &mut dyn Recorder,
+    progress: &mut dyn FnMut(f64),
+) -> Result<RunReport, RunError> {
+    let mut data = SimData::new(model);
+    let steps = model.sim.steps.max(1);
+    let every = (steps / 100).max(1);
+    let mut next = every;
+    while !data.done {
+        step(model, &mut data, rec)?;
+        if data.n >= next {
+            progress(data.n as f64 / steps as f64);
+            next = data.n + every;
+        }
+    }
+    if data.stop.is_none() {
+        progress(1.0);
+    }
+    Ok(data.report())
+}
+
+fn make_row(plant: &Plant, reference: &dyn ReferenceSignal, t: f64, x: &State, control: &ControlOutput) -> Row {
     let pe = p_e(&coords(x), plant.params.r, plant.params.h);
     Row {
         t,
@@ -553,7 +792,7 @@ fn make_row(
 }
 
 /// Saturation counters per input [T, F, f_m, f_e]: samples clamped and grid steps held clamped.
-#[derive(Default)]
+#[derive(Clone, Debug, Default)]
 struct SaturationCounts {
     samples: [u64; 4],
     steps: [u64; 4],

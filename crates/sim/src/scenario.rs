@@ -6,11 +6,11 @@
 
 use aeroarm_core::conditions::{DesignInputs, ReferenceBounds, StarGains};
 use aeroarm_core::contact::{ContactLaw, Wall};
-use aeroarm_core::control::{ArmLaw, AttitudeLaw, Controller, ControllerKind, PositionLaw};
+use aeroarm_core::control::{ArmLaw, AttitudeLaw, ControllerKind, PositionLaw, ShippedController};
 use aeroarm_core::math::NestedSaturation;
 use aeroarm_core::params::{ActuatorLimits, PlantParams, Range};
 use aeroarm_core::plant::{ModelKind, Plant};
-use aeroarm_core::reference::{Knot, Reference, Signal, Sine};
+use aeroarm_core::reference::{Knot, Reference, ReferenceSample, ReferenceSignal, Signal, Sine};
 use aeroarm_core::{state_from, Coords, Input, State};
 use serde::Deserialize;
 use std::fmt;
@@ -414,6 +414,43 @@ pub struct ControllerSection {
     pub kd: f64,
     pub input: [f64; 4],
     pub kappa_m_sign: KappaSign,
+    /// `[controller.model]`: the plant parameters the controller believes (nominal model).
+    pub model: NominalSection,
+}
+
+/// `[controller.model]` (extension): the parameters the controller is built from, each defaulting
+/// to the `[plant]` value, so that model uncertainty (true plant != nominal) can be studied.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
+#[serde(default, deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct NominalSection {
+    pub uav_mass: Option<f64>,
+    pub uav_inertia: Option<f64>,
+    pub link_mass: Option<f64>,
+    pub link_inertia: Option<f64>,
+    pub effector_mass: Option<f64>,
+    pub effector_inertia: Option<f64>,
+    pub r: Option<f64>,
+    pub h: Option<f64>,
+    pub c: Option<f64>,
+}
+
+impl NominalSection {
+    /// The nominal parameters: the plant's, overridden where the section sets a value.
+    pub fn apply(&self, plant: &PlantParams) -> PlantParams {
+        PlantParams {
+            uav_mass: self.uav_mass.unwrap_or(plant.uav_mass),
+            uav_inertia: self.uav_inertia.unwrap_or(plant.uav_inertia),
+            link_mass: self.link_mass.unwrap_or(plant.link_mass),
+            link_inertia: self.link_inertia.unwrap_or(plant.link_inertia),
+            effector_mass: self.effector_mass.unwrap_or(plant.effector_mass),
+            effector_inertia: self.effector_inertia.unwrap_or(plant.effector_inertia),
+            r: self.r.unwrap_or(plant.r),
+            h: self.h.unwrap_or(plant.h),
+            c: self.c.unwrap_or(plant.c),
+            ..*plant
+        }
+    }
 }
 
 impl Default for ControllerSection {
@@ -432,6 +469,7 @@ impl Default for ControllerSection {
             kd: g[7],
             input: [0.0; 4],
             kappa_m_sign: KappaSign::Stabilizing,
+            model: NominalSection::default(),
         }
     }
 }
@@ -766,6 +804,16 @@ impl ReferenceSpec {
     }
 }
 
+impl ReferenceSignal for ReferenceSpec {
+    #[inline]
+    fn sample(&self, t: f64) -> ReferenceSample {
+        self.reference().sample(t)
+    }
+    fn arm_accel_bound(&self) -> f64 {
+        self.reference().arm_accel_bound()
+    }
+}
+
 /// The realism models of a scenario, validated; `None` where ideal.
 #[derive(Clone, Debug, Default)]
 pub struct Realism {
@@ -786,8 +834,10 @@ pub struct Scenario {
     pub duration: f64,
     /// The plant (model, parameters, wall).
     pub plant: Plant,
+    /// The parameters the controller was built from (`[controller.model]` over `[plant]`).
+    pub nominal: PlantParams,
     /// The controller.
-    pub controller: Controller,
+    pub controller: ShippedController,
     /// Controller rate [Hz].
     pub rate: f64,
     /// Initial state [q, q_dot].
@@ -810,7 +860,8 @@ impl Scenario {
     /// What the paper's design conditions depend on (`aeroarm check`): the masses M, m, the star
     /// gains, eps, eps_m, the actuator ranges and the peak derivatives of the references.
     pub fn design_inputs(&self) -> DesignInputs {
-        let p = &self.plant.params;
+        // the masses the design conditions are evaluated with are the ones the controller believes
+        let p = &self.nominal;
         let k = &self.file.controller;
         DesignInputs {
             uav_mass: p.uav_mass,
@@ -907,6 +958,31 @@ impl Scenario {
             ("controller.epsilon_m", k.epsilon_m),
         ] {
             v.positive(key, val);
+        }
+        let nm = &k.model;
+        for (key, val) in [
+            ("controller.model.uav_mass", nm.uav_mass),
+            ("controller.model.uav_inertia", nm.uav_inertia),
+            ("controller.model.effector_mass", nm.effector_mass),
+            ("controller.model.c", nm.c),
+        ] {
+            if let Some(x) = val {
+                v.positive(key, x);
+            }
+        }
+        for (key, val) in [
+            ("controller.model.link_mass", nm.link_mass),
+            ("controller.model.link_inertia", nm.link_inertia),
+            ("controller.model.effector_inertia", nm.effector_inertia),
+        ] {
+            if let Some(x) = val {
+                v.non_negative(key, x);
+            }
+        }
+        for (key, val) in [("controller.model.r", nm.r), ("controller.model.h", nm.h)] {
+            if let Some(x) = val {
+                v.finite(key, x);
+            }
         }
         v.non_negative("controller.kp", k.kp);
         v.non_negative("controller.kd", k.kd);
@@ -1053,7 +1129,9 @@ impl Scenario {
         };
         let rng = |r: [f64; 2]| Range::new(r[0], r[1]);
         let limits = ActuatorLimits { thrust: rng(a.thrust), flap: rng(a.flap), f_m: rng(a.f_m), f_e: rng(a.f_e) };
-        let controller = Controller {
+        let nominal = k.model.apply(&params);
+        let n = &nominal;
+        let controller = ShippedController {
             kind: match k.kind {
                 ControllerName::Paper => ControllerKind::Paper,
                 ControllerName::VtolBaseline => ControllerKind::VtolBaseline,
@@ -1061,8 +1139,8 @@ impl Scenario {
             },
             arm: ArmLaw {
                 gains: NestedSaturation::scheduled(k.k1, k.k2, k.lambda1, k.lambda2, k.epsilon_m),
-                mass: p.effector_mass,
-                gravity: p.gravity,
+                mass: n.effector_mass,
+                gravity: n.gravity,
                 kappa_sign: match k.kappa_m_sign {
                     KappaSign::Stabilizing => -1.0,
                     KappaSign::Printed => 1.0,
@@ -1070,10 +1148,10 @@ impl Scenario {
             },
             position: PositionLaw {
                 gains: NestedSaturation::scheduled(k.k1, k.k2, k.lambda1, k.lambda2, k.epsilon),
-                mass: p.uav_mass,
-                gravity: p.gravity,
+                mass: n.uav_mass,
+                gravity: n.gravity,
             },
-            attitude: AttitudeLaw { kp: k.kp, kd: k.kd, r: p.r, h: p.h, c: p.c },
+            attitude: AttitudeLaw { kp: k.kp, kd: k.kd, r: n.r, h: n.h, c: n.c },
             limits,
         };
         let or_initial = |spec: &Option<SignalSpec>, v0: f64| spec.clone().unwrap_or(SignalSpec::Constant(v0));
@@ -1088,6 +1166,7 @@ impl Scenario {
             name: f.name.clone().unwrap_or_else(|| default_name.to_string()),
             duration: f.duration,
             plant,
+            nominal,
             controller,
             rate: k.rate,
             initial,
@@ -1134,7 +1213,7 @@ fn realism_of(f: &ScenarioFile) -> Realism {
 }
 
 /// Warn when the static hover point lies outside an actuator range the closed loop needs.
-fn hover_warnings(plant: &Plant, ctl: &Controller, q0: &[f64; 5]) -> Vec<String> {
+fn hover_warnings(plant: &Plant, ctl: &ShippedController, q0: &[f64; 5]) -> Vec<String> {
     if matches!(ctl.kind, ControllerKind::OpenLoop(_)) {
         return Vec::new();
     }
