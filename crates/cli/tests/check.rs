@@ -47,7 +47,7 @@ fn table_ii_satisfies_10_and_cannot_satisfy_23() {
     let e = &j["eq23"];
     assert_eq!(e["feasible"], false);
     assert!(e["v_lower_interval"].is_null());
-    // NOTES.md: together they need sqrt2 lambda2* (eps + eps_m) <= (M - m) g - m|dd*|: 31.8 N against 16.7 N
+    // docs/paper-notes.md: together they need sqrt2 lambda2* (eps + eps_m) <= (M - m) g - m|dd*|: 31.8 N against 16.7 N
     assert!(close(&e["position_term"], SQRT2 * 15.0, 1e-9));
     assert!(close(&e["arm_term"], SQRT2 * 7.5, 1e-9));
     assert!(close(&e["budget"], 1.7 * 9.81, 1e-9));
@@ -186,7 +186,7 @@ fn the_sampled_attitude_loop_of_table_ii_as_printed_is_flagged() {
     let o = aeroarm(&["check", &shipped("table2_printed.toml"), "--json"]);
     let a = &json_of(&o)["attitude_loop"];
     assert_eq!(a["stable_at_rate"], false, "{a}");
-    // NOTES.md: needs a controller rate above about 7 kHz (k_P k_D / (2 J_uav) = 7.1 kHz)
+    // docs/paper-notes.md: needs a controller rate above about 7 kHz (k_P k_D / (2 J_uav) = 7.1 kHz)
     assert!(close(&a["min_stable_rate_hz"], 270.0 / (2.0 * 0.019), 0.02 * 7105.0), "{a}");
     let text = String::from_utf8_lossy(&aeroarm(&["check", &shipped("table2_printed.toml")]).stdout).to_string();
     assert!(text.contains("UNSTABLE") && text.contains("7105 Hz"), "{text}");

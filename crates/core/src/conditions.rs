@@ -536,7 +536,7 @@ mod tests {
     fn table_ii_satisfies_conditions_10_with_the_notes_margins() {
         let c = conditions_10(&StarGains::TABLE_II);
         assert!(c.holds());
-        // NOTES.md: margins 1.25x, 1.875x, 1.04x
+        // docs/paper-notes.md: margins 1.25x, 1.875x, 1.04x
         assert_relative_eq!(c.first.ratio(), 1.25, epsilon = 1e-12); // 1 < 1.25
         assert_relative_eq!(c.second.ratio(), 1.875, epsilon = 1e-12); // 20 < 37.5
         assert_relative_eq!(c.third.ratio(), 25.0 / 24.0, epsilon = 1e-12); // 0.04 < 0.041667
@@ -552,7 +552,7 @@ mod tests {
         let c = conditions_23(&table_ii(0.1, 0.05, (0.0, 0.0)));
         assert!(!c.feasible());
         assert_eq!(c.interval(), None);
-        // NOTES.md: 31.8 N against 16.7 N; eps + eps_m <= 0.0786 for the Table I masses
+        // docs/paper-notes.md: 31.8 N against 16.7 N; eps + eps_m <= 0.0786 for the Table I masses
         assert_relative_eq!(c.together.value, 2f64.sqrt() * 150.0 * 0.15, epsilon = 1e-12);
         assert!((c.together.value - 31.8).abs() < 0.05, "{}", c.together.value);
         assert_relative_eq!(c.together.limit, 1.7 * 9.81, epsilon = 1e-12);
@@ -639,7 +639,7 @@ mod tests {
 /// The attitude loop (20)-(22) as it is implemented: sampled with period T and zero-order hold on
 /// the design model's pitch dynamics `J theta'' = tau` (eq. 6 with the feed-forward cancelling the
 /// arm torque). Not one of the paper's conditions, which are for the continuous-time law; this
-/// is the one Table II's printed gains fail (NOTES.md: k_P k_D = 270 N m s on J ~ 0.02 needs a
+/// is the one Table II's printed gains fail (docs/paper-notes.md: k_P k_D = 270 N m s on J ~ 0.02 needs a
 /// rate above ~7 kHz).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SampledAttitude {
@@ -703,7 +703,7 @@ mod sampled_tests {
 
     #[test]
     fn table_ii_printed_attitude_gains_need_about_7_khz() {
-        // NOTES.md: k_P = 30, k_D = 9 on J ~ 0.019: unstable at 1 kHz, needs > ~7 kHz.
+        // docs/paper-notes.md: k_P = 30, k_D = 9 on J ~ 0.019: unstable at 1 kHz, needs > ~7 kHz.
         let a = sampled_attitude(30.0, 9.0, 0.019, 1000.0);
         assert!(!a.stable(), "radius {}", a.spectral_radius);
         // the derivative term alone: |1 - T k_P k_D / J| < 1 <=> rate > k_P k_D / (2 J) = 7.1 kHz

@@ -7,7 +7,7 @@
 //!   forces: `T = |v_c|`, `theta_c = arg(v_c)`, `tau = tau_FB`; the arm keeps eqs. (7)-(8).
 //! - [`ControllerKind::OpenLoop`]: a constant input.
 //!
-//! ## Conventions (scenario contract, paper/NOTES.md)
+//! ## Conventions (scenario contract, docs/paper-notes.md)
 //! - Eq. (7) prints `+kappa_m`; with `d_tilde = d - d*` that is positive feedback. The
 //!   stabilizing law is `-kappa_m` ([`ArmLaw::kappa_sign`] = -1, the default; +1 reproduces the
 //!   printed, diverging law).

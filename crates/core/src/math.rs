@@ -48,7 +48,7 @@ impl NestedSaturation {
 }
 
 /// arg(v) of Sec. I-A: `-arctan(v_x / v_y)` for v_y > 0, implemented as `atan2(-v_x, v_y)`,
-/// which is identical there and continuous beyond (see paper/NOTES.md).
+/// which is identical there and continuous beyond (see docs/paper-notes.md).
 #[inline]
 pub fn arg(v: Vector2<f64>) -> f64 {
     libm::atan2(-v.x, v.y)

@@ -7,7 +7,7 @@
 //! - eq. (5): `M [x_ddot, y_ddot] = -R(theta) [f_e, f_m] + R(theta) [0, T] - [0, M g]`
 //! - eq. (6): `J_uav theta_ddot = tau + (d_m - h) f_e - (r + d_e) f_m`, `tau = F c`
 //!
-//! f_c >= 0 pushes the end effector in -x (NOTES.md); in this model it acts on the arm joints
+//! f_c >= 0 pushes the end effector in -x (docs/paper-notes.md); in this model it acts on the arm joints
 //! only, the UAV feels it through the arm forces f_e, f_m.
 
 use crate::params::PlantParams;

@@ -1,4 +1,4 @@
-//! Scenario files: TOML per `shared/scenario-contract.md`, with documented defaults, unknown keys
+//! Scenario files: TOML per `docs/scenario-contract.md`, with documented defaults, unknown keys
 //! rejected everywhere, and validation whose errors name the key, the value and what is allowed.
 //!
 //! Parsing (serde) and validation are separate: [`ScenarioFile`] mirrors the file one to one;
@@ -18,7 +18,7 @@ use std::path::Path;
 
 /// Documented defaults of every key that has one (see docs/scenario.md).
 pub mod defaults {
-    /// Stable gain set of paper/NOTES.md: Table II k*, lambda*, with eps = 0.3, eps_m = 0.2,
+    /// Stable gain set of docs/paper-notes.md: Table II k*, lambda*, with eps = 0.3, eps_m = 0.2,
     /// k_P = 80, k_D = 0.35 (printed form of eq. 22). Table II's eps = 0.1, eps_m = 0.05,
     /// k_P = 30, k_D = 9 is unstable at 1 kHz in the printed form and so a poor default.
     pub const GAINS: [f64; 8] = [1.0, 150.0, 5.0, 150.0, 0.3, 0.2, 80.0, 0.35];

@@ -32,7 +32,7 @@ fn hover_holds() {
     let (_, rows, rep) = simulate(HOVER);
     let last = rows.last().unwrap();
     // The full model's small-body force (the flap holding the arm's weight torque) leaves a
-    // steady lateral offset (NOTES.md: ~0.1 m for eps = 0.3); altitude and attitude hold.
+    // steady lateral offset (docs/paper-notes.md: ~0.1 m for eps = 0.3); altitude and attitude hold.
     assert!((last.state[1] - 1.0).abs() < 0.02, "y = {}", last.state[1]);
     assert!(last.state[0].abs() < 0.2, "x = {}", last.state[0]);
     // At rest the horizontal forces balance: the flap force F that holds the arm's weight torque
