@@ -39,9 +39,9 @@ fn hover_holds() {
     // pushes sideways, and the thrust tilts against it: -sin(theta) T + cos(theta) F = 0.
     let (t, f) = (last.control.input.thrust, last.control.input.flap);
     assert!(f > 1.0, "F = {f}: the flap must hold the arm's weight torque (r + d_e) m g / c");
-    assert!((last.state[2] - f.atan2(t)).abs() < 1e-3, "theta = {} vs atan(F/T) = {}", last.state[2], f.atan2(t));
+    assert!((last.state[2] - f.atan2(t)).abs() < 1e-5, "theta = {} vs atan(F/T) = {}", last.state[2], f.atan2(t));
     // at rest
-    assert!(last.state.fixed_rows::<5>(5).amax() < 1e-3, "{:?}", last.state);
+    assert!(last.state.fixed_rows::<5>(5).amax() < 3e-4, "{:?}", last.state);
     assert_eq!(rep.metrics.assumption_15_violations, 0);
 }
 
@@ -51,7 +51,7 @@ fn hover_without_arm_weight_torque_returns_to_the_set_point() {
     let text = HOVER.replace("model = \"full\"", "model = \"reduced\"").replace("q = [0.0, 1.0", "q = [0.3, 0.8");
     let (_, rows, _) = simulate(&text);
     let last = rows.last().unwrap();
-    assert!(last.state[0].abs() < 1e-2 && (last.state[1] - 1.0).abs() < 1e-2, "{:?}", last.state);
+    assert!(last.state[0].abs() < 3e-3 && (last.state[1] - 1.0).abs() < 3e-3, "{:?}", last.state);
 }
 
 #[test]
@@ -75,7 +75,7 @@ fn arm_tracks_a_sine_with_forces_inside_the_prop1_bound() {
         .filter(|row| row.t > 5.0)
         .map(|row| (row.state[4] - row.reference.d_e.value).abs())
         .fold(0.0, f64::max);
-    assert!(de_err < 5e-3, "d_e tracking error {de_err}");
+    assert!(de_err < 2e-4, "d_e tracking error {de_err}");
     // Prop. 1: |[f_e, f_m]| <= m g + m |d''*|_inf + sqrt(2) lambda_2* eps_m
     let acc = r.d_e.max_abs_d2().hypot(r.d_m.max_abs_d2());
     let bound = s.controller.arm.force_bound(acc);
@@ -97,7 +97,7 @@ fn printed_sign_of_kappa_m_diverges() {
     // the same scenario with the stabilizing sign stays put
     let (_, rows, _) = simulate(&text.replace("kappa_m_sign = \"printed\"", "kappa_m_sign = \"stabilizing\""));
     let worst = rows.iter().map(|row| (row.state[4] - row.reference.d_e.value).abs()).fold(0.0, f64::max);
-    assert!(worst < 0.01, "stabilizing sign: max |d_e - d_e*| = {worst}");
+    assert!(worst < 2e-3, "stabilizing sign: max |d_e - d_e*| = {worst}");
 }
 
 #[test]
@@ -120,7 +120,7 @@ fn docking_pushes_on_the_wall_with_bounded_arm_forces() {
     assert!(rec.rows.iter().all(|row| row.contact.force >= 0.0));
     // the UAV is still flying near its set point at the end
     let last = rec.rows.last().unwrap();
-    assert!((last.state[1] - 1.0).abs() < 0.05 && (last.state[0] - 0.75).abs() < 0.3, "{:?}", last.state);
+    assert!((last.state[1] - 1.0).abs() < 0.015 && (last.state[0] - 0.75).abs() < 0.3, "{:?}", last.state);
 }
 
 /// A short closed-loop contact scenario: the arm extends into a stiff wall and stays there.
@@ -168,8 +168,8 @@ fn dp5_and_rk4_agree_on_docking() {
     let (a, ra) = final_state(&text);
     let (b, rb) = final_state(&text.replace("integrator = \"rk4\"", "integrator = \"dp5\""));
     eprintln!("docking 40 s: |rk4 - dp5| = {:e}, steps rk4 {} dp5 {}", (a - b).amax(), ra.stats.steps, rb.stats.steps);
-    assert!((a - b).amax() < 1e-7, "rk4 vs dp5 final states differ by {}", (a - b).amax());
-    assert!((ra.metrics.time_in_contact - rb.metrics.time_in_contact).abs() < 1e-6);
+    assert!((a - b).amax() < 1e-11, "rk4 vs dp5 final states differ by {}", (a - b).amax());
+    assert!((ra.metrics.time_in_contact - rb.metrics.time_in_contact).abs() < 1e-10);
     assert!(rb.stats.steps < ra.stats.steps, "dp5 should need fewer steps than rk4 at 1e-4 s");
 }
 
@@ -183,9 +183,9 @@ fn moving_the_set_point_into_the_wall_compresses_the_arm_not_the_uav() {
     let (_, rows, rep) = simulate(&text);
     let last = rows.last().unwrap();
     assert_eq!(last.reference.x.value, 0.95);
-    assert!((last.state[0] - 0.95).abs() < 1e-3, "x = {} should follow x* = 0.95", last.state[0]);
+    assert!((last.state[0] - 0.95).abs() < 2e-5, "x = {} should follow x* = 0.95", last.state[0]);
     // the arm was pushed back by (nearly) the 0.2 m the set point moved
-    assert!(last.state[4] < 0.02, "d_e = {}", last.state[4]);
+    assert!(last.state[4] < 0.01, "d_e = {}", last.state[4]);
     assert!(last.contact.force > 0.5 && last.contact.active, "f_c = {}", last.contact.force);
     // the vehicle leans back against the arm's push: theta ~ -f_e / T
     let lean = -last.control.input.f_e / last.control.input.thrust;

@@ -33,7 +33,7 @@ fn full_model_conserves_energy_without_input_or_damping() {
         worst = worst.max(((p.energy(&x) - e0) / e0).abs());
     }
     eprintln!("full model, u = 0, D = 0: max relative energy drift over 10 s = {worst:e}");
-    assert!(worst < 1e-9, "relative energy drift {worst:e} over 10 s");
+    assert!(worst < 5e-11, "relative energy drift {worst:e} over 10 s");
     // the arm really moved relative to the body: not a trivial rigid fall
     assert!((x[4] - 0.1).abs() > 0.1, "d_e = {}", x[4]);
 }
