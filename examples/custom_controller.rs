@@ -59,7 +59,7 @@ fn main() {
     scn.realism.sensors = Some(aeroarm_sim::realism::Sensors::new([1e-3; 10], [0.0; 10], 2, 1));
     scn.realism.actuators = Some(aeroarm_sim::realism::Actuators::new([0.01; 4], [f64::INFINITY; 4]));
     let (paper, status_p) = final_offset(&scn.model());
-    let ours = WithIntegral { inner: scn.controller, ki: 0.5 };
+    let ours = WithIntegral { inner: scn.controller, ki: 0.2 };
     let (integral, status_i) = final_offset(&scn.model().with_controller(ours));
     println!(
         "docking, final x - x*: paper law {:+.4} m ({status_p}), with integral action {:+.4} m ({status_i})",

@@ -18,7 +18,7 @@ fn main() {
     let mut rec = MemoryRecorder::default();
     let mut next_print = 0.0;
     while !data.done {
-        let t = data.t(&sim.sim);
+        let t = data.t(&sim);
         // 1. the flight computer reads the sensors and computes its command
         let reference = sim.reference.sample(t);
         let out = flight.update(&mut flight_memory, t, &data.state, &reference);

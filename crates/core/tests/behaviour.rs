@@ -8,7 +8,7 @@
 //!   reduced model and against the point-mass full model;
 //! - the reduced model as the limit of the full model for a light arm.
 
-use aeroarm_core::control::{ArmLaw, AttitudeLaw, Controller, ControllerKind, ControllerMemory, PositionLaw};
+use aeroarm_core::control::{ArmLaw, AttitudeLaw, ControllerKind, ControllerMemory, PositionLaw, ShippedController};
 use aeroarm_core::math::{rot, NestedSaturation};
 use aeroarm_core::params::{ActuatorLimits, PlantParams, Range};
 use aeroarm_core::reference::{ReferenceSample, Sample};
@@ -315,12 +315,12 @@ proptest! {
 }
 
 /// The controller end to end: with the feedback switched off (k_P = 0) the paper's law, through
-/// `Controller::update`, commands a flap force that holds theta'' = 0 with h != 0, in the reduced
+/// `ShippedController::sample`, commands a flap force that holds theta'' = 0 with h != 0, in the reduced
 /// model at rest in theta and in the massless-link full model at any rates.
 #[test]
 fn controller_feed_forward_holds_the_attitude_with_h_nonzero() {
     let p = massless_link();
-    let ctl = Controller {
+    let ctl = ShippedController {
         kind: ControllerKind::Paper,
         arm: ArmLaw {
             gains: NestedSaturation::scheduled(1.0, 150.0, 5.0, 150.0, 0.2),
@@ -350,7 +350,7 @@ fn controller_feed_forward_holds_the_attitude_with_h_nonzero() {
             Coords::new(0.3 * t.sin(), 1.0, 0.5 * (1.3 * t).sin(), 0.1 * (0.7 * t).cos(), 0.1 + 0.15 * (0.9 * t).sin());
         let qd = Coords::new(0.2, -0.1, 0.8 * t.cos(), 0.3 * t.sin(), -0.2);
         let x = state_from(&q, &qd);
-        let out = ctl.update(&mut ControllerMemory::default(), &x, &refs);
+        let out = ctl.sample(&mut ControllerMemory::default(), &x, &refs);
         assert!(!out.saturated[1], "flap must not clamp");
         worst_fe = worst_fe.max(out.input.f_e.abs());
         let full = full_model::accelerations(&q, &qd, &out.input, 2.0, &p);

@@ -557,9 +557,15 @@ pub struct SimData<M> {
 }
 
 impl<M> SimData<M> {
-    /// Simulated time [s].
-    pub fn t(&self, sim: &SimConfig) -> f64 {
-        self.n as f64 * sim.step
+    /// Simulated time [s]: at a control sample (where [`step`] leaves the run) the sample time
+    /// `k / rate` the controller is given, elsewhere `n h`.
+    pub fn t<C: Controller>(&self, model: &Model<C>) -> f64 {
+        let spc = model.sim.steps_per_control;
+        if self.n.is_multiple_of(spc) {
+            (self.n / spc) as f64 / model.rate
+        } else {
+            self.n as f64 * model.sim.step
+        }
     }
 }
 
@@ -613,9 +619,10 @@ impl<M: Clone + core::fmt::Debug> SimData<M> {
 
 /// Advance a run by one control period: take the control sample at the current grid point (zero-
 /// order hold at `controller.rate`), clamp it, apply it through the actuator model, record the
-/// output rows that fall inside the period, and integrate to the next control sample. At the end
-/// of the run (duration reached, envelope left, integration failed) it records the last row,
-/// finalizes the metrics and sets `data.done`; further calls do nothing.
+/// output rows that fall inside the period, and integrate to the next control sample. A sample
+/// at `t = duration` is a period of its own (it records the last row). At the end of the run
+/// (duration reached, envelope left, integration failed) it finalizes the metrics and sets
+/// `data.done`; further calls do nothing.
 pub fn step<C: Controller>(
     model: &Model<C>,
     data: &mut SimData<C::Memory>,
@@ -724,7 +731,8 @@ pub fn step<C: Controller>(
         }
         data.n = n1;
         data.stop = envelope_violation(&model.envelope, &data.state, n1 as f64 * h);
-        if n1.is_multiple_of(sim.steps_per_control) && n1 < sim.steps {
+        if n1.is_multiple_of(sim.steps_per_control) {
+            // the next control sample (the one at t = duration too) starts the next period
             break;
         }
     }

@@ -41,7 +41,7 @@ impl Controller for PaperAgain {
     type Memory = ();
     fn init(&self) {}
     fn update(&self, _: &mut (), _t: f64, x: &State, r: &ReferenceSample) -> ControlOutput {
-        let (s, c) = x[2].sin_cos();
+        let (s, c) = libm::sincos(x[2]);
         let mg = self.m * self.g;
         // eq. (7) with the stabilizing sign
         let f_e = s * mg + self.m * r.d_e.d2 - self.nested(self.eps_m, x[4] - r.d_e.value, x[9] - r.d_e.d1);
@@ -139,15 +139,9 @@ fn an_outside_controller_gets_the_same_hold_clamping_realism_and_metrics() {
     // the run touches the wall and saturates something, so clamping and contact are exercised
     assert!(rep_s.metrics.contact_onsets >= 1, "{:?}", rep_s.metrics);
     assert!(shipped.iter().any(|r| r.contact.force > 1.0));
-    // Same law, same trajectories, column for column (sin_cos vs libm's sincos may differ in the
-    // last bit, so compare to rounding: the run is chaotic enough that a wrong term shows as mm).
-    let worst = shipped
-        .iter()
-        .zip(&outside)
-        .flat_map(|(a, b)| a.values().into_iter().zip(b.values()).map(|(x, y)| (x - y).abs() / (1.0 + x.abs())))
-        .filter(|d| !d.is_nan())
-        .fold(0.0f64, f64::max);
-    assert!(worst < 1e-9, "shipped and re-implemented paper law differ by {worst:e}");
+    // Same law, same arithmetic: the same trajectories, column for column, bit for bit.
+    assert_same_rows(&shipped, &outside);
+    assert!(rep_s.stop.is_none(), "{:?}", rep_s.stop);
     assert_eq!(rep_s.metrics.contact_onsets, rep_o.metrics.contact_onsets);
     assert_eq!(rep_s.metrics.saturation_first_t, rep_o.metrics.saturation_first_t);
     assert!((rep_s.metrics.max_position_error - rep_o.metrics.max_position_error).abs() < 1e-9);
@@ -197,13 +191,13 @@ fn step_with_an_external_command_reproduces_run() {
     let mut rec = MemoryRecorder::default();
     let mut periods = 0;
     while !data.done {
-        let t = data.t(&sim.sim);
+        let t = data.t(&sim);
         let r = sim.reference.sample(t);
         data.memory = flight.update(&mut flight_mem, t, &data.state, &r).commanded;
         step(&sim, &mut data, &mut rec).unwrap();
         periods += 1;
     }
-    assert_eq!(periods, 20_001, "one step per control period plus the last sample at t = duration");
+    assert_eq!(periods, 20_001, "one step per control sample, the one at t = duration included");
     // theta_c and v_c are the flight computer's, not recorded by the external law: compare the rest
     let strip = |rows: &[Row]| -> Vec<Row> {
         rows.iter()
