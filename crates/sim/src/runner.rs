@@ -241,8 +241,22 @@ pub struct Metrics {
     pub max_arm_force: f64,
     /// max |[f_e, f_m]| commanded before clamping [N].
     pub max_arm_force_commanded: f64,
-    /// max f_c [N].
+    /// max f_c [N], over the control samples.
     pub max_f_c: f64,
+    /// Start of the `after` window [s] ([`Model::metrics_after`]): the `*_after` metrics leave
+    /// out what happens before it (a take-off transient, say).
+    pub after: f64,
+    /// max |[x - x*, y - y*]| from `after` on [m]; `None` when the run ended before `after`
+    /// (never measured, not zero).
+    pub max_position_error_after: Option<f64>,
+    /// max |theta| from `after` on [rad]; `None` when the run ended before `after`.
+    pub max_abs_theta_after: Option<f64>,
+    /// |[x - x*, y - y*]| at the last control sample [m].
+    pub final_position_error: f64,
+    /// Position error over the control samples out of contact (max and RMS) [m].
+    pub free_flight: PhaseError,
+    /// Position error over the control samples in contact (max and RMS) [m].
+    pub in_contact: PhaseError,
     /// Time in contact [s] (from the located switches).
     pub time_in_contact: f64,
     /// Number of contact onsets.
@@ -268,6 +282,32 @@ pub struct Metrics {
     /// Prop. 1's bound `m g + m |[dd_e*, dd_m*]|_inf + sqrt2 lambda_2^m` for this scenario's
     /// gains and references (the acceleration term through the hypot upper bound) [N].
     pub prop1_force_bound: f64,
+}
+
+/// Max and RMS of the UAV position error |[x - x*, y - y*]| over the control samples of one
+/// phase of a run (free flight or contact).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PhaseError {
+    /// Control samples in the phase.
+    pub samples: u64,
+    /// max error [m] (0 when the phase has no sample).
+    pub max: f64,
+    /// Sum of squared errors [m^2] (for the RMS).
+    pub sum_sq: f64,
+}
+
+impl PhaseError {
+    /// Add one sample.
+    #[inline]
+    pub fn add(&mut self, e: f64) {
+        self.samples += 1;
+        self.max = self.max.max(e);
+        self.sum_sq += e * e;
+    }
+    /// RMS error [m]; `None` when the phase has no sample.
+    pub fn rms(&self) -> Option<f64> {
+        (self.samples > 0).then(|| (self.sum_sq / self.samples as f64).sqrt())
+    }
 }
 
 impl Metrics {
@@ -460,6 +500,8 @@ pub struct Model<C: Controller = ShippedController> {
     pub envelope: Limits,
     /// Sensors, actuator dynamics, disturbances as configured (their run state is in [`SimData`]).
     pub realism: Realism,
+    /// Start of the metrics' `after` window [s] (campaign criteria; 0 by default).
+    pub metrics_after: f64,
 }
 
 impl<C: Controller> Model<C> {
@@ -477,6 +519,7 @@ impl<C: Controller> Model<C> {
             sim: self.sim,
             envelope: self.envelope,
             realism: self.realism,
+            metrics_after: self.metrics_after,
         }
     }
 
@@ -508,6 +551,7 @@ impl Scenario {
             sim: self.sim,
             envelope: self.limits,
             realism: self.realism.clone(),
+            metrics_after: 0.0,
         }
     }
 }
@@ -588,7 +632,7 @@ impl<M: Clone + core::fmt::Debug> SimData<M> {
             samples: 0,
             rows: 0,
             stats: Stats::default(),
-            metrics: Metrics { prop1_force_bound: bound, ..Metrics::default() },
+            metrics: Metrics { prop1_force_bound: bound, after: model.metrics_after, ..Metrics::default() },
             stop: envelope_violation(&model.envelope, &x, 0.0),
             done: false,
             t_end: model.duration,
@@ -654,7 +698,8 @@ pub fn step<C: Controller>(
             data.samples += 1;
             // grid steps this sample is held for (0 for a last sample at t = duration)
             let hold = ((k + 1) * sim.steps_per_control).min(sim.steps) - n;
-            data.saturation.accumulate(&mut data.metrics, (t_k, hold), &data.state, &r, &data.control, &data.applied);
+            let sample_state = (&data.state, data.in_contact, plant.contact_state(&data.state).force);
+            data.saturation.accumulate(&mut data.metrics, (t_k, hold), sample_state, &r, &data.control, &data.applied);
         }
         let output_now = n.is_multiple_of(sim.steps_per_output);
         if output_now || n == sim.steps || data.stop.is_some() {
@@ -670,7 +715,6 @@ pub fn step<C: Controller>(
                 friction: plant.friction_force(&data.state),
                 ..make_row(plant, &*model.reference, t, &data.state, &data.control)
             };
-            data.metrics.max_f_c = data.metrics.max_f_c.max(row.contact.force);
             rec.record(&row)?;
             data.rows += 1;
         }
@@ -799,7 +843,8 @@ fn make_row(plant: &Plant, reference: &dyn ReferenceSignal, t: f64, x: &State, c
     }
 }
 
-/// Saturation counters per input [T, F, f_m, f_e]: samples clamped and grid steps held clamped.
+/// The run's one monitor: every metric, accumulated at every control sample; saturation counters
+/// per input [T, F, f_m, f_e] (samples clamped and grid steps held clamped).
 #[derive(Clone, Debug, Default)]
 struct SaturationCounts {
     samples: [u64; 4],
@@ -813,15 +858,28 @@ impl SaturationCounts {
         &mut self,
         m: &mut Metrics,
         (t, hold_steps): (f64, u64),
-        x: &State,
+        (x, in_contact, f_c): (&State, bool, f64),
         r: &ReferenceSample,
         c: &ControlOutput,
         u: &Input,
     ) {
         let ex = x[idx::X] - r.x.value;
         let ey = x[idx::Y] - r.y.value;
-        m.max_position_error = m.max_position_error.max(ex.hypot(ey));
-        m.max_abs_theta = m.max_abs_theta.max(x[idx::THETA].abs());
+        let e = ex.hypot(ey);
+        let tilt = x[idx::THETA].abs();
+        m.max_position_error = m.max_position_error.max(e);
+        m.max_abs_theta = m.max_abs_theta.max(tilt);
+        m.final_position_error = e;
+        if t >= m.after {
+            m.max_position_error_after = Some(m.max_position_error_after.map_or(e, |v| v.max(e)));
+            m.max_abs_theta_after = Some(m.max_abs_theta_after.map_or(tilt, |v| v.max(tilt)));
+        }
+        if in_contact {
+            m.in_contact.add(e);
+        } else {
+            m.free_flight.add(e);
+        }
+        m.max_f_c = m.max_f_c.max(f_c);
         m.max_abs_f_e = m.max_abs_f_e.max(u.f_e.abs());
         m.max_abs_f_m = m.max_abs_f_m.max(u.f_m.abs());
         m.max_arm_force = m.max_arm_force.max(u.f_e.hypot(u.f_m));

@@ -11,7 +11,7 @@
 //! samples (paired comparisons: paper vs baseline on the same noise, walls and lags).
 #![warn(missing_docs)]
 
-use aeroarm_sim::runner::{run, Recorder, Row, StopKind};
+use aeroarm_sim::runner::{run_model, Model, NullRecorder, StopKind};
 use aeroarm_sim::scenario::Scenario;
 use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, Normal};
@@ -149,7 +149,7 @@ pub struct RunRecord {
 }
 
 /// Metric columns of runs.csv.
-pub const METRICS: [&str; 12] = [
+pub const METRICS: [&str; 13] = [
     "t_end",
     "max_position_error",
     "max_position_error_after",
@@ -162,6 +162,7 @@ pub const METRICS: [&str; 12] = [
     "saturation_T",
     "saturation_F",
     "saturation_f_e",
+    "saturation_f_m",
 ];
 
 /// A loaded sweep: the base scenario's text and the expanded run plan.
@@ -422,8 +423,10 @@ impl Sweep {
             }
         };
         let crit = self.file.criteria;
-        let mut m = SweepRecorder { after: crit.after, ..SweepRecorder::default() };
-        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run(&scn, &mut m, &mut |_| {})));
+        let model = Model { metrics_after: crit.after, ..scn.model() };
+        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            run_model(&model, &mut NullRecorder, &mut |_| {})
+        }));
         let report = match outcome {
             Ok(Ok(r)) => r,
             Ok(Err(e)) => {
@@ -438,12 +441,15 @@ impl Sweep {
             }
         };
         let mt = &report.metrics;
+        // a metric that was never measured (the run ended before `after`) is NaN, not 0
+        let (pos_after, tilt_after) =
+            (mt.max_position_error_after.unwrap_or(f64::NAN), mt.max_abs_theta_after.unwrap_or(f64::NAN));
         rec.metrics = vec![
             report.t_end,
             mt.max_position_error,
-            m.max_position_error_after,
-            m.final_position_error,
-            m.max_abs_theta_after,
+            pos_after,
+            mt.final_position_error,
+            tilt_after,
             mt.max_arm_force,
             mt.max_f_c,
             mt.time_in_contact,
@@ -451,6 +457,7 @@ impl Sweep {
             mt.saturation_fraction[0],
             mt.saturation_fraction[1],
             mt.saturation_fraction[3],
+            mt.saturation_fraction[2],
         ];
         let mut fails = Vec::new();
         match &report.stop {
@@ -465,16 +472,20 @@ impl Sweep {
             }
             None => rec.status = "ok".into(),
         }
+        if report.t_end < crit.after && (crit.max_position_error.is_some() || crit.max_abs_theta.is_some()) {
+            fails.push(format!("ended at t = {:.3} s, before criteria.after = {} s", report.t_end, crit.after));
+        }
         let mut bound = |name: &str, value: f64, limit: Option<f64>, upper: bool| {
-            if let Some(l) = limit {
+            // NaN: never measured (the run ended before `after`), reported above
+            if let (Some(l), false) = (limit, value.is_nan()) {
                 let ok = if upper { value <= l } else { value >= l };
                 if !ok {
                     fails.push(format!("{name} = {value:.4} {} {l}", if upper { ">" } else { "<" }));
                 }
             }
         };
-        bound("max_position_error_after", m.max_position_error_after, crit.max_position_error, true);
-        bound("max_abs_theta_after", m.max_abs_theta_after, crit.max_abs_theta, true);
+        bound("max_position_error_after", pos_after, crit.max_position_error, true);
+        bound("max_abs_theta_after", tilt_after, crit.max_abs_theta, true);
         bound("max_arm_force", mt.max_arm_force, crit.max_arm_force, true);
         bound("time_in_contact", mt.time_in_contact, crit.min_time_in_contact, false);
         if crit.contact_at_end && !report.final_in_contact {
@@ -483,27 +494,6 @@ impl Sweep {
         rec.pass = fails.is_empty();
         rec.reason = fails.join("; ");
         rec
-    }
-}
-
-/// Metrics the sweep computes from the rows (after the criteria's start time).
-#[derive(Default)]
-struct SweepRecorder {
-    after: f64,
-    max_position_error_after: f64,
-    max_abs_theta_after: f64,
-    final_position_error: f64,
-}
-
-impl Recorder for SweepRecorder {
-    fn record(&mut self, row: &Row) -> std::io::Result<()> {
-        let e = (row.state[0] - row.reference.x.value).hypot(row.state[1] - row.reference.y.value);
-        self.final_position_error = e;
-        if row.t >= self.after {
-            self.max_position_error_after = self.max_position_error_after.max(e);
-            self.max_abs_theta_after = self.max_abs_theta_after.max(row.state[2].abs());
-        }
-        Ok(())
     }
 }
 
