@@ -13,7 +13,25 @@
 //! - `M(q) = diag(M, M, I_theta, 0, 0) + m_m J_m^T J_m + m_e J_e^T J_e`, `I_theta = J_uav + J_m + J_e`;
 //! - `C(q, q_dot) q_dot = m_m J_m^T gamma_m + m_e J_e^T gamma_e`, `gamma_i = J_i_dot q_dot`;
 //! - `G(q) = g (M e_2 + m_m J_m^T e_2 + m_e J_e^T e_2)`, e_2 the inertial vertical;
-//! - `xi = U(q) u - D q_dot + J(q)^T [-f_c, 0, 0]^T` (f_c >= 0 pushes the end effector in -x).
+//! - `xi = U(q) u - D q_dot + J_e(q)^T F_e + J_b^T F_b` with the loads below.
+//!
+//! ## Loads: point forces through the Jacobian transpose
+//! A force `F` [N] (inertial frame) applied at a point `p(q)` of the system does virtual work
+//! `F . delta p = F . J_p(q) delta q`, so its generalized force is `J_p(q)^T F`. Two points carry
+//! loads:
+//! - the end effector, `F_e = [-f_c + F_x, f_t + F_y]`: the wall's normal force f_c >= 0 (it pushes
+//!   the end effector in -x; the paper's `J(q)^T [-f_c, 0, 0]^T`), its tangential friction f_t and
+//!   any external force `[F_x, F_y]` (a push). With the columns of `J_e` (x: e_x, y: e_y,
+//!   theta: `b n - a t`, d_m: n, d_e: t),
+//!   `J_e^T F_e = [F_ex, F_ey, b (n . F_e) - a (t . F_e), n . F_e, t . F_e]`;
+//!   the theta entry is the moment about the c.g. of `F_e` at the lever `p_e - p_b = b t + a n`,
+//!   in inertial components `(-S b - C a) F_ex + (C b - S a) F_ey`;
+//! - the UAV c.g., `F_b` (wind, gusts): `J_b = [I_2, 0]`, so `J_b^T F_b = [F_bx, F_by, 0, 0, 0]`
+//!   (no moment: the force acts at the point about which theta turns).
+//!
+//! Projected on the body axes, the x, y rows receive `t . (F_e + F_b)` and `n . (F_e + F_b)`;
+//! that is all [`accelerations`] needs. With `F_e = [-f_c, 0]`, `F_b = 0` the terms reduce
+//! to the normal-force terms of the paper's model with the same floating-point operations.
 //!
 //! In closed form, with `a = d_m - h`, `b = r + d_e`, `m_a = m_m + m_e`, `M_t = M + m_a`:
 //! ```text
@@ -102,26 +120,46 @@ pub fn input_matrix(q: &Coords, p: &PlantParams) -> Matrix5x4<f64> {
     )
 }
 
-/// Generalized forces xi = U(q) u - D q_dot + J(q)^T [-f_c, 0, 0]^T [N, N m].
-pub fn generalized_forces(q: &Coords, q_dot: &Coords, u: &Input, f_c: f64, p: &PlantParams) -> Coords {
+/// Generalized forces `xi = U(q) u - D q_dot + J_e(q)^T effector + [uav; 0; 0; 0]` [N, N m], with
+/// `effector` the total inertial force on the end effector (the wall's `[-f_c, f_t]` plus any
+/// external force) and `uav` the external force at the UAV c.g. [N] (module doc, "Loads").
+pub fn generalized_forces(
+    q: &Coords,
+    q_dot: &Coords,
+    u: &Input,
+    effector: [f64; 2],
+    uav: [f64; 2],
+    p: &PlantParams,
+) -> Coords {
     let t = Terms::new(q, p);
-    generalized_forces_of(&t, q_dot, u, f_c, p)
+    generalized_forces_of(&t, q_dot, u, effector, uav, p)
 }
 
-fn generalized_forces_of(t: &Terms, q_dot: &Coords, u: &Input, f_c: f64, p: &PlantParams) -> Coords {
+fn generalized_forces_of(
+    t: &Terms,
+    q_dot: &Coords,
+    u: &Input,
+    effector: [f64; 2],
+    uav: [f64; 2],
+    p: &PlantParams,
+) -> Coords {
     let (s, c) = (t.f.s, t.f.c);
     let mut xi = Coords::new(-s * u.thrust + c * u.flap, c * u.thrust + s * u.flap, p.c * u.flap, u.f_m, u.f_e);
     for k in 0..5 {
         xi[k] -= p.damping[k] * q_dot[k];
     }
-    // J(q)^T [-f_c, 0, 0]: only the first row of J (the x-row of J_e) contributes.
-    for k in 0..5 {
-        xi[k] -= f_c * t.je[(0, k)];
-    }
+    // J_e^T F_e (the end effector's Jacobian, assembled as a matrix: this is the reference form).
+    xi += t.je.transpose() * Vector2::new(effector[0], effector[1]);
+    // J_b^T F_b: the c.g. moves with x, y only.
+    xi[idx::X] += uav[0];
+    xi[idx::Y] += uav[1];
     xi
 }
 
-/// Generalized accelerations q_ddot = M(q)^{-1} (xi - C q_dot - G) of the full model [m/s^2, rad/s^2].
+/// Generalized accelerations q_ddot = M(q)^{-1} (xi - C q_dot - G) of the full model [m/s^2, rad/s^2],
+/// with `effector` the total inertial force on the end effector (the wall's `[-f_c, f_t]` plus
+/// any external force) and `uav` the external force at the UAV c.g. [N]
+/// (see [`generalized_forces`] and the module doc, "Loads").
 ///
 /// This is the hot path of every full-model simulation. It evaluates the same equation as
 /// [`accelerations_cholesky`] (the straightforward `J^T J` assembly and a 5x5 Cholesky solve), but
@@ -147,6 +185,9 @@ fn generalized_forces_of(t: &Terms, q_dot: &Coords, u: &Input, f_c: f64, p: &Pla
 /// dependent divisions and square roots). The velocity-product and
 /// gravity terms are also simplest in the body frame: a point at `l t + a n` has
 /// `gamma = [-theta_dot^2 l - 2 theta_dot a_dot, -theta_dot^2 a + 2 theta_dot l_dot]` there.
+/// So are the loads: with `W = F_e + F_b`, the rows (t, n, theta, d_m, d_e) of the right-hand
+/// side receive `t . W`, `n . W`, `(-S b - C a) F_ex + (C b - S a) F_ey`, `n . F_e`, `t . F_e`
+/// (about 20 flops, all off the chain from `sincos` to the elimination but the final adds).
 ///
 /// The four pivots and the Schur complement share one division here (they are multiplied back
 /// out of `1 / (s_num M m_e (M + m_m) m_a)`); [`BodyFrameSolver`] keeps the pivots for callers
@@ -155,20 +196,37 @@ fn generalized_forces_of(t: &Terms, q_dot: &Coords, u: &Input, f_c: f64, p: &Pla
 /// positive); otherwise this falls back to [`accelerations_cholesky`], which returns NaN when
 /// M(q) is not positive definite. Agreement with [`accelerations_cholesky`] to round-off is tested.
 #[inline]
-pub fn accelerations(q: &Coords, q_dot: &Coords, u: &Input, f_c: f64, p: &PlantParams) -> Coords {
+pub fn accelerations(
+    q: &Coords,
+    q_dot: &Coords,
+    u: &Input,
+    effector: [f64; 2],
+    uav: [f64; 2],
+    p: &PlantParams,
+) -> Coords {
+    let loads = PointLoads { effector, uav };
     match shared_reciprocals(q, p) {
-        Some((pivots, inv_schur)) => body_frame_solve(q, q_dot, u, f_c, p, &pivots, inv_schur),
-        None => accelerations_fallback(q, q_dot, u, f_c, p),
+        Some((pivots, inv_schur)) => body_frame_solve(q, q_dot, u, &loads, p, &pivots, inv_schur),
+        None => accelerations_fallback(q, q_dot, u, &loads, p),
     }
+}
+
+/// The two point forces of the module doc's "Loads", inertial frame [N].
+#[derive(Clone, Copy, Debug)]
+struct PointLoads {
+    /// Total force on the end effector F_e.
+    effector: [f64; 2],
+    /// Force at the UAV c.g. F_b.
+    uav: [f64; 2],
 }
 
 /// Outside [`shared_reciprocals`]' range: separate divisions, or Cholesky (NaN if singular).
 #[cold]
 #[inline(never)]
-fn accelerations_fallback(q: &Coords, q_dot: &Coords, u: &Input, f_c: f64, p: &PlantParams) -> Coords {
+fn accelerations_fallback(q: &Coords, q_dot: &Coords, u: &Input, l: &PointLoads, p: &PlantParams) -> Coords {
     match BodyFrameSolver::new(p) {
-        Some(solver) => solver.accelerations(q, q_dot, u, f_c, p),
-        None => accelerations_cholesky(q, q_dot, u, f_c, p),
+        Some(solver) => solver.accelerations(q, q_dot, u, l.effector, l.uav, p),
+        None => accelerations_cholesky(q, q_dot, u, l.effector, l.uav, p),
     }
 }
 
@@ -228,9 +286,10 @@ pub fn accelerations_with_wall(
     let delta = q[idx::X] + (c * b - s * a) - wall_x;
     let delta_dot = q_dot[idx::X] + (-s * b - c * a) * q_dot[idx::THETA] - s * q_dot[idx::D_M] + c * q_dot[idx::D_E];
     let f_c = force(delta, delta_dot);
+    let loads = PointLoads { effector: [-f_c, 0.0], uav: [0.0; 2] };
     let qdd = match shared_reciprocals(q, p) {
-        Some((pivots, inv_schur)) => body_frame_solve_sc(s, c, q, q_dot, u, f_c, p, &pivots, inv_schur),
-        None => accelerations_fallback(q, q_dot, u, f_c, p),
+        Some((pivots, inv_schur)) => body_frame_solve_sc(s, c, q, q_dot, u, &loads, p, &pivots, inv_schur),
+        None => accelerations_fallback(q, q_dot, u, &loads, p),
     };
     (qdd, f_c)
 }
@@ -285,13 +344,22 @@ impl BodyFrameSolver {
         })
     }
 
-    /// q_ddot of the full model, as [`accelerations`] (which documents the method). `p` must be
-    /// the parameters this solver was built from.
+    /// q_ddot of the full model with the force `effector` on the end effector and `uav` at the
+    /// c.g. (inertial, [N]), as [`accelerations`] (which documents the method). `p` must be the
+    /// parameters this solver was built from.
     #[inline]
-    pub fn accelerations(&self, q: &Coords, q_dot: &Coords, u: &Input, f_c: f64, p: &PlantParams) -> Coords {
+    pub fn accelerations(
+        &self,
+        q: &Coords,
+        q_dot: &Coords,
+        u: &Input,
+        effector: [f64; 2],
+        uav: [f64; 2],
+        p: &PlantParams,
+    ) -> Coords {
         let (a, de) = (q[idx::D_M] - p.h, q[idx::D_E]);
         let schur = self.pitch_inertia + self.schur_a2 * (a * a) + self.schur_de2 * (de * de);
-        body_frame_solve(q, q_dot, u, f_c, p, &self.pivots, 1.0 / schur)
+        body_frame_solve(q, q_dot, u, &PointLoads { effector, uav }, p, &self.pivots, 1.0 / schur)
     }
 }
 
@@ -302,13 +370,13 @@ fn body_frame_solve(
     q: &Coords,
     q_dot: &Coords,
     u: &Input,
-    f_c: f64,
+    loads: &PointLoads,
     p: &PlantParams,
     piv: &Pivots,
     inv_schur: f64,
 ) -> Coords {
     let (s, c) = libm::sincos(q[idx::THETA]);
-    body_frame_solve_sc(s, c, q, q_dot, u, f_c, p, piv, inv_schur)
+    body_frame_solve_sc(s, c, q, q_dot, u, loads, p, piv, inv_schur)
 }
 
 /// [`body_frame_solve`] with `(sin theta, cos theta)` given.
@@ -320,7 +388,7 @@ fn body_frame_solve_sc(
     q: &Coords,
     q_dot: &Coords,
     u: &Input,
-    f_c: f64,
+    loads: &PointLoads,
     p: &PlantParams,
     piv: &Pivots,
     inv_schur: f64,
@@ -342,15 +410,24 @@ fn body_frame_solve_sc(
     let ge_t = -thd2 * b - 2.0 * thd * ad;
     let ge_n = -thd2 * a + 2.0 * thd * ld;
 
+    // Generalized loads (module doc, "Loads"): J_e^T F_e + J_b^T F_b, the x, y rows in body axes.
+    // With F_e = [-f_c, 0], F_b = 0 every term is bit for bit the paper's normal-force term
+    // (-C f_c, S f_c, f_c (S b + C a)): negation and adding a zero are exact.
+    let [fex, fey] = loads.effector;
+    let (wx, wy) = (fex + loads.uav[0], fey + loads.uav[1]);
+    let (w_t, w_n) = (c * wx + s * wy, c * wy - s * wx);
+    let (fe_t, fe_n) = (c * fex + s * fey, c * fey - s * fex);
+    let fe_th = (-s * b - c * a) * fex + (c * b - s * a) * fey;
+
     // Right-hand side xi - C q_dot - G, rows (t, n, theta, d_m, d_e).
     let (dx, dy) = (d[idx::X] * xd, d[idx::Y] * yd);
-    let r_t = u.flap - (c * dx + s * dy) - c * f_c - (mm * gm_t + me * ge_t) - g * mt * s;
-    let r_n = u.thrust - (c * dy - s * dx) + s * f_c - (mm * gm_n + me * ge_n) - g * mt * c;
-    let r_th = p.c * u.flap - d[idx::THETA] * thd + f_c * (s * b + c * a)
+    let r_t = u.flap - (c * dx + s * dy) + w_t - (mm * gm_t + me * ge_t) - g * mt * s;
+    let r_n = u.thrust - (c * dy - s * dx) + w_n - (mm * gm_n + me * ge_n) - g * mt * c;
+    let r_th = p.c * u.flap - d[idx::THETA] * thd + fe_th
         - (mm * (p.r * gm_n - a * gm_t) + me * (b * ge_n - a * ge_t))
         - g * (c * bn - ma * a * s);
-    let r_dm = u.f_m - d[idx::D_M] * ad + s * f_c - (mm * gm_n + me * ge_n) - g * ma * c;
-    let r_de = u.f_e - d[idx::D_E] * ld - c * f_c - me * ge_t - g * me * s;
+    let r_dm = u.f_m - d[idx::D_M] * ad + fe_n - (mm * gm_n + me * ge_n) - g * ma * c;
+    let r_de = u.f_e - d[idx::D_E] * ld + fe_t - me * ge_t - g * me * s;
 
     // Eliminate the two 2x2 blocks: z = A^-1 r, y = A^-1 (theta column).
     let z_t = (r_t - r_de) * piv.inv_m_plus_mm;
@@ -369,40 +446,22 @@ fn body_frame_solve_sc(
 }
 
 /// Generalized accelerations by the straightforward formulation: assemble `M(q)` from
-/// `J^T J`, `C q_dot` and `G` in the inertial frame and solve with a 5x5 Cholesky factorisation.
-/// Returns NaN when M(q) is not positive definite. [`accelerations`] computes the same thing
-/// faster; this one is the reference it is tested against.
-pub fn accelerations_cholesky(q: &Coords, q_dot: &Coords, u: &Input, f_c: f64, p: &PlantParams) -> Coords {
-    let t = Terms::new(q, p);
-    let m = mass_matrix_of(&t, p);
-    let rhs = generalized_forces_of(&t, q_dot, u, f_c, p) - coriolis_of(&t, q_dot, p) - gravity_of(&t, p);
-    // M(q) is symmetric positive definite whenever M, m_e > 0 (tested): Cholesky is exact and cheap.
-    match m.cholesky() {
-        Some(ch) => ch.solve(&rhs),
-        None => Coords::from_element(f64::NAN),
-    }
-}
-
-/// Generalized accelerations with an inertial force `effector_force` on the end effector (the
-/// wall's `[-f_c, f_t]` plus any disturbance) and `uav_force` at the UAV c.g. [N]:
-/// `xi = U(q) u - D q_dot + J_e(q)^T effector_force + [uav_force; 0; 0; 0]`.
-/// Used only with wall friction or disturbances; it takes the Cholesky formulation (the
-/// closed-form [`accelerations`] covers the normal contact force alone).
-pub fn accelerations_loaded(
+/// `J^T J`, `C q_dot`, `G` and the loads' `J_e^T effector + J_b^T uav` in the inertial frame and
+/// solve with a 5x5 Cholesky factorisation. Returns NaN when M(q) is not positive definite.
+/// [`accelerations`] computes the same thing faster; this one is the reference (the test
+/// oracle) it is checked against.
+pub fn accelerations_cholesky(
     q: &Coords,
     q_dot: &Coords,
     u: &Input,
-    effector_force: [f64; 2],
-    uav_force: [f64; 2],
+    effector: [f64; 2],
+    uav: [f64; 2],
     p: &PlantParams,
 ) -> Coords {
     let t = Terms::new(q, p);
     let m = mass_matrix_of(&t, p);
-    let mut xi = generalized_forces_of(&t, q_dot, u, 0.0, p);
-    xi += t.je.transpose() * Vector2::new(effector_force[0], effector_force[1]);
-    xi[idx::X] += uav_force[0];
-    xi[idx::Y] += uav_force[1];
-    let rhs = xi - coriolis_of(&t, q_dot, p) - gravity_of(&t, p);
+    let rhs = generalized_forces_of(&t, q_dot, u, effector, uav, p) - coriolis_of(&t, q_dot, p) - gravity_of(&t, p);
+    // M(q) is symmetric positive definite whenever M, m_e > 0 (tested): Cholesky is exact and cheap.
     match m.cholesky() {
         Some(ch) => ch.solve(&rhs),
         None => Coords::from_element(f64::NAN),
@@ -437,6 +496,13 @@ mod tests {
 
     fn params() -> PlantParams {
         PlantParams { h: 0.03, ..PlantParams::TABLE_I }
+    }
+
+    const NO_FORCE: [f64; 2] = [0.0; 2];
+
+    /// The paper's load: the wall's normal force alone.
+    fn normal(f_c: f64) -> [f64; 2] {
+        [-f_c, 0.0]
     }
 
     /// Lagrangian computed from kinematics only: point velocities by central differences of the
@@ -523,8 +589,8 @@ mod tests {
             let q = Coords::new(0.1, 1.0, th, dm, de);
             let qd = Coords::from_row_slice(&v);
             let u = Input { thrust: 18.0, flap: 0.4, f_m: 1.0, f_e: -0.5 };
-            let qdd = accelerations(&q, &qd, &u, 0.0, &p);
-            let xi = generalized_forces(&q, &qd, &u, 0.0, &p);
+            let qdd = accelerations(&q, &qd, &u, NO_FORCE, NO_FORCE, &p);
+            let xi = generalized_forces(&q, &qd, &u, NO_FORCE, NO_FORCE, &p);
             // L is quadratic in q_dot, so central differences in q_dot are exact for any step:
             // a large one keeps round-off out of the outer time derivative.
             let e = 1e-3;
@@ -563,11 +629,15 @@ mod tests {
             v in proptest::array::uniform5(-5.0f64..5.0),
             uin in proptest::array::uniform4(-30.0f64..30.0),
             f_c in 0.0f64..50.0,
+            f_t in -20.0f64..20.0,
+            push in proptest::array::uniform2(-20.0f64..20.0),
+            wind in proptest::array::uniform2(-20.0f64..20.0),
             damping in proptest::array::uniform5(0.0f64..2.0),
             masses in proptest::array::uniform3(0.0f64..1.0),
             geometry in proptest::array::uniform3(-0.3f64..0.3),
         ) {
-            // Random states, inputs, contact forces and parameters (link mass down to 0).
+            // Random states, inputs, loads and parameters (link mass down to 0; h and d_m - h
+            // non-zero). The end-effector force is the wall's normal force, friction and a push.
             let p = PlantParams {
                 uav_mass: 0.5 + 3.0 * masses[0],
                 link_mass: 0.2 * masses[1],
@@ -581,14 +651,22 @@ mod tests {
             let q = Coords::new(x, y, th, dm, de);
             let qd = Coords::from_row_slice(&v);
             let u = Input::from_array(uin);
-            let fast = accelerations(&q, &qd, &u, f_c, &p);
-            let reference = accelerations_cholesky(&q, &qd, &u, f_c, &p);
+            let fe = [-f_c + push[0], f_t + push[1]];
+            let fast = accelerations(&q, &qd, &u, fe, wind, &p);
+            let reference = accelerations_cholesky(&q, &qd, &u, fe, wind, &p);
             let err = (fast - reference).amax() / reference.amax().max(1.0);
             prop_assert!(err < 1e-12, "relative difference {err:e}: {fast:?} vs {reference:?}");
             let solver = BodyFrameSolver::new(&p).expect("valid parameters");
-            let prebuilt = solver.accelerations(&q, &qd, &u, f_c, &p);
+            let prebuilt = solver.accelerations(&q, &qd, &u, fe, wind, &p);
             let err = (prebuilt - reference).amax() / reference.amax().max(1.0);
             prop_assert!(err < 1e-12, "prebuilt solver: relative difference {err:e}");
+            // Each load alone, so no term can hide behind another.
+            for (fe, fu) in [([push[0], 0.0], NO_FORCE), ([0.0, f_t], NO_FORCE), (NO_FORCE, [wind[0], 0.0]), (NO_FORCE, [0.0, wind[1]])] {
+                let fast = solver.accelerations(&q, &qd, &u, fe, fu, &p);
+                let reference = accelerations_cholesky(&q, &qd, &u, fe, fu, &p);
+                let err = (fast - reference).amax() / reference.amax().max(1.0);
+                prop_assert!(err < 1e-12, "{fe:?}, {fu:?}: relative difference {err:e}");
+            }
         }
     }
 
@@ -605,7 +683,7 @@ mod tests {
             let f_c = kv(xe - 1.1, xe_dot);
             let (qdd, f) = accelerations_with_wall(&q, &qd, &u, 1.1, kv, &p);
             assert_eq!(f, f_c);
-            let reference = accelerations_cholesky(&q, &qd, &u, f_c, &p);
+            let reference = accelerations_cholesky(&q, &qd, &u, normal(f_c), NO_FORCE, &p);
             assert!((qdd - reference).amax() <= 1e-12 * reference.amax(), "{qdd:?} vs {reference:?}");
         }
     }
@@ -619,8 +697,9 @@ mod tests {
         for i in 0..200 {
             let t = i as f64 / 200.0;
             let q = Coords::new(0.1, 1.0, -3.2 + 6.4 * t, -0.2 + 0.4 * t, 0.3 - 0.35 * t);
-            let fast = accelerations(&q, &qd, &u, 3.0 * t, &p);
-            let reference = accelerations_cholesky(&q, &qd, &u, 3.0 * t, &p);
+            let (fe, fu) = ([-3.0 * t, 0.5 - t], [1.0 - 2.0 * t, 0.3 * t]);
+            let fast = accelerations(&q, &qd, &u, fe, fu, &p);
+            let reference = accelerations_cholesky(&q, &qd, &u, fe, fu, &p);
             assert!((fast - reference).amax() <= 1e-12 * reference.amax(), "{fast:?} vs {reference:?}");
         }
     }
@@ -630,7 +709,7 @@ mod tests {
         // A zero effector mass makes M(q) singular: both formulations report NaN.
         let p = PlantParams { effector_mass: 0.0, ..PlantParams::TABLE_I };
         let q = Coords::new(0.0, 1.0, 0.2, 0.0, 0.05);
-        let qdd = accelerations(&q, &Coords::zeros(), &Input::default(), 0.0, &p);
+        let qdd = accelerations(&q, &Coords::zeros(), &Input::default(), [-1.0, 0.5], [0.2, 0.0], &p);
         assert!(qdd.iter().all(|v| v.is_nan()), "{qdd:?}");
         assert!(BodyFrameSolver::new(&p).is_none());
         // Masses and inertias in units of 1e60 kg overflow the shared denominator: separate
@@ -649,8 +728,9 @@ mod tests {
         let u = Input { thrust: 18.0, flap: 0.4, f_m: 1.0, f_e: -0.5 };
         let scaled = Input { thrust: u.thrust * k, flap: u.flap * k, f_m: u.f_m * k, f_e: u.f_e * k };
         let qd = Coords::new(0.1, 0.0, 0.2, 0.0, 0.1);
-        let fast = accelerations(&q, &qd, &scaled, 0.0, &heavy);
-        let reference = accelerations_cholesky(&q, &qd, &u, 0.0, &t);
+        let (fe, fu) = ([-1.0, 0.5], [0.2, -0.3]);
+        let fast = accelerations(&q, &qd, &scaled, fe.map(|f| f * k), fu.map(|f| f * k), &heavy);
+        let reference = accelerations_cholesky(&q, &qd, &u, fe, fu, &t);
         assert!((fast - reference).amax() <= 1e-12 * reference.amax(), "{fast:?} vs {reference:?}");
     }
 
@@ -669,8 +749,8 @@ mod tests {
         let q = Coords::new(0.1, 1.0, 0.3, 0.05, 0.2);
         let qd = Coords::zeros();
         let u = Input::default();
-        let with = generalized_forces(&q, &qd, &u, 2.0, &p);
-        let without = generalized_forces(&q, &qd, &u, 0.0, &p);
+        let with = generalized_forces(&q, &qd, &u, normal(2.0), NO_FORCE, &p);
+        let without = generalized_forces(&q, &qd, &u, NO_FORCE, NO_FORCE, &p);
         let j = crate::kinematics::jacobian(&q, p.r, p.h);
         let want = -(j.transpose() * nalgebra::Vector3::new(2.0, 0.0, 0.0));
         assert_relative_eq!(with - without, want, epsilon = 1e-14);
@@ -678,34 +758,89 @@ mod tests {
         assert!(want[0] < 0.0);
     }
 
-    #[test]
-    fn external_forces_obey_newtons_law_for_the_whole_system() {
-        // With no input, the system's total momentum changes only by the external forces:
-        // sum_i m_i p_i_ddot = F_uav + F_effector - M_t g e_y (internal forces cancel).
-        let p = params();
-        let q = Coords::new(0.1, 1.0, 0.4, 0.1, 0.2);
-        let qd = Coords::new(0.3, -0.2, 0.9, 0.5, -0.4);
-        let (fu, fe) = ([0.7, -0.3], [-1.5, 0.4]);
-        let qdd = accelerations_loaded(&q, &qd, &Input::default(), fe, fu, &p);
-        let t = Terms::new(&q, &p);
+    /// Every fast path at once: the per-evaluation closed form and the prebuilt solver.
+    fn fast_paths(q: &Coords, qd: &Coords, u: &Input, fe: [f64; 2], fu: [f64; 2], p: &PlantParams) -> [Coords; 2] {
+        let solver = BodyFrameSolver::new(p).expect("valid parameters");
+        [accelerations(q, qd, u, fe, fu, p), solver.accelerations(q, qd, u, fe, fu, p)]
+    }
+
+    /// Accelerations of the three points (c.g., O_m, O_e) for given q_ddot [m/s^2].
+    fn point_accelerations(q: &Coords, qd: &Coords, qdd: &Coords, p: &PlantParams) -> [Vector2<f64>; 3] {
+        let t = Terms::new(q, p);
         let gm = point_bias_acceleration(&t.f, p.r, 0.0, qd[3], qd[2]);
         let ge = point_bias_acceleration(&t.f, t.f.b, qd[4], qd[3], qd[2]);
-        let ab = Vector2::new(qdd[0], qdd[1]);
-        let am = t.jm * qdd + gm;
-        let ae = t.je * qdd + ge;
-        let momentum_rate = ab * p.uav_mass + am * p.link_mass + ae * p.effector_mass;
-        let want = Vector2::new(fu[0] + fe[0], fu[1] + fe[1] - p.total_mass() * p.gravity);
-        assert_relative_eq!(momentum_rate, want, epsilon = 1e-12);
+        [Vector2::new(qdd[0], qdd[1]), t.jm * qdd + gm, t.je * qdd + ge]
+    }
+
+    fn cross(a: Vector2<f64>, b: Vector2<f64>) -> f64 {
+        a.x * b.y - a.y * b.x
     }
 
     #[test]
-    fn loaded_accelerations_with_the_normal_force_alone_match_the_fast_path() {
-        let p = params();
+    fn a_force_at_the_cg_alone_is_the_rate_of_total_momentum() {
+        // Free body, u = 0, gravity 0, no damping, at rest and moving: internal forces cancel, so
+        // sum_i m_i p_i_ddot = F exactly as for a single particle of the total mass.
+        let p = PlantParams { gravity: 0.0, damping: [0.0; 5], ..params() };
+        let q = Coords::new(0.1, 1.0, 0.4, 0.1, 0.2);
+        let f = [0.7, -0.3];
+        for qd in [Coords::zeros(), Coords::new(0.3, -0.2, 0.9, 0.5, -0.4)] {
+            for qdd in fast_paths(&q, &qd, &Input::default(), NO_FORCE, f, &p) {
+                let [ab, am, ae] = point_accelerations(&q, &qd, &qdd, &p);
+                let momentum_rate = ab * p.uav_mass + am * p.link_mass + ae * p.effector_mass;
+                assert_relative_eq!(momentum_rate, Vector2::new(f[0], f[1]), epsilon = 1e-13);
+            }
+        }
+    }
+
+    #[test]
+    fn external_forces_obey_newtons_laws_for_the_whole_system() {
+        // With no input and no damping, the system's total momentum and its angular momentum about
+        // the inertial origin change only by the external forces and their moments:
+        // sum_i m_i p_i_ddot = F_b + F_e - M_t g e_y and
+        // sum_i m_i p_i x p_i_ddot + I_theta theta_ddot = p_b x F_b + p_e x F_e + sum_i p_i x (-m_i g e_y).
+        let p = PlantParams { damping: [0.0; 5], ..params() };
         let q = Coords::new(0.1, 1.0, 0.4, 0.1, 0.2);
         let qd = Coords::new(0.3, -0.2, 0.9, 0.5, -0.4);
-        let u = Input { thrust: 18.0, flap: 0.4, f_m: 1.0, f_e: -0.5 };
-        let a = accelerations_loaded(&q, &qd, &u, [-2.0, 0.0], [0.0, 0.0], &p);
-        let b = accelerations(&q, &qd, &u, 2.0, &p);
-        assert_relative_eq!(a, b, epsilon = 1e-11, max_relative = 1e-11);
+        let (fu, fe) = ([0.7, -0.3], [-1.5, 0.4]);
+        let (fu_v, fe_v) = (Vector2::new(fu[0], fu[1]), Vector2::new(fe[0], fe[1]));
+        let pos = [Vector2::new(q[0], q[1]), p_m(&q, p.r, p.h), p_e(&q, p.r, p.h)];
+        let masses = [p.uav_mass, p.link_mass, p.effector_mass];
+        let weight = |m: f64| Vector2::new(0.0, -m * p.gravity);
+        for qdd in fast_paths(&q, &qd, &Input::default(), fe, fu, &p) {
+            let acc = point_accelerations(&q, &qd, &qdd, &p);
+            let momentum_rate: Vector2<f64> = (0..3).map(|i| acc[i] * masses[i]).sum();
+            let want = fu_v + fe_v + weight(p.total_mass());
+            assert_relative_eq!(momentum_rate, want, epsilon = 1e-12);
+            let angular_rate: f64 =
+                (0..3).map(|i| masses[i] * cross(pos[i], acc[i])).sum::<f64>() + pitch_inertia(&p) * qdd[2];
+            let moment = cross(pos[0], fu_v)
+                + cross(pos[2], fe_v)
+                + (0..3).map(|i| cross(pos[i], weight(masses[i]))).sum::<f64>();
+            assert_relative_eq!(angular_rate, moment, epsilon = 1e-12);
+        }
+    }
+
+    #[test]
+    fn a_push_along_the_lever_through_the_cg_is_balanced_by_the_arm_and_a_cg_force() {
+        // Gravity 0, at rest. A force F_e on the end effector along p_e - p_b (no moment about the
+        // UAV c.g.), held by the arm joints (f_e = -t . F_e, f_m = -n . F_e) and cancelled at the
+        // c.g. (F_b = -F_e): every generalized force is zero, so the system stays at rest.
+        let p = PlantParams { gravity: 0.0, ..params() };
+        for (th, dm, de) in [(0.4, 0.1, 0.2), (-1.1, -0.05, 0.35), (2.5, 0.3, -0.1)] {
+            let q = Coords::new(0.1, 1.0, th, dm, de);
+            let lever = p_e(&q, p.r, p.h) - Vector2::new(q[0], q[1]);
+            let fe_v = lever.normalize() * 2.5;
+            let (s, c) = (th.sin(), th.cos());
+            let (t, n) = (Vector2::new(c, s), Vector2::new(-s, c));
+            let u = Input { thrust: 0.0, flap: 0.0, f_m: -n.dot(&fe_v), f_e: -t.dot(&fe_v) };
+            for qdd in fast_paths(&q, &Coords::zeros(), &u, [fe_v.x, fe_v.y], [-fe_v.x, -fe_v.y], &p) {
+                assert!(qdd.amax() < 1e-14, "{qdd:?}");
+            }
+            // Without the c.g. force the push is unbalanced: the momentum rate is F_e.
+            let qdd = fast_paths(&q, &Coords::zeros(), &u, [fe_v.x, fe_v.y], NO_FORCE, &p)[0];
+            let [ab, am, ae] = point_accelerations(&q, &Coords::zeros(), &qdd, &p);
+            let momentum_rate = ab * p.uav_mass + am * p.link_mass + ae * p.effector_mass;
+            assert_relative_eq!(momentum_rate, fe_v, epsilon = 1e-13);
+        }
     }
 }

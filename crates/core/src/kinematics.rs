@@ -99,6 +99,20 @@ pub fn effector_x_and_rate(q: &Coords, q_dot: &Coords, r: f64, h: f64) -> (f64, 
     (xe, ye, xe_dot)
 }
 
+/// [`effector_x_and_rate`] plus the end effector's inertial y velocity (the sliding velocity
+/// along a vertical wall): `(x_e, x_e_dot, y_e_dot)`, one `sincos`; `x_e`, `x_e_dot` are the same
+/// expressions, hence the same bits, as [`effector_x_and_rate`]'s.
+#[inline]
+pub fn effector_x_and_velocity(q: &Coords, q_dot: &Coords, r: f64, h: f64) -> (f64, f64, f64) {
+    let (s, c) = libm::sincos(q[idx::THETA]);
+    let a = q[idx::D_M] - h;
+    let b = r + q[idx::D_E];
+    let xe = q[idx::X] + (c * b - s * a);
+    let xe_dot = q_dot[idx::X] + (-s * b - c * a) * q_dot[idx::THETA] - s * q_dot[idx::D_M] + c * q_dot[idx::D_E];
+    let ye_dot = q_dot[idx::Y] + (c * b - s * a) * q_dot[idx::THETA] + c * q_dot[idx::D_M] + s * q_dot[idx::D_E];
+    (xe, xe_dot, ye_dot)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -158,6 +172,9 @@ mod tests {
             assert_relative_eq!(xe, pe.x, epsilon = 1e-14);
             assert_relative_eq!(ye, pe.y, epsilon = 1e-14);
             assert_relative_eq!(xe_dot, (jacobian(&q, r, h) * qd)[0], epsilon = 1e-14);
+            let (xe2, xe_dot2, ye_dot) = effector_x_and_velocity(&q, &qd, r, h);
+            assert_eq!((xe2, xe_dot2), (xe, xe_dot));
+            assert_relative_eq!(ye_dot, (jacobian(&q, r, h) * qd)[1], epsilon = 1e-14);
         }
     }
 

@@ -1,20 +1,28 @@
-//! The plant: a pure function of (state, input, parameters, contact mode) returning the state
-//! derivative. It holds no integrator and does no I/O.
+//! The plant: a pure function of (state, input, loads, parameters, contact mode) returning the
+//! state derivative. It holds no integrator and does no I/O.
 
 use crate::contact::{ContactState, Wall};
 use crate::params::PlantParams;
 use crate::{coords, full_model, kinematics, rates, reduced_model, Input, State};
 
-/// External (disturbance) forces in the inertial frame [N].
+/// The generalized loads acting on the plant besides its inputs `u = [T, F, f_m, f_e]`:
+/// external point forces, inertial frame [N]. (The wall's normal force f_c and its friction are
+/// not loads here: the plant computes them from the state in the given contact mode.)
+///
+/// In the full model a force F at a point p(q) enters as the generalized force `J_p(q)^T F`
+/// (see [`crate::full_model`]); in the reduced model the effector force acts on the arm joints
+/// and the c.g. force on the UAV's translation (see [`crate::reduced_model`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ExternalForces {
-    /// Force at the UAV c.g. (wind, gusts).
+pub struct Loads {
+    /// Force at the UAV c.g. `[F_x, F_y]` [N], inertial frame (wind, gusts). No moment about the
+    /// c.g.
     pub uav: [f64; 2],
-    /// Force at the end effector (a push, a pulse).
+    /// Force at the end effector O_e `[F_x, F_y]` [N], inertial frame (a push, a pulse), added
+    /// to the wall's `[-f_c, f_t]`.
     pub effector: [f64; 2],
 }
 
-impl ExternalForces {
+impl Loads {
     /// No external force.
     pub const ZERO: Self = Self { uav: [0.0; 2], effector: [0.0; 2] };
 }
@@ -57,77 +65,54 @@ impl Plant {
         self.wall.branch_force(d, dd)
     }
 
-    /// State derivative `[q_dot, q_ddot]` with the contact force of the given mode.
+    /// State derivative `[q_dot, q_ddot]` [m/s, rad/s, m/s^2, rad/s^2] in the given contact mode,
+    /// under the external `loads`.
+    ///
+    /// In contact the wall's force acts on the end effector: the smooth branch of its normal law,
+    /// `f_c` along -x, and the friction `f_t(f_c, y_e_dot)` along y (with friction); out of contact
+    /// neither. The total effector force `loads.effector + [-f_c, f_t]` and `loads.uav` go to the
+    /// model's closed-form solve ([`full_model::BodyFrameSolver::accelerations`] or
+    /// [`reduced_model::accelerations`]): every load takes the same fast path.
+    ///
+    /// `solver` is the full model's parameter-only data from [`Plant::solver`] of this plant,
+    /// built once per run; `None` gives the same derivative (to round-off), recomputing it per
+    /// evaluation ([`full_model::accelerations`]). Without loads and friction the result is bit
+    /// for bit the paper's model with the normal force alone.
     #[inline]
-    pub fn derivative(&self, x: &State, u: &Input, in_contact: bool) -> State {
-        if self.wall.friction.exists() {
-            return self.derivative_loaded(x, u, in_contact, &ExternalForces::ZERO);
-        }
-        let f_c = self.mode_force(x, in_contact);
-        self.derivative_with_force(x, u, f_c)
-    }
-
-    /// State derivative with the contact (and friction) forces of the given mode plus external
-    /// disturbance forces.
-    pub fn derivative_loaded(&self, x: &State, u: &Input, in_contact: bool, ext: &ExternalForces) -> State {
+    pub fn derivative(
+        &self,
+        x: &State,
+        u: &Input,
+        in_contact: bool,
+        loads: &Loads,
+        solver: Option<&full_model::BodyFrameSolver>,
+    ) -> State {
         let (q, qd) = (coords(x), rates(x));
-        let mut fe = ext.effector;
+        let mut fe = loads.effector;
         if in_contact {
-            let f = kinematics::Frame::new(&q, self.params.r, self.params.h);
-            let v = kinematics::point_jacobian(&f, f.b, true) * qd;
-            let pe_x = q[0] + f.c * f.b - f.s * f.a;
-            let f_c = self.wall.branch_force(pe_x - self.wall.x, v.x);
+            let (xe, xe_dot, ye_dot) = kinematics::effector_x_and_velocity(&q, &qd, self.params.r, self.params.h);
+            let f_c = self.wall.branch_force(xe - self.wall.x, xe_dot);
             fe[0] -= f_c;
-            fe[1] += self.wall.friction.force(f_c, v.y);
+            if self.wall.friction.exists() {
+                fe[1] += self.wall.friction.force(f_c, ye_dot);
+            }
         }
-        let qdd = match self.model {
-            ModelKind::Full => full_model::accelerations_loaded(&q, &qd, u, fe, ext.uav, &self.params),
-            ModelKind::Reduced => reduced_model::accelerations_loaded(&q, u, fe, ext.uav, &self.params),
+        let qdd = match (self.model, solver) {
+            (ModelKind::Full, Some(sv)) => sv.accelerations(&q, &qd, u, fe, loads.uav, &self.params),
+            (ModelKind::Full, None) => full_model::accelerations(&q, &qd, u, fe, loads.uav, &self.params),
+            (ModelKind::Reduced, _) => reduced_model::accelerations(&q, u, fe, loads.uav, &self.params),
         };
         crate::state_from(&qd, &qdd)
     }
 
     /// The full model's parameter-only solver data (`None` for the reduced model or parameters
     /// outside the closed-form solver's range), to build once per run for
-    /// [`Plant::derivative_with_solver`].
+    /// [`Plant::derivative`].
     pub fn solver(&self) -> Option<full_model::BodyFrameSolver> {
         match self.model {
             ModelKind::Full => full_model::BodyFrameSolver::new(&self.params),
             ModelKind::Reduced => None,
         }
-    }
-
-    /// [`Plant::derivative`] with the full model's solver built beforehand (from
-    /// [`Plant::solver`] of this plant): the same derivative, without the per-evaluation work
-    /// that depends on the parameters only.
-    #[inline]
-    pub fn derivative_with_solver(
-        &self,
-        x: &State,
-        u: &Input,
-        in_contact: bool,
-        solver: Option<&full_model::BodyFrameSolver>,
-    ) -> State {
-        match solver {
-            Some(sv) if self.model == ModelKind::Full && !self.wall.friction.exists() => {
-                let f_c = self.mode_force(x, in_contact);
-                let (q, qd) = (coords(x), rates(x));
-                crate::state_from(&qd, &sv.accelerations(&q, &qd, u, f_c, &self.params))
-            }
-            _ => self.derivative(x, u, in_contact),
-        }
-    }
-
-    /// State derivative with an explicitly given contact force f_c [N].
-    #[inline]
-    pub fn derivative_with_force(&self, x: &State, u: &Input, f_c: f64) -> State {
-        let q = coords(x);
-        let qd = rates(x);
-        let qdd = match self.model {
-            ModelKind::Full => full_model::accelerations(&q, &qd, u, f_c, &self.params),
-            ModelKind::Reduced => reduced_model::accelerations(&q, u, f_c, &self.params),
-        };
-        crate::state_from(&qd, &qdd)
     }
 
     /// Guard of the contact mode: positive while `in_contact` is the right mode for `x`.
@@ -174,5 +159,91 @@ impl Plant {
     pub fn energy(&self, x: &State) -> f64 {
         let (q, qd) = (coords(x), rates(x));
         full_model::kinetic_energy(&q, &qd, &self.params) + full_model::potential_energy(&q, &self.params)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::{ContactLaw, Friction};
+    use crate::kinematics::{jacobian, p_e};
+    use proptest::prelude::*;
+
+    fn plant(model: ModelKind, p: PlantParams, friction: Friction) -> Plant {
+        let law = ContactLaw::KelvinVoigt { stiffness: 800.0, damping: 12.0 };
+        Plant { model, params: p, wall: Wall { x: 0.9, law, unilateral: true, friction } }
+    }
+
+    proptest! {
+        #[test]
+        fn every_load_takes_the_fast_path_and_agrees_with_the_cholesky_oracle(
+            th in -3.2f64..3.2, dm in -0.3f64..0.3, de in 0.0f64..0.4,
+            v in proptest::array::uniform5(-2.0f64..2.0),
+            uin in proptest::array::uniform4(-25.0f64..25.0),
+            wind in proptest::array::uniform2(-10.0f64..10.0),
+            push in proptest::array::uniform2(-10.0f64..10.0),
+            h in 0.01f64..0.1, depth in 0.0f64..0.02,
+            mu in 0.0f64..1.0, mu_v in 0.0f64..3.0,
+        ) {
+            // Friction (Coulomb and viscous) on, h != 0, d_m != h, both external forces non-zero,
+            // the end effector `depth` into the wall. The oracle is written from the kinematics
+            // (p_e, J(q)), the printed laws and the 5x5 Cholesky solve.
+            let params = PlantParams { h, damping: [0.05, 0.05, 0.01, 0.2, 0.2], ..PlantParams::TABLE_I };
+            prop_assume!((dm - h).abs() > 1e-3);
+            let friction = Friction { viscous: mu_v, coulomb: mu, velocity_scale: 0.05 };
+            let pl = plant(ModelKind::Full, params, friction);
+            let mut q = crate::Coords::new(0.0, 1.0, th, dm, de);
+            q[0] = pl.wall.x + depth - (p_e(&q, params.r, h).x - q[0]);
+            let qd = crate::Coords::from_row_slice(&v);
+            let x = crate::state_from(&q, &qd);
+            let u = Input::from_array(uin);
+            let loads = Loads { uav: wind, effector: push };
+            let solver = pl.solver().expect("valid parameters");
+            for in_contact in [false, true] {
+                let fe = if in_contact {
+                    let pe = p_e(&q, params.r, h);
+                    let ve = jacobian(&q, params.r, h) * qd;
+                    let f_c = 800.0 * (pe.x - 0.9) + 12.0 * ve[0];
+                    let f_t = -(mu_v * ve[1] + mu * f_c.max(0.0) * (ve[1] / 0.05).tanh());
+                    [push[0] - f_c, push[1] + f_t]
+                } else {
+                    push
+                };
+                let want = full_model::accelerations_cholesky(&q, &qd, &u, fe, wind, &params);
+                for sv in [Some(&solver), None] {
+                    let got = pl.derivative(&x, &u, in_contact, &loads, sv);
+                    let qdd = got.fixed_rows::<5>(5).into_owned();
+                    prop_assert_eq!(got.fixed_rows::<5>(0).into_owned(), qd);
+                    let err = (qdd - want).amax() / want.amax().max(1.0);
+                    prop_assert!(err < 1e-10, "contact {}, solver {}: {err:e}", in_contact, sv.is_some());
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn no_loads_and_no_friction_is_the_normal_force_alone() {
+        // The path without loads is the paper's model: f_c along -x only, bit for bit.
+        let p = PlantParams { h: 0.03, ..PlantParams::TABLE_I };
+        for model in [ModelKind::Full, ModelKind::Reduced] {
+            let pl = plant(model, p, Friction::NONE);
+            let x = State::from_row_slice(&[0.72, 1.0, 0.05, 0.02, 0.05, 0.1, -0.1, 0.3, 0.2, 0.4]);
+            let (q, qd) = (coords(&x), rates(&x));
+            let (xe, _, xe_dot) = kinematics::effector_x_and_rate(&q, &qd, p.r, p.h);
+            let f_c = pl.wall.branch_force(xe - pl.wall.x, xe_dot);
+            assert!(f_c > 0.0);
+            let u = Input { thrust: 18.0, flap: 0.4, f_m: 1.0, f_e: -0.5 };
+            let qdd = match model {
+                ModelKind::Full => full_model::accelerations(&q, &qd, &u, [-f_c, 0.0], [0.0; 2], &p),
+                ModelKind::Reduced => reduced_model::accelerations(&q, &u, [-f_c, 0.0], [0.0; 2], &p),
+            };
+            let got = pl.derivative(&x, &u, true, &Loads::ZERO, pl.solver().as_ref());
+            if model == ModelKind::Reduced {
+                assert_eq!(got, crate::state_from(&qd, &qdd));
+            } else {
+                // the prebuilt solver's separate reciprocals differ from the shared ones in the last bits
+                assert!((got - crate::state_from(&qd, &qdd)).amax() < 1e-12);
+            }
+        }
     }
 }

@@ -13,52 +13,32 @@
 use crate::params::PlantParams;
 use crate::{idx, Coords, Input};
 
-/// Generalized accelerations `[x, y, theta, d_m, d_e]_ddot` of eqs. (4)-(6).
+/// Generalized accelerations `[x, y, theta, d_m, d_e]_ddot` of eqs. (4)-(6), with `effector` the
+/// total inertial force on the end effector (eq. 4 has the wall's `[-f_c, 0]`; friction and
+/// external pushes add to it) and `uav` an external force at the UAV c.g., both [N]:
+/// `m d_ddot = f + R^T (effector - [0, m g])`, `M p_ddot = (eq. 5) + uav`.
 ///
-/// One `sincos` and three divisions (the reciprocal masses and inertia, independent of the state,
-/// so they overlap with the trigonometry).
+/// In this model the end-effector force acts on the arm joints only (the UAV feels it through
+/// the arm forces f_e, f_m). One `sincos` and three divisions (the reciprocal masses and inertia,
+/// independent of the state, so they overlap with the trigonometry). With `effector = [-f_c, 0]`
+/// and `uav = 0` the operations are those of eq. (4) as printed, `-R^T [f_c, m g]`.
 #[inline]
-pub fn accelerations(q: &Coords, u: &Input, f_c: f64, p: &PlantParams) -> Coords {
+pub fn accelerations(q: &Coords, u: &Input, effector: [f64; 2], uav: [f64; 2], p: &PlantParams) -> Coords {
     let (s, c) = libm::sincos(q[idx::THETA]);
     let m = p.effector_mass;
     let (inv_m, inv_big_m, inv_j) = (1.0 / m, 1.0 / p.uav_mass, 1.0 / p.uav_inertia);
     let mg = m * p.gravity;
-    // eq. (4): R^T [f_c, m g] = [C f_c + S m g, -S f_c + C m g]
-    let dde = (u.f_e - (c * f_c + s * mg)) * inv_m;
-    let ddm = (u.f_m - (-s * f_c + c * mg)) * inv_m;
-    // eq. (5): R [-f_e, T - f_m] - [0, M g]
+    // eq. (4): -R^T [-F_x, m g - F_y] = -[C (-F_x) + S (m g - F_y), -S (-F_x) + C (m g - F_y)]
+    let (nx, ny) = (-effector[0], mg - effector[1]);
+    let dde = (u.f_e - (c * nx + s * ny)) * inv_m;
+    let ddm = (u.f_m - (-s * nx + c * ny)) * inv_m;
+    // eq. (5): R [-f_e, T - f_m] - [0, M g], plus the c.g. force
     let (vx, vy) = (-u.f_e, u.thrust - u.f_m);
-    let ddx = (c * vx - s * vy) * inv_big_m;
-    let ddy = (s * vx + c * vy) * inv_big_m - p.gravity;
+    let ddx = (c * vx - s * vy + uav[0]) * inv_big_m;
+    let ddy = (s * vx + c * vy + uav[1]) * inv_big_m - p.gravity;
     // eq. (6)
     let tau = u.flap * p.c;
     let ddth = (tau + (q[idx::D_M] - p.h) * u.f_e - (p.r + q[idx::D_E]) * u.f_m) * inv_j;
-    Coords::new(ddx, ddy, ddth, ddm, dde)
-}
-
-/// Eqs. (4)-(6) with a general inertial force on the end effector (eq. 4 has `[-f_c, 0]`; friction
-/// and disturbances add to it) and a disturbance force at the UAV c.g., both [N]:
-/// `m d_ddot = f - R^T [0, m g] + R^T effector_force`, `M p_ddot = (eq. 5) + uav_force`.
-pub fn accelerations_loaded(
-    q: &Coords,
-    u: &Input,
-    effector_force: [f64; 2],
-    uav_force: [f64; 2],
-    p: &PlantParams,
-) -> Coords {
-    let (s, c) = libm::sincos(q[idx::THETA]);
-    let m = p.effector_mass;
-    let mg = m * p.gravity;
-    // R^T (effector_force - [0, m g]) in body axes [along d_e, along d_m]; with [-f_c, 0] this is
-    // eq. (4)'s -R^T [f_c, m g] = -[C f_c + S m g, -S f_c + C m g].
-    let (fx, fy) = (effector_force[0], effector_force[1] - mg);
-    let dde = (u.f_e + c * fx + s * fy) / m;
-    let ddm = (u.f_m - s * fx + c * fy) / m;
-    let (vx, vy) = (-u.f_e, u.thrust - u.f_m);
-    let ddx = (c * vx - s * vy + uav_force[0]) / p.uav_mass;
-    let ddy = (s * vx + c * vy + uav_force[1]) / p.uav_mass - p.gravity;
-    let tau = u.flap * p.c;
-    let ddth = (tau + (q[idx::D_M] - p.h) * u.f_e - (p.r + q[idx::D_E]) * u.f_m) / p.uav_inertia;
     Coords::new(ddx, ddy, ddth, ddm, dde)
 }
 
@@ -74,10 +54,10 @@ mod tests {
         let m = p.effector_mass;
         let q = Coords::new(0.0, 1.0, 0.0, 0.0, 0.05);
         let u = Input { thrust: (p.uav_mass + m) * p.gravity, flap: 0.0, f_m: m * p.gravity, f_e: 0.0 };
-        let a = accelerations(&q, &u, 0.0, &p);
+        let a = accelerations(&q, &u, [0.0; 2], [0.0; 2], &p);
         // the torque (r + d_e) m g must be balanced by the flap: F c = (r + d_e) f_m
         let flap = (p.r + q[4]) * u.f_m / p.c;
-        let a2 = accelerations(&q, &Input { flap, ..u }, 0.0, &p);
+        let a2 = accelerations(&q, &Input { flap, ..u }, [0.0; 2], [0.0; 2], &p);
         assert!(a[2] < 0.0);
         assert_relative_eq!(a2, Coords::zeros(), epsilon = 1e-12);
     }
@@ -87,17 +67,25 @@ mod tests {
         let p = PlantParams::TABLE_I;
         let q = Coords::new(0.0, 1.0, 0.0, 0.0, 0.05);
         let u = Input::default();
-        let a = accelerations(&q, &u, 1.0, &p) - accelerations(&q, &u, 0.0, &p);
+        let a = accelerations(&q, &u, [-1.0, 0.0], [0.0; 2], &p) - accelerations(&q, &u, [0.0; 2], [0.0; 2], &p);
         assert_relative_eq!(a[4], -1.0 / p.effector_mass, epsilon = 1e-12);
     }
 
     #[test]
-    fn loaded_form_reduces_to_eq_4_with_the_normal_force() {
+    fn loads_enter_as_forces_on_the_effector_and_the_uav() {
+        // The effector force moves the arm joints by R^T F / m; the c.g. force the UAV by F / M.
         let p = PlantParams::TABLE_I;
         let q = Coords::new(0.0, 1.0, 0.3, 0.02, 0.1);
         let u = Input { thrust: 18.0, flap: 0.4, f_m: 1.0, f_e: -0.5 };
-        let a = accelerations_loaded(&q, &u, [-1.5, 0.0], [0.0, 0.0], &p);
-        let b = accelerations(&q, &u, 1.5, &p);
-        assert_relative_eq!(a, b, epsilon = 1e-12);
+        let base = accelerations(&q, &u, [0.0; 2], [0.0; 2], &p);
+        let (fe, fu) = ([-1.5, 0.7], [0.4, -0.9]);
+        let d = accelerations(&q, &u, fe, fu, &p) - base;
+        let (s, c) = (q[2].sin(), q[2].cos());
+        let m = p.effector_mass;
+        assert_relative_eq!(d[4], (c * fe[0] + s * fe[1]) / m, epsilon = 1e-12);
+        assert_relative_eq!(d[3], (-s * fe[0] + c * fe[1]) / m, epsilon = 1e-12);
+        assert_relative_eq!(d[0], fu[0] / p.uav_mass, epsilon = 1e-12);
+        assert_relative_eq!(d[1], fu[1] / p.uav_mass, epsilon = 1e-12);
+        assert_eq!(d[2], 0.0);
     }
 }

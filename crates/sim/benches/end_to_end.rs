@@ -1,6 +1,9 @@
 //! The 60 s docking scenario end to end through `aeroarm_sim::runner::run` (RK4 at 1e-4 s, the
 //! paper controller at 1 kHz, Kelvin-Voigt wall, 100 Hz rows): with rows dropped (NullRecorder)
 //! and written as CSV the way `aeroarm run` writes them. Throughput is in integration steps.
+//! `docking_windy_friction_60s` is the same run with wind, gusts, an effector push and wall
+//! friction (`scenarios/docking_windy_friction.toml`): every load on the one closed-form path, to
+//! compare with `docking_60s/null_recorder`.
 //!
 //! `cargo bench -p aeroarm-sim --bench end_to_end`
 
@@ -129,6 +132,15 @@ fn docking(c: &mut Criterion<common::ThreadCpuTime>) {
     });
     g.finish();
     let _ = std::fs::remove_file(&path);
+
+    let windy = common::scenario("docking_windy_friction.toml");
+    assert_eq!(windy.sim.steps, scn.sim.steps, "the two runs must have the same steps");
+    let mut g = c.benchmark_group("docking_windy_friction_60s");
+    g.throughput(Throughput::Elements(windy.sim.steps));
+    g.bench_function("null_recorder", |b| {
+        b.iter(|| run(&windy, &mut NullRecorder, &mut |_| {}).expect("run"));
+    });
+    g.finish();
 }
 
 fn config() -> Criterion<common::ThreadCpuTime> {

@@ -7,7 +7,8 @@
 
 mod common;
 
-use aeroarm_core::plant::{ModelKind, Plant};
+use aeroarm_core::contact::{Friction, Wall};
+use aeroarm_core::plant::{Loads, ModelKind, Plant};
 use aeroarm_core::{full_model, reduced_model, Coords, Input, State};
 use aeroarm_sim::integrate::{DormandPrince, Integrator, Rk4};
 use aeroarm_sim::runner::HeldInput;
@@ -32,15 +33,37 @@ fn derivatives(c: &mut Criterion<common::ThreadCpuTime>) {
     let x = docking_state(&full);
     assert!(full.contact_mode(&x), "the bench state must be in contact");
     let u = hover_input();
+    let rough = Friction { viscous: 0.5, coulomb: 0.3, velocity_scale: 1e-3 };
+    let full_rough = Plant { wall: Wall { friction: rough, ..full.wall }, ..full };
+    let windy = Loads { uav: [-0.3, 0.1], effector: [0.0, 0.5] };
+    let solver = full.solver();
     let mut g = c.benchmark_group("derivative");
-    for (name, plant, contact) in [
-        ("full/free", &full, false),
-        ("full/contact", &full, true),
-        ("reduced/free", &reduced, false),
-        ("reduced/contact", &reduced, true),
+    for (name, plant, contact, loads, solver) in [
+        ("full/free", &full, false, Loads::ZERO, None),
+        ("full/contact", &full, true, Loads::ZERO, None),
+        ("full/free_prebuilt", &full, false, Loads::ZERO, solver.as_ref()),
+        ("full/contact_prebuilt", &full, true, Loads::ZERO, solver.as_ref()),
+        ("full/contact_loads_friction_prebuilt", &full_rough, true, windy, solver.as_ref()),
+        ("reduced/free", &reduced, false, Loads::ZERO, None),
+        ("reduced/contact", &reduced, true, Loads::ZERO, None),
     ] {
-        g.bench_function(name, |b| b.iter(|| plant.derivative(black_box(&x), black_box(&u), black_box(contact))));
+        g.bench_function(name, |b| {
+            b.iter(|| plant.derivative(black_box(&x), black_box(&u), black_box(contact), black_box(&loads), solver))
+        });
     }
+    // The Cholesky path the runner took for every load before (wind, pushes, friction).
+    g.bench_function("full/contact_loads_friction_cholesky", |b| {
+        b.iter(|| {
+            let x = black_box(&x);
+            let (q, qd) = (aeroarm_core::coords(x), aeroarm_core::rates(x));
+            let (d, dd) = full_rough.penetration(x);
+            let f_c = full_rough.wall.branch_force(d, dd);
+            let vy = (aeroarm_core::kinematics::jacobian(&q, full.params.r, full.params.h) * qd)[1];
+            let fe = [windy.effector[0] - f_c, windy.effector[1] + rough.force(f_c, vy)];
+            let qdd = full_model::accelerations_cholesky(&q, &qd, black_box(&u), fe, windy.uav, &full.params);
+            aeroarm_core::state_from(&qd, &qdd)
+        })
+    });
     // What the plant's derivative costs when the penetration and the dynamics share one sincos
     // (full_model::accelerations_with_wall), for the runner-level proposal in docs/performance.md.
     let wall = full.wall;
@@ -67,18 +90,21 @@ fn derivatives(c: &mut Criterion<common::ThreadCpuTime>) {
     let q = Coords::new(0.75, 1.0, 0.01, 0.0, 0.2);
     let qd = Coords::new(0.01, -0.02, 0.05, 0.0, 0.01);
     let mut g = c.benchmark_group("accelerations");
+    let (fe, fu) = ([-1.0, 0.0], [0.0; 2]);
     g.bench_function("full/closed_form", |b| {
-        b.iter(|| full_model::accelerations(black_box(&q), black_box(&qd), black_box(&u), black_box(1.0), &p))
+        b.iter(|| full_model::accelerations(black_box(&q), black_box(&qd), black_box(&u), black_box(fe), fu, &p))
     });
     g.bench_function("full/cholesky_reference", |b| {
-        b.iter(|| full_model::accelerations_cholesky(black_box(&q), black_box(&qd), black_box(&u), black_box(1.0), &p))
+        b.iter(|| {
+            full_model::accelerations_cholesky(black_box(&q), black_box(&qd), black_box(&u), black_box(fe), fu, &p)
+        })
     });
     let solver = full_model::BodyFrameSolver::new(&p).expect("valid parameters");
     g.bench_function("full/closed_form_prebuilt", |b| {
-        b.iter(|| solver.accelerations(black_box(&q), black_box(&qd), black_box(&u), black_box(1.0), &p))
+        b.iter(|| solver.accelerations(black_box(&q), black_box(&qd), black_box(&u), black_box(fe), fu, &p))
     });
     g.bench_function("reduced", |b| {
-        b.iter(|| reduced_model::accelerations(black_box(&q), black_box(&u), black_box(1.0), &p))
+        b.iter(|| reduced_model::accelerations(black_box(&q), black_box(&u), black_box(fe), fu, &p))
     });
     g.finish();
 

@@ -181,7 +181,7 @@ impl Disturbances {
         self.wind == [0.0; 2] && self.gust == Gust::None && self.pulse.is_none()
     }
     /// Sample the forces at time t (called once per control sample, in time order).
-    pub fn sample(&mut self, t: f64) -> aeroarm_core::plant::ExternalForces {
+    pub fn sample(&mut self, t: f64) -> aeroarm_core::plant::Loads {
         let mut uav = self.wind;
         match self.gust {
             Gust::None => {}
@@ -217,7 +217,7 @@ impl Disturbances {
             Some(p) if t >= p.start && t < p.start + p.length => p.force,
             _ => [0.0; 2],
         };
-        aeroarm_core::plant::ExternalForces { uav, effector }
+        aeroarm_core::plant::Loads { uav, effector }
     }
 }
 

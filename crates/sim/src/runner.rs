@@ -11,27 +11,27 @@ use crate::scenario::{IntegratorConfig, Scenario};
 use aeroarm_core::contact::ContactState;
 use aeroarm_core::control::{ControlOutput, ControllerMemory};
 use aeroarm_core::kinematics::p_e;
-use aeroarm_core::plant::{ExternalForces, Plant};
+use aeroarm_core::plant::{Loads, Plant};
 use aeroarm_core::reference::ReferenceSample;
 use aeroarm_core::{coords, idx, Input, State};
 
-/// The plant with its input (and disturbance forces) held (zero-order hold): the system the
+/// The plant with its input and external loads held (zero-order hold): the system the
 /// integrator steps.
 pub struct HeldInput<'a> {
     /// The plant.
     pub plant: &'a Plant,
     /// The held input.
     pub input: Input,
-    /// Held external forces; `None` when there are none.
-    pub external: Option<ExternalForces>,
+    /// Held external loads ([`Loads::ZERO`] when there are none).
+    pub loads: Loads,
     /// The full model's parameter-only solver data, built once per run ([`Plant::solver`]).
     pub solver: Option<aeroarm_core::full_model::BodyFrameSolver>,
 }
 
 impl<'a> HeldInput<'a> {
-    /// The plant with `input` held and no external force.
+    /// The plant with `input` held and no external load.
     pub fn new(plant: &'a Plant, input: Input) -> Self {
-        Self { plant, input, external: None, solver: plant.solver() }
+        Self { plant, input, loads: Loads::ZERO, solver: plant.solver() }
     }
 }
 
@@ -39,10 +39,7 @@ impl HybridSystem<10> for HeldInput<'_> {
     type Mode = bool;
     #[inline]
     fn derivative(&self, _t: f64, x: &State, in_contact: bool) -> State {
-        match &self.external {
-            None => self.plant.derivative_with_solver(x, &self.input, in_contact, self.solver.as_ref()),
-            Some(ext) => self.plant.derivative_loaded(x, &self.input, in_contact, ext),
-        }
+        self.plant.derivative(x, &self.input, in_contact, &self.loads, self.solver.as_ref())
     }
     #[inline]
     fn guard(&self, _t: f64, x: &State, in_contact: bool) -> f64 {
@@ -70,8 +67,8 @@ pub struct Row {
     pub applied: Input,
     /// What the controller measured at its latest sample.
     pub measured: State,
-    /// External (disturbance) forces acting at t [N].
-    pub external: ExternalForces,
+    /// External (disturbance) loads acting at t [N].
+    pub external: Loads,
     /// Friction force along the wall on the end effector [N].
     pub friction: f64,
     /// Contact quantities at t (contract force law).
@@ -427,7 +424,7 @@ fn run_with<I: Integrator>(
     let mut actuators = scn.realism.actuators.clone();
     let mut disturbances = scn.realism.disturbances.clone();
     let mut measured = x;
-    let mut external = ExternalForces::ZERO;
+    let mut external = Loads::ZERO;
     let mut applied = Input::default();
     let solver = plant.solver();
     let mut t_end = scn.duration;
@@ -488,7 +485,7 @@ fn run_with<I: Integrator>(
             // actuator dynamics advance on the step grid: the applied input is held per step
             n1 = n + 1;
         }
-        let sys = HeldInput { plant, input: applied, external: disturbances.as_ref().map(|_| external), solver };
+        let sys = HeldInput { plant, input: applied, loads: external, solver };
         let mut on_switch = |s: Switch<bool>| {
             if s.to {
                 m.contact_onsets += 1;
@@ -545,7 +542,7 @@ fn make_row(
         control: *control,
         applied: control.input,
         measured: *x,
-        external: ExternalForces::ZERO,
+        external: Loads::ZERO,
         friction: 0.0,
         contact: plant.contact_state(x),
         effector: [pe.x, pe.y],

@@ -4,7 +4,7 @@
 
 use aeroarm_core::contact::Wall;
 use aeroarm_core::params::PlantParams;
-use aeroarm_core::plant::{ModelKind, Plant};
+use aeroarm_core::plant::{Loads, ModelKind, Plant};
 use aeroarm_core::{Input, State};
 use aeroarm_sim::integrate::{Integrator, Rk4};
 use aeroarm_sim::runner::{run, HeldInput, MemoryRecorder};
@@ -117,16 +117,21 @@ fn prebuilt_solver_gives_the_same_derivative() {
         friction: Friction::NONE,
     };
     let p = Plant { wall, ..plant(PlantParams { h: 0.02, damping: [0.1; 5], ..PlantParams::TABLE_I }) };
+    let rough = Friction { viscous: 0.5, coulomb: 0.4, velocity_scale: 0.01 };
+    let p_rough = Plant { wall: Wall { friction: rough, ..wall }, ..p };
     let solver = p.solver().expect("Table I parameters are in range");
     let u = Input { thrust: 18.5, flap: 0.7, f_m: 1.1, f_e: -0.4 };
+    let windy = Loads { uav: [0.8, -0.3], effector: [-0.2, 0.5] };
     let mut x = moving_state();
     for k in 0..50 {
         x[2] = -1.5 + 0.06 * k as f64;
         x[4] = 0.05 + 0.004 * k as f64;
         for mode in [false, true] {
-            let a = p.derivative(&x, &u, mode);
-            let b = p.derivative_with_solver(&x, &u, mode, Some(&solver));
-            assert!((a - b).amax() <= 1e-12 * (1.0 + a.amax()), "k = {k}, mode {mode}: {:e}", (a - b).amax());
+            for (pl, loads) in [(&p, Loads::ZERO), (&p, windy), (&p_rough, windy)] {
+                let a = pl.derivative(&x, &u, mode, &loads, None);
+                let b = pl.derivative(&x, &u, mode, &loads, Some(&solver));
+                assert!((a - b).amax() <= 1e-12 * (1.0 + a.amax()), "k = {k}, mode {mode}: {:e}", (a - b).amax());
+            }
         }
     }
 }
