@@ -135,11 +135,19 @@ fn docking(c: &mut Criterion<common::ThreadCpuTime>) {
 
     let windy = common::scenario("docking_windy_friction.toml");
     assert_eq!(windy.sim.steps, scn.sim.steps, "the two runs must have the same steps");
+    // The same run with parts of the load taken away, to attribute the difference: without the
+    // Coulomb part of the friction (its tanh), and without any friction (wind, gusts, push only).
+    let mut viscous = windy.clone();
+    viscous.plant.wall.friction.coulomb = 0.0;
+    let mut frictionless = windy.clone();
+    frictionless.plant.wall.friction = aeroarm_core::contact::Friction::NONE;
     let mut g = c.benchmark_group("docking_windy_friction_60s");
     g.throughput(Throughput::Elements(windy.sim.steps));
-    g.bench_function("null_recorder", |b| {
-        b.iter(|| run(&windy, &mut NullRecorder, &mut |_| {}).expect("run"));
-    });
+    for (name, s) in [("null_recorder", &windy), ("viscous_only", &viscous), ("loads_only", &frictionless)] {
+        g.bench_function(name, |b| {
+            b.iter(|| run(s, &mut NullRecorder, &mut |_| {}).expect("run"));
+        });
+    }
     g.finish();
 }
 

@@ -1,5 +1,6 @@
 //! Micro-benchmarks of the per-step work: plant derivative (full and reduced model, with and
-//! without contact), the full model's closed-form solve against the Cholesky reference, the
+//! without contact, with external loads and wall friction, and the Cholesky path loads took
+//! before), the full model's closed-form solve against the Cholesky reference, the
 //! controller, one RK4 step and one Dormand-Prince step, all at a docking state with the
 //! parameters of `scenarios/docking.toml`. Numbers are in docs/performance.md.
 //!
@@ -35,6 +36,7 @@ fn derivatives(c: &mut Criterion<common::ThreadCpuTime>) {
     let u = hover_input();
     let rough = Friction { viscous: 0.5, coulomb: 0.3, velocity_scale: 1e-3 };
     let full_rough = Plant { wall: Wall { friction: rough, ..full.wall }, ..full };
+    let full_viscous = Plant { wall: Wall { friction: Friction { coulomb: 0.0, ..rough }, ..full.wall }, ..full };
     let windy = Loads { uav: [-0.3, 0.1], effector: [0.0, 0.5] };
     let solver = full.solver();
     let mut g = c.benchmark_group("derivative");
@@ -43,7 +45,9 @@ fn derivatives(c: &mut Criterion<common::ThreadCpuTime>) {
         ("full/contact", &full, true, Loads::ZERO, None),
         ("full/free_prebuilt", &full, false, Loads::ZERO, solver.as_ref()),
         ("full/contact_prebuilt", &full, true, Loads::ZERO, solver.as_ref()),
+        ("full/contact_loads_prebuilt", &full, true, windy, solver.as_ref()),
         ("full/contact_loads_friction_prebuilt", &full_rough, true, windy, solver.as_ref()),
+        ("full/contact_loads_viscous_prebuilt", &full_viscous, true, windy, solver.as_ref()),
         ("reduced/free", &reduced, false, Loads::ZERO, None),
         ("reduced/contact", &reduced, true, Loads::ZERO, None),
     ] {
@@ -113,6 +117,17 @@ fn derivatives(c: &mut Criterion<common::ThreadCpuTime>) {
     g.bench_function("libm_sincos", |b| b.iter(|| libm::sincos(black_box(0.37))));
     g.bench_function("std_sin_cos", |b| b.iter(|| black_box(0.37f64).sin_cos()));
     g.bench_function("libm_atan2", |b| b.iter(|| libm::atan2(black_box(0.37), black_box(18.0))));
+    g.bench_function("libm_tanh", |b| b.iter(|| libm::tanh(black_box(0.37))));
+    g.bench_function("std_tanh", |b| b.iter(|| black_box(0.37f64).tanh()));
+    // Latency: a dependent chain of 100 calls (what a derivative on an RK4 stage chain pays).
+    g.bench_function("chain100_libm_tanh", |b| {
+        b.iter(|| (0..100).fold(black_box(0.37), |x, _| libm::tanh(x * 3.0) + 0.1))
+    });
+    g.bench_function("chain100_libm_exp", |b| b.iter(|| (0..100).fold(black_box(0.37), |x, _| libm::exp(-x) + 0.1)));
+    g.bench_function("chain100_libm_sincos", |b| {
+        b.iter(|| (0..100).fold(black_box(0.37), |x, _| libm::sincos(x).0 + 0.1))
+    });
+    g.bench_function("chain100_div", |b| b.iter(|| (0..100).fold(black_box(0.37), |x, _| 1.0 / x + 0.1)));
     g.finish();
 }
 
