@@ -75,7 +75,8 @@ impl Friction {
     pub fn force(&self, f_c: f64, v: f64) -> f64 {
         let mut f = -self.viscous * v;
         if self.coulomb > 0.0 {
-            f -= self.coulomb * f_c.max(0.0) * libm::tanh(v / self.velocity_scale);
+            // The reciprocal depends on the parameter only: off the evaluation's dependency chain.
+            f -= self.coulomb * f_c.max(0.0) * crate::math::tanh(v * (1.0 / self.velocity_scale));
         }
         f
     }

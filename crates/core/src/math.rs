@@ -2,6 +2,71 @@
 
 use nalgebra::{Matrix2, Vector2};
 
+/// Hyperbolic tangent with a short dependency chain, for the hot path (the wall's regularized
+/// Coulomb friction evaluates it on every contact derivative, and the RK4 stages form one
+/// dependent chain, so its latency is what a run pays).
+///
+/// `tanh |x| = -e / (2 + e)` with `e = expm1(-2 |x|)`; `expm1` by Cody-Waite reduction
+/// `y = k ln 2 + r`, `|r| <= ln 2 / 2`, the Taylor polynomial of `expm1(r)` to `r^13/13!`
+/// (truncation below 0.1 ulp) evaluated by Estrin's scheme, and `expm1(y) = 2^k expm1(r) + (2^k - 1)`
+/// (exact scaling; `2^k - 1` is exact). No table, no branch on the argument but `|x| >= 19.5`,
+/// where tanh rounds to +-1. Agrees with `libm::tanh` to within 4 ulp, 3 measured (tested); about half its
+/// latency (`building_blocks/chain100_*` in the hot_path bench).
+#[inline]
+pub fn tanh(x: f64) -> f64 {
+    const SIGN: u64 = 1 << 63;
+    let a = f64::from_bits(x.to_bits() & !SIGN);
+    if !(a < 19.5) {
+        // +-1, or NaN for NaN
+        return if a.is_nan() { x } else { f64::from_bits(1f64.to_bits() | (x.to_bits() & SIGN)) };
+    }
+    let e = expm1_down_to_minus_39(-2.0 * a);
+    let t = -e / (2.0 + e); // >= 0 (but -0.0 at x = 0: the sign comes from x)
+    f64::from_bits((t.to_bits() & !SIGN) | (x.to_bits() & SIGN))
+}
+
+/// `expm1(y)` for `-39 <= y <= 0` (see [`tanh`]).
+#[inline(always)]
+fn expm1_down_to_minus_39(y: f64) -> f64 {
+    const INV_LN2: f64 = 1.4426950408889634;
+    const LN2_HI: f64 = 6.93147180369123816490e-01; // 0x3fe62e42fee00000: k LN2_HI is exact
+    const LN2_LO: f64 = 1.90821492927058770002e-10;
+    const ROUND: f64 = 6755399441055744.0; // 1.5 * 2^52: adding and subtracting rounds to integer
+                                           // 1 / (i + 2)!, i = 0..11
+    const C: [f64; 12] = [
+        0.5,
+        0.16666666666666666,
+        0.041666666666666664,
+        0.008333333333333333,
+        0.001388888888888889,
+        0.0001984126984126984,
+        2.48015873015873e-05,
+        2.7557319223985893e-06,
+        2.755731922398589e-07,
+        2.505210838544172e-08,
+        2.08767569878681e-09,
+        1.6059043836821613e-10,
+    ];
+    let kf = (y * INV_LN2 + ROUND) - ROUND;
+    let r = (y - kf * LN2_HI) - kf * LN2_LO;
+    let r2 = r * r;
+    let r4 = r2 * r2;
+    let r8 = r4 * r4;
+    let p01 = C[0] + C[1] * r;
+    let p23 = C[2] + C[3] * r;
+    let p45 = C[4] + C[5] * r;
+    let p67 = C[6] + C[7] * r;
+    let p89 = C[8] + C[9] * r;
+    let pab = C[10] + C[11] * r;
+    let q03 = p01 + p23 * r2;
+    let q47 = p45 + p67 * r2;
+    let q8b = p89 + pab * r2;
+    let q = (q03 + q47 * r4) + q8b * r8;
+    let p = r + r2 * q; // expm1(r)
+    let scale = f64::from_bits(((1023 + kf as i64) as u64) << 52); // 2^k, -57 <= k <= 0
+    scale * p + (scale - 1.0)
+}
+
 /// Unit saturation sigma(s) = max(-1, min(1, s)) of [15, App. D].
 #[inline]
 pub fn sat(s: f64) -> f64 {
@@ -63,6 +128,46 @@ pub fn rot(theta: f64) -> Matrix2<f64> {
 
 #[cfg(test)]
 mod tests {
+
+    fn ulps(a: f64, b: f64) -> u64 {
+        let (a, b) = (a.to_bits() as i64, b.to_bits() as i64);
+        (a - b).unsigned_abs()
+    }
+
+    #[test]
+    fn tanh_agrees_with_libm_to_a_few_ulp() {
+        // Every scale from subnormal to saturation, both signs, plus a dense sweep of [0, 20].
+        let mut worst = (0u64, 0.0f64);
+        let mut check = |x: f64| {
+            for x in [x, -x] {
+                let (got, want) = (tanh(x), libm::tanh(x));
+                assert_eq!(got.is_sign_negative(), want.is_sign_negative(), "sign at {x:e}");
+                let u = ulps(got, want);
+                if u > worst.0 {
+                    worst = (u, x);
+                }
+            }
+        };
+        let mut x = 1e-310;
+        while x < 40.0 {
+            check(x);
+            x *= 1.0007;
+        }
+        for i in 0..=200_000 {
+            check(20.0 * i as f64 / 200_000.0);
+        }
+        // libm's own tanh is documented up to 2 ulp off in [0.1, 0.2554] (musl), where the largest
+        // difference is found.
+        assert!(worst.0 <= 4, "worst {} ulp at {:e}", worst.0, worst.1);
+        assert_eq!(tanh(0.0).to_bits(), 0.0f64.to_bits());
+        assert_eq!(tanh(-0.0).to_bits(), (-0.0f64).to_bits());
+        assert_eq!(tanh(f64::INFINITY), 1.0);
+        assert_eq!(tanh(f64::NEG_INFINITY), -1.0);
+        assert!(tanh(f64::NAN).is_nan());
+        assert_eq!(tanh(19.5), 1.0);
+        assert_eq!(tanh(-1e300), -1.0);
+    }
+
     use super::*;
     use approx::assert_relative_eq;
 

@@ -119,9 +119,13 @@ fn derivatives(c: &mut Criterion<common::ThreadCpuTime>) {
     g.bench_function("libm_atan2", |b| b.iter(|| libm::atan2(black_box(0.37), black_box(18.0))));
     g.bench_function("libm_tanh", |b| b.iter(|| libm::tanh(black_box(0.37))));
     g.bench_function("std_tanh", |b| b.iter(|| black_box(0.37f64).tanh()));
+    g.bench_function("core_tanh", |b| b.iter(|| aeroarm_core::math::tanh(black_box(0.37))));
     // Latency: a dependent chain of 100 calls (what a derivative on an RK4 stage chain pays).
     g.bench_function("chain100_libm_tanh", |b| {
         b.iter(|| (0..100).fold(black_box(0.37), |x, _| libm::tanh(x * 3.0) + 0.1))
+    });
+    g.bench_function("chain100_core_tanh", |b| {
+        b.iter(|| (0..100).fold(black_box(0.37), |x, _| aeroarm_core::math::tanh(x * 3.0) + 0.1))
     });
     g.bench_function("chain100_libm_exp", |b| b.iter(|| (0..100).fold(black_box(0.37), |x, _| libm::exp(-x) + 0.1)));
     g.bench_function("chain100_libm_sincos", |b| {
