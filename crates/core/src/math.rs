@@ -16,9 +16,11 @@ use nalgebra::{Matrix2, Vector2};
 pub fn tanh(x: f64) -> f64 {
     const SIGN: u64 = 1 << 63;
     let a = f64::from_bits(x.to_bits() & !SIGN);
-    if !(a < 19.5) {
-        // +-1, or NaN for NaN
-        return if a.is_nan() { x } else { f64::from_bits(1f64.to_bits() | (x.to_bits() & SIGN)) };
+    if a.is_nan() {
+        return x;
+    }
+    if a >= 19.5 {
+        return f64::from_bits(1f64.to_bits() | (x.to_bits() & SIGN));
     }
     let e = expm1_down_to_minus_39(-2.0 * a);
     let t = -e / (2.0 + e); // >= 0 (but -0.0 at x = 0: the sign comes from x)
@@ -28,9 +30,10 @@ pub fn tanh(x: f64) -> f64 {
 /// `expm1(y)` for `-39 <= y <= 0` (see [`tanh`]).
 #[inline(always)]
 fn expm1_down_to_minus_39(y: f64) -> f64 {
-    const INV_LN2: f64 = 1.4426950408889634;
-    const LN2_HI: f64 = 6.93147180369123816490e-01; // 0x3fe62e42fee00000: k LN2_HI is exact
-    const LN2_LO: f64 = 1.90821492927058770002e-10;
+    const INV_LN2: f64 = core::f64::consts::LOG2_E;
+    // ln 2 = LN2_HI + LN2_LO, LN2_HI with 32 significant bits so that k LN2_HI is exact (musl's split)
+    const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
+    const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
     const ROUND: f64 = 6755399441055744.0; // 1.5 * 2^52: adding and subtracting rounds to integer
                                            // 1 / (i + 2)!, i = 0..11
     const C: [f64; 12] = [
