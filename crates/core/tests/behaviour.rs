@@ -173,7 +173,7 @@ proptest! {
     #[test]
     fn reduced_free_arm_falls_with_gravity_in_body_axes(q in coords(), u in input(), f_c in 0.0f64..20.0) {
         let p = params_h();
-        let a = reduced_model::accelerations(&q, &Input { f_e: 0.0, f_m: 0.0, ..u }, f_c, &p);
+        let a = reduced_model::accelerations(&q, &Input { f_e: 0.0, f_m: 0.0, ..u }, [-f_c, 0.0], [0.0; 2], &p);
         let inertial = rot(q[2]) * Vector2::new(a[4], a[3]);
         let want = Vector2::new(-f_c / p.effector_mass, -p.gravity);
         prop_assert!((inertial - want).amax() < 1e-12 * (1.0 + want.amax()), "{inertial:?} vs {want:?}");
@@ -185,7 +185,7 @@ proptest! {
     fn reduced_arm_forces_are_internal_to_linear_momentum(q in coords(), u in input(), f_c in 0.0f64..20.0) {
         let p = params_h();
         let (big_m, m, g) = (p.uav_mass, p.effector_mass, p.gravity);
-        let a = reduced_model::accelerations(&q, &u, f_c, &p);
+        let a = reduced_model::accelerations(&q, &u, [-f_c, 0.0], [0.0; 2], &p);
         let r = rot(q[2]);
         let lhs = Vector2::new(a[0], a[1]) * big_m + r * Vector2::new(a[4], a[3]) * m;
         let rhs = r * Vector2::new(0.0, u.thrust) - Vector2::new(f_c, (big_m + m) * g);
@@ -200,7 +200,7 @@ proptest! {
     fn reduced_attitude_obeys_newton_euler_with_the_arm_reaction(q in coords(), u in input(), f_c in 0.0f64..20.0) {
         let p = params_h();
         let m = p.effector_mass;
-        let a = reduced_model::accelerations(&q, &u, f_c, &p);
+        let a = reduced_model::accelerations(&q, &u, [-f_c, 0.0], [0.0; 2], &p);
         let f_arm = Vector2::new(a[4], a[3]) * m + rot(q[2]).transpose() * Vector2::new(f_c, m * p.gravity);
         let rho = Vector2::new(p.r + q[4], q[3] - p.h);
         let want = (u.flap * p.c - cross(rho, f_arm)) / p.uav_inertia;
@@ -247,7 +247,7 @@ proptest! {
         let p = params_h();
         let x = state_from(&q, &Coords::zeros());
         let tau = attitude(&p).feed_forward(&x, u.f_e, u.f_m);
-        let a = reduced_model::accelerations(&q, &Input { flap: tau / p.c, ..u }, f_c, &p);
+        let a = reduced_model::accelerations(&q, &Input { flap: tau / p.c, ..u }, [-f_c, 0.0], [0.0; 2], &p);
         let scale = (p.r + 0.3 + 0.2) * 7.0 / p.uav_inertia;
         prop_assert!(a[2].abs() < 1e-13 * scale, "theta'' = {}", a[2]);
     }
@@ -262,7 +262,7 @@ proptest! {
         q in coords(), qd in rates(), u in input(), f_c in 0.0f64..20.0,
     ) {
         let p = massless_link();
-        let qdd = full_model::accelerations(&q, &qd, &u, f_c, &p);
+        let qdd = full_model::accelerations(&q, &qd, &u, [-f_c, 0.0], [0.0; 2], &p);
         // the end effector's free body: the massless arm delivers exactly [f_e, f_m] in body axes
         let ae = point_accel(|q| kinematics::p_e(q, p.r, p.h), &q, &qd, &qdd);
         let r = rot(q[2]);
@@ -278,7 +278,7 @@ proptest! {
         let tau_ff = attitude(&p).feed_forward(&state_from(&q, &qd), u.f_e, u.f_m);
         prop_assert!((body + tau_ff).abs() < 1e-12 * (1.0 + tau_ff.abs()), "J theta'' - F c = {body}, tau_FF = {tau_ff}");
         // so the flap F = tau_FF / c holds the attitude rate in the full model too
-        let qdd_ff = full_model::accelerations(&q, &qd, &Input { flap: tau_ff / p.c, ..u }, f_c, &p);
+        let qdd_ff = full_model::accelerations(&q, &qd, &Input { flap: tau_ff / p.c, ..u }, [-f_c, 0.0], [0.0; 2], &p);
         prop_assert!(qdd_ff[2].abs() < 1e-11, "theta'' with the feed-forward = {}", qdd_ff[2]);
     }
 
@@ -288,7 +288,7 @@ proptest! {
     #[test]
     fn full_model_attitude_obeys_angular_momentum_balance(q in coords(), qd in rates(), u in input(), f_c in 0.0f64..20.0) {
         let p = PlantParams { link_mass: 0.05, link_inertia: 3e-4, effector_inertia: 2e-4, ..params_h() };
-        let qdd = full_model::accelerations(&q, &qd, &u, f_c, &p);
+        let qdd = full_model::accelerations(&q, &qd, &u, [-f_c, 0.0], [0.0; 2], &p);
         let pb = Vector2::new(q[0], q[1]);
         let am = point_accel(|q| kinematics::p_m(q, p.r, p.h), &q, &qd, &qdd);
         let ae = point_accel(|q| kinematics::p_e(q, p.r, p.h), &q, &qd, &qdd);
@@ -307,7 +307,7 @@ proptest! {
     fn full_model_free_effector_falls_freely(q in coords(), qd in rates(), u in input(), f_c in 0.0f64..20.0) {
         let p = massless_link();
         let u = Input { f_e: 0.0, f_m: 0.0, ..u };
-        let qdd = full_model::accelerations(&q, &qd, &u, f_c, &p);
+        let qdd = full_model::accelerations(&q, &qd, &u, [-f_c, 0.0], [0.0; 2], &p);
         let ae = point_accel(|q| kinematics::p_e(q, p.r, p.h), &q, &qd, &qdd);
         let want = Vector2::new(-f_c / p.effector_mass, -p.gravity);
         prop_assert!((ae - want).amax() < 1e-5, "a_e = {ae:?} vs {want:?}");
@@ -353,12 +353,12 @@ fn controller_feed_forward_holds_the_attitude_with_h_nonzero() {
         let out = ctl.sample(&mut ControllerMemory::default(), &x, &refs);
         assert!(!out.saturated[1], "flap must not clamp");
         worst_fe = worst_fe.max(out.input.f_e.abs());
-        let full = full_model::accelerations(&q, &qd, &out.input, 2.0, &p);
+        let full = full_model::accelerations(&q, &qd, &out.input, [-2.0, 0.0], [0.0; 2], &p);
         assert!(full[2].abs() < 1e-11, "full model: theta'' = {} at k = {k}", full[2]);
-        let red = reduced_model::accelerations(&q, &out.input, 2.0, &p);
+        let red = reduced_model::accelerations(&q, &out.input, [-2.0, 0.0], [0.0; 2], &p);
         assert!(red[2].abs() < 1e-11, "reduced model: theta'' = {} at k = {k}", red[2]);
         // the same input without the flap does turn the vehicle (the test can fail)
-        let bare = reduced_model::accelerations(&q, &Input { flap: 0.0, ..out.input }, 2.0, &p);
+        let bare = reduced_model::accelerations(&q, &Input { flap: 0.0, ..out.input }, [-2.0, 0.0], [0.0; 2], &p);
         worst_bare = worst_bare.max(bare[2].abs());
     }
     assert!(worst_bare > 5.0, "the arm's torque should matter: {worst_bare}");
@@ -397,8 +397,8 @@ fn full_vs_reduced(mu: f64, theta: f64, gravity: f64) -> [f64; 3] {
             f_e: m * (gravity * theta.sin() - 4.0 * (1.3 * s).cos()),
         };
         let f_c = m * 5.0 * (1.0 + (0.4 * s).sin());
-        let full = full_model::accelerations(&q, &qd, &u, f_c, &p);
-        let red = reduced_model::accelerations(&q, &u, f_c, &p);
+        let full = full_model::accelerations(&q, &qd, &u, [-f_c, 0.0], [0.0; 2], &p);
+        let red = reduced_model::accelerations(&q, &u, [-f_c, 0.0], [0.0; 2], &p);
         let groups: [&[usize]; 3] = [&[0, 1], &[2], &[3, 4]];
         for (g, idx) in groups.iter().enumerate() {
             for &i in idx.iter() {

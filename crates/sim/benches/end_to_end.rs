@@ -1,6 +1,9 @@
 //! The 60 s docking scenario end to end through `aeroarm_sim::runner::run` (RK4 at 1e-4 s, the
 //! paper controller at 1 kHz, Kelvin-Voigt wall, 100 Hz rows): with rows dropped (NullRecorder)
 //! and written as CSV the way `aeroarm run` writes them. Throughput is in integration steps.
+//! `docking_windy_friction_60s` is the same run with wind, gusts, an effector push and wall
+//! friction (`scenarios/docking_windy_friction.toml`): every load on the one closed-form path, to
+//! compare with `docking_60s/null_recorder`.
 //!
 //! `cargo bench -p aeroarm-sim --bench end_to_end`
 
@@ -40,6 +43,23 @@ fn docking(c: &mut Criterion<common::ThreadCpuTime>) {
     });
     g.finish();
     let _ = std::fs::remove_file(&path);
+
+    let windy = common::scenario("docking_windy_friction.toml");
+    assert_eq!(windy.sim.steps, scn.sim.steps, "the two runs must have the same steps");
+    // The same run with parts of the load taken away, to attribute the difference: without the
+    // Coulomb part of the friction (its tanh), and without any friction (wind, gusts, push only).
+    let mut viscous = windy.clone();
+    viscous.plant.wall.friction.coulomb = 0.0;
+    let mut frictionless = windy.clone();
+    frictionless.plant.wall.friction = aeroarm_core::contact::Friction::NONE;
+    let mut g = c.benchmark_group("docking_windy_friction_60s");
+    g.throughput(Throughput::Elements(windy.sim.steps));
+    for (name, s) in [("null_recorder", &windy), ("viscous_only", &viscous), ("loads_only", &frictionless)] {
+        g.bench_function(name, |b| {
+            b.iter(|| run(s, &mut NullRecorder, &mut |_| {}).expect("run"));
+        });
+    }
+    g.finish();
 }
 
 fn config() -> Criterion<common::ThreadCpuTime> {

@@ -12,28 +12,28 @@ use aeroarm_core::contact::ContactState;
 use aeroarm_core::control::{ControlOutput, Controller, ShippedController};
 use aeroarm_core::kinematics::p_e;
 use aeroarm_core::params::{ActuatorLimits, PlantParams};
-use aeroarm_core::plant::{ExternalForces, Plant};
+use aeroarm_core::plant::{Loads, Plant};
 use aeroarm_core::reference::ReferenceSample;
 use aeroarm_core::reference::ReferenceSignal;
 use aeroarm_core::{coords, idx, Input, State};
 
-/// The plant with its input (and disturbance forces) held (zero-order hold): the system the
+/// The plant with its input and external loads held (zero-order hold): the system the
 /// integrator steps.
 pub struct HeldInput<'a> {
     /// The plant.
     pub plant: &'a Plant,
     /// The held input.
     pub input: Input,
-    /// Held external forces; `None` when there are none.
-    pub external: Option<ExternalForces>,
+    /// Held external loads ([`Loads::ZERO`] when there are none).
+    pub loads: Loads,
     /// The full model's parameter-only solver data, built once per run ([`Plant::solver`]).
     pub solver: Option<aeroarm_core::full_model::BodyFrameSolver>,
 }
 
 impl<'a> HeldInput<'a> {
-    /// The plant with `input` held and no external force.
+    /// The plant with `input` held and no external load.
     pub fn new(plant: &'a Plant, input: Input) -> Self {
-        Self { plant, input, external: None, solver: plant.solver() }
+        Self { plant, input, loads: Loads::ZERO, solver: plant.solver() }
     }
 }
 
@@ -41,10 +41,7 @@ impl HybridSystem<10> for HeldInput<'_> {
     type Mode = bool;
     #[inline]
     fn derivative(&self, _t: f64, x: &State, in_contact: bool) -> State {
-        match &self.external {
-            None => self.plant.derivative_with_solver(x, &self.input, in_contact, self.solver.as_ref()),
-            Some(ext) => self.plant.derivative_loaded(x, &self.input, in_contact, ext),
-        }
+        self.plant.derivative(x, &self.input, in_contact, &self.loads, self.solver.as_ref())
     }
     #[inline]
     fn guard(&self, _t: f64, x: &State, in_contact: bool) -> f64 {
@@ -72,8 +69,8 @@ pub struct Row {
     pub applied: Input,
     /// What the controller measured at its latest sample.
     pub measured: State,
-    /// External (disturbance) forces acting at t [N].
-    pub external: ExternalForces,
+    /// External (disturbance) loads acting at t [N].
+    pub external: Loads,
     /// Friction force along the wall on the end effector [N].
     pub friction: f64,
     /// Contact quantities at t (contract force law).
@@ -576,7 +573,7 @@ pub struct SimData<M> {
     /// What the controller measured at its latest sample.
     pub measured: State,
     /// External (disturbance) forces held since the latest sample [N].
-    pub external: ExternalForces,
+    pub external: Loads,
     /// Control samples taken.
     pub samples: u64,
     /// Rows recorded.
@@ -628,7 +625,7 @@ impl<M: Clone + core::fmt::Debug> SimData<M> {
             control: ControlOutput::default(),
             applied: Input::default(),
             measured: x,
-            external: ExternalForces::ZERO,
+            external: Loads::ZERO,
             samples: 0,
             rows: 0,
             stats: Stats::default(),
@@ -738,7 +735,7 @@ pub fn step<C: Controller>(
         let sys = HeldInput {
             plant,
             input: data.applied,
-            external: data.disturbances.as_ref().map(|_| data.external),
+            loads: data.external,
             solver: data.solver,
         };
         let metrics = &mut data.metrics;
@@ -836,7 +833,7 @@ fn make_row(plant: &Plant, reference: &dyn ReferenceSignal, t: f64, x: &State, c
         control: *control,
         applied: control.input,
         measured: *x,
-        external: ExternalForces::ZERO,
+        external: Loads::ZERO,
         friction: 0.0,
         contact: plant.contact_state(x),
         effector: [pe.x, pe.y],

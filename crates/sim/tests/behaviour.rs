@@ -35,7 +35,7 @@ impl HybridSystem<10> for Logged<'_> {
         self.log.borrow_mut().push((t, *x, mode));
         if self.clip {
             let p = self.inner.plant;
-            return p.derivative_with_force(x, &self.inner.input, p.mode_force(x, mode).max(0.0));
+            return with_force(p, x, &self.inner.input, p.mode_force(x, mode).max(0.0));
         }
         self.inner.derivative(t, x, mode)
     }
@@ -47,12 +47,19 @@ impl HybridSystem<10> for Logged<'_> {
     }
 }
 
+/// The derivative with an explicitly given wall force f_c [N] (pushing the effector in -x), out
+/// of the contact mode so the plant adds nothing of its own.
+fn with_force(p: &aeroarm_core::plant::Plant, x: &State, u: &aeroarm_core::Input, f_c: f64) -> State {
+    let loads = aeroarm_core::plant::Loads { effector: [-f_c, 0.0], ..aeroarm_core::plant::Loads::ZERO };
+    p.derivative(x, u, false, &loads, None)
+}
+
 /// The wall force contained in the derivative the integrator uses in `mode`: its difference
 /// from the free-flight derivative, projected on the derivative's response to a unit f_c (both
 /// models are affine in f_c). Positive pushes the end effector in -x; negative would pull.
 fn applied_force(sys: &HeldInput, x: &State, mode: bool) -> f64 {
     let p = sys.plant;
-    let unit = p.derivative_with_force(x, &sys.input, 1.0) - p.derivative_with_force(x, &sys.input, 0.0);
+    let unit = with_force(p, x, &sys.input, 1.0) - with_force(p, x, &sys.input, 0.0);
     let used = sys.derivative(0.0, x, mode);
     let free = sys.derivative(0.0, x, false);
     (used - free).dot(&unit) / unit.norm_squared()
@@ -234,7 +241,7 @@ impl HybridSystem<4> for ArmLoop<'_> {
         let s = self.plant_state(x);
         let f = self.law.forces(&s, &self.reference(t));
         let u = Input { thrust: 0.0, flap: 0.0, f_m: f.y, f_e: f.x };
-        let a = reduced_model::accelerations(&coords(&s), &u, 0.0, &self.params);
+        let a = reduced_model::accelerations(&coords(&s), &u, [0.0; 2], [0.0; 2], &self.params);
         Vector4::new(x[2], x[3], a[idx::D_E], a[idx::D_M])
     }
     fn guard(&self, _t: f64, _x: &Vector4<f64>, _: ()) -> f64 {
