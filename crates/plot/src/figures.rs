@@ -18,7 +18,7 @@ use std::sync::OnceLock;
 /// name it and let the viewer substitute its own sans-serif).
 pub const FONT: &str = "sans-serif";
 
-static FONT_BYTES: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
+pub(crate) static FONT_BYTES: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
 
 /// Register the embedded font with plotters (once per process).
 pub(crate) fn ensure_font() -> Result<(), PlotError> {

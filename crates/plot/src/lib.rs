@@ -4,17 +4,29 @@
 //! - [`data`]: the run as its files hold it;
 //! - [`figures`]: the four figures (the paper's Fig. 4, arm joints, inputs with their saturation
 //!   limits, contact), PNG and SVG, for one run or several overlaid;
-//! - [`compare`]: metrics computed from trajectories and the comparison tables.
+//! - [`compare`]: metrics computed from trajectories and the comparison tables;
+//! - [`scene`]: the animation's scene at one instant as a display list (world coordinates), and
+//!   its compact form for view.html and the live page; [`raster`] draws it with tiny-skia (the
+//!   GIFs of `aeroarm animate`).
+//!
+//! Without the default `render` feature only [`data`], [`compare`] and [`scene`] are built (no
+//! plotters, tiny-skia or fonts): what the live page's wasm module uses.
 //!
 //! Plotting uses plotters without system font libraries: text is rasterized by ab_glyph from the
 //! DejaVu Sans font embedded in this crate (`fonts/`, Bitstream Vera license).
 
+#[cfg(feature = "render")]
 pub mod campaign;
 pub mod compare;
 pub mod data;
+#[cfg(feature = "render")]
 pub mod figures;
+#[cfg(feature = "render")]
+pub mod raster;
+pub mod scene;
 
 pub use data::{Run, Trajectory};
+#[cfg(feature = "render")]
 pub use figures::{draw_all, Figure};
 
 use std::path::PathBuf;
