@@ -8,6 +8,7 @@
 //! writes it; `aeroarm view` rewrites it from the files of a finished run, and `aeroarm animate`
 //! reads the same data.
 
+use aeroarm_plot::scene::{Geometry, Scene, State};
 use serde_json::{json, Value};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -155,6 +156,31 @@ pub fn load_run(dir: &Path) -> Result<RunData, ViewError> {
     Ok(RunData { summary, header, columns })
 }
 
+/// The run's scene ([`aeroarm_plot::scene`]): its geometry and actuator ranges from
+/// `summary.json`, its framing from the trajectory. view.html and the GIF draw this.
+pub fn scene_of(run: &RunData) -> Scene {
+    let thrust = run.actuator("thrust").unwrap_or([0.0, 30.0]);
+    let flap = run.actuator("flap").unwrap_or([-3.0, 3.0]);
+    let max_fc = run.column("f_c").map_or(0.0, |f| f.iter().copied().filter(|v| v.is_finite()).fold(0.0, f64::max));
+    let g = Geometry {
+        r: run.geometry("r").unwrap_or(0.15),
+        h: run.geometry("h").unwrap_or(0.0),
+        c: run.geometry("c").unwrap_or(0.2),
+        wall_x: run.geometry("wall_x"),
+        thrust_max: thrust[1].max(1e-9),
+        flap_max: flap[0].abs().max(flap[1].abs()).max(1e-9),
+        max_fc,
+    };
+    let cols = |names: [&str; 3]| names.iter().filter_map(|c| run.column(c)).collect::<Vec<_>>();
+    let bounds = Scene::bounds_of(&g, &cols(["x", "x_e", "x_ref"]), &cols(["y", "y_e", "y_ref"]));
+    Scene::new(g, bounds)
+}
+
+/// The state of row `i`.
+pub fn state_of_row(run: &RunData, i: usize) -> State {
+    State::from_row(|name| run.column(name).map(|c| c[i]))
+}
+
 /// Smallest stride that keeps at most `max_rows` rows (the last row is always kept too).
 pub fn stride(rows: usize, max_rows: usize) -> usize {
     if rows <= max_rows {
@@ -198,7 +224,8 @@ fn push_number(out: &mut String, v: f64, d: i32) {
     }
 }
 
-/// The run as the page embeds it: `{"meta": {...}, "columns": {"t": [...], ...}}`.
+/// The run as the page embeds it: `{"meta": {...}, "columns": {"t": [...], ...}, "scene": {...}}`
+/// (`scene`: [`Scene::to_json`] over the embedded rows).
 pub fn view_json(run: &RunData) -> String {
     let rows = run.rows();
     let s = stride(rows, MAX_ROWS);
@@ -252,7 +279,11 @@ pub fn view_json(run: &RunData) -> String {
         }
         out.push(']');
     }
-    out.push_str("}}");
+    // the scene: its static part once, its derived channels per embedded row
+    let states: Vec<State> = kept.iter().map(|&i| state_of_row(run, i)).collect();
+    out.push_str("},\"scene\":");
+    out.push_str(&scene_of(run).to_json(&states).to_string());
+    out.push('}');
     out
 }
 

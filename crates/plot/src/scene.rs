@@ -612,7 +612,7 @@ impl Scene {
                 turn: None,
             });
             items.push(Item {
-                shape: Shape::Text { at: tip(FORCE, 0.0, 0.0, "f_c", l, 0.0), offset: [-4.0, -10.0], text: "f_c".into(), size: 12.0 },
+                shape: Shape::Text { at: at(FORCE, 0.0, 0.0), offset: [-30.0, -10.0], text: "f_c".into(), size: 12.0 },
                 style: Style::fill(CONTACT),
                 when: Some(("contact", true)),
                 turn: None,
