@@ -5,18 +5,19 @@
  * include_str!) and by the live page web/index.html (web/build.sh copies it there). No network,
  * no dependencies.
  *
- * Data: a run is {meta, columns}: meta as written by the CLI (crates/cli/src/view.rs) or the wasm
- * module (crates/wasm): scenario, controller, duration, geometry {r, h, c, wall_x|null}, actuators
- * {thrust: [lo, hi], ...}, metrics; columns named as in trajectory.csv (t, x, y, theta, d_m, d_e,
- * x_ref, y_ref, theta_c, T, F, f_m, f_e, f_c, x_e, y_e, contact ...).
+ * Data: a run is {meta, columns, scene}: meta as written by the CLI (crates/cli/src/view.rs) or the
+ * wasm module (crates/wasm): scenario, controller, duration, metrics; columns named as in
+ * trajectory.csv (t, x, y, theta, d_m, d_e, x_ref, y_ref, theta_c, T, F, f_m, f_e, f_c, x_e, y_e,
+ * contact ...).
  *
- * Kinematics drawn (docs/conventions.md, crates/core/src/kinematics.rs), with a = d_m - h,
- * b = r + d_e and the body axes t = [cos theta, sin theta], n = [-sin theta, cos theta]:
- *   arm base      p + r t - h n      (on the body; the first prismatic joint slides along n)
- *   O_m = p_m^i = p + r t + a n      (end of the first link, base of the second joint)
- *   O_e = p_e^i = p + b t + a n      (end effector; the second link slides along t)
- * The thrust T acts along n, the flap force F along t at c below the c.g., the contact force f_c
- * on the end effector along -x.
+ * The scene is not drawn from any knowledge of the vehicle here: `scene` is the display list of
+ * crates/plot/src/scene.rs (the same one the GIFs are rasterized from) in its compact form —
+ * `bounds` [x0, x1, y0, y1] (m), `frames` (null = world, or {x, y, th}: the channels posing a
+ * moving frame), `items` (path / circle / arrow / text / series, points [frame, x, y] or
+ * [frame, x, y, channel, dx, dy] = (x, y) + value * (dx, dy) in that frame; fill, stroke, lw px,
+ * lwm minimum width in m, dash px, when [channel, flag], turn [channel, px, py]), `legend`
+ * [[colour, text]] and `channels` (derived values per row: p_m, p_e from the kinematics, the vane
+ * angle). A channel is one of `channels` or a column, interpolated at the animation time.
  */
 (function (global) {
   'use strict';
@@ -64,10 +65,11 @@
   function runFromJson(obj) {
     const cols = {};
     for (const k of Object.keys(obj.columns)) cols[k] = toColumn(obj.columns[k]);
-    return makeRun(obj.meta, cols);
+    return makeRun(obj.meta, cols, obj.scene);
   }
 
-  /** A run from row-major values (the wasm module's buffer), meta.columns naming each value. */
+  /** A run from row-major values (the wasm module's buffer), meta.columns naming each value;
+   *  meta.scene is the scene. */
   function runFromRows(meta, flat) {
     const names = meta.columns;
     const w = names.length;
@@ -78,25 +80,20 @@
       for (let i = 0; i < n; i++) a[i] = flat[i * w + j];
       cols[name] = a;
     });
-    return makeRun(meta, cols);
+    return makeRun(meta, cols, meta.scene);
   }
 
-  function makeRun(meta, cols) {
+  function makeRun(meta, cols, scene) {
     for (const k of ['t', 'x', 'y', 'theta', 'd_m', 'd_e']) {
       if (!cols[k]) throw new Error('aeroarm viewer: the run has no column ' + k);
     }
+    if (!scene || !scene.items) throw new Error('aeroarm viewer: the run has no scene');
     const n = cols.t.length;
-    const g = Object.assign({ r: 0.15, h: 0, c: 0.2, wall_x: null }, meta.geometry || {});
-    // summary.json names the ranges T, F, f_m, f_e (as saturation_fraction); the live module
-    // thrust, flap, f_m, f_e: accept both
-    const a0 = meta.actuators || {};
-    const act = Object.assign({ thrust: [0, 30], flap: [-3, 3], f_m: [-7, 7], f_e: [-7, 7] }, a0,
-      a0.T ? { thrust: a0.T } : {}, a0.F ? { flap: a0.F } : {});
+    const channels = {};
+    for (const k of Object.keys(scene.channels || {})) channels[k] = toColumn(scene.channels[k]);
     const t0 = n ? cols.t[0] : 0;
     const t1 = n ? cols.t[n - 1] : 0;
-    let maxFc = 0;
-    if (cols.f_c) for (let i = 0; i < n; i++) if (cols.f_c[i] > maxFc) maxFc = cols.f_c[i];
-    return { meta, cols, n, t0, t1, geometry: g, actuators: act, maxFc };
+    return { meta, cols, n, t0, t1, scene, channels };
   }
 
   function col(run, name) {
@@ -133,35 +130,21 @@
     }
     const contact = run.cols.contact;
     s.contact = contact ? contact[u < 0.5 ? i : j] > 0.5 : s.f_c > 0;
+    // the scene's derived channels
+    s.ch = {};
+    for (const k of Object.keys(run.channels)) {
+      const c = run.channels[k];
+      s.ch[k] = c[i] + (c[j] - c[i]) * u;
+    }
     return s;
   }
 
   // ---------------------------------------------------------------------------------------------
   // The scene
 
-  /** Body-frame dimensions of the drawn ducted fan [m], scaled to the arm geometry. */
-  function bodyShape(g) {
-    const w = Math.max(0.04, Math.min(0.1, 0.72 * Math.abs(g.r || 0.15)));
-    const c = Math.abs(g.c || 0.2);
-    const top = 0.07;
-    const bottom = -Math.max(0.06, Math.min(c - 0.03, 0.17));
-    return { w, wall: 0.02, top, bottom, c };
-  }
-
   function sceneBounds(run) {
-    const g = run.geometry;
-    const xs = [run.cols.x, run.cols.x_e, run.cols.x_ref];
-    const ys = [run.cols.y, run.cols.y_e, run.cols.y_ref];
-    let x0 = Infinity, x1 = -Infinity, y0 = Infinity, y1 = -Infinity;
-    for (const a of xs) if (a) for (let i = 0; i < a.length; i++) if (isFinite(a[i])) { x0 = Math.min(x0, a[i]); x1 = Math.max(x1, a[i]); }
-    for (const a of ys) if (a) for (let i = 0; i < a.length; i++) if (isFinite(a[i])) { y0 = Math.min(y0, a[i]); y1 = Math.max(y1, a[i]); }
-    if (!isFinite(x0)) { x0 = -0.5; x1 = 0.5; y0 = 0.5; y1 = 1.5; }
-    const reach = Math.abs(g.r) + 0.3;
-    x0 -= reach; x1 += 0.25;
-    if (g.wall_x !== null && isFinite(g.wall_x)) x1 = Math.max(x1, g.wall_x + 0.25);
-    y0 -= Math.max(0.3, Math.abs(g.c) + 0.15);
-    y1 += 0.55;
-    return { x0, x1, y0, y1 };
+    const b = run.scene.bounds;
+    return { x0: b[0], x1: b[1], y0: b[2], y1: b[3] };
   }
 
   function niceStep(span, count) {
@@ -171,35 +154,22 @@
     return (m < 1.5 ? 1 : m < 3.5 ? 2 : m < 7.5 ? 5 : 10) * p;
   }
 
-  function roundedRect(ctx, x0, y0, x1, y1, r) {
-    const rr = Math.min(r, Math.abs(x1 - x0) / 2, Math.abs(y1 - y0) / 2);
-    ctx.beginPath();
-    ctx.moveTo(x0 + rr, y0);
-    ctx.lineTo(x1 - rr, y0);
-    ctx.quadraticCurveTo(x1, y0, x1, y0 + rr);
-    ctx.lineTo(x1, y1 - rr);
-    ctx.quadraticCurveTo(x1, y1, x1 - rr, y1);
-    ctx.lineTo(x0 + rr, y1);
-    ctx.quadraticCurveTo(x0, y1, x0, y1 - rr);
-    ctx.lineTo(x0, y0 + rr);
-    ctx.quadraticCurveTo(x0, y0, x0 + rr, y0);
-    ctx.closePath();
-  }
-
-  /** Arrow from (x, y) along (dx, dy) in the current (world or body) frame; px = one pixel. */
-  function arrow(ctx, x, y, dx, dy, color, width, px) {
+  /** Arrow from (x, y) to (x + dx, y + dy) in pixels: a round-capped shaft, a filled head. */
+  function arrow(ctx, x, y, dx, dy, color, width) {
     const len = Math.hypot(dx, dy);
-    if (!(len > 2 * px)) return;
+    if (!(len > 2)) return;
     const ux = dx / len, uy = dy / len;
-    const head = Math.min(len * 0.45, 11 * px);
+    const head = Math.min(len * 0.45, width * 2 + 5);
     ctx.strokeStyle = color;
     ctx.fillStyle = color;
     ctx.lineWidth = width;
     ctx.lineCap = 'round';
+    ctx.setLineDash([]);
     ctx.beginPath();
     ctx.moveTo(x, y);
     ctx.lineTo(x + dx - ux * head * 0.8, y + dy - uy * head * 0.8);
     ctx.stroke();
+    ctx.lineCap = 'butt';
     ctx.beginPath();
     ctx.moveTo(x + dx, y + dy);
     ctx.lineTo(x + dx - ux * head - uy * head * 0.45, y + dy - uy * head + ux * head * 0.45);
@@ -208,103 +178,90 @@
     ctx.fill();
   }
 
-  /** The ducted fan and the arm, in the body frame (origin at the c.g., +x = t, +y = n). */
-  function drawBody(ctx, run, s, px) {
-    const g = run.geometry;
-    const B = bodyShape(g);
-    const w = B.w, ww = B.wall;
-    // stator struts and vane supports (behind the duct walls)
-    ctx.strokeStyle = COLOR.hub;
-    ctx.lineWidth = 2.5 * px;
-    ctx.beginPath();
-    for (const yy of [B.top - 0.055, B.bottom + 0.035]) { ctx.moveTo(-w, yy); ctx.lineTo(w, yy); }
-    const vx = 0.55 * w;
-    ctx.moveTo(-vx, B.bottom); ctx.lineTo(-vx, -B.c);
-    ctx.moveTo(vx, B.bottom); ctx.lineTo(vx, -B.c);
-    ctx.stroke();
-    // centre body: motor and stator hub, with a nose
-    ctx.fillStyle = COLOR.hub;
-    ctx.strokeStyle = COLOR.duct;
-    ctx.lineWidth = 1.5 * px;
-    roundedRect(ctx, -0.022, B.bottom + 0.015, 0.022, B.top - 0.02, 0.012);
-    ctx.fill(); ctx.stroke();
-    // rotor disc across the duct
-    ctx.fillStyle = COLOR.fan;
-    ctx.beginPath();
-    ctx.ellipse(0, B.top - 0.022, w - 0.004, 0.006, 0, 0, 2 * Math.PI);
-    ctx.fill();
-    ctx.fillStyle = COLOR.ductFill;
-    roundedRect(ctx, -0.012, B.top - 0.032, 0.012, B.top - 0.008, 0.004);
-    ctx.fill();
-    // duct walls (section): an inlet lip at the top, straight walls
-    for (const side of [-1, 1]) {
-      const xi = side * w, xo = side * (w + ww);
-      ctx.fillStyle = COLOR.ductFill;
-      ctx.strokeStyle = COLOR.duct;
-      ctx.lineWidth = 1.5 * px;
-      ctx.beginPath();
-      ctx.moveTo(xi, B.bottom);
-      ctx.lineTo(xi, B.top - 0.012);
-      ctx.quadraticCurveTo(xi, B.top + 0.004, (xi + xo) / 2, B.top + 0.006);
-      ctx.quadraticCurveTo(xo, B.top + 0.004, xo, B.top - 0.012);
-      ctx.lineTo(xo, B.bottom + 0.01);
-      ctx.lineTo(xi, B.bottom);
-      ctx.closePath();
-      ctx.fill(); ctx.stroke();
+  /** The scene's display list at sample s, through the camera (X, Y: metres to pixels, k px/m).
+   *  A generic renderer of the primitives: it knows nothing of the vehicle. */
+  function drawItems(ctx, run, s, X, Y, k, prev) {
+    const sc = run.scene;
+    const val = (name) => {
+      if (name in s.ch) return s.ch[name];
+      if (name === 'contact') return s.contact ? 1 : 0;
+      const v = s[name];
+      return typeof v === 'number' ? v : NaN;
+    };
+    const poses = sc.frames.map((f) => (f ? [val(f.x), val(f.y), f.th ? val(f.th) : 0] : [0, 0, 0]));
+    ctx.lineJoin = 'round';
+    for (const it of sc.items) {
+      if (it.when && (val(it.when[0]) > 0.5) !== it.when[1]) continue;
+      const turn = it.turn ? [val(it.turn[0]), it.turn[1], it.turn[2]] : null;
+      let ok = true;
+      const P = (p) => {
+        let lx = p[1], ly = p[2];
+        if (p.length > 3) { const v = val(p[3]); lx += v * p[4]; ly += v * p[5]; }
+        if (turn) {
+          const c = Math.cos(turn[0]), sn = Math.sin(turn[0]);
+          const ux = lx - turn[1], uy = ly - turn[2];
+          lx = turn[1] + c * ux - sn * uy;
+          ly = turn[2] + sn * ux + c * uy;
+        }
+        const f = poses[p[0]];
+        const c = Math.cos(f[2]), sn = Math.sin(f[2]);
+        const q = [X(f[0] + c * lx - sn * ly), Y(f[1] + sn * lx + c * ly)];
+        if (!isFinite(q[0]) || !isFinite(q[1])) ok = false;
+        return q;
+      };
+      const stroke = () => {
+        if (!it.stroke) return;
+        ctx.strokeStyle = it.stroke;
+        ctx.lineWidth = Math.max(it.lw || 1, (it.lwm || 0) * k);
+        ctx.lineCap = 'butt';
+        ctx.setLineDash(it.dash ? [it.dash, it.dash] : []);
+        ctx.stroke();
+        ctx.setLineDash([]);
+      };
+      if (it.k === 'path') {
+        const pts = it.p.map(P);
+        if (!ok) continue;
+        ctx.beginPath();
+        pts.forEach((q, i) => (i ? ctx.lineTo(q[0], q[1]) : ctx.moveTo(q[0], q[1])));
+        if (it.closed) {
+          ctx.closePath();
+          if (it.fill) { ctx.fillStyle = it.fill; ctx.fill(); }
+        }
+        stroke();
+      } else if (it.k === 'circle') {
+        const c = P(it.c);
+        if (!ok) continue;
+        ctx.beginPath();
+        ctx.arc(c[0], c[1], it.r * k, 0, 2 * Math.PI);
+        if (it.fill) { ctx.fillStyle = it.fill; ctx.fill(); }
+        stroke();
+      } else if (it.k === 'arrow') {
+        const a = P(it.a), b = P(it.b);
+        if (!ok) continue;
+        arrow(ctx, a[0], a[1], b[0] - a[0], b[1] - a[1], it.fill || it.stroke, it.w);
+      } else if (it.k === 'text') {
+        const a = P(it.at);
+        if (!ok) continue;
+        ctx.fillStyle = it.fill || COLOR.text;
+        ctx.font = it.size + 'px sans-serif';
+        ctx.fillText(it.text, a[0] + it.off[0], a[1] + it.off[1]);
+      } else if (it.k === 'series') {
+        const xs = run.cols[it.x], ys = run.cols[it.y];
+        if (!xs || !ys) continue;
+        if (!it.upto && prev && prev.n && prev.cols[it.x] && prev.cols[it.y]) {
+          // the previous run (live page) in grey, under the trace
+          ctx.strokeStyle = COLOR.previous;
+          ctx.lineWidth = 2.5;
+          polyline(ctx, prev.cols[it.x], prev.cols[it.y], 0, prev.n - 1, X, Y);
+        }
+        ctx.strokeStyle = it.stroke;
+        ctx.lineWidth = it.lw;
+        ctx.setLineDash(it.dash ? [it.dash, it.dash] : []);
+        if (it.upto) polyline(ctx, xs, ys, 0, s.i, X, Y, s[it.x], s[it.y]);
+        else polyline(ctx, xs, ys, 0, run.n - 1, X, Y);
+        ctx.setLineDash([]);
+      }
     }
-    // control vanes (the flap) at c below the c.g.
-    ctx.fillStyle = COLOR.vane;
-    const deflect = isFinite(s.F) && run.actuators.flap[1] > 0 ? 0.35 * Math.max(-1, Math.min(1, s.F / run.actuators.flap[1])) : 0;
-    for (const xx of [-vx, 0, vx]) {
-      ctx.beginPath();
-      ctx.ellipse(xx, -B.c, 0.006, 0.022, deflect, 0, 2 * Math.PI);
-      ctx.fill();
-    }
-    // c.g. marker
-    const rc = Math.max(0.011, 5 * px);
-    ctx.fillStyle = '#fff';
-    ctx.beginPath(); ctx.arc(0, 0, rc, 0, 2 * Math.PI); ctx.fill();
-    ctx.fillStyle = COLOR.fan;
-    ctx.beginPath(); ctx.moveTo(0, 0); ctx.arc(0, 0, rc, 0, Math.PI / 2); ctx.closePath(); ctx.fill();
-    ctx.beginPath(); ctx.moveTo(0, 0); ctx.arc(0, 0, rc, Math.PI, 1.5 * Math.PI); ctx.closePath(); ctx.fill();
-    ctx.strokeStyle = COLOR.fan; ctx.lineWidth = px;
-    ctx.beginPath(); ctx.arc(0, 0, rc, 0, 2 * Math.PI); ctx.stroke();
-
-    // the arm: base plate at r t - h n, first joint along n, second along t
-    const r = g.r, h = g.h;
-    const a = s.d_m - h, b = r + s.d_e;
-    ctx.strokeStyle = COLOR.arm;
-    ctx.lineCap = 'butt';
-    ctx.lineWidth = 5 * px;
-    ctx.beginPath();
-    ctx.moveTo(Math.sign(r || 1) * (w + ww), -h);
-    ctx.lineTo(r, -h);
-    ctx.stroke();
-    // first prismatic joint: guide at the base, link from the base to O_m
-    ctx.fillStyle = COLOR.arm;
-    roundedRect(ctx, r - 0.009, -h - 0.035, r + 0.009, -h + 0.035, 0.003);
-    ctx.fill();
-    ctx.strokeStyle = COLOR.armRod;
-    ctx.lineWidth = Math.max(0.007, 3 * px);
-    ctx.beginPath(); ctx.moveTo(r, -h); ctx.lineTo(r, a); ctx.stroke();
-    // second prismatic joint: housing at O_m, link from O_m to O_e
-    ctx.fillStyle = COLOR.arm;
-    roundedRect(ctx, r - 0.012, a - 0.011, r + 0.045, a + 0.011, 0.004);
-    ctx.fill();
-    ctx.strokeStyle = COLOR.armRod;
-    ctx.lineWidth = Math.max(0.008, 3 * px);
-    ctx.beginPath(); ctx.moveTo(r + 0.04, a); ctx.lineTo(b - 0.008, a); ctx.stroke();
-    ctx.strokeStyle = COLOR.effector;
-    ctx.lineWidth = px;
-    ctx.beginPath(); ctx.moveTo(r + 0.045, a - 0.004); ctx.lineTo(b - 0.008, a - 0.004); ctx.stroke();
-    // joint markers: O_m
-    ctx.fillStyle = '#fff';
-    ctx.strokeStyle = COLOR.effector;
-    ctx.beginPath(); ctx.arc(r, a, Math.max(0.006, 3 * px), 0, 2 * Math.PI); ctx.fill(); ctx.stroke();
-    // end-effector pad, its face at O_e
-    ctx.fillStyle = s.contact ? COLOR.contact : COLOR.effector;
-    roundedRect(ctx, b - 0.012, a - 0.03, b, a + 0.03, 0.003);
-    ctx.fill();
   }
 
   /** Draw the scene at sample s. view: {x0, x1, y0, y1} in metres (fit) or null (follow). */
@@ -321,7 +278,6 @@
       ctx.fillText('no data', 20, 30);
       return;
     }
-    const g = run.geometry;
     // camera: the whole run to scale, or following the UAV
     let bx = opts.bounds;
     if (opts.follow) {
@@ -331,7 +287,6 @@
     const k = Math.min(W / (bx.x1 - bx.x0), H / (bx.y1 - bx.y0));
     const cx = (bx.x0 + bx.x1) / 2, cy = (bx.y0 + bx.y1) / 2;
     const ox = W / 2 - cx * k, oy = H / 2 + cy * k;
-    const px = 1 / k;
     const wx0 = -ox / k, wx1 = (W - ox) / k, wy0 = (oy - H) / k, wy1 = oy / k;
     const X = (x) => ox + x * k, Y = (y) => oy - y * k;
 
@@ -349,80 +304,8 @@
     for (let x = Math.ceil(wx0 / step) * step; x <= wx1; x += step) ctx.fillText(x.toFixed(dec), X(x) + 2, H - 4);
     for (let y = Math.ceil(wy0 / step) * step; y <= wy1; y += step) ctx.fillText(y.toFixed(dec), 3, Y(y) - 2);
 
-    // wall
-    if (g.wall_x !== null && isFinite(g.wall_x)) {
-      const xw = X(g.wall_x);
-      if (xw < W) {
-        ctx.fillStyle = COLOR.wallFill;
-        ctx.fillRect(xw, 0, W - xw, H);
-        ctx.save();
-        ctx.beginPath(); ctx.rect(xw, 0, W - xw, H); ctx.clip();
-        ctx.strokeStyle = COLOR.wall;
-        ctx.lineWidth = 1;
-        ctx.beginPath();
-        for (let d = -H; d < W - xw + H; d += 12) { ctx.moveTo(xw + d, H); ctx.lineTo(xw + d + H, 0); }
-        ctx.globalAlpha = 0.35; ctx.stroke(); ctx.globalAlpha = 1;
-        ctx.restore();
-        ctx.strokeStyle = COLOR.wall;
-        ctx.lineWidth = 2.5;
-        ctx.beginPath(); ctx.moveTo(xw, 0); ctx.lineTo(xw, H); ctx.stroke();
-        ctx.fillStyle = COLOR.wall;
-        ctx.font = '12px sans-serif';
-        ctx.fillText('wall  x\u0304 = ' + g.wall_x.toFixed(3) + ' m', Math.min(xw + 6, W - 130), 18);
-      }
-    }
-
-    // world frame from here (y up, metres)
-    ctx.save();
-    ctx.setTransform(k * dpr, 0, 0, -k * dpr, ox * dpr, oy * dpr);
-    const xs = run.cols.x, ys = run.cols.y;
-    // the whole path, faint; then the trace so far
-    ctx.lineJoin = 'round';
-    ctx.strokeStyle = COLOR.ghost;
-    ctx.lineWidth = 1.5 * px;
-    ctx.setLineDash([4 * px, 4 * px]);
-    polyline(ctx, xs, ys, 0, run.n - 1, px);
-    ctx.setLineDash([]);
-    if (opts.prev && opts.prev.n) {
-      ctx.strokeStyle = COLOR.previous;
-      ctx.lineWidth = 2.5 * px;
-      polyline(ctx, opts.prev.cols.x, opts.prev.cols.y, 0, opts.prev.n - 1, px);
-    }
-    ctx.strokeStyle = COLOR.trace;
-    ctx.lineWidth = 2 * px;
-    polyline(ctx, xs, ys, 0, s.i, px, s.x, s.y);
-    // body and arm
-    ctx.save();
-    ctx.translate(s.x, s.y);
-    ctx.rotate(s.theta);
-    drawBody(ctx, run, s, px);
-    const B = bodyShape(g);
-    // thrust along n (drawn from the duct's inlet), flap force along t at the vanes
-    const tMax = Math.max(run.actuators.thrust[1], 1e-9);
-    if (isFinite(s.T)) arrow(ctx, 0, B.top + 0.012, 0, 0.45 * s.T / tMax, COLOR.thrust, 3.5 * px, px);
-    const fMax = Math.max(Math.abs(run.actuators.flap[0]), Math.abs(run.actuators.flap[1]), 1e-9);
-    if (isFinite(s.F)) arrow(ctx, 0, -B.c - 0.035, 0.15 * s.F / fMax, 0, COLOR.flap, 2.5 * px, px);
-    ctx.restore();
-    // set point, on top of the body (with a light halo)
-    if (isFinite(s.x_ref) && isFinite(s.y_ref)) {
-      const rr = 9 * px;
-      ctx.beginPath();
-      ctx.arc(s.x_ref, s.y_ref, rr * 0.6, 0, 2 * Math.PI);
-      ctx.moveTo(s.x_ref - rr, s.y_ref); ctx.lineTo(s.x_ref + rr, s.y_ref);
-      ctx.moveTo(s.x_ref, s.y_ref - rr); ctx.lineTo(s.x_ref, s.y_ref + rr);
-      ctx.strokeStyle = 'rgba(255,255,255,0.9)';
-      ctx.lineWidth = 4.5 * px;
-      ctx.stroke();
-      ctx.strokeStyle = COLOR.setpoint;
-      ctx.lineWidth = 2 * px;
-      ctx.stroke();
-    }
-    // contact force on the end effector, along -x
-    if (s.f_c > 0 && isFinite(s.x_e)) {
-      const scale = 0.25 / Math.max(run.maxFc, 1e-9);
-      arrow(ctx, s.x_e, s.y_e, -s.f_c * scale, 0, COLOR.contact, 4 * px, px);
-    }
-    ctx.restore();
+    // the scene's display list
+    drawItems(ctx, run, s, X, Y, k, opts.prev);
 
     // overlay text (screen frame)
     ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
@@ -451,14 +334,8 @@
     ctx.fillStyle = COLOR.text;
     ctx.font = '11px sans-serif';
     ctx.fillText(fmt(bar, 2) + ' m', bx0 + bar * k + 6, byy);
-    // legend
-    const legend = [
-      [COLOR.trace, 'UAV trace'],
-      [COLOR.setpoint, 'set point (x*, y*)'],
-      [COLOR.thrust, 'thrust T (' + fmt(0.45, 2) + ' m = ' + fmt(tMax, 0) + ' N)'],
-      [COLOR.flap, 'flap force F'],
-    ];
-    if (run.maxFc > 0) legend.push([COLOR.contact, 'contact force f_c (0.25 m = ' + fmt(run.maxFc, 2) + ' N)']);
+    // legend (the scene's)
+    const legend = run.scene.legend || [];
     ctx.font = '11px sans-serif';
     let lw = 0;
     for (const [, l] of legend) lw = Math.max(lw, ctx.measureText(l).width);
@@ -479,19 +356,19 @@
     return s === '-' + (0).toFixed(d) ? (0).toFixed(d) : s;
   }
 
-  /** Polyline of (xs[i], ys[i]) for i in [i0, i1] (plus an optional end point), skipping
+  /** Polyline of (X(xs[i]), Y(ys[i])) for i in [i0, i1] (plus an optional end point), skipping
    *  points closer than a pixel to the previous one. */
-  function polyline(ctx, xs, ys, i0, i1, px, xe, ye) {
+  function polyline(ctx, xs, ys, i0, i1, X, Y, xe, ye) {
     ctx.beginPath();
     let started = false, lx = 0, ly = 0;
     for (let i = i0; i <= i1; i++) {
-      const x = xs[i], y = ys[i];
+      const x = X(xs[i]), y = Y(ys[i]);
       if (!isFinite(x) || !isFinite(y)) { started = false; continue; }
       if (!started) { ctx.moveTo(x, y); started = true; lx = x; ly = y; continue; }
-      if (Math.abs(x - lx) < px && Math.abs(y - ly) < px && i < i1) continue;
+      if (Math.abs(x - lx) < 1 && Math.abs(y - ly) < 1 && i < i1) continue;
       ctx.lineTo(x, y); lx = x; ly = y;
     }
-    if (started && xe !== undefined && isFinite(xe)) ctx.lineTo(xe, ye);
+    if (started && xe !== undefined && isFinite(xe) && isFinite(ye)) ctx.lineTo(X(xe), Y(ye));
     ctx.stroke();
   }
 
@@ -822,5 +699,5 @@
     };
   }
 
-  global.AeroarmViewer = { runFromJson, runFromRows, mount, sampleAt, drawScene, sceneBounds, bodyShape, col };
+  global.AeroarmViewer = { runFromJson, runFromRows, mount, sampleAt, drawScene, sceneBounds, col };
 })(typeof window !== 'undefined' ? window : this);

@@ -19,6 +19,7 @@
 
 use aeroarm_sim::runner::{self, MemoryRecorder, Row, RunError};
 use aeroarm_sim::scenario::{ContactName, Scenario};
+use aeroarm_plot::scene::{Geometry, Scene, State};
 use serde_json::json;
 use std::sync::Mutex;
 
@@ -103,8 +104,10 @@ pub fn row_values(row: &Row) -> [f64; 19] {
 
 /// What the viewer needs besides the rows: names, geometry to draw the scene to scale, actuator
 /// ranges to scale the force arrows, and the run's metrics. Same keys as the CLI's view data.
-fn meta_json(scn: &Scenario, report: Option<&runner::RunReport>, error: Option<&str>, rows: usize) -> String {
+fn meta_json(scn: &Scenario, report: Option<&runner::RunReport>, error: Option<&str>, rows: &[[f64; 19]]) -> String {
     let f = &scn.file;
+    let scene = scene_json(scn, rows);
+    let rows = rows.len();
     let wall_x = if f.contact.model == ContactName::None { None } else { Some(f.contact.wall_x) };
     let metrics = report.map(|r| {
         let m = &r.metrics;
@@ -137,6 +140,7 @@ fn meta_json(scn: &Scenario, report: Option<&runner::RunReport>, error: Option<&
             "f_e": f.actuators.f_e,
         },
         "metrics": metrics,
+        "scene": scene,
         // the values the live page's controls start from (those of the base scenario)
         "values": {
             "duration": scn.duration,
@@ -153,6 +157,32 @@ fn meta_json(scn: &Scenario, report: Option<&runner::RunReport>, error: Option<&
         },
     })
     .to_string()
+}
+
+/// The scene the viewer draws (aeroarm-plot's display list, the same as view.html's): its
+/// static part and the derived channels of every row.
+fn scene_json(scn: &Scenario, rows: &[[f64; 19]]) -> serde_json::Value {
+    let f = &scn.file;
+    let col = |name: &str| -> Vec<f64> {
+        let j = COLUMNS.iter().position(|c| *c == name).expect("a column");
+        rows.iter().map(|r| r[j]).collect()
+    };
+    let g = Geometry {
+        r: f.plant.r,
+        h: f.plant.h,
+        c: f.plant.c,
+        wall_x: if f.contact.model == ContactName::None { None } else { Some(f.contact.wall_x) },
+        thrust_max: f.actuators.thrust[1].max(1e-9),
+        flap_max: f.actuators.flap[0].abs().max(f.actuators.flap[1].abs()).max(1e-9),
+        max_fc: col("f_c").into_iter().filter(|v| v.is_finite()).fold(0.0, f64::max),
+    };
+    let (xs, ys) = ([col("x"), col("x_e"), col("x_ref")], [col("y"), col("y_e"), col("y_ref")]);
+    let bounds = Scene::bounds_of(&g, &xs.each_ref().map(Vec::as_slice), &ys.each_ref().map(Vec::as_slice));
+    let states: Vec<State> = rows
+        .iter()
+        .map(|r| State::from_row(|name| COLUMNS.iter().position(|c| *c == name).map(|j| r[j])))
+        .collect();
+    Scene::new(g, bounds).to_json(&states)
 }
 
 /// Merge, parse, validate and run; never panics on bad input.
@@ -175,11 +205,9 @@ pub fn run_live(base: &str, overrides: &str) -> LiveResult {
     };
     let mut rec = MemoryRecorder::default();
     let result = runner::run(&scn, &mut rec, &mut |_| {});
-    let mut rows = Vec::with_capacity(rec.rows.len() * COLUMNS.len());
-    for r in &rec.rows {
-        rows.extend_from_slice(&row_values(r));
-    }
-    let n = rec.rows.len();
+    let picked: Vec<[f64; 19]> = rec.rows.iter().map(row_values).collect();
+    let rows: Vec<f64> = picked.iter().flatten().copied().collect();
+    let n = &picked[..];
     // a run that stopped early (diverged, crashed, left its envelope) shows its rows and says why
     let outcome = match result {
         Ok(report) => match &report.stop {
