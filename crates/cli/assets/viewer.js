@@ -15,9 +15,9 @@
  * `bounds` [x0, x1, y0, y1] (m), `frames` (null = world, or {x, y, th}: the channels posing a
  * moving frame), `items` (path / circle / arrow / text / series, points [frame, x, y] or
  * [frame, x, y, channel, dx, dy] = (x, y) + value * (dx, dy) in that frame; fill, stroke, lw px,
- * lwm minimum width in m, dash px, when [channel, flag], turn [channel, px, py]), `legend`
- * [[colour, text]] and `channels` (derived values per row: p_m, p_e from the kinematics, the vane
- * angle). A channel is one of `channels` or a column, interpolated at the animation time.
+ * lwm minimum width in m, dash px, when [channel, flag], turn [channel, gain, px, py]: turned by
+ * value * gain about (px, py)), `legend` [[colour, text]] and `channels` (derived values per row:
+ * p_m, p_e from the kinematics). A channel is one of `channels` or a column, interpolated at the animation time.
  */
 (function (global) {
   'use strict';
@@ -192,7 +192,8 @@
     ctx.lineJoin = 'round';
     for (const it of sc.items) {
       if (it.when && (val(it.when[0]) > 0.5) !== it.when[1]) continue;
-      const turn = it.turn ? [val(it.turn[0]), it.turn[1], it.turn[2]] : null;
+      const ang = it.turn ? val(it.turn[0]) * it.turn[1] : 0;
+      const turn = it.turn ? [isFinite(ang) ? ang : 0, it.turn[2], it.turn[3]] : null;
       let ok = true;
       const P = (p) => {
         let lx = p[1], ly = p[2];

@@ -412,6 +412,10 @@ mod tests {
         // the wall's edge column is the wall colour, the background left of it
         let edge = cam.px([1.1, s.y - 0.25]);
         assert!(near(at(edge), color::WALL, 40), "edge pixel {:?}", at(edge));
-        assert!(near(at([edge[0] - 7.0, edge[1]]), color::BG, 8), "left of the wall {:?}", at([edge[0] - 7.0, edge[1]]));
+        assert!(
+            near(at([edge[0] - 7.0, edge[1]]), color::BG, 8),
+            "left of the wall {:?}",
+            at([edge[0] - 7.0, edge[1]])
+        );
     }
 }

@@ -312,7 +312,10 @@ mod tests {
         let mut cv = Canvas::new(120, 40, 1.0).unwrap();
         cv.clear(color::WHITE);
         cv.text("t = 1.25 s", 4.0, 28.0, 16.0, color::TEXT);
-        let dark = (0..40).flat_map(|y| (0..120).map(move |x| (x, y))).filter(|&(x, y)| cv.pixel(x, y).unwrap()[0] < 128).count();
+        let dark = (0..40)
+            .flat_map(|y| (0..120).map(move |x| (x, y)))
+            .filter(|&(x, y)| cv.pixel(x, y).unwrap()[0] < 128)
+            .count();
         assert!(dark > 40, "{dark} dark pixels");
         assert!(cv.text_width("t = 1.25 s", 16.0) > 50.0);
     }

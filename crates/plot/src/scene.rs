@@ -15,7 +15,7 @@
 //!   primitive once, its points given in one of a few moving frames: world, body, O_m, O_e, set
 //!   point, contact point) plus, per row, the values of the *channels* that pose those frames and
 //!   scale the arrows. Channels are trajectory columns (`x`, `y`, `theta`, `T`, `F`, `f_c`,
-//!   `contact`, `x_ref`, `y_ref`) and the derived ones of [`DERIVED`] (p_m, p_e, the vane angle),
+//!   `contact`, `x_ref`, `y_ref`) and the derived ones of [`DERIVED`] (p_m, p_e),
 //!   computed here from the kinematics. [`Scene::display_list`] is exactly this form evaluated,
 //!   so the two cannot drift apart.
 
@@ -286,9 +286,9 @@ impl State {
     }
 }
 
-/// Channels the scene derives from the state (the rest are trajectory columns): O_m = p_m^i,
-/// O_e = p_e^i (kinematics, Sec. II-A) and the vane deflection [rad].
-pub const DERIVED: [&str; 5] = ["pm_x", "pm_y", "pe_x", "pe_y", "vane"];
+/// Channels the scene derives from the state (the rest are trajectory columns): O_m = p_m^i and
+/// O_e = p_e^i (kinematics, Sec. II-A).
+pub const DERIVED: [&str; 4] = ["pm_x", "pm_y", "pe_x", "pe_y"];
 
 /// The trajectory columns the scene's frames and arrows read.
 pub const COLUMNS: [&str; 9] = ["x", "y", "theta", "T", "F", "f_c", "contact", "x_ref", "y_ref"];
@@ -379,8 +379,9 @@ pub struct Item {
     pub style: Style,
     /// Drawn only when (channel > 0.5) equals the flag.
     pub when: Option<(&'static str, bool)>,
-    /// Local points turned by the channel's value [rad] about the pivot before the frame applies.
-    pub turn: Option<(&'static str, [f64; 2])>,
+    /// Local points turned by the channel's value times the gain [rad] (0 when not finite) about
+    /// the pivot, before the frame applies.
+    pub turn: Option<(&'static str, f64, [f64; 2])>,
 }
 
 /// Frame indices of [`Scene::frames`].
@@ -497,13 +498,27 @@ impl Scene {
         let far = 50.0;
         // ground (y = 0) and the wall, hatched over the run's framing (and a metre around it)
         add(
-            path(vec![at(WORLD, b.x0 - far, 0.0), at(WORLD, b.x1 + far, 0.0), at(WORLD, b.x1 + far, -far), at(WORLD, b.x0 - far, -far)], true),
+            path(
+                vec![
+                    at(WORLD, b.x0 - far, 0.0),
+                    at(WORLD, b.x1 + far, 0.0),
+                    at(WORLD, b.x1 + far, -far),
+                    at(WORLD, b.x0 - far, -far),
+                ],
+                true,
+            ),
             Style::fill(GROUND_FILL),
         );
         add(seg(at(WORLD, b.x0 - far, 0.0), at(WORLD, b.x1 + far, 0.0)), Style::stroke(GROUND, 2.0));
         if let Some(wx) = g.wall_x {
             let (ya, yb) = (b.y0 - far, b.y1 + far);
-            add(path(vec![at(WORLD, wx, ya), at(WORLD, wx + far, ya), at(WORLD, wx + far, yb), at(WORLD, wx, yb)], true), Style::fill(WALL_FILL));
+            add(
+                path(
+                    vec![at(WORLD, wx, ya), at(WORLD, wx + far, ya), at(WORLD, wx + far, yb), at(WORLD, wx, yb)],
+                    true,
+                ),
+                Style::fill(WALL_FILL),
+            );
             // 45-degree hatch every 4 cm (the lines y = x - k), clipped to the wall near the framing
             let (h0, h1, hx1) = (b.y0 - 1.0, b.y1 + 1.0, b.x1 + 1.0);
             let mut k = wx - h1;
@@ -516,7 +531,12 @@ impl Scene {
             }
             add(seg(at(WORLD, wx, ya), at(WORLD, wx, yb)), Style::stroke(WALL, 2.5));
             add(
-                Shape::Text { at: at(WORLD, wx, b.y1), offset: [6.0, 16.0], text: format!("wall  x\u{304} = {} m", fmt_num(wx, 3)), size: 12.0 },
+                Shape::Text {
+                    at: at(WORLD, wx, b.y1),
+                    offset: [6.0, 16.0],
+                    text: format!("wall  x\u{304} = {} m", fmt_num(wx, 3)),
+                    size: 12.0,
+                },
                 Style::fill(WALL),
             );
         }
@@ -534,7 +554,10 @@ impl Scene {
         for xx in [-vx, vx] {
             add(seg(at(BODY, xx, bottom), at(BODY, xx, -s.c)), Style::stroke(HUB, 2.5));
         }
-        add(path(rounded_rect(BODY, -0.022, bottom + 0.015, 0.022, top - 0.02, 0.012), true), Style::both(HUB, DUCT, 1.5));
+        add(
+            path(rounded_rect(BODY, -0.022, bottom + 0.015, 0.022, top - 0.02, 0.012), true),
+            Style::both(HUB, DUCT, 1.5),
+        );
         add(path(ellipse(BODY, 0.0, top - 0.022, w - 0.004, 0.006, 24), true), Style::fill(FAN));
         add(path(rounded_rect(BODY, -0.012, top - 0.032, 0.012, top - 0.008, 0.004), true), Style::fill(DUCT_FILL));
         for side in [-1.0, 1.0] {
@@ -567,32 +590,56 @@ impl Scene {
         add(seg(at(OM, 0.045, -0.004), at(OE, -0.008, -0.004)), Style::stroke(EFFECTOR, 1.0));
         add(Shape::Circle { c: at(OM, 0.0, 0.0), r: 0.006 }, Style::both(WHITE, EFFECTOR, 1.0));
         let pad = rounded_rect(OE, -0.012, -0.03, 0.0, 0.03, 0.003);
-        items.push(Item { shape: path(pad.clone(), true), style: Style::fill(EFFECTOR), when: Some(("contact", false)), turn: None });
-        items.push(Item { shape: path(pad, true), style: Style::fill(CONTACT), when: Some(("contact", true)), turn: None });
+        items.push(Item {
+            shape: path(pad.clone(), true),
+            style: Style::fill(EFFECTOR),
+            when: Some(("contact", false)),
+            turn: None,
+        });
+        items.push(Item {
+            shape: path(pad, true),
+            style: Style::fill(CONTACT),
+            when: Some(("contact", true)),
+            turn: None,
+        });
         // control vanes at c below the c.g., turned with F
         for xx in [-vx, 0.0, vx] {
             items.push(Item {
                 shape: path(ellipse(BODY, xx, -s.c, 0.006, 0.022, 16), true),
                 style: Style::fill(VANE),
                 when: None,
-                turn: Some(("vane", [xx, -s.c])),
+                turn: Some(("F", 0.35 / g.flap_max.max(1e-9), [xx, -s.c])),
             });
         }
         let mut add = |shape: Shape, style: Style| items.push(Item { shape, style, when: None, turn: None });
         // thrust along n from the inlet, flap force along t at the vanes
-        let tip = |f: usize, x: f64, y: f64, ch: &'static str, dx: f64, dy: f64| Pt { f, x, y, along: Some((ch, dx, dy)) };
+        let tip =
+            |f: usize, x: f64, y: f64, ch: &'static str, dx: f64, dy: f64| Pt { f, x, y, along: Some((ch, dx, dy)) };
         let tmax = g.thrust_max.max(1e-9);
         let fmax = g.flap_max.max(1e-9);
         add(
-            Shape::Arrow { from: at(BODY, 0.0, top + 0.012), to: tip(BODY, 0.0, top + 0.012, "T", 0.0, 0.45 / tmax), width: 3.5 },
+            Shape::Arrow {
+                from: at(BODY, 0.0, top + 0.012),
+                to: tip(BODY, 0.0, top + 0.012, "T", 0.0, 0.45 / tmax),
+                width: 3.5,
+            },
             Style::fill(THRUST),
         );
         add(
-            Shape::Text { at: tip(BODY, 0.0, top + 0.012, "T", 0.0, 0.45 / tmax), offset: [6.0, 4.0], text: "T".into(), size: 12.0 },
+            Shape::Text {
+                at: tip(BODY, 0.0, top + 0.012, "T", 0.0, 0.45 / tmax),
+                offset: [6.0, 4.0],
+                text: "T".into(),
+                size: 12.0,
+            },
             Style::fill(THRUST),
         );
         add(
-            Shape::Arrow { from: at(BODY, 0.0, -s.c - 0.035), to: tip(BODY, 0.0, -s.c - 0.035, "F", 0.15 / fmax, 0.0), width: 2.5 },
+            Shape::Arrow {
+                from: at(BODY, 0.0, -s.c - 0.035),
+                to: tip(BODY, 0.0, -s.c - 0.035, "F", 0.15 / fmax, 0.0),
+                width: 2.5,
+            },
             Style::fill(VANE),
         );
         // set point, on top of the body (with a white halo)
@@ -634,7 +681,10 @@ impl Scene {
     /// the arrows and the wall (`xs`, `ys`: the columns to cover).
     pub fn bounds_of(g: &Geometry, xs: &[&[f64]], ys: &[&[f64]]) -> Bounds {
         let range = |cols: &[&[f64]]| {
-            cols.iter().flat_map(|c| c.iter()).filter(|v| v.is_finite()).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)))
+            cols.iter()
+                .flat_map(|c| c.iter())
+                .filter(|v| v.is_finite())
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)))
         };
         let (mut x0, mut x1) = range(xs);
         let (mut y0, mut y1) = range(ys);
@@ -651,13 +701,12 @@ impl Scene {
         Bounds { x0, x1, y0, y1 }
     }
 
-    /// The derived channels ([`DERIVED`]) at `s`: p_m^i, p_e^i from the kinematics, the vane angle.
-    pub fn derived(&self, s: &State) -> [f64; 5] {
+    /// The derived channels ([`DERIVED`]) at `s`: p_m^i, p_e^i from the kinematics.
+    pub fn derived(&self, s: &State) -> [f64; 4] {
         let q = s.q();
         let pm = kinematics::p_m(&q, self.geometry.r, self.geometry.h);
         let pe = kinematics::p_e(&q, self.geometry.r, self.geometry.h);
-        let vane = if s.flap.is_finite() { 0.35 * (s.flap / self.geometry.flap_max.max(1e-9)).clamp(-1.0, 1.0) } else { 0.0 };
-        [pm.x, pm.y, pe.x, pe.y, vane]
+        [pm.x, pm.y, pe.x, pe.y]
     }
 
     /// The value of every channel at `s`.
@@ -697,7 +746,10 @@ impl Scene {
                     continue;
                 }
             }
-            let turn = it.turn.map(|(c, p)| (ch(c), p));
+            let turn = it.turn.map(|(c, gain, p)| {
+                let a = ch(c) * gain;
+                (if a.is_finite() { a } else { 0.0 }, p)
+            });
             let pt = |p: &Pt| {
                 let (mut lx, mut ly) = (p.x, p.y);
                 if let Some((c, dx, dy)) = p.along {
@@ -743,7 +795,13 @@ impl Scene {
                     if !finite(&a) {
                         continue;
                     }
-                    Prim::Text { at: a, offset: *offset, text: text.clone(), size: *size, color: it.style.fill.unwrap_or(TEXT) }
+                    Prim::Text {
+                        at: a,
+                        offset: *offset,
+                        text: text.clone(),
+                        size: *size,
+                        color: it.style.fill.unwrap_or(TEXT),
+                    }
                 }
                 Shape::Series { x, y, upto } => {
                     let Some(tr) = trace else { continue };
@@ -766,7 +824,7 @@ impl Scene {
     }
 
     /// The compact form for the page: the static part (frames, items, legend, bounds) and, for
-    /// each of `states` (one per embedded row), the derived channels ([`DERIVED`]). The page
+    /// each of `states` (one per embedded row), the derived channels ([`DERIVED`], to 1e-5 m). The page
     /// takes the other channels from the columns it embeds ([`COLUMNS`]).
     pub fn to_json(&self, states: &[State]) -> Value {
         let pt = |p: &Pt| match p.along {
@@ -779,10 +837,14 @@ impl Scene {
             .iter()
             .map(|it| {
                 let mut o = match &it.shape {
-                    Shape::Path { pts, closed } => json!({"k": "path", "p": pts.iter().map(pt).collect::<Vec<_>>(), "closed": closed}),
+                    Shape::Path { pts, closed } => {
+                        json!({"k": "path", "p": pts.iter().map(pt).collect::<Vec<_>>(), "closed": closed})
+                    }
                     Shape::Circle { c, r } => json!({"k": "circle", "c": pt(c), "r": r5(*r)}),
                     Shape::Arrow { from, to, width } => json!({"k": "arrow", "a": pt(from), "b": pt(to), "w": width}),
-                    Shape::Text { at, offset, text, size } => json!({"k": "text", "at": pt(at), "off": offset, "text": text, "size": size}),
+                    Shape::Text { at, offset, text, size } => {
+                        json!({"k": "text", "at": pt(at), "off": offset, "text": text, "size": size})
+                    }
                     Shape::Series { x, y, upto } => json!({"k": "series", "x": x, "y": y, "upto": upto}),
                 };
                 let m = o.as_object_mut().expect("object");
@@ -803,19 +865,23 @@ impl Scene {
                 if let Some((c, want)) = it.when {
                     m.insert("when".into(), json!([c, want]));
                 }
-                if let Some((c, p)) = it.turn {
-                    m.insert("turn".into(), json!([c, r5(p[0]), r5(p[1])]));
+                if let Some((c, gain, p)) = it.turn {
+                    m.insert("turn".into(), json!([c, gain, r5(p[0]), r5(p[1])]));
                 }
                 o
             })
             .collect();
-        let frames: Vec<Value> =
-            self.frames.iter().map(|f| f.as_ref().map_or(Value::Null, |f| json!({"x": f.x, "y": f.y, "th": f.th}))).collect();
+        let frames: Vec<Value> = self
+            .frames
+            .iter()
+            .map(|f| f.as_ref().map_or(Value::Null, |f| json!({"x": f.x, "y": f.y, "th": f.th})))
+            .collect();
         let b = &self.bounds;
         let mut channels = serde_json::Map::new();
-        let derived: Vec<[f64; 5]> = states.iter().map(|s| self.derived(s)).collect();
+        let derived: Vec<[f64; 4]> = states.iter().map(|s| self.derived(s)).collect();
         for (j, name) in DERIVED.iter().enumerate() {
-            let d: i32 = if *name == "vane" { 4 } else { 6 };
+            // 10 um: far below a pixel
+            let d: i32 = 5;
             let mut text = String::with_capacity(derived.len() * 9 + 2);
             text.push('[');
             for (i, v) in derived.iter().enumerate() {
@@ -939,7 +1005,9 @@ mod tests {
         // free flight: black pad, no contact arrow
         let free = sc.display_list(&State { contact: false, f_c: 0.0, ..s }, None);
         assert!(!free.iter().any(|p| matches!(p, Prim::Arrow { color, .. } if *color == CONTACT)));
-        assert!(free.iter().any(|p| matches!(p, Prim::Path { style, closed: true, .. } if style.fill == Some(EFFECTOR))));
+        assert!(free
+            .iter()
+            .any(|p| matches!(p, Prim::Path { style, closed: true, .. } if style.fill == Some(EFFECTOR))));
     }
 
     #[test]
@@ -949,7 +1017,7 @@ mod tests {
         let v = sc.to_json(&[s, s]);
         assert_eq!(v["items"].as_array().unwrap().len(), sc.items.len());
         let pe = kinematics::p_e(&s.q(), 0.15, 0.02);
-        assert!((v["channels"]["pe_x"][1].as_f64().unwrap() - pe.x).abs() < 1e-6);
+        assert!((v["channels"]["pe_x"][1].as_f64().unwrap() - pe.x).abs() <= 5e-6);
         assert_eq!(v["frames"][0], Value::Null);
         assert_eq!(v["frames"][frame::OE]["x"], "pe_x");
     }

@@ -17,9 +17,9 @@
 //!
 //! Everything is also reachable from Rust ([`run_live`]), which is what the host tests use.
 
+use aeroarm_plot::scene::{Geometry, Scene, State};
 use aeroarm_sim::runner::{self, MemoryRecorder, Row, RunError};
 use aeroarm_sim::scenario::{ContactName, Scenario};
-use aeroarm_plot::scene::{Geometry, Scene, State};
 use serde_json::json;
 use std::sync::Mutex;
 
@@ -178,10 +178,8 @@ fn scene_json(scn: &Scenario, rows: &[[f64; 19]]) -> serde_json::Value {
     };
     let (xs, ys) = ([col("x"), col("x_e"), col("x_ref")], [col("y"), col("y_e"), col("y_ref")]);
     let bounds = Scene::bounds_of(&g, &xs.each_ref().map(Vec::as_slice), &ys.each_ref().map(Vec::as_slice));
-    let states: Vec<State> = rows
-        .iter()
-        .map(|r| State::from_row(|name| COLUMNS.iter().position(|c| *c == name).map(|j| r[j])))
-        .collect();
+    let states: Vec<State> =
+        rows.iter().map(|r| State::from_row(|name| COLUMNS.iter().position(|c| *c == name).map(|j| r[j]))).collect();
     Scene::new(g, bounds).to_json(&states)
 }
 
