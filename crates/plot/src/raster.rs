@@ -125,7 +125,7 @@ impl Canvas {
     pub fn arrow_px(&mut self, a: [f64; 2], b: [f64; 2], width: f64, c: Rgba) {
         let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
         let len = dx.hypot(dy);
-        if !(len > 2.0 * self.scale) {
+        if len.is_nan() || len <= 2.0 * self.scale {
             return;
         }
         let (ux, uy) = (dx / len, dy / len);
