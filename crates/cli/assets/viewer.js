@@ -245,7 +245,9 @@
         if (!ok) continue;
         ctx.fillStyle = it.fill || COLOR.text;
         ctx.font = it.size + 'px sans-serif';
+        ctx.textAlign = it.right ? 'right' : 'left';
         ctx.fillText(it.text, a[0] + it.off[0], a[1] + it.off[1]);
+        ctx.textAlign = 'left';
       } else if (it.k === 'series') {
         const xs = run.cols[it.x], ys = run.cols[it.y];
         if (!xs || !ys) continue;

@@ -4,7 +4,8 @@
 //! the live page in `web/`), its styles, and the run embedded as JSON: `{meta, columns}`, where
 //! `meta` comes from `summary.json` (geometry, actuator ranges, metrics) and `columns` holds the
 //! [`VIEW_COLUMNS`] of `trajectory.csv`, every `stride`-th row so that at most [`MAX_ROWS`] rows
-//! are embedded (the docking run at 1 kHz output, 60 001 rows, gives 1.3 MB). `aeroarm run`
+//! are embedded, and `scene` the display list of [`scene_of`] (the docking run at 1 kHz output,
+//! 60 001 rows, gives 1.7 MB; at 100 Hz 1.0 MB). `aeroarm run`
 //! writes it; `aeroarm view` rewrites it from the files of a finished run, and `aeroarm animate`
 //! reads the same data.
 

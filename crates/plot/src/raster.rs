@@ -114,9 +114,10 @@ impl Canvas {
                 let (a, b) = (cam.px(*from), cam.px(*to));
                 self.arrow_px(a, b, width * u, *color);
             }
-            Prim::Text { at, offset, text, size, color } => {
+            Prim::Text { at, offset, text, size, color, right } => {
                 let q = cam.px(*at);
-                self.text(text, q[0] + offset[0] * u, q[1] + offset[1] * u, size * u, *color);
+                let w = if *right { self.text_width(text, size * u) } else { 0.0 };
+                self.text(text, q[0] + offset[0] * u - w, q[1] + offset[1] * u, size * u, *color);
             }
         }
     }

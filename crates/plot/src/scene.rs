@@ -158,7 +158,8 @@ pub enum Prim {
         /// Colour.
         color: Rgba,
     },
-    /// Text whose left end of the baseline is at `at` [m] moved by `offset` px (right, down).
+    /// Text whose baseline starts (or, `right`, ends) at `at` [m] moved by `offset` px (right,
+    /// down).
     Text {
         /// Anchor [m].
         at: [f64; 2],
@@ -170,6 +171,8 @@ pub enum Prim {
         size: f64,
         /// Colour.
         color: Rgba,
+        /// Right-aligned at the anchor.
+        right: bool,
     },
 }
 
@@ -358,6 +361,8 @@ pub enum Shape {
         text: String,
         /// Size [px].
         size: f64,
+        /// Right-aligned.
+        right: bool,
     },
     /// The path of channels (`x`, `y`) over the rows: the whole run, or up to now.
     Series {
@@ -533,9 +538,10 @@ impl Scene {
             add(
                 Shape::Text {
                     at: at(WORLD, wx, b.y1),
-                    offset: [6.0, 16.0],
+                    offset: [-8.0, 16.0],
                     text: format!("wall  x\u{304} = {} m", fmt_num(wx, 3)),
                     size: 12.0,
+                    right: true,
                 },
                 Style::fill(WALL),
             );
@@ -631,6 +637,7 @@ impl Scene {
                 offset: [6.0, 4.0],
                 text: "T".into(),
                 size: 12.0,
+                right: false,
             },
             Style::fill(THRUST),
         );
@@ -659,7 +666,13 @@ impl Scene {
                 turn: None,
             });
             items.push(Item {
-                shape: Shape::Text { at: at(FORCE, 0.0, 0.0), offset: [-30.0, -10.0], text: "f_c".into(), size: 12.0 },
+                shape: Shape::Text {
+                    at: at(FORCE, 0.0, 0.0),
+                    offset: [-30.0, -10.0],
+                    text: "f_c".into(),
+                    size: 12.0,
+                    right: false,
+                },
                 style: Style::fill(CONTACT),
                 when: Some(("contact", true)),
                 turn: None,
@@ -790,7 +803,7 @@ impl Scene {
                     }
                     Prim::Arrow { from, to, width: *width, color: it.style.fill.or(it.style.stroke).unwrap_or(TEXT) }
                 }
-                Shape::Text { at, offset, text, size } => {
+                Shape::Text { at, offset, text, size, right } => {
                     let a = pt(at);
                     if !finite(&a) {
                         continue;
@@ -801,6 +814,7 @@ impl Scene {
                         text: text.clone(),
                         size: *size,
                         color: it.style.fill.unwrap_or(TEXT),
+                        right: *right,
                     }
                 }
                 Shape::Series { x, y, upto } => {
@@ -842,8 +856,8 @@ impl Scene {
                     }
                     Shape::Circle { c, r } => json!({"k": "circle", "c": pt(c), "r": r5(*r)}),
                     Shape::Arrow { from, to, width } => json!({"k": "arrow", "a": pt(from), "b": pt(to), "w": width}),
-                    Shape::Text { at, offset, text, size } => {
-                        json!({"k": "text", "at": pt(at), "off": offset, "text": text, "size": size})
+                    Shape::Text { at, offset, text, size, right } => {
+                        json!({"k": "text", "at": pt(at), "off": offset, "text": text, "size": size, "right": right})
                     }
                     Shape::Series { x, y, upto } => json!({"k": "series", "x": x, "y": y, "upto": upto}),
                 };
