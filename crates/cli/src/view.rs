@@ -1,7 +1,7 @@
 //! `DIR/view.html`: one self-contained page (no network) that animates a run and plots it.
 //!
 //! The page is `assets/view.html` with the shared drawing code (`assets/viewer.js`, also used by
-//! the live page in `web/`), its styles, and the run embedded as JSON: `{meta, columns}`, where
+//! the live page in `web/`), its styles, and the run embedded as JSON: `{meta, columns, scene}`, where
 //! `meta` comes from `summary.json` (geometry, actuator ranges, metrics) and `columns` holds the
 //! [`VIEW_COLUMNS`] of `trajectory.csv`, every `stride`-th row so that at most [`MAX_ROWS`] rows
 //! are embedded, and `scene` the display list of [`scene_of`] (the docking run at 1 kHz output,
