@@ -14,7 +14,34 @@
 //! mode is valid; integrators locate the guard's zero inside a step and switch there. Within a mode
 //! the force law is the smooth continuation of the active branch.
 
-/// A contact law of the wall.
+/// A compliant normal-force law of a wall: the force `f_c` [N] pushing the end effector out of the
+/// wall as a function of the penetration `delta` [m] and its rate [m/s]. The shipped
+/// [`ContactLaw`] (Kelvin-Voigt, Hunt-Crossley) implements it; a law of your own (Hertz, a
+/// stiffening or a measured law) can too and then runs through the same plant, event location
+/// and runner ([`crate::plant::Plant`] is generic over it).
+///
+/// Only [`NormalForceLaw::branch_force`] is required. A [`Wall`] applies the contract's rules
+/// around it: no force for `delta <= 0`, and a unilateral wall never pulls.
+pub trait NormalForceLaw: Copy + core::fmt::Debug + PartialEq {
+    /// The smooth force branch used while in contact [N]: the law's formula continued to any
+    /// `delta`, `delta_dot` (it may be negative near a release; the guard then ends contact).
+    fn branch_force(&self, delta: f64, delta_dot: f64) -> f64;
+
+    /// Contact indicator of a unilateral wall: in contact iff positive, continuous in the state
+    /// (a sign change inside a step brackets a switch). Default: `min(delta, f_branch)`, positive
+    /// exactly when the effector is in the wall and the force pushes. Override it to scale the
+    /// force to a length (the shipped laws divide by the stiffness) for better-conditioned roots.
+    fn indicator(&self, delta: f64, delta_dot: f64) -> f64 {
+        delta.min(self.branch_force(delta, delta_dot))
+    }
+
+    /// Whether there is a wall at all (the shipped [`ContactLaw::None`] says no).
+    fn exists(&self) -> bool {
+        true
+    }
+}
+
+/// The shipped contact laws of the wall (`contact.model` in a scenario).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum ContactLaw {
     /// No wall.
@@ -37,13 +64,47 @@ pub enum ContactLaw {
     },
 }
 
+impl NormalForceLaw for ContactLaw {
+    #[inline]
+    fn branch_force(&self, delta: f64, delta_dot: f64) -> f64 {
+        match *self {
+            ContactLaw::None => 0.0,
+            ContactLaw::KelvinVoigt { stiffness, damping } => stiffness * delta + damping * delta_dot,
+            ContactLaw::HuntCrossley { stiffness, damping, exponent } => {
+                let dn = libm::copysign(libm::pow(libm::fabs(delta), exponent), delta);
+                dn * (stiffness + damping * delta_dot)
+            }
+        }
+    }
+
+    #[inline]
+    fn indicator(&self, delta: f64, delta_dot: f64) -> f64 {
+        match *self {
+            ContactLaw::None => -1.0,
+            // the force's sign for delta > 0, scaled to a length so both arguments share units
+            ContactLaw::KelvinVoigt { stiffness, damping } => {
+                let scale = if stiffness > 0.0 { stiffness } else { 1.0 };
+                delta.min((stiffness * delta + damping * delta_dot) / scale)
+            }
+            ContactLaw::HuntCrossley { stiffness, damping, .. } => {
+                let scale = if stiffness > 0.0 { stiffness } else { 1.0 };
+                delta.min((stiffness + damping * delta_dot) / scale)
+            }
+        }
+    }
+
+    fn exists(&self) -> bool {
+        !matches!(self, ContactLaw::None)
+    }
+}
+
 /// The wall: where it is, its law, and whether it may pull.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Wall {
+pub struct Wall<L = ContactLaw> {
     /// Position of the vertical surface x_bar [m].
     pub x: f64,
     /// Force law.
-    pub law: ContactLaw,
+    pub law: L,
     /// A unilateral wall never pulls (`f_c = max(f_c, 0)`); `false` makes it adhesive while
     /// `delta > 0` (for studies only; the paper's wall is unilateral).
     pub unilateral: bool,
@@ -103,23 +164,19 @@ pub struct ContactState {
 impl Wall {
     /// No wall at all.
     pub const NONE: Self = Self { x: f64::INFINITY, law: ContactLaw::None, unilateral: true, friction: Friction::NONE };
+}
 
+impl<L: NormalForceLaw> Wall<L> {
     /// Whether there is a wall.
+    #[inline]
     pub fn exists(&self) -> bool {
-        !matches!(self.law, ContactLaw::None)
+        self.law.exists()
     }
 
     /// The smooth force branch used while in contact (may be slightly negative near a switch).
     #[inline]
     pub fn branch_force(&self, delta: f64, delta_dot: f64) -> f64 {
-        match self.law {
-            ContactLaw::None => 0.0,
-            ContactLaw::KelvinVoigt { stiffness, damping } => stiffness * delta + damping * delta_dot,
-            ContactLaw::HuntCrossley { stiffness, damping, exponent } => {
-                let dn = libm::copysign(libm::pow(libm::fabs(delta), exponent), delta);
-                dn * (stiffness + damping * delta_dot)
-            }
-        }
+        self.law.branch_force(delta, delta_dot)
     }
 
     /// The contract's force law: 0 for delta <= 0, else the law, clipped at 0 if unilateral.
@@ -137,21 +194,16 @@ impl Wall {
     }
 
     /// Contact indicator phi: the wall is in contact iff phi > 0. Continuous in the state, so a
-    /// sign change of phi within a step brackets a switch.
+    /// sign change of phi within a step brackets a switch. An adhesive (not unilateral) wall is
+    /// in contact wherever `delta > 0`.
     #[inline]
     pub fn indicator(&self, delta: f64, delta_dot: f64) -> f64 {
-        match self.law {
-            ContactLaw::None => -1.0,
-            _ if !self.unilateral => delta,
-            // the force's sign for delta > 0, scaled to a length so both arguments share units
-            ContactLaw::KelvinVoigt { stiffness, damping } => {
-                let scale = if stiffness > 0.0 { stiffness } else { 1.0 };
-                delta.min((stiffness * delta + damping * delta_dot) / scale)
-            }
-            ContactLaw::HuntCrossley { stiffness, damping, .. } => {
-                let scale = if stiffness > 0.0 { stiffness } else { 1.0 };
-                delta.min((stiffness + damping * delta_dot) / scale)
-            }
+        if !self.exists() {
+            -1.0
+        } else if !self.unilateral {
+            delta
+        } else {
+            self.law.indicator(delta, delta_dot)
         }
     }
 

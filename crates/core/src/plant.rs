@@ -1,7 +1,7 @@
 //! The plant: a pure function of (state, input, loads, parameters, contact mode) returning the
 //! state derivative. It holds no integrator and does no I/O.
 
-use crate::contact::{ContactState, Wall};
+use crate::contact::{ContactLaw, ContactState, NormalForceLaw, Wall};
 use crate::params::PlantParams;
 use crate::{coords, full_model, kinematics, rates, reduced_model, Input, State};
 
@@ -36,18 +36,31 @@ pub enum ModelKind {
     Reduced,
 }
 
-/// Model + parameters + wall: everything constant during a run (MuJoCo's "model").
+/// Model + parameters + wall: the true plant, constant during a run. `L` is the wall's normal
+/// force law: the shipped [`ContactLaw`] or any [`NormalForceLaw`].
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Plant {
+pub struct Plant<L = ContactLaw> {
     /// Which model.
     pub model: ModelKind,
     /// Mechanical parameters.
     pub params: PlantParams,
     /// The wall.
-    pub wall: Wall,
+    pub wall: Wall<L>,
 }
 
-impl Plant {
+impl<L> Plant<L> {
+    /// The same plant with another wall law (same position, unilaterality, friction).
+    pub fn with_contact_law<M>(self, law: M) -> Plant<M> {
+        let w = self.wall;
+        Plant {
+            model: self.model,
+            params: self.params,
+            wall: Wall { x: w.x, law, unilateral: w.unilateral, friction: w.friction },
+        }
+    }
+}
+
+impl<L: NormalForceLaw> Plant<L> {
     /// End-effector penetration delta and its rate at a state.
     #[inline]
     pub fn penetration(&self, x: &State) -> (f64, f64) {

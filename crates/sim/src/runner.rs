@@ -8,7 +8,7 @@
 
 use crate::integrate::{DormandPrince, HybridSystem, IntegrationError, Integrator, Rk4, Stats, Switch};
 use crate::scenario::{IntegratorConfig, Limits, Realism, Scenario, SimConfig};
-use aeroarm_core::contact::ContactState;
+use aeroarm_core::contact::{ContactLaw, ContactState, NormalForceLaw};
 use aeroarm_core::control::{ControlOutput, Controller, ShippedController};
 use aeroarm_core::kinematics::p_e;
 use aeroarm_core::params::{ActuatorLimits, PlantParams};
@@ -19,9 +19,9 @@ use aeroarm_core::{coords, idx, Input, State};
 
 /// The plant with its input and external loads held (zero-order hold): the system the
 /// integrator steps.
-pub struct HeldInput<'a> {
+pub struct HeldInput<'a, L = ContactLaw> {
     /// The plant.
-    pub plant: &'a Plant,
+    pub plant: &'a Plant<L>,
     /// The held input.
     pub input: Input,
     /// Held external loads ([`Loads::ZERO`] when there are none).
@@ -30,14 +30,14 @@ pub struct HeldInput<'a> {
     pub solver: Option<aeroarm_core::full_model::BodyFrameSolver>,
 }
 
-impl<'a> HeldInput<'a> {
+impl<'a, L: NormalForceLaw> HeldInput<'a, L> {
     /// The plant with `input` held and no external load.
-    pub fn new(plant: &'a Plant, input: Input) -> Self {
+    pub fn new(plant: &'a Plant<L>, input: Input) -> Self {
         Self { plant, input, loads: Loads::ZERO, solver: plant.solver() }
     }
 }
 
-impl HybridSystem<10> for HeldInput<'_> {
+impl<L: NormalForceLaw> HybridSystem<10> for HeldInput<'_, L> {
     type Mode = bool;
     #[inline]
     fn derivative(&self, _t: f64, x: &State, in_contact: bool) -> State {
@@ -473,9 +473,9 @@ impl Integrator for Stepper {
 ///
 /// `C` is any [`Controller`]: [`Scenario::model`] builds the file's [`ShippedController`];
 /// [`Model::with_controller`] swaps in a law written anywhere else.
-pub struct Model<C: Controller = ShippedController> {
-    /// The true plant: model, parameters, wall.
-    pub plant: Plant,
+pub struct Model<C: Controller = ShippedController, L: NormalForceLaw = ContactLaw> {
+    /// The true plant: model, parameters, wall (with its normal-force law `L`).
+    pub plant: Plant<L>,
     /// The parameters the controller was designed with (`[controller.model]`, defaulting to the
     /// plant's).
     pub nominal: PlantParams,
@@ -501,13 +501,32 @@ pub struct Model<C: Controller = ShippedController> {
     pub metrics_after: f64,
 }
 
-impl<C: Controller> Model<C> {
+impl<C: Controller, L: NormalForceLaw> Model<C, L> {
     /// The same model with another control law (the references, realism, limits and timing stay).
-    pub fn with_controller<D: Controller>(self, controller: D) -> Model<D> {
+    pub fn with_controller<D: Controller>(self, controller: D) -> Model<D, L> {
         Model {
             plant: self.plant,
             nominal: self.nominal,
             controller,
+            actuator_limits: self.actuator_limits,
+            reference: self.reference,
+            rate: self.rate,
+            duration: self.duration,
+            initial: self.initial,
+            sim: self.sim,
+            envelope: self.envelope,
+            realism: self.realism,
+            metrics_after: self.metrics_after,
+        }
+    }
+
+    /// The same model with another normal-force law for the wall (same position, unilaterality
+    /// and friction).
+    pub fn with_contact_law<M: NormalForceLaw>(self, law: M) -> Model<C, M> {
+        Model {
+            plant: self.plant.with_contact_law(law),
+            nominal: self.nominal,
+            controller: self.controller,
             actuator_limits: self.actuator_limits,
             reference: self.reference,
             rate: self.rate,
@@ -600,7 +619,7 @@ pub struct SimData<M> {
 impl<M> SimData<M> {
     /// Simulated time [s]: at a control sample (where [`step`] leaves the run) the sample time
     /// `k / rate` the controller is given, elsewhere `n h`.
-    pub fn t<C: Controller>(&self, model: &Model<C>) -> f64 {
+    pub fn t<C: Controller, L: NormalForceLaw>(&self, model: &Model<C, L>) -> f64 {
         let spc = model.sim.steps_per_control;
         if self.n.is_multiple_of(spc) {
             (self.n / spc) as f64 / model.rate
@@ -613,7 +632,7 @@ impl<M> SimData<M> {
 impl<M: Clone + core::fmt::Debug> SimData<M> {
     /// The start of a run of `model`: the initial state, the controller's initial memory, the
     /// realism models freshly seeded.
-    pub fn new<C: Controller<Memory = M>>(model: &Model<C>) -> Self {
+    pub fn new<C: Controller<Memory = M>, L: NormalForceLaw>(model: &Model<C, L>) -> Self {
         let x = model.initial;
         let in_contact = model.plant.contact_mode(&x);
         let bound = model.controller.arm_force_bound(model.reference.arm_accel_bound()).unwrap_or(f64::NAN);
@@ -664,8 +683,8 @@ impl<M: Clone + core::fmt::Debug> SimData<M> {
 /// at `t = duration` is a period of its own (it records the last row). At the end of the run
 /// (duration reached, envelope left, integration failed) it finalizes the metrics and sets
 /// `data.done`; further calls do nothing.
-pub fn step<C: Controller>(
-    model: &Model<C>,
+pub fn step<C: Controller, L: NormalForceLaw>(
+    model: &Model<C, L>,
     data: &mut SimData<C::Memory>,
     rec: &mut dyn Recorder,
 ) -> Result<(), RunError> {
@@ -732,12 +751,7 @@ pub fn step<C: Controller>(
             // actuator dynamics advance on the step grid: the applied input is held per step
             n1 = n + 1;
         }
-        let sys = HeldInput {
-            plant,
-            input: data.applied,
-            loads: data.external,
-            solver: data.solver,
-        };
+        let sys = HeldInput { plant, input: data.applied, loads: data.external, solver: data.solver };
         let metrics = &mut data.metrics;
         let contact_since = &mut data.contact_since;
         let mut on_switch = |s: Switch<bool>| {
@@ -802,8 +816,8 @@ pub fn run(scn: &Scenario, rec: &mut dyn Recorder, progress: &mut dyn FnMut(f64)
 }
 
 /// Run any [`Model`] to its end: [`step`] until done.
-pub fn run_model<C: Controller>(
-    model: &Model<C>,
+pub fn run_model<C: Controller, L: NormalForceLaw>(
+    model: &Model<C, L>,
     rec: &mut dyn Recorder,
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunReport, RunError> {
@@ -824,7 +838,13 @@ pub fn run_model<C: Controller>(
     Ok(data.report())
 }
 
-fn make_row(plant: &Plant, reference: &dyn ReferenceSignal, t: f64, x: &State, control: &ControlOutput) -> Row {
+fn make_row<L: NormalForceLaw>(
+    plant: &Plant<L>,
+    reference: &dyn ReferenceSignal,
+    t: f64,
+    x: &State,
+    control: &ControlOutput,
+) -> Row {
     let pe = p_e(&coords(x), plant.params.r, plant.params.h);
     Row {
         t,

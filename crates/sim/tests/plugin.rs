@@ -113,7 +113,9 @@ gust = { model = "one-minus-cosine", amplitude = [0.5, 0.2], start = 3.0, length
 seed = 3
 "#;
 
-fn rows_of<C: Controller>(model: &aeroarm_sim::runner::Model<C>) -> (Vec<Row>, aeroarm_sim::runner::RunReport) {
+fn rows_of<C: Controller, L: aeroarm_core::contact::NormalForceLaw>(
+    model: &aeroarm_sim::runner::Model<C, L>,
+) -> (Vec<Row>, aeroarm_sim::runner::RunReport) {
     let mut rec = MemoryRecorder::default();
     let rep = run_model(model, &mut rec, &mut |_| {}).unwrap();
     (rec.rows, rep)
@@ -276,4 +278,41 @@ fn run_of_a_scenario_is_run_model_of_its_model() {
     let mut rec = MemoryRecorder::default();
     run(&scn, &mut rec, &mut |_| {}).unwrap();
     assert_same_rows(&rec.rows, &rows_of(&scn.model()).0);
+}
+
+/// A normal-force law written outside the crates: a spring-damper `f = k delta + b delta_dot`
+/// with the trait's default contact indicator `min(delta, f)` (the shipped Kelvin-Voigt law scales
+/// the force to a length instead: a different guard function with the same roots).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct SpringDamper {
+    k: f64,
+    b: f64,
+}
+
+impl aeroarm_core::contact::NormalForceLaw for SpringDamper {
+    fn branch_force(&self, delta: f64, delta_dot: f64) -> f64 {
+        self.k * delta + self.b * delta_dot
+    }
+}
+
+#[test]
+fn an_outside_contact_law_runs_through_the_plant_and_the_event_location() {
+    let scn = Scenario::parse(REALISTIC_DOCKING, "kv", "kv").unwrap();
+    let (shipped, rep_s) = rows_of(&scn.model());
+    let (outside, rep_o) = rows_of(&scn.model().with_contact_law(SpringDamper { k: 2000.0, b: 20.0 }));
+    assert!(rep_s.metrics.contact_onsets >= 1 && rep_s.metrics.max_f_c > 1.0, "{:?}", rep_s.metrics);
+    assert_eq!(rep_s.metrics.contact_onsets, rep_o.metrics.contact_onsets);
+    // switch times agree to the root finder's tolerance
+    assert!((rep_s.metrics.time_in_contact - rep_o.metrics.time_in_contact).abs() < 1e-9);
+    let worst = shipped
+        .iter()
+        .zip(&outside)
+        .flat_map(|(a, b)| a.values().into_iter().zip(b.values()).map(|(x, y)| (x - y).abs() / (1.0 + x.abs())))
+        .filter(|d| !d.is_nan())
+        .fold(0.0f64, f64::max);
+    assert!(worst < 1e-9, "the law through the trait and the shipped Kelvin-Voigt law differ by {worst:e}");
+    // and a law that is not the shipped one changes the run: the seam is really used
+    let (stiffer, _) = rows_of(&scn.model().with_contact_law(SpringDamper { k: 8000.0, b: 20.0 }));
+    let max_f = |rows: &[Row]| rows.iter().map(|r| r.contact.force).fold(0.0, f64::max);
+    assert!((max_f(&stiffer) - max_f(&shipped)).abs() > 0.05, "{} vs {}", max_f(&stiffer), max_f(&shipped));
 }
