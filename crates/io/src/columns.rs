@@ -1,0 +1,160 @@
+//! The one table of `trajectory.csv` columns: name, unit, description and how to read the value
+//! from a runner [`Row`]. Everything that writes or reads a column goes through [`Col`].
+
+use aeroarm_sim::runner::Row;
+
+/// One output column.
+#[derive(Clone, Copy)]
+pub struct Column {
+    /// Header name in `trajectory.csv` (the scenario contract's names are binding).
+    pub name: &'static str,
+    /// Unit (`""` for flags).
+    pub unit: &'static str,
+    /// What it is.
+    pub description: &'static str,
+    /// The value in a row.
+    pub get: fn(&Row) -> f64,
+}
+
+impl core::fmt::Debug for Column {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("Column").field("name", &self.name).field("unit", &self.unit).finish()
+    }
+}
+
+macro_rules! columns {
+    ($( $(#[$m:meta])* $var:ident $name:literal $unit:literal $desc:literal |$r:ident| $get:expr; )*) => {
+        /// A column of `trajectory.csv`, in file order: the typed handle every reader and writer
+        /// uses instead of the name. `col as usize` is its index in [`COLUMNS`].
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+        #[repr(u8)]
+        pub enum Col {
+            $( #[doc = $desc] $var, )*
+        }
+
+        /// The columns of `trajectory.csv`, in file order (indexed by [`Col`]): the scenario
+        /// contract's columns, then extensions.
+        pub const COLUMNS: [Column; Col::COUNT] = [
+            $( Column { name: $name, unit: $unit, description: $desc, get: |$r: &Row| $get }, )*
+        ];
+
+        impl Col {
+            /// Every column, in file order.
+            pub const ALL: [Col; Col::COUNT] = [ $( Col::$var, )* ];
+        }
+    };
+}
+
+impl Col {
+    /// Number of columns.
+    pub const COUNT: usize = 42;
+
+    /// Its entry in [`COLUMNS`].
+    pub const fn info(self) -> &'static Column {
+        &COLUMNS[self as usize]
+    }
+    /// Header name.
+    pub const fn name(self) -> &'static str {
+        self.info().name
+    }
+    /// Unit.
+    pub const fn unit(self) -> &'static str {
+        self.info().unit
+    }
+    /// The value in `row`.
+    #[inline]
+    pub fn get(self, row: &Row) -> f64 {
+        (self.info().get)(row)
+    }
+    /// The column with header name `name`.
+    pub fn from_name(name: &str) -> Option<Col> {
+        Col::ALL.into_iter().find(|c| c.name() == name)
+    }
+}
+
+columns! {
+    Time "t" "s" "time" |r| r.t;
+    X "x" "m" "UAV position x" |r| r.state[0];
+    Y "y" "m" "UAV position y (altitude)" |r| r.state[1];
+    Theta "theta" "rad" "UAV attitude theta" |r| r.state[2];
+    Dm "d_m" "m" "arm joint d_m" |r| r.state[3];
+    De "d_e" "m" "arm joint d_e" |r| r.state[4];
+    XDot "x_dot" "m/s" "rate of x" |r| r.state[5];
+    YDot "y_dot" "m/s" "rate of y" |r| r.state[6];
+    ThetaDot "theta_dot" "rad/s" "rate of theta" |r| r.state[7];
+    DmDot "d_m_dot" "m/s" "rate of d_m" |r| r.state[8];
+    DeDot "d_e_dot" "m/s" "rate of d_e" |r| r.state[9];
+    XRef "x_ref" "m" "reference x*" |r| r.reference.x.value;
+    YRef "y_ref" "m" "reference y*" |r| r.reference.y.value;
+    DmRef "d_m_ref" "m" "reference d_m*" |r| r.reference.d_m.value;
+    DeRef "d_e_ref" "m" "reference d_e*" |r| r.reference.d_e.value;
+    ThetaC "theta_c" "rad" "commanded attitude theta_c (NaN for open loop)" |r| r.control.theta_c;
+    Thrust "T" "N" "applied propeller thrust T" |r| r.applied.thrust;
+    Flap "F" "N" "applied flap force F" |r| r.applied.flap;
+    Fm "f_m" "N" "applied arm joint force f_m" |r| r.applied.f_m;
+    Fe "f_e" "N" "applied arm joint force f_e" |r| r.applied.f_e;
+    Fc "f_c" "N" "contact force f_c" |r| r.contact.force;
+    Xe "x_e" "m" "end-effector position x (p_e^i)" |r| r.effector[0];
+    Ye "y_e" "m" "end-effector position y (p_e^i)" |r| r.effector[1];
+    Penetration "penetration" "m" "penetration x_e - wall_x" |r| r.contact.penetration;
+    PenetrationRate "penetration_rate" "m/s" "rate of the penetration" |r| r.contact.penetration_rate;
+    Contact "contact" "" "1 in contact, 0 not" |r| if r.contact.active { 1.0 } else { 0.0 };
+    ThrustCmd "T_cmd" "N" "commanded T before clamping" |r| r.control.commanded.thrust;
+    FlapCmd "F_cmd" "N" "commanded F before clamping" |r| r.control.commanded.flap;
+    FmCmd "f_m_cmd" "N" "commanded f_m before clamping" |r| r.control.commanded.f_m;
+    FeCmd "f_e_cmd" "N" "commanded f_e before clamping" |r| r.control.commanded.f_e;
+    VcX "v_c_x" "N" "control vector v_c, x" |r| r.control.v_c[0];
+    VcY "v_c_y" "N" "control vector v_c, y" |r| r.control.v_c[1];
+    Friction "f_t" "N" "wall friction on the end effector" |r| r.friction;
+    FUavX "f_uav_x" "N" "disturbance force on the UAV, x" |r| r.external.uav[0];
+    FUavY "f_uav_y" "N" "disturbance force on the UAV, y" |r| r.external.uav[1];
+    FEffX "f_eff_x" "N" "disturbance force on the end effector, x" |r| r.external.effector[0];
+    FEffY "f_eff_y" "N" "disturbance force on the end effector, y" |r| r.external.effector[1];
+    XMeas "x_meas" "m" "x as measured at the latest control sample" |r| r.measured[0];
+    YMeas "y_meas" "m" "y as measured" |r| r.measured[1];
+    ThetaMeas "theta_meas" "rad" "theta as measured" |r| r.measured[2];
+    DmMeas "d_m_meas" "m" "d_m as measured" |r| r.measured[3];
+    DeMeas "d_e_meas" "m" "d_e as measured" |r| r.measured[4];
+}
+
+/// A row's numbers in [`COLUMNS`] order.
+pub fn values(row: &Row) -> [f64; Col::COUNT] {
+    Col::ALL.map(|c| c.get(row))
+}
+
+/// Append `row` as one CSV line (values in [`COLUMNS`] order, comma separated, newline
+/// terminated) to `line`. f64's Display is the shortest representation that round-trips.
+/// [`crate::RowWriter`] writes the same bytes through the `csv` crate.
+pub fn write_line(row: &Row, line: &mut String) {
+    use std::fmt::Write as _;
+    for (i, c) in COLUMNS.iter().enumerate() {
+        if i > 0 {
+            line.push(',');
+        }
+        let _ = write!(line, "{}", (c.get)(row));
+    }
+    line.push('\n');
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The header as `trajectory.csv` has always had it (the contract's columns first).
+    const HEADER: &str = "t,x,y,theta,d_m,d_e,x_dot,y_dot,theta_dot,d_m_dot,d_e_dot,x_ref,y_ref,d_m_ref,d_e_ref,\
+theta_c,T,F,f_m,f_e,f_c,x_e,y_e,penetration,penetration_rate,contact,T_cmd,F_cmd,f_m_cmd,f_e_cmd,v_c_x,v_c_y,f_t,\
+f_uav_x,f_uav_y,f_eff_x,f_eff_y,x_meas,y_meas,theta_meas,d_m_meas,d_e_meas";
+
+    #[test]
+    fn the_header_is_unchanged_and_handles_index_the_table() {
+        let names: Vec<&str> = COLUMNS.iter().map(|c| c.name).collect();
+        assert_eq!(names.join(","), HEADER);
+        for (i, c) in Col::ALL.iter().enumerate() {
+            assert_eq!(*c as usize, i);
+            assert_eq!(Col::from_name(c.name()), Some(*c));
+        }
+        assert_eq!(Col::from_name("nope"), None);
+        assert_eq!(Col::Thrust.name(), "T");
+        assert_eq!(Col::Time.unit(), "s");
+    }
+}

@@ -1,0 +1,57 @@
+//! # aeroarm-io
+//!
+//! The output files of a run, defined once:
+//! - [`columns`]: the column table of `trajectory.csv` ([`COLUMNS`]: name, unit, description,
+//!   accessor over the runner's [`Row`](aeroarm_sim::runner::Row)) and its typed handle [`Col`];
+//! - [`trajectory`]: writing it ([`RowWriter`], [`CsvRecorder`] with `.partial` + fsync +
+//!   rename), reading it back as columns ([`Trajectory`]), and the same columns built in memory
+//!   while a run streams ([`TrajectoryRecorder`], bounded by [`MAX_MEMORY_ROWS`]; [`Tee`]);
+//! - [`summary`]: `summary.json` as a serde struct ([`Summary`], [`Status`]).
+//!
+//! The CLI, the figures, the viewer, the GIF, the live page's module, the sweep and the
+//! benchmarks all go through this crate; see docs/library.md, "Output files".
+
+pub mod columns;
+pub mod summary;
+pub mod trajectory;
+
+pub use columns::{values, Col, Column, COLUMNS};
+pub use summary::{FinalState, Geometry, PerInput, Status, StopInfo, Summary, VC_BELOW_FE_HANDLING};
+pub use trajectory::{CsvRecorder, RowWriter, Tee, Trajectory, TrajectoryRecorder, MAX_MEMORY_ROWS};
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Why an output file could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// The file could not be opened or read.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The content is not what aeroarm writes: the message names the line and column.
+    #[error("{origin}: {message}")]
+    Data {
+        /// The file (or other source).
+        origin: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// Write `path` atomically: `PATH.partial` next to it, fsync, then a rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".partial");
+    let tmp = PathBuf::from(tmp);
+    {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+    }
+    std::fs::rename(&tmp, path)
+}

@@ -1,0 +1,362 @@
+//! `summary.json`: the [`Summary`] of a run, written and read back through serde. Fields are
+//! declared in alphabetical order, which is the order the file has always had its keys in.
+//! Non-finite numbers are written as `null` (serde_json's rule) and read back as NaN.
+
+use crate::Error;
+use aeroarm_core::control::ControllerKind;
+use aeroarm_sim::runner::{RunReport, StopKind};
+use aeroarm_sim::scenario::{ContactName, Scenario};
+use serde::{Deserialize, Deserializer, Serialize};
+use std::path::Path;
+
+/// How a run ended (`summary.json`'s `status`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Status {
+    /// Reached `duration`.
+    #[default]
+    Ok,
+    /// The state became non-finite, the DP5 step collapsed, or contact chattered.
+    Diverged,
+    /// The UAV went below `limits.ground_y`.
+    Crashed,
+    /// The state left the configured envelope.
+    Limit,
+}
+
+impl Status {
+    /// The word written to summary.json.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Status::Ok => "ok",
+            Status::Diverged => "diverged",
+            Status::Crashed => "crashed",
+            Status::Limit => "limit",
+        }
+    }
+}
+
+impl From<Option<StopKind>> for Status {
+    fn from(k: Option<StopKind>) -> Self {
+        match k {
+            None => Status::Ok,
+            Some(StopKind::Diverged) => Status::Diverged,
+            Some(StopKind::Crashed) => Status::Crashed,
+            Some(StopKind::Limit) => Status::Limit,
+        }
+    }
+}
+
+/// `null` (a non-finite number as written) reads back as NaN.
+fn num<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
+/// One value per input `u = [T, F, f_m, f_e]`, keyed as in summary.json.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct PerInput<T> {
+    /// Flap force F.
+    #[serde(rename = "F")]
+    pub flap: T,
+    /// Propeller thrust T.
+    #[serde(rename = "T")]
+    pub thrust: T,
+    /// Arm joint force f_e.
+    pub f_e: T,
+    /// Arm joint force f_m.
+    pub f_m: T,
+}
+
+impl<T: Copy> PerInput<T> {
+    /// From `[T, F, f_m, f_e]`.
+    pub fn from_array(v: [T; 4]) -> Self {
+        Self { thrust: v[0], flap: v[1], f_m: v[2], f_e: v[3] }
+    }
+    /// As `[T, F, f_m, f_e]`.
+    pub fn to_array(self) -> [T; 4] {
+        [self.thrust, self.flap, self.f_m, self.f_e]
+    }
+}
+
+/// The final state `[q, q_dot]` by name.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[allow(missing_docs)]
+pub struct FinalState {
+    #[serde(deserialize_with = "num")]
+    pub d_e: f64,
+    #[serde(deserialize_with = "num")]
+    pub d_e_dot: f64,
+    #[serde(deserialize_with = "num")]
+    pub d_m: f64,
+    #[serde(deserialize_with = "num")]
+    pub d_m_dot: f64,
+    #[serde(deserialize_with = "num")]
+    pub theta: f64,
+    #[serde(deserialize_with = "num")]
+    pub theta_dot: f64,
+    #[serde(deserialize_with = "num")]
+    pub x: f64,
+    #[serde(deserialize_with = "num")]
+    pub x_dot: f64,
+    #[serde(deserialize_with = "num")]
+    pub y: f64,
+    #[serde(deserialize_with = "num")]
+    pub y_dot: f64,
+}
+
+impl FinalState {
+    /// From `[x, y, theta, d_m, d_e, x_dot, y_dot, theta_dot, d_m_dot, d_e_dot]`.
+    pub fn from_state(s: &aeroarm_core::State) -> Self {
+        Self {
+            x: s[0],
+            y: s[1],
+            theta: s[2],
+            d_m: s[3],
+            d_e: s[4],
+            x_dot: s[5],
+            y_dot: s[6],
+            theta_dot: s[7],
+            d_m_dot: s[8],
+            d_e_dot: s[9],
+        }
+    }
+}
+
+/// What a viewer needs to draw the scene to scale: the arm base offsets r, h and the flap lever
+/// arm c [m] (Sec. II-A), and the wall position x-bar [m] (`null` without a wall).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Geometry {
+    /// Flap lever arm c [m].
+    #[serde(deserialize_with = "num")]
+    pub c: f64,
+    /// Arm base offset h [m].
+    #[serde(deserialize_with = "num")]
+    pub h: f64,
+    /// Arm base offset r [m].
+    #[serde(deserialize_with = "num")]
+    pub r: f64,
+    /// Wall position [m], `None` without a wall.
+    pub wall_x: Option<f64>,
+}
+
+/// An early stop: when and why.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct StopInfo {
+    /// A sentence naming the quantity, its value and the limit.
+    pub reason: String,
+    /// Simulated time of the stop [s].
+    #[serde(deserialize_with = "num")]
+    pub t: f64,
+}
+
+/// How eq. (16) treats `|v_c| < |f_e|` (written into summary.json next to the counts).
+pub const VC_BELOW_FE_HANDLING: &str = "root clipped at zero: s = sqrt(max(|v_c|^2 - f_e^2, 0)) = 0, T_c = f_m, \
+theta_c = arg(v_c) - sign(f_e) pi/2; the force R(theta_c)[-f_e, T_c - f_m] then points along v_c with magnitude \
+|f_e|, too large by |f_e| - |v_c| (max in vc_below_fe_max_excess)";
+
+/// `summary.json` of a run (docs/hardening.md, docs/scenario.md). Every key but `status` may be
+/// missing when reading (a summary of an older aeroarm): it then takes its default (`None` for
+/// `actuators` and `geometry`, NaN-free zeros otherwise).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[allow(missing_docs)]
+pub struct Summary {
+    /// Actuator ranges `[lo, hi]` [N].
+    #[serde(default)]
+    pub actuators: Option<PerInput<[f64; 2]>>,
+    #[serde(default)]
+    pub assumption_15_first_t: Option<f64>,
+    #[serde(default)]
+    pub assumption_15_violations: u64,
+    /// `none`, `kelvin-voigt`, `hunt-crossley`.
+    #[serde(default)]
+    pub contact_model: String,
+    #[serde(default)]
+    pub contact_onsets: u64,
+    #[serde(default)]
+    pub contact_switches: u64,
+    #[serde(default)]
+    pub control_samples: u64,
+    /// `paper`, `vtol-baseline`, `open-loop`.
+    #[serde(default)]
+    pub controller: String,
+    #[serde(default)]
+    pub derivative_evaluations: u64,
+    #[serde(default, deserialize_with = "num")]
+    pub duration: f64,
+    #[serde(default)]
+    pub final_in_contact: bool,
+    #[serde(default)]
+    pub final_state: FinalState,
+    #[serde(default)]
+    pub geometry: Option<Geometry>,
+    /// `rk4`, `dp5`.
+    #[serde(default)]
+    pub integrator: String,
+    #[serde(default)]
+    pub integrator_steps: u64,
+    #[serde(default)]
+    pub kappa_m_sign: String,
+    #[serde(default, deserialize_with = "num")]
+    pub max_abs_f_e: f64,
+    #[serde(default, deserialize_with = "num")]
+    pub max_abs_f_m: f64,
+    #[serde(default, deserialize_with = "num")]
+    pub max_abs_theta: f64,
+    #[serde(default, deserialize_with = "num")]
+    pub max_arm_force: f64,
+    #[serde(default, deserialize_with = "num")]
+    pub max_arm_force_commanded: f64,
+    #[serde(default, deserialize_with = "num")]
+    pub max_f_c: f64,
+    #[serde(default, deserialize_with = "num")]
+    pub max_position_error: f64,
+    /// `full`, `reduced`.
+    #[serde(default)]
+    pub model: String,
+    /// Whether Prop. 1's bound held (`None` for open loop).
+    #[serde(default)]
+    pub prop1_bound_held: Option<bool>,
+    #[serde(default, deserialize_with = "num")]
+    pub prop1_force_bound: f64,
+    #[serde(default, deserialize_with = "num")]
+    pub prop1_ratio: f64,
+    #[serde(default, deserialize_with = "num")]
+    pub prop1_ratio_commanded: f64,
+    #[serde(default, deserialize_with = "num")]
+    pub real_time_factor: f64,
+    #[serde(default)]
+    pub rejected_steps: u64,
+    #[serde(default)]
+    pub rows: u64,
+    #[serde(default)]
+    pub saturation_first_t: PerInput<Option<f64>>,
+    #[serde(default)]
+    pub saturation_fraction: PerInput<f64>,
+    #[serde(default)]
+    pub saturation_seconds: PerInput<f64>,
+    #[serde(default)]
+    pub scenario: String,
+    pub status: Status,
+    #[serde(default)]
+    pub steps: u64,
+    #[serde(default, deserialize_with = "num")]
+    pub steps_per_s: f64,
+    #[serde(default)]
+    pub stop: Option<StopInfo>,
+    #[serde(default, deserialize_with = "num")]
+    pub t_end: f64,
+    #[serde(default, deserialize_with = "num")]
+    pub time_in_contact: f64,
+    #[serde(default)]
+    pub vc_below_fe_first_t: Option<f64>,
+    #[serde(default)]
+    pub vc_below_fe_handling: String,
+    #[serde(default, deserialize_with = "num")]
+    pub vc_below_fe_max_excess: f64,
+    #[serde(default)]
+    pub vc_below_fe_samples: u64,
+    #[serde(default, deserialize_with = "num")]
+    pub wall_clock_s: f64,
+    /// The scenario's `contact.wall_x` (also without a wall; see `geometry.wall_x`).
+    #[serde(default, deserialize_with = "num")]
+    pub wall_x: f64,
+    #[serde(default)]
+    pub warnings: Vec<String>,
+}
+
+impl Summary {
+    /// The summary of a run of `scn` that took `wall_time` seconds.
+    pub fn new(scn: &Scenario, rep: &RunReport, wall_time: f64) -> Self {
+        let m = &rep.metrics;
+        let f = &scn.file;
+        let steps = scn.sim.steps;
+        let closed_loop = !matches!(scn.controller.kind, ControllerKind::OpenLoop(_));
+        let per_time = |x: f64| if wall_time > 0.0 { x / wall_time } else { f64::INFINITY };
+        Summary {
+            actuators: Some(PerInput {
+                thrust: f.actuators.thrust,
+                flap: f.actuators.flap,
+                f_m: f.actuators.f_m,
+                f_e: f.actuators.f_e,
+            }),
+            assumption_15_first_t: m.assumption_15_first_t,
+            assumption_15_violations: m.assumption_15_violations,
+            contact_model: f.contact.model.as_str().into(),
+            contact_onsets: m.contact_onsets,
+            contact_switches: rep.stats.switches,
+            control_samples: rep.samples,
+            controller: f.controller.kind.as_str().into(),
+            derivative_evaluations: rep.stats.evaluations,
+            duration: scn.duration,
+            final_in_contact: rep.final_in_contact,
+            final_state: FinalState::from_state(&rep.final_state),
+            geometry: Some(Geometry {
+                r: f.plant.r,
+                h: f.plant.h,
+                c: f.plant.c,
+                wall_x: if f.contact.model == ContactName::None { None } else { Some(f.contact.wall_x) },
+            }),
+            integrator: f.sim.integrator.as_str().into(),
+            integrator_steps: rep.stats.steps,
+            kappa_m_sign: f.controller.kappa_m_sign.as_str().into(),
+            max_abs_f_e: m.max_abs_f_e,
+            max_abs_f_m: m.max_abs_f_m,
+            max_abs_theta: m.max_abs_theta,
+            max_arm_force: m.max_arm_force,
+            max_arm_force_commanded: m.max_arm_force_commanded,
+            max_f_c: m.max_f_c,
+            max_position_error: m.max_position_error,
+            model: f.plant.model.as_str().into(),
+            prop1_bound_held: closed_loop.then(|| m.prop1_bound_held()),
+            prop1_force_bound: m.prop1_force_bound,
+            prop1_ratio: m.prop1_ratio(),
+            prop1_ratio_commanded: m.prop1_ratio_commanded(),
+            real_time_factor: per_time(scn.duration),
+            rejected_steps: rep.stats.rejected,
+            rows: rep.rows,
+            saturation_first_t: PerInput::from_array(m.saturation_first_t),
+            saturation_fraction: PerInput::from_array(m.saturation_fraction),
+            saturation_seconds: PerInput::from_array(m.saturation_seconds),
+            scenario: scn.name.clone(),
+            status: rep.stop.as_ref().map(|s| s.kind).into(),
+            steps,
+            steps_per_s: per_time(steps as f64),
+            stop: rep.stop.as_ref().map(|s| StopInfo { reason: s.reason.clone(), t: s.t }),
+            t_end: rep.t_end,
+            time_in_contact: m.time_in_contact,
+            vc_below_fe_first_t: m.vc_below_fe_first_t,
+            vc_below_fe_handling: VC_BELOW_FE_HANDLING.into(),
+            vc_below_fe_max_excess: m.vc_below_fe_max_excess,
+            vc_below_fe_samples: m.vc_below_fe_samples,
+            wall_clock_s: wall_time,
+            wall_x: f.contact.wall_x,
+            warnings: scn.warnings.clone(),
+        }
+    }
+
+    /// Parse summary.json text; `origin` names the source in error messages.
+    pub fn parse(text: &str, origin: &str) -> Result<Self, Error> {
+        serde_json::from_str(text).map_err(|e| Error::Data {
+            origin: origin.to_string(),
+            message: format!("not the summary.json of a finished run: {e}"),
+        })
+    }
+
+    /// Read `path`.
+    pub fn read(path: &Path) -> Result<Self, Error> {
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+        Self::parse(&text, &path.display().to_string())
+    }
+
+    /// The file's text: pretty JSON and a final newline.
+    pub fn to_json(&self) -> String {
+        let mut s = serde_json::to_string_pretty(self).expect("a summary always serializes");
+        s.push('\n');
+        s
+    }
+
+    /// Write `dir/summary.json` atomically (`summary.json.partial`, fsync, rename).
+    pub fn write(&self, dir: &Path) -> std::io::Result<()> {
+        crate::write_atomic(&dir.join("summary.json"), self.to_json().as_bytes())
+    }
+}

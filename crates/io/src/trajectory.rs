@@ -1,0 +1,284 @@
+//! `trajectory.csv` through the `csv` crate: [`RowWriter`] / [`CsvRecorder`] write it (streamed,
+//! `.partial` + fsync + rename), [`Trajectory`] reads it back as columns, and
+//! [`TrajectoryRecorder`] builds the same [`Trajectory`] in memory while a run streams.
+
+use crate::columns::{Col, COLUMNS};
+use crate::Error;
+use aeroarm_sim::runner::{Recorder, Row};
+use std::fs::File;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Writes the header and then one CSV line per row, every column of [`COLUMNS`], numbers in
+/// f64's Display (the shortest representation that round-trips), `\n` line ends.
+pub struct RowWriter<W: Write> {
+    out: csv::Writer<W>,
+    field: String,
+}
+
+impl<W: Write> RowWriter<W> {
+    /// Wrap `w` (buffered internally, 64 KiB) and write the header.
+    pub fn new(w: W) -> std::io::Result<Self> {
+        let mut out = csv::WriterBuilder::new().buffer_capacity(1 << 16).from_writer(w);
+        out.write_record(COLUMNS.iter().map(|c| c.name))?;
+        Ok(Self { out, field: String::with_capacity(32) })
+    }
+
+    /// Write one row.
+    pub fn write(&mut self, row: &Row) -> std::io::Result<()> {
+        use std::fmt::Write as _;
+        for c in &COLUMNS {
+            self.field.clear();
+            let _ = write!(self.field, "{}", (c.get)(row));
+            self.out.write_field(self.field.as_bytes())?;
+        }
+        self.out.write_record(None::<&[u8]>)?;
+        Ok(())
+    }
+
+    /// Flush and return the inner writer.
+    pub fn into_inner(self) -> std::io::Result<W> {
+        self.out.into_inner().map_err(|e| e.into_error())
+    }
+}
+
+impl<W: Write> Recorder for RowWriter<W> {
+    fn record(&mut self, row: &Row) -> std::io::Result<()> {
+        self.write(row)
+    }
+}
+
+/// Streams rows to `DIR/trajectory.csv.partial`; [`CsvRecorder::finish`] flushes, syncs and
+/// renames it to `trajectory.csv`. A run that never finishes leaves only the `.partial` file.
+pub struct CsvRecorder {
+    out: RowWriter<File>,
+    partial: PathBuf,
+    final_path: PathBuf,
+}
+
+impl CsvRecorder {
+    /// Create `dir/trajectory.csv.partial` and write the header.
+    pub fn create(dir: &Path) -> std::io::Result<Self> {
+        let partial = dir.join("trajectory.csv.partial");
+        let out = RowWriter::new(File::create(&partial)?)?;
+        Ok(Self { out, partial, final_path: dir.join("trajectory.csv") })
+    }
+
+    /// Flush, sync and rename to `trajectory.csv`; returns its path.
+    pub fn finish(self) -> std::io::Result<PathBuf> {
+        let file = self.out.into_inner()?;
+        file.sync_all()?;
+        std::fs::rename(&self.partial, &self.final_path)?;
+        Ok(self.final_path)
+    }
+}
+
+impl Recorder for CsvRecorder {
+    fn record(&mut self, row: &Row) -> std::io::Result<()> {
+        self.out.write(row)
+    }
+}
+
+/// Sends every row to two recorders (e.g. the CSV file and a [`TrajectoryRecorder`]).
+pub struct Tee<A, B>(pub A, pub B);
+
+impl<A: Recorder, B: Recorder> Recorder for Tee<A, B> {
+    fn record(&mut self, row: &Row) -> std::io::Result<()> {
+        self.0.record(row)?;
+        self.1.record(row)
+    }
+}
+
+/// The columns of a trajectory, column-major, by header name (a file may hold any columns in
+/// any order; [`Col`] handles look up the known ones).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trajectory {
+    names: Vec<String>,
+    columns: Vec<Vec<f64>>,
+}
+
+impl Trajectory {
+    /// From names and equally long columns.
+    pub fn from_columns(names: Vec<String>, columns: Vec<Vec<f64>>) -> Self {
+        debug_assert_eq!(names.len(), columns.len());
+        Self { names, columns }
+    }
+
+    /// Read `path` (streamed; errors name the file, the line and the column).
+    pub fn read(path: &Path) -> Result<Self, Error> {
+        let file = File::open(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+        Self::from_reader(std::io::BufReader::with_capacity(1 << 16, file), &path.display().to_string())
+    }
+
+    /// Parse CSV text: a header row of names, then rows of numbers (`NaN`, `inf` allowed); blank
+    /// lines are skipped. `origin` names the source in error messages.
+    pub fn parse(text: &str, origin: &str) -> Result<Self, Error> {
+        Self::from_reader(text.as_bytes(), origin)
+    }
+
+    /// Parse CSV from a reader (see [`Trajectory::parse`]).
+    pub fn from_reader(r: impl std::io::Read, origin: &str) -> Result<Self, Error> {
+        let bad = |message: String| Error::Data { origin: origin.to_string(), message };
+        let csv_err = |e: csv::Error| {
+            let at = e.position().map_or_else(String::new, |p| format!("line {}: ", p.line()));
+            bad(format!("{at}{e}"))
+        };
+        let mut rdr = csv::ReaderBuilder::new().flexible(true).trim(csv::Trim::All).from_reader(r);
+        let names: Vec<String> = rdr.headers().map_err(csv_err)?.iter().map(str::to_string).collect();
+        if names.iter().all(String::is_empty) {
+            return Err(bad("empty file, no header row".into()));
+        }
+        let mut columns: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
+        let mut rec = csv::ByteRecord::new();
+        while rdr.read_byte_record(&mut rec).map_err(csv_err)? {
+            let line = rec.position().map_or(0, |p| p.line());
+            if rec.len() > names.len() {
+                return Err(bad(format!("line {line}: more fields than the {} header columns", names.len())));
+            }
+            if rec.len() < names.len() {
+                return Err(bad(format!("line {line}: {} fields, the header has {}", rec.len(), names.len())));
+            }
+            for (j, field) in rec.iter().enumerate() {
+                let v = std::str::from_utf8(field).ok().and_then(|s| s.parse::<f64>().ok()).ok_or_else(|| {
+                    bad(format!(
+                        "line {line}, column `{}`: `{}` is not a number",
+                        names[j],
+                        String::from_utf8_lossy(field)
+                    ))
+                })?;
+                columns[j].push(v);
+            }
+        }
+        if columns.first().is_none_or(|c| c.is_empty()) {
+            return Err(bad("no data rows".into()));
+        }
+        Ok(Self { names, columns })
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.columns.first().map_or(0, Vec::len)
+    }
+
+    /// Whether there are no rows.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Header names, in order.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// A column, if present.
+    pub fn get(&self, col: Col) -> Option<&[f64]> {
+        self.get_named(col.name())
+    }
+
+    /// A column by header name (for columns outside [`COLUMNS`]).
+    pub fn get_named(&self, name: &str) -> Option<&[f64]> {
+        self.names.iter().position(|n| n == name).map(|i| self.columns[i].as_slice())
+    }
+
+    /// A column that must be present.
+    pub fn column(&self, col: Col) -> Result<&[f64], Error> {
+        self.get(col).ok_or_else(|| Error::Data {
+            origin: "trajectory.csv".into(),
+            message: format!("missing column `{}`", col.name()),
+        })
+    }
+
+    /// Whether each row is in contact: the `contact` column (1 in contact), or `f_c > 0` for
+    /// files written without it.
+    pub fn in_contact(&self) -> Result<Vec<bool>, Error> {
+        match self.get(Col::Contact) {
+            Some(c) => Ok(c.iter().map(|&v| v > 0.5).collect()),
+            None => Ok(self.column(Col::Fc)?.iter().map(|&f| f > 0.0).collect()),
+        }
+    }
+}
+
+/// At most this many rows (plus the last) are kept by [`TrajectoryRecorder::new`]: 60 s at a
+/// 1 kHz output rate fit whole; longer runs are decimated (see [`TrajectoryRecorder`]).
+pub const MAX_MEMORY_ROWS: usize = 1 << 16;
+
+/// Builds a [`Trajectory`] of some columns in memory as rows arrive, in bounded memory: every
+/// row is kept until there are more than `max_rows`; then every other kept row is dropped and
+/// from then on only every `stride`-th row is kept (`stride` doubling each time), so the rows
+/// kept are those at indices `0, s, 2s, ...` and the last row. Runs with at most `max_rows` rows
+/// give exactly what reading `trajectory.csv` back gives (for those columns).
+pub struct TrajectoryRecorder {
+    cols: Vec<Col>,
+    max_rows: usize,
+    stride: usize,
+    seen: usize,
+    columns: Vec<Vec<f64>>,
+    last: Option<Vec<f64>>,
+}
+
+impl TrajectoryRecorder {
+    /// Keep `cols` (duplicates dropped, file order), at most [`MAX_MEMORY_ROWS`] rows.
+    pub fn new(cols: &[Col]) -> Self {
+        Self::with_max_rows(cols, MAX_MEMORY_ROWS)
+    }
+
+    /// Keep `cols`, at most `max_rows` (>= 2) rows plus the last.
+    pub fn with_max_rows(cols: &[Col], max_rows: usize) -> Self {
+        let mut cols = cols.to_vec();
+        cols.sort();
+        cols.dedup();
+        let n = cols.len();
+        Self { cols, max_rows: max_rows.max(2), stride: 1, seen: 0, columns: vec![Vec::new(); n], last: None }
+    }
+
+    /// Rows recorded so far (kept or not).
+    pub fn rows_seen(&self) -> usize {
+        self.seen
+    }
+
+    /// The kept rows' index step (1 while nothing was dropped).
+    pub fn stride(&self) -> usize {
+        self.stride
+    }
+
+    /// The kept rows as a trajectory.
+    pub fn into_trajectory(mut self) -> Trajectory {
+        if let Some(last) = self.last.take() {
+            for (c, v) in self.columns.iter_mut().zip(last) {
+                c.push(v);
+            }
+        }
+        Trajectory { names: self.cols.iter().map(|c| c.name().to_string()).collect(), columns: self.columns }
+    }
+}
+
+impl Recorder for TrajectoryRecorder {
+    fn record(&mut self, row: &Row) -> std::io::Result<()> {
+        let i = self.seen;
+        self.seen += 1;
+        if i % self.stride != 0 {
+            self.last = Some(self.cols.iter().map(|c| c.get(row)).collect());
+            return Ok(());
+        }
+        let values: Vec<f64> = self.cols.iter().map(|c| c.get(row)).collect();
+        for (c, &v) in self.columns.iter_mut().zip(&values) {
+            c.push(v);
+        }
+        self.last = None;
+        if self.columns.first().map_or(0, Vec::len) > self.max_rows {
+            for c in &mut self.columns {
+                let mut k = 0;
+                c.retain(|_| {
+                    k += 1;
+                    (k - 1) % 2 == 0
+                });
+            }
+            self.stride *= 2;
+            if i % self.stride != 0 {
+                // the row just recorded fell off the new grid: it is still the last one
+                self.last = Some(values);
+            }
+        }
+        Ok(())
+    }
+}
