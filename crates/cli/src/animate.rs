@@ -9,6 +9,7 @@
 //! global palette; each frame stores only the rectangle that changed.
 
 use crate::view::{kept_rows, RunData, ViewError};
+use aeroarm_io::Col;
 use std::borrow::Cow;
 use std::f64::consts::PI;
 use std::path::Path;
@@ -335,7 +336,21 @@ struct Scene<'a> {
     max_fc: f64,
 }
 
-const COLS: [&str; 13] = ["x", "y", "theta", "d_m", "d_e", "x_ref", "y_ref", "T", "F", "f_c", "x_e", "y_e", "contact"];
+const COLS: [Col; 13] = [
+    Col::X,
+    Col::Y,
+    Col::Theta,
+    Col::Dm,
+    Col::De,
+    Col::XRef,
+    Col::YRef,
+    Col::Thrust,
+    Col::Flap,
+    Col::Fc,
+    Col::Xe,
+    Col::Ye,
+    Col::Contact,
+];
 const X: usize = 0;
 const Y: usize = 1;
 const TH: usize = 2;
@@ -362,11 +377,11 @@ struct Sample {
 
 impl<'a> Scene<'a> {
     fn new(run: &'a RunData) -> Self {
-        let t = run.column("t").expect("load_run checks t");
-        let cols = COLS.iter().map(|c| run.column(c)).collect();
+        let t = run.column(Col::Time).expect("load_run checks t");
+        let cols = COLS.iter().map(|c| run.column(*c)).collect();
         let thrust = run.actuator("thrust").unwrap_or([0.0, 30.0]);
         let flap = run.actuator("flap").unwrap_or([-3.0, 3.0]);
-        let max_fc = run.column("f_c").map_or(0.0, |f| f.iter().copied().filter(|v| v.is_finite()).fold(0.0, f64::max));
+        let max_fc = run.column(Col::Fc).map_or(0.0, |f| f.iter().copied().filter(|v| v.is_finite()).fold(0.0, f64::max));
         Self {
             t,
             cols,

@@ -302,8 +302,11 @@ fn cmd_plot(dir: &Path) -> Result<(), Exit> {
 
 /// Simulate `scn` into `out`: trajectory.csv, summary.json, and the figures when `plots`.
 fn run_into(scn: &Scenario, out: &Path, quiet: bool, plots: bool) -> Result<(), Exit> {
+    // The rows stream to trajectory.csv; the columns the page and the figures draw are kept in
+    // memory too (bounded: aeroarm_io::MAX_MEMORY_ROWS), so neither re-reads the file.
+    let keep: Vec<aeroarm_io::Col> = view::VIEW_COLUMNS.iter().chain(&aeroarm_plot::FIGURE_COLUMNS).copied().collect();
     let mut rec = match output::CsvRecorder::create(out) {
-        Ok(r) => r,
+        Ok(r) => aeroarm_io::Tee(r, aeroarm_io::TrajectoryRecorder::new(&keep)),
         Err(e) => return fail(EXIT_IO, format!("cannot write into {}: {e}", out.display())),
     };
     let bar = progress_bar(scn, quiet);
@@ -333,10 +336,11 @@ fn run_into(scn: &Scenario, out: &Path, quiet: bool, plots: bool) -> Result<(), 
             );
         }
     };
-    // Trajectory first, then summary.json (the mark of a finished result), then the figures
-    // (drawn from those two files).
-    let summary = output::summary(scn, &report, wall_time);
-    if let Err(e) = rec.finish().and_then(|_| output::write_summary(out, &summary)) {
+    // Trajectory first, then summary.json (the mark of a finished result), then the page and the
+    // figures (drawn from the same data, kept in memory).
+    let summary = output::Summary::new(scn, &report, wall_time);
+    let aeroarm_io::Tee(csv, kept) = rec;
+    if let Err(e) = csv.finish().and_then(|_| summary.write(out)) {
         return fail(EXIT_IO, format!("writing results into {} failed: {e}", out.display()));
     }
     let m = &report.metrics;
@@ -367,12 +371,21 @@ fn run_into(scn: &Scenario, out: &Path, quiet: bool, plots: bool) -> Result<(), 
         );
         eprintln!("{}", output::monitor_line(scn, m));
     }
-    // the page is built from the files just written, exactly as `aeroarm view` does
-    if let Err(e) = view::write_view(out) {
+    // the page and the figures get what `aeroarm view` and `aeroarm plot` read back from the files
+    let (summary_path, csv_path) = (out.join("summary.json"), out.join("trajectory.csv"));
+    let data = match view::run_data(summary, kept.into_trajectory(), &summary_path, &csv_path) {
+        Ok(d) => d,
+        Err(e) => return view_error(e),
+    };
+    if let Err(e) = view::write_view_of(&data, out) {
         return fail(EXIT_IO, format!("writing {} failed: {e}", out.join("view.html").display()));
     }
     if plots {
-        let run = load_run(out)?;
+        let view::RunData { summary, trajectory } = data;
+        let run = match aeroarm_plot::Run::new(&summary, trajectory, &csv_path.display().to_string()) {
+            Ok(r) => r,
+            Err(e) => return fail(EXIT_INPUT, format!("{e}")),
+        };
         draw(&[run], out, quiet)?;
     }
     match report.stop.map(|s| s.kind) {

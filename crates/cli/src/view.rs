@@ -8,7 +8,8 @@
 //! writes it; `aeroarm view` rewrites it from the files of a finished run, and `aeroarm animate`
 //! reads the same data.
 
-use serde_json::{json, Value};
+use aeroarm_io::{Col, Summary, Trajectory};
+use serde_json::json;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -17,13 +18,10 @@ const VIEWER_JS: &str = include_str!("../assets/viewer.js");
 const VIEWER_CSS: &str = include_str!("../assets/viewer.css");
 
 /// The `trajectory.csv` columns the viewer uses (the same as the live page's, crates/wasm).
-pub const VIEW_COLUMNS: &[&str] = &[
-    "t", "x", "y", "theta", "d_m", "d_e", "x_ref", "y_ref", "d_m_ref", "d_e_ref", "theta_c", "T", "F", "f_m", "f_e",
-    "f_c", "x_e", "y_e", "contact",
-];
+pub const VIEW_COLUMNS: &[Col] = &aeroarm_io::columns::VIEWER;
 
 /// The columns the scene cannot be drawn without.
-const REQUIRED: &[&str] = &["t", "x", "y", "theta", "d_m", "d_e"];
+const REQUIRED: &[Col] = &[Col::Time, Col::X, Col::Y, Col::Theta, Col::Dm, Col::De];
 
 /// At most this many rows are embedded; longer runs keep every `stride`-th row and the last.
 pub const MAX_ROWS: usize = 12_000;
@@ -47,112 +45,87 @@ pub enum ViewError {
 /// A finished run as the viewer and the GIF see it.
 pub struct RunData {
     /// `summary.json`.
-    pub summary: Value,
-    /// Column names of `trajectory.csv`, in file order.
-    pub header: Vec<String>,
-    /// Columns (column-major), same order as `header`.
-    pub columns: Vec<Vec<f64>>,
+    pub summary: Summary,
+    /// `trajectory.csv`.
+    pub trajectory: Trajectory,
 }
 
 impl RunData {
-    /// The column named `name`.
-    pub fn column(&self, name: &str) -> Option<&[f64]> {
-        self.header.iter().position(|h| h == name).map(|i| self.columns[i].as_slice())
+    /// The column `col`.
+    pub fn column(&self, col: Col) -> Option<&[f64]> {
+        self.trajectory.get(col)
     }
     /// Number of rows.
     pub fn rows(&self) -> usize {
-        self.columns.first().map_or(0, Vec::len)
+        self.trajectory.len()
     }
-    /// A geometry number from `summary.json` (`geometry.KEY`).
+    /// A geometry number from `summary.json` (`geometry.KEY`: `r`, `h`, `c`, `wall_x`).
     pub fn geometry(&self, key: &str) -> Option<f64> {
-        self.summary.get("geometry").and_then(|g| g.get(key)).and_then(Value::as_f64)
+        let g = self.summary.geometry?;
+        let v = match key {
+            "r" => g.r,
+            "h" => g.h,
+            "c" => g.c,
+            "wall_x" => g.wall_x?,
+            _ => return None,
+        };
+        Some(v).filter(|v| !v.is_nan())
     }
     /// An actuator range from `summary.json` (`actuators.KEY`; `thrust`, `flap` are written `T`, `F`).
     pub fn actuator(&self, key: &str) -> Option<[f64; 2]> {
-        let alias = match key {
-            "thrust" => "T",
-            "flap" => "F",
-            k => k,
-        };
-        let acts = self.summary.get("actuators")?;
-        let a = acts.get(key).or_else(|| acts.get(alias))?.as_array()?;
-        Some([a.first()?.as_f64()?, a.get(1)?.as_f64()?])
+        let a = self.summary.actuators?;
+        match key {
+            "thrust" | "T" => Some(a.thrust),
+            "flap" | "F" => Some(a.flap),
+            "f_m" => Some(a.f_m),
+            "f_e" => Some(a.f_e),
+            _ => None,
+        }
     }
 }
 
-fn read(path: &Path) -> Result<String, ViewError> {
-    std::fs::read_to_string(path).map_err(|e| {
-        if e.kind() == std::io::ErrorKind::NotFound {
-            ViewError::Input(format!(
-                "{}: not found (is this the --out directory of a finished `aeroarm run`?)",
-                path.display()
-            ))
-        } else {
-            ViewError::Io { path: path.display().to_string(), source: e }
-        }
-    })
+/// A file of the run that cannot be read: missing is bad input, other failures are I/O.
+fn input_error(e: aeroarm_io::Error) -> ViewError {
+    match e {
+        aeroarm_io::Error::Io { path, source } if source.kind() == std::io::ErrorKind::NotFound => ViewError::Input(
+            format!("{}: not found (is this the --out directory of a finished `aeroarm run`?)", path.display()),
+        ),
+        aeroarm_io::Error::Io { path, source } => ViewError::Io { path: path.display().to_string(), source },
+        e @ aeroarm_io::Error::Data { .. } => ViewError::Input(e.to_string()),
+    }
 }
 
 /// Read `dir/trajectory.csv` and `dir/summary.json` of a finished run.
 pub fn load_run(dir: &Path) -> Result<RunData, ViewError> {
     let summary_path = dir.join("summary.json");
     let csv_path = dir.join("trajectory.csv");
-    let summary: Value = serde_json::from_str(&read(&summary_path)?)
-        .map_err(|e| ViewError::Input(format!("{}: not valid JSON: {e}", summary_path.display())))?;
-    for key in ["geometry", "actuators"] {
-        if !summary.get(key).is_some_and(Value::is_object) {
+    let summary = Summary::read(&summary_path).map_err(input_error)?;
+    let trajectory = Trajectory::read(&csv_path).map_err(input_error)?;
+    run_data(summary, trajectory, &summary_path, &csv_path)
+}
+
+/// A run from its summary and trajectory (`aeroarm run` passes them from memory); `summary_path`
+/// and `csv_path` name them in messages.
+pub fn run_data(
+    summary: Summary,
+    trajectory: Trajectory,
+    summary_path: &Path,
+    csv_path: &Path,
+) -> Result<RunData, ViewError> {
+    for (key, missing) in [("geometry", summary.geometry.is_none()), ("actuators", summary.actuators.is_none())] {
+        if missing {
             return Err(ViewError::Input(format!(
                 "{}: no `{key}` object (written by an older aeroarm?); run the scenario again",
                 summary_path.display()
             )));
         }
     }
-    let text = read(&csv_path)?;
-    let mut lines = text.lines();
-    let header: Vec<String> = lines
-        .next()
-        .ok_or_else(|| ViewError::Input(format!("{}: empty file", csv_path.display())))?
-        .split(',')
-        .map(|s| s.trim().to_string())
-        .collect();
     for r in REQUIRED {
-        if !header.iter().any(|h| h == r) {
-            return Err(ViewError::Input(format!("{}: no column `{r}` in the header", csv_path.display())));
+        if trajectory.get(*r).is_none() {
+            return Err(ViewError::Input(format!("{}: no column `{}` in the header", csv_path.display(), r.name())));
         }
     }
-    let mut columns = vec![Vec::new(); header.len()];
-    for (n, line) in lines.enumerate() {
-        if line.trim().is_empty() {
-            continue;
-        }
-        let mut count = 0;
-        for (j, field) in line.split(',').enumerate() {
-            let v: f64 = field.trim().parse().map_err(|_| {
-                ViewError::Input(format!(
-                    "{}: line {}, column `{}`: `{field}` is not a number",
-                    csv_path.display(),
-                    n + 2,
-                    header.get(j).map_or("?", String::as_str)
-                ))
-            })?;
-            if j < header.len() {
-                columns[j].push(v);
-            }
-            count += 1;
-        }
-        if count != header.len() {
-            return Err(ViewError::Input(format!(
-                "{}: line {} has {count} fields, the header {}",
-                csv_path.display(),
-                n + 2,
-                header.len()
-            )));
-        }
-    }
-    if columns[0].is_empty() {
-        return Err(ViewError::Input(format!("{}: no rows", csv_path.display())));
-    }
-    Ok(RunData { summary, header, columns })
+    Ok(RunData { summary, trajectory })
 }
 
 /// Smallest stride that keeps at most `max_rows` rows (the last row is always kept too).
@@ -174,11 +147,11 @@ pub fn kept_rows(rows: usize, stride: usize) -> Vec<usize> {
 }
 
 /// Decimals kept per column: time to the microsecond, lengths and angles to 1e-6, forces to 1e-4 N.
-fn decimals(column: &str) -> i32 {
+fn decimals(column: Col) -> i32 {
     match column {
-        "t" => 6,
-        "contact" => 0,
-        "T" | "F" | "f_m" | "f_e" | "f_c" => 4,
+        Col::Time => 6,
+        Col::Contact => 0,
+        Col::Thrust | Col::Flap | Col::Fm | Col::Fe | Col::Fc => 4,
         _ => 6,
     }
 }
@@ -204,22 +177,25 @@ pub fn view_json(run: &RunData) -> String {
     let s = stride(rows, MAX_ROWS);
     let kept = kept_rows(rows, s);
     let sm = &run.summary;
-    let pick = |k: &str| sm.get(k).cloned().unwrap_or(Value::Null);
-    let metrics: serde_json::Map<String, Value> =
-        ["max_position_error", "max_abs_theta", "max_arm_force", "max_f_c", "time_in_contact", "contact_onsets"]
-            .iter()
-            .map(|k| ((*k).to_string(), pick(k)))
-            .collect();
-    let columns: Vec<&str> = VIEW_COLUMNS.iter().copied().filter(|c| run.column(c).is_some()).collect();
+    let metrics = json!({
+        "max_position_error": sm.max_position_error,
+        "max_abs_theta": sm.max_abs_theta,
+        "max_arm_force": sm.max_arm_force,
+        "max_f_c": sm.max_f_c,
+        "time_in_contact": sm.time_in_contact,
+        "contact_onsets": sm.contact_onsets,
+    });
+    let columns: Vec<Col> = VIEW_COLUMNS.iter().copied().filter(|c| run.column(*c).is_some()).collect();
+    let names: Vec<&str> = columns.iter().map(|c| c.name()).collect();
     let meta = json!({
-        "scenario": pick("scenario"),
-        "status": pick("status"),
-        "model": pick("model"),
-        "controller": pick("controller"),
-        "contact_model": pick("contact_model"),
-        "integrator": pick("integrator"),
-        "duration": pick("duration"),
-        "geometry": pick("geometry"),
+        "scenario": sm.scenario,
+        "status": sm.status,
+        "model": sm.model,
+        "controller": sm.controller,
+        "contact_model": sm.contact_model,
+        "integrator": sm.integrator,
+        "duration": sm.duration,
+        "geometry": sm.geometry,
         // the page names the ranges as the live module does (summary.json: T, F, f_m, f_e)
         "actuators": json!({
             "thrust": run.actuator("thrust"),
@@ -228,7 +204,7 @@ pub fn view_json(run: &RunData) -> String {
             "f_e": run.actuator("f_e"),
         }),
         "metrics": metrics,
-        "columns": columns,
+        "columns": names,
         "rows": rows,
         "stride": s,
         "aeroarm_version": env!("CARGO_PKG_VERSION"),
@@ -241,9 +217,9 @@ pub fn view_json(run: &RunData) -> String {
         if j > 0 {
             out.push(',');
         }
-        let _ = write!(out, "\"{name}\":[");
-        let c = run.column(name).expect("filtered above");
-        let d = decimals(name);
+        let _ = write!(out, "\"{}\":[", name.name());
+        let c = run.column(*name).expect("filtered above");
+        let d = decimals(*name);
         for (k, &i) in kept.iter().enumerate() {
             if k > 0 {
                 out.push(',');
@@ -266,7 +242,7 @@ pub fn render(run: &RunData) -> String {
     // `<` only occurs inside JSON strings, where `\u003c` means the same and cannot close the
     // <script> element.
     let data = view_json(run).replace('<', "\\u003c");
-    let name = run.summary.get("scenario").and_then(Value::as_str).unwrap_or("run");
+    let name = if run.summary.scenario.is_empty() { "run" } else { &run.summary.scenario };
     TEMPLATE
         .replace("@TITLE@", &html_escape(&format!("aeroarm · {name}")))
         .replace("@VERSION@", env!("CARGO_PKG_VERSION"))
@@ -277,8 +253,12 @@ pub fn render(run: &RunData) -> String {
 
 /// Write `dir/view.html` from the run's files (under a temporary name, then renamed).
 pub fn write_view(dir: &Path) -> Result<PathBuf, ViewError> {
-    let run = load_run(dir)?;
-    let page = render(&run);
+    write_view_of(&load_run(dir)?, dir)
+}
+
+/// Write `dir/view.html` for `run` (under a temporary name, then renamed).
+pub fn write_view_of(run: &RunData, dir: &Path) -> Result<PathBuf, ViewError> {
+    let page = render(run);
     let path = dir.join("view.html");
     let tmp = dir.join("view.html.partial");
     let io = |p: &Path| {
@@ -329,24 +309,26 @@ mod tests {
     }
 
     fn synthetic(rows: usize) -> RunData {
-        let header: Vec<String> = crate::output::COLUMNS.iter().map(|s| s.to_string()).collect();
-        let columns = header
+        let names: Vec<String> = aeroarm_io::COLUMNS.iter().map(|c| c.name.to_string()).collect();
+        let columns = names
             .iter()
             .enumerate()
             .map(|(j, _)| (0..rows).map(|i| 1.0 + (i as f64 * 1e-3 + j as f64).sin() * 0.123456789).collect())
             .collect();
-        let summary = json!({
-            "scenario": "a</script><b>", "geometry": {"r": 0.15, "h": 0.0, "c": 0.2, "wall_x": 1.1},
-            "actuators": {"T": [0.0, 30.0], "F": [-3.0, 3.0], "f_m": [-7.0, 7.0], "f_e": [-7.0, 7.0]},
-        });
-        RunData { summary, header, columns }
+        let summary = Summary::parse(
+            r#"{"status": "ok", "scenario": "a</script><b>", "geometry": {"r": 0.15, "h": 0.0, "c": 0.2, "wall_x": 1.1},
+            "actuators": {"T": [0.0, 30.0], "F": [-3.0, 3.0], "f_m": [-7.0, 7.0], "f_e": [-7.0, 7.0]}}"#,
+            "mem",
+        )
+        .unwrap();
+        RunData { summary, trajectory: Trajectory::from_columns(names, columns) }
     }
 
     #[test]
     fn a_long_fast_run_stays_small_and_the_json_parses() {
         // 60 s at 1 kHz
         let run = synthetic(60_001);
-        let data: Value = serde_json::from_str(&view_json(&run)).unwrap();
+        let data: serde_json::Value = serde_json::from_str(&view_json(&run)).unwrap();
         let t = data["columns"]["t"].as_array().unwrap();
         assert!(t.len() <= MAX_ROWS);
         assert_eq!(data["meta"]["stride"], 6);

@@ -117,6 +117,41 @@ columns! {
     DeMeas "d_e_meas" "m" "d_e as measured" |r| r.measured[4];
 }
 
+/// The columns the viewer draws (`view.html` and the live page's module, `crates/wasm`), in
+/// file order.
+pub const VIEWER: [Col; 19] = [
+    Col::Time,
+    Col::X,
+    Col::Y,
+    Col::Theta,
+    Col::Dm,
+    Col::De,
+    Col::XRef,
+    Col::YRef,
+    Col::DmRef,
+    Col::DeRef,
+    Col::ThetaC,
+    Col::Thrust,
+    Col::Flap,
+    Col::Fm,
+    Col::Fe,
+    Col::Fc,
+    Col::Xe,
+    Col::Ye,
+    Col::Contact,
+];
+
+/// Names of `cols`, in a const context.
+pub const fn names<const N: usize>(cols: [Col; N]) -> [&'static str; N] {
+    let mut out = [""; N];
+    let mut i = 0;
+    while i < N {
+        out[i] = cols[i].name();
+        i += 1;
+    }
+    out
+}
+
 /// A row's numbers in [`COLUMNS`] order.
 pub fn values(row: &Row) -> [f64; Col::COUNT] {
     Col::ALL.map(|c| c.get(row))

@@ -13,6 +13,7 @@
 
 use crate::data::Run;
 use crate::PlotError;
+use aeroarm_io::Col;
 use serde_json::json;
 
 /// Settling band: a fraction of the final contact force.
@@ -138,8 +139,8 @@ fn max_abs(v: &[f64]) -> f64 {
 /// Compute the metrics of one run from its trajectory.
 pub fn metrics(run: &Run) -> Result<RunMetrics, PlotError> {
     let tr = &run.trajectory;
-    let t = tr.t()?;
-    let (x, y, xr, yr) = (tr.column("x")?, tr.column("y")?, tr.column("x_ref")?, tr.column("y_ref")?);
+    let t = tr.column(Col::Time)?;
+    let (x, y, xr, yr) = (tr.column(Col::X)?, tr.column(Col::Y)?, tr.column(Col::XRef)?, tr.column(Col::YRef)?);
     let ex: Vec<f64> = x.iter().zip(xr).map(|(a, b)| a - b).collect();
     let ey: Vec<f64> = y.iter().zip(yr).map(|(a, b)| a - b).collect();
     let contact = tr.in_contact()?;
@@ -147,14 +148,14 @@ pub fn metrics(run: &Run) -> Result<RunMetrics, PlotError> {
     let free_flight = PhaseError::over(&ex, &ey, (0..n).filter(|&i| !contact[i]));
     let in_contact = PhaseError::over(&ex, &ey, (0..n).filter(|&i| contact[i]));
     let first_contact_row = contact.iter().position(|&c| c);
-    let moved = |col: &str| -> Option<usize> {
+    let moved = |col: Col| -> Option<usize> {
         let v = tr.get(col)?;
         let v0 = *v.first()?;
         v.iter().position(|&a| (a - v0).abs() > 1e-12 * (1.0 + v0.abs()))
     };
-    let arm_row = [moved("d_e_ref"), moved("d_m_ref"), first_contact_row].into_iter().flatten().min();
+    let arm_row = [moved(Col::DeRef), moved(Col::DmRef), first_contact_row].into_iter().flatten().min();
     let arm_phase = arm_row.and_then(|r| PhaseError::over(&ex, &ey, r..n));
-    let f_c = tr.column("f_c")?;
+    let f_c = tr.column(Col::Fc)?;
     let final_f_c = *f_c.last().unwrap_or(&0.0);
     let settling = match first_contact_row {
         None => Settling::NoContact,
@@ -185,9 +186,9 @@ pub fn metrics(run: &Run) -> Result<RunMetrics, PlotError> {
         contact: in_contact,
         arm_phase_start: arm_row.map(|r| t[r]),
         arm_phase,
-        max_abs_theta: max_abs(tr.column("theta")?),
-        max_abs_f_e: max_abs(tr.column("f_e")?),
-        max_abs_f_m: max_abs(tr.column("f_m")?),
+        max_abs_theta: max_abs(tr.column(Col::Theta)?),
+        max_abs_f_e: max_abs(tr.column(Col::Fe)?),
+        max_abs_f_m: max_abs(tr.column(Col::Fm)?),
         max_f_c: f_c.iter().filter(|v| v.is_finite()).fold(0.0, |m: f64, &v| m.max(v)),
         first_contact: first_contact_row.map(|r| t[r]),
         final_f_c,

@@ -6,6 +6,7 @@
 //! library is consulted).
 
 use crate::data::Run;
+use aeroarm_io::Col;
 use crate::PlotError;
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
@@ -312,7 +313,7 @@ impl<'a> Builder<'a> {
         let mut t0 = f64::INFINITY;
         let mut t1 = f64::NEG_INFINITY;
         for r in runs {
-            let t = r.trajectory.t()?;
+            let t = r.trajectory.column(Col::Time)?;
             t0 = t0.min(t.iter().copied().fold(f64::INFINITY, f64::min));
             t1 = t1.max(t.iter().copied().fold(f64::NEG_INFINITY, f64::max));
         }
@@ -329,8 +330,8 @@ impl<'a> Builder<'a> {
         self.runs.len() == 1
     }
 
-    fn series(&self, run: &Run, column: &str, scale: f64) -> Option<Vec<Vec<(f64, f64)>>> {
-        let t = run.trajectory.get("t")?;
+    fn series(&self, run: &Run, column: Col, scale: f64) -> Option<Vec<Vec<(f64, f64)>>> {
+        let t = run.trajectory.get(Col::Time)?;
         let v: Vec<f64> = run.trajectory.get(column)?.iter().map(|x| x * scale).collect();
         let segs = decimate(t, &v, self.t0, self.t1, DECIMATION_BUCKETS);
         if segs.is_empty() {
@@ -353,8 +354,8 @@ impl<'a> Builder<'a> {
     fn panel(
         &self,
         y_label: &str,
-        measured: (&str, &str),
-        reference: Option<(&str, &str)>,
+        measured: (Col, &str),
+        reference: Option<(Col, &str)>,
         scale: f64,
         min_span: f64,
     ) -> Panel {
@@ -371,8 +372,8 @@ impl<'a> Builder<'a> {
                 match (
                     w[0].trajectory.get(col),
                     w[1].trajectory.get(col),
-                    w[0].trajectory.get("t"),
-                    w[1].trajectory.get("t"),
+                    w[0].trajectory.get(Col::Time),
+                    w[1].trajectory.get(Col::Time),
                 ) {
                     (Some(a), Some(b), Some(ta), Some(tb)) => {
                         a.len() == b.len()
@@ -409,7 +410,7 @@ impl<'a> Builder<'a> {
     fn add_shades(&self, p: &mut Panel) {
         let count = self.runs.len();
         for (i, run) in self.runs.iter().enumerate() {
-            let (Ok(t), Ok(flag)) = (run.trajectory.t(), run.trajectory.in_contact()) else { continue };
+            let (Ok(t), Ok(flag)) = (run.trajectory.column(Col::Time), run.trajectory.in_contact()) else { continue };
             let s = spans(t, &flag);
             if s.is_empty() {
                 continue;
@@ -473,32 +474,32 @@ impl<'a> Builder<'a> {
     fn spec(&self, fig: Figure) -> Spec {
         let panels: Vec<Panel> = match fig {
             Figure::Uav => vec![
-                self.panel("x [m]", ("x", "x"), Some(("x_ref", "x* (reference)")), 1.0, 0.01),
-                self.panel("y [m]", ("y", "y"), Some(("y_ref", "y* (reference)")), 1.0, 0.01),
+                self.panel("x [m]", (Col::X, "x"), Some((Col::XRef, "x* (reference)")), 1.0, 0.01),
+                self.panel("y [m]", (Col::Y, "y"), Some((Col::YRef, "y* (reference)")), 1.0, 0.01),
                 self.panel(
                     "θ [deg]",
-                    ("theta", "θ"),
-                    Some(("theta_c", if self.single() { "θ_c (commanded)" } else { "θ_c" })),
+                    (Col::Theta, "θ"),
+                    Some((Col::ThetaC, if self.single() { "θ_c (commanded)" } else { "θ_c" })),
                     180.0 / std::f64::consts::PI,
                     1.0,
                 ),
             ],
             Figure::Arm => vec![
-                self.panel("d_e [m]", ("d_e", "d_e"), Some(("d_e_ref", "d_e* (reference)")), 1.0, 0.01),
-                self.panel("d_m [m]", ("d_m", "d_m"), Some(("d_m_ref", "d_m* (reference)")), 1.0, 0.01),
+                self.panel("d_e [m]", (Col::De, "d_e"), Some((Col::DeRef, "d_e* (reference)")), 1.0, 0.01),
+                self.panel("d_m [m]", (Col::Dm, "d_m"), Some((Col::DmRef, "d_m* (reference)")), 1.0, 0.01),
             ],
             Figure::Inputs => {
                 let limits = |run: &Run| run.info.actuators.map(|a| [a.thrust, a.flap, a.f_m, a.f_e]);
                 let rows = [
-                    ("T [N]", "T", "thrust"),
-                    ("F [N]", "F", "flap"),
-                    ("f_m [N]", "f_m", "f_m"),
-                    ("f_e [N]", "f_e", "f_e"),
+                    ("T [N]", Col::Thrust, "thrust"),
+                    ("F [N]", Col::Flap, "flap"),
+                    ("f_m [N]", Col::Fm, "f_m"),
+                    ("f_e [N]", Col::Fe, "f_e"),
                 ];
                 rows.iter()
                     .enumerate()
                     .map(|(k, (label, col, _key))| {
-                        let mut p = self.panel(label, (col, col), None, 1.0, 0.1);
+                        let mut p = self.panel(label, (*col, col.name()), None, 1.0, 0.1);
                         let mut seen: Vec<[f64; 2]> = Vec::new();
                         for (i, run) in self.runs.iter().enumerate() {
                             if let Some(l) = limits(run) {
@@ -521,15 +522,15 @@ impl<'a> Builder<'a> {
             }
             Figure::Contact => {
                 let any_wall = self.runs.iter().any(|r| r.info.wall_x.is_some());
-                let mut f = self.panel("f_c [N]", ("f_c", "f_c"), None, 1.0, 0.1);
-                let mut d = self.panel("δ = x_e − x_wall [mm]", ("penetration", "δ"), None, 1000.0, 1.0);
+                let mut f = self.panel("f_c [N]", (Col::Fc, "f_c"), None, 1.0, 0.1);
+                let mut d = self.panel("δ = x_e − x_wall [mm]", (Col::Penetration, "δ"), None, 1000.0, 1.0);
                 if any_wall {
                     // Clearance before the first touch dwarfs the sub-millimetre penetration:
                     // show the penetrated side and clip the approach.
                     let max_pen = self
                         .runs
                         .iter()
-                        .filter_map(|r| r.trajectory.get("penetration"))
+                        .filter_map(|r| r.trajectory.get(Col::Penetration))
                         .flat_map(|c| c.iter().copied())
                         .filter(|v| v.is_finite())
                         .fold(f64::NEG_INFINITY, f64::max)

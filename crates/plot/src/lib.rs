@@ -14,7 +14,7 @@ pub mod compare;
 pub mod data;
 pub mod figures;
 
-pub use data::{Run, Trajectory};
+pub use data::{Run, Trajectory, FIGURE_COLUMNS};
 pub use figures::{draw_all, Figure};
 
 use std::path::PathBuf;

@@ -56,7 +56,7 @@ impl HybridSystem<10> for HeldInput<'_> {
     }
 }
 
-/// One output row.
+/// One output row. Its columns (names, units, accessors) are `aeroarm_io::COLUMNS`.
 #[derive(Clone, Copy, Debug)]
 pub struct Row {
     /// Time [s].
@@ -80,121 +80,6 @@ pub struct Row {
     pub contact: ContactState,
     /// End-effector position p_e^i [m].
     pub effector: [f64; 2],
-}
-
-/// Column names of a recorded row, in [`Row::values`] order: the scenario contract's columns, then
-/// extensions (shared by `trajectory.csv`, the benchmarks and the live page).
-pub const COLUMNS: [&str; 42] = [
-    "t",
-    "x",
-    "y",
-    "theta",
-    "d_m",
-    "d_e",
-    "x_dot",
-    "y_dot",
-    "theta_dot",
-    "d_m_dot",
-    "d_e_dot",
-    "x_ref",
-    "y_ref",
-    "d_m_ref",
-    "d_e_ref",
-    "theta_c",
-    "T",
-    "F",
-    "f_m",
-    "f_e",
-    "f_c",
-    "x_e",
-    "y_e",
-    "penetration",
-    "penetration_rate",
-    "contact",
-    "T_cmd",
-    "F_cmd",
-    "f_m_cmd",
-    "f_e_cmd",
-    "v_c_x",
-    "v_c_y",
-    "f_t",
-    "f_uav_x",
-    "f_uav_y",
-    "f_eff_x",
-    "f_eff_y",
-    "x_meas",
-    "y_meas",
-    "theta_meas",
-    "d_m_meas",
-    "d_e_meas",
-];
-
-impl Row {
-    /// The row's numbers in [`COLUMNS`] order.
-    pub fn values(&self) -> [f64; 42] {
-        let s = &self.state;
-        let r = &self.reference;
-        let c = &self.control;
-        [
-            self.t,
-            s[0],
-            s[1],
-            s[2],
-            s[3],
-            s[4],
-            s[5],
-            s[6],
-            s[7],
-            s[8],
-            s[9],
-            r.x.value,
-            r.y.value,
-            r.d_m.value,
-            r.d_e.value,
-            c.theta_c,
-            self.applied.thrust,
-            self.applied.flap,
-            self.applied.f_m,
-            self.applied.f_e,
-            self.contact.force,
-            self.effector[0],
-            self.effector[1],
-            self.contact.penetration,
-            self.contact.penetration_rate,
-            if self.contact.active { 1.0 } else { 0.0 },
-            c.commanded.thrust,
-            c.commanded.flap,
-            c.commanded.f_m,
-            c.commanded.f_e,
-            c.v_c[0],
-            c.v_c[1],
-            self.friction,
-            self.external.uav[0],
-            self.external.uav[1],
-            self.external.effector[0],
-            self.external.effector[1],
-            self.measured[0],
-            self.measured[1],
-            self.measured[2],
-            self.measured[3],
-            self.measured[4],
-        ]
-    }
-}
-
-impl Row {
-    /// Append the row as one CSV line (values in [`COLUMNS`] order, comma separated, newline
-    /// terminated) to `line`. f64's Display is the shortest representation that round-trips.
-    pub fn write_csv(&self, line: &mut String) {
-        use std::fmt::Write as _;
-        for (i, v) in self.values().iter().enumerate() {
-            if i > 0 {
-                line.push(',');
-            }
-            let _ = write!(line, "{v}");
-        }
-        line.push('\n');
-    }
 }
 
 /// Where rows go (a CSV file, memory, nothing).

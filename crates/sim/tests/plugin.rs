@@ -122,10 +122,10 @@ fn rows_of<C: Controller>(model: &aeroarm_sim::runner::Model<C>) -> (Vec<Row>, a
 fn assert_same_rows(a: &[Row], b: &[Row]) {
     assert_eq!(a.len(), b.len());
     for (ra, rb) in a.iter().zip(b) {
-        let (va, vb) = (ra.values(), rb.values());
+        let (va, vb) = (aeroarm_io::values(ra), aeroarm_io::values(rb));
         for (i, (x, y)) in va.iter().zip(vb.iter()).enumerate() {
             let same = x == y || (x.is_nan() && y.is_nan());
-            assert!(same, "t = {}: column {} differs: {x} vs {y}", ra.t, aeroarm_sim::runner::COLUMNS[i]);
+            assert!(same, "t = {}: column {} differs: {x} vs {y}", ra.t, aeroarm_io::COLUMNS[i].name);
         }
     }
 }
@@ -144,7 +144,7 @@ fn an_outside_controller_gets_the_same_hold_clamping_realism_and_metrics() {
     let worst = shipped
         .iter()
         .zip(&outside)
-        .flat_map(|(a, b)| a.values().into_iter().zip(b.values()).map(|(x, y)| (x - y).abs() / (1.0 + x.abs())))
+        .flat_map(|(a, b)| aeroarm_io::values(a).into_iter().zip(aeroarm_io::values(b)).map(|(x, y)| (x - y).abs() / (1.0 + x.abs())))
         .filter(|d| !d.is_nan())
         .fold(0.0f64, f64::max);
     assert!(worst < 1e-9, "shipped and re-implemented paper law differ by {worst:e}");

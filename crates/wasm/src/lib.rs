@@ -17,6 +17,7 @@
 //!
 //! Everything is also reachable from Rust ([`run_live`]), which is what the host tests use.
 
+use aeroarm_io::Col;
 use aeroarm_sim::runner::{self, MemoryRecorder, Row, RunError};
 use aeroarm_sim::scenario::{ContactName, Scenario};
 use serde_json::json;
@@ -25,11 +26,11 @@ use std::sync::Mutex;
 /// The docking scenario shipped in `scenarios/`: the default base of the live page.
 pub const DOCKING_TOML: &str = include_str!("../../../scenarios/docking.toml");
 
-/// The columns of each recorded row, named as in `trajectory.csv`.
-pub const COLUMNS: &[&str] = &[
-    "t", "x", "y", "theta", "d_m", "d_e", "x_ref", "y_ref", "d_m_ref", "d_e_ref", "theta_c", "T", "F", "f_m", "f_e",
-    "f_c", "x_e", "y_e", "contact",
-];
+/// The columns of each recorded row: the viewer's (`aeroarm_io::columns::VIEWER`).
+pub const LIVE_COLUMNS: [Col; 19] = aeroarm_io::columns::VIEWER;
+
+/// Their names, as in `trajectory.csv`.
+pub const COLUMNS: [&str; 19] = aeroarm_io::columns::names(LIVE_COLUMNS);
 
 /// Result codes of `simulate`, the same as the CLI's exit codes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -92,13 +93,9 @@ pub fn merge_scenario(base: &str, overrides: &str) -> Result<String, String> {
     toml::to_string(&b).map_err(|e| format!("cannot write the merged scenario: {e}"))
 }
 
-/// Where each of [`COLUMNS`] sits in [`Row::values`] (checked by a test).
-const PICK: [usize; 19] = [0, 1, 2, 3, 4, 5, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 25];
-
 /// One row's values, in [`COLUMNS`] order (a subset of trajectory.csv's, the same numbers).
 pub fn row_values(row: &Row) -> [f64; 19] {
-    let all = row.values();
-    PICK.map(|i| all[i])
+    LIVE_COLUMNS.map(|c| c.get(row))
 }
 
 /// What the viewer needs besides the rows: names, geometry to draw the scene to scale, actuator
@@ -297,16 +294,4 @@ pub extern "C" fn text_ptr(kind: u32) -> *const u8 {
 #[no_mangle]
 pub extern "C" fn text_len(kind: u32) -> usize {
     text_of(kind, |s| s.len())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn picked_columns_are_the_trajectory_columns_of_the_same_name() {
-        for (name, i) in COLUMNS.iter().zip(PICK) {
-            assert_eq!(*name, runner::COLUMNS[i]);
-        }
-    }
 }

@@ -5,7 +5,6 @@
 use aeroarm_sim::runner::{Recorder, Row};
 use aeroarm_sim::scenario::Scenario;
 use std::fs::File;
-use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -57,12 +56,12 @@ pub fn scenario(name: &str) -> Scenario {
     Scenario::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
-/// The same file format, buffer size and number formatting as `crates/cli/src/output.rs`
-/// (`CsvRecorder`), so the bench measures what `aeroarm run` pays for its output; only the
-/// final `sync_all` and rename are left out (disk latency is not the simulator's).
+/// The CLI's trajectory.csv writer (`aeroarm_io::RowWriter`, which `CsvRecorder` wraps: same
+/// format, buffer size and number formatting), so the bench measures what `aeroarm run` pays for
+/// its output; only the final `sync_all` and rename are left out (disk latency is not the
+/// simulator's).
 pub struct BenchCsvRecorder {
-    out: BufWriter<File>,
-    line: String,
+    out: aeroarm_io::RowWriter<File>,
     /// Where it writes.
     pub path: PathBuf,
 }
@@ -70,21 +69,17 @@ pub struct BenchCsvRecorder {
 impl BenchCsvRecorder {
     /// Create (truncate) `path` and write the header (the CLI's columns).
     pub fn create(path: &Path) -> std::io::Result<Self> {
-        let mut out = BufWriter::with_capacity(1 << 16, File::create(path)?);
-        writeln!(out, "{}", aeroarm_sim::runner::COLUMNS.join(","))?;
-        Ok(Self { out, line: String::with_capacity(512), path: path.to_path_buf() })
+        Ok(Self { out: aeroarm_io::RowWriter::new(File::create(path)?)?, path: path.to_path_buf() })
     }
 
     /// Flush the buffer.
-    pub fn finish(mut self) -> std::io::Result<()> {
-        self.out.flush()
+    pub fn finish(self) -> std::io::Result<()> {
+        self.out.into_inner().map(drop)
     }
 }
 
 impl Recorder for BenchCsvRecorder {
     fn record(&mut self, row: &Row) -> std::io::Result<()> {
-        self.line.clear();
-        row.write_csv(&mut self.line);
-        self.out.write_all(self.line.as_bytes())
+        self.out.write(row)
     }
 }
