@@ -543,54 +543,68 @@ pub fn set_path(t: &mut Table, key: &str, value: Value) -> Result<(), String> {
     Ok(())
 }
 
-/// The runs.csv text of records (deterministic: shortest round-trip numbers, index order).
+/// The runs.csv text of records (deterministic: shortest round-trip numbers, index order),
+/// written with the `csv` crate (a field is quoted when it holds `,`, `"` or a line break).
 pub fn runs_csv(sweep_keys: &[String], records: &[RunRecord]) -> String {
-    let mut out = String::new();
     let mut header = vec!["index".to_string(), "grid_index".into(), "sample".into(), "seed".into()];
     header.extend(sweep_keys.iter().cloned());
     header.extend(["status", "pass"].map(String::from));
     header.extend(METRICS.iter().map(|s| s.to_string()));
     header.push("reason".into());
-    out.push_str(&header.join(","));
-    out.push('\n');
+    let mut w = csv_writer();
+    let mut write = |fields: &[String]| w.write_record(fields).expect("writing to memory");
+    write(&header);
     for r in records {
         let mut f = vec![r.index.to_string(), r.grid_index.to_string(), r.sample.to_string(), r.seed.to_string()];
-        f.extend(r.params.iter().map(|p| csv_field(p)));
+        f.extend(r.params.iter().cloned());
         f.push(r.status.clone());
         f.push(if r.pass { "1" } else { "0" }.into());
         f.extend(r.metrics.iter().map(|m| format!("{m}")));
-        f.push(csv_field(&r.reason));
-        out.push_str(&f.join(","));
-        out.push('\n');
+        f.push(r.reason.clone());
+        write(&f);
     }
-    out
+    csv_text(w)
 }
 
-fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
+fn csv_writer() -> csv::Writer<Vec<u8>> {
+    csv::WriterBuilder::new().from_writer(Vec::new())
+}
+
+fn csv_text(w: csv::Writer<Vec<u8>>) -> String {
+    let bytes = w.into_inner().expect("writing to memory");
+    String::from_utf8(bytes).expect("fields are UTF-8")
+}
+
+/// The records of runs.csv text (header first), each with its line number.
+fn csv_records(text: &str) -> Result<Vec<(u64, csv::StringRecord)>, String> {
+    let mut r = csv::ReaderBuilder::new().has_headers(false).flexible(true).from_reader(text.as_bytes());
+    r.records()
+        .map(|rec| {
+            let rec = rec.map_err(|e| format!("runs.csv: {e}"))?;
+            Ok((rec.position().map_or(0, |p| p.line()), rec))
+        })
+        .collect()
 }
 
 /// Merge the runs.csv texts of shards: same header required; rows sorted by index; duplicates
 /// and gaps (against `total`) are errors.
 pub fn merge_runs_csv(parts: &[String], total: usize) -> Result<String, String> {
-    let mut header: Option<&str> = None;
-    let mut rows: Vec<(usize, &str)> = Vec::new();
+    let mut header: Option<csv::StringRecord> = None;
+    let mut rows: Vec<(usize, csv::StringRecord)> = Vec::new();
     for (i, p) in parts.iter().enumerate() {
-        let mut lines = p.lines();
-        let h = lines.next().ok_or(format!("shard {i}: empty runs.csv"))?;
-        match header {
+        let mut recs = csv_records(p).map_err(|e| format!("shard {i}: {e}"))?.into_iter();
+        let (_, h) = recs.next().ok_or(format!("shard {i}: empty runs.csv"))?;
+        match &header {
             None => header = Some(h),
-            Some(h0) if h0 != h => return Err(format!("shard {i}: its runs.csv columns differ from shard 0's")),
+            Some(h0) if *h0 != h => return Err(format!("shard {i}: its runs.csv columns differ from shard 0's")),
             _ => {}
         }
-        for l in lines.filter(|l| !l.is_empty()) {
-            let idx: usize =
-                l.split(',').next().and_then(|s| s.parse().ok()).ok_or(format!("shard {i}: bad row `{l}`"))?;
-            rows.push((idx, l));
+        for (line, rec) in recs {
+            let idx: usize = rec
+                .get(0)
+                .and_then(|s| s.parse().ok())
+                .ok_or(format!("shard {i}: bad row at line {line}: `{}`", rec.iter().collect::<Vec<_>>().join(",")))?;
+            rows.push((idx, rec));
         }
     }
     rows.sort_by_key(|r| r.0);
@@ -604,13 +618,11 @@ pub fn merge_runs_csv(parts: &[String], total: usize) -> Result<String, String> 
         let missing: Vec<usize> = (0..total).filter(|i| !have.contains(i)).take(10).collect();
         return Err(format!("the shards hold {} of {total} runs; missing e.g. {missing:?}", rows.len()));
     }
-    let mut out = String::from(header.unwrap_or(""));
-    out.push('\n');
-    for (_, l) in rows {
-        out.push_str(l);
-        out.push('\n');
+    let mut w = csv_writer();
+    for rec in header.iter().chain(rows.iter().map(|(_, r)| r)) {
+        w.write_record(rec).map_err(|e| e.to_string())?;
     }
-    Ok(out)
+    Ok(csv_text(w))
 }
 
 /// The run indices of shard `k` of `n` (1-based k): every n-th run, interleaved for balance.
@@ -618,31 +630,10 @@ pub fn shard_indices(total: usize, k: usize, n: usize) -> Vec<usize> {
     (0..total).filter(|i| i % n == k - 1).collect()
 }
 
-/// Split one CSV line (fields may be quoted with `"`, quotes doubled inside).
-fn split_csv(line: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut cur = String::new();
-    let mut quoted = false;
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match (c, quoted) {
-            ('"', true) if chars.peek() == Some(&'"') => {
-                cur.push('"');
-                chars.next();
-            }
-            ('"', _) => quoted = !quoted,
-            (',', false) => out.push(std::mem::take(&mut cur)),
-            _ => cur.push(c),
-        }
-    }
-    out.push(cur);
-    out
-}
-
 /// Parse runs.csv text back into (parameter keys, records).
 pub fn parse_runs_csv(text: &str) -> Result<(Vec<String>, Vec<RunRecord>), String> {
-    let mut lines = text.lines();
-    let header = split_csv(lines.next().ok_or("empty runs.csv")?);
+    let mut lines = csv_records(text)?.into_iter();
+    let header: Vec<String> = lines.next().ok_or("empty runs.csv")?.1.iter().map(String::from).collect();
     let fixed = 4 + 2 + METRICS.len() + 1;
     if header.len() < fixed || header[..4] != ["index", "grid_index", "sample", "seed"] {
         return Err("runs.csv does not have the sweep's columns".into());
@@ -650,8 +641,8 @@ pub fn parse_runs_csv(text: &str) -> Result<(Vec<String>, Vec<RunRecord>), Strin
     let np = header.len() - fixed;
     let keys = header[4..4 + np].to_vec();
     let mut recs = Vec::new();
-    for (n, l) in lines.enumerate().filter(|(_, l)| !l.is_empty()) {
-        let f = split_csv(l);
+    for (n, (_, rec)) in lines.enumerate() {
+        let f: Vec<String> = rec.iter().map(String::from).collect();
         if f.len() != header.len() {
             return Err(format!("runs.csv row {}: {} fields, expected {}", n + 1, f.len(), header.len()));
         }
