@@ -381,7 +381,8 @@ impl<'a> Scene<'a> {
         let cols = COLS.iter().map(|c| run.column(*c)).collect();
         let thrust = run.actuator("thrust").unwrap_or([0.0, 30.0]);
         let flap = run.actuator("flap").unwrap_or([-3.0, 3.0]);
-        let max_fc = run.column(Col::Fc).map_or(0.0, |f| f.iter().copied().filter(|v| v.is_finite()).fold(0.0, f64::max));
+        let max_fc =
+            run.column(Col::Fc).map_or(0.0, |f| f.iter().copied().filter(|v| v.is_finite()).fold(0.0, f64::max));
         Self {
             t,
             cols,

@@ -256,7 +256,7 @@ impl Recorder for TrajectoryRecorder {
     fn record(&mut self, row: &Row) -> std::io::Result<()> {
         let i = self.seen;
         self.seen += 1;
-        if i % self.stride != 0 {
+        if !i.is_multiple_of(self.stride) {
             self.last = Some(self.cols.iter().map(|c| c.get(row)).collect());
             return Ok(());
         }
@@ -270,11 +270,11 @@ impl Recorder for TrajectoryRecorder {
                 let mut k = 0;
                 c.retain(|_| {
                     k += 1;
-                    (k - 1) % 2 == 0
+                    (k - 1usize).is_multiple_of(2)
                 });
             }
             self.stride *= 2;
-            if i % self.stride != 0 {
+            if !i.is_multiple_of(self.stride) {
                 // the row just recorded fell off the new grid: it is still the last one
                 self.last = Some(values);
             }

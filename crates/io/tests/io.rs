@@ -4,7 +4,8 @@ use aeroarm_io::{values, Col, CsvRecorder, RowWriter, Status, Summary, Tee, Traj
 use aeroarm_sim::runner::{run, MemoryRecorder, Row};
 use aeroarm_sim::scenario::Scenario;
 
-const OPEN_LOOP: &str = "name = \"drop\"\nduration = 0.5\n[controller]\nkind = \"open-loop\"\ninput = [17.0, 0.1, 0.98, 0.0]\n\
+const OPEN_LOOP: &str =
+    "name = \"drop\"\nduration = 0.5\n[controller]\nkind = \"open-loop\"\ninput = [17.0, 0.1, 0.98, 0.0]\n\
 [contact]\nmodel = \"kelvin-voigt\"\nwall_x = 0.3\n";
 
 fn rows(toml: &str) -> (Scenario, Vec<Row>, aeroarm_sim::runner::RunReport) {

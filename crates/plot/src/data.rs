@@ -112,7 +112,10 @@ impl Run {
     pub fn new(summary: &Summary, trajectory: Trajectory, origin: &str) -> Result<Self, PlotError> {
         for c in REQUIRED {
             if trajectory.get(c).is_none() {
-                return Err(PlotError::Data { origin: origin.to_string(), message: format!("missing column `{}`", c.name()) });
+                return Err(PlotError::Data {
+                    origin: origin.to_string(),
+                    message: format!("missing column `{}`", c.name()),
+                });
             }
         }
         let info = RunInfo::from_summary(summary);

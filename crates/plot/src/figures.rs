@@ -6,8 +6,8 @@
 //! library is consulted).
 
 use crate::data::Run;
-use aeroarm_io::Col;
 use crate::PlotError;
+use aeroarm_io::Col;
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;

@@ -144,7 +144,9 @@ fn an_outside_controller_gets_the_same_hold_clamping_realism_and_metrics() {
     let worst = shipped
         .iter()
         .zip(&outside)
-        .flat_map(|(a, b)| aeroarm_io::values(a).into_iter().zip(aeroarm_io::values(b)).map(|(x, y)| (x - y).abs() / (1.0 + x.abs())))
+        .flat_map(|(a, b)| {
+            aeroarm_io::values(a).into_iter().zip(aeroarm_io::values(b)).map(|(x, y)| (x - y).abs() / (1.0 + x.abs()))
+        })
         .filter(|d| !d.is_nan())
         .fold(0.0f64, f64::max);
     assert!(worst < 1e-9, "shipped and re-implemented paper law differ by {worst:e}");
