@@ -8,6 +8,7 @@
 //! frame stores only the rectangle that changed.
 
 use crate::view::{scene_of, RunData, ViewError};
+use aeroarm_io::Col;
 use aeroarm_plot::raster::Canvas;
 use aeroarm_plot::scene::{color, Camera, Rgba as Rgba4, Scene, State, Trace};
 use std::borrow::Cow;
@@ -173,7 +174,7 @@ impl Quantizer {
 /// The state at `t`, linearly interpolated between the rows around it (contact: the nearer
 /// row), and the row at or before `t`.
 pub fn sample(run: &RunData, t: f64) -> (usize, State) {
-    let ts = run.column("t").expect("load_run checks t");
+    let ts = run.column(Col::Time).expect("load_run checks t");
     let n = ts.len();
     let i = match ts.partition_point(|&ti| ti <= t) {
         0 => 0,
@@ -182,7 +183,7 @@ pub fn sample(run: &RunData, t: f64) -> (usize, State) {
     let j = (i + 1).min(n - 1);
     let u = if j > i && ts[j] > ts[i] { ((t - ts[i]) / (ts[j] - ts[i])).clamp(0.0, 1.0) } else { 0.0 };
     let state = State::from_row(|name| {
-        let c = run.column(name)?;
+        let c = run.column(Col::from_name(name)?)?;
         Some(if name == "contact" { c[if u < 0.5 { i } else { j }] } else { c[i] + (c[j] - c[i]) * u })
     });
     (i, state)
@@ -194,7 +195,7 @@ fn draw_frame(cv: &mut Canvas, run: &RunData, sc: &Scene, cam: &Camera, scene_h:
     let u = cv.scale;
     let (w, h) = (cv.width() as f64, cv.height() as f64);
     let (i, s) = sample(run, t);
-    let trace = Trace { x: run.column("x").expect("checked"), y: run.column("y").expect("checked"), now: i };
+    let trace = Trace { x: run.column(Col::X).expect("checked"), y: run.column(Col::Y).expect("checked"), now: i };
     cv.clear(color::BG);
     cv.grid(cam, scene_h);
     cv.draw(&sc.display_list(&s, Some(trace)), cam);
@@ -206,7 +207,7 @@ fn draw_frame(cv: &mut Canvas, run: &RunData, sc: &Scene, cam: &Camera, scene_h:
     cv.rect_px(bx0, by - 2.0 * u, bx1, by + 2.0 * u, rgba(BAR));
     let span = (t_end - t_start).max(1e-12);
     let tx = |t: f64| bx0 + (t.clamp(t_start, t_end) - t_start) / span * (bx1 - bx0);
-    if let (Some(ct), Some(ts)) = (run.column("contact"), run.column("t")) {
+    if let (Some(ct), Some(ts)) = (run.column(Col::Contact), run.column(Col::Time)) {
         let mut on: Option<f64> = None;
         for (k, &c) in ct.iter().enumerate() {
             match (c > 0.5, on) {
@@ -252,7 +253,7 @@ pub fn gif_layout(w: u32, h: u32) -> (f64, f64) {
 
 /// Render the run to `path`; returns the number of frames written.
 pub fn write_gif(run: &RunData, opts: &GifOptions, path: &Path) -> Result<usize, ViewError> {
-    let ts = run.column("t").expect("load_run checks t");
+    let ts = run.column(Col::Time).expect("load_run checks t");
     let (t0, t1) = (ts[0], ts[ts.len() - 1]);
     let (start, end, frames) = opts.validate(t0, t1).map_err(ViewError::Input)?;
     let (w, h) = (opts.width as usize, opts.height as usize);
@@ -372,7 +373,8 @@ mod tests {
             "geometry": {"r": 0.15, "h": 0.0, "c": 0.2, "wall_x": 1.1},
             "actuators": {"T": [0.0, 30.0], "F": [-3.0, 3.0], "f_m": [-7.0, 7.0], "f_e": [-7.0, 7.0]},
         });
-        RunData { summary, header, columns }
+        let summary = aeroarm_io::Summary::parse(&summary.to_string(), "test").expect("summary");
+        RunData { summary, trajectory: aeroarm_io::Trajectory::from_columns(header, columns) }
     }
 
     #[test]

@@ -25,7 +25,7 @@ pub mod figures;
 pub mod raster;
 pub mod scene;
 
-pub use data::{Run, Trajectory};
+pub use data::{Run, Trajectory, FIGURE_COLUMNS};
 #[cfg(feature = "render")]
 pub use figures::{draw_all, Figure};
 

@@ -124,10 +124,10 @@ fn rows_of<C: Controller, L: aeroarm_core::contact::NormalForceLaw>(
 fn assert_same_rows(a: &[Row], b: &[Row]) {
     assert_eq!(a.len(), b.len());
     for (ra, rb) in a.iter().zip(b) {
-        let (va, vb) = (ra.values(), rb.values());
+        let (va, vb) = (aeroarm_io::values(ra), aeroarm_io::values(rb));
         for (i, (x, y)) in va.iter().zip(vb.iter()).enumerate() {
             let same = x == y || (x.is_nan() && y.is_nan());
-            assert!(same, "t = {}: column {} differs: {x} vs {y}", ra.t, aeroarm_sim::runner::COLUMNS[i]);
+            assert!(same, "t = {}: column {} differs: {x} vs {y}", ra.t, aeroarm_io::COLUMNS[i].name);
         }
     }
 }
@@ -307,7 +307,9 @@ fn an_outside_contact_law_runs_through_the_plant_and_the_event_location() {
     let worst = shipped
         .iter()
         .zip(&outside)
-        .flat_map(|(a, b)| a.values().into_iter().zip(b.values()).map(|(x, y)| (x - y).abs() / (1.0 + x.abs())))
+        .flat_map(|(a, b)| {
+            aeroarm_io::values(a).into_iter().zip(aeroarm_io::values(b)).map(|(x, y)| (x - y).abs() / (1.0 + x.abs()))
+        })
         .filter(|d| !d.is_nan())
         .fold(0.0f64, f64::max);
     assert!(worst < 1e-9, "the law through the trait and the shipped Kelvin-Voigt law differ by {worst:e}");
