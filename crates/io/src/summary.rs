@@ -149,6 +149,25 @@ pub struct StopInfo {
     pub t: f64,
 }
 
+/// The UAV position error over one phase of a run (free flight or contact), from the runner's
+/// monitor at every control sample; the max and RMS are null when the phase has no sample.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Phase {
+    /// max |[x - x*, y - y*]| [m].
+    pub max_position_error: Option<f64>,
+    /// RMS of |[x - x*, y - y*]| [m].
+    pub rms_position_error: Option<f64>,
+    /// Control samples in the phase.
+    pub samples: u64,
+}
+
+impl Phase {
+    /// From the monitor's accumulator.
+    pub fn of(p: &aeroarm_sim::runner::PhaseError) -> Self {
+        Self { max_position_error: (p.samples > 0).then_some(p.max), rms_position_error: p.rms(), samples: p.samples }
+    }
+}
+
 /// How eq. (16) treats `|v_c| < |f_e|` (written into summary.json next to the counts).
 pub const VC_BELOW_FE_HANDLING: &str = "root clipped at zero: s = sqrt(max(|v_c|^2 - f_e^2, 0)) = 0, T_c = f_m, \
 theta_c = arg(v_c) - sign(f_e) pi/2; the force R(theta_c)[-f_e, T_c - f_m] then points along v_c with magnitude \
@@ -185,11 +204,20 @@ pub struct Summary {
     pub duration: f64,
     #[serde(default)]
     pub final_in_contact: bool,
+    /// |[x - x*, y - y*]| at the last control sample [m].
+    #[serde(default)]
+    pub final_position_error: f64,
     #[serde(default)]
     pub final_state: FinalState,
+    /// Position error over the control samples out of contact.
+    #[serde(default)]
+    pub free_flight: Phase,
     #[serde(default)]
     pub geometry: Option<Geometry>,
     /// `rk4`, `dp5`.
+    /// Position error over the control samples in contact.
+    #[serde(default)]
+    pub in_contact: Phase,
     #[serde(default)]
     pub integrator: String,
     #[serde(default)]
@@ -289,13 +317,16 @@ impl Summary {
             derivative_evaluations: rep.stats.evaluations,
             duration: scn.duration,
             final_in_contact: rep.final_in_contact,
+            final_position_error: m.final_position_error,
             final_state: FinalState::from_state(&rep.final_state),
+            free_flight: Phase::of(&m.free_flight),
             geometry: Some(Geometry {
                 r: f.plant.r,
                 h: f.plant.h,
                 c: f.plant.c,
                 wall_x: if f.contact.model == ContactName::None { None } else { Some(f.contact.wall_x) },
             }),
+            in_contact: Phase::of(&m.in_contact),
             integrator: f.sim.integrator.as_str().into(),
             integrator_steps: rep.stats.steps,
             kappa_m_sign: f.controller.kappa_m_sign.as_str().into(),
