@@ -220,6 +220,40 @@ struct PointLoads {
     uav: [f64; 2],
 }
 
+/// The load terms of the body-frame right-hand side: `[w_t, w_n, fe_t, fe_n, fe_th]`, the
+/// generalized loads `J_e^T F_e + J_b^T F_b` in the (t, n) body axes of the translation rows and
+/// the effector's share in the (theta, d_m, d_e) rows. Two implementations, so the solve is
+/// compiled once for general point loads and once for the wall's normal force alone (the paper's
+/// case: fewer flops on the step's critical chain, the same numbers).
+trait LoadTerms {
+    fn terms(&self, s: f64, c: f64, a: f64, b: f64) -> [f64; 5];
+}
+
+impl LoadTerms for PointLoads {
+    #[inline(always)]
+    fn terms(&self, s: f64, c: f64, a: f64, b: f64) -> [f64; 5] {
+        let [fex, fey] = self.effector;
+        let (wx, wy) = (fex + self.uav[0], fey + self.uav[1]);
+        let (w_t, w_n) = (c * wx + s * wy, c * wy - s * wx);
+        let (fe_t, fe_n) = (c * fex + s * fey, c * fey - s * fex);
+        let fe_th = (-s * b - c * a) * fex + (c * b - s * a) * fey;
+        [w_t, w_n, fe_t, fe_n, fe_th]
+    }
+}
+
+/// The wall's normal force f_c alone: `F_e = [-f_c, 0]`, `F_b = 0`. Bit for bit what
+/// [`PointLoads`] gives for those forces (negation is exact; only the sign of a zero may differ).
+struct NormalForce(f64);
+
+impl LoadTerms for NormalForce {
+    #[inline(always)]
+    fn terms(&self, s: f64, c: f64, a: f64, b: f64) -> [f64; 5] {
+        let f = self.0;
+        let (t, n) = (-(c * f), s * f);
+        [t, n, t, n, f * (s * b + c * a)]
+    }
+}
+
 /// Outside [`shared_reciprocals`]' range: separate divisions, or Cholesky (NaN if singular).
 #[cold]
 #[inline(never)]
@@ -361,6 +395,16 @@ impl BodyFrameSolver {
         let schur = self.pitch_inertia + self.schur_a2 * (a * a) + self.schur_de2 * (de * de);
         body_frame_solve(q, q_dot, u, &PointLoads { effector, uav }, p, &self.pivots, 1.0 / schur)
     }
+
+    /// [`BodyFrameSolver::accelerations`] with the wall's normal force `f_c` [N] (pushing the end
+    /// effector in -x) as the only load: the same numbers as `effector = [-f_c, 0]`, `uav = 0`,
+    /// with the load terms of the general case left out of the step's critical chain.
+    #[inline]
+    pub fn accelerations_normal(&self, q: &Coords, q_dot: &Coords, u: &Input, f_c: f64, p: &PlantParams) -> Coords {
+        let (a, de) = (q[idx::D_M] - p.h, q[idx::D_E]);
+        let schur = self.pitch_inertia + self.schur_a2 * (a * a) + self.schur_de2 * (de * de);
+        body_frame_solve(q, q_dot, u, &NormalForce(f_c), p, &self.pivots, 1.0 / schur)
+    }
 }
 
 /// The body-frame right-hand side and the closed-form elimination of [`accelerations`], given
@@ -370,7 +414,7 @@ fn body_frame_solve(
     q: &Coords,
     q_dot: &Coords,
     u: &Input,
-    loads: &PointLoads,
+    loads: &impl LoadTerms,
     p: &PlantParams,
     piv: &Pivots,
     inv_schur: f64,
@@ -388,7 +432,7 @@ fn body_frame_solve_sc(
     q: &Coords,
     q_dot: &Coords,
     u: &Input,
-    loads: &PointLoads,
+    loads: &impl LoadTerms,
     p: &PlantParams,
     piv: &Pivots,
     inv_schur: f64,
@@ -413,11 +457,7 @@ fn body_frame_solve_sc(
     // Generalized loads (module doc, "Loads"): J_e^T F_e + J_b^T F_b, the x, y rows in body axes.
     // With F_e = [-f_c, 0], F_b = 0 every term is bit for bit the paper's normal-force term
     // (-C f_c, S f_c, f_c (S b + C a)): negation and adding a zero are exact.
-    let [fex, fey] = loads.effector;
-    let (wx, wy) = (fex + loads.uav[0], fey + loads.uav[1]);
-    let (w_t, w_n) = (c * wx + s * wy, c * wy - s * wx);
-    let (fe_t, fe_n) = (c * fex + s * fey, c * fey - s * fex);
-    let fe_th = (-s * b - c * a) * fex + (c * b - s * a) * fey;
+    let [w_t, w_n, fe_t, fe_n, fe_th] = loads.terms(s, c, a, b);
 
     // Right-hand side xi - C q_dot - G, rows (t, n, theta, d_m, d_e).
     let (dx, dy) = (d[idx::X] * xd, d[idx::Y] * yd);

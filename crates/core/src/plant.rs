@@ -87,6 +87,11 @@ impl<L: NormalForceLaw> Plant<L> {
     /// model's closed-form solve ([`full_model::BodyFrameSolver::accelerations`] or
     /// [`reduced_model::accelerations`]): every load takes the same fast path.
     ///
+    /// `loads: None` says there is no external load at all (no disturbance model in the run): with
+    /// a frictionless wall the solve then takes the normal force alone
+    /// ([`full_model::BodyFrameSolver::accelerations_normal`], the same numbers as
+    /// `Some(&Loads::ZERO)` with fewer flops on the step's critical chain).
+    ///
     /// `solver` is the full model's parameter-only data from [`Plant::solver`] of this plant,
     /// built once per run; `None` gives the same derivative (to round-off), recomputing it per
     /// evaluation ([`full_model::accelerations`]). Without loads and friction the result is bit
@@ -97,10 +102,31 @@ impl<L: NormalForceLaw> Plant<L> {
         x: &State,
         u: &Input,
         in_contact: bool,
-        loads: &Loads,
+        loads: Option<&Loads>,
         solver: Option<&full_model::BodyFrameSolver>,
     ) -> State {
         let (q, qd) = (coords(x), rates(x));
+        let loads = match loads {
+            Some(l) => l,
+            None if self.wall.friction.exists() => &Loads::ZERO,
+            None => {
+                // the paper's case: the wall's normal force is the only load
+                let f_c = if in_contact {
+                    let (xe, _, xe_dot) = kinematics::effector_x_and_rate(&q, &qd, self.params.r, self.params.h);
+                    self.wall.branch_force(xe - self.wall.x, xe_dot)
+                } else {
+                    0.0
+                };
+                let qdd = match (self.model, solver) {
+                    (ModelKind::Full, Some(sv)) => sv.accelerations_normal(&q, &qd, u, f_c, &self.params),
+                    (ModelKind::Full, None) => {
+                        full_model::accelerations(&q, &qd, u, [-f_c, 0.0], [0.0; 2], &self.params)
+                    }
+                    (ModelKind::Reduced, _) => reduced_model::accelerations(&q, u, [-f_c, 0.0], [0.0; 2], &self.params),
+                };
+                return crate::state_from(&qd, &qdd);
+            }
+        };
         let mut fe = loads.effector;
         if in_contact {
             let (xe, xe_dot, ye_dot) = kinematics::effector_x_and_velocity(&q, &qd, self.params.r, self.params.h);
@@ -224,7 +250,7 @@ mod tests {
                 };
                 let want = full_model::accelerations_cholesky(&q, &qd, &u, fe, wind, &params);
                 for sv in [Some(&solver), None] {
-                    let got = pl.derivative(&x, &u, in_contact, &loads, sv);
+                    let got = pl.derivative(&x, &u, in_contact, Some(&loads), sv);
                     let qdd = got.fixed_rows::<5>(5).into_owned();
                     prop_assert_eq!(got.fixed_rows::<5>(0).into_owned(), qd);
                     let err = (qdd - want).amax() / want.amax().max(1.0);
@@ -250,7 +276,7 @@ mod tests {
                 ModelKind::Full => full_model::accelerations(&q, &qd, &u, [-f_c, 0.0], [0.0; 2], &p),
                 ModelKind::Reduced => reduced_model::accelerations(&q, &u, [-f_c, 0.0], [0.0; 2], &p),
             };
-            let got = pl.derivative(&x, &u, true, &Loads::ZERO, pl.solver().as_ref());
+            let got = pl.derivative(&x, &u, true, None, pl.solver().as_ref());
             if model == ModelKind::Reduced {
                 assert_eq!(got, crate::state_from(&qd, &qdd));
             } else {

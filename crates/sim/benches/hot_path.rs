@@ -52,7 +52,9 @@ fn derivatives(c: &mut Criterion<common::ThreadCpuTime>) {
         ("reduced/contact", &reduced, true, Loads::ZERO, None),
     ] {
         g.bench_function(name, |b| {
-            b.iter(|| plant.derivative(black_box(&x), black_box(&u), black_box(contact), black_box(&loads), solver))
+            b.iter(|| {
+                plant.derivative(black_box(&x), black_box(&u), black_box(contact), black_box(Some(&loads)), solver)
+            })
         });
     }
     // The Cholesky path the runner took for every load before (wind, pushes, friction).

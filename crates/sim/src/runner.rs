@@ -24,8 +24,9 @@ pub struct HeldInput<'a, L = ContactLaw> {
     pub plant: &'a Plant<L>,
     /// The held input.
     pub input: Input,
-    /// Held external loads ([`Loads::ZERO`] when there are none).
-    pub loads: Loads,
+    /// Held external loads; `None` when the run has no disturbance model (the plant then takes
+    /// the normal-force-only fast path unless the wall has friction).
+    pub loads: Option<Loads>,
     /// The full model's parameter-only solver data, built once per run ([`Plant::solver`]).
     pub solver: Option<aeroarm_core::full_model::BodyFrameSolver>,
 }
@@ -33,7 +34,7 @@ pub struct HeldInput<'a, L = ContactLaw> {
 impl<'a, L: NormalForceLaw> HeldInput<'a, L> {
     /// The plant with `input` held and no external load.
     pub fn new(plant: &'a Plant<L>, input: Input) -> Self {
-        Self { plant, input, loads: Loads::ZERO, solver: plant.solver() }
+        Self { plant, input, loads: None, solver: plant.solver() }
     }
 }
 
@@ -41,7 +42,7 @@ impl<L: NormalForceLaw> HybridSystem<10> for HeldInput<'_, L> {
     type Mode = bool;
     #[inline]
     fn derivative(&self, _t: f64, x: &State, in_contact: bool) -> State {
-        self.plant.derivative(x, &self.input, in_contact, &self.loads, self.solver.as_ref())
+        self.plant.derivative(x, &self.input, in_contact, self.loads.as_ref(), self.solver.as_ref())
     }
     #[inline]
     fn guard(&self, _t: f64, x: &State, in_contact: bool) -> f64 {
@@ -636,7 +637,12 @@ pub fn step<C: Controller, L: NormalForceLaw>(
             // actuator dynamics advance on the step grid: the applied input is held per step
             n1 = n + 1;
         }
-        let sys = HeldInput { plant, input: data.applied, loads: data.external, solver: data.solver };
+        let sys = HeldInput {
+            plant,
+            input: data.applied,
+            loads: data.disturbances.as_ref().map(|_| data.external),
+            solver: data.solver,
+        };
         let metrics = &mut data.metrics;
         let contact_since = &mut data.contact_since;
         let mut on_switch = |s: Switch<bool>| {

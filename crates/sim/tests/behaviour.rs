@@ -51,7 +51,7 @@ impl HybridSystem<10> for Logged<'_> {
 /// of the contact mode so the plant adds nothing of its own.
 fn with_force(p: &aeroarm_core::plant::Plant, x: &State, u: &aeroarm_core::Input, f_c: f64) -> State {
     let loads = aeroarm_core::plant::Loads { effector: [-f_c, 0.0], ..aeroarm_core::plant::Loads::ZERO };
-    p.derivative(x, u, false, &loads, None)
+    p.derivative(x, u, false, Some(&loads), None)
 }
 
 /// The wall force contained in the derivative the integrator uses in `mode`: its difference

@@ -128,8 +128,8 @@ fn prebuilt_solver_gives_the_same_derivative() {
         x[4] = 0.05 + 0.004 * k as f64;
         for mode in [false, true] {
             for (pl, loads) in [(&p, Loads::ZERO), (&p, windy), (&p_rough, windy)] {
-                let a = pl.derivative(&x, &u, mode, &loads, None);
-                let b = pl.derivative(&x, &u, mode, &loads, Some(&solver));
+                let a = pl.derivative(&x, &u, mode, Some(&loads), None);
+                let b = pl.derivative(&x, &u, mode, Some(&loads), Some(&solver));
                 assert!((a - b).amax() <= 1e-12 * (1.0 + a.amax()), "k = {k}, mode {mode}: {:e}", (a - b).amax());
             }
         }
