@@ -10,6 +10,7 @@
 //!
 //! The CLI, the figures, the viewer, the GIF, the live page's module, the sweep and the
 //! benchmarks all go through this crate; see docs/library.md, "Output files".
+#![warn(missing_docs)]
 
 pub mod columns;
 pub mod summary;

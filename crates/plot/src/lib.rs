@@ -14,6 +14,7 @@
 //!
 //! Plotting uses plotters without system font libraries: text is rasterized by ab_glyph from the
 //! DejaVu Sans font embedded in this crate (`fonts/`, Bitstream Vera license).
+#![warn(missing_docs)]
 
 #[cfg(feature = "render")]
 pub mod campaign;

@@ -16,6 +16,7 @@
 //!    gives the same result on it), and the built-in docking scenario.
 //!
 //! Everything is also reachable from Rust ([`run_live`]), which is what the host tests use.
+#![warn(missing_docs)]
 
 use aeroarm_io::Col;
 use aeroarm_plot::scene::{Geometry, Scene, State};
