@@ -56,6 +56,8 @@ pub struct Wall {
 /// The Coulomb part is regularized over the velocity scale `v_s` (a true sign() makes the contact
 /// stick-slip a discontinuous ODE); `v_s -> 0` approaches the ideal law.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct Friction {
     /// Viscous coefficient mu_v [N s/m].
     pub viscous: f64,

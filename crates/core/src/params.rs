@@ -1,7 +1,10 @@
 //! Physical parameters of the aerial manipulator (Table I) and actuator ranges.
 
-/// Mechanical parameters, Sec. II and Table I.
+/// Mechanical parameters, Sec. II and Table I. With the `serde` feature, the field names are the
+/// `[plant]` keys of a scenario file (every key defaults to Table I).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct PlantParams {
     /// Gravity g [m/s^2].
     pub gravity: f64,
@@ -47,6 +50,123 @@ impl PlantParams {
     pub fn total_mass(&self) -> f64 {
         self.uav_mass + self.link_mass + self.effector_mass
     }
+
+    /// Every value outside its allowed range, in field order: masses and `c` > 0, `uav_inertia`
+    /// > 0, the other inertias, `link_mass`, gravity and damping >= 0, offsets finite.
+    pub fn problems(&self, report: &mut impl FnMut(Problem)) {
+        non_negative("gravity", None, self.gravity, report);
+        positive("uav_mass", None, self.uav_mass, report);
+        positive("uav_inertia", None, self.uav_inertia, report);
+        non_negative("link_mass", None, self.link_mass, report);
+        non_negative("link_inertia", None, self.link_inertia, report);
+        positive("effector_mass", None, self.effector_mass, report);
+        non_negative("effector_inertia", None, self.effector_inertia, report);
+        finite("r", None, self.r, report);
+        finite("h", None, self.h, report);
+        positive("c", None, self.c, report);
+        for (i, d) in self.damping.iter().enumerate() {
+            non_negative("damping", Some(i), *d, report);
+        }
+    }
+}
+
+macro_rules! builder {
+    ($t:ty { $($with:ident => $field:ident: $ty:ty),* $(,)? }) => {
+        impl $t {
+            $(
+                #[doc = concat!("This value with `", stringify!($field), "` replaced.")]
+                #[must_use]
+                pub const fn $with(mut self, $field: $ty) -> Self {
+                    self.$field = $field;
+                    self
+                }
+            )*
+        }
+    };
+}
+
+builder!(PlantParams {
+    with_gravity => gravity: f64,
+    with_uav_mass => uav_mass: f64,
+    with_uav_inertia => uav_inertia: f64,
+    with_link_mass => link_mass: f64,
+    with_link_inertia => link_inertia: f64,
+    with_effector_mass => effector_mass: f64,
+    with_effector_inertia => effector_inertia: f64,
+    with_r => r: f64,
+    with_h => h: f64,
+    with_c => c: f64,
+    with_damping => damping: [f64; 5],
+});
+
+builder!(ActuatorLimits {
+    with_thrust => thrust: Range,
+    with_flap => flap: Range,
+    with_f_m => f_m: Range,
+    with_f_e => f_e: Range,
+});
+
+/// The offending value of a [`Problem`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ProblemValue {
+    /// A number.
+    Number(f64),
+    /// A range `[lo, hi]`.
+    Range(f64, f64),
+}
+
+impl core::fmt::Display for ProblemValue {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            ProblemValue::Number(x) => write!(f, "{x}"),
+            ProblemValue::Range(lo, hi) => write!(f, "[{lo}, {hi}]"),
+        }
+    }
+}
+
+/// One parameter outside its allowed range (no allocation: the caller adds its key prefix).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Problem {
+    /// Field name, e.g. `uav_mass` (the scenario-file key).
+    pub key: &'static str,
+    /// Element of an array field, e.g. `Some(2)` for `damping[2]`.
+    pub index: Option<usize>,
+    /// The value.
+    pub value: ProblemValue,
+    /// What is allowed.
+    pub allowed: &'static str,
+}
+
+/// What [`finite`] allows.
+pub const FINITE: &str = "a finite number";
+/// What [`positive`] allows.
+pub const POSITIVE: &str = "a number > 0";
+/// What [`non_negative`] allows.
+pub const NON_NEGATIVE: &str = "a number >= 0";
+/// What [`Range::problems`] allows of the bounds' order.
+pub const ORDERED: &str = "a range [lo, hi] with lo <= hi (reversed?)";
+
+/// Report `x` unless it is finite; returns whether it is.
+pub fn finite(key: &'static str, index: Option<usize>, x: f64, report: &mut impl FnMut(Problem)) -> bool {
+    if x.is_finite() {
+        return true;
+    }
+    report(Problem { key, index, value: ProblemValue::Number(x), allowed: FINITE });
+    false
+}
+
+/// Report `x` unless it is finite and > 0.
+pub fn positive(key: &'static str, index: Option<usize>, x: f64, report: &mut impl FnMut(Problem)) {
+    if finite(key, index, x, report) && x <= 0.0 {
+        report(Problem { key, index, value: ProblemValue::Number(x), allowed: POSITIVE });
+    }
+}
+
+/// Report `x` unless it is finite and >= 0.
+pub fn non_negative(key: &'static str, index: Option<usize>, x: f64, report: &mut impl FnMut(Problem)) {
+    if finite(key, index, x, report) && x < 0.0 {
+        report(Problem { key, index, value: ProblemValue::Number(x), allowed: NON_NEGATIVE });
+    }
 }
 
 impl Default for PlantParams {
@@ -55,8 +175,10 @@ impl Default for PlantParams {
     }
 }
 
-/// A closed actuator range `[lo, hi]`.
+/// A closed actuator range `[lo, hi]`; with the `serde` feature, written as the array `[lo, hi]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(from = "[f64; 2]", into = "[f64; 2]"))]
 pub struct Range {
     /// Lower bound.
     pub lo: f64,
@@ -84,10 +206,31 @@ impl Range {
     pub fn contains(&self, v: f64) -> bool {
         self.lo <= v && v <= self.hi
     }
+    /// Non-finite bounds (as `key[0]`, `key[1]`), then reversed bounds (as `key`).
+    pub fn problems(&self, key: &'static str, report: &mut impl FnMut(Problem)) {
+        if finite(key, Some(0), self.lo, report) & finite(key, Some(1), self.hi, report) && self.lo > self.hi {
+            report(Problem { key, index: None, value: ProblemValue::Range(self.lo, self.hi), allowed: ORDERED });
+        }
+    }
 }
 
-/// Actuator ranges of Table I: every commanded input is clamped to these.
+impl From<[f64; 2]> for Range {
+    fn from(r: [f64; 2]) -> Self {
+        Self::new(r[0], r[1])
+    }
+}
+
+impl From<Range> for [f64; 2] {
+    fn from(r: Range) -> Self {
+        [r.lo, r.hi]
+    }
+}
+
+/// Actuator ranges of Table I: every commanded input is clamped to these. With the `serde`
+/// feature, the field names are the range keys of `[actuators]` (each defaulting to Table I).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct ActuatorLimits {
     /// Thrust range T_sat [N].
     pub thrust: Range,
@@ -107,6 +250,14 @@ impl ActuatorLimits {
         f_m: Range::new(-7.0, 7.0),
         f_e: Range::new(-7.0, 7.0),
     };
+
+    /// Every range with a non-finite or reversed bound, in field order.
+    pub fn problems(&self, report: &mut impl FnMut(Problem)) {
+        self.thrust.problems("thrust", report);
+        self.flap.problems("flap", report);
+        self.f_m.problems("f_m", report);
+        self.f_e.problems("f_e", report);
+    }
 }
 
 impl Default for ActuatorLimits {

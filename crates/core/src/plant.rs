@@ -27,13 +27,26 @@ impl Loads {
     pub const ZERO: Self = Self { uav: [0.0; 2], effector: [0.0; 2] };
 }
 
-/// Which dynamic model to integrate.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Which dynamic model to integrate (`plant.model`: `"full"` or `"reduced"`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum ModelKind {
     /// The Lagrangian model of Sec. II-B (eq. 3).
+    #[default]
     Full,
     /// The approximated model of Sec. II-C (eqs. 4-6).
     Reduced,
+}
+
+impl ModelKind {
+    /// The name as written in a scenario file.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ModelKind::Full => "full",
+            ModelKind::Reduced => "reduced",
+        }
+    }
 }
 
 /// Model + parameters + wall: everything constant during a run (MuJoCo's "model").

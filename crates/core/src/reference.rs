@@ -18,17 +18,33 @@ pub struct Sample {
     pub d3: f64,
 }
 
-/// A sine `offset + amplitude sin(2 pi frequency t + phase)`.
+/// A sine `offset + amplitude sin(2 pi frequency t + phase)`. With the `serde` feature, written
+/// as `{ offset, amplitude, frequency, phase }` (`offset` and `phase` default to 0).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct Sine {
     /// Offset [unit of the signal].
+    #[cfg_attr(feature = "serde", serde(default))]
     pub offset: f64,
     /// Amplitude [unit of the signal].
     pub amplitude: f64,
     /// Frequency [Hz].
     pub frequency: f64,
     /// Phase [rad].
+    #[cfg_attr(feature = "serde", serde(default))]
     pub phase: f64,
+}
+
+impl Sine {
+    /// Non-finite offset, amplitude or phase, negative frequency.
+    pub fn problems(&self, report: &mut impl FnMut(crate::params::Problem)) {
+        use crate::params::{finite, non_negative};
+        finite("offset", None, self.offset, report);
+        finite("amplitude", None, self.amplitude, report);
+        non_negative("frequency", None, self.frequency, report);
+        finite("phase", None, self.phase, report);
+    }
 }
 
 /// A scalar reference signal. Knot lists borrow their knots, so the core needs no allocator.
