@@ -69,7 +69,7 @@ impl Check {
     pub fn of(scn: &Scenario, origin: &str) -> Self {
         let report = check_design(&scn.design_inputs());
         let mut notes = Vec::new();
-        match scn.file.controller.kind {
+        match scn.controller_kind {
             ControllerName::Paper => {}
             ControllerName::VtolBaseline => notes.push(
                 "controller.kind = vtol-baseline: the arm and position laws use these gains, but eq. (16) and \
@@ -80,7 +80,7 @@ impl Check {
                 notes.push("controller.kind = open-loop: this scenario uses none of these gains".to_string())
             }
         }
-        if scn.file.controller.kappa_m_sign == KappaSign::Printed {
+        if scn.gains.kappa_m_sign == KappaSign::Printed {
             notes.push(
                 "controller.kappa_m_sign = printed: eq. (7) as printed is positive feedback and the arm diverges; \
                  Props. 1 and 3 assume the stabilizing sign (the force bound still holds, tracking does not)"
@@ -94,14 +94,14 @@ impl Check {
                     .to_string(),
             );
         }
-        let k = &scn.file.controller;
-        let attitude = aeroarm_core::conditions::sampled_attitude(k.kp, k.kd, scn.plant.params.uav_inertia, k.rate);
-        if !attitude.stable() && scn.file.controller.kind != ControllerName::OpenLoop {
+        let k = &scn.gains;
+        let attitude = aeroarm_core::conditions::sampled_attitude(k.kp, k.kd, scn.plant.params.uav_inertia, scn.rate);
+        if !attitude.stable() && scn.controller_kind != ControllerName::OpenLoop {
             notes.push(format!(
                 "the attitude loop (22) sampled at {} Hz with zero-order hold is UNSTABLE on J_uav theta'' = tau \
                  (spectral radius {:.3}): k_P = {}, k_D = {} (derivative gain k_P k_D = {} N m s) needs a controller \
                  rate above {:.0} Hz. Not one of the paper's conditions, but what the run will show (flap chatter)",
-                k.rate,
+                scn.rate,
                 attitude.spectral_radius,
                 k.kp,
                 k.kd,

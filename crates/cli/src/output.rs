@@ -181,10 +181,8 @@ pub fn monitor_line(scn: &Scenario, m: &Metrics) -> String {
 /// What a viewer needs to draw the scene to scale: the arm base offsets r, h and the flap lever
 /// arm c [m] (Sec. II-A), and the wall position x-bar [m] (`null` without a wall).
 fn geometry_json(scn: &Scenario) -> serde_json::Value {
-    let p = &scn.file.plant;
-    let c = &scn.file.contact;
-    let wall_x = if c.model == aeroarm_sim::scenario::ContactName::None { None } else { Some(c.wall_x) };
-    json!({ "r": p.r, "h": p.h, "c": p.c, "wall_x": wall_x })
+    let p = &scn.plant.params;
+    json!({ "r": p.r, "h": p.h, "c": p.c, "wall_x": scn.contact.wall_x() })
 }
 
 /// The summary of a completed run.
@@ -205,18 +203,18 @@ pub fn summary(scn: &Scenario, rep: &RunReport, wall_time: f64) -> serde_json::V
         "t_end": rep.t_end,
         "warnings": scn.warnings,
         "scenario": scn.name,
-        "model": scn.file.plant.model.as_str(),
-        "controller": scn.file.controller.kind.as_str(),
-        "kappa_m_sign": scn.file.controller.kappa_m_sign.as_str(),
-        "contact_model": scn.file.contact.model.as_str(),
-        "wall_x": scn.file.contact.wall_x,
+        "model": scn.plant.model.as_str(),
+        "controller": scn.controller_kind.as_str(),
+        "kappa_m_sign": scn.gains.kappa_m_sign.as_str(),
+        "contact_model": scn.contact.model.as_str(),
+        "wall_x": scn.contact.wall_x,
         "actuators": {
-            "T": scn.file.actuators.thrust,
-            "F": scn.file.actuators.flap,
-            "f_m": scn.file.actuators.f_m,
-            "f_e": scn.file.actuators.f_e,
+            "T": <[f64; 2]>::from(scn.controller.limits.thrust),
+            "F": <[f64; 2]>::from(scn.controller.limits.flap),
+            "f_m": <[f64; 2]>::from(scn.controller.limits.f_m),
+            "f_e": <[f64; 2]>::from(scn.controller.limits.f_e),
         },
-        "integrator": scn.file.sim.integrator.as_str(),
+        "integrator": scn.sim.integrator.as_str(),
         "duration": scn.duration,
         "steps": steps,
         "integrator_steps": rep.stats.steps,

@@ -1,18 +1,22 @@
 //! Scenario files: TOML per `docs/scenario-contract.md`, with documented defaults, unknown keys
 //! rejected everywhere, and validation whose errors name the key, the value and what is allowed.
 //!
-//! Parsing (serde) and validation are separate: [`ScenarioFile`] mirrors the file one to one;
-//! [`Scenario::from_file`] checks it and builds the core's runtime types.
+//! Parsing (serde) and validation are separate: [`ScenarioFile`] is the file, deserialized where
+//! the shapes agree straight into the core's types (`[plant]` into [`PlantParams`], the ranges of
+//! `[actuators]` into [`ActuatorLimits`], sines into [`Sine`]); [`Scenario::from_file`] checks it
+//! (each type checks its own values) and builds the runtime types. Where the file's shape differs
+//! from the runtime type (`[contact]`, the realism sections, `[controller]`), one conversion
+//! function each says why.
 
 use aeroarm_core::conditions::{DesignInputs, ReferenceBounds, StarGains};
 use aeroarm_core::contact::{ContactLaw, Wall};
 use aeroarm_core::control::{ArmLaw, AttitudeLaw, ControllerKind, PositionLaw, ShippedController};
 use aeroarm_core::math::NestedSaturation;
-use aeroarm_core::params::{ActuatorLimits, PlantParams, Range};
+use aeroarm_core::params::{ActuatorLimits, PlantParams, Problem};
 use aeroarm_core::plant::{ModelKind, Plant};
 use aeroarm_core::reference::{Knot, Reference, ReferenceSample, ReferenceSignal, Signal, Sine};
 use aeroarm_core::{state_from, Coords, Input, State};
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::path::Path;
 
@@ -233,82 +237,63 @@ pub struct Limits {
     pub d_e: Option<[f64; 2]>,
 }
 
-/// `plant.model`
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
-#[serde(rename_all = "kebab-case")]
-pub enum ModelName {
-    /// Lagrangian model, Sec. II-B.
-    #[default]
-    Full,
-    /// Approximated model, eqs. (4)-(6).
-    Reduced,
+/// `[plant]`: `model` plus the core's [`PlantParams`] (Table I defaults), read as one table so
+/// that an unknown key is an error at its line and column naming every allowed key.
+pub type PlantSection = Keyed<PlantParams, PlantModel>;
+
+/// The `model` key of `[plant]`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PlantModel {
+    /// `plant.model`: "full" (default) or "reduced".
+    pub model: ModelKind,
 }
 
-/// `[plant]`: Table I and the contract's defaults.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-#[allow(missing_docs)]
-pub struct PlantSection {
-    pub model: ModelName,
-    pub gravity: f64,
-    pub uav_mass: f64,
-    pub uav_inertia: f64,
-    pub link_mass: f64,
-    pub link_inertia: f64,
-    pub effector_mass: f64,
-    pub effector_inertia: f64,
-    pub r: f64,
-    pub h: f64,
-    pub c: f64,
-    pub damping: [f64; 5],
-}
-
-impl Default for PlantSection {
-    fn default() -> Self {
-        let p = PlantParams::TABLE_I;
-        Self {
-            model: ModelName::Full,
-            gravity: p.gravity,
-            uav_mass: p.uav_mass,
-            uav_inertia: p.uav_inertia,
-            link_mass: p.link_mass,
-            link_inertia: p.link_inertia,
-            effector_mass: p.effector_mass,
-            effector_inertia: p.effector_inertia,
-            r: p.r,
-            h: p.h,
-            c: p.c,
-            damping: p.damping,
-        }
+impl ExtraKeys for PlantModel {
+    const KEYS: &'static [&'static str] = &["model"];
+    const FIRST: bool = true;
+    fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, _key: &str, map: &mut A) -> Result<(), A::Error> {
+        self.model = map.next_value()?;
+        Ok(())
     }
 }
 
-/// `[actuators]`: ranges `[lo, hi]` of Table I.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-#[allow(missing_docs)]
-pub struct ActuatorSection {
-    pub thrust: [f64; 2],
-    pub flap: [f64; 2],
-    pub f_m: [f64; 2],
-    pub f_e: [f64; 2],
-    /// Extension: first-order lag time constant per input [s] (unset = no lag).
+/// `[actuators]`: the ranges `[lo, hi]` of Table I (the core's [`ActuatorLimits`]) plus the
+/// actuator dynamics of the extension.
+pub type ActuatorSection = Keyed<ActuatorLimits, ActuatorDynamics>;
+
+/// The extension keys of `[actuators]`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ActuatorDynamics {
+    /// First-order lag time constant per input [s] (unset = no lag).
     pub time_constant: Option<PerInput>,
-    /// Extension: rate limit per input [N/s] (unset = none).
+    /// Rate limit per input [N/s] (unset = none).
     pub rate_limit: Option<PerInput>,
 }
 
-impl Default for ActuatorSection {
-    fn default() -> Self {
-        let a = ActuatorLimits::TABLE_I;
-        let r = |r: Range| [r.lo, r.hi];
-        Self {
-            thrust: r(a.thrust),
-            flap: r(a.flap),
-            f_m: r(a.f_m),
-            f_e: r(a.f_e),
-            time_constant: None,
-            rate_limit: None,
+impl ExtraKeys for ActuatorDynamics {
+    const KEYS: &'static [&'static str] = &["time_constant", "rate_limit"];
+    const FIRST: bool = false;
+    fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, key: &str, map: &mut A) -> Result<(), A::Error> {
+        let slot = if key == "time_constant" { &mut self.time_constant } else { &mut self.rate_limit };
+        *slot = Some(map.next_value()?);
+        Ok(())
+    }
+}
+
+impl ActuatorDynamics {
+    fn validate(&self, v: &mut Validator) {
+        for (key, per) in [("actuators.time_constant", &self.time_constant), ("actuators.rate_limit", &self.rate_limit)] {
+            if let Some(p) = per {
+                for (name, val) in [("thrust", p.thrust), ("flap", p.flap), ("f_m", p.f_m), ("f_e", p.f_e)] {
+                    if let Some(x) = val {
+                        if key.ends_with("rate_limit") {
+                            v.positive(&format!("{key}.{name}"), x);
+                        } else {
+                            v.non_negative(&format!("{key}.{name}"), x);
+                        }
+                    }
+                }
+            }
         }
     }
 }
@@ -329,7 +314,7 @@ impl Default for InitialSection {
 }
 
 /// `contact.model`
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
 #[serde(rename_all = "kebab-case")]
 #[allow(missing_docs)]
 pub enum ContactName {
@@ -340,7 +325,7 @@ pub enum ContactName {
 }
 
 /// `[contact]`
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 #[allow(missing_docs)]
 pub struct ContactSection {
@@ -357,6 +342,47 @@ pub struct ContactSection {
     pub friction_coulomb: f64,
     /// Extension: Coulomb regularization velocity v_s [m/s] (default 1e-3).
     pub friction_velocity: f64,
+}
+
+impl ContactSection {
+    /// The core's wall. The one conversion of `[contact]`: the file has flat keys (`model`,
+    /// `stiffness`, `damping`, `exponent`, `friction_*`) where the core has the [`ContactLaw`]
+    /// enum, whose variants carry only the parameters their law uses, and a
+    /// [`Friction`](aeroarm_core::contact::Friction) struct; without a law there is no wall.
+    pub fn wall(&self) -> Wall {
+        let c = self;
+        let law = match c.model {
+            ContactName::None => return Wall::NONE,
+            ContactName::KelvinVoigt => ContactLaw::KelvinVoigt { stiffness: c.stiffness, damping: c.damping },
+            ContactName::HuntCrossley => {
+                ContactLaw::HuntCrossley { stiffness: c.stiffness, damping: c.damping, exponent: c.exponent }
+            }
+        };
+        let friction = aeroarm_core::contact::Friction {
+            viscous: c.friction_viscous,
+            coulomb: c.friction_coulomb,
+            velocity_scale: c.friction_velocity,
+        };
+        Wall { x: c.wall_x, law, unilateral: c.unilateral, friction }
+    }
+
+    /// The wall position x-bar [m], `None` without a wall.
+    pub fn wall_x(&self) -> Option<f64> {
+        (self.model != ContactName::None).then_some(self.wall_x)
+    }
+
+    fn validate(&self, v: &mut Validator) {
+        let c = self;
+        v.finite("contact.wall_x", c.wall_x);
+        v.non_negative("contact.stiffness", c.stiffness);
+        v.non_negative("contact.damping", c.damping);
+        if !(c.exponent.is_finite() && c.exponent > 0.0 && c.exponent <= 10.0) {
+            v.fail("contact.exponent", c.exponent, "a number in (0, 10]");
+        }
+        v.non_negative("contact.friction_viscous", c.friction_viscous);
+        v.non_negative("contact.friction_coulomb", c.friction_coulomb);
+        v.positive("contact.friction_velocity", c.friction_velocity);
+    }
 }
 
 impl Default for ContactSection {
@@ -376,7 +402,7 @@ impl Default for ContactSection {
 }
 
 /// `controller.kind`
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
 #[serde(rename_all = "kebab-case")]
 #[allow(missing_docs)]
 pub enum ControllerName {
@@ -387,7 +413,7 @@ pub enum ControllerName {
 }
 
 /// `controller.kappa_m_sign` (extension): which sign of kappa_m in eq. (7).
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq, Default)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum KappaSign {
     /// `-kappa_m`: negative feedback (the physically correct law; default).
@@ -397,13 +423,17 @@ pub enum KappaSign {
     Printed,
 }
 
-/// `[controller]`
-#[derive(Clone, Debug, Deserialize)]
+/// `[controller]`: the gains ([`Gains`], kept on [`Scenario::gains`]) plus the keys that choose
+/// and build the law ([`ControllerSettings`]).
+pub type ControllerSection = Keyed<Gains, ControllerSettings>;
+
+/// The gains of `[controller]` as written: the star gains k1, k2, lambda1, lambda2 of the nested
+/// saturations (eqs. 7, 8), their levels eps (position) and eps_m (arm), the attitude PD gains
+/// k_P, k_D (eq. 22) and the sign of kappa_m in eq. (7).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 #[allow(missing_docs)]
-pub struct ControllerSection {
-    pub kind: ControllerName,
-    pub rate: f64,
+pub struct Gains {
     pub k1: f64,
     pub k2: f64,
     pub lambda1: f64,
@@ -412,10 +442,80 @@ pub struct ControllerSection {
     pub epsilon_m: f64,
     pub kp: f64,
     pub kd: f64,
-    pub input: [f64; 4],
     pub kappa_m_sign: KappaSign,
+}
+
+impl Default for Gains {
+    fn default() -> Self {
+        let g = defaults::GAINS;
+        Self {
+            k1: g[0],
+            k2: g[1],
+            lambda1: g[2],
+            lambda2: g[3],
+            epsilon: g[4],
+            epsilon_m: g[5],
+            kp: g[6],
+            kd: g[7],
+            kappa_m_sign: KappaSign::Stabilizing,
+        }
+    }
+}
+
+impl Gains {
+    /// The star gains of the design conditions.
+    pub fn star(&self) -> StarGains {
+        StarGains { k1: self.k1, k2: self.k2, lambda1: self.lambda1, lambda2: self.lambda2 }
+    }
+
+    fn validate(&self, v: &mut Validator) {
+        let k = self;
+        for (key, val) in [
+            ("controller.k1", k.k1),
+            ("controller.k2", k.k2),
+            ("controller.lambda1", k.lambda1),
+            ("controller.lambda2", k.lambda2),
+            ("controller.epsilon", k.epsilon),
+            ("controller.epsilon_m", k.epsilon_m),
+        ] {
+            v.positive(key, val);
+        }
+        v.non_negative("controller.kp", k.kp);
+        v.non_negative("controller.kd", k.kd);
+    }
+}
+
+/// The keys of `[controller]` besides the gains.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControllerSettings {
+    /// `controller.kind`
+    pub kind: ControllerName,
+    /// `controller.rate` [Hz]
+    pub rate: f64,
+    /// `controller.input`: the constant input of `open-loop` [N].
+    pub input: [f64; 4],
     /// `[controller.model]`: the plant parameters the controller believes (nominal model).
     pub model: NominalSection,
+}
+
+impl Default for ControllerSettings {
+    fn default() -> Self {
+        Self { kind: ControllerName::Paper, rate: defaults::RATE, input: [0.0; 4], model: NominalSection::default() }
+    }
+}
+
+impl ExtraKeys for ControllerSettings {
+    const KEYS: &'static [&'static str] = &["kind", "rate", "input", "model"];
+    const FIRST: bool = true;
+    fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, key: &str, map: &mut A) -> Result<(), A::Error> {
+        match key {
+            "kind" => self.kind = map.next_value()?,
+            "rate" => self.rate = map.next_value()?,
+            "input" => self.input = map.next_value()?,
+            _ => self.model = map.next_value()?,
+        }
+        Ok(())
+    }
 }
 
 /// `[controller.model]` (extension): the parameters the controller is built from, each defaulting
@@ -436,6 +536,34 @@ pub struct NominalSection {
 }
 
 impl NominalSection {
+    fn validate(&self, v: &mut Validator) {
+        let nm = self;
+        for (key, val) in [
+            ("controller.model.uav_mass", nm.uav_mass),
+            ("controller.model.uav_inertia", nm.uav_inertia),
+            ("controller.model.effector_mass", nm.effector_mass),
+            ("controller.model.c", nm.c),
+        ] {
+            if let Some(x) = val {
+                v.positive(key, x);
+            }
+        }
+        for (key, val) in [
+            ("controller.model.link_mass", nm.link_mass),
+            ("controller.model.link_inertia", nm.link_inertia),
+            ("controller.model.effector_inertia", nm.effector_inertia),
+        ] {
+            if let Some(x) = val {
+                v.non_negative(key, x);
+            }
+        }
+        for (key, val) in [("controller.model.r", nm.r), ("controller.model.h", nm.h)] {
+            if let Some(x) = val {
+                v.finite(key, x);
+            }
+        }
+    }
+
     /// The nominal parameters: the plant's, overridden where the section sets a value.
     pub fn apply(&self, plant: &PlantParams) -> PlantParams {
         PlantParams {
@@ -453,27 +581,6 @@ impl NominalSection {
     }
 }
 
-impl Default for ControllerSection {
-    fn default() -> Self {
-        let g = defaults::GAINS;
-        Self {
-            kind: ControllerName::Paper,
-            rate: defaults::RATE,
-            k1: g[0],
-            k2: g[1],
-            lambda1: g[2],
-            lambda2: g[3],
-            epsilon: g[4],
-            epsilon_m: g[5],
-            kp: g[6],
-            kd: g[7],
-            input: [0.0; 4],
-            kappa_m_sign: KappaSign::Stabilizing,
-            model: NominalSection::default(),
-        }
-    }
-}
-
 /// One reference entry as written: a number, a knot list or a sine table.
 #[derive(Clone, Debug)]
 pub enum SignalSpec {
@@ -482,17 +589,7 @@ pub enum SignalSpec {
     /// `d_e = [[0.0, 0.05], [30.0, 0.05], [40.0, 0.20]]`
     Knots(Vec<Knot>),
     /// `d_m = { offset = 0.0, amplitude = 0.05, frequency = 0.2, phase = 0.0 }`
-    Sine(SineSpec),
-}
-
-/// A sine as written; `offset` and `phase` default to 0.
-#[derive(Clone, Debug)]
-#[allow(missing_docs)]
-pub struct SineSpec {
-    pub offset: f64,
-    pub amplitude: f64,
-    pub frequency: f64,
-    pub phase: f64,
+    Sine(Sine),
 }
 
 const SIGNAL_FORMS: &str =
@@ -557,7 +654,8 @@ impl<'de> Deserialize<'de> for SignalSpec {
                         ))
                     })
                 };
-                Ok(SignalSpec::Sine(SineSpec {
+                // not `Sine::deserialize`: these messages name the sine's keys (docs/hardening.md)
+                Ok(SignalSpec::Sine(Sine {
                     offset: offset.unwrap_or(0.0),
                     amplitude: need(amplitude, "amplitude")?,
                     frequency: need(frequency, "frequency")?,
@@ -575,9 +673,7 @@ impl SignalSpec {
         match self {
             SignalSpec::Constant(v) => Signal::Constant(*v),
             SignalSpec::Knots(k) => Signal::Knots(k),
-            SignalSpec::Sine(s) => {
-                Signal::Sine(Sine { offset: s.offset, amplitude: s.amplitude, frequency: s.frequency, phase: s.phase })
-            }
+            SignalSpec::Sine(s) => Signal::Sine(*s),
         }
     }
 }
@@ -647,11 +743,226 @@ macro_rules! names {
 }
 
 names! {
-    ModelName { Full => "full", Reduced => "reduced" }
     ContactName { None => "none", KelvinVoigt => "kelvin-voigt", HuntCrossley => "hunt-crossley" }
     ControllerName { Paper => "paper", VtolBaseline => "vtol-baseline", OpenLoop => "open-loop" }
     IntegratorName { Rk4 => "rk4", Dp5 => "dp5" }
     KappaSign { Stabilizing => "stabilizing", Printed => "printed" }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Building a scenario as a TOML table (sweeps, the live page), then parsing it once.
+
+/// Set the dotted `key` (`controller.kp`, `initial.q[2]`) of `table` to `value`, creating tables
+/// on the way; an index replaces one element of an existing array.
+pub fn set_dotted(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), String> {
+    let parts: Vec<&str> = key.split('.').collect();
+    let (last, tables) = parts.split_last().ok_or("empty key")?;
+    let cur = tables_along(table, tables, false)?;
+    match last.find('[') {
+        None => {
+            cur.insert(last.to_string(), value);
+        }
+        Some(i) => {
+            let name = &last[..i];
+            let idx: usize =
+                last[i + 1..].trim_end_matches(']').parse().map_err(|_| format!("bad index in `{last}`"))?;
+            let arr = cur
+                .get_mut(name)
+                .and_then(toml::Value::as_array_mut)
+                .ok_or_else(|| format!("`{name}` is not an array"))?;
+            let slot = arr.get_mut(idx).ok_or_else(|| format!("`{name}` has no element {idx}"))?;
+            *slot = value;
+        }
+    }
+    Ok(())
+}
+
+/// Deep merge: every value of `over` replaces the one at its path in `base` (tables are merged
+/// key by key, anything else, arrays included, is replaced whole); the same path walk as
+/// [`set_dotted`], except that a table replaces a value in its way.
+pub fn merge_table(base: &mut toml::Table, over: toml::Table) {
+    fn walk(base: &mut toml::Table, path: &mut Vec<String>, over: toml::Table) {
+        for (k, v) in over {
+            match v {
+                toml::Value::Table(t) => {
+                    path.push(k);
+                    // the table exists afterwards even when `t` is empty
+                    tables_along(base, &path.iter().map(String::as_str).collect::<Vec<_>>(), true)
+                        .expect("replaces in its way");
+                    walk(base, path, t);
+                    path.pop();
+                }
+                v => {
+                    let tables: Vec<&str> = path.iter().map(String::as_str).collect();
+                    tables_along(base, &tables, true).expect("replaces in its way").insert(k, v);
+                }
+            }
+        }
+    }
+    walk(base, &mut Vec::new(), over)
+}
+
+/// The table at `path` below `t`, created where missing; a value in the way is an error, or
+/// replaced by a table with `replace`.
+fn tables_along<'t>(t: &'t mut toml::Table, path: &[&str], replace: bool) -> Result<&'t mut toml::Table, String> {
+    let mut cur = t;
+    for p in path {
+        let entry = cur.entry(p.to_string()).or_insert_with(|| toml::Table::new().into());
+        if replace && !entry.is_table() {
+            *entry = toml::Table::new().into();
+        }
+        cur = entry.as_table_mut().ok_or_else(|| format!("`{p}` is not a table"))?;
+    }
+    Ok(cur)
+}
+
+// ---------------------------------------------------------------------------------------------
+// One table, two types: a core type and the file's extra keys of the same section.
+
+/// The keys a section has besides those of its core type `T` (e.g. `plant.model` besides
+/// [`PlantParams`]).
+pub trait ExtraKeys: Default {
+    /// The extra keys.
+    const KEYS: &'static [&'static str];
+    /// Whether messages list them before the core type's keys.
+    const FIRST: bool;
+    /// Read the value of `key` (one of [`Self::KEYS`]) from `map`.
+    fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, key: &str, map: &mut A) -> Result<(), A::Error>;
+}
+
+/// One TOML table read as a core type `T` (its derived `Deserialize`, defaults and all) plus the
+/// extra keys `X`. Unlike `#[serde(flatten)]` it keeps `deny_unknown_fields`: an unknown key is an
+/// error at the key's line and column listing every allowed key of the section.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Keyed<T, X> {
+    /// The core type's keys.
+    pub core: T,
+    /// The others.
+    pub extra: X,
+}
+
+impl<'de, T: Deserialize<'de>, X: ExtraKeys> Deserialize<'de> for Keyed<T, X> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let mut extra = X::default();
+        let core = T::deserialize(keyed::Intercept { inner: d, extra: &mut extra })?;
+        Ok(Keyed { core, extra })
+    }
+}
+
+mod keyed {
+    //! `T::deserialize` sees a deserializer whose struct maps skip (and read) the extra keys.
+    use super::ExtraKeys;
+    use serde::de::{self, DeserializeSeed, MapAccess, Visitor};
+    use std::fmt;
+
+    pub(super) struct Intercept<'x, D, X> {
+        pub inner: D,
+        pub extra: &'x mut X,
+    }
+
+    impl<'de, D: de::Deserializer<'de>, X: ExtraKeys> de::Deserializer<'de> for Intercept<'_, D, X> {
+        type Error = D::Error;
+        fn deserialize_any<V: Visitor<'de>>(self, v: V) -> Result<V::Value, D::Error> {
+            self.inner.deserialize_any(v)
+        }
+        fn deserialize_struct<V: Visitor<'de>>(
+            self,
+            _name: &'static str,
+            fields: &'static [&'static str],
+            v: V,
+        ) -> Result<V::Value, D::Error> {
+            self.inner.deserialize_map(Wrap { inner: v, fields, extra: self.extra })
+        }
+        serde::forward_to_deserialize_any! {
+            bool i8 i16 i32 i64 i128 u8 u16 u32 u64 u128 f32 f64 char str string bytes byte_buf option
+            unit unit_struct newtype_struct seq tuple tuple_struct map enum identifier ignored_any
+        }
+    }
+
+    struct Wrap<'x, V, X> {
+        inner: V,
+        fields: &'static [&'static str],
+        extra: &'x mut X,
+    }
+
+    impl<'de, V: Visitor<'de>, X: ExtraKeys> Visitor<'de> for Wrap<'_, V, X> {
+        type Value = V::Value;
+        fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+            self.inner.expecting(f)
+        }
+        fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<V::Value, A::Error> {
+            self.inner.visit_map(Map { map, fields: self.fields, extra: self.extra })
+        }
+    }
+
+    struct Map<'x, A, X> {
+        map: A,
+        fields: &'static [&'static str],
+        extra: &'x mut X,
+    }
+
+    enum Key<K> {
+        Core(K),
+        Extra(&'static str),
+    }
+
+    impl<'de, A: MapAccess<'de>, X: ExtraKeys> MapAccess<'de> for Map<'_, A, X> {
+        type Error = A::Error;
+        fn next_key_seed<K: DeserializeSeed<'de>>(&mut self, seed: K) -> Result<Option<K::Value>, A::Error> {
+            let mut seed = Some(seed);
+            loop {
+                let key = KeySeed::<K, X> { seed: &mut seed, fields: self.fields, extra: std::marker::PhantomData };
+                match self.map.next_key_seed(key)? {
+                    None => return Ok(None),
+                    Some(Key::Core(k)) => return Ok(Some(k)),
+                    Some(Key::Extra(name)) => self.extra.read(name, &mut self.map)?,
+                }
+            }
+        }
+        fn next_value_seed<S: DeserializeSeed<'de>>(&mut self, seed: S) -> Result<S::Value, A::Error> {
+            self.map.next_value_seed(seed)
+        }
+    }
+
+    /// Reads a key: an extra key, a key of the core type (handed to its field seed), or an error
+    /// (raised here, inside the map's key, so that it carries the key's line and column).
+    struct KeySeed<'s, K, X> {
+        seed: &'s mut Option<K>,
+        fields: &'static [&'static str],
+        extra: std::marker::PhantomData<X>,
+    }
+
+    impl<'de, K: DeserializeSeed<'de>, X: ExtraKeys> DeserializeSeed<'de> for KeySeed<'_, K, X> {
+        type Value = Key<K::Value>;
+        fn deserialize<D: de::Deserializer<'de>>(self, d: D) -> Result<Self::Value, D::Error> {
+            d.deserialize_str(self)
+        }
+    }
+
+    impl<'de, K: DeserializeSeed<'de>, X: ExtraKeys> Visitor<'de> for KeySeed<'_, K, X> {
+        type Value = Key<K::Value>;
+        fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+            f.write_str("a key")
+        }
+        fn visit_str<E: de::Error>(self, v: &str) -> Result<Self::Value, E> {
+            if let Some(k) = X::KEYS.iter().find(|k| **k == v) {
+                return Ok(Key::Extra(k));
+            }
+            if self.fields.contains(&v) {
+                let seed = self.seed.take().expect("one core key per call");
+                return seed.deserialize(de::value::StrDeserializer::<E>::new(v)).map(Key::Core);
+            }
+            let (a, b) = if X::FIRST { (X::KEYS, self.fields) } else { (self.fields, X::KEYS) };
+            let all: Vec<String> = a.iter().chain(b).map(|k| format!("`{k}`")).collect();
+            // the text of serde's `unknown_field` (whose list must be 'static)
+            Err(E::custom(match all.len() {
+                0 => format!("unknown field `{v}`, there are no fields"),
+                1 => format!("unknown field `{v}`, expected {}", all[0]),
+                2 => format!("unknown field `{v}`, expected {} or {}", all[0], all[1]),
+                _ => format!("unknown field `{v}`, expected one of {}", all.join(", ")),
+            }))
+        }
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -770,6 +1081,16 @@ pub enum IntegratorConfig {
     },
 }
 
+impl IntegratorConfig {
+    /// The name as written in a scenario file (`sim.integrator`).
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            IntegratorConfig::Rk4 => IntegratorName::Rk4.as_str(),
+            IntegratorConfig::Dp5 { .. } => IntegratorName::Dp5.as_str(),
+        }
+    }
+}
+
 /// Timing of a run, on the integration-step grid.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SimConfig {
@@ -825,7 +1146,8 @@ pub struct Realism {
     pub disturbances: Option<crate::realism::Disturbances>,
 }
 
-/// A validated, ready-to-run scenario.
+/// A validated, ready-to-run scenario: the runtime types and, for reports, the few settings
+/// that have none (the controller's name and gains, the contact keys as written).
 #[derive(Clone, Debug)]
 pub struct Scenario {
     /// Name.
@@ -838,22 +1160,27 @@ pub struct Scenario {
     pub nominal: PlantParams,
     /// The controller.
     pub controller: ShippedController,
+    /// `controller.kind` (the law's name; [`ShippedController::kind`] is the law).
+    pub controller_kind: ControllerName,
+    /// The gains of `[controller]` as written.
+    pub gains: Gains,
     /// Controller rate [Hz].
     pub rate: f64,
+    /// `[contact]` as written (`plant.wall` is [`ContactSection::wall`], [`Wall::NONE`] without
+    /// a law; this keeps `wall_x`, `stiffness`, ... either way).
+    pub contact: ContactSection,
     /// Initial state [q, q_dot].
     pub initial: State,
     /// References.
     pub reference: ReferenceSpec,
     /// Timing.
     pub sim: SimConfig,
-    /// The envelope (copied from the file).
+    /// The envelope.
     pub limits: Limits,
     /// Sensors, actuator dynamics, disturbances (each `None` when ideal).
     pub realism: Realism,
     /// Things that are allowed but probably not meant (e.g. a hover point outside an actuator range).
     pub warnings: Vec<String>,
-    /// The file as parsed (for reports and sweeps).
-    pub file: ScenarioFile,
 }
 
 impl Scenario {
@@ -862,12 +1189,12 @@ impl Scenario {
     pub fn design_inputs(&self) -> DesignInputs {
         // the masses the design conditions are evaluated with are the ones the controller believes
         let p = &self.nominal;
-        let k = &self.file.controller;
+        let k = &self.gains;
         DesignInputs {
             uav_mass: p.uav_mass,
             effector_mass: p.effector_mass,
             gravity: p.gravity,
-            gains: StarGains { k1: k.k1, k2: k.k2, lambda1: k.lambda1, lambda2: k.lambda2 },
+            gains: k.star(),
             epsilon: k.epsilon,
             epsilon_m: k.epsilon_m,
             limits: self.controller.limits,
@@ -881,6 +1208,15 @@ impl Scenario {
             .map_err(|source| ScenarioError::Io { path: path.display().to_string(), source })?;
         let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
         Self::parse(&text, &path.display().to_string(), &stem)
+    }
+
+    /// Parse and validate a scenario built as a TOML table (a base with [`set_dotted`] or
+    /// [`merge_table`] applied). The table is written out and parsed, so that errors name a line
+    /// and column of that text, as for a file.
+    pub fn from_table(table: &toml::Table, origin: &str, default_name: &str) -> Result<Self, ScenarioError> {
+        let text = toml::to_string(table)
+            .map_err(|e| ScenarioError::Parse { path: origin.to_string(), message: e.to_string() })?;
+        Self::parse(&text, origin, default_name)
     }
 
     /// Parse and validate scenario text; `origin` names it in errors, `default_name` is used when
@@ -909,25 +1245,10 @@ impl Scenario {
             v.fail("duration", f.duration, "at most 1e7 s");
         }
 
-        let p = &f.plant;
-        v.non_negative("plant.gravity", p.gravity);
-        v.positive("plant.uav_mass", p.uav_mass);
-        v.positive("plant.uav_inertia", p.uav_inertia);
-        v.non_negative("plant.link_mass", p.link_mass);
-        v.non_negative("plant.link_inertia", p.link_inertia);
-        v.positive("plant.effector_mass", p.effector_mass);
-        v.non_negative("plant.effector_inertia", p.effector_inertia);
-        v.finite("plant.r", p.r);
-        v.finite("plant.h", p.h);
-        v.positive("plant.c", p.c);
-        for (i, d) in p.damping.iter().enumerate() {
-            v.non_negative(&format!("plant.damping[{i}]"), *d);
-        }
-
+        let params = f.plant.core;
+        params.problems(&mut v.core("plant"));
         let a = &f.actuators;
-        for (k, r) in [("thrust", a.thrust), ("flap", a.flap), ("f_m", a.f_m), ("f_e", a.f_e)] {
-            v.range(&format!("actuators.{k}"), r);
-        }
+        a.core.problems(&mut v.core("actuators"));
 
         for (i, x) in f.initial.q.iter().enumerate() {
             v.finite(&format!("initial.q[{i}]"), *x);
@@ -936,127 +1257,28 @@ impl Scenario {
             v.finite(&format!("initial.q_dot[{i}]"), *x);
         }
 
-        let c = &f.contact;
-        v.finite("contact.wall_x", c.wall_x);
-        v.non_negative("contact.stiffness", c.stiffness);
-        v.non_negative("contact.damping", c.damping);
-        if !(c.exponent.is_finite() && c.exponent > 0.0 && c.exponent <= 10.0) {
-            v.fail("contact.exponent", c.exponent, "a number in (0, 10]");
-        }
-        v.non_negative("contact.friction_viscous", c.friction_viscous);
-        v.non_negative("contact.friction_coulomb", c.friction_coulomb);
-        v.positive("contact.friction_velocity", c.friction_velocity);
+        f.contact.validate(&mut v);
 
-        let k = &f.controller;
+        let (gains, k) = (&f.controller.core, &f.controller.extra);
         v.positive("controller.rate", k.rate);
-        for (key, val) in [
-            ("controller.k1", k.k1),
-            ("controller.k2", k.k2),
-            ("controller.lambda1", k.lambda1),
-            ("controller.lambda2", k.lambda2),
-            ("controller.epsilon", k.epsilon),
-            ("controller.epsilon_m", k.epsilon_m),
-        ] {
-            v.positive(key, val);
-        }
-        let nm = &k.model;
-        for (key, val) in [
-            ("controller.model.uav_mass", nm.uav_mass),
-            ("controller.model.uav_inertia", nm.uav_inertia),
-            ("controller.model.effector_mass", nm.effector_mass),
-            ("controller.model.c", nm.c),
-        ] {
-            if let Some(x) = val {
-                v.positive(key, x);
-            }
-        }
-        for (key, val) in [
-            ("controller.model.link_mass", nm.link_mass),
-            ("controller.model.link_inertia", nm.link_inertia),
-            ("controller.model.effector_inertia", nm.effector_inertia),
-        ] {
-            if let Some(x) = val {
-                v.non_negative(key, x);
-            }
-        }
-        for (key, val) in [("controller.model.r", nm.r), ("controller.model.h", nm.h)] {
-            if let Some(x) = val {
-                v.finite(key, x);
-            }
-        }
-        v.non_negative("controller.kp", k.kp);
-        v.non_negative("controller.kd", k.kd);
+        gains.validate(&mut v);
+        k.model.validate(&mut v);
         for (i, x) in k.input.iter().enumerate() {
             v.finite(&format!("controller.input[{i}]"), *x);
         }
 
         let r = &f.reference;
         let q0 = f.initial.q;
-        let entries = [("x", &r.x, q0[0]), ("y", &r.y, q0[1]), ("d_m", &r.d_m, q0[3]), ("d_e", &r.d_e, q0[4])];
-        for (name, spec, _) in &entries {
+        for (name, spec) in [("x", &r.x), ("y", &r.y), ("d_m", &r.d_m), ("d_e", &r.d_e)] {
             if let Some(s) = spec {
                 v.signal(&format!("reference.{name}"), s);
             }
         }
 
-        let sn = &f.sensors;
-        for (i, (n, b)) in sn.noise.to_array().iter().zip(sn.bias.to_array()).enumerate() {
-            let name = crate::realism::STATE_NAMES[i];
-            v.non_negative(&format!("sensors.noise.{name}"), *n);
-            v.finite(&format!("sensors.bias.{name}"), b);
-        }
-        if sn.delay > 10_000 {
-            v.fail("sensors.delay", sn.delay, "at most 10000 control periods");
-        }
-        for (key, per) in [("actuators.time_constant", &a.time_constant), ("actuators.rate_limit", &a.rate_limit)] {
-            if let Some(p) = per {
-                for (name, val) in [("thrust", p.thrust), ("flap", p.flap), ("f_m", p.f_m), ("f_e", p.f_e)] {
-                    if let Some(x) = val {
-                        if key.ends_with("rate_limit") {
-                            v.positive(&format!("{key}.{name}"), x);
-                        } else {
-                            v.non_negative(&format!("{key}.{name}"), x);
-                        }
-                    }
-                }
-            }
-        }
-        let d = &f.disturbances;
-        v.finite("disturbances.wind[0]", d.wind[0]);
-        v.finite("disturbances.wind[1]", d.wind[1]);
-        match d.gust.model {
-            GustName::None => {}
-            GustName::Dryden => {
-                v.non_negative("disturbances.gust.intensity[0]", d.gust.intensity[0]);
-                v.non_negative("disturbances.gust.intensity[1]", d.gust.intensity[1]);
-                v.positive("disturbances.gust.correlation_time", d.gust.correlation_time);
-            }
-            GustName::OneMinusCosine => {
-                v.finite("disturbances.gust.amplitude[0]", d.gust.amplitude[0]);
-                v.finite("disturbances.gust.amplitude[1]", d.gust.amplitude[1]);
-                v.finite("disturbances.gust.start", d.gust.start);
-                v.positive("disturbances.gust.length", d.gust.length);
-            }
-        }
-        if let Some(p) = &d.effector_pulse {
-            v.finite("disturbances.effector_pulse.force[0]", p.force[0]);
-            v.finite("disturbances.effector_pulse.force[1]", p.force[1]);
-            v.finite("disturbances.effector_pulse.start", p.start);
-            v.positive("disturbances.effector_pulse.length", p.length);
-        }
-
-        let lim = &f.limits;
-        if let Some(g) = lim.ground_y {
-            v.finite("limits.ground_y", g);
-        }
-        if let Some(t) = lim.max_tilt {
-            v.positive("limits.max_tilt", t);
-        }
-        for (key, r) in [("limits.d_m", lim.d_m), ("limits.d_e", lim.d_e)] {
-            if let Some(r) = r {
-                v.range(key, r);
-            }
-        }
+        f.sensors.validate(&mut v);
+        a.extra.validate(&mut v);
+        f.disturbances.validate(&mut v);
+        f.limits.validate(&mut v);
 
         let s = &f.sim;
         v.positive("sim.step", s.step);
@@ -1089,53 +1311,58 @@ impl Scenario {
         }
         let (steps, steps_per_control, steps_per_output) = timing.expect("validated above");
 
-        let params = PlantParams {
-            gravity: p.gravity,
-            uav_mass: p.uav_mass,
-            uav_inertia: p.uav_inertia,
-            link_mass: p.link_mass,
-            link_inertia: p.link_inertia,
-            effector_mass: p.effector_mass,
-            effector_inertia: p.effector_inertia,
-            r: p.r,
-            h: p.h,
-            c: p.c,
-            damping: p.damping,
-        };
-        let law = match c.model {
-            ContactName::None => ContactLaw::None,
-            ContactName::KelvinVoigt => ContactLaw::KelvinVoigt { stiffness: c.stiffness, damping: c.damping },
-            ContactName::HuntCrossley => {
-                ContactLaw::HuntCrossley { stiffness: c.stiffness, damping: c.damping, exponent: c.exponent }
-            }
-        };
-        let wall = if law == ContactLaw::None {
-            Wall::NONE
-        } else {
-            let friction = aeroarm_core::contact::Friction {
-                viscous: c.friction_viscous,
-                coulomb: c.friction_coulomb,
-                velocity_scale: c.friction_velocity,
-            };
-            Wall { x: c.wall_x, law, unilateral: c.unilateral, friction }
-        };
-        let plant = Plant {
-            model: match p.model {
-                ModelName::Full => ModelKind::Full,
-                ModelName::Reduced => ModelKind::Reduced,
-            },
-            params,
-            wall,
-        };
-        let rng = |r: [f64; 2]| Range::new(r[0], r[1]);
-        let limits = ActuatorLimits { thrust: rng(a.thrust), flap: rng(a.flap), f_m: rng(a.f_m), f_e: rng(a.f_e) };
+        let plant = Plant { model: f.plant.extra.model, params, wall: f.contact.wall() };
         let nominal = k.model.apply(&params);
-        let n = &nominal;
-        let controller = ShippedController {
-            kind: match k.kind {
+        let controller = k.controller(gains, &nominal, a.core);
+        let or_initial = |spec: &Option<SignalSpec>, v0: f64| spec.clone().unwrap_or(SignalSpec::Constant(v0));
+        let reference = ReferenceSpec {
+            x: or_initial(&r.x, q0[0]),
+            y: or_initial(&r.y, q0[1]),
+            d_m: or_initial(&r.d_m, q0[3]),
+            d_e: or_initial(&r.d_e, q0[4]),
+        };
+        let initial = state_from(&Coords::from_row_slice(&f.initial.q), &Coords::from_row_slice(&f.initial.q_dot));
+        Ok(Scenario {
+            name: f.name.clone().unwrap_or_else(|| default_name.to_string()),
+            duration: f.duration,
+            plant,
+            nominal,
+            controller,
+            controller_kind: k.kind,
+            gains: *gains,
+            rate: k.rate,
+            contact: f.contact.clone(),
+            initial,
+            reference,
+            sim: SimConfig {
+                integrator,
+                step: s.step,
+                steps,
+                steps_per_control,
+                steps_per_output,
+                output_rate: s.output_rate,
+            },
+            limits: f.limits,
+            warnings: hover_warnings(&plant, &controller, &f.initial.q),
+            realism: Realism {
+                sensors: f.sensors.sensors(),
+                actuators: a.extra.actuators(),
+                disturbances: f.disturbances.disturbances(),
+            },
+        })
+    }
+}
+
+impl ControllerSettings {
+    /// The shipped controller. The one conversion of `[controller]`: the file names a law and
+    /// gives one set of star gains, where the core has one [`NestedSaturation`] per loop (levels
+    /// eps_m and eps), the nominal masses inside each law and the kappa_m sign as a number.
+    pub fn controller(&self, k: &Gains, n: &PlantParams, limits: ActuatorLimits) -> ShippedController {
+        ShippedController {
+            kind: match self.kind {
                 ControllerName::Paper => ControllerKind::Paper,
                 ControllerName::VtolBaseline => ControllerKind::VtolBaseline,
-                ControllerName::OpenLoop => ControllerKind::OpenLoop(Input::from_array(k.input)),
+                ControllerName::OpenLoop => ControllerKind::OpenLoop(Input::from_array(self.input)),
             },
             arm: ArmLaw {
                 gains: NestedSaturation::scheduled(k.k1, k.k2, k.lambda1, k.lambda2, k.epsilon_m),
@@ -1153,62 +1380,101 @@ impl Scenario {
             },
             attitude: AttitudeLaw { kp: k.kp, kd: k.kd, r: n.r, h: n.h, c: n.c },
             limits,
-        };
-        let or_initial = |spec: &Option<SignalSpec>, v0: f64| spec.clone().unwrap_or(SignalSpec::Constant(v0));
-        let reference = ReferenceSpec {
-            x: or_initial(&r.x, q0[0]),
-            y: or_initial(&r.y, q0[1]),
-            d_m: or_initial(&r.d_m, q0[3]),
-            d_e: or_initial(&r.d_e, q0[4]),
-        };
-        let initial = state_from(&Coords::from_row_slice(&f.initial.q), &Coords::from_row_slice(&f.initial.q_dot));
-        Ok(Scenario {
-            name: f.name.clone().unwrap_or_else(|| default_name.to_string()),
-            duration: f.duration,
-            plant,
-            nominal,
-            controller,
-            rate: k.rate,
-            initial,
-            reference,
-            sim: SimConfig {
-                integrator,
-                step: s.step,
-                steps,
-                steps_per_control,
-                steps_per_output,
-                output_rate: s.output_rate,
-            },
-            limits: f.limits,
-            warnings: hover_warnings(&plant, &controller, &f.initial.q),
-            realism: realism_of(f),
-            file,
-        })
+        }
     }
 }
 
-fn realism_of(f: &ScenarioFile) -> Realism {
-    use crate::realism::{Actuators, Disturbances, Gust, Pulse, Sensors};
-    let sn = &f.sensors;
-    let sensors = Sensors::new(sn.noise.to_array(), sn.bias.to_array(), sn.delay as usize, sn.seed);
-    let a = &f.actuators;
-    let actuators = Actuators::new(
-        a.time_constant.map_or([0.0; 4], |p| p.to_array(0.0)),
-        a.rate_limit.map_or([f64::INFINITY; 4], |p| p.to_array(f64::INFINITY)),
-    );
-    let d = &f.disturbances;
-    let g = &d.gust;
-    let gust = match g.model {
-        GustName::None => Gust::None,
-        GustName::Dryden => Gust::Dryden { intensity: g.intensity, correlation_time: g.correlation_time },
-        GustName::OneMinusCosine => Gust::OneMinusCosine { amplitude: g.amplitude, start: g.start, length: g.length },
-    };
-    let pulse = d.effector_pulse.map(|p| Pulse { force: p.force, start: p.start, length: p.length });
-    let disturbances = Disturbances::new(d.wind, gust, pulse, d.seed);
-    Realism {
-        sensors: (!sensors.is_ideal()).then_some(sensors),
-        actuators: (!actuators.is_ideal()).then_some(actuators),
-        disturbances: (!disturbances.is_none()).then_some(disturbances),
+// The realism sections: the file has per-state / per-input tables with optional entries and a
+// gust `model` name next to every model's keys, where the runtime types hold arrays in state
+// order and an enum; one conversion each.
+
+impl SensorSection {
+    /// The sensor model, `None` when ideal.
+    pub fn sensors(&self) -> Option<crate::realism::Sensors> {
+        let s = crate::realism::Sensors::new(self.noise.to_array(), self.bias.to_array(), self.delay as usize, self.seed);
+        (!s.is_ideal()).then_some(s)
+    }
+
+    fn validate(&self, v: &mut Validator) {
+        for (i, (n, b)) in self.noise.to_array().iter().zip(self.bias.to_array()).enumerate() {
+            let name = crate::realism::STATE_NAMES[i];
+            v.non_negative(&format!("sensors.noise.{name}"), *n);
+            v.finite(&format!("sensors.bias.{name}"), b);
+        }
+        if self.delay > 10_000 {
+            v.fail("sensors.delay", self.delay, "at most 10000 control periods");
+        }
+    }
+}
+
+impl ActuatorDynamics {
+    /// The actuator dynamics, `None` when ideal.
+    pub fn actuators(&self) -> Option<crate::realism::Actuators> {
+        let a = crate::realism::Actuators::new(
+            self.time_constant.map_or([0.0; 4], |p| p.to_array(0.0)),
+            self.rate_limit.map_or([f64::INFINITY; 4], |p| p.to_array(f64::INFINITY)),
+        );
+        (!a.is_ideal()).then_some(a)
+    }
+}
+
+impl DisturbanceSection {
+    /// The disturbances, `None` when there are none.
+    pub fn disturbances(&self) -> Option<crate::realism::Disturbances> {
+        use crate::realism::{Disturbances, Gust, Pulse};
+        let g = &self.gust;
+        let gust = match g.model {
+            GustName::None => Gust::None,
+            GustName::Dryden => Gust::Dryden { intensity: g.intensity, correlation_time: g.correlation_time },
+            GustName::OneMinusCosine => {
+                Gust::OneMinusCosine { amplitude: g.amplitude, start: g.start, length: g.length }
+            }
+        };
+        let pulse = self.effector_pulse.map(|p| Pulse { force: p.force, start: p.start, length: p.length });
+        let d = Disturbances::new(self.wind, gust, pulse, self.seed);
+        (!d.is_none()).then_some(d)
+    }
+
+    fn validate(&self, v: &mut Validator) {
+        let d = self;
+        v.finite("disturbances.wind[0]", d.wind[0]);
+        v.finite("disturbances.wind[1]", d.wind[1]);
+        match d.gust.model {
+            GustName::None => {}
+            GustName::Dryden => {
+                v.non_negative("disturbances.gust.intensity[0]", d.gust.intensity[0]);
+                v.non_negative("disturbances.gust.intensity[1]", d.gust.intensity[1]);
+                v.positive("disturbances.gust.correlation_time", d.gust.correlation_time);
+            }
+            GustName::OneMinusCosine => {
+                v.finite("disturbances.gust.amplitude[0]", d.gust.amplitude[0]);
+                v.finite("disturbances.gust.amplitude[1]", d.gust.amplitude[1]);
+                v.finite("disturbances.gust.start", d.gust.start);
+                v.positive("disturbances.gust.length", d.gust.length);
+            }
+        }
+        if let Some(p) = &d.effector_pulse {
+            v.finite("disturbances.effector_pulse.force[0]", p.force[0]);
+            v.finite("disturbances.effector_pulse.force[1]", p.force[1]);
+            v.finite("disturbances.effector_pulse.start", p.start);
+            v.positive("disturbances.effector_pulse.length", p.length);
+        }
+    }
+}
+
+impl Limits {
+    fn validate(&self, v: &mut Validator) {
+        if let Some(g) = self.ground_y {
+            v.finite("limits.ground_y", g);
+        }
+        if let Some(t) = self.max_tilt {
+            v.positive("limits.max_tilt", t);
+        }
+        for (key, r) in [("limits.d_m", self.d_m), ("limits.d_e", self.d_e)] {
+            if let Some(r) = r {
+                v.range(key, r);
+            }
+        }
     }
 }
 
@@ -1257,26 +1523,36 @@ impl Validator {
             location: None,
         });
     }
+    /// A sink for a core type's [`Problem`]s, keyed `prefix.key[index]`.
+    fn core<'v>(&'v mut self, prefix: &'v str) -> impl FnMut(Problem) + 'v {
+        move |p: Problem| {
+            let key = match p.index {
+                Some(i) => format!("{prefix}.{}[{i}]", p.key),
+                None => format!("{prefix}.{}", p.key),
+            };
+            self.fail(&key, p.value, p.allowed);
+        }
+    }
     fn finite(&mut self, key: &str, x: f64) -> bool {
         if x.is_finite() {
             return true;
         }
-        self.fail(key, x, "a finite number");
+        self.fail(key, x, aeroarm_core::params::FINITE);
         false
     }
     fn positive(&mut self, key: &str, x: f64) {
         if self.finite(key, x) && x <= 0.0 {
-            self.fail(key, x, "a number > 0");
+            self.fail(key, x, aeroarm_core::params::POSITIVE);
         }
     }
     fn non_negative(&mut self, key: &str, x: f64) {
         if self.finite(key, x) && x < 0.0 {
-            self.fail(key, x, "a number >= 0");
+            self.fail(key, x, aeroarm_core::params::NON_NEGATIVE);
         }
     }
     fn range(&mut self, key: &str, r: [f64; 2]) {
         if self.finite(&format!("{key}[0]"), r[0]) & self.finite(&format!("{key}[1]"), r[1]) && r[0] > r[1] {
-            self.fail(key, format!("[{}, {}]", r[0], r[1]), "a range [lo, hi] with lo <= hi (reversed?)");
+            self.fail(key, format!("[{}, {}]", r[0], r[1]), aeroarm_core::params::ORDERED);
         }
     }
     fn signal(&mut self, key: &str, s: &SignalSpec) {
@@ -1300,12 +1576,7 @@ impl Validator {
                     }
                 }
             }
-            SignalSpec::Sine(s) => {
-                self.finite(&format!("{key}.offset"), s.offset);
-                self.finite(&format!("{key}.amplitude"), s.amplitude);
-                self.non_negative(&format!("{key}.frequency"), s.frequency);
-                self.finite(&format!("{key}.phase"), s.phase);
-            }
+            SignalSpec::Sine(s) => s.problems(&mut self.core(key)),
         }
     }
     /// `span / step` must be a whole number >= 1 (within 1e-6 of one step).

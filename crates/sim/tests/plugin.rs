@@ -63,7 +63,7 @@ impl Controller for PaperAgain {
 }
 
 fn paper_again(scn: &Scenario) -> PaperAgain {
-    let k = &scn.file.controller;
+    let k = &scn.gains;
     let n = &scn.nominal;
     PaperAgain {
         gains: [k.k1, k.k2, k.lambda1, k.lambda2],

@@ -102,7 +102,9 @@ fn every_contract_key_is_parsed_into_its_place() {
     assert_eq!((s.controller.attitude.kp, s.controller.attitude.kd), (31.0, 0.4));
     assert_eq!(s.controller.arm.mass, 0.11);
     assert_eq!(s.controller.position.mass, 1.9);
-    assert_eq!(s.file.controller.input, [17.0, 0.1, 0.9, 0.2]);
+    // unused by vtol-baseline, so not on the Scenario: read where the file puts it
+    let file: aeroarm_sim::scenario::ScenarioFile = toml::from_str(ALL_KEYS).unwrap();
+    assert_eq!(file.controller.extra.input, [17.0, 0.1, 0.9, 0.2]);
     let r = s.reference.reference();
     assert_eq!(r.x.sample(3.0).value, 0.3);
     assert_eq!(r.y.sample(10.0).value, 1.5);

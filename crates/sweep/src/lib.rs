@@ -12,7 +12,7 @@
 #![warn(missing_docs)]
 
 use aeroarm_sim::runner::{run_model, Model, NullRecorder, StopKind};
-use aeroarm_sim::scenario::Scenario;
+use aeroarm_sim::scenario::{set_dotted, Scenario};
 use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, Normal};
 use rand_pcg::Pcg64Mcg;
@@ -209,7 +209,7 @@ impl Sweep {
         let mut base: Table =
             base_text.parse().map_err(|e: toml::de::Error| format!("base scenario {}: {e}", base_path.display()))?;
         for (k, v) in &file.set {
-            set_path(&mut base, k, v.clone()).map_err(|e| format!("set.{k}: {e}"))?;
+            set_dotted(&mut base, k, v.clone()).map_err(|e| format!("set.{k}: {e}"))?;
         }
         let mut axes = Vec::new();
         for (i, a) in file.grid.iter().enumerate() {
@@ -357,26 +357,31 @@ impl Sweep {
         (g, j, seed, vals)
     }
 
-    /// The scenario text of run `index`.
-    pub fn scenario_text(&self, index: usize) -> Result<String, String> {
+    /// The scenario table of run `index`: the base with the run's values set.
+    pub fn scenario_table(&self, index: usize) -> Result<Table, String> {
         let (_, _, seed, vals) = self.values(index);
         let mut t = self.base.clone();
         // noise seeds from the sample (unless the sweep sets them itself)
         for key in ["sensors.seed", "disturbances.seed"] {
             if !vals.iter().any(|(k, _)| k == key) && !self.file.set.contains_key(key) {
-                set_path(&mut t, key, Value::Integer((seed >> 1) as i64))?;
+                set_dotted(&mut t, key, Value::Integer((seed >> 1) as i64))?;
             }
         }
         for (k, v) in vals {
-            set_path(&mut t, &k, v).map_err(|e| format!("{k}: {e}"))?;
+            set_dotted(&mut t, &k, v).map_err(|e| format!("{k}: {e}"))?;
         }
-        toml::to_string(&t).map_err(|e| e.to_string())
+        Ok(t)
+    }
+
+    /// The scenario text of run `index`.
+    pub fn scenario_text(&self, index: usize) -> Result<String, String> {
+        toml::to_string(&self.scenario_table(index)?).map_err(|e| e.to_string())
     }
 
     /// The scenario of run `index`.
     pub fn scenario(&self, index: usize) -> Result<Scenario, String> {
-        let text = self.scenario_text(index)?;
-        Scenario::parse(&text, &format!("run {index}"), &self.name).map_err(|e| e.to_string())
+        let t = self.scenario_table(index)?;
+        Scenario::from_table(&t, &format!("run {index}"), &self.name).map_err(|e| e.to_string())
     }
 
     /// Run the runs `indices` (e.g. a shard) on `threads` threads (0: all cores), calling
@@ -504,33 +509,6 @@ pub fn value_text(v: &Value) -> String {
         Value::Float(f) => format!("{f}"),
         other => other.to_string(),
     }
-}
-
-/// Set a dotted key (`a.b.c`, with an optional `[i]` on the last part) in a TOML table,
-/// creating tables on the way.
-pub fn set_path(t: &mut Table, key: &str, value: Value) -> Result<(), String> {
-    let parts: Vec<&str> = key.split('.').collect();
-    let (last, tables) = parts.split_last().ok_or("empty key")?;
-    let mut cur = t;
-    for p in tables {
-        let entry = cur.entry(p.to_string()).or_insert_with(|| Value::Table(Table::new()));
-        cur = entry.as_table_mut().ok_or_else(|| format!("`{p}` is not a table"))?;
-    }
-    match last.find('[') {
-        None => {
-            cur.insert(last.to_string(), value);
-        }
-        Some(i) => {
-            let name = &last[..i];
-            let idx: usize =
-                last[i + 1..].trim_end_matches(']').parse().map_err(|_| format!("bad index in `{last}`"))?;
-            let arr =
-                cur.get_mut(name).and_then(Value::as_array_mut).ok_or_else(|| format!("`{name}` is not an array"))?;
-            let slot = arr.get_mut(idx).ok_or_else(|| format!("`{name}` has no element {idx}"))?;
-            *slot = value;
-        }
-    }
-    Ok(())
 }
 
 /// The runs.csv text of records (deterministic: shortest round-trip numbers, index order).

@@ -19,7 +19,7 @@
 
 use aeroarm_plot::scene::{Geometry, Scene, State};
 use aeroarm_sim::runner::{self, MemoryRecorder, Row, RunError};
-use aeroarm_sim::scenario::{ContactName, Scenario};
+use aeroarm_sim::scenario::{merge_table, Scenario};
 use serde_json::json;
 use std::sync::Mutex;
 
@@ -73,23 +73,12 @@ pub struct LiveResult {
     pub scenario: String,
 }
 
-/// Deep merge: keys of `over` replace those of `base`; tables are merged recursively.
-fn merge(base: &mut toml::Table, over: toml::Table) {
-    for (k, v) in over {
-        match (base.get_mut(&k), v) {
-            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
-            (_, v) => {
-                base.insert(k, v);
-            }
-        }
-    }
-}
-
-/// Merge `overrides` into `base` (both TOML text) and return the merged scenario text.
+/// Merge `overrides` into `base` (both TOML text; [`merge_table`], as sweeps do) and return the
+/// merged scenario text.
 pub fn merge_scenario(base: &str, overrides: &str) -> Result<String, String> {
     let mut b: toml::Table = base.parse().map_err(|e: toml::de::Error| format!("base scenario: {}", e.message()))?;
     let o: toml::Table = overrides.parse().map_err(|e: toml::de::Error| format!("overrides: {}", e.message()))?;
-    merge(&mut b, o);
+    merge_table(&mut b, o);
     toml::to_string(&b).map_err(|e| format!("cannot write the merged scenario: {e}"))
 }
 
@@ -105,10 +94,11 @@ pub fn row_values(row: &Row) -> [f64; 19] {
 /// What the viewer needs besides the rows: names, geometry to draw the scene to scale, actuator
 /// ranges to scale the force arrows, and the run's metrics. Same keys as the CLI's view data.
 fn meta_json(scn: &Scenario, report: Option<&runner::RunReport>, error: Option<&str>, rows: &[[f64; 19]]) -> String {
-    let f = &scn.file;
+    let (p, a, k, c) = (&scn.plant.params, &scn.controller.limits, &scn.gains, &scn.contact);
+    let range = |r: aeroarm_core::params::Range| [r.lo, r.hi];
     let scene = scene_json(scn, rows);
     let rows = rows.len();
-    let wall_x = if f.contact.model == ContactName::None { None } else { Some(f.contact.wall_x) };
+    let wall_x = c.wall_x();
     let metrics = report.map(|r| {
         let m = &r.metrics;
         json!({
@@ -124,36 +114,36 @@ fn meta_json(scn: &Scenario, report: Option<&runner::RunReport>, error: Option<&
         "scenario": scn.name,
         "status": if error.is_some() { "failed" } else { "ok" },
         "error": error,
-        "model": f.plant.model.as_str(),
-        "controller": f.controller.kind.as_str(),
-        "contact_model": f.contact.model.as_str(),
-        "integrator": f.sim.integrator.as_str(),
+        "model": scn.plant.model.as_str(),
+        "controller": scn.controller_kind.as_str(),
+        "contact_model": c.model.as_str(),
+        "integrator": scn.sim.integrator.as_str(),
         "duration": scn.duration,
         "steps": scn.sim.steps,
         "rows": rows,
         "columns": COLUMNS,
-        "geometry": { "r": f.plant.r, "h": f.plant.h, "c": f.plant.c, "wall_x": wall_x },
+        "geometry": { "r": p.r, "h": p.h, "c": p.c, "wall_x": wall_x },
         "actuators": {
-            "thrust": f.actuators.thrust,
-            "flap": f.actuators.flap,
-            "f_m": f.actuators.f_m,
-            "f_e": f.actuators.f_e,
+            "thrust": range(a.thrust),
+            "flap": range(a.flap),
+            "f_m": range(a.f_m),
+            "f_e": range(a.f_e),
         },
         "metrics": metrics,
         "scene": scene,
         // the values the live page's controls start from (those of the base scenario)
         "values": {
             "duration": scn.duration,
-            "plant": { "model": f.plant.model.as_str() },
+            "plant": { "model": scn.plant.model.as_str() },
             "controller": {
-                "kind": f.controller.kind.as_str(),
-                "epsilon": f.controller.epsilon,
-                "epsilon_m": f.controller.epsilon_m,
-                "kp": f.controller.kp,
-                "kd": f.controller.kd,
+                "kind": scn.controller_kind.as_str(),
+                "epsilon": k.epsilon,
+                "epsilon_m": k.epsilon_m,
+                "kp": k.kp,
+                "kd": k.kd,
             },
-            "contact": { "model": f.contact.model.as_str(), "wall_x": f.contact.wall_x, "stiffness": f.contact.stiffness },
-            "sim": { "step": f.sim.step, "output_rate": f.sim.output_rate },
+            "contact": { "model": c.model.as_str(), "wall_x": c.wall_x, "stiffness": c.stiffness },
+            "sim": { "step": scn.sim.step, "output_rate": scn.sim.output_rate },
         },
     })
     .to_string()
@@ -162,18 +152,18 @@ fn meta_json(scn: &Scenario, report: Option<&runner::RunReport>, error: Option<&
 /// The scene the viewer draws (aeroarm-plot's display list, the same as view.html's): its
 /// static part and the derived channels of every row.
 fn scene_json(scn: &Scenario, rows: &[[f64; 19]]) -> serde_json::Value {
-    let f = &scn.file;
+    let (p, a) = (&scn.plant.params, &scn.controller.limits);
     let col = |name: &str| -> Vec<f64> {
         let j = COLUMNS.iter().position(|c| *c == name).expect("a column");
         rows.iter().map(|r| r[j]).collect()
     };
     let g = Geometry {
-        r: f.plant.r,
-        h: f.plant.h,
-        c: f.plant.c,
-        wall_x: if f.contact.model == ContactName::None { None } else { Some(f.contact.wall_x) },
-        thrust_max: f.actuators.thrust[1].max(1e-9),
-        flap_max: f.actuators.flap[0].abs().max(f.actuators.flap[1].abs()).max(1e-9),
+        r: p.r,
+        h: p.h,
+        c: p.c,
+        wall_x: scn.contact.wall_x(),
+        thrust_max: a.thrust.hi.max(1e-9),
+        flap_max: a.flap.lo.abs().max(a.flap.hi.abs()).max(1e-9),
         max_fc: col("f_c").into_iter().filter(|v| v.is_finite()).fold(0.0, f64::max),
     };
     let (xs, ys) = ([col("x"), col("x_e"), col("x_ref")], [col("y"), col("y_e"), col("y_ref")]);

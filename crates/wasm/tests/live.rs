@@ -28,7 +28,7 @@ fn live_rows_are_the_runner_rows_of_the_merged_scenario() {
     // the docking scenario's other keys survive the merge
     let docking = Scenario::parse(DOCKING_TOML, "docking", "docking").unwrap();
     assert_eq!(scn.plant.wall.x, docking.plant.wall.x);
-    assert_eq!(scn.file.controller.kp, docking.file.controller.kp);
+    assert_eq!(scn.gains.kp, docking.gains.kp);
     let meta: serde_json::Value = serde_json::from_str(&live.meta).unwrap();
     assert_eq!(meta["status"], "ok");
     assert_eq!(meta["rows"], 76);
@@ -37,7 +37,7 @@ fn live_rows_are_the_runner_rows_of_the_merged_scenario() {
     assert_eq!(meta["actuators"]["thrust"], serde_json::json!([0.0, 30.0]));
     assert_eq!(meta["columns"].as_array().unwrap().len(), COLUMNS.len());
     // the live page's controls start from the base scenario's values
-    assert_eq!(meta["values"]["controller"]["kp"], docking.file.controller.kp);
+    assert_eq!(meta["values"]["controller"]["kp"], docking.gains.kp);
     assert_eq!(meta["values"]["contact"]["stiffness"], 1000.0);
     assert_eq!(meta["values"]["duration"], 1.5);
 }
@@ -73,10 +73,10 @@ fn overrides_take_effect() {
     let changed = run_live("", &format!("{SHORT}[controller]\nkp = 20.0\nkind = \"vtol-baseline\"\n"));
     assert_eq!(changed.status, Status::Ok as u32, "{}", changed.message);
     let scn = Scenario::parse(&changed.scenario, "merged", "live").unwrap();
-    assert_eq!(scn.file.controller.kp, 20.0);
-    assert_eq!(scn.file.controller.kind.as_str(), "vtol-baseline");
+    assert_eq!(scn.gains.kp, 20.0);
+    assert_eq!(scn.controller_kind.as_str(), "vtol-baseline");
     // epsilon, not overridden, keeps the docking value
-    assert_eq!(scn.file.controller.epsilon, 0.3);
+    assert_eq!(scn.gains.epsilon, 0.3);
     assert_ne!(base.rows, changed.rows);
 }
 
