@@ -282,7 +282,8 @@ impl ExtraKeys for ActuatorDynamics {
 
 impl ActuatorDynamics {
     fn validate(&self, v: &mut Validator) {
-        for (key, per) in [("actuators.time_constant", &self.time_constant), ("actuators.rate_limit", &self.rate_limit)] {
+        for (key, per) in [("actuators.time_constant", &self.time_constant), ("actuators.rate_limit", &self.rate_limit)]
+        {
             if let Some(p) = per {
                 for (name, val) in [("thrust", p.thrust), ("flap", p.flap), ("f_m", p.f_m), ("f_e", p.f_e)] {
                     if let Some(x) = val {
@@ -1391,7 +1392,8 @@ impl ControllerSettings {
 impl SensorSection {
     /// The sensor model, `None` when ideal.
     pub fn sensors(&self) -> Option<crate::realism::Sensors> {
-        let s = crate::realism::Sensors::new(self.noise.to_array(), self.bias.to_array(), self.delay as usize, self.seed);
+        let s =
+            crate::realism::Sensors::new(self.noise.to_array(), self.bias.to_array(), self.delay as usize, self.seed);
         (!s.is_ideal()).then_some(s)
     }
 
