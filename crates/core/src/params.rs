@@ -265,3 +265,33 @@ impl Default for ActuatorLimits {
         Self::TABLE_I
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn builders_replace_one_field_and_problems_name_the_field() {
+        let p = PlantParams::TABLE_I.with_effector_mass(0.2).with_damping([0.0, -1.0, 0.0, 0.0, 0.0]);
+        assert_eq!(p, PlantParams { effector_mass: 0.2, damping: [0.0, -1.0, 0.0, 0.0, 0.0], ..PlantParams::TABLE_I });
+        let mut found = None;
+        p.problems(&mut |q| found = Some(q));
+        assert_eq!(
+            found,
+            Some(Problem { key: "damping", index: Some(1), value: ProblemValue::Number(-1.0), allowed: NON_NEGATIVE })
+        );
+        let a = ActuatorLimits::TABLE_I.with_f_e(Range::new(7.0, -7.0));
+        let mut all = [None; 2];
+        let mut n = 0;
+        a.problems(&mut |q| {
+            all[n] = Some(q);
+            n += 1;
+        });
+        assert_eq!(n, 1);
+        assert_eq!(all[0].map(|q| (q.key, q.index, q.value)), Some(("f_e", None, ProblemValue::Range(7.0, -7.0))));
+        let mut none = true;
+        PlantParams::default().problems(&mut |_| none = false);
+        ActuatorLimits::default().problems(&mut |_| none = false);
+        assert!(none, "Table I is valid");
+    }
+}

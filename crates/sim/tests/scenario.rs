@@ -222,3 +222,29 @@ fn shipped_scenarios_load() {
     }
     assert!(n >= 4, "expected the shipped scenarios in {}", dir.display());
 }
+
+#[test]
+fn set_dotted_and_merge_table_build_the_same_scenario() {
+    use aeroarm_sim::scenario::{merge_table, set_dotted};
+    let base: toml::Table = "duration = 1.0\n[controller]\nkp = 80.0\n".parse().unwrap();
+    let mut a = base.clone();
+    set_dotted(&mut a, "controller.kp", toml::Value::Float(20.0)).unwrap();
+    set_dotted(
+        &mut a,
+        "initial.q",
+        toml::Value::Array(vec![0.0.into(), 1.0.into(), 0.0.into(), 0.0.into(), 0.1.into()]),
+    )
+    .unwrap();
+    set_dotted(&mut a, "initial.q[4]", toml::Value::Float(0.05)).unwrap();
+    assert!(set_dotted(&mut a, "duration.x", toml::Value::Float(1.0))
+        .unwrap_err()
+        .contains("`duration` is not a table"));
+    let mut b = base;
+    merge_table(&mut b, "[controller]\nkp = 20.0\n[initial]\nq = [0.0, 1.0, 0.0, 0.0, 0.05]\n".parse().unwrap());
+    assert_eq!(a, b);
+    let s = Scenario::from_table(&a, "test", "t").unwrap();
+    assert_eq!((s.gains.kp, s.controller.attitude.kp), (20.0, 20.0));
+    set_dotted(&mut a, "plant.uav_mass", toml::Value::Float(-1.0)).unwrap();
+    let e = Scenario::from_table(&a, "test", "t").unwrap_err().to_string();
+    assert!(e.contains("line ") && e.contains("plant.uav_mass = -1: a number > 0"), "{e}");
+}
