@@ -5,7 +5,7 @@
 use crate::Error;
 use aeroarm_core::control::ControllerKind;
 use aeroarm_sim::runner::{RunReport, StopKind};
-use aeroarm_sim::scenario::{ContactName, Scenario};
+use aeroarm_sim::scenario::Scenario;
 use serde::{Deserialize, Deserializer, Serialize};
 use std::path::Path;
 
@@ -296,40 +296,35 @@ impl Summary {
     /// The summary of a run of `scn` that took `wall_time` seconds.
     pub fn new(scn: &Scenario, rep: &RunReport, wall_time: f64) -> Self {
         let m = &rep.metrics;
-        let f = &scn.file;
+        let p = &scn.plant.params;
         let steps = scn.sim.steps;
         let closed_loop = !matches!(scn.controller.kind, ControllerKind::OpenLoop(_));
         let per_time = |x: f64| if wall_time > 0.0 { x / wall_time } else { f64::INFINITY };
         Summary {
             actuators: Some(PerInput {
-                thrust: f.actuators.thrust,
-                flap: f.actuators.flap,
-                f_m: f.actuators.f_m,
-                f_e: f.actuators.f_e,
+                thrust: scn.controller.limits.thrust.into(),
+                flap: scn.controller.limits.flap.into(),
+                f_m: scn.controller.limits.f_m.into(),
+                f_e: scn.controller.limits.f_e.into(),
             }),
             assumption_15_first_t: m.assumption_15_first_t,
             assumption_15_violations: m.assumption_15_violations,
-            contact_model: f.contact.model.as_str().into(),
+            contact_model: scn.contact.model.as_str().into(),
             contact_onsets: m.contact_onsets,
             contact_switches: rep.stats.switches,
             control_samples: rep.samples,
-            controller: f.controller.kind.as_str().into(),
+            controller: scn.controller_kind.as_str().into(),
             derivative_evaluations: rep.stats.evaluations,
             duration: scn.duration,
             final_in_contact: rep.final_in_contact,
             final_position_error: m.final_position_error,
             final_state: FinalState::from_state(&rep.final_state),
             free_flight: Phase::of(&m.free_flight),
-            geometry: Some(Geometry {
-                r: f.plant.r,
-                h: f.plant.h,
-                c: f.plant.c,
-                wall_x: if f.contact.model == ContactName::None { None } else { Some(f.contact.wall_x) },
-            }),
+            geometry: Some(Geometry { r: p.r, h: p.h, c: p.c, wall_x: scn.contact.wall_x() }),
             in_contact: Phase::of(&m.in_contact),
-            integrator: f.sim.integrator.as_str().into(),
+            integrator: scn.sim.integrator.as_str().into(),
             integrator_steps: rep.stats.steps,
-            kappa_m_sign: f.controller.kappa_m_sign.as_str().into(),
+            kappa_m_sign: scn.gains.kappa_m_sign.as_str().into(),
             max_abs_f_e: m.max_abs_f_e,
             max_abs_f_m: m.max_abs_f_m,
             max_abs_theta: m.max_abs_theta,
@@ -337,7 +332,7 @@ impl Summary {
             max_arm_force_commanded: m.max_arm_force_commanded,
             max_f_c: m.max_f_c,
             max_position_error: m.max_position_error,
-            model: f.plant.model.as_str().into(),
+            model: scn.plant.model.as_str().into(),
             prop1_bound_held: closed_loop.then(|| m.prop1_bound_held()),
             prop1_force_bound: m.prop1_force_bound,
             prop1_ratio: m.prop1_ratio(),
@@ -360,7 +355,7 @@ impl Summary {
             vc_below_fe_max_excess: m.vc_below_fe_max_excess,
             vc_below_fe_samples: m.vc_below_fe_samples,
             wall_clock_s: wall_time,
-            wall_x: f.contact.wall_x,
+            wall_x: scn.contact.wall_x,
             warnings: scn.warnings.clone(),
         }
     }
