@@ -1,10 +1,11 @@
 //! # aeroarm-sim
 //!
 //! Simulation on top of `aeroarm-core`: generic integrators ([`integrate`]), scenario loading and
-//! validation ([`scenario`]), and the runner that owns time, zero-order-hold sampling and
-//! recording ([`runner`]).
+//! validation ([`scenario`]), the design conditions evaluated for a scenario ([`check`]), and the
+//! runner that owns time, zero-order-hold sampling and recording ([`runner`]).
 #![warn(missing_docs)]
 
+pub mod check;
 pub mod integrate;
 pub mod realism;
 pub mod runner;
