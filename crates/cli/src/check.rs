@@ -1,9 +1,11 @@
 //! `aeroarm check`: the paper's design conditions for a scenario's gains, as an aligned table with
-//! margins and a plain-language verdict, or as JSON. The conditions themselves are pure functions
-//! of the core (`aeroarm_core::conditions`); this module only formats them.
+//! margins and a plain-language verdict, or as JSON. The conditions are pure functions of the core
+//! (`aeroarm_core::conditions`), their verdict and notes for a scenario are `aeroarm_sim::check`;
+//! this module only formats them.
 
-use aeroarm_core::conditions::{check_design, Condition, DesignReport, Relation};
-use aeroarm_sim::scenario::{ControllerName, KappaSign, Scenario};
+use crate::error::CliError;
+use aeroarm_sim::check::{CheckReport, Verdict};
+use aeroarm_sim::scenario::Scenario;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
 
@@ -49,89 +51,46 @@ fn signed(x: f64, unit: &str) -> String {
     }
 }
 
-/// Everything `aeroarm check` reports for one scenario.
+/// Everything `aeroarm check` reports for one scenario: the library's report, and where it came
+/// from.
 pub struct Check {
-    /// The numbers.
-    pub report: DesignReport,
+    /// The conditions, the verdict and the notes (`aeroarm_sim::check`).
+    pub report: CheckReport,
     /// Scenario name.
     pub name: String,
     /// Where it came from.
     pub origin: String,
-    /// The sampled attitude loop at the scenario's rate (not a condition of the paper).
-    pub attitude: aeroarm_core::conditions::SampledAttitude,
-    /// Remarks that do not change the exit status (the scenario lies outside a proposition's
-    /// hypotheses, or the gains are not used).
-    pub notes: Vec<String>,
 }
 
 impl Check {
     /// Evaluate the design conditions of a loaded scenario.
     pub fn of(scn: &Scenario, origin: &str) -> Self {
-        let report = check_design(&scn.design_inputs());
-        let mut notes = Vec::new();
-        match scn.file.controller.kind {
-            ControllerName::Paper => {}
-            ControllerName::VtolBaseline => notes.push(
-                "controller.kind = vtol-baseline: the arm and position laws use these gains, but eq. (16) and \
-                 Prop. 3 are about the paper's law; (15) and (23) describe the paper's controller"
-                    .to_string(),
-            ),
-            ControllerName::OpenLoop => {
-                notes.push("controller.kind = open-loop: this scenario uses none of these gains".to_string())
-            }
-        }
-        if scn.file.controller.kappa_m_sign == KappaSign::Printed {
-            notes.push(
-                "controller.kappa_m_sign = printed: eq. (7) as printed is positive feedback and the arm diverges; \
-                 Props. 1 and 3 assume the stabilizing sign (the force bound still holds, tracking does not)"
-                    .to_string(),
-            );
-        }
-        if !report.inputs.references.position_constant {
-            notes.push(
-                "x*, y* are not constant: Prop. 3 regulates constant set points, so it says nothing while x* or y* \
-                 moves (the law has no acceleration feed-forward)"
-                    .to_string(),
-            );
-        }
-        let k = &scn.file.controller;
-        let attitude = aeroarm_core::conditions::sampled_attitude(k.kp, k.kd, scn.plant.params.uav_inertia, k.rate);
-        if !attitude.stable() && scn.file.controller.kind != ControllerName::OpenLoop {
-            notes.push(format!(
-                "the attitude loop (22) sampled at {} Hz with zero-order hold is UNSTABLE on J_uav theta'' = tau \
-                 (spectral radius {:.3}): k_P = {}, k_D = {} (derivative gain k_P k_D = {} N m s) needs a controller \
-                 rate above {:.0} Hz. Not one of the paper's conditions, but what the run will show (flap chatter)",
-                k.rate,
-                attitude.spectral_radius,
-                k.kp,
-                k.kd,
-                k.kp * k.kd,
-                attitude.min_rate
-            ));
-        }
-        Self { report, name: scn.name.clone(), origin: origin.to_string(), attitude, notes }
+        Self { report: CheckReport::of(scn), name: scn.name.clone(), origin: origin.to_string() }
     }
 
-    /// Whether every condition holds (exit status 0).
-    pub fn all_hold(&self) -> bool {
-        self.report.all_hold()
-    }
-
-    fn failed(&self) -> Vec<Condition> {
-        self.report.conditions().into_iter().filter(|c| !c.inequality.holds()).collect()
+    /// The exit status the verdict asks for: 0, or [`CliError::ConditionsFail`]'s when some
+    /// condition fails.
+    pub fn exit_status(&self) -> u8 {
+        if self.report.verdict.passes() {
+            0
+        } else {
+            CliError::ConditionsFail.exit_code()
+        }
     }
 
     /// The plain-language verdict, one item a line.
     pub fn verdict(&self) -> Vec<String> {
-        let r = &self.report;
+        let r = &self.report.design;
         let i = &r.inputs;
         let e = &r.eq23;
         let mut v = Vec::new();
-        let failed = self.failed();
-        v.push(if failed.is_empty() {
-            format!("all {} conditions hold.", r.conditions().len())
-        } else {
-            format!("{} of {} conditions fail.", failed.len(), r.conditions().len())
+        let n = self.report.conditions.len();
+        v.push(match &self.report.verdict {
+            Verdict::AllHold => format!("all {n} conditions hold."),
+            Verdict::Fails { conditions } => format!("{} of {n} conditions fail.", conditions.len()),
+            Verdict::NotApplicable { reason } => {
+                format!("not applicable: {reason}; the lines below are about the gains in the file.")
+            }
         });
         if r.eq10.holds() {
             v.push(format!(
@@ -270,7 +229,7 @@ impl Check {
 
     /// The human-readable report.
     pub fn text(&self) -> String {
-        let r = &self.report;
+        let r = &self.report.design;
         let i = &r.inputs;
         let b = &i.references;
         let e = &r.eq23;
@@ -302,17 +261,16 @@ impl Check {
         o.push('\n');
         let header = ["", "condition", "equation", "value", "limit", "ratio", "diff", ""];
         let mut rows: Vec<[String; 8]> = vec![header.map(String::from)];
-        for c in r.conditions() {
-            let q = c.inequality;
+        for c in &self.report.conditions {
             rows.push([
-                c.group.label().to_string(),
+                c.group.to_string(),
                 c.name.to_string(),
                 c.equation.to_string(),
-                with_unit(q.value, c.unit),
-                with_unit(q.limit, c.unit),
-                if !q.ratio().is_finite() { "-".to_string() } else { format!("{}x", num(q.ratio())) },
-                signed(q.difference(), c.unit),
-                if q.holds() { "OK".to_string() } else { "FAIL".to_string() },
+                with_unit(c.value, c.unit),
+                with_unit(c.limit, c.unit),
+                if !c.margin_ratio.is_finite() { "-".to_string() } else { format!("{}x", num(c.margin_ratio)) },
+                signed(c.margin_difference, c.unit),
+                if c.holds { "OK".to_string() } else { "FAIL".to_string() },
             ]);
         }
         let mut width = [0usize; 8];
@@ -396,55 +354,43 @@ impl Check {
         for line in &verdict[1..] {
             let _ = writeln!(o, "  - {line}");
         }
-        for n in &self.notes {
+        for n in &self.report.notes {
             let _ = writeln!(o, "note: {n}");
         }
         let _ = writeln!(
             o,
             "exit status: {} ({})",
-            if self.all_hold() { 0 } else { 1 },
-            if self.all_hold() { "all hold" } else { "some condition fails" }
+            self.exit_status(),
+            match self.report.verdict {
+                Verdict::AllHold => "all hold",
+                Verdict::Fails { .. } => "some condition fails",
+                Verdict::NotApplicable { .. } => "not applicable",
+            }
         );
         o
     }
 
     /// The machine-readable report.
     pub fn json(&self) -> Value {
-        let r = &self.report;
+        let r = &self.report.design;
         let i = &r.inputs;
         let b = &i.references;
         let e = &r.eq23;
         let positive = |x: f64| if x > 0.0 { json!(x) } else { Value::Null };
-        let conditions: Vec<Value> = r
-            .conditions()
-            .iter()
-            .map(|c| {
-                let q = c.inequality;
-                json!({
-                    "id": c.id,
-                    "group": c.group.label(),
-                    "name": c.name,
-                    "equation": c.equation,
-                    "value": q.value,
-                    "relation": match q.relation { Relation::Lt => "<", Relation::Le => "<=" },
-                    "limit": q.limit,
-                    "unit": c.unit,
-                    "holds": q.holds(),
-                    "margin_ratio": q.ratio(),
-                    "margin_difference": q.difference(),
-                })
-            })
-            .collect();
-        let failed: Vec<&str> = self.failed().iter().map(|c| c.id).collect();
+        let attitude = &self.report.attitude;
+        let failed: Vec<&str> = self.report.failed().map(|c| c.id).collect();
+        let notes: Vec<String> = self.report.notes.iter().map(ToString::to_string).collect();
         let range = |r: aeroarm_core::params::Range| json!([r.lo, r.hi]);
         json!({
             "scenario": self.name,
             "file": self.origin,
-            "all_hold": self.all_hold(),
+            "all_hold": self.report.all_hold(),
+            "outcome": self.report.verdict,
+            "exit_status": self.exit_status(),
             "attitude_loop": {
-                "sampled_spectral_radius": self.attitude.spectral_radius,
-                "stable_at_rate": self.attitude.stable(),
-                "min_stable_rate_hz": if self.attitude.min_rate.is_finite() { json!(self.attitude.min_rate) } else { Value::Null },
+                "sampled_spectral_radius": attitude.spectral_radius,
+                "stable_at_rate": attitude.stable(),
+                "min_stable_rate_hz": if attitude.min_rate.is_finite() { json!(attitude.min_rate) } else { Value::Null },
                 "model": "J_uav theta'' = tau, zero-order hold at controller.rate (eq. 22 as printed)",
             },
             "failed": failed,
@@ -476,7 +422,7 @@ impl Check {
                 "d_bar_e_star": b.ddd_e,
                 "position_constant": b.position_constant,
             },
-            "conditions": conditions,
+            "conditions": self.report.conditions,
             "eq10": {
                 "holds": r.eq10.holds(),
                 "margin_ratios": [r.eq10.first.ratio(), r.eq10.second.ratio(), r.eq10.third.ratio()],
@@ -521,7 +467,8 @@ impl Check {
                 "min_vc": r.eq15.min_vc,
                 "max_f_e": r.eq15.max_f_e,
             },
-            "notes": self.notes,
+            "notes": notes,
+            "note_kinds": self.report.notes,
             "verdict": self.verdict(),
             "sufficient_not_necessary": true,
         })

@@ -2,6 +2,7 @@
 
 mod animate;
 mod check;
+mod error;
 mod output;
 mod sweep_cmd;
 mod view;
@@ -9,6 +10,7 @@ mod view;
 use aeroarm_sim::runner;
 use aeroarm_sim::scenario::Scenario;
 use clap::{Parser, Subcommand};
+use error::CliError;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -96,8 +98,8 @@ enum Command {
     },
     /// Check the paper's design conditions (10), (23), Props. 1-2 and (15) for a scenario's gains.
     ///
-    /// Exit status: 0 when every condition holds, 1 when some fails (they are sufficient, not
-    /// necessary, conditions), 2 on bad input.
+    /// Exit status: 0 when every condition holds (or an open-loop scenario uses none of the
+    /// gains), 1 when some fails (they are sufficient, not necessary, conditions), 2 on bad input.
     Check {
         /// Scenario file.
         scenario: PathBuf,
@@ -143,16 +145,6 @@ enum Command {
     },
 }
 
-/// Exit codes (docs/hardening.md): 0 ok; 1 a check failed (`check`); 2 bad input (scenario,
-/// arguments, or an output directory that is not aeroarm's); 3 diverged; 4 crashed; 5 left the
-/// envelope (limit); 6 an I/O error writing results.
-const EXIT_CONDITION_FAILS: u8 = 1;
-pub(crate) const EXIT_INPUT: u8 = 2;
-const EXIT_DIVERGED: u8 = 3;
-const EXIT_CRASHED: u8 = 4;
-const EXIT_LIMIT: u8 = 5;
-pub(crate) const EXIT_IO: u8 = 6;
-
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
@@ -162,94 +154,54 @@ fn main() -> ExitCode {
             cmd_compare(&scenarios, &out, quiet, !no_plots, force)
         }
         Command::Sweep { sweep, out, threads, shard, force } => {
-            code(sweep_cmd::cmd_sweep(&sweep, &out, threads, shard, force))
+            sweep_cmd::cmd_sweep(&sweep, &out, threads, shard, force)
         }
-        Command::Merge { shards, out, force } => code(sweep_cmd::cmd_merge(&shards, &out, force)),
+        Command::Merge { shards, out, force } => sweep_cmd::cmd_merge(&shards, &out, force),
         Command::Check { scenario, json } => cmd_check(&scenario, json),
-        Command::View { dir } => match view::write_view(&dir) {
-            Ok(path) => {
-                println!("{}", path.display());
-                Ok(())
-            }
-            Err(e) => view_error(e),
-        },
+        Command::View { dir } => {
+            view::write_view(&dir).map(|path| println!("{}", path.display())).map_err(CliError::from)
+        }
         Command::Animate { dir, gif, fps, speed, width, height, start, end } => {
             let opts = animate::GifOptions { fps, speed, width, height, start, end };
-            match view::load_run(&dir).and_then(|run| animate::write_gif(&run, &opts, &gif)) {
-                Ok(frames) => {
-                    println!("{}: {frames} frames, {width} x {height} px", gif.display());
-                    Ok(())
-                }
-                Err(e) => view_error(e),
-            }
+            view::load_run(&dir)
+                .and_then(|run| animate::write_gif(&run, &opts, &gif))
+                .map(|frames| println!("{}: {frames} frames, {width} x {height} px", gif.display()))
+                .map_err(CliError::from)
         }
-        Command::Validate { scenario } => match Scenario::load(&scenario) {
-            Ok(s) => {
-                println!("{}: ok ({} s, {} steps)", scenario.display(), s.duration, s.sim.steps);
-                Ok(())
-            }
-            Err(e) => fail(EXIT_INPUT, format!("{e}")),
-        },
+        Command::Validate { scenario } => Scenario::load(&scenario)
+            .map(|s| println!("{}: ok ({} s, {} steps)", scenario.display(), s.duration, s.sim.steps))
+            .map_err(CliError::from),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(Exit(code)) => ExitCode::from(code),
+        Err(e) => {
+            if !e.reported() {
+                eprintln!("error: {e}");
+            }
+            ExitCode::from(e.exit_code())
+        }
     }
 }
 
-/// A failure already reported on stderr; the process exits with this code.
-struct Exit(u8);
-
-fn view_error(e: view::ViewError) -> Result<(), Exit> {
-    let code = match e {
-        view::ViewError::Input(_) => EXIT_INPUT,
-        view::ViewError::Io { .. } => EXIT_IO,
-    };
-    fail(code, e.to_string())
-}
-
-/// An `ExitCode`-returning command as a `Result`.
-fn code(c: ExitCode) -> Result<(), Exit> {
-    if c == ExitCode::SUCCESS {
-        Ok(())
-    } else {
-        // ExitCode has no accessor: the sweep commands only use these two codes besides 0
-        Err(Exit(if c == ExitCode::from(EXIT_IO) { EXIT_IO } else { EXIT_INPUT }))
-    }
-}
-
-fn cmd_check(path: &Path, json: bool) -> Result<(), Exit> {
-    let scn = load(path)?;
+fn cmd_check(path: &Path, json: bool) -> Result<(), CliError> {
+    let scn = Scenario::load(path)?;
     let check = check::Check::of(&scn, &path.display().to_string());
     if json {
-        match serde_json::to_string_pretty(&check.json()) {
-            Ok(s) => println!("{s}"),
-            Err(e) => return fail(EXIT_IO, format!("cannot format the report as JSON: {e}")),
-        }
+        let s = serde_json::to_string_pretty(&check.json())
+            .map_err(|e| CliError::Io(format!("cannot format the report as JSON: {e}")))?;
+        println!("{s}");
     } else {
         print!("{}", check.text());
     }
-    if check.all_hold() {
+    if check.report.verdict.passes() {
         Ok(())
     } else {
-        Err(Exit(EXIT_CONDITION_FAILS))
+        Err(CliError::ConditionsFail)
     }
 }
 
-fn fail(code: u8, message: String) -> Result<(), Exit> {
-    eprintln!("error: {message}");
-    Err(Exit(code))
-}
-
-fn load(path: &Path) -> Result<Scenario, Exit> {
-    Scenario::load(path).map_err(|e| {
-        eprintln!("error: {e}");
-        Exit(EXIT_INPUT)
-    })
-}
-
-fn cmd_run(path: &Path, out: &Path, quiet: bool, plots: bool, force: bool) -> Result<(), Exit> {
-    let scn = load(path)?;
+fn cmd_run(path: &Path, out: &Path, quiet: bool, plots: bool, force: bool) -> Result<(), CliError> {
+    let scn = Scenario::load(path)?;
     for w in &scn.warnings {
         eprintln!("warning: {}: {w}", path.display());
     }
@@ -259,55 +211,39 @@ fn cmd_run(path: &Path, out: &Path, quiet: bool, plots: bool, force: bool) -> Re
 
 /// Make `out` ready for a result (docs/hardening.md): create it, clear an earlier aeroarm
 /// result, or refuse output-named files aeroarm did not write unless `force`.
-fn prepare(out: &Path, force: bool) -> Result<(), Exit> {
-    output::prepare_dir(out, force).map_err(|e| {
-        eprintln!("error: {e}");
-        Exit(match e {
-            output::DirError::NotOurs(..) => EXIT_INPUT,
-            output::DirError::Io(..) => EXIT_IO,
-        })
-    })
+fn prepare(out: &Path, force: bool) -> Result<(), CliError> {
+    Ok(output::prepare_dir(out, force)?)
 }
 
 /// Draw the figures of the run in `dir` (or of the runs in `dirs`, overlaid, into `dir`).
-fn draw(runs: &[aeroarm_plot::Run], dir: &Path, quiet: bool) -> Result<(), Exit> {
+fn draw(runs: &[aeroarm_plot::Run], dir: &Path, quiet: bool) -> Result<(), CliError> {
     let started = std::time::Instant::now();
-    match aeroarm_plot::draw_all(runs, dir) {
-        Ok(files) => {
-            if !quiet {
-                eprintln!(
-                    "{} figures (PNG + SVG) in {:.2} s -> {}",
-                    files.len() / 2,
-                    started.elapsed().as_secs_f64(),
-                    dir.display()
-                );
-            }
-            Ok(())
-        }
-        Err(e) => fail(EXIT_IO, format!("drawing the figures into {} failed: {e}", dir.display())),
+    let files = aeroarm_plot::draw_all(runs, dir)
+        .map_err(|e| CliError::Io(format!("drawing the figures into {} failed: {e}", dir.display())))?;
+    if !quiet {
+        eprintln!(
+            "{} figures (PNG + SVG) in {:.2} s -> {}",
+            files.len() / 2,
+            started.elapsed().as_secs_f64(),
+            dir.display()
+        );
     }
+    Ok(())
 }
 
-fn load_run(dir: &Path) -> Result<aeroarm_plot::Run, Exit> {
-    aeroarm_plot::Run::load(dir).map_err(|e| {
-        eprintln!("error: {e}");
-        Exit(EXIT_INPUT)
-    })
-}
-
-fn cmd_plot(dir: &Path) -> Result<(), Exit> {
-    let run = load_run(dir)?;
+fn cmd_plot(dir: &Path) -> Result<(), CliError> {
+    let run = aeroarm_plot::Run::load(dir)?;
     draw(&[run], dir, false)
 }
 
 /// Simulate `scn` into `out`: trajectory.csv, summary.json, and the figures when `plots`.
-fn run_into(scn: &Scenario, out: &Path, quiet: bool, plots: bool) -> Result<(), Exit> {
+fn run_into(scn: &Scenario, out: &Path, quiet: bool, plots: bool) -> Result<(), CliError> {
     // The rows stream to trajectory.csv; the columns the page and the figures draw are kept in
     // memory too (bounded: aeroarm_io::MAX_MEMORY_ROWS), so neither re-reads the file.
     let keep: Vec<aeroarm_io::Col> = view::VIEW_COLUMNS.iter().chain(&aeroarm_plot::FIGURE_COLUMNS).copied().collect();
     let mut rec = match output::CsvRecorder::create(out) {
         Ok(r) => aeroarm_io::Tee(r, aeroarm_io::TrajectoryRecorder::new(&keep)),
-        Err(e) => return fail(EXIT_IO, format!("cannot write into {}: {e}", out.display())),
+        Err(e) => return Err(CliError::Io(format!("cannot write into {}: {e}", out.display()))),
     };
     let bar = progress_bar(scn, quiet);
     let mut on_progress = |f: f64| {
@@ -326,14 +262,11 @@ fn run_into(scn: &Scenario, out: &Path, quiet: bool, plots: bool) -> Result<(), 
         Err(e) => {
             // The rows so far stay under their partial name; no summary: nothing looks complete.
             drop(rec);
-            return fail(
-                EXIT_IO,
-                format!(
-                    "{}: {e}; rows so far are in {} (incomplete)",
-                    scn.name,
-                    out.join("trajectory.csv.partial").display()
-                ),
-            );
+            return Err(CliError::Io(format!(
+                "{}: {e}; rows so far are in {} (incomplete)",
+                scn.name,
+                out.join("trajectory.csv.partial").display()
+            )));
         }
     };
     // Trajectory first, then summary.json (the mark of a finished result), then the page and the
@@ -341,7 +274,7 @@ fn run_into(scn: &Scenario, out: &Path, quiet: bool, plots: bool) -> Result<(), 
     let summary = output::Summary::new(scn, &report, wall_time);
     let aeroarm_io::Tee(csv, kept) = rec;
     if let Err(e) = csv.finish().and_then(|_| summary.write(out)) {
-        return fail(EXIT_IO, format!("writing results into {} failed: {e}", out.display()));
+        return Err(CliError::Io(format!("writing results into {} failed: {e}", out.display())));
     }
     let m = &report.metrics;
     if let Some(stop) = &report.stop {
@@ -373,26 +306,18 @@ fn run_into(scn: &Scenario, out: &Path, quiet: bool, plots: bool) -> Result<(), 
     }
     // the page and the figures get what `aeroarm view` and `aeroarm plot` read back from the files
     let (summary_path, csv_path) = (out.join("summary.json"), out.join("trajectory.csv"));
-    let data = match view::run_data(summary, kept.into_trajectory(), &summary_path, &csv_path) {
-        Ok(d) => d,
-        Err(e) => return view_error(e),
-    };
+    let data = view::run_data(summary, kept.into_trajectory(), &summary_path, &csv_path)?;
     if let Err(e) = view::write_view_of(&data, out) {
-        return fail(EXIT_IO, format!("writing {} failed: {e}", out.join("view.html").display()));
+        return Err(CliError::Io(format!("writing {} failed: {e}", out.join("view.html").display())));
     }
     if plots {
         let view::RunData { summary, trajectory } = data;
-        let run = match aeroarm_plot::Run::new(&summary, trajectory, &csv_path.display().to_string()) {
-            Ok(r) => r,
-            Err(e) => return fail(EXIT_INPUT, format!("{e}")),
-        };
+        let run = aeroarm_plot::Run::new(&summary, trajectory, &csv_path.display().to_string())?;
         draw(&[run], out, quiet)?;
     }
-    match report.stop.map(|s| s.kind) {
+    match report.stop {
         None => Ok(()),
-        Some(runner::StopKind::Diverged) => Err(Exit(EXIT_DIVERGED)),
-        Some(runner::StopKind::Crashed) => Err(Exit(EXIT_CRASHED)),
-        Some(runner::StopKind::Limit) => Err(Exit(EXIT_LIMIT)),
+        Some(stop) => Err(CliError::Stopped(stop.kind)),
     }
 }
 
@@ -427,10 +352,10 @@ fn run_labels(scenarios: &[(PathBuf, Scenario)]) -> Vec<String> {
     labels
 }
 
-fn cmd_compare(paths: &[PathBuf], out: &Path, quiet: bool, plots: bool, force: bool) -> Result<(), Exit> {
+fn cmd_compare(paths: &[PathBuf], out: &Path, quiet: bool, plots: bool, force: bool) -> Result<(), CliError> {
     // Every scenario must be valid before anything runs or is written.
     let scenarios: Vec<(PathBuf, Scenario)> =
-        paths.iter().map(|p| load(p).map(|s| (p.clone(), s))).collect::<Result<_, _>>()?;
+        paths.iter().map(|p| Scenario::load(p).map(|s| (p.clone(), s))).collect::<Result<_, _>>()?;
     let labels = run_labels(&scenarios);
     prepare(out, force)?;
     let mut runs = Vec::new();
@@ -438,19 +363,16 @@ fn cmd_compare(paths: &[PathBuf], out: &Path, quiet: bool, plots: bool, force: b
         let dir = out.join(label);
         prepare(&dir, force)?;
         run_into(scn, &dir, quiet, plots)?;
-        let mut run = load_run(&dir)?;
+        let mut run = aeroarm_plot::Run::load(&dir)?;
         run.label = label.clone();
         runs.push(run);
     }
-    let metrics: Vec<_> = match runs.iter().map(aeroarm_plot::compare::metrics).collect::<Result<_, _>>() {
-        Ok(m) => m,
-        Err(e) => return fail(EXIT_INPUT, format!("{e}")),
-    };
+    let metrics: Vec<_> = runs.iter().map(aeroarm_plot::compare::metrics).collect::<Result<_, _>>()?;
     let md = aeroarm_plot::compare::markdown(&metrics);
     let js = aeroarm_plot::compare::json(&metrics);
     let js_text = match serde_json::to_string_pretty(&js) {
         Ok(t) => t + "\n",
-        Err(e) => return fail(EXIT_IO, format!("encoding compare.json: {e}")),
+        Err(e) => return Err(CliError::Io(format!("encoding compare.json: {e}"))),
     };
     if plots {
         draw(&runs, out, quiet)?;
@@ -459,7 +381,7 @@ fn cmd_compare(paths: &[PathBuf], out: &Path, quiet: bool, plots: bool, force: b
     for (name, bytes) in [("compare.json", js_text.as_bytes()), ("compare.md", md.as_bytes())] {
         let p = out.join(name);
         if let Err(e) = output::write_atomic(&p, bytes) {
-            return fail(EXIT_IO, format!("cannot write {}: {e}", p.display()));
+            return Err(CliError::Io(format!("cannot write {}: {e}", p.display())));
         }
     }
     print!("{md}");

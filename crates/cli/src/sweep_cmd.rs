@@ -1,12 +1,12 @@
 //! `aeroarm sweep` and `aeroarm merge`: campaigns on the command line.
 
+use crate::error::CliError;
 use crate::output;
 use aeroarm_plot::campaign::{Campaign, CampaignRun};
 use aeroarm_sweep::{merge_runs_csv, parse_runs_csv, runs_csv, shard_indices, tallies, RunRecord, Sweep};
 use serde_json::json;
 use std::io::IsTerminal;
 use std::path::Path;
-use std::process::ExitCode;
 
 /// Parse `K/N` (1 <= K <= N).
 pub fn parse_shard(s: &str) -> Result<(usize, usize), String> {
@@ -20,18 +20,15 @@ pub fn parse_shard(s: &str) -> Result<(usize, usize), String> {
 }
 
 /// Run a sweep (or one shard of it) into `out`.
-pub fn cmd_sweep(path: &Path, out: &Path, threads: usize, shard: Option<(usize, usize)>, force: bool) -> ExitCode {
-    let sweep = match Sweep::load(path) {
-        Ok(s) => s,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(crate::EXIT_INPUT);
-        }
-    };
-    if let Err(e) = output::prepare_dir(out, force) {
-        eprintln!("error: {e}");
-        return ExitCode::from(crate::EXIT_INPUT);
-    }
+pub fn cmd_sweep(
+    path: &Path,
+    out: &Path,
+    threads: usize,
+    shard: Option<(usize, usize)>,
+    force: bool,
+) -> Result<(), CliError> {
+    let sweep = Sweep::load(path)?;
+    output::prepare_dir(out, force)?;
     let total = sweep.total();
     let (k, n) = shard.unwrap_or((1, 1));
     let indices = shard_indices(total, k, n);
@@ -57,35 +54,25 @@ pub fn cmd_sweep(path: &Path, out: &Path, threads: usize, shard: Option<(usize, 
     let keys = sweep.parameter_keys();
     let csv = runs_csv(&keys, &records);
     let summary = summary(&sweep, &keys, &records, Some(wall), (k, n));
-    match write_results(out, &csv, &summary, &campaign(&summary["sweep"], &keys, &records)) {
-        Ok(()) => {
-            let passed = records.iter().filter(|r| r.pass).count();
-            eprintln!(
-                "{}: {} runs{} in {:.1} s ({:.2} runs/s): {} passed ({:.1}%) -> {}",
-                sweep.name,
-                records.len(),
-                if n > 1 { format!(" (shard {k}/{n} of {total})") } else { String::new() },
-                wall,
-                records.len() as f64 / wall.max(1e-9),
-                passed,
-                100.0 * passed as f64 / records.len().max(1) as f64,
-                out.display()
-            );
-            ExitCode::SUCCESS
-        }
-        Err(e) => {
-            eprintln!("error: writing {} failed: {e}", out.display());
-            ExitCode::from(crate::EXIT_IO)
-        }
-    }
+    write_results(out, &csv, &summary, &campaign(&summary["sweep"], &keys, &records))?;
+    let passed = records.iter().filter(|r| r.pass).count();
+    eprintln!(
+        "{}: {} runs{} in {:.1} s ({:.2} runs/s): {} passed ({:.1}%) -> {}",
+        sweep.name,
+        records.len(),
+        if n > 1 { format!(" (shard {k}/{n} of {total})") } else { String::new() },
+        wall,
+        records.len() as f64 / wall.max(1e-9),
+        passed,
+        100.0 * passed as f64 / records.len().max(1) as f64,
+        out.display()
+    );
+    Ok(())
 }
 
 /// Merge shard directories into `out`.
-pub fn cmd_merge(dirs: &[std::path::PathBuf], out: &Path, force: bool) -> ExitCode {
-    let fail = |msg: String| {
-        eprintln!("error: {msg}");
-        ExitCode::from(crate::EXIT_INPUT)
-    };
+pub fn cmd_merge(dirs: &[std::path::PathBuf], out: &Path, force: bool) -> Result<(), CliError> {
+    let fail = |msg: String| Err(CliError::Input(msg));
     let mut texts = Vec::new();
     let mut meta: Option<serde_json::Value> = None;
     for d in dirs {
@@ -119,30 +106,24 @@ pub fn cmd_merge(dirs: &[std::path::PathBuf], out: &Path, force: bool) -> ExitCo
         Ok(x) => x,
         Err(e) => return fail(e),
     };
-    if let Err(e) = output::prepare_dir(out, force) {
-        return fail(e.to_string());
-    }
+    output::prepare_dir(out, force)?;
     let grid_points = meta["grid_points"].as_u64().unwrap_or(1) as usize;
     let summary = summary_from(&meta, &keys, &records, None, (1, 1), grid_points);
-    match write_results(out, &merged, &summary, &campaign(&meta, &keys, &records)) {
-        Ok(()) => {
-            eprintln!("merged {} shards: {} runs -> {}", dirs.len(), records.len(), out.display());
-            ExitCode::SUCCESS
-        }
-        Err(e) => {
-            eprintln!("error: writing {} failed: {e}", out.display());
-            ExitCode::from(crate::EXIT_IO)
-        }
-    }
+    write_results(out, &merged, &summary, &campaign(&meta, &keys, &records))?;
+    eprintln!("merged {} shards: {} runs -> {}", dirs.len(), records.len(), out.display());
+    Ok(())
 }
 
 /// runs.csv, then the figures, then summary.json (the mark of a finished result).
-fn write_results(out: &Path, csv: &str, summary: &serde_json::Value, c: &Campaign) -> std::io::Result<()> {
-    let tmp = out.join("runs.csv.partial");
-    std::fs::write(&tmp, csv)?;
-    std::fs::rename(&tmp, out.join("runs.csv"))?;
-    aeroarm_plot::campaign::draw_campaign(c, out).map_err(std::io::Error::other)?;
-    output::write_summary(out, summary)
+fn write_results(out: &Path, csv: &str, summary: &serde_json::Value, c: &Campaign) -> Result<(), CliError> {
+    let write = || -> std::io::Result<()> {
+        let tmp = out.join("runs.csv.partial");
+        std::fs::write(&tmp, csv)?;
+        std::fs::rename(&tmp, out.join("runs.csv"))?;
+        aeroarm_plot::campaign::draw_campaign(c, out).map_err(std::io::Error::other)?;
+        output::write_summary(out, summary)
+    };
+    write().map_err(|e| CliError::Io(format!("writing {} failed: {e}", out.display())))
 }
 
 /// The figures' view of a campaign: success per grid point, and the position error after the

@@ -196,3 +196,42 @@ fn the_sampled_attitude_loop_of_table_ii_as_printed_is_flagged() {
         assert_eq!(json_of(&o)["attitude_loop"]["stable_at_rate"], true, "{s}");
     }
 }
+
+/// An open-loop scenario uses none of the gains: the conditions do not apply, whatever they say
+/// about the gains in the file (exit 0, a verdict that says so, not "some condition fails").
+#[test]
+fn an_open_loop_scenario_is_not_applicable() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path().join("open.toml");
+    // the default (paper) gains fail some condition: the verdict must not say so
+    std::fs::write(&p, "duration = 0.1\n[controller]\nkind = \"open-loop\"\ninput = [18.0, 0.0, 0.98, 0.0]\n").unwrap();
+    let o = aeroarm(&["check", p.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{text}");
+    assert!(
+        text.contains("verdict: not applicable: controller.kind = open-loop: this scenario uses none of these gains"),
+        "{text}"
+    );
+    assert!(text.contains("exit status: 0 (not applicable)"), "{text}");
+    assert!(!text.contains("some condition fails"), "{text}");
+
+    let o = aeroarm(&["check", p.to_str().unwrap(), "--json"]);
+    assert_eq!(o.status.code(), Some(0));
+    let j = json_of(&o);
+    assert_eq!(j["outcome"]["kind"], "not_applicable", "{}", j["outcome"]);
+    assert!(j["outcome"]["reason"].as_str().unwrap().contains("open-loop"));
+    assert_eq!(j["exit_status"], 0);
+}
+
+#[test]
+fn the_json_outcome_lists_the_failing_conditions() {
+    let o = aeroarm(&["check", &shipped("table2_printed.toml"), "--json"]);
+    assert_eq!(o.status.code(), Some(1));
+    let j = json_of(&o);
+    assert_eq!(j["outcome"]["kind"], "fails");
+    assert_eq!(j["outcome"]["conditions"], j["failed"]);
+    assert_eq!(j["exit_status"], 1);
+    let j = json_of(&aeroarm(&["check", &shipped("table2_feasible.toml"), "--json"]));
+    assert_eq!(j["outcome"]["kind"], "all_hold");
+    assert_eq!(j["exit_status"], 0);
+}
