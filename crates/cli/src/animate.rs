@@ -370,6 +370,7 @@ mod tests {
             columns.push(vec![v, v]);
         }
         let summary = json!({
+            "status": "ok",
             "geometry": {"r": 0.15, "h": 0.0, "c": 0.2, "wall_x": 1.1},
             "actuators": {"T": [0.0, 30.0], "F": [-3.0, 3.0], "f_m": [-7.0, 7.0], "f_e": [-7.0, 7.0]},
         });
