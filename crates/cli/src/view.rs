@@ -10,7 +10,7 @@
 //! reads the same data.
 
 use aeroarm_io::{Col, Summary, Trajectory};
-use aeroarm_plot::scene::{Geometry, Scene, State};
+use aeroarm_plot::scene::{push_number, Geometry, Scene, State};
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -180,21 +180,6 @@ fn decimals(column: Col) -> i32 {
         Col::Contact => 0,
         Col::Thrust | Col::Flap | Col::Fm | Col::Fe | Col::Fc => 4,
         _ => 6,
-    }
-}
-
-/// A JSON number rounded to `d` decimals (`null` for NaN and infinities).
-fn push_number(out: &mut String, v: f64, d: i32) {
-    if !v.is_finite() {
-        out.push_str("null");
-        return;
-    }
-    let p = 10f64.powi(d);
-    let r = if v.abs() < 1e9 { (v * p).round() / p } else { v };
-    if r == 0.0 {
-        out.push('0');
-    } else {
-        let _ = write!(out, "{r}");
     }
 }
 

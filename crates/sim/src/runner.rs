@@ -390,29 +390,22 @@ pub struct Model<C: Controller = ShippedController, L: NormalForceLaw = ContactL
 impl<C: Controller, L: NormalForceLaw> Model<C, L> {
     /// The same model with another control law (the references, realism, limits and timing stay).
     pub fn with_controller<D: Controller>(self, controller: D) -> Model<D, L> {
-        Model {
-            plant: self.plant,
-            nominal: self.nominal,
-            controller,
-            actuator_limits: self.actuator_limits,
-            reference: self.reference,
-            rate: self.rate,
-            duration: self.duration,
-            initial: self.initial,
-            sim: self.sim,
-            envelope: self.envelope,
-            realism: self.realism,
-            metrics_after: self.metrics_after,
-        }
+        self.remap(|_, plant| (controller, plant))
     }
 
     /// The same model with another normal-force law for the wall (same position, unilaterality
     /// and friction).
     pub fn with_contact_law<M: NormalForceLaw>(self, law: M) -> Model<C, M> {
+        self.remap(|controller, plant| (controller, plant.with_contact_law(law)))
+    }
+
+    /// The model with its controller and plant replaced by `f` of them; everything else stays.
+    fn remap<D: Controller, M: NormalForceLaw>(self, f: impl FnOnce(C, Plant<L>) -> (D, Plant<M>)) -> Model<D, M> {
+        let (controller, plant) = f(self.controller, self.plant);
         Model {
-            plant: self.plant.with_contact_law(law),
+            plant,
             nominal: self.nominal,
-            controller: self.controller,
+            controller,
             actuator_limits: self.actuator_limits,
             reference: self.reference,
             rate: self.rate,
