@@ -48,7 +48,7 @@ enum Command {
     },
     /// Run several scenarios, overlay them in the same figures and tabulate their metrics.
     ///
-    /// Each scenario runs into DIR/<name>/ (its own trajectory, summary, figures); DIR gets the
+    /// Each scenario runs into DIR/NAME/ (its own trajectory, summary, figures); DIR gets the
     /// overlaid figures, compare.md and compare.json.
     Compare {
         /// Scenario files (two or more).

@@ -1,4 +1,4 @@
-//! Contact with the vertical compliant wall at x = x_bar (Sec. II-B and [17]).
+//! Contact with the vertical compliant wall at x = x_bar (Sec. II-B and the paper's ref. 17).
 //!
 //! Penetration `delta = x_e - x_bar` with x_e the inertial x of the end effector (p_e^i). The force
 //! f_c >= 0 acts on the end effector along -x.

@@ -1,6 +1,6 @@
 //! The four figures of a run (or of several runs overlaid), as PNG and SVG.
 //!
-//! A figure is first described as data ([`Spec`]: panels of decimated series, bands and shaded
+//! A figure is first described as data (`Spec`: panels of decimated series, bands and shaded
 //! spans), then rendered by one function on any plotters backend, so PNG and SVG show the same
 //! thing. Text is rasterized with the DejaVu Sans font embedded in this crate (no system font
 //! library is consulted).
