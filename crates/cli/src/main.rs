@@ -37,6 +37,9 @@ enum Command {
         /// Do not draw the figures (fig4_uav, arm, inputs, contact; PNG and SVG).
         #[arg(long)]
         no_plots: bool,
+        /// Do not write view.html (the animation; `aeroarm view DIR` writes it later).
+        #[arg(long)]
+        no_view: bool,
         /// Write into DIR even if it holds files that are not an earlier aeroarm result.
         #[arg(long)]
         force: bool,
@@ -63,6 +66,9 @@ enum Command {
         /// Tables only: no figures, neither per run nor overlaid.
         #[arg(long)]
         no_plots: bool,
+        /// No view.html in the runs' directories.
+        #[arg(long)]
+        no_view: bool,
         /// Write into DIR even if it holds files that are not an earlier aeroarm result.
         #[arg(long)]
         force: bool,
@@ -148,10 +154,12 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Run { scenario, out, quiet, no_plots, force } => cmd_run(&scenario, &out, quiet, !no_plots, force),
+        Command::Run { scenario, out, quiet, no_plots, no_view, force } => {
+            cmd_run(&scenario, &out, quiet, Outputs { plots: !no_plots, view: !no_view }, force)
+        }
         Command::Plot { dir } => cmd_plot(&dir),
-        Command::Compare { scenarios, out, quiet, no_plots, force } => {
-            cmd_compare(&scenarios, &out, quiet, !no_plots, force)
+        Command::Compare { scenarios, out, quiet, no_plots, no_view, force } => {
+            cmd_compare(&scenarios, &out, quiet, Outputs { plots: !no_plots, view: !no_view }, force)
         }
         Command::Sweep { sweep, out, threads, shard, force } => {
             sweep_cmd::cmd_sweep(&sweep, &out, threads, shard, force)
@@ -200,13 +208,22 @@ fn cmd_check(path: &Path, json: bool) -> Result<(), CliError> {
     }
 }
 
-fn cmd_run(path: &Path, out: &Path, quiet: bool, plots: bool, force: bool) -> Result<(), CliError> {
+/// What a run writes besides trajectory.csv and summary.json.
+#[derive(Clone, Copy)]
+struct Outputs {
+    /// The figures (PNG + SVG).
+    plots: bool,
+    /// view.html.
+    view: bool,
+}
+
+fn cmd_run(path: &Path, out: &Path, quiet: bool, outputs: Outputs, force: bool) -> Result<(), CliError> {
     let scn = Scenario::load(path)?;
     for w in &scn.warnings {
         eprintln!("warning: {}: {w}", path.display());
     }
     prepare(out, force)?;
-    run_into(&scn, out, quiet, plots)
+    run_into(&scn, out, quiet, outputs)
 }
 
 /// Make `out` ready for a result (docs/hardening.md): create it, clear an earlier aeroarm
@@ -236,11 +253,18 @@ fn cmd_plot(dir: &Path) -> Result<(), CliError> {
     draw(&[run], dir, false)
 }
 
-/// Simulate `scn` into `out`: trajectory.csv, summary.json, and the figures when `plots`.
-fn run_into(scn: &Scenario, out: &Path, quiet: bool, plots: bool) -> Result<(), CliError> {
+/// Simulate `scn` into `out`: trajectory.csv, summary.json, and view.html and the figures as
+/// `outputs` asks.
+fn run_into(scn: &Scenario, out: &Path, quiet: bool, outputs: Outputs) -> Result<(), CliError> {
     // The rows stream to trajectory.csv; the columns the page and the figures draw are kept in
     // memory too (bounded: aeroarm_io::MAX_MEMORY_ROWS), so neither re-reads the file.
-    let keep: Vec<aeroarm_io::Col> = view::VIEW_COLUMNS.iter().chain(&aeroarm_plot::FIGURE_COLUMNS).copied().collect();
+    let mut keep: Vec<aeroarm_io::Col> = Vec::new();
+    if outputs.view {
+        keep.extend(view::VIEW_COLUMNS);
+    }
+    if outputs.plots {
+        keep.extend(aeroarm_plot::FIGURE_COLUMNS);
+    }
     let mut rec = match output::CsvRecorder::create(out) {
         Ok(r) => aeroarm_io::Tee(r, aeroarm_io::TrajectoryRecorder::new(&keep)),
         Err(e) => return Err(CliError::Io(format!("cannot write into {}: {e}", out.display()))),
@@ -306,12 +330,15 @@ fn run_into(scn: &Scenario, out: &Path, quiet: bool, plots: bool) -> Result<(), 
     }
     // the page and the figures get what `aeroarm view` and `aeroarm plot` read back from the files
     let (summary_path, csv_path) = (out.join("summary.json"), out.join("trajectory.csv"));
-    let data = view::run_data(summary, kept.into_trajectory(), &summary_path, &csv_path)?;
-    if let Err(e) = view::write_view_of(&data, out) {
-        return Err(CliError::Io(format!("writing {} failed: {e}", out.join("view.html").display())));
+    let (mut summary, mut trajectory) = (summary, kept.into_trajectory());
+    if outputs.view {
+        let data = view::run_data(summary, trajectory, &summary_path, &csv_path)?;
+        if let Err(e) = view::write_view_of(&data, out) {
+            return Err(CliError::Io(format!("writing {} failed: {e}", out.join("view.html").display())));
+        }
+        (summary, trajectory) = (data.summary, data.trajectory);
     }
-    if plots {
-        let view::RunData { summary, trajectory } = data;
+    if outputs.plots {
         let run = aeroarm_plot::Run::new(&summary, trajectory, &csv_path.display().to_string())?;
         draw(&[run], out, quiet)?;
     }
@@ -352,7 +379,7 @@ fn run_labels(scenarios: &[(PathBuf, Scenario)]) -> Vec<String> {
     labels
 }
 
-fn cmd_compare(paths: &[PathBuf], out: &Path, quiet: bool, plots: bool, force: bool) -> Result<(), CliError> {
+fn cmd_compare(paths: &[PathBuf], out: &Path, quiet: bool, outputs: Outputs, force: bool) -> Result<(), CliError> {
     // Every scenario must be valid before anything runs or is written.
     let scenarios: Vec<(PathBuf, Scenario)> =
         paths.iter().map(|p| Scenario::load(p).map(|s| (p.clone(), s))).collect::<Result<_, _>>()?;
@@ -362,8 +389,9 @@ fn cmd_compare(paths: &[PathBuf], out: &Path, quiet: bool, plots: bool, force: b
     for ((_, scn), label) in scenarios.iter().zip(&labels) {
         let dir = out.join(label);
         prepare(&dir, force)?;
-        run_into(scn, &dir, quiet, plots)?;
-        let mut run = aeroarm_plot::Run::load(&dir)?;
+        run_into(scn, &dir, quiet, outputs)?;
+        // every row: the tables' metrics are exact (the figure columns only)
+        let mut run = aeroarm_plot::Run::load_rows(&dir, usize::MAX)?;
         run.label = label.clone();
         runs.push(run);
     }
@@ -374,7 +402,7 @@ fn cmd_compare(paths: &[PathBuf], out: &Path, quiet: bool, plots: bool, force: b
         Ok(t) => t + "\n",
         Err(e) => return Err(CliError::Io(format!("encoding compare.json: {e}"))),
     };
-    if plots {
+    if outputs.plots {
         draw(&runs, out, quiet)?;
     }
     // The tables last: they exist only when everything else succeeded.

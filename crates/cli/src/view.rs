@@ -25,7 +25,10 @@ pub const VIEW_COLUMNS: &[Col] = &aeroarm_io::columns::VIEWER;
 /// The columns the scene cannot be drawn without.
 const REQUIRED: &[Col] = &[Col::Time, Col::X, Col::Y, Col::Theta, Col::Dm, Col::De];
 
-/// At most this many rows are embedded; longer runs keep every `stride`-th row and the last.
+/// At most this many rows (the page's frames) are embedded; longer runs keep every `stride`-th
+/// row and the last. They are taken from at most [`aeroarm_io::MAX_MEMORY_ROWS`] rows kept in
+/// memory (`aeroarm run`) or read thinned from the file (`aeroarm view`), so the page and the
+/// memory that builds it are bounded whatever the run's length.
 pub const MAX_ROWS: usize = 12_000;
 
 /// Why a run could not be loaded or its page written.
@@ -97,12 +100,23 @@ fn input_error(e: aeroarm_io::Error) -> ViewError {
     }
 }
 
-/// Read `dir/trajectory.csv` and `dir/summary.json` of a finished run.
+/// Read `dir/trajectory.csv` (every row and column) and `dir/summary.json` of a finished run.
 pub fn load_run(dir: &Path) -> Result<RunData, ViewError> {
+    load_run_rows(dir, None)
+}
+
+/// Read a finished run for the page: the [`VIEW_COLUMNS`] only, streamed and thinned to at most
+/// `max_rows` rows plus the last (`None`: every row and column), so memory is bounded by
+/// `max_rows`, not by the file.
+pub fn load_run_rows(dir: &Path, max_rows: Option<usize>) -> Result<RunData, ViewError> {
     let summary_path = dir.join("summary.json");
     let csv_path = dir.join("trajectory.csv");
     let summary = Summary::read(&summary_path).map_err(input_error)?;
-    let trajectory = Trajectory::read(&csv_path).map_err(input_error)?;
+    let trajectory = match max_rows {
+        None => Trajectory::read(&csv_path),
+        Some(max) => Trajectory::read_thinned(&csv_path, VIEW_COLUMNS, max),
+    }
+    .map_err(input_error)?;
     run_data(summary, trajectory, &summary_path, &csv_path)
 }
 
@@ -233,8 +247,9 @@ pub fn view_json(run: &RunData) -> String {
         }),
         "metrics": metrics,
         "columns": names,
-        "rows": rows,
-        "stride": s,
+        // as rows of trajectory.csv: the kept rows may themselves be every k-th row of the run
+        "rows": run.trajectory.source_rows(),
+        "stride": s * run.trajectory.source_stride(),
         "aeroarm_version": env!("CARGO_PKG_VERSION"),
     });
     let mut out = String::with_capacity(kept.len() * columns.len() * 10 + 1024);
@@ -285,7 +300,7 @@ pub fn render(run: &RunData) -> String {
 
 /// Write `dir/view.html` from the run's files (under a temporary name, then renamed).
 pub fn write_view(dir: &Path) -> Result<PathBuf, ViewError> {
-    write_view_of(&load_run(dir)?, dir)
+    write_view_of(&load_run_rows(dir, Some(aeroarm_io::MAX_MEMORY_ROWS))?, dir)
 }
 
 /// Write `dir/view.html` for `run` (under a temporary name, then renamed).

@@ -5,7 +5,8 @@
 //!   accessor over the runner's [`Row`](aeroarm_sim::runner::Row)) and its typed handle [`Col`];
 //! - [`trajectory`]: writing it ([`RowWriter`], [`CsvRecorder`] with `.partial` + fsync +
 //!   rename), reading it back as columns ([`Trajectory`]), and the same columns built in memory
-//!   while a run streams ([`TrajectoryRecorder`], bounded by [`MAX_MEMORY_ROWS`]; [`Tee`]);
+//!   while a run streams ([`TrajectoryRecorder`], bounded by [`MAX_MEMORY_ROWS`]; [`Tee`]) or read
+//!   back thinned to the same bound ([`Trajectory::read_thinned`]);
 //! - [`summary`]: `summary.json` as a serde struct ([`Summary`], [`Status`]).
 //!
 //! The CLI, the figures, the viewer, the GIF, the live page's module, the sweep and the

@@ -95,13 +95,16 @@ impl<A: Recorder, B: Recorder> Recorder for Tee<A, B> {
 pub struct Trajectory {
     names: Vec<String>,
     columns: Vec<Vec<f64>>,
+    /// Rows of the source (the run or the file) these were kept from, and the step between them.
+    source: (usize, usize),
 }
 
 impl Trajectory {
     /// From names and equally long columns.
     pub fn from_columns(names: Vec<String>, columns: Vec<Vec<f64>>) -> Self {
         debug_assert_eq!(names.len(), columns.len());
-        Self { names, columns }
+        let n = columns.first().map_or(0, Vec::len);
+        Self { names, columns, source: (n, 1) }
     }
 
     /// Read `path` (streamed; errors name the file, the line and the column).
@@ -118,46 +121,99 @@ impl Trajectory {
 
     /// Parse CSV from a reader (see [`Trajectory::parse`]).
     pub fn from_reader(r: impl std::io::Read, origin: &str) -> Result<Self, Error> {
+        Self::read_columns(r, origin, None, usize::MAX)
+    }
+
+    /// Read `path` streamed, keeping only the columns of `cols` the file has (file order) and at
+    /// most `max_rows` rows plus the last, thinned as [`TrajectoryRecorder`] thins them: memory
+    /// is bounded by `cols` and `max_rows`, not by the file (every field is still checked).
+    pub fn read_thinned(path: &Path, cols: &[Col], max_rows: usize) -> Result<Self, Error> {
+        let file = File::open(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+        let r = std::io::BufReader::with_capacity(1 << 16, file);
+        Self::read_columns(r, &path.display().to_string(), Some(cols), max_rows)
+    }
+
+    /// [`Trajectory::read_thinned`] from a reader (`origin` names it in messages).
+    pub fn from_reader_thinned(
+        r: impl std::io::Read,
+        origin: &str,
+        cols: &[Col],
+        max_rows: usize,
+    ) -> Result<Self, Error> {
+        Self::read_columns(r, origin, Some(cols), max_rows)
+    }
+
+    fn read_columns(r: impl std::io::Read, origin: &str, cols: Option<&[Col]>, max_rows: usize) -> Result<Self, Error> {
         let bad = |message: String| Error::Data { origin: origin.to_string(), message };
         let csv_err = |e: csv::Error| {
             let at = e.position().map_or_else(String::new, |p| format!("line {}: ", p.line()));
             bad(format!("{at}{e}"))
         };
         let mut rdr = csv::ReaderBuilder::new().flexible(true).trim(csv::Trim::All).from_reader(r);
-        let names: Vec<String> = rdr.headers().map_err(csv_err)?.iter().map(str::to_string).collect();
-        if names.iter().all(String::is_empty) {
+        let all: Vec<String> = rdr.headers().map_err(csv_err)?.iter().map(str::to_string).collect();
+        if all.iter().all(String::is_empty) {
             return Err(bad("empty file, no header row".into()));
         }
-        let mut columns: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
+        // which fields are kept (all, or the first of each wanted name)
+        let keep: Vec<bool> = match cols {
+            None => vec![true; all.len()],
+            Some(cols) => all
+                .iter()
+                .enumerate()
+                .map(|(j, n)| cols.iter().any(|c| c.name() == n) && !all[..j].contains(n))
+                .collect(),
+        };
+        let names: Vec<String> = all.iter().zip(&keep).filter(|(_, k)| **k).map(|(n, _)| n.clone()).collect();
+        let mut rows = if max_rows == usize::MAX {
+            Thinning { max_rows, stride: 1, seen: 0, columns: vec![Vec::new(); names.len()], last: None }
+        } else {
+            Thinning::new(names.len(), max_rows)
+        };
+        let mut values = Vec::with_capacity(names.len());
         let mut rec = csv::ByteRecord::new();
         while rdr.read_byte_record(&mut rec).map_err(csv_err)? {
             let line = rec.position().map_or(0, |p| p.line());
-            if rec.len() > names.len() {
-                return Err(bad(format!("line {line}: more fields than the {} header columns", names.len())));
+            if rec.len() > all.len() {
+                return Err(bad(format!("line {line}: more fields than the {} header columns", all.len())));
             }
-            if rec.len() < names.len() {
-                return Err(bad(format!("line {line}: {} fields, the header has {}", rec.len(), names.len())));
+            if rec.len() < all.len() {
+                return Err(bad(format!("line {line}: {} fields, the header has {}", rec.len(), all.len())));
             }
+            values.clear();
             for (j, field) in rec.iter().enumerate() {
                 let v = std::str::from_utf8(field).ok().and_then(|s| s.parse::<f64>().ok()).ok_or_else(|| {
                     bad(format!(
                         "line {line}, column `{}`: `{}` is not a number",
-                        names[j],
+                        all[j],
                         String::from_utf8_lossy(field)
                     ))
                 })?;
-                columns[j].push(v);
+                if keep[j] {
+                    values.push(v);
+                }
             }
+            rows.push(&values);
         }
-        if columns.first().is_none_or(|c| c.is_empty()) {
+        if rows.seen == 0 {
             return Err(bad("no data rows".into()));
         }
-        Ok(Self { names, columns })
+        let source = (rows.seen, rows.stride);
+        Ok(Self { names, columns: rows.into_columns(), source })
     }
 
     /// Number of rows.
     pub fn len(&self) -> usize {
         self.columns.first().map_or(0, Vec::len)
+    }
+
+    /// Rows of the run (or file) these rows were kept from: [`Trajectory::len`] unless thinned.
+    pub fn source_rows(&self) -> usize {
+        self.source.0
+    }
+
+    /// The step between the kept rows in the source (1 unless thinned; the last row is kept too).
+    pub fn source_stride(&self) -> usize {
+        self.source.1
     }
 
     /// Whether there are no rows.
@@ -198,22 +254,82 @@ impl Trajectory {
     }
 }
 
-/// At most this many rows (plus the last) are kept by [`TrajectoryRecorder::new`]: 60 s at a
-/// 1 kHz output rate fit whole; longer runs are decimated (see [`TrajectoryRecorder`]).
-pub const MAX_MEMORY_ROWS: usize = 1 << 16;
+/// At most this many rows (plus the last) are kept in memory by [`TrajectoryRecorder::new`]
+/// (what `aeroarm run` draws its figures and view.html from) and by [`Trajectory::read_thinned`]
+/// (what `aeroarm plot DIR` and `aeroarm view DIR` read): runs with more rows are thinned to
+/// every 2^k-th row (see [`TrajectoryRecorder`]), so memory is bounded whatever the duration
+/// (about 8 bytes x columns x this, 4 MB for the 26 columns the CLI keeps). 200 s at 100 Hz
+/// (the docking scenarios write 6 001 rows) fit whole.
+pub const MAX_MEMORY_ROWS: usize = 20_000;
 
-/// Builds a [`Trajectory`] of some columns in memory as rows arrive, in bounded memory: every
-/// row is kept until there are more than `max_rows`; then every other kept row is dropped and
-/// from then on only every `stride`-th row is kept (`stride` doubling each time), so the rows
-/// kept are those at indices `0, s, 2s, ...` and the last row. Runs with at most `max_rows` rows
-/// give exactly what reading `trajectory.csv` back gives (for those columns).
-pub struct TrajectoryRecorder {
-    cols: Vec<Col>,
+/// Every row until there are more than `max_rows`, then every 2^k-th one (k growing) and the
+/// last: the bounded column store behind [`TrajectoryRecorder`] and [`Trajectory::read_thinned`].
+struct Thinning {
     max_rows: usize,
     stride: usize,
     seen: usize,
     columns: Vec<Vec<f64>>,
     last: Option<Vec<f64>>,
+}
+
+impl Thinning {
+    fn new(n: usize, max_rows: usize) -> Self {
+        let max_rows = max_rows.max(2);
+        // reserved once, never regrown: a Vec that doubles would hold twice the rows' memory
+        let cap = (max_rows + 2).min(1 << 20);
+        Self { max_rows, stride: 1, seen: 0, columns: (0..n).map(|_| Vec::with_capacity(cap)).collect(), last: None }
+    }
+
+    fn push(&mut self, values: &[f64]) {
+        let i = self.seen;
+        self.seen += 1;
+        if !i.is_multiple_of(self.stride) {
+            match &mut self.last {
+                Some(l) => l.copy_from_slice(values),
+                None => self.last = Some(values.to_vec()),
+            }
+            return;
+        }
+        for (c, &v) in self.columns.iter_mut().zip(values) {
+            c.push(v);
+        }
+        self.last = None;
+        if self.columns.first().map_or(0, Vec::len) > self.max_rows {
+            for c in &mut self.columns {
+                let mut k = 0;
+                c.retain(|_| {
+                    k += 1;
+                    (k - 1usize).is_multiple_of(2)
+                });
+            }
+            self.stride *= 2;
+            if !i.is_multiple_of(self.stride) {
+                // the row just pushed fell off the new grid: it is still the last one
+                self.last = Some(values.to_vec());
+            }
+        }
+    }
+
+    fn into_columns(mut self) -> Vec<Vec<f64>> {
+        if let Some(last) = self.last.take() {
+            for (c, v) in self.columns.iter_mut().zip(last) {
+                c.push(v);
+            }
+        }
+        self.columns
+    }
+}
+
+/// Builds a [`Trajectory`] of some columns in memory as rows arrive, in bounded memory: every
+/// row is kept until there are more than `max_rows`; then every other kept row is dropped and
+/// from then on only every `stride`-th row is kept (`stride` doubling each time), so the rows
+/// kept are those at indices `0, s, 2s, ...` and the last row. Runs with at most `max_rows` rows
+/// give exactly what reading `trajectory.csv` back gives (for those columns), and any run gives
+/// what [`Trajectory::read_thinned`] gives for its file.
+pub struct TrajectoryRecorder {
+    cols: Vec<Col>,
+    rows: Thinning,
+    values: Vec<f64>,
 }
 
 impl TrajectoryRecorder {
@@ -228,57 +344,32 @@ impl TrajectoryRecorder {
         cols.sort();
         cols.dedup();
         let n = cols.len();
-        Self { cols, max_rows: max_rows.max(2), stride: 1, seen: 0, columns: vec![Vec::new(); n], last: None }
+        Self { cols, rows: Thinning::new(n, max_rows), values: Vec::with_capacity(n) }
     }
 
     /// Rows recorded so far (kept or not).
     pub fn rows_seen(&self) -> usize {
-        self.seen
+        self.rows.seen
     }
 
     /// The kept rows' index step (1 while nothing was dropped).
     pub fn stride(&self) -> usize {
-        self.stride
+        self.rows.stride
     }
 
     /// The kept rows as a trajectory.
-    pub fn into_trajectory(mut self) -> Trajectory {
-        if let Some(last) = self.last.take() {
-            for (c, v) in self.columns.iter_mut().zip(last) {
-                c.push(v);
-            }
-        }
-        Trajectory { names: self.cols.iter().map(|c| c.name().to_string()).collect(), columns: self.columns }
+    pub fn into_trajectory(self) -> Trajectory {
+        let names = self.cols.iter().map(|c| c.name().to_string()).collect();
+        let source = (self.rows.seen, self.rows.stride);
+        Trajectory { names, columns: self.rows.into_columns(), source }
     }
 }
 
 impl Recorder for TrajectoryRecorder {
     fn record(&mut self, row: &Row) -> std::io::Result<()> {
-        let i = self.seen;
-        self.seen += 1;
-        if !i.is_multiple_of(self.stride) {
-            self.last = Some(self.cols.iter().map(|c| c.get(row)).collect());
-            return Ok(());
-        }
-        let values: Vec<f64> = self.cols.iter().map(|c| c.get(row)).collect();
-        for (c, &v) in self.columns.iter_mut().zip(&values) {
-            c.push(v);
-        }
-        self.last = None;
-        if self.columns.first().map_or(0, Vec::len) > self.max_rows {
-            for c in &mut self.columns {
-                let mut k = 0;
-                c.retain(|_| {
-                    k += 1;
-                    (k - 1usize).is_multiple_of(2)
-                });
-            }
-            self.stride *= 2;
-            if !i.is_multiple_of(self.stride) {
-                // the row just recorded fell off the new grid: it is still the last one
-                self.last = Some(values);
-            }
-        }
+        self.values.clear();
+        self.values.extend(self.cols.iter().map(|c| c.get(row)));
+        self.rows.push(&self.values);
         Ok(())
     }
 }

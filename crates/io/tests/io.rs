@@ -135,3 +135,35 @@ fn the_summary_round_trips_with_nan_as_null_in_the_file_order() {
     let old = Summary::parse("{\"status\": \"ok\"}", "s.json").unwrap();
     assert!(old.geometry.is_none() && old.actuators.is_none());
 }
+
+#[test]
+fn reading_thinned_keeps_what_the_recorder_keeps_and_only_the_columns_asked_for() {
+    let (_, rows, _) = rows(OPEN_LOOP);
+    let text = by_hand(&rows);
+    let cols = [Col::X, Col::Time, Col::Fc];
+    for max in [2, 3, 7, 10, 25, 50, 51, 100] {
+        let mut rec = TrajectoryRecorder::with_max_rows(&cols, max);
+        for r in &rows {
+            aeroarm_sim::runner::Recorder::record(&mut rec, r).unwrap();
+        }
+        let mem = rec.into_trajectory();
+        let file = Trajectory::from_reader_thinned(text.as_bytes(), "mem", &cols, max).unwrap();
+        assert_eq!(file.names(), &["t", "x", "f_c"]);
+        assert!(file.len() <= max + 1, "max {max}: {} rows", file.len());
+        for c in cols {
+            let (a, b) = (file.get(c).unwrap(), mem.get(c).unwrap());
+            assert_eq!(a.len(), b.len(), "max {max}");
+            assert!(a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits()), "max {max}, {}", c.name());
+        }
+    }
+    // a long file stays within the bound; bad fields outside the kept columns are still errors
+    let mut long = String::from("t,x,junk\n");
+    for i in 0..100_000 {
+        long.push_str(&format!("{},{},0\n", i as f64 * 1e-3, (i as f64).sin()));
+    }
+    let t = Trajectory::from_reader_thinned(long.as_bytes(), "long", &[Col::Time, Col::X], 1000).unwrap();
+    assert!(t.len() <= 1001 && t.len() > 500, "{}", t.len());
+    assert_eq!(t.get(Col::Time).unwrap().last(), Some(&99.999));
+    let e = Trajectory::from_reader_thinned("t,x,junk\n0,1,a\n".as_bytes(), "bad", &[Col::Time], 10).unwrap_err();
+    assert!(e.to_string().contains("column `junk`"), "{e}");
+}

@@ -122,8 +122,16 @@ impl Run {
         Ok(Self { label: info.scenario.clone(), info, trajectory })
     }
 
-    /// Load `dir/trajectory.csv` and `dir/summary.json` of a completed run.
+    /// Load `dir/trajectory.csv` and `dir/summary.json` of a completed run: the
+    /// [`FIGURE_COLUMNS`] only, streamed and thinned to at most [`aeroarm_io::MAX_MEMORY_ROWS`]
+    /// rows (plus the last; the same rows `aeroarm run` draws from), so memory is bounded
+    /// whatever the file's length.
     pub fn load(dir: &Path) -> Result<Self, PlotError> {
+        Self::load_rows(dir, aeroarm_io::MAX_MEMORY_ROWS)
+    }
+
+    /// [`Run::load`] with at most `max_rows` rows (plus the last) kept; `usize::MAX` keeps all.
+    pub fn load_rows(dir: &Path, max_rows: usize) -> Result<Self, PlotError> {
         let csv_path = dir.join("trajectory.csv");
         let hint = |e: aeroarm_io::Error| match e {
             aeroarm_io::Error::Io { path, source } => PlotError::Io {
@@ -138,7 +146,7 @@ impl Run {
             e => e.into(),
         };
         let summary = Summary::read(&dir.join("summary.json")).map_err(hint)?;
-        let trajectory = Trajectory::read(&csv_path).map_err(hint)?;
+        let trajectory = Trajectory::read_thinned(&csv_path, &FIGURE_COLUMNS, max_rows).map_err(hint)?;
         Self::new(&summary, trajectory, &csv_path.display().to_string())
     }
 }

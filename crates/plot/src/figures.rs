@@ -45,6 +45,11 @@ const STRIP_FRACTION: f64 = 0.035;
 const Y_LABELS: usize = 7;
 /// Buckets of the min/max decimation: about one per pixel column of the plotting area.
 pub const DECIMATION_BUCKETS: usize = 1000;
+/// At most this many points per series (per run and column) in a figure, whatever the run's
+/// length: the first, last, smallest and largest sample of each of the [`DECIMATION_BUCKETS`].
+/// The samples themselves are at most [`aeroarm_io::MAX_MEMORY_ROWS`] rows of the run (every
+/// row of shorter runs; every 2^k-th row of longer ones), so the figures' memory is bounded too.
+pub const MAX_SERIES_POINTS: usize = 4 * DECIMATION_BUCKETS;
 
 /// The figures every run gets.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -910,6 +915,47 @@ pub fn draw_all(runs: &[Run], dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn figures_of_a_long_run_have_at_most_the_documented_points_per_series() {
+        // a run far longer than MAX_MEMORY_ROWS: 10^6 rows, some in contact
+        let rows = 1_000_000;
+        let names: Vec<String> = crate::FIGURE_COLUMNS.iter().map(|c| c.name().to_string()).collect();
+        let columns = crate::FIGURE_COLUMNS
+            .iter()
+            .enumerate()
+            .map(|(j, c)| {
+                (0..rows)
+                    .map(|i| match c {
+                        Col::Time => i as f64 * 1e-3,
+                        Col::Contact => f64::from(i % 5000 < 1000),
+                        _ => (i as f64 * 1e-3 * (j + 1) as f64).sin(),
+                    })
+                    .collect()
+            })
+            .collect();
+        let summary = aeroarm_io::Summary::parse(
+            r#"{"status":"ok","scenario":"long","controller":"paper","model":"full","contact_model":"kelvin-voigt",
+                "wall_x":1.1,"actuators":{"T":[0,30],"F":[-3,3],"f_m":[-7,7],"f_e":[-6,5]}}"#,
+            "mem",
+        )
+        .unwrap();
+        let run = Run::new(&summary, crate::Trajectory::from_columns(names, columns), "mem").unwrap();
+        let runs = [run];
+        let b = Builder::new(&runs).unwrap();
+        for fig in Figure::ALL {
+            let spec = b.spec(fig);
+            let mut n_series = 0;
+            for p in &spec.panels {
+                for s in &p.series {
+                    let points: usize = s.segments.iter().map(Vec::len).sum();
+                    assert!(points <= MAX_SERIES_POINTS, "{fig:?} {}: {points} points", s.label);
+                    n_series += 1;
+                }
+            }
+            assert!(n_series > 0, "{fig:?}");
+        }
+    }
 
     #[test]
     fn decimation_keeps_every_extremum_and_endpoints() {
