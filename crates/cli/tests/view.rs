@@ -235,3 +235,54 @@ fn animate_rejects_bad_options_by_name() {
     let o = aeroarm(&["animate", tmp.path().join("nothing").to_str().unwrap(), "--gif", gif.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn a_long_run_embeds_at_most_the_documented_frames_and_view_rewrites_it_identically() {
+    // 30 001 rows: more than the rows kept in memory (aeroarm_io::MAX_MEMORY_ROWS = 20 000)
+    let (_tmp, out) = run("name = \"long\"\nduration = 30.0\n[sim]\noutput_rate = 1000.0\n");
+    let page = std::fs::read_to_string(out.join("view.html")).unwrap();
+    let data = embedded(&page);
+    let frames = data["columns"]["t"].as_array().unwrap().len();
+    assert!(frames <= 12_000, "{frames} frames (view.rs MAX_ROWS = 12 000)");
+    // the footer's numbers are rows of trajectory.csv: all of them, and the step between those shown
+    assert_eq!(data["meta"]["rows"], 30_001);
+    let stride = data["meta"]["stride"].as_u64().unwrap() as usize;
+    assert!(stride >= 3, "stride {stride}");
+    let t = csv_column(&out, "t");
+    for (k, v) in data["columns"]["t"].as_array().unwrap().iter().enumerate().take(frames - 1) {
+        assert!((v.as_f64().unwrap() - t[k * stride]).abs() < 1e-6, "frame {k}");
+    }
+    assert_eq!(data["columns"]["t"][frames - 1], 30.0);
+    // `aeroarm view` reads the file thinned the same way: the same page
+    let o = aeroarm(&["view", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(std::fs::read_to_string(out.join("view.html")).unwrap(), page);
+    let o = aeroarm(&["plot", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn no_plots_and_no_view_skip_the_figures_and_the_page_independently() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scn = tmp.path().join("s.toml");
+    std::fs::write(&scn, "name = \"s\"\nduration = 0.2\n").unwrap();
+    for (i, (flags, figures, view)) in [
+        (&[][..], true, true),
+        (&["--no-plots"][..], false, true),
+        (&["--no-view"][..], true, false),
+        (&["--no-plots", "--no-view"][..], false, false),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let out = tmp.path().join(format!("o{i}"));
+        let mut args = vec!["run", scn.to_str().unwrap(), "--out", out.to_str().unwrap(), "--quiet"];
+        args.extend(flags);
+        let o = aeroarm(&args);
+        assert!(o.status.success(), "{flags:?}: {}", String::from_utf8_lossy(&o.stderr));
+        assert!(out.join("trajectory.csv").exists() && out.join("summary.json").exists());
+        assert_eq!(out.join("fig4_uav.png").exists(), figures, "{flags:?}");
+        assert_eq!(out.join("contact.svg").exists(), figures, "{flags:?}");
+        assert_eq!(out.join("view.html").exists(), view, "{flags:?}");
+    }
+}
