@@ -252,7 +252,8 @@ pub fn gif_layout(w: u32, h: u32) -> (f64, f64) {
 // The GIF
 
 /// Render the run to `path`; returns the number of frames written.
-pub fn write_gif(run: &RunData, opts: &GifOptions, path: &Path) -> Result<usize, ViewError> {
+pub fn write_gif(run: &RunData, opts: &GifOptions, path: &Path, force: bool) -> Result<usize, ViewError> {
+    check_target(path, force)?;
     let ts = run.column(Col::Time).expect("load_run checks t");
     let (t0, t1) = (ts[0], ts[ts.len() - 1]);
     let (start, end, frames) = opts.validate(t0, t1).map_err(ViewError::Input)?;
@@ -280,6 +281,7 @@ pub fn write_gif(run: &RunData, opts: &GifOptions, path: &Path) -> Result<usize,
     let file = std::io::BufWriter::new(std::fs::File::create(&tmp).map_err(io(&tmp))?);
     let mut enc = gif::Encoder::new(file, w as u16, h as u16, &flat).map_err(enc_err)?;
     enc.set_repeat(gif::Repeat::Infinite).map_err(enc_err)?;
+    enc.write_raw_extension(gif::Extension::Comment.into(), &[GIF_MARKER]).map_err(enc_err)?;
 
     let mut prev: Option<Vec<u8>> = None;
     let mut cur = vec![0u8; w * h];
@@ -311,6 +313,36 @@ pub fn write_gif(run: &RunData, opts: &GifOptions, path: &Path) -> Result<usize,
     drop(enc);
     std::fs::rename(&tmp, path).map_err(io(path))?;
     Ok(frames)
+}
+
+/// The comment block every GIF aeroarm writes carries: what makes an existing GIF "aeroarm's".
+pub const GIF_MARKER: &[u8] = b"written by aeroarm animate";
+
+/// Whether the file at `path` is a GIF that aeroarm wrote: a GIF header, and [`GIF_MARKER`] in
+/// the comment block that follows the palette (within its first 4 KiB).
+pub fn is_our_gif(path: &Path) -> bool {
+    use std::io::Read;
+    let mut head = Vec::new();
+    let Ok(f) = std::fs::File::open(path) else { return false };
+    if f.take(4096).read_to_end(&mut head).is_err() {
+        return false;
+    }
+    (head.starts_with(b"GIF89a") || head.starts_with(b"GIF87a"))
+        && head.windows(GIF_MARKER.len()).any(|w| w == GIF_MARKER)
+}
+
+/// Refuse to replace an existing file that is not a GIF aeroarm wrote, unless `force`.
+fn check_target(path: &Path, force: bool) -> Result<(), ViewError> {
+    if path.is_dir() {
+        return Err(ViewError::Input(format!("--gif {}: is a directory", path.display())));
+    }
+    if force || !path.exists() || is_our_gif(path) {
+        return Ok(());
+    }
+    Err(ViewError::Input(format!(
+        "--gif {}: the file exists and is not a GIF written by aeroarm; choose another name or pass --force to replace it",
+        path.display()
+    )))
 }
 
 /// The rectangle that changed since `prev`, unchanged pixels transparent.
@@ -384,7 +416,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("f.gif");
         let opts = GifOptions { fps: 1.0, speed: 1.0, width: 640, height: 360, start: None, end: None };
-        assert_eq!(write_gif(&run, &opts, &path).unwrap(), 2);
+        assert_eq!(write_gif(&run, &opts, &path, false).unwrap(), 2);
         let mut d = gif::DecodeOptions::new();
         d.set_color_output(gif::ColorOutput::RGBA);
         let mut dec = d.read_info(std::fs::File::open(&path).unwrap()).unwrap();

@@ -142,6 +142,9 @@ enum Command {
         /// Last simulated instant shown [s] (default: the end of the run).
         #[arg(long)]
         end: Option<f64>,
+        /// Replace the GIF even if the file exists and is not a GIF aeroarm wrote.
+        #[arg(long)]
+        force: bool,
     },
 }
 
@@ -161,10 +164,10 @@ fn main() -> ExitCode {
         Command::View { dir } => {
             view::write_view(&dir).map(|path| println!("{}", path.display())).map_err(CliError::from)
         }
-        Command::Animate { dir, gif, fps, speed, width, height, start, end } => {
+        Command::Animate { dir, gif, fps, speed, width, height, start, end, force } => {
             let opts = animate::GifOptions { fps, speed, width, height, start, end };
             view::load_run(&dir)
-                .and_then(|run| animate::write_gif(&run, &opts, &gif))
+                .and_then(|run| animate::write_gif(&run, &opts, &gif, force))
                 .map(|frames| println!("{}: {frames} frames, {width} x {height} px", gif.display()))
                 .map_err(CliError::from)
         }
@@ -205,14 +208,14 @@ fn cmd_run(path: &Path, out: &Path, quiet: bool, plots: bool, force: bool) -> Re
     for w in &scn.warnings {
         eprintln!("warning: {}: {w}", path.display());
     }
-    prepare(out, force)?;
+    prepare(out, output::Kind::Run, force)?;
     run_into(&scn, out, quiet, plots)
 }
 
 /// Make `out` ready for a result (docs/hardening.md): create it, clear an earlier aeroarm
 /// result, or refuse output-named files aeroarm did not write unless `force`.
-fn prepare(out: &Path, force: bool) -> Result<(), CliError> {
-    Ok(output::prepare_dir(out, force)?)
+fn prepare(out: &Path, kind: output::Kind, force: bool) -> Result<(), CliError> {
+    Ok(output::prepare_dir(out, kind, force)?)
 }
 
 /// Draw the figures of the run in `dir` (or of the runs in `dirs`, overlaid, into `dir`).
@@ -357,11 +360,11 @@ fn cmd_compare(paths: &[PathBuf], out: &Path, quiet: bool, plots: bool, force: b
     let scenarios: Vec<(PathBuf, Scenario)> =
         paths.iter().map(|p| Scenario::load(p).map(|s| (p.clone(), s))).collect::<Result<_, _>>()?;
     let labels = run_labels(&scenarios);
-    prepare(out, force)?;
+    prepare(out, output::Kind::Compare, force)?;
     let mut runs = Vec::new();
     for ((_, scn), label) in scenarios.iter().zip(&labels) {
         let dir = out.join(label);
-        prepare(&dir, force)?;
+        prepare(&dir, output::Kind::Run, force)?;
         run_into(scn, &dir, quiet, plots)?;
         let mut run = aeroarm_plot::Run::load(&dir)?;
         run.label = label.clone();

@@ -28,7 +28,7 @@ pub fn cmd_sweep(
     force: bool,
 ) -> Result<(), CliError> {
     let sweep = Sweep::load(path)?;
-    output::prepare_dir(out, force)?;
+    output::prepare_dir(out, output::Kind::Sweep, force)?;
     let total = sweep.total();
     let (k, n) = shard.unwrap_or((1, 1));
     let indices = shard_indices(total, k, n);
@@ -106,7 +106,7 @@ pub fn cmd_merge(dirs: &[std::path::PathBuf], out: &Path, force: bool) -> Result
         Ok(x) => x,
         Err(e) => return fail(e),
     };
-    output::prepare_dir(out, force)?;
+    output::prepare_dir(out, output::Kind::Sweep, force)?;
     let grid_points = meta["grid_points"].as_u64().unwrap_or(1) as usize;
     let summary = summary_from(&meta, &keys, &records, None, (1, 1), grid_points);
     write_results(out, &merged, &summary, &campaign(&meta, &keys, &records))?;
