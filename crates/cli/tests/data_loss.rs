@@ -107,3 +107,37 @@ fn a_result_of_another_kind_is_never_replaced_without_force() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(out.join("runs.csv").exists());
 }
+
+#[test]
+fn every_grid_point_and_sample_is_validated_before_anything_runs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    std::fs::write(d.join("base.toml"), BASE).unwrap();
+    // run 0 is valid; grid value -1.0 (line 6) and negative stiffness samples (line 13) are not
+    std::fs::write(
+        d.join("s.toml"),
+        "# a campaign\nbase = \"base.toml\"\n\n[[grid]]\nkey = \"controller.epsilon\"\nvalues = [0.1, -1.0, 0.3]\n\
+         [monte_carlo]\nsamples = 4\nseed = 0\n\n[[monte_carlo.parameters]]\nkey = \"contact.stiffness\"\n\
+         normal = [100.0, 1000.0]\n",
+    )
+    .unwrap();
+    let out = d.join("out");
+    let o = aeroarm(&["sweep", s(&d.join("s.toml")), "--out", s(&out)]);
+    let e = stderr(&o);
+    // `seed` inside [monte_carlo] is an unknown key: fix the file and retry
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    std::fs::write(
+        d.join("s.toml"),
+        "# a campaign\nbase = \"base.toml\"\n\n[[grid]]\nkey = \"controller.epsilon\"\nvalues = [0.1, -1.0, 0.3]\n\
+         [monte_carlo]\nsamples = 4\n\n[[monte_carlo.parameters]]\nkey = \"contact.stiffness\"\n\
+         normal = [100.0, 1000.0]\n",
+    )
+    .unwrap();
+    let o = aeroarm(&["sweep", s(&d.join("s.toml")), "--out", s(&out)]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(e.contains("s.toml") && e.contains("nothing was run"), "{e}");
+    assert!(e.contains("line 6: grid[0]: controller.epsilon = -1: a number > 0"), "{e}");
+    assert!(e.contains("line 12: monte_carlo.parameters[0]: contact.stiffness = -"), "{e}");
+    assert!(!out.exists(), "nothing is written");
+}

@@ -12,7 +12,7 @@
 #![warn(missing_docs)]
 
 use aeroarm_sim::runner::{run_model, Model, NullRecorder, StopKind};
-use aeroarm_sim::scenario::{set_dotted, Scenario};
+use aeroarm_sim::scenario::{set_dotted, Scenario, ScenarioError};
 use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, Normal};
 use rand_pcg::Pcg64Mcg;
@@ -201,7 +201,101 @@ impl Sweep {
         let base_text = std::fs::read_to_string(&base_path)
             .map_err(|source| SweepError::Io { path: format!("{} (the sweep's base)", base_path.display()), source })?;
         let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-        Self::new(file, &base_text, base_path, &stem).map_err(|message| SweepError::Invalid { path: p, message })
+        let sweep = Self::new(file, &base_text, base_path, &stem)
+            .map_err(|message| SweepError::Invalid { path: p.clone(), message })?;
+        sweep.check_every_run(&text).map_err(|message| SweepError::Invalid { path: p, message })?;
+        Ok(sweep)
+    }
+
+    /// Check that every run of the sweep (every grid point with every Monte Carlo sample) is a
+    /// valid scenario, before anything runs. `text` is the sweep file's text: a problem caused
+    /// by a grid value or a sampled parameter names its key, its value and the line of the sweep
+    /// file that sets it. At most 10 distinct problems are listed.
+    pub fn check_every_run(&self, text: &str) -> Result<(), String> {
+        let mut problems: Vec<String> = Vec::new();
+        let mut bad_runs = 0usize;
+        let mut first_bad = None;
+        for i in 0..self.total() {
+            let (g, j, _, vals) = self.values(i);
+            let errors: Vec<(Option<String>, String)> = match self.scenario_table(i) {
+                Err(e) => vec![(None, e)],
+                Ok(t) => match Scenario::from_table(&t, &format!("run {i}"), &self.name) {
+                    Ok(_) => continue,
+                    Err(ScenarioError::Invalid { errors, .. }) => errors
+                        .into_iter()
+                        .map(|e| {
+                            let m = format!("{} = {}: {}", e.key, e.value, e.allowed);
+                            (Some(e.key), m)
+                        })
+                        .collect(),
+                    Err(ScenarioError::Parse { message, .. }) => {
+                        // the parser's last line says what is wrong; its line numbers are of a
+                        // generated text, not the user's
+                        vec![(None, message.lines().last().unwrap_or("").trim().to_string())]
+                    }
+                    Err(e) => vec![(None, e.to_string())],
+                },
+            };
+            bad_runs += 1;
+            first_bad.get_or_insert(i);
+            for (key, msg) in errors {
+                let culprit = key.as_deref().and_then(|k| {
+                    vals.iter().position(|(vk, _)| {
+                        k == vk || k.starts_with(&format!("{vk}[")) || k.starts_with(&format!("{vk}."))
+                    })
+                });
+                let line = match culprit {
+                    Some(c) => {
+                        let (what, at) = self.origin_of(text, c);
+                        if key.as_deref() == Some(vals[c].0.as_str()) {
+                            format!("{at}{what}: {msg}")
+                        } else {
+                            format!("{at}{what} sets {} = {}: {msg}", vals[c].0, value_text(&vals[c].1))
+                        }
+                    }
+                    None => {
+                        let set: Vec<String> = vals.iter().map(|(k, v)| format!("{k} = {}", value_text(v))).collect();
+                        format!("run {i} (grid point {g}, sample {j}; {}): {msg}", set.join(", "))
+                    }
+                };
+                if !problems.contains(&line) && problems.len() < 10 {
+                    problems.push(line);
+                }
+            }
+        }
+        if problems.is_empty() {
+            return Ok(());
+        }
+        Err(format!(
+            "{bad_runs} of {} runs would be invalid scenarios (the first is run {}); nothing was run:\n{}",
+            self.total(),
+            first_bad.unwrap_or(0),
+            problems.iter().map(|p| format!("  - {p}")).collect::<Vec<_>>().join("\n")
+        ))
+    }
+
+    /// Where parameter column `c` (grid axes, then Monte Carlo parameters) is set in the sweep
+    /// file `text`: (`grid[i]` / `monte_carlo.parameters[i]`, `line L: ` or empty).
+    fn origin_of(&self, text: &str, c: usize) -> (String, String) {
+        let (table, i, forms): (&str, usize, &[&str]) = if c < self.axes.len() {
+            ("grid", c, &["values", "linspace", "logspace"])
+        } else {
+            ("parameters", c - self.axes.len(), &["uniform", "normal", "log_uniform"])
+        };
+        let what = if table == "grid" { format!("grid[{i}]") } else { format!("monte_carlo.parameters[{i}]") };
+        let span = toml_edit::ImDocument::parse(text).ok().and_then(|doc| {
+            let root = doc.as_table();
+            let arr = if table == "grid" {
+                root.get("grid")?
+            } else {
+                root.get("monte_carlo")?.as_table_like()?.get("parameters")?
+            };
+            let t = arr.as_array_of_tables()?.get(i)?;
+            forms.iter().find_map(|f| t.get(f).and_then(|it| it.span()).or_else(|| t.get(f)?.as_value()?.span()))
+        });
+        let at = span
+            .map_or(String::new(), |r| format!("line {}: ", text[..r.start.min(text.len())].matches('\n').count() + 1));
+        (what, at)
     }
 
     /// Build a sweep from its parts (the base scenario as text).
