@@ -16,6 +16,9 @@ pub enum CliError {
     /// `aeroarm check`: some design condition fails (the report is already on stdout).
     #[error("some condition fails")]
     ConditionsFail,
+    /// SIGINT: the command stopped (already reported on stderr in one line); exit 130.
+    #[error("interrupted")]
+    Interrupted,
     /// The run stopped early (already reported on stderr and in summary.json).
     #[error("the run stopped early: {}", .0.as_str())]
     Stopped(StopKind),
@@ -23,7 +26,7 @@ pub enum CliError {
 
 impl CliError {
     /// The process exit code: 0 ok (not an error); 1 a condition fails; 2 bad input; 3 diverged;
-    /// 4 crashed; 5 left the envelope; 6 an I/O error.
+    /// 4 crashed; 5 left the envelope; 6 an I/O error; 130 interrupted by SIGINT.
     pub fn exit_code(&self) -> u8 {
         match self {
             CliError::ConditionsFail => 1,
@@ -32,12 +35,13 @@ impl CliError {
             CliError::Stopped(StopKind::Crashed) => 4,
             CliError::Stopped(StopKind::Limit) => 5,
             CliError::Io(_) => 6,
+            CliError::Interrupted => crate::interrupt::EXIT_CODE,
         }
     }
 
     /// Whether the command has already said what happened (then `main` prints nothing more).
     pub fn reported(&self) -> bool {
-        matches!(self, CliError::ConditionsFail | CliError::Stopped(_))
+        matches!(self, CliError::ConditionsFail | CliError::Stopped(_) | CliError::Interrupted)
     }
 }
 
@@ -98,5 +102,6 @@ mod tests {
         assert_eq!(CliError::Stopped(StopKind::Crashed).exit_code(), 4);
         assert_eq!(CliError::Stopped(StopKind::Limit).exit_code(), 5);
         assert_eq!(CliError::Io(String::new()).exit_code(), 6);
+        assert_eq!(CliError::Interrupted.exit_code(), 130);
     }
 }

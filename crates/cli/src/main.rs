@@ -3,6 +3,7 @@
 mod animate;
 mod check;
 mod error;
+mod interrupt;
 mod output;
 mod sweep_cmd;
 mod view;
@@ -81,8 +82,12 @@ enum Command {
         #[arg(long, value_parser = sweep_cmd::parse_shard)]
         shard: Option<(usize, usize)>,
         /// Write into DIR even if it holds files that are not an earlier aeroarm result.
-        #[arg(long)]
+        #[arg(long, conflicts_with = "resume")]
         force: bool,
+        /// Continue an interrupted sweep in DIR: keep its finished runs (runs.csv.partial), run
+        /// only the missing ones; the result equals an uninterrupted sweep's.
+        #[arg(long)]
+        resume: bool,
     },
     /// Join the output directories of sweep shards into one result.
     Merge {
@@ -150,14 +155,17 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if matches!(cli.command, Command::Run { .. } | Command::Compare { .. } | Command::Sweep { .. }) {
+        interrupt::install();
+    }
     let result = match cli.command {
         Command::Run { scenario, out, quiet, no_plots, force } => cmd_run(&scenario, &out, quiet, !no_plots, force),
         Command::Plot { dir } => cmd_plot(&dir),
         Command::Compare { scenarios, out, quiet, no_plots, force } => {
             cmd_compare(&scenarios, &out, quiet, !no_plots, force)
         }
-        Command::Sweep { sweep, out, threads, shard, force } => {
-            sweep_cmd::cmd_sweep(&sweep, &out, threads, shard, force)
+        Command::Sweep { sweep, out, threads, shard, force, resume } => {
+            sweep_cmd::cmd_sweep(&sweep, &out, threads, shard, force, resume)
         }
         Command::Merge { shards, out, force } => sweep_cmd::cmd_merge(&shards, &out, force),
         Command::Check { scenario, json } => cmd_check(&scenario, json),
@@ -255,13 +263,22 @@ fn run_into(scn: &Scenario, out: &Path, quiet: bool, plots: bool) -> Result<(), 
         }
     };
     let started = std::time::Instant::now();
-    let result = runner::run(scn, &mut rec, &mut on_progress);
+    let result = runner::run(scn, &mut interrupt::Interruptible(&mut rec), &mut on_progress);
     let wall_time = started.elapsed().as_secs_f64();
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
     let report = match result {
         Ok(report) => report,
+        Err(_) if interrupt::interrupted() => {
+            drop(rec);
+            eprintln!(
+                "{}: interrupted (SIGINT); rows so far are in {} (incomplete), no summary.json",
+                scn.name,
+                out.join("trajectory.csv.partial").display()
+            );
+            return Err(CliError::Interrupted);
+        }
         Err(e) => {
             // The rows so far stay under their partial name; no summary: nothing looks complete.
             drop(rec);

@@ -19,55 +19,202 @@ pub fn parse_shard(s: &str) -> Result<(usize, usize), String> {
     Ok((k, n))
 }
 
-/// Run a sweep (or one shard of it) into `out`.
+/// What identifies an interrupted sweep in its directory (`sweep.json.partial`): the sweep's
+/// definition and the shard. `--resume` continues only the same one.
+const RESUME_FILE: &str = "sweep.json.partial";
+
+/// Run a sweep (or one shard of it) into `out`. Rows stream to `runs.csv.partial` as runs finish
+/// (each appended, flushed and fsynced); on completion the sorted `runs.csv`, the figures and
+/// `summary.json` are written and the partial files removed. `resume` continues an interrupted
+/// sweep in `out`: its finished rows are kept and only the missing runs run.
 pub fn cmd_sweep(
     path: &Path,
     out: &Path,
     threads: usize,
     shard: Option<(usize, usize)>,
     force: bool,
+    resume: bool,
 ) -> Result<(), CliError> {
     let sweep = Sweep::load(path)?;
-    output::prepare_dir(out, output::Kind::Sweep, force)?;
     let total = sweep.total();
     let (k, n) = shard.unwrap_or((1, 1));
     let indices = shard_indices(total, k, n);
-    let bar = (std::io::stderr().is_terminal() && indices.len() > 1).then(|| {
+    let keys = sweep.parameter_keys();
+    let ident = json!({ "sweep": sweep_meta(&sweep), "shard": format!("{k}/{n}") });
+    let partial = out.join("runs.csv.partial");
+    let io = |what: &str, e: std::io::Error| CliError::Io(format!("{what} {}: {e}", out.display()));
+    let mut done: Vec<RunRecord> = Vec::new();
+    let file = if resume {
+        match resume_state(out, &sweep, &ident, &indices)? {
+            Resume::Complete => {
+                eprintln!("{}: {} is already complete; nothing to resume", sweep.name, out.display());
+                return Ok(());
+            }
+            Resume::Partial(recs, file) => {
+                done = recs;
+                file
+            }
+        }
+    } else {
+        output::prepare_dir(out, output::Kind::Sweep, force)?;
+        let mut text = serde_json::to_string_pretty(&ident).unwrap_or_default();
+        text.push('\n');
+        output::write_atomic(&out.join(RESUME_FILE), text.as_bytes()).map_err(|e| io("cannot write into", e))?;
+        let mut f = std::fs::File::create(&partial).map_err(|e| io("cannot write into", e))?;
+        append_synced(&mut f, &aeroarm_sweep::runs_csv_header(&keys)).map_err(|e| io("cannot write into", e))?;
+        f
+    };
+    let have: std::collections::HashSet<usize> = done.iter().map(|r| r.index).collect();
+    let todo: Vec<usize> = indices.iter().copied().filter(|i| !have.contains(i)).collect();
+    let bar = (std::io::stderr().is_terminal() && todo.len() > 1).then(|| {
         let b = indicatif::ProgressBar::new(indices.len() as u64);
         b.set_style(
             indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} runs, {per_sec}, eta {eta}")
                 .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
         b.set_message(sweep.name.clone());
+        b.set_position(done.len() as u64);
         b
     });
+    let stop_after = crate::interrupt::test_stop_after();
     let started = std::time::Instant::now();
-    let records = sweep.run(&indices, threads, &|done| {
+    let sink = std::sync::Mutex::new((file, std::mem::take(&mut done), None::<std::io::Error>, 0usize));
+    sweep.run_each(&todo, threads, &crate::interrupt::interrupted, &|r| {
+        let mut g = sink.lock().unwrap_or_else(|e| e.into_inner());
+        let (f, recs, err, new) = &mut *g;
+        if err.is_none() {
+            if let Err(e) = append_synced(f, &aeroarm_sweep::runs_csv_row(&r)) {
+                *err = Some(e);
+                crate::interrupt::request();
+            }
+        }
+        recs.push(r);
+        *new += 1;
         if let Some(b) = &bar {
-            b.set_position(done as u64);
+            b.set_position(recs.len() as u64);
+        }
+        if stop_after.is_some_and(|n| *new >= n) {
+            crate::interrupt::request();
         }
     });
     let wall = started.elapsed().as_secs_f64();
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    let keys = sweep.parameter_keys();
+    let (file, mut records, err, _) = sink.into_inner().unwrap_or_else(|e| e.into_inner());
+    drop(file);
+    if let Some(e) = err {
+        return Err(io(&format!("writing {} failed:", partial.display()), e));
+    }
+    records.sort_by_key(|r| r.index);
+    if records.len() < indices.len() {
+        eprintln!(
+            "{}: interrupted (SIGINT) after {} of {} runs; the finished ones are in {}; continue with `aeroarm sweep {} --out {}{} --resume`",
+            sweep.name,
+            records.len(),
+            indices.len(),
+            partial.display(),
+            path.display(),
+            out.display(),
+            if n > 1 { format!(" --shard {k}/{n}") } else { String::new() }
+        );
+        return Err(CliError::Interrupted);
+    }
     let csv = runs_csv(&keys, &records);
     let summary = summary(&sweep, &keys, &records, Some(wall), (k, n));
     write_results(out, &csv, &summary, &campaign(&summary["sweep"], &keys, &records))?;
+    let _ = std::fs::remove_file(out.join(RESUME_FILE));
     let passed = records.iter().filter(|r| r.pass).count();
     eprintln!(
-        "{}: {} runs{} in {:.1} s ({:.2} runs/s): {} passed ({:.1}%) -> {}",
+        "{}: {} runs{}{} in {:.1} s ({:.2} runs/s): {} passed ({:.1}%) -> {}",
         sweep.name,
         records.len(),
         if n > 1 { format!(" (shard {k}/{n} of {total})") } else { String::new() },
+        if resume {
+            format!(" ({} resumed, {} run now)", records.len() - todo.len(), todo.len())
+        } else {
+            String::new()
+        },
         wall,
-        records.len() as f64 / wall.max(1e-9),
+        todo.len() as f64 / wall.max(1e-9),
         passed,
         100.0 * passed as f64 / records.len().max(1) as f64,
         out.display()
     );
     Ok(())
+}
+
+/// Append `text` to `f`, then flush it to the disk (a finished run survives a crash).
+fn append_synced(f: &mut std::fs::File, text: &str) -> std::io::Result<()> {
+    use std::io::Write;
+    f.write_all(text.as_bytes())?;
+    f.flush()?;
+    f.sync_data()
+}
+
+/// What `--resume` finds in a sweep's directory.
+enum Resume {
+    /// The sweep finished (runs.csv and summary.json, no partial rows).
+    Complete,
+    /// Finished records, and runs.csv.partial open for appending (a torn last line cut off).
+    Partial(Vec<RunRecord>, std::fs::File),
+}
+
+fn resume_state(out: &Path, sweep: &Sweep, ident: &serde_json::Value, indices: &[usize]) -> Result<Resume, CliError> {
+    let fail = |m: String| Err(CliError::Input(format!("--resume {}: {m}", out.display())));
+    if !out.join(output::MARKER).exists() {
+        return fail("not an aeroarm sweep directory (no .aeroarm-output marker)".into());
+    }
+    output::check_dir(out, output::Kind::Sweep, false)?;
+    let partial = out.join("runs.csv.partial");
+    let Ok(text) = std::fs::read_to_string(&partial) else {
+        if out.join("runs.csv").exists() && out.join("summary.json").exists() {
+            return Ok(Resume::Complete);
+        }
+        return fail("no runs.csv.partial: nothing to resume (run without --resume)".into());
+    };
+    let theirs: Option<serde_json::Value> =
+        std::fs::read_to_string(out.join(RESUME_FILE)).ok().and_then(|t| serde_json::from_str(&t).ok());
+    if theirs.as_ref() != Some(ident) {
+        return fail(format!(
+            "its {RESUME_FILE} is missing or describes another sweep or shard; rerun without --resume (and --force) to start over"
+        ));
+    }
+    // rows are written whole and fsynced; a crash can still leave a torn last line: cut it off
+    let keep = text.rfind('\n').map_or(0, |i| i + 1);
+    let (keys, recs) = match aeroarm_sweep::parse_runs_csv(&text[..keep]) {
+        Ok(x) => x,
+        Err(e) => return fail(format!("runs.csv.partial: {e}")),
+    };
+    if keys != sweep.parameter_keys() {
+        return fail("runs.csv.partial has other parameter columns than this sweep".into());
+    }
+    let wanted: std::collections::HashSet<usize> = indices.iter().copied().collect();
+    let mut seen = std::collections::HashSet::new();
+    for r in &recs {
+        let (g, j, seed, vals) = sweep.values(r.index);
+        let params: Vec<String> = vals.iter().map(|(_, v)| aeroarm_sweep::value_text(v)).collect();
+        if !wanted.contains(&r.index)
+            || !seen.insert(r.index)
+            || (g, j, seed >> 1, &params) != (r.grid_index, r.sample, r.seed, &r.params)
+        {
+            return fail(format!("runs.csv.partial: run {} does not belong to this sweep (or appears twice)", r.index));
+        }
+    }
+    let f = std::fs::OpenOptions::new()
+        .write(true)
+        .open(&partial)
+        .and_then(|f| {
+            f.set_len(keep as u64)?;
+            Ok(f)
+        })
+        .and_then(|mut f| {
+            use std::io::Seek;
+            f.seek(std::io::SeekFrom::End(0))?;
+            Ok(f)
+        })
+        .map_err(|e| CliError::Io(format!("cannot append to {}: {e}", partial.display())))?;
+    Ok(Resume::Partial(recs, f))
 }
 
 /// Merge shard directories into `out`.

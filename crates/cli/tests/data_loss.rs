@@ -141,3 +141,151 @@ fn every_grid_point_and_sample_is_validated_before_anything_runs() {
     assert!(e.contains("line 12: monte_carlo.parameters[0]: contact.stiffness = -"), "{e}");
     assert!(!out.exists(), "nothing is written");
 }
+
+const GRID: &str = "base = \"base.toml\"\nseed = 2\n[[grid]]\nkey = \"controller.epsilon\"\nvalues = [0.1, 0.3]\n\
+    [monte_carlo]\nsamples = 5\n[[monte_carlo.parameters]]\nkey = \"sensors.noise.x\"\nuniform = [0.0, 0.01]\n";
+
+/// summary.json without its wall-clock fields (the only ones that depend on the machine).
+fn summary_sans_time(dir: &Path) -> serde_json::Value {
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let m = v.as_object_mut().unwrap();
+    m.remove("wall_clock_s").unwrap();
+    m.remove("runs_per_s").unwrap();
+    v
+}
+
+fn assert_same_result(a: &Path, b: &Path) {
+    assert_eq!(std::fs::read(a.join("runs.csv")).unwrap(), std::fs::read(b.join("runs.csv")).unwrap());
+    assert_eq!(summary_sans_time(a), summary_sans_time(b));
+    for p in ["runs.csv.partial", "sweep.json.partial"] {
+        assert!(!b.join(p).exists(), "{p} left behind");
+    }
+}
+
+#[test]
+fn an_interrupted_sweep_keeps_its_finished_runs_and_resumes_to_the_same_result() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    std::fs::write(d.join("base.toml"), BASE).unwrap();
+    std::fs::write(d.join("s.toml"), GRID).unwrap();
+    let sw = d.join("s.toml");
+    let (full, part) = (d.join("full"), d.join("part"));
+    assert!(aeroarm(&["sweep", s(&sw), "--out", s(&full)]).status.success());
+    // stopped after 3 runs, as by Ctrl-C
+    let o = Command::new(env!("CARGO_BIN_EXE_aeroarm"))
+        .args(["sweep", s(&sw), "--out", s(&part), "--threads", "2"])
+        .env("AEROARM_TEST_INTERRUPT_AFTER", "3")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("interrupted") && e.contains("--resume") && e.lines().count() == 1, "{e}");
+    let rows = std::fs::read_to_string(part.join("runs.csv.partial")).unwrap();
+    assert!(rows.lines().count() >= 4, "header and the finished runs: {rows}");
+    assert!(!part.join("summary.json").exists() && !part.join("runs.csv").exists());
+    // a different campaign does not resume it
+    std::fs::write(d.join("other.toml"), GRID.replace("seed = 2", "seed = 3")).unwrap();
+    let o = aeroarm(&["sweep", s(&d.join("other.toml")), "--out", s(&part), "--resume"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("another sweep"), "{}", stderr(&o));
+    let o = aeroarm(&["sweep", s(&sw), "--out", s(&part), "--resume", "--threads", "1"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("resumed"), "{}", stderr(&o));
+    assert_same_result(&full, &part);
+    // resuming a finished sweep changes nothing
+    let o = aeroarm(&["sweep", s(&sw), "--out", s(&part), "--resume"]);
+    assert!(o.status.success() && stderr(&o).contains("already complete"), "{}", stderr(&o));
+    assert_same_result(&full, &part);
+
+    // a crash mid-write: the partial file cut to 2 rows and half of a third
+    let cut = d.join("cut");
+    let o = Command::new(env!("CARGO_BIN_EXE_aeroarm"))
+        .args(["sweep", s(&sw), "--out", s(&cut), "--threads", "1"])
+        .env("AEROARM_TEST_INTERRUPT_AFTER", "6")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(130));
+    let text = std::fs::read_to_string(cut.join("runs.csv.partial")).unwrap();
+    let lines: Vec<&str> = text.split_inclusive('\n').collect();
+    let torn = format!("{}{}{}", lines[0], lines[1..3].concat(), &lines[3][..lines[3].len() / 2]);
+    std::fs::write(cut.join("runs.csv.partial"), torn).unwrap();
+    let o = aeroarm(&["sweep", s(&sw), "--out", s(&cut), "--resume"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("2 resumed, 8 run now"), "{}", stderr(&o));
+    assert_same_result(&full, &cut);
+
+    // --resume on a run's directory is refused
+    let run = d.join("run");
+    run_into(d, &run);
+    let o = aeroarm(&["sweep", s(&sw), "--out", s(&run), "--resume"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
+
+/// Send SIGINT to a child once `ready` holds, and wait for it (at most 60 s).
+fn interrupt_when(child: &mut std::process::Child, ready: impl Fn() -> bool) -> std::process::ExitStatus {
+    let t0 = std::time::Instant::now();
+    while !ready() {
+        assert!(t0.elapsed().as_secs() < 60, "never ready");
+        if let Some(st) = child.try_wait().unwrap() {
+            panic!("ended before the signal: {st}");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    assert!(Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap().success());
+    loop {
+        if let Some(st) = child.try_wait().unwrap() {
+            return st;
+        }
+        if t0.elapsed().as_secs() > 60 {
+            child.kill().unwrap();
+            panic!("did not stop on SIGINT");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}
+
+#[cfg(unix)]
+#[test]
+fn sigint_stops_a_run_and_a_sweep_in_one_line_and_leaves_partial_files() {
+    use std::process::Stdio;
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    std::fs::write(d.join("long.toml"), "duration = 3000.0\n[sim]\noutput_rate = 50.0\n").unwrap();
+    let out = d.join("run");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_aeroarm"))
+        .args(["run", s(&d.join("long.toml")), "--out", s(&out), "--no-plots"])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let partial = out.join("trajectory.csv.partial");
+    let st = interrupt_when(&mut child, || std::fs::metadata(&partial).is_ok_and(|m| m.len() > 10_000));
+    let mut e = String::new();
+    std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut e).unwrap();
+    assert_eq!(st.code(), Some(130), "{e}");
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(e.contains("interrupted (SIGINT)") && e.contains("trajectory.csv.partial"), "{e}");
+    assert!(partial.exists() && !out.join("summary.json").exists() && !out.join("trajectory.csv").exists());
+
+    // a sweep: SIGINT after two finished runs, then --resume equals an uninterrupted sweep
+    std::fs::write(d.join("base.toml"), "duration = 60.0\n[sim]\noutput_rate = 50.0\n").unwrap();
+    std::fs::write(d.join("s.toml"), GRID).unwrap();
+    let sw = d.join("s.toml");
+    let (full, part) = (d.join("full"), d.join("part"));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_aeroarm"))
+        .args(["sweep", s(&sw), "--out", s(&part), "--threads", "1"])
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let rows = part.join("runs.csv.partial");
+    let st = interrupt_when(&mut child, || std::fs::read_to_string(&rows).is_ok_and(|t| t.lines().count() >= 3));
+    let mut e = String::new();
+    std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut e).unwrap();
+    assert_eq!(st.code(), Some(130), "{e}");
+    assert!(e.contains("interrupted (SIGINT)"), "{e}");
+    assert!(!part.join("summary.json").exists());
+    let o = aeroarm(&["sweep", s(&sw), "--out", s(&part), "--resume"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(aeroarm(&["sweep", s(&sw), "--out", s(&full)]).status.success());
+    assert_same_result(&full, &part);
+}

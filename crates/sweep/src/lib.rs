@@ -11,7 +11,7 @@
 //! samples (paired comparisons: paper vs baseline on the same noise, walls and lags).
 #![warn(missing_docs)]
 
-use aeroarm_sim::runner::{run_model, Model, NullRecorder, StopKind};
+use aeroarm_sim::runner::{run_model, Model, Recorder, Row, StopKind};
 use aeroarm_sim::scenario::{set_dotted, Scenario, ScenarioError};
 use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, Normal};
@@ -482,15 +482,36 @@ impl Sweep {
     /// `progress(done)` as runs finish. Records come back in index order.
     pub fn run(&self, indices: &[usize], threads: usize, progress: &(dyn Fn(usize) + Sync)) -> Vec<RunRecord> {
         let done = AtomicUsize::new(0);
+        let out = std::sync::Mutex::new(Vec::with_capacity(indices.len()));
+        self.run_each(indices, threads, &|| false, &|r| {
+            out.lock().unwrap_or_else(|e| e.into_inner()).push(r);
+            progress(done.fetch_add(1, Ordering::Relaxed) + 1);
+        });
+        let mut recs = out.into_inner().unwrap_or_else(|e| e.into_inner());
+        recs.sort_by_key(|r| r.index);
+        recs
+    }
+
+    /// Run the runs `indices` on `threads` threads (0: all cores), handing each record to
+    /// `on_record` as soon as its run finishes (in completion order, not index order). Once
+    /// `stop()` is true no run starts and the runs under way are abandoned (their records are
+    /// not handed over): every record handed over is complete.
+    pub fn run_each(
+        &self,
+        indices: &[usize],
+        threads: usize,
+        stop: &(dyn Fn() -> bool + Sync),
+        on_record: &(dyn Fn(RunRecord) + Sync),
+    ) {
         let work = || {
-            indices
-                .par_iter()
-                .map(|&i| {
-                    let r = self.run_one(i);
-                    progress(done.fetch_add(1, Ordering::Relaxed) + 1);
-                    r
-                })
-                .collect::<Vec<_>>()
+            indices.par_iter().for_each(|&i| {
+                if stop() {
+                    return;
+                }
+                if let Some(r) = self.run_one_until(i, stop) {
+                    on_record(r);
+                }
+            })
         };
         match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
             Ok(pool) => pool.install(work),
@@ -500,6 +521,11 @@ impl Sweep {
 
     /// Run one index.
     pub fn run_one(&self, index: usize) -> RunRecord {
+        self.run_one_until(index, &|| false).expect("never stopped")
+    }
+
+    /// Run one index, abandoning it (None) as soon as `stop()` is true.
+    fn run_one_until(&self, index: usize, stop: &dyn Fn() -> bool) -> Option<RunRecord> {
         let (g, j, seed, vals) = self.values(index);
         let params = vals.iter().map(|(_, v)| value_text(v)).collect();
         let mut rec = RunRecord {
@@ -518,25 +544,26 @@ impl Sweep {
             Err(e) => {
                 rec.status = "invalid".into();
                 rec.reason = e.replace('\n', " ");
-                return rec;
+                return Some(rec);
             }
         };
         let crit = self.file.criteria;
         let model = Model { metrics_after: crit.after, ..scn.model() };
         let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            run_model(&model, &mut NullRecorder, &mut |_| {})
+            run_model(&model, &mut StopRecorder(stop), &mut |_| {})
         }));
         let report = match outcome {
             Ok(Ok(r)) => r,
+            Ok(Err(_)) if stop() => return None,
             Ok(Err(e)) => {
                 rec.status = "error".into();
                 rec.reason = e.to_string();
-                return rec;
+                return Some(rec);
             }
             Err(_) => {
                 rec.status = "panic".into();
                 rec.reason = "the run panicked (a bug: please report it with this sweep)".into();
-                return rec;
+                return Some(rec);
             }
         };
         let mt = &report.metrics;
@@ -592,7 +619,20 @@ impl Sweep {
         }
         rec.pass = fails.is_empty();
         rec.reason = fails.join("; ");
-        rec
+        Some(rec)
+    }
+}
+
+/// A recorder that drops the rows and fails once `stop()` is true (to abandon a run).
+struct StopRecorder<'a>(&'a dyn Fn() -> bool);
+
+impl Recorder for StopRecorder<'_> {
+    fn record(&mut self, _row: &Row) -> std::io::Result<()> {
+        if (self.0)() {
+            Err(std::io::Error::new(std::io::ErrorKind::Interrupted, "the sweep was stopped"))
+        } else {
+            Ok(())
+        }
     }
 }
 
@@ -607,24 +647,39 @@ pub fn value_text(v: &Value) -> String {
 
 /// The runs.csv text of records (deterministic: shortest round-trip numbers, index order),
 /// written with the `csv` crate (a field is quoted when it holds `,`, `"` or a line break).
+/// It is [`runs_csv_header`] followed by each record's [`runs_csv_row`].
 pub fn runs_csv(sweep_keys: &[String], records: &[RunRecord]) -> String {
+    let mut text = runs_csv_header(sweep_keys);
+    for r in records {
+        text.push_str(&runs_csv_row(r));
+    }
+    text
+}
+
+/// The header line of runs.csv (with its line break).
+pub fn runs_csv_header(sweep_keys: &[String]) -> String {
     let mut header = vec!["index".to_string(), "grid_index".into(), "sample".into(), "seed".into()];
     header.extend(sweep_keys.iter().cloned());
     header.extend(["status", "pass"].map(String::from));
     header.extend(METRICS.iter().map(|s| s.to_string()));
     header.push("reason".into());
+    csv_line(&header)
+}
+
+/// One record's line of runs.csv (with its line break).
+pub fn runs_csv_row(r: &RunRecord) -> String {
+    let mut f = vec![r.index.to_string(), r.grid_index.to_string(), r.sample.to_string(), r.seed.to_string()];
+    f.extend(r.params.iter().cloned());
+    f.push(r.status.clone());
+    f.push(if r.pass { "1" } else { "0" }.into());
+    f.extend(r.metrics.iter().map(|m| format!("{m}")));
+    f.push(r.reason.clone());
+    csv_line(&f)
+}
+
+fn csv_line(fields: &[String]) -> String {
     let mut w = csv_writer();
-    let mut write = |fields: &[String]| w.write_record(fields).expect("writing to memory");
-    write(&header);
-    for r in records {
-        let mut f = vec![r.index.to_string(), r.grid_index.to_string(), r.sample.to_string(), r.seed.to_string()];
-        f.extend(r.params.iter().cloned());
-        f.push(r.status.clone());
-        f.push(if r.pass { "1" } else { "0" }.into());
-        f.extend(r.metrics.iter().map(|m| format!("{m}")));
-        f.push(r.reason.clone());
-        write(&f);
-    }
+    w.write_record(fields).expect("writing to memory");
     csv_text(w)
 }
 
