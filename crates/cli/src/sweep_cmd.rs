@@ -56,6 +56,13 @@ pub fn cmd_sweep(
             }
         }
     } else {
+        if !force && partial.exists() && out.join(output::MARKER).exists() {
+            let rows = std::fs::read_to_string(&partial).map_or(0, |t| t.lines().count().saturating_sub(1));
+            return Err(CliError::Input(format!(
+                "{} holds an interrupted sweep ({rows} finished runs in runs.csv.partial): continue it with --resume, or pass --force to start over",
+                out.display()
+            )));
+        }
         output::prepare_dir(out, output::Kind::Sweep, force)?;
         let mut text = serde_json::to_string_pretty(&ident).unwrap_or_default();
         text.push('\n');

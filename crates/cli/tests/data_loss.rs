@@ -184,6 +184,11 @@ fn an_interrupted_sweep_keeps_its_finished_runs_and_resumes_to_the_same_result()
     let rows = std::fs::read_to_string(part.join("runs.csv.partial")).unwrap();
     assert!(rows.lines().count() >= 4, "header and the finished runs: {rows}");
     assert!(!part.join("summary.json").exists() && !part.join("runs.csv").exists());
+    // rerunning without --resume does not throw the finished runs away
+    let o = aeroarm(&["sweep", s(&sw), "--out", s(&part)]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("interrupted sweep") && stderr(&o).contains("--resume"), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(part.join("runs.csv.partial")).unwrap(), rows);
     // a different campaign does not resume it
     std::fs::write(d.join("other.toml"), GRID.replace("seed = 2", "seed = 3")).unwrap();
     let o = aeroarm(&["sweep", s(&d.join("other.toml")), "--out", s(&part), "--resume"]);

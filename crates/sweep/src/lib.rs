@@ -215,29 +215,21 @@ impl Sweep {
         let mut problems: Vec<String> = Vec::new();
         let mut bad_runs = 0usize;
         let mut first_bad = None;
-        for i in 0..self.total() {
+        let mut origins = std::collections::HashMap::new();
+        // in parallel, a chunk at a time (memory bounded whatever the number of runs)
+        let total = self.total();
+        let chunks = (0..total).step_by(4096).map(|a| a..(a + 4096).min(total));
+        let checked = chunks.flat_map(|c| {
+            let r: Vec<_> = c.into_par_iter().filter_map(|i| self.problems_of(i).map(|e| (i, e))).collect();
+            r
+        });
+        for (i, errors) in checked {
             let (g, j, _, vals) = self.values(i);
-            let errors: Vec<(Option<String>, String)> = match self.scenario_table(i) {
-                Err(e) => vec![(None, e)],
-                Ok(t) => match Scenario::from_table(&t, &format!("run {i}"), &self.name) {
-                    Ok(_) => continue,
-                    Err(ScenarioError::Invalid { errors, .. }) => errors
-                        .into_iter()
-                        .map(|e| {
-                            let m = format!("{} = {}: {}", e.key, e.value, e.allowed);
-                            (Some(e.key), m)
-                        })
-                        .collect(),
-                    Err(ScenarioError::Parse { message, .. }) => {
-                        // the parser's last line says what is wrong; its line numbers are of a
-                        // generated text, not the user's
-                        vec![(None, message.lines().last().unwrap_or("").trim().to_string())]
-                    }
-                    Err(e) => vec![(None, e.to_string())],
-                },
-            };
             bad_runs += 1;
             first_bad.get_or_insert(i);
+            if problems.len() >= 10 {
+                continue;
+            }
             for (key, msg) in errors {
                 let culprit = key.as_deref().and_then(|k| {
                     vals.iter().position(|(vk, _)| {
@@ -246,7 +238,7 @@ impl Sweep {
                 });
                 let line = match culprit {
                     Some(c) => {
-                        let (what, at) = self.origin_of(text, c);
+                        let (what, at) = origins.entry(c).or_insert_with(|| self.origin_of(text, c));
                         if key.as_deref() == Some(vals[c].0.as_str()) {
                             format!("{at}{what}: {msg}")
                         } else {
@@ -272,6 +264,29 @@ impl Sweep {
             first_bad.unwrap_or(0),
             problems.iter().map(|p| format!("  - {p}")).collect::<Vec<_>>().join("\n")
         ))
+    }
+
+    /// The problems of run `i` as a scenario, `(key at fault, message)`; None when it is valid.
+    fn problems_of(&self, i: usize) -> Option<Vec<(Option<String>, String)>> {
+        Some(match self.scenario_table(i) {
+            Err(e) => vec![(None, e)],
+            Ok(t) => match Scenario::from_table(&t, &format!("run {i}"), &self.name) {
+                Ok(_) => return None,
+                Err(ScenarioError::Invalid { errors, .. }) => errors
+                    .into_iter()
+                    .map(|e| {
+                        let m = format!("{} = {}: {}", e.key, e.value, e.allowed);
+                        (Some(e.key), m)
+                    })
+                    .collect(),
+                Err(ScenarioError::Parse { message, .. }) => {
+                    // the parser's last line says what is wrong; its line numbers are of a
+                    // generated text, not the user's
+                    vec![(None, message.lines().last().unwrap_or("").trim().to_string())]
+                }
+                Err(e) => vec![(None, e.to_string())],
+            },
+        })
     }
 
     /// Where parameter column `c` (grid axes, then Monte Carlo parameters) is set in the sweep

@@ -131,3 +131,34 @@ uniform = [5.0, 15.0]
     // every grid point gets the same samples
     assert_eq!(v(7)[2..], v(7 + 400 * 5)[2..]);
 }
+
+#[test]
+fn run_each_hands_over_only_finished_runs_and_stops_when_asked() {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::Mutex;
+    let file: aeroarm_sweep::SweepFile =
+        toml::from_str("base = \"b.toml\"\n[[grid]]\nkey = \"controller.epsilon\"\nvalues = [0.1, 0.2, 0.3, 0.4]\n")
+            .unwrap();
+    let sweep = aeroarm_sweep::Sweep::new(file, "duration = 0.2\n", "b.toml".into(), "t").unwrap();
+    let all: Vec<usize> = (0..4).collect();
+    let got = Mutex::new(Vec::new());
+    sweep.run_each(&all, 1, &|| false, &|r| got.lock().unwrap().push(r));
+    let mut got = got.into_inner().unwrap();
+    got.sort_by_key(|r| r.index);
+    assert_eq!(got, sweep.run(&all, 2, &|_| {}));
+    // stopped after the first record: on one thread no other run starts
+    let stop = AtomicBool::new(false);
+    let n = Mutex::new(0);
+    sweep.run_each(&all, 1, &|| stop.load(Ordering::SeqCst), &|_| {
+        *n.lock().unwrap() += 1;
+        stop.store(true, Ordering::SeqCst);
+    });
+    assert_eq!(*n.lock().unwrap(), 1);
+    // the text of runs.csv is its header and its rows
+    let keys = sweep.parameter_keys();
+    let text = aeroarm_sweep::runs_csv(&keys, &got);
+    let joined: String = std::iter::once(aeroarm_sweep::runs_csv_header(&keys))
+        .chain(got.iter().map(aeroarm_sweep::runs_csv_row))
+        .collect();
+    assert_eq!(text, joined);
+}
