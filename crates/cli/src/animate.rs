@@ -269,7 +269,7 @@ pub fn write_gif(run: &RunData, opts: &GifOptions, path: &Path, force: bool) -> 
     flat.resize(256 * 3, 0);
     const UNCHANGED: u8 = 255;
 
-    let tmp = path.with_extension("gif.partial");
+    let tmp = partial_of(path);
     let io = |p: &Path| {
         let p = p.display().to_string();
         move |e: std::io::Error| ViewError::Io { path: p, source: e }
@@ -336,13 +336,24 @@ fn check_target(path: &Path, force: bool) -> Result<(), ViewError> {
     if path.is_dir() {
         return Err(ViewError::Input(format!("--gif {}: is a directory", path.display())));
     }
-    if force || !path.exists() || is_our_gif(path) {
-        return Ok(());
+    // the GIF is written as NAME.partial first: that one must be ours (or absent) too
+    for p in [path.to_path_buf(), partial_of(path)] {
+        if !force && p.exists() && !is_our_gif(&p) {
+            return Err(ViewError::Input(format!(
+                "--gif {}: {} exists and is not a GIF written by aeroarm; choose another name or pass --force to replace it",
+                path.display(),
+                p.display()
+            )));
+        }
     }
-    Err(ViewError::Input(format!(
-        "--gif {}: the file exists and is not a GIF written by aeroarm; choose another name or pass --force to replace it",
-        path.display()
-    )))
+    Ok(())
+}
+
+/// Where the GIF is written before it is renamed to `path`: `path` with `.partial` appended.
+fn partial_of(path: &Path) -> std::path::PathBuf {
+    let mut name = path.file_name().unwrap_or_default().to_os_string();
+    name.push(".partial");
+    path.with_file_name(name)
 }
 
 /// The rectangle that changed since `prev`, unchanged pixels transparent.

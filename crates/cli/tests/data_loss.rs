@@ -52,6 +52,12 @@ fn animate_never_overwrites_a_file_it_did_not_write() {
         assert!(e.contains(s(p)) && e.contains("--force"), "{e}");
         assert_eq!(std::fs::read(p).unwrap(), bytes);
     }
+    // nor does a foreign file where the GIF is written first
+    let tmp_name = d.join("new.gif.partial");
+    std::fs::write(&tmp_name, "precious\n").unwrap();
+    let o = anim(&d.join("new.gif"), false);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&tmp_name).unwrap(), "precious\n");
     // a GIF aeroarm wrote is replaced; --force replaces anything
     let ours = d.join("ours.gif");
     assert!(anim(&ours, false).status.success());
