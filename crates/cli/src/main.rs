@@ -3,6 +3,7 @@
 mod animate;
 mod check;
 mod error;
+mod interrupt;
 mod output;
 mod sweep_cmd;
 mod view;
@@ -87,8 +88,12 @@ enum Command {
         #[arg(long, value_parser = sweep_cmd::parse_shard)]
         shard: Option<(usize, usize)>,
         /// Write into DIR even if it holds files that are not an earlier aeroarm result.
-        #[arg(long)]
+        #[arg(long, conflicts_with = "resume")]
         force: bool,
+        /// Continue an interrupted sweep in DIR: keep its finished runs (runs.csv.partial), run
+        /// only the missing ones; the result equals an uninterrupted sweep's.
+        #[arg(long)]
+        resume: bool,
     },
     /// Join the output directories of sweep shards into one result.
     Merge {
@@ -148,11 +153,17 @@ enum Command {
         /// Last simulated instant shown [s] (default: the end of the run).
         #[arg(long)]
         end: Option<f64>,
+        /// Replace the GIF even if the file exists and is not a GIF aeroarm wrote.
+        #[arg(long)]
+        force: bool,
     },
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if matches!(cli.command, Command::Run { .. } | Command::Compare { .. } | Command::Sweep { .. }) {
+        interrupt::install();
+    }
     let result = match cli.command {
         Command::Run { scenario, out, quiet, no_plots, no_view, force } => {
             cmd_run(&scenario, &out, quiet, Outputs { plots: !no_plots, view: !no_view }, force)
@@ -161,18 +172,18 @@ fn main() -> ExitCode {
         Command::Compare { scenarios, out, quiet, no_plots, no_view, force } => {
             cmd_compare(&scenarios, &out, quiet, Outputs { plots: !no_plots, view: !no_view }, force)
         }
-        Command::Sweep { sweep, out, threads, shard, force } => {
-            sweep_cmd::cmd_sweep(&sweep, &out, threads, shard, force)
+        Command::Sweep { sweep, out, threads, shard, force, resume } => {
+            sweep_cmd::cmd_sweep(&sweep, &out, threads, shard, force, resume)
         }
         Command::Merge { shards, out, force } => sweep_cmd::cmd_merge(&shards, &out, force),
         Command::Check { scenario, json } => cmd_check(&scenario, json),
         Command::View { dir } => {
             view::write_view(&dir).map(|path| println!("{}", path.display())).map_err(CliError::from)
         }
-        Command::Animate { dir, gif, fps, speed, width, height, start, end } => {
+        Command::Animate { dir, gif, fps, speed, width, height, start, end, force } => {
             let opts = animate::GifOptions { fps, speed, width, height, start, end };
             view::load_run(&dir)
-                .and_then(|run| animate::write_gif(&run, &opts, &gif))
+                .and_then(|run| animate::write_gif(&run, &opts, &gif, force))
                 .map(|frames| println!("{}: {frames} frames, {width} x {height} px", gif.display()))
                 .map_err(CliError::from)
         }
@@ -222,14 +233,14 @@ fn cmd_run(path: &Path, out: &Path, quiet: bool, outputs: Outputs, force: bool) 
     for w in &scn.warnings {
         eprintln!("warning: {}: {w}", path.display());
     }
-    prepare(out, force)?;
+    prepare(out, output::Kind::Run, force)?;
     run_into(&scn, out, quiet, outputs)
 }
 
 /// Make `out` ready for a result (docs/hardening.md): create it, clear an earlier aeroarm
 /// result, or refuse output-named files aeroarm did not write unless `force`.
-fn prepare(out: &Path, force: bool) -> Result<(), CliError> {
-    Ok(output::prepare_dir(out, force)?)
+fn prepare(out: &Path, kind: output::Kind, force: bool) -> Result<(), CliError> {
+    Ok(output::prepare_dir(out, kind, force)?)
 }
 
 /// Draw the figures of the run in `dir` (or of the runs in `dirs`, overlaid, into `dir`).
@@ -276,13 +287,22 @@ fn run_into(scn: &Scenario, out: &Path, quiet: bool, outputs: Outputs) -> Result
         }
     };
     let started = std::time::Instant::now();
-    let result = runner::run(scn, &mut rec, &mut on_progress);
+    let result = runner::run(scn, &mut interrupt::Interruptible(&mut rec), &mut on_progress);
     let wall_time = started.elapsed().as_secs_f64();
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
     let report = match result {
         Ok(report) => report,
+        Err(_) if interrupt::interrupted() => {
+            drop(rec);
+            eprintln!(
+                "{}: interrupted (SIGINT); rows so far are in {} (incomplete), no summary.json",
+                scn.name,
+                out.join("trajectory.csv.partial").display()
+            );
+            return Err(CliError::Interrupted);
+        }
         Err(e) => {
             // The rows so far stay under their partial name; no summary: nothing looks complete.
             drop(rec);
@@ -384,11 +404,11 @@ fn cmd_compare(paths: &[PathBuf], out: &Path, quiet: bool, outputs: Outputs, for
     let scenarios: Vec<(PathBuf, Scenario)> =
         paths.iter().map(|p| Scenario::load(p).map(|s| (p.clone(), s))).collect::<Result<_, _>>()?;
     let labels = run_labels(&scenarios);
-    prepare(out, force)?;
+    prepare(out, output::Kind::Compare, force)?;
     let mut runs = Vec::new();
     for ((_, scn), label) in scenarios.iter().zip(&labels) {
         let dir = out.join(label);
-        prepare(&dir, force)?;
+        prepare(&dir, output::Kind::Run, force)?;
         run_into(scn, &dir, quiet, outputs)?;
         // every row: the tables' metrics are exact (the figure columns only)
         let mut run = aeroarm_plot::Run::load_rows(&dir, usize::MAX)?;

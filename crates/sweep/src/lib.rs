@@ -11,8 +11,8 @@
 //! samples (paired comparisons: paper vs baseline on the same noise, walls and lags).
 #![warn(missing_docs)]
 
-use aeroarm_sim::runner::{run_model, Model, NullRecorder, StopKind};
-use aeroarm_sim::scenario::{set_dotted, Scenario};
+use aeroarm_sim::runner::{run_model, Model, Recorder, Row, StopKind};
+use aeroarm_sim::scenario::{set_dotted, Scenario, ScenarioError};
 use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, Normal};
 use rand_pcg::Pcg64Mcg;
@@ -201,7 +201,116 @@ impl Sweep {
         let base_text = std::fs::read_to_string(&base_path)
             .map_err(|source| SweepError::Io { path: format!("{} (the sweep's base)", base_path.display()), source })?;
         let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-        Self::new(file, &base_text, base_path, &stem).map_err(|message| SweepError::Invalid { path: p, message })
+        let sweep = Self::new(file, &base_text, base_path, &stem)
+            .map_err(|message| SweepError::Invalid { path: p.clone(), message })?;
+        sweep.check_every_run(&text).map_err(|message| SweepError::Invalid { path: p, message })?;
+        Ok(sweep)
+    }
+
+    /// Check that every run of the sweep (every grid point with every Monte Carlo sample) is a
+    /// valid scenario, before anything runs. `text` is the sweep file's text: a problem caused
+    /// by a grid value or a sampled parameter names its key, its value and the line of the sweep
+    /// file that sets it. At most 10 distinct problems are listed.
+    pub fn check_every_run(&self, text: &str) -> Result<(), String> {
+        let mut problems: Vec<String> = Vec::new();
+        let mut bad_runs = 0usize;
+        let mut first_bad = None;
+        let mut origins = std::collections::HashMap::new();
+        // in parallel, a chunk at a time (memory bounded whatever the number of runs)
+        let total = self.total();
+        let chunks = (0..total).step_by(4096).map(|a| a..(a + 4096).min(total));
+        let checked = chunks.flat_map(|c| {
+            let r: Vec<_> = c.into_par_iter().filter_map(|i| self.problems_of(i).map(|e| (i, e))).collect();
+            r
+        });
+        for (i, errors) in checked {
+            let (g, j, _, vals) = self.values(i);
+            bad_runs += 1;
+            first_bad.get_or_insert(i);
+            if problems.len() >= 10 {
+                continue;
+            }
+            for (key, msg) in errors {
+                let culprit = key.as_deref().and_then(|k| {
+                    vals.iter().position(|(vk, _)| {
+                        k == vk || k.starts_with(&format!("{vk}[")) || k.starts_with(&format!("{vk}."))
+                    })
+                });
+                let line = match culprit {
+                    Some(c) => {
+                        let (what, at) = origins.entry(c).or_insert_with(|| self.origin_of(text, c));
+                        if key.as_deref() == Some(vals[c].0.as_str()) {
+                            format!("{at}{what}: {msg}")
+                        } else {
+                            format!("{at}{what} sets {} = {}: {msg}", vals[c].0, value_text(&vals[c].1))
+                        }
+                    }
+                    None => {
+                        let set: Vec<String> = vals.iter().map(|(k, v)| format!("{k} = {}", value_text(v))).collect();
+                        format!("run {i} (grid point {g}, sample {j}; {}): {msg}", set.join(", "))
+                    }
+                };
+                if !problems.contains(&line) && problems.len() < 10 {
+                    problems.push(line);
+                }
+            }
+        }
+        if problems.is_empty() {
+            return Ok(());
+        }
+        Err(format!(
+            "{bad_runs} of {} runs would be invalid scenarios (the first is run {}); nothing was run:\n{}",
+            self.total(),
+            first_bad.unwrap_or(0),
+            problems.iter().map(|p| format!("  - {p}")).collect::<Vec<_>>().join("\n")
+        ))
+    }
+
+    /// The problems of run `i` as a scenario, `(key at fault, message)`; None when it is valid.
+    fn problems_of(&self, i: usize) -> Option<Vec<(Option<String>, String)>> {
+        Some(match self.scenario_table(i) {
+            Err(e) => vec![(None, e)],
+            Ok(t) => match Scenario::from_table(&t, &format!("run {i}"), &self.name) {
+                Ok(_) => return None,
+                Err(ScenarioError::Invalid { errors, .. }) => errors
+                    .into_iter()
+                    .map(|e| {
+                        let m = format!("{} = {}: {}", e.key, e.value, e.allowed);
+                        (Some(e.key), m)
+                    })
+                    .collect(),
+                Err(ScenarioError::Parse { message, .. }) => {
+                    // the parser's last line says what is wrong; its line numbers are of a
+                    // generated text, not the user's
+                    vec![(None, message.lines().last().unwrap_or("").trim().to_string())]
+                }
+                Err(e) => vec![(None, e.to_string())],
+            },
+        })
+    }
+
+    /// Where parameter column `c` (grid axes, then Monte Carlo parameters) is set in the sweep
+    /// file `text`: (`grid[i]` / `monte_carlo.parameters[i]`, `line L: ` or empty).
+    fn origin_of(&self, text: &str, c: usize) -> (String, String) {
+        let (table, i, forms): (&str, usize, &[&str]) = if c < self.axes.len() {
+            ("grid", c, &["values", "linspace", "logspace"])
+        } else {
+            ("parameters", c - self.axes.len(), &["uniform", "normal", "log_uniform"])
+        };
+        let what = if table == "grid" { format!("grid[{i}]") } else { format!("monte_carlo.parameters[{i}]") };
+        let span = toml_edit::ImDocument::parse(text).ok().and_then(|doc| {
+            let root = doc.as_table();
+            let arr = if table == "grid" {
+                root.get("grid")?
+            } else {
+                root.get("monte_carlo")?.as_table_like()?.get("parameters")?
+            };
+            let t = arr.as_array_of_tables()?.get(i)?;
+            forms.iter().find_map(|f| t.get(f).and_then(|it| it.span()).or_else(|| t.get(f)?.as_value()?.span()))
+        });
+        let at = span
+            .map_or(String::new(), |r| format!("line {}: ", text[..r.start.min(text.len())].matches('\n').count() + 1));
+        (what, at)
     }
 
     /// Build a sweep from its parts (the base scenario as text).
@@ -388,15 +497,36 @@ impl Sweep {
     /// `progress(done)` as runs finish. Records come back in index order.
     pub fn run(&self, indices: &[usize], threads: usize, progress: &(dyn Fn(usize) + Sync)) -> Vec<RunRecord> {
         let done = AtomicUsize::new(0);
+        let out = std::sync::Mutex::new(Vec::with_capacity(indices.len()));
+        self.run_each(indices, threads, &|| false, &|r| {
+            out.lock().unwrap_or_else(|e| e.into_inner()).push(r);
+            progress(done.fetch_add(1, Ordering::Relaxed) + 1);
+        });
+        let mut recs = out.into_inner().unwrap_or_else(|e| e.into_inner());
+        recs.sort_by_key(|r| r.index);
+        recs
+    }
+
+    /// Run the runs `indices` on `threads` threads (0: all cores), handing each record to
+    /// `on_record` as soon as its run finishes (in completion order, not index order). Once
+    /// `stop()` is true no run starts and the runs under way are abandoned (their records are
+    /// not handed over): every record handed over is complete.
+    pub fn run_each(
+        &self,
+        indices: &[usize],
+        threads: usize,
+        stop: &(dyn Fn() -> bool + Sync),
+        on_record: &(dyn Fn(RunRecord) + Sync),
+    ) {
         let work = || {
-            indices
-                .par_iter()
-                .map(|&i| {
-                    let r = self.run_one(i);
-                    progress(done.fetch_add(1, Ordering::Relaxed) + 1);
-                    r
-                })
-                .collect::<Vec<_>>()
+            indices.par_iter().for_each(|&i| {
+                if stop() {
+                    return;
+                }
+                if let Some(r) = self.run_one_until(i, stop) {
+                    on_record(r);
+                }
+            })
         };
         match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
             Ok(pool) => pool.install(work),
@@ -406,6 +536,11 @@ impl Sweep {
 
     /// Run one index.
     pub fn run_one(&self, index: usize) -> RunRecord {
+        self.run_one_until(index, &|| false).expect("never stopped")
+    }
+
+    /// Run one index, abandoning it (None) as soon as `stop()` is true.
+    fn run_one_until(&self, index: usize, stop: &dyn Fn() -> bool) -> Option<RunRecord> {
         let (g, j, seed, vals) = self.values(index);
         let params = vals.iter().map(|(_, v)| value_text(v)).collect();
         let mut rec = RunRecord {
@@ -424,25 +559,26 @@ impl Sweep {
             Err(e) => {
                 rec.status = "invalid".into();
                 rec.reason = e.replace('\n', " ");
-                return rec;
+                return Some(rec);
             }
         };
         let crit = self.file.criteria;
         let model = Model { metrics_after: crit.after, ..scn.model() };
         let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            run_model(&model, &mut NullRecorder, &mut |_| {})
+            run_model(&model, &mut StopRecorder(stop), &mut |_| {})
         }));
         let report = match outcome {
             Ok(Ok(r)) => r,
+            Ok(Err(_)) if stop() => return None,
             Ok(Err(e)) => {
                 rec.status = "error".into();
                 rec.reason = e.to_string();
-                return rec;
+                return Some(rec);
             }
             Err(_) => {
                 rec.status = "panic".into();
                 rec.reason = "the run panicked (a bug: please report it with this sweep)".into();
-                return rec;
+                return Some(rec);
             }
         };
         let mt = &report.metrics;
@@ -498,7 +634,20 @@ impl Sweep {
         }
         rec.pass = fails.is_empty();
         rec.reason = fails.join("; ");
-        rec
+        Some(rec)
+    }
+}
+
+/// A recorder that drops the rows and fails once `stop()` is true (to abandon a run).
+struct StopRecorder<'a>(&'a dyn Fn() -> bool);
+
+impl Recorder for StopRecorder<'_> {
+    fn record(&mut self, _row: &Row) -> std::io::Result<()> {
+        if (self.0)() {
+            Err(std::io::Error::new(std::io::ErrorKind::Interrupted, "the sweep was stopped"))
+        } else {
+            Ok(())
+        }
     }
 }
 
@@ -513,24 +662,39 @@ pub fn value_text(v: &Value) -> String {
 
 /// The runs.csv text of records (deterministic: shortest round-trip numbers, index order),
 /// written with the `csv` crate (a field is quoted when it holds `,`, `"` or a line break).
+/// It is [`runs_csv_header`] followed by each record's [`runs_csv_row`].
 pub fn runs_csv(sweep_keys: &[String], records: &[RunRecord]) -> String {
+    let mut text = runs_csv_header(sweep_keys);
+    for r in records {
+        text.push_str(&runs_csv_row(r));
+    }
+    text
+}
+
+/// The header line of runs.csv (with its line break).
+pub fn runs_csv_header(sweep_keys: &[String]) -> String {
     let mut header = vec!["index".to_string(), "grid_index".into(), "sample".into(), "seed".into()];
     header.extend(sweep_keys.iter().cloned());
     header.extend(["status", "pass"].map(String::from));
     header.extend(METRICS.iter().map(|s| s.to_string()));
     header.push("reason".into());
+    csv_line(&header)
+}
+
+/// One record's line of runs.csv (with its line break).
+pub fn runs_csv_row(r: &RunRecord) -> String {
+    let mut f = vec![r.index.to_string(), r.grid_index.to_string(), r.sample.to_string(), r.seed.to_string()];
+    f.extend(r.params.iter().cloned());
+    f.push(r.status.clone());
+    f.push(if r.pass { "1" } else { "0" }.into());
+    f.extend(r.metrics.iter().map(|m| format!("{m}")));
+    f.push(r.reason.clone());
+    csv_line(&f)
+}
+
+fn csv_line(fields: &[String]) -> String {
     let mut w = csv_writer();
-    let mut write = |fields: &[String]| w.write_record(fields).expect("writing to memory");
-    write(&header);
-    for r in records {
-        let mut f = vec![r.index.to_string(), r.grid_index.to_string(), r.sample.to_string(), r.seed.to_string()];
-        f.extend(r.params.iter().cloned());
-        f.push(r.status.clone());
-        f.push(if r.pass { "1" } else { "0" }.into());
-        f.extend(r.metrics.iter().map(|m| format!("{m}")));
-        f.push(r.reason.clone());
-        write(&f);
-    }
+    w.write_record(fields).expect("writing to memory");
     csv_text(w)
 }
 
