@@ -168,9 +168,7 @@ fn main() -> ExitCode {
                 .map(|frames| println!("{}: {frames} frames, {width} x {height} px", gif.display()))
                 .map_err(CliError::from)
         }
-        Command::Validate { scenario } => Scenario::load(&scenario)
-            .map(|s| println!("{}: ok ({} s, {} steps)", scenario.display(), s.duration, s.sim.steps))
-            .map_err(CliError::from),
+        Command::Validate { scenario } => cmd_validate(&scenario),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -181,6 +179,21 @@ fn main() -> ExitCode {
             ExitCode::from(e.exit_code())
         }
     }
+}
+
+/// Parse and validate a scenario; print what `run` would warn about (exit 0 all the same).
+fn cmd_validate(path: &Path) -> Result<(), CliError> {
+    let s = Scenario::load(path)?;
+    for w in &s.warnings {
+        eprintln!("warning: {}: {w}", path.display());
+    }
+    let verdict = match s.warnings.len() {
+        0 => "ok".to_string(),
+        1 => "ok, with 1 warning".to_string(),
+        n => format!("ok, with {n} warnings"),
+    };
+    println!("{}: {verdict} ({} s, {} steps)", path.display(), s.duration, s.sim.steps);
+    Ok(())
 }
 
 fn cmd_check(path: &Path, json: bool) -> Result<(), CliError> {
@@ -277,6 +290,9 @@ fn run_into(scn: &Scenario, out: &Path, quiet: bool, plots: bool) -> Result<(), 
         return Err(CliError::Io(format!("writing results into {} failed: {e}", out.display())));
     }
     let m = &report.metrics;
+    for e in summary.monitor_events.iter().filter(|e| e.ran_on) {
+        eprintln!("warning: {}: {}", scn.name, e.message);
+    }
     if let Some(stop) = &report.stop {
         eprintln!(
             "{}: {} at t = {:.4} s: {}; rows up to then are in {}, summary.json has status \"{}\"",
@@ -302,7 +318,7 @@ fn run_into(scn: &Scenario, out: &Path, quiet: bool, plots: bool) -> Result<(), 
             m.time_in_contact,
             out.display()
         );
-        eprintln!("{}", output::monitor_line(scn, m));
+        eprintln!("{}", output::monitor_line(scn, m, &summary.monitor_events));
     }
     // the page and the figures get what `aeroarm view` and `aeroarm plot` read back from the files
     let (summary_path, csv_path) = (out.join("summary.json"), out.join("trajectory.csv"));
@@ -362,7 +378,12 @@ fn cmd_compare(paths: &[PathBuf], out: &Path, quiet: bool, plots: bool, force: b
     for ((_, scn), label) in scenarios.iter().zip(&labels) {
         let dir = out.join(label);
         prepare(&dir, force)?;
-        run_into(scn, &dir, quiet, plots)?;
+        // A run that stopped early (diverged, crashed, left its envelope) is a result: its
+        // files are complete up to the stop, and the table and the legend give its status.
+        match run_into(scn, &dir, quiet, plots) {
+            Ok(()) | Err(CliError::Stopped(_)) => {}
+            Err(e) => return Err(e),
+        }
         let mut run = aeroarm_plot::Run::load(&dir)?;
         run.label = label.clone();
         runs.push(run);

@@ -69,10 +69,14 @@ pub fn write_summary(dir: &Path, value: &serde_json::Value) -> std::io::Result<(
 }
 
 /// One compact line about the runtime monitors, for stderr: assumption (15), eq. (16)'s root,
-/// actuator saturation and Prop. 1's bound.
-pub fn monitor_line(scn: &Scenario, m: &Metrics) -> String {
+/// actuator saturation and Prop. 1's bound; first the ground and a flip (always monitored) when
+/// the run went on past them.
+pub fn monitor_line(scn: &Scenario, m: &Metrics, events: &[aeroarm_io::MonitorEvent]) -> String {
     let t = |x: Option<f64>| x.map_or_else(String::new, |t| format!(" from t = {t:.3} s"));
     let mut parts = Vec::new();
+    for e in events.iter().filter(|e| e.ran_on) {
+        parts.push(format!("WARNING {} (no [limits] stopped it)", e.short()));
+    }
     if m.assumption_15_violations == 0 {
         parts.push("(15) held".to_string());
     } else {

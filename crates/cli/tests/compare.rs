@@ -95,7 +95,7 @@ fn compare_runs_each_scenario_overlays_and_tabulates() {
         md.lines().skip_while(|l| !l.starts_with("| run |")).take_while(|l| l.starts_with('|')).collect();
     assert_eq!(table.len(), 4, "header, rule and one row per scenario:\n{md}");
     assert!(
-        table[2].starts_with("| pushing | paper |") && table[3].starts_with("| baseline | vtol-baseline |"),
+        table[2].starts_with("| pushing | ok | paper |") && table[3].starts_with("| baseline | ok | vtol-baseline |"),
         "{md}"
     );
     assert!(table[3].contains("n/a (no contact)"), "{md}");
@@ -192,4 +192,33 @@ fn docking_paper_controller_holds_position_better_than_the_vtol_baseline() {
     assert!((r[0]["arm_phase"]["rms_position_error"].as_f64().unwrap() - p_arm.1).abs() < 1e-12);
     assert!((r[1]["arm_phase"]["max_position_error"].as_f64().unwrap() - b_arm.0).abs() < 1e-15);
     assert!(!out.join("fig4_uav.png").exists(), "--no-plots draws nothing");
+}
+
+/// A run that crashes is a result: compare.md, compare.json and the overlays are written, and the
+/// table and the legend give its status.
+#[test]
+fn compare_with_a_crashing_run_writes_its_table() {
+    let tmp = tempfile::tempdir().unwrap();
+    let ok = write(tmp.path(), "hold.toml", "name = \"hold\"\nduration = 1.0\n");
+    let crash = write(
+        tmp.path(),
+        "fall.toml",
+        "name = \"fall\"\nduration = 1.0\n[controller]\nkind = \"open-loop\"\ninput = [0.0, 0.0, 0.0, 0.0]\n[limits]\nground_y = 0.0\n",
+    );
+    let out = tmp.path().join("cmp");
+    let o = aeroarm(&["compare", &ok, &crash, "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let md = std::fs::read_to_string(out.join("compare.md")).unwrap();
+    assert!(md.contains("| run | status |"), "{md}");
+    assert!(md.contains("| hold | ok |"), "{md}");
+    assert!(md.contains("| fall | crashed at t = 0.452 s |"), "{md}");
+    let js = json(&out.join("compare.json"));
+    assert_eq!(js["runs"][0]["status"], "ok");
+    assert_eq!(js["runs"][1]["status"], "crashed at t = 0.452 s");
+    for f in FIGURE_FILES {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let svg = std::fs::read_to_string(out.join("fig4_uav.svg")).unwrap();
+    assert!(svg.contains("fall (crashed at t = 0.452 s)"), "the legend gives the status");
+    assert_eq!(json(&out.join("fall/summary.json"))["status"], "crashed");
 }

@@ -58,6 +58,84 @@ fn a_fall_to_the_ground_is_a_crash_at_the_right_time() {
     assert_eq!(s["t_end"].as_f64().unwrap(), t);
 }
 
+/// Without `[limits]` a file is simulated as written, but the ground and a flip are always
+/// monitored: the run ends `ok` and summary.json, stderr and the figures' titles say what happened
+/// and when. Table II's feasible gains on the full model (the comment of table2_feasible.toml).
+#[test]
+fn a_fall_without_limits_runs_on_and_warns() {
+    let tmp = tempfile::tempdir().unwrap();
+    let shipped =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/table2_feasible.toml"))
+            .unwrap();
+    let text = shipped.replace("model = \"reduced\"", "model = \"full\"");
+    let text = text.split("\n[limits]").next().unwrap().to_string();
+    assert!(!text.lines().any(|l| l.starts_with("[limits]")) && text.contains("model = \"full\""));
+    let (o, out) = run_in(tmp.path(), &text);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "the run goes on: {err}");
+    let s = summary(&out);
+    assert_eq!(s["status"], "ok");
+    assert!(s["final_state"]["y"].as_f64().unwrap() < -1000.0, "it fell: {}", s["final_state"]);
+    let ev = s["monitor_events"].as_array().unwrap();
+    assert_eq!(ev.len(), 2, "{ev:?}");
+    let (ground, flip) = (&ev[0], &ev[1]);
+    assert_eq!(ground["kind"], "below_ground");
+    assert_eq!(flip["kind"], "flipped");
+    let (tg, tf) = (ground["t"].as_f64().unwrap(), flip["t"].as_f64().unwrap());
+    assert!((34.0..35.0).contains(&tg) && (34.0..35.0).contains(&tf), "{tg} {tf}");
+    assert!(ground["value"].as_f64().unwrap() < 0.0 && flip["value"].as_f64().unwrap().abs() > 1.5707963);
+    assert!(ground["ran_on"].as_bool().unwrap() && flip["ran_on"].as_bool().unwrap());
+    let warnings: Vec<&str> = s["warnings"].as_array().unwrap().iter().map(|w| w.as_str().unwrap()).collect();
+    assert!(
+        warnings.iter().any(|w| w.contains("below the ground") && w.contains(&format!("t = {tg:.3} s"))),
+        "{warnings:?}"
+    );
+    assert!(warnings.iter().any(|w| w.contains("flipped") && w.contains(&format!("t = {tf:.3} s"))), "{warnings:?}");
+    assert!(err.contains("warning: table2-feasible: the UAV went below the ground"), "{err}");
+    assert!(err.contains("monitors: WARNING below ground at t = "), "{err}");
+    let svg = std::fs::read_to_string(out.join("fig4_uav.svg")).unwrap();
+    assert!(svg.contains("WARNING: below ground at t = ") && svg.contains("flipped at t = "), "the title warns");
+
+    // the same file with the shipped [limits]: the envelope stops it first, nothing ran on
+    let (o, out) = run_in(tmp.path(), &shipped.replace("model = \"reduced\"", "model = \"full\""));
+    assert_eq!(o.status.code(), Some(5), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = summary(&out);
+    assert_eq!(s["status"], "limit");
+    assert!(s["warnings"].as_array().unwrap().is_empty() && s["monitor_events"].as_array().unwrap().is_empty(), "{s}");
+}
+
+#[test]
+fn a_crash_with_limits_is_no_warning() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (o, out) = run_in(
+        tmp.path(),
+        "duration = 5.0\n[controller]\nkind = \"open-loop\"\ninput = [0.0, 0.0, 0.0, 0.0]\n[limits]\nground_y = 0.0\n",
+    );
+    assert_eq!(o.status.code(), Some(4));
+    let s = summary(&out);
+    assert!(s["warnings"].as_array().unwrap().is_empty(), "{s}");
+    assert_eq!(s["monitor_events"][0]["kind"], "below_ground");
+    assert_eq!(s["monitor_events"][0]["ran_on"], false);
+    assert_eq!(s["monitor_events"][0]["t"], s["stop"]["t"]);
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("warning"));
+}
+
+/// `validate` says what `run` would warn about, and still exits 0.
+#[test]
+fn validate_prints_the_warnings() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scn = write(tmp.path(), "w.toml", "duration = 0.1\n[actuators]\nthrust = [0.0, 10.0]\n");
+    let o = aeroarm(&["validate", &scn]);
+    assert!(o.status.success());
+    let (out, err) = (String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    assert!(out.contains(": ok, with 1 warning (0.1 s,"), "{out}");
+    assert!(err.contains("warning: ") && err.contains("actuators.thrust = [0, 10]"), "{err}");
+    let clean = write(tmp.path(), "c.toml", "duration = 0.1\n");
+    let o = aeroarm(&["validate", &clean]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success() && out.contains(": ok (0.1 s,") && o.stderr.is_empty(), "{out}");
+}
+
 #[test]
 fn leaving_the_tilt_envelope_is_a_limit_stop() {
     let tmp = tempfile::tempdir().unwrap();

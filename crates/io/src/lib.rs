@@ -17,7 +17,7 @@ pub mod summary;
 pub mod trajectory;
 
 pub use columns::{values, Col, Column, COLUMNS};
-pub use summary::{FinalState, Geometry, PerInput, Status, StopInfo, Summary, VC_BELOW_FE_HANDLING};
+pub use summary::{FinalState, Geometry, MonitorEvent, PerInput, Status, StopInfo, Summary, VC_BELOW_FE_HANDLING};
 pub use trajectory::{CsvRecorder, RowWriter, Tee, Trajectory, TrajectoryRecorder, MAX_MEMORY_ROWS};
 
 use std::io::Write;

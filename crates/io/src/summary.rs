@@ -149,6 +149,72 @@ pub struct StopInfo {
     pub t: f64,
 }
 
+/// Something the runner always monitors, with or without `[limits]`: the UAV below the ground
+/// plane y = 0 (`below_ground`) or upside down, |theta| > pi/2 (`flipped`). `summary.json`'s
+/// `monitor_events`; when the run went on past it (no envelope stopped it there), `warnings`
+/// carries its `message` too.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct MonitorEvent {
+    /// `below_ground` or `flipped`.
+    pub kind: String,
+    /// A sentence naming what happened, when, and what followed.
+    pub message: String,
+    /// Whether the run went on past it (false: `[limits]` stopped the run there).
+    pub ran_on: bool,
+    /// The first control sample at which it held [s].
+    #[serde(deserialize_with = "num")]
+    pub t: f64,
+    /// y [m] (`below_ground`) or theta [rad] (`flipped`) at that sample.
+    #[serde(deserialize_with = "num")]
+    pub value: f64,
+}
+
+impl MonitorEvent {
+    /// The events of a run, from its monitor.
+    pub fn of(rep: &RunReport) -> Vec<Self> {
+        let m = &rep.metrics;
+        let ran_on = |t: f64| rep.stop.as_ref().is_none_or(|s| s.t > t);
+        let mut v = Vec::new();
+        if let (Some(t), Some(y)) = (m.ground_crossed_t, m.ground_crossed_y) {
+            let message = if ran_on(t) {
+                format!(
+                    "the UAV went below the ground (y = {y:.4} m < 0) at t = {t:.3} s and the run went on \
+                     (set [limits] ground_y = 0.0 to stop there); y = {:.3} m at t = {:.3} s",
+                    rep.final_state[1], rep.t_end
+                )
+            } else {
+                format!("the UAV went below the ground (y = {y:.4} m < 0) at t = {t:.3} s; the run stopped there")
+            };
+            v.push(Self { kind: "below_ground".into(), message, ran_on: ran_on(t), t, value: y });
+        }
+        if let (Some(t), Some(th)) = (m.flipped_t, m.flipped_theta) {
+            let message = if ran_on(t) {
+                format!(
+                    "the UAV flipped (|theta| = {:.4} rad > pi/2) at t = {t:.3} s and the run went on \
+                     (set [limits] max_tilt = 1.0 to stop there); max |theta| {:.3} rad",
+                    th.abs(),
+                    m.max_abs_theta
+                )
+            } else {
+                format!("the UAV flipped (|theta| = {:.4} rad > pi/2) at t = {t:.3} s; the run stopped there", th.abs())
+            };
+            v.push(Self { kind: "flipped".into(), message, ran_on: ran_on(t), t, value: th });
+        }
+        v.sort_by(|a, b| a.t.total_cmp(&b.t));
+        v
+    }
+
+    /// A few words for a figure title: `below ground at t = 33.95 s`.
+    pub fn short(&self) -> String {
+        let what = match self.kind.as_str() {
+            "below_ground" => "below ground",
+            "flipped" => "flipped",
+            k => k,
+        };
+        format!("{what} at t = {:.2} s", self.t)
+    }
+}
+
 /// The UAV position error over one phase of a run (free flight or contact), from the runner's
 /// monitor at every control sample; the max and RMS are null when the phase has no sample.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -241,6 +307,9 @@ pub struct Summary {
     /// `full`, `reduced`.
     #[serde(default)]
     pub model: String,
+    /// What the runner's always-on monitor saw (the ground, a flip), stopped or not.
+    #[serde(default)]
+    pub monitor_events: Vec<MonitorEvent>,
     /// Whether Prop. 1's bound held (`None` for open loop).
     #[serde(default)]
     pub prop1_bound_held: Option<bool>,
@@ -300,6 +369,9 @@ impl Summary {
         let steps = scn.sim.steps;
         let closed_loop = !matches!(scn.controller.kind, ControllerKind::OpenLoop(_));
         let per_time = |x: f64| if wall_time > 0.0 { x / wall_time } else { f64::INFINITY };
+        let monitor_events = MonitorEvent::of(rep);
+        let mut warnings = scn.warnings.clone();
+        warnings.extend(monitor_events.iter().filter(|e| e.ran_on).map(|e| e.message.clone()));
         Summary {
             actuators: Some(PerInput {
                 thrust: scn.controller.limits.thrust.into(),
@@ -333,6 +405,7 @@ impl Summary {
             max_f_c: m.max_f_c,
             max_position_error: m.max_position_error,
             model: scn.plant.model.as_str().into(),
+            monitor_events,
             prop1_bound_held: closed_loop.then(|| m.prop1_bound_held()),
             prop1_force_bound: m.prop1_force_bound,
             prop1_ratio: m.prop1_ratio(),
@@ -356,7 +429,7 @@ impl Summary {
             vc_below_fe_samples: m.vc_below_fe_samples,
             wall_clock_s: wall_time,
             wall_x: scn.contact.wall_x,
-            warnings: scn.warnings.clone(),
+            warnings,
         }
     }
 

@@ -108,6 +108,9 @@ pub struct RunMetrics {
     pub controller: String,
     /// Plant model.
     pub model: String,
+    /// How the run ended: `ok`, or e.g. `crashed at t = 0.452 s` (a run that stopped early is
+    /// compared over the rows it has).
+    pub status: String,
     /// Position error while not in contact.
     pub free_flight: Option<PhaseError>,
     /// Position error while in contact.
@@ -182,6 +185,7 @@ pub fn metrics(run: &Run) -> Result<RunMetrics, PlotError> {
         scenario: run.info.scenario.clone(),
         controller: run.info.controller.clone(),
         model: run.info.model.clone(),
+        status: run.info.status.clone(),
         free_flight,
         contact: in_contact,
         arm_phase_start: arm_row.map(|r| t[r]),
@@ -205,13 +209,14 @@ pub fn markdown(ms: &[RunMetrics]) -> String {
     let mut s = String::new();
     s.push_str("# Comparison\n\n");
     s.push_str(
-        "| run | controller | model | free flight: max err [m] | free flight: RMS err [m] | contact: max err [m] | contact: RMS err [m] | max \\|θ\\| [deg] | max \\|f_e\\| [N] | max \\|f_m\\| [N] | max f_c [N] | f_c settling [s] |\n",
+        "| run | status | controller | model | free flight: max err [m] | free flight: RMS err [m] | contact: max err [m] | contact: RMS err [m] | max \\|θ\\| [deg] | max \\|f_e\\| [N] | max \\|f_m\\| [N] | max f_c [N] | f_c settling [s] |\n",
     );
-    s.push_str("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    s.push_str("|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for m in ms {
         s.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {} | {} | {:.2} | {:.3} | {:.3} | {:.3} | {} |\n",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {:.3} | {:.3} | {:.3} | {} |\n",
             m.label,
+            m.status,
             m.controller,
             m.model,
             cell(m.free_flight.map(|p| p.max), 4),
@@ -243,7 +248,8 @@ pub fn markdown(ms: &[RunMetrics]) -> String {
     }
     s.push_str(&format!(
         "\nerr = |[x − x*, y − y*]| over the output rows of trajectory.csv; free flight / contact split by the `contact` column. \
-f_c settling: time from the first contact until f_c stays within {:.0} % of its final value (held at least {SETTLE_HOLD} s before the end).\n",
+f_c settling: time from the first contact until f_c stays within {:.0} % of its final value (held at least {SETTLE_HOLD} s before the end). \
+status: how the run ended (`ok`: it reached its duration; otherwise the stop, docs/hardening.md); a run that stopped early is measured over the rows up to its stop.\n",
         SETTLE_BAND * 100.0
     ));
     s
@@ -259,6 +265,7 @@ pub fn json(ms: &[RunMetrics]) -> serde_json::Value {
                 "scenario": m.scenario,
                 "controller": m.controller,
                 "model": m.model,
+                "status": m.status,
                 "free_flight": PhaseError::json(&m.free_flight),
                 "contact": PhaseError::json(&m.contact),
                 "arm_phase_start_s": m.arm_phase_start,
@@ -303,6 +310,8 @@ mod tests {
             contact_model: "kelvin-voigt".into(),
             wall_x: Some(1.0),
             actuators: None,
+            status: "ok".into(),
+            warning: None,
         };
         Run { label: "s".into(), info, trajectory: Trajectory::parse(csv, "mem").unwrap() }
     }

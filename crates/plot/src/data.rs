@@ -71,6 +71,11 @@ pub struct RunInfo {
     pub wall_x: Option<f64>,
     /// Actuator ranges, when the summary has them (written since figures exist).
     pub actuators: Option<ActuatorRanges>,
+    /// How the run ended, with the stop time: `ok`, `crashed at t = 1.234 s`, ...
+    pub status: String,
+    /// What the always-on monitor saw that the run went on past (`below ground at t = 33.95 s,
+    /// flipped at t = 32.10 s`), for the figures' titles; `None` when nothing.
+    pub warning: Option<String>,
 }
 
 impl RunInfo {
@@ -79,7 +84,18 @@ impl RunInfo {
     pub fn from_summary(v: &Summary) -> Self {
         let actuators = v.actuators.map(|a| ActuatorRanges { thrust: a.thrust, flap: a.flap, f_m: a.f_m, f_e: a.f_e });
         let wall_x = if v.contact_model == "none" { None } else { Some(v.wall_x).filter(|w| !w.is_nan()) };
+        let status = match v.status {
+            Status::Ok => "ok".to_string(),
+            status => {
+                let t = v.stop.as_ref().map_or(f64::NAN, |s| s.t);
+                format!("{} at t = {t:.3} s", status.as_str())
+            }
+        };
+        let events: Vec<String> = v.monitor_events.iter().filter(|e| e.ran_on).map(|e| e.short()).collect();
+        let warning = (!events.is_empty()).then(|| events.join(", "));
         Self {
+            status,
+            warning,
             scenario: match v.status {
                 Status::Ok => v.scenario.clone(),
                 status => {

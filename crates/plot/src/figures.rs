@@ -345,7 +345,13 @@ impl<'a> Builder<'a> {
         if self.single() {
             symbol.to_string()
         } else {
-            format!("{symbol}: {}", truncate(&run.label, 22))
+            let label = format!("{symbol}: {}", truncate(&run.label, 22));
+            // a run that ended early is still a result: its legend entry says how it ended
+            if run.info.status == "ok" {
+                label
+            } else {
+                format!("{label} ({})", run.info.status)
+            }
         }
     }
 
@@ -437,7 +443,21 @@ impl<'a> Builder<'a> {
         let names: Vec<&str> = self.runs.iter().map(|r| r.label.as_str()).collect();
         let who =
             if self.single() { names[0].to_string() } else { format!("compare {}", truncate(&names.join(" vs "), 60)) };
-        format!("{who} — {}", fig.caption())
+        let caption = fig.caption();
+        // what the always-on monitor saw (the ground, a flip) when no envelope stopped the run
+        let warned: Vec<String> = self
+            .runs
+            .iter()
+            .filter_map(|r| {
+                r.info.warning.as_ref().map(|w| if self.single() { w.clone() } else { format!("{}: {w}", r.label) })
+            })
+            .collect();
+        if warned.is_empty() {
+            format!("{who} — {caption}")
+        } else {
+            // the warning before the caption: a long title is cut at its end
+            format!("{who} — WARNING: {} — {caption}", truncate(&warned.join("; "), 90))
+        }
     }
 
     fn subtitle(&self, extra: &str) -> String {

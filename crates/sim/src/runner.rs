@@ -165,6 +165,15 @@ pub struct Metrics {
     /// Prop. 1's bound `m g + m |[dd_e*, dd_m*]|_inf + sqrt2 lambda_2^m` for this scenario's
     /// gains and references (the acceleration term through the hypot upper bound) [N].
     pub prop1_force_bound: f64,
+    /// First control sample with the UAV below the ground plane y = 0 [s]. Always monitored,
+    /// with or without `[limits]` (which may stop the run there; without them it goes on).
+    pub ground_crossed_t: Option<f64>,
+    /// y at that sample [m].
+    pub ground_crossed_y: Option<f64>,
+    /// First control sample with |theta| > pi/2 (upside down) [s]; always monitored.
+    pub flipped_t: Option<f64>,
+    /// theta at that sample [rad].
+    pub flipped_theta: Option<f64>,
 }
 
 /// Max and RMS of the UAV position error |[x - x*, y - y*]| over the control samples of one
@@ -777,6 +786,16 @@ impl SaturationCounts {
         let tilt = x[idx::THETA].abs();
         m.max_position_error = m.max_position_error.max(e);
         m.max_abs_theta = m.max_abs_theta.max(tilt);
+        // the ground and a flip, whatever the envelope: a run without `[limits]` goes on, and
+        // the summary says what happened and when
+        if x[idx::Y] < 0.0 && m.ground_crossed_t.is_none() {
+            m.ground_crossed_t = Some(t);
+            m.ground_crossed_y = Some(x[idx::Y]);
+        }
+        if tilt > core::f64::consts::FRAC_PI_2 && m.flipped_t.is_none() {
+            m.flipped_t = Some(t);
+            m.flipped_theta = Some(x[idx::THETA]);
+        }
         m.final_position_error = e;
         if t >= m.after {
             m.max_position_error_after = Some(m.max_position_error_after.map_or(e, |v| v.max(e)));

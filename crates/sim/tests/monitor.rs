@@ -60,3 +60,39 @@ fn a_window_the_run_never_reaches_is_unmeasured_not_zero() {
     assert_eq!(rep.metrics.max_position_error_after, Some(rep.metrics.max_position_error));
     assert_eq!(rep.metrics.max_abs_theta_after, Some(rep.metrics.max_abs_theta));
 }
+
+/// The ground (y < 0) and a flip (|theta| > pi/2) are monitored whatever the envelope: without
+/// `[limits]` the run goes on and the metrics say when it happened; with them the envelope stops
+/// the run at that same control sample.
+#[test]
+fn the_ground_and_a_flip_are_monitored_without_limits() {
+    let fall = "duration = 2.0\n[controller]\nkind = \"open-loop\"\ninput = [0.0, 0.0, 0.0, 0.0]\n";
+    let scn = Scenario::parse(fall, "fall", "fall").unwrap();
+    assert!(scn.limits.ground_y.is_none());
+    let rep = aeroarm_sim::runner::run(&scn, &mut aeroarm_sim::runner::NullRecorder, &mut |_| {}).unwrap();
+    assert!(rep.stop.is_none() && rep.t_end == 2.0, "the file is simulated as written");
+    let m = &rep.metrics;
+    let t_exact = (2.0f64 / 9.81).sqrt();
+    let t = m.ground_crossed_t.expect("the crossing is recorded");
+    assert!(t >= t_exact && t <= t_exact + 1e-3 + 1e-12, "crossing at {t}, exact {t_exact}");
+    let y = m.ground_crossed_y.unwrap();
+    assert!(y < 0.0 && y > -0.01, "{y}");
+    assert!(m.flipped_t.is_none(), "a level fall does not flip");
+
+    let limited = Scenario::parse(&format!("{fall}[limits]\nground_y = 0.0\n"), "fall", "fall").unwrap();
+    let rep2 = aeroarm_sim::runner::run(&limited, &mut aeroarm_sim::runner::NullRecorder, &mut |_| {}).unwrap();
+    let stop = rep2.stop.expect("the envelope stops the run");
+    assert_eq!(rep2.metrics.ground_crossed_t, Some(stop.t), "the same sample: nothing went on past it");
+
+    // a torque with nothing to hold it: the vehicle turns over
+    let spin = "duration = 3.0\n[controller]\nkind = \"open-loop\"\ninput = [18.7, 1.0, 0.98, 0.0]\n";
+    let rep3 = aeroarm_sim::runner::run(
+        &Scenario::parse(spin, "spin", "spin").unwrap(),
+        &mut aeroarm_sim::runner::NullRecorder,
+        &mut |_| {},
+    )
+    .unwrap();
+    let m3 = &rep3.metrics;
+    let tf = m3.flipped_t.expect("the flip is recorded");
+    assert!(m3.flipped_theta.unwrap().abs() > std::f64::consts::FRAC_PI_2 && tf > 0.0 && tf < 3.0, "{m3:?}");
+}

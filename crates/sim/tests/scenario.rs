@@ -248,3 +248,22 @@ fn set_dotted_and_merge_table_build_the_same_scenario() {
     let e = Scenario::from_table(&a, "test", "t").unwrap_err().to_string();
     assert!(e.contains("line ") && e.contains("plant.uav_mass = -1: a number > 0"), "{e}");
 }
+
+/// docs/hardening.md: every shipped scenario turns the ground and tilt checks on.
+#[test]
+fn every_shipped_scenario_has_limits() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let p = entry.unwrap().path();
+        if p.extension().is_some_and(|e| e == "toml") {
+            let text = std::fs::read_to_string(&p).unwrap();
+            assert!(text.lines().any(|l| l.trim_start().starts_with("[limits]")), "{} has no [limits]", p.display());
+            let s = aeroarm_sim::scenario::Scenario::load(&p).unwrap();
+            assert_eq!(s.limits.ground_y, Some(0.0), "{}: limits.ground_y", p.display());
+            assert_eq!(s.limits.max_tilt, Some(1.0), "{}: limits.max_tilt", p.display());
+            n += 1;
+        }
+    }
+    assert!(n >= 10, "{n} scenarios");
+}
