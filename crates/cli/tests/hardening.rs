@@ -83,7 +83,9 @@ fn a_fall_without_limits_runs_on_and_warns() {
     assert_eq!(flip["kind"], "flipped");
     let (tg, tf) = (ground["t"].as_f64().unwrap(), flip["t"].as_f64().unwrap());
     assert!((34.0..35.0).contains(&tg) && (34.0..35.0).contains(&tf), "{tg} {tf}");
-    assert!(ground["value"].as_f64().unwrap() < 0.0 && flip["value"].as_f64().unwrap().abs() > 1.5707963);
+    assert!(
+        ground["value"].as_f64().unwrap() < 0.0 && flip["value"].as_f64().unwrap().abs() > std::f64::consts::FRAC_PI_2
+    );
     assert!(ground["ran_on"].as_bool().unwrap() && flip["ran_on"].as_bool().unwrap());
     let warnings: Vec<&str> = s["warnings"].as_array().unwrap().iter().map(|w| w.as_str().unwrap()).collect();
     assert!(
