@@ -187,9 +187,7 @@ fn main() -> ExitCode {
                 .map(|frames| println!("{}: {frames} frames, {width} x {height} px", gif.display()))
                 .map_err(CliError::from)
         }
-        Command::Validate { scenario } => Scenario::load(&scenario)
-            .map(|s| println!("{}: ok ({} s, {} steps)", scenario.display(), s.duration, s.sim.steps))
-            .map_err(CliError::from),
+        Command::Validate { scenario } => cmd_validate(&scenario),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -200,6 +198,21 @@ fn main() -> ExitCode {
             ExitCode::from(e.exit_code())
         }
     }
+}
+
+/// Parse and validate a scenario; print what `run` would warn about (exit 0 all the same).
+fn cmd_validate(path: &Path) -> Result<(), CliError> {
+    let s = Scenario::load(path)?;
+    for w in &s.warnings {
+        eprintln!("warning: {}: {w}", path.display());
+    }
+    let verdict = match s.warnings.len() {
+        0 => "ok".to_string(),
+        1 => "ok, with 1 warning".to_string(),
+        n => format!("ok, with {n} warnings"),
+    };
+    println!("{}: {verdict} ({} s, {} steps)", path.display(), s.duration, s.sim.steps);
+    Ok(())
 }
 
 fn cmd_check(path: &Path, json: bool) -> Result<(), CliError> {
@@ -321,6 +334,9 @@ fn run_into(scn: &Scenario, out: &Path, quiet: bool, outputs: Outputs) -> Result
         return Err(CliError::Io(format!("writing results into {} failed: {e}", out.display())));
     }
     let m = &report.metrics;
+    for e in summary.monitor_events.iter().filter(|e| e.ran_on) {
+        eprintln!("warning: {}: {}", scn.name, e.message);
+    }
     if let Some(stop) = &report.stop {
         eprintln!(
             "{}: {} at t = {:.4} s: {}; rows up to then are in {}, summary.json has status \"{}\"",
@@ -346,7 +362,7 @@ fn run_into(scn: &Scenario, out: &Path, quiet: bool, outputs: Outputs) -> Result
             m.time_in_contact,
             out.display()
         );
-        eprintln!("{}", output::monitor_line(scn, m));
+        eprintln!("{}", output::monitor_line(scn, m, &summary.monitor_events));
     }
     // the page and the figures get what `aeroarm view` and `aeroarm plot` read back from the files
     let (summary_path, csv_path) = (out.join("summary.json"), out.join("trajectory.csv"));
@@ -409,7 +425,12 @@ fn cmd_compare(paths: &[PathBuf], out: &Path, quiet: bool, outputs: Outputs, for
     for ((_, scn), label) in scenarios.iter().zip(&labels) {
         let dir = out.join(label);
         prepare(&dir, output::Kind::Run, force)?;
-        run_into(scn, &dir, quiet, outputs)?;
+        // A run that stopped early (diverged, crashed, left its envelope) is a result: its
+        // files are complete up to the stop, and the table and the legend give its status.
+        match run_into(scn, &dir, quiet, outputs) {
+            Ok(()) | Err(CliError::Stopped(_)) => {}
+            Err(e) => return Err(e),
+        }
         // every row: the tables' metrics are exact (the figure columns only)
         let mut run = aeroarm_plot::Run::load_rows(&dir, usize::MAX)?;
         run.label = label.clone();
