@@ -21,13 +21,13 @@ pub struct GifOptions {
     pub fps: f64,
     /// Simulated seconds per second of GIF (the duration scale).
     pub speed: f64,
-    /// Width [px].
+    /// Width \[px\].
     pub width: u32,
-    /// Height [px].
+    /// Height \[px\].
     pub height: u32,
-    /// First simulated instant [s] (default: the first row).
+    /// First simulated instant \[s\] (default: the first row).
     pub start: Option<f64>,
-    /// Last simulated instant [s] (default: the last row).
+    /// Last simulated instant \[s\] (default: the last row).
     pub end: Option<f64>,
 }
 
@@ -242,7 +242,7 @@ pub fn gif_camera(sc: &Scene, w: f64, scene_h: f64) -> Camera {
     Camera::fit(&sc.bounds, w, scene_h)
 }
 
-/// Line-width scale of a `w` x `h` GIF (1 at 640 x 360) and the height of its scene [px].
+/// Line-width scale of a `w` x `h` GIF (1 at 640 x 360) and the height of its scene \[px\].
 pub fn gif_layout(w: u32, h: u32) -> (f64, f64) {
     let u = (w as f64 / 640.0).min(h as f64 / 360.0).clamp(0.5, 4.0);
     (u, h as f64 - 18.0 * u)

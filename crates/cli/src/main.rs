@@ -147,10 +147,10 @@ enum Command {
         /// Height in pixels, [64, 4096].
         #[arg(long, default_value_t = 360)]
         height: u32,
-        /// First simulated instant shown [s] (default: the start of the run).
+        /// First simulated instant shown, in seconds (default: the start of the run).
         #[arg(long)]
         start: Option<f64>,
-        /// Last simulated instant shown [s] (default: the end of the run).
+        /// Last simulated instant shown, in seconds (default: the end of the run).
         #[arg(long)]
         end: Option<f64>,
         /// Replace the GIF even if the file exists and is not a GIF aeroarm wrote.

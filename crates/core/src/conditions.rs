@@ -32,7 +32,7 @@ pub struct StarGains {
     pub k2: f64,
     /// lambda_1* [m/s]
     pub lambda1: f64,
-    /// lambda_2* [N]
+    /// lambda_2* \[N\]
     pub lambda2: f64,
 }
 
@@ -167,9 +167,9 @@ impl ReferenceBounds {
 /// Everything the design conditions depend on.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DesignInputs {
-    /// UAV mass M [kg] (`plant.uav_mass`).
+    /// UAV mass M \[kg\] (`plant.uav_mass`).
     pub uav_mass: f64,
-    /// End-effector mass m [kg] (`plant.effector_mass`).
+    /// End-effector mass m \[kg\] (`plant.effector_mass`).
     pub effector_mass: f64,
     /// Gravity g [m/s^2].
     pub gravity: f64,
@@ -190,27 +190,27 @@ pub struct DesignInputs {
 /// i.e. `v_lower` in `[lower, upper] ∩ (m g, M g)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Conditions23 {
-    /// `lower = m g + m |dd*|_inf + sqrt2 lambda2* eps_m` [N] (the second inequality).
+    /// `lower = m g + m |dd*|_inf + sqrt2 lambda2* eps_m` \[N\] (the second inequality).
     pub lower: f64,
-    /// `upper = M g - sqrt2 lambda2* eps` [N] (the first inequality).
+    /// `upper = M g - sqrt2 lambda2* eps` \[N\] (the first inequality).
     pub upper: f64,
-    /// `m g` [N], the open lower end.
+    /// `m g` \[N\], the open lower end.
     pub mg: f64,
-    /// `M g` [N], the open upper end.
+    /// `M g` \[N\], the open upper end.
     pub big_mg: f64,
-    /// Position-loop term `sqrt2 lambda2* eps` [N] (= Prop. 2's bound on |kappa|).
+    /// Position-loop term `sqrt2 lambda2* eps` \[N\] (= Prop. 2's bound on |kappa|).
     pub position_term: f64,
-    /// Arm-loop term `sqrt2 lambda2* eps_m` [N].
+    /// Arm-loop term `sqrt2 lambda2* eps_m` \[N\].
     pub arm_term: f64,
     /// `|[dd_e*, dd_m*]|_inf` used (an upper bound) [m/s^2].
     pub accel: f64,
     /// Both inequalities together (`lower <= upper`):
-    /// `sqrt2 lambda2* (eps + eps_m) <= (M - m) g - m |dd*|_inf` [N].
+    /// `sqrt2 lambda2* (eps + eps_m) <= (M - m) g - m |dd*|_inf` \[N\].
     pub together: Inequality,
-    /// The first alone inside the open interval (`upper > m g`): `sqrt2 lambda2* eps < (M - m) g` [N].
+    /// The first alone inside the open interval (`upper > m g`): `sqrt2 lambda2* eps < (M - m) g` \[N\].
     pub position_alone: Inequality,
     /// The second alone inside the open interval (`lower < M g`):
-    /// `m |dd*|_inf + sqrt2 lambda2* eps_m < (M - m) g` [N].
+    /// `m |dd*|_inf + sqrt2 lambda2* eps_m < (M - m) g` \[N\].
     pub arm_alone: Inequality,
     /// `m < M`: the interval `(m g, M g)` is not empty.
     pub masses: Inequality,
@@ -269,17 +269,17 @@ pub fn conditions_23(i: &DesignInputs) -> Conditions23 {
 /// Prop. 1's bound on the arm forces against the f_e, f_m actuator ranges.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Prop1Check {
-    /// `B = m g + m |dd*|_inf + sqrt2 lambda2* eps_m` [N], the bound on `|[f_e, f_m]|_inf`
+    /// `B = m g + m |dd*|_inf + sqrt2 lambda2* eps_m` \[N\], the bound on `|[f_e, f_m]|_inf`
     /// commanded by eq. (7) (whatever f_c is).
     pub bound: f64,
     /// `B <= min(-lo, hi)` of the f_e range: the clamp of f_e never acts.
     pub within_f_e: Inequality,
     /// `B <= min(-lo, hi)` of the f_m range.
     pub within_f_m: Inequality,
-    /// Sharper per-component bound `|f_e| <= m g + m |dd_e*|_inf + lambda2* eps_m` [N]
+    /// Sharper per-component bound `|f_e| <= m g + m |dd_e*|_inf + lambda2* eps_m` \[N\]
     /// (`R^T [0, m g]` has components of size at most m g; sigma is componentwise).
     pub component_f_e: f64,
-    /// Per-component bound `|f_m| <= m g + m |dd_m*|_inf + lambda2* eps_m` [N].
+    /// Per-component bound `|f_m| <= m g + m |dd_m*|_inf + lambda2* eps_m` \[N\].
     pub component_f_m: f64,
 }
 
@@ -311,11 +311,11 @@ pub fn prop1_check(i: &DesignInputs) -> Prop1Check {
 /// thrust a hovering UAV needs plus or minus the largest position correction) inside `[T_lo, T_hi]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Prop2Check {
-    /// `sqrt2 lambda2* eps` [N].
+    /// `sqrt2 lambda2* eps` \[N\].
     pub kappa_bound: f64,
-    /// `M g + sqrt2 lambda2* eps <= T_hi` [N].
+    /// `M g + sqrt2 lambda2* eps <= T_hi` \[N\].
     pub upper: Inequality,
-    /// `T_lo <= M g - sqrt2 lambda2* eps` [N].
+    /// `T_lo <= M g - sqrt2 lambda2* eps` \[N\].
     pub lower: Inequality,
 }
 
@@ -338,11 +338,11 @@ pub struct Assumption15Check {
     pub vc_nonzero: Inequality,
     /// `|f_e|max < M g - lambda_2`: then `|v_c| > |f_e|`, so `|T_c - f_m| = sqrt(|v_c|^2 - f_e^2) > 0`
     /// and eq. (16)'s root is never clipped. `|f_e|max` is the smaller of the f_e actuator
-    /// range's largest magnitude and the per-component bound of Prop. 1 [N].
+    /// range's largest magnitude and the per-component bound of Prop. 1 \[N\].
     pub vc_above_fe: Inequality,
-    /// `M g - lambda_2` [N], the smallest |v_c| the position law can produce (when positive).
+    /// `M g - lambda_2` \[N\], the smallest |v_c| the position law can produce (when positive).
     pub min_vc: f64,
-    /// `|f_e|max` [N].
+    /// `|f_e|max` \[N\].
     pub max_f_e: f64,
 }
 
@@ -645,7 +645,7 @@ mod tests {
 pub struct SampledAttitude {
     /// Spectral radius of the sampled closed loop at the scenario's rate (< 1: stable).
     pub spectral_radius: f64,
-    /// The lowest controller rate [Hz] at which the sampled loop is stable (NaN if none <= 1 MHz).
+    /// The lowest controller rate \[Hz\] at which the sampled loop is stable (NaN if none <= 1 MHz).
     pub min_rate: f64,
 }
 
@@ -674,7 +674,7 @@ pub fn sampled_attitude_radius(kp: f64, kd: f64, inertia: f64, t: f64) -> f64 {
     }
 }
 
-/// The sampled attitude loop at `rate` [Hz], and the lowest stable rate (bisection in log rate).
+/// The sampled attitude loop at `rate` \[Hz\], and the lowest stable rate (bisection in log rate).
 pub fn sampled_attitude(kp: f64, kd: f64, inertia: f64, rate: f64) -> SampledAttitude {
     let radius = |r: f64| sampled_attitude_radius(kp, kd, inertia, 1.0 / r);
     let spectral_radius = radius(rate);

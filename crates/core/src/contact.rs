@@ -14,8 +14,8 @@
 //! mode is valid; integrators locate the guard's zero inside a step and switch there. Within a mode
 //! the force law is the smooth continuation of the active branch.
 
-/// A compliant normal-force law of a wall: the force `f_c` [N] pushing the end effector out of the
-/// wall as a function of the penetration `delta` [m] and its rate [m/s]. The shipped
+/// A compliant normal-force law of a wall: the force `f_c` \[N\] pushing the end effector out of the
+/// wall as a function of the penetration `delta` \[m\] and its rate [m/s]. The shipped
 /// [`ContactLaw`] (Kelvin-Voigt, Hunt-Crossley) implements it; a law of your own (Hertz, a
 /// stiffening or a measured law) can too and then runs through the same plant, event location
 /// and runner ([`crate::plant::Plant`] is generic over it).
@@ -23,7 +23,7 @@
 /// Only [`NormalForceLaw::branch_force`] is required. A [`Wall`] applies the contract's rules
 /// around it: no force for `delta <= 0`, and a unilateral wall never pulls.
 pub trait NormalForceLaw: Copy + core::fmt::Debug + PartialEq {
-    /// The smooth force branch used while in contact [N]: the law's formula continued to any
+    /// The smooth force branch used while in contact \[N\]: the law's formula continued to any
     /// `delta`, `delta_dot` (it may be negative near a release; the guard then ends contact).
     fn branch_force(&self, delta: f64, delta_dot: f64) -> f64;
 
@@ -101,7 +101,7 @@ impl NormalForceLaw for ContactLaw {
 /// The wall: where it is, its law, and whether it may pull.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Wall<L = ContactLaw> {
-    /// Position of the vertical surface x_bar [m].
+    /// Position of the vertical surface x_bar \[m\].
     pub x: f64,
     /// Force law.
     pub law: L,
@@ -132,7 +132,7 @@ impl Friction {
     /// No friction.
     pub const NONE: Self = Self { viscous: 0.0, coulomb: 0.0, velocity_scale: 1e-3 };
 
-    /// Tangential force f_t [N] on the end effector for a normal force `f_c >= 0` and sliding
+    /// Tangential force f_t \[N\] on the end effector for a normal force `f_c >= 0` and sliding
     /// velocity `v` [m/s] along the wall. Always opposes the sliding: `f_t v <= 0`.
     #[inline]
     pub fn force(&self, f_c: f64, v: f64) -> f64 {
@@ -153,11 +153,11 @@ impl Friction {
 /// Contact quantities at one instant (for output and monitors).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ContactState {
-    /// Penetration delta = x_e - x_bar [m] (negative: clear of the wall).
+    /// Penetration delta = x_e - x_bar \[m\] (negative: clear of the wall).
     pub penetration: f64,
     /// Penetration rate delta_dot [m/s].
     pub penetration_rate: f64,
-    /// Contact force f_c >= 0 [N], pushing the end effector in -x.
+    /// Contact force f_c >= 0 \[N\], pushing the end effector in -x.
     pub force: f64,
     /// Whether the wall is in contact (pushing) at this instant.
     pub active: bool,

@@ -34,7 +34,7 @@ use nalgebra::Vector2;
 pub struct ArmLaw {
     /// Nested-saturation gains k_i^m, lambda_i^m, eq. (9).
     pub gains: NestedSaturation,
-    /// End-effector mass m the law compensates [kg].
+    /// End-effector mass m the law compensates \[kg\].
     pub mass: f64,
     /// Gravity g [m/s^2].
     pub gravity: f64,
@@ -56,7 +56,7 @@ impl ArmLaw {
         Vector2::new(s * mg, c * mg) + Vector2::new(r.d_e.d2, r.d_m.d2) * self.mass + kappa * self.kappa_sign
     }
 
-    /// Prop. 1 bound on |[f_e, f_m]|: `m g + m |[dd_e*, dd_m*]|_inf + sqrt(2) lambda_2^m` [N].
+    /// Prop. 1 bound on |[f_e, f_m]|: `m g + m |[dd_e*, dd_m*]|_inf + sqrt(2) lambda_2^m` \[N\].
     pub fn force_bound(&self, max_ref_accel: f64) -> f64 {
         self.mass * self.gravity + self.mass * max_ref_accel + self.gains.bound()
     }
@@ -67,14 +67,14 @@ impl ArmLaw {
 pub struct PositionLaw {
     /// Nested-saturation gains k_i, lambda_i, eq. (18).
     pub gains: NestedSaturation,
-    /// UAV mass M [kg].
+    /// UAV mass M \[kg\].
     pub mass: f64,
     /// Gravity g [m/s^2].
     pub gravity: f64,
 }
 
 impl PositionLaw {
-    /// The control vector v_c [N]. No acceleration feed-forward (the paper's x*, y* are constant).
+    /// The control vector v_c \[N\]. No acceleration feed-forward (the paper's x*, y* are constant).
     #[inline]
     pub fn control_vector(&self, x: &State, r: &ReferenceSample) -> Vector2<f64> {
         let e = Vector2::new(x[idx::X] - r.x.value, x[idx::Y] - r.y.value);
@@ -88,13 +88,13 @@ impl PositionLaw {
 pub struct AttitudeLaw {
     /// k_P [N m/rad]
     pub kp: f64,
-    /// k_D [s] (printed form: the derivative gain is k_P k_D)
+    /// k_D \[s\] (printed form: the derivative gain is k_P k_D)
     pub kd: f64,
-    /// r [m]
+    /// r \[m\]
     pub r: f64,
-    /// h [m]
+    /// h \[m\]
     pub h: f64,
-    /// c [m]
+    /// c \[m\]
     pub c: f64,
 }
 
@@ -142,12 +142,12 @@ pub trait Controller {
         *mem = self.init();
     }
 
-    /// One control sample at time `t` [s]: `measured` is the state `[q, q_dot]` as the sensors
+    /// One control sample at time `t` \[s\]: `measured` is the state `[q, q_dot]` as the sensors
     /// report it, `reference` the reference sample at `t`.
     fn update(&self, mem: &mut Self::Memory, t: f64, measured: &State, reference: &ReferenceSample) -> ControlOutput;
 
     /// Prop. 1's bound on `|[f_e, f_m]|` for references whose joint accelerations are bounded by
-    /// `max_ref_accel` [m/s^2], if the law has such a bound (monitors report the ratio) [N].
+    /// `max_ref_accel` [m/s^2], if the law has such a bound (monitors report the ratio) \[N\].
     fn arm_force_bound(&self, max_ref_accel: f64) -> Option<f64> {
         let _ = max_ref_accel;
         None
@@ -200,9 +200,9 @@ pub struct ControlOutput {
     pub commanded: Input,
     /// Which of [T, F, f_m, f_e] were clamped.
     pub saturated: [bool; 4],
-    /// Attitude reference theta_c [rad] (NaN for open loop).
+    /// Attitude reference theta_c \[rad\] (NaN for open loop).
     pub theta_c: f64,
-    /// Control vector v_c [N] (NaN for open loop).
+    /// Control vector v_c \[N\] (NaN for open loop).
     pub v_c: [f64; 2],
     /// Assumption (15) violated at this sample: |v_c| = 0 or |T_c - f_m| = 0.
     pub assumption_15_violated: bool,

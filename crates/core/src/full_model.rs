@@ -16,7 +16,7 @@
 //! - `xi = U(q) u - D q_dot + J_e(q)^T F_e + J_b^T F_b` with the loads below.
 //!
 //! ## Loads: point forces through the Jacobian transpose
-//! A force `F` [N] (inertial frame) applied at a point `p(q)` of the system does virtual work
+//! A force `F` \[N\] (inertial frame) applied at a point `p(q)` of the system does virtual work
 //! `F . delta p = F . J_p(q) delta q`, so its generalized force is `J_p(q)^T F`. Two points carry
 //! loads:
 //! - the end effector, `F_e = [-f_c + F_x, f_t + F_y]`: the wall's normal force f_c >= 0 (it pushes
@@ -122,7 +122,7 @@ pub fn input_matrix(q: &Coords, p: &PlantParams) -> Matrix5x4<f64> {
 
 /// Generalized forces `xi = U(q) u - D q_dot + J_e(q)^T effector + [uav; 0; 0; 0]` [N, N m], with
 /// `effector` the total inertial force on the end effector (the wall's `[-f_c, f_t]` plus any
-/// external force) and `uav` the external force at the UAV c.g. [N] (module doc, "Loads").
+/// external force) and `uav` the external force at the UAV c.g. \[N\] (module doc, "Loads").
 pub fn generalized_forces(
     q: &Coords,
     q_dot: &Coords,
@@ -158,7 +158,7 @@ fn generalized_forces_of(
 
 /// Generalized accelerations q_ddot = M(q)^{-1} (xi - C q_dot - G) of the full model [m/s^2, rad/s^2],
 /// with `effector` the total inertial force on the end effector (the wall's `[-f_c, f_t]` plus
-/// any external force) and `uav` the external force at the UAV c.g. [N]
+/// any external force) and `uav` the external force at the UAV c.g. \[N\]
 /// (see [`generalized_forces`] and the module doc, "Loads").
 ///
 /// This is the hot path of every full-model simulation. It evaluates the same equation as
@@ -211,7 +211,7 @@ pub fn accelerations(
     }
 }
 
-/// The two point forces of the module doc's "Loads", inertial frame [N].
+/// The two point forces of the module doc's "Loads", inertial frame \[N\].
 #[derive(Clone, Copy, Debug)]
 struct PointLoads {
     /// Total force on the end effector F_e.
@@ -300,8 +300,8 @@ fn shared_reciprocals(q: &Coords, p: &PlantParams) -> Option<(Pivots, f64)> {
 /// [`accelerations`] with a wall force that depends on the end effector's penetration, sharing
 /// one `sincos` between the contact kinematics and the dynamics.
 ///
-/// `force(delta, delta_dot)` gets the penetration `delta = x_e - wall_x` [m] and its rate
-/// [m/s] (as [`crate::kinematics::effector_x_and_rate`]) and returns f_c [N] (>= 0 pushes the end
+/// `force(delta, delta_dot)` gets the penetration `delta = x_e - wall_x` \[m\] and its rate
+/// [m/s] (as [`crate::kinematics::effector_x_and_rate`]) and returns f_c \[N\] (>= 0 pushes the end
 /// effector in -x). Returns `(q_ddot, f_c)`. The plant evaluates the penetration and the
 /// accelerations separately, with two `sincos` of the same angle; this is the fused form a
 /// contact-aware derivative can use (the `derivative/full/contact_fused` bench measures it).
@@ -350,9 +350,9 @@ struct Pivots {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BodyFrameSolver {
     pivots: Pivots,
-    /// m_m M / (M + m_m) [kg], coefficient of a^2 in the Schur complement.
+    /// m_m M / (M + m_m) \[kg\], coefficient of a^2 in the Schur complement.
     schur_a2: f64,
-    /// m_m m_e / (m_m + m_e) [kg], coefficient of d_e^2 in the Schur complement.
+    /// m_m m_e / (m_m + m_e) \[kg\], coefficient of d_e^2 in the Schur complement.
     schur_de2: f64,
     /// I_theta = J_uav + J_m + J_e [kg m^2].
     pitch_inertia: f64,
@@ -379,7 +379,7 @@ impl BodyFrameSolver {
     }
 
     /// q_ddot of the full model with the force `effector` on the end effector and `uav` at the
-    /// c.g. (inertial, [N]), as [`accelerations`] (which documents the method). `p` must be the
+    /// c.g. (inertial, \[N\]), as [`accelerations`] (which documents the method). `p` must be the
     /// parameters this solver was built from.
     #[inline]
     pub fn accelerations(
@@ -396,7 +396,7 @@ impl BodyFrameSolver {
         body_frame_solve(q, q_dot, u, &PointLoads { effector, uav }, p, &self.pivots, 1.0 / schur)
     }
 
-    /// [`BodyFrameSolver::accelerations`] with the wall's normal force `f_c` [N] (pushing the end
+    /// [`BodyFrameSolver::accelerations`] with the wall's normal force `f_c` \[N\] (pushing the end
     /// effector in -x) as the only load: the same numbers as `effector = [-f_c, 0]`, `uav = 0`,
     /// with the load terms of the general case left out of the step's critical chain.
     #[inline]
@@ -508,7 +508,7 @@ pub fn accelerations_cholesky(
     }
 }
 
-/// Kinetic energy T(q, q_dot) [J], computed from the point velocities (not from M).
+/// Kinetic energy T(q, q_dot) \[J\], computed from the point velocities (not from M).
 pub fn kinetic_energy(q: &Coords, q_dot: &Coords, p: &PlantParams) -> f64 {
     let t = Terms::new(q, p);
     let vb = Vector2::new(q_dot[0], q_dot[1]);
@@ -520,7 +520,7 @@ pub fn kinetic_energy(q: &Coords, q_dot: &Coords, p: &PlantParams) -> f64 {
         + pitch_inertia(p) * q_dot[idx::THETA] * q_dot[idx::THETA])
 }
 
-/// Potential energy U(q) = -g_0^T (M p_b + m_m p_m + m_e p_e) [J], g_0 = [0, -g].
+/// Potential energy U(q) = -g_0^T (M p_b + m_m p_m + m_e p_e) \[J\], g_0 = [0, -g].
 pub fn potential_energy(q: &Coords, p: &PlantParams) -> f64 {
     let pm = crate::kinematics::p_m(q, p.r, p.h);
     let pe = crate::kinematics::p_e(q, p.r, p.h);

@@ -16,11 +16,11 @@ pub struct Frame {
     pub s: f64,
     /// cos(theta)
     pub c: f64,
-    /// a = d_m - h [m]
+    /// a = d_m - h \[m\]
     pub a: f64,
-    /// b = r + d_e [m]
+    /// b = r + d_e \[m\]
     pub b: f64,
-    /// r [m]
+    /// r \[m\]
     pub r: f64,
 }
 
@@ -43,13 +43,13 @@ impl Frame {
     }
 }
 
-/// Inertial position of O_m, p_m^i [m].
+/// Inertial position of O_m, p_m^i \[m\].
 pub fn p_m(q: &Coords, r: f64, h: f64) -> Vector2<f64> {
     let f = Frame::new(q, r, h);
     Vector2::new(q[0], q[1]) + f.t() * f.r + f.n() * f.a
 }
 
-/// Inertial position of the end effector O_e, p_e^i [m].
+/// Inertial position of the end effector O_e, p_e^i \[m\].
 pub fn p_e(q: &Coords, r: f64, h: f64) -> Vector2<f64> {
     let f = Frame::new(q, r, h);
     Vector2::new(q[0], q[1]) + f.t() * f.b + f.n() * f.a

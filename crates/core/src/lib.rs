@@ -35,15 +35,15 @@ pub type State = nalgebra::SVector<f64, 10>;
 
 /// Index of each generalized coordinate in `q` (and, offset by 5, of its rate in the state).
 pub mod idx {
-    /// Lateral position x of the UAV c.g. [m].
+    /// Lateral position x of the UAV c.g. \[m\].
     pub const X: usize = 0;
-    /// Vertical position y of the UAV c.g. [m].
+    /// Vertical position y of the UAV c.g. \[m\].
     pub const Y: usize = 1;
-    /// Attitude theta [rad].
+    /// Attitude theta \[rad\].
     pub const THETA: usize = 2;
-    /// First prismatic joint d_m [m] (along the body y axis).
+    /// First prismatic joint d_m \[m\] (along the body y axis).
     pub const D_M: usize = 3;
-    /// Second prismatic joint d_e [m] (along the body x axis).
+    /// Second prismatic joint d_e \[m\] (along the body x axis).
     pub const D_E: usize = 4;
     /// Offset of the rates in the state vector.
     pub const RATE: usize = 5;
@@ -73,13 +73,13 @@ pub fn rates(s: &State) -> Coords {
 /// The inputs `u = [T, F, f_m, f_e]` of the paper.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Input {
-    /// Propeller thrust T [N], along the body y axis through the c.g.
+    /// Propeller thrust T \[N\], along the body y axis through the c.g.
     pub thrust: f64,
-    /// Flap force F [N], along the body x axis, applied at c_b = [0, -c] (torque tau = F c).
+    /// Flap force F \[N\], along the body x axis, applied at c_b = [0, -c] (torque tau = F c).
     pub flap: f64,
-    /// Joint force f_m [N] of the first prismatic joint (d_m).
+    /// Joint force f_m \[N\] of the first prismatic joint (d_m).
     pub f_m: f64,
-    /// Joint force f_e [N] of the second prismatic joint (d_e).
+    /// Joint force f_e \[N\] of the second prismatic joint (d_e).
     pub f_e: f64,
 }
 

@@ -92,7 +92,7 @@ pub struct NestedSaturation {
     pub k2: f64,
     /// lambda_1 [m/s]
     pub lambda1: f64,
-    /// lambda_2 [N]
+    /// lambda_2 \[N\]
     pub lambda2: f64,
 }
 

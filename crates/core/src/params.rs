@@ -8,23 +8,23 @@
 pub struct PlantParams {
     /// Gravity g [m/s^2].
     pub gravity: f64,
-    /// UAV mass M [kg].
+    /// UAV mass M \[kg\].
     pub uav_mass: f64,
     /// UAV pitch inertia J_uav [kg m^2].
     pub uav_inertia: f64,
-    /// Link mass m_m [kg], a point mass at O_m (full model only).
+    /// Link mass m_m \[kg\], a point mass at O_m (full model only).
     pub link_mass: f64,
     /// Link inertia J_m [kg m^2] (full model only).
     pub link_inertia: f64,
-    /// End-effector mass m_e [kg], the `m` of eqs. (4)-(7), a point mass at O_e.
+    /// End-effector mass m_e \[kg\], the `m` of eqs. (4)-(7), a point mass at O_e.
     pub effector_mass: f64,
     /// End-effector inertia J_e [kg m^2] (full model only).
     pub effector_inertia: f64,
-    /// Lateral offset r of the arm base plate from the c.g. [m] (r_b = [r, 0]).
+    /// Lateral offset r of the arm base plate from the c.g. \[m\] (r_b = [r, 0]).
     pub r: f64,
-    /// Vertical offset h of the arm base plate below the c.g. [m] (h_b = [0, -h]).
+    /// Vertical offset h of the arm base plate below the c.g. \[m\] (h_b = [0, -h]).
     pub h: f64,
-    /// Distance c from the c.g. to the flap force application point [m] (c_b = [0, -c]).
+    /// Distance c from the c.g. to the flap force application point \[m\] (c_b = [0, -c]).
     pub c: f64,
     /// Diagonal of the viscous friction matrix D, order of q [N s/m, N m s].
     pub damping: [f64; 5],
@@ -46,7 +46,7 @@ impl PlantParams {
         damping: [0.0; 5],
     };
 
-    /// Total mass M + m_m + m_e [kg].
+    /// Total mass M + m_m + m_e \[kg\].
     pub fn total_mass(&self) -> f64 {
         self.uav_mass + self.link_mass + self.effector_mass
     }
@@ -232,13 +232,13 @@ impl From<Range> for [f64; 2] {
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct ActuatorLimits {
-    /// Thrust range T_sat [N].
+    /// Thrust range T_sat \[N\].
     pub thrust: Range,
-    /// Flap force range F_sat [N].
+    /// Flap force range F_sat \[N\].
     pub flap: Range,
-    /// Joint force range f_m^sat [N].
+    /// Joint force range f_m^sat \[N\].
     pub f_m: Range,
-    /// Joint force range f_e^sat [N].
+    /// Joint force range f_e^sat \[N\].
     pub f_e: Range,
 }
 

@@ -6,7 +6,7 @@ use crate::params::PlantParams;
 use crate::{coords, full_model, kinematics, rates, reduced_model, Input, State};
 
 /// The generalized loads acting on the plant besides its inputs `u = [T, F, f_m, f_e]`:
-/// external point forces, inertial frame [N]. (The wall's normal force f_c and its friction are
+/// external point forces, inertial frame \[N\]. (The wall's normal force f_c and its friction are
 /// not loads here: the plant computes them from the state in the given contact mode.)
 ///
 /// In the full model a force F at a point p(q) enters as the generalized force `J_p(q)^T F`
@@ -14,10 +14,10 @@ use crate::{coords, full_model, kinematics, rates, reduced_model, Input, State};
 /// and the c.g. force on the UAV's translation (see [`crate::reduced_model`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Loads {
-    /// Force at the UAV c.g. `[F_x, F_y]` [N], inertial frame (wind, gusts). No moment about the
+    /// Force at the UAV c.g. `[F_x, F_y]` \[N\], inertial frame (wind, gusts). No moment about the
     /// c.g.
     pub uav: [f64; 2],
-    /// Force at the end effector O_e `[F_x, F_y]` [N], inertial frame (a push, a pulse), added
+    /// Force at the end effector O_e `[F_x, F_y]` \[N\], inertial frame (a push, a pulse), added
     /// to the wall's `[-f_c, f_t]`.
     pub effector: [f64; 2],
 }
@@ -187,7 +187,7 @@ impl<L: NormalForceLaw> Plant<L> {
         self.wall.exists() && self.guard(x, true) > 0.0
     }
 
-    /// Tangential friction force on the end effector at a state [N] (0 out of contact).
+    /// Tangential friction force on the end effector at a state \[N\] (0 out of contact).
     pub fn friction_force(&self, x: &State) -> f64 {
         if !self.wall.friction.exists() || !self.wall.exists() {
             return 0.0;
@@ -207,7 +207,7 @@ impl<L: NormalForceLaw> Plant<L> {
         self.wall.state(d, dd)
     }
 
-    /// Total mechanical energy T + U of the full model [J] (used by conservation tests and monitors).
+    /// Total mechanical energy T + U of the full model \[J\] (used by conservation tests and monitors).
     pub fn energy(&self, x: &State) -> f64 {
         let (q, qd) = (coords(x), rates(x));
         full_model::kinetic_energy(&q, &qd, &self.params) + full_model::potential_energy(&q, &self.params)

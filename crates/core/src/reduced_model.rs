@@ -15,7 +15,7 @@ use crate::{idx, Coords, Input};
 
 /// Generalized accelerations `[x, y, theta, d_m, d_e]_ddot` of eqs. (4)-(6), with `effector` the
 /// total inertial force on the end effector (eq. 4 has the wall's `[-f_c, 0]`; friction and
-/// external pushes add to it) and `uav` an external force at the UAV c.g., both [N]:
+/// external pushes add to it) and `uav` an external force at the UAV c.g., both \[N\]:
 /// `m d_ddot = f + R^T (effector - [0, m g])`, `M p_ddot = (eq. 5) + uav`.
 ///
 /// In this model the end-effector force acts on the arm joints only (the UAV feels it through

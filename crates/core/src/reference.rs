@@ -29,9 +29,9 @@ pub struct Sine {
     pub offset: f64,
     /// Amplitude [unit of the signal].
     pub amplitude: f64,
-    /// Frequency [Hz].
+    /// Frequency \[Hz\].
     pub frequency: f64,
-    /// Phase [rad].
+    /// Phase \[rad\].
     #[cfg_attr(feature = "serde", serde(default))]
     pub phase: f64,
 }
@@ -62,7 +62,7 @@ pub enum Signal<'a> {
 }
 
 impl Signal<'_> {
-    /// Value and derivatives at time t [s].
+    /// Value and derivatives at time t \[s\].
     pub fn sample(&self, t: f64) -> Sample {
         match *self {
             Signal::Constant(v) => Sample { value: v, ..Sample::default() },
@@ -149,13 +149,13 @@ fn knots_sample(k: &[Knot], t: f64) -> Sample {
 /// The references of Sec. III: UAV position x*, y* and joint positions d_m*, d_e*.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Reference<'a> {
-    /// x* [m]
+    /// x* \[m\]
     pub x: Signal<'a>,
-    /// y* [m]
+    /// y* \[m\]
     pub y: Signal<'a>,
-    /// d_m* [m]
+    /// d_m* \[m\]
     pub d_m: Signal<'a>,
-    /// d_e* [m]
+    /// d_e* \[m\]
     pub d_e: Signal<'a>,
 }
 
@@ -176,7 +176,7 @@ pub struct ReferenceSample {
 /// shipped [`Reference`] (four [`Signal`]s) implements it; a planner, a teleoperation input or a
 /// recorded trajectory can too.
 pub trait ReferenceSignal {
-    /// The reference sample (values and time derivatives) at time `t` [s].
+    /// The reference sample (values and time derivatives) at time `t` \[s\].
     fn sample(&self, t: f64) -> ReferenceSample;
 
     /// An upper bound on `|[dd_e*, dd_m*]|_inf` over the run [m/s^2], for Prop. 1's and
@@ -197,7 +197,7 @@ impl ReferenceSignal for Reference<'_> {
 }
 
 impl Reference<'_> {
-    /// Sample every signal at time t [s].
+    /// Sample every signal at time t \[s\].
     pub fn sample(&self, t: f64) -> ReferenceSample {
         ReferenceSample { x: self.x.sample(t), y: self.y.sample(t), d_m: self.d_m.sample(t), d_e: self.d_e.sample(t) }
     }

@@ -123,19 +123,19 @@ impl FinalState {
 }
 
 /// What a viewer needs to draw the scene to scale: the arm base offsets r, h and the flap lever
-/// arm c [m] (Sec. II-A), and the wall position x-bar [m] (`null` without a wall).
+/// arm c \[m\] (Sec. II-A), and the wall position x-bar \[m\] (`null` without a wall).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Geometry {
-    /// Flap lever arm c [m].
+    /// Flap lever arm c \[m\].
     #[serde(deserialize_with = "num")]
     pub c: f64,
-    /// Arm base offset h [m].
+    /// Arm base offset h \[m\].
     #[serde(deserialize_with = "num")]
     pub h: f64,
-    /// Arm base offset r [m].
+    /// Arm base offset r \[m\].
     #[serde(deserialize_with = "num")]
     pub r: f64,
-    /// Wall position [m], `None` without a wall.
+    /// Wall position \[m\], `None` without a wall.
     pub wall_x: Option<f64>,
 }
 
@@ -144,7 +144,7 @@ pub struct Geometry {
 pub struct StopInfo {
     /// A sentence naming the quantity, its value and the limit.
     pub reason: String,
-    /// Simulated time of the stop [s].
+    /// Simulated time of the stop \[s\].
     #[serde(deserialize_with = "num")]
     pub t: f64,
 }
@@ -161,10 +161,10 @@ pub struct MonitorEvent {
     pub message: String,
     /// Whether the run went on past it (false: `[limits]` stopped the run there).
     pub ran_on: bool,
-    /// The first control sample at which it held [s].
+    /// The first control sample at which it held \[s\].
     #[serde(deserialize_with = "num")]
     pub t: f64,
-    /// y [m] (`below_ground`) or theta [rad] (`flipped`) at that sample.
+    /// y \[m\] (`below_ground`) or theta \[rad\] (`flipped`) at that sample.
     #[serde(deserialize_with = "num")]
     pub value: f64,
 }
@@ -219,9 +219,9 @@ impl MonitorEvent {
 /// monitor at every control sample; the max and RMS are null when the phase has no sample.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Phase {
-    /// max |[x - x*, y - y*]| [m].
+    /// max |[x - x*, y - y*]| \[m\].
     pub max_position_error: Option<f64>,
-    /// RMS of |[x - x*, y - y*]| [m].
+    /// RMS of |[x - x*, y - y*]| \[m\].
     pub rms_position_error: Option<f64>,
     /// Control samples in the phase.
     pub samples: u64,
@@ -245,7 +245,7 @@ theta_c = arg(v_c) - sign(f_e) pi/2; the force R(theta_c)[-f_e, T_c - f_m] then 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[allow(missing_docs)]
 pub struct Summary {
-    /// Actuator ranges `[lo, hi]` [N].
+    /// Actuator ranges `[lo, hi]` \[N\].
     #[serde(default)]
     pub actuators: Option<PerInput<[f64; 2]>>,
     #[serde(default)]
@@ -270,7 +270,7 @@ pub struct Summary {
     pub duration: f64,
     #[serde(default)]
     pub final_in_contact: bool,
-    /// |[x - x*, y - y*]| at the last control sample [m].
+    /// |[x - x*, y - y*]| at the last control sample \[m\].
     #[serde(default)]
     pub final_position_error: f64,
     #[serde(default)]

@@ -30,7 +30,7 @@ pub struct Campaign {
     pub axes: Vec<(String, Vec<String>)>,
     /// Parameter column names (grid axes first, then Monte Carlo parameters).
     pub keys: Vec<String>,
-    /// Name and unit of the metric, e.g. "max position error after 20 s [m]".
+    /// Name and unit of the metric, e.g. "max position error after 20 s \[m\]".
     pub metric_label: String,
     /// The runs.
     pub runs: Vec<CampaignRun>,

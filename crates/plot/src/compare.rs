@@ -2,7 +2,7 @@
 //! tables `compare.md` / `compare.json`.
 //!
 //! Definitions (all over the output rows):
-//! - position error `e = |[x − x*, y − y*]|` [m]; *free flight* = rows not in contact, *contact* =
+//! - position error `e = |[x − x*, y − y*]|` \[m\]; *free flight* = rows not in contact, *contact* =
 //!   rows in contact (the `contact` column); max and RMS of `e` in each;
 //! - *arm phase* = from the first row where the arm's reference d_e* or d_m* has left its initial
 //!   value (or the first contact, if earlier) to the end: the UAV error while the arm moves and
@@ -18,7 +18,7 @@ use serde_json::json;
 
 /// Settling band: a fraction of the final contact force.
 pub const SETTLE_BAND: f64 = 0.05;
-/// The band must hold at least this long before the end of the run to count as settled [s].
+/// The band must hold at least this long before the end of the run to count as settled \[s\].
 pub const SETTLE_HOLD: f64 = 1.0;
 
 /// The UAV position error over one phase of a run.
@@ -26,13 +26,13 @@ pub const SETTLE_HOLD: f64 = 1.0;
 pub struct PhaseError {
     /// Rows in the phase.
     pub rows: usize,
-    /// max |[x − x*, y − y*]| [m].
+    /// max |[x − x*, y − y*]| \[m\].
     pub max: f64,
-    /// RMS of |[x − x*, y − y*]| over the rows [m].
+    /// RMS of |[x − x*, y − y*]| over the rows \[m\].
     pub rms: f64,
-    /// max |x − x*| [m].
+    /// max |x − x*| \[m\].
     pub max_abs_x: f64,
-    /// max |y − y*| [m].
+    /// max |y − y*| \[m\].
     pub max_abs_y: f64,
 }
 
@@ -67,7 +67,7 @@ impl PhaseError {
 /// Whether and when the contact force settled.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Settling {
-    /// Settled this long after the first contact [s].
+    /// Settled this long after the first contact \[s\].
     After(f64),
     /// The run never touched the wall.
     NoContact,
@@ -115,21 +115,21 @@ pub struct RunMetrics {
     pub free_flight: Option<PhaseError>,
     /// Position error while in contact.
     pub contact: Option<PhaseError>,
-    /// Start of the arm phase [s] (arm reference leaves its initial value, or first contact).
+    /// Start of the arm phase \[s\] (arm reference leaves its initial value, or first contact).
     pub arm_phase_start: Option<f64>,
     /// Position error from `arm_phase_start` to the end.
     pub arm_phase: Option<PhaseError>,
-    /// max |theta| [rad].
+    /// max |theta| \[rad\].
     pub max_abs_theta: f64,
-    /// max |f_e| [N] (applied).
+    /// max |f_e| \[N\] (applied).
     pub max_abs_f_e: f64,
-    /// max |f_m| [N] (applied).
+    /// max |f_m| \[N\] (applied).
     pub max_abs_f_m: f64,
-    /// max f_c [N].
+    /// max f_c \[N\].
     pub max_f_c: f64,
-    /// First row in contact [s].
+    /// First row in contact \[s\].
     pub first_contact: Option<f64>,
-    /// f_c at the last row [N].
+    /// f_c at the last row \[N\].
     pub final_f_c: f64,
     /// Settling of the contact force.
     pub settling: Settling,

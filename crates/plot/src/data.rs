@@ -43,16 +43,16 @@ impl From<aeroarm_io::Error> for PlotError {
     }
 }
 
-/// Actuator ranges `[lo, hi]` of `u = [T, F, f_m, f_e]` [N] (the scenario's `[actuators]`).
+/// Actuator ranges `[lo, hi]` of `u = [T, F, f_m, f_e]` \[N\] (the scenario's `[actuators]`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ActuatorRanges {
-    /// Propeller thrust T [N].
+    /// Propeller thrust T \[N\].
     pub thrust: [f64; 2],
-    /// Flap force F [N].
+    /// Flap force F \[N\].
     pub flap: [f64; 2],
-    /// Arm joint force f_m [N].
+    /// Arm joint force f_m \[N\].
     pub f_m: [f64; 2],
-    /// Arm joint force f_e [N].
+    /// Arm joint force f_e \[N\].
     pub f_e: [f64; 2],
 }
 
@@ -67,7 +67,7 @@ pub struct RunInfo {
     pub model: String,
     /// Contact model (`none`, `kelvin-voigt`, `hunt-crossley`).
     pub contact_model: String,
-    /// Wall position x_bar [m], when there is a wall.
+    /// Wall position x_bar \[m\], when there is a wall.
     pub wall_x: Option<f64>,
     /// Actuator ranges, when the summary has them (written since figures exist).
     pub actuators: Option<ActuatorRanges>,

@@ -32,7 +32,7 @@ pub(crate) fn ensure_font() -> Result<(), PlotError> {
     }
 }
 
-/// Figure width [px] (PNG; the SVG uses the same user units).
+/// Figure width \[px\] (PNG; the SVG uses the same user units).
 pub const WIDTH: u32 = 1400;
 const TITLE_H: u32 = 84;
 const PANEL_H: u32 = 300;

@@ -33,12 +33,12 @@ impl Canvas {
         Ok(Self { pixmap, scale, font })
     }
 
-    /// Width [px].
+    /// Width \[px\].
     pub fn width(&self) -> u32 {
         self.pixmap.width()
     }
 
-    /// Height [px].
+    /// Height \[px\].
     pub fn height(&self) -> u32 {
         self.pixmap.height()
     }
@@ -122,7 +122,7 @@ impl Canvas {
         }
     }
 
-    /// An arrow from `a` to `b` [px]: shaft `width` px wide (round cap), filled head.
+    /// An arrow from `a` to `b` \[px\]: shaft `width` px wide (round cap), filled head.
     pub fn arrow_px(&mut self, a: [f64; 2], b: [f64; 2], width: f64, c: Rgba) {
         let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
         let len = dx.hypot(dy);
@@ -149,21 +149,21 @@ impl Canvas {
         }
     }
 
-    /// A filled rectangle [px].
+    /// A filled rectangle \[px\].
     pub fn rect_px(&mut self, x0: f64, y0: f64, x1: f64, y1: f64, c: Rgba) {
         if let Some(r) = tiny_skia::Rect::from_ltrb(x0 as f32, y0 as f32, x1 as f32, y1 as f32) {
             self.pixmap.fill_rect(r, &paint(c), Transform::identity(), None);
         }
     }
 
-    /// A filled disc [px].
+    /// A filled disc \[px\].
     pub fn disc_px(&mut self, c: [f64; 2], r: f64, col: Rgba) {
         if let Some(path) = PathBuilder::from_circle(c[0] as f32, c[1] as f32, r as f32) {
             self.pixmap.fill_path(&path, &paint(col), FillRule::Winding, Transform::identity(), None);
         }
     }
 
-    /// Width of `s` at `size` px [px].
+    /// Width of `s` at `size` px \[px\].
     pub fn text_width(&self, s: &str, size: f64) -> f64 {
         let f = self.font.as_scaled(PxScale::from(size as f32));
         let mut w = 0.0f32;
@@ -179,7 +179,7 @@ impl Canvas {
         w as f64
     }
 
-    /// Text with the left end of its baseline at (x, y) [px], `size` px, blended by coverage.
+    /// Text with the left end of its baseline at (x, y) \[px\], `size` px, blended by coverage.
     pub fn text(&mut self, s: &str, x: f64, y: f64, size: f64, c: Rgba) {
         let scale = PxScale::from(size as f32);
         let f = self.font.as_scaled(scale);

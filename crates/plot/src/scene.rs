@@ -91,11 +91,11 @@ pub struct Style {
     pub fill: Option<Rgba>,
     /// Stroke colour.
     pub stroke: Option<Rgba>,
-    /// Stroke width [px].
+    /// Stroke width \[px\].
     pub width: f64,
-    /// Minimum stroke width [m] (0: none).
+    /// Minimum stroke width \[m\] (0: none).
     pub width_m: f64,
-    /// Dash length [px] (0: solid).
+    /// Dash length \[px\] (0: solid).
     pub dash: f64,
 }
 
@@ -126,48 +126,48 @@ impl Style {
     }
 }
 
-/// One primitive of the resolved display list; points in world coordinates [m].
+/// One primitive of the resolved display list; points in world coordinates \[m\].
 #[derive(Clone, Debug, PartialEq)]
 pub enum Prim {
     /// A polyline, or a polygon when `closed`.
     Path {
-        /// Vertices [m].
+        /// Vertices \[m\].
         pts: Vec<[f64; 2]>,
         /// Closed (and filled if the style has a fill).
         closed: bool,
         /// Paint.
         style: Style,
     },
-    /// A circle of radius `r` [m].
+    /// A circle of radius `r` \[m\].
     Circle {
-        /// Centre [m].
+        /// Centre \[m\].
         c: [f64; 2],
-        /// Radius [m].
+        /// Radius \[m\].
         r: f64,
         /// Paint.
         style: Style,
     },
-    /// An arrow from `from` to `to` [m]: a shaft `width` px wide and a filled head.
+    /// An arrow from `from` to `to` \[m\]: a shaft `width` px wide and a filled head.
     Arrow {
-        /// Tail [m].
+        /// Tail \[m\].
         from: [f64; 2],
-        /// Tip [m].
+        /// Tip \[m\].
         to: [f64; 2],
-        /// Shaft width [px].
+        /// Shaft width \[px\].
         width: f64,
         /// Colour.
         color: Rgba,
     },
-    /// Text whose baseline starts (or, `right`, ends) at `at` [m] moved by `offset` px (right,
+    /// Text whose baseline starts (or, `right`, ends) at `at` \[m\] moved by `offset` px (right,
     /// down).
     Text {
-        /// Anchor [m].
+        /// Anchor \[m\].
         at: [f64; 2],
-        /// Offset [px], +x right, +y down.
+        /// Offset \[px\], +x right, +y down.
         offset: [f64; 2],
         /// The text.
         text: String,
-        /// Font size [px].
+        /// Font size \[px\].
         size: f64,
         /// Colour.
         color: Rgba,
@@ -176,7 +176,7 @@ pub enum Prim {
     },
 }
 
-/// The world framing of a run [m]: `x0 < x1`, `y0 < y1`.
+/// The world framing of a run \[m\]: `x0 < x1`, `y0 < y1`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Bounds {
     /// Left.
@@ -215,19 +215,19 @@ impl Camera {
 /// What the scene needs of the run besides the state: geometry and scales.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Geometry {
-    /// Arm offset r along the body x axis [m].
+    /// Arm offset r along the body x axis \[m\].
     pub r: f64,
-    /// Arm offset h below the c.g. [m].
+    /// Arm offset h below the c.g. \[m\].
     pub h: f64,
-    /// Distance c of the vanes below the c.g. [m].
+    /// Distance c of the vanes below the c.g. \[m\].
     pub c: f64,
-    /// Wall position x-bar [m], if there is a wall.
+    /// Wall position x-bar \[m\], if there is a wall.
     pub wall_x: Option<f64>,
-    /// Thrust upper limit [N] (the thrust arrow is 0.45 m long there).
+    /// Thrust upper limit \[N\] (the thrust arrow is 0.45 m long there).
     pub thrust_max: f64,
-    /// Largest |F| [N] (the flap arrow is 0.15 m long there; the vanes turn 0.35 rad).
+    /// Largest |F| \[N\] (the flap arrow is 0.15 m long there; the vanes turn 0.35 rad).
     pub flap_max: f64,
-    /// The run's largest contact force [N] (the contact arrow is 0.25 m long there; 0: none).
+    /// The run's largest contact force \[N\] (the contact arrow is 0.25 m long there; 0: none).
     pub max_fc: f64,
 }
 
@@ -240,25 +240,25 @@ impl Default for Geometry {
 /// The state the scene is drawn at (one trajectory row, or rows interpolated).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct State {
-    /// UAV c.g. x [m].
+    /// UAV c.g. x \[m\].
     pub x: f64,
-    /// UAV c.g. y [m].
+    /// UAV c.g. y \[m\].
     pub y: f64,
-    /// Attitude [rad].
+    /// Attitude \[rad\].
     pub theta: f64,
-    /// First joint [m].
+    /// First joint \[m\].
     pub d_m: f64,
-    /// Second joint [m].
+    /// Second joint \[m\].
     pub d_e: f64,
-    /// Set point x* [m] (NaN: none).
+    /// Set point x* \[m\] (NaN: none).
     pub x_ref: f64,
-    /// Set point y* [m] (NaN: none).
+    /// Set point y* \[m\] (NaN: none).
     pub y_ref: f64,
-    /// Thrust T [N] (NaN: not drawn).
+    /// Thrust T \[N\] (NaN: not drawn).
     pub thrust: f64,
-    /// Flap force F [N] (NaN: not drawn).
+    /// Flap force F \[N\] (NaN: not drawn).
     pub flap: f64,
-    /// Contact force f_c [N].
+    /// Contact force f_c \[N\].
     pub f_c: f64,
     /// In contact.
     pub contact: bool,
@@ -302,9 +302,9 @@ pub const COLUMNS: [&str; 9] = ["x", "y", "theta", "T", "F", "f_c", "contact", "
 pub struct Pt {
     /// Frame index into [`Scene::frames`] (0: world).
     pub f: usize,
-    /// Local x [m].
+    /// Local x \[m\].
     pub x: f64,
-    /// Local y [m].
+    /// Local y \[m\].
     pub y: f64,
     /// `(channel, dx, dy)`: move by the channel's value times (dx, dy).
     pub along: Option<(&'static str, f64, f64)>,
@@ -317,11 +317,11 @@ const fn at(f: usize, x: f64, y: f64) -> Pt {
 /// A frame posed by channels: origin (`x`, `y`) and angle `th` (none: 0).
 #[derive(Clone, Debug, PartialEq)]
 pub struct FrameDef {
-    /// Channel of the origin's x [m].
+    /// Channel of the origin's x \[m\].
     pub x: &'static str,
-    /// Channel of the origin's y [m].
+    /// Channel of the origin's y \[m\].
     pub y: &'static str,
-    /// Channel of the angle [rad].
+    /// Channel of the angle \[rad\].
     pub th: Option<&'static str>,
 }
 
@@ -335,31 +335,31 @@ pub enum Shape {
         /// Closed.
         closed: bool,
     },
-    /// Circle, radius [m].
+    /// Circle, radius \[m\].
     Circle {
         /// Centre.
         c: Pt,
-        /// Radius [m].
+        /// Radius \[m\].
         r: f64,
     },
-    /// Arrow, shaft width [px].
+    /// Arrow, shaft width \[px\].
     Arrow {
         /// Tail.
         from: Pt,
         /// Tip.
         to: Pt,
-        /// Shaft width [px].
+        /// Shaft width \[px\].
         width: f64,
     },
-    /// Text at a point, offset [px], size [px].
+    /// Text at a point, offset \[px\], size \[px\].
     Text {
         /// Anchor.
         at: Pt,
-        /// Offset [px].
+        /// Offset \[px\].
         offset: [f64; 2],
         /// Text.
         text: String,
-        /// Size [px].
+        /// Size \[px\].
         size: f64,
         /// Right-aligned.
         right: bool,
@@ -384,7 +384,7 @@ pub struct Item {
     pub style: Style,
     /// Drawn only when (channel > 0.5) equals the flag.
     pub when: Option<(&'static str, bool)>,
-    /// Local points turned by the channel's value times the gain [rad] (0 when not finite) about
+    /// Local points turned by the channel's value times the gain \[rad\] (0 when not finite) about
     /// the pivot, before the frame applies.
     pub turn: Option<(&'static str, f64, [f64; 2])>,
 }
@@ -408,9 +408,9 @@ pub mod frame {
 /// The whole path of a run (for the trace) and the current row.
 #[derive(Clone, Copy, Debug)]
 pub struct Trace<'a> {
-    /// x of every row [m].
+    /// x of every row \[m\].
     pub x: &'a [f64],
-    /// y of every row [m].
+    /// y of every row \[m\].
     pub y: &'a [f64],
     /// The row at or before the current instant.
     pub now: usize,
@@ -431,7 +431,7 @@ pub struct Scene {
     pub legend: Vec<(Rgba, String)>,
 }
 
-/// Body-frame dimensions of the drawn ducted fan [m], scaled to the arm geometry.
+/// Body-frame dimensions of the drawn ducted fan \[m\], scaled to the arm geometry.
 struct BodyShape {
     w: f64,
     wall: f64,

@@ -95,7 +95,7 @@ pub enum Note {
     MovingSetPoint,
     /// The attitude loop (22) sampled at the controller rate with zero-order hold is unstable.
     AttitudeUnstable {
-        /// `controller.rate` [Hz].
+        /// `controller.rate` \[Hz\].
         rate: f64,
         /// Spectral radius of the sampled loop (>= 1).
         spectral_radius: f64,
@@ -103,7 +103,7 @@ pub enum Note {
         kp: f64,
         /// `controller.kd`.
         kd: f64,
-        /// The lowest stable rate [Hz] (NaN: none up to 1 MHz).
+        /// The lowest stable rate \[Hz\] (NaN: none up to 1 MHz).
         min_rate: f64,
     },
 }

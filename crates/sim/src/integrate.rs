@@ -26,7 +26,7 @@ pub trait HybridSystem<const N: usize> {
 /// A located mode switch.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Switch<M> {
-    /// Time of the switch [s].
+    /// Time of the switch \[s\].
     pub t: f64,
     /// Mode before.
     pub from: M,
@@ -40,21 +40,21 @@ pub enum IntegrationError {
     /// The state became NaN or infinite.
     #[error("state became non-finite at t = {t} s")]
     NonFinite {
-        /// time [s]
+        /// time \[s\]
         t: f64,
     },
     /// The adaptive step fell below its minimum.
     #[error("step size collapsed to {h:e} s at t = {t} s")]
     StepSizeCollapse {
-        /// time [s]
+        /// time \[s\]
         t: f64,
-        /// step [s]
+        /// step \[s\]
         h: f64,
     },
     /// Too many switches inside one step (chatter).
     #[error("{count} mode switches inside one step at t = {t} s (chatter)")]
     Chatter {
-        /// time [s]
+        /// time \[s\]
         t: f64,
         /// switches
         count: usize,
@@ -101,7 +101,7 @@ pub trait Integrator {
 /// Fixed-step classic Runge-Kutta 4.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Rk4 {
-    /// Step h [s].
+    /// Step h \[s\].
     pub step: f64,
 }
 
@@ -112,11 +112,11 @@ pub struct DormandPrince {
     pub rtol: f64,
     /// Absolute tolerance.
     pub atol: f64,
-    /// Largest step [s].
+    /// Largest step \[s\].
     pub max_step: f64,
-    /// Smallest step before giving up [s].
+    /// Smallest step before giving up \[s\].
     pub min_step: f64,
-    /// Current step proposal [s] (carried from one `advance` to the next).
+    /// Current step proposal \[s\] (carried from one `advance` to the next).
     pub h: f64,
 }
 
@@ -125,7 +125,7 @@ pub struct DormandPrince {
 pub const MAX_SWITCHES_PER_STEP: usize = 64;
 
 impl Rk4 {
-    /// RK4 with step `step` [s].
+    /// RK4 with step `step` \[s\].
     pub const fn new(step: f64) -> Self {
         Self { step }
     }
@@ -145,7 +145,7 @@ impl Rk4 {
 }
 
 impl DormandPrince {
-    /// Adaptive DP5 with tolerances `rtol`, `atol` and largest step `max_step` [s]; the minimum
+    /// Adaptive DP5 with tolerances `rtol`, `atol` and largest step `max_step` \[s\]; the minimum
     /// step is 1e-12 s and the first step is chosen automatically.
     pub const fn new(rtol: f64, atol: f64, max_step: f64) -> Self {
         Self { rtol, atol, max_step, min_step: 1e-12, h: 0.0 }

@@ -86,7 +86,7 @@ impl Sensors {
 /// the first command (no start-up transient).
 #[derive(Clone, Debug)]
 pub struct Actuators {
-    /// Time constants tau [s].
+    /// Time constants tau \[s\].
     pub time_constant: [f64; 4],
     /// Rate limits [N/s].
     pub rate_limit: [f64; 4],
@@ -102,7 +102,7 @@ impl Actuators {
     pub fn is_ideal(&self) -> bool {
         self.time_constant.iter().all(|t| *t == 0.0) && self.rate_limit.iter().all(|r| r.is_infinite())
     }
-    /// Advance by one step `h` [s] towards the command; returns the applied input.
+    /// Advance by one step `h` \[s\] towards the command; returns the applied input.
     pub fn step(&mut self, cmd: &Input, h: f64) -> Input {
         let u = cmd.to_array();
         let y = self.state.get_or_insert(u);
@@ -126,22 +126,22 @@ pub enum Gust {
     /// No gust.
     None,
     /// Dryden-like turbulence: per axis a first-order Gauss-Markov force with standard deviation
-    /// `intensity` [N] and correlation time `correlation_time` [s] (the force of Dryden's
+    /// `intensity` \[N\] and correlation time `correlation_time` \[s\] (the force of Dryden's
     /// first-order longitudinal filter; sampled at the control rate, exact in distribution).
     Dryden {
-        /// Standard deviation per axis [N].
+        /// Standard deviation per axis \[N\].
         intensity: [f64; 2],
-        /// Correlation time [s].
+        /// Correlation time \[s\].
         correlation_time: f64,
     },
     /// A discrete 1-cosine gust: `F = A/2 (1 - cos(2 pi (t - start)/length))` for t in
     /// [start, start + length].
     OneMinusCosine {
-        /// Peak force per axis [N].
+        /// Peak force per axis \[N\].
         amplitude: [f64; 2],
-        /// Start [s].
+        /// Start \[s\].
         start: f64,
-        /// Length [s].
+        /// Length \[s\].
         length: f64,
     },
 }
@@ -149,18 +149,18 @@ pub enum Gust {
 /// A force pulse on the end effector: `force` from `start` for `length` seconds.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Pulse {
-    /// Force [N], inertial frame.
+    /// Force \[N\], inertial frame.
     pub force: [f64; 2],
-    /// Start [s].
+    /// Start \[s\].
     pub start: f64,
-    /// Length [s].
+    /// Length \[s\].
     pub length: f64,
 }
 
 /// Wind, gusts and pushes.
 #[derive(Clone, Debug)]
 pub struct Disturbances {
-    /// Constant wind force on the UAV [N].
+    /// Constant wind force on the UAV \[N\].
     pub wind: [f64; 2],
     /// Gust model.
     pub gust: Gust,

@@ -57,7 +57,7 @@ impl<L: NormalForceLaw> HybridSystem<10> for HeldInput<'_, L> {
 /// One output row. Its columns (names, units, accessors) are `aeroarm_io::COLUMNS`.
 #[derive(Clone, Copy, Debug)]
 pub struct Row {
-    /// Time [s].
+    /// Time \[s\].
     pub t: f64,
     /// State [q, q_dot].
     pub state: State,
@@ -70,13 +70,13 @@ pub struct Row {
     pub applied: Input,
     /// What the controller measured at its latest sample.
     pub measured: State,
-    /// External (disturbance) loads acting at t [N].
+    /// External (disturbance) loads acting at t \[N\].
     pub external: Loads,
-    /// Friction force along the wall on the end effector [N].
+    /// Friction force along the wall on the end effector \[N\].
     pub friction: f64,
     /// Contact quantities at t (contract force law).
     pub contact: ContactState,
-    /// End-effector position p_e^i [m].
+    /// End-effector position p_e^i \[m\].
     pub effector: [f64; 2],
 }
 
@@ -112,67 +112,67 @@ impl Recorder for NullRecorder {
 /// Metrics of a run, accumulated at every control sample (and exact contact time from switches).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Metrics {
-    /// max |[x - x*, y - y*]| [m].
+    /// max |[x - x*, y - y*]| \[m\].
     pub max_position_error: f64,
-    /// max |theta| [rad].
+    /// max |theta| \[rad\].
     pub max_abs_theta: f64,
-    /// max |f_e| applied [N].
+    /// max |f_e| applied \[N\].
     pub max_abs_f_e: f64,
-    /// max |f_m| applied [N].
+    /// max |f_m| applied \[N\].
     pub max_abs_f_m: f64,
-    /// max |[f_e, f_m]| applied [N] (compare with the Prop. 1 bound).
+    /// max |[f_e, f_m]| applied \[N\] (compare with the Prop. 1 bound).
     pub max_arm_force: f64,
-    /// max |[f_e, f_m]| commanded before clamping [N].
+    /// max |[f_e, f_m]| commanded before clamping \[N\].
     pub max_arm_force_commanded: f64,
-    /// max f_c [N], over the control samples.
+    /// max f_c \[N\], over the control samples.
     pub max_f_c: f64,
-    /// Start of the `after` window [s] ([`Model::metrics_after`]): the `*_after` metrics leave
+    /// Start of the `after` window \[s\] ([`Model::metrics_after`]): the `*_after` metrics leave
     /// out what happens before it (a take-off transient, say).
     pub after: f64,
-    /// max |[x - x*, y - y*]| from `after` on [m]; `None` when the run ended before `after`
+    /// max |[x - x*, y - y*]| from `after` on \[m\]; `None` when the run ended before `after`
     /// (never measured, not zero).
     pub max_position_error_after: Option<f64>,
-    /// max |theta| from `after` on [rad]; `None` when the run ended before `after`.
+    /// max |theta| from `after` on \[rad\]; `None` when the run ended before `after`.
     pub max_abs_theta_after: Option<f64>,
-    /// |[x - x*, y - y*]| at the last control sample [m].
+    /// |[x - x*, y - y*]| at the last control sample \[m\].
     pub final_position_error: f64,
-    /// Position error over the control samples out of contact (max and RMS) [m].
+    /// Position error over the control samples out of contact (max and RMS) \[m\].
     pub free_flight: PhaseError,
-    /// Position error over the control samples in contact (max and RMS) [m].
+    /// Position error over the control samples in contact (max and RMS) \[m\].
     pub in_contact: PhaseError,
-    /// Time in contact [s] (from the located switches).
+    /// Time in contact \[s\] (from the located switches).
     pub time_in_contact: f64,
     /// Number of contact onsets.
     pub contact_onsets: u64,
     /// Fraction of time each input [T, F, f_m, f_e] was clamped.
     pub saturation_fraction: [f64; 4],
-    /// Time each input [T, F, f_m, f_e] was clamped [s]: the hold time of every control sample
+    /// Time each input [T, F, f_m, f_e] was clamped \[s\]: the hold time of every control sample
     /// whose command was outside its range (the last sample, at t = duration, holds for 0 s).
     pub saturation_seconds: [f64; 4],
-    /// First control sample at which each input [T, F, f_m, f_e] was clamped [s].
+    /// First control sample at which each input [T, F, f_m, f_e] was clamped \[s\].
     pub saturation_first_t: [Option<f64>; 4],
     /// Control samples where assumption (15) failed (`|v_c| = 0` or `|T_c - f_m| = 0`).
     pub assumption_15_violations: u64,
-    /// First such sample [s].
+    /// First such sample \[s\].
     pub assumption_15_first_t: Option<f64>,
     /// Control samples where |v_c|^2 < f_e^2 (eq. 16's root clipped at zero; paper law only).
     pub vc_below_fe_samples: u64,
-    /// First such sample [s].
+    /// First such sample \[s\].
     pub vc_below_fe_first_t: Option<f64>,
-    /// Largest `|f_e| - |v_c|` over those samples [N]: with the root clipped the achieved force
+    /// Largest `|f_e| - |v_c|` over those samples \[N\]: with the root clipped the achieved force
     /// `R(theta_c)[-f_e, T_c - f_m]` points along v_c with magnitude |f_e|, this much too large.
     pub vc_below_fe_max_excess: f64,
     /// Prop. 1's bound `m g + m |[dd_e*, dd_m*]|_inf + sqrt2 lambda_2^m` for this scenario's
-    /// gains and references (the acceleration term through the hypot upper bound) [N].
+    /// gains and references (the acceleration term through the hypot upper bound) \[N\].
     pub prop1_force_bound: f64,
-    /// First control sample with the UAV below the ground plane y = 0 [s]. Always monitored,
+    /// First control sample with the UAV below the ground plane y = 0 \[s\]. Always monitored,
     /// with or without `[limits]` (which may stop the run there; without them it goes on).
     pub ground_crossed_t: Option<f64>,
-    /// y at that sample [m].
+    /// y at that sample \[m\].
     pub ground_crossed_y: Option<f64>,
-    /// First control sample with |theta| > pi/2 (upside down) [s]; always monitored.
+    /// First control sample with |theta| > pi/2 (upside down) \[s\]; always monitored.
     pub flipped_t: Option<f64>,
-    /// theta at that sample [rad].
+    /// theta at that sample \[rad\].
     pub flipped_theta: Option<f64>,
 }
 
@@ -182,7 +182,7 @@ pub struct Metrics {
 pub struct PhaseError {
     /// Control samples in the phase.
     pub samples: u64,
-    /// max error [m] (0 when the phase has no sample).
+    /// max error \[m\] (0 when the phase has no sample).
     pub max: f64,
     /// Sum of squared errors [m^2] (for the RMS).
     pub sum_sq: f64,
@@ -196,7 +196,7 @@ impl PhaseError {
         self.max = self.max.max(e);
         self.sum_sq += e * e;
     }
-    /// RMS error [m]; `None` when the phase has no sample.
+    /// RMS error \[m\]; `None` when the phase has no sample.
     pub fn rms(&self) -> Option<f64> {
         (self.samples > 0).then(|| (self.sum_sq / self.samples as f64).sqrt())
     }
@@ -235,7 +235,7 @@ pub struct RunReport {
     pub final_in_contact: bool,
     /// Why the run ended before `duration`, if it did.
     pub stop: Option<Stop>,
-    /// Simulated time reached [s] (`duration` unless stopped early).
+    /// Simulated time reached \[s\] (`duration` unless stopped early).
     pub t_end: f64,
 }
 
@@ -266,7 +266,7 @@ impl StopKind {
 pub struct Stop {
     /// What kind of stop.
     pub kind: StopKind,
-    /// Simulated time of the stop [s].
+    /// Simulated time of the stop \[s\].
     pub t: f64,
     /// A sentence naming the quantity, its value and the limit.
     pub reason: String,
@@ -380,9 +380,9 @@ pub struct Model<C: Controller = ShippedController, L: NormalForceLaw = ContactL
     pub actuator_limits: ActuatorLimits,
     /// The references.
     pub reference: Box<dyn ReferenceSignal + Send + Sync>,
-    /// Controller rate [Hz].
+    /// Controller rate \[Hz\].
     pub rate: f64,
-    /// Duration [s].
+    /// Duration \[s\].
     pub duration: f64,
     /// Initial state `[q, q_dot]`.
     pub initial: State,
@@ -392,7 +392,7 @@ pub struct Model<C: Controller = ShippedController, L: NormalForceLaw = ContactL
     pub envelope: Limits,
     /// Sensors, actuator dynamics, disturbances as configured (their run state is in [`SimData`]).
     pub realism: Realism,
-    /// Start of the metrics' `after` window [s] (campaign criteria; 0 by default).
+    /// Start of the metrics' `after` window \[s\] (campaign criteria; 0 by default).
     pub metrics_after: f64,
 }
 
@@ -433,7 +433,7 @@ impl<C: Controller, L: NormalForceLaw> Model<C, L> {
         self
     }
 
-    /// Time of grid step `n` [s].
+    /// Time of grid step `n` \[s\].
     #[inline]
     pub fn time_of(&self, n: u64) -> f64 {
         n as f64 * self.sim.step
@@ -479,7 +479,7 @@ pub struct SimData<M> {
     pub applied: Input,
     /// What the controller measured at its latest sample.
     pub measured: State,
-    /// External (disturbance) forces held since the latest sample [N].
+    /// External (disturbance) forces held since the latest sample \[N\].
     pub external: Loads,
     /// Control samples taken.
     pub samples: u64,
@@ -493,7 +493,7 @@ pub struct SimData<M> {
     pub stop: Option<Stop>,
     /// Whether the run is over (duration reached or stopped).
     pub done: bool,
-    /// Simulated time reached when the run ended [s].
+    /// Simulated time reached when the run ended \[s\].
     pub t_end: f64,
     sensors: Option<crate::realism::Sensors>,
     actuators: Option<crate::realism::Actuators>,
@@ -505,7 +505,7 @@ pub struct SimData<M> {
 }
 
 impl<M> SimData<M> {
-    /// Simulated time [s]: at a control sample (where [`step`] leaves the run) the sample time
+    /// Simulated time \[s\]: at a control sample (where [`step`] leaves the run) the sample time
     /// `k / rate` the controller is given, elsewhere `n h`.
     pub fn t<C: Controller, L: NormalForceLaw>(&self, model: &Model<C, L>) -> f64 {
         let spc = model.sim.steps_per_control;

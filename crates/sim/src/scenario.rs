@@ -26,11 +26,11 @@ pub mod defaults {
     /// k_P = 80, k_D = 0.35 (printed form of eq. 22). Table II's eps = 0.1, eps_m = 0.05,
     /// k_P = 30, k_D = 9 is unstable at 1 kHz in the printed form and so a poor default.
     pub const GAINS: [f64; 8] = [1.0, 150.0, 5.0, 150.0, 0.3, 0.2, 80.0, 0.35];
-    /// Controller rate [Hz].
+    /// Controller rate \[Hz\].
     pub const RATE: f64 = 1000.0;
-    /// Integration step [s].
+    /// Integration step \[s\].
     pub const STEP: f64 = 1e-4;
-    /// Output rate [Hz].
+    /// Output rate \[Hz\].
     pub const OUTPUT_RATE: f64 = 100.0;
     /// Initial configuration q.
     pub const Q0: [f64; 5] = [0.0, 1.0, 0.0, 0.0, 0.05];
@@ -49,7 +49,7 @@ pub mod defaults {
 pub struct ScenarioFile {
     /// Free text; defaults to the file stem.
     pub name: Option<String>,
-    /// Simulated duration [s], required.
+    /// Simulated duration \[s\], required.
     pub duration: f64,
     /// `[plant]`
     #[serde(default)]
@@ -170,15 +170,15 @@ pub enum GustName {
 pub struct GustSection {
     /// "none", "dryden" or "one-minus-cosine".
     pub model: GustName,
-    /// Dryden: standard deviation of the gust force per axis [N].
+    /// Dryden: standard deviation of the gust force per axis \[N\].
     pub intensity: [f64; 2],
-    /// Dryden: correlation time [s].
+    /// Dryden: correlation time \[s\].
     pub correlation_time: f64,
-    /// 1-cosine: peak force per axis [N].
+    /// 1-cosine: peak force per axis \[N\].
     pub amplitude: [f64; 2],
-    /// 1-cosine: start [s].
+    /// 1-cosine: start \[s\].
     pub start: f64,
-    /// 1-cosine: length [s].
+    /// 1-cosine: length \[s\].
     pub length: f64,
 }
 
@@ -199,11 +199,11 @@ impl Default for GustSection {
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PulseSection {
-    /// Force on the end effector, inertial frame [N].
+    /// Force on the end effector, inertial frame \[N\].
     pub force: [f64; 2],
-    /// Start [s].
+    /// Start \[s\].
     pub start: f64,
-    /// Length [s].
+    /// Length \[s\].
     pub length: f64,
 }
 
@@ -213,7 +213,7 @@ pub struct PulseSection {
 pub struct DisturbanceSection {
     /// Seed of the gusts [-].
     pub seed: u64,
-    /// Constant wind force on the UAV c.g., inertial frame [N].
+    /// Constant wind force on the UAV c.g., inertial frame \[N\].
     pub wind: [f64; 2],
     /// Gusts on the UAV.
     pub gust: GustSection,
@@ -227,13 +227,13 @@ pub struct DisturbanceSection {
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
 #[serde(default, deny_unknown_fields)]
 pub struct Limits {
-    /// The ground plane: the run stops as `crashed` when y < ground_y [m] (e.g. 0.0).
+    /// The ground plane: the run stops as `crashed` when y < ground_y \[m\] (e.g. 0.0).
     pub ground_y: Option<f64>,
-    /// The run stops as `limit` when |theta| > max_tilt [rad].
+    /// The run stops as `limit` when |theta| > max_tilt \[rad\].
     pub max_tilt: Option<f64>,
-    /// Stroke of the first joint [lo, hi] [m]: the run stops as `limit` outside it.
+    /// Stroke of the first joint [lo, hi] \[m\]: the run stops as `limit` outside it.
     pub d_m: Option<[f64; 2]>,
-    /// Stroke of the second joint [lo, hi] [m].
+    /// Stroke of the second joint [lo, hi] \[m\].
     pub d_e: Option<[f64; 2]>,
 }
 
@@ -264,7 +264,7 @@ pub type ActuatorSection = Keyed<ActuatorLimits, ActuatorDynamics>;
 /// The extension keys of `[actuators]`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ActuatorDynamics {
-    /// First-order lag time constant per input [s] (unset = no lag).
+    /// First-order lag time constant per input \[s\] (unset = no lag).
     pub time_constant: Option<PerInput>,
     /// Rate limit per input [N/s] (unset = none).
     pub rate_limit: Option<PerInput>,
@@ -367,7 +367,7 @@ impl ContactSection {
         Wall { x: c.wall_x, law, unilateral: c.unilateral, friction }
     }
 
-    /// The wall position x-bar [m], `None` without a wall.
+    /// The wall position x-bar \[m\], `None` without a wall.
     pub fn wall_x(&self) -> Option<f64> {
         (self.model != ContactName::None).then_some(self.wall_x)
     }
@@ -491,9 +491,9 @@ impl Gains {
 pub struct ControllerSettings {
     /// `controller.kind`
     pub kind: ControllerName,
-    /// `controller.rate` [Hz]
+    /// `controller.rate` \[Hz\]
     pub rate: f64,
-    /// `controller.input`: the constant input of `open-loop` [N].
+    /// `controller.input`: the constant input of `open-loop` \[N\].
     pub input: [f64; 4],
     /// `[controller.model]`: the plant parameters the controller believes (nominal model).
     pub model: NominalSection,
@@ -1077,7 +1077,7 @@ pub enum IntegratorConfig {
         rtol: f64,
         /// absolute tolerance
         atol: f64,
-        /// largest step [s]
+        /// largest step \[s\]
         max_step: f64,
     },
 }
@@ -1097,7 +1097,7 @@ impl IntegratorConfig {
 pub struct SimConfig {
     /// Integrator.
     pub integrator: IntegratorConfig,
-    /// Integration step (grid) h [s].
+    /// Integration step (grid) h \[s\].
     pub step: f64,
     /// Total number of grid steps (duration / h).
     pub steps: u64,
@@ -1105,7 +1105,7 @@ pub struct SimConfig {
     pub steps_per_control: u64,
     /// Grid steps per output row.
     pub steps_per_output: u64,
-    /// Output rate [Hz].
+    /// Output rate \[Hz\].
     pub output_rate: f64,
 }
 
@@ -1153,7 +1153,7 @@ pub struct Realism {
 pub struct Scenario {
     /// Name.
     pub name: String,
-    /// Duration [s].
+    /// Duration \[s\].
     pub duration: f64,
     /// The plant (model, parameters, wall).
     pub plant: Plant,
@@ -1165,7 +1165,7 @@ pub struct Scenario {
     pub controller_kind: ControllerName,
     /// The gains of `[controller]` as written.
     pub gains: Gains,
-    /// Controller rate [Hz].
+    /// Controller rate \[Hz\].
     pub rate: f64,
     /// `[contact]` as written (`plant.wall` is [`ContactSection::wall`], [`Wall::NONE`] without
     /// a law; this keeps `wall_x`, `stiffness`, ... either way).

@@ -90,15 +90,15 @@ pub struct Parameter {
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
 #[serde(default, deny_unknown_fields)]
 pub struct Criteria {
-    /// Time from which the motion bounds apply [s].
+    /// Time from which the motion bounds apply \[s\].
     pub after: f64,
-    /// Largest allowed UAV position error |[x - x*, y - y*]| [m].
+    /// Largest allowed UAV position error |[x - x*, y - y*]| \[m\].
     pub max_position_error: Option<f64>,
-    /// Largest allowed |theta| [rad].
+    /// Largest allowed |theta| \[rad\].
     pub max_abs_theta: Option<f64>,
-    /// Largest allowed applied |[f_e, f_m]| [N].
+    /// Largest allowed applied |[f_e, f_m]| \[N\].
     pub max_arm_force: Option<f64>,
-    /// Least time in contact [s].
+    /// Least time in contact \[s\].
     pub min_time_in_contact: Option<f64>,
     /// The effector must still be on the wall at the end (no loss of contact).
     pub contact_at_end: bool,
