@@ -75,9 +75,9 @@ impl From<crate::view::ViewError> for CliError {
 impl From<crate::output::DirError> for CliError {
     fn from(e: crate::output::DirError) -> Self {
         match e {
-            crate::output::DirError::NotOurs(..) | crate::output::DirError::OtherKind { .. } => {
-                CliError::Input(e.to_string())
-            }
+            crate::output::DirError::NotOurs(..)
+            | crate::output::DirError::NotADir(..)
+            | crate::output::DirError::OtherKind { .. } => CliError::Input(e.to_string()),
             crate::output::DirError::Io(..) => CliError::Io(e.to_string()),
         }
     }

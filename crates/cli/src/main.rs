@@ -4,6 +4,7 @@ mod animate;
 mod check;
 mod error;
 mod interrupt;
+mod kind;
 mod output;
 mod sweep_cmd;
 mod view;
@@ -177,15 +178,16 @@ fn main() -> ExitCode {
         }
         Command::Merge { shards, out, force } => sweep_cmd::cmd_merge(&shards, &out, force),
         Command::Check { scenario, json } => cmd_check(&scenario, json),
-        Command::View { dir } => {
-            view::write_view(&dir).map(|path| println!("{}", path.display())).map_err(CliError::from)
-        }
+        Command::View { dir } => kind::run_dir(&dir, "view")
+            .and_then(|()| view::write_view(&dir).map(|path| println!("{}", path.display())).map_err(CliError::from)),
         Command::Animate { dir, gif, fps, speed, width, height, start, end, force } => {
             let opts = animate::GifOptions { fps, speed, width, height, start, end };
-            view::load_run(&dir)
-                .and_then(|run| animate::write_gif(&run, &opts, &gif, force))
-                .map(|frames| println!("{}: {frames} frames, {width} x {height} px", gif.display()))
-                .map_err(CliError::from)
+            kind::run_dir(&dir, "animate").and_then(|()| {
+                view::load_run(&dir)
+                    .and_then(|run| animate::write_gif(&run, &opts, &gif, force))
+                    .map(|frames| println!("{}: {frames} frames, {width} x {height} px", gif.display()))
+                    .map_err(CliError::from)
+            })
         }
         Command::Validate { scenario } => cmd_validate(&scenario),
     };
@@ -202,7 +204,7 @@ fn main() -> ExitCode {
 
 /// Parse and validate a scenario; print what `run` would warn about (exit 0 all the same).
 fn cmd_validate(path: &Path) -> Result<(), CliError> {
-    let s = Scenario::load(path)?;
+    let s = kind::load_scenario(path)?;
     for w in &s.warnings {
         eprintln!("warning: {}: {w}", path.display());
     }
@@ -216,7 +218,7 @@ fn cmd_validate(path: &Path) -> Result<(), CliError> {
 }
 
 fn cmd_check(path: &Path, json: bool) -> Result<(), CliError> {
-    let scn = Scenario::load(path)?;
+    let scn = kind::load_scenario(path)?;
     let check = check::Check::of(&scn, &path.display().to_string());
     if json {
         let s = serde_json::to_string_pretty(&check.json())
@@ -242,7 +244,7 @@ struct Outputs {
 }
 
 fn cmd_run(path: &Path, out: &Path, quiet: bool, outputs: Outputs, force: bool) -> Result<(), CliError> {
-    let scn = Scenario::load(path)?;
+    let scn = kind::load_scenario(path)?;
     for w in &scn.warnings {
         eprintln!("warning: {}: {w}", path.display());
     }
@@ -273,6 +275,7 @@ fn draw(runs: &[aeroarm_plot::Run], dir: &Path, quiet: bool) -> Result<(), CliEr
 }
 
 fn cmd_plot(dir: &Path) -> Result<(), CliError> {
+    kind::run_dir(dir, "plot")?;
     let run = aeroarm_plot::Run::load(dir)?;
     draw(&[run], dir, false)
 }
@@ -349,7 +352,7 @@ fn run_into(scn: &Scenario, out: &Path, quiet: bool, outputs: Outputs) -> Result
         );
     } else if !quiet {
         eprintln!(
-            "{}: {} s simulated in {:.3} s ({:.0} steps/s, {:.0}x real time); max position error {:.4} m, max |f_e| {:.3} N, max |f_m| {:.3} N, max f_c {:.3} N, {:.2} s in contact -> {}",
+            "{}: {} s simulated in {:.3} s ({:.0} steps/s, {:.0}x real time); max position error {:.4} m, max |f_e| {:.3} N, max |f_m| {:.3} N, max f_c {:.3} N, {:.2} s in contact -> {}{}",
             scn.name,
             scn.duration,
             wall_time,
@@ -360,7 +363,8 @@ fn run_into(scn: &Scenario, out: &Path, quiet: bool, outputs: Outputs) -> Result
             m.max_abs_f_m,
             m.max_f_c,
             m.time_in_contact,
-            out.display()
+            out.display(),
+            if outputs.view { format!(" (view: {})", out.join("view.html").display()) } else { String::new() }
         );
         eprintln!("{}", output::monitor_line(scn, m, &summary.monitor_events));
     }
@@ -418,7 +422,7 @@ fn run_labels(scenarios: &[(PathBuf, Scenario)]) -> Vec<String> {
 fn cmd_compare(paths: &[PathBuf], out: &Path, quiet: bool, outputs: Outputs, force: bool) -> Result<(), CliError> {
     // Every scenario must be valid before anything runs or is written.
     let scenarios: Vec<(PathBuf, Scenario)> =
-        paths.iter().map(|p| Scenario::load(p).map(|s| (p.clone(), s))).collect::<Result<_, _>>()?;
+        paths.iter().map(|p| kind::load_scenario(p).map(|s| (p.clone(), s))).collect::<Result<_, _>>()?;
     let labels = run_labels(&scenarios);
     prepare(out, output::Kind::Compare, force)?;
     let mut runs = Vec::new();

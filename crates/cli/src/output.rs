@@ -74,6 +74,9 @@ pub enum DirError {
         /// the kind of the new result
         wanted: Kind,
     },
+    /// It is an existing file, not a directory.
+    #[error("--out {}: a file is there, not a directory; choose a directory (it is created if missing)", .0.display())]
+    NotADir(PathBuf),
     /// It cannot be created or cleaned.
     #[error("cannot prepare output directory {}: {}", .0.display(), .1)]
     Io(PathBuf, std::io::Error),
@@ -108,6 +111,9 @@ pub fn check_dir(dir: &Path, kind: Kind, force: bool) -> Result<Vec<PathBuf>, Di
     let io = |e| DirError::Io(dir.to_path_buf(), e);
     if !dir.exists() {
         return Ok(Vec::new());
+    }
+    if !dir.is_dir() {
+        return Err(DirError::NotADir(dir.to_path_buf()));
     }
     let results = result_files(dir).map_err(io)?;
     if force {

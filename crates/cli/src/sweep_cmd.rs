@@ -35,7 +35,10 @@ pub fn cmd_sweep(
     force: bool,
     resume: bool,
 ) -> Result<(), CliError> {
-    let sweep = Sweep::load(path)?;
+    let sweep = Sweep::load(path).map_err(|e| match crate::kind::scenario_not_campaign(path) {
+        Some(message) => CliError::Input(message),
+        None => CliError::from(e),
+    })?;
     let total = sweep.total();
     let (k, n) = shard.unwrap_or((1, 1));
     let indices = shard_indices(total, k, n);

@@ -195,8 +195,10 @@ impl Sweep {
     pub fn load(path: &Path) -> Result<Self, SweepError> {
         let p = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|source| SweepError::Io { path: p.clone(), source })?;
-        let file: SweepFile = toml::from_str(&text)
-            .map_err(|e| SweepError::Invalid { path: p.clone(), message: e.to_string().trim_end().to_string() })?;
+        let file: SweepFile = toml::from_str(&text).map_err(|e| SweepError::Invalid {
+            path: p.clone(),
+            message: aeroarm_sim::scenario::toml_error_message(&text, &e),
+        })?;
         let base_path = path.parent().unwrap_or(Path::new(".")).join(&file.base);
         let base_text = std::fs::read_to_string(&base_path)
             .map_err(|source| SweepError::Io { path: format!("{} (the sweep's base)", base_path.display()), source })?;
