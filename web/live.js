@@ -90,7 +90,25 @@
     ].join('\n');
   }
 
-  const worker = new Worker('worker.js');
+  /** Why the page cannot run (shown in #status), with how to serve it when opened from disk. */
+  const SERVE_HINT = 'the live page must be served over http, not opened from a file: ' +
+    'python3 -m http.server --bind 127.0.0.1 --directory web 8000 (or node web/tests/serve.mjs 8000), ' +
+    'then open http://127.0.0.1:8000/ (docs/viewer.md)';
+  function fail(what, e) {
+    live.error = String(e && e.message ? e.message : e).replace(/\.$/, '');
+    const hint = location.protocol === 'file:' ? '; ' + SERVE_HINT : '';
+    status('failed', what + ': ' + live.error + hint);
+  }
+
+  // From file:// Chromium refuses the worker outright (SecurityError) and other browsers refuse
+  // its fetch of aeroarm.wasm: either way say so on the page instead of "loading...".
+  let worker;
+  try {
+    worker = new Worker('worker.js');
+  } catch (e) {
+    fail('cannot load the simulation module', e);
+    return;
+  }
 
   function request(over) {
     live.requested++;
@@ -120,8 +138,7 @@
   worker.onmessage = (ev) => {
     const m = ev.data;
     if (m.fatal) {
-      live.error = m.fatal;
-      status('failed', 'cannot load the simulation: ' + m.fatal);
+      fail('cannot load the simulation module', m.fatal);
       return;
     }
     if (m.ready) {
@@ -170,8 +187,8 @@
     live.runs++;
   };
   worker.onerror = (e) => {
-    live.error = e.message || 'worker error';
-    status('failed', 'the simulation worker failed: ' + live.error + (location.protocol === 'file:' ? ' (serve web/ over http, see docs/viewer.md)' : ''));
+    e.preventDefault();
+    fail('the simulation worker failed', e.message || 'worker error (is worker.js there?)');
   };
 
   for (const id of Object.keys(SLIDERS)) {

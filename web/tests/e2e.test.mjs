@@ -1,5 +1,6 @@
 // End-to-end tests in a real headless browser (Debian's /usr/bin/chromium via playwright-core):
-// a run's view.html opened from disk, and the live page served over http from 127.0.0.1.
+// a run's view.html opened from disk, and the live page served over http from 127.0.0.1 (and, opened
+// from file://, saying how to serve it).
 //
 //   AEROARM_BIN=target/debug/aeroarm node --test web/tests/e2e.test.mjs
 //
@@ -154,6 +155,21 @@ test('view.html opens from disk, draws the scene, scrubs and plays, with no cons
 
   assert.deepEqual(problems, []);
   await page.close();
+});
+
+test('the live page opened from file:// says how to serve it instead of hanging', async () => {
+  const page = await browser.context.newPage();
+  try {
+    await page.goto(pathToFileURL(path.join(web, 'index.html')).href);
+    await page.waitForFunction(() => /served over http/.test(document.getElementById('status').textContent), null, { timeout: 20000 });
+    const st = await page.evaluate(() => ({ text: document.getElementById('status').textContent, cls: document.getElementById('status').className }));
+    assert.equal(st.cls, 'failed');
+    assert.match(st.text, /^cannot load the simulation module: .+; the live page must be served over http/);
+    assert.match(st.text, /python3 -m http\.server --bind 127\.0\.0\.1 --directory web 8000/);
+    console.log(`live page from file://: ${st.text}`);
+  } finally {
+    await page.close();
+  }
 });
 
 test('the live page simulates in wasm, recomputes when a slider moves, and matches the CLI', { skip: !hasWasm && !requireWasm ? 'web/aeroarm.wasm not built (web/build.sh)' : false }, async () => {
