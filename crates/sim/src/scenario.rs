@@ -1036,7 +1036,7 @@ fn locate(text: &str, key: &str) -> Option<(usize, usize)> {
 
 /// The message of a TOML parse error of `text`: the parser's (line, column, caret and serde's
 /// text), and for an unknown key or variant one more line naming its section and the nearest
-/// allowed name, e.g. "unknown key `stifness` in [contact]; did you mean `stiffness`?".
+/// allowed name, e.g. "unknown key `stifness` in `[contact]`; did you mean `stiffness`?".
 pub fn toml_error_message(text: &str, e: &toml::de::Error) -> String {
     let message = e.to_string().trim_end().to_string();
     match did_you_mean(text, e) {
