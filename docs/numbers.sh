@@ -1,0 +1,181 @@
+#!/usr/bin/env bash
+# Rerun every number the docs quote that a command can produce, and print it as `name: value`.
+#
+#   bash docs/numbers.sh            # everything (campaigns (b) and (c) take a few minutes)
+#   bash docs/numbers.sh --quick    # skip the long campaigns (b), (c) and the 1 h 1 kHz run
+#
+# Run from the repo root. Uses target/release/aeroarm (built when missing), writes only into a
+# fresh temp dir (printed first; removed at the end unless KEEP=1) and never into the repo.
+# Names ending in `[machine]` are machine-dependent (wall-clock times, steps/s, peak RSS): the docs
+# quote them with the date and the machine; everything else is deterministic for a given commit.
+# Each block's comment names the doc and the claim it backs.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+quick=0
+[ "${1:-}" = --quick ] && quick=1
+bin=target/release/aeroarm
+[ -x "$bin" ] || cargo build --release -p aeroarm
+bin="$PWD/$bin"
+tmp="$(mktemp -d "${TMPDIR:-/tmp}/aeroarm-numbers.XXXXXX")"
+[ "${KEEP:-0}" = 1 ] || trap 'rm -rf "$tmp"' EXIT
+
+say() { printf '%s: %s\n' "$1" "$2"; }
+mb() { awk -v b="$1" 'BEGIN { printf "%.2f MB (%d bytes)", b / 1e6, b }'; }
+bytes() { stat -c %s "$1"; }
+rows() { echo $(($(wc -l <"$1") - 1)); }
+# timed CMD...: run it under /usr/bin/time -v (stdout/stderr kept in $tmp/last.*); sets WALL [s]
+# and RSS [kB] ("Maximum resident set size": the process's peak).
+timed() {
+  local t0 t1
+  t0=$(date +%s.%N)
+  /usr/bin/time -v -o "$tmp/time.txt" "$@" >"$tmp/last.out" 2>"$tmp/last.err" || {
+    echo "numbers.sh: failed: $*" >&2; cat "$tmp/last.err" >&2; return 1; }
+  t1=$(date +%s.%N)
+  WALL=$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.2f", b - a }')
+  RSS=$(awk -F': *' '/Maximum resident set size/ { print $2 }' "$tmp/time.txt")
+}
+json() { jq -r "$2" "$1"; }
+
+echo "# docs/numbers.sh at $(git rev-parse --short HEAD) on $(date -u +%F), $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "# temp dir: $tmp"
+
+# --- docs/performance.md "Memory" table, row `run scenarios/docking.toml`: rows, trajectory.csv
+# size, peak RSS; docs/hardening.md "Soak" table, row docking (wall clock, peak RSS); README.md
+# "under 20 MB of memory"; docs/performance.md "End to end" (6 001 rows, contact from t = ...);
+# docs/viewer.md "view.html ... at its 100 Hz output"; docs/figures.md / docs/viewer.md f_c values.
+timed "$bin" run scenarios/docking.toml --out "$tmp/docking"
+d="$tmp/docking"
+say "docking.rows" "$(rows "$d/trajectory.csv")"
+say "docking.trajectory_csv" "$(mb "$(bytes "$d/trajectory.csv")")"
+say "docking.view_html" "$(mb "$(bytes "$d/view.html")")"
+say "docking.wall_clock_s [machine]" "$WALL"
+say "docking.peak_rss_kB [machine]" "$RSS"
+say "docking.steps_per_s [machine]" "$(json "$d/summary.json" .steps_per_s)"
+say "docking.max_f_c_N" "$(json "$d/summary.json" .max_f_c)"
+say "docking.time_in_contact_s" "$(json "$d/summary.json" .time_in_contact)"
+say "docking.contact_onsets" "$(json "$d/summary.json" .contact_onsets)"
+# the located onset: one onset, still in contact at the end -> duration - time in contact
+say "docking.contact_onset_t_s" "$(json "$d/summary.json" 'if .contact_onsets == 1 and .final_in_contact then (.duration - .time_in_contact) else "n/a (not a single onset)" end')"
+# the first 100 Hz row with contact = 1 (column `contact`)
+say "docking.first_contact_row_t_s" "$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "contact") c = i; next } $c == 1 { print $1; exit }' "$d/trajectory.csv")"
+say "docking.final_x_m" "$(json "$d/summary.json" .final_state.q[0])"
+# docs/performance.md "Memory": the same with --no-view / --no-plots / both
+timed "$bin" run scenarios/docking.toml --out "$tmp/d_nv" --no-view
+say "docking.no_view.peak_rss_kB [machine]" "$RSS"
+timed "$bin" run scenarios/docking.toml --out "$tmp/d_np" --no-plots
+say "docking.no_plots.peak_rss_kB [machine]" "$RSS"
+timed "$bin" run scenarios/docking.toml --out "$tmp/d_nn" --no-plots --no-view
+say "docking.no_plots_no_view.peak_rss_kB [machine]" "$RSS"
+rm -rf "$tmp/d_nv" "$tmp/d_np" "$tmp/d_nn"
+
+# --- docs/viewer.md: view.html "1.7 MB at 1 kHz output (60 001 rows ...)"
+sed 's/^output_rate = 100.0/output_rate = 1000.0/' scenarios/docking.toml >"$tmp/docking_1khz.toml"
+timed "$bin" run "$tmp/docking_1khz.toml" --out "$tmp/d1k" --no-plots
+say "docking_1khz.rows" "$(rows "$tmp/d1k/trajectory.csv")"
+say "docking_1khz.view_html" "$(mb "$(bytes "$tmp/d1k/view.html")")"
+rm -rf "$tmp/d1k"
+
+# --- docs/hardening.md "Unbalanced input": the `rate = 3000.0` message, verbatim
+sed 's/^rate = 1000.0/rate = 3000.0/' scenarios/docking.toml >"$tmp/rate3000.toml"
+"$bin" validate "$tmp/rate3000.toml" >"$tmp/last.out" 2>"$tmp/last.err" && rc=0 || rc=$?
+say "validate_rate_3000.exit" "$rc"
+say "validate_rate_3000.message" "$(grep -m1 'controller.rate' "$tmp/last.err" "$tmp/last.out" -h | sed 's/^.*\(controller\.rate\)/\1/')"
+
+# --- docs/hardening.md "Soak" table (wall clock, steps/s, peak RSS) and docs/performance.md
+# "Memory" rows `run scenarios/soak_docking_cycles.toml` and `view DIR` / `plot DIR` of the soak
+timed "$bin" run scenarios/soak_docking_cycles.toml --out "$tmp/soak"
+say "soak.rows" "$(rows "$tmp/soak/trajectory.csv")"
+say "soak.trajectory_csv" "$(mb "$(bytes "$tmp/soak/trajectory.csv")")"
+say "soak.steps" "$(json "$tmp/soak/summary.json" .steps)"
+say "soak.wall_clock_s [machine]" "$WALL"
+say "soak.steps_per_s [machine]" "$(json "$tmp/soak/summary.json" .steps_per_s)"
+say "soak.peak_rss_kB [machine]" "$RSS"
+say "soak.max_f_c_N" "$(json "$tmp/soak/summary.json" .max_f_c)"
+timed "$bin" view "$tmp/soak" --force
+say "soak.view_dir.peak_rss_kB [machine]" "$RSS"
+timed "$bin" plot "$tmp/soak" --force
+say "soak.plot_dir.peak_rss_kB [machine]" "$RSS"
+rm -rf "$tmp/soak"
+
+# --- docs/performance.md "Memory" rows for docking run for 1 h (100 Hz rows, and 1 kHz rows in the
+# full mode) and `view DIR` / `plot DIR` of them; docs/hardening.md "Soak" table, 1 kHz row
+sed 's/^duration = 60.0/duration = 3600.0/' scenarios/docking.toml >"$tmp/docking_1h.toml"
+sed -e 's/^duration = 60.0/duration = 3600.0/' -e 's/^output_rate = 100.0/output_rate = 1000.0/' \
+  scenarios/docking.toml >"$tmp/docking_1h_1khz.toml"
+cases="docking_1h"
+[ "$quick" = 1 ] || cases="$cases docking_1h_1khz"
+for c in $cases; do
+  timed "$bin" run "$tmp/$c.toml" --out "$tmp/$c"
+  say "$c.rows" "$(rows "$tmp/$c/trajectory.csv")"
+  say "$c.trajectory_csv" "$(mb "$(bytes "$tmp/$c/trajectory.csv")")"
+  say "$c.wall_clock_s [machine]" "$WALL"
+  say "$c.peak_rss_kB [machine]" "$RSS"
+  timed "$bin" view "$tmp/$c" --force
+  say "$c.view_dir.peak_rss_kB [machine]" "$RSS"
+  timed "$bin" plot "$tmp/$c" --force
+  say "$c.plot_dir.peak_rss_kB [machine]" "$RSS"
+  rm -rf "${tmp:?}/$c"
+done
+
+# --- docs/viewer.md "about 0.9 MB" (the live page's module). Built by `bash web/build.sh`
+# (which writes into web/, so this script only reports what is there).
+wasm=""
+for f in web/aeroarm.wasm target/wasm32-unknown-unknown/wasm/aeroarm_wasm.wasm; do
+  [ -f "$f" ] && { wasm="$f"; break; }
+done
+if [ -n "$wasm" ]; then say "wasm_module ($wasm)" "$(mb "$(bytes "$wasm")")"
+else say "wasm_module" "not built (run bash web/build.sh first)"; fi
+# docs/viewer.md: the live page's compute time for the 60 s docking run needs a browser; it is
+# the status line of web/index.html, not measured here.
+say "live_page_compute_time" "not measured here (a browser: web/index.html's status line)"
+
+# --- campaigns: docs/robustness.md "Findings" (a)-(d), docs/studies.md (Prop. 1 study). Per
+# campaign: runs, passed, success rate, status counts, wall clock and peak RSS of the sweep.
+campaign() { # NAME FILE
+  timed "$bin" sweep "$2" --out "$tmp/$1"
+  local s="$tmp/$1/summary.json"
+  say "$1.runs" "$(json "$s" .runs)"
+  say "$1.passed" "$(json "$s" '"\(.passed) (\(.success_rate * 1000 | round / 10) %)"')"
+  say "$1.status_counts" "$(json "$s" '.status_counts | to_entries | map("\(.key) \(.value)") | join(", ")')"
+  say "$1.wall_clock_s [machine]" "$(json "$s" '.wall_clock_s * 10 | round / 10')"
+  say "$1.peak_rss_kB [machine]" "$RSS"
+}
+# robustness.md (a): "42 runs, N s", the table and "success 69 %, 29/42"
+campaign campaign_a campaigns/stiffness_eps_m.toml
+# per cell: k, eps_m, status, pass, max f_c (the table)
+say "campaign_a.cells (k eps_m pass status max_f_c first_flip_t)" ""
+python3 - "$tmp/campaign_a/runs.csv" <<'EOF'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+k = [c for c in rows[0] if c.endswith("stiffness")][0]
+e = [c for c in rows[0] if c.endswith("epsilon_m")][0]
+for r in rows:
+    print("  %s %s %s %s %s %s" % (r[k], r[e], r.get("pass"), r.get("status"), r.get("max_f_c"), r.get("t_end", "")))
+EOF
+# robustness.md (d): payload mass, fixed and re-tuned nominal ("about a second each")
+campaign campaign_d_fixed campaigns/payload_mass.toml
+campaign campaign_d_retuned campaigns/payload_mass_retuned.toml
+# studies.md: the Prop. 1 study over wall stiffness
+campaign study_prop1 campaigns/prop1_stiffness_wall.toml
+if [ "$quick" = 0 ]; then
+  # robustness.md (b): "N / 1000 passed", wall clock, peak RSS, the failures' flap lag
+  campaign campaign_b campaigns/docking_monte_carlo.toml
+  python3 - "$tmp/campaign_b/runs.csv" <<'EOF'
+import csv, sys, statistics
+rows = list(csv.DictReader(open(sys.argv[1])))
+tau = [c for c in rows[0] if c.endswith("time_constant.flap")][0]
+fail = [r for r in rows if r["pass"] not in ("true", "1", "True")]
+print("campaign_b.failures: %d" % len(fail))
+if fail:
+    print("campaign_b.failures_min_tau_F_ms: %.1f" % (1e3 * min(float(r[tau]) for r in fail)))
+    print("campaign_b.failures_status: %s" % sorted({r["status"] for r in fail}))
+edges = [0, 0.010, 0.020, 0.030, 0.035, 0.040, 0.045, 0.050]
+for a, b in zip(edges, edges[1:]):
+    sel = [r for r in rows if a <= float(r[tau]) < b]
+    ok = sum(r["pass"] in ("true", "1", "True") for r in sel)
+    print("campaign_b.tau_F_%g-%g_ms: %d runs, %.1f %% passed" % (a * 1e3, b * 1e3, len(sel), 100 * ok / max(len(sel), 1)))
+EOF
+  # robustness.md (c): paper vs vtol-baseline, pass rate per controller
+  campaign campaign_c campaigns/paper_vs_baseline.toml
+  say "campaign_c.per_controller" "$(json "$tmp/campaign_c/summary.json" '.per_value[] | select(.key == "controller.kind") | .values | map("\(.value) \(.passed)/\(.runs)") | join(", ")')"
+fi
