@@ -91,9 +91,9 @@ say "soak.wall_clock_s [machine]" "$WALL"
 say "soak.steps_per_s [machine]" "$(json "$tmp/soak/summary.json" .steps_per_s)"
 say "soak.peak_rss_kB [machine]" "$RSS"
 say "soak.max_f_c_N" "$(json "$tmp/soak/summary.json" .max_f_c)"
-timed "$bin" view "$tmp/soak" --force
+timed "$bin" view "$tmp/soak"
 say "soak.view_dir.peak_rss_kB [machine]" "$RSS"
-timed "$bin" plot "$tmp/soak" --force
+timed "$bin" plot "$tmp/soak"
 say "soak.plot_dir.peak_rss_kB [machine]" "$RSS"
 rm -rf "$tmp/soak"
 
@@ -110,9 +110,9 @@ for c in $cases; do
   say "$c.trajectory_csv" "$(mb "$(bytes "$tmp/$c/trajectory.csv")")"
   say "$c.wall_clock_s [machine]" "$WALL"
   say "$c.peak_rss_kB [machine]" "$RSS"
-  timed "$bin" view "$tmp/$c" --force
+  timed "$bin" view "$tmp/$c"
   say "$c.view_dir.peak_rss_kB [machine]" "$RSS"
-  timed "$bin" plot "$tmp/$c" --force
+  timed "$bin" plot "$tmp/$c"
   say "$c.plot_dir.peak_rss_kB [machine]" "$RSS"
   rm -rf "${tmp:?}/$c"
 done
