@@ -125,9 +125,14 @@ for f in web/aeroarm.wasm target/wasm32-unknown-unknown/wasm/aeroarm_wasm.wasm; 
 done
 if [ -n "$wasm" ]; then say "wasm_module ($wasm)" "$(mb "$(bytes "$wasm")")"
 else say "wasm_module" "not built (run bash web/build.sh first)"; fi
-# docs/viewer.md: the live page's compute time for the 60 s docking run needs a browser; it is
-# the status line of web/index.html, not measured here.
-say "live_page_compute_time" "not measured here (a browser: web/index.html's status line)"
+# docs/viewer.md: the live page's compute time for the 60 s docking run (a headless browser: the
+# e2e test logs it; needs the module and web/tests' playwright-core from `bash web/tests/install.sh`;
+# the test writes only into its own temp dir)
+if [ -n "$wasm" ] && [ -d web/tests/node_modules ]; then
+  ms=$(for i in 1 2 3; do AEROARM_BIN="$bin" node --test --test-concurrency=1 \
+    --test-name-pattern 'live page' web/tests/e2e.test.mjs 2>&1 | sed -n 's/.*simulated in \([0-9]*\) ms.*/\1/p'; done | paste -sd' ')
+  say "live_page_compute_ms, 3 loads [machine]" "$ms"
+else say "live_page_compute_ms [machine]" "not measured (needs bash web/build.sh and bash web/tests/install.sh)"; fi
 
 # --- campaigns: docs/robustness.md "Findings" (a)-(d), docs/studies.md (Prop. 1 study). Per
 # campaign: runs, passed, success rate, status counts, wall clock and peak RSS of the sweep.
