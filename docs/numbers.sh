@@ -73,6 +73,7 @@ sed 's/^output_rate = 100.0/output_rate = 1000.0/' scenarios/docking.toml >"$tmp
 timed "$bin" run "$tmp/docking_1khz.toml" --out "$tmp/d1k" --no-plots
 say "docking_1khz.rows" "$(rows "$tmp/d1k/trajectory.csv")"
 say "docking_1khz.view_html" "$(mb "$(bytes "$tmp/d1k/view.html")")"
+say "docking_1khz.view_html_stride" "every $(grep -o '"stride":[0-9]*' "$tmp/d1k/view.html" | head -1 | cut -d: -f2)th row"
 rm -rf "$tmp/d1k"
 
 # --- docs/hardening.md "Unbalanced input": the `rate = 3000.0` message, verbatim
