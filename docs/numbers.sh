@@ -20,7 +20,7 @@ tmp="$(mktemp -d "${TMPDIR:-/tmp}/aeroarm-numbers.XXXXXX")"
 [ "${KEEP:-0}" = 1 ] || trap 'rm -rf "$tmp"' EXIT
 
 say() { printf '%s: %s\n' "$1" "$2"; }
-mb() { awk -v b="$1" 'BEGIN { printf "%.2f MB (%d bytes)", b / 1e6, b }'; }
+mb() { awk -v b="$1" 'BEGIN { printf "%.2f MB (%.0f bytes)", b / 1e6, b }'; }
 bytes() { stat -c %s "$1"; }
 rows() { echo $(($(wc -l <"$1") - 1)); }
 # timed CMD...: run it under /usr/bin/time -v (stdout/stderr kept in $tmp/last.*); sets WALL [s]
