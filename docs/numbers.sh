@@ -68,6 +68,12 @@ timed "$bin" run scenarios/docking.toml --out "$tmp/d_nn" --no-plots --no-view
 say "docking.no_plots_no_view.peak_rss_kB [machine]" "$RSS"
 rm -rf "$tmp/d_nv" "$tmp/d_np" "$tmp/d_nn"
 
+# --- docs/figures.md "What the comparison shows": the compare table (paper vs baseline docking)
+"$bin" compare scenarios/docking.toml scenarios/docking_baseline.toml --out "$tmp/cmp" --quiet \
+  --no-plots --no-view >/dev/null 2>&1
+grep '^| docking' "$tmp/cmp/compare.md" | sed 's/^/compare: /'
+rm -rf "$tmp/cmp"
+
 # --- docs/viewer.md: view.html "1.7 MB at 1 kHz output (60 001 rows ...)"
 sed 's/^output_rate = 100.0/output_rate = 1000.0/' scenarios/docking.toml >"$tmp/docking_1khz.toml"
 timed "$bin" run "$tmp/docking_1khz.toml" --out "$tmp/d1k" --no-plots
