@@ -181,6 +181,13 @@ print("campaign_b.failures: %d" % len(fail))
 if fail:
     print("campaign_b.failures_min_tau_F_ms: %.1f" % (1e3 * min(float(r[tau]) for r in fail)))
     print("campaign_b.failures_status: %s" % sorted({r["status"] for r in fail}))
+    print("campaign_b.failures_t_end_s: %.2f-%.2f" % (min(float(r["t_end"]) for r in fail), max(float(r["t_end"]) for r in fail)))
+ok = [r for r in rows if r["pass"] in ("true", "1", "True")]
+if ok:
+    e = sorted(float(r["max_position_error_after"]) for r in ok)
+    print("campaign_b.passed_position_error_after_median_p90_m: %.3f / %.3f" % (statistics.median(e), e[int(0.9 * (len(e) - 1))]))
+    f = sorted(float(r["saturation_F"]) for r in ok)
+    print("campaign_b.passed_saturation_F_p10_median_p90: %.2f / %.2f / %.2f" % (f[int(0.1 * (len(f) - 1))], statistics.median(f), f[int(0.9 * (len(f) - 1))]))
 edges = [0, 0.010, 0.020, 0.030, 0.035, 0.040, 0.045, 0.050]
 for a, b in zip(edges, edges[1:]):
     sel = [r for r in rows if a <= float(r[tau]) < b]
@@ -190,4 +197,26 @@ EOF
   # robustness.md (c): paper vs vtol-baseline, pass rate per controller
   campaign campaign_c campaigns/paper_vs_baseline.toml
   say "campaign_c.per_controller" "$(json "$tmp/campaign_c/summary.json" '.per_value[] | select(.key == "controller.kind") | .values | map("\(.value) \(.passed)/\(.runs)") | join(", ")')"
+  python3 - "$tmp/campaign_c/runs.csv" <<'PY'
+import csv, sys, statistics
+rows = list(csv.DictReader(open(sys.argv[1])))
+ok = lambda r: r["pass"] in ("true", "1", "True")
+by = {}
+for r in rows:
+    by.setdefault(r["controller.kind"], {})[r["sample"]] = r
+for k, d in by.items():
+    e = sorted(float(r["max_position_error_after"]) for r in d.values())
+    print("campaign_c.%s.position_error_after_median_p90_m: %.3f / %.3f" % (k, statistics.median(e), e[int(0.9 * (len(e) - 1))]))
+    print("campaign_c.%s.failed_status: %s" % (k, sorted({r["status"] for r in d.values() if not ok(r)})))
+p, b = by["paper"], by["vtol-baseline"]
+both = sum(ok(p[j]) and ok(b[j]) for j in p)
+only_p = sum(ok(p[j]) and not ok(b[j]) for j in p)
+only_b = sum(ok(b[j]) and not ok(p[j]) for j in p)
+print("campaign_c.paired: only paper %d, both %d, neither %d, only baseline %d" % (only_p, both, len(p) - both - only_p - only_b, only_b))
+w = [c for c in rows[0] if c.startswith("disturbances.wind")][0]
+for lo, hi in [(0, 0.2), (0.2, 0.4), (0.4, 0.6), (0.6, 99)]:
+    for k, d in by.items():
+        sel = [r for r in d.values() if lo <= abs(float(r[w])) < hi]
+        print("campaign_c.%s.wind_%g-%g_N: %d/%d passed" % (k, lo, hi, sum(map(ok, sel)), len(sel)))
+PY
 fi
