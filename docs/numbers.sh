@@ -167,6 +167,16 @@ EOF
 # robustness.md (d): payload mass, fixed and re-tuned nominal ("about a second each")
 campaign campaign_d_fixed campaigns/payload_mass.toml
 campaign campaign_d_retuned campaigns/payload_mass_retuned.toml
+for c in campaign_d_fixed campaign_d_retuned; do # the table: per payload, status / error after 20 s
+  python3 - "$tmp/$c/runs.csv" "$c" <<'PY'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+m = [c for c in rows[0] if c.endswith("effector_mass")][0]
+for r in rows:
+    st = "ok" if r["status"] == "ok" else "%s at %.3f s" % (r["status"], float(r["t_end"]))
+    print("%s.payload_%s_kg: %s, error after 20 s %s m" % (sys.argv[2], r[m], st, r["max_position_error_after"]))
+PY
+done
 # studies.md: the Prop. 1 study over wall stiffness
 campaign study_prop1 campaigns/prop1_stiffness_wall.toml
 if [ "$quick" = 0 ]; then
