@@ -58,7 +58,6 @@ say "docking.contact_onsets" "$(json "$d/summary.json" .contact_onsets)"
 say "docking.contact_onset_t_s" "$(json "$d/summary.json" 'if .contact_onsets == 1 and .final_in_contact then (.duration - .time_in_contact) else "n/a (not a single onset)" end')"
 # the first 100 Hz row with contact = 1 (column `contact`)
 say "docking.first_contact_row_t_s" "$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "contact") c = i; next } $c == 1 { print $1; exit }' "$d/trajectory.csv")"
-say "docking.final_x_m" "$(json "$d/summary.json" .final_state.q[0])"
 # docs/performance.md "Memory": the same with --no-view / --no-plots / both
 timed "$bin" run scenarios/docking.toml --out "$tmp/d_nv" --no-view
 say "docking.no_view.peak_rss_kB [machine]" "$RSS"
