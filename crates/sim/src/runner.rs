@@ -432,12 +432,6 @@ impl<C: Controller, L: NormalForceLaw> Model<C, L> {
         self.reference = Box::new(reference);
         self
     }
-
-    /// Time of grid step `n` \[s\].
-    #[inline]
-    pub fn time_of(&self, n: u64) -> f64 {
-        n as f64 * self.sim.step
-    }
 }
 
 impl Scenario {

@@ -318,3 +318,36 @@ fn an_outside_contact_law_runs_through_the_plant_and_the_event_location() {
     let max_f = |rows: &[Row]| rows.iter().map(|r| r.contact.force).fold(0.0, f64::max);
     assert!((max_f(&stiffer) - max_f(&shipped)).abs() > 0.05, "{} vs {}", max_f(&stiffer), max_f(&shipped));
 }
+
+/// A reference generator written outside the crates: hold x* at a constant and the rest at the
+/// initial values, as a planner or a teleoperation input would hand them in.
+struct HoldX {
+    x: f64,
+    y: f64,
+    d_e: f64,
+}
+
+impl aeroarm_core::reference::ReferenceSignal for HoldX {
+    fn sample(&self, _t: f64) -> ReferenceSample {
+        use aeroarm_core::reference::Sample;
+        let c = |v| Sample { value: v, ..Sample::default() };
+        ReferenceSample { x: c(self.x), y: c(self.y), d_m: c(0.0), d_e: c(self.d_e) }
+    }
+    fn arm_accel_bound(&self) -> f64 {
+        0.0
+    }
+}
+
+#[test]
+fn an_outside_reference_is_what_the_controller_follows() {
+    // The same set point written in the file and handed in through the seam: the same rows.
+    let base = "duration = 4.0\n[initial]\nq = [0.0, 1.0, 0.0, 0.0, 0.05]\n";
+    let in_file = Scenario::parse(&format!("{base}[reference]\nx = 0.3\n"), "f", "f").unwrap();
+    let scn = Scenario::parse(base, "b", "b").unwrap();
+    let (a, rep_a) = rows_of(&in_file.model());
+    let (b, rep_b) = rows_of(&scn.model().with_reference(HoldX { x: 0.3, y: 1.0, d_e: 0.05 }));
+    assert_same_rows(&a, &b);
+    assert_eq!(rep_a.metrics.prop1_force_bound, rep_b.metrics.prop1_force_bound);
+    // and it is really followed: the UAV moves towards x* = 0.3
+    assert!(b.last().unwrap().state[0] > 0.1, "x = {}", b.last().unwrap().state[0]);
+}
