@@ -6,9 +6,8 @@
 //! it is the law's `Memory`, kept by the runner between samples.
 //!
 //! `cargo run --release --example custom_controller`
-use aeroarm_core::control::{ControlOutput, Controller, ControllerMemory, ShippedController};
+use aeroarm_core::control::{ControlOutput, Controller, ControllerMemory, Measurement, ShippedController};
 use aeroarm_core::reference::ReferenceSample;
-use aeroarm_core::State;
 use aeroarm_sim::runner::{run_model, MemoryRecorder, Model};
 use aeroarm_sim::scenario::Scenario;
 
@@ -32,7 +31,8 @@ impl Controller for WithIntegral {
     fn init(&self) -> Integral {
         Integral::default()
     }
-    fn update(&self, m: &mut Integral, t: f64, x: &State, r: &ReferenceSample) -> ControlOutput {
+    fn update(&self, m: &mut Integral, t: f64, meas: &Measurement, r: &ReferenceSample) -> ControlOutput {
+        let x = &meas.state;
         let dt = m.t_last.map_or(0.0, |t0| t - t0);
         m.t_last = Some(t);
         m.e[0] = (m.e[0] + dt * (x[0] - r.x.value)).clamp(-1.0, 1.0); // anti-windup: |integral| <= 1 m s

@@ -4,7 +4,7 @@
 //! command in before each period through `ExternalCommand`.
 //!
 //! `cargo run --release --example step_loop`
-use aeroarm_core::control::{Controller, ExternalCommand};
+use aeroarm_core::control::{Controller, ExternalCommand, Measurement};
 use aeroarm_sim::runner::{step, MemoryRecorder, SimData};
 use aeroarm_sim::scenario::Scenario;
 
@@ -19,9 +19,11 @@ fn main() {
     let mut next_print = 0.0;
     while !data.done {
         let t = data.t(&sim);
-        // 1. the flight computer reads the sensors and computes its command
+        // 1. the flight computer reads the sensors (here ideal: the state and the contact force)
+        //    and computes its command
         let reference = sim.reference.sample(t);
-        let out = flight.update(&mut flight_memory, t, &data.state, &reference);
+        let sensed = Measurement::new(data.state, sim.plant.contact_state(&data.state).force);
+        let out = flight.update(&mut flight_memory, t, &sensed, &reference);
         // 2. the command goes to the simulated vehicle for one control period
         data.memory = out.commanded;
         step(&sim, &mut data, &mut rec).expect("step");

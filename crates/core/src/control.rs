@@ -120,6 +120,51 @@ pub enum ControllerKind {
     VtolBaseline,
     /// A constant input `u = [T, F, f_m, f_e]`.
     OpenLoop(Input),
+    /// The paper's law with integral action on the UAV position loop
+    /// ([`crate::interaction::PaperIntegral`]).
+    PaperIntegral(crate::interaction::IntegralGains),
+}
+
+/// What a controller reads at a control sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Measurement {
+    /// The state `[q, q_dot]` as the sensors report it (the true state when no sensor model is
+    /// configured).
+    pub state: State,
+    /// The force/torque sensor's reading of the contact force along the wall normal, f_c \[N\]
+    /// (positive when the wall pushes the end effector; the true f_c at the sample when no force
+    /// sensor model is configured: an ideal sensor). Laws without a force sensor ignore it.
+    pub contact_force: f64,
+}
+
+impl Measurement {
+    /// A measurement of `state` with a contact-force reading `contact_force` \[N\].
+    pub fn new(state: State, contact_force: f64) -> Self {
+        Self { state, contact_force }
+    }
+}
+
+/// What a law estimates or stores internally, recorded as trajectory columns (`f_c_est`,
+/// `k_est`, `tank_energy`); NaN where the law has no such quantity.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Diagnostics {
+    /// Estimated contact force f_c_hat \[N\] (laws that observe the contact force).
+    pub f_c_estimate: f64,
+    /// Estimated wall stiffness k_hat \[N/m\] (recursive least squares).
+    pub stiffness_estimate: f64,
+    /// Energy in the tank of a passivity-based law \[J\].
+    pub tank_energy: f64,
+}
+
+impl Diagnostics {
+    /// Nothing estimated.
+    pub const NONE: Self = Self { f_c_estimate: f64::NAN, stiffness_estimate: f64::NAN, tank_energy: f64::NAN };
+}
+
+impl Default for Diagnostics {
+    fn default() -> Self {
+        Self::NONE
+    }
 }
 
 /// A sampled control law: `update` is called every control period with the measured state and
@@ -142,9 +187,16 @@ pub trait Controller {
         *mem = self.init();
     }
 
-    /// One control sample at time `t` \[s\]: `measured` is the state `[q, q_dot]` as the sensors
-    /// report it, `reference` the reference sample at `t`.
-    fn update(&self, mem: &mut Self::Memory, t: f64, measured: &State, reference: &ReferenceSample) -> ControlOutput;
+    /// One control sample at time `t` \[s\]: `measured` is what the sensors report (the state
+    /// `[q, q_dot]` and the force sensor's contact-force reading), `reference` the reference
+    /// sample at `t`.
+    fn update(
+        &self,
+        mem: &mut Self::Memory,
+        t: f64,
+        measured: &Measurement,
+        reference: &ReferenceSample,
+    ) -> ControlOutput;
 
     /// Prop. 1's bound on `|[f_e, f_m]|` for references whose joint accelerations are bounded by
     /// `max_ref_accel` [m/s^2], if the law has such a bound (monitors report the ratio) \[N\].
@@ -159,7 +211,13 @@ impl<C: Controller + ?Sized> Controller for &C {
     fn init(&self) -> Self::Memory {
         (**self).init()
     }
-    fn update(&self, mem: &mut Self::Memory, t: f64, measured: &State, reference: &ReferenceSample) -> ControlOutput {
+    fn update(
+        &self,
+        mem: &mut Self::Memory,
+        t: f64,
+        measured: &Measurement,
+        reference: &ReferenceSample,
+    ) -> ControlOutput {
         (**self).update(mem, t, measured, reference)
     }
     fn arm_force_bound(&self, max_ref_accel: f64) -> Option<f64> {
@@ -183,12 +241,22 @@ pub struct ShippedController {
     pub limits: ActuatorLimits,
 }
 
-/// Internal state of a controller between samples. The paper's laws are static, so this holds
-/// only the last output (for monitors); it is explicit so that dynamic extensions have a home.
+/// Internal state of a [`ShippedController`] between samples: the paper's laws are static; the
+/// interaction laws ([`crate::interaction`]) keep their integrators, observers and tanks here,
+/// one field per law (only the running law's field changes).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ControllerMemory {
     /// Number of samples taken so far.
     pub samples: u64,
+    /// The interaction laws' memories.
+    pub law: LawMemory,
+}
+
+/// The memory of each interaction law ([`ControllerMemory::law`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LawMemory {
+    /// `paper-integral`.
+    pub integral: crate::interaction::IntegralMemory,
 }
 
 /// Everything a control sample produces.
@@ -210,15 +278,22 @@ pub struct ControlOutput {
     /// `T_c = f_m`, `theta_c = arg(v_c) - sign(f_e) pi/2`; the force achieved then points along
     /// v_c but has magnitude |f_e| > |v_c|. Paper law only (the baseline takes no such root).
     pub vc_below_fe: bool,
+    /// The law's estimates and internal energies (NaN where it has none).
+    pub diagnostics: Diagnostics,
 }
 
 impl Controller for ShippedController {
     type Memory = ControllerMemory;
     fn init(&self) -> ControllerMemory {
-        ControllerMemory::default()
+        let laws = self.laws();
+        let mut law = LawMemory::default();
+        if let ControllerKind::PaperIntegral(gains) = self.kind {
+            law.integral = crate::interaction::PaperIntegral { paper: laws, gains }.init();
+        }
+        ControllerMemory { samples: 0, law }
     }
-    fn update(&self, mem: &mut ControllerMemory, _t: f64, x: &State, r: &ReferenceSample) -> ControlOutput {
-        self.sample(mem, x, r)
+    fn update(&self, mem: &mut ControllerMemory, t: f64, m: &Measurement, r: &ReferenceSample) -> ControlOutput {
+        self.sample_at(mem, t, m, r)
     }
     fn arm_force_bound(&self, max_ref_accel: f64) -> Option<f64> {
         Some(self.arm.force_bound(max_ref_accel))
@@ -240,7 +315,7 @@ impl Controller for ExternalCommand {
     fn init(&self) -> Input {
         self.initial
     }
-    fn update(&self, mem: &mut Input, _t: f64, _measured: &State, _reference: &ReferenceSample) -> ControlOutput {
+    fn update(&self, mem: &mut Input, _t: f64, _measured: &Measurement, _reference: &ReferenceSample) -> ControlOutput {
         ControlOutput::from_command(*mem)
     }
 }
@@ -262,38 +337,63 @@ impl ControlOutput {
     }
 }
 
-impl ShippedController {
-    /// One control sample at the measured state `x` with references `r` (the law is static: `t`
-    /// enters only through `r`).
-    pub fn sample(&self, mem: &mut ControllerMemory, x: &State, r: &ReferenceSample) -> ControlOutput {
-        mem.samples += 1;
+/// The paper's cascade without the choice of law: the arm, position and attitude laws and the
+/// actuator ranges. [`PaperLaws::cascade`] is eqs. (16), (20)-(22) for any commanded arm forces
+/// and control vector, so laws that change only the arm loop (impedance, force regulation) or
+/// only the position loop (integral action) reuse the paper's thrust vectoring unchanged.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PaperLaws {
+    /// Arm law (eqs. 7-9).
+    pub arm: ArmLaw,
+    /// Position law (eqs. 17-18).
+    pub position: PositionLaw,
+    /// Attitude law (eqs. 20-22).
+    pub attitude: AttitudeLaw,
+    /// Actuator ranges the arm forces are clamped to before eq. (16).
+    pub limits: ActuatorLimits,
+}
+
+/// Which thrust vectoring [`PaperLaws::cascade`] applies.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Vectoring {
+    /// The paper's modified thrust vectoring, eq. (16), with tau_FF of eq. (21).
+    Modified,
+    /// Standard thrust vectoring that ignores the arm: `T = |v_c|`, `theta_c = arg(v_c)`,
+    /// `tau = tau_FB`.
+    Standard,
+}
+
+impl PaperLaws {
+    /// The UAV part of one sample: the commanded arm forces `arm_command = [f_e, f_m]` \[N\] are
+    /// clamped to their ranges, then thrust vectoring turns the control vector `v_c` \[N\] and the
+    /// applied arm forces into `T`, `theta_c` and the flap force (eqs. 16, 20-22). Returns the
+    /// clamped output with its saturation and assumption flags.
+    pub fn cascade(
+        &self,
+        x: &State,
+        arm_command: Vector2<f64>,
+        v_c: Vector2<f64>,
+        vectoring: Vectoring,
+    ) -> ControlOutput {
         let lim = &self.limits;
-        if let ControllerKind::OpenLoop(u) = self.kind {
-            let (input, saturated) = clamp_all(lim, &u);
-            return ControlOutput { input, saturated, ..ControlOutput::from_command(u) };
-        }
-        // Arm (eqs. 7-9), clamped: the UAV law uses the forces actually applied.
-        let fa = self.arm.forces(x, r);
+        let fa = arm_command;
         let (f_e, sat_fe) = lim.f_e.clamp(fa.x);
         let (f_m, sat_fm) = lim.f_m.clamp(fa.y);
-        // Position (eqs. 17-18).
-        let v_c = self.position.control_vector(x, r);
         let vc2 = v_c.norm_squared();
-        let (t_c, theta_c, tau, s) = match self.kind {
-            ControllerKind::Paper => {
+        let (t_c, theta_c, tau, s) = match vectoring {
+            Vectoring::Modified => {
                 // eq. (16) (with eq. 13): R(theta_c)[-f_e, T_c - f_m] = v_c
                 let s = libm::sqrt((vc2 - f_e * f_e).max(0.0));
                 let theta_c = arg(v_c) + arg(Vector2::new(f_e, s));
                 let tau = self.attitude.feed_forward(x, f_e, f_m) + self.attitude.feedback(x, theta_c);
                 (s + f_m, theta_c, tau, s)
             }
-            ControllerKind::VtolBaseline => {
+            Vectoring::Standard => {
                 let theta_c = arg(v_c);
                 let tau = self.attitude.feedback(x, theta_c);
                 let t = libm::sqrt(vc2);
                 (t, theta_c, tau, t)
             }
-            ControllerKind::OpenLoop(_) => unreachable!("handled above"),
         };
         let commanded = Input { thrust: t_c, flap: tau / self.attitude.c, f_m: fa.y, f_e: fa.x };
         let (thrust, sat_t) = lim.thrust.clamp(t_c);
@@ -306,7 +406,47 @@ impl ShippedController {
             v_c: [v_c.x, v_c.y],
             assumption_15_violated: vc2 <= 0.0 || s <= 0.0,
             // Only the paper's law takes this root; the baseline's T = |v_c| never clips.
-            vc_below_fe: self.kind == ControllerKind::Paper && vc2 < f_e * f_e,
+            vc_below_fe: vectoring == Vectoring::Modified && vc2 < f_e * f_e,
+            diagnostics: Diagnostics::NONE,
+        }
+    }
+
+    /// The paper's law (arm eqs. 7-9, position eqs. 17-18) through [`PaperLaws::cascade`].
+    #[inline]
+    pub fn paper(&self, x: &State, r: &ReferenceSample, vectoring: Vectoring) -> ControlOutput {
+        self.cascade(x, self.arm.forces(x, r), self.position.control_vector(x, r), vectoring)
+    }
+}
+
+impl ShippedController {
+    /// The paper's cascade this controller is built on (its laws and actuator ranges).
+    #[inline]
+    pub fn laws(&self) -> PaperLaws {
+        PaperLaws { arm: self.arm, position: self.position, attitude: self.attitude, limits: self.limits }
+    }
+
+    /// One control sample of a static law (paper, vtol-baseline, open-loop) at the measured state
+    /// `x` with references `r`: the law is static, so `t` enters only through `r`, and these
+    /// laws read no force sensor. For every kind use [`Controller::update`].
+    pub fn sample(&self, mem: &mut ControllerMemory, x: &State, r: &ReferenceSample) -> ControlOutput {
+        self.sample_at(mem, 0.0, &Measurement::new(*x, f64::NAN), r)
+    }
+
+    /// One control sample of any kind at time `t` \[s\] ([`Controller::update`]).
+    pub fn sample_at(&self, mem: &mut ControllerMemory, t: f64, m: &Measurement, r: &ReferenceSample) -> ControlOutput {
+        mem.samples += 1;
+        let x = &m.state;
+        match self.kind {
+            ControllerKind::OpenLoop(u) => {
+                let (input, saturated) = clamp_all(&self.limits, &u);
+                ControlOutput { input, saturated, ..ControlOutput::from_command(u) }
+            }
+            ControllerKind::Paper => self.laws().paper(x, r, Vectoring::Modified),
+            ControllerKind::VtolBaseline => self.laws().paper(x, r, Vectoring::Standard),
+            ControllerKind::PaperIntegral(gains) => {
+                let law = crate::interaction::PaperIntegral { paper: self.laws(), gains };
+                law.update(&mut mem.law.integral, t, m, r)
+            }
         }
     }
 
@@ -361,7 +501,7 @@ mod tests {
 
     fn refs(x: f64, y: f64, dm: f64, de: f64) -> ReferenceSample {
         let c = |v| Sample { value: v, ..Sample::default() };
-        ReferenceSample { x: c(x), y: c(y), d_m: c(dm), d_e: c(de) }
+        ReferenceSample { x: c(x), y: c(y), d_m: c(dm), d_e: c(de), f_c: c(0.0) }
     }
 
     #[test]

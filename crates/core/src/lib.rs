@@ -19,6 +19,7 @@ pub mod conditions;
 pub mod contact;
 pub mod control;
 pub mod full_model;
+pub mod interaction;
 pub mod kinematics;
 pub mod math;
 pub mod params;

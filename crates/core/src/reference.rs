@@ -146,7 +146,9 @@ fn knots_sample(k: &[Knot], t: f64) -> Sample {
     }
 }
 
-/// The references of Sec. III: UAV position x*, y* and joint positions d_m*, d_e*.
+/// The references of Sec. III: UAV position x*, y* and joint positions d_m*, d_e*; plus the
+/// contact-force set point f_c* of the force-regulating laws (an extension: the paper's laws
+/// ignore it).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Reference<'a> {
     /// x* \[m\]
@@ -157,6 +159,8 @@ pub struct Reference<'a> {
     pub d_m: Signal<'a>,
     /// d_e* \[m\]
     pub d_e: Signal<'a>,
+    /// f_c*: contact-force set point along the wall normal \[N\] (`[reference] f_c`, default 0).
+    pub f_c: Signal<'a>,
 }
 
 /// All reference samples at one instant.
@@ -170,6 +174,8 @@ pub struct ReferenceSample {
     pub d_m: Sample,
     /// d_e*
     pub d_e: Sample,
+    /// f_c* \[N\] (0 unless a force set point is configured)
+    pub f_c: Sample,
 }
 
 /// A reference generator: what the controller is asked to follow, sampled at any time. The
@@ -199,7 +205,13 @@ impl ReferenceSignal for Reference<'_> {
 impl Reference<'_> {
     /// Sample every signal at time t \[s\].
     pub fn sample(&self, t: f64) -> ReferenceSample {
-        ReferenceSample { x: self.x.sample(t), y: self.y.sample(t), d_m: self.d_m.sample(t), d_e: self.d_e.sample(t) }
+        ReferenceSample {
+            x: self.x.sample(t),
+            y: self.y.sample(t),
+            d_m: self.d_m.sample(t),
+            d_e: self.d_e.sample(t),
+            f_c: self.f_c.sample(t),
+        }
     }
 
     /// An upper bound on `|[dd_e*, dd_m*]|_inf` (Prop. 1, eq. 23) [m/s^2]: the hypot of the two
@@ -276,8 +288,13 @@ mod tests {
         assert!(!sig.is_constant());
         assert!(Signal::Knots(&[[0.0, 0.2], [5.0, 0.2]]).is_constant());
         assert!(Signal::Constant(3.0).is_constant());
-        let refs =
-            Reference { x: Signal::Constant(0.0), y: Signal::Constant(1.0), d_m: sig, d_e: Signal::Knots(&k[..2]) };
+        let refs = Reference {
+            x: Signal::Constant(0.0),
+            y: Signal::Constant(1.0),
+            d_m: sig,
+            d_e: Signal::Knots(&k[..2]),
+            f_c: Signal::Constant(0.0),
+        };
         assert_relative_eq!(
             refs.arm_accel_bound(),
             sig.max_abs_d2().hypot(10.0 / 3f64.sqrt() / 100.0),

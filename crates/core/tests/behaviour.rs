@@ -341,8 +341,13 @@ fn controller_feed_forward_holds_the_attitude_with_h_nonzero() {
         },
     };
     let c = |v: f64, d1: f64, d2: f64| Sample { value: v, d1, d2, d3: 0.0 };
-    let refs =
-        ReferenceSample { x: c(0.1, 0.0, 0.0), y: c(1.0, 0.0, 0.0), d_m: c(-0.05, 0.1, 1.0), d_e: c(0.1, -0.2, 2.0) };
+    let refs = ReferenceSample {
+        x: c(0.1, 0.0, 0.0),
+        y: c(1.0, 0.0, 0.0),
+        d_m: c(-0.05, 0.1, 1.0),
+        d_e: c(0.1, -0.2, 2.0),
+        f_c: c(0.0, 0.0, 0.0),
+    };
     let (mut worst_fe, mut worst_bare): (f64, f64) = (0.0, 0.0);
     for k in 0..40 {
         let t = k as f64 * 0.1;

@@ -39,6 +39,8 @@ macro_rules! columns {
         ];
 
         impl Col {
+            /// Number of columns.
+            pub const COUNT: usize = [$( $name ),*].len();
             /// Every column, in file order.
             pub const ALL: [Col; Col::COUNT] = [ $( Col::$var, )* ];
         }
@@ -46,9 +48,6 @@ macro_rules! columns {
 }
 
 impl Col {
-    /// Number of columns.
-    pub const COUNT: usize = 42;
-
     /// Its entry in [`COLUMNS`].
     pub const fn info(self) -> &'static Column {
         &COLUMNS[self as usize]
@@ -110,11 +109,16 @@ columns! {
     FUavY "f_uav_y" "N" "disturbance force on the UAV, y" |r| r.external.uav[1];
     FEffX "f_eff_x" "N" "disturbance force on the end effector, x" |r| r.external.effector[0];
     FEffY "f_eff_y" "N" "disturbance force on the end effector, y" |r| r.external.effector[1];
-    XMeas "x_meas" "m" "x as measured at the latest control sample" |r| r.measured[0];
-    YMeas "y_meas" "m" "y as measured" |r| r.measured[1];
-    ThetaMeas "theta_meas" "rad" "theta as measured" |r| r.measured[2];
-    DmMeas "d_m_meas" "m" "d_m as measured" |r| r.measured[3];
-    DeMeas "d_e_meas" "m" "d_e as measured" |r| r.measured[4];
+    XMeas "x_meas" "m" "x as measured at the latest control sample" |r| r.measured.state[0];
+    YMeas "y_meas" "m" "y as measured" |r| r.measured.state[1];
+    ThetaMeas "theta_meas" "rad" "theta as measured" |r| r.measured.state[2];
+    DmMeas "d_m_meas" "m" "d_m as measured" |r| r.measured.state[3];
+    DeMeas "d_e_meas" "m" "d_e as measured" |r| r.measured.state[4];
+    FcRef "f_c_ref" "N" "contact-force set point f_c* ([reference] f_c)" |r| r.reference.f_c.value;
+    FcMeas "f_c_meas" "N" "force sensor's contact-force reading at the latest control sample" |r| r.measured.contact_force;
+    FcEst "f_c_est" "N" "the law's contact-force estimate (NaN unless it estimates one)" |r| r.control.diagnostics.f_c_estimate;
+    KEst "k_est" "N/m" "the law's wall-stiffness estimate (NaN unless it estimates one)" |r| r.control.diagnostics.stiffness_estimate;
+    TankEnergy "tank_energy" "J" "energy in the law's tank (NaN unless it has one)" |r| r.control.diagnostics.tank_energy;
 }
 
 /// The columns the viewer draws (`view.html` and the live page's module, `crates/wasm`), in
@@ -175,10 +179,11 @@ pub fn write_line(row: &Row, line: &mut String) {
 mod tests {
     use super::*;
 
-    /// The header as `trajectory.csv` has always had it (the contract's columns first).
+    /// The header of `trajectory.csv`: the contract's columns first, extensions appended (never
+    /// reordered, so older readers keep working).
     const HEADER: &str = "t,x,y,theta,d_m,d_e,x_dot,y_dot,theta_dot,d_m_dot,d_e_dot,x_ref,y_ref,d_m_ref,d_e_ref,\
 theta_c,T,F,f_m,f_e,f_c,x_e,y_e,penetration,penetration_rate,contact,T_cmd,F_cmd,f_m_cmd,f_e_cmd,v_c_x,v_c_y,f_t,\
-f_uav_x,f_uav_y,f_eff_x,f_eff_y,x_meas,y_meas,theta_meas,d_m_meas,d_e_meas";
+f_uav_x,f_uav_y,f_eff_x,f_eff_y,x_meas,y_meas,theta_meas,d_m_meas,d_e_meas,f_c_ref,f_c_meas,f_c_est,k_est,tank_energy";
 
     #[test]
     fn the_header_is_unchanged_and_handles_index_the_table() {

@@ -80,6 +80,53 @@ impl Sensors {
     }
 }
 
+/// A force/torque sensor at the end effector, reading the contact force along the wall normal:
+/// the true f_c through a first-order low-pass of bandwidth `f_b` (the sensor's mechanical and
+/// anti-aliasing filter, `tau y' = f_c - y` with `tau = 1 / (2 pi f_b)`, discretised exactly over
+/// the control period), plus a constant bias and Gaussian noise:
+/// `reading = y + bias + sigma n`. `bandwidth = inf` is no filter. Sampled at every control
+/// sample; the filter starts at the first true force (no start-up transient).
+#[derive(Clone, Debug)]
+pub struct ForceSensor {
+    /// Noise standard deviation sigma \[N\].
+    pub noise: f64,
+    /// Bias \[N\].
+    pub bias: f64,
+    /// Bandwidth f_b \[Hz\] (infinite: unfiltered).
+    pub bandwidth: f64,
+    rng: Noise,
+    filtered: Option<f64>,
+}
+
+impl ForceSensor {
+    /// A sensor with noise sigma \[N\], bias \[N\], bandwidth \[Hz\] and seed.
+    pub fn new(noise: f64, bias: f64, bandwidth: f64, seed: u64) -> Self {
+        Self { noise, bias, bandwidth, rng: Noise::new(seed), filtered: None }
+    }
+
+    /// Whether the sensor reads the true force exactly.
+    pub fn is_ideal(&self) -> bool {
+        self.noise == 0.0 && self.bias == 0.0 && self.bandwidth.is_infinite()
+    }
+
+    /// The reading at this sample for the true contact force `f_c` \[N\], `dt` \[s\] after the
+    /// previous sample (the control period).
+    pub fn measure(&mut self, f_c: f64, dt: f64) -> f64 {
+        let y = self.filtered.get_or_insert(f_c);
+        if self.bandwidth.is_finite() {
+            let a = 1.0 - (-core::f64::consts::TAU * self.bandwidth * dt).exp();
+            *y += a * (f_c - *y);
+        } else {
+            *y = f_c;
+        }
+        let mut r = *y + self.bias;
+        if self.noise != 0.0 {
+            r += self.noise * self.rng.normal();
+        }
+        r
+    }
+}
+
 /// Actuator dynamics per input [T, F, f_m, f_e]: a first-order lag with time constant tau
 /// (`tau y' = u_cmd - y`, discretised exactly over a step h: `y += (1 - e^{-h/tau})(u - y)`),
 /// then a rate limit |y'| <= rate. tau = 0 is no lag, rate = inf no limit. The actuator starts at

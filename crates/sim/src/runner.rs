@@ -9,7 +9,7 @@
 use crate::integrate::{DormandPrince, HybridSystem, IntegrationError, Integrator, Rk4, Stats, Switch};
 use crate::scenario::{IntegratorConfig, Limits, Realism, Scenario, SimConfig};
 use aeroarm_core::contact::{ContactLaw, ContactState, NormalForceLaw};
-use aeroarm_core::control::{ControlOutput, Controller, ShippedController};
+use aeroarm_core::control::{ControlOutput, Controller, Measurement, ShippedController};
 use aeroarm_core::kinematics::p_e;
 use aeroarm_core::params::{ActuatorLimits, PlantParams};
 use aeroarm_core::plant::{Loads, Plant};
@@ -68,8 +68,8 @@ pub struct Row {
     /// The input applied to the plant at t (the clamped command, through the actuator dynamics
     /// when configured).
     pub applied: Input,
-    /// What the controller measured at its latest sample.
-    pub measured: State,
+    /// What the controller measured at its latest sample (state and force-sensor reading).
+    pub measured: Measurement,
     /// External (disturbance) loads acting at t \[N\].
     pub external: Loads,
     /// Friction force along the wall on the end effector \[N\].
@@ -471,8 +471,8 @@ pub struct SimData<M> {
     pub control: ControlOutput,
     /// The input applied to the plant (the clamped command through the actuator dynamics).
     pub applied: Input,
-    /// What the controller measured at its latest sample.
-    pub measured: State,
+    /// What the controller measured at its latest sample (state and force-sensor reading).
+    pub measured: Measurement,
     /// External (disturbance) forces held since the latest sample \[N\].
     pub external: Loads,
     /// Control samples taken.
@@ -490,6 +490,7 @@ pub struct SimData<M> {
     /// Simulated time reached when the run ended \[s\].
     pub t_end: f64,
     sensors: Option<crate::realism::Sensors>,
+    force_sensor: Option<crate::realism::ForceSensor>,
     actuators: Option<crate::realism::Actuators>,
     disturbances: Option<crate::realism::Disturbances>,
     stepper: Stepper,
@@ -525,7 +526,7 @@ impl<M: Clone + core::fmt::Debug> SimData<M> {
             memory: model.controller.init(),
             control: ControlOutput::default(),
             applied: Input::default(),
-            measured: x,
+            measured: Measurement::new(x, model.plant.contact_state(&x).force),
             external: Loads::ZERO,
             samples: 0,
             rows: 0,
@@ -535,6 +536,7 @@ impl<M: Clone + core::fmt::Debug> SimData<M> {
             done: false,
             t_end: model.duration,
             sensors: model.realism.sensors.clone(),
+            force_sensor: model.realism.force_sensor.clone(),
             actuators: model.realism.actuators.clone(),
             disturbances: model.realism.disturbances.clone(),
             stepper: Stepper::new(&model.sim, model.duration),
@@ -579,10 +581,16 @@ pub fn step<C: Controller, L: NormalForceLaw>(
             let k = n / sim.steps_per_control;
             let t_k = k as f64 / model.rate;
             let r = model.reference.sample(t_k);
-            data.measured = match &mut data.sensors {
+            let f_c = plant.contact_state(&data.state).force;
+            let state = match &mut data.sensors {
                 Some(s) => s.measure(&data.state),
                 None => data.state,
             };
+            let force = match &mut data.force_sensor {
+                Some(s) => s.measure(f_c, 1.0 / model.rate),
+                None => f_c,
+            };
+            data.measured = Measurement::new(state, force);
             let mut control = model.controller.update(&mut data.memory, t_k, &data.measured, &r);
             control.clamp_to(&model.actuator_limits);
             data.control = control;
@@ -596,7 +604,7 @@ pub fn step<C: Controller, L: NormalForceLaw>(
             data.samples += 1;
             // grid steps this sample is held for (0 for a last sample at t = duration)
             let hold = ((k + 1) * sim.steps_per_control).min(sim.steps) - n;
-            let sample_state = (&data.state, data.in_contact, plant.contact_state(&data.state).force);
+            let sample_state = (&data.state, data.in_contact, f_c);
             data.saturation.accumulate(&mut data.metrics, (t_k, hold), sample_state, &r, &data.control, &data.applied);
         }
         let output_now = n.is_multiple_of(sim.steps_per_output);
@@ -739,7 +747,7 @@ fn make_row<L: NormalForceLaw>(
         reference: reference.sample(t),
         control: *control,
         applied: control.input,
-        measured: *x,
+        measured: Measurement::new(*x, f64::NAN),
         external: Loads::ZERO,
         friction: 0.0,
         contact: plant.contact_state(x),

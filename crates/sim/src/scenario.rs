@@ -130,6 +130,28 @@ pub struct SensorSection {
     pub noise: PerState,
     /// Constant bias per state [unit of the state].
     pub bias: PerState,
+    /// `[sensors.force]`: the force/torque sensor on the end effector (ideal when unset).
+    pub force: ForceSensorSection,
+}
+
+/// `[sensors.force]` (extension): the end effector's force/torque sensor, read by the laws that
+/// measure the contact force (`admittance`, `hybrid-force`, the tank's port). Unset: ideal (the
+/// true f_c at each sample). Its reading is the trajectory column `f_c_meas`.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(default, deny_unknown_fields)]
+pub struct ForceSensorSection {
+    /// Gaussian noise standard deviation \[N\].
+    pub noise: f64,
+    /// Constant bias \[N\].
+    pub bias: f64,
+    /// First-order bandwidth \[Hz\] (`inf`, the default, is unfiltered).
+    pub bandwidth: f64,
+}
+
+impl Default for ForceSensorSection {
+    fn default() -> Self {
+        Self { noise: 0.0, bias: 0.0, bandwidth: f64::INFINITY }
+    }
 }
 
 /// A value per input, by input name.
@@ -411,6 +433,7 @@ pub enum ControllerName {
     Paper,
     VtolBaseline,
     OpenLoop,
+    PaperIntegral,
 }
 
 /// `controller.kappa_m_sign` (extension): which sign of kappa_m in eq. (7).
@@ -497,22 +520,31 @@ pub struct ControllerSettings {
     pub input: [f64; 4],
     /// `[controller.model]`: the plant parameters the controller believes (nominal model).
     pub model: NominalSection,
+    /// `[controller.integral]`: the gains of `paper-integral`.
+    pub integral: aeroarm_core::interaction::IntegralGains,
 }
 
 impl Default for ControllerSettings {
     fn default() -> Self {
-        Self { kind: ControllerName::Paper, rate: defaults::RATE, input: [0.0; 4], model: NominalSection::default() }
+        Self {
+            kind: ControllerName::Paper,
+            rate: defaults::RATE,
+            input: [0.0; 4],
+            model: NominalSection::default(),
+            integral: Default::default(),
+        }
     }
 }
 
 impl ExtraKeys for ControllerSettings {
-    const KEYS: &'static [&'static str] = &["kind", "rate", "input", "model"];
+    const KEYS: &'static [&'static str] = &["kind", "rate", "input", "model", "integral"];
     const FIRST: bool = true;
     fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, key: &str, map: &mut A) -> Result<(), A::Error> {
         match key {
             "kind" => self.kind = map.next_value()?,
             "rate" => self.rate = map.next_value()?,
             "input" => self.input = map.next_value()?,
+            "integral" => self.integral = map.next_value()?,
             _ => self.model = map.next_value()?,
         }
         Ok(())
@@ -688,6 +720,9 @@ pub struct ReferenceSection {
     pub y: Option<SignalSpec>,
     pub d_m: Option<SignalSpec>,
     pub d_e: Option<SignalSpec>,
+    /// Extension: the contact-force set point f_c* \[N\] of the force-regulating laws
+    /// (`hybrid-force`, `observer-force`, `admittance`); default 0, unused by the paper's law.
+    pub f_c: Option<SignalSpec>,
 }
 
 /// `sim.integrator`
@@ -745,7 +780,12 @@ macro_rules! names {
 
 names! {
     ContactName { None => "none", KelvinVoigt => "kelvin-voigt", HuntCrossley => "hunt-crossley" }
-    ControllerName { Paper => "paper", VtolBaseline => "vtol-baseline", OpenLoop => "open-loop" }
+    ControllerName {
+        Paper => "paper",
+        VtolBaseline => "vtol-baseline",
+        OpenLoop => "open-loop",
+        PaperIntegral => "paper-integral"
+    }
     IntegratorName { Rk4 => "rk4", Dp5 => "dp5" }
     KappaSign { Stabilizing => "stabilizing", Printed => "printed" }
 }
@@ -1187,12 +1227,19 @@ pub struct ReferenceSpec {
     pub y: SignalSpec,
     pub d_m: SignalSpec,
     pub d_e: SignalSpec,
+    pub f_c: SignalSpec,
 }
 
 impl ReferenceSpec {
     /// The core reference.
     pub fn reference(&self) -> Reference<'_> {
-        Reference { x: self.x.signal(), y: self.y.signal(), d_m: self.d_m.signal(), d_e: self.d_e.signal() }
+        Reference {
+            x: self.x.signal(),
+            y: self.y.signal(),
+            d_m: self.d_m.signal(),
+            d_e: self.d_e.signal(),
+            f_c: self.f_c.signal(),
+        }
     }
 }
 
@@ -1211,6 +1258,8 @@ impl ReferenceSignal for ReferenceSpec {
 pub struct Realism {
     /// Sensors.
     pub sensors: Option<crate::realism::Sensors>,
+    /// The end effector's force sensor (`None`: ideal, reads the true f_c).
+    pub force_sensor: Option<crate::realism::ForceSensor>,
     /// Actuator dynamics.
     pub actuators: Option<crate::realism::Actuators>,
     /// Disturbances.
@@ -1332,13 +1381,14 @@ impl Scenario {
         v.positive("controller.rate", k.rate);
         gains.validate(&mut v);
         k.model.validate(&mut v);
+        k.integral.problems(&mut v.core("controller.integral"));
         for (i, x) in k.input.iter().enumerate() {
             v.finite(&format!("controller.input[{i}]"), *x);
         }
 
         let r = &f.reference;
         let q0 = f.initial.q;
-        for (name, spec) in [("x", &r.x), ("y", &r.y), ("d_m", &r.d_m), ("d_e", &r.d_e)] {
+        for (name, spec) in [("x", &r.x), ("y", &r.y), ("d_m", &r.d_m), ("d_e", &r.d_e), ("f_c", &r.f_c)] {
             if let Some(s) = spec {
                 v.signal(&format!("reference.{name}"), s);
             }
@@ -1389,6 +1439,7 @@ impl Scenario {
             y: or_initial(&r.y, q0[1]),
             d_m: or_initial(&r.d_m, q0[3]),
             d_e: or_initial(&r.d_e, q0[4]),
+            f_c: or_initial(&r.f_c, 0.0),
         };
         let initial = state_from(&Coords::from_row_slice(&f.initial.q), &Coords::from_row_slice(&f.initial.q_dot));
         Ok(Scenario {
@@ -1415,6 +1466,7 @@ impl Scenario {
             warnings: hover_warnings(&plant, &controller, &f.initial.q),
             realism: Realism {
                 sensors: f.sensors.sensors(),
+                force_sensor: f.sensors.force_sensor(),
                 actuators: a.extra.actuators(),
                 disturbances: f.disturbances.disturbances(),
             },
@@ -1432,6 +1484,7 @@ impl ControllerSettings {
                 ControllerName::Paper => ControllerKind::Paper,
                 ControllerName::VtolBaseline => ControllerKind::VtolBaseline,
                 ControllerName::OpenLoop => ControllerKind::OpenLoop(Input::from_array(self.input)),
+                ControllerName::PaperIntegral => ControllerKind::PaperIntegral(self.integral),
             },
             arm: ArmLaw {
                 gains: NestedSaturation::scheduled(k.k1, k.k2, k.lambda1, k.lambda2, k.epsilon_m),
@@ -1465,7 +1518,21 @@ impl SensorSection {
         (!s.is_ideal()).then_some(s)
     }
 
+    /// The force sensor model, `None` when ideal. Its noise is seeded from `sensors.seed` on a
+    /// stream of its own (the state noise is unchanged by adding it).
+    pub fn force_sensor(&self) -> Option<crate::realism::ForceSensor> {
+        let f = &self.force;
+        let s = crate::realism::ForceSensor::new(f.noise, f.bias, f.bandwidth, self.seed ^ 0x5f0_5e75_0f0c_e5e7);
+        (!s.is_ideal()).then_some(s)
+    }
+
     fn validate(&self, v: &mut Validator) {
+        v.non_negative("sensors.force.noise", self.force.noise);
+        v.finite("sensors.force.bias", self.force.bias);
+        let b = self.force.bandwidth;
+        if b.is_nan() || b <= 0.0 {
+            v.fail("sensors.force.bandwidth", b, "a positive number of Hz (inf: unfiltered)");
+        }
         for (i, (n, b)) in self.noise.to_array().iter().zip(self.bias.to_array()).enumerate() {
             let name = crate::realism::STATE_NAMES[i];
             v.non_negative(&format!("sensors.noise.{name}"), *n);

@@ -2,10 +2,10 @@
 //! (zero-order hold, clamping, realism, metrics, recording) as a shipped one; `step` advances one
 //! control period; `[controller.model]` is what the controller believes.
 
-use aeroarm_core::control::{ControlOutput, Controller, ExternalCommand};
+use aeroarm_core::control::{ControlOutput, Controller, ExternalCommand, Measurement};
 use aeroarm_core::math::{arg, sat};
 use aeroarm_core::reference::ReferenceSample;
-use aeroarm_core::{Input, State};
+use aeroarm_core::Input;
 use aeroarm_sim::runner::{run, run_model, step, MemoryRecorder, Row, SimData};
 use aeroarm_sim::scenario::Scenario;
 use nalgebra::Vector2;
@@ -40,7 +40,8 @@ impl PaperAgain {
 impl Controller for PaperAgain {
     type Memory = ();
     fn init(&self) {}
-    fn update(&self, _: &mut (), _t: f64, x: &State, r: &ReferenceSample) -> ControlOutput {
+    fn update(&self, _: &mut (), _t: f64, m: &Measurement, r: &ReferenceSample) -> ControlOutput {
+        let x = &m.state;
         let (s, c) = libm::sincos(x[2]);
         let mg = self.m * self.g;
         // eq. (7) with the stabilizing sign
@@ -160,7 +161,7 @@ fn the_runner_clamps_what_an_outside_law_commands() {
         fn init(&self) -> u64 {
             0
         }
-        fn update(&self, k: &mut u64, _: f64, _: &State, _: &ReferenceSample) -> ControlOutput {
+        fn update(&self, k: &mut u64, _: f64, _: &Measurement, _: &ReferenceSample) -> ControlOutput {
             *k += 1;
             ControlOutput::from_command(Input { thrust: 1e3, flap: -1e3, f_m: 1e3, f_e: -1e3 })
         }
@@ -195,7 +196,7 @@ fn step_with_an_external_command_reproduces_run() {
     while !data.done {
         let t = data.t(&sim);
         let r = sim.reference.sample(t);
-        data.memory = flight.update(&mut flight_mem, t, &data.state, &r).commanded;
+        data.memory = flight.update(&mut flight_mem, t, &Measurement::new(data.state, f64::NAN), &r).commanded;
         step(&sim, &mut data, &mut rec).unwrap();
         periods += 1;
     }
@@ -331,7 +332,7 @@ impl aeroarm_core::reference::ReferenceSignal for HoldX {
     fn sample(&self, _t: f64) -> ReferenceSample {
         use aeroarm_core::reference::Sample;
         let c = |v| Sample { value: v, ..Sample::default() };
-        ReferenceSample { x: c(self.x), y: c(self.y), d_m: c(0.0), d_e: c(self.d_e) }
+        ReferenceSample { x: c(self.x), y: c(self.y), d_m: c(0.0), d_e: c(self.d_e), f_c: c(0.0) }
     }
     fn arm_accel_bound(&self) -> f64 {
         0.0

@@ -47,7 +47,7 @@ fn sensor_bias_shifts_the_hover_point() {
     let rows = simulate("duration = 40.0\n[plant]\nmodel = \"reduced\"\n[sensors]\n[sensors.bias]\nx = 0.02\n");
     let last = rows.last().unwrap();
     assert!((last.state[0] + 0.02).abs() < 1e-4, "x = {}", last.state[0]);
-    assert!((last.measured[0] - last.state[0] - 0.02).abs() < 1e-12);
+    assert!((last.measured.state[0] - last.state[0] - 0.02).abs() < 1e-12);
 }
 
 #[test]

@@ -1,0 +1,19 @@
+//! Interaction-control laws: the baselines a reviewer asks the paper's nested-saturation scheme
+//! to be compared with, each a [`Controller`](crate::control::Controller) of its own, usable
+//! directly (`Model::with_controller`) or by name from a scenario file (`controller.kind`, through
+//! [`ShippedController`](crate::control::ShippedController)).
+//!
+//! Every law here is built on the paper's cascade ([`PaperLaws`](crate::control::PaperLaws)):
+//! it changes the position loop, the arm loop, or both, and keeps the paper's modified thrust
+//! vectoring (eq. 16) and attitude law (eqs. 20-22), so that the comparison isolates the
+//! interaction strategy. Each module's documentation gives the law's equations, the source it
+//! follows, its assumptions and its defaults on the Table I plant; each has a test of its defining
+//! property.
+//!
+//! | `controller.kind` | type | what it changes |
+//! |---|---|---|
+//! | `paper-integral` | [`PaperIntegral`] | integral action (with anti-windup) on the UAV position loop |
+
+pub mod paper_integral;
+
+pub use paper_integral::{IntegralGains, IntegralMemory, PaperIntegral};

@@ -1,0 +1,151 @@
+//! `paper-integral`: the paper's law with integral action on the UAV position loop.
+//!
+//! The paper's position law (eqs. 17-18) is a nested saturation of the position error with no
+//! integral term, so any constant force it does not model leaves a steady offset: on the full
+//! model the small-body force (the link and effector masses the design model leaves out, the
+//! damping) holds x 7.8 cm from x* while the arm pushes in the docking experiment. This law adds
+//! a saturated integral of the position error:
+//!
+//! ```text
+//! z_k = z_{k-1} + (t_k - t_{k-1}) [x - x*, y - y*]          (backward Euler at the control rate)
+//! v_c = [0, M g] - kappa(x_tilde, x_tilde_dot) - sigma_L(k_I z_k)     eq. (17) plus the integral
+//! ```
+//!
+//! with `sigma_L` the componentwise clamp to `[-L, L]` (`L` = `integral.limit`). Anti-windup: the
+//! integrator state itself is clamped so that `|k_I z| <= L` (it never stores more than the term
+//! can use), and it is frozen while the thrust or the flap saturates (conditional integration:
+//! the loop cannot act on what it integrates then). The arm keeps the paper's compliant law
+//! (eqs. 7-9) and the UAV the paper's thrust vectoring (eq. 16) and attitude law (eqs. 20-22).
+//!
+//! ## The arm loop stays compliant
+//! An integrator on the arm error `d_e - d_e*` would be the wrong tool against a wall: with
+//! `d_e*` beyond the surface the error cannot vanish, so the integral grows until `f_e` reaches
+//! its actuator limit and the wall is pushed with the largest force the arm has. The key
+//! `integral.ki_arm` (0 by default) exists to show exactly that (a test does).
+//!
+//! ## What it does to Props. 1-3
+//! The arm loop is unchanged, so Prop. 1 (the bound on `|[f_e, f_m]|`) holds as before. The
+//! integral adds a bounded term to v_c (`|sigma_L(k_I z)|_inf <= L`): the position loop's control
+//! vector is then bounded by the nested saturation's bound plus `sqrt(2) L`, so assumption (15)
+//! (`|v_c| > 0`) needs `M g - lambda_2 - L > 0` in y, and Props. 2-3's saturated-feedback
+//! argument (a static nested saturation) no longer applies as proved: the closed loop has one
+//! more state per axis. Stability of the PI loop around the paper's inner loops is a linear
+//! design here: for small errors the x loop is `M s^3 + k_2 s^2 + k_2 k_1 s + k_I` (the nested
+//! saturation's slopes at the origin are `k_1 = eps k_1*`, `k_2 = eps k_2*` in force units), stable
+//! for `k_I < k_2^2 k_1 / M` by Routh-Hurwitz.
+//!
+//! Source: the standard conditional-integration anti-windup (Åström & Hägglund, *Advanced PID
+//! Control*, 2006, Sec. 3.5) on the paper's position loop.
+
+use crate::control::{ControlOutput, Controller, Measurement, PaperLaws, Vectoring};
+use crate::reference::ReferenceSample;
+use crate::{idx, State};
+use nalgebra::Vector2;
+
+/// Gains of `paper-integral` (`[controller.integral]` in a scenario file; the field names are
+/// the keys).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct IntegralGains {
+    /// Integral gain k_I of the position loop, both axes \[N/(m s)\].
+    pub ki: f64,
+    /// Largest integral force L per axis, `|k_I z| <= L` \[N\].
+    pub limit: f64,
+    /// Integral gain on the arm's `d_e - d_e*` \[N/(m s)\]: 0 (off) by default. Against a wall it
+    /// winds `f_e` up to its actuator limit (module docs); it exists to show that.
+    pub ki_arm: f64,
+}
+
+impl IntegralGains {
+    /// Defaults on the Table I plant: `k_I = 1 N/(m s)`, `L = 2 N`. The integral cannot be faster
+    /// than the position loop it sits on; at small errors that loop is
+    /// `M s^3 + k_2 s^2 + k_2 k_1 s + k_I` with `k_1 = eps k_1*`, `k_2 = eps k_2*` (Routh:
+    /// `k_I < k_2^2 k_1 / M`). With Table II's eps = 0.1 (bound 11.8 N/(m s)) `k_I = 1` gives
+    /// poles near `-0.05 +- 0.26i` (a 22 s time constant) and removes the 0.75 m hover offset of
+    /// scenarios/table2_pd_reading.toml; docking's eps = 0.3 (bound ~318) takes `k_I = 4`
+    /// (scenarios/docking_integral.toml). `L = 2 N` keeps, at eps = 0.1,
+    /// `M g - eps lambda_2* - L = 0.66 N > 0`: the integral cannot cancel the weight's share of
+    /// v_c (assumption 15 in y).
+    pub const DEFAULT: Self = Self { ki: 1.0, limit: 2.0, ki_arm: 0.0 };
+
+    /// Non-finite or negative gains, a non-positive limit.
+    pub fn problems(&self, report: &mut impl FnMut(crate::params::Problem)) {
+        use crate::params::{non_negative, positive};
+        non_negative("ki", None, self.ki, report);
+        positive("limit", None, self.limit, report);
+        non_negative("ki_arm", None, self.ki_arm, report);
+    }
+}
+
+impl Default for IntegralGains {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// The integrator state of [`PaperIntegral`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct IntegralMemory {
+    /// z = integral of `[x - x*, y - y*]` \[m s\].
+    pub z: [f64; 2],
+    /// Integral of `d_e - d_e*` \[m s\] (only with `ki_arm > 0`).
+    pub z_arm: f64,
+    /// Time of the previous sample \[s\] (`None` before the first).
+    pub last_t: Option<f64>,
+    /// The thrust or the flap saturated at the previous sample (integration frozen).
+    pub frozen: bool,
+}
+
+/// The paper's law with integral action on the position loop (module docs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PaperIntegral {
+    /// The paper's cascade.
+    pub paper: PaperLaws,
+    /// The integral gains.
+    pub gains: IntegralGains,
+}
+
+impl PaperIntegral {
+    /// The integral force `sigma_L(k_I z)` \[N\] added (with a minus sign) to v_c.
+    pub fn integral_force(&self, mem: &IntegralMemory) -> Vector2<f64> {
+        let l = self.gains.limit;
+        Vector2::new((self.gains.ki * mem.z[0]).clamp(-l, l), (self.gains.ki * mem.z[1]).clamp(-l, l))
+    }
+}
+
+impl Controller for PaperIntegral {
+    type Memory = IntegralMemory;
+
+    fn init(&self) -> IntegralMemory {
+        IntegralMemory::default()
+    }
+
+    fn update(&self, mem: &mut IntegralMemory, t: f64, m: &Measurement, r: &ReferenceSample) -> ControlOutput {
+        let x: &State = &m.state;
+        let dt = mem.last_t.map_or(0.0, |t0| t - t0);
+        mem.last_t = Some(t);
+        let e = [x[idx::X] - r.x.value, x[idx::Y] - r.y.value];
+        let g = &self.gains;
+        if !mem.frozen && dt > 0.0 {
+            // clamp the state itself: it never stores more than sigma_L can use
+            let zmax = if g.ki > 0.0 { g.limit / g.ki } else { 0.0 };
+            for (z, e) in mem.z.iter_mut().zip(e) {
+                *z = (*z + dt * e).clamp(-zmax, zmax);
+            }
+            mem.z_arm += dt * (x[idx::D_E] - r.d_e.value);
+        }
+        let p = &self.paper;
+        let v_c = p.position.control_vector(x, r) - self.integral_force(mem);
+        let mut arm = p.arm.forces(x, r);
+        arm.x -= g.ki_arm * mem.z_arm;
+        let out = p.cascade(x, arm, v_c, Vectoring::Modified);
+        mem.frozen = out.saturated[0] || out.saturated[1];
+        out
+    }
+
+    fn arm_force_bound(&self, max_ref_accel: f64) -> Option<f64> {
+        // the arm loop is the paper's unless the (documented) arm integrator is on
+        (self.gains.ki_arm == 0.0).then(|| self.paper.arm.force_bound(max_ref_accel))
+    }
+}
