@@ -147,6 +147,22 @@ fn meta_json(scn: &Scenario, report: Option<&runner::RunReport>, error: Option<&
     .to_string()
 }
 
+/// The contact force drawn as 0.25 m of arrow on the live page ([`Geometry::max_fc`]): a quarter
+/// of the arm's force limit max |f_e| (`[actuators] f_e`), i.e. 1 m of arrow = the largest force
+/// the end-effector actuator can push with (in a steady push f_c = f_e). It depends on no run and
+/// on no control of the page, so successive runs draw f_c to the same scale and the grey previous
+/// run compares (view.html instead scales to the run's own largest f_c). 0 without a wall (no
+/// arrow).
+pub fn contact_arrow_scale(scn: &Scenario) -> f64 {
+    let f_e = scn.controller.limits.f_e;
+    let limit = f_e.lo.abs().max(f_e.hi.abs());
+    if scn.contact.wall_x().is_some() && limit.is_finite() && limit > 0.0 {
+        limit / 4.0
+    } else {
+        0.0
+    }
+}
+
 /// The scene the viewer draws (aeroarm-plot's display list, the same as view.html's): its
 /// static part and the derived channels of every row.
 fn scene_json(scn: &Scenario, rows: &[[f64; 19]]) -> serde_json::Value {
@@ -162,7 +178,7 @@ fn scene_json(scn: &Scenario, rows: &[[f64; 19]]) -> serde_json::Value {
         wall_x: scn.contact.wall_x(),
         thrust_max: a.thrust.hi.max(1e-9),
         flap_max: a.flap.lo.abs().max(a.flap.hi.abs()).max(1e-9),
-        max_fc: col("f_c").into_iter().filter(|v| v.is_finite()).fold(0.0, f64::max),
+        max_fc: contact_arrow_scale(scn),
     };
     let (xs, ys) = ([col("x"), col("x_e"), col("x_ref")], [col("y"), col("y_e"), col("y_ref")]);
     let bounds = Scene::bounds_of(&g, &xs.each_ref().map(Vec::as_slice), &ys.each_ref().map(Vec::as_slice));

@@ -155,3 +155,46 @@ fn the_extern_c_interface_round_trips() {
     assert_eq!(status, 2);
     assert!(text(0).contains("UTF-8"));
 }
+
+/// The f_c arrow's length per newton in the scene (the `f_c` arrow tip's gain) and its legend.
+fn contact_arrow(meta: &str) -> (f64, String) {
+    let meta: serde_json::Value = serde_json::from_str(meta).unwrap();
+    let scene = &meta["scene"];
+    let tip = scene["items"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|it| it["k"] == "arrow")
+        .map(|it| &it["b"])
+        .find(|b| b[3] == "f_c")
+        .unwrap_or_else(|| panic!("no f_c arrow in {}", scene["items"]));
+    let legend = scene["legend"].as_array().unwrap().iter().map(|e| e[1].as_str().unwrap().to_string());
+    (tip[4].as_f64().unwrap(), legend.filter(|l| l.contains("f_c")).collect::<Vec<_>>().join("; "))
+}
+
+#[test]
+fn the_contact_arrow_has_one_scale_from_the_arm_force_limit_whatever_the_run() {
+    // no contact in 1.5 s; with the wall at 0.205 m the pad (x_e = 0.2 m) touches it at once
+    let free = run_live("", SHORT);
+    let pushed = run_live("", &format!("{SHORT}[contact]\nwall_x = 0.205\n"));
+    for r in [&free, &pushed] {
+        assert_eq!(r.status, Status::Ok as u32, "{}", r.message);
+    }
+    let max_fc = |r: &aeroarm_wasm::LiveResult| {
+        r.rows.chunks(COLUMNS.len()).map(|c| c[COLUMNS.iter().position(|n| *n == "f_c").unwrap()]).fold(0.0, f64::max)
+    };
+    assert_eq!(max_fc(&free), 0.0);
+    assert!(max_fc(&pushed) > 0.1, "max f_c {}", max_fc(&pushed));
+    // docking's f_e = [-7, 7] N: 1 m of arrow = 7 N, the legend says 0.25 m = 1.75 N, in both runs
+    for r in [&free, &pushed] {
+        let (gain, legend) = contact_arrow(&r.meta);
+        assert!((gain + 1.0 / 7.0).abs() < 1e-5, "f_c arrow {gain} m/N");
+        assert_eq!(legend, "contact force f_c (0.25 m = 1.75 N)");
+    }
+    // the scale follows the actuator limit, not the run
+    let strong = run_live("", &format!("{SHORT}[actuators]\nf_e = [-10.0, 12.0]\n"));
+    assert_eq!(strong.status, Status::Ok as u32, "{}", strong.message);
+    let (gain, legend) = contact_arrow(&strong.meta);
+    assert!((gain + 1.0 / 12.0).abs() < 1e-5, "f_c arrow {gain} m/N");
+    assert_eq!(legend, "contact force f_c (0.25 m = 3.00 N)");
+}
