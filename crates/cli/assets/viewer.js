@@ -49,6 +49,13 @@
     previousText: '#8a90a0',
   };
 
+  /** Test seam: set `AeroarmViewer.trace` to an array and the drawing code appends what it drew
+   *  with the context's real style at that moment ({k: 'series' | 'legend' | 'axes', ...}). */
+  const api = { trace: null };
+  function note(rec) {
+    if (api.trace) api.trace.push(rec);
+  }
+
   // ---------------------------------------------------------------------------------------------
   // Data
 
@@ -293,22 +300,51 @@
     const wx0 = -ox / k, wx1 = (W - ox) / k, wy0 = (oy - H) / k, wy1 = oy / k;
     const X = (x) => ox + x * k, Y = (y) => oy - y * k;
 
-    // grid in metres
+    // grid in metres (tick i at i * step: no accumulated rounding, no "-0.0")
     const step = niceStep(wx1 - wx0, 10);
+    const dec = Math.max(0, -Math.floor(Math.log10(step) + 1e-9));
+    const ticks = (a, b) => {
+      const v = [];
+      for (let i = Math.ceil(a / step - 1e-9); i * step <= b + 1e-9 * step; i++) v.push(i * step);
+      return v;
+    };
+    const xt = ticks(wx0, wx1), yt = ticks(wy0, wy1);
     ctx.strokeStyle = COLOR.grid;
     ctx.lineWidth = 1;
     ctx.beginPath();
-    for (let x = Math.ceil(wx0 / step) * step; x <= wx1; x += step) { ctx.moveTo(Math.round(X(x)) + 0.5, 0); ctx.lineTo(Math.round(X(x)) + 0.5, H); }
-    for (let y = Math.ceil(wy0 / step) * step; y <= wy1; y += step) { ctx.moveTo(0, Math.round(Y(y)) + 0.5); ctx.lineTo(W, Math.round(Y(y)) + 0.5); }
+    for (const x of xt) { ctx.moveTo(Math.round(X(x)) + 0.5, 0); ctx.lineTo(Math.round(X(x)) + 0.5, H); }
+    for (const y of yt) { ctx.moveTo(0, Math.round(Y(y)) + 0.5); ctx.lineTo(W, Math.round(Y(y)) + 0.5); }
     ctx.stroke();
-    ctx.fillStyle = COLOR.gridText;
-    ctx.font = '10px sans-serif';
-    const dec = Math.max(0, -Math.floor(Math.log10(step) + 1e-9));
-    for (let x = Math.ceil(wx0 / step) * step; x <= wx1; x += step) ctx.fillText(x.toFixed(dec), X(x) + 2, H - 4);
-    for (let y = Math.ceil(wy0 / step) * step; y <= wy1; y += step) ctx.fillText(y.toFixed(dec), 3, Y(y) - 2);
 
     // the scene's display list
     drawItems(ctx, run, s, X, Y, k, opts.prev);
+
+    // tick labels on top of the scene, in two gutters that the overlays (HUD, scale bar, legend)
+    // keep clear of: the y labels in a column at the left, the x labels in a row at the bottom
+    ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
+    ctx.font = '10px sans-serif';
+    ctx.textAlign = 'left';
+    const GB = 16; // bottom row: x labels, baseline H - 4
+    let gl = 0; // left column width: the widest y label
+    for (const y of yt) gl = Math.max(gl, ctx.measureText(fmt(y, dec)).width);
+    gl = Math.ceil(gl) + 8;
+    const label = (text, x, y) => {
+      const w = ctx.measureText(text).width;
+      ctx.fillStyle = 'rgba(251,251,253,0.8)';
+      ctx.fillRect(x - 1, y - 9, w + 2, 11);
+      ctx.fillStyle = COLOR.gridText;
+      ctx.fillText(text, x, y);
+    };
+    for (const x of xt) {
+      const px = X(x) + 2;
+      if (px + ctx.measureText(fmt(x, dec)).width > W - 2) continue;
+      label(fmt(x, dec), px, H - 4);
+    }
+    for (const y of yt) {
+      const py = Y(y) - 2;
+      if (py < 10 || py > H - GB - 2) continue; // the bottom row belongs to the x labels
+      label(fmt(y, dec), 3, py);
+    }
 
     // overlay text (screen frame)
     ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
@@ -322,13 +358,14 @@
     ctx.font = '12px ui-monospace, Menlo, Consolas, monospace';
     let tw = 0;
     for (const l of lines) tw = Math.max(tw, ctx.measureText(l).width);
+    const hx = gl + 2; // right of the y labels
     ctx.fillStyle = 'rgba(255,255,255,0.85)';
-    ctx.fillRect(8, 8, tw + 16, lines.length * 16 + 10);
+    ctx.fillRect(hx, 8, tw + 16, lines.length * 16 + 10);
     ctx.fillStyle = COLOR.text;
-    lines.forEach((l, i) => ctx.fillText(l, 16, 24 + i * 16));
-    // scale bar
+    lines.forEach((l, i) => ctx.fillText(l, hx + 8, 24 + i * 16));
+    // scale bar, above the x labels and right of the y labels
     const bar = niceStep((wx1 - wx0) * 0.5, 4);
-    const bx0 = 16, byy = H - 22;
+    const bx0 = gl + 8, byy = H - GB - 10;
     ctx.strokeStyle = COLOR.text;
     ctx.lineWidth = 2;
     ctx.beginPath();
@@ -342,7 +379,7 @@
     ctx.font = '11px sans-serif';
     let lw = 0;
     for (const [, l] of legend) lw = Math.max(lw, ctx.measureText(l).width);
-    const lx = W - lw - 40, ly = H - legend.length * 15 - 12;
+    const lx = W - lw - 40, ly = H - GB - legend.length * 15 - 8; // above the x labels
     ctx.fillStyle = 'rgba(255,255,255,0.85)';
     ctx.fillRect(lx - 8, ly - 6, lw + 44, legend.length * 15 + 10);
     legend.forEach(([c, l], i) => {
@@ -378,14 +415,16 @@
   // ---------------------------------------------------------------------------------------------
   // Time-series plots
 
+  // each series: [column, colour, label, dashed]; a dashed green line is what the controller
+  // asks for (x*, y*, the commanded attitude theta_c), a solid one what the plant does
   const PLOTS = [
     { title: 'x [m]', series: [['x', COLOR.trace, 'x', false], ['x_ref', COLOR.setpoint, 'x*', true]] },
     { title: 'y [m]', series: [['y', COLOR.trace, 'y', false], ['y_ref', COLOR.setpoint, 'y*', true]] },
-    { title: '\u03b8 [deg]', scale: 180 / Math.PI, series: [['theta', COLOR.trace, '\u03b8', false], ['theta_c', COLOR.thrust, '\u03b8_c', true]] },
+    { title: '\u03b8 [deg]', scale: 180 / Math.PI, series: [['theta', COLOR.trace, '\u03b8', false], ['theta_c', COLOR.setpoint, '\u03b8_c', true]] },
     { title: 'f_c [N]', series: [['f_c', COLOR.contact, 'f_c', false]] },
   ];
 
-  /** Value range of the plot's series over the run (and over `prev` where it overlaps in time). */
+  /** Value range of the plot's series over the run (and over the whole of `prev`). */
   function plotRange(run, p, prev) {
     let lo = Infinity, hi = -Infinity;
     const sc = p.scale || 1;
@@ -401,7 +440,7 @@
       }
     };
     scan(run, p.series.map((s) => s[0]), Infinity);
-    if (prev && prev.n) scan(prev, [p.series[0][0]], run.t1);
+    if (prev && prev.n) scan(prev, [p.series[0][0]], Infinity);
     if (!isFinite(lo)) { lo = 0; hi = 1; }
     if (hi - lo < 1e-9 * Math.max(1, Math.abs(hi))) { const d = Math.max(Math.abs(hi) * 0.1, 0.1); lo -= d; hi += d; }
     const pad = (hi - lo) * 0.08;
@@ -430,6 +469,7 @@
   }
 
   const PM = { l: 46, r: 10, t: 18, b: 18 };
+  const DASH = [5, 4];
 
   /** The static part of a plot (axes, series) into an offscreen canvas. */
   function renderPlot(off, run, p, W, H, dpr, prev) {
@@ -441,9 +481,12 @@
     ctx.fillRect(0, 0, W, H);
     const [lo, hi] = plotRange(run, p, prev);
     const x0 = PM.l, x1 = W - PM.r, y0 = PM.t, y1 = H - PM.b;
-    const T0 = run.t0, T1 = Math.max(run.t1, run.t0 + 1e-9);
+    // the time axis spans the previous run too: a run that failed early does not cut it short
+    const T0 = prev && prev.n ? Math.min(run.t0, prev.t0) : run.t0;
+    const T1 = Math.max(run.t1, prev && prev.n ? prev.t1 : -Infinity, T0 + 1e-9);
     const X = (t) => x0 + (t - T0) / (T1 - T0) * (x1 - x0);
     const Y = (v) => y1 - (v - lo) / (hi - lo) * (y1 - y0);
+    note({ k: 'axes', plot: p.title, T0, T1, x0, x1, y0, y1, lo, hi });
     ctx.strokeStyle = COLOR.grid;
     ctx.fillStyle = COLOR.gridText;
     ctx.font = '10px sans-serif';
@@ -451,17 +494,22 @@
     const vs = niceStep(hi - lo, 4);
     const vd = Math.max(0, -Math.floor(Math.log10(vs) + 1e-9));
     ctx.beginPath();
-    for (let v = Math.ceil(lo / vs) * vs; v <= hi; v += vs) {
+    for (let i = Math.ceil(lo / vs - 1e-9); i * vs <= hi; i++) {
+      const v = i * vs;
       const yy = Math.round(Y(v)) + 0.5;
       ctx.moveTo(x0, yy); ctx.lineTo(x1, yy);
       ctx.fillText(fmt(v, vd), 2, yy + 3);
     }
     const ts = niceStep(T1 - T0, 6);
-    for (let t = Math.ceil(T0 / ts) * ts; t <= T1 + 1e-9; t += ts) {
+    const td = Math.max(0, -Math.floor(Math.log10(ts) + 1e-9));
+    for (let i = Math.ceil(T0 / ts - 1e-9); i * ts <= T1 + 1e-9 * ts; i++) {
+      const t = i * ts;
       const xx = Math.round(X(t)) + 0.5;
       ctx.moveTo(xx, y0); ctx.lineTo(xx, y1);
-      ctx.fillText(fmt(t, Math.max(0, -Math.floor(Math.log10(ts) + 1e-9))), xx - 6, H - 5);
+      ctx.fillText(fmt(t, td), xx - 6, H - 5);
     }
+    // the time axis' label, in the corner under the value labels
+    ctx.fillText('t [s]', 2, H - 5);
     ctx.stroke();
     ctx.strokeStyle = '#c9cdd6';
     ctx.strokeRect(x0 + 0.5, y0 + 0.5, x1 - x0 - 1, y1 - y0 - 1);
@@ -474,12 +522,14 @@
       ctx.lineWidth = 2.2;
       ctx.setLineDash([]);
       drawSeries(ctx, prev, p.series[0][0], sc, X, Y);
+      note({ k: 'series', plot: p.title, name: p.series[0][0], prev: true, stroke: ctx.strokeStyle, dash: ctx.getLineDash(), t1: prev.t1 });
     }
     for (const [name, color, , dashed] of p.series) {
       ctx.strokeStyle = color;
-      ctx.lineWidth = dashed ? 1.2 : 1.6;
-      ctx.setLineDash(dashed ? [5, 4] : []);
+      ctx.lineWidth = dashed ? 1.4 : 1.6;
+      ctx.setLineDash(dashed ? DASH : []);
       drawSeries(ctx, run, name, sc, X, Y);
+      if (run.cols[name]) note({ k: 'series', plot: p.title, name, prev: false, stroke: ctx.strokeStyle, dash: ctx.getLineDash(), t1: run.t1 });
     }
     ctx.setLineDash([]);
     ctx.restore();
@@ -492,7 +542,7 @@
       ctx.fillStyle = COLOR.previousText;
       ctx.fillText('grey: previous run', x0 + 14 + w, 12);
     }
-    return { X, Y, lo, hi };
+    return { X, Y, lo, hi, T0, T1 };
   }
 
   // ---------------------------------------------------------------------------------------------
@@ -526,6 +576,15 @@
     if (!speeds.includes(want)) { speeds.push(want); speeds.sort((a, b) => a - b); }
     for (const v of speeds) el('option', { value: String(v), text: v + '\u00d7' }, speed);
     speed.value = String(want);
+    function setSpeed(v) {
+      v = Number(v);
+      if (!(v > 0) || !isFinite(v)) return;
+      if (![...speed.options].some((o) => Number(o.value) === v)) {
+        const after = [...speed.options].find((o) => Number(o.value) > v) || null;
+        speed.insertBefore(el('option', { value: String(v), text: v + '\u00d7' }), after);
+      }
+      speed.value = [...speed.options].find((o) => Number(o.value) === v).value;
+    }
     const scrub = el('input', { class: 'aa-scrub', type: 'range', min: '0', max: '1', step: 'any', value: '0', 'aria-label': 'time' }, bar);
     const clock = el('span', { class: 'aa-clock' }, bar);
     const followLabel = el('label', {}, bar);
@@ -588,12 +647,12 @@
         ctx.strokeStyle = COLOR.cursor;
         ctx.lineWidth = 1;
         ctx.beginPath(); ctx.moveTo(xx, PM.t); ctx.lineTo(xx, H - PM.b); ctx.stroke();
-        // current values, top right
+        // legend, top right: a sample of each series' line, its label and its value at the cursor
         ctx.font = '11px ui-monospace, Menlo, Consolas, monospace';
         const sc = p.def.scale || 1;
         let tx = W - PM.r - 4;
         for (let k = p.def.series.length - 1; k >= 0; k--) {
-          const [name, color, label] = p.def.series[k];
+          const [name, color, label, dashed] = p.def.series[k];
           const v = state.sample[name] * sc;
           if (!r.cols[name]) continue;
           const text = label + ' = ' + fmt(v, Math.abs(v) >= 100 ? 1 : 3);
@@ -601,6 +660,13 @@
           tx -= w;
           ctx.fillStyle = color;
           ctx.fillText(text, tx, 12);
+          tx -= 22;
+          ctx.strokeStyle = color;
+          ctx.lineWidth = dashed ? 1.4 : 1.6;
+          ctx.setLineDash(dashed ? DASH : []);
+          ctx.beginPath(); ctx.moveTo(tx, 8.5); ctx.lineTo(tx + 18, 8.5); ctx.stroke();
+          note({ k: 'legend', plot: p.def.title, name, label, stroke: ctx.strokeStyle, dash: ctx.getLineDash(), x: tx, w: 18 + 4 + w });
+          ctx.setLineDash([]);
           tx -= 12;
           if (isFinite(v)) {
             ctx.beginPath(); ctx.arc(xx, p.axes.Y(v), 2.5, 0, 2 * Math.PI); ctx.fill();
@@ -642,6 +708,7 @@
     }
 
     function setTime(t) {
+      if (!isFinite(t)) return; // e.g. #t=abc: keep the current time rather than show NaN
       const r = state.run;
       state.time = r ? Math.min(Math.max(t, r.t0), r.t1) : 0;
       state.dirty = true;
@@ -663,7 +730,7 @@
         const x = ev.clientX - rect.left;
         const W = rect.width;
         const f = (x - PM.l) / Math.max(W - PM.l - PM.r, 1);
-        setTime(state.run.t0 + f * (state.run.t1 - state.run.t0));
+        setTime(p.axes.T0 + f * (p.axes.T1 - p.axes.T0));
       };
       p.canvas.addEventListener('pointerdown', (ev) => { seek(ev); p.canvas.setPointerCapture(ev.pointerId); });
       p.canvas.addEventListener('pointermove', (ev) => { if (ev.buttons & 1) seek(ev); });
@@ -688,6 +755,9 @@
       /** Show run `r`; keepTime: stay at the current time; prev: a run drawn in grey beneath. */
       setRun(r, keepTime, prev) { setRun(r, keepTime, prev); },
       setTime,
+      /** Playback speed (simulated s per s); a value not in the list is added to it. */
+      setSpeed,
+      get speed() { return Number(speed.value); },
       play() { setPlaying(true); },
       pause() { setPlaying(false); },
       get playing() { return state.playing; },
@@ -702,5 +772,9 @@
     };
   }
 
-  global.AeroarmViewer = { runFromJson, runFromRows, mount, sampleAt, drawScene, sceneBounds, col };
+  global.AeroarmViewer = {
+    runFromJson, runFromRows, mount, sampleAt, drawScene, sceneBounds, col,
+    get trace() { return api.trace; },
+    set trace(v) { api.trace = v; },
+  };
 })(typeof window !== 'undefined' ? window : this);
