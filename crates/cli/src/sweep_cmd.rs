@@ -19,9 +19,81 @@ pub fn parse_shard(s: &str) -> Result<(usize, usize), String> {
     Ok((k, n))
 }
 
-/// What identifies an interrupted sweep in its directory (`sweep.json.partial`): the sweep's
-/// definition and the shard. `--resume` continues only the same one.
+/// What identifies an interrupted sweep in its directory (`sweep.json.partial`, see
+/// [`resume_ident`]). `--resume` continues only the same one.
 const RESUME_FILE: &str = "sweep.json.partial";
+
+/// FNV-1a (64 bit) of `bytes`, as 16 hex digits: a stable fingerprint of a file's contents.
+fn fnv1a(bytes: &[u8]) -> String {
+    let h = bytes.iter().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| (h ^ u64::from(*b)).wrapping_mul(0x0100_0000_01b3));
+    format!("{h:016x}")
+}
+
+/// The identity of a sweep (or shard) for `--resume`: the campaign file and its base scenario by
+/// canonical path, so that `c.toml`, `./c.toml`, `/abs/dir/c.toml` and `sub/../c.toml` are one
+/// campaign, and by contents (an edited campaign or base is another sweep); the sweep's
+/// definition with the base's canonical path; and the shard.
+fn resume_ident(path: &Path, sweep: &Sweep, (k, n): (usize, usize)) -> Result<serde_json::Value, CliError> {
+    let id = |p: &Path, what: &str| -> Result<(String, String), CliError> {
+        let canon = std::fs::canonicalize(p).map_err(|e| CliError::Io(format!("{what} {}: {e}", p.display())))?;
+        let bytes =
+            std::fs::read(&canon).map_err(|e| CliError::Io(format!("cannot read {what} {}: {e}", p.display())))?;
+        Ok((canon.display().to_string(), fnv1a(&bytes)))
+    };
+    let (campaign, campaign_fnv) = id(path, "the campaign")?;
+    let (base, base_fnv) = id(&sweep.base_path, "the sweep's base")?;
+    let mut meta = sweep_meta(sweep);
+    meta["base"] = json!(base);
+    Ok(json!({
+        "campaign": campaign,
+        "campaign_fnv1a": campaign_fnv,
+        "base": base,
+        "base_fnv1a": base_fnv,
+        "sweep": meta,
+        "shard": format!("{k}/{n}"),
+    }))
+}
+
+/// Why the interrupted sweep described by `theirs` (its `sweep.json.partial`) is not `ours`, or
+/// `None` when it is the same one. `legacy` is the identity an older aeroarm wrote (the sweep's
+/// definition as spelled on its command line, and the shard).
+fn resume_mismatch(theirs: &serde_json::Value, ours: &serde_json::Value, legacy: &serde_json::Value) -> Option<String> {
+    if theirs.get("campaign").is_none() {
+        return (theirs != legacy).then(|| {
+            format!("its {RESUME_FILE} (from an older aeroarm) describes another sweep or shard, or this campaign spelled another way")
+        });
+    }
+    let s = |v: &serde_json::Value, k: &str| v[k].as_str().unwrap_or("?").to_string();
+    if theirs["campaign"] != ours["campaign"] {
+        return Some(format!(
+            "another sweep: it holds an interrupted run of the campaign {}, not {}",
+            s(theirs, "campaign"),
+            s(ours, "campaign")
+        ));
+    }
+    if theirs["shard"] != ours["shard"] {
+        return Some(format!(
+            "it holds shard {} of this campaign, not {} (resume it with --shard {})",
+            s(theirs, "shard"),
+            s(ours, "shard"),
+            s(theirs, "shard")
+        ));
+    }
+    if theirs["campaign_fnv1a"] != ours["campaign_fnv1a"] {
+        return Some(format!("the campaign {} changed since the sweep was interrupted", s(ours, "campaign")));
+    }
+    if theirs["base"] != ours["base"] {
+        return Some(format!(
+            "the campaign's base scenario is now {}, the interrupted sweep ran {}",
+            s(ours, "base"),
+            s(theirs, "base")
+        ));
+    }
+    if theirs["base_fnv1a"] != ours["base_fnv1a"] {
+        return Some(format!("the base scenario {} changed since the sweep was interrupted", s(ours, "base")));
+    }
+    (theirs != ours).then(|| format!("its {RESUME_FILE} describes another definition of this sweep"))
+}
 
 /// Run a sweep (or one shard of it) into `out`. Rows stream to `runs.csv.partial` as runs finish
 /// (each appended, flushed and fsynced); on completion the sorted `runs.csv`, the figures and
@@ -43,12 +115,13 @@ pub fn cmd_sweep(
     let (k, n) = shard.unwrap_or((1, 1));
     let indices = shard_indices(total, k, n);
     let keys = sweep.parameter_keys();
-    let ident = json!({ "sweep": sweep_meta(&sweep), "shard": format!("{k}/{n}") });
+    let ident = resume_ident(path, &sweep, (k, n))?;
     let partial = out.join("runs.csv.partial");
     let io = |what: &str, e: std::io::Error| CliError::Io(format!("{what} {}: {e}", out.display()));
     let mut done: Vec<RunRecord> = Vec::new();
     let file = if resume {
-        match resume_state(out, &sweep, &ident, &indices)? {
+        let legacy = json!({ "sweep": sweep_meta(&sweep), "shard": format!("{k}/{n}") });
+        match resume_state(out, &sweep, (&ident, &legacy), &indices)? {
             Resume::Complete => {
                 eprintln!("{}: {} is already complete; nothing to resume", sweep.name, out.display());
                 return Ok(());
@@ -170,7 +243,12 @@ enum Resume {
     Partial(Vec<RunRecord>, std::fs::File),
 }
 
-fn resume_state(out: &Path, sweep: &Sweep, ident: &serde_json::Value, indices: &[usize]) -> Result<Resume, CliError> {
+fn resume_state(
+    out: &Path,
+    sweep: &Sweep,
+    (ident, legacy): (&serde_json::Value, &serde_json::Value),
+    indices: &[usize],
+) -> Result<Resume, CliError> {
     let fail = |m: String| Err(CliError::Input(format!("--resume {}: {m}", out.display())));
     if !out.join(output::MARKER).exists() {
         return fail("not an aeroarm sweep directory (no .aeroarm-output marker)".into());
@@ -183,12 +261,16 @@ fn resume_state(out: &Path, sweep: &Sweep, ident: &serde_json::Value, indices: &
         }
         return fail("no runs.csv.partial: nothing to resume (run without --resume)".into());
     };
-    let theirs: Option<serde_json::Value> =
-        std::fs::read_to_string(out.join(RESUME_FILE)).ok().and_then(|t| serde_json::from_str(&t).ok());
-    if theirs.as_ref() != Some(ident) {
-        return fail(format!(
-            "its {RESUME_FILE} is missing or describes another sweep or shard; rerun without --resume (and --force) to start over"
-        ));
+    let start_over = "; rerun without --resume (and with --force) to start over";
+    let theirs = match std::fs::read_to_string(out.join(RESUME_FILE))
+        .map_err(|e| e.to_string())
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).map_err(|e| e.to_string()))
+    {
+        Ok(v) => v,
+        Err(e) => return fail(format!("its {RESUME_FILE} is missing or unreadable ({e}){start_over}")),
+    };
+    if let Some(why) = resume_mismatch(&theirs, ident, legacy) {
+        return fail(format!("{why}{start_over}"));
     }
     // rows are written whole and fsynced; a crash can still leave a torn last line: cut it off
     let keep = text.rfind('\n').map_or(0, |i| i + 1);
@@ -377,4 +459,26 @@ fn summary_from(
             "values": vals.iter().map(|(v, t)| json!({"value": v, "runs": t.runs, "passed": t.passed, "success_rate": t.rate()})).collect::<Vec<_>>(),
         })).collect::<Vec<_>>(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fnv1a_is_the_published_function() {
+        assert_eq!(fnv1a(b""), "cbf29ce484222325");
+        assert_eq!(fnv1a(b"a"), "af63dc4c8601ec8c");
+        assert_eq!(fnv1a(b"foobar"), "85944171f73967e8");
+    }
+
+    #[test]
+    fn a_partial_file_from_an_older_aeroarm_resumes_only_the_same_sweep() {
+        let legacy = json!({ "sweep": { "name": "s", "base": "./base.toml" }, "shard": "1/1" });
+        let ours = json!({ "campaign": "/d/s.toml", "campaign_fnv1a": "0", "base": "/d/base.toml", "base_fnv1a": "1", "shard": "1/1" });
+        assert_eq!(resume_mismatch(&legacy, &ours, &legacy), None);
+        let other = json!({ "sweep": { "name": "s", "base": "base.toml" }, "shard": "1/1" });
+        assert!(resume_mismatch(&other, &ours, &legacy).unwrap().contains("older aeroarm"));
+        assert_eq!(resume_mismatch(&ours, &ours, &legacy), None);
+    }
 }

@@ -300,3 +300,86 @@ fn sigint_stops_a_run_and_a_sweep_in_one_line_and_leaves_partial_files() {
     assert!(aeroarm(&["sweep", s(&sw), "--out", s(&full)]).status.success());
     assert_same_result(&full, &part);
 }
+
+/// `aeroarm sweep ARGS` in `dir`, interrupted (exit 130) after `after` new runs when given.
+fn sweep_in(dir: &Path, args: &[&str], after: Option<usize>) -> Output {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_aeroarm"));
+    c.current_dir(dir).arg("sweep").args(args);
+    if let Some(n) = after {
+        c.env("AEROARM_TEST_INTERRUPT_AFTER", n.to_string());
+    }
+    c.output().unwrap()
+}
+
+fn finished_rows(dir: &Path) -> usize {
+    std::fs::read_to_string(dir.join("runs.csv.partial")).unwrap().lines().count() - 1
+}
+
+#[test]
+fn resume_knows_the_campaign_by_any_spelling_of_its_path_and_refuses_another_or_an_edited_one() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    std::fs::create_dir(d.join("sub")).unwrap();
+    std::fs::write(d.join("base.toml"), BASE).unwrap();
+    std::fs::write(d.join("s.toml"), GRID).unwrap();
+    let abs = d.join("s.toml");
+    let full = d.join("full");
+    assert!(aeroarm(&["sweep", s(&abs), "--out", s(&full), "--threads", "1"]).status.success());
+
+    // interrupted as an absolute path; resumed (and interrupted again) as a relative one, as
+    // ./s.toml and as sub/../s.toml from the directory, and from elsewhere
+    let o = sweep_in(d, &[s(&abs), "--out", "part", "--threads", "1"], Some(2));
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    let mut rows = finished_rows(&d.join("part"));
+    for spelling in ["s.toml", "./s.toml", "sub/../s.toml"] {
+        let o = sweep_in(d, &[spelling, "--out", "part", "--resume", "--threads", "1"], Some(2));
+        assert_eq!(o.status.code(), Some(130), "{spelling}: {}", stderr(&o));
+        let now = finished_rows(&d.join("part"));
+        assert_eq!(now, rows + 2, "{spelling}: resumed, two more runs");
+        rows = now;
+    }
+
+    // refused, exit 2, the finished rows untouched: another campaign file (even with the same
+    // text), another shard, an edited campaign, an edited base scenario
+    let before = std::fs::read_to_string(d.join("part/runs.csv.partial")).unwrap();
+    std::fs::write(d.join("copy.toml"), GRID).unwrap();
+    let refused = |args: &[&str], why: &str| {
+        let o = sweep_in(d, args, None);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(e.contains(why) && e.contains("--resume part") && e.contains("--force"), "{args:?}: {e}");
+        assert!(!e.contains("panicked"), "{e}");
+        assert_eq!(std::fs::read_to_string(d.join("part/runs.csv.partial")).unwrap(), before);
+    };
+    let copy = d.join("copy.toml").canonicalize().unwrap();
+    let mine = abs.canonicalize().unwrap();
+    refused(
+        &["copy.toml", "--out", "part", "--resume"],
+        &format!(
+            "another sweep: it holds an interrupted run of the campaign {}, not {}",
+            mine.display(),
+            copy.display()
+        ),
+    );
+    refused(&["s.toml", "--out", "part", "--resume", "--shard", "2/2"], "it holds shard 1/1 of this campaign, not 2/2");
+    std::fs::write(d.join("s.toml"), GRID.replace("samples = 5", "samples = 4")).unwrap();
+    refused(&["s.toml", "--out", "part", "--resume"], &format!("the campaign {} changed since", mine.display()));
+    std::fs::write(d.join("s.toml"), GRID).unwrap();
+    std::fs::write(d.join("base.toml"), BASE.replace("0.3", "0.4")).unwrap();
+    let base = d.join("base.toml").canonicalize().unwrap();
+    refused(&["s.toml", "--out", "part", "--resume"], &format!("the base scenario {} changed since", base.display()));
+
+    // restored, it resumes to the uninterrupted sweep's result (but for the base path as spelled)
+    std::fs::write(d.join("base.toml"), BASE).unwrap();
+    let o = sweep_in(&d.join("sub"), &["../s.toml", "--out", "../part", "--resume", "--threads", "1"], None);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains(&format!("({rows} resumed, {} run now)", 10 - rows)), "{}", stderr(&o));
+    let part = d.join("part");
+    assert_eq!(std::fs::read(full.join("runs.csv")).unwrap(), std::fs::read(part.join("runs.csv")).unwrap());
+    let (mut a, mut b) = (summary_sans_time(&full), summary_sans_time(&part));
+    for v in [&mut a, &mut b] {
+        v["sweep"].as_object_mut().unwrap().remove("base").unwrap();
+    }
+    assert_eq!(a, b);
+    assert!(!part.join("sweep.json.partial").exists());
+}
