@@ -19,9 +19,13 @@
 //!
 //! ## The arm loop stays compliant
 //! An integrator on the arm error `d_e - d_e*` would be the wrong tool against a wall: with
-//! `d_e*` beyond the surface the error cannot vanish, so the integral grows until `f_e` reaches
-//! its actuator limit and the wall is pushed with the largest force the arm has. The key
-//! `integral.ki_arm` (0 by default) exists to show exactly that (a test does).
+//! `d_e*` beyond the surface the error cannot vanish, so the integral grows the push for as long
+//! as contact lasts, until an actuator gives out: `f_e` at its limit, or, on the Table I vehicle,
+//! first the flap, which can no longer hold the attitude against the arm's torque. The key
+//! `integral.ki_arm` (0 by default) exists to show that: on scenarios/docking_integral.toml,
+//! `ki_arm = 5` ends with the push still growing at four times the compliant law's force, and
+//! `ki_arm = 10` tips the vehicle past the 1 rad envelope at t = 49.4 s
+//! (tests/interaction_paper_integral.rs).
 //!
 //! ## What it does to Props. 1-3
 //! The arm loop is unchanged, so Prop. 1 (the bound on `|[f_e, f_m]|`) holds as before. The
@@ -147,5 +151,70 @@ impl Controller for PaperIntegral {
     fn arm_force_bound(&self, max_ref_accel: f64) -> Option<f64> {
         // the arm loop is the paper's unless the (documented) arm integrator is on
         (self.gains.ki_arm == 0.0).then(|| self.paper.arm.force_bound(max_ref_accel))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::{ArmLaw, AttitudeLaw, PositionLaw};
+    use crate::math::NestedSaturation;
+    use crate::params::{ActuatorLimits, PlantParams, Range};
+    use crate::reference::Sample;
+
+    fn law(thrust: Range) -> PaperIntegral {
+        let p = PlantParams::TABLE_I;
+        let paper = PaperLaws {
+            arm: ArmLaw {
+                gains: NestedSaturation::scheduled(1.0, 150.0, 5.0, 150.0, 0.2),
+                mass: p.effector_mass,
+                gravity: p.gravity,
+                kappa_sign: -1.0,
+            },
+            position: PositionLaw {
+                gains: NestedSaturation::scheduled(1.0, 150.0, 5.0, 150.0, 0.3),
+                mass: p.uav_mass,
+                gravity: p.gravity,
+            },
+            attitude: AttitudeLaw { kp: 80.0, kd: 0.35, r: p.r, h: p.h, c: p.c },
+            limits: ActuatorLimits { thrust, ..ActuatorLimits::TABLE_I },
+        };
+        PaperIntegral { paper, gains: IntegralGains::DEFAULT }
+    }
+
+    fn offset_state() -> (Measurement, ReferenceSample) {
+        let mut x = State::zeros();
+        x[idx::X] = 1e-3; // 1 mm past x* (small enough that no actuator saturates)
+        x[idx::Y] = 1.0;
+        x[idx::D_E] = 0.05;
+        let c = |v| Sample { value: v, ..Sample::default() };
+        let r = ReferenceSample { x: c(0.0), y: c(1.0), d_m: c(0.0), d_e: c(0.05), f_c: c(0.0) };
+        (Measurement::new(x, 0.0), r)
+    }
+
+    #[test]
+    fn the_integral_accumulates_the_error_and_pushes_back() {
+        let law = law(Range::new(0.0, 30.0));
+        let (m, r) = offset_state();
+        let mut mem = law.init();
+        let first = law.update(&mut mem, 0.0, &m, &r);
+        assert_eq!(mem.z, [0.0, 0.0], "no time has passed at the first sample");
+        let out = law.update(&mut mem, 0.5, &m, &r);
+        assert!((mem.z[0] - 0.5 * 1e-3).abs() < 1e-15, "z = {:?}", mem.z);
+        // the integral's k_I z pulls v_c_x further toward x* (negative) by exactly k_I z
+        assert!((first.v_c[0] - out.v_c[0] - law.gains.ki * 0.5e-3).abs() < 1e-12, "{:?} {:?}", first.v_c, out.v_c);
+    }
+
+    #[test]
+    fn integration_freezes_while_the_thrust_saturates() {
+        let law = law(Range::new(0.0, 1.0)); // far below the weight: every sample saturates T
+        let (m, r) = offset_state();
+        let mut mem = law.init();
+        for k in 0..10 {
+            let out = law.update(&mut mem, k as f64 * 1e-3, &m, &r);
+            assert!(out.saturated[0] && !out.saturated[1], "only the thrust saturates here");
+        }
+        assert_eq!(mem.z, [0.0, 0.0], "a saturated loop must not wind its integrator up");
+        assert!(mem.frozen);
     }
 }
