@@ -1,6 +1,7 @@
 //! `aeroarm`: simulate aerial-manipulator scenarios.
 
 mod animate;
+mod bench_cmd;
 mod check;
 mod error;
 mod interrupt;
@@ -96,6 +97,25 @@ enum Command {
         #[arg(long)]
         resume: bool,
     },
+    /// Benchmark controllers on seeded tasks, with the same tuning budget for each
+    /// (docs/benchmark.md): results.csv, results.md, results.json, tuning.csv.
+    Bench {
+        /// Bench file (TOML).
+        bench: PathBuf,
+        /// Output directory.
+        #[arg(long, short)]
+        out: PathBuf,
+        /// Worker threads (0: one per core); the results are the same for any number.
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// Run only shard K of N (1-based) of the test runs, e.g. `--shard 2/4` (every shard
+        /// repeats the tuning run, which is deterministic).
+        #[arg(long, value_parser = sweep_cmd::parse_shard)]
+        shard: Option<(usize, usize)>,
+        /// Write into DIR even if it holds files that are not an earlier `aeroarm bench` result.
+        #[arg(long)]
+        force: bool,
+    },
     /// Join the output directories of sweep shards into one result.
     Merge {
         /// Shard output directories.
@@ -177,6 +197,9 @@ fn main() -> ExitCode {
             sweep_cmd::cmd_sweep(&sweep, &out, threads, shard, force, resume)
         }
         Command::Merge { shards, out, force } => sweep_cmd::cmd_merge(&shards, &out, force),
+        Command::Bench { bench, out, threads, shard, force } => {
+            bench_cmd::cmd_bench(&bench, &out, threads, shard, force)
+        }
         Command::Check { scenario, json } => cmd_check(&scenario, json),
         Command::View { dir } => kind::run_dir(&dir, "view")
             .and_then(|()| view::write_view(&dir).map(|path| println!("{}", path.display())).map_err(CliError::from)),

@@ -24,6 +24,8 @@ pub enum Kind {
     Sweep,
     /// `aeroarm compare` (the top directory).
     Compare,
+    /// `aeroarm bench`.
+    Bench,
 }
 
 impl Kind {
@@ -33,11 +35,12 @@ impl Kind {
             Kind::Run => "run",
             Kind::Sweep => "sweep",
             Kind::Compare => "compare",
+            Kind::Bench => "bench",
         }
     }
 
     fn parse(s: &str) -> Option<Kind> {
-        [Kind::Run, Kind::Sweep, Kind::Compare].into_iter().find(|k| k.as_str() == s)
+        [Kind::Run, Kind::Sweep, Kind::Compare, Kind::Bench].into_iter().find(|k| k.as_str() == s)
     }
 
     /// The kind a set of result file names shows (for markers written before kinds were
@@ -50,6 +53,8 @@ impl Kind {
             Some(Kind::Sweep)
         } else if has("compare.md") || has("compare.json") {
             Some(Kind::Compare)
+        } else if has("results.csv") || has("results.json") {
+            Some(Kind::Bench)
         } else {
             None
         }
@@ -85,8 +90,19 @@ pub enum DirError {
 /// Whether a file name is one of the outputs a run writes.
 fn is_result_name(name: &str) -> bool {
     let ext = Path::new(name).extension().and_then(|e| e.to_str()).unwrap_or("");
-    matches!(name, "trajectory.csv" | "summary.json" | "view.html" | "runs.csv" | "compare.md" | "compare.json")
-        || name.ends_with(".partial")
+    matches!(
+        name,
+        "trajectory.csv"
+            | "summary.json"
+            | "view.html"
+            | "runs.csv"
+            | "compare.md"
+            | "compare.json"
+            | "results.csv"
+            | "results.md"
+            | "results.json"
+            | "tuning.csv"
+    ) || name.ends_with(".partial")
         || matches!(ext, "png" | "svg" | "gif")
 }
 

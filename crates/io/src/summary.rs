@@ -215,6 +215,25 @@ impl MonitorEvent {
     }
 }
 
+/// The interaction metrics of a run (docs/benchmark.md), from the runner's monitor at every
+/// control sample and the located contact switches.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Interaction {
+    /// Contact releases (losses of contact).
+    pub contact_releases: u64,
+    /// First contact onset \[s\]; null without contact.
+    pub first_contact_t: Option<f64>,
+    /// RMS of `|f_c - f_c*|` over the control samples in contact \[N\]; null without contact.
+    pub force_rmse: Option<f64>,
+    /// Largest f_c within 0.5 s of a contact onset \[N\].
+    pub peak_impact_force: f64,
+    /// From the first onset to the start of the final stretch of steady contact \[s\]; null
+    /// when the run does not end in steady contact.
+    pub time_to_steady_contact: Option<f64>,
+    /// `∫ |f_e d_e_dot| + |f_m d_m_dot| dt`, the arm actuators' mechanical energy \[J\].
+    pub arm_energy: f64,
+}
+
 /// The UAV position error over one phase of a run (free flight or contact), from the runner's
 /// monitor at every control sample; the max and RMS are null when the phase has no sample.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -284,6 +303,9 @@ pub struct Summary {
     /// Position error over the control samples in contact.
     #[serde(default)]
     pub in_contact: Phase,
+    /// Contact quality and effort: force error, impact, steady contact, arm energy.
+    #[serde(default)]
+    pub interaction: Interaction,
     #[serde(default)]
     pub integrator: String,
     #[serde(default)]
@@ -394,6 +416,14 @@ impl Summary {
             free_flight: Phase::of(&m.free_flight),
             geometry: Some(Geometry { r: p.r, h: p.h, c: p.c, wall_x: scn.contact.wall_x() }),
             in_contact: Phase::of(&m.in_contact),
+            interaction: Interaction {
+                contact_releases: m.contact_releases,
+                first_contact_t: m.first_contact_t,
+                force_rmse: m.force_error.rms(),
+                peak_impact_force: m.peak_impact_force,
+                time_to_steady_contact: m.time_to_steady_contact(),
+                arm_energy: m.arm_energy,
+            },
             integrator: scn.sim.integrator.as_str().into(),
             integrator_steps: rep.stats.steps,
             kappa_m_sign: scn.gains.kappa_m_sign.as_str().into(),

@@ -144,6 +144,24 @@ pub struct Metrics {
     pub time_in_contact: f64,
     /// Number of contact onsets.
     pub contact_onsets: u64,
+    /// Number of contact releases (losses of contact) \[-\].
+    pub contact_releases: u64,
+    /// Time of the first contact onset \[s\] (from the located switch; 0 when the run starts
+    /// in contact).
+    pub first_contact_t: Option<f64>,
+    /// Contact-force error `|f_c - f_c*|` over the control samples in contact where a force set
+    /// point is given (f_c* > 0) (max and RMS) \[N\].
+    pub force_error: PhaseError,
+    /// Peak impact force: the largest f_c over the control samples within
+    /// [`IMPACT_WINDOW`] of a contact onset \[N\].
+    pub peak_impact_force: f64,
+    /// Start of the final uninterrupted stretch of *steady contact* \[s\]: control samples in
+    /// contact with, where a force set point is given (f_c* > 0), `|f_c - f_c*|` within
+    /// [`STEADY_FORCE_BAND`] of it. `None` when the run does not end in steady contact.
+    pub steady_contact_since: Option<f64>,
+    /// Mechanical energy the arm actuators put through their joints, `∫ |f_e d_e_dot| + |f_m
+    /// d_m_dot| dt` over the control samples (rectangle rule at the control rate) \[J\].
+    pub arm_energy: f64,
     /// Fraction of time each input [T, F, f_m, f_e] was clamped.
     pub saturation_fraction: [f64; 4],
     /// Time each input [T, F, f_m, f_e] was clamped \[s\]: the hold time of every control sample
@@ -202,7 +220,18 @@ impl PhaseError {
     }
 }
 
+/// Window after a contact onset in which f_c counts as impact force \[s\].
+pub const IMPACT_WINDOW: f64 = 0.5;
+/// Steady contact with a force set point: `|f_c - f_c*| <= max(5 % f_c*, 0.02 N)`.
+pub const STEADY_FORCE_BAND: (f64, f64) = (0.05, 0.02);
+
 impl Metrics {
+    /// Time from the first contact onset to the start of the final stretch of steady contact
+    /// \[s\]; `None` without contact, or when the run does not end in steady contact.
+    pub fn time_to_steady_contact(&self) -> Option<f64> {
+        Some(self.steady_contact_since? - self.first_contact_t?).map(|d| d.max(0.0))
+    }
+
     /// `max |[f_e, f_m]|` applied over Prop. 1's bound (<= 1 when the bound held).
     pub fn prop1_ratio(&self) -> f64 {
         self.max_arm_force / self.prop1_force_bound
@@ -531,7 +560,12 @@ impl<M: Clone + core::fmt::Debug> SimData<M> {
             samples: 0,
             rows: 0,
             stats: Stats::default(),
-            metrics: Metrics { prop1_force_bound: bound, after: model.metrics_after, ..Metrics::default() },
+            metrics: Metrics {
+                prop1_force_bound: bound,
+                after: model.metrics_after,
+                first_contact_t: in_contact.then_some(0.0),
+                ..Metrics::default()
+            },
             stop: envelope_violation(&model.envelope, &x, 0.0),
             done: false,
             t_end: model.duration,
@@ -606,6 +640,13 @@ pub fn step<C: Controller, L: NormalForceLaw>(
             let hold = ((k + 1) * sim.steps_per_control).min(sim.steps) - n;
             let sample_state = (&data.state, data.in_contact, f_c);
             data.saturation.accumulate(&mut data.metrics, (t_k, hold), sample_state, &r, &data.control, &data.applied);
+            data.saturation.interaction(
+                &mut data.metrics,
+                (t_k, hold as f64 * h, data.contact_since),
+                sample_state,
+                &r,
+                &data.applied,
+            );
         }
         let output_now = n.is_multiple_of(sim.steps_per_output);
         if output_now || n == sim.steps || data.stop.is_some() {
@@ -652,9 +693,13 @@ pub fn step<C: Controller, L: NormalForceLaw>(
         let mut on_switch = |s: Switch<bool>| {
             if s.to {
                 metrics.contact_onsets += 1;
+                metrics.first_contact_t.get_or_insert(s.t);
                 *contact_since = Some(s.t);
-            } else if let Some(t0) = contact_since.take() {
-                metrics.time_in_contact += s.t - t0;
+            } else {
+                metrics.contact_releases += 1;
+                if let Some(t0) = contact_since.take() {
+                    metrics.time_in_contact += s.t - t0;
+                }
             }
         };
         let advanced = data.stepper.advance(
@@ -765,6 +810,36 @@ struct SaturationCounts {
 
 /// Per-sample monitors: a few comparisons, no allocation.
 impl SaturationCounts {
+    /// The interaction metrics at one control sample `(t, hold time [s], onset of the current
+    /// contact)`: force error, impact force, steady contact, arm energy.
+    fn interaction(
+        &mut self,
+        m: &mut Metrics,
+        (t, hold, onset): (f64, f64, Option<f64>),
+        (x, in_contact, f_c): (&State, bool, f64),
+        r: &ReferenceSample,
+        u: &Input,
+    ) {
+        let target = r.f_c.value;
+        let error = (f_c - target).abs();
+        if in_contact && target > 0.0 {
+            m.force_error.add(error);
+        }
+        if in_contact {
+            if onset.is_some_and(|t0| t - t0 <= IMPACT_WINDOW) {
+                m.peak_impact_force = m.peak_impact_force.max(f_c);
+            }
+        }
+        let (rel, abs) = STEADY_FORCE_BAND;
+        let steady = in_contact && (target <= 0.0 || error <= (rel * target).max(abs));
+        if !steady {
+            m.steady_contact_since = None;
+        } else if m.steady_contact_since.is_none() {
+            m.steady_contact_since = Some(t);
+        }
+        m.arm_energy += hold * ((u.f_e * x[idx::RATE + idx::D_E]).abs() + (u.f_m * x[idx::RATE + idx::D_M]).abs());
+    }
+
     /// Per-sample monitors at `(t, grid steps the sample is held for)`.
     fn accumulate(
         &mut self,

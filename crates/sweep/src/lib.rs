@@ -20,6 +20,8 @@ use rayon::prelude::*;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
+
+pub mod bench;
 use toml::{Table, Value};
 
 /// A sweep file.
@@ -102,6 +104,12 @@ pub struct Criteria {
     pub min_time_in_contact: Option<f64>,
     /// The effector must still be on the wall at the end (no loss of contact).
     pub contact_at_end: bool,
+    /// Largest allowed RMS contact-force error `|f_c - f_c*|` in contact \[N\].
+    pub max_force_rmse: Option<f64>,
+    /// Largest allowed UAV position error at the end \[m\].
+    pub max_final_position_error: Option<f64>,
+    /// The run must end in steady contact (`Metrics::steady_contact_since`).
+    pub steady_contact_at_end: bool,
 }
 
 /// Why a sweep cannot be set up.
@@ -149,7 +157,7 @@ pub struct RunRecord {
 }
 
 /// Metric columns of runs.csv.
-pub const METRICS: [&str; 13] = [
+pub const METRICS: [&str; 22] = [
     "t_end",
     "max_position_error",
     "max_position_error_after",
@@ -163,6 +171,15 @@ pub const METRICS: [&str; 13] = [
     "saturation_F",
     "saturation_f_e",
     "saturation_f_m",
+    "saturated_s_T",
+    "saturated_s_F",
+    "saturated_s_f_m",
+    "saturated_s_f_e",
+    "contact_releases",
+    "force_rmse",
+    "peak_impact_force",
+    "time_to_steady_contact",
+    "arm_energy",
 ];
 
 /// A loaded sweep: the base scenario's text and the expanded run plan.
@@ -601,6 +618,15 @@ impl Sweep {
             mt.saturation_fraction[1],
             mt.saturation_fraction[3],
             mt.saturation_fraction[2],
+            mt.saturation_seconds[0],
+            mt.saturation_seconds[1],
+            mt.saturation_seconds[2],
+            mt.saturation_seconds[3],
+            mt.contact_releases as f64,
+            mt.force_error.rms().unwrap_or(f64::NAN),
+            mt.peak_impact_force,
+            mt.time_to_steady_contact().unwrap_or(f64::NAN),
+            mt.arm_energy,
         ];
         let mut fails = Vec::new();
         match &report.stop {
@@ -631,8 +657,17 @@ impl Sweep {
         bound("max_abs_theta_after", tilt_after, crit.max_abs_theta, true);
         bound("max_arm_force", mt.max_arm_force, crit.max_arm_force, true);
         bound("time_in_contact", mt.time_in_contact, crit.min_time_in_contact, false);
+        let never_in_contact = crit.max_force_rmse.is_some() && mt.force_error.rms().is_none();
+        bound("force_rmse", mt.force_error.rms().unwrap_or(f64::NAN), crit.max_force_rmse, true);
+        bound("final_position_error", mt.final_position_error, crit.max_final_position_error, true);
+        if never_in_contact {
+            fails.push("never in contact (no contact force to compare with f_c*)".into());
+        }
         if crit.contact_at_end && !report.final_in_contact {
             fails.push("lost contact with the wall".into());
+        }
+        if crit.steady_contact_at_end && mt.steady_contact_since.is_none() {
+            fails.push("not in steady contact at the end".into());
         }
         rec.pass = fails.is_empty();
         rec.reason = fails.join("; ");

@@ -1,0 +1,141 @@
+//! `aeroarm bench`: deterministic for any thread count and shard split, the same samples for
+//! every controller, and clear errors for a bad bench file.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn aeroarm(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_aeroarm")).args(args).output().unwrap()
+}
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// A small bench over two shipped tasks: 2 test and 1 training sample, 2 candidates each.
+fn small_bench(dir: &Path, tune_b: &str) -> PathBuf {
+    let tasks = repo().join("scenarios/tasks");
+    let text = format!(
+        r#"name = "small"
+seed = 5
+samples = 2
+train_samples = 1
+
+[[controller]]
+kind = "paper"
+tune = [{{ "controller.epsilon_m" = 0.2 }}, {{ "controller.epsilon_m" = 0.1 }}]
+
+[[controller]]
+kind = "paper-integral"
+tune = {tune_b}
+
+[[task]]
+name = "dock"
+base = "{dock}"
+criteria = {{ contact_at_end = true }}
+parameters = [{{ key = "contact.wall_x", uniform = [1.08, 1.12] }}, {{ key = "contact.stiffness", log_uniform = [1e2, 1e5] }}]
+set = {{ duration = 8.0 }}
+
+[[task]]
+name = "force-push"
+base = "{push}"
+criteria = {{ max_force_rmse = 0.3 }}
+parameters = [{{ key = "contact.stiffness", log_uniform = [1e2, 1e5] }}]
+set = {{ duration = 8.0 }}
+"#,
+        dock = tasks.join("dock.toml").display(),
+        push = tasks.join("force_push.toml").display(),
+    );
+    let p = dir.join("bench.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn read(dir: &Path, name: &str) -> String {
+    std::fs::read_to_string(dir.join(name)).unwrap_or_else(|e| panic!("{}: {e}", dir.join(name).display()))
+}
+
+#[test]
+fn results_are_identical_for_one_and_two_threads_and_for_shards() {
+    let tmp = tempfile::tempdir().unwrap();
+    let bench = small_bench(tmp.path(), r#"[{ "controller.integral.ki" = 1.0 }, { "controller.integral.ki" = 4.0 }]"#);
+    let b = bench.to_str().unwrap();
+    let (one, two) = (tmp.path().join("one"), tmp.path().join("two"));
+    for (dir, threads) in [(&one, "1"), (&two, "2")] {
+        let o = aeroarm(&["bench", b, "--out", dir.to_str().unwrap(), "--threads", threads]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    for f in ["results.csv", "results.md", "results.json", "tuning.csv"] {
+        assert_eq!(read(&one, f), read(&two, f), "{f} differs between 1 and 2 threads");
+    }
+    let csv = read(&one, "results.csv");
+    let rows: Vec<&str> = csv.lines().collect();
+    assert_eq!(rows.len(), 1 + 2 * 2 * 2, "header + tasks x controllers x samples");
+    // every controller sees the same samples: same seeds in the same order on each task
+    let seeds = |ctl: &str| -> Vec<String> {
+        rows[1..]
+            .iter()
+            .filter(|r| r.split(',').nth(2) == Some(ctl))
+            .map(|r| format!("{}:{}", r.split(',').nth(1).unwrap(), r.split(',').nth(5).unwrap()))
+            .collect()
+    };
+    assert_eq!(seeds("paper"), seeds("paper-integral"));
+    // the tuning seeds are not the test seeds
+    let tuning = read(&one, "tuning.csv");
+    let tuning_seeds: Vec<&str> = tuning.lines().skip(1).map(|r| r.split(',').nth(5).unwrap()).collect();
+    assert!(seeds("paper").iter().all(|s| !tuning_seeds.contains(&s.split(':').nth(1).unwrap())));
+    // two shards hold exactly the full result's rows
+    let mut sharded: Vec<String> = Vec::new();
+    for k in ["1/2", "2/2"] {
+        let d = tmp.path().join(k.replace('/', "of"));
+        let o = aeroarm(&["bench", b, "--out", d.to_str().unwrap(), "--shard", k]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        sharded.extend(read(&d, "results.csv").lines().skip(1).map(String::from));
+    }
+    let mut full: Vec<String> = rows[1..].iter().map(|s| s.to_string()).collect();
+    full.sort();
+    sharded.sort();
+    assert_eq!(full, sharded);
+}
+
+#[test]
+fn tuning_picks_the_better_candidate_on_the_training_set() {
+    // paper-integral with k_I = 0 cannot remove the offset, 4 does: with a criterion on the final
+    // position error the tuning run must choose candidate 1 (and the paper's law scores its own)
+    let tmp = tempfile::tempdir().unwrap();
+    let bench = small_bench(tmp.path(), r#"[{ "controller.integral.ki" = 0.0 }, { "controller.integral.ki" = 4.0 }]"#);
+    let text = std::fs::read_to_string(&bench)
+        .unwrap()
+        .replace("criteria = { contact_at_end = true }", "criteria = { max_final_position_error = 0.02 }")
+        .replace("set = { duration = 8.0 }", "");
+    std::fs::write(&bench, text).unwrap();
+    let out = tmp.path().join("o");
+    let o = aeroarm(&["bench", bench.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let json: serde_json::Value = serde_json::from_str(&read(&out, "results.json")).unwrap();
+    let pi = &json["controllers"][1];
+    assert_eq!(pi["label"], "paper-integral");
+    assert_eq!(pi["chosen_candidate"], 1, "{pi}");
+    let scores = pi["tuning_scores"].as_array().unwrap();
+    assert!(scores[1]["success_rate"].as_f64().unwrap() > scores[0]["success_rate"].as_f64().unwrap(), "{pi}");
+}
+
+#[test]
+fn a_bad_bench_file_is_exit_2_naming_the_problem_and_writes_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    // unequal tuning budgets
+    let bench = small_bench(tmp.path(), r#"[{ "controller.integral.ki" = 1.0 }]"#);
+    let out = tmp.path().join("o");
+    let o = aeroarm(&["bench", bench.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("same tuning budget") && err.contains("paper-integral"), "{err}");
+    assert!(!out.exists());
+    // a candidate that makes an invalid scenario names its key
+    let bench = small_bench(tmp.path(), r#"[{ "controller.integral.ki" = 1.0 }, { "controller.integral.ki" = -4.0 }]"#);
+    let o = aeroarm(&["bench", bench.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("controller.integral.ki"), "{err}");
+    assert!(!out.exists());
+}
