@@ -1,11 +1,23 @@
 //! Contact with the vertical compliant wall at x = x_bar (Sec. II-B and the paper's ref. 17).
 //!
-//! Penetration `delta = x_e - x_bar` with x_e the inertial x of the end effector (p_e^i). The force
-//! f_c >= 0 acts on the end effector along -x.
+//! Penetration `delta = x_e - x_bar` \[m\] with x_e the inertial x of the end effector (p_e^i) and
+//! x_bar the wall's position; its rate `delta_dot = x_e_dot - x_bar_dot` \[m/s\] is the effector's
+//! velocity *relative to the wall* (`x_bar_dot` = [`Wall::velocity`], 0 for a fixed wall). The
+//! force f_c >= 0 acts on the end effector along -x.
 //! - Kelvin-Voigt: `f_c = k delta + b delta_dot`
 //! - Hunt-Crossley: `f_c = k delta^n + lambda delta^n delta_dot`
 //!
 //! `f_c = 0` for `delta <= 0`; a unilateral wall (the default) never pulls: `f_c = max(f_c, 0)`.
+//!
+//! ## A moving wall
+//! A wall may move along x (`contact.wall_x` as a signal of time). The laws above only see the
+//! relative motion: the damping term of KV is `b (x_e_dot - x_bar_dot)`, and the laws, the
+//! indicator and the guard are Galilean invariant (translating the effector and the wall by the
+//! same `v t` changes nothing). The wall's own motion is prescribed: nothing pushes it back. The
+//! [`crate::plant::Plant`] stays a pure function of its arguments: whoever steps it (the runner)
+//! hands it the wall at the current time with [`Wall::at`] / [`crate::plant::Plant::with_wall_at`].
+//! Friction acts on the sliding velocity along the surface, `y_e_dot`, which a wall moving along x
+//! does not change.
 //!
 //! ## Contact as a hybrid system
 //! The force law is not smooth where contact starts (KV jumps by `b delta_dot`) or ends (the
@@ -101,8 +113,11 @@ impl NormalForceLaw for ContactLaw {
 /// The wall: where it is, its law, and whether it may pull.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Wall<L = ContactLaw> {
-    /// Position of the vertical surface x_bar \[m\].
+    /// Position of the vertical surface x_bar \[m\] (at the current time, for a moving wall).
     pub x: f64,
+    /// Velocity of the surface x_bar_dot \[m/s\] along x (0 for a fixed wall). The penetration rate
+    /// every law reads is `x_e_dot - x_bar_dot`.
+    pub velocity: f64,
     /// Force law.
     pub law: L,
     /// A unilateral wall never pulls (`f_c = max(f_c, 0)`); `false` makes it adhesive while
@@ -155,7 +170,7 @@ impl Friction {
 pub struct ContactState {
     /// Penetration delta = x_e - x_bar \[m\] (negative: clear of the wall).
     pub penetration: f64,
-    /// Penetration rate delta_dot [m/s].
+    /// Penetration rate delta_dot = x_e_dot - x_bar_dot [m/s] (relative to the wall).
     pub penetration_rate: f64,
     /// Contact force f_c >= 0 \[N\], pushing the end effector in -x.
     pub force: f64,
@@ -165,7 +180,24 @@ pub struct ContactState {
 
 impl Wall {
     /// No wall at all.
-    pub const NONE: Self = Self { x: f64::INFINITY, law: ContactLaw::None, unilateral: true, friction: Friction::NONE };
+    pub const NONE: Self =
+        Self { x: f64::INFINITY, velocity: 0.0, law: ContactLaw::None, unilateral: true, friction: Friction::NONE };
+}
+
+impl<L> Wall<L> {
+    /// The same wall with its surface at `x` \[m\] moving at `velocity` \[m/s\] (x_bar and
+    /// x_bar_dot of a moving wall at one instant); law, unilaterality and friction stay.
+    #[inline]
+    pub fn at(self, x: f64, velocity: f64) -> Self {
+        Wall { x, velocity, ..self }
+    }
+
+    /// Penetration `delta = x_e - x_bar` \[m\] and its rate `delta_dot = x_e_dot - x_bar_dot`
+    /// \[m/s\] for an end effector at inertial `x_e` \[m\] moving at `x_e_dot` \[m/s\].
+    #[inline]
+    pub fn penetration(&self, x_e: f64, x_e_dot: f64) -> (f64, f64) {
+        (x_e - self.x, x_e_dot - self.velocity)
+    }
 }
 
 impl<L: NormalForceLaw> Wall<L> {
@@ -227,12 +259,14 @@ mod tests {
 
     const KV: Wall = Wall {
         x: 1.0,
+        velocity: 0.0,
         law: ContactLaw::KelvinVoigt { stiffness: 1000.0, damping: 10.0 },
         unilateral: true,
         friction: Friction::NONE,
     };
     const HC: Wall = Wall {
         x: 1.0,
+        velocity: 0.0,
         law: ContactLaw::HuntCrossley { stiffness: 1000.0, damping: 10.0, exponent: 1.5 },
         unilateral: true,
         friction: Friction::NONE,

@@ -1,5 +1,6 @@
 //! The plant: a pure function of (state, input, loads, parameters, contact mode) returning the
-//! state derivative. It holds no integrator and does no I/O.
+//! state derivative. It holds no integrator, no clock and does no I/O: a moving wall is handed to
+//! it at the current instant ([`Plant::with_wall_at`]) by whoever steps it.
 
 use crate::contact::{ContactLaw, ContactState, NormalForceLaw, Wall};
 use crate::params::PlantParams;
@@ -68,17 +69,27 @@ impl<L> Plant<L> {
         Plant {
             model: self.model,
             params: self.params,
-            wall: Wall { x: w.x, law, unilateral: w.unilateral, friction: w.friction },
+            wall: Wall { x: w.x, velocity: w.velocity, law, unilateral: w.unilateral, friction: w.friction },
         }
+    }
+
+    /// The same plant with the wall's surface at `x_bar` \[m\] moving at `x_bar_dot` \[m/s\]:
+    /// a moving wall at one instant (see [`Wall::at`]). The plant itself has no clock; the
+    /// runner calls this with the wall's signal at the time it evaluates the plant.
+    #[inline]
+    pub fn with_wall_at(self, x_bar: f64, x_bar_dot: f64) -> Self {
+        Plant { wall: self.wall.at(x_bar, x_bar_dot), ..self }
     }
 }
 
 impl<L: NormalForceLaw> Plant<L> {
-    /// End-effector penetration delta and its rate at a state.
+    /// End-effector penetration `delta = x_e - x_bar` \[m\] and its rate
+    /// `delta_dot = x_e_dot - x_bar_dot` \[m/s\] (relative to the wall, [`Wall::penetration`]) at a
+    /// state.
     #[inline]
     pub fn penetration(&self, x: &State) -> (f64, f64) {
         let (xe, _, xe_dot) = kinematics::effector_x_and_rate(&coords(x), &rates(x), self.params.r, self.params.h);
-        (xe - self.wall.x, xe_dot)
+        self.wall.penetration(xe, xe_dot)
     }
 
     /// Contact force while in the given mode: the smooth branch in contact, zero out of it.
@@ -94,7 +105,8 @@ impl<L: NormalForceLaw> Plant<L> {
     /// State derivative `[q_dot, q_ddot]` [m/s, rad/s, m/s^2, rad/s^2] in the given contact mode,
     /// under the external `loads`.
     ///
-    /// In contact the wall's force acts on the end effector: the smooth branch of its normal law,
+    /// In contact the wall's force acts on the end effector: the smooth branch of its normal law
+    /// at the penetration `x_e - x_bar` and its rate relative to the wall `x_e_dot - x_bar_dot`,
     /// `f_c` along -x, and the friction `f_t(f_c, y_e_dot)` along y (with friction); out of contact
     /// neither. The total effector force `loads.effector + [-f_c, f_t]` and `loads.uav` go to the
     /// model's closed-form solve ([`full_model::BodyFrameSolver::accelerations`] or
@@ -126,7 +138,8 @@ impl<L: NormalForceLaw> Plant<L> {
                 // the paper's case: the wall's normal force is the only load
                 let f_c = if in_contact {
                     let (xe, _, xe_dot) = kinematics::effector_x_and_rate(&q, &qd, self.params.r, self.params.h);
-                    self.wall.branch_force(xe - self.wall.x, xe_dot)
+                    let (d, dd) = self.wall.penetration(xe, xe_dot);
+                    self.wall.branch_force(d, dd)
                 } else {
                     0.0
                 };
@@ -143,7 +156,8 @@ impl<L: NormalForceLaw> Plant<L> {
         let mut fe = loads.effector;
         if in_contact {
             let (xe, xe_dot, ye_dot) = kinematics::effector_x_and_velocity(&q, &qd, self.params.r, self.params.h);
-            let f_c = self.wall.branch_force(xe - self.wall.x, xe_dot);
+            let (d, dd) = self.wall.penetration(xe, xe_dot);
+            let f_c = self.wall.branch_force(d, dd);
             fe[0] -= f_c;
             if self.wall.friction.exists() {
                 fe[1] += self.wall.friction.force(f_c, ye_dot);
@@ -223,7 +237,7 @@ mod tests {
 
     fn plant(model: ModelKind, p: PlantParams, friction: Friction) -> Plant {
         let law = ContactLaw::KelvinVoigt { stiffness: 800.0, damping: 12.0 };
-        Plant { model, params: p, wall: Wall { x: 0.9, law, unilateral: true, friction } }
+        Plant { model, params: p, wall: Wall { x: 0.9, velocity: 0.0, law, unilateral: true, friction } }
     }
 
     proptest! {

@@ -354,7 +354,8 @@ pub struct Summary {
     pub vc_below_fe_samples: u64,
     #[serde(default, deserialize_with = "num")]
     pub wall_clock_s: f64,
-    /// The scenario's `contact.wall_x` (also without a wall; see `geometry.wall_x`).
+    /// The scenario's `contact.wall_x` (also without a wall; see `geometry.wall_x`); for a moving
+    /// wall its position at t = 0 (the `wall_x` column has it at every row).
     #[serde(default, deserialize_with = "num")]
     pub wall_x: f64,
     #[serde(default)]
@@ -428,7 +429,7 @@ impl Summary {
             vc_below_fe_max_excess: m.vc_below_fe_max_excess,
             vc_below_fe_samples: m.vc_below_fe_samples,
             wall_clock_s: wall_time,
-            wall_x: scn.contact.wall_x,
+            wall_x: scn.contact.wall_x_at(0.0),
             warnings,
         }
     }

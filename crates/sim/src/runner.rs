@@ -7,7 +7,7 @@
 //! onset and release located inside steps by the integrator.
 
 use crate::integrate::{DormandPrince, HybridSystem, IntegrationError, Integrator, Rk4, Stats, Switch};
-use crate::scenario::{IntegratorConfig, Limits, Realism, Scenario, SimConfig};
+use crate::scenario::{IntegratorConfig, Limits, Realism, Scenario, SignalSpec, SimConfig};
 use aeroarm_core::contact::{ContactLaw, ContactState, NormalForceLaw};
 use aeroarm_core::control::{ControlOutput, Controller, ShippedController};
 use aeroarm_core::kinematics::p_e;
@@ -18,9 +18,10 @@ use aeroarm_core::reference::ReferenceSignal;
 use aeroarm_core::{coords, idx, Input, State};
 
 /// The plant with its input and external loads held (zero-order hold): the system the
-/// integrator steps.
+/// integrator steps. With a moving wall its derivative and guard take the wall where it is at
+/// the integrator's time `t`, so that onset and release are located on the moving wall.
 pub struct HeldInput<'a, L = ContactLaw> {
-    /// The plant.
+    /// The plant (for a moving wall, its wall is replaced by the wall at each time `t`).
     pub plant: &'a Plant<L>,
     /// The held input.
     pub input: Input,
@@ -29,24 +30,52 @@ pub struct HeldInput<'a, L = ContactLaw> {
     pub loads: Option<Loads>,
     /// The full model's parameter-only solver data, built once per run ([`Plant::solver`]).
     pub solver: Option<aeroarm_core::full_model::BodyFrameSolver>,
+    /// The wall's motion x_bar(t) ([`Model::wall_motion`]); `None` for a fixed wall (the plant
+    /// is then evaluated as it is).
+    pub wall_motion: Option<&'a SignalSpec>,
 }
 
 impl<'a, L: NormalForceLaw> HeldInput<'a, L> {
-    /// The plant with `input` held and no external load.
+    /// The plant with `input` held, no external load and its wall fixed.
     pub fn new(plant: &'a Plant<L>, input: Input) -> Self {
-        Self { plant, input, loads: None, solver: plant.solver() }
+        Self { plant, input, loads: None, solver: plant.solver(), wall_motion: None }
+    }
+
+    /// The same system with the wall moving as `motion` says (x_bar(t); `None`: fixed).
+    pub fn with_wall_motion(self, motion: Option<&'a SignalSpec>) -> Self {
+        Self { wall_motion: motion, ..self }
+    }
+}
+
+/// `plant` with its wall where `motion` puts it at time `t` \[s\]: position x_bar(t) and velocity
+/// x_bar_dot(t) ([`Plant::with_wall_at`]); the plant as it is when `motion` is `None`.
+#[inline]
+pub fn plant_at<L: NormalForceLaw>(plant: &Plant<L>, motion: Option<&SignalSpec>, t: f64) -> Plant<L> {
+    match motion {
+        None => *plant,
+        Some(m) => {
+            let s = m.signal().sample(t);
+            plant.with_wall_at(s.value, s.d1)
+        }
     }
 }
 
 impl<L: NormalForceLaw> HybridSystem<10> for HeldInput<'_, L> {
     type Mode = bool;
     #[inline]
-    fn derivative(&self, _t: f64, x: &State, in_contact: bool) -> State {
-        self.plant.derivative(x, &self.input, in_contact, self.loads.as_ref(), self.solver.as_ref())
+    fn derivative(&self, t: f64, x: &State, in_contact: bool) -> State {
+        let (u, loads, solver) = (&self.input, self.loads.as_ref(), self.solver.as_ref());
+        match self.wall_motion {
+            None => self.plant.derivative(x, u, in_contact, loads, solver),
+            Some(_) => plant_at(self.plant, self.wall_motion, t).derivative(x, u, in_contact, loads, solver),
+        }
     }
     #[inline]
-    fn guard(&self, _t: f64, x: &State, in_contact: bool) -> f64 {
-        self.plant.guard(x, in_contact)
+    fn guard(&self, t: f64, x: &State, in_contact: bool) -> f64 {
+        match self.wall_motion {
+            None => self.plant.guard(x, in_contact),
+            Some(_) => plant_at(self.plant, self.wall_motion, t).guard(x, in_contact),
+        }
     }
     #[inline]
     fn switch(&self, _t: f64, x: &State, in_contact: bool) -> (bool, State) {
@@ -78,6 +107,8 @@ pub struct Row {
     pub contact: ContactState,
     /// End-effector position p_e^i \[m\].
     pub effector: [f64; 2],
+    /// Wall position x_bar at t \[m\] (it moves with a moving wall; NaN without a wall).
+    pub wall_x: f64,
 }
 
 /// Where rows go (a CSV file, memory, nothing).
@@ -369,8 +400,13 @@ impl Integrator for Stepper {
 /// `C` is any [`Controller`]: [`Scenario::model`] builds the file's [`ShippedController`];
 /// [`Model::with_controller`] swaps in a law written anywhere else.
 pub struct Model<C: Controller = ShippedController, L: NormalForceLaw = ContactLaw> {
-    /// The true plant: model, parameters, wall (with its normal-force law `L`).
+    /// The true plant: model, parameters, wall (with its normal-force law `L`; for a moving wall,
+    /// the wall at t = 0).
     pub plant: Plant<L>,
+    /// The wall's motion x_bar(t) \[m\] (`contact.wall_x` as a knot list or a sine): the runner
+    /// evaluates the plant with the wall there at every time ([`Model::plant_at`]). `None`: the
+    /// wall stays at `plant.wall.x`.
+    pub wall_motion: Option<SignalSpec>,
     /// The parameters the controller was designed with (`[controller.model]`, defaulting to the
     /// plant's).
     pub nominal: PlantParams,
@@ -413,6 +449,7 @@ impl<C: Controller, L: NormalForceLaw> Model<C, L> {
         let (controller, plant) = f(self.controller, self.plant);
         Model {
             plant,
+            wall_motion: self.wall_motion,
             nominal: self.nominal,
             controller,
             actuator_limits: self.actuator_limits,
@@ -427,6 +464,22 @@ impl<C: Controller, L: NormalForceLaw> Model<C, L> {
         }
     }
 
+    /// The same model with the wall moving as `motion` says: x_bar(t) \[m\], with
+    /// x_bar_dot(t) its derivative (`None`: fixed at `plant.wall.x`). The plant's wall is set to
+    /// the wall at t = 0.
+    pub fn with_wall_motion(mut self, motion: Option<SignalSpec>) -> Self {
+        self.wall_motion = motion;
+        self.plant = plant_at(&self.plant, self.wall_motion.as_ref(), 0.0);
+        self
+    }
+
+    /// The true plant with the wall where it is at time `t` \[s\] (the plant itself without a
+    /// wall motion).
+    #[inline]
+    pub fn plant_at(&self, t: f64) -> Plant<L> {
+        plant_at(&self.plant, self.wall_motion.as_ref(), t)
+    }
+
     /// The same model with other references.
     pub fn with_reference(mut self, reference: impl ReferenceSignal + Send + Sync + 'static) -> Self {
         self.reference = Box::new(reference);
@@ -439,6 +492,7 @@ impl Scenario {
     pub fn model(&self) -> Model<ShippedController> {
         Model {
             plant: self.plant,
+            wall_motion: self.contact.wall_motion(),
             nominal: self.nominal,
             controller: self.controller,
             actuator_limits: self.controller.limits,
@@ -516,7 +570,7 @@ impl<M: Clone + core::fmt::Debug> SimData<M> {
     /// realism models freshly seeded.
     pub fn new<C: Controller<Memory = M>, L: NormalForceLaw>(model: &Model<C, L>) -> Self {
         let x = model.initial;
-        let in_contact = model.plant.contact_mode(&x);
+        let in_contact = model.plant_at(0.0).contact_mode(&x);
         let bound = model.controller.arm_force_bound(model.reference.arm_accel_bound()).unwrap_or(f64::NAN);
         SimData {
             n: 0,
@@ -596,7 +650,7 @@ pub fn step<C: Controller, L: NormalForceLaw>(
             data.samples += 1;
             // grid steps this sample is held for (0 for a last sample at t = duration)
             let hold = ((k + 1) * sim.steps_per_control).min(sim.steps) - n;
-            let sample_state = (&data.state, data.in_contact, plant.contact_state(&data.state).force);
+            let sample_state = (&data.state, data.in_contact, model.plant_at(t_k).contact_state(&data.state).force);
             data.saturation.accumulate(&mut data.metrics, (t_k, hold), sample_state, &r, &data.control, &data.applied);
         }
         let output_now = n.is_multiple_of(sim.steps_per_output);
@@ -606,12 +660,13 @@ pub fn step<C: Controller, L: NormalForceLaw>(
                 None if output_now => (n / sim.steps_per_output) as f64 / sim.output_rate,
                 None => model.duration,
             };
+            let plant_t = model.plant_at(t);
             let row = Row {
                 measured: data.measured,
                 external: data.external,
                 applied: data.applied,
-                friction: plant.friction_force(&data.state),
-                ..make_row(plant, &*model.reference, t, &data.state, &data.control)
+                friction: plant_t.friction_force(&data.state),
+                ..make_row(&plant_t, &*model.reference, t, &data.state, &data.control)
             };
             rec.record(&row)?;
             data.rows += 1;
@@ -638,6 +693,7 @@ pub fn step<C: Controller, L: NormalForceLaw>(
             input: data.applied,
             loads: data.disturbances.as_ref().map(|_| data.external),
             solver: data.solver,
+            wall_motion: model.wall_motion.as_ref(),
         };
         let metrics = &mut data.metrics;
         let contact_since = &mut data.contact_since;
@@ -725,6 +781,7 @@ pub fn run_model<C: Controller, L: NormalForceLaw>(
     Ok(data.report())
 }
 
+/// A row at `t` from the plant with its wall at `t`.
 fn make_row<L: NormalForceLaw>(
     plant: &Plant<L>,
     reference: &dyn ReferenceSignal,
@@ -744,6 +801,7 @@ fn make_row<L: NormalForceLaw>(
         friction: 0.0,
         contact: plant.contact_state(x),
         effector: [pe.x, pe.y],
+        wall_x: if plant.wall.exists() { plant.wall.x } else { f64::NAN },
     }
 }
 

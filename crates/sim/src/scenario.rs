@@ -331,7 +331,9 @@ pub enum ContactName {
 #[allow(missing_docs)]
 pub struct ContactSection {
     pub model: ContactName,
-    pub wall_x: f64,
+    /// x_bar(t) \[m\]: a number (a fixed wall), or a knot list or a sine (a moving wall, see
+    /// [`ContactSection::wall_motion`]).
+    pub wall_x: SignalSpec,
     pub stiffness: f64,
     pub damping: f64,
     pub exponent: f64,
@@ -346,9 +348,10 @@ pub struct ContactSection {
 }
 
 impl ContactSection {
-    /// The core's wall. The one conversion of `[contact]`: the file has flat keys (`model`,
-    /// `stiffness`, `damping`, `exponent`, `friction_*`) where the core has the [`ContactLaw`]
-    /// enum, whose variants carry only the parameters their law uses, and a
+    /// The core's wall (at t = 0 for a moving wall: position x_bar(0), velocity x_bar_dot(0)). The
+    /// one conversion of `[contact]`: the file has flat keys (`model`, `wall_x`, `stiffness`,
+    /// `damping`, `exponent`, `friction_*`) where the core has the [`ContactLaw`] enum, whose
+    /// variants carry only the parameters their law uses, and a
     /// [`Friction`](aeroarm_core::contact::Friction) struct; without a law there is no wall.
     pub fn wall(&self) -> Wall {
         let c = self;
@@ -364,17 +367,34 @@ impl ContactSection {
             coulomb: c.friction_coulomb,
             velocity_scale: c.friction_velocity,
         };
-        Wall { x: c.wall_x, law, unilateral: c.unilateral, friction }
+        let at0 = c.wall_x.signal().sample(0.0);
+        Wall { x: at0.value, velocity: at0.d1, law, unilateral: c.unilateral, friction }
     }
 
-    /// The wall position x-bar \[m\], `None` without a wall.
+    /// The wall position x-bar \[m\] (at t = 0 for a moving wall), `None` without a wall.
     pub fn wall_x(&self) -> Option<f64> {
-        (self.model != ContactName::None).then_some(self.wall_x)
+        (self.model != ContactName::None).then(|| self.wall_x_at(0.0))
+    }
+
+    /// The written `wall_x` at time `t` \[s\] (x_bar(t) \[m\], whether or not there is a wall).
+    pub fn wall_x_at(&self, t: f64) -> f64 {
+        self.wall_x.signal().sample(t).value
+    }
+
+    /// The wall's motion x_bar(t) for the runner ([`crate::runner::Model::wall_motion`]): `None`
+    /// for a fixed wall (`wall_x` a number) or no wall, so that a fixed wall takes the plant's
+    /// path untouched; the knot list or sine otherwise (even one that never moves).
+    pub fn wall_motion(&self) -> Option<SignalSpec> {
+        match self.wall_x {
+            _ if self.model == ContactName::None => None,
+            SignalSpec::Constant(_) => None,
+            ref moving => Some(moving.clone()),
+        }
     }
 
     fn validate(&self, v: &mut Validator) {
         let c = self;
-        v.finite("contact.wall_x", c.wall_x);
+        v.signal("contact.wall_x", &c.wall_x);
         v.non_negative("contact.stiffness", c.stiffness);
         v.non_negative("contact.damping", c.damping);
         if !(c.exponent.is_finite() && c.exponent > 0.0 && c.exponent <= 10.0) {
@@ -390,7 +410,7 @@ impl Default for ContactSection {
     fn default() -> Self {
         Self {
             model: ContactName::None,
-            wall_x: 1.0,
+            wall_x: SignalSpec::Constant(1.0),
             stiffness: 1000.0,
             damping: 10.0,
             exponent: 1.5,
@@ -582,8 +602,9 @@ impl NominalSection {
     }
 }
 
-/// One reference entry as written: a number, a knot list or a sine table.
-#[derive(Clone, Debug)]
+/// One signal as written (a `[reference]` entry, `contact.wall_x`): a number, a knot list or a
+/// sine table. Serializes back to the same form.
+#[derive(Clone, Debug, PartialEq)]
 pub enum SignalSpec {
     /// `x = 0.5`
     Constant(f64),
@@ -665,6 +686,16 @@ impl<'de> Deserialize<'de> for SignalSpec {
             }
         }
         d.deserialize_any(V)
+    }
+}
+
+impl Serialize for SignalSpec {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            SignalSpec::Constant(v) => s.serialize_f64(*v),
+            SignalSpec::Knots(k) => k.serialize(s),
+            SignalSpec::Sine(sine) => sine.serialize(s),
+        }
     }
 }
 

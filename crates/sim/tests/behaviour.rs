@@ -79,7 +79,7 @@ fn release(model: ModelKind, law: ContactLaw, unilateral: bool, dp5: bool) -> (P
     let params = PlantParams::TABLE_I;
     let q = Coords::new(0.0, 1.0, 0.0, 0.0, 0.1);
     let x_e = params.r + q[idx::D_E];
-    let wall = Wall { x: x_e - 2e-3, law, unilateral, friction: Friction::NONE };
+    let wall = Wall { x: x_e - 2e-3, velocity: 0.0, law, unilateral, friction: Friction::NONE };
     let plant = Plant { model, params, wall };
     let m = params.effector_mass;
     let u = Input { thrust: params.total_mass() * params.gravity, flap: 0.0, f_m: m * params.gravity, f_e: -7.0 };

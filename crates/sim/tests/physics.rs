@@ -112,6 +112,7 @@ fn prebuilt_solver_gives_the_same_derivative() {
     use aeroarm_core::contact::{ContactLaw, Friction};
     let wall = Wall {
         x: 0.25,
+        velocity: 0.0,
         law: ContactLaw::KelvinVoigt { stiffness: 1000.0, damping: 10.0 },
         unilateral: true,
         friction: Friction::NONE,

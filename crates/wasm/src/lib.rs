@@ -140,7 +140,7 @@ fn meta_json(scn: &Scenario, report: Option<&runner::RunReport>, error: Option<&
                 "kp": k.kp,
                 "kd": k.kd,
             },
-            "contact": { "model": c.model.as_str(), "wall_x": c.wall_x, "stiffness": c.stiffness },
+            "contact": { "model": c.model.as_str(), "wall_x": c.wall_x_at(0.0), "stiffness": c.stiffness },
             "sim": { "step": scn.sim.step, "output_rate": scn.sim.output_rate },
         },
     })
