@@ -47,7 +47,7 @@ macro_rules! columns {
 
 impl Col {
     /// Number of columns.
-    pub const COUNT: usize = 42;
+    pub const COUNT: usize = 43;
 
     /// Its entry in [`COLUMNS`].
     pub const fn info(self) -> &'static Column {
@@ -115,6 +115,7 @@ columns! {
     ThetaMeas "theta_meas" "rad" "theta as measured" |r| r.measured[2];
     DmMeas "d_m_meas" "m" "d_m as measured" |r| r.measured[3];
     DeMeas "d_e_meas" "m" "d_e as measured" |r| r.measured[4];
+    WallX "wall_x" "m" "wall position x_bar at t (moves with a moving wall; NaN without a wall)" |r| r.wall_x;
 }
 
 /// The columns the viewer draws (`view.html` and the live page's module, `crates/wasm`), in
@@ -175,10 +176,11 @@ pub fn write_line(row: &Row, line: &mut String) {
 mod tests {
     use super::*;
 
-    /// The header as `trajectory.csv` has always had it (the contract's columns first).
+    /// The header as `trajectory.csv` has always had it (the contract's columns first), with the
+    /// extensions appended at the end.
     const HEADER: &str = "t,x,y,theta,d_m,d_e,x_dot,y_dot,theta_dot,d_m_dot,d_e_dot,x_ref,y_ref,d_m_ref,d_e_ref,\
 theta_c,T,F,f_m,f_e,f_c,x_e,y_e,penetration,penetration_rate,contact,T_cmd,F_cmd,f_m_cmd,f_e_cmd,v_c_x,v_c_y,f_t,\
-f_uav_x,f_uav_y,f_eff_x,f_eff_y,x_meas,y_meas,theta_meas,d_m_meas,d_e_meas";
+f_uav_x,f_uav_y,f_eff_x,f_eff_y,x_meas,y_meas,theta_meas,d_m_meas,d_e_meas,wall_x";
 
     #[test]
     fn the_header_is_unchanged_and_handles_index_the_table() {
