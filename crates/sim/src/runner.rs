@@ -32,7 +32,27 @@ pub struct HeldInput<'a, L = ContactLaw> {
     pub solver: Option<aeroarm_core::full_model::BodyFrameSolver>,
     /// The wall's motion x_bar(t) ([`Model::wall_motion`]); `None` for a fixed wall (the plant
     /// is then evaluated as it is).
-    pub wall_motion: Option<&'a SignalSpec>,
+    pub wall_motion: Option<&'a dyn WallMotion>,
+}
+
+/// A prescribed motion of the wall along x: its position x_bar(t) \[m\] and velocity
+/// x_bar_dot(t) \[m/s\] at time t \[s\]. `contact.wall_x` written as a knot list or a sine is one
+/// ([`SignalSpec`]); a motion of your own (a ramp, a measured trace) can be too, with
+/// [`Model::with_wall_motion`]. The wall is kinematic: nothing the effector does moves it.
+///
+/// `at(t).1` must be the derivative of `at(t).0` (the force laws damp on `x_e_dot - x_bar_dot`),
+/// and both smooth between control samples for the integrators' order.
+pub trait WallMotion {
+    /// `(x_bar, x_bar_dot)` at `t`.
+    fn at(&self, t: f64) -> (f64, f64);
+}
+
+impl WallMotion for SignalSpec {
+    #[inline]
+    fn at(&self, t: f64) -> (f64, f64) {
+        let s = self.signal().sample(t);
+        (s.value, s.d1)
+    }
 }
 
 impl<'a, L: NormalForceLaw> HeldInput<'a, L> {
@@ -42,7 +62,7 @@ impl<'a, L: NormalForceLaw> HeldInput<'a, L> {
     }
 
     /// The same system with the wall moving as `motion` says (x_bar(t); `None`: fixed).
-    pub fn with_wall_motion(self, motion: Option<&'a SignalSpec>) -> Self {
+    pub fn with_wall_motion(self, motion: Option<&'a dyn WallMotion>) -> Self {
         Self { wall_motion: motion, ..self }
     }
 }
@@ -50,12 +70,12 @@ impl<'a, L: NormalForceLaw> HeldInput<'a, L> {
 /// `plant` with its wall where `motion` puts it at time `t` \[s\]: position x_bar(t) and velocity
 /// x_bar_dot(t) ([`Plant::with_wall_at`]); the plant as it is when `motion` is `None`.
 #[inline]
-pub fn plant_at<L: NormalForceLaw>(plant: &Plant<L>, motion: Option<&SignalSpec>, t: f64) -> Plant<L> {
+pub fn plant_at<L: NormalForceLaw>(plant: &Plant<L>, motion: Option<&dyn WallMotion>, t: f64) -> Plant<L> {
     match motion {
         None => *plant,
         Some(m) => {
-            let s = m.signal().sample(t);
-            plant.with_wall_at(s.value, s.d1)
+            let (x_bar, x_bar_dot) = m.at(t);
+            plant.with_wall_at(x_bar, x_bar_dot)
         }
     }
 }
@@ -403,10 +423,10 @@ pub struct Model<C: Controller = ShippedController, L: NormalForceLaw = ContactL
     /// The true plant: model, parameters, wall (with its normal-force law `L`; for a moving wall,
     /// the wall at t = 0).
     pub plant: Plant<L>,
-    /// The wall's motion x_bar(t) \[m\] (`contact.wall_x` as a knot list or a sine): the runner
-    /// evaluates the plant with the wall there at every time ([`Model::plant_at`]). `None`: the
-    /// wall stays at `plant.wall.x`.
-    pub wall_motion: Option<SignalSpec>,
+    /// The wall's motion x_bar(t) \[m\] (`contact.wall_x` as a knot list or a sine, or any
+    /// [`WallMotion`]): the runner evaluates the plant with the wall there at every time
+    /// ([`Model::plant_at`]). `None`: the wall stays at `plant.wall.x`.
+    pub wall_motion: Option<Box<dyn WallMotion + Send + Sync>>,
     /// The parameters the controller was designed with (`[controller.model]`, defaulting to the
     /// plant's).
     pub nominal: PlantParams,
@@ -464,12 +484,12 @@ impl<C: Controller, L: NormalForceLaw> Model<C, L> {
         }
     }
 
-    /// The same model with the wall moving as `motion` says: x_bar(t) \[m\], with
-    /// x_bar_dot(t) its derivative (`None`: fixed at `plant.wall.x`). The plant's wall is set to
-    /// the wall at t = 0.
-    pub fn with_wall_motion(mut self, motion: Option<SignalSpec>) -> Self {
-        self.wall_motion = motion;
-        self.plant = plant_at(&self.plant, self.wall_motion.as_ref(), 0.0);
+    /// The same model with the wall moving as `motion` says: x_bar(t) \[m\] and x_bar_dot(t)
+    /// \[m/s\] (the law, unilaterality and friction stay). The plant's wall is set to the wall at
+    /// t = 0.
+    pub fn with_wall_motion(mut self, motion: impl WallMotion + Send + Sync + 'static) -> Self {
+        self.wall_motion = Some(Box::new(motion));
+        self.plant = self.plant_at(0.0);
         self
     }
 
@@ -477,7 +497,13 @@ impl<C: Controller, L: NormalForceLaw> Model<C, L> {
     /// wall motion).
     #[inline]
     pub fn plant_at(&self, t: f64) -> Plant<L> {
-        plant_at(&self.plant, self.wall_motion.as_ref(), t)
+        plant_at(&self.plant, self.wall_motion(), t)
+    }
+
+    /// The wall's motion as the integrator's system takes it.
+    #[inline]
+    fn wall_motion(&self) -> Option<&dyn WallMotion> {
+        self.wall_motion.as_deref().map(|m| m as &dyn WallMotion)
     }
 
     /// The same model with other references.
@@ -492,7 +518,7 @@ impl Scenario {
     pub fn model(&self) -> Model<ShippedController> {
         Model {
             plant: self.plant,
-            wall_motion: self.contact.wall_motion(),
+            wall_motion: self.contact.wall_motion().map(|m| Box::new(m) as Box<dyn WallMotion + Send + Sync>),
             nominal: self.nominal,
             controller: self.controller,
             actuator_limits: self.controller.limits,
@@ -693,7 +719,7 @@ pub fn step<C: Controller, L: NormalForceLaw>(
             input: data.applied,
             loads: data.disturbances.as_ref().map(|_| data.external),
             solver: data.solver,
-            wall_motion: model.wall_motion.as_ref(),
+            wall_motion: model.wall_motion(),
         };
         let metrics = &mut data.metrics;
         let contact_since = &mut data.contact_since;
