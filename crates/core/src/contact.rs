@@ -331,6 +331,32 @@ mod tests {
     }
 
     #[test]
+    fn a_moving_wall_sees_only_the_relative_motion() {
+        // Galilean invariance of the laws: shift the effector and the wall by s and add v to
+        // both velocities; penetration, rate, force and indicator stay (with the wall's velocity
+        // in the rate, the damping acts on x_e_dot - x_bar_dot).
+        for &w in &[KV, HC] {
+            for &(xe, xe_dot) in &[(1.003, 0.2), (1.01, -0.1), (0.99, 0.5), (1.002, -3.0)] {
+                let (d, dd) = w.penetration(xe, xe_dot);
+                let still = w.state(d, dd);
+                for &(s, v) in &[(0.25, 0.4), (-1.5, -2.0)] {
+                    let moving = w.at(w.x + s, v);
+                    let (dm, ddm) = moving.penetration(xe + s, xe_dot + v);
+                    assert!((dm - d).abs() < 1e-12 && (ddm - dd).abs() < 1e-12);
+                    let st = moving.state(dm, ddm);
+                    assert!((st.force - still.force).abs() < 1e-9 && st.active == still.active);
+                    // the same effector against a wall moving at v: KV's force changes by -b v
+                    if let (ContactLaw::KelvinVoigt { damping, .. }, true) = (w.law, d > 0.0) {
+                        let (d2, dd2) = w.at(w.x, v).penetration(xe, xe_dot);
+                        let want = w.branch_force(d, dd) - damping * v;
+                        assert!((w.branch_force(d2, dd2) - want).abs() < 1e-9);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
     fn friction_opposes_sliding() {
         let f = Friction { viscous: 2.0, coulomb: 0.5, velocity_scale: 1e-3 };
         for &v in &[-1.0, -1e-2, -1e-5, 0.0, 1e-5, 1e-2, 1.0] {
