@@ -497,12 +497,12 @@ impl<C: Controller, L: NormalForceLaw> Model<C, L> {
     /// wall motion).
     #[inline]
     pub fn plant_at(&self, t: f64) -> Plant<L> {
-        plant_at(&self.plant, self.wall_motion(), t)
+        plant_at(&self.plant, self.motion(), t)
     }
 
     /// The wall's motion as the integrator's system takes it.
     #[inline]
-    fn wall_motion(&self) -> Option<&dyn WallMotion> {
+    fn motion(&self) -> Option<&dyn WallMotion> {
         self.wall_motion.as_deref().map(|m| m as &dyn WallMotion)
     }
 
@@ -719,7 +719,7 @@ pub fn step<C: Controller, L: NormalForceLaw>(
             input: data.applied,
             loads: data.disturbances.as_ref().map(|_| data.external),
             solver: data.solver,
-            wall_motion: model.wall_motion(),
+            wall_motion: model.motion(),
         };
         let metrics = &mut data.metrics;
         let contact_since = &mut data.contact_since;
