@@ -216,9 +216,11 @@ impl MonitorEvent {
 }
 
 /// The interaction metrics of a run (docs/benchmark.md), from the runner's monitor at every
-/// control sample and the located contact switches.
+/// control sample and the located contact switches (fields in file order: alphabetical).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Interaction {
+    /// `∫ |f_e d_e_dot| + |f_m d_m_dot| dt`, the arm actuators' mechanical energy \[J\].
+    pub arm_energy: f64,
     /// Contact releases (losses of contact).
     pub contact_releases: u64,
     /// First contact onset \[s\]; null without contact.
@@ -230,8 +232,6 @@ pub struct Interaction {
     /// From the first onset to the start of the final stretch of steady contact \[s\]; null
     /// when the run does not end in steady contact.
     pub time_to_steady_contact: Option<f64>,
-    /// `∫ |f_e d_e_dot| + |f_m d_m_dot| dt`, the arm actuators' mechanical energy \[J\].
-    pub arm_energy: f64,
 }
 
 /// The UAV position error over one phase of a run (free flight or contact), from the runner's
@@ -376,7 +376,8 @@ pub struct Summary {
     pub vc_below_fe_samples: u64,
     #[serde(default, deserialize_with = "num")]
     pub wall_clock_s: f64,
-    /// The scenario's `contact.wall_x` (also without a wall; see `geometry.wall_x`).
+    /// The scenario's `contact.wall_x` (also without a wall; see `geometry.wall_x`); for a moving
+    /// wall its position at t = 0 (the `wall_x` column has it at every row).
     #[serde(default, deserialize_with = "num")]
     pub wall_x: f64,
     #[serde(default)]
@@ -458,7 +459,7 @@ impl Summary {
             vc_below_fe_max_excess: m.vc_below_fe_max_excess,
             vc_below_fe_samples: m.vc_below_fe_samples,
             wall_clock_s: wall_time,
-            wall_x: scn.contact.wall_x,
+            wall_x: scn.contact.wall_x_at(0.0),
             warnings,
         }
     }
