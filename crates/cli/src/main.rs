@@ -47,9 +47,18 @@ enum Command {
         force: bool,
     },
     /// Redraw the figures of a finished run from DIR/trajectory.csv and DIR/summary.json.
+    ///
+    /// With --from/--to only that time window is read and drawn (for long runs); the figures
+    /// replace the run's (plain `aeroarm plot DIR` draws the whole run again).
     Plot {
         /// Output directory of `aeroarm run`.
         dir: PathBuf,
+        /// Draw from this time on [s] (default: the start of the run).
+        #[arg(long, allow_negative_numbers = true)]
+        from: Option<f64>,
+        /// Draw up to this time [s] (default: the end of the run).
+        #[arg(long, allow_negative_numbers = true)]
+        to: Option<f64>,
     },
     /// Run several scenarios, overlay them in the same figures and tabulate their metrics.
     ///
@@ -169,7 +178,7 @@ fn main() -> ExitCode {
         Command::Run { scenario, out, quiet, no_plots, no_view, force } => {
             cmd_run(&scenario, &out, quiet, Outputs { plots: !no_plots, view: !no_view }, force)
         }
-        Command::Plot { dir } => cmd_plot(&dir),
+        Command::Plot { dir, from, to } => cmd_plot(&dir, from, to),
         Command::Compare { scenarios, out, quiet, no_plots, no_view, force } => {
             cmd_compare(&scenarios, &out, quiet, Outputs { plots: !no_plots, view: !no_view }, force)
         }
@@ -274,10 +283,52 @@ fn draw(runs: &[aeroarm_plot::Run], dir: &Path, quiet: bool) -> Result<(), CliEr
     Ok(())
 }
 
-fn cmd_plot(dir: &Path) -> Result<(), CliError> {
+fn cmd_plot(dir: &Path, from: Option<f64>, to: Option<f64>) -> Result<(), CliError> {
     kind::run_dir(dir, "plot")?;
-    let run = aeroarm_plot::Run::load(dir)?;
-    draw(&[run], dir, false)
+    if from.is_none() && to.is_none() {
+        let run = aeroarm_plot::Run::load(dir)?;
+        return draw(&[run], dir, false);
+    }
+    // what can be said before reading the file
+    for (flag, v) in [("--from", from), ("--to", to)] {
+        if let Some(v) = v {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(CliError::Input(format!("{flag} {v}: must be a time in seconds, finite and >= 0")));
+            }
+        }
+    }
+    if let (Some(a), Some(b)) = (from, to) {
+        if a >= b {
+            return Err(CliError::Input(format!("--from {a} must be less than --to {b}")));
+        }
+    }
+    let window = (from.unwrap_or(f64::NEG_INFINITY), to.unwrap_or(f64::INFINITY));
+    let (run, (t0, t1)) = aeroarm_plot::Run::load_window(dir, window)?;
+    let span = format!("the run's time span [{t0}, {t1}] s");
+    if let Some(a) = from {
+        if a >= t1 {
+            return Err(CliError::Input(format!("--from {a}: must lie before the end of {span}")));
+        }
+    }
+    if let Some(b) = to {
+        if b > t1 + 1e-9 || b <= t0 {
+            return Err(CliError::Input(format!("--to {b}: must lie in {span}, after its start")));
+        }
+    }
+    let (a, b) = (from.unwrap_or(t0).max(t0), to.unwrap_or(t1));
+    if run.trajectory.is_empty() {
+        return Err(CliError::Input(format!("--from {a} --to {b}: no rows of the run in [{a}, {b}] s")));
+    }
+    let started = std::time::Instant::now();
+    let files = aeroarm_plot::draw_all_in(&[run], dir, Some((a, b)))
+        .map_err(|e| CliError::Io(format!("drawing the figures into {} failed: {e}", dir.display())))?;
+    eprintln!(
+        "{} figures (PNG + SVG) of t = {a} to {b} s in {:.2} s -> {}",
+        files.len() / 2,
+        started.elapsed().as_secs_f64(),
+        dir.display()
+    );
+    Ok(())
 }
 
 /// Simulate `scn` into `out`: trajectory.csv, summary.json, and view.html and the figures as

@@ -65,11 +65,12 @@ fn check_figures(dir: &Path, scenario: &str) {
         assert!(!dir.join(format!("{stem}.png.partial")).exists());
     }
     let uav = svg_text(&dir.join("fig4_uav.svg"));
-    for label in ["x [m]", "y [m]", "θ [deg]", "x* (reference)", "y* (reference)", "θ_c (commanded)", "Fig. 4"] {
+    // metres, or millimetres where the range is millimetres
+    for label in ["x [m", "y [m", "θ [deg]", "x* (reference)", "y* (reference)", "θ_c (commanded)", "Fig. 4"] {
         assert!(uav.contains(label), "fig4_uav.svg lacks `{label}`");
     }
     let arm = svg_text(&dir.join("arm.svg"));
-    for label in ["d_e [m]", "d_m [m]", "d_e* (reference)", "d_m* (reference)"] {
+    for label in ["d_e [m", "d_m [m", "d_e* (reference)", "d_m* (reference)"] {
         assert!(arm.contains(label), "arm.svg lacks `{label}`");
     }
     let inputs = svg_text(&dir.join("inputs.svg"));
@@ -112,6 +113,50 @@ fn run_draws_the_four_figures_and_plot_redraws_them_from_the_files() {
     std::fs::write(out.join("summary.json"), s).unwrap();
     assert!(aeroarm(&["plot", out.to_str().unwrap()]).status.success());
     assert!(svg_text(&out.join("arm.svg")).contains("renamed run"));
+}
+
+#[test]
+fn plot_from_to_draws_a_window_and_bad_windows_are_exit_2_naming_the_flag() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scn = write(tmp.path(), "s.toml", &SHORT_WALL.replace("duration = 2.0", "duration = 30.0"));
+    let out = tmp.path().join("out");
+    let dir = out.to_str().unwrap();
+    assert!(aeroarm(&["run", &scn, "--out", dir, "--no-view"]).status.success());
+    let whole = svg_text(&out.join("fig4_uav.svg"));
+    assert!(!whole.contains("t = 10 to 20 s"));
+    let o = aeroarm(&["plot", dir, "--from", "10", "--to", "20"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    check_figures(&out, "short wall");
+    for (stem, _, _) in FIGURES {
+        let text = svg_text(&out.join(format!("{stem}.svg")));
+        assert!(text.contains("(t = 10 to 20 s)"), "{stem}.svg title gives the window");
+        // the time axis is the window's: 10 s in steps of 1 s (the whole run's 30 s go by 5 s)
+        for tick in ["10", "11", "19", "20"] {
+            assert!(text.lines().any(|l| l == tick), "{stem}.svg lacks the time tick {tick}");
+        }
+    }
+    // one side only: up to the end of the run
+    let o = aeroarm(&["plot", dir, "--from", "25"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(svg_text(&out.join("arm.svg")).contains("(t = 25 to 30 s)"));
+    for (args, needle) in [
+        (vec!["--from", "20", "--to", "10"], "--from 20 must be less than --to 10"),
+        (vec!["--from", "5", "--to", "5"], "--from 5 must be less than --to 5"),
+        (vec!["--from", "-1"], "--from -1: must be a time in seconds, finite and >= 0"),
+        (vec!["--to", "NaN"], "--to NaN: must be a time in seconds"),
+        (vec!["--from", "40"], "--from 40: must lie before the end of the run's time span [0, 30] s"),
+        (vec!["--from", "10", "--to", "31"], "--to 31: must lie in the run's time span [0, 30] s"),
+    ] {
+        let mut a = vec!["plot", dir];
+        a.extend(&args);
+        let o = aeroarm(&a);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    // the failed calls left the last figures in place
+    assert!(svg_text(&out.join("arm.svg")).contains("(t = 25 to 30 s)"));
 }
 
 #[test]

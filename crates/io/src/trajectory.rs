@@ -133,6 +133,21 @@ impl Trajectory {
         Self::read_columns(r, &path.display().to_string(), Some(cols), max_rows)
     }
 
+    /// [`Trajectory::read_thinned`] of the rows with `from <= t <= to` only (thinned among
+    /// themselves, so a short window of a long run keeps every row), and the first and last `t`
+    /// of the whole file (every row is still read and checked). The trajectory is empty when no
+    /// row lies in the window; the file must have a `t` column.
+    pub fn read_window(
+        path: &Path,
+        cols: &[Col],
+        max_rows: usize,
+        (from, to): (f64, f64),
+    ) -> Result<(Self, (f64, f64)), Error> {
+        let file = File::open(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+        let r = std::io::BufReader::with_capacity(1 << 16, file);
+        Self::read_rows(r, &path.display().to_string(), Some(cols), max_rows, Some((from, to)))
+    }
+
     /// [`Trajectory::read_thinned`] from a reader (`origin` names it in messages).
     pub fn from_reader_thinned(
         r: impl std::io::Read,
@@ -144,6 +159,16 @@ impl Trajectory {
     }
 
     fn read_columns(r: impl std::io::Read, origin: &str, cols: Option<&[Col]>, max_rows: usize) -> Result<Self, Error> {
+        Self::read_rows(r, origin, cols, max_rows, None).map(|(t, _)| t)
+    }
+
+    fn read_rows(
+        r: impl std::io::Read,
+        origin: &str,
+        cols: Option<&[Col]>,
+        max_rows: usize,
+        window: Option<(f64, f64)>,
+    ) -> Result<(Self, (f64, f64)), Error> {
         let bad = |message: String| Error::Data { origin: origin.to_string(), message };
         let csv_err = |e: csv::Error| {
             let at = e.position().map_or_else(String::new, |p| format!("line {}: ", p.line()));
@@ -164,6 +189,11 @@ impl Trajectory {
                 .collect(),
         };
         let names: Vec<String> = all.iter().zip(&keep).filter(|(_, k)| **k).map(|(n, _)| n.clone()).collect();
+        let time = all.iter().position(|n| n == Col::Time.name());
+        if window.is_some() && time.is_none() {
+            return Err(bad(format!("no `{}` column: a time window cannot be read", Col::Time.name())));
+        }
+        let (mut first_t, mut last_t, mut rows_read) = (f64::NAN, f64::NAN, 0usize);
         let mut rows = if max_rows == usize::MAX {
             Thinning { max_rows, stride: 1, seen: 0, columns: vec![Vec::new(); names.len()], last: None }
         } else {
@@ -191,14 +221,26 @@ impl Trajectory {
                 if keep[j] {
                     values.push(v);
                 }
+                if Some(j) == time {
+                    if rows_read == 0 {
+                        first_t = v;
+                    }
+                    last_t = v;
+                }
+            }
+            rows_read += 1;
+            if let Some((from, to)) = window {
+                if !(last_t >= from && last_t <= to) {
+                    continue;
+                }
             }
             rows.push(&values);
         }
-        if rows.seen == 0 {
+        if rows_read == 0 {
             return Err(bad("no data rows".into()));
         }
         let source = (rows.seen, rows.stride);
-        Ok(Self { names, columns: rows.into_columns(), source })
+        Ok((Self { names, columns: rows.into_columns(), source }, (first_t, last_t)))
     }
 
     /// Number of rows.

@@ -167,3 +167,32 @@ fn reading_thinned_keeps_what_the_recorder_keeps_and_only_the_columns_asked_for(
     let e = Trajectory::from_reader_thinned("t,x,junk\n0,1,a\n".as_bytes(), "bad", &[Col::Time], 10).unwrap_err();
     assert!(e.to_string().contains("column `junk`"), "{e}");
 }
+
+#[test]
+fn reading_a_window_keeps_only_its_rows_thinned_among_themselves_and_the_file_span() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("trajectory.csv");
+    let mut long = String::from("t,x,junk\n");
+    for i in 0..100_001 {
+        long.push_str(&format!("{},{},0\n", i as f64 * 1e-2, i));
+    }
+    std::fs::write(&path, &long).unwrap();
+    // 10 s of a 1000 s file at 100 Hz: all 1001 rows, though the whole file would be thinned
+    let (t, span) = Trajectory::read_window(&path, &[Col::Time, Col::X], 2000, (10.0, 20.0)).unwrap();
+    assert_eq!(span, (0.0, 1000.0));
+    let ts = t.get(Col::Time).unwrap();
+    assert_eq!(ts.len(), 1001);
+    assert!(ts.iter().all(|&x| (10.0..=20.0).contains(&x)), "{:?}", &ts[..3]);
+    assert_eq!(t.names(), &["t", "x"]);
+    // a long window is thinned to the bound
+    let (t, _) = Trajectory::read_window(&path, &[Col::Time], 2000, (0.0, 900.0)).unwrap();
+    assert!(t.len() <= 2001 && t.len() > 1000 && t.get(Col::Time).unwrap().last() == Some(&900.0), "{}", t.len());
+    // no row in the window: empty, with the span to say why
+    let (t, span) = Trajectory::read_window(&path, &[Col::Time], 2000, (2000.0, 3000.0)).unwrap();
+    assert!(t.is_empty() && span.1 == 1000.0);
+    let e = Trajectory::read_window(&path, &[Col::X], 10, (0.0, 1.0));
+    assert!(e.is_ok(), "t need not be kept to select by it");
+    std::fs::write(&path, "x\n1\n").unwrap();
+    let e = Trajectory::read_window(&path, &[Col::X], 10, (0.0, 1.0)).unwrap_err();
+    assert!(e.to_string().contains("no `t` column"), "{e}");
+}

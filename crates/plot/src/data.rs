@@ -148,6 +148,22 @@ impl Run {
 
     /// [`Run::load`] with at most `max_rows` rows (plus the last) kept; `usize::MAX` keeps all.
     pub fn load_rows(dir: &Path, max_rows: usize) -> Result<Self, PlotError> {
+        Self::load_rows_in(dir, max_rows, None).map(|(run, _)| run)
+    }
+
+    /// [`Run::load`] of the rows with `from <= t <= to` only (thinned among themselves to at
+    /// most [`aeroarm_io::MAX_MEMORY_ROWS`]), and the first and last `t` of the whole file, to
+    /// check the window against. The run has no rows when none lies in the window.
+    pub fn load_window(dir: &Path, window: (f64, f64)) -> Result<(Self, (f64, f64)), PlotError> {
+        let (run, span) = Self::load_rows_in(dir, aeroarm_io::MAX_MEMORY_ROWS, Some(window))?;
+        Ok((run, span.unwrap_or((f64::NAN, f64::NAN))))
+    }
+
+    fn load_rows_in(
+        dir: &Path,
+        max_rows: usize,
+        window: Option<(f64, f64)>,
+    ) -> Result<(Self, Option<(f64, f64)>), PlotError> {
         let csv_path = dir.join("trajectory.csv");
         let hint = |e: aeroarm_io::Error| match e {
             aeroarm_io::Error::Io { path, source } => PlotError::Io {
@@ -162,8 +178,14 @@ impl Run {
             e => e.into(),
         };
         let summary = Summary::read(&dir.join("summary.json")).map_err(hint)?;
-        let trajectory = Trajectory::read_thinned(&csv_path, &FIGURE_COLUMNS, max_rows).map_err(hint)?;
-        Self::new(&summary, trajectory, &csv_path.display().to_string())
+        let (trajectory, span) = match window {
+            None => (Trajectory::read_thinned(&csv_path, &FIGURE_COLUMNS, max_rows).map_err(hint)?, None),
+            Some(w) => {
+                let (t, span) = Trajectory::read_window(&csv_path, &FIGURE_COLUMNS, max_rows, w).map_err(hint)?;
+                (t, Some(span))
+            }
+        };
+        Ok((Self::new(&summary, trajectory, &csv_path.display().to_string())?, span))
     }
 }
 

@@ -161,8 +161,13 @@ struct Panel {
     min_span: f64,
     /// Lower y bound imposed on the range (values below are clipped, e.g. clearance from the wall).
     floor: Option<f64>,
-    /// Whether the legend lists the per-run contact strips (only the first panel does).
+    /// Whether the legend lists the contact shading (only the first panel does: once per figure).
     legend_shades: bool,
+    /// The data range shown (before padding) when it is not the whole data's: short excursions
+    /// beyond it are clipped at its edge and marked ([`Panel::off_scale`]).
+    limits: Option<(f64, f64)>,
+    /// Excursions beyond [`Panel::limits`]: (series index, t, the extreme value) of each.
+    off_scale: Vec<(usize, f64, f64)>,
 }
 
 /// A figure as data.
@@ -311,10 +316,30 @@ struct Builder<'a> {
     runs: &'a [Run],
     t0: f64,
     t1: f64,
+    /// Drawing only the rows in `[t0, t1]` (`aeroarm plot --from/--to`).
+    window: bool,
 }
 
 impl<'a> Builder<'a> {
+    #[cfg(test)]
     fn new(runs: &'a [Run]) -> Result<Self, PlotError> {
+        Self::with_window(runs, None)
+    }
+
+    /// The figures of `runs` over `window` (`[from, to]` \[s\]; `None`: the whole runs).
+    fn with_window(runs: &'a [Run], window: Option<(f64, f64)>) -> Result<Self, PlotError> {
+        if let Some((a, b)) = window {
+            if !(a.is_finite() && b.is_finite() && a < b) {
+                return Err(PlotError::Draw(format!("time window [{a}, {b}] s: must be finite with from < to")));
+            }
+            let inside = runs
+                .iter()
+                .any(|r| r.trajectory.get(Col::Time).is_some_and(|t| t.iter().any(|&ti| ti >= a && ti <= b)));
+            if !inside {
+                return Err(PlotError::Draw(format!("time window [{a}, {b}] s: no rows of the run in it")));
+            }
+            return Ok(Self { runs, t0: a, t1: b, window: true });
+        }
         let mut t0 = f64::INFINITY;
         let mut t1 = f64::NEG_INFINITY;
         for r in runs {
@@ -328,7 +353,18 @@ impl<'a> Builder<'a> {
         if t1 <= t0 {
             t1 = t0 + 1.0;
         }
-        Ok(Self { runs, t0, t1 })
+        Ok(Self { runs, t0, t1, window: false })
+    }
+
+    /// The rows of `t` inside the drawn time range (all of them unless windowed).
+    fn rows(&self, t: &[f64]) -> std::ops::Range<usize> {
+        if !self.window {
+            return 0..t.len();
+        }
+        // rows are in time order
+        let a = t.partition_point(|&x| x < self.t0);
+        let b = t.partition_point(|&x| x <= self.t1);
+        a..b.max(a)
     }
 
     fn single(&self) -> bool {
@@ -337,8 +373,9 @@ impl<'a> Builder<'a> {
 
     fn series(&self, run: &Run, column: Col, scale: f64) -> Option<Vec<Vec<(f64, f64)>>> {
         let t = run.trajectory.get(Col::Time)?;
-        let v: Vec<f64> = run.trajectory.get(column)?.iter().map(|x| x * scale).collect();
-        let segs = decimate(t, &v, self.t0, self.t1, DECIMATION_BUCKETS);
+        let r = self.rows(t);
+        let v: Vec<f64> = run.trajectory.get(column)?[r.clone()].iter().map(|x| x * scale).collect();
+        let segs = decimate(&t[r], &v, self.t0, self.t1, DECIMATION_BUCKETS);
         if segs.is_empty() {
             None
         } else {
@@ -422,7 +459,12 @@ impl<'a> Builder<'a> {
         let count = self.runs.len();
         for (i, run) in self.runs.iter().enumerate() {
             let (Ok(t), Ok(flag)) = (run.trajectory.column(Col::Time), run.trajectory.in_contact()) else { continue };
-            let s = spans(t, &flag);
+            let r = self.rows(t);
+            let s: Vec<(f64, f64)> = spans(&t[r.clone()], &flag[r])
+                .into_iter()
+                .map(|(a, b)| (a.max(self.t0), b.min(self.t1)))
+                .filter(|(a, b)| a < b)
+                .collect();
             if s.is_empty() {
                 continue;
             }
@@ -448,6 +490,7 @@ impl<'a> Builder<'a> {
         let names: Vec<&str> = self.runs.iter().map(|r| r.label.as_str()).collect();
         let who =
             if self.single() { names[0].to_string() } else { format!("compare {}", truncate(&names.join(" vs "), 60)) };
+        let who = if self.window { format!("{who} (t = {} to {} s)", self.t0, self.t1) } else { who };
         let caption = fig.caption();
         // what the always-on monitor saw (the ground, a flip) when no envelope stopped the run
         let warned: Vec<String> = self
@@ -501,13 +544,36 @@ impl<'a> Builder<'a> {
             Figure::Uav => vec![
                 self.panel("x [m]", (Col::X, "x"), Some((Col::XRef, "x* (reference)")), 1.0, 0.01),
                 self.panel("y [m]", (Col::Y, "y"), Some((Col::YRef, "y* (reference)")), 1.0, 0.01),
-                self.panel(
-                    "θ [deg]",
-                    (Col::Theta, "θ"),
-                    Some((Col::ThetaC, if self.single() { "θ_c (commanded)" } else { "θ_c" })),
-                    180.0 / std::f64::consts::PI,
-                    1.0,
-                ),
+                {
+                    let deg = 180.0 / std::f64::consts::PI;
+                    let mut p = self.panel(
+                        "θ [deg]",
+                        (Col::Theta, "θ"),
+                        Some((Col::ThetaC, if self.single() { "θ_c (commanded)" } else { "θ_c" })),
+                        deg,
+                        1.0,
+                    );
+                    // A theta_c spike of the first instants (the controller's start-up) would
+                    // scale the whole panel: show the range the run spends its time in, clip
+                    // short excursions beyond it and mark them.
+                    let raw: Vec<f64> = self
+                        .runs
+                        .iter()
+                        .flat_map(|r| {
+                            let t = r.trajectory.get(Col::Time).unwrap_or(&[]);
+                            let rows = self.rows(t);
+                            [Col::Theta, Col::ThetaC]
+                                .into_iter()
+                                .filter_map(move |c| r.trajectory.get(c).map(|v| v[rows.clone()].to_vec()))
+                                .flatten()
+                        })
+                        .map(|v| v * deg)
+                        .collect();
+                    if let Some(lim) = robust_limits(&raw, p.min_span) {
+                        clip_to(&mut p, lim, (self.t1 - self.t0) / 40.0);
+                    }
+                    p
+                },
             ],
             Figure::Arm => vec![
                 self.panel("d_e [m]", (Col::De, "d_e"), Some((Col::DeRef, "d_e* (reference)")), 1.0, 0.01),
@@ -593,6 +659,9 @@ impl<'a> Builder<'a> {
             _ => "",
         };
         let mut panels = panels;
+        for p in &mut panels {
+            metres_to_mm(p);
+        }
         if let Some(p) = panels.first_mut() {
             p.legend_shades = true;
         }
@@ -606,7 +675,8 @@ pub(crate) fn draw_err<E: std::fmt::Display>(e: E) -> PlotError {
     PlotError::Draw(e.to_string())
 }
 
-fn y_range(p: &Panel) -> (f64, f64) {
+/// The smallest and largest value of the panel's series (infinite when it has none).
+fn data_range(p: &Panel) -> (f64, f64) {
     let mut lo = f64::INFINITY;
     let mut hi = f64::NEG_INFINITY;
     for s in &p.series {
@@ -617,6 +687,116 @@ fn y_range(p: &Panel) -> (f64, f64) {
             }
         }
     }
+    (lo, hi)
+}
+
+/// Below this span of the data (or of the smallest span shown) a panel in metres is drawn in
+/// millimetres \[m\].
+pub const MM_BELOW: f64 = 0.1;
+
+/// A panel whose label is in metres (`... [m]`) and whose data spans less than [`MM_BELOW`] is
+/// drawn in millimetres: values, smallest span and floor times 1000, the label `[mm]`.
+fn metres_to_mm(p: &mut Panel) {
+    let Some(stem) = p.y_label.strip_suffix("[m]") else { return };
+    let (lo, hi) = p.limits.unwrap_or_else(|| data_range(p));
+    if !(lo.is_finite() && hi.is_finite()) || (hi - lo).max(p.min_span) >= MM_BELOW {
+        return;
+    }
+    p.y_label = format!("{stem}[mm]");
+    for s in &mut p.series {
+        for seg in &mut s.segments {
+            for q in seg.iter_mut() {
+                q.1 *= 1000.0;
+            }
+        }
+    }
+    p.min_span *= 1000.0;
+    p.floor = p.floor.map(|f| f * 1000.0);
+    p.limits = p.limits.map(|(a, b)| (a * 1000.0, b * 1000.0));
+    for o in &mut p.off_scale {
+        o.2 *= 1000.0;
+    }
+}
+
+/// Fraction of the samples at each end that [`robust_limits`] treats as excursions.
+pub const ROBUST_TRIM: f64 = 0.02;
+
+/// The range a signal spends its time in, when short excursions would blow up its panel: the
+/// [`ROBUST_TRIM`] and `1 - ROBUST_TRIM` quantiles of `values` (rows are equally spaced in time,
+/// so a quantile of the rows is one of the time), widened by half their span (at least
+/// `min_span`) on each side. `None` when every value lies in that widened range, or when
+/// clipping would gain less than a third of the full span.
+fn robust_limits(values: &[f64], min_span: f64) -> Option<(f64, f64)> {
+    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.len() < 20 {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let q = |f: f64| v[((v.len() - 1) as f64 * f).round() as usize];
+    let (qlo, qhi) = (q(ROBUST_TRIM), q(1.0 - ROBUST_TRIM));
+    let (min, max) = (v[0], v[v.len() - 1]);
+    let widen = 0.5 * (qhi - qlo).max(min_span);
+    let (lo, hi) = ((qlo - widen).max(min), (qhi + widen).min(max));
+    let full = max - min;
+    if (min >= lo && max <= hi) || hi - lo > full * (2.0 / 3.0) {
+        return None;
+    }
+    Some((lo, hi))
+}
+
+/// Show `p` over `lim` only: points beyond are drawn at its edge, and each excursion's extreme
+/// is recorded in [`Panel::off_scale`] (drawn as a marker with its value); of the excursions of
+/// one series to one side less than `merge_dt` apart only the most extreme is kept.
+fn clip_to(p: &mut Panel, (lo, hi): (f64, f64), merge_dt: f64) {
+    p.limits = Some((lo, hi));
+    for (k, s) in p.series.iter_mut().enumerate() {
+        for seg in &mut s.segments {
+            // (t, v) of the current excursion's extreme, and its side (+1 above, -1 below)
+            let mut ext: Option<(f64, f64, i8)> = None;
+            for q in seg.iter_mut() {
+                let side = if q.1 > hi {
+                    1
+                } else if q.1 < lo {
+                    -1
+                } else {
+                    0
+                };
+                match (ext, side) {
+                    (Some(e), _) if side != e.2 => {
+                        p.off_scale.push((k, e.0, e.1));
+                        ext = (side != 0).then_some((q.0, q.1, side));
+                    }
+                    (None, s) if s != 0 => ext = Some((q.0, q.1, s)),
+                    (Some(e), _) if (q.1 - e.1) * f64::from(side) > 0.0 => ext = Some((q.0, q.1, side)),
+                    _ => {}
+                }
+                q.1 = q.1.clamp(lo, hi);
+            }
+            if let Some(e) = ext {
+                p.off_scale.push((k, e.0, e.1));
+            }
+        }
+    }
+    let mut kept: Vec<(usize, f64, f64)> = Vec::new();
+    for o in std::mem::take(&mut p.off_scale) {
+        let above = o.2 > hi;
+        match kept.iter_mut().rev().find(|k| k.0 == o.0 && (k.2 > hi) == above) {
+            Some(k) if (o.1 - k.1).abs() < merge_dt => {
+                if (o.2 - k.2) * if above { 1.0 } else { -1.0 } > 0.0 {
+                    *k = o;
+                }
+            }
+            _ => kept.push(o),
+        }
+    }
+    p.off_scale = kept;
+}
+
+/// The legend entry of [`Panel::off_scale`]'s markers.
+const OFF_SCALE_LABEL: &str = "clipped: peak value";
+
+fn y_range(p: &Panel) -> (f64, f64) {
+    let (mut lo, mut hi) = p.limits.unwrap_or_else(|| data_range(p));
     for b in &p.bands {
         lo = lo.min(b.lo);
         hi = hi.max(b.hi);
@@ -832,6 +1012,19 @@ fn draw_panel<DB: DrawingBackend>(
             }
         }
     }
+    if let Some((lo, hi)) = p.limits {
+        // clipped excursions: a triangle at the edge pointing off scale, and the extreme value
+        let label_style = TextStyle::from((FONT, 15).into_font()).color(&BLACK);
+        for &(k, t, v) in &p.off_scale {
+            let color = p.series.get(k).map_or(REF_COLOR, |s| s.color);
+            let above = v > hi;
+            let tip: i32 = if above { -10 } else { 10 };
+            let marker = EmptyElement::at((t, if above { hi } else { lo }))
+                + Polygon::new(vec![(-7, 0), (7, 0), (0, tip)], color.filled())
+                + Text::new(format!("{v:.1}"), (10, if above { -12 } else { 0 }), label_style.clone());
+            chart.draw_series(std::iter::once(marker)).map_err(draw_err)?;
+        }
+    }
     if let Some(note) = &p.note {
         let (pw, ph) = chart.plotting_area().dim_in_pixel();
         let style = TextStyle::from((FONT, 18).into_font()).color(&RGBColor(90, 90, 90));
@@ -842,11 +1035,16 @@ fn draw_panel<DB: DrawingBackend>(
     draw_legend(&legend_area, p)
 }
 
+/// The shadings a panel's legend lists: the contact shading once per figure (its first panel).
+fn legend_shades(p: &Panel) -> impl Iterator<Item = &Shade> {
+    p.shades.iter().filter(|_| p.legend_shades)
+}
+
 fn draw_legend<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> Result<(), PlotError> {
     let style = TextStyle::from((FONT, 17).into_font()).color(&BLACK);
     let mut y = 22;
     let x0 = 8;
-    for s in p.shades.iter().filter(|s| p.legend_shades || matches!(s.mode, ShadeMode::Full)) {
+    for s in legend_shades(p) {
         let alpha = if matches!(s.mode, ShadeMode::Full) { 0.22 } else { 0.8 };
         area.draw(&Rectangle::new([(x0, y - 7), (x0 + 34, y + 7)], s.color.mix(alpha).filled())).map_err(draw_err)?;
         area.draw(&Text::new(s.label.clone(), (x0 + 44, y - 9), style.clone())).map_err(draw_err)?;
@@ -867,6 +1065,14 @@ fn draw_legend<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> 
         }
         area.draw(&Text::new(s.label.clone(), (x0 + 44, y - 9), style.clone())).map_err(draw_err)?;
         y += 26;
+    }
+    if !p.off_scale.is_empty() {
+        let c = RGBColor(90, 90, 90);
+        area.draw(&Polygon::new(vec![(x0 + 3, y + 5), (x0 + 15, y + 5), (x0 + 9, y - 6)], c.filled()))
+            .map_err(draw_err)?;
+        area.draw(&Polygon::new(vec![(x0 + 19, y - 5), (x0 + 31, y - 5), (x0 + 25, y + 6)], c.filled()))
+            .map_err(draw_err)?;
+        area.draw(&Text::new(OFF_SCALE_LABEL, (x0 + 44, y - 9), style)).map_err(draw_err)?;
     }
     Ok(())
 }
@@ -896,11 +1102,16 @@ pub(crate) fn encode_png(rgb: &[u8], (w, h): (u32, u32)) -> Result<Vec<u8>, Plot
 
 /// Render one figure of `runs` (one run, or several overlaid) into PNG bytes and SVG text.
 pub fn render_figure(runs: &[Run], fig: Figure) -> Result<(Vec<u8>, String), PlotError> {
+    render_figure_in(runs, fig, None)
+}
+
+/// [`render_figure`] over the time window `[from, to]` \[s\] only (`None`: the whole runs).
+pub fn render_figure_in(runs: &[Run], fig: Figure, window: Option<(f64, f64)>) -> Result<(Vec<u8>, String), PlotError> {
     if runs.is_empty() {
         return Err(PlotError::Draw("no runs to draw".into()));
     }
     ensure_font()?;
-    let spec = Builder::new(runs)?.spec(fig);
+    let spec = Builder::with_window(runs, window)?.spec(fig);
     let size = fig.size();
     let mut rgb = vec![255u8; (size.0 * size.1 * 3) as usize];
     {
@@ -919,9 +1130,15 @@ pub fn render_figure(runs: &[Run], fig: Figure) -> Result<(Vec<u8>, String), Plo
 /// Draw all four figures of `runs` into `dir` (`fig4_uav.png`, `fig4_uav.svg`, ...); one run gets
 /// its own figures, several runs are overlaid. Returns the files written.
 pub fn draw_all(runs: &[Run], dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+    draw_all_in(runs, dir, None)
+}
+
+/// [`draw_all`] over the time window `[from, to]` \[s\] only (`aeroarm plot --from/--to`; the
+/// titles give the window; `None`: the whole runs).
+pub fn draw_all_in(runs: &[Run], dir: &Path, window: Option<(f64, f64)>) -> Result<Vec<PathBuf>, PlotError> {
     let mut written = Vec::new();
     for fig in Figure::ALL {
-        let (png, svg) = render_figure(runs, fig)?;
+        let (png, svg) = render_figure_in(runs, fig, window)?;
         let [png_name, svg_name] = fig.file_names();
         for (name, bytes) in [(png_name, png.as_slice()), (svg_name, svg.as_bytes())] {
             let path = dir.join(name);
@@ -974,6 +1191,143 @@ mod tests {
                 }
             }
             assert!(n_series > 0, "{fig:?}");
+        }
+    }
+
+    /// A synthetic single run of `secs` s at 100 Hz: `f(column, t)` gives each figure column.
+    fn synthetic(secs: f64, f: impl Fn(Col, f64) -> f64) -> Run {
+        let n = (secs * 100.0) as usize + 1;
+        let names: Vec<String> = crate::FIGURE_COLUMNS.iter().map(|c| c.name().to_string()).collect();
+        let columns = crate::FIGURE_COLUMNS
+            .iter()
+            .map(|&c| (0..n).map(|i| if c == Col::Time { i as f64 * 0.01 } else { f(c, i as f64 * 0.01) }).collect())
+            .collect();
+        let summary = aeroarm_io::Summary::parse(
+            r#"{"status":"ok","scenario":"syn","controller":"paper","model":"full","contact_model":"kelvin-voigt",
+                "wall_x":1.1,"actuators":{"T":[0,30],"F":[-3,3],"f_m":[-7,7],"f_e":[-6,5]}}"#,
+            "syn",
+        )
+        .unwrap();
+        Run::new(&summary, crate::Trajectory::from_columns(names, columns), "syn").unwrap()
+    }
+
+    /// Docking-like: contact from 35 s, x 0 -> 0.8 m, y 5 mm above y* = 1 m, d_m -16 mm,
+    /// theta 3 deg, theta_c 13 deg during the first 0.8 s.
+    fn docking_like(c: Col, t: f64) -> f64 {
+        let deg = std::f64::consts::PI / 180.0;
+        match c {
+            Col::Contact => f64::from(t >= 35.0),
+            Col::X => 0.8 * (t / 15.0).min(1.0),
+            Col::XRef => 0.75 * (t / 15.0).min(1.0),
+            Col::Y => 1.0 + 0.005 * (1.0 - (-t).exp()),
+            Col::YRef => 1.0,
+            Col::De => 0.05 + 0.1 * ((t - 30.0) / 10.0).clamp(0.0, 1.0),
+            Col::DeRef => 0.05 + 0.15 * ((t - 30.0) / 10.0).clamp(0.0, 1.0),
+            Col::Dm => -0.016 * (1.0 - (-t / 5.0).exp()),
+            Col::DmRef => 0.0,
+            Col::Theta => 3.0 * deg + 0.2 * deg * (t / 7.0).sin(),
+            Col::ThetaC if t < 0.8 => 13.0 * deg,
+            Col::ThetaC => 3.0 * deg,
+            Col::Fc => f64::from(t >= 35.0) * 0.6,
+            Col::Penetration => {
+                if t >= 35.0 {
+                    0.0005
+                } else {
+                    -0.2
+                }
+            }
+            _ => 1.0,
+        }
+    }
+
+    #[test]
+    fn the_in_contact_legend_appears_once_per_figure() {
+        let runs = [synthetic(60.0, docking_like)];
+        let b = Builder::new(&runs).unwrap();
+        for fig in Figure::ALL {
+            let spec = b.spec(fig);
+            assert!(spec.panels.iter().all(|p| !p.shades.is_empty()), "{fig:?}: every panel shaded");
+            let n: usize =
+                spec.panels.iter().map(|p| legend_shades(p).filter(|s| s.label == "in contact").count()).sum();
+            assert_eq!(n, 1, "{fig:?}: `in contact` legend entries");
+        }
+    }
+
+    #[test]
+    fn panels_of_millimetre_range_are_in_millimetres() {
+        let runs = [synthetic(60.0, docking_like)];
+        let b = Builder::new(&runs).unwrap();
+        let uav = b.spec(Figure::Uav);
+        assert_eq!(uav.panels[0].y_label, "x [m]", "0.8 m of range stays in metres");
+        assert_eq!(uav.panels[1].y_label, "y [mm]", "5 mm of range");
+        let (lo, hi) = data_range(&uav.panels[1]);
+        assert!((lo - 1000.0).abs() < 1e-6 && (hi - 1005.0).abs() < 0.01, "y in mm: {lo}..{hi}");
+        let arm = b.spec(Figure::Arm);
+        assert_eq!(arm.panels[0].y_label, "d_e [m]", "0.15 m of range");
+        assert_eq!(arm.panels[1].y_label, "d_m [mm]", "16 mm of range");
+        let (lo, _) = data_range(&arm.panels[1]);
+        assert!((lo + 16.0).abs() < 0.1, "d_m in mm: {lo}");
+        // the threshold: a range just above it stays in metres
+        let wide = [synthetic(60.0, |c, t| if c == Col::Y { 1.0 + 0.11 * t / 60.0 } else { docking_like(c, t) })];
+        assert_eq!(Builder::new(&wide).unwrap().spec(Figure::Uav).panels[1].y_label, "y [m]");
+    }
+
+    #[test]
+    fn the_theta_panel_clips_a_short_start_up_spike_and_marks_it() {
+        let runs = [synthetic(60.0, docking_like)];
+        let spec = Builder::new(&runs).unwrap().spec(Figure::Uav);
+        let th = &spec.panels[2];
+        let (y0, y1) = y_range(th);
+        assert!(y1 < 13.0 && y0 < 2.8 && y1 > 3.2, "range {y0}..{y1} holds theta, not the 13 deg spike");
+        assert!(th.series.iter().flat_map(|s| s.segments.iter().flatten()).all(|p| p.1 <= y1 && p.1 >= y0));
+        assert_eq!(th.off_scale.len(), 1, "{:?}", th.off_scale);
+        let (k, t, v) = th.off_scale[0];
+        assert!(th.series[k].label.starts_with("θ_c") && t < 0.8 && (v - 13.0).abs() < 1e-9, "{:?}", th.off_scale);
+        // without the spike the whole range is shown
+        let calm =
+            [synthetic(60.0, |c, t| if c == Col::ThetaC { docking_like(Col::Theta, t) } else { docking_like(c, t) })];
+        let th = &Builder::new(&calm).unwrap().spec(Figure::Uav).panels[2];
+        assert!(th.limits.is_none() && th.off_scale.is_empty());
+        // a long excursion is the signal, not a spike: shown whole
+        let long =
+            [synthetic(
+                60.0,
+                |c, t| {
+                    if c == Col::ThetaC && t < 20.0 {
+                        13.0_f64.to_radians()
+                    } else {
+                        docking_like(c, t)
+                    }
+                },
+            )];
+        let th = &Builder::new(&long).unwrap().spec(Figure::Uav).panels[2];
+        assert!(th.limits.is_none() && y_range(th).1 > 13.0);
+    }
+
+    #[test]
+    fn a_time_window_draws_only_its_rows() {
+        let runs = [synthetic(60.0, docking_like)];
+        let b = Builder::with_window(&runs, Some((10.0, 20.0))).unwrap();
+        for fig in Figure::ALL {
+            let spec = b.spec(fig);
+            assert_eq!(spec.t_range, (10.0, 20.0));
+            assert!(spec.title.contains("t = 10 to 20 s"), "{}", spec.title);
+            let mut points = 0;
+            for p in &spec.panels {
+                for s in &p.series {
+                    let pts: Vec<f64> = s.segments.iter().flatten().map(|p| p.0).collect();
+                    assert!(pts.iter().all(|&t| (10.0..=20.0).contains(&t)), "{fig:?} {}", s.label);
+                    points += pts.len();
+                }
+            }
+            assert!(points > 0, "{fig:?}");
+        }
+        // contact shading clipped to the window; none before contact
+        let b = Builder::with_window(&runs, Some((30.0, 40.0))).unwrap();
+        let sp = &b.spec(Figure::Uav).panels[0].shades[0].spans;
+        assert!(sp.len() == 1 && (sp[0].0 - 35.0).abs() < 1e-9 && sp[0].1 == 40.0, "{sp:?}");
+        for bad in [(20.0, 10.0), (5.0, 5.0), (f64::NAN, 1.0), (70.0, 80.0)] {
+            assert!(Builder::with_window(&runs, Some(bad)).is_err(), "{bad:?}");
         }
     }
 

@@ -28,7 +28,7 @@ pub mod scene;
 
 pub use data::{Run, Trajectory, FIGURE_COLUMNS};
 #[cfg(feature = "render")]
-pub use figures::{draw_all, Figure, MAX_SERIES_POINTS};
+pub use figures::{draw_all, draw_all_in, Figure, MAX_SERIES_POINTS};
 
 use std::path::PathBuf;
 
