@@ -283,8 +283,22 @@ fn write_results(out: &Path, csv: &str, summary: &serde_json::Value, c: &Campaig
     write().map_err(|e| CliError::Io(format!("writing {} failed: {e}", out.display())))
 }
 
-/// The figures' view of a campaign: success per grid point, and the position error after the
-/// criteria's start time against the sampled parameters.
+/// The metric the campaign's figures draw, its label and the criterion's bound on it: the
+/// position error after the criteria's start time, unless the criteria bound only the arm force
+/// (the Prop. 1 study) or only the attitude, which is then what the figures are about.
+fn figure_metric(meta: &serde_json::Value) -> (&'static str, String, Option<f64>) {
+    let after = meta["criteria_after"].as_f64().unwrap_or(0.0);
+    let bound = |k: &str| meta["criteria_bounds"][k].as_f64();
+    let (pos, theta, arm) = (bound("max_position_error"), bound("max_abs_theta"), bound("max_arm_force"));
+    match (pos, theta, arm) {
+        (None, _, Some(a)) => ("max_arm_force", "max |[f_e, f_m]| [N]".to_string(), Some(a)),
+        (None, Some(t), None) => ("max_abs_theta_after", format!("max |θ| after {after} s [rad]"), Some(t)),
+        _ => ("max_position_error_after", format!("max position error after {after} s [m]"), pos),
+    }
+}
+
+/// The figures' view of a campaign: success per grid point, and the metric of
+/// [`figure_metric`] against the sampled parameters.
 fn campaign(meta: &serde_json::Value, keys: &[String], recs: &[RunRecord]) -> Campaign {
     let axes = meta["axes"]
         .as_array()
@@ -299,12 +313,14 @@ fn campaign(meta: &serde_json::Value, keys: &[String], recs: &[RunRecord]) -> Ca
                 .collect()
         })
         .unwrap_or_default();
-    let col = aeroarm_sweep::METRICS.iter().position(|m| *m == "max_position_error_after").unwrap_or(0);
+    let (metric, metric_label, threshold) = figure_metric(meta);
+    let col = aeroarm_sweep::METRICS.iter().position(|m| *m == metric).unwrap_or(0);
     Campaign {
         name: meta["name"].as_str().unwrap_or("sweep").to_string(),
         axes,
         keys: keys.to_vec(),
-        metric_label: format!("max position error after {} s [m]", meta["criteria_after"].as_f64().unwrap_or(0.0)),
+        metric_label,
+        threshold,
         runs: recs
             .iter()
             .map(|r| CampaignRun {
@@ -332,6 +348,12 @@ fn sweep_meta(sweep: &Sweep) -> serde_json::Value {
         "parameters": sweep.parameter_keys(),
         "criteria": format!("{:?}", sweep.file.criteria),
         "criteria_after": sweep.file.criteria.after,
+        // the bounds the figures draw (null: not bounded)
+        "criteria_bounds": {
+            "max_position_error": sweep.file.criteria.max_position_error,
+            "max_abs_theta": sweep.file.criteria.max_abs_theta,
+            "max_arm_force": sweep.file.criteria.max_arm_force,
+        },
     })
 }
 

@@ -75,3 +75,40 @@ fn sweeps_draw_the_figures_that_fit_them() {
         }
     }
 }
+
+#[test]
+fn campaign_figures_draw_the_metric_the_criteria_bound_and_its_bound() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    std::fs::write(d.join("base.toml"), "duration = 0.2\n[sim]\noutput_rate = 50.0\n").unwrap();
+    let svg_texts = |path: std::path::PathBuf| -> Vec<String> {
+        let s = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        s.split("<text")
+            .skip(1)
+            .filter_map(|t| Some(t.split_once('>')?.1.split_once("</text>")?.0.trim().to_string()))
+            .collect()
+    };
+    // the Prop. 1 study bounds only the arm force: its map gives the force of each cell
+    let prop1 = "base = \"base.toml\"\n[[grid]]\nkey = \"contact.stiffness\"\nlogspace = [1e2, 1e5, 4]\n\
+                 [[grid]]\nkey = \"contact.wall_x\"\nvalues = [1.0, 1.1]\n[criteria]\nmax_arm_force = 50.0\n";
+    std::fs::write(d.join("p.toml"), prop1).unwrap();
+    let out = d.join("p");
+    let o = aeroarm(&["sweep", d.join("p.toml").to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let t = svg_texts(out.join("success_map.svg"));
+    assert!(t[0].contains("max |[f_e, f_m]| [N]") && t[0].contains("criterion ≤ 50 N"), "{t:?}");
+    let forces = t.iter().filter(|s| s.ends_with(" N") && s.split(' ').next().unwrap().parse::<f64>().is_ok()).count();
+    assert_eq!(forces, 8, "one force per cell: {t:?}");
+    for tick in ["1e2", "1e3", "1e4", "1e5", "1.0", "1.1", "contact.stiffness [N/m]", "contact.wall_x [m]"] {
+        assert!(t.iter().any(|s| s == tick), "{tick} in {t:?}");
+    }
+    // a position bound: the histogram draws it
+    let mc =
+        "base = \"base.toml\"\n[monte_carlo]\nsamples = 6\n[[monte_carlo.parameters]]\nkey = \"sensors.noise.x\"\n\
+              uniform = [0.0, 0.01]\n[criteria]\nafter = 0.1\nmax_position_error = 0.25\n";
+    std::fs::write(d.join("m.toml"), mc).unwrap();
+    let out = d.join("m");
+    assert!(aeroarm(&["sweep", d.join("m.toml").to_str().unwrap(), "--out", out.to_str().unwrap()]).status.success());
+    let t = svg_texts(out.join("histogram.svg"));
+    assert!(t[0].contains("max position error after 0.1 s [m]") && t[0].contains("criterion ≤ 0.25 m"), "{t:?}");
+}

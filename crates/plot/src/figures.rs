@@ -842,7 +842,7 @@ fn finest_tick_step(span: f64, labels: usize) -> f64 {
 }
 
 /// Tick labels with as many decimals as the finest possible tick step needs, no more.
-fn tick_formatter(span: f64, labels: usize) -> impl Fn(&f64) -> String {
+pub(crate) fn tick_formatter(span: f64, labels: usize) -> impl Fn(&f64) -> String {
     let step = finest_tick_step(span, labels);
     let decimals = (-(step.log10() + 1e-9).floor()).clamp(0.0, 9.0) as usize;
     move |v: &f64| {
