@@ -6,8 +6,13 @@
 //! from the embedded DejaVu Sans), under a time bar with the contact intervals marked and the
 //! time. Frames are quantized to one global palette (the scene's colours and their blends); each
 //! frame stores only the rectangle that changed.
+//!
+//! The run is read streamed and thinned ([`load`]): the whole run to at most
+//! [`aeroarm_io::MAX_MEMORY_ROWS`] rows (its path, framing and time span) and, for a `--start`/
+//! `--end` window, the window's rows thinned among themselves (the frames), so memory stays flat
+//! whatever the run's length and a short window of a long run keeps its full time resolution.
 
-use crate::view::{scene_of, RunData, ViewError};
+use crate::view::{load_run_rows, run_data, scene_of, RunData, ViewError, VIEW_COLUMNS};
 use aeroarm_io::Col;
 use aeroarm_plot::raster::Canvas;
 use aeroarm_plot::scene::{color, Camera, Rgba as Rgba4, Scene, State, Trace};
@@ -169,6 +174,45 @@ impl Quantizer {
 }
 
 // -------------------------------------------------------------------------------------------------
+// Reading the run
+
+/// What a GIF is drawn from: the whole run thinned, and the rows of the `--start`/`--end` window
+/// when one is asked (`None`: the frames sample the whole run's rows).
+pub struct Animation {
+    /// The whole run, at most [`aeroarm_io::MAX_MEMORY_ROWS`] rows plus the last.
+    pub whole: RunData,
+    /// The window's rows (at most as many), for the frames.
+    pub window: Option<RunData>,
+}
+
+/// Read the run in `dir` for a GIF with `opts`, streamed: memory is bounded by
+/// [`aeroarm_io::MAX_MEMORY_ROWS`], not by the file. The options are checked against the run's
+/// time span before the window is read.
+pub fn load(dir: &Path, opts: &GifOptions) -> Result<Animation, ViewError> {
+    let whole = load_run_rows(dir, Some(aeroarm_io::MAX_MEMORY_ROWS))?;
+    if opts.start.is_none() && opts.end.is_none() {
+        return Ok(Animation { whole, window: None });
+    }
+    let (t0, t1) = time_span(&whole);
+    let (start, end, _) = opts.validate(t0, t1).map_err(ViewError::Input)?;
+    let (summary_path, csv_path) = (dir.join("summary.json"), dir.join("trajectory.csv"));
+    let (rows, _) =
+        aeroarm_io::Trajectory::read_window(&csv_path, VIEW_COLUMNS, aeroarm_io::MAX_MEMORY_ROWS, (start, end))
+            .map_err(|e| ViewError::Input(e.to_string()))?;
+    // a window between two rows: the whole run's rows interpolate it
+    if rows.len() < 2 {
+        return Ok(Animation { whole, window: None });
+    }
+    let window = run_data(whole.summary.clone(), rows, &summary_path, &csv_path)?;
+    Ok(Animation { whole, window: Some(window) })
+}
+
+fn time_span(run: &RunData) -> (f64, f64) {
+    let ts = run.column(Col::Time).expect("load_run checks t");
+    (ts[0], ts[ts.len() - 1])
+}
+
+// -------------------------------------------------------------------------------------------------
 // Sampling the run
 
 /// The state at `t`, linearly interpolated between the rows around it (contact: the nearer
@@ -190,12 +234,25 @@ pub fn sample(run: &RunData, t: f64) -> (usize, State) {
 }
 
 /// Draw the frame at `t` into `cv`: grid, the scene's display list, the time bar and the time.
+/// The state is sampled from `run`'s rows, the trace drawn along `path`'s (the whole run);
 /// `window` is the GIF's time span (the time bar), `cam` the camera of the top `scene_h` px.
-fn draw_frame(cv: &mut Canvas, run: &RunData, sc: &Scene, cam: &Camera, scene_h: f64, t: f64, window: (f64, f64)) {
+#[allow(clippy::too_many_arguments)]
+fn draw_frame(
+    cv: &mut Canvas,
+    run: &RunData,
+    path: &RunData,
+    sc: &Scene,
+    cam: &Camera,
+    scene_h: f64,
+    t: f64,
+    window: (f64, f64),
+) {
     let u = cv.scale;
     let (w, h) = (cv.width() as f64, cv.height() as f64);
-    let (i, s) = sample(run, t);
-    let trace = Trace { x: run.column(Col::X).expect("checked"), y: run.column(Col::Y).expect("checked"), now: i };
+    let (_, s) = sample(run, t);
+    let pt = path.column(Col::Time).expect("checked");
+    let now = pt.partition_point(|&ti| ti <= t).saturating_sub(1);
+    let trace = Trace { x: path.column(Col::X).expect("checked"), y: path.column(Col::Y).expect("checked"), now };
     cv.clear(color::BG);
     cv.grid(cam, scene_h);
     cv.draw(&sc.display_list(&s, Some(trace)), cam);
@@ -252,10 +309,11 @@ pub fn gif_layout(w: u32, h: u32) -> (f64, f64) {
 // The GIF
 
 /// Render the run to `path`; returns the number of frames written.
-pub fn write_gif(run: &RunData, opts: &GifOptions, path: &Path, force: bool) -> Result<usize, ViewError> {
+pub fn write_gif(anim: &Animation, opts: &GifOptions, path: &Path, force: bool) -> Result<usize, ViewError> {
     check_target(path, force)?;
-    let ts = run.column(Col::Time).expect("load_run checks t");
-    let (t0, t1) = (ts[0], ts[ts.len() - 1]);
+    let run = &anim.whole;
+    let rows = anim.window.as_ref().unwrap_or(run);
+    let (t0, t1) = time_span(run);
     let (start, end, frames) = opts.validate(t0, t1).map_err(ViewError::Input)?;
     let (w, h) = (opts.width as usize, opts.height as usize);
     let sc = scene_of(run);
@@ -287,7 +345,7 @@ pub fn write_gif(run: &RunData, opts: &GifOptions, path: &Path, force: bool) -> 
     let mut cur = vec![0u8; w * h];
     for f in 0..frames {
         let t = (start + f as f64 * opts.speed / opts.fps).min(end);
-        draw_frame(&mut canvas, run, &sc, &cam, scene_h, t, (start, end));
+        draw_frame(&mut canvas, rows, run, &sc, &cam, scene_h, t, (start, end));
         for (d, p) in cur.iter_mut().zip(canvas.pixmap.data().chunks_exact(4)) {
             *d = q.index(p);
         }
@@ -422,12 +480,50 @@ mod tests {
     }
 
     #[test]
+    fn a_long_run_is_read_thinned_and_a_window_keeps_its_rows() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        let summary = json!({
+            "status": "ok",
+            "geometry": {"r": 0.15, "h": 0.0, "c": 0.2, "wall_x": 1.1},
+            "actuators": {"T": [0.0, 30.0], "F": [-3.0, 3.0], "f_m": [-7.0, 7.0], "f_e": [-7.0, 7.0]},
+        });
+        std::fs::write(d.join("summary.json"), summary.to_string()).unwrap();
+        // 500 s at 100 Hz: 2.5 times the rows kept in memory
+        let rows = 50_001;
+        let mut csv = String::from("t,x,y,theta,d_m,d_e,x_ref,y_ref,T,F,f_c,contact,unused\n");
+        for i in 0..rows {
+            let t = i as f64 * 0.01;
+            csv.push_str(&format!("{t},{},1,0.05,0.01,0.1,0.8,1,16,0.2,0,0,7\n", 0.8 + 0.01 * (t / 3.0).sin()));
+        }
+        std::fs::write(d.join("trajectory.csv"), csv).unwrap();
+        let opts = GifOptions { fps: 5.0, speed: 2.0, width: 128, height: 96, start: None, end: None };
+        let a = load(d, &opts).unwrap();
+        assert!(a.whole.rows() <= aeroarm_io::MAX_MEMORY_ROWS + 1 && a.window.is_none(), "{}", a.whole.rows());
+        assert_eq!(a.whole.trajectory.source_rows(), rows);
+        assert!(a.whole.trajectory.get_named("unused").is_none(), "only the viewer's columns");
+        // a 10 s window: every one of its rows, though the whole run is thinned
+        let w = GifOptions { start: Some(100.0), end: Some(110.0), ..opts.clone() };
+        let a = load(d, &w).unwrap();
+        let ts = a.window.as_ref().unwrap().column(Col::Time).unwrap();
+        assert_eq!(ts.len(), 1001);
+        assert!(ts.iter().all(|t| (100.0..=110.0).contains(t)));
+        let gif = d.join("w.gif");
+        assert_eq!(write_gif(&a, &w, &gif, false).unwrap(), 26);
+        // a window outside the run is refused before it is read
+        let bad = GifOptions { start: Some(600.0), ..opts };
+        let e = load(d, &bad).err().expect("refused").to_string();
+        assert!(e.contains("--start 600"), "{e}");
+    }
+
+    #[test]
     fn a_gif_frame_shows_the_effector_and_the_wall_where_the_scene_puts_them() {
         let run = pushing();
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("f.gif");
         let opts = GifOptions { fps: 1.0, speed: 1.0, width: 640, height: 360, start: None, end: None };
-        assert_eq!(write_gif(&run, &opts, &path, false).unwrap(), 2);
+        let anim = Animation { whole: pushing(), window: None };
+        assert_eq!(write_gif(&anim, &opts, &path, false).unwrap(), 2);
         let mut d = gif::DecodeOptions::new();
         d.set_color_output(gif::ColorOutput::RGBA);
         let mut dec = d.read_info(std::fs::File::open(&path).unwrap()).unwrap();

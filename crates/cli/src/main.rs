@@ -192,8 +192,8 @@ fn main() -> ExitCode {
         Command::Animate { dir, gif, fps, speed, width, height, start, end, force } => {
             let opts = animate::GifOptions { fps, speed, width, height, start, end };
             kind::run_dir(&dir, "animate").and_then(|()| {
-                view::load_run(&dir)
-                    .and_then(|run| animate::write_gif(&run, &opts, &gif, force))
+                animate::load(&dir, &opts)
+                    .and_then(|anim| animate::write_gif(&anim, &opts, &gif, force))
                     .map(|frames| println!("{}: {frames} frames, {width} x {height} px", gif.display()))
                     .map_err(CliError::from)
             })
@@ -476,7 +476,7 @@ fn cmd_compare(paths: &[PathBuf], out: &Path, quiet: bool, outputs: Outputs, for
         paths.iter().map(|p| kind::load_scenario(p).map(|s| (p.clone(), s))).collect::<Result<_, _>>()?;
     let labels = run_labels(&scenarios);
     prepare(out, output::Kind::Compare, force)?;
-    let mut runs = Vec::new();
+    let (mut runs, mut metrics) = (Vec::new(), Vec::new());
     for ((_, scn), label) in scenarios.iter().zip(&labels) {
         let dir = out.join(label);
         prepare(&dir, output::Kind::Run, force)?;
@@ -486,12 +486,14 @@ fn cmd_compare(paths: &[PathBuf], out: &Path, quiet: bool, outputs: Outputs, for
             Ok(()) | Err(CliError::Stopped(_)) => {}
             Err(e) => return Err(e),
         }
-        // every row: the tables' metrics are exact (the figure columns only)
-        let mut run = aeroarm_plot::Run::load_rows(&dir, usize::MAX)?;
+        // the figures' rows, thinned (bounded memory whatever the duration); the tables' metrics
+        // stream every row of the file, so they are exact without holding it
+        let mut run = aeroarm_plot::Run::load(&dir)?;
         run.label = label.clone();
+        let m = aeroarm_plot::compare::metrics_of_file(&run, &dir.join("trajectory.csv"))?;
         runs.push(run);
+        metrics.push(m);
     }
-    let metrics: Vec<_> = runs.iter().map(aeroarm_plot::compare::metrics).collect::<Result<_, _>>()?;
     let md = aeroarm_plot::compare::markdown(&metrics);
     let js = aeroarm_plot::compare::json(&metrics);
     let js_text = match serde_json::to_string_pretty(&js) {

@@ -7,7 +7,7 @@
 //! are embedded, and `scene` the display list of [`scene_of`] (the docking run at 1 kHz output,
 //! 60 001 rows, gives 1.7 MB; at 100 Hz 1.0 MB). `aeroarm run`
 //! writes it; `aeroarm view` rewrites it from the files of a finished run, and `aeroarm animate`
-//! reads the same data.
+//! reads the same data (streamed and thinned the same way, see [`crate::animate::load`]).
 
 use aeroarm_io::{Col, Summary, Trajectory};
 use aeroarm_plot::scene::{push_number, Geometry, Scene, State};
@@ -98,11 +98,6 @@ fn input_error(e: aeroarm_io::Error) -> ViewError {
         aeroarm_io::Error::Io { path, source } => ViewError::Io { path: path.display().to_string(), source },
         e @ aeroarm_io::Error::Data { .. } => ViewError::Input(e.to_string()),
     }
-}
-
-/// Read `dir/trajectory.csv` (every row and column) and `dir/summary.json` of a finished run.
-pub fn load_run(dir: &Path) -> Result<RunData, ViewError> {
-    load_run_rows(dir, None)
 }
 
 /// Read a finished run for the page: the [`VIEW_COLUMNS`] only, streamed and thinned to at most

@@ -169,6 +169,42 @@ impl Trajectory {
         max_rows: usize,
         window: Option<(f64, f64)>,
     ) -> Result<(Self, (f64, f64)), Error> {
+        let mut rows: Option<Thinning> = None;
+        let (names, span) = Self::scan(r, origin, cols, window, &mut |names, values| {
+            let n = names.len();
+            rows.get_or_insert_with(|| {
+                if max_rows == usize::MAX {
+                    Thinning { max_rows, stride: 1, seen: 0, columns: vec![Vec::new(); n], last: None }
+                } else {
+                    Thinning::new(n, max_rows)
+                }
+            })
+            .push(values)
+        })?;
+        let rows = rows.unwrap_or_else(|| Thinning::new(names.len(), 2));
+        let source = (rows.seen, rows.stride);
+        Ok((Self { names, columns: rows.into_columns(), source }, span))
+    }
+
+    /// Stream `path` row by row: `f` gets the names of the columns of `cols` the file has (file
+    /// order, as [`Trajectory::names`] of [`Trajectory::read_thinned`] would give them) and their
+    /// values, one row at a time, so nothing is kept. Returns those column names. Every field is
+    /// checked as [`Trajectory::read`] checks it.
+    pub fn for_each_row(path: &Path, cols: &[Col], mut f: impl FnMut(&[String], &[f64])) -> Result<Vec<String>, Error> {
+        let file = File::open(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+        let r = std::io::BufReader::with_capacity(1 << 16, file);
+        Self::scan(r, &path.display().to_string(), Some(cols), None, &mut f).map(|(names, _)| names)
+    }
+
+    /// Parse rows, give the kept values of each row in `window` (by `t`) to `sink` (with the
+    /// kept names); the kept names and the first and last `t` of the file.
+    fn scan(
+        r: impl std::io::Read,
+        origin: &str,
+        cols: Option<&[Col]>,
+        window: Option<(f64, f64)>,
+        sink: &mut dyn FnMut(&[String], &[f64]),
+    ) -> Result<(Vec<String>, (f64, f64)), Error> {
         let bad = |message: String| Error::Data { origin: origin.to_string(), message };
         let csv_err = |e: csv::Error| {
             let at = e.position().map_or_else(String::new, |p| format!("line {}: ", p.line()));
@@ -194,11 +230,6 @@ impl Trajectory {
             return Err(bad(format!("no `{}` column: a time window cannot be read", Col::Time.name())));
         }
         let (mut first_t, mut last_t, mut rows_read) = (f64::NAN, f64::NAN, 0usize);
-        let mut rows = if max_rows == usize::MAX {
-            Thinning { max_rows, stride: 1, seen: 0, columns: vec![Vec::new(); names.len()], last: None }
-        } else {
-            Thinning::new(names.len(), max_rows)
-        };
         let mut values = Vec::with_capacity(names.len());
         let mut rec = csv::ByteRecord::new();
         while rdr.read_byte_record(&mut rec).map_err(csv_err)? {
@@ -234,13 +265,12 @@ impl Trajectory {
                     continue;
                 }
             }
-            rows.push(&values);
+            sink(&names, &values);
         }
         if rows_read == 0 {
             return Err(bad("no data rows".into()));
         }
-        let source = (rows.seen, rows.stride);
-        Ok((Self { names, columns: rows.into_columns(), source }, (first_t, last_t)))
+        Ok((names, (first_t, last_t)))
     }
 
     /// Number of rows.

@@ -36,20 +36,38 @@ pub struct PhaseError {
     pub max_abs_y: f64,
 }
 
-impl PhaseError {
-    fn over(ex: &[f64], ey: &[f64], rows: impl Iterator<Item = usize>) -> Option<Self> {
-        let (mut n, mut max, mut sq, mut mx, mut my) = (0usize, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
-        for i in rows {
-            let e = ex[i].hypot(ey[i]);
-            n += 1;
-            max = max.max(e);
-            sq += e * e;
-            mx = mx.max(ex[i].abs());
-            my = my.max(ey[i].abs());
-        }
-        (n > 0).then(|| Self { rows: n, max, rms: (sq / n as f64).sqrt(), max_abs_x: mx, max_abs_y: my })
+/// max, RMS and per-axis max of the position error over the rows pushed so far.
+#[derive(Clone, Copy, Debug, Default)]
+struct PhaseAcc {
+    n: usize,
+    max: f64,
+    sq: f64,
+    mx: f64,
+    my: f64,
+}
+
+impl PhaseAcc {
+    fn push(&mut self, ex: f64, ey: f64) {
+        let e = ex.hypot(ey);
+        self.n += 1;
+        self.max = self.max.max(e);
+        self.sq += e * e;
+        self.mx = self.mx.max(ex.abs());
+        self.my = self.my.max(ey.abs());
     }
 
+    fn finish(self) -> Option<PhaseError> {
+        (self.n > 0).then(|| PhaseError {
+            rows: self.n,
+            max: self.max,
+            rms: (self.sq / self.n as f64).sqrt(),
+            max_abs_x: self.mx,
+            max_abs_y: self.my,
+        })
+    }
+}
+
+impl PhaseError {
     fn json(p: &Option<Self>) -> serde_json::Value {
         match p {
             Some(p) => json!({
@@ -135,69 +153,213 @@ pub struct RunMetrics {
     pub settling: Settling,
 }
 
-fn max_abs(v: &[f64]) -> f64 {
-    v.iter().filter(|x| x.is_finite()).fold(0.0, |m, x| m.max(x.abs()))
+/// The columns the metrics read, in the order [`MetricsAcc::push`] takes them (a missing
+/// column is NaN; without `contact`, contact is `f_c > 0`).
+pub const METRIC_COLUMNS: [Col; 12] = [
+    Col::Time,
+    Col::X,
+    Col::Y,
+    Col::XRef,
+    Col::YRef,
+    Col::Contact,
+    Col::DeRef,
+    Col::DmRef,
+    Col::Theta,
+    Col::Fe,
+    Col::Fm,
+    Col::Fc,
+];
+
+/// The metrics of one pass over a run's rows, in constant memory; f_c settling needs the final
+/// f_c and takes a second pass ([`SettleAcc`]).
+#[derive(Clone, Debug, Default)]
+struct MetricsAcc {
+    rows: usize,
+    free: PhaseAcc,
+    contact: PhaseAcc,
+    arm: PhaseAcc,
+    arm_start: Option<f64>,
+    first_contact: Option<f64>,
+    /// d_e*, d_m* of the first row (the arm phase starts when either leaves it)
+    arm_ref0: Option<[f64; 2]>,
+    max_theta: f64,
+    max_fe: f64,
+    max_fm: f64,
+    max_fc: f64,
+    final_fc: f64,
+    has_contact_col: bool,
 }
 
-/// Compute the metrics of one run from its trajectory.
+fn abs_max(m: f64, v: f64) -> f64 {
+    if v.is_finite() {
+        m.max(v.abs())
+    } else {
+        m
+    }
+}
+
+impl MetricsAcc {
+    /// One row, its values in [`METRIC_COLUMNS`] order.
+    fn push(&mut self, v: &[f64; 12]) {
+        let [t, x, y, xr, yr, contact, de_ref, dm_ref, theta, fe, fm, fc] = *v;
+        let (ex, ey) = (x - xr, y - yr);
+        let in_contact = if self.has_contact_col { contact > 0.5 } else { fc > 0.0 };
+        if in_contact {
+            self.contact.push(ex, ey);
+            self.first_contact.get_or_insert(t);
+        } else {
+            self.free.push(ex, ey);
+        }
+        let r0 = *self.arm_ref0.get_or_insert([de_ref, dm_ref]);
+        let moved = |a: f64, a0: f64| (a - a0).abs() > 1e-12 * (1.0 + a0.abs());
+        if self.arm_start.is_none() && (moved(de_ref, r0[0]) || moved(dm_ref, r0[1]) || in_contact) {
+            self.arm_start = Some(t);
+        }
+        if self.arm_start.is_some() {
+            self.arm.push(ex, ey);
+        }
+        self.max_theta = abs_max(self.max_theta, theta);
+        self.max_fe = abs_max(self.max_fe, fe);
+        self.max_fm = abs_max(self.max_fm, fm);
+        if fc.is_finite() {
+            self.max_fc = self.max_fc.max(fc);
+        }
+        self.final_fc = fc;
+        self.rows += 1;
+    }
+}
+
+/// The second pass of f_c settling: given the final f_c, when f_c last left the band.
+#[derive(Clone, Copy, Debug)]
+struct SettleAcc {
+    band: f64,
+    final_fc: f64,
+    /// the previous row was outside the band
+    was_out: bool,
+    /// the time of the first row after the last row outside the band (so far)
+    settled_from: Option<f64>,
+    last_t: f64,
+}
+
+impl SettleAcc {
+    fn new(final_fc: f64) -> Self {
+        Self { band: SETTLE_BAND * final_fc, final_fc, was_out: false, settled_from: None, last_t: f64::NAN }
+    }
+
+    fn push(&mut self, t: f64, fc: f64) {
+        if self.was_out {
+            self.settled_from = Some(t);
+        }
+        // a NaN force counts as outside the band
+        self.was_out = (fc - self.final_fc).abs() > self.band || fc.is_nan();
+        if self.was_out {
+            self.settled_from = None;
+        }
+        self.last_t = t;
+    }
+
+    fn finish(self, first_contact: f64) -> Settling {
+        let ts = if self.was_out { f64::INFINITY } else { self.settled_from.unwrap_or(first_contact) };
+        if self.last_t - ts >= SETTLE_HOLD {
+            Settling::After(ts - first_contact)
+        } else {
+            Settling::NotSettled
+        }
+    }
+}
+
+/// The values of row `i` of `tr` in [`METRIC_COLUMNS`] order (missing columns NaN).
+fn row_of(cols: &[Option<&[f64]>; 12], i: usize) -> [f64; 12] {
+    std::array::from_fn(|k| cols[k].map_or(f64::NAN, |c| c[i]))
+}
+
+/// Compute the metrics of one run from its trajectory (the rows it holds: every row for exact
+/// metrics; [`metrics_of_file`] reads them from the file without keeping them).
 pub fn metrics(run: &Run) -> Result<RunMetrics, PlotError> {
     let tr = &run.trajectory;
-    let t = tr.column(Col::Time)?;
-    let (x, y, xr, yr) = (tr.column(Col::X)?, tr.column(Col::Y)?, tr.column(Col::XRef)?, tr.column(Col::YRef)?);
-    let ex: Vec<f64> = x.iter().zip(xr).map(|(a, b)| a - b).collect();
-    let ey: Vec<f64> = y.iter().zip(yr).map(|(a, b)| a - b).collect();
-    let contact = tr.in_contact()?;
-    let n = t.len();
-    let free_flight = PhaseError::over(&ex, &ey, (0..n).filter(|&i| !contact[i]));
-    let in_contact = PhaseError::over(&ex, &ey, (0..n).filter(|&i| contact[i]));
-    let first_contact_row = contact.iter().position(|&c| c);
-    let moved = |col: Col| -> Option<usize> {
-        let v = tr.get(col)?;
-        let v0 = *v.first()?;
-        v.iter().position(|&a| (a - v0).abs() > 1e-12 * (1.0 + v0.abs()))
-    };
-    let arm_row = [moved(Col::DeRef), moved(Col::DmRef), first_contact_row].into_iter().flatten().min();
-    let arm_phase = arm_row.and_then(|r| PhaseError::over(&ex, &ey, r..n));
-    let f_c = tr.column(Col::Fc)?;
-    let final_f_c = *f_c.last().unwrap_or(&0.0);
-    let settling = match first_contact_row {
+    for c in [Col::Time, Col::X, Col::Y, Col::XRef, Col::YRef, Col::Theta, Col::Fe, Col::Fm, Col::Fc] {
+        tr.column(c)?;
+    }
+    let cols: [Option<&[f64]>; 12] = std::array::from_fn(|k| tr.get(METRIC_COLUMNS[k]));
+    let mut acc = MetricsAcc { has_contact_col: cols[5].is_some(), ..MetricsAcc::default() };
+    for i in 0..tr.len() {
+        acc.push(&row_of(&cols, i));
+    }
+    let (t, fc) = (tr.column(Col::Time)?, tr.column(Col::Fc)?);
+    Ok(finish(run, acc, |s| t.iter().zip(fc).for_each(|(&t, &f)| s.push(t, f))))
+}
+
+/// [`metrics`] of the run whose every row is in `csv` (its `trajectory.csv`), streamed twice (the
+/// settling of f_c needs the final f_c first) and never held: memory does not grow with the run.
+/// `run` gives the label and the summary facts (its rows are not read).
+pub fn metrics_of_file(run: &Run, csv: &std::path::Path) -> Result<RunMetrics, PlotError> {
+    let mut acc = MetricsAcc::default();
+    // positions of METRIC_COLUMNS among the kept columns, from the first row's names
+    let mut index: Option<[Option<usize>; 12]> = None;
+    let mut vals = [f64::NAN; 12];
+    aeroarm_io::Trajectory::for_each_row(csv, &METRIC_COLUMNS, |names, row| {
+        let ix = *index.get_or_insert_with(|| {
+            let ix: [Option<usize>; 12] =
+                std::array::from_fn(|k| names.iter().position(|n| n == METRIC_COLUMNS[k].name()));
+            acc.has_contact_col = ix[5].is_some();
+            ix
+        });
+        for (v, j) in vals.iter_mut().zip(ix) {
+            *v = j.map_or(f64::NAN, |j| row[j]);
+        }
+        acc.push(&vals);
+    })?;
+    let ix = index.unwrap_or([None; 12]);
+    for (k, c) in METRIC_COLUMNS.iter().enumerate() {
+        if ix[k].is_none() && !matches!(c, Col::Contact | Col::DeRef | Col::DmRef) {
+            return Err(PlotError::Data {
+                origin: csv.display().to_string(),
+                message: format!("missing column `{}`", c.name()),
+            });
+        }
+    }
+    let (jt, jf) = (ix[0].unwrap_or(0), ix[11].unwrap_or(0));
+    let mut err = None;
+    let m = finish(run, acc, |s| {
+        err = aeroarm_io::Trajectory::for_each_row(csv, &METRIC_COLUMNS, |_, row| s.push(row[jt], row[jf])).err();
+    });
+    match err {
+        Some(e) => Err(e.into()),
+        None => Ok(m),
+    }
+}
+
+/// The metrics from the first pass and, when the run touched the wall and ends in contact, the
+/// settling pass `second` feeds (t, f_c of every row).
+fn finish(run: &Run, acc: MetricsAcc, second: impl FnOnce(&mut SettleAcc)) -> RunMetrics {
+    let final_f_c = if acc.rows == 0 { 0.0 } else { acc.final_fc };
+    let settling = match acc.first_contact {
         None => Settling::NoContact,
         Some(_) if final_f_c.is_nan() || final_f_c <= 1e-9 => Settling::ContactLost,
-        Some(r0) => {
-            let band = SETTLE_BAND * final_f_c;
-            // a NaN force counts as outside the band
-            let last_out = (0..n).rev().find(|&i| (f_c[i] - final_f_c).abs() > band || f_c[i].is_nan());
-            // settled from the first row after the last one outside the band
-            let ts = match last_out {
-                Some(i) if i + 1 < n => t[i + 1],
-                Some(_) => f64::INFINITY,
-                None => t[r0],
-            };
-            if t[n - 1] - ts >= SETTLE_HOLD {
-                Settling::After(ts - t[r0])
-            } else {
-                Settling::NotSettled
-            }
+        Some(t0) => {
+            let mut s = SettleAcc::new(final_f_c);
+            second(&mut s);
+            s.finish(t0)
         }
     };
-    Ok(RunMetrics {
+    RunMetrics {
         label: run.label.clone(),
         scenario: run.info.scenario.clone(),
         controller: run.info.controller.clone(),
         model: run.info.model.clone(),
         status: run.info.status.clone(),
-        free_flight,
-        contact: in_contact,
-        arm_phase_start: arm_row.map(|r| t[r]),
-        arm_phase,
-        max_abs_theta: max_abs(tr.column(Col::Theta)?),
-        max_abs_f_e: max_abs(tr.column(Col::Fe)?),
-        max_abs_f_m: max_abs(tr.column(Col::Fm)?),
-        max_f_c: f_c.iter().filter(|v| v.is_finite()).fold(0.0, |m: f64, &v| m.max(v)),
-        first_contact: first_contact_row.map(|r| t[r]),
+        free_flight: acc.free.finish(),
+        contact: acc.contact.finish(),
+        arm_phase_start: acc.arm_start,
+        arm_phase: acc.arm.finish(),
+        max_abs_theta: acc.max_theta,
+        max_abs_f_e: acc.max_fe,
+        max_abs_f_m: acc.max_fm,
+        max_f_c: acc.max_fc,
+        first_contact: acc.first_contact,
         final_f_c,
         settling,
-    })
+    }
 }
 
 fn cell(v: Option<f64>, digits: usize) -> String {
@@ -334,6 +496,48 @@ mod tests {
             ));
         }
         s
+    }
+
+    #[test]
+    fn metrics_streamed_from_the_file_equal_those_of_every_row_in_memory() {
+        // far more rows than a thinned load keeps, contact from row 30 000 settling at the end
+        let n = 3 * aeroarm_io::MAX_MEMORY_ROWS;
+        let mut text = String::from("t,x,y,theta,x_ref,y_ref,d_e_ref,d_m_ref,f_e,f_m,f_c,contact,junk\n");
+        for i in 0..n {
+            let t = i as f64 * 1e-2;
+            let c = i >= n / 2;
+            let f = if c { 0.6 + 0.3 * (-(t - 300.0)).exp() * (7.0 * t).sin() } else { 0.0 };
+            let de = if i > n / 3 { 0.2 } else { 0.05 };
+            text.push_str(&format!(
+                "{t},{},{},{},0.75,1,{de},0,{},{},{f},{},0\n",
+                0.8 + 0.01 * (t / 9.0).sin(),
+                1.0 + 0.004 * (t / 5.0).cos(),
+                0.05 * (t / 3.0).sin() + if i == 1234 { 0.3 } else { 0.0 },
+                (t / 11.0).sin(),
+                -(t / 13.0).cos(),
+                u8::from(c),
+            ));
+        }
+        let path = std::env::temp_dir().join(format!("aeroarm-metrics-{}.csv", std::process::id()));
+        std::fs::write(&path, &text).unwrap();
+        let all = run(&text);
+        let streamed = metrics_of_file(&all, &path);
+        let thinned = Trajectory::read_thinned(&path, &METRIC_COLUMNS, aeroarm_io::MAX_MEMORY_ROWS)
+            .map(|trajectory| Run { trajectory, ..all.clone() });
+        std::fs::remove_file(&path).unwrap();
+        let (streamed, exact) = (streamed.unwrap(), metrics(&all).unwrap());
+        assert_eq!(streamed, exact);
+        assert!(exact.settling.seconds().is_some() && exact.arm_phase_start == Some((n / 3 + 1) as f64 * 1e-2));
+        let spike = 0.05 * (1234.0f64 * 1e-2 / 3.0).sin() + 0.3;
+        assert!((exact.max_abs_theta - spike).abs() < 1e-12, "the one-row spike counts: {}", exact.max_abs_theta);
+        // what a thinned load would give is not the same: the spike row is not kept
+        assert_ne!(metrics(&thinned.unwrap()).unwrap().max_abs_theta, exact.max_abs_theta);
+        // a file without a column the metrics need is an error naming it
+        let path = std::env::temp_dir().join(format!("aeroarm-metrics-bad-{}.csv", std::process::id()));
+        std::fs::write(&path, "t,x,y,x_ref,y_ref,theta,f_e,f_m\n0,0,0,0,0,0,0,0\n").unwrap();
+        let e = metrics_of_file(&all, &path).unwrap_err().to_string();
+        std::fs::remove_file(&path).unwrap();
+        assert!(e.contains("missing column `f_c`"), "{e}");
     }
 
     #[test]
