@@ -58,6 +58,16 @@ say "docking.contact_onsets" "$(json "$d/summary.json" .contact_onsets)"
 say "docking.contact_onset_t_s" "$(json "$d/summary.json" 'if .contact_onsets == 1 and .final_in_contact then (.duration - .time_in_contact) else "n/a (not a single onset)" end')"
 # the first 100 Hz row with contact = 1 (column `contact`)
 say "docking.first_contact_row_t_s" "$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "contact") c = i; next } $c == 1 { print $1; exit }' "$d/trajectory.csv")"
+# docs/figures.md "Figures of a run": the ranges behind the millimetre panels and the theta panel's
+# clipped start-up spike (columns by name; theta, theta_c in rad, shown in deg)
+awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+  { y = $c["y"]; dm = $c["d_m"]; th = $c["theta"] * 57.29577951308232; tc = $c["theta_c"] * 57.29577951308232
+    if (NR == 2 || y < ylo) ylo = y; if (NR == 2 || y > yhi) yhi = y; if (NR == 2 || dm < dmlo) dmlo = dm
+    if ($1 < 1.0) { if (!s || tc > tcmax) tcmax = tc; s = 1 }
+    else { if (!a || th < thlo) thlo = th; if (!a || th > thhi) thhi = th; a = 1 } }
+  END { printf "docking.y_span_mm: %.1f\ndocking.d_m_min_mm: %.1f\n", (yhi - ylo) * 1000, dmlo * 1000
+        printf "docking.theta_c_max_first_s_deg: %.1f\ndocking.theta_range_after_1s_deg: %.1f .. %.1f\n", tcmax, thlo, thhi }' \
+  "$d/trajectory.csv"
 # docs/performance.md "Memory": the same with --no-view / --no-plots / both
 timed "$bin" run scenarios/docking.toml --out "$tmp/d_nv" --no-view
 say "docking.no_view.peak_rss_kB [machine]" "$RSS"
@@ -120,8 +130,20 @@ for c in $cases; do
   say "$c.view_dir.peak_rss_kB [machine]" "$RSS"
   timed "$bin" plot "$tmp/$c"
   say "$c.plot_dir.peak_rss_kB [machine]" "$RSS"
-  rm -rf "${tmp:?}/$c"
+  # docs/figures.md, docs/viewer.md: plot of a window, animate (whole run, a window) stream the file
+  timed "$bin" plot "$tmp/$c" --from 1800 --to 1810
+  say "$c.plot_window.peak_rss_kB [machine]" "$RSS"
+  timed "$bin" animate "$tmp/$c" --gif "$tmp/$c.gif" --speed 60 --fps 10
+  say "$c.animate_whole.peak_rss_kB [machine]" "$RSS"
+  timed "$bin" animate "$tmp/$c" --gif "$tmp/$c.gif" --start 1800 --end 1830 --speed 1 --fps 10 --force
+  say "$c.animate_window.peak_rss_kB [machine]" "$RSS"
+  rm -rf "${tmp:?}/$c" "$tmp/$c.gif"
 done
+# docs/figures.md "Comparing runs": compare of two 1 h runs (100 Hz rows) streams their files
+sed 's/^duration = 60.0/duration = 3600.0/' scenarios/docking_baseline.toml >"$tmp/docking_baseline_1h.toml"
+timed "$bin" compare "$tmp/docking_1h.toml" "$tmp/docking_baseline_1h.toml" --out "$tmp/cmp_1h" --quiet --no-view
+say "compare_1h.peak_rss_kB [machine]" "$RSS"
+rm -rf "$tmp/cmp_1h"
 
 # --- docs/viewer.md "about 0.9 MB" (the live page's module). Built by `bash web/build.sh`
 # (which writes into web/, so this script only reports what is there).

@@ -246,7 +246,7 @@ both_backends!(HeatMap, |root, c| {
     let mut worst = vec![f64::NAN; va.len() * vb.len()];
     for r in &c.runs {
         if let Some(w) = worst.get_mut(r.grid_index) {
-            if r.metric.is_finite() && !(*w >= r.metric) {
+            if r.metric.is_finite() && (w.is_nan() || *w < r.metric) {
                 *w = r.metric;
             }
         }
@@ -543,9 +543,12 @@ both_backends!(Histogram, |root, c| {
     Ok(())
 });
 
-/// The figures that fit the campaign: file stem, PNG bytes and SVG text of each.
-pub fn render_campaign(c: &Campaign) -> Result<Vec<(&'static str, (Vec<u8>, String))>, PlotError> {
-    let mut figs: Vec<(&'static str, (Vec<u8>, String))> = Vec::new();
+/// A rendered campaign figure: its file stem, and its PNG bytes and SVG text.
+pub type Rendered = (&'static str, (Vec<u8>, String));
+
+/// The figures that fit the campaign.
+pub fn render_campaign(c: &Campaign) -> Result<Vec<Rendered>, PlotError> {
+    let mut figs: Vec<Rendered> = Vec::new();
     match c.axes.len() {
         2 => figs.push(("success_map", render!((1200, 900), HeatMap, c)?)),
         1 => figs.push(("success_rate", render!((1200, 700), RateCurve, c)?)),

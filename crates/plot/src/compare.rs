@@ -153,7 +153,7 @@ pub struct RunMetrics {
     pub settling: Settling,
 }
 
-/// The columns the metrics read, in the order [`MetricsAcc::push`] takes them (a missing
+/// The columns the metrics read, in the order the accumulator takes them (a missing
 /// column is NaN; without `contact`, contact is `f_c > 0`).
 pub const METRIC_COLUMNS: [Col; 12] = [
     Col::Time,

@@ -718,7 +718,9 @@ fn metres_to_mm(p: &mut Panel) {
     }
 }
 
-/// Fraction of the samples at each end that [`robust_limits`] treats as excursions.
+/// Fraction of the samples at each end that the theta panel's range treats as excursions (see
+/// docs/figures.md): the range is the quantiles `ROBUST_TRIM` and `1 - ROBUST_TRIM` of the samples,
+/// widened by half their span on each side.
 pub const ROBUST_TRIM: f64 = 0.02;
 
 /// The range a signal spends its time in, when short excursions would blow up its panel: the
