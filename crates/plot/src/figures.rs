@@ -1015,15 +1015,24 @@ fn draw_panel<DB: DrawingBackend>(
         }
     }
     if let Some((lo, hi)) = p.limits {
-        // clipped excursions: a triangle at the edge pointing off scale, and the extreme value
+        // clipped excursions: a triangle at the edge pointing off scale, and the extreme value;
+        // markers of several runs at the same place are stacked along the edge, not overprinted
         let label_style = TextStyle::from((FONT, 15).into_font()).color(&BLACK);
+        let mut placed: Vec<(bool, i32)> = Vec::new();
         for &(k, t, v) in &p.off_scale {
             let color = p.series.get(k).map_or(REF_COLOR, |s| s.color);
             let above = v > hi;
+            let edge = (t, if above { hi } else { lo });
+            let x = chart.backend_coord(&edge).0;
+            let n = placed.iter().filter(|(a, px)| *a == above && (px - x).abs() < 60).count() as i32;
+            placed.push((above, x));
             let tip: i32 = if above { -10 } else { 10 };
-            let marker = EmptyElement::at((t, if above { hi } else { lo }))
-                + Polygon::new(vec![(-7, 0), (7, 0), (0, tip)], color.filled())
-                + Text::new(format!("{v:.1}"), (10, if above { -12 } else { 0 }), label_style.clone());
+            // the n-th marker of a group: its triangle and value (in the run's colour) to the
+            // right of the others'
+            let (dx, dy) = (52 * n, if above { -12 } else { 0 });
+            let marker = EmptyElement::at(edge)
+                + Polygon::new(vec![(dx - 7, 0), (dx + 7, 0), (dx, tip)], color.filled())
+                + Text::new(format!("{v:.1}"), (dx + 10, dy), label_style.clone().color(&color));
             chart.draw_series(std::iter::once(marker)).map_err(draw_err)?;
         }
     }
@@ -1285,6 +1294,17 @@ mod tests {
         assert_eq!(th.off_scale.len(), 1, "{:?}", th.off_scale);
         let (k, t, v) = th.off_scale[0];
         assert!(th.series[k].label.starts_with("θ_c") && t < 0.8 && (v - 13.0).abs() < 1e-9, "{:?}", th.off_scale);
+        // two runs with their own spikes: one marker each, in the run's colour
+        let other =
+            synthetic(60.0, |c, t| if c == Col::ThetaC && t < 0.8 { -9f64.to_radians() } else { docking_like(c, t) });
+        let two = [synthetic(60.0, docking_like), other];
+        let th = &Builder::new(&two).unwrap().spec(Figure::Uav).panels[2];
+        let peaks: Vec<(String, f64)> = th.off_scale.iter().map(|o| (th.series[o.0].label.clone(), o.2)).collect();
+        assert_eq!(peaks.len(), 2, "{peaks:?}");
+        assert!(peaks[0].0.starts_with("θ_c: syn") && (peaks[0].1 - 13.0).abs() < 1e-9, "{peaks:?}");
+        assert!(
+            (peaks[1].1 + 9.0).abs() < 1e-9 && th.series[th.off_scale[1].0].color != th.series[th.off_scale[0].0].color
+        );
         // without the spike the whole range is shown
         let calm =
             [synthetic(60.0, |c, t| if c == Col::ThetaC { docking_like(Col::Theta, t) } else { docking_like(c, t) })];
