@@ -303,13 +303,13 @@ pub struct Summary {
     /// Position error over the control samples in contact.
     #[serde(default)]
     pub in_contact: Phase,
-    /// Contact quality and effort: force error, impact, steady contact, arm energy.
-    #[serde(default)]
-    pub interaction: Interaction,
     #[serde(default)]
     pub integrator: String,
     #[serde(default)]
     pub integrator_steps: u64,
+    /// Contact quality and effort: force error, impact, steady contact, arm energy.
+    #[serde(default)]
+    pub interaction: Interaction,
     #[serde(default)]
     pub kappa_m_sign: String,
     #[serde(default, deserialize_with = "num")]
