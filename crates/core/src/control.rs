@@ -123,6 +123,9 @@ pub enum ControllerKind {
     /// The paper's law with integral action on the UAV position loop
     /// ([`crate::interaction::PaperIntegral`]).
     PaperIntegral(crate::interaction::IntegralGains),
+    /// Cartesian impedance of the end effector on the paper's UAV loop
+    /// ([`crate::interaction::Impedance`]).
+    Impedance(crate::interaction::ImpedanceGains),
 }
 
 /// What a controller reads at a control sample.
@@ -296,7 +299,12 @@ impl Controller for ShippedController {
         self.sample_at(mem, t, m, r)
     }
     fn arm_force_bound(&self, max_ref_accel: f64) -> Option<f64> {
-        Some(self.arm.force_bound(max_ref_accel))
+        match self.kind {
+            ControllerKind::Impedance(gains) => {
+                crate::interaction::Impedance { paper: self.laws(), gains }.arm_force_bound(max_ref_accel)
+            }
+            _ => Some(self.arm.force_bound(max_ref_accel)),
+        }
     }
 }
 
@@ -446,6 +454,9 @@ impl ShippedController {
             ControllerKind::PaperIntegral(gains) => {
                 let law = crate::interaction::PaperIntegral { paper: self.laws(), gains };
                 law.update(&mut mem.law.integral, t, m, r)
+            }
+            ControllerKind::Impedance(gains) => {
+                crate::interaction::Impedance { paper: self.laws(), gains }.update(&mut (), t, m, r)
             }
         }
     }

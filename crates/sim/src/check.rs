@@ -106,6 +106,9 @@ pub enum Note {
         /// The lowest stable rate \[Hz\] (NaN: none up to 1 MHz).
         min_rate: f64,
     },
+    /// `controller.kind = impedance`: the arm conditions are about eqs. (8)-(9), which this law
+    /// replaces.
+    Impedance,
 }
 
 impl fmt::Display for Note {
@@ -134,6 +137,12 @@ impl fmt::Display for Note {
                 kd,
                 kp * kd,
                 min_rate
+            ),
+            Note::Impedance => f.write_str(
+                "controller.kind = impedance: the UAV keeps the paper's position law, so the position-loop \
+                 conditions and Prop. 3 apply as stated; the arm conditions describe eqs. (8)-(9), which this law \
+                 replaces by a saturated Cartesian spring-damper: its Prop. 1 bound is m g + m |p_e*''| + \
+                 sqrt(2) impedance.force_limit (docs/interaction.md#impedance)",
             ),
         }
     }
@@ -175,6 +184,9 @@ impl CheckReport {
         let mut notes = Vec::new();
         if scn.controller_kind == ControllerName::VtolBaseline {
             notes.push(Note::VtolBaseline);
+        }
+        if scn.controller_kind == ControllerName::Impedance {
+            notes.push(Note::Impedance);
         }
         if k.kappa_m_sign == KappaSign::Printed {
             notes.push(Note::PrintedKappaSign);
@@ -234,6 +246,13 @@ mod tests {
             v => panic!("{v:?}"),
         }
         assert_eq!(r.conditions.len(), aeroarm_core::conditions::CONDITION_COUNT);
+    }
+
+    #[test]
+    fn impedance_gets_its_note() {
+        let r = CheckReport::of(&scenario("[controller]\nkind = \"impedance\"\n"));
+        assert!(r.notes.contains(&Note::Impedance), "{:?}", r.notes);
+        assert!(Note::Impedance.to_string().contains("force_limit"));
     }
 
     #[test]

@@ -13,7 +13,10 @@
 //! | `controller.kind` | type | what it changes |
 //! |---|---|---|
 //! | `paper-integral` | [`PaperIntegral`] | integral action (with anti-windup) on the UAV position loop |
+//! | `impedance` | [`Impedance`] | the arm: Cartesian impedance of the end effector |
 
+pub mod impedance;
 pub mod paper_integral;
 
+pub use impedance::{Impedance, ImpedanceGains};
 pub use paper_integral::{IntegralGains, IntegralMemory, PaperIntegral};

@@ -1,0 +1,266 @@
+//! `impedance`: Cartesian impedance of the end effector, realised through the arm joints; the UAV
+//! keeps the paper's position law, thrust vectoring and attitude law.
+//!
+//! The paper's arm law (eqs. 7-9) regulates the joint coordinates `d_e`, `d_m`: the force on the
+//! wall then depends on where the UAV is (a UAV offset of 7.8 cm in docking.toml is a 7.8 cm
+//! change of the effector's inertial position). This law regulates the effector's *inertial*
+//! position instead, as a spring-damper of stiffness `K` and damping `D` about a set point:
+//!
+//! ```text
+//! p_e*  = [x* + r + d_e*,  y* + d_m* - h]              set point: the references at theta = 0
+//! e     = p_e* - p_e,   e_dot = p_e*' - J_e(q) q_dot   p_e, J_e: Sec. II-A (kinematics)
+//! F     = m p_e*'' + sigma_L(K e + D e_dot)            Cartesian force [N], sigma_L: clamp to [-L, L]
+//! [f_e, f_m] = R(theta)^T (F + [0, m g])               through the arm Jacobian, with eq. (7)'s
+//!                                                     gravity compensation R^T [0, m g]
+//! ```
+//!
+//! The arm's Jacobian with respect to `(d_e, d_m)` is `[t n] = R(theta)` (the joints move the
+//! effector along the body axes), so `R^T F` are the joint forces that put the Cartesian force `F`
+//! on the effector. `m` is the nominal effector mass (`[controller.model] effector_mass`), `r`, `h`
+//! the nominal geometry. The commanded `[f_e, f_m]` go through [`PaperLaws::cascade`] (eq. 16 uses
+//! the forces actually applied), so the UAV compensates their reaction as in the paper.
+//!
+//! ## Steady contact force
+//! At rest in contact with a frictionless wall, the effector's balance along `t` and the
+//! link-plus-effector balance along `n` give `F_x = f_c - S C m_l g` (`m_l` the link mass the law
+//! does not compensate; 11 mN at scenarios/impedance.toml's steady attitude theta = -0.11): the contact force is the
+//! law's spring force `K (x_e* - x_e)` at the measured effector position, whatever the UAV's
+//! offset (as long as the arm can reach). Against a wall of stiffness `k_w`, `x_e = x_wall +
+//! delta` with `k_w delta = K (x_e* - x_wall - delta)`: the springs are in series,
+//! `f_c = K k_w / (K + k_w) (x_e* - x_wall)`, and `f_c -> K (x_e* - x_wall)` for a stiff wall. The
+//! tests check both on the full model (crates/sim/tests/interaction_impedance.rs).
+//!
+//! ## Assumptions
+//! - The wall is along the inertial y axis (its normal is x) and `theta* = 0`: the set point is
+//!   built from the references with a level body. The UAV's attitude enters only through the
+//!   measured `theta` in `R(theta)` and `p_e`.
+//! - The effector mass is known (feed-forward and gravity compensation); the inertia is not shaped
+//!   (the apparent mass stays `m`), so no force sensor is needed.
+//!
+//! ## What it does to Props. 1-3
+//! Prop. 1's bound becomes `m g + m |p_e*''|_inf + sqrt(2) L` (`L` = `impedance.force_limit`
+//! plays eq. (9)'s `lambda_2^m`): the arm forces stay bounded whatever the contact does, which is
+//! what Props. 2-3 need of the arm. The arm loop itself is no longer the nested saturation of
+//! eqs. (8)-(9): it is a saturated PD in Cartesian coordinates, asymptotically stable for
+//! `K, D > 0` in free flight when the UAV holds still (a mass-spring-damper), and passive towards
+//! a passive wall (the spring-damper with a constant set point).
+//!
+//! Source: N. Hogan, "Impedance control: an approach to manipulation, Parts I-III", ASME J. Dyn.
+//! Syst. Meas. Control 107, 1985 (the stiffness-and-damping form without inertia shaping, with
+//! gravity compensation and the reference's acceleration feed-forward).
+
+use crate::control::{ControlOutput, Controller, Diagnostics, Measurement, PaperLaws, Vectoring};
+use crate::reference::ReferenceSample;
+use crate::{idx, State};
+use nalgebra::Vector2;
+
+/// Gains of `impedance` (`[controller.impedance]` in a scenario file; the field names are the
+/// keys).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct ImpedanceGains {
+    /// Stiffness K of the effector's spring, both axes \[N/m\].
+    pub stiffness: f64,
+    /// Damping D, both axes \[N s/m\].
+    pub damping: f64,
+    /// Largest spring-damper force L per axis, `|sigma_L(K e + D e_dot)| <= L` \[N\].
+    pub force_limit: f64,
+}
+
+impl ImpedanceGains {
+    /// Defaults on the Table I plant: `K = 200 N/m`, `D = 8 N s/m`, `L = 5 N`. With the effector
+    /// mass 0.1 kg the free arm is a mass-spring-damper of natural frequency `sqrt(K/m)` = 45 rad/s
+    /// and damping ratio `D / (2 sqrt(K m))` = 0.89, well below the 1 kHz control rate; in contact
+    /// with the 1000 N/m wall the stiffness is 1200 N/m (110 rad/s). `K` is a fifth of the wall's
+    /// stiffness, so a 2 cm overlap gives 3.3 N on docking.toml's wall. `L = 5 N` stays inside
+    /// Table I's ±7 N arm range after the 0.98 N gravity compensation.
+    pub const DEFAULT: Self = Self { stiffness: 200.0, damping: 8.0, force_limit: 5.0 };
+
+    /// Non-finite or negative gains, a non-positive force limit.
+    pub fn problems(&self, report: &mut impl FnMut(crate::params::Problem)) {
+        use crate::params::{non_negative, positive};
+        non_negative("stiffness", None, self.stiffness, report);
+        non_negative("damping", None, self.damping, report);
+        positive("force_limit", None, self.force_limit, report);
+    }
+}
+
+impl Default for ImpedanceGains {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// The effector's set point from the references (`theta* = 0`): position, velocity and
+/// acceleration of `p_e* = [x* + r + d_e*, y* + d_m* - h]`.
+#[inline]
+pub fn effector_set_point(r: &ReferenceSample, arm_r: f64, arm_h: f64) -> [Vector2<f64>; 3] {
+    [
+        Vector2::new(r.x.value + arm_r + r.d_e.value, r.y.value + r.d_m.value - arm_h),
+        Vector2::new(r.x.d1 + r.d_e.d1, r.y.d1 + r.d_m.d1),
+        Vector2::new(r.x.d2 + r.d_e.d2, r.y.d2 + r.d_m.d2),
+    ]
+}
+
+/// The effector's inertial position `p_e` and velocity `J_e(q) q_dot` at the state `x`.
+#[inline]
+pub fn effector_state(x: &State, arm_r: f64, arm_h: f64) -> [Vector2<f64>; 2] {
+    let q = x.fixed_rows::<5>(0).into_owned();
+    let qd = x.fixed_rows::<5>(idx::RATE).into_owned();
+    let p = crate::kinematics::p_e(&q, arm_r, arm_h);
+    let f = crate::kinematics::Frame::new(&q, arm_r, arm_h);
+    let v = crate::kinematics::point_jacobian(&f, f.b, true) * qd;
+    [p, v]
+}
+
+/// The joint forces `[f_e, f_m] = R(theta)^T (F + [0, m g])` that put the Cartesian force `F` on
+/// an effector of mass `m` and compensate its weight.
+#[inline]
+pub fn joint_forces(theta: f64, force: Vector2<f64>, mass: f64, gravity: f64) -> Vector2<f64> {
+    let (s, c) = libm::sincos(theta);
+    let g = force + Vector2::new(0.0, mass * gravity);
+    Vector2::new(c * g.x + s * g.y, -s * g.x + c * g.y)
+}
+
+/// Cartesian impedance of the end effector on the paper's UAV loop (module docs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Impedance {
+    /// The paper's cascade (its arm law's mass and gravity are the effector's nominal ones).
+    pub paper: PaperLaws,
+    /// The impedance gains.
+    pub gains: ImpedanceGains,
+}
+
+impl Impedance {
+    /// The saturated spring-damper force `sigma_L(K (p* - p) + D (v* - v))` \[N\].
+    #[inline]
+    pub fn spring_damper(
+        &self,
+        p_star: Vector2<f64>,
+        v_star: Vector2<f64>,
+        p: Vector2<f64>,
+        v: Vector2<f64>,
+    ) -> Vector2<f64> {
+        let g = &self.gains;
+        let l = g.force_limit;
+        let f = (p_star - p) * g.stiffness + (v_star - v) * g.damping;
+        Vector2::new(f.x.clamp(-l, l), f.y.clamp(-l, l))
+    }
+
+    /// The arm command `[f_e, f_m]` for a spring anchored at `p_star` moving at `v_star` with
+    /// acceleration feed-forward `a_star`, and the spring-damper force it contains.
+    pub fn arm_command(
+        &self,
+        x: &State,
+        p_star: Vector2<f64>,
+        v_star: Vector2<f64>,
+        a_star: Vector2<f64>,
+    ) -> (Vector2<f64>, Vector2<f64>) {
+        let at = &self.paper.attitude;
+        let [p, v] = effector_state(x, at.r, at.h);
+        let f_sd = self.spring_damper(p_star, v_star, p, v);
+        let arm = &self.paper.arm;
+        (joint_forces(x[idx::THETA], a_star * arm.mass + f_sd, arm.mass, arm.gravity), f_sd)
+    }
+}
+
+impl Controller for Impedance {
+    type Memory = ();
+
+    fn init(&self) {}
+
+    fn update(&self, _: &mut (), _t: f64, m: &Measurement, r: &ReferenceSample) -> ControlOutput {
+        let x = &m.state;
+        let p = &self.paper;
+        let [ps, vs, as_] = effector_set_point(r, p.attitude.r, p.attitude.h);
+        let (arm, f_sd) = self.arm_command(x, ps, vs, as_);
+        let mut out = p.cascade(x, arm, p.position.control_vector(x, r), Vectoring::Modified);
+        // the contact force the law predicts at rest: its spring-damper's x component
+        out.diagnostics = Diagnostics { f_c_estimate: f_sd.x, ..Diagnostics::NONE };
+        out
+    }
+
+    fn arm_force_bound(&self, max_ref_accel: f64) -> Option<f64> {
+        let a = &self.paper.arm;
+        // |p_e*''|_inf <= |x*''| + |d_e*''|: twice the joint bound covers it
+        Some(a.mass * a.gravity + a.mass * 2.0 * max_ref_accel + core::f64::consts::SQRT_2 * self.gains.force_limit)
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use crate::control::{ArmLaw, AttitudeLaw, PositionLaw};
+    use crate::math::NestedSaturation;
+    use crate::params::{ActuatorLimits, PlantParams};
+    use crate::reference::Sample;
+    use approx::assert_relative_eq;
+
+    pub(crate) fn paper() -> PaperLaws {
+        let p = PlantParams::TABLE_I;
+        PaperLaws {
+            arm: ArmLaw {
+                gains: NestedSaturation::scheduled(1.0, 150.0, 5.0, 150.0, 0.2),
+                mass: p.effector_mass,
+                gravity: p.gravity,
+                kappa_sign: -1.0,
+            },
+            position: PositionLaw {
+                gains: NestedSaturation::scheduled(1.0, 150.0, 5.0, 150.0, 0.3),
+                mass: p.uav_mass,
+                gravity: p.gravity,
+            },
+            attitude: AttitudeLaw { kp: 80.0, kd: 0.35, r: p.r, h: p.h, c: p.c },
+            limits: ActuatorLimits::TABLE_I,
+        }
+    }
+
+    pub(crate) fn refs(x: f64, y: f64, dm: f64, de: f64) -> ReferenceSample {
+        let c = |v| Sample { value: v, ..Sample::default() };
+        ReferenceSample { x: c(x), y: c(y), d_m: c(dm), d_e: c(de), f_c: c(0.0) }
+    }
+
+    #[test]
+    fn joint_forces_put_the_cartesian_force_on_the_effector() {
+        // R(theta) [f_e, f_m] is the force the joints exert on the effector in the inertial frame:
+        // it must be F plus the weight's compensation, at any attitude.
+        let f = Vector2::new(1.3, -0.4);
+        for theta in [0.0, 0.3, -1.1] {
+            let fj = joint_forces(theta, f, 0.1, 9.81);
+            let on_effector = crate::math::rot(theta) * fj;
+            assert_relative_eq!(on_effector, f + Vector2::new(0.0, 0.981), epsilon = 1e-12);
+        }
+    }
+
+    #[test]
+    fn a_displaced_effector_is_pulled_back_with_the_stiffness() {
+        // Body tilted, arm 1 cm longer than the set point asks: the Cartesian force is -K * 1 cm
+        // along the body x axis, i.e. the law is a spring on the effector's inertial position.
+        let law = Impedance { paper: paper(), gains: ImpedanceGains::DEFAULT };
+        let mut x = State::zeros();
+        x[idx::Y] = 1.0;
+        x[idx::THETA] = 0.2;
+        x[idx::D_E] = 0.21;
+        let (s, c) = libm::sincos(0.2);
+        // set point: the effector where it would be with d_e = 0.20 at this attitude
+        let pe = effector_state(&x, 0.15, 0.0)[0] - Vector2::new(c, s) * 0.01;
+        let (_, f_sd) = law.arm_command(&x, pe, Vector2::zeros(), Vector2::zeros());
+        assert_relative_eq!(f_sd, -Vector2::new(c, s) * 0.01 * 200.0, epsilon = 1e-9);
+        // a large error is clamped per axis
+        let (_, f_big) = law.arm_command(&x, pe + Vector2::new(1.0, -1.0), Vector2::zeros(), Vector2::zeros());
+        assert_eq!(f_big, Vector2::new(5.0, -5.0));
+    }
+
+    #[test]
+    fn at_the_set_point_the_arm_only_carries_its_weight() {
+        let law = Impedance { paper: paper(), gains: ImpedanceGains::DEFAULT };
+        let mut x = State::zeros();
+        x[idx::Y] = 1.0;
+        x[idx::D_E] = 0.1;
+        let out = law.update(&mut (), 0.0, &Measurement::new(x, 0.0), &refs(0.0, 1.0, 0.0, 0.1));
+        assert_relative_eq!(out.input.f_e, 0.0, epsilon = 1e-12);
+        assert_relative_eq!(out.input.f_m, 0.1 * 9.81, epsilon = 1e-12);
+        assert_relative_eq!(out.diagnostics.f_c_estimate, 0.0, epsilon = 1e-12);
+    }
+}
