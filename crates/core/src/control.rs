@@ -126,6 +126,8 @@ pub enum ControllerKind {
     /// Cartesian impedance of the end effector on the paper's UAV loop
     /// ([`crate::interaction::Impedance`]).
     Impedance(crate::interaction::ImpedanceGains),
+    /// Cartesian impedance made passive by an energy tank ([`crate::interaction::EnergyTank`]).
+    EnergyTank(crate::interaction::EnergyTankGains),
 }
 
 /// What a controller reads at a control sample.
@@ -260,6 +262,8 @@ pub struct ControllerMemory {
 pub struct LawMemory {
     /// `paper-integral`.
     pub integral: crate::interaction::IntegralMemory,
+    /// `energy-tank`.
+    pub energy_tank: crate::interaction::EnergyTankMemory,
 }
 
 /// Everything a control sample produces.
@@ -293,6 +297,9 @@ impl Controller for ShippedController {
         if let ControllerKind::PaperIntegral(gains) = self.kind {
             law.integral = crate::interaction::PaperIntegral { paper: laws, gains }.init();
         }
+        if let ControllerKind::EnergyTank(gains) = self.kind {
+            law.energy_tank = crate::interaction::EnergyTank { paper: laws, gains }.init();
+        }
         ControllerMemory { samples: 0, law }
     }
     fn update(&self, mem: &mut ControllerMemory, t: f64, m: &Measurement, r: &ReferenceSample) -> ControlOutput {
@@ -302,6 +309,9 @@ impl Controller for ShippedController {
         match self.kind {
             ControllerKind::Impedance(gains) => {
                 crate::interaction::Impedance { paper: self.laws(), gains }.arm_force_bound(max_ref_accel)
+            }
+            ControllerKind::EnergyTank(gains) => {
+                crate::interaction::EnergyTank { paper: self.laws(), gains }.arm_force_bound(max_ref_accel)
             }
             _ => Some(self.arm.force_bound(max_ref_accel)),
         }
@@ -457,6 +467,10 @@ impl ShippedController {
             }
             ControllerKind::Impedance(gains) => {
                 crate::interaction::Impedance { paper: self.laws(), gains }.update(&mut (), t, m, r)
+            }
+            ControllerKind::EnergyTank(gains) => {
+                let law = crate::interaction::EnergyTank { paper: self.laws(), gains };
+                law.update(&mut mem.law.energy_tank, t, m, r)
             }
         }
     }

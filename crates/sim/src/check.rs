@@ -109,6 +109,8 @@ pub enum Note {
     /// `controller.kind = impedance`: the arm conditions are about eqs. (8)-(9), which this law
     /// replaces.
     Impedance,
+    /// `controller.kind = energy-tank`: as [`Note::Impedance`], plus the tank's passivity claim.
+    EnergyTank,
 }
 
 impl fmt::Display for Note {
@@ -143,6 +145,12 @@ impl fmt::Display for Note {
                  conditions and Prop. 3 apply as stated; the arm conditions describe eqs. (8)-(9), which this law \
                  replaces by a saturated Cartesian spring-damper: its Prop. 1 bound is m g + m |p_e*''| + \
                  sqrt(2) impedance.force_limit (docs/interaction.md#impedance)",
+            ),
+            Note::EnergyTank => f.write_str(
+                "controller.kind = energy-tank: as impedance (the position-loop conditions and Prop. 3 apply; the \
+                 arm conditions describe eqs. (8)-(9), which this law replaces; Prop. 1's bound is m g + m |p_e*''| + \
+                 sqrt(2) energy_tank.force_limit); in addition the law delivers at most tank_initial - tank_min \
+                 (plus the initial spring energy) at the effector's port (docs/interaction.md#energy-tank)",
             ),
         }
     }
@@ -187,6 +195,9 @@ impl CheckReport {
         }
         if scn.controller_kind == ControllerName::Impedance {
             notes.push(Note::Impedance);
+        }
+        if scn.controller_kind == ControllerName::EnergyTank {
+            notes.push(Note::EnergyTank);
         }
         if k.kappa_m_sign == KappaSign::Printed {
             notes.push(Note::PrintedKappaSign);
@@ -253,6 +264,8 @@ mod tests {
         let r = CheckReport::of(&scenario("[controller]\nkind = \"impedance\"\n"));
         assert!(r.notes.contains(&Note::Impedance), "{:?}", r.notes);
         assert!(Note::Impedance.to_string().contains("force_limit"));
+        let r = CheckReport::of(&scenario("[controller]\nkind = \"energy-tank\"\n"));
+        assert!(r.notes.contains(&Note::EnergyTank) && !r.notes.contains(&Note::Impedance), "{:?}", r.notes);
     }
 
     #[test]

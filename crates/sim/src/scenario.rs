@@ -435,6 +435,7 @@ pub enum ControllerName {
     OpenLoop,
     PaperIntegral,
     Impedance,
+    EnergyTank,
 }
 
 /// `controller.kappa_m_sign` (extension): which sign of kappa_m in eq. (7).
@@ -525,6 +526,8 @@ pub struct ControllerSettings {
     pub integral: aeroarm_core::interaction::IntegralGains,
     /// `[controller.impedance]`: the gains of `impedance`.
     pub impedance: aeroarm_core::interaction::ImpedanceGains,
+    /// `[controller.energy_tank]`: the gains of `energy-tank`.
+    pub energy_tank: aeroarm_core::interaction::EnergyTankGains,
 }
 
 impl Default for ControllerSettings {
@@ -536,12 +539,13 @@ impl Default for ControllerSettings {
             model: NominalSection::default(),
             integral: Default::default(),
             impedance: Default::default(),
+            energy_tank: Default::default(),
         }
     }
 }
 
 impl ExtraKeys for ControllerSettings {
-    const KEYS: &'static [&'static str] = &["kind", "rate", "input", "model", "integral", "impedance"];
+    const KEYS: &'static [&'static str] = &["kind", "rate", "input", "model", "integral", "impedance", "energy_tank"];
     const FIRST: bool = true;
     fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, key: &str, map: &mut A) -> Result<(), A::Error> {
         match key {
@@ -550,6 +554,7 @@ impl ExtraKeys for ControllerSettings {
             "input" => self.input = map.next_value()?,
             "integral" => self.integral = map.next_value()?,
             "impedance" => self.impedance = map.next_value()?,
+            "energy_tank" => self.energy_tank = map.next_value()?,
             _ => self.model = map.next_value()?,
         }
         Ok(())
@@ -790,7 +795,8 @@ names! {
         VtolBaseline => "vtol-baseline",
         OpenLoop => "open-loop",
         PaperIntegral => "paper-integral",
-        Impedance => "impedance"
+        Impedance => "impedance",
+        EnergyTank => "energy-tank"
     }
     IntegratorName { Rk4 => "rk4", Dp5 => "dp5" }
     KappaSign { Stabilizing => "stabilizing", Printed => "printed" }
@@ -1389,6 +1395,7 @@ impl Scenario {
         k.model.validate(&mut v);
         k.integral.problems(&mut v.core("controller.integral"));
         k.impedance.problems(&mut v.core("controller.impedance"));
+        k.energy_tank.problems(&mut v.core("controller.energy_tank"));
         for (i, x) in k.input.iter().enumerate() {
             v.finite(&format!("controller.input[{i}]"), *x);
         }
@@ -1493,6 +1500,7 @@ impl ControllerSettings {
                 ControllerName::OpenLoop => ControllerKind::OpenLoop(Input::from_array(self.input)),
                 ControllerName::PaperIntegral => ControllerKind::PaperIntegral(self.integral),
                 ControllerName::Impedance => ControllerKind::Impedance(self.impedance),
+                ControllerName::EnergyTank => ControllerKind::EnergyTank(self.energy_tank),
             },
             arm: ArmLaw {
                 gains: NestedSaturation::scheduled(k.k1, k.k2, k.lambda1, k.lambda2, k.epsilon_m),

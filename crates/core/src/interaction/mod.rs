@@ -14,9 +14,12 @@
 //! |---|---|---|
 //! | `paper-integral` | [`PaperIntegral`] | integral action (with anti-windup) on the UAV position loop |
 //! | `impedance` | [`Impedance`] | the arm: Cartesian impedance of the end effector |
+//! | `energy-tank` | [`EnergyTank`] | the arm: `impedance` made passive by an energy tank |
 
+pub mod energy_tank;
 pub mod impedance;
 pub mod paper_integral;
 
+pub use energy_tank::{EnergyTank, EnergyTankGains, EnergyTankMemory};
 pub use impedance::{Impedance, ImpedanceGains};
 pub use paper_integral::{IntegralGains, IntegralMemory, PaperIntegral};

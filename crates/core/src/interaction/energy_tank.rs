@@ -1,0 +1,353 @@
+//! `energy-tank`: the Cartesian impedance of [`super::impedance`] made passive at the effector's
+//! port by an energy tank; the UAV keeps the paper's position law, thrust vectoring and attitude
+//! law.
+//!
+//! A spring-damper with a *constant* anchor is passive: it can give back at most the energy stored
+//! in its spring. Moving the anchor (a time-varying set point, the docking extension) is not: each
+//! move changes the spring's energy by work nobody accounts for, and a set point that oscillates
+//! against a wall pumps energy into it cycle after cycle. Following the two-layer / tank approach
+//! of the port-Hamiltonian literature, the law keeps an energy tank `x_t` (stored energy
+//! `T = x_t^2 / 2`, recorded as the `tank_energy` column) and lets power into the plant only through
+//! it. The storage of the controller is
+//!
+//! ```text
+//! H = T + V(p_e - a),   V = the spring's potential about the anchor a (quadratic, linear beyond
+//!                            the force limit: the potential of sigma_L(K e))
+//! ```
+//!
+//! and at each control sample `t_k` (ideal actuators, the port force held over the period):
+//!
+//! ```text
+//! 1. port energy      E_{k-1} = F_{k-1} . (p_e(t_k) - p_e(t_{k-1}))       delivered over the last period
+//!    tank             T <- T + V(p_{k-1} - a) - V(p_k - a) - E_{k-1}      so that H_k = H_{k-1} - E_{k-1}
+//!    cap              T <- min(T, T_max)                                  (the excess is dissipated; a
+//!                                                                        refill in step 2 is capped at the next sample)
+//! 2. anchor move      a <- a + s (p_e*(t_k) - a),  T <- T - [V(p_k - a_new) - V(p_k - a_old)]
+//!                     s in [0, 1] the largest step that keeps T >= T_min
+//! 3. force            F_k = s m p_e*'' + sigma_L(K (a - p_k) + D (s p_e*' - p_e'))
+//!                     [f_e, f_m] = R(theta)^T (F_k + [0, m g])            as `impedance`
+//! ```
+//!
+//! Step 1 is a passivity observer (the energy actually exchanged at the port, from the sampled
+//! positions and the force applied); step 2 draws the anchor's motion from the tank, so the anchor
+//! follows the set point only while the tank can pay (and refills it when the move gives spring
+//! energy back); the feed-forward terms that inject power (`D p_e*'`, `m p_e*''`) are scaled by the
+//! same `s` and paid for through step 1. The damper's dissipation returns to the tank through
+//! step 1 (it makes `E` negative).
+//!
+//! ## The energy balance
+//! By construction `H_k = H_0 - sum_{j<k} E_j - (energy the cap dissipated)`, and `T, V >= 0`, so
+//! `sum E_j <= H_0 - H_k <= H_0`: the law never delivers to the effector more energy than it
+//! started with (`H_0 = T_0` when the effector starts at its set point), however the set point
+//! moves. The recorded trajectory shows it at the true, continuous port:
+//! crates/sim/tests/interaction_energy_tank.rs integrates `F . p_e'` along it. With the tank empty
+//! down to `T_min` the anchor stops and the law is a fixed spring-damper, passive in continuous
+//! time; the tank then falls below `T_min` only by what sampling leaks, which step 1 measures.
+//!
+//! ## Assumptions
+//! Those of `impedance` (wall normal along x, level set point, known effector mass), plus: the arm
+//! forces are applied as commanded after clamping (no actuator lag: with `[actuators]
+//! time_constant` the applied force differs from the one booked) and the joint positions are
+//! measured (a noisy `p_e` books noise as energy).
+//!
+//! ## What it does to Props. 1-3
+//! As `impedance`: the UAV loop is the paper's, and the arm forces stay below
+//! `m g + m |p_e*''| + sqrt(2) L`.
+//!
+//! Source: C. Secchi, S. Stramigioli, C. Fantuzzi, "Position drift compensation in
+//! port-Hamiltonian based telemanipulation" (IROS 2006) and F. Ferraguti, C. Secchi, C. Fantuzzi,
+//! "A tank-based approach to impedance control with variable stiffness" (ICRA 2013), for the tank
+//! `T = x_t^2 / 2` with a lower bound and a cap; J.-H. Ryu, B. Hannaford et al., "Time domain
+//! passivity control" (IEEE TCST 2004) for the sampled port-energy observer of step 1.
+
+use super::impedance::{effector_set_point, effector_state, joint_forces, Impedance, ImpedanceGains};
+use crate::control::{ControlOutput, Controller, Diagnostics, Measurement, PaperLaws, Vectoring};
+use crate::reference::ReferenceSample;
+use crate::{idx, State};
+use nalgebra::Vector2;
+
+/// Gains of `energy-tank` (`[controller.energy_tank]` in a scenario file; the field names are the
+/// keys).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct EnergyTankGains {
+    /// Stiffness K of the effector's spring, both axes \[N/m\].
+    pub stiffness: f64,
+    /// Damping D, both axes \[N s/m\].
+    pub damping: f64,
+    /// Largest spring-damper force L per axis \[N\].
+    pub force_limit: f64,
+    /// Tank energy at the start T_0 \[J\].
+    pub tank_initial: f64,
+    /// Lowest tank energy the anchor may draw it to, T_min \[J\].
+    pub tank_min: f64,
+    /// Largest tank energy T_max; energy beyond is dissipated \[J\].
+    pub tank_max: f64,
+}
+
+impl EnergyTankGains {
+    /// Defaults on the Table I plant: the impedance of [`ImpedanceGains::DEFAULT`] (K = 200 N/m,
+    /// D = 8 N s/m, L = 5 N) and a tank T_0 = 0.5 J, T_min = 0.05 J, T_max = 1 J. Docking 2 cm into
+    /// docking.toml's wall stores 0.028 J in the law's spring and 0.006 J in the wall
+    /// (scenarios/energy_tank.toml), so T_0 pays for the task ten times over; T_max bounds what a
+    /// long run can accumulate from the damper, hence what the law can ever give back at once.
+    pub const DEFAULT: Self = Self {
+        stiffness: ImpedanceGains::DEFAULT.stiffness,
+        damping: ImpedanceGains::DEFAULT.damping,
+        force_limit: ImpedanceGains::DEFAULT.force_limit,
+        tank_initial: 0.5,
+        tank_min: 0.05,
+        tank_max: 1.0,
+    };
+
+    /// The impedance part.
+    pub fn impedance(&self) -> ImpedanceGains {
+        ImpedanceGains { stiffness: self.stiffness, damping: self.damping, force_limit: self.force_limit }
+    }
+
+    /// Those of [`ImpedanceGains::problems`], a non-positive `tank_min`, and
+    /// `tank_min <= tank_initial <= tank_max` violated.
+    pub fn problems(&self, report: &mut impl FnMut(crate::params::Problem)) {
+        use crate::params::{positive, Problem, ProblemValue};
+        self.impedance().problems(report);
+        positive("tank_min", None, self.tank_min, report);
+        positive("tank_initial", None, self.tank_initial, report);
+        positive("tank_max", None, self.tank_max, report);
+        if self.tank_initial < self.tank_min {
+            let value = ProblemValue::Number(self.tank_initial);
+            report(Problem { key: "tank_initial", index: None, value, allowed: "at least tank_min" });
+        }
+        if self.tank_max < self.tank_initial {
+            let value = ProblemValue::Number(self.tank_max);
+            report(Problem { key: "tank_max", index: None, value, allowed: "at least tank_initial" });
+        }
+    }
+}
+
+impl Default for EnergyTankGains {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// The state of [`EnergyTank`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EnergyTankMemory {
+    /// Tank energy T = x_t^2 / 2 \[J\].
+    pub tank: f64,
+    /// The spring's anchor a \[m\] (inertial).
+    pub anchor: [f64; 2],
+    /// The effector position at the previous sample \[m\].
+    pub last_p: [f64; 2],
+    /// The port force applied since the previous sample, `R(theta) [f_e, f_m] - [0, m g]` \[N\].
+    pub last_force: [f64; 2],
+    /// Whether a sample has been taken.
+    pub started: bool,
+    /// Energy the cap has dissipated so far \[J\].
+    pub dissipated: f64,
+    /// Energy delivered at the port so far, `sum E_j` \[J\] (step 1's observer).
+    pub delivered: f64,
+}
+
+impl EnergyTankMemory {
+    /// The tank state x_t = sqrt(2 T).
+    pub fn x_t(&self) -> f64 {
+        libm::sqrt(2.0 * self.tank.max(0.0))
+    }
+}
+
+/// Passivity-based Cartesian impedance with an energy tank (module docs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EnergyTank {
+    /// The paper's cascade.
+    pub paper: PaperLaws,
+    /// The gains.
+    pub gains: EnergyTankGains,
+}
+
+impl EnergyTank {
+    fn impedance(&self) -> Impedance {
+        Impedance { paper: self.paper, gains: self.gains.impedance() }
+    }
+
+    /// The spring's potential `V(e)` for the displacement `e = p_e - a`: per axis `K e^2 / 2`, and
+    /// beyond the force limit `L |e| - L^2 / (2 K)` (the potential of the clamped spring) \[J\].
+    pub fn spring_energy(&self, e: Vector2<f64>) -> f64 {
+        let (k, l) = (self.gains.stiffness, self.gains.force_limit);
+        let axis = |e: f64| {
+            if k * e.abs() <= l {
+                0.5 * k * e * e
+            } else {
+                l * e.abs() - 0.5 * l * l / k
+            }
+        };
+        axis(e.x) + axis(e.y)
+    }
+
+    /// The controller's storage H = T + V(p_e - a) at the effector position `p` \[J\].
+    pub fn storage(&self, mem: &EnergyTankMemory, p: Vector2<f64>) -> f64 {
+        mem.tank + self.spring_energy(p - Vector2::from(mem.anchor))
+    }
+}
+
+impl Controller for EnergyTank {
+    type Memory = EnergyTankMemory;
+
+    fn init(&self) -> EnergyTankMemory {
+        EnergyTankMemory { tank: self.gains.tank_initial, ..EnergyTankMemory::default() }
+    }
+
+    fn update(&self, mem: &mut EnergyTankMemory, _t: f64, m: &Measurement, r: &ReferenceSample) -> ControlOutput {
+        let x: &State = &m.state;
+        let p = &self.paper;
+        let g = &self.gains;
+        let [p_e, v_e] = effector_state(x, p.attitude.r, p.attitude.h);
+        let [target, v_star, a_star] = effector_set_point(r, p.attitude.r, p.attitude.h);
+        if !mem.started {
+            // start anchored at the set point: H_0 = T_0 + V(p_e(0) - p_e*(0))
+            mem.started = true;
+            mem.anchor = target.into();
+        } else {
+            // 1. the energy delivered over the last period, booked against the tank
+            let a = Vector2::from(mem.anchor);
+            let last_p = Vector2::from(mem.last_p);
+            let e = Vector2::from(mem.last_force).dot(&(p_e - last_p));
+            mem.delivered += e;
+            mem.tank += self.spring_energy(last_p - a) - self.spring_energy(p_e - a) - e;
+            if mem.tank > g.tank_max {
+                mem.dissipated += mem.tank - g.tank_max;
+                mem.tank = g.tank_max;
+            }
+        }
+        // 2. move the anchor as far towards the set point as the tank can pay for
+        let a0 = Vector2::from(mem.anchor);
+        let step = target - a0;
+        let v0 = self.spring_energy(p_e - a0);
+        let cost = |s: f64| self.spring_energy(p_e - (a0 + step * s)) - v0;
+        let budget = mem.tank - g.tank_min;
+        let s = if cost(1.0) <= budget {
+            1.0
+        } else if budget <= 0.0 {
+            0.0
+        } else {
+            // cost(0) = 0 <= budget < cost(1): bisection (cost is convex along the step)
+            let (mut lo, mut hi) = (0.0, 1.0);
+            for _ in 0..40 {
+                let mid = 0.5 * (lo + hi);
+                if cost(mid) <= budget {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            lo
+        };
+        mem.tank -= cost(s);
+        let a = a0 + step * s;
+        mem.anchor = a.into();
+        // 3. the impedance about the anchor, feed-forward scaled by s
+        let imp = self.impedance();
+        let f_sd = imp.spring_damper(a, v_star * s, p_e, v_e);
+        let arm = &p.arm;
+        let theta = x[idx::THETA];
+        let fj = joint_forces(theta, a_star * (s * arm.mass) + f_sd, arm.mass, arm.gravity);
+        let mut out = p.cascade(x, fj, p.position.control_vector(x, r), Vectoring::Modified);
+        // the force applied to the effector (clamped), minus the weight's compensation: the port force
+        let applied = crate::math::rot(theta) * Vector2::new(out.input.f_e, out.input.f_m);
+        mem.last_force = (applied - Vector2::new(0.0, arm.mass * arm.gravity)).into();
+        mem.last_p = p_e.into();
+        out.diagnostics = Diagnostics { f_c_estimate: f_sd.x, tank_energy: mem.tank, ..Diagnostics::NONE };
+        out
+    }
+
+    fn arm_force_bound(&self, max_ref_accel: f64) -> Option<f64> {
+        self.impedance().arm_force_bound(max_ref_accel)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::interaction::impedance::tests::{paper, refs};
+    use approx::assert_relative_eq;
+
+    fn law() -> EnergyTank {
+        EnergyTank { paper: paper(), gains: EnergyTankGains::DEFAULT }
+    }
+
+    fn hovering(d_e: f64) -> State {
+        let mut x = State::zeros();
+        x[idx::Y] = 1.0;
+        x[idx::D_E] = d_e;
+        x
+    }
+
+    #[test]
+    fn the_anchor_follows_a_set_point_the_tank_can_pay_for() {
+        let law = law();
+        let mut mem = law.init();
+        let x = hovering(0.10);
+        law.update(&mut mem, 0.0, &Measurement::new(x, 0.0), &refs(0.0, 1.0, 0.0, 0.10));
+        // the set point moves 1 cm: V = K (1 cm)^2 / 2 = 0.01 J, paid from the tank
+        let out = law.update(&mut mem, 0.001, &Measurement::new(x, 0.0), &refs(0.0, 1.0, 0.0, 0.11));
+        assert_relative_eq!(mem.anchor[0], 0.15 + 0.11, epsilon = 1e-12);
+        assert_relative_eq!(mem.tank, 0.5 - 0.01, epsilon = 1e-12);
+        assert_relative_eq!(out.diagnostics.tank_energy, mem.tank);
+        assert_relative_eq!(law.storage(&mem, Vector2::new(0.25, 1.0)), 0.5, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn the_anchor_stops_where_the_tank_reaches_its_floor() {
+        // A 20 cm jump would store L |e| - L^2 / (2 K) = 0.9375 J in the (clamped) spring, more
+        // than the 0.45 J the tank has above its floor: the anchor goes as far as 0.45 J buys.
+        let law = law();
+        let mut mem = law.init();
+        let x = hovering(0.10);
+        law.update(&mut mem, 0.0, &Measurement::new(x, 0.0), &refs(0.0, 1.0, 0.0, 0.10));
+        law.update(&mut mem, 0.001, &Measurement::new(x, 0.0), &refs(0.0, 1.0, 0.0, 0.30));
+        assert_relative_eq!(mem.tank, law.gains.tank_min, epsilon = 1e-9);
+        let moved = mem.anchor[0] - 0.25;
+        assert!(moved > 0.0 && moved < 0.2, "anchor moved {moved}");
+        assert_relative_eq!(law.spring_energy(Vector2::new(moved, 0.0)), 0.5 - 0.05, epsilon = 1e-9);
+        // empty tank: a further request does not move the anchor
+        law.update(&mut mem, 0.002, &Measurement::new(x, 0.0), &refs(0.0, 1.0, 0.0, 0.40));
+        assert_relative_eq!(mem.anchor[0], 0.25 + moved, epsilon = 1e-9);
+    }
+
+    #[test]
+    fn moving_the_anchor_back_refills_the_tank_up_to_its_cap() {
+        let mut law = law();
+        law.gains.tank_max = 0.505;
+        let mut mem = law.init();
+        let x = hovering(0.10);
+        // effector 1 cm short of the set point at the start: V(0) = 0.01 J
+        law.update(&mut mem, 0.0, &Measurement::new(x, 0.0), &refs(0.0, 1.0, 0.0, 0.11));
+        assert_relative_eq!(law.storage(&mem, Vector2::new(0.25, 1.0)), 0.51, epsilon = 1e-12);
+        // the set point comes to the effector: the spring's 0.01 J goes to the tank
+        law.update(&mut mem, 0.001, &Measurement::new(x, 0.0), &refs(0.0, 1.0, 0.0, 0.10));
+        assert_relative_eq!(mem.tank, 0.51, epsilon = 1e-12);
+        // above T_max = 0.505 J: the next sample dissipates the excess
+        law.update(&mut mem, 0.002, &Measurement::new(x, 0.0), &refs(0.0, 1.0, 0.0, 0.10));
+        assert_relative_eq!(mem.tank, 0.505, epsilon = 1e-12);
+        assert_relative_eq!(mem.dissipated, 0.005, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn work_done_at_the_port_is_booked_against_the_tank() {
+        // The effector moves 1 mm along the force the law applied: the tank pays F . dp
+        // net of the spring energy released.
+        let law = law();
+        let mut mem = law.init();
+        let x0 = hovering(0.10);
+        law.update(&mut mem, 0.0, &Measurement::new(x0, 0.0), &refs(0.0, 1.0, 0.0, 0.12));
+        let f = Vector2::from(mem.last_force);
+        assert!(f.x > 3.9, "{f:?}"); // K * 2 cm = 4 N towards the set point
+        let h0 = law.storage(&mem, Vector2::new(0.25, 1.0));
+        let x1 = hovering(0.101);
+        law.update(&mut mem, 0.001, &Measurement::new(x1, 0.0), &refs(0.0, 1.0, 0.0, 0.12));
+        let h1 = law.storage(&mem, Vector2::new(0.251, 1.0));
+        assert_relative_eq!(h0 - h1, f.x * 0.001, epsilon = 1e-12);
+        assert_relative_eq!(mem.delivered, f.x * 0.001, epsilon = 1e-12);
+    }
+}
