@@ -128,6 +128,9 @@ pub enum ControllerKind {
     Impedance(crate::interaction::ImpedanceGains),
     /// Cartesian impedance made passive by an energy tank ([`crate::interaction::EnergyTank`]).
     EnergyTank(crate::interaction::EnergyTankGains),
+    /// The arm's set point shaped from the measured contact force
+    /// ([`crate::interaction::Admittance`]).
+    Admittance(crate::interaction::AdmittanceGains),
 }
 
 /// What a controller reads at a control sample.
@@ -264,6 +267,8 @@ pub struct LawMemory {
     pub integral: crate::interaction::IntegralMemory,
     /// `energy-tank`.
     pub energy_tank: crate::interaction::EnergyTankMemory,
+    /// `admittance`.
+    pub admittance: crate::interaction::AdmittanceMemory,
 }
 
 /// Everything a control sample produces.
@@ -299,6 +304,9 @@ impl Controller for ShippedController {
         }
         if let ControllerKind::EnergyTank(gains) = self.kind {
             law.energy_tank = crate::interaction::EnergyTank { paper: laws, gains }.init();
+        }
+        if let ControllerKind::Admittance(gains) = self.kind {
+            law.admittance = crate::interaction::Admittance { paper: laws, gains }.init();
         }
         ControllerMemory { samples: 0, law }
     }
@@ -471,6 +479,10 @@ impl ShippedController {
             ControllerKind::EnergyTank(gains) => {
                 let law = crate::interaction::EnergyTank { paper: self.laws(), gains };
                 law.update(&mut mem.law.energy_tank, t, m, r)
+            }
+            ControllerKind::Admittance(gains) => {
+                let law = crate::interaction::Admittance { paper: self.laws(), gains };
+                law.update(&mut mem.law.admittance, t, m, r)
             }
         }
     }

@@ -111,6 +111,8 @@ pub enum Note {
     Impedance,
     /// `controller.kind = energy-tank`: as [`Note::Impedance`], plus the tank's passivity claim.
     EnergyTank,
+    /// `controller.kind = admittance`: the paper's inner loops with a force-driven arm set point.
+    Admittance,
 }
 
 impl fmt::Display for Note {
@@ -151,6 +153,11 @@ impl fmt::Display for Note {
                  arm conditions describe eqs. (8)-(9), which this law replaces; Prop. 1's bound is m g + m |p_e*''| + \
                  sqrt(2) energy_tank.force_limit); in addition the law delivers at most tank_initial - tank_min \
                  (plus the initial spring energy) at the effector's port (docs/interaction.md#energy-tank)",
+            ),
+            Note::Admittance => f.write_str(
+                "controller.kind = admittance: the inner loops are the paper's, so the conditions and Prop. 1's bound \
+                 apply as stated; the arm's set point d_e* moves with the force error, so Prop. 3 (constant set \
+                 points) says nothing until the admittance's offset settles (docs/interaction.md#admittance)",
             ),
         }
     }
@@ -198,6 +205,9 @@ impl CheckReport {
         }
         if scn.controller_kind == ControllerName::EnergyTank {
             notes.push(Note::EnergyTank);
+        }
+        if scn.controller_kind == ControllerName::Admittance {
+            notes.push(Note::Admittance);
         }
         if k.kappa_m_sign == KappaSign::Printed {
             notes.push(Note::PrintedKappaSign);
@@ -260,12 +270,14 @@ mod tests {
     }
 
     #[test]
-    fn impedance_gets_its_note() {
+    fn interaction_laws_get_their_notes() {
         let r = CheckReport::of(&scenario("[controller]\nkind = \"impedance\"\n"));
         assert!(r.notes.contains(&Note::Impedance), "{:?}", r.notes);
         assert!(Note::Impedance.to_string().contains("force_limit"));
         let r = CheckReport::of(&scenario("[controller]\nkind = \"energy-tank\"\n"));
         assert!(r.notes.contains(&Note::EnergyTank) && !r.notes.contains(&Note::Impedance), "{:?}", r.notes);
+        let r = CheckReport::of(&scenario("[controller]\nkind = \"admittance\"\n"));
+        assert!(r.notes.contains(&Note::Admittance), "{:?}", r.notes);
     }
 
     #[test]

@@ -436,6 +436,7 @@ pub enum ControllerName {
     PaperIntegral,
     Impedance,
     EnergyTank,
+    Admittance,
 }
 
 /// `controller.kappa_m_sign` (extension): which sign of kappa_m in eq. (7).
@@ -528,6 +529,8 @@ pub struct ControllerSettings {
     pub impedance: aeroarm_core::interaction::ImpedanceGains,
     /// `[controller.energy_tank]`: the gains of `energy-tank`.
     pub energy_tank: aeroarm_core::interaction::EnergyTankGains,
+    /// `[controller.admittance]`: the gains of `admittance`.
+    pub admittance: aeroarm_core::interaction::AdmittanceGains,
 }
 
 impl Default for ControllerSettings {
@@ -540,12 +543,14 @@ impl Default for ControllerSettings {
             integral: Default::default(),
             impedance: Default::default(),
             energy_tank: Default::default(),
+            admittance: Default::default(),
         }
     }
 }
 
 impl ExtraKeys for ControllerSettings {
-    const KEYS: &'static [&'static str] = &["kind", "rate", "input", "model", "integral", "impedance", "energy_tank"];
+    const KEYS: &'static [&'static str] =
+        &["kind", "rate", "input", "model", "integral", "impedance", "energy_tank", "admittance"];
     const FIRST: bool = true;
     fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, key: &str, map: &mut A) -> Result<(), A::Error> {
         match key {
@@ -555,6 +560,7 @@ impl ExtraKeys for ControllerSettings {
             "integral" => self.integral = map.next_value()?,
             "impedance" => self.impedance = map.next_value()?,
             "energy_tank" => self.energy_tank = map.next_value()?,
+            "admittance" => self.admittance = map.next_value()?,
             _ => self.model = map.next_value()?,
         }
         Ok(())
@@ -796,7 +802,8 @@ names! {
         OpenLoop => "open-loop",
         PaperIntegral => "paper-integral",
         Impedance => "impedance",
-        EnergyTank => "energy-tank"
+        EnergyTank => "energy-tank",
+        Admittance => "admittance"
     }
     IntegratorName { Rk4 => "rk4", Dp5 => "dp5" }
     KappaSign { Stabilizing => "stabilizing", Printed => "printed" }
@@ -1396,6 +1403,7 @@ impl Scenario {
         k.integral.problems(&mut v.core("controller.integral"));
         k.impedance.problems(&mut v.core("controller.impedance"));
         k.energy_tank.problems(&mut v.core("controller.energy_tank"));
+        k.admittance.problems(&mut v.core("controller.admittance"));
         for (i, x) in k.input.iter().enumerate() {
             v.finite(&format!("controller.input[{i}]"), *x);
         }
@@ -1501,6 +1509,7 @@ impl ControllerSettings {
                 ControllerName::PaperIntegral => ControllerKind::PaperIntegral(self.integral),
                 ControllerName::Impedance => ControllerKind::Impedance(self.impedance),
                 ControllerName::EnergyTank => ControllerKind::EnergyTank(self.energy_tank),
+                ControllerName::Admittance => ControllerKind::Admittance(self.admittance),
             },
             arm: ArmLaw {
                 gains: NestedSaturation::scheduled(k.k1, k.k2, k.lambda1, k.lambda2, k.epsilon_m),

@@ -14,12 +14,15 @@
 //! |---|---|---|
 //! | `paper-integral` | [`PaperIntegral`] | integral action (with anti-windup) on the UAV position loop |
 //! | `impedance` | [`Impedance`] | the arm: Cartesian impedance of the end effector |
+//! | `admittance` | [`Admittance`] | the arm's set point `d_e*`, shaped from the measured contact force |
 //! | `energy-tank` | [`EnergyTank`] | the arm: `impedance` made passive by an energy tank |
 
+pub mod admittance;
 pub mod energy_tank;
 pub mod impedance;
 pub mod paper_integral;
 
+pub use admittance::{Admittance, AdmittanceGains, AdmittanceMemory};
 pub use energy_tank::{EnergyTank, EnergyTankGains, EnergyTankMemory};
 pub use impedance::{Impedance, ImpedanceGains};
 pub use paper_integral::{IntegralGains, IntegralMemory, PaperIntegral};

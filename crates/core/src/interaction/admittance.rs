@@ -1,0 +1,195 @@
+//! `admittance`: an outer loop that shapes the arm's set point `d_e*` from the measured contact
+//! force; the inner loops are the paper's (arm eqs. 7-9, position eqs. 17-18, eq. 16, eqs. 20-22).
+//!
+//! The force sensor's reading `f_meas` ([`Measurement::contact_force`]) drives a virtual
+//! mass-damper-spring whose displacement `x_a` is taken off the reference's `d_e*`:
+//!
+//! ```text
+//! M_a x_a'' + D_a x_a' + K_a x_a = f_meas - f_c*        (semi-implicit Euler at the control rate)
+//! d_e*_cmd = d_e* - x_a,   d_e*_cmd' = d_e*' - x_a'      |x_a| <= X (the state is clamped, x_a' zeroed)
+//! ```
+//!
+//! `f_c*` is `[reference] f_c`. Pressing harder than `f_c*` makes `x_a` grow and the arm retract;
+//! pressing less (or no contact) extends it. With `K_a = 0` (the default) the virtual dynamics are
+//! a mass-damper, whose only rest is `f_meas = f_c*`: in steady contact the force converges to its
+//! set point whatever the wall's stiffness, the UAV's offset or the arm's compliance (the outer
+//! loop integrates the force error). With `K_a > 0` the rest is `f_meas - f_c* = K_a x_a`: an
+//! admittance of static gain `1 / K_a` about the reference `d_e*`.
+//!
+//! ## Tuning against the paper's arm law
+//! The paper's arm loop is soft: at small errors eq. (9) is a spring of `k_1 k_2 = eps_m^2 k_1*
+//! k_2*` (6 N/m with docking's eps_m = 0.2), so a force `f_c*` needs `d_e*_cmd` about `f_c* / 6 N/m`
+//! past the surface (33 cm for 2 N): `X` must allow it. In contact the outer loop is then
+//! `M_a s^2 + D_a s + k_s` with `k_s` the arm's and the wall's springs in series (~6 N/m): the
+//! defaults `M_a = 0.5 kg`, `D_a = 5 N s/m` give real poles near -1.6 and -8.4 rad/s, well below the
+//! arm loop.
+//!
+//! ## Assumptions
+//! A force sensor along the wall normal (ideal unless `[sensors.force]` is configured; its noise
+//! is filtered by the virtual mass). Out of contact with `f_c* > 0` the arm extends at up to
+//! `f_c* / D_a` until it touches, then the set point stops at the force balance; the approach
+//! velocity is that ratio (0.4 m/s for 2 N with the defaults).
+//!
+//! ## What it does to Props. 1-3
+//! The arm law is eqs. (7)-(9) with a moving set point: Prop. 1's bound holds with the commanded
+//! set point's acceleration, and the law uses the reference's `d_e*''` only (the virtual
+//! acceleration is not fed forward), so the bound is the paper's. Prop. 3 regulates constant set
+//! points: the arm's set point moves while `x_a` does.
+//!
+//! Source: the classical position-based admittance (explicit force) control, e.g. B. Siciliano,
+//! L. Villani, *Robot Force Control*, Kluwer 2000, Ch. 3-4; D. E. Whitney, "Force feedback control
+//! of manipulator fine motions", ASME J. Dyn. Syst. Meas. Control 99, 1977.
+
+use crate::control::{ControlOutput, Controller, Measurement, PaperLaws, Vectoring};
+use crate::reference::ReferenceSample;
+
+/// Gains of `admittance` (`[controller.admittance]` in a scenario file; the field names are the
+/// keys).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct AdmittanceGains {
+    /// Virtual mass M_a \[kg\].
+    pub mass: f64,
+    /// Virtual damping D_a \[N s/m\].
+    pub damping: f64,
+    /// Virtual stiffness K_a \[N/m\] (0: the force converges to f_c*).
+    pub stiffness: f64,
+    /// Largest set-point offset X, `|x_a| <= X` \[m\].
+    pub offset_limit: f64,
+}
+
+impl AdmittanceGains {
+    /// Defaults on the Table I plant with docking's arm gains: `M_a = 0.5 kg`, `D_a = 5 N s/m`,
+    /// `K_a = 0`, `X = 0.5 m` (module docs: the paper's soft arm loop needs `f_c* / 6 N/m` of
+    /// overlap).
+    pub const DEFAULT: Self = Self { mass: 0.5, damping: 5.0, stiffness: 0.0, offset_limit: 0.5 };
+
+    /// Non-finite or negative gains, a non-positive mass or offset limit.
+    pub fn problems(&self, report: &mut impl FnMut(crate::params::Problem)) {
+        use crate::params::{non_negative, positive};
+        positive("mass", None, self.mass, report);
+        non_negative("damping", None, self.damping, report);
+        non_negative("stiffness", None, self.stiffness, report);
+        positive("offset_limit", None, self.offset_limit, report);
+    }
+}
+
+impl Default for AdmittanceGains {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
+/// The virtual dynamics' state of [`Admittance`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AdmittanceMemory {
+    /// x_a \[m\].
+    pub x: f64,
+    /// x_a' \[m/s\].
+    pub v: f64,
+    /// Time of the previous sample \[s\].
+    pub last_t: Option<f64>,
+}
+
+/// Admittance control of the arm's set point on the paper's cascade (module docs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Admittance {
+    /// The paper's cascade.
+    pub paper: PaperLaws,
+    /// The gains.
+    pub gains: AdmittanceGains,
+}
+
+impl Admittance {
+    /// Advance the virtual dynamics by `dt` \[s\] under the force error `f_meas - f_c*` \[N\].
+    pub fn integrate(&self, mem: &mut AdmittanceMemory, dt: f64, force_error: f64) {
+        let g = &self.gains;
+        let a = (force_error - g.damping * mem.v - g.stiffness * mem.x) / g.mass;
+        mem.v += dt * a;
+        mem.x += dt * mem.v;
+        if mem.x.abs() > g.offset_limit {
+            mem.x = mem.x.clamp(-g.offset_limit, g.offset_limit);
+            mem.v = 0.0;
+        }
+    }
+}
+
+impl Controller for Admittance {
+    type Memory = AdmittanceMemory;
+
+    fn init(&self) -> AdmittanceMemory {
+        AdmittanceMemory::default()
+    }
+
+    fn update(&self, mem: &mut AdmittanceMemory, t: f64, m: &Measurement, r: &ReferenceSample) -> ControlOutput {
+        let dt = mem.last_t.map_or(0.0, |t0| t - t0);
+        mem.last_t = Some(t);
+        // a missing reading (NaN) is no force
+        let f = if m.contact_force.is_finite() { m.contact_force } else { 0.0 };
+        if dt > 0.0 {
+            self.integrate(mem, dt, f - r.f_c.value);
+        }
+        let mut shaped = *r;
+        shaped.d_e.value -= mem.x;
+        shaped.d_e.d1 -= mem.v;
+        let x = &m.state;
+        let p = &self.paper;
+        p.cascade(x, p.arm.forces(x, &shaped), p.position.control_vector(x, r), Vectoring::Modified)
+    }
+
+    fn arm_force_bound(&self, max_ref_accel: f64) -> Option<f64> {
+        Some(self.paper.arm.force_bound(max_ref_accel))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::interaction::impedance::tests::{paper, refs};
+    use crate::{idx, State};
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn pressing_harder_than_the_set_point_retracts_the_arm() {
+        let law = Admittance { paper: paper(), gains: AdmittanceGains::DEFAULT };
+        let mut mem = law.init();
+        let mut x = State::zeros();
+        x[idx::Y] = 1.0;
+        x[idx::D_E] = 0.2;
+        let mut r = refs(0.0, 1.0, 0.0, 0.2);
+        r.f_c.value = 2.0;
+        let f0 = law.update(&mut mem, 0.0, &Measurement::new(x, 2.0), &r).input.f_e;
+        // at the set point, no offset: the paper's law (gravity only)
+        assert_relative_eq!(f0, 0.0, epsilon = 1e-12);
+        for k in 1..200 {
+            law.update(&mut mem, k as f64 * 1e-3, &Measurement::new(x, 3.0), &r);
+        }
+        assert!(mem.x > 0.0 && mem.v > 0.0, "{mem:?}");
+        let f = law.update(&mut mem, 0.2, &Measurement::new(x, 3.0), &r).input.f_e;
+        assert!(f < 0.0, "the arm must pull back: f_e = {f}");
+    }
+
+    #[test]
+    fn a_pure_damper_rests_only_at_zero_force_error_and_a_spring_at_its_static_gain() {
+        // the virtual dynamics alone, under a constant force error of 1 N
+        let mut law =
+            Admittance { paper: paper(), gains: AdmittanceGains { offset_limit: 10.0, ..AdmittanceGains::DEFAULT } };
+        let mut mem = AdmittanceMemory::default();
+        for _ in 0..5000 {
+            law.integrate(&mut mem, 1e-3, 1.0);
+        }
+        // K_a = 0: the offset keeps growing at 1 / D_a
+        assert_relative_eq!(mem.v, 1.0 / 5.0, epsilon = 1e-6);
+        law.gains.stiffness = 20.0;
+        let mut mem = AdmittanceMemory::default();
+        for _ in 0..20000 {
+            law.integrate(&mut mem, 1e-3, 1.0);
+        }
+        assert_relative_eq!(mem.x, 1.0 / 20.0, epsilon = 1e-9);
+        // the clamp
+        law.gains.offset_limit = 0.01;
+        law.integrate(&mut mem, 1e-3, 1.0);
+        assert_eq!((mem.x, mem.v), (0.01, 0.0));
+    }
+}
