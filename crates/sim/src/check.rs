@@ -106,6 +106,13 @@ pub enum Note {
         /// The lowest stable rate \[Hz\] (NaN: none up to 1 MHz).
         min_rate: f64,
     },
+    /// `controller.kind = impedance`: the arm conditions are about eqs. (8)-(9), which this law
+    /// replaces.
+    Impedance,
+    /// `controller.kind = energy-tank`: as [`Note::Impedance`], plus the tank's passivity claim.
+    EnergyTank,
+    /// `controller.kind = admittance`: the paper's inner loops with a force-driven arm set point.
+    Admittance,
 }
 
 impl fmt::Display for Note {
@@ -134,6 +141,23 @@ impl fmt::Display for Note {
                 kd,
                 kp * kd,
                 min_rate
+            ),
+            Note::Impedance => f.write_str(
+                "controller.kind = impedance: the UAV keeps the paper's position law, so the position-loop \
+                 conditions and Prop. 3 apply as stated; the arm conditions describe eqs. (8)-(9), which this law \
+                 replaces by a saturated Cartesian spring-damper: its Prop. 1 bound is m g + m |p_e*''| + \
+                 sqrt(2) impedance.force_limit (docs/interaction.md#impedance)",
+            ),
+            Note::EnergyTank => f.write_str(
+                "controller.kind = energy-tank: as impedance (the position-loop conditions and Prop. 3 apply; the \
+                 arm conditions describe eqs. (8)-(9), which this law replaces; Prop. 1's bound is m g + m |p_e*''| + \
+                 sqrt(2) energy_tank.force_limit); in addition the law delivers at most tank_initial - tank_min \
+                 (plus the initial spring energy) at the effector's port (docs/interaction.md#energy-tank)",
+            ),
+            Note::Admittance => f.write_str(
+                "controller.kind = admittance: the inner loops are the paper's, so the conditions and Prop. 1's bound \
+                 apply as stated; the arm's set point d_e* moves with the force error, so Prop. 3 (constant set \
+                 points) says nothing until the admittance's offset settles (docs/interaction.md#admittance)",
             ),
         }
     }
@@ -175,6 +199,15 @@ impl CheckReport {
         let mut notes = Vec::new();
         if scn.controller_kind == ControllerName::VtolBaseline {
             notes.push(Note::VtolBaseline);
+        }
+        if scn.controller_kind == ControllerName::Impedance {
+            notes.push(Note::Impedance);
+        }
+        if scn.controller_kind == ControllerName::EnergyTank {
+            notes.push(Note::EnergyTank);
+        }
+        if scn.controller_kind == ControllerName::Admittance {
+            notes.push(Note::Admittance);
         }
         if k.kappa_m_sign == KappaSign::Printed {
             notes.push(Note::PrintedKappaSign);
@@ -234,6 +267,17 @@ mod tests {
             v => panic!("{v:?}"),
         }
         assert_eq!(r.conditions.len(), aeroarm_core::conditions::CONDITION_COUNT);
+    }
+
+    #[test]
+    fn interaction_laws_get_their_notes() {
+        let r = CheckReport::of(&scenario("[controller]\nkind = \"impedance\"\n"));
+        assert!(r.notes.contains(&Note::Impedance), "{:?}", r.notes);
+        assert!(Note::Impedance.to_string().contains("force_limit"));
+        let r = CheckReport::of(&scenario("[controller]\nkind = \"energy-tank\"\n"));
+        assert!(r.notes.contains(&Note::EnergyTank) && !r.notes.contains(&Note::Impedance), "{:?}", r.notes);
+        let r = CheckReport::of(&scenario("[controller]\nkind = \"admittance\"\n"));
+        assert!(r.notes.contains(&Note::Admittance), "{:?}", r.notes);
     }
 
     #[test]

@@ -454,6 +454,9 @@ pub enum ControllerName {
     VtolBaseline,
     OpenLoop,
     PaperIntegral,
+    Impedance,
+    EnergyTank,
+    Admittance,
 }
 
 /// `controller.kappa_m_sign` (extension): which sign of kappa_m in eq. (7).
@@ -542,6 +545,12 @@ pub struct ControllerSettings {
     pub model: NominalSection,
     /// `[controller.integral]`: the gains of `paper-integral`.
     pub integral: aeroarm_core::interaction::IntegralGains,
+    /// `[controller.impedance]`: the gains of `impedance`.
+    pub impedance: aeroarm_core::interaction::ImpedanceGains,
+    /// `[controller.energy_tank]`: the gains of `energy-tank`.
+    pub energy_tank: aeroarm_core::interaction::EnergyTankGains,
+    /// `[controller.admittance]`: the gains of `admittance`.
+    pub admittance: aeroarm_core::interaction::AdmittanceGains,
 }
 
 impl Default for ControllerSettings {
@@ -552,12 +561,16 @@ impl Default for ControllerSettings {
             input: [0.0; 4],
             model: NominalSection::default(),
             integral: Default::default(),
+            impedance: Default::default(),
+            energy_tank: Default::default(),
+            admittance: Default::default(),
         }
     }
 }
 
 impl ExtraKeys for ControllerSettings {
-    const KEYS: &'static [&'static str] = &["kind", "rate", "input", "model", "integral"];
+    const KEYS: &'static [&'static str] =
+        &["kind", "rate", "input", "model", "integral", "impedance", "energy_tank", "admittance"];
     const FIRST: bool = true;
     fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, key: &str, map: &mut A) -> Result<(), A::Error> {
         match key {
@@ -565,6 +578,9 @@ impl ExtraKeys for ControllerSettings {
             "rate" => self.rate = map.next_value()?,
             "input" => self.input = map.next_value()?,
             "integral" => self.integral = map.next_value()?,
+            "impedance" => self.impedance = map.next_value()?,
+            "energy_tank" => self.energy_tank = map.next_value()?,
+            "admittance" => self.admittance = map.next_value()?,
             _ => self.model = map.next_value()?,
         }
         Ok(())
@@ -815,7 +831,10 @@ names! {
         Paper => "paper",
         VtolBaseline => "vtol-baseline",
         OpenLoop => "open-loop",
-        PaperIntegral => "paper-integral"
+        PaperIntegral => "paper-integral",
+        Impedance => "impedance",
+        EnergyTank => "energy-tank",
+        Admittance => "admittance"
     }
     IntegratorName { Rk4 => "rk4", Dp5 => "dp5" }
     KappaSign { Stabilizing => "stabilizing", Printed => "printed" }
@@ -1413,6 +1432,9 @@ impl Scenario {
         gains.validate(&mut v);
         k.model.validate(&mut v);
         k.integral.problems(&mut v.core("controller.integral"));
+        k.impedance.problems(&mut v.core("controller.impedance"));
+        k.energy_tank.problems(&mut v.core("controller.energy_tank"));
+        k.admittance.problems(&mut v.core("controller.admittance"));
         for (i, x) in k.input.iter().enumerate() {
             v.finite(&format!("controller.input[{i}]"), *x);
         }
@@ -1516,6 +1538,9 @@ impl ControllerSettings {
                 ControllerName::VtolBaseline => ControllerKind::VtolBaseline,
                 ControllerName::OpenLoop => ControllerKind::OpenLoop(Input::from_array(self.input)),
                 ControllerName::PaperIntegral => ControllerKind::PaperIntegral(self.integral),
+                ControllerName::Impedance => ControllerKind::Impedance(self.impedance),
+                ControllerName::EnergyTank => ControllerKind::EnergyTank(self.energy_tank),
+                ControllerName::Admittance => ControllerKind::Admittance(self.admittance),
             },
             arm: ArmLaw {
                 gains: NestedSaturation::scheduled(k.k1, k.k2, k.lambda1, k.lambda2, k.epsilon_m),
