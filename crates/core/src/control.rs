@@ -123,6 +123,9 @@ pub enum ControllerKind {
     /// The paper's law with integral action on the UAV position loop
     /// ([`crate::interaction::PaperIntegral`]).
     PaperIntegral(crate::interaction::IntegralGains),
+    /// Explicit force regulation along the wall normal on the force sensor's reading
+    /// ([`crate::interaction::HybridForce`]).
+    HybridForce(crate::interaction::HybridForceGains),
 }
 
 /// What a controller reads at a control sample.
@@ -257,6 +260,8 @@ pub struct ControllerMemory {
 pub struct LawMemory {
     /// `paper-integral`.
     pub integral: crate::interaction::IntegralMemory,
+    /// `hybrid-force`.
+    pub hybrid: crate::interaction::HybridForceMemory,
 }
 
 /// Everything a control sample produces.
@@ -289,6 +294,9 @@ impl Controller for ShippedController {
         let mut law = LawMemory::default();
         if let ControllerKind::PaperIntegral(gains) = self.kind {
             law.integral = crate::interaction::PaperIntegral { paper: laws, gains }.init();
+        }
+        if let ControllerKind::HybridForce(gains) = self.kind {
+            law.hybrid = crate::interaction::HybridForce { paper: laws, gains }.init();
         }
         ControllerMemory { samples: 0, law }
     }
@@ -446,6 +454,10 @@ impl ShippedController {
             ControllerKind::PaperIntegral(gains) => {
                 let law = crate::interaction::PaperIntegral { paper: self.laws(), gains };
                 law.update(&mut mem.law.integral, t, m, r)
+            }
+            ControllerKind::HybridForce(gains) => {
+                let law = crate::interaction::HybridForce { paper: self.laws(), gains };
+                law.update(&mut mem.law.hybrid, t, m, r)
             }
         }
     }

@@ -434,6 +434,7 @@ pub enum ControllerName {
     VtolBaseline,
     OpenLoop,
     PaperIntegral,
+    HybridForce,
 }
 
 /// `controller.kappa_m_sign` (extension): which sign of kappa_m in eq. (7).
@@ -522,6 +523,8 @@ pub struct ControllerSettings {
     pub model: NominalSection,
     /// `[controller.integral]`: the gains of `paper-integral`.
     pub integral: aeroarm_core::interaction::IntegralGains,
+    /// `[controller.hybrid]`: the gains of `hybrid-force`.
+    pub hybrid: aeroarm_core::interaction::HybridForceGains,
 }
 
 impl Default for ControllerSettings {
@@ -532,12 +535,20 @@ impl Default for ControllerSettings {
             input: [0.0; 4],
             model: NominalSection::default(),
             integral: Default::default(),
+            hybrid: Default::default(),
         }
     }
 }
 
 impl ExtraKeys for ControllerSettings {
-    const KEYS: &'static [&'static str] = &["kind", "rate", "input", "model", "integral"];
+    const KEYS: &'static [&'static str] = &[
+        "kind",
+        "rate",
+        "input",
+        "model",
+        "integral",
+        "hybrid",
+    ];
     const FIRST: bool = true;
     fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, key: &str, map: &mut A) -> Result<(), A::Error> {
         match key {
@@ -545,6 +556,7 @@ impl ExtraKeys for ControllerSettings {
             "rate" => self.rate = map.next_value()?,
             "input" => self.input = map.next_value()?,
             "integral" => self.integral = map.next_value()?,
+            "hybrid" => self.hybrid = map.next_value()?,
             _ => self.model = map.next_value()?,
         }
         Ok(())
@@ -784,7 +796,8 @@ names! {
         Paper => "paper",
         VtolBaseline => "vtol-baseline",
         OpenLoop => "open-loop",
-        PaperIntegral => "paper-integral"
+        PaperIntegral => "paper-integral",
+        HybridForce => "hybrid-force"
     }
     IntegratorName { Rk4 => "rk4", Dp5 => "dp5" }
     KappaSign { Stabilizing => "stabilizing", Printed => "printed" }
@@ -1382,6 +1395,7 @@ impl Scenario {
         gains.validate(&mut v);
         k.model.validate(&mut v);
         k.integral.problems(&mut v.core("controller.integral"));
+        k.hybrid.problems(&mut v.core("controller.hybrid"));
         for (i, x) in k.input.iter().enumerate() {
             v.finite(&format!("controller.input[{i}]"), *x);
         }
@@ -1485,6 +1499,7 @@ impl ControllerSettings {
                 ControllerName::VtolBaseline => ControllerKind::VtolBaseline,
                 ControllerName::OpenLoop => ControllerKind::OpenLoop(Input::from_array(self.input)),
                 ControllerName::PaperIntegral => ControllerKind::PaperIntegral(self.integral),
+                ControllerName::HybridForce => ControllerKind::HybridForce(self.hybrid),
             },
             arm: ArmLaw {
                 gains: NestedSaturation::scheduled(k.k1, k.k2, k.lambda1, k.lambda2, k.epsilon_m),

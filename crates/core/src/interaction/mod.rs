@@ -13,7 +13,10 @@
 //! | `controller.kind` | type | what it changes |
 //! |---|---|---|
 //! | `paper-integral` | [`PaperIntegral`] | integral action (with anti-windup) on the UAV position loop |
+//! | `hybrid-force` | [`HybridForce`] | the arm regulates the contact force f_c* along the wall normal (sensor), position along the wall |
 
+pub mod hybrid_force;
 pub mod paper_integral;
 
+pub use hybrid_force::{ForceMode, HybridForce, HybridForceGains, HybridForceMemory};
 pub use paper_integral::{IntegralGains, IntegralMemory, PaperIntegral};
