@@ -126,6 +126,9 @@ pub enum ControllerKind {
     /// Explicit force regulation along the wall normal on the force sensor's reading
     /// ([`crate::interaction::HybridForce`]).
     HybridForce(crate::interaction::HybridForceGains),
+    /// The same regulation on a momentum observer's estimate of the contact force, no sensor
+    /// ([`crate::interaction::ObserverForce`]).
+    ObserverForce(crate::interaction::ObserverForceGains),
 }
 
 /// What a controller reads at a control sample.
@@ -262,6 +265,8 @@ pub struct LawMemory {
     pub integral: crate::interaction::IntegralMemory,
     /// `hybrid-force`.
     pub hybrid: crate::interaction::HybridForceMemory,
+    /// `observer-force`.
+    pub observer: crate::interaction::ObserverForceMemory,
 }
 
 /// Everything a control sample produces.
@@ -297,6 +302,9 @@ impl Controller for ShippedController {
         }
         if let ControllerKind::HybridForce(gains) = self.kind {
             law.hybrid = crate::interaction::HybridForce { paper: laws, gains }.init();
+        }
+        if let ControllerKind::ObserverForce(gains) = self.kind {
+            law.observer = crate::interaction::ObserverForce { paper: laws, gains }.init();
         }
         ControllerMemory { samples: 0, law }
     }
@@ -458,6 +466,10 @@ impl ShippedController {
             ControllerKind::HybridForce(gains) => {
                 let law = crate::interaction::HybridForce { paper: self.laws(), gains };
                 law.update(&mut mem.law.hybrid, t, m, r)
+            }
+            ControllerKind::ObserverForce(gains) => {
+                let law = crate::interaction::ObserverForce { paper: self.laws(), gains };
+                law.update(&mut mem.law.observer, t, m, r)
             }
         }
     }

@@ -435,6 +435,7 @@ pub enum ControllerName {
     OpenLoop,
     PaperIntegral,
     HybridForce,
+    ObserverForce,
 }
 
 /// `controller.kappa_m_sign` (extension): which sign of kappa_m in eq. (7).
@@ -525,6 +526,8 @@ pub struct ControllerSettings {
     pub integral: aeroarm_core::interaction::IntegralGains,
     /// `[controller.hybrid]`: the gains of `hybrid-force`.
     pub hybrid: aeroarm_core::interaction::HybridForceGains,
+    /// `[controller.observer]`: the gains of `observer-force`.
+    pub observer: aeroarm_core::interaction::ObserverForceGains,
 }
 
 impl Default for ControllerSettings {
@@ -536,6 +539,7 @@ impl Default for ControllerSettings {
             model: NominalSection::default(),
             integral: Default::default(),
             hybrid: Default::default(),
+            observer: Default::default(),
         }
     }
 }
@@ -548,6 +552,7 @@ impl ExtraKeys for ControllerSettings {
         "model",
         "integral",
         "hybrid",
+        "observer",
     ];
     const FIRST: bool = true;
     fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, key: &str, map: &mut A) -> Result<(), A::Error> {
@@ -557,6 +562,7 @@ impl ExtraKeys for ControllerSettings {
             "input" => self.input = map.next_value()?,
             "integral" => self.integral = map.next_value()?,
             "hybrid" => self.hybrid = map.next_value()?,
+            "observer" => self.observer = map.next_value()?,
             _ => self.model = map.next_value()?,
         }
         Ok(())
@@ -797,7 +803,8 @@ names! {
         VtolBaseline => "vtol-baseline",
         OpenLoop => "open-loop",
         PaperIntegral => "paper-integral",
-        HybridForce => "hybrid-force"
+        HybridForce => "hybrid-force",
+        ObserverForce => "observer-force"
     }
     IntegratorName { Rk4 => "rk4", Dp5 => "dp5" }
     KappaSign { Stabilizing => "stabilizing", Printed => "printed" }
@@ -1396,6 +1403,7 @@ impl Scenario {
         k.model.validate(&mut v);
         k.integral.problems(&mut v.core("controller.integral"));
         k.hybrid.problems(&mut v.core("controller.hybrid"));
+        k.observer.problems(&mut v.core("controller.observer"));
         for (i, x) in k.input.iter().enumerate() {
             v.finite(&format!("controller.input[{i}]"), *x);
         }
@@ -1446,7 +1454,13 @@ impl Scenario {
 
         let plant = Plant { model: f.plant.extra.model, params, wall: f.contact.wall() };
         let nominal = k.model.apply(&params);
-        let controller = k.controller(gains, &nominal, a.core);
+        let mut controller = k.controller(gains, &nominal, a.core);
+        if let ControllerKind::ObserverForce(g) = &mut controller.kind {
+            // observer-force's RLS assumes the wall's position known: the scenario's, unless set
+            if g.wall_x.is_nan() {
+                g.wall_x = f.contact.wall_x;
+            }
+        }
         let or_initial = |spec: &Option<SignalSpec>, v0: f64| spec.clone().unwrap_or(SignalSpec::Constant(v0));
         let reference = ReferenceSpec {
             x: or_initial(&r.x, q0[0]),
@@ -1500,6 +1514,7 @@ impl ControllerSettings {
                 ControllerName::OpenLoop => ControllerKind::OpenLoop(Input::from_array(self.input)),
                 ControllerName::PaperIntegral => ControllerKind::PaperIntegral(self.integral),
                 ControllerName::HybridForce => ControllerKind::HybridForce(self.hybrid),
+                ControllerName::ObserverForce => ControllerKind::ObserverForce(self.observer),
             },
             arm: ArmLaw {
                 gains: NestedSaturation::scheduled(k.k1, k.k2, k.lambda1, k.lambda2, k.epsilon_m),

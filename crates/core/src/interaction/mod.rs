@@ -14,9 +14,12 @@
 //! |---|---|---|
 //! | `paper-integral` | [`PaperIntegral`] | integral action (with anti-windup) on the UAV position loop |
 //! | `hybrid-force` | [`HybridForce`] | the arm regulates the contact force f_c* along the wall normal (sensor), position along the wall |
+//! | `observer-force` | [`ObserverForce`] | the same regulation on a momentum observer's estimate of f_c (no sensor), with an RLS wall stiffness |
 
 pub mod hybrid_force;
+pub mod observer_force;
 pub mod paper_integral;
 
 pub use hybrid_force::{ForceMode, HybridForce, HybridForceGains, HybridForceMemory};
+pub use observer_force::{ObserverForce, ObserverForceGains, ObserverForceMemory};
 pub use paper_integral::{IntegralGains, IntegralMemory, PaperIntegral};
