@@ -312,6 +312,10 @@ impl Controller for ShippedController {
         self.sample_at(mem, t, m, r)
     }
     fn arm_force_bound(&self, max_ref_accel: f64) -> Option<f64> {
+        if let ControllerKind::HybridForce(_) | ControllerKind::ObserverForce(_) = self.kind {
+            // force regulation replaces the arm loop in contact: no nested-saturation bound
+            return None;
+        }
         Some(self.arm.force_bound(max_ref_accel))
     }
 }

@@ -106,6 +106,16 @@ pub enum Note {
         /// The lowest stable rate \[Hz\] (NaN: none up to 1 MHz).
         min_rate: f64,
     },
+    /// `controller.kind = hybrid-force`: the conditions describe free space and the UAV loop only.
+    HybridForce,
+    /// `controller.kind = observer-force`: as hybrid-force, plus the sampled observer's
+    /// `K_O T` (stable below 2, without overshoot below 1).
+    ObserverForce {
+        /// `controller.observer.bandwidth` K_O \[1/s\].
+        bandwidth: f64,
+        /// `controller.rate` \[Hz\].
+        rate: f64,
+    },
 }
 
 impl fmt::Display for Note {
@@ -135,9 +145,31 @@ impl fmt::Display for Note {
                 kp * kd,
                 min_rate
             ),
+            Note::HybridForce => f.write_str(FORCE_REGULATION_NOTE),
+            Note::ObserverForce { bandwidth, rate } => {
+                let a = bandwidth / rate;
+                let verdict = if a >= 2.0 {
+                    "UNSTABLE: the residual diverges; raise controller.rate or lower the bandwidth"
+                } else if a >= 1.0 {
+                    "stable but oscillating from sample to sample (K_O T >= 1)"
+                } else {
+                    "a first-order filter of f_c"
+                };
+                write!(
+                    f,
+                    "{FORCE_REGULATION_NOTE}. controller.kind = observer-force regulates on an estimate of f_c: the \
+                     sampled momentum observer has K_O T = {bandwidth} / {rate} = {a:.3}: {verdict}"
+                )
+            }
         }
     }
 }
+
+/// What the paper's conditions mean for the force-regulating laws.
+const FORCE_REGULATION_NOTE: &str = "controller.kind = hybrid-force / observer-force: while f_c* <= 0 the law is the \
+     paper's and the conditions mean what they do for it; once f_c* > 0 the arm loop is force regulation, so \
+     (10)'s arm part and Prop. 1's force bound no longer bound the arm forces (the actuator ranges do), while \
+     (15) and (23) still describe the UAV loop, which needs |f_e| < |v_c| (about M g) to stay defined";
 
 /// The reason an open-loop scenario's verdict is "not applicable".
 pub const OPEN_LOOP_REASON: &str = "controller.kind = open-loop: this scenario uses none of these gains";
@@ -175,6 +207,12 @@ impl CheckReport {
         let mut notes = Vec::new();
         if scn.controller_kind == ControllerName::VtolBaseline {
             notes.push(Note::VtolBaseline);
+        }
+        if scn.controller_kind == ControllerName::HybridForce {
+            notes.push(Note::HybridForce);
+        }
+        if let aeroarm_core::control::ControllerKind::ObserverForce(g) = scn.controller.kind {
+            notes.push(Note::ObserverForce { bandwidth: g.bandwidth, rate: scn.rate });
         }
         if k.kappa_m_sign == KappaSign::Printed {
             notes.push(Note::PrintedKappaSign);
@@ -234,6 +272,19 @@ mod tests {
             v => panic!("{v:?}"),
         }
         assert_eq!(r.conditions.len(), aeroarm_core::conditions::CONDITION_COUNT);
+    }
+
+    #[test]
+    fn the_force_laws_say_what_the_conditions_still_mean() {
+        let r = CheckReport::of(&scenario("[controller]\nkind = \"hybrid-force\"\n"));
+        assert!(r.notes.contains(&Note::HybridForce), "{:?}", r.notes);
+        let fast = CheckReport::of(&scenario("[controller]\nkind = \"observer-force\"\n"));
+        let text: Vec<String> = fast.notes.iter().map(|n| n.to_string()).collect();
+        assert!(text.iter().any(|t| t.contains("K_O T = 100 / 1000 = 0.100: a first-order filter")), "{text:?}");
+        let slow = CheckReport::of(&scenario(
+            "[controller]\nkind = \"observer-force\"\n[controller.observer]\nbandwidth = 2500.0\n",
+        ));
+        assert!(slow.notes.iter().any(|n| n.to_string().contains("UNSTABLE: the residual diverges")), "{:?}", slow.notes);
     }
 
     #[test]

@@ -215,7 +215,7 @@ pub(crate) fn regulate(
         mem.z = 0.0;
     } else if mem.mode != ForceMode::Contact {
         mem.f_r = f;
-    } else {
+    } else if dt > 0.0 {
         let step = g.force_rate * dt;
         mem.f_r = f_star.clamp(mem.f_r - step, mem.f_r + step);
     }
