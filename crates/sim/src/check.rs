@@ -284,7 +284,11 @@ mod tests {
         let slow = CheckReport::of(&scenario(
             "[controller]\nkind = \"observer-force\"\n[controller.observer]\nbandwidth = 2500.0\n",
         ));
-        assert!(slow.notes.iter().any(|n| n.to_string().contains("UNSTABLE: the residual diverges")), "{:?}", slow.notes);
+        assert!(
+            slow.notes.iter().any(|n| n.to_string().contains("UNSTABLE: the residual diverges")),
+            "{:?}",
+            slow.notes
+        );
     }
 
     #[test]

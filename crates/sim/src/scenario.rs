@@ -545,15 +545,7 @@ impl Default for ControllerSettings {
 }
 
 impl ExtraKeys for ControllerSettings {
-    const KEYS: &'static [&'static str] = &[
-        "kind",
-        "rate",
-        "input",
-        "model",
-        "integral",
-        "hybrid",
-        "observer",
-    ];
+    const KEYS: &'static [&'static str] = &["kind", "rate", "input", "model", "integral", "hybrid", "observer"];
     const FIRST: bool = true;
     fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, key: &str, map: &mut A) -> Result<(), A::Error> {
         match key {

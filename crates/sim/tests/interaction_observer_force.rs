@@ -91,7 +91,10 @@ fn it_never_reads_the_force_sensor() {
         let clean = push(kind, 1e3, 10.0);
         let (a, _) = simulate(&clean);
         let (b, _) = simulate(&(clean.clone() + sensor));
-        assert!(b.iter().any(|r| (r.measured.contact_force - r.contact.force).abs() > 50.0), "the sensor is configured");
+        assert!(
+            b.iter().any(|r| (r.measured.contact_force - r.contact.force).abs() > 50.0),
+            "the sensor is configured"
+        );
         let same = a.iter().zip(&b).all(|(a, b)| a.state == b.state && a.control.input == b.control.input);
         assert_eq!(same, !reads, "{kind}");
     }

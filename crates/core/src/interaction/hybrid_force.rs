@@ -101,14 +101,8 @@ impl HybridForceGains {
     /// 5 cm/s hits a 1e5 N/m wall with a peak force of about `v_a sqrt(k m) = 5 N` (within the
     /// 7 N actuator range); `L = 3 N` is room for the model errors the integral corrects;
     /// `rho = 10 N/s` brings a 2 N set point in over 0.2 s.
-    pub const DEFAULT: Self = Self {
-        ki: 5.0,
-        damping: 5.0,
-        limit: 3.0,
-        approach_speed: 0.05,
-        contact_threshold: 0.1,
-        force_rate: 10.0,
-    };
+    pub const DEFAULT: Self =
+        Self { ki: 5.0, damping: 5.0, limit: 3.0, approach_speed: 0.05, contact_threshold: 0.1, force_rate: 10.0 };
 
     /// Non-finite or negative gains, a non-positive limit or threshold.
     pub fn problems(&self, report: &mut impl FnMut(crate::params::Problem)) {
@@ -198,7 +192,7 @@ pub(crate) fn regulate(
     let f_star = r.f_c.value;
     let arm_paper = paper.arm.forces(x, r);
     let v_c = paper.position.control_vector(x, r);
-    let mode = if !(f_star > 0.0) {
+    let mode = if f_star.is_nan() || f_star <= 0.0 {
         ForceMode::FreeSpace
     } else if mem.mode == ForceMode::Contact {
         if f < 0.5 * g.contact_threshold {

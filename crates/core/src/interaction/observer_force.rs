@@ -253,8 +253,8 @@ impl ObserverForce {
         mem.f_hat = -mem.rho / libm::cos(x[idx::THETA]);
         // the regressor through the observer's own discrete filter
         let a = k_o * dt;
-        for i in 0..2 {
-            mem.phi_f[i] = (1.0 - a) * mem.phi_f[i] + a * 0.5 * (mem.phi[i] + phi[i]);
+        for ((pf, prev), now) in mem.phi_f.iter_mut().zip(mem.phi).zip(phi) {
+            *pf = (1.0 - a) * *pf + a * 0.5 * (prev + now);
         }
         mem.phi = phi;
         let f = mem.phi_f;
@@ -336,7 +336,8 @@ mod tests {
     /// (first order, rate K_O) from the momentum alone, whatever f_e does.
     #[test]
     fn the_residual_converges_to_an_unknown_constant_force() {
-        let law = ObserverForce { paper: laws(), gains: ObserverForceGains { wall_x: 10.0, ..ObserverForceGains::DEFAULT } };
+        let law =
+            ObserverForce { paper: laws(), gains: ObserverForceGains { wall_x: 10.0, ..ObserverForceGains::DEFAULT } };
         let m = law.paper.arm.mass;
         let dt = 1e-3;
         let mut mem = law.init();
