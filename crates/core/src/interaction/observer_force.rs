@@ -358,4 +358,40 @@ mod tests {
         }
         assert!((mem.f_hat - push).abs() < 1e-9, "f_hat = {}", mem.f_hat);
     }
+
+    /// The RLS's defining property on the same joint pressed against a Kelvin-Voigt wall: the
+    /// effector (x_e = r + d_e) meets a wall k = 3000 N/m, b = 8 N s/m under a slowly varying
+    /// push, the joint integrated finely between samples; from the residual and the kinematics
+    /// alone, k_hat and b_hat converge to the wall's.
+    #[test]
+    fn the_rls_recovers_the_walls_stiffness_and_damping() {
+        let (k, b) = (3000.0, 8.0);
+        let wall = ObserverForceGains { wall_x: 0.30, ..ObserverForceGains::DEFAULT };
+        let law = ObserverForce { paper: laws(), gains: wall };
+        let (m, r) = (law.paper.arm.mass, law.paper.attitude.r);
+        let dt = 1e-3;
+        let sub = 100;
+        let mut mem = law.init();
+        let (mut d, mut v) = (0.14, 0.0); // 1 cm short of the wall
+        for n in 0..3000 {
+            let t = n as f64 * dt;
+            let mut x = State::zeros();
+            x[idx::D_E] = d;
+            x[idx::RATE + idx::D_E] = v;
+            law.observe(&mut mem, t, &x);
+            let f_e = 2.0 + 0.5 * libm::sin(3.0 * t);
+            mem.f_e = f_e;
+            let h = dt / sub as f64;
+            for _ in 0..sub {
+                let delta = r + d - wall.wall_x;
+                let f_c = if delta > 0.0 { (k * delta + b * v).max(0.0) } else { 0.0 };
+                let a = (f_e - f_c) / m;
+                d += v * h + 0.5 * a * h * h;
+                v += a * h;
+            }
+        }
+        let [k_hat, b_hat] = mem.theta;
+        assert!((k_hat - k).abs() < 1e-3 * k, "k_hat = {k_hat}");
+        assert!((b_hat - b).abs() < 0.05 * b, "b_hat = {b_hat}");
+    }
 }
