@@ -131,6 +131,12 @@ pub enum ControllerKind {
     /// The arm's set point shaped from the measured contact force
     /// ([`crate::interaction::Admittance`]).
     Admittance(crate::interaction::AdmittanceGains),
+    /// Explicit force regulation along the wall normal on the force sensor's reading
+    /// ([`crate::interaction::HybridForce`]).
+    HybridForce(crate::interaction::HybridForceGains),
+    /// The same regulation on a momentum observer's estimate of the contact force, no sensor
+    /// ([`crate::interaction::ObserverForce`]).
+    ObserverForce(crate::interaction::ObserverForceGains),
 }
 
 /// What a controller reads at a control sample.
@@ -269,6 +275,10 @@ pub struct LawMemory {
     pub energy_tank: crate::interaction::EnergyTankMemory,
     /// `admittance`.
     pub admittance: crate::interaction::AdmittanceMemory,
+    /// `hybrid-force`.
+    pub hybrid: crate::interaction::HybridForceMemory,
+    /// `observer-force`.
+    pub observer: crate::interaction::ObserverForceMemory,
 }
 
 /// Everything a control sample produces.
@@ -308,6 +318,12 @@ impl Controller for ShippedController {
         if let ControllerKind::Admittance(gains) = self.kind {
             law.admittance = crate::interaction::Admittance { paper: laws, gains }.init();
         }
+        if let ControllerKind::HybridForce(gains) = self.kind {
+            law.hybrid = crate::interaction::HybridForce { paper: laws, gains }.init();
+        }
+        if let ControllerKind::ObserverForce(gains) = self.kind {
+            law.observer = crate::interaction::ObserverForce { paper: laws, gains }.init();
+        }
         ControllerMemory { samples: 0, law }
     }
     fn update(&self, mem: &mut ControllerMemory, t: f64, m: &Measurement, r: &ReferenceSample) -> ControlOutput {
@@ -321,6 +337,8 @@ impl Controller for ShippedController {
             ControllerKind::EnergyTank(gains) => {
                 crate::interaction::EnergyTank { paper: self.laws(), gains }.arm_force_bound(max_ref_accel)
             }
+            // force regulation replaces the arm loop in contact: no nested-saturation bound
+            ControllerKind::HybridForce(_) | ControllerKind::ObserverForce(_) => None,
             _ => Some(self.arm.force_bound(max_ref_accel)),
         }
     }
@@ -483,6 +501,14 @@ impl ShippedController {
             ControllerKind::Admittance(gains) => {
                 let law = crate::interaction::Admittance { paper: self.laws(), gains };
                 law.update(&mut mem.law.admittance, t, m, r)
+            }
+            ControllerKind::HybridForce(gains) => {
+                let law = crate::interaction::HybridForce { paper: self.laws(), gains };
+                law.update(&mut mem.law.hybrid, t, m, r)
+            }
+            ControllerKind::ObserverForce(gains) => {
+                let law = crate::interaction::ObserverForce { paper: self.laws(), gains };
+                law.update(&mut mem.law.observer, t, m, r)
             }
         }
     }

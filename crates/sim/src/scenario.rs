@@ -457,6 +457,8 @@ pub enum ControllerName {
     Impedance,
     EnergyTank,
     Admittance,
+    HybridForce,
+    ObserverForce,
 }
 
 /// `controller.kappa_m_sign` (extension): which sign of kappa_m in eq. (7).
@@ -551,6 +553,10 @@ pub struct ControllerSettings {
     pub energy_tank: aeroarm_core::interaction::EnergyTankGains,
     /// `[controller.admittance]`: the gains of `admittance`.
     pub admittance: aeroarm_core::interaction::AdmittanceGains,
+    /// `[controller.hybrid]`: the gains of `hybrid-force`.
+    pub hybrid: aeroarm_core::interaction::HybridForceGains,
+    /// `[controller.observer]`: the gains of `observer-force`.
+    pub observer: aeroarm_core::interaction::ObserverForceGains,
 }
 
 impl Default for ControllerSettings {
@@ -564,13 +570,15 @@ impl Default for ControllerSettings {
             impedance: Default::default(),
             energy_tank: Default::default(),
             admittance: Default::default(),
+            hybrid: Default::default(),
+            observer: Default::default(),
         }
     }
 }
 
 impl ExtraKeys for ControllerSettings {
     const KEYS: &'static [&'static str] =
-        &["kind", "rate", "input", "model", "integral", "impedance", "energy_tank", "admittance"];
+        &["kind", "rate", "input", "model", "integral", "impedance", "energy_tank", "admittance", "hybrid", "observer"];
     const FIRST: bool = true;
     fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, key: &str, map: &mut A) -> Result<(), A::Error> {
         match key {
@@ -581,6 +589,8 @@ impl ExtraKeys for ControllerSettings {
             "impedance" => self.impedance = map.next_value()?,
             "energy_tank" => self.energy_tank = map.next_value()?,
             "admittance" => self.admittance = map.next_value()?,
+            "hybrid" => self.hybrid = map.next_value()?,
+            "observer" => self.observer = map.next_value()?,
             _ => self.model = map.next_value()?,
         }
         Ok(())
@@ -834,7 +844,9 @@ names! {
         PaperIntegral => "paper-integral",
         Impedance => "impedance",
         EnergyTank => "energy-tank",
-        Admittance => "admittance"
+        Admittance => "admittance",
+        HybridForce => "hybrid-force",
+        ObserverForce => "observer-force"
     }
     IntegratorName { Rk4 => "rk4", Dp5 => "dp5" }
     KappaSign { Stabilizing => "stabilizing", Printed => "printed" }
@@ -1435,6 +1447,8 @@ impl Scenario {
         k.impedance.problems(&mut v.core("controller.impedance"));
         k.energy_tank.problems(&mut v.core("controller.energy_tank"));
         k.admittance.problems(&mut v.core("controller.admittance"));
+        k.hybrid.problems(&mut v.core("controller.hybrid"));
+        k.observer.problems(&mut v.core("controller.observer"));
         for (i, x) in k.input.iter().enumerate() {
             v.finite(&format!("controller.input[{i}]"), *x);
         }
@@ -1485,7 +1499,14 @@ impl Scenario {
 
         let plant = Plant { model: f.plant.extra.model, params, wall: f.contact.wall() };
         let nominal = k.model.apply(&params);
-        let controller = k.controller(gains, &nominal, a.core);
+        let mut controller = k.controller(gains, &nominal, a.core);
+        if let ControllerKind::ObserverForce(g) = &mut controller.kind {
+            // observer-force's RLS assumes the wall's position known: the scenario's (at t = 0
+            // for a moving wall, which the RLS does not follow), unless set
+            if g.wall_x.is_nan() {
+                g.wall_x = f.contact.wall_x_at(0.0);
+            }
+        }
         let or_initial = |spec: &Option<SignalSpec>, v0: f64| spec.clone().unwrap_or(SignalSpec::Constant(v0));
         let reference = ReferenceSpec {
             x: or_initial(&r.x, q0[0]),
@@ -1541,6 +1562,8 @@ impl ControllerSettings {
                 ControllerName::Impedance => ControllerKind::Impedance(self.impedance),
                 ControllerName::EnergyTank => ControllerKind::EnergyTank(self.energy_tank),
                 ControllerName::Admittance => ControllerKind::Admittance(self.admittance),
+                ControllerName::HybridForce => ControllerKind::HybridForce(self.hybrid),
+                ControllerName::ObserverForce => ControllerKind::ObserverForce(self.observer),
             },
             arm: ArmLaw {
                 gains: NestedSaturation::scheduled(k.k1, k.k2, k.lambda1, k.lambda2, k.epsilon_m),
