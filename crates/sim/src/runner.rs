@@ -910,10 +910,8 @@ impl SaturationCounts {
         if in_contact && target > 0.0 {
             m.force_error.add(error);
         }
-        if in_contact {
-            if onset.is_some_and(|t0| t - t0 <= IMPACT_WINDOW) {
-                m.peak_impact_force = m.peak_impact_force.max(f_c);
-            }
+        if in_contact && onset.is_some_and(|t0| t - t0 <= IMPACT_WINDOW) {
+            m.peak_impact_force = m.peak_impact_force.max(f_c);
         }
         let (rel, abs) = STEADY_FORCE_BAND;
         let steady = in_contact && (target <= 0.0 || error <= (rel * target).max(abs));

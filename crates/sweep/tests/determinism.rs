@@ -145,7 +145,9 @@ fn run_each_hands_over_only_finished_runs_and_stops_when_asked() {
     sweep.run_each(&all, 1, &|| false, &|r| got.lock().unwrap().push(r));
     let mut got = got.into_inner().unwrap();
     got.sort_by_key(|r| r.index);
-    assert_eq!(got, sweep.run(&all, 2, &|_| {}));
+    // compared as runs.csv text: metrics never measured are NaN, which no == holds for
+    let keys = sweep.parameter_keys();
+    assert_eq!(aeroarm_sweep::runs_csv(&keys, &got), aeroarm_sweep::runs_csv(&keys, &sweep.run(&all, 2, &|_| {})));
     // stopped after the first record: on one thread no other run starts
     let stop = AtomicBool::new(false);
     let n = Mutex::new(0);
