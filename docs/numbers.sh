@@ -251,3 +251,28 @@ for lo, hi in [(0, 0.2), (0.2, 0.4), (0.4, 0.6), (0.6, 99)]:
         print("campaign_c.%s.wind_%g-%g_N: %d/%d passed" % (k, lo, hi, sum(map(ok, sel)), len(sel)))
 PY
 fi
+
+# --- docs/interaction.md "paper-integral" (measured): the docking offset with and without the
+# integral (final x - x* at t = 60 s, in contact, f_c at the end).
+timed "$bin" run scenarios/docking_integral.toml --out "$tmp/docking_integral" --no-plots --no-view
+python3 - "$tmp/docking_integral/trajectory.csv" <<'PY'
+import csv, sys
+last = list(csv.DictReader(open(sys.argv[1])))[-1]
+print("docking_integral.final_x_error_m: %.5f (in contact %s, f_c %.3f N)" % (float(last["x"]) - float(last["x_ref"]), last["contact"], float(last["f_c"])))
+PY
+sed 's/^kind = "paper-integral"/kind = "paper"/' scenarios/docking_integral.toml > "$tmp/docking_integral_paper.toml"
+timed "$bin" run "$tmp/docking_integral_paper.toml" --out "$tmp/docking_integral_paper" --no-plots --no-view
+python3 - "$tmp/docking_integral_paper/trajectory.csv" <<'PY'
+import csv, sys
+last = list(csv.DictReader(open(sys.argv[1])))[-1]
+print("docking_integral.paper_law_final_x_error_m: %.4f" % (float(last["x"]) - float(last["x_ref"])))
+PY
+
+# --- docs/benchmark.md: the shipped bench's table (results.md, deterministic) and its wall time.
+if [ "$quick" = 0 ]; then
+  timed "$bin" bench campaigns/bench_interaction.toml --out "$tmp/bench"
+  say "bench.wall_s [machine]" "$WALL"
+  say "bench.runs" "$(tail -1 "$tmp/last.err")"
+  sed 's/^/bench.results.md: /' "$tmp/bench/results.md"
+  jq -r '.controllers[] | "bench.tuning.\(.label): candidate \(.chosen_candidate) \(.chosen | tostring)"' "$tmp/bench/results.json"
+fi
