@@ -110,6 +110,9 @@ pub struct Bench {
     pub name: String,
     /// The file.
     pub file: BenchFile,
+    /// What identifies the bench: FNV-1a 64 (hex) of the bench file's text and every task's base
+    /// scenario text. Shards of one bench have the same; `aeroarm bench-merge` refuses others.
+    pub fingerprint: String,
     /// `sweeps[task][controller][candidate]` for the test set, and the same on the training set.
     test: Vec<Vec<Vec<Sweep>>>,
     train: Vec<Vec<Vec<Sweep>>>,
@@ -179,12 +182,16 @@ impl Bench {
             return Err("two controllers share a label: give each a distinct `label`".into());
         }
         let candidates = budget.max(1);
+        let mut hash = Fnv::default();
+        hash.write(text.as_bytes());
         let mut test = Vec::new();
         let mut train = Vec::new();
         for task in &file.tasks {
             let base_path: PathBuf = dir.join(&task.base);
             let base_text = std::fs::read_to_string(&base_path)
                 .map_err(|e| format!("task {:?}: cannot read its base {}: {e}", task.name, base_path.display()))?;
+            hash.write(&[0]);
+            hash.write(base_text.as_bytes());
             let (mut te, mut tr) = (Vec::new(), Vec::new());
             for c in &file.controllers {
                 let (mut ce, mut cr) = (Vec::new(), Vec::new());
@@ -223,7 +230,23 @@ impl Bench {
             test.push(te);
             train.push(tr);
         }
-        Ok(Self { name: file.name.clone().unwrap_or_else(|| default_name.to_string()), file, test, train })
+        Ok(Self {
+            name: file.name.clone().unwrap_or_else(|| default_name.to_string()),
+            fingerprint: format!("{:016x}", hash.0),
+            file,
+            test,
+            train,
+        })
+    }
+
+    /// The tasks' names.
+    pub fn task_names(&self) -> Vec<String> {
+        self.file.tasks.iter().map(|t| t.name.clone()).collect()
+    }
+
+    /// Test runs of the unsharded bench (tasks × controllers × samples).
+    pub fn test_runs(&self) -> usize {
+        self.file.tasks.len() * self.file.controllers.len() * self.file.samples
     }
 
     /// The controllers' labels.
@@ -340,59 +363,182 @@ impl Bench {
 
     /// results.csv (or tuning.csv) text: one row per run in plan order.
     pub fn csv(&self, records: &[BenchRecord]) -> String {
-        let labels = self.labels();
-        let mut w = csv::WriterBuilder::new().terminator(csv::Terminator::Any(b'\n')).from_writer(Vec::new());
-        let mut header: Vec<String> =
-            ["phase", "task", "controller", "candidate", "sample", "seed", "status", "pass"].map(String::from).to_vec();
-        header.extend(METRICS.iter().map(|m| m.to_string()));
-        header.push("reason".into());
-        w.write_record(&header).expect("memory");
-        for r in records {
-            let mut f = vec![
-                r.phase.as_str().to_string(),
-                self.file.tasks[r.task].name.clone(),
-                labels[r.controller].clone(),
-                r.candidate.to_string(),
-                r.run.sample.to_string(),
-                r.run.seed.to_string(),
-                r.run.status.clone(),
-                if r.run.pass { "1" } else { "0" }.into(),
-            ];
-            f.extend(r.run.metrics.iter().map(|m| format!("{m}")));
-            f.push(r.run.reason.clone());
-            w.write_record(&f).expect("memory");
-        }
-        String::from_utf8(w.into_inner().expect("memory")).expect("utf-8")
+        records_csv(&self.task_names(), &self.labels(), records)
     }
 
     /// The per-(task, controller) table of the test records.
     pub fn table(&self, records: &[BenchRecord]) -> Vec<Cell> {
-        let mut out = Vec::new();
-        for (t, task) in self.file.tasks.iter().enumerate() {
-            for (c, lab) in self.labels().into_iter().enumerate() {
-                let runs: Vec<&RunRecord> =
-                    records.iter().filter(|r| r.task == t && r.controller == c).map(|r| &r.run).collect();
-                if runs.is_empty() {
-                    continue;
-                }
-                let med = |m: &str| median(runs.iter().map(|r| metric(r, m)));
-                let sum = |ms: &[&str]| median(runs.iter().map(|r| ms.iter().map(|m| metric(r, m)).sum::<f64>()));
-                out.push(Cell {
-                    task: task.name.clone(),
-                    controller: lab,
-                    runs: runs.len(),
-                    successes: runs.iter().filter(|r| r.pass).count(),
-                    force_rmse: med("force_rmse"),
-                    peak_impact_force: med("peak_impact_force"),
-                    time_to_steady_contact: med("time_to_steady_contact"),
-                    contact_releases: med("contact_releases"),
-                    final_position_error: med("final_position_error"),
-                    saturated_s: sum(&["saturated_s_T", "saturated_s_F", "saturated_s_f_m", "saturated_s_f_e"]),
-                    arm_energy: med("arm_energy"),
-                });
+        table_of(&self.task_names(), &self.labels(), records)
+    }
+}
+
+/// results.csv (or tuning.csv) text of `records` (one row each, in the order given) of a bench
+/// with these tasks and controller labels.
+pub fn records_csv(tasks: &[String], labels: &[String], records: &[BenchRecord]) -> String {
+    let mut w = csv::WriterBuilder::new().terminator(csv::Terminator::Any(b'\n')).from_writer(Vec::new());
+    let mut header: Vec<String> =
+        ["phase", "task", "controller", "candidate", "sample", "seed", "status", "pass"].map(String::from).to_vec();
+    header.extend(METRICS.iter().map(|m| m.to_string()));
+    header.push("reason".into());
+    w.write_record(&header).expect("memory");
+    for r in records {
+        let mut f = vec![
+            r.phase.as_str().to_string(),
+            tasks[r.task].clone(),
+            labels[r.controller].clone(),
+            r.candidate.to_string(),
+            r.run.sample.to_string(),
+            r.run.seed.to_string(),
+            r.run.status.clone(),
+            if r.run.pass { "1" } else { "0" }.into(),
+        ];
+        f.extend(r.run.metrics.iter().map(|m| format!("{m}")));
+        f.push(r.run.reason.clone());
+        w.write_record(&f).expect("memory");
+    }
+    String::from_utf8(w.into_inner().expect("memory")).expect("utf-8")
+}
+
+/// The per-(task, controller) table of the test records of a bench with these tasks and
+/// controller labels.
+pub fn table_of(tasks: &[String], labels: &[String], records: &[BenchRecord]) -> Vec<Cell> {
+    let mut out = Vec::new();
+    for (t, task) in tasks.iter().enumerate() {
+        for (c, lab) in labels.iter().cloned().enumerate() {
+            let runs: Vec<&RunRecord> =
+                records.iter().filter(|r| r.task == t && r.controller == c).map(|r| &r.run).collect();
+            if runs.is_empty() {
+                continue;
             }
+            let med = |m: &str| median(runs.iter().map(|r| metric(r, m)));
+            let sum = |ms: &[&str]| median(runs.iter().map(|r| ms.iter().map(|m| metric(r, m)).sum::<f64>()));
+            out.push(Cell {
+                task: task.clone(),
+                controller: lab,
+                runs: runs.len(),
+                successes: runs.iter().filter(|r| r.pass).count(),
+                force_rmse: med("force_rmse"),
+                peak_impact_force: med("peak_impact_force"),
+                time_to_steady_contact: med("time_to_steady_contact"),
+                contact_releases: med("contact_releases"),
+                final_position_error: med("final_position_error"),
+                saturated_s: sum(&["saturated_s_T", "saturated_s_F", "saturated_s_f_m", "saturated_s_f_e"]),
+                arm_energy: med("arm_energy"),
+            });
         }
-        out
+    }
+    out
+}
+
+/// Parse results.csv (or tuning.csv) text of a bench with these tasks, controller labels and
+/// `samples` test samples per task back into records (what [`records_csv`] wrote: the same text
+/// again). A test record's `run.index` is its plan index `(task * controllers + controller) *
+/// samples + sample`. Errors name the line and the problem.
+pub fn parse_records_csv(
+    text: &str,
+    tasks: &[String],
+    labels: &[String],
+    samples: usize,
+) -> Result<Vec<BenchRecord>, String> {
+    let mut r = csv::ReaderBuilder::new().has_headers(false).flexible(true).from_reader(text.as_bytes());
+    let mut rows = r.records();
+    let header = rows.next().ok_or("empty file")?.map_err(|e| e.to_string())?;
+    let fixed = 8;
+    let expect: Vec<String> = ["phase", "task", "controller", "candidate", "sample", "seed", "status", "pass"]
+        .iter()
+        .map(|s| s.to_string())
+        .chain(METRICS.iter().map(|m| m.to_string()))
+        .chain(["reason".to_string()])
+        .collect();
+    if header.iter().ne(expect.iter().map(String::as_str)) {
+        return Err("its columns are not those aeroarm bench writes".into());
+    }
+    let mut out = Vec::new();
+    for row in rows {
+        let row = row.map_err(|e| e.to_string())?;
+        let line = row.position().map_or(0, |p| p.line());
+        let bad = |what: &str| format!("line {line}: {what}");
+        if row.len() != expect.len() {
+            return Err(bad(&format!("{} fields, expected {}", row.len(), expect.len())));
+        }
+        let phase = match &row[0] {
+            "test" => Phase::Test,
+            "tuning" => Phase::Tuning,
+            p => return Err(bad(&format!("phase {p:?} is neither `test` nor `tuning`"))),
+        };
+        let task = tasks
+            .iter()
+            .position(|t| t == &row[1])
+            .ok_or_else(|| bad(&format!("task {:?} is not one of the bench's", &row[1])))?;
+        let controller = labels
+            .iter()
+            .position(|c| c == &row[2])
+            .ok_or_else(|| bad(&format!("controller {:?} is not one of the bench's", &row[2])))?;
+        let int = |i: usize| {
+            row[i].parse::<u64>().map_err(|_| bad(&format!("{} {:?} is not a whole number", expect[i], &row[i])))
+        };
+        let candidate = int(3)? as usize;
+        let sample = int(4)? as usize;
+        let seed = int(5)?;
+        if phase == Phase::Test && sample >= samples {
+            return Err(bad(&format!("sample {sample}: the bench has {samples} test samples per task")));
+        }
+        let metrics = (0..METRICS.len())
+            .map(|m| {
+                row[fixed + m]
+                    .parse::<f64>()
+                    .map_err(|_| bad(&format!("{} {:?} is not a number", METRICS[m], &row[fixed + m])))
+            })
+            .collect::<Result<Vec<f64>, String>>()?;
+        let index = if phase == Phase::Test { (task * labels.len() + controller) * samples + sample } else { 0 };
+        out.push(BenchRecord {
+            phase,
+            task,
+            controller,
+            candidate,
+            run: RunRecord {
+                index,
+                grid_index: 0,
+                sample,
+                seed,
+                params: Vec::new(),
+                status: row[6].to_string(),
+                pass: &row[7] == "1",
+                reason: row[fixed + METRICS.len()].to_string(),
+                metrics,
+            },
+        });
+    }
+    Ok(out)
+}
+
+/// A metric of a run by its runs.csv name (NaN for an unknown name); `saturated_s` is the sum of
+/// the four actuators' saturated times, as in the table.
+pub fn run_metric(r: &RunRecord, name: &str) -> f64 {
+    if name == "saturated_s" {
+        return ["saturated_s_T", "saturated_s_F", "saturated_s_f_m", "saturated_s_f_e"]
+            .iter()
+            .map(|m| metric(r, m))
+            .sum();
+    }
+    metric(r, name)
+}
+
+/// FNV-1a, 64 bit: the bench's fingerprint (stable across platforms and versions, unlike std's
+/// hasher).
+struct Fnv(u64);
+
+impl Default for Fnv {
+    fn default() -> Self {
+        Fnv(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Fnv {
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0 ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
+        }
     }
 }
 
