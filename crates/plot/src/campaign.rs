@@ -48,7 +48,7 @@ const GREEN: RGBColor = RGBColor(30, 150, 60);
 const RED: RGBColor = RGBColor(200, 40, 40);
 const THRESHOLD: RGBColor = RGBColor(60, 60, 60);
 /// tab10, one per grid point in the scatter
-const GRID_COLORS: [RGBColor; 10] = [
+pub(crate) const GRID_COLORS: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(148, 103, 189),
