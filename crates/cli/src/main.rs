@@ -107,7 +107,7 @@ enum Command {
         resume: bool,
     },
     /// Benchmark controllers on seeded tasks, with the same tuning budget for each
-    /// (docs/benchmark.md): results.csv, results.md, results.json, tuning.csv.
+    /// (docs/benchmark.md): results.csv, results.md, results.json, tuning.csv and figures.
     Bench {
         /// Bench file (TOML).
         bench: PathBuf,
@@ -121,6 +121,19 @@ enum Command {
         /// repeats the tuning run, which is deterministic).
         #[arg(long, value_parser = sweep_cmd::parse_shard)]
         shard: Option<(usize, usize)>,
+        /// Write into DIR even if it holds files that are not an earlier `aeroarm bench` result.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Join the output directories of `aeroarm bench --shard K/N` runs of one bench into the
+    /// result the unsharded run writes (docs/benchmark.md).
+    BenchMerge {
+        /// Shard output directories, in any order.
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long, short)]
+        out: PathBuf,
         /// Write into DIR even if it holds files that are not an earlier `aeroarm bench` result.
         #[arg(long)]
         force: bool,
@@ -209,6 +222,7 @@ fn main() -> ExitCode {
         Command::Bench { bench, out, threads, shard, force } => {
             bench_cmd::cmd_bench(&bench, &out, threads, shard, force)
         }
+        Command::BenchMerge { shards, out, force } => bench_cmd::cmd_bench_merge(&shards, &out, force),
         Command::Check { scenario, json } => cmd_check(&scenario, json),
         Command::View { dir } => kind::run_dir(&dir, "view")
             .and_then(|()| view::write_view(&dir).map(|path| println!("{}", path.display())).map_err(CliError::from)),

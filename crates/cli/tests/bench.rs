@@ -139,3 +139,87 @@ fn a_bad_bench_file_is_exit_2_naming_the_problem_and_writes_nothing() {
     assert!(err.contains("controller.integral.ki"), "{err}");
     assert!(!out.exists());
 }
+
+const FIGURES: [&str; 7] = [
+    "success_rate",
+    "box_force_rmse",
+    "box_peak_impact_force",
+    "box_time_to_steady_contact",
+    "box_final_position_error",
+    "box_saturated_s",
+    "box_arm_energy",
+];
+
+fn assert_figures(dir: &Path) {
+    for stem in FIGURES {
+        let png = std::fs::read(dir.join(format!("{stem}.png")))
+            .unwrap_or_else(|e| panic!("{stem}.png in {}: {e}", dir.display()));
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{stem}.png");
+        let svg = read(dir, &format!("{stem}.svg"));
+        assert!(svg.starts_with("<svg") && svg.contains("paper-integral"), "{stem}.svg");
+    }
+}
+
+fn run_ok(args: &[&str]) {
+    let o = aeroarm(args);
+    assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// exit 2, nothing written to `out`, and the message contains `want`
+fn refused(args: &[&str], out: &Path, want: &str) {
+    let o = aeroarm(args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+    assert!(err.contains(want), "{args:?}: {want:?} not in {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(!out.exists(), "{args:?} wrote {}", out.display());
+}
+
+#[test]
+fn merged_shards_equal_the_unsharded_run_and_bad_sets_of_shards_are_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let bench = small_bench(tmp.path(), r#"[{ "controller.integral.ki" = 1.0 }, { "controller.integral.ki" = 4.0 }]"#);
+    let b = bench.to_str().unwrap();
+    let path = |name: &str| tmp.path().join(name);
+    let s = |p: &PathBuf| p.to_str().unwrap().to_string();
+    let full = path("full");
+    run_ok(&["bench", b, "--out", &s(&full)]);
+    assert_figures(&full);
+    for k in 1..=3 {
+        run_ok(&["bench", b, "--out", &s(&path(&format!("s{k}"))), "--shard", &format!("{k}/3")]);
+    }
+    let json: serde_json::Value = serde_json::from_str(&read(&path("s2"), "results.json")).unwrap();
+    assert_eq!(json["shard"], "2/3");
+    assert_eq!(json["test_runs"], 8);
+    assert!(json["fingerprint"].as_str().is_some_and(|f| f.len() == 16), "{json}");
+    // in any order
+    let merged = path("merged");
+    run_ok(&["bench-merge", &s(&path("s3")), &s(&path("s1")), &s(&path("s2")), "--out", &s(&merged)]);
+    for f in ["results.csv", "results.md", "results.json", "tuning.csv"] {
+        assert_eq!(read(&full, f), read(&merged, f), "{f}: merged shards differ from the unsharded run");
+    }
+    assert_figures(&merged);
+
+    let none = path("none");
+    let (s1, s2, s3) = (s(&path("s1")), s(&path("s2")), s(&path("s3")));
+    refused(&["bench-merge", &s1, &s3, "--out", &s(&none)], &none, "missing");
+    refused(&["bench-merge", &s1, &s2, &s3, &s2, "--out", &s(&none)], &none, "overlap");
+    refused(&["bench-merge", &s1, &s2, &s3, &s(&full), "--out", &s(&none)], &none, "overlap");
+    refused(&["bench-merge", &s1, &s(&tmp.path().join("nowhere")), "--out", &s(&none)], &none, "results.json");
+    // a shard of another bench (another seed)
+    let other_dir = path("other");
+    std::fs::create_dir(&other_dir).unwrap();
+    let other = small_bench(&other_dir, r#"[{ "controller.integral.ki" = 1.0 }, { "controller.integral.ki" = 4.0 }]"#);
+    std::fs::write(&other, std::fs::read_to_string(&other).unwrap().replace("seed = 5", "seed = 6")).unwrap();
+    run_ok(&["bench", other.to_str().unwrap(), "--out", &s(&path("o2")), "--shard", "2/3"]);
+    refused(&["bench-merge", &s1, &s(&path("o2")), &s3, "--out", &s(&none)], &none, "not a shard of the same bench");
+    // a row edited into another shard's sample set
+    let s2b = path("s2b");
+    std::fs::create_dir(&s2b).unwrap();
+    for f in ["results.json", "tuning.csv"] {
+        std::fs::copy(path("s2").join(f), s2b.join(f)).unwrap();
+    }
+    let csv = read(&path("s2"), "results.csv").replacen(",dock,paper,", ",dock,nobody,", 1);
+    std::fs::write(s2b.join("results.csv"), csv).unwrap();
+    refused(&["bench-merge", &s1, &s(&s2b), &s3, "--out", &s(&none)], &none, "controller \"nobody\"");
+}

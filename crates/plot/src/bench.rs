@@ -268,7 +268,7 @@ pub fn success_figure(d: &BenchData) -> BarFigure {
 const WIDTH: u32 = 1500;
 const PANEL_H: u32 = 400;
 const COLS: usize = 3;
-const LEGEND_ENTRY_W: i32 = 185;
+const LEGEND_ENTRY_W: i32 = 175;
 
 fn layout(tasks: usize, entries: usize) -> (usize, usize, u32, u32) {
     let cols = tasks.clamp(1, COLS);
@@ -319,6 +319,7 @@ where
         chart
             .configure_mesh()
             .disable_x_mesh()
+            .light_line_style(WHITE)
             .x_labels(0)
             .x_label_formatter(&|_| String::new())
             .y_labels(6)
@@ -333,12 +334,16 @@ where
             let x = b.controller as f64 + 0.5;
             let c = b.color;
             let Some(s) = &b.stats else {
+                // no run measured it: say so where the box would be
                 chart
-                    .draw_series(std::iter::once(Text::new(
-                        "–",
-                        (x, 0.03 * p.y_max),
-                        (FONT, 18).into_font().color(&c).pos(Pos::new(HPos::Center, VPos::Bottom)),
-                    )))
+                    .draw_series(std::iter::once(
+                        EmptyElement::at((x, 0.0))
+                            + Text::new(
+                                "n = 0",
+                                (0, -6),
+                                (FONT, 14).into_font().color(&BLACK).pos(Pos::new(HPos::Center, VPos::Bottom)),
+                            ),
+                    ))
                     .map_err(draw_err)?;
                 continue;
             };
@@ -402,6 +407,7 @@ where
         chart
             .configure_mesh()
             .disable_x_mesh()
+            .light_line_style(WHITE)
             .x_labels(0)
             .x_label_formatter(&|_| String::new())
             .y_labels(6)
