@@ -4,7 +4,7 @@
 //! - [`data`]: the run as its files hold it;
 //! - [`figures`]: the four figures (the paper's Fig. 4, arm joints, inputs with their saturation
 //!   limits, contact), PNG and SVG, for one run or several overlaid;
-//! - [`campaign`], [`bench`]: the figures of a sweep and of a bench (box plots by controller
+//! - [`campaign`], [`bench`](mod@bench): the figures of a sweep and of a bench (box plots by controller
 //!   and task, success rates), from plain data;
 //! - [`compare`]: metrics computed from trajectories and the comparison tables;
 //! - [`scene`]: the animation's scene at one instant as a display list (world coordinates), and
