@@ -54,10 +54,10 @@ enum Command {
     Plot {
         /// Output directory of `aeroarm run`.
         dir: PathBuf,
-        /// Draw from this time on [s] (default: the start of the run).
+        /// Draw from this time on, in seconds (default: the start of the run).
         #[arg(long, allow_negative_numbers = true)]
         from: Option<f64>,
-        /// Draw up to this time [s] (default: the end of the run).
+        /// Draw up to this time, in seconds (default: the end of the run).
         #[arg(long, allow_negative_numbers = true)]
         to: Option<f64>,
     },
