@@ -157,8 +157,9 @@ else say "wasm_module" "not built (run bash web/build.sh first)"; fi
 # e2e test logs it; needs the module and web/tests' playwright-core from `bash web/tests/install.sh`;
 # the test writes only into its own temp dir)
 if [ -n "$wasm" ] && [ -d web/tests/node_modules ]; then
-  ms=$(for i in 1 2 3; do AEROARM_BIN="$bin" node --test --test-concurrency=1 \
-    --test-name-pattern 'live page' web/tests/e2e.test.mjs 2>&1 | sed -n 's/.*simulated in \([0-9]*\) ms.*/\1/p'; done | paste -sd' ')
+  # (a failing assertion elsewhere in those tests must not stop the script: only the time is read)
+  ms=$(for i in 1 2 3; do { AEROARM_BIN="$bin" node --test --test-concurrency=1 \
+    --test-name-pattern 'live page' web/tests/e2e.test.mjs 2>&1 || true; } | sed -n 's/.*simulated in \([0-9]*\) ms.*/\1/p'; done | paste -sd' ')
   say "live_page_compute_ms, 3 loads [machine]" "$ms"
 else say "live_page_compute_ms [machine]" "not measured (needs bash web/build.sh and bash web/tests/install.sh)"; fi
 
