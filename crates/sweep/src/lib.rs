@@ -195,17 +195,36 @@ impl Sweep {
     pub fn load(path: &Path) -> Result<Self, SweepError> {
         let p = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|source| SweepError::Io { path: p.clone(), source })?;
-        let file: SweepFile = toml::from_str(&text).map_err(|e| SweepError::Invalid {
-            path: p.clone(),
-            message: aeroarm_sim::scenario::toml_error_message(&text, &e),
-        })?;
+        let file = Self::parse_file(&text, &p)?;
         let base_path = path.parent().unwrap_or(Path::new(".")).join(&file.base);
         let base_text = std::fs::read_to_string(&base_path)
             .map_err(|source| SweepError::Io { path: format!("{} (the sweep's base)", base_path.display()), source })?;
         let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-        let sweep = Self::new(file, &base_text, base_path, &stem)
-            .map_err(|message| SweepError::Invalid { path: p.clone(), message })?;
-        sweep.check_every_run(&text).map_err(|message| SweepError::Invalid { path: p, message })?;
+        Self::from_texts(&text, &p, base_path, &base_text, &stem)
+    }
+
+    /// Parse a sweep file's text (`origin` names it in messages) without reading its base.
+    pub fn parse_file(text: &str, origin: &str) -> Result<SweepFile, SweepError> {
+        toml::from_str(text).map_err(|e| SweepError::Invalid {
+            path: origin.to_string(),
+            message: aeroarm_sim::scenario::toml_error_message(text, &e),
+        })
+    }
+
+    /// A sweep from its file's text and its base scenario's text (what [`Sweep::load`] reads;
+    /// for callers that ship both to another machine): parsed, expanded and every run checked,
+    /// with [`Sweep::load`]'s messages.
+    pub fn from_texts(
+        text: &str,
+        origin: &str,
+        base_path: PathBuf,
+        base_text: &str,
+        default_name: &str,
+    ) -> Result<Self, SweepError> {
+        let file = Self::parse_file(text, origin)?;
+        let sweep = Self::new(file, base_text, base_path, default_name)
+            .map_err(|message| SweepError::Invalid { path: origin.to_string(), message })?;
+        sweep.check_every_run(text).map_err(|message| SweepError::Invalid { path: origin.to_string(), message })?;
         Ok(sweep)
     }
 

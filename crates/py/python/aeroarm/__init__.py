@@ -1,0 +1,275 @@
+"""aeroarm: a planar ducted-fan UAV with a 2-DOF prismatic arm pushing on a compliant wall.
+
+The Python face of the Rust toolkit: the same scenario files, the same runner (zero-order hold at
+``controller.rate``, clamping to the actuator ranges, sensor/actuator/disturbance models, metrics,
+recording) and the same output files as the ``aeroarm`` command-line tool. See docs/python.md.
+
+>>> import aeroarm
+>>> scn = aeroarm.Scenario.load("scenarios/docking.toml")
+>>> run = aeroarm.run(scn)
+>>> run.columns["f_c"].max(), run.status
+"""
+
+from __future__ import annotations
+
+import csv as _csv
+import io as _io
+import json as _json
+import os as _os
+from pathlib import Path as _Path
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Union
+
+import numpy as np
+
+from . import _native
+from ._native import Scenario, ScenarioError
+
+__version__: str = _native.__version__
+
+#: The trajectory.csv column names, in file order (``run.columns`` has these keys).
+COLUMNS: tuple = tuple(_native.column_names())
+
+__all__ = [
+    "COLUMNS",
+    "Run",
+    "Scenario",
+    "ScenarioError",
+    "Simulator",
+    "check",
+    "run",
+    "sweep",
+    "sweep_csv",
+]
+
+PathLike = Union[str, "_os.PathLike[str]"]
+
+
+def _scenario(scn: Any, what: str = "scenario") -> Scenario:
+    if isinstance(scn, Scenario):
+        return scn
+    if isinstance(scn, (str, _os.PathLike)):
+        return Scenario.load(_os.fspath(scn))
+    raise TypeError(f"{what} must be an aeroarm.Scenario or a path to a scenario file, got {type(scn).__name__}")
+
+
+def _optional_pandas():
+    try:
+        import pandas  # noqa: F401
+    except ImportError:
+        return None
+    return pandas
+
+
+class Run:
+    """A finished run: ``columns`` (trajectory.csv's columns as numpy arrays), ``summary``
+    (summary.json's content), ``status``; ``to_pandas()``, ``save(dir)``."""
+
+    def __init__(self, native: "_native.RunResult"):
+        self._native = native
+        array = native.array()
+        self.columns: Dict[str, np.ndarray] = {name: array[i] for i, name in enumerate(COLUMNS)}
+        self.summary: Dict[str, Any] = _json.loads(native.summary_json())
+
+    @property
+    def status(self) -> str:
+        """summary.json's status: ``ok``, ``diverged``, ``crashed`` or ``limit``."""
+        return self.summary["status"]
+
+    def __len__(self) -> int:
+        return len(self._native)
+
+    def __repr__(self) -> str:
+        return f"Run(status={self.status!r}, rows={len(self)}, scenario={self.summary.get('scenario')!r})"
+
+    def to_pandas(self):
+        """The columns as a pandas DataFrame (needs pandas)."""
+        pd = _optional_pandas()
+        if pd is None:
+            raise ImportError("Run.to_pandas() needs pandas: pip install pandas")
+        return pd.DataFrame(self.columns)
+
+    def save(self, dir: PathLike) -> _Path:
+        """Write trajectory.csv and summary.json into ``dir`` (created if missing) with the CLI's
+        writers: the same bytes ``aeroarm run`` writes, except the wall-clock fields of the summary.
+        ``aeroarm plot DIR`` and ``aeroarm view DIR`` draw the figures and the page from them."""
+        d = _Path(dir)
+        self._native.save(_os.fspath(d))
+        return d
+
+
+def run(scenario: Union[Scenario, PathLike], controller: Any = None) -> Run:
+    """Run ``scenario`` to its end with its own controller, or with ``controller``: an object
+    with ``update(t, state, reference) -> [T, F, f_m, f_e]`` or a plain callable with that
+    signature (``state`` the 10 measured numbers ``[q, q_dot]`` as a numpy array, ``reference``
+    a dict of the reference sample). It runs through the same runner as the shipped laws. An
+    exception inside it stops the run and is re-raised with its traceback."""
+    return Run(_native.run(_scenario(scenario), controller))
+
+
+def check(scenario: Union[Scenario, PathLike]) -> Dict[str, Any]:
+    """The paper's design conditions for ``scenario`` (what ``aeroarm check`` evaluates):
+    ``conditions`` (a list of dicts: id, group, name, equation, value, relation, limit, unit,
+    holds, margins), ``verdict``, ``passes``, ``failed``, ``notes``, ``attitude_loop``."""
+    return _json.loads(_native.check(_scenario(scenario)))
+
+
+class Simulator:
+    """One run advanced one control period at a time.
+
+    ``step(u=None)`` holds ``u = [T, F, f_m, f_e]`` for one period (clamped to the actuator
+    ranges, through the actuator model), or lets the scenario's own law command when ``u`` is
+    None. ``reset(seed=None)`` starts again (``seed`` reseeds sensors and disturbances)."""
+
+    def __init__(self, scenario: Union[Scenario, PathLike], record: bool = False):
+        self.scenario = _scenario(scenario)
+        self._sim = _native.Simulator(self.scenario, record)
+
+    def reset(self, seed: Optional[int] = None) -> np.ndarray:
+        if seed is not None:
+            if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
+                raise TypeError(f"seed must be an int or None, got {type(seed).__name__}")
+            if not 0 <= int(seed) < 2**64:
+                raise ValueError(f"seed = {seed}: expected 0 <= seed < 2**64")
+            seed = int(seed)
+        self._sim.reset(seed)
+        return self.state
+
+    def step(self, u: Optional[Sequence[float]] = None) -> bool:
+        """Advance one control period; returns whether the run is over."""
+        return self._sim.step(u)
+
+    @property
+    def t(self) -> float:
+        return self._sim.t
+
+    @property
+    def state(self) -> np.ndarray:
+        return self._sim.state
+
+    @property
+    def measured(self) -> np.ndarray:
+        return self._sim.measured
+
+    @property
+    def applied(self) -> np.ndarray:
+        return self._sim.applied
+
+    @property
+    def in_contact(self) -> bool:
+        return self._sim.in_contact
+
+    @property
+    def contact_force(self) -> float:
+        return self._sim.contact_force
+
+    @property
+    def done(self) -> bool:
+        return self._sim.done
+
+    @property
+    def status(self) -> str:
+        return self._sim.status
+
+    def summary(self) -> Dict[str, Any]:
+        """summary.json's content for the run so far (complete once ``done``)."""
+        return _json.loads(self._sim.summary_json())
+
+    @property
+    def columns(self) -> Dict[str, np.ndarray]:
+        """The rows recorded so far (``record=True``), as trajectory.csv's columns."""
+        array = self._sim.array()
+        return {name: array[i] for i, name in enumerate(COLUMNS)}
+
+
+# --- campaigns --------------------------------------------------------------------------------
+
+
+def _campaign_source(path_or_text: Any):
+    """(text, origin, base_dir, name) of a campaign given as a path or as TOML text."""
+    if isinstance(path_or_text, _os.PathLike) or (
+        isinstance(path_or_text, str) and "\n" not in path_or_text and path_or_text.endswith(".toml")
+    ):
+        p = _Path(path_or_text)
+        try:
+            text = p.read_text()
+        except OSError as e:
+            raise ScenarioError(f"cannot read sweep {p}: {e}") from None
+        return text, str(p), str(p.parent if str(p.parent) else "."), p.stem
+    if isinstance(path_or_text, str):
+        return path_or_text, "<string>", ".", "sweep"
+    raise TypeError(f"sweep takes a campaign file path or its TOML text, got {type(path_or_text).__name__}")
+
+
+def _run_shard(args) -> str:
+    text, origin, base_path, base_text, name, k, n, threads = args
+    from aeroarm import _native as native  # on the worker
+
+    return native.sweep_runs_csv(text, origin, base_path, base_text, name, k, n, threads)
+
+
+def sweep_csv(
+    path_or_text: Union[PathLike, str],
+    client: Any = None,
+    shards: Optional[int] = None,
+    threads: Optional[int] = None,
+) -> str:
+    """The campaign's runs.csv text, byte for byte what ``aeroarm sweep`` writes.
+
+    Without ``client`` the runs go on this machine's cores. With a ``dask.distributed.Client``
+    the campaign is cut into ``shards`` shards (default: the cluster's total threads) exactly as
+    ``aeroarm sweep --shard k/n`` cuts it; the shards run on the workers (each on ``threads``
+    threads, default 1) and are joined as ``aeroarm merge`` joins them."""
+    text, origin, base_dir, name = _campaign_source(path_or_text)
+    total, _keys, base_path, base_text = _native.sweep_plan(text, origin, base_dir, name)
+    if client is None:
+        n = 1 if shards is None else int(shards)
+        parts = [
+            _native.sweep_runs_csv(text, origin, base_path, base_text, name, k, n, 0 if threads is None else threads)
+            for k in range(1, n + 1)
+        ]
+    else:
+        if shards is None:
+            nthreads = client.nthreads()
+            shards = max(1, sum(nthreads.values())) if nthreads else 1
+        n = max(1, min(int(shards), max(total, 1)))
+        t = 1 if threads is None else int(threads)
+        jobs = [(text, origin, base_path, base_text, name, k, n, t) for k in range(1, n + 1)]
+        futures = client.map(_run_shard, jobs, pure=False)
+        parts = client.gather(futures)
+    if len(parts) == 1:
+        return parts[0]
+    return _native.merge_runs_csv(list(parts), total)
+
+
+def _table_from_csv(text: str):
+    pd = _optional_pandas()
+    if pd is not None:
+        return pd.read_csv(_io.StringIO(text), keep_default_na=False, na_values=["NaN", "nan"], dtype={"reason": str})
+    rows = list(_csv.reader(_io.StringIO(text)))
+    header, body = rows[0], rows[1:]
+    out: Dict[str, np.ndarray] = {}
+    for j, name in enumerate(header):
+        col = [r[j] for r in body]
+        try:
+            if name in ("index", "grid_index", "sample", "pass"):
+                out[name] = np.array([int(v) for v in col], dtype=np.int64)
+            elif name == "seed":
+                out[name] = np.array([int(v) for v in col], dtype=np.uint64)
+            else:
+                out[name] = np.array([float(v) for v in col], dtype=np.float64)
+        except ValueError:
+            out[name] = np.array(col, dtype=object)
+    return out
+
+
+def sweep(
+    path_or_text: Union[PathLike, str],
+    client: Any = None,
+    shards: Optional[int] = None,
+    threads: Optional[int] = None,
+):
+    """Run a campaign (a sweep file's path or its TOML text) and return its runs table: a pandas
+    DataFrame when pandas is installed, else a dict of numpy arrays, with exactly the rows and
+    columns of ``aeroarm sweep``'s runs.csv. ``client``: a ``dask.distributed.Client`` to map the
+    shards over its workers (see :func:`sweep_csv`)."""
+    return _table_from_csv(sweep_csv(path_or_text, client=client, shards=shards, threads=threads))

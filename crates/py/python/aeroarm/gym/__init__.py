@@ -1,0 +1,314 @@
+"""Gymnasium environments on aeroarm's runner (docs/python.md, "Gymnasium").
+
+``import aeroarm.gym`` registers
+
+- ``aeroarm/Dock-v0``: approach and keep contact with a wall of randomized position and stiffness;
+- ``aeroarm/ForcePush-v0``: hold a contact-force set point on a wall.
+
+Each has a single env (``gymnasium.make``) and a native vector env (``gymnasium.make_vec(...,
+vectorization_mode="vector_entry_point")``) that steps all N environments in Rust, in parallel,
+with the GIL released; autoreset mode ``NEXT_STEP``. ``aeroarm.gym.sb3.SB3VecEnv`` adapts the
+same batch to Stable-Baselines3.
+
+Observation (float32, 18): the state ``[x, y, theta, d_m, d_e, x_dot, y_dot, theta_dot, d_m_dot,
+d_e_dot]``, the references ``x*, y*, d_m*, d_e*`` at t, ``f_c / 10 N``, the contact flag,
+``t / duration``, ``f_ref / 10 N`` (0 for Dock).
+
+Action (float32, 4, in [-1, 1], clipped): ``action_mode="residual"`` (default) adds
+``residual_scale * a * (hi - lo) / 2`` to the paper's law's command ``[T, F, f_m, f_e]`` (a = 0 is
+the paper's controller); ``action_mode="raw"`` is the input itself, ``lo + (a + 1) (hi - lo) / 2``
+for each actuator range. The runner clamps to the ranges either way.
+
+Each step holds the action for ``frame_skip`` control periods (default 20: 50 Hz at the
+scenarios' 1 kHz).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Dict, Optional, Sequence, Tuple
+
+import numpy as np
+
+try:
+    import gymnasium as gym
+    from gymnasium import spaces
+    from gymnasium.utils import seeding
+    from gymnasium.vector import AutoresetMode, VectorEnv
+    from gymnasium.vector.utils import batch_space
+except ImportError as e:  # pragma: no cover
+    raise ImportError("aeroarm.gym needs gymnasium >= 1.0: pip install gymnasium") from e
+
+from .. import Scenario, _native
+from . import _scenarios
+
+__all__ = [
+    "DockEnv",
+    "ForcePushEnv",
+    "AeroarmVectorEnv",
+    "DockVectorEnv",
+    "ForcePushVectorEnv",
+    "OBS_DIM",
+    "observation_names",
+]
+
+OBS_DIM = 18
+
+#: What each observation entry is.
+observation_names = (
+    "x", "y", "theta", "d_m", "d_e", "x_dot", "y_dot", "theta_dot", "d_m_dot", "d_e_dot",
+    "x_ref", "y_ref", "d_m_ref", "d_e_ref", "f_c/10N", "contact", "t/duration", "f_ref/10N",
+)  # fmt: skip
+
+_TASKS = {
+    "dock": {
+        "text": _scenarios.DOCK,
+        "wall_x": (1.0, 1.2),
+        "stiffness": (300.0, 3000.0),
+        "f_ref": (0.0, 0.0),
+    },
+    "force_push": {
+        "text": _scenarios.FORCE_PUSH,
+        "wall_x": (1.08, 1.10),
+        "stiffness": (500.0, 2000.0),
+        "f_ref": (1.0, 4.0),
+    },
+}
+
+
+def _range(name: str, v: Any, positive: bool = False) -> Tuple[float, float]:
+    try:
+        lo, hi = (float(x) for x in v)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a (low, high) pair of numbers, got {v!r}") from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
+        raise ValueError(f"{name} = ({lo}, {hi}): expected finite low <= high")
+    if positive and lo <= 0:
+        raise ValueError(f"{name} = ({lo}, {hi}): expected low > 0")
+    return lo, hi
+
+
+class _Task:
+    """A task's configuration: its base scenario and the ranges episodes are drawn from."""
+
+    def __init__(
+        self,
+        task: str,
+        action_mode: str = "residual",
+        frame_skip: int = 20,
+        residual_scale: float = 0.2,
+        scenario: Any = None,
+        wall_x: Optional[Sequence[float]] = None,
+        stiffness: Optional[Sequence[float]] = None,
+        f_ref: Optional[Sequence[float]] = None,
+    ):
+        cfg = _TASKS[task]
+        self.task = task
+        if scenario is None:
+            self.text = cfg["text"]
+        elif isinstance(scenario, Scenario):
+            self.text = scenario.to_toml_text()
+        elif isinstance(scenario, str):
+            self.text = Scenario.load(scenario).to_toml_text() if scenario.endswith(".toml") else scenario
+        else:
+            raise TypeError(f"scenario must be an aeroarm.Scenario, a path or TOML text, got {type(scenario).__name__}")
+        if action_mode not in ("raw", "residual"):
+            raise ValueError(
+                f"action_mode = {action_mode!r}: expected 'residual' (added to the paper's law) or 'raw' "
+                "(the input, normalized to the actuator ranges)"
+            )
+        if isinstance(frame_skip, bool) or not isinstance(frame_skip, (int, np.integer)) or not 1 <= frame_skip <= 10**6:
+            raise ValueError(f"frame_skip = {frame_skip!r}: expected an int from 1 to 1000000 control periods")
+        self.action_mode = action_mode
+        self.frame_skip = int(frame_skip)
+        self.residual_scale = float(residual_scale)
+        self.wall_x = _range("wall_x", cfg["wall_x"] if wall_x is None else wall_x)
+        self.stiffness = _range("stiffness", cfg["stiffness"] if stiffness is None else stiffness, positive=True)
+        self.f_ref = _range("f_ref", cfg["f_ref"] if f_ref is None else f_ref)
+
+    def batch(self, n: int) -> "_native.EnvBatch":
+        return _native.EnvBatch(self.text, self.task, n, self.action_mode, self.frame_skip, self.residual_scale)
+
+    def draw(self, rng: np.random.Generator) -> Tuple[np.ndarray, int]:
+        """One episode's [wall_x, stiffness, f_ref] and realism seed, from ``rng``."""
+        wall_x = rng.uniform(*self.wall_x)
+        lo, hi = self.stiffness
+        stiffness = math.exp(rng.uniform(math.log(lo), math.log(hi)))
+        f_ref = rng.uniform(*self.f_ref)
+        seed = int(rng.integers(0, 2**63 - 1))
+        return np.array([wall_x, stiffness, f_ref], dtype=np.float64), seed
+
+
+def _spaces():
+    obs = spaces.Box(low=-np.inf, high=np.inf, shape=(OBS_DIM,), dtype=np.float32)
+    act = spaces.Box(low=-1.0, high=1.0, shape=(4,), dtype=np.float32)
+    return obs, act
+
+
+def _actions(a: Any, shape: Tuple[int, ...]) -> np.ndarray:
+    """``a`` as a float64 array of ``shape``, finite; clear errors otherwise."""
+    try:
+        arr = np.asarray(a, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise TypeError(f"action must be numbers of shape {shape}, got {type(a).__name__}") from None
+    if arr.shape != shape:
+        if arr.size == math.prod(shape):
+            arr = arr.reshape(shape)
+        else:
+            raise ValueError(f"action must have shape {shape}, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        bad = np.argwhere(~np.isfinite(arr))[0]
+        raise ValueError(f"action{list(bad)} = {arr[tuple(bad)]} is not finite (NaN or inf)")
+    return np.ascontiguousarray(arr)
+
+
+def _info_dict(row) -> Dict[str, Any]:
+    t, f_c, contact, status, wall_x, f_ref = row
+    return {"t": t, "f_c": f_c, "in_contact": contact, "status": status, "wall_x": wall_x, "f_ref": f_ref}
+
+
+class _AeroarmEnv(gym.Env):
+    metadata = {"render_modes": []}
+    _task_name = ""
+
+    def __init__(self, **kwargs: Any):
+        self._task = _Task(self._task_name, **kwargs)
+        self._batch = self._task.batch(1)
+        self.observation_space, self.action_space = _spaces()
+        self._no_params = np.zeros((1, 3))
+        self._no_seed = np.zeros(1, dtype=np.uint64)
+        self._mask = np.zeros(1, dtype=bool)
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        super().reset(seed=seed)
+        params, s = self._task.draw(self.np_random)
+        obs = self._batch.reset([0], params[None, :], np.array([s], dtype=np.uint64))
+        return obs[0], _info_dict(self._batch.infos()[0])
+
+    def step(self, action: Any):
+        a = _actions(action, (4,))
+        obs, r, term, trunc = self._batch.step(a[None, :], self._mask, self._no_params, self._no_seed)
+        return obs[0], float(r[0]), bool(term[0]), bool(trunc[0]), _info_dict(self._batch.infos()[0])
+
+
+class DockEnv(_AeroarmEnv):
+    """``aeroarm/Dock-v0``: approach and keep contact with a wall of randomized position
+    (``wall_x``, default U[1.0, 1.2] m) and stiffness (``stiffness``, log-uniform [300, 3000] N/m).
+
+    Reward per step: ``contact - gap - 0.1 |theta| - 0.1 max(f_c - 5 N, 0)`` with ``gap`` the end
+    effector's distance to the wall (0 in contact, at most 1 m) and ``contact`` 1 in contact; -10
+    more on a terminating stop."""
+
+    _task_name = "dock"
+
+
+class ForcePushEnv(_AeroarmEnv):
+    """``aeroarm/ForcePush-v0``: hold the contact force at a set point ``f_ref`` (default U[1, 4]
+    N) on a wall at ``wall_x`` (U[1.08, 1.10] m) of ``stiffness`` (log-uniform [500, 2000] N/m).
+
+    Reward per step: ``1 - min(|f_c - f_ref| / f_ref, 2) - 0.1 |theta|``; -10 more on a
+    terminating stop."""
+
+    _task_name = "force_push"
+
+
+class AeroarmVectorEnv(VectorEnv):
+    """N environments of one task stepped in Rust in parallel with the GIL released (autoreset
+    mode NEXT_STEP: the step after an episode ends resets that environment and returns its first
+    observation with reward 0). Seeding follows Gymnasium: ``reset(seed=s)`` seeds environment i
+    with ``s + i``, so the batch equals N single envs reset with those seeds."""
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+    _task_name = ""
+
+    def __init__(self, num_envs: int = 1, **kwargs: Any):
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise ValueError(f"num_envs = {num_envs!r}: expected an int >= 1")
+        kwargs.pop("max_episode_steps", None)
+        self._task = _Task(self._task_name, **kwargs)
+        self.num_envs = int(num_envs)
+        self._batch = self._task.batch(self.num_envs)
+        self.single_observation_space, self.single_action_space = _spaces()
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self._rngs: list = [None] * self.num_envs
+        self._autoreset = np.zeros(self.num_envs, dtype=bool)
+        self._started = False
+
+    def reset(self, *, seed: Any = None, options: Optional[dict] = None):
+        n = self.num_envs
+        if seed is None:
+            seeds = [None] * n
+        elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+            seeds = [int(seed) + i for i in range(n)]
+        else:
+            try:
+                seeds = list(seed)
+            except TypeError:
+                raise TypeError(f"reset: seed must be None, an int or {n} ints, got {type(seed).__name__}") from None
+            if len(seeds) != n:
+                raise ValueError(f"reset: {len(seeds)} seeds for {n} environments")
+        for i, s in enumerate(seeds):
+            if s is not None and (isinstance(s, bool) or not isinstance(s, (int, np.integer)) or s < 0):
+                raise TypeError(f"reset: seed {s!r} for environment {i}: expected None or an int >= 0")
+            s = None if s is None else int(s)
+            if s is not None or self._rngs[i] is None:
+                self._rngs[i], _ = seeding.np_random(s)
+        params = np.zeros((n, 3))
+        rs = np.zeros(n, dtype=np.uint64)
+        for i in range(n):
+            params[i], rs[i] = self._task.draw(self._rngs[i])
+        obs = self._batch.reset(list(range(n)), params, rs)
+        self._autoreset[:] = False
+        self._started = True
+        return obs, self._infos()
+
+    def step(self, actions: Any):
+        if not self._started:
+            raise RuntimeError("call reset() before step()")
+        a = _actions(actions, (self.num_envs, 4))
+        params = np.zeros((self.num_envs, 3))
+        rs = np.zeros(self.num_envs, dtype=np.uint64)
+        for i in np.flatnonzero(self._autoreset):
+            params[i], rs[i] = self._task.draw(self._rngs[i])
+        obs, r, term, trunc = self._batch.step(a, self._autoreset, params, rs)
+        self._autoreset = term | trunc
+        return obs, r, term, trunc, self._infos()
+
+    def _infos(self) -> Dict[str, Any]:
+        rows = self._batch.infos()
+        cols = list(zip(*rows))
+        names = ("t", "f_c", "in_contact", "status", "wall_x", "f_ref")
+        out: Dict[str, Any] = {}
+        ones = np.ones(self.num_envs, dtype=bool)
+        for name, col in zip(names, cols):
+            out[name] = np.array(col, dtype=object if name == "status" else None)
+            out["_" + name] = ones
+        return out
+
+    def close_extras(self, **kwargs: Any) -> None:
+        pass
+
+
+class DockVectorEnv(AeroarmVectorEnv):
+    """The native vector env of ``aeroarm/Dock-v0``."""
+
+    _task_name = "dock"
+
+
+class ForcePushVectorEnv(AeroarmVectorEnv):
+    """The native vector env of ``aeroarm/ForcePush-v0``."""
+
+    _task_name = "force_push"
+
+
+def _register() -> None:
+    for name, env, venv in (
+        ("aeroarm/Dock-v0", "aeroarm.gym:DockEnv", "aeroarm.gym:DockVectorEnv"),
+        ("aeroarm/ForcePush-v0", "aeroarm.gym:ForcePushEnv", "aeroarm.gym:ForcePushVectorEnv"),
+    ):
+        if name not in gym.registry:
+            gym.register(id=name, entry_point=env, vector_entry_point=venv)
+
+
+_register()

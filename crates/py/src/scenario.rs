@@ -1,0 +1,217 @@
+//! `aeroarm.Scenario`: a parsed, validated scenario and the TOML text it came from (so that
+//! `with_values` can set dotted keys as sweeps do and parse again).
+
+use crate::errors::{scenario_error, scenario_error_in};
+use aeroarm_sim::scenario::{set_dotted, Scenario, ScenarioError};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use std::path::Path;
+
+/// A validated scenario. Build it with `Scenario.load(path)` or `Scenario.from_toml(text)`.
+#[pyclass(frozen, name = "Scenario", module = "aeroarm._native")]
+#[derive(Clone)]
+pub struct PyScenario {
+    /// The validated scenario.
+    pub scn: Scenario,
+    /// The TOML text it was parsed from.
+    pub text: String,
+    /// Where it came from (file path or `<string>`), as errors name it.
+    pub origin: String,
+    /// The name used when the text sets none.
+    pub default_name: String,
+}
+
+impl PyScenario {
+    /// Parse and validate `text` (errors as `aeroarm.ScenarioError`).
+    pub fn parse(py: Python<'_>, text: String, origin: String, default_name: String) -> PyResult<Self> {
+        match Scenario::parse(&text, &origin, &default_name) {
+            Ok(scn) => Ok(Self { scn, text, origin, default_name }),
+            Err(e) => Err(scenario_error_in(py, &e, Some(&text))),
+        }
+    }
+
+    /// The scenario's TOML table.
+    pub fn table(&self) -> PyResult<toml::Table> {
+        self.text.parse::<toml::Table>().map_err(|e| PyValueError::new_err(e.to_string()))
+    }
+
+    /// The same scenario with dotted `values` set (as a sweep sets them), validated.
+    pub fn with_toml_values(&self, py: Python<'_>, values: &[(String, toml::Value)]) -> PyResult<Self> {
+        let mut table = self.table()?;
+        let origin = format!("{} (with_values)", self.origin);
+        for (k, v) in values {
+            if let Err(message) = set_dotted(&mut table, k, v.clone()) {
+                return Err(scenario_error(py, &ScenarioError::Parse { path: origin, message: format!("{k}: {message}") }));
+            }
+        }
+        let text = toml::to_string(&table).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        Self::parse(py, text, origin, self.default_name.clone())
+    }
+}
+
+/// A Python value as a TOML value (bool, int, float, str, lists and dicts of them).
+pub fn to_toml(key: &str, v: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
+    if v.is_instance_of::<PyBool>() {
+        return Ok(toml::Value::Boolean(v.extract()?));
+    }
+    if v.is_instance_of::<PyInt>() {
+        return v
+            .extract::<i64>()
+            .map(toml::Value::Integer)
+            .map_err(|_| PyValueError::new_err(format!("{key}: the integer {v} does not fit in 64 bits")));
+    }
+    if v.is_instance_of::<PyFloat>() {
+        return Ok(toml::Value::Float(v.extract()?));
+    }
+    if v.is_instance_of::<PyString>() {
+        return Ok(toml::Value::String(v.extract()?));
+    }
+    if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
+        let mut out = Vec::new();
+        for (i, x) in v.try_iter()?.enumerate() {
+            out.push(to_toml(&format!("{key}[{i}]"), &x?)?);
+        }
+        return Ok(toml::Value::Array(out));
+    }
+    if let Ok(d) = v.cast::<PyDict>() {
+        let mut t = toml::Table::new();
+        for (k, x) in d.iter() {
+            let k: String = k.extract().map_err(|_| PyTypeError::new_err(format!("{key}: table keys must be str")))?;
+            let sub = to_toml(&format!("{key}.{k}"), &x)?;
+            t.insert(k, sub);
+        }
+        return Ok(toml::Value::Table(t));
+    }
+    // numpy scalars and other numbers: an integer if it has __index__, else a float
+    if v.hasattr("__index__")? {
+        if let Ok(i) = v.call_method0("__index__").and_then(|i| i.extract::<i64>()) {
+            return Ok(toml::Value::Integer(i));
+        }
+    }
+    if v.hasattr("__float__")? {
+        if let Ok(f) = v.call_method0("__float__").and_then(|f| f.extract::<f64>()) {
+            return Ok(toml::Value::Float(f));
+        }
+    }
+    if v.hasattr("tolist")? {
+        return to_toml(key, &v.call_method0("tolist")?);
+    }
+    Err(PyTypeError::new_err(format!(
+        "{key}: a value of type {} cannot be a scenario value (use bool, int, float, str, or lists of them)",
+        v.get_type().name()?
+    )))
+}
+
+#[pymethods]
+impl PyScenario {
+    /// Read, parse and validate a scenario file.
+    #[staticmethod]
+    fn load(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
+        let origin = path.display().to_string();
+        let text = match std::fs::read_to_string(&path) {
+            Ok(t) => t,
+            Err(source) => return Err(scenario_error(py, &ScenarioError::Io { path: origin, source })),
+        };
+        let stem = Path::new(&path).file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        Self::parse(py, text, origin, stem)
+    }
+
+    /// Parse and validate scenario text; `name` is used when the text sets none.
+    #[staticmethod]
+    #[pyo3(signature = (text, name = "scenario".to_string(), origin = "<string>".to_string()))]
+    fn from_toml(py: Python<'_>, text: String, name: String, origin: String) -> PyResult<Self> {
+        Self::parse(py, text, origin, name)
+    }
+
+    /// A new scenario with the dotted keys of `values` set (`{"contact.stiffness": 3e3}`), validated.
+    fn with_values(&self, py: Python<'_>, values: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let d = values.cast::<PyDict>().map_err(|_| {
+            PyTypeError::new_err("with_values takes a dict of dotted keys to values, e.g. {\"contact.stiffness\": 3e3}")
+        })?;
+        let mut pairs = Vec::new();
+        for (k, v) in d.iter() {
+            let k: String = k.extract().map_err(|_| PyTypeError::new_err("with_values: keys must be str (dotted keys)"))?;
+            if k.is_empty() || k.split('.').any(str::is_empty) {
+                return Err(PyValueError::new_err(format!("with_values: `{k}` is not a dotted key like `contact.stiffness`")));
+            }
+            let value = to_toml(&k, &v)?;
+            pairs.push((k, value));
+        }
+        self.with_toml_values(py, &pairs)
+    }
+
+    /// The scenario's name.
+    #[getter]
+    fn name(&self) -> String {
+        self.scn.name.clone()
+    }
+    /// Duration [s].
+    #[getter]
+    fn duration(&self) -> f64 {
+        self.scn.duration
+    }
+    /// Controller rate [Hz].
+    #[getter]
+    fn rate(&self) -> f64 {
+        self.scn.rate
+    }
+    /// Integration step [s].
+    #[getter]
+    fn step(&self) -> f64 {
+        self.scn.sim.step
+    }
+    /// Output rate [Hz].
+    #[getter]
+    fn output_rate(&self) -> f64 {
+        self.scn.sim.output_rate
+    }
+    /// `controller.kind`.
+    #[getter]
+    fn controller_kind(&self) -> &'static str {
+        self.scn.controller_kind.as_str()
+    }
+    /// The actuator ranges `{"thrust": (lo, hi), "flap": ..., "f_m": ..., "f_e": ...}` [N].
+    #[getter]
+    fn actuators<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let l = &self.scn.controller.limits;
+        let d = PyDict::new(py);
+        for (k, r) in [("thrust", l.thrust), ("flap", l.flap), ("f_m", l.f_m), ("f_e", l.f_e)] {
+            d.set_item(k, (r.lo, r.hi))?;
+        }
+        Ok(d)
+    }
+    /// The wall's x position [m] (None without a wall).
+    #[getter]
+    fn wall_x(&self) -> Option<f64> {
+        self.scn.contact.wall_x()
+    }
+    /// Initial state `[q, q_dot]`.
+    #[getter]
+    fn initial(&self) -> Vec<f64> {
+        self.scn.initial.iter().copied().collect()
+    }
+    /// Things allowed but probably not meant (as `aeroarm validate` prints them).
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.scn.warnings.clone()
+    }
+    /// Where it came from (a path or `<string>`).
+    #[getter]
+    fn origin(&self) -> String {
+        self.origin.clone()
+    }
+    /// The TOML text.
+    fn to_toml_text(&self) -> String {
+        self.text.clone()
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "Scenario(name={:?}, duration={} s, controller={:?}, origin={:?})",
+            self.scn.name,
+            self.scn.duration,
+            self.scn.controller_kind.as_str(),
+            self.origin
+        )
+    }
+}

@@ -1,0 +1,115 @@
+"""Bad input to every entry point: a clear Python exception (ValueError, TypeError, OSError,
+RuntimeError, aeroarm.ScenarioError), never a crash or a Rust panic (pyo3's PanicException is a
+BaseException, so it fails these tests)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import aeroarm
+
+CLEAR = (ValueError, TypeError, OSError, RuntimeError, KeyError, OverflowError)
+N = 300
+
+
+def junk(rng: np.random.Generator):
+    """A random, mostly wrong, input."""
+    pool = [
+        lambda: None,
+        lambda: True,
+        lambda: int(rng.integers(-(2**62), 2**62)),
+        lambda: 2**70,
+        lambda: float(rng.normal()) * 10 ** float(rng.integers(-5, 300)),
+        lambda: math.nan,
+        lambda: math.inf,
+        lambda: -math.inf,
+        lambda: "x" * int(rng.integers(0, 5)),
+        lambda: b"\x00\xff",
+        lambda: [],
+        lambda: [float(v) for v in rng.normal(size=int(rng.integers(0, 7)))],
+        lambda: [math.nan] * 4,
+        lambda: [1.0, "a", 2.0, 3.0],
+        lambda: rng.normal(size=tuple(int(d) for d in rng.integers(0, 5, size=int(rng.integers(0, 3))))),
+        lambda: rng.integers(0, 3, size=4).astype(np.int8),
+        lambda: np.array([1, 2, 3, 4], dtype=object),
+        lambda: np.full(4, np.inf),
+        lambda: {"u": [1.0, 2.0]},
+        lambda: {"u": [1.0, 2.0, 3.0, 4.0], "v_c": [1.0]},
+        lambda: {"x": 1},
+        lambda: object(),
+        lambda: (1, 2, 3, 4),
+        lambda: range(4),
+    ]
+    return pool[int(rng.integers(len(pool)))]()
+
+
+def clear(f, *args):
+    try:
+        f(*args)
+    except CLEAR:
+        pass
+
+
+@pytest.fixture(scope="module")
+def scn(repo):
+    return aeroarm.Scenario.load(repo / "scenarios/docking.toml").with_values({"duration": 0.05})
+
+
+def test_scenario_text_and_values(scn):
+    rng = np.random.default_rng(1)
+    keys = ["contact.stiffness", "controller.rate", "duration", "initial.q[2]", "initial.q[9]", "plant", "", ".", "a..b",
+            "sim.step", "controller.kind", "reference.x", "limits.max_tilt", "x" * 300, "initial.q", "sensors.noise.x"]  # fmt: skip
+    lines = ["duration = ", "[plant]", "uav_mass = -1", "= 3", "[[grid]]", "x = [", '"', "rate = 1e400", "\x00",
+             "duration = 1.0", "[controller]\nkind = 'nope'", "[sim]\nstep = 0.0"]  # fmt: skip
+    for _ in range(N):
+        clear(scn.with_values, {keys[int(rng.integers(len(keys)))]: junk(rng)})
+        text = "\n".join(lines[int(i)] for i in rng.integers(0, len(lines), size=int(rng.integers(0, 5))))
+        clear(aeroarm.Scenario.from_toml, text)
+        clear(scn.with_values, junk(rng))
+        clear(aeroarm.Scenario.load, junk(rng))
+        clear(aeroarm.run, junk(rng))
+        clear(aeroarm.check, junk(rng))
+        clear(aeroarm.sweep_csv, text + "\n")
+
+
+def test_controllers_returning_junk(scn):
+    rng = np.random.default_rng(2)
+    for _ in range(N):
+        value = junk(rng)
+        clear(aeroarm.run, scn, lambda t, s, r, v=value: v)
+    clear(aeroarm.run, scn, lambda: 0)  # wrong signature: a TypeError from the call
+
+
+def test_simulator_steps_with_junk(scn):
+    rng = np.random.default_rng(3)
+    sim = aeroarm.Simulator(scn)
+    for _ in range(N):
+        clear(sim.step, junk(rng))
+        clear(sim.reset, junk(rng))
+        if sim.done:
+            sim.reset()
+    assert sim.t >= 0.0
+
+
+def test_envs_with_junk():
+    gym = pytest.importorskip("gymnasium")
+    import aeroarm.gym
+
+    rng = np.random.default_rng(4)
+    env = aeroarm.gym.DockEnv(frame_skip=100)
+    env.reset(seed=0)
+    venv = gym.make_vec("aeroarm/ForcePush-v0", num_envs=4, vectorization_mode="vector_entry_point", frame_skip=100)
+    venv.reset(seed=0)
+    for _ in range(N):
+        clear(env.step, junk(rng))
+        clear(venv.step, junk(rng))
+        clear(lambda: venv.reset(seed=junk(rng)))
+        clear(lambda: aeroarm.gym.DockEnv(frame_skip=junk(rng)))
+        clear(lambda: aeroarm.gym.ForcePushEnv(wall_x=junk(rng)))
+        clear(lambda: aeroarm.gym.DockEnv(residual_scale=junk(rng)))
+    env.reset(seed=1)
+    obs, *_ = env.step(np.zeros(4))
+    assert np.all(np.isfinite(obs))

@@ -1,0 +1,113 @@
+"""The Gymnasium tasks: check_env, make_vec's native vector env, and the vector env equal to N
+single envs stepped with the same seeds and actions."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+gym = pytest.importorskip("gymnasium")
+import aeroarm.gym  # noqa: E402
+from aeroarm.gym import AeroarmVectorEnv, DockEnv, ForcePushEnv  # noqa: E402
+
+IDS = ["aeroarm/Dock-v0", "aeroarm/ForcePush-v0"]
+
+
+@pytest.mark.parametrize("cls", [DockEnv, ForcePushEnv])
+@pytest.mark.parametrize("mode", ["residual", "raw"])
+def test_check_env_passes(cls, mode):
+    from gymnasium.utils.env_checker import check_env
+
+    env = cls(action_mode=mode, frame_skip=50)
+    check_env(env, skip_render_check=True)
+    assert env.observation_space.dtype == np.float32 and env.action_space.dtype == np.float32
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_make_vec_returns_the_native_vector_env(env_id):
+    venv = gym.make_vec(env_id, num_envs=8, vectorization_mode="vector_entry_point")
+    assert isinstance(venv, AeroarmVectorEnv)
+    assert venv.metadata["autoreset_mode"] == gym.vector.AutoresetMode.NEXT_STEP
+    obs, info = venv.reset(seed=0)
+    assert obs.shape == (8, 18) and obs.dtype == np.float32 and venv.observation_space.contains(obs)
+    obs, r, term, trunc, info = venv.step(venv.action_space.sample())
+    assert r.shape == term.shape == trunc.shape == (8,)
+    venv.close()
+    env = gym.make(env_id)
+    assert isinstance(env.unwrapped, (DockEnv, ForcePushEnv))
+
+
+@pytest.mark.parametrize("env_id", IDS)
+@pytest.mark.parametrize("mode", ["residual", "raw"])
+def test_the_vector_env_equals_n_single_envs(env_id, mode):
+    n, seed, steps = 6, 123, 120
+    kw = dict(action_mode=mode, frame_skip=100)  # 80 (Dock) or 50 (ForcePush) steps per episode
+    venv = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", **kw)
+    envs = [gym.make(env_id, **kw).unwrapped for _ in range(n)]
+    vobs, _ = venv.reset(seed=seed)
+    sobs = np.stack([e.reset(seed=seed + i)[0] for i, e in enumerate(envs)])
+    assert np.array_equal(vobs, sobs)
+    rng = np.random.default_rng(5)
+    pending = [False] * n
+    ends = 0
+    for _ in range(steps):
+        a = rng.uniform(-1, 1, size=(n, 4)).astype(np.float32)
+        vobs, vr, vterm, vtrunc, _ = venv.step(a)
+        for i, e in enumerate(envs):
+            if pending[i]:  # NEXT_STEP autoreset: this step resets
+                o, _ = e.reset()
+                r, te, tr = 0.0, False, False
+                pending[i] = False
+            else:
+                o, r, te, tr, _ = e.step(a[i])
+                pending[i] = te or tr
+                ends += te or tr
+            assert np.array_equal(vobs[i], o), i
+            assert vr[i] == r and vterm[i] == te and vtrunc[i] == tr
+    assert ends >= n  # every env crossed at least one episode boundary
+
+
+def test_seeding_follows_gymnasium():
+    e1, e2 = DockEnv(), DockEnv()
+    o1, i1 = e1.reset(seed=7)
+    o2, i2 = e2.reset(seed=7)
+    assert np.array_equal(o1, o2) and i1["wall_x"] == i2["wall_x"]
+    o3, i3 = e2.reset(seed=8)
+    assert i3["wall_x"] != i1["wall_x"]
+    assert 1.0 <= i1["wall_x"] <= 1.2
+
+
+def test_zero_residual_is_the_paper_controller_and_docks():
+    env = DockEnv(frame_skip=20)
+    env.reset(seed=1)
+    total, contact = 0.0, 0
+    while True:
+        o, r, te, tr, info = env.step(np.zeros(4, dtype=np.float32))
+        total += r
+        contact += info["in_contact"]
+        if te or tr:
+            break
+    assert tr and not te and info["status"] == "ok" and info["t"] == 8.0
+    assert contact > 0
+
+
+def test_bad_actions_are_clear_errors():
+    env = DockEnv()
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="not finite"):
+        env.step(np.array([0, np.nan, 0, 0]))
+    with pytest.raises(ValueError, match="shape"):
+        env.step(np.zeros(3))
+    with pytest.raises(TypeError):
+        env.step("left")
+    with pytest.raises(ValueError, match="action_mode"):
+        DockEnv(action_mode="torque")
+    venv = AeroarmVectorEnv.__new__(aeroarm.gym.DockVectorEnv)
+    venv.__init__(num_envs=3)
+    with pytest.raises(RuntimeError, match="reset"):
+        venv.step(np.zeros((3, 4)))
+    venv.reset(seed=1)
+    with pytest.raises(ValueError, match="shape"):
+        venv.step(np.zeros((2, 4)))
+    with pytest.raises(ValueError, match="not finite"):
+        venv.step(np.full((3, 4), np.inf))
