@@ -7,13 +7,15 @@
 //!   rename), reading it back as columns ([`Trajectory`]), and the same columns built in memory
 //!   while a run streams ([`TrajectoryRecorder`], bounded by [`MAX_MEMORY_ROWS`]; [`Tee`]) or read
 //!   back thinned to the same bound ([`Trajectory::read_thinned`]);
-//! - [`summary`]: `summary.json` as a serde struct ([`Summary`], [`Status`]).
+//! - [`summary`]: `summary.json` as a serde struct ([`Summary`], [`Status`]);
+//! - [`outdir`]: the output directory (the marker, the checks before writing, the cleaning).
 //!
 //! The CLI, the figures, the viewer, the GIF, the live page's module, the sweep and the
 //! benchmarks all go through this crate; see docs/library.md, "Output files".
 #![warn(missing_docs)]
 
 pub mod columns;
+pub mod outdir;
 pub mod summary;
 pub mod trajectory;
 

@@ -9,6 +9,10 @@
 //! `PanicException`, and the entry points validate their input first so that bad input is a
 //! `ValueError`/`TypeError` naming what is wrong.
 
+// The doc comments of #[pymethods] are also the Python docstrings, where units read `[s]`, `[N]`:
+// not links.
+#![allow(rustdoc::broken_intra_doc_links)]
+
 use pyo3::prelude::*;
 
 mod controller;

@@ -7,7 +7,7 @@ use aeroarm_core::Input;
 use aeroarm_io::{CsvRecorder, Summary, COLUMNS};
 use aeroarm_sim::runner::{step, MemoryRecorder, Model, NullRecorder, Recorder, Row, RunError, SimData};
 use numpy::{ndarray::Array2, IntoPyArray, PyArray1, PyArray2};
-use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyFileExistsError, PyNotADirectoryError, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -55,11 +55,19 @@ impl RunResult {
     fn __len__(&self) -> usize {
         self.rows.len()
     }
-    /// Write trajectory.csv and summary.json into `dir` with the CLI's writers (created if
-    /// missing; each file written under a `.partial` name and renamed when complete).
-    fn save(&self, py: Python<'_>, dir: PathBuf) -> PyResult<()> {
+    /// Write trajectory.csv and summary.json into `dir` as `aeroarm run --out dir` does: the
+    /// same directory checks and marker (an earlier run there is replaced; files aeroarm did not
+    /// write, or another kind of result, only with `force`), the same writers (each file under a
+    /// `.partial` name, renamed when complete).
+    #[pyo3(signature = (dir, force = false))]
+    fn save(&self, py: Python<'_>, dir: PathBuf, force: bool) -> PyResult<()> {
+        use aeroarm_io::outdir::{prepare_dir, DirError, Kind};
+        py.detach(|| prepare_dir(&dir, Kind::Run, force)).map_err(|e| match e {
+            DirError::NotOurs(..) | DirError::OtherKind { .. } => PyFileExistsError::new_err(e.to_string()),
+            DirError::NotADir(..) => PyNotADirectoryError::new_err(e.to_string()),
+            DirError::Io(..) => PyOSError::new_err(e.to_string()),
+        })?;
         py.detach(|| -> std::io::Result<()> {
-            std::fs::create_dir_all(&dir)?;
             let mut rec = CsvRecorder::create(&dir)?;
             for r in &self.rows {
                 rec.record(r)?;

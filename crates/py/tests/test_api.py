@@ -57,6 +57,14 @@ def test_save_writes_the_cli_files(cli, docking, tmp_path):
     assert set(mine) == set(ref_summary)
     assert _strip(mine) == _strip(ref_summary)
     assert _strip(run.summary) == _strip(ref_summary)
+    # the CLI's marker: `aeroarm run` may replace it, and a Python save replaces an earlier one
+    assert (d / ".aeroarm-output").read_text() == (out / ".aeroarm-output").read_text()
+    run.save(out)
+    (tmp_path / "foreign").mkdir()
+    (tmp_path / "foreign" / "trajectory.csv").write_text("not ours")
+    with pytest.raises(FileExistsError, match="aeroarm did not write"):
+        run.save(tmp_path / "foreign")
+    run.save(tmp_path / "foreign", force=True)
 
 
 def test_to_pandas(docking):

@@ -88,12 +88,14 @@ class Run:
             raise ImportError("Run.to_pandas() needs pandas: pip install pandas")
         return pd.DataFrame(self.columns)
 
-    def save(self, dir: PathLike) -> _Path:
-        """Write trajectory.csv and summary.json into ``dir`` (created if missing) with the CLI's
-        writers: the same bytes ``aeroarm run`` writes, except the wall-clock fields of the summary.
-        ``aeroarm plot DIR`` and ``aeroarm view DIR`` draw the figures and the page from them."""
+    def save(self, dir: PathLike, force: bool = False) -> _Path:
+        """Write trajectory.csv and summary.json into ``dir`` as ``aeroarm run --out dir`` does:
+        the same bytes (the summary's wall-clock fields aside), the same directory marker and
+        checks (an earlier run there is replaced; files aeroarm did not write, or another kind of
+        result, raise FileExistsError unless ``force``). ``aeroarm plot DIR`` and ``aeroarm view
+        DIR`` draw the figures and the page from them."""
         d = _Path(dir)
-        self._native.save(_os.fspath(d))
+        self._native.save(_os.fspath(d), bool(force))
         return d
 
 
