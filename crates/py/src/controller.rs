@@ -1,9 +1,9 @@
 //! The controllers the bindings run: a Python object behind the `Controller` trait, and the
 //! scenario's own law with an optional command (or residual) set from outside for each period.
 
-use aeroarm_core::control::{ControlOutput, Controller, ControllerMemory, ShippedController};
+use aeroarm_core::control::{ControlOutput, Controller, ControllerMemory, Measurement, ShippedController};
 use aeroarm_core::reference::{ReferenceSample, Sample};
-use aeroarm_core::{Input, State};
+use aeroarm_core::Input;
 use numpy::PyArray1;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -77,10 +77,43 @@ fn short(v: &Bound<'_, PyAny>) -> String {
     }
 }
 
+/// How a Python law takes the force sensor's reading.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ForceArg {
+    /// It does not: `update(t, state, reference)`.
+    No,
+    /// As a fourth positional argument: `update(t, state, reference, f_c)`.
+    Positional,
+    /// As the keyword `contact_force`.
+    Keyword,
+}
+
+/// Whether `f` takes a fourth argument (the force sensor's reading), from its signature.
+fn force_arg(py: Python<'_>, f: &Bound<'_, PyAny>) -> ForceArg {
+    let probe = || -> PyResult<ForceArg> {
+        let sig = py.import("inspect")?.call_method1("signature", (f,))?;
+        let params = sig.getattr("parameters")?;
+        if params.contains("contact_force")? {
+            return Ok(ForceArg::Keyword);
+        }
+        let mut positional = 0;
+        for p in params.call_method0("values")?.try_iter()? {
+            let kind: String = p?.getattr("kind")?.getattr("name")?.extract()?;
+            match kind.as_str() {
+                "POSITIONAL_ONLY" | "POSITIONAL_OR_KEYWORD" => positional += 1,
+                _ => {}
+            }
+        }
+        Ok(if positional >= 4 { ForceArg::Positional } else { ForceArg::No })
+    };
+    probe().unwrap_or(ForceArg::No)
+}
+
 /// A controller written in Python: an object with `update(t, state, reference)` or a plain
 /// callable with that signature, returning `[T, F, f_m, f_e]` (or a dict with `u` and optionally
-/// `theta_c` and `v_c`). An exception inside it is kept and the run stops at the end of that
-/// control period; the caller re-raises it.
+/// `theta_c` and `v_c`). A law that takes a fourth argument (or a `contact_force` keyword) also
+/// gets the force sensor's reading f_c [N]. An exception inside it is kept and the run stops at
+/// the end of that control period; the caller re-raises it.
 pub struct PyController {
     /// The Python object.
     pub obj: Py<PyAny>,
@@ -90,6 +123,8 @@ pub struct PyController {
     pub error: Mutex<Option<PyErr>>,
     /// Prop. 1's bound, if the object has `arm_force_bound(max_ref_accel)`.
     pub has_bound: bool,
+    /// Whether it takes the force sensor's reading.
+    pub force: ForceArg,
 }
 
 impl PyController {
@@ -102,11 +137,13 @@ impl PyController {
                 short(obj)
             )));
         }
+        let f = if method { obj.getattr("update")? } else { obj.clone() };
         Ok(Self {
             obj: obj.clone().unbind(),
             method,
             error: Mutex::new(None),
             has_bound: obj.hasattr("arm_force_bound")?,
+            force: force_arg(obj.py(), &f),
         })
     }
 
@@ -119,14 +156,19 @@ impl PyController {
         self.error.lock().unwrap_or_else(|e| e.into_inner()).is_some()
     }
 
-    fn call(&self, py: Python<'_>, t: f64, x: &State, r: &ReferenceSample) -> PyResult<ControlOutput> {
-        let state = PyArray1::from_slice(py, x.as_slice());
+    fn call(&self, py: Python<'_>, t: f64, m: &Measurement, r: &ReferenceSample) -> PyResult<ControlOutput> {
+        let state = PyArray1::from_slice(py, m.state.as_slice());
         let reference = reference_dict(py, r)?;
         let obj = self.obj.bind(py);
-        let out = if self.method {
-            obj.call_method1("update", (t, state, reference))?
-        } else {
-            obj.call1((t, state, reference))?
+        let f = if self.method { obj.getattr("update")? } else { obj.clone() };
+        let out = match self.force {
+            ForceArg::No => f.call1((t, state, reference))?,
+            ForceArg::Positional => f.call1((t, state, reference, m.contact_force))?,
+            ForceArg::Keyword => {
+                let kw = PyDict::new(py);
+                kw.set_item("contact_force", m.contact_force)?;
+                f.call((t, state, reference), Some(&kw))?
+            }
         };
         if let Ok(d) = out.cast::<PyDict>() {
             let u = d.get_item("u")?.ok_or_else(|| {
@@ -161,7 +203,7 @@ impl PyController {
 impl Controller for PyController {
     type Memory = ();
     fn init(&self) {}
-    fn update(&self, _: &mut (), t: f64, x: &State, r: &ReferenceSample) -> ControlOutput {
+    fn update(&self, _: &mut (), t: f64, x: &Measurement, r: &ReferenceSample) -> ControlOutput {
         if self.failed() {
             return ControlOutput::from_command(Input::default());
         }
@@ -208,7 +250,7 @@ impl Controller for Switch {
     fn init(&self) -> SwitchMemory {
         SwitchMemory { inner: self.0.init(), command: None, residual: None }
     }
-    fn update(&self, mem: &mut SwitchMemory, t: f64, x: &State, r: &ReferenceSample) -> ControlOutput {
+    fn update(&self, mem: &mut SwitchMemory, t: f64, x: &Measurement, r: &ReferenceSample) -> ControlOutput {
         if let Some(u) = mem.command {
             return ControlOutput::from_command(u);
         }

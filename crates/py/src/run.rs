@@ -233,7 +233,12 @@ impl Simulator {
     /// The state as measured at the latest control sample.
     #[getter]
     fn measured<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, self.data.measured.as_slice())
+        PyArray1::from_slice(py, self.data.measured.state.as_slice())
+    }
+    /// The force sensor's contact-force reading at the latest control sample [N].
+    #[getter]
+    fn measured_contact_force(&self) -> f64 {
+        self.data.measured.contact_force
     }
     /// The input applied `[T, F, f_m, f_e]`.
     #[getter]

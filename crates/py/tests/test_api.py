@@ -288,3 +288,31 @@ def test_check_gives_the_cli_conditions(cli, repo):
     assert len(mine["conditions"]) > 5
     assert all({"id", "value", "limit", "holds"} <= set(c) for c in mine["conditions"])
     assert mine["notes"] == [n if isinstance(n, str) else n for n in ref.get("notes", mine["notes"])]
+
+
+def test_a_python_law_can_take_the_force_sensor_reading(docking):
+    scn = docking.with_values({"duration": 36.0})
+    ref = aeroarm.run(scn)
+    law = PaperAgain(scn.to_toml_text())
+    seen = []
+
+    def positional(t, x, r, f_c):
+        seen.append((t, f_c))
+        return law.update(t, x, r)
+
+    run = aeroarm.run(scn, controller=positional)
+    forces = np.array([f for _, f in seen])
+    assert len(seen) == 36001 and forces[0] == 0.0 and forces.max() > 0.5
+    # the reading is the true f_c at the sample (no [sensors.force]): the recorded f_c at 100 Hz
+    at = {round(t, 6): f for t, f in seen}
+    rows = run.columns
+    for t, f_c in zip(rows["t"][::50], rows["f_c"][::50]):
+        assert at[round(t, 6)] == pytest.approx(f_c, rel=1e-12, abs=1e-12)
+    assert np.allclose(run.columns["f_c"], ref.columns["f_c"], rtol=1e-7, atol=1e-7)
+
+    class Keyword:
+        def update(self, t, x, r, *, contact_force):
+            assert contact_force >= 0.0
+            return law.update(t, x, r)
+
+    assert aeroarm.run(scn.with_values({"duration": 1.0}), controller=Keyword()).status == "ok"
