@@ -145,7 +145,7 @@ def bench_rotorpy(sizes, steps: int) -> None:
             "rotor_speeds": torch.tensor([init_speed] * 4).repeat(n, 1).double(),
         }
         params = BatchedMultirotorParams([quad_params] * n, n, torch.device("cpu"))
-        env = QuadrotorEnv(n, initial_states=x0, control_mode="cmd_motor_speeds", quad_params=params, max_time=1e9, sim_rate=100)
+        env = QuadrotorEnv(n, initial_states=x0, control_mode="cmd_motor_speeds", quad_params=params, max_time=60, sim_rate=100)
         env.reset()
         a = np.zeros((n, 4))
         k = max(5, steps // n) if n > 1 else steps
@@ -210,8 +210,11 @@ def main() -> None:
     bench_simulator(repeat)
     bench_vector(sizes, steps)
     if args.peers:
-        bench_rotorpy(sizes, steps // 4)
-        bench_pybullet(sizes, steps // 4)
+        for peer in (bench_rotorpy, bench_pybullet):
+            try:
+                peer(sizes, steps // 4)
+            except Exception as e:  # noqa: BLE001  (a peer's failure is reported, not fatal)
+                say(f"peers.{peer.__name__}", f"failed: {type(e).__name__}: {e}")
 
 
 if __name__ == "__main__":

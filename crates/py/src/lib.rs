@@ -37,6 +37,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
     m.add_function(wrap_pyfunction!(run::check, m)?)?;
     m.add_function(wrap_pyfunction!(run::column_names, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::read_sweep, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep_plan, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep_runs_csv, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::merge_runs_csv, m)?)?;

@@ -13,6 +13,14 @@ fn load(py: Python<'_>, text: &str, origin: &str, base_path: PathBuf, base_text:
         .map_err(|e| plain_scenario_error(py, e.to_string()))
 }
 
+/// A sweep file's text (errors as `aeroarm sweep` words them).
+#[pyfunction]
+pub fn read_sweep(py: Python<'_>, path: PathBuf) -> PyResult<String> {
+    std::fs::read_to_string(&path).map_err(|source| {
+        plain_scenario_error(py, aeroarm_sweep::SweepError::Io { path: path.display().to_string(), source }.to_string())
+    })
+}
+
 /// Check a campaign and read its base: `(total runs, parameter keys, base path, base text)`.
 /// `base_dir` is where the file's `base` is relative to.
 #[pyfunction]

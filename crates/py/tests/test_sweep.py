@@ -105,3 +105,22 @@ def test_a_bad_campaign_is_a_scenario_error_with_the_cli_message(cli, campaign, 
     with pytest.raises(aeroarm.ScenarioError) as e:
         aeroarm.sweep_csv(bad)
     assert p.stderr.strip() == f"error: {e.value}"
+
+
+def test_a_campaign_pickles_and_runs_shard_by_shard(campaign, cli_runs_csv, cli, tmp_path):
+    import pickle
+
+    c = pickle.loads(pickle.dumps(aeroarm.Campaign.load(campaign)))
+    assert c.total == 12 and c.keys == ["contact.stiffness", "controller.epsilon_m", "sensors.noise.x"]
+    parts = [c.run_shard(k, 4, threads=1) for k in (3, 1, 4, 2)]
+    assert c.merge(parts) == cli_runs_csv
+    with pytest.raises(ValueError, match="missing"):
+        c.merge(parts[:3])
+    # the same shard as the CLI's --shard 2/4
+    out = tmp_path / "shard"
+    run_cli(cli, "sweep", campaign, "--out", out, "--shard", "2/4", check=False)
+    assert (out / "runs.csv").read_text() == c.run_shard(2, 4)
+    p = run_cli(cli, "sweep", tmp_path / "missing.toml", "--out", tmp_path / "o", check=False)
+    with pytest.raises(aeroarm.ScenarioError) as e:
+        aeroarm.Campaign.load(tmp_path / "missing.toml")
+    assert p.stderr.strip() == f"error: {e.value}"

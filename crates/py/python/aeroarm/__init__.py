@@ -31,6 +31,7 @@ COLUMNS: tuple = tuple(_native.column_names())
 
 __all__ = [
     "COLUMNS",
+    "Campaign",
     "Run",
     "Scenario",
     "ScenarioError",
@@ -192,25 +193,58 @@ def _campaign_source(path_or_text: Any):
         isinstance(path_or_text, str) and "\n" not in path_or_text and path_or_text.endswith(".toml")
     ):
         p = _Path(path_or_text)
-        try:
-            text = p.read_text()
-        except OSError as e:
-            raise ScenarioError(f"cannot read sweep {p}: {e}") from None
+        text = _native.read_sweep(_os.fspath(p))
         return text, str(p), str(p.parent if str(p.parent) else "."), p.stem
     if isinstance(path_or_text, str):
         return path_or_text, "<string>", ".", "sweep"
     raise TypeError(f"sweep takes a campaign file path or its TOML text, got {type(path_or_text).__name__}")
 
 
-def _run_shard(args) -> str:
-    text, origin, base_path, base_text, name, k, n, threads = args
-    from aeroarm import _native as native  # on the worker
+class Campaign:
+    """A campaign (sweep file) checked and ready to run anywhere: it holds the file's text and
+    its base scenario's text, so it pickles to workers that do not share this file system.
 
-    return native.sweep_runs_csv(text, origin, base_path, base_text, name, k, n, threads)
+    ``run_shard(k, n)`` is ``aeroarm sweep --shard k/n``'s runs.csv text; ``merge(parts)`` joins
+    shards' texts as ``aeroarm merge`` does; ``table(text)`` reads runs.csv text into a DataFrame
+    (or a dict of arrays without pandas)."""
+
+    def __init__(self, text: str, origin: str = "<string>", base_dir: PathLike = ".", name: str = "sweep"):
+        self.text, self.origin, self.name = text, origin, name
+        self.total, self.keys, self.base_path, self.base_text = _native.sweep_plan(text, origin, _os.fspath(base_dir), name)
+
+    @classmethod
+    def load(cls, path_or_text: Any) -> "Campaign":
+        """A campaign from a sweep file's path, or from its TOML text (``base`` relative to the
+        current directory)."""
+        if isinstance(path_or_text, Campaign):
+            return path_or_text
+        return cls(*_campaign_source(path_or_text))
+
+    def run_shard(self, k: int = 1, n: int = 1, threads: int = 0) -> str:
+        """The runs.csv text (header and rows) of shard ``k`` of ``n`` (1-based), run on
+        ``threads`` threads (0: all cores) with the GIL released."""
+        return _native.sweep_runs_csv(self.text, self.origin, self.base_path, self.base_text, self.name, int(k), int(n), int(threads))
+
+    def merge(self, parts: Sequence[str]) -> str:
+        """Join shards' runs.csv texts (every run exactly once) into the campaign's."""
+        parts = list(parts)
+        return parts[0] if len(parts) == 1 else _native.merge_runs_csv(parts, self.total)
+
+    @staticmethod
+    def table(text: str):
+        """runs.csv text as a pandas DataFrame (a dict of numpy arrays without pandas)."""
+        return _table_from_csv(text)
+
+    def __repr__(self) -> str:
+        return f"Campaign({self.name!r}, {self.total} runs, keys={self.keys})"
+
+
+def _run_shard(campaign: "Campaign", k: int, n: int, threads: int) -> str:
+    return campaign.run_shard(k, n, threads)
 
 
 def sweep_csv(
-    path_or_text: Union[PathLike, str],
+    path_or_text: Union[PathLike, str, "Campaign"],
     client: Any = None,
     shards: Optional[int] = None,
     threads: Optional[int] = None,
@@ -221,26 +255,17 @@ def sweep_csv(
     the campaign is cut into ``shards`` shards (default: the cluster's total threads) exactly as
     ``aeroarm sweep --shard k/n`` cuts it; the shards run on the workers (each on ``threads``
     threads, default 1) and are joined as ``aeroarm merge`` joins them."""
-    text, origin, base_dir, name = _campaign_source(path_or_text)
-    total, _keys, base_path, base_text = _native.sweep_plan(text, origin, base_dir, name)
+    c = Campaign.load(path_or_text)
     if client is None:
         n = 1 if shards is None else int(shards)
-        parts = [
-            _native.sweep_runs_csv(text, origin, base_path, base_text, name, k, n, 0 if threads is None else threads)
-            for k in range(1, n + 1)
-        ]
-    else:
-        if shards is None:
-            nthreads = client.nthreads()
-            shards = max(1, sum(nthreads.values())) if nthreads else 1
-        n = max(1, min(int(shards), max(total, 1)))
-        t = 1 if threads is None else int(threads)
-        jobs = [(text, origin, base_path, base_text, name, k, n, t) for k in range(1, n + 1)]
-        futures = client.map(_run_shard, jobs, pure=False)
-        parts = client.gather(futures)
-    if len(parts) == 1:
-        return parts[0]
-    return _native.merge_runs_csv(list(parts), total)
+        return c.merge([c.run_shard(k, n, 0 if threads is None else threads) for k in range(1, n + 1)])
+    if shards is None:
+        nthreads = client.nthreads()
+        shards = max(1, sum(nthreads.values())) if nthreads else 1
+    n = max(1, min(int(shards), max(c.total, 1)))
+    t = 1 if threads is None else int(threads)
+    futures = client.map(_run_shard, [c] * n, range(1, n + 1), [n] * n, [t] * n, pure=False)
+    return c.merge(client.gather(futures))
 
 
 def _table_from_csv(text: str):
