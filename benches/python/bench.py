@@ -85,23 +85,36 @@ def bench_simulator(repeat: int) -> None:
         while not sim.step():
             pass
 
-    u = [18.7, 0.98, 0.98, 0.0]
-
-    def external():
-        sim.reset()
-        for _ in range(2000):
-            if sim.step(u):
-                break
-
     t_own = best_of(own, repeat)
     say("simulator.step_own_law_per_s", f"{n / t_own:.0f}")
-    sim.reset()
-    k = 0
+    # a command from Python every period: the paper's law's own command, read back from the
+    # run (so the run docks as usual and the loop is the cost of step(u) itself)
+    ref = aeroarm.Simulator(scn, record=False)
+    commands = []
+    while not ref.step():
+        commands.append(ref.applied.tolist())
+    commands.append(ref.applied.tolist())
     t0 = time.perf_counter()
-    while not sim.step(u):
-        k += 1
+    sim.reset()
+    for u in commands:
+        if sim.step(u):
+            break
     t_ext = time.perf_counter() - t0
-    say("simulator.step_python_command_per_s", f"{(k + 1) / t_ext:.0f} ({k + 1} periods until the open-loop run left its envelope)")
+    say("simulator.step_python_command_per_s", f"{len(commands) / t_ext:.0f}")
+
+
+def bench_python_law() -> None:
+    import aeroarm
+
+    sys.path.insert(0, str(REPO / "crates/py/tests"))
+    from test_api import PaperAgain
+
+    scn = aeroarm.Scenario.load(REPO / "scenarios/docking.toml")
+    law = PaperAgain(scn.to_toml_text())
+    t0 = time.perf_counter()
+    aeroarm.run(scn, controller=law)
+    dt = time.perf_counter() - t0
+    say("run.python_paper_law_s (docking, 60 001 Python calls)", f"{dt:.3f} ({dt / 60001 * 1e6:.1f} us per control period)")
 
 
 def bench_vector(sizes, steps: int) -> None:
@@ -208,6 +221,7 @@ def main() -> None:
     say("date", time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()))
     bench_run(repeat)
     bench_simulator(repeat)
+    bench_python_law()
     bench_vector(sizes, steps)
     if args.peers:
         for peer in (bench_rotorpy, bench_pybullet):
