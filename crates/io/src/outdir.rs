@@ -174,4 +174,3 @@ pub fn write_marker(dir: &Path, kind: Kind) -> Result<(), DirError> {
     );
     std::fs::write(dir.join(MARKER), text).map_err(|e| DirError::Io(dir.to_path_buf(), e))
 }
-

@@ -40,9 +40,9 @@ pub fn four_finite(v: &Bound<'_, PyAny>, what: &str) -> PyResult<[f64; 4]> {
         Err(_) => {
             // numpy arrays of other shapes, generators...: go through numpy for a clear message
             let np = v.py().import("numpy")?;
-            let a = np
-                .call_method1("asarray", (v, "float64"))
-                .map_err(|_| PyTypeError::new_err(format!("{what} must be 4 numbers [T, F, f_m, f_e], got {}", short(v))))?;
+            let a = np.call_method1("asarray", (v, "float64")).map_err(|_| {
+                PyTypeError::new_err(format!("{what} must be 4 numbers [T, F, f_m, f_e], got {}", short(v)))
+            })?;
             let shape: Vec<usize> = a.getattr("shape")?.extract()?;
             if shape != [4] {
                 return Err(PyValueError::new_err(format!(
@@ -181,7 +181,10 @@ impl PyController {
             if let Some(v) = d.get_item("v_c")? {
                 let v: Vec<f64> = v.extract()?;
                 if v.len() != 2 {
-                    return Err(PyValueError::new_err(format!("the controller's `v_c` must be 2 numbers, got {}", v.len())));
+                    return Err(PyValueError::new_err(format!(
+                        "the controller's `v_c` must be 2 numbers, got {}",
+                        v.len()
+                    )));
                 }
                 c.v_c = [v[0], v[1]];
             }

@@ -76,12 +76,7 @@ pub struct EnvBatch {
     envs: Vec<Option<Env>>,
 }
 
-fn episode_scenario(
-    base: &toml::Table,
-    origin: &str,
-    sections: &[&str],
-    e: &Episode,
-) -> Result<Scenario, String> {
+fn episode_scenario(base: &toml::Table, origin: &str, sections: &[&str], e: &Episode) -> Result<Scenario, String> {
     let mut t = base.clone();
     set_dotted(&mut t, "contact.wall_x", toml::Value::Float(e.wall_x))?;
     set_dotted(&mut t, "contact.stiffness", toml::Value::Float(e.stiffness))?;
@@ -170,11 +165,7 @@ impl Env {
     }
 }
 
-fn params_of(
-    params: &numpy::ndarray::ArrayView2<'_, f64>,
-    seeds: &[u64],
-    k: usize,
-) -> Result<Episode, String> {
+fn params_of(params: &numpy::ndarray::ArrayView2<'_, f64>, seeds: &[u64], k: usize) -> Result<Episode, String> {
     let e = Episode { wall_x: params[[k, 0]], stiffness: params[[k, 1]], f_ref: params[[k, 2]], seed: seeds[k] };
     if !(e.wall_x.is_finite() && e.stiffness.is_finite() && e.f_ref.is_finite()) {
         return Err(format!("episode parameters must be finite, got {e:?}"));
@@ -215,10 +206,14 @@ impl EnvBatch {
             return Err(PyValueError::new_err(format!("num_envs = {num_envs}: expected 1 to 1048576")));
         }
         if frame_skip == 0 || frame_skip > 1_000_000 {
-            return Err(PyValueError::new_err(format!("frame_skip = {frame_skip}: expected 1 to 1000000 control periods per step")));
+            return Err(PyValueError::new_err(format!(
+                "frame_skip = {frame_skip}: expected 1 to 1000000 control periods per step"
+            )));
         }
         if !(residual_scale.is_finite() && residual_scale > 0.0) {
-            return Err(PyValueError::new_err(format!("residual_scale = {residual_scale}: expected a finite number > 0")));
+            return Err(PyValueError::new_err(format!(
+                "residual_scale = {residual_scale}: expected a finite number > 0"
+            )));
         }
         let scn = Scenario::parse(text, origin, "env").map_err(|e| crate::errors::scenario_error(py, &e))?;
         let base: toml::Table = text.parse().map_err(|e: toml::de::Error| PyValueError::new_err(e.to_string()))?;
@@ -270,8 +265,10 @@ impl EnvBatch {
         if let Some(i) = indices.iter().find(|&&i| i >= self.envs.len()) {
             return Err(PyValueError::new_err(format!("reset: environment {i} of {}", self.envs.len())));
         }
-        let episodes: Vec<Episode> =
-            (0..indices.len()).map(|k| params_of(&p, seeds, k)).collect::<Result<_, _>>().map_err(PyValueError::new_err)?;
+        let episodes: Vec<Episode> = (0..indices.len())
+            .map(|k| params_of(&p, seeds, k))
+            .collect::<Result<_, _>>()
+            .map_err(PyValueError::new_err)?;
         let this = &*self;
         let made: Vec<Result<Env, String>> = py.detach(|| {
             if episodes.len() >= PARALLEL_FROM {
@@ -340,7 +337,10 @@ impl EnvBatch {
         let mut obs = vec![0f32; n * OBS_DIM];
         let mut out: Vec<(f64, bool, bool, Option<String>)> = vec![(0.0, false, false, None); n];
         let base = (&self.base, self.origin.as_str(), self.realism_sections.as_slice());
-        let work = |((slot, o), (res, (u, ep))): ((&mut Option<Env>, &mut [f32]), (&mut (f64, bool, bool, Option<String>), (&Input, &Option<Episode>)))| {
+        let work = |((slot, o), (res, (u, ep))): (
+            (&mut Option<Env>, &mut [f32]),
+            (&mut (f64, bool, bool, Option<String>), (&Input, &Option<Episode>)),
+        )| {
             if let Some(e) = ep {
                 match episode_scenario(base.0, base.1, base.2, e) {
                     Ok(scn) => {

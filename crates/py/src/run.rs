@@ -90,7 +90,8 @@ pub fn run(py: Python<'_>, scenario: &PyScenario, controller: Option<&Bound<'_, 
     let (report, python) = match controller {
         None => {
             let model = scn.model();
-            let report = py.detach(|| aeroarm_sim::runner::run_model(&model, &mut rec, &mut |_| {})).map_err(run_error)?;
+            let report =
+                py.detach(|| aeroarm_sim::runner::run_model(&model, &mut rec, &mut |_| {})).map_err(run_error)?;
             (report, false)
         }
         Some(obj) => {
@@ -185,7 +186,14 @@ impl Simulator {
     #[pyo3(signature = (scenario, record = false))]
     fn new(scenario: &PyScenario, record: bool) -> Self {
         let (model, data) = Self::build(scenario);
-        Self { scenario: scenario.clone(), model, data, record, rows: MemoryRecorder::default(), started: Instant::now() }
+        Self {
+            scenario: scenario.clone(),
+            model,
+            data,
+            record,
+            rows: MemoryRecorder::default(),
+            started: Instant::now(),
+        }
     }
 
     /// Start the run again; `seed` reseeds the sensors and disturbances (when the scenario has

@@ -42,7 +42,10 @@ impl PyScenario {
         let origin = format!("{} (with_values)", self.origin);
         for (k, v) in values {
             if let Err(message) = set_dotted(&mut table, k, v.clone()) {
-                return Err(scenario_error(py, &ScenarioError::Parse { path: origin, message: format!("{k}: {message}") }));
+                return Err(scenario_error(
+                    py,
+                    &ScenarioError::Parse { path: origin, message: format!("{k}: {message}") },
+                ));
             }
         }
         let text = toml::to_string(&table).map_err(|e| PyValueError::new_err(e.to_string()))?;
@@ -131,9 +134,12 @@ impl PyScenario {
         })?;
         let mut pairs = Vec::new();
         for (k, v) in d.iter() {
-            let k: String = k.extract().map_err(|_| PyTypeError::new_err("with_values: keys must be str (dotted keys)"))?;
+            let k: String =
+                k.extract().map_err(|_| PyTypeError::new_err("with_values: keys must be str (dotted keys)"))?;
             if k.is_empty() || k.split('.').any(str::is_empty) {
-                return Err(PyValueError::new_err(format!("with_values: `{k}` is not a dotted key like `contact.stiffness`")));
+                return Err(PyValueError::new_err(format!(
+                    "with_values: `{k}` is not a dotted key like `contact.stiffness`"
+                )));
             }
             let value = to_toml(&k, &v)?;
             pairs.push((k, value));
