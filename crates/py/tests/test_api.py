@@ -106,7 +106,10 @@ class PaperAgain:
     crates/sim/tests/plugin.rs writes it in Rust."""
 
     def __init__(self, scn_text: str):
-        import tomllib  # noqa: F401  (3.11+) -- values come from the scenario's text below
+        try:
+            import tomllib
+        except ImportError:  # Python < 3.11
+            import tomli as tomllib
 
         cfg = tomllib.loads(scn_text)
         k = cfg["controller"]
