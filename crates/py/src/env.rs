@@ -178,6 +178,7 @@ impl EnvBatch {
     /// `num_envs` environments of `task` (`dock` or `force_push`) on the base scenario `text`.
     #[new]
     #[pyo3(signature = (text, task, num_envs, action_mode = "residual", frame_skip = 20, residual_scale = 0.2, origin = "<env scenario>"))]
+    #[allow(clippy::too_many_arguments)] // Python's keyword arguments
     fn new(
         py: Python<'_>,
         text: &str,
@@ -329,8 +330,8 @@ impl EnvBatch {
             }
         }
         let mut episodes = Vec::with_capacity(n);
-        for k in 0..n {
-            episodes.push(if mask[k] { Some(params_of(&p, seeds, k).map_err(PyValueError::new_err)?) } else { None });
+        for (k, &reset) in mask.iter().enumerate() {
+            episodes.push(if reset { Some(params_of(&p, seeds, k).map_err(PyValueError::new_err)?) } else { None });
         }
         let commands: Vec<Input> = (0..n).map(|i| self.command(&a.row(i).to_vec())).collect();
         let (mode, skip, task) = (self.mode, self.frame_skip, self.task);
