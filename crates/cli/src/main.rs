@@ -1,6 +1,7 @@
 //! `aeroarm`: simulate aerial-manipulator scenarios.
 
 mod animate;
+mod bench_cmd;
 mod check;
 mod error;
 mod interrupt;
@@ -47,9 +48,18 @@ enum Command {
         force: bool,
     },
     /// Redraw the figures of a finished run from DIR/trajectory.csv and DIR/summary.json.
+    ///
+    /// With --from/--to only that time window is read and drawn (for long runs); the figures
+    /// replace the run's (plain `aeroarm plot DIR` draws the whole run again).
     Plot {
         /// Output directory of `aeroarm run`.
         dir: PathBuf,
+        /// Draw from this time on [s] (default: the start of the run).
+        #[arg(long, allow_negative_numbers = true)]
+        from: Option<f64>,
+        /// Draw up to this time [s] (default: the end of the run).
+        #[arg(long, allow_negative_numbers = true)]
+        to: Option<f64>,
     },
     /// Run several scenarios, overlay them in the same figures and tabulate their metrics.
     ///
@@ -95,6 +105,25 @@ enum Command {
         /// only the missing ones; the result equals an uninterrupted sweep's.
         #[arg(long)]
         resume: bool,
+    },
+    /// Benchmark controllers on seeded tasks, with the same tuning budget for each
+    /// (docs/benchmark.md): results.csv, results.md, results.json, tuning.csv.
+    Bench {
+        /// Bench file (TOML).
+        bench: PathBuf,
+        /// Output directory.
+        #[arg(long, short)]
+        out: PathBuf,
+        /// Worker threads (0: one per core); the results are the same for any number.
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
+        /// Run only shard K of N (1-based) of the test runs, e.g. `--shard 2/4` (every shard
+        /// repeats the tuning run, which is deterministic).
+        #[arg(long, value_parser = sweep_cmd::parse_shard)]
+        shard: Option<(usize, usize)>,
+        /// Write into DIR even if it holds files that are not an earlier `aeroarm bench` result.
+        #[arg(long)]
+        force: bool,
     },
     /// Join the output directories of sweep shards into one result.
     Merge {
@@ -169,7 +198,7 @@ fn main() -> ExitCode {
         Command::Run { scenario, out, quiet, no_plots, no_view, force } => {
             cmd_run(&scenario, &out, quiet, Outputs { plots: !no_plots, view: !no_view }, force)
         }
-        Command::Plot { dir } => cmd_plot(&dir),
+        Command::Plot { dir, from, to } => cmd_plot(&dir, from, to),
         Command::Compare { scenarios, out, quiet, no_plots, no_view, force } => {
             cmd_compare(&scenarios, &out, quiet, Outputs { plots: !no_plots, view: !no_view }, force)
         }
@@ -177,14 +206,17 @@ fn main() -> ExitCode {
             sweep_cmd::cmd_sweep(&sweep, &out, threads, shard, force, resume)
         }
         Command::Merge { shards, out, force } => sweep_cmd::cmd_merge(&shards, &out, force),
+        Command::Bench { bench, out, threads, shard, force } => {
+            bench_cmd::cmd_bench(&bench, &out, threads, shard, force)
+        }
         Command::Check { scenario, json } => cmd_check(&scenario, json),
         Command::View { dir } => kind::run_dir(&dir, "view")
             .and_then(|()| view::write_view(&dir).map(|path| println!("{}", path.display())).map_err(CliError::from)),
         Command::Animate { dir, gif, fps, speed, width, height, start, end, force } => {
             let opts = animate::GifOptions { fps, speed, width, height, start, end };
             kind::run_dir(&dir, "animate").and_then(|()| {
-                view::load_run(&dir)
-                    .and_then(|run| animate::write_gif(&run, &opts, &gif, force))
+                animate::load(&dir, &opts)
+                    .and_then(|anim| animate::write_gif(&anim, &opts, &gif, force))
                     .map(|frames| println!("{}: {frames} frames, {width} x {height} px", gif.display()))
                     .map_err(CliError::from)
             })
@@ -274,10 +306,52 @@ fn draw(runs: &[aeroarm_plot::Run], dir: &Path, quiet: bool) -> Result<(), CliEr
     Ok(())
 }
 
-fn cmd_plot(dir: &Path) -> Result<(), CliError> {
+fn cmd_plot(dir: &Path, from: Option<f64>, to: Option<f64>) -> Result<(), CliError> {
     kind::run_dir(dir, "plot")?;
-    let run = aeroarm_plot::Run::load(dir)?;
-    draw(&[run], dir, false)
+    if from.is_none() && to.is_none() {
+        let run = aeroarm_plot::Run::load(dir)?;
+        return draw(&[run], dir, false);
+    }
+    // what can be said before reading the file
+    for (flag, v) in [("--from", from), ("--to", to)] {
+        if let Some(v) = v {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(CliError::Input(format!("{flag} {v}: must be a time in seconds, finite and >= 0")));
+            }
+        }
+    }
+    if let (Some(a), Some(b)) = (from, to) {
+        if a >= b {
+            return Err(CliError::Input(format!("--from {a} must be less than --to {b}")));
+        }
+    }
+    let window = (from.unwrap_or(f64::NEG_INFINITY), to.unwrap_or(f64::INFINITY));
+    let (run, (t0, t1)) = aeroarm_plot::Run::load_window(dir, window)?;
+    let span = format!("the run's time span [{t0}, {t1}] s");
+    if let Some(a) = from {
+        if a >= t1 {
+            return Err(CliError::Input(format!("--from {a}: must lie before the end of {span}")));
+        }
+    }
+    if let Some(b) = to {
+        if b > t1 + 1e-9 || b <= t0 {
+            return Err(CliError::Input(format!("--to {b}: must lie in {span}, after its start")));
+        }
+    }
+    let (a, b) = (from.unwrap_or(t0).max(t0), to.unwrap_or(t1));
+    if run.trajectory.is_empty() {
+        return Err(CliError::Input(format!("--from {a} --to {b}: no rows of the run in [{a}, {b}] s")));
+    }
+    let started = std::time::Instant::now();
+    let files = aeroarm_plot::draw_all_in(&[run], dir, Some((a, b)))
+        .map_err(|e| CliError::Io(format!("drawing the figures into {} failed: {e}", dir.display())))?;
+    eprintln!(
+        "{} figures (PNG + SVG) of t = {a} to {b} s in {:.2} s -> {}",
+        files.len() / 2,
+        started.elapsed().as_secs_f64(),
+        dir.display()
+    );
+    Ok(())
 }
 
 /// Simulate `scn` into `out`: trajectory.csv, summary.json, and view.html and the figures as
@@ -425,7 +499,7 @@ fn cmd_compare(paths: &[PathBuf], out: &Path, quiet: bool, outputs: Outputs, for
         paths.iter().map(|p| kind::load_scenario(p).map(|s| (p.clone(), s))).collect::<Result<_, _>>()?;
     let labels = run_labels(&scenarios);
     prepare(out, output::Kind::Compare, force)?;
-    let mut runs = Vec::new();
+    let (mut runs, mut metrics) = (Vec::new(), Vec::new());
     for ((_, scn), label) in scenarios.iter().zip(&labels) {
         let dir = out.join(label);
         prepare(&dir, output::Kind::Run, force)?;
@@ -435,12 +509,14 @@ fn cmd_compare(paths: &[PathBuf], out: &Path, quiet: bool, outputs: Outputs, for
             Ok(()) | Err(CliError::Stopped(_)) => {}
             Err(e) => return Err(e),
         }
-        // every row: the tables' metrics are exact (the figure columns only)
-        let mut run = aeroarm_plot::Run::load_rows(&dir, usize::MAX)?;
+        // the figures' rows, thinned (bounded memory whatever the duration); the tables' metrics
+        // stream every row of the file, so they are exact without holding it
+        let mut run = aeroarm_plot::Run::load(&dir)?;
         run.label = label.clone();
+        let m = aeroarm_plot::compare::metrics_of_file(&run, &dir.join("trajectory.csv"))?;
         runs.push(run);
+        metrics.push(m);
     }
-    let metrics: Vec<_> = runs.iter().map(aeroarm_plot::compare::metrics).collect::<Result<_, _>>()?;
     let md = aeroarm_plot::compare::markdown(&metrics);
     let js = aeroarm_plot::compare::json(&metrics);
     let js_text = match serde_json::to_string_pretty(&js) {

@@ -123,6 +123,20 @@ pub enum ControllerKind {
     /// The paper's law with integral action on the UAV position loop
     /// ([`crate::interaction::PaperIntegral`]).
     PaperIntegral(crate::interaction::IntegralGains),
+    /// Cartesian impedance of the end effector on the paper's UAV loop
+    /// ([`crate::interaction::Impedance`]).
+    Impedance(crate::interaction::ImpedanceGains),
+    /// Cartesian impedance made passive by an energy tank ([`crate::interaction::EnergyTank`]).
+    EnergyTank(crate::interaction::EnergyTankGains),
+    /// The arm's set point shaped from the measured contact force
+    /// ([`crate::interaction::Admittance`]).
+    Admittance(crate::interaction::AdmittanceGains),
+    /// Explicit force regulation along the wall normal on the force sensor's reading
+    /// ([`crate::interaction::HybridForce`]).
+    HybridForce(crate::interaction::HybridForceGains),
+    /// The same regulation on a momentum observer's estimate of the contact force, no sensor
+    /// ([`crate::interaction::ObserverForce`]).
+    ObserverForce(crate::interaction::ObserverForceGains),
 }
 
 /// What a controller reads at a control sample.
@@ -257,6 +271,14 @@ pub struct ControllerMemory {
 pub struct LawMemory {
     /// `paper-integral`.
     pub integral: crate::interaction::IntegralMemory,
+    /// `energy-tank`.
+    pub energy_tank: crate::interaction::EnergyTankMemory,
+    /// `admittance`.
+    pub admittance: crate::interaction::AdmittanceMemory,
+    /// `hybrid-force`.
+    pub hybrid: crate::interaction::HybridForceMemory,
+    /// `observer-force`.
+    pub observer: crate::interaction::ObserverForceMemory,
 }
 
 /// Everything a control sample produces.
@@ -290,13 +312,35 @@ impl Controller for ShippedController {
         if let ControllerKind::PaperIntegral(gains) = self.kind {
             law.integral = crate::interaction::PaperIntegral { paper: laws, gains }.init();
         }
+        if let ControllerKind::EnergyTank(gains) = self.kind {
+            law.energy_tank = crate::interaction::EnergyTank { paper: laws, gains }.init();
+        }
+        if let ControllerKind::Admittance(gains) = self.kind {
+            law.admittance = crate::interaction::Admittance { paper: laws, gains }.init();
+        }
+        if let ControllerKind::HybridForce(gains) = self.kind {
+            law.hybrid = crate::interaction::HybridForce { paper: laws, gains }.init();
+        }
+        if let ControllerKind::ObserverForce(gains) = self.kind {
+            law.observer = crate::interaction::ObserverForce { paper: laws, gains }.init();
+        }
         ControllerMemory { samples: 0, law }
     }
     fn update(&self, mem: &mut ControllerMemory, t: f64, m: &Measurement, r: &ReferenceSample) -> ControlOutput {
         self.sample_at(mem, t, m, r)
     }
     fn arm_force_bound(&self, max_ref_accel: f64) -> Option<f64> {
-        Some(self.arm.force_bound(max_ref_accel))
+        match self.kind {
+            ControllerKind::Impedance(gains) => {
+                crate::interaction::Impedance { paper: self.laws(), gains }.arm_force_bound(max_ref_accel)
+            }
+            ControllerKind::EnergyTank(gains) => {
+                crate::interaction::EnergyTank { paper: self.laws(), gains }.arm_force_bound(max_ref_accel)
+            }
+            // force regulation replaces the arm loop in contact: no nested-saturation bound
+            ControllerKind::HybridForce(_) | ControllerKind::ObserverForce(_) => None,
+            _ => Some(self.arm.force_bound(max_ref_accel)),
+        }
     }
 }
 
@@ -446,6 +490,25 @@ impl ShippedController {
             ControllerKind::PaperIntegral(gains) => {
                 let law = crate::interaction::PaperIntegral { paper: self.laws(), gains };
                 law.update(&mut mem.law.integral, t, m, r)
+            }
+            ControllerKind::Impedance(gains) => {
+                crate::interaction::Impedance { paper: self.laws(), gains }.update(&mut (), t, m, r)
+            }
+            ControllerKind::EnergyTank(gains) => {
+                let law = crate::interaction::EnergyTank { paper: self.laws(), gains };
+                law.update(&mut mem.law.energy_tank, t, m, r)
+            }
+            ControllerKind::Admittance(gains) => {
+                let law = crate::interaction::Admittance { paper: self.laws(), gains };
+                law.update(&mut mem.law.admittance, t, m, r)
+            }
+            ControllerKind::HybridForce(gains) => {
+                let law = crate::interaction::HybridForce { paper: self.laws(), gains };
+                law.update(&mut mem.law.hybrid, t, m, r)
+            }
+            ControllerKind::ObserverForce(gains) => {
+                let law = crate::interaction::ObserverForce { paper: self.laws(), gains };
+                law.update(&mut mem.law.observer, t, m, r)
             }
         }
     }

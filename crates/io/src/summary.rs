@@ -215,6 +215,25 @@ impl MonitorEvent {
     }
 }
 
+/// The interaction metrics of a run (docs/benchmark.md), from the runner's monitor at every
+/// control sample and the located contact switches (fields in file order: alphabetical).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Interaction {
+    /// `∫ |f_e d_e_dot| + |f_m d_m_dot| dt`, the arm actuators' mechanical energy \[J\].
+    pub arm_energy: f64,
+    /// Contact releases (losses of contact).
+    pub contact_releases: u64,
+    /// First contact onset \[s\]; null without contact.
+    pub first_contact_t: Option<f64>,
+    /// RMS of `|f_c - f_c*|` over the control samples in contact \[N\]; null without contact.
+    pub force_rmse: Option<f64>,
+    /// Largest f_c within 0.5 s of a contact onset \[N\].
+    pub peak_impact_force: f64,
+    /// From the first onset to the start of the final stretch of steady contact \[s\]; null
+    /// when the run does not end in steady contact.
+    pub time_to_steady_contact: Option<f64>,
+}
+
 /// The UAV position error over one phase of a run (free flight or contact), from the runner's
 /// monitor at every control sample; the max and RMS are null when the phase has no sample.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -288,6 +307,9 @@ pub struct Summary {
     pub integrator: String,
     #[serde(default)]
     pub integrator_steps: u64,
+    /// Contact quality and effort: force error, impact, steady contact, arm energy.
+    #[serde(default)]
+    pub interaction: Interaction,
     #[serde(default)]
     pub kappa_m_sign: String,
     #[serde(default, deserialize_with = "num")]
@@ -354,7 +376,8 @@ pub struct Summary {
     pub vc_below_fe_samples: u64,
     #[serde(default, deserialize_with = "num")]
     pub wall_clock_s: f64,
-    /// The scenario's `contact.wall_x` (also without a wall; see `geometry.wall_x`).
+    /// The scenario's `contact.wall_x` (also without a wall; see `geometry.wall_x`); for a moving
+    /// wall its position at t = 0 (the `wall_x` column has it at every row).
     #[serde(default, deserialize_with = "num")]
     pub wall_x: f64,
     #[serde(default)]
@@ -394,6 +417,14 @@ impl Summary {
             free_flight: Phase::of(&m.free_flight),
             geometry: Some(Geometry { r: p.r, h: p.h, c: p.c, wall_x: scn.contact.wall_x() }),
             in_contact: Phase::of(&m.in_contact),
+            interaction: Interaction {
+                contact_releases: m.contact_releases,
+                first_contact_t: m.first_contact_t,
+                force_rmse: m.force_error.rms(),
+                peak_impact_force: m.peak_impact_force,
+                time_to_steady_contact: m.time_to_steady_contact(),
+                arm_energy: m.arm_energy,
+            },
             integrator: scn.sim.integrator.as_str().into(),
             integrator_steps: rep.stats.steps,
             kappa_m_sign: scn.gains.kappa_m_sign.as_str().into(),
@@ -428,7 +459,7 @@ impl Summary {
             vc_below_fe_max_excess: m.vc_below_fe_max_excess,
             vc_below_fe_samples: m.vc_below_fe_samples,
             wall_clock_s: wall_time,
-            wall_x: scn.contact.wall_x,
+            wall_x: scn.contact.wall_x_at(0.0),
             warnings,
         }
     }

@@ -7,7 +7,7 @@
 //! onset and release located inside steps by the integrator.
 
 use crate::integrate::{DormandPrince, HybridSystem, IntegrationError, Integrator, Rk4, Stats, Switch};
-use crate::scenario::{IntegratorConfig, Limits, Realism, Scenario, SimConfig};
+use crate::scenario::{IntegratorConfig, Limits, Realism, Scenario, SignalSpec, SimConfig};
 use aeroarm_core::contact::{ContactLaw, ContactState, NormalForceLaw};
 use aeroarm_core::control::{ControlOutput, Controller, Measurement, ShippedController};
 use aeroarm_core::kinematics::p_e;
@@ -18,9 +18,10 @@ use aeroarm_core::reference::ReferenceSignal;
 use aeroarm_core::{coords, idx, Input, State};
 
 /// The plant with its input and external loads held (zero-order hold): the system the
-/// integrator steps.
+/// integrator steps. With a moving wall its derivative and guard take the wall where it is at
+/// the integrator's time `t`, so that onset and release are located on the moving wall.
 pub struct HeldInput<'a, L = ContactLaw> {
-    /// The plant.
+    /// The plant (for a moving wall, its wall is replaced by the wall at each time `t`).
     pub plant: &'a Plant<L>,
     /// The held input.
     pub input: Input,
@@ -29,24 +30,72 @@ pub struct HeldInput<'a, L = ContactLaw> {
     pub loads: Option<Loads>,
     /// The full model's parameter-only solver data, built once per run ([`Plant::solver`]).
     pub solver: Option<aeroarm_core::full_model::BodyFrameSolver>,
+    /// The wall's motion x_bar(t) ([`Model::wall_motion`]); `None` for a fixed wall (the plant
+    /// is then evaluated as it is).
+    pub wall_motion: Option<&'a dyn WallMotion>,
+}
+
+/// A prescribed motion of the wall along x: its position x_bar(t) \[m\] and velocity
+/// x_bar_dot(t) \[m/s\] at time t \[s\]. `contact.wall_x` written as a knot list or a sine is one
+/// ([`SignalSpec`]); a motion of your own (a ramp, a measured trace) can be too, with
+/// [`Model::with_wall_motion`]. The wall is kinematic: nothing the effector does moves it.
+///
+/// `at(t).1` must be the derivative of `at(t).0` (the force laws damp on `x_e_dot - x_bar_dot`),
+/// and both smooth between control samples for the integrators' order.
+pub trait WallMotion {
+    /// `(x_bar, x_bar_dot)` at `t`.
+    fn at(&self, t: f64) -> (f64, f64);
+}
+
+impl WallMotion for SignalSpec {
+    #[inline]
+    fn at(&self, t: f64) -> (f64, f64) {
+        let s = self.signal().sample(t);
+        (s.value, s.d1)
+    }
 }
 
 impl<'a, L: NormalForceLaw> HeldInput<'a, L> {
-    /// The plant with `input` held and no external load.
+    /// The plant with `input` held, no external load and its wall fixed.
     pub fn new(plant: &'a Plant<L>, input: Input) -> Self {
-        Self { plant, input, loads: None, solver: plant.solver() }
+        Self { plant, input, loads: None, solver: plant.solver(), wall_motion: None }
+    }
+
+    /// The same system with the wall moving as `motion` says (x_bar(t); `None`: fixed).
+    pub fn with_wall_motion(self, motion: Option<&'a dyn WallMotion>) -> Self {
+        Self { wall_motion: motion, ..self }
+    }
+}
+
+/// `plant` with its wall where `motion` puts it at time `t` \[s\]: position x_bar(t) and velocity
+/// x_bar_dot(t) ([`Plant::with_wall_at`]); the plant as it is when `motion` is `None`.
+#[inline]
+pub fn plant_at<L: NormalForceLaw>(plant: &Plant<L>, motion: Option<&dyn WallMotion>, t: f64) -> Plant<L> {
+    match motion {
+        None => *plant,
+        Some(m) => {
+            let (x_bar, x_bar_dot) = m.at(t);
+            plant.with_wall_at(x_bar, x_bar_dot)
+        }
     }
 }
 
 impl<L: NormalForceLaw> HybridSystem<10> for HeldInput<'_, L> {
     type Mode = bool;
     #[inline]
-    fn derivative(&self, _t: f64, x: &State, in_contact: bool) -> State {
-        self.plant.derivative(x, &self.input, in_contact, self.loads.as_ref(), self.solver.as_ref())
+    fn derivative(&self, t: f64, x: &State, in_contact: bool) -> State {
+        let (u, loads, solver) = (&self.input, self.loads.as_ref(), self.solver.as_ref());
+        match self.wall_motion {
+            None => self.plant.derivative(x, u, in_contact, loads, solver),
+            Some(_) => plant_at(self.plant, self.wall_motion, t).derivative(x, u, in_contact, loads, solver),
+        }
     }
     #[inline]
-    fn guard(&self, _t: f64, x: &State, in_contact: bool) -> f64 {
-        self.plant.guard(x, in_contact)
+    fn guard(&self, t: f64, x: &State, in_contact: bool) -> f64 {
+        match self.wall_motion {
+            None => self.plant.guard(x, in_contact),
+            Some(_) => plant_at(self.plant, self.wall_motion, t).guard(x, in_contact),
+        }
     }
     #[inline]
     fn switch(&self, _t: f64, x: &State, in_contact: bool) -> (bool, State) {
@@ -78,6 +127,8 @@ pub struct Row {
     pub contact: ContactState,
     /// End-effector position p_e^i \[m\].
     pub effector: [f64; 2],
+    /// Wall position x_bar at t \[m\] (it moves with a moving wall; NaN without a wall).
+    pub wall_x: f64,
 }
 
 /// Where rows go (a CSV file, memory, nothing).
@@ -144,6 +195,24 @@ pub struct Metrics {
     pub time_in_contact: f64,
     /// Number of contact onsets.
     pub contact_onsets: u64,
+    /// Number of contact releases (losses of contact) \[-\].
+    pub contact_releases: u64,
+    /// Time of the first contact onset \[s\] (from the located switch; 0 when the run starts
+    /// in contact).
+    pub first_contact_t: Option<f64>,
+    /// Contact-force error `|f_c - f_c*|` over the control samples in contact where a force set
+    /// point is given (f_c* > 0) (max and RMS) \[N\].
+    pub force_error: PhaseError,
+    /// Peak impact force: the largest f_c over the control samples within
+    /// [`IMPACT_WINDOW`] of a contact onset \[N\].
+    pub peak_impact_force: f64,
+    /// Start of the final uninterrupted stretch of *steady contact* \[s\]: control samples in
+    /// contact with, where a force set point is given (f_c* > 0), `|f_c - f_c*|` within
+    /// [`STEADY_FORCE_BAND`] of it. `None` when the run does not end in steady contact.
+    pub steady_contact_since: Option<f64>,
+    /// Mechanical energy the arm actuators put through their joints, `∫ |f_e d_e_dot| + |f_m
+    /// d_m_dot| dt` over the control samples (rectangle rule at the control rate) \[J\].
+    pub arm_energy: f64,
     /// Fraction of time each input [T, F, f_m, f_e] was clamped.
     pub saturation_fraction: [f64; 4],
     /// Time each input [T, F, f_m, f_e] was clamped \[s\]: the hold time of every control sample
@@ -202,7 +271,18 @@ impl PhaseError {
     }
 }
 
+/// Window after a contact onset in which f_c counts as impact force \[s\].
+pub const IMPACT_WINDOW: f64 = 0.5;
+/// Steady contact with a force set point: `|f_c - f_c*| <= max(5 % f_c*, 0.02 N)`.
+pub const STEADY_FORCE_BAND: (f64, f64) = (0.05, 0.02);
+
 impl Metrics {
+    /// Time from the first contact onset to the start of the final stretch of steady contact
+    /// \[s\]; `None` without contact, or when the run does not end in steady contact.
+    pub fn time_to_steady_contact(&self) -> Option<f64> {
+        Some(self.steady_contact_since? - self.first_contact_t?).map(|d| d.max(0.0))
+    }
+
     /// `max |[f_e, f_m]|` applied over Prop. 1's bound (<= 1 when the bound held).
     pub fn prop1_ratio(&self) -> f64 {
         self.max_arm_force / self.prop1_force_bound
@@ -369,8 +449,13 @@ impl Integrator for Stepper {
 /// `C` is any [`Controller`]: [`Scenario::model`] builds the file's [`ShippedController`];
 /// [`Model::with_controller`] swaps in a law written anywhere else.
 pub struct Model<C: Controller = ShippedController, L: NormalForceLaw = ContactLaw> {
-    /// The true plant: model, parameters, wall (with its normal-force law `L`).
+    /// The true plant: model, parameters, wall (with its normal-force law `L`; for a moving wall,
+    /// the wall at t = 0).
     pub plant: Plant<L>,
+    /// The wall's motion x_bar(t) \[m\] (`contact.wall_x` as a knot list or a sine, or any
+    /// [`WallMotion`]): the runner evaluates the plant with the wall there at every time
+    /// ([`Model::plant_at`]). `None`: the wall stays at `plant.wall.x`.
+    pub wall_motion: Option<Box<dyn WallMotion + Send + Sync>>,
     /// The parameters the controller was designed with (`[controller.model]`, defaulting to the
     /// plant's).
     pub nominal: PlantParams,
@@ -413,6 +498,7 @@ impl<C: Controller, L: NormalForceLaw> Model<C, L> {
         let (controller, plant) = f(self.controller, self.plant);
         Model {
             plant,
+            wall_motion: self.wall_motion,
             nominal: self.nominal,
             controller,
             actuator_limits: self.actuator_limits,
@@ -427,6 +513,28 @@ impl<C: Controller, L: NormalForceLaw> Model<C, L> {
         }
     }
 
+    /// The same model with the wall moving as `motion` says: x_bar(t) \[m\] and x_bar_dot(t)
+    /// \[m/s\] (the law, unilaterality and friction stay). The plant's wall is set to the wall at
+    /// t = 0.
+    pub fn with_wall_motion(mut self, motion: impl WallMotion + Send + Sync + 'static) -> Self {
+        self.wall_motion = Some(Box::new(motion));
+        self.plant = self.plant_at(0.0);
+        self
+    }
+
+    /// The true plant with the wall where it is at time `t` \[s\] (the plant itself without a
+    /// wall motion).
+    #[inline]
+    pub fn plant_at(&self, t: f64) -> Plant<L> {
+        plant_at(&self.plant, self.motion(), t)
+    }
+
+    /// The wall's motion as the integrator's system takes it.
+    #[inline]
+    fn motion(&self) -> Option<&dyn WallMotion> {
+        self.wall_motion.as_deref().map(|m| m as &dyn WallMotion)
+    }
+
     /// The same model with other references.
     pub fn with_reference(mut self, reference: impl ReferenceSignal + Send + Sync + 'static) -> Self {
         self.reference = Box::new(reference);
@@ -439,6 +547,7 @@ impl Scenario {
     pub fn model(&self) -> Model<ShippedController> {
         Model {
             plant: self.plant,
+            wall_motion: self.contact.wall_motion().map(|m| Box::new(m) as Box<dyn WallMotion + Send + Sync>),
             nominal: self.nominal,
             controller: self.controller,
             actuator_limits: self.controller.limits,
@@ -517,7 +626,7 @@ impl<M: Clone + core::fmt::Debug> SimData<M> {
     /// realism models freshly seeded.
     pub fn new<C: Controller<Memory = M>, L: NormalForceLaw>(model: &Model<C, L>) -> Self {
         let x = model.initial;
-        let in_contact = model.plant.contact_mode(&x);
+        let in_contact = model.plant_at(0.0).contact_mode(&x);
         let bound = model.controller.arm_force_bound(model.reference.arm_accel_bound()).unwrap_or(f64::NAN);
         SimData {
             n: 0,
@@ -526,12 +635,17 @@ impl<M: Clone + core::fmt::Debug> SimData<M> {
             memory: model.controller.init(),
             control: ControlOutput::default(),
             applied: Input::default(),
-            measured: Measurement::new(x, model.plant.contact_state(&x).force),
+            measured: Measurement::new(x, model.plant_at(0.0).contact_state(&x).force),
             external: Loads::ZERO,
             samples: 0,
             rows: 0,
             stats: Stats::default(),
-            metrics: Metrics { prop1_force_bound: bound, after: model.metrics_after, ..Metrics::default() },
+            metrics: Metrics {
+                prop1_force_bound: bound,
+                after: model.metrics_after,
+                first_contact_t: in_contact.then_some(0.0),
+                ..Metrics::default()
+            },
             stop: envelope_violation(&model.envelope, &x, 0.0),
             done: false,
             t_end: model.duration,
@@ -581,7 +695,8 @@ pub fn step<C: Controller, L: NormalForceLaw>(
             let k = n / sim.steps_per_control;
             let t_k = k as f64 / model.rate;
             let r = model.reference.sample(t_k);
-            let f_c = plant.contact_state(&data.state).force;
+            // the true contact force at the sample, with the wall where it is at t_k
+            let f_c = model.plant_at(t_k).contact_state(&data.state).force;
             let state = match &mut data.sensors {
                 Some(s) => s.measure(&data.state),
                 None => data.state,
@@ -606,6 +721,13 @@ pub fn step<C: Controller, L: NormalForceLaw>(
             let hold = ((k + 1) * sim.steps_per_control).min(sim.steps) - n;
             let sample_state = (&data.state, data.in_contact, f_c);
             data.saturation.accumulate(&mut data.metrics, (t_k, hold), sample_state, &r, &data.control, &data.applied);
+            data.saturation.interaction(
+                &mut data.metrics,
+                (t_k, hold as f64 * h, data.contact_since),
+                sample_state,
+                &r,
+                &data.applied,
+            );
         }
         let output_now = n.is_multiple_of(sim.steps_per_output);
         if output_now || n == sim.steps || data.stop.is_some() {
@@ -614,12 +736,13 @@ pub fn step<C: Controller, L: NormalForceLaw>(
                 None if output_now => (n / sim.steps_per_output) as f64 / sim.output_rate,
                 None => model.duration,
             };
+            let plant_t = model.plant_at(t);
             let row = Row {
                 measured: data.measured,
                 external: data.external,
                 applied: data.applied,
-                friction: plant.friction_force(&data.state),
-                ..make_row(plant, &*model.reference, t, &data.state, &data.control)
+                friction: plant_t.friction_force(&data.state),
+                ..make_row(&plant_t, &*model.reference, t, &data.state, &data.control)
             };
             rec.record(&row)?;
             data.rows += 1;
@@ -646,15 +769,20 @@ pub fn step<C: Controller, L: NormalForceLaw>(
             input: data.applied,
             loads: data.disturbances.as_ref().map(|_| data.external),
             solver: data.solver,
+            wall_motion: model.motion(),
         };
         let metrics = &mut data.metrics;
         let contact_since = &mut data.contact_since;
         let mut on_switch = |s: Switch<bool>| {
             if s.to {
                 metrics.contact_onsets += 1;
+                metrics.first_contact_t.get_or_insert(s.t);
                 *contact_since = Some(s.t);
-            } else if let Some(t0) = contact_since.take() {
-                metrics.time_in_contact += s.t - t0;
+            } else {
+                metrics.contact_releases += 1;
+                if let Some(t0) = contact_since.take() {
+                    metrics.time_in_contact += s.t - t0;
+                }
             }
         };
         let advanced = data.stepper.advance(
@@ -733,6 +861,7 @@ pub fn run_model<C: Controller, L: NormalForceLaw>(
     Ok(data.report())
 }
 
+/// A row at `t` from the plant with its wall at `t`.
 fn make_row<L: NormalForceLaw>(
     plant: &Plant<L>,
     reference: &dyn ReferenceSignal,
@@ -752,6 +881,7 @@ fn make_row<L: NormalForceLaw>(
         friction: 0.0,
         contact: plant.contact_state(x),
         effector: [pe.x, pe.y],
+        wall_x: if plant.wall.exists() { plant.wall.x } else { f64::NAN },
     }
 }
 
@@ -765,6 +895,36 @@ struct SaturationCounts {
 
 /// Per-sample monitors: a few comparisons, no allocation.
 impl SaturationCounts {
+    /// The interaction metrics at one control sample `(t, hold time [s], onset of the current
+    /// contact)`: force error, impact force, steady contact, arm energy.
+    fn interaction(
+        &mut self,
+        m: &mut Metrics,
+        (t, hold, onset): (f64, f64, Option<f64>),
+        (x, in_contact, f_c): (&State, bool, f64),
+        r: &ReferenceSample,
+        u: &Input,
+    ) {
+        let target = r.f_c.value;
+        let error = (f_c - target).abs();
+        if in_contact && target > 0.0 {
+            m.force_error.add(error);
+        }
+        if in_contact {
+            if onset.is_some_and(|t0| t - t0 <= IMPACT_WINDOW) {
+                m.peak_impact_force = m.peak_impact_force.max(f_c);
+            }
+        }
+        let (rel, abs) = STEADY_FORCE_BAND;
+        let steady = in_contact && (target <= 0.0 || error <= (rel * target).max(abs));
+        if !steady {
+            m.steady_contact_since = None;
+        } else if m.steady_contact_since.is_none() {
+            m.steady_contact_since = Some(t);
+        }
+        m.arm_energy += hold * ((u.f_e * x[idx::RATE + idx::D_E]).abs() + (u.f_m * x[idx::RATE + idx::D_M]).abs());
+    }
+
     /// Per-sample monitors at `(t, grid steps the sample is held for)`.
     fn accumulate(
         &mut self,

@@ -353,7 +353,9 @@ pub enum ContactName {
 #[allow(missing_docs)]
 pub struct ContactSection {
     pub model: ContactName,
-    pub wall_x: f64,
+    /// x_bar(t) \[m\]: a number (a fixed wall), or a knot list or a sine (a moving wall, see
+    /// [`ContactSection::wall_motion`]).
+    pub wall_x: SignalSpec,
     pub stiffness: f64,
     pub damping: f64,
     pub exponent: f64,
@@ -368,9 +370,10 @@ pub struct ContactSection {
 }
 
 impl ContactSection {
-    /// The core's wall. The one conversion of `[contact]`: the file has flat keys (`model`,
-    /// `stiffness`, `damping`, `exponent`, `friction_*`) where the core has the [`ContactLaw`]
-    /// enum, whose variants carry only the parameters their law uses, and a
+    /// The core's wall (at t = 0 for a moving wall: position x_bar(0), velocity x_bar_dot(0)). The
+    /// one conversion of `[contact]`: the file has flat keys (`model`, `wall_x`, `stiffness`,
+    /// `damping`, `exponent`, `friction_*`) where the core has the [`ContactLaw`] enum, whose
+    /// variants carry only the parameters their law uses, and a
     /// [`Friction`](aeroarm_core::contact::Friction) struct; without a law there is no wall.
     pub fn wall(&self) -> Wall {
         let c = self;
@@ -386,17 +389,34 @@ impl ContactSection {
             coulomb: c.friction_coulomb,
             velocity_scale: c.friction_velocity,
         };
-        Wall { x: c.wall_x, law, unilateral: c.unilateral, friction }
+        let at0 = c.wall_x.signal().sample(0.0);
+        Wall { x: at0.value, velocity: at0.d1, law, unilateral: c.unilateral, friction }
     }
 
-    /// The wall position x-bar \[m\], `None` without a wall.
+    /// The wall position x-bar \[m\] (at t = 0 for a moving wall), `None` without a wall.
     pub fn wall_x(&self) -> Option<f64> {
-        (self.model != ContactName::None).then_some(self.wall_x)
+        (self.model != ContactName::None).then(|| self.wall_x_at(0.0))
+    }
+
+    /// The written `wall_x` at time `t` \[s\] (x_bar(t) \[m\], whether or not there is a wall).
+    pub fn wall_x_at(&self, t: f64) -> f64 {
+        self.wall_x.signal().sample(t).value
+    }
+
+    /// The wall's motion x_bar(t) for the runner ([`crate::runner::Model::wall_motion`]): `None`
+    /// for a fixed wall (`wall_x` a number) or no wall, so that a fixed wall takes the plant's
+    /// path untouched; the knot list or sine otherwise (even one that never moves).
+    pub fn wall_motion(&self) -> Option<SignalSpec> {
+        match self.wall_x {
+            _ if self.model == ContactName::None => None,
+            SignalSpec::Constant(_) => None,
+            ref moving => Some(moving.clone()),
+        }
     }
 
     fn validate(&self, v: &mut Validator) {
         let c = self;
-        v.finite("contact.wall_x", c.wall_x);
+        v.signal("contact.wall_x", &c.wall_x);
         v.non_negative("contact.stiffness", c.stiffness);
         v.non_negative("contact.damping", c.damping);
         if !(c.exponent.is_finite() && c.exponent > 0.0 && c.exponent <= 10.0) {
@@ -412,7 +432,7 @@ impl Default for ContactSection {
     fn default() -> Self {
         Self {
             model: ContactName::None,
-            wall_x: 1.0,
+            wall_x: SignalSpec::Constant(1.0),
             stiffness: 1000.0,
             damping: 10.0,
             exponent: 1.5,
@@ -434,6 +454,11 @@ pub enum ControllerName {
     VtolBaseline,
     OpenLoop,
     PaperIntegral,
+    Impedance,
+    EnergyTank,
+    Admittance,
+    HybridForce,
+    ObserverForce,
 }
 
 /// `controller.kappa_m_sign` (extension): which sign of kappa_m in eq. (7).
@@ -522,6 +547,16 @@ pub struct ControllerSettings {
     pub model: NominalSection,
     /// `[controller.integral]`: the gains of `paper-integral`.
     pub integral: aeroarm_core::interaction::IntegralGains,
+    /// `[controller.impedance]`: the gains of `impedance`.
+    pub impedance: aeroarm_core::interaction::ImpedanceGains,
+    /// `[controller.energy_tank]`: the gains of `energy-tank`.
+    pub energy_tank: aeroarm_core::interaction::EnergyTankGains,
+    /// `[controller.admittance]`: the gains of `admittance`.
+    pub admittance: aeroarm_core::interaction::AdmittanceGains,
+    /// `[controller.hybrid]`: the gains of `hybrid-force`.
+    pub hybrid: aeroarm_core::interaction::HybridForceGains,
+    /// `[controller.observer]`: the gains of `observer-force`.
+    pub observer: aeroarm_core::interaction::ObserverForceGains,
 }
 
 impl Default for ControllerSettings {
@@ -532,12 +567,18 @@ impl Default for ControllerSettings {
             input: [0.0; 4],
             model: NominalSection::default(),
             integral: Default::default(),
+            impedance: Default::default(),
+            energy_tank: Default::default(),
+            admittance: Default::default(),
+            hybrid: Default::default(),
+            observer: Default::default(),
         }
     }
 }
 
 impl ExtraKeys for ControllerSettings {
-    const KEYS: &'static [&'static str] = &["kind", "rate", "input", "model", "integral"];
+    const KEYS: &'static [&'static str] =
+        &["kind", "rate", "input", "model", "integral", "impedance", "energy_tank", "admittance", "hybrid", "observer"];
     const FIRST: bool = true;
     fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, key: &str, map: &mut A) -> Result<(), A::Error> {
         match key {
@@ -545,6 +586,11 @@ impl ExtraKeys for ControllerSettings {
             "rate" => self.rate = map.next_value()?,
             "input" => self.input = map.next_value()?,
             "integral" => self.integral = map.next_value()?,
+            "impedance" => self.impedance = map.next_value()?,
+            "energy_tank" => self.energy_tank = map.next_value()?,
+            "admittance" => self.admittance = map.next_value()?,
+            "hybrid" => self.hybrid = map.next_value()?,
+            "observer" => self.observer = map.next_value()?,
             _ => self.model = map.next_value()?,
         }
         Ok(())
@@ -614,8 +660,9 @@ impl NominalSection {
     }
 }
 
-/// One reference entry as written: a number, a knot list or a sine table.
-#[derive(Clone, Debug)]
+/// One signal as written (a `[reference]` entry, `contact.wall_x`): a number, a knot list or a
+/// sine table. Serializes back to the same form.
+#[derive(Clone, Debug, PartialEq)]
 pub enum SignalSpec {
     /// `x = 0.5`
     Constant(f64),
@@ -697,6 +744,16 @@ impl<'de> Deserialize<'de> for SignalSpec {
             }
         }
         d.deserialize_any(V)
+    }
+}
+
+impl Serialize for SignalSpec {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            SignalSpec::Constant(v) => s.serialize_f64(*v),
+            SignalSpec::Knots(k) => k.serialize(s),
+            SignalSpec::Sine(sine) => sine.serialize(s),
+        }
     }
 }
 
@@ -784,7 +841,12 @@ names! {
         Paper => "paper",
         VtolBaseline => "vtol-baseline",
         OpenLoop => "open-loop",
-        PaperIntegral => "paper-integral"
+        PaperIntegral => "paper-integral",
+        Impedance => "impedance",
+        EnergyTank => "energy-tank",
+        Admittance => "admittance",
+        HybridForce => "hybrid-force",
+        ObserverForce => "observer-force"
     }
     IntegratorName { Rk4 => "rk4", Dp5 => "dp5" }
     KappaSign { Stabilizing => "stabilizing", Printed => "printed" }
@@ -1382,6 +1444,11 @@ impl Scenario {
         gains.validate(&mut v);
         k.model.validate(&mut v);
         k.integral.problems(&mut v.core("controller.integral"));
+        k.impedance.problems(&mut v.core("controller.impedance"));
+        k.energy_tank.problems(&mut v.core("controller.energy_tank"));
+        k.admittance.problems(&mut v.core("controller.admittance"));
+        k.hybrid.problems(&mut v.core("controller.hybrid"));
+        k.observer.problems(&mut v.core("controller.observer"));
         for (i, x) in k.input.iter().enumerate() {
             v.finite(&format!("controller.input[{i}]"), *x);
         }
@@ -1432,7 +1499,14 @@ impl Scenario {
 
         let plant = Plant { model: f.plant.extra.model, params, wall: f.contact.wall() };
         let nominal = k.model.apply(&params);
-        let controller = k.controller(gains, &nominal, a.core);
+        let mut controller = k.controller(gains, &nominal, a.core);
+        if let ControllerKind::ObserverForce(g) = &mut controller.kind {
+            // observer-force's RLS assumes the wall's position known: the scenario's (at t = 0
+            // for a moving wall, which the RLS does not follow), unless set
+            if g.wall_x.is_nan() {
+                g.wall_x = f.contact.wall_x_at(0.0);
+            }
+        }
         let or_initial = |spec: &Option<SignalSpec>, v0: f64| spec.clone().unwrap_or(SignalSpec::Constant(v0));
         let reference = ReferenceSpec {
             x: or_initial(&r.x, q0[0]),
@@ -1485,6 +1559,11 @@ impl ControllerSettings {
                 ControllerName::VtolBaseline => ControllerKind::VtolBaseline,
                 ControllerName::OpenLoop => ControllerKind::OpenLoop(Input::from_array(self.input)),
                 ControllerName::PaperIntegral => ControllerKind::PaperIntegral(self.integral),
+                ControllerName::Impedance => ControllerKind::Impedance(self.impedance),
+                ControllerName::EnergyTank => ControllerKind::EnergyTank(self.energy_tank),
+                ControllerName::Admittance => ControllerKind::Admittance(self.admittance),
+                ControllerName::HybridForce => ControllerKind::HybridForce(self.hybrid),
+                ControllerName::ObserverForce => ControllerKind::ObserverForce(self.observer),
             },
             arm: ArmLaw {
                 gains: NestedSaturation::scheduled(k.k1, k.k2, k.lambda1, k.lambda2, k.epsilon_m),

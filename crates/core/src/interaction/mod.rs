@@ -13,7 +13,22 @@
 //! | `controller.kind` | type | what it changes |
 //! |---|---|---|
 //! | `paper-integral` | [`PaperIntegral`] | integral action (with anti-windup) on the UAV position loop |
+//! | `impedance` | [`Impedance`] | the arm: Cartesian impedance of the end effector |
+//! | `admittance` | [`Admittance`] | the arm's set point `d_e*`, shaped from the measured contact force |
+//! | `energy-tank` | [`EnergyTank`] | the arm: `impedance` made passive by an energy tank |
+//! | `hybrid-force` | [`HybridForce`] | the arm regulates the contact force f_c* along the wall normal (sensor), position along the wall |
+//! | `observer-force` | [`ObserverForce`] | the same regulation on a momentum observer's estimate of f_c (no sensor), with an RLS wall stiffness |
 
+pub mod admittance;
+pub mod energy_tank;
+pub mod hybrid_force;
+pub mod impedance;
+pub mod observer_force;
 pub mod paper_integral;
 
+pub use admittance::{Admittance, AdmittanceGains, AdmittanceMemory};
+pub use energy_tank::{EnergyTank, EnergyTankGains, EnergyTankMemory};
+pub use hybrid_force::{ForceMode, HybridForce, HybridForceGains, HybridForceMemory};
+pub use impedance::{Impedance, ImpedanceGains};
+pub use observer_force::{ObserverForce, ObserverForceGains, ObserverForceMemory};
 pub use paper_integral::{IntegralGains, IntegralMemory, PaperIntegral};
