@@ -98,6 +98,7 @@ def test_a_python_open_loop_controller_reproduces_the_cli_open_loop_run(cli, doc
         assert a.shape == b.shape
         ok = np.isclose(a, b, rtol=0, atol=1e-12) | (np.isnan(a) & np.isnan(b))
         assert ok.all(), (name, np.max(np.abs(a - b)))
+        assert same(a, b), name  # in fact bit for bit: the same runner, the same input
     assert run.summary["controller"] == "python"
 
 
@@ -229,6 +230,7 @@ def test_simulator_state_and_time(docking):
     assert sim.t == 0.0 and not sim.in_contact and sim.status == "running"
     assert np.array_equal(sim.state, np.array(docking.initial))
     sim.step([18.0, 0.0, 0.98, 0.0])
+    assert sim.measured_contact_force == 0.0 and np.array_equal(sim.measured, np.array(docking.initial))
     assert sim.t == pytest.approx(1e-3) and np.array_equal(sim.applied, [18.0, 0.0, 0.98, 0.0])
     sim.step([99.0, 0.0, 0.0, 0.0])
     assert sim.applied[0] == 30.0  # clamped to actuators.thrust

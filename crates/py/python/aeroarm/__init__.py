@@ -154,6 +154,11 @@ class Simulator:
         return self._sim.measured
 
     @property
+    def measured_contact_force(self) -> float:
+        """The force sensor's reading at the latest control sample [N]."""
+        return self._sim.measured_contact_force
+
+    @property
     def applied(self) -> np.ndarray:
         return self._sim.applied
 
