@@ -408,6 +408,28 @@ pub enum Vectoring {
 }
 
 impl PaperLaws {
+    /// The paper's cascade with the scenario files' default gains (the docking set: Table II's
+    /// k*, lambda* with eps = 0.3, eps_m = 0.2, k_P = 80, k_D = 0.35 in eq. 22's printed form,
+    /// stable in both models at 1 kHz, docs/paper-notes.md), built on the parameters `p` the
+    /// controller believes, with actuator ranges `limits`.
+    pub fn docking(p: &crate::params::PlantParams, limits: ActuatorLimits) -> Self {
+        PaperLaws {
+            arm: ArmLaw {
+                gains: NestedSaturation::scheduled(1.0, 150.0, 5.0, 150.0, 0.2),
+                mass: p.effector_mass,
+                gravity: p.gravity,
+                kappa_sign: -1.0,
+            },
+            position: PositionLaw {
+                gains: NestedSaturation::scheduled(1.0, 150.0, 5.0, 150.0, 0.3),
+                mass: p.uav_mass,
+                gravity: p.gravity,
+            },
+            attitude: AttitudeLaw { kp: 80.0, kd: 0.35, r: p.r, h: p.h, c: p.c },
+            limits,
+        }
+    }
+
     /// The UAV part of one sample: the commanded arm forces `arm_command = [f_e, f_m]` \[N\] are
     /// clamped to their ranges, then thrust vectoring turns the control vector `v_c` \[N\] and the
     /// applied arm forces into `T`, `theta_c` and the flap force (eqs. 16, 20-22). Returns the
@@ -463,6 +485,12 @@ impl PaperLaws {
 }
 
 impl ShippedController {
+    /// A controller of `kind` on the cascade `laws`.
+    pub fn from_laws(kind: ControllerKind, laws: PaperLaws) -> Self {
+        let PaperLaws { arm, position, attitude, limits } = laws;
+        ShippedController { kind, arm, position, attitude, limits }
+    }
+
     /// The paper's cascade this controller is built on (its laws and actuator ranges).
     #[inline]
     pub fn laws(&self) -> PaperLaws {
@@ -539,27 +567,12 @@ mod tests {
     use approx::assert_relative_eq;
 
     fn controller(kind: ControllerKind) -> ShippedController {
-        let p = PlantParams::TABLE_I;
-        ShippedController {
-            kind,
-            arm: ArmLaw {
-                gains: NestedSaturation::scheduled(1.0, 150.0, 5.0, 150.0, 0.2),
-                mass: p.effector_mass,
-                gravity: p.gravity,
-                kappa_sign: -1.0,
-            },
-            position: PositionLaw {
-                gains: NestedSaturation::scheduled(1.0, 150.0, 5.0, 150.0, 0.3),
-                mass: p.uav_mass,
-                gravity: p.gravity,
-            },
-            attitude: AttitudeLaw { kp: 80.0, kd: 0.35, r: p.r, h: p.h, c: p.c },
-            limits: ActuatorLimits {
-                thrust: crate::params::Range::new(-1e9, 1e9),
-                flap: crate::params::Range::new(-1e9, 1e9),
-                ..ActuatorLimits::TABLE_I
-            },
-        }
+        let limits = ActuatorLimits {
+            thrust: crate::params::Range::new(-1e9, 1e9),
+            flap: crate::params::Range::new(-1e9, 1e9),
+            ..ActuatorLimits::TABLE_I
+        };
+        ShippedController::from_laws(kind, PaperLaws::docking(&PlantParams::TABLE_I, limits))
     }
 
     fn refs(x: f64, y: f64, dm: f64, de: f64) -> ReferenceSample {

@@ -307,27 +307,11 @@ impl Controller for ObserverForce {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::control::{ArmLaw, AttitudeLaw, PositionLaw};
-    use crate::math::NestedSaturation;
     use crate::params::{ActuatorLimits, PlantParams};
 
     fn laws() -> PaperLaws {
         let p = PlantParams::TABLE_I;
-        PaperLaws {
-            arm: ArmLaw {
-                gains: NestedSaturation::scheduled(1.0, 150.0, 5.0, 150.0, 0.2),
-                mass: p.effector_mass,
-                gravity: p.gravity,
-                kappa_sign: -1.0,
-            },
-            position: PositionLaw {
-                gains: NestedSaturation::scheduled(1.0, 150.0, 5.0, 150.0, 0.3),
-                mass: p.uav_mass,
-                gravity: p.gravity,
-            },
-            attitude: AttitudeLaw { kp: 80.0, kd: 0.35, r: p.r, h: p.h, c: p.c },
-            limits: ActuatorLimits::TABLE_I,
-        }
+        PaperLaws::docking(&p, ActuatorLimits::TABLE_I)
     }
 
     /// The observer's defining property on the d_e joint alone (UAV fixed, theta = 0): an

@@ -157,28 +157,12 @@ impl Controller for PaperIntegral {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::control::{ArmLaw, AttitudeLaw, PositionLaw};
-    use crate::math::NestedSaturation;
     use crate::params::{ActuatorLimits, PlantParams, Range};
     use crate::reference::Sample;
 
     fn law(thrust: Range) -> PaperIntegral {
         let p = PlantParams::TABLE_I;
-        let paper = PaperLaws {
-            arm: ArmLaw {
-                gains: NestedSaturation::scheduled(1.0, 150.0, 5.0, 150.0, 0.2),
-                mass: p.effector_mass,
-                gravity: p.gravity,
-                kappa_sign: -1.0,
-            },
-            position: PositionLaw {
-                gains: NestedSaturation::scheduled(1.0, 150.0, 5.0, 150.0, 0.3),
-                mass: p.uav_mass,
-                gravity: p.gravity,
-            },
-            attitude: AttitudeLaw { kp: 80.0, kd: 0.35, r: p.r, h: p.h, c: p.c },
-            limits: ActuatorLimits { thrust, ..ActuatorLimits::TABLE_I },
-        };
+        let paper = PaperLaws::docking(&p, ActuatorLimits { thrust, ..ActuatorLimits::TABLE_I });
         PaperIntegral { paper, gains: IntegralGains::DEFAULT }
     }
 
