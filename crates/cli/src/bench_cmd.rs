@@ -95,6 +95,9 @@ impl Head {
     /// Read the fields back from the JSON value (as written by `cmd_bench`, or read from a
     /// shard's results.json).
     fn of(value: Value) -> Result<Self, String> {
+        if value["fingerprint"].is_null() {
+            return Err("no `fingerprint`".into());
+        }
         let s = |k: &str| value[k].as_str().map(String::from).ok_or(format!("no `{k}` string"));
         let u = |k: &str| value[k].as_u64().ok_or(format!("no `{k}` number"));
         let strings = |v: &Value, what: &str| -> Result<Vec<String>, String> {
