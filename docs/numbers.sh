@@ -276,4 +276,15 @@ if [ "$quick" = 0 ]; then
   say "bench.runs" "$(tail -1 "$tmp/last.err")"
   sed 's/^/bench.results.md: /' "$tmp/bench/results.md"
   jq -r '.controllers[] | "bench.tuning.\(.label): candidate \(.chosen_candidate) \(.chosen | tostring)"' "$tmp/bench/results.json"
+  # the spreads docs/benchmark.md quotes next to the medians (min .. max over the test runs)
+  python3 - "$tmp/bench/results.csv" <<'PY'
+import csv, sys, math
+rows = list(csv.DictReader(open(sys.argv[1])))
+def spread(task, ctl, m):
+    v = [float(r[m]) for r in rows if r["task"] == task and r["controller"] == ctl and not math.isnan(float(r[m]))]
+    return "%.3g .. %.3g" % (min(v), max(v)) if v else "none measured"
+for task, m in [("push-slide", "final_position_error"), ("push-slide", "arm_energy"), ("contact-loss", "peak_impact_force"), ("force-push", "force_rmse")]:
+    for ctl in sorted({r["controller"] for r in rows}):
+        print("bench.spread.%s.%s.%s: %s" % (task, ctl, m, spread(task, ctl, m)))
+PY
 fi
