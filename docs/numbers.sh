@@ -288,3 +288,15 @@ for task, m in [("push-slide", "final_position_error"), ("push-slide", "arm_ener
         print("bench.spread.%s.%s.%s: %s" % (task, ctl, m, spread(task, ctl, m)))
 PY
 fi
+
+# --- README.md "The first release build": the README's run command on a fresh clone with an empty
+# target directory (minutes of compiling; only with FIRST_BUILD=1).
+if [ "${FIRST_BUILD:-0}" = 1 ]; then
+  git clone -q "$PWD" "$tmp/fresh"
+  cd "$tmp/fresh"
+  CARGO_TARGET_DIR="$tmp/fresh/target" timed cargo run --release -- run scenarios/docking.toml --out "$tmp/fresh/out"
+  cd - >/dev/null
+  say "first_build.wall_s [machine]" "$WALL"
+  say "first_build.cpu_s [machine]" "$(awk -F': *' '/User time/ { u = $2 } /System time/ { s = $2 } END { print u + s }' "$tmp/time.txt")"
+  say "first_build.crates_compiled" "$(grep -c ' Compiling ' "$tmp/last.err")"
+fi
