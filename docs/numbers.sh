@@ -253,6 +253,13 @@ for lo, hi in [(0, 0.2), (0.2, 0.4), (0.4, 0.6), (0.6, 99)]:
 PY
 fi
 
+# --- docs/performance.md "The open runner": instructions of the plain docking run (callgrind,
+# deterministic for a given binary; skipped when valgrind is missing)
+if command -v valgrind >/dev/null; then
+  valgrind --tool=callgrind --callgrind-out-file="$tmp/cg.out" "$bin" run scenarios/docking.toml --out "$tmp/cg" --no-plots --force -q 2>"$tmp/cg.err"
+  say "docking.instructions" "$(awk '/Collected/ { printf "%.3f G", $4 / 1e9 }' "$tmp/cg.err")"
+fi
+
 # --- docs/interaction.md "paper-integral" (measured): the docking offset with and without the
 # integral (final x - x* at t = 60 s, in contact, f_c at the end).
 timed "$bin" run scenarios/docking_integral.toml --out "$tmp/docking_integral" --no-plots --no-view

@@ -8,7 +8,7 @@
 //!   reduced model and against the point-mass full model;
 //! - the reduced model as the limit of the full model for a light arm.
 
-use aeroarm_core::control::{ArmLaw, AttitudeLaw, ControllerKind, ControllerMemory, PositionLaw, ShippedController};
+use aeroarm_core::control::{AttitudeLaw, ControllerKind, ControllerMemory, PaperLaws, ShippedController};
 use aeroarm_core::math::{rot, NestedSaturation};
 use aeroarm_core::params::{ActuatorLimits, PlantParams, Range};
 use aeroarm_core::reference::{ReferenceSample, Sample};
@@ -320,26 +320,11 @@ proptest! {
 #[test]
 fn controller_feed_forward_holds_the_attitude_with_h_nonzero() {
     let p = massless_link();
-    let ctl = ShippedController {
-        kind: ControllerKind::Paper,
-        arm: ArmLaw {
-            gains: NestedSaturation::scheduled(1.0, 150.0, 5.0, 150.0, 0.2),
-            mass: p.effector_mass,
-            gravity: p.gravity,
-            kappa_sign: -1.0,
-        },
-        position: PositionLaw {
-            gains: NestedSaturation::scheduled(1.0, 150.0, 5.0, 150.0, 0.3),
-            mass: p.uav_mass,
-            gravity: p.gravity,
-        },
-        attitude: attitude(&p),
-        limits: ActuatorLimits {
-            thrust: Range::new(-1e9, 1e9),
-            flap: Range::new(-1e9, 1e9),
-            ..ActuatorLimits::TABLE_I
-        },
-    };
+    let limits =
+        ActuatorLimits { thrust: Range::new(-1e9, 1e9), flap: Range::new(-1e9, 1e9), ..ActuatorLimits::TABLE_I };
+    // the docking gains, with the attitude feedback off (k_P = k_D = 0): only tau_FF acts
+    let laws = PaperLaws { attitude: attitude(&p), ..PaperLaws::docking(&p, limits) };
+    let ctl = ShippedController::from_laws(ControllerKind::Paper, laws);
     let c = |v: f64, d1: f64, d2: f64| Sample { value: v, d1, d2, d3: 0.0 };
     let refs = ReferenceSample {
         x: c(0.1, 0.0, 0.0),

@@ -2,24 +2,13 @@
 //! nominal wall, and its defining property: with a pure mass-damper admittance the measured force
 //! settles at its set point f_c*, whatever the wall.
 
-use aeroarm_sim::runner::{run, MemoryRecorder, Row, RunReport};
-use aeroarm_sim::scenario::Scenario;
+mod common;
 
-fn shipped() -> String {
-    std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/admittance.toml"))
-        .unwrap()
-}
-
-fn simulate(text: &str) -> (Vec<Row>, RunReport) {
-    let s = Scenario::parse(text, "test", "test").unwrap();
-    let mut rec = MemoryRecorder::default();
-    let rep = run(&s, &mut rec, &mut |_| {}).unwrap();
-    (rec.rows, rep)
-}
+use common::{shipped, simulate};
 
 #[test]
 fn admittance_docks_on_the_nominal_wall() {
-    let (rows, rep) = simulate(&shipped());
+    let (rows, rep) = simulate(&shipped("admittance.toml"));
     assert!(rep.stop.is_none(), "status: {:?}", rep.stop);
     assert!(rep.final_in_contact, "not in contact at the end");
     let last = rows.last().unwrap();
@@ -33,7 +22,7 @@ fn the_force_settles_at_its_set_point_on_any_wall() {
     // A wall five times stiffer and a set point of 3 N: the same gains bring the measured force to
     // f_c* (the outer loop integrates the force error), while the arm's set point d_e* alone
     // (0.20 m, the surface when x = x*) would give a force set by the UAV's offset.
-    let text = shipped()
+    let text = shipped("admittance.toml")
         .replace("stiffness = 1000.0", "stiffness = 5000.0")
         .replace("[45.0, 2.0]", "[45.0, 3.0]")
         .replace("duration = 60.0", "duration = 80.0");

@@ -3,19 +3,10 @@
 //! from contact onset on walls from 1e2 to 1e5 N/m, at the shipped step (RK4, 1e-4 s) and
 //! control rate (1 kHz).
 
-use aeroarm_sim::runner::{run, MemoryRecorder, Row, RunReport};
-use aeroarm_sim::scenario::Scenario;
+mod common;
 
-fn simulate(text: &str) -> (Vec<Row>, RunReport) {
-    let s = Scenario::parse(text, "test", "test").unwrap();
-    let mut rec = MemoryRecorder::default();
-    let rep = run(&s, &mut rec, &mut |_| {}).unwrap();
-    (rec.rows, rep)
-}
-
-fn shipped() -> String {
-    std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/hybrid_force.toml")).unwrap()
-}
+use aeroarm_sim::runner::Row;
+use common::{shipped, simulate};
 
 /// The UAV hovering at x* = 0.75 m (the effector 0.15 m short of the wall at d_e = 0.05 m); the
 /// set point steps to `f` at t = 1 s (a 0.2 s blend); rows at 1 kHz to see the stiff walls' mode.
@@ -63,7 +54,7 @@ fn settling(rows: &[Row], f: f64) -> (f64, f64, f64) {
 
 #[test]
 fn docks_on_the_nominal_wall() {
-    let (rows, rep) = simulate(&shipped());
+    let (rows, rep) = simulate(&shipped("hybrid_force.toml"));
     assert!(rep.stop.is_none(), "{:?}", rep.stop);
     assert!(rep.final_in_contact);
     let last = rows.last().unwrap();

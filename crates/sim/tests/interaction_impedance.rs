@@ -1,20 +1,10 @@
 //! `impedance` (crates/core/src/interaction/impedance.rs) on the full model: it docks on the
 //! nominal wall, and its defining property, the steady contact force of a Cartesian spring.
 
-use aeroarm_sim::runner::{run, MemoryRecorder, Row, RunReport};
-use aeroarm_sim::scenario::Scenario;
+mod common;
 
-fn shipped() -> String {
-    std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/impedance.toml"))
-        .unwrap()
-}
-
-fn simulate(text: &str) -> (Vec<Row>, RunReport) {
-    let s = Scenario::parse(text, "test", "test").unwrap();
-    let mut rec = MemoryRecorder::default();
-    let rep = run(&s, &mut rec, &mut |_| {}).unwrap();
-    (rec.rows, rep)
-}
+use aeroarm_sim::runner::Row;
+use common::{shipped, simulate};
 
 /// The law's set point x_e* = x* + r + d_e* at a row (scenarios/impedance.toml: r = 0.15).
 fn x_e_star(row: &Row) -> f64 {
@@ -23,7 +13,7 @@ fn x_e_star(row: &Row) -> f64 {
 
 #[test]
 fn impedance_docks_on_the_nominal_wall() {
-    let (rows, rep) = simulate(&shipped());
+    let (rows, rep) = simulate(&shipped("impedance.toml"));
     assert!(rep.stop.is_none(), "status: {:?}", rep.stop);
     assert!(rep.final_in_contact, "not in contact at the end");
     let last = rows.last().unwrap();
@@ -40,7 +30,7 @@ fn steady_force_is_the_spring_force_in_series_with_the_wall() {
     //     effector position (the impedance is what the wall feels);
     // (b) it equals the series combination K k_w / (K + k_w) (x_e* - x_wall) (3.33 N);
     // and the UAV does not hold x*: the force does not depend on its offset.
-    let (rows, _) = simulate(&shipped());
+    let (rows, _) = simulate(&shipped("impedance.toml"));
     let last = rows.last().unwrap();
     let (k, kw, wall) = (200.0, 1000.0, 1.1);
     let f_c = last.contact.force;
@@ -63,8 +53,9 @@ fn on_a_stiff_wall_the_force_is_k_times_the_overlap() {
     // k_w = 1e5 N/m (100 times the nominal): the effector barely penetrates, and the force is
     // K (x_e* - x_wall) within 2 % (the series factor k_w / (K + k_w) = 0.998). Halving K halves it (within
     // the 5 N force limit: K = 400 would saturate at 5 N).
-    let stiff =
-        shipped().replace("stiffness = 1000.0", "stiffness = 1.0e5").replace("damping = 10.0", "damping = 100.0");
+    let stiff = shipped("impedance.toml")
+        .replace("stiffness = 1000.0", "stiffness = 1.0e5")
+        .replace("damping = 10.0", "damping = 100.0");
     for k in [100.0, 200.0] {
         let text = stiff.replace("stiffness = 200.0", &format!("stiffness = {k:.1}"));
         let (rows, rep) = simulate(&text);
@@ -82,7 +73,7 @@ fn the_paper_arm_law_on_the_same_task_gives_another_force() {
     // Control: the paper's joint-space arm law on the same set point pushes with a force set by
     // the UAV's offset and eps_m's nested saturation, not 3.33 N; the impedance result above is the
     // law's doing, not the task's.
-    let (rows, rep) = simulate(&shipped().replace("kind = \"impedance\"", "kind = \"paper\""));
+    let (rows, rep) = simulate(&shipped("impedance.toml").replace("kind = \"impedance\"", "kind = \"paper\""));
     assert!(rep.stop.is_none());
     let f_c = rows.last().unwrap().contact.force;
     assert!((f_c - 3.333).abs() > 0.5, "paper law f_c = {f_c}");

@@ -3,19 +3,10 @@
 //! true f_c from 1 s after contact onset; the RLS stiffness converges to the wall's k; and it never
 //! reads the force sensor.
 
-use aeroarm_sim::runner::{run, MemoryRecorder, Row, RunReport};
-use aeroarm_sim::scenario::Scenario;
+mod common;
 
-fn simulate(text: &str) -> (Vec<Row>, RunReport) {
-    let s = Scenario::parse(text, "test", "test").unwrap();
-    let mut rec = MemoryRecorder::default();
-    let rep = run(&s, &mut rec, &mut |_| {}).unwrap();
-    (rec.rows, rep)
-}
-
-fn shipped() -> String {
-    std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/observer_force.toml")).unwrap()
-}
+use aeroarm_sim::runner::Row;
+use common::{shipped, simulate};
 
 /// Hovering at x* = 0.75 m, the set point steps to 2 N at t = 1 s (0.2 s blend); rows at 1 kHz.
 fn push(kind: &str, stiffness: f64, damping: f64) -> String {
@@ -53,7 +44,7 @@ fn onset(rows: &[Row]) -> f64 {
 
 #[test]
 fn docks_on_the_nominal_wall() {
-    let (rows, rep) = simulate(&shipped());
+    let (rows, rep) = simulate(&shipped("observer_force.toml"));
     assert!(rep.stop.is_none(), "{:?}", rep.stop);
     assert!(rep.final_in_contact);
     let last = rows.last().unwrap();

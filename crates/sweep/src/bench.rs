@@ -574,8 +574,11 @@ fn label(c: &ControllerEntry) -> &str {
     c.label.as_deref().unwrap_or(&c.kind)
 }
 
+/// A run's metric by its runs.csv name. The names are this module's constants, so one missing
+/// from [`METRICS`] is a bug here, not bad input (a silent NaN would hide it in the table).
 fn metric(r: &RunRecord, name: &str) -> f64 {
-    METRICS.iter().position(|m| *m == name).map_or(f64::NAN, |i| r.metrics[i])
+    let i = METRICS.iter().position(|m| *m == name).unwrap_or_else(|| panic!("{name} is not in METRICS"));
+    r.metrics[i]
 }
 
 /// Median of the finite values (NaN when none).
