@@ -26,6 +26,7 @@
 use crate::math::{arg, NestedSaturation};
 use crate::params::ActuatorLimits;
 use crate::reference::ReferenceSample;
+use crate::spatial::{Planar, Space};
 use crate::{idx, Input, State};
 use nalgebra::Vector2;
 
@@ -189,7 +190,11 @@ impl Default for Diagnostics {
 /// The returned [`ControlOutput::commanded`] is what the law asks for; the runner clamps it to the
 /// actuator ranges (filling `input` and `saturated`). Laws without an attitude reference or a
 /// control vector leave `theta_c` and `v_c` NaN ([`ControlOutput::from_command`]).
-pub trait Controller {
+///
+/// The trait is generic over the plant family [`Space`]: `Controller` (= `Controller<Planar>`)
+/// is a law for the paper's planar vehicle, `Controller<Spatial>` one for the 3-D vehicle of
+/// [`crate::spatial`] (its measurement, reference and output types).
+pub trait Controller<S: Space = Planar> {
     /// The law's state between samples (integrators, observers, filters); `()` for static laws.
     type Memory: Clone + core::fmt::Debug;
 
@@ -204,13 +209,8 @@ pub trait Controller {
     /// One control sample at time `t` \[s\]: `measured` is what the sensors report (the state
     /// `[q, q_dot]` and the force sensor's contact-force reading), `reference` the reference
     /// sample at `t`.
-    fn update(
-        &self,
-        mem: &mut Self::Memory,
-        t: f64,
-        measured: &Measurement,
-        reference: &ReferenceSample,
-    ) -> ControlOutput;
+    fn update(&self, mem: &mut Self::Memory, t: f64, measured: &S::Measurement, reference: &S::Reference)
+        -> S::Output;
 
     /// Prop. 1's bound on `|[f_e, f_m]|` for references whose joint accelerations are bounded by
     /// `max_ref_accel` [m/s^2], if the law has such a bound (monitors report the ratio) \[N\].
@@ -220,18 +220,12 @@ pub trait Controller {
     }
 }
 
-impl<C: Controller + ?Sized> Controller for &C {
+impl<S: Space, C: Controller<S> + ?Sized> Controller<S> for &C {
     type Memory = C::Memory;
     fn init(&self) -> Self::Memory {
         (**self).init()
     }
-    fn update(
-        &self,
-        mem: &mut Self::Memory,
-        t: f64,
-        measured: &Measurement,
-        reference: &ReferenceSample,
-    ) -> ControlOutput {
+    fn update(&self, mem: &mut Self::Memory, t: f64, measured: &S::Measurement, reference: &S::Reference) -> S::Output {
         (**self).update(mem, t, measured, reference)
     }
     fn arm_force_bound(&self, max_ref_accel: f64) -> Option<f64> {

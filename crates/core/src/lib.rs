@@ -26,6 +26,7 @@ pub mod params;
 pub mod plant;
 pub mod reduced_model;
 pub mod reference;
+pub mod spatial;
 
 pub use nalgebra;
 

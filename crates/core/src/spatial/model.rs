@@ -1,0 +1,1 @@
+//! The full 3-D model (`scenario-contract-3d.md`, "Full model").
