@@ -1,6 +1,6 @@
 //! Saturation functions, `arg(.)` and planar rotations (Sec. I-A and [15, App. D]).
 
-use nalgebra::{Matrix2, Vector2};
+use nalgebra::{Matrix2, Vector2, Vector3};
 
 /// Hyperbolic tangent with a short dependency chain, for the hot path (the wall's regularized
 /// Coulomb friction evaluates it on every contact derivative, and the RK4 stages form one
@@ -82,6 +82,12 @@ pub fn sat2(v: Vector2<f64>) -> Vector2<f64> {
     Vector2::new(sat(v.x), sat(v.y))
 }
 
+/// Componentwise unit saturation of a 3-vector (the 3-D laws: |kappa|_inf <= sqrt(3) lambda_2).
+#[inline]
+pub fn sat3(v: Vector3<f64>) -> Vector3<f64> {
+    Vector3::new(sat(v.x), sat(v.y), sat(v.z))
+}
+
 /// Gains of a two-level nested saturation, eqs. (8)-(9) and (17)-(18):
 /// `kappa = lambda2 sigma(k2/lambda2 (e_dot + lambda1 sigma(k1/lambda1 e)))`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -113,7 +119,27 @@ impl NestedSaturation {
     pub fn bound(&self) -> f64 {
         core::f64::consts::SQRT_2 * self.lambda2
     }
+
+    /// Evaluate kappa(e, e_dot) componentwise in three components (the 3-D arm and position
+    /// laws, `scenario-contract-3d.md`): the same operations as [`NestedSaturation::eval`] in the
+    /// same order, so the components that exist in the plane are bit-identical to the planar
+    /// ones for the same errors.
+    #[inline]
+    pub fn eval3(&self, e: Vector3<f64>, e_dot: Vector3<f64>) -> Vector3<f64> {
+        let inner = sat3(e * (self.k1 / self.lambda1)) * self.lambda1;
+        sat3((e_dot + inner) * (self.k2 / self.lambda2)) * self.lambda2
+    }
+
+    /// Bound on |kappa| (Euclidean) of [`NestedSaturation::eval3`]: each of the three
+    /// components is at most lambda_2 in magnitude, so `|kappa| <= sqrt(3) lambda_2`, attained
+    /// when all three saturate.
+    pub fn bound3(&self) -> f64 {
+        SQRT_3 * self.lambda2
+    }
 }
+
+/// sqrt(3) (not in `core::f64::consts` on stable).
+pub const SQRT_3: f64 = 1.732_050_807_568_877_2;
 
 /// arg(v) of Sec. I-A: `-arctan(v_x / v_y)` for v_y > 0, implemented as `atan2(-v_x, v_y)`,
 /// which is identical there and continuous beyond (see docs/paper-notes.md).
@@ -186,6 +212,29 @@ mod tests {
             let t = 0.1;
             assert_relative_eq!(arg(rot(t) * v), a + t, epsilon = 1e-12);
         }
+    }
+
+    #[test]
+    fn eval3_is_eval_componentwise_bit_for_bit() {
+        // the 3-D laws' components that exist in the plane are the planar numbers exactly,
+        // whatever the third component does; the third alone is bounded by lambda_2
+        let ns = NestedSaturation::scheduled(1.0, 150.0, 5.0, 150.0, 0.3);
+        let mut seed = 0x1234_5678_u64;
+        let mut next = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 20.0
+        };
+        for _ in 0..10_000 {
+            let (e, ed) = (Vector3::new(next(), next(), next()), Vector3::new(next(), next(), next()));
+            let k3 = ns.eval3(e, ed);
+            let k2 = ns.eval(Vector2::new(e.x, e.z), Vector2::new(ed.x, ed.z));
+            assert_eq!((k3.x.to_bits(), k3.z.to_bits()), (k2.x.to_bits(), k2.y.to_bits()));
+            let ky = ns.eval(Vector2::new(e.y, 0.0), Vector2::new(ed.y, 0.0));
+            assert_eq!(k3.y.to_bits(), ky.x.to_bits());
+            assert!(k3.norm() <= ns.bound3() * (1.0 + 1e-15));
+        }
+        let all = ns.eval3(Vector3::new(1e6, -1e6, 1e6), Vector3::new(1e6, -1e6, 1e6));
+        assert_relative_eq!(all.norm(), ns.bound3(), epsilon = 1e-12);
     }
 
     #[test]
