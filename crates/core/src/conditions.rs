@@ -284,12 +284,12 @@ pub struct Prop1Check {
 }
 
 /// Largest symmetric magnitude a range holds: `min(-lo, hi)` (negative if 0 is outside it).
-fn symmetric_room(r: Range) -> f64 {
+pub(crate) fn symmetric_room(r: Range) -> f64 {
     (-r.lo).min(r.hi)
 }
 
 /// Largest magnitude a range allows: `max(|lo|, |hi|)`.
-fn largest_magnitude(r: Range) -> f64 {
+pub(crate) fn largest_magnitude(r: Range) -> f64 {
     libm::fabs(r.lo).max(libm::fabs(r.hi))
 }
 

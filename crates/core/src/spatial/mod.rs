@@ -17,6 +17,7 @@
 //! A motion in the inertial x-z plane is the planar system with planar
 //! `(x, y, theta, d_m, d_e) = (x, z, -pitch, d_m, d_e)`: [`from_planar`], [`to_planar`].
 
+pub mod conditions;
 pub mod control;
 pub mod model;
 pub mod rotation;
