@@ -305,11 +305,12 @@ fn rhs_body(k: &Kin, u: &Input3, f: &PointForces, p: &Params3) -> [Vector3<f64>;
     let jw = rigid_inertia(p).component_mul(&w);
     let dmp = &p.damping;
     let r_t = Vector3::new(u.flap_x, u.flap_y, u.thrust) + gb * mt + fp + fe - (c1 * mm + c2 * me);
-    let r_w = Vector3::new(p.c * u.flap_y - dmp[3] * w[0], -p.c * u.flap_x - dmp[4] * w[1], u.yaw_torque - dmp[5] * w[2])
-        + s.cross(&gb)
-        + a2.cross(&fe)
-        - w.cross(&jw)
-        - (a1.cross(&c1) * mm + a2.cross(&c2) * me);
+    let r_w =
+        Vector3::new(p.c * u.flap_y - dmp[3] * w[0], -p.c * u.flap_x - dmp[4] * w[1], u.yaw_torque - dmp[5] * w[2])
+            + s.cross(&gb)
+            + a2.cross(&fe)
+            - w.cross(&jw)
+            - (a1.cross(&c1) * mm + a2.cross(&c2) * me);
     let dd = k.d_dot;
     let r_d = Vector3::new(
         u.f_m - dmp[6] * dd[0] + ma * gb[2] + fe[2] - (mm * c1[2] + me * c2[2]),
@@ -428,7 +429,8 @@ fn body_mass_matrix_kane(k: &Kin, p: &Params3) -> Matrix9 {
     let j0 = jac(&Vector3::zeros(), false, false);
     let j1 = jac(&k.a1(p), true, false);
     let j2 = jac(&k.a2(), true, true);
-    let mut m = j0.transpose() * j0 * p.uav_mass + j1.transpose() * j1 * p.link_mass + j2.transpose() * j2 * p.effector_mass;
+    let mut m =
+        j0.transpose() * j0 * p.uav_mass + j1.transpose() * j1 * p.link_mass + j2.transpose() * j2 * p.effector_mass;
     let jr = rigid_inertia(p);
     for i in 0..3 {
         m[(3 + i, 3 + i)] += jr[i];
@@ -580,10 +582,8 @@ impl<L> Plant3<L> {
         let (oe, ve) = k.point(&k.a2(), &k.a2_dot());
         let lin = k.v * p.uav_mass + vm * p.link_mass + ve * p.effector_mass;
         let jw = rigid_inertia(p).component_mul(&k.omega);
-        let ang = k.p.cross(&k.v) * p.uav_mass
-            + om.cross(&vm) * p.link_mass
-            + oe.cross(&ve) * p.effector_mass
-            + k.r * jw;
+        let ang =
+            k.p.cross(&k.v) * p.uav_mass + om.cross(&vm) * p.link_mass + oe.cross(&ve) * p.effector_mass + k.r * jw;
         (lin, ang)
     }
 
@@ -710,7 +710,7 @@ impl<L: NormalForceLaw> Plant3<L> {
     /// plane's penetration and rate, along the normal, and the friction
     /// ([`Plant3::friction_force`]). Everything goes through the structured solve
     /// ([`accelerations`]). The quaternion rate is
-    /// [`quat_derivative`](super::rotation::quat_derivative) of the stored quaternion.
+    /// [`quat_derivative`] of the stored quaternion.
     #[inline]
     pub fn derivative(&self, x: &State3, u: &Input3, in_contact: bool, loads: Option<&Loads3>) -> State3 {
         use super::idx3;

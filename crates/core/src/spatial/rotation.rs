@@ -89,7 +89,7 @@ pub fn hat(v: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -v[2], v[1], v[2], 0.0, -v[0], -v[1], v[0], 0.0)
 }
 
-/// `vee(log(R))`: the rotation vector of an attitude [rad], angle in [0, pi] (the shorter way
+/// `vee(log(R))`: the rotation vector of an attitude \[rad\], angle in [0, pi] (the shorter way
 /// round; at exactly pi either axis direction is a solution).
 #[inline]
 pub fn log_vee(q: &UnitQuaternion<f64>) -> Vector3<f64> {
