@@ -82,8 +82,18 @@
 //! W_alpha_z = 0                            W_d_m = [s_y, -s_x, 0] / m_a
 //! ```
 //! Eliminating `(alpha, d_ddot)` leaves the 3x3 Schur complement of the attitude,
-//! `S = I_p - G^T W` (symmetric positive definite: it is the inertia felt by omega when the body
-//! may translate and the joints slide freely), so
+//! `S = I_p - G^T W`. Multiplied out (with `mu = M m_m / (M + m_m)`, the reduced mass of the UAV
+//! and the link, and `nu = m_m m_e / m_a`, that of the link and the effector):
+//! ```text
+//!     [ J_x + mu a^2 + nu l^2    -nu l d_e                 -mu r a      ]
+//! S = [ -nu l d_e                J_y + mu a^2 + nu d_e^2   0            ]
+//!     [ -mu r a                  0                         J_z + mu r^2 ]
+//! ```
+//! the inertia that omega feels when the body may translate and the joints slide freely: the
+//! relative offset `[r, 0, a]` of O_m from p counts only where the link is rigid (x_b, y_b: d_m
+//! slides along z_b), the offset `[d_e, l, 0]` of O_e from O_m only along z_b (d_l, d_e slide in
+//! x_b, y_b). Its `S_yy` is the planar Schur complement `I_theta + m_m M a^2 / (M + m_m) + m_m m_e
+//! d_e^2 / m_a` of [`crate::full_model::accelerations`]. Then
 //! ```text
 //! z = Q^-1 [r_t; r_d],   omega_dot = S^-1 (r_omega - G^T z),   [alpha; d_ddot] = z - W omega_dot,
 //! v_dot = R alpha.
@@ -93,10 +103,16 @@
 //! side. The four pivots' reciprocals depend on the parameters only. This is [`accelerations`];
 //! [`accelerations_cholesky`] assembles the 9x9 matrix from the Kane sums (`sum_i m_i J_i^T J_i`,
 //! `J_i = [I, -a_i^, S_i]` in body components) and solves it by Cholesky: the test oracle and the
-//! benchmark's comparison. The `derivative3` group of `crates/sim/benches/hot_path.rs` measures
-//! both: the structured solve is the faster (about 3x on the solve; see that bench), so the plant
-//! uses it. Outside the structured solve's assumptions (`M > 0`, `m_e > 0`, `m_m >= 0`) the plant
-//! falls back to the Cholesky form, which returns NaN when the mass matrix is singular.
+//! benchmark's comparison (agreement to 4e-15 relative over random states, tested).
+//!
+//! The `accelerations3` group of `crates/sim/benches/plant3d.rs` measures both on one core of
+//! the shared 2-core Xeon (thread CPU time): about 60 ns for the structured solve against about
+//! 500 ns for the 9x9 Cholesky, so the plant uses the structured one. (A first version that
+//! formed `G^T W` as five dense outer products and solved S as a full 3x3 took about 80 ns;
+//! writing out the zeros, as above, took the whole derivative from about 68 to 50 ns free and
+//! from 100 to 56 ns in contact.) Outside the structured solve's assumptions (`M > 0`,
+//! `m_e > 0`, `m_m >= 0`) the plant falls back to the Cholesky form, which returns NaN when the
+//! mass matrix is singular.
 //!
 //! ## The plane inside
 //! For a state in the inertial x-z plane ([`super::from_planar`]), an in-plane input and loads
@@ -217,6 +233,8 @@ struct Kin {
     b: f64,
     /// l = d_l
     l: f64,
+    /// d_e
+    de: f64,
 }
 
 impl Kin {
@@ -233,6 +251,7 @@ impl Kin {
             a: x[idx3::D_M] - p.h,
             b: p.r + x[idx3::D_E],
             l: x[idx3::D_L],
+            de: x[idx3::D_E],
         }
     }
     /// `a_1 = [r, 0, a]` (O_m in the body frame, from p).
@@ -328,50 +347,36 @@ fn structured_applies(p: &Params3) -> bool {
 }
 
 /// Solve `M_b [alpha, omega_dot, d_ddot] = [r_t, r_omega, r_d]` by the structured elimination
-/// of the module doc. Returns `(alpha, omega_dot, d_ddot)`.
+/// of the module doc, written out with its zeros (`S_yz = 0`, the sparse rows of G and W).
+/// Returns `(alpha, omega_dot, d_ddot)`.
 #[inline(always)]
 fn structured_solve(k: &Kin, rhs: &[Vector3<f64>; 3], p: &Params3) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
     let (big_m, mm, me) = (p.uav_mass, p.link_mass, p.effector_mass);
     let ma = mm + me;
-    // parameter-only reciprocals (independent divisions, off the chain)
+    // parameter-only reciprocals (independent divisions, off the chain from the rates)
     let inv_e = 1.0 / (big_m + mm); // A_e
-    let inv_m = 1.0 / big_m; // A_M
+    let inv_m = 1.0 / big_m;
     let inv_me = 1.0 / me;
     let inv_ma = 1.0 / ma;
-    let (a, b, l, r) = (k.a, k.b, k.l, p.r);
-    let s = Vector3::new(mm * r + me * b, me * l, ma * a);
-    // S = I_p - G^T W, from the joints only
+    let mu = mm * big_m * inv_e; // reduced mass of (M, m_m)
+    let nu = mm * me * inv_ma; // reduced mass of (m_m, m_e)
+    let (a, b, l, de, r) = (k.a, k.b, k.l, k.de, p.r);
+    let (sx, sy, sz) = (mm * r + me * b, me * l, ma * a);
+    // The Schur complement S (module doc), from the joints only.
     let jr = rigid_inertia(p);
-    let (a1, a2) = (Vector3::new(r, 0.0, a), Vector3::new(b, l, a));
-    let n1 = a1.norm_squared();
-    let n2 = a2.norm_squared();
-    let ip = |i: usize, j: usize| -> f64 {
-        let diag = if i == j { jr[i] + mm * n1 + me * n2 } else { 0.0 };
-        diag - mm * a1[i] * a1[j] - me * a2[i] * a2[j]
-    };
-    // rows of G and W (module doc)
-    let g_rows = [
-        Vector3::new(0.0, s[2], -s[1]),
-        Vector3::new(-s[2], 0.0, s[0]),
-        Vector3::new(s[1], -s[0], 0.0),
-        Vector3::new(s[1], -s[0], 0.0),
-        Vector3::new(-me * a, 0.0, me * b),
-        Vector3::new(0.0, me * a, -me * l),
-    ];
-    let ma_e = mm * inv_e * a;
-    let big_ma_e = big_m * inv_e * a;
-    let w_ax = Vector3::new(0.0, ma_e, 0.0);
-    let w_ay = Vector3::new(-ma_e, 0.0, mm * inv_e * r);
-    let w_dm = Vector3::new(s[1], -s[0], 0.0) * inv_ma;
-    let w_dl = Vector3::new(-big_ma_e, 0.0, b - mm * inv_e * r);
-    let w_de = Vector3::new(0.0, big_ma_e, -l);
-    // G^T W = sum_k G_k W_k^T (alpha_z's W row is 0)
-    let gw = g_rows[0] * w_ax.transpose()
-        + g_rows[1] * w_ay.transpose()
-        + g_rows[3] * w_dm.transpose()
-        + g_rows[4] * w_dl.transpose()
-        + g_rows[5] * w_de.transpose();
-    let sm = Matrix3::from_fn(|i, j| ip(i, j) - gw[(i, j)]);
+    let s00 = jr[0] + mu * (a * a) + nu * (l * l);
+    let s11 = jr[1] + mu * (a * a) + nu * (de * de);
+    let s22 = jr[2] + mu * (r * r);
+    let s01 = -nu * l * de;
+    let s02 = -mu * r * a;
+    // its adjugate (S_12 = 0) and determinant: one division
+    let c00 = s11 * s22;
+    let c01 = -s01 * s22;
+    let c02 = -s02 * s11;
+    let c11 = s00 * s22 - s02 * s02;
+    let c12 = s01 * s02;
+    let c22 = s00 * s11 - s01 * s01;
+    let inv_det = 1.0 / (s00 * c00 + s01 * c01 + s02 * c02);
     // z = Q^-1 [r_t; r_d]: three 2x2 pairs
     let [r_t, r_w, r_d] = rhs;
     let zx = (r_t[0] - r_d[2]) * inv_e;
@@ -380,32 +385,25 @@ fn structured_solve(k: &Kin, rhs: &[Vector3<f64>; 3], p: &Params3) -> (Vector3<f
     let zdl = r_d[1] * inv_me - zy;
     let zz = (r_t[2] - r_d[0]) * inv_m;
     let zdm = r_d[0] * inv_ma - zz;
-    // omega_dot = S^-1 (r_omega - G^T z)
-    let gz = g_rows[0] * zx + g_rows[1] * zy + g_rows[2] * zz + g_rows[3] * zdm + g_rows[4] * zdl + g_rows[5] * zde;
-    let wd = solve_sym3(&sm, &(r_w - gz));
+    // omega_dot = S^-1 (r_omega - G^T z); zz + zdm = r_dm / m_a
+    let zm = r_d[0] * inv_ma;
+    let y0 = r_w[0] - (sy * zm - sz * zy - me * a * zdl);
+    let y1 = r_w[1] - (sz * zx - sx * zm + me * a * zde);
+    let y2 = r_w[2] - (sx * zy - sy * zx + me * (b * zdl - l * zde));
+    let wd = Vector3::new(
+        (c00 * y0 + c01 * y1 + c02 * y2) * inv_det,
+        (c01 * y0 + c11 * y1 + c12 * y2) * inv_det,
+        (c02 * y0 + c12 * y1 + c22 * y2) * inv_det,
+    );
     // [alpha; d_ddot] = z - W omega_dot
-    let alpha = Vector3::new(zx - w_ax.dot(&wd), zy - w_ay.dot(&wd), zz);
-    let d_ddot = Vector3::new(zdm - w_dm.dot(&wd), zdl - w_dl.dot(&wd), zde - w_de.dot(&wd));
+    let (wma, wmr, wba) = (mm * inv_e * a, mm * inv_e * r, big_m * inv_e * a);
+    let alpha = Vector3::new(zx - wma * wd[1], zy + wma * wd[0] - wmr * wd[2], zz);
+    let d_ddot = Vector3::new(
+        zdm - (sy * wd[0] - sx * wd[1]) * inv_ma,
+        zdl + wba * wd[0] - (b - wmr) * wd[2],
+        zde - wba * wd[1] + l * wd[2],
+    );
     (alpha, wd, d_ddot)
-}
-
-/// `S^-1 y` for a symmetric positive definite 3x3 `S` (adjugate over the determinant: one
-/// division; the lower triangle is read).
-#[inline(always)]
-fn solve_sym3(s: &Matrix3<f64>, y: &Vector3<f64>) -> Vector3<f64> {
-    let (s00, s10, s20, s11, s21, s22) = (s[(0, 0)], s[(1, 0)], s[(2, 0)], s[(1, 1)], s[(2, 1)], s[(2, 2)]);
-    let c00 = s11 * s22 - s21 * s21;
-    let c01 = s20 * s21 - s10 * s22;
-    let c02 = s10 * s21 - s20 * s11;
-    let c11 = s00 * s22 - s20 * s20;
-    let c12 = s10 * s20 - s00 * s21;
-    let c22 = s00 * s11 - s10 * s10;
-    let inv_det = 1.0 / (s00 * c00 + s10 * c01 + s20 * c02);
-    Vector3::new(
-        (c00 * y[0] + c01 * y[1] + c02 * y[2]) * inv_det,
-        (c01 * y[0] + c11 * y[1] + c12 * y[2]) * inv_det,
-        (c02 * y[0] + c12 * y[1] + c22 * y[2]) * inv_det,
-    )
 }
 
 /// The body-frame mass matrix `M_b(d)` over `[alpha, omega_dot, d_ddot]` assembled from the Kane
