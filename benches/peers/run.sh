@@ -12,6 +12,8 @@
 #   benches/peers/run.sh            everything (a few minutes)
 #   PEERS_QUICK=1 benches/peers/run.sh   shorter Python runs
 #   PEERS_DRAKE=1 benches/peers/run.sh   also try `pip install drake` (not measured: no driver yet)
+#
+# The 3-D plant against MuJoCo on an equivalent model (open loop): benches/peers/run3d.sh.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"

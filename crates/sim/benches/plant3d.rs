@@ -8,6 +8,7 @@
 //! `cargo bench -p aeroarm-sim --bench plant3d`
 
 mod common;
+mod common3d;
 
 use aeroarm_core::contact::{Friction, Wall};
 use aeroarm_core::plant::{Loads, Plant};
@@ -15,7 +16,7 @@ use aeroarm_core::spatial::model::{accelerations, accelerations_cholesky, Plant3
 use aeroarm_core::spatial::rotation::{quat_from_euler, to_wxyz};
 use aeroarm_core::spatial::{from_planar, idx3, Input3, Loads3, Params3, Plane, State3};
 use aeroarm_core::{Input, State};
-use aeroarm_sim::integrate::{HybridSystem, Integrator, Rk4};
+use aeroarm_sim::integrate::{Integrator, Rk4};
 use aeroarm_sim::runner::HeldInput;
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::Vector3;
@@ -53,28 +54,6 @@ fn general_state(plant: &Plant3) -> State3 {
     let (d, _) = plant.penetration(&x);
     x[idx3::D_E] += 1e-3 - d;
     x
-}
-
-/// The 3-D plant with an input held: the bench's stand-in for the runner's 3-D system.
-struct Held3<'a> {
-    plant: &'a Plant3,
-    input: Input3,
-    loads: Option<Loads3>,
-}
-
-impl HybridSystem<19> for Held3<'_> {
-    type Mode = bool;
-    #[inline]
-    fn derivative(&self, _t: f64, x: &State3, in_contact: bool) -> State3 {
-        self.plant.derivative(x, &self.input, in_contact, self.loads.as_ref())
-    }
-    #[inline]
-    fn guard(&self, _t: f64, x: &State3, in_contact: bool) -> f64 {
-        self.plant.guard(x, in_contact)
-    }
-    fn switch(&self, _t: f64, x: &State3, in_contact: bool) -> (bool, State3) {
-        (!in_contact, *x)
-    }
 }
 
 fn derivatives(c: &mut Criterion<common::ThreadCpuTime>) {
@@ -164,7 +143,7 @@ fn steps(c: &mut Criterion<common::ThreadCpuTime>) {
     let mut x3_free = x3_contact;
     x3_free[idx3::P] = 0.0;
     assert!(!plant3.contact_mode(&x3_free));
-    let sys3 = Held3 { plant: &plant3, input: Input3::from_planar(&hover_input()), loads: None };
+    let sys3 = common3d::Held3 { plant: &plant3, input: Input3::from_planar(&hover_input()), loads: None };
     let mut g = c.benchmark_group("step3");
     for (name, x0, contact) in [("planar_rk4/free", x2_free, false), ("planar_rk4/contact", x2_contact, true)] {
         g.bench_function(name, |b| {
