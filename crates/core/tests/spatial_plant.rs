@@ -729,7 +729,9 @@ fn tumbling_params(gravity: f64) -> Params3 {
 fn energy_is_conserved_over_ten_seconds_of_tumbling() {
     // u = 0, no damping, no wall, RK4 at 1e-4 s for 10 s. In free space (g = 0: E = T) and in
     // free fall (g = 9.81, where T and U each grow by ~1e4 J: the drift is given relative to
-    // E(0) and to the largest |T|, |U| of the run).
+    // E(0) and to the largest |T|, |U| of the run). With u = 0 nothing holds the joints: the
+    // effector slides out along its rails (centrifugal), about 10 m in 10 s, and the body's
+    // roll and pitch rates fall as the inertia grows; the energy must stay all the same.
     for gravity in [0.0, 9.81] {
         let plant = Plant3 { params: tumbling_params(gravity), wall: Plane::NONE };
         let mut x = tumbling_state();
