@@ -145,7 +145,44 @@ impl Trajectory {
     ) -> Result<(Self, (f64, f64)), Error> {
         let file = File::open(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
         let r = std::io::BufReader::with_capacity(1 << 16, file);
-        Self::read_rows(r, &path.display().to_string(), Some(cols), max_rows, Some((from, to)))
+        let keep = |n: &str| cols.iter().any(|c| c.name() == n);
+        Self::read_rows(r, &path.display().to_string(), Some(&keep), max_rows, Some((from, to)))
+    }
+
+    /// [`Trajectory::read_thinned`] of the columns named `names` (the file's columns outside
+    /// [`COLUMNS`] too, e.g. a 3-D run's `z`, `roll`): the ones the file has, in file order.
+    pub fn read_thinned_named(path: &Path, names: &[&str], max_rows: usize) -> Result<Self, Error> {
+        let file = File::open(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+        let r = std::io::BufReader::with_capacity(1 << 16, file);
+        let keep = |n: &str| names.contains(&n);
+        Self::read_rows(r, &path.display().to_string(), Some(&keep), max_rows, None).map(|(t, _)| t)
+    }
+
+    /// [`Trajectory::read_window`] of the columns named `names` (see
+    /// [`Trajectory::read_thinned_named`]).
+    pub fn read_window_named(
+        path: &Path,
+        names: &[&str],
+        max_rows: usize,
+        (from, to): (f64, f64),
+    ) -> Result<(Self, (f64, f64)), Error> {
+        let file = File::open(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+        let r = std::io::BufReader::with_capacity(1 << 16, file);
+        let keep = |n: &str| names.contains(&n);
+        Self::read_rows(r, &path.display().to_string(), Some(&keep), max_rows, Some((from, to)))
+    }
+
+    /// The header names of the CSV file at `path` (only its first line is read).
+    pub fn read_header(path: &Path) -> Result<Vec<String>, Error> {
+        let file = File::open(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+        let mut rdr = csv::ReaderBuilder::new().flexible(true).trim(csv::Trim::All).from_reader(file);
+        let origin = path.display().to_string();
+        let h = rdr.headers().map_err(|e| Error::Data { origin: origin.clone(), message: e.to_string() })?;
+        let names: Vec<String> = h.iter().map(str::to_string).collect();
+        if names.iter().all(String::is_empty) {
+            return Err(Error::Data { origin, message: "empty file, no header row".into() });
+        }
+        Ok(names)
     }
 
     /// [`Trajectory::read_thinned`] from a reader (`origin` names it in messages).
@@ -159,13 +196,14 @@ impl Trajectory {
     }
 
     fn read_columns(r: impl std::io::Read, origin: &str, cols: Option<&[Col]>, max_rows: usize) -> Result<Self, Error> {
-        Self::read_rows(r, origin, cols, max_rows, None).map(|(t, _)| t)
+        let keep = |n: &str| cols.is_none_or(|cols| cols.iter().any(|c| c.name() == n));
+        Self::read_rows(r, origin, cols.map(|_| &keep as &dyn Fn(&str) -> bool), max_rows, None).map(|(t, _)| t)
     }
 
     fn read_rows(
         r: impl std::io::Read,
         origin: &str,
-        cols: Option<&[Col]>,
+        cols: Option<&dyn Fn(&str) -> bool>,
         max_rows: usize,
         window: Option<(f64, f64)>,
     ) -> Result<(Self, (f64, f64)), Error> {
@@ -193,7 +231,8 @@ impl Trajectory {
     pub fn for_each_row(path: &Path, cols: &[Col], mut f: impl FnMut(&[String], &[f64])) -> Result<Vec<String>, Error> {
         let file = File::open(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
         let r = std::io::BufReader::with_capacity(1 << 16, file);
-        Self::scan(r, &path.display().to_string(), Some(cols), None, &mut f).map(|(names, _)| names)
+        let keep = |n: &str| cols.iter().any(|c| c.name() == n);
+        Self::scan(r, &path.display().to_string(), Some(&keep), None, &mut f).map(|(names, _)| names)
     }
 
     /// Parse rows, give the kept values of each row in `window` (by `t`) to `sink` (with the
@@ -201,7 +240,7 @@ impl Trajectory {
     fn scan(
         r: impl std::io::Read,
         origin: &str,
-        cols: Option<&[Col]>,
+        cols: Option<&dyn Fn(&str) -> bool>,
         window: Option<(f64, f64)>,
         sink: &mut dyn FnMut(&[String], &[f64]),
     ) -> Result<(Vec<String>, (f64, f64)), Error> {
@@ -218,11 +257,7 @@ impl Trajectory {
         // which fields are kept (all, or the first of each wanted name)
         let keep: Vec<bool> = match cols {
             None => vec![true; all.len()],
-            Some(cols) => all
-                .iter()
-                .enumerate()
-                .map(|(j, n)| cols.iter().any(|c| c.name() == n) && !all[..j].contains(n))
-                .collect(),
+            Some(wanted) => all.iter().enumerate().map(|(j, n)| wanted(n) && !all[..j].contains(n)).collect(),
         };
         let names: Vec<String> = all.iter().zip(&keep).filter(|(_, k)| **k).map(|(n, _)| n.clone()).collect();
         let time = all.iter().position(|n| n == Col::Time.name());
