@@ -25,7 +25,7 @@ fn named_columns_are_read_thinned_in_file_order_and_unknown_names_ignored() {
     assert_eq!(t.source_rows(), 1001);
     let z = t.get_named("z").unwrap();
     assert_eq!((z[0], z[1], *z.last().unwrap()), (1.0, 1.0 + t.source_stride() as f64, 1001.0));
-    let (w, span) = Trajectory::read_window_named(&path, &["t", "roll"], 100, (1.995, 3.005)).unwrap();
+    let (w, span) = Trajectory::read_window_named(&path, &["t", "roll"], 200, (1.995, 3.005)).unwrap();
     assert_eq!(span, (0.0, 10.0));
     assert_eq!(w.len(), 101);
     assert_eq!(w.get_named("roll").unwrap()[0], 100.0);
