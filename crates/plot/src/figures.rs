@@ -34,9 +34,9 @@ pub(crate) fn ensure_font() -> Result<(), PlotError> {
 
 /// Figure width \[px\] (PNG; the SVG uses the same user units).
 pub const WIDTH: u32 = 1400;
-const TITLE_H: u32 = 84;
-const PANEL_H: u32 = 300;
-const BOTTOM_EXTRA: u32 = 30;
+pub(crate) const TITLE_H: u32 = 84;
+pub(crate) const PANEL_H: u32 = 300;
+pub(crate) const BOTTOM_EXTRA: u32 = 30;
 const LEGEND_W: u32 = 290;
 const Y_LABEL_W: u32 = 110;
 const X_LABELS: usize = 13;
@@ -115,7 +115,7 @@ pub fn all_file_names() -> Vec<String> {
 
 /// How a set of time spans is drawn.
 #[derive(Clone, Copy, Debug, PartialEq)]
-enum ShadeMode {
+pub(crate) enum ShadeMode {
     /// Full-height translucent span (one run).
     Full,
     /// A strip along the top edge, `index` of `count` (several runs).
@@ -123,67 +123,67 @@ enum ShadeMode {
 }
 
 #[derive(Clone, Debug)]
-struct Shade {
-    spans: Vec<(f64, f64)>,
-    color: RGBColor,
-    mode: ShadeMode,
-    label: String,
+pub(crate) struct Shade {
+    pub(crate) spans: Vec<(f64, f64)>,
+    pub(crate) color: RGBColor,
+    pub(crate) mode: ShadeMode,
+    pub(crate) label: String,
 }
 
 /// An allowed range [lo, hi]: lines at the limits, the saturated region beyond them tinted.
 #[derive(Clone, Debug)]
-struct Band {
-    lo: f64,
-    hi: f64,
-    color: RGBColor,
-    label: String,
+pub(crate) struct Band {
+    pub(crate) lo: f64,
+    pub(crate) hi: f64,
+    pub(crate) color: RGBColor,
+    pub(crate) label: String,
 }
 
 #[derive(Clone, Debug)]
-struct Series {
-    label: String,
-    color: RGBColor,
-    dashed: bool,
-    width: u32,
+pub(crate) struct Series {
+    pub(crate) label: String,
+    pub(crate) color: RGBColor,
+    pub(crate) dashed: bool,
+    pub(crate) width: u32,
     /// Polyline pieces (split where the data is not finite).
-    segments: Vec<Vec<(f64, f64)>>,
+    pub(crate) segments: Vec<Vec<(f64, f64)>>,
 }
 
 #[derive(Clone, Debug, Default)]
-struct Panel {
-    y_label: String,
-    series: Vec<Series>,
-    bands: Vec<Band>,
-    shades: Vec<Shade>,
+pub(crate) struct Panel {
+    pub(crate) y_label: String,
+    pub(crate) series: Vec<Series>,
+    pub(crate) bands: Vec<Band>,
+    pub(crate) shades: Vec<Shade>,
     /// Text shown inside the panel (e.g. "no wall").
-    note: Option<String>,
+    pub(crate) note: Option<String>,
     /// Smallest y span shown, so that numerical noise is not blown up to the panel height.
-    min_span: f64,
+    pub(crate) min_span: f64,
     /// Lower y bound imposed on the range (values below are clipped, e.g. clearance from the wall).
-    floor: Option<f64>,
+    pub(crate) floor: Option<f64>,
     /// Whether the legend lists the contact shading (only the first panel does: once per figure).
-    legend_shades: bool,
+    pub(crate) legend_shades: bool,
     /// The data range shown (before padding) when it is not the whole data's: short excursions
     /// beyond it are clipped at its edge and marked ([`Panel::off_scale`]).
-    limits: Option<(f64, f64)>,
+    pub(crate) limits: Option<(f64, f64)>,
     /// Excursions beyond [`Panel::limits`]: (series index, t, the extreme value) of each.
-    off_scale: Vec<(usize, f64, f64)>,
+    pub(crate) off_scale: Vec<(usize, f64, f64)>,
 }
 
 /// A figure as data.
 #[derive(Clone, Debug)]
-struct Spec {
-    title: String,
-    subtitle: String,
-    t_range: (f64, f64),
-    panels: Vec<Panel>,
+pub(crate) struct Spec {
+    pub(crate) title: String,
+    pub(crate) subtitle: String,
+    pub(crate) t_range: (f64, f64),
+    pub(crate) panels: Vec<Panel>,
 }
 
-const REF_COLOR: RGBColor = RGBColor(20, 20, 20);
-const SHADE_COLOR: RGBColor = RGBColor(255, 160, 40);
-const LIMIT_COLOR: RGBColor = RGBColor(70, 70, 70);
+pub(crate) const REF_COLOR: RGBColor = RGBColor(20, 20, 20);
+pub(crate) const SHADE_COLOR: RGBColor = RGBColor(255, 160, 40);
+pub(crate) const LIMIT_COLOR: RGBColor = RGBColor(70, 70, 70);
 /// tab10
-const PALETTE: [RGBColor; 10] = [
+pub(crate) const PALETTE: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
@@ -261,7 +261,7 @@ pub fn decimate(t: &[f64], v: &[f64], t0: f64, t1: f64, buckets: usize) -> Vec<V
 }
 
 /// Drop the points below `floor`, splitting the polylines there.
-fn clip_below(segments: Vec<Vec<(f64, f64)>>, floor: f64) -> Vec<Vec<(f64, f64)>> {
+pub(crate) fn clip_below(segments: Vec<Vec<(f64, f64)>>, floor: f64) -> Vec<Vec<(f64, f64)>> {
     let mut out = Vec::new();
     for seg in segments {
         let mut cur = Vec::new();
@@ -280,7 +280,7 @@ fn clip_below(segments: Vec<Vec<(f64, f64)>>, floor: f64) -> Vec<Vec<(f64, f64)>
 }
 
 /// Contiguous spans `[t_start, t_end]` where `flag` holds (a span ends at the first row after it).
-fn spans(t: &[f64], flag: &[bool]) -> Vec<(f64, f64)> {
+pub(crate) fn spans(t: &[f64], flag: &[bool]) -> Vec<(f64, f64)> {
     let mut out = Vec::new();
     let mut start: Option<f64> = None;
     for (i, (&ti, &f)) in t.iter().zip(flag).enumerate() {
@@ -676,7 +676,7 @@ pub(crate) fn draw_err<E: std::fmt::Display>(e: E) -> PlotError {
 }
 
 /// The smallest and largest value of the panel's series (infinite when it has none).
-fn data_range(p: &Panel) -> (f64, f64) {
+pub(crate) fn data_range(p: &Panel) -> (f64, f64) {
     let mut lo = f64::INFINITY;
     let mut hi = f64::NEG_INFINITY;
     for s in &p.series {
@@ -696,7 +696,7 @@ pub const MM_BELOW: f64 = 0.1;
 
 /// A panel whose label is in metres (`... [m]`) and whose data spans less than [`MM_BELOW`] is
 /// drawn in millimetres: values, smallest span and floor times 1000, the label `[mm]`.
-fn metres_to_mm(p: &mut Panel) {
+pub(crate) fn metres_to_mm(p: &mut Panel) {
     let Some(stem) = p.y_label.strip_suffix("[m]") else { return };
     let (lo, hi) = p.limits.unwrap_or_else(|| data_range(p));
     if !(lo.is_finite() && hi.is_finite()) || (hi - lo).max(p.min_span) >= MM_BELOW {
@@ -728,7 +728,7 @@ pub const ROBUST_TRIM: f64 = 0.02;
 /// so a quantile of the rows is one of the time), widened by half their span (at least
 /// `min_span`) on each side. `None` when every value lies in that widened range, or when
 /// clipping would gain less than a third of the full span.
-fn robust_limits(values: &[f64], min_span: f64) -> Option<(f64, f64)> {
+pub(crate) fn robust_limits(values: &[f64], min_span: f64) -> Option<(f64, f64)> {
     let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
     if v.len() < 20 {
         return None;
@@ -749,7 +749,7 @@ fn robust_limits(values: &[f64], min_span: f64) -> Option<(f64, f64)> {
 /// Show `p` over `lim` only: points beyond are drawn at its edge, and each excursion's extreme
 /// is recorded in [`Panel::off_scale`] (drawn as a marker with its value); of the excursions of
 /// one series to one side less than `merge_dt` apart only the most extreme is kept.
-fn clip_to(p: &mut Panel, (lo, hi): (f64, f64), merge_dt: f64) {
+pub(crate) fn clip_to(p: &mut Panel, (lo, hi): (f64, f64), merge_dt: f64) {
     p.limits = Some((lo, hi));
     for (k, s) in p.series.iter_mut().enumerate() {
         for seg in &mut s.segments {
@@ -797,7 +797,7 @@ fn clip_to(p: &mut Panel, (lo, hi): (f64, f64), merge_dt: f64) {
 /// The legend entry of [`Panel::off_scale`]'s markers.
 const OFF_SCALE_LABEL: &str = "clipped: peak value";
 
-fn y_range(p: &Panel) -> (f64, f64) {
+pub(crate) fn y_range(p: &Panel) -> (f64, f64) {
     let (mut lo, mut hi) = p.limits.unwrap_or_else(|| data_range(p));
     for b in &p.bands {
         lo = lo.min(b.lo);
@@ -860,7 +860,7 @@ pub(crate) fn tick_formatter(span: f64, labels: usize) -> impl Fn(&f64) -> Strin
 
 /// How thick polylines are drawn.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Joins {
+pub(crate) enum Joins {
     /// One path per polyline (SVG: the viewer joins with a miter limit).
     Path,
     /// One path per piece (bitmap: no joins, so no miter spikes).
@@ -897,7 +897,11 @@ fn dash_pieces(seg: &[(f64, f64)], px: (f64, f64), on: f64, off: f64) -> Vec<((f
     out
 }
 
-fn render<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, spec: &Spec, mode: Joins) -> Result<(), PlotError> {
+pub(crate) fn render<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    spec: &Spec,
+    mode: Joins,
+) -> Result<(), PlotError> {
     root.fill(&WHITE).map_err(draw_err)?;
     let (head, body) = root.split_vertically(TITLE_H);
     let title_style = TextStyle::from((FONT, 26).into_font()).color(&BLACK);
@@ -1047,7 +1051,7 @@ fn draw_panel<DB: DrawingBackend>(
 }
 
 /// The shadings a panel's legend lists: the contact shading once per figure (its first panel).
-fn legend_shades(p: &Panel) -> impl Iterator<Item = &Shade> {
+pub(crate) fn legend_shades(p: &Panel) -> impl Iterator<Item = &Shade> {
     p.shades.iter().filter(|_| p.legend_shades)
 }
 

@@ -24,11 +24,17 @@ pub mod bench;
 pub mod campaign;
 pub mod compare;
 pub mod data;
+pub mod data3d;
 #[cfg(feature = "render")]
 pub mod figures;
 #[cfg(feature = "render")]
+pub mod figures3d;
+#[cfg(test)]
+pub(crate) mod fixture3d;
+#[cfg(feature = "render")]
 pub mod raster;
 pub mod scene;
+pub mod scene3d;
 
 pub use data::{Run, Trajectory, FIGURE_COLUMNS};
 #[cfg(feature = "render")]

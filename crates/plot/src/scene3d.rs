@@ -1,0 +1,1482 @@
+//! The 3-D scene of a run (`[plant] model = "full-3d"`), built once as a display list of a few
+//! primitives posed by moving frames, like the planar [`crate::scene`]: the GIFs of
+//! `aeroarm animate` draw it through [`crate::raster`] (after [`Scene3::display_list`] projects
+//! it through an [`Orbit`] camera), and every 3-D run's `view.html` embeds its compact form
+//! ([`Scene3::to_json`]) for `crates/cli/assets/viewer3d.js`, a generic renderer of the same
+//! primitives with the same camera, depth order and frames — so the two cannot drift apart.
+//!
+//! What is drawn (contract `scenario-contract-3d.md`; world frame x forward, y left, z up):
+//! - the ground z = 0 as a metre grid, the world axes at the origin;
+//! - the wall: a finite quad of the plane through `wall_point` with normal n (frame
+//!   [`frame::WALL`], posed by the `wall_point_*`/`wall_normal_*` columns when the run writes
+//!   them, so a moving wall moves), hatched, with n drawn at the point;
+//! - the vehicle in the body frame [`frame::BODY`] (origin p = (x, y, z), R = Rz(yaw) Ry(pitch)
+//!   Rx(roll)): the duct (two rings), the rotor, the body axes x_b, y_b, z_b, the thrust T along
+//!   z_b (0.45 m = the thrust limit), the flap forces F_x, F_y along x_b, y_b at the vanes
+//!   p + R [0, 0, −c];
+//! - the arm's three prismatic stages: the base plate at R [r, 0, −h], d_m along z_b to
+//!   O_m = p + R [r, 0, d_m − h], d_e along x_b, d_l along y_b to the end effector
+//!   O_e = p + R [r + d_e, d_l, d_m − h] (the origin of frame [`frame::EFFECTOR`]);
+//! - the contact force f_c n at O_e while in contact (0.25 m = the run's largest f_c);
+//! - the trace of p (so far, and the whole path faint), of O_e, their shadows on the ground, the
+//!   set point (x*, y*, z*) with the heading yaw*.
+//!
+//! Depth: items of the `ground` layer are drawn first in list order; the `body` layer is sorted
+//! far to near by the mean camera depth of each item's points (painter's algorithm); the `wall`
+//! layer is drawn before the body layer when the camera is on the wall's free side (n·(eye −
+//! point) ≥ 0) and after it otherwise (the wall, translucent, then covers what is behind it).
+//! An item with a point closer than [`NEAR`] to the camera plane, or not finite, is skipped.
+
+use crate::data3d::Run3;
+use crate::scene::{color, css, push_number, Camera, Prim, Rgba, Style};
+use serde_json::{json, Value};
+
+/// A point or vector in 3-D \[m\].
+pub type V3 = [f64; 3];
+/// A 3 x 3 matrix, rows.
+pub type M3 = [[f64; 3]; 3];
+
+/// Extra colours of the 3-D scene (the rest are [`crate::scene::color`]'s).
+pub mod color3 {
+    use crate::scene::Rgba;
+    /// x axes (body x_b, world x).
+    pub const AXIS_X: Rgba = [0xd9, 0x3b, 0x3b, 255];
+    /// y axes.
+    pub const AXIS_Y: Rgba = [0x2f, 0x9e, 0x44, 255];
+    /// z axes.
+    pub const AXIS_Z: Rgba = [0x1c, 0x6f, 0xd1, 255];
+    /// The ground's shadow traces and the drop line.
+    pub const SHADOW: Rgba = [0x9c, 0xa3, 0xaf, 255];
+    /// The set point (teal: green is the y axis here).
+    pub const SETPOINT: Rgba = [0x0d, 0x94, 0x88, 255];
+}
+
+const fn with_alpha(c: Rgba, a: u8) -> Rgba {
+    [c[0], c[1], c[2], a]
+}
+
+/// Distance \[m\] in front of the camera below which a point is not drawn.
+pub const NEAR: f64 = 0.02;
+
+// -------------------------------------------------------------------------------------------------
+// Rotations
+
+/// `R = Rz(yaw) Ry(pitch) Rx(roll)` (ZYX, body to inertial), as rows:
+/// ```text
+/// [ cy cp   cy sp sr − sy cr   cy sp cr + sy sr ]
+/// [ sy cp   sy sp sr + cy cr   sy sp cr − cy sr ]
+/// [ −sp     cp sr              cp cr            ]
+/// ```
+pub fn rot_zyx(roll: f64, pitch: f64, yaw: f64) -> M3 {
+    let (sr, cr) = roll.sin_cos();
+    let (sp, cp) = pitch.sin_cos();
+    let (sy, cy) = yaw.sin_cos();
+    [
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ]
+}
+
+/// The wall's frame of its normal n (any length): columns t1, t2, n̂ with n̂ = n/|n|,
+/// t1 = (a × n̂)/|a × n̂| for a = e_z (a = e_x when |n̂_z| > 0.9), t2 = n̂ × t1. For the planar
+/// wall n = −e_x: t1 = −e_y, t2 = e_z (the quad stands upright). `None` when n is zero or not
+/// finite.
+pub fn wall_basis(n: V3) -> Option<M3> {
+    let len = norm(n);
+    if !(len.is_finite() && len > 0.0) {
+        return None;
+    }
+    let n = n.map(|v| v / len);
+    let a = if n[2].abs() > 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 0.0, 1.0] };
+    let t1 = cross(a, n);
+    let l1 = norm(t1);
+    let t1 = t1.map(|v| v / l1);
+    let t2 = cross(n, t1);
+    Some([[t1[0], t2[0], n[0]], [t1[1], t2[1], n[1]], [t1[2], t2[2], n[2]]])
+}
+
+fn cross(a: V3, b: V3) -> V3 {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+fn dot(a: V3, b: V3) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+fn norm(a: V3) -> f64 {
+    dot(a, a).sqrt()
+}
+fn mul(m: &M3, v: V3) -> V3 {
+    [dot(m[0], v), dot(m[1], v), dot(m[2], v)]
+}
+fn add(a: V3, b: V3) -> V3 {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+fn sub(a: V3, b: V3) -> V3 {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+fn scale(a: V3, s: f64) -> V3 {
+    [a[0] * s, a[1] * s, a[2] * s]
+}
+const IDENTITY: M3 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+
+// -------------------------------------------------------------------------------------------------
+// The camera
+
+/// An orbit camera: it looks at `target` from `distance` along azimuth `azimuth` (from +x
+/// towards +y) and elevation `elevation` (above the x–y plane), z up, with a perspective of
+/// vertical field of view `fov`, onto a `width` x `height` px image.
+///
+/// Eye e = target + distance [cos el cos az, cos el sin az, sin el]; forward f = (target − e)/|.|,
+/// right = (f × e_z)/|.|, up = right × f. A point P at camera coordinates (X, Y, Z) =
+/// ((P − e)·right, (P − e)·up, (P − e)·f) goes to pixel (w/2 + k X/Z, h/2 − k Y/Z) with
+/// k = (h/2)/tan(fov/2); Z is its depth.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Orbit {
+    /// The point looked at \[m\].
+    pub target: V3,
+    /// Distance from the target \[m\].
+    pub distance: f64,
+    /// Azimuth \[rad\].
+    pub azimuth: f64,
+    /// Elevation \[rad\], kept in [−1.55, 1.55].
+    pub elevation: f64,
+    /// Vertical field of view \[rad\].
+    pub fov: f64,
+    /// Image width \[px\].
+    pub width: f64,
+    /// Image height \[px\].
+    pub height: f64,
+}
+
+/// The default view's azimuth \[rad\]: from the −y side and a little behind (−x), so x runs to
+/// the right as in the planar viewer.
+pub const DEFAULT_AZIMUTH: f64 = -2.0;
+/// The default view's elevation \[rad\] (about 23 degrees).
+pub const DEFAULT_ELEVATION: f64 = 0.4;
+/// The default vertical field of view \[rad\] (40 degrees).
+pub const DEFAULT_FOV: f64 = 0.698_131_700_797_731_8;
+
+impl Orbit {
+    /// The eye \[m\].
+    pub fn eye(&self) -> V3 {
+        let el = self.elevation.clamp(-1.55, 1.55);
+        let (se, ce) = el.sin_cos();
+        let (sa, ca) = self.azimuth.sin_cos();
+        add(self.target, scale([ce * ca, ce * sa, se], self.distance))
+    }
+
+    /// (right, up, forward) unit vectors.
+    pub fn basis(&self) -> (V3, V3, V3) {
+        let e = self.eye();
+        let f = sub(self.target, e);
+        let f = scale(f, 1.0 / norm(f));
+        let r = cross(f, [0.0, 0.0, 1.0]);
+        let r = scale(r, 1.0 / norm(r));
+        (r, cross(r, f), f)
+    }
+
+    /// Pixels per unit of X/Z.
+    pub fn focal(&self) -> f64 {
+        0.5 * self.height / (0.5 * self.fov).tan()
+    }
+
+    /// Pixel position and depth `[px_x, px_y, depth]` of `p`; `None` closer than [`NEAR`] to the
+    /// camera plane (or behind it) or not finite.
+    pub fn project(&self, p: V3) -> Option<[f64; 3]> {
+        let (r, u, f) = self.basis();
+        self.project_with(p, self.eye(), (r, u, f), self.focal())
+    }
+
+    fn project_with(&self, p: V3, eye: V3, (r, u, f): (V3, V3, V3), k: f64) -> Option<[f64; 3]> {
+        let v = sub(p, eye);
+        let z = dot(v, f);
+        if !(z >= NEAR) || !p.iter().all(|x| x.is_finite()) {
+            return None;
+        }
+        Some([0.5 * self.width + k * dot(v, r) / z, 0.5 * self.height - k * dot(v, u) / z, z])
+    }
+
+    /// The default view of a scene on a `w` x `h` px image: the framing sphere (centre, radius)
+    /// seen whole.
+    pub fn fit(centre: V3, radius: f64, w: f64, h: f64) -> Self {
+        let fov = DEFAULT_FOV;
+        // the sphere fits the smaller of the two fields of view
+        let half = (0.5 * fov).tan().atan().min(((0.5 * fov).tan() * w / h).atan());
+        Self {
+            target: centre,
+            distance: radius / half.sin() * 1.02,
+            azimuth: DEFAULT_AZIMUTH,
+            elevation: DEFAULT_ELEVATION,
+            fov,
+            width: w,
+            height: h,
+        }
+    }
+}
+
+// -------------------------------------------------------------------------------------------------
+// The static part
+
+/// A value posing a frame: a trajectory column, or a constant.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Chan {
+    /// The column's value at the instant.
+    Col(&'static str),
+    /// A fixed value.
+    Const(f64),
+}
+
+impl Chan {
+    fn json(&self) -> Value {
+        match self {
+            Chan::Col(c) => json!(c),
+            Chan::Const(v) => json!(v),
+        }
+    }
+}
+
+/// A point of the static part: `p + Σ value(channel) d` in frame `f`'s axes, then placed by the
+/// frame (`origin + R (..)`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Pt3 {
+    /// Frame index into [`Scene3::frames`] (0: world).
+    pub f: usize,
+    /// Local position \[m\].
+    pub p: V3,
+    /// `(channel, d)`: move by the channel's value times `d`.
+    pub along: Vec<(&'static str, V3)>,
+}
+
+/// A fixed point of frame `f`.
+pub fn pt(f: usize, x: f64, y: f64, z: f64) -> Pt3 {
+    Pt3 { f, p: [x, y, z], along: Vec::new() }
+}
+
+impl Pt3 {
+    fn plus(mut self, ch: &'static str, d: V3) -> Self {
+        self.along.push((ch, d));
+        self
+    }
+    fn json(&self) -> Value {
+        let mut v = vec![json!(self.f), json!(self.p[0]), json!(self.p[1]), json!(self.p[2])];
+        if !self.along.is_empty() {
+            v.push(Value::Array(self.along.iter().map(|(c, d)| json!([c, d[0], d[1], d[2]])).collect()));
+        }
+        Value::Array(v)
+    }
+}
+
+/// How a frame's axes are posed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Rot {
+    /// The world's axes.
+    Identity,
+    /// `Rz(yaw) Ry(pitch) Rx(roll)` of three channels `[roll, pitch, yaw]` ([`rot_zyx`]).
+    Rpy([Chan; 3]),
+    /// The wall basis of a normal `[n_x, n_y, n_z]` ([`wall_basis`]).
+    Normal([Chan; 3]),
+    /// The axes of an earlier frame.
+    Of(usize),
+}
+
+/// A moving frame: its origin (a point of an earlier frame) and its axes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame3 {
+    /// Origin.
+    pub origin: Pt3,
+    /// Axes.
+    pub rot: Rot,
+}
+
+/// Frame indices of [`Scene3::frames`].
+pub mod frame {
+    /// World.
+    pub const WORLD: usize = 0;
+    /// Body: origin p = (x, y, z), axes R(roll, pitch, yaw).
+    pub const BODY: usize = 1;
+    /// Wall: origin the wall point, axes [`super::wall_basis`] of its normal (local z = n).
+    pub const WALL: usize = 2;
+    /// End effector: origin O_e = p + R [r + d_e, d_l, d_m − h], the wall's axes.
+    pub const EFFECTOR: usize = 3;
+    /// Set point: origin (x*, y*, z*), axes Rz(yaw*).
+    pub const SETPOINT: usize = 4;
+}
+
+/// What an item is.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Shape3 {
+    /// Polyline, or polygon when `closed`.
+    Path {
+        /// Vertices.
+        pts: Vec<Pt3>,
+        /// Closed (and filled if the style has a fill).
+        closed: bool,
+    },
+    /// A dot of radius `r` \[px\].
+    Dot {
+        /// Centre.
+        c: Pt3,
+        /// Radius \[px\].
+        r: f64,
+    },
+    /// An arrow, shaft `width` px.
+    Arrow {
+        /// Tail.
+        from: Pt3,
+        /// Tip.
+        to: Pt3,
+        /// Shaft width \[px\].
+        width: f64,
+    },
+    /// Text at a point, offset \[px\] (right, down), size \[px\].
+    Text {
+        /// Anchor.
+        at: Pt3,
+        /// Offset \[px\].
+        offset: [f64; 2],
+        /// The text.
+        text: String,
+        /// Size \[px\].
+        size: f64,
+    },
+    /// The path of three channels over the rows (a constant: that value), the whole run or up to
+    /// the instant.
+    Trace {
+        /// x, y, z channels.
+        xyz: [Chan; 3],
+        /// Only the rows up to the instant (and the instant itself).
+        upto: bool,
+    },
+}
+
+/// How an item is ordered (see the module doc).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Layer {
+    /// Drawn first, in list order.
+    Ground,
+    /// The wall: before or after the body layer by the camera's side.
+    Wall,
+    /// Sorted far to near.
+    Body,
+}
+
+impl Layer {
+    fn name(self) -> &'static str {
+        match self {
+            Layer::Ground => "ground",
+            Layer::Wall => "wall",
+            Layer::Body => "body",
+        }
+    }
+}
+
+/// A static primitive.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Item3 {
+    /// Geometry.
+    pub shape: Shape3,
+    /// Paint (arrows, dots and text take `fill`, else `stroke`, as their colour).
+    pub style: Style,
+    /// Drawn only when (channel > 0.5) equals the flag.
+    pub when: Option<(&'static str, bool)>,
+    /// Depth order.
+    pub layer: Layer,
+    /// A name the viewer's tests look items up by (`effector`, `f_c`, `wall`, ...).
+    pub name: Option<&'static str>,
+}
+
+/// What the scene needs of the run besides its rows.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Geometry3 {
+    /// Arm base offset r along x_b \[m\].
+    pub r: f64,
+    /// Arm base offset h below the c.g. \[m\].
+    pub h: f64,
+    /// Flap lever arm c \[m\].
+    pub c: f64,
+    /// Thrust upper limit \[N\] (0.45 m of arrow).
+    pub thrust_max: f64,
+    /// Largest |F_x|, |F_y| allowed \[N\] (0.15 m of arrow).
+    pub flap_max: f64,
+    /// The run's largest f_c \[N\] (0.25 m of arrow; 0: no arrow).
+    pub max_fc: f64,
+}
+
+/// The wall quad in its own frame: `[u0, u1] x [v0, v1]` \[m\] along t1, t2.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WallQuad {
+    /// Along t1.
+    pub u: [f64; 2],
+    /// Along t2.
+    pub v: [f64; 2],
+}
+
+/// The framing of a run: a box \[m\] and its bounding sphere.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bounds3 {
+    /// Smallest corner.
+    pub lo: V3,
+    /// Largest corner.
+    pub hi: V3,
+}
+
+impl Bounds3 {
+    /// Centre.
+    pub fn centre(&self) -> V3 {
+        scale(add(self.lo, self.hi), 0.5)
+    }
+    /// Half the diagonal.
+    pub fn radius(&self) -> f64 {
+        0.5 * norm(sub(self.hi, self.lo))
+    }
+}
+
+/// The 3-D scene of one run: its frames, static items and framing.
+#[derive(Clone, Debug)]
+pub struct Scene3 {
+    /// Geometry and scales.
+    pub geometry: Geometry3,
+    /// The run's framing.
+    pub bounds: Bounds3,
+    /// Frames (index 0 is the world: `None`).
+    pub frames: Vec<Option<Frame3>>,
+    /// The static part, in list order.
+    pub items: Vec<Item3>,
+    /// Legend entries (colour, text).
+    pub legend: Vec<(Rgba, String)>,
+    /// The wall quad, when there is a wall.
+    pub wall: Option<WallQuad>,
+}
+
+/// 1, 2 or 5 x 10^k, about `span / count`.
+fn step_of(span: f64, count: f64) -> f64 {
+    let raw = (span / count).max(1e-6);
+    let p = 10f64.powf(raw.log10().floor());
+    let m = raw / p;
+    p * if m < 1.5 {
+        1.0
+    } else if m < 3.5 {
+        2.0
+    } else if m < 7.5 {
+        5.0
+    } else {
+        10.0
+    }
+}
+
+fn circle(f: usize, r: f64, z: f64, n: usize) -> Vec<Pt3> {
+    (0..n)
+        .map(|i| {
+            let a = 2.0 * std::f64::consts::PI * i as f64 / n as f64;
+            pt(f, r * a.cos(), r * a.sin(), z)
+        })
+        .collect()
+}
+
+fn fmt_num(v: f64, d: usize) -> String {
+    format!("{v:.d$}")
+}
+
+/// Duct radius, half height and rotor height \[m\] of the drawn vehicle (scaled to the arm).
+fn duct(g: &Geometry3) -> (f64, f64) {
+    ((0.72 * g.r.abs()).clamp(0.06, 0.1), 0.055)
+}
+
+impl Scene3 {
+    /// The scene of `run`: geometry from its summary facts (r, h, c, the thrust and flap limits),
+    /// framing and wall quad from its rows.
+    pub fn of_run(run: &Run3) -> Self {
+        let lim = run.info.limits.map(|l| l.to_array());
+        let thrust_max = lim.map_or(30.0, |l| l[0][1]).max(1e-9);
+        let flap_max =
+            lim.map_or(3.0, |l| l[1][0].abs().max(l[1][1].abs()).max(l[2][0].abs()).max(l[2][1].abs())).max(1e-9);
+        let max_fc = run.get("f_c").map_or(0.0, |f| f.iter().copied().filter(|v| v.is_finite()).fold(0.0, f64::max));
+        let p = run.info.plant;
+        let g = Geometry3 { r: p.r, h: p.h, c: p.c, thrust_max, flap_max, max_fc };
+        // the points to frame: p, O_e, the set point
+        let mut pts: Vec<V3> = Vec::new();
+        let col3 = |a: &str, b: &str, c: &str| match (run.get(a), run.get(b), run.get(c)) {
+            (Some(x), Some(y), Some(z)) => (0..x.len()).map(|i| [x[i], y[i], z[i]]).collect::<Vec<_>>(),
+            _ => Vec::new(),
+        };
+        let body = col3("x", "y", "z");
+        let eff = col3("x_e", "y_e", "z_e");
+        pts.extend(body.iter().copied());
+        pts.extend(eff.iter().copied());
+        pts.extend(col3("x_ref", "y_ref", "z_ref"));
+        pts.retain(|p| p.iter().all(|v| v.is_finite()));
+        // the wall quad: every p and O_e in the wall's frame of its row, and a margin
+        let has_wall = run.has_wall();
+        let mut wall = None;
+        let mut wall_static = None;
+        if has_wall {
+            let (mut u, mut v) = ([f64::INFINITY, f64::NEG_INFINITY], [f64::INFINITY, f64::NEG_INFINITY]);
+            for i in 0..run.rows() {
+                let Some(w) = run.wall_at(i) else { continue };
+                let Some(b) = wall_basis(w.normal) else { continue };
+                for q in [body.get(i), eff.get(i)].into_iter().flatten() {
+                    let d = sub(*q, w.point);
+                    let (a, c) = (
+                        b[0][0] * d[0] + b[1][0] * d[1] + b[2][0] * d[2],
+                        b[0][1] * d[0] + b[1][1] * d[1] + b[2][1] * d[2],
+                    );
+                    if a.is_finite() && c.is_finite() {
+                        u = [u[0].min(a), u[1].max(a)];
+                        v = [v[0].min(c), v[1].max(c)];
+                    }
+                }
+            }
+            if u[0].is_finite() {
+                let m = 0.35;
+                let grow = |r: [f64; 2]| {
+                    let (c, h) = (0.5 * (r[0] + r[1]), (0.5 * (r[1] - r[0]) + m).max(0.4));
+                    [c - h, c + h]
+                };
+                wall = Some(WallQuad { u: grow(u), v: grow(v) });
+            }
+            let moving = WALL_CHANNELS.iter().all(|c| run.get(c).is_some());
+            if !moving {
+                wall_static = run.info.wall;
+            }
+        }
+        if let (Some(q), Some(w)) = (wall, (0..run.rows()).find_map(|i| run.wall_at(i))) {
+            if let Some(b) = wall_basis(w.normal) {
+                for (a, c) in [(q.u[0], q.v[0]), (q.u[1], q.v[1])] {
+                    pts.push(add(
+                        w.point,
+                        add(scale([b[0][0], b[1][0], b[2][0]], a), scale([b[0][1], b[1][1], b[2][1]], c)),
+                    ));
+                }
+            }
+        }
+        let bounds = bounds_of(&pts, &g);
+        Self::new(g, bounds, wall, wall_static.map(|w| (w.point, w.normal)))
+    }
+
+    /// The scene with geometry `g` framed by `bounds`; `wall`: the quad when there is a wall,
+    /// posed by the `wall_point_*`/`wall_normal_*` columns, or by `fixed` (point, normal) when
+    /// given.
+    pub fn new(g: Geometry3, bounds: Bounds3, wall: Option<WallQuad>, fixed: Option<(V3, V3)>) -> Self {
+        use frame::*;
+        let c = |s: &'static str| Chan::Col(s);
+        let wall_frame = match fixed {
+            _ if wall.is_none() => Frame3 { origin: pt(WORLD, 0.0, 0.0, 0.0), rot: Rot::Identity },
+            Some((p, n)) => Frame3 { origin: pt(WORLD, p[0], p[1], p[2]), rot: Rot::Normal(n.map(Chan::Const)) },
+            None => Frame3 {
+                origin: pt(WORLD, 0.0, 0.0, 0.0)
+                    .plus("wall_point_x", [1.0, 0.0, 0.0])
+                    .plus("wall_point_y", [0.0, 1.0, 0.0])
+                    .plus("wall_point_z", [0.0, 0.0, 1.0]),
+                rot: Rot::Normal([c("wall_normal_x"), c("wall_normal_y"), c("wall_normal_z")]),
+            },
+        };
+        let frames = vec![
+            None,
+            Some(Frame3 {
+                origin: pt(WORLD, 0.0, 0.0, 0.0)
+                    .plus("x", [1.0, 0.0, 0.0])
+                    .plus("y", [0.0, 1.0, 0.0])
+                    .plus("z", [0.0, 0.0, 1.0]),
+                rot: Rot::Rpy([c("roll"), c("pitch"), c("yaw")]),
+            }),
+            Some(wall_frame),
+            Some(Frame3 {
+                origin: effector_point(&g),
+                rot: if wall.is_some() { Rot::Of(WALL) } else { Rot::Identity },
+            }),
+            Some(Frame3 {
+                origin: pt(WORLD, 0.0, 0.0, 0.0)
+                    .plus("x_ref", [1.0, 0.0, 0.0])
+                    .plus("y_ref", [0.0, 1.0, 0.0])
+                    .plus("z_ref", [0.0, 0.0, 1.0]),
+                rot: Rot::Rpy([Chan::Const(0.0), Chan::Const(0.0), c("yaw_ref")]),
+            }),
+        ];
+        let mut items: Vec<Item3> = Vec::new();
+        let mut put = |layer: Layer, shape: Shape3, style: Style| {
+            items.push(Item3 { shape, style, when: None, layer, name: None });
+        };
+        use color::{
+            ARM, ARM_ROD, CONTACT, DUCT, DUCT_FILL, FAN, GHOST, GRID, GRID_TEXT, HUB, THRUST, TRACE, VANE, WALL_FILL,
+            WHITE,
+        };
+        use color3::{AXIS_X, AXIS_Y, AXIS_Z, SHADOW};
+        let seg = |a: Pt3, b: Pt3| Shape3::Path { pts: vec![a, b], closed: false };
+        // ground grid over the framing (z = 0)
+        let (lo, hi) = (bounds.lo, bounds.hi);
+        let step = step_of((hi[0] - lo[0]).max(hi[1] - lo[1]), 8.0);
+        let (gx0, gx1) = ((lo[0] / step).floor() * step, (hi[0] / step).ceil() * step);
+        let (gy0, gy1) = ((lo[1] / step).floor() * step, (hi[1] / step).ceil() * step);
+        let mut x = gx0;
+        while x <= gx1 + 1e-9 {
+            put(Layer::Ground, seg(pt(WORLD, x, gy0, 0.0), pt(WORLD, x, gy1, 0.0)), Style::stroke(GRID, 1.0));
+            x += step;
+        }
+        let mut y = gy0;
+        while y <= gy1 + 1e-9 {
+            put(Layer::Ground, seg(pt(WORLD, gx0, y, 0.0), pt(WORLD, gx1, y, 0.0)), Style::stroke(GRID, 1.0));
+            y += step;
+        }
+        put(
+            Layer::Ground,
+            Shape3::Text {
+                at: pt(WORLD, gx1, gy0, 0.0),
+                offset: [4.0, 12.0],
+                text: format!("grid {} m", fmt_num(step, if step < 1.0 { 2 } else { 0 })),
+                size: 11.0,
+            },
+            Style::fill(GRID_TEXT),
+        );
+        // world axes at the origin
+        let ax = 0.8 * step;
+        for (d, col, name) in
+            [([1.0, 0.0, 0.0], AXIS_X, "x"), ([0.0, 1.0, 0.0], AXIS_Y, "y"), ([0.0, 0.0, 1.0], AXIS_Z, "z")]
+        {
+            let tip = pt(WORLD, ax * d[0], ax * d[1], ax * d[2]);
+            put(
+                Layer::Ground,
+                Shape3::Arrow { from: pt(WORLD, 0.0, 0.0, 0.0), to: tip.clone(), width: 1.5 },
+                Style::fill(with_alpha(col, 150)),
+            );
+            put(
+                Layer::Ground,
+                Shape3::Text { at: tip, offset: [3.0, -3.0], text: name.into(), size: 11.0 },
+                Style::fill(with_alpha(col, 200)),
+            );
+        }
+        // shadows of the paths on the ground, the whole path faint, the effector's path
+        let zero = Chan::Const(0.0);
+        put(
+            Layer::Ground,
+            Shape3::Trace { xyz: [c("x"), c("y"), zero.clone()], upto: false },
+            Style::stroke(with_alpha(SHADOW, 110), 1.0),
+        );
+        put(
+            Layer::Ground,
+            Shape3::Trace { xyz: [c("x"), c("y"), c("z")], upto: false },
+            Style::stroke(GHOST, 1.5).dashed_px(4.0),
+        );
+        put(
+            Layer::Ground,
+            Shape3::Trace { xyz: [c("x_e"), c("y_e"), c("z_e")], upto: true },
+            Style::stroke(with_alpha(color::EFFECTOR, 90), 1.0),
+        );
+        put(Layer::Ground, Shape3::Trace { xyz: [c("x"), c("y"), c("z")], upto: true }, Style::stroke(TRACE, 2.0));
+
+        // the wall
+        if let Some(q) = wall {
+            let corners = vec![
+                pt(WALL, q.u[0], q.v[0], 0.0),
+                pt(WALL, q.u[1], q.v[0], 0.0),
+                pt(WALL, q.u[1], q.v[1], 0.0),
+                pt(WALL, q.u[0], q.v[1], 0.0),
+            ];
+            items.push(Item3 {
+                shape: Shape3::Path { pts: corners, closed: true },
+                style: Style::both(with_alpha(WALL_FILL, 190), color::WALL, 2.0),
+                when: None,
+                layer: Layer::Wall,
+                name: Some("wall"),
+            });
+            // hatch: lines u − v = k every 6 cm
+            let k0 = q.u[0] - q.v[1];
+            let k1 = q.u[1] - q.v[0];
+            let mut k = (k0 / 0.06).ceil() * 0.06;
+            while k < k1 {
+                // u = v + k inside the quad
+                let va = q.v[0].max(q.u[0] - k);
+                let vb = q.v[1].min(q.u[1] - k);
+                if vb > va {
+                    items.push(Item3 {
+                        shape: seg(pt(WALL, va + k, va, 0.0), pt(WALL, vb + k, vb, 0.0)),
+                        style: Style::stroke(with_alpha(color::WALL, 70), 1.0),
+                        when: None,
+                        layer: Layer::Wall,
+                        name: None,
+                    });
+                }
+                k += 0.06;
+            }
+            items.push(Item3 {
+                shape: Shape3::Arrow { from: pt(WALL, 0.0, 0.0, 0.0), to: pt(WALL, 0.0, 0.0, 0.15), width: 2.0 },
+                style: Style::fill(color::WALL),
+                when: None,
+                layer: Layer::Wall,
+                name: Some("wall_normal"),
+            });
+            items.push(Item3 {
+                shape: Shape3::Text { at: pt(WALL, 0.0, 0.0, 0.15), offset: [4.0, -4.0], text: "n".into(), size: 12.0 },
+                style: Style::fill(color::WALL),
+                when: None,
+                layer: Layer::Wall,
+                name: None,
+            });
+            items.push(Item3 {
+                shape: Shape3::Text {
+                    at: pt(WALL, q.u[0], q.v[1], 0.0),
+                    offset: [4.0, 14.0],
+                    text: "wall".into(),
+                    size: 12.0,
+                },
+                style: Style::fill(color::WALL),
+                when: None,
+                layer: Layer::Wall,
+                name: None,
+            });
+        }
+
+        // the vehicle, in the body frame
+        let (w, half) = duct(&g);
+        let mut put = |shape: Shape3, style: Style, name: Option<&'static str>, when: Option<(&'static str, bool)>| {
+            items.push(Item3 { shape, style, when, layer: Layer::Body, name });
+        };
+        // drop line to the ground
+        put(
+            seg(
+                pt(BODY, 0.0, 0.0, 0.0),
+                pt(WORLD, 0.0, 0.0, 0.0).plus("x", [1.0, 0.0, 0.0]).plus("y", [0.0, 1.0, 0.0]),
+            ),
+            Style::stroke(with_alpha(SHADOW, 160), 1.0).dashed_px(3.0),
+            None,
+            None,
+        );
+        for z in [-half, half] {
+            put(
+                Shape3::Path { pts: circle(BODY, w, z, 28), closed: true },
+                Style::both(with_alpha(DUCT_FILL, 60), DUCT, 2.0),
+                Some("duct"),
+                None,
+            );
+        }
+        for k in 0..8 {
+            let a = std::f64::consts::PI / 4.0 * k as f64;
+            put(
+                seg(pt(BODY, w * a.cos(), w * a.sin(), -half), pt(BODY, w * a.cos(), w * a.sin(), half)),
+                Style::stroke(DUCT, 1.5),
+                None,
+                None,
+            );
+        }
+        put(
+            Shape3::Path { pts: circle(BODY, w - 0.012, 0.6 * half, 24), closed: true },
+            Style::fill(with_alpha(FAN, 70)),
+            None,
+            None,
+        );
+        // struts down to the vanes at z = -c, the vanes (crossed) and the flap forces
+        let cz = -g.c.abs();
+        for (sx, sy) in [(1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.0, -1.0)] {
+            put(
+                seg(pt(BODY, sx * w, sy * w, -half), pt(BODY, sx * 0.45 * w, sy * 0.45 * w, cz)),
+                Style::stroke(HUB, 1.5),
+                None,
+                None,
+            );
+        }
+        put(seg(pt(BODY, -0.45 * w, 0.0, cz), pt(BODY, 0.45 * w, 0.0, cz)), Style::stroke(VANE, 3.0), None, None);
+        put(seg(pt(BODY, 0.0, -0.45 * w, cz), pt(BODY, 0.0, 0.45 * w, cz)), Style::stroke(VANE, 3.0), None, None);
+        let fk = 0.15 / g.flap_max.max(1e-9);
+        put(
+            Shape3::Arrow {
+                from: pt(BODY, 0.0, 0.0, cz),
+                to: pt(BODY, 0.0, 0.0, cz).plus("F_x", [fk, 0.0, 0.0]),
+                width: 2.5,
+            },
+            Style::fill(VANE),
+            Some("F_x"),
+            None,
+        );
+        put(
+            Shape3::Arrow {
+                from: pt(BODY, 0.0, 0.0, cz),
+                to: pt(BODY, 0.0, 0.0, cz).plus("F_y", [0.0, fk, 0.0]),
+                width: 2.5,
+            },
+            Style::fill(VANE),
+            Some("F_y"),
+            None,
+        );
+        // body axes
+        let al = 1.9 * w;
+        for (d, col, name) in
+            [([al, 0.0, 0.0], AXIS_X, "x_b"), ([0.0, al, 0.0], AXIS_Y, "y_b"), ([0.0, 0.0, 0.9 * al], AXIS_Z, "z_b")]
+        {
+            put(
+                Shape3::Arrow { from: pt(BODY, 0.0, 0.0, 0.0), to: pt(BODY, d[0], d[1], d[2]), width: 2.0 },
+                Style::fill(col),
+                Some(name),
+                None,
+            );
+            put(
+                Shape3::Text { at: pt(BODY, d[0], d[1], d[2]), offset: [4.0, -4.0], text: name.into(), size: 11.0 },
+                Style::fill(col),
+                None,
+                None,
+            );
+        }
+        put(Shape3::Dot { c: pt(BODY, 0.0, 0.0, 0.0), r: 4.0 }, Style::both(WHITE, FAN, 1.5), Some("cg"), None);
+        // thrust along z_b from the inlet
+        let tk = 0.45 / g.thrust_max.max(1e-9);
+        let inlet = pt(BODY, 0.0, 0.0, half + 0.012);
+        put(
+            Shape3::Arrow { from: inlet.clone(), to: inlet.clone().plus("T", [0.0, 0.0, tk]), width: 3.5 },
+            Style::fill(THRUST),
+            Some("T"),
+            None,
+        );
+        put(
+            Shape3::Text { at: inlet.plus("T", [0.0, 0.0, tk]), offset: [6.0, 0.0], text: "T".into(), size: 12.0 },
+            Style::fill(THRUST),
+            None,
+            None,
+        );
+        // the arm: base plate at [r, 0, -h] (normal x_b), d_m along z_b to O_m, d_e along x_b, d_l along y_b to O_e
+        let (r, h) = (g.r, g.h);
+        if r.abs() > w {
+            put(seg(pt(BODY, r.signum() * w, 0.0, -h), pt(BODY, r, 0.0, -h)), Style::stroke(ARM, 4.0), None, None);
+        }
+        let pl = 0.022;
+        put(
+            Shape3::Path {
+                pts: vec![
+                    pt(BODY, r, -pl, -h - pl),
+                    pt(BODY, r, pl, -h - pl),
+                    pt(BODY, r, pl, -h + pl),
+                    pt(BODY, r, -pl, -h + pl),
+                ],
+                closed: true,
+            },
+            Style::both(with_alpha(ARM, 200), ARM, 1.0),
+            Some("base_plate"),
+            None,
+        );
+        let om = pt(BODY, r, 0.0, -h).plus("d_m", [0.0, 0.0, 1.0]);
+        let elbow = om.clone().plus("d_e", [1.0, 0.0, 0.0]);
+        put(seg(pt(BODY, r, 0.0, -h), om.clone()), Style::stroke(ARM_ROD, 4.0), Some("stage_m"), None);
+        put(seg(om.clone(), elbow.clone()), Style::stroke(ARM_ROD, 3.5), Some("stage_e"), None);
+        put(seg(elbow, effector_point(&g)), Style::stroke(ARM, 3.0), Some("stage_l"), None);
+        put(Shape3::Dot { c: om, r: 3.5 }, Style::both(WHITE, color::EFFECTOR, 1.2), Some("O_m"), None);
+        put(
+            Shape3::Dot { c: pt(EFFECTOR, 0.0, 0.0, 0.0), r: 6.0 },
+            Style::fill(color::EFFECTOR),
+            Some("effector"),
+            Some(("contact", false)),
+        );
+        put(
+            Shape3::Dot { c: pt(EFFECTOR, 0.0, 0.0, 0.0), r: 6.0 },
+            Style::fill(CONTACT),
+            Some("effector"),
+            Some(("contact", true)),
+        );
+        // the contact force f_c n at O_e
+        if g.max_fc > 0.0 && wall.is_some() {
+            let k = 0.25 / g.max_fc;
+            put(
+                Shape3::Arrow {
+                    from: pt(EFFECTOR, 0.0, 0.0, 0.0),
+                    to: pt(EFFECTOR, 0.0, 0.0, 0.0).plus("f_c", [0.0, 0.0, k]),
+                    width: 4.0,
+                },
+                Style::fill(CONTACT),
+                Some("f_c"),
+                Some(("contact", true)),
+            );
+            put(
+                Shape3::Text {
+                    at: pt(EFFECTOR, 0.0, 0.0, 0.0).plus("f_c", [0.0, 0.0, k]),
+                    offset: [5.0, -5.0],
+                    text: "f_c".into(),
+                    size: 12.0,
+                },
+                Style::fill(CONTACT),
+                None,
+                Some(("contact", true)),
+            );
+        }
+        // the set point and its heading yaw*
+        let sr = 0.035;
+        for st in [Style::stroke(with_alpha(WHITE, 230), 4.0), Style::stroke(color3::SETPOINT, 2.0)] {
+            put(seg(pt(SETPOINT, -sr, 0.0, 0.0), pt(SETPOINT, 2.0 * sr, 0.0, 0.0)), st, Some("setpoint"), None);
+            put(seg(pt(SETPOINT, 0.0, -sr, 0.0), pt(SETPOINT, 0.0, sr, 0.0)), st, None, None);
+            put(seg(pt(SETPOINT, 0.0, 0.0, -sr), pt(SETPOINT, 0.0, 0.0, sr)), st, None, None);
+        }
+        let mut legend = vec![
+            (TRACE, "UAV trace (grey: shadow on the ground)".to_string()),
+            (color3::SETPOINT, "set point (x*, y*, z*) and heading yaw*".to_string()),
+            (AXIS_X, "body axes x_b, y_b, z_b".to_string()),
+            (THRUST, format!("thrust T (0.45 m = {} N)", fmt_num(g.thrust_max, 0))),
+            (VANE, "flap forces F_x, F_y".to_string()),
+        ];
+        if g.max_fc > 0.0 && wall.is_some() {
+            legend.push((CONTACT, format!("contact force f_c n (0.25 m = {} N)", fmt_num(g.max_fc, 2))));
+        }
+        Self { geometry: g, bounds, frames, items, legend, wall }
+    }
+
+    /// The frames' poses (origin, axes) at an instant whose channels `ch` gives (NaN: missing).
+    pub fn poses(&self, ch: &dyn Fn(&str) -> f64) -> Vec<(V3, M3)> {
+        let mut out: Vec<(V3, M3)> = Vec::with_capacity(self.frames.len());
+        for f in &self.frames {
+            let pose = match f {
+                None => ([0.0; 3], IDENTITY),
+                Some(f) => {
+                    let o = eval_point(&f.origin, &out, ch);
+                    let val = |c: &Chan| match c {
+                        Chan::Col(n) => ch(n),
+                        Chan::Const(v) => *v,
+                    };
+                    let m = match &f.rot {
+                        Rot::Identity => IDENTITY,
+                        Rot::Rpy(a) => rot_zyx(val(&a[0]), val(&a[1]), val(&a[2])),
+                        Rot::Normal(n) => {
+                            wall_basis([val(&n[0]), val(&n[1]), val(&n[2])]).unwrap_or([[f64::NAN; 3]; 3])
+                        }
+                        Rot::Of(k) => out.get(*k).map_or(IDENTITY, |p| p.1),
+                    };
+                    (o, m)
+                }
+            };
+            out.push(pose);
+        }
+        out
+    }
+
+    /// The world position of a static point at the instant of `poses`.
+    pub fn point(&self, p: &Pt3, poses: &[(V3, M3)], ch: &dyn Fn(&str) -> f64) -> V3 {
+        eval_point(p, poses, ch)
+    }
+
+    /// The scene at one instant (channels `ch`: columns, interpolated), resolved to world
+    /// coordinates, projected through `cam` and ordered for painting: 2-D primitives in pixels
+    /// for [`crate::raster`] through [`PIXELS`]. `trace`: the whole run's rows (for the traces)
+    /// and the row at or before the instant.
+    pub fn display_list(&self, ch: &dyn Fn(&str) -> f64, trace: Option<&Trace3>, cam: &Orbit) -> Vec<Prim> {
+        let poses = self.poses(ch);
+        let eye = cam.eye();
+        let basis = cam.basis();
+        let k = cam.focal();
+        let proj = |p: V3| cam.project_with(p, eye, basis, k);
+        let mut ground: Vec<Prim> = Vec::new();
+        let mut wall: Vec<Prim> = Vec::new();
+        let mut body: Vec<(f64, usize, Prim)> = Vec::new();
+        for (idx, it) in self.items.iter().enumerate() {
+            if let Some((c, want)) = it.when {
+                if (ch(c) > 0.5) != want {
+                    continue;
+                }
+            }
+            let world = |p: &Pt3| eval_point(p, &poses, ch);
+            let colour = it.style.fill.or(it.style.stroke).unwrap_or(color::TEXT);
+            let (prim, depth) = match &it.shape {
+                Shape3::Path { pts, closed } => {
+                    let Some(q) = pts.iter().map(|p| proj(world(p))).collect::<Option<Vec<_>>>() else { continue };
+                    let d = q.iter().map(|v| v[2]).sum::<f64>() / q.len() as f64;
+                    (Prim::Path { pts: q.iter().map(|v| [v[0], -v[1]]).collect(), closed: *closed, style: it.style }, d)
+                }
+                Shape3::Dot { c, r } => {
+                    let Some(q) = proj(world(c)) else { continue };
+                    (Prim::Circle { c: [q[0], -q[1]], r: *r, style: it.style }, q[2])
+                }
+                Shape3::Arrow { from, to, width } => {
+                    let (Some(a), Some(b)) = (proj(world(from)), proj(world(to))) else { continue };
+                    (
+                        Prim::Arrow { from: [a[0], -a[1]], to: [b[0], -b[1]], width: *width, color: colour },
+                        0.5 * (a[2] + b[2]),
+                    )
+                }
+                Shape3::Text { at, offset, text, size } => {
+                    let Some(q) = proj(world(at)) else { continue };
+                    (
+                        Prim::Text {
+                            at: [q[0], -q[1]],
+                            offset: *offset,
+                            text: text.clone(),
+                            size: *size,
+                            color: colour,
+                            right: false,
+                        },
+                        q[2],
+                    )
+                }
+                Shape3::Trace { xyz, upto } => {
+                    let Some(tr) = trace else { continue };
+                    let pts = tr.points(xyz, *upto, ch);
+                    let q: Vec<[f64; 2]> = pts.iter().filter_map(|p| proj(*p)).map(|v| [v[0], -v[1]]).collect();
+                    if q.len() < 2 {
+                        continue;
+                    }
+                    (Prim::Path { pts: q, closed: false, style: it.style }, 0.0)
+                }
+            };
+            match it.layer {
+                Layer::Ground => ground.push(prim),
+                Layer::Wall => wall.push(prim),
+                Layer::Body => body.push((depth, idx, prim)),
+            }
+        }
+        // far to near; ties keep list order
+        body.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+        let front = self.camera_on_free_side(&poses, eye);
+        let mut out = ground;
+        if front {
+            out.extend(wall.drain(..));
+        }
+        out.extend(body.into_iter().map(|(_, _, p)| p));
+        out.extend(wall);
+        out
+    }
+
+    /// Whether the eye is on the wall's free side (true without a wall).
+    pub fn camera_on_free_side(&self, poses: &[(V3, M3)], eye: V3) -> bool {
+        if self.wall.is_none() {
+            return true;
+        }
+        let (o, m) = poses[frame::WALL];
+        let n = [m[0][2], m[1][2], m[2][2]];
+        !(dot(n, sub(eye, o)) < 0.0)
+    }
+
+    /// The compact form embedded in view.html: `{bounds, centre, radius, view, frames, items,
+    /// legend}` — points `[f, x, y, z]` or `[f, x, y, z, [[channel, dx, dy, dz], ...]]`; frames
+    /// `null` (world) or `{o: point, rot}` with rot `null` (identity), `{rpy: [c, c, c]}`,
+    /// `{normal: [c, c, c]}` or `{of: frame}`, a channel `c` a column name or a number; items
+    /// `{k: path | dot | arrow | text | trace, layer, name?, when?, fill?, stroke?, lw?, dash?}`.
+    pub fn to_json(&self) -> Value {
+        let frames: Vec<Value> = self
+            .frames
+            .iter()
+            .map(|f| match f {
+                None => Value::Null,
+                Some(f) => {
+                    let rot = match &f.rot {
+                        Rot::Identity => Value::Null,
+                        Rot::Rpy(a) => json!({"rpy": a.iter().map(Chan::json).collect::<Vec<_>>()}),
+                        Rot::Normal(n) => json!({"normal": n.iter().map(Chan::json).collect::<Vec<_>>()}),
+                        Rot::Of(k) => json!({"of": k}),
+                    };
+                    json!({"o": f.origin.json(), "rot": rot})
+                }
+            })
+            .collect();
+        let items: Vec<Value> = self
+            .items
+            .iter()
+            .map(|it| {
+                let mut o = match &it.shape {
+                    Shape3::Path { pts, closed } => {
+                        json!({"k": "path", "p": pts.iter().map(Pt3::json).collect::<Vec<_>>(), "closed": closed})
+                    }
+                    Shape3::Dot { c, r } => json!({"k": "dot", "c": c.json(), "r": r}),
+                    Shape3::Arrow { from, to, width } => {
+                        json!({"k": "arrow", "a": from.json(), "b": to.json(), "w": width})
+                    }
+                    Shape3::Text { at, offset, text, size } => {
+                        json!({"k": "text", "at": at.json(), "off": offset, "text": text, "size": size})
+                    }
+                    Shape3::Trace { xyz, upto } => {
+                        json!({"k": "trace", "xyz": xyz.iter().map(Chan::json).collect::<Vec<_>>(), "upto": upto})
+                    }
+                };
+                let m = o.as_object_mut().expect("object");
+                m.insert("layer".into(), json!(it.layer.name()));
+                let st = &it.style;
+                if let Some(f) = st.fill {
+                    m.insert("fill".into(), json!(css(f)));
+                }
+                if let Some(s) = st.stroke {
+                    m.insert("stroke".into(), json!(css(s)));
+                    m.insert("lw".into(), json!(st.width));
+                }
+                if st.dash > 0.0 {
+                    m.insert("dash".into(), json!(st.dash));
+                }
+                if let Some((c, want)) = it.when {
+                    m.insert("when".into(), json!([c, want]));
+                }
+                if let Some(n) = it.name {
+                    m.insert("name".into(), json!(n));
+                }
+                o
+            })
+            .collect();
+        let b = &self.bounds;
+        json!({
+            "bounds": [b.lo[0], b.hi[0], b.lo[1], b.hi[1], b.lo[2], b.hi[2]],
+            "centre": b.centre(),
+            "radius": b.radius(),
+            "view": {"azimuth": DEFAULT_AZIMUTH, "elevation": DEFAULT_ELEVATION, "fov": DEFAULT_FOV},
+            "near": NEAR,
+            "frames": frames,
+            "items": items,
+            "legend": self.legend.iter().map(|(c, l)| json!([css(*c), l])).collect::<Vec<_>>(),
+            "geometry": {"r": self.geometry.r, "h": self.geometry.h, "c": self.geometry.c,
+                         "thrust_max": self.geometry.thrust_max, "flap_max": self.geometry.flap_max, "max_fc": self.geometry.max_fc},
+        })
+    }
+
+    /// The columns the scene's frames, items and traces read.
+    pub fn channels(&self) -> Vec<&'static str> {
+        let mut out: Vec<&'static str> = Vec::new();
+        let mut add = |c: &'static str| {
+            if !out.contains(&c) {
+                out.push(c);
+            }
+        };
+        let pt = |p: &Pt3, add: &mut dyn FnMut(&'static str)| p.along.iter().for_each(|(c, _)| add(c));
+        for f in self.frames.iter().flatten() {
+            pt(&f.origin, &mut add);
+            if let Rot::Rpy(a) | Rot::Normal(a) = &f.rot {
+                for c in a {
+                    if let Chan::Col(n) = c {
+                        add(n);
+                    }
+                }
+            }
+        }
+        for it in &self.items {
+            if let Some((c, _)) = it.when {
+                add(c);
+            }
+            match &it.shape {
+                Shape3::Path { pts, .. } => pts.iter().for_each(|p| pt(p, &mut add)),
+                Shape3::Dot { c, .. } => pt(c, &mut add),
+                Shape3::Arrow { from, to, .. } => {
+                    pt(from, &mut add);
+                    pt(to, &mut add);
+                }
+                Shape3::Text { at, .. } => pt(at, &mut add),
+                Shape3::Trace { xyz, .. } => xyz.iter().for_each(|c| {
+                    if let Chan::Col(n) = c {
+                        add(n)
+                    }
+                }),
+            }
+        }
+        out
+    }
+}
+
+/// The wall's per-row columns (a moving plane).
+const WALL_CHANNELS: [&str; 6] =
+    ["wall_point_x", "wall_point_y", "wall_point_z", "wall_normal_x", "wall_normal_y", "wall_normal_z"];
+
+/// O_e as a point of the body frame: [r, 0, −h] + d_e e_x + d_l e_y + d_m e_z.
+fn effector_point(g: &Geometry3) -> Pt3 {
+    pt(frame::BODY, g.r, 0.0, -g.h)
+        .plus("d_e", [1.0, 0.0, 0.0])
+        .plus("d_l", [0.0, 1.0, 0.0])
+        .plus("d_m", [0.0, 0.0, 1.0])
+}
+
+fn eval_point(p: &Pt3, poses: &[(V3, M3)], ch: &dyn Fn(&str) -> f64) -> V3 {
+    let mut l = p.p;
+    for (c, d) in &p.along {
+        let v = ch(c);
+        l = add(l, scale(*d, v));
+    }
+    let (o, m) = poses.get(p.f).copied().unwrap_or(([0.0; 3], IDENTITY));
+    add(o, mul(&m, l))
+}
+
+fn bounds_of(pts: &[V3], g: &Geometry3) -> Bounds3 {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in pts {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    if !lo[0].is_finite() {
+        return Bounds3 { lo: [-0.5, -0.5, 0.0], hi: [0.5, 0.5, 1.5] };
+    }
+    let m = g.r.abs() + 0.25;
+    for k in 0..3 {
+        lo[k] -= m;
+        hi[k] += m;
+    }
+    // the ground is in the picture; room above for the thrust arrow
+    lo[2] = lo[2].min(0.0);
+    hi[2] += 0.3;
+    Bounds3 { lo, hi }
+}
+
+/// The whole run's rows for the traces, and the row at or before the instant.
+pub struct Trace3<'a> {
+    /// Columns by name.
+    pub get: &'a dyn Fn(&str) -> Option<&'a [f64]>,
+    /// The row at or before the instant.
+    pub now: usize,
+}
+
+impl Trace3<'_> {
+    fn points(&self, xyz: &[Chan; 3], upto: bool, ch: &dyn Fn(&str) -> f64) -> Vec<V3> {
+        let cols: Vec<Result<&[f64], f64>> = xyz
+            .iter()
+            .map(|c| match c {
+                Chan::Col(n) => (self.get)(n).ok_or(f64::NAN),
+                Chan::Const(v) => Err(*v),
+            })
+            .collect();
+        let n = cols.iter().filter_map(|c| c.as_ref().ok().map(|c| c.len())).min().unwrap_or(0);
+        let end = if upto { (self.now + 1).min(n) } else { n };
+        let at = |i: usize| -> V3 { std::array::from_fn(|k| cols[k].as_ref().map_or_else(|v| *v, |c| c[i])) };
+        let mut out: Vec<V3> = (0..end).map(at).filter(|p| p.iter().all(|v| v.is_finite())).collect();
+        if upto {
+            let now: V3 = std::array::from_fn(|k| match &xyz[k] {
+                Chan::Col(n) => ch(n),
+                Chan::Const(v) => *v,
+            });
+            if now.iter().all(|v| v.is_finite()) {
+                out.push(now);
+            }
+        }
+        out
+    }
+}
+
+/// The raster camera for [`Scene3::display_list`]'s primitives, whose points are already pixels
+/// (with y negated: [`Camera`] maps (x, y) to (x, −y) at this camera).
+pub const PIXELS: Camera = Camera { k: 1.0, ox: 0.0, oy: 0.0 };
+
+/// The angle columns: interpolated along the shorter arc between rows.
+pub const ANGLE_COLUMNS: [&str; 7] = ["roll", "pitch", "yaw", "roll_c", "pitch_c", "yaw_c", "yaw_ref"];
+
+/// The channels of the instant `t` of `run`: each column linearly interpolated between the rows
+/// around `t` (angles along the shorter arc, `contact` from the nearer row); and the row at or
+/// before `t`.
+pub fn sample(run: &Run3, t: f64) -> (usize, impl Fn(&str) -> f64 + '_) {
+    let ts = run.get("t").unwrap_or(&[]);
+    let n = ts.len();
+    let i = match ts.partition_point(|&ti| ti <= t) {
+        0 => 0,
+        p => (p - 1).min(n.saturating_sub(1)),
+    };
+    let j = (i + 1).min(n.saturating_sub(1));
+    let u = if j > i && ts[j] > ts[i] { ((t - ts[i]) / (ts[j] - ts[i])).clamp(0.0, 1.0) } else { 0.0 };
+    let f = move |name: &str| -> f64 {
+        let Some(c) = run.get(name) else { return f64::NAN };
+        if c.is_empty() {
+            return f64::NAN;
+        }
+        if name == "contact" {
+            return c[if u < 0.5 { i } else { j }];
+        }
+        let (a, b) = (c[i], c[j]);
+        if u == 0.0 {
+            return a;
+        }
+        if ANGLE_COLUMNS.contains(&name) {
+            let tau = 2.0 * std::f64::consts::PI;
+            let d = (b - a) - tau * ((b - a) / tau).round();
+            return a + d * u;
+        }
+        a + (b - a) * u
+    };
+    (i, f)
+}
+
+/// A row's values by name, for the scene (the exact row, no interpolation).
+pub fn row(run: &Run3, i: usize) -> impl Fn(&str) -> f64 + '_ {
+    move |name: &str| run.get(name).and_then(|c| c.get(i)).copied().unwrap_or(f64::NAN)
+}
+
+/// Append the numbers of `values` as a JSON array to `out` with `decimals` decimals.
+pub fn push_array(out: &mut String, values: impl Iterator<Item = f64>, decimals: i32) {
+    out.push('[');
+    for (k, v) in values.enumerate() {
+        if k > 0 {
+            out.push(',');
+        }
+        push_number(out, v, decimals);
+    }
+    out.push(']');
+}
+
+impl Style {
+    /// The style dashed `d` px on, `d` off.
+    pub const fn dashed_px(mut self, d: f64) -> Self {
+        self.dash = d;
+        self
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fixture3d;
+    use aeroarm_core::nalgebra::Vector3;
+    use aeroarm_core::spatial::rotation::quat_from_euler;
+
+    #[test]
+    fn the_zyx_matrix_is_nalgebras_quaternion_and_the_wall_basis_is_right_handed() {
+        for (r, p, y) in [(0.3, -0.2, 2.9), (-1.2, 1.1, -0.4), (0.0, 0.0, 0.0), (3.0, -1.5, 3.1)] {
+            let m = rot_zyx(r, p, y);
+            let q = quat_from_euler(Vector3::new(r, p, y)).to_rotation_matrix();
+            for i in 0..3 {
+                for j in 0..3 {
+                    assert!((m[i][j] - q[(i, j)]).abs() < 1e-15, "{r} {p} {y}: [{i}][{j}]");
+                }
+            }
+        }
+        for n in [[-1.0, 0.0, 0.0], [0.3, -0.8, 0.2], [0.0, 0.1, -3.0], [1e-3, 0.0, 1.0]] {
+            let b = wall_basis(n).unwrap();
+            let col = |j: usize| [b[0][j], b[1][j], b[2][j]];
+            let (t1, t2, nn) = (col(0), col(1), col(2));
+            let len = norm(n);
+            assert!((0..3).all(|k| (nn[k] - n[k] / len).abs() < 1e-15));
+            for (a, bb, want) in [(t1, t1, 1.0), (t2, t2, 1.0), (t1, t2, 0.0), (t1, nn, 0.0), (t2, nn, 0.0)] {
+                assert!((dot(a, bb) - want).abs() < 1e-14);
+            }
+            let c = cross(t1, t2);
+            assert!((0..3).all(|k| (c[k] - nn[k]).abs() < 1e-14), "t1 x t2 = n");
+        }
+        // the planar wall stands upright: t2 = e_z
+        let b = wall_basis([-1.0, 0.0, 0.0]).unwrap();
+        assert_eq!([b[0][1], b[1][1], b[2][1]], [0.0, 0.0, 1.0]);
+        assert!(wall_basis([0.0, 0.0, 0.0]).is_none());
+    }
+
+    #[test]
+    fn the_effector_frame_is_the_csv_effector_at_every_row() {
+        let run = fixture3d::run();
+        let sc = Scene3::of_run(&run);
+        let mut worst: f64 = 0.0;
+        for i in 0..run.rows() {
+            let ch = row(&run, i);
+            let poses = sc.poses(&ch);
+            let oe = poses[frame::EFFECTOR].0;
+            let csv = [run.get("x_e").unwrap()[i], run.get("y_e").unwrap()[i], run.get("z_e").unwrap()[i]];
+            worst = worst.max(norm(sub(oe, csv)));
+        }
+        assert!(worst < 1e-12, "|O_e - (x_e, y_e, z_e)| up to {worst}");
+        // the wall frame is the row's plane
+        let ch = row(&run, 100);
+        let (o, m) = sc.poses(&ch)[frame::WALL];
+        assert_eq!(o, [ch("wall_point_x"), ch("wall_point_y"), ch("wall_point_z")]);
+        let n = [ch("wall_normal_x"), ch("wall_normal_y"), ch("wall_normal_z")];
+        assert!((0..3).all(|k| (m[k][2] - n[k] / norm(n)).abs() < 1e-15));
+    }
+
+    #[test]
+    fn projection_is_a_pinhole_and_the_default_view_frames_the_run() {
+        let cam = Orbit {
+            target: [1.0, 2.0, 0.5],
+            distance: 3.0,
+            azimuth: 0.7,
+            elevation: 0.3,
+            fov: 0.8,
+            width: 640.0,
+            height: 360.0,
+        };
+        // the target is at the centre, at depth = distance
+        let c = cam.project(cam.target).unwrap();
+        assert!((c[0] - 320.0).abs() < 1e-9 && (c[1] - 180.0).abs() < 1e-9 && (c[2] - 3.0).abs() < 1e-12);
+        // a point along `up` at the target's depth: tan(fov/2) * distance up is the image's top
+        let (_, up, _) = cam.basis();
+        let top = cam.project(add(cam.target, scale(up, 3.0 * (0.4f64).tan()))).unwrap();
+        assert!((top[1] - 0.0).abs() < 1e-9, "top edge: {top:?}");
+        // behind the eye: not drawn
+        let e = cam.eye();
+        assert!(cam.project(add(e, sub(e, cam.target))).is_none());
+        // the default camera of the fixture sees every row's p and O_e inside the image
+        let run = fixture3d::run();
+        let sc = Scene3::of_run(&run);
+        let cam = Orbit::fit(sc.bounds.centre(), sc.bounds.radius(), 640.0, 360.0);
+        for i in 0..run.rows() {
+            let ch = row(&run, i);
+            for p in [[ch("x"), ch("y"), ch("z")], [ch("x_e"), ch("y_e"), ch("z_e")]] {
+                let q = cam.project(p).unwrap();
+                assert!(q[0] > 0.0 && q[0] < 640.0 && q[1] > 0.0 && q[1] < 360.0, "row {i}: {q:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_display_list_orders_the_wall_by_the_cameras_side_and_shows_f_c_in_contact() {
+        let run = fixture3d::run();
+        let sc = Scene3::of_run(&run);
+        let contact = run.in_contact();
+        let i_in = contact.iter().position(|&c| c).unwrap();
+        let get = |n: &str| run.get(n);
+        let cam = Orbit::fit(sc.bounds.centre(), sc.bounds.radius(), 640.0, 360.0);
+        let arrows = |i: usize, cam: &Orbit| {
+            let ch = row(&run, i);
+            let tr = Trace3 { get: &get, now: i };
+            sc.display_list(&ch, Some(&tr), cam)
+        };
+        let red = |l: &[Prim]| {
+            l.iter().filter(|p| matches!(p, Prim::Arrow { color, .. } if *color == color::CONTACT)).count()
+        };
+        assert_eq!(red(&arrows(i_in, &cam)), 1, "the f_c arrow in contact");
+        assert_eq!(red(&arrows(0, &cam)), 0, "none out of contact");
+        // the wall's fill: before the vehicle seen from the free side, after it from behind
+        let wall_fill = with_alpha(color::WALL_FILL, 190);
+        let pos = |l: &[Prim]| {
+            l.iter()
+                .position(|p| matches!(p, Prim::Path { style, closed: true, .. } if style.fill == Some(wall_fill)))
+                .unwrap()
+        };
+        let cg = |l: &[Prim]| {
+            l.iter().position(|p| matches!(p, Prim::Circle { style, .. } if style.fill == Some(color::WHITE) && style.stroke == Some(color::FAN))).unwrap()
+        };
+        let ch = row(&run, i_in);
+        let poses = sc.poses(&ch);
+        let (o, m) = poses[frame::WALL];
+        let n = [m[0][2], m[1][2], m[2][2]];
+        for side in [1.0, -1.0] {
+            // put the eye 3 m from the wall point along ±n
+            let eye = add(o, scale(n, 3.0 * side));
+            let d = sub(eye, o);
+            let cam = Orbit {
+                target: o,
+                distance: norm(d),
+                azimuth: d[1].atan2(d[0]),
+                elevation: (d[2] / norm(d)).asin(),
+                ..cam
+            };
+            assert_eq!(sc.camera_on_free_side(&poses, cam.eye()), side > 0.0);
+            let l = arrows(i_in, &cam);
+            assert_eq!(pos(&l) < cg(&l), side > 0.0, "side {side}");
+        }
+    }
+
+    #[test]
+    fn the_json_lists_the_channels_and_names_the_effector() {
+        let run = fixture3d::run();
+        let sc = Scene3::of_run(&run);
+        let v = sc.to_json();
+        let items = v["items"].as_array().unwrap();
+        assert_eq!(items.iter().filter(|i| i["name"] == "effector").count(), 2, "free and in contact");
+        assert_eq!(v["frames"][frame::BODY]["rot"]["rpy"], json!(["roll", "pitch", "yaw"]));
+        assert_eq!(
+            v["frames"][frame::WALL]["rot"]["normal"],
+            json!(["wall_normal_x", "wall_normal_y", "wall_normal_z"]),
+            "the fixture's wall moves"
+        );
+        let ch = sc.channels();
+        for c in [
+            "x",
+            "y",
+            "z",
+            "roll",
+            "pitch",
+            "yaw",
+            "d_m",
+            "d_l",
+            "d_e",
+            "x_e",
+            "T",
+            "F_x",
+            "F_y",
+            "f_c",
+            "contact",
+            "x_ref",
+            "yaw_ref",
+            "wall_point_x",
+            "wall_normal_z",
+        ] {
+            assert!(ch.contains(&c), "{c} in {ch:?}");
+        }
+    }
+}
