@@ -75,9 +75,9 @@ impl GifOptions {
 // -------------------------------------------------------------------------------------------------
 // Palette
 
-type Rgb = [u8; 3];
+pub(crate) type Rgb = [u8; 3];
 
-const fn rgb(c: Rgba4) -> Rgb {
+pub(crate) const fn rgb(c: Rgba4) -> Rgb {
     [c[0], c[1], c[2]]
 }
 
@@ -120,9 +120,15 @@ fn mix(a: Rgb, b: Rgb, u: f64) -> Rgb {
 /// One global palette: the scene's colours, their blends with the backgrounds (the anti-aliased
 /// edges) and a grey ramp; index 255 is reserved for "unchanged" (transparent).
 fn palette() -> Vec<Rgb> {
-    let mut p: Vec<Rgb> = BASE.to_vec();
+    palette_with(&[])
+}
+
+/// [`palette`] with the colours `more` among the scene's own (the 3-D scene's axes, ...).
+pub(crate) fn palette_with(more: &[Rgb]) -> Vec<Rgb> {
+    let base: Vec<Rgb> = BASE.iter().chain(more).copied().collect();
+    let mut p: Vec<Rgb> = base.clone();
     let mut extra = Vec::new();
-    for &c in BASE {
+    for &c in &base {
         for bg in [rgb(color::BG), rgb(color::WALL_FILL), rgb(color::DUCT_FILL)] {
             for u in [0.25, 0.5, 0.75] {
                 extra.push(mix(bg, c, u));
@@ -148,12 +154,12 @@ fn palette() -> Vec<Rgb> {
 }
 
 /// Nearest palette entry of every colour with 5 bits per channel.
-struct Quantizer {
+pub(crate) struct Quantizer {
     lut: Vec<u8>,
 }
 
 impl Quantizer {
-    fn new(pal: &[Rgb]) -> Self {
+    pub(crate) fn new(pal: &[Rgb]) -> Self {
         let mut lut = vec![0u8; 32 * 32 * 32];
         for (i, slot) in lut.iter_mut().enumerate() {
             let c = [((i >> 10) & 31) * 8 + 4, ((i >> 5) & 31) * 8 + 4, (i & 31) * 8 + 4];
@@ -168,7 +174,7 @@ impl Quantizer {
         }
         Self { lut }
     }
-    fn index(&self, c: &[u8]) -> u8 {
+    pub(crate) fn index(&self, c: &[u8]) -> u8 {
         self.lut[((c[0] as usize >> 3) << 10) | ((c[1] as usize >> 3) << 5) | (c[2] as usize >> 3)]
     }
 }
@@ -247,8 +253,6 @@ fn draw_frame(
     t: f64,
     window: (f64, f64),
 ) {
-    let u = cv.scale;
-    let (w, h) = (cv.width() as f64, cv.height() as f64);
     let (_, s) = sample(run, t);
     let pt = path.column(Col::Time).expect("checked");
     let now = pt.partition_point(|&ti| ti <= t).saturating_sub(1);
@@ -256,7 +260,15 @@ fn draw_frame(
     cv.clear(color::BG);
     cv.grid(cam, scene_h);
     cv.draw(&sc.display_list(&s, Some(trace)), cam);
-    // time bar with the contact intervals, and the time
+    time_bar(cv, run.column(Col::Contact).zip(run.column(Col::Time)), scene_h, t, window);
+}
+
+/// Below the scene (from `scene_h` px down): the time bar over `window` with the contact
+/// intervals of `contact` (the contact flags and the times of the rows) marked, and the time `t`
+/// in a box at the top left.
+pub(crate) fn time_bar(cv: &mut Canvas, contact: Option<(&[f64], &[f64])>, scene_h: f64, t: f64, window: (f64, f64)) {
+    let u = cv.scale;
+    let (w, h) = (cv.width() as f64, cv.height() as f64);
     let (t_start, t_end) = window;
     let (bx0, bx1) = (10.0 * u, w - 10.0 * u);
     let by = h - 8.0 * u;
@@ -264,7 +276,7 @@ fn draw_frame(
     cv.rect_px(bx0, by - 2.0 * u, bx1, by + 2.0 * u, rgba(BAR));
     let span = (t_end - t_start).max(1e-12);
     let tx = |t: f64| bx0 + (t.clamp(t_start, t_end) - t_start) / span * (bx1 - bx0);
-    if let (Some(ct), Some(ts)) = (run.column(Col::Contact), run.column(Col::Time)) {
+    if let Some((ct, ts)) = contact {
         let mut on: Option<f64> = None;
         for (k, &c) in ct.iter().enumerate() {
             match (c > 0.5, on) {
@@ -315,14 +327,32 @@ pub fn write_gif(anim: &Animation, opts: &GifOptions, path: &Path, force: bool) 
     let rows = anim.window.as_ref().unwrap_or(run);
     let (t0, t1) = time_span(run);
     let (start, end, frames) = opts.validate(t0, t1).map_err(ViewError::Input)?;
-    let (w, h) = (opts.width as usize, opts.height as usize);
+    let w = opts.width as usize;
     let sc = scene_of(run);
     let (u, scene_h) = gif_layout(opts.width, opts.height);
     let cam = gif_camera(&sc, w as f64, scene_h);
     let mut canvas = Canvas::new(opts.width, opts.height, u).map_err(|e| ViewError::Input(e.to_string()))?;
 
-    let pal = palette();
-    let q = Quantizer::new(&pal);
+    encode_gif(path, opts, &mut canvas, &palette(), frames, |cv, f| {
+        let t = (start + f as f64 * opts.speed / opts.fps).min(end);
+        draw_frame(cv, rows, run, &sc, &cam, scene_h, t, (start, end));
+    })?;
+    Ok(frames)
+}
+
+/// Write the `frames` frames of a GIF to `path` (under its `.partial` name, then renamed):
+/// frame `f` is drawn by `draw(canvas, f)`, then quantized to `pal` (index 255: unchanged since
+/// the previous frame); the frames are `1 / fps` apart.
+pub(crate) fn encode_gif(
+    path: &Path,
+    opts: &GifOptions,
+    canvas: &mut Canvas,
+    pal: &[Rgb],
+    frames: usize,
+    mut draw: impl FnMut(&mut Canvas, usize),
+) -> Result<(), ViewError> {
+    let (w, h) = (opts.width as usize, opts.height as usize);
+    let q = Quantizer::new(pal);
     let mut flat: Vec<u8> = pal.iter().flatten().copied().collect();
     flat.resize(256 * 3, 0);
     const UNCHANGED: u8 = 255;
@@ -344,8 +374,7 @@ pub fn write_gif(anim: &Animation, opts: &GifOptions, path: &Path, force: bool) 
     let mut prev: Option<Vec<u8>> = None;
     let mut cur = vec![0u8; w * h];
     for f in 0..frames {
-        let t = (start + f as f64 * opts.speed / opts.fps).min(end);
-        draw_frame(&mut canvas, rows, run, &sc, &cam, scene_h, t, (start, end));
+        draw(canvas, f);
         for (d, p) in cur.iter_mut().zip(canvas.pixmap.data().chunks_exact(4)) {
             *d = q.index(p);
         }
@@ -369,8 +398,17 @@ pub fn write_gif(anim: &Animation, opts: &GifOptions, path: &Path, force: bool) 
         }
     }
     drop(enc);
-    std::fs::rename(&tmp, path).map_err(io(path))?;
-    Ok(frames)
+    std::fs::rename(&tmp, path).map_err(io(path))
+}
+
+/// `aeroarm animate DIR --gif PATH`: the GIF of the run in `dir` (a 3-D run's through
+/// [`crate::animate3d`]); returns the number of frames.
+pub fn animate(dir: &Path, opts: &GifOptions, path: &Path, force: bool) -> Result<usize, ViewError> {
+    if aeroarm_plot::data3d::is_3d_run(dir) {
+        let anim = crate::animate3d::load_3d(dir, opts)?;
+        return crate::animate3d::write_gif_3d(&anim, opts, path, force);
+    }
+    write_gif(&load(dir, opts)?, opts, path, force)
 }
 
 /// The comment block every GIF aeroarm writes carries: what makes an existing GIF "aeroarm's".
@@ -390,7 +428,7 @@ pub fn is_our_gif(path: &Path) -> bool {
 }
 
 /// Refuse to replace an existing file that is not a GIF aeroarm wrote, unless `force`.
-fn check_target(path: &Path, force: bool) -> Result<(), ViewError> {
+pub(crate) fn check_target(path: &Path, force: bool) -> Result<(), ViewError> {
     if path.is_dir() {
         return Err(ViewError::Input(format!("--gif {}: is a directory", path.display())));
     }
@@ -408,14 +446,21 @@ fn check_target(path: &Path, force: bool) -> Result<(), ViewError> {
 }
 
 /// Where the GIF is written before it is renamed to `path`: `path` with `.partial` appended.
-fn partial_of(path: &Path) -> std::path::PathBuf {
+pub(crate) fn partial_of(path: &Path) -> std::path::PathBuf {
     let mut name = path.file_name().unwrap_or_default().to_os_string();
     name.push(".partial");
     path.with_file_name(name)
 }
 
 /// The rectangle that changed since `prev`, unchanged pixels transparent.
-fn delta_frame<'a>(prev: &[u8], cur: &[u8], w: usize, h: usize, unchanged: u8, delay: u16) -> gif::Frame<'a> {
+pub(crate) fn delta_frame<'a>(
+    prev: &[u8],
+    cur: &[u8],
+    w: usize,
+    h: usize,
+    unchanged: u8,
+    delay: u16,
+) -> gif::Frame<'a> {
     let (mut x0, mut x1, mut y0, mut y1) = (w, 0, h, 0);
     for y in 0..h {
         for x in 0..w {

@@ -1,6 +1,7 @@
 //! `aeroarm`: simulate aerial-manipulator scenarios.
 
 mod animate;
+mod animate3d;
 mod bench_cmd;
 mod check;
 mod error;
@@ -9,6 +10,7 @@ mod kind;
 mod output;
 mod sweep_cmd;
 mod view;
+mod view3d;
 
 use aeroarm_sim::runner;
 use aeroarm_sim::scenario::Scenario;
@@ -229,8 +231,7 @@ fn main() -> ExitCode {
         Command::Animate { dir, gif, fps, speed, width, height, start, end, force } => {
             let opts = animate::GifOptions { fps, speed, width, height, start, end };
             kind::run_dir(&dir, "animate").and_then(|()| {
-                animate::load(&dir, &opts)
-                    .and_then(|anim| animate::write_gif(&anim, &opts, &gif, force))
+                animate::animate(&dir, &opts, &gif, force)
                     .map(|frames| println!("{}: {frames} frames, {width} x {height} px", gif.display()))
                     .map_err(CliError::from)
             })
@@ -322,6 +323,9 @@ fn draw(runs: &[aeroarm_plot::Run], dir: &Path, quiet: bool) -> Result<(), CliEr
 
 fn cmd_plot(dir: &Path, from: Option<f64>, to: Option<f64>) -> Result<(), CliError> {
     kind::run_dir(dir, "plot")?;
+    if aeroarm_plot::data3d::is_3d_run(dir) {
+        return view3d::cmd_plot_3d(dir, from, to);
+    }
     if from.is_none() && to.is_none() {
         let run = aeroarm_plot::Run::load(dir)?;
         return draw(&[run], dir, false);

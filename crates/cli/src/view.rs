@@ -260,7 +260,7 @@ pub fn view_json(run: &RunData) -> String {
 }
 
 /// Escape text for an HTML element's content.
-fn html_escape(s: &str) -> String {
+pub(crate) fn html_escape(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }
 
@@ -278,8 +278,12 @@ pub fn render(run: &RunData) -> String {
         .replace("/*@RUN_JSON@*/", &data)
 }
 
-/// Write `dir/view.html` from the run's files (under a temporary name, then renamed).
+/// Write `dir/view.html` from the run's files (under a temporary name, then renamed); a 3-D
+/// run's (its header has `z` and `roll`) is [`crate::view3d`]'s page.
 pub fn write_view(dir: &Path) -> Result<PathBuf, ViewError> {
+    if aeroarm_plot::data3d::is_3d_run(dir) {
+        return crate::view3d::write_view_3d(dir);
+    }
     write_view_of(&load_run_rows(dir, Some(aeroarm_io::MAX_MEMORY_ROWS))?, dir)
 }
 

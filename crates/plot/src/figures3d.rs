@@ -90,6 +90,9 @@ pub fn all_file_names_3d() -> Vec<String> {
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
 
+/// An attitude panel: y label, measured column, (reference column, label) pairs.
+type AngleRow<'a> = (&'a str, &'a str, &'a [(&'a str, &'a str)]);
+
 /// `v` made continuous: each step larger than π in magnitude is taken modulo 2π (NaN rows are
 /// kept and do not reset the offset). Returns whether anything changed.
 pub fn unwrap_angles(v: &mut [f64]) -> bool {
@@ -195,7 +198,7 @@ impl<'a> Builder3<'a> {
                 self.panel("z [m]", ("z", "z"), &[("z_ref", "z* (reference)")], 1.0, false, 0.01),
             ],
             Figure3::Attitude => {
-                let rows: [(&str, &str, &[(&str, &str)]); 3] = [
+                let rows: [AngleRow; 3] = [
                     ("roll [deg]", "roll", &[("roll_c", "roll_c (commanded)")]),
                     ("pitch [deg]", "pitch", &[("pitch_c", "pitch_c (commanded)")]),
                     ("yaw [deg]", "yaw", &[("yaw_c", "yaw_c (commanded)"), ("yaw_ref", "yaw* (reference)")]),

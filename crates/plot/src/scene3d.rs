@@ -55,6 +55,9 @@ const fn with_alpha(c: Rgba, a: u8) -> Rgba {
     [c[0], c[1], c[2], a]
 }
 
+/// Opacity of the wall's fill (it covers what is behind it seen from behind, half-way).
+pub const WALL_ALPHA: u8 = 150;
+
 /// Distance \[m\] in front of the camera below which a point is not drawn.
 pub const NEAR: f64 = 0.02;
 
@@ -151,6 +154,23 @@ pub struct Orbit {
 /// The default view's azimuth \[rad\]: from the −y side and a little behind (−x), so x runs to
 /// the right as in the planar viewer.
 pub const DEFAULT_AZIMUTH: f64 = -2.0;
+/// The default azimuth with a wall of normal `n`: [`DEFAULT_AZIMUTH`], unless that looks at the
+/// wall from behind or edge-on (the horizontal view direction within about 80 degrees of the
+/// wall plane: d·n_h < 0.2 |n_h|); then from 1 rad beside the normal's horizontal direction, on
+/// the free side.
+pub fn default_azimuth(n: V3) -> f64 {
+    let nh = (n[0] * n[0] + n[1] * n[1]).sqrt();
+    if nh < 0.2 * norm(n) {
+        return DEFAULT_AZIMUTH;
+    }
+    let d = [DEFAULT_AZIMUTH.cos(), DEFAULT_AZIMUTH.sin()];
+    if d[0] * n[0] + d[1] * n[1] >= 0.2 * nh {
+        DEFAULT_AZIMUTH
+    } else {
+        n[1].atan2(n[0]) - 1.0
+    }
+}
+
 /// The default view's elevation \[rad\] (about 23 degrees).
 pub const DEFAULT_ELEVATION: f64 = 0.4;
 /// The default vertical field of view \[rad\] (40 degrees).
@@ -190,7 +210,7 @@ impl Orbit {
     fn project_with(&self, p: V3, eye: V3, (r, u, f): (V3, V3, V3), k: f64) -> Option<[f64; 3]> {
         let v = sub(p, eye);
         let z = dot(v, f);
-        if !(z >= NEAR) || !p.iter().all(|x| x.is_finite()) {
+        if z.is_nan() || z < NEAR || !p.iter().all(|x| x.is_finite()) {
             return None;
         }
         Some([0.5 * self.width + k * dot(v, r) / z, 0.5 * self.height - k * dot(v, u) / z, z])
@@ -446,6 +466,10 @@ pub struct Scene3 {
     pub legend: Vec<(Rgba, String)>,
     /// The wall quad, when there is a wall.
     pub wall: Option<WallQuad>,
+    /// The default view's azimuth \[rad\] ([`default_azimuth`]).
+    pub azimuth: f64,
+    /// The radius \[m\] of the sphere about the framing's centre the default view shows whole.
+    pub radius: f64,
 }
 
 /// 1, 2 or 5 x 10^k, about `span / count`.
@@ -511,10 +535,21 @@ impl Scene3 {
         let mut wall_static = None;
         if has_wall {
             let (mut u, mut v) = ([f64::INFINITY, f64::NEG_INFINITY], [f64::INFINITY, f64::NEG_INFINITY]);
-            for i in 0..run.rows() {
+            // the quad covers where O_e comes near the wall (within 0.3 m), else its whole path
+            let near: Vec<bool> = (0..run.rows())
+                .map(|i| match (run.wall_at(i), eff.get(i)) {
+                    (Some(w), Some(q)) => w.penetration(*q) > -0.3,
+                    _ => false,
+                })
+                .collect();
+            let any_near = near.iter().any(|&n| n);
+            for (i, &close) in near.iter().enumerate() {
+                if any_near && !close {
+                    continue;
+                }
                 let Some(w) = run.wall_at(i) else { continue };
                 let Some(b) = wall_basis(w.normal) else { continue };
-                for q in [body.get(i), eff.get(i)].into_iter().flatten() {
+                if let Some(q) = eff.get(i) {
                     let d = sub(*q, w.point);
                     let (a, c) = (
                         b[0][0] * d[0] + b[1][0] * d[1] + b[2][0] * d[2],
@@ -527,9 +562,9 @@ impl Scene3 {
                 }
             }
             if u[0].is_finite() {
-                let m = 0.35;
+                let m = 0.25;
                 let grow = |r: [f64; 2]| {
-                    let (c, h) = (0.5 * (r[0] + r[1]), (0.5 * (r[1] - r[0]) + m).max(0.4));
+                    let (c, h) = (0.5 * (r[0] + r[1]), (0.5 * (r[1] - r[0]) + m).max(0.3));
                     [c - h, c + h]
                 };
                 wall = Some(WallQuad { u: grow(u), v: grow(v) });
@@ -539,18 +574,19 @@ impl Scene3 {
                 wall_static = run.info.wall;
             }
         }
-        if let (Some(q), Some(w)) = (wall, (0..run.rows()).find_map(|i| run.wall_at(i))) {
-            if let Some(b) = wall_basis(w.normal) {
-                for (a, c) in [(q.u[0], q.v[0]), (q.u[1], q.v[1])] {
-                    pts.push(add(
-                        w.point,
-                        add(scale([b[0][0], b[1][0], b[2][0]], a), scale([b[0][1], b[1][1], b[2][1]], c)),
-                    ));
-                }
-            }
-        }
         let bounds = bounds_of(&pts, &g);
-        Self::new(g, bounds, wall, wall_static.map(|w| (w.point, w.normal)))
+        let mut sc = Self::new(g, bounds, wall, wall_static.map(|w| (w.point, w.normal)));
+        // the framing sphere: around the box's centre, through the farthest point shown, with
+        // room for the vehicle (the box's own corners are mostly empty)
+        let c = bounds.centre();
+        let far = pts.iter().map(|p| norm(sub(*p, c))).fold(0.0, f64::max);
+        if far.is_finite() && far > 0.0 {
+            sc.radius = far + 0.5 * g.r.abs() + 0.2;
+        }
+        if let (Some(_), Some(w)) = (wall, (0..run.rows()).find_map(|i| run.wall_at(i))) {
+            sc.azimuth = default_azimuth(w.normal);
+        }
+        sc
     }
 
     /// The scene with geometry `g` framed by `bounds`; `wall`: the quad when there is a wall,
@@ -673,15 +709,16 @@ impl Scene3 {
             ];
             items.push(Item3 {
                 shape: Shape3::Path { pts: corners, closed: true },
-                style: Style::both(with_alpha(WALL_FILL, 190), color::WALL, 2.0),
+                style: Style::both(with_alpha(WALL_FILL, WALL_ALPHA), color::WALL, 2.0),
                 when: None,
                 layer: Layer::Wall,
                 name: Some("wall"),
             });
-            // hatch: lines u − v = k every 6 cm
+            // hatch: lines u − v = k, about 14 across the quad
             let k0 = q.u[0] - q.v[1];
             let k1 = q.u[1] - q.v[0];
-            let mut k = (k0 / 0.06).ceil() * 0.06;
+            let hs = step_of((q.u[1] - q.u[0]).max(q.v[1] - q.v[0]), 14.0);
+            let mut k = (k0 / hs).ceil() * hs;
             while k < k1 {
                 // u = v + k inside the quad
                 let va = q.v[0].max(q.u[0] - k);
@@ -695,7 +732,7 @@ impl Scene3 {
                         name: None,
                     });
                 }
-                k += 0.06;
+                k += hs;
             }
             items.push(Item3 {
                 shape: Shape3::Arrow { from: pt(WALL, 0.0, 0.0, 0.0), to: pt(WALL, 0.0, 0.0, 0.15), width: 2.0 },
@@ -910,7 +947,12 @@ impl Scene3 {
         if g.max_fc > 0.0 && wall.is_some() {
             legend.push((CONTACT, format!("contact force f_c n (0.25 m = {} N)", fmt_num(g.max_fc, 2))));
         }
-        Self { geometry: g, bounds, frames, items, legend, wall }
+        Self { geometry: g, bounds, frames, items, legend, wall, azimuth: DEFAULT_AZIMUTH, radius: bounds.radius() }
+    }
+
+    /// The default view of the scene on a `w` x `h` px image (what view.html opens with).
+    pub fn default_view(&self, w: f64, h: f64) -> Orbit {
+        Orbit { azimuth: self.azimuth, ..Orbit::fit(self.bounds.centre(), self.radius, w, h) }
     }
 
     /// The frames' poses (origin, axes) at an instant whose channels `ch` gives (NaN: missing).
@@ -1019,7 +1061,7 @@ impl Scene3 {
         let front = self.camera_on_free_side(&poses, eye);
         let mut out = ground;
         if front {
-            out.extend(wall.drain(..));
+            out.append(&mut wall);
         }
         out.extend(body.into_iter().map(|(_, _, p)| p));
         out.extend(wall);
@@ -1033,7 +1075,8 @@ impl Scene3 {
         }
         let (o, m) = poses[frame::WALL];
         let n = [m[0][2], m[1][2], m[2][2]];
-        !(dot(n, sub(eye, o)) < 0.0)
+        let side = dot(n, sub(eye, o));
+        side >= 0.0 || side.is_nan()
     }
 
     /// The compact form embedded in view.html: `{bounds, centre, radius, view, frames, items,
@@ -1103,8 +1146,8 @@ impl Scene3 {
         json!({
             "bounds": [b.lo[0], b.hi[0], b.lo[1], b.hi[1], b.lo[2], b.hi[2]],
             "centre": b.centre(),
-            "radius": b.radius(),
-            "view": {"azimuth": DEFAULT_AZIMUTH, "elevation": DEFAULT_ELEVATION, "fov": DEFAULT_FOV},
+            "radius": self.radius,
+            "view": {"azimuth": self.azimuth, "elevation": DEFAULT_ELEVATION, "fov": DEFAULT_FOV},
             "near": NEAR,
             "frames": frames,
             "items": items,
@@ -1190,14 +1233,13 @@ fn bounds_of(pts: &[V3], g: &Geometry3) -> Bounds3 {
     if !lo[0].is_finite() {
         return Bounds3 { lo: [-0.5, -0.5, 0.0], hi: [0.5, 0.5, 1.5] };
     }
-    let m = g.r.abs() + 0.25;
+    let m = g.r.abs() + 0.15;
     for k in 0..3 {
         lo[k] -= m;
         hi[k] += m;
     }
-    // the ground is in the picture; room above for the thrust arrow
-    lo[2] = lo[2].min(0.0);
-    hi[2] += 0.3;
+    // room above for the thrust arrow
+    hi[2] += 0.2;
     Bounds3 { lo, hi }
 }
 
@@ -1382,7 +1424,7 @@ mod tests {
         // the default camera of the fixture sees every row's p and O_e inside the image
         let run = fixture3d::run();
         let sc = Scene3::of_run(&run);
-        let cam = Orbit::fit(sc.bounds.centre(), sc.bounds.radius(), 640.0, 360.0);
+        let cam = sc.default_view(640.0, 360.0);
         for i in 0..run.rows() {
             let ch = row(&run, i);
             for p in [[ch("x"), ch("y"), ch("z")], [ch("x_e"), ch("y_e"), ch("z_e")]] {
@@ -1399,7 +1441,7 @@ mod tests {
         let contact = run.in_contact();
         let i_in = contact.iter().position(|&c| c).unwrap();
         let get = |n: &str| run.get(n);
-        let cam = Orbit::fit(sc.bounds.centre(), sc.bounds.radius(), 640.0, 360.0);
+        let cam = sc.default_view(640.0, 360.0);
         let arrows = |i: usize, cam: &Orbit| {
             let ch = row(&run, i);
             let tr = Trace3 { get: &get, now: i };
@@ -1411,7 +1453,7 @@ mod tests {
         assert_eq!(red(&arrows(i_in, &cam)), 1, "the f_c arrow in contact");
         assert_eq!(red(&arrows(0, &cam)), 0, "none out of contact");
         // the wall's fill: before the vehicle seen from the free side, after it from behind
-        let wall_fill = with_alpha(color::WALL_FILL, 190);
+        let wall_fill = with_alpha(color::WALL_FILL, WALL_ALPHA);
         let pos = |l: &[Prim]| {
             l.iter()
                 .position(|p| matches!(p, Prim::Path { style, closed: true, .. } if style.fill == Some(wall_fill)))
