@@ -1,6 +1,8 @@
 // Regenerate the screenshots in docs/img/ (see docs/viewer.md) with headless Chromium:
 //   AEROARM_BIN=target/release/aeroarm node web/tests/screenshots.mjs
 // view.png: the docking run's view.html at t = 45 s (pushing on the wall);
+// view3d.png: the 3-D fixture's view.html (crates/plot/tests/fixtures/helix3d) at t = 4.9 s
+// (pressing on the tilted wall);
 // live.png: the live page after simulating the docking scenario and then switching the controller
 // to vtol-baseline (the paper controller's run in grey), at the same instant.
 import { execFileSync } from 'node:child_process';
@@ -27,6 +29,14 @@ try {
   await page.waitForFunction(() => window.aeroarmViewer && window.aeroarmViewer.frames > 1);
   await page.screenshot({ path: path.join(img, 'view.png'), fullPage: true });
 
+  const run3d = path.join(tmp, 'helix3d');
+  fs.mkdirSync(run3d);
+  for (const f of ['trajectory.csv', 'summary.json']) fs.copyFileSync(path.join(repo, 'crates/plot/tests/fixtures/helix3d', f), path.join(run3d, f));
+  execFileSync(bin, ['view', run3d]);
+  await page.goto(pathToFileURL(path.join(run3d, 'view.html')).href + '#t=4.9&paused');
+  await page.waitForFunction(() => window.aeroarmViewer && window.aeroarmViewer.frames > 1);
+  await page.screenshot({ path: path.join(img, 'view3d.png'), fullPage: true });
+
   const server = await serve(path.join(repo, 'web'));
   try {
     await page.goto(`http://127.0.0.1:${server.address().port}/index.html`);
@@ -45,4 +55,4 @@ try {
   await browser.close();
   fs.rmSync(tmp, { recursive: true, force: true });
 }
-for (const f of ['view.png', 'live.png']) console.log(`docs/img/${f}: ${fs.statSync(path.join(img, f)).size} bytes`);
+for (const f of ['view.png', 'view3d.png', 'live.png']) console.log(`docs/img/${f}: ${fs.statSync(path.join(img, f)).size} bytes`);
