@@ -549,6 +549,29 @@ mod tests {
         std::fs::remove_dir_all(&d2).unwrap();
     }
 
+    /// `run` with the columns `names` replaced by `f(name, old column)`.
+    fn with_columns(run: &Run3, f: impl Fn(&str, &[f64]) -> Option<Vec<f64>>) -> Run3 {
+        let names: Vec<String> = run.trajectory.names().to_vec();
+        let cols =
+            names.iter().map(|n| f(n, run.get(n).unwrap()).unwrap_or_else(|| run.get(n).unwrap().to_vec())).collect();
+        let mut r = run.clone();
+        r.trajectory = aeroarm_io::Trajectory::from_columns(names, cols);
+        r
+    }
+
+    #[test]
+    fn an_open_loop_run_says_its_attitude_is_not_commanded() {
+        let run = fixture3d::run();
+        let open = with_columns(&run, |n, c| n.ends_with("_c").then(|| vec![f64::NAN; c.len()]));
+        let spec = Builder3::new(&open, None).unwrap().spec(Figure3::Attitude);
+        for (k, c) in ["roll_c", "pitch_c", "yaw_c"].iter().enumerate() {
+            let p = &spec.panels[k];
+            assert_eq!(p.note.as_deref(), Some(format!("{c} not commanded (open loop)").as_str()));
+            assert!(p.series.iter().all(|s| !s.label.starts_with(c)), "no {c} curve");
+        }
+        assert!(render_figure_3d(&open, None, Figure3::Attitude).is_ok());
+    }
+
     #[test]
     fn unwrapping_keeps_continuity_across_nan() {
         let pi = std::f64::consts::PI;

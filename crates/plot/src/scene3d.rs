@@ -1484,6 +1484,47 @@ mod tests {
     }
 
     #[test]
+    fn a_wall_known_only_from_the_summary_is_fixed_and_no_wall_draws_none() {
+        let mut run = fixture3d::run();
+        let names: Vec<String> = run.trajectory.names().iter().filter(|n| !n.starts_with("wall_")).cloned().collect();
+        let cols = names.iter().map(|n| run.get(n).unwrap().to_vec()).collect();
+        run.trajectory = aeroarm_io::Trajectory::from_columns(names, cols);
+        let sc = Scene3::of_run(&run);
+        let w = run.info.wall.unwrap();
+        assert_eq!(sc.frames[frame::WALL].as_ref().unwrap().rot, Rot::Normal(w.normal.map(Chan::Const)));
+        {
+            let ch = row(&run, 50);
+            let (o, m) = sc.poses(&ch)[frame::WALL];
+            assert_eq!(o, w.point);
+            assert!((0..3).all(|k| (m[k][2] - w.normal[k]).abs() < 1e-15));
+            assert!(!sc.channels().iter().any(|c| c.starts_with("wall_")));
+        }
+        // no wall: no wall items, no f_c arrow, the effector frame has the world's axes
+        run.info.contact_model = "none".into();
+        let sc = Scene3::of_run(&run);
+        assert!(sc.wall.is_none());
+        assert!(sc.items.iter().all(|i| i.layer != Layer::Wall && i.name != Some("f_c")));
+        assert_eq!(sc.frames[frame::EFFECTOR].as_ref().unwrap().rot, Rot::Identity);
+        assert_eq!(sc.azimuth, DEFAULT_AZIMUTH);
+        // the effector is still O_e
+        let ch = row(&run, 50);
+        let oe = sc.poses(&ch)[frame::EFFECTOR].0;
+        assert!((oe[0] - ch("x_e")).abs() < 1e-12 && (oe[2] - ch("z_e")).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_default_view_sees_the_wall_from_its_free_side() {
+        // the planar wall (n = -x) is seen from the default side; a wall facing +x+y turns the view
+        assert_eq!(default_azimuth([-1.0, 0.0, 0.0]), DEFAULT_AZIMUTH);
+        for n in [[0.667, 0.667, 0.33], [1.0, 0.0, 0.0], [0.0, 1.0, -0.2]] {
+            let az = default_azimuth(n);
+            let d = [az.cos(), az.sin()];
+            assert!(d[0] * n[0] + d[1] * n[1] > 0.0, "{n:?}: azimuth {az} looks from behind");
+        }
+        assert_eq!(default_azimuth([0.0, 0.0, 1.0]), DEFAULT_AZIMUTH, "a floor: any side");
+    }
+
+    #[test]
     fn the_json_lists_the_channels_and_names_the_effector() {
         let run = fixture3d::run();
         let sc = Scene3::of_run(&run);
