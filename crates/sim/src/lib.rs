@@ -2,7 +2,8 @@
 //!
 //! Simulation on top of `aeroarm-core`: generic integrators ([`integrate`]), scenario loading and
 //! validation ([`scenario`]), the design conditions evaluated for a scenario ([`check`]), and the
-//! runner that owns time, zero-order-hold sampling and recording ([`runner`]).
+//! runner that owns time, zero-order-hold sampling and recording ([`runner`]); the 3-D vehicle
+//! (`[plant] model = "full-3d"`) in [`spatial`].
 #![warn(missing_docs)]
 
 pub mod check;
@@ -10,3 +11,4 @@ pub mod integrate;
 pub mod realism;
 pub mod runner;
 pub mod scenario;
+pub mod spatial;

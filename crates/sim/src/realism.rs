@@ -16,6 +16,10 @@ use std::collections::VecDeque;
 pub const STATE_NAMES: [&str; 10] =
     ["x", "y", "theta", "d_m", "d_e", "x_dot", "y_dot", "theta_dot", "d_m_dot", "d_e_dot"];
 
+/// The force sensor's noise stream: its seed is `sensors.seed ^ FORCE_SENSOR_STREAM`, so that adding
+/// it leaves the state noise unchanged (planar and 3-D scenarios alike).
+pub const FORCE_SENSOR_STREAM: u64 = 0x5f0_5e75_0f0c_e5e7;
+
 /// A reproducible Gaussian source.
 #[derive(Clone, Debug)]
 pub struct Noise {

@@ -131,10 +131,11 @@ pub struct Row {
     pub wall_x: f64,
 }
 
-/// Where rows go (a CSV file, memory, nothing).
-pub trait Recorder {
+/// Where rows go (a CSV file, memory, nothing). Rows are the planar [`Row`] unless said
+/// otherwise (the 3-D runner records [`crate::spatial::Row3`] through `Recorder<Row3>`).
+pub trait Recorder<R = Row> {
     /// Record one row.
-    fn record(&mut self, row: &Row) -> std::io::Result<()>;
+    fn record(&mut self, row: &R) -> std::io::Result<()>;
 }
 
 /// Rows kept in memory (tests, small runs).
@@ -154,8 +155,8 @@ impl Recorder for MemoryRecorder {
 /// A recorder that drops everything.
 pub struct NullRecorder;
 
-impl Recorder for NullRecorder {
-    fn record(&mut self, _row: &Row) -> std::io::Result<()> {
+impl<R> Recorder<R> for NullRecorder {
+    fn record(&mut self, _row: &R) -> std::io::Result<()> {
         Ok(())
     }
 }
@@ -392,7 +393,7 @@ fn envelope_violation(lim: &crate::scenario::Limits, x: &State, t: f64) -> Optio
     None
 }
 
-fn integration_stop(e: IntegrationError) -> Stop {
+pub(crate) fn integration_stop(e: IntegrationError) -> Stop {
     let t = match e {
         IntegrationError::NonFinite { t }
         | IntegrationError::StepSizeCollapse { t, .. }

@@ -1096,7 +1096,7 @@ impl fmt::Display for KeyError {
 }
 
 /// Find the line and column of a dotted key path (`a.b[2][0].c`) in TOML text.
-fn locate(text: &str, key: &str) -> Option<(usize, usize)> {
+pub(crate) fn locate(text: &str, key: &str) -> Option<(usize, usize)> {
     let doc = toml_edit::ImDocument::parse(text).ok()?;
     let mut item: &toml_edit::Item = doc.as_item();
     let mut value: Option<&toml_edit::Value> = None;
@@ -1404,8 +1404,18 @@ impl Scenario {
     /// Parse and validate scenario text; `origin` names it in errors, `default_name` is used when
     /// the file has no `name`.
     pub fn parse(text: &str, origin: &str, default_name: &str) -> Result<Self, ScenarioError> {
-        let file: ScenarioFile = toml::from_str(text)
-            .map_err(|e| ScenarioError::Parse { path: origin.to_string(), message: toml_error_message(text, &e) })?;
+        let file: ScenarioFile = toml::from_str(text).map_err(|e| {
+            let mut message = toml_error_message(text, &e);
+            // a 3-D scenario fails here on `plant.model`: say where it is loaded instead
+            if crate::spatial::plant_model_of(text).as_deref() == Some(crate::spatial::MODEL_3D) {
+                message.push_str(&format!(
+                    "\nthis is a 3-D scenario (`[plant] model = \"{}\"`): load it with \
+                     aeroarm_sim::spatial::Scenario3 (`aeroarm run` dispatches on `plant.model`)",
+                    crate::spatial::MODEL_3D
+                ));
+            }
+            ScenarioError::Parse { path: origin.to_string(), message }
+        })?;
         Self::from_file(file, default_name).map_err(|mut errors| {
             for e in &mut errors {
                 e.location = locate(text, &e.key);
@@ -1601,7 +1611,12 @@ impl SensorSection {
     /// stream of its own (the state noise is unchanged by adding it).
     pub fn force_sensor(&self) -> Option<crate::realism::ForceSensor> {
         let f = &self.force;
-        let s = crate::realism::ForceSensor::new(f.noise, f.bias, f.bandwidth, self.seed ^ 0x5f0_5e75_0f0c_e5e7);
+        let s = crate::realism::ForceSensor::new(
+            f.noise,
+            f.bias,
+            f.bandwidth,
+            self.seed ^ crate::realism::FORCE_SENSOR_STREAM,
+        );
         (!s.is_ideal()).then_some(s)
     }
 
@@ -1725,13 +1740,14 @@ fn hover_warnings(plant: &Plant, ctl: &ShippedController, q0: &[f64; 5]) -> Vec<
     w
 }
 
+/// Collects every problem of a scenario (shared with the 3-D loader, [`crate::spatial`]).
 #[derive(Default)]
-struct Validator {
-    errors: Vec<KeyError>,
+pub(crate) struct Validator {
+    pub(crate) errors: Vec<KeyError>,
 }
 
 impl Validator {
-    fn fail(&mut self, key: &str, value: impl fmt::Display, allowed: &str) {
+    pub(crate) fn fail(&mut self, key: &str, value: impl fmt::Display, allowed: &str) {
         self.errors.push(KeyError {
             key: key.to_string(),
             value: value.to_string(),
@@ -1740,7 +1756,7 @@ impl Validator {
         });
     }
     /// A sink for a core type's [`Problem`]s, keyed `prefix.key[index]`.
-    fn core<'v>(&'v mut self, prefix: &'v str) -> impl FnMut(Problem) + 'v {
+    pub(crate) fn core<'v>(&'v mut self, prefix: &'v str) -> impl FnMut(Problem) + 'v {
         move |p: Problem| {
             let key = match p.index {
                 Some(i) => format!("{prefix}.{}[{i}]", p.key),
@@ -1749,29 +1765,29 @@ impl Validator {
             self.fail(&key, p.value, p.allowed);
         }
     }
-    fn finite(&mut self, key: &str, x: f64) -> bool {
+    pub(crate) fn finite(&mut self, key: &str, x: f64) -> bool {
         if x.is_finite() {
             return true;
         }
         self.fail(key, x, aeroarm_core::params::FINITE);
         false
     }
-    fn positive(&mut self, key: &str, x: f64) {
+    pub(crate) fn positive(&mut self, key: &str, x: f64) {
         if self.finite(key, x) && x <= 0.0 {
             self.fail(key, x, aeroarm_core::params::POSITIVE);
         }
     }
-    fn non_negative(&mut self, key: &str, x: f64) {
+    pub(crate) fn non_negative(&mut self, key: &str, x: f64) {
         if self.finite(key, x) && x < 0.0 {
             self.fail(key, x, aeroarm_core::params::NON_NEGATIVE);
         }
     }
-    fn range(&mut self, key: &str, r: [f64; 2]) {
+    pub(crate) fn range(&mut self, key: &str, r: [f64; 2]) {
         if self.finite(&format!("{key}[0]"), r[0]) & self.finite(&format!("{key}[1]"), r[1]) && r[0] > r[1] {
             self.fail(key, format!("[{}, {}]", r[0], r[1]), aeroarm_core::params::ORDERED);
         }
     }
-    fn signal(&mut self, key: &str, s: &SignalSpec) {
+    pub(crate) fn signal(&mut self, key: &str, s: &SignalSpec) {
         match s {
             SignalSpec::Constant(v) => {
                 self.finite(key, *v);
@@ -1796,7 +1812,7 @@ impl Validator {
         }
     }
     /// `span / step` must be a whole number >= 1 (within 1e-6 of one step).
-    fn whole_steps(&mut self, key: &str, span: f64, step: f64, what: &str) -> Option<u64> {
+    pub(crate) fn whole_steps(&mut self, key: &str, span: f64, step: f64, what: &str) -> Option<u64> {
         let n = span / step;
         let rounded = n.round();
         if rounded >= 1.0 && (n - rounded).abs() <= 1e-6 && rounded < 1e13 {

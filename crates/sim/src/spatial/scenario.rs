@@ -1,0 +1,1140 @@
+//! 3-D scenario files: TOML per `docs/scenario-contract-3d.md` (`[plant] model = "full-3d"`),
+//! with the planar loader's habits: documented defaults, unknown keys rejected everywhere (at
+//! their line and column, every allowed key named), wrong array lengths named by serde at their
+//! line and column, and validation whose errors name the key, the value and the allowed range.
+//!
+//! The sections are the planar ones made 3-D ([`crate::scenario`] has the planar file); what is
+//! shared is shared, not copied: signals ([`SignalSpec`]), `[sim]` ([`SimSection`]), the force
+//! sensor, the contact-law and gust names, the one-table-two-types reader ([`Keyed`]) and the
+//! validator.
+//!
+//! What 3-D adds to the contract's keys (extensions, docs/scenario.md "3-D scenarios"):
+//! - `contact.wall_point`: each of its three components may be a signal (a number, a knot list
+//!   or a sine) — a moving plane that translates (its normal stays fixed), the 3-D form of the
+//!   planar moving wall `wall_x`; its velocity is the signals' analytic derivative.
+//! - `controller.kp_yaw`, `kd_yaw` (the contract's), `[controller.model]` with 3-vector inertias.
+//! - `[limits]` `ground_z`, `max_tilt` (the angle between z_b and z), `d_m`, `d_l`, `d_e`.
+//! - `[sensors]`: noise and bias on each of the 18 file coordinates (`x ... d_e`, `x_dot ...
+//!   d_e_dot`, Euler angles and Euler rates).
+//! - `[actuators]` `time_constant`, `rate_limit` per input: `thrust`, `flap` (both flaps),
+//!   `flap_x`, `flap_y` (one flap, over `flap`), `yaw_torque`, `f_m`, `f_l`, `f_e`.
+//! - `[disturbances]`: `wind`, gust `intensity` / `amplitude` and the effector pulse's `force`
+//!   as 3-vectors (inertial frame).
+
+use super::realism::{Actuators3, Disturbances3, Gust3, Pulse3, Sensors3};
+use super::runner::{PlaneMotion, ReferenceSignal3};
+use crate::realism::ForceSensor;
+use crate::scenario::{
+    defaults, locate, toml_error_message, ContactName, ExtraKeys, ForceSensorSection, GustName, IntegratorConfig,
+    IntegratorName, KappaSign, KeyError, Keyed, ScenarioError, SignalSpec, SimConfig, SimSection, Validator,
+};
+use aeroarm_core::contact::{ContactLaw, Friction};
+use aeroarm_core::math::NestedSaturation;
+use aeroarm_core::spatial::control::ReferenceSample3;
+use aeroarm_core::spatial::control::{AttitudeLaw3, ControllerKind3, PaperLaws3, ShippedController3};
+use aeroarm_core::spatial::{state_from_q, ActuatorLimits3, Coords3, Input3, Params3, Plane, State3};
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Documented defaults of the 3-D keys that differ from the planar ones.
+pub mod defaults3 {
+    /// Initial configuration `q = [x, y, z, roll, pitch, yaw, d_m, d_l, d_e]`: the planar
+    /// default `[0, 1, 0, 0, 0.05]` under the contract's map.
+    pub const Q0: [f64; 9] = [0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.05];
+    /// Yaw PD gains `[kp_yaw, kd_yaw]` (the contract's example).
+    pub const YAW_GAINS: [f64; 2] = [0.5, 0.5];
+}
+
+// ---------------------------------------------------------------------------------------------
+// The file, one to one.
+
+/// A 3-D scenario file as written (all sections optional except `duration`; `[plant]` must say
+/// `model = "full-3d"`).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario3File {
+    /// Free text; defaults to the file stem.
+    pub name: Option<String>,
+    /// Simulated duration \[s\], required.
+    pub duration: f64,
+    /// `[plant]`
+    #[serde(default)]
+    pub plant: Plant3Section,
+    /// `[actuators]`
+    #[serde(default)]
+    pub actuators: Actuator3Section,
+    /// `[initial]`
+    #[serde(default)]
+    pub initial: Initial3Section,
+    /// `[contact]`
+    #[serde(default)]
+    pub contact: Contact3Section,
+    /// `[controller]`
+    #[serde(default)]
+    pub controller: Controller3Section,
+    /// `[reference]`
+    #[serde(default)]
+    pub reference: Reference3Section,
+    /// `[sim]` (as the planar one)
+    #[serde(default)]
+    pub sim: SimSection,
+    /// `[limits]`: the envelope outside which a run stops.
+    #[serde(default)]
+    pub limits: Limits3,
+    /// `[sensors]`: noise, bias, delay of the measurements.
+    #[serde(default)]
+    pub sensors: Sensor3Section,
+    /// `[disturbances]`: wind, gusts, pushes.
+    #[serde(default)]
+    pub disturbances: Disturbance3Section,
+}
+
+/// `[plant]`: `model` plus the core's [`Params3`] (the contract's defaults).
+pub type Plant3Section = Keyed<Params3, PlantModel3>;
+
+/// The `model` key of a 3-D `[plant]` (must be `"full-3d"`; checked by [`Scenario3::from_file`]
+/// so that a planar name gets a message saying which loader takes it).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PlantModel3 {
+    /// `plant.model` as written.
+    pub model: Option<String>,
+}
+
+impl ExtraKeys for PlantModel3 {
+    const KEYS: &'static [&'static str] = &["model"];
+    const FIRST: bool = true;
+    fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, _key: &str, map: &mut A) -> Result<(), A::Error> {
+        self.model = Some(map.next_value()?);
+        Ok(())
+    }
+}
+
+/// `[actuators]`: the seven inputs' ranges (the core's [`ActuatorLimits3`]) plus actuator
+/// dynamics.
+pub type Actuator3Section = Keyed<ActuatorLimits3, ActuatorDynamics3>;
+
+/// A value per input of a 3-D `[actuators.time_constant]` / `rate_limit` table: `flap` sets both
+/// flaps, `flap_x` / `flap_y` one of them (over `flap`).
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
+#[serde(default, deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct PerInput3 {
+    pub thrust: Option<f64>,
+    pub flap: Option<f64>,
+    pub flap_x: Option<f64>,
+    pub flap_y: Option<f64>,
+    pub yaw_torque: Option<f64>,
+    pub f_m: Option<f64>,
+    pub f_l: Option<f64>,
+    pub f_e: Option<f64>,
+}
+
+/// Names of the seven inputs in `[T, F_x, F_y, tau_z, f_m, f_l, f_e]` order, as the actuator
+/// dynamics tables name them.
+pub const INPUT_KEYS3: [&str; 7] = ["thrust", "flap_x", "flap_y", "yaw_torque", "f_m", "f_l", "f_e"];
+
+impl PerInput3 {
+    /// `[T, F_x, F_y, tau_z, f_m, f_l, f_e]`, unset entries `default`.
+    pub fn to_array(self, default: f64) -> [f64; 7] {
+        [
+            self.thrust,
+            self.flap_x.or(self.flap),
+            self.flap_y.or(self.flap),
+            self.yaw_torque,
+            self.f_m,
+            self.f_l,
+            self.f_e,
+        ]
+        .map(|v| v.unwrap_or(default))
+    }
+
+    fn entries(&self) -> [(&'static str, Option<f64>); 8] {
+        [
+            ("thrust", self.thrust),
+            ("flap", self.flap),
+            ("flap_x", self.flap_x),
+            ("flap_y", self.flap_y),
+            ("yaw_torque", self.yaw_torque),
+            ("f_m", self.f_m),
+            ("f_l", self.f_l),
+            ("f_e", self.f_e),
+        ]
+    }
+}
+
+/// The extension keys of a 3-D `[actuators]`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ActuatorDynamics3 {
+    /// First-order lag time constant per input \[s\] (unset = no lag).
+    pub time_constant: Option<PerInput3>,
+    /// Rate limit per input [N/s, N m/s] (unset = none).
+    pub rate_limit: Option<PerInput3>,
+}
+
+impl ExtraKeys for ActuatorDynamics3 {
+    const KEYS: &'static [&'static str] = &["time_constant", "rate_limit"];
+    const FIRST: bool = false;
+    fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, key: &str, map: &mut A) -> Result<(), A::Error> {
+        let slot = if key == "time_constant" { &mut self.time_constant } else { &mut self.rate_limit };
+        *slot = Some(map.next_value()?);
+        Ok(())
+    }
+}
+
+impl ActuatorDynamics3 {
+    fn validate(&self, v: &mut Validator) {
+        for (key, per) in [("actuators.time_constant", &self.time_constant), ("actuators.rate_limit", &self.rate_limit)]
+        {
+            for (name, val) in per.iter().flat_map(PerInput3::entries) {
+                if let Some(x) = val {
+                    if key.ends_with("rate_limit") {
+                        v.positive(&format!("{key}.{name}"), x);
+                    } else {
+                        v.non_negative(&format!("{key}.{name}"), x);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The actuator dynamics, `None` when ideal.
+    pub fn actuators(&self) -> Option<Actuators3> {
+        let a = Actuators3::new(
+            self.time_constant.map_or([0.0; 7], |p| p.to_array(0.0)),
+            self.rate_limit.map_or([f64::INFINITY; 7], |p| p.to_array(f64::INFINITY)),
+        );
+        (!a.is_ideal()).then_some(a)
+    }
+}
+
+/// `[initial]`: `q = [x, y, z, roll, pitch, yaw, d_m, d_l, d_e]` and its time derivative
+/// (Euler rates).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct Initial3Section {
+    pub q: [f64; 9],
+    pub q_dot: [f64; 9],
+}
+
+impl Default for Initial3Section {
+    fn default() -> Self {
+        Self { q: defaults3::Q0, q_dot: [0.0; 9] }
+    }
+}
+
+/// `[contact]` of a 3-D scenario: the wall as a plane.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Contact3Section {
+    /// `"none"`, `"kelvin-voigt"`, `"hunt-crossley"`.
+    pub model: ContactName,
+    /// A point of the plane \[m\]; each component a number (fixed) or a knot list or sine (a
+    /// translating plane, [`Contact3Section::wall_motion`]).
+    pub wall_point: [SignalSpec; 3],
+    /// The normal into the free side (normalized when loaded; must not be zero).
+    pub wall_normal: [f64; 3],
+    /// k [N/m] (HC: N/m^n).
+    pub stiffness: f64,
+    /// b [N s/m] (HC: lambda).
+    pub damping: f64,
+    /// n, Hunt-Crossley only.
+    pub exponent: f64,
+    /// `false` lets the wall pull while penetrated (default `true`).
+    pub unilateral: bool,
+    /// Viscous friction on the tangential velocity mu_v [N s/m].
+    pub friction_viscous: f64,
+    /// Coulomb friction coefficient mu [-].
+    pub friction_coulomb: f64,
+    /// Coulomb regularization velocity v_s [m/s].
+    pub friction_velocity: f64,
+}
+
+impl Default for Contact3Section {
+    fn default() -> Self {
+        Self {
+            model: ContactName::None,
+            wall_point: [SignalSpec::Constant(1.0), SignalSpec::Constant(0.0), SignalSpec::Constant(0.0)],
+            wall_normal: [-1.0, 0.0, 0.0],
+            stiffness: 1000.0,
+            damping: 10.0,
+            exponent: 1.5,
+            unilateral: true,
+            friction_viscous: 0.0,
+            friction_coulomb: 0.0,
+            friction_velocity: 1e-3,
+        }
+    }
+}
+
+/// The path of a translating plane: each component of its point a signal ([`SignalSpec`]); the
+/// velocity is their analytic derivative.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanePath(pub [SignalSpec; 3]);
+
+impl PlaneMotion for PlanePath {
+    #[inline]
+    fn at(&self, t: f64) -> (Vector3<f64>, Vector3<f64>) {
+        let s = [0, 1, 2].map(|i| self.0[i].signal().sample(t));
+        (Vector3::new(s[0].value, s[1].value, s[2].value), Vector3::new(s[0].d1, s[1].d1, s[2].d1))
+    }
+}
+
+impl Contact3Section {
+    /// The unit normal (the written one normalized; `[-1, 0, 0]` if it is zero or not finite,
+    /// which validation rejects).
+    pub fn unit_normal(&self) -> Vector3<f64> {
+        let n = Vector3::from(self.wall_normal);
+        let norm = n.norm();
+        if norm.is_finite() && norm > 0.0 {
+            n / norm
+        } else {
+            Vector3::new(-1.0, 0.0, 0.0)
+        }
+    }
+
+    /// The point of the plane at time `t` \[m\] (whether or not there is a wall).
+    pub fn point_at(&self, t: f64) -> Vector3<f64> {
+        PlanePath(self.wall_point.clone()).at(t).0
+    }
+
+    /// The core's plane at t = 0 (the one conversion of a 3-D `[contact]`: flat keys into the
+    /// [`ContactLaw`] enum and a [`Friction`]); [`Plane::NONE`] without a law.
+    pub fn plane(&self) -> Plane {
+        let c = self;
+        let law = match c.model {
+            ContactName::None => return Plane::NONE,
+            ContactName::KelvinVoigt => ContactLaw::KelvinVoigt { stiffness: c.stiffness, damping: c.damping },
+            ContactName::HuntCrossley => {
+                ContactLaw::HuntCrossley { stiffness: c.stiffness, damping: c.damping, exponent: c.exponent }
+            }
+        };
+        let friction =
+            Friction { viscous: c.friction_viscous, coulomb: c.friction_coulomb, velocity_scale: c.friction_velocity };
+        let (point, velocity) = PlanePath(c.wall_point.clone()).at(0.0);
+        Plane { point, normal: self.unit_normal(), velocity, law, unilateral: c.unilateral, friction }
+    }
+
+    /// The plane's motion for the runner: `None` without a wall or when every component of
+    /// `wall_point` is a number (a fixed plane takes the plant's path untouched).
+    pub fn wall_motion(&self) -> Option<PlanePath> {
+        let fixed = self.wall_point.iter().all(|s| matches!(s, SignalSpec::Constant(_)));
+        (self.model != ContactName::None && !fixed).then(|| PlanePath(self.wall_point.clone()))
+    }
+
+    fn validate(&self, v: &mut Validator) {
+        let c = self;
+        for (i, s) in c.wall_point.iter().enumerate() {
+            v.signal(&format!("contact.wall_point[{i}]"), s);
+        }
+        let mut finite = true;
+        for (i, x) in c.wall_normal.iter().enumerate() {
+            finite &= v.finite(&format!("contact.wall_normal[{i}]"), *x);
+        }
+        if finite && Vector3::from(c.wall_normal).norm() == 0.0 {
+            let [a, b, d] = c.wall_normal;
+            v.fail(
+                "contact.wall_normal",
+                format!("[{a}, {b}, {d}]"),
+                "a non-zero vector (the plane's normal into the free side; it is normalized)",
+            );
+        }
+        v.non_negative("contact.stiffness", c.stiffness);
+        v.non_negative("contact.damping", c.damping);
+        if !(c.exponent.is_finite() && c.exponent > 0.0 && c.exponent <= 10.0) {
+            v.fail("contact.exponent", c.exponent, "a number in (0, 10]");
+        }
+        v.non_negative("contact.friction_viscous", c.friction_viscous);
+        v.non_negative("contact.friction_coulomb", c.friction_coulomb);
+        v.positive("contact.friction_velocity", c.friction_velocity);
+    }
+}
+
+/// `controller.kind` of a 3-D scenario (the laws the 3-D contract writes).
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+#[allow(missing_docs)]
+pub enum Controller3Name {
+    #[default]
+    Paper,
+    VtolBaseline,
+    OpenLoop,
+}
+
+impl Controller3Name {
+    /// The name as written in a scenario file.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Controller3Name::Paper => "paper",
+            Controller3Name::VtolBaseline => "vtol-baseline",
+            Controller3Name::OpenLoop => "open-loop",
+        }
+    }
+    /// Every name, as written.
+    pub const ALL: [&'static str; 3] = ["paper", "vtol-baseline", "open-loop"];
+}
+
+/// `[controller]`: the gains ([`Gains3`]) plus the keys that choose and build the law.
+pub type Controller3Section = Keyed<Gains3, Controller3Settings>;
+
+/// The gains of a 3-D `[controller]`: the star gains and levels of the nested saturations (the
+/// planar ones, used componentwise), the roll/pitch PD gains k_P, k_D and the yaw PD gains.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct Gains3 {
+    pub k1: f64,
+    pub k2: f64,
+    pub lambda1: f64,
+    pub lambda2: f64,
+    pub epsilon: f64,
+    pub epsilon_m: f64,
+    /// k_P of roll and pitch [N m/rad].
+    pub kp: f64,
+    /// k_D of roll and pitch \[s\] (printed form of eq. 22).
+    pub kd: f64,
+    /// k_P of yaw [N m/rad].
+    pub kp_yaw: f64,
+    /// k_D of yaw \[s\].
+    pub kd_yaw: f64,
+    /// The sign of kappa_m in the arm law (eq. 7 extended): as the planar key.
+    pub kappa_m_sign: KappaSign,
+}
+
+impl Default for Gains3 {
+    fn default() -> Self {
+        let g = defaults::GAINS;
+        let [kp_yaw, kd_yaw] = defaults3::YAW_GAINS;
+        Self {
+            k1: g[0],
+            k2: g[1],
+            lambda1: g[2],
+            lambda2: g[3],
+            epsilon: g[4],
+            epsilon_m: g[5],
+            kp: g[6],
+            kd: g[7],
+            kp_yaw,
+            kd_yaw,
+            kappa_m_sign: KappaSign::Stabilizing,
+        }
+    }
+}
+
+impl Gains3 {
+    fn validate(&self, v: &mut Validator) {
+        let k = self;
+        for (key, val) in [
+            ("controller.k1", k.k1),
+            ("controller.k2", k.k2),
+            ("controller.lambda1", k.lambda1),
+            ("controller.lambda2", k.lambda2),
+            ("controller.epsilon", k.epsilon),
+            ("controller.epsilon_m", k.epsilon_m),
+        ] {
+            v.positive(key, val);
+        }
+        for (key, val) in [
+            ("controller.kp", k.kp),
+            ("controller.kd", k.kd),
+            ("controller.kp_yaw", k.kp_yaw),
+            ("controller.kd_yaw", k.kd_yaw),
+        ] {
+            v.non_negative(key, val);
+        }
+    }
+}
+
+/// The keys of a 3-D `[controller]` besides the gains.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Controller3Settings {
+    /// `controller.kind`
+    pub kind: Controller3Name,
+    /// `controller.rate` \[Hz\]
+    pub rate: f64,
+    /// `controller.input`: the constant input of `open-loop`, `[T, F_x, F_y, tau_z, f_m, f_l,
+    /// f_e]` [N, N m].
+    pub input: [f64; 7],
+    /// `[controller.model]`: the parameters the controller believes.
+    pub model: Nominal3Section,
+}
+
+impl Default for Controller3Settings {
+    fn default() -> Self {
+        Self { kind: Controller3Name::Paper, rate: defaults::RATE, input: [0.0; 7], model: Nominal3Section::default() }
+    }
+}
+
+impl ExtraKeys for Controller3Settings {
+    const KEYS: &'static [&'static str] = &["kind", "rate", "input", "model"];
+    const FIRST: bool = true;
+    fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, key: &str, map: &mut A) -> Result<(), A::Error> {
+        match key {
+            "kind" => self.kind = map.next_value()?,
+            "rate" => self.rate = map.next_value()?,
+            "input" => self.input = map.next_value()?,
+            _ => self.model = map.next_value()?,
+        }
+        Ok(())
+    }
+}
+
+/// `[controller.model]` of a 3-D scenario: the parameters the controller is built from, each
+/// defaulting to the `[plant]` value (model uncertainty: true plant != nominal).
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
+#[serde(default, deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct Nominal3Section {
+    pub uav_mass: Option<f64>,
+    pub uav_inertia: Option<[f64; 3]>,
+    pub link_mass: Option<f64>,
+    pub link_inertia: Option<[f64; 3]>,
+    pub effector_mass: Option<f64>,
+    pub effector_inertia: Option<[f64; 3]>,
+    pub r: Option<f64>,
+    pub h: Option<f64>,
+    pub c: Option<f64>,
+}
+
+impl Nominal3Section {
+    /// The nominal parameters: the plant's, overridden where the section sets a value.
+    pub fn apply(&self, plant: &Params3) -> Params3 {
+        Params3 {
+            uav_mass: self.uav_mass.unwrap_or(plant.uav_mass),
+            uav_inertia: self.uav_inertia.unwrap_or(plant.uav_inertia),
+            link_mass: self.link_mass.unwrap_or(plant.link_mass),
+            link_inertia: self.link_inertia.unwrap_or(plant.link_inertia),
+            effector_mass: self.effector_mass.unwrap_or(plant.effector_mass),
+            effector_inertia: self.effector_inertia.unwrap_or(plant.effector_inertia),
+            r: self.r.unwrap_or(plant.r),
+            h: self.h.unwrap_or(plant.h),
+            c: self.c.unwrap_or(plant.c),
+            ..*plant
+        }
+    }
+
+    fn validate(&self, v: &mut Validator) {
+        let nm = self;
+        for (key, val) in [
+            ("controller.model.uav_mass", nm.uav_mass),
+            ("controller.model.effector_mass", nm.effector_mass),
+            ("controller.model.c", nm.c),
+        ] {
+            if let Some(x) = val {
+                v.positive(key, x);
+            }
+        }
+        if let Some(j) = nm.uav_inertia {
+            for (i, x) in j.iter().enumerate() {
+                v.positive(&format!("controller.model.uav_inertia[{i}]"), *x);
+            }
+        }
+        if let Some(x) = nm.link_mass {
+            v.non_negative("controller.model.link_mass", x);
+        }
+        for (key, val) in [
+            ("controller.model.link_inertia", nm.link_inertia),
+            ("controller.model.effector_inertia", nm.effector_inertia),
+        ] {
+            if let Some(j) = val {
+                for (i, x) in j.iter().enumerate() {
+                    v.non_negative(&format!("{key}[{i}]"), *x);
+                }
+            }
+        }
+        for (key, val) in [("controller.model.r", nm.r), ("controller.model.h", nm.h)] {
+            if let Some(x) = val {
+                v.finite(key, x);
+            }
+        }
+    }
+}
+
+/// `[reference]` of a 3-D scenario: x*, y*, z*, the heading yaw*, d_m*, d_l*, d_e* (each
+/// defaulting to the initial value of its coordinate) and the force set point f_c* (default 0).
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct Reference3Section {
+    pub x: Option<SignalSpec>,
+    pub y: Option<SignalSpec>,
+    pub z: Option<SignalSpec>,
+    pub yaw: Option<SignalSpec>,
+    pub d_m: Option<SignalSpec>,
+    pub d_l: Option<SignalSpec>,
+    pub d_e: Option<SignalSpec>,
+    pub f_c: Option<SignalSpec>,
+}
+
+impl Reference3Section {
+    fn entries(&self) -> [(&'static str, &Option<SignalSpec>); 8] {
+        [
+            ("x", &self.x),
+            ("y", &self.y),
+            ("z", &self.z),
+            ("yaw", &self.yaw),
+            ("d_m", &self.d_m),
+            ("d_l", &self.d_l),
+            ("d_e", &self.d_e),
+            ("f_c", &self.f_c),
+        ]
+    }
+}
+
+/// `[limits]` of a 3-D scenario: the envelope of a run (each check off unless configured).
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
+#[serde(default, deny_unknown_fields)]
+pub struct Limits3 {
+    /// The ground plane: the run stops as `crashed` when z < ground_z \[m\].
+    pub ground_z: Option<f64>,
+    /// The run stops as `limit` when the tilt (the angle between z_b and z) exceeds this \[rad\].
+    pub max_tilt: Option<f64>,
+    /// Stroke of d_m [lo, hi] \[m\].
+    pub d_m: Option<[f64; 2]>,
+    /// Stroke of d_l [lo, hi] \[m\].
+    pub d_l: Option<[f64; 2]>,
+    /// Stroke of d_e [lo, hi] \[m\].
+    pub d_e: Option<[f64; 2]>,
+}
+
+impl Limits3 {
+    fn validate(&self, v: &mut Validator) {
+        if let Some(g) = self.ground_z {
+            v.finite("limits.ground_z", g);
+        }
+        if let Some(t) = self.max_tilt {
+            v.positive("limits.max_tilt", t);
+        }
+        for (key, r) in [("limits.d_m", self.d_m), ("limits.d_l", self.d_l), ("limits.d_e", self.d_e)] {
+            if let Some(r) = r {
+                v.range(key, r);
+            }
+        }
+    }
+}
+
+/// A value per file coordinate and rate of the 3-D state, by name (unset = 0).
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
+#[serde(default, deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct PerState3 {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+    pub roll: f64,
+    pub pitch: f64,
+    pub yaw: f64,
+    pub d_m: f64,
+    pub d_l: f64,
+    pub d_e: f64,
+    pub x_dot: f64,
+    pub y_dot: f64,
+    pub z_dot: f64,
+    pub roll_dot: f64,
+    pub pitch_dot: f64,
+    pub yaw_dot: f64,
+    pub d_m_dot: f64,
+    pub d_l_dot: f64,
+    pub d_e_dot: f64,
+}
+
+impl PerState3 {
+    /// In `[q, q_dot]` order ([`super::realism::STATE_NAMES3`]).
+    pub fn to_array(self) -> [f64; 18] {
+        let s = self;
+        [
+            s.x,
+            s.y,
+            s.z,
+            s.roll,
+            s.pitch,
+            s.yaw,
+            s.d_m,
+            s.d_l,
+            s.d_e,
+            s.x_dot,
+            s.y_dot,
+            s.z_dot,
+            s.roll_dot,
+            s.pitch_dot,
+            s.yaw_dot,
+            s.d_m_dot,
+            s.d_l_dot,
+            s.d_e_dot,
+        ]
+    }
+}
+
+/// `[sensors]` of a 3-D scenario. Off by default.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
+#[serde(default, deny_unknown_fields)]
+pub struct Sensor3Section {
+    /// Seed of the noise [-].
+    pub seed: u64,
+    /// Measurement delay in whole control periods [-].
+    pub delay: u32,
+    /// Standard deviation of Gaussian noise per coordinate [unit of the coordinate].
+    pub noise: PerState3,
+    /// Constant bias per coordinate [unit of the coordinate].
+    pub bias: PerState3,
+    /// `[sensors.force]`: the end effector's force sensor (as the planar one).
+    pub force: ForceSensorSection,
+}
+
+impl Sensor3Section {
+    /// The sensor model, `None` when ideal.
+    pub fn sensors(&self) -> Option<Sensors3> {
+        let s = Sensors3::new(self.noise.to_array(), self.bias.to_array(), self.delay as usize, self.seed);
+        (!s.is_ideal()).then_some(s)
+    }
+
+    /// The force sensor, `None` when ideal: the planar [`ForceSensor`] seeded as the planar
+    /// loader seeds it (same seed, same readings).
+    pub fn force_sensor(&self) -> Option<ForceSensor> {
+        let f = &self.force;
+        let s = ForceSensor::new(f.noise, f.bias, f.bandwidth, self.seed ^ crate::realism::FORCE_SENSOR_STREAM);
+        (!s.is_ideal()).then_some(s)
+    }
+
+    fn validate(&self, v: &mut Validator) {
+        v.non_negative("sensors.force.noise", self.force.noise);
+        v.finite("sensors.force.bias", self.force.bias);
+        let b = self.force.bandwidth;
+        if b.is_nan() || b <= 0.0 {
+            v.fail("sensors.force.bandwidth", b, "a positive number of Hz (inf: unfiltered)");
+        }
+        for (i, (n, b)) in self.noise.to_array().iter().zip(self.bias.to_array()).enumerate() {
+            let name = super::realism::STATE_NAMES3[i];
+            v.non_negative(&format!("sensors.noise.{name}"), *n);
+            v.finite(&format!("sensors.bias.{name}"), b);
+        }
+        if self.delay > 10_000 {
+            v.fail("sensors.delay", self.delay, "at most 10000 control periods");
+        }
+    }
+}
+
+/// `[disturbances.gust]` of a 3-D scenario.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(default, deny_unknown_fields)]
+pub struct Gust3Section {
+    /// "none", "dryden" or "one-minus-cosine".
+    pub model: GustName,
+    /// Dryden: standard deviation of the gust force per inertial axis \[N\].
+    pub intensity: [f64; 3],
+    /// Dryden: correlation time \[s\].
+    pub correlation_time: f64,
+    /// 1-cosine: peak force per inertial axis \[N\].
+    pub amplitude: [f64; 3],
+    /// 1-cosine: start \[s\].
+    pub start: f64,
+    /// 1-cosine: length \[s\].
+    pub length: f64,
+}
+
+impl Default for Gust3Section {
+    fn default() -> Self {
+        Self {
+            model: GustName::None,
+            intensity: [0.0; 3],
+            correlation_time: 1.0,
+            amplitude: [0.0; 3],
+            start: 0.0,
+            length: 1.0,
+        }
+    }
+}
+
+/// `[disturbances.effector_pulse]` of a 3-D scenario.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Pulse3Section {
+    /// Force on the end effector, inertial frame \[N\].
+    pub force: [f64; 3],
+    /// Start \[s\].
+    pub start: f64,
+    /// Length \[s\].
+    pub length: f64,
+}
+
+/// `[disturbances]` of a 3-D scenario. Off by default.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
+#[serde(default, deny_unknown_fields)]
+pub struct Disturbance3Section {
+    /// Seed of the gusts [-].
+    pub seed: u64,
+    /// Constant wind force on the UAV c.g., inertial frame \[N\].
+    pub wind: [f64; 3],
+    /// Gusts on the UAV.
+    pub gust: Gust3Section,
+    /// A push on the end effector.
+    pub effector_pulse: Option<Pulse3Section>,
+}
+
+impl Disturbance3Section {
+    /// The disturbances, `None` when there are none.
+    pub fn disturbances(&self) -> Option<Disturbances3> {
+        let g = &self.gust;
+        let gust = match g.model {
+            GustName::None => Gust3::None,
+            GustName::Dryden => Gust3::Dryden { intensity: g.intensity, correlation_time: g.correlation_time },
+            GustName::OneMinusCosine => {
+                Gust3::OneMinusCosine { amplitude: g.amplitude, start: g.start, length: g.length }
+            }
+        };
+        let pulse = self.effector_pulse.map(|p| Pulse3 { force: p.force, start: p.start, length: p.length });
+        let d = Disturbances3::new(self.wind, gust, pulse, self.seed);
+        (!d.is_none()).then_some(d)
+    }
+
+    fn validate(&self, v: &mut Validator) {
+        let d = self;
+        for i in 0..3 {
+            v.finite(&format!("disturbances.wind[{i}]"), d.wind[i]);
+        }
+        match d.gust.model {
+            GustName::None => {}
+            GustName::Dryden => {
+                for i in 0..3 {
+                    v.non_negative(&format!("disturbances.gust.intensity[{i}]"), d.gust.intensity[i]);
+                }
+                v.positive("disturbances.gust.correlation_time", d.gust.correlation_time);
+            }
+            GustName::OneMinusCosine => {
+                for i in 0..3 {
+                    v.finite(&format!("disturbances.gust.amplitude[{i}]"), d.gust.amplitude[i]);
+                }
+                v.finite("disturbances.gust.start", d.gust.start);
+                v.positive("disturbances.gust.length", d.gust.length);
+            }
+        }
+        if let Some(p) = &d.effector_pulse {
+            for i in 0..3 {
+                v.finite(&format!("disturbances.effector_pulse.force[{i}]"), p.force[i]);
+            }
+            v.finite("disturbances.effector_pulse.start", p.start);
+            v.positive("disturbances.effector_pulse.length", p.length);
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The validated scenario.
+
+/// Owned 3-D references (signals as written, every one set).
+#[derive(Clone, Debug, PartialEq)]
+#[allow(missing_docs)]
+pub struct Reference3Spec {
+    pub x: SignalSpec,
+    pub y: SignalSpec,
+    pub z: SignalSpec,
+    pub yaw: SignalSpec,
+    pub d_m: SignalSpec,
+    pub d_l: SignalSpec,
+    pub d_e: SignalSpec,
+    pub f_c: SignalSpec,
+}
+
+impl ReferenceSignal3 for Reference3Spec {
+    #[inline]
+    fn sample(&self, t: f64) -> ReferenceSample3 {
+        ReferenceSample3 {
+            x: self.x.signal().sample(t),
+            y: self.y.signal().sample(t),
+            z: self.z.signal().sample(t),
+            yaw: self.yaw.signal().sample(t),
+            d_m: self.d_m.signal().sample(t),
+            d_l: self.d_l.signal().sample(t),
+            d_e: self.d_e.signal().sample(t),
+            f_c: self.f_c.signal().sample(t),
+        }
+    }
+
+    /// `|[max |dd_e*|, max |dd_l*|, max |dd_m*|]|`: in the plane (d_l* constant) the planar
+    /// `hypot(max |dd_e*|, max |dd_m*|)`.
+    fn arm_accel_bound(&self) -> f64 {
+        let [e, l, m] = [&self.d_e, &self.d_l, &self.d_m].map(|s| s.signal().max_abs_d2());
+        e.hypot(l).hypot(m)
+    }
+}
+
+/// The realism models of a 3-D scenario; `None` where ideal.
+#[derive(Clone, Debug, Default)]
+pub struct Realism3 {
+    /// Sensors on the 18 file coordinates.
+    pub sensors: Option<Sensors3>,
+    /// The end effector's force sensor (`None`: reads the true f_c).
+    pub force_sensor: Option<ForceSensor>,
+    /// Actuator dynamics of the seven inputs.
+    pub actuators: Option<Actuators3>,
+    /// Wind, gusts, pushes in 3-D.
+    pub disturbances: Option<Disturbances3>,
+}
+
+/// A validated, ready-to-run 3-D scenario.
+#[derive(Clone, Debug)]
+pub struct Scenario3 {
+    /// Name.
+    pub name: String,
+    /// Duration \[s\].
+    pub duration: f64,
+    /// The true plant's parameters.
+    pub params: Params3,
+    /// The wall at t = 0 ([`Plane::NONE`] without a contact law).
+    pub wall: Plane,
+    /// The parameters the controller was built from (`[controller.model]` over `[plant]`).
+    pub nominal: Params3,
+    /// `controller.kind`.
+    pub controller_kind: Controller3Name,
+    /// The gains as written.
+    pub gains: Gains3,
+    /// `controller.input` (open-loop).
+    pub input: Input3,
+    /// Controller rate \[Hz\].
+    pub rate: f64,
+    /// Actuator ranges every command is clamped to.
+    pub actuator_limits: ActuatorLimits3,
+    /// `[contact]` as written (the wall's keys, also without a law; the moving plane's path).
+    pub contact: Contact3Section,
+    /// Initial state (19 numbers, quaternion attitude).
+    pub initial: State3,
+    /// Initial `(q, q_dot)` as written.
+    pub initial_q: (Coords3, Coords3),
+    /// References.
+    pub reference: Reference3Spec,
+    /// Timing.
+    pub sim: SimConfig,
+    /// The envelope.
+    pub limits: Limits3,
+    /// Sensors, actuator dynamics, disturbances.
+    pub realism: Realism3,
+    /// Allowed but probably not meant (a hover point outside an actuator range).
+    pub warnings: Vec<String>,
+}
+
+impl Scenario3 {
+    /// Read, parse and validate a 3-D scenario file.
+    pub fn load(path: &Path) -> Result<Self, ScenarioError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| ScenarioError::Io { path: path.display().to_string(), source })?;
+        let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        Self::parse(&text, &path.display().to_string(), &stem)
+    }
+
+    /// Parse and validate a 3-D scenario built as a TOML table (written out and parsed, so that
+    /// errors name a line and column of that text).
+    pub fn from_table(table: &toml::Table, origin: &str, default_name: &str) -> Result<Self, ScenarioError> {
+        let text = toml::to_string(table)
+            .map_err(|e| ScenarioError::Parse { path: origin.to_string(), message: e.to_string() })?;
+        Self::parse(&text, origin, default_name)
+    }
+
+    /// Parse and validate 3-D scenario text; `origin` names it in errors, `default_name` is used
+    /// when the file has no `name`.
+    pub fn parse(text: &str, origin: &str, default_name: &str) -> Result<Self, ScenarioError> {
+        let file: Scenario3File = toml::from_str(text)
+            .map_err(|e| ScenarioError::Parse { path: origin.to_string(), message: toml_error_message(text, &e) })?;
+        Self::from_file(file, default_name).map_err(|mut errors| {
+            for e in &mut errors {
+                e.location = locate(text, &e.key);
+            }
+            errors.sort_by_key(|e| e.location.unwrap_or((usize::MAX, 0)));
+            ScenarioError::Invalid { path: origin.to_string(), errors }
+        })
+    }
+
+    /// Validate a parsed file and build the runtime types. Returns every problem found.
+    pub fn from_file(file: Scenario3File, default_name: &str) -> Result<Self, Vec<KeyError>> {
+        let mut v = Validator::default();
+        let f = &file;
+        match f.plant.extra.model.as_deref() {
+            Some(super::MODEL_3D) => {}
+            written => v.fail(
+                "plant.model",
+                written.map_or_else(|| "(not set)".to_string(), |m| format!("\"{m}\"")),
+                &format!(
+                    "\"{}\" in a 3-D scenario (\"full\" and \"reduced\" are planar models, loaded by \
+                     aeroarm_sim::scenario::Scenario; a file without `model` is planar)",
+                    super::MODEL_3D
+                ),
+            ),
+        }
+        v.positive("duration", f.duration);
+        if f.duration.is_finite() && f.duration > 1e7 {
+            v.fail("duration", f.duration, "at most 1e7 s");
+        }
+        let params = f.plant.core;
+        params.problems(&mut v.core("plant"));
+        let a = &f.actuators;
+        a.core.problems(&mut v.core("actuators"));
+        a.extra.validate(&mut v);
+        for (i, x) in f.initial.q.iter().enumerate() {
+            v.finite(&format!("initial.q[{i}]"), *x);
+        }
+        for (i, x) in f.initial.q_dot.iter().enumerate() {
+            v.finite(&format!("initial.q_dot[{i}]"), *x);
+        }
+        f.contact.validate(&mut v);
+
+        let (gains, k) = (&f.controller.core, &f.controller.extra);
+        v.positive("controller.rate", k.rate);
+        gains.validate(&mut v);
+        k.model.validate(&mut v);
+        for (i, x) in k.input.iter().enumerate() {
+            v.finite(&format!("controller.input[{i}]"), *x);
+        }
+        for (name, spec) in f.reference.entries() {
+            if let Some(s) = spec {
+                v.signal(&format!("reference.{name}"), s);
+            }
+        }
+        f.sensors.validate(&mut v);
+        f.disturbances.validate(&mut v);
+        f.limits.validate(&mut v);
+
+        let s = &f.sim;
+        v.positive("sim.step", s.step);
+        v.positive("sim.output_rate", s.output_rate);
+        let mut timing = None;
+        if v.errors.is_empty() {
+            let steps = v.whole_steps("duration", f.duration, s.step, "duration");
+            let per_control = v.whole_steps("controller.rate", 1.0 / k.rate, s.step, "control period 1/rate");
+            let per_output =
+                v.whole_steps("sim.output_rate", 1.0 / s.output_rate, s.step, "output period 1/output_rate");
+            if let (Some(a), Some(b), Some(c)) = (steps, per_control, per_output) {
+                timing = Some((a, b, c));
+            }
+        }
+        let integrator = match s.integrator {
+            IntegratorName::Rk4 => IntegratorConfig::Rk4,
+            IntegratorName::Dp5 => {
+                v.positive("sim.rtol", s.rtol);
+                v.positive("sim.atol", s.atol);
+                if let Some(m) = s.max_step {
+                    v.positive("sim.max_step", m);
+                }
+                IntegratorConfig::Dp5 { rtol: s.rtol, atol: s.atol, max_step: s.max_step.unwrap_or(1.0 / k.rate) }
+            }
+        };
+        if !v.errors.is_empty() {
+            return Err(v.errors);
+        }
+        let (steps, steps_per_control, steps_per_output) = timing.expect("validated above");
+
+        let q0 = Coords3::from_row_slice(&f.initial.q);
+        let qd0 = Coords3::from_row_slice(&f.initial.q_dot);
+        let r = &f.reference;
+        let or_initial = |spec: &Option<SignalSpec>, v0: f64| spec.clone().unwrap_or(SignalSpec::Constant(v0));
+        let reference = Reference3Spec {
+            x: or_initial(&r.x, q0[0]),
+            y: or_initial(&r.y, q0[1]),
+            z: or_initial(&r.z, q0[2]),
+            yaw: or_initial(&r.yaw, q0[5]),
+            d_m: or_initial(&r.d_m, q0[6]),
+            d_l: or_initial(&r.d_l, q0[7]),
+            d_e: or_initial(&r.d_e, q0[8]),
+            f_c: or_initial(&r.f_c, 0.0),
+        };
+        let nominal = k.model.apply(&params);
+        let scn = Scenario3 {
+            name: f.name.clone().unwrap_or_else(|| default_name.to_string()),
+            duration: f.duration,
+            params,
+            wall: f.contact.plane(),
+            nominal,
+            controller_kind: k.kind,
+            gains: *gains,
+            input: Input3::from_array(k.input),
+            rate: k.rate,
+            actuator_limits: a.core,
+            contact: f.contact.clone(),
+            initial: state_from_q(&q0, &qd0),
+            initial_q: (q0, qd0),
+            reference,
+            sim: SimConfig {
+                integrator,
+                step: s.step,
+                steps,
+                steps_per_control,
+                steps_per_output,
+                output_rate: s.output_rate,
+            },
+            limits: f.limits,
+            realism: Realism3 {
+                sensors: f.sensors.sensors(),
+                force_sensor: f.sensors.force_sensor(),
+                actuators: a.extra.actuators(),
+                disturbances: f.disturbances.disturbances(),
+            },
+            warnings: Vec::new(),
+        };
+        Ok(Scenario3 { warnings: hover_warnings3(&scn), ..scn })
+    }
+}
+
+impl Scenario3 {
+    /// The shipped 3-D controller the file names. The one conversion of `[controller]`: one set
+    /// of star gains into the two nested saturations (levels eps_m for the arm, eps for the
+    /// position, componentwise in 3-D), the nominal masses inside each law, the kappa_m sign as a
+    /// number and the attitude gains with the nominal geometry (r, h, c).
+    pub fn controller(&self) -> ShippedController3 {
+        let (k, n) = (&self.gains, &self.nominal);
+        let mut laws = PaperLaws3::docking(n, self.actuator_limits);
+        laws.arm.gains = NestedSaturation::scheduled(k.k1, k.k2, k.lambda1, k.lambda2, k.epsilon_m);
+        laws.arm.kappa_sign = match k.kappa_m_sign {
+            KappaSign::Stabilizing => -1.0,
+            KappaSign::Printed => 1.0,
+        };
+        laws.position.gains = NestedSaturation::scheduled(k.k1, k.k2, k.lambda1, k.lambda2, k.epsilon);
+        laws.attitude = AttitudeLaw3 { kp: k.kp, kd: k.kd, kp_yaw: k.kp_yaw, kd_yaw: k.kd_yaw, r: n.r, h: n.h, c: n.c };
+        let kind = match self.controller_kind {
+            Controller3Name::Paper => ControllerKind3::Paper,
+            Controller3Name::VtolBaseline => ControllerKind3::VtolBaseline,
+            Controller3Name::OpenLoop => ControllerKind3::OpenLoop(self.input),
+        };
+        ShippedController3 { kind, laws }
+    }
+}
+
+/// Warn when the static hover point lies outside an actuator range the closed loop needs (the
+/// planar warnings, with the arm's weight torque of the initial attitude about both axes).
+fn hover_warnings3(s: &Scenario3) -> Vec<String> {
+    if s.controller_kind == Controller3Name::OpenLoop {
+        return Vec::new();
+    }
+    let p = &s.params;
+    let weight = p.total_mass() * p.gravity;
+    let f_m = p.effector_mass * p.gravity;
+    let q = &s.initial_q.0;
+    // the arm's weight torque about the c.g. at hover, taken by the flaps: F_x = (r + d_e) m_e g / c,
+    // F_y = d_l m_e g / c (the contract's tau_FF with [f_e, f_l, f_m] = [0, 0, m_e g])
+    let flap_x = (p.r + q[8]) * f_m / p.c;
+    let flap_y = q[7] * f_m / p.c;
+    let l = &s.actuator_limits;
+    let mut w = Vec::new();
+    for (key, range, need, what) in [
+        ("actuators.thrust", l.thrust, weight, "the total weight (M + m_m + m_e) g".to_string()),
+        ("actuators.f_m", l.f_m, f_m, "the effector weight m_e g the arm must hold".to_string()),
+        (
+            "actuators.flap",
+            l.flap,
+            flap_x,
+            "the flap force F_x = (r + d_e) m_e g / c that holds the arm's weight torque at the start".to_string(),
+        ),
+        (
+            "actuators.flap",
+            l.flap,
+            flap_y,
+            "the flap force F_y = d_l m_e g / c that holds the arm's weight torque at the start".to_string(),
+        ),
+    ] {
+        if !range.contains(need) {
+            w.push(format!(
+                "{key} = [{}, {}] does not contain {what} = {need:.4} N: the controller cannot hold hover",
+                range.lo, range.hi
+            ));
+        }
+    }
+    w
+}
