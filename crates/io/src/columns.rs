@@ -3,9 +3,9 @@
 
 use aeroarm_sim::runner::Row;
 
-/// One output column.
-#[derive(Clone, Copy)]
-pub struct Column {
+/// One output column of rows `R` (the planar runner's [`Row`] unless said otherwise; the 3-D
+/// table is [`crate::columns3::COLUMNS3`] over `Row3`).
+pub struct Column<R: 'static = Row> {
     /// Header name in `trajectory.csv` (the scenario contract's names are binding).
     pub name: &'static str,
     /// Unit (`""` for flags).
@@ -13,10 +13,30 @@ pub struct Column {
     /// What it is.
     pub description: &'static str,
     /// The value in a row.
-    pub get: fn(&Row) -> f64,
+    pub get: fn(&R) -> f64,
 }
 
-impl core::fmt::Debug for Column {
+impl<R> Clone for Column<R> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<R> Copy for Column<R> {}
+
+/// A kind of row with its one column table: what [`crate::RowWriter`] and
+/// [`crate::CsvRecorder`] write (planar [`Row`]: [`COLUMNS`]; 3-D `Row3`:
+/// [`crate::columns3::COLUMNS3`]).
+pub trait Tabled: Sized + 'static {
+    /// The columns, in file order.
+    const COLUMNS: &'static [Column<Self>];
+}
+
+impl Tabled for Row {
+    const COLUMNS: &'static [Column<Row>] = &COLUMNS;
+}
+
+impl<R> core::fmt::Debug for Column<R> {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.debug_struct("Column").field("name", &self.name).field("unit", &self.unit).finish()
     }

@@ -7,7 +7,10 @@
 //!   rename), reading it back as columns ([`Trajectory`]), and the same columns built in memory
 //!   while a run streams ([`TrajectoryRecorder`], bounded by [`MAX_MEMORY_ROWS`]; [`Tee`]) or read
 //!   back thinned to the same bound ([`Trajectory::read_thinned`]);
-//! - [`summary`]: `summary.json` as a serde struct ([`Summary`], [`Status`]);
+//! - [`summary`]: `summary.json` as a serde struct ([`Summary`], [`Status`]; a 3-D run's own
+//!   numbers in [`Spatial3`], `Summary::new3`);
+//! - [`columns3`]: the one column table of a 3-D run's `trajectory.csv` ([`COLUMNS3`], [`Col3`]),
+//!   written by the same [`RowWriter`] / [`CsvRecorder`] (`CsvRecorder::<Row3>::create_with_table`);
 //! - [`outdir`]: the output directory (the marker, the checks before writing, the cleaning).
 //!
 //! The CLI, the figures, the viewer, the GIF, the live page's module, the sweep and the
@@ -15,11 +18,15 @@
 #![warn(missing_docs)]
 
 pub mod columns;
+pub mod columns3;
 pub mod outdir;
 pub mod summary;
+mod summary3;
 pub mod trajectory;
 
-pub use columns::{values, Col, Column, COLUMNS};
+pub use columns::{values, Col, Column, Tabled, COLUMNS};
+pub use columns3::{Col3, COLUMNS3};
+pub use summary::Spatial3;
 pub use summary::{FinalState, Geometry, MonitorEvent, PerInput, Status, StopInfo, Summary, VC_BELOW_FE_HANDLING};
 pub use trajectory::{CsvRecorder, RowWriter, Tee, Trajectory, TrajectoryRecorder, MAX_MEMORY_ROWS};
 

@@ -9,6 +9,10 @@ use aeroarm_sim::scenario::Scenario;
 use serde::{Deserialize, Deserializer, Serialize};
 use std::path::Path;
 
+pub use crate::summary3::{
+    monitor_events3, FinalState3, Geometry3, Joints3, PerInput3, Spatial3, VC_BELOW_ARM_HANDLING,
+};
+
 /// How a run ended (`summary.json`'s `status`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -48,7 +52,7 @@ impl From<Option<StopKind>> for Status {
 }
 
 /// `null` (a non-finite number as written) reads back as NaN.
-fn num<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+pub(crate) fn num<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
@@ -355,6 +359,10 @@ pub struct Summary {
     pub saturation_seconds: PerInput<f64>,
     #[serde(default)]
     pub scenario: String,
+    /// A 3-D run's own numbers (`model = "full-3d"`; absent for a planar run, whose file is
+    /// unchanged): the seven inputs, the plane, the 3-D state and metrics ([`Summary::new3`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spatial: Option<Spatial3>,
     pub status: Status,
     #[serde(default)]
     pub steps: u64,
@@ -448,6 +456,7 @@ impl Summary {
             saturation_fraction: PerInput::from_array(m.saturation_fraction),
             saturation_seconds: PerInput::from_array(m.saturation_seconds),
             scenario: scn.name.clone(),
+            spatial: None,
             status: rep.stop.as_ref().map(|s| s.kind).into(),
             steps,
             steps_per_s: per_time(steps as f64),

@@ -2,32 +2,41 @@
 //! `.partial` + fsync + rename), [`Trajectory`] reads it back as columns, and
 //! [`TrajectoryRecorder`] builds the same [`Trajectory`] in memory while a run streams.
 
-use crate::columns::{Col, COLUMNS};
+use crate::columns::{Col, Tabled};
 use crate::Error;
 use aeroarm_sim::runner::{Recorder, Row};
 use std::fs::File;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// Writes the header and then one CSV line per row, every column of [`COLUMNS`], numbers in
-/// f64's Display (the shortest representation that round-trips), `\n` line ends.
-pub struct RowWriter<W: Write> {
+/// Writes the header and then one CSV line per row, every column of the rows' table
+/// ([`crate::COLUMNS`] for the planar [`Row`], [`crate::columns3::COLUMNS3`] for 3-D rows),
+/// numbers in f64's Display (the shortest representation that round-trips), `\n` line ends.
+pub struct RowWriter<W: Write, R: Tabled = Row> {
     out: csv::Writer<W>,
     field: String,
+    rows: std::marker::PhantomData<fn(&R)>,
 }
 
 impl<W: Write> RowWriter<W> {
-    /// Wrap `w` (buffered internally, 64 KiB) and write the header.
+    /// Wrap `w` (buffered internally, 64 KiB) and write the planar header.
     pub fn new(w: W) -> std::io::Result<Self> {
+        Self::with_table(w)
+    }
+}
+
+impl<W: Write, R: Tabled> RowWriter<W, R> {
+    /// Wrap `w` (buffered internally, 64 KiB) and write the header of `R`'s table.
+    pub fn with_table(w: W) -> std::io::Result<Self> {
         let mut out = csv::WriterBuilder::new().buffer_capacity(1 << 16).from_writer(w);
-        out.write_record(COLUMNS.iter().map(|c| c.name))?;
-        Ok(Self { out, field: String::with_capacity(32) })
+        out.write_record(R::COLUMNS.iter().map(|c| c.name))?;
+        Ok(Self { out, field: String::with_capacity(32), rows: std::marker::PhantomData })
     }
 
     /// Write one row.
-    pub fn write(&mut self, row: &Row) -> std::io::Result<()> {
+    pub fn write(&mut self, row: &R) -> std::io::Result<()> {
         use std::fmt::Write as _;
-        for c in &COLUMNS {
+        for c in R::COLUMNS {
             self.field.clear();
             let _ = write!(self.field, "{}", (c.get)(row));
             self.out.write_field(self.field.as_bytes())?;
@@ -42,25 +51,32 @@ impl<W: Write> RowWriter<W> {
     }
 }
 
-impl<W: Write> Recorder for RowWriter<W> {
-    fn record(&mut self, row: &Row) -> std::io::Result<()> {
+impl<W: Write, R: Tabled> Recorder<R> for RowWriter<W, R> {
+    fn record(&mut self, row: &R) -> std::io::Result<()> {
         self.write(row)
     }
 }
 
 /// Streams rows to `DIR/trajectory.csv.partial`; [`CsvRecorder::finish`] flushes, syncs and
 /// renames it to `trajectory.csv`. A run that never finishes leaves only the `.partial` file.
-pub struct CsvRecorder {
-    out: RowWriter<File>,
+pub struct CsvRecorder<R: Tabled = Row> {
+    out: RowWriter<File, R>,
     partial: PathBuf,
     final_path: PathBuf,
 }
 
 impl CsvRecorder {
-    /// Create `dir/trajectory.csv.partial` and write the header.
+    /// Create `dir/trajectory.csv.partial` and write the planar header.
     pub fn create(dir: &Path) -> std::io::Result<Self> {
+        Self::create_with_table(dir)
+    }
+}
+
+impl<R: Tabled> CsvRecorder<R> {
+    /// Create `dir/trajectory.csv.partial` and write the header of `R`'s table.
+    pub fn create_with_table(dir: &Path) -> std::io::Result<Self> {
         let partial = dir.join("trajectory.csv.partial");
-        let out = RowWriter::new(File::create(&partial)?)?;
+        let out = RowWriter::with_table(File::create(&partial)?)?;
         Ok(Self { out, partial, final_path: dir.join("trajectory.csv") })
     }
 
@@ -73,8 +89,8 @@ impl CsvRecorder {
     }
 }
 
-impl Recorder for CsvRecorder {
-    fn record(&mut self, row: &Row) -> std::io::Result<()> {
+impl<R: Tabled> Recorder<R> for CsvRecorder<R> {
+    fn record(&mut self, row: &R) -> std::io::Result<()> {
         self.out.write(row)
     }
 }
@@ -82,8 +98,8 @@ impl Recorder for CsvRecorder {
 /// Sends every row to two recorders (e.g. the CSV file and a [`TrajectoryRecorder`]).
 pub struct Tee<A, B>(pub A, pub B);
 
-impl<A: Recorder, B: Recorder> Recorder for Tee<A, B> {
-    fn record(&mut self, row: &Row) -> std::io::Result<()> {
+impl<R, A: Recorder<R>, B: Recorder<R>> Recorder<R> for Tee<A, B> {
+    fn record(&mut self, row: &R) -> std::io::Result<()> {
         self.0.record(row)?;
         self.1.record(row)
     }

@@ -1,0 +1,317 @@
+//! `summary.json` of a 3-D run: the planar [`Summary`] with `model = "full-3d"` and its
+//! `spatial` part ([`Spatial3`]), built by [`Summary::new3`].
+//!
+//! The keys a planar and a 3-D run share mean the same in 3-D: `status`, `stop`, `t_end`, the
+//! integrator's counts, `contact_onsets`, `time_in_contact`, `max_f_c`, the interaction metrics,
+//! the position errors (`|p - p*|` in 3-D), the arm forces and Prop. 1's numbers
+//! (`|[f_e, f_l, f_m]|`), assumption (15) and `vc_below_fe_*` (in 3-D: `|v_c|^2 < f_e^2 + f_l^2`).
+//! The planar-only keys have no 3-D value and are written as `null` or left out: `final_state`
+//! (planar names: null), `max_abs_theta` (null; the 3-D tilt is `spatial.max_tilt`), the planar
+//! four-input `saturation_*` (null; seven inputs in `spatial`), `actuators` and `geometry`
+//! (absent; `spatial.actuators`, `spatial.geometry`), `wall_x` (null; the plane in
+//! `spatial.geometry`).
+
+use crate::summary::{num, FinalState, Interaction, MonitorEvent, PerInput, Phase, StopInfo, Summary};
+use aeroarm_core::spatial::{idx3, q_of};
+use aeroarm_sim::spatial::{RunReport3, Scenario3};
+use serde::{Deserialize, Serialize};
+
+/// One value per input `u = [T, F_x, F_y, tau_z, f_m, f_l, f_e]`, keyed as in summary.json.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[allow(missing_docs)]
+pub struct PerInput3<T> {
+    #[serde(rename = "F_x")]
+    pub flap_x: T,
+    #[serde(rename = "F_y")]
+    pub flap_y: T,
+    #[serde(rename = "T")]
+    pub thrust: T,
+    pub f_e: T,
+    pub f_l: T,
+    pub f_m: T,
+    pub tau_z: T,
+}
+
+impl<T: Copy> PerInput3<T> {
+    /// From `[T, F_x, F_y, tau_z, f_m, f_l, f_e]`.
+    pub fn from_array(v: [T; 7]) -> Self {
+        Self { thrust: v[0], flap_x: v[1], flap_y: v[2], tau_z: v[3], f_m: v[4], f_l: v[5], f_e: v[6] }
+    }
+    /// As `[T, F_x, F_y, tau_z, f_m, f_l, f_e]`.
+    pub fn to_array(self) -> [T; 7] {
+        [self.thrust, self.flap_x, self.flap_y, self.tau_z, self.f_m, self.f_l, self.f_e]
+    }
+}
+
+/// One value per arm joint, by name.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[allow(missing_docs)]
+pub struct Joints3 {
+    #[serde(deserialize_with = "num")]
+    pub d_e: f64,
+    #[serde(deserialize_with = "num")]
+    pub d_l: f64,
+    #[serde(deserialize_with = "num")]
+    pub d_m: f64,
+}
+
+impl Joints3 {
+    /// From `[d_m, d_l, d_e]`.
+    pub fn from_array(v: [f64; 3]) -> Self {
+        Self { d_m: v[0], d_l: v[1], d_e: v[2] }
+    }
+}
+
+/// The final state of a 3-D run by name: the file coordinates, their rates (Euler rates), the
+/// body rates and the attitude quaternion (normalized, `[w, x, y, z]`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct FinalState3 {
+    /// `[x, y, z, roll, pitch, yaw, d_m, d_l, d_e]` [m, rad].
+    pub q: [f64; 9],
+    /// Their time derivatives.
+    pub q_dot: [f64; 9],
+    /// Body rates [rad/s].
+    pub omega: [f64; 3],
+    /// Attitude quaternion `[w, x, y, z]`.
+    pub quaternion: [f64; 4],
+}
+
+/// What a viewer needs to draw a 3-D scene to scale: r, h, c \[m\] and the wall plane at t = 0.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Geometry3 {
+    /// Flap lever arm c \[m\].
+    #[serde(deserialize_with = "num")]
+    pub c: f64,
+    /// Arm base offset h below the c.g. \[m\].
+    #[serde(deserialize_with = "num")]
+    pub h: f64,
+    /// Arm base offset r forward of the c.g. \[m\].
+    #[serde(deserialize_with = "num")]
+    pub r: f64,
+    /// Whether the plane translates (the `wall_point_*` columns have it at every row).
+    pub wall_moving: bool,
+    /// The plane's unit normal into the free side; `None` without a wall.
+    pub wall_normal: Option<[f64; 3]>,
+    /// The plane's point at t = 0 \[m\]; `None` without a wall.
+    pub wall_point: Option<[f64; 3]>,
+}
+
+/// The 3-D part of `summary.json` (fields in file order: alphabetical).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Spatial3 {
+    /// Actuator ranges `[lo, hi]` of the seven inputs.
+    pub actuators: PerInput3<[f64; 2]>,
+    /// Start of the `*_after` window \[s\].
+    #[serde(default, deserialize_with = "num")]
+    pub after: f64,
+    /// f_c at the last control sample \[N\].
+    #[serde(default, deserialize_with = "num")]
+    pub final_f_c: f64,
+    /// The final state.
+    pub final_state: FinalState3,
+    /// |yaw - yaw*| at the last control sample \[rad\].
+    #[serde(default, deserialize_with = "num")]
+    pub final_yaw_error: f64,
+    /// Geometry and the wall.
+    pub geometry: Geometry3,
+    /// max |f_m|, |f_l|, |f_e| applied \[N\].
+    pub max_abs_arm: Joints3,
+    /// max |d - d*| per joint \[m\].
+    pub max_joint_error: Joints3,
+    /// max |d - d*| per joint from `after` on \[m\].
+    #[serde(default)]
+    pub max_joint_error_after: Option<Joints3>,
+    /// max |p - p*| from `after` on \[m\].
+    #[serde(default)]
+    pub max_position_error_after: Option<f64>,
+    /// max tilt, the angle between z_b and z \[rad\].
+    #[serde(default, deserialize_with = "num")]
+    pub max_tilt: f64,
+    /// max tilt from `after` on \[rad\].
+    #[serde(default)]
+    pub max_tilt_after: Option<f64>,
+    /// max |yaw - yaw*| \[rad\].
+    #[serde(default, deserialize_with = "num")]
+    pub max_yaw_error: f64,
+    /// max |yaw - yaw*| from `after` on \[rad\].
+    #[serde(default)]
+    pub max_yaw_error_after: Option<f64>,
+    /// First control sample at which each input was clamped \[s\].
+    pub saturation_first_t: PerInput3<Option<f64>>,
+    /// Fraction of the control samples each input was clamped.
+    pub saturation_fraction: PerInput3<f64>,
+    /// Time each input was clamped \[s\].
+    pub saturation_seconds: PerInput3<f64>,
+}
+
+/// How the 3-D thrust vectoring treats `|v_c|^2 < f_e^2 + f_l^2`.
+pub const VC_BELOW_ARM_HANDLING: &str = "root clipped at zero: s = sqrt(max(|v_c|^2 - f_e^2 - f_l^2, 0)) = 0, \
+T_c = f_m; the force R_c [-f_e, -f_l, T_c - f_m] then has magnitude |[f_e, f_l]|, larger than |v_c| by up to \
+vc_below_fe_max_excess";
+
+/// The always-on monitor's events of a 3-D run: below the ground (z < 0), upside down (tilt >
+/// pi/2), as the planar [`MonitorEvent::of`].
+pub fn monitor_events3(rep: &RunReport3) -> Vec<MonitorEvent> {
+    let m = &rep.metrics;
+    let ran_on = |t: f64| rep.stop.as_ref().is_none_or(|s| s.t > t);
+    let mut v = Vec::new();
+    if let (Some(t), Some(z)) = (m.ground_crossed_t, m.ground_crossed_z) {
+        let message = if ran_on(t) {
+            format!(
+                "the UAV went below the ground (z = {z:.4} m < 0) at t = {t:.3} s and the run went on \
+                 (set [limits] ground_z = 0.0 to stop there); z = {:.3} m at t = {:.3} s",
+                rep.final_state[idx3::P + 2],
+                rep.t_end
+            )
+        } else {
+            format!("the UAV went below the ground (z = {z:.4} m < 0) at t = {t:.3} s; the run stopped there")
+        };
+        v.push(MonitorEvent { kind: "below_ground".into(), message, ran_on: ran_on(t), t, value: z });
+    }
+    if let (Some(t), Some(tilt)) = (m.flipped_t, m.flipped_tilt) {
+        let message = if ran_on(t) {
+            format!(
+                "the UAV flipped (tilt = {tilt:.4} rad > pi/2) at t = {t:.3} s and the run went on \
+                 (set [limits] max_tilt = 1.0 to stop there); max tilt {:.3} rad",
+                m.max_tilt
+            )
+        } else {
+            format!("the UAV flipped (tilt = {tilt:.4} rad > pi/2) at t = {t:.3} s; the run stopped there")
+        };
+        v.push(MonitorEvent { kind: "flipped".into(), message, ran_on: ran_on(t), t, value: tilt });
+    }
+    v.sort_by(|a, b| a.t.total_cmp(&b.t));
+    v
+}
+
+impl Summary {
+    /// The summary of a 3-D run of `scn` that took `wall_time` seconds (module docs: which keys
+    /// mean what in 3-D).
+    pub fn new3(scn: &Scenario3, rep: &RunReport3, wall_time: f64) -> Self {
+        let m = &rep.metrics;
+        let p = &scn.params;
+        let steps = scn.sim.steps;
+        let closed_loop = scn.controller_kind != aeroarm_sim::spatial::scenario::Controller3Name::OpenLoop;
+        let per_time = |x: f64| if wall_time > 0.0 { x / wall_time } else { f64::INFINITY };
+        let monitor_events = monitor_events3(rep);
+        let mut warnings = scn.warnings.clone();
+        warnings.extend(monitor_events.iter().filter(|e| e.ran_on).map(|e| e.message.clone()));
+        let nan4 = PerInput::from_array([f64::NAN; 4]);
+        let l = &scn.actuator_limits;
+        let x = &rep.final_state;
+        let (q, qd) = q_of(x);
+        let quat = x.fixed_rows::<4>(idx3::QUAT);
+        let quat = quat / quat.norm();
+        let wall = scn.wall.law != aeroarm_core::contact::ContactLaw::None;
+        let spatial = Spatial3 {
+            actuators: PerInput3::from_array([0, 1, 2, 3, 4, 5, 6].map(|i| l.range(i).into())),
+            after: m.after,
+            final_f_c: m.final_f_c,
+            final_state: FinalState3 {
+                q: q.into(),
+                q_dot: qd.into(),
+                omega: x.fixed_rows::<3>(idx3::OMEGA).into_owned().into(),
+                quaternion: quat.into(),
+            },
+            final_yaw_error: m.final_yaw_error,
+            geometry: Geometry3 {
+                r: p.r,
+                h: p.h,
+                c: p.c,
+                wall_moving: wall && scn.contact.wall_motion().is_some(),
+                wall_normal: wall.then(|| scn.wall.normal.into()),
+                wall_point: wall.then(|| scn.wall.point.into()),
+            },
+            max_abs_arm: Joints3::from_array(m.max_abs_arm),
+            max_joint_error: Joints3::from_array(m.max_joint_error),
+            max_joint_error_after: m.max_joint_error_after.map(Joints3::from_array),
+            max_position_error_after: m.max_position_error_after,
+            max_tilt: m.max_tilt,
+            max_tilt_after: m.max_tilt_after,
+            max_yaw_error: m.max_yaw_error,
+            max_yaw_error_after: m.max_yaw_error_after,
+            saturation_first_t: PerInput3::from_array(m.saturation_first_t),
+            saturation_fraction: PerInput3::from_array(m.saturation_fraction),
+            saturation_seconds: PerInput3::from_array(m.saturation_seconds),
+        };
+        Summary {
+            actuators: None,
+            assumption_15_first_t: m.assumption_15_first_t,
+            assumption_15_violations: m.assumption_15_violations,
+            contact_model: scn.contact.model.as_str().into(),
+            contact_onsets: m.contact_onsets,
+            contact_switches: rep.stats.switches,
+            control_samples: rep.samples,
+            controller: scn.controller_kind.as_str().into(),
+            derivative_evaluations: rep.stats.evaluations,
+            duration: scn.duration,
+            final_in_contact: rep.final_in_contact,
+            final_position_error: m.final_position_error,
+            final_state: FinalState {
+                d_e: f64::NAN,
+                d_e_dot: f64::NAN,
+                d_m: f64::NAN,
+                d_m_dot: f64::NAN,
+                theta: f64::NAN,
+                theta_dot: f64::NAN,
+                x: f64::NAN,
+                x_dot: f64::NAN,
+                y: f64::NAN,
+                y_dot: f64::NAN,
+            },
+            free_flight: Phase::of(&m.free_flight),
+            geometry: None,
+            in_contact: Phase::of(&m.in_contact),
+            integrator: scn.sim.integrator.as_str().into(),
+            integrator_steps: rep.stats.steps,
+            interaction: Interaction {
+                contact_releases: m.contact_releases,
+                first_contact_t: m.first_contact_t,
+                force_rmse: m.force_error.rms(),
+                peak_impact_force: m.peak_impact_force,
+                time_to_steady_contact: m.time_to_steady_contact(),
+                arm_energy: m.arm_energy,
+            },
+            kappa_m_sign: scn.gains.kappa_m_sign.as_str().into(),
+            max_abs_f_e: m.max_abs_arm[2],
+            max_abs_f_m: m.max_abs_arm[0],
+            max_abs_theta: f64::NAN,
+            max_arm_force: m.max_arm_force,
+            max_arm_force_commanded: m.max_arm_force_commanded,
+            max_f_c: m.max_f_c,
+            max_position_error: m.max_position_error,
+            model: aeroarm_sim::spatial::MODEL_3D.into(),
+            monitor_events,
+            prop1_bound_held: closed_loop.then(|| m.prop1_bound_held()),
+            prop1_force_bound: m.prop1_force_bound,
+            prop1_ratio: m.prop1_ratio(),
+            prop1_ratio_commanded: m.prop1_ratio_commanded(),
+            real_time_factor: per_time(scn.duration),
+            rejected_steps: rep.stats.rejected,
+            rows: rep.rows,
+            saturation_first_t: PerInput::from_array([None; 4]),
+            saturation_fraction: nan4,
+            saturation_seconds: nan4,
+            scenario: scn.name.clone(),
+            spatial: Some(spatial),
+            status: rep.stop.as_ref().map(|s| s.kind).into(),
+            steps,
+            steps_per_s: per_time(steps as f64),
+            stop: rep.stop.as_ref().map(|s| StopInfo { reason: s.reason.clone(), t: s.t }),
+            t_end: rep.t_end,
+            time_in_contact: m.time_in_contact,
+            vc_below_fe_first_t: m.vc_below_arm_first_t,
+            vc_below_fe_handling: VC_BELOW_ARM_HANDLING.into(),
+            vc_below_fe_max_excess: m.vc_below_arm_max_excess,
+            vc_below_fe_samples: m.vc_below_arm_samples,
+            wall_clock_s: wall_time,
+            wall_x: f64::NAN,
+            warnings,
+        }
+    }
+
+    /// Whether this is the summary of a 3-D run.
+    pub fn is_3d(&self) -> bool {
+        self.model == aeroarm_sim::spatial::MODEL_3D
+    }
+}
