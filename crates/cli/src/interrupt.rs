@@ -43,11 +43,12 @@ pub fn test_stop_after() -> Option<usize> {
     std::env::var("AEROARM_TEST_INTERRUPT_AFTER").ok()?.parse().ok()
 }
 
-/// A recorder that fails once SIGINT has arrived, so that a run stops at its next row.
-pub struct Interruptible<'a>(pub &'a mut dyn aeroarm_sim::runner::Recorder);
+/// A recorder that fails once SIGINT has arrived, so that a run stops at its next row (planar
+/// rows, or the 3-D runner's with `R = Row3`).
+pub struct Interruptible<'a, R = aeroarm_sim::runner::Row>(pub &'a mut dyn aeroarm_sim::runner::Recorder<R>);
 
-impl aeroarm_sim::runner::Recorder for Interruptible<'_> {
-    fn record(&mut self, row: &aeroarm_sim::runner::Row) -> std::io::Result<()> {
+impl<R> aeroarm_sim::runner::Recorder<R> for Interruptible<'_, R> {
+    fn record(&mut self, row: &R) -> std::io::Result<()> {
         if interrupted() {
             return Err(std::io::Error::new(std::io::ErrorKind::Interrupted, "interrupted (SIGINT)"));
         }

@@ -4,6 +4,7 @@
 
 use crate::error::CliError;
 use aeroarm_sim::scenario::Scenario;
+use aeroarm_sim::spatial::Scenario3;
 use std::path::Path;
 
 /// Top-level keys only a campaign (sweep file) has, as they are written.
@@ -60,6 +61,24 @@ pub fn scenario_not_campaign(path: &Path) -> Option<String> {
             and(&has)
         )
     })
+}
+
+/// A scenario of either plant family, as `plant.model` says.
+pub enum AnyScenario {
+    /// A planar scenario (`model = "full"` or `"reduced"`, or no `model`).
+    Planar(Box<Scenario>),
+    /// A 3-D scenario (`model = "full-3d"`).
+    Spatial(Box<Scenario3>),
+}
+
+/// Load a scenario of either family (dispatching on `plant.model`, [`aeroarm_sim::spatial::is_3d`]);
+/// a file that is a campaign is told so.
+pub fn load_any(path: &Path) -> Result<AnyScenario, CliError> {
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    if aeroarm_sim::spatial::is_3d(&text) {
+        return Scenario3::load(path).map(|s| AnyScenario::Spatial(Box::new(s))).map_err(CliError::from);
+    }
+    load_scenario(path).map(|s| AnyScenario::Planar(Box::new(s)))
 }
 
 /// Load a scenario; a file that is a campaign is told so.

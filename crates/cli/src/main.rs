@@ -8,6 +8,7 @@ mod error;
 mod interrupt;
 mod kind;
 mod output;
+mod run3;
 mod sweep_cmd;
 mod view;
 mod view3d;
@@ -163,6 +164,24 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Write the 3-D scenario that has a planar one inside it (docs/scenario.md, "3-D scenarios").
+    ///
+    /// The planar motion maps to the x-z plane (planar x, y, theta, d_m, d_e = 3-D x, z, -pitch,
+    /// d_m, d_e); every key is written, with comments. The reduced model and the interaction laws
+    /// (no 3-D counterpart) are refused.
+    Convert {
+        /// Planar scenario file.
+        scenario: PathBuf,
+        /// Convert to the 3-D plant `full-3d` (the one conversion there is; required).
+        #[arg(long = "to-3d", required = true)]
+        to_3d: bool,
+        /// Write the 3-D scenario here instead of stdout.
+        #[arg(long, short)]
+        out: Option<PathBuf>,
+        /// Replace FILE if it exists.
+        #[arg(long, requires = "out")]
+        force: bool,
+    },
     /// Parse and validate a scenario without running it.
     Validate {
         /// Scenario file.
@@ -237,6 +256,7 @@ fn main() -> ExitCode {
             })
         }
         Command::Validate { scenario } => cmd_validate(&scenario),
+        Command::Convert { scenario, to_3d: _, out, force } => run3::cmd_convert(&scenario, out.as_deref(), force),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -251,7 +271,10 @@ fn main() -> ExitCode {
 
 /// Parse and validate a scenario; print what `run` would warn about (exit 0 all the same).
 fn cmd_validate(path: &Path) -> Result<(), CliError> {
-    let s = kind::load_scenario(path)?;
+    let s = match kind::load_any(path)? {
+        kind::AnyScenario::Planar(s) => *s,
+        kind::AnyScenario::Spatial(s) => return run3::validate3(path, &s),
+    };
     for w in &s.warnings {
         eprintln!("warning: {}: {w}", path.display());
     }
@@ -265,7 +288,16 @@ fn cmd_validate(path: &Path) -> Result<(), CliError> {
 }
 
 fn cmd_check(path: &Path, json: bool) -> Result<(), CliError> {
-    let scn = kind::load_scenario(path)?;
+    let scn = match kind::load_any(path)? {
+        kind::AnyScenario::Planar(s) => *s,
+        kind::AnyScenario::Spatial(_) => {
+            return Err(CliError::Input(format!(
+                "{}: a 3-D scenario (`model = \"full-3d\"`): `aeroarm check` evaluates the planar design conditions \
+                 only; the 3-D conditions are not wired into it yet",
+                path.display()
+            )))
+        }
+    };
     let check = check::Check::of(&scn, &path.display().to_string());
     if json {
         let s = serde_json::to_string_pretty(&check.json())
@@ -283,15 +315,24 @@ fn cmd_check(path: &Path, json: bool) -> Result<(), CliError> {
 
 /// What a run writes besides trajectory.csv and summary.json.
 #[derive(Clone, Copy)]
-struct Outputs {
+pub(crate) struct Outputs {
     /// The figures (PNG + SVG).
-    plots: bool,
+    pub(crate) plots: bool,
     /// view.html.
-    view: bool,
+    pub(crate) view: bool,
 }
 
 fn cmd_run(path: &Path, out: &Path, quiet: bool, outputs: Outputs, force: bool) -> Result<(), CliError> {
-    let scn = kind::load_scenario(path)?;
+    let scn = match kind::load_any(path)? {
+        kind::AnyScenario::Planar(s) => *s,
+        kind::AnyScenario::Spatial(s) => {
+            for w in &s.warnings {
+                eprintln!("warning: {}: {w}", path.display());
+            }
+            prepare(out, output::Kind::Run, force)?;
+            return run3::run_into3(&s, out, quiet, outputs);
+        }
+    };
     for w in &scn.warnings {
         eprintln!("warning: {}: {w}", path.display());
     }
@@ -388,7 +429,7 @@ fn run_into(scn: &Scenario, out: &Path, quiet: bool, outputs: Outputs) -> Result
         Ok(r) => aeroarm_io::Tee(r, aeroarm_io::TrajectoryRecorder::new(&keep)),
         Err(e) => return Err(CliError::Io(format!("cannot write into {}: {e}", out.display()))),
     };
-    let bar = progress_bar(scn, quiet);
+    let bar = progress_bar(&scn.name, scn.sim.steps, quiet);
     let mut on_progress = |f: f64| {
         if let Some(b) = &bar {
             b.set_position((f * 1000.0) as u64);
@@ -513,8 +554,18 @@ fn run_labels(scenarios: &[(PathBuf, Scenario)]) -> Vec<String> {
 
 fn cmd_compare(paths: &[PathBuf], out: &Path, quiet: bool, outputs: Outputs, force: bool) -> Result<(), CliError> {
     // Every scenario must be valid before anything runs or is written.
-    let scenarios: Vec<(PathBuf, Scenario)> =
-        paths.iter().map(|p| kind::load_scenario(p).map(|s| (p.clone(), s))).collect::<Result<_, _>>()?;
+    let scenarios: Vec<(PathBuf, Scenario)> = paths
+        .iter()
+        .map(|p| match kind::load_any(p)? {
+            kind::AnyScenario::Planar(s) => Ok((p.clone(), *s)),
+            kind::AnyScenario::Spatial(_) => Err(CliError::Input(format!(
+                "{}: a 3-D scenario (`model = \"full-3d\"`): `aeroarm compare` overlays planar runs only; run it with \
+                 `aeroarm run {} --out DIR`",
+                p.display(),
+                p.display()
+            ))),
+        })
+        .collect::<Result<_, _>>()?;
     let labels = run_labels(&scenarios);
     prepare(out, output::Kind::Compare, force)?;
     let (mut runs, mut metrics) = (Vec::new(), Vec::new());
@@ -558,9 +609,11 @@ fn cmd_compare(paths: &[PathBuf], out: &Path, quiet: bool, outputs: Outputs, for
     Ok(())
 }
 
-fn progress_bar(scn: &Scenario, quiet: bool) -> Option<indicatif::ProgressBar> {
+/// The progress bar of a run of `steps` grid steps named `name` (none for short runs or without a
+/// terminal).
+pub(crate) fn progress_bar(name: &str, steps: u64, quiet: bool) -> Option<indicatif::ProgressBar> {
     // Only for long runs, and only when a person is watching.
-    let long = scn.sim.steps > 2_000_000;
+    let long = steps > 2_000_000;
     if quiet || !long || !std::io::stderr().is_terminal() {
         return None;
     }
@@ -569,6 +622,6 @@ fn progress_bar(scn: &Scenario, quiet: bool) -> Option<indicatif::ProgressBar> {
         indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {percent}% eta {eta}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
-    bar.set_message(scn.name.clone());
+    bar.set_message(name.to_string());
     Some(bar)
 }

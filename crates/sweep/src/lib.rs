@@ -11,8 +11,9 @@
 //! samples (paired comparisons: paper vs baseline on the same noise, walls and lags).
 #![warn(missing_docs)]
 
-use aeroarm_sim::runner::{run_model, Model, Recorder, Row, StopKind};
+use aeroarm_sim::runner::{run_model, Model, Recorder, StopKind};
 use aeroarm_sim::scenario::{set_dotted, Scenario, ScenarioError};
+use aeroarm_sim::spatial::{run_model3, Model3, Scenario3};
 use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, Normal};
 use rand_pcg::Pcg64Mcg;
@@ -308,8 +309,12 @@ impl Sweep {
     fn problems_of(&self, i: usize) -> Option<Vec<(Option<String>, String)>> {
         Some(match self.scenario_table(i) {
             Err(e) => vec![(None, e)],
-            Ok(t) => match Scenario::from_table(&t, &format!("run {i}"), &self.name) {
-                Ok(_) => return None,
+            Ok(t) => match if self.is_3d() {
+                Scenario3::from_table(&t, &format!("run {i}"), &self.name).map(|_| ())
+            } else {
+                Scenario::from_table(&t, &format!("run {i}"), &self.name).map(|_| ())
+            } {
+                Ok(()) => return None,
                 Err(ScenarioError::Invalid { errors, .. }) => errors
                     .into_iter()
                     .map(|e| {
@@ -437,7 +442,8 @@ impl Sweep {
         let name = file.name.clone().unwrap_or_else(|| default_name.to_string());
         let sweep = Sweep { name, file, base, base_path, axes, samples };
         // the base itself must be a valid scenario
-        sweep.scenario(0).map_err(|e| format!("the base scenario with run 0's values is invalid: {e}"))?;
+        let base_ok = if sweep.is_3d() { sweep.scenario3(0).map(|_| ()) } else { sweep.scenario(0).map(|_| ()) };
+        base_ok.map_err(|e| format!("the base scenario with run 0's values is invalid: {e}"))?;
         Ok(sweep)
     }
 
@@ -525,10 +531,24 @@ impl Sweep {
         toml::to_string(&self.scenario_table(index)?).map_err(|e| e.to_string())
     }
 
-    /// The scenario of run `index`.
+    /// The scenario of run `index` (a planar base; [`Sweep::scenario3`] for a 3-D one).
     pub fn scenario(&self, index: usize) -> Result<Scenario, String> {
         let t = self.scenario_table(index)?;
         Scenario::from_table(&t, &format!("run {index}"), &self.name).map_err(|e| e.to_string())
+    }
+
+    /// Whether the base is a 3-D scenario (`[plant] model = "full-3d"`): its runs go through the
+    /// 3-D loader and runner, and the metrics columns take their 3-D meaning
+    /// ([`Sweep::run_one`]).
+    pub fn is_3d(&self) -> bool {
+        let model = self.base.get("plant").and_then(|p| p.get("model")).and_then(Value::as_str);
+        model == Some(aeroarm_sim::spatial::MODEL_3D)
+    }
+
+    /// The 3-D scenario of run `index` (a 3-D base).
+    pub fn scenario3(&self, index: usize) -> Result<Scenario3, String> {
+        let t = self.scenario_table(index)?;
+        Scenario3::from_table(&t, &format!("run {index}"), &self.name).map_err(|e| e.to_string())
     }
 
     /// Run the runs `indices` (e.g. a shard) on `threads` threads (0: all cores), calling
@@ -592,61 +612,20 @@ impl Sweep {
             reason: String::new(),
             metrics: vec![f64::NAN; METRICS.len()],
         };
-        let scn = match self.scenario(index) {
-            Ok(s) => s,
-            Err(e) => {
-                rec.status = "invalid".into();
-                rec.reason = e.replace('\n', " ");
-                return Some(rec);
-            }
-        };
         let crit = self.file.criteria;
-        let model = Model { metrics_after: crit.after, ..scn.model() };
-        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            run_model(&model, &mut StopRecorder(stop), &mut |_| {})
-        }));
+        let outcome = if self.is_3d() { self.run3(index, stop) } else { self.run_planar(index, stop) };
         let report = match outcome {
-            Ok(Ok(r)) => r,
-            Ok(Err(_)) if stop() => return None,
-            Ok(Err(e)) => {
-                rec.status = "error".into();
-                rec.reason = e.to_string();
-                return Some(rec);
-            }
-            Err(_) => {
-                rec.status = "panic".into();
-                rec.reason = "the run panicked (a bug: please report it with this sweep)".into();
+            Ran::Done(o) => o,
+            Ran::Stopped => return None,
+            Ran::Failed { status, reason } => {
+                rec.status = status.into();
+                rec.reason = reason;
                 return Some(rec);
             }
         };
-        let mt = &report.metrics;
-        // a metric that was never measured (the run ended before `after`) is NaN, not 0
-        let (pos_after, tilt_after) =
-            (mt.max_position_error_after.unwrap_or(f64::NAN), mt.max_abs_theta_after.unwrap_or(f64::NAN));
-        rec.metrics = vec![
-            report.t_end,
-            mt.max_position_error,
-            pos_after,
-            mt.final_position_error,
-            tilt_after,
-            mt.max_arm_force,
-            mt.max_f_c,
-            mt.time_in_contact,
-            if report.final_in_contact { 1.0 } else { 0.0 },
-            mt.saturation_fraction[0],
-            mt.saturation_fraction[1],
-            mt.saturation_fraction[3],
-            mt.saturation_fraction[2],
-            mt.saturation_seconds[0],
-            mt.saturation_seconds[1],
-            mt.saturation_seconds[2],
-            mt.saturation_seconds[3],
-            mt.contact_releases as f64,
-            mt.force_error.rms().unwrap_or(f64::NAN),
-            mt.peak_impact_force,
-            mt.time_to_steady_contact().unwrap_or(f64::NAN),
-            mt.arm_energy,
-        ];
+        let (pos_after, tilt_after) = (report.pos_after, report.tilt_after);
+        rec.metrics = report.metrics.to_vec();
+        let mt = &report;
         let mut fails = Vec::new();
         match &report.stop {
             Some(s) => {
@@ -676,8 +655,8 @@ impl Sweep {
         bound("max_abs_theta_after", tilt_after, crit.max_abs_theta, true);
         bound("max_arm_force", mt.max_arm_force, crit.max_arm_force, true);
         bound("time_in_contact", mt.time_in_contact, crit.min_time_in_contact, false);
-        let never_in_contact = crit.max_force_rmse.is_some() && mt.force_error.rms().is_none();
-        bound("force_rmse", mt.force_error.rms().unwrap_or(f64::NAN), crit.max_force_rmse, true);
+        let never_in_contact = crit.max_force_rmse.is_some() && mt.force_rmse.is_none();
+        bound("force_rmse", mt.force_rmse.unwrap_or(f64::NAN), crit.max_force_rmse, true);
         bound("final_position_error", mt.final_position_error, crit.max_final_position_error, true);
         if never_in_contact {
             fails.push("never in contact (no contact force to compare with f_c*)".into());
@@ -685,7 +664,7 @@ impl Sweep {
         if crit.contact_at_end && !report.final_in_contact {
             fails.push("lost contact with the wall".into());
         }
-        if crit.steady_contact_at_end && mt.steady_contact_since.is_none() {
+        if crit.steady_contact_at_end && !mt.steady_contact_at_end {
             fails.push("not in steady contact at the end".into());
         }
         rec.pass = fails.is_empty();
@@ -694,11 +673,167 @@ impl Sweep {
     }
 }
 
+/// What one run gave, for the criteria and runs.csv: the same numbers for a planar and a 3-D run
+/// (in 3-D: errors are |p - p*|, the tilt is the angle between z_b and z, the arm force is
+/// |[f_e, f_l, f_m]|, saturation `F` is the larger of F_x's and F_y's).
+struct Outcome {
+    t_end: f64,
+    stop: Option<aeroarm_sim::runner::Stop>,
+    final_in_contact: bool,
+    pos_after: f64,
+    tilt_after: f64,
+    max_arm_force: f64,
+    time_in_contact: f64,
+    force_rmse: Option<f64>,
+    final_position_error: f64,
+    steady_contact_at_end: bool,
+    /// In [`METRICS`] order.
+    metrics: [f64; METRICS.len()],
+}
+
+/// How a run went: done, abandoned (`stop()`), or failed before a report (its status, reason).
+enum Ran {
+    Done(Box<Outcome>),
+    Stopped,
+    Failed { status: &'static str, reason: String },
+}
+
+impl Sweep {
+    /// Run `index` with the planar runner.
+    fn run_planar(&self, index: usize, stop: &dyn Fn() -> bool) -> Ran {
+        let scn = match self.scenario(index) {
+            Ok(s) => s,
+            Err(e) => return Ran::Failed { status: "invalid", reason: e.replace('\n', " ") },
+        };
+        let model = Model { metrics_after: self.file.criteria.after, ..scn.model() };
+        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            run_model(&model, &mut StopRecorder(stop), &mut |_| {})
+        }));
+        let report = match caught(outcome, stop) {
+            Ok(r) => r,
+            Err(ran) => return ran,
+        };
+        let mt = &report.metrics;
+        // a metric that was never measured (the run ended before `after`) is NaN, not 0
+        let (pos_after, tilt_after) =
+            (mt.max_position_error_after.unwrap_or(f64::NAN), mt.max_abs_theta_after.unwrap_or(f64::NAN));
+        Ran::Done(Box::new(Outcome {
+            t_end: report.t_end,
+            stop: report.stop.clone(),
+            final_in_contact: report.final_in_contact,
+            pos_after,
+            tilt_after,
+            max_arm_force: mt.max_arm_force,
+            time_in_contact: mt.time_in_contact,
+            force_rmse: mt.force_error.rms(),
+            final_position_error: mt.final_position_error,
+            steady_contact_at_end: mt.steady_contact_since.is_some(),
+            metrics: [
+                report.t_end,
+                mt.max_position_error,
+                pos_after,
+                mt.final_position_error,
+                tilt_after,
+                mt.max_arm_force,
+                mt.max_f_c,
+                mt.time_in_contact,
+                if report.final_in_contact { 1.0 } else { 0.0 },
+                mt.saturation_fraction[0],
+                mt.saturation_fraction[1],
+                mt.saturation_fraction[3],
+                mt.saturation_fraction[2],
+                mt.saturation_seconds[0],
+                mt.saturation_seconds[1],
+                mt.saturation_seconds[2],
+                mt.saturation_seconds[3],
+                mt.contact_releases as f64,
+                mt.force_error.rms().unwrap_or(f64::NAN),
+                mt.peak_impact_force,
+                mt.time_to_steady_contact().unwrap_or(f64::NAN),
+                mt.arm_energy,
+            ],
+        }))
+    }
+
+    /// Run `index` with the 3-D runner (a `full-3d` base).
+    fn run3(&self, index: usize, stop: &dyn Fn() -> bool) -> Ran {
+        let scn = match self.scenario3(index) {
+            Ok(s) => s,
+            Err(e) => return Ran::Failed { status: "invalid", reason: e.replace('\n', " ") },
+        };
+        let model = Model3 { metrics_after: self.file.criteria.after, ..scn.model() };
+        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            run_model3(&model, &mut StopRecorder(stop), &mut |_| {})
+        }));
+        let report = match caught(outcome, stop) {
+            Ok(r) => r,
+            Err(ran) => return ran,
+        };
+        let mt = &report.metrics;
+        let (pos_after, tilt_after) =
+            (mt.max_position_error_after.unwrap_or(f64::NAN), mt.max_tilt_after.unwrap_or(f64::NAN));
+        // [T, F_x, F_y, tau_z, f_m, f_l, f_e]: runs.csv's F is the more saturated flap
+        let (sf, ss) = (&mt.saturation_fraction, &mt.saturation_seconds);
+        Ran::Done(Box::new(Outcome {
+            t_end: report.t_end,
+            stop: report.stop.clone(),
+            final_in_contact: report.final_in_contact,
+            pos_after,
+            tilt_after,
+            max_arm_force: mt.max_arm_force,
+            time_in_contact: mt.time_in_contact,
+            force_rmse: mt.force_error.rms(),
+            final_position_error: mt.final_position_error,
+            steady_contact_at_end: mt.steady_contact_since.is_some(),
+            metrics: [
+                report.t_end,
+                mt.max_position_error,
+                pos_after,
+                mt.final_position_error,
+                tilt_after,
+                mt.max_arm_force,
+                mt.max_f_c,
+                mt.time_in_contact,
+                if report.final_in_contact { 1.0 } else { 0.0 },
+                sf[0],
+                sf[1].max(sf[2]),
+                sf[6],
+                sf[4],
+                ss[0],
+                ss[1].max(ss[2]),
+                ss[4],
+                ss[6],
+                mt.contact_releases as f64,
+                mt.force_error.rms().unwrap_or(f64::NAN),
+                mt.peak_impact_force,
+                mt.time_to_steady_contact().unwrap_or(f64::NAN),
+                mt.arm_energy,
+            ],
+        }))
+    }
+}
+
+/// A run's report, or how it went without one (abandoned, an error, a panic).
+fn caught<T>(
+    outcome: std::thread::Result<Result<T, aeroarm_sim::runner::RunError>>,
+    stop: &dyn Fn() -> bool,
+) -> Result<T, Ran> {
+    match outcome {
+        Ok(Ok(r)) => Ok(r),
+        Ok(Err(_)) if stop() => Err(Ran::Stopped),
+        Ok(Err(e)) => Err(Ran::Failed { status: "error", reason: e.to_string() }),
+        Err(_) => Err(Ran::Failed {
+            status: "panic",
+            reason: "the run panicked (a bug: please report it with this sweep)".into(),
+        }),
+    }
+}
+
 /// A recorder that drops the rows and fails once `stop()` is true (to abandon a run).
 struct StopRecorder<'a>(&'a dyn Fn() -> bool);
 
-impl Recorder for StopRecorder<'_> {
-    fn record(&mut self, _row: &Row) -> std::io::Result<()> {
+impl<R> Recorder<R> for StopRecorder<'_> {
+    fn record(&mut self, _row: &R) -> std::io::Result<()> {
         if (self.0)() {
             Err(std::io::Error::new(std::io::ErrorKind::Interrupted, "the sweep was stopped"))
         } else {

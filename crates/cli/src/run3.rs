@@ -1,0 +1,203 @@
+//! The 3-D side of the commands: `aeroarm run` on a `full-3d` scenario (trajectory.csv with the
+//! 3-D columns, summary.json with its `spatial` part; same output-directory rules, progress,
+//! interruption and exit codes as a planar run), `aeroarm validate` on one, and
+//! `aeroarm convert PLANAR.toml --to-3d`.
+
+use crate::error::CliError;
+use crate::{interrupt, output, Outputs};
+use aeroarm_sim::spatial::{run3, Row3, Scenario3};
+use std::path::Path;
+
+/// `aeroarm validate` of a 3-D scenario.
+pub fn validate3(path: &Path, s: &Scenario3) -> Result<(), CliError> {
+    for w in &s.warnings {
+        eprintln!("warning: {}: {w}", path.display());
+    }
+    let verdict = match s.warnings.len() {
+        0 => "ok".to_string(),
+        1 => "ok, with 1 warning".to_string(),
+        n => format!("ok, with {n} warnings"),
+    };
+    println!("{}: {verdict} (3-D, {} s, {} steps)", path.display(), s.duration, s.sim.steps);
+    Ok(())
+}
+
+/// Simulate the 3-D scenario `scn` into `out` (already prepared): trajectory.csv streamed under
+/// its partial name and renamed when complete, then summary.json (the mark of a finished
+/// result). A run that cannot finish leaves the partial file and no summary.
+pub fn run_into3(scn: &Scenario3, out: &Path, quiet: bool, outputs: Outputs) -> Result<(), CliError> {
+    let mut rec = match output::CsvRecorder::<Row3>::create_with_table(out) {
+        Ok(r) => r,
+        Err(e) => return Err(CliError::Io(format!("cannot write into {}: {e}", out.display()))),
+    };
+    let bar = crate::progress_bar(&scn.name, scn.sim.steps, quiet);
+    let mut on_progress = |f: f64| {
+        if let Some(b) = &bar {
+            b.set_position((f * 1000.0) as u64);
+        }
+    };
+    let started = std::time::Instant::now();
+    let result = run3(scn, &mut interrupt::Interruptible(&mut rec), &mut on_progress);
+    let wall_time = started.elapsed().as_secs_f64();
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let partial = out.join("trajectory.csv.partial");
+    let report = match result {
+        Ok(report) => report,
+        Err(_) if interrupt::interrupted() => {
+            drop(rec);
+            eprintln!(
+                "{}: interrupted (SIGINT); rows so far are in {} (incomplete), no summary.json",
+                scn.name,
+                partial.display()
+            );
+            return Err(CliError::Interrupted);
+        }
+        Err(e) => {
+            drop(rec);
+            return Err(CliError::Io(format!(
+                "{}: {e}; rows so far are in {} (incomplete)",
+                scn.name,
+                partial.display()
+            )));
+        }
+    };
+    let summary = output::Summary::new3(scn, &report, wall_time);
+    if let Err(e) = rec.finish().and_then(|_| summary.write(out)) {
+        return Err(CliError::Io(format!("writing results into {} failed: {e}", out.display())));
+    }
+    let m = &report.metrics;
+    for e in summary.monitor_events.iter().filter(|e| e.ran_on) {
+        eprintln!("warning: {}: {}", scn.name, e.message);
+    }
+    if let Some(stop) = &report.stop {
+        eprintln!(
+            "{}: {} at t = {:.4} s: {}; rows up to then are in {}, summary.json has status \"{}\"",
+            scn.name,
+            stop.kind.as_str(),
+            stop.t,
+            stop.reason,
+            out.join("trajectory.csv").display(),
+            stop.kind.as_str()
+        );
+    } else if !quiet {
+        eprintln!(
+            "{} (3-D): {} s simulated in {:.3} s ({:.0} steps/s, {:.0}x real time); max position error {:.4} m, \
+             max tilt {:.4} rad, max yaw error {:.4} rad, max |[f_e, f_l, f_m]| {:.3} N, max f_c {:.3} N, \
+             {:.2} s in contact -> {}",
+            scn.name,
+            scn.duration,
+            wall_time,
+            scn.sim.steps as f64 / wall_time.max(1e-12),
+            scn.duration / wall_time.max(1e-12),
+            m.max_position_error,
+            m.max_tilt,
+            m.max_yaw_error,
+            m.max_arm_force,
+            m.max_f_c,
+            m.time_in_contact,
+            out.display(),
+        );
+        eprintln!("{}", monitor_line3(scn, &report.metrics));
+    }
+    // VIEWER-3D CALL SITE (the lead wires it when branch view3d lands): with `outputs.view`,
+    // write out/view.html of this run (the 3-D viewer reads out/trajectory.csv by the column
+    // names of aeroarm_io::COLUMNS3 and out/summary.json's `spatial`); with `outputs.plots`, draw
+    // the 3-D figures into out/figures/. Until then a 3-D run writes neither, and says so.
+    if !quiet && (outputs.view || outputs.plots) {
+        eprintln!("{}: 3-D runs have no figures or view.html yet (trajectory.csv and summary.json only)", scn.name);
+    }
+    match report.stop {
+        None => Ok(()),
+        Some(stop) => Err(CliError::Stopped(stop.kind)),
+    }
+}
+
+/// The monitors of a 3-D run in one line: assumption (15), the vectoring root, saturation per
+/// input and Prop. 1's bound.
+fn monitor_line3(scn: &Scenario3, m: &aeroarm_sim::spatial::Metrics3) -> String {
+    let t = |x: Option<f64>| x.map_or_else(String::new, |t| format!(" from t = {t:.3} s"));
+    let mut parts = Vec::new();
+    if m.assumption_15_violations == 0 {
+        parts.push("(15) held".to_string());
+    } else {
+        parts.push(format!("(15) violated at {} samples{}", m.assumption_15_violations, t(m.assumption_15_first_t)));
+    }
+    if m.vc_below_arm_samples > 0 {
+        parts.push(format!(
+            "|v_c| < |[f_e, f_l]| at {} samples{} (root clipped at 0, force too large by up to {:.3} N)",
+            m.vc_below_arm_samples,
+            t(m.vc_below_arm_first_t),
+            m.vc_below_arm_max_excess
+        ));
+    }
+    let names = ["T", "F_x", "F_y", "tau_z", "f_m", "f_l", "f_e"];
+    let sat: Vec<String> = (0..7)
+        .filter(|&i| m.saturation_first_t[i].is_some())
+        .map(|i| format!("{} {:.3} s{}", names[i], m.saturation_seconds[i], t(m.saturation_first_t[i])))
+        .collect();
+    parts.push(if sat.is_empty() {
+        "no actuator saturated".to_string()
+    } else {
+        format!("saturated: {}", sat.join(", "))
+    });
+    if scn.controller_kind != aeroarm_sim::spatial::scenario::Controller3Name::OpenLoop {
+        parts.push(format!(
+            "max |[f_e, f_l, f_m]| {:.3} N (commanded {:.3} N) {} Prop. 1 bound {:.3} N ({:.2}x)",
+            m.max_arm_force,
+            m.max_arm_force_commanded,
+            if m.prop1_bound_held() { "within" } else { "BEYOND" },
+            m.prop1_force_bound,
+            m.prop1_ratio_commanded()
+        ));
+    }
+    format!("monitors: {}", parts.join("; "))
+}
+
+/// `aeroarm convert PLANAR.toml --to-3d [--out FILE] [--force]`: the 3-D scenario on stdout or
+/// in FILE (written atomically; an existing FILE only with `--force`).
+pub fn cmd_convert(path: &Path, out: Option<&Path>, force: bool) -> Result<(), CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::Input(format!("cannot read scenario {}: {e}", path.display())))?;
+    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let converted = aeroarm_sim::spatial::convert::planar_to_3d(&text, &path.display().to_string(), &stem).map_err(
+        |e| match &e {
+            aeroarm_sim::spatial::convert::ConvertError::Scenario(_) => {
+                match crate::kind::campaign_not_scenario(path) {
+                    Some(m) => CliError::Input(m),
+                    None => CliError::Input(e.to_string()),
+                }
+            }
+            _ => CliError::Input(e.to_string()),
+        },
+    )?;
+    // what is written must load: a converter bug is never a file that looks fine
+    if let Err(e) = Scenario3::parse(&converted, "the converted scenario", &stem) {
+        return Err(CliError::Io(format!(
+            "internal error: the converted scenario of {} does not load: {e}",
+            path.display()
+        )));
+    }
+    match out {
+        None => {
+            print!("{converted}");
+            Ok(())
+        }
+        Some(file) => {
+            if file.is_dir() {
+                return Err(CliError::Input(format!("--out {}: is a directory, not a file", file.display())));
+            }
+            if file.exists() && !force {
+                return Err(CliError::Input(format!(
+                    "--out {}: the file exists; use --force to replace it",
+                    file.display()
+                )));
+            }
+            output::write_atomic(file, converted.as_bytes())
+                .map_err(|e| CliError::Io(format!("cannot write {}: {e}", file.display())))?;
+            eprintln!("{} -> {} (3-D)", path.display(), file.display());
+            Ok(())
+        }
+    }
+}
