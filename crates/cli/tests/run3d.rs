@@ -1,0 +1,206 @@
+//! The binary on 3-D scenarios: `aeroarm run` writes the 3-D trajectory.csv (the contract's
+//! columns first, in order) and summary.json under the planar output-directory rules and exit
+//! codes; bad input is exit 2 with nothing that looks complete; `convert`, `validate`, `check`
+//! and `sweep` on 3-D files.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn aeroarm(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_aeroarm")).args(args).output().expect("run aeroarm")
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p.display().to_string()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+const CONTRACT3: &str = "t,x,y,z,roll,pitch,yaw,d_m,d_l,d_e,x_dot,y_dot,z_dot,roll_dot,pitch_dot,yaw_dot,d_m_dot,\
+d_l_dot,d_e_dot,omega_x,omega_y,omega_z,x_ref,y_ref,z_ref,yaw_ref,d_m_ref,d_l_ref,d_e_ref,roll_c,pitch_c,yaw_c,T,F_x,\
+F_y,tau_z,f_m,f_l,f_e,f_c,x_e,y_e,z_e";
+
+const SHORT: &str =
+    "name = \"short3d\"\nduration = 0.5\n[plant]\nmodel = \"full-3d\"\n[contact]\nmodel = \"kelvin-voigt\"\n\
+wall_point = [0.2, 0.0, 0.0]\nwall_normal = [-1.0, 0.1, 0.0]\n[reference]\nyaw = 0.1\n";
+
+#[test]
+fn run_writes_the_3d_columns_and_summary() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scn = write(tmp.path(), "s.toml", SHORT);
+    let out = tmp.path().join("out");
+    let o = aeroarm(&["run", &scn, "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("short3d (3-D): 0.5 s simulated"), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header = lines.next().unwrap();
+    assert!(header.starts_with(&format!("{CONTRACT3},")), "{header}");
+    let names: Vec<&str> = header.split(',').collect();
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
+    assert_eq!(rows.len(), 51);
+    let col = |n: &str| names.iter().position(|h| *h == n).unwrap_or_else(|| panic!("no column {n}"));
+    assert_eq!(rows[50][col("t")], 0.5);
+    assert!(rows.iter().any(|r| r[col("f_c")] > 0.0), "the wall at 0.2 m is within reach");
+    assert!(rows.iter().all(|r| (r[col("yaw_c")] - 0.1).abs() < 1e-15), "yaw_c = yaw* for the paper's law");
+    // the wall's normal as written, normalized
+    let n = (1.0f64 + 0.01).sqrt();
+    assert!(
+        (rows[0][col("wall_normal_x")] + 1.0 / n).abs() < 1e-15
+            && (rows[0][col("wall_normal_y")] - 0.1 / n).abs() < 1e-15
+    );
+    // the quaternion is the Euler angles' (ZYX)
+    for r in &rows {
+        let (ro, pi, ya) = (r[col("roll")], r[col("pitch")], r[col("yaw")]);
+        let (cr, sr, cp, sp, cy, sy) = (
+            (ro / 2.0).cos(),
+            (ro / 2.0).sin(),
+            (pi / 2.0).cos(),
+            (pi / 2.0).sin(),
+            (ya / 2.0).cos(),
+            (ya / 2.0).sin(),
+        );
+        let w = cr * cp * cy + sr * sp * sy;
+        assert!((w.abs() - r[col("qw")].abs()).abs() < 1e-12);
+    }
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["model"], "full-3d");
+    assert_eq!(s["status"], "ok");
+    assert_eq!(s["scenario"], "short3d");
+    assert!(s["spatial"]["actuators"]["tau_z"].is_array());
+    assert_eq!(s["spatial"]["geometry"]["r"], 0.15);
+    assert!(s["spatial"]["geometry"]["wall_point"].is_array());
+    assert!(s["spatial"]["final_state"]["q"].as_array().unwrap().len() == 9);
+    assert!(s["max_abs_theta"].is_null(), "a planar-only key is null in 3-D");
+    assert!(s["contact_onsets"].as_u64().unwrap() >= 1);
+    // the output directory is aeroarm's now: a second run replaces it, a foreign one is refused
+    let o = aeroarm(&["run", &scn, "--out", out.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let foreign = tmp.path().join("foreign");
+    std::fs::create_dir(&foreign).unwrap();
+    std::fs::write(foreign.join("summary.json"), "{}").unwrap();
+    let o = aeroarm(&["run", &scn, "--out", foreign.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(!foreign.join("trajectory.csv").exists());
+    let o = aeroarm(&["run", &scn, "--out", foreign.to_str().unwrap(), "--force", "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn a_3d_run_that_leaves_its_envelope_says_so_and_keeps_its_rows() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scn = write(
+        tmp.path(),
+        "s.toml",
+        "duration = 2.0\n[plant]\nmodel = \"full-3d\"\n[controller]\nkind = \"open-loop\"\n[limits]\nground_z = 0.5\n",
+    );
+    let out = tmp.path().join("out");
+    let o = aeroarm(&["run", &scn, "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(4), "a crash: {}", stderr(&o));
+    assert!(stderr(&o).contains("crashed at t = "), "{}", stderr(&o));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["status"], "crashed");
+    // free fall from z = 1 to 0.5: t = sqrt(2 * 0.5 / g) = 0.3193 s, and the envelope is checked
+    // at every control sample (1 ms): the first one past it
+    let t = s["t_end"].as_f64().unwrap();
+    let fall = (1.0f64 / 9.81).sqrt();
+    assert!(t >= fall && t - fall <= 1e-3 + 1e-12, "{t}");
+    assert!(s["stop"]["reason"].as_str().unwrap().contains("limits.ground_z = 0.5"));
+}
+
+#[test]
+fn bad_3d_input_is_exit_2_with_nothing_written() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (text, needle) in [
+        (
+            "duration = 1.0\n[plant]\nmodel = \"full-3d\"\n[contact]\nwall_normal = [0, 0, 0]\n",
+            "contact.wall_normal = [0, 0, 0]",
+        ),
+        ("duration = 1.0\n[plant]\nmodel = \"full-3d\"\n[initial]\nq = [0, 0, 1]\n", "invalid length 3"),
+        (
+            "duration = 1.0\n[plant]\nmodel = \"full-3d\"\n[controller]\nkind = \"impedance\"\n",
+            "unknown variant `impedance`",
+        ),
+    ] {
+        let scn = write(tmp.path(), "bad.toml", text);
+        let out = tmp.path().join("bad_out");
+        let o = aeroarm(&["run", &scn, "--out", out.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert!(stderr(&o).contains(needle), "{needle}: {}", stderr(&o));
+        assert!(!out.exists(), "nothing created for bad input");
+        let o = aeroarm(&["validate", &scn]);
+        assert_eq!(o.status.code(), Some(2));
+    }
+    let scn = write(tmp.path(), "ok.toml", SHORT);
+    let o = aeroarm(&["validate", &scn]);
+    assert!(o.status.success() && String::from_utf8_lossy(&o.stdout).contains("ok (3-D, 0.5 s, 5000 steps)"));
+    let o = aeroarm(&["check", &scn]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("3-D scenario"), "{}", stderr(&o));
+}
+
+#[test]
+fn convert_writes_a_3d_scenario_that_runs_and_refuses_what_does_not_convert() {
+    let tmp = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let planar = root.join("scenarios/tasks/dock.toml");
+    let p = planar.to_str().unwrap();
+    let o = aeroarm(&["convert", p, "--to-3d"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert!(text.contains("model = \"full-3d\"") && text.contains("wall_normal = [-1.0, 0.0, 0.0]"));
+    assert!(text.lines().filter(|l| l.starts_with('#')).count() > 5, "commented");
+    let file = tmp.path().join("dock3d.toml");
+    let f = file.to_str().unwrap();
+    assert!(aeroarm(&["convert", p, "--to-3d", "--out", f]).status.success());
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), text, "the file is what stdout shows");
+    let o = aeroarm(&["convert", p, "--to-3d", "--out", f]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("use --force"), "{}", stderr(&o));
+    assert!(aeroarm(&["convert", p, "--to-3d", "--out", f, "--force"]).status.success());
+    let o = aeroarm(&["validate", f]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // refused: the reduced model, an interaction law; a 3-D file; a missing --to-3d
+    for (src, needle) in [
+        ("scenarios/docking_reduced.toml", "plant.model = \"reduced\""),
+        ("scenarios/impedance.toml", "controller.kind = \"impedance\" has no 3-D law; the kinds that convert: paper"),
+        ("scenarios/3d/hover_3d.toml", "already a 3-D scenario"),
+    ] {
+        let out = tmp.path().join("refused.toml");
+        let o = aeroarm(&["convert", root.join(src).to_str().unwrap(), "--to-3d", "--out", out.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{src}");
+        assert!(stderr(&o).contains(needle), "{src}: {}", stderr(&o));
+        assert!(!out.exists(), "{src}: nothing written");
+    }
+    assert_eq!(aeroarm(&["convert", p]).status.code(), Some(2), "--to-3d is required");
+}
+
+#[test]
+fn a_sweep_over_a_3d_base_runs_the_3d_runner() {
+    let tmp = tempfile::tempdir().unwrap();
+    write(tmp.path(), "base.toml", SHORT);
+    let sweep = write(
+        tmp.path(),
+        "sweep.toml",
+        "base = \"base.toml\"\n[[grid]]\nkey = \"contact.wall_normal[1]\"\nvalues = [0.0, 0.3]\n[criteria]\nmin_time_in_contact = 0.01\n",
+    );
+    let out = tmp.path().join("out");
+    let o = aeroarm(&["sweep", &sweep, "--out", out.to_str().unwrap(), "--threads", "1"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let runs = std::fs::read_to_string(out.join("runs.csv")).unwrap();
+    let lines: Vec<&str> = runs.lines().collect();
+    assert_eq!(lines.len(), 3, "{runs}");
+    assert!(lines[1].contains(",ok,1,") && lines[2].contains(",ok,1,"), "{runs}");
+    // a 3-D key that does not exist is the 3-D loader's error, before anything runs
+    let bad =
+        write(tmp.path(), "bad.toml", "base = \"base.toml\"\n[[grid]]\nkey = \"contact.wall_x\"\nvalues = [1.0]\n");
+    let o = aeroarm(&["sweep", &bad, "--out", tmp.path().join("bad_out").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("wall_x"), "{}", stderr(&o));
+}
