@@ -1,7 +1,7 @@
 //! The 3-D side of the commands: `aeroarm run` on a `full-3d` scenario (trajectory.csv with the
-//! 3-D columns, summary.json with its `spatial` part; same output-directory rules, progress,
-//! interruption and exit codes as a planar run), `aeroarm validate` on one, and
-//! `aeroarm convert PLANAR.toml --to-3d`.
+//! 3-D columns, summary.json with its `spatial` part, then view.html and the figures through
+//! [`crate::view3d`]; same output-directory rules, progress, interruption and exit codes as a
+//! planar run), `aeroarm validate` on one, and `aeroarm convert PLANAR.toml --to-3d`.
 
 use crate::error::CliError;
 use crate::{interrupt, output, Outputs};
@@ -101,12 +101,22 @@ pub fn run_into3(scn: &Scenario3, out: &Path, quiet: bool, outputs: Outputs) -> 
         );
         eprintln!("{}", monitor_line3(scn, &report.metrics));
     }
-    // VIEWER-3D CALL SITE (the lead wires it when branch view3d lands): with `outputs.view`,
-    // write out/view.html of this run (the 3-D viewer reads out/trajectory.csv by the column
-    // names of aeroarm_io::COLUMNS3 and out/summary.json's `spatial`); with `outputs.plots`, draw
-    // the 3-D figures into out/figures/. Until then a 3-D run writes neither, and says so.
-    if !quiet && (outputs.view || outputs.plots) {
-        eprintln!("{}: 3-D runs have no figures or view.html yet (trajectory.csv and summary.json only)", scn.name);
+    // the 3-D pictures (crates/cli/src/view3d.rs): view.html and the five figures, from the files
+    // just written, with the scenario's seven actuator ranges for the inputs' limit lines
+    let pictures = crate::view3d::Pictures3 { figures: outputs.plots, view: outputs.view };
+    if pictures.figures || pictures.view {
+        let started = std::time::Instant::now();
+        let limits = aeroarm_plot::data3d::InputLimits3::from(&scn.actuator_limits);
+        let files = crate::view3d::write_run_pictures_3d(out, Some(&limits), pictures)?;
+        if !quiet {
+            eprintln!(
+                "{} pictures of a 3-D run in {:.2} s -> {}{}",
+                files.len(),
+                started.elapsed().as_secs_f64(),
+                out.display(),
+                if pictures.view { format!(" (view: {})", out.join("view.html").display()) } else { String::new() }
+            );
+        }
     }
     match report.stop {
         None => Ok(()),

@@ -7,6 +7,12 @@
 //!
 //! Both runs go through the binary, so this is the whole chain: planar loader and runner, the
 //! converter, the 3-D loader, plant, controller, runner, realism models and CSV writer.
+//!
+//! Two scenarios need a word ([`SENSITIVE`], [`tolerance`]): `table2_printed`, an unstable loop by
+//! design, is compared to 1e-9 for its first 0.06 s and in its statistics; the one-hour soak (an
+//! ignored test) to 1e-8, the contact release being located to `1e-13 t` s. The planar `f_t`
+//! column reports a viscous term out of contact where no friction acts; there the 3-D column
+//! must be 0.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -140,9 +146,24 @@ struct Worst {
 /// alike in its statistics (status, flap saturation fraction within 0.005).
 const SENSITIVE: [(&str, f64); 1] = [("scenarios_table2_printed", 0.06)];
 
+/// The tolerance of the mapped columns: 1e-9, and 1e-8 for the one-hour soak. There the
+/// integrators locate a contact release to `1e-13 t` s (`root_tol` in crates/sim/src/integrate.rs:
+/// 1e-10 s at t = 1000 s), each model within that tolerance of the true instant, and the flap
+/// command (k_P k_D / c = 140 N s per rad/s of pitch rate) at a row within a step of a release
+/// shows the difference: up to 4e-9 relative at t = 964.8 s, a single row, gone at the next one
+/// (no drift: 1e-12 elsewhere through the hour).
+fn tolerance(name: &str) -> f64 {
+    if name == "scenarios_soak_docking_cycles" {
+        1e-8
+    } else {
+        1e-9
+    }
+}
+
 /// Compare the planar and the 3-D files of one scenario; returns the worst mapped difference.
 fn compare(name: &str, planar: &Csv, spatial: &Csv) -> Worst {
     let horizon = SENSITIVE.iter().find(|(n, _)| *n == name).map_or(f64::INFINITY, |(_, h)| *h);
+    let tol = tolerance(name);
     let n = planar.cols["t"].len();
     assert_eq!(spatial.cols["t"].len(), n, "{name}: {n} planar rows, {} 3-D rows", spatial.cols["t"].len());
     let mut worst = Worst::default();
@@ -167,7 +188,7 @@ fn compare(name: &str, planar: &Csv, spatial: &Csv) -> Worst {
             }
             let d = (x - y).abs() / x.abs().max(1.0);
             let t = planar.cols["t"][i];
-            assert!(d <= 1e-9, "{name}: row {i} (t = {t}): planar {p} = {x}, 3-D {sign}*{s} = {y}");
+            assert!(d <= tol, "{name}: row {i} (t = {t}): planar {p} = {x}, 3-D {sign}*{s} = {y}");
             if d > worst.diff {
                 worst = Worst { diff: d, at: format!("{name}: {p} at t = {}", planar.cols["t"][i]) };
             }
@@ -243,7 +264,8 @@ fn shipped() -> Vec<PathBuf> {
     v
 }
 
-/// The soak (one simulated hour) runs in its own test, `#[ignore]`d by default (about a minute).
+/// The soak (one simulated hour) runs in its own test, `#[ignore]`d by default (about 50 s), to
+/// [`tolerance`]'s 1e-8.
 const SOAK: &str = "soak_docking_cycles.toml";
 
 fn every_shipped_scenario(soak: bool) {
@@ -302,7 +324,7 @@ fn every_shipped_planar_scenario_is_inside_its_3d_conversion() {
 }
 
 #[test]
-#[ignore = "one simulated hour twice (about a minute); run with --ignored"]
+#[ignore = "one simulated hour twice (about 50 s); run with --ignored"]
 fn the_soak_scenario_is_inside_its_3d_conversion() {
     every_shipped_scenario(true);
 }

@@ -36,6 +36,10 @@ fn run_writes_the_3d_columns_and_summary() {
     let o = aeroarm(&["run", &scn, "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("short3d (3-D): 0.5 s simulated"), "{}", stderr(&o));
+    // the 3-D pictures: the page and the five figures
+    for f in ["view.html", "position.png", "attitude.svg", "arm.png", "inputs.png", "contact.svg"] {
+        assert!(out.join(f).is_file(), "{f} written");
+    }
     let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
     let mut lines = csv.lines();
     let header = lines.next().unwrap();
@@ -73,14 +77,16 @@ fn run_writes_the_3d_columns_and_summary() {
     assert_eq!(s["status"], "ok");
     assert_eq!(s["scenario"], "short3d");
     assert!(s["spatial"]["actuators"]["tau_z"].is_array());
-    assert_eq!(s["spatial"]["geometry"]["r"], 0.15);
-    assert!(s["spatial"]["geometry"]["wall_point"].is_array());
+    assert_eq!(s["geometry"]["r"], 0.15);
+    assert_eq!(s["geometry"]["wall_point"], serde_json::json!([0.2, 0.0, 0.0]));
+    assert!(s["geometry"]["wall_x"].is_null() && s["geometry"]["wall_moving"] == false);
     assert!(s["spatial"]["final_state"]["q"].as_array().unwrap().len() == 9);
     assert!(s["max_abs_theta"].is_null(), "a planar-only key is null in 3-D");
     assert!(s["contact_onsets"].as_u64().unwrap() >= 1);
     // the output directory is aeroarm's now: a second run replaces it, a foreign one is refused
-    let o = aeroarm(&["run", &scn, "--out", out.to_str().unwrap(), "--quiet"]);
+    let o = aeroarm(&["run", &scn, "--out", out.to_str().unwrap(), "--quiet", "--no-plots", "--no-view"]);
     assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!out.join("view.html").exists() && !out.join("position.png").exists(), "the earlier result is cleared");
     let foreign = tmp.path().join("foreign");
     std::fs::create_dir(&foreign).unwrap();
     std::fs::write(foreign.join("summary.json"), "{}").unwrap();

@@ -9,9 +9,7 @@ use aeroarm_sim::scenario::Scenario;
 use serde::{Deserialize, Deserializer, Serialize};
 use std::path::Path;
 
-pub use crate::summary3::{
-    monitor_events3, FinalState3, Geometry3, Joints3, PerInput3, Spatial3, VC_BELOW_ARM_HANDLING,
-};
+pub use crate::summary3::{monitor_events3, FinalState3, Joints3, PerInput3, Spatial3, VC_BELOW_ARM_HANDLING};
 
 /// How a run ended (`summary.json`'s `status`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -127,7 +125,8 @@ impl FinalState {
 }
 
 /// What a viewer needs to draw the scene to scale: the arm base offsets r, h and the flap lever
-/// arm c \[m\] (Sec. II-A), and the wall position x-bar \[m\] (`null` without a wall).
+/// arm c \[m\] (Sec. II-A), and the wall position x-bar \[m\] (`null` without a wall); for a
+/// 3-D run the wall plane (`wall_point`, `wall_normal`, `wall_moving`) instead of `wall_x`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Geometry {
     /// Flap lever arm c \[m\].
@@ -139,7 +138,17 @@ pub struct Geometry {
     /// Arm base offset r \[m\].
     #[serde(deserialize_with = "num")]
     pub r: f64,
-    /// Wall position \[m\], `None` without a wall.
+    /// 3-D runs only (absent for a planar run): whether the wall plane translates (the
+    /// `wall_point_*` columns then have it at every row).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall_moving: Option<bool>,
+    /// 3-D runs only: the wall plane's unit normal into the free side; absent without a wall.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall_normal: Option<[f64; 3]>,
+    /// 3-D runs only: the wall plane's point at t = 0 \[m\]; absent without a wall.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall_point: Option<[f64; 3]>,
+    /// Wall position \[m\], `None` without a wall (and in 3-D, where the wall is a plane).
     pub wall_x: Option<f64>,
 }
 
@@ -423,7 +432,15 @@ impl Summary {
             final_position_error: m.final_position_error,
             final_state: FinalState::from_state(&rep.final_state),
             free_flight: Phase::of(&m.free_flight),
-            geometry: Some(Geometry { r: p.r, h: p.h, c: p.c, wall_x: scn.contact.wall_x() }),
+            geometry: Some(Geometry {
+                r: p.r,
+                h: p.h,
+                c: p.c,
+                wall_moving: None,
+                wall_normal: None,
+                wall_point: None,
+                wall_x: scn.contact.wall_x(),
+            }),
             in_contact: Phase::of(&m.in_contact),
             interaction: Interaction {
                 contact_releases: m.contact_releases,

@@ -7,11 +7,12 @@
 //! (`|[f_e, f_l, f_m]|`), assumption (15) and `vc_below_fe_*` (in 3-D: `|v_c|^2 < f_e^2 + f_l^2`).
 //! The planar-only keys have no 3-D value and are written as `null` or left out: `final_state`
 //! (planar names: null), `max_abs_theta` (null; the 3-D tilt is `spatial.max_tilt`), the planar
-//! four-input `saturation_*` (null; seven inputs in `spatial`), `actuators` and `geometry`
-//! (absent; `spatial.actuators`, `spatial.geometry`), `wall_x` (null; the plane in
-//! `spatial.geometry`).
+//! four-input `saturation_*` (null; seven inputs in `spatial`), `actuators` (null; the seven
+//! ranges in `spatial.actuators`), `wall_x` (null). `geometry` has r, h, c and, instead of the
+//! planar `wall_x` (null), the plane: `wall_point`, `wall_normal` (absent without a wall) and
+//! `wall_moving`.
 
-use crate::summary::{num, FinalState, Interaction, MonitorEvent, PerInput, Phase, StopInfo, Summary};
+use crate::summary::{num, FinalState, Geometry, Interaction, MonitorEvent, PerInput, Phase, StopInfo, Summary};
 use aeroarm_core::spatial::{idx3, q_of};
 use aeroarm_sim::spatial::{RunReport3, Scenario3};
 use serde::{Deserialize, Serialize};
@@ -76,26 +77,6 @@ pub struct FinalState3 {
     pub quaternion: [f64; 4],
 }
 
-/// What a viewer needs to draw a 3-D scene to scale: r, h, c \[m\] and the wall plane at t = 0.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct Geometry3 {
-    /// Flap lever arm c \[m\].
-    #[serde(deserialize_with = "num")]
-    pub c: f64,
-    /// Arm base offset h below the c.g. \[m\].
-    #[serde(deserialize_with = "num")]
-    pub h: f64,
-    /// Arm base offset r forward of the c.g. \[m\].
-    #[serde(deserialize_with = "num")]
-    pub r: f64,
-    /// Whether the plane translates (the `wall_point_*` columns have it at every row).
-    pub wall_moving: bool,
-    /// The plane's unit normal into the free side; `None` without a wall.
-    pub wall_normal: Option<[f64; 3]>,
-    /// The plane's point at t = 0 \[m\]; `None` without a wall.
-    pub wall_point: Option<[f64; 3]>,
-}
-
 /// The 3-D part of `summary.json` (fields in file order: alphabetical).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Spatial3 {
@@ -112,8 +93,6 @@ pub struct Spatial3 {
     /// |yaw - yaw*| at the last control sample \[rad\].
     #[serde(default, deserialize_with = "num")]
     pub final_yaw_error: f64,
-    /// Geometry and the wall.
-    pub geometry: Geometry3,
     /// max |f_m|, |f_l|, |f_e| applied \[N\].
     pub max_abs_arm: Joints3,
     /// max |d - d*| per joint \[m\].
@@ -214,14 +193,6 @@ impl Summary {
                 quaternion: quat.into(),
             },
             final_yaw_error: m.final_yaw_error,
-            geometry: Geometry3 {
-                r: p.r,
-                h: p.h,
-                c: p.c,
-                wall_moving: wall && scn.contact.wall_motion().is_some(),
-                wall_normal: wall.then(|| scn.wall.normal.into()),
-                wall_point: wall.then(|| scn.wall.point.into()),
-            },
             max_abs_arm: Joints3::from_array(m.max_abs_arm),
             max_joint_error: Joints3::from_array(m.max_joint_error),
             max_joint_error_after: m.max_joint_error_after.map(Joints3::from_array),
@@ -260,7 +231,15 @@ impl Summary {
                 y_dot: f64::NAN,
             },
             free_flight: Phase::of(&m.free_flight),
-            geometry: None,
+            geometry: Some(Geometry {
+                r: p.r,
+                h: p.h,
+                c: p.c,
+                wall_moving: Some(wall && scn.contact.wall_motion().is_some()),
+                wall_normal: wall.then(|| scn.wall.normal.into()),
+                wall_point: wall.then(|| scn.wall.point.into()),
+                wall_x: None,
+            }),
             in_contact: Phase::of(&m.in_contact),
             integrator: scn.sim.integrator.as_str().into(),
             integrator_steps: rep.stats.steps,

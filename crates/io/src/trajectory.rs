@@ -166,7 +166,7 @@ impl Trajectory {
     }
 
     /// [`Trajectory::read_thinned`] of the columns named `names` (the file's columns outside
-    /// [`COLUMNS`] too, e.g. a 3-D run's `z`, `roll`): the ones the file has, in file order.
+    /// [`COLUMNS`](crate::COLUMNS) too, e.g. a 3-D run's `z`, `roll`): the ones the file has, in file order.
     pub fn read_thinned_named(path: &Path, names: &[&str], max_rows: usize) -> Result<Self, Error> {
         let file = File::open(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
         let r = std::io::BufReader::with_capacity(1 << 16, file);
@@ -354,7 +354,7 @@ impl Trajectory {
         self.get_named(col.name())
     }
 
-    /// A column by header name (for columns outside [`COLUMNS`]).
+    /// A column by header name (for columns outside [`COLUMNS`](crate::COLUMNS)).
     pub fn get_named(&self, name: &str) -> Option<&[f64]> {
         self.names.iter().position(|n| n == name).map(|i| self.columns[i].as_slice())
     }
