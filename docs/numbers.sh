@@ -276,6 +276,20 @@ last = list(csv.DictReader(open(sys.argv[1])))[-1]
 print("docking_integral.paper_law_final_x_error_m: %.4f" % (float(last["x"]) - float(last["x_ref"])))
 PY
 
+# --- docs/3d.md "Validation", the Physics and Control tables: the worst residuals (and case
+# counts) of the 3-D tests, which print them as `measure: NAME = VALUE`
+# (crates/core/tests/{spatial_plant,control3d,conditions3d}.rs and the unit tests of
+# crates/core/src/spatial/rotation.rs; seeded samples, deterministic for a given commit).
+measures() { # CARGO-TEST-SELECTION...: run those tests, say every `measure:` line
+  cargo test --release -p aeroarm-core "$@" -- --nocapture --test-threads=1 >"$tmp/last.out" 2>"$tmp/last.err" || {
+    echo "numbers.sh: failed: cargo test $*" >&2; cat "$tmp/last.out" "$tmp/last.err" >&2; return 1; }
+  sed -n 's/^.*measure: \([^ ]*\) = \(.*\)$/\1 \2/p' "$tmp/last.err" >"$tmp/measures.txt"
+  [ -s "$tmp/measures.txt" ] || { echo "numbers.sh: no measure: lines from cargo test $*" >&2; return 1; }
+  while read -r name value; do say "$name" "$value"; done <"$tmp/measures.txt"
+}
+measures --test spatial_plant --test control3d --test conditions3d
+measures --lib spatial::rotation::tests
+
 # --- docs/benchmark.md: the shipped bench's table (results.md, deterministic) and its wall time.
 if [ "$quick" = 0 ]; then
   timed "$bin" bench campaigns/bench_interaction.toml --out "$tmp/bench"

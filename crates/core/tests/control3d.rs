@@ -113,6 +113,17 @@ fn rot_of(x: &State3) -> Matrix3<f64> {
     spatial::attitude(x).to_rotation_matrix().into_inner()
 }
 
+/// One measured value in the fixed format `docs/numbers.sh` collects (`measure: NAME = VALUE`,
+/// three significant digits; docs/3d.md's Control table quotes them).
+fn measure(name: &str, value: f64) {
+    eprintln!("measure: control3d.{name} = {value:.2e}");
+}
+
+/// A count in the same format.
+fn measure_count(name: &str, value: usize) {
+    eprintln!("measure: control3d.{name} = {value}");
+}
+
 /// |a - b| relative to max(1, |b|).
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(1.0)
@@ -190,6 +201,9 @@ fn thrust_vectoring_solves_r_c_w_equals_v_c_with_heading_yaw_star() {
         "thrust vectoring: {solved} solved ({tilted} with v_c,z < 0), {unreachable} flagged unreachable; \
          worst |R_c w - v_c| / |v_c| = {worst:.2e}, heading {worst_heading:.2e}, ZYX yaw {worst_yaw:.2e}"
     );
+    measure_count("vectoring_solved", solved);
+    measure_count("vectoring_solved_vcz_negative", tilted);
+    measure("vectoring_rel", worst);
     assert!(solved > 100_000 && tilted > 20_000 && unreachable > 100);
     assert!(worst < 1e-12, "{worst}");
     assert!(worst_heading < 1e-12 && worst_yaw < 1e-9, "{worst_heading} {worst_yaw}");
@@ -255,6 +269,7 @@ fn vectoring_takes_the_branch_of_smaller_roll() {
         cases += 1;
     }
     eprintln!("branch choice: {cases} cases, worst angle difference to the bisected smaller-|roll| root {worst:.2e}");
+    measure("branch_choice_rad", worst);
     assert!(cases > 1000);
     assert!(worst < 1e-9, "{worst}");
 }
@@ -321,6 +336,7 @@ fn vectoring_in_the_plane_is_eq_16() {
         worst = worst.max(angle_diff(-b.pitch_c, arg(v2)).abs());
     }
     eprintln!("planar vectoring: worst |-pitch_c - theta_c| (mod 2 pi) = {worst:.2e} rad");
+    measure("planar_vectoring_rad", worst);
     assert!(worst < 1e-12, "{worst}");
 }
 
@@ -397,6 +413,7 @@ fn attitude_law_in_the_plane_is_eqs_20_to_22() {
         assert!((e - Vector3::new(0.0, -(s[idx::THETA] - theta_c), 0.0)).amax() < 1e-12);
     }
     eprintln!("planar attitude law: worst relative difference {worst:.2e}");
+    measure("planar_attitude_law_rel", worst);
     assert!(worst < 1e-12, "{worst}");
 }
 
@@ -440,6 +457,8 @@ fn feed_forward_cancels_the_arm_moment_about_the_cg() {
         }
     }
     eprintln!("tau_FF + arm moment: cross product {worst_cross:.2e} N m, virtual work (FD) {worst_work:.2e} N m");
+    measure("feed_forward_cross_Nm", worst_cross);
+    measure("feed_forward_virtual_work_Nm", worst_work);
     assert!(worst_cross < 1e-13 && worst_work < 1e-7, "{worst_cross} {worst_work}");
 }
 
@@ -690,6 +709,7 @@ fn paper_law_in_the_plane_is_the_planar_law() {
         assert_eq!(o.assumption_15_violated, p.assumption_15_violated);
     }
     eprintln!("paper law in the plane: {compared} compared, {skipped} skipped (|theta - theta_c| >= pi), worst relative difference {worst:.2e}");
+    measure("planar_paper_law_rel", worst);
     assert!(compared > 39_000, "{compared}");
     assert!(worst < 1e-12, "{worst}");
 }

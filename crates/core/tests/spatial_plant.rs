@@ -145,6 +145,12 @@ fn random_plane(rng: &mut Rng, params: &Params3, x: &State3) -> Plane {
     }
 }
 
+/// One measured value in the fixed format `docs/numbers.sh` collects (`measure: NAME = VALUE`,
+/// three significant digits; docs/3d.md's Physics table quotes them).
+fn measure(name: &str, value: f64) {
+    eprintln!("measure: spatial.{name} = {value:.2e}");
+}
+
 /// Relative difference, scaled by the larger magnitude (at least 1).
 fn rel(a: f64, b: f64, scale: f64) -> f64 {
     (a - b).abs() / scale.max(1.0)
@@ -285,6 +291,7 @@ fn in_the_plane_the_3d_plant_is_the_planar_full_model() {
     }
     assert!(contact_cases > 0);
     eprintln!("plane inside: worst relative difference {worst:e}");
+    measure("plane_inside_rel", worst);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -466,12 +473,15 @@ fn momentum_rates_are_the_external_forces_and_moments() {
         worst_ang = worst_ang.max(ea);
     }
     eprintln!("momentum balance: worst relative error linear {worst_lin:e}, angular {worst_ang:e}");
+    measure("momentum_linear_rel", worst_lin);
+    measure("momentum_angular_rel", worst_ang);
 }
 
 #[test]
 fn joint_forces_are_internal() {
     // Only joint forces, no gravity, no wall: the momenta stay constant while the arm moves.
     let mut rng = Rng(0x15_3d_06);
+    let mut worst: f64 = 0.0;
     for _ in 0..500 {
         let p = Params3 { gravity: 0.0, ..random_params(&mut rng, false) };
         let plant = Plant3 { params: p, wall: Plane::NONE };
@@ -494,7 +504,9 @@ fn joint_forces_are_internal() {
             1e-3,
         );
         assert!(rate.iter().all(|r| r.abs() < 1e-10), "{rate:?}");
+        worst = rate.iter().fold(worst, |w, r| w.max(r.abs()));
     }
+    measure("joint_forces_momentum_rate_max", worst);
 }
 
 #[test]
@@ -532,6 +544,7 @@ fn power_balance_input_power_minus_dissipation() {
         worst = worst.max(e);
     }
     eprintln!("power balance: worst relative error {worst:e}");
+    measure("power_balance_rel", worst);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -732,6 +745,7 @@ fn energy_is_conserved_over_ten_seconds_of_tumbling() {
     // E(0) and to the largest |T|, |U| of the run). With u = 0 nothing holds the joints: the
     // effector slides out along its rails (centrifugal), about 10 m in 10 s, and the body's
     // roll and pitch rates fall as the inertia grows; the energy must stay all the same.
+    let mut qdrift_all: f64 = 0.0;
     for gravity in [0.0, 9.81] {
         let plant = Plant3 { params: tumbling_params(gravity), wall: Plane::NONE };
         let mut x = tumbling_state();
@@ -752,13 +766,17 @@ fn energy_is_conserved_over_ten_seconds_of_tumbling() {
             drift / e0.abs(),
             drift / scale
         );
+        qdrift_all = qdrift_all.max(qdrift);
         if gravity == 0.0 {
+            measure("tumbling_energy_rel_g0", drift / e0.abs());
             assert!(drift / e0 < 1e-9, "relative drift {:e}", drift / e0);
         } else {
+            measure("tumbling_energy_rel_g9_81", drift / scale);
             assert!(drift / scale < 1e-9, "relative drift {:e}", drift / scale);
         }
         assert!(qdrift < 1e-9, "quaternion norm drift {qdrift:e}");
     }
+    measure("tumbling_quat_norm_drift", qdrift_all);
 }
 
 #[test]
@@ -772,6 +790,7 @@ fn with_damping_energy_never_rises() {
         [0.0, 0.0, 0.0, 0.01, 0.02, 0.015, 0.0, 0.0, 0.0],
         [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.5, 0.3, 0.4],
     ];
+    let mut worst_all = f64::NEG_INFINITY;
     for damping in core::iter::once(full.damping).chain(groups) {
         let plant = Plant3 { params: Params3 { damping, ..full }, wall: Plane::NONE };
         let mut x = tumbling_state();
@@ -787,7 +806,10 @@ fn with_damping_energy_never_rises() {
         eprintln!("damping {damping:?}: largest step change of E {worst_rise:e} J, E {e0:.6} -> {e:.6} J");
         assert!(worst_rise <= 0.0, "energy rose by {worst_rise:e} J");
         assert!(e < e0);
+        worst_all = worst_all.max(worst_rise);
     }
+    // the largest (closest to 0) per-step change of E over the four runs, J
+    measure("damping_largest_step_change_J", worst_all);
 }
 
 #[test]
@@ -824,6 +846,12 @@ fn an_undamped_spring_plane_conserves_energy_plus_wall_energy() {
             wmax = wmax.max(plant.wall_energy(&x, true));
         }
         eprintln!("{law:?}: |E + E_wall - E0| max {drift:e} J (E0 = {e0:.6} J, wall energy up to {wmax:.4} J)");
+        let name = match law {
+            ContactLaw::KelvinVoigt { .. } => "spring_plane_drift_J.kelvin_voigt",
+            ContactLaw::HuntCrossley { .. } => "spring_plane_drift_J.hunt_crossley",
+            ContactLaw::None => unreachable!(),
+        };
+        measure(name, drift);
         assert!(wmax > 1e-3, "the wall must store energy in this test");
         assert!(drift < 1e-9 * e0.abs(), "drift {drift:e}");
         assert_eq!(plant.wall_energy(&x, false), 0.0);

@@ -99,8 +99,15 @@ pub fn log_vee(q: &UnitQuaternion<f64>) -> Vector3<f64> {
 
 #[cfg(test)]
 mod tests {
+    extern crate std;
     use super::*;
     use core::f64::consts::PI;
+
+    /// One measured value in the fixed format `docs/numbers.sh` collects (`measure: NAME = VALUE`,
+    /// three significant digits; docs/3d.md's Physics table quotes them).
+    fn measure(name: &str, value: f64) {
+        std::eprintln!("measure: rotation.{name} = {value:.2e}");
+    }
 
     fn rx(a: f64) -> Matrix3<f64> {
         let (s, c) = libm::sincos(a);
@@ -130,6 +137,7 @@ mod tests {
                 }
             }
         }
+        measure("euler_round_trip", worst);
         assert!(worst < 1e-12, "{worst}");
         // the wrapping convention: yaw = pi stays pi, -pi becomes pi
         assert_eq!(wrap_pi(-PI), PI);
@@ -147,24 +155,35 @@ mod tests {
         let w_hat = r(0.0).transpose() * rdot;
         let w = Vector3::new(w_hat[(2, 1)], w_hat[(0, 2)], w_hat[(1, 0)]);
         let omega = body_rates_from_euler_rates(e, ed);
-        assert!((w - omega).abs().max() < 1e-8, "{w} vs {omega}");
-        assert!((euler_rates_from_body_rates(e, omega) - ed).abs().max() < 1e-13);
+        let fd = (w - omega).abs().max();
+        measure("body_rates_fd", fd);
+        assert!(fd < 1e-8, "{w} vs {omega}");
+        let inverse = (euler_rates_from_body_rates(e, omega) - ed).abs().max();
+        measure("euler_rates_inverse", inverse);
+        assert!(inverse < 1e-13);
         // the quaternion derivative agrees with d/dt of the quaternion of the Euler path
         let qv = |t: f64| to_wxyz(&quat_from_euler(e + ed * t));
         let qdot = (qv(h) - qv(-h)) / (2.0 * h);
-        assert!((quat_derivative(&qv(0.0), &omega) - qdot).abs().max() < 1e-8);
+        let qfd = (quat_derivative(&qv(0.0), &omega) - qdot).abs().max();
+        measure("quat_derivative_fd", qfd);
+        assert!(qfd < 1e-8);
     }
 
     #[test]
     fn log_map_is_the_rotation_vector() {
         let axis = Vector3::new(0.3, -0.5, 0.8).normalize();
+        let mut worst: f64 = 0.0;
         for angle in [0.0, 1e-9, 0.5, 2.0, 3.1] {
             let q = UnitQuaternion::from_scaled_axis(axis * angle);
-            assert!((log_vee(&q) - axis * angle).abs().max() < 1e-12);
+            let e = (log_vee(&q) - axis * angle).abs().max();
+            assert!(e < 1e-12);
             // the quaternion's sign does not matter
             let neg = UnitQuaternion::new_unchecked(-q.into_inner());
-            assert!((log_vee(&neg) - axis * angle).abs().max() < 1e-12);
+            let e_neg = (log_vee(&neg) - axis * angle).abs().max();
+            assert!(e_neg < 1e-12);
+            worst = worst.max(e).max(e_neg);
         }
+        measure("log_map", worst);
         let v = Vector3::new(1.0, 2.0, 3.0);
         let w = Vector3::new(-0.5, 0.25, 4.0);
         assert_eq!(hat(&v) * w, v.cross(&w));
