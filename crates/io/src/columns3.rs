@@ -229,5 +229,6 @@ mod tests {
         sorted.sort();
         sorted.dedup();
         assert_eq!(sorted.len(), names.len(), "no column name twice");
+        assert_eq!(names.len(), 87, "docs/scenario.md, \"3-D trajectory.csv\", gives the count");
     }
 }
