@@ -1,8 +1,25 @@
-//! The controllers the bindings run: a Python object behind the `Controller` trait, and the
-//! scenario's own law with an optional command (or residual) set from outside for each period.
+//! The controllers the bindings run: a Python object behind the `Controller` trait (one adapter,
+//! [`PyController`], for both plant families: `Controller<Planar>` and `Controller<Spatial>`), and
+//! the scenario's own law with an optional command (or residual) set from outside for each period
+//! ([`Switch`] planar, [`Switch3`] 3-D).
+//!
+//! ## What a 3-D Python law gets
+//! `update(t, state, reference[, f_c])` with `state` the measured 3-D state as 25 numbers
+//! ([`STATE3_NAMES`], [`state3_vector`]): `q = [x, y, z, roll, pitch, yaw, d_m, d_l, d_e]` and
+//! `q_dot` (their time derivatives, Euler rates) in the contract's order, as trajectory.csv
+//! writes them, then the body rates `omega = [omega_x, omega_y, omega_z]` (`omega^ = R^T R_dot`)
+//! and the unit attitude quaternion `[qw, qx, qy, qz]` (`R = Rz(yaw) Ry(pitch) Rx(roll)`; the
+//! normalized stored quaternion, exactly what the Rust laws read the attitude from).
+//! `reference` is a dict of `x, y, z, yaw, d_m, d_l, d_e, f_c` with `_dot`, `_ddot`, `_dddot`.
+//! It returns the 7 inputs `[T, F_x, F_y, tau_z, f_m, f_l, f_e]`, or a dict with `u` and
+//! optionally `attitude_c` (`[roll_c, pitch_c, yaw_c]`) and `v_c` (3 numbers) for the record.
 
 use aeroarm_core::control::{ControlOutput, Controller, ControllerMemory, Measurement, ShippedController};
 use aeroarm_core::reference::{ReferenceSample, Sample};
+use aeroarm_core::spatial::control::{
+    ControlOutput3, ControllerMemory3, Measurement3, ReferenceSample3, ShippedController3,
+};
+use aeroarm_core::spatial::{attitude, body_rates, q_of, rotation, Input3, Spatial, State3};
 use aeroarm_core::Input;
 use numpy::PyArray1;
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -35,37 +52,128 @@ pub fn reference_dict<'py>(py: Python<'py>, r: &ReferenceSample) -> PyResult<Bou
 
 /// Four finite numbers from `v` (a sequence or an array), or an error naming `what`.
 pub fn four_finite(v: &Bound<'_, PyAny>, what: &str) -> PyResult<[f64; 4]> {
+    n_finite(v, what, &INPUT_NAMES)
+}
+
+/// The planar inputs' names, in `u` order.
+pub const INPUT_NAMES: [&str; 4] = ["T", "F", "f_m", "f_e"];
+/// The 3-D inputs' names, in `u` order.
+pub const INPUT3_NAMES: [&str; 7] = ["T", "F_x", "F_y", "tau_z", "f_m", "f_l", "f_e"];
+
+/// `N` finite numbers named `names` from `v` (a sequence or an array), or an error naming `what`.
+pub fn n_finite<const N: usize>(v: &Bound<'_, PyAny>, what: &str, names: &[&str; N]) -> PyResult<[f64; N]> {
+    let list = names.join(", ");
     let items: Vec<f64> = match v.extract::<Vec<f64>>() {
         Ok(x) => x,
         Err(_) => {
             // numpy arrays of other shapes, generators...: go through numpy for a clear message
             let np = v.py().import("numpy")?;
-            let a = np.call_method1("asarray", (v, "float64")).map_err(|_| {
-                PyTypeError::new_err(format!("{what} must be 4 numbers [T, F, f_m, f_e], got {}", short(v)))
-            })?;
+            let a = np
+                .call_method1("asarray", (v, "float64"))
+                .map_err(|_| PyTypeError::new_err(format!("{what} must be {N} numbers [{list}], got {}", short(v))))?;
             let shape: Vec<usize> = a.getattr("shape")?.extract()?;
-            if shape != [4] {
+            if shape != [N] {
                 return Err(PyValueError::new_err(format!(
-                    "{what} must be 4 numbers [T, F, f_m, f_e], got an array of shape {shape:?}"
+                    "{what} must be {N} numbers [{list}], got an array of shape {shape:?}"
                 )));
             }
             a.extract()?
         }
     };
-    if items.len() != 4 {
+    if items.len() != N {
         return Err(PyValueError::new_err(format!(
-            "{what} must be 4 numbers [T, F, f_m, f_e], got {} ({})",
+            "{what} must be {N} numbers [{list}], got {} ({})",
             items.len(),
             short(v)
         )));
     }
-    let names = ["T", "F", "f_m", "f_e"];
     for (i, x) in items.iter().enumerate() {
         if !x.is_finite() {
             return Err(PyValueError::new_err(format!("{what}: {} = {x} is not finite", names[i])));
         }
     }
-    Ok([items[0], items[1], items[2], items[3]])
+    let mut out = [0.0; N];
+    out.copy_from_slice(&items);
+    Ok(out)
+}
+
+/// `[T, F_x, F_y, tau_z, f_m, f_l, f_e]` as an [`Input3`].
+pub fn input3_of(u: [f64; 7]) -> Input3 {
+    Input3::from_array(u)
+}
+
+/// The names of the 25 numbers of [`state3_vector`], in order.
+pub const STATE3_NAMES: [&str; 25] = [
+    "x",
+    "y",
+    "z",
+    "roll",
+    "pitch",
+    "yaw",
+    "d_m",
+    "d_l",
+    "d_e",
+    "x_dot",
+    "y_dot",
+    "z_dot",
+    "roll_dot",
+    "pitch_dot",
+    "yaw_dot",
+    "d_m_dot",
+    "d_l_dot",
+    "d_e_dot",
+    "omega_x",
+    "omega_y",
+    "omega_z",
+    "qw",
+    "qx",
+    "qy",
+    "qz",
+];
+
+/// A 3-D state as the 25 numbers a Python law (and `Simulator.state`) gets: `q` and `q_dot` in
+/// the contract's order ([`q_of`]: ZYX Euler angles, roll and yaw in (-pi, pi], pitch in
+/// [-pi/2, pi/2], Euler rates), the body rates omega [rad/s], the normalized attitude quaternion
+/// `[w, x, y, z]` ([`attitude`]). The first 21 are trajectory.csv's numbers for the same state
+/// (negative zeros written as 0, as there).
+pub fn state3_vector(x: &State3) -> [f64; 25] {
+    let (q, qd) = q_of(x);
+    let w = body_rates(x);
+    let quat = rotation::to_wxyz(&attitude(x));
+    let mut out = [0.0; 25];
+    for i in 0..9 {
+        out[i] = q[i] + 0.0;
+        out[9 + i] = qd[i] + 0.0;
+    }
+    for i in 0..3 {
+        out[18 + i] = w[i] + 0.0;
+    }
+    for i in 0..4 {
+        out[21 + i] = quat[i];
+    }
+    out
+}
+
+/// The 3-D reference sample as the dict a Python controller gets: `x`, `x_dot`, `x_ddot`,
+/// `x_dddot` and the same for `y`, `z`, `yaw`, `d_m`, `d_l`, `d_e`, `f_c`.
+pub fn reference3_dict<'py>(py: Python<'py>, r: &ReferenceSample3) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (name, s) in [
+        ("x", &r.x),
+        ("y", &r.y),
+        ("z", &r.z),
+        ("yaw", &r.yaw),
+        ("d_m", &r.d_m),
+        ("d_l", &r.d_l),
+        ("d_e", &r.d_e),
+        ("f_c", &r.f_c),
+    ] {
+        d.set_item(name, s.value)?;
+        d.set_item(format!("{name}_dot"), s.d1)?;
+        d.set_item(format!("{name}_ddot"), s.d2)?;
+        d.set_item(format!("{name}_dddot"), s.d3)?;
+    }
+    Ok(d)
 }
 
 fn short(v: &Bound<'_, PyAny>) -> String {
@@ -159,17 +267,7 @@ impl PyController {
     fn call(&self, py: Python<'_>, t: f64, m: &Measurement, r: &ReferenceSample) -> PyResult<ControlOutput> {
         let state = PyArray1::from_slice(py, m.state.as_slice());
         let reference = reference_dict(py, r)?;
-        let obj = self.obj.bind(py);
-        let f = if self.method { obj.getattr("update")? } else { obj.clone() };
-        let out = match self.force {
-            ForceArg::No => f.call1((t, state, reference))?,
-            ForceArg::Positional => f.call1((t, state, reference, m.contact_force))?,
-            ForceArg::Keyword => {
-                let kw = PyDict::new(py);
-                kw.set_item("contact_force", m.contact_force)?;
-                f.call((t, state, reference), Some(&kw))?
-            }
-        };
+        let out = self.invoke(py, t, state, reference, m.contact_force)?;
         if let Ok(d) = out.cast::<PyDict>() {
             let u = d.get_item("u")?.ok_or_else(|| {
                 PyValueError::new_err("the controller returned a dict without `u` ([T, F, f_m, f_e])")
@@ -193,6 +291,79 @@ impl PyController {
         Ok(ControlOutput::from_command(input_of(four_finite(&out, "the controller's return value")?)))
     }
 
+    /// Call the law with `(t, state, reference[, f_c])`, returning what it returned.
+    fn invoke<'py>(
+        &self,
+        py: Python<'py>,
+        t: f64,
+        state: Bound<'py, PyArray1<f64>>,
+        reference: Bound<'py, PyDict>,
+        contact_force: f64,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let obj = self.obj.bind(py);
+        let f = if self.method { obj.getattr("update")? } else { obj.clone() };
+        match self.force {
+            ForceArg::No => f.call1((t, state, reference)),
+            ForceArg::Positional => f.call1((t, state, reference, contact_force)),
+            ForceArg::Keyword => {
+                let kw = PyDict::new(py);
+                kw.set_item("contact_force", contact_force)?;
+                f.call((t, state, reference), Some(&kw))
+            }
+        }
+    }
+
+    fn call3(&self, py: Python<'_>, t: f64, m: &Measurement3, r: &ReferenceSample3) -> PyResult<ControlOutput3> {
+        let state = PyArray1::from_slice(py, &state3_vector(&m.state));
+        let reference = reference3_dict(py, r)?;
+        let out = self.invoke(py, t, state, reference, m.contact_force)?;
+        let three = |v: Bound<'_, PyAny>, key: &str| -> PyResult<[f64; 3]> {
+            let v: Vec<f64> = v.extract()?;
+            v.try_into().map_err(|v: Vec<f64>| {
+                PyValueError::new_err(format!("the controller's `{key}` must be 3 numbers, got {}", v.len()))
+            })
+        };
+        if let Ok(d) = out.cast::<PyDict>() {
+            let u = d.get_item("u")?.ok_or_else(|| {
+                PyValueError::new_err(
+                    "the controller returned a dict without `u` ([T, F_x, F_y, tau_z, f_m, f_l, f_e])",
+                )
+            })?;
+            let mut c = ControlOutput3::from_command(input3_of(n_finite(&u, "the controller's `u`", &INPUT3_NAMES)?));
+            if let Some(a) = d.get_item("attitude_c")? {
+                c.attitude_c = three(a, "attitude_c")?;
+            }
+            if let Some(v) = d.get_item("v_c")? {
+                c.v_c = three(v, "v_c")?;
+            }
+            return Ok(c);
+        }
+        let u = n_finite(&out, "the controller's return value", &INPUT3_NAMES)?;
+        Ok(ControlOutput3::from_command(input3_of(u)))
+    }
+
+    /// Keep the first error.
+    fn keep(&self, e: PyErr) {
+        let mut slot = self.error.lock().unwrap_or_else(|e| e.into_inner());
+        if slot.is_none() {
+            *slot = Some(e);
+        }
+    }
+
+    /// The object's `arm_force_bound(max_ref_accel)`, if it has one.
+    fn bound(&self, max_ref_accel: f64) -> Option<f64> {
+        if !self.has_bound {
+            return None;
+        }
+        Python::attach(|py| {
+            self.obj.bind(py).call_method1("arm_force_bound", (max_ref_accel,)).and_then(|v| v.extract::<Option<f64>>())
+        })
+        .unwrap_or_else(|e| {
+            self.keep(e);
+            None
+        })
+    }
+
     /// Call `obj.reset()` if it has one (at the start of each run).
     pub fn reset_object(&self, py: Python<'_>) -> PyResult<()> {
         let obj = self.obj.bind(py);
@@ -213,22 +384,35 @@ impl Controller for PyController {
         Python::attach(|py| match self.call(py, t, x, r) {
             Ok(c) => c,
             Err(e) => {
-                *self.error.lock().unwrap_or_else(|e| e.into_inner()) = Some(e);
+                self.keep(e);
                 ControlOutput::from_command(Input::default())
             }
         })
     }
     fn arm_force_bound(&self, max_ref_accel: f64) -> Option<f64> {
-        if !self.has_bound {
-            return None;
+        self.bound(max_ref_accel)
+    }
+}
+
+/// The same adapter on the 3-D plant: the law gets the 25-number measured state
+/// ([`state3_vector`]) and the 3-D reference dict, and returns the 7 inputs.
+impl Controller<Spatial> for PyController {
+    type Memory = ();
+    fn init(&self) {}
+    fn update(&self, _: &mut (), t: f64, x: &Measurement3, r: &ReferenceSample3) -> ControlOutput3 {
+        if self.failed() {
+            return ControlOutput3::from_command(Input3::default());
         }
-        Python::attach(|py| {
-            self.obj.bind(py).call_method1("arm_force_bound", (max_ref_accel,)).and_then(|v| v.extract::<Option<f64>>())
+        Python::attach(|py| match self.call3(py, t, x, r) {
+            Ok(c) => c,
+            Err(e) => {
+                self.keep(e);
+                ControlOutput3::from_command(Input3::default())
+            }
         })
-        .unwrap_or_else(|e| {
-            *self.error.lock().unwrap_or_else(|e| e.into_inner()) = Some(e);
-            None
-        })
+    }
+    fn arm_force_bound(&self, max_ref_accel: f64) -> Option<f64> {
+        self.bound(max_ref_accel)
     }
 }
 
@@ -264,6 +448,45 @@ impl Controller for Switch {
             u.flap += d.flap;
             u.f_m += d.f_m;
             u.f_e += d.f_e;
+            c.input = c.commanded;
+        }
+        c
+    }
+    fn arm_force_bound(&self, max_ref_accel: f64) -> Option<f64> {
+        self.0.arm_force_bound(max_ref_accel)
+    }
+}
+
+/// [`Switch`] on the 3-D plant: the scenario's own 3-D law, unless the period's memory holds a
+/// command (then that command) or a residual (added to the law's 7 commanded inputs before
+/// clamping).
+#[derive(Clone, Copy, Debug)]
+pub struct Switch3(pub ShippedController3);
+
+/// [`Switch3`]'s memory.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct SwitchMemory3 {
+    /// The shipped law's memory.
+    pub inner: ControllerMemory3,
+    /// A command replacing the law's for the next periods.
+    pub command: Option<Input3>,
+    /// A residual added to the law's command.
+    pub residual: Option<Input3>,
+}
+
+impl Controller<Spatial> for Switch3 {
+    type Memory = SwitchMemory3;
+    fn init(&self) -> SwitchMemory3 {
+        SwitchMemory3 { inner: self.0.init(), command: None, residual: None }
+    }
+    fn update(&self, mem: &mut SwitchMemory3, t: f64, x: &Measurement3, r: &ReferenceSample3) -> ControlOutput3 {
+        if let Some(u) = mem.command {
+            return ControlOutput3::from_command(u);
+        }
+        let mut c = self.0.update(&mut mem.inner, t, x, r);
+        if let Some(d) = mem.residual {
+            let (u, d) = (c.commanded.to_array(), d.to_array());
+            c.commanded = Input3::from_array(core::array::from_fn(|i| u[i] + d[i]));
             c.input = c.commanded;
         }
         c

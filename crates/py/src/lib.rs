@@ -1,7 +1,8 @@
 //! The native module of the `aeroarm` Python package (`aeroarm._native`).
 //!
 //! Everything here is glue over the library crates: scenarios are parsed and validated by
-//! `aeroarm_sim::scenario`, runs go through `aeroarm_sim::runner::step` (the one runner the CLI,
+//! `aeroarm_sim::scenario` (3-D ones, `plant.model = "full-3d"`, by `aeroarm_sim::spatial`), runs
+//! go through `aeroarm_sim::runner::step` / `aeroarm_sim::spatial::step3` (the runners the CLI,
 //! sweeps and the live page use), columns and summaries come from `aeroarm_io`, campaigns from
 //! `aeroarm_sweep`. The Python package (`crates/py/python/aeroarm`) wraps these in the public API.
 //!
@@ -22,7 +23,7 @@ mod run;
 mod scenario;
 mod sweep;
 
-pub use controller::{PyController, Switch, SwitchMemory};
+pub use controller::{PyController, Switch, Switch3, SwitchMemory, SwitchMemory3};
 pub use env::EnvBatch;
 pub use scenario::PyScenario;
 
@@ -37,11 +38,14 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
     m.add_function(wrap_pyfunction!(run::check, m)?)?;
     m.add_function(wrap_pyfunction!(run::column_names, m)?)?;
+    m.add_function(wrap_pyfunction!(run::column_names_3d, m)?)?;
+    m.add_function(wrap_pyfunction!(run::state3_names, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::read_sweep, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep_plan, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep_runs_csv, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::merge_runs_csv, m)?)?;
     m.add("COLUMN_COUNT", aeroarm_io::COLUMNS.len())?;
+    m.add("COLUMN_COUNT_3D", aeroarm_io::COLUMNS3.len())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

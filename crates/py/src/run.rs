@@ -1,13 +1,23 @@
 //! `aeroarm.run`, `aeroarm.Simulator`, `aeroarm.check`: the runner, one control period at a time
-//! or to the end, with the scenario's law, a Python law, or commands set from Python.
+//! or to the end, with the scenario's law, a Python law, or commands set from Python. A 3-D
+//! scenario (`plant.model = "full-3d"`) goes through the 3-D runner (`aeroarm_sim::spatial`:
+//! `step3`, `run_model3`), its rows through the 3-D column table (`aeroarm_io::COLUMNS3`) and its
+//! summary through `Summary::new3`, exactly as `aeroarm run` does.
 
-use crate::controller::{four_finite, input_of, PyController, Switch, SwitchMemory};
-use crate::scenario::PyScenario;
+use crate::controller::{
+    four_finite, input3_of, input_of, n_finite, state3_vector, PyController, Switch, Switch3, SwitchMemory,
+    SwitchMemory3, INPUT3_NAMES, STATE3_NAMES,
+};
+use crate::scenario::{AnyScenario, PyScenario};
+use aeroarm_core::spatial::Input3;
 use aeroarm_core::Input;
-use aeroarm_io::{CsvRecorder, Summary, COLUMNS};
+use aeroarm_io::{CsvRecorder, Summary, Tabled, COLUMNS, COLUMNS3};
 use aeroarm_sim::runner::{step, MemoryRecorder, Model, NullRecorder, Recorder, Row, RunError, SimData};
+use aeroarm_sim::spatial::{step3, MemoryRecorder3, Model3, Row3, SimData3};
 use numpy::{ndarray::Array2, IntoPyArray, PyArray1, PyArray2};
-use pyo3::exceptions::{PyFileExistsError, PyNotADirectoryError, PyOSError, PyRuntimeError, PyValueError};
+use pyo3::exceptions::{
+    PyFileExistsError, PyNotADirectoryError, PyNotImplementedError, PyOSError, PyRuntimeError, PyValueError,
+};
 use pyo3::prelude::*;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -16,28 +26,55 @@ fn run_error(e: RunError) -> PyErr {
     PyOSError::new_err(e.to_string())
 }
 
-/// The trajectory.csv column names, in file order.
+/// The trajectory.csv column names of a planar run, in file order.
 #[pyfunction]
 pub fn column_names() -> Vec<&'static str> {
     COLUMNS.iter().map(|c| c.name).collect()
 }
 
-/// Rows as a `(columns, rows)` float64 array, in `COLUMNS` order.
-fn rows_array<'py>(py: Python<'py>, rows: &[Row]) -> Bound<'py, PyArray2<f64>> {
-    let n = rows.len();
-    let mut flat = vec![0.0; COLUMNS.len() * n];
+/// The trajectory.csv column names of a 3-D run, in file order (the contract's 43 first).
+#[pyfunction]
+pub fn column_names_3d() -> Vec<&'static str> {
+    COLUMNS3.iter().map(|c| c.name).collect()
+}
+
+/// The names of the 25 numbers of a 3-D state as Python laws and `Simulator.state` give it.
+#[pyfunction]
+pub fn state3_names() -> Vec<&'static str> {
+    STATE3_NAMES.to_vec()
+}
+
+/// Rows as a `(columns, rows)` float64 array, in the order of their column table.
+fn rows_array<'py, R: Tabled>(py: Python<'py>, rows: &[R]) -> Bound<'py, PyArray2<f64>> {
+    let (n, cols) = (rows.len(), R::COLUMNS);
+    let mut flat = vec![0.0; cols.len() * n];
     for (j, r) in rows.iter().enumerate() {
-        for (i, c) in COLUMNS.iter().enumerate() {
+        for (i, c) in cols.iter().enumerate() {
             flat[i * n + j] = (c.get)(r);
         }
     }
-    Array2::from_shape_vec((COLUMNS.len(), n), flat).expect("shape matches").into_pyarray(py)
+    Array2::from_shape_vec((cols.len(), n), flat).expect("shape matches").into_pyarray(py)
+}
+
+/// A run's rows, of either plant family.
+enum Rows {
+    Planar(Vec<Row>),
+    Spatial(Vec<Row3>),
+}
+
+/// Write `rows` as `dir/trajectory.csv` (the CLI's writer: `.partial`, renamed when complete).
+fn write_rows<R: Tabled>(dir: &std::path::Path, rows: &[R]) -> std::io::Result<()> {
+    let mut rec = CsvRecorder::<R>::create_with_table(dir)?;
+    for r in rows {
+        rec.record(r)?;
+    }
+    rec.finish().map(|_| ())
 }
 
 /// A finished run: its rows (the trajectory.csv rows) and its summary.
 #[pyclass(frozen, name = "RunResult", module = "aeroarm._native")]
 pub struct RunResult {
-    rows: Vec<Row>,
+    rows: Rows,
     summary: Summary,
 }
 
@@ -45,7 +82,22 @@ pub struct RunResult {
 impl RunResult {
     /// The columns as a `(n_columns, n_rows)` float64 array, in trajectory.csv order.
     fn array<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        rows_array(py, &self.rows)
+        match &self.rows {
+            Rows::Planar(r) => rows_array(py, r),
+            Rows::Spatial(r) => rows_array(py, r),
+        }
+    }
+    /// The trajectory.csv column names of this run, in order (planar or 3-D table).
+    fn column_names(&self) -> Vec<&'static str> {
+        match &self.rows {
+            Rows::Planar(_) => column_names(),
+            Rows::Spatial(_) => column_names_3d(),
+        }
+    }
+    /// Whether it is a 3-D run.
+    #[getter]
+    fn is_3d(&self) -> bool {
+        matches!(self.rows, Rows::Spatial(_))
     }
     /// summary.json's text.
     fn summary_json(&self) -> String {
@@ -53,7 +105,10 @@ impl RunResult {
     }
     /// Number of rows.
     fn __len__(&self) -> usize {
-        self.rows.len()
+        match &self.rows {
+            Rows::Planar(r) => r.len(),
+            Rows::Spatial(r) => r.len(),
+        }
     }
     /// Write trajectory.csv and summary.json into `dir` as `aeroarm run --out dir` does: the
     /// same directory checks and marker (an earlier run there is replaced; files aeroarm did not
@@ -68,11 +123,10 @@ impl RunResult {
             DirError::Io(..) => PyOSError::new_err(e.to_string()),
         })?;
         py.detach(|| -> std::io::Result<()> {
-            let mut rec = CsvRecorder::create(&dir)?;
-            for r in &self.rows {
-                rec.record(r)?;
+            match &self.rows {
+                Rows::Planar(r) => write_rows(&dir, r)?,
+                Rows::Spatial(r) => write_rows(&dir, r)?,
             }
-            rec.finish()?;
             self.summary.write(&dir)
         })
         .map_err(|e| PyOSError::new_err(format!("writing results into {} failed: {e}", dir.display())))
@@ -80,54 +134,100 @@ impl RunResult {
 }
 
 /// Run `scenario` to its end with its own law, or with `controller` (a Python object with
-/// `update(t, state, reference)` or a callable), recording every output row.
+/// `update(t, state, reference)` or a callable), recording every output row. Planar and 3-D
+/// scenarios alike (the 3-D law gets the 25-number state and returns 7 inputs).
 #[pyfunction]
 #[pyo3(signature = (scenario, controller = None))]
 pub fn run(py: Python<'_>, scenario: &PyScenario, controller: Option<&Bound<'_, PyAny>>) -> PyResult<RunResult> {
-    let scn = &scenario.scn;
-    let mut rec = MemoryRecorder::default();
     let started = Instant::now();
-    let (report, python) = match controller {
-        None => {
-            let model = scn.model();
-            let report =
-                py.detach(|| aeroarm_sim::runner::run_model(&model, &mut rec, &mut |_| {})).map_err(run_error)?;
-            (report, false)
-        }
+    let ctl = match controller {
+        None => None,
         Some(obj) => {
             let ctl = PyController::new(obj)?;
             ctl.reset_object(py)?;
-            let model = scn.model().with_controller(ctl);
-            let mut data = SimData::new(&model);
-            if let Some(e) = model.controller.take_error() {
-                return Err(e);
-            }
-            while !data.done {
-                step(&model, &mut data, &mut rec).map_err(run_error)?;
-                if let Some(e) = model.controller.take_error() {
-                    return Err(e);
-                }
-                // a Ctrl-C in Python stops a long run
-                py.check_signals()?;
-            }
-            (data.report(), true)
+            Some(ctl)
         }
     };
-    let wall = started.elapsed().as_secs_f64();
-    let mut summary = Summary::new(scn, &report, wall);
+    let python = ctl.is_some();
+    let (rows, mut summary) = match &scenario.scn {
+        AnyScenario::Planar(scn) => {
+            let mut rec = MemoryRecorder::default();
+            let report = match ctl {
+                None => {
+                    let model = scn.model();
+                    py.detach(|| aeroarm_sim::runner::run_model(&model, &mut rec, &mut |_| {})).map_err(run_error)?
+                }
+                Some(ctl) => {
+                    let model = scn.model().with_controller(ctl);
+                    let mut data = SimData::new(&model);
+                    if let Some(e) = model.controller.take_error() {
+                        return Err(e);
+                    }
+                    while !data.done {
+                        step(&model, &mut data, &mut rec).map_err(run_error)?;
+                        if let Some(e) = model.controller.take_error() {
+                            return Err(e);
+                        }
+                        // a Ctrl-C in Python stops a long run
+                        py.check_signals()?;
+                    }
+                    data.report()
+                }
+            };
+            let wall = started.elapsed().as_secs_f64();
+            (Rows::Planar(rec.rows), Summary::new(scn, &report, wall))
+        }
+        AnyScenario::Spatial(scn) => {
+            let mut rec = MemoryRecorder3::default();
+            let report = match ctl {
+                None => {
+                    let model = scn.model();
+                    py.detach(|| aeroarm_sim::spatial::run_model3(&model, &mut rec, &mut |_| {})).map_err(run_error)?
+                }
+                Some(ctl) => {
+                    let model = scn.model().with_controller(ctl);
+                    let mut data = SimData3::new(&model);
+                    if let Some(e) = model.controller.take_error() {
+                        return Err(e);
+                    }
+                    while !data.done {
+                        step3(&model, &mut data, &mut rec).map_err(run_error)?;
+                        if let Some(e) = model.controller.take_error() {
+                            return Err(e);
+                        }
+                        py.check_signals()?;
+                    }
+                    data.report()
+                }
+            };
+            let wall = started.elapsed().as_secs_f64();
+            (Rows::Spatial(rec.rows), Summary::new3(scn, &report, wall))
+        }
+    };
     if python {
         summary.controller = "python".into();
     }
-    Ok(RunResult { rows: rec.rows, summary })
+    Ok(RunResult { rows, summary })
 }
 
 /// The design conditions of a scenario (`aeroarm check --json`'s content as data): the
 /// conditions, the verdict and the notes, as JSON text.
 #[pyfunction]
 pub fn check(scenario: &PyScenario) -> PyResult<String> {
-    let r = aeroarm_sim::check::CheckReport::of(&scenario.scn);
+    let scn = match &scenario.scn {
+        AnyScenario::Planar(s) => s,
+        AnyScenario::Spatial(s) => {
+            return Err(PyNotImplementedError::new_err(format!(
+                "aeroarm.check: `{}` is a 3-D scenario (`model = \"full-3d\"`); the 3-D design conditions \
+                 (aeroarm_core::spatial::conditions) are not wired into the runner's check yet, and `aeroarm check` \
+                 refuses 3-D scenarios too",
+                s.name
+            )))
+        }
+    };
+    let r = aeroarm_sim::check::CheckReport::of(scn);
     let v = serde_json::json!({
-        "scenario": scenario.scn.name,
+        "scenario": scn.name,
         "all_hold": r.all_hold(),
         "passes": r.verdict.passes(),
         "verdict": r.verdict,
@@ -143,14 +243,35 @@ pub fn check(scenario: &PyScenario) -> PyResult<String> {
     serde_json::to_string(&v).map_err(|e| PyRuntimeError::new_err(e.to_string()))
 }
 
+/// A run of either plant family with the scenario's law behind a [`Switch`] / [`Switch3`].
+enum Sim {
+    Planar { model: Box<Model<Switch>>, data: Box<SimData<SwitchMemory>>, rows: MemoryRecorder },
+    Spatial { model: Box<Model3<Switch3>>, data: Box<SimData3<SwitchMemory3>>, rows: MemoryRecorder3 },
+}
+
+impl Sim {
+    fn build(scenario: &PyScenario) -> Self {
+        match &scenario.scn {
+            AnyScenario::Planar(s) => {
+                let model = s.model().with_controller(Switch(s.controller));
+                let data = SimData::new(&model);
+                Sim::Planar { model: Box::new(model), data: Box::new(data), rows: MemoryRecorder::default() }
+            }
+            AnyScenario::Spatial(s) => {
+                let model = s.model().with_controller(Switch3(s.controller()));
+                let data = SimData3::new(&model);
+                Sim::Spatial { model: Box::new(model), data: Box::new(data), rows: MemoryRecorder3::default() }
+            }
+        }
+    }
+}
+
 /// One run advanced a control period at a time (`aeroarm.Simulator`).
 #[pyclass(name = "Simulator", module = "aeroarm._native")]
 pub struct Simulator {
     scenario: PyScenario,
-    model: Model<Switch>,
-    data: SimData<SwitchMemory>,
+    sim: Sim,
     record: bool,
-    rows: MemoryRecorder,
     started: Instant,
 }
 
@@ -171,12 +292,12 @@ pub fn seeded(py: Python<'_>, scn: &PyScenario, seed: Option<u64>) -> PyResult<P
     scn.with_toml_values(py, &values)
 }
 
-impl Simulator {
-    fn build(scenario: &PyScenario) -> (Model<Switch>, SimData<SwitchMemory>) {
-        let m = scenario.scn.model();
-        let model = m.with_controller(Switch(scenario.scn.controller));
-        let data = SimData::new(&model);
-        (model, data)
+/// `status` of a run: `running`, or summary.json's status.
+fn status_of(stop: &Option<aeroarm_sim::runner::Stop>, done: bool) -> &'static str {
+    match (stop, done) {
+        (Some(s), _) => s.kind.as_str(),
+        (None, true) => "ok",
+        (None, false) => "running",
     }
 }
 
@@ -185,15 +306,7 @@ impl Simulator {
     #[new]
     #[pyo3(signature = (scenario, record = false))]
     fn new(scenario: &PyScenario, record: bool) -> Self {
-        let (model, data) = Self::build(scenario);
-        Self {
-            scenario: scenario.clone(),
-            model,
-            data,
-            record,
-            rows: MemoryRecorder::default(),
-            started: Instant::now(),
-        }
+        Self { scenario: scenario.clone(), sim: Sim::build(scenario), record, started: Instant::now() }
     }
 
     /// Start the run again; `seed` reseeds the sensors and disturbances (when the scenario has
@@ -201,93 +314,157 @@ impl Simulator {
     #[pyo3(signature = (seed = None))]
     fn reset(&mut self, py: Python<'_>, seed: Option<u64>) -> PyResult<()> {
         let scn = seeded(py, &self.scenario, seed)?;
-        let (model, data) = Self::build(&scn);
-        self.model = model;
-        self.data = data;
-        self.rows.rows.clear();
+        self.sim = Sim::build(&scn);
         self.started = Instant::now();
         Ok(())
     }
 
-    /// Advance one control period with the command `u = [T, F, f_m, f_e]` (held, clamped to the
-    /// actuator ranges), or with the scenario's own law when `u` is None. Returns whether the run
-    /// is over.
+    /// Advance one control period with the command `u` (planar `[T, F, f_m, f_e]`, 3-D `[T, F_x,
+    /// F_y, tau_z, f_m, f_l, f_e]`; held, clamped to the actuator ranges), or with the scenario's
+    /// own law when `u` is None. Returns whether the run is over.
     #[pyo3(signature = (u = None))]
     fn step(&mut self, u: Option<&Bound<'_, PyAny>>) -> PyResult<bool> {
-        let command: Option<Input> = match u {
-            None => None,
-            Some(v) if v.is_none() => None,
-            Some(v) => Some(input_of(four_finite(v, "u")?)),
-        };
-        if self.data.done {
-            return Ok(true);
+        let u = u.filter(|v| !v.is_none());
+        let record = self.record;
+        match &mut self.sim {
+            Sim::Planar { model, data, rows } => {
+                let command: Option<Input> = u.map(|v| four_finite(v, "u").map(input_of)).transpose()?;
+                if data.done {
+                    return Ok(true);
+                }
+                data.memory.command = command;
+                let rec: &mut dyn Recorder = if record { rows } else { &mut NullRecorder };
+                step(model, data, rec).map_err(run_error)?;
+                Ok(data.done)
+            }
+            Sim::Spatial { model, data, rows } => {
+                let command: Option<Input3> = u.map(|v| n_finite(v, "u", &INPUT3_NAMES).map(input3_of)).transpose()?;
+                if data.done {
+                    return Ok(true);
+                }
+                data.memory.command = command;
+                let rec: &mut dyn Recorder<Row3> = if record { rows } else { &mut NullRecorder };
+                step3(model, data, rec).map_err(run_error)?;
+                Ok(data.done)
+            }
         }
-        self.data.memory.command = command;
-        let rec: &mut dyn Recorder = if self.record { &mut self.rows } else { &mut NullRecorder };
-        step(&self.model, &mut self.data, rec).map_err(run_error)?;
-        Ok(self.data.done)
     }
 
+    /// Whether it runs a 3-D scenario.
+    #[getter]
+    fn is_3d(&self) -> bool {
+        matches!(self.sim, Sim::Spatial { .. })
+    }
     /// Simulated time [s].
     #[getter]
     fn t(&self) -> f64 {
-        self.data.t(&self.model)
+        match &self.sim {
+            Sim::Planar { model, data, .. } => data.t(model),
+            Sim::Spatial { model, data, .. } => data.t(model),
+        }
     }
-    /// The true state `[q, q_dot]` (10 numbers).
+    /// The true state: planar `[q, q_dot]` (10 numbers); 3-D the 25 numbers `[q (9), q_dot (9),
+    /// omega (3), quaternion w x y z (4)]` (`aeroarm.STATE3_NAMES`).
     #[getter]
     fn state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, self.data.state.as_slice())
+        match &self.sim {
+            Sim::Planar { data, .. } => PyArray1::from_slice(py, data.state.as_slice()),
+            Sim::Spatial { data, .. } => PyArray1::from_slice(py, &state3_vector(&data.state)),
+        }
     }
-    /// The state as measured at the latest control sample.
+    /// The integrated state: planar the same 10 numbers as `state`; 3-D the 19 numbers `[p (3),
+    /// quaternion w x y z (4, as integrated: not renormalized), d_m d_l d_e (3), p_dot inertial
+    /// (3), omega body (3), joint rates (3)]`.
+    #[getter]
+    fn plant_state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        match &self.sim {
+            Sim::Planar { data, .. } => PyArray1::from_slice(py, data.state.as_slice()),
+            Sim::Spatial { data, .. } => PyArray1::from_slice(py, data.state.as_slice()),
+        }
+    }
+    /// The state as measured at the latest control sample (the layout of `state`).
     #[getter]
     fn measured<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, self.data.measured.state.as_slice())
+        match &self.sim {
+            Sim::Planar { data, .. } => PyArray1::from_slice(py, data.measured.state.as_slice()),
+            Sim::Spatial { data, .. } => PyArray1::from_slice(py, &state3_vector(&data.measured.state)),
+        }
     }
     /// The force sensor's contact-force reading at the latest control sample [N].
     #[getter]
     fn measured_contact_force(&self) -> f64 {
-        self.data.measured.contact_force
+        match &self.sim {
+            Sim::Planar { data, .. } => data.measured.contact_force,
+            Sim::Spatial { data, .. } => data.measured.contact_force,
+        }
     }
-    /// The input applied `[T, F, f_m, f_e]`.
+    /// The input applied: planar `[T, F, f_m, f_e]`, 3-D `[T, F_x, F_y, tau_z, f_m, f_l, f_e]`.
     #[getter]
     fn applied<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        let a = self.data.applied;
-        PyArray1::from_slice(py, &[a.thrust, a.flap, a.f_m, a.f_e])
+        match &self.sim {
+            Sim::Planar { data, .. } => {
+                let a = data.applied;
+                PyArray1::from_slice(py, &[a.thrust, a.flap, a.f_m, a.f_e])
+            }
+            Sim::Spatial { data, .. } => PyArray1::from_slice(py, &data.applied.to_array()),
+        }
     }
     /// Whether the end effector is on the wall.
     #[getter]
     fn in_contact(&self) -> bool {
-        self.data.in_contact
+        match &self.sim {
+            Sim::Planar { data, .. } => data.in_contact,
+            Sim::Spatial { data, .. } => data.in_contact,
+        }
     }
-    /// The contact force f_c [N].
+    /// The contact force f_c [N] (3-D: the normal force's magnitude, along the wall normal).
     #[getter]
     fn contact_force(&self) -> f64 {
-        self.model.plant.contact_state(&self.data.state).force
+        match &self.sim {
+            Sim::Planar { model, data, .. } => model.plant.contact_state(&data.state).force,
+            Sim::Spatial { model, data, .. } => model.plant_at(data.t(model)).contact_state(&data.state).force,
+        }
     }
     /// Whether the run is over.
     #[getter]
     fn done(&self) -> bool {
-        self.data.done
+        match &self.sim {
+            Sim::Planar { data, .. } => data.done,
+            Sim::Spatial { data, .. } => data.done,
+        }
     }
     /// `running`, or summary.json's status (`ok`, `diverged`, `crashed`, `limit`).
     #[getter]
     fn status(&self) -> &'static str {
-        match (&self.data.stop, self.data.done) {
-            (Some(s), _) => s.kind.as_str(),
-            (None, true) => "ok",
-            (None, false) => "running",
+        match &self.sim {
+            Sim::Planar { data, .. } => status_of(&data.stop, data.done),
+            Sim::Spatial { data, .. } => status_of(&data.stop, data.done),
         }
     }
     /// The summary.json content of the run so far (complete once done), as JSON text.
     fn summary_json(&self) -> String {
         let wall = self.started.elapsed().as_secs_f64();
-        Summary::new(&self.scenario.scn, &self.data.report(), wall).to_json()
+        match (&self.sim, &self.scenario.scn) {
+            (Sim::Planar { data, .. }, AnyScenario::Planar(s)) => Summary::new(s, &data.report(), wall).to_json(),
+            (Sim::Spatial { data, .. }, AnyScenario::Spatial(s)) => Summary::new3(s, &data.report(), wall).to_json(),
+            _ => unreachable!("a Simulator's run is built from its scenario"),
+        }
+    }
+    /// The trajectory.csv column names of this run's rows, in order.
+    fn column_names(&self) -> Vec<&'static str> {
+        match &self.sim {
+            Sim::Planar { .. } => column_names(),
+            Sim::Spatial { .. } => column_names_3d(),
+        }
     }
     /// The rows recorded so far (with `record=True`) as a `(n_columns, n_rows)` array.
     fn array<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         if !self.record {
             return Err(PyValueError::new_err("this Simulator does not record rows: make it with record=True"));
         }
-        Ok(rows_array(py, &self.rows.rows))
+        Ok(match &self.sim {
+            Sim::Planar { rows, .. } => rows_array(py, &rows.rows),
+            Sim::Spatial { rows, .. } => rows_array(py, &rows.rows),
+        })
     }
 }

@@ -1,19 +1,33 @@
-//! `aeroarm.Scenario`: a parsed, validated scenario and the TOML text it came from (so that
-//! `with_values` can set dotted keys as sweeps do and parse again).
+//! `aeroarm.Scenario`: a parsed, validated scenario of either plant family and the TOML text it
+//! came from (so that `with_values` can set dotted keys as sweeps do and parse again).
+//!
+//! Which loader parses the text is its `[plant] model`, as `aeroarm run` decides
+//! ([`aeroarm_sim::spatial::is_3d`]): `"full-3d"` is the 3-D vehicle
+//! ([`aeroarm_sim::spatial::Scenario3`]), anything else (or nothing) the planar one.
 
 use crate::errors::{scenario_error, scenario_error_in};
 use aeroarm_sim::scenario::{set_dotted, Scenario, ScenarioError};
+use aeroarm_sim::spatial::Scenario3;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use std::path::Path;
+
+/// A validated scenario of one plant family.
+#[derive(Clone)]
+pub enum AnyScenario {
+    /// The paper's planar vehicle (`model = "full"` or `"reduced"`, or no `model`).
+    Planar(Box<Scenario>),
+    /// The 3-D vehicle (`model = "full-3d"`).
+    Spatial(Box<Scenario3>),
+}
 
 /// A validated scenario. Build it with `Scenario.load(path)` or `Scenario.from_toml(text)`.
 #[pyclass(frozen, name = "Scenario", module = "aeroarm._native")]
 #[derive(Clone)]
 pub struct PyScenario {
     /// The validated scenario.
-    pub scn: Scenario,
+    pub scn: AnyScenario,
     /// The TOML text it was parsed from.
     pub text: String,
     /// Where it came from (file path or `<string>`), as errors name it.
@@ -25,9 +39,38 @@ pub struct PyScenario {
 impl PyScenario {
     /// Parse and validate `text` (errors as `aeroarm.ScenarioError`).
     pub fn parse(py: Python<'_>, text: String, origin: String, default_name: String) -> PyResult<Self> {
-        match Scenario::parse(&text, &origin, &default_name) {
+        let parsed = if aeroarm_sim::spatial::is_3d(&text) {
+            Scenario3::parse(&text, &origin, &default_name).map(|s| AnyScenario::Spatial(Box::new(s)))
+        } else {
+            Scenario::parse(&text, &origin, &default_name).map(|s| AnyScenario::Planar(Box::new(s)))
+        };
+        match parsed {
             Ok(scn) => Ok(Self { scn, text, origin, default_name }),
             Err(e) => Err(scenario_error_in(py, &e, Some(&text))),
+        }
+    }
+
+    /// The planar scenario, or a `ValueError` saying that `what` takes planar scenarios only.
+    pub fn planar(&self, what: &str) -> PyResult<&Scenario> {
+        match &self.scn {
+            AnyScenario::Planar(s) => Ok(s),
+            AnyScenario::Spatial(s) => Err(PyValueError::new_err(format!(
+                "{what}: `{}` is a 3-D scenario (`[plant] model = \"full-3d\"`); {what} takes planar scenarios only",
+                s.name
+            ))),
+        }
+    }
+
+    /// Whether it is a 3-D scenario.
+    pub fn is_3d(&self) -> bool {
+        matches!(self.scn, AnyScenario::Spatial(_))
+    }
+
+    /// The timing of the run.
+    pub fn sim(&self) -> &aeroarm_sim::scenario::SimConfig {
+        match &self.scn {
+            AnyScenario::Planar(s) => &s.sim,
+            AnyScenario::Spatial(s) => &s.sim,
         }
     }
 
@@ -150,57 +193,126 @@ impl PyScenario {
     /// The scenario's name.
     #[getter]
     fn name(&self) -> String {
-        self.scn.name.clone()
+        match &self.scn {
+            AnyScenario::Planar(s) => s.name.clone(),
+            AnyScenario::Spatial(s) => s.name.clone(),
+        }
     }
     /// Duration [s].
     #[getter]
     fn duration(&self) -> f64 {
-        self.scn.duration
+        match &self.scn {
+            AnyScenario::Planar(s) => s.duration,
+            AnyScenario::Spatial(s) => s.duration,
+        }
     }
     /// Controller rate [Hz].
     #[getter]
     fn rate(&self) -> f64 {
-        self.scn.rate
+        match &self.scn {
+            AnyScenario::Planar(s) => s.rate,
+            AnyScenario::Spatial(s) => s.rate,
+        }
     }
     /// Integration step [s].
     #[getter]
     fn step(&self) -> f64 {
-        self.scn.sim.step
+        self.sim().step
     }
     /// Output rate [Hz].
     #[getter]
     fn output_rate(&self) -> f64 {
-        self.scn.sim.output_rate
+        self.sim().output_rate
     }
     /// `controller.kind`.
     #[getter]
     fn controller_kind(&self) -> &'static str {
-        self.scn.controller_kind.as_str()
+        match &self.scn {
+            AnyScenario::Planar(s) => s.controller_kind.as_str(),
+            AnyScenario::Spatial(s) => s.controller_kind.as_str(),
+        }
     }
-    /// The actuator ranges `{"thrust": (lo, hi), "flap": ..., "f_m": ..., "f_e": ...}` [N].
+    /// `plant.model`: `"full"`, `"reduced"` (planar) or `"full-3d"`.
+    #[getter]
+    fn model(&self) -> &'static str {
+        match &self.scn {
+            AnyScenario::Planar(s) => s.plant.model.as_str(),
+            AnyScenario::Spatial(_) => aeroarm_sim::spatial::MODEL_3D,
+        }
+    }
+    /// Whether it is a 3-D scenario (`plant.model = "full-3d"`).
+    #[getter(is_3d)]
+    fn is_3d_py(&self) -> bool {
+        self.is_3d()
+    }
+    /// The actuator ranges as `(lo, hi)` pairs: planar `{"thrust", "flap", "f_m", "f_e"}` [N];
+    /// 3-D `{"thrust", "flap" (F_x and F_y each), "yaw_torque" [N m], "f_m", "f_l", "f_e"}`.
     #[getter]
     fn actuators<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let l = &self.scn.controller.limits;
         let d = PyDict::new(py);
-        for (k, r) in [("thrust", l.thrust), ("flap", l.flap), ("f_m", l.f_m), ("f_e", l.f_e)] {
-            d.set_item(k, (r.lo, r.hi))?;
+        match &self.scn {
+            AnyScenario::Planar(s) => {
+                let l = &s.controller.limits;
+                for (k, r) in [("thrust", l.thrust), ("flap", l.flap), ("f_m", l.f_m), ("f_e", l.f_e)] {
+                    d.set_item(k, (r.lo, r.hi))?;
+                }
+            }
+            AnyScenario::Spatial(s) => {
+                let l = &s.actuator_limits;
+                for (k, r) in [
+                    ("thrust", l.thrust),
+                    ("flap", l.flap),
+                    ("yaw_torque", l.yaw_torque),
+                    ("f_m", l.f_m),
+                    ("f_l", l.f_l),
+                    ("f_e", l.f_e),
+                ] {
+                    d.set_item(k, (r.lo, r.hi))?;
+                }
+            }
         }
         Ok(d)
     }
-    /// The wall's x position [m] (None without a wall).
+    /// The planar wall's x position [m] (None without a wall, and for a 3-D scenario: see `wall`).
     #[getter]
     fn wall_x(&self) -> Option<f64> {
-        self.scn.contact.wall_x()
+        match &self.scn {
+            AnyScenario::Planar(s) => s.contact.wall_x(),
+            AnyScenario::Spatial(_) => None,
+        }
     }
-    /// Initial state `[q, q_dot]`.
+    /// A 3-D scenario's wall plane at t = 0 as `{"point": [x, y, z] [m], "normal": unit normal
+    /// into the free side, "moving": bool}` (None without a wall, and for a planar scenario: see
+    /// `wall_x`).
+    #[getter]
+    fn wall<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let AnyScenario::Spatial(s) = &self.scn else { return Ok(None) };
+        if !s.wall.exists() {
+            return Ok(None);
+        }
+        let d = PyDict::new(py);
+        d.set_item("point", s.wall.point.as_slice().to_vec())?;
+        d.set_item("normal", s.wall.normal.as_slice().to_vec())?;
+        d.set_item("moving", s.contact.wall_motion().is_some())?;
+        Ok(Some(d))
+    }
+    /// Initial state `[q, q_dot]` as written: 10 numbers (planar `q = [x, y, theta, d_m, d_e]`)
+    /// or 18 (3-D `q = [x, y, z, roll, pitch, yaw, d_m, d_l, d_e]`, `q_dot` their time
+    /// derivatives, Euler rates).
     #[getter]
     fn initial(&self) -> Vec<f64> {
-        self.scn.initial.iter().copied().collect()
+        match &self.scn {
+            AnyScenario::Planar(s) => s.initial.iter().copied().collect(),
+            AnyScenario::Spatial(s) => s.initial_q.0.iter().chain(s.initial_q.1.iter()).copied().collect(),
+        }
     }
     /// Things allowed but probably not meant (as `aeroarm validate` prints them).
     #[getter]
     fn warnings(&self) -> Vec<String> {
-        self.scn.warnings.clone()
+        match &self.scn {
+            AnyScenario::Planar(s) => s.warnings.clone(),
+            AnyScenario::Spatial(s) => s.warnings.clone(),
+        }
     }
     /// Where it came from (a path or `<string>`).
     #[getter]
@@ -212,11 +324,12 @@ impl PyScenario {
         self.text.clone()
     }
     fn __repr__(&self) -> String {
+        let model = if self.is_3d() { ", model=\"full-3d\"" } else { "" };
         format!(
-            "Scenario(name={:?}, duration={} s, controller={:?}, origin={:?})",
-            self.scn.name,
-            self.scn.duration,
-            self.scn.controller_kind.as_str(),
+            "Scenario(name={:?}, duration={} s, controller={:?}{model}, origin={:?})",
+            self.name(),
+            self.duration(),
+            self.controller_kind(),
             self.origin
         )
     }

@@ -1,8 +1,11 @@
-"""aeroarm: a planar ducted-fan UAV with a 2-DOF prismatic arm pushing on a compliant wall.
+"""aeroarm: a planar ducted-fan UAV with a 2-DOF prismatic arm pushing on a compliant wall, and
+its 3-D extension (a 3-joint arm, walls as planes of any orientation).
 
 The Python face of the Rust toolkit: the same scenario files, the same runner (zero-order hold at
 ``controller.rate``, clamping to the actuator ranges, sensor/actuator/disturbance models, metrics,
-recording) and the same output files as the ``aeroarm`` command-line tool. See docs/python.md.
+recording) and the same output files as the ``aeroarm`` command-line tool. A scenario with
+``[plant] model = "full-3d"`` is a 3-D one and goes through the 3-D runner, with the 3-D columns
+(``COLUMNS3``) and 7 inputs. See docs/python.md.
 
 >>> import aeroarm
 >>> scn = aeroarm.Scenario.load("scenarios/docking.toml")
@@ -26,11 +29,23 @@ from ._native import Scenario, ScenarioError
 
 __version__: str = _native.__version__
 
-#: The trajectory.csv column names, in file order (``run.columns`` has these keys).
+#: The trajectory.csv column names of a planar run, in file order (``run.columns`` has these keys).
 COLUMNS: tuple = tuple(_native.column_names())
+
+#: The trajectory.csv column names of a 3-D run, in file order: the 3-D contract's 43 columns,
+#: then the extensions (``run.columns`` of a 3-D run has these keys).
+COLUMNS3: tuple = tuple(_native.column_names_3d())
+
+#: What each of the 25 numbers of a 3-D state is, as a Python controller gets it and
+#: ``Simulator.state`` gives it: ``q = [x, y, z, roll, pitch, yaw, d_m, d_l, d_e]`` and
+#: ``q_dot`` (Euler rates) in the contract's order, the body rates ``omega``, the unit attitude
+#: quaternion ``[qw, qx, qy, qz]``.
+STATE3_NAMES: tuple = tuple(_native.state3_names())
 
 __all__ = [
     "COLUMNS",
+    "COLUMNS3",
+    "STATE3_NAMES",
     "Campaign",
     "Run",
     "Scenario",
@@ -62,14 +77,21 @@ def _optional_pandas():
 
 
 class Run:
-    """A finished run: ``columns`` (trajectory.csv's columns as numpy arrays), ``summary``
-    (summary.json's content), ``status``; ``to_pandas()``, ``save(dir)``."""
+    """A finished run: ``columns`` (trajectory.csv's columns as numpy arrays: ``COLUMNS`` for a
+    planar run, ``COLUMNS3`` for a 3-D one), ``summary`` (summary.json's content), ``status``,
+    ``is_3d``; ``to_pandas()``, ``save(dir)``."""
 
     def __init__(self, native: "_native.RunResult"):
         self._native = native
         array = native.array()
-        self.columns: Dict[str, np.ndarray] = {name: array[i] for i, name in enumerate(COLUMNS)}
+        names = native.column_names()
+        self.columns: Dict[str, np.ndarray] = {name: array[i] for i, name in enumerate(names)}
         self.summary: Dict[str, Any] = _json.loads(native.summary_json())
+
+    @property
+    def is_3d(self) -> bool:
+        """Whether it is a 3-D run (``plant.model = "full-3d"``)."""
+        return self._native.is_3d
 
     @property
     def status(self) -> str:
@@ -105,14 +127,21 @@ def run(scenario: Union[Scenario, PathLike], controller: Any = None) -> Run:
     with ``update(t, state, reference) -> [T, F, f_m, f_e]`` or a plain callable with that
     signature (``state`` the 10 measured numbers ``[q, q_dot]`` as a numpy array, ``reference``
     a dict of the reference sample). It runs through the same runner as the shipped laws. An
-    exception inside it stops the run and is re-raised with its traceback."""
+    exception inside it stops the run and is re-raised with its traceback.
+
+    A 3-D scenario takes the same kind of controller: ``state`` is then the 25 measured numbers
+    of ``STATE3_NAMES`` (``q``, ``q_dot``, body rates, quaternion), ``reference`` has ``x, y, z,
+    yaw, d_m, d_l, d_e, f_c`` (each with ``_dot``, ``_ddot``, ``_dddot``), and it returns the 7
+    inputs ``[T, F_x, F_y, tau_z, f_m, f_l, f_e]`` (or a dict with ``u`` and optionally
+    ``attitude_c`` and ``v_c``, 3 numbers each)."""
     return Run(_native.run(_scenario(scenario), controller))
 
 
 def check(scenario: Union[Scenario, PathLike]) -> Dict[str, Any]:
     """The paper's design conditions for ``scenario`` (what ``aeroarm check`` evaluates):
     ``conditions`` (a list of dicts: id, group, name, equation, value, relation, limit, unit,
-    holds, margins), ``verdict``, ``passes``, ``failed``, ``notes``, ``attitude_loop``."""
+    holds, margins), ``verdict``, ``passes``, ``failed``, ``notes``, ``attitude_loop``. Planar
+    scenarios only: a 3-D one raises NotImplementedError (as ``aeroarm check`` refuses it)."""
     return _json.loads(_native.check(_scenario(scenario)))
 
 
@@ -121,7 +150,11 @@ class Simulator:
 
     ``step(u=None)`` holds ``u = [T, F, f_m, f_e]`` for one period (clamped to the actuator
     ranges, through the actuator model), or lets the scenario's own law command when ``u`` is
-    None. ``reset(seed=None)`` starts again (``seed`` reseeds sensors and disturbances)."""
+    None. ``reset(seed=None)`` starts again (``seed`` reseeds sensors and disturbances).
+
+    On a 3-D scenario ``u`` is the 7 inputs ``[T, F_x, F_y, tau_z, f_m, f_l, f_e]``, ``state``
+    and ``measured`` the 25 numbers of ``STATE3_NAMES`` and ``plant_state`` the 19 integrated
+    ones (position, quaternion, joints, inertial velocity, body rates, joint rates)."""
 
     def __init__(self, scenario: Union[Scenario, PathLike], record: bool = False):
         self.scenario = _scenario(scenario)
@@ -142,12 +175,23 @@ class Simulator:
         return self._sim.step(u)
 
     @property
+    def is_3d(self) -> bool:
+        return self._sim.is_3d
+
+    @property
     def t(self) -> float:
         return self._sim.t
 
     @property
     def state(self) -> np.ndarray:
+        """The true state: planar ``[q, q_dot]`` (10), 3-D the 25 numbers of ``STATE3_NAMES``."""
         return self._sim.state
+
+    @property
+    def plant_state(self) -> np.ndarray:
+        """The integrated state: planar as ``state``; 3-D the 19 numbers ``[p, quaternion w x y z
+        (as integrated), d_m d_l d_e, p_dot, omega, joint rates]``."""
+        return self._sim.plant_state
 
     @property
     def measured(self) -> np.ndarray:
@@ -186,7 +230,7 @@ class Simulator:
     def columns(self) -> Dict[str, np.ndarray]:
         """The rows recorded so far (``record=True``), as trajectory.csv's columns."""
         array = self._sim.array()
-        return {name: array[i] for i, name in enumerate(COLUMNS)}
+        return {name: array[i] for i, name in enumerate(self._sim.column_names())}
 
 
 # --- campaigns --------------------------------------------------------------------------------
