@@ -25,7 +25,7 @@ pub const DOCK_F_MAX: f64 = 5.0;
 /// Reward added on a terminating stop (diverged, crashed, limit).
 pub const STOP_PENALTY: f64 = -10.0;
 /// Batches at least this large step on rayon's pool.
-const PARALLEL_FROM: usize = 4;
+pub(crate) const PARALLEL_FROM: usize = 4;
 
 /// Which task.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

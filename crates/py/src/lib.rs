@@ -18,6 +18,7 @@ use pyo3::prelude::*;
 
 mod controller;
 mod env;
+mod env3;
 mod errors;
 mod run;
 mod scenario;
@@ -25,6 +26,7 @@ mod sweep;
 
 pub use controller::{PyController, Switch, Switch3, SwitchMemory, SwitchMemory3};
 pub use env::EnvBatch;
+pub use env3::EnvBatch3;
 pub use scenario::PyScenario;
 
 /// The native module.
@@ -35,6 +37,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<run::RunResult>()?;
     m.add_class::<run::Simulator>()?;
     m.add_class::<EnvBatch>()?;
+    m.add_class::<EnvBatch3>()?;
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
     m.add_function(wrap_pyfunction!(run::check, m)?)?;
     m.add_function(wrap_pyfunction!(run::column_names, m)?)?;

@@ -3,7 +3,9 @@
 ``import aeroarm.gym`` registers
 
 - ``aeroarm/Dock-v0``: approach and keep contact with a wall of randomized position and stiffness;
-- ``aeroarm/ForcePush-v0``: hold a contact-force set point on a wall.
+- ``aeroarm/ForcePush-v0``: hold a contact-force set point on a wall;
+- ``aeroarm/Dock3D-v0``: Dock-v0 with the 3-D vehicle (7 inputs) and a wall plane of randomized
+  position, normal yaw and stiffness (see :class:`Dock3DEnv`).
 
 Each has a single env (``gymnasium.make``) and a native vector env (``gymnasium.make_vec(...,
 vectorization_mode="vector_entry_point")``) that steps all N environments in Rust, in parallel,
@@ -21,6 +23,11 @@ for each actuator range. The runner clamps to the ranges either way.
 
 Each step holds the action for ``frame_skip`` control periods (default 20: 50 Hz at the
 scenarios' 1 kHz).
+
+Dock3D-v0's observation (float32, 35, ``observation_names_3d``) is the 25-number 3-D state of
+``aeroarm.STATE3_NAMES`` (q, q_dot, body rates, quaternion), the references ``x*, y*, z*, yaw*,
+d_m*, d_l*, d_e*``, ``f_c / 10 N``, the contact flag and ``t / duration``; its action (float32, 7)
+maps to ``[T, F_x, F_y, tau_z, f_m, f_l, f_e]`` the same two ways.
 """
 
 from __future__ import annotations
@@ -45,19 +52,29 @@ from . import _scenarios
 __all__ = [
     "DockEnv",
     "ForcePushEnv",
+    "Dock3DEnv",
     "AeroarmVectorEnv",
     "DockVectorEnv",
     "ForcePushVectorEnv",
+    "Dock3DVectorEnv",
     "OBS_DIM",
+    "OBS3_DIM",
     "observation_names",
+    "observation_names_3d",
 ]
 
 OBS_DIM = 18
+OBS3_DIM = 35
 
 #: What each observation entry is.
 observation_names = (
     "x", "y", "theta", "d_m", "d_e", "x_dot", "y_dot", "theta_dot", "d_m_dot", "d_e_dot",
     "x_ref", "y_ref", "d_m_ref", "d_e_ref", "f_c/10N", "contact", "t/duration", "f_ref/10N",
+)  # fmt: skip
+
+#: What each Dock3D-v0 observation entry is.
+observation_names_3d = tuple(_native.state3_names()) + (
+    "x_ref", "y_ref", "z_ref", "yaw_ref", "d_m_ref", "d_l_ref", "d_e_ref", "f_c/10N", "contact", "t/duration",
 )  # fmt: skip
 
 _TASKS = {
@@ -73,7 +90,17 @@ _TASKS = {
         "stiffness": (500.0, 2000.0),
         "f_ref": (1.0, 4.0),
     },
+    "dock3d": {
+        "text": _scenarios.DOCK3D,
+        "wall_x": (1.0, 1.2),
+        "wall_yaw": (-0.35, 0.35),
+        "stiffness": (300.0, 3000.0),
+    },
 }
+
+#: The infos' keys of the planar tasks and of the 3-D one, in the batches' `infos()` order.
+_INFO = ("t", "f_c", "in_contact", "status", "wall_x", "f_ref")
+_INFO3 = ("t", "f_c", "in_contact", "status", "wall_x", "wall_yaw", "stiffness")
 
 
 def _range(name: str, v: Any, positive: bool = False) -> Tuple[float, float]:
@@ -88,8 +115,34 @@ def _range(name: str, v: Any, positive: bool = False) -> Tuple[float, float]:
     return lo, hi
 
 
+def _scenario_text(scenario: Any, default: str) -> str:
+    if scenario is None:
+        return default
+    if isinstance(scenario, Scenario):
+        return scenario.to_toml_text()
+    if isinstance(scenario, str):
+        return Scenario.load(scenario).to_toml_text() if scenario.endswith(".toml") else scenario
+    raise TypeError(f"scenario must be an aeroarm.Scenario, a path or TOML text, got {type(scenario).__name__}")
+
+
+def _common(action_mode: str, frame_skip: Any) -> int:
+    if action_mode not in ("raw", "residual"):
+        raise ValueError(
+            f"action_mode = {action_mode!r}: expected 'residual' (added to the paper's law) or 'raw' "
+            "(the input, normalized to the actuator ranges)"
+        )
+    if isinstance(frame_skip, bool) or not isinstance(frame_skip, (int, np.integer)) or not 1 <= frame_skip <= 10**6:
+        raise ValueError(f"frame_skip = {frame_skip!r}: expected an int from 1 to 1000000 control periods")
+    return int(frame_skip)
+
+
 class _Task:
-    """A task's configuration: its base scenario and the ranges episodes are drawn from."""
+    """A planar task's configuration: its base scenario and the ranges episodes are drawn from."""
+
+    obs_dim = OBS_DIM
+    act_dim = 4
+    n_params = 3
+    info_names = _INFO
 
     def __init__(
         self,
@@ -104,23 +157,9 @@ class _Task:
     ):
         cfg = _TASKS[task]
         self.task = task
-        if scenario is None:
-            self.text = cfg["text"]
-        elif isinstance(scenario, Scenario):
-            self.text = scenario.to_toml_text()
-        elif isinstance(scenario, str):
-            self.text = Scenario.load(scenario).to_toml_text() if scenario.endswith(".toml") else scenario
-        else:
-            raise TypeError(f"scenario must be an aeroarm.Scenario, a path or TOML text, got {type(scenario).__name__}")
-        if action_mode not in ("raw", "residual"):
-            raise ValueError(
-                f"action_mode = {action_mode!r}: expected 'residual' (added to the paper's law) or 'raw' "
-                "(the input, normalized to the actuator ranges)"
-            )
-        if isinstance(frame_skip, bool) or not isinstance(frame_skip, (int, np.integer)) or not 1 <= frame_skip <= 10**6:
-            raise ValueError(f"frame_skip = {frame_skip!r}: expected an int from 1 to 1000000 control periods")
+        self.text = _scenario_text(scenario, cfg["text"])
+        self.frame_skip = _common(action_mode, frame_skip)
         self.action_mode = action_mode
-        self.frame_skip = int(frame_skip)
         self.residual_scale = float(residual_scale)
         self.wall_x = _range("wall_x", cfg["wall_x"] if wall_x is None else wall_x)
         self.stiffness = _range("stiffness", cfg["stiffness"] if stiffness is None else stiffness, positive=True)
@@ -139,9 +178,58 @@ class _Task:
         return np.array([wall_x, stiffness, f_ref], dtype=np.float64), seed
 
 
-def _spaces():
-    obs = spaces.Box(low=-np.inf, high=np.inf, shape=(OBS_DIM,), dtype=np.float32)
-    act = spaces.Box(low=-1.0, high=1.0, shape=(4,), dtype=np.float32)
+class _Task3(_Task):
+    """The 3-D task's configuration: its base 3-D scenario and the ranges of the wall plane's
+    position ``wall_x`` [m], the yaw of its normal ``wall_yaw`` [rad] and its stiffness [N/m]."""
+
+    obs_dim = OBS3_DIM
+    act_dim = 7
+    n_params = 3
+    info_names = _INFO3
+
+    def __init__(
+        self,
+        task: str,
+        action_mode: str = "residual",
+        frame_skip: int = 20,
+        residual_scale: float = 0.2,
+        scenario: Any = None,
+        wall_x: Optional[Sequence[float]] = None,
+        wall_yaw: Optional[Sequence[float]] = None,
+        stiffness: Optional[Sequence[float]] = None,
+    ):
+        cfg = _TASKS[task]
+        self.task = task
+        self.text = _scenario_text(scenario, cfg["text"])
+        self.frame_skip = _common(action_mode, frame_skip)
+        self.action_mode = action_mode
+        self.residual_scale = float(residual_scale)
+        self.wall_x = _range("wall_x", cfg["wall_x"] if wall_x is None else wall_x)
+        self.wall_yaw = _range("wall_yaw", cfg["wall_yaw"] if wall_yaw is None else wall_yaw)
+        if max(abs(v) for v in self.wall_yaw) >= math.pi / 2:
+            raise ValueError(f"wall_yaw = {self.wall_yaw}: expected |wall_yaw| < pi/2 (the wall faces the vehicle)")
+        self.stiffness = _range("stiffness", cfg["stiffness"] if stiffness is None else stiffness, positive=True)
+
+    def batch(self, n: int) -> "_native.EnvBatch3":
+        return _native.EnvBatch3(self.text, self.task, n, self.action_mode, self.frame_skip, self.residual_scale)
+
+    def draw(self, rng: np.random.Generator) -> Tuple[np.ndarray, int]:
+        """One episode's [wall_x, wall_yaw, stiffness] and realism seed, from ``rng``."""
+        wall_x = rng.uniform(*self.wall_x)
+        wall_yaw = rng.uniform(*self.wall_yaw)
+        lo, hi = self.stiffness
+        stiffness = math.exp(rng.uniform(math.log(lo), math.log(hi)))
+        seed = int(rng.integers(0, 2**63 - 1))
+        return np.array([wall_x, wall_yaw, stiffness], dtype=np.float64), seed
+
+
+def _make_task(task: str, **kwargs: Any) -> _Task:
+    return (_Task3 if task == "dock3d" else _Task)(task, **kwargs)
+
+
+def _spaces(obs_dim: int = OBS_DIM, act_dim: int = 4):
+    obs = spaces.Box(low=-np.inf, high=np.inf, shape=(obs_dim,), dtype=np.float32)
+    act = spaces.Box(low=-1.0, high=1.0, shape=(act_dim,), dtype=np.float32)
     return obs, act
 
 
@@ -162,9 +250,8 @@ def _actions(a: Any, shape: Tuple[int, ...]) -> np.ndarray:
     return np.ascontiguousarray(arr)
 
 
-def _info_dict(row) -> Dict[str, Any]:
-    t, f_c, contact, status, wall_x, f_ref = row
-    return {"t": t, "f_c": f_c, "in_contact": contact, "status": status, "wall_x": wall_x, "f_ref": f_ref}
+def _info_dict(row, names: Tuple[str, ...] = _INFO) -> Dict[str, Any]:
+    return dict(zip(names, row))
 
 
 class _AeroarmEnv(gym.Env):
@@ -172,10 +259,10 @@ class _AeroarmEnv(gym.Env):
     _task_name = ""
 
     def __init__(self, **kwargs: Any):
-        self._task = _Task(self._task_name, **kwargs)
+        self._task = _make_task(self._task_name, **kwargs)
         self._batch = self._task.batch(1)
-        self.observation_space, self.action_space = _spaces()
-        self._no_params = np.zeros((1, 3))
+        self.observation_space, self.action_space = _spaces(self._task.obs_dim, self._task.act_dim)
+        self._no_params = np.zeros((1, self._task.n_params))
         self._no_seed = np.zeros(1, dtype=np.uint64)
         self._mask = np.zeros(1, dtype=bool)
 
@@ -183,12 +270,13 @@ class _AeroarmEnv(gym.Env):
         super().reset(seed=seed)
         params, s = self._task.draw(self.np_random)
         obs = self._batch.reset([0], params[None, :], np.array([s], dtype=np.uint64))
-        return obs[0], _info_dict(self._batch.infos()[0])
+        return obs[0], _info_dict(self._batch.infos()[0], self._task.info_names)
 
     def step(self, action: Any):
-        a = _actions(action, (4,))
+        a = _actions(action, (self._task.act_dim,))
         obs, r, term, trunc = self._batch.step(a[None, :], self._mask, self._no_params, self._no_seed)
-        return obs[0], float(r[0]), bool(term[0]), bool(trunc[0]), _info_dict(self._batch.infos()[0])
+        info = _info_dict(self._batch.infos()[0], self._task.info_names)
+        return obs[0], float(r[0]), bool(term[0]), bool(trunc[0]), info
 
 
 class DockEnv(_AeroarmEnv):
@@ -212,6 +300,21 @@ class ForcePushEnv(_AeroarmEnv):
     _task_name = "force_push"
 
 
+class Dock3DEnv(_AeroarmEnv):
+    """``aeroarm/Dock3D-v0``: Dock-v0 with the 3-D vehicle (scenario-contract-3d.md's plant,
+    actuators and paper's law; 7 inputs). The wall is the plane through ``[wall_x, 0, 0]`` with
+    the unit normal ``-[cos(wall_yaw), sin(wall_yaw), 0]`` into the free side, drawn per episode:
+    ``wall_x`` U[1.0, 1.2] m, ``wall_yaw`` U[-0.35, 0.35] rad (the vehicle's heading set point
+    stays yaw* = 0, so a yawed wall is met obliquely), ``stiffness`` log-uniform [300, 3000] N/m.
+
+    Reward per step: ``contact - gap - 0.1 tilt - 0.1 max(f_c - 5 N, 0)`` with ``gap`` the end
+    effector's distance to the plane along its normal (0 in contact, at most 1 m), ``tilt`` the
+    angle of the thrust axis from the vertical and ``contact`` 1 in contact; -10 more on a
+    terminating stop. Infos: ``t, f_c, in_contact, status, wall_x, wall_yaw, stiffness``."""
+
+    _task_name = "dock3d"
+
+
 class AeroarmVectorEnv(VectorEnv):
     """N environments of one task stepped in Rust in parallel with the GIL released (autoreset
     mode NEXT_STEP: the step after an episode ends resets that environment and returns its first
@@ -225,10 +328,10 @@ class AeroarmVectorEnv(VectorEnv):
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise ValueError(f"num_envs = {num_envs!r}: expected an int >= 1")
         kwargs.pop("max_episode_steps", None)
-        self._task = _Task(self._task_name, **kwargs)
+        self._task = _make_task(self._task_name, **kwargs)
         self.num_envs = int(num_envs)
         self._batch = self._task.batch(self.num_envs)
-        self.single_observation_space, self.single_action_space = _spaces()
+        self.single_observation_space, self.single_action_space = _spaces(self._task.obs_dim, self._task.act_dim)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._rngs: list = [None] * self.num_envs
@@ -254,7 +357,7 @@ class AeroarmVectorEnv(VectorEnv):
             s = None if s is None else int(s)
             if s is not None or self._rngs[i] is None:
                 self._rngs[i], _ = seeding.np_random(s)
-        params = np.zeros((n, 3))
+        params = np.zeros((n, self._task.n_params))
         rs = np.zeros(n, dtype=np.uint64)
         for i in range(n):
             params[i], rs[i] = self._task.draw(self._rngs[i])
@@ -266,8 +369,8 @@ class AeroarmVectorEnv(VectorEnv):
     def step(self, actions: Any):
         if not self._started:
             raise RuntimeError("call reset() before step()")
-        a = _actions(actions, (self.num_envs, 4))
-        params = np.zeros((self.num_envs, 3))
+        a = _actions(actions, (self.num_envs, self._task.act_dim))
+        params = np.zeros((self.num_envs, self._task.n_params))
         rs = np.zeros(self.num_envs, dtype=np.uint64)
         for i in np.flatnonzero(self._autoreset):
             params[i], rs[i] = self._task.draw(self._rngs[i])
@@ -278,7 +381,7 @@ class AeroarmVectorEnv(VectorEnv):
     def _infos(self) -> Dict[str, Any]:
         rows = self._batch.infos()
         cols = list(zip(*rows))
-        names = ("t", "f_c", "in_contact", "status", "wall_x", "f_ref")
+        names = self._task.info_names
         out: Dict[str, Any] = {}
         ones = np.ones(self.num_envs, dtype=bool)
         for name, col in zip(names, cols):
@@ -302,10 +405,17 @@ class ForcePushVectorEnv(AeroarmVectorEnv):
     _task_name = "force_push"
 
 
+class Dock3DVectorEnv(AeroarmVectorEnv):
+    """The native vector env of ``aeroarm/Dock3D-v0``."""
+
+    _task_name = "dock3d"
+
+
 def _register() -> None:
     for name, env, venv in (
         ("aeroarm/Dock-v0", "aeroarm.gym:DockEnv", "aeroarm.gym:DockVectorEnv"),
         ("aeroarm/ForcePush-v0", "aeroarm.gym:ForcePushEnv", "aeroarm.gym:ForcePushVectorEnv"),
+        ("aeroarm/Dock3D-v0", "aeroarm.gym:Dock3DEnv", "aeroarm.gym:Dock3DVectorEnv"),
     ):
         if name not in gym.registry:
             gym.register(id=name, entry_point=env, vector_entry_point=venv)

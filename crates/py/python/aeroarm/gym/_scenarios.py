@@ -1,8 +1,10 @@
 """The base scenarios of the Gymnasium tasks (aeroarm's scenario format, docs/scenario.md).
 
-Both take the plant, actuators and the paper's law with the gains of scenarios/docking.toml; the
-wall's position and stiffness (and the force set point) are drawn per episode. A 0.5 ms RK4 step
-(two per control period) keeps the stiffest wall drawn well resolved.
+The planar two take the plant, actuators and the paper's law with the gains of
+scenarios/docking.toml; the wall's position and stiffness (and the force set point) are drawn per
+episode. The 3-D one (DOCK3D) is the same docking with the 3-D vehicle of scenarios/3d/docking_3d.toml,
+its wall plane drawn per episode. A 0.5 ms RK4 step (two per control period) keeps the stiffest
+wall drawn well resolved.
 """
 
 _COMMON = """
@@ -91,3 +93,77 @@ d_e = [[0.5, 0.05], [1.5, 0.20]]
 """
     + _COMMON
 )
+
+#: Dock3D-v0: the 3-D vehicle (scenario-contract-3d.md's example plant, actuators and gains)
+#: flies from x = 0.4 m to x* = 0.75 m (3 s) at z = 1 m, heading yaw* = 0, then extends d_e from
+#: 0.05 m to 0.20 m (3 s to 5 s) towards a wall plane whose position, normal yaw and stiffness
+#: are drawn per episode (the `[contact]` below is replaced); 8 s. The same 0.5 ms RK4 step as
+#: the planar tasks.
+DOCK3D = """name = "gym-dock3d"
+duration = 8.0
+
+[plant]
+model = "full-3d"
+gravity = 9.81
+uav_mass = 1.8
+uav_inertia = [0.019, 0.019, 0.03]
+link_mass = 0.01
+link_inertia = [1e-4, 1e-4, 1e-4]
+effector_mass = 0.1
+effector_inertia = [1e-4, 1e-4, 1e-4]
+r = 0.15
+h = 0.0
+c = 0.2
+damping = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+
+[actuators]
+thrust = [0.0, 30.0]
+flap = [-3.0, 3.0]
+yaw_torque = [-0.5, 0.5]
+f_m = [-7.0, 7.0]
+f_l = [-7.0, 7.0]
+f_e = [-7.0, 7.0]
+
+[initial]
+q = [0.4, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.05]
+q_dot = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+
+[contact]
+model = "kelvin-voigt"
+wall_point = [1.1, 0.0, 0.0]
+wall_normal = [-1.0, 0.0, 0.0]
+stiffness = 1000.0
+damping = 10.0
+
+[controller]
+kind = "paper"
+rate = 1000.0
+k1 = 1.0
+k2 = 150.0
+lambda1 = 5.0
+lambda2 = 150.0
+epsilon = 0.3
+epsilon_m = 0.2
+kp = 80.0
+kd = 0.35
+kp_yaw = 0.5
+kd_yaw = 0.5
+
+[reference]
+x = [[0.0, 0.4], [3.0, 0.75]]
+y = 0.0
+z = 1.0
+yaw = 0.0
+d_m = 0.0
+d_l = 0.0
+d_e = [[3.0, 0.05], [5.0, 0.20]]
+
+[sim]
+integrator = "rk4"
+step = 5e-4
+output_rate = 50.0
+
+[limits]
+ground_z = 0.0
+max_tilt = 1.0
+"""

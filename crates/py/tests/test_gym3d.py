@@ -1,0 +1,144 @@
+"""aeroarm/Dock3D-v0: check_env in both action modes, the native vector env equal to N single
+envs, seeding, the zero residual being the 3-D paper law, the wall plane drawn per episode."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+gym = pytest.importorskip("gymnasium")
+import aeroarm  # noqa: E402
+import aeroarm.gym  # noqa: E402
+from aeroarm.gym import AeroarmVectorEnv, Dock3DEnv, Dock3DVectorEnv  # noqa: E402
+
+ID = "aeroarm/Dock3D-v0"
+
+
+@pytest.mark.parametrize("mode", ["residual", "raw"])
+def test_check_env_passes(mode):
+    from gymnasium.utils.env_checker import check_env
+
+    env = Dock3DEnv(action_mode=mode, frame_skip=50)
+    check_env(env, skip_render_check=True)
+    assert env.observation_space.shape == (35,) and env.action_space.shape == (7,)
+    assert env.observation_space.dtype == np.float32 and env.action_space.dtype == np.float32
+    assert len(aeroarm.gym.observation_names_3d) == 35 == aeroarm.gym.OBS3_DIM
+
+
+def test_registered_with_a_native_vector_env():
+    assert ID in gym.registry
+    env = gym.make(ID)
+    assert isinstance(env.unwrapped, Dock3DEnv)
+    venv = gym.make_vec(ID, num_envs=5, vectorization_mode="vector_entry_point")
+    assert isinstance(venv, Dock3DVectorEnv) and isinstance(venv, AeroarmVectorEnv)
+    obs, info = venv.reset(seed=0)
+    assert obs.shape == (5, 35) and obs.dtype == np.float32 and venv.observation_space.contains(obs)
+    assert set(info) >= {"t", "f_c", "in_contact", "status", "wall_x", "wall_yaw", "stiffness"}
+    obs, r, term, trunc, info = venv.step(venv.action_space.sample())
+    assert r.shape == term.shape == trunc.shape == (5,)
+    venv.close()
+
+
+@pytest.mark.parametrize("mode", ["residual", "raw"])
+def test_the_vector_env_equals_n_single_envs(mode):
+    n, seed, steps = 5, 321, 100
+    kw = dict(action_mode=mode, frame_skip=100)  # 80 steps per episode
+    venv = gym.make_vec(ID, num_envs=n, vectorization_mode="vector_entry_point", **kw)
+    envs = [gym.make(ID, **kw).unwrapped for _ in range(n)]
+    vobs, _ = venv.reset(seed=seed)
+    sobs = np.stack([e.reset(seed=seed + i)[0] for i, e in enumerate(envs)])
+    assert np.array_equal(vobs, sobs)
+    rng = np.random.default_rng(6)
+    pending = [False] * n
+    ends = 0
+    for _ in range(steps):
+        a = rng.uniform(-1, 1, size=(n, 7)).astype(np.float32)
+        vobs, vr, vterm, vtrunc, _ = venv.step(a)
+        for i, e in enumerate(envs):
+            if pending[i]:  # NEXT_STEP autoreset: this step resets
+                o, _ = e.reset()
+                r, te, tr = 0.0, False, False
+                pending[i] = False
+            else:
+                o, r, te, tr, _ = e.step(a[i])
+                pending[i] = te or tr
+                ends += te or tr
+            assert np.array_equal(vobs[i], o), i
+            assert vr[i] == r and vterm[i] == te and vtrunc[i] == tr
+    assert ends >= n
+
+
+def test_seeding_and_the_drawn_wall():
+    e1, e2 = Dock3DEnv(), Dock3DEnv()
+    o1, i1 = e1.reset(seed=7)
+    o2, i2 = e2.reset(seed=7)
+    assert np.array_equal(o1, o2) and (i1["wall_x"], i1["wall_yaw"], i1["stiffness"]) == (
+        i2["wall_x"],
+        i2["wall_yaw"],
+        i2["stiffness"],
+    )
+    draws = [Dock3DEnv().reset(seed=s)[1] for s in range(40)]
+    xs = [d["wall_x"] for d in draws]
+    yaws = [d["wall_yaw"] for d in draws]
+    ks = [d["stiffness"] for d in draws]
+    assert 1.0 <= min(xs) < max(xs) <= 1.2 and len(set(xs)) == 40
+    assert -0.35 <= min(yaws) < 0 < max(yaws) <= 0.35
+    assert 300.0 <= min(ks) < max(ks) <= 3000.0
+    # the observation starts at the base scenario's initial state and references
+    names = aeroarm.gym.observation_names_3d
+    o = dict(zip(names, o1))
+    assert (o["x"], o["z"], o["d_e"], o["qw"], o["x_ref"], o["z_ref"], o["t/duration"]) == (0.4, 1.0, np.float32(0.05), 1.0, 0.4, 1.0, 0.0)
+    with pytest.raises(ValueError, match="wall_yaw"):
+        Dock3DEnv(wall_yaw=(-2.0, 2.0))
+
+
+def _episode(env, seed):
+    _, info = env.reset(seed=seed)
+    contact, first = 0, None
+    while True:
+        o, r, te, tr, info = env.step(np.zeros(7, dtype=np.float32))
+        contact += info["in_contact"]
+        if info["in_contact"] and first is None:
+            first = dict(zip(aeroarm.gym.observation_names_3d, o))
+        if te or tr:
+            return o, te, tr, info, contact, first
+
+
+def test_zero_residual_is_the_3d_paper_law_and_docks_on_a_yawed_wall():
+    # a wall within the arm's reach (x* + r + d_e* = 1.1 m at the end of the extension), yawed
+    env = Dock3DEnv(frame_skip=20, wall_x=(1.03, 1.05), wall_yaw=(0.2, 0.3))
+    last, te, tr, info, contact, first = _episode(env, seed=1)
+    assert tr and not te and info["status"] == "ok" and info["t"] == 8.0
+    assert contact > 10 and 0.2 <= info["wall_yaw"] <= 0.3
+    # the effector meets the plane through [wall_x, 0, 0] with normal -[cos, sin, 0] (the drawn yaw)
+    yaw, wall_x = info["wall_yaw"], info["wall_x"]
+    n = np.array([-math.cos(yaw), -math.sin(yaw), 0.0])
+    # the lever to the effector at contact: r + d_e along x_b (level, heading 0 to rounding)
+    p_e = np.array([first["x"] + 0.15 + first["d_e"], first["y"], first["z"]])
+    assert abs(float(-n @ (p_e - np.array([wall_x, 0.0, 0.0])))) < 2e-3
+    # the same episode run by aeroarm.run with the scenario's own law ends in the same state (a zero
+    # residual is the law's command to the bit)
+    scn = aeroarm.Scenario.from_toml(aeroarm.gym._scenarios.DOCK3D).with_values(
+        {"contact.wall_point": [wall_x, 0.0, 0.0], "contact.wall_normal": n.tolist(), "contact.stiffness": info["stiffness"]}
+    )
+    run = aeroarm.run(scn)
+    assert run.summary["time_in_contact"] > 3.0 and run.summary["final_in_contact"]
+    end = np.array([run.columns[name][-1] for name in aeroarm.STATE3_NAMES], dtype=np.float32)
+    assert np.array_equal(last[:25], end)  # the observation is float32
+    assert info["f_c"] == run.columns["f_c"][-1] > 0
+
+
+def test_raw_zero_action_is_mid_range_and_bad_actions_are_clear_errors():
+    env = Dock3DEnv(action_mode="raw")
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="shape"):
+        env.step(np.zeros(4))
+    with pytest.raises(ValueError, match="not finite"):
+        env.step(np.array([0, 0, 0, np.nan, 0, 0, 0]))
+    venv = Dock3DVectorEnv(num_envs=2)
+    with pytest.raises(RuntimeError, match="reset"):
+        venv.step(np.zeros((2, 7)))
+    with pytest.raises(ValueError, match="3-D base scenario"):
+        Dock3DEnv(scenario=aeroarm.gym._scenarios.DOCK)
