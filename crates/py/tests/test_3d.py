@@ -15,10 +15,6 @@ import aeroarm
 from conftest import read_trajectory, run_cli, same
 from paper3 import Paper3Again
 
-#: the docking in 3-D up to contact (the arm reaches the wall at about t = 37 s) and a few
-#: seconds on the wall
-SHORT = {"duration": 45.0}
-
 #: summary.json's wall-clock fields (the only ones that differ between two runs)
 WALL_CLOCK = {"wall_clock_s", "steps_per_s", "real_time_factor"}
 
@@ -96,20 +92,24 @@ def test_3d_scenario_errors_carry_the_cli_message_and_the_key(cli, repo, tmp_pat
     assert e.value.key == "actuators.f_l"
 
 
-def test_3d_columns_equal_the_cli_trajectory_bit_for_bit(cli, docking3, tmp_path):
-    scn = docking3.with_values(SHORT)
-    ref, ref_summary, _ = cli_run(cli, scn, tmp_path)
-    run = aeroarm.run(scn)
+def test_3d_columns_equal_the_cli_trajectory_bit_for_bit(cli, repo, tmp_path):
+    """`aeroarm run scenarios/3d/docking_3d.toml` (the whole 60 s: approach, extension, contact)
+    against `aeroarm.run` of the same file."""
+    path = repo / "scenarios/3d/docking_3d.toml"
+    out = tmp_path / "out"
+    run_cli(cli, "run", path, "--out", out, "--quiet", "--no-plots", "--no-view")
+    ref, ref_summary = read_trajectory(out / "trajectory.csv"), json.loads((out / "summary.json").read_text())
+    run = aeroarm.run(path)
     assert run.is_3d
     assert list(run.columns) == list(ref) == list(aeroarm.COLUMNS3)
     assert list(aeroarm.COLUMNS3[:5]) == ["t", "x", "y", "z", "roll"] and "omega_z" in aeroarm.COLUMNS3
-    assert len(run) == len(ref["t"]) == 4501
+    assert len(run) == len(ref["t"]) == 6001
     for name in ref:
         assert same(run.columns[name], ref[name]), name
     assert run.status == ref_summary["status"] == "ok"
     assert _strip(run.summary) == _strip(ref_summary)
     assert run.summary["model"] == "full-3d" and run.summary["spatial"]["max_tilt"] > 0
-    assert run.summary["max_f_c"] > 0.5 and run.summary["time_in_contact"] > 1.0
+    assert run.summary["max_f_c"] > 0.5 and run.summary["time_in_contact"] > 10.0 and run.summary["final_in_contact"]
 
 
 def test_3d_save_writes_the_cli_files(cli, docking3, tmp_path):

@@ -113,3 +113,76 @@ def test_envs_with_junk():
     env.reset(seed=1)
     obs, *_ = env.step(np.zeros(4))
     assert np.all(np.isfinite(obs))
+
+
+# --- the 3-D entry points ---------------------------------------------------------------------
+
+
+def junk3(rng: np.random.Generator):
+    """A random, mostly wrong, input for the 3-D entry points (7 inputs, 3-vectors)."""
+    pool = [
+        lambda: [math.nan] * 7,
+        lambda: np.full(7, -np.inf),
+        lambda: [float(v) for v in rng.normal(size=7) * 10 ** float(rng.integers(-5, 300))],
+        lambda: np.array([1, 2, 3, 4, 5, 6, 7], dtype=object),
+        lambda: [1.0, 2.0, 3.0, "x", 5.0, 6.0, 7.0],
+        lambda: {"u": [18.0, 0, 0, 0, 1.0, 0, 0], "attitude_c": [1.0]},
+        lambda: {"u": [18.0, 0, 0, 0, 1.0, 0, 0], "v_c": "abc"},
+        lambda: {"u": [18.0, 0, 0, 0, 1.0, 0, 0], "attitude_c": [math.nan] * 3, "v_c": np.zeros(3)},
+        lambda: rng.normal(size=(7, 1)),
+    ]
+    if rng.random() < 0.5:
+        return pool[int(rng.integers(len(pool)))]()
+    return junk(rng)
+
+
+@pytest.fixture(scope="module")
+def scn3(repo):
+    return aeroarm.Scenario.load(repo / "scenarios/3d/docking_3d.toml").with_values({"duration": 0.05})
+
+
+def test_3d_scenario_values(scn3):
+    rng = np.random.default_rng(11)
+    keys = ["contact.wall_normal", "contact.wall_point", "plant.uav_inertia", "initial.q[5]", "controller.kp_yaw",
+            "actuators.yaw_torque", "reference.yaw", "plant.model", "controller.input", "limits.d_l"]  # fmt: skip
+    for _ in range(N):
+        clear(scn3.with_values, {keys[int(rng.integers(len(keys)))]: junk3(rng)})
+
+
+def test_3d_controllers_returning_junk(scn3):
+    rng = np.random.default_rng(12)
+    for _ in range(N):
+        value = junk3(rng)
+        clear(aeroarm.run, scn3, lambda t, s, r, v=value: v)
+
+
+def test_3d_simulator_steps_with_junk(scn3):
+    rng = np.random.default_rng(13)
+    sim = aeroarm.Simulator(scn3)
+    for _ in range(N):
+        clear(sim.step, junk3(rng))
+        clear(sim.reset, junk(rng))
+        if sim.done:
+            sim.reset()
+    assert sim.t >= 0.0 and sim.state.shape == (25,)
+
+
+def test_dock3d_with_junk():
+    gym = pytest.importorskip("gymnasium")
+    import aeroarm.gym
+
+    rng = np.random.default_rng(14)
+    env = aeroarm.gym.Dock3DEnv(frame_skip=100)
+    env.reset(seed=0)
+    venv = gym.make_vec("aeroarm/Dock3D-v0", num_envs=4, vectorization_mode="vector_entry_point", frame_skip=100)
+    venv.reset(seed=0)
+    for _ in range(N):
+        clear(env.step, junk3(rng))
+        clear(venv.step, junk3(rng))
+        clear(lambda: venv.reset(seed=junk(rng)))
+        clear(lambda: aeroarm.gym.Dock3DEnv(wall_yaw=junk(rng)))
+        clear(lambda: aeroarm.gym.Dock3DEnv(stiffness=junk(rng)))
+        clear(lambda: aeroarm.gym.Dock3DEnv(scenario=junk(rng)))
+    env.reset(seed=1)
+    obs, *_ = env.step(np.zeros(7))
+    assert np.all(np.isfinite(obs))
