@@ -50,17 +50,6 @@ impl PyScenario {
         }
     }
 
-    /// The planar scenario, or a `ValueError` saying that `what` takes planar scenarios only.
-    pub fn planar(&self, what: &str) -> PyResult<&Scenario> {
-        match &self.scn {
-            AnyScenario::Planar(s) => Ok(s),
-            AnyScenario::Spatial(s) => Err(PyValueError::new_err(format!(
-                "{what}: `{}` is a 3-D scenario (`[plant] model = \"full-3d\"`); {what} takes planar scenarios only",
-                s.name
-            ))),
-        }
-    }
-
     /// Whether it is a 3-D scenario.
     pub fn is_3d(&self) -> bool {
         matches!(self.scn, AnyScenario::Spatial(_))
