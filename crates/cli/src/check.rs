@@ -4,7 +4,7 @@
 //! this module only formats them.
 
 use crate::error::CliError;
-use aeroarm_sim::check::{CheckReport, Verdict};
+use aeroarm_sim::check::{CheckReport, ConditionResult, Verdict};
 use aeroarm_sim::scenario::Scenario;
 use serde_json::{json, Value};
 use std::fmt::Write as _;
@@ -49,6 +49,49 @@ fn signed(x: f64, unit: &str) -> String {
     } else {
         s
     }
+}
+
+/// The conditions as an aligned table (one line each: group, name, equation, value, limit, ratio,
+/// difference, OK/FAIL), shared by the planar and the 3-D report.
+fn table(conditions: &[ConditionResult]) -> String {
+    let mut o = String::new();
+    let header = ["", "condition", "equation", "value", "limit", "ratio", "diff", ""];
+    let mut rows: Vec<[String; 8]> = vec![header.map(String::from)];
+    for c in conditions {
+        rows.push([
+            c.group.to_string(),
+            c.name.to_string(),
+            c.equation.to_string(),
+            with_unit(c.value, c.unit),
+            with_unit(c.limit, c.unit),
+            if !c.margin_ratio.is_finite() { "-".to_string() } else { format!("{}x", num(c.margin_ratio)) },
+            signed(c.margin_difference, c.unit),
+            if c.holds { "OK".to_string() } else { "FAIL".to_string() },
+        ]);
+    }
+    let mut width = [0usize; 8];
+    for row in &rows {
+        for (w, cell) in width.iter_mut().zip(row) {
+            *w = (*w).max(cell.chars().count());
+        }
+    }
+    for row in &rows {
+        let mut line = String::from(" ");
+        for (k, cell) in row.iter().enumerate() {
+            let pad = width[k] - cell.chars().count();
+            line.push(' ');
+            if (3..=6).contains(&k) {
+                line.push_str(&" ".repeat(pad));
+                line.push_str(cell);
+            } else {
+                line.push_str(cell);
+                line.push_str(&" ".repeat(pad));
+            }
+            line.push(' ');
+        }
+        let _ = writeln!(o, "{}", line.trim_end());
+    }
+    o
 }
 
 /// Everything `aeroarm check` reports for one scenario: the library's report, and where it came
@@ -259,42 +302,7 @@ impl Check {
             num(b.ddd_m)
         );
         o.push('\n');
-        let header = ["", "condition", "equation", "value", "limit", "ratio", "diff", ""];
-        let mut rows: Vec<[String; 8]> = vec![header.map(String::from)];
-        for c in &self.report.conditions {
-            rows.push([
-                c.group.to_string(),
-                c.name.to_string(),
-                c.equation.to_string(),
-                with_unit(c.value, c.unit),
-                with_unit(c.limit, c.unit),
-                if !c.margin_ratio.is_finite() { "-".to_string() } else { format!("{}x", num(c.margin_ratio)) },
-                signed(c.margin_difference, c.unit),
-                if c.holds { "OK".to_string() } else { "FAIL".to_string() },
-            ]);
-        }
-        let mut width = [0usize; 8];
-        for row in &rows {
-            for (w, cell) in width.iter_mut().zip(row) {
-                *w = (*w).max(cell.chars().count());
-            }
-        }
-        for row in &rows {
-            let mut line = String::from(" ");
-            for (k, cell) in row.iter().enumerate() {
-                let pad = width[k] - cell.chars().count();
-                line.push(' ');
-                if (3..=6).contains(&k) {
-                    line.push_str(&" ".repeat(pad));
-                    line.push_str(cell);
-                } else {
-                    line.push_str(cell);
-                    line.push_str(&" ".repeat(pad));
-                }
-                line.push(' ');
-            }
-            let _ = writeln!(o, "{}", line.trim_end());
-        }
+        o.push_str(&table(&self.report.conditions));
         o.push('\n');
         match e.interval() {
             Some((lo, hi)) => {
@@ -471,6 +479,132 @@ impl Check {
             "note_kinds": self.report.notes,
             "verdict": self.verdict(),
             "sufficient_not_necessary": true,
+        })
+    }
+}
+
+/// `aeroarm check` of a 3-D scenario: the 3-D report (`aeroarm_sim::spatial::check`) and where
+/// it came from.
+pub struct Check3 {
+    /// The conditions, the verdict and the notes.
+    pub report: aeroarm_sim::spatial::check::CheckReport3,
+    /// Scenario name.
+    pub name: String,
+    /// Where it came from.
+    pub origin: String,
+}
+
+impl Check3 {
+    /// Evaluate the 3-D design conditions of a loaded scenario.
+    pub fn of(scn: &aeroarm_sim::spatial::Scenario3, origin: &str) -> Self {
+        Self {
+            report: aeroarm_sim::spatial::check::CheckReport3::of(scn),
+            name: scn.name.clone(),
+            origin: origin.to_string(),
+        }
+    }
+
+    /// The exit status the verdict asks for (as the planar check).
+    pub fn exit_status(&self) -> u8 {
+        if self.report.verdict.passes() {
+            0
+        } else {
+            CliError::ConditionsFail.exit_code()
+        }
+    }
+
+    /// The human-readable report.
+    pub fn text(&self) -> String {
+        let r = &self.report.design;
+        let i = &r.inputs;
+        let mut o = String::new();
+        let _ = writeln!(o, "aeroarm check (3-D): {} ({})", self.name, self.origin);
+        let g = i.position_gains[0];
+        let _ = writeln!(
+            o,
+            "  M = {} kg, m = {} kg, g = {} m/s^2; k1* = {}, k2* = {}, lambda1* = {}, lambda2* = {} (every component); \
+             eps = {}, eps_m = {}",
+            num(i.uav_mass),
+            num(i.effector_mass),
+            num(i.gravity),
+            num(g.k1),
+            num(g.k2),
+            num(g.lambda1),
+            num(g.lambda2),
+            num(i.epsilon),
+            num(i.epsilon_m)
+        );
+        let dd = i.references.dd;
+        let _ = writeln!(
+            o,
+            "  references: |dd_e*| = {}, |dd_l*| = {}, |dd_m*| = {} m/s^2",
+            num(dd[0]),
+            num(dd[1]),
+            num(dd[2])
+        );
+        o.push('\n');
+        o.push_str(&table(&self.report.conditions));
+        o.push('\n');
+        let n = self.report.conditions.len();
+        let head = match &self.report.verdict {
+            Verdict::AllHold => format!("all {n} conditions hold."),
+            Verdict::Fails { conditions } => {
+                format!("{} of {n} conditions fail: {}.", conditions.len(), conditions.join(", "))
+            }
+            Verdict::NotApplicable { reason } => {
+                format!("not applicable: {reason}; the lines above are about the gains in the file.")
+            }
+        };
+        let _ = writeln!(o, "verdict: {head}");
+        for n in &self.report.notes {
+            let _ = writeln!(o, "note: {n}");
+        }
+        let _ = writeln!(
+            o,
+            "exit status: {} ({})",
+            self.exit_status(),
+            match self.report.verdict {
+                Verdict::AllHold => "all hold",
+                Verdict::Fails { .. } => "some condition fails",
+                Verdict::NotApplicable { .. } => "not applicable",
+            }
+        );
+        o
+    }
+
+    /// The machine-readable report.
+    pub fn json(&self) -> Value {
+        let r = &self.report.design;
+        let failed: Vec<&str> = self.report.failed().map(|c| c.id).collect();
+        let attitude: Vec<Value> = r
+            .attitude
+            .iter()
+            .map(|a| {
+                json!({
+                    "axis": a.axis.name(),
+                    "kp": a.kp,
+                    "kd": a.kd,
+                    "uav_inertia": a.uav_inertia,
+                    "locked_inertia": a.locked_inertia,
+                    "sampled_spectral_radius": a.sampled.spectral_radius,
+                    "sampled_spectral_radius_locked": a.sampled_locked.spectral_radius,
+                    "stable_at_rate": a.stable(),
+                    "min_stable_rate_hz": if a.sampled.min_rate.is_finite() { json!(a.sampled.min_rate) } else { Value::Null },
+                })
+            })
+            .collect();
+        json!({
+            "scenario": self.name,
+            "file": self.origin,
+            "model": "full-3d",
+            "all_hold": r.all_hold(),
+            "outcome": self.report.verdict,
+            "exit_status": self.exit_status(),
+            "failed": failed,
+            "conditions": self.report.conditions,
+            "attitude_loop": attitude,
+            "prop1_bound": r.prop1.bound,
+            "notes": self.report.notes,
         })
     }
 }

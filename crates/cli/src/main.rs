@@ -290,12 +290,16 @@ fn cmd_validate(path: &Path) -> Result<(), CliError> {
 fn cmd_check(path: &Path, json: bool) -> Result<(), CliError> {
     let scn = match kind::load_any(path)? {
         kind::AnyScenario::Planar(s) => *s,
-        kind::AnyScenario::Spatial(_) => {
-            return Err(CliError::Input(format!(
-                "{}: a 3-D scenario (`model = \"full-3d\"`): `aeroarm check` evaluates the planar design conditions \
-                 only; the 3-D conditions are not wired into it yet",
-                path.display()
-            )))
+        kind::AnyScenario::Spatial(s) => {
+            let check = check::Check3::of(&s, &path.display().to_string());
+            if json {
+                let s = serde_json::to_string_pretty(&check.json())
+                    .map_err(|e| CliError::Io(format!("cannot format the report as JSON: {e}")))?;
+                println!("{s}");
+            } else {
+                print!("{}", check.text());
+            }
+            return if check.report.verdict.passes() { Ok(()) } else { Err(CliError::ConditionsFail) };
         }
     };
     let check = check::Check::of(&scn, &path.display().to_string());

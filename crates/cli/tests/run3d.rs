@@ -146,9 +146,75 @@ fn bad_3d_input_is_exit_2_with_nothing_written() {
     let scn = write(tmp.path(), "ok.toml", SHORT);
     let o = aeroarm(&["validate", &scn]);
     assert!(o.status.success() && String::from_utf8_lossy(&o.stdout).contains("ok (3-D, 0.5 s, 5000 steps)"));
-    let o = aeroarm(&["check", &scn]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("3-D scenario"), "{}", stderr(&o));
+}
+
+/// `aeroarm check` on a 3-D file: the 25 conditions per component; on the 3-D scenario of a planar
+/// one the per-component numbers are the planar check's, and Prop. 1's saturation term is the
+/// planar one times sqrt(3/2) (three components instead of two); a violated (10) is named on
+/// every component; open loop is "not applicable" (exit 0).
+#[test]
+fn check_reports_the_3d_conditions_per_component() {
+    let tmp = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let planar = root.join("scenarios/docking.toml");
+    let converted = tmp.path().join("docking3d.toml");
+    let o = aeroarm(&["convert", planar.to_str().unwrap(), "--to-3d", "--out", converted.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let json = |args: &[&str]| -> (Option<i32>, serde_json::Value) {
+        let o = aeroarm(args);
+        (o.status.code(), serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("{e}: {}", stderr(&o))))
+    };
+    let (code2, p2) = json(&["check", planar.to_str().unwrap(), "--json"]);
+    let (code3, p3) = json(&["check", converted.to_str().unwrap(), "--json"]);
+    assert_eq!(code2, code3, "same verdict class");
+    assert_eq!(p3["model"], "full-3d");
+    let conds = p3["conditions"].as_array().unwrap();
+    assert_eq!(conds.len(), 25);
+    let value =
+        |id: &str| conds.iter().find(|c| c["id"] == id).unwrap_or_else(|| panic!("{id}"))["value"].as_f64().unwrap();
+    // (10) per component: the planar values (the planar report's first/second/third inequality)
+    let planar_eq10 = &p2["conditions"].as_array().unwrap();
+    let pv = |id: &str| {
+        planar_eq10.iter().find(|c| c["id"] == id).unwrap_or_else(|| panic!("{id}"))["value"].as_f64().unwrap()
+    };
+    for (k, planar_id) in [(1, "eq10_1"), (2, "eq10_2"), (3, "eq10_3")] {
+        for c in ["x", "y", "z", "e", "l", "m"] {
+            assert_eq!(value(&format!("eq10_{k}_{c}")), pv(planar_id), "eq10_{k}_{c}");
+        }
+    }
+    // Prop. 1: m g + m|dd*| + sqrt(n) eps_m lambda2*, n = 2 planar, 3 in 3-D
+    let (m, g) = (0.1, 9.81);
+    let dd = p2["references"]["max_abs_dd_e"].as_f64().unwrap();
+    let sat2 = p2["prop1"]["force_bound"].as_f64().unwrap() - m * g - m * dd;
+    let sat3 = p3["prop1_bound"].as_f64().unwrap() - m * g - m * dd;
+    assert!((sat3 / sat2 - (1.5f64).sqrt()).abs() < 1e-12, "{sat3} / {sat2}");
+    assert_eq!(value("prop1_f_e"), p3["prop1_bound"].as_f64().unwrap());
+    // the attitude loop per axis, at the scenario's rate
+    let att = p3["attitude_loop"].as_array().unwrap();
+    assert_eq!(att.iter().map(|a| a["axis"].as_str().unwrap()).collect::<Vec<_>>(), ["roll", "pitch", "yaw"]);
+    assert_eq!(
+        att[1]["sampled_spectral_radius"].as_f64().unwrap(),
+        p2["attitude_loop"]["sampled_spectral_radius"].as_f64().unwrap(),
+        "pitch is the planar loop (same J_yy, k_P, k_D, rate)"
+    );
+    // k2* so large that (10)'s gain ratio still holds but its first inequality fails: named per component
+    let text = std::fs::read_to_string(&converted).unwrap();
+    let bad = tmp.path().join("bad.toml");
+    std::fs::write(&bad, text.replace("lambda2 = 150.0", "lambda2 = 1000.0")).unwrap();
+    let (code, b) = json(&["check", bad.to_str().unwrap(), "--json"]);
+    assert_eq!(code, Some(1));
+    let failed: Vec<&str> = b["failed"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
+    for c in ["x", "y", "z", "e", "l", "m"] {
+        assert!(failed.contains(&format!("eq10_1_{c}").as_str()), "{failed:?}");
+    }
+    let o = aeroarm(&["check", bad.to_str().unwrap()]);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("d_l joint: outer vs inner level"));
+    // open loop: not applicable, exit 0
+    let open = tmp.path().join("open.toml");
+    std::fs::write(&open, text.replace("kind = \"paper\"", "kind = \"open-loop\"")).unwrap();
+    let o = aeroarm(&["check", open.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stdout));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("not applicable"));
 }
 
 #[test]

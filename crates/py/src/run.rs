@@ -15,9 +15,7 @@ use aeroarm_io::{CsvRecorder, Summary, Tabled, COLUMNS, COLUMNS3};
 use aeroarm_sim::runner::{step, MemoryRecorder, Model, NullRecorder, Recorder, Row, RunError, SimData};
 use aeroarm_sim::spatial::{step3, MemoryRecorder3, Model3, Row3, SimData3};
 use numpy::{ndarray::Array2, IntoPyArray, PyArray1, PyArray2};
-use pyo3::exceptions::{
-    PyFileExistsError, PyNotADirectoryError, PyNotImplementedError, PyOSError, PyRuntimeError, PyValueError,
-};
+use pyo3::exceptions::{PyFileExistsError, PyNotADirectoryError, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -217,12 +215,32 @@ pub fn check(scenario: &PyScenario) -> PyResult<String> {
     let scn = match &scenario.scn {
         AnyScenario::Planar(s) => s,
         AnyScenario::Spatial(s) => {
-            return Err(PyNotImplementedError::new_err(format!(
-                "aeroarm.check: `{}` is a 3-D scenario (`model = \"full-3d\"`); the 3-D design conditions \
-                 (aeroarm_core::spatial::conditions) are not wired into the runner's check yet, and `aeroarm check` \
-                 refuses 3-D scenarios too",
-                s.name
-            )))
+            let r = aeroarm_sim::spatial::check::CheckReport3::of(s);
+            let attitude: Vec<serde_json::Value> = r
+                .design
+                .attitude
+                .iter()
+                .map(|a| {
+                    serde_json::json!({
+                        "axis": a.axis.name(),
+                        "sampled_spectral_radius": a.sampled.spectral_radius,
+                        "stable_at_rate": a.stable(),
+                        "min_stable_rate_hz": a.sampled.min_rate,
+                    })
+                })
+                .collect();
+            let v = serde_json::json!({
+                "scenario": s.name,
+                "model": "full-3d",
+                "all_hold": r.design.all_hold(),
+                "passes": r.verdict.passes(),
+                "verdict": r.verdict,
+                "conditions": r.conditions,
+                "failed": r.failed().map(|c| c.id).collect::<Vec<_>>(),
+                "notes": r.notes,
+                "attitude_loop": attitude,
+            });
+            return serde_json::to_string(&v).map_err(|e| PyRuntimeError::new_err(e.to_string()));
         }
     };
     let r = aeroarm_sim::check::CheckReport::of(scn);

@@ -314,9 +314,17 @@ def test_simulator_3d_commands_and_contact(docking3):
     assert sim.t == 0.0
 
 
-def test_check_says_the_3d_conditions_are_not_wired(docking3):
-    with pytest.raises(NotImplementedError, match="3-D scenario"):
-        aeroarm.check(docking3)
+def test_check_gives_the_3d_conditions_as_aeroarm_check(docking3, cli, repo):
+    r = aeroarm.check(docking3)
+    assert r["model"] == "full-3d"
+    ids = [c["id"] for c in r["conditions"]]
+    assert len(ids) == 25 and "eq10_1_l" in ids and "prop1_f_l" in ids
+    assert [a["axis"] for a in r["attitude_loop"]] == ["roll", "pitch", "yaw"]
+    # the same verdict and failed conditions as the CLI's JSON report
+    out = run_cli(cli, "check", repo / "scenarios/3d/docking_3d.toml", "--json", check=False)
+    report = json.loads(out.stdout)
+    assert r["failed"] == report["failed"] and r["passes"] == (out.returncode == 0)
+    assert [c["value"] for c in r["conditions"]] == [c["value"] for c in report["conditions"]]
 
 
 CAMPAIGN3 = """

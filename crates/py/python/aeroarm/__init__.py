@@ -140,8 +140,9 @@ def run(scenario: Union[Scenario, PathLike], controller: Any = None) -> Run:
 def check(scenario: Union[Scenario, PathLike]) -> Dict[str, Any]:
     """The paper's design conditions for ``scenario`` (what ``aeroarm check`` evaluates):
     ``conditions`` (a list of dicts: id, group, name, equation, value, relation, limit, unit,
-    holds, margins), ``verdict``, ``passes``, ``failed``, ``notes``, ``attitude_loop``. Planar
-    scenarios only: a 3-D one raises NotImplementedError (as ``aeroarm check`` refuses it)."""
+    holds, margins), ``verdict``, ``passes``, ``failed``, ``notes``, ``attitude_loop``. A 3-D
+    scenario gives the 3-D conditions (per component and per axis; ``attitude_loop`` is then a
+    list of the roll, pitch and yaw loops), as ``aeroarm check`` does."""
     return _json.loads(_native.check(_scenario(scenario)))
 
 

@@ -11,6 +11,7 @@
 //! Which loader a file needs is its `plant.model`: [`plant_model_of`] reads it without loading
 //! the file; `"full-3d"` ([`MODEL_3D`]) is this module's, anything else (or nothing) is planar.
 
+pub mod check;
 pub mod convert;
 pub mod realism;
 pub mod runner;
