@@ -335,7 +335,10 @@ impl RunInfo3 {
             model: s("model").unwrap_or_else(|| "full-3d".into()),
             contact_model,
             status,
-            limits: v.get("actuators").and_then(InputLimits3::from_json),
+            limits: v
+                .get("actuators")
+                .or_else(|| v.get("spatial").and_then(|s| s.get("actuators")))
+                .and_then(InputLimits3::from_json),
             plant: plant.unwrap_or_default(),
             plant_known: plant.is_some(),
             wall,
@@ -530,6 +533,13 @@ mod tests {
         assert!(!b.plant_known && b.plant == Plant3::default());
         // a reversed range is not a range
         assert_eq!(range_of(&json!([3, -3])), None);
+        // the 3-D runner's summary.json keeps them under `spatial.actuators`
+        let c = RunInfo3::from_summary_json(&json!({
+            "spatial": {"actuators": {"T": [0, 20], "F_x": [-3, 3], "F_y": [-3, 3], "tau_z": [-0.5, 0.5],
+                                      "f_m": [-7, 7], "f_l": [-4, 4], "f_e": [-7, 7]}},
+        }));
+        assert_eq!(c.limits.unwrap().to_array()[0], [0.0, 20.0]);
+        assert_eq!(c.limits.unwrap().to_array()[5], [-4.0, 4.0]);
     }
 
     #[test]
