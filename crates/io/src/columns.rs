@@ -164,7 +164,8 @@ pub fn values(row: &Row) -> [f64; Col::COUNT] {
 
 /// Append `row` as one CSV line (values in [`COLUMNS`] order, comma separated, newline
 /// terminated) to `line`. f64's Display is the shortest representation that round-trips.
-/// [`crate::RowWriter`] writes the same bytes through the `csv` crate.
+/// [`crate::RowWriter`] writes the same bytes (with [`crate::float::push_display_f64`]); this is
+/// the plain form its tests compare with.
 pub fn write_line(row: &Row, line: &mut String) {
     use std::fmt::Write as _;
     for (i, c) in COLUMNS.iter().enumerate() {

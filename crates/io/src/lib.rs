@@ -15,6 +15,7 @@
 #![warn(missing_docs)]
 
 pub mod columns;
+pub mod float;
 pub mod outdir;
 pub mod summary;
 pub mod trajectory;

@@ -1,4 +1,4 @@
-//! `trajectory.csv` through the `csv` crate: [`RowWriter`] / [`CsvRecorder`] write it (streamed,
+//! `trajectory.csv`: [`RowWriter`] / [`CsvRecorder`] write it (streamed,
 //! `.partial` + fsync + rename), [`Trajectory`] reads it back as columns, and
 //! [`TrajectoryRecorder`] builds the same [`Trajectory`] in memory while a run streams.
 
@@ -11,29 +11,37 @@ use std::path::{Path, PathBuf};
 
 /// Writes the header and then one CSV line per row, every column of [`COLUMNS`], numbers in
 /// f64's Display (the shortest representation that round-trips), `\n` line ends.
+///
+/// Every field is a number (or a plain column name), so nothing is ever quoted: the line is
+/// formatted into one buffer ([`crate::float::push_display_f64`], the same bytes as Display at a
+/// fifth of the cost) and handed to a 64 KiB [`std::io::BufWriter`], which also flushes on drop
+/// (an interrupted run keeps the rows so far).
 pub struct RowWriter<W: Write> {
-    out: csv::Writer<W>,
-    field: String,
+    out: std::io::BufWriter<W>,
+    line: Vec<u8>,
 }
 
 impl<W: Write> RowWriter<W> {
     /// Wrap `w` (buffered internally, 64 KiB) and write the header.
     pub fn new(w: W) -> std::io::Result<Self> {
-        let mut out = csv::WriterBuilder::new().buffer_capacity(1 << 16).from_writer(w);
-        out.write_record(COLUMNS.iter().map(|c| c.name))?;
-        Ok(Self { out, field: String::with_capacity(32) })
+        let mut out = std::io::BufWriter::with_capacity(1 << 16, w);
+        let header: Vec<&str> = COLUMNS.iter().map(|c| c.name).collect();
+        out.write_all(header.join(",").as_bytes())?;
+        out.write_all(b"\n")?;
+        Ok(Self { out, line: Vec::with_capacity(32 * COLUMNS.len()) })
     }
 
     /// Write one row.
     pub fn write(&mut self, row: &Row) -> std::io::Result<()> {
-        use std::fmt::Write as _;
-        for c in &COLUMNS {
-            self.field.clear();
-            let _ = write!(self.field, "{}", (c.get)(row));
-            self.out.write_field(self.field.as_bytes())?;
+        self.line.clear();
+        for (i, c) in COLUMNS.iter().enumerate() {
+            if i > 0 {
+                self.line.push(b',');
+            }
+            crate::float::push_display_f64(&mut self.line, (c.get)(row));
         }
-        self.out.write_record(None::<&[u8]>)?;
-        Ok(())
+        self.line.push(b'\n');
+        self.out.write_all(&self.line)
     }
 
     /// Flush and return the inner writer.
