@@ -1,11 +1,11 @@
 //! f64 to text exactly as `format!("{}", v)` writes it (Rust's `Display`: the shortest digits
 //! that round-trip, in plain decimal notation, never an exponent; `NaN`, `inf`, `-inf`, `-0`),
-//! several times cheaper: the digits come from Ryū (the `ryu` crate: shortest, and closest to the
-//! value, like `Display`'s Grisu/Dragon), laid out here. `trajectory.csv` is written with it
+//! several times cheaper: the digits come from Żmij (the `zmij` crate, which serde_json uses:
+//! shortest, and closest to the value, like `Display`'s Grisu/Dragon), laid out here. `trajectory.csv` is written with it
 //! ([`crate::RowWriter`]); the tests check it against `Display` bit pattern by bit pattern.
 //!
-//! The one difference of the two algorithms is a tie: when two shortest candidates are equally
-//! close, Ryū takes the even last digit and `Display` the larger one. A tie needs the value's
+//! Where the two may differ is a tie: when two shortest candidates are equally close, `Display`
+//! takes the larger one, Ryū (and possibly Żmij) the even one. A tie needs the value's
 //! exact decimal expansion to be one digit longer than the shortest, so at most 18 significant
 //! digits; `m 2^-k` with `m` odd has `digits(m 5^k) >= digits(5^k)` of them, 19 or more for
 //! `k >= 26`. Values with `1 <= k <= 25` (dyadic fractions such as 0.75, and integers beyond
@@ -27,9 +27,9 @@ pub fn push_display_f64(out: &mut Vec<u8>, v: f64) {
     if tie_possible(v) {
         return display(out, v);
     }
-    let mut buf = ryu::Buffer::new();
+    let mut buf = zmij::Buffer::new();
     let s = buf.format_finite(v).as_bytes();
-    // Ryū writes `[-]I.F` (no exponent; `F` is "0" for an integer) or `[-]D[.DDD]e[-]X`.
+    // Żmij writes `[-]I.F` (no exponent; `F` is "0" for an integer) or `[-]D[.DDD]e[+-]X`.
     match s.iter().position(|&b| b == b'e') {
         None => {
             let s = s.strip_suffix(b".0").unwrap_or(s);
@@ -64,7 +64,7 @@ fn display(out: &mut Vec<u8>, v: f64) {
     let _ = write!(out, "{v}");
 }
 
-/// `[-]D[.DDD]e[-]X` (Ryū's exponent form, `s[e] == b'e'`) in plain decimal notation.
+/// `[-]D[.DDD]e[+-]X` (Żmij's exponent form, `s[e] == b'e'`) in plain decimal notation.
 #[cold]
 fn expand_exponent(out: &mut Vec<u8>, s: &[u8], e: usize) {
     let (mantissa, exp) = (&s[..e], &s[e + 1..]);
@@ -74,6 +74,7 @@ fn expand_exponent(out: &mut Vec<u8>, s: &[u8], e: usize) {
     };
     let (exp_neg, exp_digits) = match exp.split_first() {
         Some((b'-', d)) => (true, d),
+        Some((b'+', d)) => (false, d),
         _ => (false, exp),
     };
     let x = exp_digits.iter().fold(0i64, |a, &d| 10 * a + i64::from(d - b'0'));
