@@ -396,6 +396,45 @@ impl BodyFrameSolver {
         body_frame_solve(q, q_dot, u, &PointLoads { effector, uav }, p, &self.pivots, 1.0 / schur)
     }
 
+    /// [`BodyFrameSolver::accelerations`] with `(sin theta, cos theta)` given (the plant shares
+    /// them with the contact kinematics): the same numbers.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub fn accelerations_sc(
+        &self,
+        s: f64,
+        c: f64,
+        q: &Coords,
+        q_dot: &Coords,
+        u: &Input,
+        effector: [f64; 2],
+        uav: [f64; 2],
+        p: &PlantParams,
+    ) -> Coords {
+        let (a, de) = (q[idx::D_M] - p.h, q[idx::D_E]);
+        let schur = self.pitch_inertia + self.schur_a2 * (a * a) + self.schur_de2 * (de * de);
+        body_frame_solve_sc(s, c, q, q_dot, u, &PointLoads { effector, uav }, p, &self.pivots, 1.0 / schur)
+    }
+
+    /// [`BodyFrameSolver::accelerations_normal`] with `(sin theta, cos theta)` given: the same
+    /// numbers.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub fn accelerations_normal_sc(
+        &self,
+        s: f64,
+        c: f64,
+        q: &Coords,
+        q_dot: &Coords,
+        u: &Input,
+        f_c: f64,
+        p: &PlantParams,
+    ) -> Coords {
+        let (a, de) = (q[idx::D_M] - p.h, q[idx::D_E]);
+        let schur = self.pitch_inertia + self.schur_a2 * (a * a) + self.schur_de2 * (de * de);
+        body_frame_solve_sc(s, c, q, q_dot, u, &NormalForce(f_c), p, &self.pivots, 1.0 / schur)
+    }
+
     /// [`BodyFrameSolver::accelerations`] with the wall's normal force `f_c` \[N\] (pushing the end
     /// effector in -x) as the only load: the same numbers as `effector = [-f_c, 0]`, `uav = 0`,
     /// with the load terms of the general case left out of the step's critical chain.

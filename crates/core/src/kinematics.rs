@@ -99,6 +99,19 @@ pub fn effector_x_and_rate(q: &Coords, q_dot: &Coords, r: f64, h: f64) -> (f64, 
     (xe, ye, xe_dot)
 }
 
+/// [`effector_x_and_velocity`] with `(sin theta, cos theta)` given: the plant's derivative
+/// computes them once for the contact kinematics and the dynamics. The same expressions, hence
+/// the same bits, as [`effector_x_and_rate`] and [`effector_x_and_velocity`].
+#[inline(always)]
+pub fn effector_x_and_velocity_sc(s: f64, c: f64, q: &Coords, q_dot: &Coords, r: f64, h: f64) -> (f64, f64, f64) {
+    let a = q[idx::D_M] - h;
+    let b = r + q[idx::D_E];
+    let xe = q[idx::X] + (c * b - s * a);
+    let xe_dot = q_dot[idx::X] + (-s * b - c * a) * q_dot[idx::THETA] - s * q_dot[idx::D_M] + c * q_dot[idx::D_E];
+    let ye_dot = q_dot[idx::Y] + (c * b - s * a) * q_dot[idx::THETA] + c * q_dot[idx::D_M] + s * q_dot[idx::D_E];
+    (xe, xe_dot, ye_dot)
+}
+
 /// [`effector_x_and_rate`] plus the end effector's inertial y velocity (the sliding velocity
 /// along a vertical wall): `(x_e, x_e_dot, y_e_dot)`, one `sincos`; `x_e`, `x_e_dot` are the same
 /// expressions, hence the same bits, as [`effector_x_and_rate`]'s.

@@ -130,33 +130,72 @@ impl<L: NormalForceLaw> Plant<L> {
         loads: Option<&Loads>,
         solver: Option<&full_model::BodyFrameSolver>,
     ) -> State {
+        self.evaluate::<false>(x, u, in_contact, loads, solver).0
+    }
+
+    /// [`Plant::derivative`] and [`Plant::guard`] at the same state, sharing one `sincos` and the
+    /// contact kinematics: bit for bit the two of them. An RK4 step's guard at its end state is
+    /// taken with the next step's first stage there.
+    #[inline]
+    pub fn derivative_and_guard(
+        &self,
+        x: &State,
+        u: &Input,
+        in_contact: bool,
+        loads: Option<&Loads>,
+        solver: Option<&full_model::BodyFrameSolver>,
+    ) -> (State, f64) {
+        self.evaluate::<true>(x, u, in_contact, loads, solver)
+    }
+
+    /// The derivative and, with `GUARD`, the guard (else 0): one `sincos` of theta for the
+    /// contact kinematics and the closed-form solve, the same expressions as the separate
+    /// functions (kinematics::effector_x_and_rate, BodyFrameSolver::accelerations*, ...).
+    #[inline(always)]
+    fn evaluate<const GUARD: bool>(
+        &self,
+        x: &State,
+        u: &Input,
+        in_contact: bool,
+        loads: Option<&Loads>,
+        solver: Option<&full_model::BodyFrameSolver>,
+    ) -> (State, f64) {
         let (q, qd) = (coords(x), rates(x));
+        let (s, c) = libm::sincos(q[crate::idx::THETA]);
+        let wall = self.wall.exists();
+        // the end effector's x, x_dot, y_dot (only what is used is computed)
+        let (xe, xe_dot, ye_dot) = kinematics::effector_x_and_velocity_sc(s, c, &q, &qd, self.params.r, self.params.h);
+        let (d, dd) = self.wall.penetration(xe, xe_dot);
+        let guard = if GUARD && wall {
+            let phi = self.wall.indicator(d, dd);
+            if in_contact {
+                phi
+            } else {
+                -phi
+            }
+        } else {
+            1.0
+        };
         let loads = match loads {
             Some(l) => l,
             None if self.wall.friction.exists() => &Loads::ZERO,
             None => {
                 // the paper's case: the wall's normal force is the only load
-                let f_c = if in_contact {
-                    let (xe, _, xe_dot) = kinematics::effector_x_and_rate(&q, &qd, self.params.r, self.params.h);
-                    let (d, dd) = self.wall.penetration(xe, xe_dot);
-                    self.wall.branch_force(d, dd)
-                } else {
-                    0.0
-                };
+                let f_c = if in_contact { self.wall.branch_force(d, dd) } else { 0.0 };
                 let qdd = match (self.model, solver) {
-                    (ModelKind::Full, Some(sv)) => sv.accelerations_normal(&q, &qd, u, f_c, &self.params),
+                    (ModelKind::Full, Some(sv)) => return self.normal_full_tail(sv, s, c, &q, &qd, u, f_c, guard),
                     (ModelKind::Full, None) => {
                         full_model::accelerations(&q, &qd, u, [-f_c, 0.0], [0.0; 2], &self.params)
                     }
-                    (ModelKind::Reduced, _) => reduced_model::accelerations(&q, u, [-f_c, 0.0], [0.0; 2], &self.params),
+                    (ModelKind::Reduced, _) => {
+                        reduced_model::accelerations_sc(s, c, &q, u, [-f_c, 0.0], [0.0; 2], &self.params)
+                    }
                 };
-                return crate::state_from(&qd, &qdd);
+                return (crate::state_from(&qd, &qdd), guard);
             }
         };
         let mut fe = loads.effector;
         if in_contact {
-            let (xe, xe_dot, ye_dot) = kinematics::effector_x_and_velocity(&q, &qd, self.params.r, self.params.h);
-            let (d, dd) = self.wall.penetration(xe, xe_dot);
             let f_c = self.wall.branch_force(d, dd);
             fe[0] -= f_c;
             if self.wall.friction.exists() {
@@ -164,11 +203,66 @@ impl<L: NormalForceLaw> Plant<L> {
             }
         }
         let qdd = match (self.model, solver) {
-            (ModelKind::Full, Some(sv)) => sv.accelerations(&q, &qd, u, fe, loads.uav, &self.params),
+            (ModelKind::Full, Some(sv)) => sv.accelerations_sc(s, c, &q, &qd, u, fe, loads.uav, &self.params),
             (ModelKind::Full, None) => full_model::accelerations(&q, &qd, u, fe, loads.uav, &self.params),
-            (ModelKind::Reduced, _) => reduced_model::accelerations(&q, u, fe, loads.uav, &self.params),
+            (ModelKind::Reduced, _) => reduced_model::accelerations_sc(s, c, &q, u, fe, loads.uav, &self.params),
         };
-        crate::state_from(&qd, &qdd)
+        (crate::state_from(&qd, &qdd), guard)
+    }
+
+    /// [`Plant::derivative`] (and, with `GUARD`, [`Plant::guard`]) in the paper's case, the
+    /// hot path of a run: the full model with its prebuilt `solver`, no external load, no wall
+    /// friction (the caller checks: [`Plant::is_paper_case`]). The same code as the general
+    /// function's branch for that case, so the same bits; without its branches on the model,
+    /// the loads and the friction.
+    #[inline(always)]
+    pub fn derivative_paper<const GUARD: bool>(
+        &self,
+        sv: &full_model::BodyFrameSolver,
+        x: &State,
+        u: &Input,
+        in_contact: bool,
+    ) -> (State, f64) {
+        let (q, qd) = (coords(x), rates(x));
+        let (s, c) = libm::sincos(q[crate::idx::THETA]);
+        let (xe, xe_dot, _) = kinematics::effector_x_and_velocity_sc(s, c, &q, &qd, self.params.r, self.params.h);
+        let (d, dd) = self.wall.penetration(xe, xe_dot);
+        let guard = if GUARD && self.wall.exists() {
+            let phi = self.wall.indicator(d, dd);
+            if in_contact {
+                phi
+            } else {
+                -phi
+            }
+        } else {
+            1.0
+        };
+        let f_c = if in_contact { self.wall.branch_force(d, dd) } else { 0.0 };
+        self.normal_full_tail(sv, s, c, &q, &qd, u, f_c, guard)
+    }
+
+    /// Whether [`Plant::derivative_paper`] applies with these loads: the full model (its solver
+    /// given), no load, a frictionless wall.
+    #[inline]
+    pub fn is_paper_case(&self, loads: Option<&Loads>, solver: Option<&full_model::BodyFrameSolver>) -> bool {
+        self.model == ModelKind::Full && solver.is_some() && loads.is_none() && !self.wall.friction.exists()
+    }
+
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn normal_full_tail(
+        &self,
+        sv: &full_model::BodyFrameSolver,
+        s: f64,
+        c: f64,
+        q: &crate::Coords,
+        qd: &crate::Coords,
+        u: &Input,
+        f_c: f64,
+        guard: f64,
+    ) -> (State, f64) {
+        let qdd = sv.accelerations_normal_sc(s, c, q, qd, u, f_c, &self.params);
+        (crate::state_from(qd, &qdd), guard)
     }
 
     /// The full model's parameter-only solver data (`None` for the reduced model or parameters
@@ -309,6 +403,55 @@ mod tests {
             } else {
                 // the prebuilt solver's separate reciprocals differ from the shared ones in the last bits
                 assert!((got - crate::state_from(&qd, &qdd)).amax() < 1e-12);
+            }
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn the_shared_evaluations_are_the_separate_ones_bit_for_bit(
+            th in -3.2f64..3.2, dm in -0.3f64..0.3, de in 0.0f64..0.4,
+            v in proptest::array::uniform5(-2.0f64..2.0),
+            uin in proptest::array::uniform4(-25.0f64..25.0),
+            wind in proptest::array::uniform2(-10.0f64..10.0),
+            depth in -0.02f64..0.02, mu in 0.0f64..1.0, h in 0.0f64..0.1,
+        ) {
+            // derivative_and_guard (one sincos for the contact kinematics and the solve) is
+            // derivative and guard; derivative_paper is derivative in the paper's case. Every
+            // model, solver or none, loads or none, friction or none, no wall, both modes.
+            let params = PlantParams { h, ..PlantParams::TABLE_I };
+            for model in [ModelKind::Full, ModelKind::Reduced] {
+                for friction in [Friction::NONE, Friction { viscous: 0.3, coulomb: mu, velocity_scale: 0.05 }] {
+                    for walled in [true, false] {
+                        let mut pl = plant(model, params, friction);
+                        if !walled {
+                            pl.wall = Wall::NONE;
+                        }
+                        let mut q = crate::Coords::new(0.0, 1.0, th, dm, de);
+                        q[0] = 0.9 + depth - (p_e(&q, params.r, h).x - q[0]);
+                        let x = crate::state_from(&q, &crate::Coords::from_row_slice(&v));
+                        let u = Input::from_array(uin);
+                        let loads = Loads { uav: wind, effector: [0.5, -0.2] };
+                        let solver = pl.solver();
+                        for in_contact in [false, true] {
+                            for l in [None, Some(&loads)] {
+                                for sv in [solver.as_ref(), None] {
+                                    let (d, g) = pl.derivative_and_guard(&x, &u, in_contact, l, sv);
+                                    let want = pl.derivative(&x, &u, in_contact, l, sv);
+                                    prop_assert_eq!(d.map(f64::to_bits), want.map(f64::to_bits));
+                                    prop_assert_eq!(g.to_bits(), pl.guard(&x, in_contact).to_bits());
+                                    if let (true, Some(sv)) = (pl.is_paper_case(l, sv), sv) {
+                                        let (dp, gp) = pl.derivative_paper::<true>(sv, &x, &u, in_contact);
+                                        prop_assert_eq!(dp.map(f64::to_bits), want.map(f64::to_bits));
+                                        prop_assert_eq!(gp.to_bits(), g.to_bits());
+                                        let (dp, _) = pl.derivative_paper::<false>(sv, &x, &u, in_contact);
+                                        prop_assert_eq!(dp.map(f64::to_bits), want.map(f64::to_bits));
+                                    }
+                                }
+                            }
+                        }
+                    }
+                }
             }
         }
     }

@@ -25,6 +25,21 @@ use crate::{idx, Coords, Input};
 #[inline]
 pub fn accelerations(q: &Coords, u: &Input, effector: [f64; 2], uav: [f64; 2], p: &PlantParams) -> Coords {
     let (s, c) = libm::sincos(q[idx::THETA]);
+    accelerations_sc(s, c, q, u, effector, uav, p)
+}
+
+/// [`accelerations`] with `(sin theta, cos theta)` given (the plant shares them with the contact
+/// kinematics): the same numbers.
+#[inline(always)]
+pub fn accelerations_sc(
+    s: f64,
+    c: f64,
+    q: &Coords,
+    u: &Input,
+    effector: [f64; 2],
+    uav: [f64; 2],
+    p: &PlantParams,
+) -> Coords {
     let m = p.effector_mass;
     let (inv_m, inv_big_m, inv_j) = (1.0 / m, 1.0 / p.uav_mass, 1.0 / p.uav_inertia);
     let mg = m * p.gravity;

@@ -18,6 +18,14 @@ pub trait HybridSystem<const N: usize> {
     /// Guard of `mode`: positive while `mode` is valid at `x`; a crossing to <= 0 is a switch.
     /// Systems without switches return a positive constant.
     fn guard(&self, t: f64, x: &SVector<f64, N>, mode: Self::Mode) -> f64;
+    /// `(derivative, guard)` at the same point, for a system that can share work between them
+    /// (the plant shares its `sincos` and contact kinematics). Must return exactly what the two
+    /// calls return; the default makes them. The integrators take a step's end-point guard
+    /// with the next stage there: the next RK4 step's first stage, DP5's FSAL stage.
+    #[inline(always)]
+    fn derivative_and_guard(&self, t: f64, x: &SVector<f64, N>, mode: Self::Mode) -> (SVector<f64, N>, f64) {
+        (self.derivative(t, x, mode), self.guard(t, x, mode))
+    }
     /// The mode after the guard of `mode` crossed zero at `(t, x)`, and the state after the
     /// switch (identity for contact; a velocity reversal for a bouncing ball).
     fn switch(&self, t: f64, x: &SVector<f64, N>, mode: Self::Mode) -> (Self::Mode, SVector<f64, N>);
@@ -381,39 +389,52 @@ fn hermite<const N: usize>(
 }
 
 impl Rk4 {
-    /// One grid step `[ta, tb]`: the hot path (4 evaluations and 1 guard evaluation) when the
-    /// guard stays positive, else [`Rk4::split_step`].
+    /// One grid step `[ta, tb]` from `x` with `k1 = f(ta, x)`: the hot path (3 evaluations and
+    /// the end point's guard) when the guard stays positive, else [`Rk4::split_step`]. With
+    /// `next` (another step follows in the same mode on the grid), the end point's guard comes
+    /// with the next step's first stage ([`HybridSystem::derivative_and_guard`]), which is
+    /// returned; at the end of the interval (the input changes there) the guard alone.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn grid_step<const N: usize, S: HybridSystem<N>>(
         sys: &S,
         ta: f64,
         tb: f64,
+        k1: SVector<f64, N>,
+        next: bool,
         x: &mut SVector<f64, N>,
         mode: &mut S::Mode,
         g0: &mut f64,
         on_switch: &mut dyn FnMut(Switch<S::Mode>),
         stats: &mut Stats,
-    ) -> Result<(), IntegrationError> {
+    ) -> Result<Option<SVector<f64, N>>, IntegrationError> {
         let m = *mode;
-        let k1 = sys.derivative(ta, x, m);
         let xn = rk4_step(sys, ta, tb, x, &k1, m);
         stats.evaluations += 4;
+        let mut f1 = None;
         if all_finite(&xn) {
-            let g1 = sys.guard(tb, &xn, m);
+            let g1 = if next {
+                let (k, g) = sys.derivative_and_guard(tb, &xn, m);
+                f1 = Some(k);
+                g
+            } else {
+                sys.guard(tb, &xn, m)
+            };
             if g1 > 0.0 {
                 *x = xn;
                 *g0 = g1;
                 stats.steps += 1;
-                return Ok(());
+                return Ok(f1);
             }
         }
-        Self::split_step(sys, ta, tb, k1, xn, x, mode, g0, on_switch, stats)
+        Self::split_step(sys, ta, tb, k1, xn, f1, x, mode, g0, on_switch, stats)?;
+        Ok(None)
     }
 
     /// The rest of a grid step `[ta, tb]` whose candidate `(k1, xn)` is non-finite or fails the
     /// guard: locate the switch on the cubic Hermite interpolant, redo the step up to it, switch,
-    /// and take the rest of the grid step as one step (splitting again if needed).
+    /// and take the rest of the grid step as one step (splitting again if needed). `f1` is
+    /// `f(tb, xn)` when the caller has it already.
     #[cold]
     #[inline(never)]
     #[allow(clippy::too_many_arguments)]
@@ -423,6 +444,7 @@ impl Rk4 {
         tb: f64,
         mut k1: SVector<f64, N>,
         mut xn: SVector<f64, N>,
+        mut f1: Option<SVector<f64, N>>,
         x: &mut SVector<f64, N>,
         mode: &mut S::Mode,
         g0: &mut f64,
@@ -438,6 +460,7 @@ impl Rk4 {
                 k1 = sys.derivative(t, x, m);
                 xn = rk4_step(sys, t, tb, x, &k1, m);
                 stats.evaluations += 4;
+                f1 = None;
             }
             first = false;
             if !all_finite(&xn) {
@@ -447,7 +470,11 @@ impl Rk4 {
             let found = if g1 > 0.0 {
                 None
             } else {
-                let f1 = sys.derivative(tb, &xn, m);
+                // (counted here either way: a fused f1 was not counted by the caller)
+                let f1 = match f1.take() {
+                    Some(f) => f,
+                    None => sys.derivative(tb, &xn, m),
+                };
                 stats.evaluations += 1;
                 let (h, x0) = (tb - t, *x);
                 find_switch(t, tb, *g0, g1, |s| sys.guard(s, &hermite(t, h, &x0, &k1, &xn, &f1, s), m))
@@ -507,10 +534,17 @@ impl Integrator for Rk4 {
         assert!(h > 0.0 && h.is_finite(), "Rk4: the step must be positive and finite, got {h}");
         let n = self.steps_for(t1 - t0);
         let mut g0 = sys.guard(t0, x, *mode);
+        let mut k1 = None;
         for i in 0..n {
             let ta = t0 + i as f64 * h;
-            let tb = if i + 1 == n { t1 } else { t0 + (i + 1) as f64 * h };
-            Self::grid_step(sys, ta, tb, x, mode, &mut g0, on_switch, &mut stats)?;
+            let next = i + 1 < n;
+            let tb = if next { t0 + (i + 1) as f64 * h } else { t1 };
+            // the first stage: from the previous step's end point, or evaluated here
+            let k = match k1.take() {
+                Some(k) => k,
+                None => sys.derivative(ta, x, *mode),
+            };
+            k1 = Self::grid_step(sys, ta, tb, k, next, x, mode, &mut g0, on_switch, &mut stats)?;
         }
         Ok(stats)
     }
@@ -585,8 +619,9 @@ fn dp5_solution<const N: usize, S: HybridSystem<N>>(
     ([*k1, k2, k3, k4, k5, k6, SVector::zeros()], xn)
 }
 
-/// A full DP5 step: the stages (with `k7 = f(t + h, x_new)`, FSAL), the new state and the
-/// embedded error estimate `x5 - x4` (6 evaluations).
+/// A full DP5 step: the stages (with `k7 = f(t + h, x_new)`, FSAL), the new state, the
+/// embedded error estimate `x5 - x4` (6 evaluations) and the guard at the new state (taken with
+/// `k7`, [`HybridSystem::derivative_and_guard`]).
 #[inline(always)]
 #[allow(clippy::type_complexity)]
 fn dp5_step<const N: usize, S: HybridSystem<N>>(
@@ -596,12 +631,13 @@ fn dp5_step<const N: usize, S: HybridSystem<N>>(
     x: &SVector<f64, N>,
     k1: &SVector<f64, N>,
     m: S::Mode,
-) -> ([SVector<f64, N>; 7], SVector<f64, N>, SVector<f64, N>) {
+) -> ([SVector<f64, N>; 7], SVector<f64, N>, SVector<f64, N>, f64) {
     let h = t_end - t;
     let (mut k, xn) = dp5_solution(sys, t, h, x, k1, m);
-    k[6] = sys.derivative(t_end, &xn, m);
+    let (k7, g1) = sys.derivative_and_guard(t_end, &xn, m);
+    k[6] = k7;
     let err = (k[0] * E1 + k[2] * E3 + k[3] * E4 + k[4] * E5 + k[5] * E6 + k[6] * E7) * h;
-    (k, xn, err)
+    (k, xn, err, g1)
 }
 
 /// The DP5 dense output on `[t, t + h]` at `s` (4th order, exact at both ends).
@@ -713,7 +749,7 @@ impl Integrator for DormandPrince {
             }
             let hs = tn - t;
             let m = *mode;
-            let (k, xn, e) = dp5_step(sys, t, tn, x, &k1, m);
+            let (k, xn, e, g1) = dp5_step(sys, t, tn, x, &k1, m);
             stats.evaluations += 6;
             let err = self.error_norm(&e, x, &xn);
             if err.is_nan() || err > 1.0 {
@@ -735,7 +771,6 @@ impl Integrator for DormandPrince {
             }
             h_next = h_next.min(self.max_step);
 
-            let g1 = sys.guard(tn, &xn, m);
             let found = if g1 > 0.0 {
                 None
             } else {
@@ -831,7 +866,7 @@ mod tests {
         exact: impl Fn(f64) -> SVector<f64, N>,
     ) -> (f64, f64) {
         let k1 = sys.derivative(t0, &x0, ());
-        let (k, xn, _) = dp5_step(sys, t0, t0 + h, &x0, &k1, ());
+        let (k, xn, _, _) = dp5_step(sys, t0, t0 + h, &x0, &k1, ());
         // the interpolant passes through both ends of the step
         assert!((dp5_dense(t0, h, &x0, &k, t0) - x0).norm() <= 1e-15 * x0.norm());
         assert!((dp5_dense(t0, h, &x0, &k, t0 + h) - xn).norm() <= 1e-14 * xn.norm());
@@ -872,7 +907,7 @@ mod tests {
         let mut est = Vec::new();
         for h in [0.2, 0.1, 0.05, 0.025] {
             let k1 = Oscillator.derivative(0.0, &x0, ());
-            let (_, x5, e) = dp5_step(&Oscillator, 0.0, h, &x0, &k1, ());
+            let (_, x5, e, _) = dp5_step(&Oscillator, 0.0, h, &x0, &k1, ());
             let exact = Vector2::new(h.cos(), -h.sin());
             // x5 - e is the embedded 4th-order solution; x5 is far more accurate
             let err4 = (x5 - e - exact).norm();

@@ -98,6 +98,47 @@ impl<L: NormalForceLaw> HybridSystem<10> for HeldInput<'_, L> {
         }
     }
     #[inline]
+    fn derivative_and_guard(&self, t: f64, x: &State, in_contact: bool) -> (State, f64) {
+        let (u, loads, solver) = (&self.input, self.loads.as_ref(), self.solver.as_ref());
+        match self.wall_motion {
+            None => self.plant.derivative_and_guard(x, u, in_contact, loads, solver),
+            Some(_) => plant_at(self.plant, self.wall_motion, t).derivative_and_guard(x, u, in_contact, loads, solver),
+        }
+    }
+    #[inline]
+    fn switch(&self, _t: f64, x: &State, in_contact: bool) -> (bool, State) {
+        (!in_contact, *x)
+    }
+}
+
+/// [`HeldInput`] in the paper's case ([`Plant::is_paper_case`]: the full model with its solver,
+/// no disturbance model, a frictionless fixed wall), the system nearly every run steps: the
+/// plant's [`Plant::derivative_paper`], inlined into the integrator's step without the general
+/// path's branches. The same numbers as [`HeldInput`] for the same run.
+pub struct PaperCase<'a, L = ContactLaw> {
+    /// The plant.
+    pub plant: &'a Plant<L>,
+    /// The held input.
+    pub input: Input,
+    /// The full model's solver ([`Plant::solver`]).
+    pub solver: aeroarm_core::full_model::BodyFrameSolver,
+}
+
+impl<L: NormalForceLaw> HybridSystem<10> for PaperCase<'_, L> {
+    type Mode = bool;
+    #[inline(always)]
+    fn derivative(&self, _t: f64, x: &State, in_contact: bool) -> State {
+        self.plant.derivative_paper::<false>(&self.solver, x, &self.input, in_contact).0
+    }
+    #[inline]
+    fn guard(&self, _t: f64, x: &State, in_contact: bool) -> f64 {
+        self.plant.guard(x, in_contact)
+    }
+    #[inline(always)]
+    fn derivative_and_guard(&self, _t: f64, x: &State, in_contact: bool) -> (State, f64) {
+        self.plant.derivative_paper::<true>(&self.solver, x, &self.input, in_contact)
+    }
+    #[inline]
     fn switch(&self, _t: f64, x: &State, in_contact: bool) -> (bool, State) {
         (!in_contact, *x)
     }
@@ -785,14 +826,16 @@ pub fn step<C: Controller, L: NormalForceLaw>(
                 }
             }
         };
-        let advanced = data.stepper.advance(
-            &sys,
-            n as f64 * h,
-            n1 as f64 * h,
-            &mut data.state,
-            &mut data.in_contact,
-            &mut on_switch,
-        );
+        let (t0, t1) = (n as f64 * h, n1 as f64 * h);
+        let (x, mode) = (&mut data.state, &mut data.in_contact);
+        let advanced = match sys.solver {
+            // the hot path: the same numbers, without the general system's branches
+            Some(solver) if sys.wall_motion.is_none() && plant.is_paper_case(sys.loads.as_ref(), Some(&solver)) => {
+                let fast = PaperCase { plant, input: sys.input, solver };
+                data.stepper.advance(&fast, t0, t1, x, mode, &mut on_switch)
+            }
+            _ => data.stepper.advance(&sys, t0, t1, x, mode, &mut on_switch),
+        };
         match advanced {
             Ok(st) => data.stats += st,
             Err(e) => {
