@@ -110,13 +110,21 @@ static inline input_t paper_controller(const double *x, const refs_t *r) {
   return u;
 }
 
-/* ---- wall: unilateral Kelvin-Voigt on the end effector ---- */
-static inline double wall_force(const double *x, double s, double c) {
+/* ---- wall: unilateral Kelvin-Voigt on the end effector, its surface at wall_x ---- */
+static inline double wall_force_at(const double *x, double s, double c, double wall_x) {
   double a = x[3] - H_ARM, b = R_ARM + x[4];
-  double delta = x[0] + c * b - s * a - WALL_X;
+  double delta = x[0] + c * b - s * a - wall_x;
   if (delta <= 0.0) return 0.0;
   double delta_dot = x[5] + (-s * b - c * a) * x[7] - s * x[8] + c * x[9];
   return fmax(WALL_K * delta + WALL_B * delta_dot, 0.0);
 }
+
+/* the docking scenario's wall, at WALL_X */
+static inline double wall_force(const double *x, double s, double c) { return wall_force_at(x, s, c, WALL_X); }
+
+/* The campaign of the threaded peers: trajectory i of n has its wall at
+ * 1.05 + 0.1 (i + 1/2) / n m (the docking Monte Carlo's wall position spread, evenly), the rest
+ * of the docking scenario unchanged. */
+static inline double campaign_wall_x(long i, long n) { return 1.05 + 0.1 * ((double)i + 0.5) / (double)n; }
 
 #endif

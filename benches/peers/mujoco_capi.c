@@ -8,8 +8,14 @@
  * Kelvin-Voigt force is computed at the same samples and held, applied to the effector body
  * through xfrc_applied (MuJoCo has no such law; see peers.py).
  *
- * Usage: mujoco_capi MODEL.xml [--euler] [--reps N] [--duration S] [--csv FILE] */
+ * Usage: mujoco_capi MODEL.xml [--euler] [--reps N] [--duration S] [--csv FILE]
+ *        mujoco_capi MODEL.xml --threads T --trajectories N [--euler] [--duration S]
+ *   the second form: a campaign of N independent trajectories (walls spread as
+ *   closed_loop.h's campaign_wall_x), T POSIX threads each with its own mjData taking them in
+ *   turn (the control callback's state is thread-local), no rows kept; the JSON line has the
+ *   total steps and the process CPU time (all threads). */
 #include <mujoco/mujoco.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -21,11 +27,13 @@
 #define STEPS_PER_ROW 100
 
 static int calls_per_step = 4;
-static long calls = 0;
-static input_t held;
-static double held_fc = 0.0;
 static int effector_body = -1;
-static long bad_sample_times = 0;
+/* per thread: the callback runs on the thread that calls mj_step */
+static _Thread_local long calls = 0;
+static _Thread_local input_t held;
+static _Thread_local double held_fc = 0.0;
+static _Thread_local long bad_sample_times = 0;
+static _Thread_local double wall_x = WALL_X;
 
 static void control_callback(const mjModel *m, mjData *d) {
   (void)m;
@@ -40,7 +48,7 @@ static void control_callback(const mjModel *m, mjData *d) {
     }
     refs_t r = docking_refs(t_k);
     held = paper_controller(x, &r);
-    held_fc = wall_force(x, sin(x[2]), cos(x[2]));
+    held_fc = wall_force_at(x, sin(x[2]), cos(x[2]), wall_x);
   }
   calls++;
   d->ctrl[0] = held.thrust;
@@ -56,12 +64,42 @@ static double now(clockid_t id) {
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
+/* the threaded campaign */
+static const mjModel *campaign_model;
+static long campaign_n = 0, campaign_next = 0, campaign_steps = 0, campaign_bad = 0;
+static pthread_mutex_t campaign_lock = PTHREAD_MUTEX_INITIALIZER;
+
+static void *campaign_worker(void *arg) {
+  long steps = *(const long *)arg;
+  mjData *d = mj_makeData(campaign_model);
+  for (;;) {
+    pthread_mutex_lock(&campaign_lock);
+    long i = campaign_next++;
+    pthread_mutex_unlock(&campaign_lock);
+    if (i >= campaign_n) break;
+    mj_resetData(campaign_model, d);
+    double x0[5] = {0.0, 1.0, 0.0, 0.0, 0.05};
+    memcpy(d->qpos, x0, sizeof x0);
+    calls = 0;
+    bad_sample_times = 0;
+    wall_x = campaign_wall_x(i, campaign_n);
+    for (long n = 0; n < steps; n++) mj_step(campaign_model, d);
+    pthread_mutex_lock(&campaign_lock);
+    campaign_steps += steps;
+    if (calls != calls_per_step * steps || bad_sample_times) campaign_bad++;
+    pthread_mutex_unlock(&campaign_lock);
+  }
+  mj_deleteData(d);
+  return NULL;
+}
+
 int main(int argc, char **argv) {
   if (argc < 2) {
     fprintf(stderr, "usage: %s MODEL.xml [--euler] [--reps N] [--duration S] [--csv FILE]\n", argv[0]);
     return 2;
   }
-  int reps = 3, euler = 0;
+  int reps = 3, euler = 0, threads = 0;
+  long trajectories = 0;
   double duration = 60.0;
   const char *csv = NULL;
   for (int i = 2; i < argc; i++) {
@@ -69,6 +107,8 @@ int main(int argc, char **argv) {
     else if (!strcmp(argv[i], "--duration") && i + 1 < argc) duration = atof(argv[++i]);
     else if (!strcmp(argv[i], "--csv") && i + 1 < argc) csv = argv[++i];
     else if (!strcmp(argv[i], "--euler")) euler = 1;
+    else if (!strcmp(argv[i], "--threads") && i + 1 < argc) threads = atoi(argv[++i]);
+    else if (!strcmp(argv[i], "--trajectories") && i + 1 < argc) trajectories = atol(argv[++i]);
   }
   char err[1000];
   mjModel *m = mj_loadXML(argv[1], NULL, err, sizeof err);
@@ -79,11 +119,31 @@ int main(int argc, char **argv) {
   if (euler) m->opt.integrator = mjINT_EULER;
   calls_per_step = euler ? 1 : 4;
   effector_body = mj_name2id(m, mjOBJ_BODY, "effector");
-  mjData *d = mj_makeData(m);
   long steps = (long)(duration / m->opt.timestep + 0.5);
+  mjcb_control = control_callback;
+  if (threads > 0) {
+    campaign_model = m;
+    campaign_n = trajectories > 0 ? trajectories : threads;
+    pthread_t tid[256];
+    if (threads > 256) threads = 256;
+    double c0 = now(CLOCK_PROCESS_CPUTIME_ID), w0 = now(CLOCK_MONOTONIC);
+    for (int t = 0; t < threads; t++) pthread_create(&tid[t], NULL, campaign_worker, &steps);
+    for (int t = 0; t < threads; t++) pthread_join(tid[t], NULL);
+    double c1 = now(CLOCK_PROCESS_CPUTIME_ID), w1 = now(CLOCK_MONOTONIC);
+    if (campaign_bad) {
+      fprintf(stderr, "control callback: %ld trajectories with the wrong call count or sample times\n", campaign_bad);
+      return 1;
+    }
+    printf("{\"peer\": \"mujoco-capi-%s, %d threads, %ld trajectories\", \"sim_s\": %g, \"steps\": %ld, \"cpu_s\": %.6f, "
+           "\"wall_s\": %.6f, \"steps_per_cpu_s\": %.0f, \"steps_per_wall_s\": %.0f}\n",
+           euler ? "euler" : "rk4", threads, campaign_n, duration * campaign_n, campaign_steps, c1 - c0, w1 - w0,
+           campaign_steps / (c1 - c0), campaign_steps / (w1 - w0));
+    mj_deleteModel(m);
+    return 0;
+  }
+  mjData *d = mj_makeData(m);
   long nrows = steps / STEPS_PER_ROW + 1;
   double *rows = malloc(sizeof(double) * 11 * nrows);
-  mjcb_control = control_callback;
   double best_cpu = 1e300, best_wall = 1e300;
   for (int rep = 0; rep < reps; rep++) {
     mj_resetData(m, d);

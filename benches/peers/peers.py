@@ -6,6 +6,9 @@ unilateral Kelvin-Voigt wall on the end effector, the docking references. Peers:
 
   mujoco-loop     MuJoCo, RK4 at 1e-4 s, mj_step in a Python loop, controller in Python
   mujoco-rollout  MuJoCo, RK4, mujoco.rollout over each 1 ms control period (10 steps)
+  mujoco-rollout-batch  a campaign: --trajectories N docking runs (walls spread as closed_loop.h's
+                  campaign_wall_x), all advanced together: per 1 ms the controller for all N in
+                  numpy, then one mujoco.rollout.Rollout(nthread=--threads) call of 10 steps each
   scipy-rk45      SciPy solve_ivp RK45 over each 1 ms zero-order-hold segment, numpy model
   numpy-rk4       a numpy RK4 loop at 1e-4 s of the same model
 
@@ -224,6 +227,81 @@ def run_mujoco_rollout(sim_s, rows):
     return periods * STEPS_PER_CONTROL
 
 
+# ---- the campaign: N trajectories at once (numpy over the trajectories) ----
+def campaign_wall_x(i, n):
+    return 1.05 + 0.1 * (i + 0.5) / n
+
+
+def sat_v(s):
+    return np.clip(s, -1.0, 1.0)
+
+
+def nested_v(e, ed, k1, k2, l1, l2):
+    return l2 * sat_v(k2 / l2 * (ed + l1 * sat_v(k1 / l1 * e)))
+
+
+def paper_controller_v(x, refs):
+    """paper_controller for the rows of x (N x 10): returns T, F, f_m, f_e (each N)."""
+    rx, ry, rdm, rde = refs
+    s, c = np.sin(x[:, 2]), np.cos(x[:, 2])
+    k1, k2, l1, l2 = EPS_M * K1S, EPS_M * K2S, L1S, EPS_M * L2S
+    mg = M_EFF * G
+    fe_c = s * mg + M_EFF * rde[2] - nested_v(x[:, 4] - rde[0], x[:, 9] - rde[1], k1, k2, l1, l2)
+    fm_c = c * mg + M_EFF * rdm[2] - nested_v(x[:, 3] - rdm[0], x[:, 8] - rdm[1], k1, k2, l1, l2)
+    f_e, f_m = np.clip(fe_c, -7.0, 7.0), np.clip(fm_c, -7.0, 7.0)
+    pk1, pk2, pl1, pl2 = EPS * K1S, EPS * K2S, L1S, EPS * L2S
+    vx = -nested_v(x[:, 0] - rx[0], x[:, 5] - rx[1], pk1, pk2, pl1, pl2)
+    vy = M_UAV * G - nested_v(x[:, 1] - ry[0], x[:, 6] - ry[1], pk1, pk2, pl1, pl2)
+    root = np.sqrt(np.maximum(vx * vx + vy * vy - f_e * f_e, 0.0))
+    theta_c = np.arctan2(-vx, vy) + np.arctan2(-f_e, root)
+    tau = -(x[:, 3] - H_ARM) * f_e + (R_ARM + x[:, 4]) * f_m - KP * ((x[:, 2] - theta_c) + KD * x[:, 7])
+    return np.clip(root + f_m, 0.0, 30.0), np.clip(tau / C_FLAP, -3.0, 3.0), f_m, f_e
+
+
+def wall_force_v(x, wall_x):
+    s, c = np.sin(x[:, 2]), np.cos(x[:, 2])
+    a, b = x[:, 3] - H_ARM, R_ARM + x[:, 4]
+    delta = x[:, 0] + c * b - s * a - wall_x
+    delta_dot = x[:, 5] + (-s * b - c * a) * x[:, 7] - s * x[:, 8] + c * x[:, 9]
+    return np.where(delta > 0.0, np.maximum(WALL_K * delta + WALL_B * delta_dot, 0.0), 0.0)
+
+
+def run_mujoco_rollout_batch(sim_s, rows, n=8, threads=2):
+    """The campaign through mujoco.rollout: all n trajectories per 1 ms period in one call."""
+    mujoco, m, eff = mujoco_model()
+    from mujoco import rollout
+
+    datas = [mujoco.MjData(m) for _ in range(threads)]
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    cspec = mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_XFRC_APPLIED
+    nstate = mujoco.mj_stateSize(m, spec)
+    nctrl = mujoco.mj_stateSize(m, cspec)
+    d0 = datas[0]
+    d0.qpos[:] = X0[:5]
+    d0.qvel[:] = X0[5:]
+    one = np.empty(nstate)
+    mujoco.mj_getState(m, d0, one, spec)
+    state = np.tile(one, (n, 1))
+    iq, iv = 1, 1 + m.nq
+    wall_x = np.array([campaign_wall_x(i, n) for i in range(n)])
+    control = np.zeros((n, STEPS_PER_CONTROL, nctrl))
+    out = np.empty((n, STEPS_PER_CONTROL, nstate))
+    models = [m] * n
+    periods = int(round(sim_s * RATE))
+    with rollout.Rollout(nthread=threads) as r:
+        for k in range(periods):
+            x = np.concatenate((state[:, iq:iq + m.nq], state[:, iv:iv + m.nv]), axis=1)
+            u = paper_controller_v(x, docking_refs(k / RATE))
+            for j in range(4):
+                control[:, :, j] = u[j][:, None]
+            control[:, :, m.nu + 6 * eff] = -wall_force_v(x, wall_x)[:, None]
+            r.rollout(models, datas, state, control, control_spec=cspec, state=out, nstep=STEPS_PER_CONTROL, skip_checks=True)
+            state = out[:, -1].copy()
+    x = np.concatenate((state[:, iq:iq + m.nq], state[:, iv:iv + m.nv]), axis=1)
+    rows.add(sim_s, x[n // 2])
+    return n * periods * STEPS_PER_CONTROL
+
+
 def run_numpy_rk4(sim_s, rows):
     x = np.array(X0)
     steps = int(round(sim_s / STEP))
@@ -264,6 +342,7 @@ def run_scipy_rk45(sim_s, rows, rtol=1e-9, atol=1e-12):
 PEERS = {
     "mujoco-loop": run_mujoco_loop,
     "mujoco-rollout": run_mujoco_rollout,
+    "mujoco-rollout-batch": run_mujoco_rollout_batch,
     "numpy-rk4": run_numpy_rk4,
     "scipy-rk45": run_scipy_rk45,
 }
@@ -272,10 +351,16 @@ PEERS = {
 def cmd_run(args):
     rows = Rows()
     c0, w0 = time.process_time(), time.perf_counter()
-    steps = PEERS[args.peer](args.duration, rows)
+    name, sim_s = args.peer, args.duration
+    if args.peer == "mujoco-rollout-batch":
+        steps = run_mujoco_rollout_batch(args.duration, rows, args.trajectories, args.threads)
+        name = f"mujoco-rollout-batch, {args.threads} threads, {args.trajectories} trajectories"
+        sim_s = args.duration * args.trajectories
+    else:
+        steps = PEERS[args.peer](args.duration, rows)
     cpu, wall = time.process_time() - c0, time.perf_counter() - w0
     rows.write(args.csv)
-    print(json.dumps({"peer": args.peer, "sim_s": args.duration, "steps": steps, "cpu_s": cpu, "wall_s": wall,
+    print(json.dumps({"peer": name, "sim_s": sim_s, "steps": steps, "cpu_s": cpu, "wall_s": wall,
                       "steps_per_cpu_s": steps / cpu, "steps_per_wall_s": steps / wall}))
 
 
@@ -352,6 +437,8 @@ def main():
     r.add_argument("peer", choices=sorted(PEERS))
     r.add_argument("--duration", type=float, default=60.0)
     r.add_argument("--csv")
+    r.add_argument("--threads", type=int, default=2, help="mujoco-rollout-batch: rollout threads")
+    r.add_argument("--trajectories", type=int, default=8, help="mujoco-rollout-batch: trajectories")
     c = sub.add_parser("compare")
     c.add_argument("aeroarm")
     c.add_argument("peers", nargs="+", help="NAME=FILE.csv")

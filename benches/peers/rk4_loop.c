@@ -8,7 +8,11 @@
  *   -DSOLVE_CLOSED_FORM  the body-frame closed-form elimination aeroarm uses
  *                        (crates/core/src/full_model.rs, accelerations).
  *
- * Usage: rk4_loop [--reps N] [--csv FILE]   prints key=value lines (CPU and wall time). */
+ * Usage: rk4_loop [--reps N] [--csv FILE]   prints key=value lines (CPU and wall time).
+ *        rk4_loop --threads T --trajectories N   a campaign: N independent 60 s trajectories
+ *        (walls spread as campaign_wall_x), T POSIX threads taking them in turn, no rows kept;
+ *        prints the same lines with the total steps (CPU time: all threads). */
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -22,10 +26,10 @@
 #define STEPS_PER_CONTROL 10
 #define STEPS_PER_ROW 100
 
-/* state derivative f(x, u) of the full model, with the wall force evaluated at x */
-static inline void derivative(const double *x, const input_t *u, double *dx) {
+/* state derivative f(x, u) of the full model, with the wall (at wall_x) force evaluated at x */
+static inline void derivative(const double *x, const input_t *u, double wall_x, double *dx) {
   double s = sin(x[2]), c = cos(x[2]);
-  double fc = wall_force(x, s, c);
+  double fc = wall_force_at(x, s, c, wall_x);
   const double mm = M_LINK, me = M_EFF, M = M_UAV, ma = mm + me, mt = M + ma;
   double a = x[3] - H_ARM, b = R_ARM + x[4];
   double thd = x[7], ad = x[8], ld = x[9], thd2 = thd * thd;
@@ -105,15 +109,15 @@ static inline void derivative(const double *x, const input_t *u, double *dx) {
   }
 }
 
-static inline void rk4_step(double *x, const input_t *u, double h) {
+static inline void rk4_step(double *x, const input_t *u, double wall_x, double h) {
   double k1[10], k2[10], k3[10], k4[10], xt[10];
-  derivative(x, u, k1);
+  derivative(x, u, wall_x, k1);
   for (int i = 0; i < 10; i++) xt[i] = x[i] + 0.5 * h * k1[i];
-  derivative(xt, u, k2);
+  derivative(xt, u, wall_x, k2);
   for (int i = 0; i < 10; i++) xt[i] = x[i] + 0.5 * h * k2[i];
-  derivative(xt, u, k3);
+  derivative(xt, u, wall_x, k3);
   for (int i = 0; i < 10; i++) xt[i] = x[i] + h * k3[i];
-  derivative(xt, u, k4);
+  derivative(xt, u, wall_x, k4);
   for (int i = 0; i < 10; i++) x[i] += h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
 }
 
@@ -126,8 +130,9 @@ static double now(clockid_t id) {
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
-/* one 60 s docking run; returns the number of rows */
-static int run(void) {
+/* one 60 s docking run with the wall at wall_x, rows into `rows` when `record`; returns the
+ * number of rows */
+static inline int run_at(double wall_x, int record) {
   double x[10] = {0.0, 1.0, 0.0, 0.0, 0.05, 0, 0, 0, 0, 0};
   input_t u = {0};
   int nrow = 0;
@@ -138,22 +143,62 @@ static int run(void) {
       if (x[1] < 0.0 || fabs(x[2]) > 1.0) return nrow; /* the scenario's [limits] */
     }
     if (n % STEPS_PER_ROW == 0) {
-      rows[nrow][0] = n * STEP;
-      memcpy(&rows[nrow][1], x, sizeof x);
+      if (record) {
+        rows[nrow][0] = n * STEP;
+        memcpy(&rows[nrow][1], x, sizeof x);
+      }
       nrow++;
     }
     if (n == STEPS) break;
-    rk4_step(x, &u, STEP);
+    rk4_step(x, &u, wall_x, STEP);
   }
   return nrow;
 }
 
+/* the docking scenario itself */
+static int run(void) { return run_at(WALL_X, 1); }
+
+/* the threaded campaign: trajectories taken in turn from a shared counter */
+static long campaign_n = 0, campaign_next = 0, campaign_rows = 0;
+static pthread_mutex_t campaign_lock = PTHREAD_MUTEX_INITIALIZER;
+
+static void *campaign_worker(void *arg) {
+  (void)arg;
+  for (;;) {
+    pthread_mutex_lock(&campaign_lock);
+    long i = campaign_next++;
+    pthread_mutex_unlock(&campaign_lock);
+    if (i >= campaign_n) return NULL;
+    int r = run_at(campaign_wall_x(i, campaign_n), 0);
+    pthread_mutex_lock(&campaign_lock);
+    campaign_rows += r;
+    pthread_mutex_unlock(&campaign_lock);
+  }
+}
+
 int main(int argc, char **argv) {
-  int reps = 5;
+  int reps = 5, threads = 0;
+  long trajectories = 0;
   const char *csv = NULL;
   for (int i = 1; i < argc; i++) {
     if (!strcmp(argv[i], "--reps") && i + 1 < argc) reps = atoi(argv[++i]);
     else if (!strcmp(argv[i], "--csv") && i + 1 < argc) csv = argv[++i];
+    else if (!strcmp(argv[i], "--threads") && i + 1 < argc) threads = atoi(argv[++i]);
+    else if (!strcmp(argv[i], "--trajectories") && i + 1 < argc) trajectories = atol(argv[++i]);
+  }
+  if (threads > 0) {
+    campaign_n = trajectories > 0 ? trajectories : threads;
+    pthread_t tid[256];
+    if (threads > 256) threads = 256;
+    double c0 = now(CLOCK_PROCESS_CPUTIME_ID), w0 = now(CLOCK_MONOTONIC);
+    for (int t = 0; t < threads; t++) pthread_create(&tid[t], NULL, campaign_worker, NULL);
+    for (int t = 0; t < threads; t++) pthread_join(tid[t], NULL);
+    double c1 = now(CLOCK_PROCESS_CPUTIME_ID), w1 = now(CLOCK_MONOTONIC);
+    long steps = campaign_n * (long)STEPS;
+    printf("threads=%d\ntrajectories=%ld\nsteps=%ld\nrows=%ld\ncpu_s=%.6f\nwall_s=%.6f\nsteps_per_cpu_s=%.0f\n"
+           "steps_per_wall_s=%.0f\n",
+           threads, campaign_n, steps, campaign_rows, c1 - c0, w1 - w0, steps / (c1 - c0), steps / (w1 - w0));
+    return 0;
   }
   double best_cpu = 1e300, best_wall = 1e300;
   int nrow = 0;

@@ -6,7 +6,10 @@
 # scipy from PyPI, runs every peer on the 60 s docking closed loop (full model, paper controller at
 # 1 kHz with zero-order hold, Kelvin-Voigt wall, RK4 at 1e-4 s; the slow Python peers on a shorter
 # stretch of it), checks that each produces aeroarm's motion, and prints one table of steps/s and
-# ratios, all measured in this one run. Speed is CPU time of the process (the machine is shared);
+# ratios, all measured in this one run. Then the campaign peers: PEERS_TRAJECTORIES (16)
+# independent docking trajectories with their walls spread over 1.05..1.15 m on PEERS_THREADS
+# (every core) threads: the C loop and the MuJoCo C API on POSIX threads, mujoco.rollout's thread
+# pool (the controller for all trajectories in numpy per 1 ms), and `aeroarm sweep`. Speed is CPU time of the process (the machine is shared);
 # wall time is printed too.
 #
 #   benches/peers/run.sh            everything (a few minutes)
@@ -40,26 +43,39 @@ mjlib="$(ls "$mjdir"/libmujoco.so* | head -n 1)"
 
 echo "== build"
 cargo build --release -q -p aeroarm
+cargo build --release -q -p aeroarm-sim --example peer_step
+target_dir="${CARGO_TARGET_DIR:-$root/target}"
 gcc --version | head -n 1
-gcc -O2 -march=native -o "$work/rk4_o2" "$here/rk4_loop.c" -lm
-gcc -O3 -march=native -o "$work/rk4_o3" "$here/rk4_loop.c" -lm
-gcc -O3 -march=native -DSOLVE_CLOSED_FORM -o "$work/rk4_o3_closed_form" "$here/rk4_loop.c" -lm
-gcc -O2 -march=native -I"$mjdir/include" -o "$work/mujoco_capi" "$here/mujoco_capi.c" "$mjlib" -Wl,-rpath,"$mjdir" -lm
+gcc -O2 -march=native -pthread -o "$work/rk4_o2" "$here/rk4_loop.c" -lm
+gcc -O3 -march=native -pthread -o "$work/rk4_o3" "$here/rk4_loop.c" -lm
+gcc -O3 -march=native -pthread -DSOLVE_CLOSED_FORM -o "$work/rk4_o3_closed_form" "$here/rk4_loop.c" -lm
+# the same without contracting a*b+c into FMAs: the floating-point operations aeroarm does
+gcc -O3 -march=native -ffp-contract=off -pthread -DSOLVE_CLOSED_FORM -o "$work/rk4_o3_closed_form_nofma" "$here/rk4_loop.c" -lm
+gcc -O2 -march=native -pthread -I"$mjdir/include" -o "$work/mujoco_capi" "$here/mujoco_capi.c" "$mjlib" -Wl,-rpath,"$mjdir" -lm
 
-if [ "${PEERS_QUICK:-0}" = 1 ]; then py_long=5; py_short=0.5; else py_long=60; py_short=2; fi
+if [ "${PEERS_QUICK:-0}" = 1 ]; then py_long=5; py_short=0.5; batch_s=2; mj_s=10; else py_long=60; py_short=2; batch_s=10; mj_s=60; fi
+# the campaign peers: independent docking trajectories (walls 1.05..1.15 m, closed_loop.h's
+# campaign_wall_x) on PEERS_THREADS threads (default: every core)
+threads="${PEERS_THREADS:-$(nproc)}"
+ntraj="${PEERS_TRAJECTORIES:-16}"
 results="$work/results.jsonl"
 : > "$results"
 
 echo "== run (each line: one peer)"
 # aeroarm end to end: process start, scenario parsing, the run, trajectory.csv (100 Hz) and summary.json
 "$py" "$here/peers.py" time --name "aeroarm run (CSV)" --reps 5 --sim-s 60 --steps 600000 \
-  "$root/target/release/aeroarm" run scenarios/docking.toml --out "$work/aeroarm" --force -q | tee -a "$results"
-for v in o2 o3 o3_closed_form; do
+  "$target_dir/release/aeroarm" run scenarios/docking.toml --out "$work/aeroarm" --no-plots --no-view --force -q | tee -a "$results"
+# the step alone: runner::run with the rows dropped, best of 5 in one process (like the C loop)
+kv() { echo "$2" | sed -n "s/^$1=//p"; }
+out="$("$target_dir/release/examples/peer_step" scenarios/docking.toml --reps 5)"
+echo "{\"peer\": \"aeroarm step (runner, no output)\", \"sim_s\": 60, \"steps\": 600000, \"cpu_s\": $(kv cpu_s "$out"), \"wall_s\": $(kv wall_s "$out"), \"steps_per_cpu_s\": $(kv steps_per_cpu_s "$out"), \"steps_per_wall_s\": $(kv steps_per_wall_s "$out")}" | tee -a "$results"
+for v in o2 o3 o3_closed_form o3_closed_form_nofma; do
   out="$("$work/rk4_$v" --reps 5 --csv "$work/c_$v.csv")"
   cpu="$(echo "$out" | sed -n 's/^steps_per_cpu_s=//p')"; wall="$(echo "$out" | sed -n 's/^steps_per_wall_s=//p')"
   cs="$(echo "$out" | sed -n 's/^cpu_s=//p')"; ws="$(echo "$out" | sed -n 's/^wall_s=//p')"
   name="C RK4 gcc -${v/_/ }"
   [ "$v" = o3_closed_form ] && name="C RK4 gcc -O3, closed form"
+  [ "$v" = o3_closed_form_nofma ] && name="C RK4 gcc -O3 -ffp-contract=off, closed form"
   [ "$v" = o2 ] && name="C RK4 gcc -O2 (Cholesky)"
   [ "$v" = o3 ] && name="C RK4 gcc -O3 (Cholesky)"
   echo "{\"peer\": \"$name\", \"sim_s\": 60, \"steps\": 600000, \"cpu_s\": $cs, \"wall_s\": $ws, \"steps_per_cpu_s\": $cpu, \"steps_per_wall_s\": $wall}" | tee -a "$results"
@@ -69,6 +85,20 @@ done
 "$py" "$here/peers.py" run mujoco-loop --duration "$py_long" --csv "$work/mujoco_loop.csv" | tee -a "$results"
 "$py" "$here/peers.py" run mujoco-rollout --duration "$py_long" --csv "$work/mujoco_rollout.csv" | tee -a "$results"
 "$py" "$here/peers.py" run numpy-rk4 --duration "$py_short" --csv "$work/numpy_rk4.csv" | tee -a "$results"
+
+echo "== campaign throughput ($ntraj independent trajectories, $threads threads; steps/s (CPU) is per core)"
+out="$("$work/rk4_o3_closed_form" --threads "$threads" --trajectories "$ntraj")"
+echo "{\"peer\": \"C RK4 gcc -O3 closed form, $threads threads, $ntraj trajectories\", \"sim_s\": $((60 * ntraj)), \"steps\": $(kv steps "$out"), \"cpu_s\": $(kv cpu_s "$out"), \"wall_s\": $(kv wall_s "$out"), \"steps_per_cpu_s\": $(kv steps_per_cpu_s "$out"), \"steps_per_wall_s\": $(kv steps_per_wall_s "$out")}" | tee -a "$results"
+"$work/mujoco_capi" "$here/aeroarm_planar.xml" --threads "$threads" --trajectories "$ntraj" --duration "$mj_s" | tee -a "$results"
+"$py" "$here/peers.py" run mujoco-rollout-batch --duration "$batch_s" --threads "$threads" --trajectories "$((2 * ntraj))" | tee -a "$results"
+# aeroarm's campaign runner today (one trajectory per thread at a time; issue 13's lanes change it)
+walls="$("$py" -c "n = $ntraj; print(', '.join(repr(1.05 + 0.1 * (i + 0.5) / n) for i in range(n)))")"
+printf '%s\n' "# the peers' campaign: the docking scenario with $ntraj wall positions (benches/peers/run.sh)" \
+  'name = "peers-campaign"' "base = \"$root/scenarios/docking.toml\"" '[[grid]]' 'key = "contact.wall_x"' \
+  "values = [$walls]" > "$work/campaign.toml"
+"$py" "$here/peers.py" time --name "aeroarm sweep, $threads threads, $ntraj trajectories" --reps 1 --sim-s $((60 * ntraj)) \
+  --steps $((600000 * ntraj)) "$target_dir/release/aeroarm" sweep "$work/campaign.toml" --out "$work/campaign" \
+  --threads "$threads" --force | tee -a "$results"
 "$py" "$here/peers.py" run scipy-rk45 --duration "$py_short" --csv "$work/scipy_rk45.csv" | tee -a "$results"
 
 echo "== agreement with aeroarm (peer - aeroarm, 100 Hz rows of the docking run)"
