@@ -208,6 +208,10 @@ def campaign_with_sim(path, sim, out):
     text = open(path).read()
     bench = tomllib.loads(text).get("task") is not None
     text = re.sub(r'(?m)^(\s*base\s*=\s*)"([^"]+)"', lambda m: f'{m.group(1)}{json.dumps(os.path.normpath(os.path.join(here, m.group(2))))}', text)
+    if sim is None:  # as shipped
+        with open(out, "w") as f:
+            f.write(text)
+        return
     lines = []
     for line in text.splitlines():
         if re.match(r'\s*"sim\.(integrator|step|rtol|atol|max_step)"\s*=', line):
@@ -272,11 +276,28 @@ def rel_diff(x, y, rel=1e-6, abs_=1e-9):
     return abs(x - y) / max(abs(x), abs(y), abs_ / rel)
 
 
-def compare_runs(old, new, ref, metric_cols, rel=1e-6):
+def ill_conditioned(ref, ref2, metric_cols, rel=1e-6):
+    """(run, metric) of the runs ending ok where the two high-accuracy solutions differ by more
+    than `rel`: a value set by rounding-level perturbations (a chattering saturation), which no
+    other integration can reproduce to `rel`."""
+    out = set()
+    for k in ref:
+        if ref[k].get("status") != "ok" or k not in ref2:
+            continue
+        for c in metric_cols:
+            try:
+                if rel_diff(float(ref[k][c]), float(ref2[k][c])) > rel:
+                    out.add((k, c))
+            except (ValueError, KeyError):
+                pass
+    return out
+
+
+def compare_runs(old, new, ref, metric_cols, rel=1e-6, ill=frozenset()):
     """`new` against today's `old`, with `ref` the high-accuracy reference. Returns the verdicts
     and statuses that changed, the metrics of runs ending `ok` that are not unchanged (more than
-    `rel` from today's and farther from the reference than today's), the largest relative
-    difference from today's over runs ending ok and over the others."""
+    `rel` from today's and farther from the reference than today's; the `ill` ones left out),
+    the largest relative difference from today's over runs ending ok and over the others."""
     missing = [k for k in old if k not in new or k not in ref]  # a bench that chose another candidate
     verdicts = len(missing) + sum(old[k].get("pass") != new[k].get("pass") for k in old if k not in missing)
     statuses = sum(old[k].get("status") != new[k].get("status") for k in old if k not in missing)
@@ -294,7 +315,7 @@ def compare_runs(old, new, ref, metric_cols, rel=1e-6):
             if ok:
                 if d > worst_ok:
                     worst_ok, worst_ok_name = d, c
-                if d > rel and rel_diff(y, r) > rel_diff(x, r) + rel:
+                if d > rel and rel_diff(y, r) > rel_diff(x, r) + rel and (k, c) not in ill:
                     bad += 1
             else:
                 worst_other = max(worst_other, d)
@@ -302,14 +323,17 @@ def compare_runs(old, new, ref, metric_cols, rel=1e-6):
 
 
 def campaign_settings(args):
-    chosen = settings(args.quick)
+    chosen = settings(args.quick) + [SHIPPED]
     if args.settings:
         chosen = [s for s in chosen if s[0] in args.settings.split(",")]
-    out = [CONTRACT] + [s for s in chosen if s[1] != CONTRACT[1] and s[1] != REFERENCE[1]] + [REFERENCE]
+    refs = (CONTRACT[1], REFERENCE[1], REFERENCE2[1])
+    out = [CONTRACT] + [s for s in chosen if s[1] not in refs] + [REFERENCE2, REFERENCE]
     return out
 
 
 REFERENCE = dp5(1e-12)
+REFERENCE2 = dp5(1e-11)  # the second high-accuracy solution: where the two differ, a metric is ill-conditioned
+SHIPPED = ("as shipped", None)
 
 
 def part_campaigns(args, work):
@@ -321,8 +345,9 @@ def part_campaigns(args, work):
     print("## shipped campaigns: each setting against the contract default (RK4, 1e-4 s)\n")
     print("Unchanged: every run's status and verdict the same; every metric of every run that ends `ok` within "
           "1e-6 relative (1e-9 absolute) of today's, or, where today's is farther than that from the reference "
-          f"({REFERENCE[0]}), at least as close to it as today's. Runs that leave the envelope keep status and "
-          "verdict; their metrics (a tumble) are shown, not required.\n")
+          f"({REFERENCE[0]}), at least as close to it as today's; metrics on which two high-accuracy solutions "
+          f"({REFERENCE2[0]}, {REFERENCE[0]}) differ by more than 1e-6 are ill-conditioned and left out. Runs that "
+          "leave the envelope keep status and verdict; their metrics (a tumble) are shown, not required.\n")
     print("| campaign | runs | setting | CPU s | verdicts changed | statuses changed | ok-run metrics changed | largest relative difference, ok runs | the others |")
     print("|---|---|---|---|---|---|---|---|---|")
     results = {}
@@ -342,9 +367,11 @@ def part_campaigns(args, work):
         base = runs_of[CONTRACT[0]][0]
         ref = runs_of[REFERENCE[0]][0]
         metric_cols = [c for c in next(iter(base.values())) if c not in NON_METRIC and "." not in c]
+        ill = ill_conditioned(ref, runs_of[REFERENCE2[0]][0], metric_cols)
+        print(f"| {name} | | ({len(ill)} ill-conditioned ok-run metrics: {REFERENCE2[0]} and {REFERENCE[0]} differ by more than 1e-6; left out) | | | | | | |")
         for label, (runs, cpu, wall) in runs_of.items():
-            v, st, bad, w, wn, wo = compare_runs(base, runs, ref, metric_cols)
-            res[label] = {"cpu_s": cpu, "wall_s": wall, "verdicts_changed": v, "statuses_changed": st, "ok_metrics_changed": bad,
+            v, st, bad, w, wn, wo = compare_runs(base, runs, ref, metric_cols, ill=ill)
+            res[label] = {"ill_conditioned": len(ill), "cpu_s": cpu, "wall_s": wall, "verdicts_changed": v, "statuses_changed": st, "ok_metrics_changed": bad,
                           "max_rel_ok": w, "max_rel_ok_metric": wn, "max_rel_others": wo, "runs": len(runs)}
             mark = " **unchanged**" if (v == 0 and st == 0 and bad == 0) else ""
             print(f"| {name} | {len(runs)} | {label} | {cpu:.1f} | {v} | {st} | {bad}{mark} | {fmt(w)} {wn} | {fmt(wo)} |", flush=True)
