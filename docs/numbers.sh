@@ -258,6 +258,28 @@ fi
 if command -v valgrind >/dev/null; then
   valgrind --tool=callgrind --callgrind-out-file="$tmp/cg.out" "$bin" run scenarios/docking.toml --out "$tmp/cg" --no-plots --force -q 2>"$tmp/cg.err"
   say "docking.instructions" "$(awk '/Collected/ { printf "%.3f G", $4 / 1e9 }' "$tmp/cg.err")"
+  # docs/performance.md "The single run at the C loop's speed": figures and view off (issue 13's
+  # measure), the step alone (runner::run, rows dropped), and the C loop with the same closed form
+  # (gcc -O3 for plain x86-64: valgrind has no AVX-512; the same instruction set as aeroarm's build)
+  valgrind --tool=callgrind --callgrind-out-file="$tmp/cg2.out" "$bin" run scenarios/docking.toml --out "$tmp/cg2" --no-plots --no-view --force -q 2>"$tmp/cg2.err"
+  say "docking.instructions_no_plots_no_view" "$(awk '/Collected/ { printf "%.3f G (%.0f per step)", $4 / 1e9, $4 / 6e5 }' "$tmp/cg2.err")"
+  cargo build --release -q -p aeroarm-sim --example peer_step
+  valgrind --tool=callgrind --callgrind-out-file="$tmp/cg3.out" "${CARGO_TARGET_DIR:-target}/release/examples/peer_step" scenarios/docking.toml --reps 1 >/dev/null 2>"$tmp/cg3.err"
+  say "docking.step_instructions" "$(awk '/Collected/ { printf "%.3f G (%.0f per step)", $4 / 1e9, $4 / 6e5 }' "$tmp/cg3.err")"
+  if command -v gcc >/dev/null; then
+    gcc -O3 -DSOLVE_CLOSED_FORM -pthread -o "$tmp/rk4_cf" benches/peers/rk4_loop.c -lm
+    valgrind --tool=callgrind --callgrind-out-file="$tmp/cg4.out" "$tmp/rk4_cf" --reps 1 >/dev/null 2>"$tmp/cg4.err"
+    say "c_loop_closed_form.instructions" "$(awk '/Collected/ { printf "%.3f G (%.0f per step)", $4 / 1e9, $4 / 6e5 }' "$tmp/cg4.err")"
+  fi
+fi
+
+# --- docs/performance.md "RK4 or DP5": the docking table of scripts/integrator_study.py (steps,
+# evaluations and errors deterministic; CPU [machine]); in the full mode also the four small
+# campaigns (the bench and the Monte Carlo ones: `--campaign NAME`, minutes each)
+python3 scripts/integrator_study.py --part docking --out "$tmp/study" --bin "$bin" | sed -n 's/^| \(rk4\|dp5\)\(.*\)$/integrator_study.docking: \1\2/p; s/^the two references/integrator_study.docking: the two references/p'
+if [ "$quick" = 0 ]; then
+  python3 scripts/integrator_study.py --part campaigns --campaign stiffness_eps_m,payload_mass,payload_mass_retuned,prop1_stiffness_wall \
+    --settings "as shipped,dp5 rtol=1e-7,dp5 rtol=1e-8" --out "$tmp/study" --bin "$bin" | sed -n 's/^| \([a-z0-9_]*\) | \(.*\)$/integrator_study.campaign: \1 | \2/p'
 fi
 
 # --- docs/interaction.md "paper-integral" (measured): the docking offset with and without the
