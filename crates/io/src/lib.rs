@@ -19,6 +19,7 @@
 
 pub mod columns;
 pub mod columns3;
+pub mod float;
 pub mod outdir;
 pub mod summary;
 mod summary3;
