@@ -312,6 +312,17 @@ measures() { # CARGO-TEST-SELECTION...: run those tests, say every `measure:` li
 measures --test spatial_plant --test control3d --test conditions3d
 measures --lib spatial::rotation::tests
 
+# --- docs/3d.md "Validation", the plane inside: every shipped planar full-model scenario that
+# converts, run planar and converted (crates/cli/tests/plane_inside.rs prints its coverage and
+# worst relative differences; deterministic for a given commit).
+cargo test --release -p aeroarm --test plane_inside -- --nocapture --test-threads=1 >"$tmp/last.out" 2>"$tmp/last.err" || {
+  echo "numbers.sh: failed: plane_inside" >&2; cat "$tmp/last.out" "$tmp/last.err" >&2; exit 1; }
+say "plane_inside.covered" "$(sed -n 's/^.*plane inside: \([0-9]*\) scenarios covered.*$/\1/p' "$tmp/last.out")"
+say "plane_inside.refused" "$(sed -n 's/^refused (no 3-D counterpart): \([0-9]*\):.*$/\1/p' "$tmp/last.out")"
+say "plane_inside.worst_whole_runs" "$(sed -n 's/^worst relative difference over whole runs \(.*\)$/\1/p' "$tmp/last.out")"
+say "plane_inside.table2_printed_to_horizon" "$(sed -n 's/^.*scenarios_table2_printed (compared up to its horizon): worst relative difference \(.*\)$/\1/p' "$tmp/last.out")"
+say "plane_inside.every_realism_model" "$(sed -n 's/^.*every realism model: worst relative difference \(.*\)$/\1/p' "$tmp/last.out")"
+
 # --- docs/benchmark.md: the shipped bench's table (results.md, deterministic) and its wall time.
 if [ "$quick" = 0 ]; then
   timed "$bin" bench campaigns/bench_interaction.toml --out "$tmp/bench"
