@@ -209,8 +209,7 @@ pub trait Controller<S: Space = Planar> {
     /// One control sample at time `t` \[s\]: `measured` is what the sensors report (the state
     /// `[q, q_dot]` and the force sensor's contact-force reading), `reference` the reference
     /// sample at `t`.
-    fn update(&self, mem: &mut Self::Memory, t: f64, measured: &S::Measurement, reference: &S::Reference)
-        -> S::Output;
+    fn update(&self, mem: &mut Self::Memory, t: f64, measured: &S::Measurement, reference: &S::Reference) -> S::Output;
 
     /// Prop. 1's bound on `|[f_e, f_m]|` for references whose joint accelerations are bounded by
     /// `max_ref_accel` [m/s^2], if the law has such a bound (monitors report the ratio) \[N\].

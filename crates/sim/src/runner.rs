@@ -531,7 +531,7 @@ impl<C: Controller, L: NormalForceLaw> Model<C, L> {
 
     /// The wall's motion as the integrator's system takes it.
     #[inline]
-    fn motion(&self) -> Option<&dyn WallMotion> {
+    pub(crate) fn motion(&self) -> Option<&dyn WallMotion> {
         self.wall_motion.as_deref().map(|m| m as &dyn WallMotion)
     }
 
@@ -686,105 +686,14 @@ pub fn step<C: Controller, L: NormalForceLaw>(
     data: &mut SimData<C::Memory>,
     rec: &mut dyn Recorder,
 ) -> Result<(), RunError> {
-    let sim = &model.sim;
-    let h = sim.step;
-    let plant = &model.plant;
+    let h = model.sim.step;
     while !data.done {
+        let Some(n1) = begin_segment(model, data, rec)? else { break };
         let n = data.n;
-        if n.is_multiple_of(sim.steps_per_control) {
-            let k = n / sim.steps_per_control;
-            let t_k = k as f64 / model.rate;
-            let r = model.reference.sample(t_k);
-            // the true contact force at the sample, with the wall where it is at t_k
-            let f_c = model.plant_at(t_k).contact_state(&data.state).force;
-            let state = match &mut data.sensors {
-                Some(s) => s.measure(&data.state),
-                None => data.state,
-            };
-            let force = match &mut data.force_sensor {
-                Some(s) => s.measure(f_c, 1.0 / model.rate),
-                None => f_c,
-            };
-            data.measured = Measurement::new(state, force);
-            let mut control = model.controller.update(&mut data.memory, t_k, &data.measured, &r);
-            control.clamp_to(&model.actuator_limits);
-            data.control = control;
-            if let Some(d) = &mut data.disturbances {
-                data.external = d.sample(t_k);
-            }
-            data.applied = match &data.actuators {
-                Some(a) => a.output(&data.control.input),
-                None => data.control.input,
-            };
-            data.samples += 1;
-            // grid steps this sample is held for (0 for a last sample at t = duration)
-            let hold = ((k + 1) * sim.steps_per_control).min(sim.steps) - n;
-            let sample_state = (&data.state, data.in_contact, f_c);
-            data.saturation.accumulate(&mut data.metrics, (t_k, hold), sample_state, &r, &data.control, &data.applied);
-            data.saturation.interaction(
-                &mut data.metrics,
-                (t_k, hold as f64 * h, data.contact_since),
-                sample_state,
-                &r,
-                &data.applied,
-            );
-        }
-        let output_now = n.is_multiple_of(sim.steps_per_output);
-        if output_now || n == sim.steps || data.stop.is_some() {
-            let t = match &data.stop {
-                Some(s) => s.t,
-                None if output_now => (n / sim.steps_per_output) as f64 / sim.output_rate,
-                None => model.duration,
-            };
-            let plant_t = model.plant_at(t);
-            let row = Row {
-                measured: data.measured,
-                external: data.external,
-                applied: data.applied,
-                friction: plant_t.friction_force(&data.state),
-                ..make_row(&plant_t, &*model.reference, t, &data.state, &data.control)
-            };
-            rec.record(&row)?;
-            data.rows += 1;
-        }
-        if let Some(s) = &data.stop {
-            data.t_end = s.t;
-            finish(data, h);
-            break;
-        }
-        if n >= sim.steps {
-            finish(data, h);
-            break;
-        }
-        // next breakpoint: the next control sample, output row, or the end
-        let next_c = (n / sim.steps_per_control + 1) * sim.steps_per_control;
-        let next_o = (n / sim.steps_per_output + 1) * sim.steps_per_output;
-        let mut n1 = next_c.min(next_o).min(sim.steps);
-        if data.actuators.is_some() {
-            // actuator dynamics advance on the step grid: the applied input is held per step
-            n1 = n + 1;
-        }
-        let sys = HeldInput {
-            plant,
-            input: data.applied,
-            loads: data.disturbances.as_ref().map(|_| data.external),
-            solver: data.solver,
-            wall_motion: model.motion(),
-        };
+        let sys = held_input(model, data);
         let metrics = &mut data.metrics;
         let contact_since = &mut data.contact_since;
-        let mut on_switch = |s: Switch<bool>| {
-            if s.to {
-                metrics.contact_onsets += 1;
-                metrics.first_contact_t.get_or_insert(s.t);
-                *contact_since = Some(s.t);
-            } else {
-                metrics.contact_releases += 1;
-                if let Some(t0) = contact_since.take() {
-                    metrics.time_in_contact += s.t - t0;
-                }
-            }
-        };
+        let mut on_switch = |s: Switch<bool>| record_switch(metrics, contact_since, s);
         let advanced = data.stepper.advance(
             &sys,
             n as f64 * h,
@@ -793,28 +702,164 @@ pub fn step<C: Controller, L: NormalForceLaw>(
             &mut data.in_contact,
             &mut on_switch,
         );
-        match advanced {
-            Ok(st) => data.stats += st,
-            Err(e) => {
-                // The state is the last finite one; no row is made from it.
-                let s = integration_stop(e);
-                data.t_end = s.t;
-                data.stop = Some(s);
-                finish(data, h);
-                break;
-            }
-        }
-        if let Some(a) = &mut data.actuators {
-            data.applied = a.step(&data.control.input, h);
-        }
-        data.n = n1;
-        data.stop = envelope_violation(&model.envelope, &data.state, n1 as f64 * h);
-        if n1.is_multiple_of(sim.steps_per_control) {
-            // the next control sample (the one at t = duration too) starts the next period
+        if end_segment(model, data, advanced, n1) {
             break;
         }
     }
     Ok(())
+}
+
+/// The first half of one pass of [`step`]'s loop: at grid step `data.n`, the control sample (at a
+/// control point), the output row (at an output point, the end, or a stop), the end of the run;
+/// then the end `n1` of the segment to integrate (the next control sample, output row, or the
+/// end; the next step with actuator dynamics). `None` when the run has ended (`data.done`).
+/// The batched engine ([`crate::batch`]) runs the same halves around its own integration.
+#[inline]
+pub(crate) fn begin_segment<C: Controller, L: NormalForceLaw>(
+    model: &Model<C, L>,
+    data: &mut SimData<C::Memory>,
+    rec: &mut dyn Recorder,
+) -> Result<Option<u64>, RunError> {
+    let sim = &model.sim;
+    let h = sim.step;
+    let n = data.n;
+    if n.is_multiple_of(sim.steps_per_control) {
+        let k = n / sim.steps_per_control;
+        let t_k = k as f64 / model.rate;
+        let r = model.reference.sample(t_k);
+        // the true contact force at the sample, with the wall where it is at t_k
+        let f_c = model.plant_at(t_k).contact_state(&data.state).force;
+        let state = match &mut data.sensors {
+            Some(s) => s.measure(&data.state),
+            None => data.state,
+        };
+        let force = match &mut data.force_sensor {
+            Some(s) => s.measure(f_c, 1.0 / model.rate),
+            None => f_c,
+        };
+        data.measured = Measurement::new(state, force);
+        let mut control = model.controller.update(&mut data.memory, t_k, &data.measured, &r);
+        control.clamp_to(&model.actuator_limits);
+        data.control = control;
+        if let Some(d) = &mut data.disturbances {
+            data.external = d.sample(t_k);
+        }
+        data.applied = match &data.actuators {
+            Some(a) => a.output(&data.control.input),
+            None => data.control.input,
+        };
+        data.samples += 1;
+        // grid steps this sample is held for (0 for a last sample at t = duration)
+        let hold = ((k + 1) * sim.steps_per_control).min(sim.steps) - n;
+        let sample_state = (&data.state, data.in_contact, f_c);
+        data.saturation.accumulate(&mut data.metrics, (t_k, hold), sample_state, &r, &data.control, &data.applied);
+        data.saturation.interaction(
+            &mut data.metrics,
+            (t_k, hold as f64 * h, data.contact_since),
+            sample_state,
+            &r,
+            &data.applied,
+        );
+    }
+    let output_now = n.is_multiple_of(sim.steps_per_output);
+    if output_now || n == sim.steps || data.stop.is_some() {
+        let t = match &data.stop {
+            Some(s) => s.t,
+            None if output_now => (n / sim.steps_per_output) as f64 / sim.output_rate,
+            None => model.duration,
+        };
+        let plant_t = model.plant_at(t);
+        let row = Row {
+            measured: data.measured,
+            external: data.external,
+            applied: data.applied,
+            friction: plant_t.friction_force(&data.state),
+            ..make_row(&plant_t, &*model.reference, t, &data.state, &data.control)
+        };
+        rec.record(&row)?;
+        data.rows += 1;
+    }
+    if let Some(s) = &data.stop {
+        data.t_end = s.t;
+        finish(data, h);
+        return Ok(None);
+    }
+    if n >= sim.steps {
+        finish(data, h);
+        return Ok(None);
+    }
+    // next breakpoint: the next control sample, output row, or the end
+    let next_c = (n / sim.steps_per_control + 1) * sim.steps_per_control;
+    let next_o = (n / sim.steps_per_output + 1) * sim.steps_per_output;
+    let mut n1 = next_c.min(next_o).min(sim.steps);
+    if data.actuators.is_some() {
+        // actuator dynamics advance on the step grid: the applied input is held per step
+        n1 = n + 1;
+    }
+    Ok(Some(n1))
+}
+
+/// The system [`step`] integrates over a segment: the plant with the applied input and the
+/// external loads held.
+#[inline]
+pub(crate) fn held_input<'a, C: Controller, L: NormalForceLaw>(
+    model: &'a Model<C, L>,
+    data: &SimData<C::Memory>,
+) -> HeldInput<'a, L> {
+    HeldInput {
+        plant: &model.plant,
+        input: data.applied,
+        loads: data.disturbances.as_ref().map(|_| data.external),
+        solver: data.solver,
+        wall_motion: model.motion(),
+    }
+}
+
+/// A located contact switch into the metrics (onsets, releases, time in contact).
+#[inline]
+pub(crate) fn record_switch(metrics: &mut Metrics, contact_since: &mut Option<f64>, s: Switch<bool>) {
+    if s.to {
+        metrics.contact_onsets += 1;
+        metrics.first_contact_t.get_or_insert(s.t);
+        *contact_since = Some(s.t);
+    } else {
+        metrics.contact_releases += 1;
+        if let Some(t0) = contact_since.take() {
+            metrics.time_in_contact += s.t - t0;
+        }
+    }
+}
+
+/// The second half of one pass of [`step`]'s loop, after the segment `[data.n, n1]` was
+/// integrated (`advanced`): the work counters or the stop, the actuator step, the envelope.
+/// `true` when the control period is over (the next grid point is a control sample) or the run
+/// has ended.
+#[inline]
+pub(crate) fn end_segment<C: Controller, L: NormalForceLaw>(
+    model: &Model<C, L>,
+    data: &mut SimData<C::Memory>,
+    advanced: Result<Stats, IntegrationError>,
+    n1: u64,
+) -> bool {
+    let h = model.sim.step;
+    match advanced {
+        Ok(st) => data.stats += st,
+        Err(e) => {
+            // The state is the last finite one; no row is made from it.
+            let s = integration_stop(e);
+            data.t_end = s.t;
+            data.stop = Some(s);
+            finish(data, h);
+            return true;
+        }
+    }
+    if let Some(a) = &mut data.actuators {
+        data.applied = a.step(&data.control.input, h);
+    }
+    data.n = n1;
+    data.stop = envelope_violation(&model.envelope, &data.state, n1 as f64 * h);
+    // the next control sample (the one at t = duration too) starts the next period
+    n1.is_multiple_of(model.sim.steps_per_control)
 }
 
 /// Close the metrics of a run that has ended.
