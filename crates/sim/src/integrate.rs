@@ -385,7 +385,7 @@ impl Rk4 {
     /// guard stays positive, else [`Rk4::split_step`].
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn grid_step<const N: usize, S: HybridSystem<N>>(
+    pub(crate) fn grid_step<const N: usize, S: HybridSystem<N>>(
         sys: &S,
         ta: f64,
         tb: f64,

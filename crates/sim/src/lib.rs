@@ -5,6 +5,7 @@
 //! runner that owns time, zero-order-hold sampling and recording ([`runner`]).
 #![warn(missing_docs)]
 
+pub mod batch;
 pub mod check;
 pub mod integrate;
 pub mod realism;

@@ -605,7 +605,7 @@ pub struct SimData<M> {
     stepper: Stepper,
     solver: Option<aeroarm_core::full_model::BodyFrameSolver>,
     saturation: SaturationCounts,
-    contact_since: Option<f64>,
+    pub(crate) contact_since: Option<f64>,
 }
 
 impl<M> SimData<M> {

@@ -1,0 +1,414 @@
+//! The batched engine: many independent runs advanced `L` at a time in SIMD lanes.
+//!
+//! One trajectory is a dependent chain (each RK4 stage waits for the previous one), so a core
+//! running one run at a time waits on latency. Campaigns, benchmarks and vector environments run
+//! many independent trajectories: [`run_lanes`] puts up to `L` of them side by side, one a lane,
+//! and advances their RK4 steps together with the batched plant
+//! ([`aeroarm_core::full_model_lanes`]), structure of arrays, `L = 4` on AVX2 and 2 on the
+//! baseline (SSE2, NEON), chosen at run time ([`Isa::detected`], [`width`]).
+//!
+//! **Every lane is its scalar run, bit for bit.** The engine runs the runner's own per-period code
+//! for every lane, scalar: the control sample (sensors, controller, clamp, actuators,
+//! disturbances), the monitors and the output rows ([`crate::runner::step`]'s halves,
+//! `begin_segment` / `end_segment`). Between breakpoints it advances the lanes' grid steps with
+//! the batched step ([`kernel`]), which performs each lane's scalar operations in the scalar
+//! order. A lane whose step ends with a non-positive contact guard (it crosses a contact switch,
+//! or went non-finite) keeps nothing of the batched step: the scalar integrator redoes that lane's
+//! grid step (`Rk4::grid_step`: the switch located on the step's dense output, the step split
+//! there), the rare case. So a lane's trajectory, rows, metrics and work counters are exactly
+//! those of [`crate::runner::step`] on the same model, whatever the other lanes do, whatever
+//! `L`, the instruction set or the order of the jobs (tested in `tests/lanes.rs`).
+//!
+//! The lanes take a model whose plant [`aeroarm_core::full_model_lanes::supports`] (the full model,
+//! a Kelvin-Voigt wall or none), with a fixed wall and RK4; any other job runs on the scalar path
+//! inside the same call ([`eligible`]). `AEROARM_LANES` overrides the width (`off` or `1`: every
+//! job on the scalar path; `2`, `4`, `8`), `AEROARM_ISA=baseline` the instruction set.
+
+mod kernel;
+
+pub use kernel::Isa;
+
+use crate::integrate::{Rk4, Stats, Switch};
+use crate::runner::{begin_segment, end_segment, held_input, record_switch, step, Model, Recorder, RunError, SimData};
+use crate::scenario::IntegratorConfig;
+use aeroarm_core::contact::ContactLaw;
+use aeroarm_core::control::Controller;
+use aeroarm_core::full_model_lanes::{supports, HeldLanes, PlantLanes};
+use aeroarm_core::lanes::F64s;
+use aeroarm_core::plant::Loads;
+use kernel::{StepIn, StepOut};
+
+/// One run handed to [`run_lanes`]: its model, its data (advanced in place) and its recorder.
+pub struct LaneJob<'a, C: Controller> {
+    /// The model.
+    pub model: &'a Model<C, ContactLaw>,
+    /// The run's data, advanced in place.
+    pub data: &'a mut SimData<C::Memory>,
+    /// Where its rows go.
+    pub rec: &'a mut dyn Recorder,
+    /// How many control periods to advance (calls of [`step`]); `None`: to the run's end.
+    pub periods: Option<u64>,
+    /// The outcome: `Err` when the recorder failed (the run was abandoned there, as
+    /// [`crate::runner::run_model`] would).
+    pub result: Result<(), RunError>,
+}
+
+impl<'a, C: Controller> LaneJob<'a, C> {
+    /// A job to run `data` on `model` to its end, rows to `rec`.
+    pub fn new(model: &'a Model<C, ContactLaw>, data: &'a mut SimData<C::Memory>, rec: &'a mut dyn Recorder) -> Self {
+        Self { model, data, rec, periods: None, result: Ok(()) }
+    }
+}
+
+/// Whether the lanes take this model (else [`run_lanes`] runs it on the scalar path): a plant
+/// the batched plant supports, a fixed wall, RK4.
+pub fn eligible<C: Controller>(model: &Model<C, ContactLaw>) -> bool {
+    supports(&model.plant) && model.wall_motion.is_none() && matches!(model.sim.integrator, IntegratorConfig::Rk4)
+}
+
+/// The lane width [`run_lanes`] uses: `AEROARM_LANES` if set (`off`/`0`/`1`: none), else 4 with
+/// AVX2 and 2 on the baseline.
+pub fn width() -> usize {
+    static W: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
+    *W.get_or_init(|| match std::env::var("AEROARM_LANES").as_deref() {
+        Ok("off") | Ok("0") | Ok("1") => 1,
+        Ok("2") => 2,
+        Ok("4") => 4,
+        Ok("8") => 8,
+        _ => match Isa::detected() {
+            Isa::Avx2 => 4,
+            Isa::Baseline => 2,
+        },
+    })
+}
+
+/// Advance every job as [`step`] would (each `periods` control periods, or to its end), the
+/// eligible ones [`width`] at a time in SIMD lanes, the others on the scalar path. A lane that
+/// finishes takes the next job, so the lanes stay full until the jobs run out. Each job's result
+/// equals its scalar run's exactly (see the module docs), so the jobs' order and grouping never
+/// change a result.
+pub fn run_lanes<C: Controller>(jobs: &mut [LaneJob<'_, C>]) -> LaneStats {
+    run_lanes_with(jobs, width(), Isa::detected())
+}
+
+/// What a call of [`run_lanes`] did (for tests and profiles).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LaneStats {
+    /// Jobs that ran on the scalar path (not eligible, or width 1).
+    pub scalar_jobs: u64,
+    /// Jobs that ran in lanes.
+    pub lane_jobs: u64,
+    /// Calls of the batched step.
+    pub batched_calls: u64,
+    /// Lane steps taken from the batched step.
+    pub batched_steps: u64,
+    /// Lane steps redone by the scalar integrator (a contact switch inside, or non-finite).
+    pub redone_steps: u64,
+}
+
+impl core::ops::AddAssign for LaneStats {
+    fn add_assign(&mut self, o: Self) {
+        self.scalar_jobs += o.scalar_jobs;
+        self.lane_jobs += o.lane_jobs;
+        self.batched_calls += o.batched_calls;
+        self.batched_steps += o.batched_steps;
+        self.redone_steps += o.redone_steps;
+    }
+}
+
+/// [`run_lanes`] with a given width (1: all scalar; 2, 4 or 8; others are rounded down to one
+/// of those) and instruction set (one this CPU runs: [`Isa::detected`] or [`Isa::Baseline`]).
+pub fn run_lanes_with<C: Controller>(jobs: &mut [LaneJob<'_, C>], width: usize, isa: Isa) -> LaneStats {
+    let isa = if isa == Isa::Avx2 && Isa::detected() != Isa::Avx2 { Isa::Baseline } else { isa };
+    let mut lanes = Vec::with_capacity(jobs.len());
+    for (i, job) in jobs.iter_mut().enumerate() {
+        if width >= 2 && eligible(job.model) {
+            lanes.push(i);
+        } else {
+            run_scalar(job);
+        }
+    }
+    let mut stats = match width {
+        w if w >= 8 => Engine::<8>::new(isa).run(jobs, &lanes),
+        w if w >= 4 => Engine::<4>::new(isa).run(jobs, &lanes),
+        w if w >= 2 => Engine::<2>::new(isa).run(jobs, &lanes),
+        _ => LaneStats::default(),
+    };
+    stats.scalar_jobs = (jobs.len() - lanes.len()) as u64;
+    stats.lane_jobs = lanes.len() as u64;
+    stats
+}
+
+/// A job on the scalar path: [`step`] `periods` times or to the end.
+fn run_scalar<C: Controller>(job: &mut LaneJob<'_, C>) {
+    let mut left = job.periods;
+    while !job.data.done && left != Some(0) {
+        if let Err(e) = step(job.model, job.data, job.rec) {
+            job.result = Err(e);
+            return;
+        }
+        left = left.map(|p| p - 1);
+    }
+}
+
+/// A lane's current segment of grid steps `[n, n1]` (one pass of [`step`]'s loop).
+#[derive(Clone, Copy, Debug)]
+struct Segment {
+    /// The job on the lane.
+    job: usize,
+    n1: u64,
+    t0: f64,
+    t1: f64,
+    h: f64,
+    steps: u64,
+    i: u64,
+    stats: Stats,
+    /// The guard at the current grid point (the previous step's end guard); NaN: not known yet
+    /// (the segment's start, where the scalar integrator evaluates it).
+    g0: f64,
+    /// Control periods completed (calls of [`step`]).
+    periods: u64,
+}
+
+struct Engine<const L: usize> {
+    isa: Isa,
+    plant: PlantLanes<L>,
+    input: StepIn<L>,
+    lanes: [Option<Segment>; L],
+    stats: LaneStats,
+}
+
+/// What a lane does next after its segment or step.
+enum Next {
+    /// Go on stepping the segment.
+    Step,
+    /// Start the next segment of the same job.
+    Segment,
+    /// The job is over: take the next one.
+    Refill,
+}
+
+impl<const L: usize> Engine<L> {
+    fn new(isa: Isa) -> Self {
+        let z = F64s::splat(0.0);
+        Self {
+            isa,
+            plant: PlantLanes::default(),
+            input: StepIn { x: [z; 10], held: HeldLanes::default(), h: z },
+            lanes: [None; L],
+            stats: LaneStats::default(),
+        }
+    }
+
+    fn run<C: Controller>(&mut self, jobs: &mut [LaneJob<'_, C>], order: &[usize]) -> LaneStats {
+        let mut queue = order.iter().copied();
+        for lane in 0..L {
+            self.refill(lane, jobs, &mut queue);
+        }
+        while self.lanes.iter().any(Option::is_some) {
+            self.prepare_steps();
+            let out = kernel::rk4_step(self.isa, &self.plant, &self.input);
+            self.stats.batched_calls += 1;
+            for lane in 0..L {
+                let Some(mut seg) = self.lanes[lane] else { continue };
+                let job = &mut jobs[seg.job];
+                let next = self.finish_step(lane, &mut seg, job, &out);
+                self.lanes[lane] = Some(seg);
+                match next {
+                    Next::Step => {}
+                    Next::Segment => {
+                        if !self.start_segment(lane, job) {
+                            self.refill(lane, jobs, &mut queue);
+                        }
+                    }
+                    Next::Refill => self.refill(lane, jobs, &mut queue),
+                }
+            }
+        }
+        self.stats
+    }
+
+    /// Put the next job that still has a segment to run on `lane` (or leave it empty).
+    fn refill<C: Controller>(
+        &mut self,
+        lane: usize,
+        jobs: &mut [LaneJob<'_, C>],
+        queue: &mut impl Iterator<Item = usize>,
+    ) {
+        self.lanes[lane] = None;
+        for j in queue.by_ref() {
+            let job = &mut jobs[j];
+            if job.data.done || job.periods == Some(0) {
+                continue;
+            }
+            let ok = self.plant.set(lane, &job.model.plant);
+            debug_assert!(ok, "an eligible job's plant is one the lanes take");
+            self.lanes[lane] = Some(Segment {
+                job: j,
+                n1: 0,
+                t0: 0.0,
+                t1: 0.0,
+                h: 0.0,
+                steps: 0,
+                i: 0,
+                stats: Stats::default(),
+                g0: f64::NAN,
+                periods: 0,
+            });
+            if self.start_segment(lane, job) {
+                return;
+            }
+        }
+        self.lanes[lane] = None;
+    }
+
+    /// Run the per-period code up to the next segment of the lane's job and load the segment;
+    /// `false` when the job is over (its periods done, the run ended, or the recorder failed).
+    fn start_segment<C: Controller>(&mut self, lane: usize, job: &mut LaneJob<'_, C>) -> bool {
+        let Some(seg) = self.lanes[lane].as_mut() else { return false };
+        let (model, data) = (job.model, &mut *job.data);
+        loop {
+            if data.done || job.periods.is_some_and(|p| seg.periods >= p) {
+                return false;
+            }
+            match begin_segment(model, data, job.rec) {
+                Err(e) => {
+                    job.result = Err(e);
+                    return false;
+                }
+                Ok(None) => {
+                    // the run ended in this call of `step`
+                    seg.periods += 1;
+                }
+                Ok(Some(n1)) => {
+                    let h = model.sim.step;
+                    let (t0, t1) = (data.n as f64 * h, n1 as f64 * h);
+                    *seg = Segment {
+                        n1,
+                        t0,
+                        t1,
+                        h,
+                        steps: Rk4::new(h).steps_for(t1 - t0),
+                        i: 0,
+                        stats: Stats::default(),
+                        g0: f64::NAN,
+                        ..*seg
+                    };
+                    let sys = held_input(model, data);
+                    let inp = &mut self.input;
+                    for k in 0..10 {
+                        inp.x[k].0[lane] = data.state[k];
+                    }
+                    let u = sys.input.to_array();
+                    for (k, v) in u.iter().enumerate() {
+                        inp.held.u[k].0[lane] = *v;
+                    }
+                    let loads = sys.loads.unwrap_or(Loads::ZERO);
+                    for k in 0..2 {
+                        inp.held.uav[k].0[lane] = loads.uav[k];
+                        inp.held.effector[k].0[lane] = loads.effector[k];
+                    }
+                    inp.held.general.0[lane] = sys.loads.is_some() || self.plant.has_friction(lane);
+                    inp.held.in_contact.0[lane] = data.in_contact;
+                    return true;
+                }
+            }
+        }
+    }
+
+    /// The step lengths of the lanes' current grid steps (`Rk4::advance`'s grid: `t0 + i h`, the
+    /// last step ending on `t1`); an empty lane steps by 0 on whatever it holds.
+    fn prepare_steps(&mut self) {
+        for lane in 0..L {
+            self.input.h.0[lane] = match &self.lanes[lane] {
+                Some(s) => {
+                    let (ta, tb) = s.grid(s.i);
+                    tb - ta
+                }
+                None => 0.0,
+            };
+        }
+    }
+
+    /// Take the batched step's result for one lane (or redo its step on the scalar path), and end
+    /// the segment when its last step is done.
+    fn finish_step<C: Controller>(
+        &mut self,
+        lane: usize,
+        seg: &mut Segment,
+        job: &mut LaneJob<'_, C>,
+        out: &StepOut<L>,
+    ) -> Next {
+        let (model, data) = (job.model, &mut *job.data);
+        let inp = &mut self.input;
+        if out.accepted.0[lane] {
+            for k in 0..10 {
+                inp.x[k].0[lane] = out.x[k].0[lane];
+            }
+            seg.g0 = out.guard.0[lane];
+            seg.stats.steps += 1;
+            seg.stats.evaluations += 4;
+            self.stats.batched_steps += 1;
+        } else {
+            self.stats.redone_steps += 1;
+            // the rare case: the scalar integrator redoes this grid step (the switch located, the
+            // step split there), from the same state, mode and guard as the scalar run's
+            for k in 0..10 {
+                data.state[k] = inp.x[k].0[lane];
+            }
+            let (ta, tb) = seg.grid(seg.i);
+            let sys = held_input(model, data);
+            let mut g0 = if seg.i == 0 {
+                crate::integrate::HybridSystem::guard(&sys, seg.t0, &data.state, data.in_contact)
+            } else {
+                seg.g0
+            };
+            let metrics = &mut data.metrics;
+            let contact_since = &mut data.contact_since;
+            let mut on_switch = |s: Switch<bool>| record_switch(metrics, contact_since, s);
+            let r = Rk4::grid_step(
+                &sys,
+                ta,
+                tb,
+                &mut data.state,
+                &mut data.in_contact,
+                &mut g0,
+                &mut on_switch,
+                &mut seg.stats,
+            );
+            if let Err(e) = r {
+                // the scalar run's `advance` fails here: its segment's counters are dropped
+                let over = end_segment(model, data, Err(e), seg.n1);
+                debug_assert!(over && data.done);
+                seg.periods += 1;
+                return Next::Refill;
+            }
+            seg.g0 = g0;
+            for k in 0..10 {
+                inp.x[k].0[lane] = data.state[k];
+            }
+            inp.held.in_contact.0[lane] = data.in_contact;
+        }
+        seg.i += 1;
+        if seg.i < seg.steps {
+            return Next::Step;
+        }
+        for k in 0..10 {
+            data.state[k] = inp.x[k].0[lane];
+        }
+        if end_segment(model, data, Ok(seg.stats), seg.n1) {
+            seg.periods += 1;
+        }
+        Next::Segment
+    }
+}
+
+impl Segment {
+    /// `(t_a, t_b)` of grid step `i`, as `Rk4::advance` computes them.
+    #[inline]
+    fn grid(&self, i: u64) -> (f64, f64) {
+        let ta = self.t0 + i as f64 * self.h;
+        let tb = if i + 1 == self.steps { self.t1 } else { self.t0 + (i + 1) as f64 * self.h };
+        (ta, tb)
+    }
+}

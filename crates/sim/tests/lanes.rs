@@ -1,0 +1,167 @@
+//! The batched engine (`aeroarm_sim::batch`): every lane's run equals the scalar run of the same
+//! model bit for bit (rows, metrics, work counters, stop), on a batch with mixed contact timing
+//! and realism on, for every lane width and instruction set, run to the end or period by period.
+
+use aeroarm_sim::batch::{run_lanes_with, Isa, LaneJob, LaneStats};
+use aeroarm_sim::runner::{run_model, step, MemoryRecorder, Model, RunReport, SimData};
+use aeroarm_sim::scenario::{set_dotted, Scenario};
+use toml::Value;
+
+fn shipped(name: &str) -> toml::Table {
+    let path = format!("{}/../../scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+    std::fs::read_to_string(&path).unwrap().parse().unwrap()
+}
+
+fn scenario(base: &str, settings: &[(&str, Value)]) -> Scenario {
+    let mut t = shipped(base);
+    for (k, v) in settings {
+        set_dotted(&mut t, k, v.clone()).unwrap();
+    }
+    Scenario::from_table(&t, base, base).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn f(v: f64) -> Value {
+    Value::Float(v)
+}
+
+/// Docking runs with realism on (sensor noise, actuator lag, wind, Dryden gusts, a push, wall
+/// friction), walls at different distances (contact starts at different times, or never), one run
+/// that leaves its envelope early, the plain docking (the normal-force path), and the reduced
+/// model (not a lane: it runs on the scalar path in the same call).
+fn batch(duration: f64) -> Vec<Scenario> {
+    let d = ("duration", f(duration));
+    let realism = |wall: f64, seed: i64| {
+        vec![
+            d.clone(),
+            ("contact.wall_x", f(wall)),
+            ("sensors.seed", Value::Integer(seed)),
+            ("sensors.noise.x", f(0.01)),
+            ("sensors.noise.y", f(0.005)),
+            ("sensors.noise.theta", f(0.004)),
+            ("sensors.noise.theta_dot", f(0.02)),
+            ("actuators.time_constant.thrust", f(0.02 + 0.01 * seed as f64)),
+            ("actuators.time_constant.flap", f(0.005)),
+            ("disturbances.seed", Value::Integer(seed + 100)),
+        ]
+    };
+    let mut v = Vec::new();
+    for (i, wall) in [1.1, 1.06, 1.14, 1.02, 1.3].iter().enumerate() {
+        v.push(scenario("docking_windy_friction", &realism(*wall, i as i64)));
+    }
+    let mut early = realism(1.1, 9);
+    early.push(("limits.max_tilt", f(0.02)));
+    v.push(scenario("docking_windy_friction", &early));
+    v.push(scenario("docking", &[d.clone(), ("contact.wall_x", f(1.08))]));
+    v.push(scenario("docking", &[d.clone()]));
+    v.push(scenario("docking_reduced", &[d.clone()]));
+    let mut mc = vec![d.clone(), ("contact.wall_x", f(1.12)), ("sensors.noise.x", f(0.02))];
+    mc.push(("actuators.time_constant.thrust", f(0.05)));
+    v.push(scenario("docking", &mc));
+    v
+}
+
+fn scalar(model: &Model) -> (RunReport, MemoryRecorder) {
+    let mut rec = MemoryRecorder::default();
+    let rep = run_model(model, &mut rec, &mut |_| {}).unwrap();
+    (rep, rec)
+}
+
+fn lanes(models: &[Model], width: usize, isa: Isa) -> Vec<(RunReport, MemoryRecorder)> {
+    lanes_and_stats(models, width, isa).0
+}
+
+fn lanes_and_stats(models: &[Model], width: usize, isa: Isa) -> (Vec<(RunReport, MemoryRecorder)>, LaneStats) {
+    let mut data: Vec<_> = models.iter().map(SimData::new).collect();
+    let mut recs: Vec<MemoryRecorder> = models.iter().map(|_| MemoryRecorder::default()).collect();
+    let mut jobs: Vec<_> =
+        models.iter().zip(data.iter_mut()).zip(recs.iter_mut()).map(|((m, d), r)| LaneJob::new(m, d, r)).collect();
+    let stats = run_lanes_with(&mut jobs, width, isa);
+    for j in &jobs {
+        assert!(j.result.is_ok());
+    }
+    drop(jobs);
+    (data.iter().map(|d| d.report()).zip(recs).collect(), stats)
+}
+
+/// Bit-for-bit equality of two runs (Debug prints every f64 exactly: shortest round trip), and
+/// the largest difference of any row field, for the record.
+fn assert_same(name: &str, a: &(RunReport, MemoryRecorder), b: &(RunReport, MemoryRecorder)) {
+    assert_eq!(format!("{:?}", a.0), format!("{:?}", b.0), "{name}: reports differ");
+    assert_eq!(a.1.rows.len(), b.1.rows.len(), "{name}: row counts differ");
+    for (ra, rb) in a.1.rows.iter().zip(&b.1.rows) {
+        assert_eq!(format!("{ra:?}"), format!("{rb:?}"), "{name}: rows at t = {} differ", ra.t);
+    }
+}
+
+#[test]
+fn every_lane_is_its_scalar_run_bit_for_bit_over_a_60_s_docking_with_realism() {
+    let scns = batch(60.0);
+    let models: Vec<Model> = scns.iter().map(Scenario::model).collect();
+    let want: Vec<_> = models.iter().map(scalar).collect();
+    // the batch is what it says: contact at different times, one never, one stopped early
+    let onsets: Vec<Option<f64>> = want.iter().map(|w| w.0.metrics.first_contact_t).collect();
+    assert!(onsets.iter().flatten().count() >= 5, "{onsets:?}");
+    assert!(onsets.iter().any(Option::is_none), "{onsets:?}");
+    assert!(want.iter().any(|w| w.0.stop.is_some()));
+    assert!(want.iter().map(|w| w.0.stats.switches).sum::<u64>() > 10);
+    for (width, isa) in [(4, Isa::detected()), (2, Isa::Baseline)] {
+        let (got, stats) = lanes_and_stats(&models, width, isa);
+        eprintln!("width {width}, {}: {stats:?}", isa.as_str());
+        // the reduced model runs on the scalar path; the others in lanes, some steps redone
+        assert_eq!((stats.scalar_jobs, stats.lane_jobs), (1, models.len() as u64 - 1));
+        assert!(stats.redone_steps > 10 && stats.batched_steps > 100 * stats.redone_steps, "{stats:?}");
+        for (i, (g, w)) in got.iter().zip(&want).enumerate() {
+            assert_same(&format!("run {i} ({}), width {width}, {}", scns[i].name, isa.as_str()), g, w);
+        }
+    }
+}
+
+#[test]
+fn lanes_of_every_width_and_order_agree_and_period_by_period_is_step_by_step() {
+    let scns = batch(12.0);
+    let mut models: Vec<Model> = scns.iter().map(Scenario::model).collect();
+    let want: Vec<_> = models.iter().map(scalar).collect();
+    for width in [1, 2, 4, 8] {
+        let got = lanes(&models, width, Isa::detected());
+        for (g, w) in got.iter().zip(&want) {
+            assert_same(&format!("width {width}"), g, w);
+        }
+    }
+    // another order (other lane mates) changes nothing
+    models.reverse();
+    let got = lanes(&models, 4, Isa::detected());
+    for (g, w) in got.iter().zip(want.iter().rev()) {
+        assert_same("reversed", g, w);
+    }
+    models.reverse();
+
+    // 7 control periods at a time (a vector env's frame skip) = 7 calls of `step`
+    let mut data: Vec<_> = models.iter().map(SimData::new).collect();
+    let mut recs: Vec<MemoryRecorder> = models.iter().map(|_| MemoryRecorder::default()).collect();
+    let mut sdata: Vec<_> = models.iter().map(SimData::new).collect();
+    let mut srecs: Vec<MemoryRecorder> = models.iter().map(|_| MemoryRecorder::default()).collect();
+    for _call in 0..5 {
+        let mut jobs: Vec<_> = models
+            .iter()
+            .zip(data.iter_mut())
+            .zip(recs.iter_mut())
+            .map(|((m, d), r)| LaneJob { periods: Some(7), ..LaneJob::new(m, d, r) })
+            .collect();
+        run_lanes_with(&mut jobs, 4, Isa::detected());
+        drop(jobs);
+        for ((m, d), r) in models.iter().zip(sdata.iter_mut()).zip(srecs.iter_mut()) {
+            for _ in 0..7 {
+                if !d.done {
+                    step(m, d, r).unwrap();
+                }
+            }
+        }
+        for (a, b) in data.iter().zip(&sdata) {
+            assert_eq!(a.n, b.n);
+            assert_eq!(format!("{:?}", a.report()), format!("{:?}", b.report()));
+        }
+    }
+    for (a, b) in recs.iter().zip(&srecs) {
+        assert_eq!(format!("{:?}", a.rows), format!("{:?}", b.rows));
+    }
+}
