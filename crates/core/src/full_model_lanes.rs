@@ -24,7 +24,7 @@
 //! compare the two bit for bit.
 
 use crate::contact::ContactLaw;
-use crate::lanes::{sincos, tanh, F64s, Mask};
+use crate::lanes::{sincos, tanh, F64s, Mask, VMask, Vf64};
 use crate::plant::{ModelKind, Plant};
 use crate::{full_model, idx};
 
@@ -190,46 +190,48 @@ impl<const L: usize> PlantLanes<L> {
         self.friction.0[i]
     }
 
-    /// `(x_e - x_bar, x_e_dot - x_bar_dot)` per lane from `kinematics::effector_x_and_rate`'s
+    /// `(x_e - x_bar, x_e_dot - x_bar_dot, y_e_dot)` per lane from `kinematics::effector_x_and_*`'s
     /// expressions, given `sincos(theta)`.
     #[inline(always)]
-    fn penetration(&self, sc: (F<L>, F<L>), x: &[F<L>; 10]) -> (F<L>, F<L>, F<L>) {
+    fn penetration<V: Vf64<L>>(&self, sc: (V, V), x: &[V; 10]) -> (V, V, V) {
         let (s, c) = sc;
-        let a = x[idx::D_M] - self.h;
-        let b = self.r + x[idx::D_E];
+        let a = x[idx::D_M] - v::<V, L>(self.h);
+        let b = v::<V, L>(self.r) + x[idx::D_E];
         let qd = |k: usize| x[idx::RATE + k];
         let xe = x[idx::X] + (c * b - s * a);
         let xe_dot = qd(idx::X) + (-s * b - c * a) * qd(idx::THETA) - s * qd(idx::D_M) + c * qd(idx::D_E);
         let ye_dot = qd(idx::Y) + (c * b - s * a) * qd(idx::THETA) + c * qd(idx::D_M) + s * qd(idx::D_E);
-        (xe - self.wall_x, xe_dot - self.wall_velocity, ye_dot)
+        (xe - v::<V, L>(self.wall_x), xe_dot - v::<V, L>(self.wall_velocity), ye_dot)
     }
 
     /// The state derivative `[q_dot, q_ddot]` of every lane: [`Plant::derivative`] with the lane's
     /// input, loads (`general`: `Some(loads)` or friction; else `None`), contact mode and the
-    /// prebuilt solver, bit for bit.
+    /// prebuilt solver, bit for bit. `V` is any lane vector ([`F64s`] or a register type).
     #[inline(always)]
-    pub fn derivative(&self, x: &[F<L>; 10], held: &HeldLanes<L>) -> [F<L>; 10] {
+    pub fn derivative<V: Vf64<L>>(&self, x: &[V; 10], held: &HeldV<V, L>) -> [V; 10] {
+        let k = V::splat;
         let sc = sincos(x[idx::THETA]);
         let (s, c) = sc;
         let (d, dd, ye_dot) = self.penetration(sc, x);
         // the Kelvin-Voigt branch (0 without a wall, where no lane is ever in contact)
-        let branch = self.stiffness * d + self.wall_damping * dd;
-        let zero = F::splat(0.0);
+        let branch = v::<V, L>(self.stiffness) * d + v::<V, L>(self.wall_damping) * dd;
+        let zero = k(0.0);
         let contact = held.in_contact;
-        let f_c = contact.select(self.wall.select(branch, zero), zero);
+        let f_c = V::select(contact, V::select(m(self.wall), branch, zero), zero);
         // Friction::force(f_c, ye_dot): -(mu_v v) - mu max(f_c, 0) tanh(v / v_s)
-        let viscous = -self.viscous * ye_dot;
-        let coulomb = viscous - self.coulomb * f_c.max(zero) * tanh(ye_dot * self.inv_velocity_scale);
-        let f_t = self.coulomb_on.select(coulomb, viscous);
-        let fex = contact.select(held.effector[0] - f_c, held.effector[0]);
-        let fey = contact.and(self.friction).select(held.effector[1] + f_t, held.effector[1]);
+        let viscous = -v::<V, L>(self.viscous) * ye_dot;
+        let coulomb = viscous - v::<V, L>(self.coulomb) * f_c.max(zero) * tanh(ye_dot * v::<V, L>(self.inv_velocity_scale));
+        let f_t = V::select(m(self.coulomb_on), coulomb, viscous);
+        let fex = V::select(contact, held.effector[0] - f_c, held.effector[0]);
+        let fey = V::select(contact.and(m(self.friction)), held.effector[1] + f_t, held.effector[1]);
 
-        let (mm, me) = (self.link_mass, self.effector_mass);
-        let a = x[idx::D_M] - self.h;
+        let (mm, me): (V, V) = (v::<V, L>(self.link_mass), v::<V, L>(self.effector_mass));
+        let a = x[idx::D_M] - v::<V, L>(self.h);
         let de = x[idx::D_E];
-        let schur = self.pitch_inertia + self.schur_a2 * (a * a) + self.schur_de2 * (de * de);
-        let inv_schur = 1.0 / schur;
-        let b = self.r + x[idx::D_E];
+        let schur = v::<V, L>(self.pitch_inertia) + v::<V, L>(self.schur_a2) * (a * a) + v::<V, L>(self.schur_de2) * (de * de);
+        let inv_schur = k(1.0) / schur;
+        let r: V = v::<V, L>(self.r);
+        let b = r + x[idx::D_E];
 
         // the loads' body-frame terms: PointLoads (general) or NormalForce
         let (wx, wy) = (fex + held.uav[0], fey + held.uav[1]);
@@ -243,58 +245,111 @@ impl<const L: usize> PlantLanes<L> {
         let (nt, nn) = (-(c * f_c), s * f_c);
         let n_terms = [nt, nn, nt, nn, f_c * (s * b + c * a)];
         let g = held.general;
-        let [w_t, w_n, fe_t, fe_n, fe_th] = core::array::from_fn(|k| g.select(p_terms[k], n_terms[k]));
+        let [w_t, w_n, fe_t, fe_n, fe_th]: [V; 5] = core::array::from_fn(|i| V::select(g, p_terms[i], n_terms[i]));
 
         // body_frame_solve_sc
         let ma = mm + me;
-        let mt = self.uav_mass + ma;
-        let bn = mm * self.r + me * b;
-        let qd = |k: usize| x[idx::RATE + k];
+        let mt = v::<V, L>(self.uav_mass) + ma;
+        let bn = mm * r + me * b;
+        let qd = |i: usize| x[idx::RATE + i];
         let (xd, yd, thd, ad, ld) = (qd(0), qd(1), qd(idx::THETA), qd(idx::D_M), qd(idx::D_E));
-        let gr = self.gravity;
-        let dmp = &self.damping;
+        let gr: V = v::<V, L>(self.gravity);
+        let dmp = |i: usize| v::<V, L>(self.damping[i]);
         let u = &held.u;
+        let two = k(2.0);
 
         let thd2 = thd * thd;
-        let gm_t = -thd2 * self.r - 2.0 * thd * ad;
+        let gm_t = -thd2 * r - two * thd * ad;
         let gm_n = -thd2 * a;
-        let ge_t = -thd2 * b - 2.0 * thd * ad;
-        let ge_n = -thd2 * a + 2.0 * thd * ld;
+        let ge_t = -thd2 * b - two * thd * ad;
+        let ge_n = -thd2 * a + two * thd * ld;
 
-        let (dx, dy) = (dmp[idx::X] * xd, dmp[idx::Y] * yd);
+        let (dx, dy) = (dmp(idx::X) * xd, dmp(idx::Y) * yd);
         let r_t = u[1] - (c * dx + s * dy) + w_t - (mm * gm_t + me * ge_t) - gr * mt * s;
         let r_n = u[0] - (c * dy - s * dx) + w_n - (mm * gm_n + me * ge_n) - gr * mt * c;
-        let r_th = self.c * u[1] - dmp[idx::THETA] * thd + fe_th
-            - (mm * (self.r * gm_n - a * gm_t) + me * (b * ge_n - a * ge_t))
+        let r_th = v::<V, L>(self.c) * u[1] - dmp(idx::THETA) * thd + fe_th
+            - (mm * (r * gm_n - a * gm_t) + me * (b * ge_n - a * ge_t))
             - gr * (c * bn - ma * a * s);
-        let r_dm = u[2] - dmp[idx::D_M] * ad + fe_n - (mm * gm_n + me * ge_n) - gr * ma * c;
-        let r_de = u[3] - dmp[idx::D_E] * ld + fe_t - me * ge_t - gr * me * s;
+        let r_dm = u[2] - dmp(idx::D_M) * ad + fe_n - (mm * gm_n + me * ge_n) - gr * ma * c;
+        let r_de = u[3] - dmp(idx::D_E) * ld + fe_t - me * ge_t - gr * me * s;
 
-        let z_t = (r_t - r_de) * self.inv_m_plus_mm;
-        let z_de = r_de * self.inv_me - z_t;
-        let z_n = (r_n - r_dm) * self.inv_m;
-        let z_dm = r_dm * self.inv_ma - z_n;
-        let y_t = -mm * a * self.inv_m_plus_mm;
+        let inv_m_plus_mm: V = v::<V, L>(self.inv_m_plus_mm);
+        let inv_ma: V = v::<V, L>(self.inv_ma);
+        let z_t = (r_t - r_de) * inv_m_plus_mm;
+        let z_de = r_de * v::<V, L>(self.inv_me) - z_t;
+        let z_n = (r_n - r_dm) * v::<V, L>(self.inv_m);
+        let z_dm = r_dm * inv_ma - z_n;
+        let y_t = -mm * a * inv_m_plus_mm;
         let y_de = -a - y_t;
-        let y_dm = bn * self.inv_ma;
+        let y_dm = bn * inv_ma;
         let bz = -ma * a * z_t + bn * (z_n + z_dm) - me * a * z_de;
         let thdd = (r_th - bz) * inv_schur;
         let a_t = z_t - y_t * thdd;
         let a_n = z_n;
-        [xd, yd, thd, ad, ld, c * a_t - s * a_n, s * a_t + c * a_n, thdd, z_dm - y_dm * thdd, z_de - y_de * thdd]
+        [
+            xd,
+            yd,
+            thd,
+            ad,
+            ld,
+            c * a_t - s * a_n,
+            s * a_t + c * a_n,
+            thdd,
+            z_dm - y_dm * thdd,
+            z_de - y_de * thdd,
+        ]
     }
 
     /// The contact guard of every lane: [`Plant::guard`] bit for bit (1 without a wall; the
     /// indicator in contact, minus it out of contact).
     #[inline(always)]
-    pub fn guard(&self, x: &[F<L>; 10], in_contact: Mask<L>) -> F<L> {
+    pub fn guard<V: Vf64<L>>(&self, x: &[V; 10], in_contact: V::Mask) -> V {
         let sc = sincos(x[idx::THETA]);
         let (d, dd, _) = self.penetration(sc, x);
-        let kv = d.min((self.stiffness * d + self.wall_damping * dd) / self.scale);
-        let phi = self.unilateral.select(kv, d);
-        let g = in_contact.select(phi, -phi);
-        self.wall.select(g, F::splat(1.0))
+        let kv = d.min((v::<V, L>(self.stiffness) * d + v::<V, L>(self.wall_damping) * dd) / v::<V, L>(self.scale));
+        let phi = V::select(m(self.unilateral), kv, d);
+        let g = V::select(in_contact, phi, -phi);
+        V::select(m(self.wall), g, V::splat(1.0))
     }
+}
+
+/// [`HeldLanes`] as lane vectors of type `V`, for one evaluation.
+#[derive(Clone, Copy, Debug)]
+pub struct HeldV<V: Vf64<L>, const L: usize> {
+    /// `[T, F, f_m, f_e]` \[N\].
+    pub u: [V; 4],
+    /// Force at the c.g. \[N\].
+    pub uav: [V; 2],
+    /// Force at the end effector \[N\].
+    pub effector: [V; 2],
+    /// The general load form.
+    pub general: V::Mask,
+    /// Contact modes.
+    pub in_contact: V::Mask,
+}
+
+impl<const L: usize> HeldLanes<L> {
+    /// As lane vectors of type `V`.
+    #[inline(always)]
+    pub fn load<V: Vf64<L>>(&self) -> HeldV<V, L> {
+        HeldV {
+            u: self.u.map(v),
+            uav: self.uav.map(v),
+            effector: self.effector.map(v),
+            general: m(self.general),
+            in_contact: m(self.in_contact),
+        }
+    }
+}
+
+#[inline(always)]
+fn v<V: Vf64<L>, const L: usize>(f: F<L>) -> V {
+    V::from_array(f.0)
+}
+
+#[inline(always)]
+fn m<V: VMask<L>, const L: usize>(b: Mask<L>) -> V {
+    V::from_array(b.0)
 }
 
 #[cfg(test)]
@@ -373,8 +428,9 @@ mod tests {
                 held.in_contact.0[i] = f & 32 != 0 && k > 0.0;
             }
             let xl = lanes_of(&xs);
-            let d = pl.derivative(&xl, &held);
-            let g = pl.guard(&xl, held.in_contact);
+            let hv = held.load::<F64s<L>>();
+            let d = pl.derivative(&xl, &hv);
+            let g = pl.guard(&xl, hv.in_contact);
             for i in 0..L {
                 let u = Input::from_array(uin[i]);
                 let sv = plants[i].solver();

@@ -214,6 +214,160 @@ impl<const L: usize> Neg for F64s<L> {
     }
 }
 
+/// A vector of `L` f64 lanes: what the batched plant is written against. [`F64s`] is the portable
+/// implementation (plain loops over an array); `aeroarm_sim::batch` adds SSE2 and AVX2 registers
+/// through `core::arch`. Every arithmetic operation is the IEEE operation per lane. `min` and `max`
+/// may differ from `f64::min`/`max` where an argument is NaN (a NaN state is redone on the scalar
+/// path anyway); nothing else may differ from the scalar operation.
+pub trait Vf64<const L: usize>:
+    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self> + Neg<Output = Self>
+{
+    /// The lane-wise condition of this vector type.
+    type Mask: VMask<L>;
+    /// Every lane `v`.
+    fn splat(v: f64) -> Self;
+    /// From an array, lane `i` = `a[i]`.
+    fn from_array(a: [f64; L]) -> Self;
+    /// To an array.
+    fn to_array(self) -> [f64; L];
+    /// Lane-wise minimum (see the trait docs for NaN).
+    fn min(self, b: Self) -> Self;
+    /// Lane-wise maximum (see the trait docs for NaN).
+    fn max(self, b: Self) -> Self;
+    /// `|x|`: the sign bit cleared.
+    fn abs(self) -> Self;
+    /// The magnitude of `self` with the sign bit of `sign`.
+    fn copysign(self, sign: Self) -> Self;
+    /// `self > b` (false for NaN).
+    fn gt(self, b: Self) -> Self::Mask;
+    /// `self >= b` (false for NaN).
+    fn ge(self, b: Self) -> Self::Mask;
+    /// Lanes that are NaN.
+    fn is_nan(self) -> Self::Mask;
+    /// Lanes that are finite.
+    fn is_finite(self) -> Self::Mask;
+    /// `a` where `m` is set, else `b`.
+    fn select(m: Self::Mask, a: Self, b: Self) -> Self;
+    /// `2^k` of integer-valued lanes `k` in `-1022..=0` (only those lanes are used).
+    fn pow2i(self) -> Self;
+    /// libm's `sincos` range test: `None` when a lane's high word (sign cleared) is above
+    /// `0x3fe921fb` (|x| beyond pi/4, or not finite), else `Some` of the lanes below `0x3e46a09e`
+    /// (|x| < 2^-27 sqrt 2).
+    fn sincos_kernel_range(self) -> Option<Self::Mask>;
+}
+
+/// The lane-wise condition of a [`Vf64`].
+pub trait VMask<const L: usize>: Copy {
+    /// Every lane `v`.
+    fn splat(v: bool) -> Self;
+    /// From an array.
+    fn from_array(a: [bool; L]) -> Self;
+    /// To an array.
+    fn to_array(self) -> [bool; L];
+    /// Lane-wise and.
+    fn and(self, b: Self) -> Self;
+    /// Lane-wise or.
+    fn or(self, b: Self) -> Self;
+    /// Lane-wise not.
+    fn not(self) -> Self;
+}
+
+impl<const L: usize> Vf64<L> for F64s<L> {
+    type Mask = Mask<L>;
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        F64s([v; L])
+    }
+    #[inline(always)]
+    fn from_array(a: [f64; L]) -> Self {
+        F64s(a)
+    }
+    #[inline(always)]
+    fn to_array(self) -> [f64; L] {
+        self.0
+    }
+    #[inline(always)]
+    fn min(self, b: Self) -> Self {
+        F64s::min(self, b)
+    }
+    #[inline(always)]
+    fn max(self, b: Self) -> Self {
+        F64s::max(self, b)
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        F64s::abs(self)
+    }
+    #[inline(always)]
+    fn copysign(self, sign: Self) -> Self {
+        self.zip(sign, |m, s| f64::from_bits((m.to_bits() & !SIGN) | (s.to_bits() & SIGN)))
+    }
+    #[inline(always)]
+    fn gt(self, b: Self) -> Mask<L> {
+        F64s::gt(self, b)
+    }
+    #[inline(always)]
+    fn ge(self, b: Self) -> Mask<L> {
+        F64s::ge(self, b)
+    }
+    #[inline(always)]
+    fn is_nan(self) -> Mask<L> {
+        Mask(core::array::from_fn(|i| self.0[i].is_nan()))
+    }
+    #[inline(always)]
+    fn is_finite(self) -> Mask<L> {
+        F64s::is_finite(self)
+    }
+    #[inline(always)]
+    fn select(m: Mask<L>, a: Self, b: Self) -> Self {
+        m.select(a, b)
+    }
+    #[inline(always)]
+    fn pow2i(self) -> Self {
+        self.map(|k| f64::from_bits(((1023 + k as i64) as u64) << 52))
+    }
+    #[inline(always)]
+    fn sincos_kernel_range(self) -> Option<Mask<L>> {
+        let mut tiny = [false; L];
+        let mut direct = true;
+        for i in 0..L {
+            let ix = ((self.0[i].to_bits() >> 32) as u32) & 0x7fff_ffff;
+            tiny[i] = ix < 0x3e46_a09e;
+            direct &= ix <= 0x3fe9_21fb;
+        }
+        direct.then_some(Mask(tiny))
+    }
+}
+
+impl<const L: usize> VMask<L> for Mask<L> {
+    #[inline(always)]
+    fn splat(v: bool) -> Self {
+        Mask([v; L])
+    }
+    #[inline(always)]
+    fn from_array(a: [bool; L]) -> Self {
+        Mask(a)
+    }
+    #[inline(always)]
+    fn to_array(self) -> [bool; L] {
+        self.0
+    }
+    #[inline(always)]
+    fn and(self, b: Self) -> Self {
+        Mask::and(self, b)
+    }
+    #[inline(always)]
+    fn or(self, b: Self) -> Self {
+        Mask::or(self, b)
+    }
+    #[inline(always)]
+    fn not(self) -> Self {
+        Mask::not(self)
+    }
+}
+
+const SIGN: u64 = 1 << 63;
+
 /// `libm::sincos` per lane, bit for bit.
 ///
 /// libm's `sincos` (FreeBSD's) evaluates its two kernels directly for `2^-27 sqrt 2 <= |x| <=
@@ -222,94 +376,68 @@ impl<const L: usize> Neg for F64s<L> {
 /// needs argument reduction, rare for the UAV) makes the whole call take `libm::sincos` lane by
 /// lane: the result is the same, only slower.
 #[inline(always)]
-pub fn sincos<const L: usize>(x: F64s<L>) -> (F64s<L>, F64s<L>) {
-    let mut tiny = [false; L];
-    let mut direct = true;
-    for i in 0..L {
-        let ix = ((x.0[i].to_bits() >> 32) as u32) & 0x7fff_ffff;
-        tiny[i] = ix < 0x3e46_a09e;
-        direct &= ix <= 0x3fe9_21fb;
-    }
-    if !direct {
+pub fn sincos<V: Vf64<L>, const L: usize>(x: V) -> (V, V) {
+    let Some(tiny) = x.sincos_kernel_range() else {
         return sincos_per_lane(x);
-    }
-    let tiny = Mask(tiny);
+    };
     let s = k_sin(x);
-    let c = k_cos(x, F64s::splat(0.0));
-    (tiny.select(x, s), tiny.select(F64s::splat(1.0), c))
+    let c = k_cos(x, V::splat(0.0));
+    (V::select(tiny, x, s), V::select(tiny, V::splat(1.0), c))
 }
 
 #[cold]
 #[inline(never)]
-fn sincos_per_lane<const L: usize>(x: F64s<L>) -> (F64s<L>, F64s<L>) {
+fn sincos_per_lane<V: Vf64<L>, const L: usize>(x: V) -> (V, V) {
+    let x = x.to_array();
     let (mut s, mut c) = ([0.0; L], [0.0; L]);
     for i in 0..L {
-        (s[i], c[i]) = libm::sincos(x.0[i]);
+        (s[i], c[i]) = libm::sincos(x[i]);
     }
-    (F64s(s), F64s(c))
+    (V::from_array(s), V::from_array(c))
 }
 
 /// libm's `__sin(x, 0, 0)`.
 #[inline(always)]
-fn k_sin<const L: usize>(x: F64s<L>) -> F64s<L> {
-    const S1: f64 = -1.66666666666666324348e-01;
-    const S2: f64 = 8.33333333332248946124e-03;
-    const S3: f64 = -1.98412698298579493134e-04;
-    const S4: f64 = 2.75573137070700676789e-06;
-    const S5: f64 = -2.50507602534068634195e-08;
-    const S6: f64 = 1.58969099521155010221e-10;
+fn k_sin<V: Vf64<L>, const L: usize>(x: V) -> V {
+    let k = V::splat;
+    let (s1, s2, s3) = (k(-1.66666666666666324348e-01), k(8.33333333332248946124e-03), k(-1.98412698298579493134e-04));
+    let (s4, s5, s6) = (k(2.75573137070700676789e-06), k(-2.50507602534068634195e-08), k(1.58969099521155010221e-10));
     let z = x * x;
     let w = z * z;
-    let r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
+    let r = s2 + z * (s3 + z * s4) + z * w * (s5 + z * s6);
     let v = z * x;
-    x + v * (S1 + z * r)
+    x + v * (s1 + z * r)
 }
 
 /// libm's `__cos(x, y)`.
 #[inline(always)]
-fn k_cos<const L: usize>(x: F64s<L>, y: F64s<L>) -> F64s<L> {
-    const C1: f64 = 4.16666666666666019037e-02;
-    const C2: f64 = -1.38888888888741095749e-03;
-    const C3: f64 = 2.48015872894767294178e-05;
-    const C4: f64 = -2.75573143513906633035e-07;
-    const C5: f64 = 2.08757232129817482790e-09;
-    const C6: f64 = -1.13596475577881948265e-11;
+fn k_cos<V: Vf64<L>, const L: usize>(x: V, y: V) -> V {
+    let k = V::splat;
+    let (c1, c2, c3) = (k(4.16666666666666019037e-02), k(-1.38888888888741095749e-03), k(2.48015872894767294178e-05));
+    let (c4, c5, c6) = (k(-2.75573143513906633035e-07), k(2.08757232129817482790e-09), k(-1.13596475577881948265e-11));
     let z = x * x;
     let w = z * z;
-    let r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
-    let hz = 0.5 * z;
-    let w = 1.0 - hz;
-    w + (((1.0 - w) - hz) + (z * r - x * y))
+    let r = z * (c1 + z * (c2 + z * c3)) + w * w * (c4 + z * (c5 + z * c6));
+    let hz = k(0.5) * z;
+    let one = k(1.0);
+    let w = one - hz;
+    w + (((one - w) - hz) + (z * r - x * y))
 }
 
 /// [`crate::math::tanh`] per lane, bit for bit (its two branches, NaN and `|x| >= 19.5`, as masks).
 #[inline(always)]
-pub fn tanh<const L: usize>(x: F64s<L>) -> F64s<L> {
-    const SIGN: u64 = 1 << 63;
-    let mut a = x.0;
-    for v in a.iter_mut() {
-        *v = f64::from_bits(v.to_bits() & !SIGN);
-    }
-    let a = F64s(a);
-    let e = expm1_down_to_minus_39(-2.0 * a);
-    let t = -e / (2.0 + e);
-    let mut o = [0.0; L];
-    for i in 0..L {
-        let xb = x.0[i].to_bits();
-        o[i] = if a.0[i].is_nan() {
-            x.0[i]
-        } else if a.0[i] >= 19.5 {
-            f64::from_bits(1f64.to_bits() | (xb & SIGN))
-        } else {
-            f64::from_bits((t.0[i].to_bits() & !SIGN) | (xb & SIGN))
-        };
-    }
-    F64s(o)
+pub fn tanh<V: Vf64<L>, const L: usize>(x: V) -> V {
+    let a = x.abs();
+    let e = expm1_down_to_minus_39(V::splat(-2.0) * a);
+    let t = -e / (V::splat(2.0) + e);
+    let big = V::splat(1.0).copysign(x);
+    let small = t.copysign(x);
+    V::select(a.is_nan(), x, V::select(a.ge(V::splat(19.5)), big, small))
 }
 
 /// `crate::math`'s `expm1(y)` for `-39 <= y <= 0`, per lane (the same constants and operations).
 #[inline(always)]
-fn expm1_down_to_minus_39<const L: usize>(y: F64s<L>) -> F64s<L> {
+fn expm1_down_to_minus_39<V: Vf64<L>, const L: usize>(y: V) -> V {
     const INV_LN2: f64 = core::f64::consts::LOG2_E;
     const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
     const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
@@ -328,25 +456,26 @@ fn expm1_down_to_minus_39<const L: usize>(y: F64s<L>) -> F64s<L> {
         2.08767569878681e-09,
         1.6059043836821613e-10,
     ];
-    let kf = (y * INV_LN2 + ROUND) - ROUND;
-    let r = (y - kf * LN2_HI) - kf * LN2_LO;
+    let k = V::splat;
+    let c = |i: usize| V::splat(C[i]);
+    let kf = (y * k(INV_LN2) + k(ROUND)) - k(ROUND);
+    let r = (y - kf * k(LN2_HI)) - kf * k(LN2_LO);
     let r2 = r * r;
     let r4 = r2 * r2;
     let r8 = r4 * r4;
-    let p01 = C[0] + C[1] * r;
-    let p23 = C[2] + C[3] * r;
-    let p45 = C[4] + C[5] * r;
-    let p67 = C[6] + C[7] * r;
-    let p89 = C[8] + C[9] * r;
-    let pab = C[10] + C[11] * r;
+    let p01 = c(0) + c(1) * r;
+    let p23 = c(2) + c(3) * r;
+    let p45 = c(4) + c(5) * r;
+    let p67 = c(6) + c(7) * r;
+    let p89 = c(8) + c(9) * r;
+    let pab = c(10) + c(11) * r;
     let q03 = p01 + p23 * r2;
     let q47 = p45 + p67 * r2;
     let q8b = p89 + pab * r2;
     let q = (q03 + q47 * r4) + q8b * r8;
     let p = r + r2 * q;
-    // 2^k from the integer k = kf (exact: |k| <= 57)
-    let scale = kf.map(|k| f64::from_bits(((1023 + k as i64) as u64) << 52));
-    scale * p + (scale - 1.0)
+    let scale = kf.pow2i(); // 2^k, -57 <= k <= 0
+    scale * p + (scale - k(1.0))
 }
 
 #[cfg(test)]
@@ -407,7 +536,7 @@ mod tests {
     fn sincos_is_libm_bit_for_bit() {
         let s = samples();
         for x in lanes(&s) {
-            let (sv, cv) = sincos(x);
+            let (sv, cv) = sincos::<F64s<4>, 4>(x);
             for i in 0..4 {
                 let (ss, cs) = libm::sincos(x.0[i]);
                 assert_eq!(sv.0[i].to_bits(), ss.to_bits(), "sin({:e})", x.0[i]);
@@ -416,7 +545,7 @@ mod tests {
         }
         // all four lanes in the kernel range (the vector path), mixed with tiny ones
         for x in [F64s([0.1, -0.7, 0.0, 1e-12]), F64s([0.785, -0.3, 0.2, 0.05])] {
-            let (sv, cv) = sincos(x);
+            let (sv, cv) = sincos::<F64s<4>, 4>(x);
             for i in 0..4 {
                 let (ss, cs) = libm::sincos(x.0[i]);
                 assert_eq!((sv.0[i].to_bits(), cv.0[i].to_bits()), (ss.to_bits(), cs.to_bits()));
@@ -428,7 +557,7 @@ mod tests {
     fn tanh_is_the_scalar_tanh_bit_for_bit() {
         let s = samples();
         for x in lanes(&s) {
-            let t = tanh(x);
+            let t = tanh::<F64s<4>, 4>(x);
             for i in 0..4 {
                 assert_eq!(t.0[i].to_bits(), crate::math::tanh(x.0[i]).to_bits(), "tanh({:e})", x.0[i]);
             }

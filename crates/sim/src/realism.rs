@@ -138,12 +138,15 @@ pub struct Actuators {
     /// Rate limits [N/s].
     pub rate_limit: [f64; 4],
     state: Option<[f64; 4]>,
+    /// `(h, 1 - e^{-h/tau})` per input for the last step length h (the lag's gain depends on h
+    /// and tau only: computed once, the same bits as at every step).
+    gain: Option<(f64, [f64; 4])>,
 }
 
 impl Actuators {
     /// Actuators with these time constants and rate limits.
     pub fn new(time_constant: [f64; 4], rate_limit: [f64; 4]) -> Self {
-        Self { time_constant, rate_limit, state: None }
+        Self { time_constant, rate_limit, state: None, gain: None }
     }
     /// Whether the actuators are ideal (output = command).
     pub fn is_ideal(&self) -> bool {
@@ -153,9 +156,18 @@ impl Actuators {
     pub fn step(&mut self, cmd: &Input, h: f64) -> Input {
         let u = cmd.to_array();
         let y = self.state.get_or_insert(u);
+        let gain = match self.gain {
+            Some((hg, g)) if hg == h => g,
+            _ => {
+                let tc = self.time_constant;
+                let g = core::array::from_fn(|i| if tc[i] > 0.0 { 1.0 - (-h / tc[i]).exp() } else { 0.0 });
+                self.gain = Some((h, g));
+                g
+            }
+        };
         for i in 0..4 {
             let tau = self.time_constant[i];
-            let target = if tau > 0.0 { y[i] + (1.0 - (-h / tau).exp()) * (u[i] - y[i]) } else { u[i] };
+            let target = if tau > 0.0 { y[i] + gain[i] * (u[i] - y[i]) } else { u[i] };
             let max = self.rate_limit[i] * h;
             y[i] += (target - y[i]).clamp(-max, max);
         }

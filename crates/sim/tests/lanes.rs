@@ -75,7 +75,12 @@ fn lanes_and_stats(models: &[Model], width: usize, isa: Isa) -> (Vec<(RunReport,
     let mut recs: Vec<MemoryRecorder> = models.iter().map(|_| MemoryRecorder::default()).collect();
     let mut jobs: Vec<_> =
         models.iter().zip(data.iter_mut()).zip(recs.iter_mut()).map(|((m, d), r)| LaneJob::new(m, d, r)).collect();
-    let stats = run_lanes_with(&mut jobs, width, isa);
+    let mut done = vec![0; models.len()];
+    let stats = run_lanes_with(&mut jobs, width, isa, &mut |i, j| {
+        assert!(j.data.done);
+        done[i] += 1;
+    });
+    assert!(done.iter().all(|&d| d == 1), "every job is handed over once: {done:?}");
     for j in &jobs {
         assert!(j.result.is_ok());
     }
@@ -104,7 +109,7 @@ fn every_lane_is_its_scalar_run_bit_for_bit_over_a_60_s_docking_with_realism() {
     assert!(onsets.iter().any(Option::is_none), "{onsets:?}");
     assert!(want.iter().any(|w| w.0.stop.is_some()));
     assert!(want.iter().map(|w| w.0.stats.switches).sum::<u64>() > 10);
-    for (width, isa) in [(4, Isa::detected()), (2, Isa::Baseline)] {
+    for (width, isa) in [(4, Isa::detected()), (2, Isa::Baseline), (4, Isa::Portable)] {
         let (got, stats) = lanes_and_stats(&models, width, isa);
         eprintln!("width {width}, {}: {stats:?}", isa.as_str());
         // the reduced model runs on the scalar path; the others in lanes, some steps redone
@@ -121,8 +126,8 @@ fn lanes_of_every_width_and_order_agree_and_period_by_period_is_step_by_step() {
     let scns = batch(12.0);
     let mut models: Vec<Model> = scns.iter().map(Scenario::model).collect();
     let want: Vec<_> = models.iter().map(scalar).collect();
-    for width in [1, 2, 4, 8] {
-        let got = lanes(&models, width, Isa::detected());
+    for (width, isa) in [(1, Isa::detected()), (2, Isa::Portable), (4, Isa::Baseline), (8, Isa::detected())] {
+        let got = lanes(&models, width, isa);
         for (g, w) in got.iter().zip(&want) {
             assert_same(&format!("width {width}"), g, w);
         }
@@ -147,7 +152,7 @@ fn lanes_of_every_width_and_order_agree_and_period_by_period_is_step_by_step() {
             .zip(recs.iter_mut())
             .map(|((m, d), r)| LaneJob { periods: Some(7), ..LaneJob::new(m, d, r) })
             .collect();
-        run_lanes_with(&mut jobs, 4, Isa::detected());
+        run_lanes_with(&mut jobs, 4, Isa::detected(), &mut |_, _| {});
         drop(jobs);
         for ((m, d), r) in models.iter().zip(sdata.iter_mut()).zip(srecs.iter_mut()) {
             for _ in 0..7 {

@@ -17,7 +17,6 @@
 //! every run is independent, so they are identical for any thread count and shard split.
 
 use crate::{mix, Criteria, MonteCarlo, Parameter, RunRecord, Sweep, SweepFile, METRICS};
-use rayon::prelude::*;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use toml::{Table, Value};
@@ -277,17 +276,12 @@ impl Bench {
                 }
             }
         }
-        in_pool(threads, || {
-            plan.par_iter()
-                .map(|&(t, c, k, i)| BenchRecord {
-                    phase: Phase::Tuning,
-                    task: t,
-                    controller: c,
-                    candidate: k,
-                    run: self.train[t][c][k].run_one(i),
-                })
-                .collect()
-        })
+        let runs: Vec<(&Sweep, usize)> = plan.iter().map(|&(t, c, k, i)| (&self.train[t][c][k], i)).collect();
+        let records = in_pool(threads, || crate::run_all(&runs));
+        plan.iter()
+            .zip(records)
+            .map(|(&(t, c, k, _), run)| BenchRecord { phase: Phase::Tuning, task: t, controller: c, candidate: k, run })
+            .collect()
     }
 
     /// The chosen candidate of every controller from the tuning records (candidate 0 without
@@ -348,17 +342,23 @@ impl Bench {
             Some((k, n)) => crate::shard_indices(total, k, n),
             None => (0..total).collect(),
         };
-        in_pool(threads, || {
-            plan.par_iter()
-                .map(|&i| {
-                    let (t, c, j) = (i / (nc * ns), (i / ns) % nc, i % ns);
-                    let k = tuning[c].chosen;
-                    let mut run = self.test[t][c][k].run_one(j);
-                    run.index = i;
-                    BenchRecord { phase: Phase::Test, task: t, controller: c, candidate: k, run }
-                })
-                .collect()
-        })
+        let of = |i: usize| (i / (nc * ns), (i / ns) % nc, i % ns);
+        let runs: Vec<(&Sweep, usize)> = plan
+            .iter()
+            .map(|&i| {
+                let (t, c, j) = of(i);
+                (&self.test[t][c][tuning[c].chosen], j)
+            })
+            .collect();
+        let records = in_pool(threads, || crate::run_all(&runs));
+        plan.iter()
+            .zip(records)
+            .map(|(&i, mut run)| {
+                let (t, c, _) = of(i);
+                run.index = i;
+                BenchRecord { phase: Phase::Test, task: t, controller: c, candidate: tuning[c].chosen, run }
+            })
+            .collect()
     }
 
     /// results.csv (or tuning.csv) text: one row per run in plan order.

@@ -11,7 +11,8 @@
 //! samples (paired comparisons: paper vs baseline on the same noise, walls and lags).
 #![warn(missing_docs)]
 
-use aeroarm_sim::runner::{run_model, Model, Recorder, Row, StopKind};
+use aeroarm_sim::batch::{run_lanes_with, Isa, LaneJob};
+use aeroarm_sim::runner::{run_model, Model, Recorder, Row, RunError, RunReport, SimData, StopKind};
 use aeroarm_sim::scenario::{set_dotted, Scenario, ScenarioError};
 use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, Normal};
@@ -22,6 +23,15 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 pub mod bench;
+
+/// Runs a worker takes at a time: it advances them together in SIMD lanes, a finished run's lane
+/// taking the next run of the chunk (so lanes stay full but for a chunk's last runs).
+pub const LANE_CHUNK: usize = 32;
+
+/// The lane width of the sweep's workers ([`aeroarm_sim::batch::width`]).
+fn lane_width() -> usize {
+    aeroarm_sim::batch::width()
+}
 use toml::{Table, Value};
 
 /// A sweep file.
@@ -549,6 +559,10 @@ impl Sweep {
     /// `on_record` as soon as its run finishes (in completion order, not index order). Once
     /// `stop()` is true no run starts and the runs under way are abandoned (their records are
     /// not handed over): every record handed over is complete.
+    ///
+    /// The runs go [`LANE_CHUNK`] at a time to a worker, which advances them in SIMD lanes
+    /// ([`aeroarm_sim::batch`]); a run's record is the one it gets alone ([`Sweep::run_one`]),
+    /// bit for bit, so the result does not depend on the threads, the shards or the chunks.
     pub fn run_each(
         &self,
         indices: &[usize],
@@ -557,13 +571,12 @@ impl Sweep {
         on_record: &(dyn Fn(RunRecord) + Sync),
     ) {
         let work = || {
-            indices.par_iter().for_each(|&i| {
+            indices.par_chunks(LANE_CHUNK).for_each(|chunk| {
                 if stop() {
                     return;
                 }
-                if let Some(r) = self.run_one_until(i, stop) {
-                    on_record(r);
-                }
+                let runs: Vec<(&Sweep, usize)> = chunk.iter().map(|&i| (self, i)).collect();
+                run_together(&runs, stop, &mut |_, r| on_record(r));
             })
         };
         match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
@@ -578,7 +591,27 @@ impl Sweep {
     }
 
     /// Run one index, abandoning it (None) as soon as `stop()` is true.
-    fn run_one_until(&self, index: usize, stop: &dyn Fn() -> bool) -> Option<RunRecord> {
+    pub(crate) fn run_one_until(&self, index: usize, stop: &dyn Fn() -> bool) -> Option<RunRecord> {
+        let (rec, model) = match self.prepare(index) {
+            Ok(p) => p,
+            Err(rec) => return Some(rec),
+        };
+        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            run_model(&model, &mut StopRecorder(stop), &mut |_| {})
+        }));
+        match outcome {
+            Ok(result) => self.judge(rec, result, stop),
+            Err(_) => Some(RunRecord {
+                status: "panic".into(),
+                reason: "the run panicked (a bug: please report it with this sweep)".into(),
+                ..rec
+            }),
+        }
+    }
+
+    /// The record of run `index` before it runs, and its model; `Err`: the finished record of a
+    /// run whose scenario is invalid.
+    pub(crate) fn prepare(&self, index: usize) -> Result<(RunRecord, Model), RunRecord> {
         let (g, j, seed, vals) = self.values(index);
         let params = vals.iter().map(|(_, v)| value_text(v)).collect();
         let mut rec = RunRecord {
@@ -597,25 +630,28 @@ impl Sweep {
             Err(e) => {
                 rec.status = "invalid".into();
                 rec.reason = e.replace('\n', " ");
-                return Some(rec);
+                return Err(rec);
             }
         };
+        let model = Model { metrics_after: self.file.criteria.after, ..scn.model() };
+        Ok((rec, model))
+    }
+
+    /// The finished record of a run: its metrics, status and verdict from its report (None: the
+    /// run was abandoned because `stop()` became true).
+    pub(crate) fn judge(
+        &self,
+        mut rec: RunRecord,
+        outcome: Result<RunReport, RunError>,
+        stop: &dyn Fn() -> bool,
+    ) -> Option<RunRecord> {
         let crit = self.file.criteria;
-        let model = Model { metrics_after: crit.after, ..scn.model() };
-        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            run_model(&model, &mut StopRecorder(stop), &mut |_| {})
-        }));
         let report = match outcome {
-            Ok(Ok(r)) => r,
-            Ok(Err(_)) if stop() => return None,
-            Ok(Err(e)) => {
+            Ok(r) => r,
+            Err(_) if stop() => return None,
+            Err(e) => {
                 rec.status = "error".into();
                 rec.reason = e.to_string();
-                return Some(rec);
-            }
-            Err(_) => {
-                rec.status = "panic".into();
-                rec.reason = "the run panicked (a bug: please report it with this sweep)".into();
                 return Some(rec);
             }
         };
@@ -692,6 +728,77 @@ impl Sweep {
         rec.reason = fails.join("; ");
         Some(rec)
     }
+}
+
+/// Run `runs` (run `i` of sweep `s` each) together in SIMD lanes ([`aeroarm_sim::batch`]), handing
+/// `on_record(k, record)` the record of `runs[k]` as soon as its run ends (or at once for an
+/// invalid scenario). Each record is the one the run gets alone ([`Sweep::run_one`]), bit for
+/// bit. A panic in any run reruns those not handed over yet one by one (so the record of the run
+/// that panics says so, and the others are what they would have been). Once `stop()` is true no
+/// record is handed over.
+pub(crate) fn run_together(
+    runs: &[(&Sweep, usize)],
+    stop: &dyn Fn() -> bool,
+    on_record: &mut dyn FnMut(usize, RunRecord),
+) {
+    let mut recs = Vec::with_capacity(runs.len());
+    let mut models = Vec::with_capacity(runs.len());
+    let mut which = Vec::with_capacity(runs.len());
+    for (k, (s, i)) in runs.iter().enumerate() {
+        match s.prepare(*i) {
+            Ok((rec, model)) => {
+                recs.push(rec);
+                models.push(model);
+                which.push(k);
+            }
+            Err(rec) => on_record(k, rec),
+        }
+    }
+    let mut handed = vec![false; recs.len()];
+    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        let mut data: Vec<_> = models.iter().map(SimData::new).collect();
+        let mut recorders: Vec<StopRecorder> = models.iter().map(|_| StopRecorder(stop)).collect();
+        let mut jobs: Vec<LaneJob<'_, _>> = models
+            .iter()
+            .zip(data.iter_mut())
+            .zip(recorders.iter_mut())
+            .map(|((m, d), r)| LaneJob::new(m, d, r))
+            .collect();
+        run_lanes_with(&mut jobs, lane_width(), Isa::detected(), &mut |j, job| {
+            handed[j] = true;
+            if stop() {
+                return;
+            }
+            let outcome = std::mem::replace(&mut job.result, Ok(()));
+            let sweep = runs[which[j]].0;
+            if let Some(r) = sweep.judge(recs[j].clone(), outcome.map(|_| job.data.report()), stop) {
+                on_record(which[j], r);
+            }
+        });
+    }));
+    if outcome.is_err() {
+        for (j, rec) in recs.iter().enumerate() {
+            if !handed[j] && !stop() {
+                if let Some(r) = runs[which[j]].0.run_one_until(rec.index, stop) {
+                    on_record(which[j], r);
+                }
+            }
+        }
+    }
+}
+
+/// Run `runs` (run `i` of sweep `s` each) in lanes, [`LANE_CHUNK`] at a time on the current rayon
+/// pool; the records in the order of `runs`.
+pub(crate) fn run_all(runs: &[(&Sweep, usize)]) -> Vec<RunRecord> {
+    let chunks: Vec<Vec<RunRecord>> = runs
+        .par_chunks(LANE_CHUNK)
+        .map(|chunk| {
+            let mut out: Vec<Option<RunRecord>> = vec![None; chunk.len()];
+            run_together(chunk, &|| false, &mut |k, r| out[k] = Some(r));
+            out.into_iter().map(|r| r.expect("every run is handed over when nothing stops")).collect()
+        })
+        .collect();
+    chunks.into_iter().flatten().collect()
 }
 
 /// A recorder that drops the rows and fails once `stop()` is true (to abandon a run).

@@ -1,15 +1,15 @@
 //! One RK4 grid step on `L` lanes, and the choice of instruction set at run time.
 //!
-//! [`rk4_step`] is [`crate::integrate::Rk4`]'s hot path (`grid_step`: four derivatives, the
+//! The batched step is [`crate::integrate::Rk4`]'s hot path (`grid_step`: four derivatives, the
 //! combination, the finiteness check and the guard at the step's end) with every lane doing the
-//! scalar operations in the scalar order. It is compiled twice on x86_64: for the baseline
-//! (SSE2: two lanes a register) and in a `#[target_feature(enable = "avx2")]` function (four lanes
-//! a register), picked once at run time by [`Isa::detected`]; elsewhere (aarch64's NEON, wasm32)
-//! the baseline build is the only one. Rust does not contract `a * b + c` into FMAs whatever the
-//! enabled features, so both builds give the same bits.
+//! scalar operations in the scalar order, written once against [`Vf64`] and built for: lane
+//! arrays ([`Portable`], any target and width), SSE2 registers ([`Sse2`], two lanes, x86_64's
+//! baseline) and AVX registers in a `#[target_feature(enable = "avx2")]` function ([`Avx2`], four
+//! lanes), picked at run time ([`Isa::detected`]). Rust does not contract `a * b + c` into FMAs
+//! whatever the enabled features, so every build gives the same bits.
 
 use aeroarm_core::full_model_lanes::{HeldLanes, PlantLanes};
-use aeroarm_core::lanes::{F64s, Mask};
+use aeroarm_core::lanes::{F64s, Mask, VMask, Vf64};
 
 type F<const L: usize> = F64s<L>;
 
@@ -36,81 +36,133 @@ pub(crate) struct StepOut<const L: usize> {
     pub accepted: Mask<L>,
 }
 
-/// The instruction sets the step is built for.
+/// The builds of the batched step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Isa {
-    /// The target's baseline (SSE2 on x86_64, NEON on aarch64, scalar on wasm32).
+    /// Lane arrays vectorized by LLVM (`aeroarm_core::lanes::F64s`): any target.
+    Portable,
+    /// The target's baseline registers: SSE2 on x86_64 (two lanes); elsewhere (aarch64's NEON,
+    /// wasm32) the portable build.
     Baseline,
-    /// AVX2 (x86_64, detected at run time).
+    /// AVX registers with AVX2 (x86_64, detected at run time; four lanes).
     Avx2,
 }
 
 impl Isa {
-    /// The best one this CPU runs (`AEROARM_ISA=baseline` forces the baseline).
+    /// The best one this CPU runs; `AEROARM_ISA=baseline` or `portable` asks for another.
     pub fn detected() -> Self {
         static ISA: std::sync::OnceLock<Isa> = std::sync::OnceLock::new();
         *ISA.get_or_init(|| {
-            if std::env::var("AEROARM_ISA").is_ok_and(|v| v == "baseline") {
-                return Isa::Baseline;
+            match std::env::var("AEROARM_ISA").as_deref() {
+                Ok("baseline") => return Isa::Baseline,
+                Ok("portable") => return Isa::Portable,
+                _ => {}
             }
-            #[cfg(target_arch = "x86_64")]
-            if std::arch::is_x86_feature_detected!("avx2") {
+            if Self::avx2() {
                 return Isa::Avx2;
             }
             Isa::Baseline
         })
     }
 
-    /// Its name (`baseline`, `avx2`).
+    /// Whether the CPU has AVX2 (false off x86_64).
+    pub fn avx2() -> bool {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            return true;
+        }
+        false
+    }
+
+    /// Its name (`portable`, `baseline`, `avx2`).
     pub fn as_str(self) -> &'static str {
         match self {
+            Isa::Portable => "portable",
             Isa::Baseline => "baseline",
             Isa::Avx2 => "avx2",
         }
     }
 }
 
-/// One RK4 grid step on every lane with the instruction set `isa` (which must be one this CPU
-/// runs: [`Isa::detected`]).
-#[inline]
-pub(crate) fn rk4_step<const L: usize>(isa: Isa, p: &PlantLanes<L>, s: &StepIn<L>) -> StepOut<L> {
-    match isa {
-        #[cfg(target_arch = "x86_64")]
-        // SAFETY: `Isa::Avx2` is only ever the detected instruction set of this CPU.
-        Isa::Avx2 => unsafe { rk4_step_avx2(p, s) },
-        _ => rk4_step_baseline(p, s),
+/// A build of the batched step for `L` lanes.
+pub(crate) trait Kernel<const L: usize> {
+    /// One RK4 grid step on every lane.
+    fn rk4_step(p: &PlantLanes<L>, s: &StepIn<L>) -> StepOut<L>;
+}
+
+/// The portable build: [`F64s`] lane arrays, vectorized by LLVM for the target's baseline (or
+/// not, on wasm32); any `L`.
+pub(crate) struct Portable;
+
+impl<const L: usize> Kernel<L> for Portable {
+    #[inline(never)]
+    fn rk4_step(p: &PlantLanes<L>, s: &StepIn<L>) -> StepOut<L> {
+        rk4_step_body::<F64s<L>, L>(p, s)
+    }
+}
+
+/// Two lanes in SSE2 registers (x86_64's baseline).
+#[cfg(target_arch = "x86_64")]
+pub(crate) struct Sse2;
+
+#[cfg(target_arch = "x86_64")]
+impl Kernel<2> for Sse2 {
+    #[inline(never)]
+    fn rk4_step(p: &PlantLanes<2>, s: &StepIn<2>) -> StepOut<2> {
+        rk4_step_body::<super::simd::Sse2x2, 2>(p, s)
+    }
+}
+
+/// Four lanes in AVX registers; only made when the CPU has AVX2 ([`Isa::detected`]).
+#[cfg(target_arch = "x86_64")]
+pub(crate) struct Avx2(());
+
+#[cfg(target_arch = "x86_64")]
+impl Avx2 {
+    /// The AVX2 build, if this CPU runs it.
+    pub(crate) fn detected() -> Option<Self> {
+        Isa::avx2().then_some(Avx2(()))
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+impl Kernel<4> for Avx2 {
+    #[inline]
+    fn rk4_step(p: &PlantLanes<4>, s: &StepIn<4>) -> StepOut<4> {
+        // SAFETY: an `Avx2` value only exists when the CPU has AVX2 (`Avx2::detected`), and the
+        // engine that calls this is only built with one.
+        unsafe { rk4_step_avx2(p, s) }
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn rk4_step_avx2<const L: usize>(p: &PlantLanes<L>, s: &StepIn<L>) -> StepOut<L> {
-    rk4_step_body(p, s)
-}
-
-#[inline(never)]
-fn rk4_step_baseline<const L: usize>(p: &PlantLanes<L>, s: &StepIn<L>) -> StepOut<L> {
-    rk4_step_body(p, s)
+unsafe fn rk4_step_avx2(p: &PlantLanes<4>, s: &StepIn<4>) -> StepOut<4> {
+    rk4_step_body::<super::simd::Avx2x4, 4>(p, s)
 }
 
 /// `integrate::rk4_step` + the checks of `Rk4::grid_step`, per lane.
 #[inline(always)]
-fn rk4_step_body<const L: usize>(p: &PlantLanes<L>, s: &StepIn<L>) -> StepOut<L> {
-    let (x, held, h) = (&s.x, &s.held, s.h);
-    let hh = 0.5 * h;
-    let k1 = p.derivative(x, held);
-    let x2: [F<L>; 10] = core::array::from_fn(|k| x[k] + k1[k] * hh);
-    let k2 = p.derivative(&x2, held);
-    let x3: [F<L>; 10] = core::array::from_fn(|k| x[k] + k2[k] * hh);
-    let k3 = p.derivative(&x3, held);
-    let x4: [F<L>; 10] = core::array::from_fn(|k| x[k] + k3[k] * h);
-    let k4 = p.derivative(&x4, held);
-    let h6 = h / 6.0;
-    let xn: [F<L>; 10] = core::array::from_fn(|k| x[k] + (k1[k] + (k2[k] + k3[k]) * 2.0 + k4[k]) * h6);
-    let mut finite = Mask::splat(true);
+fn rk4_step_body<V: Vf64<L>, const L: usize>(p: &PlantLanes<L>, s: &StepIn<L>) -> StepOut<L> {
+    let x: [V; 10] = s.x.map(|v| V::from_array(v.0));
+    let held = s.held.load::<V>();
+    let h = V::from_array(s.h.0);
+    let hh = V::splat(0.5) * h;
+    let k1 = p.derivative(&x, &held);
+    let x2: [V; 10] = core::array::from_fn(|k| x[k] + k1[k] * hh);
+    let k2 = p.derivative(&x2, &held);
+    let x3: [V; 10] = core::array::from_fn(|k| x[k] + k2[k] * hh);
+    let k3 = p.derivative(&x3, &held);
+    let x4: [V; 10] = core::array::from_fn(|k| x[k] + k3[k] * h);
+    let k4 = p.derivative(&x4, &held);
+    let h6 = h / V::splat(6.0);
+    let two = V::splat(2.0);
+    let xn: [V; 10] = core::array::from_fn(|k| x[k] + (k1[k] + (k2[k] + k3[k]) * two + k4[k]) * h6);
+    let mut finite = V::Mask::splat(true);
     for v in &xn {
         finite = finite.and(v.is_finite());
     }
     let guard = p.guard(&xn, held.in_contact);
-    StepOut { x: xn, guard, accepted: finite.and(guard.gt(F::splat(0.0))) }
+    let accepted = finite.and(guard.gt(V::splat(0.0)));
+    StepOut { x: xn.map(|v| F64s(v.to_array())), guard: F64s(guard.to_array()), accepted: Mask(accepted.to_array()) }
 }

@@ -25,6 +25,8 @@
 //! job on the scalar path; `2`, `4`, `8`), `AEROARM_ISA=baseline` the instruction set.
 
 mod kernel;
+#[cfg(target_arch = "x86_64")]
+mod simd;
 
 pub use kernel::Isa;
 
@@ -36,7 +38,7 @@ use aeroarm_core::control::Controller;
 use aeroarm_core::full_model_lanes::{supports, HeldLanes, PlantLanes};
 use aeroarm_core::lanes::F64s;
 use aeroarm_core::plant::Loads;
-use kernel::{StepIn, StepOut};
+use kernel::{Kernel, Portable, StepIn, StepOut};
 
 /// One run handed to [`run_lanes`]: its model, its data (advanced in place) and its recorder.
 pub struct LaneJob<'a, C: Controller> {
@@ -77,7 +79,7 @@ pub fn width() -> usize {
         Ok("8") => 8,
         _ => match Isa::detected() {
             Isa::Avx2 => 4,
-            Isa::Baseline => 2,
+            Isa::Baseline | Isa::Portable => 2,
         },
     })
 }
@@ -88,7 +90,43 @@ pub fn width() -> usize {
 /// equals its scalar run's exactly (see the module docs), so the jobs' order and grouping never
 /// change a result.
 pub fn run_lanes<C: Controller>(jobs: &mut [LaneJob<'_, C>]) -> LaneStats {
-    run_lanes_with(jobs, width(), Isa::detected())
+    run_lanes_with(jobs, width(), Isa::detected(), &mut |_, _| {})
+}
+
+/// [`run_lanes`] with a given width (1: all scalar; 2, 4 or 8; others are rounded down to one
+/// of those) and instruction set ([`Isa::Avx2`] falls back to the baseline on a CPU without
+/// it), calling `on_done(i, job)` as soon as job `i` is over (its periods advanced, its run ended,
+/// or its recorder failed), each job once.
+pub fn run_lanes_with<C: Controller>(
+    jobs: &mut [LaneJob<'_, C>],
+    width: usize,
+    isa: Isa,
+    on_done: &mut dyn FnMut(usize, &mut LaneJob<'_, C>),
+) -> LaneStats {
+    let mut lanes = Vec::with_capacity(jobs.len());
+    for (i, job) in jobs.iter_mut().enumerate() {
+        if width >= 2 && eligible(job.model) {
+            lanes.push(i);
+        } else {
+            run_scalar(job);
+            on_done(i, job);
+        }
+    }
+    let mut stats = match width {
+        w if w >= 8 => Engine::<8, Portable>::new().run(jobs, &lanes, on_done),
+        #[cfg(target_arch = "x86_64")]
+        w if w >= 4 && isa == Isa::Avx2 && kernel::Avx2::detected().is_some() => {
+            Engine::<4, kernel::Avx2>::new().run(jobs, &lanes, on_done)
+        }
+        w if w >= 4 => Engine::<4, Portable>::new().run(jobs, &lanes, on_done),
+        #[cfg(target_arch = "x86_64")]
+        w if w >= 2 && isa != Isa::Portable => Engine::<2, kernel::Sse2>::new().run(jobs, &lanes, on_done),
+        w if w >= 2 => Engine::<2, Portable>::new().run(jobs, &lanes, on_done),
+        _ => LaneStats::default(),
+    };
+    stats.scalar_jobs = (jobs.len() - lanes.len()) as u64;
+    stats.lane_jobs = lanes.len() as u64;
+    stats
 }
 
 /// What a call of [`run_lanes`] did (for tests and profiles).
@@ -116,29 +154,6 @@ impl core::ops::AddAssign for LaneStats {
     }
 }
 
-/// [`run_lanes`] with a given width (1: all scalar; 2, 4 or 8; others are rounded down to one
-/// of those) and instruction set (one this CPU runs: [`Isa::detected`] or [`Isa::Baseline`]).
-pub fn run_lanes_with<C: Controller>(jobs: &mut [LaneJob<'_, C>], width: usize, isa: Isa) -> LaneStats {
-    let isa = if isa == Isa::Avx2 && Isa::detected() != Isa::Avx2 { Isa::Baseline } else { isa };
-    let mut lanes = Vec::with_capacity(jobs.len());
-    for (i, job) in jobs.iter_mut().enumerate() {
-        if width >= 2 && eligible(job.model) {
-            lanes.push(i);
-        } else {
-            run_scalar(job);
-        }
-    }
-    let mut stats = match width {
-        w if w >= 8 => Engine::<8>::new(isa).run(jobs, &lanes),
-        w if w >= 4 => Engine::<4>::new(isa).run(jobs, &lanes),
-        w if w >= 2 => Engine::<2>::new(isa).run(jobs, &lanes),
-        _ => LaneStats::default(),
-    };
-    stats.scalar_jobs = (jobs.len() - lanes.len()) as u64;
-    stats.lane_jobs = lanes.len() as u64;
-    stats
-}
-
 /// A job on the scalar path: [`step`] `periods` times or to the end.
 fn run_scalar<C: Controller>(job: &mut LaneJob<'_, C>) {
     let mut left = job.periods;
@@ -152,7 +167,7 @@ fn run_scalar<C: Controller>(job: &mut LaneJob<'_, C>) {
 }
 
 /// A lane's current segment of grid steps `[n, n1]` (one pass of [`step`]'s loop).
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 struct Segment {
     /// The job on the lane.
     job: usize,
@@ -163,22 +178,33 @@ struct Segment {
     steps: u64,
     i: u64,
     stats: Stats,
-    /// The guard at the current grid point (the previous step's end guard); NaN: not known yet
-    /// (the segment's start, where the scalar integrator evaluates it).
+    /// The guard at the current grid point (the previous step's end guard), valid for `i > 0`
+    /// (at the segment's start the scalar integrator evaluates it).
     g0: f64,
     /// Control periods completed (calls of [`step`]).
     periods: u64,
 }
 
-struct Engine<const L: usize> {
-    isa: Isa,
+impl Segment {
+    /// `(t_a, t_b)` of grid step `i`, as `Rk4::advance` computes them.
+    #[inline(always)]
+    fn grid(&self, i: u64) -> (f64, f64) {
+        let ta = self.t0 + i as f64 * self.h;
+        let tb = if i + 1 == self.steps { self.t1 } else { self.t0 + (i + 1) as f64 * self.h };
+        (ta, tb)
+    }
+}
+
+struct Engine<const L: usize, K: Kernel<L>> {
+    kernel: core::marker::PhantomData<K>,
     plant: PlantLanes<L>,
     input: StepIn<L>,
-    lanes: [Option<Segment>; L],
+    seg: [Segment; L],
+    active: [bool; L],
     stats: LaneStats,
 }
 
-/// What a lane does next after its segment or step.
+/// What a lane does after its step.
 enum Next {
     /// Go on stepping the segment.
     Step,
@@ -188,84 +214,90 @@ enum Next {
     Refill,
 }
 
-impl<const L: usize> Engine<L> {
-    fn new(isa: Isa) -> Self {
+impl<const L: usize, K: Kernel<L>> Engine<L, K> {
+    fn new() -> Self {
         let z = F64s::splat(0.0);
         Self {
-            isa,
+            kernel: core::marker::PhantomData,
             plant: PlantLanes::default(),
             input: StepIn { x: [z; 10], held: HeldLanes::default(), h: z },
-            lanes: [None; L],
+            seg: [Segment::default(); L],
+            active: [false; L],
             stats: LaneStats::default(),
         }
     }
 
-    fn run<C: Controller>(&mut self, jobs: &mut [LaneJob<'_, C>], order: &[usize]) -> LaneStats {
+    fn run<C: Controller>(
+        &mut self,
+        jobs: &mut [LaneJob<'_, C>],
+        order: &[usize],
+        on_done: &mut dyn FnMut(usize, &mut LaneJob<'_, C>),
+    ) -> LaneStats {
         let mut queue = order.iter().copied();
         for lane in 0..L {
-            self.refill(lane, jobs, &mut queue);
+            self.refill(lane, jobs, &mut queue, on_done);
         }
-        while self.lanes.iter().any(Option::is_some) {
-            self.prepare_steps();
-            let out = kernel::rk4_step(self.isa, &self.plant, &self.input);
+        while self.active.iter().any(|&a| a) {
+            let out = K::rk4_step(&self.plant, &self.input);
             self.stats.batched_calls += 1;
             for lane in 0..L {
-                let Some(mut seg) = self.lanes[lane] else { continue };
-                let job = &mut jobs[seg.job];
-                let next = self.finish_step(lane, &mut seg, job, &out);
-                self.lanes[lane] = Some(seg);
-                match next {
+                if !self.active[lane] {
+                    continue;
+                }
+                let job = &mut jobs[self.seg[lane].job];
+                match self.finish_step(lane, job, &out) {
                     Next::Step => {}
                     Next::Segment => {
                         if !self.start_segment(lane, job) {
-                            self.refill(lane, jobs, &mut queue);
+                            self.refill(lane, jobs, &mut queue, on_done);
                         }
                     }
-                    Next::Refill => self.refill(lane, jobs, &mut queue),
+                    Next::Refill => self.refill(lane, jobs, &mut queue, on_done),
                 }
             }
         }
         self.stats
     }
 
-    /// Put the next job that still has a segment to run on `lane` (or leave it empty).
+    /// The job on `lane` (if any) is over: hand it to `on_done`, and put the next job that still
+    /// has a segment to run on the lane (or leave it empty).
     fn refill<C: Controller>(
         &mut self,
         lane: usize,
         jobs: &mut [LaneJob<'_, C>],
         queue: &mut impl Iterator<Item = usize>,
+        on_done: &mut dyn FnMut(usize, &mut LaneJob<'_, C>),
     ) {
-        self.lanes[lane] = None;
+        if self.active[lane] {
+            self.active[lane] = false;
+            let j = self.seg[lane].job;
+            on_done(j, &mut jobs[j]);
+        }
+        // an empty lane steps by 0 on whatever it holds
+        self.input.h.0[lane] = 0.0;
         for j in queue.by_ref() {
             let job = &mut jobs[j];
-            if job.data.done || job.periods == Some(0) {
-                continue;
+            if !job.data.done && job.periods != Some(0) {
+                let ok = self.plant.set(lane, &job.model.plant);
+                debug_assert!(ok, "an eligible job's plant is one the lanes take");
+                self.seg[lane] = Segment { job: j, ..Segment::default() };
+                for k in 0..10 {
+                    self.input.x[k].0[lane] = job.data.state[k];
+                }
+                if self.start_segment(lane, job) {
+                    self.active[lane] = true;
+                    return;
+                }
             }
-            let ok = self.plant.set(lane, &job.model.plant);
-            debug_assert!(ok, "an eligible job's plant is one the lanes take");
-            self.lanes[lane] = Some(Segment {
-                job: j,
-                n1: 0,
-                t0: 0.0,
-                t1: 0.0,
-                h: 0.0,
-                steps: 0,
-                i: 0,
-                stats: Stats::default(),
-                g0: f64::NAN,
-                periods: 0,
-            });
-            if self.start_segment(lane, job) {
-                return;
-            }
+            on_done(j, job);
         }
-        self.lanes[lane] = None;
     }
 
     /// Run the per-period code up to the next segment of the lane's job and load the segment;
     /// `false` when the job is over (its periods done, the run ended, or the recorder failed).
+    /// The lane's state is the job's (`data.state`) on entry.
     fn start_segment<C: Controller>(&mut self, lane: usize, job: &mut LaneJob<'_, C>) -> bool {
-        let Some(seg) = self.lanes[lane].as_mut() else { return false };
+        let seg = &mut self.seg[lane];
         let (model, data) = (job.model, &mut *job.data);
         loop {
             if data.done || job.periods.is_some_and(|p| seg.periods >= p) {
@@ -283,63 +315,39 @@ impl<const L: usize> Engine<L> {
                 Ok(Some(n1)) => {
                     let h = model.sim.step;
                     let (t0, t1) = (data.n as f64 * h, n1 as f64 * h);
-                    *seg = Segment {
-                        n1,
-                        t0,
-                        t1,
-                        h,
-                        steps: Rk4::new(h).steps_for(t1 - t0),
-                        i: 0,
-                        stats: Stats::default(),
-                        g0: f64::NAN,
-                        ..*seg
-                    };
+                    seg.n1 = n1;
+                    seg.t0 = t0;
+                    seg.t1 = t1;
+                    seg.h = h;
+                    seg.steps = Rk4::new(h).steps_for(t1 - t0);
+                    seg.i = 0;
+                    seg.stats = Stats::default();
                     let sys = held_input(model, data);
-                    let inp = &mut self.input;
-                    for k in 0..10 {
-                        inp.x[k].0[lane] = data.state[k];
-                    }
+                    let held = &mut self.input.held;
                     let u = sys.input.to_array();
                     for (k, v) in u.iter().enumerate() {
-                        inp.held.u[k].0[lane] = *v;
+                        held.u[k].0[lane] = *v;
                     }
                     let loads = sys.loads.unwrap_or(Loads::ZERO);
                     for k in 0..2 {
-                        inp.held.uav[k].0[lane] = loads.uav[k];
-                        inp.held.effector[k].0[lane] = loads.effector[k];
+                        held.uav[k].0[lane] = loads.uav[k];
+                        held.effector[k].0[lane] = loads.effector[k];
                     }
-                    inp.held.general.0[lane] = sys.loads.is_some() || self.plant.has_friction(lane);
-                    inp.held.in_contact.0[lane] = data.in_contact;
+                    held.general.0[lane] = sys.loads.is_some() || self.plant.has_friction(lane);
+                    held.in_contact.0[lane] = data.in_contact;
+                    let (ta, tb) = seg.grid(0);
+                    self.input.h.0[lane] = tb - ta;
                     return true;
                 }
             }
         }
     }
 
-    /// The step lengths of the lanes' current grid steps (`Rk4::advance`'s grid: `t0 + i h`, the
-    /// last step ending on `t1`); an empty lane steps by 0 on whatever it holds.
-    fn prepare_steps(&mut self) {
-        for lane in 0..L {
-            self.input.h.0[lane] = match &self.lanes[lane] {
-                Some(s) => {
-                    let (ta, tb) = s.grid(s.i);
-                    tb - ta
-                }
-                None => 0.0,
-            };
-        }
-    }
-
     /// Take the batched step's result for one lane (or redo its step on the scalar path), and end
     /// the segment when its last step is done.
-    fn finish_step<C: Controller>(
-        &mut self,
-        lane: usize,
-        seg: &mut Segment,
-        job: &mut LaneJob<'_, C>,
-        out: &StepOut<L>,
-    ) -> Next {
+    fn finish_step<C: Controller>(&mut self, lane: usize, job: &mut LaneJob<'_, C>, out: &StepOut<L>) -> Next {
         let (model, data) = (job.model, &mut *job.data);
+        let seg = &mut self.seg[lane];
         let inp = &mut self.input;
         if out.accepted.0[lane] {
             for k in 0..10 {
@@ -350,9 +358,9 @@ impl<const L: usize> Engine<L> {
             seg.stats.evaluations += 4;
             self.stats.batched_steps += 1;
         } else {
-            self.stats.redone_steps += 1;
             // the rare case: the scalar integrator redoes this grid step (the switch located, the
             // step split there), from the same state, mode and guard as the scalar run's
+            self.stats.redone_steps += 1;
             for k in 0..10 {
                 data.state[k] = inp.x[k].0[lane];
             }
@@ -391,6 +399,8 @@ impl<const L: usize> Engine<L> {
         }
         seg.i += 1;
         if seg.i < seg.steps {
+            let (ta, tb) = seg.grid(seg.i);
+            inp.h.0[lane] = tb - ta;
             return Next::Step;
         }
         for k in 0..10 {
@@ -400,15 +410,5 @@ impl<const L: usize> Engine<L> {
             seg.periods += 1;
         }
         Next::Segment
-    }
-}
-
-impl Segment {
-    /// `(t_a, t_b)` of grid step `i`, as `Rk4::advance` computes them.
-    #[inline]
-    fn grid(&self, i: u64) -> (f64, f64) {
-        let ta = self.t0 + i as f64 * self.h;
-        let tb = if i + 1 == self.steps { self.t1 } else { self.t0 + (i + 1) as f64 * self.h };
-        (ta, tb)
     }
 }
