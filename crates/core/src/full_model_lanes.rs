@@ -220,7 +220,8 @@ impl<const L: usize> PlantLanes<L> {
         let f_c = V::select(contact, V::select(m(self.wall), branch, zero), zero);
         // Friction::force(f_c, ye_dot): -(mu_v v) - mu max(f_c, 0) tanh(v / v_s)
         let viscous = -v::<V, L>(self.viscous) * ye_dot;
-        let coulomb = viscous - v::<V, L>(self.coulomb) * f_c.max(zero) * tanh(ye_dot * v::<V, L>(self.inv_velocity_scale));
+        let coulomb =
+            viscous - v::<V, L>(self.coulomb) * f_c.max(zero) * tanh(ye_dot * v::<V, L>(self.inv_velocity_scale));
         let f_t = V::select(m(self.coulomb_on), coulomb, viscous);
         let fex = V::select(contact, held.effector[0] - f_c, held.effector[0]);
         let fey = V::select(contact.and(m(self.friction)), held.effector[1] + f_t, held.effector[1]);
@@ -228,7 +229,8 @@ impl<const L: usize> PlantLanes<L> {
         let (mm, me): (V, V) = (v::<V, L>(self.link_mass), v::<V, L>(self.effector_mass));
         let a = x[idx::D_M] - v::<V, L>(self.h);
         let de = x[idx::D_E];
-        let schur = v::<V, L>(self.pitch_inertia) + v::<V, L>(self.schur_a2) * (a * a) + v::<V, L>(self.schur_de2) * (de * de);
+        let schur =
+            v::<V, L>(self.pitch_inertia) + v::<V, L>(self.schur_a2) * (a * a) + v::<V, L>(self.schur_de2) * (de * de);
         let inv_schur = k(1.0) / schur;
         let r: V = v::<V, L>(self.r);
         let b = r + x[idx::D_E];
@@ -286,18 +288,7 @@ impl<const L: usize> PlantLanes<L> {
         let thdd = (r_th - bz) * inv_schur;
         let a_t = z_t - y_t * thdd;
         let a_n = z_n;
-        [
-            xd,
-            yd,
-            thd,
-            ad,
-            ld,
-            c * a_t - s * a_n,
-            s * a_t + c * a_n,
-            thdd,
-            z_dm - y_dm * thdd,
-            z_de - y_de * thdd,
-        ]
+        [xd, yd, thd, ad, ld, c * a_t - s * a_n, s * a_t + c * a_n, thdd, z_dm - y_dm * thdd, z_de - y_de * thdd]
     }
 
     /// The contact guard of every lane: [`Plant::guard`] bit for bit (1 without a wall; the

@@ -788,15 +788,14 @@ pub(crate) fn begin_segment<C: Controller, L: NormalForceLaw>(
         finish(data, h);
         return Ok(None);
     }
+    if data.actuators.is_some() {
+        // actuator dynamics advance on the step grid: the applied input is held per step
+        return Ok(Some(n + 1));
+    }
     // next breakpoint: the next control sample, output row, or the end
     let next_c = (n / sim.steps_per_control + 1) * sim.steps_per_control;
     let next_o = (n / sim.steps_per_output + 1) * sim.steps_per_output;
-    let mut n1 = next_c.min(next_o).min(sim.steps);
-    if data.actuators.is_some() {
-        // actuator dynamics advance on the step grid: the applied input is held per step
-        n1 = n + 1;
-    }
-    Ok(Some(n1))
+    Ok(Some(next_c.min(next_o).min(sim.steps)))
 }
 
 /// The system [`step`] integrates over a segment: the plant with the applied input and the

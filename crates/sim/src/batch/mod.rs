@@ -112,15 +112,15 @@ pub fn run_lanes_with<C: Controller>(
             on_done(i, job);
         }
     }
+    #[cfg(target_arch = "x86_64")]
+    let (avx2, sse2) = (isa == Isa::Avx2 && kernel::Avx2::detected().is_some(), isa != Isa::Portable);
     let mut stats = match width {
         w if w >= 8 => Engine::<8, Portable>::new().run(jobs, &lanes, on_done),
         #[cfg(target_arch = "x86_64")]
-        w if w >= 4 && isa == Isa::Avx2 && kernel::Avx2::detected().is_some() => {
-            Engine::<4, kernel::Avx2>::new().run(jobs, &lanes, on_done)
-        }
+        w if w >= 4 && avx2 => Engine::<4, kernel::Avx2>::new().run(jobs, &lanes, on_done),
         w if w >= 4 => Engine::<4, Portable>::new().run(jobs, &lanes, on_done),
         #[cfg(target_arch = "x86_64")]
-        w if w >= 2 && isa != Isa::Portable => Engine::<2, kernel::Sse2>::new().run(jobs, &lanes, on_done),
+        w if w >= 2 && sse2 => Engine::<2, kernel::Sse2>::new().run(jobs, &lanes, on_done),
         w if w >= 2 => Engine::<2, Portable>::new().run(jobs, &lanes, on_done),
         _ => LaneStats::default(),
     };

@@ -157,10 +157,8 @@ impl Vf64<4> for Avx2x4 {
     #[inline(always)]
     fn sincos_kernel_range(self) -> Option<Avx2Mask> {
         unsafe {
-            let hi = _mm256_and_si256(
-                _mm256_srli_epi64::<32>(_mm256_castpd_si256(self.0)),
-                _mm256_set1_epi64x(0x7fff_ffff),
-            );
+            let hi =
+                _mm256_and_si256(_mm256_srli_epi64::<32>(_mm256_castpd_si256(self.0)), _mm256_set1_epi64x(0x7fff_ffff));
             let over = _mm256_cmpgt_epi64(hi, _mm256_set1_epi64x(0x3fe9_21fb));
             if _mm256_movemask_pd(_mm256_castsi256_pd(over)) != 0 {
                 return None;
