@@ -1,14 +1,16 @@
 //! The Gymnasium tasks' core: N environments, each a run of a scenario built from a base
 //! scenario with the episode's wall (position, stiffness) and force set point, stepped
-//! `frame_skip` control periods per action, in parallel (rayon) with the GIL released. The
-//! Python classes (`aeroarm.gym`) draw the episodes' parameters from Gymnasium's seeded
-//! generators and wrap this as a single env, a Gymnasium vector env and an SB3 `VecEnv`.
+//! `frame_skip` control periods per action, in SIMD lanes (`aeroarm_sim::batch`: each
+//! environment's run is the one it would have alone) and in parallel (rayon) with the GIL
+//! released. The Python classes (`aeroarm.gym`) draw the episodes' parameters from Gymnasium's
+//! seeded generators and wrap this as a single env, a Gymnasium vector env and an SB3 `VecEnv`.
 
 use crate::controller::{Switch, SwitchMemory};
 use aeroarm_core::kinematics::p_e;
 use aeroarm_core::params::ActuatorLimits;
 use aeroarm_core::{coords, idx, Input};
-use aeroarm_sim::runner::{step, Model, NullRecorder, SimData};
+use aeroarm_sim::batch::{run_lanes, LaneJob};
+use aeroarm_sim::runner::{Model, NullRecorder, SimData};
 use aeroarm_sim::scenario::{set_dotted, Scenario};
 use numpy::{ndarray::Array2, IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
@@ -26,6 +28,8 @@ pub const DOCK_F_MAX: f64 = 5.0;
 pub const STOP_PENALTY: f64 = -10.0;
 /// Batches at least this large step on rayon's pool.
 const PARALLEL_FROM: usize = 4;
+/// Environments a rayon task advances together in SIMD lanes.
+const LANE_CHUNK: usize = 16;
 
 /// Which task.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -150,17 +154,11 @@ impl Env {
         }
     }
 
-    fn advance(&mut self, u: Input, mode: ActionMode, frame_skip: u32) {
+    /// Hold `u` for the next control samples (the action of a step).
+    fn command(&mut self, u: Input, mode: ActionMode) {
         match mode {
             ActionMode::Raw => self.data.memory.command = Some(u),
             ActionMode::Residual => self.data.memory.residual = Some(u),
-        }
-        for _ in 0..frame_skip {
-            if self.data.done {
-                break;
-            }
-            // the null recorder never fails
-            let _ = step(&self.model, &mut self.data, &mut NullRecorder);
         }
     }
 }
@@ -338,8 +336,9 @@ impl EnvBatch {
         let mut obs = vec![0f32; n * OBS_DIM];
         let mut out: Vec<(f64, bool, bool, Option<String>)> = vec![(0.0, false, false, None); n];
         let base = (&self.base, self.origin.as_str(), self.realism_sections.as_slice());
-        let work = |((slot, o), (res, (u, ep))): (
-            (&mut Option<Env>, &mut [f32]),
+        // 1. new episodes, and the commands of the others
+        let work = |(slot, (res, (u, ep))): (
+            &mut Option<Env>,
             (&mut (f64, bool, bool, Option<String>), (&Input, &Option<Episode>)),
         )| {
             if let Some(e) = ep {
@@ -349,31 +348,62 @@ impl EnvBatch {
                         let data = SimData::new(&model);
                         *slot = Some(Env { model, data, wall_x: e.wall_x, f_ref: e.f_ref });
                     }
-                    Err(m) => {
-                        res.3 = Some(m);
-                        return;
-                    }
+                    Err(m) => res.3 = Some(m),
                 }
-                if let Some(env) = slot {
-                    env.observe(o);
-                }
-                return;
+            } else if let Some(env) = slot {
+                env.command(*u, mode);
             }
+        };
+        // 2. the others advance `frame_skip` control periods, in SIMD lanes (`aeroarm_sim::batch`:
+        // each env's run is exactly its run alone), LANE_CHUNK envs a task
+        let advance = |chunk: &mut [&mut Env]| {
+            let mut recs: Vec<NullRecorder> = chunk.iter().map(|_| NullRecorder).collect();
+            let mut jobs: Vec<LaneJob<'_, Switch>> = chunk
+                .iter_mut()
+                .zip(recs.iter_mut())
+                .map(|(env, rec)| LaneJob {
+                    periods: Some(skip.into()),
+                    ..LaneJob::new(&env.model, &mut env.data, rec)
+                })
+                .collect();
+            run_lanes(&mut jobs);
+        };
+        // 3. observations, rewards, ends
+        let report = |((slot, o), (res, ep)): (
+            (&Option<Env>, &mut [f32]),
+            (&mut (f64, bool, bool, Option<String>), &Option<Episode>),
+        )| {
             if let Some(env) = slot {
-                env.advance(*u, mode, skip);
                 env.observe(o);
-                let term = env.data.stop.is_some();
-                *res = (env.reward(task), term, env.data.done && !term, None);
+                if ep.is_none() {
+                    let term = env.data.stop.is_some();
+                    *res = (env.reward(task), term, env.data.done && !term, None);
+                }
             }
         };
         py.detach(|| {
-            if n >= PARALLEL_FROM {
-                let envs = self.envs.par_iter_mut().zip(obs.par_chunks_mut(OBS_DIM));
-                envs.zip(out.par_iter_mut().zip(commands.par_iter().zip(episodes.par_iter()))).for_each(work);
+            let parallel = n >= PARALLEL_FROM;
+            if parallel {
+                self.envs
+                    .par_iter_mut()
+                    .zip(out.par_iter_mut().zip(commands.par_iter().zip(episodes.par_iter())))
+                    .for_each(work);
             } else {
-                let envs = self.envs.iter_mut().zip(obs.chunks_mut(OBS_DIM));
-                envs.zip(out.iter_mut().zip(commands.iter().zip(episodes.iter()))).for_each(work);
+                self.envs.iter_mut().zip(out.iter_mut().zip(commands.iter().zip(episodes.iter()))).for_each(work);
             }
+            let mut stepping: Vec<&mut Env> = self
+                .envs
+                .iter_mut()
+                .zip(&episodes)
+                .filter_map(|(slot, ep)| if ep.is_none() { slot.as_mut() } else { None })
+                .collect();
+            if parallel {
+                stepping.par_chunks_mut(LANE_CHUNK).for_each(advance);
+            } else {
+                stepping.chunks_mut(LANE_CHUNK).for_each(advance);
+            }
+            let envs = self.envs.iter().zip(obs.chunks_mut(OBS_DIM));
+            envs.zip(out.iter_mut().zip(episodes.iter())).for_each(report);
         });
         if let Some(m) = out.iter().find_map(|r| r.3.clone()) {
             return Err(PyValueError::new_err(m));
