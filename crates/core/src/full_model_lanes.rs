@@ -247,7 +247,11 @@ impl<const L: usize> PlantLanes<L> {
         let (nt, nn) = (-(c * f_c), s * f_c);
         let n_terms = [nt, nn, nt, nn, f_c * (s * b + c * a)];
         let g = held.general;
-        let [w_t, w_n, fe_t, fe_n, fe_th]: [V; 5] = core::array::from_fn(|i| V::select(g, p_terms[i], n_terms[i]));
+        let w_t = V::select(g, p_terms[0], n_terms[0]);
+        let w_n = V::select(g, p_terms[1], n_terms[1]);
+        let fe_t = V::select(g, p_terms[2], n_terms[2]);
+        let fe_n = V::select(g, p_terms[3], n_terms[3]);
+        let fe_th = V::select(g, p_terms[4], n_terms[4]);
 
         // body_frame_solve_sc
         let ma = mm + me;
@@ -324,9 +328,9 @@ impl<const L: usize> HeldLanes<L> {
     #[inline(always)]
     pub fn load<V: Vf64<L>>(&self) -> HeldV<V, L> {
         HeldV {
-            u: self.u.map(v),
-            uav: self.uav.map(v),
-            effector: self.effector.map(v),
+            u: [v(self.u[0]), v(self.u[1]), v(self.u[2]), v(self.u[3])],
+            uav: [v(self.uav[0]), v(self.uav[1])],
+            effector: [v(self.effector[0]), v(self.effector[1])],
             general: m(self.general),
             in_contact: m(self.in_contact),
         }

@@ -153,6 +153,7 @@ impl Actuators {
         self.time_constant.iter().all(|t| *t == 0.0) && self.rate_limit.iter().all(|r| r.is_infinite())
     }
     /// Advance by one step `h` \[s\] towards the command; returns the applied input.
+    #[inline]
     pub fn step(&mut self, cmd: &Input, h: f64) -> Input {
         let u = cmd.to_array();
         let y = self.state.get_or_insert(u);

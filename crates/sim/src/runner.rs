@@ -606,6 +606,10 @@ pub struct SimData<M> {
     solver: Option<aeroarm_core::full_model::BodyFrameSolver>,
     saturation: SaturationCounts,
     pub(crate) contact_since: Option<f64>,
+    /// The next control sample's and output row's grid steps (`> n` between segments; `== n` at
+    /// one): the breakpoint tests without a division per step.
+    next_control: u64,
+    next_output: u64,
 }
 
 impl<M> SimData<M> {
@@ -657,6 +661,8 @@ impl<M: Clone + core::fmt::Debug> SimData<M> {
             solver: model.plant.solver(),
             saturation: SaturationCounts::default(),
             contact_since: if in_contact { Some(0.0) } else { None },
+            next_control: 0,
+            next_output: 0,
         }
     }
 
@@ -723,7 +729,9 @@ pub(crate) fn begin_segment<C: Controller, L: NormalForceLaw>(
     let sim = &model.sim;
     let h = sim.step;
     let n = data.n;
-    if n.is_multiple_of(sim.steps_per_control) {
+    // (n reaches every multiple of the control and output periods: segments end on them)
+    if n == data.next_control {
+        data.next_control = n + sim.steps_per_control;
         let k = n / sim.steps_per_control;
         let t_k = k as f64 / model.rate;
         let r = model.reference.sample(t_k);
@@ -761,7 +769,10 @@ pub(crate) fn begin_segment<C: Controller, L: NormalForceLaw>(
             &data.applied,
         );
     }
-    let output_now = n.is_multiple_of(sim.steps_per_output);
+    let output_now = n == data.next_output;
+    if output_now {
+        data.next_output = n + sim.steps_per_output;
+    }
     if output_now || n == sim.steps || data.stop.is_some() {
         let t = match &data.stop {
             Some(s) => s.t,
@@ -793,9 +804,7 @@ pub(crate) fn begin_segment<C: Controller, L: NormalForceLaw>(
         return Ok(Some(n + 1));
     }
     // next breakpoint: the next control sample, output row, or the end
-    let next_c = (n / sim.steps_per_control + 1) * sim.steps_per_control;
-    let next_o = (n / sim.steps_per_output + 1) * sim.steps_per_output;
-    Ok(Some(next_c.min(next_o).min(sim.steps)))
+    Ok(Some(data.next_control.min(data.next_output).min(sim.steps)))
 }
 
 /// The system [`step`] integrates over a segment: the plant with the applied input and the
@@ -858,7 +867,7 @@ pub(crate) fn end_segment<C: Controller, L: NormalForceLaw>(
     data.n = n1;
     data.stop = envelope_violation(&model.envelope, &data.state, n1 as f64 * h);
     // the next control sample (the one at t = duration too) starts the next period
-    n1.is_multiple_of(model.sim.steps_per_control)
+    n1 == data.next_control
 }
 
 /// Close the metrics of a run that has ended.

@@ -141,28 +141,64 @@ unsafe fn rk4_step_avx2(p: &PlantLanes<4>, s: &StepIn<4>) -> StepOut<4> {
     rk4_step_body::<super::simd::Avx2x4, 4>(p, s)
 }
 
+#[cfg(target_arch = "x86_64")]
+impl Kernel<8> for Avx2 {
+    #[inline]
+    fn rk4_step(p: &PlantLanes<8>, s: &StepIn<8>) -> StepOut<8> {
+        // SAFETY: as for four lanes.
+        unsafe { rk4_step_avx2x8(p, s) }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn rk4_step_avx2x8(p: &PlantLanes<8>, s: &StepIn<8>) -> StepOut<8> {
+    rk4_step_body::<super::simd::Avx2x8, 8>(p, s)
+}
+
 /// `integrate::rk4_step` + the checks of `Rk4::grid_step`, per lane.
 #[inline(always)]
 fn rk4_step_body<V: Vf64<L>, const L: usize>(p: &PlantLanes<L>, s: &StepIn<L>) -> StepOut<L> {
-    let x: [V; 10] = s.x.map(|v| V::from_array(v.0));
+    // (plain loops, no `array::map`/`from_fn`: a helper that is not inlined would leave the
+    // register operations in a function compiled without the target feature)
+    let zero = V::splat(0.0);
+    let mut x = [zero; 10];
+    for k in 0..10 {
+        x[k] = V::from_array(s.x[k].0);
+    }
     let held = s.held.load::<V>();
     let h = V::from_array(s.h.0);
     let hh = V::splat(0.5) * h;
     let k1 = p.derivative(&x, &held);
-    let x2: [V; 10] = core::array::from_fn(|k| x[k] + k1[k] * hh);
+    let mut x2 = x;
+    for k in 0..10 {
+        x2[k] = x[k] + k1[k] * hh;
+    }
     let k2 = p.derivative(&x2, &held);
-    let x3: [V; 10] = core::array::from_fn(|k| x[k] + k2[k] * hh);
+    let mut x3 = x;
+    for k in 0..10 {
+        x3[k] = x[k] + k2[k] * hh;
+    }
     let k3 = p.derivative(&x3, &held);
-    let x4: [V; 10] = core::array::from_fn(|k| x[k] + k3[k] * h);
+    let mut x4 = x;
+    for k in 0..10 {
+        x4[k] = x[k] + k3[k] * h;
+    }
     let k4 = p.derivative(&x4, &held);
     let h6 = h / V::splat(6.0);
     let two = V::splat(2.0);
-    let xn: [V; 10] = core::array::from_fn(|k| x[k] + (k1[k] + (k2[k] + k3[k]) * two + k4[k]) * h6);
+    let mut xn = x;
     let mut finite = V::Mask::splat(true);
-    for v in &xn {
-        finite = finite.and(v.is_finite());
+    for k in 0..10 {
+        xn[k] = x[k] + (k1[k] + (k2[k] + k3[k]) * two + k4[k]) * h6;
+        finite = finite.and(xn[k].is_finite());
     }
     let guard = p.guard(&xn, held.in_contact);
     let accepted = finite.and(guard.gt(V::splat(0.0)));
-    StepOut { x: xn.map(|v| F64s(v.to_array())), guard: F64s(guard.to_array()), accepted: Mask(accepted.to_array()) }
+    let mut out =
+        StepOut { x: [F64s([0.0; L]); 10], guard: F64s(guard.to_array()), accepted: Mask(accepted.to_array()) };
+    for k in 0..10 {
+        out.x[k] = F64s(xn[k].to_array());
+    }
+    out
 }

@@ -115,6 +115,8 @@ pub fn run_lanes_with<C: Controller>(
     #[cfg(target_arch = "x86_64")]
     let (avx2, sse2) = (isa == Isa::Avx2 && kernel::Avx2::detected().is_some(), isa != Isa::Portable);
     let mut stats = match width {
+        #[cfg(target_arch = "x86_64")]
+        w if w >= 8 && avx2 => Engine::<8, kernel::Avx2>::new().run(jobs, &lanes, on_done),
         w if w >= 8 => Engine::<8, Portable>::new().run(jobs, &lanes, on_done),
         #[cfg(target_arch = "x86_64")]
         w if w >= 4 && avx2 => Engine::<4, kernel::Avx2>::new().run(jobs, &lanes, on_done),
@@ -319,7 +321,9 @@ impl<const L: usize, K: Kernel<L>> Engine<L, K> {
                     seg.t0 = t0;
                     seg.t1 = t1;
                     seg.h = h;
-                    seg.steps = Rk4::new(h).steps_for(t1 - t0);
+                    // `Rk4::steps_for(t1 - t0)`, its common answer (one step) without a `round`
+                    let r = (t1 - t0) / h;
+                    seg.steps = if (r - 1.0).abs() <= 1e-9 * r { 1 } else { Rk4::new(h).steps_for(t1 - t0) };
                     seg.i = 0;
                     seg.stats = Stats::default();
                     let sys = held_input(model, data);

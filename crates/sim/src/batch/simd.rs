@@ -182,7 +182,7 @@ impl VMask<4> for Avx2Mask {
     #[inline(always)]
     fn to_array(self) -> [bool; 4] {
         let b = unsafe { _mm256_movemask_pd(self.0) };
-        core::array::from_fn(|i| b & (1 << i) != 0)
+        [b & 1 != 0, b & 2 != 0, b & 4 != 0, b & 8 != 0]
     }
     #[inline(always)]
     fn and(self, b: Self) -> Self {
@@ -300,5 +300,137 @@ impl VMask<2> for Sse2Mask {
     #[inline(always)]
     fn not(self) -> Self {
         Self(unsafe { _mm_xor_pd(self.0, _mm_castsi128_pd(_mm_set1_epi64x(-1))) })
+    }
+}
+
+/// Two four-lane vectors as one of eight (lanes `0..4` in `a`, the rest in `b`): every operation
+/// is two independent instructions, so one step has two dependency chains to interleave where
+/// one register's chain would wait on latency.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Avx2x8 {
+    a: Avx2x4,
+    b: Avx2x4,
+}
+
+/// A condition on eight lanes.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Avx2Mask8 {
+    a: Avx2Mask,
+    b: Avx2Mask,
+}
+
+macro_rules! pair_op {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl $tr for Avx2x8 {
+            type Output = Self;
+            #[inline(always)]
+            fn $f(self, o: Self) -> Self {
+                Self { a: self.a $op o.a, b: self.b $op o.b }
+            }
+        }
+    };
+}
+pair_op!(Add, add, +);
+pair_op!(Sub, sub, -);
+pair_op!(Mul, mul, *);
+pair_op!(Div, div, /);
+
+impl Neg for Avx2x8 {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        Self { a: -self.a, b: -self.b }
+    }
+}
+
+impl Vf64<8> for Avx2x8 {
+    type Mask = Avx2Mask8;
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        Self { a: Avx2x4::splat(v), b: Avx2x4::splat(v) }
+    }
+    #[inline(always)]
+    fn from_array(x: [f64; 8]) -> Self {
+        Self { a: Avx2x4::from_array([x[0], x[1], x[2], x[3]]), b: Avx2x4::from_array([x[4], x[5], x[6], x[7]]) }
+    }
+    #[inline(always)]
+    fn to_array(self) -> [f64; 8] {
+        let (a, b) = (self.a.to_array(), self.b.to_array());
+        [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]]
+    }
+    #[inline(always)]
+    fn min(self, o: Self) -> Self {
+        Self { a: self.a.min(o.a), b: self.b.min(o.b) }
+    }
+    #[inline(always)]
+    fn max(self, o: Self) -> Self {
+        Self { a: self.a.max(o.a), b: self.b.max(o.b) }
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        Self { a: self.a.abs(), b: self.b.abs() }
+    }
+    #[inline(always)]
+    fn copysign(self, s: Self) -> Self {
+        Self { a: self.a.copysign(s.a), b: self.b.copysign(s.b) }
+    }
+    #[inline(always)]
+    fn gt(self, o: Self) -> Avx2Mask8 {
+        Avx2Mask8 { a: self.a.gt(o.a), b: self.b.gt(o.b) }
+    }
+    #[inline(always)]
+    fn ge(self, o: Self) -> Avx2Mask8 {
+        Avx2Mask8 { a: self.a.ge(o.a), b: self.b.ge(o.b) }
+    }
+    #[inline(always)]
+    fn is_nan(self) -> Avx2Mask8 {
+        Avx2Mask8 { a: self.a.is_nan(), b: self.b.is_nan() }
+    }
+    #[inline(always)]
+    fn is_finite(self) -> Avx2Mask8 {
+        Avx2Mask8 { a: self.a.is_finite(), b: self.b.is_finite() }
+    }
+    #[inline(always)]
+    fn select(m: Avx2Mask8, x: Self, y: Self) -> Self {
+        Self { a: Avx2x4::select(m.a, x.a, y.a), b: Avx2x4::select(m.b, x.b, y.b) }
+    }
+    #[inline(always)]
+    fn pow2i(self) -> Self {
+        Self { a: self.a.pow2i(), b: self.b.pow2i() }
+    }
+    #[inline(always)]
+    fn sincos_kernel_range(self) -> Option<Avx2Mask8> {
+        match (self.a.sincos_kernel_range(), self.b.sincos_kernel_range()) {
+            (Some(a), Some(b)) => Some(Avx2Mask8 { a, b }),
+            _ => None,
+        }
+    }
+}
+
+impl VMask<8> for Avx2Mask8 {
+    #[inline(always)]
+    fn splat(v: bool) -> Self {
+        Self { a: Avx2Mask::splat(v), b: Avx2Mask::splat(v) }
+    }
+    #[inline(always)]
+    fn from_array(x: [bool; 8]) -> Self {
+        Self { a: Avx2Mask::from_array([x[0], x[1], x[2], x[3]]), b: Avx2Mask::from_array([x[4], x[5], x[6], x[7]]) }
+    }
+    #[inline(always)]
+    fn to_array(self) -> [bool; 8] {
+        let (a, b) = (self.a.to_array(), self.b.to_array());
+        [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]]
+    }
+    #[inline(always)]
+    fn and(self, o: Self) -> Self {
+        Self { a: self.a.and(o.a), b: self.b.and(o.b) }
+    }
+    #[inline(always)]
+    fn or(self, o: Self) -> Self {
+        Self { a: self.a.or(o.a), b: self.b.or(o.b) }
+    }
+    #[inline(always)]
+    fn not(self) -> Self {
+        Self { a: self.a.not(), b: self.b.not() }
     }
 }
