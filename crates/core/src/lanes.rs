@@ -15,6 +15,8 @@
 //! trajectory. Where a lane leaves the branch-free range (an angle beyond pi/4 in [`sincos`]) the
 //! lane calls the scalar function itself.
 
+#![allow(clippy::needless_range_loop)] // lanes are indexed in lockstep across arrays
+
 use core::ops::{Add, Div, Mul, Neg, Sub};
 
 /// `L` lanes of `f64`.
@@ -120,46 +122,6 @@ impl<const L: usize> Mask<L> {
             }
         }
         F64s(o)
-    }
-
-    /// Lane-wise and.
-    #[inline(always)]
-    pub fn and(self, b: Self) -> Self {
-        let mut o = self.0;
-        for i in 0..L {
-            o[i] &= b.0[i];
-        }
-        Self(o)
-    }
-
-    /// Lane-wise or.
-    #[inline(always)]
-    pub fn or(self, b: Self) -> Self {
-        let mut o = self.0;
-        for i in 0..L {
-            o[i] |= b.0[i];
-        }
-        Self(o)
-    }
-
-    /// Lane-wise not.
-    #[inline(always)]
-    pub fn not(self) -> Self {
-        let mut o = self.0;
-        for v in o.iter_mut() {
-            *v = !*v;
-        }
-        Self(o)
-    }
-
-    /// Whether every lane is set.
-    #[inline(always)]
-    pub fn all(self) -> bool {
-        let mut a = true;
-        for v in self.0 {
-            a &= v;
-        }
-        a
     }
 }
 
@@ -354,15 +316,23 @@ impl<const L: usize> VMask<L> for Mask<L> {
     }
     #[inline(always)]
     fn and(self, b: Self) -> Self {
-        Mask::and(self, b)
+        let mut o = self.0;
+        for (v, w) in o.iter_mut().zip(b.0) {
+            *v &= w;
+        }
+        Mask(o)
     }
     #[inline(always)]
     fn or(self, b: Self) -> Self {
-        Mask::or(self, b)
+        let mut o = self.0;
+        for (v, w) in o.iter_mut().zip(b.0) {
+            *v |= w;
+        }
+        Mask(o)
     }
     #[inline(always)]
     fn not(self) -> Self {
-        Mask::not(self)
+        Mask(self.0.map(|v| !v))
     }
 }
 
@@ -396,8 +366,9 @@ fn sincos_per_lane<V: Vf64<L>, const L: usize>(x: V) -> (V, V) {
     (V::from_array(s), V::from_array(c))
 }
 
-/// libm's `__sin(x, 0, 0)`.
+/// libm's `__sin(x, 0, 0)` (its constants as libm writes them).
 #[inline(always)]
+#[allow(clippy::excessive_precision)]
 fn k_sin<V: Vf64<L>, const L: usize>(x: V) -> V {
     let k = V::splat;
     let (s1, s2, s3) = (k(-1.66666666666666324348e-01), k(8.33333333332248946124e-03), k(-1.98412698298579493134e-04));
@@ -409,8 +380,9 @@ fn k_sin<V: Vf64<L>, const L: usize>(x: V) -> V {
     x + v * (s1 + z * r)
 }
 
-/// libm's `__cos(x, y)`.
+/// libm's `__cos(x, y)` (its constants as libm writes them).
 #[inline(always)]
+#[allow(clippy::excessive_precision)]
 fn k_cos<V: Vf64<L>, const L: usize>(x: V, y: V) -> V {
     let k = V::splat;
     let (c1, c2, c3) = (k(4.16666666666666019037e-02), k(-1.38888888888741095749e-03), k(2.48015872894767294178e-05));

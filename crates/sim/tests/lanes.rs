@@ -52,8 +52,8 @@ fn batch(duration: f64) -> Vec<Scenario> {
     early.push(("limits.max_tilt", f(0.02)));
     v.push(scenario("docking_windy_friction", &early));
     v.push(scenario("docking", &[d.clone(), ("contact.wall_x", f(1.08))]));
-    v.push(scenario("docking", &[d.clone()]));
-    v.push(scenario("docking_reduced", &[d.clone()]));
+    v.push(scenario("docking", std::slice::from_ref(&d)));
+    v.push(scenario("docking_reduced", std::slice::from_ref(&d)));
     let mut mc = vec![d.clone(), ("contact.wall_x", f(1.12)), ("sensors.noise.x", f(0.02))];
     mc.push(("actuators.time_constant.thrust", f(0.05)));
     v.push(scenario("docking", &mc));

@@ -594,7 +594,7 @@ impl Sweep {
     pub(crate) fn run_one_until(&self, index: usize, stop: &dyn Fn() -> bool) -> Option<RunRecord> {
         let (rec, model) = match self.prepare(index) {
             Ok(p) => p,
-            Err(rec) => return Some(rec),
+            Err(rec) => return Some(*rec),
         };
         let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             run_model(&model, &mut StopRecorder(stop), &mut |_| {})
@@ -611,7 +611,7 @@ impl Sweep {
 
     /// The record of run `index` before it runs, and its model; `Err`: the finished record of a
     /// run whose scenario is invalid.
-    pub(crate) fn prepare(&self, index: usize) -> Result<(RunRecord, Model), RunRecord> {
+    pub(crate) fn prepare(&self, index: usize) -> Result<(RunRecord, Model), Box<RunRecord>> {
         let (g, j, seed, vals) = self.values(index);
         let params = vals.iter().map(|(_, v)| value_text(v)).collect();
         let mut rec = RunRecord {
@@ -630,7 +630,7 @@ impl Sweep {
             Err(e) => {
                 rec.status = "invalid".into();
                 rec.reason = e.replace('\n', " ");
-                return Err(rec);
+                return Err(Box::new(rec));
             }
         };
         let model = Model { metrics_after: self.file.criteria.after, ..scn.model() };
@@ -751,7 +751,7 @@ pub(crate) fn run_together(
                 models.push(model);
                 which.push(k);
             }
-            Err(rec) => on_record(k, rec),
+            Err(rec) => on_record(k, *rec),
         }
     }
     let mut handed = vec![false; recs.len()];

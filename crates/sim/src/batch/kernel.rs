@@ -8,6 +8,8 @@
 //! lanes), picked at run time ([`Isa::detected`]). Rust does not contract `a * b + c` into FMAs
 //! whatever the enabled features, so every build gives the same bits.
 
+#![allow(clippy::needless_range_loop)] // lanes and state rows are indexed in lockstep
+
 use aeroarm_core::full_model_lanes::{HeldLanes, PlantLanes};
 use aeroarm_core::lanes::{F64s, Mask, VMask, Vf64};
 

@@ -24,6 +24,8 @@
 //! inside the same call ([`eligible`]). `AEROARM_LANES` overrides the width (`off` or `1`: every
 //! job on the scalar path; `2`, `4`, `8`), `AEROARM_ISA=baseline` the instruction set.
 
+#![allow(clippy::needless_range_loop)] // lanes and state rows are indexed in lockstep
+
 mod kernel;
 #[cfg(target_arch = "x86_64")]
 mod simd;
@@ -114,6 +116,8 @@ pub fn run_lanes_with<C: Controller>(
     }
     #[cfg(target_arch = "x86_64")]
     let (avx2, sse2) = (isa == Isa::Avx2 && kernel::Avx2::detected().is_some(), isa != Isa::Portable);
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = isa; // one build: the portable lanes (NEON on aarch64, scalar code on wasm32)
     let mut stats = match width {
         #[cfg(target_arch = "x86_64")]
         w if w >= 8 && avx2 => Engine::<8, kernel::Avx2>::new().run(jobs, &lanes, on_done),
