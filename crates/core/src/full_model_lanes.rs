@@ -218,11 +218,16 @@ impl<const L: usize> PlantLanes<L> {
         let zero = k(0.0);
         let contact = held.in_contact;
         let f_c = V::select(contact, V::select(m(self.wall), branch, zero), zero);
-        // Friction::force(f_c, ye_dot): -(mu_v v) - mu max(f_c, 0) tanh(v / v_s)
+        // Friction::force(f_c, ye_dot): -(mu_v v) - mu max(f_c, 0) tanh(v / v_s); the Coulomb part
+        // (its tanh) only when a lane has one (a branch on the lanes' constants, not on the state)
         let viscous = -v::<V, L>(self.viscous) * ye_dot;
-        let coulomb =
-            viscous - v::<V, L>(self.coulomb) * f_c.max(zero) * tanh(ye_dot * v::<V, L>(self.inv_velocity_scale));
-        let f_t = V::select(m(self.coulomb_on), coulomb, viscous);
+        let f_t = if self.coulomb_on.0.iter().any(|&b| b) {
+            let coulomb =
+                viscous - v::<V, L>(self.coulomb) * f_c.max(zero) * tanh(ye_dot * v::<V, L>(self.inv_velocity_scale));
+            V::select(m(self.coulomb_on), coulomb, viscous)
+        } else {
+            viscous
+        };
         let fex = V::select(contact, held.effector[0] - f_c, held.effector[0]);
         let fey = V::select(contact.and(m(self.friction)), held.effector[1] + f_t, held.effector[1]);
 
@@ -235,23 +240,37 @@ impl<const L: usize> PlantLanes<L> {
         let r: V = v::<V, L>(self.r);
         let b = r + x[idx::D_E];
 
-        // the loads' body-frame terms: PointLoads (general) or NormalForce
-        let (wx, wy) = (fex + held.uav[0], fey + held.uav[1]);
-        let p_terms = [
-            c * wx + s * wy,
-            c * wy - s * wx,
-            c * fex + s * fey,
-            c * fey - s * fex,
-            (-s * b - c * a) * fex + (c * b - s * a) * fey,
-        ];
-        let (nt, nn) = (-(c * f_c), s * f_c);
-        let n_terms = [nt, nn, nt, nn, f_c * (s * b + c * a)];
-        let g = held.general;
-        let w_t = V::select(g, p_terms[0], n_terms[0]);
-        let w_n = V::select(g, p_terms[1], n_terms[1]);
-        let fe_t = V::select(g, p_terms[2], n_terms[2]);
-        let fe_n = V::select(g, p_terms[3], n_terms[3]);
-        let fe_th = V::select(g, p_terms[4], n_terms[4]);
+        // the loads' body-frame terms: PointLoads (general) or NormalForce, each only when a lane
+        // takes it
+        let normal = |f_c: V| {
+            let (nt, nn) = (-(c * f_c), s * f_c);
+            [nt, nn, nt, nn, f_c * (s * b + c * a)]
+        };
+        let [w_t, w_n, fe_t, fe_n, fe_th] = if held.general_any {
+            let (wx, wy) = (fex + held.uav[0], fey + held.uav[1]);
+            let p_terms = [
+                c * wx + s * wy,
+                c * wy - s * wx,
+                c * fex + s * fey,
+                c * fey - s * fex,
+                (-s * b - c * a) * fex + (c * b - s * a) * fey,
+            ];
+            if held.general_all {
+                p_terms
+            } else {
+                let n_terms = normal(f_c);
+                let g = held.general;
+                [
+                    V::select(g, p_terms[0], n_terms[0]),
+                    V::select(g, p_terms[1], n_terms[1]),
+                    V::select(g, p_terms[2], n_terms[2]),
+                    V::select(g, p_terms[3], n_terms[3]),
+                    V::select(g, p_terms[4], n_terms[4]),
+                ]
+            }
+        } else {
+            normal(f_c)
+        };
 
         // body_frame_solve_sc
         let ma = mm + me;
@@ -319,6 +338,10 @@ pub struct HeldV<V: Vf64<L>, const L: usize> {
     pub effector: [V; 2],
     /// The general load form.
     pub general: V::Mask,
+    /// Whether any lane / every lane takes the general form.
+    pub general_any: bool,
+    /// See `general_any`.
+    pub general_all: bool,
     /// Contact modes.
     pub in_contact: V::Mask,
 }
@@ -332,6 +355,8 @@ impl<const L: usize> HeldLanes<L> {
             uav: [v(self.uav[0]), v(self.uav[1])],
             effector: [v(self.effector[0]), v(self.effector[1])],
             general: m(self.general),
+            general_any: self.general.0.iter().any(|&g| g),
+            general_all: self.general.0.iter().all(|&g| g),
             in_contact: m(self.in_contact),
         }
     }
@@ -380,6 +405,7 @@ mod tests {
             flags in proptest::array::uniform4(0u8..64),
             depth in proptest::array::uniform4(-0.01f64..0.02),
             big_theta in proptest::bool::ANY,
+            all_normal in proptest::bool::ANY,
         ) {
             let mut pl = PlantLanes::<L>::default();
             let mut plants = [Plant { model: ModelKind::Full, params: PlantParams::TABLE_I, wall: Wall::NONE }; L];
@@ -392,7 +418,7 @@ mod tests {
                     uav_mass: masses[i][0], link_mass: masses[i][1] * 0.1, effector_mass: masses[i][2] * 0.2,
                     h: h[i], damping: [0.05, 0.0, 0.01, 0.2, 0.3], ..PlantParams::TABLE_I
                 };
-                let friction = match f & 3 {
+                let friction = match if all_normal { 0 } else { f & 3 } {
                     0 => Friction::NONE,
                     1 => Friction { viscous: 0.7, coulomb: 0.0, velocity_scale: 0.05 },
                     _ => Friction { viscous: 0.3, coulomb: 0.4, velocity_scale: 0.02 },
@@ -409,7 +435,7 @@ mod tests {
                 plants[i] = plant(k, 10.0, wall_x, friction, f & 8 == 0, p);
                 xs[i] = x;
                 prop_assert!(pl.set(i, &plants[i]));
-                let l = (f & 16 != 0).then_some(Loads { uav: [wind[i][0], wind[i][1]], effector: [wind[i][2], wind[i][3]] });
+                let l = (f & 16 != 0 && !all_normal).then_some(Loads { uav: [wind[i][0], wind[i][1]], effector: [wind[i][2], wind[i][3]] });
                 loads[i] = l;
                 let lo = l.unwrap_or(Loads::ZERO);
                 held.uav[0].0[i] = lo.uav[0];
