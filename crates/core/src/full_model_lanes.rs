@@ -212,24 +212,31 @@ impl<const L: usize> PlantLanes<L> {
         let k = V::splat;
         let sc = sincos(x[idx::THETA]);
         let (s, c) = sc;
-        let (d, dd, ye_dot) = self.penetration(sc, x);
-        // the Kelvin-Voigt branch (0 without a wall, where no lane is ever in contact)
-        let branch = v::<V, L>(self.stiffness) * d + v::<V, L>(self.wall_damping) * dd;
         let zero = k(0.0);
         let contact = held.in_contact;
-        let f_c = V::select(contact, V::select(m(self.wall), branch, zero), zero);
-        // Friction::force(f_c, ye_dot): -(mu_v v) - mu max(f_c, 0) tanh(v / v_s); the Coulomb part
-        // (its tanh) only when a lane has one (a branch on the lanes' constants, not on the state)
-        let viscous = -v::<V, L>(self.viscous) * ye_dot;
-        let f_t = if self.coulomb_on.0.iter().any(|&b| b) {
-            let coulomb =
-                viscous - v::<V, L>(self.coulomb) * f_c.max(zero) * tanh(ye_dot * v::<V, L>(self.inv_velocity_scale));
-            V::select(m(self.coulomb_on), coulomb, viscous)
+        // the wall's forces: none when no lane is in contact (then f_c = 0 on every lane, and the
+        // effector force is the external one, as in the scalar path out of contact)
+        let (f_c, fex, fey) = if held.contact_any {
+            let (d, dd, ye_dot) = self.penetration(sc, x);
+            // the Kelvin-Voigt branch (0 without a wall, where no lane is ever in contact)
+            let branch = v::<V, L>(self.stiffness) * d + v::<V, L>(self.wall_damping) * dd;
+            let f_c = V::select(contact, V::select(m(self.wall), branch, zero), zero);
+            // Friction::force(f_c, ye_dot): -(mu_v v) - mu max(f_c, 0) tanh(v / v_s); the Coulomb
+            // part (its tanh) only when a lane has one (a branch on the lanes' constants)
+            let viscous = -v::<V, L>(self.viscous) * ye_dot;
+            let f_t = if self.coulomb_on.0.iter().any(|&b| b) {
+                let coulomb = viscous
+                    - v::<V, L>(self.coulomb) * f_c.max(zero) * tanh(ye_dot * v::<V, L>(self.inv_velocity_scale));
+                V::select(m(self.coulomb_on), coulomb, viscous)
+            } else {
+                viscous
+            };
+            let fex = V::select(contact, held.effector[0] - f_c, held.effector[0]);
+            let fey = V::select(contact.and(m(self.friction)), held.effector[1] + f_t, held.effector[1]);
+            (f_c, fex, fey)
         } else {
-            viscous
+            (zero, held.effector[0], held.effector[1])
         };
-        let fex = V::select(contact, held.effector[0] - f_c, held.effector[0]);
-        let fey = V::select(contact.and(m(self.friction)), held.effector[1] + f_t, held.effector[1]);
 
         let (mm, me): (V, V) = (v::<V, L>(self.link_mass), v::<V, L>(self.effector_mass));
         let a = x[idx::D_M] - v::<V, L>(self.h);
@@ -338,6 +345,8 @@ pub struct HeldV<V: Vf64<L>, const L: usize> {
     pub effector: [V; 2],
     /// The general load form.
     pub general: V::Mask,
+    /// Whether any lane is in contact.
+    pub contact_any: bool,
     /// Whether any lane / every lane takes the general form.
     pub general_any: bool,
     /// See `general_any`.
@@ -355,6 +364,7 @@ impl<const L: usize> HeldLanes<L> {
             uav: [v(self.uav[0]), v(self.uav[1])],
             effector: [v(self.effector[0]), v(self.effector[1])],
             general: m(self.general),
+            contact_any: self.in_contact.0.iter().any(|&c| c),
             general_any: self.general.0.iter().any(|&g| g),
             general_all: self.general.0.iter().all(|&g| g),
             in_contact: m(self.in_contact),
