@@ -9,6 +9,8 @@ use aeroarm_sim::scenario::Scenario;
 use serde::{Deserialize, Deserializer, Serialize};
 use std::path::Path;
 
+pub use crate::summary3::{monitor_events3, FinalState3, Joints3, PerInput3, Spatial3, VC_BELOW_ARM_HANDLING};
+
 /// How a run ended (`summary.json`'s `status`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -48,7 +50,7 @@ impl From<Option<StopKind>> for Status {
 }
 
 /// `null` (a non-finite number as written) reads back as NaN.
-fn num<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+pub(crate) fn num<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
@@ -123,7 +125,8 @@ impl FinalState {
 }
 
 /// What a viewer needs to draw the scene to scale: the arm base offsets r, h and the flap lever
-/// arm c \[m\] (Sec. II-A), and the wall position x-bar \[m\] (`null` without a wall).
+/// arm c \[m\] (Sec. II-A), and the wall position x-bar \[m\] (`null` without a wall); for a
+/// 3-D run the wall plane (`wall_point`, `wall_normal`, `wall_moving`) instead of `wall_x`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Geometry {
     /// Flap lever arm c \[m\].
@@ -135,7 +138,17 @@ pub struct Geometry {
     /// Arm base offset r \[m\].
     #[serde(deserialize_with = "num")]
     pub r: f64,
-    /// Wall position \[m\], `None` without a wall.
+    /// 3-D runs only (absent for a planar run): whether the wall plane translates (the
+    /// `wall_point_*` columns then have it at every row).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall_moving: Option<bool>,
+    /// 3-D runs only: the wall plane's unit normal into the free side; absent without a wall.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall_normal: Option<[f64; 3]>,
+    /// 3-D runs only: the wall plane's point at t = 0 \[m\]; absent without a wall.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall_point: Option<[f64; 3]>,
+    /// Wall position \[m\], `None` without a wall (and in 3-D, where the wall is a plane).
     pub wall_x: Option<f64>,
 }
 
@@ -355,6 +368,10 @@ pub struct Summary {
     pub saturation_seconds: PerInput<f64>,
     #[serde(default)]
     pub scenario: String,
+    /// A 3-D run's own numbers (`model = "full-3d"`; absent for a planar run, whose file is
+    /// unchanged): the seven inputs, the plane, the 3-D state and metrics ([`Summary::new3`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spatial: Option<Spatial3>,
     pub status: Status,
     #[serde(default)]
     pub steps: u64,
@@ -415,7 +432,15 @@ impl Summary {
             final_position_error: m.final_position_error,
             final_state: FinalState::from_state(&rep.final_state),
             free_flight: Phase::of(&m.free_flight),
-            geometry: Some(Geometry { r: p.r, h: p.h, c: p.c, wall_x: scn.contact.wall_x() }),
+            geometry: Some(Geometry {
+                r: p.r,
+                h: p.h,
+                c: p.c,
+                wall_moving: None,
+                wall_normal: None,
+                wall_point: None,
+                wall_x: scn.contact.wall_x(),
+            }),
             in_contact: Phase::of(&m.in_contact),
             interaction: Interaction {
                 contact_releases: m.contact_releases,
@@ -448,6 +473,7 @@ impl Summary {
             saturation_fraction: PerInput::from_array(m.saturation_fraction),
             saturation_seconds: PerInput::from_array(m.saturation_seconds),
             scenario: scn.name.clone(),
+            spatial: None,
             status: rep.stop.as_ref().map(|s| s.kind).into(),
             steps,
             steps_per_s: per_time(steps as f64),

@@ -2,32 +2,41 @@
 //! `.partial` + fsync + rename), [`Trajectory`] reads it back as columns, and
 //! [`TrajectoryRecorder`] builds the same [`Trajectory`] in memory while a run streams.
 
-use crate::columns::{Col, COLUMNS};
+use crate::columns::{Col, Tabled};
 use crate::Error;
 use aeroarm_sim::runner::{Recorder, Row};
 use std::fs::File;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// Writes the header and then one CSV line per row, every column of [`COLUMNS`], numbers in
-/// f64's Display (the shortest representation that round-trips), `\n` line ends.
-pub struct RowWriter<W: Write> {
+/// Writes the header and then one CSV line per row, every column of the rows' table
+/// ([`crate::COLUMNS`] for the planar [`Row`], [`crate::columns3::COLUMNS3`] for 3-D rows),
+/// numbers in f64's Display (the shortest representation that round-trips), `\n` line ends.
+pub struct RowWriter<W: Write, R: Tabled = Row> {
     out: csv::Writer<W>,
     field: String,
+    rows: std::marker::PhantomData<fn(&R)>,
 }
 
 impl<W: Write> RowWriter<W> {
-    /// Wrap `w` (buffered internally, 64 KiB) and write the header.
+    /// Wrap `w` (buffered internally, 64 KiB) and write the planar header.
     pub fn new(w: W) -> std::io::Result<Self> {
+        Self::with_table(w)
+    }
+}
+
+impl<W: Write, R: Tabled> RowWriter<W, R> {
+    /// Wrap `w` (buffered internally, 64 KiB) and write the header of `R`'s table.
+    pub fn with_table(w: W) -> std::io::Result<Self> {
         let mut out = csv::WriterBuilder::new().buffer_capacity(1 << 16).from_writer(w);
-        out.write_record(COLUMNS.iter().map(|c| c.name))?;
-        Ok(Self { out, field: String::with_capacity(32) })
+        out.write_record(R::COLUMNS.iter().map(|c| c.name))?;
+        Ok(Self { out, field: String::with_capacity(32), rows: std::marker::PhantomData })
     }
 
     /// Write one row.
-    pub fn write(&mut self, row: &Row) -> std::io::Result<()> {
+    pub fn write(&mut self, row: &R) -> std::io::Result<()> {
         use std::fmt::Write as _;
-        for c in &COLUMNS {
+        for c in R::COLUMNS {
             self.field.clear();
             let _ = write!(self.field, "{}", (c.get)(row));
             self.out.write_field(self.field.as_bytes())?;
@@ -42,25 +51,32 @@ impl<W: Write> RowWriter<W> {
     }
 }
 
-impl<W: Write> Recorder for RowWriter<W> {
-    fn record(&mut self, row: &Row) -> std::io::Result<()> {
+impl<W: Write, R: Tabled> Recorder<R> for RowWriter<W, R> {
+    fn record(&mut self, row: &R) -> std::io::Result<()> {
         self.write(row)
     }
 }
 
 /// Streams rows to `DIR/trajectory.csv.partial`; [`CsvRecorder::finish`] flushes, syncs and
 /// renames it to `trajectory.csv`. A run that never finishes leaves only the `.partial` file.
-pub struct CsvRecorder {
-    out: RowWriter<File>,
+pub struct CsvRecorder<R: Tabled = Row> {
+    out: RowWriter<File, R>,
     partial: PathBuf,
     final_path: PathBuf,
 }
 
 impl CsvRecorder {
-    /// Create `dir/trajectory.csv.partial` and write the header.
+    /// Create `dir/trajectory.csv.partial` and write the planar header.
     pub fn create(dir: &Path) -> std::io::Result<Self> {
+        Self::create_with_table(dir)
+    }
+}
+
+impl<R: Tabled> CsvRecorder<R> {
+    /// Create `dir/trajectory.csv.partial` and write the header of `R`'s table.
+    pub fn create_with_table(dir: &Path) -> std::io::Result<Self> {
         let partial = dir.join("trajectory.csv.partial");
-        let out = RowWriter::new(File::create(&partial)?)?;
+        let out = RowWriter::with_table(File::create(&partial)?)?;
         Ok(Self { out, partial, final_path: dir.join("trajectory.csv") })
     }
 
@@ -73,8 +89,8 @@ impl CsvRecorder {
     }
 }
 
-impl Recorder for CsvRecorder {
-    fn record(&mut self, row: &Row) -> std::io::Result<()> {
+impl<R: Tabled> Recorder<R> for CsvRecorder<R> {
+    fn record(&mut self, row: &R) -> std::io::Result<()> {
         self.out.write(row)
     }
 }
@@ -82,8 +98,8 @@ impl Recorder for CsvRecorder {
 /// Sends every row to two recorders (e.g. the CSV file and a [`TrajectoryRecorder`]).
 pub struct Tee<A, B>(pub A, pub B);
 
-impl<A: Recorder, B: Recorder> Recorder for Tee<A, B> {
-    fn record(&mut self, row: &Row) -> std::io::Result<()> {
+impl<R, A: Recorder<R>, B: Recorder<R>> Recorder<R> for Tee<A, B> {
+    fn record(&mut self, row: &R) -> std::io::Result<()> {
         self.0.record(row)?;
         self.1.record(row)
     }
@@ -145,7 +161,44 @@ impl Trajectory {
     ) -> Result<(Self, (f64, f64)), Error> {
         let file = File::open(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
         let r = std::io::BufReader::with_capacity(1 << 16, file);
-        Self::read_rows(r, &path.display().to_string(), Some(cols), max_rows, Some((from, to)))
+        let keep = |n: &str| cols.iter().any(|c| c.name() == n);
+        Self::read_rows(r, &path.display().to_string(), Some(&keep), max_rows, Some((from, to)))
+    }
+
+    /// [`Trajectory::read_thinned`] of the columns named `names` (the file's columns outside
+    /// [`COLUMNS`](crate::COLUMNS) too, e.g. a 3-D run's `z`, `roll`): the ones the file has, in file order.
+    pub fn read_thinned_named(path: &Path, names: &[&str], max_rows: usize) -> Result<Self, Error> {
+        let file = File::open(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+        let r = std::io::BufReader::with_capacity(1 << 16, file);
+        let keep = |n: &str| names.contains(&n);
+        Self::read_rows(r, &path.display().to_string(), Some(&keep), max_rows, None).map(|(t, _)| t)
+    }
+
+    /// [`Trajectory::read_window`] of the columns named `names` (see
+    /// [`Trajectory::read_thinned_named`]).
+    pub fn read_window_named(
+        path: &Path,
+        names: &[&str],
+        max_rows: usize,
+        (from, to): (f64, f64),
+    ) -> Result<(Self, (f64, f64)), Error> {
+        let file = File::open(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+        let r = std::io::BufReader::with_capacity(1 << 16, file);
+        let keep = |n: &str| names.contains(&n);
+        Self::read_rows(r, &path.display().to_string(), Some(&keep), max_rows, Some((from, to)))
+    }
+
+    /// The header names of the CSV file at `path` (only its first line is read).
+    pub fn read_header(path: &Path) -> Result<Vec<String>, Error> {
+        let file = File::open(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+        let mut rdr = csv::ReaderBuilder::new().flexible(true).trim(csv::Trim::All).from_reader(file);
+        let origin = path.display().to_string();
+        let h = rdr.headers().map_err(|e| Error::Data { origin: origin.clone(), message: e.to_string() })?;
+        let names: Vec<String> = h.iter().map(str::to_string).collect();
+        if names.iter().all(String::is_empty) {
+            return Err(Error::Data { origin, message: "empty file, no header row".into() });
+        }
+        Ok(names)
     }
 
     /// [`Trajectory::read_thinned`] from a reader (`origin` names it in messages).
@@ -159,13 +212,14 @@ impl Trajectory {
     }
 
     fn read_columns(r: impl std::io::Read, origin: &str, cols: Option<&[Col]>, max_rows: usize) -> Result<Self, Error> {
-        Self::read_rows(r, origin, cols, max_rows, None).map(|(t, _)| t)
+        let keep = |n: &str| cols.is_none_or(|cols| cols.iter().any(|c| c.name() == n));
+        Self::read_rows(r, origin, cols.map(|_| &keep as &dyn Fn(&str) -> bool), max_rows, None).map(|(t, _)| t)
     }
 
     fn read_rows(
         r: impl std::io::Read,
         origin: &str,
-        cols: Option<&[Col]>,
+        cols: Option<&dyn Fn(&str) -> bool>,
         max_rows: usize,
         window: Option<(f64, f64)>,
     ) -> Result<(Self, (f64, f64)), Error> {
@@ -193,7 +247,8 @@ impl Trajectory {
     pub fn for_each_row(path: &Path, cols: &[Col], mut f: impl FnMut(&[String], &[f64])) -> Result<Vec<String>, Error> {
         let file = File::open(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
         let r = std::io::BufReader::with_capacity(1 << 16, file);
-        Self::scan(r, &path.display().to_string(), Some(cols), None, &mut f).map(|(names, _)| names)
+        let keep = |n: &str| cols.iter().any(|c| c.name() == n);
+        Self::scan(r, &path.display().to_string(), Some(&keep), None, &mut f).map(|(names, _)| names)
     }
 
     /// Parse rows, give the kept values of each row in `window` (by `t`) to `sink` (with the
@@ -201,7 +256,7 @@ impl Trajectory {
     fn scan(
         r: impl std::io::Read,
         origin: &str,
-        cols: Option<&[Col]>,
+        cols: Option<&dyn Fn(&str) -> bool>,
         window: Option<(f64, f64)>,
         sink: &mut dyn FnMut(&[String], &[f64]),
     ) -> Result<(Vec<String>, (f64, f64)), Error> {
@@ -218,11 +273,7 @@ impl Trajectory {
         // which fields are kept (all, or the first of each wanted name)
         let keep: Vec<bool> = match cols {
             None => vec![true; all.len()],
-            Some(cols) => all
-                .iter()
-                .enumerate()
-                .map(|(j, n)| cols.iter().any(|c| c.name() == n) && !all[..j].contains(n))
-                .collect(),
+            Some(wanted) => all.iter().enumerate().map(|(j, n)| wanted(n) && !all[..j].contains(n)).collect(),
         };
         let names: Vec<String> = all.iter().zip(&keep).filter(|(_, k)| **k).map(|(n, _)| n.clone()).collect();
         let time = all.iter().position(|n| n == Col::Time.name());
@@ -303,7 +354,7 @@ impl Trajectory {
         self.get_named(col.name())
     }
 
-    /// A column by header name (for columns outside [`COLUMNS`]).
+    /// A column by header name (for columns outside [`COLUMNS`](crate::COLUMNS)).
     pub fn get_named(&self, name: &str) -> Option<&[f64]> {
         self.names.iter().position(|n| n == name).map(|i| self.columns[i].as_slice())
     }
