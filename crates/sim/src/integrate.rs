@@ -396,7 +396,7 @@ impl Rk4 {
     /// returned; at the end of the interval (the input changes there) the guard alone.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn grid_step<const N: usize, S: HybridSystem<N>>(
+    pub(crate) fn grid_step<const N: usize, S: HybridSystem<N>>(
         sys: &S,
         ta: f64,
         tb: f64,

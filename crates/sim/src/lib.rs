@@ -6,6 +6,7 @@
 //! (`[plant] model = "full-3d"`) in [`spatial`].
 #![warn(missing_docs)]
 
+pub mod batch;
 pub mod check;
 pub mod integrate;
 pub mod realism;

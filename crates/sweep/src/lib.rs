@@ -11,7 +11,8 @@
 //! samples (paired comparisons: paper vs baseline on the same noise, walls and lags).
 #![warn(missing_docs)]
 
-use aeroarm_sim::runner::{run_model, Model, Recorder, StopKind};
+use aeroarm_sim::batch::{run_lanes_with, Isa, LaneJob};
+use aeroarm_sim::runner::{run_model, Model, Recorder, RunReport, SimData, StopKind};
 use aeroarm_sim::scenario::{set_dotted, Scenario, ScenarioError};
 use aeroarm_sim::spatial::{run_model3, Model3, Scenario3};
 use rand::{Rng, SeedableRng};
@@ -23,6 +24,10 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 pub mod bench;
+
+/// Runs a worker takes at a time: it advances them together in SIMD lanes, a finished run's lane
+/// taking the next run of the chunk (so lanes stay full but for a chunk's last runs).
+pub const LANE_CHUNK: usize = 32;
 use toml::{Table, Value};
 
 /// A sweep file.
@@ -569,6 +574,11 @@ impl Sweep {
     /// `on_record` as soon as its run finishes (in completion order, not index order). Once
     /// `stop()` is true no run starts and the runs under way are abandoned (their records are
     /// not handed over): every record handed over is complete.
+    ///
+    /// The runs go [`LANE_CHUNK`] at a time to a worker, which advances the planar ones in SIMD
+    /// lanes ([`aeroarm_sim::batch`]); a run's record is the one it gets alone
+    /// ([`Sweep::run_one`]), bit for bit, so the result does not depend on the threads, the shards
+    /// or the chunks.
     pub fn run_each(
         &self,
         indices: &[usize],
@@ -577,13 +587,12 @@ impl Sweep {
         on_record: &(dyn Fn(RunRecord) + Sync),
     ) {
         let work = || {
-            indices.par_iter().for_each(|&i| {
+            indices.par_chunks(LANE_CHUNK).for_each(|chunk| {
                 if stop() {
                     return;
                 }
-                if let Some(r) = self.run_one_until(i, stop) {
-                    on_record(r);
-                }
+                let runs: Vec<(&Sweep, usize)> = chunk.iter().map(|&i| (self, i)).collect();
+                run_together(&runs, stop, &mut |_, r| on_record(r));
             })
         };
         match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
@@ -598,10 +607,16 @@ impl Sweep {
     }
 
     /// Run one index, abandoning it (None) as soon as `stop()` is true.
-    fn run_one_until(&self, index: usize, stop: &dyn Fn() -> bool) -> Option<RunRecord> {
+    pub(crate) fn run_one_until(&self, index: usize, stop: &dyn Fn() -> bool) -> Option<RunRecord> {
+        let outcome = if self.is_3d() { self.run3(index, stop) } else { self.run_planar(index, stop) };
+        self.judge(self.fresh_record(index), outcome)
+    }
+
+    /// The record of run `index` before it runs.
+    fn fresh_record(&self, index: usize) -> RunRecord {
         let (g, j, seed, vals) = self.values(index);
         let params = vals.iter().map(|(_, v)| value_text(v)).collect();
-        let mut rec = RunRecord {
+        RunRecord {
             index,
             grid_index: g,
             sample: j,
@@ -611,9 +626,13 @@ impl Sweep {
             pass: false,
             reason: String::new(),
             metrics: vec![f64::NAN; METRICS.len()],
-        };
+        }
+    }
+
+    /// The finished record of a run from how it went: its metrics, status and verdict (None: it
+    /// was abandoned because `stop()` became true).
+    fn judge(&self, mut rec: RunRecord, outcome: Ran) -> Option<RunRecord> {
         let crit = self.file.criteria;
-        let outcome = if self.is_3d() { self.run3(index, stop) } else { self.run_planar(index, stop) };
         let report = match outcome {
             Ran::Done(o) => o,
             Ran::Stopped => return None,
@@ -701,58 +720,26 @@ enum Ran {
 impl Sweep {
     /// Run `index` with the planar runner.
     fn run_planar(&self, index: usize, stop: &dyn Fn() -> bool) -> Ran {
-        let scn = match self.scenario(index) {
-            Ok(s) => s,
-            Err(e) => return Ran::Failed { status: "invalid", reason: e.replace('\n', " ") },
+        let model = match self.planar_model(index) {
+            Ok(m) => m,
+            Err(ran) => return ran,
         };
-        let model = Model { metrics_after: self.file.criteria.after, ..scn.model() };
         let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             run_model(&model, &mut StopRecorder(stop), &mut |_| {})
         }));
-        let report = match caught(outcome, stop) {
-            Ok(r) => r,
-            Err(ran) => return ran,
+        match caught(outcome, stop) {
+            Ok(r) => planar_outcome(&r),
+            Err(ran) => ran,
+        }
+    }
+
+    /// The planar model of run `index` (`Err`: an invalid scenario).
+    fn planar_model(&self, index: usize) -> Result<Model, Ran> {
+        let scn = match self.scenario(index) {
+            Ok(s) => s,
+            Err(e) => return Err(Ran::Failed { status: "invalid", reason: e.replace('\n', " ") }),
         };
-        let mt = &report.metrics;
-        // a metric that was never measured (the run ended before `after`) is NaN, not 0
-        let (pos_after, tilt_after) =
-            (mt.max_position_error_after.unwrap_or(f64::NAN), mt.max_abs_theta_after.unwrap_or(f64::NAN));
-        Ran::Done(Box::new(Outcome {
-            t_end: report.t_end,
-            stop: report.stop.clone(),
-            final_in_contact: report.final_in_contact,
-            pos_after,
-            tilt_after,
-            max_arm_force: mt.max_arm_force,
-            time_in_contact: mt.time_in_contact,
-            force_rmse: mt.force_error.rms(),
-            final_position_error: mt.final_position_error,
-            steady_contact_at_end: mt.steady_contact_since.is_some(),
-            metrics: [
-                report.t_end,
-                mt.max_position_error,
-                pos_after,
-                mt.final_position_error,
-                tilt_after,
-                mt.max_arm_force,
-                mt.max_f_c,
-                mt.time_in_contact,
-                if report.final_in_contact { 1.0 } else { 0.0 },
-                mt.saturation_fraction[0],
-                mt.saturation_fraction[1],
-                mt.saturation_fraction[3],
-                mt.saturation_fraction[2],
-                mt.saturation_seconds[0],
-                mt.saturation_seconds[1],
-                mt.saturation_seconds[2],
-                mt.saturation_seconds[3],
-                mt.contact_releases as f64,
-                mt.force_error.rms().unwrap_or(f64::NAN),
-                mt.peak_impact_force,
-                mt.time_to_steady_contact().unwrap_or(f64::NAN),
-                mt.arm_energy,
-            ],
-        }))
+        Ok(Model { metrics_after: self.file.criteria.after, ..scn.model() })
     }
 
     /// Run `index` with the 3-D runner (a `full-3d` base).
@@ -813,6 +800,50 @@ impl Sweep {
     }
 }
 
+/// How a planar run went, from its report.
+fn planar_outcome(report: &RunReport) -> Ran {
+    let mt = &report.metrics;
+    // a metric that was never measured (the run ended before `after`) is NaN, not 0
+    let (pos_after, tilt_after) =
+        (mt.max_position_error_after.unwrap_or(f64::NAN), mt.max_abs_theta_after.unwrap_or(f64::NAN));
+    Ran::Done(Box::new(Outcome {
+        t_end: report.t_end,
+        stop: report.stop.clone(),
+        final_in_contact: report.final_in_contact,
+        pos_after,
+        tilt_after,
+        max_arm_force: mt.max_arm_force,
+        time_in_contact: mt.time_in_contact,
+        force_rmse: mt.force_error.rms(),
+        final_position_error: mt.final_position_error,
+        steady_contact_at_end: mt.steady_contact_since.is_some(),
+        metrics: [
+            report.t_end,
+            mt.max_position_error,
+            pos_after,
+            mt.final_position_error,
+            tilt_after,
+            mt.max_arm_force,
+            mt.max_f_c,
+            mt.time_in_contact,
+            if report.final_in_contact { 1.0 } else { 0.0 },
+            mt.saturation_fraction[0],
+            mt.saturation_fraction[1],
+            mt.saturation_fraction[3],
+            mt.saturation_fraction[2],
+            mt.saturation_seconds[0],
+            mt.saturation_seconds[1],
+            mt.saturation_seconds[2],
+            mt.saturation_seconds[3],
+            mt.contact_releases as f64,
+            mt.force_error.rms().unwrap_or(f64::NAN),
+            mt.peak_impact_force,
+            mt.time_to_steady_contact().unwrap_or(f64::NAN),
+            mt.arm_energy,
+        ],
+    }))
+}
+
 /// A run's report, or how it went without one (abandoned, an error, a panic).
 fn caught<T>(
     outcome: std::thread::Result<Result<T, aeroarm_sim::runner::RunError>>,
@@ -827,6 +858,90 @@ fn caught<T>(
             reason: "the run panicked (a bug: please report it with this sweep)".into(),
         }),
     }
+}
+
+/// Run `runs` (run `i` of sweep `s` each) together in SIMD lanes ([`aeroarm_sim::batch`]), handing
+/// `on_record(k, record)` the record of `runs[k]` as soon as its run ends (at once for an invalid
+/// scenario; 3-D runs go one by one through their own runner). Each record is the one the run gets
+/// alone ([`Sweep::run_one`]), bit for bit. A panic in any run reruns those not handed over yet one
+/// by one (so the record of the run that panics says so, and the others are what they would have
+/// been). Once `stop()` is true no record is handed over.
+pub(crate) fn run_together(
+    runs: &[(&Sweep, usize)],
+    stop: &dyn Fn() -> bool,
+    on_record: &mut dyn FnMut(usize, RunRecord),
+) {
+    let mut models = Vec::with_capacity(runs.len());
+    let mut which = Vec::with_capacity(runs.len());
+    for (k, &(s, i)) in runs.iter().enumerate() {
+        if s.is_3d() {
+            if let Some(r) = s.run_one_until(i, stop) {
+                on_record(k, r);
+            }
+            continue;
+        }
+        match s.planar_model(i) {
+            Ok(model) => {
+                models.push(model);
+                which.push(k);
+            }
+            Err(ran) => {
+                if let Some(r) = s.judge(s.fresh_record(i), ran) {
+                    on_record(k, r);
+                }
+            }
+        }
+    }
+    let mut handed = vec![false; models.len()];
+    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        let mut data: Vec<_> = models.iter().map(SimData::new).collect();
+        let mut recorders: Vec<StopRecorder> = models.iter().map(|_| StopRecorder(stop)).collect();
+        let mut jobs: Vec<LaneJob<'_, _>> = models
+            .iter()
+            .zip(data.iter_mut())
+            .zip(recorders.iter_mut())
+            .map(|((m, d), r)| LaneJob::new(m, d, r))
+            .collect();
+        run_lanes_with(&mut jobs, aeroarm_sim::batch::width(), Isa::detected(), &mut |j, job| {
+            handed[j] = true;
+            if stop() {
+                return;
+            }
+            let (s, i) = runs[which[j]];
+            let result = std::mem::replace(&mut job.result, Ok(()));
+            let ran = match caught(Ok(result.map(|_| job.data.report())), stop) {
+                Ok(report) => planar_outcome(&report),
+                Err(ran) => ran,
+            };
+            if let Some(r) = s.judge(s.fresh_record(i), ran) {
+                on_record(which[j], r);
+            }
+        });
+    }));
+    if outcome.is_err() {
+        for (j, &k) in which.iter().enumerate() {
+            if !handed[j] && !stop() {
+                let (s, i) = runs[k];
+                if let Some(r) = s.run_one_until(i, stop) {
+                    on_record(k, r);
+                }
+            }
+        }
+    }
+}
+
+/// Run `runs` (run `i` of sweep `s` each) in lanes, [`LANE_CHUNK`] at a time on the current rayon
+/// pool; the records in the order of `runs`.
+pub(crate) fn run_all(runs: &[(&Sweep, usize)]) -> Vec<RunRecord> {
+    let chunks: Vec<Vec<RunRecord>> = runs
+        .par_chunks(LANE_CHUNK)
+        .map(|chunk| {
+            let mut out: Vec<Option<RunRecord>> = vec![None; chunk.len()];
+            run_together(chunk, &|| false, &mut |k, r| out[k] = Some(r));
+            out.into_iter().map(|r| r.expect("every run is handed over when nothing stops")).collect()
+        })
+        .collect();
+    chunks.into_iter().flatten().collect()
 }
 
 /// A recorder that drops the rows and fails once `stop()` is true (to abandon a run).
