@@ -12,52 +12,9 @@ use serde_json::Value;
 use std::path::Path;
 
 /// The contract's 3-D `trajectory.csv` columns (`scenario-contract-3d.md`, "trajectory.csv
-/// (3-D)"), in its order.
-pub const CONTRACT_COLUMNS_3D: [&str; 43] = [
-    "t",
-    "x",
-    "y",
-    "z",
-    "roll",
-    "pitch",
-    "yaw",
-    "d_m",
-    "d_l",
-    "d_e",
-    "x_dot",
-    "y_dot",
-    "z_dot",
-    "roll_dot",
-    "pitch_dot",
-    "yaw_dot",
-    "d_m_dot",
-    "d_l_dot",
-    "d_e_dot",
-    "omega_x",
-    "omega_y",
-    "omega_z",
-    "x_ref",
-    "y_ref",
-    "z_ref",
-    "yaw_ref",
-    "d_m_ref",
-    "d_l_ref",
-    "d_e_ref",
-    "roll_c",
-    "pitch_c",
-    "yaw_c",
-    "T",
-    "F_x",
-    "F_y",
-    "tau_z",
-    "f_m",
-    "f_l",
-    "f_e",
-    "f_c",
-    "x_e",
-    "y_e",
-    "z_e",
-];
+/// (3-D)"), in its order: the I/O crate's table ([`aeroarm_io::columns3::CONTRACT3`]), the one
+/// place the names are written.
+pub use aeroarm_io::columns3::CONTRACT3 as CONTRACT_COLUMNS_3D;
 
 /// Extension columns the pictures use when the file has them: `contact` (1 in contact; without
 /// it, `f_c > 0`), `penetration` δ \[m\] (without it, computed from the wall and O_e), and the
