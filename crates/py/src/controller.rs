@@ -395,7 +395,7 @@ impl Controller for PyController {
 }
 
 /// The same adapter on the 3-D plant: the law gets the 25-number measured state
-/// ([`state3_vector`]) and the 3-D reference dict, and returns the 7 inputs.
+/// (`state3_vector`) and the 3-D reference dict, and returns the 7 inputs.
 impl Controller<Spatial> for PyController {
     type Memory = ();
     fn init(&self) {}

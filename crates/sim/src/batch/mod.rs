@@ -11,7 +11,7 @@
 //! for every lane, scalar: the control sample (sensors, controller, clamp, actuators,
 //! disturbances), the monitors and the output rows ([`crate::runner::step`]'s halves,
 //! `begin_segment` / `end_segment`). Between breakpoints it advances the lanes' grid steps with
-//! the batched step ([`kernel`]), which performs each lane's scalar operations in the scalar
+//! the batched step (`kernel.rs`), which performs each lane's scalar operations in the scalar
 //! order. A lane whose step ends with a non-positive contact guard (it crosses a contact switch,
 //! or went non-finite) keeps nothing of the batched step: the scalar integrator redoes that lane's
 //! grid step (`Rk4::grid_step`: the switch located on the step's dense output, the step split
