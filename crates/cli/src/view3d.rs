@@ -268,6 +268,16 @@ pub fn cmd_plot_3d(dir: &Path, from: Option<f64>, to: Option<f64>) -> Result<(),
 pub(crate) mod tests {
     use super::*;
 
+    /// The pictures choose their columns by name: every name they use is a column of the 3-D
+    /// table (`aeroarm_io::columns3`, the one place the columns are defined), so a renamed
+    /// column cannot silently leave a picture reading nothing.
+    #[test]
+    fn every_picture_column_is_in_the_3d_table() {
+        for name in VIEW_COLUMNS_3D.iter().chain(&FIGURE_COLUMNS_3D).chain(&EXTENSION_COLUMNS_3D) {
+            assert!(aeroarm_io::Col3::from_name(name).is_some(), "`{name}` is not a 3-D trajectory column");
+        }
+    }
+
     /// The plot crate's analytic helix (tests/fixtures/helix3d), copied into a temporary directory.
     pub(crate) fn fixture_dir() -> tempfile::TempDir {
         let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("../plot/tests/fixtures/helix3d");
