@@ -312,6 +312,12 @@ measures() { # CARGO-TEST-SELECTION...: run those tests, say every `measure:` li
 measures --test spatial_plant --test control3d --test conditions3d
 measures --lib spatial::rotation::tests
 
+# --- docs/performance.md "The 3-D plant": the 3-D closed loop end to end (machine-dependent) and
+# the planar docking's figure from the same script run for comparison (docking.steps_per_s above).
+timed "$bin" run scenarios/3d/docking_3d.toml --out "$tmp/docking_3d" --no-plots --no-view
+say "docking_3d.steps_per_s [machine]" "$(json "$tmp/docking_3d/summary.json" .steps_per_s)"
+say "docking_3d.wall_clock_s [machine]" "$WALL"
+
 # --- docs/3d.md "Validation", the plane inside: every shipped planar full-model scenario that
 # converts, run planar and converted (crates/cli/tests/plane_inside.rs prints its coverage and
 # worst relative differences; deterministic for a given commit).
