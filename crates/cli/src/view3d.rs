@@ -26,49 +26,18 @@ const TEMPLATE: &str = include_str!("../assets/view3d.html");
 const VIEWER3D_JS: &str = include_str!("../assets/viewer3d.js");
 const VIEWER_CSS: &str = include_str!("../assets/viewer.css");
 
-/// The `trajectory.csv` columns the 3-D page embeds (those the file has).
-pub const VIEW_COLUMNS_3D: [&str; 40] = [
-    "t",
-    "x",
-    "y",
-    "z",
-    "roll",
-    "pitch",
-    "yaw",
-    "d_m",
-    "d_l",
-    "d_e",
-    "x_ref",
-    "y_ref",
-    "z_ref",
-    "yaw_ref",
-    "d_m_ref",
-    "d_l_ref",
-    "d_e_ref",
-    "roll_c",
-    "pitch_c",
-    "yaw_c",
-    "T",
-    "F_x",
-    "F_y",
-    "tau_z",
-    "f_m",
-    "f_l",
-    "f_e",
-    "f_c",
-    "x_e",
-    "y_e",
-    "z_e",
-    "contact",
-    "penetration",
-    "wall_point_x",
-    "wall_point_y",
-    "wall_point_z",
-    "wall_normal_x",
-    "wall_normal_y",
-    "wall_normal_z",
-    "omega_z",
-];
+/// The `trajectory.csv` columns the 3-D page embeds (those the file has): the figures' columns
+/// ([`FIGURE_COLUMNS_3D`], the one list) and the yaw rate the page shows beside them.
+pub const VIEW_COLUMNS_3D: [&str; FIGURE_COLUMNS_3D.len() + 1] = {
+    let mut out = [""; FIGURE_COLUMNS_3D.len() + 1];
+    let mut i = 0;
+    while i < FIGURE_COLUMNS_3D.len() {
+        out[i] = FIGURE_COLUMNS_3D[i];
+        i += 1;
+    }
+    out[i] = "omega_z";
+    out
+};
 
 /// The columns the page cannot be drawn without: every contract column it embeds.
 pub fn view_required() -> Vec<&'static str> {
