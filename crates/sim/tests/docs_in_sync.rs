@@ -1,6 +1,6 @@
 //! The binding copies in `docs/` of the project's shared files (outside this repository) must not
-//! diverge from them: `docs/scenario-contract.md`, `docs/scenario-contract-3d.md` and
-//! `docs/paper-notes.md` are each a short header, a marker line, then the shared file verbatim.
+//! diverge from them: `docs/scenario-contract.md`, `docs/scenario-contract-3d.md`,
+//! `docs/scenario-contract-multirotor.md` and `docs/paper-notes.md` are each a short header, a marker line, then the shared file verbatim.
 //! When the shared directory (`../shared` beside the workspace root) is present, the body after
 //! the marker must equal the shared file byte for byte; when it is absent (a plain clone of the
 //! repository) the comparison is skipped with a note.
@@ -11,9 +11,10 @@ use std::path::{Path, PathBuf};
 const MARKER: &str = "<!-- end of header: everything below this line is a verbatim copy of the shared file -->";
 
 /// (copy in the repository, relative to the workspace root; source, relative to the shared dir)
-const COPIES: [(&str, &str); 3] = [
+const COPIES: [(&str, &str); 4] = [
     ("docs/scenario-contract.md", "scenario-contract.md"),
     ("docs/scenario-contract-3d.md", "scenario-contract-3d.md"),
+    ("docs/scenario-contract-multirotor.md", "scenario-contract-multirotor.md"),
     ("docs/paper-notes.md", "paper/NOTES.md"),
 ];
 
