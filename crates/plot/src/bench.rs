@@ -18,7 +18,7 @@
 //! so tests check the list.
 
 use crate::campaign::GRID_COLORS;
-use crate::figures::{draw_err, encode_png, ensure_font, tick_formatter, write_atomic, FONT};
+use crate::chart::{draw_err, encode_png, ensure_font, tick_formatter, write_atomic, FONT};
 use crate::PlotError;
 use plotters::coord::Shift;
 use plotters::prelude::*;

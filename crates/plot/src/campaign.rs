@@ -6,7 +6,7 @@
 //! dashed line; parameter axes carry their units ([`param_unit`]); each axis has one tick format
 //! ([`axis_labels`], [`crate::figures`]' tick formatter); counts have integer ticks.
 
-use crate::figures::{draw_err, encode_png, ensure_font, tick_formatter, write_atomic, FONT};
+use crate::chart::{draw_err, encode_png, ensure_font, tick_formatter, write_atomic, FONT};
 use crate::PlotError;
 use plotters::coord::Shift;
 use plotters::prelude::*;

@@ -36,48 +36,49 @@ pub const WALL_POINT_COLUMNS: [&str; 3] = ["wall_point_x", "wall_point_y", "wall
 /// The wall's per-row normal columns.
 pub const WALL_NORMAL_COLUMNS: [&str; 3] = ["wall_normal_x", "wall_normal_y", "wall_normal_z"];
 
-/// The columns the 3-D figures draw; all but [`EXTENSION_COLUMNS_3D`] must be present.
-pub const FIGURE_COLUMNS_3D: [&str; 39] = [
-    "t",
-    "x",
-    "y",
-    "z",
-    "roll",
-    "pitch",
-    "yaw",
-    "d_m",
-    "d_l",
-    "d_e",
-    "x_ref",
-    "y_ref",
-    "z_ref",
-    "yaw_ref",
-    "d_m_ref",
-    "d_l_ref",
-    "d_e_ref",
-    "roll_c",
-    "pitch_c",
-    "yaw_c",
-    "T",
-    "F_x",
-    "F_y",
-    "tau_z",
-    "f_m",
-    "f_l",
-    "f_e",
-    "f_c",
-    "x_e",
-    "y_e",
-    "z_e",
-    "contact",
-    "penetration",
-    "wall_point_x",
-    "wall_point_y",
-    "wall_point_z",
-    "wall_normal_x",
-    "wall_normal_y",
-    "wall_normal_z",
-];
+/// Whether the column `name` is a rate (`..._dot`, `omega_...`): the pictures draw none.
+const fn is_rate(name: &str) -> bool {
+    let b = name.as_bytes();
+    let (dot, omega) = (b"_dot", b"omega_");
+    let mut ends = b.len() >= dot.len();
+    let mut i = 0;
+    while ends && i < dot.len() {
+        ends = b[b.len() - dot.len() + i] == dot[i];
+        i += 1;
+    }
+    let mut starts = b.len() >= omega.len();
+    let mut i = 0;
+    while starts && i < omega.len() {
+        starts = b[i] == omega[i];
+        i += 1;
+    }
+    ends || starts
+}
+
+/// The names of `parts` one after another (without the rates when `no_rates`), as an array of
+/// exactly `N`: a list of columns built at compile time from the lists that define them, so no
+/// column name is written twice.
+pub const fn join_names<const N: usize>(parts: &[&[&'static str]], no_rates: bool) -> [&'static str; N] {
+    let mut out = [""; N];
+    let (mut p, mut k) = (0, 0);
+    while p < parts.len() {
+        let mut i = 0;
+        while i < parts[p].len() {
+            if !(no_rates && is_rate(parts[p][i])) {
+                out[k] = parts[p][i];
+                k += 1;
+            }
+            i += 1;
+        }
+        p += 1;
+    }
+    assert!(k == N, "join_names: N is not the number of names");
+    out
+}
+
+/// The columns the 3-D figures draw: the contract's but the rates, then the
+/// [`EXTENSION_COLUMNS_3D`]; all but the extensions must be present.
+pub const FIGURE_COLUMNS_3D: [&str; 39] = join_names(&[&CONTRACT_COLUMNS_3D, &EXTENSION_COLUMNS_3D], true);
 
 /// Whether a `trajectory.csv` header is a 3-D run's: it has both `z` and `roll`.
 pub fn is_3d_header(names: &[String]) -> bool {
@@ -457,9 +458,62 @@ pub fn read_info(dir: &Path) -> Result<RunInfo3, PlotError> {
     Ok(RunInfo3::from_summary_json(&v))
 }
 
+/// The angle columns: interpolated along the shorter arc between rows.
+pub const ANGLE_COLUMNS: [&str; 7] = ["roll", "pitch", "yaw", "roll_c", "pitch_c", "yaw_c", "yaw_ref"];
+
+/// The channels of the instant `t` of `run`: each column linearly interpolated between the rows
+/// around `t` (angles along the shorter arc, `contact` from the nearer row); and the row at or
+/// before `t`.
+pub fn sample(run: &Run3, t: f64) -> (usize, impl Fn(&str) -> f64 + '_) {
+    let ts = run.get("t").unwrap_or(&[]);
+    let n = ts.len();
+    let i = match ts.partition_point(|&ti| ti <= t) {
+        0 => 0,
+        p => (p - 1).min(n.saturating_sub(1)),
+    };
+    let j = (i + 1).min(n.saturating_sub(1));
+    let u = if j > i && ts[j] > ts[i] { ((t - ts[i]) / (ts[j] - ts[i])).clamp(0.0, 1.0) } else { 0.0 };
+    let f = move |name: &str| -> f64 {
+        let Some(c) = run.get(name) else { return f64::NAN };
+        if c.is_empty() {
+            return f64::NAN;
+        }
+        if name == "contact" {
+            return c[if u < 0.5 { i } else { j }];
+        }
+        let (a, b) = (c[i], c[j]);
+        if u == 0.0 {
+            return a;
+        }
+        if ANGLE_COLUMNS.contains(&name) {
+            let tau = 2.0 * std::f64::consts::PI;
+            let d = (b - a) - tau * ((b - a) / tau).round();
+            return a + d * u;
+        }
+        a + (b - a) * u
+    };
+    (i, f)
+}
+
+/// A row's values by name, for the scene (the exact row, no interpolation).
+pub fn row(run: &Run3, i: usize) -> impl Fn(&str) -> f64 + '_ {
+    move |name: &str| run.get(name).and_then(|c| c.get(i)).copied().unwrap_or(f64::NAN)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_figure_columns_are_the_contracts_but_the_rates_then_the_extensions() {
+        let rates = ["x_dot", "roll_dot", "d_e_dot", "omega_x", "omega_z"];
+        assert!(rates.iter().all(|r| CONTRACT_COLUMNS_3D.contains(r) && !FIGURE_COLUMNS_3D.contains(r)));
+        let kept: Vec<&str> = CONTRACT_COLUMNS_3D.iter().copied().filter(|c| !is_rate(c)).collect();
+        assert_eq!(kept.len(), 31);
+        assert_eq!(&FIGURE_COLUMNS_3D[..31], kept.as_slice());
+        assert_eq!(FIGURE_COLUMNS_3D[31..], EXTENSION_COLUMNS_3D);
+        assert!(!is_rate("d_e") && !is_rate("omega") && is_rate("omega_y") && is_rate("z_dot"));
+    }
     use serde_json::json;
 
     #[test]

@@ -13,14 +13,12 @@
 //! Every panel shades the contact phases. The limits are a parameter ([`InputLimits3`]), the
 //! summary's `actuators` by default.
 
-use crate::data3d::{InputLimits3, Run3};
-use crate::figures::{
-    clip_below, clip_to, decimate, encode_png, ensure_font, metres_to_mm, render, robust_limits, spans, write_atomic,
-    Band, Joins, Panel, Series, Shade, ShadeMode, Spec, BOTTOM_EXTRA, DECIMATION_BUCKETS, LIMIT_COLOR, PALETTE,
-    PANEL_H, REF_COLOR, SHADE_COLOR, TITLE_H, WIDTH,
+use crate::chart::{
+    clip_below, clip_to, decimate, metres_to_mm, render_png_svg, robust_limits, spans, write_figures, Band, Panel,
+    Series, Shade, ShadeMode, Sheet, Spec, DECIMATION_BUCKETS, LIMIT_COLOR, PALETTE, REF_COLOR, SHADE_COLOR,
 };
+use crate::data3d::{InputLimits3, Run3};
 use crate::PlotError;
-use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
 /// The figures every 3-D run gets.
@@ -42,9 +40,10 @@ impl Figure3 {
     /// All figures, in file order.
     pub const ALL: [Figure3; 5] =
         [Figure3::Position, Figure3::Attitude, Figure3::Arm, Figure3::Inputs, Figure3::Contact];
+}
 
-    /// File stem (`position` → `position.png`, `position.svg`).
-    pub fn stem(self) -> &'static str {
+impl Sheet for Figure3 {
+    fn stem(self) -> &'static str {
         match self {
             Figure3::Position => "position",
             Figure3::Attitude => "attitude",
@@ -62,11 +61,6 @@ impl Figure3 {
         }
     }
 
-    /// Size in pixels (width, height).
-    pub fn size(self) -> (u32, u32) {
-        (WIDTH, TITLE_H + self.panels() * PANEL_H + BOTTOM_EXTRA)
-    }
-
     fn caption(self) -> &'static str {
         match self {
             Figure3::Position => "UAV position against its reference (3-D)",
@@ -75,11 +69,6 @@ impl Figure3 {
             Figure3::Inputs => "inputs u = [T, F_x, F_y, τ_z, f_m, f_l, f_e] and actuator limits",
             Figure3::Contact => "wall contact force and penetration",
         }
-    }
-
-    /// The file names this figure writes.
-    pub fn file_names(self) -> [String; 2] {
-        [format!("{}.png", self.stem()), format!("{}.svg", self.stem())]
     }
 }
 
@@ -347,21 +336,8 @@ pub fn render_figure_3d(
     limits: Option<&InputLimits3>,
     fig: Figure3,
 ) -> Result<(Vec<u8>, String), PlotError> {
-    ensure_font()?;
     let spec = Builder3::new(run, limits)?.spec(fig);
-    let size = fig.size();
-    let mut rgb = vec![255u8; (size.0 * size.1 * 3) as usize];
-    {
-        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
-        render(&root, &spec, Joins::Separate)?;
-    }
-    let png = encode_png(&rgb, size)?;
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
-        render(&root, &spec, Joins::Path)?;
-    }
-    Ok((png, svg))
+    render_png_svg(&spec, fig.size())
 }
 
 /// Draw the five figures of a 3-D `run` into `out_dir` (`position.png`, `position.svg`,
@@ -373,17 +349,7 @@ pub fn write_run_figures_3d(
     limits: Option<&InputLimits3>,
     out_dir: &Path,
 ) -> Result<Vec<PathBuf>, PlotError> {
-    let mut written = Vec::new();
-    for fig in Figure3::ALL {
-        let (png, svg) = render_figure_3d(run, limits, fig)?;
-        let [png_name, svg_name] = fig.file_names();
-        for (name, bytes) in [(png_name, png.as_slice()), (svg_name, svg.as_bytes())] {
-            let path = out_dir.join(name);
-            write_atomic(&path, bytes)?;
-            written.push(path);
-        }
-    }
-    Ok(written)
+    write_figures(out_dir, Figure3::ALL.map(|fig| Ok((fig.file_names(), render_figure_3d(run, limits, fig)?))))
 }
 
 /// [`write_run_figures_3d`] of the finished 3-D run in `run_dir` (its `trajectory.csv`, read by
@@ -399,7 +365,7 @@ pub fn write_run_figures_3d_of_dir(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::figures::data_range;
+    use crate::chart::data_range;
     use crate::fixture3d;
 
     fn minmax(v: &[f64]) -> (f64, f64) {

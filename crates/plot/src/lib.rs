@@ -2,6 +2,8 @@
 //! (`trajectory.csv` + `summary.json`).
 //!
 //! - [`data`]: the run as its files hold it;
+//! - [`chart`]: a figure as data (panels, series, bands, shaded spans) and its one renderer (PNG
+//!   and SVG), shared by every family's figures and the campaign and bench figures;
 //! - [`figures`]: the four figures (the paper's Fig. 4, arm joints, inputs with their saturation
 //!   limits, contact), PNG and SVG, for one run or several overlaid;
 //! - [`campaign`], [`bench`](mod@bench): the figures of a sweep and of a bench (box plots by controller
@@ -22,6 +24,8 @@
 pub mod bench;
 #[cfg(feature = "render")]
 pub mod campaign;
+#[cfg(feature = "render")]
+pub mod chart;
 pub mod compare;
 pub mod data;
 pub mod data3d;
@@ -31,14 +35,18 @@ pub mod figures;
 pub mod figures3d;
 #[cfg(test)]
 pub(crate) mod fixture3d;
+pub mod items3d;
+pub mod orbit;
 #[cfg(feature = "render")]
 pub mod raster;
 pub mod scene;
 pub mod scene3d;
 
+#[cfg(feature = "render")]
+pub use chart::MAX_SERIES_POINTS;
 pub use data::{Run, Trajectory, FIGURE_COLUMNS};
 #[cfg(feature = "render")]
-pub use figures::{draw_all, draw_all_in, Figure, MAX_SERIES_POINTS};
+pub use figures::{draw_all, draw_all_in, Figure};
 
 use std::path::PathBuf;
 

@@ -2,7 +2,7 @@
 //! text from the font embedded in this crate (DejaVu Sans, through ab_glyph): the frames of
 //! `aeroarm animate`'s GIFs. No system font libraries.
 
-use crate::scene::{color, Camera, Prim, Rgba};
+use crate::scene::{color, nice_step, Camera, Prim, Rgba};
 use crate::PlotError;
 use ab_glyph::{Font, FontRef, PxScale, ScaleFont};
 use tiny_skia::{FillRule, LineCap, LineJoin, Paint, PathBuilder, Pixmap, Stroke, StrokeDash, Transform};
@@ -28,7 +28,7 @@ impl Canvas {
     /// A `w` x `h` px canvas.
     pub fn new(w: u32, h: u32, scale: f64) -> Result<Self, PlotError> {
         let pixmap = Pixmap::new(w, h).ok_or_else(|| PlotError::Draw(format!("cannot allocate a {w} x {h} image")))?;
-        let font = FontRef::try_from_slice(crate::figures::FONT_BYTES)
+        let font = FontRef::try_from_slice(crate::chart::FONT_BYTES)
             .map_err(|_| PlotError::Draw("the embedded font fonts/DejaVuSans.ttf could not be parsed".into()))?;
         Ok(Self { pixmap, scale, font })
     }
@@ -240,22 +240,6 @@ impl Canvas {
         for (s, lx, ly) in labels {
             self.text(&s, lx, ly, 10.0 * u, color::GRID_TEXT);
         }
-    }
-}
-
-/// 1, 2 or 5 x 10^k, about `span / count`.
-pub fn nice_step(span: f64, count: f64) -> f64 {
-    let raw = span / count.max(1.0);
-    let p = 10f64.powf(raw.log10().floor());
-    let m = raw / p;
-    p * if m < 1.5 {
-        1.0
-    } else if m < 3.5 {
-        2.0
-    } else if m < 7.5 {
-        5.0
-    } else {
-        10.0
     }
 }
 

@@ -116,7 +116,8 @@ impl Style {
         self.width_m = m;
         self
     }
-    const fn dashed(mut self, d: f64) -> Self {
+    /// The style dashed `d` px on, `d` off.
+    pub const fn dashed_px(mut self, d: f64) -> Self {
         self.dash = d;
         self
     }
@@ -547,7 +548,7 @@ impl Scene {
             );
         }
         // the whole path (faint, dashed), the trace so far
-        add(Shape::Series { x: "x", y: "y", upto: false }, Style::stroke(GHOST, 1.5).dashed(4.0));
+        add(Shape::Series { x: "x", y: "y", upto: false }, Style::stroke(GHOST, 1.5).dashed_px(4.0));
         add(Shape::Series { x: "x", y: "y", upto: true }, Style::stroke(TRACE, 2.0));
 
         // the ducted fan, in the body frame (origin at the c.g., +x = t, +y = n)
@@ -942,6 +943,35 @@ pub fn push_number(out: &mut String, v: f64, d: i32) {
         out.push('0');
     } else {
         let _ = write!(out, "{r}");
+    }
+}
+
+/// Append the numbers of `values` as a JSON array to `out` with `decimals` decimals.
+pub fn push_array(out: &mut String, values: impl Iterator<Item = f64>, decimals: i32) {
+    out.push('[');
+    for (k, v) in values.enumerate() {
+        if k > 0 {
+            out.push(',');
+        }
+        push_number(out, v, decimals);
+    }
+    out.push(']');
+}
+
+/// 1, 2 or 5 x 10^k, about `span / count` (at least 1e-6): the grid steps of both families'
+/// scenes.
+pub fn nice_step(span: f64, count: f64) -> f64 {
+    let raw = (span / count.max(1.0)).max(1e-6);
+    let p = 10f64.powf(raw.log10().floor());
+    let m = raw / p;
+    p * if m < 1.5 {
+        1.0
+    } else if m < 3.5 {
+        2.0
+    } else if m < 7.5 {
+        5.0
+    } else {
+        10.0
     }
 }
 
