@@ -3,7 +3,8 @@
  *
  * Shared, unchanged, by every run's self-contained view.html (the CLI embeds this file with
  * include_str!) and by the live page web/index.html (web/build.sh copies it there). No network,
- * no dependencies.
+ * no dependencies. Its player parts (AeroarmViewer.kit: the controls, the plots' cursor, playback
+ * and input) are the 3-D viewer's too (viewer3d.js, inlined after this file in a 3-D run's page).
  *
  * Data: a run is {meta, columns, scene}: meta as written by the CLI (crates/cli/src/view.rs) or the
  * wasm module (crates/wasm): scenario, controller, duration, metrics; columns named as in
@@ -546,7 +547,8 @@
   }
 
   // ---------------------------------------------------------------------------------------------
-  // The player
+  // The player's parts, shared with the 3-D viewer (viewer3d.js, loaded after this file in a 3-D
+  // run's view.html, uses them as AeroarmViewer.kit)
 
   const SPEEDS = [0.1, 0.25, 0.5, 1, 2, 4, 8, 16];
 
@@ -560,6 +562,140 @@
     return e;
   }
 
+  /** The speed menu in `bar`: the `speeds` (with `want` added when missing), `want` chosen.
+   *  setSpeed(v) chooses v, adding it to the menu when it is not there. */
+  function speedControl(bar, speeds, want) {
+    const label = el('label', { class: 'aa-speed-label' }, bar);
+    label.appendChild(document.createTextNode('speed '));
+    const select = el('select', { class: 'aa-speed' }, label);
+    const list = speeds.includes(want) ? speeds.slice() : speeds.concat([want]).sort((a, b) => a - b);
+    for (const v of list) el('option', { value: String(v), text: v + '\u00d7' }, select);
+    select.value = String(want);
+    function setSpeed(v) {
+      v = Number(v);
+      if (!(v > 0) || !isFinite(v)) return;
+      if (![...select.options].some((o) => Number(o.value) === v)) {
+        const after = [...select.options].find((o) => Number(o.value) > v) || null;
+        select.insertBefore(el('option', { value: String(v), text: v + '\u00d7' }), after);
+      }
+      select.value = [...select.options].find((o) => Number(o.value) === v).value;
+    }
+    return { select, setSpeed };
+  }
+
+  /** Size canvas `c`'s pixels to its CSS box at `dpr`; whether they changed. */
+  function fitCanvas(c, dpr) {
+    const w = Math.max(1, Math.round(c.clientWidth * dpr)), h = Math.max(1, Math.round(c.clientHeight * dpr));
+    if (c.width !== w || c.height !== h) { c.width = w; c.height = h; return true; }
+    return false;
+  }
+
+  /** A canvas per plot definition in `wrap`, each with its offscreen copy of the static plot. */
+  function plotCanvases(wrap, defs) {
+    return defs.map((p) => ({ def: p, canvas: el('canvas', { class: 'aa-plot', 'aria-label': 'plot of ' + p.title }, wrap), off: document.createElement('canvas'), axes: null, w: 0, h: 0 }));
+  }
+
+  /** Plot `p` (H CSS px high) copied from its offscreen canvas, with the time cursor at `t`;
+   *  returns the context (legend font set) and the cursor's x. */
+  function plotWithCursor(p, dpr, t, H) {
+    const ctx = p.canvas.getContext('2d');
+    ctx.setTransform(1, 0, 0, 1, 0, 0);
+    ctx.drawImage(p.off, 0, 0);
+    ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
+    const xx = Math.round(p.axes.X(t)) + 0.5;
+    ctx.strokeStyle = COLOR.cursor;
+    ctx.lineWidth = 1;
+    ctx.beginPath(); ctx.moveTo(xx, PM.t); ctx.lineTo(xx, H - PM.b); ctx.stroke();
+    ctx.font = '11px ui-monospace, Menlo, Consolas, monospace';
+    return { ctx, xx };
+  }
+
+  /** The playback of `state` ({time, playing, lastWall, dirty}): run() the run shown (or null),
+   *  speed() its speed, loop() whether the end starts over, draw() a frame. Returns setTime and
+   *  setPlaying, and starts the animation frames. */
+  function transport(state, run, speed, loop, draw) {
+    function setTime(t) {
+      if (!isFinite(t)) return; // e.g. #t=abc: keep the current time rather than show NaN
+      const r = run();
+      state.time = r ? Math.min(Math.max(t, r.t0), r.t1) : 0;
+      state.dirty = true;
+    }
+    function setPlaying(p) {
+      const r = run();
+      if (p && r && state.time >= r.t1) state.time = r.t0;
+      state.playing = p;
+      state.lastWall = null;
+      state.dirty = true;
+    }
+    function tick(now) {
+      const r = run();
+      if (state.playing && r) {
+        if (state.lastWall !== null) {
+          const dt = Math.min((now - state.lastWall) / 1000, 0.1);
+          state.time += dt * speed();
+          if (state.time >= r.t1) {
+            if (loop()) state.time = r.t0;
+            else { state.time = r.t1; state.playing = false; }
+          }
+          state.dirty = true;
+        }
+        state.lastWall = now;
+      } else {
+        state.lastWall = null;
+      }
+      if (state.dirty) draw();
+      requestAnimationFrame(tick);
+    }
+    return { setTime, setPlaying, start() { requestAnimationFrame(tick); } };
+  }
+
+  /** Dragging on a plot seeks (when it has axes and ready() holds); space plays/pauses and the
+   *  arrows step 0.1 s times the speed (outside form fields). */
+  function bindInput(plots, state, ready, speed, setTime, setPlaying) {
+    for (const p of plots) {
+      const seek = (ev) => {
+        if (!p.axes || !ready()) return;
+        const rect = p.canvas.getBoundingClientRect();
+        const f = (ev.clientX - rect.left - PM.l) / Math.max(rect.width - PM.l - PM.r, 1);
+        setTime(p.axes.T0 + f * (p.axes.T1 - p.axes.T0));
+      };
+      p.canvas.addEventListener('pointerdown', (ev) => { seek(ev); p.canvas.setPointerCapture(ev.pointerId); });
+      p.canvas.addEventListener('pointermove', (ev) => { if (ev.buttons & 1) seek(ev); });
+    }
+    document.addEventListener('keydown', (ev) => {
+      const tag = (ev.target && ev.target.tagName) || '';
+      if (tag === 'INPUT' || tag === 'SELECT' || tag === 'TEXTAREA' || tag === 'BUTTON') return;
+      if (ev.key === ' ') { setPlaying(!state.playing); ev.preventDefault(); }
+      else if (ev.key === 'ArrowRight') setTime(state.time + 0.1 * speed());
+      else if (ev.key === 'ArrowLeft') setTime(state.time - 0.1 * speed());
+    });
+  }
+
+  /** Show the first frame, play when `autoplay`, start the animation frames, and return the
+   *  viewer's API: the playback's part (time, speed, play/pause, frames) and `extra`'s. */
+  function startPlayer(state, play, speedSel, setSpeed, autoplay, extra) {
+    extra.redraw();
+    if (autoplay) play.setPlaying(true);
+    play.start();
+    const api = {
+      setTime: play.setTime,
+      /** Playback speed (simulated s per s); a value not in the list is added to it. */
+      setSpeed,
+      get speed() { return Number(speedSel.value); },
+      play() { play.setPlaying(true); },
+      pause() { play.setPlaying(false); },
+      get playing() { return state.playing; },
+      get time() { return state.time; },
+      get frames() { return state.frames; },
+    };
+    return Object.defineProperties(api, Object.getOwnPropertyDescriptors(extra));
+  }
+
+  const KIT = { toColumn, niceStep, arrow, fmt, el, speedControl, fitCanvas, plotCanvases, plotWithCursor, transport, bindInput, startPlayer, PM };
+
+  // ---------------------------------------------------------------------------------------------
+  // The player
+
   /** Build the viewer inside `root` and show `run`. opts: {autoplay, speed}. */
   function mount(root, run, opts) {
     opts = opts || {};
@@ -568,23 +704,7 @@
     const canvas = el('canvas', { class: 'aa-scene', 'aria-label': 'animation of the aerial manipulator' }, sceneWrap);
     const bar = el('div', { class: 'aa-controls' }, root);
     const play = el('button', { class: 'aa-play', type: 'button', title: 'play / pause (space)' }, bar);
-    const speedLabel = el('label', { class: 'aa-speed-label' }, bar);
-    speedLabel.appendChild(document.createTextNode('speed '));
-    const speed = el('select', { class: 'aa-speed' }, speedLabel);
-    const speeds = SPEEDS.slice();
-    const want = Number(opts.speed) > 0 ? Number(opts.speed) : 2;
-    if (!speeds.includes(want)) { speeds.push(want); speeds.sort((a, b) => a - b); }
-    for (const v of speeds) el('option', { value: String(v), text: v + '\u00d7' }, speed);
-    speed.value = String(want);
-    function setSpeed(v) {
-      v = Number(v);
-      if (!(v > 0) || !isFinite(v)) return;
-      if (![...speed.options].some((o) => Number(o.value) === v)) {
-        const after = [...speed.options].find((o) => Number(o.value) > v) || null;
-        speed.insertBefore(el('option', { value: String(v), text: v + '\u00d7' }), after);
-      }
-      speed.value = [...speed.options].find((o) => Number(o.value) === v).value;
-    }
+    const { select: speed, setSpeed } = speedControl(bar, SPEEDS, Number(opts.speed) > 0 ? Number(opts.speed) : 2);
     const scrub = el('input', { class: 'aa-scrub', type: 'range', min: '0', max: '1', step: 'any', value: '0', 'aria-label': 'time' }, bar);
     const clock = el('span', { class: 'aa-clock' }, bar);
     const followLabel = el('label', {}, bar);
@@ -595,10 +715,7 @@
     loop.checked = true;
     loopLabel.appendChild(document.createTextNode(' loop'));
     const plotsWrap = el('div', { class: 'aa-plots' }, root);
-    const plots = PLOTS.map((p) => {
-      const c = el('canvas', { class: 'aa-plot', 'aria-label': 'plot of ' + p.title }, plotsWrap);
-      return { def: p, canvas: c, off: document.createElement('canvas'), axes: null, w: 0, h: 0 };
-    });
+    const plots = plotCanvases(plotsWrap, PLOTS);
 
     const state = {
       run: null, prev: null, followChosen: false, time: 0, playing: false, bounds: null, dpr: 1, frames: 0, dirty: true, lastWall: null, sample: null,
@@ -623,13 +740,8 @@
     function resize() {
       const dpr = window.devicePixelRatio || 1;
       state.dpr = dpr;
-      const fit = (c) => {
-        const w = Math.max(1, Math.round(c.clientWidth * dpr)), h = Math.max(1, Math.round(c.clientHeight * dpr));
-        if (c.width !== w || c.height !== h) { c.width = w; c.height = h; return true; }
-        return false;
-      };
-      fit(canvas);
-      for (const p of plots) if (fit(p.canvas)) p.w = 0;
+      fitCanvas(canvas, dpr);
+      for (const p of plots) if (fitCanvas(p.canvas, dpr)) p.w = 0;
       state.dirty = true;
     }
 
@@ -639,16 +751,8 @@
         const W = p.canvas.width / state.dpr, H = p.canvas.height / state.dpr;
         if (!r || !r.n) continue;
         if (p.w !== W || p.h !== H) { p.axes = renderPlot(p.off, r, p.def, W, H, state.dpr, state.prev); p.w = W; p.h = H; }
-        const ctx = p.canvas.getContext('2d');
-        ctx.setTransform(1, 0, 0, 1, 0, 0);
-        ctx.drawImage(p.off, 0, 0);
-        ctx.setTransform(state.dpr, 0, 0, state.dpr, 0, 0);
-        const xx = Math.round(p.axes.X(state.sample.t)) + 0.5;
-        ctx.strokeStyle = COLOR.cursor;
-        ctx.lineWidth = 1;
-        ctx.beginPath(); ctx.moveTo(xx, PM.t); ctx.lineTo(xx, H - PM.b); ctx.stroke();
+        const { ctx, xx } = plotWithCursor(p, state.dpr, state.sample.t, H);
         // legend, top right: a sample of each series' line, its label and its value at the cursor
-        ctx.font = '11px ui-monospace, Menlo, Consolas, monospace';
         const sc = p.def.scale || 1;
         let tx = W - PM.r - 4;
         for (let k = p.def.series.length - 1; k >= 0; k--) {
@@ -688,92 +792,31 @@
       state.dirty = false;
     }
 
-    function tick(now) {
-      if (state.playing && state.run) {
-        if (state.lastWall !== null) {
-          const dt = Math.min((now - state.lastWall) / 1000, 0.1);
-          state.time += dt * Number(speed.value);
-          if (state.time >= state.run.t1) {
-            if (loop.checked) state.time = state.run.t0;
-            else { state.time = state.run.t1; state.playing = false; }
-          }
-          state.dirty = true;
-        }
-        state.lastWall = now;
-      } else {
-        state.lastWall = null;
-      }
-      if (state.dirty) draw();
-      requestAnimationFrame(tick);
-    }
-
-    function setTime(t) {
-      if (!isFinite(t)) return; // e.g. #t=abc: keep the current time rather than show NaN
-      const r = state.run;
-      state.time = r ? Math.min(Math.max(t, r.t0), r.t1) : 0;
-      state.dirty = true;
-    }
-    function setPlaying(p) {
-      if (p && state.run && state.time >= state.run.t1) state.time = state.run.t0;
-      state.playing = p;
-      state.lastWall = null;
-      state.dirty = true;
-    }
+    const playback = transport(state, () => state.run, () => Number(speed.value), () => loop.checked, draw);
+    const { setTime, setPlaying } = playback;
 
     play.addEventListener('click', () => setPlaying(!state.playing));
     scrub.addEventListener('input', () => setTime(Number(scrub.value)));
     follow.addEventListener('change', () => { state.followChosen = true; state.dirty = true; });
-    for (const p of plots) {
-      const seek = (ev) => {
-        if (!p.axes || !state.run) return;
-        const rect = p.canvas.getBoundingClientRect();
-        const x = ev.clientX - rect.left;
-        const W = rect.width;
-        const f = (x - PM.l) / Math.max(W - PM.l - PM.r, 1);
-        setTime(p.axes.T0 + f * (p.axes.T1 - p.axes.T0));
-      };
-      p.canvas.addEventListener('pointerdown', (ev) => { seek(ev); p.canvas.setPointerCapture(ev.pointerId); });
-      p.canvas.addEventListener('pointermove', (ev) => { if (ev.buttons & 1) seek(ev); });
-    }
-    document.addEventListener('keydown', (ev) => {
-      const tag = (ev.target && ev.target.tagName) || '';
-      if (tag === 'INPUT' || tag === 'SELECT' || tag === 'TEXTAREA' || tag === 'BUTTON') return;
-      if (ev.key === ' ') { setPlaying(!state.playing); ev.preventDefault(); }
-      else if (ev.key === 'ArrowRight') setTime(state.time + 0.1 * Number(speed.value));
-      else if (ev.key === 'ArrowLeft') setTime(state.time - 0.1 * Number(speed.value));
-    });
+    bindInput(plots, state, () => !!state.run, () => Number(speed.value), setTime, setPlaying);
     if (typeof ResizeObserver !== 'undefined') new ResizeObserver(resize).observe(root);
     window.addEventListener('resize', resize);
 
     setRun(run);
-    resize();
-    draw();
-    if (opts.autoplay) setPlaying(true);
-    requestAnimationFrame(tick);
-
-    return {
+    return startPlayer(state, playback, speed, setSpeed, opts.autoplay, {
       /** Show run `r`; keepTime: stay at the current time; prev: a run drawn in grey beneath. */
       setRun(r, keepTime, prev) { setRun(r, keepTime, prev); },
-      setTime,
-      /** Playback speed (simulated s per s); a value not in the list is added to it. */
-      setSpeed,
-      get speed() { return Number(speed.value); },
-      play() { setPlaying(true); },
-      pause() { setPlaying(false); },
-      get playing() { return state.playing; },
-      get time() { return state.time; },
       get run() { return state.run; },
       get previous() { return state.prev; },
-      get frames() { return state.frames; },
       get sample() { return state.sample; },
       canvas,
       /** Draw now (tests and screenshots do not wait for an animation frame). */
       redraw() { resize(); draw(); },
-    };
+    });
   }
 
   global.AeroarmViewer = {
-    runFromJson, runFromRows, mount, sampleAt, drawScene, sceneBounds, col,
+    runFromJson, runFromRows, mount, sampleAt, drawScene, sceneBounds, col, kit: KIT,
     get trace() { return api.trace; },
     set trace(v) { api.trace = v; },
   };

@@ -3,8 +3,9 @@
  * double-click: reset), with play/pause, speed, a time scrubber and time-series plots whose cursor
  * follows the animation.
  *
- * Embedded, unchanged, in every 3-D run's self-contained view.html (the CLI inlines this file
- * with include_str!, crates/cli/src/view3d.rs). No network, no dependencies: a hand-written
+ * Embedded, unchanged, in every 3-D run's self-contained view.html after viewer.js, whose player
+ * parts (controls, plots' cursor, playback, input) it uses as AeroarmViewer.kit (the CLI inlines
+ * both files with include_str!, crates/cli/src/view.rs). No network, no dependencies: a hand-written
  * canvas-2D renderer of a few hundred lines (docs/viewer.md says why).
  *
  * Data: {meta, columns, scene}. columns are named as in trajectory.csv (t, x, y, z, roll, pitch,
@@ -26,8 +27,11 @@
 (function (global) {
   'use strict';
 
+  // the player's parts and drawing helpers of viewer.js (inlined before this file)
+  const { toColumn, niceStep, arrow, fmt, el, speedControl, fitCanvas, plotCanvases, plotWithCursor, transport, bindInput, startPlayer, PM } = global.AeroarmViewer.kit;
+
   const COLOR = {
-    bg: '#fbfbfd', text: '#1f2937', muted: '#6b7280', cursor: '#dc2626', panel: 'rgba(255,255,255,0.9)', border: '#dfe3ea',
+    bg: '#fbfbfd', text: '#1f2937', muted: '#6b7280', panel: 'rgba(255,255,255,0.9)', border: '#dfe3ea',
   };
   const ANGLES = new Set(['roll', 'pitch', 'yaw', 'roll_c', 'pitch_c', 'yaw_c', 'yaw_ref']);
   /** Dots are drawn as if this much nearer [m] (an effector at a rod's end stays visible). */
@@ -35,15 +39,6 @@
 
   // ---------------------------------------------------------------------------------------------
   // Data
-
-  function toColumn(values) {
-    const a = new Float64Array(values.length);
-    for (let i = 0; i < values.length; i++) {
-      const v = values[i];
-      a[i] = v === null || v === undefined ? NaN : v;
-    }
-    return a;
-  }
 
   /** A run from the embedded JSON {meta, columns, scene}. */
   function runFromJson(obj) {
@@ -95,7 +90,7 @@
   }
 
   // ---------------------------------------------------------------------------------------------
-  // Rotations and frames (the same formulas as crates/plot/src/scene3d.rs)
+  // Rotations and frames (the same formulas as crates/plot/src/orbit.rs and scene3d.rs)
 
   /** R = Rz(yaw) Ry(pitch) Rx(roll), rows. */
   function rotZYX(r, p, y) {
@@ -159,7 +154,7 @@
   }
 
   // ---------------------------------------------------------------------------------------------
-  // The orbit camera (Orbit in scene3d.rs)
+  // The orbit camera (Orbit in crates/plot/src/orbit.rs)
 
   /** The default view of the scene on a w x h image: its framing sphere seen whole. */
   function fitCamera(scene, w, h) {
@@ -264,29 +259,6 @@
     return { list, poses: P, basis: b, named, front };
   }
 
-  function arrow(ctx, x, y, dx, dy, color, width) {
-    const len = Math.hypot(dx, dy);
-    if (!(len > 2)) return;
-    const ux = dx / len, uy = dy / len;
-    const head = Math.min(len * 0.45, width * 2 + 5);
-    ctx.strokeStyle = color;
-    ctx.fillStyle = color;
-    ctx.lineWidth = width;
-    ctx.lineCap = 'round';
-    ctx.setLineDash([]);
-    ctx.beginPath();
-    ctx.moveTo(x, y);
-    ctx.lineTo(x + dx - ux * head * 0.8, y + dy - uy * head * 0.8);
-    ctx.stroke();
-    ctx.lineCap = 'butt';
-    ctx.beginPath();
-    ctx.moveTo(x + dx, y + dy);
-    ctx.lineTo(x + dx - ux * head - uy * head * 0.45, y + dy - uy * head + ux * head * 0.45);
-    ctx.lineTo(x + dx - ux * head + uy * head * 0.45, y + dy - uy * head - ux * head * 0.45);
-    ctx.closePath();
-    ctx.fill();
-  }
-
   function paint(ctx, list) {
     ctx.lineJoin = 'round';
     for (const op of list) {
@@ -321,12 +293,6 @@
         ctx.fillText(op.text, op.at[0] + op.off[0], op.at[1] + op.off[1]);
       }
     }
-  }
-
-  function fmt(v, d) {
-    if (!isFinite(v)) return '\u2013';
-    const s = v.toFixed(d);
-    return /^-0\.?0*$/.test(s) ? s.slice(1) : s;
   }
 
   /** The scene at sample s on `canvas` (CSS px = canvas px / dpr) through `cam`. */
@@ -389,7 +355,6 @@
     { title: 'arm joints [mm]', scale: 1000, series: [['d_m', '#2563eb', 'd_m'], ['d_l', '#16a34a', 'd_l'], ['d_e', '#dc2626', 'd_e']] },
     { title: 'contact force f_c [N]', series: [['f_c', '#dc2626', 'f_c']] },
   ];
-  const PM = { l: 46, r: 10, t: 18, b: 18 };
 
   /** A series made continuous (angles) and scaled. */
   function plotValues(run, name, def) {
@@ -404,13 +369,6 @@
       out[i] = (v + off) * (def.scale || 1);
     }
     return out;
-  }
-
-  function niceStep(span, count) {
-    const raw = span / count;
-    const p = Math.pow(10, Math.floor(Math.log10(raw)));
-    const m = raw / p;
-    return (m < 1.5 ? 1 : m < 3.5 ? 2 : m < 7.5 ? 5 : 10) * p;
   }
 
   function renderPlot(off, run, def, W, H, dpr) {
@@ -486,16 +444,6 @@
 
   const SPEEDS = [0.1, 0.25, 0.5, 1, 2, 4, 8];
 
-  function el(tag, attrs, parent) {
-    const e = document.createElement(tag);
-    for (const k of Object.keys(attrs || {})) {
-      if (k === 'text') e.textContent = attrs[k];
-      else e.setAttribute(k, attrs[k]);
-    }
-    if (parent) parent.appendChild(e);
-    return e;
-  }
-
   /** Build the viewer inside `root` and show `run`. opts: {autoplay, speed}. */
   function mount(root, run, opts) {
     opts = opts || {};
@@ -504,13 +452,7 @@
     const canvas = el('canvas', { class: 'aa-scene aa-scene3d', 'aria-label': '3-D animation of the aerial manipulator (drag to orbit)' }, sceneWrap);
     const bar = el('div', { class: 'aa-controls' }, root);
     const play = el('button', { class: 'aa-play', type: 'button', title: 'play / pause (space)' }, bar);
-    const speedLabel = el('label', { class: 'aa-speed-label' }, bar);
-    speedLabel.appendChild(document.createTextNode('speed '));
-    const speed = el('select', { class: 'aa-speed' }, speedLabel);
-    const want = Number(opts.speed) > 0 ? Number(opts.speed) : 1;
-    const speeds = SPEEDS.includes(want) ? SPEEDS.slice() : SPEEDS.concat([want]).sort((a, b) => a - b);
-    for (const v of speeds) el('option', { value: String(v), text: v + '\u00d7' }, speed);
-    speed.value = String(want);
+    const { select: speed, setSpeed } = speedControl(bar, SPEEDS, Number(opts.speed) > 0 ? Number(opts.speed) : 1);
     const scrub = el('input', { class: 'aa-scrub', type: 'range', min: String(run.t0), max: String(run.t1 > run.t0 ? run.t1 : run.t0 + 1), step: 'any', value: String(run.t0), 'aria-label': 'time' }, bar);
     const clock = el('span', { class: 'aa-clock' }, bar);
     const followLabel = el('label', {}, bar);
@@ -519,7 +461,7 @@
     const reset = el('button', { class: 'aa-reset', type: 'button', title: 'reset the view (double-click)' }, bar);
     reset.textContent = 'Reset view';
     const plotsWrap = el('div', { class: 'aa-plots' }, root);
-    const plots = PLOTS.map((p) => ({ def: p, canvas: el('canvas', { class: 'aa-plot', 'aria-label': 'plot of ' + p.title }, plotsWrap), off: document.createElement('canvas'), axes: null, w: 0, h: 0 }));
+    const plots = plotCanvases(plotsWrap, PLOTS);
 
     const state = { time: run.t0, playing: false, dpr: 1, frames: 0, dirty: true, lastWall: null, sample: null, cam: null, res: null, drag: null };
 
@@ -532,13 +474,8 @@
     function resize() {
       const dpr = window.devicePixelRatio || 1;
       state.dpr = dpr;
-      const fit = (c) => {
-        const w = Math.max(1, Math.round(c.clientWidth * dpr)), h = Math.max(1, Math.round(c.clientHeight * dpr));
-        if (c.width !== w || c.height !== h) { c.width = w; c.height = h; return true; }
-        return false;
-      };
-      fit(canvas);
-      for (const p of plots) if (fit(p.canvas)) p.w = 0;
+      fitCanvas(canvas, dpr);
+      for (const p of plots) if (fitCanvas(p.canvas, dpr)) p.w = 0;
       const W = canvas.width / dpr, H = canvas.height / dpr;
       if (!state.cam) state.cam = fitCamera(run.scene, W, H);
       else { state.cam.width = W; state.cam.height = H; }
@@ -550,15 +487,7 @@
         const W = p.canvas.width / state.dpr, H = p.canvas.height / state.dpr;
         if (!run.n) continue;
         if (p.w !== W || p.h !== H) { p.axes = renderPlot(p.off, run, p.def, W, H, state.dpr); p.w = W; p.h = H; }
-        const ctx = p.canvas.getContext('2d');
-        ctx.setTransform(1, 0, 0, 1, 0, 0);
-        ctx.drawImage(p.off, 0, 0);
-        ctx.setTransform(state.dpr, 0, 0, state.dpr, 0, 0);
-        const xx = Math.round(p.axes.X(state.time)) + 0.5;
-        ctx.strokeStyle = COLOR.cursor;
-        ctx.lineWidth = 1;
-        ctx.beginPath(); ctx.moveTo(xx, PM.t); ctx.lineTo(xx, H - PM.b); ctx.stroke();
-        ctx.font = '11px ui-monospace, Menlo, Consolas, monospace';
+        const { ctx } = plotWithCursor(p, state.dpr, state.time, H);
         let tx = W - PM.r - 4;
         const i = state.sample.i;
         for (let k = p.def.series.length - 1; k >= 0; k--) {
@@ -588,42 +517,9 @@
       state.dirty = false;
     }
 
-    function tick(now) {
-      if (state.playing) {
-        if (state.lastWall !== null) {
-          const dt = Math.min((now - state.lastWall) / 1000, 0.1);
-          state.time += dt * Number(speed.value);
-          if (state.time >= run.t1) { state.time = run.t1; state.playing = false; }
-          state.dirty = true;
-        }
-        state.lastWall = now;
-      } else {
-        state.lastWall = null;
-      }
-      if (state.dirty) draw();
-      requestAnimationFrame(tick);
-    }
-
-    function setTime(t) {
-      if (!isFinite(t)) return;
-      state.time = Math.min(Math.max(t, run.t0), run.t1);
-      state.dirty = true;
-    }
-    function setPlaying(p) {
-      if (p && state.time >= run.t1) state.time = run.t0;
-      state.playing = p;
-      state.lastWall = null;
-      state.dirty = true;
-    }
-    function setSpeed(v) {
-      v = Number(v);
-      if (!(v > 0) || !isFinite(v)) return;
-      if (![...speed.options].some((o) => Number(o.value) === v)) {
-        const after = [...speed.options].find((o) => Number(o.value) > v) || null;
-        speed.insertBefore(el('option', { value: String(v), text: v + '\u00d7' }), after);
-      }
-      speed.value = [...speed.options].find((o) => Number(o.value) === v).value;
-    }
+    // the 3-D page stops at the end (no loop)
+    const playback = transport(state, () => run, () => Number(speed.value), () => false, draw);
+    const { setTime, setPlaying } = playback;
     function orbit(dAz, dEl) {
       state.cam.azimuth += dAz;
       state.cam.elevation = Math.min(Math.max(state.cam.elevation + dEl, -1.5), 1.5);
@@ -657,42 +553,13 @@
     canvas.addEventListener('pointercancel', endDrag);
     canvas.addEventListener('wheel', (ev) => { ev.preventDefault(); zoom(Math.exp(ev.deltaY * 0.0015)); }, { passive: false });
     canvas.addEventListener('dblclick', () => { follow.checked = false; resetView(); });
-    for (const p of plots) {
-      const seek = (ev) => {
-        if (!p.axes) return;
-        const rect = p.canvas.getBoundingClientRect();
-        const f = (ev.clientX - rect.left - PM.l) / Math.max(rect.width - PM.l - PM.r, 1);
-        setTime(p.axes.T0 + f * (p.axes.T1 - p.axes.T0));
-      };
-      p.canvas.addEventListener('pointerdown', (ev) => { seek(ev); p.canvas.setPointerCapture(ev.pointerId); });
-      p.canvas.addEventListener('pointermove', (ev) => { if (ev.buttons & 1) seek(ev); });
-    }
-    document.addEventListener('keydown', (ev) => {
-      const tag = (ev.target && ev.target.tagName) || '';
-      if (tag === 'INPUT' || tag === 'SELECT' || tag === 'TEXTAREA' || tag === 'BUTTON') return;
-      if (ev.key === ' ') { setPlaying(!state.playing); ev.preventDefault(); }
-      else if (ev.key === 'ArrowRight') setTime(state.time + 0.1 * Number(speed.value));
-      else if (ev.key === 'ArrowLeft') setTime(state.time - 0.1 * Number(speed.value));
-    });
+    bindInput(plots, state, () => true, () => Number(speed.value), setTime, setPlaying);
     if (typeof ResizeObserver !== 'undefined') new ResizeObserver(resize).observe(root);
     window.addEventListener('resize', resize);
 
-    resize();
-    draw();
-    if (opts.autoplay) setPlaying(true);
-    requestAnimationFrame(tick);
-
     const cam = () => state.cam;
-    return {
+    return startPlayer(state, playback, speed, setSpeed, opts.autoplay, {
       run,
-      setTime,
-      setSpeed,
-      get speed() { return Number(speed.value); },
-      play() { setPlaying(true); },
-      pause() { setPlaying(false); },
-      get playing() { return state.playing; },
-      get time() { return state.time; },
-      get frames() { return state.frames; },
       /** Values at the current time of a few columns. */
       get sample() {
         const g = state.sample.get;
@@ -722,7 +589,7 @@
       },
       canvas,
       redraw() { resize(); draw(); },
-    };
+    });
   }
 
   global.AeroarmViewer3D = { runFromJson, mount, sampleAt, rowAt, poses, rotZYX, wallBasis, fitCamera, cameraBasis, project, resolve };

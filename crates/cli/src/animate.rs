@@ -1,8 +1,12 @@
 //! `aeroarm animate DIR --gif OUT.gif`: the viewer's scene as an animated GIF, for slides and
-//! papers.
+//! papers, of a run of either plant family (one code path, [`Animated`]: what a family's GIF
+//! reads and how it draws a frame's scene).
 //!
-//! The scene is `view.html`'s: the display list of [`aeroarm_plot::scene`] (built by
-//! [`crate::view::scene_of`] from the run), drawn by [`aeroarm_plot::raster`] (tiny-skia, text
+//! The scene is `view.html`'s: for a planar run the display list of [`aeroarm_plot::scene`]
+//! (built by [`crate::view::scene_of`] from the run); for a 3-D run the display list of
+//! [`aeroarm_plot::scene3d`] projected through an orbit camera that swings slowly about the
+//! page's default view (azimuth ± [`SWING`] over the GIF, one sine period, so the loop is
+//! seamless and the depth reads). Both are drawn by [`aeroarm_plot::raster`] (tiny-skia, text
 //! from the embedded DejaVu Sans), under a time bar with the contact intervals marked and the
 //! time. Frames are quantized to one global palette (the scene's colours and their blends); each
 //! frame stores only the rectangle that changed.
@@ -12,10 +16,16 @@
 //! `--end` window, the window's rows thinned among themselves (the frames), so memory stays flat
 //! whatever the run's length and a short window of a long run keeps its full time resolution.
 
-use crate::view::{load_run_rows, run_data, scene_of, RunData, ViewError, VIEW_COLUMNS};
+use crate::view::{
+    load_run_3d, load_run_rows, run_data, scene_of, view_error, view_required, RunData, ViewError, VIEW_COLUMNS,
+    VIEW_COLUMNS_3D,
+};
 use aeroarm_io::Col;
+use aeroarm_plot::data3d::{read_info, Run3};
+use aeroarm_plot::orbit::Orbit;
 use aeroarm_plot::raster::Canvas;
 use aeroarm_plot::scene::{color, Camera, Rgba as Rgba4, Scene, State, Trace};
+use aeroarm_plot::scene3d::{color3, Scene3, Trace3, PIXELS};
 use std::borrow::Cow;
 use std::path::Path;
 
@@ -75,9 +85,9 @@ impl GifOptions {
 // -------------------------------------------------------------------------------------------------
 // Palette
 
-pub(crate) type Rgb = [u8; 3];
+type Rgb = [u8; 3];
 
-pub(crate) const fn rgb(c: Rgba4) -> Rgb {
+const fn rgb(c: Rgba4) -> Rgb {
     [c[0], c[1], c[2]]
 }
 
@@ -117,14 +127,10 @@ fn mix(a: Rgb, b: Rgb, u: f64) -> Rgb {
     [m(a[0], b[0]), m(a[1], b[1]), m(a[2], b[2])]
 }
 
-/// One global palette: the scene's colours, their blends with the backgrounds (the anti-aliased
-/// edges) and a grey ramp; index 255 is reserved for "unchanged" (transparent).
-fn palette() -> Vec<Rgb> {
-    palette_with(&[])
-}
-
-/// [`palette`] with the colours `more` among the scene's own (the 3-D scene's axes, ...).
-pub(crate) fn palette_with(more: &[Rgb]) -> Vec<Rgb> {
+/// One global palette: the scene's colours (with `more`, the 3-D scene's axes, ...), their blends
+/// with the backgrounds (the anti-aliased edges) and a grey ramp; index 255 is reserved for
+/// "unchanged" (transparent).
+fn palette(more: &[Rgb]) -> Vec<Rgb> {
     let base: Vec<Rgb> = BASE.iter().chain(more).copied().collect();
     let mut p: Vec<Rgb> = base.clone();
     let mut extra = Vec::new();
@@ -154,12 +160,12 @@ pub(crate) fn palette_with(more: &[Rgb]) -> Vec<Rgb> {
 }
 
 /// Nearest palette entry of every colour with 5 bits per channel.
-pub(crate) struct Quantizer {
+struct Quantizer {
     lut: Vec<u8>,
 }
 
 impl Quantizer {
-    pub(crate) fn new(pal: &[Rgb]) -> Self {
+    fn new(pal: &[Rgb]) -> Self {
         let mut lut = vec![0u8; 32 * 32 * 32];
         for (i, slot) in lut.iter_mut().enumerate() {
             let c = [((i >> 10) & 31) * 8 + 4, ((i >> 5) & 31) * 8 + 4, (i & 31) * 8 + 4];
@@ -174,7 +180,7 @@ impl Quantizer {
         }
         Self { lut }
     }
-    pub(crate) fn index(&self, c: &[u8]) -> u8 {
+    fn index(&self, c: &[u8]) -> u8 {
         self.lut[((c[0] as usize >> 3) << 10) | ((c[1] as usize >> 3) << 5) | (c[2] as usize >> 3)]
     }
 }
@@ -184,38 +190,161 @@ impl Quantizer {
 
 /// What a GIF is drawn from: the whole run thinned, and the rows of the `--start`/`--end` window
 /// when one is asked (`None`: the frames sample the whole run's rows).
-pub struct Animation {
+pub struct Animation<R = RunData> {
     /// The whole run, at most [`aeroarm_io::MAX_MEMORY_ROWS`] rows plus the last.
-    pub whole: RunData,
+    pub whole: R,
     /// The window's rows (at most as many), for the frames.
-    pub window: Option<RunData>,
+    pub window: Option<R>,
+}
+
+/// A finished run of one plant family as its GIF sees it: how it is read (the whole run and a
+/// window's rows, both thinned to [`aeroarm_io::MAX_MEMORY_ROWS`]) and how a frame's scene is
+/// drawn; the rest (options, time bar, palette, encoding) is one code path.
+pub trait Animated: Sized {
+    /// What every frame is drawn from, built once per GIF.
+    type Scene;
+    /// The colours of the family's scene beyond the planar palette's.
+    const EXTRA_COLORS: &'static [Rgb];
+    /// The run's times \[s\].
+    fn times(&self) -> &[f64];
+    /// The contact flag of every row (1: in contact), for the time bar.
+    fn contact(&self) -> Option<Cow<'_, [f64]>>;
+    /// The whole run in `dir`, streamed and thinned.
+    fn load_whole(dir: &Path) -> Result<Self, ViewError>;
+    /// The rows of `window` of the run in `dir` thinned among themselves (`whole`: the run read
+    /// already); `None` when fewer than two rows lie in it (the whole run's rows interpolate it).
+    fn load_window(whole: &Self, dir: &Path, window: (f64, f64)) -> Result<Option<Self>, ViewError>;
+    /// The scene of the run, for frames `w` px wide over the top `scene_h` px.
+    fn scene(&self, w: f64, scene_h: f64) -> Self::Scene;
+    /// Clear `cv` and draw frame `f` of `frames` (instant `t`): the state sampled from `rows`, the
+    /// trace along `path` (the whole run).
+    #[allow(clippy::too_many_arguments)]
+    fn draw_scene(cv: &mut Canvas, rows: &Self, path: &Self, sc: &Self::Scene, f: usize, frames: usize, t: f64);
 }
 
 /// Read the run in `dir` for a GIF with `opts`, streamed: memory is bounded by
 /// [`aeroarm_io::MAX_MEMORY_ROWS`], not by the file. The options are checked against the run's
 /// time span before the window is read.
-pub fn load(dir: &Path, opts: &GifOptions) -> Result<Animation, ViewError> {
-    let whole = load_run_rows(dir, Some(aeroarm_io::MAX_MEMORY_ROWS))?;
+pub fn load<R: Animated>(dir: &Path, opts: &GifOptions) -> Result<Animation<R>, ViewError> {
+    let whole = R::load_whole(dir)?;
     if opts.start.is_none() && opts.end.is_none() {
         return Ok(Animation { whole, window: None });
     }
     let (t0, t1) = time_span(&whole);
     let (start, end, _) = opts.validate(t0, t1).map_err(ViewError::Input)?;
-    let (summary_path, csv_path) = (dir.join("summary.json"), dir.join("trajectory.csv"));
-    let (rows, _) =
-        aeroarm_io::Trajectory::read_window(&csv_path, VIEW_COLUMNS, aeroarm_io::MAX_MEMORY_ROWS, (start, end))
-            .map_err(|e| ViewError::Input(e.to_string()))?;
-    // a window between two rows: the whole run's rows interpolate it
-    if rows.len() < 2 {
-        return Ok(Animation { whole, window: None });
-    }
-    let window = run_data(whole.summary.clone(), rows, &summary_path, &csv_path)?;
-    Ok(Animation { whole, window: Some(window) })
+    let window = R::load_window(&whole, dir, (start, end))?;
+    Ok(Animation { whole, window })
 }
 
-fn time_span(run: &RunData) -> (f64, f64) {
-    let ts = run.column(Col::Time).expect("load_run checks t");
+fn time_span<R: Animated>(run: &R) -> (f64, f64) {
+    let ts = run.times();
     (ts[0], ts[ts.len() - 1])
+}
+
+/// A window's rows as [`aeroarm_io::Trajectory::read_window`] gives them: an error of the file is
+/// bad input.
+fn window_error(e: aeroarm_io::Error) -> ViewError {
+    ViewError::Input(e.to_string())
+}
+
+impl Animated for RunData {
+    /// The scene, its camera (the run's framing to scale) and the height of the scene area \[px\].
+    type Scene = (Scene, Camera, f64);
+    const EXTRA_COLORS: &'static [Rgb] = &[];
+    fn times(&self) -> &[f64] {
+        self.column(Col::Time).expect("load_run checks t")
+    }
+    fn contact(&self) -> Option<Cow<'_, [f64]>> {
+        self.column(Col::Contact).map(Cow::Borrowed)
+    }
+    fn load_whole(dir: &Path) -> Result<Self, ViewError> {
+        load_run_rows(dir, Some(aeroarm_io::MAX_MEMORY_ROWS))
+    }
+    fn load_window(whole: &Self, dir: &Path, window: (f64, f64)) -> Result<Option<Self>, ViewError> {
+        let (summary_path, csv_path) = (dir.join("summary.json"), dir.join("trajectory.csv"));
+        let (rows, _) =
+            aeroarm_io::Trajectory::read_window(&csv_path, VIEW_COLUMNS, aeroarm_io::MAX_MEMORY_ROWS, window)
+                .map_err(window_error)?;
+        if rows.len() < 2 {
+            return Ok(None);
+        }
+        run_data(whole.summary.clone(), rows, &summary_path, &csv_path).map(Some)
+    }
+    fn scene(&self, w: f64, scene_h: f64) -> Self::Scene {
+        let sc = scene_of(self);
+        let cam = gif_camera(&sc, w, scene_h);
+        (sc, cam, scene_h)
+    }
+    /// Grid and the scene's display list.
+    fn draw_scene(
+        cv: &mut Canvas,
+        rows: &Self,
+        path: &Self,
+        (sc, cam, scene_h): &Self::Scene,
+        _: usize,
+        _: usize,
+        t: f64,
+    ) {
+        let (_, s) = sample(rows, t);
+        let pt = path.times();
+        let now = pt.partition_point(|&ti| ti <= t).saturating_sub(1);
+        let trace = Trace { x: path.column(Col::X).expect("checked"), y: path.column(Col::Y).expect("checked"), now };
+        cv.clear(color::BG);
+        cv.grid(cam, *scene_h);
+        cv.draw(&sc.display_list(&s, Some(trace)), cam);
+    }
+}
+
+/// Half the camera's swing in azimuth over a 3-D run's GIF \[rad\] (20 degrees).
+pub const SWING: f64 = 0.35;
+
+/// The camera of frame `f` of `frames` of a 3-D run's GIF: the page's default view of the scene
+/// over `w` x `h` px, its azimuth swung by `SWING sin(2 pi f / frames)`.
+pub fn gif_orbit(sc: &Scene3, w: f64, h: f64, f: usize, frames: usize) -> Orbit {
+    let mut cam = sc.default_view(w, h);
+    cam.azimuth += SWING * (2.0 * std::f64::consts::PI * f as f64 / frames.max(1) as f64).sin();
+    cam
+}
+
+impl Animated for Run3 {
+    /// The scene and the size of the frames' scene area \[px\].
+    type Scene = (Scene3, f64, f64);
+    const EXTRA_COLORS: &'static [Rgb] =
+        &[rgb(color3::AXIS_X), rgb(color3::AXIS_Y), rgb(color3::AXIS_Z), rgb(color3::SHADOW), rgb(color3::SETPOINT)];
+    fn times(&self) -> &[f64] {
+        self.get("t").expect("required")
+    }
+    fn contact(&self) -> Option<Cow<'_, [f64]>> {
+        Some(Cow::Owned(self.in_contact().iter().map(|&c| f64::from(u8::from(c))).collect()))
+    }
+    fn load_whole(dir: &Path) -> Result<Self, ViewError> {
+        load_run_3d(dir, aeroarm_io::MAX_MEMORY_ROWS)
+    }
+    fn load_window(_: &Self, dir: &Path, window: (f64, f64)) -> Result<Option<Self>, ViewError> {
+        let csv = dir.join("trajectory.csv");
+        let (rows, _) =
+            aeroarm_io::Trajectory::read_window_named(&csv, &VIEW_COLUMNS_3D, aeroarm_io::MAX_MEMORY_ROWS, window)
+                .map_err(window_error)?;
+        if rows.len() < 2 {
+            return Ok(None);
+        }
+        let info = read_info(dir).map_err(view_error)?;
+        Run3::new(info, rows, &view_required(), &csv.display().to_string()).map(Some).map_err(view_error)
+    }
+    fn scene(&self, w: f64, scene_h: f64) -> Self::Scene {
+        (Scene3::of_run(self), w, scene_h)
+    }
+    /// The scene through [`gif_orbit`]'s camera of the frame.
+    fn draw_scene(cv: &mut Canvas, rows: &Self, path: &Self, sc: &Self::Scene, f: usize, frames: usize, t: f64) {
+        let (sc, w, scene_h) = sc;
+        let cam = gif_orbit(sc, *w, *scene_h, f, frames);
+        let (_, ch) = aeroarm_plot::data3d::sample(rows, t);
+        let now = path.times().partition_point(|&ti| ti <= t).saturating_sub(1);
+        let get = |n: &str| path.get(n);
+        let trace = Trace3 { get: &get, now };
+        cv.clear(color::BG);
+        cv.draw(&sc.display_list(&ch, Some(&trace), &cam), &PIXELS);
+    }
 }
 
 // -------------------------------------------------------------------------------------------------
@@ -239,34 +368,10 @@ pub fn sample(run: &RunData, t: f64) -> (usize, State) {
     (i, state)
 }
 
-/// Draw the frame at `t` into `cv`: grid, the scene's display list, the time bar and the time.
-/// The state is sampled from `run`'s rows, the trace drawn along `path`'s (the whole run);
-/// `window` is the GIF's time span (the time bar), `cam` the camera of the top `scene_h` px.
-#[allow(clippy::too_many_arguments)]
-fn draw_frame(
-    cv: &mut Canvas,
-    run: &RunData,
-    path: &RunData,
-    sc: &Scene,
-    cam: &Camera,
-    scene_h: f64,
-    t: f64,
-    window: (f64, f64),
-) {
-    let (_, s) = sample(run, t);
-    let pt = path.column(Col::Time).expect("checked");
-    let now = pt.partition_point(|&ti| ti <= t).saturating_sub(1);
-    let trace = Trace { x: path.column(Col::X).expect("checked"), y: path.column(Col::Y).expect("checked"), now };
-    cv.clear(color::BG);
-    cv.grid(cam, scene_h);
-    cv.draw(&sc.display_list(&s, Some(trace)), cam);
-    time_bar(cv, run.column(Col::Contact).zip(run.column(Col::Time)), scene_h, t, window);
-}
-
 /// Below the scene (from `scene_h` px down): the time bar over `window` with the contact
 /// intervals of `contact` (the contact flags and the times of the rows) marked, and the time `t`
 /// in a box at the top left.
-pub(crate) fn time_bar(cv: &mut Canvas, contact: Option<(&[f64], &[f64])>, scene_h: f64, t: f64, window: (f64, f64)) {
+fn time_bar(cv: &mut Canvas, contact: Option<(&[f64], &[f64])>, scene_h: f64, t: f64, window: (f64, f64)) {
     let u = cv.scale;
     let (w, h) = (cv.width() as f64, cv.height() as f64);
     let (t_start, t_end) = window;
@@ -321,21 +426,25 @@ pub fn gif_layout(w: u32, h: u32) -> (f64, f64) {
 // The GIF
 
 /// Render the run to `path`; returns the number of frames written.
-pub fn write_gif(anim: &Animation, opts: &GifOptions, path: &Path, force: bool) -> Result<usize, ViewError> {
+pub fn write_gif<R: Animated>(
+    anim: &Animation<R>,
+    opts: &GifOptions,
+    path: &Path,
+    force: bool,
+) -> Result<usize, ViewError> {
     check_target(path, force)?;
     let run = &anim.whole;
     let rows = anim.window.as_ref().unwrap_or(run);
     let (t0, t1) = time_span(run);
     let (start, end, frames) = opts.validate(t0, t1).map_err(ViewError::Input)?;
-    let w = opts.width as usize;
-    let sc = scene_of(run);
     let (u, scene_h) = gif_layout(opts.width, opts.height);
-    let cam = gif_camera(&sc, w as f64, scene_h);
+    let sc = run.scene(opts.width as f64, scene_h);
     let mut canvas = Canvas::new(opts.width, opts.height, u).map_err(|e| ViewError::Input(e.to_string()))?;
-
-    encode_gif(path, opts, &mut canvas, &palette(), frames, |cv, f| {
+    let contact = rows.contact();
+    encode_gif(path, opts, &mut canvas, &palette(R::EXTRA_COLORS), frames, |cv, f| {
         let t = (start + f as f64 * opts.speed / opts.fps).min(end);
-        draw_frame(cv, rows, run, &sc, &cam, scene_h, t, (start, end));
+        R::draw_scene(cv, rows, run, &sc, f, frames, t);
+        time_bar(cv, contact.as_deref().map(|c| (c, rows.times())), scene_h, t, (start, end));
     })?;
     Ok(frames)
 }
@@ -343,7 +452,7 @@ pub fn write_gif(anim: &Animation, opts: &GifOptions, path: &Path, force: bool) 
 /// Write the `frames` frames of a GIF to `path` (under its `.partial` name, then renamed):
 /// frame `f` is drawn by `draw(canvas, f)`, then quantized to `pal` (index 255: unchanged since
 /// the previous frame); the frames are `1 / fps` apart.
-pub(crate) fn encode_gif(
+fn encode_gif(
     path: &Path,
     opts: &GifOptions,
     canvas: &mut Canvas,
@@ -401,14 +510,13 @@ pub(crate) fn encode_gif(
     std::fs::rename(&tmp, path).map_err(io(path))
 }
 
-/// `aeroarm animate DIR --gif PATH`: the GIF of the run in `dir` (a 3-D run's through
-/// [`crate::animate3d`]); returns the number of frames.
+/// `aeroarm animate DIR --gif PATH`: the GIF of the run in `dir`, of either family (a 3-D run's
+/// header has `z` and `roll`); returns the number of frames.
 pub fn animate(dir: &Path, opts: &GifOptions, path: &Path, force: bool) -> Result<usize, ViewError> {
     if aeroarm_plot::data3d::is_3d_run(dir) {
-        let anim = crate::animate3d::load_3d(dir, opts)?;
-        return crate::animate3d::write_gif_3d(&anim, opts, path, force);
+        return write_gif(&load::<Run3>(dir, opts)?, opts, path, force);
     }
-    write_gif(&load(dir, opts)?, opts, path, force)
+    write_gif(&load::<RunData>(dir, opts)?, opts, path, force)
 }
 
 /// The comment block every GIF aeroarm writes carries: what makes an existing GIF "aeroarm's".
@@ -428,7 +536,7 @@ pub fn is_our_gif(path: &Path) -> bool {
 }
 
 /// Refuse to replace an existing file that is not a GIF aeroarm wrote, unless `force`.
-pub(crate) fn check_target(path: &Path, force: bool) -> Result<(), ViewError> {
+fn check_target(path: &Path, force: bool) -> Result<(), ViewError> {
     if path.is_dir() {
         return Err(ViewError::Input(format!("--gif {}: is a directory", path.display())));
     }
@@ -446,21 +554,14 @@ pub(crate) fn check_target(path: &Path, force: bool) -> Result<(), ViewError> {
 }
 
 /// Where the GIF is written before it is renamed to `path`: `path` with `.partial` appended.
-pub(crate) fn partial_of(path: &Path) -> std::path::PathBuf {
+fn partial_of(path: &Path) -> std::path::PathBuf {
     let mut name = path.file_name().unwrap_or_default().to_os_string();
     name.push(".partial");
     path.with_file_name(name)
 }
 
 /// The rectangle that changed since `prev`, unchanged pixels transparent.
-pub(crate) fn delta_frame<'a>(
-    prev: &[u8],
-    cur: &[u8],
-    w: usize,
-    h: usize,
-    unchanged: u8,
-    delay: u16,
-) -> gif::Frame<'a> {
+fn delta_frame<'a>(prev: &[u8], cur: &[u8], w: usize, h: usize, unchanged: u8, delay: u16) -> gif::Frame<'a> {
     let (mut x0, mut x1, mut y0, mut y1) = (w, 0, h, 0);
     for y in 0..h {
         for x in 0..w {
@@ -543,13 +644,13 @@ mod tests {
         }
         std::fs::write(d.join("trajectory.csv"), csv).unwrap();
         let opts = GifOptions { fps: 5.0, speed: 2.0, width: 128, height: 96, start: None, end: None };
-        let a = load(d, &opts).unwrap();
+        let a = load::<RunData>(d, &opts).unwrap();
         assert!(a.whole.rows() <= aeroarm_io::MAX_MEMORY_ROWS + 1 && a.window.is_none(), "{}", a.whole.rows());
         assert_eq!(a.whole.trajectory.source_rows(), rows);
         assert!(a.whole.trajectory.get_named("unused").is_none(), "only the viewer's columns");
         // a 10 s window: every one of its rows, though the whole run is thinned
         let w = GifOptions { start: Some(100.0), end: Some(110.0), ..opts.clone() };
-        let a = load(d, &w).unwrap();
+        let a = load::<RunData>(d, &w).unwrap();
         let ts = a.window.as_ref().unwrap().column(Col::Time).unwrap();
         assert_eq!(ts.len(), 1001);
         assert!(ts.iter().all(|t| (100.0..=110.0).contains(t)));
@@ -557,7 +658,7 @@ mod tests {
         assert_eq!(write_gif(&a, &w, &gif, false).unwrap(), 26);
         // a window outside the run is refused before it is read
         let bad = GifOptions { start: Some(600.0), ..opts };
-        let e = load(d, &bad).err().expect("refused").to_string();
+        let e = load::<RunData>(d, &bad).err().expect("refused").to_string();
         assert!(e.contains("--start 600"), "{e}");
     }
 
@@ -604,5 +705,129 @@ mod tests {
             "left of the wall {:?}",
             at([edge[0] - 7.0, edge[1]])
         );
+    }
+
+    use crate::view::tests::fixture_dir;
+
+    fn decode(path: &Path) -> Vec<Vec<u8>> {
+        let mut d = gif::DecodeOptions::new();
+        d.set_color_output(gif::ColorOutput::RGBA);
+        let mut dec = d.read_info(std::fs::File::open(path).unwrap()).unwrap();
+        let (w, h) = (dec.width() as usize, dec.height() as usize);
+        let mut canvas = vec![0u8; w * h * 4];
+        let mut out = Vec::new();
+        while let Some(f) = dec.read_next_frame().unwrap() {
+            // compose the frame over the previous (transparent pixels: unchanged)
+            for y in 0..f.height as usize {
+                for x in 0..f.width as usize {
+                    let s = (y * f.width as usize + x) * 4;
+                    if f.buffer[s + 3] == 0 {
+                        continue;
+                    }
+                    let d = ((y + f.top as usize) * w + x + f.left as usize) * 4;
+                    canvas[d..d + 4].copy_from_slice(&f.buffer[s..s + 4]);
+                }
+            }
+            out.push(canvas.clone());
+        }
+        out
+    }
+
+    #[test]
+    fn a_3d_gif_shows_the_effector_where_the_camera_puts_it_and_the_camera_swings() {
+        let d = fixture_dir();
+        let opts = GifOptions { fps: 4.0, speed: 2.0, width: 640, height: 360, start: None, end: None };
+        let anim = load::<Run3>(d.path(), &opts).unwrap();
+        let gif = d.path().join("a.gif");
+        let n = write_gif(&anim, &opts, &gif, false).unwrap();
+        assert_eq!(n, 17, "8 s at 0.5 s per frame");
+        let frames = decode(&gif);
+        assert_eq!(frames.len(), n);
+        if let Ok(out) = std::env::var("AEROARM_DUMP_FRAME") {
+            let file = std::io::BufWriter::new(std::fs::File::create(out).unwrap());
+            let mut e = png::Encoder::new(file, 640, 360);
+            e.set_color(png::ColorType::Rgba);
+            e.write_header()
+                .unwrap()
+                .write_image_data(
+                    &frames[std::env::var("AEROARM_DUMP_INDEX").ok().and_then(|v| v.parse().ok()).unwrap_or(5)],
+                )
+                .unwrap();
+        }
+        let run = &anim.whole;
+        let sc = Scene3::of_run(run);
+        let (_, scene_h) = gif_layout(640, 360);
+        let contact = run.in_contact();
+        let ts = run.get("t").unwrap();
+        let mut checked_contact = false;
+        let mut visible = 0;
+        for (f, px) in frames.iter().enumerate() {
+            let t = (f as f64 * opts.speed / opts.fps).min(8.0);
+            let i = ts.iter().rposition(|&x| x <= t + 1e-9).unwrap();
+            let cam = gif_orbit(&sc, 640.0, scene_h, f, n);
+            let oe = [run.get("x_e").unwrap()[i], run.get("y_e").unwrap()[i], run.get("z_e").unwrap()[i]];
+            let q = cam.project(oe).unwrap();
+            // the arm pointing away from the camera: the duct (0.1 m around p) may hide the effector
+            let p =
+                cam.project([run.get("x").unwrap()[i], run.get("y").unwrap()[i], run.get("z").unwrap()[i]]).unwrap();
+            let beside = (q[0] - p[0]).hypot(q[1] - p[1]) > 1.3 * cam.focal() * 0.1 / p[2] + 8.0;
+            if q[2] > p[2] - 0.05 && !beside {
+                continue;
+            }
+            visible += 1;
+            let want = if contact[i] { color::CONTACT } else { color::EFFECTOR };
+            // the effector dot (6 px): most pixels within 4 px of its centre are its colour
+            let mut hits = 0;
+            let mut total = 0;
+            for dy in -4i32..=4 {
+                for dx in -4i32..=4 {
+                    if dx * dx + dy * dy > 16 {
+                        continue;
+                    }
+                    let (x, y) = (q[0].round() as i32 + dx, q[1].round() as i32 + dy);
+                    let k = (y as usize * 640 + x as usize) * 4;
+                    let c = &px[k..k + 3];
+                    total += 1;
+                    if (0..3).all(|j| (c[j] as i32 - want[j] as i32).abs() <= 24) {
+                        hits += 1;
+                    }
+                }
+            }
+            assert!(
+                hits * 2 > total,
+                "frame {f} (t = {t}, row {i}, contact {}): {hits} of {total} effector pixels at {q:?}",
+                contact[i]
+            );
+            checked_contact |= contact[i];
+        }
+        assert!(visible >= 3 && checked_contact, "{visible} frames with the effector in front checked, one in contact");
+        // the camera swings: the ground grid of frame 1 is not frame 0's
+        assert_ne!(frames[0], frames[1]);
+        let c0 = gif_orbit(&sc, 640.0, scene_h, 0, n);
+        let c2 = gif_orbit(&sc, 640.0, scene_h, 2, n);
+        assert!((c2.azimuth - c0.azimuth - SWING * (4.0 * std::f64::consts::PI / 17.0).sin()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_window_reads_its_rows_and_bad_options_are_refused() {
+        let d = fixture_dir();
+        let opts = GifOptions { fps: 10.0, speed: 1.0, width: 160, height: 96, start: Some(4.0), end: Some(5.5) };
+        let anim = load::<Run3>(d.path(), &opts).unwrap();
+        let w = anim.window.as_ref().expect("a window");
+        let t = w.get("t").unwrap();
+        assert_eq!(t.len(), 31, "every row of [4, 5.5] s at 20 Hz");
+        assert!(t.iter().all(|x| (4.0..=5.5).contains(x)));
+        assert_eq!(anim.whole.rows(), 161);
+        let gif = d.path().join("w.gif");
+        assert_eq!(write_gif(&anim, &opts, &gif, false).unwrap(), 16);
+        assert!(is_our_gif(&gif));
+        let bad = GifOptions { start: Some(9.0), ..opts.clone() };
+        let e = load::<Run3>(d.path(), &bad).err().expect("refused").to_string();
+        assert!(e.contains("--start 9"), "{e}");
+        // an existing file that is not ours is kept
+        let other = d.path().join("other.gif");
+        std::fs::write(&other, b"not a gif").unwrap();
+        let e = write_gif(&anim, &opts, &other, false).unwrap_err().to_string();
+        assert!(e.contains("not a GIF written by aeroarm"), "{e}");
     }
 }

@@ -1,7 +1,6 @@
 //! `aeroarm`: simulate aerial-manipulator scenarios.
 
 mod animate;
-mod animate3d;
 mod bench_cmd;
 mod check;
 mod error;
@@ -11,7 +10,6 @@ mod output;
 mod run3;
 mod sweep_cmd;
 mod view;
-mod view3d;
 
 use aeroarm_sim::runner;
 use aeroarm_sim::scenario::Scenario;
@@ -269,48 +267,47 @@ fn main() -> ExitCode {
     }
 }
 
-/// Parse and validate a scenario; print what `run` would warn about (exit 0 all the same).
+/// Parse and validate a scenario of either family; print what `run` would warn about (exit 0 all
+/// the same).
 fn cmd_validate(path: &Path) -> Result<(), CliError> {
-    let s = match kind::load_any(path)? {
-        kind::AnyScenario::Planar(s) => *s,
-        kind::AnyScenario::Spatial(s) => return run3::validate3(path, &s),
+    let (family, duration, steps, warnings) = match kind::load_any(path)? {
+        kind::AnyScenario::Planar(s) => ("", s.duration, s.sim.steps, s.warnings.clone()),
+        kind::AnyScenario::Spatial(s) => ("3-D, ", s.duration, s.sim.steps, s.warnings.clone()),
     };
-    for w in &s.warnings {
+    for w in &warnings {
         eprintln!("warning: {}: {w}", path.display());
     }
-    let verdict = match s.warnings.len() {
+    let verdict = match warnings.len() {
         0 => "ok".to_string(),
         1 => "ok, with 1 warning".to_string(),
         n => format!("ok, with {n} warnings"),
     };
-    println!("{}: {verdict} ({} s, {} steps)", path.display(), s.duration, s.sim.steps);
+    println!("{}: {verdict} ({family}{duration} s, {steps} steps)", path.display());
     Ok(())
 }
 
+/// `aeroarm check` of a scenario of either family: the report as JSON or text, and whether every
+/// condition passes.
 fn cmd_check(path: &Path, json: bool) -> Result<(), CliError> {
-    let scn = match kind::load_any(path)? {
-        kind::AnyScenario::Planar(s) => *s,
+    let origin = path.display().to_string();
+    let (report, text, passes) = match kind::load_any(path)? {
+        kind::AnyScenario::Planar(s) => {
+            let c = check::Check::of(&s, &origin);
+            (c.json(), c.text(), c.report.verdict.passes())
+        }
         kind::AnyScenario::Spatial(s) => {
-            let check = check::Check3::of(&s, &path.display().to_string());
-            if json {
-                let s = serde_json::to_string_pretty(&check.json())
-                    .map_err(|e| CliError::Io(format!("cannot format the report as JSON: {e}")))?;
-                println!("{s}");
-            } else {
-                print!("{}", check.text());
-            }
-            return if check.report.verdict.passes() { Ok(()) } else { Err(CliError::ConditionsFail) };
+            let c = check::Check3::of(&s, &origin);
+            (c.json(), c.text(), c.report.verdict.passes())
         }
     };
-    let check = check::Check::of(&scn, &path.display().to_string());
     if json {
-        let s = serde_json::to_string_pretty(&check.json())
+        let s = serde_json::to_string_pretty(&report)
             .map_err(|e| CliError::Io(format!("cannot format the report as JSON: {e}")))?;
         println!("{s}");
     } else {
-        print!("{}", check.text());
+        print!("{text}");
     }
-    if check.report.verdict.passes() {
+    if passes {
         Ok(())
     } else {
         Err(CliError::ConditionsFail)
@@ -369,7 +366,23 @@ fn draw(runs: &[aeroarm_plot::Run], dir: &Path, quiet: bool) -> Result<(), CliEr
 fn cmd_plot(dir: &Path, from: Option<f64>, to: Option<f64>) -> Result<(), CliError> {
     kind::run_dir(dir, "plot")?;
     if aeroarm_plot::data3d::is_3d_run(dir) {
-        return view3d::cmd_plot_3d(dir, from, to);
+        // the whole run (`--from`/`--to` are not supported for 3-D runs yet and say so)
+        if from.is_some() || to.is_some() {
+            return Err(CliError::Input(format!(
+                "{}: a 3-D run; `aeroarm plot --from/--to` draws planar runs only (plain `aeroarm plot {}` draws the whole run)",
+                dir.display(),
+                dir.display()
+            )));
+        }
+        let started = std::time::Instant::now();
+        let files = view::write_run_pictures_3d(dir, None, view::Pictures3 { figures: true, view: false })?;
+        eprintln!(
+            "{} figures of a 3-D run (PNG + SVG) in {:.2} s -> {}",
+            files.len() / 2,
+            started.elapsed().as_secs_f64(),
+            dir.display()
+        );
+        return Ok(());
     }
     if from.is_none() && to.is_none() {
         let run = aeroarm_plot::Run::load(dir)?;
@@ -433,37 +446,15 @@ fn run_into(scn: &Scenario, out: &Path, quiet: bool, outputs: Outputs) -> Result
         Ok(r) => aeroarm_io::Tee(r, aeroarm_io::TrajectoryRecorder::new(&keep)),
         Err(e) => return Err(CliError::Io(format!("cannot write into {}: {e}", out.display()))),
     };
-    let bar = progress_bar(&scn.name, scn.sim.steps, quiet);
-    let mut on_progress = |f: f64| {
-        if let Some(b) = &bar {
-            b.set_position((f * 1000.0) as u64);
-        }
-    };
-    let started = std::time::Instant::now();
-    let result = runner::run(scn, &mut interrupt::Interruptible(&mut rec), &mut on_progress);
-    let wall_time = started.elapsed().as_secs_f64();
-    if let Some(b) = &bar {
-        b.finish_and_clear();
-    }
+    let (result, wall_time) = with_progress(&scn.name, scn.sim.steps, quiet, |on_progress| {
+        runner::run(scn, &mut interrupt::Interruptible(&mut rec), on_progress)
+    });
     let report = match result {
         Ok(report) => report,
-        Err(_) if interrupt::interrupted() => {
-            drop(rec);
-            eprintln!(
-                "{}: interrupted (SIGINT); rows so far are in {} (incomplete), no summary.json",
-                scn.name,
-                out.join("trajectory.csv.partial").display()
-            );
-            return Err(CliError::Interrupted);
-        }
         Err(e) => {
             // The rows so far stay under their partial name; no summary: nothing looks complete.
             drop(rec);
-            return Err(CliError::Io(format!(
-                "{}: {e}; rows so far are in {} (incomplete)",
-                scn.name,
-                out.join("trajectory.csv.partial").display()
-            )));
+            return Err(run_failed(&scn.name, out, e));
         }
     };
     // Trajectory first, then summary.json (the mark of a finished result), then the page and the
@@ -474,20 +465,7 @@ fn run_into(scn: &Scenario, out: &Path, quiet: bool, outputs: Outputs) -> Result
         return Err(CliError::Io(format!("writing results into {} failed: {e}", out.display())));
     }
     let m = &report.metrics;
-    for e in summary.monitor_events.iter().filter(|e| e.ran_on) {
-        eprintln!("warning: {}: {}", scn.name, e.message);
-    }
-    if let Some(stop) = &report.stop {
-        eprintln!(
-            "{}: {} at t = {:.4} s: {}; rows up to then are in {}, summary.json has status \"{}\"",
-            scn.name,
-            stop.kind.as_str(),
-            stop.t,
-            stop.reason,
-            out.join("trajectory.csv").display(),
-            stop.kind.as_str()
-        );
-    } else if !quiet {
+    if !report_events_and_stop(&scn.name, out, &summary, report.stop.as_ref()) && !quiet {
         eprintln!(
             "{}: {} s simulated in {:.3} s ({:.0} steps/s, {:.0}x real time); max position error {:.4} m, max |f_e| {:.3} N, max |f_m| {:.3} N, max f_c {:.3} N, {:.2} s in contact -> {}{}",
             scn.name,
@@ -611,6 +589,67 @@ fn cmd_compare(paths: &[PathBuf], out: &Path, quiet: bool, outputs: Outputs, for
         eprintln!("compare: {} runs -> {} (compare.md, compare.json)", runs.len(), out.display());
     }
     Ok(())
+}
+
+/// Run `simulate` (given the progress callback) under the progress bar of a run `name` of
+/// `steps` grid steps; its result and the wall time it took \[s\].
+pub(crate) fn with_progress<T>(
+    name: &str,
+    steps: u64,
+    quiet: bool,
+    simulate: impl FnOnce(&mut dyn FnMut(f64)) -> T,
+) -> (T, f64) {
+    let bar = progress_bar(name, steps, quiet);
+    let mut on_progress = |f: f64| {
+        if let Some(b) = &bar {
+            b.set_position((f * 1000.0) as u64);
+        }
+    };
+    let started = std::time::Instant::now();
+    let result = simulate(&mut on_progress);
+    let wall_time = started.elapsed().as_secs_f64();
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    (result, wall_time)
+}
+
+/// The error of a run `name` into `out` that could not finish (`e`; the recorder already dropped,
+/// so the rows so far are complete under their partial name): interrupted by SIGINT (said on
+/// stderr), or an I/O error naming the partial file.
+pub(crate) fn run_failed(name: &str, out: &Path, e: impl std::fmt::Display) -> CliError {
+    let partial = out.join("trajectory.csv.partial");
+    if interrupt::interrupted() {
+        eprintln!(
+            "{name}: interrupted (SIGINT); rows so far are in {} (incomplete), no summary.json",
+            partial.display()
+        );
+        return CliError::Interrupted;
+    }
+    CliError::Io(format!("{name}: {e}; rows so far are in {} (incomplete)", partial.display()))
+}
+
+/// Say on stderr what the monitors saw run on and why the run `name` stopped early, if it did
+/// (then whether it did: the one-line summary is for finished runs).
+pub(crate) fn report_events_and_stop(
+    name: &str,
+    out: &Path,
+    summary: &output::Summary,
+    stop: Option<&aeroarm_sim::runner::Stop>,
+) -> bool {
+    for e in summary.monitor_events.iter().filter(|e| e.ran_on) {
+        eprintln!("warning: {name}: {}", e.message);
+    }
+    let Some(stop) = stop else { return false };
+    eprintln!(
+        "{name}: {} at t = {:.4} s: {}; rows up to then are in {}, summary.json has status \"{}\"",
+        stop.kind.as_str(),
+        stop.t,
+        stop.reason,
+        out.join("trajectory.csv").display(),
+        stop.kind.as_str()
+    );
+    true
 }
 
 /// The progress bar of a run of `steps` grid steps named `name` (none for short runs or without a

@@ -23,43 +23,69 @@ pub fn write_summary(dir: &Path, value: &serde_json::Value) -> std::io::Result<(
 /// actuator saturation and Prop. 1's bound; first the ground and a flip (always monitored) when
 /// the run went on past them.
 pub fn monitor_line(scn: &Scenario, m: &Metrics, events: &[aeroarm_io::MonitorEvent]) -> String {
-    let t = |x: Option<f64>| x.map_or_else(String::new, |t| format!(" from t = {t:.3} s"));
     let mut parts = Vec::new();
     for e in events.iter().filter(|e| e.ran_on) {
         parts.push(format!("WARNING {} (no [limits] stopped it)", e.short()));
     }
-    if m.assumption_15_violations == 0 {
-        parts.push("(15) held".to_string());
-    } else {
-        parts.push(format!("(15) violated at {} samples{}", m.assumption_15_violations, t(m.assumption_15_first_t)));
-    }
+    parts.push(assumption_15_part(m.assumption_15_violations, m.assumption_15_first_t));
     if m.vc_below_fe_samples > 0 {
-        parts.push(format!(
-            "|v_c| < |f_e| at {} samples{} (root clipped at 0, force too large by up to {:.3} N)",
-            m.vc_below_fe_samples,
-            t(m.vc_below_fe_first_t),
-            m.vc_below_fe_max_excess
-        ));
+        parts.push(root_part("f_e", m.vc_below_fe_samples, m.vc_below_fe_first_t, m.vc_below_fe_max_excess));
     }
-    let names = ["T", "F", "f_m", "f_e"];
-    let sat: Vec<String> = (0..4)
-        .filter(|&i| m.saturation_first_t[i].is_some())
-        .map(|i| format!("{} {:.3} s{}", names[i], m.saturation_seconds[i], t(m.saturation_first_t[i])))
-        .collect();
-    parts.push(if sat.is_empty() {
-        "no actuator saturated".to_string()
-    } else {
-        format!("saturated: {}", sat.join(", "))
-    });
+    parts.push(saturation_part(&["T", "F", "f_m", "f_e"], &m.saturation_seconds, &m.saturation_first_t));
     if !matches!(scn.controller.kind, ControllerKind::OpenLoop(_)) {
-        parts.push(format!(
-            "max |[f_e, f_m]| {:.3} N (commanded {:.3} N) {} Prop. 1 bound {:.3} N ({:.2}x)",
+        parts.push(prop1_part(
+            "[f_e, f_m]",
             m.max_arm_force,
             m.max_arm_force_commanded,
-            if m.prop1_bound_held() { "within" } else { "BEYOND" },
+            m.prop1_bound_held(),
             m.prop1_force_bound,
-            m.prop1_ratio_commanded()
+            m.prop1_ratio_commanded(),
         ));
     }
     format!("monitors: {}", parts.join("; "))
+}
+
+/// `" from t = T s"` of a first instant, or nothing.
+pub fn from_t(x: Option<f64>) -> String {
+    x.map_or_else(String::new, |t| format!(" from t = {t:.3} s"))
+}
+
+/// The monitors line's part on assumption (15) of either family.
+pub fn assumption_15_part(violations: u64, first_t: Option<f64>) -> String {
+    if violations == 0 {
+        "(15) held".to_string()
+    } else {
+        format!("(15) violated at {violations} samples{}", from_t(first_t))
+    }
+}
+
+/// The monitors line's part on eq. (16)'s root: at how many samples |v_c| fell below the arm
+/// force `arm` (`f_e`, `[f_e, f_l]`), from when, and by how much the force was too large.
+pub fn root_part(arm: &str, samples: u64, first_t: Option<f64>, excess: f64) -> String {
+    format!(
+        "|v_c| < |{arm}| at {samples} samples{} (root clipped at 0, force too large by up to {excess:.3} N)",
+        from_t(first_t)
+    )
+}
+
+/// The monitors line's part on actuator saturation: the seconds each of the inputs `names`
+/// spent saturated, from its first instant.
+pub fn saturation_part(names: &[&str], seconds: &[f64], first_t: &[Option<f64>]) -> String {
+    let sat: Vec<String> = (0..names.len())
+        .filter(|&i| first_t[i].is_some())
+        .map(|i| format!("{} {:.3} s{}", names[i], seconds[i], from_t(first_t[i])))
+        .collect();
+    if sat.is_empty() {
+        "no actuator saturated".to_string()
+    } else {
+        format!("saturated: {}", sat.join(", "))
+    }
+}
+
+/// The monitors line's part on Prop. 1's bound on the arm force `arm` (`[f_e, f_m]`, ...).
+pub fn prop1_part(arm: &str, max: f64, commanded: f64, held: bool, bound: f64, ratio: f64) -> String {
+    format!(
+        "max |{arm}| {max:.3} N (commanded {commanded:.3} N) {} Prop. 1 bound {bound:.3} N ({ratio:.2}x)",
+        if held { "within" } else { "BEYOND" }
+    )
 }

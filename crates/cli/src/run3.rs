@@ -1,26 +1,12 @@
 //! The 3-D side of the commands: `aeroarm run` on a `full-3d` scenario (trajectory.csv with the
 //! 3-D columns, summary.json with its `spatial` part, then view.html and the figures through
-//! [`crate::view3d`]; same output-directory rules, progress, interruption and exit codes as a
-//! planar run), `aeroarm validate` on one, and `aeroarm convert PLANAR.toml --to-3d`.
+//! [`crate::view`]; same output-directory rules, progress, interruption and exit codes as a
+//! planar run, through the same helpers), and `aeroarm convert PLANAR.toml --to-3d`.
 
 use crate::error::CliError;
 use crate::{interrupt, output, Outputs};
 use aeroarm_sim::spatial::{run3, Row3, Scenario3};
 use std::path::Path;
-
-/// `aeroarm validate` of a 3-D scenario.
-pub fn validate3(path: &Path, s: &Scenario3) -> Result<(), CliError> {
-    for w in &s.warnings {
-        eprintln!("warning: {}: {w}", path.display());
-    }
-    let verdict = match s.warnings.len() {
-        0 => "ok".to_string(),
-        1 => "ok, with 1 warning".to_string(),
-        n => format!("ok, with {n} warnings"),
-    };
-    println!("{}: {verdict} (3-D, {} s, {} steps)", path.display(), s.duration, s.sim.steps);
-    Ok(())
-}
 
 /// Simulate the 3-D scenario `scn` into `out` (already prepared): trajectory.csv streamed under
 /// its partial name and renamed when complete, then summary.json (the mark of a finished
@@ -30,37 +16,14 @@ pub fn run_into3(scn: &Scenario3, out: &Path, quiet: bool, outputs: Outputs) -> 
         Ok(r) => r,
         Err(e) => return Err(CliError::Io(format!("cannot write into {}: {e}", out.display()))),
     };
-    let bar = crate::progress_bar(&scn.name, scn.sim.steps, quiet);
-    let mut on_progress = |f: f64| {
-        if let Some(b) = &bar {
-            b.set_position((f * 1000.0) as u64);
-        }
-    };
-    let started = std::time::Instant::now();
-    let result = run3(scn, &mut interrupt::Interruptible(&mut rec), &mut on_progress);
-    let wall_time = started.elapsed().as_secs_f64();
-    if let Some(b) = &bar {
-        b.finish_and_clear();
-    }
-    let partial = out.join("trajectory.csv.partial");
+    let (result, wall_time) = crate::with_progress(&scn.name, scn.sim.steps, quiet, |on_progress| {
+        run3(scn, &mut interrupt::Interruptible(&mut rec), on_progress)
+    });
     let report = match result {
         Ok(report) => report,
-        Err(_) if interrupt::interrupted() => {
-            drop(rec);
-            eprintln!(
-                "{}: interrupted (SIGINT); rows so far are in {} (incomplete), no summary.json",
-                scn.name,
-                partial.display()
-            );
-            return Err(CliError::Interrupted);
-        }
         Err(e) => {
             drop(rec);
-            return Err(CliError::Io(format!(
-                "{}: {e}; rows so far are in {} (incomplete)",
-                scn.name,
-                partial.display()
-            )));
+            return Err(crate::run_failed(&scn.name, out, e));
         }
     };
     let summary = output::Summary::new3(scn, &report, wall_time);
@@ -68,20 +31,7 @@ pub fn run_into3(scn: &Scenario3, out: &Path, quiet: bool, outputs: Outputs) -> 
         return Err(CliError::Io(format!("writing results into {} failed: {e}", out.display())));
     }
     let m = &report.metrics;
-    for e in summary.monitor_events.iter().filter(|e| e.ran_on) {
-        eprintln!("warning: {}: {}", scn.name, e.message);
-    }
-    if let Some(stop) = &report.stop {
-        eprintln!(
-            "{}: {} at t = {:.4} s: {}; rows up to then are in {}, summary.json has status \"{}\"",
-            scn.name,
-            stop.kind.as_str(),
-            stop.t,
-            stop.reason,
-            out.join("trajectory.csv").display(),
-            stop.kind.as_str()
-        );
-    } else if !quiet {
+    if !crate::report_events_and_stop(&scn.name, out, &summary, report.stop.as_ref()) && !quiet {
         eprintln!(
             "{} (3-D): {} s simulated in {:.3} s ({:.0} steps/s, {:.0}x real time); max position error {:.4} m, \
              max tilt {:.4} rad, max yaw error {:.4} rad, max |[f_e, f_l, f_m]| {:.3} N, max f_c {:.3} N, \
@@ -101,13 +51,13 @@ pub fn run_into3(scn: &Scenario3, out: &Path, quiet: bool, outputs: Outputs) -> 
         );
         eprintln!("{}", monitor_line3(scn, &report.metrics));
     }
-    // the 3-D pictures (crates/cli/src/view3d.rs): view.html and the five figures, from the files
+    // the 3-D pictures (crates/cli/src/view.rs): view.html and the five figures, from the files
     // just written, with the scenario's seven actuator ranges for the inputs' limit lines
-    let pictures = crate::view3d::Pictures3 { figures: outputs.plots, view: outputs.view };
+    let pictures = crate::view::Pictures3 { figures: outputs.plots, view: outputs.view };
     if pictures.figures || pictures.view {
         let started = std::time::Instant::now();
         let limits = aeroarm_plot::data3d::InputLimits3::from(&scn.actuator_limits);
-        let files = crate::view3d::write_run_pictures_3d(out, Some(&limits), pictures)?;
+        let files = crate::view::write_run_pictures_3d(out, Some(&limits), pictures)?;
         if !quiet {
             eprintln!(
                 "{} pictures of a 3-D run in {:.2} s -> {}{}",
@@ -127,39 +77,21 @@ pub fn run_into3(scn: &Scenario3, out: &Path, quiet: bool, outputs: Outputs) -> 
 /// The monitors of a 3-D run in one line: assumption (15), the vectoring root, saturation per
 /// input and Prop. 1's bound.
 fn monitor_line3(scn: &Scenario3, m: &aeroarm_sim::spatial::Metrics3) -> String {
-    let t = |x: Option<f64>| x.map_or_else(String::new, |t| format!(" from t = {t:.3} s"));
-    let mut parts = Vec::new();
-    if m.assumption_15_violations == 0 {
-        parts.push("(15) held".to_string());
-    } else {
-        parts.push(format!("(15) violated at {} samples{}", m.assumption_15_violations, t(m.assumption_15_first_t)));
-    }
+    let mut parts = vec![output::assumption_15_part(m.assumption_15_violations, m.assumption_15_first_t)];
     if m.vc_below_arm_samples > 0 {
-        parts.push(format!(
-            "|v_c| < |[f_e, f_l]| at {} samples{} (root clipped at 0, force too large by up to {:.3} N)",
-            m.vc_below_arm_samples,
-            t(m.vc_below_arm_first_t),
-            m.vc_below_arm_max_excess
-        ));
+        let (n, t, excess) = (m.vc_below_arm_samples, m.vc_below_arm_first_t, m.vc_below_arm_max_excess);
+        parts.push(output::root_part("[f_e, f_l]", n, t, excess));
     }
     let names = ["T", "F_x", "F_y", "tau_z", "f_m", "f_l", "f_e"];
-    let sat: Vec<String> = (0..7)
-        .filter(|&i| m.saturation_first_t[i].is_some())
-        .map(|i| format!("{} {:.3} s{}", names[i], m.saturation_seconds[i], t(m.saturation_first_t[i])))
-        .collect();
-    parts.push(if sat.is_empty() {
-        "no actuator saturated".to_string()
-    } else {
-        format!("saturated: {}", sat.join(", "))
-    });
+    parts.push(output::saturation_part(&names, &m.saturation_seconds, &m.saturation_first_t));
     if scn.controller_kind != aeroarm_sim::spatial::scenario::Controller3Name::OpenLoop {
-        parts.push(format!(
-            "max |[f_e, f_l, f_m]| {:.3} N (commanded {:.3} N) {} Prop. 1 bound {:.3} N ({:.2}x)",
+        parts.push(output::prop1_part(
+            "[f_e, f_l, f_m]",
             m.max_arm_force,
             m.max_arm_force_commanded,
-            if m.prop1_bound_held() { "within" } else { "BEYOND" },
+            m.prop1_bound_held(),
             m.prop1_force_bound,
-            m.prop1_ratio_commanded()
+            m.prop1_ratio_commanded(),
         ));
     }
     format!("monitors: {}", parts.join("; "))

@@ -1,6 +1,9 @@
-//! `DIR/view.html`: one self-contained page (no network) that animates a run and plots it.
+//! `DIR/view.html`: one self-contained page (no network) that animates a run and plots it, for
+//! every plant family: one code path ([`ViewRun`]: the run's embedded JSON, its title and its
+//! page) over a planar run ([`RunData`]) and a 3-D run ([`Run3`]), and the 3-D run's other
+//! pictures (its figures, [`write_run_pictures_3d`]).
 //!
-//! The page is `assets/view.html` with the shared drawing code (`assets/viewer.js`, also used by
+//! A planar page is `assets/view.html` with the shared drawing code (`assets/viewer.js`, also used by
 //! the live page in `web/`), its styles, and the run embedded as JSON: `{meta, columns, scene}`, where
 //! `meta` comes from `summary.json` (geometry, actuator ranges, metrics) and `columns` holds the
 //! [`VIEW_COLUMNS`] of `trajectory.csv`, every `stride`-th row so that at most [`MAX_ROWS`] rows
@@ -8,15 +11,31 @@
 //! 60 001 rows, gives 1.7 MB; at 100 Hz 1.0 MB). `aeroarm run`
 //! writes it; `aeroarm view` rewrites it from the files of a finished run, and `aeroarm animate`
 //! reads the same data (streamed and thinned the same way, see [`crate::animate::load`]).
+//!
+//! A 3-D page (`[plant] model = "full-3d"`) is the same `assets/view.html` with the 3-D renderer
+//! (`assets/viewer3d.js`, after `assets/viewer.js` whose player parts it uses), the same styles and the run embedded as JSON `{meta, columns, scene}`:
+//! `meta` from `summary.json` (geometry r, h, c, the seven actuator ranges, the wall), `columns`
+//! the [`VIEW_COLUMNS_3D`] the file has, every `stride`-th row as above, and `scene` the compact
+//! display list of [`aeroarm_plot::scene3d::Scene3::to_json`]. The pose, joint, effector and wall
+//! columns are embedded to 1e-10 (the page recomputes O_e from the joints to 1e-9), forces to
+//! 1e-5 N. A run is 3-D when its `trajectory.csv` header has `z` and `roll`
+//! ([`aeroarm_plot::data3d::is_3d_run`]); `aeroarm view`, `aeroarm animate` and `aeroarm plot`
+//! tell the families apart by that.
 
 use aeroarm_io::{Col, Summary, Trajectory};
-use aeroarm_plot::scene::{push_number, Geometry, Scene, State};
+use aeroarm_plot::data3d::{InputLimits3, Run3, CONTRACT_COLUMNS_3D, EXTENSION_COLUMNS_3D, FIGURE_COLUMNS_3D};
+use aeroarm_plot::scene::{Geometry, Scene, State};
+use aeroarm_plot::scene3d::Scene3;
+use aeroarm_plot::PlotError;
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 const TEMPLATE: &str = include_str!("../assets/view.html");
 const VIEWER_JS: &str = include_str!("../assets/viewer.js");
+/// The 3-D page's code: the shared player parts of `viewer.js` first (`AeroarmViewer.kit`), then
+/// the 3-D renderer that uses them.
+const VIEWER3D_JS: &str = concat!(include_str!("../assets/viewer.js"), "\n", include_str!("../assets/viewer3d.js"));
 const VIEWER_CSS: &str = include_str!("../assets/viewer.css");
 
 /// The `trajectory.csv` columns the viewer uses (the same as the live page's, crates/wasm).
@@ -192,71 +211,96 @@ fn decimals(column: Col) -> i32 {
     }
 }
 
-/// The run as the page embeds it: `{"meta": {...}, "columns": {"t": [...], ...}, "scene": {...}}`
-/// (`scene`: [`Scene::to_json`] over the embedded rows).
-pub fn view_json(run: &RunData) -> String {
-    let rows = run.rows();
-    let s = stride(rows, MAX_ROWS);
-    let kept = kept_rows(rows, s);
-    let sm = &run.summary;
-    let metrics = json!({
-        "max_position_error": sm.max_position_error,
-        "max_abs_theta": sm.max_abs_theta,
-        "max_arm_force": sm.max_arm_force,
-        "max_f_c": sm.max_f_c,
-        "time_in_contact": sm.time_in_contact,
-        "contact_onsets": sm.contact_onsets,
-    });
-    let columns: Vec<Col> = VIEW_COLUMNS.iter().copied().filter(|c| run.column(*c).is_some()).collect();
-    let names: Vec<&str> = columns.iter().map(|c| c.name()).collect();
-    let meta = json!({
-        "scenario": sm.scenario,
-        "status": sm.status,
-        "model": sm.model,
-        "controller": sm.controller,
-        "contact_model": sm.contact_model,
-        "integrator": sm.integrator,
-        "duration": sm.duration,
-        "geometry": sm.geometry,
-        // the page names the ranges as the live module does (summary.json: T, F, f_m, f_e)
-        "actuators": json!({
-            "thrust": run.actuator("thrust"),
-            "flap": run.actuator("flap"),
-            "f_m": run.actuator("f_m"),
-            "f_e": run.actuator("f_e"),
-        }),
-        "metrics": metrics,
-        "columns": names,
-        // as rows of trajectory.csv: the kept rows may themselves be every k-th row of the run
-        "rows": run.trajectory.source_rows(),
-        "stride": s * run.trajectory.source_stride(),
-        "aeroarm_version": env!("CARGO_PKG_VERSION"),
-    });
-    let mut out = String::with_capacity(kept.len() * columns.len() * 10 + 1024);
-    out.push_str("{\"meta\":");
-    out.push_str(&meta.to_string());
-    out.push_str(",\"columns\":{");
-    for (j, name) in columns.iter().enumerate() {
+/// A finished run of one plant family as its page sees it: the one code path of view.html
+/// ([`render`], [`write_view_of`]) over both families.
+pub trait ViewRun {
+    /// The family's drawing code, inlined into the page.
+    const SCRIPT: &'static str;
+    /// What the title says after the scenario's name (`" (3-D)"`).
+    const TITLE_SUFFIX: &'static str;
+    /// The scenario's name (empty when the summary has none).
+    fn scenario(&self) -> &str;
+    /// The run as the page embeds it: `{"meta": {...}, "columns": {...}, "scene": {...}}`.
+    fn view_json(&self) -> String;
+}
+
+/// Append `"name":[v, ...]` for each `(name, column, decimals)` of `columns`, the rows `kept` of
+/// each, comma-separated (what both families' `columns` object holds).
+fn push_columns<'a>(out: &mut String, columns: impl Iterator<Item = (&'a str, &'a [f64], i32)>, kept: &[usize]) {
+    for (j, (name, c, d)) in columns.enumerate() {
         if j > 0 {
             out.push(',');
         }
-        let _ = write!(out, "\"{}\":[", name.name());
-        let c = run.column(*name).expect("filtered above");
-        let d = decimals(*name);
-        for (k, &i) in kept.iter().enumerate() {
-            if k > 0 {
-                out.push(',');
-            }
-            push_number(&mut out, c[i], d);
-        }
-        out.push(']');
+        let _ = write!(out, "\"{name}\":");
+        aeroarm_plot::scene::push_array(out, kept.iter().map(|&k| c[k]), d);
     }
-    // the scene: its static part once, its derived channels per embedded row
-    let states: Vec<State> = kept.iter().map(|&i| state_of_row(run, i)).collect();
+}
+
+/// `{"meta":META,"columns":{COLUMNS},"scene":SCENE}` of a page, `columns` written by `columns`.
+fn page_json(meta: &serde_json::Value, capacity: usize, columns: impl FnOnce(&mut String), scene: &str) -> String {
+    let mut out = String::with_capacity(capacity + scene.len() + 1024);
+    out.push_str("{\"meta\":");
+    out.push_str(&meta.to_string());
+    out.push_str(",\"columns\":{");
+    columns(&mut out);
     out.push_str("},\"scene\":");
-    out.push_str(&scene_of(run).to_json(&states).to_string());
+    out.push_str(scene);
     out.push('}');
     out
+}
+
+impl ViewRun for RunData {
+    const SCRIPT: &'static str = VIEWER_JS;
+    const TITLE_SUFFIX: &'static str = "";
+    fn scenario(&self) -> &str {
+        &self.summary.scenario
+    }
+    /// `scene`: [`Scene::to_json`] over the embedded rows.
+    fn view_json(&self) -> String {
+        let run = self;
+        let rows = run.rows();
+        let s = stride(rows, MAX_ROWS);
+        let kept = kept_rows(rows, s);
+        let sm = &run.summary;
+        let metrics = json!({
+            "max_position_error": sm.max_position_error,
+            "max_abs_theta": sm.max_abs_theta,
+            "max_arm_force": sm.max_arm_force,
+            "max_f_c": sm.max_f_c,
+            "time_in_contact": sm.time_in_contact,
+            "contact_onsets": sm.contact_onsets,
+        });
+        let columns: Vec<Col> = VIEW_COLUMNS.iter().copied().filter(|c| run.column(*c).is_some()).collect();
+        let names: Vec<&str> = columns.iter().map(|c| c.name()).collect();
+        let meta = json!({
+            "scenario": sm.scenario,
+            "status": sm.status,
+            "model": sm.model,
+            "controller": sm.controller,
+            "contact_model": sm.contact_model,
+            "integrator": sm.integrator,
+            "duration": sm.duration,
+            "geometry": sm.geometry,
+            // the page names the ranges as the live module does (summary.json: T, F, f_m, f_e)
+            "actuators": json!({
+                "thrust": run.actuator("thrust"),
+                "flap": run.actuator("flap"),
+                "f_m": run.actuator("f_m"),
+                "f_e": run.actuator("f_e"),
+            }),
+            "metrics": metrics,
+            "columns": names,
+            // as rows of trajectory.csv: the kept rows may themselves be every k-th row of the run
+            "rows": run.trajectory.source_rows(),
+            "stride": s * run.trajectory.source_stride(),
+            "aeroarm_version": env!("CARGO_PKG_VERSION"),
+        });
+        // the scene: its static part once, its derived channels per embedded row
+        let states: Vec<State> = kept.iter().map(|&i| state_of_row(run, i)).collect();
+        let scene = scene_of(run).to_json(&states).to_string();
+        let cols = columns.iter().map(|c| (c.name(), run.column(*c).expect("filtered above"), decimals(*c)));
+        page_json(&meta, kept.len() * columns.len() * 10, |out| push_columns(out, cols, &kept), &scene)
+    }
 }
 
 /// Escape text for an HTML element's content.
@@ -265,30 +309,30 @@ pub(crate) fn html_escape(s: &str) -> String {
 }
 
 /// The whole page for `run`.
-pub fn render(run: &RunData) -> String {
+pub fn render<R: ViewRun>(run: &R) -> String {
     // `<` only occurs inside JSON strings, where `\u003c` means the same and cannot close the
     // <script> element.
-    let data = view_json(run).replace('<', "\\u003c");
-    let name = if run.summary.scenario.is_empty() { "run" } else { &run.summary.scenario };
+    let data = run.view_json().replace('<', "\\u003c");
+    let name = if run.scenario().is_empty() { "run" } else { run.scenario() };
     TEMPLATE
-        .replace("@TITLE@", &html_escape(&format!("aeroarm · {name}")))
+        .replace("@TITLE@", &html_escape(&format!("aeroarm · {name}{}", R::TITLE_SUFFIX)))
         .replace("@VERSION@", env!("CARGO_PKG_VERSION"))
         .replace("/*@VIEWER_CSS@*/", VIEWER_CSS)
-        .replace("/*@VIEWER_JS@*/", VIEWER_JS)
+        .replace("/*@VIEWER_JS@*/", R::SCRIPT)
         .replace("/*@RUN_JSON@*/", &data)
 }
 
-/// Write `dir/view.html` from the run's files (under a temporary name, then renamed); a 3-D
-/// run's (its header has `z` and `roll`) is [`crate::view3d`]'s page.
+/// Write `dir/view.html` from the run's files (under a temporary name, then renamed), of either
+/// family (a 3-D run's header has `z` and `roll`).
 pub fn write_view(dir: &Path) -> Result<PathBuf, ViewError> {
     if aeroarm_plot::data3d::is_3d_run(dir) {
-        return crate::view3d::write_view_3d(dir);
+        return write_view_of(&load_run_3d(dir, aeroarm_io::MAX_MEMORY_ROWS)?, dir);
     }
     write_view_of(&load_run_rows(dir, Some(aeroarm_io::MAX_MEMORY_ROWS))?, dir)
 }
 
 /// Write `dir/view.html` for `run` (under a temporary name, then renamed).
-pub fn write_view_of(run: &RunData, dir: &Path) -> Result<PathBuf, ViewError> {
+pub fn write_view_of<R: ViewRun>(run: &R, dir: &Path) -> Result<PathBuf, ViewError> {
     let page = render(run);
     let path = dir.join("view.html");
     let tmp = dir.join("view.html.partial");
@@ -301,9 +345,154 @@ pub fn write_view_of(run: &RunData, dir: &Path) -> Result<PathBuf, ViewError> {
     Ok(path)
 }
 
+// -------------------------------------------------------------------------------------------------
+// 3-D runs
+
+/// The `trajectory.csv` columns the 3-D page embeds (those the file has): the figures' columns
+/// ([`FIGURE_COLUMNS_3D`], the one list) and the yaw rate the page shows beside them.
+pub const VIEW_COLUMNS_3D: [&str; FIGURE_COLUMNS_3D.len() + 1] =
+    aeroarm_plot::data3d::join_names(&[&FIGURE_COLUMNS_3D, &["omega_z"]], false);
+
+/// The columns the 3-D page cannot be drawn without: every contract column it embeds.
+pub fn view_required() -> Vec<&'static str> {
+    VIEW_COLUMNS_3D.iter().copied().filter(|c| CONTRACT_COLUMNS_3D.contains(c)).collect()
+}
+
+/// A plot error as the CLI reports it: a file's content is bad input, the rest I/O.
+pub fn view_error(e: PlotError) -> ViewError {
+    match e {
+        PlotError::Io { path, source, hint } if source.kind() == std::io::ErrorKind::NotFound => {
+            ViewError::Input(format!("{}: not found{hint}", path.display()))
+        }
+        PlotError::Io { path, source, .. } => ViewError::Io { path: path.display().to_string(), source },
+        e @ PlotError::Data { .. } => ViewError::Input(e.to_string()),
+        PlotError::Draw(m) => ViewError::Input(format!("drawing failed: {m}")),
+    }
+}
+
+/// Read the 3-D run in `dir` for the page: the [`VIEW_COLUMNS_3D`] it has (the contract's must
+/// be there), streamed and thinned to at most `max_rows` rows plus the last.
+pub fn load_run_3d(dir: &Path, max_rows: usize) -> Result<Run3, ViewError> {
+    Run3::load_columns(dir, &VIEW_COLUMNS_3D, &view_required(), max_rows).map_err(view_error)
+}
+
+/// Decimals kept per 3-D column: the pose, joints, effector and wall to 1e-10 (O_e recomputed in
+/// the page agrees with x_e, y_e, z_e to 1e-9), time to 1e-6 s, flags whole, the rest to 1e-5.
+fn decimals_3d(name: &str) -> i32 {
+    match name {
+        "t" => 6,
+        "contact" => 0,
+        "x" | "y" | "z" | "roll" | "pitch" | "yaw" | "d_m" | "d_l" | "d_e" | "x_e" | "y_e" | "z_e" => 10,
+        n if n.starts_with("wall_") => 10,
+        _ => 5,
+    }
+}
+
+impl ViewRun for Run3 {
+    const SCRIPT: &'static str = VIEWER3D_JS;
+    const TITLE_SUFFIX: &'static str = " (3-D)";
+    fn scenario(&self) -> &str {
+        &self.info.scenario
+    }
+    fn view_json(&self) -> String {
+        let run = self;
+        let rows = run.rows();
+        let s = stride(rows, MAX_ROWS);
+        let kept = kept_rows(rows, s);
+        let names: Vec<&str> = VIEW_COLUMNS_3D.iter().copied().filter(|c| run.get(c).is_some()).collect();
+        let i = &run.info;
+        let limits = i.limits.map(|l| {
+            let a = l.to_array();
+            json!(InputLimits3::COLUMNS
+                .iter()
+                .zip(a)
+                .map(|(k, v)| (k.to_string(), json!(v)))
+                .collect::<serde_json::Map<_, _>>())
+        });
+        let meta = json!({
+            "kind": "3d",
+            "scenario": i.scenario,
+            "status": i.status,
+            "model": i.model,
+            "controller": i.controller,
+            "contact_model": i.contact_model,
+            "geometry": {"r": i.plant.r, "h": i.plant.h, "c": i.plant.c, "known": i.plant_known},
+            "actuators": limits,
+            "wall": i.wall.map(|w| json!({"point": w.point, "normal": w.normal})),
+            "columns": names,
+            "rows": run.trajectory.source_rows(),
+            "stride": s * run.trajectory.source_stride(),
+            "aeroarm_version": env!("CARGO_PKG_VERSION"),
+        });
+        let scene = Scene3::of_run(run).to_json().to_string();
+        let cols = names.iter().map(|&n| (n, run.get(n).expect("filtered above"), decimals_3d(n)));
+        page_json(&meta, kept.len() * names.len() * 12 + 7168, |out| push_columns(out, cols, &kept), &scene)
+    }
+}
+
+/// Which pictures [`write_run_pictures_3d`] writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Pictures3 {
+    /// The five figures, PNG and SVG.
+    pub figures: bool,
+    /// view.html.
+    pub view: bool,
+}
+
+/// The columns [`write_run_pictures_3d`] reads: the page's and the figures'.
+pub fn picture_columns_3d() -> Vec<&'static str> {
+    let mut c: Vec<&'static str> = VIEW_COLUMNS_3D.to_vec();
+    for n in FIGURE_COLUMNS_3D.iter().chain(&EXTENSION_COLUMNS_3D) {
+        if !c.contains(n) {
+            c.push(n);
+        }
+    }
+    c
+}
+
+/// What `aeroarm run` of a 3-D scenario (and `aeroarm plot` of a 3-D run) calls once
+/// `dir/trajectory.csv` and `dir/summary.json` are written: read the run back once (by header
+/// name, thinned to [`aeroarm_io::MAX_MEMORY_ROWS`] rows) and write what `which` asks — the
+/// figures (`position`, `attitude`, `arm`, `inputs`, `contact` .png/.svg, the inputs with
+/// `limits` or, when `None`, the summary's `actuators`) and `view.html`. Returns the files written.
+pub fn write_run_pictures_3d(
+    dir: &Path,
+    limits: Option<&InputLimits3>,
+    which: Pictures3,
+) -> Result<Vec<PathBuf>, ViewError> {
+    let mut required = view_required();
+    for c in aeroarm_plot::data3d::figure_required() {
+        if !required.contains(&c) {
+            required.push(c);
+        }
+    }
+    let run =
+        Run3::load_columns(dir, &picture_columns_3d(), &required, aeroarm_io::MAX_MEMORY_ROWS).map_err(view_error)?;
+    write_run_pictures_3d_of(&run, dir, limits, which)
+}
+
+/// [`write_run_pictures_3d`] of a run already in memory (e.g. kept while it streamed).
+pub fn write_run_pictures_3d_of(
+    run: &Run3,
+    dir: &Path,
+    limits: Option<&InputLimits3>,
+    which: Pictures3,
+) -> Result<Vec<PathBuf>, ViewError> {
+    let mut files = Vec::new();
+    if which.view {
+        aeroarm_plot::data3d::check_columns(&run.trajectory, &view_required(), "trajectory.csv").map_err(view_error)?;
+        files.push(write_view_of(run, dir)?);
+    }
+    if which.figures {
+        files.extend(aeroarm_plot::figures3d::write_run_figures_3d(run, limits, dir).map_err(view_error)?);
+    }
+    Ok(files)
+}
+
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
+    use aeroarm_plot::scene::push_number;
 
     #[test]
     fn stride_keeps_at_most_max_rows_and_the_last() {
@@ -331,11 +520,16 @@ mod tests {
     }
 
     #[test]
-    fn embedded_code_cannot_close_its_element() {
-        assert!(!VIEWER_JS.contains("</script"));
+    fn embedded_code_cannot_close_its_element_and_the_markers_exist() {
         assert!(!VIEWER_CSS.contains("</style"));
         for marker in ["/*@VIEWER_CSS@*/", "/*@VIEWER_JS@*/", "/*@RUN_JSON@*/", "@TITLE@", "@VERSION@"] {
             assert!(TEMPLATE.contains(marker), "{marker}");
+        }
+        for script in [VIEWER_JS, VIEWER3D_JS] {
+            assert!(!script.contains("</script"));
+        }
+        for text in [TEMPLATE, VIEWER_JS, VIEWER3D_JS] {
+            assert!(!text.contains("http://") && !text.contains("https://"), "no network");
         }
     }
 
@@ -359,7 +553,7 @@ mod tests {
     fn a_long_fast_run_stays_small_and_the_json_parses() {
         // 60 s at 1 kHz
         let run = synthetic(60_001);
-        let data: serde_json::Value = serde_json::from_str(&view_json(&run)).unwrap();
+        let data: serde_json::Value = serde_json::from_str(&run.view_json()).unwrap();
         let t = data["columns"]["t"].as_array().unwrap();
         assert!(t.len() <= MAX_ROWS);
         assert_eq!(data["meta"]["stride"], 6);
@@ -370,5 +564,73 @@ mod tests {
         // the name cannot break out of the page's elements
         assert!(!page.contains("a</script><b>"));
         assert!(page.contains("aeroarm · a&lt;/script&gt;&lt;b&gt;"));
+    }
+
+    /// The pictures choose their columns by name: every name they use is a column of the 3-D
+    /// table (`aeroarm_io::columns3`, the one place the columns are defined), so a renamed
+    /// column cannot silently leave a picture reading nothing.
+    #[test]
+    fn every_picture_column_is_in_the_3d_table() {
+        for name in VIEW_COLUMNS_3D.iter().chain(&FIGURE_COLUMNS_3D).chain(&EXTENSION_COLUMNS_3D) {
+            assert!(aeroarm_io::Col3::from_name(name).is_some(), "`{name}` is not a 3-D trajectory column");
+        }
+    }
+
+    /// The plot crate's analytic helix (tests/fixtures/helix3d), copied into a temporary directory.
+    pub(crate) fn fixture_dir() -> tempfile::TempDir {
+        let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("../plot/tests/fixtures/helix3d");
+        let dir = tempfile::tempdir().unwrap();
+        for f in ["trajectory.csv", "summary.json"] {
+            std::fs::copy(src.join(f), dir.path().join(f)).unwrap();
+        }
+        dir
+    }
+
+    #[test]
+    fn the_page_embeds_the_run_to_1e_10_and_the_scene() {
+        let d = fixture_dir();
+        let run = load_run_3d(d.path(), aeroarm_io::MAX_MEMORY_ROWS).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&run.view_json()).unwrap();
+        let cols = v["columns"].as_object().unwrap();
+        assert_eq!(cols.len(), VIEW_COLUMNS_3D.len(), "the fixture has every column the page reads");
+        assert!(!cols.contains_key("zz_unknown"), "unknown columns are not embedded");
+        let xe = run.get("x_e").unwrap();
+        for (k, e) in cols["x_e"].as_array().unwrap().iter().enumerate() {
+            assert!((e.as_f64().unwrap() - xe[k]).abs() <= 5e-11, "row {k}");
+        }
+        assert_eq!(v["meta"]["actuators"]["tau_z"], json!([-0.4, 0.4]));
+        assert_eq!(v["meta"]["geometry"]["h"], json!(0.03));
+        assert!(v["scene"]["items"].as_array().unwrap().iter().any(|i| i["name"] == "effector"));
+        let page = render(&run);
+        assert!(page.contains("aeroarm · helix_fixture_3d (3-D)"));
+        assert!(!page.contains("/*@"), "every marker replaced");
+    }
+
+    #[test]
+    fn a_missing_contract_column_is_named_and_extra_columns_are_fine() {
+        let d = fixture_dir();
+        let csv = std::fs::read_to_string(d.path().join("trajectory.csv")).unwrap();
+        std::fs::write(d.path().join("trajectory.csv"), csv.replacen(",d_l,", ",d_lateral,", 1)).unwrap();
+        let e = write_view(d.path()).unwrap_err().to_string();
+        assert!(e.contains("`d_l`") && e.contains("trajectory.csv"), "{e}");
+    }
+
+    #[test]
+    fn the_pictures_are_written_and_planar_runs_are_not_3d() {
+        let d = fixture_dir();
+        assert!(aeroarm_plot::data3d::is_3d_run(d.path()));
+        let files = write_run_pictures_3d(d.path(), None, Pictures3 { figures: true, view: true }).unwrap();
+        assert_eq!(files.len(), 11);
+        assert!(files[0].ends_with("view.html"));
+        for f in &files {
+            assert!(std::fs::metadata(f).unwrap().len() > 1000, "{}", f.display());
+        }
+        // `aeroarm view` of the directory goes the 3-D way
+        std::fs::remove_file(d.path().join("view.html")).unwrap();
+        let p = write_view(d.path()).unwrap();
+        assert!(std::fs::read_to_string(p).unwrap().contains("AeroarmViewer3D"));
+        let planar = tempfile::tempdir().unwrap();
+        std::fs::write(planar.path().join("trajectory.csv"), "t,x,y,theta\n0,0,1,0\n").unwrap();
+        assert!(!aeroarm_plot::data3d::is_3d_run(planar.path()));
     }
 }
