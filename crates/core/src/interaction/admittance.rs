@@ -170,6 +170,55 @@ mod tests {
         assert!(f < 0.0, "the arm must pull back: f_e = {f}");
     }
 
+    /// The virtual dynamics' closed forms, issue 23 item 10 (a mass multiplied instead of divided
+    /// makes them 4x too fast with M_a = 0.5 kg): with `K_a = 0` and a step force error e from
+    /// rest, `M_a v' + D_a v = e` gives `v(t) = e / D_a (1 - exp(-D_a t / M_a))`, so
+    /// `v(M_a / D_a) = (1 - 1/e) e / D_a = 0.632 e / D_a`; with `D_a = 0`, `M_a x'' + K_a x = e`
+    /// oscillates with period `2 pi sqrt(M_a / K_a)`. Semi-implicit Euler at 1e-5 s is within
+    /// 1e-4 of both (its velocity is `e/D_a (1 - (1 - h D_a/M_a)^n)`; its oscillator's frequency
+    /// is `omega (1 + O(omega^2 h^2))`).
+    #[test]
+    fn the_virtual_mass_damper_and_mass_spring_match_their_closed_forms() {
+        let (mass, e, h) = (0.5, 1.5, 1e-5);
+        let law = |damping: f64, stiffness: f64| Admittance {
+            paper: paper(),
+            gains: AdmittanceGains { mass, damping, stiffness, offset_limit: 1e3 },
+        };
+        for damping in [2.0, 5.0, 20.0] {
+            let tau = mass / damping;
+            let a = law(damping, 0.0);
+            let mut mem = AdmittanceMemory::default();
+            let n = libm::round(tau / h) as usize;
+            for _ in 0..n {
+                a.integrate(&mut mem, h, e);
+            }
+            let want = (1.0 - libm::exp(-1.0)) * e / damping;
+            assert!((mem.v - want).abs() < 1e-3 * want, "D_a = {damping}: v(M/D) = {} vs {want}", mem.v);
+        }
+        for stiffness in [5.0, 20.0, 80.0] {
+            let a = law(0.0, stiffness);
+            let mut mem = AdmittanceMemory::default();
+            // upward zero crossings of the velocity, linearly interpolated
+            let (mut crossings, mut n) = ([0.0; 4], 0);
+            let (mut t, mut x_max) = (0.0, 0.0);
+            while n < 4 {
+                let v0 = mem.v;
+                a.integrate(&mut mem, h, e);
+                t += h;
+                x_max = f64::max(x_max, mem.x);
+                if v0 < 0.0 && mem.v >= 0.0 {
+                    crossings[n] = t - h * mem.v / (mem.v - v0);
+                    n += 1;
+                }
+            }
+            let period = (crossings[3] - crossings[0]) / 3.0;
+            let want = 2.0 * core::f64::consts::PI * libm::sqrt(mass / stiffness);
+            assert!((period - want).abs() < 1e-3 * want, "K_a = {stiffness}: period {period} vs {want}");
+            // the swing is about the spring's rest e / K_a, from 0 to 2 e / K_a
+            assert!((x_max - 2.0 * e / stiffness).abs() < 1e-3 * e / stiffness, "K_a = {stiffness}: x_max {x_max}");
+        }
+    }
+
     #[test]
     fn a_pure_damper_rests_only_at_zero_force_error_and_a_spring_at_its_static_gain() {
         // the virtual dynamics alone, under a constant force error of 1 N
