@@ -52,14 +52,27 @@ pub fn monitor_line(scn: &Scenario, m: &Metrics, events: &[aeroarm_io::MonitorEv
         format!("saturated: {}", sat.join(", "))
     });
     if !matches!(scn.controller.kind, ControllerKind::OpenLoop(_)) {
-        parts.push(format!(
-            "max |[f_e, f_m]| {:.3} N (commanded {:.3} N) {} Prop. 1 bound {:.3} N ({:.2}x)",
-            m.max_arm_force,
-            m.max_arm_force_commanded,
-            if m.prop1_bound_held() { "within" } else { "BEYOND" },
-            m.prop1_force_bound,
-            m.prop1_ratio_commanded()
+        parts.push(prop1_phrase(
+            "[f_e, f_m]",
+            [m.max_arm_force, m.max_arm_force_commanded, m.prop1_force_bound],
+            m.prop1_applies().then(|| m.prop1_bound_held()),
         ));
     }
     format!("monitors: {}", parts.join("; "))
+}
+
+/// The monitor line's Prop. 1 part: the largest arm force applied and commanded against the
+/// bound `[applied, commanded, bound]` \[N\]; `held` is `None` where the bound does not apply
+/// (a law that replaces the paper's arm loop has none): then it says so, never "BEYOND".
+pub fn prop1_phrase(forces: &str, [applied, commanded, bound]: [f64; 3], held: Option<bool>) -> String {
+    match held {
+        Some(held) => format!(
+            "max |{forces}| {applied:.3} N (commanded {commanded:.3} N) {} Prop. 1 bound {bound:.3} N ({:.2}x)",
+            if held { "within" } else { "BEYOND" },
+            commanded / bound
+        ),
+        None => format!(
+            "max |{forces}| {applied:.3} N (commanded {commanded:.3} N), Prop. 1 bound not applicable (the law replaces eqs. 7-9)"
+        ),
+    }
 }

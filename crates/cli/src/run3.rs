@@ -153,13 +153,10 @@ fn monitor_line3(scn: &Scenario3, m: &aeroarm_sim::spatial::Metrics3) -> String 
         format!("saturated: {}", sat.join(", "))
     });
     if scn.controller_kind != aeroarm_sim::spatial::scenario::Controller3Name::OpenLoop {
-        parts.push(format!(
-            "max |[f_e, f_l, f_m]| {:.3} N (commanded {:.3} N) {} Prop. 1 bound {:.3} N ({:.2}x)",
-            m.max_arm_force,
-            m.max_arm_force_commanded,
-            if m.prop1_bound_held() { "within" } else { "BEYOND" },
-            m.prop1_force_bound,
-            m.prop1_ratio_commanded()
+        parts.push(output::prop1_phrase(
+            "[f_e, f_l, f_m]",
+            [m.max_arm_force, m.max_arm_force_commanded, m.prop1_force_bound],
+            m.prop1_applies().then(|| m.prop1_bound_held()),
         ));
     }
     format!("monitors: {}", parts.join("; "))

@@ -235,3 +235,39 @@ fn the_json_outcome_lists_the_failing_conditions() {
     assert_eq!(j["outcome"]["kind"], "all_hold");
     assert_eq!(j["exit_status"], 0);
 }
+
+/// Issue 23 item 7: the force-regulating laws replace the paper's arm loop and have no Prop. 1
+/// bound. The monitor line and summary.json must say "not applicable" (`null`), never report
+/// a failure ("BEYOND ... NaN N (NaNx)", `prop1_bound_held: false`); a law that keeps the bound
+/// still reports it.
+#[test]
+fn prop1_is_not_applicable_to_laws_without_the_bound() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (kind, applies) in [("hybrid-force", false), ("observer-force", false), ("admittance", true), ("paper", true)] {
+        let p = tmp.path().join(format!("{kind}.toml"));
+        std::fs::write(
+            &p,
+            format!(
+                "duration = 1.0\n[plant]\nmodel = \"full\"\n[initial]\nq = [0.75, 1.0, 0.0, 0.0, 0.05]\n\
+                 [contact]\nmodel = \"kelvin-voigt\"\nwall_x = 1.0\n[controller]\nkind = \"{kind}\"\n\
+                 [reference]\nx = 0.75\ny = 1.0\nd_e = 0.05\nf_c = 1.0\n"
+            ),
+        )
+        .unwrap();
+        let out = tmp.path().join(kind);
+        let o = aeroarm(&["run", p.to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-plots", "--no-view"]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success(), "{kind}: {err}");
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+        if applies {
+            assert!(err.contains("within Prop. 1 bound"), "{kind}: {err}");
+            assert_eq!(s["prop1_bound_held"], true, "{kind}");
+            assert!(s["prop1_force_bound"].as_f64().is_some_and(f64::is_finite), "{kind}");
+        } else {
+            assert!(err.contains("Prop. 1 bound not applicable"), "{kind}: {err}");
+            assert!(!err.contains("BEYOND") && !err.contains("NaN"), "{kind}: {err}");
+            assert!(s["prop1_bound_held"].is_null() && s["prop1_force_bound"].is_null(), "{kind}: {s}");
+        }
+    }
+}

@@ -345,7 +345,8 @@ pub struct Summary {
     /// What the runner's always-on monitor saw (the ground, a flip), stopped or not.
     #[serde(default)]
     pub monitor_events: Vec<MonitorEvent>,
-    /// Whether Prop. 1's bound held (`None` for open loop).
+    /// Whether Prop. 1's bound held (`None` for open loop and for laws the bound does not apply
+    /// to: `prop1_force_bound` is then `null` too).
     #[serde(default)]
     pub prop1_bound_held: Option<bool>,
     #[serde(default, deserialize_with = "num")]
@@ -462,7 +463,7 @@ impl Summary {
             max_position_error: m.max_position_error,
             model: scn.plant.model.as_str().into(),
             monitor_events,
-            prop1_bound_held: closed_loop.then(|| m.prop1_bound_held()),
+            prop1_bound_held: (closed_loop && m.prop1_applies()).then(|| m.prop1_bound_held()),
             prop1_force_bound: m.prop1_force_bound,
             prop1_ratio: m.prop1_ratio(),
             prop1_ratio_commanded: m.prop1_ratio_commanded(),

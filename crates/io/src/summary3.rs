@@ -261,7 +261,7 @@ impl Summary {
             max_position_error: m.max_position_error,
             model: aeroarm_sim::spatial::MODEL_3D.into(),
             monitor_events,
-            prop1_bound_held: closed_loop.then(|| m.prop1_bound_held()),
+            prop1_bound_held: (closed_loop && m.prop1_applies()).then(|| m.prop1_bound_held()),
             prop1_force_bound: m.prop1_force_bound,
             prop1_ratio: m.prop1_ratio(),
             prop1_ratio_commanded: m.prop1_ratio_commanded(),

@@ -333,8 +333,18 @@ impl Metrics {
     pub fn prop1_ratio_commanded(&self) -> f64 {
         self.max_arm_force_commanded / self.prop1_force_bound
     }
+    /// Whether Prop. 1's bound applies to the law: it does for the paper's arm loop (eqs. 7-9)
+    /// and the laws that keep a bound of the same kind
+    /// ([`Controller::arm_force_bound`](aeroarm_core::control::Controller::arm_force_bound)
+    /// `Some`); the force-regulating laws replace the arm loop and have none (the bound is NaN).
+    /// Where it does not apply, [`Self::prop1_bound_held`] means nothing and the summary's
+    /// `prop1_bound_held` is `null`.
+    pub fn prop1_applies(&self) -> bool {
+        self.prop1_force_bound.is_finite()
+    }
     /// Whether the arm forces eq. (7) commanded stayed within Prop. 1's bound (the applied ones,
-    /// clamped componentwise, are never larger). Rounding slack: 1e-12 relative.
+    /// clamped componentwise, are never larger). Rounding slack: 1e-12 relative. False when the
+    /// bound does not apply ([`Self::prop1_applies`]): ask that first.
     pub fn prop1_bound_held(&self) -> bool {
         self.max_arm_force_commanded <= self.prop1_force_bound * (1.0 + 1e-12)
     }

@@ -256,7 +256,13 @@ impl Metrics3 {
     pub fn prop1_ratio_commanded(&self) -> f64 {
         self.max_arm_force_commanded / self.prop1_force_bound
     }
+    /// Whether Prop. 1's bound applies to the law (a finite bound; as the planar
+    /// [`Metrics::prop1_applies`](crate::runner::Metrics::prop1_applies)).
+    pub fn prop1_applies(&self) -> bool {
+        self.prop1_force_bound.is_finite()
+    }
     /// Whether the commanded arm forces stayed within Prop. 1's bound (1e-12 relative slack).
+    /// False when the bound does not apply ([`Self::prop1_applies`]).
     pub fn prop1_bound_held(&self) -> bool {
         self.max_arm_force_commanded <= self.prop1_force_bound * (1.0 + 1e-12)
     }
