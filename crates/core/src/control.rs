@@ -160,7 +160,7 @@ impl Measurement {
 }
 
 /// What a law estimates or stores internally, recorded as trajectory columns (`f_c_est`,
-/// `k_est`, `tank_energy`); NaN where the law has no such quantity.
+/// `k_est`, `tank_energy`, `d_e_cmd`); NaN where the law has no such quantity.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Diagnostics {
     /// Estimated contact force f_c_hat \[N\] (laws that observe the contact force).
@@ -169,11 +169,17 @@ pub struct Diagnostics {
     pub stiffness_estimate: f64,
     /// Energy in the tank of a passivity-based law \[J\].
     pub tank_energy: f64,
+    /// The d_e set point the law commanded when it is not the reference's d_e* \[m\]: the
+    /// admittance's shaped set point `d_e* - x_a`, the guarded approach's stroke end `d_max`
+    /// (docs/interaction.md, "The guarded approach"); NaN where the law follows d_e* as given or
+    /// commands a force.
+    pub d_e_command: f64,
 }
 
 impl Diagnostics {
     /// Nothing estimated.
-    pub const NONE: Self = Self { f_c_estimate: f64::NAN, stiffness_estimate: f64::NAN, tank_energy: f64::NAN };
+    pub const NONE: Self =
+        Self { f_c_estimate: f64::NAN, stiffness_estimate: f64::NAN, tank_energy: f64::NAN, d_e_command: f64::NAN };
 }
 
 impl Default for Diagnostics {

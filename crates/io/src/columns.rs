@@ -140,6 +140,7 @@ columns! {
     KEst "k_est" "N/m" "the law's wall-stiffness estimate (NaN unless it estimates one)" |r| r.control.diagnostics.stiffness_estimate;
     TankEnergy "tank_energy" "J" "energy in the law's tank (NaN unless it has one)" |r| r.control.diagnostics.tank_energy;
     WallX "wall_x" "m" "wall position x_bar at t (moves with a moving wall; NaN without a wall)" |r| r.wall_x;
+    DeCmd "d_e_cmd" "m" "the d_e set point the law commanded where it is not d_e* (admittance: d_e* - x_a; guarded approach: its stroke end; NaN otherwise)" |r| r.control.diagnostics.d_e_command;
 }
 
 /// The columns the viewer draws (`view.html` and the live page's module, `crates/wasm`), in
@@ -205,7 +206,8 @@ mod tests {
     /// reordered, so older readers keep working).
     const HEADER: &str = "t,x,y,theta,d_m,d_e,x_dot,y_dot,theta_dot,d_m_dot,d_e_dot,x_ref,y_ref,d_m_ref,d_e_ref,\
 theta_c,T,F,f_m,f_e,f_c,x_e,y_e,penetration,penetration_rate,contact,T_cmd,F_cmd,f_m_cmd,f_e_cmd,v_c_x,v_c_y,f_t,\
-f_uav_x,f_uav_y,f_eff_x,f_eff_y,x_meas,y_meas,theta_meas,d_m_meas,d_e_meas,f_c_ref,f_c_meas,f_c_est,k_est,tank_energy,wall_x";
+f_uav_x,f_uav_y,f_eff_x,f_eff_y,x_meas,y_meas,theta_meas,d_m_meas,d_e_meas,f_c_ref,f_c_meas,f_c_est,k_est,tank_energy,wall_x,\
+d_e_cmd";
 
     #[test]
     fn the_header_is_unchanged_and_handles_index_the_table() {

@@ -180,6 +180,8 @@ pub(crate) struct Spec {
 }
 
 pub(crate) const REF_COLOR: RGBColor = RGBColor(20, 20, 20);
+/// The law's own set point (`d_e_cmd`), beside the reference.
+pub(crate) const CMD_COLOR: RGBColor = RGBColor(200, 60, 30);
 pub(crate) const SHADE_COLOR: RGBColor = RGBColor(255, 160, 40);
 pub(crate) const LIMIT_COLOR: RGBColor = RGBColor(70, 70, 70);
 /// tab10
@@ -576,7 +578,20 @@ impl<'a> Builder<'a> {
                 },
             ],
             Figure::Arm => vec![
-                self.panel("d_e [m]", (Col::De, "d_e"), Some((Col::DeRef, "d_e* (reference)")), 1.0, 0.01),
+                {
+                    let mut p =
+                        self.panel("d_e [m]", (Col::De, "d_e"), Some((Col::DeRef, "d_e* (reference)")), 1.0, 0.01);
+                    // what the law commanded where it is not d_e* (the admittance's shaped set
+                    // point, the guarded approach's stroke end); absent (NaN) for the others
+                    for (i, run) in self.runs.iter().enumerate() {
+                        if let Some(segments) = self.series(run, Col::DeCmd, 1.0) {
+                            let color = if self.single() { CMD_COLOR } else { run_color(i) };
+                            let label = self.label("d_e,cmd (the law's set point)", run);
+                            p.series.push(Series { label, color, dashed: true, width: 1, segments });
+                        }
+                    }
+                    p
+                },
                 self.panel("d_m [m]", (Col::Dm, "d_m"), Some((Col::DmRef, "d_m* (reference)")), 1.0, 0.01),
             ],
             Figure::Inputs => {

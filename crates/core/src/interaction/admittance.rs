@@ -24,11 +24,25 @@
 //! defaults `M_a = 0.5 kg`, `D_a = 5 N s/m` give real poles near -1.6 and -8.4 rad/s, well below the
 //! arm loop.
 //!
+//! ## The guarded approach
+//! Out of contact (the reading below `f_on`, left below `f_on / 2`) with `f_c* > 0` the force
+//! error is `-f_c*` and the virtual damper alone would extend the set point at `f_c* / D_a`
+//! (0.4 m/s for 2 N) up to the offset limit: with `f_c*` set before the wall is in reach, the
+//! arm is out at `d_e* + X` before the UAV arrives (0.55 m on the docking task, whose weight
+//! torque the flap cannot hold). The guard ([`approach`](crate::interaction::approach)):
+//!
+//! ```text
+//! out of contact, f_c* > 0:   x_a' >= -v_a,   d_e* - x_a in [min(d_e*, d_lo), max(d_e*, d_hi)]
+//! ```
+//!
+//! (`approach_speed`, `approach_stroke`), applied after each integration step (a clamped state
+//! has its velocity zeroed in the clamped direction). In contact the virtual dynamics are as
+//! above, with `|x_a| <= X`.
+//!
 //! ## Assumptions
 //! A force sensor along the wall normal (ideal unless `[sensors.force]` is configured; its noise
-//! is filtered by the virtual mass). Out of contact with `f_c* > 0` the arm extends at up to
-//! `f_c* / D_a` until it touches, then the set point stops at the force balance; the approach
-//! velocity is that ratio (0.4 m/s for 2 N with the defaults).
+//! is filtered by the virtual mass). The approach speed `v_a` is the set point's, in joint
+//! space: the effector meets the wall at up to `v_a` plus the UAV's own speed toward it.
 //!
 //! ## What it does to Props. 1-3
 //! The arm law is eqs. (7)-(9) with a moving set point: Prop. 1's bound holds with the commanded
@@ -40,7 +54,8 @@
 //! L. Villani, *Robot Force Control*, Kluwer 2000, Ch. 3-4; D. E. Whitney, "Force feedback control
 //! of manipulator fine motions", ASME J. Dyn. Syst. Meas. Control 99, 1977.
 
-use crate::control::{ControlOutput, Controller, Measurement, PaperLaws, Vectoring};
+use crate::control::{ControlOutput, Controller, Diagnostics, Measurement, PaperLaws, Vectoring};
+use crate::interaction::approach;
 use crate::reference::ReferenceSample;
 
 /// Gains of `admittance` (`[controller.admittance]` in a scenario file; the field names are the
@@ -57,13 +72,28 @@ pub struct AdmittanceGains {
     pub stiffness: f64,
     /// Largest set-point offset X, `|x_a| <= X` \[m\].
     pub offset_limit: f64,
+    /// Guarded approach: the largest extension rate of the set point out of contact v_a \[m/s\].
+    pub approach_speed: f64,
+    /// Guarded approach: the range `[d_lo, d_hi]` out of contact of the set point \[m\].
+    pub approach_stroke: [f64; 2],
+    /// Contact from a reading above f_on, released below `f_on / 2` \[N\].
+    pub contact_threshold: f64,
 }
 
 impl AdmittanceGains {
     /// Defaults on the Table I plant with docking's arm gains: `M_a = 0.5 kg`, `D_a = 5 N s/m`,
     /// `K_a = 0`, `X = 0.5 m` (module docs: the paper's soft arm loop needs `f_c* / 6 N/m` of
-    /// overlap).
-    pub const DEFAULT: Self = Self { mass: 0.5, damping: 5.0, stiffness: 0.0, offset_limit: 0.5 };
+    /// overlap), the guarded approach's defaults (`v_a = 0.05 m/s`, stroke `[0, 0.25] m`,
+    /// `f_on = 0.1 N`: [`approach`](crate::interaction::approach)).
+    pub const DEFAULT: Self = Self {
+        mass: 0.5,
+        damping: 5.0,
+        stiffness: 0.0,
+        offset_limit: 0.5,
+        approach_speed: approach::DEFAULT_SPEED,
+        approach_stroke: approach::DEFAULT_STROKE,
+        contact_threshold: approach::DEFAULT_THRESHOLD,
+    };
 
     /// Non-finite or negative gains, a non-positive mass or offset limit.
     pub fn problems(&self, report: &mut impl FnMut(crate::params::Problem)) {
@@ -72,6 +102,9 @@ impl AdmittanceGains {
         non_negative("damping", None, self.damping, report);
         non_negative("stiffness", None, self.stiffness, report);
         positive("offset_limit", None, self.offset_limit, report);
+        non_negative("approach_speed", None, self.approach_speed, report);
+        approach::stroke_problems(self.approach_stroke, report);
+        positive("contact_threshold", None, self.contact_threshold, report);
     }
 }
 
@@ -90,6 +123,8 @@ pub struct AdmittanceMemory {
     pub v: f64,
     /// Time of the previous sample \[s\].
     pub last_t: Option<f64>,
+    /// In contact (the reading above f_on; released below f_on / 2).
+    pub in_contact: bool,
 }
 
 /// Admittance control of the arm's set point on the paper's cascade (module docs).
@@ -113,6 +148,23 @@ impl Admittance {
             mem.v = 0.0;
         }
     }
+
+    /// The guarded approach (module docs) on the state after an integration step, out of contact
+    /// with `f_c* > 0`: the extension rate at most `v_a`, the set point `d_e* - x_a` inside
+    /// `[min(d_e*, d_lo), max(d_e*, d_hi)]`.
+    pub fn guard(&self, mem: &mut AdmittanceMemory, d_e_star: f64) {
+        let g = &self.gains;
+        let [lo, hi] = g.approach_stroke;
+        mem.v = mem.v.max(-g.approach_speed);
+        let (x_min, x_max) = ((d_e_star - hi).min(0.0), (d_e_star - lo).max(0.0));
+        if mem.x < x_min {
+            mem.x = x_min;
+            mem.v = mem.v.max(0.0);
+        } else if mem.x > x_max {
+            mem.x = x_max;
+            mem.v = mem.v.min(0.0);
+        }
+    }
 }
 
 impl Controller for Admittance {
@@ -127,15 +179,22 @@ impl Controller for Admittance {
         mem.last_t = Some(t);
         // a missing reading (NaN) is no force
         let f = if m.contact_force.is_finite() { m.contact_force } else { 0.0 };
+        let f_on = self.gains.contact_threshold;
+        mem.in_contact = if mem.in_contact { f >= 0.5 * f_on } else { f > f_on };
         if dt > 0.0 {
             self.integrate(mem, dt, f - r.f_c.value);
+        }
+        if !mem.in_contact && r.f_c.value > 0.0 {
+            self.guard(mem, r.d_e.value);
         }
         let mut shaped = *r;
         shaped.d_e.value -= mem.x;
         shaped.d_e.d1 -= mem.v;
         let x = &m.state;
         let p = &self.paper;
-        p.cascade(x, p.arm.forces(x, &shaped), p.position.control_vector(x, r), Vectoring::Modified)
+        let mut out = p.cascade(x, p.arm.forces(x, &shaped), p.position.control_vector(x, r), Vectoring::Modified);
+        out.diagnostics = Diagnostics { d_e_command: shaped.d_e.value, ..Diagnostics::NONE };
+        out
     }
 
     fn arm_force_bound(&self, max_ref_accel: f64) -> Option<f64> {
@@ -182,7 +241,7 @@ mod tests {
         let (mass, e, h) = (0.5, 1.5, 1e-5);
         let law = |damping: f64, stiffness: f64| Admittance {
             paper: paper(),
-            gains: AdmittanceGains { mass, damping, stiffness, offset_limit: 1e3 },
+            gains: AdmittanceGains { mass, damping, stiffness, offset_limit: 1e3, ..AdmittanceGains::DEFAULT },
         };
         for damping in [2.0, 5.0, 20.0] {
             let tau = mass / damping;

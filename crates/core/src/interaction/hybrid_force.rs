@@ -10,7 +10,8 @@
 //!
 //! ```text
 //! free space (f_c* <= 0):    [f_e, f_m] = paper's arm law (eq. 7), position control on d_e*, d_m*
-//! approach (f_c* > 0, no contact):   F_x = D (v_a - x_e_dot)                  (guarded move)
+//! approach (f_c* > 0, no contact):   F_x = D C (u - d_e_dot)                  (guarded move)
+//!     u = clamp((v_a - v_b) / C, lambda (d_lo - d_e), lambda (d_hi - d_e))   v_b = x_e_dot - C d_e_dot
 //! contact  (f_c* > 0, f_meas > f_on): F_x = f_r + sigma_L(k_I z) - D x_e_dot
 //!                                     z_k = z_{k-1} + (t_k - t_{k-1}) (f_r - f_meas)
 //!          f_r: f_c* rate-limited to |f_r_dot| <= rho, starting at contact from f_meas
@@ -20,6 +21,15 @@
 //! UAV: the paper's position law (eqs. 17-18), modified thrust vectoring (eq. 16), attitude
 //!      law (eqs. 20-22): the thrust vectoring compensates whatever f_e, f_m the arm applies.
 //! ```
+//!
+//! The guarded approach is a velocity servo of the effector toward the wall inside a bounded
+//! stroke (module [`approach`](crate::interaction::approach)): `v_b` is the velocity the
+//! effector would have with the d_e joint locked, so `u` is the joint speed that moves the
+//! effector at `v_a` along the normal, and where no funnel binds `F_x = D (v_a - x_e_dot)`.
+//! Near the stroke's ends `[d_lo, d_hi]` (`approach_stroke`) the funnel `lambda (d_hi - d_e)`
+//! stops the joint exponentially (rate `lambda`): the arm never extends past `d_hi`, whatever
+//! the set-point timing, and waits there until the wall is in reach. Without the funnel an
+//! `f_c*` set while the UAV is still far from the wall extends the arm without limit.
 //!
 //! `x_e_dot` is the end effector's inertial x velocity (eq. 2, the nominal r, h), `f_meas` the
 //! force sensor's reading (`Measurement::contact_force`; a missing reading, NaN, counts as no
@@ -50,9 +60,9 @@
 //! the integral acts on the force's average and has no such limit.
 //!
 //! ## Assumptions
-//! - The wall is vertical (normal = inertial x, facing -x) and the end effector touches it before
-//!   the d_e joint reaches its stroke; the law does not know `wall_x` or `k` (the guarded approach
-//!   finds the wall).
+//! - The wall is vertical (normal = inertial x, facing -x) and within the guarded approach's
+//!   stroke (`approach_stroke`, default `[0, 0.25] m`); the law does not know `wall_x` or `k`
+//!   (the guarded approach finds the wall, or parks the arm at the stroke's end).
 //! - `f_c*(t) > f_on` while in contact is wanted (a set point below the threshold cannot hold
 //!   contact); `f_c* <= 0` means free space.
 //! - Small attitude: the mapping divides by `C = cos(theta)` (`|theta| < pi/2`).
@@ -67,7 +77,8 @@
 //! `|v_c| > |f_e|`, i.e. the pushing force stays below the control vector's magnitude (about
 //! `M g`), which `[actuators] f_e` guarantees on the Table I plant (7 N < 17.7 N).
 
-use crate::control::{ControlOutput, Controller, Measurement, PaperLaws, Vectoring};
+use crate::control::{ControlOutput, Controller, Diagnostics, Measurement, PaperLaws, Vectoring};
+use crate::interaction::approach;
 use crate::reference::ReferenceSample;
 use crate::{idx, State};
 use nalgebra::Vector2;
@@ -90,6 +101,9 @@ pub struct HybridForceGains {
     pub contact_threshold: f64,
     /// Rate limit rho of the force set point in contact \[N/s\] (infinite: a step).
     pub force_rate: f64,
+    /// The d_e range `[d_lo, d_hi]` the guarded approach keeps the joint in \[m\]
+    /// ([`approach`](crate::interaction::approach)).
+    pub approach_stroke: [f64; 2],
 }
 
 impl HybridForceGains {
@@ -101,8 +115,15 @@ impl HybridForceGains {
     /// 5 cm/s hits a 1e5 N/m wall with a peak force of about `v_a sqrt(k m) = 5 N` (within the
     /// 7 N actuator range); `L = 3 N` is room for the model errors the integral corrects;
     /// `rho = 10 N/s` brings a 2 N set point in over 0.2 s.
-    pub const DEFAULT: Self =
-        Self { ki: 5.0, damping: 5.0, limit: 3.0, approach_speed: 0.05, contact_threshold: 0.1, force_rate: 10.0 };
+    pub const DEFAULT: Self = Self {
+        ki: 5.0,
+        damping: 5.0,
+        limit: 3.0,
+        approach_speed: approach::DEFAULT_SPEED,
+        contact_threshold: approach::DEFAULT_THRESHOLD,
+        force_rate: 10.0,
+        approach_stroke: approach::DEFAULT_STROKE,
+    };
 
     /// Non-finite or negative gains, a non-positive limit or threshold.
     pub fn problems(&self, report: &mut impl FnMut(crate::params::Problem)) {
@@ -112,6 +133,7 @@ impl HybridForceGains {
         positive("limit", None, self.limit, report);
         non_negative("approach_speed", None, self.approach_speed, report);
         positive("contact_threshold", None, self.contact_threshold, report);
+        approach::stroke_problems(self.approach_stroke, report);
         if self.force_rate.is_nan() || self.force_rate <= 0.0 {
             report(crate::params::Problem {
                 key: "force_rate",
@@ -218,8 +240,12 @@ pub(crate) fn regulate(
         ForceMode::FreeSpace => arm_paper,
         _ => {
             let xe_dot = effector_velocity(paper, x).x;
+            let (s, c) = libm::sincos(x[idx::THETA]);
             let fx = if mode == ForceMode::Approach {
-                g.damping * (g.approach_speed - xe_dot)
+                let d_e_dot = x[idx::RATE + idx::D_E];
+                let u =
+                    approach::joint_speed(g.approach_speed, xe_dot - c * d_e_dot, c, x[idx::D_E], g.approach_stroke);
+                g.damping * c * (u - d_e_dot)
             } else {
                 if !mem.frozen && dt > 0.0 {
                     let zmax = if g.ki > 0.0 { g.limit / g.ki } else { 0.0 };
@@ -227,13 +253,16 @@ pub(crate) fn regulate(
                 }
                 mem.f_r + (g.ki * mem.z).clamp(-g.limit, g.limit) - g.damping * xe_dot
             };
-            let (s, c) = libm::sincos(x[idx::THETA]);
             let f_m = arm_paper.y;
             Vector2::new((fx + s * f_m) / c, f_m)
         }
     };
-    let out = paper.cascade(x, arm, v_c, Vectoring::Modified);
+    let mut out = paper.cascade(x, arm, v_c, Vectoring::Modified);
     mem.frozen = mode == ForceMode::Contact && out.saturated[3];
+    // what the arm was told: the approach's stroke end (NaN in free space, d_e* is followed,
+    // and in contact, a force is commanded)
+    let d_e_command = if mode == ForceMode::Approach { g.approach_stroke[1] } else { f64::NAN };
+    out.diagnostics = Diagnostics { d_e_command, ..Diagnostics::NONE };
     out
 }
 

@@ -20,6 +20,7 @@
 //! | `observer-force` | [`ObserverForce`] | the same regulation on a momentum observer's estimate of f_c (no sensor), with an RLS wall stiffness |
 
 pub mod admittance;
+pub mod approach;
 pub mod energy_tank;
 pub mod hybrid_force;
 pub mod impedance;

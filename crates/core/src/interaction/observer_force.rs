@@ -91,6 +91,8 @@ pub struct ObserverForceGains {
     pub contact_threshold: f64,
     /// Rate limit rho of the set point in contact \[N/s\].
     pub force_rate: f64,
+    /// The d_e range the guarded approach keeps the joint in \[m\].
+    pub approach_stroke: [f64; 2],
 }
 
 impl ObserverForceGains {
@@ -110,6 +112,7 @@ impl ObserverForceGains {
             approach_speed: h.approach_speed,
             contact_threshold: h.contact_threshold,
             force_rate: h.force_rate,
+            approach_stroke: h.approach_stroke,
         }
     };
 
@@ -122,6 +125,7 @@ impl ObserverForceGains {
             approach_speed: self.approach_speed,
             contact_threshold: self.contact_threshold,
             force_rate: self.force_rate,
+            approach_stroke: self.approach_stroke,
         }
     }
 
@@ -299,7 +303,7 @@ impl Controller for ObserverForce {
         self.observe(mem, t, x);
         let mut out = regulate(&self.paper, &self.gains.regulation(), &mut mem.regulation, t, x, mem.f_hat, r);
         mem.f_e = out.input.f_e;
-        out.diagnostics = Self::diagnostics(mem);
+        out.diagnostics = Diagnostics { d_e_command: out.diagnostics.d_e_command, ..Self::diagnostics(mem) };
         out
     }
 }
