@@ -33,13 +33,10 @@ pub fn monitor_line(scn: &Scenario, m: &Metrics, events: &[aeroarm_io::MonitorEv
     }
     parts.push(saturation_part(&["T", "F", "f_m", "f_e"], &m.saturation_seconds, &m.saturation_first_t));
     if !matches!(scn.controller.kind, ControllerKind::OpenLoop(_)) {
-        parts.push(prop1_part(
+        parts.push(prop1_phrase(
             "[f_e, f_m]",
-            m.max_arm_force,
-            m.max_arm_force_commanded,
-            m.prop1_bound_held(),
-            m.prop1_force_bound,
-            m.prop1_ratio_commanded(),
+            [m.max_arm_force, m.max_arm_force_commanded, m.prop1_force_bound],
+            m.prop1_applies().then(|| m.prop1_bound_held()),
         ));
     }
     format!("monitors: {}", parts.join("; "))
@@ -82,10 +79,18 @@ pub fn saturation_part(names: &[&str], seconds: &[f64], first_t: &[Option<f64>])
     }
 }
 
-/// The monitors line's part on Prop. 1's bound on the arm force `arm` (`[f_e, f_m]`, ...).
-pub fn prop1_part(arm: &str, max: f64, commanded: f64, held: bool, bound: f64, ratio: f64) -> String {
-    format!(
-        "max |{arm}| {max:.3} N (commanded {commanded:.3} N) {} Prop. 1 bound {bound:.3} N ({ratio:.2}x)",
-        if held { "within" } else { "BEYOND" }
-    )
+/// The monitor line's Prop. 1 part: the largest arm force applied and commanded against the
+/// bound `[applied, commanded, bound]` \[N\]; `held` is `None` where the bound does not apply
+/// (a law that replaces the paper's arm loop has none): then it says so, never "BEYOND".
+pub fn prop1_phrase(forces: &str, [applied, commanded, bound]: [f64; 3], held: Option<bool>) -> String {
+    match held {
+        Some(held) => format!(
+            "max |{forces}| {applied:.3} N (commanded {commanded:.3} N) {} Prop. 1 bound {bound:.3} N ({:.2}x)",
+            if held { "within" } else { "BEYOND" },
+            commanded / bound
+        ),
+        None => format!(
+            "max |{forces}| {applied:.3} N (commanded {commanded:.3} N), Prop. 1 bound not applicable (the law replaces eqs. 7-9)"
+        ),
+    }
 }

@@ -85,13 +85,10 @@ fn monitor_line3(scn: &Scenario3, m: &aeroarm_sim::spatial::Metrics3) -> String 
     let names = ["T", "F_x", "F_y", "tau_z", "f_m", "f_l", "f_e"];
     parts.push(output::saturation_part(&names, &m.saturation_seconds, &m.saturation_first_t));
     if scn.controller_kind != aeroarm_sim::spatial::scenario::Controller3Name::OpenLoop {
-        parts.push(output::prop1_part(
+        parts.push(output::prop1_phrase(
             "[f_e, f_l, f_m]",
-            m.max_arm_force,
-            m.max_arm_force_commanded,
-            m.prop1_bound_held(),
-            m.prop1_force_bound,
-            m.prop1_ratio_commanded(),
+            [m.max_arm_force, m.max_arm_force_commanded, m.prop1_force_bound],
+            m.prop1_applies().then(|| m.prop1_bound_held()),
         ));
     }
     format!("monitors: {}", parts.join("; "))

@@ -118,6 +118,8 @@ pub(crate) struct Spec {
 }
 
 pub(crate) const REF_COLOR: RGBColor = RGBColor(20, 20, 20);
+/// The law's own set point (`d_e_cmd`), beside the reference.
+pub(crate) const CMD_COLOR: RGBColor = RGBColor(200, 60, 30);
 pub(crate) const SHADE_COLOR: RGBColor = RGBColor(255, 160, 40);
 pub(crate) const LIMIT_COLOR: RGBColor = RGBColor(70, 70, 70);
 /// tab10

@@ -4,7 +4,8 @@
 use crate::chart::run_color;
 use crate::chart::{
     clip_below, clip_to, decimate, metres_to_mm, render_png_svg, robust_limits, spans, truncate, write_figures, Band,
-    Panel, Series, Shade, ShadeMode, Sheet, Spec, DECIMATION_BUCKETS, LIMIT_COLOR, PALETTE, REF_COLOR, SHADE_COLOR,
+    Panel, Series, Shade, ShadeMode, Sheet, Spec, CMD_COLOR, DECIMATION_BUCKETS, LIMIT_COLOR, PALETTE, REF_COLOR,
+    SHADE_COLOR,
 };
 use crate::data::Run;
 use crate::PlotError;
@@ -327,7 +328,20 @@ impl<'a> Builder<'a> {
                 },
             ],
             Figure::Arm => vec![
-                self.panel("d_e [m]", (Col::De, "d_e"), Some((Col::DeRef, "d_e* (reference)")), 1.0, 0.01),
+                {
+                    let mut p =
+                        self.panel("d_e [m]", (Col::De, "d_e"), Some((Col::DeRef, "d_e* (reference)")), 1.0, 0.01);
+                    // what the law commanded where it is not d_e* (the admittance's shaped set
+                    // point, the guarded approach's stroke end); absent (NaN) for the others
+                    for (i, run) in self.runs.iter().enumerate() {
+                        if let Some(segments) = self.series(run, Col::DeCmd, 1.0) {
+                            let color = if self.single() { CMD_COLOR } else { run_color(i) };
+                            let label = self.label("d_e,cmd (the law's set point)", run);
+                            p.series.push(Series { label, color, dashed: true, width: 1, segments });
+                        }
+                    }
+                    p
+                },
                 self.panel("d_m [m]", (Col::Dm, "d_m"), Some((Col::DmRef, "d_m* (reference)")), 1.0, 0.01),
             ],
             Figure::Inputs => {
