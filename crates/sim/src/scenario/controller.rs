@@ -1,0 +1,257 @@
+//! `[controller]` of a planar scenario: the law's name, the gains, the nominal model and the
+//! interaction laws' gains, and the one conversion into the core's shipped controller.
+
+use super::*;
+
+/// `controller.kind`
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+#[allow(missing_docs)]
+pub enum ControllerName {
+    #[default]
+    Paper,
+    VtolBaseline,
+    OpenLoop,
+    PaperIntegral,
+    Impedance,
+    EnergyTank,
+    Admittance,
+    HybridForce,
+    ObserverForce,
+}
+
+/// `controller.kappa_m_sign` (extension): which sign of kappa_m in eq. (7).
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum KappaSign {
+    /// `-kappa_m`: negative feedback (the physically correct law; default).
+    #[default]
+    Stabilizing,
+    /// `+kappa_m` as printed in eq. (7): positive feedback, the arm diverges.
+    Printed,
+}
+
+/// `[controller]`: the gains ([`Gains`], kept on [`Scenario::gains`]) plus the keys that choose
+/// and build the law ([`ControllerSettings`]).
+pub type ControllerSection = Keyed<Gains, ControllerSettings>;
+
+/// The gains of `[controller]` as written: the star gains k1, k2, lambda1, lambda2 of the nested
+/// saturations (eqs. 7, 8), their levels eps (position) and eps_m (arm), the attitude PD gains
+/// k_P, k_D (eq. 22) and the sign of kappa_m in eq. (7).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct Gains {
+    pub k1: f64,
+    pub k2: f64,
+    pub lambda1: f64,
+    pub lambda2: f64,
+    pub epsilon: f64,
+    pub epsilon_m: f64,
+    pub kp: f64,
+    pub kd: f64,
+    pub kappa_m_sign: KappaSign,
+}
+
+impl Default for Gains {
+    fn default() -> Self {
+        let g = defaults::GAINS;
+        Self {
+            k1: g[0],
+            k2: g[1],
+            lambda1: g[2],
+            lambda2: g[3],
+            epsilon: g[4],
+            epsilon_m: g[5],
+            kp: g[6],
+            kd: g[7],
+            kappa_m_sign: KappaSign::Stabilizing,
+        }
+    }
+}
+
+impl Gains {
+    /// The star gains of the design conditions.
+    pub fn star(&self) -> StarGains {
+        StarGains { k1: self.k1, k2: self.k2, lambda1: self.lambda1, lambda2: self.lambda2 }
+    }
+
+    pub(crate) fn validate(&self, v: &mut Validator) {
+        let k = self;
+        for (key, val) in [
+            ("controller.k1", k.k1),
+            ("controller.k2", k.k2),
+            ("controller.lambda1", k.lambda1),
+            ("controller.lambda2", k.lambda2),
+            ("controller.epsilon", k.epsilon),
+            ("controller.epsilon_m", k.epsilon_m),
+        ] {
+            v.positive(key, val);
+        }
+        v.non_negative("controller.kp", k.kp);
+        v.non_negative("controller.kd", k.kd);
+    }
+}
+
+/// The keys of `[controller]` besides the gains.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControllerSettings {
+    /// `controller.kind`
+    pub kind: ControllerName,
+    /// `controller.rate` \[Hz\]
+    pub rate: f64,
+    /// `controller.input`: the constant input of `open-loop` \[N\].
+    pub input: [f64; 4],
+    /// `[controller.model]`: the plant parameters the controller believes (nominal model).
+    pub model: NominalSection,
+    /// `[controller.integral]`: the gains of `paper-integral`.
+    pub integral: aeroarm_core::interaction::IntegralGains,
+    /// `[controller.impedance]`: the gains of `impedance`.
+    pub impedance: aeroarm_core::interaction::ImpedanceGains,
+    /// `[controller.energy_tank]`: the gains of `energy-tank`.
+    pub energy_tank: aeroarm_core::interaction::EnergyTankGains,
+    /// `[controller.admittance]`: the gains of `admittance`.
+    pub admittance: aeroarm_core::interaction::AdmittanceGains,
+    /// `[controller.hybrid]`: the gains of `hybrid-force`.
+    pub hybrid: aeroarm_core::interaction::HybridForceGains,
+    /// `[controller.observer]`: the gains of `observer-force`.
+    pub observer: aeroarm_core::interaction::ObserverForceGains,
+}
+
+impl Default for ControllerSettings {
+    fn default() -> Self {
+        Self {
+            kind: ControllerName::Paper,
+            rate: defaults::RATE,
+            input: [0.0; 4],
+            model: NominalSection::default(),
+            integral: Default::default(),
+            impedance: Default::default(),
+            energy_tank: Default::default(),
+            admittance: Default::default(),
+            hybrid: Default::default(),
+            observer: Default::default(),
+        }
+    }
+}
+
+impl ExtraKeys for ControllerSettings {
+    const KEYS: &'static [&'static str] =
+        &["kind", "rate", "input", "model", "integral", "impedance", "energy_tank", "admittance", "hybrid", "observer"];
+    const FIRST: bool = true;
+    fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, key: &str, map: &mut A) -> Result<(), A::Error> {
+        match key {
+            "kind" => self.kind = map.next_value()?,
+            "rate" => self.rate = map.next_value()?,
+            "input" => self.input = map.next_value()?,
+            "integral" => self.integral = map.next_value()?,
+            "impedance" => self.impedance = map.next_value()?,
+            "energy_tank" => self.energy_tank = map.next_value()?,
+            "admittance" => self.admittance = map.next_value()?,
+            "hybrid" => self.hybrid = map.next_value()?,
+            "observer" => self.observer = map.next_value()?,
+            _ => self.model = map.next_value()?,
+        }
+        Ok(())
+    }
+}
+
+/// `[controller.model]` (extension): the parameters the controller is built from, each defaulting
+/// to the `[plant]` value, so that model uncertainty (true plant != nominal) can be studied.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
+#[serde(default, deny_unknown_fields)]
+#[allow(missing_docs)]
+pub struct NominalSection {
+    pub uav_mass: Option<f64>,
+    pub uav_inertia: Option<f64>,
+    pub link_mass: Option<f64>,
+    pub link_inertia: Option<f64>,
+    pub effector_mass: Option<f64>,
+    pub effector_inertia: Option<f64>,
+    pub r: Option<f64>,
+    pub h: Option<f64>,
+    pub c: Option<f64>,
+}
+
+impl NominalSection {
+    pub(crate) fn validate(&self, v: &mut Validator) {
+        let nm = self;
+        for (key, val) in [
+            ("controller.model.uav_mass", nm.uav_mass),
+            ("controller.model.uav_inertia", nm.uav_inertia),
+            ("controller.model.effector_mass", nm.effector_mass),
+            ("controller.model.c", nm.c),
+        ] {
+            if let Some(x) = val {
+                v.positive(key, x);
+            }
+        }
+        for (key, val) in [
+            ("controller.model.link_mass", nm.link_mass),
+            ("controller.model.link_inertia", nm.link_inertia),
+            ("controller.model.effector_inertia", nm.effector_inertia),
+        ] {
+            if let Some(x) = val {
+                v.non_negative(key, x);
+            }
+        }
+        for (key, val) in [("controller.model.r", nm.r), ("controller.model.h", nm.h)] {
+            if let Some(x) = val {
+                v.finite(key, x);
+            }
+        }
+    }
+
+    /// The nominal parameters: the plant's, overridden where the section sets a value.
+    pub fn apply(&self, plant: &PlantParams) -> PlantParams {
+        PlantParams {
+            uav_mass: self.uav_mass.unwrap_or(plant.uav_mass),
+            uav_inertia: self.uav_inertia.unwrap_or(plant.uav_inertia),
+            link_mass: self.link_mass.unwrap_or(plant.link_mass),
+            link_inertia: self.link_inertia.unwrap_or(plant.link_inertia),
+            effector_mass: self.effector_mass.unwrap_or(plant.effector_mass),
+            effector_inertia: self.effector_inertia.unwrap_or(plant.effector_inertia),
+            r: self.r.unwrap_or(plant.r),
+            h: self.h.unwrap_or(plant.h),
+            c: self.c.unwrap_or(plant.c),
+            ..*plant
+        }
+    }
+}
+
+impl ControllerSettings {
+    /// The shipped controller. The one conversion of `[controller]`: the file names a law and
+    /// gives one set of star gains, where the core has one [`NestedSaturation`] per loop (levels
+    /// eps_m and eps), the nominal masses inside each law and the kappa_m sign as a number.
+    pub fn controller(&self, k: &Gains, n: &PlantParams, limits: ActuatorLimits) -> ShippedController {
+        ShippedController {
+            kind: match self.kind {
+                ControllerName::Paper => ControllerKind::Paper,
+                ControllerName::VtolBaseline => ControllerKind::VtolBaseline,
+                ControllerName::OpenLoop => ControllerKind::OpenLoop(Input::from_array(self.input)),
+                ControllerName::PaperIntegral => ControllerKind::PaperIntegral(self.integral),
+                ControllerName::Impedance => ControllerKind::Impedance(self.impedance),
+                ControllerName::EnergyTank => ControllerKind::EnergyTank(self.energy_tank),
+                ControllerName::Admittance => ControllerKind::Admittance(self.admittance),
+                ControllerName::HybridForce => ControllerKind::HybridForce(self.hybrid),
+                ControllerName::ObserverForce => ControllerKind::ObserverForce(self.observer),
+            },
+            arm: ArmLaw {
+                gains: NestedSaturation::scheduled(k.k1, k.k2, k.lambda1, k.lambda2, k.epsilon_m),
+                mass: n.effector_mass,
+                gravity: n.gravity,
+                kappa_sign: match k.kappa_m_sign {
+                    KappaSign::Stabilizing => -1.0,
+                    KappaSign::Printed => 1.0,
+                },
+            },
+            position: PositionLaw {
+                gains: NestedSaturation::scheduled(k.k1, k.k2, k.lambda1, k.lambda2, k.epsilon),
+                mass: n.uav_mass,
+                gravity: n.gravity,
+            },
+            attitude: AttitudeLaw { kp: k.kp, kd: k.kd, r: n.r, h: n.h, c: n.c },
+            limits,
+        }
+    }
+}
