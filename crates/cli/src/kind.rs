@@ -3,8 +3,6 @@
 //! instead of the parser's first complaint (`unknown field `base``).
 
 use crate::error::CliError;
-use aeroarm_sim::scenario::Scenario;
-use aeroarm_sim::spatial::Scenario3;
 use std::path::Path;
 
 /// Top-level keys only a campaign (sweep file) has, as they are written.
@@ -63,27 +61,12 @@ pub fn scenario_not_campaign(path: &Path) -> Option<String> {
     })
 }
 
-/// A scenario of either plant family, as `plant.model` says.
-pub enum AnyScenario {
-    /// A planar scenario (`model = "full"` or `"reduced"`, or no `model`).
-    Planar(Box<Scenario>),
-    /// A 3-D scenario (`model = "full-3d"`).
-    Spatial(Box<Scenario3>),
-}
+pub use aeroarm_sim::AnyScenario;
 
-/// Load a scenario of either family (dispatching on `plant.model`, [`aeroarm_sim::spatial::is_3d`]);
-/// a file that is a campaign is told so.
+/// Load a scenario of any family (the one `plant.model` names, [`AnyScenario::load`]); a file
+/// that is a campaign is told so.
 pub fn load_any(path: &Path) -> Result<AnyScenario, CliError> {
-    let text = std::fs::read_to_string(path).unwrap_or_default();
-    if aeroarm_sim::spatial::is_3d(&text) {
-        return Scenario3::load(path).map(|s| AnyScenario::Spatial(Box::new(s))).map_err(CliError::from);
-    }
-    load_scenario(path).map(|s| AnyScenario::Planar(Box::new(s)))
-}
-
-/// Load a scenario; a file that is a campaign is told so.
-pub fn load_scenario(path: &Path) -> Result<Scenario, CliError> {
-    Scenario::load(path).map_err(|e| match (&e, campaign_not_scenario(path)) {
+    AnyScenario::load(path).map_err(|e| match (&e, campaign_not_scenario(path)) {
         (aeroarm_sim::scenario::ScenarioError::Parse { .. }, Some(message)) => CliError::Input(message),
         _ => CliError::from(e),
     })

@@ -273,8 +273,8 @@ fn error_messages_are_exact() {
         ),
         (
             "duration = 1.0\n[plant]\nmodel = \"fancy\"\n",
-            "error: {F}: TOML parse error at line 3, column 9\n  |\n3 | model = \"fancy\"\n  |         ^^^^^^^\nunknown \
-             variant `fancy`, expected `full` or `reduced`\n",
+            "error: {F}: invalid scenario:\n  - line 3, column 9: plant.model = \"fancy\": a plant family's model: \
+             `full`, `reduced` (planar) or `full-3d` (3-D)\n",
         ),
         (
             "[plant]\nmodel = \"full\"\n",

@@ -74,7 +74,7 @@ fn episode_scenario(base: &toml::Table, origin: &str, sections: &[&str], e: &Epi
 
 fn make_env(base: &toml::Table, origin: &str, sections: &[&str], e: &Episode3) -> Result<Env3, String> {
     let scn = episode_scenario(base, origin, sections, e)?;
-    let model = scn.model().with_controller(Switch3(scn.controller()));
+    let model = scn.model().with_controller(Switch3(scn.controller));
     let data = SimData3::new(&model);
     Ok(Env3 { model, data, episode: *e })
 }
@@ -207,7 +207,7 @@ impl EnvBatch3 {
                 "residual_scale = {residual_scale}: expected a finite number > 0"
             )));
         }
-        if !aeroarm_sim::spatial::is_3d(text) {
+        if aeroarm_sim::scenario::Family::of_text(text).ok() != Some(aeroarm_sim::scenario::Family::Spatial) {
             return Err(PyValueError::new_err(
                 "the 3-D task needs a 3-D base scenario (`[plant] model = \"full-3d\"`)".to_string(),
             ));

@@ -276,7 +276,7 @@ impl Sim {
                 Sim::Planar { model: Box::new(model), data: Box::new(data), rows: MemoryRecorder::default() }
             }
             AnyScenario::Spatial(s) => {
-                let model = s.model().with_controller(Switch3(s.controller()));
+                let model = s.model().with_controller(Switch3(s.controller));
                 let data = SimData3::new(&model);
                 Sim::Spatial { model: Box::new(model), data: Box::new(data), rows: MemoryRecorder3::default() }
             }

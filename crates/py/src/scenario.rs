@@ -2,8 +2,8 @@
 //! came from (so that `with_values` can set dotted keys as sweeps do and parse again).
 //!
 //! Which loader parses the text is its `[plant] model`, as `aeroarm run` decides
-//! ([`aeroarm_sim::spatial::is_3d`]): `"full-3d"` is the 3-D vehicle
-//! ([`aeroarm_sim::spatial::Scenario3`]), anything else (or nothing) the planar one.
+//! ([`aeroarm_sim::AnyScenario`], the one registry of families): `"full-3d"` is the 3-D vehicle
+//! ([`aeroarm_sim::spatial::Scenario3`]), `"full"`, `"reduced"` or nothing the planar one.
 
 use crate::errors::{scenario_error, scenario_error_in};
 use aeroarm_sim::scenario::{set_dotted, Scenario, ScenarioError};
@@ -13,14 +13,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use std::path::Path;
 
-/// A validated scenario of one plant family.
-#[derive(Clone)]
-pub enum AnyScenario {
-    /// The paper's planar vehicle (`model = "full"` or `"reduced"`, or no `model`).
-    Planar(Box<Scenario>),
-    /// The 3-D vehicle (`model = "full-3d"`).
-    Spatial(Box<Scenario3>),
-}
+pub use aeroarm_sim::AnyScenario;
 
 /// A validated scenario. Build it with `Scenario.load(path)` or `Scenario.from_toml(text)`.
 #[pyclass(frozen, name = "Scenario", module = "aeroarm._native")]
@@ -39,12 +32,7 @@ pub struct PyScenario {
 impl PyScenario {
     /// Parse and validate `text` (errors as `aeroarm.ScenarioError`).
     pub fn parse(py: Python<'_>, text: String, origin: String, default_name: String) -> PyResult<Self> {
-        let parsed = if aeroarm_sim::spatial::is_3d(&text) {
-            Scenario3::parse(&text, &origin, &default_name).map(|s| AnyScenario::Spatial(Box::new(s)))
-        } else {
-            Scenario::parse(&text, &origin, &default_name).map(|s| AnyScenario::Planar(Box::new(s)))
-        };
-        match parsed {
+        match AnyScenario::parse(&text, &origin, &default_name) {
             Ok(scn) => Ok(Self { scn, text, origin, default_name }),
             Err(e) => Err(scenario_error_in(py, &e, Some(&text))),
         }
@@ -57,10 +45,7 @@ impl PyScenario {
 
     /// The timing of the run.
     pub fn sim(&self) -> &aeroarm_sim::scenario::SimConfig {
-        match &self.scn {
-            AnyScenario::Planar(s) => &s.sim,
-            AnyScenario::Spatial(s) => &s.sim,
-        }
+        self.scn.sim()
     }
 
     /// The scenario's TOML table.
@@ -216,18 +201,12 @@ impl PyScenario {
     /// `controller.kind`.
     #[getter]
     fn controller_kind(&self) -> &'static str {
-        match &self.scn {
-            AnyScenario::Planar(s) => s.controller_kind.as_str(),
-            AnyScenario::Spatial(s) => s.controller_kind.as_str(),
-        }
+        self.scn.controller_kind()
     }
     /// `plant.model`: `"full"`, `"reduced"` (planar) or `"full-3d"`.
     #[getter]
     fn model(&self) -> &'static str {
-        match &self.scn {
-            AnyScenario::Planar(s) => s.plant.model.as_str(),
-            AnyScenario::Spatial(_) => aeroarm_sim::spatial::MODEL_3D,
-        }
+        self.scn.model()
     }
     /// Whether it is a 3-D scenario (`plant.model = "full-3d"`).
     #[getter(is_3d)]

@@ -9,7 +9,10 @@
 pub mod batch;
 pub mod check;
 pub mod integrate;
+pub mod loader;
 pub mod realism;
 pub mod runner;
 pub mod scenario;
 pub mod spatial;
+
+pub use loader::AnyScenario;

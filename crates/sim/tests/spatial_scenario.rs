@@ -242,17 +242,17 @@ fn unknown_keys_are_named_with_their_place_and_the_allowed_ones() {
 #[test]
 fn wrong_lengths_are_named_at_their_place() {
     for (key, text, len) in [
-        ("q", "[initial]\nq = [0.0, 0.0, 1.0, 0.0, 0.0]\n", 5),
+        ("initial.q", "[initial]\nq = [0.0, 0.0, 1.0, 0.0, 0.0]\n", 5),
         ("uav_inertia", "uav_inertia = 0.019\n", 0),
-        ("damping", "damping = [0, 0, 0, 0, 0]\n", 5),
-        ("input", "[controller]\ninput = [17.66, 0, 0.98, 0]\n", 4),
-        ("wall_point", "[contact]\nwall_point = [1.1, 0.0]\n", 2),
-        ("wind", "[disturbances]\nwind = [0.1, 0.2]\n", 2),
+        ("plant.damping", "damping = [0, 0, 0, 0, 0]\n", 5),
+        ("controller.input", "[controller]\ninput = [17.66, 0, 0.98, 0]\n", 4),
+        ("contact.wall_point", "[contact]\nwall_point = [1.1, 0.0]\n", 2),
+        ("disturbances.wind", "[disturbances]\nwind = [0.1, 0.2]\n", 2),
     ] {
         let m = parse_error(&format!("{MIN}{text}"));
         assert!(m.contains("line "), "{key}: {m}");
         if len > 0 {
-            assert!(m.contains(&format!("invalid length {len}")), "{key}: {m}");
+            assert!(m.contains(&format!("`{key}` has {len} entries: expected an array of length")), "{key}: {m}");
         }
     }
 }
@@ -297,21 +297,18 @@ fn timing_must_be_whole_steps() {
 
 #[test]
 fn the_two_loaders_point_to_each_other() {
-    // a 3-D file in the planar loader
-    let m = match Scenario::parse(MIN, "x.toml", "x") {
+    // a 3-D file in the planar loader, a planar file (or one without a model) in the 3-D loader:
+    // each names the file's family and the loader that reads any (tests/scenario_families.rs)
+    let message = |r: Result<(), ScenarioError>| match r {
         Err(ScenarioError::Parse { message, .. }) => message,
         other => panic!("expected a parse error: {other:?}"),
     };
-    assert!(m.contains("unknown variant `full-3d`"), "{m}");
-    assert!(m.contains("aeroarm_sim::spatial::Scenario3"), "{m}");
-    // a planar file (or one without a model) in the 3-D loader
+    let m = message(Scenario::parse(MIN, "x.toml", "x").map(|_| ()));
+    assert!(m.contains("this is a 3-D scenario") && m.contains("aeroarm_sim::AnyScenario"), "{m}");
     for text in ["duration = 1.0\n[plant]\nmodel = \"full\"\n", "duration = 1.0\n"] {
-        let e = &invalid(text)[0];
-        assert_eq!(e.key, "plant.model");
-        assert!(e.allowed.contains("\"full-3d\"") && e.allowed.contains("planar"), "{e}");
+        let m = message(Scenario3::parse(text, "x.toml", "x").map(|_| ()));
+        assert!(m.contains("this is a planar scenario") && m.contains("aeroarm_sim::AnyScenario"), "{m}");
     }
-    assert!(aeroarm_sim::spatial::is_3d(MIN));
-    assert!(!aeroarm_sim::spatial::is_3d("duration = 1.0\n"));
 }
 
 #[test]

@@ -546,8 +546,7 @@ impl Sweep {
     /// 3-D loader and runner, and the metrics columns take their 3-D meaning
     /// ([`Sweep::run_one`]).
     pub fn is_3d(&self) -> bool {
-        let model = self.base.get("plant").and_then(|p| p.get("model")).and_then(Value::as_str);
-        model == Some(aeroarm_sim::spatial::MODEL_3D)
+        aeroarm_sim::scenario::Family::of_table(&self.base).ok() == Some(aeroarm_sim::scenario::Family::Spatial)
     }
 
     /// The 3-D scenario of run `index` (a 3-D base).

@@ -117,7 +117,7 @@ fn section_at(text: &str, offset: usize) -> String {
 
 /// The allowed name nearest to `name` by edit distance, if it is close: at most 2 edits, and
 /// fewer than half of `name`'s characters.
-fn nearest<'a>(name: &str, allowed: &[&'a str]) -> Option<&'a str> {
+pub(crate) fn nearest<'a>(name: &str, allowed: &[&'a str]) -> Option<&'a str> {
     let (d, best) = allowed.iter().map(|a| (levenshtein(name, a), *a)).min_by_key(|(d, _)| *d)?;
     (d > 0 && d <= 2 && 2 * d < name.chars().count()).then_some(best)
 }

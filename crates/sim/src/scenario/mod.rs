@@ -23,15 +23,19 @@ use std::path::Path;
 mod contact;
 mod controller;
 mod errors;
+mod family;
 mod keyed;
 mod realism_sections;
 mod signal;
+pub(crate) mod strict;
 mod table;
 mod validate;
 
 pub use contact::*;
 pub use controller::*;
 pub use errors::*;
+pub(crate) use family::{parse_text, read_path, table_text, Failed};
+pub use family::{Family, FamilyScenario, MODEL_3D};
 pub use keyed::*;
 pub use realism_sections::*;
 pub use signal::*;
@@ -378,6 +382,14 @@ pub struct Scenario {
     pub warnings: Vec<String>,
 }
 
+impl FamilyScenario for Scenario {
+    const FAMILY: Family = Family::Planar;
+    type File = ScenarioFile;
+    fn from_file(file: ScenarioFile, default_name: &str) -> Result<Self, Vec<KeyError>> {
+        Scenario::from_file(file, default_name)
+    }
+}
+
 impl Scenario {
     /// What the paper's design conditions depend on (`aeroarm check`): the masses M, m, the star
     /// gains, eps, eps_m, the actuator ranges and the peak derivatives of the references.
@@ -399,9 +411,7 @@ impl Scenario {
 
     /// Read, parse and validate a scenario file.
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| ScenarioError::Io { path: path.display().to_string(), source })?;
-        let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        let (text, stem) = read_path(path)?;
         Self::parse(&text, &path.display().to_string(), &stem)
     }
 
@@ -409,34 +419,14 @@ impl Scenario {
     /// [`merge_table`] applied). The table is written out and parsed, so that errors name a line
     /// and column of that text, as for a file.
     pub fn from_table(table: &toml::Table, origin: &str, default_name: &str) -> Result<Self, ScenarioError> {
-        let text = toml::to_string(table)
-            .map_err(|e| ScenarioError::Parse { path: origin.to_string(), message: e.to_string() })?;
-        Self::parse(&text, origin, default_name)
+        Self::parse(&table_text(table, origin)?, origin, default_name)
     }
 
     /// Parse and validate scenario text; `origin` names it in errors, `default_name` is used when
-    /// the file has no `name`.
+    /// the file has no `name`. A 3-D text is refused with a message naming its family
+    /// ([`crate::AnyScenario`] loads either).
     pub fn parse(text: &str, origin: &str, default_name: &str) -> Result<Self, ScenarioError> {
-        let file: ScenarioFile = toml::from_str(text).map_err(|e| {
-            let mut message = toml_error_message(text, &e);
-            // a 3-D scenario fails here on `plant.model`: say where it is loaded instead
-            if crate::spatial::plant_model_of(text).as_deref() == Some(crate::spatial::MODEL_3D) {
-                message.push_str(&format!(
-                    "\nthis is a 3-D scenario (`[plant] model = \"{}\"`): load it with \
-                     aeroarm_sim::spatial::Scenario3 (`aeroarm run` dispatches on `plant.model`)",
-                    crate::spatial::MODEL_3D
-                ));
-            }
-            ScenarioError::Parse { path: origin.to_string(), message }
-        })?;
-        Self::from_file(file, default_name).map_err(|mut errors| {
-            for e in &mut errors {
-                e.location = locate(text, &e.key);
-            }
-            // in file order; problems with defaults last
-            errors.sort_by_key(|e| e.location.unwrap_or((usize::MAX, 0)));
-            ScenarioError::Invalid { path: origin.to_string(), errors }
-        })
+        parse_text(text, origin, default_name).map_err(|(e, _)| e)
     }
 
     /// Validate a parsed file and build the runtime types. Returns every problem found.

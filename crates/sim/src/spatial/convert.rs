@@ -60,7 +60,7 @@ pub enum ConvertError {
 /// The 3-D scenario text of the planar scenario `text` (`origin` names it in messages and in the
 /// header comment; `default_name` when the file has no `name`).
 pub fn planar_to_3d(text: &str, origin: &str, default_name: &str) -> Result<String, ConvertError> {
-    if super::is_3d(text) {
+    if crate::scenario::Family::of_text(text).ok() == Some(crate::scenario::Family::Spatial) {
         return Err(ConvertError::Refused {
             origin: origin.into(),
             reason: format!("it is already a 3-D scenario (`[plant] model = \"{}\"`)", super::MODEL_3D),

@@ -8,8 +8,8 @@
 //! [`crate::integrate::HybridSystem`]`<19>` ([`HeldInput3`]) stepped by the same RK4 and
 //! Dormand-Prince, with contact onset and release located exactly as in the plane.
 //!
-//! Which loader a file needs is its `plant.model`: [`plant_model_of`] reads it without loading
-//! the file; `"full-3d"` ([`MODEL_3D`]) is this module's, anything else (or nothing) is planar.
+//! Which loader a file needs is its `plant.model`, read by the one registry of families
+//! ([`crate::scenario::Family`]); [`crate::AnyScenario`] loads a file of either family.
 
 pub mod check;
 pub mod convert;
@@ -23,17 +23,4 @@ pub use runner::{
 };
 pub use scenario::{Scenario3, Scenario3File};
 
-/// The `plant.model` of a 3-D scenario.
-pub const MODEL_3D: &str = "full-3d";
-
-/// The `plant.model` written in scenario text, if the text is TOML and has one (`None`: not
-/// TOML, no `[plant]`, or no `model`: a planar scenario then, whose default model is "full").
-pub fn plant_model_of(text: &str) -> Option<String> {
-    let t: toml::Table = text.parse().ok()?;
-    t.get("plant")?.as_table()?.get("model")?.as_str().map(str::to_string)
-}
-
-/// Whether scenario text is a 3-D scenario (`[plant] model = "full-3d"`).
-pub fn is_3d(text: &str) -> bool {
-    plant_model_of(text).as_deref() == Some(MODEL_3D)
-}
+pub use crate::scenario::MODEL_3D;

@@ -864,7 +864,7 @@ impl Scenario3 {
             plant: self.plant(),
             wall_motion: self.contact.wall_motion().map(|m| Box::new(m) as Box<dyn PlaneMotion + Send + Sync>),
             nominal: self.nominal,
-            controller: self.controller(),
+            controller: self.controller,
             actuator_limits: self.actuator_limits,
             reference: Box::new(self.reference.clone()),
             rate: self.rate,

@@ -25,8 +25,9 @@ use super::realism::{Actuators3, Disturbances3, Gust3, Pulse3, Sensors3};
 use super::runner::{PlaneMotion, ReferenceSignal3};
 use crate::realism::ForceSensor;
 use crate::scenario::{
-    defaults, locate, toml_error_message, ContactName, ExtraKeys, ForceSensorSection, GustName, IntegratorConfig,
-    IntegratorName, KappaSign, KeyError, Keyed, ScenarioError, SignalSpec, SimConfig, SimSection, Validator,
+    defaults, parse_text, read_path, table_text, ContactName, ExtraKeys, Family, FamilyScenario, ForceSensorSection,
+    GustName, IntegratorConfig, IntegratorName, KappaSign, KeyError, Keyed, ScenarioError, SignalSpec, SimConfig,
+    SimSection, Validator,
 };
 use aeroarm_core::contact::{ContactLaw, Friction};
 use aeroarm_core::math::NestedSaturation;
@@ -885,6 +886,9 @@ pub struct Scenario3 {
     pub wall: Plane,
     /// The parameters the controller was built from (`[controller.model]` over `[plant]`).
     pub nominal: Params3,
+    /// The controller (built from `[controller]` with the nominal parameters, as the planar
+    /// [`crate::scenario::Scenario::controller`]).
+    pub controller: ShippedController3,
     /// `controller.kind`.
     pub controller_kind: Controller3Name,
     /// The gains as written.
@@ -913,35 +917,32 @@ pub struct Scenario3 {
     pub warnings: Vec<String>,
 }
 
+impl FamilyScenario for Scenario3 {
+    const FAMILY: Family = Family::Spatial;
+    type File = Scenario3File;
+    fn from_file(file: Scenario3File, default_name: &str) -> Result<Self, Vec<KeyError>> {
+        Scenario3::from_file(file, default_name)
+    }
+}
+
 impl Scenario3 {
     /// Read, parse and validate a 3-D scenario file.
     pub fn load(path: &Path) -> Result<Self, ScenarioError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| ScenarioError::Io { path: path.display().to_string(), source })?;
-        let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        let (text, stem) = read_path(path)?;
         Self::parse(&text, &path.display().to_string(), &stem)
     }
 
     /// Parse and validate a 3-D scenario built as a TOML table (written out and parsed, so that
     /// errors name a line and column of that text).
     pub fn from_table(table: &toml::Table, origin: &str, default_name: &str) -> Result<Self, ScenarioError> {
-        let text = toml::to_string(table)
-            .map_err(|e| ScenarioError::Parse { path: origin.to_string(), message: e.to_string() })?;
-        Self::parse(&text, origin, default_name)
+        Self::parse(&table_text(table, origin)?, origin, default_name)
     }
 
     /// Parse and validate 3-D scenario text; `origin` names it in errors, `default_name` is used
-    /// when the file has no `name`.
+    /// when the file has no `name`. A planar text is refused with a message naming its family
+    /// ([`crate::AnyScenario`] loads either).
     pub fn parse(text: &str, origin: &str, default_name: &str) -> Result<Self, ScenarioError> {
-        let file: Scenario3File = toml::from_str(text)
-            .map_err(|e| ScenarioError::Parse { path: origin.to_string(), message: toml_error_message(text, &e) })?;
-        Self::from_file(file, default_name).map_err(|mut errors| {
-            for e in &mut errors {
-                e.location = locate(text, &e.key);
-            }
-            errors.sort_by_key(|e| e.location.unwrap_or((usize::MAX, 0)));
-            ScenarioError::Invalid { path: origin.to_string(), errors }
-        })
+        parse_text(text, origin, default_name).map_err(|(e, _)| e)
     }
 
     /// Validate a parsed file and build the runtime types. Returns every problem found.
@@ -954,9 +955,9 @@ impl Scenario3 {
                 "plant.model",
                 written.map_or_else(|| "(not set)".to_string(), |m| format!("\"{m}\"")),
                 &format!(
-                    "\"{}\" in a 3-D scenario (\"full\" and \"reduced\" are planar models, loaded by \
-                     aeroarm_sim::scenario::Scenario; a file without `model` is planar)",
-                    super::MODEL_3D
+                    "\"{}\" in a 3-D scenario (a file without `model` is planar; every family's models: {})",
+                    super::MODEL_3D,
+                    Family::model_list()
                 ),
             ),
         }
@@ -1043,6 +1044,7 @@ impl Scenario3 {
             params,
             wall: f.contact.plane(),
             nominal,
+            controller: k.controller(gains, &nominal, a.core),
             controller_kind: k.kind,
             gains: *gains,
             input: Input3::from_array(k.input),
@@ -1073,14 +1075,13 @@ impl Scenario3 {
     }
 }
 
-impl Scenario3 {
+impl Controller3Settings {
     /// The shipped 3-D controller the file names. The one conversion of `[controller]`: one set
     /// of star gains into the two nested saturations (levels eps_m for the arm, eps for the
     /// position, componentwise in 3-D), the nominal masses inside each law, the kappa_m sign as a
     /// number and the attitude gains with the nominal geometry (r, h, c).
-    pub fn controller(&self) -> ShippedController3 {
-        let (k, n) = (&self.gains, &self.nominal);
-        let mut laws = PaperLaws3::docking(n, self.actuator_limits);
+    pub fn controller(&self, k: &Gains3, n: &Params3, limits: ActuatorLimits3) -> ShippedController3 {
+        let mut laws = PaperLaws3::docking(n, limits);
         laws.arm.gains = NestedSaturation::scheduled(k.k1, k.k2, k.lambda1, k.lambda2, k.epsilon_m);
         laws.arm.kappa_sign = match k.kappa_m_sign {
             KappaSign::Stabilizing => -1.0,
@@ -1088,10 +1089,10 @@ impl Scenario3 {
         };
         laws.position.gains = NestedSaturation::scheduled(k.k1, k.k2, k.lambda1, k.lambda2, k.epsilon);
         laws.attitude = AttitudeLaw3 { kp: k.kp, kd: k.kd, kp_yaw: k.kp_yaw, kd_yaw: k.kd_yaw, r: n.r, h: n.h, c: n.c };
-        let kind = match self.controller_kind {
+        let kind = match self.kind {
             Controller3Name::Paper => ControllerKind3::Paper,
             Controller3Name::VtolBaseline => ControllerKind3::VtolBaseline,
-            Controller3Name::OpenLoop => ControllerKind3::OpenLoop(self.input),
+            Controller3Name::OpenLoop => ControllerKind3::OpenLoop(Input3::from_array(self.input)),
         };
         ShippedController3 { kind, laws }
     }
