@@ -10,7 +10,7 @@ use aeroarm_core::kinematics::p_e;
 use aeroarm_core::params::ActuatorLimits;
 use aeroarm_core::{coords, idx, Input};
 use aeroarm_sim::batch::{run_lanes, LaneJob};
-use aeroarm_sim::runner::{Model, NullRecorder, SimData};
+use aeroarm_sim::runner::{step, Model, NullRecorder, SimData};
 use aeroarm_sim::scenario::{set_dotted, Scenario};
 use numpy::{ndarray::Array2, IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
@@ -151,6 +151,17 @@ impl Env {
             r + STOP_PENALTY
         } else {
             r
+        }
+    }
+
+    /// A run whose periods reached the duration still has the zero-length closing sample at
+    /// `t = duration` (`runner::step`'s last period: the last row, the run's end) to take; take it
+    /// now, so the step that reaches the duration is the episode's last (truncated), not a further
+    /// step of zero length.
+    fn close_at_duration(&mut self) {
+        if !self.data.done && self.data.n >= self.model.sim.steps {
+            // the null recorder never fails
+            let _ = step(&self.model, &mut self.data, &mut NullRecorder);
         }
     }
 
@@ -367,6 +378,10 @@ impl EnvBatch {
                 })
                 .collect();
             run_lanes(&mut jobs);
+            drop(jobs);
+            for env in chunk.iter_mut() {
+                env.close_at_duration();
+            }
         };
         // 3. observations, rewards, ends
         let report = |((slot, o), (res, ep)): (

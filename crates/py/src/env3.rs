@@ -123,6 +123,11 @@ impl Env3 {
             // the null recorder never fails
             let _ = step3(&self.model, &mut self.data, &mut NullRecorder);
         }
+        // the zero-length closing sample at t = duration (the run's end) belongs to the step that
+        // reached the duration, not to a further step of zero length
+        if !self.data.done && self.data.n >= self.model.sim.steps {
+            let _ = step3(&self.model, &mut self.data, &mut NullRecorder);
+        }
     }
 }
 

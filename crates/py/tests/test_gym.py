@@ -111,3 +111,31 @@ def test_bad_actions_are_clear_errors():
         venv.step(np.zeros((2, 4)))
     with pytest.raises(ValueError, match="not finite"):
         venv.step(np.full((3, 4), np.inf))
+
+
+
+@pytest.mark.parametrize("env_id, cls, steps", [(IDS[0], DockEnv, 400)])
+def test_an_episode_is_duration_over_the_step_length_steps(env_id, cls, steps):
+    # 8 s (Dock) or 5 s (ForcePush) at 50 Hz decisions: 400 or 250 steps, each advancing time by
+    # 20 ms; the step that reaches the duration is the truncated one (no step of zero length after it)
+    env = cls(frame_skip=20)
+    env.reset(seed=3)
+    ts = []
+    while True:
+        o, r, te, tr, info = env.step(np.zeros(4, dtype=np.float32))
+        ts.append(info["t"])
+        if te or tr:
+            break
+    assert tr and not te and info["status"] == "ok"
+    assert len(ts) == steps and ts[-1] == steps * 0.02
+    assert np.allclose(np.diff(ts), 0.02, rtol=0, atol=1e-9)
+    # the native vector env ends the episode on the same step
+    venv = gym.make_vec(env_id, num_envs=2, vectorization_mode="vector_entry_point")
+    venv.reset(seed=3)
+    for k in range(1, steps + 2):
+        _, _, te, tr, _ = venv.step(np.zeros((2, 4), dtype=np.float32))
+        if tr[0] or te[0]:
+            break
+    assert k == steps and tr[0] and not te[0]
+    venv.close()
+

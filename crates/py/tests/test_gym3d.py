@@ -142,3 +142,26 @@ def test_raw_zero_action_is_mid_range_and_bad_actions_are_clear_errors():
         venv.step(np.zeros((2, 7)))
     with pytest.raises(ValueError, match="3-D base scenario"):
         Dock3DEnv(scenario=aeroarm.gym._scenarios.DOCK)
+
+
+def test_an_episode_is_400_steps():
+    # 8 s at 50 Hz decisions: 400 steps of 20 ms; the step that reaches t = 8 s is the truncated one
+    env = Dock3DEnv(frame_skip=20, wall_x=(1.03, 1.05))
+    env.reset(seed=2)
+    ts = []
+    while True:
+        o, r, te, tr, info = env.step(np.zeros(7, dtype=np.float32))
+        ts.append(info["t"])
+        if te or tr:
+            break
+    assert tr and not te and info["status"] == "ok"
+    assert len(ts) == 400 and ts[-1] == 8.0
+    assert np.allclose(np.diff(ts), 0.02, rtol=0, atol=1e-9)
+    venv = gym.make_vec(ID, num_envs=2, vectorization_mode="vector_entry_point", wall_x=(1.03, 1.05))
+    venv.reset(seed=2)
+    for k in range(1, 402):
+        _, _, te, tr, _ = venv.step(np.zeros((2, 7), dtype=np.float32))
+        if tr[0] or te[0]:
+            break
+    assert k == 400 and tr[0] and not te[0]
+    venv.close()
