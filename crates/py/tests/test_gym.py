@@ -114,7 +114,7 @@ def test_bad_actions_are_clear_errors():
 
 
 
-@pytest.mark.parametrize("env_id, cls, steps", [(IDS[0], DockEnv, 400)])
+@pytest.mark.parametrize("env_id, cls, steps", [(IDS[0], DockEnv, 400), (IDS[1], ForcePushEnv, 250)])
 def test_an_episode_is_duration_over_the_step_length_steps(env_id, cls, steps):
     # 8 s (Dock) or 5 s (ForcePush) at 50 Hz decisions: 400 or 250 steps, each advancing time by
     # 20 ms; the step that reaches the duration is the truncated one (no step of zero length after it)
@@ -139,3 +139,27 @@ def test_an_episode_is_duration_over_the_step_length_steps(env_id, cls, steps):
     assert k == steps and tr[0] and not te[0]
     venv.close()
 
+
+def test_force_push_zero_action_survives_and_reports_the_force_error():
+    # a = 0 is the base law (the paper's): it must hold the wall for the whole episode in at
+    # least 9 of 10 drawn episodes, so that a residual has something to improve on. The force
+    # error it leaves (the residual's job) is reported: |f_c - f_ref| / f_ref over the last second.
+    env = ForcePushEnv(frame_skip=20)
+    truncated, errors = 0, []
+    for seed in range(10):
+        env.reset(seed=seed)
+        last = []
+        while True:
+            o, r, te, tr, info = env.step(np.zeros(4, dtype=np.float32))
+            if info["t"] > 4.0:
+                last.append(abs(info["f_c"] - info["f_ref"]) / info["f_ref"])
+            if te or tr:
+                break
+        truncated += tr and not te and info["status"] == "ok" and info["t"] == 5.0
+        if tr:
+            assert info["in_contact"] and info["f_c"] > 0, (seed, info)
+            errors.append(float(np.mean(last)))
+    print(f"ForcePush-v0, a = 0: {truncated}/10 episodes reach t = 5 s")
+    assert truncated >= 9
+    print(f"relative force error over the last second: mean {np.mean(errors):.3f}, range {min(errors):.3f}..{max(errors):.3f}")
+    assert all(np.isfinite(errors)) and all(0.0 <= e < 1.0 for e in errors)

@@ -75,8 +75,12 @@ d_e = [[3.0, 0.05], [5.0, 0.20]]
     + _COMMON
 )
 
-#: ForcePush-v0: hover at x* = 0.75 m and extend d_e from 0.05 m to 0.20 m (0.5 s to 1.5 s) into
-#: a wall in [1.08, 1.10] m; hold the drawn force set point; 5 s.
+#: ForcePush-v0: hover at x* = 0.75 m and extend d_e from 0.05 m to 0.20 m (0.5 s to 2.5 s) into
+#: a wall in [1.08, 1.10] m; hold the drawn force set point; 5 s. The extension runs at Dock-v0's
+#: speed (0.075 m/s): at twice that (0.5 s to 1.5 s, the task's first version) the effector hits
+#: the wall at 0.15 m/s, the flap saturates from contact onset and the paper's law (a = 0) tips
+#: past the 1 rad limit at 1.7-1.9 s in every episode; at 0.075 m/s it holds the wall to the end
+#: (crates/py/tests/test_gym.py, test_force_push_zero_action_survives_and_reports_the_force_error).
 FORCE_PUSH = (
     """name = "gym-force-push"
 duration = 5.0
@@ -89,7 +93,7 @@ q_dot = [0.0, 0.0, 0.0, 0.0, 0.0]
 x = 0.75
 y = 1.0
 d_m = 0.0
-d_e = [[0.5, 0.05], [1.5, 0.20]]
+d_e = [[0.5, 0.05], [2.5, 0.20]]
 """
     + _COMMON
 )
