@@ -110,8 +110,9 @@ pub fn run_into3(scn: &Scenario3, out: &Path, quiet: bool, outputs: Outputs) -> 
         let files = crate::view3d::write_run_pictures_3d(out, Some(&limits), pictures)?;
         if !quiet {
             eprintln!(
-                "{} pictures of a 3-D run in {:.2} s -> {}{}",
+                "{} {} of a 3-D run in {:.2} s -> {}{}",
                 files.len(),
+                if files.len() == 1 { "picture" } else { "pictures" },
                 started.elapsed().as_secs_f64(),
                 out.display(),
                 if pictures.view { format!(" (view: {})", out.join("view.html").display()) } else { String::new() }

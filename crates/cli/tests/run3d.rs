@@ -29,6 +29,21 @@ const SHORT: &str =
 wall_point = [0.2, 0.0, 0.0]\nwall_normal = [-1.0, 0.1, 0.0]\n[reference]\nyaw = 0.1\n";
 
 #[test]
+fn the_pictures_line_counts_in_the_singular_for_one() {
+    // --no-plots leaves the page alone: "1 picture of a 3-D run", not "1 pictures"
+    let tmp = tempfile::tempdir().unwrap();
+    let scn = write(tmp.path(), "s.toml", SHORT);
+    let out = tmp.path().join("out");
+    let o = aeroarm(&["run", &scn, "--out", out.to_str().unwrap(), "--no-plots"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("1 picture of a 3-D run in "), "{}", stderr(&o));
+    assert!(out.join("view.html").is_file() && !out.join("arm.png").exists());
+    let o = aeroarm(&["run", &scn, "--out", out.to_str().unwrap(), "--force"]);
+    // five figures as PNG and SVG, and the page
+    assert!(stderr(&o).contains("11 pictures of a 3-D run in "), "{}", stderr(&o));
+}
+
+#[test]
 fn run_writes_the_3d_columns_and_summary() {
     let tmp = tempfile::tempdir().unwrap();
     let scn = write(tmp.path(), "s.toml", SHORT);
