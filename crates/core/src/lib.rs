@@ -29,6 +29,7 @@ pub mod plant;
 pub mod reduced_model;
 pub mod reference;
 pub mod spatial;
+pub mod stops;
 
 pub use nalgebra;
 

@@ -13,3 +13,4 @@ pub mod realism;
 pub mod runner;
 pub mod scenario;
 pub mod spatial;
+pub mod stops;

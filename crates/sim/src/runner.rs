@@ -15,6 +15,7 @@ use aeroarm_core::params::{ActuatorLimits, PlantParams};
 use aeroarm_core::plant::{Loads, Plant};
 use aeroarm_core::reference::ReferenceSample;
 use aeroarm_core::reference::ReferenceSignal;
+use aeroarm_core::stops::{JointStops, StopMode};
 use aeroarm_core::{coords, idx, Input, State};
 
 /// The plant with its input and external loads held (zero-order hold): the system the
@@ -521,6 +522,8 @@ pub struct Model<C: Controller = ShippedController, L: NormalForceLaw = ContactL
     pub realism: Realism,
     /// Start of the metrics' `after` window \[s\] (campaign criteria; 0 by default).
     pub metrics_after: f64,
+    /// The joints' end stops (`[plant] joint_stops = true`; `None`: the strokes are unbounded).
+    pub stops: Option<JointStops<2>>,
 }
 
 impl<C: Controller, L: NormalForceLaw> Model<C, L> {
@@ -552,6 +555,7 @@ impl<C: Controller, L: NormalForceLaw> Model<C, L> {
             envelope: self.envelope,
             realism: self.realism,
             metrics_after: self.metrics_after,
+            stops: self.stops,
         }
     }
 
@@ -601,6 +605,7 @@ impl Scenario {
             envelope: self.limits,
             realism: self.realism.clone(),
             metrics_after: 0.0,
+            stops: self.stops,
         }
     }
 }
@@ -634,6 +639,8 @@ pub struct SimData<M> {
     pub stats: Stats,
     /// Metrics so far (finalized when the run ends).
     pub metrics: Metrics,
+    /// Which joints are against an end stop ([`Model::stops`]).
+    pub stop_mode: StopMode,
     /// Why the run stopped early, once it has.
     pub stop: Option<Stop>,
     /// Whether the run is over (duration reached or stopped).
@@ -692,6 +699,10 @@ impl<M: Clone + core::fmt::Debug> SimData<M> {
                 first_contact_t: in_contact.then_some(0.0),
                 ..Metrics::default()
             },
+            stop_mode: model.stops.map_or(StopMode::default(), |s| {
+                let (d, dd) = <HeldInput<'_, L> as crate::stops::JointForced<10, 2>>::joints(&x);
+                s.mode_at(&d, &dd)
+            }),
             stop: envelope_violation(&model.envelope, &x, 0.0),
             done: false,
             t_end: model.duration,
@@ -745,9 +756,15 @@ pub fn step<C: Controller, L: NormalForceLaw>(
         let (t0, t1) = (n as f64 * h, n1 as f64 * h);
         let (x, mode) = (&mut data.state, &mut data.in_contact);
         let plant = &model.plant;
-        let advanced = match sys.solver {
+        let advanced = match (sys.solver, &model.stops) {
+            (_, Some(stops)) => {
+                let (stepper, stop_mode) = (&mut data.stepper, &mut data.stop_mode);
+                crate::stops::advance_with_stops(stepper, sys, stops, (t0, t1), x, mode, stop_mode, &mut on_switch)
+            }
             // the hot path: the same numbers, without the general system's branches
-            Some(solver) if sys.wall_motion.is_none() && plant.is_paper_case(sys.loads.as_ref(), Some(&solver)) => {
+            (Some(solver), None)
+                if sys.wall_motion.is_none() && plant.is_paper_case(sys.loads.as_ref(), Some(&solver)) =>
+            {
                 let fast = PaperCase { plant, input: sys.input, solver };
                 data.stepper.advance(&fast, t0, t1, x, mode, &mut on_switch)
             }

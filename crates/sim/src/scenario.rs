@@ -268,14 +268,20 @@ pub type PlantSection = Keyed<PlantParams, PlantModel>;
 pub struct PlantModel {
     /// `plant.model`: "full" (default) or "reduced".
     pub model: ModelKind,
+    /// `joint_stops`, `stop_stiffness`, `stop_damping`, `stroke_d_m`, `stroke_d_e` (extension).
+    pub stops: crate::stops::StopKeys<2>,
 }
 
 impl ExtraKeys for PlantModel {
-    const KEYS: &'static [&'static str] = &["model"];
+    const KEYS: &'static [&'static str] =
+        &["model", "joint_stops", "stop_stiffness", "stop_damping", "stroke_d_m", "stroke_d_e"];
     const FIRST: bool = true;
-    fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, _key: &str, map: &mut A) -> Result<(), A::Error> {
-        self.model = map.next_value()?;
-        Ok(())
+    fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, key: &str, map: &mut A) -> Result<(), A::Error> {
+        if key == "model" {
+            self.model = map.next_value()?;
+            return Ok(());
+        }
+        self.stops.read(key, map, &["d_m", "d_e"])
     }
 }
 
@@ -1359,6 +1365,8 @@ pub struct Scenario {
     pub sim: SimConfig,
     /// The envelope.
     pub limits: Limits,
+    /// The joints' end stops (`[plant] joint_stops = true`).
+    pub stops: Option<aeroarm_core::stops::JointStops<2>>,
     /// Sensors, actuator dynamics, disturbances (each `None` when ideal).
     pub realism: Realism,
     /// Things that are allowed but probably not meant (e.g. a hover point outside an actuator range).
@@ -1437,6 +1445,7 @@ impl Scenario {
 
         let params = f.plant.core;
         params.problems(&mut v.core("plant"));
+        f.plant.extra.stops.validate(&mut v, "plant", &["d_m", "d_e"]);
         let a = &f.actuators;
         a.core.problems(&mut v.core("actuators"));
 
@@ -1547,6 +1556,7 @@ impl Scenario {
                 output_rate: s.output_rate,
             },
             limits: f.limits,
+            stops: f.plant.extra.stops.stops(),
             warnings: hover_warnings(&plant, &controller, &f.initial.q),
             realism: Realism {
                 sensors: f.sensors.sensors(),

@@ -65,9 +65,12 @@ impl<'a, C: Controller> LaneJob<'a, C> {
 }
 
 /// Whether the lanes take this model (else [`run_lanes`] runs it on the scalar path): a plant
-/// the batched plant supports, a fixed wall, RK4.
+/// the batched plant supports, a fixed wall, no joint stops, RK4.
 pub fn eligible<C: Controller>(model: &Model<C, ContactLaw>) -> bool {
-    supports(&model.plant) && model.wall_motion.is_none() && matches!(model.sim.integrator, IntegratorConfig::Rk4)
+    supports(&model.plant)
+        && model.wall_motion.is_none()
+        && model.stops.is_none()
+        && matches!(model.sim.integrator, IntegratorConfig::Rk4)
 }
 
 /// The lane width [`run_lanes`] uses: `AEROARM_LANES` if set (`off`/`0`/`1`: none), else 4 with

@@ -29,6 +29,7 @@ use aeroarm_core::spatial::rotation::wrap_pi;
 use aeroarm_core::spatial::{
     body_rates, idx3, q3, q_of, ActuatorLimits3, Coords3, Input3, Loads3, Params3, Spatial, State3,
 };
+use aeroarm_core::stops::{JointStops, StopMode};
 use nalgebra::Vector3;
 
 /// A 3-D reference generator: values and derivatives of x*, y*, z*, yaw*, d_m*, d_l*, d_e* and
@@ -357,6 +358,8 @@ pub struct Model3<C: Controller<Spatial>, L: NormalForceLaw = ContactLaw> {
     pub realism: Realism3,
     /// Start of the metrics' `after` window \[s\].
     pub metrics_after: f64,
+    /// The joints' end stops (`[plant] joint_stops = true`; `None`: the strokes are unbounded).
+    pub stops: Option<JointStops<3>>,
 }
 
 impl<C: Controller<Spatial>, L: NormalForceLaw> Model3<C, L> {
@@ -376,6 +379,7 @@ impl<C: Controller<Spatial>, L: NormalForceLaw> Model3<C, L> {
             envelope: self.envelope,
             realism: self.realism,
             metrics_after: self.metrics_after,
+            stops: self.stops,
         }
     }
 
@@ -415,6 +419,8 @@ pub struct SimData3<M> {
     pub state: State3,
     /// Contact mode at grid step `n`.
     pub in_contact: bool,
+    /// Which joints are against an end stop ([`Model3::stops`]).
+    pub stop_mode: StopMode,
     /// The controller's memory.
     pub memory: M,
     /// The latest control sample (clamped).
@@ -500,6 +506,10 @@ impl<M: Clone + core::fmt::Debug> SimData3<M> {
                 first_contact_t: in_contact.then_some(0.0),
                 ..Metrics3::default()
             },
+            stop_mode: model.stops.map_or(StopMode::default(), |s| {
+                let (d, dd) = <HeldInput3<'_, L> as crate::stops::JointForced<19, 3>>::joints(&x);
+                s.mode_at(&d, &dd)
+            }),
             stop: envelope_violation3(&model.envelope, &x, 0.0),
             done: false,
             t_end: model.duration,
@@ -621,14 +631,24 @@ pub fn step3<C: Controller<Spatial>, L: NormalForceLaw>(
                 }
             }
         };
-        let advanced = data.stepper.advance(
-            &sys,
-            n as f64 * h,
-            n1 as f64 * h,
-            &mut data.state,
-            &mut data.in_contact,
-            &mut on_switch,
-        );
+        let span = (n as f64 * h, n1 as f64 * h);
+        let (x, mode) = (&mut data.state, &mut data.in_contact);
+        let advanced = match &model.stops {
+            None => data.stepper.advance(&sys, span.0, span.1, x, mode, &mut on_switch),
+            Some(stops) => {
+                let stepper = &mut data.stepper;
+                crate::stops::advance_with_stops(
+                    stepper,
+                    sys,
+                    stops,
+                    span,
+                    x,
+                    mode,
+                    &mut data.stop_mode,
+                    &mut on_switch,
+                )
+            }
+        };
         match advanced {
             Ok(st) => data.stats += st,
             Err(e) => {
@@ -874,6 +894,7 @@ impl Scenario3 {
             envelope: self.limits,
             realism: self.realism.clone(),
             metrics_after: 0.0,
+            stops: self.stops,
         }
     }
 }

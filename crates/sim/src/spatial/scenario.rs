@@ -99,14 +99,21 @@ pub type Plant3Section = Keyed<Params3, PlantModel3>;
 pub struct PlantModel3 {
     /// `plant.model` as written.
     pub model: Option<String>,
+    /// `joint_stops`, `stop_stiffness`, `stop_damping`, `stroke_d_m`, `stroke_d_l`, `stroke_d_e`
+    /// (extension).
+    pub stops: crate::stops::StopKeys<3>,
 }
 
 impl ExtraKeys for PlantModel3 {
-    const KEYS: &'static [&'static str] = &["model"];
+    const KEYS: &'static [&'static str] =
+        &["model", "joint_stops", "stop_stiffness", "stop_damping", "stroke_d_m", "stroke_d_l", "stroke_d_e"];
     const FIRST: bool = true;
-    fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, _key: &str, map: &mut A) -> Result<(), A::Error> {
-        self.model = Some(map.next_value()?);
-        Ok(())
+    fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, key: &str, map: &mut A) -> Result<(), A::Error> {
+        if key == "model" {
+            self.model = Some(map.next_value()?);
+            return Ok(());
+        }
+        self.stops.read(key, map, &["d_m", "d_l", "d_e"])
     }
 }
 
@@ -907,6 +914,8 @@ pub struct Scenario3 {
     pub sim: SimConfig,
     /// The envelope.
     pub limits: Limits3,
+    /// The joints' end stops (`[plant] joint_stops = true`).
+    pub stops: Option<aeroarm_core::stops::JointStops<3>>,
     /// Sensors, actuator dynamics, disturbances.
     pub realism: Realism3,
     /// Allowed but probably not meant (a hover point outside an actuator range).
@@ -966,6 +975,7 @@ impl Scenario3 {
         }
         let params = f.plant.core;
         params.problems(&mut v.core("plant"));
+        f.plant.extra.stops.validate(&mut v, "plant", &["d_m", "d_l", "d_e"]);
         let a = &f.actuators;
         a.core.problems(&mut v.core("actuators"));
         a.extra.validate(&mut v);
@@ -1061,6 +1071,7 @@ impl Scenario3 {
                 output_rate: s.output_rate,
             },
             limits: f.limits,
+            stops: f.plant.extra.stops.stops(),
             realism: Realism3 {
                 sensors: f.sensors.sensors(),
                 force_sensor: f.sensors.force_sensor(),
