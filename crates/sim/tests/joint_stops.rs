@@ -10,7 +10,7 @@ use aeroarm_core::params::PlantParams;
 use aeroarm_core::plant::{ModelKind, Plant};
 use aeroarm_core::stops::{End, JointStops, StopMode};
 use aeroarm_core::{Input, State};
-use aeroarm_sim::integrate::{Integrator, Rk4, Switch};
+use aeroarm_sim::integrate::{DormandPrince, Integrator, Rk4, Switch};
 use aeroarm_sim::runner::{run, HeldInput, MemoryRecorder};
 use aeroarm_sim::scenario::Scenario;
 use aeroarm_sim::spatial::{run3, MemoryRecorder3, Scenario3};
@@ -19,13 +19,15 @@ use aeroarm_sim::stops::WithStops;
 /// A free fall (u = 0) with d_e moving out at `v0` towards the stop at `hi` (d_m = 0, h = 0,
 /// theta_dot = 0: all motion along x_b through the c.g., so theta and d_m stay put and d_e is
 /// the relative coordinate of the effector against the rest of the vehicle).
-fn fall_towards_the_stop(
-    v0: f64,
-    k: f64,
-    b: f64,
-    t_end: f64,
-    h: f64,
-) -> (Vec<Switch<(bool, StopMode)>>, Vec<(f64, State)>, f64) {
+fn fall_towards_the_stop(v0: f64, k: f64, b: f64, t_end: f64, h: f64) -> Fall {
+    fall_with(Rk4 { step: h }, v0, k, b, t_end)
+}
+
+/// What a fall gives: the switches, the states every 1 ms, the final T + U + k delta^2 / 2 \[J\].
+type Fall = (Vec<Switch<(bool, StopMode)>>, Vec<(f64, State)>, f64);
+
+/// [`fall_towards_the_stop`] with any integrator.
+fn fall_with(mut integrator: impl Integrator, v0: f64, k: f64, b: f64, t_end: f64) -> Fall {
     let p = PlantParams::TABLE_I;
     let plant = Plant { model: ModelKind::Full, params: p, wall: Wall::NONE };
     let stops = JointStops::kelvin_voigt([None, Some([0.0, 0.2])], k, b);
@@ -34,12 +36,11 @@ fn fall_towards_the_stop(
     let mut mode = (false, StopMode::default());
     let mut switches = Vec::new();
     let mut rows = vec![(0.0, x)];
-    let mut rk = Rk4 { step: h };
     let dt = 1e-3;
     let n = (t_end / dt).round() as usize;
     for i in 0..n {
         let (t0, t1) = (i as f64 * dt, (i + 1) as f64 * dt);
-        rk.advance(&sys, t0, t1, &mut x, &mut mode, &mut |s| switches.push(s)).unwrap();
+        integrator.advance(&sys, t0, t1, &mut x, &mut mode, &mut |s| switches.push(s)).unwrap();
         rows.push((t1, x));
     }
     let energy = plant.energy(&x) + stops.energy(&[x[3], x[4]]);
@@ -92,6 +93,18 @@ fn an_undamped_stop_is_a_half_period_of_the_spring_with_the_reduced_mass() {
     let (_, last) = rows.last().unwrap();
     assert!((last[9] + v0).abs() < 1e-6, "rebound rate {}", last[9]);
     assert!(last[2].abs() < 1e-12 && last[3].abs() < 1e-12, "theta {}, d_m {}", last[2], last[3]);
+}
+
+#[test]
+fn dp5_locates_the_onset_and_the_release_too() {
+    let (v0, k) = (0.5, 1e4);
+    let dp5 = DormandPrince { rtol: 1e-10, atol: 1e-13, max_step: 1e-3, min_step: 1e-14, h: 0.0 };
+    let (switches, _, _) = fall_with(dp5, v0, k, 0.0, 0.3);
+    let t_on = (0.2 - D0) / v0;
+    let t_off = t_on + std::f64::consts::PI / (k / mu()).sqrt();
+    assert_eq!(switches.len(), 2, "{switches:?}");
+    eprintln!("DP5: onset {} (closed form {t_on}), release {} (closed form {t_off})", switches[0].t, switches[1].t);
+    assert!((switches[0].t - t_on).abs() < 1e-9 && (switches[1].t - t_off).abs() < 1e-7, "{switches:?}");
 }
 
 #[test]
