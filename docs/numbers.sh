@@ -36,7 +36,10 @@ timed() {
 }
 json() { jq -r "$2" "$1"; }
 
-echo "# docs/numbers.sh at $(git rev-parse --short HEAD) on $(date -u +%F), $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg)"
+cpu="$(awk -F': *' '/^model name/ { print $2; exit }' /proc/cpuinfo 2>/dev/null || true)"
+echo "# docs/numbers.sh at $(git rev-parse --short HEAD) on $(date -u +%F), $(nproc) cores (${cpu:-CPU model unknown}), load $(cut -d' ' -f1-3 /proc/loadavg)"
+# the CPU every [machine] number below was measured on (README and docs name it with them)
+say "cpu_model [machine]" "${cpu:-unknown}"
 echo "# temp dir: $tmp"
 
 # --- docs/performance.md "Memory" table, row `run scenarios/docking.toml`: rows, trajectory.csv
@@ -356,7 +359,21 @@ if [ "${FIRST_BUILD:-0}" = 1 ]; then
   cd "$tmp/fresh"
   CARGO_TARGET_DIR="$tmp/fresh/target" timed cargo run --release -- run scenarios/docking.toml --out "$tmp/fresh/out"
   cd - >/dev/null
+  cp "$tmp/last.err" "$tmp/first.err"
   say "first_build.wall_s [machine]" "$WALL"
   say "first_build.cpu_s [machine]" "$(awk -F': *' '/User time/ { u = $2 } /System time/ { s = $2 } END { print u + s }' "$tmp/time.txt")"
   say "first_build.crates_compiled" "$(grep -c ' Compiling ' "$tmp/last.err")"
+  # README.md "The two commands": the second one right after the first, on the same target
+  # directory (a fresh venv): what it compiles on top of the first build (test-only crates, the
+  # test targets, the Python module), counted from cargo's and maturin's `Compiling` lines
+  cd "$tmp/fresh"
+  CARGO_TARGET_DIR="$tmp/fresh/target" AEROARM_VENV="$tmp/fresh/venv" AEROARM_PIP_VERBOSE=1 timed bash scripts/test-all.sh
+  cd - >/dev/null
+  say "second_command.wall_s [machine]" "$WALL"
+  say "second_command.cpu_s [machine]" "$(awk -F': *' '/User time/ { u = $2 } /System time/ { s = $2 } END { print u + s }' "$tmp/time.txt")"
+  say "second_command.crates_compiled" "$(cat "$tmp/last.out" "$tmp/last.err" | grep -c ' Compiling ')"
+  # of the third-party crates the first command compiled, how many the second compiled again (the
+  # workspace's own crates are compiled again as test targets)
+  compiled() { grep -h ' Compiling ' "$@" | grep -v ' (/' | sed 's/^ *Compiling //' | sort -u; }
+  say "second_command.third_party_crates_compiled_again" "$(comm -12 <(compiled "$tmp/last.out" "$tmp/last.err") <(compiled "$tmp/first.err") | wc -l)"
 fi

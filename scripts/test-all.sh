@@ -3,8 +3,9 @@
 #
 # Makes a virtual environment in target/py-venv if it is missing (AEROARM_VENV to choose another),
 # installs ./crates/py with its test extras (maturin builds the extension module with the same
-# cargo target directory and release profile as the Rust tests, so the library crates are built
-# once), and runs pytest against the CLI binary the Rust tests built. Needs Python >= 3.9 with
+# cargo target directory and release profile as the Rust tests, and crates/hack gives every
+# command the same features, so the crates the README's run command built are not built again:
+# scripts/one-build.sh checks that), and runs pytest against the CLI binary the Rust tests built. Needs Python >= 3.9 with
 # pip and venv, and PyPI; no torch or other heavy packages (those are the examples' and the
 # benchmarks' extras, docs/python.md).
 set -euo pipefail
@@ -18,5 +19,8 @@ venv="${AEROARM_VENV:-$CARGO_TARGET_DIR/py-venv}"
 if [ ! -x "$venv/bin/python" ]; then
   python3 -m venv "$venv"
 fi
-"$venv/bin/python" -m pip install --quiet --disable-pip-version-check "./crates/py[test]"
+# AEROARM_PIP_VERBOSE=1 shows maturin's cargo output (docs/numbers.sh counts what it compiles)
+pipv=--quiet
+[ "${AEROARM_PIP_VERBOSE:-0}" = 1 ] && pipv=-v
+"$venv/bin/python" -m pip install "$pipv" --disable-pip-version-check "./crates/py[test]"
 AEROARM_BIN="$CARGO_TARGET_DIR/release/aeroarm" "$venv/bin/python" -m pytest crates/py/tests -q -p no:cacheprovider
