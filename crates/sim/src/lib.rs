@@ -14,5 +14,6 @@ pub mod realism;
 pub mod runner;
 pub mod scenario;
 pub mod spatial;
+pub mod stops;
 
 pub use loader::AnyScenario;
