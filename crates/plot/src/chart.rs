@@ -750,3 +750,24 @@ pub(crate) fn write_figures(
     }
     Ok(written)
 }
+
+/// The penetration panel `d` (δ \[mm\]) over `t`: when the run penetrated the wall (its largest
+/// δ, `max_pen` \[mm\], is positive) the clearance before the touch, which would dwarf the
+/// penetration, is clipped below −max(`max_pen`, 0.5 mm) and said so; and the wall surface δ = 0.
+pub(crate) fn wall_surface(d: &mut Panel, max_pen: f64, (t0, t1): (f64, f64)) {
+    if max_pen > 0.0 {
+        let floor = -max_pen.max(0.5);
+        d.floor = Some(floor);
+        for s in &mut d.series {
+            s.segments = clip_below(std::mem::take(&mut s.segments), floor);
+        }
+        d.note = Some("δ < 0: clear of the wall (off scale below)".into());
+    }
+    d.series.push(Series {
+        label: "wall surface δ = 0".into(),
+        color: REF_COLOR,
+        dashed: true,
+        width: 1,
+        segments: vec![vec![(t0, 0.0), (t1, 0.0)]],
+    });
+}

@@ -3,7 +3,7 @@
 
 use crate::chart::run_color;
 use crate::chart::{
-    clip_below, clip_to, decimate, metres_to_mm, render_png_svg, robust_limits, spans, truncate, write_figures, Band,
+    clip_to, decimate, metres_to_mm, render_png_svg, robust_limits, spans, truncate, wall_surface, write_figures, Band,
     Panel, Series, Shade, ShadeMode, Sheet, Spec, CMD_COLOR, DECIMATION_BUCKETS, LIMIT_COLOR, PALETTE, REF_COLOR,
     SHADE_COLOR,
 };
@@ -391,21 +391,7 @@ impl<'a> Builder<'a> {
                         .filter(|v| v.is_finite())
                         .fold(f64::NEG_INFINITY, f64::max)
                         * 1000.0;
-                    if max_pen > 0.0 {
-                        let floor = -max_pen.max(0.5);
-                        d.floor = Some(floor);
-                        for s in &mut d.series {
-                            s.segments = clip_below(std::mem::take(&mut s.segments), floor);
-                        }
-                        d.note = Some("δ < 0: clear of the wall (off scale below)".into());
-                    }
-                    d.series.push(Series {
-                        label: "wall surface δ = 0".into(),
-                        color: REF_COLOR,
-                        dashed: true,
-                        width: 1,
-                        segments: vec![vec![(self.t0, 0.0), (self.t1, 0.0)]],
-                    });
+                    wall_surface(&mut d, max_pen, (self.t0, self.t1));
                 } else {
                     let msg = "no wall in this scenario (contact.model = \"none\")";
                     f.series.clear();
