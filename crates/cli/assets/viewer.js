@@ -590,6 +590,17 @@
     return false;
   }
 
+  /** Size the scene `canvas` and the `plots` to their CSS boxes at the device's pixel ratio
+   *  (kept in `state.dpr`, and returned); a plot whose size changed is drawn anew. */
+  function fitAll(state, canvas, plots) {
+    const dpr = window.devicePixelRatio || 1;
+    state.dpr = dpr;
+    fitCanvas(canvas, dpr);
+    for (const p of plots) if (fitCanvas(p.canvas, dpr)) p.w = 0;
+    state.dirty = true;
+    return dpr;
+  }
+
   /** A canvas per plot definition in `wrap`, each with its offscreen copy of the static plot. */
   function plotCanvases(wrap, defs) {
     return defs.map((p) => ({ def: p, canvas: el('canvas', { class: 'aa-plot', 'aria-label': 'plot of ' + p.title }, wrap), off: document.createElement('canvas'), axes: null, w: 0, h: 0 }));
@@ -691,7 +702,25 @@
     return Object.defineProperties(api, Object.getOwnPropertyDescriptors(extra));
   }
 
-  const KIT = { toColumn, niceStep, arrow, fmt, el, speedControl, fitCanvas, plotCanvases, plotWithCursor, transport, bindInput, startPlayer, PM };
+  /** The player's layout in `root`: the scene canvas (class `sceneClass`, aria-label `label`)
+   *  and the control bar: play, the speed menu (`speeds`, `want` chosen), the time scrubber, the
+   *  clock and the follow checkbox (more controls may follow in `bar`). */
+  function layout(root, sceneClass, label, speeds, want) {
+    root.classList.add('aa-viewer');
+    const sceneWrap = el('div', { class: 'aa-scene-wrap' }, root);
+    const canvas = el('canvas', { class: sceneClass, 'aria-label': label }, sceneWrap);
+    const bar = el('div', { class: 'aa-controls' }, root);
+    const play = el('button', { class: 'aa-play', type: 'button', title: 'play / pause (space)' }, bar);
+    const { select: speed, setSpeed } = speedControl(bar, speeds, want);
+    const scrub = el('input', { class: 'aa-scrub', type: 'range', min: '0', max: '1', step: 'any', value: '0', 'aria-label': 'time' }, bar);
+    const clock = el('span', { class: 'aa-clock' }, bar);
+    const followLabel = el('label', {}, bar);
+    const follow = el('input', { type: 'checkbox', class: 'aa-follow' }, followLabel);
+    followLabel.appendChild(document.createTextNode(' follow'));
+    return { canvas, bar, play, speed, setSpeed, scrub, clock, follow };
+  }
+
+  const KIT = { toColumn, niceStep, arrow, fmt, el, layout, fitAll, plotCanvases, plotWithCursor, transport, bindInput, startPlayer, PM };
 
   // ---------------------------------------------------------------------------------------------
   // The player
@@ -699,17 +728,8 @@
   /** Build the viewer inside `root` and show `run`. opts: {autoplay, speed}. */
   function mount(root, run, opts) {
     opts = opts || {};
-    root.classList.add('aa-viewer');
-    const sceneWrap = el('div', { class: 'aa-scene-wrap' }, root);
-    const canvas = el('canvas', { class: 'aa-scene', 'aria-label': 'animation of the aerial manipulator' }, sceneWrap);
-    const bar = el('div', { class: 'aa-controls' }, root);
-    const play = el('button', { class: 'aa-play', type: 'button', title: 'play / pause (space)' }, bar);
-    const { select: speed, setSpeed } = speedControl(bar, SPEEDS, Number(opts.speed) > 0 ? Number(opts.speed) : 2);
-    const scrub = el('input', { class: 'aa-scrub', type: 'range', min: '0', max: '1', step: 'any', value: '0', 'aria-label': 'time' }, bar);
-    const clock = el('span', { class: 'aa-clock' }, bar);
-    const followLabel = el('label', {}, bar);
-    const follow = el('input', { type: 'checkbox', class: 'aa-follow' }, followLabel);
-    followLabel.appendChild(document.createTextNode(' follow'));
+    const { canvas, bar, play, speed, setSpeed, scrub, clock, follow } =
+      layout(root, 'aa-scene', 'animation of the aerial manipulator', SPEEDS, Number(opts.speed) > 0 ? Number(opts.speed) : 2);
     const loopLabel = el('label', {}, bar);
     const loop = el('input', { type: 'checkbox', class: 'aa-loop' }, loopLabel);
     loop.checked = true;
@@ -738,11 +758,7 @@
     }
 
     function resize() {
-      const dpr = window.devicePixelRatio || 1;
-      state.dpr = dpr;
-      fitCanvas(canvas, dpr);
-      for (const p of plots) if (fitCanvas(p.canvas, dpr)) p.w = 0;
-      state.dirty = true;
+      fitAll(state, canvas, plots);
     }
 
     function drawPlots() {

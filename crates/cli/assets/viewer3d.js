@@ -28,7 +28,7 @@
   'use strict';
 
   // the player's parts and drawing helpers of viewer.js (inlined before this file)
-  const { toColumn, niceStep, arrow, fmt, el, speedControl, fitCanvas, plotCanvases, plotWithCursor, transport, bindInput, startPlayer, PM } = global.AeroarmViewer.kit;
+  const { toColumn, niceStep, arrow, fmt, el, layout, fitAll, plotCanvases, plotWithCursor, transport, bindInput, startPlayer, PM } = global.AeroarmViewer.kit;
 
   const COLOR = {
     bg: '#fbfbfd', text: '#1f2937', muted: '#6b7280', panel: 'rgba(255,255,255,0.9)', border: '#dfe3ea',
@@ -447,17 +447,11 @@
   /** Build the viewer inside `root` and show `run`. opts: {autoplay, speed}. */
   function mount(root, run, opts) {
     opts = opts || {};
-    root.classList.add('aa-viewer');
-    const sceneWrap = el('div', { class: 'aa-scene-wrap' }, root);
-    const canvas = el('canvas', { class: 'aa-scene aa-scene3d', 'aria-label': '3-D animation of the aerial manipulator (drag to orbit)' }, sceneWrap);
-    const bar = el('div', { class: 'aa-controls' }, root);
-    const play = el('button', { class: 'aa-play', type: 'button', title: 'play / pause (space)' }, bar);
-    const { select: speed, setSpeed } = speedControl(bar, SPEEDS, Number(opts.speed) > 0 ? Number(opts.speed) : 1);
-    const scrub = el('input', { class: 'aa-scrub', type: 'range', min: String(run.t0), max: String(run.t1 > run.t0 ? run.t1 : run.t0 + 1), step: 'any', value: String(run.t0), 'aria-label': 'time' }, bar);
-    const clock = el('span', { class: 'aa-clock' }, bar);
-    const followLabel = el('label', {}, bar);
-    const follow = el('input', { type: 'checkbox', class: 'aa-follow' }, followLabel);
-    followLabel.appendChild(document.createTextNode(' follow'));
+    const { canvas, bar, play, speed, setSpeed, scrub, clock, follow } = layout(root, 'aa-scene aa-scene3d',
+      '3-D animation of the aerial manipulator (drag to orbit)', SPEEDS, Number(opts.speed) > 0 ? Number(opts.speed) : 1);
+    scrub.max = String(run.t1 > run.t0 ? run.t1 : run.t0 + 1);
+    scrub.min = String(run.t0);
+    scrub.value = String(run.t0);
     const reset = el('button', { class: 'aa-reset', type: 'button', title: 'reset the view (double-click)' }, bar);
     reset.textContent = 'Reset view';
     const plotsWrap = el('div', { class: 'aa-plots' }, root);
@@ -472,14 +466,10 @@
     }
 
     function resize() {
-      const dpr = window.devicePixelRatio || 1;
-      state.dpr = dpr;
-      fitCanvas(canvas, dpr);
-      for (const p of plots) if (fitCanvas(p.canvas, dpr)) p.w = 0;
+      const dpr = fitAll(state, canvas, plots);
       const W = canvas.width / dpr, H = canvas.height / dpr;
       if (!state.cam) state.cam = fitCamera(run.scene, W, H);
       else { state.cam.width = W; state.cam.height = H; }
-      state.dirty = true;
     }
 
     function drawPlots() {

@@ -467,12 +467,8 @@ fn run_into(scn: &Scenario, out: &Path, quiet: bool, outputs: Outputs) -> Result
     let m = &report.metrics;
     if !report_events_and_stop(&scn.name, out, &summary, report.stop.as_ref()) && !quiet {
         eprintln!(
-            "{}: {} s simulated in {:.3} s ({:.0} steps/s, {:.0}x real time); max position error {:.4} m, max |f_e| {:.3} N, max |f_m| {:.3} N, max f_c {:.3} N, {:.2} s in contact -> {}{}",
-            scn.name,
-            scn.duration,
-            wall_time,
-            scn.sim.steps as f64 / wall_time.max(1e-12),
-            scn.duration / wall_time.max(1e-12),
+            "{}; max position error {:.4} m, max |f_e| {:.3} N, max |f_m| {:.3} N, max f_c {:.3} N, {:.2} s in contact -> {}{}",
+            simulated(&scn.name, scn.duration, wall_time, scn.sim.steps),
             m.max_position_error,
             m.max_abs_f_e,
             m.max_abs_f_m,
@@ -627,6 +623,16 @@ pub(crate) fn run_failed(name: &str, out: &Path, e: impl std::fmt::Display) -> C
         return CliError::Interrupted;
     }
     CliError::Io(format!("{name}: {e}; rows so far are in {} (incomplete)", partial.display()))
+}
+
+/// `NAME: D s simulated in W s (S steps/s, Rx real time)`: how fast a run of `steps` grid steps
+/// and `duration` simulated seconds went in `wall_time` \[s\].
+pub(crate) fn simulated(name: &str, duration: f64, wall_time: f64, steps: u64) -> String {
+    format!(
+        "{name}: {duration} s simulated in {wall_time:.3} s ({:.0} steps/s, {:.0}x real time)",
+        steps as f64 / wall_time.max(1e-12),
+        duration / wall_time.max(1e-12)
+    )
 }
 
 /// Say on stderr what the monitors saw run on and why the run `name` stopped early, if it did

@@ -33,14 +33,9 @@ pub fn run_into3(scn: &Scenario3, out: &Path, quiet: bool, outputs: Outputs) -> 
     let m = &report.metrics;
     if !crate::report_events_and_stop(&scn.name, out, &summary, report.stop.as_ref()) && !quiet {
         eprintln!(
-            "{} (3-D): {} s simulated in {:.3} s ({:.0} steps/s, {:.0}x real time); max position error {:.4} m, \
-             max tilt {:.4} rad, max yaw error {:.4} rad, max |[f_e, f_l, f_m]| {:.3} N, max f_c {:.3} N, \
-             {:.2} s in contact -> {}",
-            scn.name,
-            scn.duration,
-            wall_time,
-            scn.sim.steps as f64 / wall_time.max(1e-12),
-            scn.duration / wall_time.max(1e-12),
+            "{}; max position error {:.4} m, max tilt {:.4} rad, max yaw error {:.4} rad, \
+             max |[f_e, f_l, f_m]| {:.3} N, max f_c {:.3} N, {:.2} s in contact -> {}",
+            crate::simulated(&format!("{} (3-D)", scn.name), scn.duration, wall_time, scn.sim.steps),
             m.max_position_error,
             m.max_tilt,
             m.max_yaw_error,
