@@ -2,11 +2,10 @@
 //! `aeroarm run` writes into summary.json.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn aeroarm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_aeroarm")).args(args).output().expect("run aeroarm")
-}
+mod common;
+use common::aeroarm;
 
 fn shipped(name: &str) -> String {
     let p: PathBuf = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios").join(name);

@@ -1,21 +1,11 @@
 //! The binary end to end: a run writes every contract column; bad input is a clear error with a
 //! non-zero exit, no panic, and no output that looks complete.
 
-use std::path::Path;
-use std::process::{Command, Output};
-
-fn aeroarm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_aeroarm")).args(args).output().expect("run aeroarm")
-}
+mod common;
+use common::{aeroarm, write};
 
 const CONTRACT_COLUMNS: &str = "t, x, y, theta, d_m, d_e, x_dot, y_dot, theta_dot, d_m_dot, d_e_dot, \
 x_ref, y_ref, d_m_ref, d_e_ref, theta_c, T, F, f_m, f_e, f_c, x_e, y_e";
-
-fn write(dir: &Path, name: &str, text: &str) -> String {
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p.display().to_string()
-}
 
 #[test]
 fn run_writes_trajectory_with_contract_columns_and_summary() {

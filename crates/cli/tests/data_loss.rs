@@ -5,12 +5,11 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
+mod common;
+use common::stderr;
+
 fn aeroarm(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_aeroarm")).args(args).output().unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 fn s(p: &Path) -> &str {

@@ -3,17 +3,10 @@
 //! `--no-plots` skips them, and the binary links no system font library.
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Command;
 
-fn aeroarm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_aeroarm")).args(args).output().expect("run aeroarm")
-}
-
-fn write(dir: &Path, name: &str, text: &str) -> String {
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p.display().to_string()
-}
+mod common;
+use common::{aeroarm, write};
 
 /// The figures and their intended pixel sizes: 1400 px wide, an 84 px title band, 300 px per
 /// stacked panel and 30 px for the time axis label.

@@ -4,21 +4,9 @@
 //! and `sweep` on 3-D files.
 
 use std::path::Path;
-use std::process::{Command, Output};
 
-fn aeroarm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_aeroarm")).args(args).output().expect("run aeroarm")
-}
-
-fn write(dir: &Path, name: &str, text: &str) -> String {
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p.display().to_string()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+mod common;
+use common::{aeroarm, stderr, write};
 
 const CONTRACT3: &str = "t,x,y,z,roll,pitch,yaw,d_m,d_l,d_e,x_dot,y_dot,z_dot,roll_dot,pitch_dot,yaw_dot,d_m_dot,\
 d_l_dot,d_e_dot,omega_x,omega_y,omega_z,x_ref,y_ref,z_ref,yaw_ref,d_m_ref,d_l_ref,d_e_ref,roll_c,pitch_c,yaw_c,T,F_x,\

@@ -5,11 +5,9 @@
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-fn aeroarm(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_aeroarm")).args(args).output().expect("run aeroarm")
-}
+mod common;
+use common::aeroarm;
 
 const PUSH: &str = "name = \"push\"\nduration = 2.0\n[initial]\nq = [0.0, 1.0, 0.0, 0.0, 0.2]\n\
 [contact]\nmodel = \"kelvin-voigt\"\nwall_x = 0.34\n[sim]\noutput_rate = 50.0\n";
