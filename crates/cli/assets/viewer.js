@@ -472,14 +472,20 @@
   const PM = { l: 46, r: 10, t: 18, b: 18 };
   const DASH = [5, 4];
 
-  /** The static part of a plot (axes, series) into an offscreen canvas. */
-  function renderPlot(off, run, p, W, H, dpr, prev) {
+  /** The offscreen canvas `off` sized to W x H CSS px at `dpr`, cleared white; its context. */
+  function blankPlot(off, W, H, dpr) {
     off.width = Math.max(1, Math.round(W * dpr));
     off.height = Math.max(1, Math.round(H * dpr));
     const ctx = off.getContext('2d');
     ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
     ctx.fillStyle = '#fff';
     ctx.fillRect(0, 0, W, H);
+    return ctx;
+  }
+
+  /** The static part of a plot (axes, series) into an offscreen canvas. */
+  function renderPlot(off, run, p, W, H, dpr, prev) {
+    const ctx = blankPlot(off, W, H, dpr);
     const [lo, hi] = plotRange(run, p, prev);
     const x0 = PM.l, x1 = W - PM.r, y0 = PM.t, y1 = H - PM.b;
     // the time axis spans the previous run too: a run that failed early does not cut it short
@@ -720,7 +726,7 @@
     return { canvas, bar, play, speed, setSpeed, scrub, clock, follow };
   }
 
-  const KIT = { toColumn, niceStep, arrow, fmt, el, layout, fitAll, plotCanvases, plotWithCursor, transport, bindInput, startPlayer, PM };
+  const KIT = { toColumn, niceStep, arrow, fmt, el, layout, fitAll, blankPlot, plotCanvases, plotWithCursor, transport, bindInput, startPlayer, PM };
 
   // ---------------------------------------------------------------------------------------------
   // The player

@@ -28,7 +28,7 @@
   'use strict';
 
   // the player's parts and drawing helpers of viewer.js (inlined before this file)
-  const { toColumn, niceStep, arrow, fmt, el, layout, fitAll, plotCanvases, plotWithCursor, transport, bindInput, startPlayer, PM } = global.AeroarmViewer.kit;
+  const { toColumn, niceStep, arrow, fmt, el, layout, fitAll, blankPlot, plotCanvases, plotWithCursor, transport, bindInput, startPlayer, PM } = global.AeroarmViewer.kit;
 
   const COLOR = {
     bg: '#fbfbfd', text: '#1f2937', muted: '#6b7280', panel: 'rgba(255,255,255,0.9)', border: '#dfe3ea',
@@ -372,12 +372,7 @@
   }
 
   function renderPlot(off, run, def, W, H, dpr) {
-    off.width = Math.max(1, Math.round(W * dpr));
-    off.height = Math.max(1, Math.round(H * dpr));
-    const ctx = off.getContext('2d');
-    ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
-    ctx.fillStyle = '#fff';
-    ctx.fillRect(0, 0, W, H);
+    const ctx = blankPlot(off, W, H, dpr);
     const vals = def.series.map((s) => plotValues(run, s[0], def));
     let lo = Infinity, hi = -Infinity;
     for (const v of vals) if (v) for (const x of v) if (isFinite(x)) { lo = Math.min(lo, x); hi = Math.max(hi, x); }
