@@ -596,7 +596,7 @@ impl Check3 {
         json!({
             "scenario": self.name,
             "file": self.origin,
-            "model": "full-3d",
+            "model": aeroarm_sim::spatial::MODEL_3D,
             "all_hold": r.all_hold(),
             "outcome": self.report.verdict,
             "exit_status": self.exit_status(),

@@ -231,7 +231,7 @@ pub fn check(scenario: &PyScenario) -> PyResult<String> {
                 .collect();
             let v = serde_json::json!({
                 "scenario": s.name,
-                "model": "full-3d",
+                "model": aeroarm_sim::spatial::MODEL_3D,
                 "all_hold": r.design.all_hold(),
                 "passes": r.verdict.passes(),
                 "verdict": r.verdict,

@@ -77,19 +77,18 @@ impl Gains {
     }
 
     pub(crate) fn validate(&self, v: &mut Validator) {
-        let k = self;
-        for (key, val) in [
-            ("controller.k1", k.k1),
-            ("controller.k2", k.k2),
-            ("controller.lambda1", k.lambda1),
-            ("controller.lambda2", k.lambda2),
-            ("controller.epsilon", k.epsilon),
-            ("controller.epsilon_m", k.epsilon_m),
-        ] {
-            v.positive(key, val);
-        }
-        v.non_negative("controller.kp", k.kp);
-        v.non_negative("controller.kd", k.kd);
+        validate_star(v, [self.k1, self.k2, self.lambda1, self.lambda2, self.epsilon, self.epsilon_m]);
+        v.non_negative("controller.kp", self.kp);
+        v.non_negative("controller.kd", self.kd);
+    }
+}
+
+/// The star gains and levels of every family's nested saturations `[k1, k2, lambda1, lambda2,
+/// epsilon, epsilon_m]`: each > 0.
+pub(crate) fn validate_star(v: &mut Validator, gains: [f64; 6]) {
+    let keys = ["k1", "k2", "lambda1", "lambda2", "epsilon", "epsilon_m"];
+    for (key, val) in keys.iter().zip(gains) {
+        v.positive(&format!("controller.{key}"), val);
     }
 }
 
@@ -157,28 +156,46 @@ impl ExtraKeys for ControllerSettings {
 }
 
 /// `[controller.model]` (extension): the parameters the controller is built from, each defaulting
-/// to the `[plant]` value, so that model uncertainty (true plant != nominal) can be studied.
+/// to the `[plant]` value, so that model uncertainty (true plant != nominal) can be studied. `I`:
+/// the family's inertia (planar a number about z, 3-D the body diagonal).
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
 #[serde(default, deny_unknown_fields)]
 #[allow(missing_docs)]
-pub struct NominalSection {
+pub struct NominalSection<I = f64> {
     pub uav_mass: Option<f64>,
-    pub uav_inertia: Option<f64>,
+    pub uav_inertia: Option<I>,
     pub link_mass: Option<f64>,
-    pub link_inertia: Option<f64>,
+    pub link_inertia: Option<I>,
     pub effector_mass: Option<f64>,
-    pub effector_inertia: Option<f64>,
+    pub effector_inertia: Option<I>,
     pub r: Option<f64>,
     pub h: Option<f64>,
     pub c: Option<f64>,
 }
 
-impl NominalSection {
+/// A family's inertia as written: a number or the components of a diagonal, checked alike.
+pub trait InertiaValue: Copy {
+    /// The dotted-key suffix (`""` or `"[i]"`) and value of each component.
+    fn components(&self) -> Vec<(String, f64)>;
+}
+
+impl InertiaValue for f64 {
+    fn components(&self) -> Vec<(String, f64)> {
+        vec![(String::new(), *self)]
+    }
+}
+
+impl<const N: usize> InertiaValue for [f64; N] {
+    fn components(&self) -> Vec<(String, f64)> {
+        self.iter().enumerate().map(|(i, x)| (format!("[{i}]"), *x)).collect()
+    }
+}
+
+impl<I: InertiaValue> NominalSection<I> {
     pub(crate) fn validate(&self, v: &mut Validator) {
         let nm = self;
         for (key, val) in [
             ("controller.model.uav_mass", nm.uav_mass),
-            ("controller.model.uav_inertia", nm.uav_inertia),
             ("controller.model.effector_mass", nm.effector_mass),
             ("controller.model.c", nm.c),
         ] {
@@ -186,13 +203,21 @@ impl NominalSection {
                 v.positive(key, x);
             }
         }
-        for (key, val) in [
-            ("controller.model.link_mass", nm.link_mass),
-            ("controller.model.link_inertia", nm.link_inertia),
-            ("controller.model.effector_inertia", nm.effector_inertia),
+        if let Some(x) = nm.link_mass {
+            v.non_negative("controller.model.link_mass", x);
+        }
+        for (key, val, positive) in [
+            ("controller.model.uav_inertia", nm.uav_inertia, true),
+            ("controller.model.link_inertia", nm.link_inertia, false),
+            ("controller.model.effector_inertia", nm.effector_inertia, false),
         ] {
-            if let Some(x) = val {
-                v.non_negative(key, x);
+            for (index, x) in val.iter().flat_map(InertiaValue::components) {
+                let key = format!("{key}{index}");
+                if positive {
+                    v.positive(&key, x);
+                } else {
+                    v.non_negative(&key, x);
+                }
             }
         }
         for (key, val) in [("controller.model.r", nm.r), ("controller.model.h", nm.h)] {
@@ -201,7 +226,9 @@ impl NominalSection {
             }
         }
     }
+}
 
+impl NominalSection<f64> {
     /// The nominal parameters: the plant's, overridden where the section sets a value.
     pub fn apply(&self, plant: &PlantParams) -> PlantParams {
         PlantParams {

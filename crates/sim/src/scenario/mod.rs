@@ -129,16 +129,34 @@ impl ExtraKeys for PlantModel {
 /// actuator dynamics of the extension.
 pub type ActuatorSection = Keyed<ActuatorLimits, ActuatorDynamics>;
 
-/// The extension keys of `[actuators]`.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ActuatorDynamics {
-    /// First-order lag time constant per input \[s\] (unset = no lag).
-    pub time_constant: Option<PerInput>,
-    /// Rate limit per input [N/s] (unset = none).
-    pub rate_limit: Option<PerInput>,
+/// A family's table of one optional value per input, by input name.
+pub trait PerInputTable: Copy + serde::de::DeserializeOwned {
+    /// Every key of the table with its value.
+    fn entries(&self) -> Vec<(&'static str, Option<f64>)>;
 }
 
-impl ExtraKeys for ActuatorDynamics {
+impl PerInputTable for PerInput {
+    fn entries(&self) -> Vec<(&'static str, Option<f64>)> {
+        vec![("thrust", self.thrust), ("flap", self.flap), ("f_m", self.f_m), ("f_e", self.f_e)]
+    }
+}
+
+/// The extension keys of `[actuators]`, of any family (`P`: its per-input table).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ActuatorDynamics<P = PerInput> {
+    /// First-order lag time constant per input \[s\] (unset = no lag).
+    pub time_constant: Option<P>,
+    /// Rate limit per input [N/s, N m/s] (unset = none).
+    pub rate_limit: Option<P>,
+}
+
+impl<P> Default for ActuatorDynamics<P> {
+    fn default() -> Self {
+        Self { time_constant: None, rate_limit: None }
+    }
+}
+
+impl<P: PerInputTable> ExtraKeys for ActuatorDynamics<P> {
     const KEYS: &'static [&'static str] = &["time_constant", "rate_limit"];
     const FIRST: bool = false;
     fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, key: &str, map: &mut A) -> Result<(), A::Error> {
@@ -148,18 +166,16 @@ impl ExtraKeys for ActuatorDynamics {
     }
 }
 
-impl ActuatorDynamics {
+impl<P: PerInputTable> ActuatorDynamics<P> {
     pub(crate) fn validate(&self, v: &mut Validator) {
         for (key, per) in [("actuators.time_constant", &self.time_constant), ("actuators.rate_limit", &self.rate_limit)]
         {
-            if let Some(p) = per {
-                for (name, val) in [("thrust", p.thrust), ("flap", p.flap), ("f_m", p.f_m), ("f_e", p.f_e)] {
-                    if let Some(x) = val {
-                        if key.ends_with("rate_limit") {
-                            v.positive(&format!("{key}.{name}"), x);
-                        } else {
-                            v.non_negative(&format!("{key}.{name}"), x);
-                        }
+            for (name, val) in per.iter().flat_map(PerInputTable::entries) {
+                if let Some(x) = val {
+                    if key.ends_with("rate_limit") {
+                        v.positive(&format!("{key}.{name}"), x);
+                    } else {
+                        v.non_negative(&format!("{key}.{name}"), x);
                     }
                 }
             }
@@ -220,6 +236,50 @@ impl Default for SimSection {
             atol: defaults::ATOL,
             max_step: None,
         }
+    }
+}
+
+impl SimSection {
+    /// The run's timing on the integration-step grid, for every family: `duration`, `sim.*` and
+    /// the control period checked (each a whole number of steps); `None` with the problems in `v`.
+    pub(crate) fn config(&self, v: &mut Validator, duration: f64, rate: f64) -> Option<SimConfig> {
+        let s = self;
+        v.positive("duration", duration);
+        if duration.is_finite() && duration > 1e7 {
+            v.fail("duration", duration, "at most 1e7 s");
+        }
+        v.positive("sim.step", s.step);
+        v.positive("sim.output_rate", s.output_rate);
+        let mut timing = None;
+        if v.errors.is_empty() {
+            let steps = v.whole_steps("duration", duration, s.step, "duration");
+            let per_control = v.whole_steps("controller.rate", 1.0 / rate, s.step, "control period 1/rate");
+            let per_output =
+                v.whole_steps("sim.output_rate", 1.0 / s.output_rate, s.step, "output period 1/output_rate");
+            if let (Some(a), Some(b), Some(c)) = (steps, per_control, per_output) {
+                timing = Some((a, b, c));
+            }
+        }
+        let integrator = match s.integrator {
+            IntegratorName::Rk4 => IntegratorConfig::Rk4,
+            IntegratorName::Dp5 => {
+                v.positive("sim.rtol", s.rtol);
+                v.positive("sim.atol", s.atol);
+                if let Some(m) = s.max_step {
+                    v.positive("sim.max_step", m);
+                }
+                IntegratorConfig::Dp5 { rtol: s.rtol, atol: s.atol, max_step: s.max_step.unwrap_or(1.0 / rate) }
+            }
+        };
+        let (steps, steps_per_control, steps_per_output) = timing?;
+        Some(SimConfig {
+            integrator,
+            step: s.step,
+            steps,
+            steps_per_control,
+            steps_per_output,
+            output_rate: s.output_rate,
+        })
     }
 }
 
@@ -433,10 +493,6 @@ impl Scenario {
     pub fn from_file(file: ScenarioFile, default_name: &str) -> Result<Self, Vec<KeyError>> {
         let mut v = Validator::default();
         let f = &file;
-        v.positive("duration", f.duration);
-        if f.duration.is_finite() && f.duration > 1e7 {
-            v.fail("duration", f.duration, "at most 1e7 s");
-        }
 
         let params = f.plant.core;
         params.problems(&mut v.core("plant"));
@@ -479,36 +535,11 @@ impl Scenario {
         f.disturbances.validate(&mut v);
         f.limits.validate(&mut v);
 
-        let s = &f.sim;
-        v.positive("sim.step", s.step);
-        v.positive("sim.output_rate", s.output_rate);
-        let mut timing = None;
-        if v.errors.is_empty() {
-            let steps = v.whole_steps("duration", f.duration, s.step, "duration");
-            let per_control = v.whole_steps("controller.rate", 1.0 / k.rate, s.step, "control period 1/rate");
-            let per_output =
-                v.whole_steps("sim.output_rate", 1.0 / s.output_rate, s.step, "output period 1/output_rate");
-            if let (Some(a), Some(b), Some(c)) = (steps, per_control, per_output) {
-                timing = Some((a, b, c));
-            }
-        }
-        let integrator = match s.integrator {
-            IntegratorName::Rk4 => IntegratorConfig::Rk4,
-            IntegratorName::Dp5 => {
-                v.positive("sim.rtol", s.rtol);
-                v.positive("sim.atol", s.atol);
-                let max_step = s.max_step.unwrap_or(1.0 / k.rate);
-                if let Some(m) = s.max_step {
-                    v.positive("sim.max_step", m);
-                }
-                IntegratorConfig::Dp5 { rtol: s.rtol, atol: s.atol, max_step }
-            }
-        };
-
+        let sim = f.sim.config(&mut v, f.duration, k.rate);
         if !v.errors.is_empty() {
             return Err(v.errors);
         }
-        let (steps, steps_per_control, steps_per_output) = timing.expect("validated above");
+        let sim = sim.expect("validated above");
 
         let plant = Plant { model: f.plant.extra.model, params, wall: f.contact.wall() };
         let nominal = k.model.apply(&params);
@@ -541,14 +572,7 @@ impl Scenario {
             contact: f.contact.clone(),
             initial,
             reference,
-            sim: SimConfig {
-                integrator,
-                step: s.step,
-                steps,
-                steps_per_control,
-                steps_per_output,
-                output_rate: s.output_rate,
-            },
+            sim,
             limits: f.limits,
             warnings: hover_warnings(&plant, &controller, &f.initial.q),
             realism: Realism {

@@ -38,18 +38,33 @@ impl PerState {
     }
 }
 
-/// `[sensors]` (extension). Off by default.
+/// A family's table of one value per measured coordinate and rate, by name (unset = 0).
+pub trait PerStateTable: Copy + Default {
+    /// The names, in the order of [`PerStateTable::values`].
+    const NAMES: &'static [&'static str];
+    /// The values in that order.
+    fn values(&self) -> Vec<f64>;
+}
+
+impl PerStateTable for PerState {
+    const NAMES: &'static [&'static str] = &crate::realism::STATE_NAMES;
+    fn values(&self) -> Vec<f64> {
+        self.to_array().to_vec()
+    }
+}
+
+/// `[sensors]` (extension), of any family (`S`: its per-state table). Off by default.
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
 #[serde(default, deny_unknown_fields)]
-pub struct SensorSection {
+pub struct SensorSection<S = PerState> {
     /// Seed of the noise [-].
     pub seed: u64,
     /// Measurement delay in whole control periods [-].
     pub delay: u32,
     /// Standard deviation of Gaussian noise per state [unit of the state].
-    pub noise: PerState,
+    pub noise: S,
     /// Constant bias per state [unit of the state].
-    pub bias: PerState,
+    pub bias: S,
     /// `[sensors.force]`: the force/torque sensor on the end effector (ideal when unset).
     pub force: ForceSensorSection,
 }
@@ -106,61 +121,67 @@ pub enum GustName {
     OneMinusCosine,
 }
 
-/// `[disturbances.gust]`
+/// `[disturbances.gust]`, of a family whose forces have `N` components (inertial frame).
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
-#[serde(default, deny_unknown_fields)]
-pub struct GustSection {
+#[serde(default, deny_unknown_fields, bound(deserialize = "[f64; N]: Deserialize<'de>"))]
+pub struct GustSection<const N: usize = 2> {
     /// "none", "dryden" or "one-minus-cosine".
     pub model: GustName,
     /// Dryden: standard deviation of the gust force per axis \[N\].
-    pub intensity: [f64; 2],
+    pub intensity: [f64; N],
     /// Dryden: correlation time \[s\].
     pub correlation_time: f64,
     /// 1-cosine: peak force per axis \[N\].
-    pub amplitude: [f64; 2],
+    pub amplitude: [f64; N],
     /// 1-cosine: start \[s\].
     pub start: f64,
     /// 1-cosine: length \[s\].
     pub length: f64,
 }
 
-impl Default for GustSection {
+impl<const N: usize> Default for GustSection<N> {
     fn default() -> Self {
         Self {
             model: GustName::None,
-            intensity: [0.0; 2],
+            intensity: [0.0; N],
             correlation_time: 1.0,
-            amplitude: [0.0; 2],
+            amplitude: [0.0; N],
             start: 0.0,
             length: 1.0,
         }
     }
 }
 
-/// `[disturbances.effector_pulse]`
+/// `[disturbances.effector_pulse]`, `N` force components.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct PulseSection {
+#[serde(deny_unknown_fields, bound(deserialize = "[f64; N]: Deserialize<'de>"))]
+pub struct PulseSection<const N: usize = 2> {
     /// Force on the end effector, inertial frame \[N\].
-    pub force: [f64; 2],
+    pub force: [f64; N],
     /// Start \[s\].
     pub start: f64,
     /// Length \[s\].
     pub length: f64,
 }
 
-/// `[disturbances]` (extension). Off by default.
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
-#[serde(default, deny_unknown_fields)]
-pub struct DisturbanceSection {
+/// `[disturbances]` (extension), `N` force components. Off by default.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(default, deny_unknown_fields, bound(deserialize = "[f64; N]: Deserialize<'de>"))]
+pub struct DisturbanceSection<const N: usize = 2> {
     /// Seed of the gusts [-].
     pub seed: u64,
     /// Constant wind force on the UAV c.g., inertial frame \[N\].
-    pub wind: [f64; 2],
+    pub wind: [f64; N],
     /// Gusts on the UAV.
-    pub gust: GustSection,
+    pub gust: GustSection<N>,
     /// A push on the end effector.
-    pub effector_pulse: Option<PulseSection>,
+    pub effector_pulse: Option<PulseSection<N>>,
+}
+
+impl<const N: usize> Default for DisturbanceSection<N> {
+    fn default() -> Self {
+        Self { seed: 0, wind: [0.0; N], gust: GustSection::default(), effector_pulse: None }
+    }
 }
 
 /// `[limits]` (extension): the envelope of a run. Each check is off unless configured, so that a
@@ -183,16 +204,18 @@ pub struct Limits {
 // gust `model` name next to every model's keys, where the runtime types hold arrays in state
 // order and an enum; one conversion each.
 
-impl SensorSection {
+impl SensorSection<PerState> {
     /// The sensor model, `None` when ideal.
     pub fn sensors(&self) -> Option<crate::realism::Sensors> {
         let s =
             crate::realism::Sensors::new(self.noise.to_array(), self.bias.to_array(), self.delay as usize, self.seed);
         (!s.is_ideal()).then_some(s)
     }
+}
 
+impl<S: PerStateTable> SensorSection<S> {
     /// The force sensor model, `None` when ideal. Its noise is seeded from `sensors.seed` on a
-    /// stream of its own (the state noise is unchanged by adding it).
+    /// stream of its own (the state noise is unchanged by adding it), the same in every family.
     pub fn force_sensor(&self) -> Option<crate::realism::ForceSensor> {
         let f = &self.force;
         let s = crate::realism::ForceSensor::new(
@@ -211,9 +234,8 @@ impl SensorSection {
         if b.is_nan() || b <= 0.0 {
             v.fail("sensors.force.bandwidth", b, "a positive number of Hz (inf: unfiltered)");
         }
-        for (i, (n, b)) in self.noise.to_array().iter().zip(self.bias.to_array()).enumerate() {
-            let name = crate::realism::STATE_NAMES[i];
-            v.non_negative(&format!("sensors.noise.{name}"), *n);
+        for ((name, n), b) in S::NAMES.iter().zip(self.noise.values()).zip(self.bias.values()) {
+            v.non_negative(&format!("sensors.noise.{name}"), n);
             v.finite(&format!("sensors.bias.{name}"), b);
         }
         if self.delay > 10_000 {
@@ -222,7 +244,7 @@ impl SensorSection {
     }
 }
 
-impl ActuatorDynamics {
+impl ActuatorDynamics<PerInput> {
     /// The actuator dynamics, `None` when ideal.
     pub fn actuators(&self) -> Option<crate::realism::Actuators> {
         let a = crate::realism::Actuators::new(
@@ -233,7 +255,7 @@ impl ActuatorDynamics {
     }
 }
 
-impl DisturbanceSection {
+impl DisturbanceSection<2> {
     /// The disturbances, `None` when there are none.
     pub fn disturbances(&self) -> Option<crate::realism::Disturbances> {
         use crate::realism::{Disturbances, Gust, Pulse};
@@ -249,28 +271,34 @@ impl DisturbanceSection {
         let d = Disturbances::new(self.wind, gust, pulse, self.seed);
         (!d.is_none()).then_some(d)
     }
+}
 
+impl<const N: usize> DisturbanceSection<N> {
     pub(crate) fn validate(&self, v: &mut Validator) {
         let d = self;
-        v.finite("disturbances.wind[0]", d.wind[0]);
-        v.finite("disturbances.wind[1]", d.wind[1]);
+        let each = |v: &mut Validator, key: &str, x: &[f64; N], check: fn(&mut Validator, &str, f64)| {
+            for (i, x) in x.iter().enumerate() {
+                check(v, &format!("{key}[{i}]"), *x);
+            }
+        };
+        let finite: fn(&mut Validator, &str, f64) = |v, k, x| {
+            v.finite(k, x);
+        };
+        each(v, "disturbances.wind", &d.wind, finite);
         match d.gust.model {
             GustName::None => {}
             GustName::Dryden => {
-                v.non_negative("disturbances.gust.intensity[0]", d.gust.intensity[0]);
-                v.non_negative("disturbances.gust.intensity[1]", d.gust.intensity[1]);
+                each(v, "disturbances.gust.intensity", &d.gust.intensity, Validator::non_negative);
                 v.positive("disturbances.gust.correlation_time", d.gust.correlation_time);
             }
             GustName::OneMinusCosine => {
-                v.finite("disturbances.gust.amplitude[0]", d.gust.amplitude[0]);
-                v.finite("disturbances.gust.amplitude[1]", d.gust.amplitude[1]);
+                each(v, "disturbances.gust.amplitude", &d.gust.amplitude, finite);
                 v.finite("disturbances.gust.start", d.gust.start);
                 v.positive("disturbances.gust.length", d.gust.length);
             }
         }
         if let Some(p) = &d.effector_pulse {
-            v.finite("disturbances.effector_pulse.force[0]", p.force[0]);
-            v.finite("disturbances.effector_pulse.force[1]", p.force[1]);
+            each(v, "disturbances.effector_pulse.force", &p.force, finite);
             v.finite("disturbances.effector_pulse.start", p.start);
             v.positive("disturbances.effector_pulse.length", p.length);
         }

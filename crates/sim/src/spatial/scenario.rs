@@ -25,9 +25,10 @@ use super::realism::{Actuators3, Disturbances3, Gust3, Pulse3, Sensors3};
 use super::runner::{PlaneMotion, ReferenceSignal3};
 use crate::realism::ForceSensor;
 use crate::scenario::{
-    defaults, parse_text, read_path, table_text, ContactName, ExtraKeys, Family, FamilyScenario, ForceSensorSection,
-    GustName, IntegratorConfig, IntegratorName, KappaSign, KeyError, Keyed, ScenarioError, SignalSpec, SimConfig,
-    SimSection, Validator,
+    defaults, parse_text, read_path, table_text, validate_star, ActuatorDynamics, ContactName, DisturbanceSection,
+    ExtraKeys, Family, FamilyScenario, GustName, GustSection, KappaSign, KeyError, Keyed, NominalSection,
+    PerInputTable, PerStateTable, PulseSection, ScenarioError, SensorSection, SignalSpec, SimConfig, SimSection,
+    Validator,
 };
 use aeroarm_core::contact::{ContactLaw, Friction};
 use aeroarm_core::math::NestedSaturation;
@@ -149,9 +150,11 @@ impl PerInput3 {
         ]
         .map(|v| v.unwrap_or(default))
     }
+}
 
-    fn entries(&self) -> [(&'static str, Option<f64>); 8] {
-        [
+impl PerInputTable for PerInput3 {
+    fn entries(&self) -> Vec<(&'static str, Option<f64>)> {
+        vec![
             ("thrust", self.thrust),
             ("flap", self.flap),
             ("flap_x", self.flap_x),
@@ -164,41 +167,10 @@ impl PerInput3 {
     }
 }
 
-/// The extension keys of a 3-D `[actuators]`.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ActuatorDynamics3 {
-    /// First-order lag time constant per input \[s\] (unset = no lag).
-    pub time_constant: Option<PerInput3>,
-    /// Rate limit per input [N/s, N m/s] (unset = none).
-    pub rate_limit: Option<PerInput3>,
-}
+/// The extension keys of a 3-D `[actuators]` (the planar ones over the seven inputs).
+pub type ActuatorDynamics3 = ActuatorDynamics<PerInput3>;
 
-impl ExtraKeys for ActuatorDynamics3 {
-    const KEYS: &'static [&'static str] = &["time_constant", "rate_limit"];
-    const FIRST: bool = false;
-    fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, key: &str, map: &mut A) -> Result<(), A::Error> {
-        let slot = if key == "time_constant" { &mut self.time_constant } else { &mut self.rate_limit };
-        *slot = Some(map.next_value()?);
-        Ok(())
-    }
-}
-
-impl ActuatorDynamics3 {
-    fn validate(&self, v: &mut Validator) {
-        for (key, per) in [("actuators.time_constant", &self.time_constant), ("actuators.rate_limit", &self.rate_limit)]
-        {
-            for (name, val) in per.iter().flat_map(PerInput3::entries) {
-                if let Some(x) = val {
-                    if key.ends_with("rate_limit") {
-                        v.positive(&format!("{key}.{name}"), x);
-                    } else {
-                        v.non_negative(&format!("{key}.{name}"), x);
-                    }
-                }
-            }
-        }
-    }
-
+impl ActuatorDynamics<PerInput3> {
     /// The actuator dynamics, `None` when ideal.
     pub fn actuators(&self) -> Option<Actuators3> {
         let a = Actuators3::new(
@@ -426,16 +398,7 @@ impl Default for Gains3 {
 impl Gains3 {
     fn validate(&self, v: &mut Validator) {
         let k = self;
-        for (key, val) in [
-            ("controller.k1", k.k1),
-            ("controller.k2", k.k2),
-            ("controller.lambda1", k.lambda1),
-            ("controller.lambda2", k.lambda2),
-            ("controller.epsilon", k.epsilon),
-            ("controller.epsilon_m", k.epsilon_m),
-        ] {
-            v.positive(key, val);
-        }
+        validate_star(v, [k.k1, k.k2, k.lambda1, k.lambda2, k.epsilon, k.epsilon_m]);
         for (key, val) in [
             ("controller.kp", k.kp),
             ("controller.kd", k.kd),
@@ -481,24 +444,10 @@ impl ExtraKeys for Controller3Settings {
     }
 }
 
-/// `[controller.model]` of a 3-D scenario: the parameters the controller is built from, each
-/// defaulting to the `[plant]` value (model uncertainty: true plant != nominal).
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
-#[serde(default, deny_unknown_fields)]
-#[allow(missing_docs)]
-pub struct Nominal3Section {
-    pub uav_mass: Option<f64>,
-    pub uav_inertia: Option<[f64; 3]>,
-    pub link_mass: Option<f64>,
-    pub link_inertia: Option<[f64; 3]>,
-    pub effector_mass: Option<f64>,
-    pub effector_inertia: Option<[f64; 3]>,
-    pub r: Option<f64>,
-    pub h: Option<f64>,
-    pub c: Option<f64>,
-}
+/// `[controller.model]` of a 3-D scenario: the planar section with 3-vector inertias.
+pub type Nominal3Section = NominalSection<[f64; 3]>;
 
-impl Nominal3Section {
+impl NominalSection<[f64; 3]> {
     /// The nominal parameters: the plant's, overridden where the section sets a value.
     pub fn apply(&self, plant: &Params3) -> Params3 {
         Params3 {
@@ -512,42 +461,6 @@ impl Nominal3Section {
             h: self.h.unwrap_or(plant.h),
             c: self.c.unwrap_or(plant.c),
             ..*plant
-        }
-    }
-
-    fn validate(&self, v: &mut Validator) {
-        let nm = self;
-        for (key, val) in [
-            ("controller.model.uav_mass", nm.uav_mass),
-            ("controller.model.effector_mass", nm.effector_mass),
-            ("controller.model.c", nm.c),
-        ] {
-            if let Some(x) = val {
-                v.positive(key, x);
-            }
-        }
-        if let Some(j) = nm.uav_inertia {
-            for (i, x) in j.iter().enumerate() {
-                v.positive(&format!("controller.model.uav_inertia[{i}]"), *x);
-            }
-        }
-        if let Some(x) = nm.link_mass {
-            v.non_negative("controller.model.link_mass", x);
-        }
-        for (key, val) in [
-            ("controller.model.link_inertia", nm.link_inertia),
-            ("controller.model.effector_inertia", nm.effector_inertia),
-        ] {
-            if let Some(j) = val {
-                for (i, x) in j.iter().enumerate() {
-                    v.non_negative(&format!("{key}[{i}]"), *x);
-                }
-            }
-        }
-        for (key, val) in [("controller.model.r", nm.r), ("controller.model.h", nm.h)] {
-            if let Some(x) = val {
-                v.finite(key, x);
-            }
         }
     }
 }
@@ -667,113 +580,32 @@ impl PerState3 {
     }
 }
 
-/// `[sensors]` of a 3-D scenario. Off by default.
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
-#[serde(default, deny_unknown_fields)]
-pub struct Sensor3Section {
-    /// Seed of the noise [-].
-    pub seed: u64,
-    /// Measurement delay in whole control periods [-].
-    pub delay: u32,
-    /// Standard deviation of Gaussian noise per coordinate [unit of the coordinate].
-    pub noise: PerState3,
-    /// Constant bias per coordinate [unit of the coordinate].
-    pub bias: PerState3,
-    /// `[sensors.force]`: the end effector's force sensor (as the planar one).
-    pub force: ForceSensorSection,
+impl PerStateTable for PerState3 {
+    const NAMES: &'static [&'static str] = &super::realism::STATE_NAMES3;
+    fn values(&self) -> Vec<f64> {
+        self.to_array().to_vec()
+    }
 }
 
-impl Sensor3Section {
+/// `[sensors]` of a 3-D scenario (the planar section over the 18 file coordinates and rates).
+pub type Sensor3Section = SensorSection<PerState3>;
+
+impl SensorSection<PerState3> {
     /// The sensor model, `None` when ideal.
     pub fn sensors(&self) -> Option<Sensors3> {
         let s = Sensors3::new(self.noise.to_array(), self.bias.to_array(), self.delay as usize, self.seed);
         (!s.is_ideal()).then_some(s)
     }
-
-    /// The force sensor, `None` when ideal: the planar [`ForceSensor`] seeded as the planar
-    /// loader seeds it (same seed, same readings).
-    pub fn force_sensor(&self) -> Option<ForceSensor> {
-        let f = &self.force;
-        let s = ForceSensor::new(f.noise, f.bias, f.bandwidth, self.seed ^ crate::realism::FORCE_SENSOR_STREAM);
-        (!s.is_ideal()).then_some(s)
-    }
-
-    fn validate(&self, v: &mut Validator) {
-        v.non_negative("sensors.force.noise", self.force.noise);
-        v.finite("sensors.force.bias", self.force.bias);
-        let b = self.force.bandwidth;
-        if b.is_nan() || b <= 0.0 {
-            v.fail("sensors.force.bandwidth", b, "a positive number of Hz (inf: unfiltered)");
-        }
-        for (i, (n, b)) in self.noise.to_array().iter().zip(self.bias.to_array()).enumerate() {
-            let name = super::realism::STATE_NAMES3[i];
-            v.non_negative(&format!("sensors.noise.{name}"), *n);
-            v.finite(&format!("sensors.bias.{name}"), b);
-        }
-        if self.delay > 10_000 {
-            v.fail("sensors.delay", self.delay, "at most 10000 control periods");
-        }
-    }
 }
 
-/// `[disturbances.gust]` of a 3-D scenario.
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
-#[serde(default, deny_unknown_fields)]
-pub struct Gust3Section {
-    /// "none", "dryden" or "one-minus-cosine".
-    pub model: GustName,
-    /// Dryden: standard deviation of the gust force per inertial axis \[N\].
-    pub intensity: [f64; 3],
-    /// Dryden: correlation time \[s\].
-    pub correlation_time: f64,
-    /// 1-cosine: peak force per inertial axis \[N\].
-    pub amplitude: [f64; 3],
-    /// 1-cosine: start \[s\].
-    pub start: f64,
-    /// 1-cosine: length \[s\].
-    pub length: f64,
-}
+/// `[disturbances.gust]` of a 3-D scenario: 3-vectors.
+pub type Gust3Section = GustSection<3>;
+/// `[disturbances.effector_pulse]` of a 3-D scenario: a 3-vector force.
+pub type Pulse3Section = PulseSection<3>;
+/// `[disturbances]` of a 3-D scenario: 3-vector forces (inertial frame).
+pub type Disturbance3Section = DisturbanceSection<3>;
 
-impl Default for Gust3Section {
-    fn default() -> Self {
-        Self {
-            model: GustName::None,
-            intensity: [0.0; 3],
-            correlation_time: 1.0,
-            amplitude: [0.0; 3],
-            start: 0.0,
-            length: 1.0,
-        }
-    }
-}
-
-/// `[disturbances.effector_pulse]` of a 3-D scenario.
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct Pulse3Section {
-    /// Force on the end effector, inertial frame \[N\].
-    pub force: [f64; 3],
-    /// Start \[s\].
-    pub start: f64,
-    /// Length \[s\].
-    pub length: f64,
-}
-
-/// `[disturbances]` of a 3-D scenario. Off by default.
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
-#[serde(default, deny_unknown_fields)]
-pub struct Disturbance3Section {
-    /// Seed of the gusts [-].
-    pub seed: u64,
-    /// Constant wind force on the UAV c.g., inertial frame \[N\].
-    pub wind: [f64; 3],
-    /// Gusts on the UAV.
-    pub gust: Gust3Section,
-    /// A push on the end effector.
-    pub effector_pulse: Option<Pulse3Section>,
-}
-
-impl Disturbance3Section {
+impl DisturbanceSection<3> {
     /// The disturbances, `None` when there are none.
     pub fn disturbances(&self) -> Option<Disturbances3> {
         let g = &self.gust;
@@ -787,36 +619,6 @@ impl Disturbance3Section {
         let pulse = self.effector_pulse.map(|p| Pulse3 { force: p.force, start: p.start, length: p.length });
         let d = Disturbances3::new(self.wind, gust, pulse, self.seed);
         (!d.is_none()).then_some(d)
-    }
-
-    fn validate(&self, v: &mut Validator) {
-        let d = self;
-        for i in 0..3 {
-            v.finite(&format!("disturbances.wind[{i}]"), d.wind[i]);
-        }
-        match d.gust.model {
-            GustName::None => {}
-            GustName::Dryden => {
-                for i in 0..3 {
-                    v.non_negative(&format!("disturbances.gust.intensity[{i}]"), d.gust.intensity[i]);
-                }
-                v.positive("disturbances.gust.correlation_time", d.gust.correlation_time);
-            }
-            GustName::OneMinusCosine => {
-                for i in 0..3 {
-                    v.finite(&format!("disturbances.gust.amplitude[{i}]"), d.gust.amplitude[i]);
-                }
-                v.finite("disturbances.gust.start", d.gust.start);
-                v.positive("disturbances.gust.length", d.gust.length);
-            }
-        }
-        if let Some(p) = &d.effector_pulse {
-            for i in 0..3 {
-                v.finite(&format!("disturbances.effector_pulse.force[{i}]"), p.force[i]);
-            }
-            v.finite("disturbances.effector_pulse.start", p.start);
-            v.positive("disturbances.effector_pulse.length", p.length);
-        }
     }
 }
 
@@ -961,10 +763,6 @@ impl Scenario3 {
                 ),
             ),
         }
-        v.positive("duration", f.duration);
-        if f.duration.is_finite() && f.duration > 1e7 {
-            v.fail("duration", f.duration, "at most 1e7 s");
-        }
         let params = f.plant.core;
         params.problems(&mut v.core("plant"));
         let a = &f.actuators;
@@ -994,34 +792,11 @@ impl Scenario3 {
         f.disturbances.validate(&mut v);
         f.limits.validate(&mut v);
 
-        let s = &f.sim;
-        v.positive("sim.step", s.step);
-        v.positive("sim.output_rate", s.output_rate);
-        let mut timing = None;
-        if v.errors.is_empty() {
-            let steps = v.whole_steps("duration", f.duration, s.step, "duration");
-            let per_control = v.whole_steps("controller.rate", 1.0 / k.rate, s.step, "control period 1/rate");
-            let per_output =
-                v.whole_steps("sim.output_rate", 1.0 / s.output_rate, s.step, "output period 1/output_rate");
-            if let (Some(a), Some(b), Some(c)) = (steps, per_control, per_output) {
-                timing = Some((a, b, c));
-            }
-        }
-        let integrator = match s.integrator {
-            IntegratorName::Rk4 => IntegratorConfig::Rk4,
-            IntegratorName::Dp5 => {
-                v.positive("sim.rtol", s.rtol);
-                v.positive("sim.atol", s.atol);
-                if let Some(m) = s.max_step {
-                    v.positive("sim.max_step", m);
-                }
-                IntegratorConfig::Dp5 { rtol: s.rtol, atol: s.atol, max_step: s.max_step.unwrap_or(1.0 / k.rate) }
-            }
-        };
+        let sim = f.sim.config(&mut v, f.duration, k.rate);
         if !v.errors.is_empty() {
             return Err(v.errors);
         }
-        let (steps, steps_per_control, steps_per_output) = timing.expect("validated above");
+        let sim = sim.expect("validated above");
 
         let q0 = Coords3::from_row_slice(&f.initial.q);
         let qd0 = Coords3::from_row_slice(&f.initial.q_dot);
@@ -1054,14 +829,7 @@ impl Scenario3 {
             initial: state_from_q(&q0, &qd0),
             initial_q: (q0, qd0),
             reference,
-            sim: SimConfig {
-                integrator,
-                step: s.step,
-                steps,
-                steps_per_control,
-                steps_per_output,
-                output_rate: s.output_rate,
-            },
+            sim,
             limits: f.limits,
             realism: Realism3 {
                 sensors: f.sensors.sensors(),
