@@ -128,7 +128,10 @@ fn bad_3d_input_is_exit_2_with_nothing_written() {
             "duration = 1.0\n[plant]\nmodel = \"full-3d\"\n[contact]\nwall_normal = [0, 0, 0]\n",
             "contact.wall_normal = [0, 0, 0]",
         ),
-        ("duration = 1.0\n[plant]\nmodel = \"full-3d\"\n[initial]\nq = [0, 0, 1]\n", "invalid length 3"),
+        (
+            "duration = 1.0\n[plant]\nmodel = \"full-3d\"\n[initial]\nq = [0, 0, 1]\n",
+            "`initial.q` has 3 entries: expected an array of length 9",
+        ),
         (
             "duration = 1.0\n[plant]\nmodel = \"full-3d\"\n[controller]\nkind = \"impedance\"\n",
             "unknown variant `impedance`",
