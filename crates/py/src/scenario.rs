@@ -6,8 +6,7 @@
 //! ([`aeroarm_sim::spatial::Scenario3`]), `"full"`, `"reduced"` or nothing the planar one.
 
 use crate::errors::{scenario_error, scenario_error_in};
-use aeroarm_sim::scenario::{set_dotted, Scenario, ScenarioError};
-use aeroarm_sim::spatial::Scenario3;
+use aeroarm_sim::scenario::{set_dotted, ScenarioError};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
