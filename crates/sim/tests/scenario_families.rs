@@ -15,6 +15,8 @@ const SPATIAL: &str = "duration = 1.0\n[plant]\nmodel = \"full-3d\"\n";
 /// planar contract and its extensions.
 const PLANAR_KEYS: &[(&str, &str, usize, &str)] = &[
     ("plant", "damping", 5, ""),
+    ("plant", "stroke_d_m", 2, ""),
+    ("plant", "stroke_d_e", 2, ""),
     ("actuators", "thrust", 2, ""),
     ("actuators", "flap", 2, ""),
     ("actuators", "f_m", 2, ""),
@@ -36,6 +38,9 @@ const SPATIAL_KEYS: &[(&str, &str, usize, &str)] = &[
     ("plant", "link_inertia", 3, ""),
     ("plant", "effector_inertia", 3, ""),
     ("plant", "damping", 9, ""),
+    ("plant", "stroke_d_m", 2, ""),
+    ("plant", "stroke_d_l", 2, ""),
+    ("plant", "stroke_d_e", 2, ""),
     ("actuators", "thrust", 2, ""),
     ("actuators", "flap", 2, ""),
     ("actuators", "yaw_torque", 2, ""),
