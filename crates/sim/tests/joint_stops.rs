@@ -307,3 +307,29 @@ fn the_3d_stops_conserve_t_plus_u_plus_their_spring_energy_and_bound_the_strokes
     run3(&free, &mut rec, &mut |_| {}).unwrap();
     assert!(rec.rows.iter().any(|r| r.q[8] < -0.01 || r.q[7].abs() > 0.05), "the free joints stay inside");
 }
+
+#[test]
+fn a_converted_scenario_keeps_its_stops_and_its_trajectory() {
+    // `aeroarm convert --to-3d` writes the stops' keys; the 3-D run is the planar one (d_e against
+    // its stop) under the plane map, as every converted scenario
+    let text = DOCK_PAST_THE_STROKE.replace("MODEL", "full");
+    let planar = Scenario::parse(&text, "stroke.toml", "stroke").unwrap();
+    let t3 = aeroarm_sim::spatial::convert::planar_to_3d(&text, "stroke.toml", "stroke").unwrap();
+    assert!(t3.contains("joint_stops = true") && t3.contains("stroke_d_e = [0.0, 0.15]"), "{t3}");
+    let spatial = Scenario3::parse(&t3, "stroke-3d.toml", "stroke-3d").unwrap();
+    assert_eq!(spatial.stops.unwrap().stroke, [None, None, Some([0.0, 0.15])]);
+    let mut rec = MemoryRecorder::default();
+    run(&planar, &mut rec, &mut |_| {}).unwrap();
+    let mut rec3 = MemoryRecorder3::default();
+    run3(&spatial, &mut rec3, &mut |_| {}).unwrap();
+    assert_eq!(rec.rows.len(), rec3.rows.len());
+    let worst = rec
+        .rows
+        .iter()
+        .zip(&rec3.rows)
+        .map(|(a, b)| (a.state[4] - b.q[8]).abs().max((a.state[0] - b.q[0]).abs()))
+        .fold(0.0, f64::max);
+    eprintln!("converted run with stops: max |d_e, x| difference {worst:e}");
+    assert!(worst < 1e-9, "{worst:e}");
+    assert!(rec3.rows.iter().map(|r| r.q[8]).fold(f64::MIN, f64::max) < 0.15 + 7.5 / 1e4);
+}

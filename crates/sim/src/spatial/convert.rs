@@ -214,6 +214,18 @@ fn write_3d(text: &str, origin: &str, scn: &Scenario, file: &ScenarioFile) -> St
         "damping = {}   # [D_x, D_y, D_z, D_roll, D_pitch, D_yaw, D_m, D_l, D_e] from the planar [dx, dy, dtheta, dm, de]",
         arr(&[d[0], 0.0, d[1], 0.0, d[2], 0.0, d[3], 0.0, d[4]])
     );
+    // the joint stops as written (d_l, which stays 0, gets none)
+    let stops = &file.plant.extra.stops;
+    if stops.joint_stops || stops.stroke.iter().any(Option::is_some) {
+        let _ = writeln!(w, "joint_stops = {}", stops.joint_stops);
+        let _ = writeln!(w, "stop_stiffness = {}", num(stops.stop_stiffness));
+        let _ = writeln!(w, "stop_damping = {}", num(stops.stop_damping));
+        for (name, r) in ["d_m", "d_e"].iter().zip(stops.stroke) {
+            if let Some(r) = r {
+                let _ = writeln!(w, "stroke_{name} = {}", arr(&r));
+            }
+        }
+    }
 
     let l = &scn.controller.limits;
     let _ = writeln!(w, "\n[actuators]                # every commanded input is clamped to its range");
