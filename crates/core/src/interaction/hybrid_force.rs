@@ -14,7 +14,8 @@
 //!     u = clamp((v_a - v_b) / C, lambda (d_lo - d_e), lambda (d_hi - d_e))   v_b = x_e_dot - C d_e_dot
 //! contact  (f_c* > 0, f_meas > f_on): F_x = f_r + sigma_L(k_I z) - D x_e_dot
 //!                                     z_k = z_{k-1} + (t_k - t_{k-1}) (f_r - f_meas)
-//!          f_r: f_c* rate-limited to |f_r_dot| <= rho, starting at contact from f_meas
+//!          f_r: f_c* rate-limited to |f_r_dot| <= rho, starting at contact from the normal
+//!               force F_x the arm applied at the previous sample, clamped to [0, f_meas] (bumpless)
 //! along the wall:  f_m = the y component of the paper's arm law (eq. 7: d_m follows d_m*,
 //!                  with its gravity compensation C m g)
 //! mapped by R(theta): F_x = C f_e - S f_m   =>   f_e = (F_x + S f_m) / C
@@ -35,7 +36,10 @@
 //! force sensor's reading (`Measurement::contact_force`; a missing reading, NaN, counts as no
 //! contact). Contact is entered when `f_meas > f_on` (`contact_threshold`) and left when
 //! `f_meas < f_on / 2` (hysteresis; a bounce sends the law back to the guarded approach, which
-//! resets the integrator). The rate limit `rho` (`force_rate`) is for the UAV, not the wall: a
+//! resets the integrator). The ramp starts from the force the arm applied before contact (about
+//! 0 in the approach), not from the impact's first reading: on a 1e5 N/m wall that reading is
+//! up to 3.5 N, and starting there stepped F_x to 3.5 N at once (issue 23 item 12: the vehicle
+//! then tipped over for a 0.3 % change of its pitch inertia). The rate limit `rho` (`force_rate`) is for the UAV, not the wall: a
 //! step of the arm force at impact turns eq. (16)'s theta_c by `atan(f_c* / |v_c|)` at once,
 //! which the attitude loop follows only with the flap saturated; ramping the force in keeps
 //! the attitude error small. The gravity compensation of eq. (7) is kept exactly: with `F_x = 0` the
@@ -177,6 +181,8 @@ pub struct HybridForceMemory {
     pub last_t: Option<f64>,
     /// `f_e` saturated at the previous sample (integration frozen).
     pub frozen: bool,
+    /// The normal force `F_x` the arm was commanded at the previous sample \[N\].
+    pub last_fx: f64,
 }
 
 /// Explicit force regulation along the wall normal (module docs).
@@ -230,14 +236,21 @@ pub(crate) fn regulate(
     if mode != ForceMode::Contact {
         mem.z = 0.0;
     } else if mem.mode != ForceMode::Contact {
-        mem.f_r = f;
+        // bumpless transfer: the force ramp starts from the normal force the arm applied at the
+        // last sample (the approach's, about 0), not from the impact's reading (issue 23 item
+        // 12: a first reading of 3.5 N on a 1e5 N/m wall stepped F_x to 3.5 N at once)
+        mem.f_r = mem.last_fx.clamp(0.0, f);
     } else if dt > 0.0 {
         let step = g.force_rate * dt;
         mem.f_r = f_star.clamp(mem.f_r - step, mem.f_r + step);
     }
     mem.mode = mode;
     let arm = match mode {
-        ForceMode::FreeSpace => arm_paper,
+        ForceMode::FreeSpace => {
+            let (s, c) = libm::sincos(x[idx::THETA]);
+            mem.last_fx = c * arm_paper.x - s * arm_paper.y;
+            arm_paper
+        }
         _ => {
             let xe_dot = effector_velocity(paper, x).x;
             let (s, c) = libm::sincos(x[idx::THETA]);
@@ -253,6 +266,7 @@ pub(crate) fn regulate(
                 }
                 mem.f_r + (g.ki * mem.z).clamp(-g.limit, g.limit) - g.damping * xe_dot
             };
+            mem.last_fx = fx;
             let f_m = arm_paper.y;
             Vector2::new((fx + s * f_m) / c, f_m)
         }
@@ -310,7 +324,8 @@ mod tests {
     fn in_contact_the_arm_pushes_the_set_point_along_the_normal_at_any_attitude() {
         let law = HybridForce { paper: laws(), gains: HybridForceGains::DEFAULT };
         for theta in [-0.2, 0.0, 0.15] {
-            let mut mem = law.init();
+            // in contact, the ramp done (f_r = f_c*), the integrator at rest
+            let mut mem = HybridForceMemory { mode: ForceMode::Contact, f_r: 2.0, ..law.init() };
             let x = hovering(theta);
             let m = Measurement::new(x, 2.0);
             let out = law.update(&mut mem, 0.0, &m, &refs(2.0));
@@ -355,6 +370,51 @@ mod tests {
         assert!((f_e - (2.0 + 3.0)).abs() < 1e-9, "f_e = {f_e}");
         law.update(&mut mem, 2.0, &Measurement::new(x, 0.0), &refs(2.0));
         assert_eq!((mem.mode, mem.z), (ForceMode::Approach, 0.0));
+    }
+
+    /// The rate limit's defining property (issue 23 item 11): in contact from the first sample
+    /// (the ramp starts from the 0 N applied before), a set point of 0.5 N stepped to 2 N at
+    /// 0.1 s and back to 0.5 N at 1 s moves f_r by at most `rho T` per sample, at exactly `rho`
+    /// while it rises, and f_r reaches 2 N after `2 N / rho`.
+    #[test]
+    fn in_contact_the_set_point_ramps_at_the_rate_limit() {
+        let g = HybridForceGains { force_rate: 4.0, ..HybridForceGains::DEFAULT };
+        let law = HybridForce { paper: laws(), gains: g };
+        let mut mem = law.init();
+        let x = hovering(0.0);
+        let dt = 1e-3;
+        let f_star = |t: f64| {
+            if t < 0.1 {
+                0.5
+            } else if t < 1.0 {
+                2.0
+            } else {
+                0.5
+            }
+        };
+        let mut prev = None;
+        let (mut up, mut at_two) = (0, None);
+        for k in 0..1500 {
+            let t = k as f64 * dt;
+            law.update(&mut mem, t, &Measurement::new(x, 1.0), &refs(f_star(t)));
+            assert_eq!(mem.mode, ForceMode::Contact);
+            if let Some(p) = prev {
+                let step: f64 = mem.f_r - p;
+                assert!(step.abs() <= g.force_rate * dt * (1.0 + 1e-12), "t = {t}: |df_r| = {}", step.abs());
+                if step > 0.0 {
+                    up += 1;
+                    assert!((step - g.force_rate * dt).abs() < 1e-12, "t = {t}: ramps at {} N/s", step / dt);
+                }
+            }
+            if at_two.is_none() && (mem.f_r - 2.0).abs() < 1e-12 {
+                at_two = Some(t);
+            }
+            prev = Some(mem.f_r);
+        }
+        // from the 0 N the arm applied before (bumpless), 2 N at 4 N/s: 500 samples up, 2 N at 0.5 s
+        assert_eq!(up, 500);
+        assert!((at_two.unwrap() - 0.5).abs() < 1.5e-3, "{at_two:?}");
+        assert!((mem.f_r - 0.5).abs() < 1e-12, "back at 0.5 N: {}", mem.f_r);
     }
 
     #[test]
