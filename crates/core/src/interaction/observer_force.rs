@@ -347,6 +347,39 @@ mod tests {
         assert!((mem.f_hat - push).abs() < 1e-9, "f_hat = {}", mem.f_hat);
     }
 
+    /// The observer's gain (issue 23 item 11): the residual is a first-order filter of bandwidth
+    /// K_O, so an unknown force F appearing at t_0 is estimated at `(1 - 1/e) F` at
+    /// `t_0 + 1 / K_O`. Sampled at `K_O T = 0.01` the discrete filter gives `1 - 0.99^100` =
+    /// 0.634 F, within 0.3 % of the continuous 0.632 F.
+    #[test]
+    fn the_residuals_step_response_reaches_63_percent_at_one_time_constant() {
+        for k_o in [50.0, 100.0, 400.0] {
+            let gains = ObserverForceGains { wall_x: 10.0, bandwidth: k_o, ..ObserverForceGains::DEFAULT };
+            let law = ObserverForce { paper: laws(), gains };
+            let m = law.paper.arm.mass;
+            let dt = 0.01 / k_o;
+            let (t0, push) = (0.05, 1.3);
+            let mut mem = law.init();
+            let (mut d, mut v) = (0.1, 0.0);
+            let n = libm::round((t0 + 1.0 / k_o) / dt) as usize;
+            for k in 0..=n {
+                let t = k as f64 * dt;
+                let mut x = State::zeros();
+                x[idx::D_E] = d;
+                x[idx::RATE + idx::D_E] = v;
+                law.observe(&mut mem, t, &x);
+                let f_e = 0.8;
+                mem.f_e = f_e;
+                let f = if t >= t0 - 1e-12 { push } else { 0.0 };
+                let a = (f_e - f) / m;
+                d += v * dt + 0.5 * a * dt * dt;
+                v += a * dt;
+            }
+            let want = (1.0 - libm::exp(-1.0)) * push;
+            assert!((mem.f_hat - want).abs() < 5e-3 * push, "K_O = {k_o}: f_hat(1/K_O) = {} vs {want}", mem.f_hat);
+        }
+    }
+
     /// The RLS's defining property on the same joint pressed against a Kelvin-Voigt wall: the
     /// effector (x_e = r + d_e) meets a wall k = 3000 N/m, b = 8 N s/m under a slowly varying
     /// push, the joint integrated finely between samples; from the residual and the kinematics
