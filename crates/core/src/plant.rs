@@ -334,6 +334,77 @@ mod tests {
         Plant { model, params: p, wall: Wall { x: 0.9, velocity: 0.0, law, unilateral: true, friction } }
     }
 
+    /// The wall's moment on the normal-force fast path (issue 23 item 11): with no input, no
+    /// damping and an undamped Kelvin-Voigt wall (its smooth branch `f_c = k delta` held on), the
+    /// fast path ([`full_model::BodyFrameSolver::accelerations_normal`]: loads `None`, solver
+    /// given) must conserve `T + U + k delta^2 / 2`, and the angular momentum about the origin,
+    /// `L = sum m_i p_i x v_i + I theta_dot`, must change at the external moment,
+    /// `dL/dt = sum p_i x m_i g + p_e x [-f_c, 0]`. Both fail if the wall's generalized force on
+    /// theta is left out or has the wrong lever arm. The body tilted, d_m != h, every rate nonzero.
+    #[test]
+    fn the_fast_path_conserves_energy_and_turns_the_body_by_the_walls_moment() {
+        let params = PlantParams { h: 0.03, damping: [0.0; 5], ..PlantParams::TABLE_I };
+        let k = 800.0;
+        let wall = Wall {
+            x: 0.9,
+            velocity: 0.0,
+            law: ContactLaw::KelvinVoigt { stiffness: k, damping: 0.0 },
+            unilateral: true,
+            friction: Friction::NONE,
+        };
+        let pl = Plant { model: ModelKind::Full, params, wall };
+        let solver = pl.solver().expect("the full model's solver");
+        assert!(pl.is_paper_case(None, Some(&solver)), "the test must run on the fast path");
+        let u = Input::default();
+        let f = |x: &State| pl.derivative(x, &u, true, None, Some(&solver));
+        let mut q = crate::Coords::new(0.0, 1.0, 0.25, 0.08, 0.12);
+        q[0] = wall.x + 0.01 - (p_e(&q, params.r, params.h).x - q[0]);
+        let mut x = crate::state_from(&q, &crate::Coords::new(0.05, -0.1, 0.4, 0.2, -0.3));
+        let energy = |x: &State| pl.energy(x) + 0.5 * k * pl.penetration(x).0.powi(2);
+        let momentum = |x: &State| {
+            let (q, qd) = (crate::coords(x), crate::rates(x));
+            let fr = crate::kinematics::Frame::new(&q, params.r, params.h);
+            let cross = |a: nalgebra::Vector2<f64>, b: nalgebra::Vector2<f64>| a.x * b.y - a.y * b.x;
+            let (pb, vb) = (nalgebra::Vector2::new(q[0], q[1]), nalgebra::Vector2::new(qd[0], qd[1]));
+            let pm = crate::kinematics::p_m(&q, params.r, params.h);
+            let vm = crate::kinematics::point_jacobian(&fr, params.r, false) * qd;
+            let pe = p_e(&q, params.r, params.h);
+            let ve = crate::kinematics::point_jacobian(&fr, fr.b, true) * qd;
+            params.uav_mass * cross(pb, vb)
+                + params.link_mass * cross(pm, vm)
+                + params.effector_mass * cross(pe, ve)
+                + full_model::pitch_inertia(&params) * qd[crate::idx::THETA]
+        };
+        let moment = |x: &State| {
+            let q = crate::coords(x);
+            let g = params.gravity;
+            let (pm, pe) = (crate::kinematics::p_m(&q, params.r, params.h), p_e(&q, params.r, params.h));
+            let f_c = k * pl.penetration(x).0;
+            -g * (params.uav_mass * q[0] + params.link_mass * pm.x + params.effector_mass * pe.x) + pe.y * f_c
+        };
+        let e0 = energy(&x);
+        let h = 1e-5;
+        let (mut worst_e, mut worst_l, mut scale_l) = (0.0f64, 0.0f64, 0.0f64);
+        for step in 0..20_000 {
+            if step % 500 == 0 {
+                // dL/dt along the flow by a central difference, against the moment
+                let xd = f(&x);
+                let dl = (momentum(&(x + xd * 1e-6)) - momentum(&(x - xd * 1e-6))) / 2e-6;
+                worst_l = worst_l.max((dl - moment(&x)).abs());
+                scale_l = scale_l.max(moment(&x).abs());
+            }
+            let k1 = f(&x);
+            let k2 = f(&(x + k1 * (h / 2.0)));
+            let k3 = f(&(x + k2 * (h / 2.0)));
+            let k4 = f(&(x + k3 * h));
+            x += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+            worst_e = worst_e.max((energy(&x) - e0).abs());
+        }
+        let delta = pl.penetration(&x).0;
+        assert!(worst_e < 1e-9 * e0.abs(), "energy drift {worst_e} J of {e0} J (delta now {delta})");
+        assert!(worst_l < 1e-6 * scale_l, "dL/dt off the moment by {worst_l} N m (moments up to {scale_l})");
+    }
+
     proptest! {
         #[test]
         fn every_load_takes_the_fast_path_and_agrees_with_the_cholesky_oracle(
