@@ -124,3 +124,80 @@ fn the_table_ii_hover_offset_is_removed() {
     assert!(final_x_error(&paper).abs() > 0.5, "paper: {}", final_x_error(&paper));
     assert!(final_x_error(&with_i).abs() < 2e-3, "paper-integral: {}", final_x_error(&with_i));
 }
+
+/// `paper-integral` with its anti-windup clamp on the state removed, and nothing else changed:
+/// the state `z_free` integrates freely (frozen exactly when the law's is) and is handed to the
+/// law before each sample. The law then integrates and clamps `z_free + dt e`, and since
+/// `sigma_L(k_I clamp(z, L / k_I)) = sigma_L(k_I z)` its output is the unclamped law's.
+struct Unclamped(aeroarm_core::interaction::PaperIntegral);
+
+impl aeroarm_core::control::Controller for Unclamped {
+    type Memory = (aeroarm_core::interaction::IntegralMemory, [f64; 2]);
+    fn init(&self) -> Self::Memory {
+        (self.0.init(), [0.0; 2])
+    }
+    fn update(
+        &self,
+        (mem, z_free): &mut Self::Memory,
+        t: f64,
+        m: &aeroarm_core::control::Measurement,
+        r: &aeroarm_core::reference::ReferenceSample,
+    ) -> aeroarm_core::control::ControlOutput {
+        let (frozen, dt) = (mem.frozen, mem.last_t.map_or(0.0, |t0| t - t0));
+        mem.z = *z_free;
+        let out = self.0.update(mem, t, m, r);
+        if !frozen && dt > 0.0 {
+            z_free[0] += dt * (m.state[0] - r.x.value);
+            z_free[1] += dt * (m.state[1] - r.y.value);
+        }
+        out
+    }
+}
+
+/// The anti-windup's defining property (issue 23 item 11): the UAV hovering at x* = 0 is held
+/// off by a 1-cosine gust on its c.g. (peak 5 N, 20 s; above the integral's L = 2 N for about
+/// 11 s), more than the integral can balance; when the gust
+/// ends, the clamped integral (at most L / k_I stored) recovers quickly with a small
+/// overshoot, where the same law without the clamp, its state wound up over the whole gust,
+/// overshoots far and recovers late.
+#[test]
+fn the_clamp_shortens_the_recovery_after_a_long_saturated_stretch() {
+    let gust: toml::Table =
+        "v = { model = \"one-minus-cosine\", amplitude = [5.0, 0.0], start = 5.0, length = 20.0 }".parse().unwrap();
+    let scn = scenario(
+        "docking_integral.toml",
+        &[
+            ("reference.x", toml::Value::Float(0.0)),
+            ("reference.d_e", toml::Value::Float(0.05)),
+            ("disturbances.gust", gust["v"].clone()),
+        ],
+    );
+    let aeroarm_core::control::ControllerKind::PaperIntegral(gains) = scn.controller.kind else {
+        panic!("docking_integral.toml is paper-integral")
+    };
+    let law = aeroarm_core::interaction::PaperIntegral { paper: scn.controller.laws(), gains };
+    let measure = |rows: &[Row]| {
+        let during = rows.iter().filter(|r| r.t > 12.0 && r.t < 18.0).map(|r| r.state[0]).fold(0.0, f64::max);
+        let overshoot = rows.iter().filter(|r| r.t > 25.0).map(|r| -r.state[0]).fold(0.0, f64::max);
+        let recovered = rows.iter().filter(|r| r.t > 25.0 && r.state[0].abs() > 5e-3).map(|r| r.t).fold(25.0, f64::max);
+        (during, overshoot, recovered - 25.0)
+    };
+    let run = |rec: &mut MemoryRecorder, clamped: bool| {
+        let rep = if clamped {
+            run_model(&scn.model().with_controller(law), rec, &mut |_| {}).unwrap()
+        } else {
+            run_model(&scn.model().with_controller(Unclamped(law)), rec, &mut |_| {}).unwrap()
+        };
+        assert!(rep.stop.is_none(), "clamped {clamped}: {:?}", rep.stop);
+    };
+    let (mut with, mut without) = (MemoryRecorder::default(), MemoryRecorder::default());
+    run(&mut with, true);
+    run(&mut without, false);
+    let (held, over, rec) = measure(&with.rows);
+    let (held_u, over_u, rec_u) = measure(&without.rows);
+    println!("clamped: held off {held:.4} m, overshoot {over:.4} m, within 5 mm after {rec:.2} s");
+    println!("without the clamp: held off {held_u:.4} m, overshoot {over_u:.4} m, within 5 mm after {rec_u:.2} s");
+    // the gust really saturated the integral: the UAV is held off in both runs alike
+    assert!(held > 0.02 && (held - held_u).abs() < 1e-3 * held, "{held} vs {held_u}");
+    assert!(over_u > 1.5 * over && rec_u > 1.5 * rec, "overshoot {over} vs {over_u} m, recovery {rec} vs {rec_u} s");
+}
