@@ -23,10 +23,10 @@
 //!   `s = sqrt(max(|v_c|^2 - f_e^2, 0))` so the law stays defined when `|v_c| < |f_e|`.
 //! - Eq. (22) is kept as printed: `tau_FB = -k_P((theta - theta_c) + k_D theta_dot)`.
 
+use crate::family::{Planar, Space};
 use crate::math::{arg, NestedSaturation};
 use crate::params::ActuatorLimits;
 use crate::reference::ReferenceSample;
-use crate::spatial::{Planar, Space};
 use crate::{idx, Input, State};
 use nalgebra::Vector2;
 

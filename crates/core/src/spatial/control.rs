@@ -1,4 +1,4 @@
-//! What a 3-D controller reads, follows and returns (the [`super::Spatial`] side of
+//! What a 3-D controller reads, follows and returns (the [`crate::family::Spatial`] side of
 //! [`crate::control::Controller`]), and the 3-D laws of `scenario-contract-3d.md`: the paper's
 //! controller extended ([`PaperLaws3`]) and the laws a 3-D scenario can name
 //! ([`ShippedController3`]).
@@ -26,8 +26,9 @@
 //! planar eq. (22) uses `theta - theta_c` unwrapped, so the two agree while
 //! `|theta - theta_c| < pi`.
 
-use super::{idx3, rotation, ActuatorLimits3, Input3, Params3, Spatial, State3};
+use super::{idx3, rotation, ActuatorLimits3, Input3, Params3, State3};
 use crate::control::{Controller, Diagnostics, PaperLaws, Vectoring};
+use crate::family::Spatial;
 use crate::math::NestedSaturation;
 use crate::params::Range;
 use crate::reference::Sample;

@@ -19,6 +19,7 @@
 
 pub mod conditions;
 pub mod control;
+pub mod family;
 pub mod model;
 pub mod rotation;
 
@@ -499,36 +500,4 @@ impl<L: NormalForceLaw> Plane<L> {
             friction: w.friction,
         }
     }
-}
-
-/// Which family of plants a controller is written for: the planar vehicle of the paper or the
-/// 3-D one. [`crate::control::Controller`] is generic over it (planar by default), so one trait
-/// serves both plants and a law names what it measures, follows and commands.
-pub trait Space {
-    /// What the law reads at a sample.
-    type Measurement: Clone + core::fmt::Debug;
-    /// The reference sample it follows.
-    type Reference: Clone + core::fmt::Debug;
-    /// What it returns.
-    type Output: Clone + core::fmt::Debug;
-}
-
-/// The planar vehicle (the paper's).
-#[derive(Clone, Copy, Debug)]
-pub struct Planar;
-
-/// The 3-D vehicle of this module.
-#[derive(Clone, Copy, Debug)]
-pub struct Spatial;
-
-impl Space for Planar {
-    type Measurement = crate::control::Measurement;
-    type Reference = crate::reference::ReferenceSample;
-    type Output = crate::control::ControlOutput;
-}
-
-impl Space for Spatial {
-    type Measurement = control::Measurement3;
-    type Reference = control::ReferenceSample3;
-    type Output = control::ControlOutput3;
 }

@@ -23,12 +23,11 @@ use crate::runner::{
 use crate::scenario::SimConfig;
 use aeroarm_core::contact::{ContactLaw, ContactState, NormalForceLaw};
 use aeroarm_core::control::Controller;
+use aeroarm_core::family::Spatial;
 use aeroarm_core::spatial::control::{ControlOutput3, Measurement3, ReferenceSample3};
 use aeroarm_core::spatial::model::Plant3;
 use aeroarm_core::spatial::rotation::wrap_pi;
-use aeroarm_core::spatial::{
-    body_rates, idx3, q3, q_of, ActuatorLimits3, Coords3, Input3, Loads3, Params3, Spatial, State3,
-};
+use aeroarm_core::spatial::{body_rates, idx3, q3, q_of, ActuatorLimits3, Coords3, Input3, Loads3, Params3, State3};
 use nalgebra::Vector3;
 
 /// A 3-D reference generator: values and derivatives of x*, y*, z*, yaw*, d_m*, d_l*, d_e* and

@@ -1,0 +1,185 @@
+//! What a plant family is: the seam between one vehicle model and the machinery around it
+//! (controllers, the runner, realism, monitor, outputs).
+//!
+//! A family is a zero-sized marker type ([`Planar`], [`Spatial`]) implementing [`Space`] (what a
+//! controller measures, follows and returns: [`crate::control::Controller`] is generic over it)
+//! and [`Family`] (the plant's state, inputs, loads, parameters, its derivative, contact guard and
+//! effector kinematics, and the contact frame every interaction metric is written in). The
+//! families are sibling implementations: [`crate::planar`] (the paper's vehicle) and
+//! [`crate::spatial`] (the 3-D one). This module depends on neither, so nothing here closes an
+//! import circle (`control` reads [`Space`] from here, the families read `control`).
+//!
+//! ## The common embedding
+//! Family-neutral quantities (the effector's position and velocity, the wall's normal) are
+//! inertial 3-vectors. The planar family lives in the inertial x-z plane: planar `(x, y)` is 3-D
+//! `(x, 0, z)` (the convention of `spatial::from_planar` and of `Plane::from_planar`), so the
+//! planar wall `x = x_bar` is the plane through `[x_bar, 0, 0]` with normal `[-1, 0, 0]`.
+
+use crate::contact::{ContactState, NormalForceLaw};
+use crate::params::Range;
+use nalgebra::Vector3;
+
+/// What a controller of a family reads at a sample, follows and returns.
+/// [`crate::control::Controller`] is generic over it (planar by default), so one trait serves
+/// every plant and a law names what it measures, follows and commands.
+pub trait Space {
+    /// What the law reads at a sample.
+    type Measurement: Clone + core::fmt::Debug;
+    /// The reference sample it follows.
+    type Reference: Clone + core::fmt::Debug;
+    /// What it returns.
+    type Output: Clone + core::fmt::Debug;
+}
+
+/// The planar vehicle of the paper (its family: [`crate::planar`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Planar;
+
+/// The 3-D vehicle (its family: [`crate::spatial`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Spatial;
+
+/// The contact frame at a state: where the end effector is and how it moves relative to the
+/// wall, in the common inertial embedding (module docs). Every interaction quantity (force
+/// error, steady contact, the laws' force direction) is read along `normal`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactFrame {
+    /// End-effector position p_e \[m\], inertial.
+    pub effector: Vector3<f64>,
+    /// End-effector velocity p_e_dot \[m/s\], inertial.
+    pub velocity: Vector3<f64>,
+    /// The wall's unit normal into the free side (NaN without a wall).
+    pub normal: Vector3<f64>,
+    /// A point of the wall's surface at this instant \[m\] (NaN without a wall).
+    pub wall_point: Vector3<f64>,
+    /// The wall's velocity \[m/s\] (0 for a fixed wall, NaN without a wall).
+    pub wall_velocity: Vector3<f64>,
+}
+
+impl ContactFrame {
+    /// Penetration `delta = -n . (p_e - point)` \[m\]: the effector's coordinate along the
+    /// inward normal, measured from the surface (positive inside the wall; NaN without a wall).
+    #[inline]
+    pub fn penetration(&self) -> f64 {
+        -self.normal.dot(&(self.effector - self.wall_point))
+    }
+
+    /// Penetration rate `delta_dot = -n . (p_e_dot - v_wall)` \[m/s\].
+    #[inline]
+    pub fn penetration_rate(&self) -> f64 {
+        -self.normal.dot(&(self.velocity - self.wall_velocity))
+    }
+
+    /// The effector's velocity relative to the wall, along it (normal part removed) \[m/s\]:
+    /// what friction acts on.
+    #[inline]
+    pub fn tangential_velocity(&self) -> Vector3<f64> {
+        let v = self.velocity - self.wall_velocity;
+        v - self.normal * self.normal.dot(&v)
+    }
+}
+
+/// A plant family: everything the runner, the realism models, the monitor and the outputs need
+/// to know about one vehicle model, with the plant's physics behind `derivative`, `guard` and
+/// `effector`. Implementations: [`Planar`] ([`crate::planar`]) and [`Spatial`]
+/// ([`crate::spatial`]).
+///
+/// The dimensions are associated types (`State`, `Input`, `InputFlags` are fixed-size vectors
+/// and arrays), so a family is compiled per family without boxing; names are listed once here
+/// (`STATE_NAMES`, `INPUT_NAMES`) for every front end.
+pub trait Family: Space + Copy + Default + core::fmt::Debug + Send + Sync + 'static {
+    /// The family's name as `[plant] model`-level text and in messages (`"planar"`, `"3d"`).
+    const NAME: &'static str;
+    /// Names of the integrated state's entries, in order (one per entry of `State`).
+    const STATE_NAMES: &'static [&'static str];
+    /// Names of the inputs, in order (one per input; the CSV's `u_*`/`*_cmd` suffixes).
+    const INPUT_NAMES: &'static [&'static str];
+
+    /// The integrated plant state (a fixed-size vector, indexable by entry).
+    type State: Copy + core::fmt::Debug + PartialEq + Send + Sync + core::ops::Index<usize, Output = f64>;
+    /// The plant's inputs.
+    type Input: Copy + core::fmt::Debug + Default + PartialEq + Send + Sync;
+    /// One flag per input (which inputs were clamped), `[bool; inputs]`.
+    type InputFlags: Copy + core::fmt::Debug + Default + PartialEq + AsRef<[bool]> + AsMut<[bool]>;
+    /// External point forces besides the inputs (wind, gusts, pushes) \[N\].
+    type Loads: Copy + core::fmt::Debug + Default + PartialEq + Send + Sync;
+    /// Mechanical parameters.
+    type Params: Clone + core::fmt::Debug + PartialEq;
+    /// Actuator ranges (what every command is clamped to).
+    type Limits: Clone + core::fmt::Debug + PartialEq;
+    /// The true plant (parameters and wall) with normal-force law `L`.
+    type Plant<L: NormalForceLaw>: Copy + core::fmt::Debug;
+    /// Parameter-only data the plant's derivative reuses over a run (the planar full model's
+    /// solver; `()` where there is none), built once by [`Family::solver`].
+    type Solver: Copy + core::fmt::Debug;
+
+    /// Input `i` (in [`Family::INPUT_NAMES`] order).
+    fn input(u: &Self::Input, i: usize) -> f64;
+    /// The input with the values `values` (in [`Family::INPUT_NAMES`] order).
+    fn input_from(values: &[f64]) -> Self::Input;
+    /// The range of input `i` in `limits`.
+    fn input_range(limits: &Self::Limits, i: usize) -> Range;
+    /// `u` clamped to `limits`, and which inputs were clamped.
+    fn clamp(limits: &Self::Limits, u: &Self::Input) -> (Self::Input, Self::InputFlags) {
+        let mut values = [0.0; MAX_INPUTS];
+        let mut flags = Self::InputFlags::default();
+        for (i, f) in flags.as_mut().iter_mut().enumerate() {
+            let (v, s) = Self::input_range(limits, i).clamp(Self::input(u, i));
+            values[i] = v;
+            *f = s;
+        }
+        (Self::input_from(&values[..Self::INPUT_NAMES.len()]), flags)
+    }
+
+    /// What an ideal sensor reports: the state and the contact-force reading f_c \[N\].
+    fn measurement(state: &Self::State, contact_force: f64) -> Self::Measurement;
+    /// The state a measurement carries.
+    fn measured_state(m: &Self::Measurement) -> &Self::State;
+    /// The force set point f_c* \[N\] of a reference sample (0 without one).
+    fn force_set_point(r: &Self::Reference) -> f64;
+    /// The applied (clamped) input of a control output.
+    fn applied(out: &Self::Output) -> Self::Input;
+    /// Clamp a control output's command to `limits` (its applied input and flags recomputed).
+    fn clamp_output(out: &mut Self::Output, limits: &Self::Limits);
+
+    /// The plant's parameters.
+    fn params<L: NormalForceLaw>(plant: &Self::Plant<L>) -> &Self::Params;
+    /// The parameter-only solver data for `plant` (once per run).
+    fn solver<L: NormalForceLaw>(plant: &Self::Plant<L>) -> Self::Solver;
+    /// The state derivative with input `u` held, in contact mode `in_contact`, with external
+    /// loads (`None`: no disturbance model).
+    fn derivative<L: NormalForceLaw>(
+        plant: &Self::Plant<L>,
+        solver: &Self::Solver,
+        x: &Self::State,
+        u: &Self::Input,
+        in_contact: bool,
+        loads: Option<&Self::Loads>,
+    ) -> Self::State;
+    /// Guard of the contact mode: positive while `in_contact` is the right mode for `x` (1
+    /// without a wall); a zero crossing inside a step is an onset or a release.
+    fn guard<L: NormalForceLaw>(plant: &Self::Plant<L>, x: &Self::State, in_contact: bool) -> f64;
+    /// The contact mode a state is in when nothing else is known (start of a run).
+    fn contact_mode<L: NormalForceLaw>(plant: &Self::Plant<L>, x: &Self::State) -> bool {
+        Self::has_wall(plant) && Self::guard(plant, x, true) > 0.0
+    }
+    /// Contact quantities at a state by the contract's force law.
+    fn contact_state<L: NormalForceLaw>(plant: &Self::Plant<L>, x: &Self::State) -> ContactState;
+    /// Whether the plant has a wall.
+    fn has_wall<L: NormalForceLaw>(plant: &Self::Plant<L>) -> bool;
+    /// The wall's `(point, unit normal into the free side, velocity)` in the common embedding;
+    /// `None` without a wall.
+    fn wall<L: NormalForceLaw>(plant: &Self::Plant<L>) -> Option<(Vector3<f64>, Vector3<f64>, Vector3<f64>)>;
+    /// End-effector position \[m\] and velocity \[m/s\] at a state, in the common embedding.
+    fn effector<L: NormalForceLaw>(plant: &Self::Plant<L>, x: &Self::State) -> (Vector3<f64>, Vector3<f64>);
+    /// The contact frame at a state (effector kinematics and the wall).
+    fn contact_frame<L: NormalForceLaw>(plant: &Self::Plant<L>, x: &Self::State) -> ContactFrame {
+        let (effector, velocity) = Self::effector(plant, x);
+        let nan = Vector3::repeat(f64::NAN);
+        let (wall_point, normal, wall_velocity) = Self::wall(plant).unwrap_or((nan, nan, nan));
+        ContactFrame { effector, velocity, normal, wall_point, wall_velocity }
+    }
+}
+
+/// The most inputs a family may have (the size of [`Family::clamp`]'s scratch array).
+pub const MAX_INPUTS: usize = 16;

@@ -1,0 +1,110 @@
+//! The planar family's [`Family`] and [`Space`] implementations: the plant
+//! [`crate::plant::Plant`], the controllers' [`Measurement`], [`ReferenceSample`] and
+//! [`ControlOutput`].
+
+use super::{coords, rates, Input, State};
+use crate::contact::{ContactState, NormalForceLaw};
+use crate::control::{ControlOutput, Measurement};
+use crate::family::{Family, Planar, Space};
+use crate::params::{ActuatorLimits, PlantParams, Range};
+use crate::plant::{Loads, Plant};
+use crate::reference::ReferenceSample;
+use nalgebra::Vector3;
+
+impl Space for Planar {
+    type Measurement = Measurement;
+    type Reference = ReferenceSample;
+    type Output = ControlOutput;
+}
+
+impl Family for Planar {
+    const NAME: &'static str = "planar";
+    const STATE_NAMES: &'static [&'static str] =
+        &["x", "y", "theta", "d_m", "d_e", "x_dot", "y_dot", "theta_dot", "d_m_dot", "d_e_dot"];
+    const INPUT_NAMES: &'static [&'static str] = &["T", "F", "f_m", "f_e"];
+
+    type State = State;
+    type Input = Input;
+    type InputFlags = [bool; 4];
+    type Loads = Loads;
+    type Params = PlantParams;
+    type Limits = ActuatorLimits;
+    type Plant<L: NormalForceLaw> = Plant<L>;
+    type Solver = Option<crate::full_model::BodyFrameSolver>;
+
+    #[inline]
+    fn input(u: &Input, i: usize) -> f64 {
+        u.to_array()[i]
+    }
+    #[inline]
+    fn input_from(values: &[f64]) -> Input {
+        Input::from_array([values[0], values[1], values[2], values[3]])
+    }
+    #[inline]
+    fn input_range(limits: &ActuatorLimits, i: usize) -> Range {
+        [limits.thrust, limits.flap, limits.f_m, limits.f_e][i]
+    }
+    #[inline]
+    fn measurement(state: &State, contact_force: f64) -> Measurement {
+        Measurement::new(*state, contact_force)
+    }
+    #[inline]
+    fn measured_state(m: &Measurement) -> &State {
+        &m.state
+    }
+    #[inline]
+    fn force_set_point(r: &ReferenceSample) -> f64 {
+        r.f_c.value
+    }
+    #[inline]
+    fn applied(out: &ControlOutput) -> Input {
+        out.input
+    }
+    #[inline]
+    fn clamp_output(out: &mut ControlOutput, limits: &ActuatorLimits) {
+        out.clamp_to(limits);
+    }
+    #[inline]
+    fn params<L: NormalForceLaw>(plant: &Plant<L>) -> &PlantParams {
+        &plant.params
+    }
+    #[inline]
+    fn solver<L: NormalForceLaw>(plant: &Plant<L>) -> Self::Solver {
+        plant.solver()
+    }
+    #[inline]
+    fn derivative<L: NormalForceLaw>(
+        plant: &Plant<L>,
+        solver: &Self::Solver,
+        x: &State,
+        u: &Input,
+        in_contact: bool,
+        loads: Option<&Loads>,
+    ) -> State {
+        plant.derivative(x, u, in_contact, loads, solver.as_ref())
+    }
+    #[inline]
+    fn guard<L: NormalForceLaw>(plant: &Plant<L>, x: &State, in_contact: bool) -> f64 {
+        plant.guard(x, in_contact)
+    }
+    #[inline]
+    fn contact_state<L: NormalForceLaw>(plant: &Plant<L>, x: &State) -> ContactState {
+        plant.contact_state(x)
+    }
+    #[inline]
+    fn has_wall<L: NormalForceLaw>(plant: &Plant<L>) -> bool {
+        plant.wall.exists()
+    }
+    fn wall<L: NormalForceLaw>(plant: &Plant<L>) -> Option<(Vector3<f64>, Vector3<f64>, Vector3<f64>)> {
+        let w = &plant.wall;
+        w.exists()
+            .then(|| (Vector3::new(w.x, 0.0, 0.0), Vector3::new(-1.0, 0.0, 0.0), Vector3::new(w.velocity, 0.0, 0.0)))
+    }
+    fn effector<L: NormalForceLaw>(plant: &Plant<L>, x: &State) -> (Vector3<f64>, Vector3<f64>) {
+        let (q, qd) = (coords(x), rates(x));
+        let f = crate::kinematics::Frame::new(&q, plant.params.r, plant.params.h);
+        let p = crate::kinematics::p_e(&q, plant.params.r, plant.params.h);
+        let v = crate::kinematics::point_jacobian(&f, f.b, true) * qd;
+        (Vector3::new(p.x, 0.0, p.y), Vector3::new(v.x, 0.0, v.y))
+    }
+}
