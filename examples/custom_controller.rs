@@ -7,6 +7,7 @@
 //!
 //! `cargo run --release --example custom_controller`
 use aeroarm_core::control::{ControlOutput, Controller, ControllerMemory, Measurement, ShippedController};
+use aeroarm_core::family::Planar;
 use aeroarm_core::reference::ReferenceSample;
 use aeroarm_sim::runner::{run_model, MemoryRecorder, Model};
 use aeroarm_sim::scenario::Scenario;
@@ -44,7 +45,7 @@ impl Controller for WithIntegral {
     }
 }
 
-fn final_offset<C: Controller>(model: &Model<C>) -> (f64, String) {
+fn final_offset<C: Controller>(model: &Model<Planar, C>) -> (f64, String) {
     let mut rec = MemoryRecorder::default();
     let report = run_model(model, &mut rec, &mut |_| {}).expect("run");
     let last = rec.rows.last().expect("rows");

@@ -159,6 +159,19 @@ pub trait Family: Space + Copy + Default + core::fmt::Debug + Send + Sync + 'sta
     /// Guard of the contact mode: positive while `in_contact` is the right mode for `x` (1
     /// without a wall); a zero crossing inside a step is an onset or a release.
     fn guard<L: NormalForceLaw>(plant: &Self::Plant<L>, x: &Self::State, in_contact: bool) -> f64;
+    /// [`Family::derivative`] and [`Family::guard`] at the same state (a family may share work
+    /// between them; the numbers must be bit for bit the two calls').
+    #[inline]
+    fn derivative_and_guard<L: NormalForceLaw>(
+        plant: &Self::Plant<L>,
+        solver: &Self::Solver,
+        x: &Self::State,
+        u: &Self::Input,
+        in_contact: bool,
+        loads: Option<&Self::Loads>,
+    ) -> (Self::State, f64) {
+        (Self::derivative(plant, solver, x, u, in_contact, loads), Self::guard(plant, x, in_contact))
+    }
     /// The contact mode a state is in when nothing else is known (start of a run).
     fn contact_mode<L: NormalForceLaw>(plant: &Self::Plant<L>, x: &Self::State) -> bool {
         Self::has_wall(plant) && Self::guard(plant, x, true) > 0.0

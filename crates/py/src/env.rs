@@ -6,6 +6,7 @@
 //! seeded generators and wrap this as a single env, a Gymnasium vector env and an SB3 `VecEnv`.
 
 use crate::controller::{Switch, SwitchMemory};
+use aeroarm_core::family::Planar;
 use aeroarm_core::kinematics::p_e;
 use aeroarm_core::params::ActuatorLimits;
 use aeroarm_core::{coords, idx, Input};
@@ -51,8 +52,8 @@ pub enum ActionMode {
 
 /// One environment: the run of one episode.
 struct Env {
-    model: Model<Switch>,
-    data: SimData<SwitchMemory>,
+    model: Model<Planar, Switch>,
+    data: SimData<Planar, SwitchMemory>,
     wall_x: f64,
     f_ref: f64,
 }

@@ -2,7 +2,7 @@
 //! from a base 3-D scenario with the episode's wall plane (its position along x, the yaw of its
 //! normal, its stiffness), stepped `frame_skip` control periods per action, in parallel (rayon)
 //! with the GIL released. The planar tasks' [`crate::env::EnvBatch`] for the 3-D runner
-//! ([`step3`]); the Python classes (`aeroarm.gym`) draw the episodes from Gymnasium's seeded
+//! ([`aeroarm_sim::runner::step`]); the Python classes (`aeroarm.gym`) draw the episodes from Gymnasium's seeded
 //! generators and wrap it as a single env and a Gymnasium vector env.
 //!
 //! The wall of an episode is the plane through `[wall_x, 0, 0]` with the unit normal
@@ -13,10 +13,11 @@
 use crate::controller::{state3_vector, Switch3, SwitchMemory3};
 use crate::env::{DOCK_F_MAX, F_SCALE, PARALLEL_FROM, STOP_PENALTY};
 use aeroarm_core::spatial::{ActuatorLimits3, Input3};
+use aeroarm_sim::runner::step;
 use aeroarm_sim::runner::NullRecorder;
 use aeroarm_sim::scenario::set_dotted;
 use aeroarm_sim::spatial::runner::tilt_of;
-use aeroarm_sim::spatial::{step3, Model3, Scenario3, SimData3};
+use aeroarm_sim::spatial::{Model3, Scenario3, SimData3};
 use numpy::{ndarray::Array2, IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -121,7 +122,7 @@ impl Env3 {
                 break;
             }
             // the null recorder never fails
-            let _ = step3(&self.model, &mut self.data, &mut NullRecorder);
+            let _ = step(&self.model, &mut self.data, &mut NullRecorder);
         }
     }
 }

@@ -2,7 +2,7 @@
 //!
 //! Everything here is glue over the library crates: scenarios are parsed and validated by
 //! `aeroarm_sim::scenario` (3-D ones, `plant.model = "full-3d"`, by `aeroarm_sim::spatial`), runs
-//! go through `aeroarm_sim::runner::step` / `aeroarm_sim::spatial::step3` (the runners the CLI,
+//! go through `aeroarm_sim::runner::step` for both families (the runner the CLI,
 //! sweeps and the live page use), columns and summaries come from `aeroarm_io`, campaigns from
 //! `aeroarm_sweep`. The Python package (`crates/py/python/aeroarm`) wraps these in the public API.
 //!

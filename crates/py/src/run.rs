@@ -1,7 +1,7 @@
 //! `aeroarm.run`, `aeroarm.Simulator`, `aeroarm.check`: the runner, one control period at a time
 //! or to the end, with the scenario's law, a Python law, or commands set from Python. A 3-D
-//! scenario (`plant.model = "full-3d"`) goes through the 3-D runner (`aeroarm_sim::spatial`:
-//! `step3`, `run_model3`), its rows through the 3-D column table (`aeroarm_io::COLUMNS3`) and its
+//! scenario (`plant.model = "full-3d"`) goes through the same runner as a planar one
+//! (`aeroarm_sim::runner::step` on a `Model3`), its rows through the 3-D column table (`aeroarm_io::COLUMNS3`) and its
 //! summary through `Summary::new3`, exactly as `aeroarm run` does.
 
 use crate::controller::{
@@ -13,7 +13,7 @@ use aeroarm_core::spatial::Input3;
 use aeroarm_core::Input;
 use aeroarm_io::{CsvRecorder, Summary, Tabled, COLUMNS, COLUMNS3};
 use aeroarm_sim::runner::{step, MemoryRecorder, Model, NullRecorder, Recorder, Row, RunError, SimData};
-use aeroarm_sim::spatial::{step3, MemoryRecorder3, Model3, Row3, SimData3};
+use aeroarm_sim::spatial::{MemoryRecorder3, Model3, Row3, SimData3};
 use numpy::{ndarray::Array2, IntoPyArray, PyArray1, PyArray2};
 use pyo3::exceptions::{PyFileExistsError, PyNotADirectoryError, PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -180,7 +180,7 @@ pub fn run(py: Python<'_>, scenario: &PyScenario, controller: Option<&Bound<'_, 
             let report = match ctl {
                 None => {
                     let model = scn.model();
-                    py.detach(|| aeroarm_sim::spatial::run_model3(&model, &mut rec, &mut |_| {})).map_err(run_error)?
+                    py.detach(|| aeroarm_sim::runner::run_model(&model, &mut rec, &mut |_| {})).map_err(run_error)?
                 }
                 Some(ctl) => {
                     let model = scn.model().with_controller(ctl);
@@ -189,7 +189,7 @@ pub fn run(py: Python<'_>, scenario: &PyScenario, controller: Option<&Bound<'_, 
                         return Err(e);
                     }
                     while !data.done {
-                        step3(&model, &mut data, &mut rec).map_err(run_error)?;
+                        step(&model, &mut data, &mut rec).map_err(run_error)?;
                         if let Some(e) = model.controller.take_error() {
                             return Err(e);
                         }
@@ -263,8 +263,16 @@ pub fn check(scenario: &PyScenario) -> PyResult<String> {
 
 /// A run of either plant family with the scenario's law behind a [`Switch`] / [`Switch3`].
 enum Sim {
-    Planar { model: Box<Model<Switch>>, data: Box<SimData<SwitchMemory>>, rows: MemoryRecorder },
-    Spatial { model: Box<Model3<Switch3>>, data: Box<SimData3<SwitchMemory3>>, rows: MemoryRecorder3 },
+    Planar {
+        model: Box<Model<aeroarm_core::family::Planar, Switch>>,
+        data: Box<SimData<aeroarm_core::family::Planar, SwitchMemory>>,
+        rows: MemoryRecorder,
+    },
+    Spatial {
+        model: Box<Model3<Switch3>>,
+        data: Box<SimData3<SwitchMemory3>>,
+        rows: MemoryRecorder3,
+    },
 }
 
 impl Sim {
@@ -362,7 +370,7 @@ impl Simulator {
                 }
                 data.memory.command = command;
                 let rec: &mut dyn Recorder<Row3> = if record { rows } else { &mut NullRecorder };
-                step3(model, data, rec).map_err(run_error)?;
+                step(model, data, rec).map_err(run_error)?;
                 Ok(data.done)
             }
         }

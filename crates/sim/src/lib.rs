@@ -8,6 +8,7 @@
 
 pub mod batch;
 pub mod check;
+pub mod engine;
 pub mod integrate;
 pub mod realism;
 pub mod runner;

@@ -20,6 +20,53 @@ pub const STATE_NAMES: [&str; 10] =
 /// it leaves the state noise unchanged (planar and 3-D scenarios alike).
 pub const FORCE_SENSOR_STREAM: u64 = 0x5f0_5e75_0f0c_e5e7;
 
+/// A sensor model of a family's state `S`: what the controller is told the state is at a
+/// control sample ([`Sensors`], [`crate::spatial::Sensors3`]).
+pub trait StateSensor<S> {
+    /// The reading of the true state `x` at this sample.
+    fn read(&mut self, x: &S) -> S;
+}
+
+/// An actuator model of a family's inputs `U` ([`Actuators`], [`crate::spatial::Actuators3`]).
+pub trait ActuatorModel<U> {
+    /// The applied input at a control sample for the command `cmd` (before any step).
+    fn applied(&self, cmd: &U) -> U;
+    /// Advance one integration step `h` \[s\] towards `cmd`; the applied input after it.
+    fn advance(&mut self, cmd: &U, h: f64) -> U;
+}
+
+/// A disturbance model of a family's loads `L` ([`Disturbances`],
+/// [`crate::spatial::Disturbances3`]).
+pub trait LoadModel<L> {
+    /// The loads held from the control sample at `t` \[s\].
+    fn loads_at(&mut self, t: f64) -> L;
+}
+
+impl StateSensor<State> for Sensors {
+    #[inline]
+    fn read(&mut self, x: &State) -> State {
+        self.measure(x)
+    }
+}
+
+impl ActuatorModel<Input> for Actuators {
+    #[inline]
+    fn applied(&self, cmd: &Input) -> Input {
+        self.output(cmd)
+    }
+    #[inline]
+    fn advance(&mut self, cmd: &Input, h: f64) -> Input {
+        self.step(cmd, h)
+    }
+}
+
+impl LoadModel<aeroarm_core::plant::Loads> for Disturbances {
+    #[inline]
+    fn loads_at(&mut self, t: f64) -> aeroarm_core::plant::Loads {
+        self.sample(t)
+    }
+}
+
 /// A reproducible Gaussian source.
 #[derive(Clone, Debug)]
 pub struct Noise {

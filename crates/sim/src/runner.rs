@@ -6,34 +6,42 @@
 //! the input is held; the contact force is part of the plant and acts continuously, with contact
 //! onset and release located inside steps by the integrator.
 
+use crate::engine::{ContactTally, RealismParts, RowAt, RunFamily, SampleAt};
 use crate::integrate::{DormandPrince, HybridSystem, IntegrationError, Integrator, Rk4, Stats, Switch};
-use crate::scenario::{IntegratorConfig, Limits, Realism, Scenario, SignalSpec, SimConfig};
+use crate::realism::{ActuatorModel, LoadModel, StateSensor};
+use crate::scenario::{IntegratorConfig, Realism, Scenario, SignalSpec, SimConfig};
 use aeroarm_core::contact::{ContactLaw, ContactState, NormalForceLaw};
 use aeroarm_core::control::{ControlOutput, Controller, Measurement, ShippedController};
+use aeroarm_core::family::Planar;
 use aeroarm_core::kinematics::p_e;
-use aeroarm_core::params::{ActuatorLimits, PlantParams};
+use aeroarm_core::planar::{coords, idx, Input, State};
 use aeroarm_core::plant::{Loads, Plant};
 use aeroarm_core::reference::ReferenceSample;
 use aeroarm_core::reference::ReferenceSignal;
-use aeroarm_core::{coords, idx, Input, State};
+use nalgebra::SVector;
 
-/// The plant with its input and external loads held (zero-order hold): the system the
-/// integrator steps. With a moving wall its derivative and guard take the wall where it is at
-/// the integrator's time `t`, so that onset and release are located on the moving wall.
-pub struct HeldInput<'a, L = ContactLaw> {
+/// A family's plant with its input and external loads held (zero-order hold): the system the
+/// integrator steps, for every family ([`HeldInput`] planar, `HeldInput3` 3-D). With a moving
+/// wall its derivative and guard take the wall where it is at the integrator's time `t`, so
+/// that onset and release are located on the moving wall.
+pub struct Held<'a, F: RunFamily, L: NormalForceLaw = ContactLaw> {
     /// The plant (for a moving wall, its wall is replaced by the wall at each time `t`).
-    pub plant: &'a Plant<L>,
+    pub plant: &'a F::Plant<L>,
     /// The held input.
-    pub input: Input,
-    /// Held external loads; `None` when the run has no disturbance model (the plant then takes
-    /// the normal-force-only fast path unless the wall has friction).
-    pub loads: Option<Loads>,
-    /// The full model's parameter-only solver data, built once per run ([`Plant::solver`]).
-    pub solver: Option<aeroarm_core::full_model::BodyFrameSolver>,
-    /// The wall's motion x_bar(t) ([`Model::wall_motion`]); `None` for a fixed wall (the plant
-    /// is then evaluated as it is).
-    pub wall_motion: Option<&'a dyn WallMotion>,
+    pub input: F::Input,
+    /// Held external loads; `None` when the run has no disturbance model (the planar plant then
+    /// takes the normal-force-only fast path unless the wall has friction).
+    pub loads: Option<F::Loads>,
+    /// The plant's parameter-only solver data, built once per run
+    /// ([`aeroarm_core::family::Family::solver`]).
+    pub solver: F::Solver,
+    /// The wall's motion ([`Model::wall_motion`]); `None` for a fixed wall (the plant is then
+    /// evaluated as it is).
+    pub wall_motion: Option<&'a F::Motion>,
 }
+
+/// The planar [`Held`].
+pub type HeldInput<'a, L = ContactLaw> = Held<'a, Planar, L>;
 
 /// A prescribed motion of the wall along x: its position x_bar(t) \[m\] and velocity
 /// x_bar_dot(t) \[m/s\] at time t \[s\]. `contact.wall_x` written as a knot list or a sine is one
@@ -55,14 +63,14 @@ impl WallMotion for SignalSpec {
     }
 }
 
-impl<'a, L: NormalForceLaw> HeldInput<'a, L> {
+impl<'a, F: RunFamily, L: NormalForceLaw> Held<'a, F, L> {
     /// The plant with `input` held, no external load and its wall fixed.
-    pub fn new(plant: &'a Plant<L>, input: Input) -> Self {
-        Self { plant, input, loads: None, solver: plant.solver(), wall_motion: None }
+    pub fn new(plant: &'a F::Plant<L>, input: F::Input) -> Self {
+        Self { plant, input, loads: None, solver: F::solver(plant), wall_motion: None }
     }
 
-    /// The same system with the wall moving as `motion` says (x_bar(t); `None`: fixed).
-    pub fn with_wall_motion(self, motion: Option<&'a dyn WallMotion>) -> Self {
+    /// The same system with the wall moving as `motion` says (`None`: fixed).
+    pub fn with_wall_motion(self, motion: Option<&'a F::Motion>) -> Self {
         Self { wall_motion: motion, ..self }
     }
 }
@@ -80,33 +88,39 @@ pub fn plant_at<L: NormalForceLaw>(plant: &Plant<L>, motion: Option<&dyn WallMot
     }
 }
 
-impl<L: NormalForceLaw> HybridSystem<10> for HeldInput<'_, L> {
+impl<const N: usize, F, L> HybridSystem<N> for Held<'_, F, L>
+where
+    F: RunFamily<State = SVector<f64, N>>,
+    L: NormalForceLaw,
+{
     type Mode = bool;
     #[inline]
-    fn derivative(&self, t: f64, x: &State, in_contact: bool) -> State {
-        let (u, loads, solver) = (&self.input, self.loads.as_ref(), self.solver.as_ref());
+    fn derivative(&self, t: f64, x: &F::State, in_contact: bool) -> F::State {
+        let (u, loads, solver) = (&self.input, self.loads.as_ref(), &self.solver);
         match self.wall_motion {
-            None => self.plant.derivative(x, u, in_contact, loads, solver),
-            Some(_) => plant_at(self.plant, self.wall_motion, t).derivative(x, u, in_contact, loads, solver),
+            None => F::derivative(self.plant, solver, x, u, in_contact, loads),
+            Some(_) => F::derivative(&F::plant_at(self.plant, self.wall_motion, t), solver, x, u, in_contact, loads),
         }
     }
     #[inline]
-    fn guard(&self, t: f64, x: &State, in_contact: bool) -> f64 {
+    fn guard(&self, t: f64, x: &F::State, in_contact: bool) -> f64 {
         match self.wall_motion {
-            None => self.plant.guard(x, in_contact),
-            Some(_) => plant_at(self.plant, self.wall_motion, t).guard(x, in_contact),
+            None => F::guard(self.plant, x, in_contact),
+            Some(_) => F::guard(&F::plant_at(self.plant, self.wall_motion, t), x, in_contact),
         }
     }
     #[inline]
-    fn derivative_and_guard(&self, t: f64, x: &State, in_contact: bool) -> (State, f64) {
-        let (u, loads, solver) = (&self.input, self.loads.as_ref(), self.solver.as_ref());
+    fn derivative_and_guard(&self, t: f64, x: &F::State, in_contact: bool) -> (F::State, f64) {
+        let (u, loads, solver) = (&self.input, self.loads.as_ref(), &self.solver);
         match self.wall_motion {
-            None => self.plant.derivative_and_guard(x, u, in_contact, loads, solver),
-            Some(_) => plant_at(self.plant, self.wall_motion, t).derivative_and_guard(x, u, in_contact, loads, solver),
+            None => F::derivative_and_guard(self.plant, solver, x, u, in_contact, loads),
+            Some(_) => {
+                F::derivative_and_guard(&F::plant_at(self.plant, self.wall_motion, t), solver, x, u, in_contact, loads)
+            }
         }
     }
     #[inline]
-    fn switch(&self, _t: f64, x: &State, in_contact: bool) -> (bool, State) {
+    fn switch(&self, _t: f64, x: &F::State, in_contact: bool) -> (bool, F::State) {
         (!in_contact, *x)
     }
 }
@@ -340,9 +354,10 @@ impl Metrics {
     }
 }
 
-/// Result of a completed run.
+/// Result of a completed run of family `F` (planar unless said otherwise; `RunReport3` is the
+/// 3-D one).
 #[derive(Clone, Debug)]
-pub struct RunReport {
+pub struct RunReport<F: RunFamily = Planar> {
     /// Control samples taken.
     pub samples: u64,
     /// Rows recorded.
@@ -350,9 +365,9 @@ pub struct RunReport {
     /// Integration work.
     pub stats: Stats,
     /// Metrics.
-    pub metrics: Metrics,
+    pub metrics: F::Metrics,
     /// Final state.
-    pub final_state: State,
+    pub final_state: F::State,
     /// Final contact mode.
     pub final_in_contact: bool,
     /// Why the run ended before `duration`, if it did.
@@ -483,60 +498,63 @@ impl Integrator for Stepper {
     }
 }
 
-/// Everything constant during a run (MuJoCo's `mjModel`): the true plant, the controller (built
-/// from the nominal parameters it believes), the actuator ranges every command is clamped to, the
-/// references, the realism models' configuration, the envelope and the timing. A run's mutable
-/// part is [`SimData`]; [`step`] advances one control period.
+/// Everything constant during a run of a plant of family `F` (MuJoCo's `mjModel`): the true
+/// plant, the controller (built from the nominal parameters it believes), the actuator ranges
+/// every command is clamped to, the references, the realism models' configuration, the envelope
+/// and the timing. A run's mutable part is [`SimData`]; [`step`] advances one control period.
 ///
-/// `C` is any [`Controller`]: [`Scenario::model`] builds the file's [`ShippedController`];
-/// [`Model::with_controller`] swaps in a law written anywhere else.
-pub struct Model<C: Controller = ShippedController, L: NormalForceLaw = ContactLaw> {
-    /// The true plant: model, parameters, wall (with its normal-force law `L`; for a moving wall,
+/// `C` is any [`Controller`] of the family: [`Scenario::model`] builds the file's
+/// [`ShippedController`]; [`Model::with_controller`] swaps in a law written anywhere else.
+pub struct Model<F: RunFamily = Planar, C: Controller<F> = ShippedController, L: NormalForceLaw = ContactLaw> {
+    /// The true plant: parameters and wall (with its normal-force law `L`; for a moving wall,
     /// the wall at t = 0).
-    pub plant: Plant<L>,
-    /// The wall's motion x_bar(t) \[m\] (`contact.wall_x` as a knot list or a sine, or any
+    pub plant: F::Plant<L>,
+    /// The wall's motion (planar: `contact.wall_x` as a knot list or a sine, or any
     /// [`WallMotion`]): the runner evaluates the plant with the wall there at every time
-    /// ([`Model::plant_at`]). `None`: the wall stays at `plant.wall.x`.
-    pub wall_motion: Option<Box<dyn WallMotion + Send + Sync>>,
+    /// ([`Model::plant_at`]). `None`: the wall stays where `plant` has it.
+    pub wall_motion: Option<Box<F::Motion>>,
     /// The parameters the controller was designed with (`[controller.model]`, defaulting to the
     /// plant's).
-    pub nominal: PlantParams,
+    pub nominal: F::Params,
     /// The control law.
     pub controller: C,
     /// Actuator ranges every command is clamped to (the runner clamps, not the law).
-    pub actuator_limits: ActuatorLimits,
+    pub actuator_limits: F::Limits,
     /// The references.
-    pub reference: Box<dyn ReferenceSignal + Send + Sync>,
+    pub reference: Box<F::Signal>,
     /// Controller rate \[Hz\].
     pub rate: f64,
     /// Duration \[s\].
     pub duration: f64,
-    /// Initial state `[q, q_dot]`.
-    pub initial: State,
+    /// Initial state.
+    pub initial: F::State,
     /// Timing on the integration-step grid.
     pub sim: SimConfig,
     /// The envelope (ground, tilt, joint strokes).
-    pub envelope: Limits,
+    pub envelope: F::Envelope,
     /// Sensors, actuator dynamics, disturbances as configured (their run state is in [`SimData`]).
-    pub realism: Realism,
+    pub realism: F::Realism,
     /// Start of the metrics' `after` window \[s\] (campaign criteria; 0 by default).
     pub metrics_after: f64,
 }
 
-impl<C: Controller, L: NormalForceLaw> Model<C, L> {
+impl<F: RunFamily, C: Controller<F>, L: NormalForceLaw> Model<F, C, L> {
     /// The same model with another control law (the references, realism, limits and timing stay).
-    pub fn with_controller<D: Controller>(self, controller: D) -> Model<D, L> {
+    pub fn with_controller<D: Controller<F>>(self, controller: D) -> Model<F, D, L> {
         self.remap(|_, plant| (controller, plant))
     }
 
     /// The same model with another normal-force law for the wall (same position, unilaterality
     /// and friction).
-    pub fn with_contact_law<M: NormalForceLaw>(self, law: M) -> Model<C, M> {
-        self.remap(|controller, plant| (controller, plant.with_contact_law(law)))
+    pub fn with_contact_law<M: NormalForceLaw>(self, law: M) -> Model<F, C, M> {
+        self.remap(|controller, plant| (controller, F::with_contact_law(plant, law)))
     }
 
     /// The model with its controller and plant replaced by `f` of them; everything else stays.
-    fn remap<D: Controller, M: NormalForceLaw>(self, f: impl FnOnce(C, Plant<L>) -> (D, Plant<M>)) -> Model<D, M> {
+    fn remap<D: Controller<F>, M: NormalForceLaw>(
+        self,
+        f: impl FnOnce(C, F::Plant<L>) -> (D, F::Plant<M>),
+    ) -> Model<F, D, M> {
         let (controller, plant) = f(self.controller, self.plant);
         Model {
             plant,
@@ -555,6 +573,21 @@ impl<C: Controller, L: NormalForceLaw> Model<C, L> {
         }
     }
 
+    /// The true plant with the wall where it is at time `t` \[s\] (the plant itself without a
+    /// wall motion).
+    #[inline]
+    pub fn plant_at(&self, t: f64) -> F::Plant<L> {
+        F::plant_at(&self.plant, self.motion(), t)
+    }
+
+    /// The wall's motion as the integrator's system takes it.
+    #[inline]
+    pub(crate) fn motion(&self) -> Option<&F::Motion> {
+        self.wall_motion.as_deref()
+    }
+}
+
+impl<C: Controller, L: NormalForceLaw> Model<Planar, C, L> {
     /// The same model with the wall moving as `motion` says: x_bar(t) \[m\] and x_bar_dot(t)
     /// \[m/s\] (the law, unilaterality and friction stay). The plant's wall is set to the wall at
     /// t = 0.
@@ -562,19 +595,6 @@ impl<C: Controller, L: NormalForceLaw> Model<C, L> {
         self.wall_motion = Some(Box::new(motion));
         self.plant = self.plant_at(0.0);
         self
-    }
-
-    /// The true plant with the wall where it is at time `t` \[s\] (the plant itself without a
-    /// wall motion).
-    #[inline]
-    pub fn plant_at(&self, t: f64) -> Plant<L> {
-        plant_at(&self.plant, self.motion(), t)
-    }
-
-    /// The wall's motion as the integrator's system takes it.
-    #[inline]
-    pub(crate) fn motion(&self) -> Option<&dyn WallMotion> {
-        self.wall_motion.as_deref().map(|m| m as &dyn WallMotion)
     }
 
     /// The same model with other references.
@@ -586,7 +606,7 @@ impl<C: Controller, L: NormalForceLaw> Model<C, L> {
 
 impl Scenario {
     /// The scenario as a [`Model`] with the controller its file names.
-    pub fn model(&self) -> Model<ShippedController> {
+    pub fn model(&self) -> Model<Planar, ShippedController> {
         Model {
             plant: self.plant,
             wall_motion: self.contact.wall_motion().map(|m| Box::new(m) as Box<dyn WallMotion + Send + Sync>),
@@ -609,23 +629,23 @@ impl Scenario {
 /// memory, the held input, the realism models' state, the integrator's state and the metrics.
 /// Make it with [`SimData::new`], advance it with [`step`].
 #[derive(Clone, Debug)]
-pub struct SimData<M> {
+pub struct SimData<F: RunFamily, M> {
     /// Grid step index: the time is `n * sim.step`.
     pub n: u64,
-    /// Plant state `[q, q_dot]` at grid step `n`.
-    pub state: State,
+    /// Plant state at grid step `n`.
+    pub state: F::State,
     /// Contact mode at grid step `n`.
     pub in_contact: bool,
     /// The controller's memory.
     pub memory: M,
     /// The latest control sample (clamped).
-    pub control: ControlOutput,
+    pub control: F::Output,
     /// The input applied to the plant (the clamped command through the actuator dynamics).
-    pub applied: Input,
+    pub applied: F::Input,
     /// What the controller measured at its latest sample (state and force-sensor reading).
-    pub measured: Measurement,
+    pub measured: F::Measurement,
     /// External (disturbance) forces held since the latest sample \[N\].
-    pub external: Loads,
+    pub external: F::Loads,
     /// Control samples taken.
     pub samples: u64,
     /// Rows recorded.
@@ -633,20 +653,20 @@ pub struct SimData<M> {
     /// Integration work so far.
     pub stats: Stats,
     /// Metrics so far (finalized when the run ends).
-    pub metrics: Metrics,
+    pub metrics: F::Metrics,
     /// Why the run stopped early, once it has.
     pub stop: Option<Stop>,
     /// Whether the run is over (duration reached or stopped).
     pub done: bool,
     /// Simulated time reached when the run ended \[s\].
     pub t_end: f64,
-    sensors: Option<crate::realism::Sensors>,
+    sensors: Option<F::Sensors>,
     force_sensor: Option<crate::realism::ForceSensor>,
-    actuators: Option<crate::realism::Actuators>,
-    disturbances: Option<crate::realism::Disturbances>,
+    actuators: Option<F::Actuators>,
+    disturbances: Option<F::Disturbances>,
     stepper: Stepper,
-    solver: Option<aeroarm_core::full_model::BodyFrameSolver>,
-    saturation: SaturationCounts,
+    solver: F::Solver,
+    monitor: F::Monitor,
     pub(crate) contact_since: Option<f64>,
     /// The next control sample's and output row's grid steps (`> n` between segments; `== n` at
     /// one): the breakpoint tests without a division per step.
@@ -654,10 +674,10 @@ pub struct SimData<M> {
     next_output: u64,
 }
 
-impl<M> SimData<M> {
+impl<F: RunFamily, M> SimData<F, M> {
     /// Simulated time \[s\]: at a control sample (where [`step`] leaves the run) the sample time
     /// `k / rate` the controller is given, elsewhere `n h`.
-    pub fn t<C: Controller, L: NormalForceLaw>(&self, model: &Model<C, L>) -> f64 {
+    pub fn t<C: Controller<F>, L: NormalForceLaw>(&self, model: &Model<F, C, L>) -> f64 {
         let spc = model.sim.steps_per_control;
         if self.n.is_multiple_of(spc) {
             (self.n / spc) as f64 / model.rate
@@ -665,51 +685,9 @@ impl<M> SimData<M> {
             self.n as f64 * model.sim.step
         }
     }
-}
-
-impl<M: Clone + core::fmt::Debug> SimData<M> {
-    /// The start of a run of `model`: the initial state, the controller's initial memory, the
-    /// realism models freshly seeded.
-    pub fn new<C: Controller<Memory = M>, L: NormalForceLaw>(model: &Model<C, L>) -> Self {
-        let x = model.initial;
-        let in_contact = model.plant_at(0.0).contact_mode(&x);
-        let bound = model.controller.arm_force_bound(model.reference.arm_accel_bound()).unwrap_or(f64::NAN);
-        SimData {
-            n: 0,
-            state: x,
-            in_contact,
-            memory: model.controller.init(),
-            control: ControlOutput::default(),
-            applied: Input::default(),
-            measured: Measurement::new(x, model.plant_at(0.0).contact_state(&x).force),
-            external: Loads::ZERO,
-            samples: 0,
-            rows: 0,
-            stats: Stats::default(),
-            metrics: Metrics {
-                prop1_force_bound: bound,
-                after: model.metrics_after,
-                first_contact_t: in_contact.then_some(0.0),
-                ..Metrics::default()
-            },
-            stop: envelope_violation(&model.envelope, &x, 0.0),
-            done: false,
-            t_end: model.duration,
-            sensors: model.realism.sensors.clone(),
-            force_sensor: model.realism.force_sensor.clone(),
-            actuators: model.realism.actuators.clone(),
-            disturbances: model.realism.disturbances.clone(),
-            stepper: Stepper::new(&model.sim, model.duration),
-            solver: model.plant.solver(),
-            saturation: SaturationCounts::default(),
-            contact_since: if in_contact { Some(0.0) } else { None },
-            next_control: 0,
-            next_output: 0,
-        }
-    }
 
     /// The report of the run so far (complete once `done`).
-    pub fn report(&self) -> RunReport {
+    pub fn report(&self) -> RunReport<F> {
         RunReport {
             samples: self.samples,
             rows: self.rows,
@@ -723,16 +701,55 @@ impl<M: Clone + core::fmt::Debug> SimData<M> {
     }
 }
 
+impl<F: RunFamily, M: Clone + core::fmt::Debug> SimData<F, M> {
+    /// The start of a run of `model`: the initial state, the controller's initial memory, the
+    /// realism models freshly seeded.
+    pub fn new<C: Controller<F, Memory = M>, L: NormalForceLaw>(model: &Model<F, C, L>) -> Self {
+        let x = model.initial;
+        let plant0 = model.plant_at(0.0);
+        let in_contact = F::contact_mode(&plant0, &x);
+        let bound = model.controller.arm_force_bound(F::arm_accel_bound(&*model.reference)).unwrap_or(f64::NAN);
+        let RealismParts { sensors, force_sensor, actuators, disturbances } = F::realism(&model.realism);
+        SimData {
+            n: 0,
+            state: x,
+            in_contact,
+            memory: model.controller.init(),
+            control: F::Output::default(),
+            applied: F::Input::default(),
+            measured: F::measurement(&x, F::contact_state(&plant0, &x).force),
+            external: F::Loads::default(),
+            samples: 0,
+            rows: 0,
+            stats: Stats::default(),
+            metrics: F::initial_metrics(bound, model.metrics_after, in_contact.then_some(0.0)),
+            stop: F::envelope_violation(&model.envelope, &x, 0.0),
+            done: false,
+            t_end: model.duration,
+            sensors,
+            force_sensor,
+            actuators,
+            disturbances,
+            stepper: Stepper::new(&model.sim, model.duration),
+            solver: F::solver(&model.plant),
+            monitor: F::Monitor::default(),
+            contact_since: if in_contact { Some(0.0) } else { None },
+            next_control: 0,
+            next_output: 0,
+        }
+    }
+}
+
 /// Advance a run by one control period: take the control sample at the current grid point (zero-
 /// order hold at `controller.rate`), clamp it, apply it through the actuator model, record the
 /// output rows that fall inside the period, and integrate to the next control sample. A sample
 /// at `t = duration` is a period of its own (it records the last row). At the end of the run
 /// (duration reached, envelope left, integration failed) it finalizes the metrics and sets
-/// `data.done`; further calls do nothing.
-pub fn step<C: Controller, L: NormalForceLaw>(
-    model: &Model<C, L>,
-    data: &mut SimData<C::Memory>,
-    rec: &mut dyn Recorder,
+/// `data.done`; further calls do nothing. One code for every plant family.
+pub fn step<F: RunFamily, C: Controller<F>, L: NormalForceLaw>(
+    model: &Model<F, C, L>,
+    data: &mut SimData<F, C::Memory>,
+    rec: &mut dyn Recorder<F::Row>,
 ) -> Result<(), RunError> {
     let h = model.sim.step;
     while !data.done {
@@ -742,17 +759,9 @@ pub fn step<C: Controller, L: NormalForceLaw>(
         let metrics = &mut data.metrics;
         let contact_since = &mut data.contact_since;
         let mut on_switch = |s: Switch<bool>| record_switch(metrics, contact_since, s);
-        let (t0, t1) = (n as f64 * h, n1 as f64 * h);
+        let span = (n as f64 * h, n1 as f64 * h);
         let (x, mode) = (&mut data.state, &mut data.in_contact);
-        let plant = &model.plant;
-        let advanced = match sys.solver {
-            // the hot path: the same numbers, without the general system's branches
-            Some(solver) if sys.wall_motion.is_none() && plant.is_paper_case(sys.loads.as_ref(), Some(&solver)) => {
-                let fast = PaperCase { plant, input: sys.input, solver };
-                data.stepper.advance(&fast, t0, t1, x, mode, &mut on_switch)
-            }
-            _ => data.stepper.advance(&sys, t0, t1, x, mode, &mut on_switch),
-        };
+        let advanced = F::advance(&mut data.stepper, &sys, span, x, mode, &mut on_switch);
         if end_segment(model, data, advanced, n1) {
             break;
         }
@@ -766,10 +775,10 @@ pub fn step<C: Controller, L: NormalForceLaw>(
 /// end; the next step with actuator dynamics). `None` when the run has ended (`data.done`).
 /// The batched engine ([`crate::batch`]) runs the same halves around its own integration.
 #[inline]
-pub(crate) fn begin_segment<C: Controller, L: NormalForceLaw>(
-    model: &Model<C, L>,
-    data: &mut SimData<C::Memory>,
-    rec: &mut dyn Recorder,
+pub(crate) fn begin_segment<F: RunFamily, C: Controller<F>, L: NormalForceLaw>(
+    model: &Model<F, C, L>,
+    data: &mut SimData<F, C::Memory>,
+    rec: &mut dyn Recorder<F::Row>,
 ) -> Result<Option<u64>, RunError> {
     let sim = &model.sim;
     let h = sim.step;
@@ -779,40 +788,35 @@ pub(crate) fn begin_segment<C: Controller, L: NormalForceLaw>(
         data.next_control = n + sim.steps_per_control;
         let k = n / sim.steps_per_control;
         let t_k = k as f64 / model.rate;
-        let r = model.reference.sample(t_k);
+        let r = F::reference(&*model.reference, t_k);
         // the true contact force at the sample, with the wall where it is at t_k
-        let f_c = model.plant_at(t_k).contact_state(&data.state).force;
+        let f_c = F::contact_state(&model.plant_at(t_k), &data.state).force;
         let state = match &mut data.sensors {
-            Some(s) => s.measure(&data.state),
+            Some(s) => s.read(&data.state),
             None => data.state,
         };
         let force = match &mut data.force_sensor {
             Some(s) => s.measure(f_c, 1.0 / model.rate),
             None => f_c,
         };
-        data.measured = Measurement::new(state, force);
+        data.measured = F::measurement(&state, force);
         let mut control = model.controller.update(&mut data.memory, t_k, &data.measured, &r);
-        control.clamp_to(&model.actuator_limits);
+        F::clamp_output(&mut control, &model.actuator_limits);
         data.control = control;
         if let Some(d) = &mut data.disturbances {
-            data.external = d.sample(t_k);
+            data.external = d.loads_at(t_k);
         }
+        let command = F::applied(&data.control);
         data.applied = match &data.actuators {
-            Some(a) => a.output(&data.control.input),
-            None => data.control.input,
+            Some(a) => a.applied(&command),
+            None => command,
         };
         data.samples += 1;
         // grid steps this sample is held for (0 for a last sample at t = duration)
-        let hold = ((k + 1) * sim.steps_per_control).min(sim.steps) - n;
-        let sample_state = (&data.state, data.in_contact, f_c);
-        data.saturation.accumulate(&mut data.metrics, (t_k, hold), sample_state, &r, &data.control, &data.applied);
-        data.saturation.interaction(
-            &mut data.metrics,
-            (t_k, hold as f64 * h, data.contact_since),
-            sample_state,
-            &r,
-            &data.applied,
-        );
+        let hold_steps = ((k + 1) * sim.steps_per_control).min(sim.steps) - n;
+        let (x, in_contact, onset) = (&data.state, data.in_contact, data.contact_since);
+        let sample = SampleAt { t: t_k, hold_steps, h, x, in_contact, f_c, onset };
+        F::monitor(&mut data.monitor, &mut data.metrics, &sample, &r, &data.control, &data.applied);
     }
     let output_now = n == data.next_output;
     if output_now {
@@ -824,15 +828,16 @@ pub(crate) fn begin_segment<C: Controller, L: NormalForceLaw>(
             None if output_now => (n / sim.steps_per_output) as f64 / sim.output_rate,
             None => model.duration,
         };
-        let plant_t = model.plant_at(t);
-        let row = Row {
-            measured: data.measured,
-            external: data.external,
-            applied: data.applied,
-            friction: plant_t.friction_force(&data.state),
-            ..make_row(&plant_t, &*model.reference, t, &data.state, &data.control)
+        let at = RowAt {
+            t,
+            state: &data.state,
+            in_contact: data.in_contact,
+            control: &data.control,
+            measured: &data.measured,
+            external: &data.external,
+            applied: &data.applied,
         };
-        rec.record(&row)?;
+        rec.record(&F::row(&model.plant_at(t), &*model.reference, &at))?;
         data.rows += 1;
     }
     if let Some(s) = &data.stop {
@@ -855,11 +860,11 @@ pub(crate) fn begin_segment<C: Controller, L: NormalForceLaw>(
 /// The system [`step`] integrates over a segment: the plant with the applied input and the
 /// external loads held.
 #[inline]
-pub(crate) fn held_input<'a, C: Controller, L: NormalForceLaw>(
-    model: &'a Model<C, L>,
-    data: &SimData<C::Memory>,
-) -> HeldInput<'a, L> {
-    HeldInput {
+pub(crate) fn held_input<'a, F: RunFamily, C: Controller<F>, L: NormalForceLaw>(
+    model: &'a Model<F, C, L>,
+    data: &SimData<F, C::Memory>,
+) -> Held<'a, F, L> {
+    Held {
         plant: &model.plant,
         input: data.applied,
         loads: data.disturbances.as_ref().map(|_| data.external),
@@ -870,15 +875,16 @@ pub(crate) fn held_input<'a, C: Controller, L: NormalForceLaw>(
 
 /// A located contact switch into the metrics (onsets, releases, time in contact).
 #[inline]
-pub(crate) fn record_switch(metrics: &mut Metrics, contact_since: &mut Option<f64>, s: Switch<bool>) {
+pub(crate) fn record_switch(metrics: &mut impl ContactTally, contact_since: &mut Option<f64>, s: Switch<bool>) {
+    let (onsets, releases, first_contact_t, time_in_contact) = metrics.tally();
     if s.to {
-        metrics.contact_onsets += 1;
-        metrics.first_contact_t.get_or_insert(s.t);
+        *onsets += 1;
+        first_contact_t.get_or_insert(s.t);
         *contact_since = Some(s.t);
     } else {
-        metrics.contact_releases += 1;
+        *releases += 1;
         if let Some(t0) = contact_since.take() {
-            metrics.time_in_contact += s.t - t0;
+            *time_in_contact += s.t - t0;
         }
     }
 }
@@ -888,9 +894,9 @@ pub(crate) fn record_switch(metrics: &mut Metrics, contact_since: &mut Option<f6
 /// `true` when the control period is over (the next grid point is a control sample) or the run
 /// has ended.
 #[inline]
-pub(crate) fn end_segment<C: Controller, L: NormalForceLaw>(
-    model: &Model<C, L>,
-    data: &mut SimData<C::Memory>,
+pub(crate) fn end_segment<F: RunFamily, C: Controller<F>, L: NormalForceLaw>(
+    model: &Model<F, C, L>,
+    data: &mut SimData<F, C::Memory>,
     advanced: Result<Stats, IntegrationError>,
     n1: u64,
 ) -> bool {
@@ -907,25 +913,21 @@ pub(crate) fn end_segment<C: Controller, L: NormalForceLaw>(
         }
     }
     if let Some(a) = &mut data.actuators {
-        data.applied = a.step(&data.control.input, h);
+        data.applied = a.advance(&F::applied(&data.control), h);
     }
     data.n = n1;
-    data.stop = envelope_violation(&model.envelope, &data.state, n1 as f64 * h);
+    data.stop = F::envelope_violation(&model.envelope, &data.state, n1 as f64 * h);
     // the next control sample (the one at t = duration too) starts the next period
     n1 == data.next_control
 }
 
 /// Close the metrics of a run that has ended.
-fn finish<M>(data: &mut SimData<M>, h: f64) {
+fn finish<F: RunFamily, M>(data: &mut SimData<F, M>, h: f64) {
     data.done = true;
     if let Some(t0) = data.contact_since.take() {
-        data.metrics.time_in_contact += data.t_end - t0;
+        *data.metrics.tally().3 += data.t_end - t0;
     }
-    let samples = data.samples.max(1) as f64;
-    for i in 0..4 {
-        data.metrics.saturation_fraction[i] = data.saturation.samples[i] as f64 / samples;
-        data.metrics.saturation_seconds[i] = data.saturation.steps[i] as f64 * h;
-    }
+    F::finish(&data.monitor, &mut data.metrics, data.samples, h);
 }
 
 /// Run a scenario with the controller its file names, sending rows to `rec` and progress
@@ -937,11 +939,11 @@ pub fn run(scn: &Scenario, rec: &mut dyn Recorder, progress: &mut dyn FnMut(f64)
 }
 
 /// Run any [`Model`] to its end: [`step`] until done.
-pub fn run_model<C: Controller, L: NormalForceLaw>(
-    model: &Model<C, L>,
-    rec: &mut dyn Recorder,
+pub fn run_model<F: RunFamily, C: Controller<F>, L: NormalForceLaw>(
+    model: &Model<F, C, L>,
+    rec: &mut dyn Recorder<F::Row>,
     progress: &mut dyn FnMut(f64),
-) -> Result<RunReport, RunError> {
+) -> Result<RunReport<F>, RunError> {
     let mut data = SimData::new(model);
     let steps = model.sim.steps.max(1);
     let every = (steps / 100).max(1);
@@ -983,10 +985,112 @@ fn make_row<L: NormalForceLaw>(
     }
 }
 
+impl ContactTally for Metrics {
+    #[inline]
+    fn tally(&mut self) -> (&mut u64, &mut u64, &mut Option<f64>, &mut f64) {
+        (&mut self.contact_onsets, &mut self.contact_releases, &mut self.first_contact_t, &mut self.time_in_contact)
+    }
+}
+
+/// The planar family in the runner: the wall moves along x ([`WallMotion`]), the references are
+/// a [`ReferenceSignal`], rows are [`Row`], metrics [`Metrics`]; the paper's case is integrated
+/// through [`PaperCase`] (the same numbers as [`HeldInput`], fewer branches).
+impl RunFamily for Planar {
+    type Motion = dyn WallMotion + Send + Sync;
+    type Signal = dyn ReferenceSignal + Send + Sync;
+    type Envelope = crate::scenario::Limits;
+    type Realism = Realism;
+    type Sensors = crate::realism::Sensors;
+    type Actuators = crate::realism::Actuators;
+    type Disturbances = crate::realism::Disturbances;
+    type Metrics = Metrics;
+    type Monitor = SaturationCounts;
+    type Row = Row;
+
+    #[inline]
+    fn plant_at<L: NormalForceLaw>(plant: &Plant<L>, motion: Option<&Self::Motion>, t: f64) -> Plant<L> {
+        plant_at(plant, motion.map(|m| m as &dyn WallMotion), t)
+    }
+    fn with_contact_law<L: NormalForceLaw, M: NormalForceLaw>(plant: Plant<L>, law: M) -> Plant<M> {
+        plant.with_contact_law(law)
+    }
+    #[inline]
+    fn reference(signal: &Self::Signal, t: f64) -> ReferenceSample {
+        signal.sample(t)
+    }
+    fn arm_accel_bound(signal: &Self::Signal) -> f64 {
+        signal.arm_accel_bound()
+    }
+    #[inline]
+    fn envelope_violation(envelope: &crate::scenario::Limits, x: &State, t: f64) -> Option<Stop> {
+        envelope_violation(envelope, x, t)
+    }
+    fn realism(r: &Realism) -> RealismParts<Self> {
+        RealismParts {
+            sensors: r.sensors.clone(),
+            force_sensor: r.force_sensor.clone(),
+            actuators: r.actuators.clone(),
+            disturbances: r.disturbances.clone(),
+        }
+    }
+    fn initial_metrics(prop1_force_bound: f64, after: f64, first_contact_t: Option<f64>) -> Metrics {
+        Metrics { prop1_force_bound, after, first_contact_t, ..Metrics::default() }
+    }
+    #[inline]
+    fn monitor(
+        mon: &mut SaturationCounts,
+        m: &mut Metrics,
+        s: &SampleAt<'_, Self>,
+        r: &ReferenceSample,
+        c: &ControlOutput,
+        u: &Input,
+    ) {
+        let sample_state = (s.x, s.in_contact, s.f_c);
+        mon.accumulate(m, (s.t, s.hold_steps), sample_state, r, c, u);
+        mon.interaction(m, (s.t, s.hold_steps as f64 * s.h, s.onset), sample_state, r, u);
+    }
+    fn finish(mon: &SaturationCounts, m: &mut Metrics, samples: u64, h: f64) {
+        let samples = samples.max(1) as f64;
+        for i in 0..4 {
+            m.saturation_fraction[i] = mon.samples[i] as f64 / samples;
+            m.saturation_seconds[i] = mon.steps[i] as f64 * h;
+        }
+    }
+    #[inline]
+    fn row<L: NormalForceLaw>(plant: &Plant<L>, signal: &Self::Signal, at: &RowAt<'_, Self>) -> Row {
+        Row {
+            measured: *at.measured,
+            external: *at.external,
+            applied: *at.applied,
+            friction: plant.friction_force(at.state),
+            ..make_row(plant, signal, at.t, at.state, at.control)
+        }
+    }
+    #[inline(always)]
+    fn advance<L: NormalForceLaw>(
+        stepper: &mut Stepper,
+        sys: &HeldInput<'_, L>,
+        (t0, t1): (f64, f64),
+        x: &mut State,
+        mode: &mut bool,
+        on_switch: &mut dyn FnMut(Switch<bool>),
+    ) -> Result<Stats, IntegrationError> {
+        let plant = sys.plant;
+        match sys.solver {
+            // the hot path: the same numbers, without the general system's branches
+            Some(solver) if sys.wall_motion.is_none() && plant.is_paper_case(sys.loads.as_ref(), Some(&solver)) => {
+                let fast = PaperCase { plant, input: sys.input, solver };
+                stepper.advance(&fast, t0, t1, x, mode, on_switch)
+            }
+            _ => stepper.advance(sys, t0, t1, x, mode, on_switch),
+        }
+    }
+}
+
 /// The run's one monitor: every metric, accumulated at every control sample; saturation counters
 /// per input [T, F, f_m, f_e] (samples clamped and grid steps held clamped).
 #[derive(Clone, Debug, Default)]
-struct SaturationCounts {
+pub struct SaturationCounts {
     samples: [u64; 4],
     steps: [u64; 4],
 }

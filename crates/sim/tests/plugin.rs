@@ -115,7 +115,7 @@ seed = 3
 "#;
 
 fn rows_of<C: Controller, L: aeroarm_core::contact::NormalForceLaw>(
-    model: &aeroarm_sim::runner::Model<C, L>,
+    model: &aeroarm_sim::runner::Model<aeroarm_core::family::Planar, C, L>,
 ) -> (Vec<Row>, aeroarm_sim::runner::RunReport) {
     let mut rec = MemoryRecorder::default();
     let rep = run_model(model, &mut rec, &mut |_| {}).unwrap();

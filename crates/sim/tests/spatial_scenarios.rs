@@ -20,7 +20,7 @@ fn run(name: &str, after: f64) -> (Scenario3, RunReport3, Vec<Row3>) {
     let s = load(name);
     let model = aeroarm_sim::spatial::Model3 { metrics_after: after, ..s.model() };
     let mut rec = MemoryRecorder3::default();
-    let rep = aeroarm_sim::spatial::run_model3(&model, &mut rec, &mut |_| {}).unwrap();
+    let rep = aeroarm_sim::runner::run_model(&model, &mut rec, &mut |_| {}).unwrap();
     assert!(rep.stop.is_none(), "{name}: stopped: {:?}", rep.stop);
     assert_eq!(rep.t_end, s.duration);
     (s, rep, rec.rows)

@@ -14,7 +14,7 @@
 use aeroarm_sim::batch::{run_lanes_with, Isa, LaneJob};
 use aeroarm_sim::runner::{run_model, Model, Recorder, RunReport, SimData, StopKind};
 use aeroarm_sim::scenario::{set_dotted, Scenario, ScenarioError};
-use aeroarm_sim::spatial::{run_model3, Model3, Scenario3};
+use aeroarm_sim::spatial::{Model3, Scenario3};
 use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, Normal};
 use rand_pcg::Pcg64Mcg;
@@ -750,7 +750,7 @@ impl Sweep {
         };
         let model = Model3 { metrics_after: self.file.criteria.after, ..scn.model() };
         let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            run_model3(&model, &mut StopRecorder(stop), &mut |_| {})
+            aeroarm_sim::runner::run_model(&model, &mut StopRecorder(stop), &mut |_| {})
         }));
         let report = match caught(outcome, stop) {
             Ok(r) => r,

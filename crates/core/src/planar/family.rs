@@ -88,6 +88,17 @@ impl Family for Planar {
         plant.guard(x, in_contact)
     }
     #[inline]
+    fn derivative_and_guard<L: NormalForceLaw>(
+        plant: &Plant<L>,
+        solver: &Self::Solver,
+        x: &State,
+        u: &Input,
+        in_contact: bool,
+        loads: Option<&Loads>,
+    ) -> (State, f64) {
+        plant.derivative_and_guard(x, u, in_contact, loads, solver.as_ref())
+    }
+    #[inline]
     fn contact_state<L: NormalForceLaw>(plant: &Plant<L>, x: &State) -> ContactState {
         plant.contact_state(x)
     }

@@ -37,6 +37,7 @@ use crate::runner::{begin_segment, end_segment, held_input, record_switch, step,
 use crate::scenario::IntegratorConfig;
 use aeroarm_core::contact::ContactLaw;
 use aeroarm_core::control::Controller;
+use aeroarm_core::family::Planar;
 use aeroarm_core::full_model_lanes::{supports, HeldLanes, PlantLanes};
 use aeroarm_core::lanes::F64s;
 use aeroarm_core::plant::Loads;
@@ -45,9 +46,9 @@ use kernel::{Kernel, Portable, StepIn, StepOut};
 /// One run handed to [`run_lanes`]: its model, its data (advanced in place) and its recorder.
 pub struct LaneJob<'a, C: Controller> {
     /// The model.
-    pub model: &'a Model<C, ContactLaw>,
+    pub model: &'a Model<Planar, C, ContactLaw>,
     /// The run's data, advanced in place.
-    pub data: &'a mut SimData<C::Memory>,
+    pub data: &'a mut SimData<Planar, C::Memory>,
     /// Where its rows go.
     pub rec: &'a mut dyn Recorder,
     /// How many control periods to advance (calls of [`step`]); `None`: to the run's end.
@@ -59,14 +60,18 @@ pub struct LaneJob<'a, C: Controller> {
 
 impl<'a, C: Controller> LaneJob<'a, C> {
     /// A job to run `data` on `model` to its end, rows to `rec`.
-    pub fn new(model: &'a Model<C, ContactLaw>, data: &'a mut SimData<C::Memory>, rec: &'a mut dyn Recorder) -> Self {
+    pub fn new(
+        model: &'a Model<Planar, C, ContactLaw>,
+        data: &'a mut SimData<Planar, C::Memory>,
+        rec: &'a mut dyn Recorder,
+    ) -> Self {
         Self { model, data, rec, periods: None, result: Ok(()) }
     }
 }
 
 /// Whether the lanes take this model (else [`run_lanes`] runs it on the scalar path): a plant
 /// the batched plant supports, a fixed wall, RK4.
-pub fn eligible<C: Controller>(model: &Model<C, ContactLaw>) -> bool {
+pub fn eligible<C: Controller>(model: &Model<Planar, C, ContactLaw>) -> bool {
     supports(&model.plant) && model.wall_motion.is_none() && matches!(model.sim.integrator, IntegratorConfig::Rk4)
 }
 

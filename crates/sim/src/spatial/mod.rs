@@ -1,12 +1,13 @@
 //! The 3-D vehicle in the simulator (`docs/scenario-contract-3d.md`): scenario files with
 //! `[plant] model = "full-3d"` ([`scenario`]), their realism models ([`realism`]), the runner
-//! ([`runner`]: [`Model3`], [`SimData3`], [`step3`], [`run3`], the same Model/data split as the
-//! planar [`crate::runner`]) and the conversion of a planar scenario into the 3-D one that has
+//! ([`runner`]: the 3-D family in the one runner of [`crate::runner`], with [`Model3`] and
+//! [`SimData3`] its `Model<Spatial, ..>` and `SimData<Spatial, ..>`, and [`run3`]) and the conversion of a planar scenario into the 3-D one that has
 //! the planar motion inside it ([`convert`]).
 //!
 //! The integrators of [`crate::integrate`] are generic over the state size: the 3-D plant is a
-//! [`crate::integrate::HybridSystem`]`<19>` ([`HeldInput3`]) stepped by the same RK4 and
-//! Dormand-Prince, with contact onset and release located exactly as in the plane.
+//! [`crate::integrate::HybridSystem`]`<19>` ([`HeldInput3`], the runner's one `Held` system)
+//! stepped by the same RK4 and Dormand-Prince, with contact onset and release located exactly as
+//! in the plane.
 //!
 //! Which loader a file needs is its `plant.model`: [`plant_model_of`] reads it without loading
 //! the file; `"full-3d"` ([`MODEL_3D`]) is this module's, anything else (or nothing) is planar.
@@ -18,8 +19,8 @@ pub mod runner;
 pub mod scenario;
 
 pub use runner::{
-    plant_at, run3, run_model3, step3, HeldInput3, MemoryRecorder3, Metrics3, Model3, PlaneMotion, ReferenceSignal3,
-    Row3, RunReport3, SimData3,
+    plant_at, run3, HeldInput3, MemoryRecorder3, Metrics3, Model3, PlaneMotion, ReferenceSignal3, Row3, RunReport3,
+    SimData3,
 };
 pub use scenario::{Scenario3, Scenario3File};
 

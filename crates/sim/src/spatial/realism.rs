@@ -25,7 +25,7 @@
 //! plus bias and noise, back into a state ([`state_from_q`]: quaternion, body rates). Without a
 //! sensor model the controller reads the true state itself (no round trip).
 
-use crate::realism::Noise;
+use crate::realism::{ActuatorModel, LoadModel, Noise, StateSensor};
 use aeroarm_core::spatial::{q_of, state_from_q, Coords3, Input3, Loads3, State3};
 use std::collections::VecDeque;
 
@@ -285,6 +285,31 @@ impl Disturbances3 {
             _ => [0.0; 3],
         };
         Loads3 { uav, effector }
+    }
+}
+
+impl StateSensor<State3> for Sensors3 {
+    #[inline]
+    fn read(&mut self, x: &State3) -> State3 {
+        self.measure(x)
+    }
+}
+
+impl ActuatorModel<Input3> for Actuators3 {
+    #[inline]
+    fn applied(&self, cmd: &Input3) -> Input3 {
+        self.output(cmd)
+    }
+    #[inline]
+    fn advance(&mut self, cmd: &Input3, h: f64) -> Input3 {
+        self.step(cmd, h)
+    }
+}
+
+impl LoadModel<Loads3> for Disturbances3 {
+    #[inline]
+    fn loads_at(&mut self, t: f64) -> Loads3 {
+        self.sample(t)
     }
 }
 

@@ -1,10 +1,12 @@
-//! The 3-D runner: the planar runner's design ([`crate::runner`]) for the 19-number state.
+//! The 3-D family in the one runner ([`crate::runner`]): its rows, metrics, monitor, envelope,
+//! wall motion and references, as the [`RunFamily`] implementation of [`Spatial`].
 //!
-//! [`Model3`] is everything constant during a run (the true plant, the controller, the actuator
-//! ranges, the references, the realism configuration, the envelope and the timing; MuJoCo's
-//! `mjModel`), [`SimData3`] the mutable part (`mjData`), [`step3`] advances one control period
-//! and [`run_model3`] runs to the end. Time lives on the integration-step grid exactly as in the
-//! plane: control samples at `t_k = k / rate` (zero-order hold between them, every command
+//! [`Model3`] (`Model<Spatial, ..>`) is everything constant during a run (the true plant, the
+//! controller, the actuator ranges, the references, the realism configuration, the envelope and
+//! the timing; MuJoCo's `mjModel`), [`SimData3`] the mutable part (`mjData`),
+//! [`crate::runner::step`] advances one control period and [`crate::runner::run_model`] runs to
+//! the end, for this family as for the planar one. Time lives on the integration-step grid
+//! exactly as in the plane: control samples at `t_k = k / rate` (zero-order hold between them, every command
 //! clamped to [`ActuatorLimits3`]), output rows at `t_j = j / output_rate` plus a last row at
 //! `t = duration` reporting the sample taken there; the contact force is part of the plant and
 //! acts continuously, with onset and release located inside steps by the integrator on the
@@ -15,19 +17,19 @@
 
 use super::realism::{Actuators3, Disturbances3, Sensors3};
 use super::scenario::{Limits3, Realism3, Scenario3};
-use crate::integrate::{HybridSystem, Integrator, Stats, Switch};
-use crate::realism::ForceSensor;
+use crate::engine::{ContactTally, RealismParts, RowAt, RunFamily, SampleAt};
+use crate::integrate::{IntegrationError, Integrator, Stats, Switch};
 use crate::runner::{
-    integration_stop, PhaseError, Recorder, RunError, Stepper, Stop, StopKind, IMPACT_WINDOW, STEADY_FORCE_BAND,
+    run_model, Held, Model, PhaseError, Recorder, RunError, RunReport, SimData, Stepper, Stop, StopKind, IMPACT_WINDOW,
+    STEADY_FORCE_BAND,
 };
-use crate::scenario::SimConfig;
 use aeroarm_core::contact::{ContactLaw, ContactState, NormalForceLaw};
 use aeroarm_core::control::Controller;
 use aeroarm_core::family::Spatial;
 use aeroarm_core::spatial::control::{ControlOutput3, Measurement3, ReferenceSample3};
 use aeroarm_core::spatial::model::Plant3;
 use aeroarm_core::spatial::rotation::wrap_pi;
-use aeroarm_core::spatial::{body_rates, idx3, q3, q_of, ActuatorLimits3, Coords3, Input3, Loads3, Params3, State3};
+use aeroarm_core::spatial::{body_rates, idx3, q3, q_of, Coords3, Input3, Loads3, State3};
 use nalgebra::Vector3;
 
 /// A 3-D reference generator: values and derivatives of x*, y*, z*, yaw*, d_m*, d_l*, d_e* and
@@ -62,51 +64,11 @@ pub fn plant_at<L: NormalForceLaw>(plant: &Plant3<L>, motion: Option<&dyn PlaneM
     }
 }
 
-/// The 3-D plant with its input and external loads held (zero-order hold): the system the
-/// integrator steps, `HybridSystem<19>`. The mode is "in contact"; the guard is the plant's
-/// ([`Plant3::guard`]: its contact indicator, positive iff in contact, with the sign of the mode;
-/// 1 without a wall), so that a zero crossing inside a step is an onset or a release located
-/// there, as in the plane.
-pub struct HeldInput3<'a, L = ContactLaw> {
-    /// The plant (for a moving plane, evaluated with the plane where it is at each `t`).
-    pub plant: &'a Plant3<L>,
-    /// The held input.
-    pub input: Input3,
-    /// Held external loads; `None` when the run has no disturbance model.
-    pub loads: Option<Loads3>,
-    /// The plane's motion; `None` for a fixed plane.
-    pub wall_motion: Option<&'a dyn PlaneMotion>,
-}
-
-impl<'a, L: NormalForceLaw> HeldInput3<'a, L> {
-    /// The plant with `input` held, no external load and its plane fixed.
-    pub fn new(plant: &'a Plant3<L>, input: Input3) -> Self {
-        Self { plant, input, loads: None, wall_motion: None }
-    }
-}
-
-impl<L: NormalForceLaw> HybridSystem<19> for HeldInput3<'_, L> {
-    type Mode = bool;
-    #[inline]
-    fn derivative(&self, t: f64, x: &State3, in_contact: bool) -> State3 {
-        let (u, loads) = (&self.input, self.loads.as_ref());
-        match self.wall_motion {
-            None => self.plant.derivative(x, u, in_contact, loads),
-            Some(_) => plant_at(self.plant, self.wall_motion, t).derivative(x, u, in_contact, loads),
-        }
-    }
-    #[inline]
-    fn guard(&self, t: f64, x: &State3, in_contact: bool) -> f64 {
-        match self.wall_motion {
-            None => self.plant.guard(x, in_contact),
-            Some(_) => plant_at(self.plant, self.wall_motion, t).guard(x, in_contact),
-        }
-    }
-    #[inline]
-    fn switch(&self, _t: f64, x: &State3, in_contact: bool) -> (bool, State3) {
-        (!in_contact, *x)
-    }
-}
+/// The 3-D plant with its input and external loads held: the one [`Held`] system of the
+/// runner, `HybridSystem<19>`. The guard is the plant's ([`Plant3::guard`]: its contact
+/// indicator, positive iff in contact, with the sign of the mode; 1 without a wall), so that a
+/// zero crossing inside a step is an onset or a release located there, as in the plane.
+pub type HeldInput3<'a, L = ContactLaw> = Held<'a, Spatial, L>;
 
 /// One output row of a 3-D run. Its columns (names, units, accessors) are
 /// `aeroarm_io::columns3::COLUMNS3`.
@@ -266,25 +228,7 @@ impl Metrics3 {
 }
 
 /// Result of a completed 3-D run.
-#[derive(Clone, Debug)]
-pub struct RunReport3 {
-    /// Control samples taken.
-    pub samples: u64,
-    /// Rows recorded.
-    pub rows: u64,
-    /// Integration work.
-    pub stats: Stats,
-    /// Metrics.
-    pub metrics: Metrics3,
-    /// Final state.
-    pub final_state: State3,
-    /// Final contact mode.
-    pub final_in_contact: bool,
-    /// Why the run ended before `duration`, if it did.
-    pub stop: Option<Stop>,
-    /// Simulated time reached \[s\].
-    pub t_end: f64,
-}
+pub type RunReport3 = RunReport<Spatial>;
 
 /// The tilt of a state: the angle between the thrust axis z_b and the inertial z \[rad\],
 /// `2 atan2(|[q_x, q_y]|, |[q_w, q_z]|)` of the attitude quaternion (in the x-z plane: |pitch|).
@@ -325,59 +269,15 @@ fn envelope_violation3(lim: &Limits3, x: &State3, t: f64) -> Option<Stop> {
     None
 }
 
-/// Everything constant during a 3-D run (see the module docs). `C` is any
-/// `Controller<Spatial>`: [`Scenario3::model`] builds the file's shipped law;
-/// [`Model3::with_controller`] swaps in another.
-pub struct Model3<C: Controller<Spatial>, L: NormalForceLaw = ContactLaw> {
-    /// The true plant (its plane at t = 0 for a moving plane).
-    pub plant: Plant3<L>,
-    /// The plane's motion (`contact.wall_point` with signals, or any [`PlaneMotion`]); `None`:
-    /// the plane stays.
-    pub wall_motion: Option<Box<dyn PlaneMotion + Send + Sync>>,
-    /// The parameters the controller was designed with.
-    pub nominal: Params3,
-    /// The control law.
-    pub controller: C,
-    /// Actuator ranges every command is clamped to (the runner clamps, not the law).
-    pub actuator_limits: ActuatorLimits3,
-    /// The references.
-    pub reference: Box<dyn ReferenceSignal3 + Send + Sync>,
-    /// Controller rate \[Hz\].
-    pub rate: f64,
-    /// Duration \[s\].
-    pub duration: f64,
-    /// Initial state.
-    pub initial: State3,
-    /// Timing on the integration-step grid.
-    pub sim: SimConfig,
-    /// The envelope.
-    pub envelope: Limits3,
-    /// Realism models as configured (their run state is in [`SimData3`]).
-    pub realism: Realism3,
-    /// Start of the metrics' `after` window \[s\].
-    pub metrics_after: f64,
-}
+/// Everything constant during a 3-D run (see the module docs): the runner's one [`Model`].
+/// `C` is any `Controller<Spatial>`: [`Scenario3::model`] builds the file's shipped law;
+/// [`Model::with_controller`] swaps in another.
+pub type Model3<C, L = ContactLaw> = Model<Spatial, C, L>;
 
-impl<C: Controller<Spatial>, L: NormalForceLaw> Model3<C, L> {
-    /// The same model with another control law.
-    pub fn with_controller<D: Controller<Spatial>>(self, controller: D) -> Model3<D, L> {
-        Model3 {
-            plant: self.plant,
-            wall_motion: self.wall_motion,
-            nominal: self.nominal,
-            controller,
-            actuator_limits: self.actuator_limits,
-            reference: self.reference,
-            rate: self.rate,
-            duration: self.duration,
-            initial: self.initial,
-            sim: self.sim,
-            envelope: self.envelope,
-            realism: self.realism,
-            metrics_after: self.metrics_after,
-        }
-    }
+/// The mutable part of a 3-D run: the runner's one [`SimData`].
+pub type SimData3<M> = SimData<Spatial, M>;
 
+impl<C: Controller<Spatial>, L: NormalForceLaw> Model<Spatial, C, L> {
     /// The same model with the plane translating as `motion` says (the plant's plane set to
     /// where it is at t = 0).
     pub fn with_wall_motion(mut self, motion: impl PlaneMotion + Send + Sync + 'static) -> Self {
@@ -391,275 +291,6 @@ impl<C: Controller<Spatial>, L: NormalForceLaw> Model3<C, L> {
         self.reference = Box::new(reference);
         self
     }
-
-    /// The true plant with the plane where it is at time `t` \[s\].
-    #[inline]
-    pub fn plant_at(&self, t: f64) -> Plant3<L> {
-        plant_at(&self.plant, self.motion(), t)
-    }
-
-    #[inline]
-    fn motion(&self) -> Option<&dyn PlaneMotion> {
-        self.wall_motion.as_deref().map(|m| m as &dyn PlaneMotion)
-    }
-}
-
-/// The mutable part of a 3-D run (time, state, contact mode, the controller's memory, the held
-/// input, the realism models' state, the integrator's state and the metrics).
-#[derive(Clone, Debug)]
-pub struct SimData3<M> {
-    /// Grid step index: the time is `n * sim.step`.
-    pub n: u64,
-    /// Plant state at grid step `n`.
-    pub state: State3,
-    /// Contact mode at grid step `n`.
-    pub in_contact: bool,
-    /// The controller's memory.
-    pub memory: M,
-    /// The latest control sample (clamped).
-    pub control: ControlOutput3,
-    /// The input applied to the plant.
-    pub applied: Input3,
-    /// What the controller measured at its latest sample.
-    pub measured: Measurement3,
-    /// External loads held since the latest sample \[N\].
-    pub external: Loads3,
-    /// Control samples taken.
-    pub samples: u64,
-    /// Rows recorded.
-    pub rows: u64,
-    /// Integration work so far.
-    pub stats: Stats,
-    /// Metrics so far (finalized when the run ends).
-    pub metrics: Metrics3,
-    /// Why the run stopped early, once it has.
-    pub stop: Option<Stop>,
-    /// Whether the run is over.
-    pub done: bool,
-    /// Simulated time reached when the run ended \[s\].
-    pub t_end: f64,
-    sensors: Option<Sensors3>,
-    force_sensor: Option<ForceSensor>,
-    actuators: Option<Actuators3>,
-    disturbances: Option<Disturbances3>,
-    stepper: Stepper,
-    saturation: Monitor3,
-    contact_since: Option<f64>,
-}
-
-impl<M> SimData3<M> {
-    /// Simulated time \[s\] (the sample time `k / rate` at a control sample, `n h` elsewhere).
-    pub fn t<C: Controller<Spatial, Memory = M>, L: NormalForceLaw>(&self, model: &Model3<C, L>) -> f64 {
-        let spc = model.sim.steps_per_control;
-        if self.n.is_multiple_of(spc) {
-            (self.n / spc) as f64 / model.rate
-        } else {
-            self.n as f64 * model.sim.step
-        }
-    }
-
-    /// The report of the run so far (complete once `done`).
-    pub fn report(&self) -> RunReport3 {
-        RunReport3 {
-            samples: self.samples,
-            rows: self.rows,
-            stats: self.stats,
-            metrics: self.metrics.clone(),
-            final_state: self.state,
-            final_in_contact: self.in_contact,
-            stop: self.stop.clone(),
-            t_end: self.t_end,
-        }
-    }
-}
-
-impl<M: Clone + core::fmt::Debug> SimData3<M> {
-    /// The start of a run of `model`: the initial state, the controller's initial memory, the
-    /// realism models freshly seeded.
-    pub fn new<C: Controller<Spatial, Memory = M>, L: NormalForceLaw>(model: &Model3<C, L>) -> Self {
-        let x = model.initial;
-        let plant0 = model.plant_at(0.0);
-        let in_contact = plant0.wall.exists() && plant0.contact_mode(&x);
-        let bound = model.controller.arm_force_bound(model.reference.arm_accel_bound()).unwrap_or(f64::NAN);
-        SimData3 {
-            n: 0,
-            state: x,
-            in_contact,
-            memory: model.controller.init(),
-            control: ControlOutput3::default(),
-            applied: Input3::default(),
-            measured: Measurement3 { state: x, contact_force: plant0.contact_state(&x).force },
-            external: Loads3::ZERO,
-            samples: 0,
-            rows: 0,
-            stats: Stats::default(),
-            metrics: Metrics3 {
-                prop1_force_bound: bound,
-                after: model.metrics_after,
-                first_contact_t: in_contact.then_some(0.0),
-                ..Metrics3::default()
-            },
-            stop: envelope_violation3(&model.envelope, &x, 0.0),
-            done: false,
-            t_end: model.duration,
-            sensors: model.realism.sensors.clone(),
-            force_sensor: model.realism.force_sensor.clone(),
-            actuators: model.realism.actuators.clone(),
-            disturbances: model.realism.disturbances.clone(),
-            stepper: Stepper::new(&model.sim, model.duration),
-            saturation: Monitor3::default(),
-            contact_since: if in_contact { Some(0.0) } else { None },
-        }
-    }
-}
-
-/// Advance a 3-D run by one control period (the planar [`crate::runner::step`], step for step):
-/// take the control sample at the current grid point, clamp it, apply it through the actuator
-/// model, record the rows inside the period, integrate to the next sample. A sample at
-/// `t = duration` is a period of its own. At the end of the run it finalizes the metrics and
-/// sets `data.done`; further calls do nothing.
-pub fn step3<C: Controller<Spatial>, L: NormalForceLaw>(
-    model: &Model3<C, L>,
-    data: &mut SimData3<C::Memory>,
-    rec: &mut dyn Recorder<Row3>,
-) -> Result<(), RunError> {
-    let sim = &model.sim;
-    let h = sim.step;
-    while !data.done {
-        let n = data.n;
-        if n.is_multiple_of(sim.steps_per_control) {
-            let k = n / sim.steps_per_control;
-            let t_k = k as f64 / model.rate;
-            let r = model.reference.sample(t_k);
-            let f_c = model.plant_at(t_k).contact_state(&data.state).force;
-            let state = match &mut data.sensors {
-                Some(s) => s.measure(&data.state),
-                None => data.state,
-            };
-            let force = match &mut data.force_sensor {
-                Some(s) => s.measure(f_c, 1.0 / model.rate),
-                None => f_c,
-            };
-            data.measured = Measurement3 { state, contact_force: force };
-            let mut control = model.controller.update(&mut data.memory, t_k, &data.measured, &r);
-            control.clamp_to(&model.actuator_limits);
-            data.control = control;
-            if let Some(d) = &mut data.disturbances {
-                data.external = d.sample(t_k);
-            }
-            data.applied = match &data.actuators {
-                Some(a) => a.output(&data.control.input),
-                None => data.control.input,
-            };
-            data.samples += 1;
-            let hold = ((k + 1) * sim.steps_per_control).min(sim.steps) - n;
-            let sample = Sample3 { t: t_k, hold_steps: hold, h, x: &data.state, in_contact: data.in_contact, f_c };
-            data.saturation.accumulate(
-                &mut data.metrics,
-                &sample,
-                &r,
-                &data.control,
-                &data.applied,
-                data.contact_since,
-            );
-        }
-        let output_now = n.is_multiple_of(sim.steps_per_output);
-        if output_now || n == sim.steps || data.stop.is_some() {
-            let t = match &data.stop {
-                Some(s) => s.t,
-                None if output_now => (n / sim.steps_per_output) as f64 / sim.output_rate,
-                None => model.duration,
-            };
-            let plant_t = model.plant_at(t);
-            let row = Row3 {
-                measured: data.measured,
-                measured_q: {
-                    let (q, qd) = q_of(&data.measured.state);
-                    (q.add_scalar(0.0), qd.add_scalar(0.0))
-                },
-                external: data.external,
-                applied: data.applied,
-                ..make_row3(&plant_t, &*model.reference, t, &data.state, data.in_contact, &data.control)
-            };
-            rec.record(&row)?;
-            data.rows += 1;
-        }
-        if let Some(s) = &data.stop {
-            data.t_end = s.t;
-            finish3(data, h);
-            break;
-        }
-        if n >= sim.steps {
-            finish3(data, h);
-            break;
-        }
-        let next_c = (n / sim.steps_per_control + 1) * sim.steps_per_control;
-        let next_o = (n / sim.steps_per_output + 1) * sim.steps_per_output;
-        let mut n1 = next_c.min(next_o).min(sim.steps);
-        if data.actuators.is_some() {
-            // actuator dynamics advance on the step grid: the applied input is held per step
-            n1 = n + 1;
-        }
-        let sys = HeldInput3 {
-            plant: &model.plant,
-            input: data.applied,
-            loads: data.disturbances.as_ref().map(|_| data.external),
-            wall_motion: model.motion(),
-        };
-        let metrics = &mut data.metrics;
-        let contact_since = &mut data.contact_since;
-        let mut on_switch = |s: Switch<bool>| {
-            if s.to {
-                metrics.contact_onsets += 1;
-                metrics.first_contact_t.get_or_insert(s.t);
-                *contact_since = Some(s.t);
-            } else {
-                metrics.contact_releases += 1;
-                if let Some(t0) = contact_since.take() {
-                    metrics.time_in_contact += s.t - t0;
-                }
-            }
-        };
-        let advanced = data.stepper.advance(
-            &sys,
-            n as f64 * h,
-            n1 as f64 * h,
-            &mut data.state,
-            &mut data.in_contact,
-            &mut on_switch,
-        );
-        match advanced {
-            Ok(st) => data.stats += st,
-            Err(e) => {
-                let s = integration_stop(e);
-                data.t_end = s.t;
-                data.stop = Some(s);
-                finish3(data, h);
-                break;
-            }
-        }
-        if let Some(a) = &mut data.actuators {
-            data.applied = a.step(&data.control.input, h);
-        }
-        data.n = n1;
-        data.stop = envelope_violation3(&model.envelope, &data.state, n1 as f64 * h);
-        if n1.is_multiple_of(sim.steps_per_control) {
-            break;
-        }
-    }
-    Ok(())
-}
-
-fn finish3<M>(data: &mut SimData3<M>, h: f64) {
-    data.done = true;
-    if let Some(t0) = data.contact_since.take() {
-        data.metrics.time_in_contact += data.t_end - t0;
-    }
-    let samples = data.samples.max(1) as f64;
-    for i in 0..7 {
-        data.metrics.saturation_fraction[i] = data.saturation.samples[i] as f64 / samples;
-        data.metrics.saturation_seconds[i] = data.saturation.steps[i] as f64 * h;
-    }
 }
 
 /// Run a 3-D scenario with the controller its file names, sending rows to `rec` and progress
@@ -669,30 +300,7 @@ pub fn run3(
     rec: &mut dyn Recorder<Row3>,
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunReport3, RunError> {
-    run_model3(&scn.model(), rec, progress)
-}
-
-/// Run any [`Model3`] to its end: [`step3`] until done.
-pub fn run_model3<C: Controller<Spatial>, L: NormalForceLaw>(
-    model: &Model3<C, L>,
-    rec: &mut dyn Recorder<Row3>,
-    progress: &mut dyn FnMut(f64),
-) -> Result<RunReport3, RunError> {
-    let mut data = SimData3::new(model);
-    let steps = model.sim.steps.max(1);
-    let every = (steps / 100).max(1);
-    let mut next = every;
-    while !data.done {
-        step3(model, &mut data, rec)?;
-        if data.n >= next {
-            progress(data.n as f64 / steps as f64);
-            next = data.n + every;
-        }
-    }
-    if data.stop.is_none() {
-        progress(1.0);
-    }
-    Ok(data.report())
+    run_model(&scn.model(), rec, progress)
 }
 
 /// A row at `t` from the plant with its plane at `t` (the realism fields are the caller's).
@@ -732,20 +340,9 @@ fn make_row3<L: NormalForceLaw>(
     }
 }
 
-/// What one control sample monitors: time, how many grid steps it is held, the step, the true
-/// state, the contact mode and the true contact force.
-struct Sample3<'a> {
-    t: f64,
-    hold_steps: u64,
-    h: f64,
-    x: &'a State3,
-    in_contact: bool,
-    f_c: f64,
-}
-
 /// The run's monitor: every metric at every control sample; saturation counters per input.
 #[derive(Clone, Debug, Default)]
-struct Monitor3 {
+pub struct Monitor3 {
     samples: [u64; 7],
     steps: [u64; 7],
 }
@@ -754,12 +351,12 @@ impl Monitor3 {
     fn accumulate(
         &mut self,
         m: &mut Metrics3,
-        s: &Sample3,
+        s: &SampleAt<'_, Spatial>,
         r: &ReferenceSample3,
         c: &ControlOutput3,
         u: &Input3,
-        onset: Option<f64>,
     ) {
+        let onset = s.onset;
         let (x, t) = (s.x, s.t);
         let p = x.fixed_rows::<3>(idx3::P);
         let e = Vector3::new(p[0] - r.x.value, p[1] - r.y.value, p[2] - r.z.value).norm();
@@ -874,5 +471,96 @@ impl Scenario3 {
             realism: self.realism.clone(),
             metrics_after: 0.0,
         }
+    }
+}
+
+impl ContactTally for Metrics3 {
+    #[inline]
+    fn tally(&mut self) -> (&mut u64, &mut u64, &mut Option<f64>, &mut f64) {
+        (&mut self.contact_onsets, &mut self.contact_releases, &mut self.first_contact_t, &mut self.time_in_contact)
+    }
+}
+
+/// The 3-D family in the runner: the wall is a plane translating as a [`PlaneMotion`], the
+/// references a [`ReferenceSignal3`], rows [`Row3`], metrics [`Metrics3`].
+impl RunFamily for Spatial {
+    type Motion = dyn PlaneMotion + Send + Sync;
+    type Signal = dyn ReferenceSignal3 + Send + Sync;
+    type Envelope = Limits3;
+    type Realism = Realism3;
+    type Sensors = Sensors3;
+    type Actuators = Actuators3;
+    type Disturbances = Disturbances3;
+    type Metrics = Metrics3;
+    type Monitor = Monitor3;
+    type Row = Row3;
+
+    #[inline]
+    fn plant_at<L: NormalForceLaw>(plant: &Plant3<L>, motion: Option<&Self::Motion>, t: f64) -> Plant3<L> {
+        plant_at(plant, motion.map(|m| m as &dyn PlaneMotion), t)
+    }
+    fn with_contact_law<L: NormalForceLaw, M: NormalForceLaw>(plant: Plant3<L>, law: M) -> Plant3<M> {
+        plant.with_contact_law(law)
+    }
+    #[inline]
+    fn reference(signal: &Self::Signal, t: f64) -> ReferenceSample3 {
+        signal.sample(t)
+    }
+    fn arm_accel_bound(signal: &Self::Signal) -> f64 {
+        signal.arm_accel_bound()
+    }
+    #[inline]
+    fn envelope_violation(envelope: &Limits3, x: &State3, t: f64) -> Option<Stop> {
+        envelope_violation3(envelope, x, t)
+    }
+    fn realism(r: &Realism3) -> RealismParts<Self> {
+        RealismParts {
+            sensors: r.sensors.clone(),
+            force_sensor: r.force_sensor.clone(),
+            actuators: r.actuators.clone(),
+            disturbances: r.disturbances.clone(),
+        }
+    }
+    fn initial_metrics(prop1_force_bound: f64, after: f64, first_contact_t: Option<f64>) -> Metrics3 {
+        Metrics3 { prop1_force_bound, after, first_contact_t, ..Metrics3::default() }
+    }
+    #[inline]
+    fn monitor(
+        mon: &mut Monitor3,
+        m: &mut Metrics3,
+        s: &SampleAt<'_, Self>,
+        r: &ReferenceSample3,
+        c: &ControlOutput3,
+        u: &Input3,
+    ) {
+        mon.accumulate(m, s, r, c, u);
+    }
+    fn finish(mon: &Monitor3, m: &mut Metrics3, samples: u64, h: f64) {
+        let samples = samples.max(1) as f64;
+        for i in 0..7 {
+            m.saturation_fraction[i] = mon.samples[i] as f64 / samples;
+            m.saturation_seconds[i] = mon.steps[i] as f64 * h;
+        }
+    }
+    fn row<L: NormalForceLaw>(plant: &Plant3<L>, signal: &Self::Signal, at: &RowAt<'_, Self>) -> Row3 {
+        let (q, qd) = q_of(&at.measured.state);
+        Row3 {
+            measured: *at.measured,
+            measured_q: (q.add_scalar(0.0), qd.add_scalar(0.0)),
+            external: *at.external,
+            applied: *at.applied,
+            ..make_row3(plant, signal, at.t, at.state, at.in_contact, at.control)
+        }
+    }
+    #[inline]
+    fn advance<L: NormalForceLaw>(
+        stepper: &mut Stepper,
+        sys: &HeldInput3<'_, L>,
+        (t0, t1): (f64, f64),
+        x: &mut State3,
+        mode: &mut bool,
+        on_switch: &mut dyn FnMut(Switch<bool>),
+    ) -> Result<Stats, IntegrationError> {
+        stepper.advance(sys, t0, t1, x, mode, on_switch)
     }
 }

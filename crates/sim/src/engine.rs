@@ -1,0 +1,133 @@
+//! What the one runner ([`crate::runner`]) needs of a plant family beyond the core's
+//! [`Family`]: how its wall moves and its references are sampled, its envelope, its realism
+//! models, its monitor and metrics, its output row, and how its held-input system is integrated.
+//! Implementations: [`Planar`](aeroarm_core::family::Planar) in [`crate::runner`] and
+//! [`Spatial`](aeroarm_core::family::Spatial) in [`crate::spatial::runner`].
+
+use crate::integrate::{IntegrationError, Stats, Switch};
+use crate::realism::{ActuatorModel, ForceSensor, LoadModel, StateSensor};
+use crate::runner::{Held, Stepper, Stop};
+use aeroarm_core::contact::NormalForceLaw;
+use aeroarm_core::family::Family;
+
+/// Contact counters every family's metrics keep, filled from the located switches by the runner
+/// (one code for every family): onsets, releases, the first onset and the time in contact.
+pub trait ContactTally {
+    /// `(onsets, releases, first onset [s], time in contact [s])`.
+    fn tally(&mut self) -> (&mut u64, &mut u64, &mut Option<f64>, &mut f64);
+}
+
+/// The realism models of a run as configured, each `None` where ideal.
+pub struct RealismParts<F: RunFamily> {
+    /// Sensors on the state.
+    pub sensors: Option<F::Sensors>,
+    /// The end effector's force sensor.
+    pub force_sensor: Option<ForceSensor>,
+    /// Actuator dynamics.
+    pub actuators: Option<F::Actuators>,
+    /// Wind, gusts, pushes.
+    pub disturbances: Option<F::Disturbances>,
+}
+
+/// What one control sample gives the monitor: its time, how many grid steps it is held, the
+/// step, the true state, the contact mode, the true contact force and the current contact's
+/// onset.
+pub struct SampleAt<'a, F: Family> {
+    /// Sample time `t_k` \[s\].
+    pub t: f64,
+    /// Grid steps the sample is held for (0 for a last sample at `t = duration`).
+    pub hold_steps: u64,
+    /// The integration step h \[s\].
+    pub h: f64,
+    /// The true state.
+    pub x: &'a F::State,
+    /// The contact mode.
+    pub in_contact: bool,
+    /// The true contact force f_c \[N\].
+    pub f_c: f64,
+    /// Onset of the current contact \[s\] (`None` out of contact).
+    pub onset: Option<f64>,
+}
+
+/// What an output row is made of besides the plant and the references: the run's state at `t`.
+pub struct RowAt<'a, F: Family> {
+    /// Row time \[s\].
+    pub t: f64,
+    /// The state.
+    pub state: &'a F::State,
+    /// The contact mode.
+    pub in_contact: bool,
+    /// The latest control sample.
+    pub control: &'a F::Output,
+    /// What the controller measured at it.
+    pub measured: &'a F::Measurement,
+    /// External loads held \[N\].
+    pub external: &'a F::Loads,
+    /// The input applied to the plant.
+    pub applied: &'a F::Input,
+}
+
+/// A plant family the runner can run (see the module docs).
+pub trait RunFamily: Family<Output: Copy + Default, Measurement: Copy> {
+    /// A prescribed motion of the wall (a trait object: `dyn WallMotion + Send + Sync`, ...).
+    type Motion: ?Sized + Send + Sync;
+    /// A reference generator (a trait object: `dyn ReferenceSignal + Send + Sync`, ...).
+    type Signal: ?Sized + Send + Sync;
+    /// The envelope (`[limits]`).
+    type Envelope: Clone + core::fmt::Debug;
+    /// The realism configuration.
+    type Realism: Clone + core::fmt::Debug;
+    /// Sensors on the state.
+    type Sensors: StateSensor<Self::State> + Clone + core::fmt::Debug;
+    /// Actuator dynamics.
+    type Actuators: ActuatorModel<Self::Input> + Clone + core::fmt::Debug;
+    /// Wind, gusts, pushes.
+    type Disturbances: LoadModel<Self::Loads> + Clone + core::fmt::Debug;
+    /// The run's metrics.
+    type Metrics: ContactTally + Clone + core::fmt::Debug + Default + PartialEq;
+    /// The monitor's private counters (saturation per input).
+    type Monitor: Clone + core::fmt::Debug + Default;
+    /// One output row.
+    type Row: Copy + core::fmt::Debug;
+
+    /// `plant` with its wall where `motion` puts it at time `t` \[s\]; the plant as it is
+    /// without one.
+    fn plant_at<L: NormalForceLaw>(plant: &Self::Plant<L>, motion: Option<&Self::Motion>, t: f64) -> Self::Plant<L>;
+    /// The same plant with another normal-force law for its wall.
+    fn with_contact_law<L: NormalForceLaw, M: NormalForceLaw>(plant: Self::Plant<L>, law: M) -> Self::Plant<M>;
+    /// The reference sample at `t` \[s\].
+    fn reference(signal: &Self::Signal, t: f64) -> Self::Reference;
+    /// An upper bound on the references' arm accelerations (NaN when unknown), for Prop. 1.
+    fn arm_accel_bound(signal: &Self::Signal) -> f64;
+    /// Whether a state at `t` \[s\] has left the envelope, and how.
+    fn envelope_violation(envelope: &Self::Envelope, x: &Self::State, t: f64) -> Option<Stop>;
+    /// The realism models, freshly seeded, of a configuration.
+    fn realism(r: &Self::Realism) -> RealismParts<Self>;
+    /// The metrics at the start of a run: Prop. 1's bound \[N\], the `after` window \[s\], the
+    /// first contact (0 when the run starts in contact).
+    fn initial_metrics(prop1_force_bound: f64, after: f64, first_contact_t: Option<f64>) -> Self::Metrics;
+    /// The monitor at one control sample, with its reference, the clamped control output and
+    /// the applied input.
+    fn monitor(
+        mon: &mut Self::Monitor,
+        m: &mut Self::Metrics,
+        s: &SampleAt<'_, Self>,
+        r: &Self::Reference,
+        c: &Self::Output,
+        u: &Self::Input,
+    );
+    /// Close the family's metrics at the end of a run of `samples` control samples, step `h`.
+    fn finish(mon: &Self::Monitor, m: &mut Self::Metrics, samples: u64, h: f64);
+    /// The output row at `at.t`, from the plant with its wall there and the references.
+    fn row<L: NormalForceLaw>(plant: &Self::Plant<L>, signal: &Self::Signal, at: &RowAt<'_, Self>) -> Self::Row;
+    /// Integrate the held-input system over `[t0, t1]` (a family may pick a faster system that
+    /// gives the same numbers, as the planar paper case does).
+    fn advance<L: NormalForceLaw>(
+        stepper: &mut Stepper,
+        sys: &Held<'_, Self, L>,
+        span: (f64, f64),
+        x: &mut Self::State,
+        mode: &mut bool,
+        on_switch: &mut dyn FnMut(Switch<bool>),
+    ) -> Result<Stats, IntegrationError>;
+}
