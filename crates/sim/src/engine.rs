@@ -9,6 +9,7 @@ use crate::realism::{ActuatorModel, ForceSensor, LoadModel, StateSensor};
 use crate::runner::{Held, Stepper, Stop};
 use aeroarm_core::contact::NormalForceLaw;
 use aeroarm_core::family::Family;
+use aeroarm_core::stops::StopMode;
 
 /// Contact counters every family's metrics keep, filled from the located switches by the runner
 /// (one code for every family): onsets, releases, the first onset and the time in contact.
@@ -89,6 +90,8 @@ pub trait RunFamily: Family<Output: Copy + Default, Measurement: Copy> {
     type Monitor: Clone + core::fmt::Debug + Default;
     /// One output row.
     type Row: Copy + core::fmt::Debug;
+    /// The joints' end stops (`[plant] joint_stops`; [`crate::stops`]).
+    type Stops: Copy + core::fmt::Debug + Send + Sync;
 
     /// `plant` with its wall where `motion` puts it at time `t` \[s\]; the plant as it is
     /// without one.
@@ -120,11 +123,15 @@ pub trait RunFamily: Family<Output: Copy + Default, Measurement: Copy> {
     fn finish(mon: &Self::Monitor, m: &mut Self::Metrics, samples: u64, h: f64);
     /// The output row at `at.t`, from the plant with its wall there and the references.
     fn row<L: NormalForceLaw>(plant: &Self::Plant<L>, signal: &Self::Signal, at: &RowAt<'_, Self>) -> Self::Row;
-    /// Integrate the held-input system over `[t0, t1]` (a family may pick a faster system that
-    /// gives the same numbers, as the planar paper case does).
+    /// Which joints of state `x` are against one of `stops` (a run's stop mode at its start).
+    fn stop_mode_at(stops: &Self::Stops, x: &Self::State) -> StopMode;
+    /// Integrate the held-input system over `[t0, t1]`, with the joints' end stops and their
+    /// mode when the run has stops ([`crate::stops::advance_with_stops`]); a family may pick a
+    /// faster system that gives the same numbers, as the planar paper case does without stops.
     fn advance<L: NormalForceLaw>(
         stepper: &mut Stepper,
         sys: &Held<'_, Self, L>,
+        stops: Option<(&Self::Stops, &mut StopMode)>,
         span: (f64, f64),
         x: &mut Self::State,
         mode: &mut bool,

@@ -10,7 +10,11 @@ pub mod batch;
 pub mod check;
 pub mod engine;
 pub mod integrate;
+pub mod loader;
 pub mod realism;
 pub mod runner;
 pub mod scenario;
 pub mod spatial;
+pub mod stops;
+
+pub use loader::AnyScenario;

@@ -18,6 +18,7 @@ use aeroarm_core::planar::{coords, idx, Input, State};
 use aeroarm_core::plant::{Loads, Plant};
 use aeroarm_core::reference::ReferenceSample;
 use aeroarm_core::reference::ReferenceSignal;
+use aeroarm_core::stops::{JointStops, StopMode};
 use nalgebra::SVector;
 
 /// A family's plant with its input and external loads held (zero-order hold): the system the
@@ -347,8 +348,18 @@ impl Metrics {
     pub fn prop1_ratio_commanded(&self) -> f64 {
         self.max_arm_force_commanded / self.prop1_force_bound
     }
+    /// Whether Prop. 1's bound applies to the law: it does for the paper's arm loop (eqs. 7-9)
+    /// and the laws that keep a bound of the same kind
+    /// ([`Controller::arm_force_bound`](aeroarm_core::control::Controller::arm_force_bound)
+    /// `Some`); the force-regulating laws replace the arm loop and have none (the bound is NaN).
+    /// Where it does not apply, [`Self::prop1_bound_held`] means nothing and the summary's
+    /// `prop1_bound_held` is `null`.
+    pub fn prop1_applies(&self) -> bool {
+        self.prop1_force_bound.is_finite()
+    }
     /// Whether the arm forces eq. (7) commanded stayed within Prop. 1's bound (the applied ones,
-    /// clamped componentwise, are never larger). Rounding slack: 1e-12 relative.
+    /// clamped componentwise, are never larger). Rounding slack: 1e-12 relative. False when the
+    /// bound does not apply ([`Self::prop1_applies`]): ask that first.
     pub fn prop1_bound_held(&self) -> bool {
         self.max_arm_force_commanded <= self.prop1_force_bound * (1.0 + 1e-12)
     }
@@ -536,6 +547,8 @@ pub struct Model<F: RunFamily = Planar, C: Controller<F> = ShippedController, L:
     pub realism: F::Realism,
     /// Start of the metrics' `after` window \[s\] (campaign criteria; 0 by default).
     pub metrics_after: f64,
+    /// The joints' end stops (`[plant] joint_stops = true`; `None`: the strokes are unbounded).
+    pub stops: Option<F::Stops>,
 }
 
 impl<F: RunFamily, C: Controller<F>, L: NormalForceLaw> Model<F, C, L> {
@@ -570,6 +583,7 @@ impl<F: RunFamily, C: Controller<F>, L: NormalForceLaw> Model<F, C, L> {
             envelope: self.envelope,
             realism: self.realism,
             metrics_after: self.metrics_after,
+            stops: self.stops,
         }
     }
 
@@ -621,6 +635,7 @@ impl Scenario {
             envelope: self.limits,
             realism: self.realism.clone(),
             metrics_after: 0.0,
+            stops: self.stops,
         }
     }
 }
@@ -654,6 +669,8 @@ pub struct SimData<F: RunFamily, M> {
     pub stats: Stats,
     /// Metrics so far (finalized when the run ends).
     pub metrics: F::Metrics,
+    /// Which joints are against an end stop ([`Model::stops`]).
+    pub stop_mode: StopMode,
     /// Why the run stopped early, once it has.
     pub stop: Option<Stop>,
     /// Whether the run is over (duration reached or stopped).
@@ -723,6 +740,7 @@ impl<F: RunFamily, M: Clone + core::fmt::Debug> SimData<F, M> {
             rows: 0,
             stats: Stats::default(),
             metrics: F::initial_metrics(bound, model.metrics_after, in_contact.then_some(0.0)),
+            stop_mode: model.stops.as_ref().map_or(StopMode::default(), |s| F::stop_mode_at(s, &x)),
             stop: F::envelope_violation(&model.envelope, &x, 0.0),
             done: false,
             t_end: model.duration,
@@ -761,7 +779,8 @@ pub fn step<F: RunFamily, C: Controller<F>, L: NormalForceLaw>(
         let mut on_switch = |s: Switch<bool>| record_switch(metrics, contact_since, s);
         let span = (n as f64 * h, n1 as f64 * h);
         let (x, mode) = (&mut data.state, &mut data.in_contact);
-        let advanced = F::advance(&mut data.stepper, &sys, span, x, mode, &mut on_switch);
+        let stops = model.stops.as_ref().map(|s| (s, &mut data.stop_mode));
+        let advanced = F::advance(&mut data.stepper, &sys, stops, span, x, mode, &mut on_switch);
         if end_segment(model, data, advanced, n1) {
             break;
         }
@@ -1006,6 +1025,7 @@ impl RunFamily for Planar {
     type Metrics = Metrics;
     type Monitor = SaturationCounts;
     type Row = Row;
+    type Stops = JointStops<2>;
 
     #[inline]
     fn plant_at<L: NormalForceLaw>(plant: &Plant<L>, motion: Option<&Self::Motion>, t: f64) -> Plant<L> {
@@ -1066,15 +1086,24 @@ impl RunFamily for Planar {
             ..make_row(plant, signal, at.t, at.state, at.control)
         }
     }
+    fn stop_mode_at(stops: &JointStops<2>, x: &State) -> StopMode {
+        let (d, dd) = <HeldInput<'_> as crate::stops::JointForced<10, 2>>::joints(x);
+        stops.mode_at(&d, &dd)
+    }
     #[inline(always)]
     fn advance<L: NormalForceLaw>(
         stepper: &mut Stepper,
         sys: &HeldInput<'_, L>,
+        stops: Option<(&JointStops<2>, &mut StopMode)>,
         (t0, t1): (f64, f64),
         x: &mut State,
         mode: &mut bool,
         on_switch: &mut dyn FnMut(Switch<bool>),
     ) -> Result<Stats, IntegrationError> {
+        if let Some((stops, stop_mode)) = stops {
+            let sys = HeldInput { ..*sys };
+            return crate::stops::advance_with_stops(stepper, sys, stops, (t0, t1), x, mode, stop_mode, on_switch);
+        }
         let plant = sys.plant;
         match sys.solver {
             // the hot path: the same numbers, without the general system's branches

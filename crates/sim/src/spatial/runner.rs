@@ -30,6 +30,7 @@ use aeroarm_core::spatial::control::{ControlOutput3, Measurement3, ReferenceSamp
 use aeroarm_core::spatial::model::Plant3;
 use aeroarm_core::spatial::rotation::wrap_pi;
 use aeroarm_core::spatial::{body_rates, idx3, q3, q_of, Coords3, Input3, Loads3, State3};
+use aeroarm_core::stops::{JointStops, StopMode};
 use nalgebra::Vector3;
 
 /// A 3-D reference generator: values and derivatives of x*, y*, z*, yaw*, d_m*, d_l*, d_e* and
@@ -217,7 +218,13 @@ impl Metrics3 {
     pub fn prop1_ratio_commanded(&self) -> f64 {
         self.max_arm_force_commanded / self.prop1_force_bound
     }
+    /// Whether Prop. 1's bound applies to the law (a finite bound; as the planar
+    /// [`Metrics::prop1_applies`](crate::runner::Metrics::prop1_applies)).
+    pub fn prop1_applies(&self) -> bool {
+        self.prop1_force_bound.is_finite()
+    }
     /// Whether the commanded arm forces stayed within Prop. 1's bound (1e-12 relative slack).
+    /// False when the bound does not apply ([`Self::prop1_applies`]).
     pub fn prop1_bound_held(&self) -> bool {
         self.max_arm_force_commanded <= self.prop1_force_bound * (1.0 + 1e-12)
     }
@@ -460,7 +467,7 @@ impl Scenario3 {
             plant: self.plant(),
             wall_motion: self.contact.wall_motion().map(|m| Box::new(m) as Box<dyn PlaneMotion + Send + Sync>),
             nominal: self.nominal,
-            controller: self.controller(),
+            controller: self.controller,
             actuator_limits: self.actuator_limits,
             reference: Box::new(self.reference.clone()),
             rate: self.rate,
@@ -470,6 +477,7 @@ impl Scenario3 {
             envelope: self.limits,
             realism: self.realism.clone(),
             metrics_after: 0.0,
+            stops: self.stops,
         }
     }
 }
@@ -494,6 +502,7 @@ impl RunFamily for Spatial {
     type Metrics = Metrics3;
     type Monitor = Monitor3;
     type Row = Row3;
+    type Stops = JointStops<3>;
 
     #[inline]
     fn plant_at<L: NormalForceLaw>(plant: &Plant3<L>, motion: Option<&Self::Motion>, t: f64) -> Plant3<L> {
@@ -552,15 +561,26 @@ impl RunFamily for Spatial {
             ..make_row3(plant, signal, at.t, at.state, at.in_contact, at.control)
         }
     }
+    fn stop_mode_at(stops: &JointStops<3>, x: &State3) -> StopMode {
+        let (d, dd) = <HeldInput3<'_> as crate::stops::JointForced<19, 3>>::joints(x);
+        stops.mode_at(&d, &dd)
+    }
     #[inline]
     fn advance<L: NormalForceLaw>(
         stepper: &mut Stepper,
         sys: &HeldInput3<'_, L>,
+        stops: Option<(&JointStops<3>, &mut StopMode)>,
         (t0, t1): (f64, f64),
         x: &mut State3,
         mode: &mut bool,
         on_switch: &mut dyn FnMut(Switch<bool>),
     ) -> Result<Stats, IntegrationError> {
-        stepper.advance(sys, t0, t1, x, mode, on_switch)
+        match stops {
+            Some((stops, stop_mode)) => {
+                let sys = HeldInput3 { ..*sys };
+                crate::stops::advance_with_stops(stepper, sys, stops, (t0, t1), x, mode, stop_mode, on_switch)
+            }
+            None => stepper.advance(sys, t0, t1, x, mode, on_switch),
+        }
     }
 }
