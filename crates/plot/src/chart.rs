@@ -1,6 +1,6 @@
-//! The figures' chart: a figure described as data ([`Spec`]: panels of decimated series, bands
+//! The figures' chart: a figure described as data (`Spec`: panels of decimated series, bands
 //! of allowed ranges and shaded spans), rendered by one function on any plotters backend, so PNG
-//! and SVG show the same thing ([`render_png_svg`]), for every plant family's figures
+//! and SVG show the same thing (`render_png_svg`), for every plant family's figures
 //! ([`crate::figures`], [`crate::figures3d`]) and, for its font, axes and files, the sweep's and
 //! the bench's ([`crate::campaign`], [`crate::bench`](mod@crate::bench)). Text is rasterized with
 //! the DejaVu Sans font embedded in this crate (no system font library is consulted).

@@ -1,5 +1,5 @@
 //! The four figures of a planar run (or of several runs overlaid), as PNG and SVG: described as
-//! data by [`Builder`] and drawn by the shared chart ([`crate::chart`]).
+//! data by `Builder` and drawn by the shared chart ([`crate::chart`]).
 
 use crate::chart::run_color;
 use crate::chart::{

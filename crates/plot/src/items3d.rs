@@ -31,7 +31,7 @@ impl Chan {
 /// frame (`origin + R (..)`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Pt3 {
-    /// Frame index into [`Scene3::frames`] (0: world).
+    /// Frame index into `Scene3::frames` (0: world).
     pub f: usize,
     /// Local position \[m\].
     pub p: V3,
@@ -63,9 +63,9 @@ impl Pt3 {
 pub enum Rot {
     /// The world's axes.
     Identity,
-    /// `Rz(yaw) Ry(pitch) Rx(roll)` of three channels `[roll, pitch, yaw]` ([`rot_zyx`]).
+    /// `Rz(yaw) Ry(pitch) Rx(roll)` of three channels `[roll, pitch, yaw]` (`rot_zyx`).
     Rpy([Chan; 3]),
-    /// The wall basis of a normal `[n_x, n_y, n_z]` ([`wall_basis`]).
+    /// The wall basis of a normal `[n_x, n_y, n_z]` (`wall_basis`).
     Normal([Chan; 3]),
     /// The axes of an earlier frame.
     Of(usize),
@@ -80,13 +80,13 @@ pub struct Frame3 {
     pub rot: Rot,
 }
 
-/// Frame indices of [`Scene3::frames`].
+/// Frame indices of `Scene3::frames`.
 pub mod frame {
     /// World.
     pub const WORLD: usize = 0;
     /// Body: origin p = (x, y, z), axes R(roll, pitch, yaw).
     pub const BODY: usize = 1;
-    /// Wall: origin the wall point, axes [`super::wall_basis`] of its normal (local z = n).
+    /// Wall: origin the wall point, axes `super::wall_basis` of its normal (local z = n).
     pub const WALL: usize = 2;
     /// End effector: origin O_e = p + R [r + d_e, d_l, d_m − h], the wall's axes.
     pub const EFFECTOR: usize = 3;

@@ -21,13 +21,13 @@ pub const STATE_NAMES: [&str; 10] =
 pub const FORCE_SENSOR_STREAM: u64 = 0x5f0_5e75_0f0c_e5e7;
 
 /// A sensor model of a family's state `S`: what the controller is told the state is at a
-/// control sample ([`Sensors`], [`crate::spatial::Sensors3`]).
+/// control sample ([`Sensors`], [`Sensors3`](crate::spatial::realism::Sensors3)).
 pub trait StateSensor<S> {
     /// The reading of the true state `x` at this sample.
     fn read(&mut self, x: &S) -> S;
 }
 
-/// An actuator model of a family's inputs `U` ([`Actuators`], [`crate::spatial::Actuators3`]).
+/// An actuator model of a family's inputs `U` ([`Actuators`], [`Actuators3`](crate::spatial::realism::Actuators3)).
 pub trait ActuatorModel<U> {
     /// The applied input at a control sample for the command `cmd` (before any step).
     fn applied(&self, cmd: &U) -> U;
@@ -36,7 +36,7 @@ pub trait ActuatorModel<U> {
 }
 
 /// A disturbance model of a family's loads `L` ([`Disturbances`],
-/// [`crate::spatial::Disturbances3`]).
+/// [`Disturbances3`](crate::spatial::realism::Disturbances3)).
 pub trait LoadModel<L> {
     /// The loads held from the control sample at `t` \[s\].
     fn loads_at(&mut self, t: f64) -> L;

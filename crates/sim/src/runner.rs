@@ -349,7 +349,7 @@ impl Metrics {
     }
     /// Whether Prop. 1's bound applies to the law: it does for the paper's arm loop (eqs. 7-9)
     /// and the laws that keep a bound of the same kind
-    /// ([`Controller::arm_force_bound`](aeroarm_core::control::Controller::arm_force_bound)
+    /// ([`Controller::arm_force_bound`]
     /// `Some`); the force-regulating laws replace the arm loop and have none (the bound is NaN).
     /// Where it does not apply, [`Self::prop1_bound_held`] means nothing and the summary's
     /// `prop1_bound_held` is `null`.

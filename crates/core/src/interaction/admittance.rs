@@ -29,7 +29,7 @@
 //! error is `-f_c*` and the virtual damper alone would extend the set point at `f_c* / D_a`
 //! (0.4 m/s for 2 N) up to the offset limit: with `f_c*` set before the wall is in reach, the
 //! arm is out at `d_e* + X` before the UAV arrives (0.55 m on the docking task, whose weight
-//! torque the flap cannot hold). The guard ([`approach`](crate::interaction::approach)):
+//! torque the flap cannot hold). The guard ([`approach`]):
 //!
 //! ```text
 //! out of contact, f_c* > 0:   x_a' >= -v_a,   d_e* - x_a in [min(d_e*, d_lo), max(d_e*, d_hi)]
@@ -84,7 +84,7 @@ impl AdmittanceGains {
     /// Defaults on the Table I plant with docking's arm gains: `M_a = 0.5 kg`, `D_a = 5 N s/m`,
     /// `K_a = 0`, `X = 0.5 m` (module docs: the paper's soft arm loop needs `f_c* / 6 N/m` of
     /// overlap), the guarded approach's defaults (`v_a = 0.05 m/s`, stroke `[0, 0.25] m`,
-    /// `f_on = 0.1 N`: [`approach`](crate::interaction::approach)).
+    /// `f_on = 0.1 N`: [`approach`]).
     pub const DEFAULT: Self = Self {
         mass: 0.5,
         damping: 5.0,

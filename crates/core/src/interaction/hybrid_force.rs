@@ -24,7 +24,7 @@
 //! ```
 //!
 //! The guarded approach is a velocity servo of the effector toward the wall inside a bounded
-//! stroke (module [`approach`](crate::interaction::approach)): `v_b` is the velocity the
+//! stroke (module [`approach`]): `v_b` is the velocity the
 //! effector would have with the d_e joint locked, so `u` is the joint speed that moves the
 //! effector at `v_a` along the normal, and where no funnel binds `F_x = D (v_a - x_e_dot)`.
 //! Near the stroke's ends `[d_lo, d_hi]` (`approach_stroke`) the funnel `lambda (d_hi - d_e)`
@@ -106,7 +106,7 @@ pub struct HybridForceGains {
     /// Rate limit rho of the force set point in contact \[N/s\] (infinite: a step).
     pub force_rate: f64,
     /// The d_e range `[d_lo, d_hi]` the guarded approach keeps the joint in \[m\]
-    /// ([`approach`](crate::interaction::approach)).
+    /// ([`approach`]).
     pub approach_stroke: [f64; 2],
 }
 

@@ -98,7 +98,7 @@ impl Family {
 }
 
 /// A family's validated scenario: its file type and the validation that builds it. The text,
-/// table and path entry points ([`parse_text`], [`read_path`], [`table_text`]) are written once.
+/// table and path entry points (`parse_text`, `read_path`, `table_text`) are written once.
 pub trait FamilyScenario: Sized {
     /// The family.
     const FAMILY: Family;

@@ -7,7 +7,7 @@
 //! [`crate::runner::step`] advances one control period and [`crate::runner::run_model`] runs to
 //! the end, for this family as for the planar one. Time lives on the integration-step grid
 //! exactly as in the plane: control samples at `t_k = k / rate` (zero-order hold between them, every command
-//! clamped to [`ActuatorLimits3`]), output rows at `t_j = j / output_rate` plus a last row at
+//! clamped to `ActuatorLimits3`), output rows at `t_j = j / output_rate` plus a last row at
 //! `t = duration` reporting the sample taken there; the contact force is part of the plant and
 //! acts continuously, with onset and release located inside steps by the integrator on the
 //! guard `+-indicator` (the plant's continuous contact indicator, > 0 iff in contact).
