@@ -44,7 +44,7 @@ echo "# temp dir: $tmp"
 
 # --- docs/performance.md "Memory" table, row `run scenarios/docking.toml`: rows, trajectory.csv
 # size, peak RSS; docs/hardening.md "Soak" table, row docking (wall clock, peak RSS); README.md
-# "under 20 MB of memory"; docs/performance.md "End to end" (6 001 rows, contact from t = ...);
+# "under 30 MB of memory"; docs/performance.md "End to end" (6 001 rows, contact from t = ...);
 # docs/viewer.md "view.html ... at its 100 Hz output"; docs/figures.md / docs/viewer.md f_c values.
 timed "$bin" run scenarios/docking.toml --out "$tmp/docking"
 d="$tmp/docking"
