@@ -6,7 +6,6 @@
 use aeroarm_core::contact::ContactLaw;
 use aeroarm_core::spatial::{q_of, Input3};
 use aeroarm_sim::scenario::{IntegratorConfig, Scenario, ScenarioError, SignalSpec};
-use aeroarm_sim::spatial::runner::PlaneMotion;
 use aeroarm_sim::spatial::scenario::{Controller3Name, PlanePath};
 use aeroarm_sim::spatial::{ReferenceSignal3, Scenario3};
 

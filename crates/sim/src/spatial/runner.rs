@@ -16,7 +16,7 @@
 //! does not renormalize it (the 3-D plant's docs: `aeroarm_core::spatial::model`).
 
 use super::realism::{Actuators3, Disturbances3, Sensors3};
-use super::scenario::{Limits3, Realism3, Scenario3};
+use super::scenario::{Limits3, PlanePath, Realism3, Reference3Spec, Scenario3};
 use crate::engine::{ContactTally, RealismParts, RowAt, RunFamily, SampleAt};
 use crate::integrate::{IntegrationError, Integrator, Stats, Switch};
 use crate::runner::{
@@ -51,6 +51,39 @@ pub trait ReferenceSignal3 {
 pub trait PlaneMotion {
     /// `(point, velocity)` at `t`.
     fn at(&self, t: f64) -> (Vector3<f64>, Vector3<f64>);
+}
+
+/// The file's wall path ([`PlanePath`], `contact.wall_point` as signals) as a plane motion:
+/// written here, beside the trait, so that the loader does not depend on the runner.
+impl PlaneMotion for PlanePath {
+    #[inline]
+    fn at(&self, t: f64) -> (Vector3<f64>, Vector3<f64>) {
+        PlanePath::at(self, t)
+    }
+}
+
+/// The file's signals ([`Reference3Spec`]) as a reference generator (beside the trait, as above).
+impl ReferenceSignal3 for Reference3Spec {
+    #[inline]
+    fn sample(&self, t: f64) -> ReferenceSample3 {
+        ReferenceSample3 {
+            x: self.x.signal().sample(t),
+            y: self.y.signal().sample(t),
+            z: self.z.signal().sample(t),
+            yaw: self.yaw.signal().sample(t),
+            d_m: self.d_m.signal().sample(t),
+            d_l: self.d_l.signal().sample(t),
+            d_e: self.d_e.signal().sample(t),
+            f_c: self.f_c.signal().sample(t),
+        }
+    }
+
+    /// `|[max |dd_e*|, max |dd_l*|, max |dd_m*|]|`: in the plane (d_l* constant) the planar
+    /// `hypot(max |dd_e*|, max |dd_m*|)`.
+    fn arm_accel_bound(&self) -> f64 {
+        let [e, l, m] = [&self.d_e, &self.d_l, &self.d_m].map(|s| s.signal().max_abs_d2());
+        e.hypot(l).hypot(m)
+    }
 }
 
 /// `plant` with its plane where `motion` puts it at time `t`; the plant as it is without one.

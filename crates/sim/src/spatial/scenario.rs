@@ -22,7 +22,6 @@
 //!   as 3-vectors (inertial frame).
 
 use super::realism::{Actuators3, Disturbances3, Gust3, Pulse3, Sensors3};
-use super::runner::{PlaneMotion, ReferenceSignal3};
 use crate::realism::ForceSensor;
 use crate::scenario::{
     defaults, parse_text, read_path, table_text, validate_star, ActuatorDynamics, ContactName, DisturbanceSection,
@@ -32,7 +31,6 @@ use crate::scenario::{
 };
 use aeroarm_core::contact::{ContactLaw, Friction};
 use aeroarm_core::math::NestedSaturation;
-use aeroarm_core::spatial::control::ReferenceSample3;
 use aeroarm_core::spatial::control::{AttitudeLaw3, ControllerKind3, PaperLaws3, ShippedController3};
 use aeroarm_core::spatial::{state_from_q, ActuatorLimits3, Coords3, Input3, Params3, Plane, State3};
 use nalgebra::Vector3;
@@ -253,9 +251,10 @@ impl Default for Contact3Section {
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlanePath(pub [SignalSpec; 3]);
 
-impl PlaneMotion for PlanePath {
+impl PlanePath {
+    /// `(point, velocity)` at `t` \[s\] (the runner's `PlaneMotion`).
     #[inline]
-    fn at(&self, t: f64) -> (Vector3<f64>, Vector3<f64>) {
+    pub fn at(&self, t: f64) -> (Vector3<f64>, Vector3<f64>) {
         let s = [0, 1, 2].map(|i| self.0[i].signal().sample(t));
         (Vector3::new(s[0].value, s[1].value, s[2].value), Vector3::new(s[0].d1, s[1].d1, s[2].d1))
     }
@@ -644,29 +643,6 @@ pub struct Reference3Spec {
     pub d_l: SignalSpec,
     pub d_e: SignalSpec,
     pub f_c: SignalSpec,
-}
-
-impl ReferenceSignal3 for Reference3Spec {
-    #[inline]
-    fn sample(&self, t: f64) -> ReferenceSample3 {
-        ReferenceSample3 {
-            x: self.x.signal().sample(t),
-            y: self.y.signal().sample(t),
-            z: self.z.signal().sample(t),
-            yaw: self.yaw.signal().sample(t),
-            d_m: self.d_m.signal().sample(t),
-            d_l: self.d_l.signal().sample(t),
-            d_e: self.d_e.signal().sample(t),
-            f_c: self.f_c.signal().sample(t),
-        }
-    }
-
-    /// `|[max |dd_e*|, max |dd_l*|, max |dd_m*|]|`: in the plane (d_l* constant) the planar
-    /// `hypot(max |dd_e*|, max |dd_m*|)`.
-    fn arm_accel_bound(&self) -> f64 {
-        let [e, l, m] = [&self.d_e, &self.d_l, &self.d_m].map(|s| s.signal().max_abs_d2());
-        e.hypot(l).hypot(m)
-    }
 }
 
 /// The realism models of a 3-D scenario; `None` where ideal.
