@@ -39,6 +39,10 @@ pub struct Planar;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Spatial;
 
+/// The multirotor with an articulated arm from URDF (its family: [`crate::multirotor`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Multirotor;
+
 /// The contact frame at a state: where the end effector is and how it moves relative to the
 /// wall, in the common inertial embedding (module docs). Every interaction quantity (force
 /// error, steady contact, the laws' force direction) is read along `normal`.

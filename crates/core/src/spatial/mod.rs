@@ -486,6 +486,36 @@ impl<L: NormalForceLaw> Plane<L> {
     pub fn exists(&self) -> bool {
         self.law.exists()
     }
+    /// Penetration `delta = -n . (p - point)` \[m\] and its rate `-n . (v - velocity)` \[m/s\] of
+    /// a point at `p` moving at `v` (relative to the plane).
+    #[inline]
+    pub fn penetration_of(&self, p: &Vector3<f64>, v: &Vector3<f64>) -> (f64, f64) {
+        (-self.normal.dot(&(p - self.point)), -self.normal.dot(&(v - self.velocity)))
+    }
+    /// The planar wall of the same law at 0 and still: its rules (force, indicator, state) apply
+    /// to the plane's `(delta, delta_dot)`.
+    #[inline]
+    pub fn scalar_wall(&self) -> crate::contact::Wall<L> {
+        crate::contact::Wall {
+            x: 0.0,
+            velocity: 0.0,
+            law: self.law,
+            unilateral: self.unilateral,
+            friction: self.friction,
+        }
+    }
+    /// The friction force \[N\] on a point moving at `v` pressed with `f_c`: `F(f_c, |v_t|) v_t /
+    /// |v_t|` with `v_t` the tangential part of `v - velocity` (0 at `|v_t| = 0`).
+    #[inline]
+    pub fn friction_at(&self, f_c: f64, v: &Vector3<f64>) -> Vector3<f64> {
+        let rel = v - self.velocity;
+        let vt = rel - self.normal * self.normal.dot(&rel);
+        let speed = vt.norm();
+        if speed == 0.0 {
+            return Vector3::zeros();
+        }
+        vt * (self.friction.force(f_c, speed) / speed)
+    }
     /// The planar wall `x = x_bar` (moving at `x_bar_dot`) with the same law as a plane.
     pub fn from_planar(w: &crate::contact::Wall<L>) -> Self
     where

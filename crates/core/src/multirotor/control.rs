@@ -1,0 +1,256 @@
+//! Multirotor controllers (docs/multirotor.md, "Controllers"): what they measure
+//! ([`MeasurementMr`]), follow ([`ReferenceMr`]) and return ([`OutputMr`]), and the shipped laws
+//! ([`ShippedControllerMr`]):
+//!
+//! - `open-loop`: a constant input `[T_1 .. T_n, tau_1 .. tau_k]` (the contract's);
+//! - `geometric`: the geometric tracking law on SE(3) of T. Lee, M. Leok, N. H. McClamroch,
+//!   "Geometric tracking control of a quadrotor UAV on SE(3)", CDC 2010 (eqs. (15)-(16) there,
+//!   written here with z up), its wrench allocated to the rotors ([`Allocation`]), and a
+//!   joint-space PD with gravity compensation for the arm;
+//! - `geometric-ff`: the same, with the arm's reaction wrench on the base fed forward — the
+//!   paper's idea (the modified thrust vectoring eq. (16) and the feed-forward of eq. (21))
+//!   generalised to a multirotor: the reaction is computed by recursive Newton-Euler at the
+//!   measured state with the reference's joint accelerations ([`Tree::rnea`]).
+//!
+//! ## The geometric law (z up, `e3 = [0, 0, 1]`)
+//! `e_x = p - p*`, `e_v = p_dot - p_dot*`,
+//! `F_d = -k_x e_x - k_v e_v + m g e3 + m p_ddot* + R f_arm`, thrust `f = F_d . R e3`,
+//! `b3 = F_d / |F_d|`, `b1* = [cos yaw*, sin yaw*, 0]`, `b2 = b3 x b1* / |b3 x b1*|`,
+//! `R_d = [b2 x b3, b2, b3]`; `e_R = 1/2 vee(R_d^T R - R^T R_d)`, `e_W = omega` (the desired body
+//! rate and its derivative are taken as zero: set-point regulation and slow references, the
+//! scenarios' case), `M = -k_R e_R - k_W e_W + omega x J omega + n_arm`. The base wrench
+//! `[M; 0, 0, f]` goes to the allocation.
+//!
+//! - plain law (`geometric`): `m` the whole vehicle's mass, `f_arm = 0`, `n_arm = 0`;
+//! - feed-forward (`geometric-ff`): `m` the base's mass and `[n_arm; f_arm]` the wrench the base
+//!   must apply to the arm (the negative of the arm's reaction on it), from [`Tree::rnea`] with
+//!   the base accelerating at `p_ddot*` and the joints at `q_ddot*` (gravity included).
+//!
+//! `J` is the base's rotational inertia about its origin (the shipped URDFs put the base's centre
+//! of mass there).
+//!
+//! ## The arm
+//! `tau = tau_g(q) + k_p (q* - q) + k_d (q_dot* - q_dot)`, `tau_g` the efforts that hold the arm
+//! still against gravity at the measured attitude ([`Tree::rnea`] with zero rates and
+//! accelerations).
+
+use super::model::{configuration, LimitsMr, ParamsMr};
+use super::rotors::Allocation;
+use super::tree::{join, Configuration, Tree};
+use super::{idx, InputMr, StateMr, INPUTS, MAX_JOINTS, MAX_ROTORS};
+use crate::control::Controller;
+use crate::family::{Multirotor, Space};
+use crate::reference::Sample;
+use crate::spatial::rotation::hat;
+use nalgebra::{Matrix3, Vector3, Vector6};
+
+/// What a multirotor controller reads: the state and the contact-force reading f_c \[N\].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MeasurementMr {
+    /// The measured state.
+    pub state: StateMr,
+    /// The force sensor's reading \[N\].
+    pub contact_force: f64,
+}
+
+/// The reference sample: base position and heading, the joints, the force set point.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ReferenceMr {
+    /// x* \[m\]
+    pub x: Sample,
+    /// y* \[m\]
+    pub y: Sample,
+    /// z* \[m\]
+    pub z: Sample,
+    /// yaw* \[rad\]
+    pub yaw: Sample,
+    /// q_j* per joint \[rad or m\]
+    pub joints: [Sample; MAX_JOINTS],
+    /// f_c* \[N\]
+    pub f_c: Sample,
+}
+
+/// What a control sample produces.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct OutputMr {
+    /// The input applied (clamped).
+    pub input: InputMr,
+    /// The input commanded before clamping.
+    pub commanded: InputMr,
+    /// Which inputs were clamped.
+    pub saturated: [bool; INPUTS],
+    /// The base wrench the law asked of the rotors `[M; F]` \[N m, N\] (base frame; 0 open loop).
+    pub wrench: [f64; 6],
+    /// Whether the allocation had to leave the least-squares thrusts (a rotor at its range).
+    pub allocation_saturated: bool,
+}
+
+impl OutputMr {
+    /// The output of a law that commands `u` directly.
+    pub fn from_command(u: InputMr) -> Self {
+        OutputMr { input: u, commanded: u, ..OutputMr::default() }
+    }
+    /// Clamp the command to `limits` (input and flags recomputed).
+    pub fn clamp_to(&mut self, limits: &LimitsMr) {
+        for i in 0..INPUTS {
+            let (v, s) = limits.ranges[i].clamp(self.commanded[i]);
+            self.input[i] = v;
+            self.saturated[i] = s;
+        }
+    }
+}
+
+impl Space for Multirotor {
+    type Measurement = MeasurementMr;
+    type Reference = ReferenceMr;
+    type Output = OutputMr;
+}
+
+/// The gains of the geometric law and the joint PD.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GeometricGains {
+    /// k_x \[N/m\].
+    pub kx: f64,
+    /// k_v \[N s/m\].
+    pub kv: f64,
+    /// k_R \[N m/rad\].
+    pub kr: f64,
+    /// k_W \[N m s/rad\].
+    pub kw: f64,
+    /// Joint k_p \[N m/rad or N/m\].
+    pub kp_joint: f64,
+    /// Joint k_d \[N m s/rad or N s/m\].
+    pub kd_joint: f64,
+}
+
+impl GeometricGains {
+    /// The shipped defaults (docs/multirotor.md).
+    pub const DEFAULT: Self = Self { kx: 16.0, kv: 8.0, kr: 4.0, kw: 0.6, kp_joint: 4.0, kd_joint: 0.8 };
+}
+
+/// The geometric SE(3) law with allocation and the joint PD (module docs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Geometric {
+    /// Gains.
+    pub gains: GeometricGains,
+    /// The parameters the law believes.
+    pub model: ParamsMr,
+    /// The rotors' allocation.
+    pub allocation: Allocation,
+    /// Feed the arm's reaction wrench forward (`geometric-ff`) or not (`geometric`).
+    pub feed_forward: bool,
+}
+
+impl Geometric {
+    /// The law for `model`.
+    pub fn new(gains: GeometricGains, model: ParamsMr, feed_forward: bool) -> Self {
+        Geometric { gains, model, allocation: Allocation::new(&model.rotors, model.rotor_count), feed_forward }
+    }
+
+    /// The wrench the base exerts on the arm `[n; f]` (base frame, at its origin) with the base
+    /// accelerating at `p_ddot` (inertial) and the joints at `qdd`: the negative of the arm's
+    /// reaction on the base.
+    pub fn arm_wrench(&self, x: &StateMr, p_ddot: &Vector3<f64>, qdd: &[f64]) -> Vector6<f64> {
+        let tree: &Tree = &self.model.tree;
+        let (c, q, qd) = configuration(x);
+        let c = Configuration { q: &q, qd: &qd, ..c };
+        let k = tree.kinematics(&c);
+        let w = c.velocity.fixed_rows::<3>(0).into_owned();
+        let vb = c.velocity.fixed_rows::<3>(3).into_owned();
+        let a0 = join(Vector3::zeros(), c.rot.transpose() * p_ddot - w.cross(&vb));
+        let ext = [Vector6::zeros(); MAX_JOINTS + 1];
+        tree.rnea(&c, &k, &a0, qdd, &self.model.g0(), &ext).1
+    }
+
+    /// The efforts that hold the arm still against gravity at the state's attitude and joints.
+    pub fn gravity_efforts(&self, x: &StateMr) -> [f64; MAX_JOINTS] {
+        let tree = &self.model.tree;
+        let (c, q, _) = configuration(x);
+        let zero = [0.0; MAX_JOINTS];
+        let c = Configuration { q: &q, qd: &zero, velocity: Vector6::zeros(), ..c };
+        let k = tree.kinematics(&c);
+        let ext = [Vector6::zeros(); MAX_JOINTS + 1];
+        tree.rnea(&c, &k, &Vector6::zeros(), &zero, &self.model.g0(), &ext).0
+    }
+
+    /// The base wrench `[M; 0, 0, f]` the law commands (module docs).
+    pub fn base_wrench(&self, x: &StateMr, r: &ReferenceMr) -> Vector6<f64> {
+        let g = &self.gains;
+        let m = &self.model;
+        let rot = super::rotation(x);
+        let omega = super::body_rates(x);
+        let p = super::position(x);
+        let v = super::velocity(x);
+        let pd = Vector3::new(r.x.value, r.y.value, r.z.value);
+        let vd = Vector3::new(r.x.d1, r.y.d1, r.z.d1);
+        let ad = Vector3::new(r.x.d2, r.y.d2, r.z.d2);
+        let e3 = Vector3::z();
+        let (mass, arm) = if self.feed_forward {
+            let mut qdd = [0.0; MAX_JOINTS];
+            for (j, s) in qdd.iter_mut().zip(&r.joints) {
+                *j = s.d2;
+            }
+            (m.tree.base.mass, self.arm_wrench(x, &ad, &qdd))
+        } else {
+            (m.tree.total_mass(), Vector6::zeros())
+        };
+        let f_arm = rot * arm.fixed_rows::<3>(3);
+        let n_arm = arm.fixed_rows::<3>(0).into_owned();
+        let f_d = -(p - pd) * g.kx - (v - vd) * g.kv + e3 * (mass * m.gravity) + ad * mass + f_arm;
+        let thrust = f_d.dot(&(rot * e3));
+        let b3 = f_d.try_normalize(1e-9).unwrap_or(e3);
+        let (sy, cy) = libm::sincos(r.yaw.value);
+        let b1c = Vector3::new(cy, sy, 0.0);
+        let b2 = b3.cross(&b1c).try_normalize(1e-9).unwrap_or(Vector3::y());
+        let rd = Matrix3::from_columns(&[b2.cross(&b3), b2, b3]);
+        let er = vee(&(rd.transpose() * rot - rot.transpose() * rd)) * 0.5;
+        let j0 = m.tree.base.inertia - hat(&m.tree.base.com) * hat(&m.tree.base.com) * m.tree.base.mass;
+        let moment = -er * g.kr - omega * g.kw + omega.cross(&(j0 * omega)) + n_arm;
+        join(moment, Vector3::new(0.0, 0.0, thrust))
+    }
+
+    fn update(&self, x: &StateMr, r: &ReferenceMr) -> OutputMr {
+        let w = self.base_wrench(x, r);
+        let (t, sat) = self.allocation.allocate(&w);
+        let mut u = [0.0; INPUTS];
+        for i in 0..MAX_ROTORS {
+            u[i] = t[i];
+        }
+        let tg = self.gravity_efforts(x);
+        let g = &self.gains;
+        for j in 0..self.model.tree.joints {
+            let (q, qd) = (x[idx::JOINTS + j], x[idx::JOINT_RATES + j]);
+            let s = &r.joints[j];
+            u[MAX_ROTORS + j] = tg[j] + g.kp_joint * (s.value - q) + g.kd_joint * (s.d1 - qd);
+        }
+        let mut wrench = [0.0; 6];
+        wrench.copy_from_slice(w.as_slice());
+        OutputMr { input: u, commanded: u, wrench, allocation_saturated: sat, ..OutputMr::default() }
+    }
+}
+
+/// `vee` of a skew matrix.
+#[inline]
+fn vee(m: &Matrix3<f64>) -> Vector3<f64> {
+    Vector3::new(m[(2, 1)], m[(0, 2)], m[(1, 0)])
+}
+
+/// The laws a scenario file names (`controller.kind`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ShippedControllerMr {
+    /// `open-loop`: a constant input.
+    OpenLoop(InputMr),
+    /// `geometric` / `geometric-ff`.
+    Geometric(Geometric),
+}
+
+impl Controller<Multirotor> for ShippedControllerMr {
+    type Memory = ();
+    fn init(&self) {}
+    fn update(&self, _mem: &mut (), _t: f64, m: &MeasurementMr, r: &ReferenceMr) -> OutputMr {
+        match self {
+            ShippedControllerMr::OpenLoop(u) => OutputMr::from_command(*u),
+            ShippedControllerMr::Geometric(g) => g.update(&m.state, r),
+        }
+    }
+}

@@ -1,0 +1,102 @@
+//! The multirotor family's [`Family`] implementation (its [`crate::family::Space`] is in
+//! [`super::control`]). The siblings are [`crate::planar`] and [`crate::spatial`].
+
+use super::control::{MeasurementMr, OutputMr, ReferenceMr};
+use super::model::{LimitsMr, ParamsMr, PlantMr};
+use super::{InputMr, LoadsMr, StateMr, INPUTS};
+use crate::contact::{ContactState, NormalForceLaw};
+use crate::family::{Family, Multirotor};
+use crate::params::Range;
+use nalgebra::Vector3;
+
+impl Family for Multirotor {
+    const NAME: &'static str = "multirotor";
+    const STATE_NAMES: &'static [&'static str] = &[
+        "x", "y", "z", "qw", "qx", "qy", "qz", "q_1", "q_2", "q_3", "q_4", "q_5", "q_6", "x_dot", "y_dot", "z_dot",
+        "omega_x", "omega_y", "omega_z", "qd_1", "qd_2", "qd_3", "qd_4", "qd_5", "qd_6", "thrust_1", "thrust_2",
+        "thrust_3", "thrust_4", "thrust_5", "thrust_6", "thrust_7", "thrust_8",
+    ];
+    const INPUT_NAMES: &'static [&'static str] =
+        &["T_1", "T_2", "T_3", "T_4", "T_5", "T_6", "T_7", "T_8", "tau_1", "tau_2", "tau_3", "tau_4", "tau_5", "tau_6"];
+
+    type State = StateMr;
+    type Input = InputMr;
+    type InputFlags = [bool; INPUTS];
+    type Loads = LoadsMr;
+    type Params = ParamsMr;
+    type Limits = LimitsMr;
+    type Plant<L: NormalForceLaw> = PlantMr<L>;
+    type Solver = ();
+
+    #[inline]
+    fn input(u: &InputMr, i: usize) -> f64 {
+        u[i]
+    }
+    #[inline]
+    fn input_from(v: &[f64]) -> InputMr {
+        let mut u = [0.0; INPUTS];
+        u.copy_from_slice(&v[..INPUTS]);
+        u
+    }
+    #[inline]
+    fn input_range(limits: &LimitsMr, i: usize) -> Range {
+        limits.ranges[i]
+    }
+    #[inline]
+    fn measurement(state: &StateMr, contact_force: f64) -> MeasurementMr {
+        MeasurementMr { state: *state, contact_force }
+    }
+    #[inline]
+    fn measured_state(m: &MeasurementMr) -> &StateMr {
+        &m.state
+    }
+    #[inline]
+    fn force_set_point(r: &ReferenceMr) -> f64 {
+        r.f_c.value
+    }
+    #[inline]
+    fn applied(out: &OutputMr) -> InputMr {
+        out.input
+    }
+    #[inline]
+    fn clamp_output(out: &mut OutputMr, limits: &LimitsMr) {
+        out.clamp_to(limits);
+    }
+    #[inline]
+    fn params<L: NormalForceLaw>(plant: &PlantMr<L>) -> &ParamsMr {
+        &plant.params
+    }
+    #[inline]
+    fn solver<L: NormalForceLaw>(_plant: &PlantMr<L>) {}
+    #[inline]
+    fn derivative<L: NormalForceLaw>(
+        plant: &PlantMr<L>,
+        _solver: &(),
+        x: &StateMr,
+        u: &InputMr,
+        in_contact: bool,
+        loads: Option<&LoadsMr>,
+    ) -> StateMr {
+        plant.derivative(x, u, in_contact, loads)
+    }
+    #[inline]
+    fn guard<L: NormalForceLaw>(plant: &PlantMr<L>, x: &StateMr, in_contact: bool) -> f64 {
+        plant.guard(x, in_contact)
+    }
+    #[inline]
+    fn contact_state<L: NormalForceLaw>(plant: &PlantMr<L>, x: &StateMr) -> ContactState {
+        plant.contact_state(x)
+    }
+    #[inline]
+    fn has_wall<L: NormalForceLaw>(plant: &PlantMr<L>) -> bool {
+        plant.wall.exists()
+    }
+    fn wall<L: NormalForceLaw>(plant: &PlantMr<L>) -> Option<(Vector3<f64>, Vector3<f64>, Vector3<f64>)> {
+        let w = &plant.wall;
+        w.exists().then_some((w.point, w.normal, w.velocity))
+    }
+    #[inline]
+    fn effector<L: NormalForceLaw>(plant: &PlantMr<L>, x: &StateMr) -> (Vector3<f64>, Vector3<f64>) {
+        plant.effector(x)
+    }
+}

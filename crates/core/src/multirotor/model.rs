@@ -1,0 +1,260 @@
+//! The multirotor plant (`[plant] model = "multirotor"`): its parameters ([`ParamsMr`]: the
+//! tree, the rotors, gravity, the effector point), the wall ([`Plane`], as in 3-D) and its state
+//! derivative.
+//!
+//! ## The derivative
+//! With `R` the base attitude (normalized quaternion), `v_b = R^T p_dot`, body rates `omega`:
+//! 1. the applied thrusts `T_i` (the command with `time_constant = 0`, else the lag state, whose
+//!    rate is `(T_cmd,i - T_i) / tau_i`);
+//! 2. the base's external wrench: the rotors' `A T` ([`super::rotors`]) plus the base load;
+//! 3. the end effector's force: the wall's `f_c n` (smooth branch of its law at the plane's
+//!    penetration and rate, in contact) plus friction plus the effector load, at the effector
+//!    point of its link;
+//! 4. the joint efforts `tau_j - b_j q_dot_j` (URDF damping);
+//! 5. [`Tree::aba`] gives the base's spatial acceleration `[omega_dot; a]` and `q_ddot`;
+//!    `p_ddot = R (a + omega x v_b)`, the quaternion rate is `1/2 q (x) [0, omega]`.
+
+use super::rotors::{self, Rotor};
+use super::tree::{join, Configuration, Kinematics, Tree};
+use super::{idx, InputMr, LoadsMr, StateMr, MAX_JOINTS, MAX_ROTORS};
+use crate::contact::{ContactState, NormalForceLaw};
+use crate::params::Range;
+use crate::spatial::rotation::quat_derivative;
+use crate::spatial::Plane;
+use nalgebra::{Matrix3, Vector3, Vector6};
+
+/// The mechanical parameters of a multirotor.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ParamsMr {
+    /// The kinematic tree (fixed joints merged).
+    pub tree: Tree,
+    /// The rotors (the first `rotor_count` used).
+    pub rotors: [Rotor; MAX_ROTORS],
+    /// Number of rotors.
+    pub rotor_count: usize,
+    /// Gravity g \[m/s^2\] (`g0 = [0, 0, -g]`).
+    pub gravity: f64,
+    /// The body the effector point is on (0 the base, `k + 1` body `k`).
+    pub effector_body: usize,
+    /// The effector point in that body's frame \[m\] (`effector_offset` composed with the fixed
+    /// joints between the named link and its moving body).
+    pub effector_offset: Vector3<f64>,
+    /// The joints' effort ranges \[N m or N\] (URDF `<limit effort>`: `[-effort, effort]`).
+    pub efforts: [Range; MAX_JOINTS],
+}
+
+impl ParamsMr {
+    /// Gravity as a vector `[0, 0, -g]`.
+    #[inline]
+    pub fn g0(&self) -> Vector3<f64> {
+        Vector3::new(0.0, 0.0, -self.gravity)
+    }
+    /// The actuator ranges of the inputs.
+    pub fn limits(&self) -> LimitsMr {
+        let mut ranges = [Range::new(0.0, 0.0); super::INPUTS];
+        for i in 0..self.rotor_count {
+            ranges[i] = self.rotors[i].thrust;
+        }
+        for j in 0..self.tree.joints {
+            ranges[MAX_ROTORS + j] = self.efforts[j];
+        }
+        LimitsMr { ranges }
+    }
+}
+
+/// The ranges every input is clamped to (unused inputs `[0, 0]`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LimitsMr {
+    /// One range per input.
+    pub ranges: [Range; super::INPUTS],
+}
+
+/// The plant: parameters and the wall at the current instant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlantMr<L = crate::contact::ContactLaw> {
+    /// Parameters.
+    pub params: ParamsMr,
+    /// The wall ([`Plane::NONE`] without one).
+    pub wall: Plane<L>,
+}
+
+/// The tree's configuration of a state.
+#[inline]
+pub fn configuration(x: &StateMr) -> (Configuration<'static>, [f64; MAX_JOINTS], [f64; MAX_JOINTS]) {
+    let rot = super::rotation(x);
+    let vb = rot.transpose() * super::velocity(x);
+    let velocity = join(super::body_rates(x), vb);
+    let mut q = [0.0; MAX_JOINTS];
+    let mut qd = [0.0; MAX_JOINTS];
+    for j in 0..MAX_JOINTS {
+        q[j] = x[idx::JOINTS + j];
+        qd[j] = x[idx::JOINT_RATES + j];
+    }
+    (Configuration { rot, pos: super::position(x), velocity, q: &[], qd: &[] }, q, qd)
+}
+
+impl<L: Copy> PlantMr<L> {
+    /// The same plant with its plane at `point`, moving at `velocity`.
+    pub fn with_plane_at(self, point: Vector3<f64>, velocity: Vector3<f64>) -> Self {
+        PlantMr { wall: Plane { point, velocity, ..self.wall }, ..self }
+    }
+    /// The same plant with another normal-force law.
+    pub fn with_contact_law<M>(self, law: M) -> PlantMr<M> {
+        let w = self.wall;
+        PlantMr {
+            params: self.params,
+            wall: Plane {
+                point: w.point,
+                normal: w.normal,
+                velocity: w.velocity,
+                law,
+                unilateral: w.unilateral,
+                friction: w.friction,
+            },
+        }
+    }
+
+    /// Every body's pose and velocity at a state.
+    pub fn kinematics(&self, x: &StateMr) -> Kinematics {
+        let (c, q, qd) = configuration(x);
+        self.params.tree.kinematics(&Configuration { q: &q, qd: &qd, ..c })
+    }
+
+    /// End-effector position \[m\] and velocity \[m/s\], inertial.
+    #[inline]
+    pub fn effector(&self, x: &StateMr) -> (Vector3<f64>, Vector3<f64>) {
+        self.kinematics(x).point(self.params.effector_body, &self.params.effector_offset)
+    }
+
+    /// The thrusts applied at a state under the command `u` \[N\].
+    #[inline]
+    pub fn thrusts(&self, x: &StateMr, u: &InputMr) -> [f64; MAX_ROTORS] {
+        let mut t = [0.0; MAX_ROTORS];
+        for (i, r) in self.params.rotors.iter().enumerate().take(self.params.rotor_count) {
+            t[i] = if r.time_constant > 0.0 { x[idx::THRUST + i] } else { u[i] };
+        }
+        t
+    }
+
+    /// Kinetic plus gravitational potential energy \[J\].
+    pub fn energy(&self, x: &StateMr) -> f64 {
+        let k = self.kinematics(x);
+        self.params.tree.kinetic_energy(&k) + self.params.tree.potential_energy(&k, &self.params.g0())
+    }
+
+    /// Linear and angular (about the inertial origin) momentum, inertial.
+    pub fn momentum(&self, x: &StateMr) -> (Vector3<f64>, Vector3<f64>) {
+        self.params.tree.momentum(&self.kinematics(x))
+    }
+}
+
+impl<L: NormalForceLaw> PlantMr<L> {
+    /// Penetration and its rate at a state.
+    #[inline]
+    pub fn penetration(&self, x: &StateMr) -> (f64, f64) {
+        let (p, v) = self.effector(x);
+        self.wall.penetration_of(&p, &v)
+    }
+
+    /// Guard of the contact mode (as the 3-D plant's): `phi` in contact, `-phi` out of it, 1
+    /// without a wall.
+    #[inline]
+    pub fn guard(&self, x: &StateMr, in_contact: bool) -> f64 {
+        if !self.wall.exists() {
+            return 1.0;
+        }
+        let (d, dd) = self.penetration(x);
+        let phi = self.wall.scalar_wall().indicator(d, dd);
+        if in_contact {
+            phi
+        } else {
+            -phi
+        }
+    }
+
+    /// Contact quantities at a state by the contract's force law.
+    pub fn contact_state(&self, x: &StateMr) -> ContactState {
+        if !self.wall.exists() {
+            return ContactState { penetration: f64::NAN, penetration_rate: f64::NAN, force: 0.0, active: false };
+        }
+        let (d, dd) = self.penetration(x);
+        self.wall.scalar_wall().state(d, dd)
+    }
+
+    /// The wall's force on the effector (normal and friction) in the given mode \[N\], inertial.
+    fn wall_force(&self, p: &Vector3<f64>, v: &Vector3<f64>, in_contact: bool) -> Vector3<f64> {
+        if !in_contact || !self.wall.exists() {
+            return Vector3::zeros();
+        }
+        let (d, dd) = self.wall.penetration_of(p, v);
+        let f_c = self.wall.law.branch_force(d, dd);
+        let mut f = self.wall.normal * f_c;
+        if self.wall.friction.exists() {
+            f += self.wall.friction_at(f_c, v);
+        }
+        f
+    }
+
+    /// The friction force on the effector in the given mode \[N\], inertial.
+    pub fn friction_force(&self, x: &StateMr, in_contact: bool) -> Vector3<f64> {
+        if !in_contact || !self.wall.exists() || !self.wall.friction.exists() {
+            return Vector3::zeros();
+        }
+        let (p, v) = self.effector(x);
+        let (d, dd) = self.wall.penetration_of(&p, &v);
+        self.wall.friction_at(self.wall.law.branch_force(d, dd), &v)
+    }
+
+    /// The state derivative (module docs).
+    pub fn derivative(&self, x: &StateMr, u: &InputMr, in_contact: bool, loads: Option<&LoadsMr>) -> StateMr {
+        let prm = &self.params;
+        let tree = &prm.tree;
+        let (c, q, qd) = configuration(x);
+        let c = Configuration { q: &q, qd: &qd, ..c };
+        let k = tree.kinematics(&c);
+        let thrust = self.thrusts(x, u);
+        let mut ext = [Vector6::zeros(); MAX_JOINTS + 1];
+        ext[0] = rotors::wrench(&prm.rotors, &thrust);
+        let (p_e, v_e) = k.point(prm.effector_body, &prm.effector_offset);
+        let mut f_e = self.wall_force(&p_e, &v_e, in_contact);
+        if let Some(l) = loads {
+            ext[0] += join(Vector3::zeros(), c.rot.transpose() * Vector3::from(l.base));
+            f_e += Vector3::from(l.effector);
+        }
+        if f_e != Vector3::zeros() {
+            let b = prm.effector_body;
+            let f = k.rot[b].transpose() * f_e;
+            ext[b] += join(prm.effector_offset.cross(&f), f);
+        }
+        let mut tau = [0.0; MAX_JOINTS];
+        for j in 0..tree.joints {
+            tau[j] = u[MAX_ROTORS + j] - tree.bodies[j].damping * qd[j];
+        }
+        let acc = tree.aba(&c, &k, &tau, &prm.g0(), &ext);
+        let omega = super::body_rates(x);
+        let vb = c.velocity.fixed_rows::<3>(3).into_owned();
+        let a_lin = acc.base.fixed_rows::<3>(3).into_owned();
+        let p_ddot = c.rot * (a_lin + omega.cross(&vb));
+        let mut out = StateMr::zeros();
+        out.fixed_rows_mut::<3>(idx::P).copy_from(&super::velocity(x));
+        let quat = x.fixed_rows::<4>(idx::QUAT).into_owned();
+        out.fixed_rows_mut::<4>(idx::QUAT).copy_from(&quat_derivative(&quat, &omega));
+        out.fixed_rows_mut::<3>(idx::V).copy_from(&p_ddot);
+        out.fixed_rows_mut::<3>(idx::OMEGA).copy_from(&acc.base.fixed_rows::<3>(0));
+        for j in 0..tree.joints {
+            out[idx::JOINTS + j] = qd[j];
+            out[idx::JOINT_RATES + j] = acc.qdd[j];
+        }
+        for (i, r) in prm.rotors.iter().enumerate().take(prm.rotor_count) {
+            if r.time_constant > 0.0 {
+                out[idx::THRUST + i] = (u[i] - x[idx::THRUST + i]) / r.time_constant;
+            }
+        }
+        out
+    }
+}
+
+/// A rotation matrix from URDF `rpy` (fixed-axis roll, pitch, yaw: `Rz(y) Ry(p) Rx(r)`).
+pub fn rpy_matrix(rpy: [f64; 3]) -> Matrix3<f64> {
+    *nalgebra::Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]).matrix()
+}
