@@ -25,6 +25,7 @@ pub mod interaction;
 pub mod kinematics;
 pub mod lanes;
 pub mod math;
+pub mod multibody;
 pub mod params;
 pub mod planar;
 pub mod plant;

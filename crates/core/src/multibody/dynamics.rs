@@ -1,0 +1,385 @@
+//! The algorithms on a [`Multibody`]: kinematics, RNEA, CRBA, ABA, energy, momentum, point
+//! Jacobians, the arm's reaction on the base. Conventions in the [module docs](super).
+
+use super::spatial::{ang, cross_force, cross_motion, join, lin, Force, Motion, Transform};
+use super::{DofMatrix, DofVector, Frame, JointVector, Multibody, State, MAX_BODIES, MAX_DOF, MAX_JOINTS};
+use nalgebra::{Matrix6, SMatrix, Vector3, Vector6};
+
+/// The 3 x (6 + n) Jacobian of a point's inertial velocity with respect to the generalized
+/// velocity `[v_b, omega, qd]` (columns past `6 + n` are zero).
+pub type PointJacobian = SMatrix<f64, 3, MAX_DOF>;
+
+/// External wrenches on the bodies, each `[force; torque about the body origin]` in that body's
+/// coordinates (Featherstone's `f^x`). Gravity is not a load: [`Multibody::gravity`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Loads {
+    /// Per body (0 the base).
+    pub wrench: [Force; MAX_BODIES],
+}
+
+impl Default for Loads {
+    fn default() -> Self {
+        Self::zero()
+    }
+}
+
+impl Loads {
+    /// No loads.
+    pub fn zero() -> Self {
+        Self { wrench: [Force::zeros(); MAX_BODIES] }
+    }
+
+    /// Adds a force `f` [N] given in the coordinates of `frame`'s link, acting at the point
+    /// `offset` [m] of that link frame (e.g. a rotor's thrust on the base).
+    pub fn add_force(&mut self, frame: &Frame, offset: &Vector3<f64>, f: &Vector3<f64>) {
+        let r = frame.placement.act_point(offset);
+        let fb = frame.placement.rotation * f;
+        self.wrench[frame.body] += join(&fb, &r.cross(&fb));
+    }
+
+    /// Adds a torque `t` [N m] given in the coordinates of `frame`'s link.
+    pub fn add_torque(&mut self, frame: &Frame, t: &Vector3<f64>) {
+        let tb = frame.placement.rotation * t;
+        self.wrench[frame.body] += join(&Vector3::zeros(), &tb);
+    }
+
+    /// Adds a force `f` [N] in inertial coordinates acting at the point `offset` of `frame`'s
+    /// link (e.g. a wall's contact force on the end effector), at the configuration `kin`.
+    pub fn add_inertial_force(&mut self, kin: &Kinematics, frame: &Frame, offset: &Vector3<f64>, f: &Vector3<f64>) {
+        let r = frame.placement.act_point(offset);
+        let fb = kin.pose[frame.body].rotation.transpose() * f;
+        self.wrench[frame.body] += join(&fb, &r.cross(&fb));
+    }
+}
+
+/// Positions and velocities of every body at one state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Kinematics {
+    /// Each body's pose in the inertial frame.
+    pub pose: [Transform; MAX_BODIES],
+    /// Each body's pose in its parent body (`pose[0]` repeated for the base).
+    pub local: [Transform; MAX_BODIES],
+    /// Each body's twist in its own coordinates.
+    pub twist: [Motion; MAX_BODIES],
+}
+
+/// Kinetic and potential energy [J].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Energy {
+    /// `1/2 nu^T M nu` [J].
+    pub kinetic: f64,
+    /// `-sum_i m_i g0 . c_i` [J] (zero at the inertial origin).
+    pub potential: f64,
+}
+
+impl Energy {
+    /// `kinetic + potential` [J].
+    pub fn total(&self) -> f64 {
+        self.kinetic + self.potential
+    }
+}
+
+/// The arm's reaction on the base ([`Multibody::arm_reaction`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArmReaction {
+    /// The wrench the arm exerts on the base, `[force; torque about the base origin]` in base
+    /// coordinates [N, N m], gravity on the arm included.
+    pub wrench: Force,
+    /// The joint efforts that produce the given joint accelerations [N m or N] (actuated order).
+    pub efforts: JointVector,
+}
+
+impl Multibody {
+    /// The bodies' poses and twists at `s`.
+    pub fn kinematics(&self, s: &State) -> Kinematics {
+        let mut k = Kinematics {
+            pose: [Transform::identity(); MAX_BODIES],
+            local: [Transform::identity(); MAX_BODIES],
+            twist: [Motion::zeros(); MAX_BODIES],
+        };
+        k.pose[0] = s.base;
+        k.local[0] = s.base;
+        k.twist[0] = s.v.fixed_rows::<6>(0).into_owned();
+        for &j in &self.order[..self.n] {
+            let b = j + 1;
+            let p = self.parent[j];
+            let x = self.joint_transform(j, s.q[j]);
+            k.local[b] = x;
+            k.pose[b] = k.pose[p].compose(&x);
+            k.twist[b] = x.motion_to_child(&k.twist[p]) + self.subspace(j) * s.v[6 + j];
+        }
+        k
+    }
+
+    /// A point of a link (`offset` [m] in `frame`'s link frame) in inertial coordinates.
+    pub fn point_position(&self, kin: &Kinematics, frame: &Frame, offset: &Vector3<f64>) -> Vector3<f64> {
+        kin.pose[frame.body].act_point(&frame.placement.act_point(offset))
+    }
+
+    /// That point's inertial velocity [m/s].
+    pub fn point_velocity(&self, kin: &Kinematics, frame: &Frame, offset: &Vector3<f64>) -> Vector3<f64> {
+        let r = frame.placement.act_point(offset);
+        let t = &kin.twist[frame.body];
+        kin.pose[frame.body].rotation * (lin(t) + ang(t).cross(&r))
+    }
+
+    /// The Jacobian `J` of that point's inertial velocity: `p_dot_point = J nu`; the effector
+    /// force `f` (inertial) maps to the generalized forces `J^T f`, whose joint rows are the
+    /// efforts the arm needs to push with `f` and whose base rows are `f` and `r x f` in base
+    /// coordinates.
+    pub fn point_jacobian(&self, kin: &Kinematics, frame: &Frame, offset: &Vector3<f64>) -> PointJacobian {
+        let mut jac = PointJacobian::zeros();
+        let p = self.point_position(kin, frame, offset);
+        let r0 = kin.pose[0].rotation;
+        let d0 = p - kin.pose[0].translation;
+        for c in 0..3 {
+            let e = r0.column(c).into_owned();
+            jac.fixed_view_mut::<3, 1>(0, c).copy_from(&e);
+            jac.fixed_view_mut::<3, 1>(0, 3 + c).copy_from(&e.cross(&d0));
+        }
+        let mut b = frame.body;
+        while b != 0 {
+            let j = b - 1;
+            let pose = &kin.pose[b];
+            let a = pose.rotation * self.axis[j];
+            let col = if self.kind[j] == super::JointKind::Prismatic { a } else { a.cross(&(p - pose.translation)) };
+            jac.fixed_view_mut::<3, 1>(0, 6 + j).copy_from(&col);
+            b = self.parent[j];
+        }
+        jac
+    }
+
+    /// The base's acceleration with gravity folded in (Featherstone's fictitious `-g`): the
+    /// body-frame `[v_b_dot - R^T g0, omega_dot]`.
+    #[inline(always)]
+    fn base_accel_with_gravity(&self, s: &State, a: &DofVector) -> Motion {
+        let g = s.base.rotation.transpose() * self.gravity;
+        Vector6::new(a[0] - g[0], a[1] - g[1], a[2] - g[2], a[3], a[4], a[5])
+    }
+
+    /// Inverse dynamics by recursive Newton-Euler (RBDA Table 5.1): the generalized forces
+    /// `tau = M(q) a + h(q, nu)` (gravity and loads in `h`) that give the generalized
+    /// accelerations `a = [v_b_dot, omega_dot, qdd]`. The base rows are the wrench the base
+    /// needs, `[force; torque]` in base coordinates. No damping (pure rigid body, as Pinocchio's
+    /// `rnea`).
+    pub fn rnea(&self, s: &State, a: &DofVector, loads: &Loads) -> DofVector {
+        let kin = self.kinematics(s);
+        let mut acc = [Motion::zeros(); MAX_BODIES];
+        let mut f = [Force::zeros(); MAX_BODIES];
+        acc[0] = self.base_accel_with_gravity(s, a);
+        let v0 = &kin.twist[0];
+        f[0] = self.inertia[0].apply(&acc[0]) + cross_force(v0, &self.inertia[0].apply(v0)) - loads.wrench[0];
+        for &j in &self.order[..self.n] {
+            let b = j + 1;
+            let x = &kin.local[b];
+            let v = &kin.twist[b];
+            let sj = self.subspace(j);
+            acc[b] = x.motion_to_child(&acc[self.parent[j]]) + sj * a[6 + j] + cross_motion(v, &(sj * s.v[6 + j]));
+            f[b] = self.inertia[b].apply(&acc[b]) + cross_force(v, &self.inertia[b].apply(v)) - loads.wrench[b];
+        }
+        let mut tau = DofVector::zeros();
+        for &j in self.order[..self.n].iter().rev() {
+            let b = j + 1;
+            tau[6 + j] = self.subspace(j).dot(&f[b]);
+            let fp = kin.local[b].force_to_parent(&f[b]);
+            f[self.parent[j]] += fp;
+        }
+        tau.fixed_rows_mut::<6>(0).copy_from(&f[0]);
+        tau
+    }
+
+    /// The bias forces `h(q, nu)` (Coriolis, centrifugal, gravity, loads): [`Multibody::rnea`]
+    /// at zero acceleration.
+    pub fn bias(&self, s: &State, loads: &Loads) -> DofVector {
+        self.rnea(s, &DofVector::zeros(), loads)
+    }
+
+    /// The joint-space mass matrix `M(q)` by the composite-rigid-body algorithm (RBDA Table
+    /// 6.2), over `nu = [v_b, omega, qd]`; its quadratic form is twice the kinetic energy. The
+    /// top-left `(6 + n)` block is filled; the base block is the composite inertia of the whole
+    /// system in base coordinates.
+    pub fn crba(&self, s: &State) -> DofMatrix {
+        let kin = self.kinematics(s);
+        let mut ic = [Matrix6::zeros(); MAX_BODIES];
+        for (b, i) in ic[..=self.n].iter_mut().enumerate() {
+            *i = self.inertia[b].matrix();
+        }
+        let mut m = DofMatrix::zeros();
+        for &j in self.order[..self.n].iter().rev() {
+            let b = j + 1;
+            let x = kin.local[b].motion_matrix();
+            let p = self.parent[j];
+            ic[p] += x.transpose() * ic[b] * x;
+            let mut f: Force = ic[b] * self.subspace(j);
+            m[(6 + j, 6 + j)] = self.subspace(j).dot(&f);
+            let mut k = b;
+            loop {
+                f = kin.local[k].force_to_parent(&f);
+                k = self.parent[k - 1];
+                if k == 0 {
+                    break;
+                }
+                let v = self.subspace(k - 1).dot(&f);
+                m[(6 + j, 6 + k - 1)] = v;
+                m[(6 + k - 1, 6 + j)] = v;
+            }
+            for r in 0..6 {
+                m[(r, 6 + j)] = f[r];
+                m[(6 + j, r)] = f[r];
+            }
+        }
+        m.fixed_view_mut::<6, 6>(0, 0).copy_from(&ic[0]);
+        m
+    }
+
+    /// Forward dynamics by the articulated-body algorithm (RBDA Table 9.6, floating base): the
+    /// generalized accelerations `[v_b_dot, omega_dot, qdd]` under the generalized forces `tau`
+    /// (base rows: a wrench on the base in base coordinates; joint rows: efforts), the loads and
+    /// gravity. No damping (pure rigid body, as Pinocchio's `aba`); see
+    /// [`Multibody::forward_dynamics`]. Returns NaN where the articulated inertia is singular
+    /// (which the builder's inertia checks exclude).
+    pub fn aba(&self, s: &State, tau: &DofVector, loads: &Loads) -> DofVector {
+        let n = self.n;
+        let kin = self.kinematics(s);
+        let mut ia = [Matrix6::zeros(); MAX_BODIES];
+        let mut pa = [Force::zeros(); MAX_BODIES];
+        let mut c = [Motion::zeros(); MAX_BODIES];
+        let mut u = [Force::zeros(); MAX_JOINTS];
+        let mut dinv = [0.0; MAX_JOINTS];
+        let mut uj = [0.0; MAX_JOINTS];
+        for b in 0..=n {
+            let v = &kin.twist[b];
+            ia[b] = self.inertia[b].matrix();
+            pa[b] = cross_force(v, &self.inertia[b].apply(v)) - loads.wrench[b];
+        }
+        for &j in &self.order[..n] {
+            let b = j + 1;
+            c[b] = cross_motion(&kin.twist[b], &(self.subspace(j) * s.v[6 + j]));
+        }
+        for &j in self.order[..n].iter().rev() {
+            let b = j + 1;
+            let sj = self.subspace(j);
+            u[j] = ia[b] * sj;
+            let d = sj.dot(&u[j]);
+            dinv[j] = 1.0 / d;
+            uj[j] = tau[6 + j] - sj.dot(&pa[b]);
+            let iab = ia[b] - u[j] * u[j].transpose() * dinv[j];
+            let pab = pa[b] + iab * c[b] + u[j] * (uj[j] * dinv[j]);
+            let x = kin.local[b].motion_matrix();
+            let p = self.parent[j];
+            ia[p] += x.transpose() * iab * x;
+            pa[p] += kin.local[b].force_to_parent(&pab);
+        }
+        let mut acc = [Motion::zeros(); MAX_BODIES];
+        let rhs: Force = tau.fixed_rows::<6>(0).into_owned() - pa[0];
+        acc[0] = match ia[0].cholesky() {
+            Some(ch) => ch.solve(&rhs),
+            None => Motion::repeat(f64::NAN),
+        };
+        let mut out = DofVector::zeros();
+        let g = s.base.rotation.transpose() * self.gravity;
+        for r in 0..3 {
+            out[r] = acc[0][r] + g[r];
+            out[3 + r] = acc[0][3 + r];
+        }
+        for &j in &self.order[..n] {
+            let b = j + 1;
+            let ap = kin.local[b].motion_to_child(&acc[self.parent[j]]) + c[b];
+            let qdd = (uj[j] - u[j].dot(&ap)) * dinv[j];
+            out[6 + j] = qdd;
+            acc[b] = ap + self.subspace(j) * qdd;
+        }
+        out
+    }
+
+    /// The plant's forward dynamics: [`Multibody::aba`] with the joint efforts `efforts` plus
+    /// the damping `-damping_j qd_j`, no generalized force on the base (rotor thrust, contact
+    /// and wind come as `loads`).
+    pub fn forward_dynamics(&self, s: &State, efforts: &JointVector, loads: &Loads) -> DofVector {
+        let mut tau = DofVector::zeros();
+        let e = efforts + self.damping_efforts(&s.qd());
+        tau.fixed_rows_mut::<MAX_JOINTS>(6).copy_from(&e);
+        self.aba(s, &tau, loads)
+    }
+
+    /// The inertial acceleration of the base origin `p_ddot = R (v_b_dot + omega x v_b)` [m/s^2]
+    /// from generalized accelerations `a` at state `s` (the contract's state derivative).
+    pub fn p_ddot(&self, s: &State, a: &DofVector) -> Vector3<f64> {
+        let vb = s.v.fixed_rows::<3>(0).into_owned();
+        let w = s.omega();
+        s.base.rotation * (a.fixed_rows::<3>(0) + w.cross(&vb))
+    }
+
+    /// The wrench the arm exerts on the base, and the joint efforts it needs, when the base
+    /// moves with the state's twist and the base acceleration `base_accel = [v_b_dot,
+    /// omega_dot]` (base coordinates) and the joints accelerate with `qdd`: recursive
+    /// Newton-Euler over the arm's bodies only (what the reaction feed-forward compensates).
+    /// With every body's acceleration given, the base's own Newton-Euler equation then reads
+    /// `I_0 a_0 + v_0 x* I_0 v_0 = f_ext_0 + tau_0 + wrench` (tested).
+    pub fn arm_reaction(&self, s: &State, base_accel: &Motion, qdd: &JointVector, loads: &Loads) -> ArmReaction {
+        let mut a = DofVector::zeros();
+        a.fixed_rows_mut::<6>(0).copy_from(base_accel);
+        a.fixed_rows_mut::<MAX_JOINTS>(6).copy_from(qdd);
+        let kin = self.kinematics(s);
+        let mut acc = [Motion::zeros(); MAX_BODIES];
+        let mut f = [Force::zeros(); MAX_BODIES];
+        acc[0] = self.base_accel_with_gravity(s, &a);
+        for &j in &self.order[..self.n] {
+            let b = j + 1;
+            let x = &kin.local[b];
+            let v = &kin.twist[b];
+            let sj = self.subspace(j);
+            acc[b] = x.motion_to_child(&acc[self.parent[j]]) + sj * a[6 + j] + cross_motion(v, &(sj * s.v[6 + j]));
+            f[b] = self.inertia[b].apply(&acc[b]) + cross_force(v, &self.inertia[b].apply(v)) - loads.wrench[b];
+        }
+        let mut efforts = JointVector::zeros();
+        for &j in self.order[..self.n].iter().rev() {
+            let b = j + 1;
+            efforts[j] = self.subspace(j).dot(&f[b]);
+            let fp = kin.local[b].force_to_parent(&f[b]);
+            f[self.parent[j]] += fp;
+        }
+        // f[0] now holds what the arm's bodies need from the base
+        ArmReaction { wrench: -f[0], efforts }
+    }
+
+    /// Kinetic and potential energy at `s`.
+    pub fn energy(&self, s: &State) -> Energy {
+        let kin = self.kinematics(s);
+        let mut t = 0.0;
+        let mut u = 0.0;
+        for b in 0..=self.n {
+            let i = &self.inertia[b];
+            t += 0.5 * kin.twist[b].dot(&i.apply(&kin.twist[b]));
+            u -= i.mass * self.gravity.dot(&kin.pose[b].act_point(&i.com));
+        }
+        Energy { kinetic: t, potential: u }
+    }
+
+    /// The system's momentum in the inertial frame: `[linear [kg m/s]; angular about the
+    /// inertial origin [kg m^2/s]]`. Its rate is the sum of the external wrenches (gravity and
+    /// loads, about the origin); joint efforts are internal.
+    pub fn momentum(&self, s: &State) -> Force {
+        let kin = self.kinematics(s);
+        let mut h = Force::zeros();
+        for b in 0..=self.n {
+            h += kin.pose[b].force_to_parent(&self.inertia[b].apply(&kin.twist[b]));
+        }
+        h
+    }
+
+    /// The sum of the external wrenches (loads and gravity) in the inertial frame, moments
+    /// about the inertial origin (the momentum's rate), plus a base generalized force `tau_base`
+    /// (a wrench in base coordinates).
+    pub fn external_wrench(&self, s: &State, loads: &Loads, tau_base: &Force) -> Force {
+        let kin = self.kinematics(s);
+        let mut w = kin.pose[0].force_to_parent(tau_base);
+        for b in 0..=self.n {
+            let i = &self.inertia[b];
+            let c = kin.pose[b].act_point(&i.com);
+            let fg = self.gravity * i.mass;
+            w += join(&fg, &c.cross(&fg)) + kin.pose[b].force_to_parent(&loads.wrench[b]);
+        }
+        w
+    }
+}

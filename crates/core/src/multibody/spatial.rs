@@ -1,0 +1,271 @@
+//! Spatial algebra (Featherstone, *Rigid Body Dynamics Algorithms*, 2008, ch. 2) on plain
+//! nalgebra types, in the ordering Pinocchio uses: a motion is `[v (linear); w (angular)]`, a
+//! force `[f (force); n (torque)]`, both 6-vectors in the coordinates of one frame, the moment
+//! and the linear velocity taken at that frame's origin.
+//!
+//! A [`Transform`] `(R, p)` is the pose of a frame B in a frame A: `x_A = R x_B + p` (Pinocchio's
+//! `SE3`, the URDF `<origin>`). The helpers below move motions and forces between the two
+//! frames without forming 6x6 matrices; [`Transform::motion_matrix`] gives the 6x6 form where
+//! an algorithm needs it (articulated inertias).
+
+use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+
+/// A spatial motion (twist or acceleration) `[linear; angular]` [m/s, rad/s] (or their rates).
+pub type Motion = Vector6<f64>;
+/// A spatial force (wrench) `[force; torque about the frame origin]` [N, N m].
+pub type Force = Vector6<f64>;
+
+/// The skew-symmetric matrix of `v`: `hat(v) x = v x x`.
+#[inline(always)]
+pub fn hat(v: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -v[2], v[1], v[2], 0.0, -v[0], -v[1], v[0], 0.0)
+}
+
+#[inline(always)]
+pub(crate) fn lin(m: &Vector6<f64>) -> Vector3<f64> {
+    Vector3::new(m[0], m[1], m[2])
+}
+
+#[inline(always)]
+pub(crate) fn ang(m: &Vector6<f64>) -> Vector3<f64> {
+    Vector3::new(m[3], m[4], m[5])
+}
+
+#[inline(always)]
+pub(crate) fn join(l: &Vector3<f64>, a: &Vector3<f64>) -> Vector6<f64> {
+    Vector6::new(l[0], l[1], l[2], a[0], a[1], a[2])
+}
+
+/// Motion cross product `v x_m u` (Featherstone's `v x`): `[w x u_l + v_l x u_w; w x u_w]`.
+#[inline(always)]
+pub fn cross_motion(v: &Motion, u: &Motion) -> Motion {
+    let (vl, vw) = (lin(v), ang(v));
+    let (ul, uw) = (lin(u), ang(u));
+    join(&(vw.cross(&ul) + vl.cross(&uw)), &vw.cross(&uw))
+}
+
+/// Force cross product `v x_f f` (Featherstone's `v x*`): `[w x f; w x n + v_l x f]`.
+#[inline(always)]
+pub fn cross_force(v: &Motion, f: &Force) -> Force {
+    let (vl, vw) = (lin(v), ang(v));
+    let (ff, fn_) = (lin(f), ang(f));
+    join(&vw.cross(&ff), &(vw.cross(&fn_) + vl.cross(&ff)))
+}
+
+/// The pose of a frame B in a frame A: `x_A = rotation x_B + translation` [-, m].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Transform {
+    /// Rotation from B to A.
+    pub rotation: Matrix3<f64>,
+    /// B's origin in A [m].
+    pub translation: Vector3<f64>,
+}
+
+impl Default for Transform {
+    fn default() -> Self {
+        Self::identity()
+    }
+}
+
+impl Transform {
+    /// The identity.
+    pub fn identity() -> Self {
+        Self { rotation: Matrix3::identity(), translation: Vector3::zeros() }
+    }
+
+    /// A pure translation.
+    pub fn from_translation(p: Vector3<f64>) -> Self {
+        Self { rotation: Matrix3::identity(), translation: p }
+    }
+
+    /// The URDF `<origin xyz rpy>`: `R = Rz(yaw) Ry(pitch) Rx(roll)` (fixed axes X, Y, Z), then
+    /// the translation `xyz` [m].
+    pub fn from_xyz_rpy(xyz: Vector3<f64>, rpy: Vector3<f64>) -> Self {
+        Self { rotation: rot_rpy(rpy), translation: xyz }
+    }
+
+    /// `self * other`: the pose of C in A when `self` is B in A and `other` is C in B.
+    #[inline(always)]
+    pub fn compose(&self, other: &Transform) -> Transform {
+        Transform {
+            rotation: self.rotation * other.rotation,
+            translation: self.translation + self.rotation * other.translation,
+        }
+    }
+
+    /// The inverse pose (A in B).
+    pub fn inverse(&self) -> Transform {
+        let rt = self.rotation.transpose();
+        Transform { rotation: rt, translation: -(rt * self.translation) }
+    }
+
+    /// A point of B in A's coordinates.
+    #[inline(always)]
+    pub fn act_point(&self, x: &Vector3<f64>) -> Vector3<f64> {
+        self.rotation * x + self.translation
+    }
+
+    /// A motion in B's coordinates re-expressed in A's (`A X_B v`).
+    #[inline(always)]
+    pub fn motion_to_parent(&self, v: &Motion) -> Motion {
+        let w = self.rotation * ang(v);
+        join(&(self.rotation * lin(v) + self.translation.cross(&w)), &w)
+    }
+
+    /// A motion in A's coordinates re-expressed in B's (`B X_A v`).
+    #[inline(always)]
+    pub fn motion_to_child(&self, v: &Motion) -> Motion {
+        let rt = self.rotation.transpose();
+        let w = ang(v);
+        join(&(rt * (lin(v) - self.translation.cross(&w))), &(rt * w))
+    }
+
+    /// A force in B's coordinates (moment about B's origin) re-expressed in A's.
+    #[inline(always)]
+    pub fn force_to_parent(&self, f: &Force) -> Force {
+        let ff = self.rotation * lin(f);
+        join(&ff, &(self.rotation * ang(f) + self.translation.cross(&ff)))
+    }
+
+    /// A force in A's coordinates re-expressed in B's.
+    #[inline(always)]
+    pub fn force_to_child(&self, f: &Force) -> Force {
+        let rt = self.rotation.transpose();
+        let ff = lin(f);
+        join(&(rt * ff), &(rt * (ang(f) - self.translation.cross(&ff))))
+    }
+
+    /// The 6x6 matrix of [`Transform::motion_to_child`] (`B X_A`); its transpose is
+    /// [`Transform::force_to_parent`].
+    pub fn motion_matrix(&self) -> Matrix6<f64> {
+        let rt = self.rotation.transpose();
+        let mut x = Matrix6::zeros();
+        x.fixed_view_mut::<3, 3>(0, 0).copy_from(&rt);
+        x.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-(rt * hat(&self.translation))));
+        x.fixed_view_mut::<3, 3>(3, 3).copy_from(&rt);
+        x
+    }
+}
+
+/// `Rz(rpy[2]) Ry(rpy[1]) Rx(rpy[0])`.
+pub fn rot_rpy(rpy: Vector3<f64>) -> Matrix3<f64> {
+    let (sr, cr) = libm::sincos(rpy[0]);
+    let (sp, cp) = libm::sincos(rpy[1]);
+    let (sy, cy) = libm::sincos(rpy[2]);
+    Matrix3::new(
+        cy * cp,
+        cy * sp * sr - sy * cr,
+        cy * sp * cr + sy * sr,
+        sy * cp,
+        sy * sp * sr + cy * cr,
+        sy * sp * cr - cy * sr,
+        -sp,
+        cp * sr,
+        cp * cr,
+    )
+}
+
+/// The rotation by `angle` [rad] about the unit `axis` (Rodrigues).
+#[inline(always)]
+pub fn rot_axis(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
+    let (s, c) = libm::sincos(angle);
+    let k = hat(axis);
+    Matrix3::identity() + k * s + k * k * (1.0 - c)
+}
+
+/// The inertia of one rigid body: mass `m` [kg], centre of mass `com` [m] and the inertia
+/// tensor about the centre of mass `inertia` [kg m^2], both in the coordinates of the frame the
+/// value is attached to (a URDF link frame, or a body frame after merging).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Inertia {
+    /// m [kg]
+    pub mass: f64,
+    /// Centre of mass [m].
+    pub com: Vector3<f64>,
+    /// Inertia tensor about the centre of mass [kg m^2] (symmetric).
+    pub inertia: Matrix3<f64>,
+}
+
+impl Default for Inertia {
+    fn default() -> Self {
+        Self::zero()
+    }
+}
+
+impl Inertia {
+    /// No mass.
+    pub fn zero() -> Self {
+        Self { mass: 0.0, com: Vector3::zeros(), inertia: Matrix3::zeros() }
+    }
+
+    /// The URDF `<inertial>`: mass, the inertial frame's pose `origin` in the link frame and the
+    /// tensor `inertia` (ixx ixy ixz / iyy iyz / izz) in the inertial frame's axes.
+    pub fn from_urdf(mass: f64, origin: &Transform, inertia: &Matrix3<f64>) -> Self {
+        Self { mass, com: origin.translation, inertia: origin.rotation * inertia * origin.rotation.transpose() }
+    }
+
+    /// The same body seen from a frame A, when `self` is given in B and `x` is B in A.
+    pub fn transformed(&self, x: &Transform) -> Self {
+        Self {
+            mass: self.mass,
+            com: x.act_point(&self.com),
+            inertia: x.rotation * self.inertia * x.rotation.transpose(),
+        }
+    }
+
+    /// The rigid union of two bodies given in the same frame (parallel-axis theorem).
+    pub fn merged(&self, other: &Inertia) -> Self {
+        let m = self.mass + other.mass;
+        if m == 0.0 {
+            return Self { inertia: self.inertia + other.inertia, ..Self::zero() };
+        }
+        let c = (self.com * self.mass + other.com * other.mass) / m;
+        let shift = |i: &Inertia| {
+            let d = i.com - c;
+            i.inertia + (Matrix3::identity() * d.norm_squared() - d * d.transpose()) * i.mass
+        };
+        Self { mass: m, com: c, inertia: shift(self) + shift(other) }
+    }
+
+    /// The 6x6 spatial inertia about the frame origin, `[lin; ang]` ordering:
+    /// `[[m I, -m c^], [m c^, I_c - m c^ c^]]`.
+    pub fn matrix(&self) -> Matrix6<f64> {
+        let m = self.mass;
+        let ch = hat(&self.com);
+        let mut x = Matrix6::zeros();
+        x.fixed_view_mut::<3, 3>(0, 0).copy_from(&(Matrix3::identity() * m));
+        x.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-ch * m));
+        x.fixed_view_mut::<3, 3>(3, 0).copy_from(&(ch * m));
+        x.fixed_view_mut::<3, 3>(3, 3).copy_from(&(self.inertia - ch * ch * m));
+        x
+    }
+
+    /// The momentum `I v` of the body moving with the twist `v` (same frame): `h_l = m (v_l +
+    /// w x c)`, `h_w = I_c w + c x h_l`.
+    #[inline(always)]
+    pub fn apply(&self, v: &Motion) -> Force {
+        let w = ang(v);
+        let hl = (lin(v) + w.cross(&self.com)) * self.mass;
+        join(&hl, &(self.inertia * w + self.com.cross(&hl)))
+    }
+
+    /// True when the mass is positive and the tensor about the centre of mass is positive
+    /// definite (every principal moment > 0).
+    pub fn is_positive(&self) -> bool {
+        let i = &self.inertia;
+        let sym = (i - i.transpose()).abs().max() <= 1e-12 * i.abs().max().max(1e-300);
+        self.mass > 0.0 && sym && i.cholesky().is_some()
+    }
+
+    /// True when the mass is non-negative and the tensor positive semi-definite (a massless or
+    /// point-mass body), which a fixed link may carry.
+    pub fn is_nonnegative(&self) -> bool {
+        let i = &self.inertia;
+        let sym = (i - i.transpose()).abs().max() <= 1e-12 * i.abs().max().max(1e-300);
+        let psd = i[(0, 0)] >= 0.0
+            && i[(1, 1)] >= 0.0
+            && i[(2, 2)] >= 0.0
+            && (i + Matrix3::identity() * (1e-12 * i.abs().max().max(1e-300))).cholesky().is_some();
+        self.mass >= 0.0 && sym && psd
+    }
+}
