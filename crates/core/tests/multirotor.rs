@@ -1,17 +1,17 @@
-//! The multirotor family's physics and allocation against mathematics: the articulated-body
-//! forward dynamics against recursive Newton-Euler (a different algorithm: `rnea(aba(tau)) = tau`
-//! with a zero residual on the base), energy conservation of free tumbling, the momentum balance
-//! under rotor thrust and gravity, the layouts against their explicit tables and the
-//! allocation's exactness when unsaturated.
+//! The multirotor plant and its allocation against mathematics: energy conservation of free
+//! tumbling, the momentum balance under rotor thrust (force and drag torque) and gravity, the
+//! layouts against their explicit tables and the allocation's exactness when unsaturated (the
+//! rigid-body algorithms themselves are checked in `multibody`'s tests and against Pinocchio).
 
 use aeroarm_core::contact::ContactLaw;
+use aeroarm_core::multibody::{Inertia, JointKind, JointSpec, Multibody, Transform, TreeBuilder};
 use aeroarm_core::multirotor::model::{ParamsMr, PlantMr};
 use aeroarm_core::multirotor::rotors::{allocation_matrix, Allocation, Layout, Rotor};
-use aeroarm_core::multirotor::tree::{Body, Configuration, Inertia, JointKind, Tree};
 use aeroarm_core::multirotor::{state_from, InputMr, StateMr, INPUTS, MAX_JOINTS, MAX_ROTORS};
 use aeroarm_core::params::Range;
 use aeroarm_core::spatial::Plane;
 use nalgebra::{Matrix3, Rotation3, Vector3, Vector6};
+
 use proptest::prelude::*;
 
 /// A small deterministic generator (xorshift) so the random trees are reproducible.
@@ -41,25 +41,21 @@ fn random_inertia(rng: &mut Rng) -> Inertia {
     }
 }
 
-/// A 6-joint tree with mixed revolute and prismatic joints and a branch (bodies 3 and 4 both on
-/// body 1... via parents [0, 1, 2, 1, 4, 0]).
-fn random_tree(seed: u64) -> Tree {
+/// A 6-joint tree with mixed revolute and prismatic joints and a branch (parents of the links
+/// 1..6: [0, 1, 2, 1, 4, 0]), gravity `[0, 0, -9.81]`, no damping.
+fn random_tree(seed: u64) -> Multibody {
     let mut rng = Rng(seed);
-    let mut t = Tree::rigid(Inertia { mass: 2.0, ..random_inertia(&mut rng) });
+    let mut t = TreeBuilder::new();
+    t.add_link(Some(Inertia { mass: 2.0, ..random_inertia(&mut rng) })).unwrap();
     let parents = [0, 1, 2, 1, 4, 0];
     for (j, p) in parents.iter().enumerate() {
-        let body = Body {
-            parent: *p,
-            kind: if j % 3 == 1 { JointKind::Prismatic } else { JointKind::Revolute },
-            axis: rng.vec(1.0).normalize(),
-            origin_rot: *Rotation3::from_scaled_axis(rng.vec(1.0)).matrix(),
-            origin_pos: rng.vec(0.2),
-            inertia: random_inertia(&mut rng),
-            damping: 0.0,
-        };
-        t = t.with_body(body).unwrap();
+        let child = t.add_link(Some(random_inertia(&mut rng))).unwrap();
+        let kind = if j % 3 == 1 { JointKind::Prismatic } else { JointKind::Revolute };
+        let origin =
+            Transform { rotation: *Rotation3::from_scaled_axis(rng.vec(1.0)).matrix(), translation: rng.vec(0.2) };
+        t.add_joint(*p, child, JointSpec::new(kind, origin, rng.vec(1.0).normalize())).unwrap();
     }
-    t
+    t.build().unwrap()
 }
 
 fn random_state(rng: &mut Rng, joints: usize) -> StateMr {
@@ -69,14 +65,13 @@ fn random_state(rng: &mut Rng, joints: usize) -> StateMr {
     state_from(rng.vec(1.0).into(), euler, &q, rng.vec(1.0).into(), rng.vec(2.0).into(), &qd)
 }
 
-fn plant(tree: Tree, rotors: [Rotor; MAX_ROTORS], count: usize, gravity: f64) -> PlantMr<ContactLaw> {
+fn plant(body: Multibody, rotors: [Rotor; MAX_ROTORS], count: usize) -> PlantMr<ContactLaw> {
     PlantMr {
         params: ParamsMr {
-            tree,
+            body,
             rotors,
             rotor_count: count,
-            gravity,
-            effector_body: tree.joints,
+            effector: body.link_frame(6).unwrap(),
             effector_offset: Vector3::new(0.05, 0.0, 0.0),
             efforts: [Range::new(-10.0, 10.0); MAX_JOINTS],
         },
@@ -94,39 +89,12 @@ fn rk4(p: &PlantMr, x: &StateMr, u: &InputMr, h: f64) -> StateMr {
 }
 
 #[test]
-fn aba_is_inverted_by_rnea_on_a_random_branched_tree() {
-    let mut worst: f64 = 0.0;
-    for seed in 1..=50u64 {
-        let tree = random_tree(seed * 7919);
-        let mut rng = Rng(seed * 104729);
-        let x = random_state(&mut rng, tree.joints);
-        let (c, q, qd) = aeroarm_core::multirotor::model::configuration(&x);
-        let c = Configuration { q: &q, qd: &qd, ..c };
-        let k = tree.kinematics(&c);
-        let tau: Vec<f64> = (0..tree.joints).map(|_| rng.range(-3.0, 3.0)).collect();
-        let mut ext = [Vector6::zeros(); MAX_JOINTS + 1];
-        for e in ext.iter_mut() {
-            *e = Vector6::from_iterator((0..6).map(|_| rng.range(-5.0, 5.0)));
-        }
-        let g0 = Vector3::new(0.0, 0.0, -9.81);
-        let acc = tree.aba(&c, &k, &tau, &g0, &ext);
-        let (tau2, f_arm) = tree.rnea(&c, &k, &acc.base, &acc.qdd, &g0, &ext);
-        let residual = tree.base_residual(&k, &acc.base, &f_arm, &g0, &ext);
-        for j in 0..tree.joints {
-            worst = worst.max((tau2[j] - tau[j]).abs());
-        }
-        worst = worst.max(residual.abs().max());
-    }
-    assert!(worst < 1e-10, "rnea(aba(tau)) - tau and the base residual: {worst:e}");
-}
-
-#[test]
 fn free_tumbling_conserves_energy() {
     // zero thrust, no damping, gravity on: the total energy is a constant of the motion
     let tree = random_tree(42);
-    let p = plant(tree, [Rotor::NONE; MAX_ROTORS], 0, 9.81);
+    let p = plant(tree, [Rotor::NONE; MAX_ROTORS], 0);
     let mut rng = Rng(7);
-    let mut x = random_state(&mut rng, tree.joints);
+    let mut x = random_state(&mut rng, tree.joints());
     let e0 = p.energy(&x);
     let u = [0.0; INPUTS];
     let h = 1e-3;
@@ -143,14 +111,14 @@ fn momentum_rates_equal_the_external_wrench() {
     // with rotor thrusts and gravity: dL/dt = m g0 + R sum T_i a_i and dH_O/dt = sum p x F + n
     let tree = random_tree(3);
     let rotors = Layout::HexX.rotors(0.25, 0.016, Range::new(0.0, 20.0), 0.0);
-    let p = plant(tree, rotors, 6, 9.81);
+    let p = plant(tree, rotors, 6);
     let mut rng = Rng(11);
-    let x = random_state(&mut rng, tree.joints);
+    let x = random_state(&mut rng, tree.joints());
     let mut u = [0.0; INPUTS];
     for (i, v) in u.iter_mut().enumerate().take(6) {
         *v = 3.0 + i as f64;
     }
-    for j in 0..tree.joints {
+    for j in 0..tree.joints() {
         u[MAX_ROTORS + j] = 0.3 * j as f64 - 0.5;
     }
     let xd = p.derivative(&x, &u, false, None);
@@ -163,7 +131,11 @@ fn momentum_rates_equal_the_external_wrench() {
     let k = p.kinematics(&x);
     let g0 = Vector3::new(0.0, 0.0, -9.81);
     let mut force = g0 * tree.total_mass();
-    let mut torque = tree.center_of_mass(&k).cross(&(g0 * tree.total_mass()));
+    let mut torque = Vector3::zeros();
+    for b in 0..=tree.joints() {
+        let i = tree.body_inertia(b);
+        torque += k.pose[b].act_point(&i.com).cross(&(g0 * i.mass));
+    }
     for (r, t) in rotors.iter().zip(&u).take(6) {
         let f = rot * r.axis * *t;
         force += f;
@@ -223,11 +195,11 @@ fn allocation_keeps_the_moments_when_the_collective_saturates() {
     let alloc = Allocation::new(&rotors, 4);
     let a = allocation_matrix(&rotors, 4);
     // a collective of 46 N with a roll moment: the least-squares thrusts leave [0, 12]
-    let w = Vector6::new(0.4, 0.0, 0.0, 0.0, 0.0, 46.0);
+    let w = Vector6::new(0.0, 0.0, 46.0, 0.4, 0.0, 0.0);
     let (t, sat) = alloc.allocate(&w);
     assert!(sat);
     let back = a * t;
-    assert!((back[0] - 0.4).abs() < 1e-9, "roll moment kept: {back}");
-    assert!(back[5] < 46.0 && back[5] > 40.0, "collective reduced: {back}");
+    assert!((back[3] - 0.4).abs() < 1e-9, "roll moment kept: {back}");
+    assert!(back[2] < 46.0 && back[2] > 40.0, "collective reduced: {back}");
     assert!((0..4).all(|i| (0.0..=12.0 + 1e-12).contains(&t[i])));
 }

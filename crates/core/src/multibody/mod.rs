@@ -422,7 +422,7 @@ impl TreeBuilder {
 
 /// A floating base and its tree of actuated joints (fixed joints merged), built by
 /// [`TreeBuilder::build`]. Body 0 is the base; body `j + 1` moves with actuated joint `j`.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Multibody {
     n: usize,
     /// Parent body of each joint's body.

@@ -10,7 +10,7 @@
 //! - `geometric-ff`: the same, with the arm's reaction wrench on the base fed forward — the
 //!   paper's idea (the modified thrust vectoring eq. (16) and the feed-forward of eq. (21))
 //!   generalised to a multirotor: the reaction is computed by recursive Newton-Euler at the
-//!   measured state with the reference's joint accelerations ([`Tree::rnea`]).
+//!   measured state with the reference's joint accelerations ([`Multibody::arm_reaction`]).
 //!
 //! ## The geometric law (z up, `e3 = [0, 0, 1]`)
 //! `e_x = p - p*`, `e_v = p_dot - p_dot*`,
@@ -22,24 +22,27 @@
 //! `[M; 0, 0, f]` goes to the allocation.
 //!
 //! - plain law (`geometric`): `m` the whole vehicle's mass, `f_arm = 0`, `n_arm = 0`;
-//! - feed-forward (`geometric-ff`): `m` the base's mass and `[n_arm; f_arm]` the wrench the base
-//!   must apply to the arm (the negative of the arm's reaction on it), from [`Tree::rnea`] with
-//!   the base accelerating at `p_ddot*` and the joints at `q_ddot*` (gravity included).
+//! - feed-forward (`geometric-ff`): `m` the base's mass and `[f_arm; n_arm]` the wrench the base
+//!   must apply to the arm (the negative of the arm's reaction on it, base frame), from
+//!   [`Multibody::arm_reaction`] (recursive Newton-Euler over the arm) with the base accelerating
+//!   at `p_ddot*` and the joints at `q_ddot*` (gravity included).
 //!
 //! `J` is the base's rotational inertia about its origin (the shipped URDFs put the base's centre
 //! of mass there).
 //!
 //! ## The arm
 //! `tau = tau_g(q) + k_p (q* - q) + k_d (q_dot* - q_dot)`, `tau_g` the efforts that hold the arm
-//! still against gravity at the measured attitude ([`Tree::rnea`] with zero rates and
-//! accelerations).
+//! still against gravity at the measured attitude ([`Multibody::arm_reaction`] with zero rates
+//! and accelerations).
 
-use super::model::{configuration, LimitsMr, ParamsMr};
+use super::model::{body_state, LimitsMr, ParamsMr};
 use super::rotors::Allocation;
-use super::tree::{join, Configuration, Tree};
 use super::{idx, InputMr, StateMr, INPUTS, MAX_JOINTS, MAX_ROTORS};
 use crate::control::Controller;
 use crate::family::{Multirotor, Space};
+#[allow(unused_imports)] // the docs' links
+use crate::multibody::Multibody;
+use crate::multibody::{DofVector, JointVector, Loads};
 use crate::reference::Sample;
 use crate::spatial::rotation::hat;
 use nalgebra::{Matrix3, Vector3, Vector6};
@@ -79,7 +82,7 @@ pub struct OutputMr {
     pub commanded: InputMr,
     /// Which inputs were clamped.
     pub saturated: [bool; INPUTS],
-    /// The base wrench the law asked of the rotors `[M; F]` \[N m, N\] (base frame; 0 open loop).
+    /// The base wrench the law asked of the rotors `[F; M]` \[N, N m\] (base frame; 0 open loop).
     pub wrench: [f64; 6],
     /// Whether the allocation had to leave the least-squares thrusts (a rotor at its range).
     pub allocation_saturated: bool,
@@ -147,33 +150,25 @@ impl Geometric {
         Geometric { gains, model, allocation: Allocation::new(&model.rotors, model.rotor_count), feed_forward }
     }
 
-    /// The wrench the base exerts on the arm `[n; f]` (base frame, at its origin) with the base
+    /// The wrench the base exerts on the arm `[f; n]` (base frame, at its origin) with the base
     /// accelerating at `p_ddot` (inertial) and the joints at `qdd`: the negative of the arm's
     /// reaction on the base.
-    pub fn arm_wrench(&self, x: &StateMr, p_ddot: &Vector3<f64>, qdd: &[f64]) -> Vector6<f64> {
-        let tree: &Tree = &self.model.tree;
-        let (c, q, qd) = configuration(x);
-        let c = Configuration { q: &q, qd: &qd, ..c };
-        let k = tree.kinematics(&c);
-        let w = c.velocity.fixed_rows::<3>(0).into_owned();
-        let vb = c.velocity.fixed_rows::<3>(3).into_owned();
-        let a0 = join(Vector3::zeros(), c.rot.transpose() * p_ddot - w.cross(&vb));
-        let ext = [Vector6::zeros(); MAX_JOINTS + 1];
-        tree.rnea(&c, &k, &a0, qdd, &self.model.g0(), &ext).1
+    pub fn arm_wrench(&self, x: &StateMr, p_ddot: &Vector3<f64>, qdd: &JointVector) -> Vector6<f64> {
+        let s = body_state(x);
+        let vb = s.v.fixed_rows::<3>(0).into_owned();
+        let vb_dot = s.base.rotation.transpose() * p_ddot - s.omega().cross(&vb);
+        let a0 = Vector6::new(vb_dot[0], vb_dot[1], vb_dot[2], 0.0, 0.0, 0.0);
+        -self.model.body.arm_reaction(&s, &a0, qdd, &Loads::zero()).wrench
     }
 
     /// The efforts that hold the arm still against gravity at the state's attitude and joints.
-    pub fn gravity_efforts(&self, x: &StateMr) -> [f64; MAX_JOINTS] {
-        let tree = &self.model.tree;
-        let (c, q, _) = configuration(x);
-        let zero = [0.0; MAX_JOINTS];
-        let c = Configuration { q: &q, qd: &zero, velocity: Vector6::zeros(), ..c };
-        let k = tree.kinematics(&c);
-        let ext = [Vector6::zeros(); MAX_JOINTS + 1];
-        tree.rnea(&c, &k, &Vector6::zeros(), &zero, &self.model.g0(), &ext).0
+    pub fn gravity_efforts(&self, x: &StateMr) -> JointVector {
+        let mut s = body_state(x);
+        s.v = DofVector::zeros();
+        self.model.body.arm_reaction(&s, &Vector6::zeros(), &JointVector::zeros(), &Loads::zero()).efforts
     }
 
-    /// The base wrench `[M; 0, 0, f]` the law commands (module docs).
+    /// The base wrench `[0, 0, f; M]` the law commands (module docs).
     pub fn base_wrench(&self, x: &StateMr, r: &ReferenceMr) -> Vector6<f64> {
         let g = &self.gains;
         let m = &self.model;
@@ -185,18 +180,19 @@ impl Geometric {
         let vd = Vector3::new(r.x.d1, r.y.d1, r.z.d1);
         let ad = Vector3::new(r.x.d2, r.y.d2, r.z.d2);
         let e3 = Vector3::z();
+        let base = m.body.body_inertia(0);
         let (mass, arm) = if self.feed_forward {
-            let mut qdd = [0.0; MAX_JOINTS];
-            for (j, s) in qdd.iter_mut().zip(&r.joints) {
-                *j = s.d2;
+            let mut qdd = JointVector::zeros();
+            for (j, s) in r.joints.iter().enumerate() {
+                qdd[j] = s.d2;
             }
-            (m.tree.base.mass, self.arm_wrench(x, &ad, &qdd))
+            (base.mass, self.arm_wrench(x, &ad, &qdd))
         } else {
-            (m.tree.total_mass(), Vector6::zeros())
+            (m.body.total_mass(), Vector6::zeros())
         };
-        let f_arm = rot * arm.fixed_rows::<3>(3);
-        let n_arm = arm.fixed_rows::<3>(0).into_owned();
-        let f_d = -(p - pd) * g.kx - (v - vd) * g.kv + e3 * (mass * m.gravity) + ad * mass + f_arm;
+        let f_arm = rot * arm.fixed_rows::<3>(0);
+        let n_arm = arm.fixed_rows::<3>(3).into_owned();
+        let f_d = -(p - pd) * g.kx - (v - vd) * g.kv - m.body.gravity * mass + ad * mass + f_arm;
         let thrust = f_d.dot(&(rot * e3));
         let b3 = f_d.try_normalize(1e-9).unwrap_or(e3);
         let (sy, cy) = libm::sincos(r.yaw.value);
@@ -204,9 +200,10 @@ impl Geometric {
         let b2 = b3.cross(&b1c).try_normalize(1e-9).unwrap_or(Vector3::y());
         let rd = Matrix3::from_columns(&[b2.cross(&b3), b2, b3]);
         let er = vee(&(rd.transpose() * rot - rot.transpose() * rd)) * 0.5;
-        let j0 = m.tree.base.inertia - hat(&m.tree.base.com) * hat(&m.tree.base.com) * m.tree.base.mass;
+        // the base's rotational inertia about its origin
+        let j0 = base.inertia - hat(&base.com) * hat(&base.com) * base.mass;
         let moment = -er * g.kr - omega * g.kw + omega.cross(&(j0 * omega)) + n_arm;
-        join(moment, Vector3::new(0.0, 0.0, thrust))
+        Vector6::new(0.0, 0.0, thrust, moment[0], moment[1], moment[2])
     }
 
     fn update(&self, x: &StateMr, r: &ReferenceMr) -> OutputMr {
@@ -218,7 +215,7 @@ impl Geometric {
         }
         let tg = self.gravity_efforts(x);
         let g = &self.gains;
-        for j in 0..self.model.tree.joints {
+        for j in 0..self.model.joints() {
             let (q, qd) = (x[idx::JOINTS + j], x[idx::JOINT_RATES + j]);
             let s = &r.joints[j];
             u[MAX_ROTORS + j] = tg[j] + g.kp_joint * (s.value - q) + g.kd_joint * (s.d1 - qd);

@@ -2,8 +2,8 @@
 //! a floating base (the URDF's root link) carrying a kinematic tree of revolute and prismatic
 //! joints, driven by rotors on the base and efforts on the joints.
 //!
-//! - [`tree`]: the fixed-capacity kinematic tree and its dynamics (articulated-body forward
-//!   dynamics, recursive Newton-Euler inverse dynamics, energies, momentum, effector kinematics);
+//! - the rigid-body dynamics are [`crate::multibody`]'s (the tree a URDF describes,
+//!   articulated-body forward dynamics, recursive Newton-Euler, the arm's reaction on the base);
 //! - [`rotors`]: the rotor table, the `quad-x` / `hex-x` layouts, the rotors' wrench on the base
 //!   and its allocation matrix;
 //! - [`model`]: the plant ([`model::PlantMr`]: tree, rotors, joint damping, wall), its state
@@ -31,16 +31,18 @@ pub mod control;
 pub mod family;
 pub mod model;
 pub mod rotors;
-pub mod tree;
 
 use nalgebra::{SVector, Vector3};
 
-/// The most actuated joints a multirotor's tree may have.
-pub const MAX_JOINTS: usize = 6;
+/// The most actuated joints a multirotor's tree may have (at most
+/// [`crate::multibody::MAX_JOINTS`]; with [`MAX_ROTORS`] the inputs fill
+/// [`crate::family::MAX_INPUTS`]).
+pub const MAX_JOINTS: usize = 8;
 /// The most rotors.
 pub const MAX_ROTORS: usize = 8;
 /// The number of inputs: `[T_1 .. T_MAX_ROTORS, tau_1 .. tau_MAX_JOINTS]`.
 pub const INPUTS: usize = MAX_ROTORS + MAX_JOINTS;
+const _: () = assert!(INPUTS <= crate::family::MAX_INPUTS && MAX_JOINTS <= crate::multibody::MAX_JOINTS);
 
 /// Indices into the multirotor state.
 pub mod idx {
@@ -66,7 +68,7 @@ pub mod idx {
 /// The integrated multirotor state ([`idx`]).
 pub type StateMr = SVector<f64, { idx::N }>;
 
-/// Inputs `u = [T_1 .. T_8, tau_1 .. tau_6]`: rotor thrusts \[N\] in `[[rotors]]` order, then the
+/// Inputs `u = [T_1 .. T_8, tau_1 .. tau_8]`: rotor thrusts \[N\] in `[[rotors]]` order, then the
 /// joints' efforts \[N m or N\] in URDF order (unused entries 0).
 pub type InputMr = [f64; INPUTS];
 

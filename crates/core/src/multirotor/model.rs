@@ -1,5 +1,5 @@
 //! The multirotor plant (`[plant] model = "multirotor"`): its parameters ([`ParamsMr`]: the
-//! tree, the rotors, gravity, the effector point), the wall ([`Plane`], as in 3-D) and its state
+//! rigid-body tree, the rotors, the effector point), the wall ([`Plane`], as in 3-D) and its state
 //! derivative.
 //!
 //! ## The derivative
@@ -11,43 +11,46 @@
 //!    penetration and rate, in contact) plus friction plus the effector load, at the effector
 //!    point of its link;
 //! 4. the joint efforts `tau_j - b_j q_dot_j` (URDF damping);
-//! 5. [`Tree::aba`] gives the base's spatial acceleration `[omega_dot; a]` and `q_ddot`;
-//!    `p_ddot = R (a + omega x v_b)`, the quaternion rate is `1/2 q (x) [0, omega]`.
+//! 5. [`Multibody::forward_dynamics`] (the articulated-body algorithm) gives
+//!    `[v_b_dot, omega_dot, q_ddot]`; `p_ddot = R (v_b_dot + omega x v_b)`
+//!    ([`Multibody::p_ddot`]), the quaternion rate is `1/2 q (x) [0, omega]`.
 
 use super::rotors::{self, Rotor};
-use super::tree::{join, Configuration, Kinematics, Tree};
 use super::{idx, InputMr, LoadsMr, StateMr, MAX_JOINTS, MAX_ROTORS};
 use crate::contact::{ContactState, NormalForceLaw};
+use crate::multibody::{Frame, JointVector, Kinematics, Loads, Multibody, State};
 use crate::params::Range;
 use crate::spatial::rotation::quat_derivative;
 use crate::spatial::Plane;
-use nalgebra::{Matrix3, Vector3, Vector6};
+use nalgebra::Vector3;
 
 /// The mechanical parameters of a multirotor.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ParamsMr {
-    /// The kinematic tree (fixed joints merged).
-    pub tree: Tree,
+    /// The rigid-body tree (fixed joints merged), with its gravity `g0` (inertial) and damping.
+    pub body: Multibody,
     /// The rotors (the first `rotor_count` used).
     pub rotors: [Rotor; MAX_ROTORS],
     /// Number of rotors.
     pub rotor_count: usize,
-    /// Gravity g \[m/s^2\] (`g0 = [0, 0, -g]`).
-    pub gravity: f64,
-    /// The body the effector point is on (0 the base, `k + 1` body `k`).
-    pub effector_body: usize,
-    /// The effector point in that body's frame \[m\] (`effector_offset` composed with the fixed
-    /// joints between the named link and its moving body).
+    /// The frame of the link the effector point is on.
+    pub effector: Frame,
+    /// The effector point in that link's frame \[m\] (`effector_offset`).
     pub effector_offset: Vector3<f64>,
     /// The joints' effort ranges \[N m or N\] (URDF `<limit effort>`: `[-effort, effort]`).
     pub efforts: [Range; MAX_JOINTS],
 }
 
 impl ParamsMr {
-    /// Gravity as a vector `[0, 0, -g]`.
+    /// Gravity g0 \[m/s^2\], inertial.
     #[inline]
     pub fn g0(&self) -> Vector3<f64> {
-        Vector3::new(0.0, 0.0, -self.gravity)
+        self.body.gravity
+    }
+    /// Number of actuated joints.
+    #[inline]
+    pub fn joints(&self) -> usize {
+        self.body.joints()
     }
     /// The actuator ranges of the inputs.
     pub fn limits(&self) -> LimitsMr {
@@ -55,7 +58,7 @@ impl ParamsMr {
         for i in 0..self.rotor_count {
             ranges[i] = self.rotors[i].thrust;
         }
-        for j in 0..self.tree.joints {
+        for j in 0..self.joints() {
             ranges[MAX_ROTORS + j] = self.efforts[j];
         }
         LimitsMr { ranges }
@@ -78,19 +81,16 @@ pub struct PlantMr<L = crate::contact::ContactLaw> {
     pub wall: Plane<L>,
 }
 
-/// The tree's configuration of a state.
+/// The rigid-body state of a family state.
 #[inline]
-pub fn configuration(x: &StateMr) -> (Configuration<'static>, [f64; MAX_JOINTS], [f64; MAX_JOINTS]) {
-    let rot = super::rotation(x);
-    let vb = rot.transpose() * super::velocity(x);
-    let velocity = join(super::body_rates(x), vb);
-    let mut q = [0.0; MAX_JOINTS];
-    let mut qd = [0.0; MAX_JOINTS];
+pub fn body_state(x: &StateMr) -> State {
+    let mut q = JointVector::zeros();
+    let mut qd = JointVector::zeros();
     for j in 0..MAX_JOINTS {
         q[j] = x[idx::JOINTS + j];
         qd[j] = x[idx::JOINT_RATES + j];
     }
-    (Configuration { rot, pos: super::position(x), velocity, q: &[], qd: &[] }, q, qd)
+    State::from_contract(super::position(x), super::rotation(x), &q, super::velocity(x), super::body_rates(x), &qd)
 }
 
 impl<L: Copy> PlantMr<L> {
@@ -116,14 +116,20 @@ impl<L: Copy> PlantMr<L> {
 
     /// Every body's pose and velocity at a state.
     pub fn kinematics(&self, x: &StateMr) -> Kinematics {
-        let (c, q, qd) = configuration(x);
-        self.params.tree.kinematics(&Configuration { q: &q, qd: &qd, ..c })
+        self.params.body.kinematics(&body_state(x))
+    }
+
+    /// End-effector position \[m\] and velocity \[m/s\] at a configuration, inertial.
+    #[inline]
+    pub fn effector_at(&self, k: &Kinematics) -> (Vector3<f64>, Vector3<f64>) {
+        let (b, f, o) = (&self.params.body, &self.params.effector, &self.params.effector_offset);
+        (b.point_position(k, f, o), b.point_velocity(k, f, o))
     }
 
     /// End-effector position \[m\] and velocity \[m/s\], inertial.
     #[inline]
     pub fn effector(&self, x: &StateMr) -> (Vector3<f64>, Vector3<f64>) {
-        self.kinematics(x).point(self.params.effector_body, &self.params.effector_offset)
+        self.effector_at(&self.kinematics(x))
     }
 
     /// The thrusts applied at a state under the command `u` \[N\].
@@ -138,13 +144,13 @@ impl<L: Copy> PlantMr<L> {
 
     /// Kinetic plus gravitational potential energy \[J\].
     pub fn energy(&self, x: &StateMr) -> f64 {
-        let k = self.kinematics(x);
-        self.params.tree.kinetic_energy(&k) + self.params.tree.potential_energy(&k, &self.params.g0())
+        self.params.body.energy(&body_state(x)).total()
     }
 
     /// Linear and angular (about the inertial origin) momentum, inertial.
     pub fn momentum(&self, x: &StateMr) -> (Vector3<f64>, Vector3<f64>) {
-        self.params.tree.momentum(&self.kinematics(x))
+        let h = self.params.body.momentum(&body_state(x));
+        (h.fixed_rows::<3>(0).into_owned(), h.fixed_rows::<3>(3).into_owned())
     }
 }
 
@@ -208,42 +214,40 @@ impl<L: NormalForceLaw> PlantMr<L> {
     /// The state derivative (module docs).
     pub fn derivative(&self, x: &StateMr, u: &InputMr, in_contact: bool, loads: Option<&LoadsMr>) -> StateMr {
         let prm = &self.params;
-        let tree = &prm.tree;
-        let (c, q, qd) = configuration(x);
-        let c = Configuration { q: &q, qd: &qd, ..c };
-        let k = tree.kinematics(&c);
+        let mb = &prm.body;
+        let s = body_state(x);
         let thrust = self.thrusts(x, u);
-        let mut ext = [Vector6::zeros(); MAX_JOINTS + 1];
-        ext[0] = rotors::wrench(&prm.rotors, &thrust);
-        let (p_e, v_e) = k.point(prm.effector_body, &prm.effector_offset);
-        let mut f_e = self.wall_force(&p_e, &v_e, in_contact);
-        if let Some(l) = loads {
-            ext[0] += join(Vector3::zeros(), c.rot.transpose() * Vector3::from(l.base));
-            f_e += Vector3::from(l.effector);
+        let mut l = Loads::zero();
+        l.wrench[0] = rotors::wrench(&prm.rotors, &thrust);
+        let needs_kin = in_contact && self.wall.exists() || loads.is_some();
+        if needs_kin {
+            let k = mb.kinematics(&s);
+            let (p_e, v_e) = self.effector_at(&k);
+            let mut f_e = self.wall_force(&p_e, &v_e, in_contact);
+            if let Some(ld) = loads {
+                let fb = s.base.rotation.transpose() * Vector3::from(ld.base);
+                l.wrench[0] += nalgebra::Vector6::new(fb[0], fb[1], fb[2], 0.0, 0.0, 0.0);
+                f_e += Vector3::from(ld.effector);
+            }
+            if f_e != Vector3::zeros() {
+                l.add_inertial_force(&k, &prm.effector, &prm.effector_offset, &f_e);
+            }
         }
-        if f_e != Vector3::zeros() {
-            let b = prm.effector_body;
-            let f = k.rot[b].transpose() * f_e;
-            ext[b] += join(prm.effector_offset.cross(&f), f);
+        let mut efforts = JointVector::zeros();
+        for j in 0..mb.joints() {
+            efforts[j] = u[MAX_ROTORS + j];
         }
-        let mut tau = [0.0; MAX_JOINTS];
-        for j in 0..tree.joints {
-            tau[j] = u[MAX_ROTORS + j] - tree.bodies[j].damping * qd[j];
-        }
-        let acc = tree.aba(&c, &k, &tau, &prm.g0(), &ext);
+        let a = mb.forward_dynamics(&s, &efforts, &l);
         let omega = super::body_rates(x);
-        let vb = c.velocity.fixed_rows::<3>(3).into_owned();
-        let a_lin = acc.base.fixed_rows::<3>(3).into_owned();
-        let p_ddot = c.rot * (a_lin + omega.cross(&vb));
         let mut out = StateMr::zeros();
         out.fixed_rows_mut::<3>(idx::P).copy_from(&super::velocity(x));
         let quat = x.fixed_rows::<4>(idx::QUAT).into_owned();
         out.fixed_rows_mut::<4>(idx::QUAT).copy_from(&quat_derivative(&quat, &omega));
-        out.fixed_rows_mut::<3>(idx::V).copy_from(&p_ddot);
-        out.fixed_rows_mut::<3>(idx::OMEGA).copy_from(&acc.base.fixed_rows::<3>(0));
-        for j in 0..tree.joints {
-            out[idx::JOINTS + j] = qd[j];
-            out[idx::JOINT_RATES + j] = acc.qdd[j];
+        out.fixed_rows_mut::<3>(idx::V).copy_from(&mb.p_ddot(&s, &a));
+        out.fixed_rows_mut::<3>(idx::OMEGA).copy_from(&a.fixed_rows::<3>(3));
+        for j in 0..mb.joints() {
+            out[idx::JOINTS + j] = x[idx::JOINT_RATES + j];
+            out[idx::JOINT_RATES + j] = a[6 + j];
         }
         for (i, r) in prm.rotors.iter().enumerate().take(prm.rotor_count) {
             if r.time_constant > 0.0 {
@@ -252,9 +256,4 @@ impl<L: NormalForceLaw> PlantMr<L> {
         }
         out
     }
-}
-
-/// A rotation matrix from URDF `rpy` (fixed-axis roll, pitch, yaw: `Rz(y) Ry(p) Rx(r)`).
-pub fn rpy_matrix(rpy: [f64; 3]) -> Matrix3<f64> {
-    *nalgebra::Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]).matrix()
 }

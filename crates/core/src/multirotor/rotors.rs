@@ -4,7 +4,8 @@
 //! unit thrust \[m\]), with a first-order lag `T_dot = (T_cmd - T) / tau_i` when `tau_i > 0`.
 //!
 //! The rotors' wrench on the base is linear in the thrusts: `w = A T`, `A`'s column i
-//! `[r_i x a_i - s_i k_m,i a_i; a_i]` (torque about the base origin, then force; base frame).
+//! `[a_i; r_i x a_i - s_i k_m,i a_i]` (force, then torque about the base origin: the ordering of
+//! [`crate::multibody::spatial::Force`]; base frame).
 //! [`Allocation`] inverts it for the controllers.
 
 use super::MAX_ROTORS;
@@ -39,12 +40,12 @@ impl Rotor {
         time_constant: 0.0,
     };
 
-    /// The wrench per unit thrust `[r x a - s k_m a; a]` on the base (base frame, about its
+    /// The wrench per unit thrust `[a; r x a - s k_m a]` on the base (base frame, about its
     /// origin): column i of `A`.
     #[inline]
     pub fn unit_wrench(&self) -> Vector6<f64> {
         let t = self.position.cross(&self.axis) - self.axis * (self.spin * self.drag);
-        Vector6::new(t[0], t[1], t[2], self.axis[0], self.axis[1], self.axis[2])
+        Vector6::new(self.axis[0], self.axis[1], self.axis[2], t[0], t[1], t[2])
     }
 }
 
@@ -110,7 +111,7 @@ pub fn allocation_matrix(rotors: &[Rotor; MAX_ROTORS], count: usize) -> SMatrix<
     a
 }
 
-/// The rotors' wrench `A T` on the base (base frame, `[torque; force]`).
+/// The rotors' wrench `A T` on the base (base frame, `[force; torque]`).
 pub fn wrench(rotors: &[Rotor; MAX_ROTORS], thrust: &[f64]) -> Vector6<f64> {
     let mut w = Vector6::zeros();
     for (r, t) in rotors.iter().zip(thrust) {
@@ -122,12 +123,12 @@ pub fn wrench(rotors: &[Rotor; MAX_ROTORS], thrust: &[f64]) -> Vector6<f64> {
 /// Control allocation: thrusts for a commanded base wrench.
 ///
 /// 1. `T = A^+ w` (Moore-Penrose pseudo-inverse, from the SVD): the least-squares thrusts, exact
-///    when `w` is in A's range (for coplanar rotors with parallel axes: any `[M; 0, 0, F_z]`)
+///    when `w` is in A's range (for coplanar rotors with parallel axes: any `[0, 0, F_z; M]`)
 ///    and inside every rotor's range.
 /// 2. If a rotor leaves its range, the moments keep priority over the collective thrust: the
-///    thrusts are shifted along the collective direction `c = A^+ [0; e_z]` by the smallest
+///    thrusts are shifted along the collective direction `c = A^+ [e_z; 0]` by the smallest
 ///    amount that brings every rotor into range.
-/// 3. If no shift does, the moment part `A^+ [M; 0]` is scaled by the largest factor in
+/// 3. If no shift does, the moment part `A^+ [0; M]` is scaled by the largest factor in
 ///    [0, 1] for which a shift exists (bisection), keeping the moments' direction.
 /// 4. The result is clamped to the ranges (a no-op unless even zero moments do not fit).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -148,15 +149,15 @@ impl Allocation {
         Allocation { pinv, ranges: rotors.map(|r| r.thrust), count }
     }
 
-    /// The thrusts for the wrench `w = [M; F]` (base frame) and whether any step past 1 was
+    /// The thrusts for the wrench `w = [F; M]` (base frame) and whether any step past 1 was
     /// needed (saturation).
     pub fn allocate(&self, w: &Vector6<f64>) -> (SVector<f64, MAX_ROTORS>, bool) {
         let t = self.pinv * w;
         if self.fits(&t) {
             return (t, false);
         }
-        let c = self.pinv * Vector6::new(0.0, 0.0, 0.0, 0.0, 0.0, 1.0);
-        let force = self.pinv * Vector6::new(0.0, 0.0, 0.0, w[3], w[4], w[5]);
+        let c = self.pinv * Vector6::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0);
+        let force = self.pinv * Vector6::new(w[0], w[1], w[2], 0.0, 0.0, 0.0);
         let moment = t - force;
         let shifted = |s: f64| self.shift(&(force + moment * s), &c);
         if let Some(t) = shifted(1.0) {
