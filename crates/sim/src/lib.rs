@@ -11,6 +11,7 @@ pub mod check;
 pub mod engine;
 pub mod integrate;
 pub mod loader;
+pub mod multirotor;
 pub mod planar;
 pub mod realism;
 pub mod runner;

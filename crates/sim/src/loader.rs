@@ -9,6 +9,7 @@
 use crate::scenario::{
     locate, parse_text, read_path, table_text, Failed, Family, Scenario, ScenarioError, ScenarioFile, SimConfig,
 };
+use crate::multirotor::{ScenarioMr, ScenarioMrFile};
 use crate::spatial::{Scenario3, Scenario3File};
 use std::path::Path;
 
@@ -19,6 +20,8 @@ pub enum AnyScenario {
     Planar(Box<Scenario>),
     /// The 3-D vehicle (`model = "full-3d"`).
     Spatial(Box<Scenario3>),
+    /// The multirotor with an arm from URDF (`model = "multirotor"`).
+    Multirotor(Box<ScenarioMr>),
 }
 
 impl AnyScenario {
@@ -41,6 +44,9 @@ impl AnyScenario {
         let out: Result<Self, Failed> = match family {
             Family::Planar => parse_text(text, origin, default_name).map(|s| AnyScenario::Planar(Box::new(s))),
             Family::Spatial => parse_text(text, origin, default_name).map(|s| AnyScenario::Spatial(Box::new(s))),
+            Family::Multirotor => {
+                parse_text(text, origin, default_name).map(|s| AnyScenario::Multirotor(Box::new(s)))
+            }
         };
         out.map_err(|(e, key)| with_family_hint(e, text, family, key.as_deref()))
     }
@@ -50,6 +56,7 @@ impl AnyScenario {
         match self {
             AnyScenario::Planar(_) => Family::Planar,
             AnyScenario::Spatial(_) => Family::Spatial,
+            AnyScenario::Multirotor(_) => Family::Multirotor,
         }
     }
 
@@ -58,6 +65,7 @@ impl AnyScenario {
         match self {
             AnyScenario::Planar(s) => s.plant.model.as_str(),
             AnyScenario::Spatial(_) => Family::Spatial.models()[0],
+            AnyScenario::Multirotor(_) => Family::Multirotor.models()[0],
         }
     }
 
@@ -66,6 +74,7 @@ impl AnyScenario {
         match self {
             AnyScenario::Planar(s) => &s.name,
             AnyScenario::Spatial(s) => &s.name,
+            AnyScenario::Multirotor(s) => &s.name,
         }
     }
 
@@ -74,6 +83,7 @@ impl AnyScenario {
         match self {
             AnyScenario::Planar(s) => &s.sim,
             AnyScenario::Spatial(s) => &s.sim,
+            AnyScenario::Multirotor(s) => &s.sim,
         }
     }
 
@@ -82,6 +92,7 @@ impl AnyScenario {
         match self {
             AnyScenario::Planar(s) => s.controller_kind.as_str(),
             AnyScenario::Spatial(s) => s.controller_kind.as_str(),
+            AnyScenario::Multirotor(s) => s.controller_kind.as_str(),
         }
     }
 
@@ -90,6 +101,7 @@ impl AnyScenario {
         match self {
             AnyScenario::Planar(s) => &s.warnings,
             AnyScenario::Spatial(s) => &s.warnings,
+            AnyScenario::Multirotor(s) => &s.warnings,
         }
     }
 }
@@ -105,6 +117,7 @@ fn reads_as(family: Family, table: &toml::Table) -> bool {
     match family {
         Family::Planar => crate::scenario::strict::from_str::<ScenarioFile>(&text).is_ok(),
         Family::Spatial => crate::scenario::strict::from_str::<Scenario3File>(&text).is_ok(),
+        Family::Multirotor => crate::scenario::strict::from_str::<ScenarioMrFile>(&text).is_ok(),
     }
 }
 

@@ -18,6 +18,8 @@ pub enum Family {
     Planar,
     /// The 3-D vehicle (`docs/scenario-contract-3d.md`).
     Spatial,
+    /// The multirotor with an arm from URDF (`docs/scenario-contract-multirotor.md`).
+    Multirotor,
 }
 
 /// The `plant.model` of the 3-D family.
@@ -25,13 +27,14 @@ pub const MODEL_3D: &str = "full-3d";
 
 impl Family {
     /// Every family, in the order messages list them.
-    pub const ALL: [Family; 2] = [Family::Planar, Family::Spatial];
+    pub const ALL: [Family; 3] = [Family::Planar, Family::Spatial, Family::Multirotor];
 
     /// The family's name in messages ("planar", "3-D").
     pub fn label(self) -> &'static str {
         match self {
             Family::Planar => "planar",
             Family::Spatial => "3-D",
+            Family::Multirotor => "multirotor",
         }
     }
 
@@ -40,6 +43,7 @@ impl Family {
         match self {
             Family::Planar => &["full", "reduced"],
             Family::Spatial => &[MODEL_3D],
+            Family::Multirotor => &[crate::multirotor::MODEL_MR],
         }
     }
 
@@ -106,6 +110,12 @@ pub trait FamilyScenario: Sized {
     type File: DeserializeOwned;
     /// Validate a parsed file and build the runtime types; every problem found.
     fn from_file(file: Self::File, default_name: &str) -> Result<Self, Vec<KeyError>>;
+    /// [`FamilyScenario::from_file`] for a file read from `origin` (a family whose files name
+    /// other files, as the multirotor's URDF, finds them from there).
+    fn from_file_at(file: Self::File, default_name: &str, origin: &str) -> Result<Self, Vec<KeyError>> {
+        let _ = origin;
+        Self::from_file(file, default_name)
+    }
 }
 
 /// A parse error and the dotted key it is about (when there is one), for the family hints of
@@ -133,7 +143,7 @@ pub(crate) fn parse_text<S: FamilyScenario>(text: &str, origin: &str, default_na
     }
     let file: S::File = strict::from_str(text)
         .map_err(|(e, key)| (ScenarioError::Parse { path: path(), message: toml_error_message(text, &e) }, key))?;
-    S::from_file(file, default_name).map_err(|mut errors| {
+    S::from_file_at(file, default_name, origin).map_err(|mut errors| {
         for e in &mut errors {
             e.location = locate(text, &e.key);
         }
