@@ -17,5 +17,6 @@ pub mod runner;
 pub mod scenario;
 pub mod spatial;
 pub mod stops;
+pub mod urdf;
 
 pub use loader::AnyScenario;
