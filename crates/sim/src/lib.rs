@@ -18,5 +18,6 @@ pub mod runner;
 pub mod scenario;
 pub mod spatial;
 pub mod stops;
+pub mod urdf;
 
 pub use loader::AnyScenario;
