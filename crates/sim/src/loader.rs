@@ -6,10 +6,10 @@
 //! Every front end (`aeroarm run`, `validate`, `check`, the Python `Scenario`, ...) loads through
 //! here; a new family adds one variant and one arm per method.
 
+use crate::multirotor::{ScenarioMr, ScenarioMrFile};
 use crate::scenario::{
     locate, parse_text, read_path, table_text, Failed, Family, Scenario, ScenarioError, ScenarioFile, SimConfig,
 };
-use crate::multirotor::{ScenarioMr, ScenarioMrFile};
 use crate::spatial::{Scenario3, Scenario3File};
 use std::path::Path;
 
@@ -44,9 +44,7 @@ impl AnyScenario {
         let out: Result<Self, Failed> = match family {
             Family::Planar => parse_text(text, origin, default_name).map(|s| AnyScenario::Planar(Box::new(s))),
             Family::Spatial => parse_text(text, origin, default_name).map(|s| AnyScenario::Spatial(Box::new(s))),
-            Family::Multirotor => {
-                parse_text(text, origin, default_name).map(|s| AnyScenario::Multirotor(Box::new(s)))
-            }
+            Family::Multirotor => parse_text(text, origin, default_name).map(|s| AnyScenario::Multirotor(Box::new(s))),
         };
         out.map_err(|(e, key)| with_family_hint(e, text, family, key.as_deref()))
     }

@@ -31,9 +31,13 @@
 //! of mass there).
 //!
 //! ## The arm
-//! `tau = tau_g(q) + k_p (q* - q) + k_d (q_dot* - q_dot)`, `tau_g` the efforts that hold the arm
+//! `tau_j = tau_g,j(q) + b_j q_dot_j* + M_jj (q_ddot_j* + k_p (q_j* - q_j) + k_d (q_dot_j* -
+//! q_dot_j))`: a PD per joint with gravity compensation, `tau_g` the efforts that hold the arm
 //! still against gravity at the measured attitude ([`Multibody::arm_reaction`] with zero rates
-//! and accelerations).
+//! and accelerations), the URDF damping `b_j` of the reference's rate compensated, and the gains
+//! scaled by the joint's own inertia `M_jj` (the diagonal of the mass matrix,
+//! [`Multibody::crba`]) so that `k_p` \[1/s^2\] and `k_d` \[1/s\] set the same natural frequency
+//! on a 0.03 kg wrist as on the 0.12 kg first link.
 
 use super::model::{body_state, LimitsMr, ParamsMr};
 use super::rotors::Allocation;
@@ -120,15 +124,15 @@ pub struct GeometricGains {
     pub kr: f64,
     /// k_W \[N m s/rad\].
     pub kw: f64,
-    /// Joint k_p \[N m/rad or N/m\].
+    /// Joint k_p \[1/s^2\] (scaled by the joint's inertia).
     pub kp_joint: f64,
-    /// Joint k_d \[N m s/rad or N s/m\].
+    /// Joint k_d \[1/s\] (scaled by the joint's inertia).
     pub kd_joint: f64,
 }
 
 impl GeometricGains {
     /// The shipped defaults (docs/multirotor.md).
-    pub const DEFAULT: Self = Self { kx: 16.0, kv: 8.0, kr: 4.0, kw: 0.6, kp_joint: 4.0, kd_joint: 0.8 };
+    pub const DEFAULT: Self = Self { kx: 16.0, kv: 8.0, kr: 4.0, kw: 0.6, kp_joint: 400.0, kd_joint: 40.0 };
 }
 
 /// The geometric SE(3) law with allocation and the joint PD (module docs).
@@ -214,11 +218,15 @@ impl Geometric {
             u[i] = t[i];
         }
         let tg = self.gravity_efforts(x);
+        let body = &self.model.body;
+        let mass = body.crba(&body_state(x));
         let g = &self.gains;
         for j in 0..self.model.joints() {
             let (q, qd) = (x[idx::JOINTS + j], x[idx::JOINT_RATES + j]);
             let s = &r.joints[j];
-            u[MAX_ROTORS + j] = tg[j] + g.kp_joint * (s.value - q) + g.kd_joint * (s.d1 - qd);
+            let m_jj = mass[(6 + j, 6 + j)];
+            let pd = s.d2 + g.kp_joint * (s.value - q) + g.kd_joint * (s.d1 - qd);
+            u[MAX_ROTORS + j] = tg[j] + body.damping()[j] * s.d1 + m_jj * pd;
         }
         let mut wrench = [0.0; 6];
         wrench.copy_from_slice(w.as_slice());

@@ -379,7 +379,8 @@ impl ScenarioMr {
             v.fail("plant.urdf", format!("{n} actuated joints"), &format!("at most {MAX_JOINTS} non-fixed joints"));
             return Err(v.errors);
         }
-        let effector_name = f.plant.effector.clone().unwrap_or_else(|| urdf.link_names.last().cloned().unwrap_or_default());
+        let effector_name =
+            f.plant.effector.clone().unwrap_or_else(|| urdf.link_names.last().cloned().unwrap_or_default());
         let effector = match urdf.frame(&effector_name) {
             Ok(fr) => Some(fr),
             Err(e) => {
@@ -393,7 +394,11 @@ impl ScenarioMr {
                 None => {}
                 Some(JointValues::List(l)) => {
                     if l.len() != n {
-                        v.fail(key, format!("{} values", l.len()), &format!("{n} values, one per actuated joint ({})", urdf.joint_names.join(", ")));
+                        v.fail(
+                            key,
+                            format!("{} values", l.len()),
+                            &format!("{n} values, one per actuated joint ({})", urdf.joint_names.join(", ")),
+                        );
                     }
                     for (o, x) in out.iter_mut().zip(l) {
                         *o = *x;
@@ -403,7 +408,11 @@ impl ScenarioMr {
                     for (name, x) in m {
                         match urdf.joint_index(name) {
                             Some(j) => out[j] = *x,
-                            None => v.fail(&format!("{key}.{name}"), name, &format!("an actuated joint: {}", urdf.joint_names.join(", "))),
+                            None => v.fail(
+                                &format!("{key}.{name}"),
+                                name,
+                                &format!("an actuated joint: {}", urdf.joint_names.join(", ")),
+                            ),
                         }
                     }
                 }
@@ -421,7 +430,11 @@ impl ScenarioMr {
         }
         for (name, s) in &r.joints {
             if urdf.joint_index(name).is_none() {
-                v.fail(&format!("reference.joints.{name}"), name, &format!("an actuated joint: {}", urdf.joint_names.join(", ")));
+                v.fail(
+                    &format!("reference.joints.{name}"),
+                    name,
+                    &format!("an actuated joint: {}", urdf.joint_names.join(", ")),
+                );
             } else {
                 v.signal(&format!("reference.joints.{name}"), s);
             }
@@ -432,7 +445,10 @@ impl ScenarioMr {
             v.fail(
                 "controller.input",
                 format!("{} values", k.input.len()),
-                &format!("{inputs} values: {rotor_count} rotor thrusts then {n} joint efforts ({})", urdf.joint_names.join(", ")),
+                &format!(
+                    "{inputs} values: {rotor_count} rotor thrusts then {n} joint efforts ({})",
+                    urdf.joint_names.join(", ")
+                ),
             );
         }
         for (i, x) in k.input.iter().enumerate() {
@@ -464,7 +480,8 @@ impl ScenarioMr {
             input[..rotor_count].copy_from_slice(&k.input[..rotor_count]);
             input[MAX_ROTORS..MAX_ROTORS + n].copy_from_slice(&k.input[rotor_count..]);
         }
-        let gains = GeometricGains { kx: k.kx, kv: k.kv, kr: k.kr, kw: k.kw, kp_joint: k.kp_joint, kd_joint: k.kd_joint };
+        let gains =
+            GeometricGains { kx: k.kx, kv: k.kv, kr: k.kr, kw: k.kw, kp_joint: k.kp_joint, kd_joint: k.kd_joint };
         let controller = match k.kind {
             ControllerMrName::OpenLoop => ShippedControllerMr::OpenLoop(input),
             ControllerMrName::Geometric => ShippedControllerMr::Geometric(Geometric::new(gains, params, false)),
