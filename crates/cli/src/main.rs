@@ -8,6 +8,7 @@ mod interrupt;
 mod kind;
 mod output;
 mod run3;
+mod run_mr;
 mod sweep_cmd;
 mod view;
 
@@ -273,6 +274,7 @@ fn cmd_validate(path: &Path) -> Result<(), CliError> {
     let (family, duration, steps, warnings) = match kind::load_any(path)? {
         kind::AnyScenario::Planar(s) => ("", s.duration, s.sim.steps, s.warnings.clone()),
         kind::AnyScenario::Spatial(s) => ("3-D, ", s.duration, s.sim.steps, s.warnings.clone()),
+        kind::AnyScenario::Multirotor(s) => ("multirotor, ", s.duration, s.sim.steps, s.warnings.clone()),
     };
     for w in &warnings {
         eprintln!("warning: {}: {w}", path.display());
@@ -298,6 +300,12 @@ fn cmd_check(path: &Path, json: bool) -> Result<(), CliError> {
         kind::AnyScenario::Spatial(s) => {
             let c = check::Check3::of(&s, &origin);
             (c.json(), c.text(), c.report.verdict.passes())
+        }
+        kind::AnyScenario::Multirotor(_) => {
+            return Err(CliError::Input(format!(
+                "{origin}: a multirotor scenario: `aeroarm check` evaluates the paper's design conditions, which are \
+                 about the ducted-fan vehicle; they do not apply to a multirotor (run it with `aeroarm run`)"
+            )))
         }
     };
     if json {
@@ -332,6 +340,13 @@ fn cmd_run(path: &Path, out: &Path, quiet: bool, outputs: Outputs, force: bool) 
             }
             prepare(out, output::Kind::Run, force)?;
             return run3::run_into3(&s, out, quiet, outputs);
+        }
+        kind::AnyScenario::Multirotor(s) => {
+            for w in &s.warnings {
+                eprintln!("warning: {}: {w}", path.display());
+            }
+            prepare(out, output::Kind::Run, force)?;
+            return run_mr::run_into_mr(&s, out, quiet, outputs);
         }
     };
     for w in &scn.warnings {
@@ -536,10 +551,10 @@ fn cmd_compare(paths: &[PathBuf], out: &Path, quiet: bool, outputs: Outputs, for
         .iter()
         .map(|p| match kind::load_any(p)? {
             kind::AnyScenario::Planar(s) => Ok((p.clone(), *s)),
-            kind::AnyScenario::Spatial(_) => Err(CliError::Input(format!(
-                "{}: a 3-D scenario (`model = \"full-3d\"`): `aeroarm compare` overlays planar runs only; run it with \
-                 `aeroarm run {} --out DIR`",
+            kind::AnyScenario::Spatial(_) | kind::AnyScenario::Multirotor(_) => Err(CliError::Input(format!(
+                "{}: a {} scenario: `aeroarm compare` overlays planar runs only; run it with `aeroarm run {} --out DIR`",
                 p.display(),
+                aeroarm_sim::AnyScenario::load(p).map(|s| s.family().label()).unwrap_or("3-D"),
                 p.display()
             ))),
         })

@@ -11,6 +11,9 @@
 //!   numbers in [`Spatial3`], `Summary::new3`);
 //! - [`columns3`]: the one column table of a 3-D run's `trajectory.csv` ([`COLUMNS3`], [`Col3`]),
 //!   written by the same [`RowWriter`] / [`CsvRecorder`] (`CsvRecorder::<Row3>::create_with_table`);
+//! - [`columns_mr`]: the multirotor run's column table ([`columns_mr::COLUMNS_MR`], expanded per
+//!   scenario by [`columns_mr::TableMr`], written by [`columns_mr::CsvRecorderMr`]) and
+//!   [`summary_mr`] its `summary.json` part;
 //! - [`outdir`]: the output directory (the marker, the checks before writing, the cleaning).
 //!
 //! The CLI, the figures, the viewer, the GIF, the live page's module, the sweep and the
@@ -19,10 +22,12 @@
 
 pub mod columns;
 pub mod columns3;
+pub mod columns_mr;
 pub mod float;
 pub mod outdir;
 pub mod summary;
 mod summary3;
+pub mod summary_mr;
 pub mod trajectory;
 
 pub use columns::{values, Col, Column, Tabled, COLUMNS};

@@ -345,6 +345,10 @@ pub struct Summary {
     /// What the runner's always-on monitor saw (the ground, a flip), stopped or not.
     #[serde(default)]
     pub monitor_events: Vec<MonitorEvent>,
+    /// A multirotor run's own numbers (`model = "multirotor"`; absent for the other families,
+    /// whose files are unchanged; `Summary::new_mr`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub multirotor: Option<crate::summary_mr::MultirotorPart>,
     /// Whether Prop. 1's bound held (`None` for open loop and for laws the bound does not apply
     /// to: `prop1_force_bound` is then `null` too).
     #[serde(default)]
@@ -474,6 +478,7 @@ impl Summary {
             saturation_fraction: PerInput::from_array(m.saturation_fraction),
             saturation_seconds: PerInput::from_array(m.saturation_seconds),
             scenario: scn.name.clone(),
+            multirotor: None,
             spatial: None,
             status: rep.stop.as_ref().map(|s| s.kind).into(),
             steps,

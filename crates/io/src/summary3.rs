@@ -272,6 +272,7 @@ impl Summary {
             saturation_fraction: nan4,
             saturation_seconds: nan4,
             scenario: scn.name.clone(),
+            multirotor: None,
             spatial: Some(spatial),
             status: rep.stop.as_ref().map(|s| s.kind).into(),
             steps,

@@ -1,0 +1,54 @@
+//! The multirotor side of `aeroarm run` (`[plant] model = "multirotor"`): trajectory.csv with
+//! the multirotor columns (`q_<joint>` by URDF name, `thrust_<i>`, ...), summary.json with its
+//! `multirotor` part; same output-directory rules, progress, interruption and exit codes as the
+//! other families. Figures and view.html are not drawn for this family yet (said on stderr).
+
+use crate::error::CliError;
+use crate::{interrupt, output, Outputs};
+use aeroarm_io::columns_mr::{CsvRecorderMr, TableMr};
+use aeroarm_sim::multirotor::{run_mr, ScenarioMr};
+use std::path::Path;
+
+/// Simulate the multirotor scenario `scn` into `out` (already prepared).
+pub fn run_into_mr(scn: &ScenarioMr, out: &Path, quiet: bool, outputs: Outputs) -> Result<(), CliError> {
+    let table = TableMr::new(&scn.urdf.joint_names, scn.params.rotor_count);
+    let mut rec = match CsvRecorderMr::create(out, table) {
+        Ok(r) => r,
+        Err(e) => return Err(CliError::Io(format!("cannot write into {}: {e}", out.display()))),
+    };
+    let (result, wall_time) = crate::with_progress(&scn.name, scn.sim.steps, quiet, |on_progress| {
+        run_mr(scn, &mut interrupt::Interruptible(&mut rec), on_progress)
+    });
+    let report = match result {
+        Ok(report) => report,
+        Err(e) => {
+            drop(rec);
+            return Err(crate::run_failed(&scn.name, out, e));
+        }
+    };
+    let summary = output::Summary::new_mr(scn, &report, wall_time);
+    if let Err(e) = rec.finish().and_then(|_| summary.write(out)) {
+        return Err(CliError::Io(format!("writing results into {} failed: {e}", out.display())));
+    }
+    let m = &report.metrics;
+    if !crate::report_events_and_stop(&scn.name, out, &summary, report.stop.as_ref()) && !quiet {
+        eprintln!(
+            "{}; max position error {:.4} m, max tilt {:.4} rad, max yaw error {:.4} rad, max f_c {:.3} N, \
+             {:.2} s in contact -> {}",
+            crate::simulated(&format!("{} (multirotor)", scn.name), scn.duration, wall_time, scn.sim.steps),
+            m.max_position_error,
+            m.max_tilt,
+            m.max_yaw_error,
+            m.max_f_c,
+            m.time_in_contact,
+            out.display(),
+        );
+        if outputs.plots || outputs.view {
+            eprintln!("note: figures and view.html are not drawn for multirotor runs yet");
+        }
+    }
+    match report.stop {
+        None => Ok(()),
+        Some(stop) => Err(CliError::Stopped(stop.kind)),
+    }
+}
