@@ -201,11 +201,17 @@ pub fn run(py: Python<'_>, scenario: &PyScenario, controller: Option<&Bound<'_, 
             let wall = started.elapsed().as_secs_f64();
             (Rows::Spatial(rec.rows), Summary::new3(scn, &report, wall))
         }
+        AnyScenario::Multirotor(_) => return Err(not_from_python()),
     };
     if python {
         summary.controller = "python".into();
     }
     Ok(RunResult { rows, summary })
+}
+
+/// The error for a multirotor scenario (which `PyScenario` does not take yet).
+fn not_from_python() -> PyErr {
+    pyo3::exceptions::PyValueError::new_err("multirotor scenarios are not available from Python yet; run them with `aeroarm run`")
 }
 
 /// The design conditions of a scenario (`aeroarm check --json`'s content as data): the
@@ -214,6 +220,7 @@ pub fn run(py: Python<'_>, scenario: &PyScenario, controller: Option<&Bound<'_, 
 pub fn check(scenario: &PyScenario) -> PyResult<String> {
     let scn = match &scenario.scn {
         AnyScenario::Planar(s) => s,
+        AnyScenario::Multirotor(_) => return Err(not_from_python()),
         AnyScenario::Spatial(s) => {
             let r = aeroarm_sim::spatial::check::CheckReport3::of(s);
             let attitude: Vec<serde_json::Value> = r
@@ -288,6 +295,7 @@ impl Sim {
                 let data = SimData3::new(&model);
                 Sim::Spatial { model: Box::new(model), data: Box::new(data), rows: MemoryRecorder3::default() }
             }
+            AnyScenario::Multirotor(_) => unreachable!("PyScenario::parse refuses multirotor scenarios"),
         }
     }
 }

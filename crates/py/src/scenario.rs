@@ -32,6 +32,11 @@ impl PyScenario {
     /// Parse and validate `text` (errors as `aeroarm.ScenarioError`).
     pub fn parse(py: Python<'_>, text: String, origin: String, default_name: String) -> PyResult<Self> {
         match AnyScenario::parse(&text, &origin, &default_name) {
+            // the multirotor family runs from the CLI and the Rust API; its Python side is to come
+            Ok(AnyScenario::Multirotor(_)) => Err(PyValueError::new_err(format!(
+                "{origin}: a multirotor scenario (`[plant] model = \"multirotor\"`): not available from Python yet; \
+                 run it with `aeroarm run`"
+            ))),
             Ok(scn) => Ok(Self { scn, text, origin, default_name }),
             Err(e) => Err(scenario_error_in(py, &e, Some(&text))),
         }
@@ -169,6 +174,7 @@ impl PyScenario {
         match &self.scn {
             AnyScenario::Planar(s) => s.name.clone(),
             AnyScenario::Spatial(s) => s.name.clone(),
+            AnyScenario::Multirotor(s) => s.name.clone(),
         }
     }
     /// Duration [s].
@@ -177,6 +183,7 @@ impl PyScenario {
         match &self.scn {
             AnyScenario::Planar(s) => s.duration,
             AnyScenario::Spatial(s) => s.duration,
+            AnyScenario::Multirotor(s) => s.duration,
         }
     }
     /// Controller rate [Hz].
@@ -185,6 +192,7 @@ impl PyScenario {
         match &self.scn {
             AnyScenario::Planar(s) => s.rate,
             AnyScenario::Spatial(s) => s.rate,
+            AnyScenario::Multirotor(s) => s.rate,
         }
     }
     /// Integration step [s].
@@ -237,6 +245,11 @@ impl PyScenario {
                     d.set_item(k, (r.lo, r.hi))?;
                 }
             }
+            AnyScenario::Multirotor(s) => {
+                for (i, r) in s.limits.ranges.iter().enumerate() {
+                    d.set_item(format!("u_{i}"), (r.lo, r.hi))?;
+                }
+            }
         }
         Ok(d)
     }
@@ -245,7 +258,7 @@ impl PyScenario {
     fn wall_x(&self) -> Option<f64> {
         match &self.scn {
             AnyScenario::Planar(s) => s.contact.wall_x(),
-            AnyScenario::Spatial(_) => None,
+            AnyScenario::Spatial(_) | AnyScenario::Multirotor(_) => None,
         }
     }
     /// A 3-D scenario's wall plane at t = 0 as `{"point": [x, y, z] [m], "normal": unit normal
@@ -271,6 +284,7 @@ impl PyScenario {
         match &self.scn {
             AnyScenario::Planar(s) => s.initial.iter().copied().collect(),
             AnyScenario::Spatial(s) => s.initial_q.0.iter().chain(s.initial_q.1.iter()).copied().collect(),
+            AnyScenario::Multirotor(s) => s.initial.iter().copied().collect(),
         }
     }
     /// Things allowed but probably not meant (as `aeroarm validate` prints them).
@@ -279,6 +293,7 @@ impl PyScenario {
         match &self.scn {
             AnyScenario::Planar(s) => s.warnings.clone(),
             AnyScenario::Spatial(s) => s.warnings.clone(),
+            AnyScenario::Multirotor(s) => s.warnings.clone(),
         }
     }
     /// Where it came from (a path or `<string>`).
