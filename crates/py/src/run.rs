@@ -211,7 +211,9 @@ pub fn run(py: Python<'_>, scenario: &PyScenario, controller: Option<&Bound<'_, 
 
 /// The error for a multirotor scenario (which `PyScenario` does not take yet).
 fn not_from_python() -> PyErr {
-    pyo3::exceptions::PyValueError::new_err("multirotor scenarios are not available from Python yet; run them with `aeroarm run`")
+    pyo3::exceptions::PyValueError::new_err(
+        "multirotor scenarios are not available from Python yet; run them with `aeroarm run`",
+    )
 }
 
 /// The design conditions of a scenario (`aeroarm check --json`'s content as data): the

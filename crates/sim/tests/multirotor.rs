@@ -62,3 +62,61 @@ fn every_shipped_multirotor_scenario_loads_and_runs() {
     }
     assert!(n >= 3, "{n} scenarios");
 }
+
+/// A multirotor scenario text next to the shipped ones (so that its URDF path resolves).
+fn parse(text: &str) -> Result<ScenarioMr, String> {
+    let origin = scenario("inline.toml").display().to_string();
+    ScenarioMr::parse(text, &origin, "inline").map_err(|e| e.to_string())
+}
+
+const BASE: &str = r#"duration = 1.0
+[plant]
+model = "multirotor"
+urdf = "../../models/iris_flying_arm_2.urdf"
+layout = "quad-x"
+arm_length = 0.25
+drag = 0.016
+thrust = [0.0, 8.0]
+[controller]
+kind = "open-loop"
+input = [1.0, 1.0, 1.0, 1.0, 0.0, 0.0]
+"#;
+
+#[test]
+fn bad_keys_name_the_file_the_line_and_the_key() {
+    assert!(parse(BASE).is_ok(), "{:?}", parse(BASE).err());
+    let e = parse(&BASE.replace("arm_length = 0.25", "arm_length = 0.25\nrotor_count = 4")).unwrap_err();
+    assert!(e.contains("inline.toml") && e.contains("line 7") && e.contains("rotor_count"), "{e}");
+    let e = parse(&BASE.replace("iris_flying_arm_2.urdf", "nowhere.urdf")).unwrap_err();
+    assert!(e.contains("plant.urdf") && e.contains("nowhere.urdf") && e.contains("line 4"), "{e}");
+    let e = parse(&BASE.replace("layout = \"quad-x\"", "layout = \"quad-x\"\neffector = \"claw\"")).unwrap_err();
+    assert!(e.contains("plant.effector") && e.contains("claw") && e.contains("flying_arm_2__gripper"), "{e}");
+    let e = parse(&BASE.replace("[1.0, 1.0, 1.0, 1.0, 0.0, 0.0]", "[1.0, 1.0]")).unwrap_err();
+    assert!(e.contains("controller.input") && e.contains("6 values"), "{e}");
+    let e = parse(&BASE.replace("\"quad-x\"", "\"octo\"")).unwrap_err();
+    assert!(e.contains("plant.layout") && e.contains("hex-x"), "{e}");
+    let e = parse(&format!("{BASE}[initial.joints]\nelbow = 0.3\n")).unwrap_err();
+    assert!(e.contains("initial.joints.elbow") && e.contains("flying_arm_3__j_base_link_link_1"), "{e}");
+}
+
+#[test]
+fn a_layout_loads_as_its_explicit_rotor_table() {
+    let s = 0.25 * std::f64::consts::FRAC_1_SQRT_2;
+    let mut table = String::new();
+    for (x, y, spin) in [(s, s, 1), (-s, s, -1), (-s, -s, 1), (s, -s, -1)] {
+        table +=
+            &format!("[[rotors]]\nposition = [{x:?}, {y:?}, 0.0]\nspin = {spin}\ndrag = 0.016\nthrust = [0.0, 8.0]\n");
+    }
+    let explicit =
+        BASE.replace("layout = \"quad-x\"\narm_length = 0.25\ndrag = 0.016\nthrust = [0.0, 8.0]\n", "") + &table;
+    let (a, b) = (parse(BASE).unwrap(), parse(&explicit).unwrap());
+    assert_eq!(a.params.rotor_count, 4);
+    for (ra, rb) in a.params.rotors.iter().zip(&b.params.rotors) {
+        assert!(
+            (ra.position - rb.position).norm() < 1e-15
+                && ra.spin == rb.spin
+                && ra.thrust == rb.thrust
+                && ra.drag == rb.drag
+        );
+    }
+}
