@@ -20,6 +20,7 @@ mod controller;
 mod env;
 mod env3;
 mod errors;
+mod multibody;
 mod run;
 mod scenario;
 mod sweep;
@@ -38,6 +39,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<run::Simulator>()?;
     m.add_class::<EnvBatch>()?;
     m.add_class::<EnvBatch3>()?;
+    m.add_class::<multibody::PyMultibody>()?;
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
     m.add_function(wrap_pyfunction!(run::check, m)?)?;
     m.add_function(wrap_pyfunction!(run::column_names, m)?)?;

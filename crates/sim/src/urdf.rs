@@ -451,7 +451,8 @@ pub fn parse(text: &str, source: &str) -> Result<UrdfModel, UrdfError> {
                     n,
                     d,
                     "non-positive inertia: the mass must be > 0 and the tensor (ixx ixy ixz iyy iyz izz) positive \
-                     definite (on a fixed link: mass >= 0, tensor positive semi-definite)"
+                     definite (or, on a moving link that carries other links, both exactly 0: a massless stage; on \
+                     a fixed link: mass >= 0, tensor positive semi-definite)"
                         .into(),
                 )
             }
@@ -459,6 +460,11 @@ pub fn parse(text: &str, source: &str) -> Result<UrdfModel, UrdfError> {
                 let (n, d) = jn(joint);
                 (child(n, "axis").unwrap_or(n), d, "<axis xyz>: must be a non-zero vector".into())
             }
+            BuildError::SingularMassMatrix => (
+                robot,
+                describe(robot),
+                "the mass matrix is singular at q = 0: massless links whose joints move alike".into(),
+            ),
             BuildError::BadDamping { joint } => {
                 let (n, d) = jn(joint);
                 (child(n, "dynamics").unwrap_or(n), d, "<dynamics damping>: must be >= 0".into())

@@ -188,9 +188,10 @@ pub enum BuildError {
         /// Link index.
         link: usize,
     },
-    /// A link whose inertia is not physical: on a moving link (or the root) the mass must be
-    /// > 0 and the tensor positive definite; on a fixed link mass >= 0 and the tensor positive
-    ///   semi-definite.
+    /// A link whose inertia is not physical: on the root and a moving link the mass must be > 0
+    /// and the tensor positive definite, or (not the root) both exactly zero with mass carried
+    /// beyond the link (a massless stage); on a fixed link mass >= 0 and the tensor positive
+    /// semi-definite.
     BadInertia {
         /// Link index.
         link: usize,
@@ -200,6 +201,8 @@ pub enum BuildError {
         /// Joint index.
         joint: usize,
     },
+    /// The mass matrix is singular at `q = 0` (massless links whose joints move the same way).
+    SingularMassMatrix,
     /// A negative or non-finite damping.
     BadDamping {
         /// Joint index.
@@ -231,6 +234,9 @@ impl core::fmt::Display for BuildError {
                 write!(f, "link {link}: the mass must be > 0 and the inertia positive definite")
             }
             BuildError::BadAxis { joint } => write!(f, "joint {joint}: the axis is zero or not finite"),
+            BuildError::SingularMassMatrix => {
+                write!(f, "the mass matrix is singular at q = 0 (massless links whose joints move alike)")
+            }
             BuildError::BadDamping { joint } => write!(f, "joint {joint}: damping must be finite and >= 0"),
         }
     }
@@ -343,6 +349,9 @@ impl TreeBuilder {
             };
             match (&self.links[l], moving) {
                 (None, true) => return Err(BuildError::MissingInertia { link: l }),
+                // a massless stage (mass 0, tensor 0) between two joints: checked below, once
+                // the mass it carries is known
+                (Some(i), true) if l != root && i.mass == 0.0 && i.inertia == nalgebra::Matrix3::zeros() => {}
                 (Some(i), true) if !i.is_positive() => return Err(BuildError::BadInertia { link: l }),
                 (Some(i), false) if !i.is_nonnegative() => return Err(BuildError::BadInertia { link: l }),
                 _ => {}
@@ -416,6 +425,29 @@ impl TreeBuilder {
             return Err(BuildError::Unreachable { link: l });
         }
         debug_assert_eq!(k, n);
+        // a massless moving link must carry mass (a massless stage of a multi-joint arm: the
+        // 3-D ducted fan's lateral slide), and the joints must not be redundant (two parallel
+        // slides on a massless stage): the mass matrix at q = 0 must be positive definite
+        let mut carried = [0.0; MAX_BODIES];
+        for b in 0..=n {
+            carried[b] = mb.inertia[b].mass;
+        }
+        for &j in mb.order[..n].iter().rev() {
+            carried[mb.parent[j]] += carried[j + 1];
+        }
+        for l in 0..nl {
+            let b = mb.links[l].body;
+            if b != 0 && mb.links[l].placement == Transform::identity() && carried[b] == 0.0 {
+                return Err(BuildError::BadInertia { link: l });
+            }
+        }
+        let mut m = mb.crba(&State::default());
+        for i in mb.dofs()..MAX_DOF {
+            m[(i, i)] = 1.0;
+        }
+        if m.cholesky().is_none() {
+            return Err(BuildError::SingularMassMatrix);
+        }
         Ok(mb)
     }
 }
