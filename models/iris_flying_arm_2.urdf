@@ -3,9 +3,14 @@
   A quadrotor with a 2-DOF revolute arm: the 3DR Iris quadrotor (PX4's simulation model) carrying
   the first two joints of eagle-mpc's flying_arm_3.
 
-  Base and rotors: https://github.com/PepMS/example-robot-data, robots/iris_description/robots/iris_simple.urdf (commit 337af330d06185fe4c2804bb995989308fa215f7), BSD-3-Clause: base 1.5 kg, inertia diag(0.0347563, 0.0458929,
-  0.0977) kg m^2, four 0.005 kg rotor links at (+-0.13, -+0.22 / +-0.2, 0.023) m (the Iris's
-  asymmetric frame), as published.
+  Base and rotors: https://github.com/PepMS/example-robot-data, robots/iris_description/robots/iris_simple.urdf
+  (commit 337af330d06185fe4c2804bb995989308fa215f7, BSD-3-Clause): base 1.5 kg, four 0.005 kg rotor
+  links at (+-0.13, -+0.22 / +-0.2, 0.023) m (the Iris's asymmetric frame), as published. The base
+  inertia is PX4's Iris, diag(0.029125, 0.029125, 0.055225) kg m^2
+  (https://github.com/PX4/PX4-SITL_gazebo-classic, models/iris/iris.sdf.jinja, commit
+  032df71ebd8a0be93c4c74bd680853332d66f758, BSD-3-Clause), not iris_simple's diag(0.0347563,
+  0.0458929, 0.0977): that one breaks the triangle inequality (0.0348 + 0.0459 < 0.0977, no body
+  has these principal moments), which aeroarm and MuJoCo reject.
   Arm: https://github.com/PepMS/example-robot-data, robots/hexacopter370_description/urdf/hexacopter370_flying_arm_3.urdf (commit 07fa32776b4776154cfcf5e212d663257cc49413): the flying_arm_3 base link (0.280 kg, 0.10 m below the base frame), link_1
   (0.123 kg, 0.132 m) and link_2 (0.115 kg, 0.075 m) with their joints (effort 1 N m, damping 0.1,
   range +-1.6708 rad), as published; link_3 and its joint are left out, and the end effector
@@ -20,7 +25,7 @@
     <inertial>
       <mass value="1.5" />
       <origin rpy="0  0  0" xyz="0  0  0" />
-      <inertia ixx="0.0347563" ixy="0.0" ixz="0.0" iyy="0.0458929" iyz="0.0" izz="0.0977" />
+      <inertia ixx="0.029125" ixy="0.0" ixz="0.0" iyy="0.029125" iyz="0.0" izz="0.055225" />
     </inertial>
     <visual>
       <origin rpy="0 0 0" xyz="0 0 0" />

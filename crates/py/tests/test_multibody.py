@@ -10,8 +10,9 @@ conventions (`Multibody`'s docstring): q = [p, quaternion xyzw, joints], v = [ba
 coordinates, joint rates]; Pinocchio orders its joints depth first and stores a continuous joint
 as [cos, sin], so the rows are mapped by joint name.
 
-MuJoCo (the second simulator) must load the shipped URDFs too: the open-loop tumbling comparison
-itself is the multirotor family's (it needs the rotors and the runner).
+MuJoCo (the `mujoco` package, the second simulator) reads the shipped URDFs with its own parser:
+its forward dynamics (damping included) agree with ours over 200 random states. The open-loop
+tumbling run against MuJoCo is the multirotor family's (it needs the rotors and the runner).
 """
 
 from __future__ import annotations
@@ -220,14 +221,57 @@ def test_effector_position_matches_pinocchio():
         np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
 
 
+def mujoco_model(path: Path, mujoco):
+    """MuJoCo's model of a URDF with a free joint on the root (MuJoCo welds a URDF's root to
+    the world), static bodies kept apart (fusestatic off: the fixed links are bodies of their
+    own, so the masses are MuJoCo's sums, not ours) and the URDF's joint friction removed (MuJoCo
+    reads `friction` as a friction loss; the contract ignores it)."""
+    text = path.read_text()
+    at = text.index(">", text.index("<robot")) + 1
+    text = text[:at] + '<mujoco><compiler fusestatic="false" discardvisual="true"/></mujoco>' + text[at:]
+    spec = mujoco.MjSpec.from_string(text)
+    spec.worldbody.first_body().add_freejoint()
+    for j in spec.joints:
+        j.frictionloss = 0.0
+    return spec.compile()
+
+
 @pytest.mark.parametrize("path", [HEXA, QUAD], ids=["hexacopter", "quadrotor"])
-def test_mujoco_loads_the_shipped_urdfs(path):
+def test_forward_dynamics_match_mujoco(path):
+    """MuJoCo reads the same URDF (its own parser and its own recursive algorithms, damping
+    included): the accelerations of 200 random states with random joint efforts agree. MuJoCo's
+    free joint has the inertial linear velocity (the contract's p_dot) and the body rates, and its
+    qacc is [p_ddot, omega_dot, qdd] with p_ddot = R (v_b_dot + omega x v_b)."""
     mujoco = pytest.importorskip("mujoco")
-    m = mujoco.MjModel.from_xml_path(str(path))
+    m = mujoco_model(path, mujoco)
+    d = mujoco.MjData(m)
     ours = aeroarm.Multibody.from_urdf(str(path))
-    # MuJoCo fixes the root to the world (a URDF has no floating joint): the arm's hinges are its dofs
-    assert m.nv == len(ours.joint_names)
+    n = len(ours.joint_names)
+    assert m.nv == 6 + n
+    assert [m.joint(k + 1).name for k in range(n)] == ours.joint_names
     assert float(m.body_mass.sum()) == pytest.approx(ours.total_mass, rel=1e-12)
+    np.testing.assert_array_equal(m.dof_damping[6:], ours.damping)
+    rng = np.random.default_rng(5)
+    worst = 0.0
+    for _ in range(STATES):
+        p = rng.uniform(-2, 2, 3)
+        quat = rng.normal(size=4)
+        quat /= np.linalg.norm(quat)  # w x y z
+        qj = rng.uniform(-1.6, 1.6, n)
+        vb, w, qd = rng.normal(size=3), rng.normal(size=3) * 2, rng.normal(size=n) * 2
+        efforts = rng.uniform(-1, 1, n) * 0.3
+        r = np.zeros(9)
+        mujoco.mju_quat2Mat(r, quat)
+        r = r.reshape(3, 3)
+        d.qpos[:] = np.concatenate([p, quat, qj])
+        d.qvel[:] = np.concatenate([r @ vb, w, qd])
+        d.qfrc_applied[:] = np.concatenate([np.zeros(6), efforts])
+        mujoco.mj_forward(m, d)
+        a = ours.forward_dynamics(np.concatenate([p, quat[[1, 2, 3, 0]], qj]), np.concatenate([vb, w, qd]), efforts)
+        mine = np.concatenate([r @ (a[:3] + np.cross(w, vb)), a[3:]])
+        worst = max(worst, rel(mine, d.qacc))
+    print(path.name, "vs MuJoCo, worst relative error of the accelerations over", STATES, "states:", worst)
+    assert worst < TOL
 
 
 def test_bad_urdf_is_a_value_error_naming_the_line(tmp_path):

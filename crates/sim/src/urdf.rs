@@ -21,8 +21,9 @@
 //! link is the only floating body), a joint whose parent or child is not a link of the file, a
 //! loop (a link with two parent joints, or a closed chain no path from the root reaches), two
 //! root links, a moving link (child of a non-fixed joint, or the root) without `<inertial>`, a
-//! non-positive mass or an inertia tensor that is not positive definite (not positive
-//! semi-definite on a fixed link), a zero axis, a negative damping or effort, a malformed number,
+//! non-positive mass or an inertia tensor that is not positive
+//! definite (not positive semi-definite on a fixed link) or whose principal moments break the
+//! triangle inequality, a zero axis, a negative damping or effort, a malformed number,
 //! more than [`MAX_JOINTS`] non-fixed joints; and, from [`UrdfModel::frame`], an effector link
 //! that does not exist.
 //!
@@ -451,8 +452,8 @@ pub fn parse(text: &str, source: &str) -> Result<UrdfModel, UrdfError> {
                     n,
                     d,
                     "non-positive inertia: the mass must be > 0 and the tensor (ixx ixy ixz iyy iyz izz) positive \
-                     definite (or, on a moving link that carries other links, both exactly 0: a massless stage; on \
-                     a fixed link: mass >= 0, tensor positive semi-definite)"
+                     definite with principal moments I1 + I2 >= I3 (or, on a moving link that carries other links, \
+                     both exactly 0: a massless stage; on a fixed link: mass >= 0, tensor positive semi-definite)"
                         .into(),
                 )
             }

@@ -409,11 +409,14 @@ fn the_ducted_fan_urdf_gives_the_full_3d_model() {
         if case > 0 {
             // other vehicles of the same geometry
             p.uav_mass = rng.gen_range(0.5..3.0);
-            p.uav_inertia = [rng.gen_range(0.01..0.05), rng.gen_range(0.01..0.05), rng.gen_range(0.01..0.08)];
+            let (jx, jy) = (rng.gen_range(0.01..0.05), rng.gen_range(0.01..0.05));
+            p.uav_inertia = [jx, jy, rng.gen_range((jx - jy).abs() + 1e-3..jx + jy)];
             p.link_mass = rng.gen_range(0.01..0.3);
-            p.link_inertia = [rng.gen_range(1e-5..1e-3), rng.gen_range(1e-5..1e-3), rng.gen_range(1e-5..1e-3)];
+            let (lx, ly) = (rng.gen_range(1e-5..1e-3), rng.gen_range(1e-5..1e-3));
+            p.link_inertia = [lx, ly, rng.gen_range((lx - ly).abs() + 1e-6..lx + ly)];
             p.effector_mass = rng.gen_range(0.02..0.3);
-            p.effector_inertia = [rng.gen_range(1e-5..1e-3), rng.gen_range(1e-5..1e-3), rng.gen_range(1e-5..1e-3)];
+            let (ex, ey) = (rng.gen_range(1e-5..1e-3), rng.gen_range(1e-5..1e-3));
+            p.effector_inertia = [ex, ey, rng.gen_range((ex - ey).abs() + 1e-6..ex + ey)];
             p.r = rng.gen_range(0.0..0.3);
             p.h = rng.gen_range(-0.1..0.2);
             p.c = rng.gen_range(0.0..0.3);

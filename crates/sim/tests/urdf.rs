@@ -147,6 +147,9 @@ fn non_positive_inertia() {
     check(&err(&t), 6, r#"<link name="a">"#, &["non-positive inertia", "mass must be > 0"]);
     let t = GOOD.replace(r#"ixx="0.01" ixy="0" ixz="0" iyy="0.01""#, r#"ixx="0.01" ixy="0.02" ixz="0" iyy="0.01""#);
     check(&err(&t), 6, r#"<link name="a">"#, &["positive definite"]);
+    // positive definite, but no body has these moments (0.01 + 0.01 < 0.03)
+    let t = GOOD.replace(r#"iyy="0.01" iyz="0" izz="0.01""#, r#"iyy="0.01" iyz="0" izz="0.03""#);
+    check(&err(&t), 6, r#"<link name="a">"#, &["I1 + I2 >= I3"]);
     let t = GOOD.replace(r#"<mass value="1"/>"#, r#"<mass value="-1"/>"#);
     check(&err(&t), 3, r#"<link name="base">"#, &["non-positive inertia"]);
 }

@@ -191,7 +191,8 @@ pub enum BuildError {
     /// A link whose inertia is not physical: on the root and a moving link the mass must be > 0
     /// and the tensor positive definite, or (not the root) both exactly zero with mass carried
     /// beyond the link (a massless stage); on a fixed link mass >= 0 and the tensor positive
-    /// semi-definite.
+    /// semi-definite; always symmetric with principal moments that satisfy the triangle
+    /// inequality ([`Inertia::is_positive`]).
     BadInertia {
         /// Link index.
         link: usize,
@@ -231,7 +232,7 @@ impl core::fmt::Display for BuildError {
             }
             BuildError::MissingInertia { link } => write!(f, "link {link} moves but has no inertia"),
             BuildError::BadInertia { link } => {
-                write!(f, "link {link}: the mass must be > 0 and the inertia positive definite")
+                write!(f, "link {link}: the mass must be > 0 and the inertia positive definite, within the triangle inequality")
             }
             BuildError::BadAxis { joint } => write!(f, "joint {joint}: the axis is zero or not finite"),
             BuildError::SingularMassMatrix => {

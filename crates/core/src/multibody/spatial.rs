@@ -249,23 +249,37 @@ impl Inertia {
         join(&hl, &(self.inertia * w + self.com.cross(&hl)))
     }
 
-    /// True when the mass is positive and the tensor about the centre of mass is positive
-    /// definite (every principal moment > 0).
+    /// True when the mass is positive and the tensor about the centre of mass is that of a real
+    /// body: symmetric, positive definite, and its principal moments satisfy the triangle
+    /// inequality `I_1 + I_2 >= I_3` (every mass distribution does: `I_1 + I_2 - I_3 = 2 sum m
+    /// x_3^2`; MuJoCo rejects tensors that break it).
     pub fn is_positive(&self) -> bool {
-        let i = &self.inertia;
-        let sym = (i - i.transpose()).abs().max() <= 1e-12 * i.abs().max().max(1e-300);
-        self.mass > 0.0 && sym && i.cholesky().is_some()
+        self.mass > 0.0 && self.tensor_ok(true)
     }
 
-    /// True when the mass is non-negative and the tensor positive semi-definite (a massless or
-    /// point-mass body), which a fixed link may carry.
+    /// True when the mass is non-negative and the tensor symmetric, positive semi-definite and
+    /// within the triangle inequality (a massless or point-mass body), which a fixed link may
+    /// carry.
     pub fn is_nonnegative(&self) -> bool {
+        self.mass >= 0.0 && self.tensor_ok(false)
+    }
+
+    fn tensor_ok(&self, definite: bool) -> bool {
         let i = &self.inertia;
-        let sym = (i - i.transpose()).abs().max() <= 1e-12 * i.abs().max().max(1e-300);
-        let psd = i[(0, 0)] >= 0.0
-            && i[(1, 1)] >= 0.0
-            && i[(2, 2)] >= 0.0
-            && (i + Matrix3::identity() * (1e-12 * i.abs().max().max(1e-300))).cholesky().is_some();
-        self.mass >= 0.0 && sym && psd
+        let scale = i.abs().max();
+        if !(scale.is_finite() && i.iter().all(|x| x.is_finite())) {
+            return false;
+        }
+        if (i - i.transpose()).abs().max() > 1e-12 * scale {
+            return false;
+        }
+        if scale == 0.0 {
+            return !definite;
+        }
+        let e = i.symmetric_eigenvalues();
+        let tol = 1e-9 * scale;
+        let min = e.min();
+        let ok_sign = if definite { min > 0.0 } else { min >= -tol };
+        ok_sign && e[0] + e[1] >= e[2] - tol && e[1] + e[2] >= e[0] - tol && e[0] + e[2] >= e[1] - tol
     }
 }
