@@ -352,6 +352,19 @@ for task, m in [("push-slide", "final_position_error"), ("push-slide", "arm_ener
 PY
 fi
 
+# --- docs/multirotor.md "What was checked": the hover runs with and without the arm's reaction
+# feed-forward (max and RMS |p - p*| of the base, max tilt) and the docking run on the wall.
+for s in hover_arm_sweep_ff hover_arm_sweep_plain docking_wall; do
+  "$bin" run "scenarios/multirotor/$s.toml" --out "$tmp/mr-$s" --quiet --no-plots --no-view
+  f="$tmp/mr-$s/summary.json"
+  say "multirotor.$s.max_position_error_m" "$(json "$f" .max_position_error)"
+  say "multirotor.$s.rms_position_error_m" "$(json "$f" .multirotor.rms_position_error)"
+  say "multirotor.$s.max_tilt_rad" "$(json "$f" .multirotor.max_tilt)"
+  say "multirotor.$s.max_f_c_N" "$(json "$f" .max_f_c)"
+  say "multirotor.$s.time_in_contact_s" "$(json "$f" .time_in_contact)"
+  say "multirotor.$s.steps_per_s [machine]" "$(json "$f" .steps_per_s)"
+done
+
 # --- README.md "The first release build": the README's run command on a fresh clone with an empty
 # target directory (minutes of compiling; only with FIRST_BUILD=1).
 if [ "${FIRST_BUILD:-0}" = 1 ]; then
