@@ -25,6 +25,9 @@ pub enum Repeat {
     Rotor,
 }
 
+/// How a column reads its value from a row (the index is the joint's or rotor's, 0 for `Once`).
+pub type GetMr = fn(&RowMr, usize) -> f64;
+
 /// One entry of the table.
 #[derive(Clone, Copy, Debug)]
 pub struct ColumnMr {
@@ -36,8 +39,8 @@ pub struct ColumnMr {
     pub description: &'static str,
     /// How often it appears.
     pub repeat: Repeat,
-    /// The value in a row (the index is the joint's or rotor's, 0 for `Once`).
-    pub get: fn(&RowMr, usize) -> f64,
+    /// The value in a row.
+    pub get: GetMr,
 }
 
 macro_rules! columns_mr {
@@ -88,7 +91,7 @@ columns_mr! {
 pub struct TableMr {
     /// Header names.
     pub names: Vec<String>,
-    cols: Vec<(fn(&RowMr, usize) -> f64, usize)>,
+    cols: Vec<(GetMr, usize)>,
 }
 
 impl TableMr {

@@ -317,7 +317,7 @@ fn point_jacobian_is_the_derivative_of_the_point() {
         assert!((fd - v).norm() < 1e-8, "{fd} vs {v}");
         // J^T f: the efforts that balance a static effector force are the RNEA's joint rows
         // at rest without gravity
-        let mut mb0 = mb.clone();
+        let mut mb0 = *mb;
         mb0.gravity = Vector3::zeros();
         let mut s0 = s;
         s0.v = DofVector::zeros();

@@ -240,7 +240,10 @@ fn vee(m: &Matrix3<f64>) -> Vector3<f64> {
     Vector3::new(m[(2, 1)], m[(0, 2)], m[(1, 0)])
 }
 
-/// The laws a scenario file names (`controller.kind`).
+/// The laws a scenario file names (`controller.kind`). The geometric variant carries the model
+/// (a few kB); the controller is built once per run and must stay `Copy` like the plant, so it is
+/// not boxed.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum ShippedControllerMr {
     /// `open-loop`: a constant input.

@@ -55,12 +55,11 @@ impl ParamsMr {
     /// The actuator ranges of the inputs.
     pub fn limits(&self) -> LimitsMr {
         let mut ranges = [Range::new(0.0, 0.0); super::INPUTS];
-        for i in 0..self.rotor_count {
-            ranges[i] = self.rotors[i].thrust;
+        for (o, r) in ranges.iter_mut().zip(&self.rotors[..self.rotor_count]) {
+            *o = r.thrust;
         }
-        for j in 0..self.joints() {
-            ranges[MAX_ROTORS + j] = self.efforts[j];
-        }
+        let n = self.joints();
+        ranges[MAX_ROTORS..MAX_ROTORS + n].copy_from_slice(&self.efforts[..n]);
         LimitsMr { ranges }
     }
 }
