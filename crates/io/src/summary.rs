@@ -49,6 +49,12 @@ impl From<Option<StopKind>> for Status {
     }
 }
 
+/// A planar-only number: present (`null`, a non-finite number as written, reads back as NaN)
+/// in a planar summary, absent in another family's.
+pub(crate) fn planar_num<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
+    Ok(Some(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN)))
+}
+
 /// `null` (a non-finite number as written) reads back as NaN.
 pub(crate) fn num<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
@@ -274,11 +280,18 @@ theta_c = arg(v_c) - sign(f_e) pi/2; the force R(theta_c)[-f_e, T_c - f_m] then 
 /// `summary.json` of a run (docs/hardening.md, docs/scenario.md). Every key but `status` may be
 /// missing when reading (a summary of an older aeroarm): it then takes its default (`None` for
 /// `actuators` and `geometry`, NaN-free zeros otherwise).
+///
+/// One summary for every family: a common part (status, timing, the integrator's counts, the
+/// contact and interaction metrics, position errors, arm forces, Prop. 1) and a family part.
+/// The planar family's part is `actuators`, `final_state`, `max_abs_theta`, the four-input
+/// `saturation_*` and `wall_x` at the top level (where a planar summary has always had them;
+/// `Some` in a planar summary, absent from another family's); the 3-D part is `spatial`
+/// ([`Spatial3`], absent from a planar summary).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[allow(missing_docs)]
 pub struct Summary {
     /// Actuator ranges `[lo, hi]` \[N\].
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub actuators: Option<PerInput<[f64; 2]>>,
     #[serde(default)]
     pub assumption_15_first_t: Option<f64>,
@@ -305,8 +318,9 @@ pub struct Summary {
     /// |[x - x*, y - y*]| at the last control sample \[m\].
     #[serde(default)]
     pub final_position_error: f64,
-    #[serde(default)]
-    pub final_state: FinalState,
+    /// The planar final state (planar family part).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub final_state: Option<FinalState>,
     /// Position error over the control samples out of contact.
     #[serde(default)]
     pub free_flight: Phase,
@@ -329,8 +343,9 @@ pub struct Summary {
     pub max_abs_f_e: f64,
     #[serde(default, deserialize_with = "num")]
     pub max_abs_f_m: f64,
-    #[serde(default, deserialize_with = "num")]
-    pub max_abs_theta: f64,
+    /// max |theta| \[rad\] (planar family part).
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "planar_num")]
+    pub max_abs_theta: Option<f64>,
     #[serde(default, deserialize_with = "num")]
     pub max_arm_force: f64,
     #[serde(default, deserialize_with = "num")]
@@ -361,12 +376,12 @@ pub struct Summary {
     pub rejected_steps: u64,
     #[serde(default)]
     pub rows: u64,
-    #[serde(default)]
-    pub saturation_first_t: PerInput<Option<f64>>,
-    #[serde(default)]
-    pub saturation_fraction: PerInput<f64>,
-    #[serde(default)]
-    pub saturation_seconds: PerInput<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub saturation_first_t: Option<PerInput<Option<f64>>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub saturation_fraction: Option<PerInput<f64>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub saturation_seconds: Option<PerInput<f64>>,
     #[serde(default)]
     pub scenario: String,
     /// A 3-D run's own numbers (`model = "full-3d"`; absent for a planar run, whose file is
@@ -396,8 +411,8 @@ pub struct Summary {
     pub wall_clock_s: f64,
     /// The scenario's `contact.wall_x` (also without a wall; see `geometry.wall_x`); for a moving
     /// wall its position at t = 0 (the `wall_x` column has it at every row).
-    #[serde(default, deserialize_with = "num")]
-    pub wall_x: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "planar_num")]
+    pub wall_x: Option<f64>,
     #[serde(default)]
     pub warnings: Vec<String>,
 }
@@ -431,7 +446,7 @@ impl Summary {
             duration: scn.duration,
             final_in_contact: rep.final_in_contact,
             final_position_error: m.final_position_error,
-            final_state: FinalState::from_state(&rep.final_state),
+            final_state: Some(FinalState::from_state(&rep.final_state)),
             free_flight: Phase::of(&m.free_flight),
             geometry: Some(Geometry {
                 r: p.r,
@@ -456,7 +471,7 @@ impl Summary {
             kappa_m_sign: scn.gains.kappa_m_sign.as_str().into(),
             max_abs_f_e: m.max_abs_f_e,
             max_abs_f_m: m.max_abs_f_m,
-            max_abs_theta: m.max_abs_theta,
+            max_abs_theta: Some(m.max_abs_theta),
             max_arm_force: m.max_arm_force,
             max_arm_force_commanded: m.max_arm_force_commanded,
             max_f_c: m.max_f_c,
@@ -470,9 +485,9 @@ impl Summary {
             real_time_factor: per_time(scn.duration),
             rejected_steps: rep.stats.rejected,
             rows: rep.rows,
-            saturation_first_t: PerInput::from_array(m.saturation_first_t),
-            saturation_fraction: PerInput::from_array(m.saturation_fraction),
-            saturation_seconds: PerInput::from_array(m.saturation_seconds),
+            saturation_first_t: Some(PerInput::from_array(m.saturation_first_t)),
+            saturation_fraction: Some(PerInput::from_array(m.saturation_fraction)),
+            saturation_seconds: Some(PerInput::from_array(m.saturation_seconds)),
             scenario: scn.name.clone(),
             spatial: None,
             status: rep.stop.as_ref().map(|s| s.kind).into(),
@@ -486,7 +501,7 @@ impl Summary {
             vc_below_fe_max_excess: m.vc_below_fe_max_excess,
             vc_below_fe_samples: m.vc_below_fe_samples,
             wall_clock_s: wall_time,
-            wall_x: scn.contact.wall_x_at(0.0),
+            wall_x: Some(scn.contact.wall_x_at(0.0)),
             warnings,
         }
     }

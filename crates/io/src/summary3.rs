@@ -5,14 +5,13 @@
 //! integrator's counts, `contact_onsets`, `time_in_contact`, `max_f_c`, the interaction metrics,
 //! the position errors (`|p - p*|` in 3-D), the arm forces and Prop. 1's numbers
 //! (`|[f_e, f_l, f_m]|`), assumption (15) and `vc_below_fe_*` (in 3-D: `|v_c|^2 < f_e^2 + f_l^2`).
-//! The planar-only keys have no 3-D value and are written as `null` or left out: `final_state`
-//! (planar names: null), `max_abs_theta` (null; the 3-D tilt is `spatial.max_tilt`), the planar
-//! four-input `saturation_*` (null; seven inputs in `spatial`), `actuators` (null; the seven
-//! ranges in `spatial.actuators`), `wall_x` (null). `geometry` has r, h, c and, instead of the
-//! planar `wall_x` (null), the plane: `wall_point`, `wall_normal` (absent without a wall) and
-//! `wall_moving`.
+//! The planar family's part has no 3-D value and is left out: `final_state` (the 3-D one is
+//! `spatial.final_state`), `max_abs_theta` (the 3-D tilt is `spatial.max_tilt`), the planar
+//! four-input `saturation_*` (seven inputs in `spatial`), `actuators` (the seven ranges in
+//! `spatial.actuators`), `wall_x`. `geometry` has r, h, c and, instead of the planar `wall_x`
+//! (null), the plane: `wall_point`, `wall_normal` (absent without a wall) and `wall_moving`.
 
-use crate::summary::{num, FinalState, Geometry, Interaction, MonitorEvent, PerInput, Phase, StopInfo, Summary};
+use crate::summary::{num, Geometry, Interaction, MonitorEvent, Phase, StopInfo, Summary};
 use aeroarm_core::spatial::{idx3, q_of};
 use aeroarm_sim::spatial::{RunReport3, Scenario3};
 use serde::{Deserialize, Serialize};
@@ -175,7 +174,6 @@ impl Summary {
         let monitor_events = monitor_events3(rep);
         let mut warnings = scn.warnings.clone();
         warnings.extend(monitor_events.iter().filter(|e| e.ran_on).map(|e| e.message.clone()));
-        let nan4 = PerInput::from_array([f64::NAN; 4]);
         let l = &scn.actuator_limits;
         let x = &rep.final_state;
         let (q, qd) = q_of(x);
@@ -218,18 +216,7 @@ impl Summary {
             duration: scn.duration,
             final_in_contact: rep.final_in_contact,
             final_position_error: m.final_position_error,
-            final_state: FinalState {
-                d_e: f64::NAN,
-                d_e_dot: f64::NAN,
-                d_m: f64::NAN,
-                d_m_dot: f64::NAN,
-                theta: f64::NAN,
-                theta_dot: f64::NAN,
-                x: f64::NAN,
-                x_dot: f64::NAN,
-                y: f64::NAN,
-                y_dot: f64::NAN,
-            },
+            final_state: None,
             free_flight: Phase::of(&m.free_flight),
             geometry: Some(Geometry {
                 r: p.r,
@@ -254,7 +241,7 @@ impl Summary {
             kappa_m_sign: scn.gains.kappa_m_sign.as_str().into(),
             max_abs_f_e: m.max_abs_arm[2],
             max_abs_f_m: m.max_abs_arm[0],
-            max_abs_theta: f64::NAN,
+            max_abs_theta: None,
             max_arm_force: m.max_arm_force,
             max_arm_force_commanded: m.max_arm_force_commanded,
             max_f_c: m.max_f_c,
@@ -268,9 +255,9 @@ impl Summary {
             real_time_factor: per_time(scn.duration),
             rejected_steps: rep.stats.rejected,
             rows: rep.rows,
-            saturation_first_t: PerInput::from_array([None; 4]),
-            saturation_fraction: nan4,
-            saturation_seconds: nan4,
+            saturation_first_t: None,
+            saturation_fraction: None,
+            saturation_seconds: None,
             scenario: scn.name.clone(),
             spatial: Some(spatial),
             status: rep.stop.as_ref().map(|s| s.kind).into(),
@@ -284,7 +271,7 @@ impl Summary {
             vc_below_fe_max_excess: m.vc_below_arm_max_excess,
             vc_below_fe_samples: m.vc_below_arm_samples,
             wall_clock_s: wall_time,
-            wall_x: f64::NAN,
+            wall_x: None,
             warnings,
         }
     }

@@ -83,7 +83,7 @@ impl RunInfo {
     /// early (docs/hardening.md) is drawn up to its stop, and its label says so.
     pub fn from_summary(v: &Summary) -> Self {
         let actuators = v.actuators.map(|a| ActuatorRanges { thrust: a.thrust, flap: a.flap, f_m: a.f_m, f_e: a.f_e });
-        let wall_x = if v.contact_model == "none" { None } else { Some(v.wall_x).filter(|w| !w.is_nan()) };
+        let wall_x = if v.contact_model == "none" { None } else { v.wall_x.filter(|w| !w.is_nan()) };
         let status = match v.status {
             Status::Ok => "ok".to_string(),
             status => {

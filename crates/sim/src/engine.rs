@@ -1,11 +1,12 @@
 //! What the one runner ([`crate::runner`]) needs of a plant family beyond the core's
 //! [`Family`]: how its wall moves and its references are sampled, its envelope, its realism
-//! models, its monitor and metrics, its output row, and how its held-input system is integrated.
+//! models' types ([`RealismFamily`]: the one realism layer at its dimensions), its monitor and
+//! metrics, its output row, and how its held-input system is integrated.
 //! Implementations: [`Planar`](aeroarm_core::family::Planar) in [`crate::runner`] and
 //! [`Spatial`](aeroarm_core::family::Spatial) in [`crate::spatial::runner`].
 
 use crate::integrate::{IntegrationError, Stats, Switch};
-use crate::realism::{ActuatorModel, ForceSensor, LoadModel, StateSensor};
+use crate::realism::RealismFamily;
 use crate::runner::{Held, Stepper, Stop};
 use aeroarm_core::contact::NormalForceLaw;
 use aeroarm_core::family::Family;
@@ -16,18 +17,6 @@ use aeroarm_core::stops::StopMode;
 pub trait ContactTally {
     /// `(onsets, releases, first onset [s], time in contact [s])`.
     fn tally(&mut self) -> (&mut u64, &mut u64, &mut Option<f64>, &mut f64);
-}
-
-/// The realism models of a run as configured, each `None` where ideal.
-pub struct RealismParts<F: RunFamily> {
-    /// Sensors on the state.
-    pub sensors: Option<F::Sensors>,
-    /// The end effector's force sensor.
-    pub force_sensor: Option<ForceSensor>,
-    /// Actuator dynamics.
-    pub actuators: Option<F::Actuators>,
-    /// Wind, gusts, pushes.
-    pub disturbances: Option<F::Disturbances>,
 }
 
 /// What one control sample gives the monitor: its time, how many grid steps it is held, the
@@ -69,21 +58,13 @@ pub struct RowAt<'a, F: Family> {
 }
 
 /// A plant family the runner can run (see the module docs).
-pub trait RunFamily: Family<Output: Copy + Default, Measurement: Copy> {
+pub trait RunFamily: Family<Output: Copy + Default, Measurement: Copy> + RealismFamily {
     /// A prescribed motion of the wall (a trait object: `dyn WallMotion + Send + Sync`, ...).
     type Motion: ?Sized + Send + Sync;
     /// A reference generator (a trait object: `dyn ReferenceSignal + Send + Sync`, ...).
     type Signal: ?Sized + Send + Sync;
     /// The envelope (`[limits]`).
     type Envelope: Clone + core::fmt::Debug;
-    /// The realism configuration.
-    type Realism: Clone + core::fmt::Debug;
-    /// Sensors on the state.
-    type Sensors: StateSensor<Self::State> + Clone + core::fmt::Debug;
-    /// Actuator dynamics.
-    type Actuators: ActuatorModel<Self::Input> + Clone + core::fmt::Debug;
-    /// Wind, gusts, pushes.
-    type Disturbances: LoadModel<Self::Loads> + Clone + core::fmt::Debug;
     /// The run's metrics.
     type Metrics: ContactTally + Clone + core::fmt::Debug + Default + PartialEq;
     /// The monitor's private counters (saturation per input).
@@ -104,8 +85,6 @@ pub trait RunFamily: Family<Output: Copy + Default, Measurement: Copy> {
     fn arm_accel_bound(signal: &Self::Signal) -> f64;
     /// Whether a state at `t` \[s\] has left the envelope, and how.
     fn envelope_violation(envelope: &Self::Envelope, x: &Self::State, t: f64) -> Option<Stop>;
-    /// The realism models, freshly seeded, of a configuration.
-    fn realism(r: &Self::Realism) -> RealismParts<Self>;
     /// The metrics at the start of a run: Prop. 1's bound \[N\], the `after` window \[s\], the
     /// first contact (0 when the run starts in contact).
     fn initial_metrics(prop1_force_bound: f64, after: f64, first_contact_t: Option<f64>) -> Self::Metrics;

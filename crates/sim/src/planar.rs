@@ -2,13 +2,12 @@
 //! vehicle (its wall moving along x, its references, rows, metrics and monitor, the paper's-case
 //! fast path). The 3-D family's counterpart is [`crate::spatial::runner`].
 
-use crate::engine::{ContactTally, RealismParts, RowAt, RunFamily, SampleAt};
+use crate::engine::{ContactTally, RowAt, RunFamily, SampleAt};
 use crate::integrate::{IntegrationError, Integrator, Stats, Switch};
 use crate::runner::{
     envelope_violation, plant_at, HeldInput, Metrics, PaperCase, Row, Stepper, Stop, WallMotion, IMPACT_WINDOW,
     STEADY_FORCE_BAND,
 };
-use crate::scenario::Realism;
 use aeroarm_core::contact::NormalForceLaw;
 use aeroarm_core::control::{ControlOutput, Measurement};
 use aeroarm_core::family::Planar;
@@ -56,10 +55,6 @@ impl RunFamily for Planar {
     type Motion = dyn WallMotion + Send + Sync;
     type Signal = dyn ReferenceSignal + Send + Sync;
     type Envelope = crate::scenario::Limits;
-    type Realism = Realism;
-    type Sensors = crate::realism::Sensors;
-    type Actuators = crate::realism::Actuators;
-    type Disturbances = crate::realism::Disturbances;
     type Metrics = Metrics;
     type Monitor = SaturationCounts;
     type Row = Row;
@@ -82,14 +77,6 @@ impl RunFamily for Planar {
     #[inline]
     fn envelope_violation(envelope: &crate::scenario::Limits, x: &State, t: f64) -> Option<Stop> {
         envelope_violation(envelope, x, t)
-    }
-    fn realism(r: &Realism) -> RealismParts<Self> {
-        RealismParts {
-            sensors: r.sensors.clone(),
-            force_sensor: r.force_sensor.clone(),
-            actuators: r.actuators.clone(),
-            disturbances: r.disturbances.clone(),
-        }
     }
     fn initial_metrics(prop1_force_bound: f64, after: f64, first_contact_t: Option<f64>) -> Metrics {
         Metrics { prop1_force_bound, after, first_contact_t, ..Metrics::default() }

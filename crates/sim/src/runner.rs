@@ -6,9 +6,9 @@
 //! the input is held; the contact force is part of the plant and acts continuously, with contact
 //! onset and release located inside steps by the integrator.
 
-use crate::engine::{ContactTally, RealismParts, RowAt, RunFamily, SampleAt};
+use crate::engine::{ContactTally, RowAt, RunFamily, SampleAt};
 use crate::integrate::{DormandPrince, HybridSystem, IntegrationError, Integrator, Rk4, Stats, Switch};
-use crate::realism::{ActuatorModel, LoadModel, StateSensor};
+use crate::realism::{ActuatorModel, LoadModel, Realism, StateSensor};
 use crate::scenario::{IntegratorConfig, Scenario, SignalSpec, SimConfig};
 use aeroarm_core::contact::{ContactLaw, ContactState, NormalForceLaw};
 use aeroarm_core::control::{ControlOutput, Controller, Measurement, ShippedController};
@@ -543,7 +543,7 @@ pub struct Model<F: RunFamily = Planar, C: Controller<F> = ShippedController, L:
     /// The envelope (ground, tilt, joint strokes).
     pub envelope: F::Envelope,
     /// Sensors, actuator dynamics, disturbances as configured (their run state is in [`SimData`]).
-    pub realism: F::Realism,
+    pub realism: Realism<F>,
     /// Start of the metrics' `after` window \[s\] (campaign criteria; 0 by default).
     pub metrics_after: f64,
     /// The joints' end stops (`[plant] joint_stops = true`; `None`: the strokes are unbounded).
@@ -725,7 +725,7 @@ impl<F: RunFamily, M: Clone + core::fmt::Debug> SimData<F, M> {
         let plant0 = model.plant_at(0.0);
         let in_contact = F::contact_mode(&plant0, &x);
         let bound = model.controller.arm_force_bound(F::arm_accel_bound(&*model.reference)).unwrap_or(f64::NAN);
-        let RealismParts { sensors, force_sensor, actuators, disturbances } = F::realism(&model.realism);
+        let Realism { sensors, force_sensor, actuators, disturbances } = model.realism.clone();
         SimData {
             n: 0,
             state: x,

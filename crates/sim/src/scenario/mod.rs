@@ -99,10 +99,10 @@ pub struct ScenarioFile {
     pub limits: Limits,
     /// `[sensors]` (extension): noise, bias, delay of the measurements.
     #[serde(default)]
-    pub sensors: SensorSection,
+    pub sensors: SensorSection<State, 10>,
     /// `[disturbances]` (extension): wind, gusts, pushes.
     #[serde(default)]
-    pub disturbances: DisturbanceSection,
+    pub disturbances: DisturbanceSection<2>,
 }
 
 /// `[plant]`: `model` plus the core's [`PlantParams`] (Table I defaults), read as one table so
@@ -137,13 +137,21 @@ pub type ActuatorSection = Keyed<ActuatorLimits, ActuatorDynamics>;
 
 /// A family's table of one optional value per input, by input name.
 pub trait PerInputTable: Copy + serde::de::DeserializeOwned {
+    /// One value per actuator channel (`[f64; M]`, [`crate::realism::Channels`] order).
+    type Channels;
     /// Every key of the table with its value.
     fn entries(&self) -> Vec<(&'static str, Option<f64>)>;
+    /// The value per channel, unset entries `default`.
+    fn channels(self, default: f64) -> Self::Channels;
 }
 
 impl PerInputTable for PerInput {
+    type Channels = [f64; 4];
     fn entries(&self) -> Vec<(&'static str, Option<f64>)> {
         vec![("thrust", self.thrust), ("flap", self.flap), ("f_m", self.f_m), ("f_e", self.f_e)]
+    }
+    fn channels(self, default: f64) -> [f64; 4] {
+        self.to_array(default)
     }
 }
 
@@ -398,18 +406,6 @@ impl ReferenceSignal for ReferenceSpec {
     }
 }
 
-/// The realism models of a scenario, validated; `None` where ideal.
-#[derive(Clone, Debug, Default)]
-pub struct Realism {
-    /// Sensors.
-    pub sensors: Option<crate::realism::Sensors>,
-    /// The end effector's force sensor (`None`: ideal, reads the true f_c).
-    pub force_sensor: Option<crate::realism::ForceSensor>,
-    /// Actuator dynamics.
-    pub actuators: Option<crate::realism::Actuators>,
-    /// Disturbances.
-    pub disturbances: Option<crate::realism::Disturbances>,
-}
 
 /// A validated, ready-to-run scenario: the runtime types and, for reports, the few settings
 /// that have none (the controller's name and gains, the contact keys as written).
@@ -445,7 +441,7 @@ pub struct Scenario {
     /// The joints' end stops (`[plant] joint_stops = true`).
     pub stops: Option<aeroarm_core::stops::JointStops<2>>,
     /// Sensors, actuator dynamics, disturbances (each `None` when ideal).
-    pub realism: Realism,
+    pub realism: crate::realism::Realism<aeroarm_core::family::Planar>,
     /// Things that are allowed but probably not meant (e.g. a hover point outside an actuator range).
     pub warnings: Vec<String>,
 }
@@ -585,7 +581,7 @@ impl Scenario {
             limits: f.limits,
             stops: f.plant.extra.stops.stops(),
             warnings: hover_warnings(&plant, &controller, &f.initial.q),
-            realism: Realism {
+            realism: crate::realism::Realism {
                 sensors: f.sensors.sensors(),
                 force_sensor: f.sensors.force_sensor(),
                 actuators: a.extra.actuators(),

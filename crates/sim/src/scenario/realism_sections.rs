@@ -2,71 +2,88 @@
 //! dynamics, `[disturbances]`, `[limits]`, as written, and their one conversion each.
 
 use super::*;
+use crate::realism::{Actuators, Disturbances, Gust, PointLoads, Pulse, Sensed, Sensors};
 
-/// A value per measured state, by state name (unset = 0).
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
-#[serde(default, deny_unknown_fields)]
-#[allow(missing_docs)]
-pub struct PerState {
-    pub x: f64,
-    pub y: f64,
-    pub theta: f64,
-    pub d_m: f64,
-    pub d_e: f64,
-    pub x_dot: f64,
-    pub y_dot: f64,
-    pub theta_dot: f64,
-    pub d_m_dot: f64,
-    pub d_e_dot: f64,
+/// A value per measured coordinate of a family's state `X` (its [`Sensed::NAMES`]), by name
+/// (unset = 0): the `[sensors.noise]` / `[sensors.bias]` tables of every family. An unknown name
+/// is an error listing the allowed ones (serde's message for a struct's unknown field).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PerState<X, const N: usize> {
+    values: [f64; N],
+    state: core::marker::PhantomData<fn() -> X>,
 }
 
-impl PerState {
-    /// In state order.
-    pub fn to_array(self) -> [f64; 10] {
-        [
-            self.x,
-            self.y,
-            self.theta,
-            self.d_m,
-            self.d_e,
-            self.x_dot,
-            self.y_dot,
-            self.theta_dot,
-            self.d_m_dot,
-            self.d_e_dot,
-        ]
+impl<X, const N: usize> Default for PerState<X, N> {
+    fn default() -> Self {
+        Self { values: [0.0; N], state: core::marker::PhantomData }
     }
 }
 
-/// A family's table of one value per measured coordinate and rate, by name (unset = 0).
-pub trait PerStateTable: Copy + Default {
-    /// The names, in the order of [`PerStateTable::values`].
-    const NAMES: &'static [&'static str];
-    /// The values in that order.
-    fn values(&self) -> Vec<f64>;
-}
-
-impl PerStateTable for PerState {
-    const NAMES: &'static [&'static str] = &crate::realism::STATE_NAMES;
-    fn values(&self) -> Vec<f64> {
-        self.to_array().to_vec()
+impl<X: Sensed<N>, const N: usize> PerState<X, N> {
+    /// The table of `values` in [`Sensed::NAMES`] order.
+    pub fn from_array(values: [f64; N]) -> Self {
+        Self { values, state: core::marker::PhantomData }
+    }
+    /// In [`Sensed::NAMES`] order.
+    pub fn to_array(self) -> [f64; N] {
+        self.values
+    }
+    /// The value of the coordinate named `name` (`None`: no such coordinate).
+    pub fn get(&self, name: &str) -> Option<f64> {
+        X::NAMES.iter().position(|n| *n == name).map(|i| self.values[i])
     }
 }
 
-/// `[sensors]` (extension), of any family (`S`: its per-state table). Off by default.
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
-#[serde(default, deny_unknown_fields)]
-pub struct SensorSection<S = PerState> {
+impl<'de, X: Sensed<N>, const N: usize> Deserialize<'de> for PerState<X, N> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Table<X, const N: usize>(core::marker::PhantomData<fn() -> X>);
+        impl<'de, X: Sensed<N>, const N: usize> serde::de::Visitor<'de> for Table<X, N> {
+            type Value = PerState<X, N>;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                write!(f, "a table of numbers keyed by {}", X::NAMES.join(", "))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<Self::Value, A::Error> {
+                let mut out = PerState::default();
+                while let Some(key) = map.next_key::<String>()? {
+                    match X::NAMES.iter().position(|n| *n == key) {
+                        Some(i) => out.values[i] = map.next_value()?,
+                        None => return Err(serde::de::Error::unknown_field(&key, X::NAMES)),
+                    }
+                }
+                Ok(out)
+            }
+        }
+        d.deserialize_struct("PerState", X::NAMES, Table(core::marker::PhantomData))
+    }
+}
+
+/// `[sensors]` (extension), of any family (`X`: its state, sensed through `N` coordinates).
+/// Off by default.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(default, deny_unknown_fields, bound(deserialize = "X: Sensed<N>"))]
+pub struct SensorSection<X, const N: usize> {
     /// Seed of the noise [-].
     pub seed: u64,
     /// Measurement delay in whole control periods [-].
     pub delay: u32,
     /// Standard deviation of Gaussian noise per state [unit of the state].
-    pub noise: S,
+    pub noise: PerState<X, N>,
     /// Constant bias per state [unit of the state].
-    pub bias: S,
+    pub bias: PerState<X, N>,
     /// `[sensors.force]`: the force/torque sensor on the end effector (ideal when unset).
     pub force: ForceSensorSection,
+}
+
+impl<X, const N: usize> Default for SensorSection<X, N> {
+    fn default() -> Self {
+        Self {
+            seed: 0,
+            delay: 0,
+            noise: PerState::default(),
+            bias: PerState::default(),
+            force: ForceSensorSection::default(),
+        }
+    }
 }
 
 /// `[sensors.force]` (extension): the end effector's force/torque sensor, read by the laws that
@@ -105,7 +122,8 @@ pub struct PerInput {
 }
 
 impl PerInput {
-    fn to_array(self, default: f64) -> [f64; 4] {
+    /// `[T, F, f_m, f_e]`, unset entries `default`.
+    pub fn to_array(self, default: f64) -> [f64; 4] {
         [self.thrust, self.flap, self.f_m, self.f_e].map(|v| v.unwrap_or(default))
     }
 }
@@ -124,7 +142,7 @@ pub enum GustName {
 /// `[disturbances.gust]`, of a family whose forces have `N` components (inertial frame).
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
 #[serde(default, deny_unknown_fields, bound(deserialize = "[f64; N]: Deserialize<'de>"))]
-pub struct GustSection<const N: usize = 2> {
+pub struct GustSection<const N: usize> {
     /// "none", "dryden" or "one-minus-cosine".
     pub model: GustName,
     /// Dryden: standard deviation of the gust force per axis \[N\].
@@ -155,7 +173,7 @@ impl<const N: usize> Default for GustSection<N> {
 /// `[disturbances.effector_pulse]`, `N` force components.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, bound(deserialize = "[f64; N]: Deserialize<'de>"))]
-pub struct PulseSection<const N: usize = 2> {
+pub struct PulseSection<const N: usize> {
     /// Force on the end effector, inertial frame \[N\].
     pub force: [f64; N],
     /// Start \[s\].
@@ -167,7 +185,7 @@ pub struct PulseSection<const N: usize = 2> {
 /// `[disturbances]` (extension), `N` force components. Off by default.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
 #[serde(default, deny_unknown_fields, bound(deserialize = "[f64; N]: Deserialize<'de>"))]
-pub struct DisturbanceSection<const N: usize = 2> {
+pub struct DisturbanceSection<const N: usize> {
     /// Seed of the gusts [-].
     pub seed: u64,
     /// Constant wind force on the UAV c.g., inertial frame \[N\].
@@ -204,16 +222,13 @@ pub struct Limits {
 // gust `model` name next to every model's keys, where the runtime types hold arrays in state
 // order and an enum; one conversion each.
 
-impl SensorSection<PerState> {
+impl<X: Sensed<N>, const N: usize> SensorSection<X, N> {
     /// The sensor model, `None` when ideal.
-    pub fn sensors(&self) -> Option<crate::realism::Sensors> {
-        let s =
-            crate::realism::Sensors::new(self.noise.to_array(), self.bias.to_array(), self.delay as usize, self.seed);
+    pub fn sensors(&self) -> Option<Sensors<X, N>> {
+        let s = Sensors::new(self.noise.to_array(), self.bias.to_array(), self.delay as usize, self.seed);
         (!s.is_ideal()).then_some(s)
     }
-}
 
-impl<S: PerStateTable> SensorSection<S> {
     /// The force sensor model, `None` when ideal. Its noise is seeded from `sensors.seed` on a
     /// stream of its own (the state noise is unchanged by adding it), the same in every family.
     pub fn force_sensor(&self) -> Option<crate::realism::ForceSensor> {
@@ -234,7 +249,7 @@ impl<S: PerStateTable> SensorSection<S> {
         if b.is_nan() || b <= 0.0 {
             v.fail("sensors.force.bandwidth", b, "a positive number of Hz (inf: unfiltered)");
         }
-        for ((name, n), b) in S::NAMES.iter().zip(self.noise.values()).zip(self.bias.values()) {
+        for ((name, n), b) in X::NAMES.iter().zip(self.noise.to_array()).zip(self.bias.to_array()) {
             v.non_negative(&format!("sensors.noise.{name}"), n);
             v.finite(&format!("sensors.bias.{name}"), b);
         }
@@ -244,21 +259,23 @@ impl<S: PerStateTable> SensorSection<S> {
     }
 }
 
-impl ActuatorDynamics<PerInput> {
-    /// The actuator dynamics, `None` when ideal.
-    pub fn actuators(&self) -> Option<crate::realism::Actuators> {
-        let a = crate::realism::Actuators::new(
-            self.time_constant.map_or([0.0; 4], |p| p.to_array(0.0)),
-            self.rate_limit.map_or([f64::INFINITY; 4], |p| p.to_array(f64::INFINITY)),
+impl<P: PerInputTable> ActuatorDynamics<P> {
+    /// The actuator dynamics over the family's `M` channels, `None` when ideal.
+    pub fn actuators<const M: usize>(&self) -> Option<Actuators<M>>
+    where
+        P: PerInputTable<Channels = [f64; M]>,
+    {
+        let a = Actuators::new(
+            self.time_constant.map_or([0.0; M], |p| p.channels(0.0)),
+            self.rate_limit.map_or([f64::INFINITY; M], |p| p.channels(f64::INFINITY)),
         );
         (!a.is_ideal()).then_some(a)
     }
 }
 
-impl DisturbanceSection<2> {
-    /// The disturbances, `None` when there are none.
-    pub fn disturbances(&self) -> Option<crate::realism::Disturbances> {
-        use crate::realism::{Disturbances, Gust, Pulse};
+impl<const N: usize> DisturbanceSection<N> {
+    /// The disturbances on the family's loads `L`, `None` when there are none.
+    pub fn disturbances<L: PointLoads<N>>(&self) -> Option<Disturbances<L, N>> {
         let g = &self.gust;
         let gust = match g.model {
             GustName::None => Gust::None,
@@ -271,9 +288,7 @@ impl DisturbanceSection<2> {
         let d = Disturbances::new(self.wind, gust, pulse, self.seed);
         (!d.is_none()).then_some(d)
     }
-}
 
-impl<const N: usize> DisturbanceSection<N> {
     pub(crate) fn validate(&self, v: &mut Validator) {
         let d = self;
         let each = |v: &mut Validator, key: &str, x: &[f64; N], check: fn(&mut Validator, &str, f64)| {

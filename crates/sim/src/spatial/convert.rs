@@ -141,7 +141,7 @@ fn per_input(p: &PerInput) -> String {
 }
 
 /// The 3-D coordinates of planar per-state values (noise: as is; bias: pitch negated).
-fn per_state(p: &PerState, negate_pitch: bool) -> [(&'static str, String); 18] {
+fn per_state(p: &PerState<aeroarm_core::State, 10>, negate_pitch: bool) -> [(&'static str, String); 18] {
     let a = p.to_array();
     let pitch = |x: f64| if negate_pitch { neg(x) } else { num(x) };
     [

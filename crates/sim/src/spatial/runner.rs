@@ -15,9 +15,8 @@
 //! The attitude is the stored quaternion; the plant reads R from it normalized, so the runner
 //! does not renormalize it (the 3-D plant's docs: `aeroarm_core::spatial::model`).
 
-use super::realism::{Actuators3, Disturbances3, Sensors3};
-use super::scenario::{Limits3, PlanePath, Realism3, Reference3Spec, Scenario3};
-use crate::engine::{ContactTally, RealismParts, RowAt, RunFamily, SampleAt};
+use super::scenario::{Limits3, PlanePath, Reference3Spec, Scenario3};
+use crate::engine::{ContactTally, RowAt, RunFamily, SampleAt};
 use crate::integrate::{IntegrationError, Integrator, Stats, Switch};
 use crate::runner::{
     run_model, Held, Model, PhaseError, Recorder, RunError, RunReport, SimData, Stepper, Stop, StopKind, IMPACT_WINDOW,
@@ -528,10 +527,6 @@ impl RunFamily for Spatial {
     type Motion = dyn PlaneMotion + Send + Sync;
     type Signal = dyn ReferenceSignal3 + Send + Sync;
     type Envelope = Limits3;
-    type Realism = Realism3;
-    type Sensors = Sensors3;
-    type Actuators = Actuators3;
-    type Disturbances = Disturbances3;
     type Metrics = Metrics3;
     type Monitor = Monitor3;
     type Row = Row3;
@@ -554,14 +549,6 @@ impl RunFamily for Spatial {
     #[inline]
     fn envelope_violation(envelope: &Limits3, x: &State3, t: f64) -> Option<Stop> {
         envelope_violation3(envelope, x, t)
-    }
-    fn realism(r: &Realism3) -> RealismParts<Self> {
-        RealismParts {
-            sensors: r.sensors.clone(),
-            force_sensor: r.force_sensor.clone(),
-            actuators: r.actuators.clone(),
-            disturbances: r.disturbances.clone(),
-        }
     }
     fn initial_metrics(prop1_force_bound: f64, after: f64, first_contact_t: Option<f64>) -> Metrics3 {
         Metrics3 { prop1_force_bound, after, first_contact_t, ..Metrics3::default() }

@@ -21,12 +21,10 @@
 //! - `[disturbances]`: `wind`, gust `intensity` / `amplitude` and the effector pulse's `force`
 //!   as 3-vectors (inertial frame).
 
-use super::realism::{Actuators3, Disturbances3, Gust3, Pulse3, Sensors3};
-use crate::realism::ForceSensor;
 use crate::scenario::{
     defaults, parse_text, read_path, table_text, validate_star, ActuatorDynamics, ContactName, DisturbanceSection,
-    ExtraKeys, Family, FamilyScenario, GustName, GustSection, KappaSign, KeyError, Keyed, NominalSection,
-    PerInputTable, PerStateTable, PulseSection, ScenarioError, SensorSection, SignalSpec, SimConfig, SimSection,
+    ExtraKeys, Family, FamilyScenario, KappaSign, KeyError, Keyed, NominalSection,
+    PerInputTable, ScenarioError, SensorSection, SignalSpec, SimConfig, SimSection,
     Validator,
 };
 use aeroarm_core::contact::{ContactLaw, Friction};
@@ -84,10 +82,10 @@ pub struct Scenario3File {
     pub limits: Limits3,
     /// `[sensors]`: noise, bias, delay of the measurements.
     #[serde(default)]
-    pub sensors: Sensor3Section,
+    pub sensors: SensorSection<State3, 18>,
     /// `[disturbances]`: wind, gusts, pushes.
     #[serde(default)]
-    pub disturbances: Disturbance3Section,
+    pub disturbances: DisturbanceSection<3>,
 }
 
 /// `[plant]`: `model` plus the core's [`Params3`] (the contract's defaults).
@@ -158,6 +156,10 @@ impl PerInput3 {
 }
 
 impl PerInputTable for PerInput3 {
+    type Channels = [f64; 7];
+    fn channels(self, default: f64) -> [f64; 7] {
+        self.to_array(default)
+    }
     fn entries(&self) -> Vec<(&'static str, Option<f64>)> {
         vec![
             ("thrust", self.thrust),
@@ -174,17 +176,6 @@ impl PerInputTable for PerInput3 {
 
 /// The extension keys of a 3-D `[actuators]` (the planar ones over the seven inputs).
 pub type ActuatorDynamics3 = ActuatorDynamics<PerInput3>;
-
-impl ActuatorDynamics<PerInput3> {
-    /// The actuator dynamics, `None` when ideal.
-    pub fn actuators(&self) -> Option<Actuators3> {
-        let a = Actuators3::new(
-            self.time_constant.map_or([0.0; 7], |p| p.to_array(0.0)),
-            self.rate_limit.map_or([f64::INFINITY; 7], |p| p.to_array(f64::INFINITY)),
-        );
-        (!a.is_ideal()).then_some(a)
-    }
-}
 
 /// `[initial]`: `q = [x, y, z, roll, pitch, yaw, d_m, d_l, d_e]` and its time derivative
 /// (Euler rates).
@@ -534,100 +525,6 @@ impl Limits3 {
     }
 }
 
-/// A value per file coordinate and rate of the 3-D state, by name (unset = 0).
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
-#[serde(default, deny_unknown_fields)]
-#[allow(missing_docs)]
-pub struct PerState3 {
-    pub x: f64,
-    pub y: f64,
-    pub z: f64,
-    pub roll: f64,
-    pub pitch: f64,
-    pub yaw: f64,
-    pub d_m: f64,
-    pub d_l: f64,
-    pub d_e: f64,
-    pub x_dot: f64,
-    pub y_dot: f64,
-    pub z_dot: f64,
-    pub roll_dot: f64,
-    pub pitch_dot: f64,
-    pub yaw_dot: f64,
-    pub d_m_dot: f64,
-    pub d_l_dot: f64,
-    pub d_e_dot: f64,
-}
-
-impl PerState3 {
-    /// In `[q, q_dot]` order ([`super::realism::STATE_NAMES3`]).
-    pub fn to_array(self) -> [f64; 18] {
-        let s = self;
-        [
-            s.x,
-            s.y,
-            s.z,
-            s.roll,
-            s.pitch,
-            s.yaw,
-            s.d_m,
-            s.d_l,
-            s.d_e,
-            s.x_dot,
-            s.y_dot,
-            s.z_dot,
-            s.roll_dot,
-            s.pitch_dot,
-            s.yaw_dot,
-            s.d_m_dot,
-            s.d_l_dot,
-            s.d_e_dot,
-        ]
-    }
-}
-
-impl PerStateTable for PerState3 {
-    const NAMES: &'static [&'static str] = &super::realism::STATE_NAMES3;
-    fn values(&self) -> Vec<f64> {
-        self.to_array().to_vec()
-    }
-}
-
-/// `[sensors]` of a 3-D scenario (the planar section over the 18 file coordinates and rates).
-pub type Sensor3Section = SensorSection<PerState3>;
-
-impl SensorSection<PerState3> {
-    /// The sensor model, `None` when ideal.
-    pub fn sensors(&self) -> Option<Sensors3> {
-        let s = Sensors3::new(self.noise.to_array(), self.bias.to_array(), self.delay as usize, self.seed);
-        (!s.is_ideal()).then_some(s)
-    }
-}
-
-/// `[disturbances.gust]` of a 3-D scenario: 3-vectors.
-pub type Gust3Section = GustSection<3>;
-/// `[disturbances.effector_pulse]` of a 3-D scenario: a 3-vector force.
-pub type Pulse3Section = PulseSection<3>;
-/// `[disturbances]` of a 3-D scenario: 3-vector forces (inertial frame).
-pub type Disturbance3Section = DisturbanceSection<3>;
-
-impl DisturbanceSection<3> {
-    /// The disturbances, `None` when there are none.
-    pub fn disturbances(&self) -> Option<Disturbances3> {
-        let g = &self.gust;
-        let gust = match g.model {
-            GustName::None => Gust3::None,
-            GustName::Dryden => Gust3::Dryden { intensity: g.intensity, correlation_time: g.correlation_time },
-            GustName::OneMinusCosine => {
-                Gust3::OneMinusCosine { amplitude: g.amplitude, start: g.start, length: g.length }
-            }
-        };
-        let pulse = self.effector_pulse.map(|p| Pulse3 { force: p.force, start: p.start, length: p.length });
-        let d = Disturbances3::new(self.wind, gust, pulse, self.seed);
-        (!d.is_none()).then_some(d)
-    }
-}
-
 // ---------------------------------------------------------------------------------------------
 // The validated scenario.
 
@@ -643,19 +540,6 @@ pub struct Reference3Spec {
     pub d_l: SignalSpec,
     pub d_e: SignalSpec,
     pub f_c: SignalSpec,
-}
-
-/// The realism models of a 3-D scenario; `None` where ideal.
-#[derive(Clone, Debug, Default)]
-pub struct Realism3 {
-    /// Sensors on the 18 file coordinates.
-    pub sensors: Option<Sensors3>,
-    /// The end effector's force sensor (`None`: reads the true f_c).
-    pub force_sensor: Option<ForceSensor>,
-    /// Actuator dynamics of the seven inputs.
-    pub actuators: Option<Actuators3>,
-    /// Wind, gusts, pushes in 3-D.
-    pub disturbances: Option<Disturbances3>,
 }
 
 /// A validated, ready-to-run 3-D scenario.
@@ -699,7 +583,7 @@ pub struct Scenario3 {
     /// The joints' end stops (`[plant] joint_stops = true`).
     pub stops: Option<aeroarm_core::stops::JointStops<3>>,
     /// Sensors, actuator dynamics, disturbances.
-    pub realism: Realism3,
+    pub realism: crate::realism::Realism<aeroarm_core::family::Spatial>,
     /// Allowed but probably not meant (a hover point outside an actuator range).
     pub warnings: Vec<String>,
 }
@@ -818,7 +702,7 @@ impl Scenario3 {
             sim,
             limits: f.limits,
             stops: f.plant.extra.stops.stops(),
-            realism: Realism3 {
+            realism: crate::realism::Realism {
                 sensors: f.sensors.sensors(),
                 force_sensor: f.sensors.force_sensor(),
                 actuators: a.extra.actuators(),
