@@ -12,7 +12,7 @@ use crate::realism::{ActuatorModel, LoadModel, Realism, StateSensor};
 use crate::scenario::{IntegratorConfig, Scenario, SignalSpec, SimConfig};
 use aeroarm_core::contact::{ContactLaw, ContactState, NormalForceLaw};
 use aeroarm_core::control::{ControlOutput, Controller, Measurement, ShippedController};
-use aeroarm_core::family::Planar;
+use aeroarm_core::family::{Family, Planar};
 use aeroarm_core::planar::{idx, Input, State};
 use aeroarm_core::plant::{Loads, Plant};
 use aeroarm_core::reference::ReferenceSample;
@@ -216,37 +216,32 @@ impl<R> Recorder<R> for NullRecorder {
     }
 }
 
-/// Metrics of a run, accumulated at every control sample (and exact contact time from switches).
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Metrics {
-    /// max |[x - x*, y - y*]| \[m\].
+/// The metrics every plant family keeps, written once and accumulated by one monitor
+/// ([`CommonMetrics::observe`]) at every control sample: position errors, contact (exact time
+/// from the located switches), the interaction metrics, saturated time per input (`M` inputs,
+/// in [`aeroarm_core::family::Family::INPUT_NAMES`] order), Prop. 1's numbers. A family's
+/// metrics ([`Metrics`], `Metrics3`) are this plus its own part, and read through to it
+/// (`Deref`), so `m.force_error` is the same field in every family.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CommonMetrics<const M: usize> {
+    /// max |p - p*| \[m\] (planar `|[x - x*, y - y*]|`, 3-D `|[x, y, z] - [x*, y*, z*]|`).
     pub max_position_error: f64,
-    /// max |theta| \[rad\].
-    pub max_abs_theta: f64,
-    /// max |f_e| applied \[N\].
-    pub max_abs_f_e: f64,
-    /// max |f_m| applied \[N\].
-    pub max_abs_f_m: f64,
-    /// max |[f_e, f_m]| applied \[N\] (compare with the Prop. 1 bound).
-    pub max_arm_force: f64,
-    /// max |[f_e, f_m]| commanded before clamping \[N\].
-    pub max_arm_force_commanded: f64,
-    /// max f_c \[N\], over the control samples.
-    pub max_f_c: f64,
+    /// |p - p*| at the last control sample \[m\].
+    pub final_position_error: f64,
     /// Start of the `after` window \[s\] ([`Model::metrics_after`]): the `*_after` metrics leave
     /// out what happens before it (a take-off transient, say).
     pub after: f64,
-    /// max |[x - x*, y - y*]| from `after` on \[m\]; `None` when the run ended before `after`
-    /// (never measured, not zero).
+    /// max |p - p*| from `after` on \[m\]; `None` when the run ended before `after` (never
+    /// measured, not zero).
     pub max_position_error_after: Option<f64>,
-    /// max |theta| from `after` on \[rad\]; `None` when the run ended before `after`.
-    pub max_abs_theta_after: Option<f64>,
-    /// |[x - x*, y - y*]| at the last control sample \[m\].
-    pub final_position_error: f64,
     /// Position error over the control samples out of contact (max and RMS) \[m\].
     pub free_flight: PhaseError,
     /// Position error over the control samples in contact (max and RMS) \[m\].
     pub in_contact: PhaseError,
+    /// max f_c \[N\], over the control samples.
+    pub max_f_c: f64,
+    /// f_c at the last control sample \[N\].
+    pub final_f_c: f64,
     /// Time in contact \[s\] (from the located switches).
     pub time_in_contact: f64,
     /// Number of contact onsets.
@@ -266,20 +261,216 @@ pub struct Metrics {
     /// contact with, where a force set point is given (f_c* > 0), `|f_c - f_c*|` within
     /// [`STEADY_FORCE_BAND`] of it. `None` when the run does not end in steady contact.
     pub steady_contact_since: Option<f64>,
-    /// Mechanical energy the arm actuators put through their joints, `∫ |f_e d_e_dot| + |f_m
-    /// d_m_dot| dt` over the control samples (rectangle rule at the control rate) \[J\].
+    /// Mechanical energy the arm actuators put through their joints, `∫ sum_j |f_j d_j_dot| dt`
+    /// over the control samples (rectangle rule at the control rate) \[J\].
     pub arm_energy: f64,
-    /// Fraction of time each input [T, F, f_m, f_e] was clamped.
-    pub saturation_fraction: [f64; 4],
-    /// Time each input [T, F, f_m, f_e] was clamped \[s\]: the hold time of every control sample
-    /// whose command was outside its range (the last sample, at t = duration, holds for 0 s).
-    pub saturation_seconds: [f64; 4],
-    /// First control sample at which each input [T, F, f_m, f_e] was clamped \[s\].
-    pub saturation_first_t: [Option<f64>; 4],
-    /// Control samples where assumption (15) failed (`|v_c| = 0` or `|T_c - f_m| = 0`).
+    /// Fraction of the control samples each input was clamped.
+    pub saturation_fraction: [f64; M],
+    /// Time each input was clamped \[s\]: the hold time of every control sample whose command
+    /// was outside its range (the last sample, at t = duration, holds for 0 s).
+    pub saturation_seconds: [f64; M],
+    /// First control sample at which each input was clamped \[s\].
+    pub saturation_first_t: [Option<f64>; M],
+    /// Control samples where assumption (15) failed (`|v_c| = 0`, or the thrust's root zero).
     pub assumption_15_violations: u64,
     /// First such sample \[s\].
     pub assumption_15_first_t: Option<f64>,
+    /// max |arm forces| applied \[N\] (planar `|[f_e, f_m]|`, 3-D `|[f_e, f_l, f_m]|`; compare
+    /// with the Prop. 1 bound).
+    pub max_arm_force: f64,
+    /// max |arm forces| commanded before clamping \[N\].
+    pub max_arm_force_commanded: f64,
+    /// Prop. 1's bound `m g + m |dd_arm*|_inf + sqrt2 lambda_2^m` for this scenario's gains and
+    /// references (the acceleration term through the hypot upper bound) \[N\]; NaN when the
+    /// law has none.
+    pub prop1_force_bound: f64,
+}
+
+impl<const M: usize> Default for CommonMetrics<M> {
+    fn default() -> Self {
+        Self {
+            max_position_error: 0.0,
+            final_position_error: 0.0,
+            after: 0.0,
+            max_position_error_after: None,
+            free_flight: PhaseError::default(),
+            in_contact: PhaseError::default(),
+            max_f_c: 0.0,
+            final_f_c: 0.0,
+            time_in_contact: 0.0,
+            contact_onsets: 0,
+            contact_releases: 0,
+            first_contact_t: None,
+            force_error: PhaseError::default(),
+            peak_impact_force: 0.0,
+            steady_contact_since: None,
+            arm_energy: 0.0,
+            saturation_fraction: [0.0; M],
+            saturation_seconds: [0.0; M],
+            saturation_first_t: [None; M],
+            assumption_15_violations: 0,
+            assumption_15_first_t: None,
+            max_arm_force: 0.0,
+            max_arm_force_commanded: 0.0,
+            prop1_force_bound: 0.0,
+        }
+    }
+}
+
+/// What a family reads off one control sample for the common monitor (the rest it takes from
+/// [`SampleAt`] and the reference's f_c*).
+#[derive(Clone, Copy, Debug)]
+pub struct Observed<'a> {
+    /// |p - p*| \[m\].
+    pub position_error: f64,
+    /// `sum_j |f_j d_j_dot|` over the arm joints with the applied forces \[W\].
+    pub arm_power: f64,
+    /// |arm forces| applied \[N\].
+    pub arm_force: f64,
+    /// |arm forces| commanded before clamping \[N\].
+    pub arm_force_commanded: f64,
+    /// Which inputs the sample clamped.
+    pub saturated: &'a [bool],
+    /// Whether assumption (15) failed at the sample.
+    pub assumption_15_violated: bool,
+}
+
+/// The monitor's private counters: per input, control samples clamped and grid steps held
+/// clamped (closed into [`CommonMetrics`]' saturation metrics by [`CommonMetrics::finish`]).
+#[derive(Clone, Debug)]
+pub struct SaturationCounts<const M: usize> {
+    samples: [u64; M],
+    steps: [u64; M],
+}
+
+impl<const M: usize> Default for SaturationCounts<M> {
+    fn default() -> Self {
+        Self { samples: [0; M], steps: [0; M] }
+    }
+}
+
+impl<const M: usize> CommonMetrics<M> {
+    /// The metrics at the start of a run: Prop. 1's bound \[N\], the `after` window \[s\], the
+    /// first contact (0 when the run starts in contact).
+    pub fn start(prop1_force_bound: f64, after: f64, first_contact_t: Option<f64>) -> Self {
+        Self { prop1_force_bound, after, first_contact_t, ..Self::default() }
+    }
+
+    /// The one monitor at one control sample of any family: `s` the sample, `target` its force
+    /// set point f_c* \[N\], `o` what the family read off it. A few comparisons, no allocation.
+    #[inline]
+    pub fn observe<F: Family>(
+        &mut self,
+        mon: &mut SaturationCounts<M>,
+        s: &SampleAt<'_, F>,
+        target: f64,
+        o: &Observed<'_>,
+    ) {
+        let (t, e) = (s.t, o.position_error);
+        self.max_position_error = self.max_position_error.max(e);
+        self.final_position_error = e;
+        if t >= self.after {
+            self.max_position_error_after = Some(self.max_position_error_after.map_or(e, |v| v.max(e)));
+        }
+        if s.in_contact {
+            self.in_contact.add(e);
+        } else {
+            self.free_flight.add(e);
+        }
+        self.max_f_c = self.max_f_c.max(s.f_c);
+        self.final_f_c = s.f_c;
+        self.max_arm_force = self.max_arm_force.max(o.arm_force);
+        self.max_arm_force_commanded = self.max_arm_force_commanded.max(o.arm_force_commanded);
+        for (i, sat) in o.saturated.iter().enumerate() {
+            if *sat {
+                mon.samples[i] += 1;
+                mon.steps[i] += s.hold_steps;
+                self.saturation_first_t[i].get_or_insert(t);
+            }
+        }
+        if o.assumption_15_violated {
+            self.assumption_15_violations += 1;
+            self.assumption_15_first_t.get_or_insert(t);
+        }
+        // interaction: force error, impact, steady contact, arm energy
+        let error = (s.f_c - target).abs();
+        if s.in_contact && target > 0.0 {
+            self.force_error.add(error);
+        }
+        if s.in_contact && s.onset.is_some_and(|t0| t - t0 <= IMPACT_WINDOW) {
+            self.peak_impact_force = self.peak_impact_force.max(s.f_c);
+        }
+        let (rel, abs) = STEADY_FORCE_BAND;
+        let steady = s.in_contact && (target <= 0.0 || error <= (rel * target).max(abs));
+        if !steady {
+            self.steady_contact_since = None;
+        } else if self.steady_contact_since.is_none() {
+            self.steady_contact_since = Some(t);
+        }
+        let hold = s.hold_steps as f64 * s.h;
+        self.arm_energy += hold * o.arm_power;
+    }
+
+    /// Close the saturation metrics at the end of a run of `samples` control samples, step `h`.
+    pub fn finish(&mut self, mon: &SaturationCounts<M>, samples: u64, h: f64) {
+        let samples = samples.max(1) as f64;
+        for i in 0..M {
+            self.saturation_fraction[i] = mon.samples[i] as f64 / samples;
+            self.saturation_seconds[i] = mon.steps[i] as f64 * h;
+        }
+    }
+
+    /// Time from the first contact onset to the start of the final stretch of steady contact
+    /// \[s\]; `None` without contact, or when the run does not end in steady contact.
+    pub fn time_to_steady_contact(&self) -> Option<f64> {
+        Some(self.steady_contact_since? - self.first_contact_t?).map(|d| d.max(0.0))
+    }
+
+    /// max |arm forces| applied over Prop. 1's bound (<= 1 when the bound held).
+    pub fn prop1_ratio(&self) -> f64 {
+        self.max_arm_force / self.prop1_force_bound
+    }
+    /// max |arm forces| commanded (planar: by eq. (7)), before clamping, over Prop. 1's bound.
+    pub fn prop1_ratio_commanded(&self) -> f64 {
+        self.max_arm_force_commanded / self.prop1_force_bound
+    }
+    /// Whether Prop. 1's bound applies to the law: it does for the paper's arm loop (eqs. 7-9)
+    /// and the laws that keep a bound of the same kind ([`Controller::arm_force_bound`]
+    /// `Some`); the force-regulating laws replace the arm loop and have none (the bound is NaN).
+    /// Where it does not apply, [`Self::prop1_bound_held`] means nothing and the summary's
+    /// `prop1_bound_held` is `null`.
+    pub fn prop1_applies(&self) -> bool {
+        self.prop1_force_bound.is_finite()
+    }
+    /// Whether the commanded arm forces stayed within Prop. 1's bound (the applied ones,
+    /// clamped componentwise, are never larger). Rounding slack: 1e-12 relative. False when the
+    /// bound does not apply ([`Self::prop1_applies`]): ask that first.
+    pub fn prop1_bound_held(&self) -> bool {
+        self.max_arm_force_commanded <= self.prop1_force_bound * (1.0 + 1e-12)
+    }
+}
+
+impl<const M: usize> ContactTally for CommonMetrics<M> {
+    #[inline]
+    fn tally(&mut self) -> (&mut u64, &mut u64, &mut Option<f64>, &mut f64) {
+        (&mut self.contact_onsets, &mut self.contact_releases, &mut self.first_contact_t, &mut self.time_in_contact)
+    }
+}
+
+/// Metrics of a planar run: the [`CommonMetrics`] of its four inputs `[T, F, f_m, f_e]`
+/// (`common`, read through) and the planar family's own.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Metrics {
+    /// What every family keeps.
+    pub common: CommonMetrics<4>,
+    /// max |theta| \[rad\].
+    pub max_abs_theta: f64,
+    /// max |f_e| applied \[N\].
+    pub max_abs_f_e: f64,
+    /// max |f_m| applied \[N\].
+    pub max_abs_f_m: f64,
+    /// max |theta| from `after` on \[rad\]; `None` when the run ended before `after`.
+    pub max_abs_theta_after: Option<f64>,
     /// Control samples where |v_c|^2 < f_e^2 (eq. 16's root clipped at zero; paper law only).
     pub vc_below_fe_samples: u64,
     /// First such sample \[s\].
@@ -287,9 +478,6 @@ pub struct Metrics {
     /// Largest `|f_e| - |v_c|` over those samples \[N\]: with the root clipped the achieved force
     /// `R(theta_c)[-f_e, T_c - f_m]` points along v_c with magnitude |f_e|, this much too large.
     pub vc_below_fe_max_excess: f64,
-    /// Prop. 1's bound `m g + m |[dd_e*, dd_m*]|_inf + sqrt2 lambda_2^m` for this scenario's
-    /// gains and references (the acceleration term through the hypot upper bound) \[N\].
-    pub prop1_force_bound: f64,
     /// First control sample with the UAV below the ground plane y = 0 \[s\]. Always monitored,
     /// with or without `[limits]` (which may stop the run there; without them it goes on).
     pub ground_crossed_t: Option<f64>,
@@ -299,6 +487,19 @@ pub struct Metrics {
     pub flipped_t: Option<f64>,
     /// theta at that sample \[rad\].
     pub flipped_theta: Option<f64>,
+}
+
+impl core::ops::Deref for Metrics {
+    type Target = CommonMetrics<4>;
+    fn deref(&self) -> &CommonMetrics<4> {
+        &self.common
+    }
+}
+
+impl core::ops::DerefMut for Metrics {
+    fn deref_mut(&mut self) -> &mut CommonMetrics<4> {
+        &mut self.common
+    }
 }
 
 /// Max and RMS of the UAV position error |[x - x*, y - y*]| over the control samples of one
@@ -331,38 +532,6 @@ impl PhaseError {
 pub const IMPACT_WINDOW: f64 = 0.5;
 /// Steady contact with a force set point: `|f_c - f_c*| <= max(5 % f_c*, 0.02 N)`.
 pub const STEADY_FORCE_BAND: (f64, f64) = (0.05, 0.02);
-
-impl Metrics {
-    /// Time from the first contact onset to the start of the final stretch of steady contact
-    /// \[s\]; `None` without contact, or when the run does not end in steady contact.
-    pub fn time_to_steady_contact(&self) -> Option<f64> {
-        Some(self.steady_contact_since? - self.first_contact_t?).map(|d| d.max(0.0))
-    }
-
-    /// `max |[f_e, f_m]|` applied over Prop. 1's bound (<= 1 when the bound held).
-    pub fn prop1_ratio(&self) -> f64 {
-        self.max_arm_force / self.prop1_force_bound
-    }
-    /// `max |[f_e, f_m]|` commanded by eq. (7), before clamping, over Prop. 1's bound.
-    pub fn prop1_ratio_commanded(&self) -> f64 {
-        self.max_arm_force_commanded / self.prop1_force_bound
-    }
-    /// Whether Prop. 1's bound applies to the law: it does for the paper's arm loop (eqs. 7-9)
-    /// and the laws that keep a bound of the same kind
-    /// ([`Controller::arm_force_bound`]
-    /// `Some`); the force-regulating laws replace the arm loop and have none (the bound is NaN).
-    /// Where it does not apply, [`Self::prop1_bound_held`] means nothing and the summary's
-    /// `prop1_bound_held` is `null`.
-    pub fn prop1_applies(&self) -> bool {
-        self.prop1_force_bound.is_finite()
-    }
-    /// Whether the arm forces eq. (7) commanded stayed within Prop. 1's bound (the applied ones,
-    /// clamped componentwise, are never larger). Rounding slack: 1e-12 relative. False when the
-    /// bound does not apply ([`Self::prop1_applies`]): ask that first.
-    pub fn prop1_bound_held(&self) -> bool {
-        self.max_arm_force_commanded <= self.prop1_force_bound * (1.0 + 1e-12)
-    }
-}
 
 /// Result of a completed run of family `F` (planar unless said otherwise; `RunReport3` is the
 /// 3-D one).
@@ -978,4 +1147,3 @@ pub fn run_model<F: RunFamily, C: Controller<F>, L: NormalForceLaw>(
     }
     Ok(data.report())
 }
-pub use crate::planar::SaturationCounts;

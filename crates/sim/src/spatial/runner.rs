@@ -19,8 +19,8 @@ use super::scenario::{Limits3, PlanePath, Reference3Spec, Scenario3};
 use crate::engine::{ContactTally, RowAt, RunFamily, SampleAt};
 use crate::integrate::{IntegrationError, Integrator, Stats, Switch};
 use crate::runner::{
-    run_model, Held, Model, PhaseError, Recorder, RunError, RunReport, SimData, Stepper, Stop, StopKind, IMPACT_WINDOW,
-    STEADY_FORCE_BAND,
+    run_model, CommonMetrics, Held, Model, Observed, Recorder, RunError, RunReport, SaturationCounts, SimData,
+    Stepper, Stop, StopKind,
 };
 use aeroarm_core::contact::{ContactLaw, ContactState, NormalForceLaw};
 use aeroarm_core::control::Controller;
@@ -155,14 +155,13 @@ impl Recorder<Row3> for MemoryRecorder3 {
     }
 }
 
-/// Metrics of a 3-D run, accumulated at every control sample (contact time from the located
-/// switches). Errors are Euclidean norms in 3-D; the arm force is `|[f_e, f_l, f_m]|`.
+/// Metrics of a 3-D run: the [`CommonMetrics`] of its seven inputs `[T, F_x, F_y, tau_z, f_m,
+/// f_l, f_e]` (`common`, read through; errors are Euclidean norms in 3-D, the arm force is
+/// `|[f_e, f_l, f_m]|`) and the 3-D family's own.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Metrics3 {
-    /// max |p - p*| \[m\].
-    pub max_position_error: f64,
-    /// |p - p*| at the last control sample \[m\].
-    pub final_position_error: f64,
+    /// What every family keeps.
+    pub common: CommonMetrics<7>,
     /// max tilt, the angle between z_b and z \[rad\].
     pub max_tilt: f64,
     /// max |yaw - yaw*| (wrapped to (-pi, pi]) \[rad\].
@@ -171,10 +170,6 @@ pub struct Metrics3 {
     pub final_yaw_error: f64,
     /// max |d - d*| per joint `[d_m, d_l, d_e]` \[m\].
     pub max_joint_error: [f64; 3],
-    /// Start of the `after` window \[s\] (the `*_after` metrics leave out what happens before).
-    pub after: f64,
-    /// max |p - p*| from `after` on \[m\]; `None` when the run ended before `after`.
-    pub max_position_error_after: Option<f64>,
     /// max tilt from `after` on \[rad\].
     pub max_tilt_after: Option<f64>,
     /// max |yaw - yaw*| from `after` on \[rad\].
@@ -183,48 +178,6 @@ pub struct Metrics3 {
     pub max_joint_error_after: Option<[f64; 3]>,
     /// max |f_m|, |f_l|, |f_e| applied \[N\].
     pub max_abs_arm: [f64; 3],
-    /// max |[f_e, f_l, f_m]| applied \[N\].
-    pub max_arm_force: f64,
-    /// max |[f_e, f_l, f_m]| commanded before clamping \[N\].
-    pub max_arm_force_commanded: f64,
-    /// Prop. 1's bound on |[f_e, f_l, f_m]| for this run's gains and references \[N\] (NaN when the
-    /// law has none).
-    pub prop1_force_bound: f64,
-    /// max f_c over the control samples \[N\].
-    pub max_f_c: f64,
-    /// f_c at the last control sample \[N\].
-    pub final_f_c: f64,
-    /// Position error out of contact (max, RMS).
-    pub free_flight: PhaseError,
-    /// Position error in contact (max, RMS).
-    pub in_contact: PhaseError,
-    /// Time in contact \[s\] (from the located switches).
-    pub time_in_contact: f64,
-    /// Contact onsets.
-    pub contact_onsets: u64,
-    /// Contact releases.
-    pub contact_releases: u64,
-    /// First contact onset \[s\] (0 when the run starts in contact).
-    pub first_contact_t: Option<f64>,
-    /// |f_c - f_c*| in contact where a set point is given (f_c* > 0) \[N\].
-    pub force_error: PhaseError,
-    /// Largest f_c within [`IMPACT_WINDOW`] of an onset \[N\].
-    pub peak_impact_force: f64,
-    /// Start of the final stretch of steady contact \[s\] (as the planar metric).
-    pub steady_contact_since: Option<f64>,
-    /// `∫ |f_e d_e_dot| + |f_l d_l_dot| + |f_m d_m_dot| dt` over the control samples \[J\].
-    pub arm_energy: f64,
-    /// Fraction of the control samples each input `[T, F_x, F_y, tau_z, f_m, f_l, f_e]` was
-    /// clamped.
-    pub saturation_fraction: [f64; 7],
-    /// Time each input was clamped \[s\].
-    pub saturation_seconds: [f64; 7],
-    /// First control sample at which each input was clamped \[s\].
-    pub saturation_first_t: [Option<f64>; 7],
-    /// Samples where the 3-D assumption (15) failed (|v_c| = 0 or the root s = 0).
-    pub assumption_15_violations: u64,
-    /// First such sample \[s\].
-    pub assumption_15_first_t: Option<f64>,
     /// Samples where |v_c|^2 < f_e^2 + f_l^2 (the root clipped at zero; paper law).
     pub vc_below_arm_samples: u64,
     /// First such sample \[s\].
@@ -241,28 +194,16 @@ pub struct Metrics3 {
     pub flipped_tilt: Option<f64>,
 }
 
-impl Metrics3 {
-    /// `max |[f_e, f_l, f_m]|` applied over Prop. 1's bound.
-    pub fn prop1_ratio(&self) -> f64 {
-        self.max_arm_force / self.prop1_force_bound
+impl core::ops::Deref for Metrics3 {
+    type Target = CommonMetrics<7>;
+    fn deref(&self) -> &CommonMetrics<7> {
+        &self.common
     }
-    /// `max |[f_e, f_l, f_m]|` commanded over Prop. 1's bound.
-    pub fn prop1_ratio_commanded(&self) -> f64 {
-        self.max_arm_force_commanded / self.prop1_force_bound
-    }
-    /// Whether Prop. 1's bound applies to the law (a finite bound; as the planar
-    /// [`Metrics::prop1_applies`](crate::runner::Metrics::prop1_applies)).
-    pub fn prop1_applies(&self) -> bool {
-        self.prop1_force_bound.is_finite()
-    }
-    /// Whether the commanded arm forces stayed within Prop. 1's bound (1e-12 relative slack).
-    /// False when the bound does not apply ([`Self::prop1_applies`]).
-    pub fn prop1_bound_held(&self) -> bool {
-        self.max_arm_force_commanded <= self.prop1_force_bound * (1.0 + 1e-12)
-    }
-    /// From the first onset to the start of the final stretch of steady contact \[s\].
-    pub fn time_to_steady_contact(&self) -> Option<f64> {
-        Some(self.steady_contact_since? - self.first_contact_t?).map(|d| d.max(0.0))
+}
+
+impl core::ops::DerefMut for Metrics3 {
+    fn deref_mut(&mut self) -> &mut CommonMetrics<7> {
+        &mut self.common
     }
 }
 
@@ -379,112 +320,60 @@ fn make_row3<L: NormalForceLaw>(
     }
 }
 
-/// The run's monitor: every metric at every control sample; saturation counters per input.
-#[derive(Clone, Debug, Default)]
-pub struct Monitor3 {
-    samples: [u64; 7],
-    steps: [u64; 7],
-}
-
-impl Monitor3 {
-    fn accumulate(
-        &mut self,
-        m: &mut Metrics3,
-        s: &SampleAt<'_, Spatial>,
-        r: &ReferenceSample3,
-        c: &ControlOutput3,
-        u: &Input3,
-    ) {
-        let onset = s.onset;
-        let (x, t) = (s.x, s.t);
-        let p = x.fixed_rows::<3>(idx3::P);
-        let e = Vector3::new(p[0] - r.x.value, p[1] - r.y.value, p[2] - r.z.value).norm();
-        let tilt = tilt_of(x);
-        let (q, _) = q_of(x);
-        let yaw_e = wrap_pi(q[q3::YAW] - r.yaw.value).abs();
-        let je = [
-            (x[idx3::D_M] - r.d_m.value).abs(),
-            (x[idx3::D_L] - r.d_l.value).abs(),
-            (x[idx3::D_E] - r.d_e.value).abs(),
-        ];
-        m.max_position_error = m.max_position_error.max(e);
-        m.final_position_error = e;
-        m.max_tilt = m.max_tilt.max(tilt);
-        m.max_yaw_error = m.max_yaw_error.max(yaw_e);
-        m.final_yaw_error = yaw_e;
-        for (mx, e) in m.max_joint_error.iter_mut().zip(je) {
+/// The 3-D family's part of the monitor at one control sample (the common part is
+/// [`CommonMetrics::observe`]): tilt, heading and joint errors, the arm's components, the
+/// clipped root, the ground and a flip.
+#[inline]
+fn spatial_part(m: &mut Metrics3, s: &SampleAt<'_, Spatial>, r: &ReferenceSample3, c: &ControlOutput3, u: &Input3) {
+    let (x, t) = (s.x, s.t);
+    let p = x.fixed_rows::<3>(idx3::P);
+    let tilt = tilt_of(x);
+    let (q, _) = q_of(x);
+    let yaw_e = wrap_pi(q[q3::YAW] - r.yaw.value).abs();
+    let je = [
+        (x[idx3::D_M] - r.d_m.value).abs(),
+        (x[idx3::D_L] - r.d_l.value).abs(),
+        (x[idx3::D_E] - r.d_e.value).abs(),
+    ];
+    m.max_tilt = m.max_tilt.max(tilt);
+    m.max_yaw_error = m.max_yaw_error.max(yaw_e);
+    m.final_yaw_error = yaw_e;
+    for (mx, e) in m.max_joint_error.iter_mut().zip(je) {
+        *mx = mx.max(e);
+    }
+    if p[2] < 0.0 && m.ground_crossed_t.is_none() {
+        m.ground_crossed_t = Some(t);
+        m.ground_crossed_z = Some(p[2]);
+    }
+    if tilt > core::f64::consts::FRAC_PI_2 && m.flipped_t.is_none() {
+        m.flipped_t = Some(t);
+        m.flipped_tilt = Some(tilt);
+    }
+    if t >= m.after {
+        let up = |v: Option<f64>, x: f64| Some(v.map_or(x, |v| v.max(x)));
+        m.max_tilt_after = up(m.max_tilt_after, tilt);
+        m.max_yaw_error_after = up(m.max_yaw_error_after, yaw_e);
+        let mut j = m.max_joint_error_after.unwrap_or([0.0; 3]);
+        for (mx, e) in j.iter_mut().zip(je) {
             *mx = mx.max(e);
         }
-        if p[2] < 0.0 && m.ground_crossed_t.is_none() {
-            m.ground_crossed_t = Some(t);
-            m.ground_crossed_z = Some(p[2]);
-        }
-        if tilt > core::f64::consts::FRAC_PI_2 && m.flipped_t.is_none() {
-            m.flipped_t = Some(t);
-            m.flipped_tilt = Some(tilt);
-        }
-        if t >= m.after {
-            let up = |v: Option<f64>, x: f64| Some(v.map_or(x, |v| v.max(x)));
-            m.max_position_error_after = up(m.max_position_error_after, e);
-            m.max_tilt_after = up(m.max_tilt_after, tilt);
-            m.max_yaw_error_after = up(m.max_yaw_error_after, yaw_e);
-            let mut j = m.max_joint_error_after.unwrap_or([0.0; 3]);
-            for (mx, e) in j.iter_mut().zip(je) {
-                *mx = mx.max(e);
-            }
-            m.max_joint_error_after = Some(j);
-        }
-        if s.in_contact {
-            m.in_contact.add(e);
-        } else {
-            m.free_flight.add(e);
-        }
-        m.max_f_c = m.max_f_c.max(s.f_c);
-        m.final_f_c = s.f_c;
-        for (mx, v) in m.max_abs_arm.iter_mut().zip([u.f_m, u.f_l, u.f_e]) {
-            *mx = mx.max(v.abs());
-        }
-        let norm3 = |a: f64, b: f64, c: f64| a.hypot(b).hypot(c);
-        m.max_arm_force = m.max_arm_force.max(norm3(u.f_e, u.f_l, u.f_m));
-        let cm = &c.commanded;
-        m.max_arm_force_commanded = m.max_arm_force_commanded.max(norm3(cm.f_e, cm.f_l, cm.f_m));
-        for (i, sat) in c.saturated.iter().enumerate() {
-            if *sat {
-                self.samples[i] += 1;
-                self.steps[i] += s.hold_steps;
-                m.saturation_first_t[i].get_or_insert(t);
-            }
-        }
-        if c.assumption_15_violated {
-            m.assumption_15_violations += 1;
-            m.assumption_15_first_t.get_or_insert(t);
-        }
-        if c.vc_below_arm {
-            m.vc_below_arm_samples += 1;
-            m.vc_below_arm_first_t.get_or_insert(t);
-            let excess = c.input.f_e.hypot(c.input.f_l) - norm3(c.v_c[0], c.v_c[1], c.v_c[2]);
-            m.vc_below_arm_max_excess = m.vc_below_arm_max_excess.max(excess);
-        }
-        // interaction: force error, impact, steady contact, arm energy
-        let target = r.f_c.value;
-        let error = (s.f_c - target).abs();
-        if s.in_contact && target > 0.0 {
-            m.force_error.add(error);
-        }
-        if s.in_contact && onset.is_some_and(|t0| t - t0 <= IMPACT_WINDOW) {
-            m.peak_impact_force = m.peak_impact_force.max(s.f_c);
-        }
-        let (rel, abs) = STEADY_FORCE_BAND;
-        let steady = s.in_contact && (target <= 0.0 || error <= (rel * target).max(abs));
-        if !steady {
-            m.steady_contact_since = None;
-        } else if m.steady_contact_since.is_none() {
-            m.steady_contact_since = Some(t);
-        }
-        let rates = x.fixed_rows::<3>(idx3::JOINT_RATES);
-        let hold = s.hold_steps as f64 * s.h;
-        m.arm_energy += hold * ((u.f_m * rates[0]).abs() + (u.f_l * rates[1]).abs() + (u.f_e * rates[2]).abs());
+        m.max_joint_error_after = Some(j);
     }
+    for (mx, v) in m.max_abs_arm.iter_mut().zip([u.f_m, u.f_l, u.f_e]) {
+        *mx = mx.max(v.abs());
+    }
+    if c.vc_below_arm {
+        m.vc_below_arm_samples += 1;
+        m.vc_below_arm_first_t.get_or_insert(t);
+        let excess = c.input.f_e.hypot(c.input.f_l) - norm3(c.v_c[0], c.v_c[1], c.v_c[2]);
+        m.vc_below_arm_max_excess = m.vc_below_arm_max_excess.max(excess);
+    }
+}
+
+/// `|[a, b, c]|` as `hypot(hypot(a, b), c)`.
+#[inline]
+fn norm3(a: f64, b: f64, c: f64) -> f64 {
+    a.hypot(b).hypot(c)
 }
 
 impl Scenario3 {
@@ -517,7 +406,7 @@ impl Scenario3 {
 impl ContactTally for Metrics3 {
     #[inline]
     fn tally(&mut self) -> (&mut u64, &mut u64, &mut Option<f64>, &mut f64) {
-        (&mut self.contact_onsets, &mut self.contact_releases, &mut self.first_contact_t, &mut self.time_in_contact)
+        self.common.tally()
     }
 }
 
@@ -528,7 +417,7 @@ impl RunFamily for Spatial {
     type Signal = dyn ReferenceSignal3 + Send + Sync;
     type Envelope = Limits3;
     type Metrics = Metrics3;
-    type Monitor = Monitor3;
+    type Monitor = SaturationCounts<7>;
     type Row = Row3;
     type Stops = JointStops<3>;
 
@@ -551,25 +440,34 @@ impl RunFamily for Spatial {
         envelope_violation3(envelope, x, t)
     }
     fn initial_metrics(prop1_force_bound: f64, after: f64, first_contact_t: Option<f64>) -> Metrics3 {
-        Metrics3 { prop1_force_bound, after, first_contact_t, ..Metrics3::default() }
+        Metrics3 { common: CommonMetrics::start(prop1_force_bound, after, first_contact_t), ..Metrics3::default() }
     }
     #[inline]
     fn monitor(
-        mon: &mut Monitor3,
+        mon: &mut SaturationCounts<7>,
         m: &mut Metrics3,
         s: &SampleAt<'_, Self>,
         r: &ReferenceSample3,
         c: &ControlOutput3,
         u: &Input3,
     ) {
-        mon.accumulate(m, s, r, c, u);
+        let x = s.x;
+        let p = x.fixed_rows::<3>(idx3::P);
+        let rates = x.fixed_rows::<3>(idx3::JOINT_RATES);
+        let cm = &c.commanded;
+        let observed = Observed {
+            position_error: Vector3::new(p[0] - r.x.value, p[1] - r.y.value, p[2] - r.z.value).norm(),
+            arm_power: (u.f_m * rates[0]).abs() + (u.f_l * rates[1]).abs() + (u.f_e * rates[2]).abs(),
+            arm_force: norm3(u.f_e, u.f_l, u.f_m),
+            arm_force_commanded: norm3(cm.f_e, cm.f_l, cm.f_m),
+            saturated: &c.saturated,
+            assumption_15_violated: c.assumption_15_violated,
+        };
+        m.common.observe(mon, s, r.f_c.value, &observed);
+        spatial_part(m, s, r, c, u);
     }
-    fn finish(mon: &Monitor3, m: &mut Metrics3, samples: u64, h: f64) {
-        let samples = samples.max(1) as f64;
-        for i in 0..7 {
-            m.saturation_fraction[i] = mon.samples[i] as f64 / samples;
-            m.saturation_seconds[i] = mon.steps[i] as f64 * h;
-        }
+    fn finish(mon: &SaturationCounts<7>, m: &mut Metrics3, samples: u64, h: f64) {
+        m.common.finish(mon, samples, h);
     }
     fn row<L: NormalForceLaw>(plant: &Plant3<L>, signal: &Self::Signal, at: &RowAt<'_, Self>) -> Row3 {
         let (q, qd) = q_of(&at.measured.state);
