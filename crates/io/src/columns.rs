@@ -1,6 +1,7 @@
 //! The one table of `trajectory.csv` columns: name, unit, description and how to read the value
 //! from a runner [`Row`]. Everything that writes or reads a column goes through [`Col`].
 
+use aeroarm_core::family::{Family, Planar};
 use aeroarm_sim::runner::Row;
 
 /// One output column of rows `R` (the planar runner's [`Row`] unless said otherwise; the 3-D
@@ -32,115 +33,126 @@ pub trait Tabled: Sized + 'static {
     const COLUMNS: &'static [Column<Self>];
 }
 
-impl Tabled for Row {
-    const COLUMNS: &'static [Column<Row>] = &COLUMNS;
-}
-
 impl<R> core::fmt::Debug for Column<R> {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.debug_struct("Column").field("name", &self.name).field("unit", &self.unit).finish()
     }
 }
 
+/// The one way a family declares its `trajectory.csv` table: `columns! { Col, COLUMNS, Row; ... }`
+/// makes the handle enum `Col` (one variant per column, `col as usize` its index), the table
+/// `COLUMNS: [Column<Row>; Col::COUNT]` in file order, the handle's lookups (`info`, `name`,
+/// `unit`, `get`, `from_name`, `COUNT`, `ALL`) and `Row`'s [`Tabled`] impl. Each entry is
+/// `Variant name unit description |row| value;`, `name` any constant `&str` expression, so that
+/// the state and input columns take their names from the family's one list
+/// ([`aeroarm_core::family::Family::STATE_NAMES`], `INPUT_NAMES`).
 macro_rules! columns {
-    ($( $(#[$m:meta])* $var:ident $name:literal $unit:literal $desc:literal |$r:ident| $get:expr; )*) => {
-        /// A column of `trajectory.csv`, in file order: the typed handle every reader and writer
-        /// uses instead of the name. `col as usize` is its index in [`COLUMNS`].
+    ($col:ident, $table:ident, $row:ty; $( $var:ident ($name:expr) $unit:literal $desc:literal |$r:ident| $get:expr; )*) => {
+        #[doc = concat!("A column of `trajectory.csv` of a [`", stringify!($row), "`], in file order: the typed \
+            handle every reader and writer uses instead of the name. `col as usize` is its index in [`",
+            stringify!($table), "`].")]
         #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
         #[repr(u8)]
-        pub enum Col {
+        pub enum $col {
             $( #[doc = $desc] $var, )*
         }
 
-        /// The columns of `trajectory.csv`, in file order (indexed by [`Col`]): the scenario
-        /// contract's columns, then extensions.
-        pub const COLUMNS: [Column; Col::COUNT] = [
-            $( Column { name: $name, unit: $unit, description: $desc, get: |$r: &Row| $get }, )*
+        #[doc = concat!("The columns of `trajectory.csv` of a [`", stringify!($row), "`], in file order (indexed \
+            by [`", stringify!($col), "`]): the scenario contract's columns, then extensions.")]
+        pub const $table: [Column<$row>; $col::COUNT] = [
+            $( Column { name: $name, unit: $unit, description: $desc, get: |$r: &$row| $get }, )*
         ];
 
-        impl Col {
+        impl $col {
             /// Number of columns.
-            pub const COUNT: usize = [$( $name ),*].len();
+            pub const COUNT: usize = [$( $desc ),*].len();
             /// Every column, in file order.
-            pub const ALL: [Col; Col::COUNT] = [ $( Col::$var, )* ];
+            pub const ALL: [$col; $col::COUNT] = [ $( $col::$var, )* ];
+            /// Its entry in the table.
+            pub const fn info(self) -> &'static Column<$row> {
+                &$table[self as usize]
+            }
+            /// Header name.
+            pub const fn name(self) -> &'static str {
+                self.info().name
+            }
+            /// Unit.
+            pub const fn unit(self) -> &'static str {
+                self.info().unit
+            }
+            /// The value in `row`.
+            #[inline]
+            pub fn get(self, row: &$row) -> f64 {
+                (self.info().get)(row)
+            }
+            /// The column with header name `name`.
+            pub fn from_name(name: &str) -> Option<$col> {
+                $col::ALL.into_iter().find(|c| c.name() == name)
+            }
+        }
+
+        impl $crate::columns::Tabled for $row {
+            const COLUMNS: &'static [Column<$row>] = &$table;
         }
     };
 }
+pub(crate) use columns;
 
-impl Col {
-    /// Its entry in [`COLUMNS`].
-    pub const fn info(self) -> &'static Column {
-        &COLUMNS[self as usize]
-    }
-    /// Header name.
-    pub const fn name(self) -> &'static str {
-        self.info().name
-    }
-    /// Unit.
-    pub const fn unit(self) -> &'static str {
-        self.info().unit
-    }
-    /// The value in `row`.
-    #[inline]
-    pub fn get(self, row: &Row) -> f64 {
-        (self.info().get)(row)
-    }
-    /// The column with header name `name`.
-    pub fn from_name(name: &str) -> Option<Col> {
-        Col::ALL.into_iter().find(|c| c.name() == name)
-    }
-}
+/// The planar state's names ([`Family::STATE_NAMES`]) and inputs' ([`Family::INPUT_NAMES`]).
+const S: &[&str] = Planar::STATE_NAMES;
+const I: &[&str] = Planar::INPUT_NAMES;
 
 columns! {
-    Time "t" "s" "time" |r| r.t;
-    X "x" "m" "UAV position x" |r| r.state[0];
-    Y "y" "m" "UAV position y (altitude)" |r| r.state[1];
-    Theta "theta" "rad" "UAV attitude theta" |r| r.state[2];
-    Dm "d_m" "m" "arm joint d_m" |r| r.state[3];
-    De "d_e" "m" "arm joint d_e" |r| r.state[4];
-    XDot "x_dot" "m/s" "rate of x" |r| r.state[5];
-    YDot "y_dot" "m/s" "rate of y" |r| r.state[6];
-    ThetaDot "theta_dot" "rad/s" "rate of theta" |r| r.state[7];
-    DmDot "d_m_dot" "m/s" "rate of d_m" |r| r.state[8];
-    DeDot "d_e_dot" "m/s" "rate of d_e" |r| r.state[9];
-    XRef "x_ref" "m" "reference x*" |r| r.reference.x.value;
-    YRef "y_ref" "m" "reference y*" |r| r.reference.y.value;
-    DmRef "d_m_ref" "m" "reference d_m*" |r| r.reference.d_m.value;
-    DeRef "d_e_ref" "m" "reference d_e*" |r| r.reference.d_e.value;
-    ThetaC "theta_c" "rad" "commanded attitude theta_c (NaN for open loop)" |r| r.control.theta_c;
-    Thrust "T" "N" "applied propeller thrust T" |r| r.applied.thrust;
-    Flap "F" "N" "applied flap force F" |r| r.applied.flap;
-    Fm "f_m" "N" "applied arm joint force f_m" |r| r.applied.f_m;
-    Fe "f_e" "N" "applied arm joint force f_e" |r| r.applied.f_e;
-    Fc "f_c" "N" "contact force f_c" |r| r.contact.force;
-    Xe "x_e" "m" "end-effector position x (p_e^i)" |r| r.effector[0];
-    Ye "y_e" "m" "end-effector position y (p_e^i)" |r| r.effector[1];
-    Penetration "penetration" "m" "penetration x_e - wall_x" |r| r.contact.penetration;
-    PenetrationRate "penetration_rate" "m/s" "rate of the penetration" |r| r.contact.penetration_rate;
-    Contact "contact" "" "1 in contact, 0 not" |r| if r.contact.active { 1.0 } else { 0.0 };
-    ThrustCmd "T_cmd" "N" "commanded T before clamping" |r| r.control.commanded.thrust;
-    FlapCmd "F_cmd" "N" "commanded F before clamping" |r| r.control.commanded.flap;
-    FmCmd "f_m_cmd" "N" "commanded f_m before clamping" |r| r.control.commanded.f_m;
-    FeCmd "f_e_cmd" "N" "commanded f_e before clamping" |r| r.control.commanded.f_e;
-    VcX "v_c_x" "N" "control vector v_c, x" |r| r.control.v_c[0];
-    VcY "v_c_y" "N" "control vector v_c, y" |r| r.control.v_c[1];
-    Friction "f_t" "N" "wall friction on the end effector" |r| r.friction;
-    FUavX "f_uav_x" "N" "disturbance force on the UAV, x" |r| r.external.uav[0];
-    FUavY "f_uav_y" "N" "disturbance force on the UAV, y" |r| r.external.uav[1];
-    FEffX "f_eff_x" "N" "disturbance force on the end effector, x" |r| r.external.effector[0];
-    FEffY "f_eff_y" "N" "disturbance force on the end effector, y" |r| r.external.effector[1];
-    XMeas "x_meas" "m" "x as measured at the latest control sample" |r| r.measured.state[0];
-    YMeas "y_meas" "m" "y as measured" |r| r.measured.state[1];
-    ThetaMeas "theta_meas" "rad" "theta as measured" |r| r.measured.state[2];
-    DmMeas "d_m_meas" "m" "d_m as measured" |r| r.measured.state[3];
-    DeMeas "d_e_meas" "m" "d_e as measured" |r| r.measured.state[4];
-    FcRef "f_c_ref" "N" "contact-force set point f_c* ([reference] f_c)" |r| r.reference.f_c.value;
-    FcMeas "f_c_meas" "N" "force sensor's contact-force reading at the latest control sample" |r| r.measured.contact_force;
-    FcEst "f_c_est" "N" "the law's contact-force estimate (NaN unless it estimates one)" |r| r.control.diagnostics.f_c_estimate;
-    KEst "k_est" "N/m" "the law's wall-stiffness estimate (NaN unless it estimates one)" |r| r.control.diagnostics.stiffness_estimate;
-    TankEnergy "tank_energy" "J" "energy in the law's tank (NaN unless it has one)" |r| r.control.diagnostics.tank_energy;
-    WallX "wall_x" "m" "wall position x_bar at t (moves with a moving wall; NaN without a wall)" |r| r.wall_x;
-    DeCmd "d_e_cmd" "m" "the d_e set point the law commanded where it is not d_e* (admittance: d_e* - x_a; guarded approach: its stroke end; NaN otherwise)" |r| r.control.diagnostics.d_e_command;
+    Col, COLUMNS, Row;
+    Time ("t") "s" "time" |r| r.t;
+    X (S[0]) "m" "UAV position x" |r| r.state[0];
+    Y (S[1]) "m" "UAV position y (altitude)" |r| r.state[1];
+    Theta (S[2]) "rad" "UAV attitude theta" |r| r.state[2];
+    Dm (S[3]) "m" "arm joint d_m" |r| r.state[3];
+    De (S[4]) "m" "arm joint d_e" |r| r.state[4];
+    XDot (S[5]) "m/s" "rate of x" |r| r.state[5];
+    YDot (S[6]) "m/s" "rate of y" |r| r.state[6];
+    ThetaDot (S[7]) "rad/s" "rate of theta" |r| r.state[7];
+    DmDot (S[8]) "m/s" "rate of d_m" |r| r.state[8];
+    DeDot (S[9]) "m/s" "rate of d_e" |r| r.state[9];
+    XRef ("x_ref") "m" "reference x*" |r| r.reference.x.value;
+    YRef ("y_ref") "m" "reference y*" |r| r.reference.y.value;
+    DmRef ("d_m_ref") "m" "reference d_m*" |r| r.reference.d_m.value;
+    DeRef ("d_e_ref") "m" "reference d_e*" |r| r.reference.d_e.value;
+    ThetaC ("theta_c") "rad" "commanded attitude theta_c (NaN for open loop)" |r| r.control.theta_c;
+    Thrust (I[0]) "N" "applied propeller thrust T" |r| r.applied.thrust;
+    Flap (I[1]) "N" "applied flap force F" |r| r.applied.flap;
+    Fm (I[2]) "N" "applied arm joint force f_m" |r| r.applied.f_m;
+    Fe (I[3]) "N" "applied arm joint force f_e" |r| r.applied.f_e;
+    Fc ("f_c") "N" "contact force f_c" |r| r.contact.force;
+    Xe ("x_e") "m" "end-effector position x (p_e^i)" |r| r.effector[0];
+    Ye ("y_e") "m" "end-effector position y (p_e^i)" |r| r.effector[1];
+    Penetration ("penetration") "m" "penetration x_e - wall_x" |r| r.contact.penetration;
+    PenetrationRate ("penetration_rate") "m/s" "rate of the penetration" |r| r.contact.penetration_rate;
+    Contact ("contact") "" "1 in contact, 0 not" |r| if r.contact.active { 1.0 } else { 0.0 };
+    ThrustCmd ("T_cmd") "N" "commanded T before clamping" |r| r.control.commanded.thrust;
+    FlapCmd ("F_cmd") "N" "commanded F before clamping" |r| r.control.commanded.flap;
+    FmCmd ("f_m_cmd") "N" "commanded f_m before clamping" |r| r.control.commanded.f_m;
+    FeCmd ("f_e_cmd") "N" "commanded f_e before clamping" |r| r.control.commanded.f_e;
+    VcX ("v_c_x") "N" "control vector v_c, x" |r| r.control.v_c[0];
+    VcY ("v_c_y") "N" "control vector v_c, y" |r| r.control.v_c[1];
+    Friction ("f_t") "N" "wall friction on the end effector" |r| r.friction;
+    FUavX ("f_uav_x") "N" "disturbance force on the UAV, x" |r| r.external.uav[0];
+    FUavY ("f_uav_y") "N" "disturbance force on the UAV, y" |r| r.external.uav[1];
+    FEffX ("f_eff_x") "N" "disturbance force on the end effector, x" |r| r.external.effector[0];
+    FEffY ("f_eff_y") "N" "disturbance force on the end effector, y" |r| r.external.effector[1];
+    XMeas ("x_meas") "m" "x as measured at the latest control sample" |r| r.measured.state[0];
+    YMeas ("y_meas") "m" "y as measured" |r| r.measured.state[1];
+    ThetaMeas ("theta_meas") "rad" "theta as measured" |r| r.measured.state[2];
+    DmMeas ("d_m_meas") "m" "d_m as measured" |r| r.measured.state[3];
+    DeMeas ("d_e_meas") "m" "d_e as measured" |r| r.measured.state[4];
+    FcRef ("f_c_ref") "N" "contact-force set point f_c* ([reference] f_c)" |r| r.reference.f_c.value;
+    FcMeas ("f_c_meas") "N" "force sensor's contact-force reading at the latest control sample" |r| r.measured.contact_force;
+    FcEst ("f_c_est") "N" "the law's contact-force estimate (NaN unless it estimates one)" |r| r.control.diagnostics.f_c_estimate;
+    KEst ("k_est") "N/m" "the law's wall-stiffness estimate (NaN unless it estimates one)" |r| r.control.diagnostics.stiffness_estimate;
+    TankEnergy ("tank_energy") "J" "energy in the law's tank (NaN unless it has one)" |r| r.control.diagnostics.tank_energy;
+    WallX ("wall_x") "m" "wall position x_bar at t (moves with a moving wall; NaN without a wall)" |r| r.wall_x;
+    DeCmd ("d_e_cmd") "m" "the d_e set point the law commanded where it is not d_e* (admittance: d_e* - x_a; guarded approach: its stroke end; NaN otherwise)" |r| r.control.diagnostics.d_e_command;
 }
 
 /// The columns the viewer draws (`view.html` and the live page's module, `crates/wasm`), in
