@@ -84,7 +84,12 @@ fn run_writes_the_3d_columns_and_summary() {
     assert_eq!(s["geometry"]["wall_point"], serde_json::json!([0.2, 0.0, 0.0]));
     assert!(s["geometry"]["wall_x"].is_null() && s["geometry"]["wall_moving"] == false);
     assert!(s["spatial"]["final_state"]["q"].as_array().unwrap().len() == 9);
-    assert!(s["max_abs_theta"].is_null(), "a planar-only key is null in 3-D");
+    // the planar family's part of the summary is absent from a 3-D one (not null)
+    let planar = ["actuators", "final_state", "max_abs_theta", "saturation_first_t", "saturation_fraction"];
+    for key in planar.iter().chain(&["saturation_seconds", "wall_x"]) {
+        assert!(s.get(key).is_none(), "the planar key `{key}` is in a 3-D summary: {}", s[key]);
+    }
+    assert!(s["spatial"]["saturation_fraction"]["tau_z"].is_number(), "the 3-D part has its seven inputs");
     assert!(s["contact_onsets"].as_u64().unwrap() >= 1);
     // the output directory is aeroarm's now: a second run replaces it, a foreign one is refused
     let o = aeroarm(&["run", &scn, "--out", out.to_str().unwrap(), "--quiet", "--no-plots", "--no-view"]);

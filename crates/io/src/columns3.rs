@@ -10,8 +10,8 @@
 
 use aeroarm_sim::spatial::Row3;
 
-pub use crate::columns::Column;
 use crate::columns::columns;
+pub use crate::columns::Column;
 use aeroarm_core::family::{Family, Spatial};
 
 /// The 3-D file coordinates' names (`[q, q_dot]`, the sensors' coordinates) and the inputs'

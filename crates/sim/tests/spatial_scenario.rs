@@ -188,10 +188,7 @@ fn every_key_lands_where_it_belongs() {
     assert_eq!((fs.noise, fs.bias, fs.bandwidth), (0.1, 0.05, 40.0));
     let d = s.realism.disturbances.as_ref().unwrap();
     assert_eq!(d.wind, [0.1, 0.2, 0.3]);
-    assert!(matches!(
-        d.gust,
-        aeroarm_sim::realism::Gust::Dryden { intensity: [0.4, 0.5, 0.6], correlation_time: 0.7 }
-    ));
+    assert!(matches!(d.gust, aeroarm_sim::realism::Gust::Dryden { intensity: [0.4, 0.5, 0.6], correlation_time: 0.7 }));
     assert_eq!(d.pulse.unwrap().force, [0.0, 1.0, 2.0]);
 }
 

@@ -406,7 +406,6 @@ impl ReferenceSignal for ReferenceSpec {
     }
 }
 
-
 /// A validated, ready-to-run scenario: the runtime types and, for reports, the few settings
 /// that have none (the controller's name and gains, the contact keys as written).
 #[derive(Clone, Debug)]

@@ -19,8 +19,8 @@ use super::scenario::{Limits3, PlanePath, Reference3Spec, Scenario3};
 use crate::engine::{ContactTally, RowAt, RunFamily, SampleAt};
 use crate::integrate::{IntegrationError, Integrator, Stats, Switch};
 use crate::runner::{
-    run_model, CommonMetrics, Held, Model, Observed, Recorder, RunError, RunReport, SaturationCounts, SimData,
-    Stepper, Stop, StopKind,
+    run_model, CommonMetrics, Held, Model, Observed, Recorder, RunError, RunReport, SaturationCounts, SimData, Stepper,
+    Stop, StopKind,
 };
 use aeroarm_core::contact::{ContactLaw, ContactState, NormalForceLaw};
 use aeroarm_core::control::Controller;
@@ -330,11 +330,8 @@ fn spatial_part(m: &mut Metrics3, s: &SampleAt<'_, Spatial>, r: &ReferenceSample
     let tilt = tilt_of(x);
     let (q, _) = q_of(x);
     let yaw_e = wrap_pi(q[q3::YAW] - r.yaw.value).abs();
-    let je = [
-        (x[idx3::D_M] - r.d_m.value).abs(),
-        (x[idx3::D_L] - r.d_l.value).abs(),
-        (x[idx3::D_E] - r.d_e.value).abs(),
-    ];
+    let je =
+        [(x[idx3::D_M] - r.d_m.value).abs(), (x[idx3::D_L] - r.d_l.value).abs(), (x[idx3::D_E] - r.d_e.value).abs()];
     m.max_tilt = m.max_tilt.max(tilt);
     m.max_yaw_error = m.max_yaw_error.max(yaw_e);
     m.final_yaw_error = yaw_e;

@@ -23,9 +23,8 @@
 
 use crate::scenario::{
     defaults, parse_text, read_path, table_text, validate_star, ActuatorDynamics, ContactName, DisturbanceSection,
-    ExtraKeys, Family, FamilyScenario, KappaSign, KeyError, Keyed, NominalSection,
-    PerInputTable, ScenarioError, SensorSection, SignalSpec, SimConfig, SimSection,
-    Validator,
+    ExtraKeys, Family, FamilyScenario, KappaSign, KeyError, Keyed, NominalSection, PerInputTable, ScenarioError,
+    SensorSection, SignalSpec, SimConfig, SimSection, Validator,
 };
 use aeroarm_core::contact::{ContactLaw, Friction};
 use aeroarm_core::math::NestedSaturation;
