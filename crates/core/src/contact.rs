@@ -26,6 +26,8 @@
 //! mode is valid; integrators locate the guard's zero inside a step and switch there. Within a mode
 //! the force law is the smooth continuation of the active branch.
 
+use crate::lanes::{Real, RealMask};
+
 /// A compliant normal-force law of a wall: the force `f_c` \[N\] pushing the end effector out of the
 /// wall as a function of the penetration `delta` \[m\] and its rate [m/s]. The shipped
 /// [`ContactLaw`] (Kelvin-Voigt, Hunt-Crossley) implements it; a law of your own (Hertz, a
@@ -81,7 +83,7 @@ impl NormalForceLaw for ContactLaw {
     fn branch_force(&self, delta: f64, delta_dot: f64) -> f64 {
         match *self {
             ContactLaw::None => 0.0,
-            ContactLaw::KelvinVoigt { stiffness, damping } => stiffness * delta + damping * delta_dot,
+            ContactLaw::KelvinVoigt { stiffness, damping } => kelvin_voigt_of(stiffness, damping, delta, delta_dot),
             ContactLaw::HuntCrossley { stiffness, damping, exponent } => {
                 let dn = libm::copysign(libm::pow(libm::fabs(delta), exponent), delta);
                 dn * (stiffness + damping * delta_dot)
@@ -96,7 +98,7 @@ impl NormalForceLaw for ContactLaw {
             // the force's sign for delta > 0, scaled to a length so both arguments share units
             ContactLaw::KelvinVoigt { stiffness, damping } => {
                 let scale = if stiffness > 0.0 { stiffness } else { 1.0 };
-                delta.min((stiffness * delta + damping * delta_dot) / scale)
+                kelvin_voigt_indicator_of(stiffness, damping, scale, delta, delta_dot)
             }
             ContactLaw::HuntCrossley { stiffness, damping, .. } => {
                 let scale = if stiffness > 0.0 { stiffness } else { 1.0 };
@@ -151,18 +153,41 @@ impl Friction {
     /// velocity `v` [m/s] along the wall. Always opposes the sliding: `f_t v <= 0`.
     #[inline]
     pub fn force(&self, f_c: f64, v: f64) -> f64 {
-        let mut f = -self.viscous * v;
-        if self.coulomb > 0.0 {
-            // The reciprocal depends on the parameter only: off the evaluation's dependency chain.
-            f -= self.coulomb * f_c.max(0.0) * crate::math::tanh(v * (1.0 / self.velocity_scale));
-        }
-        f
+        // The reciprocal depends on the parameter only: off the evaluation's dependency chain.
+        friction_of(self.viscous, self.coulomb, 1.0 / self.velocity_scale, self.coulomb > 0.0, f_c, v)
     }
 
     /// Whether there is any friction.
     pub fn exists(&self) -> bool {
         self.viscous != 0.0 || self.coulomb != 0.0
     }
+}
+
+/// [`Friction::force`] over a scalar `V` (`f64` or lanes, [`crate::lanes::Real`]):
+/// `-(mu_v v) - mu max(f_c, 0) tanh(v / v_s)`, the Coulomb part only where `coulomb_on`
+/// (`mu > 0`), with `inv_scale = 1 / v_s`. The one source of the friction law for the scalar
+/// and the batched plants.
+#[inline(always)]
+pub fn friction_of<V: Real>(viscous: V, coulomb: V, inv_scale: V, coulomb_on: V::Mask, f_c: V, v: V) -> V {
+    let f = -viscous * v;
+    if !coulomb_on.any() {
+        return f;
+    }
+    let with_coulomb = f - coulomb * f_c.max(V::splat(0.0)) * (v * inv_scale).tanh();
+    V::select(coulomb_on, with_coulomb, f)
+}
+
+/// The Kelvin-Voigt branch force `k delta + b delta_dot` \[N\] over a scalar `V`.
+#[inline(always)]
+pub fn kelvin_voigt_of<V: Real>(stiffness: V, damping: V, delta: V, delta_dot: V) -> V {
+    stiffness * delta + damping * delta_dot
+}
+
+/// The Kelvin-Voigt indicator `min(delta, (k delta + b delta_dot) / scale)` \[m\] over a scalar
+/// `V` (`scale = k`, or 1 for `k <= 0`: the force's sign as a length).
+#[inline(always)]
+pub fn kelvin_voigt_indicator_of<V: Real>(stiffness: V, damping: V, scale: V, delta: V, delta_dot: V) -> V {
+    delta.min(kelvin_voigt_of(stiffness, damping, delta, delta_dot) / scale)
 }
 
 /// Contact quantities at one instant (for output and monitors).

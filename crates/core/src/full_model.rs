@@ -45,6 +45,7 @@
 //! Euler-Lagrange residual of the energy functions, and energy conservation.
 
 use crate::kinematics::{point_bias_acceleration, point_jacobian, Frame};
+use crate::lanes::Real;
 use crate::params::PlantParams;
 use crate::{idx, Coords, Input};
 use nalgebra::{Matrix5, Matrix5x4, Vector2};
@@ -211,13 +212,14 @@ pub fn accelerations(
     }
 }
 
-/// The two point forces of the module doc's "Loads", inertial frame \[N\].
+/// The two point forces of the module doc's "Loads", inertial frame \[N\], over a scalar `V`
+/// (`f64` or lanes, [`crate::lanes::Real`]).
 #[derive(Clone, Copy, Debug)]
-struct PointLoads {
+pub struct PointLoads<V = f64> {
     /// Total force on the end effector F_e.
-    effector: [f64; 2],
+    pub effector: [V; 2],
     /// Force at the UAV c.g. F_b.
-    uav: [f64; 2],
+    pub uav: [V; 2],
 }
 
 /// The load terms of the body-frame right-hand side: `[w_t, w_n, fe_t, fe_n, fe_th]`, the
@@ -225,13 +227,14 @@ struct PointLoads {
 /// the effector's share in the (theta, d_m, d_e) rows. Two implementations, so the solve is
 /// compiled once for general point loads and once for the wall's normal force alone (the paper's
 /// case: fewer flops on the step's critical chain, the same numbers).
-trait LoadTerms {
-    fn terms(&self, s: f64, c: f64, a: f64, b: f64) -> [f64; 5];
+pub trait LoadTerms<V: Real> {
+    /// `[w_t, w_n, fe_t, fe_n, fe_th]` given `sin theta`, `cos theta`, `a = d_m - h`, `b = r + d_e`.
+    fn terms(&self, s: V, c: V, a: V, b: V) -> [V; 5];
 }
 
-impl LoadTerms for PointLoads {
+impl<V: Real> LoadTerms<V> for PointLoads<V> {
     #[inline(always)]
-    fn terms(&self, s: f64, c: f64, a: f64, b: f64) -> [f64; 5] {
+    fn terms(&self, s: V, c: V, a: V, b: V) -> [V; 5] {
         let [fex, fey] = self.effector;
         let (wx, wy) = (fex + self.uav[0], fey + self.uav[1]);
         let (w_t, w_n) = (c * wx + s * wy, c * wy - s * wx);
@@ -243,11 +246,11 @@ impl LoadTerms for PointLoads {
 
 /// The wall's normal force f_c alone: `F_e = [-f_c, 0]`, `F_b = 0`. Bit for bit what
 /// [`PointLoads`] gives for those forces (negation is exact; only the sign of a zero may differ).
-struct NormalForce(f64);
+pub struct NormalForce<V = f64>(pub V);
 
-impl LoadTerms for NormalForce {
+impl<V: Real> LoadTerms<V> for NormalForce<V> {
     #[inline(always)]
-    fn terms(&self, s: f64, c: f64, a: f64, b: f64) -> [f64; 5] {
+    fn terms(&self, s: V, c: V, a: V, b: V) -> [V; 5] {
         let f = self.0;
         let (t, n) = (-(c * f), s * f);
         [t, n, t, n, f * (s * b + c * a)]
@@ -330,15 +333,15 @@ pub fn accelerations_with_wall(
 
 /// Reciprocal pivots of the two constant 2x2 blocks of the body-frame mass matrix.
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct Pivots {
+pub struct Pivots<V = f64> {
     /// 1 / (M + m_m) [1/kg], pivot of the (a_t, d_e) block.
-    inv_m_plus_mm: f64,
+    pub inv_m_plus_mm: V,
     /// 1 / M [1/kg], pivot of the (a_n, d_m) block.
-    inv_m: f64,
+    pub inv_m: V,
     /// 1 / (m_m + m_e) [1/kg].
-    inv_ma: f64,
+    pub inv_ma: V,
     /// 1 / m_e [1/kg].
-    inv_me: f64,
+    pub inv_me: V,
 }
 
 /// The parameter-only part of [`accelerations`]: the reciprocal pivots of the body-frame
@@ -347,15 +350,29 @@ struct Pivots {
 /// Built by [`BodyFrameSolver::new`] from parameters with `M > 0`, `m_e > 0`, `m_m >= 0` and
 /// `I_theta > 0` (every valid scenario); a caller that evaluates many states of one plant can
 /// keep it and call [`BodyFrameSolver::accelerations`] directly.
+///
+/// Over a scalar `V` (`f64`, or one solver a lane, [`crate::lanes::Real`]); the constructors and
+/// the `accelerations*` methods are `f64`'s, [`BodyFrameSolver::inv_schur`] any scalar's.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BodyFrameSolver {
-    pivots: Pivots,
+pub struct BodyFrameSolver<V = f64> {
+    /// The reciprocal pivots.
+    pub pivots: Pivots<V>,
     /// m_m M / (M + m_m) \[kg\], coefficient of a^2 in the Schur complement.
-    schur_a2: f64,
+    pub schur_a2: V,
     /// m_m m_e / (m_m + m_e) \[kg\], coefficient of d_e^2 in the Schur complement.
-    schur_de2: f64,
+    pub schur_de2: V,
     /// I_theta = J_uav + J_m + J_e [kg m^2].
-    pitch_inertia: f64,
+    pub pitch_inertia: V,
+}
+
+impl<V: Real> BodyFrameSolver<V> {
+    /// The reciprocal Schur complement `1 / (I_theta + schur_a2 a^2 + schur_de2 d_e^2)` at
+    /// `a = d_m - h` \[m\], `d_e` \[m\] [1/(kg m^2)].
+    #[inline(always)]
+    pub fn inv_schur(&self, a: V, de: V) -> V {
+        let schur = self.pitch_inertia + self.schur_a2 * (a * a) + self.schur_de2 * (de * de);
+        V::splat(1.0) / schur
+    }
 }
 
 impl BodyFrameSolver {
@@ -391,9 +408,8 @@ impl BodyFrameSolver {
         uav: [f64; 2],
         p: &PlantParams,
     ) -> Coords {
-        let (a, de) = (q[idx::D_M] - p.h, q[idx::D_E]);
-        let schur = self.pitch_inertia + self.schur_a2 * (a * a) + self.schur_de2 * (de * de);
-        body_frame_solve(q, q_dot, u, &PointLoads { effector, uav }, p, &self.pivots, 1.0 / schur)
+        let inv_schur = self.inv_schur(q[idx::D_M] - p.h, q[idx::D_E]);
+        body_frame_solve(q, q_dot, u, &PointLoads { effector, uav }, p, &self.pivots, inv_schur)
     }
 
     /// [`BodyFrameSolver::accelerations`] with `(sin theta, cos theta)` given (the plant shares
@@ -411,9 +427,8 @@ impl BodyFrameSolver {
         uav: [f64; 2],
         p: &PlantParams,
     ) -> Coords {
-        let (a, de) = (q[idx::D_M] - p.h, q[idx::D_E]);
-        let schur = self.pitch_inertia + self.schur_a2 * (a * a) + self.schur_de2 * (de * de);
-        body_frame_solve_sc(s, c, q, q_dot, u, &PointLoads { effector, uav }, p, &self.pivots, 1.0 / schur)
+        let inv_schur = self.inv_schur(q[idx::D_M] - p.h, q[idx::D_E]);
+        body_frame_solve_sc(s, c, q, q_dot, u, &PointLoads { effector, uav }, p, &self.pivots, inv_schur)
     }
 
     /// [`BodyFrameSolver::accelerations_normal`] with `(sin theta, cos theta)` given: the same
@@ -430,9 +445,8 @@ impl BodyFrameSolver {
         f_c: f64,
         p: &PlantParams,
     ) -> Coords {
-        let (a, de) = (q[idx::D_M] - p.h, q[idx::D_E]);
-        let schur = self.pitch_inertia + self.schur_a2 * (a * a) + self.schur_de2 * (de * de);
-        body_frame_solve_sc(s, c, q, q_dot, u, &NormalForce(f_c), p, &self.pivots, 1.0 / schur)
+        let inv_schur = self.inv_schur(q[idx::D_M] - p.h, q[idx::D_E]);
+        body_frame_solve_sc(s, c, q, q_dot, u, &NormalForce(f_c), p, &self.pivots, inv_schur)
     }
 
     /// [`BodyFrameSolver::accelerations`] with the wall's normal force `f_c` \[N\] (pushing the end
@@ -440,9 +454,8 @@ impl BodyFrameSolver {
     /// with the load terms of the general case left out of the step's critical chain.
     #[inline]
     pub fn accelerations_normal(&self, q: &Coords, q_dot: &Coords, u: &Input, f_c: f64, p: &PlantParams) -> Coords {
-        let (a, de) = (q[idx::D_M] - p.h, q[idx::D_E]);
-        let schur = self.pitch_inertia + self.schur_a2 * (a * a) + self.schur_de2 * (de * de);
-        body_frame_solve(q, q_dot, u, &NormalForce(f_c), p, &self.pivots, 1.0 / schur)
+        let inv_schur = self.inv_schur(q[idx::D_M] - p.h, q[idx::D_E]);
+        body_frame_solve(q, q_dot, u, &NormalForce(f_c), p, &self.pivots, inv_schur)
     }
 }
 
@@ -453,7 +466,7 @@ fn body_frame_solve(
     q: &Coords,
     q_dot: &Coords,
     u: &Input,
-    loads: &impl LoadTerms,
+    loads: &impl LoadTerms<f64>,
     p: &PlantParams,
     piv: &Pivots,
     inv_schur: f64,
@@ -462,7 +475,7 @@ fn body_frame_solve(
     body_frame_solve_sc(s, c, q, q_dot, u, loads, p, piv, inv_schur)
 }
 
-/// [`body_frame_solve`] with `(sin theta, cos theta)` given.
+/// [`body_frame_solve`] with `(sin theta, cos theta)` given: [`body_frame_solve_of`] over `f64`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn body_frame_solve_sc(
@@ -471,11 +484,74 @@ fn body_frame_solve_sc(
     q: &Coords,
     q_dot: &Coords,
     u: &Input,
-    loads: &impl LoadTerms,
+    loads: &impl LoadTerms<f64>,
     p: &PlantParams,
     piv: &Pivots,
     inv_schur: f64,
 ) -> Coords {
+    let u = [u.thrust, u.flap, u.f_m, u.f_e];
+    let qdd = body_frame_solve_of(s, c, &(*q).into(), &(*q_dot).into(), &u, loads, &BodyConsts::of(p), piv, inv_schur);
+    Coords::from(qdd)
+}
+
+/// The plant parameters the closed-form solve reads, over a scalar `V` (`f64`, or one plant a
+/// lane): [`PlantParams`]' fields of the same names and units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BodyConsts<V = f64> {
+    /// Arm offset r along the body x axis \[m\].
+    pub r: V,
+    /// Arm offset h \[m\].
+    pub h: V,
+    /// Flap lever c \[m\].
+    pub c: V,
+    /// UAV mass M \[kg\].
+    pub uav_mass: V,
+    /// Link mass m_m \[kg\].
+    pub link_mass: V,
+    /// End-effector mass m_e \[kg\].
+    pub effector_mass: V,
+    /// Gravity g [m/s^2].
+    pub gravity: V,
+    /// Damping of `[x, y, theta, d_m, d_e]` (D, eq. 3).
+    pub damping: [V; 5],
+}
+
+impl BodyConsts {
+    /// The solve's parameters of `p`.
+    #[inline(always)]
+    pub fn of(p: &PlantParams) -> Self {
+        Self {
+            r: p.r,
+            h: p.h,
+            c: p.c,
+            uav_mass: p.uav_mass,
+            link_mass: p.link_mass,
+            effector_mass: p.effector_mass,
+            gravity: p.gravity,
+            damping: p.damping,
+        }
+    }
+}
+
+/// The body-frame right-hand side and the closed-form elimination of [`accelerations`] (which
+/// documents the method) over a scalar `V`: `q_ddot` from `(sin theta, cos theta)`, `q`, `q_dot`,
+/// `u = [T, F, f_m, f_e]` \[N\], the loads' body-frame terms, the parameters, the reciprocal
+/// pivots and the reciprocal Schur complement at `q`. The one source of the full model's
+/// dynamics for the scalar path (`V = f64`) and the batched plant ([`crate::planar::lanes`]):
+/// a lane performs the scalar operations of its trajectory, in the same order.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub fn body_frame_solve_of<V: Real>(
+    s: V,
+    c: V,
+    q: &[V; 5],
+    q_dot: &[V; 5],
+    u: &[V; 4],
+    loads: &impl LoadTerms<V>,
+    p: &BodyConsts<V>,
+    piv: &Pivots<V>,
+    inv_schur: V,
+) -> [V; 5] {
     let (mm, me) = (p.link_mass, p.effector_mass);
     let a = q[idx::D_M] - p.h;
     let b = p.r + q[idx::D_E];
@@ -485,28 +561,29 @@ fn body_frame_solve_sc(
     let (xd, yd, thd, ad, ld) = (q_dot[0], q_dot[1], q_dot[idx::THETA], q_dot[idx::D_M], q_dot[idx::D_E]);
     let g = p.gravity;
     let d = &p.damping;
+    let two = V::splat(2.0);
 
     // Velocity-product accelerations in the body frame: O_m (l = r, l_dot = 0), O_e (l = b).
     let thd2 = thd * thd;
-    let gm_t = -thd2 * p.r - 2.0 * thd * ad;
+    let gm_t = -thd2 * p.r - two * thd * ad;
     let gm_n = -thd2 * a;
-    let ge_t = -thd2 * b - 2.0 * thd * ad;
-    let ge_n = -thd2 * a + 2.0 * thd * ld;
+    let ge_t = -thd2 * b - two * thd * ad;
+    let ge_n = -thd2 * a + two * thd * ld;
 
     // Generalized loads (module doc, "Loads"): J_e^T F_e + J_b^T F_b, the x, y rows in body axes.
     // With F_e = [-f_c, 0], F_b = 0 every term is bit for bit the paper's normal-force term
     // (-C f_c, S f_c, f_c (S b + C a)): negation and adding a zero are exact.
     let [w_t, w_n, fe_t, fe_n, fe_th] = loads.terms(s, c, a, b);
 
-    // Right-hand side xi - C q_dot - G, rows (t, n, theta, d_m, d_e).
+    // Right-hand side xi - C q_dot - G, rows (t, n, theta, d_m, d_e); u = [T, F, f_m, f_e].
     let (dx, dy) = (d[idx::X] * xd, d[idx::Y] * yd);
-    let r_t = u.flap - (c * dx + s * dy) + w_t - (mm * gm_t + me * ge_t) - g * mt * s;
-    let r_n = u.thrust - (c * dy - s * dx) + w_n - (mm * gm_n + me * ge_n) - g * mt * c;
-    let r_th = p.c * u.flap - d[idx::THETA] * thd + fe_th
+    let r_t = u[1] - (c * dx + s * dy) + w_t - (mm * gm_t + me * ge_t) - g * mt * s;
+    let r_n = u[0] - (c * dy - s * dx) + w_n - (mm * gm_n + me * ge_n) - g * mt * c;
+    let r_th = p.c * u[1] - d[idx::THETA] * thd + fe_th
         - (mm * (p.r * gm_n - a * gm_t) + me * (b * ge_n - a * ge_t))
         - g * (c * bn - ma * a * s);
-    let r_dm = u.f_m - d[idx::D_M] * ad + fe_n - (mm * gm_n + me * ge_n) - g * ma * c;
-    let r_de = u.f_e - d[idx::D_E] * ld + fe_t - me * ge_t - g * me * s;
+    let r_dm = u[2] - d[idx::D_M] * ad + fe_n - (mm * gm_n + me * ge_n) - g * ma * c;
+    let r_de = u[3] - d[idx::D_E] * ld + fe_t - me * ge_t - g * me * s;
 
     // Eliminate the two 2x2 blocks: z = A^-1 r, y = A^-1 (theta column).
     let z_t = (r_t - r_de) * piv.inv_m_plus_mm;
@@ -521,7 +598,7 @@ fn body_frame_solve_sc(
     let thdd = (r_th - bz) * inv_schur;
     let a_t = z_t - y_t * thdd;
     let a_n = z_n;
-    Coords::new(c * a_t - s * a_n, s * a_t + c * a_n, thdd, z_dm - y_dm * thdd, z_de - y_de * thdd)
+    [c * a_t - s * a_n, s * a_t + c * a_n, thdd, z_dm - y_dm * thdd, z_de - y_de * thdd]
 }
 
 /// Generalized accelerations by the straightforward formulation: assemble `M(q)` from

@@ -6,6 +6,7 @@
 //!
 //! (The extracted text prints p_m^b as `[r, d_m h]`; the minus is lost: it is `[r, d_m - h]`.)
 
+use crate::lanes::Real;
 use crate::{idx, Coords};
 use nalgebra::{Matrix2x5, Matrix3x5, Vector2};
 
@@ -104,6 +105,14 @@ pub fn effector_x_and_rate(q: &Coords, q_dot: &Coords, r: f64, h: f64) -> (f64, 
 /// the same bits, as [`effector_x_and_rate`] and [`effector_x_and_velocity`].
 #[inline(always)]
 pub fn effector_x_and_velocity_sc(s: f64, c: f64, q: &Coords, q_dot: &Coords, r: f64, h: f64) -> (f64, f64, f64) {
+    effector_x_and_velocity_of(s, c, &(*q).into(), &(*q_dot).into(), r, h)
+}
+
+/// [`effector_x_and_velocity_sc`] over a scalar `V` (`f64` or lanes, [`crate::lanes::Real`]):
+/// `(x_e, x_e_dot, y_e_dot)` from `(sin theta, cos theta)`, `q`, `q_dot`, `r`, `h` (eq. 2). The
+/// one source of the contact kinematics for the scalar and the batched plant.
+#[inline(always)]
+pub fn effector_x_and_velocity_of<V: Real>(s: V, c: V, q: &[V; 5], q_dot: &[V; 5], r: V, h: V) -> (V, V, V) {
     let a = q[idx::D_M] - h;
     let b = r + q[idx::D_E];
     let xe = q[idx::X] + (c * b - s * a);
@@ -118,12 +127,7 @@ pub fn effector_x_and_velocity_sc(s: f64, c: f64, q: &Coords, q_dot: &Coords, r:
 #[inline]
 pub fn effector_x_and_velocity(q: &Coords, q_dot: &Coords, r: f64, h: f64) -> (f64, f64, f64) {
     let (s, c) = libm::sincos(q[idx::THETA]);
-    let a = q[idx::D_M] - h;
-    let b = r + q[idx::D_E];
-    let xe = q[idx::X] + (c * b - s * a);
-    let xe_dot = q_dot[idx::X] + (-s * b - c * a) * q_dot[idx::THETA] - s * q_dot[idx::D_M] + c * q_dot[idx::D_E];
-    let ye_dot = q_dot[idx::Y] + (c * b - s * a) * q_dot[idx::THETA] + c * q_dot[idx::D_M] + s * q_dot[idx::D_E];
-    (xe, xe_dot, ye_dot)
+    effector_x_and_velocity_sc(s, c, q, q_dot, r, h)
 }
 
 #[cfg(test)]

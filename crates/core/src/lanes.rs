@@ -1,5 +1,7 @@
-//! `L` values side by side: the structure-of-arrays scalar of the batched plant
-//! ([`crate::full_model_lanes`]), which advances `L` independent trajectories at once.
+//! The scalar trait of the model's formulas ([`Real`], implemented by `f64` and by `L` values side
+//! by side), and [`F64s`], the structure-of-arrays scalar of the batched plants
+//! ([`crate::planar::lanes`], [`crate::spatial::lanes`]), which advance `L` independent
+//! trajectories at once.
 //!
 //! [`F64s`] is `[f64; L]` with elementwise arithmetic written as plain loops over the lanes, and
 //! [`Mask`] a lane-wise condition with `select`. Nothing here names an instruction set: LLVM turns
@@ -176,22 +178,25 @@ impl<const L: usize> Neg for F64s<L> {
     }
 }
 
-/// A vector of `L` f64 lanes: what the batched plant is written against. [`F64s`] is the portable
-/// implementation (plain loops over an array); `aeroarm_sim::batch` adds SSE2 and AVX2 registers
-/// through `core::arch`. Every arithmetic operation is the IEEE operation per lane. `min` and `max`
-/// may differ from `f64::min`/`max` where an argument is NaN (a NaN state is redone on the scalar
-/// path anyway); nothing else may differ from the scalar operation.
-pub trait Vf64<const L: usize>:
+/// The scalar of the model's formulas: `f64` (the scalar path) or `L` lanes of `f64` (the batched
+/// plants), as rapier's `SimdRealField` (simba) or Drake's templated scalar `T`. The plant's
+/// formulas (`full_model::body_frame_solve_of`, `kinematics::effector_x_and_velocity_of`,
+/// `contact::friction_of`, the 3-D model's structured solve) are written once over it, so a lane
+/// performs the scalar operations of its trajectory by construction, not by a second copy.
+///
+/// Every arithmetic operation is the IEEE operation per lane; `sqrt` is correctly rounded (IEEE),
+/// `sincos` is libm's and `tanh` [`crate::math::tanh`], bit for bit ([`sincos`], [`tanh`]). `min`
+/// and `max` may differ from `f64::min`/`max` where an argument is NaN in a register type (a NaN
+/// state is redone on the scalar path anyway); nothing else may differ from the scalar operation.
+/// A branch of the scalar code is a [`Real::Mask`] and a [`Real::select`]; `f64`'s mask is a
+/// `bool`, so the scalar path keeps its branches.
+pub trait Real:
     Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self> + Neg<Output = Self>
 {
-    /// The lane-wise condition of this vector type.
-    type Mask: VMask<L>;
+    /// The lane-wise condition (`bool` for `f64`).
+    type Mask: RealMask;
     /// Every lane `v`.
     fn splat(v: f64) -> Self;
-    /// From an array, lane `i` = `a[i]`.
-    fn from_array(a: [f64; L]) -> Self;
-    /// To an array.
-    fn to_array(self) -> [f64; L];
     /// Lane-wise minimum (see the trait docs for NaN).
     fn min(self, b: Self) -> Self;
     /// Lane-wise maximum (see the trait docs for NaN).
@@ -200,16 +205,141 @@ pub trait Vf64<const L: usize>:
     fn abs(self) -> Self;
     /// The magnitude of `self` with the sign bit of `sign`.
     fn copysign(self, sign: Self) -> Self;
+    /// The square root (IEEE, correctly rounded).
+    fn sqrt(self) -> Self;
     /// `self > b` (false for NaN).
     fn gt(self, b: Self) -> Self::Mask;
     /// `self >= b` (false for NaN).
     fn ge(self, b: Self) -> Self::Mask;
+    /// `self == b` (false for NaN).
+    fn eq(self, b: Self) -> Self::Mask;
     /// Lanes that are NaN.
     fn is_nan(self) -> Self::Mask;
     /// Lanes that are finite.
     fn is_finite(self) -> Self::Mask;
     /// `a` where `m` is set, else `b`.
     fn select(m: Self::Mask, a: Self, b: Self) -> Self;
+    /// `(sin x, cos x)`: libm's `sincos`, bit for bit.
+    fn sincos(self) -> (Self, Self);
+    /// [`crate::math::tanh`], bit for bit.
+    fn tanh(self) -> Self;
+}
+
+/// The lane-wise condition of a [`Real`].
+pub trait RealMask: Copy {
+    /// Every lane `v`.
+    fn splat(v: bool) -> Self;
+    /// Lane-wise and.
+    fn and(self, b: Self) -> Self;
+    /// Lane-wise or.
+    fn or(self, b: Self) -> Self;
+    /// Lane-wise not.
+    fn not(self) -> Self;
+    /// Whether any lane is set (a branch the lanes take together when one of them needs it).
+    fn any(self) -> bool;
+    /// Whether every lane is set.
+    fn all(self) -> bool;
+}
+
+impl Real for f64 {
+    type Mask = bool;
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        v
+    }
+    #[inline(always)]
+    fn min(self, b: Self) -> Self {
+        f64::min(self, b)
+    }
+    #[inline(always)]
+    fn max(self, b: Self) -> Self {
+        f64::max(self, b)
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        f64::abs(self)
+    }
+    #[inline(always)]
+    fn copysign(self, sign: Self) -> Self {
+        f64::copysign(self, sign)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        libm::sqrt(self)
+    }
+    #[inline(always)]
+    fn gt(self, b: Self) -> bool {
+        self > b
+    }
+    #[inline(always)]
+    fn ge(self, b: Self) -> bool {
+        self >= b
+    }
+    #[inline(always)]
+    fn eq(self, b: Self) -> bool {
+        self == b
+    }
+    #[inline(always)]
+    fn is_nan(self) -> bool {
+        f64::is_nan(self)
+    }
+    #[inline(always)]
+    fn is_finite(self) -> bool {
+        f64::is_finite(self)
+    }
+    #[inline(always)]
+    fn select(m: bool, a: Self, b: Self) -> Self {
+        if m {
+            a
+        } else {
+            b
+        }
+    }
+    #[inline(always)]
+    fn sincos(self) -> (Self, Self) {
+        libm::sincos(self)
+    }
+    #[inline(always)]
+    fn tanh(self) -> Self {
+        crate::math::tanh(self)
+    }
+}
+
+impl RealMask for bool {
+    #[inline(always)]
+    fn splat(v: bool) -> Self {
+        v
+    }
+    #[inline(always)]
+    fn and(self, b: Self) -> Self {
+        self & b
+    }
+    #[inline(always)]
+    fn or(self, b: Self) -> Self {
+        self | b
+    }
+    #[inline(always)]
+    fn not(self) -> Self {
+        !self
+    }
+    #[inline(always)]
+    fn any(self) -> bool {
+        self
+    }
+    #[inline(always)]
+    fn all(self) -> bool {
+        self
+    }
+}
+
+/// A vector of `L` f64 lanes: a [`Real`] whose lanes can be loaded and stored. [`F64s`] is the
+/// portable implementation (plain loops over an array); `aeroarm_sim::batch` adds SSE2 and AVX2
+/// registers through `core::arch`.
+pub trait Vf64<const L: usize>: Real<Mask: VMask<L>> {
+    /// From an array, lane `i` = `a[i]`.
+    fn from_array(a: [f64; L]) -> Self;
+    /// To an array.
+    fn to_array(self) -> [f64; L];
     /// `2^k` of integer-valued lanes `k` in `-1022..=0` (only those lanes are used).
     fn pow2i(self) -> Self;
     /// libm's `sincos` range test: `None` when a lane's high word (sign cleared) is above
@@ -219,34 +349,18 @@ pub trait Vf64<const L: usize>:
 }
 
 /// The lane-wise condition of a [`Vf64`].
-pub trait VMask<const L: usize>: Copy {
-    /// Every lane `v`.
-    fn splat(v: bool) -> Self;
+pub trait VMask<const L: usize>: RealMask {
     /// From an array.
     fn from_array(a: [bool; L]) -> Self;
     /// To an array.
     fn to_array(self) -> [bool; L];
-    /// Lane-wise and.
-    fn and(self, b: Self) -> Self;
-    /// Lane-wise or.
-    fn or(self, b: Self) -> Self;
-    /// Lane-wise not.
-    fn not(self) -> Self;
 }
 
-impl<const L: usize> Vf64<L> for F64s<L> {
+impl<const L: usize> Real for F64s<L> {
     type Mask = Mask<L>;
     #[inline(always)]
     fn splat(v: f64) -> Self {
         F64s([v; L])
-    }
-    #[inline(always)]
-    fn from_array(a: [f64; L]) -> Self {
-        F64s(a)
-    }
-    #[inline(always)]
-    fn to_array(self) -> [f64; L] {
-        self.0
     }
     #[inline(always)]
     fn min(self, b: Self) -> Self {
@@ -265,12 +379,20 @@ impl<const L: usize> Vf64<L> for F64s<L> {
         self.zip(sign, |m, s| f64::from_bits((m.to_bits() & !SIGN) | (s.to_bits() & SIGN)))
     }
     #[inline(always)]
+    fn sqrt(self) -> Self {
+        self.map(libm::sqrt)
+    }
+    #[inline(always)]
     fn gt(self, b: Self) -> Mask<L> {
         F64s::gt(self, b)
     }
     #[inline(always)]
     fn ge(self, b: Self) -> Mask<L> {
         F64s::ge(self, b)
+    }
+    #[inline(always)]
+    fn eq(self, b: Self) -> Mask<L> {
+        Mask(core::array::from_fn(|i| self.0[i] == b.0[i]))
     }
     #[inline(always)]
     fn is_nan(self) -> Mask<L> {
@@ -283,6 +405,25 @@ impl<const L: usize> Vf64<L> for F64s<L> {
     #[inline(always)]
     fn select(m: Mask<L>, a: Self, b: Self) -> Self {
         m.select(a, b)
+    }
+    #[inline(always)]
+    fn sincos(self) -> (Self, Self) {
+        sincos::<Self, L>(self)
+    }
+    #[inline(always)]
+    fn tanh(self) -> Self {
+        tanh::<Self, L>(self)
+    }
+}
+
+impl<const L: usize> Vf64<L> for F64s<L> {
+    #[inline(always)]
+    fn from_array(a: [f64; L]) -> Self {
+        F64s(a)
+    }
+    #[inline(always)]
+    fn to_array(self) -> [f64; L] {
+        self.0
     }
     #[inline(always)]
     fn pow2i(self) -> Self {
@@ -301,18 +442,10 @@ impl<const L: usize> Vf64<L> for F64s<L> {
     }
 }
 
-impl<const L: usize> VMask<L> for Mask<L> {
+impl<const L: usize> RealMask for Mask<L> {
     #[inline(always)]
     fn splat(v: bool) -> Self {
         Mask([v; L])
-    }
-    #[inline(always)]
-    fn from_array(a: [bool; L]) -> Self {
-        Mask(a)
-    }
-    #[inline(always)]
-    fn to_array(self) -> [bool; L] {
-        self.0
     }
     #[inline(always)]
     fn and(self, b: Self) -> Self {
@@ -334,6 +467,44 @@ impl<const L: usize> VMask<L> for Mask<L> {
     fn not(self) -> Self {
         Mask(self.0.map(|v| !v))
     }
+    #[inline(always)]
+    fn any(self) -> bool {
+        self.0.iter().any(|&b| b)
+    }
+    #[inline(always)]
+    fn all(self) -> bool {
+        self.0.iter().all(|&b| b)
+    }
+}
+
+impl<const L: usize> VMask<L> for Mask<L> {
+    #[inline(always)]
+    fn from_array(a: [bool; L]) -> Self {
+        Mask(a)
+    }
+    #[inline(always)]
+    fn to_array(self) -> [bool; L] {
+        self.0
+    }
+}
+
+/// A batched plant: what one RK4 step of `L` trajectories of an `N`-entry state needs, the
+/// derivative and the contact guard of every lane (`aeroarm_sim::batch` writes the step once over
+/// it). Implementations: the planar [`crate::planar::lanes::PlantLanes`] (`N = 10`) and the 3-D
+/// [`crate::spatial::lanes::PlantLanes3`] (`N = 19`).
+pub trait LanePlant<const L: usize, const N: usize> {
+    /// The inputs, loads and contact modes held over a step, one lane each.
+    type Held: Copy;
+    /// [`LanePlant::Held`] as lane vectors of type `V`.
+    type HeldV<V: Vf64<L>>: Copy;
+    /// Load the held inputs into lane vectors.
+    fn load<V: Vf64<L>>(held: &Self::Held) -> Self::HeldV<V>;
+    /// The contact modes.
+    fn in_contact<V: Vf64<L>>(held: &Self::HeldV<V>) -> V::Mask;
+    /// The state derivative of every lane.
+    fn derivative<V: Vf64<L>>(&self, x: &[V; N], held: &Self::HeldV<V>) -> [V; N];
+    /// The contact guard of every lane (positive while the lane's mode is right).
+    fn guard<V: Vf64<L>>(&self, x: &[V; N], in_contact: V::Mask) -> V;
 }
 
 const SIGN: u64 = 1 << 63;

@@ -20,7 +20,6 @@ pub mod contact;
 pub mod control;
 pub mod family;
 pub mod full_model;
-pub mod full_model_lanes;
 pub mod interaction;
 pub mod kinematics;
 pub mod lanes;

@@ -6,6 +6,7 @@
 //! plane: planar `(x, y)` is `(x, 0, z)`, the wall `x = x_bar` has normal `[-1, 0, 0]`.
 
 pub mod family;
+pub mod lanes;
 
 /// Generalized coordinates `q = [x, y, theta, d_m, d_e]` [m, m, rad, m, m].
 pub type Coords = nalgebra::SVector<f64, 5>;

@@ -10,27 +10,26 @@
 
 #![allow(clippy::needless_range_loop)] // lanes and state rows are indexed in lockstep
 
-use aeroarm_core::full_model_lanes::{HeldLanes, PlantLanes};
-use aeroarm_core::lanes::{F64s, Mask, VMask, Vf64};
+use aeroarm_core::lanes::{F64s, LanePlant, Mask, RealMask, VMask, Vf64};
 
 type F<const L: usize> = F64s<L>;
 
 /// The state and held inputs of one step on every lane, and its length.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct StepIn<const L: usize> {
-    /// `[q, q_dot]` at the step's start.
-    pub x: [F<L>; 10],
+pub struct StepIn<H, const L: usize, const N: usize> {
+    /// The state at the step's start.
+    pub x: [F<L>; N],
     /// Inputs, loads and contact modes.
-    pub held: HeldLanes<L>,
+    pub held: H,
     /// The step's length `t_end - t` per lane (as the scalar step computes it).
     pub h: F<L>,
 }
 
 /// The candidate end of the step on every lane.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct StepOut<const L: usize> {
+pub struct StepOut<const L: usize, const N: usize> {
     /// `x + h/6 (k1 + 2 k2 + 2 k3 + k4)`.
-    pub x: [F<L>; 10],
+    pub x: [F<L>; N],
     /// The guard at the end.
     pub guard: F<L>,
     /// Lanes whose end is finite with a positive guard: the scalar step takes exactly this step.
@@ -89,7 +88,7 @@ impl Isa {
 /// A build of the batched step for `L` lanes.
 pub(crate) trait Kernel<const L: usize> {
     /// One RK4 grid step on every lane.
-    fn rk4_step(p: &PlantLanes<L>, s: &StepIn<L>) -> StepOut<L>;
+    fn rk4_step<P: LanePlant<L, N>, const N: usize>(p: &P, s: &StepIn<P::Held, L, N>) -> StepOut<L, N>;
 }
 
 /// The portable build: [`F64s`] lane arrays, vectorized by LLVM for the target's baseline (or
@@ -98,8 +97,8 @@ pub(crate) struct Portable;
 
 impl<const L: usize> Kernel<L> for Portable {
     #[inline(never)]
-    fn rk4_step(p: &PlantLanes<L>, s: &StepIn<L>) -> StepOut<L> {
-        rk4_step_body::<F64s<L>, L>(p, s)
+    fn rk4_step<P: LanePlant<L, N>, const N: usize>(p: &P, s: &StepIn<P::Held, L, N>) -> StepOut<L, N> {
+        rk4_step_body::<F64s<L>, P, L, N>(p, s)
     }
 }
 
@@ -110,8 +109,8 @@ pub(crate) struct Sse2;
 #[cfg(target_arch = "x86_64")]
 impl Kernel<2> for Sse2 {
     #[inline(never)]
-    fn rk4_step(p: &PlantLanes<2>, s: &StepIn<2>) -> StepOut<2> {
-        rk4_step_body::<super::simd::Sse2x2, 2>(p, s)
+    fn rk4_step<P: LanePlant<2, N>, const N: usize>(p: &P, s: &StepIn<P::Held, 2, N>) -> StepOut<2, N> {
+        rk4_step_body::<super::simd::Sse2x2, P, 2, N>(p, s)
     }
 }
 
@@ -130,7 +129,7 @@ impl Avx2 {
 #[cfg(target_arch = "x86_64")]
 impl Kernel<4> for Avx2 {
     #[inline]
-    fn rk4_step(p: &PlantLanes<4>, s: &StepIn<4>) -> StepOut<4> {
+    fn rk4_step<P: LanePlant<4, N>, const N: usize>(p: &P, s: &StepIn<P::Held, 4, N>) -> StepOut<4, N> {
         // SAFETY: an `Avx2` value only exists when the CPU has AVX2 (`Avx2::detected`), and the
         // engine that calls this is only built with one.
         unsafe { rk4_step_avx2(p, s) }
@@ -139,14 +138,14 @@ impl Kernel<4> for Avx2 {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn rk4_step_avx2(p: &PlantLanes<4>, s: &StepIn<4>) -> StepOut<4> {
-    rk4_step_body::<super::simd::Avx2x4, 4>(p, s)
+unsafe fn rk4_step_avx2<P: LanePlant<4, N>, const N: usize>(p: &P, s: &StepIn<P::Held, 4, N>) -> StepOut<4, N> {
+    rk4_step_body::<super::simd::Avx2x4, P, 4, N>(p, s)
 }
 
 #[cfg(target_arch = "x86_64")]
 impl Kernel<8> for Avx2 {
     #[inline]
-    fn rk4_step(p: &PlantLanes<8>, s: &StepIn<8>) -> StepOut<8> {
+    fn rk4_step<P: LanePlant<8, N>, const N: usize>(p: &P, s: &StepIn<P::Held, 8, N>) -> StepOut<8, N> {
         // SAFETY: as for four lanes.
         unsafe { rk4_step_avx2x8(p, s) }
     }
@@ -154,52 +153,55 @@ impl Kernel<8> for Avx2 {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn rk4_step_avx2x8(p: &PlantLanes<8>, s: &StepIn<8>) -> StepOut<8> {
-    rk4_step_body::<super::simd::Avx2x8, 8>(p, s)
+unsafe fn rk4_step_avx2x8<P: LanePlant<8, N>, const N: usize>(p: &P, s: &StepIn<P::Held, 8, N>) -> StepOut<8, N> {
+    rk4_step_body::<super::simd::Avx2x8, P, 8, N>(p, s)
 }
 
 /// `integrate::rk4_step` + the checks of `Rk4::grid_step`, per lane.
 #[inline(always)]
-fn rk4_step_body<V: Vf64<L>, const L: usize>(p: &PlantLanes<L>, s: &StepIn<L>) -> StepOut<L> {
+fn rk4_step_body<V: Vf64<L>, P: LanePlant<L, N>, const L: usize, const N: usize>(
+    p: &P,
+    s: &StepIn<P::Held, L, N>,
+) -> StepOut<L, N> {
     // (plain loops, no `array::map`/`from_fn`: a helper that is not inlined would leave the
     // register operations in a function compiled without the target feature)
     let zero = V::splat(0.0);
-    let mut x = [zero; 10];
-    for k in 0..10 {
+    let mut x = [zero; N];
+    for k in 0..N {
         x[k] = V::from_array(s.x[k].0);
     }
-    let held = s.held.load::<V>();
+    let held = P::load::<V>(&s.held);
     let h = V::from_array(s.h.0);
     let hh = V::splat(0.5) * h;
     let k1 = p.derivative(&x, &held);
     let mut x2 = x;
-    for k in 0..10 {
+    for k in 0..N {
         x2[k] = x[k] + k1[k] * hh;
     }
     let k2 = p.derivative(&x2, &held);
     let mut x3 = x;
-    for k in 0..10 {
+    for k in 0..N {
         x3[k] = x[k] + k2[k] * hh;
     }
     let k3 = p.derivative(&x3, &held);
     let mut x4 = x;
-    for k in 0..10 {
+    for k in 0..N {
         x4[k] = x[k] + k3[k] * h;
     }
     let k4 = p.derivative(&x4, &held);
     let h6 = h / V::splat(6.0);
     let two = V::splat(2.0);
     let mut xn = x;
-    let mut finite = V::Mask::splat(true);
-    for k in 0..10 {
+    let mut finite = <V::Mask as RealMask>::splat(true);
+    for k in 0..N {
         xn[k] = x[k] + (k1[k] + (k2[k] + k3[k]) * two + k4[k]) * h6;
         finite = finite.and(xn[k].is_finite());
     }
-    let guard = p.guard(&xn, held.in_contact);
+    let guard = p.guard(&xn, P::in_contact(&held));
     let accepted = finite.and(guard.gt(V::splat(0.0)));
     let mut out =
-        StepOut { x: [F64s([0.0; L]); 10], guard: F64s(guard.to_array()), accepted: Mask(accepted.to_array()) };
-    for k in 0..10 {
+        StepOut { x: [F64s([0.0; L]); N], guard: F64s(guard.to_array()), accepted: Mask(accepted.to_array()) };
+    for k in 0..N {
         out.x[k] = F64s(xn[k].to_array());
     }
     out

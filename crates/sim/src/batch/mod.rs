@@ -4,7 +4,7 @@
 //! running one run at a time waits on latency. Campaigns, benchmarks and vector environments run
 //! many independent trajectories: [`run_lanes`] puts up to `L` of them side by side, one a lane,
 //! and advances their RK4 steps together with the batched plant
-//! ([`aeroarm_core::full_model_lanes`]), structure of arrays, `L = 4` on AVX2 and 2 on the
+//! ([`aeroarm_core::planar::lanes`]), structure of arrays, `L = 4` on AVX2 and 2 on the
 //! baseline (SSE2, NEON), chosen at run time ([`Isa::detected`], [`width`]).
 //!
 //! **Every lane is its scalar run, bit for bit.** The engine runs the runner's own per-period code
@@ -19,7 +19,7 @@
 //! those of [`crate::runner::step`] on the same model, whatever the other lanes do, whatever
 //! `L`, the instruction set or the order of the jobs (tested in `tests/lanes.rs`).
 //!
-//! The lanes take a model whose plant [`aeroarm_core::full_model_lanes::supports`] (the full model,
+//! The lanes take a model whose plant [`aeroarm_core::planar::lanes::supports`] (the full model,
 //! a Kelvin-Voigt wall or none), with a fixed wall and RK4; any other job runs on the scalar path
 //! inside the same call ([`eligible`]). `AEROARM_LANES` overrides the width (`off` or `1`: every
 //! job on the scalar path; `2`, `4`, `8`), `AEROARM_ISA=baseline` the instruction set.
@@ -38,7 +38,7 @@ use crate::scenario::IntegratorConfig;
 use aeroarm_core::contact::ContactLaw;
 use aeroarm_core::control::Controller;
 use aeroarm_core::family::Planar;
-use aeroarm_core::full_model_lanes::{supports, HeldLanes, PlantLanes};
+use aeroarm_core::planar::lanes::{supports, HeldLanes, PlantLanes};
 use aeroarm_core::lanes::F64s;
 use aeroarm_core::plant::Loads;
 use kernel::{Kernel, Portable, StepIn, StepOut};
@@ -212,7 +212,7 @@ impl Segment {
 struct Engine<const L: usize, K: Kernel<L>> {
     kernel: core::marker::PhantomData<K>,
     plant: PlantLanes<L>,
-    input: StepIn<L>,
+    input: StepIn<HeldLanes<L>, L, 10>,
     seg: [Segment; L],
     active: [bool; L],
     stats: LaneStats,
@@ -361,7 +361,7 @@ impl<const L: usize, K: Kernel<L>> Engine<L, K> {
 
     /// Take the batched step's result for one lane (or redo its step on the scalar path), and end
     /// the segment when its last step is done.
-    fn finish_step<C: Controller>(&mut self, lane: usize, job: &mut LaneJob<'_, C>, out: &StepOut<L>) -> Next {
+    fn finish_step<C: Controller>(&mut self, lane: usize, job: &mut LaneJob<'_, C>, out: &StepOut<L, 10>) -> Next {
         let (model, data) = (job.model, &mut *job.data);
         let seg = &mut self.seg[lane];
         let inp = &mut self.input;

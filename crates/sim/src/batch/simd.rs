@@ -15,7 +15,7 @@
 //! type is private to the batch module for that reason.
 #![allow(unsafe_code)]
 
-use aeroarm_core::lanes::{VMask, Vf64};
+use aeroarm_core::lanes::{self, Real, RealMask, VMask, Vf64};
 use core::arch::x86_64::*;
 use core::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -89,21 +89,11 @@ ops!(Sse2x2, _mm_add_pd, _mm_sub_pd, _mm_mul_pd, _mm_div_pd, _mm_xor_pd, _mm_set
 
 // SAFETY (every `unsafe` block below): see the module docs; the SSE2 ones are baseline on x86_64.
 #[allow(clippy::undocumented_unsafe_blocks)]
-impl Vf64<4> for Avx2x4 {
+impl Real for Avx2x4 {
     type Mask = Avx2Mask;
     #[inline(always)]
     fn splat(v: f64) -> Self {
         Self(unsafe { _mm256_set1_pd(v) })
-    }
-    #[inline(always)]
-    fn from_array(a: [f64; 4]) -> Self {
-        Self(unsafe { _mm256_loadu_pd(a.as_ptr()) })
-    }
-    #[inline(always)]
-    fn to_array(self) -> [f64; 4] {
-        let mut a = [0.0; 4];
-        unsafe { _mm256_storeu_pd(a.as_mut_ptr(), self.0) };
-        a
     }
     #[inline(always)]
     fn min(self, b: Self) -> Self {
@@ -145,6 +135,36 @@ impl Vf64<4> for Avx2x4 {
         Self(unsafe { _mm256_blendv_pd(b.0, a.0, m.0) })
     }
     #[inline(always)]
+    fn sqrt(self) -> Self {
+        Self(unsafe { _mm256_sqrt_pd(self.0) })
+    }
+    #[inline(always)]
+    fn eq(self, b: Self) -> Avx2Mask {
+        Avx2Mask(unsafe { _mm256_cmp_pd::<_CMP_EQ_OQ>(self.0, b.0) })
+    }
+    #[inline(always)]
+    fn sincos(self) -> (Self, Self) {
+        lanes::sincos::<Self, 4>(self)
+    }
+    #[inline(always)]
+    fn tanh(self) -> Self {
+        lanes::tanh::<Self, 4>(self)
+    }
+}
+
+#[allow(clippy::undocumented_unsafe_blocks)]
+impl Vf64<4> for Avx2x4 {
+    #[inline(always)]
+    fn from_array(a: [f64; 4]) -> Self {
+        Self(unsafe { _mm256_loadu_pd(a.as_ptr()) })
+    }
+    #[inline(always)]
+    fn to_array(self) -> [f64; 4] {
+        let mut a = [0.0; 4];
+        unsafe { _mm256_storeu_pd(a.as_mut_ptr(), self.0) };
+        a
+    }
+    #[inline(always)]
     fn pow2i(self) -> Self {
         // k + 1.5 2^52 is exact and its bits are those of 1.5 2^52 plus k
         unsafe {
@@ -169,20 +189,10 @@ impl Vf64<4> for Avx2x4 {
 }
 
 #[allow(clippy::undocumented_unsafe_blocks)]
-impl VMask<4> for Avx2Mask {
+impl RealMask for Avx2Mask {
     #[inline(always)]
     fn splat(v: bool) -> Self {
         Self(unsafe { _mm256_castsi256_pd(_mm256_set1_epi64x(-(v as i64))) })
-    }
-    #[inline(always)]
-    fn from_array(a: [bool; 4]) -> Self {
-        let l = |i: usize| -(a[i] as i64);
-        Self(unsafe { _mm256_castsi256_pd(_mm256_set_epi64x(l(3), l(2), l(1), l(0))) })
-    }
-    #[inline(always)]
-    fn to_array(self) -> [bool; 4] {
-        let b = unsafe { _mm256_movemask_pd(self.0) };
-        [b & 1 != 0, b & 2 != 0, b & 4 != 0, b & 8 != 0]
     }
     #[inline(always)]
     fn and(self, b: Self) -> Self {
@@ -196,24 +206,36 @@ impl VMask<4> for Avx2Mask {
     fn not(self) -> Self {
         Self(unsafe { _mm256_xor_pd(self.0, _mm256_castsi256_pd(_mm256_set1_epi64x(-1))) })
     }
+    #[inline(always)]
+    fn any(self) -> bool {
+        (unsafe { _mm256_movemask_pd(self.0) }) != 0
+    }
+    #[inline(always)]
+    fn all(self) -> bool {
+        (unsafe { _mm256_movemask_pd(self.0) }) == 0b1111
+    }
 }
 
 #[allow(clippy::undocumented_unsafe_blocks)]
-impl Vf64<2> for Sse2x2 {
+impl VMask<4> for Avx2Mask {
+    #[inline(always)]
+    fn from_array(a: [bool; 4]) -> Self {
+        let l = |i: usize| -(a[i] as i64);
+        Self(unsafe { _mm256_castsi256_pd(_mm256_set_epi64x(l(3), l(2), l(1), l(0))) })
+    }
+    #[inline(always)]
+    fn to_array(self) -> [bool; 4] {
+        let b = unsafe { _mm256_movemask_pd(self.0) };
+        [b & 1 != 0, b & 2 != 0, b & 4 != 0, b & 8 != 0]
+    }
+}
+
+#[allow(clippy::undocumented_unsafe_blocks)]
+impl Real for Sse2x2 {
     type Mask = Sse2Mask;
     #[inline(always)]
     fn splat(v: f64) -> Self {
         Self(unsafe { _mm_set1_pd(v) })
-    }
-    #[inline(always)]
-    fn from_array(a: [f64; 2]) -> Self {
-        Self(unsafe { _mm_loadu_pd(a.as_ptr()) })
-    }
-    #[inline(always)]
-    fn to_array(self) -> [f64; 2] {
-        let mut a = [0.0; 2];
-        unsafe { _mm_storeu_pd(a.as_mut_ptr(), self.0) };
-        a
     }
     #[inline(always)]
     fn min(self, b: Self) -> Self {
@@ -255,6 +277,36 @@ impl Vf64<2> for Sse2x2 {
         Self(unsafe { _mm_or_pd(_mm_and_pd(m.0, a.0), _mm_andnot_pd(m.0, b.0)) })
     }
     #[inline(always)]
+    fn sqrt(self) -> Self {
+        Self(unsafe { _mm_sqrt_pd(self.0) })
+    }
+    #[inline(always)]
+    fn eq(self, b: Self) -> Sse2Mask {
+        Sse2Mask(unsafe { _mm_cmpeq_pd(self.0, b.0) })
+    }
+    #[inline(always)]
+    fn sincos(self) -> (Self, Self) {
+        lanes::sincos::<Self, 2>(self)
+    }
+    #[inline(always)]
+    fn tanh(self) -> Self {
+        lanes::tanh::<Self, 2>(self)
+    }
+}
+
+#[allow(clippy::undocumented_unsafe_blocks)]
+impl Vf64<2> for Sse2x2 {
+    #[inline(always)]
+    fn from_array(a: [f64; 2]) -> Self {
+        Self(unsafe { _mm_loadu_pd(a.as_ptr()) })
+    }
+    #[inline(always)]
+    fn to_array(self) -> [f64; 2] {
+        let mut a = [0.0; 2];
+        unsafe { _mm_storeu_pd(a.as_mut_ptr(), self.0) };
+        a
+    }
+    #[inline(always)]
     fn pow2i(self) -> Self {
         unsafe {
             const ROUND: f64 = 6755399441055744.0;
@@ -275,19 +327,10 @@ impl Vf64<2> for Sse2x2 {
 }
 
 #[allow(clippy::undocumented_unsafe_blocks)]
-impl VMask<2> for Sse2Mask {
+impl RealMask for Sse2Mask {
     #[inline(always)]
     fn splat(v: bool) -> Self {
         Self(unsafe { _mm_castsi128_pd(_mm_set1_epi64x(-(v as i64))) })
-    }
-    #[inline(always)]
-    fn from_array(a: [bool; 2]) -> Self {
-        Self(unsafe { _mm_castsi128_pd(_mm_set_epi64x(-(a[1] as i64), -(a[0] as i64))) })
-    }
-    #[inline(always)]
-    fn to_array(self) -> [bool; 2] {
-        let b = unsafe { _mm_movemask_pd(self.0) };
-        [b & 1 != 0, b & 2 != 0]
     }
     #[inline(always)]
     fn and(self, b: Self) -> Self {
@@ -300,6 +343,27 @@ impl VMask<2> for Sse2Mask {
     #[inline(always)]
     fn not(self) -> Self {
         Self(unsafe { _mm_xor_pd(self.0, _mm_castsi128_pd(_mm_set1_epi64x(-1))) })
+    }
+    #[inline(always)]
+    fn any(self) -> bool {
+        (unsafe { _mm_movemask_pd(self.0) }) != 0
+    }
+    #[inline(always)]
+    fn all(self) -> bool {
+        (unsafe { _mm_movemask_pd(self.0) }) == 0b11
+    }
+}
+
+#[allow(clippy::undocumented_unsafe_blocks)]
+impl VMask<2> for Sse2Mask {
+    #[inline(always)]
+    fn from_array(a: [bool; 2]) -> Self {
+        Self(unsafe { _mm_castsi128_pd(_mm_set_epi64x(-(a[1] as i64), -(a[0] as i64))) })
+    }
+    #[inline(always)]
+    fn to_array(self) -> [bool; 2] {
+        let b = unsafe { _mm_movemask_pd(self.0) };
+        [b & 1 != 0, b & 2 != 0]
     }
 }
 
@@ -343,20 +407,11 @@ impl Neg for Avx2x8 {
     }
 }
 
-impl Vf64<8> for Avx2x8 {
+impl Real for Avx2x8 {
     type Mask = Avx2Mask8;
     #[inline(always)]
     fn splat(v: f64) -> Self {
         Self { a: Avx2x4::splat(v), b: Avx2x4::splat(v) }
-    }
-    #[inline(always)]
-    fn from_array(x: [f64; 8]) -> Self {
-        Self { a: Avx2x4::from_array([x[0], x[1], x[2], x[3]]), b: Avx2x4::from_array([x[4], x[5], x[6], x[7]]) }
-    }
-    #[inline(always)]
-    fn to_array(self) -> [f64; 8] {
-        let (a, b) = (self.a.to_array(), self.b.to_array());
-        [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]]
     }
     #[inline(always)]
     fn min(self, o: Self) -> Self {
@@ -395,6 +450,34 @@ impl Vf64<8> for Avx2x8 {
         Self { a: Avx2x4::select(m.a, x.a, y.a), b: Avx2x4::select(m.b, x.b, y.b) }
     }
     #[inline(always)]
+    fn sqrt(self) -> Self {
+        Self { a: self.a.sqrt(), b: self.b.sqrt() }
+    }
+    #[inline(always)]
+    fn eq(self, o: Self) -> Avx2Mask8 {
+        Avx2Mask8 { a: self.a.eq(o.a), b: self.b.eq(o.b) }
+    }
+    #[inline(always)]
+    fn sincos(self) -> (Self, Self) {
+        lanes::sincos::<Self, 8>(self)
+    }
+    #[inline(always)]
+    fn tanh(self) -> Self {
+        lanes::tanh::<Self, 8>(self)
+    }
+}
+
+impl Vf64<8> for Avx2x8 {
+    #[inline(always)]
+    fn from_array(x: [f64; 8]) -> Self {
+        Self { a: Avx2x4::from_array([x[0], x[1], x[2], x[3]]), b: Avx2x4::from_array([x[4], x[5], x[6], x[7]]) }
+    }
+    #[inline(always)]
+    fn to_array(self) -> [f64; 8] {
+        let (a, b) = (self.a.to_array(), self.b.to_array());
+        [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]]
+    }
+    #[inline(always)]
     fn pow2i(self) -> Self {
         Self { a: self.a.pow2i(), b: self.b.pow2i() }
     }
@@ -407,19 +490,10 @@ impl Vf64<8> for Avx2x8 {
     }
 }
 
-impl VMask<8> for Avx2Mask8 {
+impl RealMask for Avx2Mask8 {
     #[inline(always)]
     fn splat(v: bool) -> Self {
         Self { a: Avx2Mask::splat(v), b: Avx2Mask::splat(v) }
-    }
-    #[inline(always)]
-    fn from_array(x: [bool; 8]) -> Self {
-        Self { a: Avx2Mask::from_array([x[0], x[1], x[2], x[3]]), b: Avx2Mask::from_array([x[4], x[5], x[6], x[7]]) }
-    }
-    #[inline(always)]
-    fn to_array(self) -> [bool; 8] {
-        let (a, b) = (self.a.to_array(), self.b.to_array());
-        [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]]
     }
     #[inline(always)]
     fn and(self, o: Self) -> Self {
@@ -432,5 +506,25 @@ impl VMask<8> for Avx2Mask8 {
     #[inline(always)]
     fn not(self) -> Self {
         Self { a: self.a.not(), b: self.b.not() }
+    }
+    #[inline(always)]
+    fn any(self) -> bool {
+        self.a.any() || self.b.any()
+    }
+    #[inline(always)]
+    fn all(self) -> bool {
+        self.a.all() && self.b.all()
+    }
+}
+
+impl VMask<8> for Avx2Mask8 {
+    #[inline(always)]
+    fn from_array(x: [bool; 8]) -> Self {
+        Self { a: Avx2Mask::from_array([x[0], x[1], x[2], x[3]]), b: Avx2Mask::from_array([x[4], x[5], x[6], x[7]]) }
+    }
+    #[inline(always)]
+    fn to_array(self) -> [bool; 8] {
+        let (a, b) = (self.a.to_array(), self.b.to_array());
+        [a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3]]
     }
 }

@@ -1,32 +1,34 @@
-//! The full model's plant on `L` lanes: [`crate::plant::Plant::derivative`] and
+//! The planar full model on `L` lanes: [`crate::plant::Plant::derivative`] and
 //! [`crate::plant::Plant::guard`] of `L` independent trajectories at once, each with its own
 //! parameters, wall, input, loads and contact mode, in structure-of-arrays form
-//! ([`crate::lanes::F64s`]).
+//! ([`crate::lanes::F64s`], or a register type of `aeroarm_sim::batch`).
 //!
-//! **Bit for bit the scalar plant.** Each lane performs the floating-point operations of the
-//! scalar path for its trajectory in the same order: the body-frame closed-form solve of
-//! [`crate::full_model::BodyFrameSolver`] (pivots, Schur complement, elimination), the wall's
-//! penetration, its Kelvin-Voigt branch force, the friction law, and libm's `sincos` and the
-//! core's `tanh` ([`crate::lanes`]). The scalar code's branches become lane masks: the contact
-//! mode (`in_contact` selects the wall's force or none), the two load forms (the normal force
-//! alone when a run has neither disturbances nor wall friction, the general point loads
-//! otherwise), the Coulomb part of the friction and its `max(f_c, 0)` clamp, the unilateral
-//! indicator, a missing wall. So a lane's derivative is the scalar derivative, bits included
-//! (tested on random states, parameters and modes in `tests`); which makes the batched RK4 step
-//! the scalar step, and a batched trajectory the scalar trajectory.
+//! **The scalar plant's formulas, not a copy of them.** The dynamics are
+//! [`full_model::body_frame_solve_of`], the contact kinematics
+//! [`kinematics::effector_x_and_velocity_of`], the wall [`contact::kelvin_voigt_of`] /
+//! [`contact::kelvin_voigt_indicator_of`] and the friction [`contact::friction_of`]: the functions
+//! the scalar plant runs, written once over the scalar trait [`Real`] and instantiated here for
+//! lane vectors (libm's `sincos` and the core's `tanh` per lane, bit for bit, [`crate::lanes`]).
+//! What is this module's own is the control flow: the scalar code's branches become lane masks,
+//! the contact mode (`in_contact` selects the wall's force or none), the two load forms (the
+//! normal force alone when a run has neither disturbances nor wall friction, the general point
+//! loads otherwise), a missing wall, the unilateral indicator. So a lane's derivative is the
+//! scalar derivative, bits included (tested on random states, parameters and modes in `tests`);
+//! which makes the batched RK4 step the scalar step, and a batched trajectory the scalar
+//! trajectory.
 //!
 //! The lanes take the plants [`PlantLanes::set`] accepts: the full model with the closed-form
 //! solver's parameters in range, and the shipped Kelvin-Voigt law or no wall. Others (the
 //! reduced model, Hunt-Crossley's `pow`, a law of your own) stay on the scalar path.
-//!
-//! Any change to the scalar formulas (`full_model::body_frame_solve_sc`, `BodyFrameSolver::new`,
-//! `kinematics::effector_x_and_*`, `contact::Friction::force`) must be made here too; the tests
-//! compare the two bit for bit.
 
-use crate::contact::ContactLaw;
-use crate::lanes::{sincos, tanh, F64s, Mask, VMask, Vf64};
+use crate::contact::{friction_of, kelvin_voigt_indicator_of, kelvin_voigt_of, ContactLaw};
+use crate::full_model::{self, BodyConsts, BodyFrameSolver, LoadTerms, NormalForce, Pivots, PointLoads};
+use crate::kinematics::effector_x_and_velocity_of;
+use crate::lanes::{F64s, LanePlant, Mask, Real, RealMask, VMask, Vf64};
 use crate::plant::{ModelKind, Plant};
-use crate::{full_model, idx};
+use crate::idx;
+#[cfg(doc)]
+use crate::{contact, kinematics};
 
 type F<const L: usize> = F64s<L>;
 
@@ -34,22 +36,8 @@ type F<const L: usize> = F64s<L>;
 /// wall, one lane each.
 #[derive(Clone, Copy, Debug)]
 pub struct PlantLanes<const L: usize> {
-    r: F<L>,
-    h: F<L>,
-    c: F<L>,
-    uav_mass: F<L>,
-    link_mass: F<L>,
-    effector_mass: F<L>,
-    gravity: F<L>,
-    damping: [F<L>; 5],
-    // BodyFrameSolver
-    inv_m_plus_mm: F<L>,
-    inv_m: F<L>,
-    inv_ma: F<L>,
-    inv_me: F<L>,
-    schur_a2: F<L>,
-    schur_de2: F<L>,
-    pitch_inertia: F<L>,
+    consts: BodyConsts<F<L>>,
+    solver: BodyFrameSolver<F<L>>,
     // the wall
     wall_x: F<L>,
     wall_velocity: F<L>,
@@ -94,22 +82,19 @@ impl<const L: usize> Default for PlantLanes<L> {
         let z = F::splat(0.0);
         let one = F::splat(1.0);
         let no = Mask::splat(false);
+        let pivots = Pivots { inv_m_plus_mm: one, inv_m: one, inv_ma: one, inv_me: one };
         Self {
-            r: z,
-            h: z,
-            c: z,
-            uav_mass: one,
-            link_mass: z,
-            effector_mass: one,
-            gravity: z,
-            damping: [z; 5],
-            inv_m_plus_mm: one,
-            inv_m: one,
-            inv_ma: one,
-            inv_me: one,
-            schur_a2: z,
-            schur_de2: z,
-            pitch_inertia: one,
+            consts: BodyConsts {
+                r: z,
+                h: z,
+                c: z,
+                uav_mass: one,
+                link_mass: z,
+                effector_mass: one,
+                gravity: z,
+                damping: [z; 5],
+            },
+            solver: BodyFrameSolver { pivots, schur_a2: z, schur_de2: z, pitch_inertia: one },
             wall_x: F::splat(f64::INFINITY),
             wall_velocity: z,
             stiffness: z,
@@ -138,32 +123,30 @@ impl<const L: usize> PlantLanes<L> {
     /// reduced model, a Hunt-Crossley wall, or parameters outside the closed-form solver's range
     /// (those run on the scalar path).
     pub fn set(&mut self, i: usize, plant: &Plant<ContactLaw>) -> bool {
-        if !supports(plant) {
+        let Some(sv) = BodyFrameSolver::new(&plant.params).filter(|_| supports(plant)) else {
             return false;
-        }
-        let p = &plant.params;
-        let (big_m, mm, me) = (p.uav_mass, p.link_mass, p.effector_mass);
-        // BodyFrameSolver::new's expressions
-        let inv_m_plus_mm = 1.0 / (big_m + mm);
-        let inv_ma = 1.0 / (mm + me);
+        };
+        let p = BodyConsts::of(&plant.params);
         let lane = |v: &mut F<L>, x: f64| v.0[i] = x;
-        lane(&mut self.r, p.r);
-        lane(&mut self.h, p.h);
-        lane(&mut self.c, p.c);
-        lane(&mut self.uav_mass, big_m);
-        lane(&mut self.link_mass, mm);
-        lane(&mut self.effector_mass, me);
-        lane(&mut self.gravity, p.gravity);
+        let c = &mut self.consts;
+        lane(&mut c.r, p.r);
+        lane(&mut c.h, p.h);
+        lane(&mut c.c, p.c);
+        lane(&mut c.uav_mass, p.uav_mass);
+        lane(&mut c.link_mass, p.link_mass);
+        lane(&mut c.effector_mass, p.effector_mass);
+        lane(&mut c.gravity, p.gravity);
         for k in 0..5 {
-            self.damping[k].0[i] = p.damping[k];
+            lane(&mut c.damping[k], p.damping[k]);
         }
-        lane(&mut self.inv_m_plus_mm, inv_m_plus_mm);
-        lane(&mut self.inv_m, 1.0 / big_m);
-        lane(&mut self.inv_ma, inv_ma);
-        lane(&mut self.inv_me, 1.0 / me);
-        lane(&mut self.schur_a2, mm * big_m * inv_m_plus_mm);
-        lane(&mut self.schur_de2, mm * me * inv_ma);
-        lane(&mut self.pitch_inertia, full_model::pitch_inertia(p));
+        let s = &mut self.solver;
+        lane(&mut s.pivots.inv_m_plus_mm, sv.pivots.inv_m_plus_mm);
+        lane(&mut s.pivots.inv_m, sv.pivots.inv_m);
+        lane(&mut s.pivots.inv_ma, sv.pivots.inv_ma);
+        lane(&mut s.pivots.inv_me, sv.pivots.inv_me);
+        lane(&mut s.schur_a2, sv.schur_a2);
+        lane(&mut s.schur_de2, sv.schur_de2);
+        lane(&mut s.pitch_inertia, sv.pitch_inertia);
         let w = &plant.wall;
         let (k, b) = match w.law {
             ContactLaw::KelvinVoigt { stiffness, damping } => (stiffness, damping),
@@ -173,12 +156,14 @@ impl<const L: usize> PlantLanes<L> {
         lane(&mut self.wall_velocity, w.velocity);
         lane(&mut self.stiffness, k);
         lane(&mut self.wall_damping, b);
+        // ContactLaw::indicator's scale
         lane(&mut self.scale, if k > 0.0 { k } else { 1.0 });
         self.wall.0[i] = w.exists();
         self.unilateral.0[i] = w.unilateral;
         self.friction.0[i] = w.friction.exists();
         lane(&mut self.viscous, w.friction.viscous);
         lane(&mut self.coulomb, w.friction.coulomb);
+        // Friction::force's Coulomb test and reciprocal
         self.coulomb_on.0[i] = w.friction.coulomb > 0.0;
         lane(&mut self.inv_velocity_scale, 1.0 / w.friction.velocity_scale);
         true
@@ -190,17 +175,41 @@ impl<const L: usize> PlantLanes<L> {
         self.friction.0[i]
     }
 
-    /// `(x_e - x_bar, x_e_dot - x_bar_dot, y_e_dot)` per lane from `kinematics::effector_x_and_*`'s
-    /// expressions, given `sincos(theta)`.
+    /// The parameters as lane vectors of type `V`.
     #[inline(always)]
-    fn penetration<V: Vf64<L>>(&self, sc: (V, V), x: &[V; 10]) -> (V, V, V) {
-        let (s, c) = sc;
-        let a = x[idx::D_M] - v::<V, L>(self.h);
-        let b = v::<V, L>(self.r) + x[idx::D_E];
-        let qd = |k: usize| x[idx::RATE + k];
-        let xe = x[idx::X] + (c * b - s * a);
-        let xe_dot = qd(idx::X) + (-s * b - c * a) * qd(idx::THETA) - s * qd(idx::D_M) + c * qd(idx::D_E);
-        let ye_dot = qd(idx::Y) + (c * b - s * a) * qd(idx::THETA) + c * qd(idx::D_M) + s * qd(idx::D_E);
+    fn consts<V: Vf64<L>>(&self) -> BodyConsts<V> {
+        let c = &self.consts;
+        let d = &c.damping;
+        BodyConsts {
+            r: v(c.r),
+            h: v(c.h),
+            c: v(c.c),
+            uav_mass: v(c.uav_mass),
+            link_mass: v(c.link_mass),
+            effector_mass: v(c.effector_mass),
+            gravity: v(c.gravity),
+            damping: [v(d[0]), v(d[1]), v(d[2]), v(d[3]), v(d[4])],
+        }
+    }
+
+    /// The solver's constants as lane vectors of type `V`.
+    #[inline(always)]
+    fn solver<V: Vf64<L>>(&self) -> BodyFrameSolver<V> {
+        let s = &self.solver;
+        let p = &s.pivots;
+        BodyFrameSolver {
+            pivots: Pivots { inv_m_plus_mm: v(p.inv_m_plus_mm), inv_m: v(p.inv_m), inv_ma: v(p.inv_ma), inv_me: v(p.inv_me) },
+            schur_a2: v(s.schur_a2),
+            schur_de2: v(s.schur_de2),
+            pitch_inertia: v(s.pitch_inertia),
+        }
+    }
+
+    /// `(x_e - x_bar, x_e_dot - x_bar_dot, y_e_dot)` per lane (the plant's
+    /// `effector_x_and_velocity_sc` and `Wall::penetration`), given `sincos(theta)`.
+    #[inline(always)]
+    fn penetration<V: Vf64<L>>(&self, sc: (V, V), q: &[V; 5], qd: &[V; 5], p: &BodyConsts<V>) -> (V, V, V) {
+        let (xe, xe_dot, ye_dot) = effector_x_and_velocity_of(sc.0, sc.1, q, qd, p.r, p.h);
         (xe - v::<V, L>(self.wall_x), xe_dot - v::<V, L>(self.wall_velocity), ye_dot)
     }
 
@@ -209,128 +218,90 @@ impl<const L: usize> PlantLanes<L> {
     /// prebuilt solver, bit for bit. `V` is any lane vector ([`F64s`] or a register type).
     #[inline(always)]
     pub fn derivative<V: Vf64<L>>(&self, x: &[V; 10], held: &HeldV<V, L>) -> [V; 10] {
-        let k = V::splat;
-        let sc = sincos(x[idx::THETA]);
-        let (s, c) = sc;
-        let zero = k(0.0);
+        let zero = V::splat(0.0);
+        let (s, c) = x[idx::THETA].sincos();
+        let q = [x[0], x[1], x[2], x[3], x[4]];
+        let qd = [x[5], x[6], x[7], x[8], x[9]];
+        let p = self.consts::<V>();
         let contact = held.in_contact;
         // the wall's forces: none when no lane is in contact (then f_c = 0 on every lane, and the
         // effector force is the external one, as in the scalar path out of contact)
         let (f_c, fex, fey) = if held.contact_any {
-            let (d, dd, ye_dot) = self.penetration(sc, x);
+            let (d, dd, ye_dot) = self.penetration((s, c), &q, &qd, &p);
             // the Kelvin-Voigt branch (0 without a wall, where no lane is ever in contact)
-            let branch = v::<V, L>(self.stiffness) * d + v::<V, L>(self.wall_damping) * dd;
+            let branch = kelvin_voigt_of(v::<V, L>(self.stiffness), v(self.wall_damping), d, dd);
             let f_c = V::select(contact, V::select(m(self.wall), branch, zero), zero);
-            // Friction::force(f_c, ye_dot): -(mu_v v) - mu max(f_c, 0) tanh(v / v_s); the Coulomb
-            // part (its tanh) only when a lane has one (a branch on the lanes' constants)
-            let viscous = -v::<V, L>(self.viscous) * ye_dot;
-            let f_t = if self.coulomb_on.0.iter().any(|&b| b) {
-                let coulomb = viscous
-                    - v::<V, L>(self.coulomb) * f_c.max(zero) * tanh(ye_dot * v::<V, L>(self.inv_velocity_scale));
-                V::select(m(self.coulomb_on), coulomb, viscous)
-            } else {
-                viscous
-            };
+            let f_t = friction_of(
+                v::<V, L>(self.viscous),
+                v(self.coulomb),
+                v(self.inv_velocity_scale),
+                m(self.coulomb_on),
+                f_c,
+                ye_dot,
+            );
             let fex = V::select(contact, held.effector[0] - f_c, held.effector[0]);
             let fey = V::select(contact.and(m(self.friction)), held.effector[1] + f_t, held.effector[1]);
             (f_c, fex, fey)
         } else {
             (zero, held.effector[0], held.effector[1])
         };
-
-        let (mm, me): (V, V) = (v::<V, L>(self.link_mass), v::<V, L>(self.effector_mass));
-        let a = x[idx::D_M] - v::<V, L>(self.h);
-        let de = x[idx::D_E];
-        let schur =
-            v::<V, L>(self.pitch_inertia) + v::<V, L>(self.schur_a2) * (a * a) + v::<V, L>(self.schur_de2) * (de * de);
-        let inv_schur = k(1.0) / schur;
-        let r: V = v::<V, L>(self.r);
-        let b = r + x[idx::D_E];
-
-        // the loads' body-frame terms: PointLoads (general) or NormalForce, each only when a lane
-        // takes it
-        let normal = |f_c: V| {
-            let (nt, nn) = (-(c * f_c), s * f_c);
-            [nt, nn, nt, nn, f_c * (s * b + c * a)]
+        let loads = LaneLoads {
+            point: PointLoads { effector: [fex, fey], uav: held.uav },
+            normal: NormalForce(f_c),
+            general: held.general,
+            any: held.general_any,
+            all: held.general_all,
         };
-        let [w_t, w_n, fe_t, fe_n, fe_th] = if held.general_any {
-            let (wx, wy) = (fex + held.uav[0], fey + held.uav[1]);
-            let p_terms = [
-                c * wx + s * wy,
-                c * wy - s * wx,
-                c * fex + s * fey,
-                c * fey - s * fex,
-                (-s * b - c * a) * fex + (c * b - s * a) * fey,
-            ];
-            if held.general_all {
-                p_terms
-            } else {
-                let n_terms = normal(f_c);
-                let g = held.general;
-                [
-                    V::select(g, p_terms[0], n_terms[0]),
-                    V::select(g, p_terms[1], n_terms[1]),
-                    V::select(g, p_terms[2], n_terms[2]),
-                    V::select(g, p_terms[3], n_terms[3]),
-                    V::select(g, p_terms[4], n_terms[4]),
-                ]
-            }
-        } else {
-            normal(f_c)
-        };
-
-        // body_frame_solve_sc
-        let ma = mm + me;
-        let mt = v::<V, L>(self.uav_mass) + ma;
-        let bn = mm * r + me * b;
-        let qd = |i: usize| x[idx::RATE + i];
-        let (xd, yd, thd, ad, ld) = (qd(0), qd(1), qd(idx::THETA), qd(idx::D_M), qd(idx::D_E));
-        let gr: V = v::<V, L>(self.gravity);
-        let dmp = |i: usize| v::<V, L>(self.damping[i]);
-        let u = &held.u;
-        let two = k(2.0);
-
-        let thd2 = thd * thd;
-        let gm_t = -thd2 * r - two * thd * ad;
-        let gm_n = -thd2 * a;
-        let ge_t = -thd2 * b - two * thd * ad;
-        let ge_n = -thd2 * a + two * thd * ld;
-
-        let (dx, dy) = (dmp(idx::X) * xd, dmp(idx::Y) * yd);
-        let r_t = u[1] - (c * dx + s * dy) + w_t - (mm * gm_t + me * ge_t) - gr * mt * s;
-        let r_n = u[0] - (c * dy - s * dx) + w_n - (mm * gm_n + me * ge_n) - gr * mt * c;
-        let r_th = v::<V, L>(self.c) * u[1] - dmp(idx::THETA) * thd + fe_th
-            - (mm * (r * gm_n - a * gm_t) + me * (b * ge_n - a * ge_t))
-            - gr * (c * bn - ma * a * s);
-        let r_dm = u[2] - dmp(idx::D_M) * ad + fe_n - (mm * gm_n + me * ge_n) - gr * ma * c;
-        let r_de = u[3] - dmp(idx::D_E) * ld + fe_t - me * ge_t - gr * me * s;
-
-        let inv_m_plus_mm: V = v::<V, L>(self.inv_m_plus_mm);
-        let inv_ma: V = v::<V, L>(self.inv_ma);
-        let z_t = (r_t - r_de) * inv_m_plus_mm;
-        let z_de = r_de * v::<V, L>(self.inv_me) - z_t;
-        let z_n = (r_n - r_dm) * v::<V, L>(self.inv_m);
-        let z_dm = r_dm * inv_ma - z_n;
-        let y_t = -mm * a * inv_m_plus_mm;
-        let y_de = -a - y_t;
-        let y_dm = bn * inv_ma;
-        let bz = -ma * a * z_t + bn * (z_n + z_dm) - me * a * z_de;
-        let thdd = (r_th - bz) * inv_schur;
-        let a_t = z_t - y_t * thdd;
-        let a_n = z_n;
-        [xd, yd, thd, ad, ld, c * a_t - s * a_n, s * a_t + c * a_n, thdd, z_dm - y_dm * thdd, z_de - y_de * thdd]
+        let sv = self.solver::<V>();
+        let inv_schur = sv.inv_schur(q[idx::D_M] - p.h, q[idx::D_E]);
+        let qdd = full_model::body_frame_solve_of(s, c, &q, &qd, &held.u, &loads, &p, &sv.pivots, inv_schur);
+        [qd[0], qd[1], qd[2], qd[3], qd[4], qdd[0], qdd[1], qdd[2], qdd[3], qdd[4]]
     }
 
     /// The contact guard of every lane: [`Plant::guard`] bit for bit (1 without a wall; the
     /// indicator in contact, minus it out of contact).
     #[inline(always)]
     pub fn guard<V: Vf64<L>>(&self, x: &[V; 10], in_contact: V::Mask) -> V {
-        let sc = sincos(x[idx::THETA]);
-        let (d, dd, _) = self.penetration(sc, x);
-        let kv = d.min((v::<V, L>(self.stiffness) * d + v::<V, L>(self.wall_damping) * dd) / v::<V, L>(self.scale));
+        let sc = x[idx::THETA].sincos();
+        let q = [x[0], x[1], x[2], x[3], x[4]];
+        let qd = [x[5], x[6], x[7], x[8], x[9]];
+        let (d, dd, _) = self.penetration(sc, &q, &qd, &self.consts::<V>());
+        let kv = kelvin_voigt_indicator_of(v::<V, L>(self.stiffness), v(self.wall_damping), v(self.scale), d, dd);
         let phi = V::select(m(self.unilateral), kv, d);
         let g = V::select(in_contact, phi, -phi);
         V::select(m(self.wall), g, V::splat(1.0))
+    }
+}
+
+/// The load terms of a batch: each lane's form (the general point loads where `general`, the
+/// normal force alone elsewhere), computed only where a lane takes it.
+struct LaneLoads<V: Real> {
+    point: PointLoads<V>,
+    normal: NormalForce<V>,
+    general: V::Mask,
+    any: bool,
+    all: bool,
+}
+
+impl<V: Real> LoadTerms<V> for LaneLoads<V> {
+    #[inline(always)]
+    fn terms(&self, s: V, c: V, a: V, b: V) -> [V; 5] {
+        if !self.any {
+            return self.normal.terms(s, c, a, b);
+        }
+        let p = self.point.terms(s, c, a, b);
+        if self.all {
+            return p;
+        }
+        let n = self.normal.terms(s, c, a, b);
+        let g = self.general;
+        [
+            V::select(g, p[0], n[0]),
+            V::select(g, p[1], n[1]),
+            V::select(g, p[2], n[2]),
+            V::select(g, p[3], n[3]),
+            V::select(g, p[4], n[4]),
+        ]
     }
 }
 
@@ -364,22 +335,45 @@ impl<const L: usize> HeldLanes<L> {
             uav: [v(self.uav[0]), v(self.uav[1])],
             effector: [v(self.effector[0]), v(self.effector[1])],
             general: m(self.general),
-            contact_any: self.in_contact.0.iter().any(|&c| c),
-            general_any: self.general.0.iter().any(|&g| g),
-            general_all: self.general.0.iter().all(|&g| g),
+            contact_any: self.in_contact.any(),
+            general_any: self.general.any(),
+            general_all: self.general.all(),
             in_contact: m(self.in_contact),
         }
     }
 }
 
+impl<const L: usize> LanePlant<L, 10> for PlantLanes<L> {
+    type Held = HeldLanes<L>;
+    type HeldV<V: Vf64<L>> = HeldV<V, L>;
+    #[inline(always)]
+    fn load<V: Vf64<L>>(held: &HeldLanes<L>) -> HeldV<V, L> {
+        held.load()
+    }
+    #[inline(always)]
+    fn in_contact<V: Vf64<L>>(held: &HeldV<V, L>) -> V::Mask {
+        held.in_contact
+    }
+    #[inline(always)]
+    fn derivative<V: Vf64<L>>(&self, x: &[V; 10], held: &HeldV<V, L>) -> [V; 10] {
+        PlantLanes::derivative(self, x, held)
+    }
+    #[inline(always)]
+    fn guard<V: Vf64<L>>(&self, x: &[V; 10], in_contact: V::Mask) -> V {
+        PlantLanes::guard(self, x, in_contact)
+    }
+}
+
+/// A lane array as a lane vector of type `V`.
 #[inline(always)]
-fn v<V: Vf64<L>, const L: usize>(f: F<L>) -> V {
+pub(crate) fn v<V: Vf64<L>, const L: usize>(f: F<L>) -> V {
     V::from_array(f.0)
 }
 
+/// A lane mask as the condition type `M`.
 #[inline(always)]
-fn m<V: VMask<L>, const L: usize>(b: Mask<L>) -> V {
-    V::from_array(b.0)
+pub(crate) fn m<M: VMask<L>, const L: usize>(b: Mask<L>) -> M {
+    M::from_array(b.0)
 }
 
 #[cfg(test)]
