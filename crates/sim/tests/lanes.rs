@@ -170,3 +170,67 @@ fn lanes_of_every_width_and_order_agree_and_period_by_period_is_step_by_step() {
         assert_eq!(format!("{:?}", a.rows), format!("{:?}", b.rows));
     }
 }
+
+/// The 3-D lanes: every shipped 3-D scenario (walls facing x and yawed 30 deg, friction in two
+/// tangent directions, a gust in contact, hovering without contact, the baseline controller),
+/// with walls moved so contact starts at other times or never, and one on a Hunt-Crossley wall
+/// (not a lane: the scalar path in the same call). Each lane's report and rows equal its scalar
+/// run's bit for bit, for every width and instruction set.
+#[test]
+fn every_3d_lane_is_its_scalar_run_bit_for_bit() {
+    use aeroarm_sim::spatial::{MemoryRecorder3, Model3, RunReport3, Scenario3};
+    use aeroarm_core::spatial::control::ShippedController3;
+    let dir = format!("{}/../../scenarios/3d", env!("CARGO_MANIFEST_DIR"));
+    let load = |name: &str, settings: &[(&str, Value)]| {
+        let mut t: toml::Table = std::fs::read_to_string(format!("{dir}/{name}.toml")).unwrap().parse().unwrap();
+        for (k, v) in settings {
+            set_dotted(&mut t, k, v.clone()).unwrap();
+        }
+        Scenario3::from_table(&t, name, name).unwrap_or_else(|e| panic!("{e}"))
+    };
+    let arr = |v: [f64; 3]| Value::Array(v.iter().map(|x| f(*x)).collect());
+    let d = |s: f64| ("duration", f(s));
+    let scns = vec![
+        load("docking_3d", &[d(45.0)]),
+        load("docking_3d", &[d(45.0), ("contact.wall_point", arr([1.06, 0.0, 0.0]))]),
+        load("docking_3d", &[d(45.0), ("contact.wall_point", arr([1.5, 0.0, 0.0]))]),
+        load("docking_3d_baseline", &[d(45.0)]),
+        load("docking_yawed_wall", &[d(45.0)]),
+        load("docking_yawed_wall", &[d(45.0), ("contact.model", Value::String("hunt-crossley".into()))]),
+        load("push_slide_3d", &[]),
+        load("gust_in_contact_3d", &[]),
+        load("hover_3d", &[]),
+    ];
+    let models: Vec<Model3<ShippedController3>> = scns.iter().map(Scenario3::model).collect();
+    let run_scalar = |m: &Model3<ShippedController3>| {
+        let mut rec = MemoryRecorder3::default();
+        let rep = run_model(m, &mut rec, &mut |_| {}).unwrap();
+        (rep, rec)
+    };
+    let same = |name: &str, a: &(RunReport3, MemoryRecorder3), b: &(RunReport3, MemoryRecorder3)| {
+        assert_eq!(format!("{:?}", a.0), format!("{:?}", b.0), "{name}: reports differ");
+        assert_eq!(a.1.rows.len(), b.1.rows.len(), "{name}: row counts differ");
+        for (ra, rb) in a.1.rows.iter().zip(&b.1.rows) {
+            assert_eq!(format!("{ra:?}"), format!("{rb:?}"), "{name}: rows at t = {} differ", ra.t);
+        }
+    };
+    let want: Vec<_> = models.iter().map(run_scalar).collect();
+    let onsets: Vec<Option<f64>> = want.iter().map(|w| w.0.metrics.first_contact_t).collect();
+    assert!(onsets.iter().flatten().count() >= 5 && onsets.iter().any(Option::is_none), "{onsets:?}");
+    for (width, isa) in [(4, Isa::detected()), (2, Isa::Baseline), (4, Isa::Portable), (8, Isa::detected())] {
+        let mut data: Vec<_> = models.iter().map(SimData::new).collect();
+        let mut recs: Vec<MemoryRecorder3> = models.iter().map(|_| MemoryRecorder3::default()).collect();
+        let mut jobs: Vec<_> =
+            models.iter().zip(data.iter_mut()).zip(recs.iter_mut()).map(|((m, d), r)| LaneJob::new(m, d, r)).collect();
+        let stats = run_lanes_with(&mut jobs, width, isa, &mut |_, j| assert!(j.data.done));
+        assert!(jobs.iter().all(|j| j.result.is_ok()));
+        drop(jobs);
+        eprintln!("3-D, width {width}, {}: {stats:?}", isa.as_str());
+        assert_eq!((stats.scalar_jobs, stats.lane_jobs), (1, models.len() as u64 - 1));
+        assert!(stats.redone_steps > 5 && stats.batched_steps > 100 * stats.redone_steps, "{stats:?}");
+        let got: Vec<_> = data.iter().map(|d| d.report()).zip(recs).collect();
+        for (i, (g, w)) in got.iter().zip(&want).enumerate() {
+            same(&format!("3-D run {i} ({}), width {width}, {}", scns[i].name, isa.as_str()), g, w);
+        }
+    }
+}

@@ -20,6 +20,7 @@
 pub mod conditions;
 pub mod control;
 pub mod family;
+pub mod lanes;
 pub mod model;
 pub mod rotation;
 

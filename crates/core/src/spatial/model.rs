@@ -152,9 +152,10 @@
 //! (the 10 s tumbling test measures it). The plant reads R from the normalized quaternion, so the
 //! runner need not renormalize (it may, at any time: nothing changes but the stored norm).
 
-use super::rotation::quat_derivative;
+use super::rotation::quat_rate;
 use super::{Input3, Loads3, Params3, Plane, State3};
-use crate::contact::{ContactLaw, ContactState, NormalForceLaw, Wall};
+use crate::contact::{friction_of, ContactLaw, ContactState, NormalForceLaw, Wall};
+use crate::lanes::{Real, RealMask};
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3, Vector4};
 
 /// Generalized speeds `nu = [p_dot (inertial), omega (body), d_dot]` (or their rates, or
@@ -200,84 +201,164 @@ impl Accelerations3 {
 /// scaling: the exact rotation of `q / |q|`, no square root).
 #[inline]
 pub fn rotation_of(q: &Vector4<f64>) -> Matrix3<f64> {
-    let (w, x, y, z) = (q[0], q[1], q[2], q[3]);
-    let s = 2.0 / (w * w + x * x + y * y + z * z);
+    mat3(&rotation_rows([q[0], q[1], q[2], q[3]]))
+}
+
+/// [`rotation_of`] over a scalar `V`, as rows (`R[i][j]`).
+#[inline(always)]
+fn rotation_rows<V: Real>(q: [V; 4]) -> [[V; 3]; 3] {
+    let [w, x, y, z] = q;
+    let one = V::splat(1.0);
+    let s = V::splat(2.0) / (w * w + x * x + y * y + z * z);
     let (xx, yy, zz) = (x * x, y * y, z * z);
     let (xy, xz, yz) = (x * y, x * z, y * z);
     let (wx, wy, wz) = (w * x, w * y, w * z);
-    Matrix3::new(
-        1.0 - s * (yy + zz),
-        s * (xy - wz),
-        s * (xz + wy),
-        s * (xy + wz),
-        1.0 - s * (xx + zz),
-        s * (yz - wx),
-        s * (xz - wy),
-        s * (yz + wx),
-        1.0 - s * (xx + yy),
-    )
+    [
+        [one - s * (yy + zz), s * (xy - wz), s * (xz + wy)],
+        [s * (xy + wz), one - s * (xx + zz), s * (yz - wx)],
+        [s * (xz - wy), s * (yz + wx), one - s * (xx + yy)],
+    ]
+}
+
+// 3-vectors and 3x3 matrices over a scalar `V` as arrays, each operation in nalgebra's order of
+// the same operation on `f64` (`dot` and a matrix-vector product sum left to right, `cross` as
+// nalgebra writes it), so the scalar path's numbers are those of the nalgebra form it replaced.
+pub(crate) type V3<V> = [V; 3];
+
+#[inline(always)]
+pub(crate) fn add3<V: Real>(a: V3<V>, b: V3<V>) -> V3<V> {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+#[inline(always)]
+fn sub3<V: Real>(a: V3<V>, b: V3<V>) -> V3<V> {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+#[inline(always)]
+pub(crate) fn scale3<V: Real>(a: V3<V>, k: V) -> V3<V> {
+    [a[0] * k, a[1] * k, a[2] * k]
+}
+#[inline(always)]
+fn dot3<V: Real>(a: V3<V>, b: V3<V>) -> V {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+#[inline(always)]
+fn cross3<V: Real>(a: V3<V>, b: V3<V>) -> V3<V> {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+/// `R a`.
+#[inline(always)]
+fn mul3<V: Real>(r: &[V3<V>; 3], a: V3<V>) -> V3<V> {
+    [dot3(r[0], a), dot3(r[1], a), dot3(r[2], a)]
+}
+/// `R^T a`.
+#[inline(always)]
+fn mul3t<V: Real>(r: &[V3<V>; 3], a: V3<V>) -> V3<V> {
+    let col = |j: usize| [r[0][j], r[1][j], r[2][j]];
+    [dot3(col(0), a), dot3(col(1), a), dot3(col(2), a)]
+}
+
+#[inline(always)]
+fn vec3(a: [f64; 3]) -> Vector3<f64> {
+    Vector3::new(a[0], a[1], a[2])
+}
+#[inline(always)]
+fn arr3(a: &Vector3<f64>) -> [f64; 3] {
+    [a[0], a[1], a[2]]
+}
+#[inline(always)]
+fn mat3(r: &[[f64; 3]; 3]) -> Matrix3<f64> {
+    Matrix3::new(r[0][0], r[0][1], r[0][2], r[1][0], r[1][1], r[1][2], r[2][0], r[2][1], r[2][2])
 }
 
 /// Everything configuration- and rate-dependent of one evaluation (the kinematics), computed
-/// once and shared by the contact and the dynamics.
+/// once and shared by the contact and the dynamics, over a scalar `V`.
 #[derive(Clone, Copy, Debug)]
-struct Kin {
-    r: Matrix3<f64>,
-    p: Vector3<f64>,
-    v: Vector3<f64>,
-    omega: Vector3<f64>,
-    d_dot: Vector3<f64>,
+pub(crate) struct Kin<V = f64> {
+    /// R, rows.
+    r: [V3<V>; 3],
+    p: V3<V>,
+    v: V3<V>,
+    omega: V3<V>,
+    d_dot: V3<V>,
     /// a = d_m - h
-    a: f64,
+    a: V,
     /// b = r + d_e
-    b: f64,
+    b: V,
     /// l = d_l
-    l: f64,
+    l: V,
     /// d_e
-    de: f64,
+    de: V,
+    /// the arm offset r
+    r_arm: V,
 }
 
 impl Kin {
     #[inline(always)]
     fn new(x: &State3, p: &Params3) -> Self {
+        Kin::of(&(*x).into(), p.h, p.r)
+    }
+    /// `a_1` as a vector.
+    #[inline(always)]
+    fn a1v(&self) -> Vector3<f64> {
+        vec3(self.a1())
+    }
+    /// `a_2` as a vector.
+    #[inline(always)]
+    fn a2v(&self) -> Vector3<f64> {
+        vec3(self.a2())
+    }
+    /// [`Kin::point`] as vectors.
+    #[inline(always)]
+    fn point_v(&self, a: V3<f64>, a_dot: V3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+        let (x, v) = self.point(a, a_dot);
+        (vec3(x), vec3(v))
+    }
+}
+
+impl<V: Real> Kin<V> {
+    /// The kinematics of state `x` with the arm offsets `h`, `r` \[m\].
+    #[inline(always)]
+    pub(crate) fn of(x: &[V; 19], h: V, r: V) -> Self {
         use super::idx3;
-        let q = x.fixed_rows::<4>(idx3::QUAT).into_owned();
+        let at = |i: usize| [x[i], x[i + 1], x[i + 2]];
+        let q = idx3::QUAT;
         Self {
-            r: rotation_of(&q),
-            p: x.fixed_rows::<3>(idx3::P).into_owned(),
-            v: x.fixed_rows::<3>(idx3::V).into_owned(),
-            omega: x.fixed_rows::<3>(idx3::OMEGA).into_owned(),
-            d_dot: x.fixed_rows::<3>(idx3::JOINT_RATES).into_owned(),
-            a: x[idx3::D_M] - p.h,
-            b: p.r + x[idx3::D_E],
+            r: rotation_rows([x[q], x[q + 1], x[q + 2], x[q + 3]]),
+            p: at(idx3::P),
+            v: at(idx3::V),
+            omega: at(idx3::OMEGA),
+            d_dot: at(idx3::JOINT_RATES),
+            a: x[idx3::D_M] - h,
+            b: r + x[idx3::D_E],
             l: x[idx3::D_L],
             de: x[idx3::D_E],
+            r_arm: r,
         }
     }
     /// `a_1 = [r, 0, a]` (O_m in the body frame, from p).
     #[inline(always)]
-    fn a1(&self, p: &Params3) -> Vector3<f64> {
-        Vector3::new(p.r, 0.0, self.a)
+    fn a1(&self) -> V3<V> {
+        [self.r_arm, V::splat(0.0), self.a]
     }
     /// `a_2 = [b, l, a]` (O_e in the body frame, from p).
     #[inline(always)]
-    fn a2(&self) -> Vector3<f64> {
-        Vector3::new(self.b, self.l, self.a)
+    pub(crate) fn a2(&self) -> V3<V> {
+        [self.b, self.l, self.a]
     }
     /// `a_1_dot = [0, 0, d_m_dot]`.
     #[inline(always)]
-    fn a1_dot(&self) -> Vector3<f64> {
-        Vector3::new(0.0, 0.0, self.d_dot[0])
+    fn a1_dot(&self) -> V3<V> {
+        [V::splat(0.0), V::splat(0.0), self.d_dot[0]]
     }
     /// `a_2_dot = [d_e_dot, d_l_dot, d_m_dot]`.
     #[inline(always)]
-    fn a2_dot(&self) -> Vector3<f64> {
-        Vector3::new(self.d_dot[2], self.d_dot[1], self.d_dot[0])
+    pub(crate) fn a2_dot(&self) -> V3<V> {
+        [self.d_dot[2], self.d_dot[1], self.d_dot[0]]
     }
     /// Position and velocity of the point at body offset `a` moving at `a_dot` (inertial).
     #[inline(always)]
-    fn point(&self, a: &Vector3<f64>, a_dot: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
-        (self.p + self.r * a, self.v + self.r * (self.omega.cross(a) + a_dot))
+    pub(crate) fn point(&self, a: V3<V>, a_dot: V3<V>) -> (V3<V>, V3<V>) {
+        (add3(self.p, mul3(&self.r, a)), add3(self.v, mul3(&self.r, add3(cross3(self.omega, a), a_dot))))
     }
 }
 
@@ -288,54 +369,117 @@ pub fn rigid_inertia(p: &Params3) -> Vector3<f64> {
     Vector3::new(u[0] + m[0] + e[0], u[1] + m[1] + e[1], u[2] + m[2] + e[2])
 }
 
-#[inline(always)]
-fn vec3(a: [f64; 3]) -> Vector3<f64> {
-    Vector3::new(a[0], a[1], a[2])
+/// The parameters the structured solve reads, over a scalar `V` (`f64`, or one plant a lane):
+/// [`Params3`]' masses, offsets, gravity and damping, the total rigid inertia and the solve's
+/// parameter-only reciprocals (module doc, "The structured solve").
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Consts3<V = f64> {
+    /// r \[m\].
+    pub r: V,
+    /// h \[m\].
+    pub h: V,
+    /// The flaps' lever c \[m\].
+    pub c: V,
+    /// M \[kg\].
+    pub uav_mass: V,
+    /// m_m \[kg\].
+    pub link_mass: V,
+    /// m_e \[kg\].
+    pub effector_mass: V,
+    /// g [m/s^2].
+    pub gravity: V,
+    /// J = J_uav + J_m + J_e (body diagonal) [kg m^2].
+    pub jr: V3<V>,
+    /// [`Params3::damping`].
+    pub damping: [V; 9],
+    /// A_e = 1 / (M + m_m) [1/kg].
+    pub inv_e: V,
+    /// 1 / M [1/kg].
+    pub inv_m: V,
+    /// 1 / m_e [1/kg].
+    pub inv_me: V,
+    /// 1 / m_a [1/kg].
+    pub inv_ma: V,
+    /// mu = M m_m / (M + m_m) \[kg\].
+    pub mu: V,
+    /// nu = m_m m_e / m_a \[kg\].
+    pub nu: V,
+}
+
+impl Consts3 {
+    /// The constants of `p` (the reciprocals meaningful where the structured solve applies).
+    #[inline(always)]
+    pub fn of(p: &Params3) -> Self {
+        let (big_m, mm, me) = (p.uav_mass, p.link_mass, p.effector_mass);
+        let ma = mm + me;
+        // parameter-only reciprocals (independent divisions, off the chain from the rates)
+        let inv_e = 1.0 / (big_m + mm); // A_e
+        let inv_m = 1.0 / big_m;
+        let inv_me = 1.0 / me;
+        let inv_ma = 1.0 / ma;
+        Self {
+            r: p.r,
+            h: p.h,
+            c: p.c,
+            uav_mass: big_m,
+            link_mass: mm,
+            effector_mass: me,
+            gravity: p.gravity,
+            jr: arr3(&rigid_inertia(p)),
+            damping: p.damping,
+            inv_e,
+            inv_m,
+            inv_me,
+            inv_ma,
+            mu: mm * big_m * inv_e,
+            nu: mm * me * inv_ma,
+        }
+    }
 }
 
 /// Inertial forces at the two load points of one evaluation \[N\].
 #[derive(Clone, Copy, Debug)]
-struct PointForces {
+struct PointForces<V = f64> {
     /// Total force at O_e (wall, friction, push).
-    effector: Vector3<f64>,
+    effector: V3<V>,
     /// Total force at p (wind, inertial damping force).
-    uav: Vector3<f64>,
+    uav: V3<V>,
 }
 
-/// The body-frame right-hand sides `[r_t, r_omega, r_d]` of the module doc.
+/// The body-frame right-hand sides `[r_t, r_omega, r_d]` of the module doc; `u` is
+/// [`Input3::to_array`]'s `[T, F_x, F_y, tau_z, f_m, f_l, f_e]`.
 #[inline(always)]
-fn rhs_body(k: &Kin, u: &Input3, f: &PointForces, p: &Params3) -> [Vector3<f64>; 3] {
+fn rhs_body<V: Real>(k: &Kin<V>, u: &[V; 7], f: &PointForces<V>, p: &Consts3<V>) -> [V3<V>; 3] {
+    let [thrust, flap_x, flap_y, yaw_torque, f_m, f_l, f_e] = *u;
     let (mm, me) = (p.link_mass, p.effector_mass);
     let ma = mm + me;
     let mt = p.uav_mass + ma;
-    let (a1, a2) = (k.a1(p), k.a2());
+    let (a1, a2) = (k.a1(), k.a2());
     let (a1d, a2d) = (k.a1_dot(), k.a2_dot());
     let w = k.omega;
     // body components: R^T F; g_b = R^T [0, 0, -g] = -g (third row of R)
-    let rt = k.r.transpose();
-    let fe = rt * f.effector;
-    let fp = rt * f.uav;
+    let fe = mul3t(&k.r, f.effector);
+    let fp = mul3t(&k.r, f.uav);
     let g = p.gravity;
-    let gb = Vector3::new(-g * k.r[(2, 0)], -g * k.r[(2, 1)], -g * k.r[(2, 2)]);
+    let gb = [-g * k.r[2][0], -g * k.r[2][1], -g * k.r[2][2]];
     // velocity products c_i = omega x (omega x a_i) + 2 omega x a_i_dot
-    let c1 = w.cross(&w.cross(&a1)) + w.cross(&a1d) * 2.0;
-    let c2 = w.cross(&w.cross(&a2)) + w.cross(&a2d) * 2.0;
-    let s = Vector3::new(mm * p.r + me * k.b, me * k.l, ma * k.a);
-    let jw = rigid_inertia(p).component_mul(&w);
+    let two = V::splat(2.0);
+    let c1 = add3(cross3(w, cross3(w, a1)), scale3(cross3(w, a1d), two));
+    let c2 = add3(cross3(w, cross3(w, a2)), scale3(cross3(w, a2d), two));
+    let s = [mm * p.r + me * k.b, me * k.l, ma * k.a];
+    let jw = [p.jr[0] * w[0], p.jr[1] * w[1], p.jr[2] * w[2]];
     let dmp = &p.damping;
-    let r_t = Vector3::new(u.flap_x, u.flap_y, u.thrust) + gb * mt + fp + fe - (c1 * mm + c2 * me);
-    let r_w =
-        Vector3::new(p.c * u.flap_y - dmp[3] * w[0], -p.c * u.flap_x - dmp[4] * w[1], u.yaw_torque - dmp[5] * w[2])
-            + s.cross(&gb)
-            + a2.cross(&fe)
-            - w.cross(&jw)
-            - (a1.cross(&c1) * mm + a2.cross(&c2) * me);
+    let m_c = add3(scale3(c1, mm), scale3(c2, me));
+    let r_t = sub3(add3(add3(add3([flap_x, flap_y, thrust], scale3(gb, mt)), fp), fe), m_c);
+    let own = [p.c * flap_y - dmp[3] * w[0], -p.c * flap_x - dmp[4] * w[1], yaw_torque - dmp[5] * w[2]];
+    let m_ac = add3(scale3(cross3(a1, c1), mm), scale3(cross3(a2, c2), me));
+    let r_w = sub3(sub3(add3(add3(own, cross3(s, gb)), cross3(a2, fe)), cross3(w, jw)), m_ac);
     let dd = k.d_dot;
-    let r_d = Vector3::new(
-        u.f_m - dmp[6] * dd[0] + ma * gb[2] + fe[2] - (mm * c1[2] + me * c2[2]),
-        u.f_l - dmp[7] * dd[1] + me * gb[1] + fe[1] - me * c2[1],
-        u.f_e - dmp[8] * dd[2] + me * gb[0] + fe[0] - me * c2[0],
-    );
+    let r_d = [
+        f_m - dmp[6] * dd[0] + ma * gb[2] + fe[2] - (mm * c1[2] + me * c2[2]),
+        f_l - dmp[7] * dd[1] + me * gb[1] + fe[1] - me * c2[1],
+        f_e - dmp[8] * dd[2] + me * gb[0] + fe[0] - me * c2[0],
+    ];
     [r_t, r_w, r_d]
 }
 
@@ -350,20 +494,14 @@ fn structured_applies(p: &Params3) -> bool {
 /// of the module doc, written out with its zeros (`S_yz = 0`, the sparse rows of G and W).
 /// Returns `(alpha, omega_dot, d_ddot)`.
 #[inline(always)]
-fn structured_solve(k: &Kin, rhs: &[Vector3<f64>; 3], p: &Params3) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+fn structured_solve<V: Real>(k: &Kin<V>, rhs: &[V3<V>; 3], p: &Consts3<V>) -> (V3<V>, V3<V>, V3<V>) {
     let (big_m, mm, me) = (p.uav_mass, p.link_mass, p.effector_mass);
+    let (inv_e, inv_m, inv_me, inv_ma, mu, nu) = (p.inv_e, p.inv_m, p.inv_me, p.inv_ma, p.mu, p.nu);
     let ma = mm + me;
-    // parameter-only reciprocals (independent divisions, off the chain from the rates)
-    let inv_e = 1.0 / (big_m + mm); // A_e
-    let inv_m = 1.0 / big_m;
-    let inv_me = 1.0 / me;
-    let inv_ma = 1.0 / ma;
-    let mu = mm * big_m * inv_e; // reduced mass of (M, m_m)
-    let nu = mm * me * inv_ma; // reduced mass of (m_m, m_e)
     let (a, b, l, de, r) = (k.a, k.b, k.l, k.de, p.r);
     let (sx, sy, sz) = (mm * r + me * b, me * l, ma * a);
     // The Schur complement S (module doc), from the joints only.
-    let jr = rigid_inertia(p);
+    let jr = p.jr;
     let s00 = jr[0] + mu * (a * a) + nu * (l * l);
     let s11 = jr[1] + mu * (a * a) + nu * (de * de);
     let s22 = jr[2] + mu * (r * r);
@@ -376,7 +514,7 @@ fn structured_solve(k: &Kin, rhs: &[Vector3<f64>; 3], p: &Params3) -> (Vector3<f
     let c11 = s00 * s22 - s02 * s02;
     let c12 = s01 * s02;
     let c22 = s00 * s11 - s01 * s01;
-    let inv_det = 1.0 / (s00 * c00 + s01 * c01 + s02 * c02);
+    let inv_det = V::splat(1.0) / (s00 * c00 + s01 * c01 + s02 * c02);
     // z = Q^-1 [r_t; r_d]: three 2x2 pairs
     let [r_t, r_w, r_d] = rhs;
     let zx = (r_t[0] - r_d[2]) * inv_e;
@@ -390,21 +528,101 @@ fn structured_solve(k: &Kin, rhs: &[Vector3<f64>; 3], p: &Params3) -> (Vector3<f
     let y0 = r_w[0] - (sy * zm - sz * zy - me * a * zdl);
     let y1 = r_w[1] - (sz * zx - sx * zm + me * a * zde);
     let y2 = r_w[2] - (sx * zy - sy * zx + me * (b * zdl - l * zde));
-    let wd = Vector3::new(
+    let wd = [
         (c00 * y0 + c01 * y1 + c02 * y2) * inv_det,
         (c01 * y0 + c11 * y1 + c12 * y2) * inv_det,
         (c02 * y0 + c12 * y1 + c22 * y2) * inv_det,
-    );
+    ];
     // [alpha; d_ddot] = z - W omega_dot
     let (wma, wmr, wba) = (mm * inv_e * a, mm * inv_e * r, big_m * inv_e * a);
-    let alpha = Vector3::new(zx - wma * wd[1], zy + wma * wd[0] - wmr * wd[2], zz);
-    let d_ddot = Vector3::new(
+    let alpha = [zx - wma * wd[1], zy + wma * wd[0] - wmr * wd[2], zz];
+    let d_ddot = [
         zdm - (sy * wd[0] - sx * wd[1]) * inv_ma,
         zdl + wba * wd[0] - (b - wmr) * wd[2],
         zde - wba * wd[1] + l * wd[2],
-    );
+    ];
     (alpha, wd, d_ddot)
 }
+
+/// The structured solve's accelerations `(v_dot, omega_dot, d_ddot)` with the total forces
+/// `effector` at O_e and `uav` at p (before the inertial damping at p) over a scalar `V`: the one
+/// source of the 3-D dynamics for the scalar path and the batched plant
+/// ([`crate::spatial::lanes`]).
+#[inline(always)]
+pub(crate) fn structured_accelerations<V: Real>(
+    k: &Kin<V>,
+    u: &[V; 7],
+    effector: V3<V>,
+    uav: V3<V>,
+    p: &Consts3<V>,
+) -> (V3<V>, V3<V>, V3<V>) {
+    let f = PointForces { effector, uav: damped_uav_force(k, uav, p) };
+    let rhs = rhs_body(k, u, &f, p);
+    let (alpha, omega_dot, d_ddot) = structured_solve(k, &rhs, p);
+    (mul3(&k.r, alpha), omega_dot, d_ddot)
+}
+
+/// The total force at p: `uav - D_xyz v` \[N\].
+#[inline(always)]
+fn damped_uav_force<V: Real>(k: &Kin<V>, uav: V3<V>, p: &Consts3<V>) -> V3<V> {
+    let dmp = &p.damping;
+    sub3(uav, [dmp[0] * k.v[0], dmp[1] * k.v[1], dmp[2] * k.v[2]])
+}
+
+/// The wall of one evaluation over a scalar `V`: the plane, its law's constants (Kelvin-Voigt)
+/// and its friction's.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PlaneOf<V: Real> {
+    pub point: V3<V>,
+    pub normal: V3<V>,
+    pub velocity: V3<V>,
+    pub viscous: V,
+    pub coulomb: V,
+    /// 1 / v_s
+    pub inv_scale: V,
+    pub coulomb_on: V::Mask,
+}
+
+impl<V: Real> PlaneOf<V> {
+    /// Penetration `-n . (O_e - point)` and its rate `-n . (O_e_dot - velocity)`.
+    #[inline(always)]
+    pub fn penetration(&self, oe: V3<V>, ve: V3<V>) -> (V, V) {
+        (-dot3(self.normal, sub3(oe, self.point)), -dot3(self.normal, sub3(ve, self.velocity)))
+    }
+
+    /// The friction force `F(f_c, |v_t|) v_t / |v_t|` (0 at `|v_t| = 0`) for the effector
+    /// velocity `ve`, with `F` = [`crate::contact::friction_of`].
+    #[inline(always)]
+    pub fn friction(&self, f_c: V, ve: V3<V>) -> V3<V> {
+        let n = self.normal;
+        let rel = sub3(ve, self.velocity);
+        let vt = sub3(rel, scale3(n, dot3(n, rel)));
+        let speed = dot3(vt, vt).sqrt();
+        let zero = V::splat(0.0);
+        let moving = speed.eq(zero).not();
+        if !moving.any() {
+            return [zero; 3];
+        }
+        let k = friction_of(self.viscous, self.coulomb, self.inv_scale, self.coulomb_on, f_c, speed) / speed;
+        [V::select(moving, vt[0] * k, zero), V::select(moving, vt[1] * k, zero), V::select(moving, vt[2] * k, zero)]
+    }
+}
+
+/// The state derivative `[p_dot, q_dot, d_dot, v_dot, omega_dot, d_ddot]` from the kinematics,
+/// the stored quaternion and the accelerations.
+#[inline(always)]
+pub(crate) fn derivative_of<V: Real>(x: &[V; 19], k: &Kin<V>, acc: (V3<V>, V3<V>, V3<V>)) -> [V; 19] {
+    use super::idx3;
+    let q = idx3::QUAT;
+    let qd = quat_rate([x[q], x[q + 1], x[q + 2], x[q + 3]], k.omega);
+    let (v, dd) = (k.v, k.d_dot);
+    let (vd, wd, ddd) = acc;
+    [
+        v[0], v[1], v[2], qd[0], qd[1], qd[2], qd[3], dd[0], dd[1], dd[2], vd[0], vd[1], vd[2], wd[0], wd[1], wd[2],
+        ddd[0], ddd[1], ddd[2],
+    ]
+}
+
 
 /// The body-frame mass matrix `M_b(d)` over `[alpha, omega_dot, d_ddot]` assembled from the Kane
 /// sums `sum_i m_i J_i^T J_i + diag(0, J, 0)` with `J_i = [I, -a_i^, S_i]` (the reference form).
@@ -425,8 +643,8 @@ fn body_mass_matrix_kane(k: &Kin, p: &Params3) -> Matrix9 {
         j
     };
     let j0 = jac(&Vector3::zeros(), false, false);
-    let j1 = jac(&k.a1(p), true, false);
-    let j2 = jac(&k.a2(), true, true);
+    let j1 = jac(&k.a1v(), true, false);
+    let j2 = jac(&k.a2v(), true, true);
     let mut m =
         j0.transpose() * j0 * p.uav_mass + j1.transpose() * j1 * p.link_mass + j2.transpose() * j2 * p.effector_mass;
     let jr = rigid_inertia(p);
@@ -448,15 +666,19 @@ pub fn accelerations(x: &State3, u: &Input3, effector: Vector3<f64>, uav: Vector
 
 #[inline(always)]
 fn accelerations_of(k: &Kin, u: &Input3, effector: Vector3<f64>, uav: Vector3<f64>, p: &Params3) -> Accelerations3 {
-    let dmp = &p.damping;
-    let uav = uav - Vector3::new(dmp[0] * k.v[0], dmp[1] * k.v[1], dmp[2] * k.v[2]);
-    let f = PointForces { effector, uav };
+    let (v_dot, omega_dot, d_ddot) = accelerations_arrays(k, &u.to_array(), arr3(&effector), arr3(&uav), p);
+    Accelerations3 { v_dot: vec3(v_dot), omega_dot: vec3(omega_dot), d_ddot: vec3(d_ddot) }
+}
+
+/// The scalar path's accelerations: the structured solve where it applies, else the Cholesky form.
+#[inline(always)]
+fn accelerations_arrays(k: &Kin, u: &[f64; 7], effector: V3<f64>, uav: V3<f64>, p: &Params3) -> (V3<f64>, V3<f64>, V3<f64>) {
+    let c = Consts3::of(p);
     if !structured_applies(p) {
-        return cholesky_of(k, u, &f, p);
+        let a = cholesky_of(k, u, &PointForces { effector, uav: damped_uav_force(k, uav, &c) }, p, &c);
+        return (arr3(&a.v_dot), arr3(&a.omega_dot), arr3(&a.d_ddot));
     }
-    let rhs = rhs_body(k, u, &f, p);
-    let (alpha, omega_dot, d_ddot) = structured_solve(k, &rhs, p);
-    Accelerations3 { v_dot: k.r * alpha, omega_dot, d_ddot }
+    structured_accelerations(k, u, effector, uav, &c)
 }
 
 /// [`accelerations`] by the reference form: the 9x9 body-frame mass matrix from the Kane sums
@@ -470,27 +692,27 @@ pub fn accelerations_cholesky(
     p: &Params3,
 ) -> Accelerations3 {
     let k = Kin::new(x, p);
-    let dmp = &p.damping;
-    let uav = uav - Vector3::new(dmp[0] * k.v[0], dmp[1] * k.v[1], dmp[2] * k.v[2]);
-    cholesky_of(&k, u, &PointForces { effector, uav }, p)
+    let c = Consts3::of(p);
+    let f = PointForces { effector: arr3(&effector), uav: damped_uav_force(&k, arr3(&uav), &c) };
+    cholesky_of(&k, &u.to_array(), &f, p, &c)
 }
 
 #[cold]
 #[inline(never)]
-fn cholesky_of(k: &Kin, u: &Input3, f: &PointForces, p: &Params3) -> Accelerations3 {
+fn cholesky_of(k: &Kin, u: &[f64; 7], f: &PointForces, p: &Params3, c: &Consts3) -> Accelerations3 {
     let m = body_mass_matrix_kane(k, p);
-    let [r_t, r_w, r_d] = rhs_body(k, u, f, p);
+    let [r_t, r_w, r_d] = rhs_body(k, u, f, c);
     let mut rhs = Speeds3::zeros();
-    rhs.fixed_rows_mut::<3>(0).copy_from(&r_t);
-    rhs.fixed_rows_mut::<3>(3).copy_from(&r_w);
-    rhs.fixed_rows_mut::<3>(6).copy_from(&r_d);
+    rhs.fixed_rows_mut::<3>(0).copy_from(&vec3(r_t));
+    rhs.fixed_rows_mut::<3>(3).copy_from(&vec3(r_w));
+    rhs.fixed_rows_mut::<3>(6).copy_from(&vec3(r_d));
     let sol = match m.cholesky() {
         Some(ch) => ch.solve(&rhs),
         None => Speeds3::from_element(f64::NAN),
     };
     let alpha = sol.fixed_rows::<3>(0).into_owned();
     Accelerations3 {
-        v_dot: k.r * alpha,
+        v_dot: vec3(mul3(&k.r, arr3(&alpha))),
         omega_dot: sol.fixed_rows::<3>(3).into_owned(),
         d_ddot: sol.fixed_rows::<3>(6).into_owned(),
     }
@@ -531,7 +753,7 @@ impl<L> Plant3<L> {
     #[inline]
     pub fn link_point(&self, x: &State3) -> (Vector3<f64>, Vector3<f64>) {
         let k = Kin::new(x, &self.params);
-        k.point(&k.a1(&self.params), &k.a1_dot())
+        k.point_v(k.a1(), k.a1_dot())
     }
 
     /// Position \[m\] and velocity [m/s] (inertial) of the end effector O_e,
@@ -539,7 +761,7 @@ impl<L> Plant3<L> {
     #[inline]
     pub fn effector(&self, x: &State3) -> (Vector3<f64>, Vector3<f64>) {
         let k = Kin::new(x, &self.params);
-        k.point(&k.a2(), &k.a2_dot())
+        k.point_v(k.a2(), k.a2_dot())
     }
 
     /// Kinetic energy \[J\]: `1/2 (M |v|^2 + m_m |O_m_dot|^2 + m_e |O_e_dot|^2 + omega^T J omega)`,
@@ -547,21 +769,22 @@ impl<L> Plant3<L> {
     pub fn kinetic_energy(&self, x: &State3) -> f64 {
         let p = &self.params;
         let k = Kin::new(x, p);
-        let (_, vm) = k.point(&k.a1(p), &k.a1_dot());
-        let (_, ve) = k.point(&k.a2(), &k.a2_dot());
-        let jw = rigid_inertia(p).component_mul(&k.omega);
-        0.5 * (p.uav_mass * k.v.norm_squared()
+        let (_, vm) = k.point_v(k.a1(), k.a1_dot());
+        let (_, ve) = k.point_v(k.a2(), k.a2_dot());
+        let omega = vec3(k.omega);
+        let jw = rigid_inertia(p).component_mul(&omega);
+        0.5 * (p.uav_mass * vec3(k.v).norm_squared()
             + p.link_mass * vm.norm_squared()
             + p.effector_mass * ve.norm_squared()
-            + k.omega.dot(&jw))
+            + omega.dot(&jw))
     }
 
     /// Gravity potential `U = g (M z + m_m z_m + m_e z_e)` \[J\].
     pub fn potential_energy(&self, x: &State3) -> f64 {
         let p = &self.params;
         let k = Kin::new(x, p);
-        let (om, _) = k.point(&k.a1(p), &k.a1_dot());
-        let (oe, _) = k.point(&k.a2(), &k.a2_dot());
+        let (om, _) = k.point_v(k.a1(), k.a1_dot());
+        let (oe, _) = k.point_v(k.a2(), k.a2_dot());
         p.gravity * (p.uav_mass * k.p[2] + p.link_mass * om[2] + p.effector_mass * oe[2])
     }
 
@@ -576,12 +799,15 @@ impl<L> Plant3<L> {
     pub fn momentum(&self, x: &State3) -> (Vector3<f64>, Vector3<f64>) {
         let p = &self.params;
         let k = Kin::new(x, p);
-        let (om, vm) = k.point(&k.a1(p), &k.a1_dot());
-        let (oe, ve) = k.point(&k.a2(), &k.a2_dot());
-        let lin = k.v * p.uav_mass + vm * p.link_mass + ve * p.effector_mass;
-        let jw = rigid_inertia(p).component_mul(&k.omega);
-        let ang =
-            k.p.cross(&k.v) * p.uav_mass + om.cross(&vm) * p.link_mass + oe.cross(&ve) * p.effector_mass + k.r * jw;
+        let (om, vm) = k.point_v(k.a1(), k.a1_dot());
+        let (oe, ve) = k.point_v(k.a2(), k.a2_dot());
+        let (kp, kv) = (vec3(k.p), vec3(k.v));
+        let lin = kv * p.uav_mass + vm * p.link_mass + ve * p.effector_mass;
+        let jw = rigid_inertia(p).component_mul(&vec3(k.omega));
+        let ang = kp.cross(&kv) * p.uav_mass
+            + om.cross(&vm) * p.link_mass
+            + oe.cross(&ve) * p.effector_mass
+            + mat3(&k.r) * jw;
         (lin, ang)
     }
 
@@ -591,7 +817,7 @@ impl<L> Plant3<L> {
         let k = Kin::new(x, &self.params);
         let mb = body_mass_matrix_kane(&k, &self.params);
         let mut b = Matrix9::identity();
-        b.fixed_view_mut::<3, 3>(0, 0).copy_from(&k.r);
+        b.fixed_view_mut::<3, 3>(0, 0).copy_from(&mat3(&k.r));
         b * mb * b.transpose()
     }
 }
@@ -610,11 +836,25 @@ impl<L: NormalForceLaw> Plant3<L> {
         }
     }
 
+    /// The plane's geometry and friction for the formulas over a scalar.
+    #[inline(always)]
+    fn plane_of(&self) -> PlaneOf<f64> {
+        let (w, fr) = (&self.wall, &self.wall.friction);
+        PlaneOf {
+            point: arr3(&w.point),
+            normal: arr3(&w.normal),
+            velocity: arr3(&w.velocity),
+            viscous: fr.viscous,
+            coulomb: fr.coulomb,
+            inv_scale: 1.0 / fr.velocity_scale,
+            coulomb_on: fr.coulomb > 0.0,
+        }
+    }
+
     /// Penetration and its rate from the effector's position and velocity.
     #[inline(always)]
     fn penetration_of(&self, oe: &Vector3<f64>, ve: &Vector3<f64>) -> (f64, f64) {
-        let n = &self.wall.normal;
-        (-n.dot(&(oe - self.wall.point)), -n.dot(&(ve - self.wall.velocity)))
+        self.plane_of().penetration(arr3(oe), arr3(ve))
     }
 
     /// Penetration `delta = -n . (O_e - point)` \[m\] and its rate `delta_dot = -n . (O_e_dot -
@@ -691,14 +931,7 @@ impl<L: NormalForceLaw> Plant3<L> {
 
     #[inline(always)]
     fn friction_of(&self, f_c: f64, ve: &Vector3<f64>) -> Vector3<f64> {
-        let n = &self.wall.normal;
-        let rel = ve - self.wall.velocity;
-        let vt = rel - n * n.dot(&rel);
-        let speed = vt.norm();
-        if speed == 0.0 {
-            return Vector3::zeros();
-        }
-        vt * (self.wall.friction.force(f_c, speed) / speed)
+        vec3(self.plane_of().friction(f_c, arr3(ve)))
     }
 
     /// State derivative `[p_dot, q_dot, d_dot, v_dot, omega_dot, d_ddot]` in the given contact
@@ -708,35 +941,28 @@ impl<L: NormalForceLaw> Plant3<L> {
     /// plane's penetration and rate, along the normal, and the friction
     /// ([`Plant3::friction_force`]). Everything goes through the structured solve
     /// ([`accelerations`]). The quaternion rate is
-    /// [`quat_derivative`] of the stored quaternion.
+    /// [`super::rotation::quat_derivative`] of the stored quaternion.
     #[inline]
     pub fn derivative(&self, x: &State3, u: &Input3, in_contact: bool, loads: Option<&Loads3>) -> State3 {
-        use super::idx3;
         let p = &self.params;
-        let k = Kin::new(x, p);
+        let x: [f64; 19] = (*x).into();
+        let k = Kin::of(&x, p.h, p.r);
         let (mut fe, fu) = match loads {
-            Some(l) => (vec3(l.effector), vec3(l.uav)),
-            None => (Vector3::zeros(), Vector3::zeros()),
+            Some(l) => (l.effector, l.uav),
+            None => ([0.0; 3], [0.0; 3]),
         };
         if in_contact && self.wall.exists() {
-            let (oe, ve) = k.point(&k.a2(), &k.a2_dot());
-            let (d, dd) = self.penetration_of(&oe, &ve);
+            let plane = self.plane_of();
+            let (oe, ve) = k.point(k.a2(), k.a2_dot());
+            let (d, dd) = plane.penetration(oe, ve);
             let f_c = self.wall.law.branch_force(d, dd);
-            fe += self.wall.normal * f_c;
+            fe = add3(fe, scale3(plane.normal, f_c));
             if self.wall.friction.exists() {
-                fe += self.friction_of(f_c, &ve);
+                fe = add3(fe, plane.friction(f_c, ve));
             }
         }
-        let acc = accelerations_of(&k, u, fe, fu, p);
-        let q = x.fixed_rows::<4>(idx3::QUAT).into_owned();
-        let mut out = State3::zeros();
-        out.fixed_rows_mut::<3>(idx3::P).copy_from(&k.v);
-        out.fixed_rows_mut::<4>(idx3::QUAT).copy_from(&quat_derivative(&q, &k.omega));
-        out.fixed_rows_mut::<3>(idx3::JOINTS).copy_from(&k.d_dot);
-        out.fixed_rows_mut::<3>(idx3::V).copy_from(&acc.v_dot);
-        out.fixed_rows_mut::<3>(idx3::OMEGA).copy_from(&acc.omega_dot);
-        out.fixed_rows_mut::<3>(idx3::JOINT_RATES).copy_from(&acc.d_ddot);
-        out
+        let acc = accelerations_arrays(&k, &u.to_array(), fe, fu, p);
+        State3::from(derivative_of(&x, &k, acc))
     }
 }
 

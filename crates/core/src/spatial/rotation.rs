@@ -9,6 +9,7 @@
 //! roll = 0) and the Euler rates are not finite: the simulator never needs them there, only
 //! files and CSV do, and the contract keeps its scenarios away from that attitude.
 
+use crate::lanes::Real;
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3, Vector4};
 
 /// The unit quaternion of ZYX Euler angles `[roll, pitch, yaw]` \[rad\].
@@ -65,9 +66,21 @@ pub fn euler_rates_from_body_rates(euler: Vector3<f64>, omega: Vector3<f64>) -> 
 /// `q_dot = 1/2 q (x) [0, omega]`.
 #[inline]
 pub fn quat_derivative(q: &Vector4<f64>, omega: &Vector3<f64>) -> Vector4<f64> {
-    let (w, x, y, z) = (q[0], q[1], q[2], q[3]);
-    let (p, r, s) = (omega[0], omega[1], omega[2]);
-    0.5 * Vector4::new(-x * p - y * r - z * s, w * p + y * s - z * r, w * r - x * s + z * p, w * s + x * r - y * p)
+    Vector4::from(quat_rate([q[0], q[1], q[2], q[3]], [omega[0], omega[1], omega[2]]))
+}
+
+/// [`quat_derivative`] over a scalar `V` (`f64` or lanes, [`crate::lanes::Real`]): `1/2 q (x) [0, omega]` of the stored `[w, x, y, z]`.
+#[inline(always)]
+pub fn quat_rate<V: Real>(q: [V; 4], omega: [V; 3]) -> [V; 4] {
+    let [w, x, y, z] = q;
+    let [p, r, s] = omega;
+    let h = V::splat(0.5);
+    [
+        h * (-x * p - y * r - z * s),
+        h * (w * p + y * s - z * r),
+        h * (w * r - x * s + z * p),
+        h * (w * s + x * r - y * p),
+    ]
 }
 
 /// The stored `[w, x, y, z]` of a unit quaternion.

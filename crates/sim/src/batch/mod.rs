@@ -30,27 +30,122 @@ mod kernel;
 #[cfg(target_arch = "x86_64")]
 mod simd;
 
-pub use kernel::Isa;
+pub use kernel::{Isa, StepIn, StepOut};
 
 use crate::integrate::{Rk4, Stats, Switch};
 use crate::runner::{begin_segment, end_segment, held_input, record_switch, step, Model, Recorder, RunError, SimData};
 use crate::scenario::IntegratorConfig;
 use aeroarm_core::contact::ContactLaw;
 use aeroarm_core::control::Controller;
-use aeroarm_core::family::Planar;
-use aeroarm_core::planar::lanes::{supports, HeldLanes, PlantLanes};
-use aeroarm_core::lanes::F64s;
+use crate::engine::RunFamily;
+use aeroarm_core::family::{Planar, Spatial};
+use aeroarm_core::planar::lanes::{HeldLanes, PlantLanes};
+use aeroarm_core::spatial::lanes::{HeldLanes3, PlantLanes3};
+use aeroarm_core::spatial::model::Plant3;
+use aeroarm_core::spatial::{Input3, Loads3};
+use aeroarm_core::plant::Plant;
+use aeroarm_core::Input;
+use nalgebra::SVector;
+use aeroarm_core::lanes::{F64s, LanePlant};
 use aeroarm_core::plant::Loads;
-use kernel::{Kernel, Portable, StepIn, StepOut};
+use kernel::{Kernel, Portable};
+
+/// A plant family the lanes run: its batched plant ([`LanePlant`] over its `N`-entry state) and
+/// how a run's plant, held input, loads and contact mode are put on a lane. Implemented by
+/// [`Planar`] (`N = 10`, [`PlantLanes`]) and [`Spatial`] (`N = 19`, [`PlantLanes3`]).
+pub trait LaneFamily<const N: usize>: RunFamily<State = SVector<f64, N>> {
+    /// The batched plant of `L` lanes.
+    type Lanes<const L: usize>: LanePlant<L, N, Held: Default + Copy> + Default + Copy;
+    /// Whether the lanes take this plant (else its job runs on the scalar path).
+    fn supports(plant: &Self::Plant<ContactLaw>) -> bool;
+    /// Put `plant` on lane `i` (`false` when the lanes do not take it).
+    fn set<const L: usize>(lanes: &mut Self::Lanes<L>, i: usize, plant: &Self::Plant<ContactLaw>) -> bool;
+    /// Hold `input`, `loads` (`None`: the run has no disturbance model) and the contact mode on
+    /// lane `i` for a segment.
+    fn hold<const L: usize>(
+        lanes: &Self::Lanes<L>,
+        held: &mut <Self::Lanes<L> as LanePlant<L, N>>::Held,
+        i: usize,
+        input: &Self::Input,
+        loads: Option<&Self::Loads>,
+        in_contact: bool,
+    );
+    /// Set lane `i`'s contact mode (after a switch located on the scalar path).
+    fn set_contact<const L: usize>(held: &mut <Self::Lanes<L> as LanePlant<L, N>>::Held, i: usize, in_contact: bool);
+}
+
+impl LaneFamily<10> for Planar {
+    type Lanes<const L: usize> = PlantLanes<L>;
+    fn supports(plant: &Plant) -> bool {
+        aeroarm_core::planar::lanes::supports(plant)
+    }
+    fn set<const L: usize>(lanes: &mut PlantLanes<L>, i: usize, plant: &Plant) -> bool {
+        lanes.set(i, plant)
+    }
+    fn hold<const L: usize>(
+        lanes: &PlantLanes<L>,
+        held: &mut HeldLanes<L>,
+        i: usize,
+        input: &Input,
+        loads: Option<&Loads>,
+        in_contact: bool,
+    ) {
+        for (k, v) in input.to_array().iter().enumerate() {
+            held.u[k].0[i] = *v;
+        }
+        let l = loads.copied().unwrap_or(Loads::ZERO);
+        for k in 0..2 {
+            held.uav[k].0[i] = l.uav[k];
+            held.effector[k].0[i] = l.effector[k];
+        }
+        held.general.0[i] = loads.is_some() || lanes.has_friction(i);
+        held.in_contact.0[i] = in_contact;
+    }
+    fn set_contact<const L: usize>(held: &mut HeldLanes<L>, i: usize, in_contact: bool) {
+        held.in_contact.0[i] = in_contact;
+    }
+}
+
+impl LaneFamily<19> for Spatial {
+    type Lanes<const L: usize> = PlantLanes3<L>;
+    fn supports(plant: &Plant3) -> bool {
+        aeroarm_core::spatial::lanes::supports(plant)
+    }
+    fn set<const L: usize>(lanes: &mut PlantLanes3<L>, i: usize, plant: &Plant3) -> bool {
+        lanes.set(i, plant)
+    }
+    fn hold<const L: usize>(
+        _lanes: &PlantLanes3<L>,
+        held: &mut HeldLanes3<L>,
+        i: usize,
+        input: &Input3,
+        loads: Option<&Loads3>,
+        in_contact: bool,
+    ) {
+        for (k, v) in input.to_array().iter().enumerate() {
+            held.u[k].0[i] = *v;
+        }
+        let l = loads.copied().unwrap_or_default();
+        for k in 0..3 {
+            held.uav[k].0[i] = l.uav[k];
+            held.effector[k].0[i] = l.effector[k];
+        }
+        held.in_contact.0[i] = in_contact;
+    }
+    fn set_contact<const L: usize>(held: &mut HeldLanes3<L>, i: usize, in_contact: bool) {
+        held.in_contact.0[i] = in_contact;
+    }
+}
 
 /// One run handed to [`run_lanes`]: its model, its data (advanced in place) and its recorder.
-pub struct LaneJob<'a, C: Controller> {
+/// `F` is the plant family ([`LaneFamily`]: the planar one by default, or [`Spatial`]).
+pub struct LaneJob<'a, C: Controller<F>, F: RunFamily = Planar> {
     /// The model.
-    pub model: &'a Model<Planar, C, ContactLaw>,
+    pub model: &'a Model<F, C, ContactLaw>,
     /// The run's data, advanced in place.
-    pub data: &'a mut SimData<Planar, C::Memory>,
+    pub data: &'a mut SimData<F, C::Memory>,
     /// Where its rows go.
-    pub rec: &'a mut dyn Recorder,
+    pub rec: &'a mut dyn Recorder<F::Row>,
     /// How many control periods to advance (calls of [`step`]); `None`: to the run's end.
     pub periods: Option<u64>,
     /// The outcome: `Err` when the recorder failed (the run was abandoned there, as
@@ -58,12 +153,12 @@ pub struct LaneJob<'a, C: Controller> {
     pub result: Result<(), RunError>,
 }
 
-impl<'a, C: Controller> LaneJob<'a, C> {
+impl<'a, C: Controller<F>, F: RunFamily> LaneJob<'a, C, F> {
     /// A job to run `data` on `model` to its end, rows to `rec`.
     pub fn new(
-        model: &'a Model<Planar, C, ContactLaw>,
-        data: &'a mut SimData<Planar, C::Memory>,
-        rec: &'a mut dyn Recorder,
+        model: &'a Model<F, C, ContactLaw>,
+        data: &'a mut SimData<F, C::Memory>,
+        rec: &'a mut dyn Recorder<F::Row>,
     ) -> Self {
         Self { model, data, rec, periods: None, result: Ok(()) }
     }
@@ -71,8 +166,8 @@ impl<'a, C: Controller> LaneJob<'a, C> {
 
 /// Whether the lanes take this model (else [`run_lanes`] runs it on the scalar path): a plant
 /// the batched plant supports, a fixed wall, no joint stops, RK4.
-pub fn eligible<C: Controller>(model: &Model<Planar, C, ContactLaw>) -> bool {
-    supports(&model.plant)
+pub fn eligible<F: LaneFamily<N>, C: Controller<F>, const N: usize>(model: &Model<F, C, ContactLaw>) -> bool {
+    F::supports(&model.plant)
         && model.wall_motion.is_none()
         && model.stops.is_none()
         && matches!(model.sim.integrator, IntegratorConfig::Rk4)
@@ -99,7 +194,7 @@ pub fn width() -> usize {
 /// finishes takes the next job, so the lanes stay full until the jobs run out. Each job's result
 /// equals its scalar run's exactly (see the module docs), so the jobs' order and grouping never
 /// change a result.
-pub fn run_lanes<C: Controller>(jobs: &mut [LaneJob<'_, C>]) -> LaneStats {
+pub fn run_lanes<F: LaneFamily<N>, C: Controller<F>, const N: usize>(jobs: &mut [LaneJob<'_, C, F>]) -> LaneStats {
     run_lanes_with(jobs, width(), Isa::detected(), &mut |_, _| {})
 }
 
@@ -107,11 +202,11 @@ pub fn run_lanes<C: Controller>(jobs: &mut [LaneJob<'_, C>]) -> LaneStats {
 /// of those) and instruction set ([`Isa::Avx2`] falls back to the baseline on a CPU without
 /// it), calling `on_done(i, job)` as soon as job `i` is over (its periods advanced, its run ended,
 /// or its recorder failed), each job once.
-pub fn run_lanes_with<C: Controller>(
-    jobs: &mut [LaneJob<'_, C>],
+pub fn run_lanes_with<F: LaneFamily<N>, C: Controller<F>, const N: usize>(
+    jobs: &mut [LaneJob<'_, C, F>],
     width: usize,
     isa: Isa,
-    on_done: &mut dyn FnMut(usize, &mut LaneJob<'_, C>),
+    on_done: &mut dyn FnMut(usize, &mut LaneJob<'_, C, F>),
 ) -> LaneStats {
     let mut lanes = Vec::with_capacity(jobs.len());
     for (i, job) in jobs.iter_mut().enumerate() {
@@ -128,19 +223,83 @@ pub fn run_lanes_with<C: Controller>(
     let _ = isa; // one build: the portable lanes (NEON on aarch64, scalar code on wasm32)
     let mut stats = match width {
         #[cfg(target_arch = "x86_64")]
-        w if w >= 8 && avx2 => Engine::<8, kernel::Avx2>::new().run(jobs, &lanes, on_done),
-        w if w >= 8 => Engine::<8, Portable>::new().run(jobs, &lanes, on_done),
+        w if w >= 8 && avx2 => Engine::<F, 8, N, kernel::Avx2>::new().run(jobs, &lanes, on_done),
+        w if w >= 8 => Engine::<F, 8, N, Portable>::new().run(jobs, &lanes, on_done),
         #[cfg(target_arch = "x86_64")]
-        w if w >= 4 && avx2 => Engine::<4, kernel::Avx2>::new().run(jobs, &lanes, on_done),
-        w if w >= 4 => Engine::<4, Portable>::new().run(jobs, &lanes, on_done),
+        w if w >= 4 && avx2 => Engine::<F, 4, N, kernel::Avx2>::new().run(jobs, &lanes, on_done),
+        w if w >= 4 => Engine::<F, 4, N, Portable>::new().run(jobs, &lanes, on_done),
         #[cfg(target_arch = "x86_64")]
-        w if w >= 2 && sse2 => Engine::<2, kernel::Sse2>::new().run(jobs, &lanes, on_done),
-        w if w >= 2 => Engine::<2, Portable>::new().run(jobs, &lanes, on_done),
+        w if w >= 2 && sse2 => Engine::<F, 2, N, kernel::Sse2>::new().run(jobs, &lanes, on_done),
+        w if w >= 2 => Engine::<F, 2, N, Portable>::new().run(jobs, &lanes, on_done),
         _ => LaneStats::default(),
     };
     stats.scalar_jobs = (jobs.len() - lanes.len()) as u64;
     stats.lane_jobs = lanes.len() as u64;
     stats
+}
+
+/// One RK4 grid step of `L` trajectories of any batched plant at once: the planar
+/// [`PlantLanes`] (`N = 10`) or the 3-D [`aeroarm_core::spatial::lanes::PlantLanes3`] (`N = 19`),
+/// in the build `isa` asks for (AVX2 registers for 4 and 8 lanes when the CPU has them, SSE2 for
+/// 2 on x86_64, lane arrays otherwise). Each lane's end state and guard are the scalar
+/// integrator's `Rk4::grid_step` ones bit for bit where `accepted` (the step crosses no contact
+/// switch and stays finite); the caller redoes the other lanes on the scalar path, as
+/// [`run_lanes`] does.
+pub fn rk4_step<P: LanePlant<L, N>, const L: usize, const N: usize>(
+    plant: &P,
+    input: &StepIn<P::Held, L, N>,
+    isa: Isa,
+) -> StepOut<L, N>
+where
+    Builds: LaneWidth<L>,
+{
+    <Builds as LaneWidth<L>>::rk4_step(plant, input, isa)
+}
+
+/// The builds of the batched step for each lane width ([`rk4_step`]).
+pub struct Builds;
+
+/// A lane width the batched step is built for (2, 4, 8).
+pub trait LaneWidth<const L: usize> {
+    /// One RK4 grid step in the best build of `isa` for this width.
+    fn rk4_step<P: LanePlant<L, N>, const N: usize>(plant: &P, input: &StepIn<P::Held, L, N>, isa: Isa) -> StepOut<L, N>;
+}
+
+impl LaneWidth<2> for Builds {
+    fn rk4_step<P: LanePlant<2, N>, const N: usize>(plant: &P, input: &StepIn<P::Held, 2, N>, isa: Isa) -> StepOut<2, N> {
+        #[cfg(target_arch = "x86_64")]
+        if isa != Isa::Portable {
+            return kernel::Sse2::rk4_step(plant, input);
+        }
+        let _ = isa;
+        Portable::rk4_step(plant, input)
+    }
+}
+
+impl LaneWidth<4> for Builds {
+    fn rk4_step<P: LanePlant<4, N>, const N: usize>(plant: &P, input: &StepIn<P::Held, 4, N>, isa: Isa) -> StepOut<4, N> {
+        #[cfg(target_arch = "x86_64")]
+        if isa == Isa::Avx2 {
+            if let Some(k) = kernel::Avx2::detected() {
+                return k.rk4_step4(plant, input);
+            }
+        }
+        let _ = isa;
+        Portable::rk4_step(plant, input)
+    }
+}
+
+impl LaneWidth<8> for Builds {
+    fn rk4_step<P: LanePlant<8, N>, const N: usize>(plant: &P, input: &StepIn<P::Held, 8, N>, isa: Isa) -> StepOut<8, N> {
+        #[cfg(target_arch = "x86_64")]
+        if isa == Isa::Avx2 {
+            if let Some(k) = kernel::Avx2::detected() {
+                return k.rk4_step8(plant, input);
+            }
+        }
+        let _ = isa;
+        Portable::rk4_step(plant, input)
+    }
 }
 
 /// What a call of [`run_lanes`] did (for tests and profiles).
@@ -169,7 +328,7 @@ impl core::ops::AddAssign for LaneStats {
 }
 
 /// A job on the scalar path: [`step`] `periods` times or to the end.
-fn run_scalar<C: Controller>(job: &mut LaneJob<'_, C>) {
+fn run_scalar<F: RunFamily, C: Controller<F>>(job: &mut LaneJob<'_, C, F>) {
     let mut left = job.periods;
     while !job.data.done && left != Some(0) {
         if let Err(e) = step(job.model, job.data, job.rec) {
@@ -209,10 +368,10 @@ impl Segment {
     }
 }
 
-struct Engine<const L: usize, K: Kernel<L>> {
+struct Engine<F: LaneFamily<N>, const L: usize, const N: usize, K: Kernel<L>> {
     kernel: core::marker::PhantomData<K>,
-    plant: PlantLanes<L>,
-    input: StepIn<HeldLanes<L>, L, 10>,
+    plant: F::Lanes<L>,
+    input: StepIn<<F::Lanes<L> as LanePlant<L, N>>::Held, L, N>,
     seg: [Segment; L],
     active: [bool; L],
     stats: LaneStats,
@@ -228,24 +387,24 @@ enum Next {
     Refill,
 }
 
-impl<const L: usize, K: Kernel<L>> Engine<L, K> {
+impl<F: LaneFamily<N>, const L: usize, const N: usize, K: Kernel<L>> Engine<F, L, N, K> {
     fn new() -> Self {
         let z = F64s::splat(0.0);
         Self {
             kernel: core::marker::PhantomData,
-            plant: PlantLanes::default(),
-            input: StepIn { x: [z; 10], held: HeldLanes::default(), h: z },
+            plant: Default::default(),
+            input: StepIn { x: [z; N], held: Default::default(), h: z },
             seg: [Segment::default(); L],
             active: [false; L],
             stats: LaneStats::default(),
         }
     }
 
-    fn run<C: Controller>(
+    fn run<C: Controller<F>>(
         &mut self,
-        jobs: &mut [LaneJob<'_, C>],
+        jobs: &mut [LaneJob<'_, C, F>],
         order: &[usize],
-        on_done: &mut dyn FnMut(usize, &mut LaneJob<'_, C>),
+        on_done: &mut dyn FnMut(usize, &mut LaneJob<'_, C, F>),
     ) -> LaneStats {
         let mut queue = order.iter().copied();
         for lane in 0..L {
@@ -275,12 +434,12 @@ impl<const L: usize, K: Kernel<L>> Engine<L, K> {
 
     /// The job on `lane` (if any) is over: hand it to `on_done`, and put the next job that still
     /// has a segment to run on the lane (or leave it empty).
-    fn refill<C: Controller>(
+    fn refill<C: Controller<F>>(
         &mut self,
         lane: usize,
-        jobs: &mut [LaneJob<'_, C>],
+        jobs: &mut [LaneJob<'_, C, F>],
         queue: &mut impl Iterator<Item = usize>,
-        on_done: &mut dyn FnMut(usize, &mut LaneJob<'_, C>),
+        on_done: &mut dyn FnMut(usize, &mut LaneJob<'_, C, F>),
     ) {
         if self.active[lane] {
             self.active[lane] = false;
@@ -292,10 +451,10 @@ impl<const L: usize, K: Kernel<L>> Engine<L, K> {
         for j in queue.by_ref() {
             let job = &mut jobs[j];
             if !job.data.done && job.periods != Some(0) {
-                let ok = self.plant.set(lane, &job.model.plant);
+                let ok = F::set(&mut self.plant, lane, &job.model.plant);
                 debug_assert!(ok, "an eligible job's plant is one the lanes take");
                 self.seg[lane] = Segment { job: j, ..Segment::default() };
-                for k in 0..10 {
+                for k in 0..N {
                     self.input.x[k].0[lane] = job.data.state[k];
                 }
                 if self.start_segment(lane, job) {
@@ -310,7 +469,7 @@ impl<const L: usize, K: Kernel<L>> Engine<L, K> {
     /// Run the per-period code up to the next segment of the lane's job and load the segment;
     /// `false` when the job is over (its periods done, the run ended, or the recorder failed).
     /// The lane's state is the job's (`data.state`) on entry.
-    fn start_segment<C: Controller>(&mut self, lane: usize, job: &mut LaneJob<'_, C>) -> bool {
+    fn start_segment<C: Controller<F>>(&mut self, lane: usize, job: &mut LaneJob<'_, C, F>) -> bool {
         let seg = &mut self.seg[lane];
         let (model, data) = (job.model, &mut *job.data);
         loop {
@@ -339,18 +498,7 @@ impl<const L: usize, K: Kernel<L>> Engine<L, K> {
                     seg.i = 0;
                     seg.stats = Stats::default();
                     let sys = held_input(model, data);
-                    let held = &mut self.input.held;
-                    let u = sys.input.to_array();
-                    for (k, v) in u.iter().enumerate() {
-                        held.u[k].0[lane] = *v;
-                    }
-                    let loads = sys.loads.unwrap_or(Loads::ZERO);
-                    for k in 0..2 {
-                        held.uav[k].0[lane] = loads.uav[k];
-                        held.effector[k].0[lane] = loads.effector[k];
-                    }
-                    held.general.0[lane] = sys.loads.is_some() || self.plant.has_friction(lane);
-                    held.in_contact.0[lane] = data.in_contact;
+                    F::hold(&self.plant, &mut self.input.held, lane, &sys.input, sys.loads.as_ref(), data.in_contact);
                     let (ta, tb) = seg.grid(0);
                     self.input.h.0[lane] = tb - ta;
                     return true;
@@ -361,12 +509,17 @@ impl<const L: usize, K: Kernel<L>> Engine<L, K> {
 
     /// Take the batched step's result for one lane (or redo its step on the scalar path), and end
     /// the segment when its last step is done.
-    fn finish_step<C: Controller>(&mut self, lane: usize, job: &mut LaneJob<'_, C>, out: &StepOut<L, 10>) -> Next {
+    fn finish_step<C: Controller<F>>(
+        &mut self,
+        lane: usize,
+        job: &mut LaneJob<'_, C, F>,
+        out: &StepOut<L, N>,
+    ) -> Next {
         let (model, data) = (job.model, &mut *job.data);
         let seg = &mut self.seg[lane];
         let inp = &mut self.input;
         if out.accepted.0[lane] {
-            for k in 0..10 {
+            for k in 0..N {
                 inp.x[k].0[lane] = out.x[k].0[lane];
             }
             seg.g0 = out.guard.0[lane];
@@ -377,7 +530,7 @@ impl<const L: usize, K: Kernel<L>> Engine<L, K> {
             // the rare case: the scalar integrator redoes this grid step (the switch located, the
             // step split there), from the same state, mode and guard as the scalar run's
             self.stats.redone_steps += 1;
-            for k in 0..10 {
+            for k in 0..N {
                 data.state[k] = inp.x[k].0[lane];
             }
             let (ta, tb) = seg.grid(seg.i);
@@ -411,10 +564,10 @@ impl<const L: usize, K: Kernel<L>> Engine<L, K> {
                 return Next::Refill;
             }
             seg.g0 = g0;
-            for k in 0..10 {
+            for k in 0..N {
                 inp.x[k].0[lane] = data.state[k];
             }
-            inp.held.in_contact.0[lane] = data.in_contact;
+            F::set_contact(&mut inp.held, lane, data.in_contact);
         }
         seg.i += 1;
         if seg.i < seg.steps {
@@ -422,7 +575,7 @@ impl<const L: usize, K: Kernel<L>> Engine<L, K> {
             inp.h.0[lane] = tb - ta;
             return Next::Step;
         }
-        for k in 0..10 {
+        for k in 0..N {
             data.state[k] = inp.x[k].0[lane];
         }
         if end_segment(model, data, Ok(seg.stats), seg.n1) {
