@@ -13,7 +13,6 @@ mod common3d;
 use aeroarm_core::contact::{Friction, Wall};
 use aeroarm_core::plant::{Loads, Plant};
 use aeroarm_core::spatial::model::{accelerations, accelerations_cholesky, Plant3};
-use aeroarm_core::spatial::rotation::{quat_from_euler, to_wxyz};
 use aeroarm_core::spatial::{from_planar, idx3, Input3, Loads3, Params3, Plane, State3};
 use aeroarm_core::{Input, State};
 use aeroarm_sim::integrate::{Integrator, Rk4};
@@ -41,21 +40,6 @@ fn plant3_of(planar: &Plant) -> Plant3 {
     }
 }
 
-/// A general 3-D state: attitude off every axis, all rates and d_l non-zero, the effector 1 mm
-/// into the wall plane (tilted by the attitude), moving in.
-fn general_state(plant: &Plant3) -> State3 {
-    let mut x = State3::zeros();
-    x.fixed_rows_mut::<3>(idx3::P).copy_from(&Vector3::new(0.75, 0.02, 1.0));
-    x.fixed_rows_mut::<4>(idx3::QUAT).copy_from(&to_wxyz(&quat_from_euler(Vector3::new(0.05, -0.02, 0.1))));
-    x.fixed_rows_mut::<3>(idx3::JOINTS).copy_from(&Vector3::new(0.01, 0.02, 0.2));
-    x.fixed_rows_mut::<3>(idx3::V).copy_from(&Vector3::new(0.01, 0.005, -0.02));
-    x.fixed_rows_mut::<3>(idx3::OMEGA).copy_from(&Vector3::new(0.03, -0.05, 0.02));
-    x.fixed_rows_mut::<3>(idx3::JOINT_RATES).copy_from(&Vector3::new(0.0, 0.01, 0.01));
-    let (d, _) = plant.penetration(&x);
-    x[idx3::D_E] += 1e-3 - d;
-    x
-}
-
 fn derivatives(c: &mut Criterion<common::ThreadCpuTime>) {
     let scn = common::scenario("docking.toml");
     let planar = scn.plant;
@@ -63,7 +47,7 @@ fn derivatives(c: &mut Criterion<common::ThreadCpuTime>) {
     assert!(planar.contact_mode(&x2), "the planar bench state must be in contact");
     let plant3 = plant3_of(&planar);
     let x3_plane = from_planar(&x2);
-    let x3 = general_state(&plant3);
+    let x3 = common3d::general_state(&plant3);
     assert!(plant3.contact_mode(&x3_plane) && plant3.contact_mode(&x3), "the 3-D bench states must be in contact");
     let (u2, u3) =
         (hover_input(), Input3 { flap_y: -0.1, yaw_torque: 0.01, f_l: 0.2, ..Input3::from_planar(&hover_input()) });
@@ -139,7 +123,7 @@ fn steps(c: &mut Criterion<common::ThreadCpuTime>) {
     let x2_free = State::from_row_slice(&[0.0, 1.0, 0.0, 0.0, 0.05, 0.0, 0.0, 0.0, 0.0, 0.0]);
     let sys2 = HeldInput::new(&planar, hover_input());
     let plant3 = plant3_of(&planar);
-    let x3_contact = general_state(&plant3);
+    let x3_contact = common3d::general_state(&plant3);
     let mut x3_free = x3_contact;
     x3_free[idx3::P] = 0.0;
     assert!(!plant3.contact_mode(&x3_free));

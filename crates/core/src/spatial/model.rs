@@ -295,7 +295,7 @@ pub(crate) struct Kin<V = f64> {
 impl Kin {
     #[inline(always)]
     fn new(x: &State3, p: &Params3) -> Self {
-        Kin::of(&(*x).into(), p.h, p.r)
+        Kin::of(&x.data.0[0], p.h, p.r)
     }
     /// `a_1` as a vector.
     #[inline(always)]
@@ -673,12 +673,12 @@ fn accelerations_of(k: &Kin, u: &Input3, effector: Vector3<f64>, uav: Vector3<f6
 /// The scalar path's accelerations: the structured solve where it applies, else the Cholesky form.
 #[inline(always)]
 fn accelerations_arrays(k: &Kin, u: &[f64; 7], effector: V3<f64>, uav: V3<f64>, p: &Params3) -> (V3<f64>, V3<f64>, V3<f64>) {
-    let c = Consts3::of(p);
     if !structured_applies(p) {
-        let a = cholesky_of(k, u, &PointForces { effector, uav: damped_uav_force(k, uav, &c) }, p, &c);
+        // by value: the hot path keeps the kinematics and the constants in registers
+        let a = cholesky_of(*k, *u, effector, uav, p);
         return (arr3(&a.v_dot), arr3(&a.omega_dot), arr3(&a.d_ddot));
     }
-    structured_accelerations(k, u, effector, uav, &c)
+    structured_accelerations(k, u, effector, uav, &Consts3::of(p))
 }
 
 /// [`accelerations`] by the reference form: the 9x9 body-frame mass matrix from the Kane sums
@@ -691,17 +691,16 @@ pub fn accelerations_cholesky(
     uav: Vector3<f64>,
     p: &Params3,
 ) -> Accelerations3 {
-    let k = Kin::new(x, p);
-    let c = Consts3::of(p);
-    let f = PointForces { effector: arr3(&effector), uav: damped_uav_force(&k, arr3(&uav), &c) };
-    cholesky_of(&k, &u.to_array(), &f, p, &c)
+    cholesky_of(Kin::new(x, p), u.to_array(), arr3(&effector), arr3(&uav), p)
 }
 
 #[cold]
 #[inline(never)]
-fn cholesky_of(k: &Kin, u: &[f64; 7], f: &PointForces, p: &Params3, c: &Consts3) -> Accelerations3 {
-    let m = body_mass_matrix_kane(k, p);
-    let [r_t, r_w, r_d] = rhs_body(k, u, f, c);
+fn cholesky_of(k: Kin, u: [f64; 7], effector: V3<f64>, uav: V3<f64>, p: &Params3) -> Accelerations3 {
+    let c = Consts3::of(p);
+    let f = PointForces { effector, uav: damped_uav_force(&k, uav, &c) };
+    let m = body_mass_matrix_kane(&k, p);
+    let [r_t, r_w, r_d] = rhs_body(&k, &u, &f, &c);
     let mut rhs = Speeds3::zeros();
     rhs.fixed_rows_mut::<3>(0).copy_from(&vec3(r_t));
     rhs.fixed_rows_mut::<3>(3).copy_from(&vec3(r_w));
@@ -945,8 +944,8 @@ impl<L: NormalForceLaw> Plant3<L> {
     #[inline]
     pub fn derivative(&self, x: &State3, u: &Input3, in_contact: bool, loads: Option<&Loads3>) -> State3 {
         let p = &self.params;
-        let x: [f64; 19] = (*x).into();
-        let k = Kin::of(&x, p.h, p.r);
+        let x = &x.data.0[0];
+        let k = Kin::of(x, p.h, p.r);
         let (mut fe, fu) = match loads {
             Some(l) => (l.effector, l.uav),
             None => ([0.0; 3], [0.0; 3]),
@@ -962,7 +961,7 @@ impl<L: NormalForceLaw> Plant3<L> {
             }
         }
         let acc = accelerations_arrays(&k, &u.to_array(), fe, fu, p);
-        State3::from(derivative_of(&x, &k, acc))
+        State3::from(derivative_of(x, &k, acc))
     }
 }
 

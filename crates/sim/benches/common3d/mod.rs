@@ -4,7 +4,9 @@
 #![allow(dead_code)]
 
 use aeroarm_core::spatial::model::Plant3;
-use aeroarm_core::spatial::{Input3, Loads3, State3};
+use aeroarm_core::spatial::rotation::{quat_from_euler, to_wxyz};
+use aeroarm_core::spatial::{idx3, Input3, Loads3, State3};
+use nalgebra::Vector3;
 use aeroarm_sim::integrate::HybridSystem;
 
 /// `plant` with `input` and `loads` held; the mode is "in contact", the guard the plant's.
@@ -31,3 +33,19 @@ impl HybridSystem<19> for Held3<'_> {
         (!in_contact, *x)
     }
 }
+
+/// A general 3-D state: attitude off every axis, all rates and d_l non-zero, the effector 1 mm
+/// into the wall plane (tilted by the attitude), moving in.
+pub fn general_state(plant: &Plant3) -> State3 {
+    let mut x = State3::zeros();
+    x.fixed_rows_mut::<3>(idx3::P).copy_from(&Vector3::new(0.75, 0.02, 1.0));
+    x.fixed_rows_mut::<4>(idx3::QUAT).copy_from(&to_wxyz(&quat_from_euler(Vector3::new(0.05, -0.02, 0.1))));
+    x.fixed_rows_mut::<3>(idx3::JOINTS).copy_from(&Vector3::new(0.01, 0.02, 0.2));
+    x.fixed_rows_mut::<3>(idx3::V).copy_from(&Vector3::new(0.01, 0.005, -0.02));
+    x.fixed_rows_mut::<3>(idx3::OMEGA).copy_from(&Vector3::new(0.03, -0.05, 0.02));
+    x.fixed_rows_mut::<3>(idx3::JOINT_RATES).copy_from(&Vector3::new(0.0, 0.01, 0.01));
+    let (d, _) = plant.penetration(&x);
+    x[idx3::D_E] += 1e-3 - d;
+    x
+}
+
