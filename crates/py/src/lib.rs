@@ -18,15 +18,13 @@ use pyo3::prelude::*;
 
 mod controller;
 mod env;
-mod env3;
 mod errors;
 mod run;
 mod scenario;
 mod sweep;
 
 pub use controller::{PyController, Switch, Switch3, SwitchMemory, SwitchMemory3};
-pub use env::EnvBatch;
-pub use env3::EnvBatch3;
+pub use env::{EnvBatch, EnvBatch3};
 pub use scenario::PyScenario;
 
 /// The native module.

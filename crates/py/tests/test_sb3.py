@@ -13,16 +13,17 @@ import aeroarm.gym  # noqa: E402,F401
 from aeroarm.gym.sb3 import SB3VecEnv  # noqa: E402
 
 
-def test_sb3_vec_env_resets_in_the_same_step_and_matches_single_envs():
+@pytest.mark.parametrize("env_id,act_dim", [("aeroarm/Dock-v0", 4), ("aeroarm/Dock3D-v0", 7)])
+def test_sb3_vec_env_resets_in_the_same_step_and_matches_single_envs(env_id, act_dim):
     n, seed = 3, 40
-    venv = SB3VecEnv("aeroarm/Dock-v0", num_envs=n, seed=seed, frame_skip=200)  # 40 steps per episode
-    envs = [gym.make("aeroarm/Dock-v0", frame_skip=200).unwrapped for _ in range(n)]
+    venv = SB3VecEnv(env_id, num_envs=n, seed=seed, frame_skip=200)  # 40 (Dock3D: 50) steps per episode
+    envs = [gym.make(env_id, frame_skip=200).unwrapped for _ in range(n)]
     obs = venv.reset()
     assert np.array_equal(obs, np.stack([e.reset(seed=seed + i)[0] for i, e in enumerate(envs)]))
     rng = np.random.default_rng(0)
     dones = 0
-    for _ in range(90):
-        a = rng.uniform(-1, 1, (n, 4)).astype(np.float32)
+    for _ in range(110):
+        a = rng.uniform(-1, 1, (n, act_dim)).astype(np.float32)
         obs, rew, done, infos = venv.step(a)
         for i, e in enumerate(envs):
             o, r, te, tr, _ = e.step(a[i])

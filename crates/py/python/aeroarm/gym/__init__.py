@@ -77,30 +77,35 @@ observation_names_3d = tuple(_native.state3_names()) + (
     "x_ref", "y_ref", "z_ref", "yaw_ref", "d_m_ref", "d_l_ref", "d_e_ref", "f_c/10N", "contact", "t/duration",
 )  # fmt: skip
 
-_TASKS = {
-    "dock": {
-        "text": _scenarios.DOCK,
-        "wall_x": (1.0, 1.2),
-        "stiffness": (300.0, 3000.0),
-        "f_ref": (0.0, 0.0),
-    },
-    "force_push": {
-        "text": _scenarios.FORCE_PUSH,
-        "wall_x": (1.08, 1.10),
-        "stiffness": (500.0, 2000.0),
-        "f_ref": (1.0, 4.0),
-    },
-    "dock3d": {
-        "text": _scenarios.DOCK3D,
-        "wall_x": (1.0, 1.2),
-        "wall_yaw": (-0.35, 0.35),
-        "stiffness": (300.0, 3000.0),
-    },
-}
-
 #: The infos' keys of the planar tasks and of the 3-D one, in the batches' `infos()` order.
 _INFO = ("t", "f_c", "in_contact", "status", "wall_x", "f_ref")
 _INFO3 = ("t", "f_c", "in_contact", "status", "wall_x", "wall_yaw", "stiffness")
+
+#: Per task: its base scenario, its native batch, its sizes and infos, and its episode parameters
+#: in the native batch's order, each ``(name, default range, drawn log-uniformly)``.
+_TASKS = {
+    "dock": {
+        "text": _scenarios.DOCK,
+        "batch": "EnvBatch",
+        "dims": (OBS_DIM, 4),
+        "info": _INFO,
+        "params": (("wall_x", (1.0, 1.2), False), ("stiffness", (300.0, 3000.0), True), ("f_ref", (0.0, 0.0), False)),
+    },
+    "force_push": {
+        "text": _scenarios.FORCE_PUSH,
+        "batch": "EnvBatch",
+        "dims": (OBS_DIM, 4),
+        "info": _INFO,
+        "params": (("wall_x", (1.08, 1.10), False), ("stiffness", (500.0, 2000.0), True), ("f_ref", (1.0, 4.0), False)),
+    },
+    "dock3d": {
+        "text": _scenarios.DOCK3D,
+        "batch": "EnvBatch3",
+        "dims": (OBS3_DIM, 7),
+        "info": _INFO3,
+        "params": (("wall_x", (1.0, 1.2), False), ("wall_yaw", (-0.35, 0.35), False), ("stiffness", (300.0, 3000.0), True)),
+    },
+}
 
 
 def _range(name: str, v: Any, positive: bool = False) -> Tuple[float, float]:
@@ -137,12 +142,10 @@ def _common(action_mode: str, frame_skip: Any) -> int:
 
 
 class _Task:
-    """A planar task's configuration: its base scenario and the ranges episodes are drawn from."""
-
-    obs_dim = OBS_DIM
-    act_dim = 4
-    n_params = 3
-    info_names = _INFO
+    """A task's configuration, of either family: its base scenario and the ranges its episodes'
+    parameters are drawn from (``_TASKS``: the planar tasks' ``wall_x`` [m], ``stiffness``
+    [N/m] and ``f_ref`` [N]; the 3-D task's ``wall_x``, the yaw of the wall's normal ``wall_yaw``
+    [rad] and ``stiffness``)."""
 
     def __init__(
         self,
@@ -151,80 +154,47 @@ class _Task:
         frame_skip: int = 20,
         residual_scale: float = 0.2,
         scenario: Any = None,
-        wall_x: Optional[Sequence[float]] = None,
-        stiffness: Optional[Sequence[float]] = None,
-        f_ref: Optional[Sequence[float]] = None,
+        **ranges: Optional[Sequence[float]],
     ):
         cfg = _TASKS[task]
+        names = [p[0] for p in cfg["params"]]
+        for k in ranges:
+            if k not in names:
+                raise TypeError(f"unexpected keyword argument {k!r} for task {task!r} (its ranges: {', '.join(names)})")
         self.task = task
         self.text = _scenario_text(scenario, cfg["text"])
         self.frame_skip = _common(action_mode, frame_skip)
         self.action_mode = action_mode
         self.residual_scale = float(residual_scale)
-        self.wall_x = _range("wall_x", cfg["wall_x"] if wall_x is None else wall_x)
-        self.stiffness = _range("stiffness", cfg["stiffness"] if stiffness is None else stiffness, positive=True)
-        self.f_ref = _range("f_ref", cfg["f_ref"] if f_ref is None else f_ref)
-
-    def batch(self, n: int) -> "_native.EnvBatch":
-        return _native.EnvBatch(self.text, self.task, n, self.action_mode, self.frame_skip, self.residual_scale)
-
-    def draw(self, rng: np.random.Generator) -> Tuple[np.ndarray, int]:
-        """One episode's [wall_x, stiffness, f_ref] and realism seed, from ``rng``."""
-        wall_x = rng.uniform(*self.wall_x)
-        lo, hi = self.stiffness
-        stiffness = math.exp(rng.uniform(math.log(lo), math.log(hi)))
-        f_ref = rng.uniform(*self.f_ref)
-        seed = int(rng.integers(0, 2**63 - 1))
-        return np.array([wall_x, stiffness, f_ref], dtype=np.float64), seed
-
-
-class _Task3(_Task):
-    """The 3-D task's configuration: its base 3-D scenario and the ranges of the wall plane's
-    position ``wall_x`` [m], the yaw of its normal ``wall_yaw`` [rad] and its stiffness [N/m]."""
-
-    obs_dim = OBS3_DIM
-    act_dim = 7
-    n_params = 3
-    info_names = _INFO3
-
-    def __init__(
-        self,
-        task: str,
-        action_mode: str = "residual",
-        frame_skip: int = 20,
-        residual_scale: float = 0.2,
-        scenario: Any = None,
-        wall_x: Optional[Sequence[float]] = None,
-        wall_yaw: Optional[Sequence[float]] = None,
-        stiffness: Optional[Sequence[float]] = None,
-    ):
-        cfg = _TASKS[task]
-        self.task = task
-        self.text = _scenario_text(scenario, cfg["text"])
-        self.frame_skip = _common(action_mode, frame_skip)
-        self.action_mode = action_mode
-        self.residual_scale = float(residual_scale)
-        self.wall_x = _range("wall_x", cfg["wall_x"] if wall_x is None else wall_x)
-        self.wall_yaw = _range("wall_yaw", cfg["wall_yaw"] if wall_yaw is None else wall_yaw)
-        if max(abs(v) for v in self.wall_yaw) >= math.pi / 2:
+        self.obs_dim, self.act_dim = cfg["dims"]
+        self.n_params = len(names)
+        self.info_names = cfg["info"]
+        self._log = [log for _, _, log in cfg["params"]]
+        self._ranges = []
+        for name, default, log in cfg["params"]:
+            v = ranges.get(name)
+            r = _range(name, default if v is None else v, positive=log)
+            setattr(self, name, r)
+            self._ranges.append(r)
+        if task == "dock3d" and max(abs(v) for v in self.wall_yaw) >= math.pi / 2:
             raise ValueError(f"wall_yaw = {self.wall_yaw}: expected |wall_yaw| < pi/2 (the wall faces the vehicle)")
-        self.stiffness = _range("stiffness", cfg["stiffness"] if stiffness is None else stiffness, positive=True)
+        self._native = getattr(_native, cfg["batch"])
 
-    def batch(self, n: int) -> "_native.EnvBatch3":
-        return _native.EnvBatch3(self.text, self.task, n, self.action_mode, self.frame_skip, self.residual_scale)
+    def batch(self, n: int):
+        return self._native(self.text, self.task, n, self.action_mode, self.frame_skip, self.residual_scale)
 
     def draw(self, rng: np.random.Generator) -> Tuple[np.ndarray, int]:
-        """One episode's [wall_x, wall_yaw, stiffness] and realism seed, from ``rng``."""
-        wall_x = rng.uniform(*self.wall_x)
-        wall_yaw = rng.uniform(*self.wall_yaw)
-        lo, hi = self.stiffness
-        stiffness = math.exp(rng.uniform(math.log(lo), math.log(hi)))
+        """One episode's parameters (in the native batch's order) and realism seed, from ``rng``
+        (in that order, each uniform or log-uniform over its range)."""
+        p = []
+        for (lo, hi), log in zip(self._ranges, self._log):
+            p.append(math.exp(rng.uniform(math.log(lo), math.log(hi))) if log else rng.uniform(lo, hi))
         seed = int(rng.integers(0, 2**63 - 1))
-        return np.array([wall_x, wall_yaw, stiffness], dtype=np.float64), seed
+        return np.array(p, dtype=np.float64), seed
 
 
 def _make_task(task: str, **kwargs: Any) -> _Task:
-    return (_Task3 if task == "dock3d" else _Task)(task, **kwargs)
+    return _Task(task, **kwargs)
 
 
 def _spaces(obs_dim: int = OBS_DIM, act_dim: int = 4):
