@@ -3,15 +3,15 @@
 mod animate;
 mod bench_cmd;
 mod check;
+mod convert;
 mod error;
 mod interrupt;
 mod kind;
 mod output;
-mod run3;
+mod run;
 mod sweep_cmd;
 mod view;
 
-use aeroarm_sim::runner;
 use aeroarm_sim::scenario::Scenario;
 use clap::{Parser, Subcommand};
 use error::CliError;
@@ -254,7 +254,7 @@ fn main() -> ExitCode {
             })
         }
         Command::Validate { scenario } => cmd_validate(&scenario),
-        Command::Convert { scenario, to_3d: _, out, force } => run3::cmd_convert(&scenario, out.as_deref(), force),
+        Command::Convert { scenario, to_3d: _, out, force } => convert::cmd_convert(&scenario, out.as_deref(), force),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -324,21 +324,26 @@ pub(crate) struct Outputs {
 }
 
 fn cmd_run(path: &Path, out: &Path, quiet: bool, outputs: Outputs, force: bool) -> Result<(), CliError> {
-    let scn = match kind::load_any(path)? {
-        kind::AnyScenario::Planar(s) => *s,
-        kind::AnyScenario::Spatial(s) => {
-            for w in &s.warnings {
-                eprintln!("warning: {}: {w}", path.display());
-            }
-            prepare(out, output::Kind::Run, force)?;
-            return run3::run_into3(&s, out, quiet, outputs);
-        }
-    };
-    for w in &scn.warnings {
+    match kind::load_any(path)? {
+        kind::AnyScenario::Planar(s) => run_scenario(&*s, path, out, quiet, outputs, force),
+        kind::AnyScenario::Spatial(s) => run_scenario(&*s, path, out, quiet, outputs, force),
+    }
+}
+
+/// `aeroarm run` of a loaded scenario of any family: its warnings, the output directory, the run.
+fn run_scenario<S: run::RunScenario>(
+    scn: &S,
+    path: &Path,
+    out: &Path,
+    quiet: bool,
+    outputs: Outputs,
+    force: bool,
+) -> Result<(), CliError> {
+    for w in scn.warnings() {
         eprintln!("warning: {}: {w}", path.display());
     }
     prepare(out, output::Kind::Run, force)?;
-    run_into(&scn, out, quiet, outputs)
+    run::run_into(scn, out, quiet, outputs)
 }
 
 /// Make `out` ready for a result (docs/hardening.md): create it, clear an earlier aeroarm
@@ -348,7 +353,7 @@ fn prepare(out: &Path, kind: output::Kind, force: bool) -> Result<(), CliError> 
 }
 
 /// Draw the figures of the run in `dir` (or of the runs in `dirs`, overlaid, into `dir`).
-fn draw(runs: &[aeroarm_plot::Run], dir: &Path, quiet: bool) -> Result<(), CliError> {
+pub(crate) fn draw(runs: &[aeroarm_plot::Run], dir: &Path, quiet: bool) -> Result<(), CliError> {
     let started = std::time::Instant::now();
     let files = aeroarm_plot::draw_all(runs, dir)
         .map_err(|e| CliError::Io(format!("drawing the figures into {} failed: {e}", dir.display())))?;
@@ -430,75 +435,6 @@ fn cmd_plot(dir: &Path, from: Option<f64>, to: Option<f64>) -> Result<(), CliErr
     Ok(())
 }
 
-/// Simulate `scn` into `out`: trajectory.csv, summary.json, and view.html and the figures as
-/// `outputs` asks.
-fn run_into(scn: &Scenario, out: &Path, quiet: bool, outputs: Outputs) -> Result<(), CliError> {
-    // The rows stream to trajectory.csv; the columns the page and the figures draw are kept in
-    // memory too (bounded: aeroarm_io::MAX_MEMORY_ROWS), so neither re-reads the file.
-    let mut keep: Vec<aeroarm_io::Col> = Vec::new();
-    if outputs.view {
-        keep.extend(view::VIEW_COLUMNS);
-    }
-    if outputs.plots {
-        keep.extend(aeroarm_plot::FIGURE_COLUMNS);
-    }
-    let mut rec = match output::CsvRecorder::create(out) {
-        Ok(r) => aeroarm_io::Tee(r, aeroarm_io::TrajectoryRecorder::new(&keep)),
-        Err(e) => return Err(CliError::Io(format!("cannot write into {}: {e}", out.display()))),
-    };
-    let (result, wall_time) = with_progress(&scn.name, scn.sim.steps, quiet, |on_progress| {
-        runner::run(scn, &mut interrupt::Interruptible(&mut rec), on_progress)
-    });
-    let report = match result {
-        Ok(report) => report,
-        Err(e) => {
-            // The rows so far stay under their partial name; no summary: nothing looks complete.
-            drop(rec);
-            return Err(run_failed(&scn.name, out, e));
-        }
-    };
-    // Trajectory first, then summary.json (the mark of a finished result), then the page and the
-    // figures (drawn from the same data, kept in memory).
-    let summary = output::Summary::new(scn, &report, wall_time);
-    let aeroarm_io::Tee(csv, kept) = rec;
-    if let Err(e) = csv.finish().and_then(|_| summary.write(out)) {
-        return Err(CliError::Io(format!("writing results into {} failed: {e}", out.display())));
-    }
-    let m = &report.metrics;
-    if !report_events_and_stop(&scn.name, out, &summary, report.stop.as_ref()) && !quiet {
-        eprintln!(
-            "{}; max position error {:.4} m, max |f_e| {:.3} N, max |f_m| {:.3} N, max f_c {:.3} N, {:.2} s in contact -> {}{}",
-            simulated(&scn.name, scn.duration, wall_time, scn.sim.steps),
-            m.max_position_error,
-            m.max_abs_f_e,
-            m.max_abs_f_m,
-            m.max_f_c,
-            m.time_in_contact,
-            out.display(),
-            if outputs.view { format!(" (view: {})", out.join("view.html").display()) } else { String::new() }
-        );
-        eprintln!("{}", output::monitor_line(scn, m, &summary.monitor_events));
-    }
-    // the page and the figures get what `aeroarm view` and `aeroarm plot` read back from the files
-    let (summary_path, csv_path) = (out.join("summary.json"), out.join("trajectory.csv"));
-    let (mut summary, mut trajectory) = (summary, kept.into_trajectory());
-    if outputs.view {
-        let data = view::run_data(summary, trajectory, &summary_path, &csv_path)?;
-        if let Err(e) = view::write_view_of(&data, out) {
-            return Err(CliError::Io(format!("writing {} failed: {e}", out.join("view.html").display())));
-        }
-        (summary, trajectory) = (data.summary, data.trajectory);
-    }
-    if outputs.plots {
-        let run = aeroarm_plot::Run::new(&summary, trajectory, &csv_path.display().to_string())?;
-        draw(&[run], out, quiet)?;
-    }
-    match report.stop {
-        None => Ok(()),
-        Some(stop) => Err(CliError::Stopped(stop.kind)),
-    }
-}
-
 /// A directory name from a scenario name: letters, digits, `-`, `_`, `.` kept, others `_`.
 fn dir_name(s: &str) -> String {
     let n: String = s.chars().map(|c| if c.is_ascii_alphanumeric() || "-_.".contains(c) { c } else { '_' }).collect();
@@ -552,7 +488,7 @@ fn cmd_compare(paths: &[PathBuf], out: &Path, quiet: bool, outputs: Outputs, for
         prepare(&dir, output::Kind::Run, force)?;
         // A run that stopped early (diverged, crashed, left its envelope) is a result: its
         // files are complete up to the stop, and the table and the legend give its status.
-        match run_into(scn, &dir, quiet, outputs) {
+        match run::run_into(scn, &dir, quiet, outputs) {
             Ok(()) | Err(CliError::Stopped(_)) => {}
             Err(e) => return Err(e),
         }

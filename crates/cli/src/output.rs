@@ -31,7 +31,8 @@ pub fn monitor_line(scn: &Scenario, m: &Metrics, events: &[aeroarm_io::MonitorEv
     if m.vc_below_fe_samples > 0 {
         parts.push(root_part("f_e", m.vc_below_fe_samples, m.vc_below_fe_first_t, m.vc_below_fe_max_excess));
     }
-    parts.push(saturation_part(&["T", "F", "f_m", "f_e"], &m.saturation_seconds, &m.saturation_first_t));
+    let names = <aeroarm_core::family::Planar as aeroarm_core::family::Family>::INPUT_NAMES;
+    parts.push(saturation_part(names, &m.saturation_seconds, &m.saturation_first_t));
     if !matches!(scn.controller.kind, ControllerKind::OpenLoop(_)) {
         parts.push(prop1_phrase(
             "[f_e, f_m]",
