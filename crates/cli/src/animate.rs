@@ -18,10 +18,9 @@
 
 use crate::view::{
     load_run_3d, load_run_rows, run_data, scene_of, view_error, view_required, RunData, ViewError, VIEW_COLUMNS,
-    VIEW_COLUMNS_3D,
 };
 use aeroarm_io::Col;
-use aeroarm_plot::data3d::{read_info, Run3};
+use aeroarm_plot::data3d::{read_info, Run3, VIEW_COLUMNS_3D};
 use aeroarm_plot::orbit::Orbit;
 use aeroarm_plot::raster::Canvas;
 use aeroarm_plot::scene::{color, Camera, Rgba as Rgba4, Scene, State, Trace};

@@ -23,7 +23,9 @@
 //! tell the families apart by that.
 
 use aeroarm_io::{Col, Summary, Trajectory};
-use aeroarm_plot::data3d::{InputLimits3, Run3, CONTRACT_COLUMNS_3D, EXTENSION_COLUMNS_3D, FIGURE_COLUMNS_3D};
+use aeroarm_plot::data3d::{
+    InputLimits3, Run3, CONTRACT_COLUMNS_3D, EXTENSION_COLUMNS_3D, FIGURE_COLUMNS_3D, VIEW_COLUMNS_3D,
+};
 use aeroarm_plot::scene::{Geometry, Scene, State};
 use aeroarm_plot::scene3d::Scene3;
 use aeroarm_plot::PlotError;
@@ -348,11 +350,6 @@ pub fn write_view_of<R: ViewRun>(run: &R, dir: &Path) -> Result<PathBuf, ViewErr
 // -------------------------------------------------------------------------------------------------
 // 3-D runs
 
-/// The `trajectory.csv` columns the 3-D page embeds (those the file has): the figures' columns
-/// ([`FIGURE_COLUMNS_3D`], the one list) and the yaw rate the page shows beside them.
-pub const VIEW_COLUMNS_3D: [&str; FIGURE_COLUMNS_3D.len() + 1] =
-    aeroarm_plot::data3d::join_names(&[&FIGURE_COLUMNS_3D, &["omega_z"]], false);
-
 /// The columns the 3-D page cannot be drawn without: every contract column it embeds.
 pub fn view_required() -> Vec<&'static str> {
     VIEW_COLUMNS_3D.iter().copied().filter(|c| CONTRACT_COLUMNS_3D.contains(c)).collect()
@@ -400,30 +397,10 @@ impl ViewRun for Run3 {
         let s = stride(rows, MAX_ROWS);
         let kept = kept_rows(rows, s);
         let names: Vec<&str> = VIEW_COLUMNS_3D.iter().copied().filter(|c| run.get(c).is_some()).collect();
-        let i = &run.info;
-        let limits = i.limits.map(|l| {
-            let a = l.to_array();
-            json!(InputLimits3::COLUMNS
-                .iter()
-                .zip(a)
-                .map(|(k, v)| (k.to_string(), json!(v)))
-                .collect::<serde_json::Map<_, _>>())
-        });
-        let meta = json!({
-            "kind": "3d",
-            "scenario": i.scenario,
-            "status": i.status,
-            "model": i.model,
-            "controller": i.controller,
-            "contact_model": i.contact_model,
-            "geometry": {"r": i.plant.r, "h": i.plant.h, "c": i.plant.c, "known": i.plant_known},
-            "actuators": limits,
-            "wall": i.wall.map(|w| json!({"point": w.point, "normal": w.normal})),
-            "columns": names,
-            "rows": run.trajectory.source_rows(),
-            "stride": s * run.trajectory.source_stride(),
-            "aeroarm_version": env!("CARGO_PKG_VERSION"),
-        });
+        let mut meta = run.page_meta(&names);
+        meta["rows"] = json!(run.trajectory.source_rows());
+        meta["stride"] = json!(s * run.trajectory.source_stride());
+        meta["aeroarm_version"] = json!(env!("CARGO_PKG_VERSION"));
         let scene = Scene3::of_run(run).to_json().to_string();
         let cols = names.iter().map(|&n| (n, run.get(n).expect("filtered above"), decimals_3d(n)));
         page_json(&meta, kept.len() * names.len() * 12 + 7168, |out| push_columns(out, cols, &kept), &scene)

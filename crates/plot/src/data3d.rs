@@ -8,7 +8,7 @@
 
 use crate::PlotError;
 use aeroarm_io::Trajectory;
-use serde_json::Value;
+use serde_json::{json, Value};
 use std::path::Path;
 
 /// The contract's 3-D `trajectory.csv` columns (`scenario-contract-3d.md`, "trajectory.csv
@@ -79,6 +79,11 @@ pub const fn join_names<const N: usize>(parts: &[&[&'static str]], no_rates: boo
 /// The columns the 3-D figures draw: the contract's but the rates, then the
 /// [`EXTENSION_COLUMNS_3D`]; all but the extensions must be present.
 pub const FIGURE_COLUMNS_3D: [&str; 39] = join_names(&[&CONTRACT_COLUMNS_3D, &EXTENSION_COLUMNS_3D], true);
+
+/// The `trajectory.csv` columns a 3-D page (view.html, the live page) embeds, those the run has:
+/// the figures' columns ([`FIGURE_COLUMNS_3D`], the one list) and the yaw rate the page shows
+/// beside them.
+pub const VIEW_COLUMNS_3D: [&str; FIGURE_COLUMNS_3D.len() + 1] = join_names(&[&FIGURE_COLUMNS_3D, &["omega_z"]], false);
 
 /// Whether a `trajectory.csv` header is a 3-D run's: it has both `z` and `roll`.
 pub fn is_3d_header(names: &[String]) -> bool {
@@ -293,8 +298,10 @@ impl RunInfo3 {
             model: s("model").unwrap_or_else(|| "full-3d".into()),
             contact_model,
             status,
+            // a 3-D summary.json writes the planar `actuators` as null beside `spatial.actuators`
             limits: v
                 .get("actuators")
+                .filter(|a| !a.is_null())
                 .or_else(|| v.get("spatial").and_then(|s| s.get("actuators")))
                 .and_then(InputLimits3::from_json),
             plant: plant.unwrap_or_default(),
@@ -397,6 +404,27 @@ impl Run3 {
             return vec![f64::NAN; self.rows()];
         };
         (0..self.rows()).map(|i| self.wall_at(i).map_or(f64::NAN, |w| w.penetration([xe[i], ye[i], ze[i]]))).collect()
+    }
+
+    /// What a 3-D page (view.html, the live page) says of the run beside its `columns`: the
+    /// scenario, status, models, geometry, actuator ranges and the wall at t = 0.
+    pub fn page_meta(&self, columns: &[&str]) -> Value {
+        let i = &self.info;
+        let limits = i.limits.map(|l| {
+            Value::Object(InputLimits3::COLUMNS.iter().zip(l.to_array()).map(|(k, v)| (k.to_string(), json!(v))).collect())
+        });
+        json!({
+            "kind": "3d",
+            "scenario": i.scenario,
+            "status": i.status,
+            "model": i.model,
+            "controller": i.controller,
+            "contact_model": i.contact_model,
+            "geometry": {"r": i.plant.r, "h": i.plant.h, "c": i.plant.c, "known": i.plant_known},
+            "actuators": limits,
+            "wall": i.wall.map(|w| json!({"point": w.point, "normal": w.normal})),
+            "columns": columns,
+        })
     }
 }
 
@@ -551,6 +579,13 @@ mod tests {
         }));
         assert_eq!(c.limits.unwrap().to_array()[0], [0.0, 20.0]);
         assert_eq!(c.limits.unwrap().to_array()[5], [-4.0, 4.0]);
+        // ... beside the planar key `actuators`, which a 3-D summary.json writes as null
+        let d = RunInfo3::from_summary_json(&json!({
+            "actuators": null,
+            "spatial": {"actuators": {"T": [0, 20], "F_x": [-3, 3], "F_y": [-3, 3], "tau_z": [-0.5, 0.5],
+                                      "f_m": [-7, 7], "f_l": [-4, 4], "f_e": [-7, 7]}},
+        }));
+        assert_eq!(d.limits, c.limits);
     }
 
     #[test]
