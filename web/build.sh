@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Build the live page: compile aeroarm-sim (through crates/wasm) to wasm32-unknown-unknown and put
-# the module and the viewer's shared drawing code next to web/index.html. Both outputs are build
-# products (git-ignored): the .wasm is not committed because its bytes depend on the compiler
+# Build the live pages: compile aeroarm-sim (through crates/wasm) to wasm32-unknown-unknown and put
+# the module and the viewer's shared drawing code (planar and 3-D) next to web/index.html (planar)
+# and web/3d.html (3-D). Both outputs are build products (git-ignored): the .wasm is not committed because its bytes depend on the compiler
 # version, and CI rebuilds it from source anyway.
 #
 #   web/build.sh            # then: python3 -m http.server --bind 127.0.0.1 -d web 8000
@@ -11,7 +11,7 @@
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 cd "$root"
-cp crates/cli/assets/viewer.js crates/cli/assets/viewer.css web/
+cp crates/cli/assets/viewer.js crates/cli/assets/viewer3d.js crates/cli/assets/viewer.css web/
 if ! rustup target list --installed 2>/dev/null | grep -qx wasm32-unknown-unknown; then
   if ! rustup target add wasm32-unknown-unknown >/dev/null 2>&1; then
     echo "web/build.sh: cannot add the wasm32-unknown-unknown target (rustup target add failed); the live page has no module" >&2

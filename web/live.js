@@ -1,5 +1,9 @@
-/* aeroarm live page: controls -> scenario overrides (TOML) -> the wasm simulation (worker.js) ->
- * the shared viewer (viewer.js). No physics here: every number drawn comes from aeroarm-sim.
+/* aeroarm live page, of either plant family: controls -> scenario overrides (TOML) -> the wasm
+ * simulation (worker.js) -> the shared viewer (viewer.js; viewer3d.js for the 3-D page). No physics
+ * here: every number drawn comes from aeroarm-sim. The page says its family on <body
+ * data-family="3d"> (the 3-D page, 3d.html); without it, the planar page (index.html). One code
+ * for both: a family adds its sliders, its base scenario, its overrides, its viewer and its line
+ * of metrics (FAMILIES below).
  *
  * For tests and scripts, window.aeroarmLive holds the state: runs (completed simulations),
  * lastStatus, lastMs, lastScenario (the merged TOML the CLI reproduces), lastMeta, viewer.
@@ -7,16 +11,93 @@
 (function () {
   'use strict';
   const $ = (id) => document.getElementById(id);
+  const DEG = 180 / Math.PI;
 
-  // slider id -> [TOML section, key, decimals shown, logarithmic]
-  const SLIDERS = {
-    epsilon: ['controller', 'epsilon', 2, false],
-    epsilon_m: ['controller', 'epsilon_m', 2, false],
-    kp: ['controller', 'kp', 0, false],
-    kd: ['controller', 'kd', 2, false],
-    stiffness: ['contact', 'stiffness', 0, true],
-    wall_x: ['contact', 'wall_x', 3, false],
+  function fmt(v, d, unit) {
+    return typeof v === 'number' && isFinite(v) ? v.toFixed(d) + (unit ? ' ' + unit : '') : '\u2013';
+  }
+
+  /** A TOML float: always with a decimal point or an exponent. */
+  function tomlFloat(v) {
+    let s = String(v);
+    if (!/[.eE]/.test(s)) s += '.0';
+    return s;
+  }
+
+  // Per family: slider id -> [section of meta.values, key, decimals shown, logarithmic, shown as
+  // value * scale]; the selects; the base scenario ('' = the module's planar docking; the 3-D page
+  // takes the module's 3-D docking scenario); the TOML of the sections the controls set; the viewer
+  // of a result; the status line of a finished run.
+  const FAMILIES = {
+    planar: {
+      sliders: {
+        epsilon: ['controller', 'epsilon', 2, false],
+        epsilon_m: ['controller', 'epsilon_m', 2, false],
+        kp: ['controller', 'kp', 0, false],
+        kd: ['controller', 'kd', 2, false],
+        stiffness: ['contact', 'stiffness', 0, true],
+        wall_x: ['contact', 'wall_x', 3, false],
+      },
+      selects: ['kind', 'model', 'duration', 'step'],
+      base: () => '',
+      sections(lines) {
+        return [
+          '[plant]', 'model = "' + $('model').value + '"',
+          '[controller]', 'kind = "' + $('kind').value + '"', ...lines.controller,
+          '[contact]', ...lines.contact,
+        ];
+      },
+      setSelects(values) { $('model').value = values.plant.model; },
+      mount: (root, run) => AeroarmViewer.mount(root, run, { autoplay: true, speed: 4 }),
+      run: (meta, rows) => AeroarmViewer.runFromRows(meta, rows),
+      line: (k) => 'max position error ' + fmt(k.max_position_error, 4, 'm') + ' \u00b7 max |\u03b8| ' +
+        fmt(k.max_abs_theta * DEG, 2, '\u00b0'),
+    },
+    '3d': {
+      sliders: {
+        epsilon: ['controller', 'epsilon', 2, false],
+        epsilon_m: ['controller', 'epsilon_m', 2, false],
+        kp: ['controller', 'kp', 0, false],
+        kd: ['controller', 'kd', 2, false],
+        stiffness: ['contact', 'stiffness', 0, true],
+        wall_yaw: ['wall_pose', 'yaw', 1, false, DEG],
+        wall_inclination: ['wall_pose', 'inclination', 1, false, DEG],
+        wall_distance: ['wall_pose', 'distance', 3, false],
+      },
+      selects: ['kind', 'duration', 'step'],
+      base: () => live.docking3d,
+      sections(lines, vals, values) {
+        // the pose -> the plane (crates/wasm/src/spatial.rs): n = [-cos(i) cos(y), -cos(i) sin(y),
+        // sin(i)] into the free side, the point `distance` from the origin against n
+        const p = vals.wall_pose;
+        const [y, i, d] = [p.yaw, p.inclination, p.distance];
+        const n = [-Math.cos(i) * Math.cos(y), -Math.cos(i) * Math.sin(y), Math.sin(i)];
+        const o = values.wall_pose.origin;
+        const q = o.map((ok, k) => ok - d * n[k]);
+        const vec = (a) => '[' + a.map((x) => tomlFloat(Number(x.toPrecision(15)) + 0)).join(', ') + ']';
+        return [
+          '[controller]', 'kind = "' + $('kind').value + '"', ...lines.controller,
+          '[contact]', ...lines.contact, 'wall_point = ' + vec(q), 'wall_normal = ' + vec(n),
+        ];
+      },
+      setSelects() {},
+      mount: (root, run) => AeroarmViewer3D.mount(root, run, { autoplay: true, speed: 2 }),
+      run: (meta, rows) => {
+        const names = meta.columns, w = names.length, n = w ? rows.length / w : 0;
+        const columns = {};
+        names.forEach((name, j) => {
+          const c = new Array(n);
+          for (let r = 0; r < n; r++) c[r] = rows[r * w + j];
+          columns[name] = c;
+        });
+        return AeroarmViewer3D.runFromJson({ meta, columns, scene: meta.scene });
+      },
+      line: (k) => 'max position error ' + fmt(k.max_position_error, 4, 'm') + ' \u00b7 max tilt ' +
+        fmt(k.max_tilt * DEG, 2, '\u00b0') + ' \u00b7 max yaw error ' + fmt(k.max_yaw_error * DEG, 2, '\u00b0'),
+    },
   };
+  const family = FAMILIES[document.body.dataset.family === '3d' ? '3d' : 'planar'];
+  const SLIDERS = family.sliders;
 
   const live = {
     ready: false, runs: 0, requested: 0, lastStatus: null, lastMs: NaN, lastScenario: '', lastMeta: null,
@@ -31,13 +112,6 @@
   let downloadUrl = null;
   let shown = null; // the run on screen
   let previous = null; // the one before, drawn in grey beneath
-
-  /** A TOML float: always with a decimal point or an exponent. */
-  function tomlFloat(v) {
-    let s = String(v);
-    if (!/[.eE]/.test(s)) s += '.0';
-    return s;
-  }
 
   function sliderValue(id) {
     const [, , , log] = SLIDERS[id];
@@ -57,12 +131,12 @@
 
   function setControls(values) {
     for (const id of Object.keys(SLIDERS)) {
-      const [sec, key, , log] = SLIDERS[id];
-      const v = values[sec][key];
+      const [sec, key, , log, scale] = SLIDERS[id];
+      const v = values[sec][key] * (scale || 1);
       $(id).value = String(log ? Math.log10(Math.max(v, 1e-9)) : v);
     }
     $('kind').value = values.controller.kind;
-    $('model').value = values.plant.model;
+    family.setSelects(values);
     const dur = String(values.duration);
     if (![...$('duration').options].some((o) => o.value === dur)) $('duration').add(new Option(dur + ' s', dur), 0);
     $('duration').value = dur;
@@ -74,17 +148,17 @@
 
   /** The page's controls as TOML merged over the base scenario. */
   function overrides() {
-    const sec = { controller: [], contact: [] };
-    sec.controller.push('kind = "' + $('kind').value + '"');
+    // the sliders' values by section, in their units (`scale` undone), and as TOML lines
+    const vals = {}, lines = {};
     for (const id of Object.keys(SLIDERS)) {
-      const [s, key] = SLIDERS[id];
-      sec[s].push(key + ' = ' + tomlFloat(sliderValue(id)));
+      const [sec, key, , , scale] = SLIDERS[id];
+      const v = sliderValue(id);
+      (vals[sec] = vals[sec] || {})[key] = scale ? v / scale : v;
+      (lines[sec] = lines[sec] || []).push(key + ' = ' + tomlFloat(v));
     }
     return [
       'duration = ' + tomlFloat(Number($('duration').value)),
-      '[plant]', 'model = "' + $('model').value + '"',
-      '[controller]', ...sec.controller,
-      '[contact]', ...sec.contact,
+      ...family.sections(lines, vals, base),
       '[sim]', 'step = ' + tomlFloat(Number($('step').value)),
       '',
     ].join('\n');
@@ -116,7 +190,7 @@
     if (busy) { pending = { id: live.requested, over }; return; }
     busy = true;
     status('busy', 'simulating\u2026');
-    worker.postMessage({ id: live.requested, base: '', overrides: over });
+    worker.postMessage({ id: live.requested, base: family.base(), overrides: over });
   }
 
   function schedule(delay) {
@@ -131,10 +205,6 @@
     el.textContent = text;
   }
 
-  function fmt(v, d, unit) {
-    return typeof v === 'number' && isFinite(v) ? v.toFixed(d) + (unit ? ' ' + unit : '') : '\u2013';
-  }
-
   worker.onmessage = (ev) => {
     const m = ev.data;
     if (m.fatal) {
@@ -143,6 +213,7 @@
     }
     if (m.ready) {
       live.ready = true;
+      live.docking3d = m.docking3d;
       request(''); // the base scenario as it is; the controls start from its values
       return;
     }
@@ -152,7 +223,7 @@
       const p = pending;
       pending = null;
       busy = true;
-      worker.postMessage({ id: p.id, base: '', overrides: p.over });
+      worker.postMessage({ id: p.id, base: family.base(), overrides: p.over });
       return;
     }
     live.lastStatus = m.status;
@@ -170,16 +241,15 @@
     const meta = JSON.parse(m.meta);
     live.lastMeta = meta;
     if (!base) { base = meta.values; setControls(base); }
-    const run = AeroarmViewer.runFromRows(meta, m.rows);
+    const run = family.run(meta, m.rows);
     previous = shown;
     shown = run;
-    if (!live.viewer) live.viewer = AeroarmViewer.mount($('viewer'), run, { autoplay: true, speed: 4 });
+    if (!live.viewer) live.viewer = family.mount($('viewer'), run);
     else live.viewer.setRun(run, true, $('compare').checked ? previous : null);
     if (m.status === 0) {
       const k = meta.metrics;
       status('', meta.duration + ' s simulated in ' + fmt(m.ms, 0, 'ms') + ' in WebAssembly (' + meta.steps + ' RK4 steps, ' +
-        fmt(meta.duration / (m.ms / 1000), 0, '\u00d7 real time') + ') \u00b7 max position error ' + fmt(k.max_position_error, 4, 'm') +
-        ' \u00b7 max |\u03b8| ' + fmt(k.max_abs_theta * 180 / Math.PI, 2, '\u00b0') + ' \u00b7 max f_c ' + fmt(k.max_f_c, 3, 'N') +
+        fmt(meta.duration / (m.ms / 1000), 0, '\u00d7 real time') + ') \u00b7 ' + family.line(k) + ' \u00b7 max f_c ' + fmt(k.max_f_c, 3, 'N') +
         ' \u00b7 ' + fmt(k.time_in_contact, 2, 's') + ' in contact');
     } else {
       status('failed', 'the simulation failed: ' + m.message + ' (showing the ' + meta.rows + ' rows up to the failure)');
@@ -195,7 +265,7 @@
     $(id).addEventListener('input', () => { showValues(); schedule(300); });
     $(id).addEventListener('change', () => schedule(0));
   }
-  for (const id of ['kind', 'model', 'duration', 'step']) $(id).addEventListener('change', () => schedule(0));
+  for (const id of family.selects) $(id).addEventListener('change', () => schedule(0));
   $('reset').addEventListener('click', () => { if (base) { setControls(base); schedule(0); } });
   $('compare').addEventListener('change', () => {
     if (live.viewer && shown) live.viewer.setRun(shown, true, $('compare').checked ? previous : null);

@@ -3,7 +3,7 @@
  * crates/wasm/src/lib.rs for the protocol.
  *
  * in:  {id, base, overrides}            (TOML text; base '' = the built-in docking scenario)
- * out: {id, status, ms, rows, meta, message, scenario} | {ready: true, docking} | {fatal}
+ * out: {id, status, ms, rows, meta, message, scenario} | {ready: true, docking, docking3d} | {fatal}
  */
 'use strict';
 
@@ -29,7 +29,7 @@ async function load() {
   if (!res.ok) throw new Error('aeroarm.wasm: HTTP ' + res.status + ' (run web/build.sh first)');
   const { instance } = await WebAssembly.instantiate(await res.arrayBuffer(), {});
   wasm = instance.exports;
-  postMessage({ ready: true, docking: text(3) });
+  postMessage({ ready: true, docking: text(3), docking3d: text(4) });
 }
 
 self.onmessage = (ev) => {

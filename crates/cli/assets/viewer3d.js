@@ -542,9 +542,23 @@
     if (typeof ResizeObserver !== 'undefined') new ResizeObserver(resize).observe(root);
     window.addEventListener('resize', resize);
 
+    /** Show run `r` (the live page's next result) with the camera as it is; keepTime: stay at
+     *  the current time where `r` has it; prev: the run before (kept for the page, not drawn). */
+    function setRun(r, keepTime, prev) {
+      run = r;
+      state.prev = prev || null;
+      scrub.min = String(run.t0);
+      scrub.max = String(run.t1 > run.t0 ? run.t1 : run.t0 + 1);
+      state.time = keepTime ? Math.min(Math.max(state.time, run.t0), run.t1) : run.t0;
+      for (const p of plots) p.w = 0; // re-render
+      state.dirty = true;
+    }
+
     const cam = () => state.cam;
     return startPlayer(state, playback, speed, setSpeed, opts.autoplay, {
-      run,
+      setRun,
+      get run() { return run; },
+      get previous() { return state.prev || null; },
       /** Values at the current time of a few columns. */
       get sample() {
         const g = state.sample.get;

@@ -5,28 +5,41 @@
 //! exports that hand-written JavaScript calls (no wasm-bindgen). The module imports nothing.
 //!
 //! The protocol, as `web/worker.js` uses it:
-//! 1. `alloc_bytes(n)` twice, copy the base scenario TOML (empty: the built-in docking scenario)
-//!    and the overrides TOML (the page's sliders) into the buffers as UTF-8;
+//! 1. `alloc_bytes(n)` twice, copy the base scenario TOML (empty: the built-in docking scenario;
+//!    the 3-D page passes the built-in 3-D docking scenario, [`Text::Docking3D`]) and the
+//!    overrides TOML (the page's sliders) into the buffers as UTF-8;
 //! 2. `simulate(base_ptr, base_len, over_ptr, over_len)` returns a [`Status`] code; it frees
 //!    neither buffer (`free_bytes` does);
-//! 3. `rows_ptr()` / `rows_len()`: the recorded rows, row-major `f64`, [`COLUMNS`] per row (on
-//!    failure, the rows up to the failure);
+//! 3. `rows_ptr()` / `rows_len()`: the recorded rows, row-major `f64`, the meta's `columns` per
+//!    row ([`COLUMNS`] for a planar run, [`aeroarm_plot::data3d::VIEW_COLUMNS_3D`] for a 3-D one;
+//!    on failure, the rows up to the failure);
 //! 4. `text_ptr(k)` / `text_len(k)` for `k` a [`Text`]: the message, the meta JSON (columns,
 //!    geometry, actuator ranges, metrics), the merged scenario TOML that was simulated (the CLI
 //!    gives the same result on it), and the built-in docking scenario.
+//!
+//! The scenario's `[plant] model` picks its family (the one loader, [`AnyScenario`]); one code
+//! path ([`run_live`] over [`LiveFamily`]) runs either, the family adding its rows' columns and
+//! its meta (the 3-D part: [`spatial`]).
 //!
 //! Everything is also reachable from Rust ([`run_live`]), which is what the host tests use.
 #![warn(missing_docs)]
 
 use aeroarm_io::Col;
 use aeroarm_plot::scene::{Geometry, Scene, State};
-use aeroarm_sim::runner::{self, MemoryRecorder, Row, RunError};
+use aeroarm_sim::engine::RunFamily;
+use aeroarm_sim::runner::{self, Recorder, Row, RunError, RunReport};
 use aeroarm_sim::scenario::{merge_table, Scenario};
+use aeroarm_sim::AnyScenario;
 use serde_json::json;
 use std::sync::Mutex;
 
+pub mod spatial;
+
 /// The docking scenario shipped in `scenarios/`: the default base of the live page.
 pub const DOCKING_TOML: &str = include_str!("../../../scenarios/docking.toml");
+
+/// The 3-D docking scenario shipped in `scenarios/3d/`: the base of the 3-D live page.
+pub const DOCKING_3D_TOML: &str = include_str!("../../../scenarios/3d/docking_3d.toml");
 
 /// The columns of each recorded row: the viewer's (`aeroarm_io::columns::VIEWER`).
 pub const LIVE_COLUMNS: [Col; 19] = aeroarm_io::columns::VIEWER;
@@ -58,6 +71,8 @@ pub enum Text {
     Scenario = 2,
     /// The built-in docking scenario.
     Docking = 3,
+    /// The built-in 3-D docking scenario.
+    Docking3D = 4,
 }
 
 /// The outcome of one live run.
@@ -187,54 +202,92 @@ fn scene_json(scn: &Scenario, rows: &[[f64; 19]]) -> serde_json::Value {
     Scene::new(g, bounds).to_json(&states)
 }
 
-/// Merge, parse, validate and run; never panics on bad input.
+/// What the live page needs of a family's scenario beyond the runner: its rows' values and its
+/// meta JSON.
+pub trait LiveFamily {
+    /// The plant family.
+    type F: RunFamily;
+    /// The scenario's name.
+    fn name(&self) -> &str;
+    /// Simulate, rows to `rec`.
+    fn simulate(&self, rec: &mut dyn Recorder<<Self::F as RunFamily>::Row>) -> Result<RunReport<Self::F>, RunError>;
+    /// The rows' values, row-major, in the order of the meta's `columns`.
+    fn values(&self, rows: &[<Self::F as RunFamily>::Row]) -> Vec<f64>;
+    /// The meta JSON of the run: its report (`None` when the run could not finish), the error
+    /// when it failed or stopped early.
+    fn meta(
+        &self,
+        report: Option<&RunReport<Self::F>>,
+        error: Option<&str>,
+        rows: &[<Self::F as RunFamily>::Row],
+    ) -> String;
+}
+
+/// Rows kept in memory, of any family.
+struct Rows<R>(Vec<R>);
+
+impl<R: Copy> Recorder<R> for Rows<R> {
+    fn record(&mut self, row: &R) -> std::io::Result<()> {
+        self.0.push(*row);
+        Ok(())
+    }
+}
+
+/// Merge, parse, validate and run, a scenario of any family (its `[plant] model`); never panics
+/// on bad input.
 pub fn run_live(base: &str, overrides: &str) -> LiveResult {
     let base = if base.trim().is_empty() { DOCKING_TOML } else { base };
     let scenario = match merge_scenario(base, overrides) {
         Ok(s) => s,
         Err(message) => return LiveResult { status: Status::BadInput as u32, message, ..Default::default() },
     };
-    let scn = match Scenario::parse(&scenario, "live scenario", "live") {
-        Ok(s) => s,
+    match AnyScenario::parse(&scenario, "live scenario", "live") {
+        Ok(AnyScenario::Planar(scn)) => run_family(&*scn, scenario),
+        Ok(AnyScenario::Spatial(scn)) => run_family(&*scn, scenario),
         Err(e) => {
-            return LiveResult {
-                status: Status::BadInput as u32,
-                message: e.to_string(),
-                scenario,
-                ..Default::default()
-            }
+            LiveResult { status: Status::BadInput as u32, message: e.to_string(), scenario, ..Default::default() }
         }
-    };
-    let mut rec = MemoryRecorder::default();
-    let result = runner::run(&scn, &mut rec, &mut |_| {});
-    let picked: Vec<[f64; 19]> = rec.rows.iter().map(row_values).collect();
-    let rows: Vec<f64> = picked.iter().flatten().copied().collect();
-    let n = &picked[..];
+    }
+}
+
+/// [`run_live`] of a parsed scenario `scn` (the merged text `scenario`).
+fn run_family<S: LiveFamily>(scn: &S, scenario: String) -> LiveResult {
+    let mut rec = Rows(Vec::new());
+    let result = scn.simulate(&mut rec);
+    let rows = scn.values(&rec.0);
     // a run that stopped early (diverged, crashed, left its envelope) shows its rows and says why
-    let outcome = match result {
-        Ok(report) => match &report.stop {
-            None => Ok(report),
-            Some(stop) => Err(format!("{}: {} at t = {:.3} s: {}", scn.name, stop.kind.as_str(), stop.t, stop.reason)),
-        },
-        Err(e) => Err(match &e {
-            RunError::Record(_) => e.to_string(),
-        }),
+    let (report, error) = match result {
+        Ok(report) => {
+            let error = report
+                .stop
+                .as_ref()
+                .map(|stop| format!("{}: {} at t = {:.3} s: {}", scn.name(), stop.kind.as_str(), stop.t, stop.reason));
+            (Some(report), error)
+        }
+        Err(e) => (None, Some(e.to_string())),
     };
-    match outcome {
-        Ok(report) => LiveResult {
-            status: Status::Ok as u32,
-            rows,
-            message: String::new(),
-            meta: meta_json(&scn, Some(&report), None, n),
-            scenario,
-        },
-        Err(message) => LiveResult {
-            status: Status::SimulationFailed as u32,
-            rows,
-            meta: meta_json(&scn, None, Some(&message), n),
-            message,
-            scenario,
-        },
+    let meta = scn.meta(report.as_ref(), error.as_deref(), &rec.0);
+    match error {
+        None => LiveResult { status: Status::Ok as u32, rows, message: String::new(), meta, scenario },
+        Some(message) => LiveResult { status: Status::SimulationFailed as u32, rows, meta, message, scenario },
+    }
+}
+
+impl LiveFamily for Scenario {
+    type F = aeroarm_core::family::Planar;
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn simulate(&self, rec: &mut dyn Recorder) -> Result<RunReport, RunError> {
+        runner::run(self, rec, &mut |_| {})
+    }
+    fn values(&self, rows: &[Row]) -> Vec<f64> {
+        rows.iter().flat_map(row_values).collect()
+    }
+    fn meta(&self, report: Option<&RunReport>, error: Option<&str>, rows: &[Row]) -> String {
+        let picked: Vec<[f64; 19]> = rows.iter().map(row_values).collect();
+        // a run that stopped early has no metrics on the page
+        meta_json(self, report.filter(|_| error.is_none()), error, &picked)
     }
 }
 
@@ -313,6 +366,7 @@ fn text_of(kind: u32, f: impl FnOnce(&str) -> usize) -> usize {
         1 => with_last(|r| f(&r.meta)),
         2 => with_last(|r| f(&r.scenario)),
         3 => f(DOCKING_TOML),
+        4 => f(DOCKING_3D_TOML),
         _ => f(""),
     }
 }

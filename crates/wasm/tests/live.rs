@@ -198,3 +198,110 @@ fn the_contact_arrow_has_one_scale_from_the_arm_force_limit_whatever_the_run() {
     assert!((gain + 1.0 / 12.0).abs() < 1e-5, "f_c arrow {gain} m/N");
     assert_eq!(legend, "contact force f_c (0.25 m = 3.00 N)");
 }
+
+/// The 3-D page's base with a short run (the flight only, 12 s, rows at 20 Hz) and a wall close
+/// enough to be reached by then.
+const SHORT3: &str =
+    "duration = 12.0\n[sim]\noutput_rate = 20.0\n[reference]\nx = [[0.0, 0.0], [1.0, 0.0], [8.0, 0.9]]\n";
+
+fn meta_of(live: &aeroarm_wasm::LiveResult) -> serde_json::Value {
+    serde_json::from_str(&live.meta).unwrap()
+}
+
+#[test]
+fn a_3d_live_run_is_the_3d_runner_run_of_the_merged_scenario() {
+    use aeroarm_sim::spatial::{run3, MemoryRecorder3, Scenario3};
+    let live = run_live(aeroarm_wasm::DOCKING_3D_TOML, SHORT3);
+    assert_eq!(live.status, Status::Ok as u32, "{}", live.message);
+    let scn = Scenario3::parse(&live.scenario, "merged", "live").unwrap();
+    let mut rec = MemoryRecorder3::default();
+    run3(&scn, &mut rec, &mut |_| {}).unwrap();
+    let cols = aeroarm_wasm::spatial::columns();
+    assert_eq!(rec.rows.len(), 241, "rows at t = 0, 0.05, ..., 12");
+    assert_eq!(live.rows.len(), rec.rows.len() * cols.len());
+    for (chunk, row) in live.rows.chunks(cols.len()).zip(&rec.rows) {
+        let want: Vec<f64> = cols.iter().map(|c| c.get(row)).collect();
+        assert_eq!(chunk, want.as_slice());
+    }
+    let meta = meta_of(&live);
+    assert_eq!(meta["kind"], "3d");
+    let names: Vec<&str> = meta["columns"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
+    assert_eq!(names, cols.iter().map(|c| c.name()).collect::<Vec<_>>());
+    for n in ["t", "x", "y", "z", "roll", "pitch", "yaw", "d_m", "d_l", "d_e", "x_e", "y_e", "z_e", "f_c", "contact"] {
+        assert!(names.contains(&n), "{n}");
+    }
+    // the page draws the same display list as a 3-D view.html, and reaches the wall by 12 s
+    assert!(meta["scene"]["items"].as_array().is_some_and(|a| !a.is_empty()), "{}", meta["scene"]);
+    assert_eq!(meta["wall"]["normal"], serde_json::json!([-1.0, 0.0, 0.0]));
+    assert_eq!(meta["actuators"]["f_l"], serde_json::json!([-7.0, 7.0]));
+    assert!(meta["metrics"]["time_in_contact"].as_f64().unwrap() > 1.0, "{}", meta["metrics"]);
+    // the controls start from docking_3d.toml's values; its vertical wall x = 1.1 m is 1.1 m
+    // from the point above the start, yaw 0, inclination 0
+    let v = &meta["values"];
+    assert_eq!(v["controller"]["kp"], 80.0);
+    assert_eq!(v["controller"]["epsilon"], 0.3);
+    assert_eq!(v["contact"]["stiffness"], 1000.0);
+    assert_eq!(v["wall_pose"]["origin"], serde_json::json!([0.0, 0.0, 1.0]));
+    assert_eq!((v["wall_pose"]["yaw"].as_f64(), v["wall_pose"]["inclination"].as_f64()), (Some(0.0), Some(0.0)));
+    assert!((v["wall_pose"]["distance"].as_f64().unwrap() - 1.1).abs() < 1e-15);
+}
+
+/// The plane of a pose as the page writes it (web/live.js): the normal from yaw and inclination,
+/// the point `distance` from `origin` against it.
+fn pose_overrides(yaw: f64, inclination: f64, distance: f64, origin: [f64; 3]) -> (String, [f64; 3], [f64; 3]) {
+    let (sy, cy) = yaw.sin_cos();
+    let (si, ci) = inclination.sin_cos();
+    let n = [-ci * cy, -ci * sy, si];
+    let p = [origin[0] - distance * n[0], origin[1] - distance * n[1], origin[2] - distance * n[2]];
+    let toml = format!(
+        "{SHORT3}[contact]\nwall_point = [{:?}, {:?}, {:?}]\nwall_normal = [{:?}, {:?}, {:?}]\n",
+        p[0], p[1], p[2], n[0], n[1], n[2]
+    );
+    (toml, p, n)
+}
+
+#[test]
+fn the_wall_pose_controls_turn_and_tilt_the_plane_and_change_the_run() {
+    let base = meta_of(&run_live(aeroarm_wasm::DOCKING_3D_TOML, SHORT3));
+    let (yaw, inclination, distance) = (20f64.to_radians(), 10f64.to_radians(), 1.05);
+    let (toml, p, n) = pose_overrides(yaw, inclination, distance, [0.0, 0.0, 1.0]);
+    let live = run_live(aeroarm_wasm::DOCKING_3D_TOML, &toml);
+    assert_eq!(live.status, Status::Ok as u32, "{}", live.message);
+    let meta = meta_of(&live);
+    // the pose read back from the plane is the one written
+    let pose = &meta["values"]["wall_pose"];
+    for (k, want) in [("yaw", yaw), ("inclination", inclination), ("distance", distance)] {
+        assert!((pose[k].as_f64().unwrap() - want).abs() < 1e-12, "{k}: {} vs {want}", pose[k]);
+    }
+    assert_eq!(aeroarm_wasm::spatial::wall_pose(p, n, [0.0, 0.0, 1.0]).0, pose["yaw"].as_f64().unwrap());
+    // the scene's wall is that plane, and the effector pushes on it: contact rows have the
+    // effector on the plane to within the wall's compliance (f_c / k)
+    let normal: Vec<f64> = meta["wall"]["normal"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    for k in 0..3 {
+        assert!((normal[k] - n[k]).abs() < 1e-12, "{normal:?} vs {n:?}");
+    }
+    let names: Vec<String> = meta["columns"].as_array().unwrap().iter().map(|v| v.as_str().unwrap().into()).collect();
+    let w = names.len();
+    let col = |name: &str| names.iter().position(|c| c == name).unwrap();
+    let (mut pushed, mut worst) = (0, 0.0f64);
+    for r in live.rows.chunks(w) {
+        if r[col("contact")] > 0.5 {
+            pushed += 1;
+            let e = [r[col("x_e")], r[col("y_e")], r[col("z_e")]];
+            let depth: f64 = (0..3).map(|k| (p[k] - e[k]) * n[k]).sum();
+            worst = worst.max((depth - r[col("f_c")] / 1000.0).abs());
+        }
+    }
+    assert!(pushed > 20, "{pushed} rows in contact");
+    assert!(worst < 0.01, "penetration vs f_c / k: {worst} m");
+    let (a, b) = (&base["metrics"], &meta["metrics"]);
+    assert_ne!(a["max_f_c"], b["max_f_c"], "the pose must change the push");
+}
+
+#[test]
+fn the_3d_page_bad_input_is_a_status_and_a_message() {
+    let live = run_live(aeroarm_wasm::DOCKING_3D_TOML, "[contact]\nwall_normal = [0.0, 0.0, 0.0]\n");
+    assert_eq!(live.status, Status::BadInput as u32);
+    assert!(live.message.contains("wall_normal"), "{}", live.message);
+    assert_eq!(text(4), aeroarm_wasm::DOCKING_3D_TOML);
+}
