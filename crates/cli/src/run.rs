@@ -225,7 +225,14 @@ impl RunScenario for Scenario3 {
     }
     /// view.html and the five figures, from the files just written, with the scenario's seven
     /// actuator ranges for the inputs' limit lines.
-    fn pictures(&self, _: runner::NullRecorder, _: output::Summary, out: &Path, outputs: Outputs, quiet: bool) -> Result<(), CliError> {
+    fn pictures(
+        &self,
+        _: runner::NullRecorder,
+        _: output::Summary,
+        out: &Path,
+        outputs: Outputs,
+        quiet: bool,
+    ) -> Result<(), CliError> {
         let pictures = view::Pictures3 { figures: outputs.plots, view: outputs.view };
         if !(pictures.figures || pictures.view) {
             return Ok(());

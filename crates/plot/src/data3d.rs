@@ -411,7 +411,9 @@ impl Run3 {
     pub fn page_meta(&self, columns: &[&str]) -> Value {
         let i = &self.info;
         let limits = i.limits.map(|l| {
-            Value::Object(InputLimits3::COLUMNS.iter().zip(l.to_array()).map(|(k, v)| (k.to_string(), json!(v))).collect())
+            Value::Object(
+                InputLimits3::COLUMNS.iter().zip(l.to_array()).map(|(k, v)| (k.to_string(), json!(v))).collect(),
+            )
         });
         json!({
             "kind": "3d",
