@@ -368,16 +368,16 @@ pub(crate) fn draw(runs: &[aeroarm_plot::Run], dir: &Path, quiet: bool) -> Resul
     Ok(())
 }
 
+/// `aeroarm plot DIR [--from A] [--to B]` of a run of either family: the whole run, or the rows
+/// of a time window (the same checks of the window for both; the 3-D figures are
+/// `aeroarm_plot::figures3d`'s).
 fn cmd_plot(dir: &Path, from: Option<f64>, to: Option<f64>) -> Result<(), CliError> {
     kind::run_dir(dir, "plot")?;
-    if aeroarm_plot::data3d::is_3d_run(dir) {
-        // the whole run (`--from`/`--to` are not supported for 3-D runs yet and say so)
-        if from.is_some() || to.is_some() {
-            return Err(CliError::Input(format!(
-                "{}: a 3-D run; `aeroarm plot --from/--to` draws planar runs only (plain `aeroarm plot {}` draws the whole run)",
-                dir.display(),
-                dir.display()
-            )));
+    let three_d = aeroarm_plot::data3d::is_3d_run(dir);
+    if from.is_none() && to.is_none() {
+        if !three_d {
+            let run = aeroarm_plot::Run::load(dir)?;
+            return draw(&[run], dir, false);
         }
         let started = std::time::Instant::now();
         let files = view::write_run_pictures_3d(dir, None, view::Pictures3 { figures: true, view: false })?;
@@ -388,10 +388,6 @@ fn cmd_plot(dir: &Path, from: Option<f64>, to: Option<f64>) -> Result<(), CliErr
             dir.display()
         );
         return Ok(());
-    }
-    if from.is_none() && to.is_none() {
-        let run = aeroarm_plot::Run::load(dir)?;
-        return draw(&[run], dir, false);
     }
     // what can be said before reading the file
     for (flag, v) in [("--from", from), ("--to", to)] {
@@ -407,7 +403,18 @@ fn cmd_plot(dir: &Path, from: Option<f64>, to: Option<f64>) -> Result<(), CliErr
         }
     }
     let window = (from.unwrap_or(f64::NEG_INFINITY), to.unwrap_or(f64::INFINITY));
-    let (run, (t0, t1)) = aeroarm_plot::Run::load_window(dir, window)?;
+    // the window's rows (None: none) and the whole file's time span
+    enum Rows {
+        Planar(aeroarm_plot::Run),
+        Spatial(Option<aeroarm_plot::data3d::Run3>),
+    }
+    let (rows, (t0, t1)) = if three_d {
+        let (run, span) = aeroarm_plot::data3d::Run3::load_window(dir, window).map_err(view::view_error)?;
+        (Rows::Spatial(run), span)
+    } else {
+        let (run, span) = aeroarm_plot::Run::load_window(dir, window)?;
+        (Rows::Planar(run), span)
+    };
     let span = format!("the run's time span [{t0}, {t1}] s");
     if let Some(a) = from {
         if a >= t1 {
@@ -420,14 +427,21 @@ fn cmd_plot(dir: &Path, from: Option<f64>, to: Option<f64>) -> Result<(), CliErr
         }
     }
     let (a, b) = (from.unwrap_or(t0).max(t0), to.unwrap_or(t1));
-    if run.trajectory.is_empty() {
-        return Err(CliError::Input(format!("--from {a} --to {b}: no rows of the run in [{a}, {b}] s")));
-    }
     let started = std::time::Instant::now();
-    let files = aeroarm_plot::draw_all_in(&[run], dir, Some((a, b)))
-        .map_err(|e| CliError::Io(format!("drawing the figures into {} failed: {e}", dir.display())))?;
+    let no_rows = || CliError::Input(format!("--from {a} --to {b}: no rows of the run in [{a}, {b}] s"));
+    let drawn = |e: aeroarm_plot::PlotError| {
+        CliError::Io(format!("drawing the figures into {} failed: {e}", dir.display()))
+    };
+    let (files, family) = match rows {
+        Rows::Planar(run) if run.trajectory.is_empty() => return Err(no_rows()),
+        Rows::Planar(run) => (aeroarm_plot::draw_all_in(&[run], dir, Some((a, b))).map_err(drawn)?, ""),
+        Rows::Spatial(None) => return Err(no_rows()),
+        Rows::Spatial(Some(run)) => {
+            (aeroarm_plot::figures3d::write_run_figures_3d(&run, None, dir).map_err(drawn)?, " of a 3-D run")
+        }
+    };
     eprintln!(
-        "{} figures (PNG + SVG) of t = {a} to {b} s in {:.2} s -> {}",
+        "{} figures{family} (PNG + SVG) of t = {a} to {b} s in {:.2} s -> {}",
         files.len() / 2,
         started.elapsed().as_secs_f64(),
         dir.display()

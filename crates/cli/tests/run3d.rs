@@ -282,3 +282,46 @@ fn a_sweep_over_a_3d_base_runs_the_3d_runner() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("wall_x"), "{}", stderr(&o));
 }
+
+#[test]
+fn plot_view_and_animate_take_a_3d_run_and_plot_draws_a_time_window() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scn = write(tmp.path(), "s.toml", SHORT);
+    let out = tmp.path().join("out");
+    let d = out.to_str().unwrap();
+    assert!(aeroarm(&["run", &scn, "--out", d, "--no-plots", "--no-view"]).status.success());
+    // the figures of the rows in [0.1, 0.3] s: the same five files, drawn from fewer rows
+    let o = aeroarm(&["plot", d, "--from", "0.1", "--to", "0.3"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("5 figures of a 3-D run (PNG + SVG) of t = 0.1 to 0.3 s"), "{}", stderr(&o));
+    let window = std::fs::read_to_string(out.join("position.svg")).unwrap();
+    assert!(aeroarm(&["plot", d]).status.success());
+    let whole = std::fs::read_to_string(out.join("position.svg")).unwrap();
+    assert_ne!(window, whole, "the window's figure is not the whole run's");
+    for f in ["position", "attitude", "arm", "inputs", "contact"] {
+        assert!(out.join(format!("{f}.png")).is_file() && out.join(format!("{f}.svg")).is_file(), "{f}");
+    }
+    // the window's checks are the planar ones: exit 2 naming the problem
+    for (args, says) in [
+        (vec!["--from", "0.4", "--to", "0.2"], "must be less than --to"),
+        (vec!["--from", "0.6"], "must lie before the end of the run's time span [0, 0.5] s"),
+        (vec!["--to", "9"], "--to 9: must lie in the run's time span [0, 0.5] s"),
+        (vec!["--from", "-1"], "finite and >= 0"),
+    ] {
+        let mut a = vec!["plot", d];
+        a.extend(args);
+        let o = aeroarm(&a);
+        assert_eq!(o.status.code(), Some(2), "{a:?}");
+        assert!(stderr(&o).contains(says), "{a:?}: {}", stderr(&o));
+    }
+    // view.html and a GIF of the same directory, through the commands' one path
+    let o = aeroarm(&["view", d]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let page = std::fs::read_to_string(out.join("view.html")).unwrap();
+    assert!(page.contains("short3d (3-D)") && page.contains("\"kind\":\"3d\""));
+    assert!(page.contains("\"actuators\":{\"F_x\":[-3.0,3.0]"), "the page has the actuator ranges");
+    let gif = tmp.path().join("a.gif");
+    let o = aeroarm(&["animate", d, "--gif", gif.to_str().unwrap(), "--fps", "5", "--width", "160", "--height", "120"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(std::fs::read(&gif).unwrap().starts_with(b"GIF89a"));
+}

@@ -349,6 +349,21 @@ impl Run3 {
         Self::load_columns(dir, &FIGURE_COLUMNS_3D, &figure_required(), aeroarm_io::MAX_MEMORY_ROWS)
     }
 
+    /// What the figures need of the rows with `t` in `window` \[s\] (at most
+    /// [`aeroarm_io::MAX_MEMORY_ROWS`]), and the time span of the whole file (as the planar
+    /// [`crate::Run::load_window`]); `None` when no row lies in the window.
+    pub fn load_window(dir: &Path, window: (f64, f64)) -> Result<(Option<Self>, (f64, f64)), PlotError> {
+        let info = read_info(dir)?;
+        let csv = dir.join("trajectory.csv");
+        let (t, span) =
+            Trajectory::read_window_named(&csv, &FIGURE_COLUMNS_3D, aeroarm_io::MAX_MEMORY_ROWS, window)
+                .map_err(|e| hint(e, dir))?;
+        if t.is_empty() {
+            return Ok((None, span));
+        }
+        Ok((Some(Self::new(info, t, &figure_required(), &csv.display().to_string())?), span))
+    }
+
     /// A column by name, if present.
     pub fn get(&self, name: &str) -> Option<&[f64]> {
         self.trajectory.get_named(name)
