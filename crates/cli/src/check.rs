@@ -53,6 +53,20 @@ fn signed(x: f64, unit: &str) -> String {
 
 /// The conditions as an aligned table (one line each: group, name, equation, value, limit, ratio,
 /// difference, OK/FAIL), shared by the planar and the 3-D report.
+/// The report's closing lines for either family: its notes and the exit status with what it
+/// means.
+fn notes_and_exit(o: &mut String, notes: &[impl std::fmt::Display], exit_status: u8, verdict: &Verdict) {
+    for n in notes {
+        let _ = writeln!(o, "note: {n}");
+    }
+    let meaning = match verdict {
+        Verdict::AllHold => "all hold",
+        Verdict::Fails { .. } => "some condition fails",
+        Verdict::NotApplicable { .. } => "not applicable",
+    };
+    let _ = writeln!(o, "exit status: {exit_status} ({meaning})");
+}
+
 fn table(conditions: &[ConditionResult]) -> String {
     let mut o = String::new();
     let header = ["", "condition", "equation", "value", "limit", "ratio", "diff", ""];
@@ -362,19 +376,7 @@ impl Check {
         for line in &verdict[1..] {
             let _ = writeln!(o, "  - {line}");
         }
-        for n in &self.report.notes {
-            let _ = writeln!(o, "note: {n}");
-        }
-        let _ = writeln!(
-            o,
-            "exit status: {} ({})",
-            self.exit_status(),
-            match self.report.verdict {
-                Verdict::AllHold => "all hold",
-                Verdict::Fails { .. } => "some condition fails",
-                Verdict::NotApplicable { .. } => "not applicable",
-            }
-        );
+        notes_and_exit(&mut o, &self.report.notes, self.exit_status(), &self.report.verdict);
         o
     }
 
@@ -556,19 +558,7 @@ impl Check3 {
             }
         };
         let _ = writeln!(o, "verdict: {head}");
-        for n in &self.report.notes {
-            let _ = writeln!(o, "note: {n}");
-        }
-        let _ = writeln!(
-            o,
-            "exit status: {} ({})",
-            self.exit_status(),
-            match self.report.verdict {
-                Verdict::AllHold => "all hold",
-                Verdict::Fails { .. } => "some condition fails",
-                Verdict::NotApplicable { .. } => "not applicable",
-            }
-        );
+        notes_and_exit(&mut o, &self.report.notes, self.exit_status(), &self.report.verdict);
         o
     }
 
