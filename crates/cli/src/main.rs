@@ -429,9 +429,8 @@ fn cmd_plot(dir: &Path, from: Option<f64>, to: Option<f64>) -> Result<(), CliErr
     let (a, b) = (from.unwrap_or(t0).max(t0), to.unwrap_or(t1));
     let started = std::time::Instant::now();
     let no_rows = || CliError::Input(format!("--from {a} --to {b}: no rows of the run in [{a}, {b}] s"));
-    let drawn = |e: aeroarm_plot::PlotError| {
-        CliError::Io(format!("drawing the figures into {} failed: {e}", dir.display()))
-    };
+    let drawn =
+        |e: aeroarm_plot::PlotError| CliError::Io(format!("drawing the figures into {} failed: {e}", dir.display()));
     let (files, family) = match rows {
         Rows::Planar(run) if run.trajectory.is_empty() => return Err(no_rows()),
         Rows::Planar(run) => (aeroarm_plot::draw_all_in(&[run], dir, Some((a, b))).map_err(drawn)?, ""),

@@ -355,9 +355,8 @@ impl Run3 {
     pub fn load_window(dir: &Path, window: (f64, f64)) -> Result<(Option<Self>, (f64, f64)), PlotError> {
         let info = read_info(dir)?;
         let csv = dir.join("trajectory.csv");
-        let (t, span) =
-            Trajectory::read_window_named(&csv, &FIGURE_COLUMNS_3D, aeroarm_io::MAX_MEMORY_ROWS, window)
-                .map_err(|e| hint(e, dir))?;
+        let (t, span) = Trajectory::read_window_named(&csv, &FIGURE_COLUMNS_3D, aeroarm_io::MAX_MEMORY_ROWS, window)
+            .map_err(|e| hint(e, dir))?;
         if t.is_empty() {
             return Ok((None, span));
         }
