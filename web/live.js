@@ -28,14 +28,18 @@
   // value * scale]; the selects; the base scenario ('' = the module's planar docking; the 3-D page
   // takes the module's 3-D docking scenario); the TOML of the sections the controls set; the viewer
   // of a result; the status line of a finished run.
+  // the controls both families have: the gains of eqs. (9), (18), (22) and the wall's stiffness
+  const GAINS = {
+    epsilon: ['controller', 'epsilon', 2, false],
+    epsilon_m: ['controller', 'epsilon_m', 2, false],
+    kp: ['controller', 'kp', 0, false],
+    kd: ['controller', 'kd', 2, false],
+    stiffness: ['contact', 'stiffness', 0, true],
+  };
   const FAMILIES = {
     planar: {
       sliders: {
-        epsilon: ['controller', 'epsilon', 2, false],
-        epsilon_m: ['controller', 'epsilon_m', 2, false],
-        kp: ['controller', 'kp', 0, false],
-        kd: ['controller', 'kd', 2, false],
-        stiffness: ['contact', 'stiffness', 0, true],
+        ...GAINS,
         wall_x: ['contact', 'wall_x', 3, false],
       },
       selects: ['kind', 'model', 'duration', 'step'],
@@ -55,11 +59,7 @@
     },
     '3d': {
       sliders: {
-        epsilon: ['controller', 'epsilon', 2, false],
-        epsilon_m: ['controller', 'epsilon_m', 2, false],
-        kp: ['controller', 'kp', 0, false],
-        kd: ['controller', 'kd', 2, false],
-        stiffness: ['contact', 'stiffness', 0, true],
+        ...GAINS,
         wall_yaw: ['wall_pose', 'yaw', 1, false, DEG],
         wall_inclination: ['wall_pose', 'inclination', 1, false, DEG],
         wall_distance: ['wall_pose', 'distance', 3, false],

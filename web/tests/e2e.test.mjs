@@ -15,6 +15,7 @@ import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath, pathToFileURL } from 'node:url';
 import { launch } from './browser.mjs';
+import { readCsv } from './csv.mjs';
 import { serve } from './serve.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
@@ -40,14 +41,6 @@ after(async () => {
 
 function aeroarm(...args) {
   return execFileSync(bin, args, { encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'] });
-}
-
-function readCsv(file) {
-  const [head, ...lines] = fs.readFileSync(file, 'utf8').trim().split('\n');
-  const names = head.split(',');
-  const cols = Object.fromEntries(names.map((n) => [n, []]));
-  for (const l of lines) l.split(',').forEach((v, j) => cols[names[j]].push(Number(v)));
-  return cols;
 }
 
 /** Runs in the page before its scripts: records what each canvas's last frame drew with

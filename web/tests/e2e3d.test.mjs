@@ -13,6 +13,7 @@ import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath, pathToFileURL } from 'node:url';
 import { launch } from './browser.mjs';
+import { readCsv } from './csv.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const repo = path.resolve(here, '../..');
@@ -38,15 +39,6 @@ after(async () => {
   if (browser) await browser.close();
   if (tmp) fs.rmSync(tmp, { recursive: true, force: true });
 });
-
-/** trajectory.csv by header name, full precision. */
-function readCsv(file) {
-  const [head, ...lines] = fs.readFileSync(file, 'utf8').trim().split('\n');
-  const names = head.split(',');
-  const cols = Object.fromEntries(names.map((n) => [n, []]));
-  for (const l of lines) l.split(',').forEach((v, j) => cols[names[j]].push(Number(v)));
-  return cols;
-}
 
 async function openView(hash = '#paused') {
   const page = await browser.context.newPage();

@@ -16,6 +16,7 @@ import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { launch } from './browser.mjs';
+import { readCsv } from './csv.mjs';
 import { serve } from './serve.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
@@ -38,14 +39,6 @@ after(async () => {
   if (browser) await browser.close();
   if (tmp) fs.rmSync(tmp, { recursive: true, force: true });
 });
-
-function readCsv(file) {
-  const [head, ...lines] = fs.readFileSync(file, 'utf8').trim().split('\n');
-  const names = head.split(',');
-  const cols = Object.fromEntries(names.map((n) => [n, []]));
-  for (const l of lines) l.split(',').forEach((v, j) => cols[names[j]].push(Number(v)));
-  return cols;
-}
 
 /** Set a control as a person would (input, then change) and wait for run number `runs`. */
 async function setControl(page, id, value, runs) {
