@@ -3,16 +3,16 @@
 mod animate;
 mod bench_cmd;
 mod check;
+mod convert;
 mod error;
 mod interrupt;
 mod kind;
 mod output;
-mod run3;
+mod run;
 mod run_mr;
 mod sweep_cmd;
 mod view;
 
-use aeroarm_sim::runner;
 use aeroarm_sim::scenario::Scenario;
 use clap::{Parser, Subcommand};
 use error::CliError;
@@ -255,7 +255,7 @@ fn main() -> ExitCode {
             })
         }
         Command::Validate { scenario } => cmd_validate(&scenario),
-        Command::Convert { scenario, to_3d: _, out, force } => run3::cmd_convert(&scenario, out.as_deref(), force),
+        Command::Convert { scenario, to_3d: _, out, force } => convert::cmd_convert(&scenario, out.as_deref(), force),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -332,28 +332,33 @@ pub(crate) struct Outputs {
 }
 
 fn cmd_run(path: &Path, out: &Path, quiet: bool, outputs: Outputs, force: bool) -> Result<(), CliError> {
-    let scn = match kind::load_any(path)? {
-        kind::AnyScenario::Planar(s) => *s,
-        kind::AnyScenario::Spatial(s) => {
-            for w in &s.warnings {
-                eprintln!("warning: {}: {w}", path.display());
-            }
-            prepare(out, output::Kind::Run, force)?;
-            return run3::run_into3(&s, out, quiet, outputs);
-        }
+    match kind::load_any(path)? {
+        kind::AnyScenario::Planar(s) => run_scenario(&*s, path, out, quiet, outputs, force),
+        kind::AnyScenario::Spatial(s) => run_scenario(&*s, path, out, quiet, outputs, force),
         kind::AnyScenario::Multirotor(s) => {
             for w in &s.warnings {
                 eprintln!("warning: {}: {w}", path.display());
             }
             prepare(out, output::Kind::Run, force)?;
-            return run_mr::run_into_mr(&s, out, quiet, outputs);
+            run_mr::run_into_mr(&s, out, quiet, outputs)
         }
-    };
-    for w in &scn.warnings {
+    }
+}
+
+/// `aeroarm run` of a loaded scenario of any family: its warnings, the output directory, the run.
+fn run_scenario<S: run::RunScenario>(
+    scn: &S,
+    path: &Path,
+    out: &Path,
+    quiet: bool,
+    outputs: Outputs,
+    force: bool,
+) -> Result<(), CliError> {
+    for w in scn.warnings() {
         eprintln!("warning: {}: {w}", path.display());
     }
     prepare(out, output::Kind::Run, force)?;
-    run_into(&scn, out, quiet, outputs)
+    run::run_into(scn, out, quiet, outputs)
 }
 
 /// Make `out` ready for a result (docs/hardening.md): create it, clear an earlier aeroarm
@@ -363,7 +368,7 @@ fn prepare(out: &Path, kind: output::Kind, force: bool) -> Result<(), CliError> 
 }
 
 /// Draw the figures of the run in `dir` (or of the runs in `dirs`, overlaid, into `dir`).
-fn draw(runs: &[aeroarm_plot::Run], dir: &Path, quiet: bool) -> Result<(), CliError> {
+pub(crate) fn draw(runs: &[aeroarm_plot::Run], dir: &Path, quiet: bool) -> Result<(), CliError> {
     let started = std::time::Instant::now();
     let files = aeroarm_plot::draw_all(runs, dir)
         .map_err(|e| CliError::Io(format!("drawing the figures into {} failed: {e}", dir.display())))?;
@@ -378,16 +383,16 @@ fn draw(runs: &[aeroarm_plot::Run], dir: &Path, quiet: bool) -> Result<(), CliEr
     Ok(())
 }
 
+/// `aeroarm plot DIR [--from A] [--to B]` of a run of either family: the whole run, or the rows
+/// of a time window (the same checks of the window for both; the 3-D figures are
+/// `aeroarm_plot::figures3d`'s).
 fn cmd_plot(dir: &Path, from: Option<f64>, to: Option<f64>) -> Result<(), CliError> {
     kind::run_dir(dir, "plot")?;
-    if aeroarm_plot::data3d::is_3d_run(dir) {
-        // the whole run (`--from`/`--to` are not supported for 3-D runs yet and say so)
-        if from.is_some() || to.is_some() {
-            return Err(CliError::Input(format!(
-                "{}: a 3-D run; `aeroarm plot --from/--to` draws planar runs only (plain `aeroarm plot {}` draws the whole run)",
-                dir.display(),
-                dir.display()
-            )));
+    let three_d = aeroarm_plot::data3d::is_3d_run(dir);
+    if from.is_none() && to.is_none() {
+        if !three_d {
+            let run = aeroarm_plot::Run::load(dir)?;
+            return draw(&[run], dir, false);
         }
         let started = std::time::Instant::now();
         let files = view::write_run_pictures_3d(dir, None, view::Pictures3 { figures: true, view: false })?;
@@ -398,10 +403,6 @@ fn cmd_plot(dir: &Path, from: Option<f64>, to: Option<f64>) -> Result<(), CliErr
             dir.display()
         );
         return Ok(());
-    }
-    if from.is_none() && to.is_none() {
-        let run = aeroarm_plot::Run::load(dir)?;
-        return draw(&[run], dir, false);
     }
     // what can be said before reading the file
     for (flag, v) in [("--from", from), ("--to", to)] {
@@ -417,7 +418,18 @@ fn cmd_plot(dir: &Path, from: Option<f64>, to: Option<f64>) -> Result<(), CliErr
         }
     }
     let window = (from.unwrap_or(f64::NEG_INFINITY), to.unwrap_or(f64::INFINITY));
-    let (run, (t0, t1)) = aeroarm_plot::Run::load_window(dir, window)?;
+    // the window's rows (None: none) and the whole file's time span
+    enum Rows {
+        Planar(aeroarm_plot::Run),
+        Spatial(Option<aeroarm_plot::data3d::Run3>),
+    }
+    let (rows, (t0, t1)) = if three_d {
+        let (run, span) = aeroarm_plot::data3d::Run3::load_window(dir, window).map_err(view::view_error)?;
+        (Rows::Spatial(run), span)
+    } else {
+        let (run, span) = aeroarm_plot::Run::load_window(dir, window)?;
+        (Rows::Planar(run), span)
+    };
     let span = format!("the run's time span [{t0}, {t1}] s");
     if let Some(a) = from {
         if a >= t1 {
@@ -430,88 +442,25 @@ fn cmd_plot(dir: &Path, from: Option<f64>, to: Option<f64>) -> Result<(), CliErr
         }
     }
     let (a, b) = (from.unwrap_or(t0).max(t0), to.unwrap_or(t1));
-    if run.trajectory.is_empty() {
-        return Err(CliError::Input(format!("--from {a} --to {b}: no rows of the run in [{a}, {b}] s")));
-    }
     let started = std::time::Instant::now();
-    let files = aeroarm_plot::draw_all_in(&[run], dir, Some((a, b)))
-        .map_err(|e| CliError::Io(format!("drawing the figures into {} failed: {e}", dir.display())))?;
+    let no_rows = || CliError::Input(format!("--from {a} --to {b}: no rows of the run in [{a}, {b}] s"));
+    let drawn =
+        |e: aeroarm_plot::PlotError| CliError::Io(format!("drawing the figures into {} failed: {e}", dir.display()));
+    let (files, family) = match rows {
+        Rows::Planar(run) if run.trajectory.is_empty() => return Err(no_rows()),
+        Rows::Planar(run) => (aeroarm_plot::draw_all_in(&[run], dir, Some((a, b))).map_err(drawn)?, ""),
+        Rows::Spatial(None) => return Err(no_rows()),
+        Rows::Spatial(Some(run)) => {
+            (aeroarm_plot::figures3d::write_run_figures_3d(&run, None, dir).map_err(drawn)?, " of a 3-D run")
+        }
+    };
     eprintln!(
-        "{} figures (PNG + SVG) of t = {a} to {b} s in {:.2} s -> {}",
+        "{} figures{family} (PNG + SVG) of t = {a} to {b} s in {:.2} s -> {}",
         files.len() / 2,
         started.elapsed().as_secs_f64(),
         dir.display()
     );
     Ok(())
-}
-
-/// Simulate `scn` into `out`: trajectory.csv, summary.json, and view.html and the figures as
-/// `outputs` asks.
-fn run_into(scn: &Scenario, out: &Path, quiet: bool, outputs: Outputs) -> Result<(), CliError> {
-    // The rows stream to trajectory.csv; the columns the page and the figures draw are kept in
-    // memory too (bounded: aeroarm_io::MAX_MEMORY_ROWS), so neither re-reads the file.
-    let mut keep: Vec<aeroarm_io::Col> = Vec::new();
-    if outputs.view {
-        keep.extend(view::VIEW_COLUMNS);
-    }
-    if outputs.plots {
-        keep.extend(aeroarm_plot::FIGURE_COLUMNS);
-    }
-    let mut rec = match output::CsvRecorder::create(out) {
-        Ok(r) => aeroarm_io::Tee(r, aeroarm_io::TrajectoryRecorder::new(&keep)),
-        Err(e) => return Err(CliError::Io(format!("cannot write into {}: {e}", out.display()))),
-    };
-    let (result, wall_time) = with_progress(&scn.name, scn.sim.steps, quiet, |on_progress| {
-        runner::run(scn, &mut interrupt::Interruptible(&mut rec), on_progress)
-    });
-    let report = match result {
-        Ok(report) => report,
-        Err(e) => {
-            // The rows so far stay under their partial name; no summary: nothing looks complete.
-            drop(rec);
-            return Err(run_failed(&scn.name, out, e));
-        }
-    };
-    // Trajectory first, then summary.json (the mark of a finished result), then the page and the
-    // figures (drawn from the same data, kept in memory).
-    let summary = output::Summary::new(scn, &report, wall_time);
-    let aeroarm_io::Tee(csv, kept) = rec;
-    if let Err(e) = csv.finish().and_then(|_| summary.write(out)) {
-        return Err(CliError::Io(format!("writing results into {} failed: {e}", out.display())));
-    }
-    let m = &report.metrics;
-    if !report_events_and_stop(&scn.name, out, &summary, report.stop.as_ref()) && !quiet {
-        eprintln!(
-            "{}; max position error {:.4} m, max |f_e| {:.3} N, max |f_m| {:.3} N, max f_c {:.3} N, {:.2} s in contact -> {}{}",
-            simulated(&scn.name, scn.duration, wall_time, scn.sim.steps),
-            m.max_position_error,
-            m.max_abs_f_e,
-            m.max_abs_f_m,
-            m.max_f_c,
-            m.time_in_contact,
-            out.display(),
-            if outputs.view { format!(" (view: {})", out.join("view.html").display()) } else { String::new() }
-        );
-        eprintln!("{}", output::monitor_line(scn, m, &summary.monitor_events));
-    }
-    // the page and the figures get what `aeroarm view` and `aeroarm plot` read back from the files
-    let (summary_path, csv_path) = (out.join("summary.json"), out.join("trajectory.csv"));
-    let (mut summary, mut trajectory) = (summary, kept.into_trajectory());
-    if outputs.view {
-        let data = view::run_data(summary, trajectory, &summary_path, &csv_path)?;
-        if let Err(e) = view::write_view_of(&data, out) {
-            return Err(CliError::Io(format!("writing {} failed: {e}", out.join("view.html").display())));
-        }
-        (summary, trajectory) = (data.summary, data.trajectory);
-    }
-    if outputs.plots {
-        let run = aeroarm_plot::Run::new(&summary, trajectory, &csv_path.display().to_string())?;
-        draw(&[run], out, quiet)?;
-    }
-    match report.stop {
-        None => Ok(()),
-        Some(stop) => Err(CliError::Stopped(stop.kind)),
-    }
 }
 
 /// A directory name from a scenario name: letters, digits, `-`, `_`, `.` kept, others `_`.
@@ -567,7 +516,7 @@ fn cmd_compare(paths: &[PathBuf], out: &Path, quiet: bool, outputs: Outputs, for
         prepare(&dir, output::Kind::Run, force)?;
         // A run that stopped early (diverged, crashed, left its envelope) is a result: its
         // files are complete up to the stop, and the table and the legend give its status.
-        match run_into(scn, &dir, quiet, outputs) {
+        match run::run_into(scn, &dir, quiet, outputs) {
             Ok(()) | Err(CliError::Stopped(_)) => {}
             Err(e) => return Err(e),
         }

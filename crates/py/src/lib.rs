@@ -18,7 +18,6 @@ use pyo3::prelude::*;
 
 mod controller;
 mod env;
-mod env3;
 mod errors;
 mod multibody;
 mod run;
@@ -26,8 +25,7 @@ mod scenario;
 mod sweep;
 
 pub use controller::{PyController, Switch, Switch3, SwitchMemory, SwitchMemory3};
-pub use env::EnvBatch;
-pub use env3::EnvBatch3;
+pub use env::{EnvBatch, EnvBatch3};
 pub use scenario::PyScenario;
 
 /// The native module.
