@@ -8,7 +8,7 @@
 //! the planar `final_state`, `saturation_*`, `geometry`'s r, h, c); the inputs, joints and
 //! state are in `multirotor`, keyed by input and URDF joint name.
 
-use crate::summary::{FinalState, Geometry, Interaction, MonitorEvent, PerInput, Phase, StopInfo, Summary};
+use crate::summary::{Geometry, Interaction, MonitorEvent, Phase, StopInfo, Summary};
 use aeroarm_core::multirotor::{euler, idx, MAX_ROTORS};
 use aeroarm_sim::multirotor::{RunReportMr, ScenarioMr};
 use serde::{Deserialize, Serialize};
@@ -91,7 +91,6 @@ impl Summary {
         let mut warnings = scn.warnings.clone();
         warnings.extend(monitor_events.iter().filter(|e| e.ran_on).map(|e| e.message.clone()));
         let nan = f64::NAN;
-        let nan4 = PerInput::from_array([nan; 4]);
         let x = &rep.final_state;
         let names = &scn.urdf.joint_names;
         let by_joint = |off: usize| names.iter().enumerate().map(|(j, n)| (n.clone(), x[off + j])).collect();
@@ -131,18 +130,7 @@ impl Summary {
             duration: scn.duration,
             final_in_contact: rep.final_in_contact,
             final_position_error: m.final_position_error,
-            final_state: FinalState {
-                d_e: nan,
-                d_e_dot: nan,
-                d_m: nan,
-                d_m_dot: nan,
-                theta: nan,
-                theta_dot: nan,
-                x: nan,
-                x_dot: nan,
-                y: nan,
-                y_dot: nan,
-            },
+            final_state: None,
             free_flight: Phase::of(&m.free_flight),
             geometry: Some(Geometry {
                 r: nan,
@@ -167,7 +155,7 @@ impl Summary {
             kappa_m_sign: "not applicable".into(),
             max_abs_f_e: nan,
             max_abs_f_m: nan,
-            max_abs_theta: nan,
+            max_abs_theta: None,
             max_arm_force: nan,
             max_arm_force_commanded: nan,
             max_f_c: m.max_f_c,
@@ -182,9 +170,9 @@ impl Summary {
             real_time_factor: per_time(scn.duration),
             rejected_steps: rep.stats.rejected,
             rows: rep.rows,
-            saturation_first_t: PerInput::from_array([None; 4]),
-            saturation_fraction: nan4,
-            saturation_seconds: nan4,
+            saturation_first_t: None,
+            saturation_fraction: None,
+            saturation_seconds: None,
             scenario: scn.name.clone(),
             spatial: None,
             status: rep.stop.as_ref().map(|s| s.kind).into(),
@@ -198,7 +186,7 @@ impl Summary {
             vc_below_fe_max_excess: nan,
             vc_below_fe_samples: 0,
             wall_clock_s: wall_time,
-            wall_x: nan,
+            wall_x: None,
             warnings,
         }
     }

@@ -244,6 +244,14 @@ pub fn run_live(base: &str, overrides: &str) -> LiveResult {
     match AnyScenario::parse(&scenario, "live scenario", "live") {
         Ok(AnyScenario::Planar(scn)) => run_family(&*scn, scenario),
         Ok(AnyScenario::Spatial(scn)) => run_family(&*scn, scenario),
+        Ok(AnyScenario::Multirotor(_)) => LiveResult {
+            status: Status::BadInput as u32,
+            message: "the live page runs planar and 3-D scenarios; a multirotor scenario (its URDF is a \
+                      separate file) runs with `aeroarm run`"
+                .into(),
+            scenario,
+            ..Default::default()
+        },
         Err(e) => {
             LiveResult { status: Status::BadInput as u32, message: e.to_string(), scenario, ..Default::default() }
         }

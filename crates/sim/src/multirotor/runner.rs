@@ -6,9 +6,9 @@
 //! own motor lag, which is part of the plant).
 
 use super::scenario::{ReferenceMrSpec, ScenarioMr};
-use crate::engine::{ContactTally, RealismParts, RowAt, RunFamily, SampleAt};
+use crate::engine::{ContactTally, RowAt, RunFamily, SampleAt};
 use crate::integrate::{IntegrationError, Integrator, Stats, Switch};
-use crate::realism::{ActuatorModel, LoadModel, StateSensor};
+use crate::realism::{ActuatorModel, LoadModel, Realism, RealismFamily, StateSensor};
 use crate::runner::{
     run_model, Held, Model, PhaseError, Recorder, RunError, RunReport, Stepper, Stop, StopKind, IMPACT_WINDOW,
     STEADY_FORCE_BAND,
@@ -51,6 +51,13 @@ impl ReferenceSignalMr for ReferenceMrSpec {
 /// The ideal realism models of the family (each the identity).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct IdealMr;
+
+/// The multirotor's realism models: ideal for now (the rotors' motor lag is part of the plant).
+impl RealismFamily for Multirotor {
+    type Sensors = IdealMr;
+    type Actuators = IdealMr;
+    type Disturbances = IdealMr;
+}
 
 impl StateSensor<StateMr> for IdealMr {
     fn read(&mut self, x: &StateMr) -> StateMr {
@@ -210,7 +217,7 @@ impl ScenarioMr {
             initial: self.initial,
             sim: self.sim,
             envelope: self.envelope,
-            realism: (),
+            realism: Realism::default(),
             metrics_after: 0.0,
             stops: None,
         }
@@ -249,10 +256,6 @@ impl RunFamily for Multirotor {
     type Motion = dyn PlaneMotion + Send + Sync;
     type Signal = dyn ReferenceSignalMr + Send + Sync;
     type Envelope = Limits3;
-    type Realism = ();
-    type Sensors = IdealMr;
-    type Actuators = IdealMr;
-    type Disturbances = IdealMr;
     type Metrics = MetricsMr;
     type Monitor = MonitorMr;
     type Row = RowMr;
@@ -280,9 +283,6 @@ impl RunFamily for Multirotor {
     }
     fn envelope_violation(envelope: &Limits3, x: &StateMr, t: f64) -> Option<Stop> {
         envelope_violation_mr(envelope, x, t)
-    }
-    fn realism(_r: &()) -> RealismParts<Self> {
-        RealismParts { sensors: None, force_sensor: None, actuators: None, disturbances: None }
     }
     fn initial_metrics(_prop1: f64, after: f64, first_contact_t: Option<f64>) -> MetricsMr {
         MetricsMr { after, first_contact_t, ..MetricsMr::default() }
