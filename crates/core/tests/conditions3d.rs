@@ -290,7 +290,7 @@ fn the_a_priori_guarantee_of_15_holds_on_random_samples() {
         let guaranteed = check_design3(&inputs).eq15.vc_above_arm.holds();
         let mut laws = PaperLaws3::docking(&p, limits);
         laws.position.gains = aeroarm_core::math::NestedSaturation::scheduled(1.0, 150.0, 5.0, 150.0, eps);
-        let ctl = ShippedController3 { kind: ControllerKind3::Paper, laws };
+        let ctl = ShippedController3::new(ControllerKind3::Paper, laws);
         let mut rng = Rng(22);
         let mut flagged = 0;
         for _ in 0..20_000 {

@@ -722,7 +722,7 @@ fn docking_controller(kind: ControllerKind3) -> ShippedController3 {
         ..ActuatorLimits3::TABLE_I
     };
     let p = Params3 { h: 0.03, ..Params3::TABLE_I };
-    ShippedController3 { kind, laws: PaperLaws3::docking(&p, limits) }
+    ShippedController3::new(kind, PaperLaws3::docking(&p, limits))
 }
 
 /// Hover at the set point with a yaw heading, the arm out of the plane (d_l != 0) and h != 0:

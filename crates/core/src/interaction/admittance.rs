@@ -54,9 +54,10 @@
 //! L. Villani, *Robot Force Control*, Kluwer 2000, Ch. 3-4; D. E. Whitney, "Force feedback control
 //! of manipulator fine motions", ASME J. Dyn. Syst. Meas. Control 99, 1977.
 
-use crate::control::{ControlOutput, Controller, Diagnostics, Measurement, PaperLaws, Vectoring};
+use crate::control::{Controller, Diagnostics, PaperLaws};
+use crate::family::Space;
 use crate::interaction::approach;
-use crate::reference::ReferenceSample;
+use crate::interaction::frame::ContactCascade;
 
 /// Gains of `admittance` (`[controller.admittance]` in a scenario file; the field names are the
 /// keys).
@@ -129,14 +130,14 @@ pub struct AdmittanceMemory {
 
 /// Admittance control of the arm's set point on the paper's cascade (module docs).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Admittance {
+pub struct Admittance<C = PaperLaws> {
     /// The paper's cascade.
-    pub paper: PaperLaws,
+    pub paper: C,
     /// The gains.
     pub gains: AdmittanceGains,
 }
 
-impl Admittance {
+impl<C> Admittance<C> {
     /// Advance the virtual dynamics by `dt` \[s\] under the force error `f_meas - f_c*` \[N\].
     pub fn integrate(&self, mem: &mut AdmittanceMemory, dt: f64, force_error: f64) {
         let g = &self.gains;
@@ -167,38 +168,44 @@ impl Admittance {
     }
 }
 
-impl Controller for Admittance {
+impl<C: ContactCascade> Controller<C::Family> for Admittance<C> {
     type Memory = AdmittanceMemory;
 
     fn init(&self) -> AdmittanceMemory {
         AdmittanceMemory::default()
     }
 
-    fn update(&self, mem: &mut AdmittanceMemory, t: f64, m: &Measurement, r: &ReferenceSample) -> ControlOutput {
+    fn update(
+        &self,
+        mem: &mut AdmittanceMemory,
+        t: f64,
+        m: &<C::Family as Space>::Measurement,
+        r: &<C::Family as Space>::Reference,
+    ) -> <C::Family as Space>::Output {
         let dt = mem.last_t.map_or(0.0, |t0| t - t0);
         mem.last_t = Some(t);
-        // a missing reading (NaN) is no force
-        let f = if m.contact_force.is_finite() { m.contact_force } else { 0.0 };
+        let reading = C::contact_force(m);
+        let f = if reading.is_finite() { reading } else { 0.0 };
         let f_on = self.gains.contact_threshold;
         mem.in_contact = if mem.in_contact { f >= 0.5 * f_on } else { f > f_on };
+        let f_star = C::force_set_point(r);
         if dt > 0.0 {
-            self.integrate(mem, dt, f - r.f_c.value);
+            self.integrate(mem, dt, f - f_star);
         }
-        if !mem.in_contact && r.f_c.value > 0.0 {
-            self.guard(mem, r.d_e.value);
+        if !mem.in_contact && f_star > 0.0 {
+            self.guard(mem, C::d_e_set_point(r));
         }
-        let mut shaped = *r;
-        shaped.d_e.value -= mem.x;
-        shaped.d_e.d1 -= mem.v;
-        let x = &m.state;
+        let mut shaped = r.clone();
+        C::shift_d_e(&mut shaped, mem.x, mem.v);
+        let x = C::state(m);
         let p = &self.paper;
-        let mut out = p.cascade(x, p.arm.forces(x, &shaped), p.position.control_vector(x, r), Vectoring::Modified);
-        out.diagnostics = Diagnostics { d_e_command: shaped.d_e.value, ..Diagnostics::NONE };
+        let mut out = p.cascade(x, p.paper_arm(x, &shaped), p.control_vector(x, r), r);
+        *C::diagnostics(&mut out) = Diagnostics { d_e_command: C::d_e_set_point(&shaped), ..Diagnostics::NONE };
         out
     }
 
     fn arm_force_bound(&self, max_ref_accel: f64) -> Option<f64> {
-        Some(self.paper.arm.force_bound(max_ref_accel))
+        Some(self.paper.arm_force_bound(max_ref_accel))
     }
 }
 

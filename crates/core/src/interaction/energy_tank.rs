@@ -60,11 +60,10 @@
 //! `T = x_t^2 / 2` with a lower bound and a cap; J.-H. Ryu, B. Hannaford et al., "Time domain
 //! passivity control" (IEEE TCST 2004) for the sampled port-energy observer of step 1.
 
-use super::impedance::{effector_set_point, effector_state, joint_forces, Impedance, ImpedanceGains};
-use crate::control::{ControlOutput, Controller, Diagnostics, Measurement, PaperLaws, Vectoring};
-use crate::reference::ReferenceSample;
-use crate::{idx, State};
-use nalgebra::Vector2;
+use super::impedance::{Impedance, ImpedanceGains};
+use crate::control::{Controller, Diagnostics, PaperLaws};
+use crate::family::Space;
+use crate::interaction::frame::ContactCascade;
 
 /// Gains of `energy-tank` (`[controller.energy_tank]` in a scenario file; the field names are the
 /// keys).
@@ -131,17 +130,18 @@ impl Default for EnergyTankGains {
     }
 }
 
-/// The state of [`EnergyTank`].
+/// The state of [`EnergyTank`] (`V` an inertial vector's coordinates: `[f64; 2]` in the plane,
+/// `[f64; 3]` in 3-D).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct EnergyTankMemory {
+pub struct EnergyTankMemory<V = [f64; 2]> {
     /// Tank energy T = x_t^2 / 2 \[J\].
     pub tank: f64,
     /// The spring's anchor a \[m\] (inertial).
-    pub anchor: [f64; 2],
+    pub anchor: V,
     /// The effector position at the previous sample \[m\].
-    pub last_p: [f64; 2],
+    pub last_p: V,
     /// The port force applied since the previous sample, `R(theta) [f_e, f_m] - [0, m g]` \[N\].
-    pub last_force: [f64; 2],
+    pub last_force: V,
     /// Whether a sample has been taken.
     pub started: bool,
     /// Energy the cap has dissipated so far \[J\].
@@ -150,78 +150,92 @@ pub struct EnergyTankMemory {
     pub delivered: f64,
 }
 
-impl EnergyTankMemory {
+impl<V> EnergyTankMemory<V> {
     /// The tank state x_t = sqrt(2 T).
     pub fn x_t(&self) -> f64 {
         libm::sqrt(2.0 * self.tank.max(0.0))
     }
 }
 
-/// Passivity-based Cartesian impedance with an energy tank (module docs).
+/// Passivity-based Cartesian impedance with an energy tank (module docs), on the cascade `C` of
+/// a plant family ([`ContactCascade`]; the clamped spring's potential is summed over the axes of
+/// the contact frame, where [`Impedance`] clamps it).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct EnergyTank {
+pub struct EnergyTank<C = PaperLaws> {
     /// The paper's cascade.
-    pub paper: PaperLaws,
+    pub paper: C,
     /// The gains.
     pub gains: EnergyTankGains,
 }
 
-impl EnergyTank {
-    fn impedance(&self) -> Impedance {
+impl<C: ContactCascade> EnergyTank<C> {
+    fn impedance(&self) -> Impedance<C> {
         Impedance { paper: self.paper, gains: self.gains.impedance() }
     }
 
-    /// The spring's potential `V(e)` for the displacement `e = p_e - a`: per axis `K e^2 / 2`, and
-    /// beyond the force limit `L |e| - L^2 / (2 K)` (the potential of the clamped spring) \[J\].
-    pub fn spring_energy(&self, e: Vector2<f64>) -> f64 {
+    /// The spring's potential `V(e)` for the displacement `e = p_e - a`: per axis of the contact
+    /// frame `K e^2 / 2`, and beyond the force limit `L |e| - L^2 / (2 K)` (the potential of the
+    /// clamped spring) \[J\].
+    pub fn spring_energy(&self, e: C::Cart) -> f64 {
         let (k, l) = (self.gains.stiffness, self.gains.force_limit);
-        let axis = |e: f64| {
+        let axis = |e: &f64| {
+            let e = *e;
             if k * e.abs() <= l {
                 0.5 * k * e * e
             } else {
                 l * e.abs() - 0.5 * l * l / k
             }
         };
-        axis(e.x) + axis(e.y)
+        let c = self.paper.to_frame(e);
+        let mut terms = c.as_ref().iter().map(axis);
+        let first = terms.next().unwrap_or(0.0);
+        terms.fold(first, |sum, v| sum + v)
     }
 
     /// The controller's storage H = T + V(p_e - a) at the effector position `p` \[J\].
-    pub fn storage(&self, mem: &EnergyTankMemory, p: Vector2<f64>) -> f64 {
-        mem.tank + self.spring_energy(p - Vector2::from(mem.anchor))
+    pub fn storage(&self, mem: &EnergyTankMemory<C::Coords>, p: C::Cart) -> f64 {
+        mem.tank + self.spring_energy(p - C::Cart::from(mem.anchor))
     }
 }
 
-impl Controller for EnergyTank {
-    type Memory = EnergyTankMemory;
+impl<C: ContactCascade> Controller<C::Family> for EnergyTank<C> {
+    type Memory = EnergyTankMemory<C::Coords>;
 
-    fn init(&self) -> EnergyTankMemory {
+    fn init(&self) -> EnergyTankMemory<C::Coords> {
         EnergyTankMemory { tank: self.gains.tank_initial, ..EnergyTankMemory::default() }
     }
 
-    fn update(&self, mem: &mut EnergyTankMemory, _t: f64, m: &Measurement, r: &ReferenceSample) -> ControlOutput {
-        let x: &State = &m.state;
+    fn update(
+        &self,
+        mem: &mut EnergyTankMemory<C::Coords>,
+        _t: f64,
+        m: &<C::Family as Space>::Measurement,
+        r: &<C::Family as Space>::Reference,
+    ) -> <C::Family as Space>::Output {
+        let x = C::state(m);
         let p = &self.paper;
         let g = &self.gains;
-        let [p_e, v_e] = effector_state(x, p.attitude.r, p.attitude.h);
-        let [target, v_star, a_star] = effector_set_point(r, p.attitude.r, p.attitude.h);
+        let [p_e, v_e] = p.effector(x);
+        let [target, v_star, a_star] = p.effector_set_point(r);
         if !mem.started {
-            // start anchored at the set point: H_0 = T_0 + V(p_e(0) - p_e*(0))
             mem.started = true;
             mem.anchor = target.into();
         } else {
-            // 1. the energy delivered over the last period, booked against the tank
-            let a = Vector2::from(mem.anchor);
-            let last_p = Vector2::from(mem.last_p);
-            let e = Vector2::from(mem.last_force).dot(&(p_e - last_p));
+            // step 1: the energy delivered at the port over the last period, with the force
+            // held there (zero-order hold) and the displacement measured
+            let a = C::Cart::from(mem.anchor);
+            let last_p = C::Cart::from(mem.last_p);
+            let e = C::dot(C::Cart::from(mem.last_force), p_e - last_p);
             mem.delivered += e;
+            // step 2: H = T + V is conserved but for E, so the tank takes what V did not
             mem.tank += self.spring_energy(last_p - a) - self.spring_energy(p_e - a) - e;
             if mem.tank > g.tank_max {
                 mem.dissipated += mem.tank - g.tank_max;
                 mem.tank = g.tank_max;
             }
         }
-        // 2. move the anchor as far towards the set point as the tank can pay for
-        let a0 = Vector2::from(mem.anchor);
+        // step 3: move the anchor towards the set point as far as the tank pays for
+        let a0 = C::Cart::from(mem.anchor);
         let step = target - a0;
         let v0 = self.spring_energy(p_e - a0);
         let cost = |s: f64| self.spring_energy(p_e - (a0 + step * s)) - v0;
@@ -231,7 +245,6 @@ impl Controller for EnergyTank {
         } else if budget <= 0.0 {
             0.0
         } else {
-            // cost(0) = 0 <= budget < cost(1): bisection (cost is convex along the step)
             let (mut lo, mut hi) = (0.0, 1.0);
             for _ in 0..40 {
                 let mid = 0.5 * (lo + hi);
@@ -246,29 +259,30 @@ impl Controller for EnergyTank {
         mem.tank -= cost(s);
         let a = a0 + step * s;
         mem.anchor = a.into();
-        // 3. the impedance about the anchor, feed-forward scaled by s
+        // step 4: the impedance about the anchor, feed-forwards scaled by s
         let imp = self.impedance();
         let f_sd = imp.spring_damper(a, v_star * s, p_e, v_e);
-        let arm = &p.arm;
-        let theta = x[idx::THETA];
-        let fj = joint_forces(theta, a_star * (s * arm.mass) + f_sd, arm.mass, arm.gravity);
-        let mut out = p.cascade(x, fj, p.position.control_vector(x, r), Vectoring::Modified);
-        // the force applied to the effector (clamped), minus the weight's compensation: the port force
-        let applied = crate::math::rot(theta) * Vector2::new(out.input.f_e, out.input.f_m);
-        mem.last_force = (applied - Vector2::new(0.0, arm.mass * arm.gravity)).into();
+        let (mass, _) = p.effector_mass_and_gravity();
+        let fj = p.joint_forces(x, a_star * (s * mass) + f_sd);
+        let mut out = p.cascade(x, fj, p.control_vector(x, r), r);
+        mem.last_force = p.applied_force(x, &out).into();
         mem.last_p = p_e.into();
-        out.diagnostics = Diagnostics { f_c_estimate: f_sd.x, tank_energy: mem.tank, ..Diagnostics::NONE };
+        *C::diagnostics(&mut out) =
+            Diagnostics { f_c_estimate: p.normal_part(f_sd), tank_energy: mem.tank, ..Diagnostics::NONE };
         out
     }
 
     fn arm_force_bound(&self, max_ref_accel: f64) -> Option<f64> {
-        self.impedance().arm_force_bound(max_ref_accel)
+        Some(self.impedance().force_bound(max_ref_accel))
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::control::Measurement;
+    use crate::{idx, State};
+    use nalgebra::Vector2;
     use crate::interaction::impedance::tests::{paper, refs};
     use approx::assert_relative_eq;
 

@@ -81,10 +81,11 @@
 //! `|v_c| > |f_e|`, i.e. the pushing force stays below the control vector's magnitude (about
 //! `M g`), which `[actuators] f_e` guarantees on the Table I plant (7 N < 17.7 N).
 
-use crate::control::{ControlOutput, Controller, Diagnostics, Measurement, PaperLaws, Vectoring};
+use crate::control::{Controller, Diagnostics, PaperLaws};
+use crate::family::Space;
 use crate::interaction::approach;
-use crate::reference::ReferenceSample;
-use crate::{idx, State};
+use crate::interaction::frame::ContactCascade;
+use crate::State;
 use nalgebra::Vector2;
 
 /// Gains of `hybrid-force` (`[controller.hybrid]` in a scenario file; the field names are the
@@ -185,11 +186,12 @@ pub struct HybridForceMemory {
     pub last_fx: f64,
 }
 
-/// Explicit force regulation along the wall normal (module docs).
+/// Explicit force regulation along the wall normal (module docs), on the cascade `C` of a
+/// plant family ([`ContactCascade`]: [`PaperLaws`] in the plane, the 3-D cascade with its wall).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct HybridForce {
-    /// The paper's cascade.
-    pub paper: PaperLaws,
+pub struct HybridForce<C = PaperLaws> {
+    /// The paper's cascade (and, in 3-D, the wall's frame).
+    pub paper: C,
     /// The force-loop gains.
     pub gains: HybridForceGains,
 }
@@ -203,23 +205,25 @@ pub(crate) fn effector_velocity(paper: &PaperLaws, x: &State) -> Vector2<f64> {
 }
 
 /// One sample of the force regulation on the force reading `f` \[N\] (the sensor's, or an
-/// observer's estimate): the law of the module docs. Shared by `hybrid-force` and
-/// `observer-force`, which differ only in where `f` comes from.
-pub(crate) fn regulate(
-    paper: &PaperLaws,
+/// observer's estimate): the law of the module docs, over the contact frame of any family
+/// ([`ContactCascade`]: `F_n` along the wall's inward normal, `v_n = nu . p_e_dot`, `c_e = nu . R
+/// e_1`). Shared by `hybrid-force` and `observer-force`, which differ only in where `f` comes
+/// from.
+pub(crate) fn regulate<C: ContactCascade>(
+    paper: &C,
     g: &HybridForceGains,
     mem: &mut HybridForceMemory,
     t: f64,
-    x: &State,
+    x: &C::State,
     f: f64,
-    r: &ReferenceSample,
-) -> ControlOutput {
+    r: &<C::Family as Space>::Reference,
+) -> <C::Family as Space>::Output {
     let dt = mem.last_t.map_or(0.0, |t0| t - t0);
     mem.last_t = Some(t);
     let f = if f.is_finite() { f } else { 0.0 };
-    let f_star = r.f_c.value;
-    let arm_paper = paper.arm.forces(x, r);
-    let v_c = paper.position.control_vector(x, r);
+    let f_star = C::force_set_point(r);
+    let arm_paper = paper.paper_arm(x, r);
+    let v_c = paper.control_vector(x, r);
     let mode = if f_star.is_nan() || f_star <= 0.0 {
         ForceMode::FreeSpace
     } else if mem.mode == ForceMode::Contact {
@@ -247,54 +251,60 @@ pub(crate) fn regulate(
     mem.mode = mode;
     let arm = match mode {
         ForceMode::FreeSpace => {
-            let (s, c) = libm::sincos(x[idx::THETA]);
-            mem.last_fx = c * arm_paper.x - s * arm_paper.y;
+            mem.last_fx = paper.normal_force(x, arm_paper);
             arm_paper
         }
         _ => {
-            let xe_dot = effector_velocity(paper, x).x;
-            let (s, c) = libm::sincos(x[idx::THETA]);
+            let vn = paper.normal_rate(x);
+            let c = paper.d_e_axis_normal(x);
             let fx = if mode == ForceMode::Approach {
-                let d_e_dot = x[idx::RATE + idx::D_E];
-                let u =
-                    approach::joint_speed(g.approach_speed, xe_dot - c * d_e_dot, c, x[idx::D_E], g.approach_stroke);
+                let (d_e, d_e_dot) = C::d_e(x);
+                let u = approach::joint_speed(g.approach_speed, vn - c * d_e_dot, c, d_e, g.approach_stroke);
                 g.damping * c * (u - d_e_dot)
             } else {
                 if !mem.frozen && dt > 0.0 {
                     let zmax = if g.ki > 0.0 { g.limit / g.ki } else { 0.0 };
                     mem.z = (mem.z + dt * (mem.f_r - f)).clamp(-zmax, zmax);
                 }
-                mem.f_r + (g.ki * mem.z).clamp(-g.limit, g.limit) - g.damping * xe_dot
+                mem.f_r + (g.ki * mem.z).clamp(-g.limit, g.limit) - g.damping * vn
             };
             mem.last_fx = fx;
-            let f_m = arm_paper.y;
-            Vector2::new((fx + s * f_m) / c, f_m)
+            paper.with_normal_force(x, arm_paper, fx)
         }
     };
-    let mut out = paper.cascade(x, arm, v_c, Vectoring::Modified);
-    mem.frozen = mode == ForceMode::Contact && out.saturated[3];
+    let mut out = paper.cascade(x, arm, v_c, r);
+    mem.frozen = mode == ForceMode::Contact && C::f_e_saturated(&out);
     // what the arm was told: the approach's stroke end (NaN in free space, d_e* is followed,
     // and in contact, a force is commanded)
     let d_e_command = if mode == ForceMode::Approach { g.approach_stroke[1] } else { f64::NAN };
-    out.diagnostics = Diagnostics { d_e_command, ..Diagnostics::NONE };
+    *C::diagnostics(&mut out) = Diagnostics { d_e_command, ..Diagnostics::NONE };
     out
 }
 
-impl Controller for HybridForce {
+impl<C: ContactCascade> Controller<C::Family> for HybridForce<C> {
     type Memory = HybridForceMemory;
 
     fn init(&self) -> HybridForceMemory {
         HybridForceMemory::default()
     }
 
-    fn update(&self, mem: &mut HybridForceMemory, t: f64, m: &Measurement, r: &ReferenceSample) -> ControlOutput {
-        regulate(&self.paper, &self.gains, mem, t, &m.state, m.contact_force, r)
+    fn update(
+        &self,
+        mem: &mut HybridForceMemory,
+        t: f64,
+        m: &<C::Family as Space>::Measurement,
+        r: &<C::Family as Space>::Reference,
+    ) -> <C::Family as Space>::Output {
+        regulate(&self.paper, &self.gains, mem, t, C::state(m), C::contact_force(m), r)
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::control::{Measurement, Vectoring};
+    use crate::idx;
+    use crate::reference::ReferenceSample;
     use crate::params::{ActuatorLimits, PlantParams};
     use crate::reference::Sample;
 

@@ -49,7 +49,9 @@
 //! Syst. Meas. Control 107, 1985 (the stiffness-and-damping form without inertia shaping, with
 //! gravity compensation and the reference's acceleration feed-forward).
 
-use crate::control::{ControlOutput, Controller, Diagnostics, Measurement, PaperLaws, Vectoring};
+use crate::control::{Controller, Diagnostics, PaperLaws};
+use crate::family::Space;
+use crate::interaction::frame::ContactCascade;
 use crate::reference::ReferenceSample;
 use crate::{idx, State};
 use nalgebra::Vector2;
@@ -123,74 +125,82 @@ pub fn joint_forces(theta: f64, force: Vector2<f64>, mass: f64, gravity: f64) ->
     Vector2::new(c * g.x + s * g.y, -s * g.x + c * g.y)
 }
 
-/// Cartesian impedance of the end effector on the paper's UAV loop (module docs).
+/// Cartesian impedance of the end effector on the paper's UAV loop (module docs), on the
+/// cascade `C` of a plant family ([`ContactCascade`]): the spring-damper acts on the inertial
+/// effector position and is saturated per axis of the contact frame (normal and tangents).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Impedance {
+pub struct Impedance<C = PaperLaws> {
     /// The paper's cascade (its arm law's mass and gravity are the effector's nominal ones).
-    pub paper: PaperLaws,
+    pub paper: C,
     /// The impedance gains.
     pub gains: ImpedanceGains,
 }
 
-impl Impedance {
-    /// The saturated spring-damper force `sigma_L(K (p* - p) + D (v* - v))` \[N\].
+impl<C: ContactCascade> Impedance<C> {
+    /// The spring-damper force `B sigma_L(B^T (K (p* - p) + D (v* - v)))` \[N\], saturated per
+    /// axis of the contact basis B ([`ContactCascade::to_frame`]; planar: per inertial axis).
     #[inline]
-    pub fn spring_damper(
-        &self,
-        p_star: Vector2<f64>,
-        v_star: Vector2<f64>,
-        p: Vector2<f64>,
-        v: Vector2<f64>,
-    ) -> Vector2<f64> {
+    pub fn spring_damper(&self, p_star: C::Cart, v_star: C::Cart, p: C::Cart, v: C::Cart) -> C::Cart {
         let g = &self.gains;
         let l = g.force_limit;
         let f = (p_star - p) * g.stiffness + (v_star - v) * g.damping;
-        Vector2::new(f.x.clamp(-l, l), f.y.clamp(-l, l))
+        let mut c = self.paper.to_frame(f);
+        for x in c.as_mut() {
+            *x = x.clamp(-l, l);
+        }
+        self.paper.from_frame(c)
     }
 
-    /// The arm command `[f_e, f_m]` for a spring anchored at `p_star` moving at `v_star` with
-    /// acceleration feed-forward `a_star`, and the spring-damper force it contains.
-    pub fn arm_command(
-        &self,
-        x: &State,
-        p_star: Vector2<f64>,
-        v_star: Vector2<f64>,
-        a_star: Vector2<f64>,
-    ) -> (Vector2<f64>, Vector2<f64>) {
-        let at = &self.paper.attitude;
-        let [p, v] = effector_state(x, at.r, at.h);
+    /// The arm command `[f_e, (f_l,) f_m]` for a spring anchored at `p_star` moving at `v_star`
+    /// with acceleration feed-forward `a_star`, and the spring-damper force it contains.
+    pub fn arm_command(&self, x: &C::State, p_star: C::Cart, v_star: C::Cart, a_star: C::Cart) -> (C::Arm, C::Cart) {
+        let [p, v] = self.paper.effector(x);
         let f_sd = self.spring_damper(p_star, v_star, p, v);
-        let arm = &self.paper.arm;
-        (joint_forces(x[idx::THETA], a_star * arm.mass + f_sd, arm.mass, arm.gravity), f_sd)
+        let (mass, _) = self.paper.effector_mass_and_gravity();
+        (self.paper.joint_forces(x, a_star * mass + f_sd), f_sd)
+    }
+
+    /// The bound on the arm forces for references whose accelerations are bounded by
+    /// `max_ref_accel` [m/s^2]: `m g + 2 m max_ref_accel + sqrt(n) L` \[N\] (`n` axes).
+    pub fn force_bound(&self, max_ref_accel: f64) -> f64 {
+        let (mass, gravity) = self.paper.effector_mass_and_gravity();
+        let n = C::Coords::default().as_ref().len() as f64;
+        // |p_e*''|_inf <= |x*''| + |d_e*''|: twice the joint bound covers it
+        mass * gravity + mass * 2.0 * max_ref_accel + libm::sqrt(n) * self.gains.force_limit
     }
 }
 
-impl Controller for Impedance {
+impl<C: ContactCascade> Controller<C::Family> for Impedance<C> {
     type Memory = ();
 
     fn init(&self) {}
 
-    fn update(&self, _: &mut (), _t: f64, m: &Measurement, r: &ReferenceSample) -> ControlOutput {
-        let x = &m.state;
+    fn update(
+        &self,
+        _: &mut (),
+        _t: f64,
+        m: &<C::Family as Space>::Measurement,
+        r: &<C::Family as Space>::Reference,
+    ) -> <C::Family as Space>::Output {
+        let x = C::state(m);
         let p = &self.paper;
-        let [ps, vs, as_] = effector_set_point(r, p.attitude.r, p.attitude.h);
+        let [ps, vs, as_] = p.effector_set_point(r);
         let (arm, f_sd) = self.arm_command(x, ps, vs, as_);
-        let mut out = p.cascade(x, arm, p.position.control_vector(x, r), Vectoring::Modified);
-        // the contact force the law predicts at rest: its spring-damper's x component
-        out.diagnostics = Diagnostics { f_c_estimate: f_sd.x, ..Diagnostics::NONE };
+        let mut out = p.cascade(x, arm, p.control_vector(x, r), r);
+        // the contact force the law predicts at rest: its spring-damper's normal component
+        *C::diagnostics(&mut out) = Diagnostics { f_c_estimate: p.normal_part(f_sd), ..Diagnostics::NONE };
         out
     }
 
     fn arm_force_bound(&self, max_ref_accel: f64) -> Option<f64> {
-        let a = &self.paper.arm;
-        // |p_e*''|_inf <= |x*''| + |d_e*''|: twice the joint bound covers it
-        Some(a.mass * a.gravity + a.mass * 2.0 * max_ref_accel + core::f64::consts::SQRT_2 * self.gains.force_limit)
+        Some(self.force_bound(max_ref_accel))
     }
 }
 
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
+    use crate::control::{Measurement, Vectoring};
     use crate::params::{ActuatorLimits, PlantParams};
     use crate::reference::Sample;
     use approx::assert_relative_eq;

@@ -22,12 +22,14 @@
 pub mod admittance;
 pub mod approach;
 pub mod energy_tank;
+pub mod frame;
 pub mod hybrid_force;
 pub mod impedance;
 pub mod observer_force;
 pub mod paper_integral;
 
 pub use admittance::{Admittance, AdmittanceGains, AdmittanceMemory};
+pub use frame::{ContactCascade, WallFrame};
 pub use energy_tank::{EnergyTank, EnergyTankGains, EnergyTankMemory};
 pub use hybrid_force::{ForceMode, HybridForce, HybridForceGains, HybridForceMemory};
 pub use impedance::{Impedance, ImpedanceGains};

@@ -62,10 +62,10 @@
 //! space the paper's law, with Props. 1-3 unchanged; in contact no Prop. 1 bound from the nested
 //! saturation, the arm forces bounded by the actuator ranges and compensated by eq. (16).
 
-use crate::control::{ControlOutput, Controller, Diagnostics, Measurement, PaperLaws};
-use crate::interaction::hybrid_force::{effector_velocity, regulate, HybridForceGains, HybridForceMemory};
-use crate::reference::ReferenceSample;
-use crate::{idx, State};
+use crate::control::{Controller, Diagnostics, PaperLaws};
+use crate::family::Space;
+use crate::interaction::frame::ContactCascade;
+use crate::interaction::hybrid_force::{regulate, HybridForceGains, HybridForceMemory};
 
 /// Gains of `observer-force` (`[controller.observer]` in a scenario file; the field names are
 /// the keys). The regulation keys mean what they mean for `hybrid-force`.
@@ -197,41 +197,35 @@ pub struct ObserverForceMemory {
 
 /// Force regulation on a momentum observer's estimate, with an RLS wall stiffness (module docs).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ObserverForce {
+pub struct ObserverForce<C = PaperLaws> {
     /// The paper's cascade.
-    pub paper: PaperLaws,
+    pub paper: C,
     /// The observer, RLS and regulation gains.
     pub gains: ObserverForceGains,
 }
 
-impl ObserverForce {
-    /// The d_e momentum `p = m p_e_dot . t` and `beta = m theta_dot (p_e_dot . n) - m g S` \[N s, N\]
-    /// at the measured state (nominal m, g, r, h).
-    pub fn momentum(&self, x: &State) -> (f64, f64) {
-        let m = self.paper.arm.mass;
-        let v = effector_velocity(&self.paper, x);
-        let (s, c) = libm::sincos(x[idx::THETA]);
-        let along = c * v.x + s * v.y;
-        let across = -s * v.x + c * v.y;
-        (m * along, m * x[idx::RATE + idx::THETA] * across - m * self.paper.arm.gravity * s)
+impl<C: ContactCascade> ObserverForce<C> {
+    /// The d_e momentum `p = m p_e_dot . t` and `beta = m p_e_dot . t_dot - m g t . e_up`
+    /// (planar: `m theta_dot (p_e_dot . n) - m g S`) \[N s, N\] at the measured state (nominal
+    /// m, g, r, h; [`ContactCascade::momentum`]).
+    pub fn momentum(&self, x: &C::State) -> (f64, f64) {
+        let (p, beta, _) = self.paper.momentum(x);
+        (p, beta)
     }
 
-    /// The RLS regressor `[delta, delta_dot]` (zero off the wall) at the measured state.
-    fn regressor(&self, x: &State) -> [f64; 2] {
-        let q = x.fixed_rows::<5>(0).into_owned();
-        let qd = x.fixed_rows::<5>(5).into_owned();
-        let (xe, _, xe_dot) =
-            crate::kinematics::effector_x_and_rate(&q, &qd, self.paper.attitude.r, self.paper.attitude.h);
-        let delta = xe - self.gains.wall_x;
+    /// The RLS regressor `[delta, delta_dot]` (zero off the wall) at the measured state, for the
+    /// wall at `nu . p = wall_x` (planar: `x = wall_x`).
+    fn regressor(&self, x: &C::State) -> [f64; 2] {
+        let (delta, rate) = self.paper.penetration(x, self.gains.wall_x);
         if delta > 0.0 {
-            [delta, xe_dot]
+            [delta, rate]
         } else {
             [0.0, 0.0]
         }
     }
 
-    fn observe(&self, mem: &mut ObserverForceMemory, t: f64, x: &State) {
-        let (p, beta) = self.momentum(x);
+    fn observe(&self, mem: &mut ObserverForceMemory, t: f64, x: &C::State) {
+        let (p, beta, c_e) = self.paper.momentum(x);
         let phi = self.regressor(x);
         let dt = mem.last_t.map_or(0.0, |t0| t - t0);
         mem.last_t = Some(t);
@@ -254,7 +248,7 @@ impl ObserverForce {
         mem.integral += dt * (mem.f_e + 0.5 * (mem.beta + beta) + mem.rho);
         mem.rho = k_o * (p - p0 - mem.integral);
         mem.beta = beta;
-        mem.f_hat = -mem.rho / libm::cos(x[idx::THETA]);
+        mem.f_hat = -mem.rho / c_e;
         // the regressor through the observer's own discrete filter
         let a = k_o * dt;
         for ((pf, prev), now) in mem.phi_f.iter_mut().zip(mem.phi).zip(phi) {
@@ -290,20 +284,26 @@ impl ObserverForce {
     }
 }
 
-impl Controller for ObserverForce {
+impl<C: ContactCascade> Controller<C::Family> for ObserverForce<C> {
     type Memory = ObserverForceMemory;
 
     fn init(&self) -> ObserverForceMemory {
         ObserverForceMemory::default()
     }
 
-    /// Reads `measured.state` only: the force sensor's `contact_force` is ignored.
-    fn update(&self, mem: &mut ObserverForceMemory, t: f64, m: &Measurement, r: &ReferenceSample) -> ControlOutput {
-        let x = &m.state;
+    fn update(
+        &self,
+        mem: &mut ObserverForceMemory,
+        t: f64,
+        m: &<C::Family as Space>::Measurement,
+        r: &<C::Family as Space>::Reference,
+    ) -> <C::Family as Space>::Output {
+        let x = C::state(m);
         self.observe(mem, t, x);
         let mut out = regulate(&self.paper, &self.gains.regulation(), &mut mem.regulation, t, x, mem.f_hat, r);
-        mem.f_e = out.input.f_e;
-        out.diagnostics = Diagnostics { d_e_command: out.diagnostics.d_e_command, ..Self::diagnostics(mem) };
+        mem.f_e = C::applied_f_e(&out);
+        let d = C::diagnostics(&mut out);
+        *d = Diagnostics { d_e_command: d.d_e_command, ..Self::diagnostics(mem) };
         out
     }
 }
@@ -311,6 +311,9 @@ impl Controller for ObserverForce {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::control::Measurement;
+    use crate::reference::ReferenceSample;
+    use crate::{idx, State};
     use crate::params::{ActuatorLimits, PlantParams};
 
     fn laws() -> PaperLaws {

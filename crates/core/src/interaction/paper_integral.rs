@@ -41,10 +41,9 @@
 //! Source: the standard conditional-integration anti-windup (Åström & Hägglund, *Advanced PID
 //! Control*, 2006, Sec. 3.5) on the paper's position loop.
 
-use crate::control::{ControlOutput, Controller, Measurement, PaperLaws, Vectoring};
-use crate::reference::ReferenceSample;
-use crate::{idx, State};
-use nalgebra::Vector2;
+use crate::control::{Controller, PaperLaws};
+use crate::family::Space;
+use crate::interaction::frame::ContactCascade;
 
 /// Gains of `paper-integral` (`[controller.integral]` in a scenario file; the field names are
 /// the keys).
@@ -88,75 +87,87 @@ impl Default for IntegralGains {
     }
 }
 
-/// The integrator state of [`PaperIntegral`].
+/// The integrator state of [`PaperIntegral`] (`Z` the position's coordinates: `[f64; 2]` in
+/// the plane, `[f64; 3]` in 3-D).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct IntegralMemory {
-    /// z = integral of `[x - x*, y - y*]` \[m s\].
-    pub z: [f64; 2],
+pub struct IntegralMemory<Z = [f64; 2]> {
+    /// z = integral of the position error `p - p*` (`[x - x*, y - y*]` in the plane) \[m s\].
+    pub z: Z,
     /// Integral of `d_e - d_e*` \[m s\] (only with `ki_arm > 0`).
     pub z_arm: f64,
     /// Time of the previous sample \[s\] (`None` before the first).
     pub last_t: Option<f64>,
-    /// The thrust or the flap saturated at the previous sample (integration frozen).
+    /// The thrust or a flap saturated at the previous sample (integration frozen).
     pub frozen: bool,
 }
 
-/// The paper's law with integral action on the position loop (module docs).
+/// The paper's law with integral action on the position loop (module docs), on the cascade `C`
+/// of a plant family ([`ContactCascade`]); the integral acts per inertial axis, as eq. (17).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PaperIntegral {
+pub struct PaperIntegral<C = PaperLaws> {
     /// The paper's cascade.
-    pub paper: PaperLaws,
+    pub paper: C,
     /// The integral gains.
     pub gains: IntegralGains,
 }
 
-impl PaperIntegral {
+impl<C: ContactCascade> PaperIntegral<C> {
     /// The integral force `sigma_L(k_I z)` \[N\] added (with a minus sign) to v_c.
-    pub fn integral_force(&self, mem: &IntegralMemory) -> Vector2<f64> {
+    pub fn integral_force(&self, mem: &IntegralMemory<C::Coords>) -> C::Cart {
         let l = self.gains.limit;
-        Vector2::new((self.gains.ki * mem.z[0]).clamp(-l, l), (self.gains.ki * mem.z[1]).clamp(-l, l))
+        let mut f = mem.z;
+        for x in f.as_mut() {
+            *x = (self.gains.ki * *x).clamp(-l, l);
+        }
+        f.into()
     }
 }
 
-impl Controller for PaperIntegral {
-    type Memory = IntegralMemory;
+impl<C: ContactCascade> Controller<C::Family> for PaperIntegral<C> {
+    type Memory = IntegralMemory<C::Coords>;
 
-    fn init(&self) -> IntegralMemory {
+    fn init(&self) -> IntegralMemory<C::Coords> {
         IntegralMemory::default()
     }
 
-    fn update(&self, mem: &mut IntegralMemory, t: f64, m: &Measurement, r: &ReferenceSample) -> ControlOutput {
-        let x: &State = &m.state;
+    fn update(
+        &self,
+        mem: &mut IntegralMemory<C::Coords>,
+        t: f64,
+        m: &<C::Family as Space>::Measurement,
+        r: &<C::Family as Space>::Reference,
+    ) -> <C::Family as Space>::Output {
+        let x = C::state(m);
         let dt = mem.last_t.map_or(0.0, |t0| t - t0);
         mem.last_t = Some(t);
-        let e = [x[idx::X] - r.x.value, x[idx::Y] - r.y.value];
+        let e = C::position_error(x, r);
         let g = &self.gains;
         if !mem.frozen && dt > 0.0 {
-            // clamp the state itself: it never stores more than sigma_L can use
             let zmax = if g.ki > 0.0 { g.limit / g.ki } else { 0.0 };
-            for (z, e) in mem.z.iter_mut().zip(e) {
+            for (z, e) in mem.z.as_mut().iter_mut().zip(e.as_ref()) {
                 *z = (*z + dt * e).clamp(-zmax, zmax);
             }
-            mem.z_arm += dt * (x[idx::D_E] - r.d_e.value);
+            mem.z_arm += dt * (C::d_e(x).0 - C::d_e_set_point(r));
         }
         let p = &self.paper;
-        let v_c = p.position.control_vector(x, r) - self.integral_force(mem);
-        let mut arm = p.arm.forces(x, r);
-        arm.x -= g.ki_arm * mem.z_arm;
-        let out = p.cascade(x, arm, v_c, Vectoring::Modified);
-        mem.frozen = out.saturated[0] || out.saturated[1];
+        let v_c = p.control_vector(x, r) - self.integral_force(mem);
+        let arm = C::add_f_e(p.paper_arm(x, r), -(g.ki_arm * mem.z_arm));
+        let out = p.cascade(x, arm, v_c, r);
+        mem.frozen = C::position_saturated(&out);
         out
     }
 
     fn arm_force_bound(&self, max_ref_accel: f64) -> Option<f64> {
-        // the arm loop is the paper's unless the (documented) arm integrator is on
-        (self.gains.ki_arm == 0.0).then(|| self.paper.arm.force_bound(max_ref_accel))
+        (self.gains.ki_arm == 0.0).then(|| self.paper.arm_force_bound(max_ref_accel))
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::control::{Measurement, Vectoring};
+    use crate::reference::ReferenceSample;
+    use crate::{idx, State};
     use crate::params::{ActuatorLimits, PlantParams, Range};
     use crate::reference::Sample;
 

@@ -29,6 +29,7 @@
 use super::{idx3, rotation, ActuatorLimits3, Input3, Params3, State3};
 use crate::control::{Controller, Diagnostics, PaperLaws, Vectoring};
 use crate::family::Spatial;
+use crate::interaction::{ContactCascade, WallFrame};
 use crate::math::NestedSaturation;
 use crate::params::Range;
 use crate::reference::Sample;
@@ -518,6 +519,18 @@ pub enum ControllerKind3 {
     VtolBaseline,
     /// `open-loop`: a constant input `[T, F_x, F_y, tau_z, f_m, f_l, f_e]`.
     OpenLoop(Input3),
+    /// `paper-integral` ([`crate::interaction::PaperIntegral`] on [`Cascade3`]).
+    PaperIntegral(crate::interaction::IntegralGains),
+    /// `impedance` ([`crate::interaction::Impedance`] on [`Cascade3`]).
+    Impedance(crate::interaction::ImpedanceGains),
+    /// `energy-tank` ([`crate::interaction::EnergyTank`] on [`Cascade3`]).
+    EnergyTank(crate::interaction::EnergyTankGains),
+    /// `admittance` ([`crate::interaction::Admittance`] on [`Cascade3`]).
+    Admittance(crate::interaction::AdmittanceGains),
+    /// `hybrid-force` ([`crate::interaction::HybridForce`] on [`Cascade3`]).
+    HybridForce(crate::interaction::HybridForceGains),
+    /// `observer-force` ([`crate::interaction::ObserverForce`] on [`Cascade3`]).
+    ObserverForce(crate::interaction::ObserverForceGains),
 }
 
 impl ControllerKind3 {
@@ -527,31 +540,82 @@ impl ControllerKind3 {
             ControllerKind3::Paper => "paper",
             ControllerKind3::VtolBaseline => "vtol-baseline",
             ControllerKind3::OpenLoop(_) => "open-loop",
+            ControllerKind3::PaperIntegral(_) => "paper-integral",
+            ControllerKind3::Impedance(_) => "impedance",
+            ControllerKind3::EnergyTank(_) => "energy-tank",
+            ControllerKind3::Admittance(_) => "admittance",
+            ControllerKind3::HybridForce(_) => "hybrid-force",
+            ControllerKind3::ObserverForce(_) => "observer-force",
         }
     }
 }
 
-/// The 3-D controllers a scenario file can name, on the paper's cascade `laws`.
+/// The 3-D controllers a scenario file can name, on the paper's cascade `laws`; the
+/// interaction laws push on `wall` (its frame, [`WallFrame`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ShippedController3 {
     /// Which law.
     pub kind: ControllerKind3,
     /// The laws and actuator ranges.
     pub laws: PaperLaws3,
-}
-
-/// Internal state of a [`ShippedController3`] (its laws are static).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct ControllerMemory3 {
-    /// Number of samples taken so far.
-    pub samples: u64,
+    /// The wall the interaction laws act on (the scenario's plane at t = 0).
+    pub wall: WallFrame,
 }
 
 impl ShippedController3 {
-    /// One sample at the measured state `x` with references `r` (the laws are static and read
-    /// no force sensor).
+    /// A controller of `kind` on `laws` whose interaction laws push on the wall `x = 1 m` facing
+    /// -x (the contract's default wall; [`ShippedController3::wall`] for any other).
+    pub fn new(kind: ControllerKind3, laws: PaperLaws3) -> Self {
+        Self { kind, laws, wall: WallFrame::new(-Vector3::x(), Vector3::x()) }
+    }
+
+    /// The interaction laws' cascade: the laws and the wall.
+    #[inline]
+    pub fn cascade(&self) -> Cascade3 {
+        Cascade3 { laws: self.laws, wall: self.wall }
+    }
+}
+
+/// Internal state of a [`ShippedController3`]: the paper's laws are static; the interaction
+/// laws keep their integrators, observers and tanks here, one field per law.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ControllerMemory3 {
+    /// Number of samples taken so far.
+    pub samples: u64,
+    /// The interaction laws' memories.
+    pub law: LawMemory3,
+}
+
+/// The memory of each interaction law in 3-D ([`ControllerMemory3::law`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LawMemory3 {
+    /// `paper-integral`.
+    pub integral: crate::interaction::IntegralMemory<[f64; 3]>,
+    /// `energy-tank`.
+    pub energy_tank: crate::interaction::EnergyTankMemory<[f64; 3]>,
+    /// `admittance`.
+    pub admittance: crate::interaction::AdmittanceMemory,
+    /// `hybrid-force`.
+    pub hybrid: crate::interaction::HybridForceMemory,
+    /// `observer-force`.
+    pub observer: crate::interaction::ObserverForceMemory,
+}
+
+impl ShippedController3 {
+    /// One sample of a static law (paper, vtol-baseline, open-loop) at the measured state `x`
+    /// with references `r` (these laws read no force sensor and no clock). For every kind use
+    /// [`ShippedController3::sample_at`].
     pub fn sample(&self, mem: &mut ControllerMemory3, x: &State3, r: &ReferenceSample3) -> ControlOutput3 {
+        self.sample_at(mem, 0.0, &Measurement3::new(*x, f64::NAN), r)
+    }
+
+    /// One control sample of any kind at time `t` \[s\] (the interaction laws of
+    /// [`crate::interaction`] on [`ShippedController3::cascade`]).
+    pub fn sample_at(&self, mem: &mut ControllerMemory3, t: f64, m: &Measurement3, r: &ReferenceSample3) -> ControlOutput3 {
+        use crate::interaction::{Admittance, EnergyTank, HybridForce, Impedance, ObserverForce, PaperIntegral};
         mem.samples += 1;
+        let x = &m.state;
+        let paper = self.cascade();
         match self.kind {
             ControllerKind3::OpenLoop(u) => {
                 let (input, saturated) = self.laws.limits.clamp(&u);
@@ -559,6 +623,14 @@ impl ShippedController3 {
             }
             ControllerKind3::Paper => self.laws.paper(x, r, Vectoring::Modified),
             ControllerKind3::VtolBaseline => self.laws.paper(x, r, Vectoring::Standard),
+            ControllerKind3::PaperIntegral(gains) => PaperIntegral { paper, gains }.update(&mut mem.law.integral, t, m, r),
+            ControllerKind3::Impedance(gains) => Impedance { paper, gains }.update(&mut (), t, m, r),
+            ControllerKind3::EnergyTank(gains) => EnergyTank { paper, gains }.update(&mut mem.law.energy_tank, t, m, r),
+            ControllerKind3::Admittance(gains) => Admittance { paper, gains }.update(&mut mem.law.admittance, t, m, r),
+            ControllerKind3::HybridForce(gains) => HybridForce { paper, gains }.update(&mut mem.law.hybrid, t, m, r),
+            ControllerKind3::ObserverForce(gains) => {
+                ObserverForce { paper, gains }.update(&mut mem.law.observer, t, m, r)
+            }
         }
     }
 
@@ -576,13 +648,204 @@ impl ShippedController3 {
 impl Controller<Spatial> for ShippedController3 {
     type Memory = ControllerMemory3;
     fn init(&self) -> ControllerMemory3 {
-        ControllerMemory3::default()
+        use crate::interaction::{EnergyTank, ObserverForce};
+        let mut law = LawMemory3::default();
+        let paper = self.cascade();
+        if let ControllerKind3::EnergyTank(gains) = self.kind {
+            law.energy_tank = EnergyTank { paper, gains }.init();
+        }
+        if let ControllerKind3::ObserverForce(gains) = self.kind {
+            law.observer = ObserverForce { paper, gains }.init();
+        }
+        ControllerMemory3 { samples: 0, law }
     }
-    fn update(&self, mem: &mut ControllerMemory3, _t: f64, m: &Measurement3, r: &ReferenceSample3) -> ControlOutput3 {
-        self.sample(mem, &m.state, r)
+    fn update(&self, mem: &mut ControllerMemory3, t: f64, m: &Measurement3, r: &ReferenceSample3) -> ControlOutput3 {
+        self.sample_at(mem, t, m, r)
     }
-    /// Prop. 1's 3-D bound [`ArmLaw3::force_bound`] (for every kind, as the planar controller).
+    /// Prop. 1's 3-D bound [`ArmLaw3::force_bound`] (as the planar controller: the impedance
+    /// laws' own bound, none for the force regulation, which replaces the arm loop in contact).
     fn arm_force_bound(&self, max_ref_accel: f64) -> Option<f64> {
-        Some(self.laws.arm.force_bound(max_ref_accel))
+        use crate::interaction::{EnergyTank, Impedance, PaperIntegral};
+        let paper = self.cascade();
+        match self.kind {
+            ControllerKind3::Impedance(gains) => Impedance { paper, gains }.arm_force_bound(max_ref_accel),
+            ControllerKind3::EnergyTank(gains) => EnergyTank { paper, gains }.arm_force_bound(max_ref_accel),
+            ControllerKind3::PaperIntegral(gains) => PaperIntegral { paper, gains }.arm_force_bound(max_ref_accel),
+            ControllerKind3::HybridForce(_) | ControllerKind3::ObserverForce(_) => None,
+            _ => Some(self.laws.arm.force_bound(max_ref_accel)),
+        }
+    }
+}
+
+/// The 3-D cascade the interaction laws of [`crate::interaction`] run on: the paper's 3-D laws
+/// and the wall they push on ([`WallFrame`]: inward normal nu, tangents t1, t2). The contact
+/// frame's quantities ([`crate::interaction::frame`]) in 3-D, with `R` the attitude, `e_1` the
+/// d_e axis x_b, the joints' forces `f = [f_e, f_l, f_m]` along `[x_b, y_b, z_b]` and the nominal
+/// effector point `p_e = p + R a`, `a = [r + d_e, d_l, d_m - h]` (the plant's, eq. 2 extended).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cascade3 {
+    /// The paper's 3-D laws and actuator ranges.
+    pub laws: PaperLaws3,
+    /// The wall's frame.
+    pub wall: WallFrame,
+}
+
+impl Cascade3 {
+    /// The attitude matrix R (body to inertial).
+    #[inline]
+    fn rot(x: &State3) -> nalgebra::Matrix3<f64> {
+        super::attitude(x).to_rotation_matrix().into_inner()
+    }
+
+    /// The effector's offset `a = [r + d_e, d_l, d_m - h]` \[m\] and its rate (body frame).
+    #[inline]
+    fn arm_offset(&self, x: &State3) -> (Vector3<f64>, Vector3<f64>) {
+        let at = &self.laws.attitude;
+        let jr = idx3::JOINT_RATES;
+        let a = Vector3::new(at.r + x[idx3::D_E], x[idx3::D_L], x[idx3::D_M] - at.h);
+        (a, Vector3::new(x[jr + 2], x[jr + 1], x[jr]))
+    }
+}
+
+impl ContactCascade for Cascade3 {
+    type Family = Spatial;
+    type State = State3;
+    type Arm = Vector3<f64>;
+    type Cart = Vector3<f64>;
+    type Coords = [f64; 3];
+
+    fn state(m: &Measurement3) -> &State3 {
+        &m.state
+    }
+    fn contact_force(m: &Measurement3) -> f64 {
+        m.contact_force
+    }
+    fn force_set_point(r: &ReferenceSample3) -> f64 {
+        r.f_c.value
+    }
+    fn d_e_set_point(r: &ReferenceSample3) -> f64 {
+        r.d_e.value
+    }
+    fn shift_d_e(r: &mut ReferenceSample3, dx: f64, dv: f64) {
+        r.d_e.value -= dx;
+        r.d_e.d1 -= dv;
+    }
+    fn position_error(x: &State3, r: &ReferenceSample3) -> [f64; 3] {
+        PositionLaw3::errors(x, r).0.into()
+    }
+    fn d_e(x: &State3) -> (f64, f64) {
+        (x[idx3::D_E], x[idx3::JOINT_RATES + 2])
+    }
+
+    fn paper_arm(&self, x: &State3, r: &ReferenceSample3) -> Vector3<f64> {
+        self.laws.arm.forces(x, r)
+    }
+    fn add_f_e(mut arm: Vector3<f64>, df: f64) -> Vector3<f64> {
+        arm.x += df;
+        arm
+    }
+    fn control_vector(&self, x: &State3, r: &ReferenceSample3) -> Vector3<f64> {
+        self.laws.position.control_vector(x, r)
+    }
+    fn cascade(&self, x: &State3, arm: Vector3<f64>, v_c: Vector3<f64>, r: &ReferenceSample3) -> ControlOutput3 {
+        self.laws.cascade(x, arm, v_c, Vectoring::Modified, r.yaw.value)
+    }
+    fn arm_force_bound(&self, max_ref_accel: f64) -> f64 {
+        self.laws.arm.force_bound(max_ref_accel)
+    }
+    fn effector_mass_and_gravity(&self) -> (f64, f64) {
+        (self.laws.arm.mass, self.laws.arm.gravity)
+    }
+
+    fn normal_force(&self, x: &State3, arm: Vector3<f64>) -> f64 {
+        self.wall.nu.dot(&(Self::rot(x) * arm))
+    }
+    fn with_normal_force(&self, x: &State3, arm: Vector3<f64>, f_n: f64) -> Vector3<f64> {
+        // nu . R e_i for the three joint axes
+        let c = Self::rot(x).transpose() * self.wall.nu;
+        Vector3::new((f_n - arm.y * c.y - arm.z * c.z) / c.x, arm.y, arm.z)
+    }
+    fn normal_rate(&self, x: &State3) -> f64 {
+        self.wall.nu.dot(&self.effector(x)[1])
+    }
+    fn d_e_axis_normal(&self, x: &State3) -> f64 {
+        self.wall.nu.dot(&Self::rot(x).column(0).into_owned())
+    }
+    fn effector(&self, x: &State3) -> [Vector3<f64>; 2] {
+        let rot = Self::rot(x);
+        let (a, a_dot) = self.arm_offset(x);
+        let w = super::body_rates(x);
+        [super::position(x) + rot * a, super::velocity(x) + rot * (w.cross(&a) + a_dot)]
+    }
+    fn effector_set_point(&self, r: &ReferenceSample3) -> [Vector3<f64>; 3] {
+        // p_e* = p* + Rz(yaw*) a*, a* = [r + d_e*, d_l*, d_m* - h] (level body at the heading),
+        // differentiated twice with Rz' = yaw*' Rz J, J a = [-a_y, a_x, 0]
+        let at = &self.laws.attitude;
+        let a = Vector3::new(at.r + r.d_e.value, r.d_l.value, r.d_m.value - at.h);
+        let a1 = Vector3::new(r.d_e.d1, r.d_l.d1, r.d_m.d1);
+        let a2 = Vector3::new(r.d_e.d2, r.d_l.d2, r.d_m.d2);
+        let j = |v: Vector3<f64>| Vector3::new(-v.y, v.x, 0.0);
+        let (w1, w2) = (r.yaw.d1, r.yaw.d2);
+        let (sy, cy) = libm::sincos(r.yaw.value);
+        let rz = nalgebra::Matrix3::new(cy, -sy, 0.0, sy, cy, 0.0, 0.0, 0.0, 1.0);
+        let p = Vector3::new(r.x.value, r.y.value, r.z.value);
+        let v = Vector3::new(r.x.d1, r.y.d1, r.z.d1);
+        let acc = Vector3::new(r.x.d2, r.y.d2, r.z.d2);
+        let flat = Vector3::new(a.x, a.y, 0.0);
+        [
+            p + rz * a,
+            v + rz * (a1 + j(a) * w1),
+            acc + rz * (a2 + j(a1) * (2.0 * w1) + j(a) * w2 - flat * (w1 * w1)),
+        ]
+    }
+    fn to_frame(&self, v: Vector3<f64>) -> [f64; 3] {
+        self.wall.to_frame(v)
+    }
+    fn from_frame(&self, c: [f64; 3]) -> Vector3<f64> {
+        self.wall.from_frame(c)
+    }
+    fn normal_part(&self, v: Vector3<f64>) -> f64 {
+        self.wall.nu.dot(&v)
+    }
+    fn dot(a: Vector3<f64>, b: Vector3<f64>) -> f64 {
+        a.dot(&b)
+    }
+    fn joint_forces(&self, x: &State3, force: Vector3<f64>) -> Vector3<f64> {
+        let arm = &self.laws.arm;
+        Self::rot(x).transpose() * (force + Vector3::new(0.0, 0.0, arm.mass * arm.gravity))
+    }
+    fn applied_force(&self, x: &State3, out: &ControlOutput3) -> Vector3<f64> {
+        let arm = &self.laws.arm;
+        let f = Vector3::new(out.input.f_e, out.input.f_l, out.input.f_m);
+        Self::rot(x) * f - Vector3::new(0.0, 0.0, arm.mass * arm.gravity)
+    }
+
+    fn momentum(&self, x: &State3) -> (f64, f64, f64) {
+        // p = m v_e . t, t = R e_1; p_dot = f_e + m v_e . t_dot - m g t_z - (nu . t) f_c with
+        // t_dot = R (omega x e_1) (the d_e row of the Lagrange equations: only the effector's
+        // kinetic energy depends on d_e_dot)
+        let arm = &self.laws.arm;
+        let rot = Self::rot(x);
+        let t = rot.column(0).into_owned();
+        let t_dot = rot * super::body_rates(x).cross(&Vector3::x());
+        let v = self.effector(x)[1];
+        (arm.mass * v.dot(&t), arm.mass * v.dot(&t_dot) - arm.mass * arm.gravity * t.z, self.wall.nu.dot(&t))
+    }
+    fn penetration(&self, x: &State3, wall: f64) -> (f64, f64) {
+        let [p, v] = self.effector(x);
+        (self.wall.nu.dot(&p) - wall, self.wall.nu.dot(&v))
+    }
+
+    fn f_e_saturated(out: &ControlOutput3) -> bool {
+        out.saturated[6]
+    }
+    fn position_saturated(out: &ControlOutput3) -> bool {
+        out.saturated[0] || out.saturated[1] || out.saturated[2]
+    }
+    fn applied_f_e(out: &ControlOutput3) -> f64 {
+        out.input.f_e
+    }
+    fn diagnostics(out: &mut ControlOutput3) -> &mut Diagnostics {
+        &mut out.diagnostics
     }
 }

@@ -31,9 +31,36 @@ use crate::scenario::{
 use aeroarm_core::plant::ModelKind;
 use std::fmt::Write as _;
 
-/// The planar controller kinds that have a 3-D law.
-pub const CONVERTIBLE_KINDS: [ControllerName; 3] =
-    [ControllerName::Paper, ControllerName::VtolBaseline, ControllerName::OpenLoop];
+/// The planar controller kinds that have a 3-D law: every kind (the interaction laws run on the
+/// 3-D plant over the wall's contact frame, `aeroarm_core::interaction::frame`).
+pub const CONVERTIBLE_KINDS: [ControllerName; 9] = [
+    ControllerName::Paper,
+    ControllerName::VtolBaseline,
+    ControllerName::OpenLoop,
+    ControllerName::PaperIntegral,
+    ControllerName::Impedance,
+    ControllerName::EnergyTank,
+    ControllerName::Admittance,
+    ControllerName::HybridForce,
+    ControllerName::ObserverForce,
+];
+
+/// The interaction law's table of a controller (`[controller.<name>]` and its keys as TOML),
+/// `None` for the paper's laws: the same keys and values in 3-D (observer-force's `wall_x` is
+/// the planar wall's x, the 3-D wall's offset along its inward normal `e_x`).
+fn law_table(kind: &aeroarm_core::control::ControllerKind) -> Option<(&'static str, String)> {
+    use aeroarm_core::control::ControllerKind as K;
+    let body = |r: Result<String, toml::ser::Error>| r.expect("gains serialize");
+    Some(match kind {
+        K::PaperIntegral(g) => ("integral", body(toml::to_string(g))),
+        K::Impedance(g) => ("impedance", body(toml::to_string(g))),
+        K::EnergyTank(g) => ("energy_tank", body(toml::to_string(g))),
+        K::Admittance(g) => ("admittance", body(toml::to_string(g))),
+        K::HybridForce(g) => ("hybrid", body(toml::to_string(g))),
+        K::ObserverForce(g) => ("observer", body(toml::to_string(g))),
+        K::Paper | K::VtolBaseline | K::OpenLoop(_) => return None,
+    })
+}
 
 /// The yaw inertia of a converted vehicle relative to its pitch inertia (`J_zz = 2 J`).
 pub const YAW_INERTIA_RATIO: f64 = 2.0;
@@ -322,6 +349,9 @@ fn write_3d(text: &str, origin: &str, scn: &Scenario, file: &ScenarioFile) -> St
     let _ = writeln!(w, "r = {}", num(n.r));
     let _ = writeln!(w, "h = {}", num(n.h));
     let _ = writeln!(w, "c = {}", num(n.c));
+    if let Some((table, body)) = law_table(&scn.controller.kind) {
+        let _ = write!(w, "\n[controller.{table}]          # the planar table, the same keys\n{body}");
+    }
 
     let r = &scn.reference;
     let _ = writeln!(w, "\n[reference]");

@@ -31,6 +31,7 @@ use crate::scenario::{
 };
 use aeroarm_core::contact::{ContactLaw, Friction};
 use aeroarm_core::math::NestedSaturation;
+use aeroarm_core::interaction::WallFrame;
 use aeroarm_core::spatial::control::{AttitudeLaw3, ControllerKind3, PaperLaws3, ShippedController3};
 use aeroarm_core::spatial::{state_from_q, ActuatorLimits3, Coords3, Input3, Params3, Plane, State3};
 use nalgebra::Vector3;
@@ -330,29 +331,9 @@ impl Contact3Section {
     }
 }
 
-/// `controller.kind` of a 3-D scenario (the laws the 3-D contract writes).
-#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
-#[serde(rename_all = "kebab-case")]
-#[allow(missing_docs)]
-pub enum Controller3Name {
-    #[default]
-    Paper,
-    VtolBaseline,
-    OpenLoop,
-}
-
-impl Controller3Name {
-    /// The name as written in a scenario file.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Controller3Name::Paper => "paper",
-            Controller3Name::VtolBaseline => "vtol-baseline",
-            Controller3Name::OpenLoop => "open-loop",
-        }
-    }
-    /// Every name, as written.
-    pub const ALL: [&'static str; 3] = ["paper", "vtol-baseline", "open-loop"];
-}
+/// `controller.kind` of a 3-D scenario: the planar names, one list for both families (every law,
+/// the interaction laws included, runs on the 3-D plant over the wall's contact frame).
+pub type Controller3Name = crate::scenario::ControllerName;
 
 /// `[controller]`: the gains ([`Gains3`]) plus the keys that choose and build the law.
 pub type Controller3Section = Keyed<Gains3, Controller3Settings>;
@@ -428,22 +409,53 @@ pub struct Controller3Settings {
     pub input: [f64; 7],
     /// `[controller.model]`: the parameters the controller believes.
     pub model: Nominal3Section,
+    /// `[controller.integral]` (paper-integral), the planar table's keys.
+    pub integral: aeroarm_core::interaction::IntegralGains,
+    /// `[controller.impedance]`.
+    pub impedance: aeroarm_core::interaction::ImpedanceGains,
+    /// `[controller.energy_tank]`.
+    pub energy_tank: aeroarm_core::interaction::EnergyTankGains,
+    /// `[controller.admittance]`.
+    pub admittance: aeroarm_core::interaction::AdmittanceGains,
+    /// `[controller.hybrid]` (hybrid-force).
+    pub hybrid: aeroarm_core::interaction::HybridForceGains,
+    /// `[controller.observer]` (observer-force; `wall_x` is the wall's offset along its inward
+    /// normal, `-n . p` for a point p of the plane, from `[contact]` when unset).
+    pub observer: aeroarm_core::interaction::ObserverForceGains,
 }
 
 impl Default for Controller3Settings {
     fn default() -> Self {
-        Self { kind: Controller3Name::Paper, rate: defaults::RATE, input: [0.0; 7], model: Nominal3Section::default() }
+        Self {
+            kind: Controller3Name::Paper,
+            rate: defaults::RATE,
+            input: [0.0; 7],
+            model: Nominal3Section::default(),
+            integral: Default::default(),
+            impedance: Default::default(),
+            energy_tank: Default::default(),
+            admittance: Default::default(),
+            hybrid: Default::default(),
+            observer: Default::default(),
+        }
     }
 }
 
 impl ExtraKeys for Controller3Settings {
-    const KEYS: &'static [&'static str] = &["kind", "rate", "input", "model"];
+    const KEYS: &'static [&'static str] =
+        &["kind", "rate", "input", "model", "integral", "impedance", "energy_tank", "admittance", "hybrid", "observer"];
     const FIRST: bool = true;
     fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, key: &str, map: &mut A) -> Result<(), A::Error> {
         match key {
             "kind" => self.kind = map.next_value()?,
             "rate" => self.rate = map.next_value()?,
             "input" => self.input = map.next_value()?,
+            "integral" => self.integral = map.next_value()?,
+            "impedance" => self.impedance = map.next_value()?,
+            "energy_tank" => self.energy_tank = map.next_value()?,
+            "admittance" => self.admittance = map.next_value()?,
+            "hybrid" => self.hybrid = map.next_value()?,
+            "observer" => self.observer = map.next_value()?,
             _ => self.model = map.next_value()?,
         }
         Ok(())
@@ -766,6 +778,12 @@ impl Scenario3 {
         v.positive("controller.rate", k.rate);
         gains.validate(&mut v);
         k.model.validate(&mut v);
+        k.integral.problems(&mut v.core("controller.integral"));
+        k.impedance.problems(&mut v.core("controller.impedance"));
+        k.energy_tank.problems(&mut v.core("controller.energy_tank"));
+        k.admittance.problems(&mut v.core("controller.admittance"));
+        k.hybrid.problems(&mut v.core("controller.hybrid"));
+        k.observer.problems(&mut v.core("controller.observer"));
         for (i, x) in k.input.iter().enumerate() {
             v.finite(&format!("controller.input[{i}]"), *x);
         }
@@ -799,13 +817,24 @@ impl Scenario3 {
             f_c: or_initial(&r.f_c, 0.0),
         };
         let nominal = k.model.apply(&params);
+        let wall = f.contact.plane();
+        let mut controller = k.controller(gains, &nominal, a.core);
+        // the interaction laws push on the scenario's wall (its plane at t = 0; the contract's
+        // default plane without a contact law)
+        controller.wall = WallFrame::new(Vector3::from(f.contact.wall_normal), f.contact.point_at(0.0));
+        if let ControllerKind3::ObserverForce(g) = &mut controller.kind {
+            // observer-force's RLS assumes the wall's position known (as in the plane)
+            if g.wall_x.is_nan() {
+                g.wall_x = controller.wall.offset;
+            }
+        }
         let scn = Scenario3 {
             name: f.name.clone().unwrap_or_else(|| default_name.to_string()),
             duration: f.duration,
             params,
-            wall: f.contact.plane(),
+            wall,
             nominal,
-            controller: k.controller(gains, &nominal, a.core),
+            controller,
             controller_kind: k.kind,
             gains: *gains,
             input: Input3::from_array(k.input),
@@ -848,8 +877,14 @@ impl Controller3Settings {
             Controller3Name::Paper => ControllerKind3::Paper,
             Controller3Name::VtolBaseline => ControllerKind3::VtolBaseline,
             Controller3Name::OpenLoop => ControllerKind3::OpenLoop(Input3::from_array(self.input)),
+            Controller3Name::PaperIntegral => ControllerKind3::PaperIntegral(self.integral),
+            Controller3Name::Impedance => ControllerKind3::Impedance(self.impedance),
+            Controller3Name::EnergyTank => ControllerKind3::EnergyTank(self.energy_tank),
+            Controller3Name::Admittance => ControllerKind3::Admittance(self.admittance),
+            Controller3Name::HybridForce => ControllerKind3::HybridForce(self.hybrid),
+            Controller3Name::ObserverForce => ControllerKind3::ObserverForce(self.observer),
         };
-        ShippedController3 { kind, laws }
+        ShippedController3::new(kind, laws)
     }
 }
 

@@ -1,0 +1,317 @@
+//! The contact frame the interaction laws are written over, once for every plant family.
+//!
+//! Each law of this module ([`super`]) is one generic function of a [`ContactCascade`]: the
+//! family's paper cascade (arm law eqs. 7-9, position law eqs. 17-18, thrust vectoring eq. 16,
+//! attitude eqs. 20-22) together with the wall the law acts on. A law reads and commands only
+//! contact-frame quantities, and the cascade maps them to and from the family's joints:
+//!
+//! ```text
+//! nu            the wall's inward unit normal (from the free side into the wall)  [-]
+//! B = [nu, t1, t2]   an orthonormal contact basis: nu and two tangents of the wall
+//! p_e, p_e_dot  the end effector's inertial position and velocity (nominal r, h)  [m, m/s]
+//! v_n = nu . p_e_dot                   the effector's rate along the normal         [m/s]
+//! f = [f_e, (f_l,) f_m]                the joint forces, body axes x_b, (y_b,) z_b [N]
+//! F = R f                              the arm's inertial force on the effector     [N]
+//! F_n = nu . R f                       its part along the normal (into the wall)    [N]
+//! c_e = nu . R e_1                     the d_e axis' cosine to the normal           [-]
+//! ```
+//!
+//! A normal force `F_n` is put on the wall through the d_e joint alone (the joint that points at
+//! the wall), the other joints keeping the paper's law:
+//! `f_e = (F_n - f_l nu.R e_2 - f_m nu.R e_3) / c_e` (needs `c_e > 0`: the d_e axis within 90 deg
+//! of the normal). A Cartesian force `F` (impedance) goes through the arm's Jacobian transpose,
+//! `f = R^T (F + m g e_up)`, with eq. (7)'s gravity compensation.
+//!
+//! ## The families
+//! - **Planar** ([`PaperLaws`]): the contract's wall is vertical at `x = wall_x`, facing -x, so
+//!   `nu = e_x`, `B = I`, `R = R(theta)`, `c_e = cos(theta)`, `F_n = C f_e - S f_m`,
+//!   `f_e = (F_n + S f_m) / C` (the laws as they were, bit for bit).
+//! - **3-D** (`spatial::control::Cascade3`): `nu = -n` of the scenario's `[contact] wall_normal`
+//!   (any orientation), `R` the attitude, `e_up = e_z`, `f = [f_e, f_l, f_m]`.
+//!
+//! In the plane of a 3-D run (`n = -e_x`, motion in x-z, `d_l = 0`) every 3-D quantity above is
+//! the planar one: `B^T v = [v_x, v_z, -v_y]` is exact (products with 0 and +-1), `nu.R e_1 =
+//! cos(pitch) = C`, `nu.R e_3 = sin(pitch) = -S`, so the 3-D laws restrict to the planar laws.
+
+use crate::control::{ControlOutput, Diagnostics, Measurement, PaperLaws, Vectoring};
+use crate::family::{Planar, Space};
+use crate::reference::ReferenceSample;
+use crate::{idx, State};
+use core::ops::{Add, Mul, Sub};
+use nalgebra::{Vector2, Vector3};
+
+/// A family's paper cascade seen from the contact frame: what the interaction laws need of a
+/// plant family (module docs). Implemented by [`PaperLaws`] (planar) and by the 3-D cascade
+/// `spatial::control::Cascade3` (the 3-D laws and the wall's frame).
+pub trait ContactCascade: Copy + core::fmt::Debug + PartialEq {
+    /// The family (what the law measures, follows and returns).
+    type Family: Space;
+    /// The plant state the law reads.
+    type State;
+    /// Joint forces `[f_e, (f_l,) f_m]` \[N\], body axes.
+    type Arm: Copy + core::fmt::Debug;
+    /// An inertial vector of the family's space (positions \[m\], velocities \[m/s\], forces \[N\]).
+    type Cart: Copy
+        + core::fmt::Debug
+        + PartialEq
+        + Add<Output = Self::Cart>
+        + Sub<Output = Self::Cart>
+        + Mul<f64, Output = Self::Cart>
+        + From<Self::Coords>
+        + Into<Self::Coords>;
+    /// The same vector as a plain array (the laws' memories), `[f64; 2]` or `[f64; 3]`.
+    type Coords: Copy + core::fmt::Debug + Default + PartialEq + AsRef<[f64]> + AsMut<[f64]>;
+
+    // --- what is measured and followed
+    /// The measured state.
+    fn state(m: &<Self::Family as Space>::Measurement) -> &Self::State;
+    /// The force sensor's reading of f_c \[N\] (NaN: none).
+    fn contact_force(m: &<Self::Family as Space>::Measurement) -> f64;
+    /// The force set point f_c* \[N\].
+    fn force_set_point(r: &<Self::Family as Space>::Reference) -> f64;
+    /// d_e* \[m\].
+    fn d_e_set_point(r: &<Self::Family as Space>::Reference) -> f64;
+    /// `r` with `d_e* -= dx`, `d_e*' -= dv` (the admittance's shaped set point).
+    fn shift_d_e(r: &mut <Self::Family as Space>::Reference, dx: f64, dv: f64);
+    /// The UAV position error `p - p*` \[m\].
+    fn position_error(x: &Self::State, r: &<Self::Family as Space>::Reference) -> Self::Coords;
+    /// d_e \[m\] and its rate \[m/s\].
+    fn d_e(x: &Self::State) -> (f64, f64);
+
+    // --- the paper's cascade
+    /// The paper's arm law (eqs. 7-9), unclamped \[N\].
+    fn paper_arm(&self, x: &Self::State, r: &<Self::Family as Space>::Reference) -> Self::Arm;
+    /// `arm` with `f_e += df` \[N\].
+    fn add_f_e(arm: Self::Arm, df: f64) -> Self::Arm;
+    /// The paper's control vector v_c (eqs. 17-18) \[N\].
+    fn control_vector(&self, x: &Self::State, r: &<Self::Family as Space>::Reference) -> Self::Cart;
+    /// Eqs. (16), (20)-(22) for the commanded arm forces and control vector (modified vectoring).
+    fn cascade(
+        &self,
+        x: &Self::State,
+        arm: Self::Arm,
+        v_c: Self::Cart,
+        r: &<Self::Family as Space>::Reference,
+    ) -> <Self::Family as Space>::Output;
+    /// Prop. 1's bound on the paper's arm forces \[N\].
+    fn arm_force_bound(&self, max_ref_accel: f64) -> f64;
+    /// The nominal effector mass m \[kg\] and gravity g \[m/s^2\].
+    fn effector_mass_and_gravity(&self) -> (f64, f64);
+
+    // --- the contact frame
+    /// `F_n = nu . R f` \[N\]: the arm's force on the effector along the normal.
+    fn normal_force(&self, x: &Self::State, arm: Self::Arm) -> f64;
+    /// `arm` with `f_e` chosen so that `nu . R f = f_n` (module docs) \[N\].
+    fn with_normal_force(&self, x: &Self::State, arm: Self::Arm, f_n: f64) -> Self::Arm;
+    /// `v_n = nu . p_e_dot` \[m/s\] (nominal kinematics).
+    fn normal_rate(&self, x: &Self::State) -> f64;
+    /// `c_e = nu . R e_1`, the d_e axis' cosine to the normal.
+    fn d_e_axis_normal(&self, x: &Self::State) -> f64;
+    /// Effector position and velocity (nominal r, h) \[m, m/s\].
+    fn effector(&self, x: &Self::State) -> [Self::Cart; 2];
+    /// The effector's set point and its two time derivatives from the references (level body,
+    /// the reference heading) \[m, m/s, m/s^2\].
+    fn effector_set_point(&self, r: &<Self::Family as Space>::Reference) -> [Self::Cart; 3];
+    /// `v` in the contact basis `B^T v` (normal first).
+    fn to_frame(&self, v: Self::Cart) -> Self::Coords;
+    /// `B c`, the inverse of [`ContactCascade::to_frame`].
+    fn from_frame(&self, c: Self::Coords) -> Self::Cart;
+    /// `nu . v`.
+    fn normal_part(&self, v: Self::Cart) -> f64;
+    /// `a . b`.
+    fn dot(a: Self::Cart, b: Self::Cart) -> f64;
+    /// `R^T (F + m g e_up)`: the joint forces that put `F` on the effector \[N\].
+    fn joint_forces(&self, x: &Self::State, force: Self::Cart) -> Self::Arm;
+    /// `R f_applied - m g e_up`: the force the applied joint forces put on the effector \[N\].
+    fn applied_force(&self, x: &Self::State, out: &<Self::Family as Space>::Output) -> Self::Cart;
+
+    // --- the momentum observer (observer-force)
+    /// `(p, beta, c_e)`: the d_e joint's momentum `p = m p_e_dot . t` (t = R e_1) \[N s\], the
+    /// part of its rate the state gives, `beta = m p_e_dot . t_dot - m g t . e_up` \[N\], and the
+    /// contact's weight `c_e` in `p_dot = f_e + beta - c_e f_c`.
+    fn momentum(&self, x: &Self::State) -> (f64, f64, f64);
+    /// The penetration `delta = nu . p_e - wall` and its rate \[m, m/s\] for a wall at
+    /// `nu . p = wall` \[m\] (planar: `wall = wall_x`).
+    fn penetration(&self, x: &Self::State, wall: f64) -> (f64, f64);
+
+    // --- the output
+    /// f_e was clamped.
+    fn f_e_saturated(out: &<Self::Family as Space>::Output) -> bool;
+    /// The thrust or a flap was clamped (the position loop cannot act).
+    fn position_saturated(out: &<Self::Family as Space>::Output) -> bool;
+    /// The applied f_e \[N\].
+    fn applied_f_e(out: &<Self::Family as Space>::Output) -> f64;
+    /// The output's diagnostics.
+    fn diagnostics(out: &mut <Self::Family as Space>::Output) -> &mut Diagnostics;
+}
+
+/// An orthonormal contact basis `[nu, t1, t2]` of a plane wall: `nu` the inward normal, `t1` the
+/// wall's "up" (the inertial z axis projected on the wall; the wall's x-or-y tangent when the
+/// wall is horizontal), `t2 = nu x t1`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WallFrame {
+    /// Inward unit normal nu (from the free side into the wall).
+    pub nu: Vector3<f64>,
+    /// First tangent t1 (up the wall).
+    pub t1: Vector3<f64>,
+    /// Second tangent t2 = nu x t1.
+    pub t2: Vector3<f64>,
+    /// The wall's offset along nu, `nu . point` \[m\] (NaN: unknown).
+    pub offset: f64,
+}
+
+impl WallFrame {
+    /// The frame of the wall with free-side normal `n` (need not be unit; a zero or non-finite
+    /// normal gives the planar default `n = -e_x`) through `point` \[m\].
+    pub fn new(n: Vector3<f64>, point: Vector3<f64>) -> Self {
+        let len = n.norm();
+        let nu = if len > 0.0 && len.is_finite() { -n / len } else { Vector3::x() };
+        let up = Vector3::z();
+        let t = up - nu * nu.dot(&up);
+        let t1 = if t.norm() > 1e-9 {
+            t / t.norm()
+        } else {
+            let x = Vector3::x() - nu * nu.dot(&Vector3::x());
+            if x.norm() > 1e-9 {
+                x / x.norm()
+            } else {
+                Vector3::y()
+            }
+        };
+        WallFrame { nu, t1, t2: nu.cross(&t1), offset: nu.dot(&point) }
+    }
+
+    /// `B^T v`.
+    #[inline]
+    pub fn to_frame(&self, v: Vector3<f64>) -> [f64; 3] {
+        [self.nu.dot(&v), self.t1.dot(&v), self.t2.dot(&v)]
+    }
+
+    /// `B c`.
+    #[inline]
+    pub fn from_frame(&self, c: [f64; 3]) -> Vector3<f64> {
+        self.nu * c[0] + self.t1 * c[1] + self.t2 * c[2]
+    }
+}
+
+/// The planar family: the contract's wall `x = wall_x`, `nu = e_x`, the contact basis the
+/// inertial axes. Every method is the expression the planar laws used before they were generic
+/// (the same calls, hence the same bits).
+impl ContactCascade for PaperLaws {
+    type Family = Planar;
+    type State = State;
+    type Arm = Vector2<f64>;
+    type Cart = Vector2<f64>;
+    type Coords = [f64; 2];
+
+    fn state(m: &Measurement) -> &State {
+        &m.state
+    }
+    fn contact_force(m: &Measurement) -> f64 {
+        m.contact_force
+    }
+    fn force_set_point(r: &ReferenceSample) -> f64 {
+        r.f_c.value
+    }
+    fn d_e_set_point(r: &ReferenceSample) -> f64 {
+        r.d_e.value
+    }
+    fn shift_d_e(r: &mut ReferenceSample, dx: f64, dv: f64) {
+        r.d_e.value -= dx;
+        r.d_e.d1 -= dv;
+    }
+    fn position_error(x: &State, r: &ReferenceSample) -> [f64; 2] {
+        [x[idx::X] - r.x.value, x[idx::Y] - r.y.value]
+    }
+    fn d_e(x: &State) -> (f64, f64) {
+        (x[idx::D_E], x[idx::RATE + idx::D_E])
+    }
+
+    fn paper_arm(&self, x: &State, r: &ReferenceSample) -> Vector2<f64> {
+        self.arm.forces(x, r)
+    }
+    fn add_f_e(mut arm: Vector2<f64>, df: f64) -> Vector2<f64> {
+        arm.x += df;
+        arm
+    }
+    fn control_vector(&self, x: &State, r: &ReferenceSample) -> Vector2<f64> {
+        self.position.control_vector(x, r)
+    }
+    fn cascade(&self, x: &State, arm: Vector2<f64>, v_c: Vector2<f64>, _r: &ReferenceSample) -> ControlOutput {
+        PaperLaws::cascade(self, x, arm, v_c, Vectoring::Modified)
+    }
+    fn arm_force_bound(&self, max_ref_accel: f64) -> f64 {
+        self.arm.force_bound(max_ref_accel)
+    }
+    fn effector_mass_and_gravity(&self) -> (f64, f64) {
+        (self.arm.mass, self.arm.gravity)
+    }
+
+    fn normal_force(&self, x: &State, arm: Vector2<f64>) -> f64 {
+        let (s, c) = libm::sincos(x[idx::THETA]);
+        c * arm.x - s * arm.y
+    }
+    fn with_normal_force(&self, x: &State, arm: Vector2<f64>, f_n: f64) -> Vector2<f64> {
+        let (s, c) = libm::sincos(x[idx::THETA]);
+        Vector2::new((f_n + s * arm.y) / c, arm.y)
+    }
+    fn normal_rate(&self, x: &State) -> f64 {
+        super::hybrid_force::effector_velocity(self, x).x
+    }
+    fn d_e_axis_normal(&self, x: &State) -> f64 {
+        libm::sincos(x[idx::THETA]).1
+    }
+    fn effector(&self, x: &State) -> [Vector2<f64>; 2] {
+        super::impedance::effector_state(x, self.attitude.r, self.attitude.h)
+    }
+    fn effector_set_point(&self, r: &ReferenceSample) -> [Vector2<f64>; 3] {
+        super::impedance::effector_set_point(r, self.attitude.r, self.attitude.h)
+    }
+    fn to_frame(&self, v: Vector2<f64>) -> [f64; 2] {
+        v.into()
+    }
+    fn from_frame(&self, c: [f64; 2]) -> Vector2<f64> {
+        c.into()
+    }
+    fn normal_part(&self, v: Vector2<f64>) -> f64 {
+        v.x
+    }
+    fn dot(a: Vector2<f64>, b: Vector2<f64>) -> f64 {
+        a.dot(&b)
+    }
+    fn joint_forces(&self, x: &State, force: Vector2<f64>) -> Vector2<f64> {
+        super::impedance::joint_forces(x[idx::THETA], force, self.arm.mass, self.arm.gravity)
+    }
+    fn applied_force(&self, x: &State, out: &ControlOutput) -> Vector2<f64> {
+        let applied = crate::math::rot(x[idx::THETA]) * Vector2::new(out.input.f_e, out.input.f_m);
+        applied - Vector2::new(0.0, self.arm.mass * self.arm.gravity)
+    }
+
+    fn momentum(&self, x: &State) -> (f64, f64, f64) {
+        let m = self.arm.mass;
+        let v = super::hybrid_force::effector_velocity(self, x);
+        let (s, c) = libm::sincos(x[idx::THETA]);
+        let along = c * v.x + s * v.y;
+        let across = -s * v.x + c * v.y;
+        (m * along, m * x[idx::RATE + idx::THETA] * across - m * self.arm.gravity * s, libm::cos(x[idx::THETA]))
+    }
+    fn penetration(&self, x: &State, wall: f64) -> (f64, f64) {
+        let q = x.fixed_rows::<5>(0).into_owned();
+        let qd = x.fixed_rows::<5>(5).into_owned();
+        let (xe, _, xe_dot) = crate::kinematics::effector_x_and_rate(&q, &qd, self.attitude.r, self.attitude.h);
+        (xe - wall, xe_dot)
+    }
+
+    fn f_e_saturated(out: &ControlOutput) -> bool {
+        out.saturated[3]
+    }
+    fn position_saturated(out: &ControlOutput) -> bool {
+        out.saturated[0] || out.saturated[1]
+    }
+    fn applied_f_e(out: &ControlOutput) -> f64 {
+        out.input.f_e
+    }
+    fn diagnostics(out: &mut ControlOutput) -> &mut Diagnostics {
+        &mut out.diagnostics
+    }
+}
