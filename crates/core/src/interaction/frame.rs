@@ -12,14 +12,18 @@
 //! v_n = nu . p_e_dot                   the effector's rate along the normal         [m/s]
 //! f = [f_e, (f_l,) f_m]                the joint forces, body axes x_b, (y_b,) z_b [N]
 //! F = R f                              the arm's inertial force on the effector     [N]
-//! F_n = nu . R f                       its part along the normal (into the wall)    [N]
+//! F_n = nu . (R f - m g e_up)          with the weight, along the normal (into the wall) [N]
 //! c_e = nu . R e_1                     the d_e axis' cosine to the normal           [-]
 //! ```
 //!
-//! A normal force `F_n` is put on the wall through the d_e joint alone (the joint that points at
-//! the wall), the other joints keeping the paper's law:
-//! `f_e = (F_n - f_l nu.R e_2 - f_m nu.R e_3) / c_e` (needs `c_e > 0`: the d_e axis within 90 deg
-//! of the normal). A Cartesian force `F` (impedance) goes through the arm's Jacobian transpose,
+//! `F_n` is everything that pushes the effector along the normal but the contact, so at rest in
+//! contact the wall pushes back with `f_c = F_n` (on a vertical wall, the planar one, the weight
+//! has no normal part and `F_n = nu . R f`; on an inclined wall leaving the weight out would
+//! bias the force by `m g nu . e_up`, 0.17 N at 10 deg on the Table I effector). A normal force
+//! `F_n` is put on the wall through the d_e joint alone (the joint that points at the wall), the
+//! other joints keeping the paper's law:
+//! `f_e = (F_n + m g nu.e_up - f_l nu.R e_2 - f_m nu.R e_3) / c_e` (needs `c_e > 0`: the d_e axis
+//! within 90 deg of the normal). A Cartesian force `F` (impedance) goes through the arm's Jacobian transpose,
 //! `f = R^T (F + m g e_up)`, with eq. (7)'s gravity compensation.
 //!
 //! ## The families
@@ -99,9 +103,10 @@ pub trait ContactCascade: Copy + core::fmt::Debug + PartialEq {
     fn effector_mass_and_gravity(&self) -> (f64, f64);
 
     // --- the contact frame
-    /// `F_n = nu . R f` \[N\]: the arm's force on the effector along the normal.
+    /// `F_n = nu . (R f - m g e_up)` \[N\]: the arm's force on the effector and its weight along
+    /// the normal (everything but the contact: at rest in contact `f_c = F_n`).
     fn normal_force(&self, x: &Self::State, arm: Self::Arm) -> f64;
-    /// `arm` with `f_e` chosen so that `nu . R f = f_n` (module docs) \[N\].
+    /// `arm` with `f_e` chosen so that `nu . (R f - m g e_up) = f_n` (module docs) \[N\].
     fn with_normal_force(&self, x: &Self::State, arm: Self::Arm, f_n: f64) -> Self::Arm;
     /// `v_n = nu . p_e_dot` \[m/s\] (nominal kinematics).
     fn normal_rate(&self, x: &Self::State) -> f64;

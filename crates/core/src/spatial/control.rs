@@ -758,12 +758,17 @@ impl ContactCascade for Cascade3 {
     }
 
     fn normal_force(&self, x: &State3, arm: Vector3<f64>) -> f64 {
-        self.wall.nu.dot(&(Self::rot(x) * arm))
+        // the arm's force and the effector's weight along nu (on an inclined wall the weight has
+        // a normal part, which the arm's gravity compensation cancels)
+        let a = &self.laws.arm;
+        self.wall.nu.dot(&(Self::rot(x) * arm)) - a.mass * a.gravity * self.wall.nu.z
     }
     fn with_normal_force(&self, x: &State3, arm: Vector3<f64>, f_n: f64) -> Vector3<f64> {
         // nu . R e_i for the three joint axes
+        let a = &self.laws.arm;
         let c = Self::rot(x).transpose() * self.wall.nu;
-        Vector3::new((f_n - arm.y * c.y - arm.z * c.z) / c.x, arm.y, arm.z)
+        let f_e = (f_n + a.mass * a.gravity * self.wall.nu.z - arm.y * c.y - arm.z * c.z) / c.x;
+        Vector3::new(f_e, arm.y, arm.z)
     }
     fn normal_rate(&self, x: &State3) -> f64 {
         self.wall.nu.dot(&self.effector(x)[1])
