@@ -352,6 +352,20 @@ for task, m in [("push-slide", "final_position_error"), ("push-slide", "arm_ener
 PY
 fi
 
+# --- docs/benchmark.md "The 3-D bench": campaigns/bench_interaction_3d.toml's table (results.md,
+# deterministic) and its wall time; docs/interaction.md "The laws in 3-D": the lines the 3-D
+# interaction tests print (crates/sim/tests/interaction_3d.rs, deterministic).
+cargo test --release -p aeroarm-sim --test interaction_3d -- --nocapture --test-threads=1 >"$tmp/last.out" 2>"$tmp/last.err" || {
+  echo "numbers.sh: failed: interaction_3d" >&2; cat "$tmp/last.out" "$tmp/last.err" >&2; exit 1; }
+grep -E '^(hybrid-force|impedance|admittance|observer-force|energy-tank|docking at|[a-z_]+\.toml to t)' "$tmp/last.out" | sed 's/^/interaction_3d: /'
+if [ "$quick" = 0 ]; then
+  timed "$bin" bench campaigns/bench_interaction_3d.toml --out "$tmp/bench3d"
+  say "bench3d.wall_s [machine]" "$WALL"
+  say "bench3d.runs" "$(tail -1 "$tmp/last.err")"
+  sed 's/^/bench3d.results.md: /' "$tmp/bench3d/results.md"
+  jq -r '.controllers[] | "bench3d.tuning.\(.label): candidate \(.chosen_candidate) \(.chosen | tostring)"' "$tmp/bench3d/results.json"
+fi
+
 # --- README.md "The first release build": the README's run command on a fresh clone with an empty
 # target directory (minutes of compiling; only with FIRST_BUILD=1).
 if [ "${FIRST_BUILD:-0}" = 1 ]; then

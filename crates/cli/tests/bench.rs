@@ -14,6 +14,11 @@ fn repo() -> PathBuf {
 
 /// A small bench over two shipped tasks: 2 test and 1 training sample, 2 candidates each.
 fn small_bench(dir: &Path, tune_b: &str) -> PathBuf {
+    small_bench_of(dir, tune_b, ["dock.toml", "force_push.toml"], r#""contact.wall_x", uniform = [1.08, 1.12]"#)
+}
+
+/// [`small_bench`] on the task files `files` (dock, force-push) with the wall parameter `wall`.
+fn small_bench_of(dir: &Path, tune_b: &str, files: [&str; 2], wall: &str) -> PathBuf {
     let tasks = repo().join("scenarios/tasks");
     let text = format!(
         r#"name = "small"
@@ -33,7 +38,7 @@ tune = {tune_b}
 name = "dock"
 base = "{dock}"
 criteria = {{ contact_at_end = true }}
-parameters = [{{ key = "contact.wall_x", uniform = [1.08, 1.12] }}, {{ key = "contact.stiffness", log_uniform = [1e2, 1e5] }}]
+parameters = [{{ key = {wall} }}, {{ key = "contact.stiffness", log_uniform = [1e2, 1e5] }}]
 set = {{ duration = 8.0 }}
 
 [[task]]
@@ -43,8 +48,8 @@ criteria = {{ max_force_rmse = 0.3 }}
 parameters = [{{ key = "contact.stiffness", log_uniform = [1e2, 1e5] }}]
 set = {{ duration = 8.0 }}
 "#,
-        dock = tasks.join("dock.toml").display(),
-        push = tasks.join("force_push.toml").display(),
+        dock = tasks.join(files[0]).display(),
+        push = tasks.join(files[1]).display(),
     );
     let p = dir.join("bench.toml");
     std::fs::write(&p, text).unwrap();
@@ -222,4 +227,37 @@ fn merged_shards_equal_the_unsharded_run_and_bad_sets_of_shards_are_refused() {
     let csv = read(&path("s2"), "results.csv").replacen(",dock,paper,", ",dock,nobody,", 1);
     std::fs::write(s2b.join("results.csv"), csv).unwrap();
     refused(&["bench-merge", &s1, &s(&s2b), &s3, "--out", &s(&none)], &none, "controller \"nobody\"");
+}
+
+/// The 3-D bench (campaigns/bench_interaction_3d.toml's tasks on the yawed and inclined wall) is
+/// deterministic like the planar one: the same files for one and two threads, shards that hold
+/// exactly the full run's rows and merge back to it.
+#[test]
+fn the_3d_bench_is_identical_for_one_and_two_threads_shards_and_merged_shards() {
+    let tmp = tempfile::tempdir().unwrap();
+    let bench = small_bench_of(
+        tmp.path(),
+        r#"[{ "controller.integral.ki" = 1.0 }, { "controller.integral.ki" = 4.0 }]"#,
+        ["dock_3d.toml", "force_push_3d.toml"],
+        r#""contact.wall_point[0]", uniform = [0.31, 0.35]"#,
+    );
+    let b = bench.to_str().unwrap();
+    let path = |name: &str| tmp.path().join(name);
+    let s = |p: &PathBuf| p.to_str().unwrap().to_string();
+    let (one, two) = (path("one"), path("two"));
+    run_ok(&["bench", b, "--out", &s(&one), "--threads", "1"]);
+    run_ok(&["bench", b, "--out", &s(&two), "--threads", "2"]);
+    for f in ["results.csv", "results.md", "results.json", "tuning.csv"] {
+        assert_eq!(read(&one, f), read(&two, f), "{f} differs between 1 and 2 threads");
+    }
+    let csv = read(&one, "results.csv");
+    assert_eq!(csv.lines().count(), 1 + 2 * 2 * 2, "header + tasks x controllers x samples");
+    for k in 1..=2 {
+        run_ok(&["bench", b, "--out", &s(&path(&format!("s{k}"))), "--shard", &format!("{k}/2")]);
+    }
+    let merged = path("merged");
+    run_ok(&["bench-merge", &s(&path("s2")), &s(&path("s1")), "--out", &s(&merged)]);
+    for f in ["results.csv", "results.md", "results.json", "tuning.csv"] {
+        assert_eq!(read(&one, f), read(&merged, f), "{f}: merged shards differ from the unsharded run");
+    }
 }

@@ -2,8 +2,8 @@
 //! whose controller has a 3-D law, converted with `aeroarm convert --to-3d` and run, reproduces
 //! the planar `trajectory.csv` under the contract's map (planar x, y, theta, d_m, d_e = 3-D x, z,
 //! -pitch, d_m, d_e; F = F_x; f_c, x_e, y_e = z_e ...) to 1e-9 on every mapped column, and its
-//! out-of-plane columns are exactly 0. The scenarios that do not convert (the reduced model, the
-//! interaction laws) are refused with an error naming the model or the kind.
+//! out-of-plane columns are exactly 0. The scenarios that do not convert (the reduced model) are
+//! refused with an error naming the model.
 //!
 //! Both runs go through the binary, so this is the whole chain: planar loader and runner, the
 //! converter, the 3-D loader, plant, controller, runner, realism models and CSV writer.
@@ -218,7 +218,18 @@ fn model_and_kind(text: &str) -> (String, String) {
     (get("plant", "model", "full"), get("controller", "kind", "paper"))
 }
 
-const CONVERTIBLE: [&str; 3] = ["paper", "vtol-baseline", "open-loop"];
+/// Every kind converts: the interaction laws run on the 3-D plant over the wall's contact frame.
+const CONVERTIBLE: [&str; 9] = [
+    "paper",
+    "vtol-baseline",
+    "open-loop",
+    "paper-integral",
+    "impedance",
+    "energy-tank",
+    "admittance",
+    "hybrid-force",
+    "observer-force",
+];
 
 /// Convert and run both; the worst difference. `dir` holds the files.
 fn run_both(planar: &Path, dir: &Path, label: &str) -> Worst {
@@ -276,6 +287,10 @@ fn every_shipped_scenario(soak: bool) {
         }
         let text = std::fs::read_to_string(&p).unwrap();
         let (model, kind) = model_and_kind(&text);
+        if model == "full-3d" {
+            // the 3-D bench's tasks (scenarios/tasks/*_3d.toml) are 3-D already
+            continue;
+        }
         let label = format!(
             "{}_{}",
             p.parent().unwrap().file_name().unwrap().to_string_lossy(),
@@ -290,7 +305,10 @@ fn every_shipped_scenario(soak: bool) {
                 assert!(err.contains("plant.model = \"reduced\""), "{label}: names the model: {err}");
             } else {
                 assert!(err.contains(&format!("controller.kind = \"{kind}\"")), "{label}: names the kind: {err}");
-                assert!(err.contains("paper, vtol-baseline, open-loop"), "{label}: lists what converts: {err}");
+                assert!(
+                    err.contains("paper, vtol-baseline, open-loop, paper-integral"),
+                    "{label}: lists what converts: {err}"
+                );
             }
             refused.push(label);
             continue;
@@ -309,10 +327,10 @@ fn every_shipped_scenario(soak: bool) {
     if soak {
         assert_eq!(covered.len(), 1);
     } else {
-        // scenarios/ and scenarios/tasks/ hold 22 files: the soak (its own test), 13 that
-        // convert (paper, vtol-baseline), 6 interaction laws and 2 reduced-model scenarios
-        assert_eq!(covered.len(), 13, "the shipped paper/vtol/open-loop scenarios: {covered:?}");
-        assert_eq!(refused.len(), 8, "the interaction laws and the reduced model: {refused:?}");
+        // scenarios/ and scenarios/tasks/ hold 22 planar files: the soak (its own test), 19 that
+        // convert (paper, vtol-baseline and the 6 interaction laws) and 2 reduced-model scenarios
+        assert_eq!(covered.len(), 19, "the shipped full-model scenarios: {covered:?}");
+        assert_eq!(refused.len(), 2, "the reduced model: {refused:?}");
     }
 }
 

@@ -33,7 +33,15 @@ fn v(x: Vector3<f64>) -> String {
 /// A 3-D push: the UAV hovering at `[0, 0, 1]` facing the wall (yaw 20 deg), the wall `gap` m
 /// along nu from the effector at d_e = 0.05 m; `controller` the `[controller]` body after
 /// `kind`, `reference` the extra `[reference]` lines, rows at `rate` Hz.
-fn push3(stiffness: f64, damping: f64, gap: f64, duration: f64, controller: &str, reference: &str, rate: f64) -> String {
+fn push3(
+    stiffness: f64,
+    damping: f64,
+    gap: f64,
+    duration: f64,
+    controller: &str,
+    reference: &str,
+    rate: f64,
+) -> String {
     let point = effector_at(0.05) + nu() * gap;
     format!(
         r#"duration = {duration:?}
@@ -87,16 +95,23 @@ fn ok(rep: &RunReport3, what: &str) {
 fn hybrid_force_holds_the_set_point_within_2_percent_from_1e2_to_1e5_n_per_m() {
     let f = 2.0;
     for (k, b) in [(1e2, 10.0), (1e3, 10.0), (1e4, 10.0), (1e5, 10.0), (1e5, 0.0)] {
-        let text = push3(k, b, 0.1, 8.0, "kind = \"hybrid-force\"", "d_e = 0.05\nf_c = [[0.0, 0.0], [1.0, 0.0], [1.2, 2.0]]", 1000.0);
+        let text = push3(
+            k,
+            b,
+            0.1,
+            8.0,
+            "kind = \"hybrid-force\"",
+            "d_e = 0.05\nf_c = [[0.0, 0.0], [1.0, 0.0], [1.2, 2.0]]",
+            1000.0,
+        );
         let (rows, rep) = run(&text);
         ok(&rep, &format!("k = {k}"));
         let onset = rows.iter().find(|r| r.contact.force > 0.0).expect("no contact").t;
-        let worst = rows
-            .iter()
-            .filter(|r| r.t >= onset + 2.0)
-            .map(|r| (r.contact.force - f).abs() / f)
-            .fold(0.0, f64::max);
-        println!("hybrid-force k = {k:e} b = {b}: onset {onset:.3} s, max |f_c - f_c*| / f_c* from onset + 2 s: {worst:.2e}");
+        let worst =
+            rows.iter().filter(|r| r.t >= onset + 2.0).map(|r| (r.contact.force - f).abs() / f).fold(0.0, f64::max);
+        println!(
+            "hybrid-force k = {k:e} b = {b}: onset {onset:.3} s, max |f_c - f_c*| / f_c* from onset + 2 s: {worst:.2e}"
+        );
         assert!(worst <= 0.02, "k = {k}, b = {b}: {worst}");
     }
 }
@@ -113,8 +128,16 @@ fn impedance_gives_the_series_spring_force() {
     let d_star = 0.05 + (gap + 0.02) / c_e;
     // the link's mass 0 (plant and model): the law compensates the effector's weight only, and
     // an uncompensated link weight moves the balance along an inclined normal (below)
-    let text = push3(k_w, 10.0, gap, 30.0, "kind = \"impedance\"", &format!("d_e = [[0.0, 0.05], [5.0, 0.05], [15.0, {d_star:?}]]"), 100.0)
-        .replace("model = \"full-3d\"", "model = \"full-3d\"\nlink_mass = 0.0");
+    let text = push3(
+        k_w,
+        10.0,
+        gap,
+        30.0,
+        "kind = \"impedance\"",
+        &format!("d_e = [[0.0, 0.05], [5.0, 0.05], [15.0, {d_star:?}]]"),
+        100.0,
+    )
+    .replace("model = \"full-3d\"", "model = \"full-3d\"\nlink_mass = 0.0");
     let (rows, rep) = run(&text);
     ok(&rep, "impedance");
     let last = rows.last().unwrap();
@@ -129,7 +152,15 @@ fn impedance_gives_the_series_spring_force() {
 /// admittance reaches f_c* (K_a = 0: its virtual dynamics rest only at f_meas = f_c*).
 #[test]
 fn admittance_reaches_the_set_point() {
-    let text = push3(5000.0, 10.0, 0.1, 60.0, "kind = \"admittance\"", "d_e = 0.05\nf_c = [[0.0, 0.0], [1.0, 0.0], [1.2, 3.0]]", 100.0);
+    let text = push3(
+        5000.0,
+        10.0,
+        0.1,
+        60.0,
+        "kind = \"admittance\"",
+        "d_e = 0.05\nf_c = [[0.0, 0.0], [1.0, 0.0], [1.2, 3.0]]",
+        100.0,
+    );
     let (rows, rep) = run(&text);
     ok(&rep, "admittance");
     let f = rows.last().unwrap().contact.force;
@@ -142,7 +173,15 @@ fn admittance_reaches_the_set_point() {
 #[test]
 fn observer_estimate_is_within_5_percent_after_1_s_of_contact() {
     for k in [1e3, 1e5] {
-        let text = push3(k, 10.0, 0.1, 8.0, "kind = \"observer-force\"", "d_e = 0.05\nf_c = [[0.0, 0.0], [1.0, 0.0], [1.2, 2.0]]", 1000.0);
+        let text = push3(
+            k,
+            10.0,
+            0.1,
+            8.0,
+            "kind = \"observer-force\"",
+            "d_e = 0.05\nf_c = [[0.0, 0.0], [1.0, 0.0], [1.2, 2.0]]",
+            1000.0,
+        );
         let (rows, rep) = run(&text);
         ok(&rep, "observer-force");
         let onset = rows.iter().find(|r| r.contact.force > 0.0).expect("no contact").t;
@@ -228,7 +267,10 @@ fn energy_tank_stays_above_its_floor_and_within_its_budget() {
     assert!(port.tank_min >= 0.999 * t_min, "tank {}", port.tank_min);
     assert!(port.peak <= budget + 1e-3, "port energy {} > {budget}", port.peak);
     // the tank is what limits it: the plain impedance on the same task delivers more
-    let imp = text.replace("kind = \"energy-tank\"", "kind = \"impedance\"").replace("[controller.energy_tank]", "[controller.impedance]").replace(&format!("tank_initial = {t0:?}\ntank_min = {t_min:?}"), "");
+    let imp = text
+        .replace("kind = \"energy-tank\"", "kind = \"impedance\"")
+        .replace("[controller.energy_tank]", "[controller.impedance]")
+        .replace(&format!("tank_initial = {t0:?}\ntank_min = {t_min:?}"), "");
     let s = Scenario3::parse(&imp, "test.toml", "test").unwrap_or_else(|e| panic!("{e}"));
     let mut port_imp = Port::new(&s);
     run3(&s, &mut port_imp, &mut |_| {}).unwrap();

@@ -281,10 +281,10 @@ impl<C: ContactCascade> Controller<C::Family> for EnergyTank<C> {
 mod tests {
     use super::*;
     use crate::control::Measurement;
-    use crate::{idx, State};
-    use nalgebra::Vector2;
     use crate::interaction::impedance::tests::{paper, refs};
+    use crate::{idx, State};
     use approx::assert_relative_eq;
+    use nalgebra::Vector2;
 
     fn law() -> EnergyTank {
         EnergyTank { paper: paper(), gains: EnergyTankGains::DEFAULT }

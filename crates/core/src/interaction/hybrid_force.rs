@@ -304,8 +304,8 @@ mod tests {
     use super::*;
     use crate::control::{Measurement, Vectoring};
     use crate::idx;
-    use crate::reference::ReferenceSample;
     use crate::params::{ActuatorLimits, PlantParams};
+    use crate::reference::ReferenceSample;
     use crate::reference::Sample;
 
     pub(crate) fn laws() -> PaperLaws {

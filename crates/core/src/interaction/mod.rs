@@ -29,8 +29,8 @@ pub mod observer_force;
 pub mod paper_integral;
 
 pub use admittance::{Admittance, AdmittanceGains, AdmittanceMemory};
-pub use frame::{ContactCascade, WallFrame};
 pub use energy_tank::{EnergyTank, EnergyTankGains, EnergyTankMemory};
+pub use frame::{ContactCascade, WallFrame};
 pub use hybrid_force::{ForceMode, HybridForce, HybridForceGains, HybridForceMemory};
 pub use impedance::{Impedance, ImpedanceGains};
 pub use observer_force::{ObserverForce, ObserverForceGains, ObserverForceMemory};

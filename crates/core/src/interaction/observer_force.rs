@@ -312,9 +312,9 @@ impl<C: ContactCascade> Controller<C::Family> for ObserverForce<C> {
 mod tests {
     use super::*;
     use crate::control::Measurement;
+    use crate::params::{ActuatorLimits, PlantParams};
     use crate::reference::ReferenceSample;
     use crate::{idx, State};
-    use crate::params::{ActuatorLimits, PlantParams};
 
     fn laws() -> PaperLaws {
         let p = PlantParams::TABLE_I;

@@ -166,10 +166,10 @@ impl<C: ContactCascade> Controller<C::Family> for PaperIntegral<C> {
 mod tests {
     use super::*;
     use crate::control::{Measurement, Vectoring};
-    use crate::reference::ReferenceSample;
-    use crate::{idx, State};
     use crate::params::{ActuatorLimits, PlantParams, Range};
+    use crate::reference::ReferenceSample;
     use crate::reference::Sample;
+    use crate::{idx, State};
 
     fn law(thrust: Range) -> PaperIntegral {
         let p = PlantParams::TABLE_I;

@@ -611,7 +611,13 @@ impl ShippedController3 {
 
     /// One control sample of any kind at time `t` \[s\] (the interaction laws of
     /// [`crate::interaction`] on [`ShippedController3::cascade`]).
-    pub fn sample_at(&self, mem: &mut ControllerMemory3, t: f64, m: &Measurement3, r: &ReferenceSample3) -> ControlOutput3 {
+    pub fn sample_at(
+        &self,
+        mem: &mut ControllerMemory3,
+        t: f64,
+        m: &Measurement3,
+        r: &ReferenceSample3,
+    ) -> ControlOutput3 {
         use crate::interaction::{Admittance, EnergyTank, HybridForce, Impedance, ObserverForce, PaperIntegral};
         mem.samples += 1;
         let x = &m.state;
@@ -623,7 +629,9 @@ impl ShippedController3 {
             }
             ControllerKind3::Paper => self.laws.paper(x, r, Vectoring::Modified),
             ControllerKind3::VtolBaseline => self.laws.paper(x, r, Vectoring::Standard),
-            ControllerKind3::PaperIntegral(gains) => PaperIntegral { paper, gains }.update(&mut mem.law.integral, t, m, r),
+            ControllerKind3::PaperIntegral(gains) => {
+                PaperIntegral { paper, gains }.update(&mut mem.law.integral, t, m, r)
+            }
             ControllerKind3::Impedance(gains) => Impedance { paper, gains }.update(&mut (), t, m, r),
             ControllerKind3::EnergyTank(gains) => EnergyTank { paper, gains }.update(&mut mem.law.energy_tank, t, m, r),
             ControllerKind3::Admittance(gains) => Admittance { paper, gains }.update(&mut mem.law.admittance, t, m, r),
@@ -797,11 +805,7 @@ impl ContactCascade for Cascade3 {
         let v = Vector3::new(r.x.d1, r.y.d1, r.z.d1);
         let acc = Vector3::new(r.x.d2, r.y.d2, r.z.d2);
         let flat = Vector3::new(a.x, a.y, 0.0);
-        [
-            p + rz * a,
-            v + rz * (a1 + j(a) * w1),
-            acc + rz * (a2 + j(a1) * (2.0 * w1) + j(a) * w2 - flat * (w1 * w1)),
-        ]
+        [p + rz * a, v + rz * (a1 + j(a) * w1), acc + rz * (a2 + j(a1) * (2.0 * w1) + j(a) * w2 - flat * (w1 * w1))]
     }
     fn to_frame(&self, v: Vector3<f64>) -> [f64; 3] {
         self.wall.to_frame(v)

@@ -30,8 +30,8 @@ use crate::scenario::{
     Validator,
 };
 use aeroarm_core::contact::{ContactLaw, Friction};
-use aeroarm_core::math::NestedSaturation;
 use aeroarm_core::interaction::WallFrame;
+use aeroarm_core::math::NestedSaturation;
 use aeroarm_core::spatial::control::{AttitudeLaw3, ControllerKind3, PaperLaws3, ShippedController3};
 use aeroarm_core::spatial::{state_from_q, ActuatorLimits3, Coords3, Input3, Params3, Plane, State3};
 use nalgebra::Vector3;
