@@ -212,6 +212,7 @@ impl<C: ContactCascade> Controller<C::Family> for Admittance<C> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::control::Measurement;
     use crate::interaction::impedance::tests::{paper, refs};
     use crate::{idx, State};
     use approx::assert_relative_eq;

@@ -186,7 +186,7 @@ impl<C: ContactCascade> EnergyTank<C> {
                 l * e.abs() - 0.5 * l * l / k
             }
         };
-        let c = self.paper.to_frame(e);
+        let c = self.paper.frame_coords(e);
         let mut terms = c.as_ref().iter().map(axis);
         let first = terms.next().unwrap_or(0.0);
         terms.fold(first, |sum, v| sum + v)

@@ -118,9 +118,9 @@ pub trait ContactCascade: Copy + core::fmt::Debug + PartialEq {
     /// the reference heading) \[m, m/s, m/s^2\].
     fn effector_set_point(&self, r: &<Self::Family as Space>::Reference) -> [Self::Cart; 3];
     /// `v` in the contact basis `B^T v` (normal first).
-    fn to_frame(&self, v: Self::Cart) -> Self::Coords;
-    /// `B c`, the inverse of [`ContactCascade::to_frame`].
-    fn from_frame(&self, c: Self::Coords) -> Self::Cart;
+    fn frame_coords(&self, v: Self::Cart) -> Self::Coords;
+    /// `B c`, the inverse of [`ContactCascade::frame_coords`].
+    fn frame_vector(&self, c: Self::Coords) -> Self::Cart;
     /// `nu . v`.
     fn normal_part(&self, v: Self::Cart) -> f64;
     /// `a . b`.
@@ -188,13 +188,13 @@ impl WallFrame {
 
     /// `B^T v`.
     #[inline]
-    pub fn to_frame(&self, v: Vector3<f64>) -> [f64; 3] {
+    pub fn frame_coords(&self, v: Vector3<f64>) -> [f64; 3] {
         [self.nu.dot(&v), self.t1.dot(&v), self.t2.dot(&v)]
     }
 
     /// `B c`.
     #[inline]
-    pub fn from_frame(&self, c: [f64; 3]) -> Vector3<f64> {
+    pub fn frame_vector(&self, c: [f64; 3]) -> Vector3<f64> {
         self.nu * c[0] + self.t1 * c[1] + self.t2 * c[2]
     }
 }
@@ -272,10 +272,10 @@ impl ContactCascade for PaperLaws {
     fn effector_set_point(&self, r: &ReferenceSample) -> [Vector2<f64>; 3] {
         super::impedance::effector_set_point(r, self.attitude.r, self.attitude.h)
     }
-    fn to_frame(&self, v: Vector2<f64>) -> [f64; 2] {
+    fn frame_coords(&self, v: Vector2<f64>) -> [f64; 2] {
         v.into()
     }
-    fn from_frame(&self, c: [f64; 2]) -> Vector2<f64> {
+    fn frame_vector(&self, c: [f64; 2]) -> Vector2<f64> {
         c.into()
     }
     fn normal_part(&self, v: Vector2<f64>) -> f64 {

@@ -138,17 +138,17 @@ pub struct Impedance<C = PaperLaws> {
 
 impl<C: ContactCascade> Impedance<C> {
     /// The spring-damper force `B sigma_L(B^T (K (p* - p) + D (v* - v)))` \[N\], saturated per
-    /// axis of the contact basis B ([`ContactCascade::to_frame`]; planar: per inertial axis).
+    /// axis of the contact basis B ([`ContactCascade::frame_coords`]; planar: per inertial axis).
     #[inline]
     pub fn spring_damper(&self, p_star: C::Cart, v_star: C::Cart, p: C::Cart, v: C::Cart) -> C::Cart {
         let g = &self.gains;
         let l = g.force_limit;
         let f = (p_star - p) * g.stiffness + (v_star - v) * g.damping;
-        let mut c = self.paper.to_frame(f);
+        let mut c = self.paper.frame_coords(f);
         for x in c.as_mut() {
             *x = x.clamp(-l, l);
         }
-        self.paper.from_frame(c)
+        self.paper.frame_vector(c)
     }
 
     /// The arm command `[f_e, (f_l,) f_m]` for a spring anchored at `p_star` moving at `v_star`
@@ -200,7 +200,7 @@ impl<C: ContactCascade> Controller<C::Family> for Impedance<C> {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::control::{Measurement, Vectoring};
+    use crate::control::Measurement;
     use crate::params::{ActuatorLimits, PlantParams};
     use crate::reference::Sample;
     use approx::assert_relative_eq;

@@ -311,9 +311,7 @@ impl<C: ContactCascade> Controller<C::Family> for ObserverForce<C> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::control::Measurement;
     use crate::params::{ActuatorLimits, PlantParams};
-    use crate::reference::ReferenceSample;
     use crate::{idx, State};
 
     fn laws() -> PaperLaws {

@@ -165,7 +165,7 @@ impl<C: ContactCascade> Controller<C::Family> for PaperIntegral<C> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::control::{Measurement, Vectoring};
+    use crate::control::Measurement;
     use crate::params::{ActuatorLimits, PlantParams, Range};
     use crate::reference::ReferenceSample;
     use crate::reference::Sample;

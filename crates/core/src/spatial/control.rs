@@ -807,11 +807,11 @@ impl ContactCascade for Cascade3 {
         let flat = Vector3::new(a.x, a.y, 0.0);
         [p + rz * a, v + rz * (a1 + j(a) * w1), acc + rz * (a2 + j(a1) * (2.0 * w1) + j(a) * w2 - flat * (w1 * w1))]
     }
-    fn to_frame(&self, v: Vector3<f64>) -> [f64; 3] {
-        self.wall.to_frame(v)
+    fn frame_coords(&self, v: Vector3<f64>) -> [f64; 3] {
+        self.wall.frame_coords(v)
     }
-    fn from_frame(&self, c: [f64; 3]) -> Vector3<f64> {
-        self.wall.from_frame(c)
+    fn frame_vector(&self, c: [f64; 3]) -> Vector3<f64> {
+        self.wall.frame_vector(c)
     }
     fn normal_part(&self, v: Vector3<f64>) -> f64 {
         self.wall.nu.dot(&v)
