@@ -233,9 +233,14 @@ fn unknown_keys_are_named_with_their_place_and_the_allowed_ones() {
     assert!(m.contains("unknown field `uav_inertia_x`") && m.contains("`model`"), "{m}");
     let m = parse_error(&format!("{MIN}[actuators]\ntime_constant = {{ flap_z = 0.1 }}\n"));
     assert!(m.contains("unknown field `flap_z`") && m.contains("`flap_y`"), "{m}");
-    // the planar interaction laws have no 3-D law
-    let m = parse_error(&format!("{MIN}[controller]\nkind = \"impedance\"\n"));
-    assert!(m.contains("unknown variant `impedance`") && m.contains("`vtol-baseline`"), "{m}");
+    // the kinds are the planar ones, the interaction laws included
+    let m = parse_error(&format!("{MIN}[controller]\nkind = \"impedence\"\n"));
+    assert!(
+        m.contains("unknown variant `impedence`") && m.contains("`impedance`") && m.contains("`vtol-baseline`"),
+        "{m}"
+    );
+    let m = parse_error(&format!("{MIN}[controller.hybrid]\nkii = 1.0\n"));
+    assert!(m.contains("unknown field `kii`") && m.contains("`ki`"), "{m}");
 }
 
 #[test]
@@ -367,10 +372,24 @@ fn conversion_refuses_what_has_no_3d_counterpart() {
     };
     let r = refused("duration = 1.0\n[plant]\nmodel = \"reduced\"\n");
     assert!(r.contains("plant.model = \"reduced\""), "{r}");
-    for kind in ["paper-integral", "impedance", "energy-tank", "admittance", "hybrid-force", "observer-force"] {
-        let r = refused(&format!("duration = 1.0\n[controller]\nkind = \"{kind}\"\n"));
-        assert!(r.contains(&format!("controller.kind = \"{kind}\"")), "{r}");
-        assert!(r.ends_with("the kinds that convert: paper, vtol-baseline, open-loop"), "{r}");
+    // the interaction laws convert (they run on the 3-D plant), with their table's keys
+    for (kind, table) in [
+        ("paper-integral", "integral"),
+        ("impedance", "impedance"),
+        ("energy-tank", "energy_tank"),
+        ("admittance", "admittance"),
+        ("hybrid-force", "hybrid"),
+        ("observer-force", "observer"),
+    ] {
+        let text = format!("duration = 1.0\n[controller]\nkind = \"{kind}\"\n[controller.{table}]\nki = 2.5\n")
+            .replace("[controller.impedance]\nki", "[controller.impedance]\nstiffness")
+            .replace("[controller.energy_tank]\nki", "[controller.energy_tank]\nstiffness")
+            .replace("[controller.admittance]\nki", "[controller.admittance]\ndamping");
+        let converted = aeroarm_sim::spatial::convert::planar_to_3d(&text, "p.toml", "p").unwrap();
+        assert!(converted.contains(&format!("[controller.{table}]")), "{kind}: {converted}");
+        let s = parse(&converted).unwrap_or_else(|e| panic!("{kind}: {e}"));
+        assert_eq!(s.controller_kind.as_str(), kind);
+        assert_eq!(s.controller.kind.as_str(), kind);
     }
     assert!(refused(MIN).contains("already a 3-D scenario"));
     // an invalid planar scenario is the planar loader's error

@@ -92,17 +92,20 @@ pub(crate) fn validate_star(v: &mut Validator, gains: [f64; 6]) {
     }
 }
 
-/// The keys of `[controller]` besides the gains.
+/// The keys of `[controller]` besides the gains, for every family: `N` the open-loop input's
+/// length (4 planar, 7 in 3-D), `I` the nominal inertias (a number planar, a 3-vector in 3-D).
+/// The interaction laws' tables are the same in every family.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ControllerSettings {
+pub struct ControllerSettings<const N: usize = 4, I = f64> {
     /// `controller.kind`
     pub kind: ControllerName,
     /// `controller.rate` \[Hz\]
     pub rate: f64,
-    /// `controller.input`: the constant input of `open-loop` \[N\].
-    pub input: [f64; 4],
+    /// `controller.input`: the constant input of `open-loop` \[N\] (`[T, F, f_m, f_e]` planar,
+    /// `[T, F_x, F_y, tau_z, f_m, f_l, f_e]` in 3-D).
+    pub input: [f64; N],
     /// `[controller.model]`: the plant parameters the controller believes (nominal model).
-    pub model: NominalSection,
+    pub model: NominalSection<I>,
     /// `[controller.integral]`: the gains of `paper-integral`.
     pub integral: aeroarm_core::interaction::IntegralGains,
     /// `[controller.impedance]`: the gains of `impedance`.
@@ -113,16 +116,17 @@ pub struct ControllerSettings {
     pub admittance: aeroarm_core::interaction::AdmittanceGains,
     /// `[controller.hybrid]`: the gains of `hybrid-force`.
     pub hybrid: aeroarm_core::interaction::HybridForceGains,
-    /// `[controller.observer]`: the gains of `observer-force`.
+    /// `[controller.observer]`: the gains of `observer-force` (in 3-D `wall_x` is the wall's
+    /// offset along its inward normal).
     pub observer: aeroarm_core::interaction::ObserverForceGains,
 }
 
-impl Default for ControllerSettings {
+impl<const N: usize, I: Default> Default for ControllerSettings<N, I> {
     fn default() -> Self {
         Self {
             kind: ControllerName::Paper,
             rate: defaults::RATE,
-            input: [0.0; 4],
+            input: [0.0; N],
             model: NominalSection::default(),
             integral: Default::default(),
             impedance: Default::default(),
@@ -134,7 +138,11 @@ impl Default for ControllerSettings {
     }
 }
 
-impl ExtraKeys for ControllerSettings {
+impl<const N: usize, I: Default> ExtraKeys for ControllerSettings<N, I>
+where
+    [f64; N]: for<'a> Deserialize<'a>,
+    NominalSection<I>: for<'a> Deserialize<'a>,
+{
     const KEYS: &'static [&'static str] =
         &["kind", "rate", "input", "model", "integral", "impedance", "energy_tank", "admittance", "hybrid", "observer"];
     const FIRST: bool = true;
@@ -152,6 +160,18 @@ impl ExtraKeys for ControllerSettings {
             _ => self.model = map.next_value()?,
         }
         Ok(())
+    }
+}
+
+impl<const N: usize, I> ControllerSettings<N, I> {
+    /// The interaction laws' tables checked (`controller.<table>.<key>`, value, range).
+    pub(crate) fn validate_laws(&self, v: &mut Validator) {
+        self.integral.problems(&mut v.core("controller.integral"));
+        self.impedance.problems(&mut v.core("controller.impedance"));
+        self.energy_tank.problems(&mut v.core("controller.energy_tank"));
+        self.admittance.problems(&mut v.core("controller.admittance"));
+        self.hybrid.problems(&mut v.core("controller.hybrid"));
+        self.observer.problems(&mut v.core("controller.observer"));
     }
 }
 
@@ -246,7 +266,7 @@ impl NominalSection<f64> {
     }
 }
 
-impl ControllerSettings {
+impl ControllerSettings<4, f64> {
     /// The shipped controller. The one conversion of `[controller]`: the file names a law and
     /// gives one set of star gains, where the core has one [`NestedSaturation`] per loop (levels
     /// eps_m and eps), the nominal masses inside each law and the kappa_m sign as a number.

@@ -521,12 +521,7 @@ impl Scenario {
         v.positive("controller.rate", k.rate);
         gains.validate(&mut v);
         k.model.validate(&mut v);
-        k.integral.problems(&mut v.core("controller.integral"));
-        k.impedance.problems(&mut v.core("controller.impedance"));
-        k.energy_tank.problems(&mut v.core("controller.energy_tank"));
-        k.admittance.problems(&mut v.core("controller.admittance"));
-        k.hybrid.problems(&mut v.core("controller.hybrid"));
-        k.observer.problems(&mut v.core("controller.observer"));
+        k.validate_laws(&mut v);
         for (i, x) in k.input.iter().enumerate() {
             v.finite(&format!("controller.input[{i}]"), *x);
         }

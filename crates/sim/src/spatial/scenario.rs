@@ -397,70 +397,9 @@ impl Gains3 {
     }
 }
 
-/// The keys of a 3-D `[controller]` besides the gains.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Controller3Settings {
-    /// `controller.kind`
-    pub kind: Controller3Name,
-    /// `controller.rate` \[Hz\]
-    pub rate: f64,
-    /// `controller.input`: the constant input of `open-loop`, `[T, F_x, F_y, tau_z, f_m, f_l,
-    /// f_e]` [N, N m].
-    pub input: [f64; 7],
-    /// `[controller.model]`: the parameters the controller believes.
-    pub model: Nominal3Section,
-    /// `[controller.integral]` (paper-integral), the planar table's keys.
-    pub integral: aeroarm_core::interaction::IntegralGains,
-    /// `[controller.impedance]`.
-    pub impedance: aeroarm_core::interaction::ImpedanceGains,
-    /// `[controller.energy_tank]`.
-    pub energy_tank: aeroarm_core::interaction::EnergyTankGains,
-    /// `[controller.admittance]`.
-    pub admittance: aeroarm_core::interaction::AdmittanceGains,
-    /// `[controller.hybrid]` (hybrid-force).
-    pub hybrid: aeroarm_core::interaction::HybridForceGains,
-    /// `[controller.observer]` (observer-force; `wall_x` is the wall's offset along its inward
-    /// normal, `-n . p` for a point p of the plane, from `[contact]` when unset).
-    pub observer: aeroarm_core::interaction::ObserverForceGains,
-}
-
-impl Default for Controller3Settings {
-    fn default() -> Self {
-        Self {
-            kind: Controller3Name::Paper,
-            rate: defaults::RATE,
-            input: [0.0; 7],
-            model: Nominal3Section::default(),
-            integral: Default::default(),
-            impedance: Default::default(),
-            energy_tank: Default::default(),
-            admittance: Default::default(),
-            hybrid: Default::default(),
-            observer: Default::default(),
-        }
-    }
-}
-
-impl ExtraKeys for Controller3Settings {
-    const KEYS: &'static [&'static str] =
-        &["kind", "rate", "input", "model", "integral", "impedance", "energy_tank", "admittance", "hybrid", "observer"];
-    const FIRST: bool = true;
-    fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, key: &str, map: &mut A) -> Result<(), A::Error> {
-        match key {
-            "kind" => self.kind = map.next_value()?,
-            "rate" => self.rate = map.next_value()?,
-            "input" => self.input = map.next_value()?,
-            "integral" => self.integral = map.next_value()?,
-            "impedance" => self.impedance = map.next_value()?,
-            "energy_tank" => self.energy_tank = map.next_value()?,
-            "admittance" => self.admittance = map.next_value()?,
-            "hybrid" => self.hybrid = map.next_value()?,
-            "observer" => self.observer = map.next_value()?,
-            _ => self.model = map.next_value()?,
-        }
-        Ok(())
-    }
-}
+/// The keys of a 3-D `[controller]` besides the gains: the planar ones with the 3-D open-loop
+/// input `[T, F_x, F_y, tau_z, f_m, f_l, f_e]` and 3-vector inertias in `[controller.model]`.
+pub type Controller3Settings = crate::scenario::ControllerSettings<7, [f64; 3]>;
 
 /// `[controller.model]` of a 3-D scenario: the planar section with 3-vector inertias.
 pub type Nominal3Section = NominalSection<[f64; 3]>;
@@ -778,12 +717,7 @@ impl Scenario3 {
         v.positive("controller.rate", k.rate);
         gains.validate(&mut v);
         k.model.validate(&mut v);
-        k.integral.problems(&mut v.core("controller.integral"));
-        k.impedance.problems(&mut v.core("controller.impedance"));
-        k.energy_tank.problems(&mut v.core("controller.energy_tank"));
-        k.admittance.problems(&mut v.core("controller.admittance"));
-        k.hybrid.problems(&mut v.core("controller.hybrid"));
-        k.observer.problems(&mut v.core("controller.observer"));
+        k.validate_laws(&mut v);
         for (i, x) in k.input.iter().enumerate() {
             v.finite(&format!("controller.input[{i}]"), *x);
         }
@@ -859,7 +793,7 @@ impl Scenario3 {
     }
 }
 
-impl Controller3Settings {
+impl crate::scenario::ControllerSettings<7, [f64; 3]> {
     /// The shipped 3-D controller the file names. The one conversion of `[controller]`: one set
     /// of star gains into the two nested saturations (levels eps_m for the arm, eps for the
     /// position, componentwise in 3-D), the nominal masses inside each law, the kappa_m sign as a
