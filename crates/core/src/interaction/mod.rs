@@ -22,6 +22,7 @@
 pub mod admittance;
 pub mod approach;
 pub mod energy_tank;
+pub mod frame;
 pub mod hybrid_force;
 pub mod impedance;
 pub mod observer_force;
@@ -29,6 +30,7 @@ pub mod paper_integral;
 
 pub use admittance::{Admittance, AdmittanceGains, AdmittanceMemory};
 pub use energy_tank::{EnergyTank, EnergyTankGains, EnergyTankMemory};
+pub use frame::{ContactCascade, WallFrame};
 pub use hybrid_force::{ForceMode, HybridForce, HybridForceGains, HybridForceMemory};
 pub use impedance::{Impedance, ImpedanceGains};
 pub use observer_force::{ObserverForce, ObserverForceGains, ObserverForceMemory};

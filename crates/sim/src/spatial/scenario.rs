@@ -27,6 +27,7 @@ use crate::scenario::{
     SensorSection, SignalSpec, SimConfig, SimSection, Validator,
 };
 use aeroarm_core::contact::{ContactLaw, Friction};
+use aeroarm_core::interaction::WallFrame;
 use aeroarm_core::math::NestedSaturation;
 use aeroarm_core::spatial::control::{AttitudeLaw3, ControllerKind3, PaperLaws3, ShippedController3};
 use aeroarm_core::spatial::{state_from_q, ActuatorLimits3, Coords3, Input3, Params3, Plane, State3};
@@ -320,29 +321,9 @@ impl Contact3Section {
     }
 }
 
-/// `controller.kind` of a 3-D scenario (the laws the 3-D contract writes).
-#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
-#[serde(rename_all = "kebab-case")]
-#[allow(missing_docs)]
-pub enum Controller3Name {
-    #[default]
-    Paper,
-    VtolBaseline,
-    OpenLoop,
-}
-
-impl Controller3Name {
-    /// The name as written in a scenario file.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Controller3Name::Paper => "paper",
-            Controller3Name::VtolBaseline => "vtol-baseline",
-            Controller3Name::OpenLoop => "open-loop",
-        }
-    }
-    /// Every name, as written.
-    pub const ALL: [&'static str; 3] = ["paper", "vtol-baseline", "open-loop"];
-}
+/// `controller.kind` of a 3-D scenario: the planar names, one list for both families (every law,
+/// the interaction laws included, runs on the 3-D plant over the wall's contact frame).
+pub type Controller3Name = crate::scenario::ControllerName;
 
 /// `[controller]`: the gains ([`Gains3`]) plus the keys that choose and build the law.
 pub type Controller3Section = Keyed<Gains3, Controller3Settings>;
@@ -406,39 +387,9 @@ impl Gains3 {
     }
 }
 
-/// The keys of a 3-D `[controller]` besides the gains.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Controller3Settings {
-    /// `controller.kind`
-    pub kind: Controller3Name,
-    /// `controller.rate` \[Hz\]
-    pub rate: f64,
-    /// `controller.input`: the constant input of `open-loop`, `[T, F_x, F_y, tau_z, f_m, f_l,
-    /// f_e]` [N, N m].
-    pub input: [f64; 7],
-    /// `[controller.model]`: the parameters the controller believes.
-    pub model: Nominal3Section,
-}
-
-impl Default for Controller3Settings {
-    fn default() -> Self {
-        Self { kind: Controller3Name::Paper, rate: defaults::RATE, input: [0.0; 7], model: Nominal3Section::default() }
-    }
-}
-
-impl ExtraKeys for Controller3Settings {
-    const KEYS: &'static [&'static str] = &["kind", "rate", "input", "model"];
-    const FIRST: bool = true;
-    fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, key: &str, map: &mut A) -> Result<(), A::Error> {
-        match key {
-            "kind" => self.kind = map.next_value()?,
-            "rate" => self.rate = map.next_value()?,
-            "input" => self.input = map.next_value()?,
-            _ => self.model = map.next_value()?,
-        }
-        Ok(())
-    }
-}
+/// The keys of a 3-D `[controller]` besides the gains: the planar ones with the 3-D open-loop
+/// input `[T, F_x, F_y, tau_z, f_m, f_l, f_e]` and 3-vector inertias in `[controller.model]`.
+pub type Controller3Settings = crate::scenario::ControllerSettings<7, [f64; 3]>;
 
 /// `[controller.model]` of a 3-D scenario: the planar section with 3-vector inertias.
 pub type Nominal3Section = NominalSection<[f64; 3]>;
@@ -649,6 +600,7 @@ impl Scenario3 {
         v.positive("controller.rate", k.rate);
         gains.validate(&mut v);
         k.model.validate(&mut v);
+        k.validate_laws(&mut v);
         for (i, x) in k.input.iter().enumerate() {
             v.finite(&format!("controller.input[{i}]"), *x);
         }
@@ -682,13 +634,24 @@ impl Scenario3 {
             f_c: or_initial(&r.f_c, 0.0),
         };
         let nominal = k.model.apply(&params);
+        let wall = f.contact.plane();
+        let mut controller = k.controller(gains, &nominal, a.core);
+        // the interaction laws push on the scenario's wall (its plane at t = 0; the contract's
+        // default plane without a contact law)
+        controller.wall = WallFrame::new(Vector3::from(f.contact.wall_normal), f.contact.point_at(0.0));
+        if let ControllerKind3::ObserverForce(g) = &mut controller.kind {
+            // observer-force's RLS assumes the wall's position known (as in the plane)
+            if g.wall_x.is_nan() {
+                g.wall_x = controller.wall.offset;
+            }
+        }
         let scn = Scenario3 {
             name: f.name.clone().unwrap_or_else(|| default_name.to_string()),
             duration: f.duration,
             params,
-            wall: f.contact.plane(),
+            wall,
             nominal,
-            controller: k.controller(gains, &nominal, a.core),
+            controller,
             controller_kind: k.kind,
             gains: *gains,
             input: Input3::from_array(k.input),
@@ -713,7 +676,7 @@ impl Scenario3 {
     }
 }
 
-impl Controller3Settings {
+impl crate::scenario::ControllerSettings<7, [f64; 3]> {
     /// The shipped 3-D controller the file names. The one conversion of `[controller]`: one set
     /// of star gains into the two nested saturations (levels eps_m for the arm, eps for the
     /// position, componentwise in 3-D), the nominal masses inside each law, the kappa_m sign as a
@@ -731,8 +694,14 @@ impl Controller3Settings {
             Controller3Name::Paper => ControllerKind3::Paper,
             Controller3Name::VtolBaseline => ControllerKind3::VtolBaseline,
             Controller3Name::OpenLoop => ControllerKind3::OpenLoop(Input3::from_array(self.input)),
+            Controller3Name::PaperIntegral => ControllerKind3::PaperIntegral(self.integral),
+            Controller3Name::Impedance => ControllerKind3::Impedance(self.impedance),
+            Controller3Name::EnergyTank => ControllerKind3::EnergyTank(self.energy_tank),
+            Controller3Name::Admittance => ControllerKind3::Admittance(self.admittance),
+            Controller3Name::HybridForce => ControllerKind3::HybridForce(self.hybrid),
+            Controller3Name::ObserverForce => ControllerKind3::ObserverForce(self.observer),
         };
-        ShippedController3 { kind, laws }
+        ShippedController3::new(kind, laws)
     }
 }
 
