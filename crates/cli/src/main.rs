@@ -47,6 +47,10 @@ enum Command {
         /// Write into DIR even if it holds files that are not an earlier aeroarm result.
         #[arg(long)]
         force: bool,
+        /// Also write trajectory.mcap (ROS 2 messages, CDR; with metadata.yaml DIR is a rosbag2
+        /// bag: docs/ros2.md), as the scenario's `[output] mcap = true` does.
+        #[arg(long)]
+        mcap: bool,
     },
     /// Redraw the figures of a finished run from DIR/trajectory.csv and DIR/summary.json.
     ///
@@ -227,12 +231,12 @@ fn main() -> ExitCode {
         interrupt::install();
     }
     let result = match cli.command {
-        Command::Run { scenario, out, quiet, no_plots, no_view, force } => {
-            cmd_run(&scenario, &out, quiet, Outputs { plots: !no_plots, view: !no_view }, force)
+        Command::Run { scenario, out, quiet, no_plots, no_view, force, mcap } => {
+            cmd_run(&scenario, &out, quiet, Outputs { plots: !no_plots, view: !no_view, mcap }, force)
         }
         Command::Plot { dir, from, to } => cmd_plot(&dir, from, to),
         Command::Compare { scenarios, out, quiet, no_plots, no_view, force } => {
-            cmd_compare(&scenarios, &out, quiet, Outputs { plots: !no_plots, view: !no_view }, force)
+            cmd_compare(&scenarios, &out, quiet, Outputs { plots: !no_plots, view: !no_view, mcap: false }, force)
         }
         Command::Sweep { sweep, out, threads, shard, force, resume } => {
             sweep_cmd::cmd_sweep(&sweep, &out, threads, shard, force, resume)
@@ -321,6 +325,8 @@ pub(crate) struct Outputs {
     pub(crate) plots: bool,
     /// view.html.
     pub(crate) view: bool,
+    /// trajectory.mcap (`--mcap`; the scenario's `[output] mcap` asks for it too).
+    pub(crate) mcap: bool,
 }
 
 fn cmd_run(path: &Path, out: &Path, quiet: bool, outputs: Outputs, force: bool) -> Result<(), CliError> {
@@ -442,8 +448,10 @@ fn run_into(scn: &Scenario, out: &Path, quiet: bool, outputs: Outputs) -> Result
     if outputs.plots {
         keep.extend(aeroarm_plot::FIGURE_COLUMNS);
     }
+    let p = &scn.plant.params;
+    let mcap = output::mcap_recorder(out, outputs.mcap || scn.output.mcap, p.r, p.h)?;
     let mut rec = match output::CsvRecorder::create(out) {
-        Ok(r) => aeroarm_io::Tee(r, aeroarm_io::TrajectoryRecorder::new(&keep)),
+        Ok(r) => aeroarm_io::Tee(aeroarm_io::Tee(r, aeroarm_io::TrajectoryRecorder::new(&keep)), mcap),
         Err(e) => return Err(CliError::Io(format!("cannot write into {}: {e}", out.display()))),
     };
     let (result, wall_time) = with_progress(&scn.name, scn.sim.steps, quiet, |on_progress| {
@@ -460,8 +468,8 @@ fn run_into(scn: &Scenario, out: &Path, quiet: bool, outputs: Outputs) -> Result
     // Trajectory first, then summary.json (the mark of a finished result), then the page and the
     // figures (drawn from the same data, kept in memory).
     let summary = output::Summary::new(scn, &report, wall_time);
-    let aeroarm_io::Tee(csv, kept) = rec;
-    if let Err(e) = csv.finish().and_then(|_| summary.write(out)) {
+    let aeroarm_io::Tee(aeroarm_io::Tee(csv, kept), mcap) = rec;
+    if let Err(e) = csv.finish().and_then(|_| output::finish_mcap(mcap)).and_then(|_| summary.write(out)) {
         return Err(CliError::Io(format!("writing results into {} failed: {e}", out.display())));
     }
     let m = &report.metrics;

@@ -12,6 +12,26 @@ use std::path::Path;
 pub use aeroarm_io::outdir::{check_dir, prepare_dir, DirError, Kind, MARKER};
 pub use aeroarm_io::{write_atomic, CsvRecorder, Summary};
 
+use crate::error::CliError;
+use aeroarm_io::ros2::{Maybe, McapRecorder, Ros2Family};
+
+/// The `trajectory.mcap` recorder of a run into `out` when `on` (`--mcap` or `[output] mcap`),
+/// for an arm mounted at `[r, 0, -h]` in the body (both families' geometry).
+pub fn mcap_recorder<R: Ros2Family>(out: &Path, on: bool, r: f64, h: f64) -> Result<Maybe<McapRecorder<R>>, CliError> {
+    if !on {
+        return Ok(Maybe(None));
+    }
+    let geometry = aeroarm_io::ros2::Geometry { mount: [r, 0.0, 0.0 - h] };
+    McapRecorder::create(out, geometry)
+        .map(|m| Maybe(Some(m)))
+        .map_err(|e| CliError::Io(format!("cannot write {}: {e}", out.join("trajectory.mcap.partial").display())))
+}
+
+/// Close, sync and rename `trajectory.mcap` and write `metadata.yaml`, if the run writes them.
+pub fn finish_mcap<R: Ros2Family>(mcap: Maybe<McapRecorder<R>>) -> std::io::Result<()> {
+    mcap.0.map_or(Ok(()), |m| m.finish().map(|_| ()))
+}
+
 /// Write `dir/summary.json` (a sweep's) atomically: `summary.json.partial`, fsync, rename.
 pub fn write_summary(dir: &Path, value: &serde_json::Value) -> std::io::Result<()> {
     let mut text = serde_json::to_string_pretty(value)?;

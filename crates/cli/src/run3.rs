@@ -12,8 +12,9 @@ use std::path::Path;
 /// its partial name and renamed when complete, then summary.json (the mark of a finished
 /// result). A run that cannot finish leaves the partial file and no summary.
 pub fn run_into3(scn: &Scenario3, out: &Path, quiet: bool, outputs: Outputs) -> Result<(), CliError> {
+    let mcap = output::mcap_recorder(out, outputs.mcap || scn.output.mcap, scn.params.r, scn.params.h)?;
     let mut rec = match output::CsvRecorder::<Row3>::create_with_table(out) {
-        Ok(r) => r,
+        Ok(r) => aeroarm_io::Tee(r, mcap),
         Err(e) => return Err(CliError::Io(format!("cannot write into {}: {e}", out.display()))),
     };
     let (result, wall_time) = crate::with_progress(&scn.name, scn.sim.steps, quiet, |on_progress| {
@@ -27,7 +28,8 @@ pub fn run_into3(scn: &Scenario3, out: &Path, quiet: bool, outputs: Outputs) -> 
         }
     };
     let summary = output::Summary::new3(scn, &report, wall_time);
-    if let Err(e) = rec.finish().and_then(|_| summary.write(out)) {
+    let aeroarm_io::Tee(csv, mcap) = rec;
+    if let Err(e) = csv.finish().and_then(|_| output::finish_mcap(mcap)).and_then(|_| summary.write(out)) {
         return Err(CliError::Io(format!("writing results into {} failed: {e}", out.display())));
     }
     let m = &report.metrics;

@@ -11,6 +11,8 @@
 //!   numbers in [`Spatial3`], `Summary::new3`);
 //! - [`columns3`]: the one column table of a 3-D run's `trajectory.csv` ([`COLUMNS3`], [`Col3`]),
 //!   written by the same [`RowWriter`] / [`CsvRecorder`] (`CsvRecorder::<Row3>::create_with_table`);
+//! - [`ros2`]: the rows as ROS 2 messages (standard types, CDR) and `trajectory.mcap`
+//!   ([`ros2::McapRecorder`], streamed, `.partial` + rename, with rosbag2's `metadata.yaml`);
 //! - [`outdir`]: the output directory (the marker, the checks before writing, the cleaning).
 //!
 //! The CLI, the figures, the viewer, the GIF, the live page's module, the sweep and the
@@ -21,6 +23,7 @@ pub mod columns;
 pub mod columns3;
 pub mod float;
 pub mod outdir;
+pub mod ros2;
 pub mod summary;
 mod summary3;
 pub mod trajectory;

@@ -88,6 +88,8 @@ fn is_result_name(name: &str) -> bool {
     matches!(
         name,
         "trajectory.csv"
+            | "trajectory.mcap"
+            | "metadata.yaml"
             | "summary.json"
             | "view.html"
             | "runs.csv"

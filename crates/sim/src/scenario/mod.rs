@@ -103,6 +103,17 @@ pub struct ScenarioFile {
     /// `[disturbances]` (extension): wind, gusts, pushes.
     #[serde(default)]
     pub disturbances: DisturbanceSection,
+    /// `[output]` (extension): which files a run writes besides trajectory.csv and summary.json.
+    #[serde(default)]
+    pub output: OutputSection,
+}
+
+/// `[output]` (extension, both families; docs/scenario.md, "[output]"): extra files of a run.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(default, deny_unknown_fields)]
+pub struct OutputSection {
+    /// Also write `trajectory.mcap` (ROS 2 messages, docs/ros2.md), as `aeroarm run --mcap`.
+    pub mcap: bool,
 }
 
 /// `[plant]`: `model` plus the core's [`PlantParams`] (Table I defaults), read as one table so
@@ -446,6 +457,8 @@ pub struct Scenario {
     pub stops: Option<aeroarm_core::stops::JointStops<2>>,
     /// Sensors, actuator dynamics, disturbances (each `None` when ideal).
     pub realism: Realism,
+    /// `[output]`: extra files of a run.
+    pub output: OutputSection,
     /// Things that are allowed but probably not meant (e.g. a hover point outside an actuator range).
     pub warnings: Vec<String>,
 }
@@ -585,6 +598,7 @@ impl Scenario {
             limits: f.limits,
             stops: f.plant.extra.stops.stops(),
             warnings: hover_warnings(&plant, &controller, &f.initial.q),
+            output: f.output,
             realism: Realism {
                 sensors: f.sensors.sensors(),
                 force_sensor: f.sensors.force_sensor(),

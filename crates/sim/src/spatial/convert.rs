@@ -406,6 +406,8 @@ fn write_3d(text: &str, origin: &str, scn: &Scenario, file: &ScenarioFile) -> St
             let _ = writeln!(w, "# [disturbances.effector_pulse]   (none)");
         }
     }
+    let _ = writeln!(w, "\n[output]");
+    let _ = writeln!(w, "mcap = {}   # also write trajectory.mcap (docs/ros2.md)", file.output.mcap);
     o
 }
 

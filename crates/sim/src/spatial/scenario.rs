@@ -88,6 +88,9 @@ pub struct Scenario3File {
     /// `[disturbances]`: wind, gusts, pushes.
     #[serde(default)]
     pub disturbances: Disturbance3Section,
+    /// `[output]` (as the planar one): extra files of a run.
+    #[serde(default)]
+    pub output: crate::scenario::OutputSection,
 }
 
 /// `[plant]`: `model` plus the core's [`Params3`] (the contract's defaults).
@@ -700,6 +703,8 @@ pub struct Scenario3 {
     pub stops: Option<aeroarm_core::stops::JointStops<3>>,
     /// Sensors, actuator dynamics, disturbances.
     pub realism: Realism3,
+    /// `[output]`: extra files of a run.
+    pub output: crate::scenario::OutputSection,
     /// Allowed but probably not meant (a hover point outside an actuator range).
     pub warnings: Vec<String>,
 }
@@ -824,6 +829,7 @@ impl Scenario3 {
                 actuators: a.extra.actuators(),
                 disturbances: f.disturbances.disturbances(),
             },
+            output: f.output,
             warnings: Vec::new(),
         };
         Ok(Scenario3 { warnings: hover_warnings3(&scn), ..scn })
