@@ -332,6 +332,26 @@ say "plane_inside.worst_whole_runs" "$(sed -n 's/^worst relative difference over
 say "plane_inside.table2_printed_to_horizon" "$(sed -n 's/^.*scenarios_table2_printed (compared up to its horizon): worst relative difference \(.*\)$/\1/p' "$tmp/last.out")"
 say "plane_inside.every_realism_model" "$(sed -n 's/^.*every realism model: worst relative difference \(.*\)$/\1/p' "$tmp/last.out")"
 
+# --- docs/ros2.md "Size and memory": trajectory.mcap next to the CSV of the docking run, the
+# process's peak RSS with --mcap for a 60 s and a 600 s hover (flat with the run's length) and
+# without it (machine-dependent), and the writer's peak heap at two run lengths
+# (crates/io/tests/mcap_memory.rs prints it; deterministic for a given commit).
+"$bin" run scenarios/docking.toml --out "$tmp/docking_mcap" --no-plots --no-view --mcap -q
+say "mcap.docking.csv_bytes" "$(bytes "$tmp/docking_mcap/trajectory.csv")"
+say "mcap.docking.mcap_bytes" "$(bytes "$tmp/docking_mcap/trajectory.mcap")"
+for d in 60 600; do
+  printf 'duration = %s\n[sim]\noutput_rate = 100.0\n' "$d" >"$tmp/hover_$d.toml"
+  timed "$bin" run "$tmp/hover_$d.toml" --out "$tmp/hover_mcap_$d" --no-plots --no-view --mcap -q
+  say "mcap.hover_${d}s.rss_kb [machine]" "$RSS"
+  say "mcap.hover_${d}s.mcap_bytes" "$(bytes "$tmp/hover_mcap_$d/trajectory.mcap")"
+  rm -f "$tmp/hover_mcap_$d/trajectory.mcap"
+done
+timed "$bin" run "$tmp/hover_600.toml" --out "$tmp/hover_plain_600" --no-plots --no-view -q
+say "mcap.hover_600s_without.rss_kb [machine]" "$RSS"
+cargo test --release -p aeroarm-io --test mcap_memory -- --nocapture >"$tmp/last.out" 2>"$tmp/last.err" || {
+  echo "numbers.sh: failed: mcap_memory" >&2; cat "$tmp/last.out" "$tmp/last.err" >&2; exit 1; }
+say "mcap.writer_peak_heap" "$(sed -n 's/^peak heap: //p' "$tmp/last.err")"
+
 # --- docs/benchmark.md: the shipped bench's table (results.md, deterministic) and its wall time.
 if [ "$quick" = 0 ]; then
   timed "$bin" bench campaigns/bench_interaction.toml --out "$tmp/bench"
