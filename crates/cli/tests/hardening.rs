@@ -261,7 +261,7 @@ fn error_messages_are_exact() {
             "duration = 1.0\n[controler]\nkind = \"paper\"\n",
             "error: {F}: TOML parse error at line 2, column 2\n  |\n2 | [controler]\n  |  ^^^^^^^^^\nunknown field \
              `controler`, expected one of `name`, `duration`, `plant`, `actuators`, `initial`, `contact`, `controller`, \
-             `reference`, `sim`, `limits`, `sensors`, `disturbances`\nunknown key `controler` at the top level; did you \
+             `reference`, `sim`, `limits`, `sensors`, `disturbances`, `output`\nunknown key `controler` at the top level; did you \
              mean `controller`?\n",
         ),
         (

@@ -45,9 +45,8 @@ fn peak_of(dir: &std::path::Path, rows: &[Row], n: usize) -> (usize, u64) {
     let base = LIVE.load(SeqCst);
     PEAK.store(base, SeqCst);
     let mut rec = McapRecorder::<Row>::create(dir, Geometry { mount: [0.15, 0.0, 0.0] }).unwrap();
-    let mut row = rows[0].clone();
     for i in 0..n {
-        row.clone_from(&rows[i % rows.len()]);
+        let mut row = rows[i % rows.len()];
         row.t = i as f64 / 100.0;
         rec.record(&row).unwrap();
     }
