@@ -48,6 +48,10 @@ enum Command {
         /// Write into DIR even if it holds files that are not an earlier aeroarm result.
         #[arg(long)]
         force: bool,
+        /// Also write trajectory.mcap (ROS 2 messages, CDR; with metadata.yaml DIR is a rosbag2
+        /// bag: docs/ros2.md), as the scenario's `[output] mcap = true` does.
+        #[arg(long)]
+        mcap: bool,
     },
     /// Redraw the figures of a finished run from DIR/trajectory.csv and DIR/summary.json.
     ///
@@ -228,12 +232,12 @@ fn main() -> ExitCode {
         interrupt::install();
     }
     let result = match cli.command {
-        Command::Run { scenario, out, quiet, no_plots, no_view, force } => {
-            cmd_run(&scenario, &out, quiet, Outputs { plots: !no_plots, view: !no_view }, force)
+        Command::Run { scenario, out, quiet, no_plots, no_view, force, mcap } => {
+            cmd_run(&scenario, &out, quiet, Outputs { plots: !no_plots, view: !no_view, mcap }, force)
         }
         Command::Plot { dir, from, to } => cmd_plot(&dir, from, to),
         Command::Compare { scenarios, out, quiet, no_plots, no_view, force } => {
-            cmd_compare(&scenarios, &out, quiet, Outputs { plots: !no_plots, view: !no_view }, force)
+            cmd_compare(&scenarios, &out, quiet, Outputs { plots: !no_plots, view: !no_view, mcap: false }, force)
         }
         Command::Sweep { sweep, out, threads, shard, force, resume } => {
             sweep_cmd::cmd_sweep(&sweep, &out, threads, shard, force, resume)
@@ -329,6 +333,8 @@ pub(crate) struct Outputs {
     pub(crate) plots: bool,
     /// view.html.
     pub(crate) view: bool,
+    /// trajectory.mcap (`--mcap`; the scenario's `[output] mcap` asks for it too).
+    pub(crate) mcap: bool,
 }
 
 fn cmd_run(path: &Path, out: &Path, quiet: bool, outputs: Outputs, force: bool) -> Result<(), CliError> {

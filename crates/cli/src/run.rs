@@ -16,7 +16,7 @@ pub(crate) trait RunScenario {
     /// The plant family.
     type F: RunFamily<Row = Self::Row>;
     /// Its output row (trajectory.csv's table).
-    type Row: aeroarm_io::Tabled;
+    type Row: aeroarm_io::Tabled + aeroarm_io::ros2::Ros2Family;
     /// What is kept in memory while the rows stream, for the pictures.
     type Keep: Recorder<Self::Row>;
     /// The scenario's name.
@@ -27,6 +27,10 @@ pub(crate) trait RunScenario {
     fn span(&self) -> (f64, u64);
     /// Things that are allowed but probably not meant.
     fn warnings(&self) -> &[String];
+    /// `[output] mcap` of the file (`--mcap` also asks for trajectory.mcap).
+    fn mcap(&self) -> bool;
+    /// The arm's mount `(r, h)` \[m\] in the body: at `[r, 0, -h]` (trajectory.mcap's frames).
+    fn arm_mount(&self) -> (f64, f64);
     /// The keeper of the rows the pictures `outputs` asks for need.
     fn keep(outputs: Outputs) -> Self::Keep;
     /// Simulate, rows to `rec`.
@@ -60,8 +64,10 @@ pub(crate) trait RunScenario {
 pub(crate) fn run_into<S: RunScenario>(scn: &S, out: &Path, quiet: bool, outputs: Outputs) -> Result<(), CliError> {
     // The rows stream to trajectory.csv; what the pictures draw is kept in memory too where the
     // family draws from memory (bounded: aeroarm_io::MAX_MEMORY_ROWS), so nothing re-reads it.
+    let (r, h) = scn.arm_mount();
+    let mcap = output::mcap_recorder(out, outputs.mcap || scn.mcap(), r, h)?;
     let mut rec = match output::CsvRecorder::<S::Row>::create_with_table(out) {
-        Ok(r) => aeroarm_io::Tee(r, S::keep(outputs)),
+        Ok(csv) => aeroarm_io::Tee(aeroarm_io::Tee(csv, S::keep(outputs)), mcap),
         Err(e) => return Err(CliError::Io(format!("cannot write into {}: {e}", out.display()))),
     };
     let (duration, steps) = scn.span();
@@ -79,8 +85,8 @@ pub(crate) fn run_into<S: RunScenario>(scn: &S, out: &Path, quiet: bool, outputs
     // Trajectory first, then summary.json (the mark of a finished result), then the page and the
     // figures.
     let summary = scn.summary(&report, wall_time);
-    let aeroarm_io::Tee(csv, kept) = rec;
-    if let Err(e) = csv.finish().and_then(|_| summary.write(out)) {
+    let aeroarm_io::Tee(aeroarm_io::Tee(csv, kept), mcap) = rec;
+    if let Err(e) = csv.finish().and_then(|_| output::finish_mcap(mcap)).and_then(|_| summary.write(out)) {
         return Err(CliError::Io(format!("writing results into {} failed: {e}", out.display())));
     }
     if !crate::report_events_and_stop(scn.name(), out, &summary, report.stop.as_ref()) && !quiet {
@@ -115,6 +121,12 @@ impl RunScenario for Scenario {
     }
     fn warnings(&self) -> &[String] {
         &self.warnings
+    }
+    fn mcap(&self) -> bool {
+        self.output.mcap
+    }
+    fn arm_mount(&self) -> (f64, f64) {
+        (self.plant.params.r, self.plant.params.h)
     }
     fn keep(outputs: Outputs) -> Self::Keep {
         let mut keep: Vec<aeroarm_io::Col> = Vec::new();
@@ -183,6 +195,12 @@ impl RunScenario for Scenario3 {
     }
     fn warnings(&self) -> &[String] {
         &self.warnings
+    }
+    fn mcap(&self) -> bool {
+        self.output.mcap
+    }
+    fn arm_mount(&self) -> (f64, f64) {
+        (self.params.r, self.params.h)
     }
     /// The 3-D pictures read the files back ([`view::write_run_pictures_3d`]).
     fn keep(_: Outputs) -> Self::Keep {

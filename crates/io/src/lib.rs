@@ -14,6 +14,8 @@
 //! - [`columns_mr`]: the multirotor run's column table ([`columns_mr::COLUMNS_MR`], expanded per
 //!   scenario by [`columns_mr::TableMr`], written by [`columns_mr::CsvRecorderMr`]) and
 //!   [`summary_mr`] its `summary.json` part;
+//! - [`ros2`]: the rows as ROS 2 messages (standard types, CDR) and `trajectory.mcap`
+//!   ([`ros2::McapRecorder`], streamed, `.partial` + rename, with rosbag2's `metadata.yaml`);
 //! - [`outdir`]: the output directory (the marker, the checks before writing, the cleaning).
 //!
 //! The CLI, the figures, the viewer, the GIF, the live page's module, the sweep and the
@@ -25,6 +27,7 @@ pub mod columns3;
 pub mod columns_mr;
 pub mod float;
 pub mod outdir;
+pub mod ros2;
 pub mod summary;
 mod summary3;
 pub mod summary_mr;

@@ -86,6 +86,9 @@ pub struct Scenario3File {
     /// `[disturbances]`: wind, gusts, pushes.
     #[serde(default)]
     pub disturbances: DisturbanceSection<3>,
+    /// `[output]` (as the planar one): extra files of a run.
+    #[serde(default)]
+    pub output: crate::scenario::OutputSection,
 }
 
 /// `[plant]`: `model` plus the core's [`Params3`] (the contract's defaults).
@@ -534,6 +537,8 @@ pub struct Scenario3 {
     pub stops: Option<aeroarm_core::stops::JointStops<3>>,
     /// Sensors, actuator dynamics, disturbances.
     pub realism: crate::realism::Realism<aeroarm_core::family::Spatial>,
+    /// `[output]`: extra files of a run.
+    pub output: crate::scenario::OutputSection,
     /// Allowed but probably not meant (a hover point outside an actuator range).
     pub warnings: Vec<String>,
 }
@@ -670,6 +675,7 @@ impl Scenario3 {
                 actuators: a.extra.actuators(),
                 disturbances: f.disturbances.disturbances(),
             },
+            output: f.output,
             warnings: Vec::new(),
         };
         Ok(Scenario3 { warnings: hover_warnings3(&scn), ..scn })
