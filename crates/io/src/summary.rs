@@ -4,12 +4,30 @@
 
 use crate::Error;
 use aeroarm_core::control::ControllerKind;
-use aeroarm_sim::runner::{RunReport, StopKind};
+use aeroarm_sim::engine::RunFamily;
+use aeroarm_sim::runner::{CommonMetrics, RunReport, StopKind};
+use aeroarm_sim::scenario::SimConfig;
 use aeroarm_sim::scenario::Scenario;
 use serde::{Deserialize, Deserializer, Serialize};
 use std::path::Path;
 
 pub use crate::summary3::{monitor_events3, FinalState3, Joints3, PerInput3, Spatial3, VC_BELOW_ARM_HANDLING};
+
+/// What the common part of a summary takes from the scenario ([`Summary::common`]).
+pub(crate) struct RunFacts<'a> {
+    /// The scenario's name.
+    pub name: &'a str,
+    /// Its duration \[s\].
+    pub duration: f64,
+    /// Its timing.
+    pub sim: &'a SimConfig,
+    /// Whether the law is closed-loop (Prop. 1's `prop1_bound_held` is `null` for open loop).
+    pub closed_loop: bool,
+    /// The scenario's warnings.
+    pub warnings: &'a [String],
+    /// The always-on monitor's events.
+    pub monitor_events: Vec<MonitorEvent>,
+}
 
 /// How a run ended (`summary.json`'s `status`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -287,7 +305,7 @@ theta_c = arg(v_c) - sign(f_e) pi/2; the force R(theta_c)[-f_e, T_c - f_m] then 
 /// `saturation_*` and `wall_x` at the top level (where a planar summary has always had them;
 /// `Some` in a planar summary, absent from another family's); the 3-D part is `spatial`
 /// ([`Spatial3`], absent from a planar summary).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[allow(missing_docs)]
 pub struct Summary {
     /// Actuator ranges `[lo, hi]` \[N\].
@@ -422,12 +440,14 @@ impl Summary {
     pub fn new(scn: &Scenario, rep: &RunReport, wall_time: f64) -> Self {
         let m = &rep.metrics;
         let p = &scn.plant.params;
-        let steps = scn.sim.steps;
-        let closed_loop = !matches!(scn.controller.kind, ControllerKind::OpenLoop(_));
-        let per_time = |x: f64| if wall_time > 0.0 { x / wall_time } else { f64::INFINITY };
-        let monitor_events = MonitorEvent::of(rep);
-        let mut warnings = scn.warnings.clone();
-        warnings.extend(monitor_events.iter().filter(|e| e.ran_on).map(|e| e.message.clone()));
+        let run = RunFacts {
+            name: &scn.name,
+            duration: scn.duration,
+            sim: &scn.sim,
+            closed_loop: !matches!(scn.controller.kind, ControllerKind::OpenLoop(_)),
+            warnings: &scn.warnings,
+            monitor_events: MonitorEvent::of(rep),
+        };
         Summary {
             actuators: Some(PerInput {
                 thrust: scn.controller.limits.thrust.into(),
@@ -435,19 +455,9 @@ impl Summary {
                 f_m: scn.controller.limits.f_m.into(),
                 f_e: scn.controller.limits.f_e.into(),
             }),
-            assumption_15_first_t: m.assumption_15_first_t,
-            assumption_15_violations: m.assumption_15_violations,
             contact_model: scn.contact.model.as_str().into(),
-            contact_onsets: m.contact_onsets,
-            contact_switches: rep.stats.switches,
-            control_samples: rep.samples,
             controller: scn.controller_kind.as_str().into(),
-            derivative_evaluations: rep.stats.evaluations,
-            duration: scn.duration,
-            final_in_contact: rep.final_in_contact,
-            final_position_error: m.final_position_error,
             final_state: Some(FinalState::from_state(&rep.final_state)),
-            free_flight: Phase::of(&m.free_flight),
             geometry: Some(Geometry {
                 r: p.r,
                 h: p.h,
@@ -457,6 +467,48 @@ impl Summary {
                 wall_point: None,
                 wall_x: scn.contact.wall_x(),
             }),
+            kappa_m_sign: scn.gains.kappa_m_sign.as_str().into(),
+            max_abs_f_e: m.max_abs_f_e,
+            max_abs_f_m: m.max_abs_f_m,
+            max_abs_theta: Some(m.max_abs_theta),
+            model: scn.plant.model.as_str().into(),
+            saturation_first_t: Some(PerInput::from_array(m.saturation_first_t)),
+            saturation_fraction: Some(PerInput::from_array(m.saturation_fraction)),
+            saturation_seconds: Some(PerInput::from_array(m.saturation_seconds)),
+            vc_below_fe_first_t: m.vc_below_fe_first_t,
+            vc_below_fe_handling: VC_BELOW_FE_HANDLING.into(),
+            vc_below_fe_max_excess: m.vc_below_fe_max_excess,
+            vc_below_fe_samples: m.vc_below_fe_samples,
+            wall_x: Some(scn.contact.wall_x_at(0.0)),
+            ..Summary::common(rep, &m.common, run, wall_time)
+        }
+    }
+
+    /// The common part of every family's summary (the family's constructor sets the rest):
+    /// status and stop, timing, the integrator's counts, contact, the interaction metrics, the
+    /// position errors, the arm forces and Prop. 1's numbers from the run's [`CommonMetrics`],
+    /// and the warnings with the monitor's events that ran on.
+    pub(crate) fn common<F: RunFamily, const M: usize>(
+        rep: &RunReport<F>,
+        m: &CommonMetrics<M>,
+        run: RunFacts<'_>,
+        wall_time: f64,
+    ) -> Self {
+        let steps = run.sim.steps;
+        let per_time = |x: f64| if wall_time > 0.0 { x / wall_time } else { f64::INFINITY };
+        let mut warnings = run.warnings.to_vec();
+        warnings.extend(run.monitor_events.iter().filter(|e| e.ran_on).map(|e| e.message.clone()));
+        Summary {
+            assumption_15_first_t: m.assumption_15_first_t,
+            assumption_15_violations: m.assumption_15_violations,
+            contact_onsets: m.contact_onsets,
+            contact_switches: rep.stats.switches,
+            control_samples: rep.samples,
+            derivative_evaluations: rep.stats.evaluations,
+            duration: run.duration,
+            final_in_contact: rep.final_in_contact,
+            final_position_error: m.final_position_error,
+            free_flight: Phase::of(&m.free_flight),
             in_contact: Phase::of(&m.in_contact),
             interaction: Interaction {
                 contact_releases: m.contact_releases,
@@ -466,43 +518,30 @@ impl Summary {
                 time_to_steady_contact: m.time_to_steady_contact(),
                 arm_energy: m.arm_energy,
             },
-            integrator: scn.sim.integrator.as_str().into(),
+            integrator: run.sim.integrator.as_str().into(),
             integrator_steps: rep.stats.steps,
-            kappa_m_sign: scn.gains.kappa_m_sign.as_str().into(),
-            max_abs_f_e: m.max_abs_f_e,
-            max_abs_f_m: m.max_abs_f_m,
-            max_abs_theta: Some(m.max_abs_theta),
             max_arm_force: m.max_arm_force,
             max_arm_force_commanded: m.max_arm_force_commanded,
             max_f_c: m.max_f_c,
             max_position_error: m.max_position_error,
-            model: scn.plant.model.as_str().into(),
-            monitor_events,
-            prop1_bound_held: (closed_loop && m.prop1_applies()).then(|| m.prop1_bound_held()),
+            monitor_events: run.monitor_events,
+            prop1_bound_held: (run.closed_loop && m.prop1_applies()).then(|| m.prop1_bound_held()),
             prop1_force_bound: m.prop1_force_bound,
             prop1_ratio: m.prop1_ratio(),
             prop1_ratio_commanded: m.prop1_ratio_commanded(),
-            real_time_factor: per_time(scn.duration),
+            real_time_factor: per_time(run.duration),
             rejected_steps: rep.stats.rejected,
             rows: rep.rows,
-            saturation_first_t: Some(PerInput::from_array(m.saturation_first_t)),
-            saturation_fraction: Some(PerInput::from_array(m.saturation_fraction)),
-            saturation_seconds: Some(PerInput::from_array(m.saturation_seconds)),
-            scenario: scn.name.clone(),
-            spatial: None,
+            scenario: run.name.to_string(),
             status: rep.stop.as_ref().map(|s| s.kind).into(),
             steps,
             steps_per_s: per_time(steps as f64),
             stop: rep.stop.as_ref().map(|s| StopInfo { reason: s.reason.clone(), t: s.t }),
             t_end: rep.t_end,
             time_in_contact: m.time_in_contact,
-            vc_below_fe_first_t: m.vc_below_fe_first_t,
-            vc_below_fe_handling: VC_BELOW_FE_HANDLING.into(),
-            vc_below_fe_max_excess: m.vc_below_fe_max_excess,
-            vc_below_fe_samples: m.vc_below_fe_samples,
             wall_clock_s: wall_time,
-            wall_x: Some(scn.contact.wall_x_at(0.0)),
             warnings,
+            ..Summary::default()
         }
     }
 

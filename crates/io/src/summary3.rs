@@ -11,7 +11,7 @@
 //! `spatial.actuators`), `wall_x`. `geometry` has r, h, c and, instead of the planar `wall_x`
 //! (null), the plane: `wall_point`, `wall_normal` (absent without a wall) and `wall_moving`.
 
-use crate::summary::{num, Geometry, Interaction, MonitorEvent, Phase, StopInfo, Summary};
+use crate::summary::{num, Geometry, MonitorEvent, RunFacts, Summary};
 use aeroarm_core::spatial::{idx3, q_of};
 use aeroarm_sim::spatial::{RunReport3, Scenario3};
 use serde::{Deserialize, Serialize};
@@ -168,12 +168,14 @@ impl Summary {
     pub fn new3(scn: &Scenario3, rep: &RunReport3, wall_time: f64) -> Self {
         let m = &rep.metrics;
         let p = &scn.params;
-        let steps = scn.sim.steps;
-        let closed_loop = scn.controller_kind != aeroarm_sim::spatial::scenario::Controller3Name::OpenLoop;
-        let per_time = |x: f64| if wall_time > 0.0 { x / wall_time } else { f64::INFINITY };
-        let monitor_events = monitor_events3(rep);
-        let mut warnings = scn.warnings.clone();
-        warnings.extend(monitor_events.iter().filter(|e| e.ran_on).map(|e| e.message.clone()));
+        let run = RunFacts {
+            name: &scn.name,
+            duration: scn.duration,
+            sim: &scn.sim,
+            closed_loop: scn.controller_kind != aeroarm_sim::spatial::scenario::Controller3Name::OpenLoop,
+            warnings: &scn.warnings,
+            monitor_events: monitor_events3(rep),
+        };
         let l = &scn.actuator_limits;
         let x = &rep.final_state;
         let (q, qd) = q_of(x);
@@ -204,20 +206,8 @@ impl Summary {
             saturation_seconds: PerInput3::from_array(m.saturation_seconds),
         };
         Summary {
-            actuators: None,
-            assumption_15_first_t: m.assumption_15_first_t,
-            assumption_15_violations: m.assumption_15_violations,
             contact_model: scn.contact.model.as_str().into(),
-            contact_onsets: m.contact_onsets,
-            contact_switches: rep.stats.switches,
-            control_samples: rep.samples,
             controller: scn.controller_kind.as_str().into(),
-            derivative_evaluations: rep.stats.evaluations,
-            duration: scn.duration,
-            final_in_contact: rep.final_in_contact,
-            final_position_error: m.final_position_error,
-            final_state: None,
-            free_flight: Phase::of(&m.free_flight),
             geometry: Some(Geometry {
                 r: p.r,
                 h: p.h,
@@ -227,52 +217,16 @@ impl Summary {
                 wall_point: wall.then(|| scn.wall.point.into()),
                 wall_x: None,
             }),
-            in_contact: Phase::of(&m.in_contact),
-            integrator: scn.sim.integrator.as_str().into(),
-            integrator_steps: rep.stats.steps,
-            interaction: Interaction {
-                contact_releases: m.contact_releases,
-                first_contact_t: m.first_contact_t,
-                force_rmse: m.force_error.rms(),
-                peak_impact_force: m.peak_impact_force,
-                time_to_steady_contact: m.time_to_steady_contact(),
-                arm_energy: m.arm_energy,
-            },
             kappa_m_sign: scn.gains.kappa_m_sign.as_str().into(),
             max_abs_f_e: m.max_abs_arm[2],
             max_abs_f_m: m.max_abs_arm[0],
-            max_abs_theta: None,
-            max_arm_force: m.max_arm_force,
-            max_arm_force_commanded: m.max_arm_force_commanded,
-            max_f_c: m.max_f_c,
-            max_position_error: m.max_position_error,
             model: aeroarm_sim::spatial::MODEL_3D.into(),
-            monitor_events,
-            prop1_bound_held: (closed_loop && m.prop1_applies()).then(|| m.prop1_bound_held()),
-            prop1_force_bound: m.prop1_force_bound,
-            prop1_ratio: m.prop1_ratio(),
-            prop1_ratio_commanded: m.prop1_ratio_commanded(),
-            real_time_factor: per_time(scn.duration),
-            rejected_steps: rep.stats.rejected,
-            rows: rep.rows,
-            saturation_first_t: None,
-            saturation_fraction: None,
-            saturation_seconds: None,
-            scenario: scn.name.clone(),
             spatial: Some(spatial),
-            status: rep.stop.as_ref().map(|s| s.kind).into(),
-            steps,
-            steps_per_s: per_time(steps as f64),
-            stop: rep.stop.as_ref().map(|s| StopInfo { reason: s.reason.clone(), t: s.t }),
-            t_end: rep.t_end,
-            time_in_contact: m.time_in_contact,
             vc_below_fe_first_t: m.vc_below_arm_first_t,
             vc_below_fe_handling: VC_BELOW_ARM_HANDLING.into(),
             vc_below_fe_max_excess: m.vc_below_arm_max_excess,
             vc_below_fe_samples: m.vc_below_arm_samples,
-            wall_clock_s: wall_time,
-            wall_x: None,
-            warnings,
+            ..Summary::common(rep, &m.common, run, wall_time)
         }
     }
 
