@@ -136,8 +136,8 @@ fn bad_3d_input_is_exit_2_with_nothing_written() {
             "`initial.q` has 3 entries: expected an array of length 9",
         ),
         (
-            "duration = 1.0\n[plant]\nmodel = \"full-3d\"\n[controller]\nkind = \"impedance\"\n",
-            "unknown variant `impedance`",
+            "duration = 1.0\n[plant]\nmodel = \"full-3d\"\n[controller.hybrid]\nlimit = -1.0\n",
+            "controller.hybrid.limit",
         ),
     ] {
         let scn = write(tmp.path(), "bad.toml", text);
@@ -244,10 +244,16 @@ fn convert_writes_a_3d_scenario_that_runs_and_refuses_what_does_not_convert() {
     assert!(aeroarm(&["convert", p, "--to-3d", "--out", f, "--force"]).status.success());
     let o = aeroarm(&["validate", f]);
     assert!(o.status.success(), "{}", stderr(&o));
-    // refused: the reduced model, an interaction law; a 3-D file; a missing --to-3d
+    // an interaction law converts with its table
+    let imp = tmp.path().join("impedance_3d.toml");
+    assert!(aeroarm(&["convert", root.join("scenarios/impedance.toml").to_str().unwrap(), "--to-3d", "--out", imp.to_str().unwrap()])
+        .status
+        .success());
+    assert!(std::fs::read_to_string(&imp).unwrap().contains("[controller.impedance]"));
+    assert!(aeroarm(&["validate", imp.to_str().unwrap()]).status.success());
+    // refused: the reduced model; a 3-D file; a missing --to-3d
     for (src, needle) in [
         ("scenarios/docking_reduced.toml", "plant.model = \"reduced\""),
-        ("scenarios/impedance.toml", "controller.kind = \"impedance\" has no 3-D law; the kinds that convert: paper"),
         ("scenarios/3d/hover_3d.toml", "already a 3-D scenario"),
     ] {
         let out = tmp.path().join("refused.toml");
