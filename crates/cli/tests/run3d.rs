@@ -246,9 +246,15 @@ fn convert_writes_a_3d_scenario_that_runs_and_refuses_what_does_not_convert() {
     assert!(o.status.success(), "{}", stderr(&o));
     // an interaction law converts with its table
     let imp = tmp.path().join("impedance_3d.toml");
-    assert!(aeroarm(&["convert", root.join("scenarios/impedance.toml").to_str().unwrap(), "--to-3d", "--out", imp.to_str().unwrap()])
-        .status
-        .success());
+    assert!(aeroarm(&[
+        "convert",
+        root.join("scenarios/impedance.toml").to_str().unwrap(),
+        "--to-3d",
+        "--out",
+        imp.to_str().unwrap()
+    ])
+    .status
+    .success());
     assert!(std::fs::read_to_string(&imp).unwrap().contains("[controller.impedance]"));
     assert!(aeroarm(&["validate", imp.to_str().unwrap()]).status.success());
     // refused: the reduced model; a 3-D file; a missing --to-3d
