@@ -267,7 +267,7 @@ fn error_messages_are_exact() {
         (
             "duration = 1.0\n[plant]\nmodel = \"fancy\"\n",
             "error: {F}: invalid scenario:\n  - line 3, column 9: plant.model = \"fancy\": a plant family's model: \
-             `full`, `reduced` (planar) or `full-3d` (3-D)\n",
+             `full`, `reduced` (planar), `full-3d` (3-D) or `multirotor` (multirotor)\n",
         ),
         (
             "[plant]\nmodel = \"full\"\n",

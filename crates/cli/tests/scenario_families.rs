@@ -47,7 +47,7 @@ fn wrong_lengths_and_other_families_exit_2_and_write_nothing() {
         ),
         (
             "duration = 1.0\n[plant]\nmodel = \"fancy\"\n",
-            &["line 3, column 9", "`full`, `reduced` (planar) or `full-3d` (3-D)"],
+            &["line 3, column 9", "`full`, `reduced` (planar), `full-3d` (3-D) or `multirotor` (multirotor)"],
         ),
     ];
     for (i, (text, needles)) in cases.iter().enumerate() {

@@ -32,7 +32,8 @@ impl Rng {
 }
 
 fn random_inertia(rng: &mut Rng) -> Inertia {
-    let d = Vector3::new(rng.range(0.01, 0.05), rng.range(0.01, 0.05), rng.range(0.01, 0.05));
+    // principal moments in [0.02, 0.035]: any two sum past the third (a physical body)
+    let d = Vector3::new(rng.range(0.02, 0.035), rng.range(0.02, 0.035), rng.range(0.02, 0.035));
     let rot = Rotation3::from_scaled_axis(rng.vec(1.0));
     Inertia {
         mass: rng.range(0.1, 1.0),

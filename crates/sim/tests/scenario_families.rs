@@ -184,7 +184,7 @@ fn a_3d_file_without_its_model_is_told_to_write_it() {
 
 #[test]
 fn an_unknown_model_lists_every_familys_models() {
-    let list = "`full`, `reduced` (planar) or `full-3d` (3-D)";
+    let list = "`full`, `reduced` (planar), `full-3d` (3-D) or `multirotor` (multirotor)";
     assert_eq!(Family::model_list(), list);
     for (model, near) in [("fancy", None), ("full3d", Some("full-3d")), ("reduce", Some("reduced"))] {
         let text = format!("duration = 1.0\n[plant]\nmodel = \"{model}\"\n");

@@ -52,7 +52,7 @@ impl Family {
         Family::ALL.into_iter().find(|f| f.models().contains(&model))
     }
 
-    /// Every family's models, for messages: "`full`, `reduced` (planar) or `full-3d` (3-D)".
+    /// Every family's models, for messages: "`full`, `reduced` (planar), `full-3d` (3-D) or `multirotor` (multirotor)".
     pub fn model_list() -> String {
         let parts: Vec<String> = Family::ALL
             .iter()
