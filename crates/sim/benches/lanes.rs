@@ -22,9 +22,9 @@ use aeroarm_core::spatial::model::Plant3;
 use aeroarm_core::spatial::{Input3, State3};
 use aeroarm_sim::batch::{rk4_step, run_lanes_with, Builds, Isa, LaneJob, LaneWidth, StepIn};
 use aeroarm_sim::integrate::{Integrator, Rk4};
-use aeroarm_sim::spatial::{Model3, Scenario3};
 use aeroarm_sim::runner::{Model, NullRecorder, SimData};
 use aeroarm_sim::scenario::{set_dotted, Scenario};
+use aeroarm_sim::spatial::{Model3, Scenario3};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use std::hint::black_box;
 use std::time::Duration;
@@ -155,6 +155,9 @@ where
     }
 }
 
+/// One build's batched step over the 8 states.
+type Step = Box<dyn FnMut() -> f64>;
+
 fn step3(c: &mut Criterion<common::ThreadCpuTime>) {
     let models = samples3(8, 1.0);
     let plants: Vec<Plant3> = models.iter().map(|m| m.plant).collect();
@@ -172,8 +175,7 @@ fn step3(c: &mut Criterion<common::ThreadCpuTime>) {
     let mut g = c.benchmark_group("rk4_step_3d_x8");
     g.throughput(Throughput::Elements(8));
     g.bench_function("scalar", |b| {
-        let systems: Vec<_> =
-            plants.iter().map(|p| common3d::Held3 { plant: p, input: u, loads: None }).collect();
+        let systems: Vec<_> = plants.iter().map(|p| common3d::Held3 { plant: p, input: u, loads: None }).collect();
         let mut rk4 = Rk4::new(1e-4);
         b.iter(|| {
             let mut acc = 0.0;
@@ -185,7 +187,7 @@ fn step3(c: &mut Criterion<common::ThreadCpuTime>) {
             acc
         })
     });
-    let mut builds: Vec<(&str, Box<dyn FnMut() -> f64>)> = vec![
+    let mut builds: Vec<(&str, Step)> = vec![
         ("portable_4", Box::new(batched::<4>(&plants, &states, &u, Isa::Portable))),
         ("baseline_2", Box::new(batched::<2>(&plants, &states, &u, Isa::Baseline))),
     ];

@@ -178,8 +178,8 @@ fn lanes_of_every_width_and_order_agree_and_period_by_period_is_step_by_step() {
 /// run's bit for bit, for every width and instruction set.
 #[test]
 fn every_3d_lane_is_its_scalar_run_bit_for_bit() {
-    use aeroarm_sim::spatial::{MemoryRecorder3, Model3, RunReport3, Scenario3};
     use aeroarm_core::spatial::control::ShippedController3;
+    use aeroarm_sim::spatial::{MemoryRecorder3, Model3, RunReport3, Scenario3};
     let dir = format!("{}/../../scenarios/3d", env!("CARGO_MANIFEST_DIR"));
     let load = |name: &str, settings: &[(&str, Value)]| {
         let mut t: toml::Table = std::fs::read_to_string(format!("{dir}/{name}.toml")).unwrap().parse().unwrap();

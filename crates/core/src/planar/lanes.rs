@@ -23,10 +23,10 @@
 
 use crate::contact::{friction_of, kelvin_voigt_indicator_of, kelvin_voigt_of, ContactLaw};
 use crate::full_model::{self, BodyConsts, BodyFrameSolver, LoadTerms, NormalForce, Pivots, PointLoads};
+use crate::idx;
 use crate::kinematics::effector_x_and_velocity_of;
 use crate::lanes::{F64s, LanePlant, Mask, Real, RealMask, VMask, Vf64};
 use crate::plant::{ModelKind, Plant};
-use crate::idx;
 #[cfg(doc)]
 use crate::{contact, kinematics};
 
@@ -198,7 +198,12 @@ impl<const L: usize> PlantLanes<L> {
         let s = &self.solver;
         let p = &s.pivots;
         BodyFrameSolver {
-            pivots: Pivots { inv_m_plus_mm: v(p.inv_m_plus_mm), inv_m: v(p.inv_m), inv_ma: v(p.inv_ma), inv_me: v(p.inv_me) },
+            pivots: Pivots {
+                inv_m_plus_mm: v(p.inv_m_plus_mm),
+                inv_m: v(p.inv_m),
+                inv_ma: v(p.inv_ma),
+                inv_me: v(p.inv_me),
+            },
             schur_a2: v(s.schur_a2),
             schur_de2: v(s.schur_de2),
             pitch_inertia: v(s.pitch_inertia),

@@ -623,7 +623,6 @@ pub(crate) fn derivative_of<V: Real>(x: &[V; 19], k: &Kin<V>, acc: (V3<V>, V3<V>
     ]
 }
 
-
 /// The body-frame mass matrix `M_b(d)` over `[alpha, omega_dot, d_ddot]` assembled from the Kane
 /// sums `sum_i m_i J_i^T J_i + diag(0, J, 0)` with `J_i = [I, -a_i^, S_i]` (the reference form).
 fn body_mass_matrix_kane(k: &Kin, p: &Params3) -> Matrix9 {
@@ -672,7 +671,13 @@ fn accelerations_of(k: &Kin, u: &Input3, effector: Vector3<f64>, uav: Vector3<f6
 
 /// The scalar path's accelerations: the structured solve where it applies, else the Cholesky form.
 #[inline(always)]
-fn accelerations_arrays(k: &Kin, u: &[f64; 7], effector: V3<f64>, uav: V3<f64>, p: &Params3) -> (V3<f64>, V3<f64>, V3<f64>) {
+fn accelerations_arrays(
+    k: &Kin,
+    u: &[f64; 7],
+    effector: V3<f64>,
+    uav: V3<f64>,
+    p: &Params3,
+) -> (V3<f64>, V3<f64>, V3<f64>) {
     if !structured_applies(p) {
         // by value: the hot path keeps the kinematics and the constants in registers
         let a = cholesky_of(*k, *u, effector, uav, p);

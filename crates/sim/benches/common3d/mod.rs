@@ -6,8 +6,8 @@
 use aeroarm_core::spatial::model::Plant3;
 use aeroarm_core::spatial::rotation::{quat_from_euler, to_wxyz};
 use aeroarm_core::spatial::{idx3, Input3, Loads3, State3};
-use nalgebra::Vector3;
 use aeroarm_sim::integrate::HybridSystem;
+use nalgebra::Vector3;
 
 /// `plant` with `input` and `loads` held; the mode is "in contact", the guard the plant's.
 pub struct Held3<'a> {
@@ -48,4 +48,3 @@ pub fn general_state(plant: &Plant3) -> State3 {
     x[idx3::D_E] += 1e-3 - d;
     x
 }
-

@@ -127,13 +127,21 @@ impl Avx2 {
 
     /// The four-lane step (this value proves the CPU has AVX2).
     #[inline]
-    pub(crate) fn rk4_step4<P: LanePlant<4, N>, const N: usize>(&self, p: &P, s: &StepIn<P::Held, 4, N>) -> StepOut<4, N> {
+    pub(crate) fn rk4_step4<P: LanePlant<4, N>, const N: usize>(
+        &self,
+        p: &P,
+        s: &StepIn<P::Held, 4, N>,
+    ) -> StepOut<4, N> {
         <Self as Kernel<4>>::rk4_step(p, s)
     }
 
     /// The eight-lane step.
     #[inline]
-    pub(crate) fn rk4_step8<P: LanePlant<8, N>, const N: usize>(&self, p: &P, s: &StepIn<P::Held, 8, N>) -> StepOut<8, N> {
+    pub(crate) fn rk4_step8<P: LanePlant<8, N>, const N: usize>(
+        &self,
+        p: &P,
+        s: &StepIn<P::Held, 8, N>,
+    ) -> StepOut<8, N> {
         <Self as Kernel<8>>::rk4_step(p, s)
     }
 }

@@ -32,23 +32,23 @@ mod simd;
 
 pub use kernel::{Isa, StepIn, StepOut};
 
+use crate::engine::RunFamily;
 use crate::integrate::{Rk4, Stats, Switch};
 use crate::runner::{begin_segment, end_segment, held_input, record_switch, step, Model, Recorder, RunError, SimData};
 use crate::scenario::IntegratorConfig;
 use aeroarm_core::contact::ContactLaw;
 use aeroarm_core::control::Controller;
-use crate::engine::RunFamily;
 use aeroarm_core::family::{Planar, Spatial};
+use aeroarm_core::lanes::{F64s, LanePlant};
 use aeroarm_core::planar::lanes::{HeldLanes, PlantLanes};
+use aeroarm_core::plant::Loads;
+use aeroarm_core::plant::Plant;
 use aeroarm_core::spatial::lanes::{HeldLanes3, PlantLanes3};
 use aeroarm_core::spatial::model::Plant3;
 use aeroarm_core::spatial::{Input3, Loads3};
-use aeroarm_core::plant::Plant;
 use aeroarm_core::Input;
-use nalgebra::SVector;
-use aeroarm_core::lanes::{F64s, LanePlant};
-use aeroarm_core::plant::Loads;
 use kernel::{Kernel, Portable};
+use nalgebra::SVector;
 
 /// A plant family the lanes run: its batched plant ([`LanePlant`] over its `N`-entry state) and
 /// how a run's plant, held input, loads and contact mode are put on a lane. Implemented by
@@ -262,11 +262,19 @@ pub struct Builds;
 /// A lane width the batched step is built for (2, 4, 8).
 pub trait LaneWidth<const L: usize> {
     /// One RK4 grid step in the best build of `isa` for this width.
-    fn rk4_step<P: LanePlant<L, N>, const N: usize>(plant: &P, input: &StepIn<P::Held, L, N>, isa: Isa) -> StepOut<L, N>;
+    fn rk4_step<P: LanePlant<L, N>, const N: usize>(
+        plant: &P,
+        input: &StepIn<P::Held, L, N>,
+        isa: Isa,
+    ) -> StepOut<L, N>;
 }
 
 impl LaneWidth<2> for Builds {
-    fn rk4_step<P: LanePlant<2, N>, const N: usize>(plant: &P, input: &StepIn<P::Held, 2, N>, isa: Isa) -> StepOut<2, N> {
+    fn rk4_step<P: LanePlant<2, N>, const N: usize>(
+        plant: &P,
+        input: &StepIn<P::Held, 2, N>,
+        isa: Isa,
+    ) -> StepOut<2, N> {
         #[cfg(target_arch = "x86_64")]
         if isa != Isa::Portable {
             return kernel::Sse2::rk4_step(plant, input);
@@ -277,7 +285,11 @@ impl LaneWidth<2> for Builds {
 }
 
 impl LaneWidth<4> for Builds {
-    fn rk4_step<P: LanePlant<4, N>, const N: usize>(plant: &P, input: &StepIn<P::Held, 4, N>, isa: Isa) -> StepOut<4, N> {
+    fn rk4_step<P: LanePlant<4, N>, const N: usize>(
+        plant: &P,
+        input: &StepIn<P::Held, 4, N>,
+        isa: Isa,
+    ) -> StepOut<4, N> {
         #[cfg(target_arch = "x86_64")]
         if isa == Isa::Avx2 {
             if let Some(k) = kernel::Avx2::detected() {
@@ -290,7 +302,11 @@ impl LaneWidth<4> for Builds {
 }
 
 impl LaneWidth<8> for Builds {
-    fn rk4_step<P: LanePlant<8, N>, const N: usize>(plant: &P, input: &StepIn<P::Held, 8, N>, isa: Isa) -> StepOut<8, N> {
+    fn rk4_step<P: LanePlant<8, N>, const N: usize>(
+        plant: &P,
+        input: &StepIn<P::Held, 8, N>,
+        isa: Isa,
+    ) -> StepOut<8, N> {
         #[cfg(target_arch = "x86_64")]
         if isa == Isa::Avx2 {
             if let Some(k) = kernel::Avx2::detected() {
@@ -509,12 +525,7 @@ impl<F: LaneFamily<N>, const L: usize, const N: usize, K: Kernel<L>> Engine<F, L
 
     /// Take the batched step's result for one lane (or redo its step on the scalar path), and end
     /// the segment when its last step is done.
-    fn finish_step<C: Controller<F>>(
-        &mut self,
-        lane: usize,
-        job: &mut LaneJob<'_, C, F>,
-        out: &StepOut<L, N>,
-    ) -> Next {
+    fn finish_step<C: Controller<F>>(&mut self, lane: usize, job: &mut LaneJob<'_, C, F>, out: &StepOut<L, N>) -> Next {
         let (model, data) = (job.model, &mut *job.data);
         let seg = &mut self.seg[lane];
         let inp = &mut self.input;
