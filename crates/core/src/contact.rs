@@ -190,6 +190,22 @@ pub fn kelvin_voigt_indicator_of<V: Real>(stiffness: V, damping: V, scale: V, de
     delta.min(kelvin_voigt_of(stiffness, damping, delta, delta_dot) / scale)
 }
 
+/// The contact guard of a mode over a scalar `V` (the plants' `guard`): 1 without a wall
+/// (`exists` unset), else the indicator in contact and minus it out of contact, the indicator
+/// being the law's `law_indicator` on a unilateral wall and the penetration `delta` on an
+/// adhesive one ([`Wall::indicator`]).
+#[inline(always)]
+pub fn mode_guard_of<V: Real>(
+    exists: V::Mask,
+    unilateral: V::Mask,
+    in_contact: V::Mask,
+    law_indicator: V,
+    delta: V,
+) -> V {
+    let phi = V::select(unilateral, law_indicator, delta);
+    V::select(exists, V::select(in_contact, phi, -phi), V::splat(1.0))
+}
+
 /// Contact quantities at one instant (for output and monitors).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ContactState {

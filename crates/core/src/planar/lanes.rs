@@ -21,7 +21,7 @@
 //! solver's parameters in range, and the shipped Kelvin-Voigt law or no wall. Others (the
 //! reduced model, Hunt-Crossley's `pow`, a law of your own) stay on the scalar path.
 
-use crate::contact::{friction_of, kelvin_voigt_indicator_of, kelvin_voigt_of, ContactLaw};
+use crate::contact::{friction_of, kelvin_voigt_indicator_of, kelvin_voigt_of, mode_guard_of, ContactLaw};
 use crate::full_model::{self, BodyConsts, BodyFrameSolver, LoadTerms, NormalForce, Pivots, PointLoads};
 use crate::idx;
 use crate::kinematics::effector_x_and_velocity_of;
@@ -217,65 +217,6 @@ impl<const L: usize> PlantLanes<L> {
         let (xe, xe_dot, ye_dot) = effector_x_and_velocity_of(sc.0, sc.1, q, qd, p.r, p.h);
         (xe - v::<V, L>(self.wall_x), xe_dot - v::<V, L>(self.wall_velocity), ye_dot)
     }
-
-    /// The state derivative `[q_dot, q_ddot]` of every lane: [`Plant::derivative`] with the lane's
-    /// input, loads (`general`: `Some(loads)` or friction; else `None`), contact mode and the
-    /// prebuilt solver, bit for bit. `V` is any lane vector ([`F64s`] or a register type).
-    #[inline(always)]
-    pub fn derivative<V: Vf64<L>>(&self, x: &[V; 10], held: &HeldV<V, L>) -> [V; 10] {
-        let zero = V::splat(0.0);
-        let (s, c) = x[idx::THETA].sincos();
-        let q = [x[0], x[1], x[2], x[3], x[4]];
-        let qd = [x[5], x[6], x[7], x[8], x[9]];
-        let p = self.consts::<V>();
-        let contact = held.in_contact;
-        // the wall's forces: none when no lane is in contact (then f_c = 0 on every lane, and the
-        // effector force is the external one, as in the scalar path out of contact)
-        let (f_c, fex, fey) = if held.contact_any {
-            let (d, dd, ye_dot) = self.penetration((s, c), &q, &qd, &p);
-            // the Kelvin-Voigt branch (0 without a wall, where no lane is ever in contact)
-            let branch = kelvin_voigt_of(v::<V, L>(self.stiffness), v(self.wall_damping), d, dd);
-            let f_c = V::select(contact, V::select(m(self.wall), branch, zero), zero);
-            let f_t = friction_of(
-                v::<V, L>(self.viscous),
-                v(self.coulomb),
-                v(self.inv_velocity_scale),
-                m(self.coulomb_on),
-                f_c,
-                ye_dot,
-            );
-            let fex = V::select(contact, held.effector[0] - f_c, held.effector[0]);
-            let fey = V::select(contact.and(m(self.friction)), held.effector[1] + f_t, held.effector[1]);
-            (f_c, fex, fey)
-        } else {
-            (zero, held.effector[0], held.effector[1])
-        };
-        let loads = LaneLoads {
-            point: PointLoads { effector: [fex, fey], uav: held.uav },
-            normal: NormalForce(f_c),
-            general: held.general,
-            any: held.general_any,
-            all: held.general_all,
-        };
-        let sv = self.solver::<V>();
-        let inv_schur = sv.inv_schur(q[idx::D_M] - p.h, q[idx::D_E]);
-        let qdd = full_model::body_frame_solve_of(s, c, &q, &qd, &held.u, &loads, &p, &sv.pivots, inv_schur);
-        [qd[0], qd[1], qd[2], qd[3], qd[4], qdd[0], qdd[1], qdd[2], qdd[3], qdd[4]]
-    }
-
-    /// The contact guard of every lane: [`Plant::guard`] bit for bit (1 without a wall; the
-    /// indicator in contact, minus it out of contact).
-    #[inline(always)]
-    pub fn guard<V: Vf64<L>>(&self, x: &[V; 10], in_contact: V::Mask) -> V {
-        let sc = x[idx::THETA].sincos();
-        let q = [x[0], x[1], x[2], x[3], x[4]];
-        let qd = [x[5], x[6], x[7], x[8], x[9]];
-        let (d, dd, _) = self.penetration(sc, &q, &qd, &self.consts::<V>());
-        let kv = kelvin_voigt_indicator_of(v::<V, L>(self.stiffness), v(self.wall_damping), v(self.scale), d, dd);
-        let phi = V::select(m(self.unilateral), kv, d);
-        let g = V::select(in_contact, phi, -phi);
-        V::select(m(self.wall), g, V::splat(1.0))
-    }
 }
 
 /// The load terms of a batch: each lane's form (the general point loads where `general`, the
@@ -359,13 +300,61 @@ impl<const L: usize> LanePlant<L, 10> for PlantLanes<L> {
     fn in_contact<V: Vf64<L>>(held: &HeldV<V, L>) -> V::Mask {
         held.in_contact
     }
+    /// The state derivative `[q_dot, q_ddot]` of every lane: [`Plant::derivative`] with the lane's
+    /// input, loads (`general`: `Some(loads)` or friction; else `None`), contact mode and the
+    /// prebuilt solver, bit for bit. `V` is any lane vector ([`F64s`] or a register type).
     #[inline(always)]
     fn derivative<V: Vf64<L>>(&self, x: &[V; 10], held: &HeldV<V, L>) -> [V; 10] {
-        PlantLanes::derivative(self, x, held)
+        let zero = V::splat(0.0);
+        let (s, c) = x[idx::THETA].sincos();
+        let q = [x[0], x[1], x[2], x[3], x[4]];
+        let qd = [x[5], x[6], x[7], x[8], x[9]];
+        let p = self.consts::<V>();
+        let contact = held.in_contact;
+        // the wall's forces: none when no lane is in contact (then f_c = 0 on every lane, and the
+        // effector force is the external one, as in the scalar path out of contact)
+        let (f_c, fex, fey) = if held.contact_any {
+            let (d, dd, ye_dot) = self.penetration((s, c), &q, &qd, &p);
+            // the Kelvin-Voigt branch (0 without a wall, where no lane is ever in contact)
+            let branch = kelvin_voigt_of(v::<V, L>(self.stiffness), v(self.wall_damping), d, dd);
+            let f_c = V::select(contact, V::select(m(self.wall), branch, zero), zero);
+            let f_t = friction_of(
+                v::<V, L>(self.viscous),
+                v(self.coulomb),
+                v(self.inv_velocity_scale),
+                m(self.coulomb_on),
+                f_c,
+                ye_dot,
+            );
+            let fex = V::select(contact, held.effector[0] - f_c, held.effector[0]);
+            let fey = V::select(contact.and(m(self.friction)), held.effector[1] + f_t, held.effector[1]);
+            (f_c, fex, fey)
+        } else {
+            (zero, held.effector[0], held.effector[1])
+        };
+        let loads = LaneLoads {
+            point: PointLoads { effector: [fex, fey], uav: held.uav },
+            normal: NormalForce(f_c),
+            general: held.general,
+            any: held.general_any,
+            all: held.general_all,
+        };
+        let sv = self.solver::<V>();
+        let inv_schur = sv.inv_schur(q[idx::D_M] - p.h, q[idx::D_E]);
+        let qdd = full_model::body_frame_solve_of(s, c, &q, &qd, &held.u, &loads, &p, &sv.pivots, inv_schur);
+        [qd[0], qd[1], qd[2], qd[3], qd[4], qdd[0], qdd[1], qdd[2], qdd[3], qdd[4]]
     }
+
+    /// The contact guard of every lane: [`Plant::guard`] bit for bit (1 without a wall; the
+    /// indicator in contact, minus it out of contact).
     #[inline(always)]
     fn guard<V: Vf64<L>>(&self, x: &[V; 10], in_contact: V::Mask) -> V {
-        PlantLanes::guard(self, x, in_contact)
+        let sc = x[idx::THETA].sincos();
+        let q = [x[0], x[1], x[2], x[3], x[4]];
+        let qd = [x[5], x[6], x[7], x[8], x[9]];
+        let (d, dd, _) = self.penetration(sc, &q, &qd, &self.consts::<V>());
+        let kv = kelvin_voigt_indicator_of(v::<V, L>(self.stiffness), v(self.wall_damping), v(self.scale), d, dd);
+        mode_guard_of(m(self.wall), m(self.unilateral), in_contact, kv, d)
     }
 }
 

@@ -18,7 +18,7 @@
 //! outside the structured solve's range) stay on the scalar path.
 
 use super::model::{add3, derivative_of, scale3, structured_accelerations, Consts3, Kin, PlaneOf, Plant3};
-use crate::contact::{kelvin_voigt_indicator_of, kelvin_voigt_of, ContactLaw};
+use crate::contact::{kelvin_voigt_indicator_of, kelvin_voigt_of, mode_guard_of, ContactLaw};
 use crate::lanes::{F64s, LanePlant, Mask, Real, RealMask, Vf64};
 use crate::planar::lanes::{m, v};
 
@@ -214,46 +214,6 @@ impl<const L: usize> PlantLanes3<L> {
             coulomb_on: m(self.coulomb_on),
         }
     }
-
-    /// The state derivative of every lane: [`Plant3::derivative`] with the lane's input, loads
-    /// (zero for `None`) and contact mode, bit for bit.
-    #[inline(always)]
-    pub fn derivative<V: Vf64<L>>(&self, x: &[V; 19], held: &HeldV3<V, L>) -> [V; 19] {
-        let c = self.consts::<V>();
-        let k = Kin::of(x, c.h, c.r);
-        let mut fe = held.effector;
-        if held.contact_any {
-            let plane = self.plane::<V>();
-            let (oe, ve) = k.point(k.a2(), k.a2_dot());
-            let (d, dd) = plane.penetration(oe, ve);
-            let f_c = kelvin_voigt_of(v::<V, L>(self.stiffness), v(self.damping), d, dd);
-            let with_normal = add3(fe, scale3(plane.normal, f_c));
-            let friction = m::<V::Mask, L>(self.friction);
-            let with_wall = if friction.and(held.in_contact).any() {
-                let with_friction = add3(with_normal, plane.friction(f_c, ve));
-                sel3(friction, with_friction, with_normal)
-            } else {
-                with_normal
-            };
-            fe = sel3(held.in_contact.and(m(self.wall)), with_wall, fe);
-        }
-        let acc = structured_accelerations(&k, &held.u, fe, held.uav, &c);
-        derivative_of(x, &k, acc)
-    }
-
-    /// The contact guard of every lane: [`Plant3::guard`] bit for bit (1 without a wall; the
-    /// indicator in contact, minus it out of contact).
-    #[inline(always)]
-    pub fn guard<V: Vf64<L>>(&self, x: &[V; 19], in_contact: V::Mask) -> V {
-        let c = self.consts::<V>();
-        let k = Kin::of(x, c.h, c.r);
-        let (oe, ve) = k.point(k.a2(), k.a2_dot());
-        let (d, dd) = self.plane::<V>().penetration(oe, ve);
-        let kv = kelvin_voigt_indicator_of(v::<V, L>(self.stiffness), v(self.damping), v(self.scale), d, dd);
-        let phi = V::select(m(self.unilateral), kv, d);
-        let g = V::select(in_contact, phi, -phi);
-        V::select(m(self.wall), g, V::splat(1.0))
-    }
 }
 
 #[inline(always)]
@@ -302,13 +262,42 @@ impl<const L: usize> LanePlant<L, 19> for PlantLanes3<L> {
     fn in_contact<V: Vf64<L>>(held: &HeldV3<V, L>) -> V::Mask {
         held.in_contact
     }
+    /// The state derivative of every lane: [`Plant3::derivative`] with the lane's input, loads
+    /// (zero for `None`) and contact mode, bit for bit.
     #[inline(always)]
     fn derivative<V: Vf64<L>>(&self, x: &[V; 19], held: &HeldV3<V, L>) -> [V; 19] {
-        PlantLanes3::derivative(self, x, held)
+        let c = self.consts::<V>();
+        let k = Kin::of(x, c.h, c.r);
+        let mut fe = held.effector;
+        if held.contact_any {
+            let plane = self.plane::<V>();
+            let (oe, ve) = k.point(k.a2(), k.a2_dot());
+            let (d, dd) = plane.penetration(oe, ve);
+            let f_c = kelvin_voigt_of(v::<V, L>(self.stiffness), v(self.damping), d, dd);
+            let with_normal = add3(fe, scale3(plane.normal, f_c));
+            let friction = m::<V::Mask, L>(self.friction);
+            let with_wall = if friction.and(held.in_contact).any() {
+                let with_friction = add3(with_normal, plane.friction(f_c, ve));
+                sel3(friction, with_friction, with_normal)
+            } else {
+                with_normal
+            };
+            fe = sel3(held.in_contact.and(m(self.wall)), with_wall, fe);
+        }
+        let acc = structured_accelerations(&k, &held.u, fe, held.uav, &c);
+        derivative_of(x, &k, acc)
     }
+
+    /// The contact guard of every lane: [`Plant3::guard`] bit for bit (1 without a wall; the
+    /// indicator in contact, minus it out of contact).
     #[inline(always)]
     fn guard<V: Vf64<L>>(&self, x: &[V; 19], in_contact: V::Mask) -> V {
-        PlantLanes3::guard(self, x, in_contact)
+        let c = self.consts::<V>();
+        let k = Kin::of(x, c.h, c.r);
+        let (oe, ve) = k.point(k.a2(), k.a2_dot());
+        let (d, dd) = self.plane::<V>().penetration(oe, ve);
+        let kv = kelvin_voigt_indicator_of(v::<V, L>(self.stiffness), v(self.damping), v(self.scale), d, dd);
+        mode_guard_of(m(self.wall), m(self.unilateral), in_contact, kv, d)
     }
 }
 
