@@ -1,7 +1,7 @@
 //! The algorithms on a [`Multibody`]: kinematics, RNEA, CRBA, ABA, energy, momentum, point
 //! Jacobians, the arm's reaction on the base. Conventions in the [module docs](super).
 
-use super::spatial::{ang, cross_force, cross_motion, join, lin, Force, Motion, Transform};
+use super::spatial::{ang, cross_force, cross_motion, inertia_to_parent, join, lin, Force, Motion, Transform};
 use super::{DofMatrix, DofVector, Frame, JointVector, Multibody, State, MAX_BODIES, MAX_DOF, MAX_JOINTS};
 use nalgebra::{Matrix6, SMatrix, Vector3, Vector6};
 
@@ -57,8 +57,6 @@ impl Loads {
 pub struct Kinematics {
     /// Each body's pose in the inertial frame.
     pub pose: [Transform; MAX_BODIES],
-    /// Each body's pose in its parent body (`pose[0]` repeated for the base).
-    pub local: [Transform; MAX_BODIES],
     /// Each body's twist in its own coordinates.
     pub twist: [Motion; MAX_BODIES],
 }
@@ -92,23 +90,30 @@ pub struct ArmReaction {
 impl Multibody {
     /// The bodies' poses and twists at `s`.
     pub fn kinematics(&self, s: &State) -> Kinematics {
-        let mut k = Kinematics {
-            pose: [Transform::identity(); MAX_BODIES],
-            local: [Transform::identity(); MAX_BODIES],
-            twist: [Motion::zeros(); MAX_BODIES],
-        };
+        let mut k = Kinematics { pose: [Transform::identity(); MAX_BODIES], twist: [Motion::zeros(); MAX_BODIES] };
         k.pose[0] = s.base;
-        k.local[0] = s.base;
         k.twist[0] = s.v.fixed_rows::<6>(0).into_owned();
         for &j in &self.order[..self.n] {
             let b = j + 1;
             let p = self.parent[j];
             let x = self.joint_transform(j, s.q[j]);
-            k.local[b] = x;
             k.pose[b] = k.pose[p].compose(&x);
             k.twist[b] = x.motion_to_child(&k.twist[p]) + self.subspace(j) * s.v[6 + j];
         }
         k
+    }
+
+    /// Each body's pose in its parent and its twist (what ABA, RNEA and CRBA need: no world
+    /// poses), written into the first `n + 1` entries.
+    #[inline(always)]
+    fn local_pass(&self, s: &State, local: &mut [Transform; MAX_BODIES], twist: &mut [Motion; MAX_BODIES]) {
+        twist[0] = s.v.fixed_rows::<6>(0).into_owned();
+        for &j in &self.order[..self.n] {
+            let b = j + 1;
+            let x = self.joint_transform(j, s.q[j]);
+            twist[b] = x.motion_to_child(&twist[self.parent[j]]) + self.subspace(j) * s.v[6 + j];
+            local[b] = x;
+        }
     }
 
     /// A point of a link (`offset` [m] in `frame`'s link frame) in inertial coordinates.
@@ -163,16 +168,18 @@ impl Multibody {
     /// needs, `[force; torque]` in base coordinates. No damping (pure rigid body, as Pinocchio's
     /// `rnea`).
     pub fn rnea(&self, s: &State, a: &DofVector, loads: &Loads) -> DofVector {
-        let kin = self.kinematics(s);
+        let mut local = [Transform::identity(); MAX_BODIES];
+        let mut twist = [Motion::zeros(); MAX_BODIES];
+        self.local_pass(s, &mut local, &mut twist);
         let mut acc = [Motion::zeros(); MAX_BODIES];
         let mut f = [Force::zeros(); MAX_BODIES];
         acc[0] = self.base_accel_with_gravity(s, a);
-        let v0 = &kin.twist[0];
+        let v0 = &twist[0];
         f[0] = self.inertia[0].apply(&acc[0]) + cross_force(v0, &self.inertia[0].apply(v0)) - loads.wrench[0];
         for &j in &self.order[..self.n] {
             let b = j + 1;
-            let x = &kin.local[b];
-            let v = &kin.twist[b];
+            let x = &local[b];
+            let v = &twist[b];
             let sj = self.subspace(j);
             acc[b] = x.motion_to_child(&acc[self.parent[j]]) + sj * a[6 + j] + cross_motion(v, &(sj * s.v[6 + j]));
             f[b] = self.inertia[b].apply(&acc[b]) + cross_force(v, &self.inertia[b].apply(v)) - loads.wrench[b];
@@ -181,7 +188,7 @@ impl Multibody {
         for &j in self.order[..self.n].iter().rev() {
             let b = j + 1;
             tau[6 + j] = self.subspace(j).dot(&f[b]);
-            let fp = kin.local[b].force_to_parent(&f[b]);
+            let fp = local[b].force_to_parent(&f[b]);
             f[self.parent[j]] += fp;
         }
         tau.fixed_rows_mut::<6>(0).copy_from(&f[0]);
@@ -199,22 +206,23 @@ impl Multibody {
     /// top-left `(6 + n)` block is filled; the base block is the composite inertia of the whole
     /// system in base coordinates.
     pub fn crba(&self, s: &State) -> DofMatrix {
-        let kin = self.kinematics(s);
+        let mut local = [Transform::identity(); MAX_BODIES];
+        let mut twist = [Motion::zeros(); MAX_BODIES];
+        self.local_pass(s, &mut local, &mut twist);
         let mut ic = [Matrix6::zeros(); MAX_BODIES];
         for (b, i) in ic[..=self.n].iter_mut().enumerate() {
-            *i = self.inertia[b].matrix();
+            *i = self.inertia6[b];
         }
         let mut m = DofMatrix::zeros();
         for &j in self.order[..self.n].iter().rev() {
             let b = j + 1;
-            let x = kin.local[b].motion_matrix();
             let p = self.parent[j];
-            ic[p] += x.transpose() * ic[b] * x;
+            ic[p] += inertia_to_parent(&local[b], &ic[b]);
             let mut f: Force = ic[b] * self.subspace(j);
             m[(6 + j, 6 + j)] = self.subspace(j).dot(&f);
             let mut k = b;
             loop {
-                f = kin.local[k].force_to_parent(&f);
+                f = local[k].force_to_parent(&f);
                 k = self.parent[k - 1];
                 if k == 0 {
                     break;
@@ -240,21 +248,24 @@ impl Multibody {
     /// (which the builder's inertia checks exclude).
     pub fn aba(&self, s: &State, tau: &DofVector, loads: &Loads) -> DofVector {
         let n = self.n;
-        let kin = self.kinematics(s);
-        let mut ia = [Matrix6::zeros(); MAX_BODIES];
+        let mut local = [Transform::identity(); MAX_BODIES];
+        let mut twist = [Motion::zeros(); MAX_BODIES];
+        self.local_pass(s, &mut local, &mut twist);
+        // every body's articulated inertia starts as its rigid one (copied whole: cheaper than
+        // zeroing and filling)
+        let mut ia = self.inertia6;
         let mut pa = [Force::zeros(); MAX_BODIES];
         let mut c = [Motion::zeros(); MAX_BODIES];
         let mut u = [Force::zeros(); MAX_JOINTS];
         let mut dinv = [0.0; MAX_JOINTS];
         let mut uj = [0.0; MAX_JOINTS];
         for b in 0..=n {
-            let v = &kin.twist[b];
-            ia[b] = self.inertia[b].matrix();
+            let v = &twist[b];
             pa[b] = cross_force(v, &self.inertia[b].apply(v)) - loads.wrench[b];
         }
         for &j in &self.order[..n] {
             let b = j + 1;
-            c[b] = cross_motion(&kin.twist[b], &(self.subspace(j) * s.v[6 + j]));
+            c[b] = cross_motion(&twist[b], &(self.subspace(j) * s.v[6 + j]));
         }
         for &j in self.order[..n].iter().rev() {
             let b = j + 1;
@@ -265,17 +276,13 @@ impl Multibody {
             uj[j] = tau[6 + j] - sj.dot(&pa[b]);
             let iab = ia[b] - u[j] * u[j].transpose() * dinv[j];
             let pab = pa[b] + iab * c[b] + u[j] * (uj[j] * dinv[j]);
-            let x = kin.local[b].motion_matrix();
             let p = self.parent[j];
-            ia[p] += x.transpose() * iab * x;
-            pa[p] += kin.local[b].force_to_parent(&pab);
+            ia[p] += inertia_to_parent(&local[b], &iab);
+            pa[p] += local[b].force_to_parent(&pab);
         }
         let mut acc = [Motion::zeros(); MAX_BODIES];
         let rhs: Force = tau.fixed_rows::<6>(0).into_owned() - pa[0];
-        acc[0] = match ia[0].cholesky() {
-            Some(ch) => ch.solve(&rhs),
-            None => Motion::repeat(f64::NAN),
-        };
+        acc[0] = solve_spd6(&ia[0], &rhs);
         let mut out = DofVector::zeros();
         let g = s.base.rotation.transpose() * self.gravity;
         for r in 0..3 {
@@ -284,7 +291,7 @@ impl Multibody {
         }
         for &j in &self.order[..n] {
             let b = j + 1;
-            let ap = kin.local[b].motion_to_child(&acc[self.parent[j]]) + c[b];
+            let ap = local[b].motion_to_child(&acc[self.parent[j]]) + c[b];
             let qdd = (uj[j] - u[j].dot(&ap)) * dinv[j];
             out[6 + j] = qdd;
             acc[b] = ap + self.subspace(j) * qdd;
@@ -320,14 +327,16 @@ impl Multibody {
         let mut a = DofVector::zeros();
         a.fixed_rows_mut::<6>(0).copy_from(base_accel);
         a.fixed_rows_mut::<MAX_JOINTS>(6).copy_from(qdd);
-        let kin = self.kinematics(s);
+        let mut local = [Transform::identity(); MAX_BODIES];
+        let mut twist = [Motion::zeros(); MAX_BODIES];
+        self.local_pass(s, &mut local, &mut twist);
         let mut acc = [Motion::zeros(); MAX_BODIES];
         let mut f = [Force::zeros(); MAX_BODIES];
         acc[0] = self.base_accel_with_gravity(s, &a);
         for &j in &self.order[..self.n] {
             let b = j + 1;
-            let x = &kin.local[b];
-            let v = &kin.twist[b];
+            let x = &local[b];
+            let v = &twist[b];
             let sj = self.subspace(j);
             acc[b] = x.motion_to_child(&acc[self.parent[j]]) + sj * a[6 + j] + cross_motion(v, &(sj * s.v[6 + j]));
             f[b] = self.inertia[b].apply(&acc[b]) + cross_force(v, &self.inertia[b].apply(v)) - loads.wrench[b];
@@ -336,7 +345,7 @@ impl Multibody {
         for &j in self.order[..self.n].iter().rev() {
             let b = j + 1;
             efforts[j] = self.subspace(j).dot(&f[b]);
-            let fp = kin.local[b].force_to_parent(&f[b]);
+            let fp = local[b].force_to_parent(&f[b]);
             f[self.parent[j]] += fp;
         }
         // f[0] now holds what the arm's bodies need from the base
@@ -382,4 +391,47 @@ impl Multibody {
         }
         w
     }
+}
+
+/// Solves `m x = b` for a symmetric positive definite 6x6 `m` (the base's articulated inertia)
+/// by an unrolled Cholesky factorization; NaN when `m` is not positive definite.
+#[inline(always)]
+fn solve_spd6(m: &Matrix6<f64>, b: &Vector6<f64>) -> Vector6<f64> {
+    let mut l = [[0.0f64; 6]; 6];
+    for j in 0..6 {
+        let mut d = m[(j, j)];
+        for k in 0..j {
+            d -= l[j][k] * l[j][k];
+        }
+        if !(d > 0.0) {
+            return Vector6::repeat(f64::NAN);
+        }
+        let dj = libm::sqrt(d);
+        l[j][j] = dj;
+        let inv = 1.0 / dj;
+        for i in j + 1..6 {
+            let mut v = m[(i, j)];
+            for k in 0..j {
+                v -= l[i][k] * l[j][k];
+            }
+            l[i][j] = v * inv;
+        }
+    }
+    let mut y = [0.0f64; 6];
+    for i in 0..6 {
+        let mut v = b[i];
+        for k in 0..i {
+            v -= l[i][k] * y[k];
+        }
+        y[i] = v / l[i][i];
+    }
+    let mut x = Vector6::zeros();
+    for i in (0..6).rev() {
+        let mut v = y[i];
+        for k in i + 1..6 {
+            v -= l[k][i] * x[k];
+        }
+        x[i] = v / l[i][i];
+    }
+    x
 }

@@ -370,6 +370,7 @@ impl TreeBuilder {
             lower: JointVector::repeat(f64::NEG_INFINITY),
             upper: JointVector::repeat(f64::INFINITY),
             inertia: [Inertia::zero(); MAX_BODIES],
+            inertia6: [nalgebra::Matrix6::zeros(); MAX_BODIES],
             links: [Frame { body: 0, placement: Transform::identity() }; MAX_LINKS],
             nlinks: nl,
             root,
@@ -426,6 +427,9 @@ impl TreeBuilder {
             return Err(BuildError::Unreachable { link: l });
         }
         debug_assert_eq!(k, n);
+        for b in 0..=n {
+            mb.inertia6[b] = mb.inertia[b].matrix();
+        }
         // a massless moving link must carry mass (a massless stage of a multi-joint arm: the
         // 3-D ducted fan's lateral slide), and the joints must not be redundant (two parallel
         // slides on a massless stage): the mass matrix at q = 0 must be positive definite
@@ -473,6 +477,8 @@ pub struct Multibody {
     upper: JointVector,
     /// Each body's inertia in its frame (fixed children merged).
     inertia: [Inertia; MAX_BODIES],
+    /// The same as 6x6 spatial inertias ([`Inertia::matrix`]), cached for ABA and CRBA.
+    inertia6: [nalgebra::Matrix6<f64>; MAX_BODIES],
     links: [Frame; MAX_LINKS],
     nlinks: usize,
     root: usize,

@@ -147,6 +147,32 @@ impl Transform {
     }
 }
 
+/// A 6x6 inertia-like matrix (a rigid or articulated inertia, `[lin; ang]` ordering) given in
+/// B's coordinates, re-expressed in A's, `x` being B's pose in A: `A X*_B I B X_A`
+/// ([`Transform::force_to_parent`] after `I` after [`Transform::motion_to_child`]), by 3x3 blocks
+/// (about half the multiplications of the two 6x6 products, and no 6x6 temporaries). With
+/// `I = [[A, B], [B^T, C]]` and the rotated blocks `A' = R A R^T` (likewise B', C'):
+/// `[[A', B' - A' p^], [(B' - A' p^)^T, C' + p^ B' + (p^ B')^T - p^ A' p^]]`.
+#[inline(always)]
+pub fn inertia_to_parent(x: &Transform, i: &Matrix6<f64>) -> Matrix6<f64> {
+    let r = &x.rotation;
+    let rt = r.transpose();
+    let a = r * i.fixed_view::<3, 3>(0, 0) * rt;
+    let b = r * i.fixed_view::<3, 3>(0, 3) * rt;
+    let c = r * i.fixed_view::<3, 3>(3, 3) * rt;
+    let ph = hat(&x.translation);
+    let ap = a * ph;
+    let b2 = b - ap;
+    let pb = ph * b;
+    let c2 = c + pb + pb.transpose() - ph * ap;
+    let mut out = Matrix6::zeros();
+    out.fixed_view_mut::<3, 3>(0, 0).copy_from(&a);
+    out.fixed_view_mut::<3, 3>(0, 3).copy_from(&b2);
+    out.fixed_view_mut::<3, 3>(3, 0).copy_from(&b2.transpose());
+    out.fixed_view_mut::<3, 3>(3, 3).copy_from(&c2);
+    out
+}
+
 /// `Rz(rpy[2]) Ry(rpy[1]) Rx(rpy[0])`.
 pub fn rot_rpy(rpy: Vector3<f64>) -> Matrix3<f64> {
     let (sr, cr) = libm::sincos(rpy[0]);

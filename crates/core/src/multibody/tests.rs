@@ -48,3 +48,20 @@ fn aba_inverts_rnea_and_matches_crba() {
         assert!((via_m[i] - tau[i]).abs() < 1e-12 * (1.0 + tau[i].abs()), "M a + h row {i}");
     }
 }
+
+#[test]
+fn block_inertia_transform_is_the_matrix_product() {
+    let x = Transform::from_xyz_rpy(Vector3::new(0.3, -0.1, 0.2), Vector3::new(0.5, -1.0, 2.0));
+    let i = box_inertia(0.7, Vector3::new(0.02, -0.03, 0.05)).matrix();
+    // an articulated-like (not rigid) symmetric matrix too
+    let mut ia = i;
+    ia[(0, 4)] += 0.01;
+    ia[(4, 0)] += 0.01;
+    ia[(1, 1)] -= 0.1;
+    for m in [i, ia] {
+        let xm = x.motion_matrix();
+        let want = xm.transpose() * m * xm;
+        let got = spatial::inertia_to_parent(&x, &m);
+        assert!((want - got).abs().max() < 1e-14, "{want} {got}");
+    }
+}

@@ -1,0 +1,85 @@
+//! The multirotor family's rigid-body model (`aeroarm_core::multibody`) on the shipped
+//! hexacopter370 + 3-DOF arm (`models/hexacopter370_flying_arm_3.urdf`, 9 generalized
+//! velocities): the forward dynamics the plant integrates (ABA with damping, six rotor forces
+//! and torques on the base, a contact force on the gripper), and for comparison ABA alone, the
+//! CRBA mass matrix, RNEA, the kinematics and the arm's reaction wrench. Thread CPU time on one
+//! core; the state is a general one (attitude off every axis, every rate non-zero).
+//!
+//! `cargo bench -p aeroarm-sim --bench multibody`
+
+mod common;
+
+use aeroarm_core::multibody::{DofVector, Force, JointVector, Loads, State, Transform};
+use aeroarm_sim::urdf::load;
+use criterion::{criterion_group, criterion_main, Criterion};
+use nalgebra::Vector3;
+use std::hint::black_box;
+use std::path::Path;
+use std::time::Duration;
+
+fn bench(c: &mut Criterion<common::ThreadCpuTime>) {
+    let m = load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/hexacopter370_flying_arm_3.urdf")).unwrap();
+    let mb = m.multibody.clone();
+    let gripper = m.frame("flying_arm_3__gripper").unwrap();
+    let mut s = State::default();
+    s.base = Transform::from_xyz_rpy(Vector3::new(0.5, -0.2, 1.5), Vector3::new(0.1, -0.05, 0.3));
+    for (j, q) in [0.3, -0.4, 0.5].iter().enumerate() {
+        s.q[j] = *q;
+    }
+    for (i, v) in [0.1, -0.05, 0.02, 0.3, -0.2, 0.1, 0.5, -0.4, 0.3].iter().enumerate() {
+        s.v[i] = *v;
+    }
+    let efforts = JointVector::from_fn(|j, _| [0.2, -0.1, 0.05].get(j).copied().unwrap_or(0.0));
+    // six rotors (the hex-x layout of the URDF's rotor links), thrust along z_b and drag torque
+    let rotors: Vec<(Vector3<f64>, f64)> = (0..6)
+        .map(|i| {
+            let a = std::f64::consts::PI / 6.0 + i as f64 * std::f64::consts::PI / 3.0;
+            (Vector3::new(0.185 * a.cos(), 0.185 * a.sin(), 0.05), if i % 2 == 0 { 1.0 } else { -1.0 })
+        })
+        .collect();
+    let contact = Vector3::new(-3.0, 0.2, 0.1);
+    let loads_of = |s: &State| {
+        let kin = mb.kinematics(s);
+        let mut l = Loads::zero();
+        let base = mb.base_frame();
+        for (p, spin) in &rotors {
+            let t = 4.2;
+            l.add_force(&base, p, &Vector3::new(0.0, 0.0, t));
+            l.add_torque(&base, &Vector3::new(0.0, 0.0, -spin * 0.016 * t));
+        }
+        l.add_inertial_force(&kin, &gripper, &Vector3::zeros(), &contact);
+        l
+    };
+    let mut g = c.benchmark_group("multibody_hexacopter370_arm3");
+    g.bench_function("forward_dynamics_with_loads", |b| {
+        b.iter(|| {
+            let s = black_box(&s);
+            let l = loads_of(s);
+            mb.forward_dynamics(s, black_box(&efforts), &l)
+        })
+    });
+    let loads = loads_of(&s);
+    let mut tau = DofVector::zeros();
+    tau.fixed_rows_mut::<12>(6).copy_from(&efforts);
+    g.bench_function("aba", |b| b.iter(|| mb.aba(black_box(&s), black_box(&tau), black_box(&loads))));
+    g.bench_function("crba", |b| b.iter(|| mb.crba(black_box(&s))));
+    let a = mb.aba(&s, &tau, &loads);
+    g.bench_function("rnea", |b| b.iter(|| mb.rnea(black_box(&s), black_box(&a), black_box(&loads))));
+    g.bench_function("kinematics", |b| b.iter(|| mb.kinematics(black_box(&s))));
+    g.bench_function("arm_reaction", |b| {
+        b.iter(|| mb.arm_reaction(black_box(&s), black_box(&Force::zeros()), black_box(&JointVector::zeros()), &loads))
+    });
+    g.finish();
+}
+
+fn config() -> Criterion<common::ThreadCpuTime> {
+    // The machine is shared (2 cores): short, few samples.
+    Criterion::default()
+        .with_measurement(common::ThreadCpuTime)
+        .sample_size(30)
+        .warm_up_time(Duration::from_millis(300))
+        .measurement_time(Duration::from_secs(1))
+}
+
+criterion_group! { name = benches; config = config(); targets = bench }
+criterion_main!(benches);
