@@ -315,6 +315,19 @@ measures() { # CARGO-TEST-SELECTION...: run those tests, say every `measure:` li
 measures --test spatial_plant --test control3d --test conditions3d
 measures --lib spatial::rotation::tests
 
+# --- docs/multirotor.md "The rigid-body model": the physics residuals of the multibody model and
+# its cross-checks against Pinocchio and MuJoCo (crates/sim/tests/multibody.rs; and
+# crates/py/tests/test_multibody.py when target/py-venv has aeroarm[test] installed); seeded,
+# deterministic for a given commit.
+cargo test --release -p aeroarm-sim --test multibody -- --nocapture --test-threads=1 >"$tmp/last.out" 2>&1 || {
+  echo "numbers.sh: failed: cargo test --test multibody" >&2; cat "$tmp/last.out" >&2; exit 1; }
+sed -n 's/^.*measure: \([^ ]*\) = \(.*\)$/\1 \2/p' "$tmp/last.out" | while read -r name value; do say "$name" "$value"; done
+if [ -x target/py-venv/bin/python ] && target/py-venv/bin/python -c "import aeroarm, pinocchio, mujoco" 2>/dev/null; then
+  target/py-venv/bin/python -m pytest crates/py/tests/test_multibody.py -q -s -p no:cacheprovider >"$tmp/last.out" 2>&1 || {
+    echo "numbers.sh: failed: pytest test_multibody.py" >&2; cat "$tmp/last.out" >&2; exit 1; }
+  sed -n 's/^.*measure: \([^ ]*\) = \(.*\)$/\1 \2/p' "$tmp/last.out" | while read -r name value; do say "$name" "$value"; done
+fi
+
 # --- docs/performance.md "The 3-D plant": the 3-D closed loop end to end (machine-dependent) and
 # the planar docking's figure from the same script run for comparison (docking.steps_per_s above).
 timed "$bin" run scenarios/3d/docking_3d.toml --out "$tmp/docking_3d" --no-plots --no-view

@@ -178,7 +178,8 @@ def test_hexacopter_matches_pinocchio():
     assert pair.ours.total_mass == pytest.approx(pin.computeTotalMass(pair.model), rel=1e-14)
     np.testing.assert_array_equal(pair.from_pin(pair.model.damping)[6:], pair.ours.damping)
     worst = compare(pair, seed=1)
-    print("hexacopter370_flying_arm_3 vs Pinocchio, worst relative error over", STATES, "states:", worst)
+    for k, e in worst.items():
+        print(f"measure: multibody.pinocchio.hexacopter.{k} = {e:.1e}")
     for k, e in worst.items():
         assert e < TOL, (k, e)
 
@@ -193,7 +194,8 @@ def test_random_tree_matches_pinocchio(tmp_path):
     assert pair.iv != sorted(pair.iv)
     assert pair.ours.total_mass == pytest.approx(pin.computeTotalMass(pair.model), rel=1e-14)
     worst = compare(pair, seed=2)
-    print("random 6-joint tree vs Pinocchio, worst relative error over", STATES, "states:", worst)
+    for k, e in worst.items():
+        print(f"measure: multibody.pinocchio.random_tree.{k} = {e:.1e}")
     for k, e in worst.items():
         assert e < TOL, (k, e)
 
@@ -270,7 +272,7 @@ def test_forward_dynamics_match_mujoco(path):
         a = ours.forward_dynamics(np.concatenate([p, quat[[1, 2, 3, 0]], qj]), np.concatenate([vb, w, qd]), efforts)
         mine = np.concatenate([r @ (a[:3] + np.cross(w, vb)), a[3:]])
         worst = max(worst, rel(mine, d.qacc))
-    print(path.name, "vs MuJoCo, worst relative error of the accelerations over", STATES, "states:", worst)
+    print(f"measure: multibody.mujoco.{path.stem}.forward_dynamics = {worst:.1e}")
     assert worst < TOL
 
 

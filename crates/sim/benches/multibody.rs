@@ -19,10 +19,12 @@ use std::time::Duration;
 
 fn bench(c: &mut Criterion<common::ThreadCpuTime>) {
     let m = load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/hexacopter370_flying_arm_3.urdf")).unwrap();
-    let mb = m.multibody.clone();
+    let mb = m.multibody;
     let gripper = m.frame("flying_arm_3__gripper").unwrap();
-    let mut s = State::default();
-    s.base = Transform::from_xyz_rpy(Vector3::new(0.5, -0.2, 1.5), Vector3::new(0.1, -0.05, 0.3));
+    let mut s = State {
+        base: Transform::from_xyz_rpy(Vector3::new(0.5, -0.2, 1.5), Vector3::new(0.1, -0.05, 0.3)),
+        ..State::default()
+    };
     for (j, q) in [0.3, -0.4, 0.5].iter().enumerate() {
         s.q[j] = *q;
     }

@@ -41,10 +41,12 @@ fn random_rotation(rng: &mut Pcg64) -> Matrix3<f64> {
 }
 
 fn random_state(rng: &mut Pcg64, mb: &Multibody) -> State {
-    let mut s = State::default();
-    s.base = Transform {
-        rotation: random_rotation(rng),
-        translation: Vector3::new(uniform(rng, 2.0), uniform(rng, 2.0), uniform(rng, 2.0)),
+    let mut s = State {
+        base: Transform {
+            rotation: random_rotation(rng),
+            translation: Vector3::new(uniform(rng, 2.0), uniform(rng, 2.0), uniform(rng, 2.0)),
+        },
+        ..State::default()
     };
     for j in 0..mb.joints() {
         s.q[j] = uniform(rng, 1.5);
@@ -97,7 +99,7 @@ fn crba_rnea_aba_agree_on_the_hexacopter() {
         let t = 0.5 * s.v.dot(&(mm * s.v));
         assert!((t - mb.energy(&s).kinetic).abs() < 1e-13 * t.max(1.0));
     }
-    println!("CRBA/RNEA/ABA worst relative residual: {worst:.2e}");
+    println!("measure: multibody.crba_rnea_aba_worst_residual = {worst:.1e}");
     assert!(worst < 1e-12, "{worst}");
 }
 
@@ -248,8 +250,10 @@ fn tumbling() -> (Multibody, State) {
     let mut mb = hexacopter().multibody;
     mb.gravity = Vector3::zeros();
     mb.set_damping(&JointVector::zeros());
-    let mut s = State::default();
-    s.base = Transform::from_xyz_rpy(Vector3::new(0.0, 0.0, 1.0), Vector3::new(0.3, -0.2, 0.5));
+    let mut s = State {
+        base: Transform::from_xyz_rpy(Vector3::new(0.0, 0.0, 1.0), Vector3::new(0.3, -0.2, 0.5)),
+        ..State::default()
+    };
     s.q[0] = 0.4;
     s.q[1] = -0.6;
     s.q[2] = 0.9;
@@ -274,7 +278,7 @@ fn free_tumbling_conserves_energy_and_rk4_is_fourth_order() {
         x = rk4(&mb, &x, dt, 100);
         drift = drift.max((mb.energy(&unpack(&x, n)).total() - e0).abs() / e0);
     }
-    println!("free tumbling, 10 s, RK4 dt = {dt}: max relative energy drift {drift:.2e}");
+    println!("measure: multibody.tumbling_10s_rk4_dt1e-3_energy_drift = {drift:.1e}");
     assert!(drift < 1e-9, "{drift}");
     // the momentum too (no external force at all)
     let h0 = mb.momentum(&s);
@@ -287,9 +291,9 @@ fn free_tumbling_conserves_energy_and_rk4_is_fourth_order() {
     let e2 = (runs[1] - runs[2]).norm();
     let order = (e1 / e2).log2();
     let energy_err: Vec<f64> = runs.iter().map(|x| (mb.energy(&unpack(x, n)).total() - e0).abs() / e0).collect();
+    println!("measure: multibody.rk4_observed_order = {order:.2}");
     println!(
-        "RK4 over 1 s at dt = 1e-2, 5e-3, 2.5e-3: state differences {e1:.2e}, {e2:.2e}, observed order {order:.2}; \
-         energy errors {:.2e}, {:.2e}, {:.2e}",
+        "measure: multibody.rk4_energy_error_1s_dt_1e-2_5e-3_2.5e-3 = {:.1e} {:.1e} {:.1e}",
         energy_err[0], energy_err[1], energy_err[2]
     );
     assert!((3.7..4.3).contains(&order), "order {order}");
@@ -317,7 +321,7 @@ fn point_jacobian_is_the_derivative_of_the_point() {
         assert!((fd - v).norm() < 1e-8, "{fd} vs {v}");
         // J^T f: the efforts that balance a static effector force are the RNEA's joint rows
         // at rest without gravity
-        let mut mb0 = mb.clone();
+        let mut mb0 = *mb;
         mb0.gravity = Vector3::zeros();
         let mut s0 = s;
         s0.v = DofVector::zeros();
@@ -484,7 +488,7 @@ fn the_ducted_fan_urdf_gives_the_full_3d_model() {
             worst = worst.max(e);
         }
     }
-    println!("ducted fan URDF (Featherstone) vs full-3d (Kane): worst relative difference {worst:.2e}");
+    println!("measure: multibody.ducted_fan_urdf_vs_full3d_worst = {worst:.1e}");
     assert!(worst < 1e-9, "{worst}");
 }
 

@@ -396,6 +396,7 @@ impl Multibody {
 /// Solves `m x = b` for a symmetric positive definite 6x6 `m` (the base's articulated inertia)
 /// by an unrolled Cholesky factorization; NaN when `m` is not positive definite.
 #[inline(always)]
+#[allow(clippy::needless_range_loop)] // triangular index loops read as the textbook's
 fn solve_spd6(m: &Matrix6<f64>, b: &Vector6<f64>) -> Vector6<f64> {
     let mut l = [[0.0f64; 6]; 6];
     for j in 0..6 {
@@ -403,7 +404,7 @@ fn solve_spd6(m: &Matrix6<f64>, b: &Vector6<f64>) -> Vector6<f64> {
         for k in 0..j {
             d -= l[j][k] * l[j][k];
         }
-        if !(d > 0.0) {
+        if d.is_nan() || d <= 0.0 {
             return Vector6::repeat(f64::NAN);
         }
         let dj = libm::sqrt(d);

@@ -343,12 +343,9 @@ impl TreeBuilder {
             }
         }
         // inertia checks
-        for l in 0..nl {
-            let moving = l == root || {
-                let pj = parent_joint[l];
-                self.joints[pj].as_ref().expect("joint slot").spec.kind != JointKind::Fixed
-            };
-            match (&self.links[l], moving) {
+        for (l, (link, &pj)) in self.links[..nl].iter().zip(&parent_joint).enumerate() {
+            let moving = l == root || self.joints[pj].as_ref().expect("joint slot").spec.kind != JointKind::Fixed;
+            match (link, moving) {
                 (None, true) => return Err(BuildError::MissingInertia { link: l }),
                 // a massless stage (mass 0, tensor 0) between two joints: checked below, once
                 // the mass it carries is known
@@ -434,8 +431,8 @@ impl TreeBuilder {
         // 3-D ducted fan's lateral slide), and the joints must not be redundant (two parallel
         // slides on a massless stage): the mass matrix at q = 0 must be positive definite
         let mut carried = [0.0; MAX_BODIES];
-        for b in 0..=n {
-            carried[b] = mb.inertia[b].mass;
+        for (c, i) in carried.iter_mut().zip(&mb.inertia).take(n + 1) {
+            *c = i.mass;
         }
         for &j in mb.order[..n].iter().rev() {
             carried[mb.parent[j]] += carried[j + 1];
@@ -459,7 +456,7 @@ impl TreeBuilder {
 
 /// A floating base and its tree of actuated joints (fixed joints merged), built by
 /// [`TreeBuilder::build`]. Body 0 is the base; body `j + 1` moves with actuated joint `j`.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Multibody {
     n: usize,
     /// Parent body of each joint's body.

@@ -20,8 +20,10 @@ fn chain() -> Multibody {
 }
 
 fn state() -> State {
-    let mut s = State::default();
-    s.base = Transform::from_xyz_rpy(Vector3::new(0.3, -0.2, 1.0), Vector3::new(0.4, -0.3, 1.2));
+    let mut s = State {
+        base: Transform::from_xyz_rpy(Vector3::new(0.3, -0.2, 1.0), Vector3::new(0.4, -0.3, 1.2)),
+        ..State::default()
+    };
     s.q[0] = 0.7;
     s.q[1] = -0.05;
     for (i, x) in [0.5, -0.3, 0.2, 1.1, -0.7, 0.4, 0.9, -1.3].iter().enumerate() {
