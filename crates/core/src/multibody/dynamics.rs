@@ -168,14 +168,28 @@ impl Multibody {
     /// needs, `[force; torque]` in base coordinates. No damping (pure rigid body, as Pinocchio's
     /// `rnea`).
     pub fn rnea(&self, s: &State, a: &DofVector, loads: &Loads) -> DofVector {
+        let (base, efforts) = self.newton_euler(s, a, loads, true);
+        let mut tau = DofVector::zeros();
+        tau.fixed_rows_mut::<6>(0).copy_from(&base);
+        tau.fixed_rows_mut::<MAX_JOINTS>(6).copy_from(&efforts);
+        tau
+    }
+
+    /// RNEA's two passes: the joint efforts, and the wrench the base must supply to the arm's
+    /// bodies (plus, with `with_base`, the base's own Newton-Euler terms and loads: RNEA's base
+    /// rows).
+    #[inline(always)]
+    fn newton_euler(&self, s: &State, a: &DofVector, loads: &Loads, with_base: bool) -> (Force, JointVector) {
         let mut local = [Transform::identity(); MAX_BODIES];
         let mut twist = [Motion::zeros(); MAX_BODIES];
         self.local_pass(s, &mut local, &mut twist);
         let mut acc = [Motion::zeros(); MAX_BODIES];
         let mut f = [Force::zeros(); MAX_BODIES];
         acc[0] = self.base_accel_with_gravity(s, a);
-        let v0 = &twist[0];
-        f[0] = self.inertia[0].apply(&acc[0]) + cross_force(v0, &self.inertia[0].apply(v0)) - loads.wrench[0];
+        if with_base {
+            let v0 = &twist[0];
+            f[0] = self.inertia[0].apply(&acc[0]) + cross_force(v0, &self.inertia[0].apply(v0)) - loads.wrench[0];
+        }
         for &j in &self.order[..self.n] {
             let b = j + 1;
             let x = &local[b];
@@ -184,15 +198,14 @@ impl Multibody {
             acc[b] = x.motion_to_child(&acc[self.parent[j]]) + sj * a[6 + j] + cross_motion(v, &(sj * s.v[6 + j]));
             f[b] = self.inertia[b].apply(&acc[b]) + cross_force(v, &self.inertia[b].apply(v)) - loads.wrench[b];
         }
-        let mut tau = DofVector::zeros();
+        let mut efforts = JointVector::zeros();
         for &j in self.order[..self.n].iter().rev() {
             let b = j + 1;
-            tau[6 + j] = self.subspace(j).dot(&f[b]);
+            efforts[j] = self.subspace(j).dot(&f[b]);
             let fp = local[b].force_to_parent(&f[b]);
             f[self.parent[j]] += fp;
         }
-        tau.fixed_rows_mut::<6>(0).copy_from(&f[0]);
-        tau
+        (f[0], efforts)
     }
 
     /// The bias forces `h(q, nu)` (Coriolis, centrifugal, gravity, loads): [`Multibody::rnea`]
@@ -327,29 +340,10 @@ impl Multibody {
         let mut a = DofVector::zeros();
         a.fixed_rows_mut::<6>(0).copy_from(base_accel);
         a.fixed_rows_mut::<MAX_JOINTS>(6).copy_from(qdd);
-        let mut local = [Transform::identity(); MAX_BODIES];
-        let mut twist = [Motion::zeros(); MAX_BODIES];
-        self.local_pass(s, &mut local, &mut twist);
-        let mut acc = [Motion::zeros(); MAX_BODIES];
-        let mut f = [Force::zeros(); MAX_BODIES];
-        acc[0] = self.base_accel_with_gravity(s, &a);
-        for &j in &self.order[..self.n] {
-            let b = j + 1;
-            let x = &local[b];
-            let v = &twist[b];
-            let sj = self.subspace(j);
-            acc[b] = x.motion_to_child(&acc[self.parent[j]]) + sj * a[6 + j] + cross_motion(v, &(sj * s.v[6 + j]));
-            f[b] = self.inertia[b].apply(&acc[b]) + cross_force(v, &self.inertia[b].apply(v)) - loads.wrench[b];
-        }
-        let mut efforts = JointVector::zeros();
-        for &j in self.order[..self.n].iter().rev() {
-            let b = j + 1;
-            efforts[j] = self.subspace(j).dot(&f[b]);
-            let fp = local[b].force_to_parent(&f[b]);
-            f[self.parent[j]] += fp;
-        }
-        // f[0] now holds what the arm's bodies need from the base
-        ArmReaction { wrench: -f[0], efforts }
+        // without the base's own terms, what is left at the base is what the arm's bodies need
+        // from it: the arm's wrench on the base is its opposite
+        let (need, efforts) = self.newton_euler(s, &a, loads, false);
+        ArmReaction { wrench: -need, efforts }
     }
 
     /// Kinetic and potential energy at `s`.
