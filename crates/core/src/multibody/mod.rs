@@ -343,12 +343,9 @@ impl TreeBuilder {
             }
         }
         // inertia checks
-        for l in 0..nl {
-            let moving = l == root || {
-                let pj = parent_joint[l];
-                self.joints[pj].as_ref().expect("joint slot").spec.kind != JointKind::Fixed
-            };
-            match (&self.links[l], moving) {
+        for (l, (link, &pj)) in self.links[..nl].iter().zip(&parent_joint).enumerate() {
+            let moving = l == root || self.joints[pj].as_ref().expect("joint slot").spec.kind != JointKind::Fixed;
+            match (link, moving) {
                 (None, true) => return Err(BuildError::MissingInertia { link: l }),
                 // a massless stage (mass 0, tensor 0) between two joints: checked below, once
                 // the mass it carries is known
@@ -370,6 +367,7 @@ impl TreeBuilder {
             lower: JointVector::repeat(f64::NEG_INFINITY),
             upper: JointVector::repeat(f64::INFINITY),
             inertia: [Inertia::zero(); MAX_BODIES],
+            inertia6: [nalgebra::Matrix6::zeros(); MAX_BODIES],
             links: [Frame { body: 0, placement: Transform::identity() }; MAX_LINKS],
             nlinks: nl,
             root,
@@ -426,12 +424,15 @@ impl TreeBuilder {
             return Err(BuildError::Unreachable { link: l });
         }
         debug_assert_eq!(k, n);
+        for b in 0..=n {
+            mb.inertia6[b] = mb.inertia[b].matrix();
+        }
         // a massless moving link must carry mass (a massless stage of a multi-joint arm: the
         // 3-D ducted fan's lateral slide), and the joints must not be redundant (two parallel
         // slides on a massless stage): the mass matrix at q = 0 must be positive definite
         let mut carried = [0.0; MAX_BODIES];
-        for b in 0..=n {
-            carried[b] = mb.inertia[b].mass;
+        for (c, i) in carried.iter_mut().zip(&mb.inertia).take(n + 1) {
+            *c = i.mass;
         }
         for &j in mb.order[..n].iter().rev() {
             carried[mb.parent[j]] += carried[j + 1];
@@ -473,6 +474,8 @@ pub struct Multibody {
     upper: JointVector,
     /// Each body's inertia in its frame (fixed children merged).
     inertia: [Inertia; MAX_BODIES],
+    /// The same as 6x6 spatial inertias ([`Inertia::matrix`]), cached for ABA and CRBA.
+    inertia6: [nalgebra::Matrix6<f64>; MAX_BODIES],
     links: [Frame; MAX_LINKS],
     nlinks: usize,
     root: usize,
