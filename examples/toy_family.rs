@@ -17,7 +17,7 @@ use aeroarm_core::control::Controller;
 use aeroarm_core::family::{Family, Space};
 use aeroarm_core::params::Range;
 use aeroarm_core::stops::StopMode;
-use aeroarm_io::outdir::{prepare_dir, write_marker, Kind};
+use aeroarm_io::outdir::{check_dir, prepare_dir, write_marker, Kind};
 use aeroarm_io::{Column, CsvRecorder, Tabled, Trajectory};
 use aeroarm_sim::engine::{RowAt, RunFamily, SampleAt};
 use aeroarm_sim::integrate::{IntegrationError, Integrator, Stats, Switch};
@@ -394,13 +394,8 @@ fn run_one(dir: &Path, k: f64, force: bool) -> Result<(String, bool), Box<dyn st
     });
     std::fs::write(dir.join("summary.json"), serde_json::to_string_pretty(&summary)? + "\n")?;
     write_marker(dir, Kind::Run)?;
-    let line = format!(
-        "{k:>9.0} {f_mean:>9.4} {:>11.4e} {:>11.4e} {:>8.4} {}",
-        d_mean,
-        F_STAR / k,
-        m.peak_impact_force,
-        if ok { "ok" } else { "FAILED" }
-    );
+    let (delta0, check) = (F_STAR / k, if ok { "ok" } else { "FAILED" });
+    let line = format!("{k:>9.0} {f_mean:>9.4} {d_mean:>11.4e} {delta0:>11.4e} {:>8.4} {check}", m.peak_impact_force);
     Ok((line, ok))
 }
 
@@ -416,21 +411,23 @@ fn main() {
     };
     // the sweep: one run per wall stiffness, in parallel, each a complete run directory
     let ks = [1e3, 1e4, 1e5];
-    let results: Vec<_> = ks.par_iter().map(|&k| run_one(&out.join(format!("k_{k:.0}")), k, force)).collect();
+    let dir = |k: f64| out.join(format!("k_{k:.0}"));
+    // check every run directory before any run writes (a bad one writes nothing)
+    if let Some(e) = ks.iter().find_map(|&k| check_dir(&dir(k), Kind::Run, force).err()) {
+        eprintln!("error: {e}");
+        std::process::exit(2);
+    }
+    let results: Vec<_> = ks.par_iter().map(|&k| run_one(&dir(k), k, force)).collect();
     println!("toy family: 1-D thruster mass on a Kelvin-Voigt wall, f* = {F_STAR} N (means over the last 1 s)");
     println!("{:>9} {:>9} {:>11} {:>11} {:>8} check", "k [N/m]", "f_c [N]", "delta [m]", "f*/k [m]", "impact");
     let mut all_ok = true;
     for r in results {
-        match r {
-            Ok((line, ok)) => {
-                println!("{line}");
-                all_ok &= ok;
-            }
-            Err(e) => {
-                eprintln!("error: {e}");
-                std::process::exit(2);
-            }
-        }
+        let (line, ok) = r.unwrap_or_else(|e| {
+            eprintln!("error: {e}");
+            std::process::exit(2)
+        });
+        println!("{line}");
+        all_ok &= ok;
     }
     if !all_ok {
         eprintln!("toy family: the steady contact force or the static deflection is off by more than 2 %");
