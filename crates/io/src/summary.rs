@@ -6,8 +6,8 @@ use crate::Error;
 use aeroarm_core::control::ControllerKind;
 use aeroarm_sim::engine::RunFamily;
 use aeroarm_sim::runner::{CommonMetrics, RunReport, StopKind};
-use aeroarm_sim::scenario::SimConfig;
 use aeroarm_sim::scenario::Scenario;
+use aeroarm_sim::scenario::SimConfig;
 use serde::{Deserialize, Deserializer, Serialize};
 use std::path::Path;
 
