@@ -79,19 +79,19 @@ impl std::error::Error for UrdfError {}
 pub enum Geometry {
     /// `<box size>`: full edge lengths.
     Box {
-        /// `[x, y, z]` [m].
+        /// `[x, y, z]` \[m\].
         size: Vector3<f64>,
     },
     /// `<cylinder radius length>`, axis along the visual frame's z.
     Cylinder {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
-        /// Length [m].
+        /// Length \[m\].
         length: f64,
     },
     /// `<sphere radius>`.
     Sphere {
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
     },
     /// `<mesh filename scale>` (not read: viewers draw a box in its place).

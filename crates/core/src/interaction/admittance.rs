@@ -1,7 +1,7 @@
 //! `admittance`: an outer loop that shapes the arm's set point `d_e*` from the measured contact
 //! force; the inner loops are the paper's (arm eqs. 7-9, position eqs. 17-18, eq. 16, eqs. 20-22).
 //!
-//! The force sensor's reading `f_meas` ([`Measurement::contact_force`]) drives a virtual
+//! The force sensor's reading `f_meas` (`Measurement::contact_force`) drives a virtual
 //! mass-damper-spring whose displacement `x_a` is taken off the reference's `d_e*`:
 //!
 //! ```text

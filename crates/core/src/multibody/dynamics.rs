@@ -29,8 +29,8 @@ impl Loads {
         Self { wrench: [Force::zeros(); MAX_BODIES] }
     }
 
-    /// Adds a force `f` [N] given in the coordinates of `frame`'s link, acting at the point
-    /// `offset` [m] of that link frame (e.g. a rotor's thrust on the base).
+    /// Adds a force `f` \[N\] given in the coordinates of `frame`'s link, acting at the point
+    /// `offset` \[m\] of that link frame (e.g. a rotor's thrust on the base).
     pub fn add_force(&mut self, frame: &Frame, offset: &Vector3<f64>, f: &Vector3<f64>) {
         let r = frame.placement.act_point(offset);
         let fb = frame.placement.rotation * f;
@@ -43,7 +43,7 @@ impl Loads {
         self.wrench[frame.body] += join(&Vector3::zeros(), &tb);
     }
 
-    /// Adds a force `f` [N] in inertial coordinates acting at the point `offset` of `frame`'s
+    /// Adds a force `f` \[N\] in inertial coordinates acting at the point `offset` of `frame`'s
     /// link (e.g. a wall's contact force on the end effector), at the configuration `kin`.
     pub fn add_inertial_force(&mut self, kin: &Kinematics, frame: &Frame, offset: &Vector3<f64>, f: &Vector3<f64>) {
         let r = frame.placement.act_point(offset);
@@ -61,17 +61,17 @@ pub struct Kinematics {
     pub twist: [Motion; MAX_BODIES],
 }
 
-/// Kinetic and potential energy [J].
+/// Kinetic and potential energy \[J\].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Energy {
-    /// `1/2 nu^T M nu` [J].
+    /// `1/2 nu^T M nu` \[J\].
     pub kinetic: f64,
-    /// `-sum_i m_i g0 . c_i` [J] (zero at the inertial origin).
+    /// `-sum_i m_i g0 . c_i` \[J\] (zero at the inertial origin).
     pub potential: f64,
 }
 
 impl Energy {
-    /// `kinetic + potential` [J].
+    /// `kinetic + potential` \[J\].
     pub fn total(&self) -> f64 {
         self.kinetic + self.potential
     }
@@ -116,7 +116,7 @@ impl Multibody {
         }
     }
 
-    /// A point of a link (`offset` [m] in `frame`'s link frame) in inertial coordinates.
+    /// A point of a link (`offset` \[m\] in `frame`'s link frame) in inertial coordinates.
     pub fn point_position(&self, kin: &Kinematics, frame: &Frame, offset: &Vector3<f64>) -> Vector3<f64> {
         kin.pose[frame.body].act_point(&frame.placement.act_point(offset))
     }

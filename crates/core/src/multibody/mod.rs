@@ -86,12 +86,12 @@ pub type DofMatrix = SMatrix<f64, MAX_DOF, MAX_DOF>;
 /// floating joint).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum JointKind {
-    /// Rotation about the axis, within limits [rad].
+    /// Rotation about the axis, within limits \[rad\].
     Revolute,
-    /// Rotation about the axis without limits [rad] (the same dynamics as revolute; the angle is
+    /// Rotation about the axis without limits \[rad\] (the same dynamics as revolute; the angle is
     /// not wrapped).
     Continuous,
-    /// Translation along the axis [m].
+    /// Translation along the axis \[m\].
     Prismatic,
     /// No motion: merged into the parent body.
     Fixed,
@@ -544,7 +544,7 @@ impl Multibody {
         &self.inertia[b]
     }
 
-    /// The total mass [kg].
+    /// The total mass \[kg\].
     pub fn total_mass(&self) -> f64 {
         self.inertia[..=self.n].iter().map(|i| i.mass).sum()
     }
@@ -598,7 +598,7 @@ impl Multibody {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct State {
     /// The base's pose in the inertial frame: `R` (body to inertial) and the root link frame's
-    /// origin `p` [m].
+    /// origin `p` \[m\].
     pub base: Transform,
     /// Joint positions (actuated order) [rad or m].
     pub q: JointVector,
@@ -613,7 +613,7 @@ impl Default for State {
 }
 
 impl State {
-    /// From the contract's state: `p` [m], `R` (body to inertial), joints, inertial `p_dot`
+    /// From the contract's state: `p` \[m\], `R` (body to inertial), joints, inertial `p_dot`
     /// [m/s], body rates `omega` [rad/s], joint rates.
     pub fn from_contract(
         p: Vector3<f64>,

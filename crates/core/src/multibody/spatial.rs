@@ -57,7 +57,7 @@ pub fn cross_force(v: &Motion, f: &Force) -> Force {
 pub struct Transform {
     /// Rotation from B to A.
     pub rotation: Matrix3<f64>,
-    /// B's origin in A [m].
+    /// B's origin in A \[m\].
     pub translation: Vector3<f64>,
 }
 
@@ -79,7 +79,7 @@ impl Transform {
     }
 
     /// The URDF `<origin xyz rpy>`: `R = Rz(yaw) Ry(pitch) Rx(roll)` (fixed axes X, Y, Z), then
-    /// the translation `xyz` [m].
+    /// the translation `xyz` \[m\].
     pub fn from_xyz_rpy(xyz: Vector3<f64>, rpy: Vector3<f64>) -> Self {
         Self { rotation: rot_rpy(rpy), translation: xyz }
     }
@@ -191,7 +191,7 @@ pub fn rot_rpy(rpy: Vector3<f64>) -> Matrix3<f64> {
     )
 }
 
-/// The rotation by `angle` [rad] about the unit `axis` (Rodrigues).
+/// The rotation by `angle` \[rad\] about the unit `axis` (Rodrigues).
 #[inline(always)]
 pub fn rot_axis(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
     let (s, c) = libm::sincos(angle);
@@ -199,14 +199,14 @@ pub fn rot_axis(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
     Matrix3::identity() + k * s + k * k * (1.0 - c)
 }
 
-/// The inertia of one rigid body: mass `m` [kg], centre of mass `com` [m] and the inertia
+/// The inertia of one rigid body: mass `m` \[kg\], centre of mass `com` \[m\] and the inertia
 /// tensor about the centre of mass `inertia` [kg m^2], both in the coordinates of the frame the
 /// value is attached to (a URDF link frame, or a body frame after merging).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Inertia {
-    /// m [kg]
+    /// m \[kg\]
     pub mass: f64,
-    /// Centre of mass [m].
+    /// Centre of mass \[m\].
     pub com: Vector3<f64>,
     /// Inertia tensor about the centre of mass [kg m^2] (symmetric).
     pub inertia: Matrix3<f64>,

@@ -108,7 +108,7 @@ pub struct ScenarioFile {
     pub output: OutputSection,
 }
 
-/// `[output]` (extension, both families; docs/scenario.md, "[output]"): extra files of a run.
+/// `[output]` (extension, both families; docs/scenario.md, "\[output\]"): extra files of a run.
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
 #[serde(default, deny_unknown_fields)]
 pub struct OutputSection {
