@@ -26,7 +26,7 @@
 //! mode is valid; integrators locate the guard's zero inside a step and switch there. Within a mode
 //! the force law is the smooth continuation of the active branch.
 
-use crate::lanes::{Real, RealMask};
+use crate::lanes::{m, v, F64s, Mask, Real, RealMask, Vf64};
 
 /// A compliant normal-force law of a wall: the force `f_c` \[N\] pushing the end effector out of the
 /// wall as a function of the penetration `delta` \[m\] and its rate [m/s]. The shipped
@@ -408,5 +408,87 @@ mod tests {
         // well beyond v_s the Coulomb part is mu f_c
         assert!((f.force(10.0, 0.1) - (-0.2 - 5.0)).abs() < 1e-9);
         assert_eq!(f.force(10.0, 0.0), 0.0);
+    }
+}
+
+/// A wall's contact-law and friction constants for `L` plants, one lane each: the part of the
+/// batched plants' wall that every family shares (the geometry, a line or a plane, is each
+/// family's own: `planar::lanes`, `spatial::lanes`). A lane without a wall, or with a law the
+/// lanes do not take, has zero stiffness and damping and no friction.
+#[derive(Clone, Copy, Debug)]
+pub struct WallLawLanes<const L: usize> {
+    /// Kelvin-Voigt stiffness k \[N/m\].
+    pub(crate) stiffness: F64s<L>,
+    /// Kelvin-Voigt damping b \[N s/m\].
+    pub(crate) damping: F64s<L>,
+    /// The KV indicator's length scale ([`ContactLaw::indicator`]'s: `stiffness`, or 1 for a
+    /// non-positive stiffness).
+    pub(crate) scale: F64s<L>,
+    /// Lanes with a wall.
+    pub(crate) wall: Mask<L>,
+    /// Lanes whose wall only pushes.
+    pub(crate) unilateral: Mask<L>,
+    /// Lanes whose wall has friction.
+    pub(crate) friction: Mask<L>,
+    /// [`Friction::viscous`] \[N s/m\].
+    pub(crate) viscous: F64s<L>,
+    /// [`Friction::coulomb`] (coefficient).
+    pub(crate) coulomb: F64s<L>,
+    /// [`Friction::force`]'s Coulomb test (`coulomb > 0`).
+    pub(crate) coulomb_on: Mask<L>,
+    /// 1 / [`Friction::velocity_scale`] \[s/m\].
+    pub(crate) inv_velocity_scale: F64s<L>,
+}
+
+impl<const L: usize> WallLawLanes<L> {
+    /// Every lane without a wall.
+    pub(crate) fn ideal() -> Self {
+        let (z, one, no) = (F64s::splat(0.0), F64s::splat(1.0), Mask([false; L]));
+        Self {
+            stiffness: z,
+            damping: z,
+            scale: one,
+            wall: no,
+            unilateral: no,
+            friction: no,
+            viscous: z,
+            coulomb: z,
+            coulomb_on: no,
+            inv_velocity_scale: one,
+        }
+    }
+
+    /// Lane `i` takes a wall with contact law `law` (Kelvin-Voigt; any other law gives zero
+    /// stiffness and damping), whether it `exists`, is `unilateral`, and its `friction`.
+    pub(crate) fn set(&mut self, i: usize, law: ContactLaw, exists: bool, unilateral: bool, friction: &Friction) {
+        let (k, b) = match law {
+            ContactLaw::KelvinVoigt { stiffness, damping } => (stiffness, damping),
+            _ => (0.0, 0.0),
+        };
+        self.stiffness.0[i] = k;
+        self.damping.0[i] = b;
+        self.scale.0[i] = if k > 0.0 { k } else { 1.0 };
+        self.wall.0[i] = exists;
+        self.unilateral.0[i] = unilateral;
+        self.friction.0[i] = friction.exists();
+        self.viscous.0[i] = friction.viscous;
+        self.coulomb.0[i] = friction.coulomb;
+        self.coulomb_on.0[i] = friction.coulomb > 0.0;
+        self.inv_velocity_scale.0[i] = 1.0 / friction.velocity_scale;
+    }
+
+    /// The Kelvin-Voigt normal force ([`kelvin_voigt_of`]) at penetration `d` \[m\] and its rate
+    /// `dd` \[m/s\].
+    #[inline(always)]
+    pub(crate) fn normal_force<V: Vf64<L>>(&self, d: V, dd: V) -> V {
+        kelvin_voigt_of(v::<V, L>(self.stiffness), v(self.damping), d, dd)
+    }
+
+    /// The contact mode's guard ([`mode_guard_of`]) at penetration `d` \[m\] and its rate `dd`
+    /// \[m/s\].
+    #[inline(always)]
+    pub(crate) fn guard<V: Vf64<L>>(&self, in_contact: V::Mask, d: V, dd: V) -> V {
+        let kv = kelvin_voigt_indicator_of(v::<V, L>(self.stiffness), v(self.damping), v(self.scale), d, dd);
+        mode_guard_of(m(self.wall), m(self.unilateral), in_contact, kv, d)
     }
 }

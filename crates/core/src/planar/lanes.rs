@@ -21,11 +21,12 @@
 //! solver's parameters in range, and the shipped Kelvin-Voigt law or no wall. Others (the
 //! reduced model, Hunt-Crossley's `pow`, a law of your own) stay on the scalar path.
 
-use crate::contact::{friction_of, kelvin_voigt_indicator_of, kelvin_voigt_of, mode_guard_of, ContactLaw};
+use crate::contact::WallLawLanes;
+use crate::contact::{friction_of, ContactLaw};
 use crate::full_model::{self, BodyConsts, BodyFrameSolver, LoadTerms, NormalForce, Pivots, PointLoads};
 use crate::idx;
 use crate::kinematics::effector_x_and_velocity_of;
-use crate::lanes::{F64s, LanePlant, Mask, Real, RealMask, VMask, Vf64};
+use crate::lanes::{m, v, F64s, LanePlant, Mask, Real, RealMask, Vf64};
 use crate::plant::{ModelKind, Plant};
 #[cfg(doc)]
 use crate::{contact, kinematics};
@@ -41,17 +42,8 @@ pub struct PlantLanes<const L: usize> {
     // the wall
     wall_x: F<L>,
     wall_velocity: F<L>,
-    stiffness: F<L>,
-    wall_damping: F<L>,
-    /// the KV indicator's length scale (`stiffness`, or 1 for a non-positive stiffness)
-    scale: F<L>,
-    wall: Mask<L>,
-    unilateral: Mask<L>,
-    friction: Mask<L>,
-    viscous: F<L>,
-    coulomb: F<L>,
-    coulomb_on: Mask<L>,
-    inv_velocity_scale: F<L>,
+    /// the wall's contact law and friction
+    law: WallLawLanes<L>,
 }
 
 /// The inputs of one evaluation on every lane, besides the state.
@@ -81,7 +73,6 @@ impl<const L: usize> Default for PlantLanes<L> {
     fn default() -> Self {
         let z = F::splat(0.0);
         let one = F::splat(1.0);
-        let no = Mask::splat(false);
         let pivots = Pivots { inv_m_plus_mm: one, inv_m: one, inv_ma: one, inv_me: one };
         Self {
             consts: BodyConsts {
@@ -97,16 +88,7 @@ impl<const L: usize> Default for PlantLanes<L> {
             solver: BodyFrameSolver { pivots, schur_a2: z, schur_de2: z, pitch_inertia: one },
             wall_x: F::splat(f64::INFINITY),
             wall_velocity: z,
-            stiffness: z,
-            wall_damping: z,
-            scale: one,
-            wall: no,
-            unilateral: no,
-            friction: no,
-            viscous: z,
-            coulomb: z,
-            coulomb_on: no,
-            inv_velocity_scale: one,
+            law: WallLawLanes::ideal(),
         }
     }
 }
@@ -148,31 +130,16 @@ impl<const L: usize> PlantLanes<L> {
         lane(&mut s.schur_de2, sv.schur_de2);
         lane(&mut s.pitch_inertia, sv.pitch_inertia);
         let w = &plant.wall;
-        let (k, b) = match w.law {
-            ContactLaw::KelvinVoigt { stiffness, damping } => (stiffness, damping),
-            _ => (0.0, 0.0),
-        };
         lane(&mut self.wall_x, w.x);
         lane(&mut self.wall_velocity, w.velocity);
-        lane(&mut self.stiffness, k);
-        lane(&mut self.wall_damping, b);
-        // ContactLaw::indicator's scale
-        lane(&mut self.scale, if k > 0.0 { k } else { 1.0 });
-        self.wall.0[i] = w.exists();
-        self.unilateral.0[i] = w.unilateral;
-        self.friction.0[i] = w.friction.exists();
-        lane(&mut self.viscous, w.friction.viscous);
-        lane(&mut self.coulomb, w.friction.coulomb);
-        // Friction::force's Coulomb test and reciprocal
-        self.coulomb_on.0[i] = w.friction.coulomb > 0.0;
-        lane(&mut self.inv_velocity_scale, 1.0 / w.friction.velocity_scale);
+        self.law.set(i, w.law, w.exists(), w.unilateral, &w.friction);
         true
     }
 
     /// Whether lane `i` has a wall that friction acts on (the general load form even without
     /// disturbances).
     pub fn has_friction(&self, i: usize) -> bool {
-        self.friction.0[i]
+        self.law.friction.0[i]
     }
 
     /// The parameters as lane vectors of type `V`.
@@ -316,18 +283,18 @@ impl<const L: usize> LanePlant<L, 10> for PlantLanes<L> {
         let (f_c, fex, fey) = if held.contact_any {
             let (d, dd, ye_dot) = self.penetration((s, c), &q, &qd, &p);
             // the Kelvin-Voigt branch (0 without a wall, where no lane is ever in contact)
-            let branch = kelvin_voigt_of(v::<V, L>(self.stiffness), v(self.wall_damping), d, dd);
-            let f_c = V::select(contact, V::select(m(self.wall), branch, zero), zero);
+            let branch = self.law.normal_force(d, dd);
+            let f_c = V::select(contact, V::select(m(self.law.wall), branch, zero), zero);
             let f_t = friction_of(
-                v::<V, L>(self.viscous),
-                v(self.coulomb),
-                v(self.inv_velocity_scale),
-                m(self.coulomb_on),
+                v::<V, L>(self.law.viscous),
+                v(self.law.coulomb),
+                v(self.law.inv_velocity_scale),
+                m(self.law.coulomb_on),
                 f_c,
                 ye_dot,
             );
             let fex = V::select(contact, held.effector[0] - f_c, held.effector[0]);
-            let fey = V::select(contact.and(m(self.friction)), held.effector[1] + f_t, held.effector[1]);
+            let fey = V::select(contact.and(m(self.law.friction)), held.effector[1] + f_t, held.effector[1]);
             (f_c, fex, fey)
         } else {
             (zero, held.effector[0], held.effector[1])
@@ -353,21 +320,8 @@ impl<const L: usize> LanePlant<L, 10> for PlantLanes<L> {
         let q = [x[0], x[1], x[2], x[3], x[4]];
         let qd = [x[5], x[6], x[7], x[8], x[9]];
         let (d, dd, _) = self.penetration(sc, &q, &qd, &self.consts::<V>());
-        let kv = kelvin_voigt_indicator_of(v::<V, L>(self.stiffness), v(self.wall_damping), v(self.scale), d, dd);
-        mode_guard_of(m(self.wall), m(self.unilateral), in_contact, kv, d)
+        self.law.guard(in_contact, d, dd)
     }
-}
-
-/// A lane array as a lane vector of type `V`.
-#[inline(always)]
-pub(crate) fn v<V: Vf64<L>, const L: usize>(f: F<L>) -> V {
-    V::from_array(f.0)
-}
-
-/// A lane mask as the condition type `M`.
-#[inline(always)]
-pub(crate) fn m<M: VMask<L>, const L: usize>(b: Mask<L>) -> M {
-    M::from_array(b.0)
 }
 
 #[cfg(test)]

@@ -18,9 +18,9 @@
 //! outside the structured solve's range) stay on the scalar path.
 
 use super::model::{add3, derivative_of, scale3, structured_accelerations, Consts3, Kin, PlaneOf, Plant3};
-use crate::contact::{kelvin_voigt_indicator_of, kelvin_voigt_of, mode_guard_of, ContactLaw};
-use crate::lanes::{F64s, LanePlant, Mask, Real, RealMask, Vf64};
-use crate::planar::lanes::{m, v};
+use crate::contact::ContactLaw;
+use crate::contact::WallLawLanes;
+use crate::lanes::{m, v, F64s, LanePlant, Mask, Real, RealMask, Vf64};
 
 type F<const L: usize> = F64s<L>;
 
@@ -32,17 +32,8 @@ pub struct PlantLanes3<const L: usize> {
     point: [F<L>; 3],
     normal: [F<L>; 3],
     velocity: [F<L>; 3],
-    stiffness: F<L>,
-    damping: F<L>,
-    /// the KV indicator's length scale (`stiffness`, or 1 for a non-positive stiffness)
-    scale: F<L>,
-    wall: Mask<L>,
-    unilateral: Mask<L>,
-    friction: Mask<L>,
-    viscous: F<L>,
-    coulomb: F<L>,
-    coulomb_on: Mask<L>,
-    inv_velocity_scale: F<L>,
+    /// the plane's contact law and friction
+    law: WallLawLanes<L>,
 }
 
 /// The inputs of one evaluation on every lane, besides the state.
@@ -84,22 +75,13 @@ impl<const L: usize> Default for PlantLanes3<L> {
             mu: F::splat(c.mu),
             nu: F::splat(c.nu),
         };
-        let (z, one, no) = (F::splat(0.0), F::splat(1.0), Mask::splat(false));
+        let z = F::splat(0.0);
         Self {
             consts: lanes(&Consts3::of(&super::Params3::TABLE_I)),
             point: [F::splat(f64::INFINITY), z, z],
             normal: [F::splat(-1.0), z, z],
             velocity: [z; 3],
-            stiffness: z,
-            damping: z,
-            scale: one,
-            wall: no,
-            unilateral: no,
-            friction: no,
-            viscous: z,
-            coulomb: z,
-            coulomb_on: no,
-            inv_velocity_scale: one,
+            law: WallLawLanes::ideal(),
         }
     }
 }
@@ -157,22 +139,7 @@ impl<const L: usize> PlantLanes3<L> {
             lane(&mut self.normal[j], w.normal[j]);
             lane(&mut self.velocity[j], w.velocity[j]);
         }
-        let (st, b) = match w.law {
-            ContactLaw::KelvinVoigt { stiffness, damping } => (stiffness, damping),
-            _ => (0.0, 0.0),
-        };
-        lane(&mut self.stiffness, st);
-        lane(&mut self.damping, b);
-        // ContactLaw::indicator's scale
-        lane(&mut self.scale, if st > 0.0 { st } else { 1.0 });
-        self.wall.0[i] = w.exists();
-        self.unilateral.0[i] = w.unilateral;
-        self.friction.0[i] = w.friction.exists();
-        lane(&mut self.viscous, w.friction.viscous);
-        lane(&mut self.coulomb, w.friction.coulomb);
-        // Plant3::plane_of's Coulomb test and reciprocal
-        self.coulomb_on.0[i] = w.friction.coulomb > 0.0;
-        lane(&mut self.inv_velocity_scale, 1.0 / w.friction.velocity_scale);
+        self.law.set(i, w.law, w.exists(), w.unilateral, &w.friction);
         true
     }
 
@@ -208,10 +175,10 @@ impl<const L: usize> PlantLanes3<L> {
             point: three(&self.point),
             normal: three(&self.normal),
             velocity: three(&self.velocity),
-            viscous: v(self.viscous),
-            coulomb: v(self.coulomb),
-            inv_scale: v(self.inv_velocity_scale),
-            coulomb_on: m(self.coulomb_on),
+            viscous: v(self.law.viscous),
+            coulomb: v(self.law.coulomb),
+            inv_scale: v(self.law.inv_velocity_scale),
+            coulomb_on: m(self.law.coulomb_on),
         }
     }
 }
@@ -273,16 +240,16 @@ impl<const L: usize> LanePlant<L, 19> for PlantLanes3<L> {
             let plane = self.plane::<V>();
             let (oe, ve) = k.point(k.a2(), k.a2_dot());
             let (d, dd) = plane.penetration(oe, ve);
-            let f_c = kelvin_voigt_of(v::<V, L>(self.stiffness), v(self.damping), d, dd);
+            let f_c = self.law.normal_force(d, dd);
             let with_normal = add3(fe, scale3(plane.normal, f_c));
-            let friction = m::<V::Mask, L>(self.friction);
+            let friction = m::<V::Mask, L>(self.law.friction);
             let with_wall = if friction.and(held.in_contact).any() {
                 let with_friction = add3(with_normal, plane.friction(f_c, ve));
                 sel3(friction, with_friction, with_normal)
             } else {
                 with_normal
             };
-            fe = sel3(held.in_contact.and(m(self.wall)), with_wall, fe);
+            fe = sel3(held.in_contact.and(m(self.law.wall)), with_wall, fe);
         }
         let acc = structured_accelerations(&k, &held.u, fe, held.uav, &c);
         derivative_of(x, &k, acc)
@@ -296,8 +263,7 @@ impl<const L: usize> LanePlant<L, 19> for PlantLanes3<L> {
         let k = Kin::of(x, c.h, c.r);
         let (oe, ve) = k.point(k.a2(), k.a2_dot());
         let (d, dd) = self.plane::<V>().penetration(oe, ve);
-        let kv = kelvin_voigt_indicator_of(v::<V, L>(self.stiffness), v(self.damping), v(self.scale), d, dd);
-        mode_guard_of(m(self.wall), m(self.unilateral), in_contact, kv, d)
+        self.law.guard(in_contact, d, dd)
     }
 }
 
