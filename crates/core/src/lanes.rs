@@ -621,6 +621,18 @@ fn expm1_down_to_minus_39<V: Vf64<L>, const L: usize>(y: V) -> V {
     scale * p + (scale - k(1.0))
 }
 
+/// A lane array as a lane vector of type `V`.
+#[inline(always)]
+pub(crate) fn v<V: Vf64<L>, const L: usize>(f: F64s<L>) -> V {
+    V::from_array(f.0)
+}
+
+/// A lane mask as the condition type `M`.
+#[inline(always)]
+pub(crate) fn m<M: VMask<L>, const L: usize>(b: Mask<L>) -> M {
+    M::from_array(b.0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -706,16 +718,4 @@ mod tests {
             }
         }
     }
-}
-
-/// A lane array as a lane vector of type `V`.
-#[inline(always)]
-pub(crate) fn v<V: Vf64<L>, const L: usize>(f: F64s<L>) -> V {
-    V::from_array(f.0)
-}
-
-/// A lane mask as the condition type `M`.
-#[inline(always)]
-pub(crate) fn m<M: VMask<L>, const L: usize>(b: Mask<L>) -> M {
-    M::from_array(b.0)
 }
