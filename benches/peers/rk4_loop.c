@@ -6,7 +6,7 @@
  *   default              assemble M(q) (closed-form entries) and solve with a 5x5 Cholesky,
  *                        what one writes by hand;
  *   -DSOLVE_CLOSED_FORM  the body-frame closed-form elimination aeroarm uses
- *                        (crates/core/src/full_model.rs, accelerations).
+ *                        (crates/core/src/planar/full_model.rs, accelerations).
  *
  * Usage: rk4_loop [--reps N] [--csv FILE]   prints key=value lines (CPU and wall time).
  *        rk4_loop --threads T --trajectories N   a campaign: N independent 60 s trajectories
@@ -34,7 +34,7 @@ static inline void derivative(const double *x, const input_t *u, double wall_x, 
   double a = x[3] - H_ARM, b = R_ARM + x[4];
   double thd = x[7], ad = x[8], ld = x[9], thd2 = thd * thd;
 #ifdef SOLVE_CLOSED_FORM
-  /* body-frame closed form (see crates/core/src/full_model.rs) */
+  /* body-frame closed form (see crates/core/src/planar/full_model.rs) */
   double bn = mm * R_ARM + me * b;
   double gm_t = -thd2 * R_ARM - 2.0 * thd * ad, gm_n = -thd2 * a;
   double ge_t = -thd2 * b - 2.0 * thd * ad, ge_n = -thd2 * a + 2.0 * thd * ld;

@@ -600,7 +600,7 @@ fn delta_frame<'a>(prev: &[u8], cur: &[u8], w: usize, h: usize, unchanged: u8, d
 #[cfg(test)]
 mod tests {
     use super::*;
-    use aeroarm_core::{kinematics, Coords};
+    use aeroarm_core::planar::{kinematics, Coords};
     use serde_json::json;
 
     /// A two-row run pushing on the wall, in contact.

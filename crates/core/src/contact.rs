@@ -14,8 +14,8 @@
 //! relative motion: the damping term of KV is `b (x_e_dot - x_bar_dot)`, and the laws, the
 //! indicator and the guard are Galilean invariant (translating the effector and the wall by the
 //! same `v t` changes nothing). The wall's own motion is prescribed: nothing pushes it back. The
-//! [`crate::plant::Plant`] stays a pure function of its arguments: whoever steps it (the runner)
-//! hands it the wall at the current time with [`Wall::at`] / [`crate::plant::Plant::with_wall_at`].
+//! [`crate::planar::plant::Plant`] stays a pure function of its arguments: whoever steps it (the runner)
+//! hands it the wall at the current time with [`Wall::at`] / [`crate::planar::plant::Plant::with_wall_at`].
 //! Friction acts on the sliding velocity along the surface, `y_e_dot`, which a wall moving along x
 //! does not change.
 //!
@@ -32,7 +32,7 @@ use crate::lanes::{m, v, F64s, Mask, Real, RealMask, Vf64};
 /// wall as a function of the penetration `delta` \[m\] and its rate [m/s]. The shipped
 /// [`ContactLaw`] (Kelvin-Voigt, Hunt-Crossley) implements it; a law of your own (Hertz, a
 /// stiffening or a measured law) can too and then runs through the same plant, event location
-/// and runner ([`crate::plant::Plant`] is generic over it).
+/// and runner ([`crate::planar::plant::Plant`] is generic over it).
 ///
 /// Only [`NormalForceLaw::branch_force`] is required. A [`Wall`] applies the contract's rules
 /// around it: no force for `delta <= 0`, and a unilateral wall never pulls.

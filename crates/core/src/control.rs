@@ -26,8 +26,8 @@
 use crate::family::{Planar, Space};
 use crate::math::{arg, NestedSaturation};
 use crate::params::ActuatorLimits;
+use crate::planar::{idx, Input, State};
 use crate::reference::ReferenceSample;
-use crate::{idx, Input, State};
 use nalgebra::Vector2;
 
 /// Arm law, eqs. (7)-(9).

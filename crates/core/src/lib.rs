@@ -9,8 +9,11 @@
 //! Aerial Manipulator Interacting with the Environment* (ICRA 2014). Conventions and errata are
 //! documented next to the code that adopts them and in `docs/conventions.md`.
 //!
-//! Coordinates are always `q = [x, y, theta, d_m, d_e]` and inputs `u = [T, F, f_m, f_e]`.
-//! The plant state is `[q, q_dot]` (10 numbers). Everything is SI: m, kg, s, rad, N.
+//! No family owns the crate root: each plant family is a sibling module over the neutral
+//! [`family`] traits. The paper's planar vehicle is [`planar`] (`q = [x, y, theta, d_m, d_e]`,
+//! `u = [T, F, f_m, f_e]`, state `[q, q_dot]`, its kinematics, full and reduced models and
+//! plant), the 3-D case [`spatial`], the URDF multirotor [`multirotor`]. Everything is SI: m, kg,
+//! s, rad, N.
 #![no_std]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
@@ -19,24 +22,15 @@ pub mod conditions;
 pub mod contact;
 pub mod control;
 pub mod family;
-pub mod full_model;
 pub mod interaction;
-pub mod kinematics;
 pub mod lanes;
 pub mod math;
 pub mod multibody;
 pub mod multirotor;
 pub mod params;
 pub mod planar;
-pub mod plant;
-pub mod reduced_model;
 pub mod reference;
 pub mod spatial;
 pub mod stops;
 
 pub use nalgebra;
-
-// The planar family's state, coordinates and inputs live in [`planar`]; they stay reachable
-// from the crate root too, for the code written against them before the families were siblings
-// (docs/library.md, "Migrating").
-pub use planar::{coords, idx, rates, state_from, Coords, Input, State};

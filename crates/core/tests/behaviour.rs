@@ -11,8 +11,8 @@
 use aeroarm_core::control::{AttitudeLaw, ControllerKind, ControllerMemory, PaperLaws, ShippedController};
 use aeroarm_core::math::{rot, NestedSaturation};
 use aeroarm_core::params::{ActuatorLimits, PlantParams, Range};
+use aeroarm_core::planar::{full_model, kinematics, reduced_model, state_from, Coords, Input};
 use aeroarm_core::reference::{ReferenceSample, Sample};
-use aeroarm_core::{full_model, kinematics, reduced_model, state_from, Coords, Input};
 use nalgebra::Vector2;
 use proptest::prelude::*;
 

@@ -20,6 +20,7 @@
 use aeroarm_core::control::{ArmLaw, AttitudeLaw, Controller, PaperLaws, PositionLaw, Vectoring};
 use aeroarm_core::math::{arg, NestedSaturation};
 use aeroarm_core::params::{ActuatorLimits, Range};
+use aeroarm_core::planar::{idx, State};
 use aeroarm_core::reference::{ReferenceSample, Sample};
 use aeroarm_core::spatial::control::{
     standard_vectoring, thrust_vectoring, ArmLaw3, AttitudeLaw3, ControllerKind3, ControllerMemory3, Measurement3,
@@ -27,7 +28,6 @@ use aeroarm_core::spatial::control::{
 };
 use aeroarm_core::spatial::rotation::{euler_from_quat, quat_from_euler, wrap_pi};
 use aeroarm_core::spatial::{self, idx3, ActuatorLimits3, Input3, Params3, State3};
-use aeroarm_core::{idx, State};
 use core::f64::consts::PI;
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector2, Vector3};
 

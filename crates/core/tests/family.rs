@@ -11,8 +11,8 @@
 use aeroarm_core::contact::{ContactLaw, Friction, Wall};
 use aeroarm_core::family::{Family, Planar, Spatial};
 use aeroarm_core::params::{ActuatorLimits, PlantParams};
+use aeroarm_core::planar::plant::{ModelKind, Plant};
 use aeroarm_core::planar::{idx, Input, State};
-use aeroarm_core::plant::{ModelKind, Plant};
 use aeroarm_core::spatial::model::Plant3;
 use aeroarm_core::spatial::{from_planar, ActuatorLimits3, Input3, Params3, Plane, State3};
 use nalgebra::Vector3;

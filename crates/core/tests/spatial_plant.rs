@@ -20,11 +20,11 @@
 
 use aeroarm_core::contact::{ContactLaw, Friction, Wall};
 use aeroarm_core::params::PlantParams;
-use aeroarm_core::plant::{Loads, ModelKind, Plant};
+use aeroarm_core::planar::plant::{Loads, ModelKind, Plant};
+use aeroarm_core::planar::{idx, Input, State};
 use aeroarm_core::spatial::model::{accelerations, accelerations_cholesky, Plant3};
 use aeroarm_core::spatial::rotation::{quat_from_euler, to_wxyz};
 use aeroarm_core::spatial::{from_planar, idx3, Input3, Loads3, Params3, Plane, State3};
-use aeroarm_core::{idx, Input, State};
 use nalgebra::{Vector3, Vector4};
 
 // ---------------------------------------------------------------------------------------------
@@ -222,9 +222,9 @@ fn in_the_plane_the_3d_plant_is_the_planar_full_model() {
             }
             s
         };
-        let (xe, _, _) = aeroarm_core::kinematics::effector_x_and_rate(
-            &aeroarm_core::coords(&planar_state),
-            &aeroarm_core::rates(&planar_state),
+        let (xe, _, _) = aeroarm_core::planar::kinematics::effector_x_and_rate(
+            &aeroarm_core::planar::coords(&planar_state),
+            &aeroarm_core::planar::rates(&planar_state),
             pp.r,
             pp.h,
         );
@@ -271,9 +271,9 @@ fn in_the_plane_the_3d_plant_is_the_planar_full_model() {
                 let ft = spatial.friction_force(&x3, in_contact);
                 assert_eq!((ft[0], ft[1]), (0.0, 0.0));
                 if in_contact && wall.friction.exists() {
-                    let (_, _, ye_dot) = aeroarm_core::kinematics::effector_x_and_velocity(
-                        &aeroarm_core::coords(&planar_state),
-                        &aeroarm_core::rates(&planar_state),
+                    let (_, _, ye_dot) = aeroarm_core::planar::kinematics::effector_x_and_velocity(
+                        &aeroarm_core::planar::coords(&planar_state),
+                        &aeroarm_core::planar::rates(&planar_state),
                         pp.r,
                         pp.h,
                     );

@@ -132,7 +132,7 @@ pub struct FinalState {
 
 impl FinalState {
     /// From `[x, y, theta, d_m, d_e, x_dot, y_dot, theta_dot, d_m_dot, d_e_dot]`.
-    pub fn from_state(s: &aeroarm_core::State) -> Self {
+    pub fn from_state(s: &aeroarm_core::planar::State) -> Self {
         Self {
             x: s[0],
             y: s[1],

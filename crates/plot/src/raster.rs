@@ -247,7 +247,7 @@ impl Canvas {
 mod tests {
     use super::*;
     use crate::scene::{Bounds, Geometry, Scene, State};
-    use aeroarm_core::{kinematics, Coords};
+    use aeroarm_core::planar::{kinematics, Coords};
 
     fn close(a: Rgba, b: Rgba, tol: i32) -> bool {
         (0..3).all(|k| (a[k] as i32 - b[k] as i32).abs() <= tol)

@@ -5,7 +5,7 @@
 //!
 //! The scene at one instant: the wall at x-bar (hatched, labelled), the ground (y = 0), the
 //! ducted-fan body tilted by theta, the arm's two prismatic links with O_m = p_m^i and the end
-//! effector O_e = p_e^i (from [`aeroarm_core::kinematics`]), the thrust T along the body y axis
+//! effector O_e = p_e^i (from [`aeroarm_core::planar::kinematics`]), the thrust T along the body y axis
 //! (0.45 m = the thrust limit), the flap force F at the vanes, the contact force f_c on the end
 //! effector along -x (0.25 m = the run's largest f_c), the UAV's trace and its set point.
 //!
@@ -19,7 +19,7 @@
 //!   computed here from the kinematics. [`Scene::display_list`] is exactly this form evaluated,
 //!   so the two cannot drift apart.
 
-use aeroarm_core::{kinematics, Coords};
+use aeroarm_core::planar::{kinematics, Coords};
 use serde_json::{json, Value};
 use std::fmt::Write as _;
 

@@ -16,12 +16,12 @@
 
 use aeroarm_core::control::{ControlOutput, Controller, ControllerMemory, Measurement, ShippedController};
 use aeroarm_core::family::Spatial;
+use aeroarm_core::planar::Input;
 use aeroarm_core::reference::{ReferenceSample, Sample};
 use aeroarm_core::spatial::control::{
     ControlOutput3, ControllerMemory3, Measurement3, ReferenceSample3, ShippedController3,
 };
 use aeroarm_core::spatial::{attitude, body_rates, q_of, rotation, Input3, State3};
-use aeroarm_core::Input;
 use numpy::PyArray1;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;

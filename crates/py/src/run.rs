@@ -9,8 +9,8 @@ use crate::controller::{
     SwitchMemory3, INPUT3_NAMES, STATE3_NAMES,
 };
 use crate::scenario::{AnyScenario, PyScenario};
+use aeroarm_core::planar::Input;
 use aeroarm_core::spatial::Input3;
-use aeroarm_core::Input;
 use aeroarm_io::{CsvRecorder, Summary, Tabled, COLUMNS, COLUMNS3};
 use aeroarm_sim::runner::{step, MemoryRecorder, Model, NullRecorder, Recorder, Row, RunError, SimData};
 use aeroarm_sim::spatial::{MemoryRecorder3, Model3, Row3, SimData3};

@@ -9,8 +9,8 @@
 mod common;
 
 use aeroarm_core::contact::{Friction, Wall};
-use aeroarm_core::plant::{Loads, ModelKind, Plant};
-use aeroarm_core::{full_model, reduced_model, Coords, Input, State};
+use aeroarm_core::planar::plant::{Loads, ModelKind, Plant};
+use aeroarm_core::planar::{full_model, reduced_model, Coords, Input, State};
 use aeroarm_sim::integrate::{DormandPrince, Integrator, Rk4};
 use aeroarm_sim::runner::HeldInput;
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -61,13 +61,13 @@ fn derivatives(c: &mut Criterion<common::ThreadCpuTime>) {
     g.bench_function("full/contact_loads_friction_cholesky", |b| {
         b.iter(|| {
             let x = black_box(&x);
-            let (q, qd) = (aeroarm_core::coords(x), aeroarm_core::rates(x));
+            let (q, qd) = (aeroarm_core::planar::coords(x), aeroarm_core::planar::rates(x));
             let (d, dd) = full_rough.penetration(x);
             let f_c = full_rough.wall.branch_force(d, dd);
-            let vy = (aeroarm_core::kinematics::jacobian(&q, full.params.r, full.params.h) * qd)[1];
+            let vy = (aeroarm_core::planar::kinematics::jacobian(&q, full.params.r, full.params.h) * qd)[1];
             let fe = [windy.effector[0] - f_c, windy.effector[1] + rough.force(f_c, vy)];
             let qdd = full_model::accelerations_cholesky(&q, &qd, black_box(&u), fe, windy.uav, &full.params);
-            aeroarm_core::state_from(&qd, &qdd)
+            aeroarm_core::planar::state_from(&qd, &qdd)
         })
     });
     // What the plant's derivative costs when the penetration and the dynamics share one sincos
@@ -77,7 +77,7 @@ fn derivatives(c: &mut Criterion<common::ThreadCpuTime>) {
     g.bench_function("full/contact_fused", |b| {
         b.iter(|| {
             let x = black_box(&x);
-            let (q, qd) = (aeroarm_core::coords(x), aeroarm_core::rates(x));
+            let (q, qd) = (aeroarm_core::planar::coords(x), aeroarm_core::planar::rates(x));
             let (qdd, _) = full_model::accelerations_with_wall(
                 &q,
                 &qd,
@@ -86,7 +86,7 @@ fn derivatives(c: &mut Criterion<common::ThreadCpuTime>) {
                 |d, dd| wall.branch_force(d, dd),
                 &params,
             );
-            aeroarm_core::state_from(&qd, &qdd)
+            aeroarm_core::planar::state_from(&qd, &qdd)
         })
     });
     g.bench_function("full/guard", |b| b.iter(|| full.guard(black_box(&x), black_box(true))));

@@ -11,10 +11,10 @@ mod common;
 mod common3d;
 
 use aeroarm_core::contact::{Friction, Wall};
-use aeroarm_core::plant::{Loads, Plant};
+use aeroarm_core::planar::plant::{Loads, Plant};
+use aeroarm_core::planar::{Input, State};
 use aeroarm_core::spatial::model::{accelerations, accelerations_cholesky, Plant3};
 use aeroarm_core::spatial::{from_planar, idx3, Input3, Loads3, Params3, Plane};
-use aeroarm_core::{Input, State};
 use aeroarm_sim::integrate::{Integrator, Rk4};
 use aeroarm_sim::runner::HeldInput;
 use criterion::{criterion_group, criterion_main, Criterion};

@@ -11,9 +11,9 @@ use crate::runner::{
 use aeroarm_core::contact::NormalForceLaw;
 use aeroarm_core::control::{ControlOutput, Measurement};
 use aeroarm_core::family::Planar;
-use aeroarm_core::kinematics::p_e;
+use aeroarm_core::planar::kinematics::p_e;
+use aeroarm_core::planar::plant::{Loads, Plant};
 use aeroarm_core::planar::{coords, idx, Input, State};
-use aeroarm_core::plant::{Loads, Plant};
 use aeroarm_core::reference::{ReferenceSample, ReferenceSignal};
 use aeroarm_core::stops::{JointStops, StopMode};
 

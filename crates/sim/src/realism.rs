@@ -26,8 +26,8 @@
 //! [`crate::spatial::realism`]).
 
 use aeroarm_core::family::Family;
+use aeroarm_core::planar::plant::Loads;
 use aeroarm_core::planar::{Input, State};
-use aeroarm_core::plant::Loads;
 use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
 use rand_pcg::Pcg64Mcg;

@@ -13,8 +13,8 @@ use crate::scenario::{IntegratorConfig, Scenario, SignalSpec, SimConfig};
 use aeroarm_core::contact::{ContactLaw, ContactState, NormalForceLaw};
 use aeroarm_core::control::{ControlOutput, Controller, Measurement, ShippedController};
 use aeroarm_core::family::{Family, Planar};
+use aeroarm_core::planar::plant::{Loads, Plant};
 use aeroarm_core::planar::{idx, Input, State};
-use aeroarm_core::plant::{Loads, Plant};
 use aeroarm_core::reference::ReferenceSample;
 use aeroarm_core::reference::ReferenceSignal;
 use aeroarm_core::stops::StopMode;
@@ -135,7 +135,7 @@ pub struct PaperCase<'a, L = ContactLaw> {
     /// The held input.
     pub input: Input,
     /// The full model's solver ([`Plant::solver`]).
-    pub solver: aeroarm_core::full_model::BodyFrameSolver,
+    pub solver: aeroarm_core::planar::full_model::BodyFrameSolver,
 }
 
 impl<L: NormalForceLaw> HybridSystem<10> for PaperCase<'_, L> {

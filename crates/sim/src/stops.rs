@@ -86,8 +86,8 @@ pub fn advance_with_stops<const N: usize, const J: usize, S: JointForced<N, J>, 
 
 impl<L: NormalForceLaw> JointForced<10, 2> for crate::runner::HeldInput<'_, L> {
     #[inline]
-    fn joints(x: &aeroarm_core::State) -> ([f64; 2], [f64; 2]) {
-        use aeroarm_core::idx;
+    fn joints(x: &aeroarm_core::planar::State) -> ([f64; 2], [f64; 2]) {
+        use aeroarm_core::planar::idx;
         ([x[idx::D_M], x[idx::D_E]], [x[idx::RATE + idx::D_M], x[idx::RATE + idx::D_E]])
     }
     #[inline]

@@ -8,9 +8,9 @@ use aeroarm_core::contact::{ContactLaw, Friction, Wall};
 use aeroarm_core::control::ArmLaw;
 use aeroarm_core::math::NestedSaturation;
 use aeroarm_core::params::PlantParams;
-use aeroarm_core::plant::{ModelKind, Plant};
+use aeroarm_core::planar::plant::{ModelKind, Plant};
+use aeroarm_core::planar::{coords, idx, reduced_model, Coords, Input, State};
 use aeroarm_core::reference::{ReferenceSample, Signal, Sine};
-use aeroarm_core::{coords, idx, reduced_model, Coords, Input, State};
 use aeroarm_sim::integrate::{DormandPrince, HybridSystem, Integrator, Rk4};
 use aeroarm_sim::runner::HeldInput;
 use nalgebra::{Vector2, Vector4};
@@ -49,8 +49,9 @@ impl HybridSystem<10> for Logged<'_> {
 
 /// The derivative with an explicitly given wall force f_c [N] (pushing the effector in -x), out
 /// of the contact mode so the plant adds nothing of its own.
-fn with_force(p: &aeroarm_core::plant::Plant, x: &State, u: &aeroarm_core::Input, f_c: f64) -> State {
-    let loads = aeroarm_core::plant::Loads { effector: [-f_c, 0.0], ..aeroarm_core::plant::Loads::ZERO };
+fn with_force(p: &aeroarm_core::planar::plant::Plant, x: &State, u: &aeroarm_core::planar::Input, f_c: f64) -> State {
+    let loads =
+        aeroarm_core::planar::plant::Loads { effector: [-f_c, 0.0], ..aeroarm_core::planar::plant::Loads::ZERO };
     p.derivative(x, u, false, Some(&loads), None)
 }
 
@@ -91,7 +92,7 @@ fn release_with(plant: &Plant, u: Input, unilateral: bool, dp5: bool, clip: bool
     assert_eq!(plant.wall.unilateral, unilateral);
     let q = Coords::new(0.0, 1.0, 0.0, 0.0, 0.1);
     let sys = Logged { inner: HeldInput::new(plant, u), log: RefCell::new(Vec::new()), clip };
-    let mut x = aeroarm_core::state_from(&q, &Coords::zeros());
+    let mut x = aeroarm_core::planar::state_from(&q, &Coords::zeros());
     let mut mode = plant.contact_mode(&x);
     assert!(mode, "starts in contact");
     let mut rel = Release { ends: vec![(0.0, x, mode)], evals: Vec::new(), switches: Vec::new() };

@@ -138,7 +138,7 @@ d_e = [[0.2, 0.05], [1.2, 0.2]]
 output_rate = 100.0
 "#;
 
-fn final_state(text: &str) -> (aeroarm_core::State, aeroarm_sim::runner::RunReport) {
+fn final_state(text: &str) -> (aeroarm_core::planar::State, aeroarm_sim::runner::RunReport) {
     let (_, _, rep) = simulate(text);
     (rep.final_state, rep)
 }

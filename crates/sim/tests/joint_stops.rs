@@ -7,9 +7,9 @@
 
 use aeroarm_core::contact::Wall;
 use aeroarm_core::params::PlantParams;
-use aeroarm_core::plant::{ModelKind, Plant};
+use aeroarm_core::planar::plant::{ModelKind, Plant};
+use aeroarm_core::planar::{Input, State};
 use aeroarm_core::stops::{End, JointStops, StopMode};
-use aeroarm_core::{Input, State};
 use aeroarm_sim::integrate::{DormandPrince, Integrator, Rk4, Switch};
 use aeroarm_sim::runner::{run, HeldInput, MemoryRecorder};
 use aeroarm_sim::scenario::Scenario;

@@ -13,10 +13,10 @@
 
 use aeroarm_core::contact::{ContactLaw, Friction, Wall};
 use aeroarm_core::params::PlantParams;
-use aeroarm_core::plant::{ModelKind, Plant};
+use aeroarm_core::planar::plant::{ModelKind, Plant};
+use aeroarm_core::planar::{idx, Coords, Input, State};
 use aeroarm_core::reference::ReferenceSample;
 use aeroarm_core::reference::ReferenceSignal;
-use aeroarm_core::{idx, Coords, Input, State};
 use aeroarm_sim::integrate::{HybridSystem, Integrator, Rk4, Switch};
 use aeroarm_sim::runner::{run_model, HeldInput, MemoryRecorder, Row, WallMotion};
 use aeroarm_sim::scenario::{Scenario, ScenarioError, SignalSpec};
@@ -133,7 +133,7 @@ fn onset_on_a_sine_wall_crossing_an_effector_at_rest_is_the_closed_form_time() {
         let plant = free_plant(0.25);
         let sys = HeldInput::new(&plant, Input::default()).with_wall_motion(Some(&sine));
         let q = Coords::new(0.0, 1.0, 0.0, 0.0, 0.05);
-        let mut x = aeroarm_core::state_from(&q, &Coords::zeros());
+        let mut x = aeroarm_core::planar::state_from(&q, &Coords::zeros());
         let mut mode = false;
         let mut switches = Vec::new();
         Rk4 { step }.advance(&sys, 0.0, 1.2, &mut x, &mut mode, &mut |s: Switch<bool>| switches.push(s)).unwrap();
@@ -144,7 +144,7 @@ fn onset_on_a_sine_wall_crossing_an_effector_at_rest_is_the_closed_form_time() {
         assert!((s.t - want).abs() < 1e-9, "step {step}: onset at {} s, closed form {want} s", s.t);
         // a wall fixed where the moving one starts would never be touched
         let fixed = HeldInput::new(&plant, Input::default());
-        let mut x = aeroarm_core::state_from(&q, &Coords::zeros());
+        let mut x = aeroarm_core::planar::state_from(&q, &Coords::zeros());
         let mut mode = false;
         let mut none = 0;
         Rk4 { step }.advance(&fixed, 0.0, 1.2, &mut x, &mut mode, &mut |_| none += 1).unwrap();
@@ -201,7 +201,7 @@ fn release_and_return_on_a_retreating_wall_are_located_on_the_moving_guard() {
     let u = Input { thrust: 0.0, flap: 0.0, f_m: 0.0, f_e: 0.05 };
     let sys = HeldInput::new(&plant, u).with_wall_motion(Some(&knots));
     let q = Coords::new(0.0, 1.0, 0.0, 0.0, 0.05);
-    let mut x = aeroarm_core::state_from(&q, &Coords::zeros());
+    let mut x = aeroarm_core::planar::state_from(&q, &Coords::zeros());
     let mut mode = plant.contact_mode(&x);
     assert!(mode, "starts pressed 0.05 mm into the wall");
     let h = 1e-4;

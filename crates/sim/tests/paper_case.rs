@@ -2,7 +2,7 @@
 //! with `runner::PaperCase`, its other runs with the general `runner::HeldInput`: the two systems
 //! give the same numbers, bit for bit, through contact onset and release, with RK4 and DP5.
 
-use aeroarm_core::State;
+use aeroarm_core::planar::State;
 use aeroarm_sim::integrate::{DormandPrince, Integrator, Rk4, Stats, Switch};
 use aeroarm_sim::runner::{HeldInput, PaperCase};
 use aeroarm_sim::scenario::Scenario;
@@ -37,7 +37,7 @@ fn the_paper_case_system_is_the_general_one_bit_for_bit() {
     // the effector 2 mm short of the wall, moving into it; an input that pulls the arm back so
     // that it bounces off again (onset and release inside the interval)
     let x0 = State::from_row_slice(&[0.758, 1.0, 0.01, 0.0, 0.19, 0.05, 0.0, 0.0, 0.0, 0.4]);
-    let u = aeroarm_core::Input { thrust: 18.6, flap: 0.02, f_m: 1.0, f_e: -3.0 };
+    let u = aeroarm_core::planar::Input { thrust: 18.6, flap: 0.02, f_m: 1.0, f_e: -3.0 };
     let general = HeldInput::new(&plant, u);
     let fast = PaperCase { plant: &plant, input: u, solver };
     let mode0 = plant.contact_mode(&x0);

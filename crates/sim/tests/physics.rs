@@ -4,8 +4,8 @@
 
 use aeroarm_core::contact::Wall;
 use aeroarm_core::params::PlantParams;
-use aeroarm_core::plant::{Loads, ModelKind, Plant};
-use aeroarm_core::{Input, State};
+use aeroarm_core::planar::plant::{Loads, ModelKind, Plant};
+use aeroarm_core::planar::{Input, State};
 use aeroarm_sim::integrate::{Integrator, Rk4};
 use aeroarm_sim::runner::{run, HeldInput, MemoryRecorder};
 use aeroarm_sim::scenario::Scenario;

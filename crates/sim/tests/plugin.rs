@@ -4,8 +4,8 @@
 
 use aeroarm_core::control::{ControlOutput, Controller, ExternalCommand, Measurement};
 use aeroarm_core::math::{arg, sat};
+use aeroarm_core::planar::Input;
 use aeroarm_core::reference::ReferenceSample;
-use aeroarm_core::Input;
 use aeroarm_sim::runner::{run, run_model, step, MemoryRecorder, Row, SimData};
 use aeroarm_sim::scenario::Scenario;
 use nalgebra::Vector2;

@@ -3,7 +3,7 @@
 
 use aeroarm_core::contact::ContactLaw;
 use aeroarm_core::control::ControllerKind;
-use aeroarm_core::plant::ModelKind;
+use aeroarm_core::planar::plant::ModelKind;
 use aeroarm_sim::scenario::{IntegratorConfig, Scenario, ScenarioError};
 
 /// Every key of the contract, each with a distinctive value.
@@ -119,7 +119,7 @@ fn open_loop_input_and_defaults() {
     let s = parse("duration = 1.0\n[controller]\nkind = \"open-loop\"\ninput = [17.0, 0.1, 0.9, 0.2]").unwrap();
     assert_eq!(
         s.controller.kind,
-        ControllerKind::OpenLoop(aeroarm_core::Input { thrust: 17.0, flap: 0.1, f_m: 0.9, f_e: 0.2 })
+        ControllerKind::OpenLoop(aeroarm_core::planar::Input { thrust: 17.0, flap: 0.1, f_m: 0.9, f_e: 0.2 })
     );
     // documented defaults: Table I plant, no wall, stable NOTES gains, references = initial q
     let d = parse("duration = 2.0").unwrap();

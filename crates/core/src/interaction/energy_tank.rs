@@ -282,7 +282,7 @@ mod tests {
     use super::*;
     use crate::control::Measurement;
     use crate::interaction::impedance::tests::{paper, refs};
-    use crate::{idx, State};
+    use crate::planar::{idx, State};
     use approx::assert_relative_eq;
     use nalgebra::Vector2;
 

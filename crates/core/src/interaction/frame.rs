@@ -39,8 +39,8 @@
 
 use crate::control::{ControlOutput, Diagnostics, Measurement, PaperLaws, Vectoring};
 use crate::family::{Planar, Space};
+use crate::planar::{idx, State};
 use crate::reference::ReferenceSample;
-use crate::{idx, State};
 use core::ops::{Add, Mul, Sub};
 use nalgebra::{Vector2, Vector3};
 
@@ -303,7 +303,7 @@ impl ContactCascade for PaperLaws {
     fn penetration(&self, x: &State, wall: f64) -> (f64, f64) {
         let q = x.fixed_rows::<5>(0).into_owned();
         let qd = x.fixed_rows::<5>(5).into_owned();
-        let (xe, _, xe_dot) = crate::kinematics::effector_x_and_rate(&q, &qd, self.attitude.r, self.attitude.h);
+        let (xe, _, xe_dot) = crate::planar::kinematics::effector_x_and_rate(&q, &qd, self.attitude.r, self.attitude.h);
         (xe - wall, xe_dot)
     }
 

@@ -85,7 +85,7 @@ use crate::control::{Controller, Diagnostics, PaperLaws};
 use crate::family::Space;
 use crate::interaction::approach;
 use crate::interaction::frame::ContactCascade;
-use crate::State;
+use crate::planar::State;
 use nalgebra::Vector2;
 
 /// Gains of `hybrid-force` (`[controller.hybrid]` in a scenario file; the field names are the
@@ -200,7 +200,8 @@ pub struct HybridForce<C = PaperLaws> {
 pub(crate) fn effector_velocity(paper: &PaperLaws, x: &State) -> Vector2<f64> {
     let q = x.fixed_rows::<5>(0).into_owned();
     let qd = x.fixed_rows::<5>(5).into_owned();
-    let (_, xe_dot, ye_dot) = crate::kinematics::effector_x_and_velocity(&q, &qd, paper.attitude.r, paper.attitude.h);
+    let (_, xe_dot, ye_dot) =
+        crate::planar::kinematics::effector_x_and_velocity(&q, &qd, paper.attitude.r, paper.attitude.h);
     Vector2::new(xe_dot, ye_dot)
 }
 
@@ -303,8 +304,8 @@ impl<C: ContactCascade> Controller<C::Family> for HybridForce<C> {
 mod tests {
     use super::*;
     use crate::control::{Measurement, Vectoring};
-    use crate::idx;
     use crate::params::{ActuatorLimits, PlantParams};
+    use crate::planar::idx;
     use crate::reference::ReferenceSample;
     use crate::reference::Sample;
 

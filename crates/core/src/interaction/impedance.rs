@@ -52,8 +52,8 @@
 use crate::control::{Controller, Diagnostics, PaperLaws};
 use crate::family::Space;
 use crate::interaction::frame::ContactCascade;
+use crate::planar::{idx, State};
 use crate::reference::ReferenceSample;
-use crate::{idx, State};
 use nalgebra::Vector2;
 
 /// Gains of `impedance` (`[controller.impedance]` in a scenario file; the field names are the
@@ -110,9 +110,9 @@ pub fn effector_set_point(r: &ReferenceSample, arm_r: f64, arm_h: f64) -> [Vecto
 pub fn effector_state(x: &State, arm_r: f64, arm_h: f64) -> [Vector2<f64>; 2] {
     let q = x.fixed_rows::<5>(0).into_owned();
     let qd = x.fixed_rows::<5>(idx::RATE).into_owned();
-    let p = crate::kinematics::p_e(&q, arm_r, arm_h);
-    let f = crate::kinematics::Frame::new(&q, arm_r, arm_h);
-    let v = crate::kinematics::point_jacobian(&f, f.b, true) * qd;
+    let p = crate::planar::kinematics::p_e(&q, arm_r, arm_h);
+    let f = crate::planar::kinematics::Frame::new(&q, arm_r, arm_h);
+    let v = crate::planar::kinematics::point_jacobian(&f, f.b, true) * qd;
     [p, v]
 }
 

@@ -312,7 +312,7 @@ impl<C: ContactCascade> Controller<C::Family> for ObserverForce<C> {
 mod tests {
     use super::*;
     use crate::params::{ActuatorLimits, PlantParams};
-    use crate::{idx, State};
+    use crate::planar::{idx, State};
 
     fn laws() -> PaperLaws {
         let p = PlantParams::TABLE_I;

@@ -167,9 +167,9 @@ mod tests {
     use super::*;
     use crate::control::Measurement;
     use crate::params::{ActuatorLimits, PlantParams, Range};
+    use crate::planar::{idx, State};
     use crate::reference::ReferenceSample;
     use crate::reference::Sample;
-    use crate::{idx, State};
 
     fn law(thrust: Range) -> PaperIntegral {
         let p = PlantParams::TABLE_I;

@@ -1,5 +1,5 @@
 //! The planar family's [`Family`] and [`Space`] implementations: the plant
-//! [`crate::plant::Plant`], the controllers' [`Measurement`], [`ReferenceSample`] and
+//! [`crate::planar::plant::Plant`], the controllers' [`Measurement`], [`ReferenceSample`] and
 //! [`ControlOutput`].
 
 use super::{coords, rates, Input, State};
@@ -7,7 +7,7 @@ use crate::contact::{ContactState, NormalForceLaw};
 use crate::control::{ControlOutput, Measurement};
 use crate::family::{Family, Planar, Space};
 use crate::params::{ActuatorLimits, PlantParams, Range};
-use crate::plant::{Loads, Plant};
+use crate::planar::plant::{Loads, Plant};
 use crate::reference::ReferenceSample;
 use nalgebra::Vector3;
 
@@ -30,7 +30,7 @@ impl Family for Planar {
     type Params = PlantParams;
     type Limits = ActuatorLimits;
     type Plant<L: NormalForceLaw> = Plant<L>;
-    type Solver = Option<crate::full_model::BodyFrameSolver>;
+    type Solver = Option<crate::planar::full_model::BodyFrameSolver>;
 
     #[inline]
     fn input(u: &Input, i: usize) -> f64 {
@@ -113,9 +113,9 @@ impl Family for Planar {
     }
     fn effector<L: NormalForceLaw>(plant: &Plant<L>, x: &State) -> (Vector3<f64>, Vector3<f64>) {
         let (q, qd) = (coords(x), rates(x));
-        let f = crate::kinematics::Frame::new(&q, plant.params.r, plant.params.h);
-        let p = crate::kinematics::p_e(&q, plant.params.r, plant.params.h);
-        let v = crate::kinematics::point_jacobian(&f, f.b, true) * qd;
+        let f = crate::planar::kinematics::Frame::new(&q, plant.params.r, plant.params.h);
+        let p = crate::planar::kinematics::p_e(&q, plant.params.r, plant.params.h);
+        let v = crate::planar::kinematics::point_jacobian(&f, f.b, true) * qd;
         (Vector3::new(p.x, 0.0, p.y), Vector3::new(v.x, 0.0, v.y))
     }
 }

@@ -1,5 +1,5 @@
-//! The planar full model on `L` lanes: [`crate::plant::Plant::derivative`] and
-//! [`crate::plant::Plant::guard`] of `L` independent trajectories at once, each with its own
+//! The planar full model on `L` lanes: [`crate::planar::plant::Plant::derivative`] and
+//! [`crate::planar::plant::Plant::guard`] of `L` independent trajectories at once, each with its own
 //! parameters, wall, input, loads and contact mode, in structure-of-arrays form
 //! ([`crate::lanes::F64s`], or a register type of `aeroarm_sim::batch`).
 //!
@@ -23,13 +23,13 @@
 
 use crate::contact::WallLawLanes;
 use crate::contact::{friction_of, ContactLaw};
-use crate::full_model::{self, BodyConsts, BodyFrameSolver, LoadTerms, NormalForce, Pivots, PointLoads};
-use crate::idx;
-use crate::kinematics::effector_x_and_velocity_of;
 use crate::lanes::{m, v, F64s, LanePlant, Mask, Real, RealMask, Vf64};
-use crate::plant::{ModelKind, Plant};
+use crate::planar::full_model::{self, BodyConsts, BodyFrameSolver, LoadTerms, NormalForce, Pivots, PointLoads};
+use crate::planar::idx;
+use crate::planar::kinematics::effector_x_and_velocity_of;
+use crate::planar::plant::{ModelKind, Plant};
 #[cfg(doc)]
-use crate::{contact, kinematics};
+use crate::{contact, planar::kinematics};
 
 type F<const L: usize> = F64s<L>;
 
@@ -329,8 +329,8 @@ mod tests {
     use super::*;
     use crate::contact::{Friction, Wall};
     use crate::params::PlantParams;
-    use crate::plant::Loads;
-    use crate::{Input, State};
+    use crate::planar::plant::Loads;
+    use crate::planar::{Input, State};
     use proptest::prelude::*;
 
     const L: usize = 4;
@@ -376,13 +376,13 @@ mod tests {
                     _ => Friction { viscous: 0.3, coulomb: 0.4, velocity_scale: 0.02 },
                 };
                 let k = if f & 4 == 0 { 800.0 + 100.0 * i as f64 } else { 0.0 };
-                let mut qi = crate::Coords::from_row_slice(&q[i]);
+                let mut qi = crate::planar::Coords::from_row_slice(&q[i]);
                 if big_theta && i == 2 {
                     qi[idx::THETA] *= 4.0; // beyond pi/4 on one lane: libm's reduction, per lane
                 }
-                let x = crate::state_from(&qi, &crate::Coords::from_row_slice(&v[i]));
+                let x = crate::planar::state_from(&qi, &crate::planar::Coords::from_row_slice(&v[i]));
                 // put the effector `depth` into the wall
-                let pe = crate::kinematics::p_e(&qi, p.r, p.h);
+                let pe = crate::planar::kinematics::p_e(&qi, p.r, p.h);
                 let wall_x = pe.x - depth[i];
                 plants[i] = plant(k, 10.0, wall_x, friction, f & 8 == 0, p);
                 xs[i] = x;

@@ -1,12 +1,18 @@
 //! The planar family: the paper's vehicle in the vertical plane (Sec. II), its state
 //! `[q, q_dot]` with `q = [x, y, theta, d_m, d_e]`, its inputs `u = [T, F, f_m, f_e]`, and its
-//! [`crate::family::Family`] implementation over [`crate::plant::Plant`] ([`family`]). The 3-D sibling is [`crate::spatial`].
+//! [`crate::family::Family`] implementation over [`plant::Plant`] ([`family`]), with its kinematics
+//! ([`kinematics`]), full model ([`full_model`]), reduced model ([`reduced_model`]) and plant
+//! ([`plant`]). The 3-D sibling is [`crate::spatial`].
 //!
 //! In the families' common embedding (see [`crate::family`]) the plane is the inertial x-z
 //! plane: planar `(x, y)` is `(x, 0, z)`, the wall `x = x_bar` has normal `[-1, 0, 0]`.
 
 pub mod family;
+pub mod full_model;
+pub mod kinematics;
 pub mod lanes;
+pub mod plant;
+pub mod reduced_model;
 
 /// Generalized coordinates `q = [x, y, theta, d_m, d_e]` [m, m, rad, m, m].
 pub type Coords = nalgebra::SVector<f64, 5>;

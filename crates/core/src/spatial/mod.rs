@@ -169,8 +169,8 @@ pub fn q_of(x: &State3) -> (Coords3, Coords3) {
 
 /// The 3-D state of a planar state `[x, y, theta, d_m, d_e, rates]` under the contract's map
 /// (3-D `x, z, pitch, d_m, d_e` = planar `x, y, -theta, d_m, d_e`; everything out of the plane 0).
-pub fn from_planar(s: &crate::State) -> State3 {
-    use crate::idx;
+pub fn from_planar(s: &crate::planar::State) -> State3 {
+    use crate::planar::idx;
     let mut q = Coords3::zeros();
     let mut qd = Coords3::zeros();
     let r = idx::RATE;
@@ -189,10 +189,10 @@ pub fn from_planar(s: &crate::State) -> State3 {
 
 /// The planar state of a 3-D state under the contract's map (drops everything out of the
 /// plane; planar `theta = -pitch`, `theta_dot = -omega_y`).
-pub fn to_planar(x: &State3) -> crate::State {
-    use crate::idx;
+pub fn to_planar(x: &State3) -> crate::planar::State {
+    use crate::planar::idx;
     let (q, _) = q_of(x);
-    let mut s = crate::State::zeros();
+    let mut s = crate::planar::State::zeros();
     let r = idx::RATE;
     s[idx::X] = x[idx3::P];
     s[idx::Y] = x[idx3::P + 2];
@@ -237,7 +237,7 @@ impl Input3 {
         [self.thrust, self.flap_x, self.flap_y, self.yaw_torque, self.f_m, self.f_l, self.f_e]
     }
     /// The 3-D input of a planar one (planar `F` = `F_x`; out-of-plane inputs 0).
-    pub const fn from_planar(u: &crate::Input) -> Self {
+    pub const fn from_planar(u: &crate::planar::Input) -> Self {
         Self { thrust: u.thrust, flap_x: u.flap, flap_y: 0.0, yaw_torque: 0.0, f_m: u.f_m, f_l: 0.0, f_e: u.f_e }
     }
 }
@@ -442,7 +442,7 @@ impl Loads3 {
     /// No external force.
     pub const ZERO: Self = Self { uav: [0.0; 3], effector: [0.0; 3] };
     /// The 3-D loads of planar ones (planar `[x, y]` = 3-D `[x, z]`).
-    pub const fn from_planar(l: &crate::plant::Loads) -> Self {
+    pub const fn from_planar(l: &crate::planar::plant::Loads) -> Self {
         Self { uav: [l.uav[0], 0.0, l.uav[1]], effector: [l.effector[0], 0.0, l.effector[1]] }
     }
 }

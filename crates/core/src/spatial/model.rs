@@ -1,7 +1,7 @@
 //! The full 3-D model (`scenario-contract-3d.md`, "Full model"): the plant `full-3d`.
 //!
 //! [`Plant3`] is a pure function of (state, input, loads, parameters, contact mode) returning the
-//! state derivative, like the planar [`crate::plant::Plant`]: no integrator, no clock, no I/O. A
+//! state derivative, like the planar [`crate::planar::plant::Plant`]: no integrator, no clock, no I/O. A
 //! moving wall is handed to it at the current instant ([`Plant3::with_plane_at`]).
 //!
 //! ## The system
@@ -93,7 +93,7 @@
 //! relative offset `[r, 0, a]` of O_m from p counts only where the link is rigid (x_b, y_b: d_m
 //! slides along z_b), the offset `[d_e, l, 0]` of O_e from O_m only along z_b (d_l, d_e slide in
 //! x_b, y_b). Its `S_yy` is the planar Schur complement `I_theta + m_m M a^2 / (M + m_m) + m_m m_e
-//! d_e^2 / m_a` of [`crate::full_model::accelerations`]. Then
+//! d_e^2 / m_a` of [`crate::planar::full_model::accelerations`]. Then
 //! ```text
 //! z = Q^-1 [r_t; r_d],   omega_dot = S^-1 (r_omega - G^T z),   [alpha; d_ddot] = z - W omega_dot,
 //! v_dot = R alpha.
@@ -134,7 +134,7 @@
 //!
 //! ## The contact guard (for the runner)
 //! [`Plant3::guard`]`(x, in_contact)` is positive while `in_contact` is the right mode, exactly
-//! as the planar [`crate::plant::Plant::guard`]: `+phi` in contact, `-phi` out of it, with
+//! as the planar [`crate::planar::plant::Plant::guard`]: `+phi` in contact, `-phi` out of it, with
 //! `phi` = [`Plant3::indicator`] (continuous in the state; 1 without a wall). For a moving plane
 //! the runner evaluates it on `plant.with_plane_at(point(t), velocity(t))`.
 //!
@@ -881,7 +881,7 @@ impl<L: NormalForceLaw> Plant3<L> {
     }
 
     /// Guard of the contact mode: positive while `in_contact` is the right mode for `x` (`phi` in
-    /// contact, `-phi` out of it; 1 without a wall), as [`crate::plant::Plant::guard`].
+    /// contact, `-phi` out of it; 1 without a wall), as [`crate::planar::plant::Plant::guard`].
     #[inline]
     pub fn guard(&self, x: &State3, in_contact: bool) -> f64 {
         if !self.wall.exists() {

@@ -6,9 +6,9 @@
 use super::{ActionMode, Env, InfoHead, Task, DOCK_F_MAX, F_SCALE, PARAMS};
 use crate::controller::{Switch, SwitchMemory};
 use aeroarm_core::family::Planar;
-use aeroarm_core::kinematics::p_e;
 use aeroarm_core::params::ActuatorLimits;
-use aeroarm_core::{coords, idx, Input};
+use aeroarm_core::planar::kinematics::p_e;
+use aeroarm_core::planar::{coords, idx, Input};
 use aeroarm_sim::batch::{run_lanes, LaneJob};
 use aeroarm_sim::runner::{Model, NullRecorder};
 use aeroarm_sim::scenario::{set_dotted, Scenario};

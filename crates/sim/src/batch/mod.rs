@@ -41,12 +41,12 @@ use aeroarm_core::control::Controller;
 use aeroarm_core::family::{Planar, Spatial};
 use aeroarm_core::lanes::{F64s, LanePlant};
 use aeroarm_core::planar::lanes::{HeldLanes, PlantLanes};
-use aeroarm_core::plant::Loads;
-use aeroarm_core::plant::Plant;
+use aeroarm_core::planar::plant::Loads;
+use aeroarm_core::planar::plant::Plant;
+use aeroarm_core::planar::Input;
 use aeroarm_core::spatial::lanes::{HeldLanes3, PlantLanes3};
 use aeroarm_core::spatial::model::Plant3;
 use aeroarm_core::spatial::{Input3, Loads3};
-use aeroarm_core::Input;
 use kernel::{Kernel, Portable};
 use nalgebra::SVector;
 

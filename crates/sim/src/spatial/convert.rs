@@ -28,7 +28,7 @@
 use crate::scenario::{
     ContactSection, ControllerName, KappaSign, PerInput, PerState, Scenario, ScenarioError, ScenarioFile, SignalSpec,
 };
-use aeroarm_core::plant::ModelKind;
+use aeroarm_core::planar::plant::ModelKind;
 use std::fmt::Write as _;
 
 /// The planar controller kinds that have a 3-D law: every kind (the interaction laws run on the
@@ -168,7 +168,7 @@ fn per_input(p: &PerInput) -> String {
 }
 
 /// The 3-D coordinates of planar per-state values (noise: as is; bias: pitch negated).
-fn per_state(p: &PerState<aeroarm_core::State, 10>, negate_pitch: bool) -> [(&'static str, String); 18] {
+fn per_state(p: &PerState<aeroarm_core::planar::State, 10>, negate_pitch: bool) -> [(&'static str, String); 18] {
     let a = p.to_array();
     let pitch = |x: f64| if negate_pitch { neg(x) } else { num(x) };
     [

@@ -122,7 +122,7 @@ impl RealismFamily for Spatial {
 mod tests {
     use super::*;
     use crate::realism::Gust;
-    use aeroarm_core::plant::Loads;
+    use aeroarm_core::planar::plant::Loads;
     use aeroarm_core::spatial::{from_planar, to_planar};
 
     /// The planar sensors and the 3-D ones with the converted configuration measure the same
@@ -141,7 +141,7 @@ mod tests {
             n3[*i] = noise[k];
             b3[*i] = sign * bias[k];
         }
-        let mut planar = Sensors::<aeroarm_core::State, 10>::new(noise, bias, 2, 11);
+        let mut planar = Sensors::<aeroarm_core::planar::State, 10>::new(noise, bias, 2, 11);
         let mut spatial = Sensors::<State3, 18>::new(n3, b3, 2, 11);
         let mut with_out = n3;
         for i in OUT_OF_PLANE {
@@ -152,7 +152,7 @@ mod tests {
         let (mut alone, mut with) =
             (Sensors::<State3, 18>::new(n3, b3, 0, 11), Sensors::<State3, 18>::new(with_out, b3, 0, 11));
         for k in 0..20 {
-            let s = aeroarm_core::State::from_fn(|i, _| 0.1 * (i as f64 + 1.0) * (k as f64 * 0.3).sin());
+            let s = aeroarm_core::planar::State::from_fn(|i, _| 0.1 * (i as f64 + 1.0) * (k as f64 * 0.3).sin());
             let m = planar.measure(&s);
             let m3 = spatial.measure(&from_planar(&s));
             let back = to_planar(&m3);

@@ -5,7 +5,7 @@
 //! the UAV (mass M at p_b = [x, y]), the link (m_m at O_m) and the end effector (m_e at O_e),
 //! with `T = 1/2 sum_i m_i |p_i_dot|^2 + 1/2 (J_uav + J_m + J_e) theta_dot^2` and
 //! `U = g (M y + m_m y_m + m_e y_e)` (g_0 = [0, -g]).
-//! Writing each point velocity as `p_i_dot = J_i(q) q_dot` (see [`crate::kinematics`]),
+//! Writing each point velocity as `p_i_dot = J_i(q) q_dot` (see [`crate::planar::kinematics`]),
 //! `d/dt dL/dq_dot - dL/dq = sum_i m_i J_i^T (J_i q_ddot + J_i_dot q_dot) + I_theta e_3 theta_ddot + dU/dq`,
 //! the standard identity for a point mass (d'Alembert in generalized coordinates). Hence
 //!
@@ -44,10 +44,10 @@
 //! The tests check M against these entries, the whole equation against a finite-difference
 //! Euler-Lagrange residual of the energy functions, and energy conservation.
 
-use crate::kinematics::{point_bias_acceleration, point_jacobian, Frame};
 use crate::lanes::Real;
 use crate::params::PlantParams;
-use crate::{idx, Coords, Input};
+use crate::planar::kinematics::{point_bias_acceleration, point_jacobian, Frame};
+use crate::planar::{idx, Coords, Input};
 use nalgebra::{Matrix5, Matrix5x4, Vector2};
 
 /// Everything configuration-dependent the model needs, computed once per evaluation.
@@ -304,7 +304,7 @@ fn shared_reciprocals(q: &Coords, p: &PlantParams) -> Option<(Pivots, f64)> {
 /// one `sincos` between the contact kinematics and the dynamics.
 ///
 /// `force(delta, delta_dot)` gets the penetration `delta = x_e - wall_x` \[m\] and its rate
-/// [m/s] (as [`crate::kinematics::effector_x_and_rate`]) and returns f_c \[N\] (>= 0 pushes the end
+/// [m/s] (as [`crate::planar::kinematics::effector_x_and_rate`]) and returns f_c \[N\] (>= 0 pushes the end
 /// effector in -x). Returns `(q_ddot, f_c)`. The plant evaluates the penetration and the
 /// accelerations separately, with two `sincos` of the same angle; this is the fused form a
 /// contact-aware derivative can use (the `derivative/full/contact_fused` bench measures it).
@@ -638,15 +638,15 @@ pub fn kinetic_energy(q: &Coords, q_dot: &Coords, p: &PlantParams) -> f64 {
 
 /// Potential energy U(q) = -g_0^T (M p_b + m_m p_m + m_e p_e) \[J\], g_0 = [0, -g].
 pub fn potential_energy(q: &Coords, p: &PlantParams) -> f64 {
-    let pm = crate::kinematics::p_m(q, p.r, p.h);
-    let pe = crate::kinematics::p_e(q, p.r, p.h);
+    let pm = crate::planar::kinematics::p_m(q, p.r, p.h);
+    let pe = crate::planar::kinematics::p_e(q, p.r, p.h);
     p.gravity * (p.uav_mass * q[idx::Y] + p.link_mass * pm.y + p.effector_mass * pe.y)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kinematics::{p_e, p_m};
+    use crate::planar::kinematics::{p_e, p_m};
     use approx::assert_relative_eq;
     use proptest::prelude::*;
 
@@ -835,7 +835,7 @@ mod tests {
         for i in 0..50 {
             let t = i as f64 / 50.0;
             let q = Coords::new(0.75, 1.0, -0.3 + 0.6 * t, 0.02, 0.15 + 0.1 * t);
-            let (xe, _, xe_dot) = crate::kinematics::effector_x_and_rate(&q, &qd, p.r, p.h);
+            let (xe, _, xe_dot) = crate::planar::kinematics::effector_x_and_rate(&q, &qd, p.r, p.h);
             let f_c = kv(xe - 1.1, xe_dot);
             let (qdd, f) = accelerations_with_wall(&q, &qd, &u, 1.1, kv, &p);
             assert_eq!(f, f_c);
@@ -907,7 +907,7 @@ mod tests {
         let u = Input::default();
         let with = generalized_forces(&q, &qd, &u, normal(2.0), NO_FORCE, &p);
         let without = generalized_forces(&q, &qd, &u, NO_FORCE, NO_FORCE, &p);
-        let j = crate::kinematics::jacobian(&q, p.r, p.h);
+        let j = crate::planar::kinematics::jacobian(&q, p.r, p.h);
         let want = -(j.transpose() * nalgebra::Vector3::new(2.0, 0.0, 0.0));
         assert_relative_eq!(with - without, want, epsilon = 1e-14);
         // A push in -x: the UAV is pushed back, and the d_e joint (aligned with x at theta = 0) too.

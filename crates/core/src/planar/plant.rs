@@ -4,15 +4,15 @@
 
 use crate::contact::{ContactLaw, ContactState, NormalForceLaw, Wall};
 use crate::params::PlantParams;
-use crate::{coords, full_model, kinematics, rates, reduced_model, Input, State};
+use crate::planar::{coords, full_model, kinematics, rates, reduced_model, Input, State};
 
 /// The generalized loads acting on the plant besides its inputs `u = [T, F, f_m, f_e]`:
 /// external point forces, inertial frame \[N\]. (The wall's normal force f_c and its friction are
 /// not loads here: the plant computes them from the state in the given contact mode.)
 ///
 /// In the full model a force F at a point p(q) enters as the generalized force `J_p(q)^T F`
-/// (see [`crate::full_model`]); in the reduced model the effector force acts on the arm joints
-/// and the c.g. force on the UAV's translation (see [`crate::reduced_model`]).
+/// (see [`crate::planar::full_model`]); in the reduced model the effector force acts on the arm joints
+/// and the c.g. force on the UAV's translation (see [`crate::planar::reduced_model`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Loads {
     /// Force at the UAV c.g. `[F_x, F_y]` \[N\], inertial frame (wind, gusts). No moment about the
@@ -161,7 +161,7 @@ impl<L: NormalForceLaw> Plant<L> {
         solver: Option<&full_model::BodyFrameSolver>,
     ) -> (State, f64) {
         let (q, qd) = (coords(x), rates(x));
-        let (s, c) = libm::sincos(q[crate::idx::THETA]);
+        let (s, c) = libm::sincos(q[crate::planar::idx::THETA]);
         let wall = self.wall.exists();
         // the end effector's x, x_dot, y_dot (only what is used is computed)
         let (xe, xe_dot, ye_dot) = kinematics::effector_x_and_velocity_sc(s, c, &q, &qd, self.params.r, self.params.h);
@@ -191,7 +191,7 @@ impl<L: NormalForceLaw> Plant<L> {
                         reduced_model::accelerations_sc(s, c, &q, u, [-f_c, 0.0], [0.0; 2], &self.params)
                     }
                 };
-                return (crate::state_from(&qd, &qdd), guard);
+                return (crate::planar::state_from(&qd, &qdd), guard);
             }
         };
         let mut fe = loads.effector;
@@ -207,7 +207,7 @@ impl<L: NormalForceLaw> Plant<L> {
             (ModelKind::Full, None) => full_model::accelerations(&q, &qd, u, fe, loads.uav, &self.params),
             (ModelKind::Reduced, _) => reduced_model::accelerations_sc(s, c, &q, u, fe, loads.uav, &self.params),
         };
-        (crate::state_from(&qd, &qdd), guard)
+        (crate::planar::state_from(&qd, &qdd), guard)
     }
 
     /// [`Plant::derivative`] (and, with `GUARD`, [`Plant::guard`]) in the paper's case, the
@@ -224,7 +224,7 @@ impl<L: NormalForceLaw> Plant<L> {
         in_contact: bool,
     ) -> (State, f64) {
         let (q, qd) = (coords(x), rates(x));
-        let (s, c) = libm::sincos(q[crate::idx::THETA]);
+        let (s, c) = libm::sincos(q[crate::planar::idx::THETA]);
         let (xe, xe_dot, _) = kinematics::effector_x_and_velocity_sc(s, c, &q, &qd, self.params.r, self.params.h);
         let (d, dd) = self.wall.penetration(xe, xe_dot);
         let guard = if GUARD && self.wall.exists() {
@@ -255,14 +255,14 @@ impl<L: NormalForceLaw> Plant<L> {
         sv: &full_model::BodyFrameSolver,
         s: f64,
         c: f64,
-        q: &crate::Coords,
-        qd: &crate::Coords,
+        q: &crate::planar::Coords,
+        qd: &crate::planar::Coords,
         u: &Input,
         f_c: f64,
         guard: f64,
     ) -> (State, f64) {
         let qdd = sv.accelerations_normal_sc(s, c, q, qd, u, f_c, &self.params);
-        (crate::state_from(qd, &qdd), guard)
+        (crate::planar::state_from(qd, &qdd), guard)
     }
 
     /// The full model's parameter-only solver data (`None` for the reduced model or parameters
@@ -326,7 +326,7 @@ impl<L: NormalForceLaw> Plant<L> {
 mod tests {
     use super::*;
     use crate::contact::{ContactLaw, Friction};
-    use crate::kinematics::{jacobian, p_e};
+    use crate::planar::kinematics::{jacobian, p_e};
     use proptest::prelude::*;
 
     fn plant(model: ModelKind, p: PlantParams, friction: Friction) -> Plant {
@@ -357,28 +357,28 @@ mod tests {
         assert!(pl.is_paper_case(None, Some(&solver)), "the test must run on the fast path");
         let u = Input::default();
         let f = |x: &State| pl.derivative(x, &u, true, None, Some(&solver));
-        let mut q = crate::Coords::new(0.0, 1.0, 0.25, 0.08, 0.12);
+        let mut q = crate::planar::Coords::new(0.0, 1.0, 0.25, 0.08, 0.12);
         q[0] = wall.x + 0.01 - (p_e(&q, params.r, params.h).x - q[0]);
-        let mut x = crate::state_from(&q, &crate::Coords::new(0.05, -0.1, 0.4, 0.2, -0.3));
+        let mut x = crate::planar::state_from(&q, &crate::planar::Coords::new(0.05, -0.1, 0.4, 0.2, -0.3));
         let energy = |x: &State| pl.energy(x) + 0.5 * k * pl.penetration(x).0.powi(2);
         let momentum = |x: &State| {
-            let (q, qd) = (crate::coords(x), crate::rates(x));
-            let fr = crate::kinematics::Frame::new(&q, params.r, params.h);
+            let (q, qd) = (crate::planar::coords(x), crate::planar::rates(x));
+            let fr = crate::planar::kinematics::Frame::new(&q, params.r, params.h);
             let cross = |a: nalgebra::Vector2<f64>, b: nalgebra::Vector2<f64>| a.x * b.y - a.y * b.x;
             let (pb, vb) = (nalgebra::Vector2::new(q[0], q[1]), nalgebra::Vector2::new(qd[0], qd[1]));
-            let pm = crate::kinematics::p_m(&q, params.r, params.h);
-            let vm = crate::kinematics::point_jacobian(&fr, params.r, false) * qd;
+            let pm = crate::planar::kinematics::p_m(&q, params.r, params.h);
+            let vm = crate::planar::kinematics::point_jacobian(&fr, params.r, false) * qd;
             let pe = p_e(&q, params.r, params.h);
-            let ve = crate::kinematics::point_jacobian(&fr, fr.b, true) * qd;
+            let ve = crate::planar::kinematics::point_jacobian(&fr, fr.b, true) * qd;
             params.uav_mass * cross(pb, vb)
                 + params.link_mass * cross(pm, vm)
                 + params.effector_mass * cross(pe, ve)
-                + full_model::pitch_inertia(&params) * qd[crate::idx::THETA]
+                + full_model::pitch_inertia(&params) * qd[crate::planar::idx::THETA]
         };
         let moment = |x: &State| {
-            let q = crate::coords(x);
+            let q = crate::planar::coords(x);
             let g = params.gravity;
-            let (pm, pe) = (crate::kinematics::p_m(&q, params.r, params.h), p_e(&q, params.r, params.h));
+            let (pm, pe) = (crate::planar::kinematics::p_m(&q, params.r, params.h), p_e(&q, params.r, params.h));
             let f_c = k * pl.penetration(x).0;
             -g * (params.uav_mass * q[0] + params.link_mass * pm.x + params.effector_mass * pe.x) + pe.y * f_c
         };
@@ -423,10 +423,10 @@ mod tests {
             prop_assume!((dm - h).abs() > 1e-3);
             let friction = Friction { viscous: mu_v, coulomb: mu, velocity_scale: 0.05 };
             let pl = plant(ModelKind::Full, params, friction);
-            let mut q = crate::Coords::new(0.0, 1.0, th, dm, de);
+            let mut q = crate::planar::Coords::new(0.0, 1.0, th, dm, de);
             q[0] = pl.wall.x + depth - (p_e(&q, params.r, h).x - q[0]);
-            let qd = crate::Coords::from_row_slice(&v);
-            let x = crate::state_from(&q, &qd);
+            let qd = crate::planar::Coords::from_row_slice(&v);
+            let x = crate::planar::state_from(&q, &qd);
             let u = Input::from_array(uin);
             let loads = Loads { uav: wind, effector: push };
             let solver = pl.solver().expect("valid parameters");
@@ -470,10 +470,10 @@ mod tests {
             };
             let got = pl.derivative(&x, &u, true, None, pl.solver().as_ref());
             if model == ModelKind::Reduced {
-                assert_eq!(got, crate::state_from(&qd, &qdd));
+                assert_eq!(got, crate::planar::state_from(&qd, &qdd));
             } else {
                 // the prebuilt solver's separate reciprocals differ from the shared ones in the last bits
-                assert!((got - crate::state_from(&qd, &qdd)).amax() < 1e-12);
+                assert!((got - crate::planar::state_from(&qd, &qdd)).amax() < 1e-12);
             }
         }
     }
@@ -498,9 +498,9 @@ mod tests {
                         if !walled {
                             pl.wall = Wall::NONE;
                         }
-                        let mut q = crate::Coords::new(0.0, 1.0, th, dm, de);
+                        let mut q = crate::planar::Coords::new(0.0, 1.0, th, dm, de);
                         q[0] = 0.9 + depth - (p_e(&q, params.r, h).x - q[0]);
-                        let x = crate::state_from(&q, &crate::Coords::from_row_slice(&v));
+                        let x = crate::planar::state_from(&q, &crate::planar::Coords::from_row_slice(&v));
                         let u = Input::from_array(uin);
                         let loads = Loads { uav: wind, effector: [0.5, -0.2] };
                         let solver = pl.solver();

@@ -11,7 +11,7 @@
 //! only, the UAV feels it through the arm forces f_e, f_m.
 
 use crate::params::PlantParams;
-use crate::{idx, Coords, Input};
+use crate::planar::{idx, Coords, Input};
 
 /// Generalized accelerations `[x, y, theta, d_m, d_e]_ddot` of eqs. (4)-(6), with `effector` the
 /// total inertial force on the end effector (eq. 4 has the wall's `[-f_c, 0]`; friction and

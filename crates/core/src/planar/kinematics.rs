@@ -7,7 +7,7 @@
 //! (The extracted text prints p_m^b as `[r, d_m h]`; the minus is lost: it is `[r, d_m - h]`.)
 
 use crate::lanes::Real;
-use crate::{idx, Coords};
+use crate::planar::{idx, Coords};
 use nalgebra::{Matrix2x5, Matrix3x5, Vector2};
 
 /// Trigonometric and lever-arm terms shared by every kinematic quantity at one configuration.
