@@ -4,28 +4,25 @@
 //! trajectory.csv and summary.json, and through a sweep over the wall's stiffness (rayon).
 //!
 //! Plant: `m x_ddot = u + w - c x_dot - f_c` with `f_c` the wall's law at `delta = x - x_bar`.
-//! Law (force regulation, PI on the measured force, damping on the velocity):
-//! `u = f* + k_p (f* - f_m) + k_i int(f* - f_m) - k_v x_dot` (the integral runs in contact only,
-//! bounded).
-//! At rest `f_c = u + w` and the integral makes `f_m -> f*`: the steady contact force is the set
-//! point whatever the wind, and the wall's static deflection is `delta = f* / k` (Kelvin-Voigt).
+//! Law (force PI, velocity damping): `u = f* + k_p (f* - f_m) + k_i int(f* - f_m) - k_v x_dot`
+//! (the integral runs in contact only, bounded). At rest `f_c = u + w` and the integral makes
+//! `f_m -> f*`: the steady contact force is the set point whatever the wind, and the wall's
+//! static deflection is `delta = f* / k` (Kelvin-Voigt).
 //! The example checks both in its own trajectory.csv and exits 1 if either fails.
 //!
 //! `cargo run --release -p aeroarm-examples --example toy_family -- --out DIR [--force]`
 use aeroarm_core::contact::{ContactLaw, ContactState, Friction, NormalForceLaw, Wall};
 use aeroarm_core::control::Controller;
-use aeroarm_core::family::{Family, Space};
+use aeroarm_core::family::{Command, Family, Reading, Space};
 use aeroarm_core::params::Range;
-use aeroarm_core::stops::StopMode;
 use aeroarm_io::outdir::{check_dir, prepare_dir, write_marker, Kind};
+use aeroarm_io::summary::{RunFacts, Summary};
 use aeroarm_io::{Column, CsvRecorder, Tabled, Trajectory};
 use aeroarm_sim::engine::{RowAt, RunFamily, SampleAt};
-use aeroarm_sim::integrate::{IntegrationError, Integrator, Stats, Switch};
 use aeroarm_sim::realism::{
-    Actuators, Channels, Disturbances, Draw, ForceSensor, Gust, PointLoads, Realism, RealismFamily, Sensed, Sensors,
-    StateSensor,
+    Actuators, Disturbances, Draw, Entries, ForceSensor, Gust, PointLoads, Realism, RealismFamily, Sensors,
 };
-use aeroarm_sim::runner::{run_model, CommonMetrics, Held, Model, Observed, SaturationCounts, Stepper, Stop, StopKind};
+use aeroarm_sim::runner::{run_model, CommonMetrics, Model, Observed, SaturationCounts, Stop, StopKind};
 use aeroarm_sim::scenario::{IntegratorConfig, SimConfig};
 use nalgebra::{SVector, Vector3};
 use rayon::prelude::*;
@@ -35,14 +32,9 @@ use std::path::Path;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 struct Toy;
 type State = SVector<f64, 2>;
+type Input = [f64; 1]; // thrust u [N], along +x (towards the wall)
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-struct Input {
-    u: f64, // thrust u [N], along +x (towards the wall)
-}
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-struct Loads {
-    f: f64, // external force on the mass [N]
-}
+struct Loads(f64); // external force on the mass [N]
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Params {
     mass: f64, // m [kg]
@@ -53,21 +45,12 @@ struct Plant<L> {
     params: Params,
     wall: Wall<L>,
 }
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Measurement {
-    x: State,
-    f_c: f64, // force-sensor reading [N]
-}
+type Measurement = Reading<State>; // the state as measured and the force sensor's reading [N]
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Reference {
     f_c: f64, // set point f* [N]
 }
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-struct Output {
-    commanded: Input,
-    input: Input,
-    saturated: [bool; 1],
-}
+type Output = Command<Input, [bool; 1]>; // commanded, applied (clamped), which inputs were clamped
 
 impl Space for Toy {
     type Measurement = Measurement;
@@ -87,20 +70,14 @@ impl Family for Toy {
     type Limits = Range;
     type Plant<L: NormalForceLaw> = Plant<L>;
     type Solver = ();
-    fn input(u: &Input, _i: usize) -> f64 {
-        u.u
-    }
-    fn input_from(values: &[f64]) -> Input {
-        Input { u: values[0] }
-    }
     fn input_range(limits: &Range, _i: usize) -> Range {
         *limits
     }
     fn measurement(x: &State, f_c: f64) -> Measurement {
-        Measurement { x: *x, f_c }
+        Reading { state: *x, contact_force: f_c }
     }
     fn measured_state(m: &Measurement) -> &State {
-        &m.x
+        &m.state
     }
     fn force_set_point(r: &Reference) -> f64 {
         r.f_c
@@ -114,32 +91,19 @@ impl Family for Toy {
     fn params<L: NormalForceLaw>(plant: &Plant<L>) -> &Params {
         &plant.params
     }
-    fn solver<L: NormalForceLaw>(_plant: &Plant<L>) {}
     fn derivative<L: NormalForceLaw>(p: &Plant<L>, _: &(), x: &State, u: &Input, c: bool, w: Option<&Loads>) -> State {
         let (delta, delta_dot) = p.wall.penetration(x[0], x[1]);
         // in contact the smooth branch acts (the guard locates where it reaches zero)
         let f_c = if c { p.wall.branch_force(delta, delta_dot) } else { 0.0 };
-        let f = u.u + w.map_or(0.0, |w| w.f) - p.params.drag * x[1] - f_c;
+        let f = u[0] + w.map_or(0.0, |w| w.0) - p.params.drag * x[1] - f_c;
         State::new(x[1], f / p.params.mass)
     }
     fn guard<L: NormalForceLaw>(p: &Plant<L>, x: &State, in_contact: bool) -> f64 {
-        if !p.wall.exists() {
-            return 1.0;
-        }
-        let (d, dd) = p.wall.penetration(x[0], x[1]);
-        let phi = p.wall.indicator(d, dd);
-        if in_contact {
-            phi
-        } else {
-            -phi
-        }
+        p.wall.guard(x[0], x[1], in_contact) // phi in contact, -phi out of it, 1 without a wall
     }
     fn contact_state<L: NormalForceLaw>(p: &Plant<L>, x: &State) -> ContactState {
         let (d, dd) = p.wall.penetration(x[0], x[1]);
         p.wall.state(d, dd)
-    }
-    fn has_wall<L: NormalForceLaw>(p: &Plant<L>) -> bool {
-        p.wall.exists()
     }
     fn wall<L: NormalForceLaw>(p: &Plant<L>) -> Option<(Vector3<f64>, Vector3<f64>, Vector3<f64>)> {
         let w = &p.wall;
@@ -150,43 +114,14 @@ impl Family for Toy {
     }
 }
 
-/// The generic sensor model at 2 coordinates. `Sensed` cannot be implemented for the nalgebra
-/// state (orphan rule), so a local newtype carries it and `ToySensors` converts.
-#[derive(Clone, Copy, Debug)]
-struct Coords([f64; 2]);
-impl Sensed<2> for Coords {
-    const NAMES: &'static [&'static str] = &["x", "x_dot"];
-    const DRAWS: [Draw; 2] = Draw::in_order::<2>();
-    fn coords(&self) -> [f64; 2] {
-        self.0
-    }
-    fn from_coords(c: &[f64; 2]) -> Self {
-        Coords(*c)
-    }
-}
-#[derive(Clone, Debug)]
-struct ToySensors(Sensors<Coords, 2>);
-impl StateSensor<State> for ToySensors {
-    fn read(&mut self, x: &State) -> State {
-        State::from(self.0.measure(&Coords([x[0], x[1]])).0)
-    }
-}
-impl Channels<1> for Input {
-    fn channels(&self) -> [f64; 1] {
-        [self.u]
-    }
-    fn from_channels(c: [f64; 1]) -> Self {
-        Input { u: c[0] }
-    }
-}
 impl PointLoads<1> for Loads {
     const GUST_DRAWS: [Draw; 1] = Draw::in_order::<1>();
     fn from_points(body: [f64; 1], effector: [f64; 1]) -> Self {
-        Loads { f: body[0] + effector[0] } // one body: both points are the mass
+        Loads(body[0] + effector[0]) // one body: both points are the mass
     }
 }
 impl RealismFamily for Toy {
-    type Sensors = ToySensors;
+    type Sensors = Sensors<Entries<Toy, 2>, 2>; // the state measured as it is, named by STATE_NAMES
     type Actuators = Actuators<1>;
     type Disturbances = Disturbances<Loads, 1>;
 }
@@ -197,10 +132,9 @@ struct Row {
     t: f64,
     x: State,
     u: Input,
-    f_c: f64,
+    contact: ContactState, // by the wall's law at the row's state
     f_m: f64,
     f_star: f64,
-    delta: f64,
     in_contact: bool,
 }
 impl Tabled for Row {
@@ -208,11 +142,11 @@ impl Tabled for Row {
         Column { name: "t", unit: "s", description: "time", get: |r| r.t },
         Column { name: "x", unit: "m", description: "mass position", get: |r| r.x[0] },
         Column { name: "x_dot", unit: "m/s", description: "mass velocity", get: |r| r.x[1] },
-        Column { name: "u", unit: "N", description: "thrust applied", get: |r| r.u.u },
-        Column { name: "f_c", unit: "N", description: "true contact force", get: |r| r.f_c },
+        Column { name: "u", unit: "N", description: "thrust applied", get: |r| r.u[0] },
+        Column { name: "f_c", unit: "N", description: "true contact force", get: |r| r.contact.force },
         Column { name: "f_c_meas", unit: "N", description: "force-sensor reading", get: |r| r.f_m },
         Column { name: "f_c_ref", unit: "N", description: "set point f*", get: |r| r.f_star },
-        Column { name: "penetration", unit: "m", description: "delta = x - x_bar", get: |r| r.delta },
+        Column { name: "penetration", unit: "m", description: "delta = x - x_bar", get: |r| r.contact.penetration },
         Column { name: "in_contact", unit: "-", description: "contact mode", get: |r| r.in_contact as u8 as f64 },
     ];
 }
@@ -225,28 +159,15 @@ impl RunFamily for Toy {
     type Monitor = SaturationCounts<1>;
     type Row = Row;
     type Stops = ();
-    fn plant_at<L: NormalForceLaw>(p: &Plant<L>, _: Option<&()>, _t: f64) -> Plant<L> {
-        *p
-    }
     fn with_contact_law<L: NormalForceLaw, M: NormalForceLaw>(p: Plant<L>, law: M) -> Plant<M> {
-        let w = p.wall;
-        Plant {
-            params: p.params,
-            wall: Wall { x: w.x, velocity: w.velocity, law, unilateral: w.unilateral, friction: w.friction },
-        }
+        Plant { params: p.params, wall: p.wall.with_law(law) }
     }
     fn reference(signal: &Reference, _t: f64) -> Reference {
         *signal
     }
-    fn arm_accel_bound(_: &Reference) -> f64 {
-        f64::NAN
-    }
     fn envelope_violation(stroke: &f64, x: &State, t: f64) -> Option<Stop> {
-        (x[0].abs() > *stroke).then(|| Stop {
-            kind: StopKind::Limit,
-            t,
-            reason: format!("x = {:.6} m outside the stroke |x| <= {stroke} m", x[0]),
-        })
+        let reason = || format!("x = {:.6} m outside the stroke |x| <= {stroke} m", x[0]);
+        (x[0].abs() > *stroke).then(|| Stop { kind: StopKind::Limit, t, reason: reason() })
     }
     fn initial_metrics(bound: f64, after: f64, first: Option<f64>) -> CommonMetrics<1> {
         CommonMetrics::start(bound, after, first)
@@ -259,37 +180,16 @@ impl RunFamily for Toy {
         c: &Output,
         _u: &Input,
     ) {
-        let o = Observed {
-            position_error: 0.0, // a force task: no position reference
-            arm_power: 0.0,
-            arm_force: 0.0,
-            arm_force_commanded: 0.0,
-            saturated: &c.saturated,
-            assumption_15_violated: false,
-        };
-        m.observe(mon, s, r.f_c, &o);
+        // a force task: no position reference, no arm
+        m.observe(mon, s, r.f_c, &Observed { saturated: &c.saturated, ..Observed::default() });
     }
     fn finish(mon: &SaturationCounts<1>, m: &mut CommonMetrics<1>, samples: u64, h: f64) {
         m.finish(mon, samples, h);
     }
     fn row<L: NormalForceLaw>(p: &Plant<L>, r: &Reference, at: &RowAt<'_, Self>) -> Row {
-        let c = Self::contact_state(p, at.state);
-        let (t, x, u, f_m) = (at.t, *at.state, *at.applied, at.measured.f_c);
-        Row { t, x, u, f_c: c.force, f_m, f_star: r.f_c, delta: c.penetration, in_contact: at.in_contact }
-    }
-    fn stop_mode_at(_: &(), _x: &State) -> StopMode {
-        StopMode::default()
-    }
-    fn advance<L: NormalForceLaw>(
-        stepper: &mut Stepper,
-        sys: &Held<'_, Self, L>,
-        _stops: Option<(&(), &mut StopMode)>,
-        (t0, t1): (f64, f64),
-        x: &mut State,
-        mode: &mut bool,
-        on_switch: &mut dyn FnMut(Switch<bool>),
-    ) -> Result<Stats, IntegrationError> {
-        stepper.advance(sys, t0, t1, x, mode, on_switch)
+        let (t, x, u, f_m, contact) =
+            (at.t, *at.state, *at.applied, at.measured.contact_force, Self::contact_state(p, at.state));
+        Row { t, x, u, contact, f_m, f_star: r.f_c, in_contact: at.in_contact }
     }
 }
 
@@ -307,13 +207,12 @@ impl Controller<Toy> for ForcePi {
         0.0
     }
     fn update(&self, integral: &mut f64, _t: f64, m: &Measurement, r: &Reference) -> Output {
-        let e = r.f_c - m.f_c;
-        if m.f_c > 0.5 * r.f_c {
+        let (e, f_m) = (r.f_c - m.contact_force, m.contact_force);
+        if f_m > 0.5 * r.f_c {
             // in contact only, and bounded (no wind-up on the approach or through an impact)
             *integral = (*integral + e * self.dt).clamp(-self.i_max, self.i_max);
         }
-        let u = Input { u: r.f_c + self.kp * e + self.ki * *integral - self.kv * m.x[1] };
-        Output { commanded: u, input: u, saturated: [false] }
+        Command::new([r.f_c + self.kp * e + self.ki * *integral - self.kv * m.state[1]])
     }
 }
 
@@ -325,25 +224,17 @@ const MASS: f64 = 1.0; // m [kg]
 fn model(k: f64, seed: u64) -> Model<Toy, ForcePi> {
     let (h, rate, duration) = (1e-4, 1000.0, 3.0);
     let law = ContactLaw::KelvinVoigt { stiffness: k, damping: (k * MASS).sqrt() };
-    let sim = SimConfig {
-        integrator: IntegratorConfig::Rk4,
-        step: h,
-        steps: (duration / h) as u64,
-        steps_per_control: 10,
-        steps_per_output: 10,
-        output_rate: 1000.0,
-    };
+    let (steps, integrator) = ((duration / h) as u64, IntegratorConfig::Rk4);
+    let sim = SimConfig { integrator, step: h, steps, steps_per_control: 10, steps_per_output: 10, output_rate: 1e3 };
     let realism = Realism::<Toy> {
-        sensors: Some(ToySensors(Sensors::new([1e-5, 1e-3], [0.0; 2], 0, seed))),
+        sensors: Some(Sensors::new([1e-5, 1e-3], [0.0; 2], 0, seed)),
         force_sensor: Some(ForceSensor::new(0.05, 0.0, f64::INFINITY, seed + 1)),
         actuators: Some(Actuators::new([0.005], [f64::INFINITY])),
         disturbances: Some(Disturbances::new([-0.5], Gust::None, None, seed + 2)),
     };
+    let wall = Wall { x: 0.3, velocity: 0.0, law, unilateral: true, friction: Friction::NONE };
     Model {
-        plant: Plant {
-            params: Params { mass: MASS, drag: 0.1 },
-            wall: Wall { x: 0.3, velocity: 0.0, law, unilateral: true, friction: Friction::NONE },
-        },
+        plant: Plant { params: Params { mass: MASS, drag: 0.1 }, wall },
         wall_motion: None,
         nominal: Params { mass: MASS, drag: 0.1 },
         controller: ForcePi { kp: 0.5, ki: 20.0, kv: 20.0, dt: 1.0 / rate, i_max: 0.1 },
@@ -365,73 +256,60 @@ fn model(k: f64, seed: u64) -> Model<Toy, ForcePi> {
 fn run_one(dir: &Path, k: f64, force: bool) -> Result<(String, bool), Box<dyn std::error::Error + Send + Sync>> {
     prepare_dir(dir, Kind::Run, force)?;
     let mut rec = CsvRecorder::<Row>::create_with_table(dir)?;
-    let rep = run_model(&model(k, 7), &mut rec, &mut |_| {})?;
+    let sim = model(k, 7);
+    let rep = run_model(&sim, &mut rec, &mut |_| {})?;
     rec.finish()?;
     // the checks read what the run wrote: mean f_c and delta over the last second
     let traj = Trajectory::read(&dir.join("trajectory.csv"))?;
-    let (t, f, d) = (
-        traj.get_named("t").ok_or("t")?,
-        traj.get_named("f_c").ok_or("f_c")?,
-        traj.get_named("penetration").ok_or("delta")?,
-    );
+    let col = |name: &'static str| traj.get_named(name).ok_or(name);
+    let (t, f, d) = (col("t")?, col("f_c")?, col("penetration")?);
     let last: Vec<usize> = (0..t.len()).filter(|&i| t[i] >= t[t.len() - 1] - 1.0).collect();
     let mean = |v: &[f64]| last.iter().map(|&i| v[i]).sum::<f64>() / last.len() as f64;
     let (f_mean, d_mean) = (mean(f), mean(d));
     let (f_err, d_err) = ((f_mean - F_STAR).abs() / F_STAR, (d_mean * k / F_STAR - 1.0).abs());
     let ok = rep.stop.is_none() && rep.final_in_contact && f_err < 0.02 && d_err < 0.02;
+    // the one summary.json of every family: its common part, with a failed check as a warning
     let m = &rep.metrics;
-    let summary = serde_json::json!({
-        "family": Toy::NAME, "status": if ok { "ok" } else { "check_failed" },
-        "stop": rep.stop.as_ref().map(|s| format!("{} at {} s: {}", s.kind.as_str(), s.t, s.reason)),
-        "wall_stiffness": k, "f_c_ref": F_STAR, "samples": rep.samples, "rows": rep.rows,
-        "final_state": { "x": rep.final_state[0], "x_dot": rep.final_state[1] },
-        "mean_f_c_last_1s": f_mean, "mean_penetration_last_1s": d_mean, "static_deflection": F_STAR / k,
-        "contact_onsets": m.contact_onsets, "contact_releases": m.contact_releases,
-        "first_contact_t": m.first_contact_t, "time_in_contact": m.time_in_contact,
-        "max_f_c": m.max_f_c, "peak_impact_force": m.peak_impact_force,
-        "force_error_max": m.force_error.max, "force_error_rms": m.force_error.rms(),
-        "time_to_steady_contact": m.time_to_steady_contact(), "saturation_fraction_u": m.saturation_fraction[0],
-    });
-    std::fs::write(dir.join("summary.json"), serde_json::to_string_pretty(&summary)? + "\n")?;
+    let warnings = if ok { vec![] } else { vec![format!("check failed: f_c {f_mean} N, delta {d_mean} m")] };
+    let (name, duration, closed_loop, monitor_events) = ("toy", sim.duration, true, vec![]);
+    let facts = RunFacts { name, duration, sim: &sim.sim, closed_loop, warnings: &warnings, monitor_events };
+    let (controller, contact_model) = ("force-pi".into(), "kelvin-voigt".into());
+    Summary { controller, contact_model, ..Summary::common(&rep, m, facts, 0.0) }.write(dir)?;
     write_marker(dir, Kind::Run)?;
     let (delta0, check) = (F_STAR / k, if ok { "ok" } else { "FAILED" });
     let line = format!("{k:>9.0} {f_mean:>9.4} {d_mean:>11.4e} {delta0:>11.4e} {:>8.4} {check}", m.peak_impact_force);
     Ok((line, ok))
 }
 
+fn fail(code: i32, message: &str) -> ! {
+    eprintln!("{message}");
+    std::process::exit(code)
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let force = args.iter().any(|a| a == "--force");
-    let out = match args.iter().position(|a| a == "--out").and_then(|i| args.get(i + 1)) {
-        Some(d) => std::path::PathBuf::from(d),
-        None => {
-            eprintln!("usage: toy_family --out DIR [--force]");
-            std::process::exit(2);
-        }
+    let Some(out) = args.iter().position(|a| a == "--out").and_then(|i| args.get(i + 1)) else {
+        fail(2, "usage: toy_family --out DIR [--force]")
     };
     // the sweep: one run per wall stiffness, in parallel, each a complete run directory
-    let ks = [1e3, 1e4, 1e5];
+    let (ks, out) = ([1e3, 1e4, 1e5], std::path::PathBuf::from(out));
     let dir = |k: f64| out.join(format!("k_{k:.0}"));
     // check every run directory before any run writes (a bad one writes nothing)
     if let Some(e) = ks.iter().find_map(|&k| check_dir(&dir(k), Kind::Run, force).err()) {
-        eprintln!("error: {e}");
-        std::process::exit(2);
+        fail(2, &format!("error: {e}"));
     }
     let results: Vec<_> = ks.par_iter().map(|&k| run_one(&dir(k), k, force)).collect();
     println!("toy family: 1-D thruster mass on a Kelvin-Voigt wall, f* = {F_STAR} N (means over the last 1 s)");
     println!("{:>9} {:>9} {:>11} {:>11} {:>8} check", "k [N/m]", "f_c [N]", "delta [m]", "f*/k [m]", "impact");
     let mut all_ok = true;
     for r in results {
-        let (line, ok) = r.unwrap_or_else(|e| {
-            eprintln!("error: {e}");
-            std::process::exit(2)
-        });
+        let (line, ok) = r.unwrap_or_else(|e| fail(2, &format!("error: {e}")));
         println!("{line}");
         all_ok &= ok;
     }
     if !all_ok {
-        eprintln!("toy family: the steady contact force or the static deflection is off by more than 2 %");
-        std::process::exit(1);
+        fail(1, "toy family: the steady contact force or the static deflection is off by more than 2 %");
     }
     println!("wrote {}/k_*/{{trajectory.csv,summary.json}}", out.display());
 }

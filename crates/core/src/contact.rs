@@ -233,6 +233,12 @@ impl<L> Wall<L> {
         Wall { x, velocity, ..self }
     }
 
+    /// The same wall (surface, motion, unilaterality, friction) with the normal-force law `law`.
+    #[inline]
+    pub fn with_law<M>(self, law: M) -> Wall<M> {
+        Wall { x: self.x, velocity: self.velocity, law, unilateral: self.unilateral, friction: self.friction }
+    }
+
     /// Penetration `delta = x_e - x_bar` \[m\] and its rate `delta_dot = x_e_dot - x_bar_dot`
     /// \[m/s\] for an end effector at inertial `x_e` \[m\] moving at `x_e_dot` \[m/s\].
     #[inline]
@@ -279,6 +285,23 @@ impl<L: NormalForceLaw> Wall<L> {
             delta
         } else {
             self.law.indicator(delta, delta_dot)
+        }
+    }
+
+    /// Guard of the contact mode for an effector at inertial `x_e` \[m\] moving at `x_e_dot`
+    /// \[m/s\]: `phi` in contact, `-phi` out of it ([`Wall::indicator`]), 1 without a wall;
+    /// positive while `in_contact` is the right mode (the shipped families' convention).
+    #[inline]
+    pub fn guard(&self, x_e: f64, x_e_dot: f64, in_contact: bool) -> f64 {
+        if !self.exists() {
+            return 1.0;
+        }
+        let (d, dd) = self.penetration(x_e, x_e_dot);
+        let phi = self.indicator(d, dd);
+        if in_contact {
+            phi
+        } else {
+            -phi
         }
     }
 

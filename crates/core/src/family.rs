@@ -31,6 +31,59 @@ pub trait Space {
     type Output: Clone + core::fmt::Debug;
 }
 
+/// A family's inputs by index, in [`Family::INPUT_NAMES`] order: what [`Family::input`] and
+/// [`Family::input_from`] read and build by default. Implemented for `[f64; M]` (an input that
+/// is its values) and the shipped families' input structs.
+pub trait InputValues: Sized {
+    /// Input `i`.
+    fn value(&self, i: usize) -> f64;
+    /// The input with the values `values` (at least as many as there are inputs).
+    fn from_values(values: &[f64]) -> Self;
+}
+
+impl<const M: usize> InputValues for [f64; M] {
+    #[inline]
+    fn value(&self, i: usize) -> f64 {
+        self[i]
+    }
+    #[inline]
+    fn from_values(values: &[f64]) -> Self {
+        let mut u = [0.0; M];
+        u.copy_from_slice(&values[..M]);
+        u
+    }
+}
+
+/// A measurement that is the (measured) state and the force sensor's reading: the shape every
+/// shipped family's measurement has, ready for a new family's [`Space::Measurement`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Reading<S> {
+    /// The state as measured.
+    pub state: S,
+    /// The force sensor's reading of f_c \[N\].
+    pub contact_force: f64,
+}
+
+/// A control output that is the commanded input, the applied (clamped) one and which inputs
+/// were clamped: the common core of every shipped family's output, ready for a new family's
+/// [`Space::Output`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Command<I, Flags> {
+    /// Inputs commanded before clamping.
+    pub commanded: I,
+    /// Inputs applied (clamped to the actuator ranges by the runner).
+    pub input: I,
+    /// Which inputs were clamped.
+    pub saturated: Flags,
+}
+
+impl<I: Copy, Flags: Default> Command<I, Flags> {
+    /// The output commanding `u` (applied as it is until the runner clamps it).
+    pub fn new(u: I) -> Self {
+        Self { commanded: u, input: u, saturated: Flags::default() }
+    }
+}
+
 /// The planar vehicle of the paper (its family: [`crate::planar`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Planar;
@@ -102,7 +155,7 @@ pub trait Family: Space + Copy + Default + core::fmt::Debug + Send + Sync + 'sta
     /// The integrated plant state (a fixed-size vector, indexable by entry).
     type State: Copy + core::fmt::Debug + PartialEq + Send + Sync + core::ops::Index<usize, Output = f64>;
     /// The plant's inputs.
-    type Input: Copy + core::fmt::Debug + Default + PartialEq + Send + Sync;
+    type Input: Copy + core::fmt::Debug + Default + PartialEq + Send + Sync + InputValues;
     /// One flag per input (which inputs were clamped), `[bool; inputs]`.
     type InputFlags: Copy + core::fmt::Debug + Default + PartialEq + AsRef<[bool]> + AsMut<[bool]>;
     /// External point forces besides the inputs (wind, gusts, pushes) \[N\].
@@ -115,12 +168,17 @@ pub trait Family: Space + Copy + Default + core::fmt::Debug + Send + Sync + 'sta
     type Plant<L: NormalForceLaw>: Copy + core::fmt::Debug;
     /// Parameter-only data the plant's derivative reuses over a run (the planar full model's
     /// solver; `()` where there is none), built once by [`Family::solver`].
-    type Solver: Copy + core::fmt::Debug;
+    type Solver: Copy + core::fmt::Debug + Default;
 
-    /// Input `i` (in [`Family::INPUT_NAMES`] order).
-    fn input(u: &Self::Input, i: usize) -> f64;
-    /// The input with the values `values` (in [`Family::INPUT_NAMES`] order).
-    fn input_from(values: &[f64]) -> Self::Input;
+    /// Input `i` (in [`Family::INPUT_NAMES`] order). Default: [`InputValues::value`].
+    fn input(u: &Self::Input, i: usize) -> f64 {
+        u.value(i)
+    }
+    /// The input with the values `values` (in [`Family::INPUT_NAMES`] order). Default:
+    /// [`InputValues::from_values`].
+    fn input_from(values: &[f64]) -> Self::Input {
+        Self::Input::from_values(values)
+    }
     /// The range of input `i` in `limits`.
     fn input_range(limits: &Self::Limits, i: usize) -> Range;
     /// `u` clamped to `limits`, and which inputs were clamped.
@@ -148,8 +206,12 @@ pub trait Family: Space + Copy + Default + core::fmt::Debug + Send + Sync + 'sta
 
     /// The plant's parameters.
     fn params<L: NormalForceLaw>(plant: &Self::Plant<L>) -> &Self::Params;
-    /// The parameter-only solver data for `plant` (once per run).
-    fn solver<L: NormalForceLaw>(plant: &Self::Plant<L>) -> Self::Solver;
+    /// The parameter-only solver data for `plant` (once per run). Default: `Solver::default()`
+    /// (a family without one, `Solver = ()`).
+    fn solver<L: NormalForceLaw>(plant: &Self::Plant<L>) -> Self::Solver {
+        let _ = plant;
+        Self::Solver::default()
+    }
     /// The state derivative with input `u` held, in contact mode `in_contact`, with external
     /// loads (`None`: no disturbance model).
     fn derivative<L: NormalForceLaw>(
@@ -182,8 +244,10 @@ pub trait Family: Space + Copy + Default + core::fmt::Debug + Send + Sync + 'sta
     }
     /// Contact quantities at a state by the contract's force law.
     fn contact_state<L: NormalForceLaw>(plant: &Self::Plant<L>, x: &Self::State) -> ContactState;
-    /// Whether the plant has a wall.
-    fn has_wall<L: NormalForceLaw>(plant: &Self::Plant<L>) -> bool;
+    /// Whether the plant has a wall. Default: whether [`Family::wall`] gives one.
+    fn has_wall<L: NormalForceLaw>(plant: &Self::Plant<L>) -> bool {
+        Self::wall(plant).is_some()
+    }
     /// The wall's `(point, unit normal into the free side, velocity)` in the common embedding;
     /// `None` without a wall.
     fn wall<L: NormalForceLaw>(plant: &Self::Plant<L>) -> Option<(Vector3<f64>, Vector3<f64>, Vector3<f64>)>;

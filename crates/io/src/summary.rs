@@ -14,7 +14,7 @@ use std::path::Path;
 pub use crate::summary3::{monitor_events3, FinalState3, Joints3, PerInput3, Spatial3, VC_BELOW_ARM_HANDLING};
 
 /// What the common part of a summary takes from the scenario ([`Summary::common`]).
-pub(crate) struct RunFacts<'a> {
+pub struct RunFacts<'a> {
     /// The scenario's name.
     pub name: &'a str,
     /// Its duration \[s\].
@@ -491,8 +491,9 @@ impl Summary {
     /// The common part of every family's summary (the family's constructor sets the rest):
     /// status and stop, timing, the integrator's counts, contact, the interaction metrics, the
     /// position errors, the arm forces and Prop. 1's numbers from the run's [`CommonMetrics`],
-    /// and the warnings with the monitor's events that ran on.
-    pub(crate) fn common<F: RunFamily, const M: usize>(
+    /// and the warnings with the monitor's events that ran on. A family outside the crates
+    /// writes its summary.json with it (`examples/toy_family.rs`).
+    pub fn common<F: RunFamily, const M: usize>(
         rep: &RunReport<F>,
         m: &CommonMetrics<M>,
         run: RunFacts<'_>,

@@ -5,12 +5,43 @@
 //! Implementations: [`Planar`](aeroarm_core::family::Planar) in [`crate::runner`] and
 //! [`Spatial`](aeroarm_core::family::Spatial) in [`crate::spatial::runner`].
 
-use crate::integrate::{IntegrationError, Stats, Switch};
+use crate::integrate::{IntegrationError, Integrator, Stats, Switch};
 use crate::realism::RealismFamily;
 use crate::runner::{Held, Stepper, Stop};
 use aeroarm_core::contact::NormalForceLaw;
 use aeroarm_core::family::Family;
 use aeroarm_core::stops::StopMode;
+use nalgebra::SVector;
+
+/// A family state the runner's held-input system [`Held`] integrates: implemented for every
+/// fixed-size vector `SVector<f64, N>` (the integrators' state), which is what lets
+/// [`RunFamily::advance`] have a default.
+pub trait Integrated: Sized {
+    /// Integrate `sys` over `span` with the stepper, locating contact switches
+    /// ([`Stepper::advance`]).
+    fn advance_held<F: RunFamily<State = Self>, L: NormalForceLaw>(
+        stepper: &mut Stepper,
+        sys: &Held<'_, F, L>,
+        span: (f64, f64),
+        x: &mut Self,
+        mode: &mut bool,
+        on_switch: &mut dyn FnMut(Switch<bool>),
+    ) -> Result<Stats, IntegrationError>;
+}
+
+impl<const N: usize> Integrated for SVector<f64, N> {
+    #[inline]
+    fn advance_held<F: RunFamily<State = Self>, L: NormalForceLaw>(
+        stepper: &mut Stepper,
+        sys: &Held<'_, F, L>,
+        (t0, t1): (f64, f64),
+        x: &mut Self,
+        mode: &mut bool,
+        on_switch: &mut dyn FnMut(Switch<bool>),
+    ) -> Result<Stats, IntegrationError> {
+        stepper.advance(sys, t0, t1, x, mode, on_switch)
+    }
+}
 
 /// Contact counters every family's metrics keep, filled from the located switches by the runner
 /// (one code for every family): onsets, releases, the first onset and the time in contact.
@@ -58,7 +89,13 @@ pub struct RowAt<'a, F: Family> {
 }
 
 /// A plant family the runner can run (see the module docs).
-pub trait RunFamily: Family<Output: Copy + Default, Measurement: Copy> + RealismFamily {
+///
+/// Defaults, for what most families agree on: [`RunFamily::plant_at`] (the plant as it is: a
+/// family with a moving wall overrides it), [`RunFamily::arm_accel_bound`] (NaN: unknown),
+/// [`RunFamily::stop_mode_at`] (every joint free) and [`RunFamily::advance`] (the held-input
+/// system through the stepper, without end stops: a family whose `Stops` is not `()`
+/// overrides both, as the planar and 3-D ones do with [`crate::stops::advance_with_stops`]).
+pub trait RunFamily: Family<State: Integrated, Output: Copy + Default, Measurement: Copy> + RealismFamily {
     /// A prescribed motion of the wall (a trait object: `dyn WallMotion + Send + Sync`, ...).
     type Motion: ?Sized + Send + Sync;
     /// A reference generator (a trait object: `dyn ReferenceSignal + Send + Sync`, ...).
@@ -75,14 +112,23 @@ pub trait RunFamily: Family<Output: Copy + Default, Measurement: Copy> + Realism
     type Stops: Copy + core::fmt::Debug + Send + Sync;
 
     /// `plant` with its wall where `motion` puts it at time `t` \[s\]; the plant as it is
-    /// without one.
-    fn plant_at<L: NormalForceLaw>(plant: &Self::Plant<L>, motion: Option<&Self::Motion>, t: f64) -> Self::Plant<L>;
+    /// without one. Default: the plant as it is (a family without wall motion; one with it
+    /// overrides this).
+    #[inline]
+    fn plant_at<L: NormalForceLaw>(plant: &Self::Plant<L>, motion: Option<&Self::Motion>, t: f64) -> Self::Plant<L> {
+        let _ = (motion, t);
+        *plant
+    }
     /// The same plant with another normal-force law for its wall.
     fn with_contact_law<L: NormalForceLaw, M: NormalForceLaw>(plant: Self::Plant<L>, law: M) -> Self::Plant<M>;
     /// The reference sample at `t` \[s\].
     fn reference(signal: &Self::Signal, t: f64) -> Self::Reference;
     /// An upper bound on the references' arm accelerations (NaN when unknown), for Prop. 1.
-    fn arm_accel_bound(signal: &Self::Signal) -> f64;
+    /// Default: NaN.
+    fn arm_accel_bound(signal: &Self::Signal) -> f64 {
+        let _ = signal;
+        f64::NAN
+    }
     /// Whether a state at `t` \[s\] has left the envelope, and how.
     fn envelope_violation(envelope: &Self::Envelope, x: &Self::State, t: f64) -> Option<Stop>;
     /// The metrics at the start of a run: Prop. 1's bound \[N\], the `after` window \[s\], the
@@ -103,10 +149,17 @@ pub trait RunFamily: Family<Output: Copy + Default, Measurement: Copy> + Realism
     /// The output row at `at.t`, from the plant with its wall there and the references.
     fn row<L: NormalForceLaw>(plant: &Self::Plant<L>, signal: &Self::Signal, at: &RowAt<'_, Self>) -> Self::Row;
     /// Which joints of state `x` are against one of `stops` (a run's stop mode at its start).
-    fn stop_mode_at(stops: &Self::Stops, x: &Self::State) -> StopMode;
+    /// Default: every joint free (a family without end stops).
+    fn stop_mode_at(stops: &Self::Stops, x: &Self::State) -> StopMode {
+        let _ = (stops, x);
+        StopMode::default()
+    }
     /// Integrate the held-input system over `[t0, t1]`, with the joints' end stops and their
     /// mode when the run has stops ([`crate::stops::advance_with_stops`]); a family may pick a
     /// faster system that gives the same numbers, as the planar paper case does without stops.
+    /// Default: `sys` through the stepper, for a family without end stops (`stops` is not
+    /// read: a family with stops overrides this).
+    #[inline]
     fn advance<L: NormalForceLaw>(
         stepper: &mut Stepper,
         sys: &Held<'_, Self, L>,
@@ -115,5 +168,8 @@ pub trait RunFamily: Family<Output: Copy + Default, Measurement: Copy> + Realism
         x: &mut Self::State,
         mode: &mut bool,
         on_switch: &mut dyn FnMut(Switch<bool>),
-    ) -> Result<Stats, IntegrationError>;
+    ) -> Result<Stats, IntegrationError> {
+        let _ = stops;
+        Self::State::advance_held(stepper, sys, span, x, mode, on_switch)
+    }
 }

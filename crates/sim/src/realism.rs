@@ -279,6 +279,44 @@ impl Sensed<10> for State {
     }
 }
 
+/// The state of a family `F` whose state is `SVector<f64, N>`, measured entry by entry: named by
+/// [`Family::STATE_NAMES`], every entry from the main stream in state order (as the planar
+/// state is). A family outside this crate cannot implement [`Sensed`] for nalgebra's type (the
+/// orphan rule); `Sensors<Entries<F, N>, N>` is a `StateSensor` of its `SVector` state as it is.
+pub struct Entries<F, const N: usize>(pub [f64; N], core::marker::PhantomData<F>);
+
+impl<F, const N: usize> Clone for Entries<F, N> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<F, const N: usize> Copy for Entries<F, N> {}
+impl<F, const N: usize> core::fmt::Debug for Entries<F, N> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        self.0.fmt(f)
+    }
+}
+
+impl<F: Family, const N: usize> Sensed<N> for Entries<F, N> {
+    const NAMES: &'static [&'static str] = F::STATE_NAMES;
+    const DRAWS: [Draw; N] = Draw::in_order();
+    #[inline]
+    fn coords(&self) -> [f64; N] {
+        self.0
+    }
+    #[inline]
+    fn from_coords(c: &[f64; N]) -> Self {
+        Entries(*c, core::marker::PhantomData)
+    }
+}
+
+impl<F: Family, const N: usize> StateSensor<nalgebra::SVector<f64, N>> for Sensors<Entries<F, N>, N> {
+    #[inline]
+    fn read(&mut self, x: &nalgebra::SVector<f64, N>) -> nalgebra::SVector<f64, N> {
+        self.measure(&Entries((*x).into(), core::marker::PhantomData)).0.into()
+    }
+}
+
 /// A force/torque sensor at the end effector, reading the contact force along the wall normal:
 /// the true f_c through a first-order low-pass of bandwidth `f_b` (the sensor's mechanical and
 /// anti-aliasing filter, `tau y' = f_c - y` with `tau = 1 / (2 pi f_b)`, discretised exactly over
@@ -333,6 +371,18 @@ pub trait Channels<const M: usize>: Copy {
     fn channels(&self) -> [f64; M];
     /// The input of channel values.
     fn from_channels(c: [f64; M]) -> Self;
+}
+
+/// An input that is its channels' values (a family may take `[f64; M]` as its `Input`).
+impl<const M: usize> Channels<M> for [f64; M] {
+    #[inline]
+    fn channels(&self) -> [f64; M] {
+        *self
+    }
+    #[inline]
+    fn from_channels(c: [f64; M]) -> Self {
+        c
+    }
 }
 
 impl Channels<4> for Input {

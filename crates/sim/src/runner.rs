@@ -318,8 +318,9 @@ impl<const M: usize> Default for CommonMetrics<M> {
 }
 
 /// What a family reads off one control sample for the common monitor (the rest it takes from
-/// [`SampleAt`] and the reference's f_c*).
-#[derive(Clone, Copy, Debug)]
+/// [`SampleAt`] and the reference's f_c*). `Default` is a sample of a force task with nothing
+/// observed (no position reference, no arm, nothing clamped).
+#[derive(Clone, Copy, Debug, Default)]
 pub struct Observed<'a> {
     /// |p - p*| \[m\].
     pub position_error: f64,

@@ -79,3 +79,14 @@ impl Input {
         [self.thrust, self.flap, self.f_m, self.f_e]
     }
 }
+
+impl crate::family::InputValues for Input {
+    #[inline]
+    fn value(&self, i: usize) -> f64 {
+        self.to_array()[i]
+    }
+    #[inline]
+    fn from_values(v: &[f64]) -> Self {
+        Self::from_array([v[0], v[1], v[2], v[3]])
+    }
+}

@@ -65,12 +65,7 @@ pub struct Plant<L = ContactLaw> {
 impl<L> Plant<L> {
     /// The same plant with another wall law (same position, unilaterality, friction).
     pub fn with_contact_law<M>(self, law: M) -> Plant<M> {
-        let w = self.wall;
-        Plant {
-            model: self.model,
-            params: self.params,
-            wall: Wall { x: w.x, velocity: w.velocity, law, unilateral: w.unilateral, friction: w.friction },
-        }
+        Plant { model: self.model, params: self.params, wall: self.wall.with_law(law) }
     }
 
     /// The same plant with the wall's surface at `x_bar` \[m\] moving at `x_bar_dot` \[m/s\]:

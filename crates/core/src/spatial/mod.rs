@@ -227,6 +227,17 @@ pub struct Input3 {
     pub f_e: f64,
 }
 
+impl crate::family::InputValues for Input3 {
+    #[inline]
+    fn value(&self, i: usize) -> f64 {
+        self.to_array()[i]
+    }
+    #[inline]
+    fn from_values(v: &[f64]) -> Self {
+        Self::from_array([v[0], v[1], v[2], v[3], v[4], v[5], v[6]])
+    }
+}
+
 impl Input3 {
     /// From `[T, F_x, F_y, tau_z, f_m, f_l, f_e]`.
     pub const fn from_array(u: [f64; 7]) -> Self {
@@ -479,6 +490,15 @@ impl Plane {
         unilateral: true,
         friction: Friction::NONE,
     };
+}
+
+impl<L> Plane<L> {
+    /// The same plane (surface, motion, unilaterality, friction) with the normal-force law `law`.
+    #[inline]
+    pub fn with_law<M>(self, law: M) -> Plane<M> {
+        let (point, normal, velocity) = (self.point, self.normal, self.velocity);
+        Plane { point, normal, velocity, law, unilateral: self.unilateral, friction: self.friction }
+    }
 }
 
 impl<L: NormalForceLaw> Plane<L> {

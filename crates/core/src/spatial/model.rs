@@ -733,18 +733,7 @@ impl<L> Plant3<L> {
 
     /// The same plant with another wall law (same plane, unilaterality, friction).
     pub fn with_contact_law<M>(self, law: M) -> Plant3<M> {
-        let w = self.wall;
-        Plant3 {
-            params: self.params,
-            wall: Plane {
-                point: w.point,
-                normal: w.normal,
-                velocity: w.velocity,
-                law,
-                unilateral: w.unilateral,
-                friction: w.friction,
-            },
-        }
+        Plant3 { params: self.params, wall: self.wall.with_law(law) }
     }
 
     /// The attitude R (body to inertial) of a state, from its normalized quaternion.
