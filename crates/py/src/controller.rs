@@ -1,7 +1,10 @@
 //! The controllers the bindings run: a Python object behind the `Controller` trait (one adapter,
-//! [`PyController`], for both plant families: `Controller<Planar>` and `Controller<Spatial>`), and
-//! the scenario's own law with an optional command (or residual) set from outside for each period
-//! ([`Switch`] planar, [`Switch3`] 3-D).
+//! [`PyController`], for every plant family: `Controller<Planar>`, `Controller<Spatial>` and
+//! `Controller<Multirotor>`), and the scenario's own law with an optional command (or residual)
+//! set from outside for each period ([`Switch`] planar, [`Switch3`] 3-D,
+//! [`crate::multirotor::SwitchMr`]).
+//!
+//! What a multirotor Python law gets and returns: `crate::multirotor`'s module docs.
 //!
 //! ## What a 3-D Python law gets
 //! `update(t, state, reference[, f_c])` with `state` the measured 3-D state as 25 numbers
@@ -15,7 +18,8 @@
 //! optionally `attitude_c` (`[roll_c, pitch_c, yaw_c]`) and `v_c` (3 numbers) for the record.
 
 use aeroarm_core::control::{ControlOutput, Controller, ControllerMemory, Measurement, ShippedController};
-use aeroarm_core::family::Spatial;
+use aeroarm_core::family::{Multirotor, Spatial};
+use aeroarm_core::multirotor::control::{MeasurementMr, OutputMr, ReferenceMr};
 use aeroarm_core::reference::{ReferenceSample, Sample};
 use aeroarm_core::spatial::control::{
     ControlOutput3, ControllerMemory3, Measurement3, ReferenceSample3, ShippedController3,
@@ -63,7 +67,17 @@ pub const INPUT3_NAMES: [&str; 7] = ["T", "F_x", "F_y", "tau_z", "f_m", "f_l", "
 
 /// `N` finite numbers named `names` from `v` (a sequence or an array), or an error naming `what`.
 pub fn n_finite<const N: usize>(v: &Bound<'_, PyAny>, what: &str, names: &[&str; N]) -> PyResult<[f64; N]> {
-    let list = names.join(", ");
+    let items = finite_values(v, what, names)?;
+    let mut out = [0.0; N];
+    out.copy_from_slice(&items);
+    Ok(out)
+}
+
+/// `names.len()` finite numbers named `names` from `v` (a sequence or an array), or an error
+/// naming `what`.
+pub fn finite_values<S: AsRef<str>>(v: &Bound<'_, PyAny>, what: &str, names: &[S]) -> PyResult<Vec<f64>> {
+    let n = names.len();
+    let list = names.iter().map(AsRef::as_ref).collect::<Vec<_>>().join(", ");
     let items: Vec<f64> = match v.extract::<Vec<f64>>() {
         Ok(x) => x,
         Err(_) => {
@@ -71,31 +85,29 @@ pub fn n_finite<const N: usize>(v: &Bound<'_, PyAny>, what: &str, names: &[&str;
             let np = v.py().import("numpy")?;
             let a = np
                 .call_method1("asarray", (v, "float64"))
-                .map_err(|_| PyTypeError::new_err(format!("{what} must be {N} numbers [{list}], got {}", short(v))))?;
+                .map_err(|_| PyTypeError::new_err(format!("{what} must be {n} numbers [{list}], got {}", short(v))))?;
             let shape: Vec<usize> = a.getattr("shape")?.extract()?;
-            if shape != [N] {
+            if shape != [n] {
                 return Err(PyValueError::new_err(format!(
-                    "{what} must be {N} numbers [{list}], got an array of shape {shape:?}"
+                    "{what} must be {n} numbers [{list}], got an array of shape {shape:?}"
                 )));
             }
             a.extract()?
         }
     };
-    if items.len() != N {
+    if items.len() != n {
         return Err(PyValueError::new_err(format!(
-            "{what} must be {N} numbers [{list}], got {} ({})",
+            "{what} must be {n} numbers [{list}], got {} ({})",
             items.len(),
             short(v)
         )));
     }
     for (i, x) in items.iter().enumerate() {
         if !x.is_finite() {
-            return Err(PyValueError::new_err(format!("{what}: {} = {x} is not finite", names[i])));
+            return Err(PyValueError::new_err(format!("{what}: {} = {x} is not finite", names[i].as_ref())));
         }
     }
-    let mut out = [0.0; N];
-    out.copy_from_slice(&items);
-    Ok(out)
+    Ok(items)
 }
 
 /// `[T, F_x, F_y, tau_z, f_m, f_l, f_e]` as an [`Input3`].
@@ -234,6 +246,9 @@ pub struct PyController {
     pub has_bound: bool,
     /// Whether it takes the force sensor's reading.
     pub force: ForceArg,
+    /// On a multirotor: its rotors and its actuated joints' names (what the law's state,
+    /// reference and inputs hold; [`PyController::on_multirotor`]).
+    pub multirotor: Option<(usize, Vec<String>)>,
 }
 
 impl PyController {
@@ -253,7 +268,15 @@ impl PyController {
             error: Mutex::new(None),
             has_bound: obj.hasattr("arm_force_bound")?,
             force: force_arg(obj.py(), &f),
+            multirotor: None,
         })
+    }
+
+    /// The same law on the multirotor `scn` (its state, reference and inputs:
+    /// `crate::multirotor`'s module docs).
+    pub fn on_multirotor(mut self, scn: &aeroarm_sim::multirotor::ScenarioMr) -> Self {
+        self.multirotor = Some((scn.params.rotor_count, scn.urdf.joint_names.clone()));
+        self
     }
 
     /// Take the error raised so far, if any.
@@ -343,6 +366,35 @@ impl PyController {
         Ok(ControlOutput3::from_command(input3_of(u)))
     }
 
+    fn call_mr(&self, py: Python<'_>, t: f64, m: &MeasurementMr, r: &ReferenceMr) -> PyResult<OutputMr> {
+        let Some((rotors, joints)) = &self.multirotor else {
+            return Err(PyValueError::new_err("a Python law on a multirotor needs the scenario's joints and rotors"));
+        };
+        let state = PyArray1::from_vec(py, crate::multirotor::state_vector(&m.state, joints.len()));
+        let reference = PyDict::new(py);
+        let named = [("x", &r.x), ("y", &r.y), ("z", &r.z), ("yaw", &r.yaw), ("f_c", &r.f_c)]
+            .map(|(n, s)| (n.to_string(), s))
+            .into_iter()
+            .chain(joints.iter().zip(&r.joints).map(|(j, s)| (format!("q_{j}"), s)));
+        for (name, s) in named {
+            reference.set_item(&name, s.value)?;
+            reference.set_item(format!("{name}_dot"), s.d1)?;
+            reference.set_item(format!("{name}_ddot"), s.d2)?;
+            reference.set_item(format!("{name}_dddot"), s.d3)?;
+        }
+        let out = self.invoke(py, t, state, reference, m.contact_force)?;
+        let names: Vec<String> =
+            (1..=*rotors).map(|i| format!("T_{i}")).chain(joints.iter().map(|j| format!("tau_{j}"))).collect();
+        let u = match out.cast::<PyDict>() {
+            Ok(d) => d.get_item("u")?.ok_or_else(|| {
+                PyValueError::new_err(format!("the controller returned a dict without `u` ([{}])", names.join(", ")))
+            })?,
+            Err(_) => out,
+        };
+        let u = finite_values(&u, "the controller's `u`", &names)?;
+        Ok(OutputMr::from_command(crate::multirotor::input_of(&u, *rotors)))
+    }
+
     /// Keep the first error.
     fn keep(&self, e: PyErr) {
         let mut slot = self.error.lock().unwrap_or_else(|e| e.into_inner());
@@ -414,6 +466,26 @@ impl Controller<Spatial> for PyController {
     }
     fn arm_force_bound(&self, max_ref_accel: f64) -> Option<f64> {
         self.bound(max_ref_accel)
+    }
+}
+
+/// The same adapter on the multirotor: the law gets the state of `crate::multirotor` and a
+/// reference dict with `x, y, z, yaw, f_c` and `q_<joint>` (each with `_dot`, `_ddot`,
+/// `_dddot`), and returns `[T_1 .. T_r, tau_<joint>...]` (or a dict with `u`).
+impl Controller<Multirotor> for PyController {
+    type Memory = ();
+    fn init(&self) {}
+    fn update(&self, _: &mut (), t: f64, x: &MeasurementMr, r: &ReferenceMr) -> OutputMr {
+        if self.failed() {
+            return OutputMr::default();
+        }
+        Python::attach(|py| match self.call_mr(py, t, x, r) {
+            Ok(c) => c,
+            Err(e) => {
+                self.keep(e);
+                OutputMr::default()
+            }
+        })
     }
 }
 

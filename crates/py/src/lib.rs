@@ -1,8 +1,9 @@
 //! The native module of the `aeroarm` Python package (`aeroarm._native`).
 //!
 //! Everything here is glue over the library crates: scenarios are parsed and validated by
-//! `aeroarm_sim::scenario` (3-D ones, `plant.model = "full-3d"`, by `aeroarm_sim::spatial`), runs
-//! go through `aeroarm_sim::runner::step` for both families (the runner the CLI,
+//! `aeroarm_sim::scenario` (3-D ones, `plant.model = "full-3d"`, by `aeroarm_sim::spatial`,
+//! multirotor ones by `aeroarm_sim::multirotor`), runs go through `aeroarm_sim::runner::step`
+//! for every family (the runner the CLI,
 //! sweeps and the live page use), columns and summaries come from `aeroarm_io`, campaigns from
 //! `aeroarm_sweep`. The Python package (`crates/py/python/aeroarm`) wraps these in the public API.
 //!
@@ -20,6 +21,7 @@ mod controller;
 mod env;
 mod errors;
 mod multibody;
+mod multirotor;
 mod run;
 mod scenario;
 mod sweep;
@@ -43,6 +45,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::column_names, m)?)?;
     m.add_function(wrap_pyfunction!(run::column_names_3d, m)?)?;
     m.add_function(wrap_pyfunction!(run::state3_names, m)?)?;
+    m.add_function(wrap_pyfunction!(multirotor::shipped_urdf, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::read_sweep, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep_plan, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep_runs_csv, m)?)?;

@@ -1,17 +1,22 @@
 //! `aeroarm.run`, `aeroarm.Simulator`, `aeroarm.check`: the runner, one control period at a time
-//! or to the end, with the scenario's law, a Python law, or commands set from Python. A 3-D
-//! scenario (`plant.model = "full-3d"`) goes through the same runner as a planar one
-//! (`aeroarm_sim::runner::step` on a `Model3`), its rows through the 3-D column table (`aeroarm_io::COLUMNS3`) and its
-//! summary through `Summary::new3`, exactly as `aeroarm run` does.
+//! or to the end, with the scenario's law, a Python law, or commands set from Python. Every
+//! family goes through the same runner (`aeroarm_sim::runner::step` on its `Model`): a 3-D
+//! scenario (`plant.model = "full-3d"`) with the 3-D column table (`aeroarm_io::COLUMNS3`) and
+//! `Summary::new3`, a multirotor one (`"multirotor"`) with its table and summary
+//! ([`crate::multirotor`]), exactly as `aeroarm run` does. `Run.save(dir, mcap=True)` writes
+//! trajectory.mcap with the CLI's writer (`aeroarm_io::ros2`) for the families it has.
 
 use crate::controller::{
-    four_finite, input3_of, input_of, n_finite, state3_vector, PyController, Switch, Switch3, SwitchMemory,
-    SwitchMemory3, INPUT3_NAMES, STATE3_NAMES,
+    finite_values, four_finite, input3_of, input_of, n_finite, state3_vector, PyController, Switch, Switch3,
+    SwitchMemory, SwitchMemory3, INPUT3_NAMES, STATE3_NAMES,
 };
+use crate::multirotor::{SwitchMemoryMr, SwitchMr, Table as TableMr};
 use crate::scenario::{AnyScenario, PyScenario};
+use aeroarm_core::family::Multirotor;
 use aeroarm_core::spatial::Input3;
 use aeroarm_core::Input;
 use aeroarm_io::{CsvRecorder, Summary, Tabled, COLUMNS, COLUMNS3};
+use aeroarm_sim::multirotor::{MemoryRecorderMr, ModelMr, RowMr};
 use aeroarm_sim::runner::{step, MemoryRecorder, Model, NullRecorder, Recorder, Row, RunError, SimData};
 use aeroarm_sim::spatial::{MemoryRecorder3, Model3, Row3, SimData3};
 use numpy::{ndarray::Array2, IntoPyArray, PyArray1, PyArray2};
@@ -54,10 +59,49 @@ fn rows_array<'py, R: Tabled>(py: Python<'py>, rows: &[R]) -> Bound<'py, PyArray
     Array2::from_shape_vec((cols.len(), n), flat).expect("shape matches").into_pyarray(py)
 }
 
-/// A run's rows, of either plant family.
+/// A run's rows, of any plant family.
 enum Rows {
     Planar(Vec<Row>),
     Spatial(Vec<Row3>),
+    Multirotor(Vec<RowMr>, TableMr),
+}
+
+/// A multirotor run's rows as a `(columns, rows)` float64 array, in its table's order.
+fn rows_array_mr<'py>(py: Python<'py>, rows: &[RowMr], table: &TableMr) -> Bound<'py, PyArray2<f64>> {
+    let (n, cols) = (rows.len(), table.len());
+    let mut flat = vec![0.0; cols * n];
+    for (j, r) in rows.iter().enumerate() {
+        for (i, v) in table.values(r).into_iter().enumerate() {
+            flat[i * n + j] = v;
+        }
+    }
+    Array2::from_shape_vec((cols, n), flat).expect("shape matches").into_pyarray(py)
+}
+
+/// Write `rows` as `dir/trajectory.mcap` (and `metadata.yaml`) with `aeroarm run --mcap`'s
+/// writer, the arm mounted at `mount` in the body.
+fn write_mcap<R: aeroarm_io::ros2::Ros2Family>(
+    dir: &std::path::Path,
+    rows: &[R],
+    mount: [f64; 3],
+) -> std::io::Result<()> {
+    use aeroarm_io::ros2::{Geometry, McapRecorder};
+    let mut rec = McapRecorder::<R>::create(dir, Geometry { mount })?;
+    for r in rows {
+        rec.record(r)?;
+    }
+    rec.finish().map(|_| ())
+}
+
+/// The arm's mount `[r, 0, -h]` in the body (trajectory.mcap's `base_link -> arm_mount`, as the
+/// CLI's), and whether the file asks for trajectory.mcap (`[output] mcap`); `None` for a family
+/// without MCAP output.
+fn mcap_of(scn: &AnyScenario) -> Option<([f64; 3], bool)> {
+    match scn {
+        AnyScenario::Planar(s) => Some(([s.plant.params.r, 0.0, 0.0 - s.plant.params.h], s.output.mcap)),
+        AnyScenario::Spatial(s) => Some(([s.params.r, 0.0, 0.0 - s.params.h], s.output.mcap)),
+        AnyScenario::Multirotor(_) => None,
+    }
 }
 
 /// Write `rows` as `dir/trajectory.csv` (the CLI's writer: `.partial`, renamed when complete).
@@ -74,6 +118,8 @@ fn write_rows<R: Tabled>(dir: &std::path::Path, rows: &[R]) -> std::io::Result<(
 pub struct RunResult {
     rows: Rows,
     summary: Summary,
+    /// [`mcap_of`] the scenario.
+    mcap: Option<([f64; 3], bool)>,
 }
 
 #[pymethods]
@@ -83,19 +129,31 @@ impl RunResult {
         match &self.rows {
             Rows::Planar(r) => rows_array(py, r),
             Rows::Spatial(r) => rows_array(py, r),
+            Rows::Multirotor(r, t) => rows_array_mr(py, r, t),
         }
     }
-    /// The trajectory.csv column names of this run, in order (planar or 3-D table).
-    fn column_names(&self) -> Vec<&'static str> {
+    /// The trajectory.csv column names of this run, in order (its family's table).
+    fn column_names(&self) -> Vec<String> {
         match &self.rows {
-            Rows::Planar(_) => column_names(),
-            Rows::Spatial(_) => column_names_3d(),
+            Rows::Planar(_) => column_names().into_iter().map(String::from).collect(),
+            Rows::Spatial(_) => column_names_3d().into_iter().map(String::from).collect(),
+            Rows::Multirotor(_, t) => t.names(),
         }
     }
     /// Whether it is a 3-D run.
     #[getter]
     fn is_3d(&self) -> bool {
         matches!(self.rows, Rows::Spatial(_))
+    }
+    /// The plant family: `"planar"`, `"3d"` or `"multirotor"`.
+    #[getter]
+    fn family(&self) -> &'static str {
+        use aeroarm_core::family::{Family, Planar, Spatial};
+        match self.rows {
+            Rows::Planar(_) => Planar::NAME,
+            Rows::Spatial(_) => Spatial::NAME,
+            Rows::Multirotor(..) => Multirotor::NAME,
+        }
     }
     /// summary.json's text.
     fn summary_json(&self) -> String {
@@ -106,15 +164,28 @@ impl RunResult {
         match &self.rows {
             Rows::Planar(r) => r.len(),
             Rows::Spatial(r) => r.len(),
+            Rows::Multirotor(r, _) => r.len(),
         }
     }
     /// Write trajectory.csv and summary.json into `dir` as `aeroarm run --out dir` does: the
     /// same directory checks and marker (an earlier run there is replaced; files aeroarm did not
     /// write, or another kind of result, only with `force`), the same writers (each file under a
-    /// `.partial` name, renamed when complete).
-    #[pyo3(signature = (dir, force = false))]
-    fn save(&self, py: Python<'_>, dir: PathBuf, force: bool) -> PyResult<()> {
+    /// `.partial` name, renamed when complete). `mcap` (None: as the scenario's `[output] mcap`
+    /// says) also writes trajectory.mcap and metadata.yaml as `aeroarm run --mcap` does, before
+    /// summary.json.
+    #[pyo3(signature = (dir, force = false, mcap = None))]
+    fn save(&self, py: Python<'_>, dir: PathBuf, force: bool, mcap: Option<bool>) -> PyResult<()> {
         use aeroarm_io::outdir::{prepare_dir, DirError, Kind};
+        let mount = match (self.mcap, mcap) {
+            (Some((mount, keyed)), m) => m.unwrap_or(keyed).then_some(mount),
+            (None, Some(true)) => {
+                return Err(PyValueError::new_err(format!(
+                    "trajectory.mcap is not written for {} runs yet (docs/ros2.md): save without mcap=True",
+                    self.summary.model
+                )))
+            }
+            (None, _) => None,
+        };
         py.detach(|| prepare_dir(&dir, Kind::Run, force)).map_err(|e| match e {
             DirError::NotOurs(..) | DirError::OtherKind { .. } => PyFileExistsError::new_err(e.to_string()),
             DirError::NotADir(..) => PyNotADirectoryError::new_err(e.to_string()),
@@ -124,6 +195,14 @@ impl RunResult {
             match &self.rows {
                 Rows::Planar(r) => write_rows(&dir, r)?,
                 Rows::Spatial(r) => write_rows(&dir, r)?,
+                Rows::Multirotor(r, t) => t.write(&dir, r)?,
+            }
+            if let Some(mount) = mount {
+                match &self.rows {
+                    Rows::Planar(r) => write_mcap(&dir, r, mount)?,
+                    Rows::Spatial(r) => write_mcap(&dir, r, mount)?,
+                    Rows::Multirotor(..) => unreachable!("no MCAP for a multirotor run: refused above"),
+                }
             }
             self.summary.write(&dir)
         })
@@ -201,19 +280,37 @@ pub fn run(py: Python<'_>, scenario: &PyScenario, controller: Option<&Bound<'_, 
             let wall = started.elapsed().as_secs_f64();
             (Rows::Spatial(rec.rows), Summary::new3(scn, &report, wall))
         }
-        AnyScenario::Multirotor(_) => return Err(not_from_python()),
+        AnyScenario::Multirotor(scn) => {
+            let mut rec = MemoryRecorderMr::default();
+            let report = match ctl {
+                None => {
+                    let model = scn.model();
+                    py.detach(|| aeroarm_sim::runner::run_model(&model, &mut rec, &mut |_| {})).map_err(run_error)?
+                }
+                Some(ctl) => {
+                    let model = scn.model().with_controller(ctl.on_multirotor(scn));
+                    let mut data = SimData::new(&model);
+                    if let Some(e) = model.controller.take_error() {
+                        return Err(e);
+                    }
+                    while !data.done {
+                        step(&model, &mut data, &mut rec).map_err(run_error)?;
+                        if let Some(e) = model.controller.take_error() {
+                            return Err(e);
+                        }
+                        py.check_signals()?;
+                    }
+                    data.report()
+                }
+            };
+            let wall = started.elapsed().as_secs_f64();
+            (Rows::Multirotor(rec.rows, TableMr::of(scn)), crate::multirotor::summary(scn, &report, wall))
+        }
     };
     if python {
         summary.controller = "python".into();
     }
-    Ok(RunResult { rows, summary })
-}
-
-/// The error for a multirotor scenario (which `PyScenario` does not take yet).
-fn not_from_python() -> PyErr {
-    pyo3::exceptions::PyValueError::new_err(
-        "multirotor scenarios are not available from Python yet; run them with `aeroarm run`",
-    )
+    Ok(RunResult { rows, summary, mcap: mcap_of(&scenario.scn) })
 }
 
 /// The design conditions of a scenario (`aeroarm check --json`'s content as data): the
@@ -222,7 +319,13 @@ fn not_from_python() -> PyErr {
 pub fn check(scenario: &PyScenario) -> PyResult<String> {
     let scn = match &scenario.scn {
         AnyScenario::Planar(s) => s,
-        AnyScenario::Multirotor(_) => return Err(not_from_python()),
+        AnyScenario::Multirotor(_) => {
+            return Err(PyValueError::new_err(format!(
+                "{}: a multirotor scenario: `aeroarm check` evaluates the paper's design conditions, which are about \
+                 the ducted-fan vehicle; they do not apply to a multirotor (run it with `aeroarm.run`)",
+                scenario.origin
+            )))
+        }
         AnyScenario::Spatial(s) => {
             let r = aeroarm_sim::spatial::check::CheckReport3::of(s);
             let attitude: Vec<serde_json::Value> = r
@@ -270,7 +373,8 @@ pub fn check(scenario: &PyScenario) -> PyResult<String> {
     serde_json::to_string(&v).map_err(|e| PyRuntimeError::new_err(e.to_string()))
 }
 
-/// A run of either plant family with the scenario's law behind a [`Switch`] / [`Switch3`].
+/// A run of any plant family with the scenario's law behind a [`Switch`] / [`Switch3`] /
+/// [`SwitchMr`].
 enum Sim {
     Planar {
         model: Box<Model<aeroarm_core::family::Planar, Switch>>,
@@ -281,6 +385,16 @@ enum Sim {
         model: Box<Model3<Switch3>>,
         data: Box<SimData3<SwitchMemory3>>,
         rows: MemoryRecorder3,
+    },
+    Multirotor {
+        model: Box<ModelMr<SwitchMr>>,
+        data: Box<SimData<Multirotor, SwitchMemoryMr>>,
+        rows: MemoryRecorderMr,
+        table: TableMr,
+        /// Rotors and actuated joints.
+        shape: (usize, usize),
+        /// The input names (the command's).
+        inputs: Vec<String>,
     },
 }
 
@@ -297,7 +411,19 @@ impl Sim {
                 let data = SimData3::new(&model);
                 Sim::Spatial { model: Box::new(model), data: Box::new(data), rows: MemoryRecorder3::default() }
             }
-            AnyScenario::Multirotor(_) => unreachable!("PyScenario::parse refuses multirotor scenarios"),
+            AnyScenario::Multirotor(s) => {
+                let model = s.model().with_controller(SwitchMr(s.controller));
+                let data = SimData::new(&model);
+                let inputs = crate::multirotor::inputs(s).into_iter().map(|(n, _)| n).collect();
+                Sim::Multirotor {
+                    model: Box::new(model),
+                    data: Box::new(data),
+                    rows: MemoryRecorderMr::default(),
+                    table: TableMr::of(s),
+                    shape: (s.params.rotor_count, s.joints()),
+                    inputs,
+                }
+            }
         }
     }
 }
@@ -356,8 +482,9 @@ impl Simulator {
     }
 
     /// Advance one control period with the command `u` (planar `[T, F, f_m, f_e]`, 3-D `[T, F_x,
-    /// F_y, tau_z, f_m, f_l, f_e]`; held, clamped to the actuator ranges), or with the scenario's
-    /// own law when `u` is None. Returns whether the run is over.
+    /// F_y, tau_z, f_m, f_l, f_e]`, multirotor `[T_1 .. T_r, tau_<joint>...]`: the scenario's
+    /// `input_names`; held, clamped to the actuator ranges), or with the scenario's own law when
+    /// `u` is None. Returns whether the run is over.
     #[pyo3(signature = (u = None))]
     fn step(&mut self, u: Option<&Bound<'_, PyAny>>) -> PyResult<bool> {
         let u = u.filter(|v| !v.is_none());
@@ -383,7 +510,26 @@ impl Simulator {
                 step(model, data, rec).map_err(run_error)?;
                 Ok(data.done)
             }
+            Sim::Multirotor { model, data, rows, shape, inputs, .. } => {
+                let command = match u {
+                    Some(v) => Some(crate::multirotor::input_of(&finite_values(v, "u", inputs)?, shape.0)),
+                    None => None,
+                };
+                if data.done {
+                    return Ok(true);
+                }
+                data.memory.command = command;
+                let rec: &mut dyn Recorder<RowMr> = if record { rows } else { &mut NullRecorder };
+                step(model, data, rec).map_err(run_error)?;
+                Ok(data.done)
+            }
         }
+    }
+
+    /// The plant family: `"planar"`, `"3d"` or `"multirotor"`.
+    #[getter]
+    fn family(&self) -> &'static str {
+        self.scenario.family_name()
     }
 
     /// Whether it runs a 3-D scenario.
@@ -397,25 +543,33 @@ impl Simulator {
         match &self.sim {
             Sim::Planar { model, data, .. } => data.t(model),
             Sim::Spatial { model, data, .. } => data.t(model),
+            Sim::Multirotor { model, data, .. } => data.t(model),
         }
     }
     /// The true state: planar `[q, q_dot]` (10 numbers); 3-D the 25 numbers `[q (9), q_dot (9),
-    /// omega (3), quaternion w x y z (4)]` (`aeroarm.STATE3_NAMES`).
+    /// omega (3), quaternion w x y z (4)]` (`aeroarm.STATE3_NAMES`); multirotor the scenario's
+    /// `state_names`.
     #[getter]
     fn state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         match &self.sim {
             Sim::Planar { data, .. } => PyArray1::from_slice(py, data.state.as_slice()),
             Sim::Spatial { data, .. } => PyArray1::from_slice(py, &state3_vector(&data.state)),
+            Sim::Multirotor { data, shape, .. } => {
+                PyArray1::from_vec(py, crate::multirotor::state_vector(&data.state, shape.1))
+            }
         }
     }
     /// The integrated state: planar the same 10 numbers as `state`; 3-D the 19 numbers `[p (3),
     /// quaternion w x y z (4, as integrated: not renormalized), d_m d_l d_e (3), p_dot inertial
-    /// (3), omega body (3), joint rates (3)]`.
+    /// (3), omega body (3), joint rates (3)]`; multirotor the 37 numbers `[p (3), quaternion w x
+    /// y z (4, as integrated), q_1 .. q_8, p_dot (3), omega (3), qd_1 .. qd_8, T_1 .. T_8 (the
+    /// motor lags' thrusts)]` (joints and rotors the scenario does not have stay 0).
     #[getter]
     fn plant_state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         match &self.sim {
             Sim::Planar { data, .. } => PyArray1::from_slice(py, data.state.as_slice()),
             Sim::Spatial { data, .. } => PyArray1::from_slice(py, data.state.as_slice()),
+            Sim::Multirotor { data, .. } => PyArray1::from_slice(py, data.state.as_slice()),
         }
     }
     /// The state as measured at the latest control sample (the layout of `state`).
@@ -424,6 +578,9 @@ impl Simulator {
         match &self.sim {
             Sim::Planar { data, .. } => PyArray1::from_slice(py, data.measured.state.as_slice()),
             Sim::Spatial { data, .. } => PyArray1::from_slice(py, &state3_vector(&data.measured.state)),
+            Sim::Multirotor { data, shape, .. } => {
+                PyArray1::from_vec(py, crate::multirotor::state_vector(&data.measured.state, shape.1))
+            }
         }
     }
     /// The force sensor's contact-force reading at the latest control sample [N].
@@ -432,9 +589,12 @@ impl Simulator {
         match &self.sim {
             Sim::Planar { data, .. } => data.measured.contact_force,
             Sim::Spatial { data, .. } => data.measured.contact_force,
+            Sim::Multirotor { data, .. } => data.measured.contact_force,
         }
     }
-    /// The input applied: planar `[T, F, f_m, f_e]`, 3-D `[T, F_x, F_y, tau_z, f_m, f_l, f_e]`.
+    /// The input applied: planar `[T, F, f_m, f_e]`, 3-D `[T, F_x, F_y, tau_z, f_m, f_l, f_e]`,
+    /// multirotor `[T_1 .. T_r, tau_<joint>...]` (the commands, clamped; the thrusts acting
+    /// through a motor lag are trajectory.csv's `thrust_<i>`).
     #[getter]
     fn applied<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         match &self.sim {
@@ -443,6 +603,9 @@ impl Simulator {
                 PyArray1::from_slice(py, &[a.thrust, a.flap, a.f_m, a.f_e])
             }
             Sim::Spatial { data, .. } => PyArray1::from_slice(py, &data.applied.to_array()),
+            Sim::Multirotor { data, shape, .. } => {
+                PyArray1::from_vec(py, crate::multirotor::input_values(&data.applied, shape.0, shape.1))
+            }
         }
     }
     /// Whether the end effector is on the wall.
@@ -451,6 +614,7 @@ impl Simulator {
         match &self.sim {
             Sim::Planar { data, .. } => data.in_contact,
             Sim::Spatial { data, .. } => data.in_contact,
+            Sim::Multirotor { data, .. } => data.in_contact,
         }
     }
     /// The contact force f_c [N] (3-D: the normal force's magnitude, along the wall normal).
@@ -459,6 +623,7 @@ impl Simulator {
         match &self.sim {
             Sim::Planar { model, data, .. } => model.plant.contact_state(&data.state).force,
             Sim::Spatial { model, data, .. } => model.plant_at(data.t(model)).contact_state(&data.state).force,
+            Sim::Multirotor { model, data, .. } => model.plant_at(data.t(model)).contact_state(&data.state).force,
         }
     }
     /// Whether the run is over.
@@ -467,6 +632,7 @@ impl Simulator {
         match &self.sim {
             Sim::Planar { data, .. } => data.done,
             Sim::Spatial { data, .. } => data.done,
+            Sim::Multirotor { data, .. } => data.done,
         }
     }
     /// `running`, or summary.json's status (`ok`, `diverged`, `crashed`, `limit`).
@@ -475,6 +641,7 @@ impl Simulator {
         match &self.sim {
             Sim::Planar { data, .. } => status_of(&data.stop, data.done),
             Sim::Spatial { data, .. } => status_of(&data.stop, data.done),
+            Sim::Multirotor { data, .. } => status_of(&data.stop, data.done),
         }
     }
     /// The summary.json content of the run so far (complete once done), as JSON text.
@@ -483,14 +650,18 @@ impl Simulator {
         match (&self.sim, &self.scenario.scn) {
             (Sim::Planar { data, .. }, AnyScenario::Planar(s)) => Summary::new(s, &data.report(), wall).to_json(),
             (Sim::Spatial { data, .. }, AnyScenario::Spatial(s)) => Summary::new3(s, &data.report(), wall).to_json(),
+            (Sim::Multirotor { data, .. }, AnyScenario::Multirotor(s)) => {
+                crate::multirotor::summary(s, &data.report(), wall).to_json()
+            }
             _ => unreachable!("a Simulator's run is built from its scenario"),
         }
     }
     /// The trajectory.csv column names of this run's rows, in order.
-    fn column_names(&self) -> Vec<&'static str> {
+    fn column_names(&self) -> Vec<String> {
         match &self.sim {
-            Sim::Planar { .. } => column_names(),
-            Sim::Spatial { .. } => column_names_3d(),
+            Sim::Planar { .. } => column_names().into_iter().map(String::from).collect(),
+            Sim::Spatial { .. } => column_names_3d().into_iter().map(String::from).collect(),
+            Sim::Multirotor { table, .. } => table.names(),
         }
     }
     /// The rows recorded so far (with `record=True`) as a `(n_columns, n_rows)` array.
@@ -501,6 +672,7 @@ impl Simulator {
         Ok(match &self.sim {
             Sim::Planar { rows, .. } => rows_array(py, &rows.rows),
             Sim::Spatial { rows, .. } => rows_array(py, &rows.rows),
+            Sim::Multirotor { rows, table, .. } => rows_array_mr(py, &rows.rows, table),
         })
     }
 }

@@ -3,7 +3,9 @@
 //!
 //! Which loader parses the text is its `[plant] model`, as `aeroarm run` decides
 //! ([`aeroarm_sim::AnyScenario`], the one registry of families): `"full-3d"` is the 3-D vehicle
-//! ([`aeroarm_sim::spatial::Scenario3`]), `"full"`, `"reduced"` or nothing the planar one.
+//! ([`aeroarm_sim::spatial::Scenario3`]), `"multirotor"` the multirotor with an arm from URDF
+//! ([`aeroarm_sim::multirotor::ScenarioMr`]; its `plant.urdf` is found from the scenario's
+//! origin, the file's directory), `"full"`, `"reduced"` or nothing the planar one.
 
 use crate::errors::{scenario_error, scenario_error_in};
 use aeroarm_sim::scenario::{set_dotted, ScenarioError};
@@ -32,11 +34,6 @@ impl PyScenario {
     /// Parse and validate `text` (errors as `aeroarm.ScenarioError`).
     pub fn parse(py: Python<'_>, text: String, origin: String, default_name: String) -> PyResult<Self> {
         match AnyScenario::parse(&text, &origin, &default_name) {
-            // the multirotor family runs from the CLI and the Rust API; its Python side is to come
-            Ok(AnyScenario::Multirotor(_)) => Err(PyValueError::new_err(format!(
-                "{origin}: a multirotor scenario (`[plant] model = \"multirotor\"`): not available from Python yet; \
-                 run it with `aeroarm run`"
-            ))),
             Ok(scn) => Ok(Self { scn, text, origin, default_name }),
             Err(e) => Err(scenario_error_in(py, &e, Some(&text))),
         }
@@ -45,6 +42,16 @@ impl PyScenario {
     /// Whether it is a 3-D scenario.
     pub fn is_3d(&self) -> bool {
         matches!(self.scn, AnyScenario::Spatial(_))
+    }
+
+    /// The plant family's name (`Family::NAME`: `"planar"`, `"3d"`, `"multirotor"`).
+    pub fn family_name(&self) -> &'static str {
+        use aeroarm_core::family::{Family, Multirotor, Planar, Spatial};
+        match self.scn {
+            AnyScenario::Planar(_) => Planar::NAME,
+            AnyScenario::Spatial(_) => Spatial::NAME,
+            AnyScenario::Multirotor(_) => Multirotor::NAME,
+        }
     }
 
     /// The timing of the run.
@@ -210,7 +217,7 @@ impl PyScenario {
     fn controller_kind(&self) -> &'static str {
         self.scn.controller_kind()
     }
-    /// `plant.model`: `"full"`, `"reduced"` (planar) or `"full-3d"`.
+    /// `plant.model`: `"full"`, `"reduced"` (planar), `"full-3d"` or `"multirotor"`.
     #[getter]
     fn model(&self) -> &'static str {
         self.scn.model()
@@ -221,7 +228,8 @@ impl PyScenario {
         self.is_3d()
     }
     /// The actuator ranges as `(lo, hi)` pairs: planar `{"thrust", "flap", "f_m", "f_e"}` [N];
-    /// 3-D `{"thrust", "flap" (F_x and F_y each), "yaw_torque" [N m], "f_m", "f_l", "f_e"}`.
+    /// 3-D `{"thrust", "flap" (F_x and F_y each), "yaw_torque" [N m], "f_m", "f_l", "f_e"}`;
+    /// multirotor by input name (`input_names`: `T_<i>` [N], `tau_<joint>` [N m or N]).
     #[getter]
     fn actuators<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
@@ -246,8 +254,9 @@ impl PyScenario {
                 }
             }
             AnyScenario::Multirotor(s) => {
-                for (i, r) in s.limits.ranges.iter().enumerate() {
-                    d.set_item(format!("u_{i}"), (r.lo, r.hi))?;
+                for (name, i) in crate::multirotor::inputs(s) {
+                    let r = s.limits.ranges[i];
+                    d.set_item(name, (r.lo, r.hi))?;
                 }
             }
         }
@@ -266,25 +275,59 @@ impl PyScenario {
     /// `wall_x`).
     #[getter]
     fn wall<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        let AnyScenario::Spatial(s) = &self.scn else { return Ok(None) };
-        if !s.wall.exists() {
+        let (wall, moving) = match &self.scn {
+            AnyScenario::Spatial(s) => (&s.wall, s.contact.wall_motion().is_some()),
+            AnyScenario::Multirotor(s) => (&s.wall, s.contact.wall_motion().is_some()),
+            AnyScenario::Planar(_) => return Ok(None),
+        };
+        if !wall.exists() {
             return Ok(None);
         }
         let d = PyDict::new(py);
-        d.set_item("point", s.wall.point.as_slice().to_vec())?;
-        d.set_item("normal", s.wall.normal.as_slice().to_vec())?;
-        d.set_item("moving", s.contact.wall_motion().is_some())?;
+        d.set_item("point", wall.point.as_slice().to_vec())?;
+        d.set_item("normal", wall.normal.as_slice().to_vec())?;
+        d.set_item("moving", moving)?;
         Ok(Some(d))
+    }
+    /// The names of the numbers of a state as `Simulator.state` gives it and a Python law gets
+    /// it: planar the 10 of `[q, q_dot]`, 3-D the 25 of `aeroarm.STATE3_NAMES`, multirotor
+    /// `[x, y, z, roll, pitch, yaw, q_<joint>..., x_dot, y_dot, z_dot, omega_x, omega_y, omega_z,
+    /// qd_<joint>..., qw, qx, qy, qz]` (joints by URDF name).
+    #[getter]
+    fn state_names(&self) -> Vec<String> {
+        use aeroarm_core::family::{Family, Planar};
+        match &self.scn {
+            AnyScenario::Planar(_) => Planar::STATE_NAMES.iter().map(|s| s.to_string()).collect(),
+            AnyScenario::Spatial(_) => crate::controller::STATE3_NAMES.iter().map(|s| s.to_string()).collect(),
+            AnyScenario::Multirotor(s) => crate::multirotor::state_names(&s.urdf.joint_names),
+        }
+    }
+    /// The names of the inputs `u` (`Simulator.step(u)`, a Python law's return value): planar
+    /// `[T, F, f_m, f_e]`, 3-D `[T, F_x, F_y, tau_z, f_m, f_l, f_e]`, multirotor `[T_1 .. T_r,
+    /// tau_<joint>...]` (rotors in `[[rotors]]` order, joints by URDF name).
+    #[getter]
+    fn input_names(&self) -> Vec<String> {
+        use aeroarm_core::family::{Family, Planar, Spatial};
+        match &self.scn {
+            AnyScenario::Planar(_) => Planar::INPUT_NAMES.iter().map(|s| s.to_string()).collect(),
+            AnyScenario::Spatial(_) => Spatial::INPUT_NAMES.iter().map(|s| s.to_string()).collect(),
+            AnyScenario::Multirotor(s) => crate::multirotor::inputs(s).into_iter().map(|(n, _)| n).collect(),
+        }
+    }
+    /// The plant family: `"planar"`, `"3d"` or `"multirotor"`.
+    #[getter]
+    fn family(&self) -> &'static str {
+        self.family_name()
     }
     /// Initial state `[q, q_dot]` as written: 10 numbers (planar `q = [x, y, theta, d_m, d_e]`)
     /// or 18 (3-D `q = [x, y, z, roll, pitch, yaw, d_m, d_l, d_e]`, `q_dot` their time
-    /// derivatives, Euler rates).
+    /// derivatives, Euler rates); multirotor the state of `state_names`.
     #[getter]
     fn initial(&self) -> Vec<f64> {
         match &self.scn {
             AnyScenario::Planar(s) => s.initial.iter().copied().collect(),
             AnyScenario::Spatial(s) => s.initial_q.0.iter().chain(s.initial_q.1.iter()).copied().collect(),
-            AnyScenario::Multirotor(s) => s.initial.iter().copied().collect(),
+            AnyScenario::Multirotor(s) => crate::multirotor::state_vector(&s.initial, s.joints()),
         }
     }
     /// Things allowed but probably not meant (as `aeroarm validate` prints them).
@@ -306,7 +349,10 @@ impl PyScenario {
         self.text.clone()
     }
     fn __repr__(&self) -> String {
-        let model = if self.is_3d() { ", model=\"full-3d\"" } else { "" };
+        let model = match self.scn {
+            AnyScenario::Planar(_) => String::new(),
+            _ => format!(", model={:?}", self.scn.model()),
+        };
         format!(
             "Scenario(name={:?}, duration={} s, controller={:?}{model}, origin={:?})",
             self.name(),

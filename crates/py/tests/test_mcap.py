@@ -403,3 +403,33 @@ def test_the_foxglove_layout_names_only_what_the_bag_has(cli, repo, tmp_path):
     assert shown <= frames, shown - frames
     assert layout["configById"]["3D!aeroarm"]["followTf"] in frames
     assert set(layout["configById"]["3D!aeroarm"]["topics"]) <= set(TOPICS)
+
+
+@pytest.mark.parametrize("scenario", ["scenarios/docking_windy_friction.toml", "scenarios/3d/push_slide_3d.toml"])
+def test_run_save_with_mcap_writes_the_cli_bag_byte_for_byte(cli, repo, tmp_path, scenario):
+    """`aeroarm.run(...).save(dir, mcap=True)` writes trajectory.mcap and metadata.yaml with the
+    CLI's writer: the same bytes as `aeroarm run --mcap` (the stamps are simulated time; nothing
+    in either file depends on the wall clock), and rosbags opens the directory."""
+    import aeroarm
+
+    text, n = re.subn(r"(?m)^output_rate = .*$", "output_rate = 10.0", (repo / scenario).read_text())
+    assert n == 1
+    copy = tmp_path / Path(scenario).name
+    copy.write_text(text)
+    run_cli(cli, "run", copy, "--out", tmp_path / "cli", "--mcap", "--no-plots", "--no-view", "-q")
+    run = aeroarm.run(copy)
+    d = run.save(tmp_path / "py", mcap=True)
+    for name in ("trajectory.csv", "trajectory.mcap", "metadata.yaml"):
+        assert (d / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+    with Reader(d) as bag:
+        assert bag.message_count == len(run) * len(TOPICS)
+    # default: as the scenario's [output] mcap says (here nothing); a save without it removes the old bag
+    run.save(d)
+    assert not (d / "trajectory.mcap").exists() and not (d / "metadata.yaml").exists()
+    keyed = aeroarm.Scenario.from_toml(text + "\n[output]\nmcap = true\n", origin=str(copy))
+    aeroarm.run(keyed).save(tmp_path / "keyed")
+    assert (tmp_path / "keyed" / "trajectory.mcap").read_bytes() == (tmp_path / "cli" / "trajectory.mcap").read_bytes()
+    aeroarm.run(keyed).save(tmp_path / "unkeyed", mcap=False)
+    assert not (tmp_path / "unkeyed" / "trajectory.mcap").exists()
+    with pytest.raises(TypeError, match="mcap"):
+        run.save(tmp_path / "bad", mcap="yes")

@@ -1,11 +1,14 @@
-"""aeroarm: a planar ducted-fan UAV with a 2-DOF prismatic arm pushing on a compliant wall, and
-its 3-D extension (a 3-joint arm, walls as planes of any orientation).
+"""aeroarm: a planar ducted-fan UAV with a 2-DOF prismatic arm pushing on a compliant wall, its
+3-D extension (a 3-joint arm, walls as planes of any orientation), and multirotors carrying
+revolute arms read from URDF.
 
 The Python face of the Rust toolkit: the same scenario files, the same runner (zero-order hold at
 ``controller.rate``, clamping to the actuator ranges, sensor/actuator/disturbance models, metrics,
 recording) and the same output files as the ``aeroarm`` command-line tool. A scenario with
-``[plant] model = "full-3d"`` is a 3-D one and goes through the 3-D runner, with the 3-D columns
-(``COLUMNS3``) and 7 inputs. See docs/python.md.
+``[plant] model = "full-3d"`` is a 3-D one, with the 3-D columns (``COLUMNS3``) and 7 inputs;
+one with ``"multirotor"`` a multirotor, with the columns of its URDF's joints and its rotors
+(``q_<joint>``, ``thrust_<i>``, ...) and the inputs ``Scenario.input_names``. Every family runs
+through the same runner and the same classes. See docs/python.md.
 
 >>> import aeroarm
 >>> scn = aeroarm.Scenario.load("scenarios/docking.toml")
@@ -79,8 +82,9 @@ def _optional_pandas():
 
 class Run:
     """A finished run: ``columns`` (trajectory.csv's columns as numpy arrays: ``COLUMNS`` for a
-    planar run, ``COLUMNS3`` for a 3-D one), ``summary`` (summary.json's content), ``status``,
-    ``is_3d``; ``to_pandas()``, ``save(dir)``."""
+    planar run, ``COLUMNS3`` for a 3-D one, a multirotor's table for a multirotor run),
+    ``summary`` (summary.json's content), ``status``, ``family``, ``is_3d``; ``to_pandas()``,
+    ``save(dir)``."""
 
     def __init__(self, native: "_native.RunResult"):
         self._native = native
@@ -93,6 +97,11 @@ class Run:
     def is_3d(self) -> bool:
         """Whether it is a 3-D run (``plant.model = "full-3d"``)."""
         return self._native.is_3d
+
+    @property
+    def family(self) -> str:
+        """The plant family: ``"planar"``, ``"3d"`` or ``"multirotor"``."""
+        return self._native.family
 
     @property
     def status(self) -> str:
@@ -112,14 +121,22 @@ class Run:
             raise ImportError("Run.to_pandas() needs pandas: pip install pandas")
         return pd.DataFrame(self.columns)
 
-    def save(self, dir: PathLike, force: bool = False) -> _Path:
+    def save(self, dir: PathLike, force: bool = False, mcap: Optional[bool] = None) -> _Path:
         """Write trajectory.csv and summary.json into ``dir`` as ``aeroarm run --out dir`` does:
         the same bytes (the summary's wall-clock fields aside), the same directory marker and
         checks (an earlier run there is replaced; files aeroarm did not write, or another kind of
         result, raise FileExistsError unless ``force``). ``aeroarm plot DIR`` and ``aeroarm view
-        DIR`` draw the figures and the page from them."""
+        DIR`` draw the figures and the page from them.
+
+        ``mcap=True`` also writes trajectory.mcap and metadata.yaml (ROS 2 messages: the
+        directory is a rosbag2 bag, docs/ros2.md) with ``aeroarm run --mcap``'s writer;
+        ``mcap=None`` (default) does what the scenario's ``[output] mcap`` says, as ``aeroarm
+        run`` does. Planar and 3-D runs have it; ``mcap=True`` on a multirotor run raises
+        ValueError (not written for that family yet) and writes nothing."""
         d = _Path(dir)
-        self._native.save(_os.fspath(d), bool(force))
+        if mcap is not None and not isinstance(mcap, bool):
+            raise TypeError(f"mcap must be True, False or None, got {type(mcap).__name__}")
+        self._native.save(_os.fspath(d), bool(force), mcap)
         return d
 
 
@@ -134,7 +151,13 @@ def run(scenario: Union[Scenario, PathLike], controller: Any = None) -> Run:
     of ``STATE3_NAMES`` (``q``, ``q_dot``, body rates, quaternion), ``reference`` has ``x, y, z,
     yaw, d_m, d_l, d_e, f_c`` (each with ``_dot``, ``_ddot``, ``_dddot``), and it returns the 7
     inputs ``[T, F_x, F_y, tau_z, f_m, f_l, f_e]`` (or a dict with ``u`` and optionally
-    ``attitude_c`` and ``v_c``, 3 numbers each)."""
+    ``attitude_c`` and ``v_c``, 3 numbers each).
+
+    A multirotor scenario's law gets ``state`` as ``scenario.state_names`` (position, ZYX
+    Euler angles, the joints by URDF name, velocity, body rates, joint rates, quaternion),
+    ``reference`` with ``x, y, z, yaw, f_c`` and ``q_<joint>`` (each with ``_dot``, ``_ddot``,
+    ``_dddot``), and returns ``scenario.input_names``: the rotor thrusts ``T_1 .. T_r`` then the
+    joint efforts ``tau_<joint>`` (or a dict with ``u``)."""
     return Run(_native.run(_scenario(scenario), controller))
 
 
@@ -156,7 +179,11 @@ class Simulator:
 
     On a 3-D scenario ``u`` is the 7 inputs ``[T, F_x, F_y, tau_z, f_m, f_l, f_e]``, ``state``
     and ``measured`` the 25 numbers of ``STATE3_NAMES`` and ``plant_state`` the 19 integrated
-    ones (position, quaternion, joints, inertial velocity, body rates, joint rates)."""
+    ones (position, quaternion, joints, inertial velocity, body rates, joint rates).
+
+    On a multirotor scenario ``u`` is ``scenario.input_names`` (rotor thrusts, then joint
+    efforts), ``state`` and ``measured`` are ``scenario.state_names`` and ``plant_state`` the 37
+    integrated numbers (docs/python.md, "Multirotor scenarios")."""
 
     def __init__(self, scenario: Union[Scenario, PathLike], record: bool = False):
         self.scenario = _scenario(scenario)
@@ -179,6 +206,16 @@ class Simulator:
     @property
     def is_3d(self) -> bool:
         return self._sim.is_3d
+
+    @property
+    def family(self) -> str:
+        """The plant family: ``"planar"``, ``"3d"`` or ``"multirotor"``."""
+        return self._sim.family
+
+    @property
+    def state_names(self) -> tuple:
+        """What each number of ``state`` (and ``measured``) is."""
+        return tuple(self.scenario.state_names)
 
     @property
     def t(self) -> float:
