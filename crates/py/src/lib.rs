@@ -27,7 +27,7 @@ mod scenario;
 mod sweep;
 
 pub use controller::{PyController, Switch, Switch3, SwitchMemory, SwitchMemory3};
-pub use env::{EnvBatch, EnvBatch3};
+pub use env::{EnvBatch, EnvBatch3, EnvBatchMultirotor};
 pub use scenario::PyScenario;
 
 /// The native module.
@@ -39,6 +39,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<run::Simulator>()?;
     m.add_class::<EnvBatch>()?;
     m.add_class::<EnvBatch3>()?;
+    m.add_class::<EnvBatchMultirotor>()?;
     m.add_class::<multibody::PyMultibody>()?;
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
     m.add_function(wrap_pyfunction!(run::check, m)?)?;

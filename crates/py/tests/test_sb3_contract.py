@@ -1,4 +1,4 @@
-"""The Stable-Baselines3 adapter's own contract on every task, Dock3D-v0 included, without
+"""The Stable-Baselines3 adapter's own contract on every task, Dock3D-v0 and DockMultirotor-v0 included, without
 stable-baselines3 (``aeroarm.gym._same_step.SameStepBatch``, which ``SB3VecEnv`` is built on):
 an environment whose episode ends is reset in the same step, its last observation handed over in
 ``info["terminal_observation"]``, and every step equals that of N single Gymnasium envs seeded
@@ -14,7 +14,10 @@ import aeroarm.gym  # noqa: F401
 from aeroarm.gym._same_step import IDS, SameStepBatch
 
 
-@pytest.mark.parametrize("env_id,act_dim,obs_dim", [("aeroarm/Dock-v0", 4, 18), ("aeroarm/ForcePush-v0", 4, 18), ("aeroarm/Dock3D-v0", 7, 35)])
+@pytest.mark.parametrize(
+    "env_id,act_dim,obs_dim",
+    [("aeroarm/Dock-v0", 4, 18), ("aeroarm/ForcePush-v0", 4, 18), ("aeroarm/Dock3D-v0", 7, 35), ("aeroarm/DockMultirotor-v0", 6, 32)],
+)
 def test_same_step_reset_matches_single_envs(env_id, act_dim, obs_dim):
     n, seed, frame_skip = 3, 40, 400  # 0.4 s a step: 20 steps per 8 s episode
     venv = SameStepBatch(env_id, num_envs=n, seed=seed, frame_skip=frame_skip)

@@ -7,7 +7,8 @@
 //! [`Batch`] is the whole of it over a [`Task`] (what a family's tasks add: how an episode's
 //! scenario is built, the observation, the reward, how a chunk of environments advances); the
 //! Python classes are thin: [`planar`] (`EnvBatch`: `Dock-v0`, `ForcePush-v0`, stepped in SIMD
-//! lanes) and [`spatial`] (`EnvBatch3`: `Dock3D-v0`).
+//! lanes), [`spatial`] (`EnvBatch3`: `Dock3D-v0`) and [`multirotor`] (`EnvBatchMultirotor`:
+//! `DockMultirotor-v0`, whose action is a set point for the law inside, not the raw inputs).
 
 use aeroarm_core::control::Controller;
 use aeroarm_core::family::Family;
@@ -18,9 +19,11 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use rayon::prelude::*;
 
+pub mod multirotor;
 pub mod planar;
 pub mod spatial;
 
+pub use multirotor::EnvBatchMultirotor;
 pub use planar::EnvBatch;
 pub use spatial::EnvBatch3;
 
@@ -32,7 +35,7 @@ pub const DOCK_F_MAX: f64 = 5.0;
 pub const STOP_PENALTY: f64 = -10.0;
 /// Batches at least this large step on rayon's pool.
 pub(crate) const PARALLEL_FROM: usize = 4;
-/// Episode parameters per row (both families: three numbers).
+/// Episode parameters per row (every family: three numbers).
 pub const PARAMS: usize = 3;
 
 /// What an action is.
@@ -67,17 +70,28 @@ pub trait Task: Copy + Send + Sync + Sized + 'static {
     type M: Clone + core::fmt::Debug + Send + Sync;
     /// An episode's parameters (one row of `params` and a seed).
     type Episode: Copy + core::fmt::Debug + Send + Sync;
+    /// What an action holds for the next control periods (the family's input, or what the
+    /// task's law inside takes).
+    type Held: Copy + Send + Sync;
     /// One environment's infos.
     type Info;
-    /// Observation size.
-    const OBS_DIM: usize;
     /// Environments one call of [`Task::advance`] takes (SIMD lanes).
     const CHUNK: usize;
 
     /// The task named `name`, or what the names are.
     fn named(name: &str) -> Result<Self, String>;
-    /// Parse the base scenario `text`: its actuator ranges (the actions' scale).
-    fn base_limits(py: Python<'_>, text: &str, origin: &str) -> PyResult<<Self::F as Family>::Limits>;
+    /// Parse the base scenario `text`: its actuator ranges (the actions' scale); the task takes
+    /// from it what its sizes depend on.
+    fn base_limits(&mut self, py: Python<'_>, text: &str, origin: &str) -> PyResult<<Self::F as Family>::Limits>;
+    /// Observation size.
+    fn obs_dim(&self) -> usize;
+    /// Action size (by default the family's inputs).
+    fn act_dim(&self) -> usize {
+        Self::F::INPUT_NAMES.len()
+    }
+    /// What action `a` (`act_dim` numbers in [-1, 1], clipped) holds, in `mode`, with the
+    /// actuator ranges `limits` and the residual's `scale`.
+    fn command(&self, limits: &<Self::F as Family>::Limits, mode: ActionMode, scale: f64, a: &[f64]) -> Self::Held;
     /// An episode from its row of parameters and its seed.
     fn episode(p: [f64; PARAMS], seed: u64) -> Self::Episode;
     /// The model of episode `e` on the base scenario (its realism `sections` reseeded).
@@ -92,11 +106,15 @@ pub trait Task: Copy + Send + Sync + Sized + 'static {
     /// The step's reward, before the stop penalty.
     fn reward(&self, env: &Env<Self>) -> f64;
     /// Hold `u` (a command or a residual, as `mode` says) for the next control samples.
-    fn hold(memory: &mut Self::M, u: <Self::F as Family>::Input, mode: ActionMode);
+    fn hold(memory: &mut Self::M, u: Self::Held, mode: ActionMode);
     /// The contact force f_c \[N\] of `env` now.
     fn contact_force(env: &Env<Self>) -> f64;
     /// The infos of `env`, after `head`.
     fn info(env: &Env<Self>, head: InfoHead) -> Self::Info;
+
+    /// What the task checks after each control period of [`Task::advance`]'s default (the
+    /// task's own envelope; nothing by default).
+    fn after_period(_env: &mut Env<Self>) {}
 
     /// Advance every environment of `chunk` by `periods` control periods (one at a time by
     /// default; a family with SIMD lanes runs the chunk in them, each run the one it has alone).
@@ -108,9 +126,27 @@ pub trait Task: Copy + Send + Sync + Sized + 'static {
                 }
                 // the null recorder never fails
                 let _ = step(&env.model, &mut env.data, &mut NullRecorder);
+                Self::after_period(env);
             }
         }
     }
+}
+
+/// The family's input of action `a`: with [`ActionMode::Raw`] each input normalized to its range
+/// (`lo + (a + 1) (hi - lo) / 2`), with [`ActionMode::Residual`] `scale * a * (hi - lo) / 2`.
+pub fn normalized_input<F: Family>(limits: &F::Limits, mode: ActionMode, scale: f64, a: &[f64]) -> F::Input {
+    let u: Vec<f64> = (0..F::INPUT_NAMES.len())
+        .map(|i| {
+            let r = F::input_range(limits, i);
+            let a = a[i].clamp(-1.0, 1.0);
+            let half = 0.5 * (r.hi - r.lo);
+            match mode {
+                ActionMode::Raw => r.lo + (a + 1.0) * half,
+                ActionMode::Residual => scale * a * half,
+            }
+        })
+        .collect();
+    F::input_from(&u)
 }
 
 impl<T: Task> Env<T> {
@@ -184,7 +220,7 @@ where
         residual_scale: f64,
         origin: &str,
     ) -> PyResult<Self> {
-        let task = T::named(task).map_err(PyValueError::new_err)?;
+        let mut task = T::named(task).map_err(PyValueError::new_err)?;
         let mode = match action_mode {
             "raw" => ActionMode::Raw,
             "residual" => ActionMode::Residual,
@@ -207,7 +243,7 @@ where
                 "residual_scale = {residual_scale}: expected a finite number > 0"
             )));
         }
-        let limits = T::base_limits(py, text, origin)?;
+        let limits = task.base_limits(py, text, origin)?;
         let base: toml::Table = text.parse().map_err(|e: toml::de::Error| PyValueError::new_err(e.to_string()))?;
         let realism_sections = ["sensors", "disturbances"].into_iter().filter(|s| base.contains_key(*s)).collect();
         Ok(Self {
@@ -228,25 +264,19 @@ where
         self.envs.len()
     }
 
-    /// Action size: the family's inputs.
+    /// Action size.
     pub fn act_dim(&self) -> usize {
-        T::F::INPUT_NAMES.len()
+        self.task.act_dim()
     }
 
-    /// The input of action `a` (in [-1, 1], clipped).
-    fn command(&self, a: &[f64]) -> <T::F as Family>::Input {
-        let u: Vec<f64> = (0..self.act_dim())
-            .map(|i| {
-                let r = T::F::input_range(&self.limits, i);
-                let a = a[i].clamp(-1.0, 1.0);
-                let half = 0.5 * (r.hi - r.lo);
-                match self.mode {
-                    ActionMode::Raw => r.lo + (a + 1.0) * half,
-                    ActionMode::Residual => self.residual_scale * a * half,
-                }
-            })
-            .collect();
-        T::F::input_from(&u)
+    /// Observation size.
+    pub fn obs_dim(&self) -> usize {
+        self.task.obs_dim()
+    }
+
+    /// What action `a` (in [-1, 1], clipped) holds.
+    fn command(&self, a: &[f64]) -> T::Held {
+        self.task.command(&self.limits, self.mode, self.residual_scale, a)
     }
 
     fn episode_of(p: &numpy::ndarray::ArrayView2<'_, f64>, seeds: &[u64], k: usize) -> Result<T::Episode, String> {
@@ -292,7 +322,7 @@ where
                 episodes.iter().map(|e| Env::new(base, origin, sections, e)).collect()
             }
         });
-        let obs_dim = T::OBS_DIM;
+        let obs_dim = self.obs_dim();
         let mut obs = vec![0f32; indices.len() * obs_dim];
         for (k, (i, env)) in indices.iter().zip(made).enumerate() {
             let env = env.map_err(PyValueError::new_err)?;
@@ -320,7 +350,7 @@ where
         Bound<'py, PyArray1<bool>>,
         Bound<'py, PyArray1<bool>>,
     )> {
-        let (n, act_dim, obs_dim) = (self.envs.len(), self.act_dim(), T::OBS_DIM);
+        let (n, act_dim, obs_dim) = (self.envs.len(), self.act_dim(), self.obs_dim());
         let a = actions.as_array();
         let mask = reset_mask.as_slice()?;
         let p = params.as_array();
@@ -355,7 +385,7 @@ where
                 None
             });
         }
-        let commands: Vec<<T::F as Family>::Input> = (0..n).map(|i| self.command(&a.row(i).to_vec())).collect();
+        let commands: Vec<T::Held> = (0..n).map(|i| self.command(&a.row(i).to_vec())).collect();
         let (mode, skip, task) = (self.mode, self.frame_skip, &self.task);
         let mut obs = vec![0f32; n * obs_dim];
         let mut out: Vec<Outcome> = vec![(0.0, false, false, None); n];
@@ -482,10 +512,10 @@ macro_rules! py_batch {
             /// Observation size.
             #[getter]
             fn obs_dim(&self) -> usize {
-                <$task as $crate::env::Task>::OBS_DIM
+                self.0.obs_dim()
             }
 
-            /// Action size: the family's inputs.
+            /// Action size.
             #[getter]
             fn act_dim(&self) -> usize {
                 self.0.act_dim()

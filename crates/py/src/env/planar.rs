@@ -42,9 +42,9 @@ impl Task for PlanarTask {
     type F = Planar;
     type C = Switch;
     type M = SwitchMemory;
+    type Held = Input;
     type Episode = Episode;
     type Info = (f64, f64, bool, &'static str, f64, f64);
-    const OBS_DIM: usize = OBS_DIM;
     const CHUNK: usize = LANE_CHUNK;
 
     fn named(name: &str) -> Result<Self, String> {
@@ -55,7 +55,15 @@ impl Task for PlanarTask {
         }
     }
 
-    fn base_limits(py: Python<'_>, text: &str, origin: &str) -> PyResult<ActuatorLimits> {
+    fn obs_dim(&self) -> usize {
+        OBS_DIM
+    }
+
+    fn command(&self, limits: &ActuatorLimits, mode: ActionMode, scale: f64, a: &[f64]) -> Input {
+        super::normalized_input::<Planar>(limits, mode, scale, a)
+    }
+
+    fn base_limits(&mut self, py: Python<'_>, text: &str, origin: &str) -> PyResult<ActuatorLimits> {
         let scn = Scenario::parse(text, origin, "env").map_err(|e| crate::errors::scenario_error(py, &e))?;
         Ok(scn.controller.limits)
     }

@@ -42,9 +42,9 @@ impl Task for Dock3D {
     type F = Spatial;
     type C = Switch3;
     type M = SwitchMemory3;
+    type Held = Input3;
     type Episode = Episode3;
     type Info = (f64, f64, bool, &'static str, f64, f64, f64);
-    const OBS_DIM: usize = OBS3_DIM;
     const CHUNK: usize = 1;
 
     fn named(name: &str) -> Result<Self, String> {
@@ -54,7 +54,15 @@ impl Task for Dock3D {
         }
     }
 
-    fn base_limits(py: Python<'_>, text: &str, origin: &str) -> PyResult<ActuatorLimits3> {
+    fn obs_dim(&self) -> usize {
+        OBS3_DIM
+    }
+
+    fn command(&self, limits: &ActuatorLimits3, mode: ActionMode, scale: f64, a: &[f64]) -> Input3 {
+        super::normalized_input::<Spatial>(limits, mode, scale, a)
+    }
+
+    fn base_limits(&mut self, py: Python<'_>, text: &str, origin: &str) -> PyResult<ActuatorLimits3> {
         if Family::of_text(text).ok() != Some(Family::Spatial) {
             return Err(PyValueError::new_err(
                 "the 3-D task needs a 3-D base scenario (`[plant] model = \"full-3d\"`)".to_string(),

@@ -5,7 +5,9 @@
 - ``aeroarm/Dock-v0``: approach and keep contact with a wall of randomized position and stiffness;
 - ``aeroarm/ForcePush-v0``: hold a contact-force set point on a wall;
 - ``aeroarm/Dock3D-v0``: Dock-v0 with the 3-D vehicle (7 inputs) and a wall plane of randomized
-  position, normal yaw and stiffness (see :class:`Dock3DEnv`).
+  position, normal yaw and stiffness (see :class:`Dock3DEnv`);
+- ``aeroarm/DockMultirotor-v0``: the hexacopter370 with its 3-DOF revolute arm docking its
+  gripper on such a wall, the geometric law inside (see :class:`DockMultirotorEnv`).
 
 Each has a single env (``gymnasium.make``) and a native vector env (``gymnasium.make_vec(...,
 vectorization_mode="vector_entry_point")``) that steps all N environments in Rust, in parallel,
@@ -28,11 +30,18 @@ Dock3D-v0's observation (float32, 35, ``observation_names_3d``) is the 25-number
 ``aeroarm.STATE3_NAMES`` (q, q_dot, body rates, quaternion), the references ``x*, y*, z*, yaw*,
 d_m*, d_l*, d_e*``, ``f_c / 10 N``, the contact flag and ``t / duration``; its action (float32, 7)
 maps to ``[T, F_x, F_y, tau_z, f_m, f_l, f_e]`` the same two ways.
+
+DockMultirotor-v0's observation (float32, ``observation_names_multirotor()``: 32 for the
+hexacopter's 3 joints) is the multirotor state of ``Scenario.state_names``, the effector point,
+the references ``x*, y*, z*, yaw*``, ``f_c / 10 N``, the contact flag and ``t / duration``; its
+action (float32, 3 + joints) is an offset of the base's set point and the arm's efforts (see
+:class:`DockMultirotorEnv`).
 """
 
 from __future__ import annotations
 
 import math
+import os
 from typing import Any, Dict, Optional, Sequence, Tuple
 
 import numpy as np
@@ -53,14 +62,17 @@ __all__ = [
     "DockEnv",
     "ForcePushEnv",
     "Dock3DEnv",
+    "DockMultirotorEnv",
     "AeroarmVectorEnv",
     "DockVectorEnv",
     "ForcePushVectorEnv",
     "Dock3DVectorEnv",
+    "DockMultirotorVectorEnv",
     "OBS_DIM",
     "OBS3_DIM",
     "observation_names",
     "observation_names_3d",
+    "observation_names_multirotor",
 ]
 
 OBS_DIM = 18
@@ -77,33 +89,58 @@ observation_names_3d = tuple(_native.state3_names()) + (
     "x_ref", "y_ref", "z_ref", "yaw_ref", "d_m_ref", "d_l_ref", "d_e_ref", "f_c/10N", "contact", "t/duration",
 )  # fmt: skip
 
-#: The infos' keys of the planar tasks and of the 3-D one, in the batches' `infos()` order.
+#: The infos' keys of the planar tasks and of the 3-D and multirotor ones, in the batches'
+#: `infos()` order.
 _INFO = ("t", "f_c", "in_contact", "status", "wall_x", "f_ref")
 _INFO3 = ("t", "f_c", "in_contact", "status", "wall_x", "wall_yaw", "stiffness")
 
-#: Per task: its base scenario, its native batch, its sizes and infos, and its episode parameters
-#: in the native batch's order, each ``(name, default range, drawn log-uniformly)``.
+
+def _dock_multirotor_text() -> str:
+    return _scenarios.DOCK_MULTIROTOR.replace("{urdf}", _native.shipped_urdf("hexacopter370_flying_arm_3.urdf"))
+
+
+def observation_names_multirotor(scenario: Any = None) -> tuple:
+    """What each DockMultirotor-v0 observation entry is, for its default base scenario or for
+    ``scenario`` (a multirotor Scenario or path): the state of ``Scenario.state_names``, then
+    ``x_e, y_e, z_e`` (the effector point), ``x_ref, y_ref, z_ref, yaw_ref``, ``f_c/10N``,
+    ``contact``, ``t/duration``."""
+    if scenario is None:
+        scn = Scenario.from_toml(_dock_multirotor_text())
+    elif isinstance(scenario, Scenario):
+        scn = scenario
+    else:
+        scn = Scenario.load(scenario)
+    return tuple(scn.state_names) + (
+        "x_e", "y_e", "z_e", "x_ref", "y_ref", "z_ref", "yaw_ref", "f_c/10N", "contact", "t/duration",
+    )  # fmt: skip
+
+#: Per task: its base scenario (text, or a function making it), its native batch, its infos, and
+#: its episode parameters in the native batch's order, each ``(name, default range, drawn
+#: log-uniformly)``. The sizes are the native batch's (``obs_dim``, ``act_dim``).
 _TASKS = {
     "dock": {
         "text": _scenarios.DOCK,
         "batch": "EnvBatch",
-        "dims": (OBS_DIM, 4),
         "info": _INFO,
         "params": (("wall_x", (1.0, 1.2), False), ("stiffness", (300.0, 3000.0), True), ("f_ref", (0.0, 0.0), False)),
     },
     "force_push": {
         "text": _scenarios.FORCE_PUSH,
         "batch": "EnvBatch",
-        "dims": (OBS_DIM, 4),
         "info": _INFO,
         "params": (("wall_x", (1.08, 1.10), False), ("stiffness", (500.0, 2000.0), True), ("f_ref", (1.0, 4.0), False)),
     },
     "dock3d": {
         "text": _scenarios.DOCK3D,
         "batch": "EnvBatch3",
-        "dims": (OBS3_DIM, 7),
         "info": _INFO3,
         "params": (("wall_x", (1.0, 1.2), False), ("wall_yaw", (-0.35, 0.35), False), ("stiffness", (300.0, 3000.0), True)),
+    },
+    "dock_multirotor": {
+        "text": _dock_multirotor_text,
+        "batch": "EnvBatchMultirotor",
+        "info": _INFO3,
+        "params": (("wall_x", (0.30, 0.42), False), ("wall_yaw", (-0.35, 0.35), False), ("stiffness", (200.0, 2000.0), True)),
     },
 }
 
@@ -120,13 +157,18 @@ def _range(name: str, v: Any, positive: bool = False) -> Tuple[float, float]:
     return lo, hi
 
 
-def _scenario_text(scenario: Any, default: str) -> str:
+def _scenario_source(scenario: Any, default: Any) -> Tuple[str, str]:
+    """The base scenario's text and origin (a multirotor's URDF is found from its origin's
+    directory, as for a scenario file)."""
     if scenario is None:
-        return default
+        return (default() if callable(default) else default), "<env scenario>"
     if isinstance(scenario, Scenario):
-        return scenario.to_toml_text()
+        return scenario.to_toml_text(), scenario.origin
+    if isinstance(scenario, os.PathLike) or (isinstance(scenario, str) and scenario.endswith(".toml")):
+        scn = Scenario.load(os.fspath(scenario))
+        return scn.to_toml_text(), scn.origin
     if isinstance(scenario, str):
-        return Scenario.load(scenario).to_toml_text() if scenario.endswith(".toml") else scenario
+        return scenario, "<env scenario>"
     raise TypeError(f"scenario must be an aeroarm.Scenario, a path or TOML text, got {type(scenario).__name__}")
 
 
@@ -162,11 +204,10 @@ class _Task:
             if k not in names:
                 raise TypeError(f"unexpected keyword argument {k!r} for task {task!r} (its ranges: {', '.join(names)})")
         self.task = task
-        self.text = _scenario_text(scenario, cfg["text"])
+        self.text, self.origin = _scenario_source(scenario, cfg["text"])
         self.frame_skip = _common(action_mode, frame_skip)
         self.action_mode = action_mode
         self.residual_scale = float(residual_scale)
-        self.obs_dim, self.act_dim = cfg["dims"]
         self.n_params = len(names)
         self.info_names = cfg["info"]
         self._log = [log for _, _, log in cfg["params"]]
@@ -176,12 +217,15 @@ class _Task:
             r = _range(name, default if v is None else v, positive=log)
             setattr(self, name, r)
             self._ranges.append(r)
-        if task == "dock3d" and max(abs(v) for v in self.wall_yaw) >= math.pi / 2:
+        if task in ("dock3d", "dock_multirotor") and max(abs(v) for v in self.wall_yaw) >= math.pi / 2:
             raise ValueError(f"wall_yaw = {self.wall_yaw}: expected |wall_yaw| < pi/2 (the wall faces the vehicle)")
         self._native = getattr(_native, cfg["batch"])
 
     def batch(self, n: int):
-        return self._native(self.text, self.task, n, self.action_mode, self.frame_skip, self.residual_scale)
+        """``n`` environments in one native batch; its sizes become the task's."""
+        b = self._native(self.text, self.task, n, self.action_mode, self.frame_skip, self.residual_scale, self.origin)
+        self.obs_dim, self.act_dim = b.obs_dim, b.act_dim
+        return b
 
     def draw(self, rng: np.random.Generator) -> Tuple[np.ndarray, int]:
         """One episode's parameters (in the native batch's order) and realism seed, from ``rng``
@@ -285,6 +329,36 @@ class Dock3DEnv(_AeroarmEnv):
     _task_name = "dock3d"
 
 
+class DockMultirotorEnv(_AeroarmEnv):
+    """``aeroarm/DockMultirotor-v0``: the hexacopter370 with its 3-DOF revolute arm
+    (``models/hexacopter370_flying_arm_3.urdf``; base scenario ``DOCK_MULTIROTOR`` in
+    ``_scenarios.py``) hovers at z = 1 m with the arm reaching forward and must bring its gripper
+    onto a wall and keep it there. The wall is the plane through ``[wall_x, 0, 0]`` with the unit
+    normal ``-[cos(wall_yaw), sin(wall_yaw), 0]``, drawn per episode: ``wall_x`` U[0.30, 0.42] m
+    (the gripper starts about 0.24 m ahead of the base), ``wall_yaw`` U[-0.35, 0.35] rad,
+    ``stiffness`` log-uniform [200, 2000] N/m. 5 s.
+
+    Action (float32, ``3 + joints``, in [-1, 1]): the geometric SE(3) law with its rotor
+    allocation stays inside and flies the base; ``a[0:3]`` offsets its position set point by
+    ``0.25 m * a`` (both modes: ``a = 0`` hovers where it started, which never docks), ``a[3:]``
+    are the arm's joint efforts: ``action_mode="residual"`` adds ``residual_scale * a * (hi - lo)
+    / 2`` to the law's joint PD, ``"raw"`` replaces it by ``lo + (a + 1)(hi - lo) / 2`` (the URDF
+    effort ranges). Raw rotor thrusts are not an action: a hexacopter flown from thrusts held
+    for 20 ms tips over within a few decisions.
+
+    Reward per step: Dock3D-v0's, ``contact - gap - 0.1 tilt - 0.1 max(f_c - 5 N, 0)``; -10 more on
+    a terminating stop: below the ground (``crashed``), tilt over 1 rad (``limit``: a flip), the
+    base more than 1 m from its start (``limit``: the task's envelope), a non-finite state
+    (``diverged``). Truncation at 5 s. Infos: ``t, f_c, in_contact, status, wall_x, wall_yaw,
+    stiffness``. Default ``frame_skip`` 10 (50 Hz decisions at the 500 Hz control rate: 250 steps
+    an episode)."""
+
+    _task_name = "dock_multirotor"
+
+    def __init__(self, frame_skip: int = 10, **kwargs: Any):
+        super().__init__(frame_skip=frame_skip, **kwargs)
+
+
 class AeroarmVectorEnv(VectorEnv):
     """N environments of one task stepped in Rust in parallel with the GIL released (autoreset
     mode NEXT_STEP: the step after an episode ends resets that environment and returns its first
@@ -381,11 +455,21 @@ class Dock3DVectorEnv(AeroarmVectorEnv):
     _task_name = "dock3d"
 
 
+class DockMultirotorVectorEnv(AeroarmVectorEnv):
+    """The native vector env of ``aeroarm/DockMultirotor-v0``."""
+
+    _task_name = "dock_multirotor"
+
+    def __init__(self, num_envs: int = 1, frame_skip: int = 10, **kwargs: Any):
+        super().__init__(num_envs, frame_skip=frame_skip, **kwargs)
+
+
 def _register() -> None:
     for name, env, venv in (
         ("aeroarm/Dock-v0", "aeroarm.gym:DockEnv", "aeroarm.gym:DockVectorEnv"),
         ("aeroarm/ForcePush-v0", "aeroarm.gym:ForcePushEnv", "aeroarm.gym:ForcePushVectorEnv"),
         ("aeroarm/Dock3D-v0", "aeroarm.gym:Dock3DEnv", "aeroarm.gym:Dock3DVectorEnv"),
+        ("aeroarm/DockMultirotor-v0", "aeroarm.gym:DockMultirotorEnv", "aeroarm.gym:DockMultirotorVectorEnv"),
     ):
         if name not in gym.registry:
             gym.register(id=name, entry_point=env, vector_entry_point=venv)

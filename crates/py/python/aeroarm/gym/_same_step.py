@@ -4,7 +4,7 @@ builds ``SB3VecEnv`` on it).
 SB3 resets an environment in the same step its episode ends and hands the last observation
 over in ``info["terminal_observation"]`` (Gymnasium's vector envs reset on the next step);
 :class:`SameStepBatch` does that on the native batch of any task (``aeroarm/Dock-v0``,
-``aeroarm/ForcePush-v0``, ``aeroarm/Dock3D-v0``), seeded like the Gymnasium vector env
+``aeroarm/ForcePush-v0``, ``aeroarm/Dock3D-v0``, ``aeroarm/DockMultirotor-v0``), seeded like the Gymnasium vector env
 (environment i from ``seed + i``), so a policy trained on it runs unchanged on
 ``gymnasium.make("aeroarm/...")``.
 """
@@ -19,7 +19,14 @@ from gymnasium.utils import seeding
 from . import _actions, _info_dict, _make_task, _spaces
 
 #: The registered ids and their native tasks.
-IDS = {"aeroarm/Dock-v0": "dock", "aeroarm/ForcePush-v0": "force_push", "aeroarm/Dock3D-v0": "dock3d"}
+IDS = {
+    "aeroarm/Dock-v0": "dock",
+    "aeroarm/ForcePush-v0": "force_push",
+    "aeroarm/Dock3D-v0": "dock3d",
+    "aeroarm/DockMultirotor-v0": "dock_multirotor",
+}
+#: Keyword defaults of a task that differ from the others' (as its Gymnasium env has them).
+DEFAULTS = {"dock_multirotor": {"frame_skip": 10}}
 
 
 class SameStepBatch:
@@ -32,7 +39,7 @@ class SameStepBatch:
             raise ValueError(f"env_id {env_id!r}: expected one of {sorted(IDS)}")
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise ValueError(f"num_envs = {num_envs!r}: expected an int >= 1")
-        self._task = _make_task(IDS[env_id], **kwargs)
+        self._task = _make_task(IDS[env_id], **{**DEFAULTS.get(IDS[env_id], {}), **kwargs})
         self.num_envs = int(num_envs)
         self._batch = self._task.batch(self.num_envs)
         self.observation_space, self.action_space = _spaces(self._task.obs_dim, self._task.act_dim)

@@ -4,7 +4,8 @@ The planar two take the plant, actuators and the paper's law with the gains of
 scenarios/docking.toml; the wall's position and stiffness (and the force set point) are drawn per
 episode. The 3-D one (DOCK3D) is the same docking with the 3-D vehicle of scenarios/3d/docking_3d.toml,
 its wall plane drawn per episode. A 0.5 ms RK4 step (two per control period) keeps the stiffest
-wall drawn well resolved.
+wall drawn well resolved. DOCK_MULTIROTOR is the hexacopter370 with its 3-DOF arm, as
+scenarios/multirotor/docking_wall.toml flies it.
 """
 
 _COMMON = """
@@ -165,6 +166,67 @@ d_e = [[3.0, 0.05], [5.0, 0.20]]
 [sim]
 integrator = "rk4"
 step = 5e-4
+output_rate = 50.0
+
+[limits]
+ground_z = 0.0
+max_tilt = 1.0
+"""
+
+#: DockMultirotor-v0: the hexacopter370 with its 3-DOF arm (models/hexacopter370_flying_arm_3.urdf,
+#: the rotor table of scenarios/multirotor/docking_wall.toml) hovers at z = 1 m with the arm
+#: reaching forward (joint 1 at 1.2 rad: the gripper about 0.24 m ahead of the base), under the
+#: geometric law with the arm's reaction fed forward at 500 Hz. Its reference holds the start: the
+#: action's set-point offset (up to 0.25 m per axis) is what brings the gripper to a wall drawn per
+#: episode (the `[contact]` below is replaced); 5 s. RK4 at 0.4 ms (5 steps per control period),
+#: twice docking_wall.toml's 0.2 ms: at 0.5 ms docking_wall.toml leaves its 1 rad tilt limit at
+#: t = 0.042 s (RK4 out of its stability region on the wrist's fast joint modes: the wrist's
+#: damping over its inertia alone is 0.1 N m s / 3e-5 kg m^2, about 3300 1/s), at 0.4 ms it runs
+#: as at 0.2 ms (max |p - p*| 22.4978537 mm against 22.4978406 mm).
+#: ``{urdf}`` is the shipped URDF's path (``_native.shipped_urdf``).
+DOCK_MULTIROTOR = """name = "gym-dock-multirotor"
+duration = 5.0
+
+[plant]
+model = "multirotor"
+urdf = "{urdf}"
+gravity = 9.81
+effector = "flying_arm_3__gripper"
+""" + "".join(
+    f"""
+[[rotors]]
+position = [{x}, {y}, 0.05]
+spin = {spin}
+drag = 0.016
+thrust = [0.0, 10.0]
+"""
+    for x, y, spin in (
+        ("0.16021469970004", "0.0925", 1),
+        ("0.0", "0.185", -1),
+        ("-0.16021469970004", "0.0925", 1),
+        ("-0.16021469970004", "-0.0925", -1),
+        ("0.0", "-0.185", 1),
+        ("0.16021469970004", "-0.0925", -1),
+    )
+) + """
+[initial]
+position = [0.0, 0.0, 1.0]
+joints = [1.2, 0.0, 0.0]
+
+[controller]
+kind = "geometric-ff"
+rate = 500.0
+
+[contact]
+model = "kelvin-voigt"
+wall_point = [0.35, 0.0, 0.0]
+wall_normal = [-1.0, 0.0, 0.0]
+stiffness = 500.0
+damping = 5.0
+
+[sim]
+integrator = "rk4"
+step = 0.0004
 output_rate = 50.0
 
 [limits]

@@ -25,8 +25,8 @@ from ._same_step import IDS, SameStepBatch
 
 
 class SB3VecEnv(SameStepBatch, VecEnv):
-    """``num_envs`` environments of ``env_id`` (``aeroarm/Dock-v0``, ``aeroarm/ForcePush-v0`` or
-    ``aeroarm/Dock3D-v0``) stepped in Rust in parallel with the GIL released; keyword arguments
+    """``num_envs`` environments of ``env_id`` (``aeroarm/Dock-v0``, ``aeroarm/ForcePush-v0``,
+    ``aeroarm/Dock3D-v0`` or ``aeroarm/DockMultirotor-v0``) stepped in Rust in parallel with the GIL released; keyword arguments
     as for the envs (``action_mode``, ``frame_skip``, ``residual_scale``, ``wall_x``, ...). The
     methods are :class:`aeroarm.gym._same_step.SameStepBatch`'s."""
 
