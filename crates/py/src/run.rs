@@ -12,12 +12,15 @@ use crate::controller::{
 };
 use crate::multirotor::{SwitchMemoryMr, SwitchMr, Table as TableMr};
 use crate::scenario::{AnyScenario, PyScenario};
+use aeroarm_core::contact::NormalForceLaw;
+use aeroarm_core::control::Controller;
 use aeroarm_core::family::Multirotor;
 use aeroarm_core::spatial::Input3;
 use aeroarm_core::Input;
 use aeroarm_io::{CsvRecorder, Summary, Tabled, COLUMNS, COLUMNS3};
+use aeroarm_sim::engine::RunFamily;
 use aeroarm_sim::multirotor::{MemoryRecorderMr, ModelMr, RowMr};
-use aeroarm_sim::runner::{step, MemoryRecorder, Model, NullRecorder, Recorder, Row, RunError, SimData};
+use aeroarm_sim::runner::{step, MemoryRecorder, Model, NullRecorder, Recorder, Row, RunError, RunReport, SimData};
 use aeroarm_sim::spatial::{MemoryRecorder3, Model3, Row3, SimData3};
 use numpy::{ndarray::Array2, IntoPyArray, PyArray1, PyArray2};
 use pyo3::exceptions::{PyFileExistsError, PyNotADirectoryError, PyOSError, PyRuntimeError, PyValueError};
@@ -210,6 +213,42 @@ impl RunResult {
     }
 }
 
+/// Run `model` to its end with its own law (the GIL released), or with the Python law `law` in
+/// its place (an exception inside it, or Ctrl-C, stops the run and comes back), rows into `rec`.
+fn run_with<F, C, L, R>(
+    py: Python<'_>,
+    model: Model<F, C, L>,
+    law: Option<PyController>,
+    rec: &mut R,
+) -> PyResult<RunReport<F>>
+where
+    F: RunFamily,
+    C: Controller<F>,
+    L: NormalForceLaw,
+    R: Recorder<F::Row> + Send,
+    Model<F, C, L>: Sync,
+    RunReport<F>: Send,
+    PyController: Controller<F, Memory = ()>,
+{
+    let Some(law) = law else {
+        return py.detach(|| aeroarm_sim::runner::run_model(&model, rec, &mut |_| {})).map_err(run_error);
+    };
+    let model = model.with_controller(law);
+    let mut data = SimData::new(&model);
+    if let Some(e) = model.controller.take_error() {
+        return Err(e);
+    }
+    while !data.done {
+        step(&model, &mut data, rec).map_err(run_error)?;
+        if let Some(e) = model.controller.take_error() {
+            return Err(e);
+        }
+        // a Ctrl-C in Python stops a long run
+        py.check_signals()?;
+    }
+    Ok(data.report())
+}
+
 /// Run `scenario` to its end with its own law, or with `controller` (a Python object with
 /// `update(t, state, reference)` or a callable), recording every output row. Planar and 3-D
 /// scenarios alike (the 3-D law gets the 25-number state and returns 7 inputs).
@@ -226,85 +265,22 @@ pub fn run(py: Python<'_>, scenario: &PyScenario, controller: Option<&Bound<'_, 
         }
     };
     let python = ctl.is_some();
+    let wall = || started.elapsed().as_secs_f64();
     let (rows, mut summary) = match &scenario.scn {
         AnyScenario::Planar(scn) => {
             let mut rec = MemoryRecorder::default();
-            let report = match ctl {
-                None => {
-                    let model = scn.model();
-                    py.detach(|| aeroarm_sim::runner::run_model(&model, &mut rec, &mut |_| {})).map_err(run_error)?
-                }
-                Some(ctl) => {
-                    let model = scn.model().with_controller(ctl);
-                    let mut data = SimData::new(&model);
-                    if let Some(e) = model.controller.take_error() {
-                        return Err(e);
-                    }
-                    while !data.done {
-                        step(&model, &mut data, &mut rec).map_err(run_error)?;
-                        if let Some(e) = model.controller.take_error() {
-                            return Err(e);
-                        }
-                        // a Ctrl-C in Python stops a long run
-                        py.check_signals()?;
-                    }
-                    data.report()
-                }
-            };
-            let wall = started.elapsed().as_secs_f64();
-            (Rows::Planar(rec.rows), Summary::new(scn, &report, wall))
+            let report = run_with(py, scn.model(), ctl, &mut rec)?;
+            (Rows::Planar(rec.rows), Summary::new(scn, &report, wall()))
         }
         AnyScenario::Spatial(scn) => {
             let mut rec = MemoryRecorder3::default();
-            let report = match ctl {
-                None => {
-                    let model = scn.model();
-                    py.detach(|| aeroarm_sim::runner::run_model(&model, &mut rec, &mut |_| {})).map_err(run_error)?
-                }
-                Some(ctl) => {
-                    let model = scn.model().with_controller(ctl);
-                    let mut data = SimData3::new(&model);
-                    if let Some(e) = model.controller.take_error() {
-                        return Err(e);
-                    }
-                    while !data.done {
-                        step(&model, &mut data, &mut rec).map_err(run_error)?;
-                        if let Some(e) = model.controller.take_error() {
-                            return Err(e);
-                        }
-                        py.check_signals()?;
-                    }
-                    data.report()
-                }
-            };
-            let wall = started.elapsed().as_secs_f64();
-            (Rows::Spatial(rec.rows), Summary::new3(scn, &report, wall))
+            let report = run_with(py, scn.model(), ctl, &mut rec)?;
+            (Rows::Spatial(rec.rows), Summary::new3(scn, &report, wall()))
         }
         AnyScenario::Multirotor(scn) => {
             let mut rec = MemoryRecorderMr::default();
-            let report = match ctl {
-                None => {
-                    let model = scn.model();
-                    py.detach(|| aeroarm_sim::runner::run_model(&model, &mut rec, &mut |_| {})).map_err(run_error)?
-                }
-                Some(ctl) => {
-                    let model = scn.model().with_controller(ctl.on_multirotor(scn));
-                    let mut data = SimData::new(&model);
-                    if let Some(e) = model.controller.take_error() {
-                        return Err(e);
-                    }
-                    while !data.done {
-                        step(&model, &mut data, &mut rec).map_err(run_error)?;
-                        if let Some(e) = model.controller.take_error() {
-                            return Err(e);
-                        }
-                        py.check_signals()?;
-                    }
-                    data.report()
-                }
-            };
-            let wall = started.elapsed().as_secs_f64();
-            (Rows::Multirotor(rec.rows, TableMr::of(scn)), crate::multirotor::summary(scn, &report, wall))
+            let report = run_with(py, scn.model(), ctl.map(|c| c.on_multirotor(scn)), &mut rec)?;
+            (Rows::Multirotor(rec.rows, TableMr::of(scn)), crate::multirotor::summary(scn, &report, wall()))
         }
     };
     if python {

@@ -159,34 +159,9 @@ class EnvBatch3:
     ) -> Tuple[npt.NDArray[np.float32], npt.NDArray[np.float64], npt.NDArray[np.bool_], npt.NDArray[np.bool_]]: ...
     def infos(self) -> List[Tuple[float, float, bool, str, float, float, float]]: ...
 
-class EnvBatchMultirotor:
-    def __init__(
-        self,
-        text: str,
-        task: str,
-        num_envs: int,
-        action_mode: str = "residual",
-        frame_skip: int = 20,
-        residual_scale: float = 0.2,
-        origin: str = "<env scenario>",
-    ) -> None: ...
-    @property
-    def num_envs(self) -> int: ...
-    @property
-    def obs_dim(self) -> int: ...
-    @property
-    def act_dim(self) -> int: ...
-    def reset(
-        self, indices: List[int], params: npt.NDArray[np.float64], seeds: npt.NDArray[np.uint64]
-    ) -> npt.NDArray[np.float32]: ...
-    def step(
-        self,
-        actions: npt.NDArray[np.float64],
-        reset_mask: npt.NDArray[np.bool_],
-        params: npt.NDArray[np.float64],
-        seeds: npt.NDArray[np.uint64],
-    ) -> Tuple[npt.NDArray[np.float32], npt.NDArray[np.float64], npt.NDArray[np.bool_], npt.NDArray[np.bool_]]: ...
-    def infos(self) -> List[Tuple[float, float, bool, str, float, float, float]]: ...
+class EnvBatchMultirotor(EnvBatch3):
+    """The multirotor docking task's batch: EnvBatch3's methods and infos; its sizes depend on
+    the base scenario's joints."""
 
 def shipped_urdf(name: str) -> str: ...
 def run(scenario: Scenario, controller: Any = None) -> RunResult: ...

@@ -132,6 +132,19 @@ pub trait Task: Copy + Send + Sync + Sized + 'static {
     }
 }
 
+/// `base` with the wall plane through `[wall_x, 0, 0]` whose unit normal into the free side is
+/// `-[cos(wall_yaw), sin(wall_yaw), 0]`, of Kelvin-Voigt `stiffness` \[N/m\] (the 3-D and
+/// multirotor docking tasks' episode wall).
+pub fn with_wall_plane(base: &toml::Table, wall_x: f64, wall_yaw: f64, stiffness: f64) -> Result<toml::Table, String> {
+    let mut t = base.clone();
+    let (s, c) = wall_yaw.sin_cos();
+    let floats = |v: [f64; 3]| toml::Value::Array(v.iter().map(|x| toml::Value::Float(*x)).collect());
+    aeroarm_sim::scenario::set_dotted(&mut t, "contact.wall_point", floats([wall_x, 0.0, 0.0]))?;
+    aeroarm_sim::scenario::set_dotted(&mut t, "contact.wall_normal", floats([-c, -s, 0.0]))?;
+    aeroarm_sim::scenario::set_dotted(&mut t, "contact.stiffness", toml::Value::Float(stiffness))?;
+    Ok(t)
+}
+
 /// The family's input of action `a`: with [`ActionMode::Raw`] each input normalized to its range
 /// (`lo + (a + 1) (hi - lo) / 2`), with [`ActionMode::Residual`] `scale * a * (hi - lo) / 2`.
 pub fn normalized_input<F: Family>(limits: &F::Limits, mode: ActionMode, scale: f64, a: &[f64]) -> F::Input {

@@ -23,6 +23,7 @@
 //! envelope: the base farther than [`ENVELOPE_RADIUS`] from where it started (`limit`, stopped as
 //! the runner stops on its envelope).
 
+use super::spatial::Episode3;
 use super::{ActionMode, Env, InfoHead, Task, DOCK_F_MAX, F_SCALE, PARAMS};
 use crate::multirotor::{state_vector, SwitchMemoryMr, SwitchMr};
 use aeroarm_core::family::Multirotor;
@@ -32,7 +33,7 @@ use aeroarm_sim::engine::RunFamily;
 use aeroarm_sim::multirotor::runner::tilt_of;
 use aeroarm_sim::multirotor::{ModelMr, ScenarioMr};
 use aeroarm_sim::runner::{step, NullRecorder, Stop, StopKind};
-use aeroarm_sim::scenario::{set_dotted, Family};
+use aeroarm_sim::scenario::Family;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -51,17 +52,6 @@ pub struct DockMultirotor {
     joints: usize,
 }
 
-/// The episode parameters (as Dock3D-v0's).
-#[derive(Clone, Copy, Debug)]
-pub struct EpisodeMr {
-    /// x where the plane crosses the line y = z = 0 \[m\].
-    wall_x: f64,
-    /// Yaw of the wall's outward direction `-n` about z \[rad\].
-    wall_yaw: f64,
-    /// Kelvin-Voigt stiffness \[N/m\].
-    stiffness: f64,
-}
-
 /// What an action holds: the set-point offset \[m\] and the joint efforts (raw) or their
 /// residual \[N m or N\].
 #[derive(Clone, Copy, Debug, Default)]
@@ -74,7 +64,7 @@ impl Task for DockMultirotor {
     type F = Multirotor;
     type C = SwitchMr;
     type M = SwitchMemoryMr;
-    type Episode = EpisodeMr;
+    type Episode = Episode3;
     type Held = HeldMr;
     type Info = (f64, f64, bool, &'static str, f64, f64, f64);
     const CHUNK: usize = 1;
@@ -121,18 +111,13 @@ impl Task for DockMultirotor {
         h
     }
 
-    /// (The seed is not used: the family has no realism models yet.)
-    fn episode([wall_x, wall_yaw, stiffness]: [f64; PARAMS], _seed: u64) -> EpisodeMr {
-        EpisodeMr { wall_x, wall_yaw, stiffness }
+    /// (The seed is kept but not used: the family has no realism models yet.)
+    fn episode([wall_x, wall_yaw, stiffness]: [f64; PARAMS], seed: u64) -> Episode3 {
+        Episode3 { wall_x, wall_yaw, stiffness, seed }
     }
 
-    fn model(base: &toml::Table, origin: &str, _sections: &[&str], e: &EpisodeMr) -> Result<ModelMr<SwitchMr>, String> {
-        let mut t = base.clone();
-        let (s, c) = e.wall_yaw.sin_cos();
-        let floats = |v: [f64; 3]| toml::Value::Array(v.iter().map(|x| toml::Value::Float(*x)).collect());
-        set_dotted(&mut t, "contact.wall_point", floats([e.wall_x, 0.0, 0.0]))?;
-        set_dotted(&mut t, "contact.wall_normal", floats([-c, -s, 0.0]))?;
-        set_dotted(&mut t, "contact.stiffness", toml::Value::Float(e.stiffness))?;
+    fn model(base: &toml::Table, origin: &str, _sections: &[&str], e: &Episode3) -> Result<ModelMr<SwitchMr>, String> {
+        let t = super::with_wall_plane(base, e.wall_x, e.wall_yaw, e.stiffness)?;
         let scn = ScenarioMr::from_table(&t, origin, "episode").map_err(|e| e.to_string())?;
         Ok(scn.model().with_controller(SwitchMr(scn.controller)))
     }

@@ -25,17 +25,17 @@ pub const OBS3_DIM: usize = 35;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Dock3D;
 
-/// The episode parameters.
+/// The episode parameters (the multirotor docking task's too).
 #[derive(Clone, Copy, Debug)]
 pub struct Episode3 {
     /// x where the plane crosses the line y = z = 0 \[m\].
-    wall_x: f64,
+    pub(crate) wall_x: f64,
     /// Yaw of the wall's outward direction `-n` about z \[rad\].
-    wall_yaw: f64,
+    pub(crate) wall_yaw: f64,
     /// Kelvin-Voigt stiffness \[N/m\].
-    stiffness: f64,
+    pub(crate) stiffness: f64,
     /// Realism seed.
-    seed: u64,
+    pub(crate) seed: u64,
 }
 
 impl Task for Dock3D {
@@ -77,12 +77,7 @@ impl Task for Dock3D {
     }
 
     fn model(base: &toml::Table, origin: &str, sections: &[&str], e: &Episode3) -> Result<Model3<Switch3>, String> {
-        let mut t = base.clone();
-        let (s, c) = e.wall_yaw.sin_cos();
-        let floats = |v: [f64; 3]| toml::Value::Array(v.iter().map(|x| toml::Value::Float(*x)).collect());
-        set_dotted(&mut t, "contact.wall_point", floats([e.wall_x, 0.0, 0.0]))?;
-        set_dotted(&mut t, "contact.wall_normal", floats([-c, -s, 0.0]))?;
-        set_dotted(&mut t, "contact.stiffness", toml::Value::Float(e.stiffness))?;
+        let mut t = super::with_wall_plane(base, e.wall_x, e.wall_yaw, e.stiffness)?;
         for s in sections {
             set_dotted(&mut t, &format!("{s}.seed"), toml::Value::Integer((e.seed >> 1) as i64))?;
         }
