@@ -186,3 +186,71 @@ def test_dock3d_with_junk():
     env.reset(seed=1)
     obs, *_ = env.step(np.zeros(7))
     assert np.all(np.isfinite(obs))
+
+
+# --- the multirotor entry points ----------------------------------------------------------------
+
+
+def junk_mr(rng: np.random.Generator):
+    """A random, mostly wrong, input for the multirotor entry points (the hexacopter's 9 inputs,
+    its 6 actions)."""
+    pool = [
+        lambda: [math.nan] * 9,
+        lambda: np.full(9, np.inf),
+        lambda: [float(v) for v in rng.normal(size=9) * 10 ** float(rng.integers(-5, 300))],
+        lambda: [float(v) for v in rng.normal(size=6) * 10 ** float(rng.integers(-5, 300))],
+        lambda: [1.0] * 8 + ["x"],
+        lambda: {"u": [4.0] * 6 + [0.0] * 3},
+        lambda: {"u": [4.0] * 6},
+        lambda: rng.normal(size=(9, 1)),
+    ]
+    if rng.random() < 0.5:
+        return pool[int(rng.integers(len(pool)))]()
+    return junk(rng)
+
+
+@pytest.fixture(scope="module")
+def scn_mr(repo):
+    return aeroarm.Scenario.load(repo / "scenarios/multirotor/docking_wall.toml").with_values({"duration": 0.02})
+
+
+def test_multirotor_scenario_values(scn_mr):
+    rng = np.random.default_rng(21)
+    keys = ["plant.urdf", "plant.effector", "plant.effector_offset", "initial.joints", "initial.attitude",
+            "controller.kx", "controller.input", "rotors", "reference.joints", "contact.wall_normal"]  # fmt: skip
+    for _ in range(N // 3):
+        clear(scn_mr.with_values, {keys[int(rng.integers(len(keys)))]: junk_mr(rng)})
+
+
+def test_multirotor_controllers_and_simulator_with_junk(scn_mr):
+    rng = np.random.default_rng(22)
+    for _ in range(N // 3):
+        value = junk_mr(rng)
+        clear(aeroarm.run, scn_mr, lambda t, s, r, v=value: v)
+    sim = aeroarm.Simulator(scn_mr)
+    for _ in range(N):
+        clear(sim.step, junk_mr(rng))
+        clear(sim.reset, junk(rng))
+        if sim.done:
+            sim.reset()
+    assert sim.t >= 0.0 and sim.state.shape == (22,)
+
+
+def test_dock_multirotor_with_junk():
+    gym = pytest.importorskip("gymnasium")
+    import aeroarm.gym
+
+    rng = np.random.default_rng(23)
+    env = aeroarm.gym.DockMultirotorEnv(frame_skip=5)
+    env.reset(seed=0)
+    venv = gym.make_vec("aeroarm/DockMultirotor-v0", num_envs=3, vectorization_mode="vector_entry_point", frame_skip=5)
+    venv.reset(seed=0)
+    for _ in range(N // 3):
+        clear(env.step, junk_mr(rng))
+        clear(venv.step, junk_mr(rng))
+        clear(lambda: venv.reset(seed=junk(rng)))
+        clear(lambda: aeroarm.gym.DockMultirotorEnv(wall_x=junk(rng)))
+        clear(lambda: aeroarm.gym.DockMultirotorEnv(scenario=junk(rng)))
+    env.reset(seed=1)
+    obs, *_ = env.step(np.zeros(6))
+    assert np.all(np.isfinite(obs))
