@@ -396,6 +396,16 @@ for s in hover_arm_sweep_ff hover_arm_sweep_plain docking_wall; do
   say "multirotor.$s.max_f_c_N" "$(json "$f" .max_f_c)"
   say "multirotor.$s.time_in_contact_s" "$(json "$f" .time_in_contact)"
   say "multirotor.$s.steps_per_s [machine]" "$(json "$f" .steps_per_s)"
+  say "multirotor.$s.first_contact_t_s" "$(json "$f" .interaction.first_contact_t)"
+done
+# crates/py/python/aeroarm/gym/_scenarios.py (DOCK_MULTIROTOR's RK4 step): docking_wall.toml at
+# 0.5 ms leaves its tilt limit early, at 0.4 ms it runs as at 0.2 ms
+for h in 0.0005 0.0004; do
+  sed -e "s|^step = .*|step = $h|" -e "s|\.\./\.\./models/|$PWD/models/|" scenarios/multirotor/docking_wall.toml >"$tmp/mr-step-$h.toml"
+  "$bin" run "$tmp/mr-step-$h.toml" --out "$tmp/mr-step-$h" --quiet --no-plots --no-view || true
+  f="$tmp/mr-step-$h/summary.json"
+  say "multirotor.docking_wall.step_$h.status" "$(json "$f" .status) at t = $(json "$f" .t_end) s"
+  say "multirotor.docking_wall.step_$h.max_position_error_m" "$(json "$f" .max_position_error)"
 done
 
 # --- docs/benchmark.md "The 3-D bench": campaigns/bench_interaction_3d.toml's table (results.md,
