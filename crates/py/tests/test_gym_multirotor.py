@@ -155,6 +155,15 @@ def test_the_zero_action_hovers_and_a_scripted_set_point_policy_docks():
     last, te, tr, info, contact, steps, _ = _episode(env, 3, lambda o, i: np.zeros(ACT, dtype=np.float32))
     assert tr and not te and info["status"] == "ok" and info["t"] == 5.0 and steps == 250
     assert contact == 0 and abs(last[0]) < 0.01 and abs(last[2] - 1.0) < 0.01
+    # ... and it is that law to the bit: aeroarm.run of the episode's scenario ends in the same state
+    n = [-math.cos(info["wall_yaw"]), -math.sin(info["wall_yaw"]), 0.0]
+    scn = aeroarm.Scenario.from_toml(aeroarm.gym._dock_multirotor_text()).with_values(
+        {"contact.wall_point": [info["wall_x"], 0.0, 0.0], "contact.wall_normal": n, "contact.stiffness": info["stiffness"]}
+    )
+    run = aeroarm.run(scn)
+    assert run.status == "ok" and run.summary["time_in_contact"] == 0.0
+    end = np.array([run.columns[c][-1] for c in scn.state_names[:-4]], dtype=np.float32)
+    assert np.array_equal(last[: len(end)], end)
     # the scripted policy docks on every drawn wall (yawed ones too) and keeps contact
     for seed in range(4):
         policy = Approach()
