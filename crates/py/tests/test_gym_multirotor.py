@@ -19,6 +19,16 @@ NAMES = aeroarm.gym.observation_names_multirotor()
 OBS, ACT = 32, 6  # the hexacopter's 3 joints: 16 + 2 * 3 + 10 and 3 + 3
 
 
+def test_the_shipped_urdf_is_the_repositorys(repo):
+    from pathlib import Path
+
+    path = Path(aeroarm._native.shipped_urdf("hexacopter370_flying_arm_3.urdf"))
+    assert path.read_bytes() == (repo / "models/hexacopter370_flying_arm_3.urdf").read_bytes()
+    assert aeroarm._native.shipped_urdf("hexacopter370_flying_arm_3.urdf") == str(path)  # written once
+    with pytest.raises(ValueError, match="no shipped URDF `nope.urdf`"):
+        aeroarm._native.shipped_urdf("nope.urdf")
+
+
 def test_sizes_and_names():
     assert len(NAMES) == OBS and NAMES[:3] == ("x", "y", "z") and NAMES[-3:] == ("f_c/10N", "contact", "t/duration")
     env = DockMultirotorEnv()
