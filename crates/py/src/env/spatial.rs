@@ -25,26 +25,26 @@ pub const OBS3_DIM: usize = 35;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Dock3D;
 
-/// The episode parameters.
+/// The episode parameters (the multirotor docking task's too).
 #[derive(Clone, Copy, Debug)]
 pub struct Episode3 {
     /// x where the plane crosses the line y = z = 0 \[m\].
-    wall_x: f64,
+    pub(crate) wall_x: f64,
     /// Yaw of the wall's outward direction `-n` about z \[rad\].
-    wall_yaw: f64,
+    pub(crate) wall_yaw: f64,
     /// Kelvin-Voigt stiffness \[N/m\].
-    stiffness: f64,
+    pub(crate) stiffness: f64,
     /// Realism seed.
-    seed: u64,
+    pub(crate) seed: u64,
 }
 
 impl Task for Dock3D {
     type F = Spatial;
     type C = Switch3;
     type M = SwitchMemory3;
+    type Held = Input3;
     type Episode = Episode3;
     type Info = (f64, f64, bool, &'static str, f64, f64, f64);
-    const OBS_DIM: usize = OBS3_DIM;
     const CHUNK: usize = 1;
 
     fn named(name: &str) -> Result<Self, String> {
@@ -54,7 +54,15 @@ impl Task for Dock3D {
         }
     }
 
-    fn base_limits(py: Python<'_>, text: &str, origin: &str) -> PyResult<ActuatorLimits3> {
+    fn obs_dim(&self) -> usize {
+        OBS3_DIM
+    }
+
+    fn command(&self, limits: &ActuatorLimits3, mode: ActionMode, scale: f64, a: &[f64]) -> Input3 {
+        super::normalized_input::<Spatial>(limits, mode, scale, a)
+    }
+
+    fn base_limits(&mut self, py: Python<'_>, text: &str, origin: &str) -> PyResult<ActuatorLimits3> {
         if Family::of_text(text).ok() != Some(Family::Spatial) {
             return Err(PyValueError::new_err(
                 "the 3-D task needs a 3-D base scenario (`[plant] model = \"full-3d\"`)".to_string(),
@@ -69,12 +77,7 @@ impl Task for Dock3D {
     }
 
     fn model(base: &toml::Table, origin: &str, sections: &[&str], e: &Episode3) -> Result<Model3<Switch3>, String> {
-        let mut t = base.clone();
-        let (s, c) = e.wall_yaw.sin_cos();
-        let floats = |v: [f64; 3]| toml::Value::Array(v.iter().map(|x| toml::Value::Float(*x)).collect());
-        set_dotted(&mut t, "contact.wall_point", floats([e.wall_x, 0.0, 0.0]))?;
-        set_dotted(&mut t, "contact.wall_normal", floats([-c, -s, 0.0]))?;
-        set_dotted(&mut t, "contact.stiffness", toml::Value::Float(e.stiffness))?;
+        let mut t = super::with_wall_plane(base, e.wall_x, e.wall_yaw, e.stiffness)?;
         for s in sections {
             set_dotted(&mut t, &format!("{s}.seed"), toml::Value::Integer((e.seed >> 1) as i64))?;
         }
