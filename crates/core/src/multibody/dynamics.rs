@@ -1,9 +1,32 @@
 //! The algorithms on a [`Multibody`]: kinematics, RNEA, CRBA, ABA, energy, momentum, point
 //! Jacobians, the arm's reaction on the base. Conventions in the [module docs](super).
 
-use super::spatial::{ang, cross_force, cross_motion, inertia_to_parent, join, lin, Force, Motion, Transform};
+use super::spatial::{add_inertia_to_parent, ang, cross_force, cross_motion, join, lin, Force, Motion, Transform};
 use super::{DofMatrix, DofVector, Frame, JointVector, Multibody, State, MAX_BODIES, MAX_DOF, MAX_JOINTS};
 use nalgebra::{Matrix6, SMatrix, Vector3, Vector6};
+
+/// `sized!(n, B => expr)`: `expr` with the const `B` (the length of the algorithms' per-body
+/// arrays) the smallest of 4, 8 and [`MAX_BODIES`] that holds the `n + 1` bodies. The arrays
+/// live on the stack and safe Rust initializes them whole: sized to the tree, a 3-joint arm
+/// zeroes (and copies) 4 articulated inertias per call instead of 13.
+macro_rules! sized {
+    ($n:expr, $b:ident => $e:expr) => {
+        match $n {
+            0..=3 => {
+                const $b: usize = 4;
+                $e
+            }
+            4..=7 => {
+                const $b: usize = 8;
+                $e
+            }
+            _ => {
+                const $b: usize = MAX_BODIES;
+                $e
+            }
+        }
+    };
+}
 
 /// The 3 x (6 + n) Jacobian of a point's inertial velocity with respect to the generalized
 /// velocity `[v_b, omega, qd]` (columns past `6 + n` are zero).
@@ -106,7 +129,7 @@ impl Multibody {
     /// Each body's pose in its parent and its twist (what ABA, RNEA and CRBA need: no world
     /// poses), written into the first `n + 1` entries.
     #[inline(always)]
-    fn local_pass(&self, s: &State, local: &mut [Transform; MAX_BODIES], twist: &mut [Motion; MAX_BODIES]) {
+    fn local_pass<const B: usize>(&self, s: &State, local: &mut [Transform; B], twist: &mut [Motion; B]) {
         twist[0] = s.v.fixed_rows::<6>(0).into_owned();
         for &j in &self.order[..self.n] {
             let b = j + 1;
@@ -177,14 +200,25 @@ impl Multibody {
 
     /// RNEA's two passes: the joint efforts, and the wrench the base must supply to the arm's
     /// bodies (plus, with `with_base`, the base's own Newton-Euler terms and loads: RNEA's base
-    /// rows).
+    /// rows). Sized to the tree ([`sized!`]).
     #[inline(always)]
     fn newton_euler(&self, s: &State, a: &DofVector, loads: &Loads, with_base: bool) -> (Force, JointVector) {
-        let mut local = [Transform::identity(); MAX_BODIES];
-        let mut twist = [Motion::zeros(); MAX_BODIES];
+        sized!(self.n, B => self.newton_euler_in::<B>(s, a, loads, with_base))
+    }
+
+    #[inline(always)]
+    fn newton_euler_in<const B: usize>(
+        &self,
+        s: &State,
+        a: &DofVector,
+        loads: &Loads,
+        with_base: bool,
+    ) -> (Force, JointVector) {
+        let mut local = [Transform::identity(); B];
+        let mut twist = [Motion::zeros(); B];
         self.local_pass(s, &mut local, &mut twist);
-        let mut acc = [Motion::zeros(); MAX_BODIES];
-        let mut f = [Force::zeros(); MAX_BODIES];
+        let mut acc = [Motion::zeros(); B];
+        let mut f = [Force::zeros(); B];
         acc[0] = self.base_accel_with_gravity(s, a);
         if with_base {
             let v0 = &twist[0];
@@ -201,7 +235,7 @@ impl Multibody {
         let mut efforts = JointVector::zeros();
         for &j in self.order[..self.n].iter().rev() {
             let b = j + 1;
-            efforts[j] = self.subspace(j).dot(&f[b]);
+            efforts[j] = self.s_dot(j, &f[b]);
             let fp = local[b].force_to_parent(&f[b]);
             f[self.parent[j]] += fp;
         }
@@ -219,20 +253,24 @@ impl Multibody {
     /// top-left `(6 + n)` block is filled; the base block is the composite inertia of the whole
     /// system in base coordinates.
     pub fn crba(&self, s: &State) -> DofMatrix {
-        let mut local = [Transform::identity(); MAX_BODIES];
-        let mut twist = [Motion::zeros(); MAX_BODIES];
+        sized!(self.n, B => self.crba_in::<B>(s))
+    }
+
+    fn crba_in<const B: usize>(&self, s: &State) -> DofMatrix {
+        let mut local = [Transform::identity(); B];
+        let mut twist = [Motion::zeros(); B];
         self.local_pass(s, &mut local, &mut twist);
-        let mut ic = [Matrix6::zeros(); MAX_BODIES];
-        for (b, i) in ic[..=self.n].iter_mut().enumerate() {
-            *i = self.inertia6[b];
-        }
+        let mut ic = [Matrix6::zeros(); B];
+        ic[..=self.n].copy_from_slice(&self.inertia6[..=self.n]);
         let mut m = DofMatrix::zeros();
         for &j in self.order[..self.n].iter().rev() {
             let b = j + 1;
             let p = self.parent[j];
-            ic[p] += inertia_to_parent(&local[b], &ic[b]);
-            let mut f: Force = ic[b] * self.subspace(j);
-            m[(6 + j, 6 + j)] = self.subspace(j).dot(&f);
+            // a copy: the parent may come after the child in the joints' order
+            let child = ic[b];
+            add_inertia_to_parent(&local[b], &child, &mut ic[p]);
+            let mut f: Force = self.times_s(j, &ic[b]);
+            m[(6 + j, 6 + j)] = self.s_dot(j, &f);
             let mut k = b;
             loop {
                 f = local[k].force_to_parent(&f);
@@ -240,7 +278,7 @@ impl Multibody {
                 if k == 0 {
                     break;
                 }
-                let v = self.subspace(k - 1).dot(&f);
+                let v = self.s_dot(k - 1, &f);
                 m[(6 + j, 6 + k - 1)] = v;
                 m[(6 + k - 1, 6 + j)] = v;
             }
@@ -253,6 +291,33 @@ impl Multibody {
         m
     }
 
+    /// The joint rows' diagonal of the mass matrix, `M_jj = S_j^T I^c_j S_j` (`I^c_j` the
+    /// composite inertia of the subtree joint `j` moves): [`Multibody::crba`]'s diagonal entries
+    /// `M[(6 + j, 6 + j)]`, the same numbers, without the off-diagonal entries, the base block
+    /// and the base's composite inertia.
+    pub fn joint_inertias(&self, s: &State) -> JointVector {
+        sized!(self.n, B => self.joint_inertias_in::<B>(s))
+    }
+
+    fn joint_inertias_in<const B: usize>(&self, s: &State) -> JointVector {
+        let mut local = [Transform::identity(); B];
+        let mut twist = [Motion::zeros(); B];
+        self.local_pass(s, &mut local, &mut twist);
+        let mut ic = [Matrix6::zeros(); B];
+        ic[..=self.n].copy_from_slice(&self.inertia6[..=self.n]);
+        let mut d = JointVector::zeros();
+        for &j in self.order[..self.n].iter().rev() {
+            let b = j + 1;
+            let p = self.parent[j];
+            if p != 0 {
+                let child = ic[b];
+                add_inertia_to_parent(&local[b], &child, &mut ic[p]);
+            }
+            d[j] = self.s_dot(j, &self.times_s(j, &ic[b]));
+        }
+        d
+    }
+
     /// Forward dynamics by the articulated-body algorithm (RBDA Table 9.6, floating base): the
     /// generalized accelerations `[v_b_dot, omega_dot, qdd]` under the generalized forces `tau`
     /// (base rows: a wrench on the base in base coordinates; joint rows: efforts), the loads and
@@ -260,18 +325,23 @@ impl Multibody {
     /// [`Multibody::forward_dynamics`]. Returns NaN where the articulated inertia is singular
     /// (which the builder's inertia checks exclude).
     pub fn aba(&self, s: &State, tau: &DofVector, loads: &Loads) -> DofVector {
+        sized!(self.n, B => self.aba_in::<B>(s, tau, loads))
+    }
+
+    #[inline(always)]
+    pub(super) fn aba_in<const B: usize>(&self, s: &State, tau: &DofVector, loads: &Loads) -> DofVector {
         let n = self.n;
-        let mut local = [Transform::identity(); MAX_BODIES];
-        let mut twist = [Motion::zeros(); MAX_BODIES];
+        let mut local = [Transform::identity(); B];
+        let mut twist = [Motion::zeros(); B];
         self.local_pass(s, &mut local, &mut twist);
-        // every body's articulated inertia starts as its rigid one (copied whole: cheaper than
-        // zeroing and filling)
-        let mut ia = self.inertia6;
-        let mut pa = [Force::zeros(); MAX_BODIES];
-        let mut c = [Motion::zeros(); MAX_BODIES];
-        let mut u = [Force::zeros(); MAX_JOINTS];
-        let mut dinv = [0.0; MAX_JOINTS];
-        let mut uj = [0.0; MAX_JOINTS];
+        // every body's articulated inertia starts as its rigid one
+        let mut ia = [Matrix6::zeros(); B];
+        ia[..=n].copy_from_slice(&self.inertia6[..=n]);
+        let mut pa = [Force::zeros(); B];
+        let mut c = [Motion::zeros(); B];
+        let mut u = [Force::zeros(); B];
+        let mut dinv = [0.0; B];
+        let mut uj = [0.0; B];
         for b in 0..=n {
             let v = &twist[b];
             pa[b] = cross_force(v, &self.inertia[b].apply(v)) - loads.wrench[b];
@@ -282,18 +352,17 @@ impl Multibody {
         }
         for &j in self.order[..n].iter().rev() {
             let b = j + 1;
-            let sj = self.subspace(j);
-            u[j] = ia[b] * sj;
-            let d = sj.dot(&u[j]);
+            u[j] = self.times_s(j, &ia[b]);
+            let d = self.s_dot(j, &u[j]);
             dinv[j] = 1.0 / d;
-            uj[j] = tau[6 + j] - sj.dot(&pa[b]);
+            uj[j] = tau[6 + j] - self.s_dot(j, &pa[b]);
             let iab = ia[b] - u[j] * u[j].transpose() * dinv[j];
             let pab = pa[b] + iab * c[b] + u[j] * (uj[j] * dinv[j]);
             let p = self.parent[j];
-            ia[p] += inertia_to_parent(&local[b], &iab);
+            add_inertia_to_parent(&local[b], &iab, &mut ia[p]);
             pa[p] += local[b].force_to_parent(&pab);
         }
-        let mut acc = [Motion::zeros(); MAX_BODIES];
+        let mut acc = [Motion::zeros(); B];
         let rhs: Force = tau.fixed_rows::<6>(0).into_owned() - pa[0];
         acc[0] = solve_spd6(&ia[0], &rhs);
         let mut out = DofVector::zeros();

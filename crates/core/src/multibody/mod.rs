@@ -362,6 +362,8 @@ impl TreeBuilder {
             origin: [Transform::identity(); MAX_JOINTS],
             kind: [JointKind::Revolute; MAX_JOINTS],
             axis: [Vector3::x(); MAX_JOINTS],
+            unit_row: [GENERAL_AXIS; MAX_JOINTS],
+            plain_origin: [false; MAX_JOINTS],
             damping: JointVector::zeros(),
             effort: JointVector::repeat(f64::INFINITY),
             lower: JointVector::repeat(f64::NEG_INFINITY),
@@ -406,6 +408,8 @@ impl TreeBuilder {
                     mb.origin[a] = frame.placement.compose(&d.spec.origin);
                     mb.kind[a] = d.spec.kind;
                     mb.axis[a] = d.spec.axis.normalize();
+                    mb.unit_row[a] = unit_row(d.spec.kind, &mb.axis[a]);
+                    mb.plain_origin[a] = mb.origin[a].rotation == nalgebra::Matrix3::identity();
                     mb.damping[a] = d.spec.damping;
                     mb.effort[a] = d.spec.effort;
                     mb.lower[a] = d.spec.lower;
@@ -468,6 +472,14 @@ pub struct Multibody {
     kind: [JointKind; MAX_JOINTS],
     /// Unit axis in the joint frame.
     axis: [Vector3<f64>; MAX_JOINTS],
+    /// The row (0..6) of the motion subspace's one non-zero entry, 1, when the axis is a
+    /// coordinate axis (`<axis xyz="0 0 1">`, the usual URDF case), else [`GENERAL_AXIS`]: the
+    /// algorithms then read `S^T f` as one entry and `I S` as one column (the same numbers as
+    /// the products by zeros and one, without them).
+    unit_row: [u8; MAX_JOINTS],
+    /// Whether the joint's `<origin>` has no rotation (exactly the identity): the joint's
+    /// rotation is then the body's, without the product by the identity.
+    plain_origin: [bool; MAX_JOINTS],
     damping: JointVector,
     effort: JointVector,
     lower: JointVector,
@@ -577,20 +589,68 @@ impl Multibody {
     }
 
     /// Body `j + 1`'s pose in its parent body at joint position `q_j`: the origin, then the
-    /// joint's rotation about (or translation along) its axis.
+    /// joint's rotation about (or translation along) its axis. About a coordinate axis the
+    /// rotation is [`spatial::rot_unit`] (Rodrigues' numbers without the products by zero), and
+    /// an origin without rotation is not multiplied in: the same numbers either way.
     #[inline(always)]
     pub fn joint_transform(&self, j: usize, q: f64) -> Transform {
         let o = &self.origin[j];
         if self.kind[j] == JointKind::Prismatic {
-            Transform { rotation: o.rotation, translation: o.translation + o.rotation * (self.axis[j] * q) }
-        } else {
-            Transform { rotation: o.rotation * spatial::rot_axis(&self.axis[j], q), translation: o.translation }
+            return Transform { rotation: o.rotation, translation: o.translation + o.rotation * (self.axis[j] * q) };
         }
+        let r = match self.unit_row[j] {
+            k @ 3..=5 => spatial::rot_unit(usize::from(k - 3), q),
+            _ => spatial::rot_axis(&self.axis[j], q),
+        };
+        let rotation = if self.plain_origin[j] { r } else { o.rotation * r };
+        Transform { rotation, translation: o.translation }
+    }
+
+    /// `S_j^T f`: the component of a force along joint `j`'s motion subspace.
+    #[inline(always)]
+    pub(crate) fn s_dot(&self, j: usize, f: &Force) -> f64 {
+        match self.unit_row[j] {
+            GENERAL_AXIS => self.subspace(j).dot(f),
+            r => f[usize::from(r)],
+        }
+    }
+
+    /// `I S_j` for a 6x6 (rigid or articulated) inertia `I`.
+    #[inline(always)]
+    pub(crate) fn times_s(&self, j: usize, i: &nalgebra::Matrix6<f64>) -> Force {
+        match self.unit_row[j] {
+            GENERAL_AXIS => i * self.subspace(j),
+            r => i.column(usize::from(r)).into_owned(),
+        }
+    }
+
+    /// The same tree with the coordinate-axis and plain-origin shortcuts off (every joint taken
+    /// as general): the tests compare the two paths.
+    #[cfg(test)]
+    pub(crate) fn without_shortcuts(&self) -> Self {
+        Self { unit_row: [GENERAL_AXIS; MAX_JOINTS], plain_origin: [false; MAX_JOINTS], ..*self }
     }
 
     /// The damping efforts `-damping_j qd_j`.
     pub fn damping_efforts(&self, qd: &JointVector) -> JointVector {
         -self.damping.component_mul(qd)
+    }
+}
+
+/// [`Multibody`]'s marker of a joint whose axis is not a coordinate axis.
+const GENERAL_AXIS: u8 = u8::MAX;
+
+/// The row of `S`'s one non-zero entry when `axis` is exactly a coordinate axis `e_k`: `k`
+/// (prismatic, `S = [e_k; 0]`) or `3 + k` (rotational, `S = [0; e_k]`); else [`GENERAL_AXIS`].
+fn unit_row(kind: JointKind, axis: &Vector3<f64>) -> u8 {
+    let k = match (0..3).find(|&k| axis[k] == 1.0) {
+        Some(k) if (0..3).all(|i| i == k || axis[i] == 0.0) => k as u8,
+        _ => return GENERAL_AXIS,
+    };
+    if kind == JointKind::Prismatic {
+        k
+    } else {
+        3 + k
     }
 }
 

@@ -155,6 +155,16 @@ impl Transform {
 /// `[[A', B' - A' p^], [(B' - A' p^)^T, C' + p^ B' + (p^ B')^T - p^ A' p^]]`.
 #[inline(always)]
 pub fn inertia_to_parent(x: &Transform, i: &Matrix6<f64>) -> Matrix6<f64> {
+    let mut out = Matrix6::zeros();
+    add_inertia_to_parent(x, i, &mut out);
+    out
+}
+
+/// `out += A X*_B I B X_A` ([`inertia_to_parent`] added into `out` block by block: what ABA and
+/// CRBA do with a child's inertia, without a 6x6 temporary and its copy; the same sums, so the
+/// same bits as `out += inertia_to_parent(x, i)`).
+#[inline(always)]
+pub fn add_inertia_to_parent(x: &Transform, i: &Matrix6<f64>, out: &mut Matrix6<f64>) {
     let r = &x.rotation;
     let rt = r.transpose();
     let a = r * i.fixed_view::<3, 3>(0, 0) * rt;
@@ -165,12 +175,15 @@ pub fn inertia_to_parent(x: &Transform, i: &Matrix6<f64>) -> Matrix6<f64> {
     let b2 = b - ap;
     let pb = ph * b;
     let c2 = c + pb + pb.transpose() - ph * ap;
-    let mut out = Matrix6::zeros();
-    out.fixed_view_mut::<3, 3>(0, 0).copy_from(&a);
-    out.fixed_view_mut::<3, 3>(0, 3).copy_from(&b2);
-    out.fixed_view_mut::<3, 3>(3, 0).copy_from(&b2.transpose());
-    out.fixed_view_mut::<3, 3>(3, 3).copy_from(&c2);
-    out
+    let b2t = b2.transpose();
+    for col in 0..3 {
+        for row in 0..3 {
+            out[(row, col)] += a[(row, col)];
+            out[(row, col + 3)] += b2[(row, col)];
+            out[(row + 3, col)] += b2t[(row, col)];
+            out[(row + 3, col + 3)] += c2[(row, col)];
+        }
+    }
 }
 
 /// `Rz(rpy[2]) Ry(rpy[1]) Rx(rpy[0])`.
@@ -189,6 +202,20 @@ pub fn rot_rpy(rpy: Vector3<f64>) -> Matrix3<f64> {
         cp * sr,
         cp * cr,
     )
+}
+
+/// The rotation by `angle` \[rad\] about the coordinate axis `e_k` (`k` = 0, 1, 2): the entries
+/// [`rot_axis`] gives for that axis (`1 - (1 - cos)` on the diagonal, as Rodrigues' formula
+/// rounds it), without its products by zero.
+#[inline(always)]
+pub fn rot_unit(k: usize, angle: f64) -> Matrix3<f64> {
+    let (s, c) = libm::sincos(angle);
+    let d = 1.0 - (1.0 - c);
+    match k {
+        0 => Matrix3::new(1.0, 0.0, 0.0, 0.0, d, -s, 0.0, s, d),
+        1 => Matrix3::new(d, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, d),
+        _ => Matrix3::new(d, -s, 0.0, s, d, 0.0, 0.0, 0.0, 1.0),
+    }
 }
 
 /// The rotation by `angle` \[rad\] about the unit `axis` (Rodrigues).

@@ -67,3 +67,99 @@ fn block_inertia_transform_is_the_matrix_product() {
         assert!((want - got).abs().max() < 1e-14, "{want} {got}");
     }
 }
+
+/// A tree whose joints take every shortcut (coordinate axes x, y, z; origins with and without
+/// rotation; revolute, continuous, prismatic) and one that takes none (a skewed axis).
+fn shortcut_tree() -> Multibody {
+    let mut t = TreeBuilder::new();
+    let base = t.add_link(Some(box_inertia(2.0, Vector3::new(0.01, 0.0, -0.02)))).unwrap();
+    let mut links = [0; 5];
+    for (i, l) in links.iter_mut().enumerate() {
+        *l = t.add_link(Some(box_inertia(0.1 + 0.05 * i as f64, Vector3::new(0.03, -0.01, 0.02)))).unwrap();
+    }
+    let turned = Transform::from_xyz_rpy(Vector3::new(0.0, 0.02, -0.1), Vector3::new(0.3, -0.2, 0.1));
+    let plain = Transform::from_translation(Vector3::new(0.1, 0.0, 0.0));
+    let joints = [
+        (base, links[0], JointKind::Revolute, turned, Vector3::z()),
+        (links[0], links[1], JointKind::Continuous, plain, Vector3::x()),
+        (links[1], links[2], JointKind::Prismatic, turned, Vector3::y()),
+        (links[0], links[3], JointKind::Revolute, plain, Vector3::y()),
+        (links[3], links[4], JointKind::Revolute, turned, Vector3::new(0.2, -0.5, 1.0)),
+    ];
+    for (p, c, kind, o, axis) in joints {
+        t.add_joint(p, c, JointSpec::new(kind, o, axis)).unwrap();
+    }
+    t.build().unwrap()
+}
+
+#[test]
+fn shortcuts_give_the_general_numbers() {
+    // the coordinate-axis and plain-origin shortcuts skip products by exact zeros and ones:
+    // the same numbers as the general path, bit for bit
+    let fast = shortcut_tree();
+    let general = fast.without_shortcuts();
+    assert_eq!(fast.unit_row[..5], [5, 3, 1, 4, GENERAL_AXIS]);
+    assert_eq!(fast.plain_origin[..5], [false, true, false, true, false]);
+    let mut s = state();
+    for (j, q) in [0.7, -1.1, 0.05, 2.0, -0.4].iter().enumerate() {
+        s.q[j] = *q;
+    }
+    for (i, v) in [0.5, -0.3, 0.2, 1.1, -0.7, 0.4, 0.9, -1.3, 0.2, 0.6, -0.8].iter().enumerate() {
+        s.v[i] = *v;
+    }
+    let mut tau = DofVector::zeros();
+    for (i, x) in [0.3, -1.0, 20.0, 0.1, 0.2, -0.3, 0.05, 1.5, -0.2, 0.4, 0.1].iter().enumerate() {
+        tau[i] = *x;
+    }
+    let mut loads = Loads::zero();
+    loads.wrench[2] = Force::new(0.1, -0.2, 0.3, 0.01, 0.02, -0.03);
+    for j in 0..5 {
+        let (a, b) = (fast.joint_transform(j, s.q[j]), general.joint_transform(j, s.q[j]));
+        assert!(a.rotation == b.rotation && a.translation == b.translation, "joint {j}");
+    }
+    let a = fast.aba(&s, &tau, &loads);
+    assert_eq!(a, general.aba(&s, &tau, &loads));
+    assert_eq!(fast.rnea(&s, &a, &loads), general.rnea(&s, &a, &loads));
+    let m = fast.crba(&s);
+    assert_eq!(m, general.crba(&s));
+    let d = fast.joint_inertias(&s);
+    assert_eq!(d, general.joint_inertias(&s));
+    for j in 0..5 {
+        assert_eq!(d[j], m[(6 + j, 6 + j)], "joint_inertias is crba's diagonal");
+    }
+    // and the algorithms still agree with one another on this tree
+    let back = fast.rnea(&s, &a, &loads);
+    for i in 0..fast.dofs() {
+        assert!((back[i] - tau[i]).abs() < 1e-12 * (1.0 + tau[i].abs()), "rnea(aba) row {i}");
+    }
+}
+
+#[test]
+fn every_tree_size_takes_the_same_path() {
+    // the per-body arrays are sized to the tree (4, 8 or MAX_BODIES entries): a chain of n
+    // joints gives the same numbers whichever size holds it
+    for n in [1, 3, 4, 7, 8, MAX_JOINTS] {
+        let mut t = TreeBuilder::new();
+        let mut prev = t.add_link(Some(box_inertia(2.0, Vector3::new(0.01, 0.0, -0.02)))).unwrap();
+        for i in 0..n {
+            let l = t.add_link(Some(box_inertia(0.2, Vector3::new(0.05, 0.0, 0.01)))).unwrap();
+            let axis = [Vector3::z(), Vector3::y(), Vector3::new(1.0, 1.0, 0.0)][i % 3];
+            let o = Transform::from_xyz_rpy(Vector3::new(0.1, 0.0, 0.0), Vector3::new(0.1 * i as f64, 0.0, 0.2));
+            t.add_joint(prev, l, JointSpec::new(JointKind::Revolute, o, axis)).unwrap();
+            prev = l;
+        }
+        let mb = t.build().unwrap();
+        let mut s = state();
+        for j in 0..n {
+            s.q[j] = 0.3 - 0.1 * j as f64;
+            s.v[6 + j] = 0.2 * j as f64 - 0.5;
+        }
+        let tau = DofVector::from_fn(|i, _| if i < mb.dofs() { 0.1 * i as f64 - 0.4 } else { 0.0 });
+        let a = mb.aba(&s, &tau, &Loads::zero());
+        assert_eq!(a, mb.aba_in::<MAX_BODIES>(&s, &tau, &Loads::zero()), "n = {n}");
+        let back = mb.rnea(&s, &a, &Loads::zero());
+        for i in 0..mb.dofs() {
+            assert!((back[i] - tau[i]).abs() < 1e-11 * (1.0 + tau[i].abs()), "n = {n}, row {i}");
+        }
+    }
+}

@@ -36,7 +36,7 @@
 //! still against gravity at the measured attitude ([`Multibody::arm_reaction`] with zero rates
 //! and accelerations), the URDF damping `b_j` of the reference's rate compensated, and the gains
 //! scaled by the joint's own inertia `M_jj` (the diagonal of the mass matrix,
-//! [`Multibody::crba`]) so that `k_p` \[1/s^2\] and `k_d` \[1/s\] set the same natural frequency
+//! [`Multibody::joint_inertias`]) so that `k_p` \[1/s^2\] and `k_d` \[1/s\] set the same natural frequency
 //! on a 0.03 kg wrist as on the 0.12 kg first link.
 
 use super::model::{body_state, LimitsMr, ParamsMr};
@@ -219,12 +219,13 @@ impl Geometric {
         }
         let tg = self.gravity_efforts(x);
         let body = &self.model.body;
-        let mass = body.crba(&body_state(x));
+        // the mass matrix's joint diagonal only (the same numbers as `crba`'s, a fifth of its work)
+        let m_diag = body.joint_inertias(&body_state(x));
         let g = &self.gains;
         for j in 0..self.model.joints() {
             let (q, qd) = (x[idx::JOINTS + j], x[idx::JOINT_RATES + j]);
             let s = &r.joints[j];
-            let m_jj = mass[(6 + j, 6 + j)];
+            let m_jj = m_diag[j];
             let pd = s.d2 + g.kp_joint * (s.value - q) + g.kd_joint * (s.d1 - qd);
             u[MAX_ROTORS + j] = tg[j] + body.damping()[j] * s.d1 + m_jj * pd;
         }

@@ -217,7 +217,7 @@ impl<L: NormalForceLaw> PlantMr<L> {
         let s = body_state(x);
         let thrust = self.thrusts(x, u);
         let mut l = Loads::zero();
-        l.wrench[0] = rotors::wrench(&prm.rotors, &thrust);
+        l.wrench[0] = rotors::wrench(&prm.rotors, &thrust[..prm.rotor_count]);
         let needs_kin = in_contact && self.wall.exists() || loads.is_some();
         if needs_kin {
             let k = mb.kinematics(&s);

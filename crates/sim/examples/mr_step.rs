@@ -1,0 +1,93 @@
+//! The multirotor's hot paths one at a time, for instruction counts under callgrind (steadier than
+//! timings on a shared machine) and for quick timings: the plant's state derivative, the
+//! controller's sample, or a whole closed-loop run with the rows dropped.
+//!
+//! ```text
+//! cargo build --release -p aeroarm-sim --example mr_step
+//! valgrind --tool=callgrind target/release/examples/mr_step derivative 10000
+//! target/release/examples/mr_step run scenarios/multirotor/hover_arm_sweep_ff.toml
+//! ```
+//!
+//! `derivative N` / `controller N` evaluate the hexacopter370 + 3-DOF arm
+//! (`scenarios/multirotor/hover_arm_sweep_ff.toml`'s plant and `geometric-ff` law) N times at a
+//! general state (attitude off every axis, every rate non-zero, rotor thrusts near hover, joint
+//! efforts) and print a checksum; the instructions per call are the difference of two counts
+//! (N = 1000 and N = 11000) over 10000. `run FILE [--reps R]` runs the scenario through the
+//! runner (`NullRecorder`), best of R, and prints steps/s of process CPU time.
+
+use aeroarm_core::control::Controller;
+use aeroarm_core::multirotor::control::{MeasurementMr, ReferenceMr};
+use aeroarm_core::multirotor::{state_from, InputMr, INPUTS, MAX_ROTORS};
+use aeroarm_sim::multirotor::runner::run_mr;
+use aeroarm_sim::multirotor::scenario::ScenarioMr;
+use aeroarm_sim::runner::NullRecorder;
+use std::hint::black_box;
+use std::path::Path;
+
+fn cpu() -> f64 {
+    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: clock_gettime writes one timespec into the valid, exclusively borrowed `ts`.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut ts) };
+    assert_eq!(rc, 0, "clock_gettime failed");
+    ts.tv_sec as f64 + 1e-9 * ts.tv_nsec as f64
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let what = args.first().map(String::as_str).unwrap_or("derivative");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    if what == "run" {
+        let path =
+            args.get(1).map(Into::into).unwrap_or_else(|| root.join("scenarios/multirotor/hover_arm_sweep_ff.toml"));
+        let reps: usize = match args.get(2).map(String::as_str) {
+            Some("--reps") => args.get(3).and_then(|v| v.parse().ok()).expect("--reps N"),
+            _ => 1,
+        };
+        let scn = ScenarioMr::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let mut best = f64::INFINITY;
+        for _ in 0..reps {
+            let c0 = cpu();
+            run_mr(&scn, &mut NullRecorder, &mut |_| {}).expect("run");
+            best = best.min(cpu() - c0);
+        }
+        println!("steps={}\ncpu_s={best:.6}\nsteps_per_cpu_s={:.0}", scn.sim.steps, scn.sim.steps as f64 / best);
+        return;
+    }
+    let n: usize = args.get(1).and_then(|v| v.parse().ok()).unwrap_or(10_000);
+    let scn = ScenarioMr::load(&root.join("scenarios/multirotor/hover_arm_sweep_ff.toml")).expect("scenario");
+    let plant = scn.plant();
+    let x = state_from(
+        [0.5, -0.2, 1.5],
+        [0.1, -0.05, 0.3],
+        &[0.3, -0.4, 0.5],
+        [0.1, -0.05, 0.02],
+        [0.3, -0.2, 0.1],
+        &[0.5, -0.4, 0.3],
+    );
+    let mut u: InputMr = [0.0; INPUTS];
+    for (i, t) in u.iter_mut().take(6).enumerate() {
+        *t = 4.0 + 0.1 * i as f64;
+    }
+    u[MAX_ROTORS..MAX_ROTORS + 3].copy_from_slice(&[0.2, -0.1, 0.05]);
+    let mut sum = 0.0;
+    match what {
+        "derivative" => {
+            for _ in 0..n {
+                sum += plant.derivative(black_box(&x), black_box(&u), false, None)[20];
+            }
+        }
+        "controller" => {
+            let m = MeasurementMr { state: x, contact_force: 0.0 };
+            let mut r = ReferenceMr::default();
+            r.z.value = 1.0;
+            for (j, s) in r.joints.iter_mut().enumerate().take(3) {
+                (s.value, s.d1, s.d2) = (0.1 * j as f64, 0.2, -0.3);
+            }
+            for _ in 0..n {
+                sum += scn.controller.update(&mut (), 0.0, black_box(&m), black_box(&r)).input[0];
+            }
+        }
+        other => panic!("unknown mode {other} (derivative, controller, run)"),
+    }
+    println!("{what} x{n}: checksum {sum:.17e}");
+}
