@@ -1,9 +1,32 @@
 //! The algorithms on a [`Multibody`]: kinematics, RNEA, CRBA, ABA, energy, momentum, point
 //! Jacobians, the arm's reaction on the base. Conventions in the [module docs](super).
 
-use super::spatial::{ang, cross_force, cross_motion, inertia_to_parent, join, lin, Force, Motion, Transform};
+use super::spatial::{add_inertia_to_parent, ang, cross_force, cross_motion, join, lin, Force, Motion, Transform};
 use super::{DofMatrix, DofVector, Frame, JointVector, Multibody, State, MAX_BODIES, MAX_DOF, MAX_JOINTS};
 use nalgebra::{Matrix6, SMatrix, Vector3, Vector6};
+
+/// `sized!(n, B => expr)`: `expr` with the const `B` (the length of the algorithms' per-body
+/// arrays) the smallest of 4, 8 and [`MAX_BODIES`] that holds the `n + 1` bodies. The arrays
+/// live on the stack and safe Rust initializes them whole: sized to the tree, a 3-joint arm
+/// zeroes (and copies) 4 articulated inertias per call instead of 13.
+macro_rules! sized {
+    ($n:expr, $b:ident => $e:expr) => {
+        match $n {
+            0..=3 => {
+                const $b: usize = 4;
+                $e
+            }
+            4..=7 => {
+                const $b: usize = 8;
+                $e
+            }
+            _ => {
+                const $b: usize = MAX_BODIES;
+                $e
+            }
+        }
+    };
+}
 
 /// The 3 x (6 + n) Jacobian of a point's inertial velocity with respect to the generalized
 /// velocity `[v_b, omega, qd]` (columns past `6 + n` are zero).
@@ -106,7 +129,7 @@ impl Multibody {
     /// Each body's pose in its parent and its twist (what ABA, RNEA and CRBA need: no world
     /// poses), written into the first `n + 1` entries.
     #[inline(always)]
-    fn local_pass(&self, s: &State, local: &mut [Transform; MAX_BODIES], twist: &mut [Motion; MAX_BODIES]) {
+    fn local_pass<const B: usize>(&self, s: &State, local: &mut [Transform; B], twist: &mut [Motion; B]) {
         twist[0] = s.v.fixed_rows::<6>(0).into_owned();
         for &j in &self.order[..self.n] {
             let b = j + 1;
@@ -177,14 +200,25 @@ impl Multibody {
 
     /// RNEA's two passes: the joint efforts, and the wrench the base must supply to the arm's
     /// bodies (plus, with `with_base`, the base's own Newton-Euler terms and loads: RNEA's base
-    /// rows).
+    /// rows). Sized to the tree ([`sized!`]).
     #[inline(always)]
     fn newton_euler(&self, s: &State, a: &DofVector, loads: &Loads, with_base: bool) -> (Force, JointVector) {
-        let mut local = [Transform::identity(); MAX_BODIES];
-        let mut twist = [Motion::zeros(); MAX_BODIES];
+        sized!(self.n, B => self.newton_euler_in::<B>(s, a, loads, with_base))
+    }
+
+    #[inline(always)]
+    fn newton_euler_in<const B: usize>(
+        &self,
+        s: &State,
+        a: &DofVector,
+        loads: &Loads,
+        with_base: bool,
+    ) -> (Force, JointVector) {
+        let mut local = [Transform::identity(); B];
+        let mut twist = [Motion::zeros(); B];
         self.local_pass(s, &mut local, &mut twist);
-        let mut acc = [Motion::zeros(); MAX_BODIES];
-        let mut f = [Force::zeros(); MAX_BODIES];
+        let mut acc = [Motion::zeros(); B];
+        let mut f = [Force::zeros(); B];
         acc[0] = self.base_accel_with_gravity(s, a);
         if with_base {
             let v0 = &twist[0];
@@ -201,7 +235,7 @@ impl Multibody {
         let mut efforts = JointVector::zeros();
         for &j in self.order[..self.n].iter().rev() {
             let b = j + 1;
-            efforts[j] = self.subspace(j).dot(&f[b]);
+            efforts[j] = self.s_dot(j, &f[b]);
             let fp = local[b].force_to_parent(&f[b]);
             f[self.parent[j]] += fp;
         }
@@ -219,20 +253,16 @@ impl Multibody {
     /// top-left `(6 + n)` block is filled; the base block is the composite inertia of the whole
     /// system in base coordinates.
     pub fn crba(&self, s: &State) -> DofMatrix {
-        let mut local = [Transform::identity(); MAX_BODIES];
-        let mut twist = [Motion::zeros(); MAX_BODIES];
-        self.local_pass(s, &mut local, &mut twist);
-        let mut ic = [Matrix6::zeros(); MAX_BODIES];
-        for (b, i) in ic[..=self.n].iter_mut().enumerate() {
-            *i = self.inertia6[b];
-        }
+        sized!(self.n, B => self.crba_in::<B>(s))
+    }
+
+    fn crba_in<const B: usize>(&self, s: &State) -> DofMatrix {
+        let (local, ic) = self.composite_inertias::<B>(s, true);
         let mut m = DofMatrix::zeros();
         for &j in self.order[..self.n].iter().rev() {
             let b = j + 1;
-            let p = self.parent[j];
-            ic[p] += inertia_to_parent(&local[b], &ic[b]);
-            let mut f: Force = ic[b] * self.subspace(j);
-            m[(6 + j, 6 + j)] = self.subspace(j).dot(&f);
+            let mut f: Force = self.times_s(j, &ic[b]);
+            m[(6 + j, 6 + j)] = self.s_dot(j, &f);
             let mut k = b;
             loop {
                 f = local[k].force_to_parent(&f);
@@ -240,7 +270,7 @@ impl Multibody {
                 if k == 0 {
                     break;
                 }
-                let v = self.subspace(k - 1).dot(&f);
+                let v = self.s_dot(k - 1, &f);
                 m[(6 + j, 6 + k - 1)] = v;
                 m[(6 + k - 1, 6 + j)] = v;
             }
@@ -253,6 +283,43 @@ impl Multibody {
         m
     }
 
+    /// The joint rows' diagonal of the mass matrix, `M_jj = S_j^T I^c_j S_j` (`I^c_j` the
+    /// composite inertia of the subtree joint `j` moves): [`Multibody::crba`]'s diagonal entries
+    /// `M[(6 + j, 6 + j)]`, the same numbers, without the off-diagonal entries, the base block
+    /// and the base's composite inertia.
+    pub fn joint_inertias(&self, s: &State) -> JointVector {
+        sized!(self.n, B => self.joint_inertias_in::<B>(s))
+    }
+
+    fn joint_inertias_in<const B: usize>(&self, s: &State) -> JointVector {
+        let (_, ic) = self.composite_inertias::<B>(s, false);
+        let mut d = JointVector::zeros();
+        for j in 0..self.n {
+            d[j] = self.s_dot(j, &self.times_s(j, &ic[j + 1]));
+        }
+        d
+    }
+
+    /// Each body's pose in its parent and its composite inertia (its own and its subtree's, in
+    /// its frame), children added before their parents; the base's only `with_base`.
+    #[inline(always)]
+    fn composite_inertias<const B: usize>(&self, s: &State, with_base: bool) -> ([Transform; B], [Matrix6<f64>; B]) {
+        let mut local = [Transform::identity(); B];
+        let mut twist = [Motion::zeros(); B];
+        self.local_pass(s, &mut local, &mut twist);
+        let mut ic = [Matrix6::zeros(); B];
+        ic[..=self.n].copy_from_slice(&self.inertia6[..=self.n]);
+        for &j in self.order[..self.n].iter().rev() {
+            let (b, p) = (j + 1, self.parent[j]);
+            if with_base || p != 0 {
+                // a copy: the parent may come after the child in the joints' order
+                let child = ic[b];
+                add_inertia_to_parent(&local[b], &child, &mut ic[p]);
+            }
+        }
+        (local, ic)
+    }
+
     /// Forward dynamics by the articulated-body algorithm (RBDA Table 9.6, floating base): the
     /// generalized accelerations `[v_b_dot, omega_dot, qdd]` under the generalized forces `tau`
     /// (base rows: a wrench on the base in base coordinates; joint rows: efforts), the loads and
@@ -260,18 +327,36 @@ impl Multibody {
     /// [`Multibody::forward_dynamics`]. Returns NaN where the articulated inertia is singular
     /// (which the builder's inertia checks exclude).
     pub fn aba(&self, s: &State, tau: &DofVector, loads: &Loads) -> DofVector {
-        let n = self.n;
-        let mut local = [Transform::identity(); MAX_BODIES];
-        let mut twist = [Motion::zeros(); MAX_BODIES];
+        sized!(self.n, B => self.aba_in::<B>(s, tau, loads))
+    }
+
+    #[inline(always)]
+    pub(super) fn aba_in<const B: usize>(&self, s: &State, tau: &DofVector, loads: &Loads) -> DofVector {
+        let mut local = [Transform::identity(); B];
+        let mut twist = [Motion::zeros(); B];
         self.local_pass(s, &mut local, &mut twist);
-        // every body's articulated inertia starts as its rigid one (copied whole: cheaper than
-        // zeroing and filling)
-        let mut ia = self.inertia6;
-        let mut pa = [Force::zeros(); MAX_BODIES];
-        let mut c = [Motion::zeros(); MAX_BODIES];
-        let mut u = [Force::zeros(); MAX_JOINTS];
-        let mut dinv = [0.0; MAX_JOINTS];
-        let mut uj = [0.0; MAX_JOINTS];
+        self.aba_local(s, &local, &twist, tau, loads)
+    }
+
+    /// ABA's three passes after the local pass (each body's pose in its parent and its twist).
+    #[inline(always)]
+    fn aba_local<const B: usize>(
+        &self,
+        s: &State,
+        local: &[Transform; B],
+        twist: &[Motion; B],
+        tau: &DofVector,
+        loads: &Loads,
+    ) -> DofVector {
+        let n = self.n;
+        // every body's articulated inertia starts as its rigid one
+        let mut ia = [Matrix6::zeros(); B];
+        ia[..=n].copy_from_slice(&self.inertia6[..=n]);
+        let mut pa = [Force::zeros(); B];
+        let mut c = [Motion::zeros(); B];
+        let mut u = [Force::zeros(); B];
+        let mut dinv = [0.0; B];
+        let mut uj = [0.0; B];
         for b in 0..=n {
             let v = &twist[b];
             pa[b] = cross_force(v, &self.inertia[b].apply(v)) - loads.wrench[b];
@@ -282,18 +367,26 @@ impl Multibody {
         }
         for &j in self.order[..n].iter().rev() {
             let b = j + 1;
-            let sj = self.subspace(j);
-            u[j] = ia[b] * sj;
-            let d = sj.dot(&u[j]);
+            u[j] = self.times_s(j, &ia[b]);
+            let d = self.s_dot(j, &u[j]);
             dinv[j] = 1.0 / d;
-            uj[j] = tau[6 + j] - sj.dot(&pa[b]);
-            let iab = ia[b] - u[j] * u[j].transpose() * dinv[j];
+            uj[j] = tau[6 + j] - self.s_dot(j, &pa[b]);
+            // I^a - U D^-1 U^T, symmetric: computed on and above the diagonal and mirrored
+            let ud = u[j] * dinv[j];
+            let mut iab = ia[b];
+            for col in 0..6 {
+                for row in 0..=col {
+                    let v = ia[b][(row, col)] - ud[row] * u[j][col];
+                    iab[(row, col)] = v;
+                    iab[(col, row)] = v;
+                }
+            }
             let pab = pa[b] + iab * c[b] + u[j] * (uj[j] * dinv[j]);
             let p = self.parent[j];
-            ia[p] += inertia_to_parent(&local[b], &iab);
+            add_inertia_to_parent(&local[b], &iab, &mut ia[p]);
             pa[p] += local[b].force_to_parent(&pab);
         }
-        let mut acc = [Motion::zeros(); MAX_BODIES];
+        let mut acc = [Motion::zeros(); B];
         let rhs: Force = tau.fixed_rows::<6>(0).into_owned() - pa[0];
         acc[0] = solve_spd6(&ia[0], &rhs);
         let mut out = DofVector::zeros();
@@ -320,6 +413,68 @@ impl Multibody {
         let e = efforts + self.damping_efforts(&s.qd());
         tau.fixed_rows_mut::<MAX_JOINTS>(6).copy_from(&e);
         self.aba(s, &tau, loads)
+    }
+
+    /// [`Multibody::forward_dynamics`] with, besides `loads`, a force that depends on where a
+    /// link point is and how fast it moves (a wall's contact force on the end effector):
+    /// `force(p, p_dot)` \[N\], inertial, at the point `offset` \[m\] of `frame`'s link, with
+    /// that point's inertial position and velocity at `s` ([`Multibody::point_position`],
+    /// [`Multibody::point_velocity`]). The same numbers as computing the kinematics, adding the
+    /// force with [`Loads::add_inertial_force`] (when it is not zero) and calling
+    /// `forward_dynamics`, with the joints' transforms computed once for both.
+    pub fn forward_dynamics_with_point_force(
+        &self,
+        s: &State,
+        efforts: &JointVector,
+        loads: &Loads,
+        frame: &Frame,
+        offset: &Vector3<f64>,
+        force: impl FnOnce(&Vector3<f64>, &Vector3<f64>) -> Vector3<f64>,
+    ) -> DofVector {
+        sized!(self.n, B => self.point_force_in::<B>(s, efforts, loads, frame, offset, force))
+    }
+
+    #[inline(always)]
+    fn point_force_in<const B: usize>(
+        &self,
+        s: &State,
+        efforts: &JointVector,
+        loads: &Loads,
+        frame: &Frame,
+        offset: &Vector3<f64>,
+        force: impl FnOnce(&Vector3<f64>, &Vector3<f64>) -> Vector3<f64>,
+    ) -> DofVector {
+        let mut local = [Transform::identity(); B];
+        let mut twist = [Motion::zeros(); B];
+        self.local_pass(s, &mut local, &mut twist);
+        // the body's pose: the chain from the base, composed root first (as `kinematics` does)
+        let mut chain = [0usize; MAX_JOINTS];
+        let mut len = 0;
+        let mut b = frame.body;
+        while b != 0 {
+            chain[len] = b;
+            len += 1;
+            b = self.parent[b - 1];
+        }
+        let mut pose = s.base;
+        for &b in chain[..len].iter().rev() {
+            pose = pose.compose(&local[b]);
+        }
+        let r = frame.placement.act_point(offset);
+        let t = &twist[frame.body];
+        let p = pose.act_point(&r);
+        let v = pose.rotation * (lin(t) + ang(t).cross(&r));
+        let f = force(&p, &v);
+        let mut tau = DofVector::zeros();
+        let e = efforts + self.damping_efforts(&s.qd());
+        tau.fixed_rows_mut::<MAX_JOINTS>(6).copy_from(&e);
+        if f == Vector3::zeros() {
+            return self.aba_local(s, &local, &twist, &tau, loads);
+        }
+        let mut l = *loads;
+        let fb = pose.rotation.transpose() * f;
+        l.wrench[frame.body] += join(&fb, &r.cross(&fb));
+        self.aba_local(s, &local, &twist, &tau, &l)
     }
 
     /// The inertial acceleration of the base origin `p_ddot = R (v_b_dot + omega x v_b)` [m/s^2]
