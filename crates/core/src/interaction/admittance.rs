@@ -193,14 +193,14 @@ impl<C: ContactCascade> Controller<C::Family> for Admittance<C> {
             self.integrate(mem, dt, f - f_star);
         }
         if !mem.in_contact && f_star > 0.0 {
-            self.guard(mem, C::d_e_set_point(r));
+            self.guard(mem, self.paper.d_e_set_point(r));
         }
         let mut shaped = r.clone();
         C::shift_d_e(&mut shaped, mem.x, mem.v);
         let x = C::state(m);
         let p = &self.paper;
         let mut out = p.cascade(x, p.paper_arm(x, &shaped), p.control_vector(x, r), r);
-        *C::diagnostics(&mut out) = Diagnostics { d_e_command: C::d_e_set_point(&shaped), ..Diagnostics::NONE };
+        *C::diagnostics(&mut out) = Diagnostics { d_e_command: self.paper.d_e_set_point(&shaped), ..Diagnostics::NONE };
         out
     }
 

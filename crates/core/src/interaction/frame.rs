@@ -74,13 +74,13 @@ pub trait ContactCascade: Copy + core::fmt::Debug + PartialEq {
     /// The force set point f_c* \[N\].
     fn force_set_point(r: &<Self::Family as Space>::Reference) -> f64;
     /// d_e* \[m\].
-    fn d_e_set_point(r: &<Self::Family as Space>::Reference) -> f64;
+    fn d_e_set_point(&self, r: &<Self::Family as Space>::Reference) -> f64;
     /// `r` with `d_e* -= dx`, `d_e*' -= dv` (the admittance's shaped set point).
     fn shift_d_e(r: &mut <Self::Family as Space>::Reference, dx: f64, dv: f64);
     /// The UAV position error `p - p*` \[m\].
     fn position_error(x: &Self::State, r: &<Self::Family as Space>::Reference) -> Self::Coords;
     /// d_e \[m\] and its rate \[m/s\].
-    fn d_e(x: &Self::State) -> (f64, f64);
+    fn d_e(&self, x: &Self::State) -> (f64, f64);
 
     // --- the paper's cascade
     /// The paper's arm law (eqs. 7-9), unclamped \[N\].
@@ -144,8 +144,9 @@ pub trait ContactCascade: Copy + core::fmt::Debug + PartialEq {
     fn f_e_saturated(out: &<Self::Family as Space>::Output) -> bool;
     /// The thrust or a flap was clamped (the position loop cannot act).
     fn position_saturated(out: &<Self::Family as Space>::Output) -> bool;
-    /// The applied f_e \[N\].
-    fn applied_f_e(out: &<Self::Family as Space>::Output) -> f64;
+    /// The applied f_e \[N\] (what the momentum observer integrates as its joint's force) at
+    /// the sample's state `x`.
+    fn applied_f_e(&self, x: &Self::State, out: &<Self::Family as Space>::Output) -> f64;
     /// The output's diagnostics.
     fn diagnostics(out: &mut <Self::Family as Space>::Output) -> &mut Diagnostics;
 }
@@ -218,7 +219,7 @@ impl ContactCascade for PaperLaws {
     fn force_set_point(r: &ReferenceSample) -> f64 {
         r.f_c.value
     }
-    fn d_e_set_point(r: &ReferenceSample) -> f64 {
+    fn d_e_set_point(&self, r: &ReferenceSample) -> f64 {
         r.d_e.value
     }
     fn shift_d_e(r: &mut ReferenceSample, dx: f64, dv: f64) {
@@ -228,7 +229,7 @@ impl ContactCascade for PaperLaws {
     fn position_error(x: &State, r: &ReferenceSample) -> [f64; 2] {
         [x[idx::X] - r.x.value, x[idx::Y] - r.y.value]
     }
-    fn d_e(x: &State) -> (f64, f64) {
+    fn d_e(&self, x: &State) -> (f64, f64) {
         (x[idx::D_E], x[idx::RATE + idx::D_E])
     }
 
@@ -313,7 +314,7 @@ impl ContactCascade for PaperLaws {
     fn position_saturated(out: &ControlOutput) -> bool {
         out.saturated[0] || out.saturated[1]
     }
-    fn applied_f_e(out: &ControlOutput) -> f64 {
+    fn applied_f_e(&self, _x: &State, out: &ControlOutput) -> f64 {
         out.input.f_e
     }
     fn diagnostics(out: &mut ControlOutput) -> &mut Diagnostics {

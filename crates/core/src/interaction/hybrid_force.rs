@@ -258,7 +258,7 @@ pub(crate) fn regulate<C: ContactCascade>(
             let vn = paper.normal_rate(x);
             let c = paper.d_e_axis_normal(x);
             let fx = if mode == ForceMode::Approach {
-                let (d_e, d_e_dot) = C::d_e(x);
+                let (d_e, d_e_dot) = paper.d_e(x);
                 let u = approach::joint_speed(g.approach_speed, vn - c * d_e_dot, c, d_e, g.approach_stroke);
                 g.damping * c * (u - d_e_dot)
             } else {

@@ -301,7 +301,7 @@ impl<C: ContactCascade> Controller<C::Family> for ObserverForce<C> {
         let x = C::state(m);
         self.observe(mem, t, x);
         let mut out = regulate(&self.paper, &self.gains.regulation(), &mut mem.regulation, t, x, mem.f_hat, r);
-        mem.f_e = C::applied_f_e(&out);
+        mem.f_e = self.paper.applied_f_e(x, &out);
         let d = C::diagnostics(&mut out);
         *d = Diagnostics { d_e_command: d.d_e_command, ..Self::diagnostics(mem) };
         out

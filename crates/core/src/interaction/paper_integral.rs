@@ -147,7 +147,7 @@ impl<C: ContactCascade> Controller<C::Family> for PaperIntegral<C> {
             for (z, e) in mem.z.as_mut().iter_mut().zip(e.as_ref()) {
                 *z = (*z + dt * e).clamp(-zmax, zmax);
             }
-            mem.z_arm += dt * (C::d_e(x).0 - C::d_e_set_point(r));
+            mem.z_arm += dt * (self.paper.d_e(x).0 - self.paper.d_e_set_point(r));
         }
         let p = &self.paper;
         let v_c = p.control_vector(x, r) - self.integral_force(mem);

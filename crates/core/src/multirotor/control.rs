@@ -75,6 +75,9 @@ pub struct ReferenceMr {
     pub joints: [Sample; MAX_JOINTS],
     /// f_c* \[N\]
     pub f_c: Sample,
+    /// d_e*: a shift of the effector's set point along the wall's inward normal \[m\] (0 from a
+    /// scenario; the admittance's shaped set point, [`super::interaction`]).
+    pub d_e: Sample,
 }
 
 /// What a control sample produces.
@@ -90,6 +93,8 @@ pub struct OutputMr {
     pub wrench: [f64; 6],
     /// Whether the allocation had to leave the least-squares thrusts (a rotor at its range).
     pub allocation_saturated: bool,
+    /// The interaction laws' estimates (NaN where the law has none).
+    pub diagnostics: crate::control::Diagnostics,
 }
 
 impl OutputMr {
@@ -158,11 +163,23 @@ impl Geometric {
     /// accelerating at `p_ddot` (inertial) and the joints at `qdd`: the negative of the arm's
     /// reaction on the base.
     pub fn arm_wrench(&self, x: &StateMr, p_ddot: &Vector3<f64>, qdd: &JointVector) -> Vector6<f64> {
+        self.arm_wrench_under(x, p_ddot, qdd, &Loads::zero())
+    }
+
+    /// [`Geometric::arm_wrench`] with external `loads` on the arm's bodies (the wall's expected
+    /// push on the effector, [`super::interaction`]).
+    pub fn arm_wrench_under(
+        &self,
+        x: &StateMr,
+        p_ddot: &Vector3<f64>,
+        qdd: &JointVector,
+        loads: &Loads,
+    ) -> Vector6<f64> {
         let s = body_state(x);
         let vb = s.v.fixed_rows::<3>(0).into_owned();
         let vb_dot = s.base.rotation.transpose() * p_ddot - s.omega().cross(&vb);
         let a0 = Vector6::new(vb_dot[0], vb_dot[1], vb_dot[2], 0.0, 0.0, 0.0);
-        -self.model.body.arm_reaction(&s, &a0, qdd, &Loads::zero()).wrench
+        -self.model.body.arm_reaction(&s, &a0, qdd, loads).wrench
     }
 
     /// The efforts that hold the arm still against gravity at the state's attitude and joints.
@@ -174,32 +191,46 @@ impl Geometric {
 
     /// The base wrench `[0, 0, f; M]` the law commands (module docs).
     pub fn base_wrench(&self, x: &StateMr, r: &ReferenceMr) -> Vector6<f64> {
-        let g = &self.gains;
-        let m = &self.model;
-        let rot = super::rotation(x);
-        let omega = super::body_rates(x);
-        let p = super::position(x);
-        let v = super::velocity(x);
-        let pd = Vector3::new(r.x.value, r.y.value, r.z.value);
-        let vd = Vector3::new(r.x.d1, r.y.d1, r.z.d1);
-        let ad = Vector3::new(r.x.d2, r.y.d2, r.z.d2);
-        let e3 = Vector3::z();
-        let base = m.body.body_inertia(0);
-        let (mass, arm) = if self.feed_forward {
+        let arm = if self.feed_forward {
             let mut qdd = JointVector::zeros();
             for (j, s) in r.joints.iter().enumerate() {
                 qdd[j] = s.d2;
             }
-            (base.mass, self.arm_wrench(x, &ad, &qdd))
+            self.arm_wrench(x, &Vector3::new(r.x.d2, r.y.d2, r.z.d2), &qdd)
         } else {
-            (m.body.total_mass(), Vector6::zeros())
+            Vector6::zeros()
         };
-        let f_arm = rot * arm.fixed_rows::<3>(0);
+        self.wrench_for(x, self.control_vector(x, r), &arm, r.yaw.value)
+    }
+
+    /// The control vector `F_d` without the arm's force: `-k_x e_x - k_v e_v - m g0 + m
+    /// p_ddot*` \[N\], inertial (`m` the base's mass with the feed-forward, the whole vehicle's
+    /// without).
+    pub fn control_vector(&self, x: &StateMr, r: &ReferenceMr) -> Vector3<f64> {
+        let g = &self.gains;
+        let m = &self.model;
+        let pd = Vector3::new(r.x.value, r.y.value, r.z.value);
+        let vd = Vector3::new(r.x.d1, r.y.d1, r.z.d1);
+        let ad = Vector3::new(r.x.d2, r.y.d2, r.z.d2);
+        let mass = if self.feed_forward { m.body.body_inertia(0).mass } else { m.body.total_mass() };
+        -(super::position(x) - pd) * g.kx - (super::velocity(x) - vd) * g.kv - m.body.gravity * mass + ad * mass
+    }
+
+    /// The base wrench `[0, 0, f; M]` for the control vector `v_c` (inertial), the wrench the
+    /// base must apply to the arm `arm = [f_arm; n_arm]` (base frame; zero for the plain law) and
+    /// the heading `yaw*`: `F_d = v_c + R f_arm`, `f = F_d . R e3`, `R_d` from `b3 = F_d / |F_d|`
+    /// and `b1*`, `M = -k_R e_R - k_W omega + omega x J omega + n_arm` (module docs).
+    pub fn wrench_for(&self, x: &StateMr, v_c: Vector3<f64>, arm: &Vector6<f64>, yaw: f64) -> Vector6<f64> {
+        let g = &self.gains;
+        let rot = super::rotation(x);
+        let omega = super::body_rates(x);
+        let e3 = Vector3::z();
+        let base = self.model.body.body_inertia(0);
+        let f_d = v_c + rot * arm.fixed_rows::<3>(0);
         let n_arm = arm.fixed_rows::<3>(3).into_owned();
-        let f_d = -(p - pd) * g.kx - (v - vd) * g.kv - m.body.gravity * mass + ad * mass + f_arm;
         let thrust = f_d.dot(&(rot * e3));
         let b3 = f_d.try_normalize(1e-9).unwrap_or(e3);
-        let (sy, cy) = libm::sincos(r.yaw.value);
+        let (sy, cy) = libm::sincos(yaw);
         let b1c = Vector3::new(cy, sy, 0.0);
         let b2 = b3.cross(&b1c).try_normalize(1e-9).unwrap_or(Vector3::y());
         let rd = Matrix3::from_columns(&[b2.cross(&b3), b2, b3]);
@@ -210,13 +241,18 @@ impl Geometric {
         Vector6::new(0.0, 0.0, thrust, moment[0], moment[1], moment[2])
     }
 
+    /// The thrusts for a base wrench (the allocation) in the input layout, and whether the
+    /// allocation left the least-squares solution.
+    pub fn allocate(&self, w: &Vector6<f64>) -> (InputMr, bool) {
+        let (t, sat) = self.allocation.allocate(w);
+        let mut u = [0.0; INPUTS];
+        u[..MAX_ROTORS].copy_from_slice(t.as_slice());
+        (u, sat)
+    }
+
     fn update(&self, x: &StateMr, r: &ReferenceMr) -> OutputMr {
         let w = self.base_wrench(x, r);
-        let (t, sat) = self.allocation.allocate(&w);
-        let mut u = [0.0; INPUTS];
-        for i in 0..MAX_ROTORS {
-            u[i] = t[i];
-        }
+        let (mut u, sat) = self.allocate(&w);
         let tg = self.gravity_efforts(x);
         let body = &self.model.body;
         let mass = body.crba(&body_state(x));
@@ -250,15 +286,29 @@ pub enum ShippedControllerMr {
     OpenLoop(InputMr),
     /// `geometric` / `geometric-ff`.
     Geometric(Geometric),
+    /// One of the six interaction laws on the geometric cascade ([`super::interaction`]).
+    Interaction(super::interaction::InteractionMr),
 }
 
 impl Controller<Multirotor> for ShippedControllerMr {
-    type Memory = ();
-    fn init(&self) {}
-    fn update(&self, _mem: &mut (), _t: f64, m: &MeasurementMr, r: &ReferenceMr) -> OutputMr {
+    type Memory = super::interaction::LawMemoryMr;
+    fn init(&self) -> super::interaction::LawMemoryMr {
+        match self {
+            ShippedControllerMr::Interaction(i) => i.init(),
+            _ => Default::default(),
+        }
+    }
+    fn update(
+        &self,
+        mem: &mut super::interaction::LawMemoryMr,
+        t: f64,
+        m: &MeasurementMr,
+        r: &ReferenceMr,
+    ) -> OutputMr {
         match self {
             ShippedControllerMr::OpenLoop(u) => OutputMr::from_command(*u),
             ShippedControllerMr::Geometric(g) => g.update(&m.state, r),
+            ShippedControllerMr::Interaction(i) => i.update(mem, t, m, r),
         }
     }
 }

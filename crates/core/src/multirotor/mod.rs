@@ -29,6 +29,7 @@
 
 pub mod control;
 pub mod family;
+pub mod interaction;
 pub mod model;
 pub mod rotors;
 

@@ -731,7 +731,7 @@ impl ContactCascade for Cascade3 {
     fn force_set_point(r: &ReferenceSample3) -> f64 {
         r.f_c.value
     }
-    fn d_e_set_point(r: &ReferenceSample3) -> f64 {
+    fn d_e_set_point(&self, r: &ReferenceSample3) -> f64 {
         r.d_e.value
     }
     fn shift_d_e(r: &mut ReferenceSample3, dx: f64, dv: f64) {
@@ -741,7 +741,7 @@ impl ContactCascade for Cascade3 {
     fn position_error(x: &State3, r: &ReferenceSample3) -> [f64; 3] {
         PositionLaw3::errors(x, r).0.into()
     }
-    fn d_e(x: &State3) -> (f64, f64) {
+    fn d_e(&self, x: &State3) -> (f64, f64) {
         (x[idx3::D_E], x[idx3::JOINT_RATES + 2])
     }
 
@@ -851,7 +851,7 @@ impl ContactCascade for Cascade3 {
     fn position_saturated(out: &ControlOutput3) -> bool {
         out.saturated[0] || out.saturated[1] || out.saturated[2]
     }
-    fn applied_f_e(out: &ControlOutput3) -> f64 {
+    fn applied_f_e(&self, _x: &State3, out: &ControlOutput3) -> f64 {
         out.input.f_e
     }
     fn diagnostics(out: &mut ControlOutput3) -> &mut Diagnostics {

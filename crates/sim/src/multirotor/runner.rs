@@ -44,6 +44,7 @@ impl ReferenceSignalMr for ReferenceMrSpec {
             yaw: self.yaw.signal().sample(t),
             joints,
             f_c: self.f_c.signal().sample(t),
+            d_e: Sample::default(),
         }
     }
 }

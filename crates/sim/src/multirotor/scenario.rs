@@ -159,6 +159,19 @@ pub enum ControllerMrName {
     Geometric,
     /// The same with the arm's reaction wrench fed forward.
     GeometricFf,
+    /// The interaction laws on the geometric cascade
+    /// ([`aeroarm_core::multirotor::interaction`]), the planar and 3-D names.
+    PaperIntegral,
+    #[allow(missing_docs)]
+    Impedance,
+    #[allow(missing_docs)]
+    EnergyTank,
+    #[allow(missing_docs)]
+    Admittance,
+    #[allow(missing_docs)]
+    HybridForce,
+    #[allow(missing_docs)]
+    ObserverForce,
 }
 
 impl ControllerMrName {
@@ -168,6 +181,12 @@ impl ControllerMrName {
             ControllerMrName::OpenLoop => "open-loop",
             ControllerMrName::Geometric => "geometric",
             ControllerMrName::GeometricFf => "geometric-ff",
+            ControllerMrName::PaperIntegral => "paper-integral",
+            ControllerMrName::Impedance => "impedance",
+            ControllerMrName::EnergyTank => "energy-tank",
+            ControllerMrName::Admittance => "admittance",
+            ControllerMrName::HybridForce => "hybrid-force",
+            ControllerMrName::ObserverForce => "observer-force",
         }
     }
 }
@@ -188,6 +207,22 @@ pub struct ControllerMrSection {
     pub kw: f64,
     pub kp_joint: f64,
     pub kd_joint: f64,
+    /// The interaction laws: the base law with the arm's reaction fed forward (default) or the
+    /// plain geometric law.
+    pub feed_forward: bool,
+    /// `[controller.integral]` (the planar and 3-D table and keys).
+    pub integral: aeroarm_core::interaction::IntegralGains,
+    /// `[controller.impedance]`.
+    pub impedance: aeroarm_core::interaction::ImpedanceGains,
+    /// `[controller.energy_tank]`.
+    pub energy_tank: aeroarm_core::interaction::EnergyTankGains,
+    /// `[controller.admittance]`.
+    pub admittance: aeroarm_core::interaction::AdmittanceGains,
+    /// `[controller.hybrid]`.
+    pub hybrid: aeroarm_core::interaction::HybridForceGains,
+    /// `[controller.observer]` (`wall_x`: the wall's offset along its inward normal, default
+    /// the scenario's).
+    pub observer: aeroarm_core::interaction::ObserverForceGains,
 }
 
 impl Default for ControllerMrSection {
@@ -203,6 +238,13 @@ impl Default for ControllerMrSection {
             kw: g.kw,
             kp_joint: g.kp_joint,
             kd_joint: g.kd_joint,
+            feed_forward: true,
+            integral: Default::default(),
+            impedance: Default::default(),
+            energy_tank: Default::default(),
+            admittance: Default::default(),
+            hybrid: Default::default(),
+            observer: Default::default(),
         }
     }
 }
@@ -356,6 +398,12 @@ impl ScenarioMr {
         ] {
             v.non_negative(key, x);
         }
+        k.integral.problems(&mut v.core("controller.integral"));
+        k.impedance.problems(&mut v.core("controller.impedance"));
+        k.energy_tank.problems(&mut v.core("controller.energy_tank"));
+        k.admittance.problems(&mut v.core("controller.admittance"));
+        k.hybrid.problems(&mut v.core("controller.hybrid"));
+        k.observer.problems(&mut v.core("controller.observer"));
         let r = &f.reference;
         for (name, s) in [("x", &r.x), ("y", &r.y), ("z", &r.z), ("yaw", &r.yaw), ("f_c", &r.f_c)] {
             if let Some(s) = s {
@@ -486,6 +534,7 @@ impl ScenarioMr {
             ControllerMrName::OpenLoop => ShippedControllerMr::OpenLoop(input),
             ControllerMrName::Geometric => ShippedControllerMr::Geometric(Geometric::new(gains, params, false)),
             ControllerMrName::GeometricFf => ShippedControllerMr::Geometric(Geometric::new(gains, params, true)),
+            law => interaction_law(law, k, Geometric::new(gains, params, k.feed_forward), &f.contact, &initial),
         };
         let or = |s: &Option<SignalSpec>, v0: f64| s.clone().unwrap_or(SignalSpec::Constant(v0));
         let reference = ReferenceMrSpec {
@@ -528,6 +577,37 @@ impl ScenarioMr {
     pub fn plant(&self) -> PlantMr {
         PlantMr { params: self.params, wall: self.wall }
     }
+}
+
+/// The interaction law `name` with its table from `[controller]`, on the geometric law `base`
+/// pushing on `wall` (its frame at t = 0; `observer.wall_x` unset: the wall's offset along its
+/// inward normal), the apparent mass taken at the initial state.
+fn interaction_law(
+    name: ControllerMrName,
+    k: &ControllerMrSection,
+    base: Geometric,
+    contact: &Contact3Section,
+    initial: &StateMr,
+) -> ShippedControllerMr {
+    use aeroarm_core::interaction::WallFrame;
+    use aeroarm_core::multirotor::interaction::{CascadeMr, InteractionMr, LawMr};
+    let frame = WallFrame::new(Vector3::from(contact.wall_normal), contact.point_at(0.0));
+    let kind = match name {
+        ControllerMrName::PaperIntegral => LawMr::PaperIntegral(k.integral),
+        ControllerMrName::Impedance => LawMr::Impedance(k.impedance),
+        ControllerMrName::EnergyTank => LawMr::EnergyTank(k.energy_tank),
+        ControllerMrName::Admittance => LawMr::Admittance(k.admittance),
+        ControllerMrName::HybridForce => LawMr::HybridForce(k.hybrid),
+        ControllerMrName::ObserverForce => {
+            let mut g = k.observer;
+            if g.wall_x.is_nan() {
+                g.wall_x = frame.offset;
+            }
+            LawMr::ObserverForce(g)
+        }
+        other => unreachable!("{other:?} is not an interaction law"),
+    };
+    ShippedControllerMr::Interaction(InteractionMr { kind, cascade: CascadeMr::new(base, frame, initial) })
 }
 
 /// The rotor table of a file: its `[[rotors]]` or its `layout`, validated.

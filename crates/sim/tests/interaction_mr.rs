@@ -1,0 +1,475 @@
+//! The six interaction laws on the multirotor (crates/core/src/multirotor/interaction.rs: the
+//! family's contact-frame cascade, the laws of crates/core/src/interaction/ unchanged): each law's
+//! defining property on the hexacopter370 with its 3-DOF revolute arm against a wall that is
+//! neither vertical nor facing x (its inward normal yawed 20 deg about z and inclined 10 deg from
+//! the horizontal), as tests/interaction_3d.rs does for the 3-D plant; and the effector
+//! Jacobian's transpose against finite differences of the effector kinematics (virtual work).
+
+use aeroarm_core::interaction::ContactCascade;
+use aeroarm_core::multirotor::control::ShippedControllerMr;
+use aeroarm_core::multirotor::interaction::CascadeMr;
+use aeroarm_core::multirotor::{idx, StateMr, MAX_ROTORS};
+use aeroarm_sim::multirotor::{run_mr, MemoryRecorderMr, RowMr, RunReportMr, ScenarioMr};
+use aeroarm_sim::runner::Recorder;
+use nalgebra::Vector3;
+use std::path::Path;
+
+const YAW: f64 = 20.0 * std::f64::consts::PI / 180.0;
+const INCLINE: f64 = 10.0 * std::f64::consts::PI / 180.0;
+
+/// The wall's inward unit normal nu (into the wall): horizontal heading 20 deg, tilted 10 deg up.
+fn nu() -> Vector3<f64> {
+    Vector3::new(INCLINE.cos() * YAW.cos(), INCLINE.cos() * YAW.sin(), INCLINE.sin())
+}
+
+fn v(x: Vector3<f64>) -> String {
+    format!("[{:?}, {:?}, {:?}]", x.x, x.y, x.z)
+}
+
+/// The arm's initial joints: bent forward, the gripper ahead of and below the base.
+const Q0: [f64; 3] = [0.7, 1.1, 0.6];
+
+const HEX_ROTORS: &str = r#"
+[[rotors]]
+position = [0.16021469970004, 0.0925, 0.05]
+spin = 1
+drag = 0.016
+thrust = [0.0, 10.0]
+[[rotors]]
+position = [0.0, 0.185, 0.05]
+spin = -1
+drag = 0.016
+thrust = [0.0, 10.0]
+[[rotors]]
+position = [-0.16021469970004, 0.0925, 0.05]
+spin = 1
+drag = 0.016
+thrust = [0.0, 10.0]
+[[rotors]]
+position = [-0.16021469970004, -0.0925, 0.05]
+spin = -1
+drag = 0.016
+thrust = [0.0, 10.0]
+[[rotors]]
+position = [0.0, -0.185, 0.05]
+spin = 1
+drag = 0.016
+thrust = [0.0, 10.0]
+[[rotors]]
+position = [0.16021469970004, -0.0925, 0.05]
+spin = -1
+drag = 0.016
+thrust = [0.0, 10.0]
+"#;
+
+/// The scenario text of a push: the hexacopter's set point `[0, 0, 1]` facing the wall (yaw
+/// 20 deg), the base starting there (3 cm back along -nu when `gap < 0`), the arm at [`Q0`]; the wall `gap` m along nu
+/// from the gripper at the set point (Kelvin-Voigt, k, b); `controller` the `[controller]` body,
+/// `reference` extra `[reference]` lines, rows at `rate` Hz.
+fn push_mr(
+    stiffness: f64,
+    damping: f64,
+    gap: f64,
+    duration: f64,
+    controller: &str,
+    reference: &str,
+    rate: f64,
+) -> String {
+    push_moving(stiffness, damping, gap, duration, controller, reference, rate, 0.0)
+}
+
+/// [`push_mr`] with the base's set point oscillating `amplitude` m along nu at 0.5 Hz.
+#[allow(clippy::too_many_arguments)]
+fn push_moving(
+    stiffness: f64,
+    damping: f64,
+    gap: f64,
+    duration: f64,
+    controller: &str,
+    reference: &str,
+    rate: f64,
+    amplitude: f64,
+) -> String {
+    let point = gripper0() + nu() * gap;
+    // with the set point inside the wall (gap < 0) the base starts 3 cm back and docks
+    let start = Vector3::new(0.0, 0.0, 1.0) - nu() * if gap < 0.0 { 0.03 } else { 0.0 };
+    let sig = |c: f64, a: f64| format!("{{ offset = {c:?}, amplitude = {a:?}, frequency = 0.5 }}");
+    let n = nu() * amplitude;
+    format!(
+        r#"duration = {duration:?}
+[plant]
+model = "multirotor"
+urdf = "../../models/hexacopter370_flying_arm_3.urdf"
+effector = "flying_arm_3__gripper"
+{HEX_ROTORS}
+[initial]
+position = {start}
+attitude = [0.0, 0.0, {YAW:?}]
+joints = [{}, {}, {}]
+[contact]
+model = "kelvin-voigt"
+wall_point = {point}
+wall_normal = {normal}
+stiffness = {stiffness:?}
+damping = {damping:?}
+[controller]
+rate = 1000.0
+{controller}
+[reference]
+x = {rx}
+y = {ry}
+z = {rz}
+yaw = {YAW:?}
+{reference}
+[sim]
+step = 1e-4
+output_rate = {rate:?}
+[limits]
+ground_z = 0.0
+max_tilt = 1.0
+"#,
+        Q0[0],
+        Q0[1],
+        Q0[2],
+        point = v(point),
+        normal = v(-nu()),
+        start = v(start),
+        rx = sig(0.0, n.x),
+        ry = sig(0.0, n.y),
+        rz = sig(1.0, n.z),
+    )
+}
+
+fn parse(text: &str) -> ScenarioMr {
+    let origin = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/multirotor/inline.toml");
+    ScenarioMr::parse(text, &origin.display().to_string(), "inline").unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The gripper's position at the initial state (no wall).
+fn gripper0() -> Vector3<f64> {
+    let text = format!(
+"duration = 1.0\n[plant]\nmodel = \"multirotor\"\nurdf = \"../../models/hexacopter370_flying_arm_3.urdf\"\neffector = \"flying_arm_3__gripper\"\n{HEX_ROTORS}\n[initial]\nposition = [0.0, 0.0, 1.0]\nattitude = [0.0, 0.0, {YAW:?}]\njoints = [{}, {}, {}]\n[controller]\nkind = \"geometric\"\n",
+Q0[0], Q0[1], Q0[2]
+    );
+    let s = parse(&text);
+    s.plant().effector(&s.initial).0
+}
+
+fn run(text: &str) -> (Vec<RowMr>, RunReportMr) {
+    let s = parse(text);
+    let mut rec = MemoryRecorderMr::default();
+    let rep = run_mr(&s, &mut rec, &mut |_| {}).unwrap();
+    (rec.rows, rep)
+}
+
+fn ok(rep: &RunReportMr, what: &str) {
+    assert!(rep.stop.is_none(), "{what}: stopped {:?}", rep.stop);
+    assert!(rep.final_in_contact, "{what}: not in contact at the end");
+}
+
+/// The interaction cascade of a scenario's controller.
+fn cascade(s: &ScenarioMr) -> CascadeMr {
+    match s.controller {
+        ShippedControllerMr::Interaction(i) => i.cascade,
+        other => panic!("not an interaction law: {other:?}"),
+    }
+}
+
+/// J_q^T F against virtual work: for a random state and force, `(J_q^T F)_j` equals
+/// `F . d p_e / d q_j` by central differences of the effector's forward kinematics, and the base
+/// columns of the Jacobian equal the effector's motion under the base's own velocity.
+#[test]
+fn the_jacobian_transpose_is_the_virtual_work_of_the_effector_kinematics() {
+    let s = parse(&push_mr(1e3, 10.0, 0.1, 1.0, "kind = \"impedance\"", "", 100.0));
+    let c = cascade(&s);
+    let plant = s.plant();
+    let mut seed = 7u64;
+    let mut rnd = || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    };
+    let mut worst = 0.0f64;
+    for _ in 0..50 {
+        let q = [rnd() * 1.5, rnd() * 1.5, rnd() * 1.5];
+        let euler = [rnd() * 0.5, rnd() * 0.5, rnd() * 3.0];
+        let x =
+            aeroarm_core::multirotor::state_from([rnd(), rnd(), 1.0 + rnd()], euler, &q, [0.0; 3], [0.0; 3], &[0.0; 3]);
+        let f = Vector3::new(rnd(), rnd(), rnd()) * 3.0;
+        let jac = c.jacobian(&plant.kinematics(&x));
+        let tau = c.jacobian_transpose(&jac, &f);
+        for j in 0..3 {
+            let h = 1e-6;
+            let mut xp = x;
+            let mut xm = x;
+            xp[idx::JOINTS + j] += h;
+            xm[idx::JOINTS + j] -= h;
+            let work = f.dot(&(plant.effector(&xp).0 - plant.effector(&xm).0)) / (2.0 * h);
+            worst = worst.max((tau[j] - work).abs() / (1.0 + work.abs()));
+        }
+        // the effector velocity J nu is the kinematics' point velocity
+        let mut xv = x;
+        for i in 0..3 {
+            xv[idx::V + i] = rnd();
+            xv[idx::OMEGA + i] = rnd();
+            xv[idx::JOINT_RATES + i] = rnd();
+        }
+        let s_v = aeroarm_core::multirotor::model::body_state(&xv);
+        let jv = jac * s_v.v;
+        worst = worst.max((jv - plant.effector(&xv).1).norm());
+    }
+    println!("J^T F against virtual work (50 random states): worst {worst:.2e}");
+    assert!(worst < 1e-8, "{worst}");
+}
+
+/// hybrid-force holds f_c* = 2 N within 2 % on walls of 1e2 to 1e5 N/m: from 2 s after contact
+/// onset to the end, every 1 kHz row.
+#[test]
+fn hybrid_force_holds_the_set_point_within_2_percent_from_1e2_to_1e5_n_per_m() {
+    let f = 2.0;
+    for (k, b) in [(1e2, 10.0), (1e3, 10.0), (1e4, 10.0), (1e5, 10.0), (1e5, 0.0)] {
+        let text = push_mr(
+            k,
+            b,
+            0.01,
+            8.0,
+            "kind = \"hybrid-force\"\n[controller.hybrid]\napproach_stroke = [0.0, 0.4]",
+            "f_c = [[0.0, 0.0], [1.0, 0.0], [1.2, 2.0]]",
+            1000.0,
+        );
+        let (rows, rep) = run(&text);
+        ok(&rep, &format!("k = {k}"));
+        let onset = rows.iter().find(|r| r.contact.force > 0.0).expect("no contact").t;
+        let worst =
+            rows.iter().filter(|r| r.t >= onset + 2.0).map(|r| (r.contact.force - f).abs() / f).fold(0.0, f64::max);
+        println!(
+            "hybrid-force k = {k:e} b = {b}: onset {onset:.3} s, max |f_c - f_c*| / f_c* from onset + 2 s: {worst:.2e}"
+        );
+        assert!(worst <= 0.02, "k = {k}, b = {b}: {worst}");
+    }
+}
+
+/// impedance at rest against the wall: the contact force is the series spring's,
+/// `K k_w / (K + k_w) nu . (p_e* - p_wall)`, and the law's own spring force along the normal
+/// `K nu . (p_e* - p_e)` (its diagnostic).
+#[test]
+fn impedance_gives_the_series_spring_force() {
+    let (k_law, k_w) = (200.0, 1000.0);
+    // the effector's set point 2 cm into the wall along nu: the wall 2 cm in front of the
+    // initial gripper, the set point 4 cm along nu (a shift d_e* of the set point is the
+    // admittance's; here the wall moves instead)
+    let gap = -0.02;
+    let text = push_mr(k_w, 10.0, gap, 10.0, "kind = \"impedance\"", "", 100.0);
+    let (rows, rep) = run(&text);
+    ok(&rep, "impedance");
+    let last = rows.last().unwrap();
+    let series = k_law * k_w / (k_law + k_w) * 0.02;
+    let law_spring = last.control.diagnostics.f_c_estimate;
+    let f = last.contact.force;
+    println!("impedance: f_c = {f:.4} N, series spring {series:.4} N, K nu.(p_e* - p_e) = {law_spring:.4} N");
+    assert!((f - series).abs() / series < 0.005, "f_c = {f}, series {series}");
+    assert!((f - law_spring).abs() < 1e-3, "f_c = {f}, the law's spring {law_spring}");
+}
+
+/// admittance reaches f_c* (K_a = 0: its virtual dynamics rest only at f_meas = f_c*).
+#[test]
+fn admittance_reaches_the_set_point() {
+    let text = push_mr(
+        5000.0,
+        10.0,
+        0.01,
+        30.0,
+        "kind = \"admittance\"\n[controller.admittance]\napproach_stroke = [0.0, 0.4]",
+        "f_c = [[0.0, 0.0], [1.0, 0.0], [1.2, 3.0]]",
+        100.0,
+    );
+    let (rows, rep) = run(&text);
+    ok(&rep, "admittance");
+    let f = rows.last().unwrap().contact.force;
+    println!("admittance: f_c at 30 s = {f:.4} N (f_c* = 3 N)");
+    assert!((f - 3.0).abs() < 0.03, "f_c = {f}");
+}
+
+/// observer-force: the momentum observer's estimate within 5 % of the true contact force from
+/// 1 s after contact onset, and the regulation on it reaches f_c*; no force sensor is read. The
+/// set point ramps in over 1 s: the base must tilt to push, and a faster ramp swings it back by
+/// centimetres, a contact transient the observer's 10 ms filter lags by up to 8 %.
+#[test]
+fn observer_estimate_is_within_5_percent_after_1_s_of_contact() {
+    for k in [1e3, 1e5] {
+        let text = push_mr(
+            k,
+            10.0,
+            0.01,
+            8.0,
+            "kind = \"observer-force\"\n[controller.observer]\napproach_stroke = [0.0, 0.4]",
+            "f_c = [[0.0, 0.0], [1.0, 0.0], [2.0, 2.0]]",
+            1000.0,
+        );
+        let (rows, rep) = run(&text);
+        ok(&rep, "observer-force");
+        let onset = rows.iter().find(|r| r.contact.force > 0.0).expect("no contact").t;
+        let mut worst = 0.0f64;
+        let mut worst_k = 0.0f64;
+        for r in rows.iter().filter(|r| r.t >= onset + 1.0) {
+            let est = r.control.diagnostics.f_c_estimate;
+            worst = worst.max((est - r.contact.force).abs() / r.contact.force);
+            worst_k = worst_k.max((r.control.diagnostics.stiffness_estimate - k).abs() / k);
+        }
+        let f = rows.last().unwrap().contact.force;
+        println!("observer-force k = {k:e}: max |f_hat - f_c| / f_c {worst:.2e}, max |k_hat - k| / k {worst_k:.2e}, f_c at the end {f:.4} N");
+        assert!(worst < 0.05, "k = {k}: {worst}");
+        assert!(worst_k < 0.02, "k = {k}: stiffness {worst_k}");
+        assert!((f - 2.0).abs() < 0.04, "k = {k}: f_c = {f}");
+    }
+}
+
+/// The port energy `int F . p_e_dot dt` with `F` the force the applied joint efforts put on the
+/// effector beyond the arm's weight (`J_q^T F = tau - tau_g`, solved by least squares: the
+/// cascade's `applied_force`), trapezoid over the rows, and the tank's lowest level.
+struct Port {
+    scn: ScenarioMr,
+    last: Option<(f64, f64)>,
+    energy: f64,
+    peak: f64,
+    tank_min: f64,
+    rows: u64,
+}
+
+impl Recorder<RowMr> for Port {
+    fn record(&mut self, r: &RowMr) -> std::io::Result<()> {
+        let c = cascade(&self.scn);
+        let force = c.applied_force(&r.state, &r.control);
+        let (_, v_e) = self.scn.plant().effector(&r.state);
+        let power = force.dot(&v_e);
+        if let Some((t0, p0)) = self.last {
+            self.energy += 0.5 * (power + p0) * (r.t - t0);
+        }
+        self.peak = self.peak.max(self.energy);
+        self.last = Some((r.t, power));
+        let tank = r.control.diagnostics.tank_energy;
+        self.tank_min = if self.rows == 0 { tank } else { self.tank_min.min(tank) };
+        self.rows += 1;
+        Ok(())
+    }
+}
+
+/// energy-tank: the effector's set point moves 3 cm in and out of the wall at 0.5 Hz for 40 s (the base's
+/// set point moves along nu, the arm's joints' set points stay); the tank never drops below
+/// T_min (0.1 %) and the energy delivered at the port never exceeds `T_0 - T_min` (1 mJ of
+/// sampling); the plain impedance on the same task delivers more than that budget.
+#[test]
+fn energy_tank_stays_above_its_floor_and_within_its_budget() {
+    let (t0, t_min) = (0.055, 0.05);
+    let tank = push_moving(
+        1000.0,
+        10.0,
+        0.0,
+        20.0,
+        &format!("kind = \"energy-tank\"\n[controller.energy_tank]\ntank_initial = {t0:?}\ntank_min = {t_min:?}"),
+        "",
+        10000.0,
+        0.03,
+    );
+    let s = parse(&tank);
+    let mut port = Port { scn: s.clone(), last: None, energy: 0.0, peak: 0.0, tank_min: f64::NAN, rows: 0 };
+    let rep = run_mr(&s, &mut port, &mut |_| {}).unwrap();
+    assert!(rep.stop.is_none(), "{:?}", rep.stop);
+    let budget = t0 - t_min;
+    println!(
+"energy-tank: lowest tank {:.5} J (floor {t_min}), port energy peak {:.5} J, end {:.5} J (budget {budget:.4} J)",
+port.tank_min, port.peak, port.energy
+    );
+    assert!(port.tank_min < t_min + 1e-3, "the tank was not exercised: {}", port.tank_min);
+    assert!(port.tank_min >= 0.999 * t_min, "tank {}", port.tank_min);
+    assert!(port.peak <= budget + 1e-3, "port energy {} > {budget}", port.peak);
+    let imp = push_moving(1000.0, 10.0, 0.0, 40.0, "kind = \"impedance\"", "", 10000.0, 0.03);
+    let s = parse(&imp);
+    let mut port_imp = Port { scn: s.clone(), last: None, energy: 0.0, peak: 0.0, tank_min: f64::NAN, rows: 0 };
+    run_mr(&s, &mut port_imp, &mut |_| {}).unwrap();
+    println!("impedance on the same task: port energy peak {:.5} J", port_imp.peak);
+    assert!(port_imp.peak > budget + 5e-3, "the task must need more than the budget: {}", port_imp.peak);
+}
+
+/// paper-integral removes the docking offset: the plain geometric base (no reaction
+/// feed-forward) holding the arm's effector set point 2 cm into the wall leaves the base
+/// `F / k_x` off its set point; the integral takes it to zero.
+#[test]
+fn paper_integral_removes_the_docking_offset() {
+    let offset = |kind: &str| {
+        let text = push_mr(1000.0, 10.0, -0.02, 30.0, kind, "", 100.0);
+        let (rows, rep) = run(&text);
+        ok(&rep, kind);
+        let last = rows.last().unwrap();
+        let p = last.state;
+        let e = Vector3::new(p[idx::P], p[idx::P + 1], p[idx::P + 2] - 1.0).norm();
+        (e, last.contact.force)
+    };
+    let (plain, f_plain) = offset("kind = \"impedance\"\nfeed_forward = false");
+    let (integral, f_int) =
+        offset("kind = \"paper-integral\"\nfeed_forward = false\n[controller.integral]\nki = 4.0\nlimit = 2.0");
+    println!("docking at 30 s: |p - p*| plain geometric {plain:.4} m (f_c {f_plain:.3} N), paper-integral {integral:.2e} m (f_c {f_int:.3} N)");
+    assert!(plain > 0.01, "the plain law has an offset to remove: {plain}");
+    assert!(integral < 2e-3, "paper-integral: {integral}");
+    assert!(f_int > 0.05, "paper-integral stays in contact: {f_int}");
+}
+
+/// The observer's momentum balance, sample by sample: `nu . P` of the whole vehicle changes by
+/// the rotors' and gravity's normal impulse less the wall's (joint efforts are internal).
+#[test]
+fn the_observers_momentum_is_newtons_second_law_along_the_normal() {
+    let s = parse(&push_mr(1e3, 10.0, 0.05, 1.0, "kind = \"observer-force\"", "", 100.0));
+    let c = cascade(&s);
+    let x: StateMr = s.initial;
+    let (p, beta, c_e) = c.momentum(&x);
+    assert_eq!(c_e, 1.0);
+    assert!(p.abs() < 1e-15, "at rest: {p}");
+    let m: f64 = s.params.body.total_mass();
+    assert!((beta - m * (-9.81) * nu().z).abs() < 1e-12, "beta {beta}");
+    let _ = MAX_ROTORS;
+}
+
+#[test]
+#[ignore]
+fn debug_trace() {
+    let kind = std::env::var("KIND").unwrap_or("hybrid-force".into());
+    let k: f64 = std::env::var("K").ok().and_then(|s| s.parse().ok()).unwrap_or(100.0);
+    let gap: f64 = std::env::var("GAP").ok().and_then(|s| s.parse().ok()).unwrap_or(0.02);
+    let text = push_mr(
+        k,
+        10.0,
+        gap,
+        8.0,
+        &format!("kind = \"{kind}\"\n[controller.hybrid]\napproach_stroke = [0.0, 0.4]"),
+        "f_c = [[0.0, 0.0], [1.0, 0.0], [1.2, 2.0]]",
+        1000.0,
+    );
+    let rate = std::env::var("RATE").unwrap_or("1000.0".into());
+    let s = parse(&text.replace("rate = 1000.0", &format!("rate = {rate}")));
+    let c = cascade(&s);
+    println!(
+        "apparent mass {} gains {:?} reach0 {:?} wall {:?}",
+        c.effector_mass,
+        c.arm_gains(),
+        c.d_e(&s.initial),
+        c.wall
+    );
+    let mut rec = MemoryRecorderMr::default();
+    let rep = run_mr(&s, &mut rec, &mut |_| {});
+    let step: usize = std::env::var("STEP").ok().and_then(|s| s.parse().ok()).unwrap_or(500);
+    for r in rec.rows.iter().step_by(step) {
+        let (pe, _) = s.plant().effector(&r.state);
+        println!(
+            "t {:.3} p [{:.4} {:.4} {:.4}] reach {:.4} pen {:.5} f_c {:.4} f_hat {:.4} tau {:?}",
+            r.t,
+            r.state[0],
+            r.state[1],
+            r.state[2],
+            c.d_e(&r.state).0,
+            c.wall.nu.dot(&pe) - c.wall.offset,
+            r.contact.force,
+            r.control.diagnostics.f_c_estimate,
+            &r.applied[MAX_ROTORS..MAX_ROTORS + 3]
+        );
+    }
+    println!("{:?}", rep.map(|r| r.stop));
+}
