@@ -428,48 +428,31 @@ fn the_observers_momentum_is_newtons_second_law_along_the_normal() {
     let _ = MAX_ROTORS;
 }
 
+/// The shipped interaction scenarios of the multirotor (scenarios/multirotor/): each runs to
+/// its end in contact with the force it asks for; the slide moves the gripper along the wall.
 #[test]
-#[ignore]
-fn debug_trace() {
-    let kind = std::env::var("KIND").unwrap_or("hybrid-force".into());
-    let k: f64 = std::env::var("K").ok().and_then(|s| s.parse().ok()).unwrap_or(100.0);
-    let gap: f64 = std::env::var("GAP").ok().and_then(|s| s.parse().ok()).unwrap_or(0.02);
-    let text = push_mr(
-        k,
-        10.0,
-        gap,
-        8.0,
-        &format!("kind = \"{kind}\"\n[controller.hybrid]\napproach_stroke = [0.0, 0.4]"),
-        "f_c = [[0.0, 0.0], [1.0, 0.0], [1.2, 2.0]]",
-        1000.0,
-    );
-    let rate = std::env::var("RATE").unwrap_or("1000.0".into());
-    let s = parse(&text.replace("rate = 1000.0", &format!("rate = {rate}")));
-    let c = cascade(&s);
-    println!(
-        "apparent mass {} gains {:?} reach0 {:?} wall {:?}",
-        c.effector_mass,
-        c.arm_gains(),
-        c.d_e(&s.initial),
-        c.wall
-    );
-    let mut rec = MemoryRecorderMr::default();
-    let rep = run_mr(&s, &mut rec, &mut |_| {});
-    let step: usize = std::env::var("STEP").ok().and_then(|s| s.parse().ok()).unwrap_or(500);
-    for r in rec.rows.iter().step_by(step) {
-        let (pe, _) = s.plant().effector(&r.state);
+fn the_shipped_interaction_scenarios_push_as_asked() {
+    for (file, f_star, tol) in
+        [("force_push.toml", 2.0, 0.02), ("push_slide.toml", 2.0, 0.02), ("quad_force_push_inclined.toml", 1.5, 0.05)]
+    {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/multirotor").join(file);
+        let s = ScenarioMr::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let mut rec = MemoryRecorderMr::default();
+        let rep = run_mr(&s, &mut rec, &mut |_| {}).unwrap();
+        ok(&rep, file);
+        let last = rec.rows.last().unwrap();
+        let first = rec.rows.first().unwrap();
+        let f = last.contact.force;
+        let m = &rep.metrics;
         println!(
-            "t {:.3} p [{:.4} {:.4} {:.4}] reach {:.4} pen {:.5} f_c {:.4} f_hat {:.4} tau {:?}",
-            r.t,
-            r.state[0],
-            r.state[1],
-            r.state[2],
-            c.d_e(&r.state).0,
-            c.wall.nu.dot(&pe) - c.wall.offset,
-            r.contact.force,
-            r.control.diagnostics.f_c_estimate,
-            &r.applied[MAX_ROTORS..MAX_ROTORS + 3]
+            "{file}: f_c at the end {f:.4} N (f_c* {f_star}), peak impact {:.3} N, max tilt {:.4} rad, gripper moved {:.4} m along y",
+            m.peak_impact_force,
+            m.max_tilt,
+            last.effector.y - first.effector.y
         );
+        assert!((f - f_star).abs() / f_star < tol, "{file}: f_c = {f}");
+        if file == "push_slide.toml" {
+            assert!(last.effector.y - first.effector.y > 0.15, "{file}: the gripper did not slide");
+        }
     }
-    println!("{:?}", rep.map(|r| r.stop));
 }
