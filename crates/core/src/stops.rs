@@ -25,9 +25,10 @@
 use crate::contact::{ContactLaw, NormalForceLaw};
 
 /// Which joints are against which end: two bits per joint j, bit `2 j` the lower end, bit
-/// `2 j + 1` the upper end (at most one of them set). `StopMode(0)`: every joint free.
+/// `2 j + 1` the upper end (at most one of them set), for up to 8 joints (the multirotor's
+/// [`crate::multirotor::MAX_JOINTS`]). `StopMode(0)`: every joint free.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub struct StopMode(pub u8);
+pub struct StopMode(pub u16);
 
 /// Which end of a stroke.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

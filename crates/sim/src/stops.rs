@@ -192,3 +192,29 @@ impl<L: NormalForceLaw> JointForced<19, 3> for crate::spatial::runner::HeldInput
         Self { input, ..*self }
     }
 }
+
+/// The multirotor's joints: revolute (the stop's `k` in N m/rad, its force a torque) or prismatic
+/// (N/m), every actuated joint (the unused ones carry no stroke).
+impl<L: NormalForceLaw> JointForced<{ aeroarm_core::multirotor::idx::N }, { aeroarm_core::multirotor::MAX_JOINTS }>
+    for crate::runner::Held<'_, aeroarm_core::family::Multirotor, L>
+{
+    #[inline]
+    fn joints(x: &aeroarm_core::multirotor::StateMr) -> ([f64; 8], [f64; 8]) {
+        use aeroarm_core::multirotor::idx::{JOINTS, JOINT_RATES};
+        let mut q = [0.0; 8];
+        let mut qd = [0.0; 8];
+        for j in 0..8 {
+            q[j] = x[JOINTS + j];
+            qd[j] = x[JOINT_RATES + j];
+        }
+        (q, qd)
+    }
+    #[inline]
+    fn with_joint_forces(&self, f: &[f64; 8]) -> Self {
+        let mut input = self.input;
+        for (u, f) in input[aeroarm_core::multirotor::MAX_ROTORS..].iter_mut().zip(f) {
+            *u += f;
+        }
+        Self { input, ..*self }
+    }
+}

@@ -8,7 +8,7 @@
 use aeroarm_core::interaction::ContactCascade;
 use aeroarm_core::multirotor::control::ShippedControllerMr;
 use aeroarm_core::multirotor::interaction::CascadeMr;
-use aeroarm_core::multirotor::{idx, StateMr, MAX_ROTORS};
+use aeroarm_core::multirotor::{idx, StateMr};
 use aeroarm_sim::multirotor::{run_mr, MemoryRecorderMr, RowMr, RunReportMr, ScenarioMr};
 use aeroarm_sim::runner::Recorder;
 use nalgebra::Vector3;
@@ -425,7 +425,6 @@ fn the_observers_momentum_is_newtons_second_law_along_the_normal() {
     assert!(p.abs() < 1e-15, "at rest: {p}");
     let m: f64 = s.params.body.total_mass();
     assert!((beta - m * (-9.81) * nu().z).abs() < 1e-12, "beta {beta}");
-    let _ = MAX_ROTORS;
 }
 
 /// The shipped interaction scenarios of the multirotor (scenarios/multirotor/): each runs to

@@ -22,7 +22,7 @@ use aeroarm_core::multirotor::model::PlantMr;
 use aeroarm_core::multirotor::{euler, idx, InputMr, LoadsMr, StateMr, INPUTS, MAX_JOINTS, MAX_ROTORS};
 use aeroarm_core::reference::Sample;
 use aeroarm_core::spatial::rotation::wrap_pi;
-use aeroarm_core::stops::StopMode;
+use aeroarm_core::stops::{JointStops, StopMode};
 use nalgebra::Vector3;
 
 /// The multirotor's references: base position, heading, a signal per joint, f_c*.
@@ -220,7 +220,7 @@ impl ScenarioMr {
             envelope: self.envelope,
             realism: Realism::default(),
             metrics_after: 0.0,
-            stops: None,
+            stops: self.stops,
         }
     }
 }
@@ -260,7 +260,7 @@ impl RunFamily for Multirotor {
     type Metrics = MetricsMr;
     type Monitor = MonitorMr;
     type Row = RowMr;
-    type Stops = ();
+    type Stops = JointStops<MAX_JOINTS>;
 
     #[inline]
     fn plant_at<L: NormalForceLaw>(plant: &PlantMr<L>, motion: Option<&Self::Motion>, t: f64) -> PlantMr<L> {
@@ -372,18 +372,25 @@ impl RunFamily for Multirotor {
             effector: plant.effector(x).0,
         }
     }
-    fn stop_mode_at(_stops: &(), _x: &StateMr) -> StopMode {
-        StopMode::default()
+    fn stop_mode_at(stops: &JointStops<MAX_JOINTS>, x: &StateMr) -> StopMode {
+        let (q, qd) = <Held<'_, Multirotor> as crate::stops::JointForced<{ idx::N }, MAX_JOINTS>>::joints(x);
+        stops.mode_at(&q, &qd)
     }
     fn advance<L: NormalForceLaw>(
         stepper: &mut Stepper,
         sys: &Held<'_, Self, L>,
-        _stops: Option<(&(), &mut StopMode)>,
+        stops: Option<(&JointStops<MAX_JOINTS>, &mut StopMode)>,
         (t0, t1): (f64, f64),
         x: &mut StateMr,
         mode: &mut bool,
         on_switch: &mut dyn FnMut(Switch<bool>),
     ) -> Result<Stats, IntegrationError> {
-        stepper.advance(sys, t0, t1, x, mode, on_switch)
+        match stops {
+            Some((stops, stop_mode)) => {
+                let sys = Held { ..*sys };
+                crate::stops::advance_with_stops(stepper, sys, stops, (t0, t1), x, mode, stop_mode, on_switch)
+            }
+            None => stepper.advance(sys, t0, t1, x, mode, on_switch),
+        }
     }
 }

@@ -85,9 +85,15 @@ pub struct PlantMrSection {
     /// The point in that link's frame \[m\].
     #[serde(default)]
     pub effector_offset: [f64; 3],
-    /// End stops at the URDF limits (not supported yet: must be false).
+    /// End stops at the URDF limits `lower`/`upper` (default false).
     #[serde(default)]
     pub joint_stops: bool,
+    /// The stops' stiffness k \[N m/rad or N/m\] (default [`STOP_STIFFNESS`]).
+    #[serde(default = "default_stop_stiffness")]
+    pub stop_stiffness: f64,
+    /// The stops' damping b \[N m s/rad or N s/m\] (default [`STOP_DAMPING`]).
+    #[serde(default = "default_stop_damping")]
+    pub stop_damping: f64,
     /// `"quad-x"` or `"hex-x"`: generate the rotor table.
     pub layout: Option<String>,
     /// The layout's arm length \[m\].
@@ -102,6 +108,22 @@ pub struct PlantMrSection {
 
 fn default_gravity() -> f64 {
     9.81
+}
+
+/// The default `stop_stiffness` \[N m/rad\]: 20 N m/rad holds the hexacopter's 1 N m joints
+/// within 0.05 rad past a limit, and keeps the stiffest stop mode (the 0.03 kg wrist, about
+/// 3e-5 kg m^2 about its joint: `sqrt(k / I)` ~ 800 rad/s) resolved by RK4 at 1e-4 s
+/// (`omega h = 0.08`).
+pub const STOP_STIFFNESS: f64 = 20.0;
+/// The default `stop_damping` \[N m s/rad\].
+pub const STOP_DAMPING: f64 = 0.01;
+
+fn default_stop_stiffness() -> f64 {
+    STOP_STIFFNESS
+}
+
+fn default_stop_damping() -> f64 {
+    STOP_DAMPING
 }
 
 /// One `[[rotors]]` table (the contract's).
@@ -309,6 +331,8 @@ pub struct ScenarioMr {
     pub wall: Plane,
     /// `[contact]` as written.
     pub contact: Contact3Section,
+    /// The joints' end stops at the URDF limits (`joint_stops = true`).
+    pub stops: Option<aeroarm_core::stops::JointStops<MAX_JOINTS>>,
     /// The controller.
     pub controller: ShippedControllerMr,
     /// `controller.kind`.
@@ -380,7 +404,8 @@ impl ScenarioMr {
         };
         v.positive("plant.gravity", f.plant.gravity);
         if f.plant.joint_stops {
-            v.fail("plant.joint_stops", "true", "false (end stops are not implemented for the multirotor yet)");
+            v.positive("plant.stop_stiffness", f.plant.stop_stiffness);
+            v.non_negative("plant.stop_damping", f.plant.stop_damping);
         }
         for (i, x) in f.plant.effector_offset.iter().enumerate() {
             v.finite(&format!("plant.effector_offset[{i}]"), *x);
@@ -546,6 +571,19 @@ impl ScenarioMr {
             f_c: or(&r.f_c, 0.0),
         };
         let mut warnings = Vec::new();
+        let stops = f.plant.joint_stops.then(|| {
+            let mut stroke = [None; MAX_JOINTS];
+            for (j, s) in stroke.iter_mut().enumerate().take(n) {
+                let (lo, hi) = (params.body.lower()[j], params.body.upper()[j]);
+                if lo.is_finite() && hi.is_finite() && lo < hi {
+                    *s = Some([lo, hi]);
+                }
+            }
+            if stroke.iter().all(Option::is_none) {
+                warnings.push("joint_stops = true but no actuated joint has finite URDF limits: no stops".into());
+            }
+            aeroarm_core::stops::JointStops::kelvin_voigt(stroke, f.plant.stop_stiffness, f.plant.stop_damping)
+        });
         let weight = params.body.total_mass() * f.plant.gravity;
         let max_thrust: f64 = rotors[..rotor_count].iter().map(|r| r.thrust.hi * r.axis[2].max(0.0)).sum();
         if k.kind != ControllerMrName::OpenLoop && max_thrust < weight {
@@ -561,6 +599,7 @@ impl ScenarioMr {
             params,
             wall,
             contact: f.contact.clone(),
+            stops,
             controller,
             controller_kind: k.kind,
             rate: k.rate,
