@@ -14,6 +14,9 @@
 //! - `[reference]` `x`, `y`, `z`, `yaw` (signals, default: the initial value) and
 //!   `[reference.joints]` a signal per joint by URDF name (default: its initial value); `f_c`.
 //! - `[limits]` `ground_z`, `max_tilt` as in 3-D.
+//! - The six interaction laws by their planar names with their tables (`[controller.hybrid]`
+//!   etc.) and `controller.feed_forward` ([`aeroarm_core::multirotor::interaction`]);
+//!   `[plant] stop_stiffness`, `stop_damping` for the contract's `joint_stops`.
 
 use crate::scenario::{
     parse_text, read_path, table_text, Family, FamilyScenario, KeyError, ScenarioError, SignalSpec, SimConfig,
