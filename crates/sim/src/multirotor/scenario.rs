@@ -14,6 +14,9 @@
 //! - `[reference]` `x`, `y`, `z`, `yaw` (signals, default: the initial value) and
 //!   `[reference.joints]` a signal per joint by URDF name (default: its initial value); `f_c`.
 //! - `[limits]` `ground_z`, `max_tilt` as in 3-D.
+//! - The six interaction laws by their planar names with their tables (`[controller.hybrid]`
+//!   etc.) and `controller.feed_forward` ([`aeroarm_core::multirotor::interaction`]);
+//!   `[plant] stop_stiffness`, `stop_damping` for the contract's `joint_stops`.
 
 use crate::scenario::{
     parse_text, read_path, table_text, Family, FamilyScenario, KeyError, ScenarioError, SignalSpec, SimConfig,
@@ -85,9 +88,15 @@ pub struct PlantMrSection {
     /// The point in that link's frame \[m\].
     #[serde(default)]
     pub effector_offset: [f64; 3],
-    /// End stops at the URDF limits (not supported yet: must be false).
+    /// End stops at the URDF limits `lower`/`upper` (default false).
     #[serde(default)]
     pub joint_stops: bool,
+    /// The stops' stiffness k \[N m/rad or N/m\] (default [`STOP_STIFFNESS`]).
+    #[serde(default = "default_stop_stiffness")]
+    pub stop_stiffness: f64,
+    /// The stops' damping b \[N m s/rad or N s/m\] (default [`STOP_DAMPING`]).
+    #[serde(default = "default_stop_damping")]
+    pub stop_damping: f64,
     /// `"quad-x"` or `"hex-x"`: generate the rotor table.
     pub layout: Option<String>,
     /// The layout's arm length \[m\].
@@ -102,6 +111,22 @@ pub struct PlantMrSection {
 
 fn default_gravity() -> f64 {
     9.81
+}
+
+/// The default `stop_stiffness` \[N m/rad\]: 20 N m/rad holds the hexacopter's 1 N m joints
+/// within 0.05 rad past a limit, and keeps the stiffest stop mode (the 0.03 kg wrist, about
+/// 3e-5 kg m^2 about its joint: `sqrt(k / I)` ~ 800 rad/s) resolved by RK4 at 1e-4 s
+/// (`omega h = 0.08`).
+pub const STOP_STIFFNESS: f64 = 20.0;
+/// The default `stop_damping` \[N m s/rad\].
+pub const STOP_DAMPING: f64 = 0.01;
+
+fn default_stop_stiffness() -> f64 {
+    STOP_STIFFNESS
+}
+
+fn default_stop_damping() -> f64 {
+    STOP_DAMPING
 }
 
 /// One `[[rotors]]` table (the contract's).
@@ -159,6 +184,19 @@ pub enum ControllerMrName {
     Geometric,
     /// The same with the arm's reaction wrench fed forward.
     GeometricFf,
+    /// The interaction laws on the geometric cascade
+    /// ([`aeroarm_core::multirotor::interaction`]), the planar and 3-D names.
+    PaperIntegral,
+    #[allow(missing_docs)]
+    Impedance,
+    #[allow(missing_docs)]
+    EnergyTank,
+    #[allow(missing_docs)]
+    Admittance,
+    #[allow(missing_docs)]
+    HybridForce,
+    #[allow(missing_docs)]
+    ObserverForce,
 }
 
 impl ControllerMrName {
@@ -168,6 +206,12 @@ impl ControllerMrName {
             ControllerMrName::OpenLoop => "open-loop",
             ControllerMrName::Geometric => "geometric",
             ControllerMrName::GeometricFf => "geometric-ff",
+            ControllerMrName::PaperIntegral => "paper-integral",
+            ControllerMrName::Impedance => "impedance",
+            ControllerMrName::EnergyTank => "energy-tank",
+            ControllerMrName::Admittance => "admittance",
+            ControllerMrName::HybridForce => "hybrid-force",
+            ControllerMrName::ObserverForce => "observer-force",
         }
     }
 }
@@ -188,6 +232,22 @@ pub struct ControllerMrSection {
     pub kw: f64,
     pub kp_joint: f64,
     pub kd_joint: f64,
+    /// The interaction laws: the base law with the arm's reaction fed forward (default) or the
+    /// plain geometric law.
+    pub feed_forward: bool,
+    /// `[controller.integral]` (the planar and 3-D table and keys).
+    pub integral: aeroarm_core::interaction::IntegralGains,
+    /// `[controller.impedance]`.
+    pub impedance: aeroarm_core::interaction::ImpedanceGains,
+    /// `[controller.energy_tank]`.
+    pub energy_tank: aeroarm_core::interaction::EnergyTankGains,
+    /// `[controller.admittance]`.
+    pub admittance: aeroarm_core::interaction::AdmittanceGains,
+    /// `[controller.hybrid]`.
+    pub hybrid: aeroarm_core::interaction::HybridForceGains,
+    /// `[controller.observer]` (`wall_x`: the wall's offset along its inward normal, default
+    /// the scenario's).
+    pub observer: aeroarm_core::interaction::ObserverForceGains,
 }
 
 impl Default for ControllerMrSection {
@@ -203,6 +263,13 @@ impl Default for ControllerMrSection {
             kw: g.kw,
             kp_joint: g.kp_joint,
             kd_joint: g.kd_joint,
+            feed_forward: true,
+            integral: Default::default(),
+            impedance: Default::default(),
+            energy_tank: Default::default(),
+            admittance: Default::default(),
+            hybrid: Default::default(),
+            observer: Default::default(),
         }
     }
 }
@@ -267,6 +334,8 @@ pub struct ScenarioMr {
     pub wall: Plane,
     /// `[contact]` as written.
     pub contact: Contact3Section,
+    /// The joints' end stops at the URDF limits (`joint_stops = true`).
+    pub stops: Option<aeroarm_core::stops::JointStops<MAX_JOINTS>>,
     /// The controller.
     pub controller: ShippedControllerMr,
     /// `controller.kind`.
@@ -338,7 +407,8 @@ impl ScenarioMr {
         };
         v.positive("plant.gravity", f.plant.gravity);
         if f.plant.joint_stops {
-            v.fail("plant.joint_stops", "true", "false (end stops are not implemented for the multirotor yet)");
+            v.positive("plant.stop_stiffness", f.plant.stop_stiffness);
+            v.non_negative("plant.stop_damping", f.plant.stop_damping);
         }
         for (i, x) in f.plant.effector_offset.iter().enumerate() {
             v.finite(&format!("plant.effector_offset[{i}]"), *x);
@@ -356,6 +426,12 @@ impl ScenarioMr {
         ] {
             v.non_negative(key, x);
         }
+        k.integral.problems(&mut v.core("controller.integral"));
+        k.impedance.problems(&mut v.core("controller.impedance"));
+        k.energy_tank.problems(&mut v.core("controller.energy_tank"));
+        k.admittance.problems(&mut v.core("controller.admittance"));
+        k.hybrid.problems(&mut v.core("controller.hybrid"));
+        k.observer.problems(&mut v.core("controller.observer"));
         let r = &f.reference;
         for (name, s) in [("x", &r.x), ("y", &r.y), ("z", &r.z), ("yaw", &r.yaw), ("f_c", &r.f_c)] {
             if let Some(s) = s {
@@ -486,6 +562,7 @@ impl ScenarioMr {
             ControllerMrName::OpenLoop => ShippedControllerMr::OpenLoop(input),
             ControllerMrName::Geometric => ShippedControllerMr::Geometric(Geometric::new(gains, params, false)),
             ControllerMrName::GeometricFf => ShippedControllerMr::Geometric(Geometric::new(gains, params, true)),
+            law => interaction_law(law, k, Geometric::new(gains, params, k.feed_forward), &f.contact, &initial),
         };
         let or = |s: &Option<SignalSpec>, v0: f64| s.clone().unwrap_or(SignalSpec::Constant(v0));
         let reference = ReferenceMrSpec {
@@ -497,6 +574,19 @@ impl ScenarioMr {
             f_c: or(&r.f_c, 0.0),
         };
         let mut warnings = Vec::new();
+        let stops = f.plant.joint_stops.then(|| {
+            let mut stroke = [None; MAX_JOINTS];
+            for (j, s) in stroke.iter_mut().enumerate().take(n) {
+                let (lo, hi) = (params.body.lower()[j], params.body.upper()[j]);
+                if lo.is_finite() && hi.is_finite() && lo < hi {
+                    *s = Some([lo, hi]);
+                }
+            }
+            if stroke.iter().all(Option::is_none) {
+                warnings.push("joint_stops = true but no actuated joint has finite URDF limits: no stops".into());
+            }
+            aeroarm_core::stops::JointStops::kelvin_voigt(stroke, f.plant.stop_stiffness, f.plant.stop_damping)
+        });
         let weight = params.body.total_mass() * f.plant.gravity;
         let max_thrust: f64 = rotors[..rotor_count].iter().map(|r| r.thrust.hi * r.axis[2].max(0.0)).sum();
         if k.kind != ControllerMrName::OpenLoop && max_thrust < weight {
@@ -512,6 +602,7 @@ impl ScenarioMr {
             params,
             wall,
             contact: f.contact.clone(),
+            stops,
             controller,
             controller_kind: k.kind,
             rate: k.rate,
@@ -528,6 +619,37 @@ impl ScenarioMr {
     pub fn plant(&self) -> PlantMr {
         PlantMr { params: self.params, wall: self.wall }
     }
+}
+
+/// The interaction law `name` with its table from `[controller]`, on the geometric law `base`
+/// pushing on `wall` (its frame at t = 0; `observer.wall_x` unset: the wall's offset along its
+/// inward normal), the apparent mass taken at the initial state.
+fn interaction_law(
+    name: ControllerMrName,
+    k: &ControllerMrSection,
+    base: Geometric,
+    contact: &Contact3Section,
+    initial: &StateMr,
+) -> ShippedControllerMr {
+    use aeroarm_core::interaction::WallFrame;
+    use aeroarm_core::multirotor::interaction::{CascadeMr, InteractionMr, LawMr};
+    let frame = WallFrame::new(Vector3::from(contact.wall_normal), contact.point_at(0.0));
+    let kind = match name {
+        ControllerMrName::PaperIntegral => LawMr::PaperIntegral(k.integral),
+        ControllerMrName::Impedance => LawMr::Impedance(k.impedance),
+        ControllerMrName::EnergyTank => LawMr::EnergyTank(k.energy_tank),
+        ControllerMrName::Admittance => LawMr::Admittance(k.admittance),
+        ControllerMrName::HybridForce => LawMr::HybridForce(k.hybrid),
+        ControllerMrName::ObserverForce => {
+            let mut g = k.observer;
+            if g.wall_x.is_nan() {
+                g.wall_x = frame.offset;
+            }
+            LawMr::ObserverForce(g)
+        }
+        other => unreachable!("{other:?} is not an interaction law"),
+    };
+    ShippedControllerMr::Interaction(InteractionMr { kind, cascade: CascadeMr::new(base, frame, initial) })
 }
 
 /// The rotor table of a file: its `[[rotors]]` or its `layout`, validated.
