@@ -4,12 +4,15 @@
 //! ## What is read
 //! `<robot>`'s `<link>` elements (`<inertial>`: `<origin xyz rpy>`, `<mass value>`, `<inertia
 //! ixx ixy ixz iyy iyz izz>`; `<visual>`: `<origin>`, `<geometry>` box, cylinder, sphere or mesh,
-//! kept for the viewers) and `<joint>` elements (`type`, `<origin xyz rpy>`, `<parent link>`,
+//! kept for the viewers; `<collision>` likewise, the viewers' stand-in for a mesh they cannot
+//! read) and `<joint>` elements (`type`, `<origin xyz rpy>`, `<parent link>`,
 //! `<child link>`, `<axis xyz>` (default `1 0 0`), `<limit effort lower upper>`, `<dynamics
 //! damping>`), with the defaults of the URDF specification (wiki.ros.org/urdf/XML). Everything
-//! else (`<collision>`, `<material>`, `<transmission>`, `<gazebo>`, friction, velocity limits,
-//! `<mimic>`, `<calibration>`, `<safety_controller>`) is ignored. `package://` mesh paths are kept
-//! as written (only a mesh's bounding box is ever drawn).
+//! else (`<material>`, `<transmission>`, `<gazebo>`, friction, velocity limits,
+//! `<mimic>`, `<calibration>`, `<safety_controller>`) is ignored. Mesh paths are kept as written;
+//! [`UrdfModel::mesh_path`] resolves them next to the URDF file and [`stl_bounds`] reads an STL
+//! file's bounding box (binary or ASCII), which is all a viewer draws of a mesh. A geometry with a
+//! negative size, a non-positive radius or a zero mesh scale is an error naming its line.
 //!
 //! The **actuated joints** are the non-fixed joints in the order they appear in the file (the
 //! contract's input and CSV order); a joint without `<limit>`, or a `continuous` one, has no end
@@ -94,7 +97,7 @@ pub enum Geometry {
         /// Radius \[m\].
         radius: f64,
     },
-    /// `<mesh filename scale>` (not read: viewers draw a box in its place).
+    /// `<mesh filename scale>` (viewers draw its bounding box: [`stl_bounds`]).
     Mesh {
         /// As written in the file.
         filename: String,
@@ -103,7 +106,7 @@ pub enum Geometry {
     },
 }
 
-/// One `<visual>` of a link.
+/// One `<visual>` (or `<collision>`) of a link.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Visual {
     /// The link's name.
@@ -129,6 +132,8 @@ pub struct UrdfModel {
     pub root: String,
     /// Every `<visual>`, in file order.
     pub visuals: Vec<Visual>,
+    /// Every `<collision>`, in file order (what a viewer draws for a mesh it cannot read).
+    pub collisions: Vec<Visual>,
     /// The file, for messages.
     pub file: String,
 }
@@ -146,6 +151,21 @@ impl UrdfModel {
                 message: format!("link `{name}` does not exist; the links are: {}", self.link_names.join(", ")),
             }),
         }
+    }
+
+    /// The file a mesh's `filename` names: `file://` and plain paths (relative ones next to the
+    /// URDF file), `package://NAME/REST` looked up as `REST` next to the URDF file and in its
+    /// parent directory (the common package layouts); `None` when no such file exists.
+    pub fn mesh_path(&self, filename: &str) -> Option<std::path::PathBuf> {
+        let dir = Path::new(&self.file).parent().unwrap_or(Path::new(""));
+        let candidates: Vec<std::path::PathBuf> = if let Some(rest) = filename.strip_prefix("package://") {
+            let rest = rest.split_once('/').map_or(rest, |(_, r)| r);
+            vec![dir.join(rest), dir.join("..").join(rest)]
+        } else {
+            let f = filename.strip_prefix("file://").unwrap_or(filename);
+            vec![dir.join(f)]
+        };
+        candidates.into_iter().find(|p| p.is_file())
     }
 
     /// The actuated index of joint `name`, if it is one.
@@ -265,6 +285,7 @@ pub fn parse(text: &str, source: &str) -> Result<UrdfModel, UrdfError> {
     let mut link_nodes = Vec::new();
     let mut link_index: HashMap<&str, usize> = HashMap::new();
     let mut visuals = Vec::new();
+    let mut collisions = Vec::new();
     let mut builder = TreeBuilder::new();
     for l in robot.children().filter(|c| c.is_element() && c.tag_name().name() == "link") {
         let d = describe(l);
@@ -294,9 +315,14 @@ pub fn parse(text: &str, source: &str) -> Result<UrdfModel, UrdfError> {
                 Some(Inertia::from_urdf(mass, &o, &tensor))
             }
         };
-        for v in l.children().filter(|c| c.is_element() && c.tag_name().name() == "visual") {
+        for v in l.children().filter(|c| c.is_element()) {
+            let list = match v.tag_name().name() {
+                "visual" => &mut visuals,
+                "collision" => &mut collisions,
+                _ => continue,
+            };
             if let Some(geometry) = geometry(&cx, &d, v)? {
-                visuals.push(Visual { link: lname.to_string(), origin: origin(&cx, &d, v)?, geometry });
+                list.push(Visual { link: lname.to_string(), origin: origin(&cx, &d, v)?, geometry });
             }
         }
         let idx = builder.add_link(inertia).map_err(|e| cx.err(l, d.clone(), e.to_string()))?;
@@ -474,23 +500,48 @@ pub fn parse(text: &str, source: &str) -> Result<UrdfModel, UrdfError> {
         cx.err(node, element, message)
     })?;
     let root = link_names[multibody.root_link()].clone();
-    Ok(UrdfModel { name, multibody, joint_names, link_names, root, visuals, file: source.to_string() })
+    Ok(UrdfModel { name, multibody, joint_names, link_names, root, visuals, collisions, file: source.to_string() })
 }
 
 fn geometry(cx: &Ctx, owner: &str, visual: roxmltree::Node) -> Result<Option<Geometry>, UrdfError> {
     let Some(g) = child(visual, "geometry") else { return Ok(None) };
     let Some(s) = g.children().find(|c| c.is_element()) else { return Ok(None) };
+    let bad = |what: &str| {
+        let attrs: Vec<String> = s.attributes().map(|a| format!(" {}=\"{}\"", a.name(), a.value())).collect();
+        Err(cx.err(s, owner.to_string(), format!("<{}{}>: {what}", s.tag_name().name(), attrs.concat())))
+    };
     Ok(Some(match s.tag_name().name() {
-        "box" => Geometry::Box { size: Vector3::from(numbers::<3>(cx, owner, s, "size", None)?) },
-        "cylinder" => Geometry::Cylinder {
-            radius: number(cx, owner, s, "radius", None)?,
-            length: number(cx, owner, s, "length", None)?,
-        },
-        "sphere" => Geometry::Sphere { radius: number(cx, owner, s, "radius", None)? },
-        "mesh" => Geometry::Mesh {
-            filename: s.attribute("filename").unwrap_or("").to_string(),
-            scale: Vector3::from(numbers::<3>(cx, owner, s, "scale", Some([1.0; 3]))?),
-        },
+        "box" => {
+            let size = numbers::<3>(cx, owner, s, "size", None)?;
+            if size.iter().any(|v| *v < 0.0) {
+                return bad("the sizes must be >= 0 m");
+            }
+            Geometry::Box { size: Vector3::from(size) }
+        }
+        "cylinder" => {
+            let (radius, length) = (number(cx, owner, s, "radius", None)?, number(cx, owner, s, "length", None)?);
+            if radius <= 0.0 || length < 0.0 {
+                return bad("the radius must be > 0 m and the length >= 0 m");
+            }
+            Geometry::Cylinder { radius, length }
+        }
+        "sphere" => {
+            let radius = number(cx, owner, s, "radius", None)?;
+            if radius <= 0.0 {
+                return bad("the radius must be > 0 m");
+            }
+            Geometry::Sphere { radius }
+        }
+        "mesh" => {
+            let Some(filename) = s.attribute("filename").filter(|f| !f.is_empty()) else {
+                return bad("needs the attribute `filename`");
+            };
+            let scale = numbers::<3>(cx, owner, s, "scale", Some([1.0; 3]))?;
+            if scale.contains(&0.0) {
+                return bad("the scale must be non-zero");
+            }
+            Geometry::Mesh { filename: filename.to_string(), scale: Vector3::from(scale) }
+        }
         other => {
             return Err(cx.err(
                 s,
@@ -499,4 +550,48 @@ fn geometry(cx: &Ctx, owner: &str, visual: roxmltree::Node) -> Result<Option<Geo
             ))
         }
     }))
+}
+
+/// The bounding box `(lo, hi)` \[file units\] of the STL file at `path`, binary or ASCII (a file
+/// whose size is `84 + 50 n` for the count `n` in its header is binary, whatever its first
+/// bytes; otherwise the `vertex x y z` lines of the ASCII form). The error says what is wrong.
+pub fn stl_bounds(path: &Path) -> Result<([f64; 3], [f64; 3]), String> {
+    let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    let mut add = |p: [f64; 3]| {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    };
+    let count = (bytes.len() >= 84).then(|| u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize);
+    if let Some(n) = count.filter(|n| n.checked_mul(50).and_then(|b| b.checked_add(84)) == Some(bytes.len())) {
+        for t in 0..n {
+            for v in 0..3 {
+                let o = 84 + 50 * t + 12 + 12 * v;
+                let f =
+                    |k: usize| f32::from_le_bytes(bytes[o + 4 * k..o + 4 * k + 4].try_into().expect("4 bytes")) as f64;
+                add([f(0), f(1), f(2)]);
+            }
+        }
+    } else {
+        let text = std::str::from_utf8(&bytes)
+            .map_err(|_| format!("{}: neither a binary STL (size 84 + 50 n) nor ASCII text", path.display()))?;
+        for (k, line) in text.lines().enumerate() {
+            let mut w = line.split_whitespace();
+            if w.next() != Some("vertex") {
+                continue;
+            }
+            let v: Vec<f64> = w.filter_map(|x| x.parse().ok()).collect();
+            if v.len() != 3 || !v.iter().all(|x| x.is_finite()) {
+                return Err(format!("{}:{}: `vertex` needs three finite numbers", path.display(), k + 1));
+            }
+            add([v[0], v[1], v[2]]);
+        }
+    }
+    if !lo[0].is_finite() || !(0..3).all(|k| lo[k].is_finite() && hi[k].is_finite()) {
+        return Err(format!("{}: no finite vertex (an empty or unreadable STL file)", path.display()));
+    }
+    Ok((lo, hi))
 }

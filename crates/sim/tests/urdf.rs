@@ -217,3 +217,128 @@ fn file_order_is_the_actuated_order_even_when_children_come_first() {
     assert_eq!(m.multibody.parent(0), 2, "j_tip's body hangs on j1's body");
     assert_eq!(m.multibody.parent(1), 0);
 }
+
+/// `GOOD` with link `a`'s `<inertial>` followed by `extra` (on line 7).
+fn with_geometry(extra: &str) -> String {
+    GOOD.replacen(
+        r#"iyy="0.01" iyz="0" izz="0.01"/></inertial>"#,
+        &format!("iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/></inertial>\n{extra}"),
+        1,
+    )
+}
+
+#[test]
+fn visual_and_collision_geometry_each_primitive_and_a_mesh() {
+    use aeroarm_sim::urdf::Geometry;
+    let t = with_geometry(
+        r#"<visual><origin xyz="0.1 0 0" rpy="0 1.5707963267948966 0"/><geometry><box size="0.2 0.03 0.01"/></geometry></visual>
+<visual><geometry><cylinder radius="0.02" length="0.1"/></geometry></visual>
+<visual><geometry><sphere radius="0.015"/></geometry></visual>
+<visual><geometry><mesh filename="package://robot/meshes/link.stl" scale="0.001 0.001 0.001"/></geometry></visual>
+<collision><geometry><box size="0.2 0.04 0.02"/></geometry></collision>"#,
+    );
+    let m = parse(&t, "test.urdf").unwrap();
+    assert_eq!(m.visuals.len(), 4);
+    assert!(m.visuals.iter().all(|v| v.link == "a"));
+    assert_eq!(m.visuals[0].geometry, Geometry::Box { size: nalgebra::Vector3::new(0.2, 0.03, 0.01) });
+    assert_eq!(m.visuals[0].origin.translation, nalgebra::Vector3::new(0.1, 0.0, 0.0));
+    // rpy (0, pi/2, 0): the visual's x axis is the link's -z
+    assert!((m.visuals[0].origin.rotation * nalgebra::Vector3::x() + nalgebra::Vector3::z()).norm() < 1e-12);
+    assert_eq!(m.visuals[1].geometry, Geometry::Cylinder { radius: 0.02, length: 0.1 });
+    assert_eq!(m.visuals[2].geometry, Geometry::Sphere { radius: 0.015 });
+    assert_eq!(
+        m.visuals[3].geometry,
+        Geometry::Mesh { filename: "package://robot/meshes/link.stl".into(), scale: nalgebra::Vector3::repeat(0.001) }
+    );
+    assert_eq!(m.collisions.len(), 1);
+    assert_eq!(m.collisions[0].geometry, Geometry::Box { size: nalgebra::Vector3::new(0.2, 0.04, 0.02) });
+    // the mesh is not next to "test.urdf": unresolved
+    assert_eq!(m.mesh_path("package://robot/meshes/link.stl"), None);
+}
+
+#[test]
+fn bad_geometry_values_name_line_and_element() {
+    for (g, words) in [
+        (r#"<box size="0.1 -0.2 0.1"/>"#, &["<box size=\"0.1 -0.2 0.1\">", ">= 0"][..]),
+        (r#"<box size="0.1 0.2"/>"#, &["expected 3 finite number(s)"][..]),
+        (r#"<cylinder radius="0" length="0.1"/>"#, &["<cylinder", "radius must be > 0"][..]),
+        (r#"<cylinder radius="0.1"/>"#, &["needs the attribute `length`"][..]),
+        (r#"<sphere radius="-1"/>"#, &["<sphere radius=\"-1\">", "> 0"][..]),
+        (r#"<sphere radius="nan"/>"#, &["finite"][..]),
+        (r#"<mesh/>"#, &["<mesh>", "`filename`"][..]),
+        (r#"<mesh filename="m.stl" scale="1 0 1"/>"#, &["scale must be non-zero"][..]),
+        (r#"<capsule radius="1" length="1"/>"#, &["unknown geometry <capsule>"][..]),
+    ] {
+        for tag in ["visual", "collision"] {
+            let t = with_geometry(&format!("<{tag}><geometry>{g}</geometry></{tag}>"));
+            check(&err(&t), 7, r#"<link name="a">"#, words);
+        }
+    }
+}
+
+#[test]
+fn stl_bounds_binary_and_ascii_and_a_mesh_next_to_the_urdf() {
+    use aeroarm_sim::urdf::stl_bounds;
+    let dir = TempDir(std::env::temp_dir().join(format!("aeroarm-urdf-stl-{}", std::process::id())));
+    std::fs::create_dir_all(dir.path()).unwrap();
+    let tris: [[[f32; 3]; 3]; 2] =
+        [[[0.0, -1.0, 0.5], [2.0, 0.0, 0.5], [0.0, 3.0, -0.25]], [[-1.5, 0.0, 0.0], [0.0, 0.0, 1.0], [0.1, 0.2, 0.3]]];
+    // binary: 80-byte header starting with "solid" (as some exporters write), count, 50 bytes each
+    let mut bin = b"solid but binary".to_vec();
+    bin.resize(80, b' ');
+    bin.extend(2u32.to_le_bytes());
+    for t in &tris {
+        bin.extend([0u8; 12]);
+        for v in t {
+            for x in v {
+                bin.extend(x.to_le_bytes());
+            }
+        }
+        bin.extend([0u8; 2]);
+    }
+    std::fs::write(dir.path().join("b.stl"), &bin).unwrap();
+    let want = ([-1.5, -1.0, -0.25], [2.0, 3.0, 1.0]);
+    assert_eq!(stl_bounds(&dir.path().join("b.stl")).unwrap(), want);
+    let mut ascii = String::from("solid t\n");
+    for t in &tris {
+        ascii.push_str("facet normal 0 0 1\n outer loop\n");
+        for v in t {
+            ascii.push_str(&format!("  vertex {} {} {}\n", v[0], v[1], v[2]));
+        }
+        ascii.push_str(" endloop\nendfacet\n");
+    }
+    ascii.push_str("endsolid t\n");
+    std::fs::write(dir.path().join("a.stl"), &ascii).unwrap();
+    assert_eq!(stl_bounds(&dir.path().join("a.stl")).unwrap(), want);
+    std::fs::write(dir.path().join("bad.stl"), "solid t\n vertex 1 2\n").unwrap();
+    let e = stl_bounds(&dir.path().join("bad.stl")).unwrap_err();
+    assert!(e.contains("bad.stl:2") && e.contains("three finite numbers"), "{e}");
+    let e = stl_bounds(&dir.path().join("empty.stl")).unwrap_err();
+    assert!(e.contains("empty.stl"), "{e}");
+    // a URDF beside a meshes/ directory finds its package:// and relative meshes
+    std::fs::create_dir(dir.path().join("meshes")).unwrap();
+    std::fs::copy(dir.path().join("b.stl"), dir.path().join("meshes/b.stl")).unwrap();
+    let urdf = dir.path().join("r.urdf");
+    std::fs::write(
+        &urdf,
+        with_geometry(r#"<visual><geometry><mesh filename="package://r/meshes/b.stl"/></geometry></visual>"#),
+    )
+    .unwrap();
+    let m = load(&urdf).unwrap();
+    assert_eq!(m.mesh_path("package://r/meshes/b.stl").unwrap(), dir.path().join("meshes/b.stl"));
+    assert_eq!(m.mesh_path("meshes/b.stl").unwrap(), dir.path().join("meshes/b.stl"));
+    assert_eq!(m.mesh_path("meshes/none.stl"), None);
+}
+
+/// A directory removed when dropped.
+struct TempDir(std::path::PathBuf);
+impl TempDir {
+    fn path(&self) -> &Path {
+        &self.0
+    }
+}
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
