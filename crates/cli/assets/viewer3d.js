@@ -1,5 +1,5 @@
-/* aeroarm 3-D viewer: animates one run of the 3-D ducted-fan aerial manipulator
- * (scenario-contract-3d.md) on a <canvas> under an orbit camera (drag: orbit, wheel: zoom,
+/* aeroarm 3-D viewer: animates one run of a 3-D aerial manipulator (the ducted fan of
+ * scenario-contract-3d.md, or a URDF multirotor of scenario-contract-multirotor.md) on a <canvas> under an orbit camera (drag: orbit, wheel: zoom,
  * double-click: reset), with play/pause, speed, a time scrubber and time-series plots whose cursor
  * follows the animation.
  *
@@ -14,13 +14,17 @@
  * vehicle is known here:
  *  - frames: null (world) or {o: point, rot}: rot null (identity), {rpy: [c, c, c]}
  *    (R = Rz(yaw) Ry(pitch) Rx(roll)), {normal: [c, c, c]} (the wall basis of a normal) or
- *    {of: k} (the axes of frame k); a channel c is a column name or a number;
+ *    {of: k} (the axes of frame k) or {joint: {of, m, axis, q}} (R_of m rot(axis, q): a URDF
+ *    joint, chained parent first); a channel c is a column name or a number;
  *  - points [f, x, y, z] or [f, x, y, z, [[channel, dx, dy, dz], ...]]: (x, y, z) plus each
  *    channel's value times its direction, in frame f's axes, placed by the frame;
  *  - items {k: path | dot | arrow | text | trace, layer: ground | wall | body, when?, name?,
  *    fill?, stroke?, lw?, dash?};
  *  - depth: ground items first, body items far to near (dots a little nearer, DOT_BIAS), the
  *    wall before the body when the camera is on its free side, after it otherwise.
+ *  - optional plots [{title, scale?, unwrap?, series: [[column, colour, label], ...]}] and hud
+ *    [{label, cols, scale?, digits?, unit?}] replace the ducted fan's (a multirotor's joints
+ *    and rotors are named by its URDF); bodies (the solids by link) are data for tests.
  * Channels are interpolated at the animation time (angles along the shorter arc, contact from
  * the nearer row).
  */
@@ -106,6 +110,18 @@
   const norm = (a) => Math.sqrt(dot(a, a));
   const IDENTITY = [[1, 0, 0], [0, 1, 0], [0, 0, 1]];
   const NANM = [[NaN, NaN, NaN], [NaN, NaN, NaN], [NaN, NaN, NaN]];
+  const mulM = (a, b) => [0, 1, 2].map((i) => [0, 1, 2].map((j) => a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j]));
+
+  /** Rotation by angle q about the unit axis (Rodrigues; rot_axis in orbit.rs). */
+  function rotAxis(a, q) {
+    const s = Math.sin(q), c = Math.cos(q), t = 1 - c;
+    const [x, y, z] = a;
+    return [
+      [c + t * x * x, t * x * y - s * z, t * x * z + s * y],
+      [t * x * y + s * z, c + t * y * y, t * y * z - s * x],
+      [t * x * z - s * y, t * y * z + s * x, c + t * z * z],
+    ];
+  }
 
   /** Columns t1, t2, n/|n| (t1 = a x n / |.|, a = e_z unless |n_z| > 0.9, then e_x; t2 = n x t1). */
   function wallBasis(nv) {
@@ -148,6 +164,7 @@
       if (r && r.rpy) m = rotZYX(get(r.rpy[0]), get(r.rpy[1]), get(r.rpy[2]));
       else if (r && r.normal) m = wallBasis([get(r.normal[0]), get(r.normal[1]), get(r.normal[2])]) || NANM;
       else if (r && typeof r.of === 'number') m = out[r.of] ? out[r.of].m : IDENTITY;
+      else if (r && r.joint) m = mulM(out[r.joint.of] ? out[r.joint.of].m : IDENTITY, mulM(r.joint.m, rotAxis(r.joint.axis, get(r.joint.q))));
       out.push({ o, m });
     }
     return out;
@@ -313,11 +330,12 @@
     // HUD, top left
     const g = s.get;
     const deg = 180 / Math.PI;
+    const hud = run.scene.hud || [{ label: 'd_m, d_l, d_e', cols: ['d_m', 'd_l', 'd_e'], scale: 1000, digits: 1, unit: ' mm' }];
     const lines = [
       't = ' + fmt(s.t, 2) + ' s',
       'p = (' + fmt(g('x'), 3) + ', ' + fmt(g('y'), 3) + ', ' + fmt(g('z'), 3) + ') m',
       'roll, pitch, yaw = (' + fmt(g('roll') * deg, 1) + ', ' + fmt(g('pitch') * deg, 1) + ', ' + fmt(g('yaw') * deg, 1) + ')\u00b0',
-      'd_m, d_l, d_e = (' + fmt(g('d_m') * 1000, 1) + ', ' + fmt(g('d_l') * 1000, 1) + ', ' + fmt(g('d_e') * 1000, 1) + ') mm',
+      ...hud.map((h) => h.label + ' = (' + h.cols.map((c) => fmt(g(c) * (h.scale || 1), h.digits === undefined ? 3 : h.digits)).join(', ') + ')' + (h.unit || '')),
       'f_c = ' + fmt(g('f_c'), 3) + ' N' + (g('contact') > 0.5 ? '  (in contact)' : ''),
     ];
     ctx.font = '12px ui-monospace, Menlo, Consolas, monospace';
@@ -450,7 +468,7 @@
     const reset = el('button', { class: 'aa-reset', type: 'button', title: 'reset the view (double-click)' }, bar);
     reset.textContent = 'Reset view';
     const plotsWrap = el('div', { class: 'aa-plots' }, root);
-    const plots = plotCanvases(plotsWrap, PLOTS);
+    const plots = plotCanvases(plotsWrap, run.scene.plots || PLOTS);
 
     const state = { time: run.t0, playing: false, dpr: 1, frames: 0, dirty: true, lastWall: null, sample: null, cam: null, res: null, drag: null };
 
@@ -564,6 +582,7 @@
         const g = state.sample.get;
         const o = { t: state.sample.t, row: state.sample.i, contact: g('contact') > 0.5 };
         for (const k of ['x', 'y', 'z', 'roll', 'pitch', 'yaw', 'd_m', 'd_l', 'd_e', 'f_c', 'x_e', 'y_e', 'z_e']) o[k] = g(k);
+        for (const h of run.scene.hud || []) for (const k of h.cols) o[k] = g(k);
         return o;
       },
       /** The camera (a copy) and setting it ({azimuth, elevation, distance, target}). */

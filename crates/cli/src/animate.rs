@@ -17,7 +17,8 @@
 //! whatever the run's length and a short window of a long run keeps its full time resolution.
 
 use crate::view::{
-    load_run_3d, load_run_rows, run_data, scene_of, view_error, view_required, RunData, ViewError, VIEW_COLUMNS,
+    load_run_3d, load_run_rows, run_data, scene_of, view_error, view_required, RunData, RunMrView, ViewError,
+    VIEW_COLUMNS,
 };
 use aeroarm_io::Col;
 use aeroarm_plot::data3d::{read_info, Run3, VIEW_COLUMNS_3D};
@@ -346,6 +347,44 @@ impl Animated for Run3 {
     }
 }
 
+/// A multirotor run: the 3-D run's GIF (the same camera, scene drawing and time bar) of the
+/// scene drawn from its URDF.
+impl Animated for RunMrView {
+    type Scene = (Scene3, f64, f64);
+    const EXTRA_COLORS: &'static [Rgb] = <Run3 as Animated>::EXTRA_COLORS;
+    fn times(&self) -> &[f64] {
+        Animated::times(&self.run.run)
+    }
+    fn contact(&self) -> Option<Cow<'_, [f64]>> {
+        Animated::contact(&self.run.run)
+    }
+    fn load_whole(dir: &Path) -> Result<Self, ViewError> {
+        RunMrView::load(dir, None, aeroarm_io::MAX_MEMORY_ROWS, false)
+    }
+    fn load_window(whole: &Self, dir: &Path, window: (f64, f64)) -> Result<Option<Self>, ViewError> {
+        let csv = dir.join("trajectory.csv");
+        let info = &whole.run.info;
+        let (cols, req) = (info.picture_columns(), info.required_columns());
+        let names: Vec<&str> = cols.iter().map(String::as_str).collect();
+        let (rows, _) = aeroarm_io::Trajectory::read_window_named(&csv, &names, aeroarm_io::MAX_MEMORY_ROWS, window)
+            .map_err(window_error)?;
+        if rows.len() < 2 {
+            return Ok(None);
+        }
+        let required: Vec<&str> = req.iter().map(String::as_str).collect();
+        let run =
+            Run3::new(whole.run.run.info.clone(), rows, &required, &csv.display().to_string()).map_err(view_error)?;
+        let run = aeroarm_plot::data_mr::RunMr { run, info: info.clone() };
+        Ok(Some(RunMrView { run, scene: whole.scene.clone() }))
+    }
+    fn scene(&self, w: f64, scene_h: f64) -> Self::Scene {
+        (self.scene.clone(), w, scene_h)
+    }
+    fn draw_scene(cv: &mut Canvas, rows: &Self, path: &Self, sc: &Self::Scene, f: usize, frames: usize, t: f64) {
+        <Run3 as Animated>::draw_scene(cv, &rows.run.run, &path.run.run, sc, f, frames, t)
+    }
+}
+
 // -------------------------------------------------------------------------------------------------
 // Sampling the run
 
@@ -512,6 +551,9 @@ fn encode_gif(
 /// `aeroarm animate DIR --gif PATH`: the GIF of the run in `dir`, of either family (a 3-D run's
 /// header has `z` and `roll`); returns the number of frames.
 pub fn animate(dir: &Path, opts: &GifOptions, path: &Path, force: bool) -> Result<usize, ViewError> {
+    if aeroarm_plot::data_mr::is_multirotor_run(dir) {
+        return write_gif(&load::<RunMrView>(dir, opts)?, opts, path, force);
+    }
     if aeroarm_plot::data3d::is_3d_run(dir) {
         return write_gif(&load::<Run3>(dir, opts)?, opts, path, force);
     }

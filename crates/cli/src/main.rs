@@ -66,6 +66,10 @@ enum Command {
         /// Draw up to this time, in seconds (default: the end of the run).
         #[arg(long, allow_negative_numbers = true)]
         to: Option<f64>,
+        /// Another run's directory whose base position error |p - p*| is overlaid with DIR's in
+        /// DIR/position_error.png (repeatable; 3-D and multirotor runs).
+        #[arg(long)]
+        overlay: Vec<PathBuf>,
     },
     /// Run several scenarios, overlay them in the same figures and tabulate their metrics.
     ///
@@ -235,7 +239,7 @@ fn main() -> ExitCode {
         Command::Run { scenario, out, quiet, no_plots, no_view, force, mcap } => {
             cmd_run(&scenario, &out, quiet, Outputs { plots: !no_plots, view: !no_view, mcap }, force)
         }
-        Command::Plot { dir, from, to } => cmd_plot(&dir, from, to),
+        Command::Plot { dir, from, to, overlay } => cmd_plot(&dir, from, to, &overlay),
         Command::Compare { scenarios, out, quiet, no_plots, no_view, force } => {
             cmd_compare(&scenarios, &out, quiet, Outputs { plots: !no_plots, view: !no_view, mcap: false }, force)
         }
@@ -392,8 +396,28 @@ pub(crate) fn draw(runs: &[aeroarm_plot::Run], dir: &Path, quiet: bool) -> Resul
 /// `aeroarm plot DIR [--from A] [--to B]` of a run of either family: the whole run, or the rows
 /// of a time window (the same checks of the window for both; the 3-D figures are
 /// `aeroarm_plot::figures3d`'s).
-fn cmd_plot(dir: &Path, from: Option<f64>, to: Option<f64>) -> Result<(), CliError> {
+fn cmd_plot(dir: &Path, from: Option<f64>, to: Option<f64>, overlay: &[PathBuf]) -> Result<(), CliError> {
     kind::run_dir(dir, "plot")?;
+    if !overlay.is_empty() {
+        return cmd_plot_overlay(dir, overlay);
+    }
+    if aeroarm_plot::data_mr::is_multirotor_run(dir) {
+        if from.is_some() || to.is_some() {
+            return Err(CliError::Input(
+                "--from/--to: not supported for multirotor runs yet (plot the whole run)".into(),
+            ));
+        }
+        let started = std::time::Instant::now();
+        let which = view::Pictures3 { figures: true, view: false };
+        let files = view::write_run_pictures_mr(dir, None, which, false)?;
+        eprintln!(
+            "{} figures of a multirotor run (PNG + SVG) in {:.2} s -> {}",
+            files.len() / 2,
+            started.elapsed().as_secs_f64(),
+            dir.display()
+        );
+        return Ok(());
+    }
     let three_d = aeroarm_plot::data3d::is_3d_run(dir);
     if from.is_none() && to.is_none() {
         if !three_d {
@@ -498,6 +522,26 @@ fn run_labels(scenarios: &[(PathBuf, Scenario)]) -> Vec<String> {
         labels.push(l);
     }
     labels
+}
+
+/// `aeroarm plot DIR --overlay OTHER ...`: DIR/position_error.png of DIR's and the others' base
+/// position errors (3-D or multirotor runs: the columns x, y, z, x_ref, y_ref, z_ref).
+fn cmd_plot_overlay(dir: &Path, others: &[PathBuf]) -> Result<(), CliError> {
+    let cols = ["t", "x", "y", "z", "x_ref", "y_ref", "z_ref"];
+    let mut runs = Vec::new();
+    for d in std::iter::once(&dir.to_path_buf()).chain(others) {
+        kind::run_dir(d, "plot")?;
+        let run = aeroarm_plot::data3d::Run3::load_columns(d, &cols, &cols, aeroarm_io::MAX_MEMORY_ROWS)
+            .map_err(view::view_error)?;
+        runs.push(run);
+    }
+    let refs: Vec<&aeroarm_plot::data3d::Run3> = runs.iter().collect();
+    let files = aeroarm_plot::figures3d::write_position_error_overlay(&refs, dir)
+        .map_err(|e| CliError::Io(format!("drawing the figure into {} failed: {e}", dir.display())))?;
+    for f in files {
+        println!("{}", f.display());
+    }
+    Ok(())
 }
 
 fn cmd_compare(paths: &[PathBuf], out: &Path, quiet: bool, outputs: Outputs, force: bool) -> Result<(), CliError> {

@@ -1,7 +1,8 @@
 //! The multirotor side of `aeroarm run` (`[plant] model = "multirotor"`): trajectory.csv with
 //! the multirotor columns (`q_<joint>` by URDF name, `thrust_<i>`, ...), summary.json with its
 //! `multirotor` part; same output-directory rules, progress, interruption and exit codes as the
-//! other families. Figures and view.html are not drawn for this family yet (said on stderr).
+//! other families; then view.html and the figures ([`crate::view::write_run_pictures_mr`], with
+//! the scenario's URDF and rotor table).
 
 use crate::error::CliError;
 use crate::{interrupt, output, Outputs};
@@ -43,8 +44,20 @@ pub fn run_into_mr(scn: &ScenarioMr, out: &Path, quiet: bool, outputs: Outputs) 
             m.time_in_contact,
             out.display(),
         );
-        if outputs.plots || outputs.view {
-            eprintln!("note: figures and view.html are not drawn for multirotor runs yet");
+    }
+    let which = crate::view::Pictures3 { figures: outputs.plots, view: outputs.view };
+    if which.figures || which.view {
+        let started = std::time::Instant::now();
+        let rotors = &scn.params.rotors[..scn.params.rotor_count];
+        let vehicle = crate::view::VehicleMr { urdf: &scn.urdf, rotors };
+        let files = crate::view::write_run_pictures_mr(out, Some(&vehicle), which, quiet)?;
+        if !quiet {
+            eprintln!(
+                "{} pictures of a multirotor run in {:.2} s -> {}",
+                files.len(),
+                started.elapsed().as_secs_f64(),
+                out.display()
+            );
         }
     }
     match report.stop {

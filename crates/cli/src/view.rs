@@ -21,14 +21,26 @@
 //! 1e-5 N. A run is 3-D when its `trajectory.csv` header has `z` and `roll`
 //! ([`aeroarm_plot::data3d::is_3d_run`]); `aeroarm view`, `aeroarm animate` and `aeroarm plot`
 //! tell the families apart by that.
+//!
+//! A multirotor page (`[plant] model = "multirotor"`, [`RunMrView`]) is the 3-D page with the
+//! vehicle drawn from its URDF (each link's `<visual>` boxes, cylinders, spheres, meshes as their
+//! bounding boxes, posed per row by the tree's forward kinematics of the `q_<joint>` columns) and
+//! the rotors from the scenario's table; its `scene` carries the `bodies` and the page's plots
+//! and readout by joint and rotor name. [`write_run_pictures_mr`] writes it and the figures.
+//! A run is a multirotor's when its summary.json says `model = "multirotor"`
+//! ([`aeroarm_plot::data_mr::is_multirotor_run`]), checked before the 3-D header test.
 
+use aeroarm_core::multirotor::rotors::Rotor;
 use aeroarm_io::{Col, Summary, Trajectory};
 use aeroarm_plot::data3d::{
     InputLimits3, Run3, CONTRACT_COLUMNS_3D, EXTENSION_COLUMNS_3D, FIGURE_COLUMNS_3D, VIEW_COLUMNS_3D,
 };
+use aeroarm_plot::data_mr::RunMr;
 use aeroarm_plot::scene::{Geometry, Scene, State};
 use aeroarm_plot::scene3d::Scene3;
+use aeroarm_plot::vehicle3d::RotorGeom;
 use aeroarm_plot::PlotError;
+use aeroarm_sim::urdf::UrdfModel;
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -327,6 +339,9 @@ pub fn render<R: ViewRun>(run: &R) -> String {
 /// Write `dir/view.html` from the run's files (under a temporary name, then renamed), of either
 /// family (a 3-D run's header has `z` and `roll`).
 pub fn write_view(dir: &Path) -> Result<PathBuf, ViewError> {
+    if aeroarm_plot::data_mr::is_multirotor_run(dir) {
+        return write_view_of(&RunMrView::load(dir, None, aeroarm_io::MAX_MEMORY_ROWS, false)?, dir);
+    }
     if aeroarm_plot::data3d::is_3d_run(dir) {
         return write_view_of(&load_run_3d(dir, aeroarm_io::MAX_MEMORY_ROWS)?, dir);
     }
@@ -462,6 +477,147 @@ pub fn write_run_pictures_3d_of(
     }
     if which.figures {
         files.extend(aeroarm_plot::figures3d::write_run_figures_3d(run, limits, dir).map_err(view_error)?);
+    }
+    Ok(files)
+}
+
+// -------------------------------------------------------------------------------------------------
+// Multirotor runs
+
+/// A multirotor run as its page and its GIF see it: the rows by name, and its scene (the links
+/// drawn from the URDF's geometry, the rotors from the scenario's table).
+#[derive(Clone, Debug)]
+pub struct RunMrView {
+    /// The rows and facts.
+    pub run: RunMr,
+    /// The scene.
+    pub scene: Scene3,
+}
+
+/// The URDF and the rotor table of a multirotor scenario, as the pictures need them.
+pub struct VehicleMr<'a> {
+    /// The URDF as loaded.
+    pub urdf: &'a UrdfModel,
+    /// The rotors (`[[rotors]]`, in order).
+    pub rotors: &'a [Rotor],
+}
+
+fn rotor_geom(r: &Rotor) -> RotorGeom {
+    RotorGeom { position: r.position.into(), axis: r.axis.into(), spin: r.spin, thrust_max: r.thrust.hi }
+}
+
+impl RunMrView {
+    /// Read the multirotor run in `dir` (at most `max_rows` rows plus the last); the vehicle from
+    /// `vehicle`, else from the summary (`multirotor.urdf`, `multirotor.rotor_table`); what
+    /// cannot be drawn as written is said on stderr unless `quiet`.
+    pub fn load(dir: &Path, vehicle: Option<&VehicleMr>, max_rows: usize, quiet: bool) -> Result<Self, ViewError> {
+        let run = RunMr::load(dir, max_rows).map_err(view_error)?;
+        Ok(Self::of(run, vehicle, quiet))
+    }
+
+    /// [`RunMrView::load`] of a run already read.
+    pub fn of(run: RunMr, vehicle: Option<&VehicleMr>, quiet: bool) -> Self {
+        let mut notes = Vec::new();
+        let loaded;
+        let (urdf, rotors): (Option<&UrdfModel>, Option<Vec<RotorGeom>>) = match vehicle {
+            Some(v) => (Some(v.urdf), Some(v.rotors.iter().map(rotor_geom).collect())),
+            None => {
+                loaded = match run.info.urdf.as_deref().map(|p| aeroarm_sim::urdf::load(Path::new(p))) {
+                    Some(Ok(m)) => Some(m),
+                    Some(Err(e)) => {
+                        notes.push(format!("the links are not drawn: {e}"));
+                        None
+                    }
+                    None => {
+                        notes.push("the links are not drawn: summary.json names no URDF".into());
+                        None
+                    }
+                };
+                if run.info.rotor_table.is_empty() {
+                    notes.push("the rotors are not drawn: summary.json has no rotor table (an older aeroarm?)".into());
+                }
+                (loaded.as_ref(), None)
+            }
+        };
+        let scene = run.scene(urdf, rotors.as_deref(), &mut notes);
+        if !quiet {
+            for n in notes {
+                eprintln!("note: {n}");
+            }
+        }
+        Self { run, scene }
+    }
+}
+
+/// Decimals kept per multirotor column: the 3-D rule, and the joints to 1e-10 (the page poses
+/// the links from them).
+fn decimals_mr(name: &str) -> i32 {
+    if name.starts_with("q_") && !name.starts_with("q_ref_") {
+        10
+    } else {
+        decimals_3d(name)
+    }
+}
+
+impl ViewRun for RunMrView {
+    const SCRIPT: &'static str = VIEWER3D_JS;
+    const TITLE_SUFFIX: &'static str = " (multirotor)";
+    fn scenario(&self) -> &str {
+        &self.run.run.info.scenario
+    }
+    fn view_json(&self) -> String {
+        let run = &self.run.run;
+        let rows = run.rows();
+        let s = stride(rows, MAX_ROWS);
+        let kept = kept_rows(rows, s);
+        let all = self.run.info.picture_columns();
+        let names: Vec<&str> = all.iter().map(String::as_str).filter(|c| run.get(c).is_some()).collect();
+        let mut meta = run.page_meta(&names);
+        // `kind` stays "3d" (the page draws it with the 3-D viewer); the family is said beside it
+        meta["family"] = json!("multirotor");
+        meta["joints"] = json!(self.run.info.joints);
+        meta["rotors"] = json!(self.run.info.rotors);
+        meta["actuators"] = json!(self.run.info.actuators);
+        meta["rows"] = json!(run.trajectory.source_rows());
+        meta["stride"] = json!(s * run.trajectory.source_stride());
+        meta["aeroarm_version"] = json!(env!("CARGO_PKG_VERSION"));
+        let scene = self.scene.to_json().to_string();
+        let cols = names.iter().map(|&n| (n, run.get(n).expect("filtered above"), decimals_mr(n)));
+        page_json(&meta, kept.len() * names.len() * 12 + 7168, |out| push_columns(out, cols, &kept), &scene)
+    }
+}
+
+/// The entry point of a multirotor run's pictures (`aeroarm run` calls it once
+/// `dir/trajectory.csv` and `dir/summary.json` are written; `aeroarm view`/`plot` with
+/// `vehicle = None`, from the summary): read the run back once (by header name, thinned to
+/// [`aeroarm_io::MAX_MEMORY_ROWS`] rows) and write what `which` asks — view.html (the links
+/// drawn from the URDF's geometry, the rotors from the table) and the figures `position`,
+/// `attitude`, `joints`, `thrusts`, `efforts`, `contact` (.png/.svg). Returns the files written.
+pub fn write_run_pictures_mr(
+    dir: &Path,
+    vehicle: Option<&VehicleMr>,
+    which: Pictures3,
+    quiet: bool,
+) -> Result<Vec<PathBuf>, ViewError> {
+    let run = RunMr::load(dir, aeroarm_io::MAX_MEMORY_ROWS).map_err(view_error)?;
+    let mut files = Vec::new();
+    if which.figures {
+        let units = match vehicle {
+            Some(v) => aeroarm_plot::vehicle3d::joint_units(v.urdf),
+            None => run
+                .info
+                .urdf
+                .as_deref()
+                .and_then(|p| aeroarm_sim::urdf::load(Path::new(p)).ok())
+                .map(|m| aeroarm_plot::vehicle3d::joint_units(&m))
+                .unwrap_or_default(),
+        };
+        let sheets = aeroarm_plot::figures3d::sheets_mr(&run.info, &units);
+        files.extend(aeroarm_plot::figures3d::write_sheets(&run.run, &sheets, dir).map_err(view_error)?);
+    }
+    if which.view {
+        let page = RunMrView::of(run, vehicle, quiet);
+        files.insert(0, write_view_of(&page, dir)?);
     }
     Ok(files)
 }

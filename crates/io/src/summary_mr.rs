@@ -52,10 +52,27 @@ pub struct MultirotorPart {
     pub rms_position_error: Option<f64>,
     /// Number of rotors.
     pub rotors: usize,
+    /// The rotor table (what the pictures draw: position, axis, spin, range); absent in files
+    /// written before it was added.
+    #[serde(default)]
+    pub rotor_table: Vec<RotorEntry>,
     /// Fraction of the control samples each input was clamped, by input name.
     pub saturation_fraction: BTreeMap<String, f64>,
     /// The URDF as written in the scenario.
     pub urdf: String,
+}
+
+/// One rotor of the scenario's table (`[[rotors]]`, base link frame).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct RotorEntry {
+    /// Position \[m\].
+    pub position: [f64; 3],
+    /// Unit thrust axis.
+    pub axis: [f64; 3],
+    /// +1 counter-clockwise about +axis, -1 clockwise.
+    pub spin: f64,
+    /// Thrust range \[N\].
+    pub thrust: [f64; 2],
 }
 
 /// The input names of a scenario: `T_1 .. T_n`, then `tau_<joint>`.
@@ -114,6 +131,15 @@ impl Summary {
             max_yaw_error: m.max_yaw_error,
             rms_position_error: m.position_error.rms(),
             rotors: scn.params.rotor_count,
+            rotor_table: scn.params.rotors[..scn.params.rotor_count]
+                .iter()
+                .map(|r| RotorEntry {
+                    position: r.position.into(),
+                    axis: r.axis.into(),
+                    spin: r.spin,
+                    thrust: [r.thrust.lo, r.thrust.hi],
+                })
+                .collect(),
             saturation_fraction: inputs.iter().map(|(n, i)| (n.clone(), m.saturation_fraction[*i])).collect(),
             urdf: scn.urdf_path.display().to_string(),
         };

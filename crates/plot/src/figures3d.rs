@@ -12,12 +12,20 @@
 //!
 //! Every panel shades the contact phases. The limits are a parameter ([`InputLimits3`]), the
 //! summary's `actuators` by default.
+//!
+//! A figure is data ([`SheetDef`]: its panels, each a named column against named references,
+//! with an actuator range or the contact's special panels), drawn by one builder over the run's
+//! columns by name: the five figures above are five sheets, and a multirotor run's figures
+//! ([`sheets_mr`]: position, attitude, joints, thrusts, efforts, contact) are the same code over
+//! its columns (`q_<joint>`, `thrust_<i>`, `tau_<joint>`), sharing the position, attitude and
+//! contact sheets.
 
 use crate::chart::{
     clip_to, decimate, metres_to_mm, render_png_svg, robust_limits, spans, wall_surface, write_figures, Band, Panel,
     Series, Shade, ShadeMode, Sheet, Spec, DECIMATION_BUCKETS, LIMIT_COLOR, PALETTE, REF_COLOR, SHADE_COLOR,
 };
 use crate::data3d::{InputLimits3, Run3};
+use crate::data_mr::InfoMr;
 use crate::PlotError;
 use std::path::{Path, PathBuf};
 
@@ -72,15 +80,256 @@ impl Sheet for Figure3 {
     }
 }
 
+/// What a panel draws.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PanelKind {
+    /// The measured column against its references (an angle: unwrapped, a start-up spike
+    /// clipped, "not commanded" when the first reference is all NaN).
+    Series,
+    /// f_c, or a note when the run has no wall.
+    ContactForce,
+    /// The penetration δ \[mm\] with the wall's surface, or a note when the run has no wall.
+    Penetration,
+}
+
+/// One panel of a figure over named columns.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PanelDef {
+    /// The y axis' label.
+    pub y_label: String,
+    /// The measured column and its legend label.
+    pub measured: (String, String),
+    /// Reference columns and their labels (dashed: the first black, a second orange).
+    pub refs: Vec<(String, String)>,
+    /// Scale of the values (180/π: degrees).
+    pub scale: f64,
+    /// An angle (unwrapped).
+    pub angle: bool,
+    /// The smallest y span drawn.
+    pub min_span: f64,
+    /// The actuator range (dashed lines, the saturated side tinted).
+    pub band: Option<[f64; 2]>,
+    /// What it draws.
+    pub kind: PanelKind,
+}
+
+impl PanelDef {
+    /// `measured` (its label the column's name) against `refs`.
+    pub fn series(
+        y_label: &str,
+        measured: &str,
+        refs: &[(&str, &str)],
+        scale: f64,
+        angle: bool,
+        min_span: f64,
+    ) -> Self {
+        Self {
+            y_label: y_label.into(),
+            measured: (measured.into(), measured.into()),
+            refs: refs.iter().map(|(c, l)| (c.to_string(), l.to_string())).collect(),
+            scale,
+            angle,
+            min_span,
+            band: None,
+            kind: PanelKind::Series,
+        }
+    }
+}
+
+/// A figure as data: its file stem, what its title says, its panels top to bottom, and for a
+/// figure of inputs whether the actuator ranges are known (the subtitle says so).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SheetDef {
+    /// File stem (`position` → `position.png`, `position.svg`).
+    pub stem: String,
+    /// The end of its title.
+    pub caption: String,
+    /// Panels, stacked.
+    pub panels: Vec<PanelDef>,
+    /// `Some(known)` for a figure of inputs with their ranges.
+    pub limits: Option<bool>,
+}
+
+impl SheetDef {
+    /// Size in pixels (as [`Sheet::size`]).
+    pub fn size(&self) -> (u32, u32) {
+        (
+            crate::chart::WIDTH,
+            crate::chart::TITLE_H + self.panels.len() as u32 * crate::chart::PANEL_H + crate::chart::BOTTOM_EXTRA,
+        )
+    }
+    /// The PNG and SVG file names.
+    pub fn file_names(&self) -> [String; 2] {
+        [format!("{}.png", self.stem), format!("{}.svg", self.stem)]
+    }
+}
+
+impl Figure3 {
+    /// The figure as data; `limits`: the inputs' ranges.
+    pub fn sheet(self, limits: Option<&InputLimits3>) -> SheetDef {
+        let s = PanelDef::series;
+        let panels = match self {
+            Figure3::Position => vec![
+                s("x [m]", "x", &[("x_ref", "x* (reference)")], 1.0, false, 0.01),
+                s("y [m]", "y", &[("y_ref", "y* (reference)")], 1.0, false, 0.01),
+                s("z [m]", "z", &[("z_ref", "z* (reference)")], 1.0, false, 0.01),
+            ],
+            Figure3::Attitude => vec![
+                s("roll [deg]", "roll", &[("roll_c", "roll_c (commanded)")], DEG, true, 1.0),
+                s("pitch [deg]", "pitch", &[("pitch_c", "pitch_c (commanded)")], DEG, true, 1.0),
+                s(
+                    "yaw [deg]",
+                    "yaw",
+                    &[("yaw_c", "yaw_c (commanded)"), ("yaw_ref", "yaw* (reference)")],
+                    DEG,
+                    true,
+                    1.0,
+                ),
+            ],
+            Figure3::Arm => vec![
+                s("d_m [m]", "d_m", &[("d_m_ref", "d_m* (reference)")], 1.0, false, 0.01),
+                s("d_l [m]", "d_l", &[("d_l_ref", "d_l* (reference)")], 1.0, false, 0.01),
+                s("d_e [m]", "d_e", &[("d_e_ref", "d_e* (reference)")], 1.0, false, 0.01),
+            ],
+            Figure3::Inputs => {
+                let labels = ["T [N]", "F_x [N]", "F_y [N]", "τ_z [N m]", "f_m [N]", "f_l [N]", "f_e [N]"];
+                let lims = limits.map(|l| l.to_array());
+                InputLimits3::COLUMNS
+                    .iter()
+                    .zip(labels)
+                    .enumerate()
+                    .map(|(k, (col, label))| PanelDef {
+                        band: lims.map(|l| l[k]),
+                        ..s(label, col, &[], 1.0, false, if k == 3 { 0.01 } else { 0.1 })
+                    })
+                    .collect()
+            }
+            Figure3::Contact => vec![
+                PanelDef { kind: PanelKind::ContactForce, ..s("f_c [N]", "f_c", &[], 1.0, false, 0.1) },
+                PanelDef {
+                    kind: PanelKind::Penetration,
+                    ..s("δ = −n·(O_e − p_wall) [mm]", "penetration", &[], 1.0, false, 1.0)
+                },
+            ],
+        };
+        SheetDef {
+            stem: self.stem().into(),
+            caption: self.caption().into(),
+            panels,
+            limits: (self == Figure3::Inputs).then_some(limits.is_some()),
+        }
+    }
+}
+
+/// The figures of a multirotor run, from its joints' and rotors' names: `position` and
+/// `attitude` (the 3-D sheets: the base against its reference), `joints` (each `q_<joint>`
+/// against `q_ref_<joint>`; `units`: rad or m per joint), `thrusts` (each `thrust_<i>` applied,
+/// and commanded dashed, within its range), `efforts` (each `tau_<joint>` within its URDF effort)
+/// and `contact` (the 3-D sheet).
+pub fn sheets_mr(info: &InfoMr, units: &[&str]) -> Vec<SheetDef> {
+    let mut position = Figure3::Position.sheet(None);
+    position.caption = "base position against its reference (multirotor)".into();
+    let mut attitude = Figure3::Attitude.sheet(None);
+    attitude.caption = "base attitude (ZYX Euler angles), yaw against its reference".into();
+    let unit = |j: usize| units.get(j).copied().unwrap_or("rad");
+    let short = short_names(&info.joints);
+    let joints = info
+        .joints
+        .iter()
+        .enumerate()
+        .map(|(j, n)| {
+            let (q, r) = (format!("q_{n}"), format!("q_ref_{n}"));
+            let label = format!("q_{}* (reference)", short[j]);
+            let mut p = PanelDef::series(
+                &format!("q_{} [{}]", short[j], unit(j)),
+                &q,
+                &[(r.as_str(), label.as_str())],
+                1.0,
+                false,
+                0.01,
+            );
+            p.measured.1 = format!("q_{}", short[j]);
+            p
+        })
+        .collect();
+    let ranged = |col: String, name: String, label: String, refs: Vec<(String, String)>, min_span: f64| PanelDef {
+        band: info.range(&name),
+        refs,
+        ..PanelDef::series(&label, &col, &[], 1.0, false, min_span)
+    };
+    let thrusts: Vec<PanelDef> = (1..=info.rotors)
+        .map(|i| {
+            let c = format!("thrust_{i}");
+            let cmd = vec![(format!("thrust_cmd_{i}"), "commanded".to_string())];
+            ranged(c.clone(), format!("T_{i}"), format!("{c} [N]"), cmd, 0.1)
+        })
+        .collect();
+    let efforts: Vec<PanelDef> = info
+        .joints
+        .iter()
+        .enumerate()
+        .map(|(j, n)| {
+            let u = if unit(j) == "m" { "N" } else { "N m" };
+            let mut p =
+                ranged(format!("tau_{n}"), format!("tau_{n}"), format!("tau_{} [{u}]", short[j]), Vec::new(), 0.01);
+            p.measured.1 = format!("tau_{}", short[j]);
+            p
+        })
+        .collect();
+    let known = |p: &[PanelDef]| Some(!p.is_empty() && p.iter().all(|p| p.band.is_some()));
+    let prefix = &info.joints.first().map_or("", |j| &j[..j.len() - short[0].len()]);
+    let named = if prefix.is_empty() { String::new() } else { format!(" (joints {prefix}…)") };
+    let mut out = vec![position, attitude];
+    if !info.joints.is_empty() {
+        out.push(SheetDef {
+            stem: "joints".into(),
+            caption: format!("arm joints against their references{named}"),
+            panels: joints,
+            limits: None,
+        });
+    }
+    out.push(SheetDef {
+        stem: "thrusts".into(),
+        caption: "rotor thrusts (applied; commanded dashed) and their ranges".into(),
+        limits: known(&thrusts),
+        panels: thrusts,
+    });
+    if !info.joints.is_empty() {
+        out.push(SheetDef {
+            stem: "efforts".into(),
+            caption: format!("joint efforts and their URDF limits{named}"),
+            limits: known(&efforts),
+            panels: efforts,
+        });
+    }
+    out.push(Figure3::Contact.sheet(None));
+    out
+}
+
+/// The joints' names without the prefix they all share (cut after an `_`), for the figures'
+/// labels: `flying_arm_3__j_link_1_link_2` → `link_1_link_2` beside its siblings; a single
+/// joint keeps its name.
+pub fn short_names(names: &[String]) -> Vec<String> {
+    if names.len() < 2 {
+        return names.to_vec();
+    }
+    let first = names[0].as_bytes();
+    let mut common = first.len();
+    for n in &names[1..] {
+        common = common.min(first.iter().zip(n.as_bytes()).take_while(|(a, b)| a == b).count());
+    }
+    // cut after the last `_` of the common prefix, leaving every name something
+    let cut = names[0][..common].rfind('_').map_or(0, |k| k + 1);
+    let cut = if names.iter().all(|n| n.len() > cut) { cut } else { 0 };
+    names.iter().map(|n| n[cut..].to_string()).collect()
+}
+
 /// Every file name [`write_run_figures_3d`] writes.
 pub fn all_file_names_3d() -> Vec<String> {
     Figure3::ALL.iter().flat_map(|f| f.file_names()).collect()
 }
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
-
-/// An attitude panel: y label, measured column, (reference column, label) pairs.
-type AngleRow<'a> = (&'a str, &'a str, &'a [(&'a str, &'a str)]);
 
 /// `v` made continuous: each step larger than π in magnitude is taken modulo 2π (NaN rows are
 /// kept and do not reset the offset). Returns whether anything changed.
@@ -180,69 +429,50 @@ impl<'a> Builder3<'a> {
     }
 
     fn spec(&mut self, fig: Figure3) -> Spec {
-        let mut panels = match fig {
-            Figure3::Position => vec![
-                self.panel("x [m]", ("x", "x"), &[("x_ref", "x* (reference)")], 1.0, false, 0.01),
-                self.panel("y [m]", ("y", "y"), &[("y_ref", "y* (reference)")], 1.0, false, 0.01),
-                self.panel("z [m]", ("z", "z"), &[("z_ref", "z* (reference)")], 1.0, false, 0.01),
-            ],
-            Figure3::Attitude => {
-                let rows: [AngleRow; 3] = [
-                    ("roll [deg]", "roll", &[("roll_c", "roll_c (commanded)")]),
-                    ("pitch [deg]", "pitch", &[("pitch_c", "pitch_c (commanded)")]),
-                    ("yaw [deg]", "yaw", &[("yaw_c", "yaw_c (commanded)"), ("yaw_ref", "yaw* (reference)")]),
-                ];
-                rows.iter()
-                    .map(|(label, col, refs)| {
-                        let mut p = self.panel(label, (col, col), refs, DEG, true, 1.0);
-                        // a start-up spike of the commanded angle would scale the whole panel
-                        let raw: Vec<f64> =
-                            p.series.iter().flat_map(|s| s.segments.iter().flatten().map(|q| q.1)).collect();
-                        if let Some(lim) = robust_limits(&raw, p.min_span) {
-                            clip_to(&mut p, lim, (self.t1 - self.t0) / 40.0);
+        let sheet = fig.sheet(self.limits.as_ref());
+        self.spec_of(&sheet)
+    }
+
+    /// One panel of `d`.
+    fn panel_of(&mut self, d: &PanelDef) -> Panel {
+        let refs: Vec<(&str, &str)> = d.refs.iter().map(|(c, l)| (c.as_str(), l.as_str())).collect();
+        let measured = (d.measured.0.as_str(), d.measured.1.as_str());
+        match d.kind {
+            PanelKind::Series => {
+                let mut p = self.panel(&d.y_label, measured, &refs, d.scale, d.angle, d.min_span);
+                if d.angle {
+                    // a start-up spike of the commanded angle would scale the whole panel
+                    let raw: Vec<f64> =
+                        p.series.iter().flat_map(|s| s.segments.iter().flatten().map(|q| q.1)).collect();
+                    if let Some(lim) = robust_limits(&raw, p.min_span) {
+                        clip_to(&mut p, lim, (self.t1 - self.t0) / 40.0);
+                    }
+                    if let Some(r) = refs.first() {
+                        if self.run.get(r.0).is_some_and(|c| c.iter().all(|v| v.is_nan())) {
+                            p.note = Some(format!("{} not commanded (open loop)", r.0));
                         }
-                        if self.run.get(refs[0].0).is_some_and(|c| c.iter().all(|v| v.is_nan())) {
-                            p.note = Some(format!("{} not commanded (open loop)", refs[0].0));
-                        }
-                        p
-                    })
-                    .collect()
+                    }
+                }
+                if let Some(b) = d.band {
+                    p.bands.push(Band { lo: b[0], hi: b[1], color: LIMIT_COLOR, label: "actuator limits".into() });
+                }
+                p
             }
-            Figure3::Arm => vec![
-                self.panel("d_m [m]", ("d_m", "d_m"), &[("d_m_ref", "d_m* (reference)")], 1.0, false, 0.01),
-                self.panel("d_l [m]", ("d_l", "d_l"), &[("d_l_ref", "d_l* (reference)")], 1.0, false, 0.01),
-                self.panel("d_e [m]", ("d_e", "d_e"), &[("d_e_ref", "d_e* (reference)")], 1.0, false, 0.01),
-            ],
-            Figure3::Inputs => {
-                let labels = ["T [N]", "F_x [N]", "F_y [N]", "τ_z [N m]", "f_m [N]", "f_l [N]", "f_e [N]"];
-                let lims = self.limits.map(|l| l.to_array());
-                InputLimits3::COLUMNS
-                    .iter()
-                    .zip(labels)
-                    .enumerate()
-                    .map(|(k, (col, label))| {
-                        let mut p = self.panel(label, (col, col), &[], 1.0, false, if k == 3 { 0.01 } else { 0.1 });
-                        if let Some(l) = lims {
-                            p.bands.push(Band {
-                                lo: l[k][0],
-                                hi: l[k][1],
-                                color: LIMIT_COLOR,
-                                label: "actuator limits".into(),
-                            });
-                        }
-                        p
-                    })
-                    .collect()
+            PanelKind::ContactForce => {
+                let mut f = self.panel(&d.y_label, measured, &refs, d.scale, d.angle, d.min_span);
+                if !self.run.has_wall() {
+                    f.series.clear();
+                    f.note = Some(NO_WALL.into());
+                }
+                f
             }
-            Figure3::Contact => {
-                let mut f = self.panel("f_c [N]", ("f_c", "f_c"), &[], 1.0, false, 0.1);
-                let mut d =
-                    Panel { y_label: "δ = −n·(O_e − p_wall) [mm]".into(), min_span: 1.0, ..Panel::default() };
-                self.shades(&mut d);
+            PanelKind::Penetration => {
+                let mut p = Panel { y_label: d.y_label.clone(), min_span: d.min_span, ..Panel::default() };
+                self.shades(&mut p);
                 if self.run.has_wall() {
                     let pen: Vec<f64> = self.run.penetration().iter().map(|v| v * 1000.0).collect();
                     if let Some(segments) = self.segments(&pen) {
-                        d.series.push(Series {
+                        p.series.push(Series {
                             label: "δ".into(),
                             color: PALETTE[0],
                             dashed: false,
@@ -252,38 +482,40 @@ impl<'a> Builder3<'a> {
                     }
                     // clearance before the touch dwarfs the penetration: show the penetrated side
                     let max_pen = pen.iter().copied().filter(|v| v.is_finite()).fold(f64::NEG_INFINITY, f64::max);
-                    wall_surface(&mut d, max_pen, (self.t0, self.t1));
+                    wall_surface(&mut p, max_pen, (self.t0, self.t1));
                 } else {
-                    let msg = "no wall in this scenario (contact.model = \"none\")";
-                    f.series.clear();
-                    f.note = Some(msg.into());
-                    d.note = Some(msg.into());
+                    p.note = Some(NO_WALL.into());
                 }
-                vec![f, d]
+                p
             }
-        };
+        }
+    }
+
+    /// The figure `sheet` of the run.
+    fn spec_of(&mut self, sheet: &SheetDef) -> Spec {
+        let mut panels: Vec<Panel> = sheet.panels.iter().map(|d| self.panel_of(d)).collect();
         for p in &mut panels {
             metres_to_mm(p);
         }
         if let Some(p) = panels.first_mut() {
             p.legend_shades = true;
         }
-        let extra = match fig {
-            Figure3::Inputs if self.limits.is_none() => "actuator limits unknown (not in summary.json)",
-            Figure3::Inputs => "tinted: beyond the actuator limits",
-            Figure3::Attitude if self.unwrapped => "angles unwrapped to continuous curves",
-            _ => "",
+        let extra = match sheet.limits {
+            Some(false) => "actuator limits unknown (not in summary.json)",
+            Some(true) => "tinted: beyond the actuator limits",
+            None if self.unwrapped && sheet.panels.iter().any(|p| p.angle) => "angles unwrapped to continuous curves",
+            None => "",
         };
-        Spec { title: self.title(fig), subtitle: self.subtitle(extra), t_range: (self.t0, self.t1), panels }
+        Spec { title: self.title(&sheet.caption), subtitle: self.subtitle(extra), t_range: (self.t0, self.t1), panels }
     }
 
-    fn title(&self, fig: Figure3) -> String {
+    fn title(&self, caption: &str) -> String {
         let who = if self.run.info.status == "ok" {
             self.run.label.clone()
         } else {
             format!("{} ({})", self.run.label, self.run.info.status)
         };
-        format!("{who} — {}", fig.caption())
+        format!("{who} — {caption}")
     }
 
     fn subtitle(&self, extra: &str) -> String {
@@ -313,6 +545,75 @@ impl<'a> Builder3<'a> {
         }
         s
     }
+}
+
+const NO_WALL: &str = "no wall in this scenario (contact.model = \"none\")";
+
+/// The figure `sheet` of `run` (3-D or multirotor) as PNG bytes and SVG text.
+pub fn render_sheet(run: &Run3, sheet: &SheetDef) -> Result<(Vec<u8>, String), PlotError> {
+    let spec = Builder3::new(run, None)?.spec_of(sheet);
+    render_png_svg(&spec, sheet.size())
+}
+
+/// Draw each of `sheets` of `run` into `out_dir` (`STEM.png`, `STEM.svg`), each file under a
+/// temporary name first; returns the files written.
+pub fn write_sheets(run: &Run3, sheets: &[SheetDef], out_dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+    let mut b = Builder3::new(run, None)?;
+    write_figures(
+        out_dir,
+        sheets.iter().map(|sh| {
+            let spec = b.spec_of(sh);
+            Ok((sh.file_names(), render_png_svg(&spec, sh.size())?))
+        }),
+    )
+}
+
+/// `position_error.png` and `.svg`: the base position error |p − p*| \[mm\] of each run over
+/// time, overlaid (e.g. a law with and without a feed-forward on the same scenario), each run's
+/// maximum and RMS in the subtitle; into `out_dir`.
+pub fn write_position_error_overlay(runs: &[&Run3], out_dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+    let mut panel = Panel { y_label: "|p − p*| [mm]".into(), min_span: 1.0, ..Panel::default() };
+    let (mut t0, mut t1) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut stats = Vec::new();
+    for r in runs {
+        let t = r.column("t")?;
+        t0 = t.iter().copied().fold(t0, f64::min);
+        t1 = t.iter().copied().fold(t1, f64::max);
+    }
+    if !(t0.is_finite() && t1 > t0) {
+        return Err(PlotError::Draw("no time span".into()));
+    }
+    for (k, r) in runs.iter().enumerate() {
+        let t = r.column("t")?;
+        let c = |n: &str| r.column(n);
+        let (x, y, z, xr, yr, zr) = (c("x")?, c("y")?, c("z")?, c("x_ref")?, c("y_ref")?, c("z_ref")?);
+        let e: Vec<f64> = (0..t.len())
+            .map(|i| 1000.0 * ((x[i] - xr[i]).powi(2) + (y[i] - yr[i]).powi(2) + (z[i] - zr[i]).powi(2)).sqrt())
+            .collect();
+        let finite: Vec<f64> = e.iter().copied().filter(|v| v.is_finite()).collect();
+        let max = finite.iter().copied().fold(0.0, f64::max);
+        let rms = (finite.iter().map(|v| v * v).sum::<f64>() / finite.len().max(1) as f64).sqrt();
+        stats.push(format!("{}: max {max:.1} mm, RMS {rms:.1} mm", r.label));
+        panel.series.push(Series {
+            label: r.label.clone(),
+            color: PALETTE[k % PALETTE.len()],
+            dashed: false,
+            width: 2,
+            segments: decimate(t, &e, t0, t1, DECIMATION_BUCKETS),
+        });
+    }
+    let names: Vec<&str> = runs.iter().map(|r| r.label.as_str()).collect();
+    let spec = Spec {
+        title: format!("base position error — {}", names.join(" vs ")),
+        subtitle: format!("|p − p*| of the base over each run's rows · {}", stats.join(" · ")),
+        t_range: (t0, t1),
+        panels: vec![panel],
+    };
+    let size = (crate::chart::WIDTH, crate::chart::TITLE_H + crate::chart::PANEL_H + crate::chart::BOTTOM_EXTRA);
+    write_figures(
+        out_dir,
+        [Ok((["position_error.png".to_string(), "position_error.svg".to_string()], render_png_svg(&spec, size)?))],
+    )
 }
 
 /// The figure `fig` of a 3-D `run` as PNG bytes and SVG text; `limits`: the actuator ranges

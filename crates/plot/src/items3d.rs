@@ -1,10 +1,26 @@
 //! The parts of a 3-D display list ([`crate::scene3d::Scene3`]): values posing frames
 //! ([`Chan`]), points posed by moving frames ([`Pt3`], [`Frame3`]), the shapes and depth layers
-//! of its items, and what the scene needs of the run (geometry, wall quad, framing).
+//! of its items, the vehicle as bodies of solids ([`Vehicle3`], [`Body3`], [`Solid`]), and what
+//! the scene needs of the run (geometry, wall quad, framing).
 
-use crate::orbit::{add, norm, scale, sub, V3};
-use crate::scene::Style;
+use crate::orbit::{add, mul, norm, scale, sub, M3, V3};
+use crate::scene::{Rgba, Style};
 use serde_json::{json, Value};
+
+/// `name` as a `&'static str` (the display list names its channels by static strings; a
+/// multirotor's columns, `q_<joint>`, `thrust_<i>`, are only known from its file). Each distinct
+/// name is leaked once and reused after, so the memory is bounded by the distinct names a
+/// process sees (a few per URDF).
+pub fn intern(name: &str) -> &'static str {
+    static NAMES: std::sync::Mutex<Vec<&'static str>> = std::sync::Mutex::new(Vec::new());
+    let mut names = NAMES.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(n) = names.iter().find(|n| **n == name) {
+        return n;
+    }
+    let n: &'static str = Box::leak(name.to_string().into_boxed_str());
+    names.push(n);
+    n
+}
 
 // -------------------------------------------------------------------------------------------------
 // The static part
@@ -69,6 +85,19 @@ pub enum Rot {
     Normal([Chan; 3]),
     /// The axes of an earlier frame.
     Of(usize),
+    /// A joint's: `R_of · fixed · rot_axis(axis, angle)` (the parent frame `of`'s axes, the
+    /// joint's `<origin rpy>`, then the rotation about the unit `axis` by the channel; a
+    /// prismatic or fixed joint has the angle `Const(0)`).
+    Joint {
+        /// The parent frame.
+        of: usize,
+        /// The joint origin's rotation in the parent frame, rows.
+        fixed: M3,
+        /// The unit axis in the joint frame.
+        axis: V3,
+        /// The joint angle \[rad\].
+        angle: Chan,
+    },
 }
 
 /// A moving frame: its origin (a point of an earlier frame) and its axes.
@@ -221,4 +250,194 @@ impl Bounds3 {
     pub fn radius(&self) -> f64 {
         0.5 * norm(sub(self.hi, self.lo))
     }
+}
+
+// -------------------------------------------------------------------------------------------------
+// The vehicle: bodies of solids
+
+/// A solid's shape in its own frame \[m\] (a cylinder's and a disc's axis along its z).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Solid {
+    /// A box of edge lengths `size`, centred: its six faces.
+    Box {
+        /// Edge lengths \[m\].
+        size: V3,
+    },
+    /// A cylinder, centred: its two end rings (`sides` points each) and `generators` lines
+    /// between them.
+    Cylinder {
+        /// Radius \[m\].
+        radius: f64,
+        /// Length \[m\].
+        length: f64,
+        /// Points per ring.
+        sides: usize,
+        /// Lines along the side.
+        generators: usize,
+    },
+    /// A sphere: its three great circles through the frame's axes.
+    Sphere {
+        /// Radius \[m\].
+        radius: f64,
+    },
+    /// A disc in the frame's x-y plane (a rotor, a fan): one ring of `sides` points.
+    Disc {
+        /// Radius \[m\].
+        radius: f64,
+        /// Points of the ring.
+        sides: usize,
+    },
+}
+
+/// One solid of a body, posed in the body's frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Part {
+    /// The shape.
+    pub solid: Solid,
+    /// Its centre in the body frame \[m\].
+    pub at: V3,
+    /// Its axes in the body frame, rows.
+    pub rot: M3,
+    /// Faces and rings.
+    pub face: Style,
+    /// A cylinder's side lines.
+    pub edge: Style,
+    /// The name of its first item (the viewer's tests look items up by name).
+    pub name: Option<&'static str>,
+}
+
+/// One rigid body of the vehicle: a frame of the scene (posed per row) and its solids.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Body3 {
+    /// The link's name.
+    pub name: String,
+    /// The frame (index into `Scene3::frames`) it moves with.
+    pub frame: usize,
+    /// Its solids.
+    pub parts: Vec<Part>,
+}
+
+fn ring(f: usize, part: &Part, r: f64, z: f64, n: usize, plane: usize) -> Vec<Pt3> {
+    (0..n)
+        .map(|i| {
+            let a = 2.0 * std::f64::consts::PI * i as f64 / n as f64;
+            let (c, s) = (r * a.cos(), r * a.sin());
+            let l = match plane {
+                0 => [c, s, z],
+                1 => [z, c, s],
+                _ => [s, z, c],
+            };
+            Pt3 { f, p: add(part.at, mul(&part.rot, l)), along: Vec::new() }
+        })
+        .collect()
+}
+
+impl Body3 {
+    /// The body's items (layer `body`), in part order: a box's six faces, a cylinder's two rings
+    /// then its side lines, a sphere's three circles, a disc's ring.
+    pub fn items(&self) -> Vec<Item3> {
+        let f = self.frame;
+        let mut out = Vec::new();
+        for part in &self.parts {
+            let first = out.len();
+            let put = |out: &mut Vec<Item3>, pts: Vec<Pt3>, closed: bool, style: Style| {
+                out.push(Item3 {
+                    shape: Shape3::Path { pts, closed },
+                    style,
+                    when: None,
+                    layer: Layer::Body,
+                    name: None,
+                });
+            };
+            let at = |l: V3| Pt3 { f, p: add(part.at, mul(&part.rot, l)), along: Vec::new() };
+            match part.solid {
+                Solid::Box { size } => {
+                    let h = size.map(|v| 0.5 * v);
+                    // faces of constant coordinate k = ±h_k, corners counter-clockwise
+                    for k in 0..3 {
+                        let (a, b) = ((k + 1) % 3, (k + 2) % 3);
+                        for side in [-1.0, 1.0] {
+                            let corner = |u: f64, v: f64| {
+                                let mut l = [0.0; 3];
+                                l[k] = side * h[k];
+                                l[a] = u * h[a];
+                                l[b] = v * h[b];
+                                at(l)
+                            };
+                            let pts = vec![corner(-1.0, -1.0), corner(1.0, -1.0), corner(1.0, 1.0), corner(-1.0, 1.0)];
+                            put(&mut out, pts, true, part.face);
+                        }
+                    }
+                }
+                Solid::Cylinder { radius, length, sides, generators } => {
+                    let half = 0.5 * length;
+                    for z in [-half, half] {
+                        put(&mut out, ring(f, part, radius, z, sides, 0), true, part.face);
+                    }
+                    for k in 0..generators {
+                        let a = 2.0 * std::f64::consts::PI * k as f64 / generators as f64;
+                        let (x, y) = (radius * a.cos(), radius * a.sin());
+                        put(&mut out, vec![at([x, y, -half]), at([x, y, half])], false, part.edge);
+                    }
+                }
+                Solid::Sphere { radius } => {
+                    for plane in 0..3 {
+                        put(&mut out, ring(f, part, radius, 0.0, 24, plane), true, part.face);
+                    }
+                }
+                Solid::Disc { radius, sides } => put(&mut out, ring(f, part, radius, 0.0, sides, 0), true, part.face),
+            }
+            if let Some(it) = out.get_mut(first) {
+                it.name = part.name;
+            }
+            // every ring of a named cylinder carries the name (the duct's two rings)
+            if let (Solid::Cylinder { .. }, Some(n)) = (&part.solid, part.name) {
+                if let Some(it) = out.get_mut(first + 1) {
+                    it.name = Some(n);
+                }
+            }
+        }
+        out
+    }
+
+    /// The solids as view.html's data carries them: `{name, frame, parts: [{k: box | cylinder |
+    /// sphere | disc, at, rot, size | radius, length}]}`.
+    pub fn json(&self) -> Value {
+        let parts: Vec<Value> = self
+            .parts
+            .iter()
+            .map(|p| {
+                let mut o = match p.solid {
+                    Solid::Box { size } => json!({"k": "box", "size": size}),
+                    Solid::Cylinder { radius, length, .. } => {
+                        json!({"k": "cylinder", "radius": radius, "length": length})
+                    }
+                    Solid::Sphere { radius } => json!({"k": "sphere", "radius": radius}),
+                    Solid::Disc { radius, .. } => json!({"k": "disc", "radius": radius}),
+                };
+                o["at"] = json!(p.at);
+                o["rot"] = json!(p.rot);
+                o
+            })
+            .collect();
+        json!({"name": self.name, "frame": self.frame, "parts": parts})
+    }
+}
+
+/// A vehicle as the scene draws it: the frames it adds (after the scene's own five, each posed
+/// from earlier frames and the row's columns), its bodies of solids, its marks (forces, axes,
+/// labels: layer `body`), the point the effector frame sits at, and its legend entries. The
+/// 3-D ducted fan and every URDF multirotor are one of these ([`crate::vehicle3d`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Vehicle3 {
+    /// Frames appended after [`frame::SETPOINT`], in order.
+    pub frames: Vec<Frame3>,
+    /// The bodies.
+    pub bodies: Vec<Body3>,
+    /// Forces, axes and labels, drawn after the bodies' solids in list order.
+    pub marks: Vec<Item3>,
+    /// The end effector's point (the origin of [`frame::EFFECTOR`]).
+    pub effector: Pt3,
+    /// Legend entries (between the trace's and the contact force's).
+    pub legend: Vec<(Rgba, String)>,
 }

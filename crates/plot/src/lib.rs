@@ -9,6 +9,10 @@
 //! - [`campaign`], [`bench`](mod@bench): the figures of a sweep and of a bench (box plots by controller
 //!   and task, success rates), from plain data;
 //! - [`compare`]: metrics computed from trajectories and the comparison tables;
+//! - [`data3d`], [`data_mr`]: a 3-D and a multirotor run by column name; [`figures3d`]: their
+//!   figures, one builder over figure descriptions ([`figures3d::SheetDef`]);
+//! - [`scene3d`]: the 3-D scene as a display list, its vehicle ([`vehicle3d`]: the ducted fan, or
+//!   a multirotor drawn from its URDF) a list of bodies of solids posed per row;
 //! - [`scene`]: the animation's scene at one instant as a display list (world coordinates), and
 //!   its compact form for view.html and the live page; [`raster`] draws it with tiny-skia (the
 //!   GIFs of `aeroarm animate`).
@@ -29,6 +33,7 @@ pub mod chart;
 pub mod compare;
 pub mod data;
 pub mod data3d;
+pub mod data_mr;
 #[cfg(feature = "render")]
 pub mod figures;
 #[cfg(feature = "render")]
@@ -41,6 +46,7 @@ pub mod orbit;
 pub mod raster;
 pub mod scene;
 pub mod scene3d;
+pub mod vehicle3d;
 
 #[cfg(feature = "render")]
 pub use chart::MAX_SERIES_POINTS;

@@ -48,6 +48,24 @@ pub fn wall_basis(n: V3) -> Option<M3> {
     Some([[t1[0], t2[0], n[0]], [t1[1], t2[1], n[1]], [t1[2], t2[2], n[2]]])
 }
 
+/// The rotation by `angle` \[rad\] about the unit `axis` (Rodrigues: `I + sin a K + (1 − cos a)
+/// K²`, `K` the cross-product matrix of the axis), as rows: a revolute joint's rotation.
+pub fn rot_axis(axis: V3, angle: f64) -> M3 {
+    let (s, c) = angle.sin_cos();
+    let t = 1.0 - c;
+    let [x, y, z] = axis;
+    [
+        [c + t * x * x, t * x * y - s * z, t * x * z + s * y],
+        [t * x * y + s * z, c + t * y * y, t * y * z - s * x],
+        [t * x * z - s * y, t * y * z + s * x, c + t * z * z],
+    ]
+}
+
+/// The product `a b` of two rotations.
+pub fn mul_m(a: &M3, b: &M3) -> M3 {
+    std::array::from_fn(|i| std::array::from_fn(|j| a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j]))
+}
+
 pub(crate) fn cross(a: V3, b: V3) -> V3 {
     [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 }

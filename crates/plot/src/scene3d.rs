@@ -1,4 +1,4 @@
-//! The 3-D scene of a run (`[plant] model = "full-3d"`), built once as a display list of a few
+//! The 3-D scene of a run (`[plant] model = "full-3d"` or `"multirotor"`), built once as a display list of a few
 //! primitives posed by moving frames, like the planar [`crate::scene`]: the GIFs of
 //! `aeroarm animate` draw it through [`crate::raster`] (after [`Scene3::display_list`] projects
 //! it through an [`Orbit`] camera), and every 3-D run's `view.html` embeds its compact form
@@ -10,13 +10,12 @@
 //! - the wall: a finite quad of the plane through `wall_point` with normal n (frame
 //!   [`frame::WALL`], posed by the `wall_point_*`/`wall_normal_*` columns when the run writes
 //!   them, so a moving wall moves), hatched, with n drawn at the point;
-//! - the vehicle in the body frame [`frame::BODY`] (origin p = (x, y, z), R = Rz(yaw) Ry(pitch)
-//!   Rx(roll)): the duct (two rings), the rotor, the body axes x_b, y_b, z_b, the thrust T along
-//!   z_b (0.45 m = the thrust limit), the flap forces F_x, F_y along x_b, y_b at the vanes
-//!   p + R [0, 0, −c];
-//! - the arm's three prismatic stages: the base plate at R [r, 0, −h], d_m along z_b to
-//!   O_m = p + R [r, 0, d_m − h], d_e along x_b, d_l along y_b to the end effector
-//!   O_e = p + R [r + d_e, d_l, d_m − h] (the origin of frame [`frame::EFFECTOR`]);
+//! - the vehicle ([`Vehicle3`], [`crate::vehicle3d`]): bodies of solids (boxes, cylinders,
+//!   spheres, discs) each moving with a frame — the body frame [`frame::BODY`] (origin p = (x, y,
+//!   z), R = Rz(yaw) Ry(pitch) Rx(roll)) or one the vehicle adds (a multirotor's links, chained
+//!   joint by joint) — and its marks (forces, axes): the 3-D ducted fan with its duct, rotor,
+//!   flap forces, thrust and prismatic arm, or a URDF multirotor with its links and rotors; the
+//!   end effector (the origin of frame [`frame::EFFECTOR`]) where the vehicle puts it;
 //! - the contact force f_c n at O_e while in contact (0.25 m = the run's largest f_c);
 //! - the trace of p (so far, and the whole path faint), of O_e, their shadows on the ground, the
 //!   set point (x*, y*, z*) with the heading yaw*.
@@ -28,10 +27,12 @@
 //! An item with a point closer than [`NEAR`] to the camera plane, or not finite, is skipped.
 
 use crate::data3d::Run3;
-use crate::items3d::{frame, pt, Bounds3, Chan, Frame3, Geometry3, Item3, Layer, Pt3, Rot, Shape3, WallQuad};
+use crate::items3d::{
+    frame, pt, Body3, Bounds3, Chan, Frame3, Geometry3, Item3, Layer, Pt3, Rot, Shape3, Vehicle3, WallQuad,
+};
 use crate::orbit::{
-    add, default_azimuth, dot, mul, norm, rot_zyx, scale, sub, wall_basis, Orbit, DEFAULT_AZIMUTH, DEFAULT_ELEVATION,
-    DEFAULT_FOV, IDENTITY, M3, NEAR, V3,
+    add, default_azimuth, dot, mul, mul_m, norm, rot_axis, rot_zyx, scale, sub, wall_basis, Orbit, DEFAULT_AZIMUTH,
+    DEFAULT_ELEVATION, DEFAULT_FOV, IDENTITY, M3, NEAR, V3,
 };
 use crate::scene::{color, css, nice_step, Camera, Prim, Rgba, Style};
 use serde_json::{json, Value};
@@ -51,7 +52,8 @@ pub mod color3 {
     pub const SETPOINT: Rgba = [0x0d, 0x94, 0x88, 255];
 }
 
-const fn with_alpha(c: Rgba, a: u8) -> Rgba {
+/// `c` with opacity `a`.
+pub(crate) const fn with_alpha(c: Rgba, a: u8) -> Rgba {
     [c[0], c[1], c[2], a]
 }
 
@@ -77,37 +79,32 @@ pub struct Scene3 {
     pub azimuth: f64,
     /// The radius \[m\] of the sphere about the framing's centre the default view shows whole.
     pub radius: f64,
-}
-
-fn circle(f: usize, r: f64, z: f64, n: usize) -> Vec<Pt3> {
-    (0..n)
-        .map(|i| {
-            let a = 2.0 * std::f64::consts::PI * i as f64 / n as f64;
-            pt(f, r * a.cos(), r * a.sin(), z)
-        })
-        .collect()
+    /// The vehicle's bodies (their solids are among the items; view.html's data lists them).
+    pub bodies: Vec<Body3>,
+    /// What the page shows beside the scene when not the ducted fan's (`{plots, hud}`).
+    pub page: Option<Value>,
 }
 
 fn fmt_num(v: f64, d: usize) -> String {
     format!("{v:.d$}")
 }
 
-/// Duct radius, half height and rotor height \[m\] of the drawn vehicle (scaled to the arm).
-fn duct(g: &Geometry3) -> (f64, f64) {
-    ((0.72 * g.r.abs()).clamp(0.06, 0.1), 0.055)
-}
-
 impl Scene3 {
-    /// The scene of `run`: geometry from its summary facts (r, h, c, the thrust and flap limits),
-    /// framing and wall quad from its rows.
+    /// The scene of the 3-D ducted-fan `run`: geometry from its summary facts (r, h, c, the
+    /// thrust and flap limits), framing and wall quad from its rows.
     pub fn of_run(run: &Run3) -> Self {
         let lim = run.info.limits.map(|l| l.to_array());
         let thrust_max = lim.map_or(30.0, |l| l[0][1]).max(1e-9);
         let flap_max =
             lim.map_or(3.0, |l| l[1][0].abs().max(l[1][1].abs()).max(l[2][0].abs()).max(l[2][1].abs())).max(1e-9);
-        let max_fc = run.get("f_c").map_or(0.0, |f| f.iter().copied().filter(|v| v.is_finite()).fold(0.0, f64::max));
         let p = run.info.plant;
-        let g = Geometry3 { r: p.r, h: p.h, c: p.c, thrust_max, flap_max, max_fc };
+        let g = Geometry3 { r: p.r, h: p.h, c: p.c, thrust_max, flap_max, max_fc: max_fc(run) };
+        Self::of_run_with(run, g, crate::vehicle3d::ducted_fan(&g))
+    }
+
+    /// The scene of `run` with `vehicle` (geometry `g`: the scales, and `g.r` how far the vehicle
+    /// reaches from p, for the framing): framing and wall quad from its rows.
+    pub fn of_run_with(run: &Run3, g: Geometry3, vehicle: Vehicle3) -> Self {
         // the points to frame: p, O_e, the set point
         let mut pts: Vec<V3> = Vec::new();
         let col3 = |a: &str, b: &str, c: &str| match (run.get(a), run.get(b), run.get(c)) {
@@ -166,7 +163,7 @@ impl Scene3 {
             }
         }
         let bounds = bounds_of(&pts, &g);
-        let mut sc = Self::new(g, bounds, wall, wall_static.map(|w| (w.point, w.normal)));
+        let mut sc = Self::build(g, bounds, wall, wall_static.map(|w| (w.point, w.normal)), vehicle);
         // the framing sphere: around the box's centre, through the farthest point shown, with
         // room for the vehicle (the box's own corners are mostly empty)
         let c = bounds.centre();
@@ -184,7 +181,20 @@ impl Scene3 {
     /// posed by the `wall_point_*`/`wall_normal_*` columns, or by `fixed` (point, normal) when
     /// given.
     pub fn new(g: Geometry3, bounds: Bounds3, wall: Option<WallQuad>, fixed: Option<(V3, V3)>) -> Self {
+        Self::build(g, bounds, wall, fixed, crate::vehicle3d::ducted_fan(&g))
+    }
+
+    /// [`Scene3::new`] with `vehicle`: its frames after the scene's own, its bodies' solids and
+    /// marks, its effector point.
+    pub fn build(
+        g: Geometry3,
+        bounds: Bounds3,
+        wall: Option<WallQuad>,
+        fixed: Option<(V3, V3)>,
+        vehicle: Vehicle3,
+    ) -> Self {
         use frame::*;
+        let Vehicle3 { frames: vehicle_frames, bodies, marks, effector, legend: vehicle_legend } = vehicle;
         let c = |s: &'static str| Chan::Col(s);
         let wall_frame = match fixed {
             _ if wall.is_none() => Frame3 { origin: pt(WORLD, 0.0, 0.0, 0.0), rot: Rot::Identity },
@@ -197,7 +207,7 @@ impl Scene3 {
                 rot: Rot::Normal([c("wall_normal_x"), c("wall_normal_y"), c("wall_normal_z")]),
             },
         };
-        let frames = vec![
+        let mut frames = vec![
             None,
             Some(Frame3 {
                 origin: pt(WORLD, 0.0, 0.0, 0.0)
@@ -207,10 +217,7 @@ impl Scene3 {
                 rot: Rot::Rpy([c("roll"), c("pitch"), c("yaw")]),
             }),
             Some(wall_frame),
-            Some(Frame3 {
-                origin: effector_point(&g),
-                rot: if wall.is_some() { Rot::Of(WALL) } else { Rot::Identity },
-            }),
+            Some(Frame3 { origin: effector, rot: if wall.is_some() { Rot::Of(WALL) } else { Rot::Identity } }),
             Some(Frame3 {
                 origin: pt(WORLD, 0.0, 0.0, 0.0)
                     .plus("x_ref", [1.0, 0.0, 0.0])
@@ -219,14 +226,12 @@ impl Scene3 {
                 rot: Rot::Rpy([Chan::Const(0.0), Chan::Const(0.0), c("yaw_ref")]),
             }),
         ];
+        frames.extend(vehicle_frames.into_iter().map(Some));
         let mut items: Vec<Item3> = Vec::new();
         let mut put = |layer: Layer, shape: Shape3, style: Style| {
             items.push(Item3 { shape, style, when: None, layer, name: None });
         };
-        use color::{
-            ARM, ARM_ROD, CONTACT, DUCT, DUCT_FILL, FAN, GHOST, GRID, GRID_TEXT, HUB, THRUST, TRACE, VANE, WALL_FILL,
-            WHITE,
-        };
+        use color::{CONTACT, GHOST, GRID, GRID_TEXT, TRACE, WALL_FILL, WHITE};
         use color3::{AXIS_X, AXIS_Y, AXIS_Z, SHADOW};
         let seg = |a: Pt3, b: Pt3| Shape3::Path { pts: vec![a, b], closed: false };
         // ground grid over the framing (z = 0)
@@ -353,137 +358,24 @@ impl Scene3 {
             });
         }
 
-        // the vehicle, in the body frame
-        let (w, half) = duct(&g);
-        let mut put = |shape: Shape3, style: Style, name: Option<&'static str>, when: Option<(&'static str, bool)>| {
-            items.push(Item3 { shape, style, when, layer: Layer::Body, name });
-        };
-        // drop line to the ground
-        put(
-            seg(
+        // the vehicle: the drop line to the ground, its bodies' solids, its marks
+        items.push(Item3 {
+            shape: seg(
                 pt(BODY, 0.0, 0.0, 0.0),
                 pt(WORLD, 0.0, 0.0, 0.0).plus("x", [1.0, 0.0, 0.0]).plus("y", [0.0, 1.0, 0.0]),
             ),
-            Style::stroke(with_alpha(SHADOW, 160), 1.0).dashed_px(3.0),
-            None,
-            None,
-        );
-        for z in [-half, half] {
-            put(
-                Shape3::Path { pts: circle(BODY, w, z, 28), closed: true },
-                Style::both(with_alpha(DUCT_FILL, 60), DUCT, 2.0),
-                Some("duct"),
-                None,
-            );
+            style: Style::stroke(with_alpha(SHADOW, 160), 1.0).dashed_px(3.0),
+            when: None,
+            layer: Layer::Body,
+            name: None,
+        });
+        for b in &bodies {
+            items.extend(b.items());
         }
-        for k in 0..8 {
-            let a = std::f64::consts::PI / 4.0 * k as f64;
-            put(
-                seg(pt(BODY, w * a.cos(), w * a.sin(), -half), pt(BODY, w * a.cos(), w * a.sin(), half)),
-                Style::stroke(DUCT, 1.5),
-                None,
-                None,
-            );
-        }
-        put(
-            Shape3::Path { pts: circle(BODY, w - 0.012, 0.6 * half, 24), closed: true },
-            Style::fill(with_alpha(FAN, 70)),
-            None,
-            None,
-        );
-        // struts down to the vanes at z = -c, the vanes (crossed) and the flap forces
-        let cz = -g.c.abs();
-        for (sx, sy) in [(1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.0, -1.0)] {
-            put(
-                seg(pt(BODY, sx * w, sy * w, -half), pt(BODY, sx * 0.45 * w, sy * 0.45 * w, cz)),
-                Style::stroke(HUB, 1.5),
-                None,
-                None,
-            );
-        }
-        put(seg(pt(BODY, -0.45 * w, 0.0, cz), pt(BODY, 0.45 * w, 0.0, cz)), Style::stroke(VANE, 3.0), None, None);
-        put(seg(pt(BODY, 0.0, -0.45 * w, cz), pt(BODY, 0.0, 0.45 * w, cz)), Style::stroke(VANE, 3.0), None, None);
-        let fk = 0.15 / g.flap_max.max(1e-9);
-        put(
-            Shape3::Arrow {
-                from: pt(BODY, 0.0, 0.0, cz),
-                to: pt(BODY, 0.0, 0.0, cz).plus("F_x", [fk, 0.0, 0.0]),
-                width: 2.5,
-            },
-            Style::fill(VANE),
-            Some("F_x"),
-            None,
-        );
-        put(
-            Shape3::Arrow {
-                from: pt(BODY, 0.0, 0.0, cz),
-                to: pt(BODY, 0.0, 0.0, cz).plus("F_y", [0.0, fk, 0.0]),
-                width: 2.5,
-            },
-            Style::fill(VANE),
-            Some("F_y"),
-            None,
-        );
-        // body axes
-        let al = 1.9 * w;
-        for (d, col, name) in
-            [([al, 0.0, 0.0], AXIS_X, "x_b"), ([0.0, al, 0.0], AXIS_Y, "y_b"), ([0.0, 0.0, 0.9 * al], AXIS_Z, "z_b")]
-        {
-            put(
-                Shape3::Arrow { from: pt(BODY, 0.0, 0.0, 0.0), to: pt(BODY, d[0], d[1], d[2]), width: 2.0 },
-                Style::fill(col),
-                Some(name),
-                None,
-            );
-            put(
-                Shape3::Text { at: pt(BODY, d[0], d[1], d[2]), offset: [4.0, -4.0], text: name.into(), size: 11.0 },
-                Style::fill(col),
-                None,
-                None,
-            );
-        }
-        put(Shape3::Dot { c: pt(BODY, 0.0, 0.0, 0.0), r: 4.0 }, Style::both(WHITE, FAN, 1.5), Some("cg"), None);
-        // thrust along z_b from the inlet
-        let tk = 0.45 / g.thrust_max.max(1e-9);
-        let inlet = pt(BODY, 0.0, 0.0, half + 0.012);
-        put(
-            Shape3::Arrow { from: inlet.clone(), to: inlet.clone().plus("T", [0.0, 0.0, tk]), width: 3.5 },
-            Style::fill(THRUST),
-            Some("T"),
-            None,
-        );
-        put(
-            Shape3::Text { at: inlet.plus("T", [0.0, 0.0, tk]), offset: [6.0, 0.0], text: "T".into(), size: 12.0 },
-            Style::fill(THRUST),
-            None,
-            None,
-        );
-        // the arm: base plate at [r, 0, -h] (normal x_b), d_m along z_b to O_m, d_e along x_b, d_l along y_b to O_e
-        let (r, h) = (g.r, g.h);
-        if r.abs() > w {
-            put(seg(pt(BODY, r.signum() * w, 0.0, -h), pt(BODY, r, 0.0, -h)), Style::stroke(ARM, 4.0), None, None);
-        }
-        let pl = 0.022;
-        put(
-            Shape3::Path {
-                pts: vec![
-                    pt(BODY, r, -pl, -h - pl),
-                    pt(BODY, r, pl, -h - pl),
-                    pt(BODY, r, pl, -h + pl),
-                    pt(BODY, r, -pl, -h + pl),
-                ],
-                closed: true,
-            },
-            Style::both(with_alpha(ARM, 200), ARM, 1.0),
-            Some("base_plate"),
-            None,
-        );
-        let om = pt(BODY, r, 0.0, -h).plus("d_m", [0.0, 0.0, 1.0]);
-        let elbow = om.clone().plus("d_e", [1.0, 0.0, 0.0]);
-        put(seg(pt(BODY, r, 0.0, -h), om.clone()), Style::stroke(ARM_ROD, 4.0), Some("stage_m"), None);
-        put(seg(om.clone(), elbow.clone()), Style::stroke(ARM_ROD, 3.5), Some("stage_e"), None);
-        put(seg(elbow, effector_point(&g)), Style::stroke(ARM, 3.0), Some("stage_l"), None);
-        put(Shape3::Dot { c: om, r: 3.5 }, Style::both(WHITE, color::EFFECTOR, 1.2), Some("O_m"), None);
+        items.extend(marks);
+        let mut put = |shape: Shape3, style: Style, name: Option<&'static str>, when: Option<(&'static str, bool)>| {
+            items.push(Item3 { shape, style, when, layer: Layer::Body, name });
+        };
         put(
             Shape3::Dot { c: pt(EFFECTOR, 0.0, 0.0, 0.0), r: 6.0 },
             Style::fill(color::EFFECTOR),
@@ -531,14 +423,23 @@ impl Scene3 {
         let mut legend = vec![
             (TRACE, "UAV trace (grey: shadow on the ground)".to_string()),
             (color3::SETPOINT, "set point (x*, y*, z*) and heading yaw*".to_string()),
-            (AXIS_X, "body axes x_b, y_b, z_b".to_string()),
-            (THRUST, format!("thrust T (0.45 m = {} N)", fmt_num(g.thrust_max, 0))),
-            (VANE, "flap forces F_x, F_y".to_string()),
         ];
+        legend.extend(vehicle_legend);
         if g.max_fc > 0.0 && wall.is_some() {
             legend.push((CONTACT, format!("contact force f_c n (0.25 m = {} N)", fmt_num(g.max_fc, 2))));
         }
-        Self { geometry: g, bounds, frames, items, legend, wall, azimuth: DEFAULT_AZIMUTH, radius: bounds.radius() }
+        Self {
+            geometry: g,
+            bounds,
+            frames,
+            items,
+            legend,
+            wall,
+            azimuth: DEFAULT_AZIMUTH,
+            radius: bounds.radius(),
+            bodies,
+            page: None,
+        }
     }
 
     /// The default view of the scene on a `w` x `h` px image (what view.html opens with).
@@ -565,6 +466,10 @@ impl Scene3 {
                             wall_basis([val(&n[0]), val(&n[1]), val(&n[2])]).unwrap_or([[f64::NAN; 3]; 3])
                         }
                         Rot::Of(k) => out.get(*k).map_or(IDENTITY, |p| p.1),
+                        Rot::Joint { of, fixed, axis, angle } => {
+                            let parent = out.get(*of).map_or(IDENTITY, |p| p.1);
+                            mul_m(&parent, &mul_m(fixed, &rot_axis(*axis, val(angle))))
+                        }
                     };
                     (o, m)
                 }
@@ -687,6 +592,9 @@ impl Scene3 {
                         Rot::Rpy(a) => json!({"rpy": a.iter().map(Chan::json).collect::<Vec<_>>()}),
                         Rot::Normal(n) => json!({"normal": n.iter().map(Chan::json).collect::<Vec<_>>()}),
                         Rot::Of(k) => json!({"of": k}),
+                        Rot::Joint { of, fixed, axis, angle } => {
+                            json!({"joint": {"of": of, "m": fixed, "axis": axis, "q": angle.json()}})
+                        }
                     };
                     json!({"o": f.origin.json(), "rot": rot})
                 }
@@ -734,7 +642,7 @@ impl Scene3 {
             })
             .collect();
         let b = &self.bounds;
-        json!({
+        let mut out = json!({
             "bounds": [b.lo[0], b.hi[0], b.lo[1], b.hi[1], b.lo[2], b.hi[2]],
             "centre": b.centre(),
             "radius": self.radius,
@@ -745,7 +653,17 @@ impl Scene3 {
             "legend": self.legend.iter().map(|(c, l)| json!([css(*c), l])).collect::<Vec<_>>(),
             "geometry": {"r": self.geometry.r, "h": self.geometry.h, "c": self.geometry.c,
                          "thrust_max": self.geometry.thrust_max, "flap_max": self.geometry.flap_max, "max_fc": self.geometry.max_fc},
-        })
+        });
+        // a vehicle drawn from geometry lists its bodies; the ducted fan's page stays as it was
+        if self.page.is_some() {
+            out["bodies"] = Value::Array(self.bodies.iter().map(Body3::json).collect());
+        }
+        if let Some(Value::Object(p)) = &self.page {
+            for (k, v) in p {
+                out[k.as_str()] = v.clone();
+            }
+        }
+        out
     }
 
     /// The columns the scene's frames, items and traces read.
@@ -765,6 +683,9 @@ impl Scene3 {
                         add(n);
                     }
                 }
+            }
+            if let Rot::Joint { angle: Chan::Col(n), .. } = &f.rot {
+                add(n);
             }
         }
         for it in &self.items {
@@ -794,14 +715,6 @@ impl Scene3 {
 const WALL_CHANNELS: [&str; 6] =
     ["wall_point_x", "wall_point_y", "wall_point_z", "wall_normal_x", "wall_normal_y", "wall_normal_z"];
 
-/// O_e as a point of the body frame: [r, 0, −h] + d_e e_x + d_l e_y + d_m e_z.
-fn effector_point(g: &Geometry3) -> Pt3 {
-    pt(frame::BODY, g.r, 0.0, -g.h)
-        .plus("d_e", [1.0, 0.0, 0.0])
-        .plus("d_l", [0.0, 1.0, 0.0])
-        .plus("d_m", [0.0, 0.0, 1.0])
-}
-
 fn eval_point(p: &Pt3, poses: &[(V3, M3)], ch: &dyn Fn(&str) -> f64) -> V3 {
     let mut l = p.p;
     for (c, d) in &p.along {
@@ -810,6 +723,11 @@ fn eval_point(p: &Pt3, poses: &[(V3, M3)], ch: &dyn Fn(&str) -> f64) -> V3 {
     }
     let (o, m) = poses.get(p.f).copied().unwrap_or(([0.0; 3], IDENTITY));
     add(o, mul(&m, l))
+}
+
+/// The run's largest f_c \[N\] (0 without any).
+pub fn max_fc(run: &Run3) -> f64 {
+    run.get("f_c").map_or(0.0, |f| f.iter().copied().filter(|v| v.is_finite()).fold(0.0, f64::max))
 }
 
 fn bounds_of(pts: &[V3], g: &Geometry3) -> Bounds3 {
