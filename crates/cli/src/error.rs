@@ -22,11 +22,16 @@ pub enum CliError {
     /// The run stopped early (already reported on stderr and in summary.json).
     #[error("the run stopped early: {}", .0.as_str())]
     Stopped(StopKind),
+    /// `aeroarm serve`: the external controller's command did not come in time (the message
+    /// says which sample, how long, where the rows are); exit 7.
+    #[error("{0}")]
+    Timeout(String),
 }
 
 impl CliError {
     /// The process exit code: 0 ok (not an error); 1 a condition fails; 2 bad input; 3 diverged;
-    /// 4 crashed; 5 left the envelope; 6 an I/O error; 130 interrupted by SIGINT.
+    /// 4 crashed; 5 left the envelope; 6 an I/O error; 7 `aeroarm serve`'s peer timed out; 130
+    /// interrupted by SIGINT.
     pub fn exit_code(&self) -> u8 {
         match self {
             CliError::ConditionsFail => 1,
@@ -35,6 +40,7 @@ impl CliError {
             CliError::Stopped(StopKind::Crashed) => 4,
             CliError::Stopped(StopKind::Limit) => 5,
             CliError::Io(_) => 6,
+            CliError::Timeout(_) => 7,
             CliError::Interrupted => crate::interrupt::EXIT_CODE,
         }
     }

@@ -10,6 +10,7 @@ mod kind;
 mod output;
 mod run;
 mod run_mr;
+mod serve;
 mod sweep_cmd;
 mod view;
 
@@ -50,6 +51,45 @@ enum Command {
         force: bool,
         /// Also write trajectory.mcap (ROS 2 messages, CDR; with metadata.yaml DIR is a rosbag2
         /// bag: docs/ros2.md), as the scenario's `[output] mcap = true` does.
+        #[arg(long)]
+        mcap: bool,
+    },
+    /// Run a scenario as a ROS 2 participant over DDS with the control law outside (docs/ros2.md,
+    /// "serve"): publish each control sample's measurement and the run's topics, take the
+    /// commands from rt/aeroarm/command; write what `aeroarm run` writes into DIR.
+    Serve {
+        /// Scenario file (TOML, see docs/scenario.md; planar or 3-D).
+        scenario: PathBuf,
+        /// Output directory (created if missing).
+        #[arg(long, short)]
+        out: PathBuf,
+        /// Wall-clock paced, the newest command held (default: lockstep, each period waits for
+        /// its own command).
+        #[arg(long)]
+        realtime: bool,
+        /// Lockstep: the wait for each period's command; real time: the longest time without any
+        /// command, in seconds. Then the run stops with status "timeout" (exit 7).
+        #[arg(long, default_value_t = 5.0)]
+        timeout: f64,
+        /// The wait for a peer to subscribe to the measurement before the run starts, in seconds.
+        #[arg(long, default_value_t = 30.0)]
+        wait_peer: f64,
+        /// DDS domain id (ROS_DOMAIN_ID).
+        #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u16).range(0..=232))]
+        domain: u16,
+        /// No progress bar and no summary on stderr.
+        #[arg(long, short)]
+        quiet: bool,
+        /// Do not draw the figures.
+        #[arg(long)]
+        no_plots: bool,
+        /// Do not write view.html.
+        #[arg(long)]
+        no_view: bool,
+        /// Write into DIR even if it holds files that are not an earlier aeroarm result.
+        #[arg(long)]
+        force: bool,
+        /// Also write trajectory.mcap.
         #[arg(long)]
         mcap: bool,
     },
@@ -228,12 +268,32 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    if matches!(cli.command, Command::Run { .. } | Command::Compare { .. } | Command::Sweep { .. }) {
+    if matches!(
+        cli.command,
+        Command::Run { .. } | Command::Serve { .. } | Command::Compare { .. } | Command::Sweep { .. }
+    ) {
         interrupt::install();
     }
     let result = match cli.command {
         Command::Run { scenario, out, quiet, no_plots, no_view, force, mcap } => {
             cmd_run(&scenario, &out, quiet, Outputs { plots: !no_plots, view: !no_view, mcap }, force)
+        }
+        Command::Serve {
+            scenario,
+            out,
+            realtime,
+            timeout,
+            wait_peer,
+            domain,
+            quiet,
+            no_plots,
+            no_view,
+            force,
+            mcap,
+        } => {
+            let mode = if realtime { serve::Mode::Realtime } else { serve::Mode::Lockstep };
+            let opts = serve::ServeOptions { mode, timeout, wait_peer, domain };
+            cmd_serve(&scenario, &out, quiet, Outputs { plots: !no_plots, view: !no_view, mcap }, force, opts)
         }
         Command::Plot { dir, from, to } => cmd_plot(&dir, from, to),
         Command::Compare { scenarios, out, quiet, no_plots, no_view, force } => {
@@ -348,6 +408,27 @@ fn cmd_run(path: &Path, out: &Path, quiet: bool, outputs: Outputs, force: bool) 
             prepare(out, output::Kind::Run, force)?;
             run_mr::run_into_mr(&s, out, quiet, outputs)
         }
+    }
+}
+
+/// `aeroarm serve`: the planar and 3-D families (the multirotor once it has an external
+/// controller's family traits).
+fn cmd_serve(
+    path: &Path,
+    out: &Path,
+    quiet: bool,
+    outputs: Outputs,
+    force: bool,
+    opts: serve::ServeOptions,
+) -> Result<(), CliError> {
+    match kind::load_any(path)? {
+        kind::AnyScenario::Planar(s) => serve::serve_scenario(&*s, path, out, quiet, outputs, force, opts),
+        kind::AnyScenario::Spatial(s) => serve::serve_scenario(&*s, path, out, quiet, outputs, force, opts),
+        kind::AnyScenario::Multirotor(_) => Err(CliError::Input(format!(
+            "{}: a multirotor scenario: `aeroarm serve` runs planar and 3-D scenarios (the multirotor \
+             family is not on the one run path yet)",
+            path.display()
+        ))),
     }
 }
 

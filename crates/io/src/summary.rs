@@ -42,6 +42,9 @@ pub enum Status {
     Crashed,
     /// The state left the configured envelope.
     Limit,
+    /// `aeroarm serve`: the external controller's command did not come in time (or its node
+    /// went away); the rows up to the last command received are in `trajectory.csv.partial`.
+    Timeout,
 }
 
 impl Status {
@@ -52,6 +55,7 @@ impl Status {
             Status::Diverged => "diverged",
             Status::Crashed => "crashed",
             Status::Limit => "limit",
+            Status::Timeout => "timeout",
         }
     }
 }
@@ -410,6 +414,10 @@ pub struct Summary {
     /// unchanged): the seven inputs, the plane, the 3-D state and metrics ([`Summary::new3`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub spatial: Option<Spatial3>,
+    /// `aeroarm serve`'s numbers (mode, commands, late and malformed ones, jitter; absent for
+    /// `aeroarm run`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub serve: Option<crate::ros2::dds::ServePart>,
     pub status: Status,
     #[serde(default)]
     pub steps: u64,

@@ -175,6 +175,7 @@ impl Summary {
             saturation_seconds: None,
             scenario: scn.name.clone(),
             spatial: None,
+            serve: None,
             status: rep.stop.as_ref().map(|s| s.kind).into(),
             steps,
             steps_per_s: per_time(steps as f64),

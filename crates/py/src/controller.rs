@@ -496,3 +496,83 @@ impl Controller<Spatial> for Switch3 {
         self.0.arm_force_bound(max_ref_accel)
     }
 }
+
+/// The scenario's own law as a function of the measurement, outside any run: `aeroarm.Law(scn)`;
+/// `law.update(t, measured, contact_force)` is what the runner's control sample at `t` computes
+/// from that measurement (the law's memory carried between calls, the scenario's reference sampled
+/// at `t`). `measured` is the family's integrated state as `aeroarm serve` publishes it
+/// (`STATE_NAMES` of the family: planar `[x, y, theta, d_m, d_e]` and their rates, 10 numbers;
+/// 3-D the 19 of `Simulator.plant_state`). Returns `(u, record)`: the commanded inputs before
+/// clamping (the runner clamps) and the law's record values (planar `[theta_c, v_c_x, v_c_y]`,
+/// 3-D `[roll_c, pitch_c, yaw_c, v_c_x, v_c_y, v_c_z]`), the command an external controller
+/// sends to reproduce the run.
+#[pyclass(frozen, name = "Law", module = "aeroarm._native")]
+pub struct PyLaw {
+    law: Mutex<LawOf>,
+}
+
+enum LawOf {
+    Planar(Box<aeroarm_sim::runner::Model>, ControllerMemory),
+    Spatial(Box<aeroarm_sim::spatial::runner::Model3<ShippedController3>>, ControllerMemory3),
+}
+
+#[pymethods]
+impl PyLaw {
+    #[new]
+    fn new(scenario: &crate::PyScenario) -> Self {
+        let law = match &scenario.scn {
+            crate::scenario::AnyScenario::Planar(s) => {
+                let model = s.model();
+                let mem = model.controller.init();
+                LawOf::Planar(Box::new(model), mem)
+            }
+            crate::scenario::AnyScenario::Spatial(s) => {
+                let model = s.model();
+                let mem = model.controller.init();
+                LawOf::Spatial(Box::new(model), mem)
+            }
+            crate::scenario::AnyScenario::Multirotor(_) => unreachable!("Scenario refuses multirotor scenarios"),
+        };
+        Self { law: Mutex::new(law) }
+    }
+
+    /// Put the law's memory back to the start of a run.
+    fn reset(&self) {
+        match &mut *self.law.lock().unwrap_or_else(|e| e.into_inner()) {
+            LawOf::Planar(m, mem) => *mem = m.controller.init(),
+            LawOf::Spatial(m, mem) => *mem = m.controller.init(),
+        }
+    }
+
+    /// `(u, record)` of the control sample at `t` \[s\] with `measured` and the force reading
+    /// `contact_force` \[N\].
+    fn update(&self, t: f64, measured: Vec<f64>, contact_force: f64) -> PyResult<(Vec<f64>, Vec<f64>)> {
+        use aeroarm_sim::engine::RunFamily;
+        let want = |n: usize| {
+            if measured.len() == n {
+                Ok(())
+            } else {
+                Err(PyValueError::new_err(format!("measured must be {n} numbers, got {}", measured.len())))
+            }
+        };
+        match &mut *self.law.lock().unwrap_or_else(|e| e.into_inner()) {
+            LawOf::Planar(m, mem) => {
+                want(10)?;
+                let x = aeroarm_core::State::from_column_slice(&measured);
+                let r = <aeroarm_core::family::Planar as RunFamily>::reference(&*m.reference, t);
+                let out = m.controller.update(mem, t, &Measurement::new(x, contact_force), &r);
+                let u = out.commanded;
+                Ok((vec![u.thrust, u.flap, u.f_m, u.f_e], vec![out.theta_c, out.v_c[0], out.v_c[1]]))
+            }
+            LawOf::Spatial(m, mem) => {
+                want(19)?;
+                let x = State3::from_column_slice(&measured);
+                let r = <Spatial as RunFamily>::reference(&*m.reference, t);
+                let out = m.controller.update(mem, t, &Measurement3::new(x, contact_force), &r);
+                let mut record = out.attitude_c.to_vec();
+                record.extend(out.v_c);
+                Ok((out.commanded.to_array().to_vec(), record))
+            }
+        }
+    }
+}

@@ -35,6 +35,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyScenario>()?;
     m.add_class::<run::RunResult>()?;
     m.add_class::<run::Simulator>()?;
+    m.add_class::<controller::PyLaw>()?;
     m.add_class::<EnvBatch>()?;
     m.add_class::<EnvBatch3>()?;
     m.add_class::<multibody::PyMultibody>()?;

@@ -9,6 +9,7 @@
 pub mod batch;
 pub mod check;
 pub mod engine;
+pub mod external;
 pub mod integrate;
 pub mod loader;
 pub mod multirotor;

@@ -13,6 +13,7 @@
 //! column values (velocity and effort empty): stamped, self-describing, bit-equal to the CSV.
 
 pub mod cdr;
+pub mod dds;
 mod families;
 mod mcap_out;
 pub mod msgs;

@@ -25,7 +25,7 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Union
 import numpy as np
 
 from . import _native
-from ._native import Multibody, Scenario, ScenarioError
+from ._native import Law, Multibody, Scenario, ScenarioError
 
 __version__: str = _native.__version__
 
@@ -47,6 +47,7 @@ __all__ = [
     "COLUMNS3",
     "STATE3_NAMES",
     "Campaign",
+    "Law",
     "Multibody",
     "Run",
     "Scenario",

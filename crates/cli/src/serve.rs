@@ -1,0 +1,609 @@
+//! `aeroarm serve SCENARIO`: the scenario as a ROS 2 participant over DDS (docs/ros2.md,
+//! "serve"), with RustDDS (pure Rust, no ROS install). The control law is outside: an
+//! [`External`] controller whose [`Link`] publishes each control sample's measurement and takes
+//! the peer's command, in lockstep (the simulation waits for each period's command) or in real
+//! time (wall-clock paced, the newest command held). The rows go out on trajectory.mcap's topics,
+//! encoded by the one [`aeroarm_io::ros2::Encoder`]; the run goes through `aeroarm run`'s
+//! [`run::run_into`] (CSV, summary, MCAP, pictures) with a wrapped scenario ([`Served`]) whose
+//! simulation is [`run_external`] over the family's model.
+
+use crate::error::CliError;
+use crate::run::{self, RunScenario};
+use crate::{output, Outputs};
+use aeroarm_core::control::Controller;
+use aeroarm_io::ros2::dds::{self, Jitter, ServePart};
+use aeroarm_io::ros2::{Encoder, Geometry, Ros2Family, Stamp, TOPICS};
+use aeroarm_sim::external::{run_external, Ended, External, ExternalFamily, Link, LinkEnd, Offer};
+use aeroarm_sim::runner::{Model, Recorder, RunError, RunReport};
+use rustdds::no_key::{DataReader, DataWriter, Decode, DefaultDecoder, DeserializerAdapter, SerializerAdapter};
+use rustdds::policy::{Durability, History, Reliability};
+use rustdds::{
+    DomainParticipant, DomainParticipantBuilder, QosPolicies, QosPolicyBuilder, RepresentationIdentifier,
+    StatusEvented, TopicKind,
+};
+use std::cell::{Cell, RefCell};
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+/// How the simulation and the external controller share time.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Mode {
+    /// Each control period waits for its own command (stamped with the period's sample time).
+    Lockstep,
+    /// Control samples at their wall-clock times; the newest command is held.
+    Realtime,
+}
+
+/// `aeroarm serve`'s options.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ServeOptions {
+    /// Lockstep or real time.
+    pub mode: Mode,
+    /// Lockstep: the wait for each period's command; real time: the longest time without any
+    /// command \[s\].
+    pub timeout: f64,
+    /// The wait for a peer to subscribe to the measurement before the run starts \[s\].
+    pub wait_peer: f64,
+    /// DDS domain id (ROS_DOMAIN_ID).
+    pub domain: u16,
+}
+
+/// A message as RustDDS carries it: the CDR body after the encapsulation header, and whether it
+/// came as little-endian plain CDR (the only encoding a command is read in).
+#[derive(Debug)]
+struct Raw {
+    body: rustdds::bytes::Bytes,
+    plain_le: bool,
+}
+
+/// Raw bytes through RustDDS in both directions: the payloads are [`Encoder`]'s (and read back
+/// by [`dds::CdrReader`]), not serde's.
+struct RawAdapter;
+
+impl SerializerAdapter<Raw> for RawAdapter {
+    type Error = std::io::Error;
+    fn output_encoding() -> RepresentationIdentifier {
+        RepresentationIdentifier::CDR_LE
+    }
+    fn to_bytes(value: &Raw) -> Result<rustdds::bytes::Bytes, std::io::Error> {
+        Ok(value.body.clone())
+    }
+}
+
+const ENCODINGS: [RepresentationIdentifier; 6] = [
+    RepresentationIdentifier::CDR_LE,
+    RepresentationIdentifier::CDR_BE,
+    RepresentationIdentifier::PL_CDR_LE,
+    RepresentationIdentifier::PL_CDR_BE,
+    RepresentationIdentifier::CDR2_LE,
+    RepresentationIdentifier::CDR2_BE,
+];
+
+impl DeserializerAdapter<Raw> for RawAdapter {
+    type Error = std::io::Error;
+    type Decoded = Raw;
+    fn supported_encodings() -> &'static [RepresentationIdentifier] {
+        &ENCODINGS
+    }
+    fn transform_decoded(decoded: Raw) -> Raw {
+        decoded
+    }
+}
+
+#[derive(Clone)]
+struct RawDecoder;
+
+impl<'de> Decode<'de, Raw> for RawDecoder {
+    type Error = std::io::Error;
+    fn decode_bytes(self, bytes: &'de [u8], encoding: RepresentationIdentifier) -> Result<Raw, std::io::Error> {
+        let plain_le = encoding == RepresentationIdentifier::CDR_LE;
+        Ok(Raw { body: rustdds::bytes::Bytes::copy_from_slice(bytes), plain_le })
+    }
+}
+
+impl DefaultDecoder<Raw> for RawAdapter {
+    type Decoder = RawDecoder;
+    const DECODER: RawDecoder = RawDecoder;
+}
+
+type Writer = DataWriter<Raw, RawAdapter>;
+
+/// ROS 2's default QoS profile (rmw_qos_profile_default): reliable, volatile, keep last 10.
+fn ros2_default_qos() -> QosPolicies {
+    QosPolicyBuilder::new()
+        .reliability(Reliability::Reliable { max_blocking_time: rustdds::Duration::from_millis(100) })
+        .durability(Durability::Volatile)
+        .history(History::KeepLast { depth: 10 })
+        .build()
+}
+
+/// The participant, its writers and the command reader.
+struct Dds {
+    _participant: DomainParticipant,
+    rows: Vec<Writer>,
+    clock: Writer,
+    measurement: Writer,
+    command: RefCell<DataReader<Raw, RawAdapter>>,
+}
+
+fn dds_error(what: &str, e: impl std::fmt::Debug) -> CliError {
+    CliError::Io(format!("DDS: {what} failed: {e:?}"))
+}
+
+impl Dds {
+    fn new(domain: u16) -> Result<Self, CliError> {
+        let participant =
+            DomainParticipantBuilder::new(domain).build().map_err(|e| dds_error("joining the domain", e))?;
+        let qos = ros2_default_qos();
+        let publisher = participant.create_publisher(&qos).map_err(|e| dds_error("a publisher", e))?;
+        let subscriber = participant.create_subscriber(&qos).map_err(|e| dds_error("a subscriber", e))?;
+        let writer = |name: &str, ty: &str| -> Result<Writer, CliError> {
+            let topic = participant
+                .create_topic(dds::dds_topic(name), dds::dds_type(ty), &qos, TopicKind::NoKey)
+                .map_err(|e| dds_error(&format!("topic {name}"), e))?;
+            publisher.create_datawriter_no_key::<Raw, RawAdapter>(&topic, None).map_err(|e| dds_error("a writer", e))
+        };
+        let rows = TOPICS.iter().map(|(name, ty)| writer(name, ty.name())).collect::<Result<_, _>>()?;
+        let joint_state = aeroarm_io::ros2::MsgType::JointState.name();
+        let clock = writer(dds::CLOCK, dds::CLOCK_TYPE)?;
+        let measurement = writer(dds::MEASUREMENT, joint_state)?;
+        let topic = participant
+            .create_topic(dds::dds_topic(dds::COMMAND), dds::dds_type(joint_state), &qos, TopicKind::NoKey)
+            .map_err(|e| dds_error("the command topic", e))?;
+        let command = subscriber
+            .create_datareader_no_key::<Raw, RawAdapter>(&topic, None)
+            .map_err(|e| dds_error("the command reader", e))?;
+        Ok(Self { _participant: participant, rows, clock, measurement, command: RefCell::new(command) })
+    }
+
+    /// Publish a whole encoded message (header included) on `w`.
+    fn publish(w: &Writer, msg: &[u8]) -> std::io::Result<()> {
+        let body = rustdds::bytes::Bytes::copy_from_slice(&msg[4..]);
+        w.write(Raw { body, plain_le: true }, None).map_err(|e| std::io::Error::other(format!("DDS write: {e:?}")))
+    }
+
+    /// Wait up to `limit` for a subscriber of the measurement (the peer); whether one came.
+    fn wait_for_peer(&self, limit: Duration) -> bool {
+        let start = Instant::now();
+        while start.elapsed() < limit {
+            let matched = std::iter::from_fn(|| self.measurement.try_recv_status()).any(
+                |s| matches!(s, rustdds::DataWriterStatus::PublicationMatched { current, .. } if current.count() > 0),
+            );
+            if matched {
+                // let the peer's command writer match our reader too
+                std::thread::sleep(Duration::from_millis(300));
+                return true;
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        false
+    }
+}
+
+/// The rows on trajectory.mcap's topics.
+struct DdsRows<'a, R: 'static> {
+    dds: &'a Dds,
+    encoder: Encoder<R>,
+}
+
+impl<R: Ros2Family> Recorder<R> for DdsRows<'_, R> {
+    fn record(&mut self, row: &R) -> std::io::Result<()> {
+        let rows = &self.dds.rows;
+        self.encoder.encode(row, |topic, msg| Dds::publish(&rows[topic], msg))
+    }
+}
+
+/// Rows to both.
+struct Both<'a, 'b, R>(&'a mut dyn Recorder<R>, &'b mut dyn Recorder<R>);
+
+impl<R> Recorder<R> for Both<'_, '_, R> {
+    fn record(&mut self, row: &R) -> std::io::Result<()> {
+        self.0.record(row)?;
+        self.1.record(row)
+    }
+}
+
+/// The link over DDS: measurement and `/clock` out, commands in.
+struct DdsLink<'a> {
+    dds: &'a Dds,
+    opts: ServeOptions,
+    state_names: &'static [&'static str],
+    inputs: &'static [&'static str],
+    record: &'static [&'static str],
+    rate: f64,
+    buf: Vec<u8>,
+    scratch: Vec<f64>,
+    part: ServePart,
+    /// Real time: the wall clock of sample 0, the last command's arrival, whether a new one came
+    /// this period, the lateness sums.
+    start: Option<Instant>,
+    last_command: Option<Instant>,
+    last_stamp: Option<Stamp>,
+    lateness: (f64, f64, f64, u64, u64),
+}
+
+impl<'a> DdsLink<'a> {
+    fn new<F: ExternalFamily>(dds: &'a Dds, opts: ServeOptions, rate: f64) -> Self {
+        let mode = match opts.mode {
+            Mode::Lockstep => "lockstep",
+            Mode::Realtime => "realtime",
+        };
+        Self {
+            dds,
+            opts,
+            state_names: F::STATE_NAMES,
+            inputs: F::INPUT_NAMES,
+            record: F::RECORD_NAMES,
+            rate,
+            buf: Vec::with_capacity(1024),
+            scratch: vec![0.0; F::INPUT_NAMES.len() + F::RECORD_NAMES.len()],
+            part: ServePart { mode: mode.into(), domain: opts.domain, timeout_s: opts.timeout, ..ServePart::default() },
+            start: None,
+            last_command: None,
+            last_stamp: None,
+            lateness: (0.0, 0.0, 0.0, 0, 0),
+        }
+    }
+
+    fn offer(&mut self, offer: &Offer<'_>, stamp: Stamp) -> Result<(), LinkEnd> {
+        let io = |e: std::io::Error| LinkEnd { status: "timeout", reason: format!("publishing failed: {e}") };
+        dds::clock(&mut self.buf, stamp);
+        Dds::publish(&self.dds.clock, &self.buf).map_err(io)?;
+        let names = self.state_names.iter().copied().chain(std::iter::once("f_c"));
+        let names: Vec<&str> = names.collect();
+        dds::named_values(&mut self.buf, stamp, names.into_iter(), offer.measured.iter().copied());
+        Dds::publish(&self.dds.measurement, &self.buf).map_err(io)
+    }
+
+    /// Every command waiting: valid ones through `take(stamp, values)`, the others counted.
+    fn drain(&mut self, mut take: impl FnMut(&mut ServePart, Stamp, &[f64]) -> bool) -> bool {
+        let mut reader = self.dds.command.borrow_mut();
+        loop {
+            let sample = match reader.take_next_sample() {
+                Ok(Some(s)) => s.into_value(),
+                Ok(None) => return false,
+                Err(e) => {
+                    self.part.malformed += 1;
+                    self.part.first_malformed.get_or_insert_with(|| format!("unreadable sample: {e:?}"));
+                    continue;
+                }
+            };
+            let read = if sample.plain_le {
+                dds::read_command(&sample.body, self.inputs, self.record, &mut self.scratch)
+            } else {
+                Err(dds::Malformed("not little-endian plain CDR (XCDR1)".into()))
+            };
+            match read {
+                Ok(stamp) => {
+                    if take(&mut self.part, stamp, &self.scratch) {
+                        return true;
+                    }
+                }
+                Err(e) => {
+                    self.part.malformed += 1;
+                    self.part.first_malformed.get_or_insert(e.0);
+                }
+            }
+        }
+    }
+
+    fn lockstep(&mut self, offer: &Offer<'_>, command: &mut [f64]) -> Result<(), LinkEnd> {
+        let stamp = Stamp::from_seconds(offer.t);
+        self.offer(offer, stamp)?;
+        let limit = Duration::from_secs_f64(self.opts.timeout);
+        let start = Instant::now();
+        let mut spins = 0u32;
+        loop {
+            let got = self.drain(|part, s, values| {
+                if s == stamp {
+                    command.copy_from_slice(values);
+                    part.commands += 1;
+                    true
+                } else {
+                    part.late_commands += 1;
+                    false
+                }
+            });
+            if got {
+                self.last_stamp = Some(stamp);
+                return Ok(());
+            }
+            if start.elapsed() >= limit {
+                let last = match self.last_stamp {
+                    Some(s) => format!("the last was for t = {} s", s.nanos() as f64 * 1e-9),
+                    None => "none came before".into(),
+                };
+                return Err(LinkEnd {
+                    status: "timeout",
+                    reason: format!(
+                        "no command on {} for the sample at t = {} s within {} s ({} commands taken, {last}; \
+                         {} malformed, {} for other samples)",
+                        dds::COMMAND,
+                        offer.t,
+                        self.opts.timeout,
+                        self.part.commands,
+                        self.part.malformed,
+                        self.part.late_commands
+                    ),
+                });
+            }
+            spins += 1;
+            if spins < 200 {
+                std::thread::yield_now();
+            } else {
+                std::thread::sleep(Duration::from_micros(50));
+            }
+        }
+    }
+
+    fn realtime(&mut self, offer: &Offer<'_>, command: &mut [f64]) -> Result<(), LinkEnd> {
+        if self.start.is_none() {
+            // the first sample waits for its command as in lockstep (nothing is held before the
+            // controller has spoken); the wall clock starts when it has come
+            self.lockstep(offer, command)?;
+            let now = Instant::now();
+            (self.start, self.last_command) = (Some(now), Some(now));
+            self.lateness.4 += 1;
+            return Ok(());
+        }
+        let start = self.start.unwrap_or_else(Instant::now);
+        let deadline = start + Duration::from_secs_f64(offer.k as f64 / self.rate);
+        // sleep to near the deadline, then spin: the sample is taken at its wall-clock time
+        loop {
+            let now = Instant::now();
+            if now >= deadline {
+                break;
+            }
+            let left = deadline - now;
+            if left > Duration::from_micros(300) {
+                std::thread::sleep(left - Duration::from_micros(200));
+            } else {
+                std::hint::spin_loop();
+            }
+        }
+        let late = Instant::now().duration_since(deadline).as_secs_f64();
+        let l = &mut self.lateness;
+        l.0 += late;
+        l.1 += late * late;
+        l.2 = l.2.max(late);
+        if late > 1.0 / self.rate {
+            l.3 += 1;
+        }
+        l.4 += 1;
+        // the commands that came during the period: the newest is applied
+        let previous = Stamp::from_seconds((offer.k.saturating_sub(1)) as f64 / self.rate).nanos();
+        let mut fresh = false;
+        let mut newest: Option<Stamp> = None;
+        self.drain(|part, s, values| {
+            part.commands += 1;
+            if s.nanos() < previous {
+                part.late_commands += 1;
+            }
+            if newest.is_none_or(|n| s.nanos() >= n.nanos()) {
+                newest = Some(s);
+                command.copy_from_slice(values);
+            }
+            fresh = true;
+            false
+        });
+        let now = Instant::now();
+        if fresh {
+            self.last_command = Some(now);
+            self.last_stamp = newest;
+        } else if offer.k > 0 {
+            self.part.held_periods += 1;
+        }
+        let since = self.last_command.unwrap_or(start);
+        if now.duration_since(since).as_secs_f64() > self.opts.timeout {
+            return Err(LinkEnd {
+                status: "timeout",
+                reason: format!(
+                    "no command on {} for {} s of wall time (at the sample t = {} s; {} commands taken)",
+                    dds::COMMAND,
+                    self.opts.timeout,
+                    offer.t,
+                    self.part.commands
+                ),
+            });
+        }
+        self.offer(offer, Stamp::from_seconds(offer.t))
+    }
+
+    /// The counters for summary.json.
+    fn part(&self) -> ServePart {
+        let mut part = self.part.clone();
+        let (sum, sq, max, overruns, samples) = self.lateness;
+        if samples > 0 {
+            let k = samples as f64;
+            part.jitter = Some(Jitter { samples, mean_s: sum / k, rms_s: (sq / k).sqrt(), max_s: max, overruns });
+        }
+        part
+    }
+}
+
+impl Link for DdsLink<'_> {
+    fn exchange(&mut self, offer: &Offer<'_>, command: &mut [f64]) -> Result<(), LinkEnd> {
+        match self.opts.mode {
+            Mode::Lockstep => self.lockstep(offer, command),
+            Mode::Realtime => self.realtime(offer, command),
+        }
+    }
+}
+
+/// A family's scenario as `aeroarm serve` runs it: its model (the law is replaced by the
+/// external controller) and its control rate.
+pub(crate) trait Serve: RunScenario<F: ExternalFamily> {
+    /// The scenario's own law (replaced).
+    type Law: Controller<Self::F>;
+    /// The scenario's model.
+    fn model(&self) -> Model<Self::F, Self::Law>;
+    /// Control rate \[Hz\].
+    fn rate(&self) -> f64;
+}
+
+impl Serve for aeroarm_sim::scenario::Scenario {
+    type Law = aeroarm_core::control::ShippedController;
+    fn model(&self) -> Model<Self::F, Self::Law> {
+        aeroarm_sim::scenario::Scenario::model(self)
+    }
+    fn rate(&self) -> f64 {
+        self.rate
+    }
+}
+
+impl Serve for aeroarm_sim::spatial::Scenario3 {
+    type Law = aeroarm_core::spatial::control::ShippedController3;
+    fn model(&self) -> Model<Self::F, Self::Law> {
+        aeroarm_sim::spatial::Scenario3::model(self)
+    }
+    fn rate(&self) -> f64 {
+        self.rate
+    }
+}
+
+/// The scenario with its simulation over DDS: everything else is the scenario's, so
+/// [`run::run_into`] writes what `aeroarm run` writes.
+struct Served<'a, S: Serve> {
+    scn: &'a S,
+    dds: &'a Dds,
+    opts: ServeOptions,
+    part: RefCell<Option<ServePart>>,
+    ended: RefCell<Option<Ended<S::F>>>,
+    wall: Cell<f64>,
+}
+
+impl<S: Serve> RunScenario for Served<'_, S> {
+    type F = S::F;
+    type Row = S::Row;
+    type Keep = S::Keep;
+    fn name(&self) -> &str {
+        self.scn.name()
+    }
+    fn label(&self) -> String {
+        format!("{} (served)", self.scn.label())
+    }
+    fn span(&self) -> (f64, u64) {
+        self.scn.span()
+    }
+    fn warnings(&self) -> &[String] {
+        self.scn.warnings()
+    }
+    fn mcap(&self) -> bool {
+        self.scn.mcap()
+    }
+    fn arm_mount(&self) -> (f64, f64) {
+        self.scn.arm_mount()
+    }
+    fn keep(outputs: Outputs) -> Self::Keep {
+        S::keep(outputs)
+    }
+    fn simulate(
+        &self,
+        rec: &mut dyn Recorder<Self::Row>,
+        progress: &mut dyn FnMut(f64),
+    ) -> Result<RunReport<Self::F>, RunError> {
+        let started = Instant::now();
+        let link = DdsLink::new::<S::F>(self.dds, self.opts, self.scn.rate());
+        let inputs = vec![0.0; <S::F as aeroarm_core::family::Family>::INPUT_NAMES.len()];
+        let model = self.scn.model().with_controller(External::<S::F, _>::new(link, &inputs));
+        let (r, h) = self.scn.arm_mount();
+        let mut rows =
+            DdsRows { dds: self.dds, encoder: Encoder::<S::Row>::new(Geometry { mount: [r, 0.0, 0.0 - h] }) };
+        let result = run_external(&model, &mut Both(rec, &mut rows), progress);
+        *self.part.borrow_mut() = Some(model.controller.link().part());
+        self.wall.set(started.elapsed().as_secs_f64());
+        match result? {
+            Ok(report) => Ok(report),
+            Err(ended) => {
+                let reason = ended.end.reason.clone();
+                *self.ended.borrow_mut() = Some(ended);
+                Err(RunError::Record(std::io::Error::other(reason)))
+            }
+        }
+    }
+    fn summary(&self, report: &RunReport<Self::F>, wall_time: f64) -> output::Summary {
+        let mut s = self.scn.summary(report, wall_time);
+        // the law was the peer's, whatever the file names
+        s.controller = "external".into();
+        s.serve = self.part.borrow().clone();
+        s
+    }
+    fn metrics_phrase(&self, m: &<Self::F as aeroarm_sim::engine::RunFamily>::Metrics) -> String {
+        self.scn.metrics_phrase(m)
+    }
+    fn monitor_line(
+        &self,
+        m: &<Self::F as aeroarm_sim::engine::RunFamily>::Metrics,
+        events: &[aeroarm_io::MonitorEvent],
+    ) -> String {
+        self.scn.monitor_line(m, events)
+    }
+    fn pictures(
+        &self,
+        kept: Self::Keep,
+        summary: output::Summary,
+        out: &Path,
+        outputs: Outputs,
+        quiet: bool,
+    ) -> Result<(), CliError> {
+        self.scn.pictures(kept, summary, out, outputs, quiet)
+    }
+}
+
+/// `aeroarm serve` of a loaded scenario of any family that has an external controller.
+pub(crate) fn serve_scenario<S: Serve>(
+    scn: &S,
+    path: &Path,
+    out: &Path,
+    quiet: bool,
+    outputs: Outputs,
+    force: bool,
+    opts: ServeOptions,
+) -> Result<(), CliError> {
+    for (flag, v) in [("--timeout", opts.timeout), ("--wait-peer", opts.wait_peer)] {
+        if !(v.is_finite() && v > 0.0 && v <= 86_400.0) {
+            return Err(CliError::Input(format!("{flag} {v}: must be a time in seconds in (0, 86400]")));
+        }
+    }
+    for w in scn.warnings() {
+        eprintln!("warning: {}: {w}", path.display());
+    }
+    output::prepare_dir(out, output::Kind::Run, force)?;
+    let dds = Dds::new(opts.domain)?;
+    let name = scn.name();
+    if !quiet {
+        eprintln!(
+            "{name}: serving on DDS domain {} ({}), waiting up to {} s for a subscriber of {}",
+            opts.domain,
+            if opts.mode == Mode::Lockstep { "lockstep" } else { "real time" },
+            opts.wait_peer,
+            dds::dds_topic(dds::MEASUREMENT)
+        );
+    }
+    if !dds.wait_for_peer(Duration::from_secs_f64(opts.wait_peer)) {
+        return Err(CliError::Timeout(format!(
+            "{name}: no peer subscribed to {} within --wait-peer {} s; nothing was run",
+            dds::dds_topic(dds::MEASUREMENT),
+            opts.wait_peer
+        )));
+    }
+    let served =
+        Served { scn, dds: &dds, opts, part: RefCell::new(None), ended: RefCell::new(None), wall: Cell::new(0.0) };
+    let result = run::run_into(&served, out, quiet, outputs);
+    let Some(ended) = served.ended.take() else { return result };
+    // The rows so far stay under their partial names (as for an interrupted run); summary.json
+    // says how the run ended.
+    let mut summary = served.summary(&ended.report, served.wall.get());
+    summary.status = aeroarm_io::summary::Status::Timeout;
+    summary.stop = Some(aeroarm_io::summary::StopInfo { reason: ended.end.reason.clone(), t: ended.t });
+    if let Err(e) = summary.write(out) {
+        return Err(CliError::Io(format!("writing {} failed: {e}", out.join("summary.json").display())));
+    }
+    Err(CliError::Timeout(format!(
+        "{name}: {} at t = {} s: {}; rows up to then are in {} (incomplete), summary.json has status \"timeout\"",
+        ended.end.status,
+        ended.t,
+        ended.end.reason,
+        out.join("trajectory.csv.partial").display()
+    )))
+}

@@ -1,0 +1,499 @@
+"""`aeroarm serve` against a real DDS: Cyclone DDS's Python binding (the DDS behind
+`rmw_cyclonedds_cpp`), with the ROS 2 topic names (`rt/...`) and type names
+(`pkg::msg::dds_::Type_`) and the standard message layouts declared here with `cyclonedds.idl`
+from the ROS 2 `.msg` definitions (docs/ros2.md, "serve").
+
+The node in these tests is what a ROS 2 controller node is on the wire: it reads
+`/aeroarm/measurement`, computes a command and writes `/aeroarm/command` stamped with the
+measurement's stamp. Closing the loop in lockstep with the paper's law (through
+`aeroarm.Law`, the scenario's own law as a function of the measurement) gives `aeroarm run`'s
+trajectory.csv bit for bit; a node that stops answering, or never answers, ends the run with
+status "timeout" and the rows so far under their partial name; malformed and wrong-type commands
+are counted and dropped.
+
+Discovery is unicast on loopback (no multicast in a sandbox): Cyclone with `CYCLONEDDS_URI`
+(`<Peers>` 127.0.0.1, multicast off), RustDDS announcing itself to the loopback ports of the
+first participant indices (its `same_host_loopback`). Each test takes its own domain id, every
+wait is bounded, and each serve process is killed if it outlives its test."""
+
+
+import json
+import os
+import random
+import subprocess
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import read_trajectory, run_cli, same
+
+os.environ.setdefault(
+    "CYCLONEDDS_URI",
+    "<CycloneDDS><Domain id='any'><General><Interfaces><NetworkInterface address='127.0.0.1'/></Interfaces>"
+    "<AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex>"
+    "<MaxAutoParticipantIndex>20</MaxAutoParticipantIndex><Peers><Peer address='127.0.0.1'/></Peers>"
+    "</Discovery></Domain></CycloneDDS>",
+)
+
+cyclonedds = pytest.importorskip("cyclonedds")
+
+import aeroarm  # noqa: E402
+from cyclonedds.core import Policy, Qos  # noqa: E402
+from cyclonedds.domain import DomainParticipant  # noqa: E402
+from cyclonedds.idl import IdlStruct  # noqa: E402
+from cyclonedds.idl.annotations import final  # noqa: E402
+from cyclonedds.idl.types import array, float64, int32, sequence, uint32  # noqa: E402
+from cyclonedds.pub import DataWriter  # noqa: E402
+from cyclonedds.sub import DataReader  # noqa: E402
+from cyclonedds.topic import Topic  # noqa: E402
+from cyclonedds.util import duration  # noqa: E402
+
+
+# --- the ROS 2 message types, as rosidl generates them for DDS (XCDR1, final) -------------------
+
+
+@final
+@dataclass
+class Time(IdlStruct, typename="builtin_interfaces::msg::dds_::Time_"):
+    sec: int32
+    nanosec: uint32
+
+
+@final
+@dataclass
+class Header(IdlStruct, typename="std_msgs::msg::dds_::Header_"):
+    stamp: Time
+    frame_id: str
+
+
+@final
+@dataclass
+class JointState(IdlStruct, typename="sensor_msgs::msg::dds_::JointState_"):
+    header: Header
+    name: sequence[str]
+    position: sequence[float64]
+    velocity: sequence[float64]
+    effort: sequence[float64]
+
+
+@final
+@dataclass
+class Clock(IdlStruct, typename="rosgraph_msgs::msg::dds_::Clock_"):
+    clock: Time
+
+
+@final
+@dataclass
+class Point(IdlStruct, typename="geometry_msgs::msg::dds_::Point_"):
+    x: float64
+    y: float64
+    z: float64
+
+
+@final
+@dataclass
+class Quaternion(IdlStruct, typename="geometry_msgs::msg::dds_::Quaternion_"):
+    x: float64
+    y: float64
+    z: float64
+    w: float64
+
+
+@final
+@dataclass
+class Vector3(IdlStruct, typename="geometry_msgs::msg::dds_::Vector3_"):
+    x: float64
+    y: float64
+    z: float64
+
+
+@final
+@dataclass
+class Pose(IdlStruct, typename="geometry_msgs::msg::dds_::Pose_"):
+    position: Point
+    orientation: Quaternion
+
+
+@final
+@dataclass
+class PoseWithCovariance(IdlStruct, typename="geometry_msgs::msg::dds_::PoseWithCovariance_"):
+    pose: Pose
+    covariance: array[float64, 36]
+
+
+@final
+@dataclass
+class Twist(IdlStruct, typename="geometry_msgs::msg::dds_::Twist_"):
+    linear: Vector3
+    angular: Vector3
+
+
+@final
+@dataclass
+class TwistWithCovariance(IdlStruct, typename="geometry_msgs::msg::dds_::TwistWithCovariance_"):
+    twist: Twist
+    covariance: array[float64, 36]
+
+
+@final
+@dataclass
+class Odometry(IdlStruct, typename="nav_msgs::msg::dds_::Odometry_"):
+    header: Header
+    child_frame_id: str
+    pose: PoseWithCovariance
+    twist: TwistWithCovariance
+
+
+@final
+@dataclass
+class Wrong(IdlStruct, typename="std_msgs::msg::dds_::Float64_"):
+    data: float64
+
+
+# ROS 2's default profile (reliable, volatile, keep last 10), in XCDR1 as rmw_cyclonedds_cpp
+QOS = Qos(
+    Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=100)),
+    Policy.Durability.Volatile,
+    Policy.History.KeepLast(10),
+    Policy.DataRepresentation(use_cdrv0_representation=True),
+)
+
+PLANAR_STATE = ["x", "y", "theta", "d_m", "d_e", "x_dot", "y_dot", "theta_dot", "d_m_dot", "d_e_dot"]
+PLANAR_INPUTS = ["T", "F", "f_m", "f_e"]
+PLANAR_RECORD = ["theta_c", "v_c_x", "v_c_y"]
+SPATIAL_INPUTS = ["T", "F_x", "F_y", "tau_z", "f_m", "f_l", "f_e"]
+SPATIAL_RECORD = ["roll_c", "pitch_c", "yaw_c", "v_c_x", "v_c_y", "v_c_z"]
+
+
+def _domain() -> int:
+    return random.randint(1, 200)
+
+
+def _nanos(stamp: Time) -> int:
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
+class Node:
+    """The external controller: a DDS participant with the ROS 2 names. `law(k, t, measured, f_c)`
+    gives `(u, record)`; `answer_until` samples are answered, later ones are not (the node
+    "dies": it leaves the domain). `extra(writer_bundle, k)` may send junk before the answer."""
+
+    def __init__(self, domain, rate, law, answer_until=None, extra=None, wrong_type=False, names=None):
+        self.dp = DomainParticipant(domain)
+        self.names = names or PLANAR_INPUTS + PLANAR_RECORD
+        self.rate, self.law, self.answer_until, self.extra = rate, law, answer_until, extra
+        self.measurement = DataReader(self.dp, Topic(self.dp, "rt/aeroarm/measurement", JointState, qos=QOS), qos=QOS)
+        self.command = DataWriter(self.dp, Topic(self.dp, "rt/aeroarm/command", JointState, qos=QOS), qos=QOS)
+        self.clock = DataReader(self.dp, Topic(self.dp, "rt/clock", Clock, qos=QOS), qos=QOS)
+        self.odom = DataReader(self.dp, Topic(self.dp, "rt/odom", Odometry, qos=QOS), qos=QOS)
+        self.wrong = None
+        if wrong_type:
+            # a publisher of another type on the command's topic name: DDS keeps it apart
+            self.wrong_dp = DomainParticipant(domain)
+            self.wrong = DataWriter(self.wrong_dp, Topic(self.wrong_dp, "rt/aeroarm/command", Wrong, qos=QOS), qos=QOS)
+        self.samples = 0
+        self.odom_seen: list = []
+        self.clock_seen: list = []
+        self.thread = threading.Thread(target=self._loop, daemon=True)
+        self.stop = threading.Event()
+
+    def send(self, stamp: Time, names, values):
+        self.command.write(
+            JointState(header=Header(stamp=stamp, frame_id=""), name=names, position=values, velocity=[], effort=[])
+        )
+
+    def _loop(self):
+        idle_since = time.monotonic()
+        while not self.stop.is_set() and time.monotonic() - idle_since < 60.0:
+            # (a participant that leaves the domain ends its instances: InvalidSample, skipped)
+            self.clock_seen += [_nanos(c.clock) for c in self.clock.take(N=100) if isinstance(c, Clock)]
+            self.odom_seen += [o for o in self.odom.take(N=100) if isinstance(o, Odometry)]
+            msgs = [m for m in self.measurement.take(N=10) if isinstance(m, JointState)]
+            if not msgs:
+                time.sleep(0.0001)
+                continue
+            idle_since = time.monotonic()
+            for m in msgs:
+                k = round(_nanos(m.header.stamp) * self.rate / 1e9)
+                t = k / self.rate  # the sample time as the runner has it: k / rate
+                if self.answer_until is not None and self.samples >= self.answer_until:
+                    self.samples += 1
+                    continue
+                values = list(m.position)
+                u, record = self.law(k, t, values[:-1], values[-1])
+                if self.extra is not None:
+                    self.extra(self, m.header.stamp, k)
+                self.send(m.header.stamp, self.names, list(u) + list(record))
+                self.samples += 1
+
+    def __enter__(self):
+        self.thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self.stop.set()
+        self.thread.join(timeout=10)
+
+
+def serve(cli: Path, scn: Path, out: Path, domain: int, *args: str, timeout: float = 120.0):
+    """Start `aeroarm serve` (returns the process; the caller waits with a bound)."""
+    cmd = [str(cli), "serve", str(scn), "--out", str(out), "--domain", str(domain), "--no-plots", "--no-view", "-q"]
+    return subprocess.Popen([*cmd, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def finish(p: subprocess.Popen, limit: float = 180.0):
+    try:
+        out, err = p.communicate(timeout=limit)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        out, err = p.communicate()
+        raise AssertionError(f"aeroarm serve did not end within {limit} s: {err}")
+    return p.returncode, err
+
+
+def short_scenario(repo: Path, tmp: Path, name: str, duration: float, extra: str = "") -> Path:
+    text = (repo / "scenarios" / name).read_text()
+    text = text.replace("duration = 60.0", f"duration = {duration}").replace("duration = 30.0", f"duration = {duration}")
+    path = tmp / f"short_{name}"
+    path.write_text(text + extra)
+    return path
+
+
+def contact_scenario(repo: Path, tmp: Path, duration: float) -> Path:
+    """docking.toml started near the wall (x = 0.85 m), the arm extending into it within 1 s:
+    contact from t = 0.4 s (the wall's force law, the law's arm loop against it, the flap
+    saturating for a moment) within a short run."""
+    path = short_scenario(repo, tmp, "docking.toml", duration)
+    text = path.read_text()
+    for a, b in [
+        ("q = [0.0, 1.0, 0.0, 0.0, 0.05]", "q = [0.85, 1.0, 0.0, 0.0, 0.05]"),
+        ("x = [[2.0, 0.0], [17.0, 0.75]]", "x = 0.85"),
+        ("d_e = [[0.0, 0.05], [30.0, 0.05], [40.0, 0.20]]", "d_e = [[0.0, 0.05], [1.0, 0.15]]"),
+    ]:
+        assert a in text, a
+        text = text.replace(a, b)
+    path.write_text(text)
+    return path
+
+
+def paper_law(scn: aeroarm.Scenario):
+    """The scenario's own law (`aeroarm.Law`), made in the node's thread on its first call."""
+    law = []
+
+    def f(k, t, measured, f_c):
+        if not law:
+            law.append(aeroarm.Law(scn))
+        return law[0].update(t, measured, f_c)
+
+    return f
+
+
+def test_the_paper_law_over_dds_in_lockstep_is_aeroarm_run_bit_for_bit(cli, repo, tmp_path):
+    scn_path = contact_scenario(repo, tmp_path, 2.0)
+    scn = aeroarm.Scenario.load(scn_path)
+    run_cli(cli, "run", scn_path, "--out", tmp_path / "run", "--no-plots", "--no-view")
+    domain = _domain()
+    p = serve(cli, scn_path, tmp_path / "served", domain, "--wait-peer", "30", "--timeout", "10")
+    with Node(domain, scn.rate, paper_law(scn)) as node:
+        code, err = finish(p)
+    assert code == 0, err
+    want = read_trajectory(tmp_path / "run" / "trajectory.csv")
+    got = read_trajectory(tmp_path / "served" / "trajectory.csv")
+    assert list(got) == list(want)
+    for name in want:
+        assert same(got[name], want[name]), f"column {name} differs"
+    # the run pushed on the wall and clamped an input: contact and saturation were exercised
+    assert want["f_c"].max() > 4.0 and np.any(want["F_cmd"] != want["F"])
+    summary = json.loads((tmp_path / "served" / "summary.json").read_text())
+    assert summary["status"] == "ok"
+    s = summary["serve"]
+    assert s["mode"] == "lockstep" and s["commands"] == summary["control_samples"] == node.samples
+    assert s["malformed"] == 0 and s["late_commands"] == 0
+    # /clock came every sample, in order; /odom with the CSV's pose
+    assert node.clock_seen == sorted(node.clock_seen) and len(node.clock_seen) >= 0.9 * summary["control_samples"]
+    assert len(node.odom_seen) > 0
+    o = node.odom_seen[-1]
+    assert o.header.frame_id == "world" and o.child_frame_id == "base_link"
+    t = _nanos(o.header.stamp) / 1e9
+    i = int(np.argmin(np.abs(want["t"] - t)))
+    assert o.pose.pose.position.x == want["x"][i] and o.pose.pose.position.z == want["y"][i]
+
+
+def test_a_3d_run_over_dds_is_aeroarm_run_bit_for_bit(cli, repo, tmp_path):
+    """The same external controller and node for the 3-D family: 19 measured entries and f_c,
+    7 inputs and 6 record values."""
+    text = (repo / "scenarios" / "3d" / "docking_3d.toml").read_text().replace("duration = 60.0", "duration = 1.0")
+    scn_path = tmp_path / "docking_3d_short.toml"
+    scn_path.write_text(text)
+    scn = aeroarm.Scenario.load(scn_path)
+    assert scn.is_3d
+    run_cli(cli, "run", scn_path, "--out", tmp_path / "run", "--no-plots", "--no-view")
+    domain = _domain()
+    p = serve(cli, scn_path, tmp_path / "served", domain, "--timeout", "10")
+    with Node(domain, scn.rate, paper_law(scn), names=SPATIAL_INPUTS + SPATIAL_RECORD) as node:
+        code, err = finish(p)
+    assert code == 0, err
+    want = read_trajectory(tmp_path / "run" / "trajectory.csv")
+    got = read_trajectory(tmp_path / "served" / "trajectory.csv")
+    assert list(got) == list(want)
+    for name in want:
+        assert same(got[name], want[name]), f"column {name} differs"
+    assert node.samples == json.loads((tmp_path / "served" / "summary.json").read_text())["control_samples"]
+
+
+def test_a_node_that_stops_answering_ends_the_run_with_status_timeout(cli, repo, tmp_path):
+    scn_path = short_scenario(repo, tmp_path, "docking.toml", 3.0)
+    scn = aeroarm.Scenario.load(scn_path)
+    run_cli(cli, "run", scn_path, "--out", tmp_path / "run", "--no-plots", "--no-view")
+    domain = _domain()
+    p = serve(cli, scn_path, tmp_path / "served", domain, "--timeout", "1.0", "--mcap")
+    with Node(domain, scn.rate, paper_law(scn), answer_until=120):
+        code, err = finish(p)
+    assert code == 7, err
+    assert "timeout at t = " in err and "trajectory.csv.partial" in err
+    out = tmp_path / "served"
+    assert not (out / "trajectory.csv").exists()
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "timeout"
+    assert summary["stop"]["t"] == 120 / scn.rate
+    assert "no command on /aeroarm/command for the sample at t = " in summary["stop"]["reason"]
+    assert summary["serve"]["commands"] == 120
+    # the rows so far are the run's rows up to the last period whose command came
+    got = read_trajectory(out / "trajectory.csv.partial")
+    want = read_trajectory(tmp_path / "run" / "trajectory.csv")
+    n = len(got["t"])
+    assert n > 0 and got["t"][-1] < 120 / scn.rate
+    for name in want:
+        assert same(got[name], want[name][:n]), f"column {name} differs"
+    assert (out / "trajectory.mcap.partial").exists()
+
+
+def test_no_answer_at_all_times_out_and_a_node_that_leaves_too(cli, repo, tmp_path):
+    scn_path = short_scenario(repo, tmp_path, "docking.toml", 2.0)
+    scn = aeroarm.Scenario.load(scn_path)
+    domain = _domain()
+    p = serve(cli, scn_path, tmp_path / "never", domain, "--timeout", "0.5")
+    node = Node(domain, scn.rate, paper_law(scn), answer_until=0)
+    with node:
+        code, err = finish(p)
+    assert code == 7, err
+    summary = json.loads((tmp_path / "never" / "summary.json").read_text())
+    assert summary["status"] == "timeout" and summary["stop"]["t"] == 0.0 and summary["serve"]["commands"] == 0
+    # a node whose participant goes away mid-run (deleted: it leaves the domain)
+    domain = _domain()
+    p = serve(cli, scn_path, tmp_path / "left", domain, "--timeout", "1.0")
+    node = Node(domain, scn.rate, paper_law(scn))
+    with node:
+        deadline = time.monotonic() + 60
+        while node.samples < 50 and time.monotonic() < deadline:
+            time.sleep(0.01)
+        node.stop.set()
+        node.thread.join(timeout=10)
+        del node.command, node.measurement, node.clock, node.odom
+        node.dp = None
+        code, err = finish(p)
+    assert code == 7, err
+    summary = json.loads((tmp_path / "left" / "summary.json").read_text())
+    assert summary["status"] == "timeout" and summary["serve"]["commands"] >= 50
+    assert (tmp_path / "left" / "trajectory.csv.partial").exists()
+
+
+def test_no_peer_is_a_clear_error(cli, repo, tmp_path):
+    scn_path = short_scenario(repo, tmp_path, "docking.toml", 1.0)
+    p = serve(cli, scn_path, tmp_path / "alone", _domain(), "--wait-peer", "1")
+    code, err = finish(p, 60)
+    assert code == 7 and "no peer subscribed to rt/aeroarm/measurement within --wait-peer 1 s" in err
+    assert not (tmp_path / "alone" / "summary.json").exists()
+
+
+def test_malformed_and_wrong_type_commands_are_counted_and_dropped(cli, repo, tmp_path):
+    scn_path = short_scenario(repo, tmp_path, "docking.toml", 1.0)
+    scn = aeroarm.Scenario.load(scn_path)
+    run_cli(cli, "run", scn_path, "--out", tmp_path / "run", "--no-plots", "--no-view")
+    junk = [
+        (PLANAR_INPUTS[:3], [1.0, 2.0, 3.0]),  # too few
+        (PLANAR_INPUTS[:3] + ["bogus"], [1.0, 2.0, 3.0, 4.0]),  # unknown name
+        (PLANAR_INPUTS, [1.0, float("nan"), 3.0, 4.0]),  # not finite
+        (PLANAR_INPUTS, [1.0, 2.0]),  # names and values disagree
+    ]
+
+    def extra(node, stamp, k):
+        if k % 10 == 0:
+            names, values = junk[(k // 10) % len(junk)]
+            node.send(stamp, names, values)
+            node.send(Time(sec=stamp.sec + 100, nanosec=0), PLANAR_INPUTS, [0.0, 0.0, 0.0, 0.0])  # another sample's
+            if node.wrong is not None:
+                node.wrong.write(Wrong(data=1.0))
+
+    domain = _domain()
+    p = serve(cli, scn_path, tmp_path / "served", domain, "--timeout", "10")
+    with Node(domain, scn.rate, paper_law(scn), extra=extra, wrong_type=True):
+        code, err = finish(p)
+    assert code == 0, err
+    summary = json.loads((tmp_path / "served" / "summary.json").read_text())
+    s = summary["serve"]
+    kicks = len(range(0, summary["control_samples"], 10))
+    assert s["malformed"] == kicks, s
+    assert s["late_commands"] == kicks, s
+    assert s["first_malformed"].startswith("3 names and 3 values")
+    # the junk changed nothing: the run is aeroarm run's
+    want = read_trajectory(tmp_path / "run" / "trajectory.csv")
+    got = read_trajectory(tmp_path / "served" / "trajectory.csv")
+    for name in want:
+        assert same(got[name], want[name]), f"column {name} differs"
+
+
+def held_first_command(scn: aeroarm.Scenario):
+    """The paper's law's command at the first sample, then held: a node as fast as a node can be
+    (the transport's timing is what is measured). The paper's law itself, one period late as a
+    real-time command is, tilts this hover past its limit within about a second at 250 Hz: its
+    attitude damping k_P k_D is tuned for the 1 kHz loop without delay."""
+    law = paper_law(scn)
+    first = []
+
+    def f(k, t, measured, f_c):
+        if not first:
+            first.append(law(k, t, measured, f_c))
+        return first[0]
+
+    return f
+
+
+def realtime(cli, repo, tmp_path, rate: float, seconds: float = 4.0):
+    """A real-time run of the hover at `rate` Hz (no `[limits]`: the timing, not the flight, is
+    measured) with a node answering each measurement; summary.json."""
+    scn_path = short_scenario(repo, tmp_path, "hover.toml", seconds)
+    text = scn_path.read_text().replace("[controller]\n", f"[controller]\nrate = {rate}\n", 1)
+    text = text.split("[limits]")[0]
+    scn_path.write_text(text)
+    scn = aeroarm.Scenario.load(scn_path)
+    assert scn.rate == rate
+    domain = _domain()
+    out = tmp_path / f"rt{int(rate)}"
+    p = serve(cli, scn_path, out, domain, "--realtime", "--timeout", "2")
+    with Node(domain, scn.rate, held_first_command(scn)):
+        code, err = finish(p)
+    assert code == 0, err
+    return json.loads((out / "summary.json").read_text())
+
+
+@pytest.mark.parametrize("rate", [250.0, 1000.0])
+def test_realtime_counts_late_commands_and_measures_jitter(cli, repo, tmp_path, rate):
+    summary = realtime(cli, repo, tmp_path, rate)
+    s = summary["serve"]
+    j = s["jitter"]
+    assert s["mode"] == "realtime"
+    assert j["samples"] == summary["control_samples"]
+    assert 0 <= j["mean_s"] <= j["max_s"] and j["rms_s"] >= j["mean_s"] - 1e-15
+    assert s["commands"] > 0 and s["late_commands"] <= s["commands"]
+    # paced by the wall clock: the run took about its duration
+    assert summary["wall_clock_s"] >= 0.95 * summary["duration"]
+    print(
+        f"\nserve.realtime.{int(rate)}hz [machine]: samples {j['samples']}, commands {s['commands']}, "
+        f"late {s['late_commands']}, held periods {s['held_periods']}, jitter mean {j['mean_s'] * 1e6:.1f} us, "
+        f"rms {j['rms_s'] * 1e6:.1f} us, max {j['max_s'] * 1e6:.1f} us, overruns {j['overruns']}"
+    )
