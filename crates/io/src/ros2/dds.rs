@@ -285,7 +285,7 @@ mod tests {
         let bad = |names: &[&str], values: &[f64]| {
             let mut b = Vec::new();
             named_values(&mut b, stamp, names.iter().copied(), values.iter().copied());
-            read_command(&b[4..], &inputs, &record, &mut out).unwrap_err().0
+            read_command(&b[4..], &inputs, &record, &mut [0.0; 5]).unwrap_err().0
         };
         assert!(bad(&["T", "F", "f_m"], &[1.0, 2.0, 3.0]).contains("3 names"));
         assert!(bad(&["T", "F", "f_m", "x"], &[1.0, 2.0, 3.0, 4.0]).contains("unknown name x"));
