@@ -308,6 +308,11 @@ impl<'a> DdsLink<'a> {
                 self.last_stamp = Some(stamp);
                 return Ok(());
             }
+            if crate::interrupt::interrupted() {
+                // SIGINT: the held command; the run's recorder stops it before any row of this
+                // period (as `aeroarm run` stops on SIGINT)
+                return Ok(());
+            }
             if start.elapsed() >= limit {
                 let last = match self.last_stamp {
                     Some(s) => format!("the last was for t = {} s", s.nanos() as f64 * 1e-9),
