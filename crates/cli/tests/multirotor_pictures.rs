@@ -139,6 +139,7 @@ fn the_gif_shows_the_arm_where_the_kinematics_puts_it() {
     let painted = |p: nalgebra::Vector3<f64>| {
         let px = cam.project([p.x, p.y, p.z]).unwrap();
         let (cx, cy) = (px[0].round() as i64, px[1].round() as i64);
+        assert!(cx >= 3 && cy >= 3 && (cx as usize) < w - 3 && (cy as usize) < h - 21, "{p} projects to {px:?}");
         let mut n = 0;
         for dy in -3..=3 {
             for dx in -3..=3 {
@@ -154,9 +155,9 @@ fn the_gif_shows_the_arm_where_the_kinematics_puts_it() {
         let p = mb.point_position(&kin, &f, &nalgebra::Vector3::zeros());
         assert!(painted(p) >= 10, "{link} at {p}: {} painted pixels of 49", painted(p));
     }
-    // far from the vehicle, above it, the scene is background
-    let above = kin.pose[0].translation + nalgebra::Vector3::new(0.0, 0.0, 0.9);
-    assert!(painted(above) <= 5, "nothing drawn 0.9 m above the base: {}", painted(above));
+    // beside the vehicle, 0.6 m to its side and 0.3 m up, the scene is background
+    let beside = kin.pose[0].translation + nalgebra::Vector3::new(0.0, 0.6, 0.3);
+    assert!(painted(beside) <= 5, "nothing drawn beside the base: {}", painted(beside));
 }
 
 #[test]

@@ -483,6 +483,11 @@ fn hint(e: aeroarm_io::Error, dir: &Path) -> PlotError {
 
 /// Read and parse `dir/summary.json` into [`RunInfo3`].
 pub fn read_info(dir: &Path) -> Result<RunInfo3, PlotError> {
+    Ok(RunInfo3::from_summary_json(&read_summary_json(dir)?))
+}
+
+/// `dir/summary.json` parsed (a JSON object), or the error naming the file.
+pub fn read_summary_json(dir: &Path) -> Result<Value, PlotError> {
     let path = dir.join("summary.json");
     let text = std::fs::read_to_string(&path).map_err(|source| PlotError::Io {
         path: path.clone(),
@@ -499,7 +504,7 @@ pub fn read_info(dir: &Path) -> Result<RunInfo3, PlotError> {
             message: "not the summary.json of a finished run: not a JSON object".into(),
         });
     }
-    Ok(RunInfo3::from_summary_json(&v))
+    Ok(v)
 }
 
 /// The angle columns: interpolated along the shorter arc between rows.

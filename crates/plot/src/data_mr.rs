@@ -132,14 +132,8 @@ impl RunMr {
     /// Load `dir`: [`InfoMr::picture_columns`] of `trajectory.csv` (streamed, thinned to at most
     /// `max_rows` rows plus the last), requiring [`InfoMr::required_columns`].
     pub fn load(dir: &Path, max_rows: usize) -> Result<Self, PlotError> {
+        let v = crate::data3d::read_summary_json(dir)?;
         let path = dir.join("summary.json");
-        let text = std::fs::read_to_string(&path).map_err(|source| PlotError::Io {
-            path: path.clone(),
-            source,
-            hint: " (not the output directory of a completed `aeroarm run`?)",
-        })?;
-        let v: Value = serde_json::from_str(&text)
-            .map_err(|e| PlotError::Data { origin: path.display().to_string(), message: format!("not JSON: {e}") })?;
         let info = InfoMr::from_summary_json(&v).ok_or_else(|| PlotError::Data {
             origin: path.display().to_string(),
             message: "not a multirotor run's summary (no `model = \"multirotor\"` with its `multirotor` part)".into(),

@@ -107,7 +107,6 @@ pub fn ducted_fan(g: &Geometry3) -> Vehicle3 {
             Some(ch),
         );
     }
-    drop(put);
     body_axes(&mut m, 1.9 * w);
     let mut put = |shape: Shape3, style: Style, name: Option<&'static str>| m.push(mark(shape, style, name));
     put(Shape3::Dot { c: pt(BODY, 0.0, 0.0, 0.0), r: 4.0 }, Style::both(WHITE, FAN, 1.5), Some("cg"));
@@ -418,8 +417,10 @@ mod tests {
                     }
                 };
                 let poses = sc.poses(&ch);
-                let mut s = State::default();
-                s.base = Transform::from_xyz_rpy(nalgebra::Vector3::from(xyz), nalgebra::Vector3::from(rpy));
+                let mut s = State {
+                    base: Transform::from_xyz_rpy(nalgebra::Vector3::from(xyz), nalgebra::Vector3::from(rpy)),
+                    ..State::default()
+                };
                 for (j, v) in q.iter().enumerate() {
                     s.q[j] = *v;
                 }
@@ -437,9 +438,9 @@ mod tests {
                     let got = add(o, crate::orbit::mul(&m, part.at));
                     worst = worst.max(norm(sub(got, v3(&want.translation))));
                     let r = crate::orbit::mul_m(&m, &part.rot);
-                    for i in 0..3 {
-                        for jj in 0..3 {
-                            worst = worst.max((r[i][jj] - want.rotation[(i, jj)]).abs());
+                    for (i, row) in r.iter().enumerate() {
+                        for (jj, v) in row.iter().enumerate() {
+                            worst = worst.max((v - want.rotation[(i, jj)]).abs());
                         }
                     }
                 }
