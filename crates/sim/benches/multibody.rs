@@ -1,15 +1,22 @@
 //! The multirotor family's rigid-body model (`aeroarm_core::multibody`) on the shipped
 //! hexacopter370 + 3-DOF arm (`models/hexacopter370_flying_arm_3.urdf`, 9 generalized
-//! velocities): the forward dynamics the plant integrates (ABA with damping, six rotor forces
-//! and torques on the base, a contact force on the gripper), and for comparison ABA alone, the
-//! CRBA mass matrix, RNEA, the kinematics and the arm's reaction wrench. Thread CPU time on one
-//! core; the state is a general one (attitude off every axis, every rate non-zero).
+//! velocities): the plant's state derivative as the integrator calls it (`PlantMr::derivative`
+//! of `scenarios/multirotor/hover_arm_sweep_ff.toml`: six rotors' thrusts and drag torques, joint
+//! efforts and damping, ABA, the quaternion's rate; and the same in contact with a wall, which
+//! adds the effector's kinematics and the contact force), the forward dynamics with loads built
+//! by hand (ABA with damping, six rotor forces and torques on the base, a contact force on the
+//! gripper), and for comparison ABA alone, the CRBA mass matrix, its joint diagonal, RNEA, the
+//! kinematics and the arm's reaction wrench. Thread CPU time on one core; the state is a general
+//! one (attitude off every axis, every rate non-zero).
 //!
 //! `cargo bench -p aeroarm-sim --bench multibody`
 
 mod common;
 
 use aeroarm_core::multibody::{DofVector, Force, JointVector, Loads, State, Transform};
+use aeroarm_core::multirotor::{state_from, InputMr, INPUTS, MAX_ROTORS};
+use aeroarm_core::spatial::Plane;
+use aeroarm_sim::multirotor::scenario::ScenarioMr;
 use aeroarm_sim::urdf::load;
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::Vector3;
@@ -53,6 +60,31 @@ fn bench(c: &mut Criterion<common::ThreadCpuTime>) {
         l
     };
     let mut g = c.benchmark_group("multibody_hexacopter370_arm3");
+    // the plant's derivative at the same state (examples/mr_step.rs counts its instructions)
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let plant = ScenarioMr::load(&root.join("scenarios/multirotor/hover_arm_sweep_ff.toml")).unwrap().plant();
+    let x = state_from(
+        [0.5, -0.2, 1.5],
+        [0.1, -0.05, 0.3],
+        &[0.3, -0.4, 0.5],
+        [0.1, -0.05, 0.02],
+        [0.3, -0.2, 0.1],
+        &[0.5, -0.4, 0.3],
+    );
+    let mut u: InputMr = [0.0; INPUTS];
+    for (i, t) in u.iter_mut().take(6).enumerate() {
+        *t = 4.0 + 0.1 * i as f64;
+    }
+    u[MAX_ROTORS..MAX_ROTORS + 3].copy_from_slice(&[0.2, -0.1, 0.05]);
+    g.bench_function("plant_derivative", |b| b.iter(|| plant.derivative(black_box(&x), black_box(&u), false, None)));
+    // in contact: a Kelvin-Voigt wall through the effector point, 1 mm deep
+    let (p_e, _) = plant.effector(&x);
+    let n = Vector3::new(-1.0, 0.0, 0.0);
+    let wall = Plane { point: p_e + n * 1e-3, normal: n, ..scn_wall(&root) };
+    let touching = aeroarm_core::multirotor::model::PlantMr { wall, ..plant };
+    g.bench_function("plant_derivative_in_contact", |b| {
+        b.iter(|| touching.derivative(black_box(&x), black_box(&u), true, None))
+    });
     g.bench_function("forward_dynamics_with_loads", |b| {
         b.iter(|| {
             let s = black_box(&s);
@@ -65,6 +97,7 @@ fn bench(c: &mut Criterion<common::ThreadCpuTime>) {
     tau.fixed_rows_mut::<12>(6).copy_from(&efforts);
     g.bench_function("aba", |b| b.iter(|| mb.aba(black_box(&s), black_box(&tau), black_box(&loads))));
     g.bench_function("crba", |b| b.iter(|| mb.crba(black_box(&s))));
+    g.bench_function("joint_inertias", |b| b.iter(|| mb.joint_inertias(black_box(&s))));
     let a = mb.aba(&s, &tau, &loads);
     g.bench_function("rnea", |b| b.iter(|| mb.rnea(black_box(&s), black_box(&a), black_box(&loads))));
     g.bench_function("kinematics", |b| b.iter(|| mb.kinematics(black_box(&s))));
@@ -72,6 +105,11 @@ fn bench(c: &mut Criterion<common::ThreadCpuTime>) {
         b.iter(|| mb.arm_reaction(black_box(&s), black_box(&Force::zeros()), black_box(&JointVector::zeros()), &loads))
     });
     g.finish();
+}
+
+/// The docking scenario's wall (its contact law and friction), to be moved onto the effector.
+fn scn_wall(root: &Path) -> Plane {
+    ScenarioMr::load(&root.join("scenarios/multirotor/docking_wall.toml")).unwrap().wall
 }
 
 fn config() -> Criterion<common::ThreadCpuTime> {

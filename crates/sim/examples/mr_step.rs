@@ -8,16 +8,21 @@
 //! target/release/examples/mr_step run scenarios/multirotor/hover_arm_sweep_ff.toml
 //! ```
 //!
-//! `derivative N` / `controller N` evaluate the hexacopter370 + 3-DOF arm
-//! (`scenarios/multirotor/hover_arm_sweep_ff.toml`'s plant and `geometric-ff` law) N times at a
-//! general state (attitude off every axis, every rate non-zero, rotor thrusts near hover, joint
-//! efforts) and print a checksum; the instructions per call are the difference of two counts
-//! (N = 1000 and N = 11000) over 10000. `run FILE [--reps R]` runs the scenario through the
-//! runner (`NullRecorder`), best of R, and prints steps/s of process CPU time.
+//! `derivative N`, `contact N` (the derivative in contact with a wall through the effector),
+//! `aba N` (`Multibody::aba` alone, the loads given) and `controller N` evaluate the
+//! hexacopter370 + 3-DOF arm (`scenarios/multirotor/hover_arm_sweep_ff.toml`'s plant and
+//! `geometric-ff` law) N times at a general state (attitude off every axis, every rate non-zero,
+//! rotor thrusts near hover, joint efforts) and print a checksum and the process CPU time per
+//! call; the instructions per call are the difference of two counts (N = 1000 and N = 11000)
+//! over 10000. `run FILE [--reps R]` runs the scenario through the runner (`NullRecorder`),
+//! best of R, and prints steps/s of process CPU time.
 
 use aeroarm_core::control::Controller;
+use aeroarm_core::multibody::{DofVector, Loads};
 use aeroarm_core::multirotor::control::{MeasurementMr, ReferenceMr};
-use aeroarm_core::multirotor::{state_from, InputMr, INPUTS, MAX_ROTORS};
+use aeroarm_core::multirotor::model::{body_state, PlantMr};
+use aeroarm_core::multirotor::{rotors, state_from, InputMr, INPUTS, MAX_ROTORS};
+use aeroarm_core::spatial::Plane;
 use aeroarm_sim::multirotor::runner::run_mr;
 use aeroarm_sim::multirotor::scenario::ScenarioMr;
 use aeroarm_sim::runner::NullRecorder;
@@ -70,10 +75,31 @@ fn main() {
     }
     u[MAX_ROTORS..MAX_ROTORS + 3].copy_from_slice(&[0.2, -0.1, 0.05]);
     let mut sum = 0.0;
+    let c0 = cpu();
     match what {
         "derivative" => {
             for _ in 0..n {
                 sum += plant.derivative(black_box(&x), black_box(&u), false, None)[20];
+            }
+        }
+        "contact" => {
+            // a wall through the effector point, 1 mm deep (the docking scenario's law)
+            let (p_e, _) = plant.effector(&x);
+            let wall = ScenarioMr::load(&root.join("scenarios/multirotor/docking_wall.toml")).expect("scenario").wall;
+            let n_w = wall.normal;
+            let touching = PlantMr { wall: Plane { point: p_e + n_w * 1e-3, ..wall }, ..plant };
+            for _ in 0..n {
+                sum += touching.derivative(black_box(&x), black_box(&u), true, None)[20];
+            }
+        }
+        "aba" => {
+            let mb = &plant.params.body;
+            let s = body_state(&x);
+            let tau = DofVector::from_fn(|i, _| if (6..9).contains(&i) { 0.1 * i as f64 - 0.7 } else { 0.0 });
+            let mut loads = Loads::zero();
+            loads.wrench[0] = rotors::wrench(&plant.params.rotors, &u[..plant.params.rotor_count]);
+            for _ in 0..n {
+                sum += mb.aba(black_box(&s), black_box(&tau), black_box(&loads))[2];
             }
         }
         "controller" => {
@@ -89,5 +115,7 @@ fn main() {
         }
         other => panic!("unknown mode {other} (derivative, controller, run)"),
     }
+    let cpu_s = cpu() - c0;
     println!("{what} x{n}: checksum {sum:.17e}");
+    println!("calls={n}\ncpu_s={cpu_s:.6}\nper_s={:.0}\nns_each={:.1}", n as f64 / cpu_s, 1e9 * cpu_s / n as f64);
 }

@@ -257,18 +257,10 @@ impl Multibody {
     }
 
     fn crba_in<const B: usize>(&self, s: &State) -> DofMatrix {
-        let mut local = [Transform::identity(); B];
-        let mut twist = [Motion::zeros(); B];
-        self.local_pass(s, &mut local, &mut twist);
-        let mut ic = [Matrix6::zeros(); B];
-        ic[..=self.n].copy_from_slice(&self.inertia6[..=self.n]);
+        let (local, ic) = self.composite_inertias::<B>(s, true);
         let mut m = DofMatrix::zeros();
         for &j in self.order[..self.n].iter().rev() {
             let b = j + 1;
-            let p = self.parent[j];
-            // a copy: the parent may come after the child in the joints' order
-            let child = ic[b];
-            add_inertia_to_parent(&local[b], &child, &mut ic[p]);
             let mut f: Force = self.times_s(j, &ic[b]);
             m[(6 + j, 6 + j)] = self.s_dot(j, &f);
             let mut k = b;
@@ -300,22 +292,32 @@ impl Multibody {
     }
 
     fn joint_inertias_in<const B: usize>(&self, s: &State) -> JointVector {
+        let (_, ic) = self.composite_inertias::<B>(s, false);
+        let mut d = JointVector::zeros();
+        for j in 0..self.n {
+            d[j] = self.s_dot(j, &self.times_s(j, &ic[j + 1]));
+        }
+        d
+    }
+
+    /// Each body's pose in its parent and its composite inertia (its own and its subtree's, in
+    /// its frame), children added before their parents; the base's only `with_base`.
+    #[inline(always)]
+    fn composite_inertias<const B: usize>(&self, s: &State, with_base: bool) -> ([Transform; B], [Matrix6<f64>; B]) {
         let mut local = [Transform::identity(); B];
         let mut twist = [Motion::zeros(); B];
         self.local_pass(s, &mut local, &mut twist);
         let mut ic = [Matrix6::zeros(); B];
         ic[..=self.n].copy_from_slice(&self.inertia6[..=self.n]);
-        let mut d = JointVector::zeros();
         for &j in self.order[..self.n].iter().rev() {
-            let b = j + 1;
-            let p = self.parent[j];
-            if p != 0 {
+            let (b, p) = (j + 1, self.parent[j]);
+            if with_base || p != 0 {
+                // a copy: the parent may come after the child in the joints' order
                 let child = ic[b];
                 add_inertia_to_parent(&local[b], &child, &mut ic[p]);
             }
-            d[j] = self.s_dot(j, &self.times_s(j, &ic[b]));
         }
-        d
+        (local, ic)
     }
 
     /// Forward dynamics by the articulated-body algorithm (RBDA Table 9.6, floating base): the
@@ -330,10 +332,23 @@ impl Multibody {
 
     #[inline(always)]
     pub(super) fn aba_in<const B: usize>(&self, s: &State, tau: &DofVector, loads: &Loads) -> DofVector {
-        let n = self.n;
         let mut local = [Transform::identity(); B];
         let mut twist = [Motion::zeros(); B];
         self.local_pass(s, &mut local, &mut twist);
+        self.aba_local(s, &local, &twist, tau, loads)
+    }
+
+    /// ABA's three passes after the local pass (each body's pose in its parent and its twist).
+    #[inline(always)]
+    fn aba_local<const B: usize>(
+        &self,
+        s: &State,
+        local: &[Transform; B],
+        twist: &[Motion; B],
+        tau: &DofVector,
+        loads: &Loads,
+    ) -> DofVector {
+        let n = self.n;
         // every body's articulated inertia starts as its rigid one
         let mut ia = [Matrix6::zeros(); B];
         ia[..=n].copy_from_slice(&self.inertia6[..=n]);
@@ -356,7 +371,16 @@ impl Multibody {
             let d = self.s_dot(j, &u[j]);
             dinv[j] = 1.0 / d;
             uj[j] = tau[6 + j] - self.s_dot(j, &pa[b]);
-            let iab = ia[b] - u[j] * u[j].transpose() * dinv[j];
+            // I^a - U D^-1 U^T, symmetric: computed on and above the diagonal and mirrored
+            let ud = u[j] * dinv[j];
+            let mut iab = ia[b];
+            for col in 0..6 {
+                for row in 0..=col {
+                    let v = ia[b][(row, col)] - ud[row] * u[j][col];
+                    iab[(row, col)] = v;
+                    iab[(col, row)] = v;
+                }
+            }
             let pab = pa[b] + iab * c[b] + u[j] * (uj[j] * dinv[j]);
             let p = self.parent[j];
             add_inertia_to_parent(&local[b], &iab, &mut ia[p]);
@@ -389,6 +413,68 @@ impl Multibody {
         let e = efforts + self.damping_efforts(&s.qd());
         tau.fixed_rows_mut::<MAX_JOINTS>(6).copy_from(&e);
         self.aba(s, &tau, loads)
+    }
+
+    /// [`Multibody::forward_dynamics`] with, besides `loads`, a force that depends on where a
+    /// link point is and how fast it moves (a wall's contact force on the end effector):
+    /// `force(p, p_dot)` \[N\], inertial, at the point `offset` \[m\] of `frame`'s link, with
+    /// that point's inertial position and velocity at `s` ([`Multibody::point_position`],
+    /// [`Multibody::point_velocity`]). The same numbers as computing the kinematics, adding the
+    /// force with [`Loads::add_inertial_force`] (when it is not zero) and calling
+    /// `forward_dynamics`, with the joints' transforms computed once for both.
+    pub fn forward_dynamics_with_point_force(
+        &self,
+        s: &State,
+        efforts: &JointVector,
+        loads: &Loads,
+        frame: &Frame,
+        offset: &Vector3<f64>,
+        force: impl FnOnce(&Vector3<f64>, &Vector3<f64>) -> Vector3<f64>,
+    ) -> DofVector {
+        sized!(self.n, B => self.point_force_in::<B>(s, efforts, loads, frame, offset, force))
+    }
+
+    #[inline(always)]
+    fn point_force_in<const B: usize>(
+        &self,
+        s: &State,
+        efforts: &JointVector,
+        loads: &Loads,
+        frame: &Frame,
+        offset: &Vector3<f64>,
+        force: impl FnOnce(&Vector3<f64>, &Vector3<f64>) -> Vector3<f64>,
+    ) -> DofVector {
+        let mut local = [Transform::identity(); B];
+        let mut twist = [Motion::zeros(); B];
+        self.local_pass(s, &mut local, &mut twist);
+        // the body's pose: the chain from the base, composed root first (as `kinematics` does)
+        let mut chain = [0usize; MAX_JOINTS];
+        let mut len = 0;
+        let mut b = frame.body;
+        while b != 0 {
+            chain[len] = b;
+            len += 1;
+            b = self.parent[b - 1];
+        }
+        let mut pose = s.base;
+        for &b in chain[..len].iter().rev() {
+            pose = pose.compose(&local[b]);
+        }
+        let r = frame.placement.act_point(offset);
+        let t = &twist[frame.body];
+        let p = pose.act_point(&r);
+        let v = pose.rotation * (lin(t) + ang(t).cross(&r));
+        let f = force(&p, &v);
+        let mut tau = DofVector::zeros();
+        let e = efforts + self.damping_efforts(&s.qd());
+        tau.fixed_rows_mut::<MAX_JOINTS>(6).copy_from(&e);
+        if f == Vector3::zeros() {
+            return self.aba_local(s, &local, &twist, &tau, loads);
+        }
+        let mut l = *loads;
+        let fb = pose.rotation.transpose() * f;
+        l.wrench[frame.body] += join(&fb, &r.cross(&fb));
+        self.aba_local(s, &local, &twist, &tau, &l)
     }
 
     /// The inertial acceleration of the base origin `p_ddot = R (v_b_dot + omega x v_b)` [m/s^2]

@@ -147,12 +147,12 @@ impl Transform {
     }
 }
 
-/// A 6x6 inertia-like matrix (a rigid or articulated inertia, `[lin; ang]` ordering) given in
-/// B's coordinates, re-expressed in A's, `x` being B's pose in A: `A X*_B I B X_A`
-/// ([`Transform::force_to_parent`] after `I` after [`Transform::motion_to_child`]), by 3x3 blocks
-/// (about half the multiplications of the two 6x6 products, and no 6x6 temporaries). With
-/// `I = [[A, B], [B^T, C]]` and the rotated blocks `A' = R A R^T` (likewise B', C'):
-/// `[[A', B' - A' p^], [(B' - A' p^)^T, C' + p^ B' + (p^ B')^T - p^ A' p^]]`.
+/// A symmetric 6x6 inertia-like matrix (a rigid or articulated inertia, `[lin; ang]` ordering)
+/// given in B's coordinates, re-expressed in A's, `x` being B's pose in A: `A X*_B I B X_A`
+/// ([`Transform::force_to_parent`] after `I` after [`Transform::motion_to_child`]), by 3x3
+/// blocks (about a third of the multiplications of the two 6x6 products, and no 6x6
+/// temporaries). With `I = [[A, B], [B^T, C]]` and the rotated blocks `A' = R A R^T` (likewise
+/// B', C'): `[[A', B' - A' p^], [(B' - A' p^)^T, C' + p^ B' + (p^ B')^T - p^ A' p^]]`.
 #[inline(always)]
 pub fn inertia_to_parent(x: &Transform, i: &Matrix6<f64>) -> Matrix6<f64> {
     let mut out = Matrix6::zeros();
@@ -160,30 +160,63 @@ pub fn inertia_to_parent(x: &Transform, i: &Matrix6<f64>) -> Matrix6<f64> {
     out
 }
 
-/// `out += A X*_B I B X_A` ([`inertia_to_parent`] added into `out` block by block: what ABA and
-/// CRBA do with a child's inertia, without a 6x6 temporary and its copy; the same sums, so the
-/// same bits as `out += inertia_to_parent(x, i)`).
+/// `out += A X*_B I B X_A` ([`inertia_to_parent`] added into `out`: what ABA and CRBA do with a
+/// child's inertia, without a 6x6 temporary). `I` must be symmetric (every rigid, composite and
+/// articulated inertia is): the symmetric blocks `A'`, `C'` and the result are computed on and
+/// above the diagonal and mirrored, so the result is exactly symmetric, and the products by
+/// `p^` are cross products (`A' p^` has the rows `a_k x p`, `p^ B'` the columns `p x b_k`).
 #[inline(always)]
 pub fn add_inertia_to_parent(x: &Transform, i: &Matrix6<f64>, out: &mut Matrix6<f64>) {
     let r = &x.rotation;
-    let rt = r.transpose();
-    let a = r * i.fixed_view::<3, 3>(0, 0) * rt;
-    let b = r * i.fixed_view::<3, 3>(0, 3) * rt;
-    let c = r * i.fixed_view::<3, 3>(3, 3) * rt;
-    let ph = hat(&x.translation);
-    let ap = a * ph;
-    let b2 = b - ap;
-    let pb = ph * b;
-    let c2 = c + pb + pb.transpose() - ph * ap;
-    let b2t = b2.transpose();
+    let a = sym_congruence(r, &i.fixed_view::<3, 3>(0, 0).into_owned());
+    let b = r * i.fixed_view::<3, 3>(0, 3) * r.transpose();
+    let c = sym_congruence(r, &i.fixed_view::<3, 3>(3, 3).into_owned());
+    let p = &x.translation;
+    // A' p^ (its rows a_k x p, A' symmetric), p^ B' and p^ (A' p^) (their columns p x ...)
+    let mut ap = Matrix3::zeros();
+    let mut pb = Matrix3::zeros();
+    let mut pap = Matrix3::zeros();
+    for k in 0..3 {
+        let row = a.column(k).cross(p);
+        ap[(k, 0)] = row[0];
+        ap[(k, 1)] = row[1];
+        ap[(k, 2)] = row[2];
+    }
+    for k in 0..3 {
+        pb.set_column(k, &p.cross(&b.column(k)));
+        pap.set_column(k, &p.cross(&ap.column(k)));
+    }
     for col in 0..3 {
         for row in 0..3 {
             out[(row, col)] += a[(row, col)];
-            out[(row, col + 3)] += b2[(row, col)];
-            out[(row + 3, col)] += b2t[(row, col)];
-            out[(row + 3, col + 3)] += c2[(row, col)];
+            let b2 = b[(row, col)] - ap[(row, col)];
+            out[(row, col + 3)] += b2;
+            out[(col + 3, row)] += b2;
+        }
+        for row in 0..=col {
+            // C' + p^ B' + (p^ B')^T - p^ A' p^, symmetric
+            let v = c[(row, col)] + pb[(row, col)] + pb[(col, row)] - pap[(row, col)];
+            out[(row + 3, col + 3)] += v;
+            if row != col {
+                out[(col + 3, row + 3)] += v;
+            }
         }
     }
+}
+
+/// `R S R^T` for a symmetric `S`, computed on and above the diagonal and mirrored.
+#[inline(always)]
+fn sym_congruence(r: &Matrix3<f64>, s: &Matrix3<f64>) -> Matrix3<f64> {
+    let m = r * s;
+    let mut out = Matrix3::zeros();
+    for col in 0..3 {
+        for row in 0..=col {
+            let v = m[(row, 0)] * r[(col, 0)] + m[(row, 1)] * r[(col, 1)] + m[(row, 2)] * r[(col, 2)];
+            out[(row, col)] = v;
+            out[(col, row)] = v;
+        }
+    }
+    out
 }
 
 /// `Rz(rpy[2]) Ry(rpy[1]) Rx(rpy[0])`.

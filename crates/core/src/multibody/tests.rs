@@ -163,3 +163,39 @@ fn every_tree_size_takes_the_same_path() {
         }
     }
 }
+
+#[test]
+fn point_force_path_is_kinematics_then_forward_dynamics() {
+    let mb = shortcut_tree();
+    let mut s = state();
+    for (j, q) in [0.7, -1.1, 0.05, 2.0, -0.4].iter().enumerate() {
+        s.q[j] = *q;
+        s.v[6 + j] = 0.3 * j as f64 - 0.5;
+    }
+    let efforts = JointVector::from_fn(|j, _| if j < 5 { 0.1 - 0.05 * j as f64 } else { 0.0 });
+    let mut loads = Loads::zero();
+    loads.wrench[0] = Force::new(0.0, 0.0, 25.0, 0.1, -0.1, 0.02);
+    let offset = Vector3::new(0.02, -0.01, 0.05);
+    for body in [0, 2, 5] {
+        let frame = Frame {
+            body,
+            placement: Transform::from_xyz_rpy(Vector3::new(0.01, 0.0, 0.03), Vector3::new(0.2, 0.1, 0.0)),
+        };
+        let kin = mb.kinematics(&s);
+        let (p, v) = (mb.point_position(&kin, &frame, &offset), mb.point_velocity(&kin, &frame, &offset));
+        let f = Vector3::new(-3.0, 0.5 * v[1], p[2]);
+        let mut l = loads;
+        l.add_inertial_force(&kin, &frame, &offset, &f);
+        let want = mb.forward_dynamics(&s, &efforts, &l);
+        let mut seen = None;
+        let got = mb.forward_dynamics_with_point_force(&s, &efforts, &loads, &frame, &offset, |p, v| {
+            seen = Some((*p, *v));
+            Vector3::new(-3.0, 0.5 * v[1], p[2])
+        });
+        assert_eq!(seen, Some((p, v)), "body {body}: the point's position and velocity");
+        assert_eq!(got, want, "body {body}");
+        // a zero force is no force
+        let none = mb.forward_dynamics_with_point_force(&s, &efforts, &loads, &frame, &offset, |_, _| Vector3::zeros());
+        assert_eq!(none, mb.forward_dynamics(&s, &efforts, &loads));
+    }
+}

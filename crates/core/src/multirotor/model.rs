@@ -218,25 +218,28 @@ impl<L: NormalForceLaw> PlantMr<L> {
         let thrust = self.thrusts(x, u);
         let mut l = Loads::zero();
         l.wrench[0] = rotors::wrench(&prm.rotors, &thrust[..prm.rotor_count]);
-        let needs_kin = in_contact && self.wall.exists() || loads.is_some();
-        if needs_kin {
-            let k = mb.kinematics(&s);
-            let (p_e, v_e) = self.effector_at(&k);
-            let mut f_e = self.wall_force(&p_e, &v_e, in_contact);
-            if let Some(ld) = loads {
-                let fb = s.base.rotation.transpose() * Vector3::from(ld.base);
-                l.wrench[0] += nalgebra::Vector6::new(fb[0], fb[1], fb[2], 0.0, 0.0, 0.0);
-                f_e += Vector3::from(ld.effector);
-            }
-            if f_e != Vector3::zeros() {
-                l.add_inertial_force(&k, &prm.effector, &prm.effector_offset, &f_e);
-            }
-        }
         let mut efforts = JointVector::zeros();
         for j in 0..mb.joints() {
             efforts[j] = u[MAX_ROTORS + j];
         }
-        let a = mb.forward_dynamics(&s, &efforts, &l);
+        let needs_kin = in_contact && self.wall.exists() || loads.is_some();
+        let a = if needs_kin {
+            if let Some(ld) = loads {
+                let fb = s.base.rotation.transpose() * Vector3::from(ld.base);
+                l.wrench[0] += nalgebra::Vector6::new(fb[0], fb[1], fb[2], 0.0, 0.0, 0.0);
+            }
+            // the effector's force at its position and velocity, with the joints' transforms
+            // shared with the forward dynamics
+            mb.forward_dynamics_with_point_force(&s, &efforts, &l, &prm.effector, &prm.effector_offset, |p_e, v_e| {
+                let mut f_e = self.wall_force(p_e, v_e, in_contact);
+                if let Some(ld) = loads {
+                    f_e += Vector3::from(ld.effector);
+                }
+                f_e
+            })
+        } else {
+            mb.forward_dynamics(&s, &efforts, &l)
+        };
         let omega = super::body_rates(x);
         let mut out = StateMr::zeros();
         out.fixed_rows_mut::<3>(idx::P).copy_from(&super::velocity(x));
