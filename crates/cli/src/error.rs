@@ -26,7 +26,7 @@ pub enum CliError {
 
 impl CliError {
     /// The process exit code: 0 ok (not an error); 1 a condition fails; 2 bad input; 3 diverged;
-    /// 4 crashed; 5 left the envelope; 6 an I/O error; 130 interrupted by SIGINT.
+    /// 4 crashed; 5 left the envelope; 6 an I/O error; 7 the lockstep peer went away; 130 interrupted by SIGINT.
     pub fn exit_code(&self) -> u8 {
         match self {
             CliError::ConditionsFail => 1,
@@ -34,6 +34,7 @@ impl CliError {
             CliError::Stopped(StopKind::Diverged) => 3,
             CliError::Stopped(StopKind::Crashed) => 4,
             CliError::Stopped(StopKind::Limit) => 5,
+            CliError::Stopped(StopKind::Disconnected) => 7,
             CliError::Io(_) => 6,
             CliError::Interrupted => crate::interrupt::EXIT_CODE,
         }
@@ -101,6 +102,7 @@ mod tests {
         assert_eq!(CliError::Stopped(StopKind::Diverged).exit_code(), 3);
         assert_eq!(CliError::Stopped(StopKind::Crashed).exit_code(), 4);
         assert_eq!(CliError::Stopped(StopKind::Limit).exit_code(), 5);
+        assert_eq!(CliError::Stopped(StopKind::Disconnected).exit_code(), 7);
         assert_eq!(CliError::Io(String::new()).exit_code(), 6);
         assert_eq!(CliError::Interrupted.exit_code(), 130);
     }

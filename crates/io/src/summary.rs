@@ -42,6 +42,8 @@ pub enum Status {
     Crashed,
     /// The state left the configured envelope.
     Limit,
+    /// The lockstep peer went away (`aeroarm px4`).
+    Disconnected,
 }
 
 impl Status {
@@ -52,6 +54,7 @@ impl Status {
             Status::Diverged => "diverged",
             Status::Crashed => "crashed",
             Status::Limit => "limit",
+            Status::Disconnected => "disconnected",
         }
     }
 }
@@ -63,6 +66,7 @@ impl From<Option<StopKind>> for Status {
             Some(StopKind::Diverged) => Status::Diverged,
             Some(StopKind::Crashed) => Status::Crashed,
             Some(StopKind::Limit) => Status::Limit,
+            Some(StopKind::Disconnected) => Status::Disconnected,
         }
     }
 }

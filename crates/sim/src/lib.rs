@@ -13,6 +13,7 @@ pub mod integrate;
 pub mod loader;
 pub mod multirotor;
 pub mod planar;
+pub mod px4;
 pub mod realism;
 pub mod runner;
 pub mod scenario;

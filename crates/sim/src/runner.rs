@@ -564,6 +564,9 @@ pub enum StopKind {
     Crashed,
     /// The state left a configured envelope (tilt, joint strokes).
     Limit,
+    /// The external peer driving the run in lockstep went away: its socket closed, it sent
+    /// nothing within the timeout, or it stopped reading (`aeroarm px4`, docs/px4.md).
+    Disconnected,
 }
 
 impl StopKind {
@@ -573,6 +576,7 @@ impl StopKind {
             StopKind::Diverged => "diverged",
             StopKind::Crashed => "crashed",
             StopKind::Limit => "limit",
+            StopKind::Disconnected => "disconnected",
         }
     }
 }

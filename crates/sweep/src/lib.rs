@@ -652,6 +652,7 @@ impl Sweep {
                     StopKind::Diverged => "diverged",
                     StopKind::Crashed => "crashed",
                     StopKind::Limit => "left the envelope",
+                    StopKind::Disconnected => "lost its peer",
                 };
                 fails.push(format!("{what} at t = {:.3} s: {}", s.t, s.reason));
             }
