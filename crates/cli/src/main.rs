@@ -8,6 +8,7 @@ mod error;
 mod interrupt;
 mod kind;
 mod output;
+mod px4;
 mod run;
 mod run_mr;
 mod sweep_cmd;
@@ -53,6 +54,9 @@ enum Command {
         #[arg(long)]
         mcap: bool,
     },
+    /// Fly a multirotor scenario with PX4 in the loop: a MAVLink 2 simulator server for PX4 SITL
+    /// in lockstep (docs/px4.md); trajectory.csv, summary.json and px4.json into DIR.
+    Px4(px4::Px4Cli),
     /// Redraw the figures of a finished run from DIR/trajectory.csv and DIR/summary.json.
     ///
     /// With --from/--to only that time window is read and drawn (for long runs); the figures
@@ -228,13 +232,14 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    if matches!(cli.command, Command::Run { .. } | Command::Compare { .. } | Command::Sweep { .. }) {
+    if matches!(cli.command, Command::Run { .. } | Command::Compare { .. } | Command::Sweep { .. } | Command::Px4(_)) {
         interrupt::install();
     }
     let result = match cli.command {
         Command::Run { scenario, out, quiet, no_plots, no_view, force, mcap } => {
             cmd_run(&scenario, &out, quiet, Outputs { plots: !no_plots, view: !no_view, mcap }, force)
         }
+        Command::Px4(a) => px4::cmd_px4(a),
         Command::Plot { dir, from, to } => cmd_plot(&dir, from, to),
         Command::Compare { scenarios, out, quiet, no_plots, no_view, force } => {
             cmd_compare(&scenarios, &out, quiet, Outputs { plots: !no_plots, view: !no_view, mcap: false }, force)

@@ -6,18 +6,32 @@
 use crate::error::CliError;
 use crate::{interrupt, output, Outputs};
 use aeroarm_io::columns_mr::{CsvRecorderMr, TableMr};
-use aeroarm_sim::multirotor::{run_mr, ScenarioMr};
+use aeroarm_sim::multirotor::{run_mr, RowMr, RunReportMr, ScenarioMr};
+use aeroarm_sim::runner::{Recorder, RunError};
 use std::path::Path;
 
 /// Simulate the multirotor scenario `scn` into `out` (already prepared).
 pub fn run_into_mr(scn: &ScenarioMr, out: &Path, quiet: bool, outputs: Outputs) -> Result<(), CliError> {
+    run_into_mr_with(scn, out, quiet, outputs, |rec, progress| run_mr(scn, rec, progress), |_| {})
+}
+
+/// [`run_into_mr`] with another way to produce the rows (`simulate`: `aeroarm px4`'s lockstep)
+/// and a last word in summary.json (`patch`): the same files, messages and exit codes.
+pub fn run_into_mr_with(
+    scn: &ScenarioMr,
+    out: &Path,
+    quiet: bool,
+    outputs: Outputs,
+    simulate: impl FnOnce(&mut dyn Recorder<RowMr>, &mut dyn FnMut(f64)) -> Result<RunReportMr, RunError>,
+    patch: impl FnOnce(&mut output::Summary),
+) -> Result<(), CliError> {
     let table = TableMr::new(&scn.urdf.joint_names, scn.params.rotor_count);
     let mut rec = match CsvRecorderMr::create(out, table) {
         Ok(r) => r,
         Err(e) => return Err(CliError::Io(format!("cannot write into {}: {e}", out.display()))),
     };
     let (result, wall_time) = crate::with_progress(&scn.name, scn.sim.steps, quiet, |on_progress| {
-        run_mr(scn, &mut interrupt::Interruptible(&mut rec), on_progress)
+        simulate(&mut interrupt::Interruptible(&mut rec), on_progress)
     });
     let report = match result {
         Ok(report) => report,
@@ -26,7 +40,8 @@ pub fn run_into_mr(scn: &ScenarioMr, out: &Path, quiet: bool, outputs: Outputs) 
             return Err(crate::run_failed(&scn.name, out, e));
         }
     };
-    let summary = output::Summary::new_mr(scn, &report, wall_time);
+    let mut summary = output::Summary::new_mr(scn, &report, wall_time);
+    patch(&mut summary);
     if let Err(e) = rec.finish().and_then(|_| summary.write(out)) {
         return Err(CliError::Io(format!("writing results into {} failed: {e}", out.display())));
     }

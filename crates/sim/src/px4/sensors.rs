@@ -322,8 +322,11 @@ impl Sensors {
 
     /// The GPS.
     pub fn gps(&mut self, truth: &Truth) -> GpsReading {
-        let (sh, sv, svel) =
-            (self.sigma(self.config.gps_sigma_h), self.sigma(self.config.gps_sigma_v), self.sigma(self.config.gps_sigma_vel));
+        let (sh, sv, svel) = (
+            self.sigma(self.config.gps_sigma_h),
+            self.sigma(self.config.gps_sigma_v),
+            self.sigma(self.config.gps_sigma_vel),
+        );
         let east = truth.position[0] + self.gps.draw(sh);
         let north = truth.position[1] + self.gps.draw(sh);
         let up = truth.position[2] + self.gps.draw(sv);
