@@ -398,6 +398,15 @@ for s in hover_arm_sweep_ff hover_arm_sweep_plain docking_wall; do
   say "multirotor.$s.steps_per_s [machine]" "$(json "$f" .steps_per_s)"
 done
 
+# --- docs/px4.md "What was tested": the pymavlink stand-in's lines (the IMU against Pinocchio, the
+# hover through the protocol, the bad peers; deterministic for a given commit), when target/py-venv
+# has pymavlink and pinocchio (crates/py[test]).
+if [ -x target/py-venv/bin/python ] && target/py-venv/bin/python -c "import pymavlink, pinocchio" 2>/dev/null; then
+  AEROARM_BIN="$bin" target/py-venv/bin/python -m pytest crates/py/tests/test_px4_sitl.py -q -s -p no:cacheprovider >"$tmp/last.out" 2>&1 || {
+    echo "numbers.sh: failed: pytest test_px4_sitl.py" >&2; cat "$tmp/last.out" >&2; exit 1; }
+  grep -E '^(IMU vs Pinocchio|hover through the protocol|bad peers)' "$tmp/last.out" | sed 's/^/px4: /'
+fi
+
 # --- docs/benchmark.md "The 3-D bench": campaigns/bench_interaction_3d.toml's table (results.md,
 # deterministic) and its wall time; docs/interaction.md "The laws in 3-D": the lines the 3-D
 # interaction tests print (crates/sim/tests/interaction_3d.rs, deterministic).
