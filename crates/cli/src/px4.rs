@@ -604,7 +604,7 @@ pub(crate) fn check_timeout(name: &str, v: f64) -> Result<f64, CliError> {
 mod tests {
     use super::*;
     use aeroarm_sim::px4::sensors::{BaroReading, GpsReading, ImuReading};
-    use nalgebra::Vector3;
+    use aeroarm_core::nalgebra::Vector3;
 
     /// Encoded by the crate and read back by it: the fields, the flags, f32 rounding.
     #[test]
