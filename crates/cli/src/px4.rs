@@ -603,8 +603,8 @@ pub(crate) fn check_timeout(name: &str, v: f64) -> Result<f64, CliError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use aeroarm_sim::px4::sensors::{BaroReading, GpsReading, ImuReading};
     use aeroarm_core::nalgebra::Vector3;
+    use aeroarm_sim::px4::sensors::{BaroReading, GpsReading, ImuReading};
 
     /// Encoded by the crate and read back by it: the fields, the flags, f32 rounding.
     #[test]

@@ -350,3 +350,96 @@ impl Lockstep {
 pub fn time_usec(t: f64) -> u64 {
     TIME_EPOCH_US + (t * 1e6).round() as u64
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::multirotor::MemoryRecorderMr;
+    use aeroarm_core::multirotor::control::MeasurementMr;
+
+    fn hover() -> ScenarioMr {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/multirotor/hover_arm_sweep_ff.toml");
+        ScenarioMr::load(&path).unwrap()
+    }
+
+    #[test]
+    fn time_moves_only_with_actuator_messages_and_the_inputs_combine() {
+        let scn = hover();
+        let mut config = Px4Config::new(6);
+        config.ground_hold = false;
+        config.noise.noise = false;
+        let mut ls = Lockstep::new(&scn, config);
+        let mut rec = MemoryRecorderMr::default();
+        assert_eq!(ls.readings().time_usec, TIME_EPOCH_US);
+        assert_eq!(ls.readings().time_usec, TIME_EPOCH_US, "readings alone do not advance time");
+        let x0 = ls.data.state;
+        ls.actuate(&[0.5; 16], true, &mut rec).unwrap();
+        assert_eq!(ls.readings().time_usec, TIME_EPOCH_US + 2000);
+        assert_eq!(ls.sample_index(), 1);
+        // the row at t = 0: the rotors at the motor model's thrust (quadratic: a quarter of 10 N),
+        // the joints at the scenario's own law's efforts at the same state
+        let row = &rec.rows[0];
+        for i in 0..6 {
+            assert_eq!(row.applied[i], 2.5);
+        }
+        let r = crate::multirotor::ReferenceSignalMr::sample(&scn.reference, 0.0);
+        let m = MeasurementMr { state: x0, contact_force: 0.0 };
+        let law = scn.controller.update(&mut (), 0.0, &m, &r);
+        for j in 0..3 {
+            let (lo, hi) = (scn.limits.ranges[MAX_ROTORS + j].lo, scn.limits.ranges[MAX_ROTORS + j].hi);
+            assert_eq!(row.applied[MAX_ROTORS + j], law.input[MAX_ROTORS + j].clamp(lo, hi));
+        }
+        // disarmed: idle rotors
+        ls.actuate(&[0.75; 16], false, &mut rec).unwrap();
+        assert_eq!(ls.model.controller.thrust[..6], [0.0; 6]);
+        ls.actuate(&[0.75; 16], true, &mut rec).unwrap();
+        assert_eq!(ls.model.controller.thrust[0], 5.625);
+        assert_eq!(ls.tally.disarmed, 1);
+        // a motor map: rotor 1 reads output 5
+        let mut config = Px4Config::new(6);
+        config.motor_map = vec![5, 1, 2, 3, 4, 0];
+        let mut ls = Lockstep::new(&scn, config);
+        let mut rec = MemoryRecorderMr::default();
+        let mut u = [0.0f32; 16];
+        u[5] = 1.0;
+        ls.actuate(&u, true, &mut rec).unwrap();
+        assert_eq!(rec.rows[0].applied[0], 10.0);
+        assert_eq!(rec.rows[0].applied[5], 0.0);
+    }
+
+    #[test]
+    fn the_ground_hold_keeps_the_base_until_the_thrust_lifts_it() {
+        let scn = hover();
+        let mut ls = Lockstep::new(&scn, Px4Config::new(6));
+        let mut rec = MemoryRecorderMr::default();
+        let x0 = ls.data.state;
+        for _ in 0..50 {
+            ls.actuate(&[0.1; 16], true, &mut rec).unwrap();
+        }
+        for i in (idx::P..idx::JOINTS).chain(idx::V..idx::JOINT_RATES) {
+            assert_eq!(ls.data.state[i], x0[i]);
+        }
+        // held: the accelerometer reads the stand's reaction, -g along FRD z
+        assert_eq!(ls.truth().specific_force_flu(), Vector3::new(0.0, 0.0, 9.81));
+        assert!(ls.tally.released_t.is_none());
+        // full thrust (60 N against 25 N of weight) lifts it
+        ls.actuate(&[1.0; 16], true, &mut rec).unwrap();
+        assert_eq!(ls.tally.released_t, Some(0.1));
+        assert!(ls.data.state[idx::P + 2] > x0[idx::P + 2]);
+    }
+
+    #[test]
+    fn a_stop_ends_the_run_as_disconnected_with_a_last_row() {
+        let scn = hover();
+        let mut ls = Lockstep::new(&scn, Px4Config::new(6));
+        let mut rec = MemoryRecorderMr::default();
+        ls.actuate(&[0.5; 16], true, &mut rec).unwrap();
+        ls.stop("gone".into(), &mut rec).unwrap();
+        assert!(ls.done());
+        let rep = ls.report();
+        let stop = rep.stop.unwrap();
+        assert_eq!((stop.kind, stop.t, stop.reason.as_str()), (StopKind::Disconnected, 0.002, "gone"));
+        assert_eq!(rec.rows.last().unwrap().t, 0.002);
+    }
+}
