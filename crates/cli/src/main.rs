@@ -8,6 +8,7 @@ mod error;
 mod interrupt;
 mod kind;
 mod output;
+mod px4;
 mod run;
 mod run_mr;
 mod serve;
@@ -93,6 +94,9 @@ enum Command {
         #[arg(long)]
         mcap: bool,
     },
+    /// Fly a multirotor scenario with PX4 in the loop: a MAVLink 2 simulator server for PX4 SITL
+    /// in lockstep (docs/px4.md); trajectory.csv, summary.json and px4.json into DIR.
+    Px4(px4::Px4Cli),
     /// Redraw the figures of a finished run from DIR/trajectory.csv and DIR/summary.json.
     ///
     /// With --from/--to only that time window is read and drawn (for long runs); the figures
@@ -274,7 +278,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     if matches!(
         cli.command,
-        Command::Run { .. } | Command::Serve { .. } | Command::Compare { .. } | Command::Sweep { .. }
+        Command::Run { .. } | Command::Serve { .. } | Command::Compare { .. } | Command::Sweep { .. } | Command::Px4(_)
     ) {
         interrupt::install();
     }
@@ -300,6 +304,7 @@ fn main() -> ExitCode {
             cmd_serve(&scenario, &out, quiet, Outputs { plots: !no_plots, view: !no_view, mcap }, force, opts)
         }
         Command::Plot { dir, from, to, overlay } => cmd_plot(&dir, from, to, &overlay),
+        Command::Px4(a) => px4::cmd_px4(a),
         Command::Compare { scenarios, out, quiet, no_plots, no_view, force } => {
             cmd_compare(&scenarios, &out, quiet, Outputs { plots: !no_plots, view: !no_view, mcap: false }, force)
         }

@@ -45,6 +45,8 @@ pub enum Status {
     /// `aeroarm serve`: the external controller's command did not come in time (or its node
     /// went away); the rows up to the last command received are in `trajectory.csv.partial`.
     Timeout,
+    /// The lockstep peer went away (`aeroarm px4`).
+    Disconnected,
 }
 
 impl Status {
@@ -56,6 +58,7 @@ impl Status {
             Status::Crashed => "crashed",
             Status::Limit => "limit",
             Status::Timeout => "timeout",
+            Status::Disconnected => "disconnected",
         }
     }
 }
@@ -67,6 +70,7 @@ impl From<Option<StopKind>> for Status {
             Some(StopKind::Diverged) => Status::Diverged,
             Some(StopKind::Crashed) => Status::Crashed,
             Some(StopKind::Limit) => Status::Limit,
+            Some(StopKind::Disconnected) => Status::Disconnected,
         }
     }
 }

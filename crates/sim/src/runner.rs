@@ -565,6 +565,9 @@ pub enum StopKind {
     Crashed,
     /// The state left a configured envelope (tilt, joint strokes).
     Limit,
+    /// The external peer driving the run in lockstep went away: its socket closed, it sent
+    /// nothing within the timeout, or it stopped reading (`aeroarm px4`, docs/px4.md).
+    Disconnected,
 }
 
 impl StopKind {
@@ -574,6 +577,7 @@ impl StopKind {
             StopKind::Diverged => "diverged",
             StopKind::Crashed => "crashed",
             StopKind::Limit => "limit",
+            StopKind::Disconnected => "disconnected",
         }
     }
 }
