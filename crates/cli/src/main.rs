@@ -9,7 +9,6 @@ mod interrupt;
 mod kind;
 mod output;
 mod run;
-mod run_mr;
 mod sweep_cmd;
 mod view;
 
@@ -341,13 +340,7 @@ fn cmd_run(path: &Path, out: &Path, quiet: bool, outputs: Outputs, force: bool) 
     match kind::load_any(path)? {
         kind::AnyScenario::Planar(s) => run_scenario(&*s, path, out, quiet, outputs, force),
         kind::AnyScenario::Spatial(s) => run_scenario(&*s, path, out, quiet, outputs, force),
-        kind::AnyScenario::Multirotor(s) => {
-            for w in &s.warnings {
-                eprintln!("warning: {}: {w}", path.display());
-            }
-            prepare(out, output::Kind::Run, force)?;
-            run_mr::run_into_mr(&s, out, quiet, outputs)
-        }
+        kind::AnyScenario::Multirotor(s) => run_scenario(&*s, path, out, quiet, outputs, force),
     }
 }
 

@@ -16,13 +16,16 @@ use crate::error::CliError;
 use aeroarm_io::ros2::{Maybe, McapRecorder, Ros2Family};
 
 /// The `trajectory.mcap` recorder of a run into `out` when `on` (`--mcap` or `[output] mcap`),
-/// for an arm mounted at `[r, 0, -h]` in the body (both families' geometry).
-pub fn mcap_recorder<R: Ros2Family>(out: &Path, on: bool, r: f64, h: f64) -> Result<Maybe<McapRecorder<R>>, CliError> {
+/// for a run laid out as `layout` says (the family's, `RunScenario::mcap_layout`).
+pub fn mcap_recorder<R: Ros2Family>(
+    out: &Path,
+    on: bool,
+    layout: impl FnOnce() -> R::Layout,
+) -> Result<Maybe<McapRecorder<R>>, CliError> {
     if !on {
         return Ok(Maybe(None));
     }
-    let geometry = aeroarm_io::ros2::Geometry { mount: [r, 0.0, 0.0 - h] };
-    McapRecorder::create(out, geometry)
+    McapRecorder::create(out, layout())
         .map(|m| Maybe(Some(m)))
         .map_err(|e| CliError::Io(format!("cannot write {}: {e}", out.join("trajectory.mcap.partial").display())))
 }

@@ -5,7 +5,9 @@
 
 use crate::error::CliError;
 use crate::{interrupt, output, view, Outputs};
+use aeroarm_io::ros2::{Chain, Geometry, MultirotorLayout, Ros2Family};
 use aeroarm_sim::engine::RunFamily;
+use aeroarm_sim::multirotor::{RowMr, ScenarioMr};
 use aeroarm_sim::runner::{self, Recorder, RunError, RunReport};
 use aeroarm_sim::scenario::Scenario;
 use aeroarm_sim::spatial::{Row3, Scenario3};
@@ -16,7 +18,12 @@ pub(crate) trait RunScenario {
     /// The plant family.
     type F: RunFamily<Row = Self::Row>;
     /// Its output row (trajectory.csv's table).
-    type Row: aeroarm_io::Tabled + aeroarm_io::ros2::Ros2Family;
+    type Row: aeroarm_io::Tabled + Ros2Family;
+    /// The columns this scenario's trajectory.csv has (the row's whole table unless the family's
+    /// columns depend on the scenario, as the multirotor's joints and rotors do).
+    fn table(&self) -> aeroarm_io::Table<Self::Row> {
+        aeroarm_io::Table::all()
+    }
     /// What is kept in memory while the rows stream, for the pictures.
     type Keep: Recorder<Self::Row>;
     /// The scenario's name.
@@ -29,8 +36,8 @@ pub(crate) trait RunScenario {
     fn warnings(&self) -> &[String];
     /// `[output] mcap` of the file (`--mcap` also asks for trajectory.mcap).
     fn mcap(&self) -> bool;
-    /// The arm's mount `(r, h)` \[m\] in the body: at `[r, 0, -h]` (trajectory.mcap's frames).
-    fn arm_mount(&self) -> (f64, f64);
+    /// What trajectory.mcap's messages need besides the rows (the arm's mount, the tree).
+    fn mcap_layout(&self) -> <Self::Row as Ros2Family>::Layout;
     /// The keeper of the rows the pictures `outputs` asks for need.
     fn keep(outputs: Outputs) -> Self::Keep;
     /// Simulate, rows to `rec`.
@@ -64,9 +71,8 @@ pub(crate) trait RunScenario {
 pub(crate) fn run_into<S: RunScenario>(scn: &S, out: &Path, quiet: bool, outputs: Outputs) -> Result<(), CliError> {
     // The rows stream to trajectory.csv; what the pictures draw is kept in memory too where the
     // family draws from memory (bounded: aeroarm_io::MAX_MEMORY_ROWS), so nothing re-reads it.
-    let (r, h) = scn.arm_mount();
-    let mcap = output::mcap_recorder(out, outputs.mcap || scn.mcap(), r, h)?;
-    let mut rec = match output::CsvRecorder::<S::Row>::create_with_table(out) {
+    let mcap = output::mcap_recorder(out, outputs.mcap || scn.mcap(), || scn.mcap_layout())?;
+    let mut rec = match output::CsvRecorder::<S::Row>::create_with_columns(out, scn.table()) {
         Ok(csv) => aeroarm_io::Tee(aeroarm_io::Tee(csv, S::keep(outputs)), mcap),
         Err(e) => return Err(CliError::Io(format!("cannot write into {}: {e}", out.display()))),
     };
@@ -125,8 +131,9 @@ impl RunScenario for Scenario {
     fn mcap(&self) -> bool {
         self.output.mcap
     }
-    fn arm_mount(&self) -> (f64, f64) {
-        (self.plant.params.r, self.plant.params.h)
+    fn mcap_layout(&self) -> Chain<runner::Row> {
+        let p = &self.plant.params;
+        Chain::new(Geometry { mount: [p.r, 0.0, 0.0 - p.h] })
     }
     fn keep(outputs: Outputs) -> Self::Keep {
         let mut keep: Vec<aeroarm_io::Col> = Vec::new();
@@ -199,8 +206,8 @@ impl RunScenario for Scenario3 {
     fn mcap(&self) -> bool {
         self.output.mcap
     }
-    fn arm_mount(&self) -> (f64, f64) {
-        (self.params.r, self.params.h)
+    fn mcap_layout(&self) -> Chain<Row3> {
+        Chain::new(Geometry { mount: [self.params.r, 0.0, 0.0 - self.params.h] })
     }
     /// The 3-D pictures read the files back ([`view::write_run_pictures_3d`]).
     fn keep(_: Outputs) -> Self::Keep {
@@ -266,6 +273,76 @@ impl RunScenario for Scenario3 {
                 started.elapsed().as_secs_f64(),
                 out.display(),
             );
+        }
+        Ok(())
+    }
+}
+
+impl RunScenario for ScenarioMr {
+    type F = aeroarm_core::family::Multirotor;
+    type Row = RowMr;
+    type Keep = runner::NullRecorder;
+    /// The columns of the scenario's joints (named by the URDF) and rotors.
+    fn table(&self) -> aeroarm_io::Table<RowMr> {
+        aeroarm_io::columns_multirotor::table(&self.urdf.joint_names, self.params.rotor_count)
+    }
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn label(&self) -> String {
+        format!("{} (multirotor)", self.name)
+    }
+    fn span(&self) -> (f64, u64) {
+        (self.duration, self.sim.steps)
+    }
+    fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+    fn mcap(&self) -> bool {
+        self.output.mcap
+    }
+    fn mcap_layout(&self) -> MultirotorLayout {
+        MultirotorLayout::new(self)
+    }
+    fn keep(_: Outputs) -> Self::Keep {
+        runner::NullRecorder
+    }
+    fn simulate(
+        &self,
+        rec: &mut dyn Recorder<RowMr>,
+        progress: &mut dyn FnMut(f64),
+    ) -> Result<RunReport<Self::F>, RunError> {
+        aeroarm_sim::multirotor::run_mr(self, rec, progress)
+    }
+    fn summary(&self, report: &RunReport<Self::F>, wall_time: f64) -> output::Summary {
+        output::Summary::new_mr(self, report, wall_time)
+    }
+    fn metrics_phrase(&self, m: &aeroarm_sim::multirotor::MetricsMr) -> String {
+        format!(
+            "max position error {:.4} m, max tilt {:.4} rad, max yaw error {:.4} rad, max f_c {:.3} N, {:.2} s in \
+             contact",
+            m.max_position_error, m.max_tilt, m.max_yaw_error, m.max_f_c, m.time_in_contact,
+        )
+    }
+    /// Saturation per input (by the scenario's input names) and the allocation.
+    fn monitor_line(&self, m: &aeroarm_sim::multirotor::MetricsMr, _: &[aeroarm_io::MonitorEvent]) -> String {
+        let inputs = aeroarm_io::summary_mr::input_names(self);
+        let names: Vec<&str> = inputs.iter().map(|(n, _)| n.as_str()).collect();
+        let seconds: Vec<f64> = inputs.iter().map(|(_, i)| m.saturation_seconds[*i]).collect();
+        let first: Vec<Option<f64>> = inputs.iter().map(|(_, i)| m.saturation_first_t[*i]).collect();
+        let mut parts = vec![output::saturation_part(&names, &seconds, &first)];
+        if m.allocation_saturated_samples > 0 {
+            parts.push(format!(
+                "the allocation left the least-squares thrusts at {} control samples",
+                m.allocation_saturated_samples
+            ));
+        }
+        format!("monitors: {}", parts.join("; "))
+    }
+    /// Figures and view.html are not drawn for multirotor runs yet (said on stderr).
+    fn pictures(&self, _: Self::Keep, _: output::Summary, _: &Path, outputs: Outputs, quiet: bool) -> Result<(), CliError> {
+        if (outputs.plots || outputs.view) && !quiet {
+            eprintln!("note: figures and view.html are not drawn for multirotor runs yet");
         }
         Ok(())
     }

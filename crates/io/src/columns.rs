@@ -33,6 +33,69 @@ pub trait Tabled: Sized + 'static {
     const COLUMNS: &'static [Column<Self>];
 }
 
+/// The columns one run writes, in file order, each with its header name: its row's whole table
+/// ([`Table::all`], what the planar and 3-D families write) or a selection of it renamed at run
+/// time (the multirotor's, whose `q_<joint>` columns are named from the loaded URDF and whose
+/// `thrust_<i>` columns are as many as the scenario's rotors). What [`crate::RowWriter`] and
+/// [`crate::CsvRecorder`] write.
+pub struct Table<R: 'static> {
+    names: Vec<std::borrow::Cow<'static, str>>,
+    columns: Vec<Column<R>>,
+}
+
+impl<R> Clone for Table<R> {
+    fn clone(&self) -> Self {
+        Self { names: self.names.clone(), columns: self.columns.clone() }
+    }
+}
+
+impl<R> core::fmt::Debug for Table<R> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("Table").field("names", &self.names).finish()
+    }
+}
+
+impl<R: Tabled> Table<R> {
+    /// Every column of `R`'s table under its own name.
+    pub fn all() -> Self {
+        R::COLUMNS.iter().map(|c| (std::borrow::Cow::Borrowed(c.name), *c)).collect()
+    }
+}
+
+impl<R> FromIterator<(std::borrow::Cow<'static, str>, Column<R>)> for Table<R> {
+    fn from_iter<I: IntoIterator<Item = (std::borrow::Cow<'static, str>, Column<R>)>>(it: I) -> Self {
+        let (names, columns) = it.into_iter().unzip();
+        Self { names, columns }
+    }
+}
+
+impl<R> Table<R> {
+    /// The header names, in file order.
+    pub fn names(&self) -> impl ExactSizeIterator<Item = &str> {
+        self.names.iter().map(|n| n.as_ref())
+    }
+    /// The columns (their own `name` is the table's, not necessarily the header's), in file order.
+    pub fn columns(&self) -> &[Column<R>] {
+        &self.columns
+    }
+    /// Number of columns.
+    pub fn len(&self) -> usize {
+        self.columns.len()
+    }
+    /// Whether there is none.
+    pub fn is_empty(&self) -> bool {
+        self.columns.is_empty()
+    }
+    /// The column written under header `name`.
+    pub fn named(&self, name: &str) -> Option<&Column<R>> {
+        self.names.iter().position(|n| n == name).map(|i| &self.columns[i])
+    }
+    /// A row's numbers, in file order.
+    pub fn values(&self, row: &R) -> Vec<f64> {
+        self.columns.iter().map(|c| (c.get)(row)).collect()
+    }
+}
+
 impl<R> core::fmt::Debug for Column<R> {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         f.debug_struct("Column").field("name", &self.name).field("unit", &self.unit).finish()
@@ -42,32 +105,51 @@ impl<R> core::fmt::Debug for Column<R> {
 /// The one way a family declares its `trajectory.csv` table: `columns! { Col, COLUMNS, Row; ... }`
 /// makes the handle enum `Col` (one variant per column, `col as usize` its index), the table
 /// `COLUMNS: [Column<Row>; Col::COUNT]` in file order, the handle's lookups (`info`, `name`,
-/// `unit`, `get`, `from_name`, `COUNT`, `ALL`) and `Row`'s [`Tabled`] impl. Each entry is
-/// `Variant name unit description |row| value;`, `name` any constant `&str` expression, so that
+/// `unit`, `get`, `from_name`, `repeat`, `COUNT`, `ALL`) and `Row`'s [`Tabled`] impl. Each entry
+/// is `Variant name unit description |row| value;`, `name` any constant `&str` expression, so that
 /// the state and input columns take their names from the family's one list
 /// ([`aeroarm_core::family::Family::STATE_NAMES`], `INPUT_NAMES`).
+///
+/// A column repeated per joint or rotor (the multirotor's `q_<joint>`, `thrust_<i>`) is one entry
+/// `First [j in Second Third ...] (name) unit description |row| value;`: one variant and one table
+/// entry per name in the brackets, `j` (0, 1, ...) bound in `name` and `value`. The table holds
+/// the family's capacity; which of them a run writes, under which names (the URDF's joint names),
+/// the family says at run time with a [`Table`] ([`Col::repeat`] tells the copies apart).
 macro_rules! columns {
-    ($col:ident, $table:ident, $row:ty; $( $var:ident ($name:expr) $unit:literal $desc:literal |$r:ident| $get:expr; )*) => {
+    ($col:ident, $table:ident, $row:ty; $( $var:ident $([$j:ident in $($more:ident)*])? ($name:expr) $unit:literal $desc:literal |$r:ident| $get:expr; )*) => {
         #[doc = concat!("A column of `trajectory.csv` of a [`", stringify!($row), "`], in file order: the typed \
             handle every reader and writer uses instead of the name. `col as usize` is its index in [`",
             stringify!($table), "`].")]
         #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
         #[repr(u8)]
         pub enum $col {
-            $( #[doc = $desc] $var, )*
+            $( #[doc = $desc] $var, $($( #[doc = $desc] $more, )*)? )*
         }
 
         #[doc = concat!("The columns of `trajectory.csv` of a [`", stringify!($row), "`], in file order (indexed \
             by [`", stringify!($col), "`]): the scenario contract's columns, then extensions.")]
         pub const $table: [Column<$row>; $col::COUNT] = [
-            $( Column { name: $name, unit: $unit, description: $desc, get: |$r: &$row| $get }, )*
+            $(
+                Column {
+                    name: { $(let $j = 0usize;)? $name },
+                    unit: $unit,
+                    description: $desc,
+                    get: |$r: &$row| { $(let $j = 0usize;)? $get },
+                },
+                $($( Column {
+                    name: { let $j = $col::$more as usize - $col::$var as usize; $name },
+                    unit: $unit,
+                    description: $desc,
+                    get: |$r: &$row| { let $j = $col::$more as usize - $col::$var as usize; $get },
+                }, )*)?
+            )*
         ];
 
         impl $col {
-            /// Number of columns.
-            pub const COUNT: usize = [$( $desc ),*].len();
             /// Every column, in file order.
-            pub const ALL: [$col; $col::COUNT] = [ $( $col::$var, )* ];
+            pub const ALL: [$col; $col::COUNT] = [ $( $col::$var, $($( $col::$more, )*)? )* ];
+            /// Number of columns.
+            pub const COUNT: usize = [ $( stringify!($var), $($( stringify!($more), )*)? )* ].len();
             /// Its entry in the table.
             pub const fn info(self) -> &'static Column<$row> {
                 &$table[self as usize]
@@ -88,6 +170,19 @@ macro_rules! columns {
             /// The column with header name `name`.
             pub fn from_name(name: &str) -> Option<$col> {
                 $col::ALL.into_iter().find(|c| c.name() == name)
+            }
+            /// For a column of a repeated entry, the entry's first column and the copy's index
+            /// `j`; `None` for a column written once.
+            pub const fn repeat(self) -> Option<($col, usize)> {
+                match self {
+                    $(
+                        $($( $col::$more => Some(($col::$var, $col::$more as usize - $col::$var as usize)), )*)?
+                        $col::$var => {
+                            let repeated = false $( || { let _ = stringify!($j); true } )?;
+                            if repeated { Some(($col::$var, 0)) } else { None }
+                        }
+                    )*
+                }
             }
         }
 

@@ -11,9 +11,10 @@
 //!   numbers in [`Spatial3`], `Summary::new3`);
 //! - [`columns3`]: the one column table of a 3-D run's `trajectory.csv` ([`COLUMNS3`], [`Col3`]),
 //!   written by the same [`RowWriter`] / [`CsvRecorder`] (`CsvRecorder::<Row3>::create_with_table`);
-//! - [`columns_mr`]: the multirotor run's column table ([`columns_mr::COLUMNS_MR`], expanded per
-//!   scenario by [`columns_mr::TableMr`], written by [`columns_mr::CsvRecorderMr`]) and
-//!   [`summary_mr`] its `summary.json` part;
+//! - [`columns_multirotor`]: the multirotor run's column table through the same macro
+//!   ([`columns_multirotor::COLUMNS_MR`] at the family's capacity; a run writes the
+//!   [`Table`] of its joints and rotors, [`columns_multirotor::table`], with the same
+//!   [`CsvRecorder`]) and [`summary_mr`] its `summary.json` part;
 //! - [`ros2`]: the rows as ROS 2 messages (standard types, CDR) and `trajectory.mcap`
 //!   ([`ros2::McapRecorder`], streamed, `.partial` + rename, with rosbag2's `metadata.yaml`);
 //! - [`outdir`]: the output directory (the marker, the checks before writing, the cleaning).
@@ -24,7 +25,7 @@
 
 pub mod columns;
 pub mod columns3;
-pub mod columns_mr;
+pub mod columns_multirotor;
 pub mod float;
 pub mod outdir;
 pub mod ros2;
@@ -33,7 +34,7 @@ mod summary3;
 pub mod summary_mr;
 pub mod trajectory;
 
-pub use columns::{values, Col, Column, Tabled, COLUMNS};
+pub use columns::{values, Col, Column, Table, Tabled, COLUMNS};
 pub use columns3::{Col3, COLUMNS3};
 pub use summary::Spatial3;
 pub use summary::{FinalState, Geometry, MonitorEvent, PerInput, Status, StopInfo, Summary, VC_BELOW_FE_HANDLING};

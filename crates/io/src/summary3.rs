@@ -131,27 +131,38 @@ vc_below_fe_max_excess";
 /// pi/2), as the planar [`MonitorEvent::of`].
 pub fn monitor_events3(rep: &RunReport3) -> Vec<MonitorEvent> {
     let m = &rep.metrics;
-    let ran_on = |t: f64| rep.stop.as_ref().is_none_or(|s| s.t > t);
+    let below = m.ground_crossed_t.zip(m.ground_crossed_z);
+    let flipped = m.flipped_t.zip(m.flipped_tilt);
+    events_z_up(rep.stop.as_ref(), below, flipped, m.max_tilt, (rep.final_state[idx3::P + 2], rep.t_end))
+}
+
+/// The always-on monitor's events of a family with z up (3-D, multirotor): `below` the ground
+/// at `(t, z)`, `flipped` at `(t, tilt)`, with the run's max tilt and its final `(z, t_end)`.
+pub(crate) fn events_z_up(
+    stop: Option<&aeroarm_sim::runner::Stop>,
+    below: Option<(f64, f64)>,
+    flipped: Option<(f64, f64)>,
+    max_tilt: f64,
+    (z_end, t_end): (f64, f64),
+) -> Vec<MonitorEvent> {
+    let ran_on = |t: f64| stop.is_none_or(|s| s.t > t);
     let mut v = Vec::new();
-    if let (Some(t), Some(z)) = (m.ground_crossed_t, m.ground_crossed_z) {
+    if let Some((t, z)) = below {
         let message = if ran_on(t) {
             format!(
                 "the UAV went below the ground (z = {z:.4} m < 0) at t = {t:.3} s and the run went on \
-                 (set [limits] ground_z = 0.0 to stop there); z = {:.3} m at t = {:.3} s",
-                rep.final_state[idx3::P + 2],
-                rep.t_end
+                 (set [limits] ground_z = 0.0 to stop there); z = {z_end:.3} m at t = {t_end:.3} s"
             )
         } else {
             format!("the UAV went below the ground (z = {z:.4} m < 0) at t = {t:.3} s; the run stopped there")
         };
         v.push(MonitorEvent { kind: "below_ground".into(), message, ran_on: ran_on(t), t, value: z });
     }
-    if let (Some(t), Some(tilt)) = (m.flipped_t, m.flipped_tilt) {
+    if let Some((t, tilt)) = flipped {
         let message = if ran_on(t) {
             format!(
                 "the UAV flipped (tilt = {tilt:.4} rad > pi/2) at t = {t:.3} s and the run went on \
-                 (set [limits] max_tilt = 1.0 to stop there); max tilt {:.3} rad",
-                m.max_tilt
+                 (set [limits] max_tilt = 1.0 to stop there); max tilt {max_tilt:.3} rad"
             )
         } else {
             format!("the UAV flipped (tilt = {tilt:.4} rad > pi/2) at t = {t:.3} s; the run stopped there")

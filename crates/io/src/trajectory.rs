@@ -2,7 +2,7 @@
 //! `.partial` + fsync + rename), [`Trajectory`] reads it back as columns, and
 //! [`TrajectoryRecorder`] builds the same [`Trajectory`] in memory while a run streams.
 
-use crate::columns::{Col, Tabled};
+use crate::columns::{Col, Table, Tabled};
 use crate::Error;
 use aeroarm_sim::runner::{Recorder, Row};
 use std::fs::File;
@@ -20,7 +20,7 @@ use std::path::{Path, PathBuf};
 pub struct RowWriter<W: Write, R: Tabled = Row> {
     out: std::io::BufWriter<W>,
     line: Vec<u8>,
-    rows: std::marker::PhantomData<fn(&R)>,
+    columns: Vec<crate::Column<R>>,
 }
 
 impl<W: Write> RowWriter<W> {
@@ -33,17 +33,23 @@ impl<W: Write> RowWriter<W> {
 impl<W: Write, R: Tabled> RowWriter<W, R> {
     /// Wrap `w` (buffered internally, 64 KiB) and write the header of `R`'s table.
     pub fn with_table(w: W) -> std::io::Result<Self> {
+        Self::with_columns(w, Table::all())
+    }
+
+    /// Wrap `w` and write the header of the run's `table` (a selection of `R`'s, renamed).
+    pub fn with_columns(w: W, table: Table<R>) -> std::io::Result<Self> {
         let mut out = std::io::BufWriter::with_capacity(1 << 16, w);
-        let header: Vec<&str> = R::COLUMNS.iter().map(|c| c.name).collect();
+        let header: Vec<&str> = table.names().collect();
         out.write_all(header.join(",").as_bytes())?;
         out.write_all(b"\n")?;
-        Ok(Self { out, line: Vec::with_capacity(32 * R::COLUMNS.len()), rows: std::marker::PhantomData })
+        let columns = table.columns().to_vec();
+        Ok(Self { out, line: Vec::with_capacity(32 * columns.len()), columns })
     }
 
     /// Write one row.
     pub fn write(&mut self, row: &R) -> std::io::Result<()> {
         self.line.clear();
-        for (i, c) in R::COLUMNS.iter().enumerate() {
+        for (i, c) in self.columns.iter().enumerate() {
             if i > 0 {
                 self.line.push(b',');
             }
@@ -83,8 +89,13 @@ impl CsvRecorder {
 impl<R: Tabled> CsvRecorder<R> {
     /// Create `dir/trajectory.csv.partial` and write the header of `R`'s table.
     pub fn create_with_table(dir: &Path) -> std::io::Result<Self> {
+        Self::create_with_columns(dir, Table::all())
+    }
+
+    /// Create `dir/trajectory.csv.partial` and write the header of the run's `table`.
+    pub fn create_with_columns(dir: &Path, table: Table<R>) -> std::io::Result<Self> {
         let partial = dir.join("trajectory.csv.partial");
-        let out = RowWriter::with_table(File::create(&partial)?)?;
+        let out = RowWriter::with_columns(File::create(&partial)?, table)?;
         Ok(Self { out, partial, final_path: dir.join("trajectory.csv") })
     }
 

@@ -403,3 +403,99 @@ def test_the_foxglove_layout_names_only_what_the_bag_has(cli, repo, tmp_path):
     assert shown <= frames, shown - frames
     assert layout["configById"]["3D!aeroarm"]["followTf"] in frames
     assert set(layout["configById"]["3D!aeroarm"]["topics"]) <= set(TOPICS)
+
+
+def quat_zyx(roll, pitch, yaw):
+    """[x, y, z, w] of R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    cr, sr = math.cos(roll / 2), math.sin(roll / 2)
+    cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
+    cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
+    return [sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy, cr * cp * cy + sr * sp * sy]
+
+
+def same_rotation(a, b, tol=1e-9) -> bool:
+    """Two unit quaternions [x, y, z, w] of the same rotation (q and -q)."""
+    d = abs(float(np.dot(a, b)))
+    return abs(d - 1.0) < tol
+
+
+def test_a_multirotor_run_decodes_as_standard_ros2_and_equals_the_csv(cli, repo, tmp_path):
+    """The multirotor's messages: /joint_states with the URDF's joint names and the CSV's q, qd,
+    tau to the last bit; /odom at the CSV's base position (the attitude the CSV's Euler angles');
+    /tf world -> base_link -> every link -> effector, composed here, landing on the CSV's effector
+    point; the contact wrench f_c n on the CSV's f_c; the named references and inputs the very
+    CSV columns."""
+    src = repo / "scenarios/multirotor/docking_wall.toml"
+    text, n = re.subn(r"(?m)^output_rate = .*$", "output_rate = 20.0", src.read_text())
+    text, k = re.subn(r'(?m)^urdf = "\.\./\.\./models/', f'urdf = "{repo}/models/', text)
+    assert n == 1 and k == 1
+    copy = tmp_path / src.name
+    copy.write_text(text)
+    out = tmp_path / "run"
+    run_cli(cli, "run", copy, "--out", out, "--mcap", "--no-plots", "--no-view", "-q")
+    csv = read_trajectory(out / "trajectory.csv")
+    summary = json.loads((out / "summary.json").read_text())
+    joints = summary["multirotor"]["joints"]
+    normal = summary["geometry"]["wall_normal"]
+    rows = len(csv["t"])
+    assert (csv["f_c"] > 0).any(), "the run pushes on the wall"
+
+    def check(topic, m, i):
+        if topic == "/joint_states":
+            assert list(m.name) == joints
+            assert bits(m.position, [csv["q_" + j][i] for j in joints])
+            assert bits(m.velocity, [csv["qd_" + j][i] for j in joints])
+            assert bits(m.effort, [csv["tau_" + j][i] for j in joints])
+        elif topic == "/odom":
+            p = m.pose.pose.position
+            assert bits([p.x, p.y, p.z], [csv["x"][i], csv["y"][i], csv["z"][i]])
+            o = m.pose.pose.orientation
+            assert same_rotation([o.x, o.y, o.z, o.w], quat_zyx(csv["roll"][i], csv["pitch"][i], csv["yaw"][i]))
+            w = m.twist.twist.angular
+            assert bits([w.x, w.y, w.z], [csv["omega_x"][i], csv["omega_y"][i], csv["omega_z"][i]])
+        elif topic == "/tf":
+            poses = {t.child_frame_id: (t.header.frame_id, t.transform) for t in m.transforms}
+            assert poses["base_link"][0] == "world"
+
+            def world(frame):
+                """The frame's pose in world, composed down the tree: (R, p)."""
+                parent, t = poses[frame]
+                r = rotation([t.rotation.x, t.rotation.y, t.rotation.z, t.rotation.w])
+                p = np.array([t.translation.x, t.translation.y, t.translation.z])
+                if parent == "world":
+                    return r, p
+                rp, pp = world(parent)
+                return rp @ r, pp + rp @ p
+
+            _, pe = world("effector")
+            assert np.allclose(pe, [csv["x_e"][i], csv["y_e"][i], csv["z_e"][i]], rtol=0, atol=1e-9), (pe, i)
+            links = {c for c, (parent, _) in poses.items() if parent == "base_link"}
+            assert len(links) >= len(joints) + 1, links
+            assert "wall" in poses
+        elif topic == "/aeroarm/contact_wrench":
+            f = m.wrench.force
+            assert np.allclose([f.x, f.y, f.z], [csv["f_c"][i] * c for c in normal], rtol=0, atol=1e-12)
+        elif topic == "/aeroarm/contact_wrench_wall":
+            assert bits(m.wrench.force.x, csv["f_c"][i])
+        elif topic in ("/aeroarm/reference", "/aeroarm/input"):
+            names = list(m.name)
+            prefixes = ("x_ref", "y_ref", "z_ref", "yaw_ref", "q_ref_") if topic == "/aeroarm/reference" else ("thrust_", "tau_")
+            assert names and all(n.startswith(prefixes) and not n.startswith("thrust_cmd") for n in names), names
+            assert bits(m.position, [csv[n][i] for n in names])
+
+    with Reader(out) as bag:
+        assert {c.topic: c.msgtype for c in bag.connections} == TOPICS
+        assert all(c.msgcount == rows for c in bag.connections)
+        seen = {t: 0 for t in TOPICS}
+        for conn, ns, raw in bag.messages():
+            i = seen[conn.topic]
+            assert ns == round(csv["t"][i] * 1e9)
+            check(conn.topic, TYPESTORE.deserialize_cdr(raw, conn.msgtype), i)
+            seen[conn.topic] += 1
+        assert seen == {t: rows for t in TOPICS}
+    seen = {t: 0 for t in TOPICS}
+    for topic, schema, _, _, ros_msg in decoded(out / "trajectory.mcap"):
+        assert schema.name == TOPICS[topic]
+        check(topic, ros_msg, seen[topic])
+        seen[topic] += 1
+    assert seen == {t: rows for t in TOPICS}

@@ -557,6 +557,8 @@ impl RealismFamily for aeroarm_core::family::Planar {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::multirotor::realism::SENSED;
+    use aeroarm_core::multirotor::{InputMr, LoadsMr, StateMr, INPUTS, MAX_ROTORS};
     use aeroarm_core::spatial::{Input3, Loads3, State3};
 
     /// A toy state of 16 entries measured as it is, with a plan that mixes the streams and the
@@ -658,6 +660,16 @@ mod tests {
             &aeroarm_core::spatial::Coords3::from_element(0.05),
         );
         sensor_noise_has_the_configured_statistics::<State3, 18>(x3, [4, 12]);
+        // the multirotor: its yaw and a joint rate, at a tilted, moving state
+        let xm = aeroarm_core::multirotor::state_from(
+            [0.1, -0.2, 1.0],
+            [0.1, -0.05, 0.3],
+            &[0.2, -0.4, 0.1],
+            [0.3, 0.0, -0.1],
+            [0.05, 0.1, -0.2],
+            &[0.5, 0.0, -0.3],
+        );
+        sensor_noise_has_the_configured_statistics::<StateMr, SENSED>(xm, [5, 21]);
     }
 
     /// Every draw of a plan is taken, in plan order, from its stream, with its sign: a plan's
@@ -713,6 +725,8 @@ mod tests {
         lag_step_response_has_the_time_constant::<Input, 4>(0);
         lag_step_response_has_the_time_constant::<Input3, 7>(2);
         lag_step_response_has_the_time_constant::<Input3, 7>(6);
+        lag_step_response_has_the_time_constant::<InputMr, INPUTS>(2);
+        lag_step_response_has_the_time_constant::<InputMr, INPUTS>(MAX_ROTORS + 1);
     }
 
     /// The rate limit bounds the slope of channel `i`; the others follow their command at once.
@@ -739,6 +753,7 @@ mod tests {
         rate_limit_bounds_the_slope::<Input, 4>(1);
         rate_limit_bounds_the_slope::<Input3, 7>(1);
         rate_limit_bounds_the_slope::<Input3, 7>(3);
+        rate_limit_bounds_the_slope::<InputMr, INPUTS>(MAX_ROTORS + 2);
     }
 
     /// Per axis of `D`: the Dryden gust has its standard deviation and its autocorrelation at
@@ -765,6 +780,7 @@ mod tests {
     fn dryden_gust_statistics_at_2_and_3_axes() {
         dryden_gust_has_its_variance_and_correlation::<Loads, 2>(|l| l.uav);
         dryden_gust_has_its_variance_and_correlation::<Loads3, 3>(|l| l.uav);
+        dryden_gust_has_its_variance_and_correlation::<LoadsMr, 3>(|l| l.base);
     }
 
     /// The 1-cosine gust and the pulse follow their definitions on every axis of `D`.
@@ -789,5 +805,6 @@ mod tests {
     fn one_minus_cosine_gust_and_pulse_at_2_and_3_axes() {
         one_minus_cosine_gust_and_pulse::<Loads, 2>(|l| (l.uav, l.effector));
         one_minus_cosine_gust_and_pulse::<Loads3, 3>(|l| (l.uav, l.effector));
+        one_minus_cosine_gust_and_pulse::<LoadsMr, 3>(|l| (l.base, l.effector));
     }
 }

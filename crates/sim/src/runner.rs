@@ -522,6 +522,14 @@ impl PhaseError {
         self.max = self.max.max(e);
         self.sum_sq += e * e;
     }
+    /// The two phases' samples together (free flight and contact: the whole run).
+    pub fn merged(&self, other: &PhaseError) -> PhaseError {
+        PhaseError {
+            samples: self.samples + other.samples,
+            max: self.max.max(other.max),
+            sum_sq: self.sum_sq + other.sum_sq,
+        }
+    }
     /// RMS error \[m\]; `None` when the phase has no sample.
     pub fn rms(&self) -> Option<f64> {
         (self.samples > 0).then(|| (self.sum_sq / self.samples as f64).sqrt())

@@ -24,8 +24,8 @@ fn hover_holds_within_a_centimetre_while_the_arm_sweeps() {
     let (e_ff, e_plain) = (ff.metrics.max_position_error, plain.metrics.max_position_error);
     eprintln!(
         "max |p - p*|: feed-forward {e_ff:.6} m, plain {e_plain:.6} m; RMS {:.6} / {:.6} m; max tilt {:.4} / {:.4} rad",
-        ff.metrics.position_error.rms().unwrap_or(f64::NAN),
-        plain.metrics.position_error.rms().unwrap_or(f64::NAN),
+        ff.metrics.free_flight.merged(&ff.metrics.in_contact).rms().unwrap_or(f64::NAN),
+        plain.metrics.free_flight.merged(&plain.metrics.in_contact).rms().unwrap_or(f64::NAN),
         ff.metrics.max_tilt,
         plain.metrics.max_tilt
     );
@@ -118,5 +118,80 @@ fn a_layout_loads_as_its_explicit_rotor_table() {
                 && ra.thrust == rb.thrust
                 && ra.drag == rb.drag
         );
+    }
+}
+
+/// The hexacopter holding hover at (0, 0, 1) with its arm still, with `extra` appended to its file.
+fn still_hover(extra: &str) -> ScenarioMr {
+    let text = std::fs::read_to_string(scenario("hover_arm_sweep_ff.toml")).unwrap();
+    let text = &text[..text.find("[reference.joints]").expect("the sweep's section")];
+    let origin = scenario("still_hover.toml");
+    ScenarioMr::parse(&format!("{text}\n{extra}"), &origin.display().to_string(), "still_hover")
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The geometric law has no integral term: a constant wind force w on the base (the one realism
+/// layer's `[disturbances] wind`, acting at the base origin) leaves the steady offset
+/// `e = w / k_x` along the wind, and nothing across it.
+#[test]
+fn a_constant_wind_leaves_the_geometric_laws_steady_offset_w_over_kx() {
+    let (w, kx) = (0.8, 16.0);
+    let scn = still_hover(&format!("[disturbances]\nwind = [{w}, 0.0, 0.0]\n"));
+    assert!(scn.realism.disturbances.is_some());
+    let mut rec = MemoryRecorderMr::default();
+    let rep = run_mr(&scn, &mut rec, &mut |_| {}).unwrap();
+    assert!(rep.stop.is_none());
+    let x = &rep.final_state;
+    eprintln!("final offset {:.6} m (w / k_x = {:.6} m), y {:.2e}, z - 1 {:.2e}", x[0], w / kx, x[1], x[2] - 1.0);
+    assert!((x[0] / (w / kx) - 1.0).abs() < 0.02, "x = {} vs w / k_x = {}", x[0], w / kx);
+    assert!(x[1].abs() < 1e-3 && (x[2] - 1.0).abs() < 2e-3, "{:?}", (x[1], x[2]));
+    // the rows carry the load acting
+    assert!(rec.rows.iter().skip(1).all(|r| r.external.base == [w, 0.0, 0.0]));
+}
+
+/// A biased altimeter: the law holds the *measured* z at z* = 1 m, so the true z settles at
+/// `1 - bias`; with noise the same seed gives the same run, another seed another one.
+#[test]
+fn a_sensor_bias_moves_the_true_state_by_the_bias() {
+    let b = 0.02;
+    let scn = still_hover(&format!("[sensors]\nseed = 3\n[sensors.bias]\nz = {b}\n"));
+    let rep = run_mr(&scn, &mut MemoryRecorderMr::default(), &mut |_| {}).unwrap();
+    let z = rep.final_state[2];
+    assert!((z - (1.0 - b)).abs() < 1e-3, "z = {z}, expected {}", 1.0 - b);
+    let noisy = |seed: u64| {
+        let s = still_hover(&format!("[sensors]\nseed = {seed}\n[sensors.noise]\nyaw = 0.01\nqd_1 = 0.05\n"));
+        run_mr(&s, &mut MemoryRecorderMr::default(), &mut |_| {}).unwrap().final_state
+    };
+    assert_eq!(noisy(1), noisy(1));
+    assert_ne!(noisy(1), noisy(2));
+}
+
+/// A motor lag in `[actuators]` delays the rotors' commands: the applied thrust trails the
+/// commanded one by the lag (rows at 100 Hz), and the run still holds hover.
+#[test]
+fn actuator_dynamics_act_on_the_multirotors_inputs() {
+    let scn = still_hover("[actuators.time_constant]\nT_1 = 0.05\nT_2 = 0.05\n");
+    assert!(scn.realism.actuators.is_some());
+    let mut rec = MemoryRecorderMr::default();
+    let rep = run_mr(&scn, &mut rec, &mut |_| {}).unwrap();
+    assert!(rep.stop.is_none() && rep.metrics.max_position_error < 0.05, "{}", rep.metrics.max_position_error);
+    let lagging = rec.rows.iter().any(|r| (r.applied[0] - r.control.input[0]).abs() > 1e-6);
+    let exact = rec.rows.iter().all(|r| r.applied[2] == r.control.input[2]);
+    assert!(lagging && exact, "T_1 lags, T_3 (no lag) is applied as commanded");
+}
+
+/// The realism sections' keys are the family's names; a wrong one is named with what is allowed.
+#[test]
+fn the_realism_sections_name_a_bad_key() {
+    let text = std::fs::read_to_string(scenario("hover_arm_sweep_ff.toml")).unwrap();
+    let origin = scenario("x.toml").display().to_string();
+    for (extra, needle) in [
+        ("[sensors.noise]\nq_9 = 0.1\n", "q_9"),
+        ("[actuators.time_constant]\nT_9 = 0.1\n", "T_9"),
+        ("[disturbances]\nwind = [1.0, 2.0]\n", "wind"),
+        ("[sensors.noise]\nz = -1.0\n", "sensors.noise.z"),
+    ] {
+        let e = ScenarioMr::parse(&format!("{text}\n{extra}"), &origin, "x").unwrap_err().to_string();
+        assert!(e.contains(needle), "{extra}: {e}");
     }
 }

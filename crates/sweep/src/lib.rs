@@ -12,8 +12,10 @@
 #![warn(missing_docs)]
 
 use aeroarm_sim::batch::{run_lanes_with, Isa, LaneJob};
-use aeroarm_sim::runner::{run_model, Model, Recorder, RunReport, SimData, StopKind};
-use aeroarm_sim::scenario::{set_dotted, Scenario, ScenarioError};
+use aeroarm_core::multirotor::MAX_ROTORS;
+use aeroarm_sim::multirotor::{ModelMr, ScenarioMr};
+use aeroarm_sim::runner::{run_model, CommonMetrics, Model, Recorder, RunReport, SimData, StopKind};
+use aeroarm_sim::scenario::{set_dotted, Family, Scenario, ScenarioError};
 use aeroarm_sim::spatial::{Model3, Scenario3};
 use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, Normal};
@@ -314,10 +316,12 @@ impl Sweep {
     fn problems_of(&self, i: usize) -> Option<Vec<(Option<String>, String)>> {
         Some(match self.scenario_table(i) {
             Err(e) => vec![(None, e)],
-            Ok(t) => match if self.is_3d() {
-                Scenario3::from_table(&t, &format!("run {i}"), &self.name).map(|_| ())
-            } else {
-                Scenario::from_table(&t, &format!("run {i}"), &self.name).map(|_| ())
+            Ok(t) => match match self.family() {
+                Family::Spatial => Scenario3::from_table(&t, &format!("run {i}"), &self.name).map(|_| ()),
+                Family::Multirotor => {
+                    ScenarioMr::from_table(&t, &self.base_path.display().to_string(), &self.name).map(|_| ())
+                }
+                Family::Planar => Scenario::from_table(&t, &format!("run {i}"), &self.name).map(|_| ()),
             } {
                 Ok(()) => return None,
                 Err(ScenarioError::Invalid { errors, .. }) => errors
@@ -447,8 +451,7 @@ impl Sweep {
         let name = file.name.clone().unwrap_or_else(|| default_name.to_string());
         let sweep = Sweep { name, file, base, base_path, axes, samples };
         // the base itself must be a valid scenario
-        let base_ok = if sweep.is_3d() { sweep.scenario3(0).map(|_| ()) } else { sweep.scenario(0).map(|_| ()) };
-        base_ok.map_err(|e| format!("the base scenario with run 0's values is invalid: {e}"))?;
+        sweep.valid(0).map_err(|e| format!("the base scenario with run 0's values is invalid: {e}"))?;
         Ok(sweep)
     }
 
@@ -546,7 +549,29 @@ impl Sweep {
     /// 3-D loader and runner, and the metrics columns take their 3-D meaning
     /// ([`Sweep::run_one`]).
     pub fn is_3d(&self) -> bool {
-        aeroarm_sim::scenario::Family::of_table(&self.base).ok() == Some(aeroarm_sim::scenario::Family::Spatial)
+        self.family() == Family::Spatial
+    }
+
+    /// The base scenario's plant family (planar when it cannot say: the planar loader then
+    /// reports what is wrong).
+    pub fn family(&self) -> Family {
+        Family::of_table(&self.base).unwrap_or(Family::Planar)
+    }
+
+    /// Run `index` of a multirotor base as its scenario.
+    pub fn scenario_mr(&self, index: usize) -> Result<ScenarioMr, String> {
+        let t = self.scenario_table(index)?;
+        let origin = self.base_path.display().to_string();
+        ScenarioMr::from_table(&t, &origin, &self.name).map_err(|e| e.to_string())
+    }
+
+    /// Whether run `index` is a valid scenario of the base's family (`Err`: why not).
+    fn valid(&self, index: usize) -> Result<(), String> {
+        match self.family() {
+            Family::Planar => self.scenario(index).map(|_| ()),
+            Family::Spatial => self.scenario3(index).map(|_| ()),
+            Family::Multirotor => self.scenario_mr(index).map(|_| ()),
+        }
     }
 
     /// The 3-D scenario of run `index` (a 3-D base).
@@ -607,7 +632,11 @@ impl Sweep {
 
     /// Run one index, abandoning it (None) as soon as `stop()` is true.
     pub(crate) fn run_one_until(&self, index: usize, stop: &dyn Fn() -> bool) -> Option<RunRecord> {
-        let outcome = if self.is_3d() { self.run3(index, stop) } else { self.run_planar(index, stop) };
+        let outcome = match self.family() {
+            Family::Planar => self.run_planar(index, stop),
+            Family::Spatial => self.run3(index, stop),
+            Family::Multirotor => self.run_mr(index, stop),
+        };
         self.judge(self.fresh_record(index), outcome)
     }
 
@@ -756,10 +785,61 @@ impl Sweep {
             Err(ran) => return ran,
         };
         let mt = &report.metrics;
-        let (pos_after, tilt_after) =
-            (mt.max_position_error_after.unwrap_or(f64::NAN), mt.max_tilt_after.unwrap_or(f64::NAN));
         // [T, F_x, F_y, tau_z, f_m, f_l, f_e]: runs.csv's F is the more saturated flap
         let (sf, ss) = (&mt.saturation_fraction, &mt.saturation_seconds);
+        let saturation = [sf[0], sf[1].max(sf[2]), sf[6], sf[4], ss[0], ss[1].max(ss[2]), ss[4], ss[6]];
+        Outcome::of(&report, &mt.common, mt.max_tilt_after, saturation)
+    }
+
+    /// Run `index` with the runner of a multirotor base.
+    fn run_mr(&self, index: usize, stop: &dyn Fn() -> bool) -> Ran {
+        let scn = match self.scenario_mr(index) {
+            Ok(s) => s,
+            Err(e) => return Ran::Failed { status: "invalid", reason: e.replace('\n', " ") },
+        };
+        let model = ModelMr { metrics_after: self.file.criteria.after, ..scn.model() };
+        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            aeroarm_sim::runner::run_model(&model, &mut StopRecorder(stop), &mut |_| {})
+        }));
+        let report = match caught(outcome, stop) {
+            Ok(r) => r,
+            Err(ran) => return ran,
+        };
+        let mt = &report.metrics;
+        // runs.csv's T is the most saturated rotor, f_e the most saturated joint; F and f_m
+        // (no flaps, no second arm force) are NaN
+        let (sf, ss) = (&mt.saturation_fraction, &mt.saturation_seconds);
+        let (n, k) = (scn.params.rotor_count, scn.joints());
+        let most = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+        let (rotors, joints) = (0..n, MAX_ROTORS..MAX_ROTORS + k);
+        let nan = f64::NAN;
+        let saturation = [
+            most(&sf[rotors.clone()]),
+            nan,
+            most(&sf[joints.clone()]),
+            nan,
+            most(&ss[rotors]),
+            nan,
+            nan,
+            most(&ss[joints]),
+        ];
+        Outcome::of(&report, &mt.common, mt.max_tilt_after, saturation)
+    }
+}
+
+impl Outcome {
+    /// The outcome of a run of any family from its report, its metrics' common part, its tilt
+    /// after `after` (planar |theta|, 3-D and multirotor the angle between z_b and z) and its
+    /// saturation in runs.csv's order `[fraction T, F, f_e, f_m, seconds T, F, f_m, f_e]`.
+    fn of<F: aeroarm_sim::engine::RunFamily, const M: usize>(
+        report: &RunReport<F>,
+        mt: &CommonMetrics<M>,
+        tilt_after: Option<f64>,
+        [st, sf, se, sm, tt, tf, tm, te]: [f64; 8],
+    ) -> Ran {
+        // a metric that was never measured (the run ended before `after`) is NaN, not 0
+        let (pos_after, tilt_after) =
+            (mt.max_position_error_after.unwrap_or(f64::NAN), tilt_after.unwrap_or(f64::NAN));
         Ran::Done(Box::new(Outcome {
             t_end: report.t_end,
             stop: report.stop.clone(),
@@ -781,14 +861,14 @@ impl Sweep {
                 mt.max_f_c,
                 mt.time_in_contact,
                 if report.final_in_contact { 1.0 } else { 0.0 },
-                sf[0],
-                sf[1].max(sf[2]),
-                sf[6],
-                sf[4],
-                ss[0],
-                ss[1].max(ss[2]),
-                ss[4],
-                ss[6],
+                st,
+                sf,
+                se,
+                sm,
+                tt,
+                tf,
+                tm,
+                te,
                 mt.contact_releases as f64,
                 mt.force_error.rms().unwrap_or(f64::NAN),
                 mt.peak_impact_force,
@@ -802,45 +882,10 @@ impl Sweep {
 /// How a planar run went, from its report.
 fn planar_outcome(report: &RunReport) -> Ran {
     let mt = &report.metrics;
-    // a metric that was never measured (the run ended before `after`) is NaN, not 0
-    let (pos_after, tilt_after) =
-        (mt.max_position_error_after.unwrap_or(f64::NAN), mt.max_abs_theta_after.unwrap_or(f64::NAN));
-    Ran::Done(Box::new(Outcome {
-        t_end: report.t_end,
-        stop: report.stop.clone(),
-        final_in_contact: report.final_in_contact,
-        pos_after,
-        tilt_after,
-        max_arm_force: mt.max_arm_force,
-        time_in_contact: mt.time_in_contact,
-        force_rmse: mt.force_error.rms(),
-        final_position_error: mt.final_position_error,
-        steady_contact_at_end: mt.steady_contact_since.is_some(),
-        metrics: [
-            report.t_end,
-            mt.max_position_error,
-            pos_after,
-            mt.final_position_error,
-            tilt_after,
-            mt.max_arm_force,
-            mt.max_f_c,
-            mt.time_in_contact,
-            if report.final_in_contact { 1.0 } else { 0.0 },
-            mt.saturation_fraction[0],
-            mt.saturation_fraction[1],
-            mt.saturation_fraction[3],
-            mt.saturation_fraction[2],
-            mt.saturation_seconds[0],
-            mt.saturation_seconds[1],
-            mt.saturation_seconds[2],
-            mt.saturation_seconds[3],
-            mt.contact_releases as f64,
-            mt.force_error.rms().unwrap_or(f64::NAN),
-            mt.peak_impact_force,
-            mt.time_to_steady_contact().unwrap_or(f64::NAN),
-            mt.arm_energy,
-        ],
-    }))
+    let (sf, ss) = (&mt.saturation_fraction, &mt.saturation_seconds);
+    // [T, F, f_m, f_e]
+    let saturation = [sf[0], sf[1], sf[3], sf[2], ss[0], ss[1], ss[2], ss[3]];
+    Outcome::of(report, &mt.common, mt.max_abs_theta_after, saturation)
 }
 
 /// A run's report, or how it went without one (abandoned, an error, a panic).
@@ -873,7 +918,7 @@ pub(crate) fn run_together(
     let mut models = Vec::with_capacity(runs.len());
     let mut which = Vec::with_capacity(runs.len());
     for (k, &(s, i)) in runs.iter().enumerate() {
-        if s.is_3d() {
+        if s.family() != Family::Planar {
             if let Some(r) = s.run_one_until(i, stop) {
                 on_record(k, r);
             }

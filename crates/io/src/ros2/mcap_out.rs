@@ -9,7 +9,7 @@
 //! the partial file (summary and footer), so it holds, readable, exactly the rows the CSV's
 //! partial file holds; no `metadata.yaml` is written for it.
 
-use super::{Encoder, Geometry, Ros2Family, Stamp, TOPICS};
+use super::{Encoder, Ros2Family, Stamp, TOPICS};
 use aeroarm_sim::runner::Recorder;
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -45,8 +45,9 @@ pub struct McapRecorder<R: Ros2Family> {
 }
 
 impl<R: Ros2Family> McapRecorder<R> {
-    /// Create `dir/trajectory.mcap.partial` with the schemas and channels of [`TOPICS`].
-    pub fn create(dir: &Path, geometry: Geometry) -> std::io::Result<Self> {
+    /// Create `dir/trajectory.mcap.partial` with the schemas and channels of [`TOPICS`], for a
+    /// run laid out as `layout` says.
+    pub fn create(dir: &Path, layout: R::Layout) -> std::io::Result<Self> {
         let file = File::create(partial(dir))?;
         let opts = mcap::WriteOptions::new()
             .profile("ros2")
@@ -61,7 +62,7 @@ impl<R: Ros2Family> McapRecorder<R> {
         }
         Ok(Self {
             writer: Some(writer),
-            encoder: Encoder::new(geometry),
+            encoder: Encoder::new(layout),
             channels,
             counts: [0; TOPICS.len()],
             span: None,

@@ -17,10 +17,11 @@ mod families;
 mod mcap_out;
 pub mod msgs;
 
+pub use families::MultirotorLayout;
 pub use mcap_out::{Maybe, McapRecorder, MCAP_FILE, METADATA_FILE};
 pub use msgs::{MsgType, Pose, Stamp};
 
-use crate::columns::{Column, Tabled};
+use crate::columns::{Column, Table, Tabled};
 use cdr::Cdr;
 
 /// How a joint moves its child link.
@@ -72,12 +73,20 @@ pub struct WallContact {
 
 /// A plant family's rows as ROS 2 messages (module docs).
 pub trait Ros2Family: Tabled {
-    /// The arm's joints, base to effector.
-    const JOINTS: &'static [Joint<Self>];
-    /// The reference columns (`/aeroarm/reference`).
-    const REFERENCE: &'static [Column<Self>];
-    /// The applied input columns (`/aeroarm/input`).
-    const INPUT: &'static [Column<Self>];
+    /// What the messages need besides the rows, fixed for a run: the arm mount and the chain of
+    /// joints of the planar and 3-D families ([`Chain`]), the multirotor's tree and names.
+    type Layout: Send;
+    /// The joints' names on `/joint_states`, in order.
+    fn joint_names(layout: &Self::Layout) -> Vec<String>;
+    /// Joint `j`'s `[position, velocity, effort]` at `row`.
+    fn joint_values(layout: &Self::Layout, row: &Self, j: usize) -> [f64; 3];
+    /// The transforms below `base_link` at `row` (`(parent, child, pose)`, parents first), down
+    /// to [`EFFECTOR`]; the frames' names are the layout's.
+    fn arm_transforms<'a>(layout: &'a Self::Layout, row: &Self, tf: &mut Vec<(&'a str, &'a str, Pose)>);
+    /// The reference columns (`/aeroarm/reference`) with their names.
+    fn reference(layout: &Self::Layout) -> &Table<Self>;
+    /// The applied input columns (`/aeroarm/input`) with their names.
+    fn input(layout: &Self::Layout) -> &Table<Self>;
     /// Simulated time \[s\].
     fn time(row: &Self) -> f64;
     /// The base's pose and velocity.
@@ -86,8 +95,85 @@ pub trait Ros2Family: Tabled {
     fn contact(row: &Self) -> WallContact;
 }
 
-/// What the messages need besides the rows: the arm mount's offset in `base_link` \[m\] (both
-/// families: `[r, 0, -h]`, so that the chain of joints ends at `p + R [r + d_e, d_l, d_m - h]`).
+/// A family whose arm is a chain of joints, each a column of its rows (the planar and 3-D
+/// families): its joints, references and inputs are constant tables; its layout is a [`Chain`].
+pub trait ChainFamily: Tabled {
+    /// The arm's joints, base to effector.
+    const JOINTS: &'static [Joint<Self>];
+    /// The reference columns (`/aeroarm/reference`).
+    const REFERENCE: &'static [Column<Self>];
+    /// The applied input columns (`/aeroarm/input`).
+    const INPUT: &'static [Column<Self>];
+}
+
+/// The layout of a [`ChainFamily`]: the arm mount, the joints' frames `arm_<joint>`, the named
+/// references and inputs.
+pub struct Chain<R: 'static> {
+    geometry: Geometry,
+    frames: Vec<String>,
+    reference: Table<R>,
+    input: Table<R>,
+}
+
+fn table_of<R>(cols: &'static [Column<R>]) -> Table<R> {
+    cols.iter().map(|c| (std::borrow::Cow::Borrowed(c.name), *c)).collect()
+}
+
+impl<R: ChainFamily> Chain<R> {
+    /// For rows of `R` with the arm mounted as `geometry` says.
+    pub fn new(geometry: Geometry) -> Self {
+        Self {
+            geometry,
+            frames: R::JOINTS.iter().map(|j| joint_frame(j.position.name)).collect(),
+            reference: table_of(R::REFERENCE),
+            input: table_of(R::INPUT),
+        }
+    }
+
+    /// `/joint_states`' names.
+    pub fn joint_names(&self) -> Vec<String> {
+        R::JOINTS.iter().map(|j| j.position.name.to_string()).collect()
+    }
+
+    /// Joint `j` at `row`.
+    pub fn joint_values(&self, row: &R, j: usize) -> [f64; 3] {
+        let j = &R::JOINTS[j];
+        [(j.position.get)(row), (j.velocity.get)(row), (j.effort.get)(row)]
+    }
+
+    /// `base_link -> arm_mount -> arm_<joint> ... -> effector`.
+    pub fn arm_transforms<'a>(&'a self, row: &R, tf: &mut Vec<(&'a str, &'a str, Pose)>) {
+        tf.push((BASE, MOUNT, Pose { position: self.geometry.mount, ..Pose::IDENTITY }));
+        let mut parent = MOUNT;
+        for (j, frame) in R::JOINTS.iter().zip(&self.frames) {
+            let q = (j.position.get)(row);
+            let pose = match j.kind {
+                JointKind::Prismatic => Pose { position: j.axis.map(|a| a * q), ..Pose::IDENTITY },
+                JointKind::Revolute => {
+                    let (s, c) = (0.5 * q).sin_cos();
+                    let [x, y, z] = j.axis.map(|a| a * s);
+                    Pose { position: [0.0; 3], orientation: [x, y, z, c] }
+                }
+            };
+            tf.push((parent, frame, pose));
+            parent = frame;
+        }
+        tf.push((parent, EFFECTOR, Pose::IDENTITY));
+    }
+
+    /// The named references.
+    pub fn reference(&self) -> &Table<R> {
+        &self.reference
+    }
+
+    /// The named inputs.
+    pub fn input(&self) -> &Table<R> {
+        &self.input
+    }
+}
+
+/// What a [`Chain`]'s messages need besides the rows: the arm mount's offset in `base_link` \[m\]
+/// (planar and 3-D: `[r, 0, -h]`, so that the chain of joints ends at `p + R [r + d_e, d_l, d_m - h]`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Geometry {
     /// `base_link -> arm_mount` translation \[m\].
@@ -174,18 +260,18 @@ fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
 }
 
 /// Encodes a family's rows as the messages of [`TOPICS`], into one reused buffer.
-pub struct Encoder<R: 'static> {
-    geometry: Geometry,
-    frames: Vec<String>,
+pub struct Encoder<R: Ros2Family> {
+    layout: R::Layout,
+    names: Vec<String>,
     buf: Vec<u8>,
-    rows: std::marker::PhantomData<fn(&R)>,
+    values: Vec<[f64; 3]>,
 }
 
 impl<R: Ros2Family> Encoder<R> {
-    /// For rows of `R` with the arm mounted as `geometry` says.
-    pub fn new(geometry: Geometry) -> Self {
-        let frames = R::JOINTS.iter().map(|j| joint_frame(j.position.name)).collect();
-        Self { geometry, frames, buf: Vec::with_capacity(4096), rows: std::marker::PhantomData }
+    /// For rows of `R` of a run laid out as `layout` says.
+    pub fn new(layout: R::Layout) -> Self {
+        let names = R::joint_names(&layout);
+        Self { layout, values: Vec::with_capacity(names.len()), names, buf: Vec::with_capacity(4096) }
     }
 
     /// The stamp of `row`.
@@ -198,8 +284,9 @@ impl<R: Ros2Family> Encoder<R> {
         let stamp = Self::stamp(row);
         let base = R::base(row);
         let contact = R::contact(row);
-        let named = |cols: &'static [Column<R>]| (cols.iter().map(|c| c.name), cols.iter().map(move |c| (c.get)(row)));
-        let joints = R::JOINTS;
+        let layout = &self.layout;
+        self.values.clear();
+        self.values.extend((0..self.names.len()).map(|j| R::joint_values(layout, row, j)));
         for (topic, (_, ty)) in TOPICS.iter().enumerate() {
             let mut c = Cdr::new(&mut self.buf);
             match (topic, ty) {
@@ -210,30 +297,15 @@ impl<R: Ros2Family> Encoder<R> {
                 (1, _) => msgs::joint_state(
                     &mut c,
                     stamp,
-                    joints.iter().map(|j| j.position.name),
-                    joints.iter().map(|j| (j.position.get)(row)),
-                    joints.iter().map(|j| (j.velocity.get)(row)),
-                    joints.iter().map(|j| (j.effort.get)(row)),
+                    self.names.iter().map(String::as_str),
+                    self.values.iter().map(|v| v[0]),
+                    self.values.iter().map(|v| v[1]),
+                    self.values.iter().map(|v| v[2]),
                 ),
                 (2, _) => {
-                    let mut tf: Vec<(&str, &str, Pose)> = Vec::with_capacity(joints.len() + 4);
+                    let mut tf: Vec<(&str, &str, Pose)> = Vec::with_capacity(self.names.len() + 4);
                     tf.push((WORLD, BASE, base.pose));
-                    tf.push((BASE, MOUNT, Pose { position: self.geometry.mount, ..Pose::IDENTITY }));
-                    let mut parent = MOUNT;
-                    for (j, frame) in joints.iter().zip(&self.frames) {
-                        let q = (j.position.get)(row);
-                        let pose = match j.kind {
-                            JointKind::Prismatic => Pose { position: j.axis.map(|a| a * q), ..Pose::IDENTITY },
-                            JointKind::Revolute => {
-                                let (s, c) = (0.5 * q).sin_cos();
-                                let [x, y, z] = j.axis.map(|a| a * s);
-                                Pose { position: [0.0; 3], orientation: [x, y, z, c] }
-                            }
-                        };
-                        tf.push((parent, frame, pose));
-                        parent = frame;
-                    }
-                    tf.push((parent, EFFECTOR, Pose::IDENTITY));
+                    R::arm_transforms(layout, row, &mut tf);
                     if contact.normal.iter().all(|v| v.is_finite()) {
                         let rot = quaternion_of_axes(wall_axes(contact.normal));
                         tf.push((WORLD, WALL, Pose { position: contact.point, orientation: rot }));
@@ -259,8 +331,9 @@ impl<R: Ros2Family> Encoder<R> {
                     msgs::wrench_stamped(&mut c, stamp, WALL, force, [0.0; 3])
                 }
                 (5, _) | (6, _) => {
-                    let (names, values) = named(if topic == 5 { R::REFERENCE } else { R::INPUT });
-                    msgs::joint_state(&mut c, stamp, names, values, std::iter::empty(), std::iter::empty())
+                    let t = if topic == 5 { R::reference(layout) } else { R::input(layout) };
+                    let values = t.values(row);
+                    msgs::joint_state(&mut c, stamp, t.names(), values.into_iter(), std::iter::empty(), std::iter::empty())
                 }
                 _ => unreachable!("TOPICS has 7 entries"),
             }

@@ -4,6 +4,7 @@
 //! The plant, its rotors and its controllers are the core's ([`aeroarm_core::multirotor`]); the
 //! rigid-body dynamics are [`aeroarm_core::multibody`]'s, the URDF reader [`crate::urdf`].
 
+pub mod realism;
 pub mod runner;
 pub mod scenario;
 

@@ -1,23 +1,22 @@
 //! The multirotor family in the one runner ([`crate::runner`]): its rows ([`RowMr`]), metrics
-//! ([`MetricsMr`]), monitor, envelope, wall motion (the 3-D [`PlaneMotion`]) and references, as the
-//! [`RunFamily`] implementation of [`Multirotor`]. Time, sampling, clamping, contact location
-//! and recording are the runner's, as for the planar and 3-D families. The realism models are
-//! ideal for this family (no sensor noise, actuator dynamics or disturbances beyond the rotors'
-//! own motor lag, which is part of the plant).
+//! ([`MetricsMr`]: the common metrics of every family and its own), monitor, envelope, wall motion
+//! (the 3-D [`PlaneMotion`]) and references, as the [`RunFamily`] implementation of
+//! [`Multirotor`]. Time, sampling, clamping, contact location, recording and the realism models
+//! (sensors, actuator dynamics, disturbances: [`super::realism`]) are the runner's, as for the
+//! planar and 3-D families.
 
 use super::scenario::{ReferenceMrSpec, ScenarioMr};
 use crate::engine::{ContactTally, RowAt, RunFamily, SampleAt};
 use crate::integrate::{IntegrationError, Integrator, Stats, Switch};
-use crate::realism::{ActuatorModel, LoadModel, Realism, RealismFamily, StateSensor};
 use crate::runner::{
-    run_model, Held, Model, PhaseError, Recorder, RunError, RunReport, Stepper, Stop, StopKind, IMPACT_WINDOW,
-    STEADY_FORCE_BAND,
+    run_model, CommonMetrics, Held, Model, Observed, Recorder, RunError, RunReport, SaturationCounts, Stepper, Stop,
+    StopKind,
 };
 use crate::spatial::scenario::Limits3;
 use crate::spatial::PlaneMotion;
 use aeroarm_core::contact::{ContactLaw, ContactState, NormalForceLaw};
 use aeroarm_core::family::Multirotor;
-use aeroarm_core::multirotor::control::{OutputMr, ReferenceMr, ShippedControllerMr};
+use aeroarm_core::multirotor::control::{MeasurementMr, OutputMr, ReferenceMr, ShippedControllerMr};
 use aeroarm_core::multirotor::model::PlantMr;
 use aeroarm_core::multirotor::{euler, idx, InputMr, LoadsMr, StateMr, INPUTS, MAX_JOINTS, MAX_ROTORS};
 use aeroarm_core::reference::Sample;
@@ -48,37 +47,7 @@ impl ReferenceSignalMr for ReferenceMrSpec {
     }
 }
 
-/// The ideal realism models of the family (each the identity).
-#[derive(Clone, Copy, Debug, Default)]
-pub struct IdealMr;
-
-/// The multirotor's realism models: ideal for now (the rotors' motor lag is part of the plant).
-impl RealismFamily for Multirotor {
-    type Sensors = IdealMr;
-    type Actuators = IdealMr;
-    type Disturbances = IdealMr;
-}
-
-impl StateSensor<StateMr> for IdealMr {
-    fn read(&mut self, x: &StateMr) -> StateMr {
-        *x
-    }
-}
-impl ActuatorModel<InputMr> for IdealMr {
-    fn applied(&self, cmd: &InputMr) -> InputMr {
-        *cmd
-    }
-    fn advance(&mut self, cmd: &InputMr, _h: f64) -> InputMr {
-        *cmd
-    }
-}
-impl LoadModel<LoadsMr> for IdealMr {
-    fn loads_at(&mut self, _t: f64) -> LoadsMr {
-        LoadsMr::default()
-    }
-}
-
-/// One output row of a multirotor run (columns: `aeroarm_io::columns_mr`).
+/// One output row of a multirotor run (columns: `aeroarm_io::columns_multirotor`).
 #[derive(Clone, Copy, Debug)]
 pub struct RowMr {
     /// Time \[s\].
@@ -91,14 +60,24 @@ pub struct RowMr {
     pub reference: ReferenceMr,
     /// The latest control sample.
     pub control: OutputMr,
-    /// The input applied (clamped).
+    /// The input applied (clamped, through the actuator dynamics when configured).
     pub applied: InputMr,
     /// The thrusts acting at t (the lag's states, or the applied commands) \[N\].
     pub thrust: [f64; MAX_ROTORS],
+    /// What the controller measured at its latest sample (state and force-sensor reading).
+    pub measured: MeasurementMr,
+    /// External (disturbance) loads acting at t \[N\].
+    pub external: LoadsMr,
+    /// Tangential friction force on the end effector, inertial \[N\].
+    pub friction: Vector3<f64>,
     /// Contact quantities.
     pub contact: ContactState,
     /// The effector point, inertial \[m\].
     pub effector: Vector3<f64>,
+    /// The wall's point at t \[m\] (NaN without a wall).
+    pub wall_point: Vector3<f64>,
+    /// The wall's unit normal into the free side (NaN without a wall).
+    pub wall_normal: Vector3<f64>,
 }
 
 /// Multirotor rows kept in memory (tests, small runs).
@@ -115,79 +94,52 @@ impl Recorder<RowMr> for MemoryRecorderMr {
     }
 }
 
-/// Metrics of a multirotor run, at every control sample.
+/// Metrics of a multirotor run: the [`CommonMetrics`] of its [`INPUTS`] inputs `[T_1 .. T_8,
+/// tau_1 .. tau_8]` (`common`, read through: position errors are `|p - p*|` of the base, the arm
+/// force is `|[tau_1 .. tau_k]|` \[N m or N\] and the arm power `sum_j |tau_j q_dot_j|`) and the
+/// multirotor family's own.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct MetricsMr {
-    /// max |p - p*| of the base \[m\].
-    pub max_position_error: f64,
-    /// |p - p*| at the last sample \[m\].
-    pub final_position_error: f64,
-    /// RMS of |p - p*| over the samples \[m\] (from `sum_sq` / samples).
-    pub position_error: PhaseError,
+    /// What every family keeps.
+    pub common: CommonMetrics<INPUTS>,
     /// max tilt (angle between z_b and z) \[rad\].
     pub max_tilt: f64,
+    /// max tilt from `after` on \[rad\] (`None` when the run ended before `after`).
+    pub max_tilt_after: Option<f64>,
     /// max |yaw - yaw*| \[rad\].
     pub max_yaw_error: f64,
     /// max |q_j - q_j*| per joint.
     pub max_joint_error: [f64; MAX_JOINTS],
-    /// Start of the `after` window \[s\].
-    pub after: f64,
-    /// max |p - p*| from `after` on \[m\].
-    pub max_position_error_after: Option<f64>,
-    /// max f_c \[N\].
-    pub max_f_c: f64,
-    /// f_c at the last sample \[N\].
-    pub final_f_c: f64,
-    /// Error out of contact.
-    pub free_flight: PhaseError,
-    /// Error in contact.
-    pub in_contact: PhaseError,
-    /// Time in contact \[s\].
-    pub time_in_contact: f64,
-    /// Onsets.
-    pub contact_onsets: u64,
-    /// Releases.
-    pub contact_releases: u64,
-    /// First onset \[s\].
-    pub first_contact_t: Option<f64>,
-    /// |f_c - f_c*| in contact with a set point \[N\].
-    pub force_error: PhaseError,
-    /// Largest f_c within [`IMPACT_WINDOW`] of an onset \[N\].
-    pub peak_impact_force: f64,
-    /// Start of the final steady contact \[s\].
-    pub steady_contact_since: Option<f64>,
-    /// Fraction of samples each input was clamped.
-    pub saturation_fraction: [f64; INPUTS],
-    /// Time each input was clamped \[s\].
-    pub saturation_seconds: [f64; INPUTS],
-    /// First sample each input was clamped \[s\].
-    pub saturation_first_t: [Option<f64>; INPUTS],
     /// Samples where the allocation left the least-squares thrusts.
     pub allocation_saturated_samples: u64,
-    /// First control sample with the base below z = 0 \[s\].
+    /// First control sample with the base below z = 0 \[s\] (always monitored).
     pub ground_crossed_t: Option<f64>,
-    /// First control sample upside down (tilt > pi/2) \[s\].
+    /// z at that sample \[m\].
+    pub ground_crossed_z: Option<f64>,
+    /// First control sample upside down (tilt > pi/2) \[s\] (always monitored).
     pub flipped_t: Option<f64>,
+    /// The tilt at that sample \[rad\].
+    pub flipped_tilt: Option<f64>,
+}
+
+impl core::ops::Deref for MetricsMr {
+    type Target = CommonMetrics<INPUTS>;
+    fn deref(&self) -> &CommonMetrics<INPUTS> {
+        &self.common
+    }
+}
+
+impl core::ops::DerefMut for MetricsMr {
+    fn deref_mut(&mut self) -> &mut CommonMetrics<INPUTS> {
+        &mut self.common
+    }
 }
 
 impl ContactTally for MetricsMr {
+    #[inline]
     fn tally(&mut self) -> (&mut u64, &mut u64, &mut Option<f64>, &mut f64) {
-        (&mut self.contact_onsets, &mut self.contact_releases, &mut self.first_contact_t, &mut self.time_in_contact)
+        self.common.tally()
     }
-}
-
-impl MetricsMr {
-    /// From the first onset to the final steady contact \[s\].
-    pub fn time_to_steady_contact(&self) -> Option<f64> {
-        Some(self.steady_contact_since? - self.first_contact_t?).map(|d| d.max(0.0))
-    }
-}
-
-/// The monitor's counters.
-#[derive(Clone, Debug, Default)]
-pub struct MonitorMr {
-    samples: [u64; INPUTS],
-    steps: [u64; INPUTS],
 }
 
 /// The tilt of a state \[rad\]: `2 atan2(|[q_x, q_y]|, |[q_w, q_z]|)`.
@@ -217,7 +169,7 @@ impl ScenarioMr {
             initial: self.initial,
             sim: self.sim,
             envelope: self.envelope,
-            realism: Realism::default(),
+            realism: self.realism.clone(),
             metrics_after: 0.0,
             stops: None,
         }
@@ -252,12 +204,41 @@ fn envelope_violation_mr(lim: &Limits3, x: &StateMr, t: f64) -> Option<Stop> {
     None
 }
 
+/// The multirotor family's part of the monitor at one control sample (the common part is
+/// [`CommonMetrics::observe`]): tilt, heading and joint errors, the allocation, the ground and a
+/// flip.
+#[inline]
+fn multirotor_part(m: &mut MetricsMr, s: &SampleAt<'_, Multirotor>, r: &ReferenceMr, c: &OutputMr) {
+    let (x, t) = (s.x, s.t);
+    let tilt = tilt_of(x);
+    m.max_tilt = m.max_tilt.max(tilt);
+    if t >= m.after {
+        m.max_tilt_after = Some(m.max_tilt_after.map_or(tilt, |v| v.max(tilt)));
+    }
+    m.max_yaw_error = m.max_yaw_error.max(wrap_pi(euler(x)[2] - r.yaw.value).abs());
+    for (j, mx) in m.max_joint_error.iter_mut().enumerate() {
+        *mx = mx.max((x[idx::JOINTS + j] - r.joints[j].value).abs());
+    }
+    if c.allocation_saturated {
+        m.allocation_saturated_samples += 1;
+    }
+    let z = x[idx::P + 2];
+    if z < 0.0 && m.ground_crossed_t.is_none() {
+        m.ground_crossed_t = Some(t);
+        m.ground_crossed_z = Some(z);
+    }
+    if tilt > core::f64::consts::FRAC_PI_2 && m.flipped_t.is_none() {
+        m.flipped_t = Some(t);
+        m.flipped_tilt = Some(tilt);
+    }
+}
+
 impl RunFamily for Multirotor {
     type Motion = dyn PlaneMotion + Send + Sync;
     type Signal = dyn ReferenceSignalMr + Send + Sync;
     type Envelope = Limits3;
     type Metrics = MetricsMr;
-    type Monitor = MonitorMr;
+    type Monitor = SaturationCounts<INPUTS>;
     type Row = RowMr;
     type Stops = ();
 
@@ -284,81 +265,48 @@ impl RunFamily for Multirotor {
     fn envelope_violation(envelope: &Limits3, x: &StateMr, t: f64) -> Option<Stop> {
         envelope_violation_mr(envelope, x, t)
     }
-    fn initial_metrics(_prop1: f64, after: f64, first_contact_t: Option<f64>) -> MetricsMr {
-        MetricsMr { after, first_contact_t, ..MetricsMr::default() }
+    fn initial_metrics(prop1_force_bound: f64, after: f64, first_contact_t: Option<f64>) -> MetricsMr {
+        MetricsMr { common: CommonMetrics::start(prop1_force_bound, after, first_contact_t), ..MetricsMr::default() }
     }
+    #[inline]
     fn monitor(
-        mon: &mut MonitorMr,
+        mon: &mut SaturationCounts<INPUTS>,
         m: &mut MetricsMr,
         s: &SampleAt<'_, Self>,
         r: &ReferenceMr,
         c: &OutputMr,
-        _u: &InputMr,
+        u: &InputMr,
     ) {
-        let (x, t) = (s.x, s.t);
+        let x = s.x;
         let p = x.fixed_rows::<3>(idx::P);
-        let e = Vector3::new(p[0] - r.x.value, p[1] - r.y.value, p[2] - r.z.value).norm();
-        let tilt = tilt_of(x);
-        let yaw_e = wrap_pi(euler(x)[2] - r.yaw.value).abs();
-        m.max_position_error = m.max_position_error.max(e);
-        m.final_position_error = e;
-        m.position_error.add(e);
-        m.max_tilt = m.max_tilt.max(tilt);
-        m.max_yaw_error = m.max_yaw_error.max(yaw_e);
-        for (j, mx) in m.max_joint_error.iter_mut().enumerate() {
-            *mx = mx.max((x[idx::JOINTS + j] - r.joints[j].value).abs());
+        let (mut power, mut effort, mut commanded) = (0.0, 0.0f64, 0.0f64);
+        for j in 0..MAX_JOINTS {
+            let tau = u[MAX_ROTORS + j];
+            power += (tau * x[idx::JOINT_RATES + j]).abs();
+            effort = effort.hypot(tau);
+            commanded = commanded.hypot(c.commanded[MAX_ROTORS + j]);
         }
-        if t >= m.after {
-            m.max_position_error_after = Some(m.max_position_error_after.map_or(e, |v| v.max(e)));
-        }
-        if p[2] < 0.0 && m.ground_crossed_t.is_none() {
-            m.ground_crossed_t = Some(t);
-        }
-        if tilt > core::f64::consts::FRAC_PI_2 && m.flipped_t.is_none() {
-            m.flipped_t = Some(t);
-        }
-        if s.in_contact {
-            m.in_contact.add(e);
-        } else {
-            m.free_flight.add(e);
-        }
-        m.max_f_c = m.max_f_c.max(s.f_c);
-        m.final_f_c = s.f_c;
-        for (i, sat) in c.saturated.iter().enumerate() {
-            if *sat {
-                mon.samples[i] += 1;
-                mon.steps[i] += s.hold_steps;
-                m.saturation_first_t[i].get_or_insert(t);
-            }
-        }
-        if c.allocation_saturated {
-            m.allocation_saturated_samples += 1;
-        }
-        let target = r.f_c.value;
-        let error = (s.f_c - target).abs();
-        if s.in_contact && target > 0.0 {
-            m.force_error.add(error);
-        }
-        if s.in_contact && s.onset.is_some_and(|t0| t - t0 <= IMPACT_WINDOW) {
-            m.peak_impact_force = m.peak_impact_force.max(s.f_c);
-        }
-        let (rel, abs) = STEADY_FORCE_BAND;
-        let steady = s.in_contact && (target <= 0.0 || error <= (rel * target).max(abs));
-        if !steady {
-            m.steady_contact_since = None;
-        } else if m.steady_contact_since.is_none() {
-            m.steady_contact_since = Some(t);
-        }
+        let observed = Observed {
+            position_error: Vector3::new(p[0] - r.x.value, p[1] - r.y.value, p[2] - r.z.value).norm(),
+            arm_power: power,
+            arm_force: effort,
+            arm_force_commanded: commanded,
+            saturated: &c.saturated,
+            assumption_15_violated: false,
+        };
+        m.common.observe(mon, s, r.f_c.value, &observed);
+        multirotor_part(m, s, r, c);
     }
-    fn finish(mon: &MonitorMr, m: &mut MetricsMr, samples: u64, h: f64) {
-        let n = samples.max(1) as f64;
-        for i in 0..INPUTS {
-            m.saturation_fraction[i] = mon.samples[i] as f64 / n;
-            m.saturation_seconds[i] = mon.steps[i] as f64 * h;
-        }
+    fn finish(mon: &SaturationCounts<INPUTS>, m: &mut MetricsMr, samples: u64, h: f64) {
+        m.common.finish(mon, samples, h);
     }
     fn row<L: NormalForceLaw>(plant: &PlantMr<L>, signal: &Self::Signal, at: &RowAt<'_, Self>) -> RowMr {
         let x = at.state;
+        let (wall_point, wall_normal) = if plant.wall.exists() {
+            (plant.wall.point, plant.wall.normal)
+        } else {
+            (Vector3::repeat(f64::NAN), Vector3::repeat(f64::NAN))
+        };
         RowMr {
             t: at.t,
             state: *x,
@@ -367,8 +315,13 @@ impl RunFamily for Multirotor {
             control: *at.control,
             applied: *at.applied,
             thrust: plant.thrusts(x, at.applied),
+            measured: *at.measured,
+            external: *at.external,
+            friction: plant.friction_force(x, at.in_contact),
             contact: plant.contact_state(x),
             effector: plant.effector(x).0,
+            wall_point,
+            wall_normal,
         }
     }
     fn stop_mode_at(_stops: &(), _x: &StateMr) -> StopMode {

@@ -14,13 +14,19 @@
 //! - `[reference]` `x`, `y`, `z`, `yaw` (signals, default: the initial value) and
 //!   `[reference.joints]` a signal per joint by URDF name (default: its initial value); `f_c`.
 //! - `[limits]` `ground_z`, `max_tilt` as in 3-D.
+//! - `[sensors]`, `[actuators]` (`time_constant`, `rate_limit` by input name `T_<i>`,
+//!   `tau_<j>`) and `[disturbances]` as for the other families, through the one loader's
+//!   sections ([`SensorSection`], [`ActuatorDynamics`], [`DisturbanceSection`]) at the family's
+//!   dimensions ([`super::realism`]).
 
+use super::realism::SENSED;
 use crate::scenario::{
-    parse_text, read_path, table_text, Family, FamilyScenario, KeyError, ScenarioError, SignalSpec, SimConfig,
-    SimSection, Validator,
+    parse_text, read_path, table_text, ActuatorDynamics, DisturbanceSection, Family, FamilyScenario,
+    KeyError, Keyed, PerInputTable, ScenarioError, SensorSection, SignalSpec, SimConfig, SimSection, Validator,
 };
 use crate::spatial::scenario::{Contact3Section, Limits3};
 use crate::urdf::UrdfModel;
+use aeroarm_core::family::Multirotor;
 use aeroarm_core::multirotor::control::{Geometric, GeometricGains, ShippedControllerMr};
 use aeroarm_core::multirotor::model::{LimitsMr, ParamsMr, PlantMr};
 use aeroarm_core::multirotor::rotors::{Layout, Rotor};
@@ -66,7 +72,58 @@ pub struct ScenarioMrFile {
     /// `[limits]` (`ground_z`, `max_tilt`)
     #[serde(default)]
     pub limits: LimitsMrSection,
+    /// `[sensors]`: noise, bias, delay of the measurements ([`super::realism`]).
+    #[serde(default)]
+    pub sensors: SensorSection<StateMr, SENSED>,
+    /// `[actuators]`: actuator dynamics per input (the ranges are the rotors' and the URDF's).
+    #[serde(default)]
+    pub actuators: ActuatorMrSection,
+    /// `[disturbances]`: wind, gusts on the base, pushes on the effector.
+    #[serde(default)]
+    pub disturbances: DisturbanceSection<3>,
+    /// `[output]` (`mcap = true` also writes trajectory.mcap).
+    #[serde(default)]
+    pub output: crate::scenario::OutputSection,
 }
+
+/// A value per input of a multirotor `[actuators.time_constant]` / `rate_limit` table, keyed
+/// by the family's input names `T_1 .. T_8`, `tau_1 .. tau_8` (joint `j` in the URDF's order of
+/// the actuated joints).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PerInputMr(pub [Option<f64>; INPUTS]);
+
+impl<'de> Deserialize<'de> for PerInputMr {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let names = <Multirotor as aeroarm_core::family::Family>::INPUT_NAMES;
+        let m = BTreeMap::<String, f64>::deserialize(d)?;
+        let mut out = [None; INPUTS];
+        for (k, v) in m {
+            match names.iter().position(|n| *n == k) {
+                Some(i) => out[i] = Some(v),
+                None => return Err(serde::de::Error::unknown_field(&k, names)),
+            }
+        }
+        Ok(PerInputMr(out))
+    }
+}
+
+impl PerInputTable for PerInputMr {
+    type Channels = [f64; INPUTS];
+    fn entries(&self) -> Vec<(&'static str, Option<f64>)> {
+        <Multirotor as aeroarm_core::family::Family>::INPUT_NAMES.iter().copied().zip(self.0).collect()
+    }
+    fn channels(self, default: f64) -> [f64; INPUTS] {
+        self.0.map(|v| v.unwrap_or(default))
+    }
+}
+
+/// `[actuators]` of a multirotor scenario: only the actuator dynamics' keys (no core keys).
+pub type ActuatorMrSection = Keyed<NoKeys, ActuatorDynamics<PerInputMr>>;
+
+/// A section part without keys of its own (`[actuators]` of a multirotor: only the extension's).
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct NoKeys {}
 
 /// `[plant]` of a multirotor scenario.
 #[derive(Clone, Debug, Deserialize)]
@@ -283,6 +340,10 @@ pub struct ScenarioMr {
     pub sim: SimConfig,
     /// The envelope.
     pub envelope: Limits3,
+    /// Sensors, actuator dynamics, disturbances.
+    pub realism: crate::realism::Realism<Multirotor>,
+    /// `[output]`.
+    pub output: crate::scenario::OutputSection,
     /// Allowed but probably not meant.
     pub warnings: Vec<String>,
 }
@@ -371,6 +432,9 @@ impl ScenarioMr {
         for (i, x) in f.initial.position.iter().chain(&f.initial.attitude).enumerate() {
             v.finite(&format!("initial.{}", if i < 3 { "position" } else { "attitude" }), *x);
         }
+        f.sensors.validate(&mut v);
+        f.actuators.extra.validate(&mut v);
+        f.disturbances.validate(&mut v);
         let wall = f.contact.plane();
         let sim = f.sim.config(&mut v, f.duration, k.rate);
         let Some(urdf) = urdf else { return Err(v.errors) };
@@ -520,6 +584,13 @@ impl ScenarioMr {
             reference,
             sim,
             envelope: f.limits.envelope(),
+            realism: crate::realism::Realism {
+                sensors: f.sensors.sensors(),
+                force_sensor: f.sensors.force_sensor(),
+                actuators: f.actuators.extra.actuators(),
+                disturbances: f.disturbances.disturbances(),
+            },
+            output: f.output,
             warnings,
         })
     }
