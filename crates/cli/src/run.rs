@@ -340,7 +340,14 @@ impl RunScenario for ScenarioMr {
         format!("monitors: {}", parts.join("; "))
     }
     /// Figures and view.html are not drawn for multirotor runs yet (said on stderr).
-    fn pictures(&self, _: Self::Keep, _: output::Summary, _: &Path, outputs: Outputs, quiet: bool) -> Result<(), CliError> {
+    fn pictures(
+        &self,
+        _: Self::Keep,
+        _: output::Summary,
+        _: &Path,
+        outputs: Outputs,
+        quiet: bool,
+    ) -> Result<(), CliError> {
         if (outputs.plots || outputs.view) && !quiet {
             eprintln!("note: figures and view.html are not drawn for multirotor runs yet");
         }

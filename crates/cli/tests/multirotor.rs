@@ -42,7 +42,8 @@ fn run_writes_the_contract_columns_the_summary_and_the_mcap() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
     assert_eq!(csv.lines().next().unwrap(), contract_header());
-    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["model"], "multirotor");
     assert_eq!(s["status"], "ok");
     assert_eq!(s["multirotor"]["rotors"], 6);
@@ -63,7 +64,11 @@ fn validate_accepts_and_check_refuses_with_a_reason() {
     let scn = scenario("hover_arm_sweep_ff.toml");
     let o = aeroarm(&["validate", scn.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(String::from_utf8_lossy(&o.stdout).contains("ok (multirotor, 8 s"), "{}", String::from_utf8_lossy(&o.stdout));
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("ok (multirotor, 8 s"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
     let o = aeroarm(&["check", scn.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
@@ -81,7 +86,7 @@ fn sweep_runs_a_multirotor_base() {
     std::fs::write(
         &campaign,
         format!(
-            "name = \"mr-wind\"\nbase = \"{}\"\n[set]\nduration = 4.0\n[[grid]]\nkey = \"disturbances.wind[0]\"\n\
+            "name = \"mr-wind\"\nbase = \"{}\"\n[set]\nduration = 4.0\n\"disturbances.wind\" = [0.0, 0.0, 0.0]\n[[grid]]\nkey = \"disturbances.wind[0]\"\n\
              values = [0.0, 0.8]\n[criteria]\nmax_final_position_error = 0.04\n",
             base.display()
         ),
@@ -94,7 +99,9 @@ fn sweep_runs_a_multirotor_base() {
     let lines: Vec<&str> = runs.lines().collect();
     assert_eq!(lines.len(), 3, "{runs}");
     let header: Vec<&str> = lines[0].split(',').collect();
-    let col = |line: &str, name: &str| line.split(',').nth(header.iter().position(|h| *h == name).unwrap()).unwrap().to_string();
+    let col = |line: &str, name: &str| {
+        line.split(',').nth(header.iter().position(|h| *h == name).unwrap()).unwrap().to_string()
+    };
     let fe = |line: &str| col(line, "final_position_error").parse::<f64>().unwrap();
     assert_eq!(col(lines[1], "status"), "ok");
     assert!(fe(lines[2]) > 0.04 && fe(lines[1]) < 0.04, "{runs}");

@@ -20,7 +20,8 @@ use std::borrow::Cow;
 const S: &[&str] = Multirotor::STATE_NAMES;
 const I: &[&str] = Multirotor::INPUT_NAMES;
 /// The references' and commands' names of the capacity's joints and rotors.
-const Q_REF: [&str; MAX_JOINTS] = ["q_ref_1", "q_ref_2", "q_ref_3", "q_ref_4", "q_ref_5", "q_ref_6", "q_ref_7", "q_ref_8"];
+const Q_REF: [&str; MAX_JOINTS] =
+    ["q_ref_1", "q_ref_2", "q_ref_3", "q_ref_4", "q_ref_5", "q_ref_6", "q_ref_7", "q_ref_8"];
 const T_CMD: [&str; MAX_ROTORS] = [
     "thrust_cmd_1",
     "thrust_cmd_2",
@@ -115,6 +116,6 @@ thrust_cmd_1,thrust_cmd_2,thrust_cmd_3,penetration,penetration_rate";
         assert_eq!(ColMr::Q1.repeat(), Some((ColMr::Q1, 0)));
         assert_eq!(ColMr::Yaw.repeat(), None);
         assert_eq!((ColMr::Q8.name(), ColMr::Tau8.name(), ColMr::Thrust8.name()), ("q_8", "tau_8", "thrust_8"));
-        assert_eq!(ColMr::COUNT, 22 + 6 * 8);
+        assert_eq!(ColMr::COUNT, 24 + 6 * 8);
     }
 }

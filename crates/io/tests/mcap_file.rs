@@ -2,7 +2,7 @@
 //! metadata.yaml written) only by `finish`; a recorder dropped unfinished leaves a partial file
 //! that is a complete MCAP of exactly the rows it recorded.
 
-use aeroarm_io::ros2::{Geometry, McapRecorder, TOPICS};
+use aeroarm_io::ros2::{Chain, Geometry, McapRecorder, TOPICS};
 use aeroarm_sim::runner::{run, MemoryRecorder, Recorder, Row};
 use aeroarm_sim::scenario::Scenario;
 use std::collections::BTreeMap;
@@ -50,7 +50,7 @@ fn nothing_is_final_before_finish_and_an_unfinished_file_holds_the_rows_so_far()
     let geometry = Geometry { mount: [0.15, 0.0, 0.0] };
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
-    let mut rec = McapRecorder::<Row>::create(dir, geometry).unwrap();
+    let mut rec = McapRecorder::<Row>::create(dir, Chain::new(geometry)).unwrap();
     let half = rows.len() / 2;
     for r in &rows[..half] {
         rec.record(r).unwrap();
@@ -67,7 +67,7 @@ fn nothing_is_final_before_finish_and_an_unfinished_file_holds_the_rows_so_far()
     // a finished one: renamed, then metadata.yaml with the counts
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
-    let mut rec = McapRecorder::<Row>::create(dir, geometry).unwrap();
+    let mut rec = McapRecorder::<Row>::create(dir, Chain::new(geometry)).unwrap();
     for r in &rows {
         rec.record(r).unwrap();
     }

@@ -1,7 +1,7 @@
 //! trajectory.mcap is streamed: the writer's heap does not grow with the run's length (one test
 //! in its own binary, so that the counting allocator sees nothing else).
 
-use aeroarm_io::ros2::{Geometry, McapRecorder};
+use aeroarm_io::ros2::{Chain, Geometry, McapRecorder};
 use aeroarm_sim::runner::{run, MemoryRecorder, Recorder, Row};
 use aeroarm_sim::scenario::Scenario;
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -44,7 +44,7 @@ fn sample_rows() -> Vec<Row> {
 fn peak_of(dir: &std::path::Path, rows: &[Row], n: usize) -> (usize, u64) {
     let base = LIVE.load(SeqCst);
     PEAK.store(base, SeqCst);
-    let mut rec = McapRecorder::<Row>::create(dir, Geometry { mount: [0.15, 0.0, 0.0] }).unwrap();
+    let mut rec = McapRecorder::<Row>::create(dir, Chain::new(Geometry { mount: [0.15, 0.0, 0.0] })).unwrap();
     for i in 0..n {
         let mut row = rows[i % rows.len()];
         row.t = i as f64 / 100.0;

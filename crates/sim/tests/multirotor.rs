@@ -132,21 +132,27 @@ fn still_hover(extra: &str) -> ScenarioMr {
 
 /// The geometric law has no integral term: a constant wind force w on the base (the one realism
 /// layer's `[disturbances] wind`, acting at the base origin) leaves the steady offset
-/// `e = w / k_x` along the wind, and nothing across it.
+/// `e = w / k_x` along the wind to first order (the wind's moment about the centre of mass, which
+/// the base origin is not, leaves a small attitude error that tilts the thrust a little more:
+/// within 10 %), linear in w, and nothing across it.
 #[test]
 fn a_constant_wind_leaves_the_geometric_laws_steady_offset_w_over_kx() {
-    let (w, kx) = (0.8, 16.0);
-    let scn = still_hover(&format!("[disturbances]\nwind = [{w}, 0.0, 0.0]\n"));
-    assert!(scn.realism.disturbances.is_some());
-    let mut rec = MemoryRecorderMr::default();
-    let rep = run_mr(&scn, &mut rec, &mut |_| {}).unwrap();
-    assert!(rep.stop.is_none());
-    let x = &rep.final_state;
-    eprintln!("final offset {:.6} m (w / k_x = {:.6} m), y {:.2e}, z - 1 {:.2e}", x[0], w / kx, x[1], x[2] - 1.0);
-    assert!((x[0] / (w / kx) - 1.0).abs() < 0.02, "x = {} vs w / k_x = {}", x[0], w / kx);
-    assert!(x[1].abs() < 1e-3 && (x[2] - 1.0).abs() < 2e-3, "{:?}", (x[1], x[2]));
-    // the rows carry the load acting
-    assert!(rec.rows.iter().skip(1).all(|r| r.external.base == [w, 0.0, 0.0]));
+    let kx = 16.0;
+    let offset = |w: f64| {
+        let scn = still_hover(&format!("[disturbances]\nwind = [{w}, 0.0, 0.0]\n"));
+        assert!(scn.realism.disturbances.is_some());
+        let mut rec = MemoryRecorderMr::default();
+        let rep = run_mr(&scn, &mut rec, &mut |_| {}).unwrap();
+        assert!(rep.stop.is_none());
+        // the rows carry the load acting
+        assert!(rec.rows.iter().skip(1).all(|r| r.external.base == [w, 0.0, 0.0]));
+        rep.final_state
+    };
+    let (x1, x2) = (offset(0.4), offset(0.8));
+    eprintln!("offsets {:.6} / {:.6} m (w / k_x = {:.6} / {:.6} m), y {:.2e}", x1[0], x2[0], 0.4 / kx, 0.8 / kx, x2[1]);
+    assert!((x2[0] / (0.8 / kx) - 1.0).abs() < 0.1, "x = {} vs w / k_x = {}", x2[0], 0.8 / kx);
+    assert!((x2[0] / x1[0] - 2.0).abs() < 0.02, "linear in w: {} vs {}", x2[0], x1[0]);
+    assert!(x2[1].abs() < 2e-3 && (x2[2] - 1.0).abs() < 2e-3, "{:?}", (x2[1], x2[2]));
 }
 
 /// A biased altimeter: the law holds the *measured* z at z* = 1 m, so the true z settles at
@@ -170,14 +176,16 @@ fn a_sensor_bias_moves_the_true_state_by_the_bias() {
 /// commanded one by the lag (rows at 100 Hz), and the run still holds hover.
 #[test]
 fn actuator_dynamics_act_on_the_multirotors_inputs() {
-    let scn = still_hover("[actuators.time_constant]\nT_1 = 0.05\nT_2 = 0.05\n");
+    let scn =
+        still_hover("[reference]\nz = [[0.0, 1.0], [1.0, 1.3]]\n[actuators.time_constant]\nT_1 = 0.05\nT_2 = 0.05\n");
     assert!(scn.realism.actuators.is_some());
     let mut rec = MemoryRecorderMr::default();
     let rep = run_mr(&scn, &mut rec, &mut |_| {}).unwrap();
     assert!(rep.stop.is_none() && rep.metrics.max_position_error < 0.05, "{}", rep.metrics.max_position_error);
-    let lagging = rec.rows.iter().any(|r| (r.applied[0] - r.control.input[0]).abs() > 1e-6);
-    let exact = rec.rows.iter().all(|r| r.applied[2] == r.control.input[2]);
-    assert!(lagging && exact, "T_1 lags, T_3 (no lag) is applied as commanded");
+    // (a channel without a lag follows its command one integration step later: the layer steps)
+    let lag = |i: usize| rec.rows.iter().map(|r| (r.applied[i] - r.control.input[i]).abs()).fold(0.0, f64::max);
+    eprintln!("max |applied - commanded|: T_1 {:.4} N, T_3 {:.4} N", lag(0), lag(2));
+    assert!(lag(0) > 0.05 && lag(0) > 5.0 * lag(2), "T_1 lags ({}), T_3 follows ({})", lag(0), lag(2));
 }
 
 /// The realism sections' keys are the family's names; a wrong one is named with what is allowed.

@@ -11,8 +11,8 @@
 //! samples (paired comparisons: paper vs baseline on the same noise, walls and lags).
 #![warn(missing_docs)]
 
-use aeroarm_sim::batch::{run_lanes_with, Isa, LaneJob};
 use aeroarm_core::multirotor::MAX_ROTORS;
+use aeroarm_sim::batch::{run_lanes_with, Isa, LaneJob};
 use aeroarm_sim::multirotor::{ModelMr, ScenarioMr};
 use aeroarm_sim::runner::{run_model, CommonMetrics, Model, Recorder, RunReport, SimData, StopKind};
 use aeroarm_sim::scenario::{set_dotted, Family, Scenario, ScenarioError};
@@ -838,8 +838,7 @@ impl Outcome {
         [st, sf, se, sm, tt, tf, tm, te]: [f64; 8],
     ) -> Ran {
         // a metric that was never measured (the run ended before `after`) is NaN, not 0
-        let (pos_after, tilt_after) =
-            (mt.max_position_error_after.unwrap_or(f64::NAN), tilt_after.unwrap_or(f64::NAN));
+        let (pos_after, tilt_after) = (mt.max_position_error_after.unwrap_or(f64::NAN), tilt_after.unwrap_or(f64::NAN));
         Ran::Done(Box::new(Outcome {
             t_end: report.t_end,
             stop: report.stop.clone(),

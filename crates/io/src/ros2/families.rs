@@ -6,11 +6,11 @@
 
 use super::{Base, Chain, ChainFamily, Joint, JointKind, Pose, Ros2Family, WallContact, BASE, EFFECTOR};
 use crate::columns::Table;
+use crate::columns::{Col, Column, COLUMNS};
+use crate::columns3::{Col3, COLUMNS3};
 use crate::columns_multirotor::ColMr;
 use aeroarm_core::multirotor::{idx, MAX_ROTORS};
 use aeroarm_sim::multirotor::{RowMr, ScenarioMr};
-use crate::columns::{Col, Column, COLUMNS};
-use crate::columns3::{Col3, COLUMNS3};
 use aeroarm_sim::runner::Row;
 use aeroarm_sim::spatial::Row3;
 

@@ -333,7 +333,14 @@ impl<R: Ros2Family> Encoder<R> {
                 (5, _) | (6, _) => {
                     let t = if topic == 5 { R::reference(layout) } else { R::input(layout) };
                     let values = t.values(row);
-                    msgs::joint_state(&mut c, stamp, t.names(), values.into_iter(), std::iter::empty(), std::iter::empty())
+                    msgs::joint_state(
+                        &mut c,
+                        stamp,
+                        t.names(),
+                        values.into_iter(),
+                        std::iter::empty(),
+                        std::iter::empty(),
+                    )
                 }
                 _ => unreachable!("TOPICS has 7 entries"),
             }

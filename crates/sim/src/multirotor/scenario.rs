@@ -21,8 +21,8 @@
 
 use super::realism::SENSED;
 use crate::scenario::{
-    parse_text, read_path, table_text, ActuatorDynamics, DisturbanceSection, Family, FamilyScenario,
-    KeyError, Keyed, PerInputTable, ScenarioError, SensorSection, SignalSpec, SimConfig, SimSection, Validator,
+    parse_text, read_path, table_text, ActuatorDynamics, DisturbanceSection, Family, FamilyScenario, KeyError, Keyed,
+    PerInputTable, ScenarioError, SensorSection, SignalSpec, SimConfig, SimSection, Validator,
 };
 use crate::spatial::scenario::{Contact3Section, Limits3};
 use crate::urdf::UrdfModel;
