@@ -772,15 +772,10 @@ impl Sweep {
 
     /// Run `index` with the 3-D runner (a `full-3d` base).
     fn run3(&self, index: usize, stop: &dyn Fn() -> bool) -> Ran {
-        let scn = match self.scenario3(index) {
-            Ok(s) => s,
-            Err(e) => return Ran::Failed { status: "invalid", reason: e.replace('\n', " ") },
-        };
-        let model = Model3 { metrics_after: self.file.criteria.after, ..scn.model() };
-        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            aeroarm_sim::runner::run_model(&model, &mut StopRecorder(stop), &mut |_| {})
-        }));
-        let report = match caught(outcome, stop) {
+        let report = match self.scenario3(index).map_err(invalid).and_then(|scn| {
+            let model = Model3 { metrics_after: self.file.criteria.after, ..scn.model() };
+            run_alone(&model, stop)
+        }) {
             Ok(r) => r,
             Err(ran) => return ran,
         };
@@ -795,13 +790,10 @@ impl Sweep {
     fn run_mr(&self, index: usize, stop: &dyn Fn() -> bool) -> Ran {
         let scn = match self.scenario_mr(index) {
             Ok(s) => s,
-            Err(e) => return Ran::Failed { status: "invalid", reason: e.replace('\n', " ") },
+            Err(e) => return invalid(e),
         };
         let model = ModelMr { metrics_after: self.file.criteria.after, ..scn.model() };
-        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            aeroarm_sim::runner::run_model(&model, &mut StopRecorder(stop), &mut |_| {})
-        }));
-        let report = match caught(outcome, stop) {
+        let report = match run_alone(&model, stop) {
             Ok(r) => r,
             Err(ran) => return ran,
         };
@@ -885,6 +877,22 @@ fn planar_outcome(report: &RunReport) -> Ran {
     // [T, F, f_m, f_e]
     let saturation = [sf[0], sf[1], sf[3], sf[2], ss[0], ss[1], ss[2], ss[3]];
     Outcome::of(report, &mt.common, mt.max_abs_theta_after, saturation)
+}
+
+/// A scenario that does not load, as a run's outcome.
+fn invalid(e: String) -> Ran {
+    Ran::Failed { status: "invalid", reason: e.replace('\n', " ") }
+}
+
+/// Run `model` of any family alone (not in lanes) to its report, or how it went without one.
+fn run_alone<F: aeroarm_sim::engine::RunFamily, C: aeroarm_core::control::Controller<F>>(
+    model: &Model<F, C>,
+    stop: &dyn Fn() -> bool,
+) -> Result<RunReport<F>, Ran> {
+    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        run_model(model, &mut StopRecorder(stop), &mut |_| {})
+    }));
+    caught(outcome, stop)
 }
 
 /// A run's report, or how it went without one (abandoned, an error, a panic).
