@@ -6,12 +6,12 @@
 //! due), then waits for one HIL_ACTUATOR_CONTROLS, which advances the simulation by one control
 //! period ([`Lockstep::actuate`], the one runner's `step`). Simulated time never moves without
 //! an actuator message. The rows and summary.json are `aeroarm run`'s
-//! ([`run_mr::run_into_mr_with`]); a peer that closes, goes silent past `--timeout` or stops
+//! ([`run::run_into_with`]); a peer that closes, goes silent past `--timeout` or stops
 //! reading ends the run with status `disconnected` (exit 7), outputs kept; px4.json beside them
 //! counts what crossed the link (messages by type, bytes dropped as malformed).
 
 use crate::error::CliError;
-use crate::{interrupt, run_mr, Outputs};
+use crate::{interrupt, run, Outputs};
 use aeroarm_sim::multirotor::{RowMr, RunReportMr, ScenarioMr};
 use aeroarm_sim::px4::motor::MotorModel;
 use aeroarm_sim::px4::{Lockstep, Px4Config, Rates, Readings};
@@ -113,7 +113,7 @@ pub(crate) fn run_px4(
     let mut stats = LinkStats::default();
     let outputs = Outputs { plots: false, view: false, mcap: false };
     let label = format!("px4 (rotors) + {} (joints)", scn.controller_kind.as_str());
-    let result = run_mr::run_into_mr_with(
+    let result = run::run_into_with(
         scn,
         out,
         quiet,
