@@ -261,10 +261,10 @@ fn energy_tank_stays_above_its_floor_and_within_its_budget() {
         "energy-tank: lowest tank {:.5} J (floor {t_min}), port energy peak {:.5} J, end {:.5} J (budget {budget:.4} J)",
         port.tank_min, port.peak, port.energy
     );
-    // the floor binds (the tank was exercised) and holds to 0.1 % (the planar test's check; the
-    // passive exchange with the spring, step 2, may take the sampled tank a few uJ below it)
+    // the floor binds (the tank was exercised) and holds exactly: the floor step pays the
+    // sampled exchange's deficit from the spring
     assert!(port.tank_min < t_min + 1e-3, "the tank was not exercised: {}", port.tank_min);
-    assert!(port.tank_min >= 0.999 * t_min, "tank {}", port.tank_min);
+    assert!(port.tank_min >= t_min, "tank {:e} J, {:e} J under T_min", port.tank_min, t_min - port.tank_min);
     assert!(port.peak <= budget + 1e-3, "port energy {} > {budget}", port.peak);
     // the tank is what limits it: the plain impedance on the same task delivers more
     let imp = text

@@ -110,7 +110,9 @@ fn with_the_set_point_moving_the_tank_never_empties_and_the_port_stays_passive()
     );
     // the tank is used (the moving set point drains it to its floor) but never empties
     assert!(lowest < g.tank_min + 1e-3, "the tank was not exercised: lowest {lowest}");
-    assert!(lowest > 0.99 * g.tank_min, "the tank fell to {lowest} J");
+    // never below the floor, exactly (the floor step pays the sampled exchange's deficit from
+    // the spring)
+    assert!(lowest >= g.tank_min, "the tank fell to {lowest:e} J, {:e} J under T_min", g.tank_min - lowest);
     // passivity at the port: H = T + V >= T_min, so the law can deliver at most H_0 - T_min
     // (1 mJ for what the sampled observer and the rows' quadrature miss)
     let budget = h0 - g.tank_min;

@@ -22,6 +22,8 @@
 //!    tank             T <- T + V(p_{k-1} - a) - V(p_k - a) - E_{k-1}      so that H_k = H_{k-1} - E_{k-1}
 //!    cap              T <- min(T, T_max)                                  (the excess is dissipated; a
 //!                                                                        refill in step 2 is capped at the next sample)
+//!    floor            if T < T_min: a <- a + s (p_e(t_k) - a), T <- T + V(p_k - a_old) - V(p_k - a_new)
+//!                     s in [0, 1] the least that gives T >= T_min          (H unchanged: the spring pays)
 //! 2. anchor move      a <- a + s (p_e*(t_k) - a),  T <- T - [V(p_k - a_new) - V(p_k - a_old)]
 //!                     s in [0, 1] the largest step that keeps T >= T_min
 //! 3. force            F_k = s m p_e*'' + sigma_L(K (a - p_k) + D (s p_e*' - p_e'))
@@ -42,7 +44,16 @@
 //! moves. The recorded trajectory shows it at the true, continuous port:
 //! crates/sim/tests/interaction_energy_tank.rs integrates `F . p_e'` along it. With the tank empty
 //! down to `T_min` the anchor stops and the law is a fixed spring-damper, passive in continuous
-//! time; the tank then falls below `T_min` only by what sampling leaks, which step 1 measures.
+//! time, but its sampled exchange is not: with the force held at `K (a - p_{k-1})` over a move
+//! `dp` the port receives `K |dp|^2 / 2` more than the spring releases, and step 1 books that
+//! against the tank. The floor step pays such a deficit from the spring instead: the anchor
+//! moves towards the effector until the spring's released energy lifts the tank back to `T_min`
+//! (`H` is unchanged, so the balance above still holds; the spring gets softer, the way a
+//! passivity controller dissipates an observed deficit). So `T >= T_min` at every sample,
+//! exactly (the comparisons use the very expressions assigned). Only if the anchor reaches the
+//! effector (`V = 0`) with a deficit left is the rest booked in [`EnergyTankMemory::unpaid`]
+//! (the one term the balance then gains; zero unless the effector moved farther in one period
+//! than it was from the anchor).
 //!
 //! ## Assumptions
 //! Those of `impedance` (wall normal along x, level set point, known effector mass), plus: the arm
@@ -148,6 +159,10 @@ pub struct EnergyTankMemory<V = [f64; 2]> {
     pub dissipated: f64,
     /// Energy delivered at the port so far, `sum E_j` \[J\] (step 1's observer).
     pub delivered: f64,
+    /// Energy the floor has had to book from nowhere so far \[J\]: what step 1 took below
+    /// T_min that the spring could not pay back either (its anchor already on the effector).
+    /// Zero unless the effector moved more in one period than it is from the anchor.
+    pub unpaid: f64,
 }
 
 impl<V> EnergyTankMemory<V> {
@@ -192,6 +207,39 @@ impl<C: ContactCascade> EnergyTank<C> {
         terms.fold(first, |sum, v| sum + v)
     }
 
+    /// The floor of step 1: the tank is below T_min after booking the last period's exchange
+    /// (the sampled spring delivered more than it released: with the force held at
+    /// `K (a - p_{k-1})` over a move `dp` the spring's port gets `K |dp|^2 / 2` more than `dV`).
+    /// The storage `H = T + V` is what the balance conserves, so the deficit is taken from `V`
+    /// instead of `T`: the anchor moves towards the effector, `a <- a + s (p_e - a)` with the
+    /// least `s` in [0, 1] whose released spring energy lifts the tank to T_min (`H` unchanged,
+    /// the spring softer, as a passivity controller dissipates an observed deficit). If even
+    /// `s = 1` (anchor on the effector, `V = 0`) does not pay, the rest is booked in `unpaid` and
+    /// the tank set to T_min.
+    fn pay_from_spring(&self, mem: &mut EnergyTankMemory<C::Coords>, p_e: C::Cart) {
+        let (t_min, a0) = (self.gains.tank_min, C::Cart::from(mem.anchor));
+        let (v0, step) = (self.spring_energy(p_e - a0), p_e - a0);
+        // the same expression as the one assigned, so the floor holds exactly
+        let tank_at = |s: f64| mem.tank + (v0 - self.spring_energy(p_e - (a0 + step * s)));
+        if tank_at(1.0) < t_min {
+            mem.unpaid += t_min - tank_at(1.0);
+            mem.anchor = p_e.into();
+            mem.tank = t_min;
+            return;
+        }
+        let (mut lo, mut hi) = (0.0, 1.0);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if tank_at(mid) >= t_min {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        mem.tank = tank_at(hi);
+        mem.anchor = (a0 + step * hi).into();
+    }
+
     /// The controller's storage H = T + V(p_e - a) at the effector position `p` \[J\].
     pub fn storage(&self, mem: &EnergyTankMemory<C::Coords>, p: C::Cart) -> f64 {
         mem.tank + self.spring_energy(p - C::Cart::from(mem.anchor))
@@ -233,6 +281,10 @@ impl<C: ContactCascade> Controller<C::Family> for EnergyTank<C> {
                 mem.dissipated += mem.tank - g.tank_max;
                 mem.tank = g.tank_max;
             }
+            // the floor: what the sampled exchange took below T_min the spring pays back
+            if mem.tank < g.tank_min {
+                self.pay_from_spring(mem, p_e);
+            }
         }
         // step 3: move the anchor towards the set point as far as the tank pays for
         let a0 = C::Cart::from(mem.anchor);
@@ -240,7 +292,10 @@ impl<C: ContactCascade> Controller<C::Family> for EnergyTank<C> {
         let v0 = self.spring_energy(p_e - a0);
         let cost = |s: f64| self.spring_energy(p_e - (a0 + step * s)) - v0;
         let budget = mem.tank - g.tank_min;
-        let s = if cost(1.0) <= budget {
+        // `pays`: the tank after the move, the same expression as the one assigned, stays on
+        // or above the floor (exactly, not only up to rounding)
+        let pays = |s: f64| cost(s) <= budget && mem.tank - cost(s) >= g.tank_min;
+        let s = if pays(1.0) {
             1.0
         } else if budget <= 0.0 {
             0.0
@@ -248,7 +303,7 @@ impl<C: ContactCascade> Controller<C::Family> for EnergyTank<C> {
             let (mut lo, mut hi) = (0.0, 1.0);
             for _ in 0..40 {
                 let mid = 0.5 * (lo + hi);
-                if cost(mid) <= budget {
+                if pays(mid) {
                     lo = mid;
                 } else {
                     hi = mid;
