@@ -18,7 +18,7 @@ use nalgebra::SVector;
 /// [`RunFamily::advance`] have a default.
 pub trait Integrated: Sized {
     /// Integrate `sys` over `span` with the stepper, locating contact switches
-    /// ([`Stepper::advance`]).
+    /// ([`crate::integrate::Integrator::advance`]).
     fn advance_held<F: RunFamily<State = Self>, L: NormalForceLaw>(
         stepper: &mut Stepper,
         sys: &Held<'_, F, L>,
