@@ -12,7 +12,7 @@ use crate::run::{self, RunScenario};
 use crate::{output, Outputs};
 use aeroarm_core::control::Controller;
 use aeroarm_io::ros2::dds::{self, Jitter, ServePart};
-use aeroarm_io::ros2::{Encoder, Geometry, Ros2Family, Stamp, TOPICS};
+use aeroarm_io::ros2::{Encoder, Ros2Family, Stamp, TOPICS};
 use aeroarm_sim::external::{run_external, Ended, External, ExternalFamily, Link, LinkEnd, Offer};
 use aeroarm_sim::runner::{Model, Recorder, RunError, RunReport};
 use rustdds::no_key::{DataReader, DataWriter, Decode, DefaultDecoder, DeserializerAdapter, SerializerAdapter};
@@ -181,7 +181,7 @@ impl Dds {
 }
 
 /// The rows on trajectory.mcap's topics.
-struct DdsRows<'a, R: 'static> {
+struct DdsRows<'a, R: Ros2Family + 'static> {
     dds: &'a Dds,
     encoder: Encoder<R>,
 }
@@ -496,8 +496,11 @@ impl<S: Serve> RunScenario for Served<'_, S> {
     fn mcap(&self) -> bool {
         self.scn.mcap()
     }
-    fn arm_mount(&self) -> (f64, f64) {
-        self.scn.arm_mount()
+    fn table(&self) -> aeroarm_io::Table<Self::Row> {
+        self.scn.table()
+    }
+    fn mcap_layout(&self) -> <Self::Row as Ros2Family>::Layout {
+        self.scn.mcap_layout()
     }
     fn keep(outputs: Outputs) -> Self::Keep {
         S::keep(outputs)
@@ -511,9 +514,7 @@ impl<S: Serve> RunScenario for Served<'_, S> {
         let link = DdsLink::new::<S::F>(self.dds, self.opts, self.scn.rate());
         let inputs = vec![0.0; <S::F as aeroarm_core::family::Family>::INPUT_NAMES.len()];
         let model = self.scn.model().with_controller(External::<S::F, _>::new(link, &inputs));
-        let (r, h) = self.scn.arm_mount();
-        let mut rows =
-            DdsRows { dds: self.dds, encoder: Encoder::<S::Row>::new(Geometry { mount: [r, 0.0, 0.0 - h] }) };
+        let mut rows = DdsRows { dds: self.dds, encoder: Encoder::<S::Row>::new(self.scn.mcap_layout()) };
         let result = run_external(&model, &mut Both(rec, &mut rows), progress);
         *self.part.borrow_mut() = Some(model.controller.link().part());
         self.wall.set(started.elapsed().as_secs_f64());

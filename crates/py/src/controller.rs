@@ -18,9 +18,9 @@
 //! optionally `attitude_c` (`[roll_c, pitch_c, yaw_c]`) and `v_c` (3 numbers) for the record.
 
 use aeroarm_core::control::{ControlOutput, Controller, ControllerMemory, Measurement, ShippedController};
-use aeroarm_core::planar::Input;
 use aeroarm_core::family::{Multirotor, Spatial};
 use aeroarm_core::multirotor::control::{MeasurementMr, OutputMr, ReferenceMr};
+use aeroarm_core::planar::Input;
 use aeroarm_core::reference::{ReferenceSample, Sample};
 use aeroarm_core::spatial::control::{
     ControlOutput3, ControllerMemory3, Measurement3, ReferenceSample3, ShippedController3,
@@ -630,7 +630,7 @@ impl PyLaw {
         match &mut *self.law.lock().unwrap_or_else(|e| e.into_inner()) {
             LawOf::Planar(m, mem) => {
                 want(10)?;
-                let x = aeroarm_core::State::from_column_slice(&measured);
+                let x = aeroarm_core::planar::State::from_column_slice(&measured);
                 let r = <aeroarm_core::family::Planar as RunFamily>::reference(&*m.reference, t);
                 let out = m.controller.update(mem, t, &Measurement::new(x, contact_force), &r);
                 let u = out.commanded;

@@ -22,7 +22,6 @@ use aeroarm_core::family::Multirotor;
 use aeroarm_core::multirotor::control::{MeasurementMr, OutputMr, ReferenceMr, ShippedControllerMr};
 use aeroarm_core::multirotor::{euler, idx, InputMr, StateMr, INPUTS, MAX_JOINTS, MAX_ROTORS};
 use aeroarm_core::spatial::rotation::{from_wxyz, to_wxyz};
-use aeroarm_io::columns_mr::{CsvRecorderMr, TableMr};
 use aeroarm_io::Summary;
 use aeroarm_sim::multirotor::{RowMr, RunReportMr, ScenarioMr};
 use aeroarm_sim::runner::Recorder;
@@ -30,20 +29,20 @@ use std::path::Path;
 
 /// A multirotor scenario's trajectory.csv table (its joints' and rotors' columns expanded).
 #[derive(Clone, Debug)]
-pub struct Table(TableMr);
+pub struct Table(aeroarm_io::Table<RowMr>);
 
 impl Table {
     /// The table of `scn`.
     pub fn of(scn: &ScenarioMr) -> Self {
-        Table(TableMr::new(&scn.urdf.joint_names, scn.params.rotor_count))
+        Table(aeroarm_io::columns_multirotor::table(&scn.urdf.joint_names, scn.params.rotor_count))
     }
     /// The column names, in file order.
     pub fn names(&self) -> Vec<String> {
-        self.0.names.clone()
+        self.0.names().map(String::from).collect()
     }
     /// The number of columns.
     pub fn len(&self) -> usize {
-        self.0.names.len()
+        self.0.len()
     }
     /// The values of `row`, in file order.
     pub fn values(&self, row: &RowMr) -> Vec<f64> {
@@ -51,7 +50,7 @@ impl Table {
     }
     /// Write `rows` as `dir/trajectory.csv` (the CLI's writer: `.partial`, renamed when complete).
     pub fn write(&self, dir: &Path, rows: &[RowMr]) -> std::io::Result<()> {
-        let mut rec = CsvRecorderMr::create(dir, self.0.clone())?;
+        let mut rec = aeroarm_io::CsvRecorder::<RowMr>::create_with_columns(dir, self.0.clone())?;
         for r in rows {
             rec.record(r)?;
         }
@@ -128,12 +127,14 @@ pub struct SwitchMemoryMr {
     pub joints: Option<[f64; MAX_JOINTS]>,
     /// A residual added to the law's command.
     pub residual: Option<InputMr>,
+    /// The scenario's law's own memory (the interaction laws' integrators and observers).
+    pub law: <ShippedControllerMr as Controller<Multirotor>>::Memory,
 }
 
 impl Controller<Multirotor> for SwitchMr {
     type Memory = SwitchMemoryMr;
     fn init(&self) -> SwitchMemoryMr {
-        SwitchMemoryMr::default()
+        SwitchMemoryMr { law: self.0.init(), ..SwitchMemoryMr::default() }
     }
     fn update(&self, mem: &mut SwitchMemoryMr, t: f64, m: &MeasurementMr, r: &ReferenceMr) -> OutputMr {
         if let Some(u) = mem.command {
@@ -143,7 +144,7 @@ impl Controller<Multirotor> for SwitchMr {
         for (s, d) in [&mut r.x, &mut r.y, &mut r.z].into_iter().zip(mem.offset) {
             s.value += d;
         }
-        let mut c = self.0.update(&mut (), t, m, &r);
+        let mut c = self.0.update(&mut mem.law, t, m, &r);
         if let Some(tau) = mem.joints {
             c.commanded[MAX_ROTORS..].copy_from_slice(&tau);
         }

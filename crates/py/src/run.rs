@@ -12,10 +12,10 @@ use crate::controller::{
 };
 use crate::multirotor::{SwitchMemoryMr, SwitchMr, Table as TableMr};
 use crate::scenario::{AnyScenario, PyScenario};
-use aeroarm_core::planar::Input;
 use aeroarm_core::contact::NormalForceLaw;
 use aeroarm_core::control::Controller;
 use aeroarm_core::family::Multirotor;
+use aeroarm_core::planar::Input;
 use aeroarm_core::spatial::Input3;
 use aeroarm_io::{CsvRecorder, Summary, Tabled, COLUMNS, COLUMNS3};
 use aeroarm_sim::engine::RunFamily;
@@ -82,28 +82,33 @@ fn rows_array_mr<'py>(py: Python<'py>, rows: &[RowMr], table: &TableMr) -> Bound
 }
 
 /// Write `rows` as `dir/trajectory.mcap` (and `metadata.yaml`) with `aeroarm run --mcap`'s
-/// writer, the arm mounted at `mount` in the body.
+/// writer, laid out as `layout` says.
 fn write_mcap<R: aeroarm_io::ros2::Ros2Family>(
     dir: &std::path::Path,
     rows: &[R],
-    mount: [f64; 3],
+    layout: R::Layout,
 ) -> std::io::Result<()> {
-    use aeroarm_io::ros2::{Geometry, McapRecorder};
-    let mut rec = McapRecorder::<R>::create(dir, Geometry { mount })?;
+    let mut rec = aeroarm_io::ros2::McapRecorder::<R>::create(dir, layout)?;
     for r in rows {
         rec.record(r)?;
     }
     rec.finish().map(|_| ())
 }
 
-/// The arm's mount `[r, 0, -h]` in the body (trajectory.mcap's `base_link -> arm_mount`, as the
-/// CLI's), and whether the file asks for trajectory.mcap (`[output] mcap`); `None` for a family
-/// without MCAP output.
-fn mcap_of(scn: &AnyScenario) -> Option<([f64; 3], bool)> {
+/// What trajectory.mcap's messages need besides the rows, as the CLI's: the arm's mount `[r, 0,
+/// -h]` in the body (`base_link -> arm_mount`) of the planar and 3-D families, the multirotor's
+/// tree (from its scenario).
+enum McapLayout {
+    Mount([f64; 3]),
+    Multirotor(Box<aeroarm_sim::multirotor::ScenarioMr>),
+}
+
+/// The scenario's [`McapLayout`] and whether the file asks for trajectory.mcap (`[output] mcap`).
+fn mcap_of(scn: &AnyScenario) -> (McapLayout, bool) {
     match scn {
-        AnyScenario::Planar(s) => Some(([s.plant.params.r, 0.0, 0.0 - s.plant.params.h], s.output.mcap)),
-        AnyScenario::Spatial(s) => Some(([s.params.r, 0.0, 0.0 - s.params.h], s.output.mcap)),
-        AnyScenario::Multirotor(_) => None,
+        AnyScenario::Planar(s) => (McapLayout::Mount([s.plant.params.r, 0.0, 0.0 - s.plant.params.h]), s.output.mcap),
+        AnyScenario::Spatial(s) => (McapLayout::Mount([s.params.r, 0.0, 0.0 - s.params.h]), s.output.mcap),
+        AnyScenario::Multirotor(s) => (McapLayout::Multirotor(s.clone()), s.output.mcap),
     }
 }
 
@@ -122,7 +127,7 @@ pub struct RunResult {
     rows: Rows,
     summary: Summary,
     /// [`mcap_of`] the scenario.
-    mcap: Option<([f64; 3], bool)>,
+    mcap: (McapLayout, bool),
 }
 
 #[pymethods]
@@ -179,16 +184,7 @@ impl RunResult {
     #[pyo3(signature = (dir, force = false, mcap = None))]
     fn save(&self, py: Python<'_>, dir: PathBuf, force: bool, mcap: Option<bool>) -> PyResult<()> {
         use aeroarm_io::outdir::{prepare_dir, DirError, Kind};
-        let mount = match (self.mcap, mcap) {
-            (Some((mount, keyed)), m) => m.unwrap_or(keyed).then_some(mount),
-            (None, Some(true)) => {
-                return Err(PyValueError::new_err(format!(
-                    "trajectory.mcap is not written for {} runs yet (docs/ros2.md): save without mcap=True",
-                    self.summary.model
-                )))
-            }
-            (None, _) => None,
-        };
+        let with_mcap = mcap.unwrap_or(self.mcap.1);
         py.detach(|| prepare_dir(&dir, Kind::Run, force)).map_err(|e| match e {
             DirError::NotOurs(..) | DirError::OtherKind { .. } => PyFileExistsError::new_err(e.to_string()),
             DirError::NotADir(..) => PyNotADirectoryError::new_err(e.to_string()),
@@ -200,11 +196,17 @@ impl RunResult {
                 Rows::Spatial(r) => write_rows(&dir, r)?,
                 Rows::Multirotor(r, t) => t.write(&dir, r)?,
             }
-            if let Some(mount) = mount {
-                match &self.rows {
-                    Rows::Planar(r) => write_mcap(&dir, r, mount)?,
-                    Rows::Spatial(r) => write_mcap(&dir, r, mount)?,
-                    Rows::Multirotor(..) => unreachable!("no MCAP for a multirotor run: refused above"),
+            if with_mcap {
+                use aeroarm_io::ros2::{Chain, Geometry, MultirotorLayout};
+                match (&self.rows, &self.mcap.0) {
+                    (Rows::Planar(r), McapLayout::Mount(m)) => write_mcap(&dir, r, Chain::new(Geometry { mount: *m }))?,
+                    (Rows::Spatial(r), McapLayout::Mount(m)) => {
+                        write_mcap(&dir, r, Chain::new(Geometry { mount: *m }))?
+                    }
+                    (Rows::Multirotor(r, _), McapLayout::Multirotor(s)) => {
+                        write_mcap(&dir, r, MultirotorLayout::new(s))?
+                    }
+                    _ => unreachable!("the rows and the layout come from one scenario"),
                 }
             }
             self.summary.write(&dir)

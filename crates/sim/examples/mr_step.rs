@@ -109,8 +109,9 @@ fn main() {
             for (j, s) in r.joints.iter_mut().enumerate().take(3) {
                 (s.value, s.d1, s.d2) = (0.1 * j as f64, 0.2, -0.3);
             }
+            let mut mem = scn.controller.init();
             for _ in 0..n {
-                sum += scn.controller.update(&mut (), 0.0, black_box(&m), black_box(&r)).input[0];
+                sum += scn.controller.update(&mut mem, 0.0, black_box(&m), black_box(&r)).input[0];
             }
         }
         other => panic!("unknown mode {other} (derivative, controller, run)"),

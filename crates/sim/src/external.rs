@@ -223,7 +223,7 @@ mod tests {
             if offer.k >= self.until {
                 return Err(LinkEnd { status: "timeout", reason: format!("no command for sample {}", offer.k) });
             }
-            let mut x = aeroarm_core::State::zeros();
+            let mut x = aeroarm_core::planar::State::zeros();
             x.iter_mut().zip(offer.measured).for_each(|(a, b)| *a = *b);
             let m = aeroarm_core::control::Measurement::new(x, offer.measured[10]);
             let r = aeroarm_core::reference::ReferenceSignal::sample(&*self.model.reference, offer.t);

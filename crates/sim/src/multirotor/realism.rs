@@ -19,10 +19,10 @@
 //!   at its origin, the push on the end-effector point, inertial, axes x, y, z from the main
 //!   stream in that order.
 
-use crate::realism::{Actuators, Channels, Disturbances, Draw, PointLoads, RealismFamily, Sensed, Sensors};
+use crate::realism::{Actuators, Disturbances, Draw, PointLoads, RealismFamily, Sensed, Sensors};
 use aeroarm_core::family::Multirotor;
 use aeroarm_core::multirotor::{
-    body_rates, euler, idx, position, state_from, velocity, InputMr, LoadsMr, StateMr, INPUTS, MAX_JOINTS,
+    body_rates, euler, idx, position, state_from, velocity, LoadsMr, StateMr, INPUTS, MAX_JOINTS,
 };
 
 /// The number of sensed coordinates: 3 positions, 3 angles, the joints, 3 velocities, 3 body
@@ -57,17 +57,6 @@ impl Sensed<SENSED> for StateMr {
         let three = |o: usize| [c[o], c[o + 1], c[o + 2]];
         let (q, qd) = (&c[6..6 + MAX_JOINTS], &c[12 + MAX_JOINTS..]);
         state_from(three(0), three(3), q, three(6 + MAX_JOINTS), three(9 + MAX_JOINTS), qd)
-    }
-}
-
-impl Channels<INPUTS> for InputMr {
-    #[inline]
-    fn channels(&self) -> [f64; INPUTS] {
-        *self
-    }
-    #[inline]
-    fn from_channels(c: [f64; INPUTS]) -> Self {
-        c
     }
 }
 

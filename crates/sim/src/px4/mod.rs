@@ -38,9 +38,11 @@ pub struct Px4Controller {
 }
 
 impl Controller<Multirotor> for Px4Controller {
-    type Memory = ();
-    fn init(&self) {}
-    fn update(&self, mem: &mut (), t: f64, m: &MeasurementMr, r: &ReferenceMr) -> OutputMr {
+    type Memory = <ShippedControllerMr as Controller<Multirotor>>::Memory;
+    fn init(&self) -> Self::Memory {
+        self.joint_law.init()
+    }
+    fn update(&self, mem: &mut Self::Memory, t: f64, m: &MeasurementMr, r: &ReferenceMr) -> OutputMr {
         let mut out = self.joint_law.update(mem, t, m, r);
         for i in 0..MAX_ROTORS {
             let v = if i < self.rotors { self.thrust[i] } else { 0.0 };
@@ -164,7 +166,7 @@ pub struct ActuatorTally {
 /// A lockstep PX4 run (module docs): the one runner's [`step`] over a [`Px4Controller`].
 pub struct Lockstep {
     model: ModelMr<Px4Controller>,
-    data: SimData<Multirotor, ()>,
+    data: SimData<Multirotor, <Px4Controller as Controller<Multirotor>>::Memory>,
     sensors: Sensors,
     config: Px4Config,
     ranges: [[f64; 2]; MAX_ROTORS],
@@ -385,7 +387,7 @@ mod tests {
         }
         let r = crate::multirotor::ReferenceSignalMr::sample(&scn.reference, 0.0);
         let m = MeasurementMr { state: x0, contact_force: 0.0 };
-        let law = scn.controller.update(&mut (), 0.0, &m, &r);
+        let law = scn.controller.update(&mut scn.controller.init(), 0.0, &m, &r);
         for j in 0..3 {
             let (lo, hi) = (scn.limits.ranges[MAX_ROTORS + j].lo, scn.limits.ranges[MAX_ROTORS + j].hi);
             assert_eq!(row.applied[MAX_ROTORS + j], law.input[MAX_ROTORS + j].clamp(lo, hi));
