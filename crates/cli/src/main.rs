@@ -58,7 +58,7 @@ enum Command {
     /// "serve"): publish each control sample's measurement and the run's topics, take the
     /// commands from rt/aeroarm/command; write what `aeroarm run` writes into DIR.
     Serve {
-        /// Scenario file (TOML, see docs/scenario.md; planar or 3-D).
+        /// Scenario file (TOML, see docs/scenario.md; any family).
         scenario: PathBuf,
         /// Output directory (created if missing).
         #[arg(long, short)]
@@ -413,8 +413,7 @@ fn cmd_run(path: &Path, out: &Path, quiet: bool, outputs: Outputs, force: bool) 
     }
 }
 
-/// `aeroarm serve`: the planar and 3-D families (the multirotor once it has an external
-/// controller's family traits).
+/// `aeroarm serve`: every family (its external controller, `aeroarm_sim::external`).
 fn cmd_serve(
     path: &Path,
     out: &Path,
@@ -426,11 +425,7 @@ fn cmd_serve(
     match kind::load_any(path)? {
         kind::AnyScenario::Planar(s) => serve::serve_scenario(&*s, path, out, quiet, outputs, force, opts),
         kind::AnyScenario::Spatial(s) => serve::serve_scenario(&*s, path, out, quiet, outputs, force, opts),
-        kind::AnyScenario::Multirotor(_) => Err(CliError::Input(format!(
-            "{}: a multirotor scenario: `aeroarm serve` runs planar and 3-D scenarios (the multirotor \
-             family is not on the one run path yet)",
-            path.display()
-        ))),
+        kind::AnyScenario::Multirotor(s) => serve::serve_scenario(&*s, path, out, quiet, outputs, force, opts),
     }
 }
 

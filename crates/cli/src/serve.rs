@@ -466,6 +466,16 @@ impl Serve for aeroarm_sim::spatial::Scenario3 {
     }
 }
 
+impl Serve for aeroarm_sim::multirotor::ScenarioMr {
+    type Law = aeroarm_core::multirotor::control::ShippedControllerMr;
+    fn model(&self) -> Model<Self::F, Self::Law> {
+        aeroarm_sim::multirotor::ScenarioMr::model(self)
+    }
+    fn rate(&self) -> f64 {
+        self.rate
+    }
+}
+
 /// The scenario with its simulation over DDS: everything else is the scenario's, so
 /// [`run::run_into`] writes what `aeroarm run` writes.
 struct Served<'a, S: Serve> {

@@ -345,6 +345,35 @@ def test_a_3d_run_over_dds_is_aeroarm_run_bit_for_bit(cli, repo, tmp_path):
     assert node.samples == json.loads((tmp_path / "served" / "summary.json").read_text())["control_samples"]
 
 
+MULTIROTOR_INPUTS = [f"T_{i}" for i in range(1, 9)] + [f"tau_{j}" for j in range(1, 9)]
+
+
+def test_a_multirotor_run_over_dds_is_aeroarm_run_bit_for_bit(cli, repo, tmp_path):
+    """The same external controller and node for the multirotor family: its 37 state entries
+    and f_c measured, its 16 inputs (T_1..T_8, tau_1..tau_8) commanded; the node sends the
+    scenario's open-loop efforts (the hexacopter tumbling with its arm moving) and the served
+    trajectory.csv is aeroarm run's."""
+    text = (repo / "scenarios" / "multirotor" / "tumbling_open_loop.toml").read_text()
+    text = text.replace("duration = 2.0", "duration = 0.5").replace('urdf = "../../models/', f'urdf = "{repo}/models/')
+    scn_path = tmp_path / "tumbling_short.toml"
+    scn_path.write_text(text)
+    run_cli(cli, "run", scn_path, "--out", tmp_path / "run", "--no-plots", "--no-view")
+    u = [0.0] * 16
+    u[8:11] = [0.05, -0.04, 0.01]  # the file's joint efforts; its six rotors are off
+    domain = _domain()
+    p = serve(cli, scn_path, tmp_path / "served", domain, "--timeout", "10")
+    with Node(domain, 100.0, lambda k, t, measured, f_c: (u, []), names=MULTIROTOR_INPUTS) as node:
+        code, err = finish(p)
+    assert code == 0, err
+    want = read_trajectory(tmp_path / "run" / "trajectory.csv")
+    got = read_trajectory(tmp_path / "served" / "trajectory.csv")
+    assert list(got) == list(want)
+    for name in want:
+        assert same(got[name], want[name]), f"column {name} differs"
+    assert np.ptp(want["q_flying_arm_3__j_base_link_link_1"]) > 0.01, "the arm moved"
+    assert node.samples == json.loads((tmp_path / "served" / "summary.json").read_text())["control_samples"]
+
+
 def test_a_node_that_stops_answering_ends_the_run_with_status_timeout(cli, repo, tmp_path):
     scn_path = short_scenario(repo, tmp_path, "docking.toml", 3.0)
     scn = aeroarm.Scenario.load(scn_path)

@@ -13,7 +13,8 @@ use crate::engine::RunFamily;
 use crate::runner::{step, Model, Recorder, RunError, RunReport, SimData};
 use aeroarm_core::contact::NormalForceLaw;
 use aeroarm_core::control::{ControlOutput, Controller};
-use aeroarm_core::family::{Planar, Spatial};
+use aeroarm_core::family::{Multirotor, Planar, Spatial};
+use aeroarm_core::multirotor::control::OutputMr;
 use aeroarm_core::spatial::control::ControlOutput3;
 use std::cell::RefCell;
 
@@ -48,6 +49,19 @@ impl ExternalFamily for Spatial {
     fn output_of(u: Self::Input, record: &[f64]) -> ControlOutput3 {
         let (a, v) = (&record[..3], &record[3..]);
         ControlOutput3 { attitude_c: [a[0], a[1], a[2]], v_c: [v[0], v[1], v[2]], ..ControlOutput3::from_command(u) }
+    }
+    fn measured_force(m: &Self::Measurement) -> f64 {
+        m.contact_force
+    }
+}
+
+impl ExternalFamily for Multirotor {
+    /// None: the command is the family's whole input vector (the rotor thrusts `T_1 .. T_8`
+    /// \[N\], then the joint efforts `tau_1 .. tau_8` \[N m or N\]; entries past the scenario's
+    /// rotors and joints are ignored by the plant).
+    const RECORD_NAMES: &'static [&'static str] = &[];
+    fn output_of(u: Self::Input, _record: &[f64]) -> OutputMr {
+        OutputMr::from_command(u)
     }
     fn measured_force(m: &Self::Measurement) -> f64 {
         m.contact_force
