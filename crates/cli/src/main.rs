@@ -28,41 +28,50 @@ struct Cli {
     command: Command,
 }
 
+/// What `aeroarm run` and `aeroarm serve` take: the scenario, the output directory and which
+/// outputs.
+#[derive(clap::Args)]
+struct RunArgs {
+    /// Scenario file (TOML, see docs/scenario.md; any family).
+    scenario: PathBuf,
+    /// Output directory (created if missing).
+    #[arg(long, short)]
+    out: PathBuf,
+    /// No progress bar and no summary on stderr.
+    #[arg(long, short)]
+    quiet: bool,
+    /// Do not draw the figures (PNG and SVG; docs/figures.md).
+    #[arg(long)]
+    no_plots: bool,
+    /// Do not write view.html (the animation; `aeroarm view DIR` writes it later).
+    #[arg(long)]
+    no_view: bool,
+    /// Write into DIR even if it holds files that are not an earlier aeroarm result.
+    #[arg(long)]
+    force: bool,
+    /// Also write trajectory.mcap (ROS 2 messages, CDR; with metadata.yaml DIR is a rosbag2
+    /// bag: docs/ros2.md), as the scenario's `[output] mcap = true` does.
+    #[arg(long)]
+    mcap: bool,
+}
+
+impl RunArgs {
+    /// The outputs the flags ask for.
+    fn outputs(&self) -> Outputs {
+        Outputs { plots: !self.no_plots, view: !self.no_view, mcap: self.mcap }
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Simulate a scenario and write trajectory.csv, summary.json and the figures into DIR.
-    Run {
-        /// Scenario file (TOML, see docs/scenario.md).
-        scenario: PathBuf,
-        /// Output directory (created if missing).
-        #[arg(long, short)]
-        out: PathBuf,
-        /// No progress bar and no summary on stderr.
-        #[arg(long, short)]
-        quiet: bool,
-        /// Do not draw the figures (fig4_uav, arm, inputs, contact; PNG and SVG).
-        #[arg(long)]
-        no_plots: bool,
-        /// Do not write view.html (the animation; `aeroarm view DIR` writes it later).
-        #[arg(long)]
-        no_view: bool,
-        /// Write into DIR even if it holds files that are not an earlier aeroarm result.
-        #[arg(long)]
-        force: bool,
-        /// Also write trajectory.mcap (ROS 2 messages, CDR; with metadata.yaml DIR is a rosbag2
-        /// bag: docs/ros2.md), as the scenario's `[output] mcap = true` does.
-        #[arg(long)]
-        mcap: bool,
-    },
+    Run(RunArgs),
     /// Run a scenario as a ROS 2 participant over DDS with the control law outside (docs/ros2.md,
     /// "serve"): publish each control sample's measurement and the run's topics, take the
     /// commands from rt/aeroarm/command; write what `aeroarm run` writes into DIR.
     Serve {
-        /// Scenario file (TOML, see docs/scenario.md; any family).
-        scenario: PathBuf,
-        /// Output directory (created if missing).
-        #[arg(long, short)]
-        out: PathBuf,
+        #[command(flatten)]
+        run: RunArgs,
         /// Wall-clock paced, the newest command held (default: lockstep, each period waits for
         /// its own command).
         #[arg(long)]
@@ -77,21 +86,6 @@ enum Command {
         /// DDS domain id (ROS_DOMAIN_ID).
         #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u16).range(0..=232))]
         domain: u16,
-        /// No progress bar and no summary on stderr.
-        #[arg(long, short)]
-        quiet: bool,
-        /// Do not draw the figures.
-        #[arg(long)]
-        no_plots: bool,
-        /// Do not write view.html.
-        #[arg(long)]
-        no_view: bool,
-        /// Write into DIR even if it holds files that are not an earlier aeroarm result.
-        #[arg(long)]
-        force: bool,
-        /// Also write trajectory.mcap.
-        #[arg(long)]
-        mcap: bool,
     },
     /// Fly a multirotor scenario with PX4 in the loop: a MAVLink 2 simulator server for PX4 SITL
     /// in lockstep (docs/px4.md); trajectory.csv, summary.json and px4.json into DIR.
@@ -277,30 +271,16 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     if matches!(
         cli.command,
-        Command::Run { .. } | Command::Serve { .. } | Command::Compare { .. } | Command::Sweep { .. } | Command::Px4(_)
+        Command::Run(_) | Command::Serve { .. } | Command::Compare { .. } | Command::Sweep { .. } | Command::Px4(_)
     ) {
         interrupt::install();
     }
     let result = match cli.command {
-        Command::Run { scenario, out, quiet, no_plots, no_view, force, mcap } => {
-            cmd_run(&scenario, &out, quiet, Outputs { plots: !no_plots, view: !no_view, mcap }, force)
-        }
-        Command::Serve {
-            scenario,
-            out,
-            realtime,
-            timeout,
-            wait_peer,
-            domain,
-            quiet,
-            no_plots,
-            no_view,
-            force,
-            mcap,
-        } => {
+        Command::Run(a) => cmd_run(&a.scenario, &a.out, a.quiet, a.outputs(), a.force),
+        Command::Serve { run: a, realtime, timeout, wait_peer, domain } => {
             let mode = if realtime { serve::Mode::Realtime } else { serve::Mode::Lockstep };
             let opts = serve::ServeOptions { mode, timeout, wait_peer, domain };
-            cmd_serve(&scenario, &out, quiet, Outputs { plots: !no_plots, view: !no_view, mcap }, force, opts)
+            cmd_serve(&a.scenario, &a.out, a.quiet, a.outputs(), a.force, opts)
         }
         Command::Plot { dir, from, to, overlay } => cmd_plot(&dir, from, to, &overlay),
         Command::Px4(a) => px4::cmd_px4(a),

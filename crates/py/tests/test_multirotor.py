@@ -180,12 +180,20 @@ def test_a_python_law_on_a_multirotor_reproduces_the_cli_open_loop_run(cli, repo
         aeroarm.run(tumbling, boom)
 
 
-def test_check_and_mcap_are_refused_with_a_message_writing_nothing(docking, tmp_path):
+def test_check_is_refused_and_mcap_is_written_through_the_cli_writer(docking, tmp_path):
+    """`check` has no multirotor conditions (the paper's are about the ducted fan): refused with a
+    message. `Run.save(dir, mcap=True)` writes trajectory.mcap and metadata.yaml (the CLI's writer,
+    the multirotor's layout: /joint_states by URDF joint name), one message per row and topic,
+    and a rosbag2 reader opens it; without it no bag is written."""
     with pytest.raises(ValueError, match="do not apply to a multirotor"):
         aeroarm.check(docking)
     run = aeroarm.run(docking.with_values({"duration": 0.1}))
-    with pytest.raises(ValueError, match="trajectory.mcap is not written for multirotor runs"):
-        run.save(tmp_path / "bag", mcap=True)
-    assert not (tmp_path / "bag").exists()
+    d = run.save(tmp_path / "bag", mcap=True)
+    assert (d / "trajectory.mcap").exists() and (d / "metadata.yaml").exists()
+    rosbags = pytest.importorskip("rosbags.rosbag2")
+    with rosbags.Reader(d) as bag:
+        topics = {c.topic: c for c in bag.connections}
+        assert "/joint_states" in topics and "/tf" in topics and "/odom" in topics
+        assert all(c.msgcount == len(run) for c in bag.connections)
     run.save(tmp_path / "plain")
     assert (tmp_path / "plain" / "trajectory.csv").exists() and not (tmp_path / "plain" / "trajectory.mcap").exists()
