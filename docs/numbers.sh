@@ -502,6 +502,16 @@ if [ "$quick" = 0 ]; then
   jq -r '.controllers[] | "bench3d.tuning.\(.label): candidate \(.chosen_candidate) \(.chosen | tostring)"' "$tmp/bench3d/results.json"
 fi
 
+# --- docs/benchmark.md "The multirotor bench": campaigns/bench_interaction_mr.toml's table
+# (results.md, deterministic), its chosen candidates and its wall time on one thread.
+if [ "$quick" = 0 ]; then
+  timed "$bin" bench campaigns/bench_interaction_mr.toml --out "$tmp/benchmr" --threads 1
+  say "benchmr.wall_s [machine]" "$WALL"
+  say "benchmr.runs" "$(tail -1 "$tmp/last.err")"
+  sed 's/^/benchmr.results.md: /' "$tmp/benchmr/results.md"
+  jq -r '.controllers[] | "benchmr.tuning.\(.label): candidate \(.chosen_candidate) \(.chosen | tostring)"' "$tmp/benchmr/results.json"
+fi
+
 # --- README.md "The first release build": the README's run command on a fresh clone with an empty
 # target directory (minutes of compiling; only with FIRST_BUILD=1).
 if [ "${FIRST_BUILD:-0}" = 1 ]; then

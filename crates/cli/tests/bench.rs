@@ -261,3 +261,56 @@ fn the_3d_bench_is_identical_for_one_and_two_threads_shards_and_merged_shards() 
         assert_eq!(read(&one, f), read(&merged, f), "{f}: merged shards differ from the unsharded run");
     }
 }
+
+/// The multirotor bench (campaigns/bench_interaction_mr.toml, the hexacopter370 on the 3-D
+/// bench's wall), reduced to its baseline and one force law and to 2 test and 1 training sample,
+/// is deterministic like the others: the same files for one and two threads, shards that hold
+/// exactly the full run's rows and merge back to it.
+#[test]
+fn the_multirotor_bench_is_identical_for_one_and_two_threads_shards_and_merged_shards() {
+    let tmp = tempfile::tempdir().unwrap();
+    let full = std::fs::read_to_string(repo().join("campaigns/bench_interaction_mr.toml")).unwrap();
+    // keep the header, the controllers geometric-ff and hybrid-force, and every task
+    let mut text = String::new();
+    for (i, block) in full.split("\n[[").enumerate() {
+        let keep = i == 0
+            || block.starts_with("task]]")
+            || block.contains(r#"kind = "geometric-ff""#)
+            || block.contains(r#"kind = "hybrid-force""#);
+        if keep {
+            text.push_str(if i == 0 { "" } else { "\n[[" });
+            text.push_str(block);
+        }
+    }
+    let tasks = repo().join("scenarios");
+    let text = text
+        .replace("samples = 4\n", "samples = 2\n")
+        .replace("train_samples = 2\n", "train_samples = 1\n")
+        .replace("\"../scenarios", &format!("\"{}", tasks.display()));
+    assert!(text.contains("samples = 2\ntrain_samples = 1\n") && text.contains("dock_mr.toml"), "{text}");
+    let bench = tmp.path().join("bench_mr.toml");
+    std::fs::write(&bench, text).unwrap();
+    let b = bench.to_str().unwrap();
+    let path = |name: &str| tmp.path().join(name);
+    let s = |p: &PathBuf| p.to_str().unwrap().to_string();
+    let (one, two) = (path("one"), path("two"));
+    run_ok(&["bench", b, "--out", &s(&one), "--threads", "1"]);
+    run_ok(&["bench", b, "--out", &s(&two), "--threads", "2"]);
+    for f in ["results.csv", "results.md", "results.json", "tuning.csv"] {
+        assert_eq!(read(&one, f), read(&two, f), "{f} differs between 1 and 2 threads");
+    }
+    let csv = read(&one, "results.csv");
+    assert_eq!(csv.lines().count(), 1 + 3 * 2 * 2, "header + tasks x controllers x samples");
+    // every row ran to its end (no run refused or stopped) and the table names the multirotor laws
+    assert!(csv.lines().skip(1).all(|r| r.split(',').nth(6) == Some("ok")), "{csv}");
+    let md = read(&one, "results.md");
+    assert!(md.contains("| geometric-ff |") && md.contains("| hybrid-force |"), "{md}");
+    for k in 1..=2 {
+        run_ok(&["bench", b, "--out", &s(&path(&format!("s{k}"))), "--shard", &format!("{k}/2")]);
+    }
+    let merged = path("merged");
+    run_ok(&["bench-merge", &s(&path("s2")), &s(&path("s1")), "--out", &s(&merged)]);
+    for f in ["results.csv", "results.md", "results.json", "tuning.csv"] {
+        assert_eq!(read(&one, f), read(&merged, f), "{f}: merged shards differ from the unsharded run");
+    }
+}
