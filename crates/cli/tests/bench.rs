@@ -241,8 +241,16 @@ fn the_3d_bench_is_identical_for_one_and_two_threads_shards_and_merged_shards() 
         ["dock_3d.toml", "force_push_3d.toml"],
         r#""contact.wall_point[0]", uniform = [0.31, 0.35]"#,
     );
+    let one = same_for_threads_shards_and_merge(tmp.path(), &bench);
+    let csv = read(&one, "results.csv");
+    assert_eq!(csv.lines().count(), 1 + 2 * 2 * 2, "header + tasks x controllers x samples");
+}
+
+/// Runs `bench` (its outputs under `dir`) with one and two threads and as two shards merged back,
+/// asserts the four result files are identical in all three, and returns the one-thread output.
+fn same_for_threads_shards_and_merge(dir: &Path, bench: &Path) -> PathBuf {
     let b = bench.to_str().unwrap();
-    let path = |name: &str| tmp.path().join(name);
+    let path = |name: &str| dir.join(name);
     let s = |p: &PathBuf| p.to_str().unwrap().to_string();
     let (one, two) = (path("one"), path("two"));
     run_ok(&["bench", b, "--out", &s(&one), "--threads", "1"]);
@@ -250,8 +258,6 @@ fn the_3d_bench_is_identical_for_one_and_two_threads_shards_and_merged_shards() 
     for f in ["results.csv", "results.md", "results.json", "tuning.csv"] {
         assert_eq!(read(&one, f), read(&two, f), "{f} differs between 1 and 2 threads");
     }
-    let csv = read(&one, "results.csv");
-    assert_eq!(csv.lines().count(), 1 + 2 * 2 * 2, "header + tasks x controllers x samples");
     for k in 1..=2 {
         run_ok(&["bench", b, "--out", &s(&path(&format!("s{k}"))), "--shard", &format!("{k}/2")]);
     }
@@ -260,6 +266,7 @@ fn the_3d_bench_is_identical_for_one_and_two_threads_shards_and_merged_shards() 
     for f in ["results.csv", "results.md", "results.json", "tuning.csv"] {
         assert_eq!(read(&one, f), read(&merged, f), "{f}: merged shards differ from the unsharded run");
     }
+    one
 }
 
 /// The multirotor bench (campaigns/bench_interaction_mr.toml, the hexacopter370 on the 3-D
@@ -290,27 +297,11 @@ fn the_multirotor_bench_is_identical_for_one_and_two_threads_shards_and_merged_s
     assert!(text.contains("samples = 2\ntrain_samples = 1\n") && text.contains("dock_mr.toml"), "{text}");
     let bench = tmp.path().join("bench_mr.toml");
     std::fs::write(&bench, text).unwrap();
-    let b = bench.to_str().unwrap();
-    let path = |name: &str| tmp.path().join(name);
-    let s = |p: &PathBuf| p.to_str().unwrap().to_string();
-    let (one, two) = (path("one"), path("two"));
-    run_ok(&["bench", b, "--out", &s(&one), "--threads", "1"]);
-    run_ok(&["bench", b, "--out", &s(&two), "--threads", "2"]);
-    for f in ["results.csv", "results.md", "results.json", "tuning.csv"] {
-        assert_eq!(read(&one, f), read(&two, f), "{f} differs between 1 and 2 threads");
-    }
+    let one = same_for_threads_shards_and_merge(tmp.path(), &bench);
     let csv = read(&one, "results.csv");
     assert_eq!(csv.lines().count(), 1 + 3 * 2 * 2, "header + tasks x controllers x samples");
     // every row ran to its end (no run refused or stopped) and the table names the multirotor laws
     assert!(csv.lines().skip(1).all(|r| r.split(',').nth(6) == Some("ok")), "{csv}");
     let md = read(&one, "results.md");
     assert!(md.contains("| geometric-ff |") && md.contains("| hybrid-force |"), "{md}");
-    for k in 1..=2 {
-        run_ok(&["bench", b, "--out", &s(&path(&format!("s{k}"))), "--shard", &format!("{k}/2")]);
-    }
-    let merged = path("merged");
-    run_ok(&["bench-merge", &s(&path("s2")), &s(&path("s1")), "--out", &s(&merged)]);
-    for f in ["results.csv", "results.md", "results.json", "tuning.csv"] {
-        assert_eq!(read(&one, f), read(&merged, f), "{f}: merged shards differ from the unsharded run");
-    }
 }

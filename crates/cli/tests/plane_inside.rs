@@ -287,8 +287,9 @@ fn every_shipped_scenario(soak: bool) {
         }
         let text = std::fs::read_to_string(&p).unwrap();
         let (model, kind) = model_and_kind(&text);
-        if model == "full-3d" {
-            // the 3-D bench's tasks (scenarios/tasks/*_3d.toml) are 3-D already
+        if model == "full-3d" || model == "multirotor" {
+            // the 3-D bench's tasks (scenarios/tasks/*_3d.toml) are 3-D already, the multirotor
+            // bench's (*_mr.toml) another family
             continue;
         }
         let label = format!(
