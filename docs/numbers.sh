@@ -514,6 +514,8 @@ fi
 
 # --- README.md "The first release build": the README's run command on a fresh clone with an empty
 # target directory (minutes of compiling; only with FIRST_BUILD=1).
+# README.md "first release build": the packages the run command builds (deterministic for a commit)
+say "first_build.packages" "$(cargo tree -p aeroarm -e normal,build --prefix none -f '{p}' 2>/dev/null | sed 's/ (\*)//; s/ (proc-macro)//' | sort -u | wc -l)"
 if [ "${FIRST_BUILD:-0}" = 1 ]; then
   git clone -q "$PWD" "$tmp/fresh"
   cd "$tmp/fresh"
