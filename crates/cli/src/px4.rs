@@ -481,19 +481,19 @@ pub(crate) struct Px4Cli {
     /// The thrust curve's f, PX4's THR_MDL_FAC: relative thrust (1 - f) u + f u^2.
     #[arg(long, default_value_t = 1.0)]
     thrust_model_factor: f64,
-    /// PX4 output index (from 0) of each rotor in [[rotors]] order, e.g. 0,1,2,3,4,5 (default).
+    /// PX4 output index (from 0) of each rotor in `[[rotors]]` order, e.g. 0,1,2,3,4,5 (default).
     #[arg(long, value_delimiter = ',')]
     motor_map: Option<Vec<usize>>,
-    /// Magnetometer rate [Hz].
+    /// Magnetometer rate in Hz.
     #[arg(long, default_value_t = 100.0)]
     mag_rate: f64,
-    /// Barometer rate [Hz].
+    /// Barometer rate in Hz.
     #[arg(long, default_value_t = 50.0)]
     baro_rate: f64,
-    /// HIL_GPS rate [Hz].
+    /// HIL_GPS rate in Hz.
     #[arg(long, default_value_t = 10.0)]
     gps_rate: f64,
-    /// HIL_STATE_QUATERNION (ground truth) rate [Hz].
+    /// HIL_STATE_QUATERNION (ground truth) rate in Hz.
     #[arg(long, default_value_t = 50.0)]
     state_rate: f64,
     /// Release the base at once (by default it is held at its initial pose until the rotors'

@@ -18,7 +18,7 @@ use aeroarm_core::multirotor::control::OutputMr;
 use aeroarm_core::spatial::control::ControlOutput3;
 use std::cell::RefCell;
 
-/// What a family's external controller needs beyond [`Family`]: the output of a command, with
+/// What a family's external controller needs beyond [`Family`](aeroarm_core::family::Family): the output of a command, with
 /// the law's record values where the peer sends them (the attitude reference and the control
 /// vector trajectory.csv records; NaN where absent), and the force sensor's reading in a
 /// measurement.
@@ -75,7 +75,7 @@ pub struct Offer<'a> {
     pub k: u64,
     /// Sample time t_k \[s\].
     pub t: f64,
-    /// The measurement: the family's state entries ([`Family::STATE_NAMES`] order) as the sensors
+    /// The measurement: the family's state entries ([`Family::STATE_NAMES`](aeroarm_core::family::Family::STATE_NAMES) order) as the sensors
     /// report them, then the force sensor's f_c \[N\].
     pub measured: &'a [f64],
 }
@@ -92,7 +92,7 @@ pub struct LinkEnd {
 /// A transport to an external controller.
 pub trait Link {
     /// Hand the peer `offer` and write its command into `command`: one value per input
-    /// ([`Family::INPUT_NAMES`] order), then the record values ([`ExternalFamily::RECORD_NAMES`],
+    /// ([`Family::INPUT_NAMES`](aeroarm_core::family::Family::INPUT_NAMES) order), then the record values ([`ExternalFamily::RECORD_NAMES`],
     /// NaN where the peer sends none); it holds the previous command on entry. `Err` when no
     /// command can come any more.
     fn exchange(&mut self, offer: &Offer<'_>, command: &mut [f64]) -> Result<(), LinkEnd>;

@@ -11,7 +11,7 @@
 //!   back from them ([`state_from`]: the attitude quaternion from the Euler angles); the rotors'
 //!   thrusts (the motor lag's states) are not measured (no controller reads them) and are 0 in it.
 //!   Without a sensor model the controller reads the true state itself (no round trip).
-//! - **Actuators** ([`Channels`] of [`InputMr`]): the 16 inputs `[T_1 .. T_8, tau_1 .. tau_8]`
+//! - **Actuators** ([`Channels`](crate::realism::Channels) of [`InputMr`](aeroarm_core::multirotor::InputMr)): the 16 inputs `[T_1 .. T_8, tau_1 .. tau_8]`
 //!   as they are (`[actuators] time_constant` / `rate_limit` by input name, `T_<i>` or
 //!   `tau_<joint>`). A rotor's own `time_constant` is part of the plant (its thrust state); an
 //!   `[actuators]` lag acts on the command before it.
