@@ -79,13 +79,13 @@ impl From<crate::view::ViewError> for CliError {
     }
 }
 
-impl From<crate::output::DirError> for CliError {
-    fn from(e: crate::output::DirError) -> Self {
+impl From<aeroarm_io::outdir::DirError> for CliError {
+    fn from(e: aeroarm_io::outdir::DirError) -> Self {
         match e {
-            crate::output::DirError::NotOurs(..)
-            | crate::output::DirError::NotADir(..)
-            | crate::output::DirError::OtherKind { .. } => CliError::Input(e.to_string()),
-            crate::output::DirError::Io(..) => CliError::Io(e.to_string()),
+            aeroarm_io::outdir::DirError::NotOurs(..)
+            | aeroarm_io::outdir::DirError::NotADir(..)
+            | aeroarm_io::outdir::DirError::OtherKind { .. } => CliError::Input(e.to_string()),
+            aeroarm_io::outdir::DirError::Io(..) => CliError::Io(e.to_string()),
         }
     }
 }

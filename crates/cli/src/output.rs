@@ -9,7 +9,7 @@ use std::path::Path;
 
 /// trajectory.csv's streaming recorder and summary.json's schema live in aeroarm-io, and so does
 /// the output directory's handling (marker, checks, cleaning).
-pub use aeroarm_io::outdir::{check_dir, prepare_dir, DirError, Kind, MARKER};
+pub use aeroarm_io::outdir::{check_dir, prepare_dir, Kind, MARKER};
 pub use aeroarm_io::{write_atomic, CsvRecorder, Summary};
 
 use crate::error::CliError;

@@ -37,25 +37,8 @@ use crate::orbit::{
 use crate::scene::{color, css, nice_step, Camera, Prim, Rgba, Style};
 use serde_json::{json, Value};
 
-/// Extra colours of the 3-D scene (the rest are [`crate::scene::color`]'s).
-pub mod color3 {
-    use crate::scene::Rgba;
-    /// x axes (body x_b, world x).
-    pub const AXIS_X: Rgba = [0xd9, 0x3b, 0x3b, 255];
-    /// y axes.
-    pub const AXIS_Y: Rgba = [0x2f, 0x9e, 0x44, 255];
-    /// z axes.
-    pub const AXIS_Z: Rgba = [0x1c, 0x6f, 0xd1, 255];
-    /// The ground's shadow traces and the drop line.
-    pub const SHADOW: Rgba = [0x9c, 0xa3, 0xaf, 255];
-    /// The set point (teal: green is the y axis here).
-    pub const SETPOINT: Rgba = [0x0d, 0x94, 0x88, 255];
-}
-
-/// `c` with opacity `a`.
-pub(crate) const fn with_alpha(c: Rgba, a: u8) -> Rgba {
-    [c[0], c[1], c[2], a]
-}
+pub use crate::scene::color3;
+use crate::scene::with_alpha;
 
 /// Opacity of the wall's fill (it covers what is behind it seen from behind, half-way).
 pub const WALL_ALPHA: u8 = 150;

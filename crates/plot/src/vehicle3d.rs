@@ -9,8 +9,7 @@ use crate::items3d::{
     frame, intern, pt, Body3, Chan, Frame3, Geometry3, Item3, Layer, Part, Pt3, Rot, Shape3, Solid, Vehicle3,
 };
 use crate::orbit::{add, norm, scale, sub, wall_basis, IDENTITY, M3, V3};
-use crate::scene::{color, Style};
-use crate::scene3d::{color3, with_alpha};
+use crate::scene::{color, color3, with_alpha, Style};
 use aeroarm_core::multibody::{JointKind, Transform};
 use aeroarm_sim::urdf::{stl_bounds, Geometry, UrdfModel, Visual};
 

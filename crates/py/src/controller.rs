@@ -17,6 +17,7 @@
 //! It returns the 7 inputs `[T, F_x, F_y, tau_z, f_m, f_l, f_e]`, or a dict with `u` and
 //! optionally `attitude_c` (`[roll_c, pitch_c, yaw_c]`) and `v_c` (3 numbers) for the record.
 
+pub use crate::scenario::STATE3_NAMES;
 use aeroarm_core::control::{ControlOutput, Controller, ControllerMemory, Measurement, ShippedController};
 use aeroarm_core::family::{Multirotor, Spatial};
 use aeroarm_core::multirotor::control::{MeasurementMr, OutputMr, ReferenceMr};
@@ -114,35 +115,6 @@ pub fn finite_values<S: AsRef<str>>(v: &Bound<'_, PyAny>, what: &str, names: &[S
 pub fn input3_of(u: [f64; 7]) -> Input3 {
     Input3::from_array(u)
 }
-
-/// The names of the 25 numbers of [`state3_vector`], in order.
-pub const STATE3_NAMES: [&str; 25] = [
-    "x",
-    "y",
-    "z",
-    "roll",
-    "pitch",
-    "yaw",
-    "d_m",
-    "d_l",
-    "d_e",
-    "x_dot",
-    "y_dot",
-    "z_dot",
-    "roll_dot",
-    "pitch_dot",
-    "yaw_dot",
-    "d_m_dot",
-    "d_l_dot",
-    "d_e_dot",
-    "omega_x",
-    "omega_y",
-    "omega_z",
-    "qw",
-    "qx",
-    "qy",
-    "qz",
-];
 
 /// A 3-D state as the 25 numbers a Python law (and `Simulator.state`) gets: `q` and `q_dot` in
 /// the contract's order ([`q_of`]: ZYX Euler angles, roll and yaw in (-pi, pi], pitch in

@@ -14,6 +14,35 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use std::path::Path;
 
+/// The names of the 25 numbers of [`crate::controller::state3_vector`], in order.
+pub const STATE3_NAMES: [&str; 25] = [
+    "x",
+    "y",
+    "z",
+    "roll",
+    "pitch",
+    "yaw",
+    "d_m",
+    "d_l",
+    "d_e",
+    "x_dot",
+    "y_dot",
+    "z_dot",
+    "roll_dot",
+    "pitch_dot",
+    "yaw_dot",
+    "d_m_dot",
+    "d_l_dot",
+    "d_e_dot",
+    "omega_x",
+    "omega_y",
+    "omega_z",
+    "qw",
+    "qx",
+    "qy",
+    "qz",
+];
+
 pub use aeroarm_sim::AnyScenario;
 
 /// A validated scenario. Build it with `Scenario.load(path)` or `Scenario.from_toml(text)`.
@@ -298,7 +327,7 @@ impl PyScenario {
         use aeroarm_core::family::{Family, Planar};
         match &self.scn {
             AnyScenario::Planar(_) => Planar::STATE_NAMES.iter().map(|s| s.to_string()).collect(),
-            AnyScenario::Spatial(_) => crate::controller::STATE3_NAMES.iter().map(|s| s.to_string()).collect(),
+            AnyScenario::Spatial(_) => STATE3_NAMES.iter().map(|s| s.to_string()).collect(),
             AnyScenario::Multirotor(s) => crate::multirotor::state_names(&s.urdf.joint_names),
         }
     }
