@@ -450,35 +450,6 @@ for r in rows:
 PY
 fi
 
-# --- docs/multirotor.md "Speed": the plant derivative's instruction count (callgrind, steadier than
-# timings on a shared machine; deterministic for a given commit and toolchain), and the peers
-# table of benches/peers/run_mr.sh (aeroarm against Pinocchio's ABA in a loop and MuJoCo's RK4
-# step on the same model and run: machine-dependent rates and their ratios), when
-# target/peers-venv has pin and mujoco (run benches/peers/run_mr.sh once to create it).
-if command -v valgrind >/dev/null; then
-  cargo build --release -q -p aeroarm-sim --example mr_step
-  for mode in derivative contact aba controller; do
-    for n in 1000 11000; do
-      valgrind --tool=callgrind --callgrind-out-file="$tmp/cg.$mode.$n" target/release/examples/mr_step "$mode" "$n" >/dev/null 2>"$tmp/cg.$mode.$n.err"
-    done
-    ir() { sed -n 's/^==[0-9]*== Collected : //p' "$1"; }
-    say "multirotor.$mode.instructions_per_call" "$(( ($(ir "$tmp/cg.$mode.11000.err") - $(ir "$tmp/cg.$mode.1000.err")) / 10000 ))"
-  done
-fi
-if [ -x target/peers-venv/bin/python ] && target/peers-venv/bin/python -c "import pinocchio, mujoco" 2>/dev/null; then
-  PEERS_MR_OUT="$tmp/peers-mr" bash benches/peers/run_mr.sh >"$tmp/last.out" 2>"$tmp/last.err" || {
-    echo "numbers.sh: failed: benches/peers/run_mr.sh" >&2; cat "$tmp/last.out" "$tmp/last.err" >&2; exit 1; }
-  python3 - "$tmp/peers-mr/results.jsonl" <<'PY'
-import json, sys
-rows = [json.loads(l) for l in open(sys.argv[1]) if l.startswith("{")]
-for r in rows:
-    base = next(b for b in rows if b["what"] == r["what"] and b["peer"].startswith("aeroarm"))
-    extra = ", max |p - p_aeroarm| %.1e m" % r["max_position_diff_m"] if "max_position_diff_m" in r else ""
-    print("multirotor.peers.%s [machine]: %.0f %s/s, %.3f us each, aeroarm x%.2f%s"
-          % (r["peer"], r["per_s"], r["what"], r["us_each"], base["per_s"] / r["per_s"], extra))
-PY
-fi
-
 # --- docs/px4.md "What was tested": the pymavlink stand-in's lines (the IMU against Pinocchio, the
 # hover through the protocol, the bad peers; deterministic for a given commit), when target/py-venv
 # has pymavlink and pinocchio (crates/py[test]).
