@@ -193,15 +193,20 @@ pub trait Recorder<R = Row> {
     fn record(&mut self, row: &R) -> std::io::Result<()>;
 }
 
-/// Rows kept in memory (tests, small runs).
-#[derive(Default)]
-pub struct MemoryRecorder {
+/// Rows of any family kept in memory (tests, small runs).
+pub struct MemoryRecorder<R = Row> {
     /// The rows.
-    pub rows: Vec<Row>,
+    pub rows: Vec<R>,
 }
 
-impl Recorder for MemoryRecorder {
-    fn record(&mut self, row: &Row) -> std::io::Result<()> {
+impl<R> Default for MemoryRecorder<R> {
+    fn default() -> Self {
+        Self { rows: Vec::new() }
+    }
+}
+
+impl<R: Copy> Recorder<R> for MemoryRecorder<R> {
+    fn record(&mut self, row: &R) -> std::io::Result<()> {
         self.rows.push(*row);
         Ok(())
     }

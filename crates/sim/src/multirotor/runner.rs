@@ -81,19 +81,8 @@ pub struct RowMr {
     pub wall_normal: Vector3<f64>,
 }
 
-/// Multirotor rows kept in memory (tests, small runs).
-#[derive(Default)]
-pub struct MemoryRecorderMr {
-    /// The rows.
-    pub rows: Vec<RowMr>,
-}
-
-impl Recorder<RowMr> for MemoryRecorderMr {
-    fn record(&mut self, row: &RowMr) -> std::io::Result<()> {
-        self.rows.push(*row);
-        Ok(())
-    }
-}
+/// Multirotor rows kept in memory (tests, small runs): the one [`crate::runner::MemoryRecorder`].
+pub type MemoryRecorderMr = crate::runner::MemoryRecorder<RowMr>;
 
 /// Metrics of a multirotor run: the [`CommonMetrics`] of its [`INPUTS`] inputs `[T_1 .. T_8,
 /// tau_1 .. tau_8]` (`common`, read through: position errors are `|p - p*|` of the base, the arm

@@ -141,19 +141,8 @@ pub struct Row3 {
     pub wall_normal: Vector3<f64>,
 }
 
-/// 3-D rows kept in memory (tests, small runs).
-#[derive(Default)]
-pub struct MemoryRecorder3 {
-    /// The rows.
-    pub rows: Vec<Row3>,
-}
-
-impl Recorder<Row3> for MemoryRecorder3 {
-    fn record(&mut self, row: &Row3) -> std::io::Result<()> {
-        self.rows.push(*row);
-        Ok(())
-    }
-}
+/// 3-D rows kept in memory (tests, small runs): the one [`crate::runner::MemoryRecorder`].
+pub type MemoryRecorder3 = crate::runner::MemoryRecorder<Row3>;
 
 /// Metrics of a 3-D run: the [`CommonMetrics`] of its seven inputs `[T, F_x, F_y, tau_z, f_m,
 /// f_l, f_e]` (`common`, read through; errors are Euclidean norms in 3-D, the arm force is
