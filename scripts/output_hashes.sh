@@ -28,8 +28,8 @@ cd "$root"
 
 rm -rf "$out/scenarios" "$out/campaigns" "$out/bench"
 
-# Every scenario file runnable on its own (the planar ones, the 3-D ones, the bench's tasks).
-for f in scenarios/*.toml scenarios/3d/*.toml scenarios/tasks/*.toml; do
+# Every scenario file runnable on its own (the planar, 3-D and multirotor ones, the benches' tasks).
+for f in scenarios/*.toml scenarios/3d/*.toml scenarios/multirotor/*.toml scenarios/tasks/*.toml; do
   "$bin" run -q --no-plots --no-view --out "$out/${f%.toml}" "$f" >/dev/null
 done
 
@@ -44,8 +44,10 @@ for f in campaigns/*.toml; do
   "$bin" sweep --threads 2 --out "$out/campaigns/$name" "$f" >/dev/null 2>&1
 done
 
-# The shipped bench (results.csv).
-"$bin" bench --threads 2 --out "$out/bench/bench_interaction" campaigns/bench_interaction.toml >/dev/null 2>&1
+# The shipped benches (results.csv), one per family.
+for b in bench_interaction bench_interaction_3d bench_interaction_mr; do
+  "$bin" bench --threads 2 --out "$out/bench/$b" "campaigns/$b.toml" >/dev/null 2>&1
+done
 
 cd "$out"
 find scenarios campaigns bench -name trajectory.csv -o -name runs.csv -o -name results.csv |
