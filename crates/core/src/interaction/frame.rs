@@ -200,6 +200,46 @@ impl WallFrame {
     }
 }
 
+/// The effector's set point from the references (`theta* = 0`): position, velocity and
+/// acceleration of `p_e* = [x* + r + d_e*, y* + d_m* - h]`.
+#[inline]
+pub fn effector_set_point(r: &ReferenceSample, arm_r: f64, arm_h: f64) -> [Vector2<f64>; 3] {
+    [
+        Vector2::new(r.x.value + arm_r + r.d_e.value, r.y.value + r.d_m.value - arm_h),
+        Vector2::new(r.x.d1 + r.d_e.d1, r.y.d1 + r.d_m.d1),
+        Vector2::new(r.x.d2 + r.d_e.d2, r.y.d2 + r.d_m.d2),
+    ]
+}
+
+/// The effector's inertial position `p_e` and velocity `J_e(q) q_dot` at the state `x`.
+#[inline]
+pub fn effector_state(x: &State, arm_r: f64, arm_h: f64) -> [Vector2<f64>; 2] {
+    let q = x.fixed_rows::<5>(0).into_owned();
+    let qd = x.fixed_rows::<5>(idx::RATE).into_owned();
+    let p = crate::planar::kinematics::p_e(&q, arm_r, arm_h);
+    let f = crate::planar::kinematics::Frame::new(&q, arm_r, arm_h);
+    let v = crate::planar::kinematics::point_jacobian(&f, f.b, true) * qd;
+    [p, v]
+}
+
+/// The joint forces `[f_e, f_m] = R(theta)^T (F + [0, m g])` that put the Cartesian force `F` on
+/// an effector of mass `m` and compensate its weight.
+#[inline]
+pub fn joint_forces(theta: f64, force: Vector2<f64>, mass: f64, gravity: f64) -> Vector2<f64> {
+    let (s, c) = libm::sincos(theta);
+    let g = force + Vector2::new(0.0, mass * gravity);
+    Vector2::new(c * g.x + s * g.y, -s * g.x + c * g.y)
+}
+
+/// The end effector's inertial velocity `[x_e_dot, y_e_dot]` (eq. 2) with the nominal r, h.
+pub(crate) fn effector_velocity(paper: &PaperLaws, x: &State) -> Vector2<f64> {
+    let q = x.fixed_rows::<5>(0).into_owned();
+    let qd = x.fixed_rows::<5>(5).into_owned();
+    let (_, xe_dot, ye_dot) =
+        crate::planar::kinematics::effector_x_and_velocity(&q, &qd, paper.attitude.r, paper.attitude.h);
+    Vector2::new(xe_dot, ye_dot)
+}
+
 /// The planar family: the contract's wall `x = wall_x`, `nu = e_x`, the contact basis the
 /// inertial axes. Every method is the expression the planar laws used before they were generic
 /// (the same calls, hence the same bits).
@@ -262,16 +302,16 @@ impl ContactCascade for PaperLaws {
         Vector2::new((f_n + s * arm.y) / c, arm.y)
     }
     fn normal_rate(&self, x: &State) -> f64 {
-        super::hybrid_force::effector_velocity(self, x).x
+        effector_velocity(self, x).x
     }
     fn d_e_axis_normal(&self, x: &State) -> f64 {
         libm::sincos(x[idx::THETA]).1
     }
     fn effector(&self, x: &State) -> [Vector2<f64>; 2] {
-        super::impedance::effector_state(x, self.attitude.r, self.attitude.h)
+        effector_state(x, self.attitude.r, self.attitude.h)
     }
     fn effector_set_point(&self, r: &ReferenceSample) -> [Vector2<f64>; 3] {
-        super::impedance::effector_set_point(r, self.attitude.r, self.attitude.h)
+        effector_set_point(r, self.attitude.r, self.attitude.h)
     }
     fn frame_coords(&self, v: Vector2<f64>) -> [f64; 2] {
         v.into()
@@ -286,7 +326,7 @@ impl ContactCascade for PaperLaws {
         a.dot(&b)
     }
     fn joint_forces(&self, x: &State, force: Vector2<f64>) -> Vector2<f64> {
-        super::impedance::joint_forces(x[idx::THETA], force, self.arm.mass, self.arm.gravity)
+        joint_forces(x[idx::THETA], force, self.arm.mass, self.arm.gravity)
     }
     fn applied_force(&self, x: &State, out: &ControlOutput) -> Vector2<f64> {
         let applied = crate::math::rot(x[idx::THETA]) * Vector2::new(out.input.f_e, out.input.f_m);
@@ -295,7 +335,7 @@ impl ContactCascade for PaperLaws {
 
     fn momentum(&self, x: &State) -> (f64, f64, f64) {
         let m = self.arm.mass;
-        let v = super::hybrid_force::effector_velocity(self, x);
+        let v = effector_velocity(self, x);
         let (s, c) = libm::sincos(x[idx::THETA]);
         let along = c * v.x + s * v.y;
         let across = -s * v.x + c * v.y;

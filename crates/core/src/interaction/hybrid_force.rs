@@ -85,8 +85,6 @@ use crate::control::{Controller, Diagnostics, PaperLaws};
 use crate::family::Space;
 use crate::interaction::approach;
 use crate::interaction::frame::ContactCascade;
-use crate::planar::State;
-use nalgebra::Vector2;
 
 /// Gains of `hybrid-force` (`[controller.hybrid]` in a scenario file; the field names are the
 /// keys).
@@ -194,15 +192,6 @@ pub struct HybridForce<C = PaperLaws> {
     pub paper: C,
     /// The force-loop gains.
     pub gains: HybridForceGains,
-}
-
-/// The end effector's inertial velocity `[x_e_dot, y_e_dot]` (eq. 2) with the nominal r, h.
-pub(crate) fn effector_velocity(paper: &PaperLaws, x: &State) -> Vector2<f64> {
-    let q = x.fixed_rows::<5>(0).into_owned();
-    let qd = x.fixed_rows::<5>(5).into_owned();
-    let (_, xe_dot, ye_dot) =
-        crate::planar::kinematics::effector_x_and_velocity(&q, &qd, paper.attitude.r, paper.attitude.h);
-    Vector2::new(xe_dot, ye_dot)
 }
 
 /// One sample of the force regulation on the force reading `f` \[N\] (the sensor's, or an

@@ -52,9 +52,6 @@
 use crate::control::{Controller, Diagnostics, PaperLaws};
 use crate::family::Space;
 use crate::interaction::frame::ContactCascade;
-use crate::planar::{idx, State};
-use crate::reference::ReferenceSample;
-use nalgebra::Vector2;
 
 /// Gains of `impedance` (`[controller.impedance]` in a scenario file; the field names are the
 /// keys).
@@ -94,36 +91,9 @@ impl Default for ImpedanceGains {
     }
 }
 
-/// The effector's set point from the references (`theta* = 0`): position, velocity and
-/// acceleration of `p_e* = [x* + r + d_e*, y* + d_m* - h]`.
-#[inline]
-pub fn effector_set_point(r: &ReferenceSample, arm_r: f64, arm_h: f64) -> [Vector2<f64>; 3] {
-    [
-        Vector2::new(r.x.value + arm_r + r.d_e.value, r.y.value + r.d_m.value - arm_h),
-        Vector2::new(r.x.d1 + r.d_e.d1, r.y.d1 + r.d_m.d1),
-        Vector2::new(r.x.d2 + r.d_e.d2, r.y.d2 + r.d_m.d2),
-    ]
-}
-
-/// The effector's inertial position `p_e` and velocity `J_e(q) q_dot` at the state `x`.
-#[inline]
-pub fn effector_state(x: &State, arm_r: f64, arm_h: f64) -> [Vector2<f64>; 2] {
-    let q = x.fixed_rows::<5>(0).into_owned();
-    let qd = x.fixed_rows::<5>(idx::RATE).into_owned();
-    let p = crate::planar::kinematics::p_e(&q, arm_r, arm_h);
-    let f = crate::planar::kinematics::Frame::new(&q, arm_r, arm_h);
-    let v = crate::planar::kinematics::point_jacobian(&f, f.b, true) * qd;
-    [p, v]
-}
-
-/// The joint forces `[f_e, f_m] = R(theta)^T (F + [0, m g])` that put the Cartesian force `F` on
-/// an effector of mass `m` and compensate its weight.
-#[inline]
-pub fn joint_forces(theta: f64, force: Vector2<f64>, mass: f64, gravity: f64) -> Vector2<f64> {
-    let (s, c) = libm::sincos(theta);
-    let g = force + Vector2::new(0.0, mass * gravity);
-    Vector2::new(c * g.x + s * g.y, -s * g.x + c * g.y)
-}
+// The planar effector's kinematics and joint-force map the law uses live with the planar contact
+// frame ([`super::frame`]), which this module builds on; re-exported here where they were.
+pub use super::frame::{effector_set_point, effector_state, joint_forces};
 
 /// Cartesian impedance of the end effector on the paper's UAV loop (module docs), on the
 /// cascade `C` of a plant family ([`ContactCascade`]): the spring-damper acts on the inertial
