@@ -32,6 +32,7 @@ pub mod ros2;
 pub mod summary;
 mod summary3;
 pub mod summary_mr;
+mod summary_parts;
 pub mod trajectory;
 
 pub use columns::{values, Col, Column, Table, Tabled, COLUMNS};

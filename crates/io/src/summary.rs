@@ -11,7 +11,9 @@ use aeroarm_sim::scenario::SimConfig;
 use serde::{Deserialize, Deserializer, Serialize};
 use std::path::Path;
 
-pub use crate::summary3::{monitor_events3, FinalState3, Joints3, PerInput3, Spatial3, VC_BELOW_ARM_HANDLING};
+pub use crate::summary3::{monitor_events3, VC_BELOW_ARM_HANDLING};
+pub(crate) use crate::summary_parts::num;
+pub use crate::summary_parts::{FinalState3, Joints3, PerInput3, Spatial3};
 
 /// What the common part of a summary takes from the scenario ([`Summary::common`]).
 pub struct RunFacts<'a> {
@@ -79,11 +81,6 @@ impl From<Option<StopKind>> for Status {
 /// in a planar summary, absent in another family's.
 pub(crate) fn planar_num<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f64>, D::Error> {
     Ok(Some(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN)))
-}
-
-/// `null` (a non-finite number as written) reads back as NaN.
-pub(crate) fn num<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
-    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
 
 /// One value per input `u = [T, F, f_m, f_e]`, keyed as in summary.json.
@@ -389,7 +386,7 @@ pub struct Summary {
     /// A multirotor run's own numbers (`model = "multirotor"`; absent for the other families,
     /// whose files are unchanged; `Summary::new_mr`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub multirotor: Option<crate::summary_mr::MultirotorPart>,
+    pub multirotor: Option<crate::summary_parts::MultirotorPart>,
     /// Whether Prop. 1's bound held (`None` for open loop and for laws the bound does not apply
     /// to: `prop1_force_bound` is then `null` too).
     #[serde(default)]

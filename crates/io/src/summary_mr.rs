@@ -14,75 +14,10 @@
 use crate::summary::{Geometry, MonitorEvent, RunFacts, Summary};
 use aeroarm_core::multirotor::{euler, idx, MAX_ROTORS};
 use aeroarm_sim::multirotor::{RunReportMr, ScenarioMr};
-use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
 
-/// The final state of a multirotor run.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct FinalStateMr {
-    /// Base position \[m\].
-    pub position: [f64; 3],
-    /// ZYX Euler `[roll, pitch, yaw]` \[rad\].
-    pub attitude: [f64; 3],
-    /// Base velocity, inertial \[m/s\].
-    pub velocity: [f64; 3],
-    /// Body rates \[rad/s\].
-    pub body_rates: [f64; 3],
-    /// Joint positions by URDF name.
-    pub joints: BTreeMap<String, f64>,
-    /// Joint rates by URDF name.
-    pub joint_rates: BTreeMap<String, f64>,
-}
-
-/// The multirotor part of `summary.json` (fields in file order: alphabetical).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct MultirotorPart {
-    /// Input ranges `[lo, hi]` by input name (`T_1` ... then the joints' `tau_<joint>`).
-    pub actuators: BTreeMap<String, [f64; 2]>,
-    /// Control samples where the allocation left the least-squares thrusts (a rotor at its range).
-    pub allocation_saturated_samples: u64,
-    /// The final state.
-    pub final_state: FinalStateMr,
-    /// The actuated joints, URDF order.
-    pub joints: Vec<String>,
-    /// max |q - q*| per joint \[rad or m\].
-    pub max_joint_error: BTreeMap<String, f64>,
-    /// max tilt \[rad\].
-    pub max_tilt: f64,
-    /// max |yaw - yaw*| \[rad\].
-    pub max_yaw_error: f64,
-    /// RMS of |p - p*| over all control samples (free flight and contact) \[m\].
-    pub rms_position_error: Option<f64>,
-    /// Number of rotors.
-    pub rotors: usize,
-    /// The rotor table (what the pictures draw: position, axis, spin, range); absent in files
-    /// written before it was added.
-    #[serde(default)]
-    pub rotor_table: Vec<RotorEntry>,
-    /// First control sample at which each input was clamped \[s\], by input name.
-    #[serde(default)]
-    pub saturation_first_t: BTreeMap<String, Option<f64>>,
-    /// Fraction of the control samples each input was clamped, by input name.
-    pub saturation_fraction: BTreeMap<String, f64>,
-    /// Time each input was clamped \[s\], by input name.
-    #[serde(default)]
-    pub saturation_seconds: BTreeMap<String, f64>,
-    /// The URDF as written in the scenario.
-    pub urdf: String,
-}
-
-/// One rotor of the scenario's table (`[[rotors]]`, base link frame).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct RotorEntry {
-    /// Position \[m\].
-    pub position: [f64; 3],
-    /// Unit thrust axis.
-    pub axis: [f64; 3],
-    /// +1 counter-clockwise about +axis, -1 clockwise.
-    pub spin: f64,
-    /// Thrust range \[N\].
-    pub thrust: [f64; 2],
-}
+// The part's types are in `summary_parts` with the 3-D part's (what `Summary` holds); their
+// public names stay here.
+pub use crate::summary_parts::{FinalStateMr, MultirotorPart, RotorEntry};
 
 /// The input names of a scenario: `T_1 .. T_n`, then `tau_<joint>`, with their index in the
 /// family's inputs.
