@@ -5,10 +5,10 @@
 //! Implementations: [`Planar`](aeroarm_core::family::Planar) in [`crate::runner`] and
 //! [`Spatial`](aeroarm_core::family::Spatial) in [`crate::spatial::runner`].
 
-use crate::integrate::{IntegrationError, Integrator, Stats, Switch};
+use crate::integrate::{DormandPrince, HybridSystem, IntegrationError, Integrator, Rk4, Stats, Switch};
 use crate::realism::RealismFamily;
-use crate::runner::{Held, Stepper, Stop};
-use aeroarm_core::contact::NormalForceLaw;
+use crate::scenario::{IntegratorConfig, SimConfig};
+use aeroarm_core::contact::{ContactLaw, NormalForceLaw};
 use aeroarm_core::family::Family;
 use aeroarm_core::stops::StopMode;
 use nalgebra::SVector;
@@ -171,5 +171,151 @@ pub trait RunFamily: Family<State: Integrated, Output: Copy + Default, Measureme
     ) -> Result<Stats, IntegrationError> {
         let _ = stops;
         Self::State::advance_held(stepper, sys, span, x, mode, on_switch)
+    }
+}
+
+/// A family's plant with its input and external loads held (zero-order hold): the system the
+/// integrator steps, for every family (`runner::HeldInput` planar, `HeldInput3` 3-D). With a moving
+/// wall its derivative and guard take the wall where it is at the integrator's time `t`, so
+/// that onset and release are located on the moving wall.
+pub struct Held<'a, F: RunFamily, L: NormalForceLaw = ContactLaw> {
+    /// The plant (for a moving wall, its wall is replaced by the wall at each time `t`).
+    pub plant: &'a F::Plant<L>,
+    /// The held input.
+    pub input: F::Input,
+    /// Held external loads; `None` when the run has no disturbance model (the planar plant then
+    /// takes the normal-force-only fast path unless the wall has friction).
+    pub loads: Option<F::Loads>,
+    /// The plant's parameter-only solver data, built once per run
+    /// ([`aeroarm_core::family::Family::solver`]).
+    pub solver: F::Solver,
+    /// The wall's motion (`runner::Model::wall_motion`); `None` for a fixed wall (the plant is then
+    /// evaluated as it is).
+    pub wall_motion: Option<&'a F::Motion>,
+}
+
+impl<'a, F: RunFamily, L: NormalForceLaw> Held<'a, F, L> {
+    /// The plant with `input` held, no external load and its wall fixed.
+    pub fn new(plant: &'a F::Plant<L>, input: F::Input) -> Self {
+        Self { plant, input, loads: None, solver: F::solver(plant), wall_motion: None }
+    }
+
+    /// The same system with the wall moving as `motion` says (`None`: fixed).
+    pub fn with_wall_motion(self, motion: Option<&'a F::Motion>) -> Self {
+        Self { wall_motion: motion, ..self }
+    }
+}
+
+impl<const N: usize, F, L> HybridSystem<N> for Held<'_, F, L>
+where
+    F: RunFamily<State = SVector<f64, N>>,
+    L: NormalForceLaw,
+{
+    type Mode = bool;
+    #[inline]
+    fn derivative(&self, t: f64, x: &F::State, in_contact: bool) -> F::State {
+        let (u, loads, solver) = (&self.input, self.loads.as_ref(), &self.solver);
+        match self.wall_motion {
+            None => F::derivative(self.plant, solver, x, u, in_contact, loads),
+            Some(_) => F::derivative(&F::plant_at(self.plant, self.wall_motion, t), solver, x, u, in_contact, loads),
+        }
+    }
+    #[inline]
+    fn guard(&self, t: f64, x: &F::State, in_contact: bool) -> f64 {
+        match self.wall_motion {
+            None => F::guard(self.plant, x, in_contact),
+            Some(_) => F::guard(&F::plant_at(self.plant, self.wall_motion, t), x, in_contact),
+        }
+    }
+    #[inline]
+    fn derivative_and_guard(&self, t: f64, x: &F::State, in_contact: bool) -> (F::State, f64) {
+        let (u, loads, solver) = (&self.input, self.loads.as_ref(), &self.solver);
+        match self.wall_motion {
+            None => F::derivative_and_guard(self.plant, solver, x, u, in_contact, loads),
+            Some(_) => {
+                F::derivative_and_guard(&F::plant_at(self.plant, self.wall_motion, t), solver, x, u, in_contact, loads)
+            }
+        }
+    }
+    #[inline]
+    fn switch(&self, _t: f64, x: &F::State, in_contact: bool) -> (bool, F::State) {
+        (!in_contact, *x)
+    }
+}
+
+/// How a run that did not reach its duration ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StopKind {
+    /// The state became non-finite, the adaptive step collapsed, or contact chattered.
+    Diverged,
+    /// The UAV went below the ground plane (`limits.ground_y`).
+    Crashed,
+    /// The state left a configured envelope (tilt, joint strokes).
+    Limit,
+    /// The external peer driving the run in lockstep went away: its socket closed, it sent
+    /// nothing within the timeout, or it stopped reading (`aeroarm px4`, docs/px4.md).
+    Disconnected,
+}
+
+impl StopKind {
+    /// The status word written to summary.json.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            StopKind::Diverged => "diverged",
+            StopKind::Crashed => "crashed",
+            StopKind::Limit => "limit",
+            StopKind::Disconnected => "disconnected",
+        }
+    }
+}
+
+/// An early end of a run: what, when, why.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Stop {
+    /// What kind of stop.
+    pub kind: StopKind,
+    /// Simulated time of the stop \[s\].
+    pub t: f64,
+    /// A sentence naming the quantity, its value and the limit.
+    pub reason: String,
+}
+
+/// The integrator of a run with its working state (the adaptive step of DP5 carries over between
+/// calls), dispatched over the shipped methods.
+#[derive(Clone, Copy, Debug)]
+pub enum Stepper {
+    /// Classic RK4 on the step grid.
+    Rk4(Rk4),
+    /// Dormand-Prince 5(4) with dense output.
+    Dp5(DormandPrince),
+}
+
+impl Stepper {
+    /// The integrator a scenario configures.
+    pub fn new(sim: &SimConfig, duration: f64) -> Self {
+        match sim.integrator {
+            IntegratorConfig::Rk4 => Stepper::Rk4(Rk4 { step: sim.step }),
+            IntegratorConfig::Dp5 { rtol, atol, max_step } => {
+                Stepper::Dp5(DormandPrince { rtol, atol, max_step, min_step: 1e-14 * duration.max(1.0), h: 0.0 })
+            }
+        }
+    }
+}
+
+impl Integrator for Stepper {
+    #[inline]
+    fn advance<const N: usize, S: HybridSystem<N>>(
+        &mut self,
+        sys: &S,
+        t0: f64,
+        t1: f64,
+        x: &mut nalgebra::SVector<f64, N>,
+        mode: &mut S::Mode,
+        on_switch: &mut dyn FnMut(Switch<S::Mode>),
+    ) -> Result<Stats, IntegrationError> {
+        match self {
+            Stepper::Rk4(i) => i.advance(sys, t0, t1, x, mode, on_switch),
+            Stepper::Dp5(i) => i.advance(sys, t0, t1, x, mode, on_switch),
+        }
     }
 }

@@ -7,9 +7,12 @@
 //! onset and release located inside steps by the integrator.
 
 use crate::engine::{ContactTally, RowAt, RunFamily, SampleAt};
-use crate::integrate::{DormandPrince, HybridSystem, IntegrationError, Integrator, Rk4, Stats, Switch};
+// The held-input system, the stepper and a run's stop are the engine's (the runner's public
+// names, where they were before).
+pub use crate::engine::{Held, Stepper, Stop, StopKind};
+use crate::integrate::{HybridSystem, IntegrationError, Stats, Switch};
 use crate::realism::{ActuatorModel, LoadModel, Realism, StateSensor};
-use crate::scenario::{IntegratorConfig, Scenario, SignalSpec, SimConfig};
+use crate::scenario::{Scenario, SignalSpec, SimConfig};
 use aeroarm_core::contact::{ContactLaw, ContactState, NormalForceLaw};
 use aeroarm_core::control::{ControlOutput, Controller, Measurement, ShippedController};
 use aeroarm_core::family::{Family, Planar};
@@ -18,27 +21,6 @@ use aeroarm_core::planar::{idx, Input, State};
 use aeroarm_core::reference::ReferenceSample;
 use aeroarm_core::reference::ReferenceSignal;
 use aeroarm_core::stops::StopMode;
-use nalgebra::SVector;
-
-/// A family's plant with its input and external loads held (zero-order hold): the system the
-/// integrator steps, for every family ([`HeldInput`] planar, `HeldInput3` 3-D). With a moving
-/// wall its derivative and guard take the wall where it is at the integrator's time `t`, so
-/// that onset and release are located on the moving wall.
-pub struct Held<'a, F: RunFamily, L: NormalForceLaw = ContactLaw> {
-    /// The plant (for a moving wall, its wall is replaced by the wall at each time `t`).
-    pub plant: &'a F::Plant<L>,
-    /// The held input.
-    pub input: F::Input,
-    /// Held external loads; `None` when the run has no disturbance model (the planar plant then
-    /// takes the normal-force-only fast path unless the wall has friction).
-    pub loads: Option<F::Loads>,
-    /// The plant's parameter-only solver data, built once per run
-    /// ([`aeroarm_core::family::Family::solver`]).
-    pub solver: F::Solver,
-    /// The wall's motion ([`Model::wall_motion`]); `None` for a fixed wall (the plant is then
-    /// evaluated as it is).
-    pub wall_motion: Option<&'a F::Motion>,
-}
 
 /// The planar [`Held`].
 pub type HeldInput<'a, L = ContactLaw> = Held<'a, Planar, L>;
@@ -63,18 +45,6 @@ impl WallMotion for SignalSpec {
     }
 }
 
-impl<'a, F: RunFamily, L: NormalForceLaw> Held<'a, F, L> {
-    /// The plant with `input` held, no external load and its wall fixed.
-    pub fn new(plant: &'a F::Plant<L>, input: F::Input) -> Self {
-        Self { plant, input, loads: None, solver: F::solver(plant), wall_motion: None }
-    }
-
-    /// The same system with the wall moving as `motion` says (`None`: fixed).
-    pub fn with_wall_motion(self, motion: Option<&'a F::Motion>) -> Self {
-        Self { wall_motion: motion, ..self }
-    }
-}
-
 /// `plant` with its wall where `motion` puts it at time `t` \[s\]: position x_bar(t) and velocity
 /// x_bar_dot(t) ([`Plant::with_wall_at`]); the plant as it is when `motion` is `None`.
 #[inline]
@@ -85,43 +55,6 @@ pub fn plant_at<L: NormalForceLaw>(plant: &Plant<L>, motion: Option<&dyn WallMot
             let (x_bar, x_bar_dot) = m.at(t);
             plant.with_wall_at(x_bar, x_bar_dot)
         }
-    }
-}
-
-impl<const N: usize, F, L> HybridSystem<N> for Held<'_, F, L>
-where
-    F: RunFamily<State = SVector<f64, N>>,
-    L: NormalForceLaw,
-{
-    type Mode = bool;
-    #[inline]
-    fn derivative(&self, t: f64, x: &F::State, in_contact: bool) -> F::State {
-        let (u, loads, solver) = (&self.input, self.loads.as_ref(), &self.solver);
-        match self.wall_motion {
-            None => F::derivative(self.plant, solver, x, u, in_contact, loads),
-            Some(_) => F::derivative(&F::plant_at(self.plant, self.wall_motion, t), solver, x, u, in_contact, loads),
-        }
-    }
-    #[inline]
-    fn guard(&self, t: f64, x: &F::State, in_contact: bool) -> f64 {
-        match self.wall_motion {
-            None => F::guard(self.plant, x, in_contact),
-            Some(_) => F::guard(&F::plant_at(self.plant, self.wall_motion, t), x, in_contact),
-        }
-    }
-    #[inline]
-    fn derivative_and_guard(&self, t: f64, x: &F::State, in_contact: bool) -> (F::State, f64) {
-        let (u, loads, solver) = (&self.input, self.loads.as_ref(), &self.solver);
-        match self.wall_motion {
-            None => F::derivative_and_guard(self.plant, solver, x, u, in_contact, loads),
-            Some(_) => {
-                F::derivative_and_guard(&F::plant_at(self.plant, self.wall_motion, t), solver, x, u, in_contact, loads)
-            }
-        }
-    }
-    #[inline]
-    fn switch(&self, _t: f64, x: &F::State, in_contact: bool) -> (bool, F::State) {
-        (!in_contact, *x)
     }
 }
 
@@ -569,43 +502,6 @@ pub struct RunReport<F: RunFamily = Planar> {
     pub t_end: f64,
 }
 
-/// How a run that did not reach its duration ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum StopKind {
-    /// The state became non-finite, the adaptive step collapsed, or contact chattered.
-    Diverged,
-    /// The UAV went below the ground plane (`limits.ground_y`).
-    Crashed,
-    /// The state left a configured envelope (tilt, joint strokes).
-    Limit,
-    /// The external peer driving the run in lockstep went away: its socket closed, it sent
-    /// nothing within the timeout, or it stopped reading (`aeroarm px4`, docs/px4.md).
-    Disconnected,
-}
-
-impl StopKind {
-    /// The status word written to summary.json.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            StopKind::Diverged => "diverged",
-            StopKind::Crashed => "crashed",
-            StopKind::Limit => "limit",
-            StopKind::Disconnected => "disconnected",
-        }
-    }
-}
-
-/// An early end of a run: what, when, why.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Stop {
-    /// What kind of stop.
-    pub kind: StopKind,
-    /// Simulated time of the stop \[s\].
-    pub t: f64,
-    /// A sentence naming the quantity, its value and the limit.
-    pub reason: String,
-}
-
 /// A run that could not be carried out at all (a physical stop is not an error: see [`Stop`]).
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
@@ -653,46 +549,6 @@ pub(crate) fn integration_stop(e: IntegrationError) -> Stop {
         | IntegrationError::Chatter { t, .. } => t,
     };
     Stop { kind: StopKind::Diverged, t, reason: e.to_string() }
-}
-
-/// The integrator of a run with its working state (the adaptive step of DP5 carries over between
-/// calls), dispatched over the shipped methods.
-#[derive(Clone, Copy, Debug)]
-pub enum Stepper {
-    /// Classic RK4 on the step grid.
-    Rk4(Rk4),
-    /// Dormand-Prince 5(4) with dense output.
-    Dp5(DormandPrince),
-}
-
-impl Stepper {
-    /// The integrator a scenario configures.
-    pub fn new(sim: &SimConfig, duration: f64) -> Self {
-        match sim.integrator {
-            IntegratorConfig::Rk4 => Stepper::Rk4(Rk4 { step: sim.step }),
-            IntegratorConfig::Dp5 { rtol, atol, max_step } => {
-                Stepper::Dp5(DormandPrince { rtol, atol, max_step, min_step: 1e-14 * duration.max(1.0), h: 0.0 })
-            }
-        }
-    }
-}
-
-impl Integrator for Stepper {
-    #[inline]
-    fn advance<const N: usize, S: HybridSystem<N>>(
-        &mut self,
-        sys: &S,
-        t0: f64,
-        t1: f64,
-        x: &mut nalgebra::SVector<f64, N>,
-        mode: &mut S::Mode,
-        on_switch: &mut dyn FnMut(Switch<S::Mode>),
-    ) -> Result<Stats, IntegrationError> {
-        match self {
-            Stepper::Rk4(i) => i.advance(sys, t0, t1, x, mode, on_switch),
-            Stepper::Dp5(i) => i.advance(sys, t0, t1, x, mode, on_switch),
-        }
-    }
 }
 
 /// Everything constant during a run of a plant of family `F` (MuJoCo's `mjModel`): the true

@@ -10,6 +10,10 @@ use aeroarm_core::contact::NormalForceLaw;
 use aeroarm_core::stops::{JointStops, StopMode};
 use nalgebra::SVector;
 
+// The stops' scenario keys are read with the rest of a scenario (`scenario::stop_keys`); their
+// public name stays here.
+pub use crate::scenario::stop_keys::StopKeys;
+
 /// A held-input system (`HybridSystem<N>` with the wall's mode) whose `J` prismatic joints can
 /// take extra generalized forces: what [`WithStops`] wraps.
 pub trait JointForced<const N: usize, const J: usize>: HybridSystem<N, Mode = bool> + Sized {
@@ -84,7 +88,7 @@ pub fn advance_with_stops<const N: usize, const J: usize, S: JointForced<N, J>, 
     r
 }
 
-impl<L: NormalForceLaw> JointForced<10, 2> for crate::runner::HeldInput<'_, L> {
+impl<L: NormalForceLaw> JointForced<10, 2> for crate::engine::Held<'_, aeroarm_core::family::Planar, L> {
     #[inline]
     fn joints(x: &aeroarm_core::planar::State) -> ([f64; 2], [f64; 2]) {
         use aeroarm_core::planar::idx;
@@ -99,85 +103,7 @@ impl<L: NormalForceLaw> JointForced<10, 2> for crate::runner::HeldInput<'_, L> {
     }
 }
 
-/// The stops' keys of a `[plant]` table (`joint_stops`, `stop_stiffness`, `stop_damping`,
-/// `stroke_<joint>` per joint), read by each family's loader.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct StopKeys<const J: usize> {
-    /// `joint_stops`: the strokes' ends are stops (default false: no stops).
-    pub joint_stops: bool,
-    /// `stop_stiffness` k [N/m] (default 1e4).
-    pub stop_stiffness: f64,
-    /// `stop_damping` b [N s/m] (default 50).
-    pub stop_damping: f64,
-    /// `stroke_<joint>` `[lo, hi]` \[m\] per joint (unset: no stops on that joint).
-    pub stroke: [Option<[f64; 2]>; J],
-}
-
-impl<const J: usize> Default for StopKeys<J> {
-    fn default() -> Self {
-        Self { joint_stops: false, stop_stiffness: 1e4, stop_damping: 50.0, stroke: [None; J] }
-    }
-}
-
-impl<const J: usize> StopKeys<J> {
-    /// Whether `key` is one of these keys for joints named `joints`.
-    pub fn has(key: &str, joints: &[&str; J]) -> bool {
-        matches!(key, "joint_stops" | "stop_stiffness" | "stop_damping")
-            || key.strip_prefix("stroke_").is_some_and(|j| joints.contains(&j))
-    }
-
-    /// Read `key`'s value (one of [`StopKeys::has`]).
-    pub fn read<'de, A: serde::de::MapAccess<'de>>(
-        &mut self,
-        key: &str,
-        map: &mut A,
-        joints: &[&str; J],
-    ) -> Result<(), A::Error> {
-        match key {
-            "joint_stops" => self.joint_stops = map.next_value()?,
-            "stop_stiffness" => self.stop_stiffness = map.next_value()?,
-            "stop_damping" => self.stop_damping = map.next_value()?,
-            _ => {
-                let j = joints.iter().position(|n| Some(*n) == key.strip_prefix("stroke_")).expect("a stroke key");
-                self.stroke[j] = Some(map.next_value()?);
-            }
-        }
-        Ok(())
-    }
-
-    /// Every problem of the keys (`prefix` is the table, e.g. `plant`).
-    pub(crate) fn validate(&self, v: &mut crate::scenario::Validator, prefix: &str, joints: &[&str; J]) {
-        for (j, r) in self.stroke.iter().enumerate() {
-            if let Some(r) = r {
-                let key = format!("{prefix}.stroke_{}", joints[j]);
-                v.range(&key, *r);
-                if r[0] == r[1] {
-                    v.fail(&key, format!("[{}, {}]", r[0], r[1]), "a stroke [lo, hi] with lo < hi [m]");
-                }
-            }
-        }
-        if !self.joint_stops {
-            return;
-        }
-        v.positive(&format!("{prefix}.stop_stiffness"), self.stop_stiffness);
-        v.non_negative(&format!("{prefix}.stop_damping"), self.stop_damping);
-        if self.stroke.iter().all(Option::is_none) {
-            let keys: Vec<String> = joints.iter().map(|j| format!("stroke_{j}")).collect();
-            v.fail(
-                &format!("{prefix}.joint_stops"),
-                true,
-                &format!("a stroke to stop at: set at least one of {} = [lo, hi] [m]", keys.join(", ")),
-            );
-        }
-    }
-
-    /// The stops these keys configure (`None` unless `joint_stops`).
-    pub fn stops(&self) -> Option<JointStops<J>> {
-        self.joint_stops.then(|| JointStops::kelvin_voigt(self.stroke, self.stop_stiffness, self.stop_damping))
-    }
-}
-
-impl<L: NormalForceLaw> JointForced<19, 3> for crate::spatial::runner::HeldInput3<'_, L> {
+impl<L: NormalForceLaw> JointForced<19, 3> for crate::engine::Held<'_, aeroarm_core::family::Spatial, L> {
     #[inline]
     fn joints(x: &aeroarm_core::spatial::State3) -> ([f64; 3], [f64; 3]) {
         use aeroarm_core::spatial::idx3::{JOINTS, JOINT_RATES};
@@ -196,7 +122,7 @@ impl<L: NormalForceLaw> JointForced<19, 3> for crate::spatial::runner::HeldInput
 /// The multirotor's joints: revolute (the stop's `k` in N m/rad, its force a torque) or prismatic
 /// (N/m), every actuated joint (the unused ones carry no stroke).
 impl<L: NormalForceLaw> JointForced<{ aeroarm_core::multirotor::idx::N }, { aeroarm_core::multirotor::MAX_JOINTS }>
-    for crate::runner::Held<'_, aeroarm_core::family::Multirotor, L>
+    for crate::engine::Held<'_, aeroarm_core::family::Multirotor, L>
 {
     #[inline]
     fn joints(x: &aeroarm_core::multirotor::StateMr) -> ([f64; 8], [f64; 8]) {

@@ -27,6 +27,7 @@ mod family;
 mod keyed;
 mod realism_sections;
 mod signal;
+pub(crate) mod stop_keys;
 pub(crate) mod strict;
 mod table;
 mod validate;
@@ -126,7 +127,7 @@ pub struct PlantModel {
     /// `plant.model`: "full" (default) or "reduced".
     pub model: ModelKind,
     /// `joint_stops`, `stop_stiffness`, `stop_damping`, `stroke_d_m`, `stroke_d_e` (extension).
-    pub stops: crate::stops::StopKeys<2>,
+    pub stops: stop_keys::StopKeys<2>,
 }
 
 impl ExtraKeys for PlantModel {
