@@ -50,6 +50,19 @@ pub trait ContactTally {
     fn tally(&mut self) -> (&mut u64, &mut u64, &mut Option<f64>, &mut f64);
 }
 
+/// A family's metrics as a run starts and closes them, with the monitor's counters `Mon`: what
+/// [`RunFamily::initial_metrics`] and [`RunFamily::finish`] call by default.
+/// `runner::CommonMetrics<M>` is one (with `runner::SaturationCounts<M>`), and so is every
+/// metrics type that holds one and reads through to it (`DerefMut`), as the shipped families'
+/// `Metrics`, `Metrics3` and `MetricsMr` do.
+pub trait MonitoredMetrics<Mon>: Sized {
+    /// The metrics at the start of a run: Prop. 1's bound \[N\], the `after` window \[s\], the
+    /// first contact.
+    fn start(prop1_force_bound: f64, after: f64, first_contact_t: Option<f64>) -> Self;
+    /// Close them at the end of a run of `samples` control samples, step `h` \[s\].
+    fn finish(&mut self, mon: &Mon, samples: u64, h: f64);
+}
+
 /// What one control sample gives the monitor: its time, how many grid steps it is held, the
 /// step, the true state, the contact mode, the true contact force and the current contact's
 /// onset.
@@ -103,7 +116,7 @@ pub trait RunFamily: Family<State: Integrated, Output: Copy + Default, Measureme
     /// The envelope (`[limits]`).
     type Envelope: Clone + core::fmt::Debug;
     /// The run's metrics.
-    type Metrics: ContactTally + Clone + core::fmt::Debug + Default + PartialEq;
+    type Metrics: ContactTally + Clone + core::fmt::Debug + Default + PartialEq + MonitoredMetrics<Self::Monitor>;
     /// The monitor's private counters (saturation per input).
     type Monitor: Clone + core::fmt::Debug + Default;
     /// One output row.
@@ -132,8 +145,10 @@ pub trait RunFamily: Family<State: Integrated, Output: Copy + Default, Measureme
     /// Whether a state at `t` \[s\] has left the envelope, and how.
     fn envelope_violation(envelope: &Self::Envelope, x: &Self::State, t: f64) -> Option<Stop>;
     /// The metrics at the start of a run: Prop. 1's bound \[N\], the `after` window \[s\], the
-    /// first contact (0 when the run starts in contact).
-    fn initial_metrics(prop1_force_bound: f64, after: f64, first_contact_t: Option<f64>) -> Self::Metrics;
+    /// first contact (0 when the run starts in contact). Default: [`MonitoredMetrics::start`].
+    fn initial_metrics(prop1_force_bound: f64, after: f64, first_contact_t: Option<f64>) -> Self::Metrics {
+        Self::Metrics::start(prop1_force_bound, after, first_contact_t)
+    }
     /// The monitor at one control sample, with its reference, the clamped control output and
     /// the applied input.
     fn monitor(
@@ -145,7 +160,10 @@ pub trait RunFamily: Family<State: Integrated, Output: Copy + Default, Measureme
         u: &Self::Input,
     );
     /// Close the family's metrics at the end of a run of `samples` control samples, step `h`.
-    fn finish(mon: &Self::Monitor, m: &mut Self::Metrics, samples: u64, h: f64);
+    /// Default: [`MonitoredMetrics::finish`].
+    fn finish(mon: &Self::Monitor, m: &mut Self::Metrics, samples: u64, h: f64) {
+        m.finish(mon, samples, h);
+    }
     /// The output row at `at.t`, from the plant with its wall there and the references.
     fn row<L: NormalForceLaw>(plant: &Self::Plant<L>, signal: &Self::Signal, at: &RowAt<'_, Self>) -> Self::Row;
     /// Which joints of state `x` are against one of `stops` (a run's stop mode at its start).

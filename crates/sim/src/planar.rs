@@ -5,8 +5,8 @@
 use crate::engine::{ContactTally, RowAt, RunFamily, SampleAt};
 use crate::integrate::{IntegrationError, Integrator, Stats, Switch};
 use crate::runner::{
-    envelope_violation, plant_at, CommonMetrics, HeldInput, Metrics, Observed, PaperCase, Row, SaturationCounts,
-    Stepper, Stop, WallMotion,
+    envelope_violation, plant_at, HeldInput, Metrics, Observed, PaperCase, Row, SaturationCounts, Stepper, Stop,
+    WallMotion,
 };
 use aeroarm_core::contact::NormalForceLaw;
 use aeroarm_core::control::{ControlOutput, Measurement};
@@ -78,9 +78,6 @@ impl RunFamily for Planar {
     fn envelope_violation(envelope: &crate::scenario::Limits, x: &State, t: f64) -> Option<Stop> {
         envelope_violation(envelope, x, t)
     }
-    fn initial_metrics(prop1_force_bound: f64, after: f64, first_contact_t: Option<f64>) -> Metrics {
-        Metrics { common: CommonMetrics::start(prop1_force_bound, after, first_contact_t), ..Metrics::default() }
-    }
     #[inline]
     fn monitor(
         mon: &mut SaturationCounts<4>,
@@ -102,9 +99,6 @@ impl RunFamily for Planar {
         };
         m.common.observe(mon, s, r.f_c.value, &observed);
         planar_part(m, s.t, x, c, u);
-    }
-    fn finish(mon: &SaturationCounts<4>, m: &mut Metrics, samples: u64, h: f64) {
-        m.common.finish(mon, samples, h);
     }
     #[inline]
     fn row<L: NormalForceLaw>(plant: &Plant<L>, signal: &Self::Signal, at: &RowAt<'_, Self>) -> Row {

@@ -6,7 +6,7 @@
 //! the input is held; the contact force is part of the plant and acts continuously, with contact
 //! onset and release located inside steps by the integrator.
 
-use crate::engine::{ContactTally, RowAt, RunFamily, SampleAt};
+use crate::engine::{ContactTally, MonitoredMetrics, RowAt, RunFamily, SampleAt};
 // The held-input system, the stepper and a run's stop are the engine's (the runner's public
 // names, where they were before).
 pub use crate::engine::{Held, Stepper, Stop, StopKind};
@@ -386,6 +386,35 @@ impl<const M: usize> CommonMetrics<M> {
     /// bound does not apply ([`Self::prop1_applies`]): ask that first.
     pub fn prop1_bound_held(&self) -> bool {
         self.max_arm_force_commanded <= self.prop1_force_bound * (1.0 + 1e-12)
+    }
+}
+
+impl<const M: usize> MonitoredMetrics<SaturationCounts<M>> for CommonMetrics<M> {
+    #[inline]
+    fn start(prop1_force_bound: f64, after: f64, first_contact_t: Option<f64>) -> Self {
+        CommonMetrics::start(prop1_force_bound, after, first_contact_t)
+    }
+    #[inline]
+    fn finish(&mut self, mon: &SaturationCounts<M>, samples: u64, h: f64) {
+        CommonMetrics::finish(self, mon, samples, h);
+    }
+}
+
+/// A family's metrics that hold the common ones and read through to them (`Metrics`,
+/// `Metrics3`, `MetricsMr`): the family's own part starts at its default.
+impl<T, const M: usize> MonitoredMetrics<SaturationCounts<M>> for T
+where
+    T: Default + core::ops::DerefMut<Target = CommonMetrics<M>>,
+{
+    #[inline]
+    fn start(prop1_force_bound: f64, after: f64, first_contact_t: Option<f64>) -> Self {
+        let mut m = T::default();
+        *m = CommonMetrics::start(prop1_force_bound, after, first_contact_t);
+        m
+    }
+    #[inline]
+    fn finish(&mut self, mon: &SaturationCounts<M>, samples: u64, h: f64) {
+        (**self).finish(mon, samples, h);
     }
 }
 

@@ -255,9 +255,6 @@ impl RunFamily for Multirotor {
     fn envelope_violation(envelope: &Limits3, x: &StateMr, t: f64) -> Option<Stop> {
         envelope_violation_mr(envelope, x, t)
     }
-    fn initial_metrics(prop1_force_bound: f64, after: f64, first_contact_t: Option<f64>) -> MetricsMr {
-        MetricsMr { common: CommonMetrics::start(prop1_force_bound, after, first_contact_t), ..MetricsMr::default() }
-    }
     #[inline]
     fn monitor(
         mon: &mut SaturationCounts<INPUTS>,
@@ -286,9 +283,6 @@ impl RunFamily for Multirotor {
         };
         m.common.observe(mon, s, r.f_c.value, &observed);
         multirotor_part(m, s, r, c);
-    }
-    fn finish(mon: &SaturationCounts<INPUTS>, m: &mut MetricsMr, samples: u64, h: f64) {
-        m.common.finish(mon, samples, h);
     }
     fn row<L: NormalForceLaw>(plant: &PlantMr<L>, signal: &Self::Signal, at: &RowAt<'_, Self>) -> RowMr {
         let x = at.state;

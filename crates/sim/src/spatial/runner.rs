@@ -425,9 +425,6 @@ impl RunFamily for Spatial {
     fn envelope_violation(envelope: &Limits3, x: &State3, t: f64) -> Option<Stop> {
         envelope_violation3(envelope, x, t)
     }
-    fn initial_metrics(prop1_force_bound: f64, after: f64, first_contact_t: Option<f64>) -> Metrics3 {
-        Metrics3 { common: CommonMetrics::start(prop1_force_bound, after, first_contact_t), ..Metrics3::default() }
-    }
     #[inline]
     fn monitor(
         mon: &mut SaturationCounts<7>,
@@ -451,9 +448,6 @@ impl RunFamily for Spatial {
         };
         m.common.observe(mon, s, r.f_c.value, &observed);
         spatial_part(m, s, r, c, u);
-    }
-    fn finish(mon: &SaturationCounts<7>, m: &mut Metrics3, samples: u64, h: f64) {
-        m.common.finish(mon, samples, h);
     }
     fn row<L: NormalForceLaw>(plant: &Plant3<L>, signal: &Self::Signal, at: &RowAt<'_, Self>) -> Row3 {
         let (q, qd) = q_of(&at.measured.state);
