@@ -13,7 +13,7 @@
 //! `cargo run --release -p aeroarm-examples --example toy_family -- --out DIR [--force]`
 use aeroarm_core::contact::{ContactLaw, ContactState, Friction, NormalForceLaw, Wall};
 use aeroarm_core::control::Controller;
-use aeroarm_core::family::{Command, Family, Reading, Space};
+use aeroarm_core::family::{Command, Family, ForceSetPoint, Reading, Space};
 use aeroarm_core::params::Range;
 use aeroarm_io::outdir::{check_dir, prepare_dir, write_marker, Kind};
 use aeroarm_io::summary::{RunFacts, Summary};
@@ -51,6 +51,11 @@ struct Reference {
     f_c: f64, // set point f* [N]
 }
 type Output = Command<Input, [bool; 1]>; // commanded, applied (clamped), which inputs were clamped
+impl ForceSetPoint for Reference {
+    fn force_set_point(&self) -> f64 {
+        self.f_c
+    }
+}
 
 impl Space for Toy {
     type Measurement = Measurement;
@@ -72,21 +77,6 @@ impl Family for Toy {
     type Solver = ();
     fn input_range(limits: &Range, _i: usize) -> Range {
         *limits
-    }
-    fn measurement(x: &State, f_c: f64) -> Measurement {
-        Reading { state: *x, contact_force: f_c }
-    }
-    fn measured_state(m: &Measurement) -> &State {
-        &m.state
-    }
-    fn force_set_point(r: &Reference) -> f64 {
-        r.f_c
-    }
-    fn applied(out: &Output) -> Input {
-        out.input
-    }
-    fn clamp_output(out: &mut Output, limits: &Range) {
-        (out.input, out.saturated) = Self::clamp(limits, &out.commanded);
     }
     fn params<L: NormalForceLaw>(plant: &Plant<L>) -> &Params {
         &plant.params
@@ -169,9 +159,6 @@ impl RunFamily for Toy {
         let reason = || format!("x = {:.6} m outside the stroke |x| <= {stroke} m", x[0]);
         (x[0].abs() > *stroke).then(|| Stop { kind: StopKind::Limit, t, reason: reason() })
     }
-    fn initial_metrics(bound: f64, after: f64, first: Option<f64>) -> CommonMetrics<1> {
-        CommonMetrics::start(bound, after, first)
-    }
     fn monitor(
         mon: &mut SaturationCounts<1>,
         m: &mut CommonMetrics<1>,
@@ -182,9 +169,6 @@ impl RunFamily for Toy {
     ) {
         // a force task: no position reference, no arm
         m.observe(mon, s, r.f_c, &Observed { saturated: &c.saturated, ..Observed::default() });
-    }
-    fn finish(mon: &SaturationCounts<1>, m: &mut CommonMetrics<1>, samples: u64, h: f64) {
-        m.finish(mon, samples, h);
     }
     fn row<L: NormalForceLaw>(p: &Plant<L>, r: &Reference, at: &RowAt<'_, Self>) -> Row {
         let (t, x, u, f_m, contact) =

@@ -140,24 +140,10 @@ pub enum ControllerKind {
     ObserverForce(crate::interaction::ObserverForceGains),
 }
 
-/// What a controller reads at a control sample.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Measurement {
-    /// The state `[q, q_dot]` as the sensors report it (the true state when no sensor model is
-    /// configured).
-    pub state: State,
-    /// The force/torque sensor's reading of the contact force along the wall normal, f_c \[N\]
-    /// (positive when the wall pushes the end effector; the true f_c at the sample when no force
-    /// sensor model is configured: an ideal sensor). Laws without a force sensor ignore it.
-    pub contact_force: f64,
-}
-
-impl Measurement {
-    /// A measurement of `state` with a contact-force reading `contact_force` \[N\].
-    pub fn new(state: State, contact_force: f64) -> Self {
-        Self { state, contact_force }
-    }
-}
+/// What a controller reads at a control sample: the state `[q, q_dot]` as the sensors report it
+/// and the force sensor's reading f_c \[N\] (the one measurement shape of every family,
+/// [`crate::family::Reading`]; `Measurement::new(state, f_c)` as before).
+pub type Measurement = crate::family::Reading<State>;
 
 /// What a law estimates or stores internally, recorded as trajectory columns (`f_c_est`,
 /// `k_est`, `tank_energy`, `d_e_cmd`); NaN where the law has no such quantity.
@@ -549,6 +535,8 @@ impl ShippedController {
         lhs - Vector2::new(out.v_c[0], out.v_c[1])
     }
 }
+
+crate::commanded_output!(ControlOutput, Input, [bool; 4]);
 
 fn clamp_all(lim: &ActuatorLimits, u: &Input) -> (Input, [bool; 4]) {
     let (t, a) = lim.thrust.clamp(u.thrust);

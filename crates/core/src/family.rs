@@ -54,14 +54,90 @@ impl<const M: usize> InputValues for [f64; M] {
     }
 }
 
-/// A measurement that is the (measured) state and the force sensor's reading: the shape every
-/// shipped family's measurement has, ready for a new family's [`Space::Measurement`].
+/// What a controller reads at a control sample: the (measured) state and the force sensor's
+/// reading. Every shipped family's measurement is one (`control::Measurement`,
+/// `spatial::Measurement3`, `multirotor::MeasurementMr` are `Reading<State>`, `Reading<State3>`,
+/// `Reading<StateMr>`), ready for a new family's [`Space::Measurement`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Reading<S> {
-    /// The state as measured.
+    /// The state as the sensors report it (the true state when no sensor model is configured).
     pub state: S,
-    /// The force sensor's reading of f_c \[N\].
+    /// The force/torque sensor's reading of the contact force along the wall normal, f_c \[N\]
+    /// (positive when the wall pushes the end effector; the true f_c at the sample when no force
+    /// sensor model is configured: an ideal sensor). Laws without a force sensor ignore it.
     pub contact_force: f64,
+}
+
+impl<S> Reading<S> {
+    /// A measurement of `state` with a contact-force reading `contact_force` \[N\].
+    #[inline]
+    pub const fn new(state: S, contact_force: f64) -> Self {
+        Self { state, contact_force }
+    }
+}
+
+/// A measurement built from the state and the force reading, and the state it carries: what
+/// [`Family::measurement`]'s and [`Family::measured_state`]'s defaults use. Implemented by
+/// [`Reading`].
+pub trait Measured<S> {
+    /// The measurement of `state` with the force reading `contact_force` \[N\].
+    fn of(state: S, contact_force: f64) -> Self;
+    /// The state it carries.
+    fn state(&self) -> &S;
+}
+
+impl<S> Measured<S> for Reading<S> {
+    #[inline]
+    fn of(state: S, contact_force: f64) -> Self {
+        Self::new(state, contact_force)
+    }
+    #[inline]
+    fn state(&self) -> &S {
+        &self.state
+    }
+}
+
+/// A reference sample with a contact-force set point: what [`Family::force_set_point`]'s
+/// default reads.
+pub trait ForceSetPoint {
+    /// The force set point f_c* \[N\] (0 without one).
+    fn force_set_point(&self) -> f64;
+}
+
+/// A control output made of the commanded input, the applied (clamped) one and which inputs
+/// were clamped: what [`Family::applied`]'s and [`Family::clamp_output`]'s defaults read and
+/// write. Implemented by [`Command`] and, through [`commanded_output!`](crate::commanded_output),
+/// by every shipped family's output.
+pub trait Commanded<I, Flags> {
+    /// The input commanded before clamping.
+    fn commanded(&self) -> &I;
+    /// The input applied.
+    fn applied(&self) -> I;
+    /// Set the applied input and the clamped flags.
+    fn set_applied(&mut self, input: I, saturated: Flags);
+}
+
+/// [`Commanded`] for an output struct with the fields `commanded`, `input` (both of input type
+/// `$input`) and `saturated` (`$flags`): `commanded_output!(MyOutput, [f64; 2], [bool; 2]);`.
+#[macro_export]
+macro_rules! commanded_output {
+    ($ty:ty, $input:ty, $flags:ty) => {
+        impl $crate::family::Commanded<$input, $flags> for $ty {
+            #[inline]
+            fn commanded(&self) -> &$input {
+                &self.commanded
+            }
+            #[inline]
+            fn applied(&self) -> $input {
+                self.input
+            }
+            #[inline]
+            fn set_applied(&mut self, input: $input, saturated: $flags) {
+                self.input = input;
+                self.saturated = saturated;
+            }
+        }
+    };
 }
 
 /// A control output that is the commanded input, the applied (clamped) one and which inputs
@@ -81,6 +157,22 @@ impl<I: Copy, Flags: Default> Command<I, Flags> {
     /// The output commanding `u` (applied as it is until the runner clamps it).
     pub fn new(u: I) -> Self {
         Self { commanded: u, input: u, saturated: Flags::default() }
+    }
+}
+
+impl<I: Copy, Flags> Commanded<I, Flags> for Command<I, Flags> {
+    #[inline]
+    fn commanded(&self) -> &I {
+        &self.commanded
+    }
+    #[inline]
+    fn applied(&self) -> I {
+        self.input
+    }
+    #[inline]
+    fn set_applied(&mut self, input: I, saturated: Flags) {
+        self.input = input;
+        self.saturated = saturated;
     }
 }
 
@@ -144,7 +236,18 @@ impl ContactFrame {
 /// The dimensions are associated types (`State`, `Input`, `InputFlags` are fixed-size vectors
 /// and arrays), so a family is compiled per family without boxing; names are listed once here
 /// (`STATE_NAMES`, `INPUT_NAMES`) for every front end.
-pub trait Family: Space + Copy + Default + core::fmt::Debug + Send + Sync + 'static {
+pub trait Family:
+    Space<
+        Measurement: Measured<Self::State>,
+        Reference: ForceSetPoint,
+        Output: Commanded<Self::Input, Self::InputFlags>,
+    > + Copy
+    + Default
+    + core::fmt::Debug
+    + Send
+    + Sync
+    + 'static
+{
     /// The family's name as `[plant] model`-level text and in messages (`"planar"`, `"3d"`).
     const NAME: &'static str;
     /// Names of the integrated state's entries, in order (one per entry of `State`).
@@ -194,15 +297,34 @@ pub trait Family: Space + Copy + Default + core::fmt::Debug + Send + Sync + 'sta
     }
 
     /// What an ideal sensor reports: the state and the contact-force reading f_c \[N\].
-    fn measurement(state: &Self::State, contact_force: f64) -> Self::Measurement;
-    /// The state a measurement carries.
-    fn measured_state(m: &Self::Measurement) -> &Self::State;
-    /// The force set point f_c* \[N\] of a reference sample (0 without one).
-    fn force_set_point(r: &Self::Reference) -> f64;
-    /// The applied (clamped) input of a control output.
-    fn applied(out: &Self::Output) -> Self::Input;
+    /// Default: [`Measured::of`].
+    #[inline]
+    fn measurement(state: &Self::State, contact_force: f64) -> Self::Measurement {
+        Self::Measurement::of(*state, contact_force)
+    }
+    /// The state a measurement carries. Default: [`Measured::state`].
+    #[inline]
+    fn measured_state(m: &Self::Measurement) -> &Self::State {
+        m.state()
+    }
+    /// The force set point f_c* \[N\] of a reference sample (0 without one). Default:
+    /// [`ForceSetPoint::force_set_point`].
+    #[inline]
+    fn force_set_point(r: &Self::Reference) -> f64 {
+        r.force_set_point()
+    }
+    /// The applied (clamped) input of a control output. Default: [`Commanded::applied`].
+    #[inline]
+    fn applied(out: &Self::Output) -> Self::Input {
+        out.applied()
+    }
     /// Clamp a control output's command to `limits` (its applied input and flags recomputed).
-    fn clamp_output(out: &mut Self::Output, limits: &Self::Limits);
+    /// Default: the commanded input through [`Family::clamp`].
+    #[inline]
+    fn clamp_output(out: &mut Self::Output, limits: &Self::Limits) {
+        let (input, saturated) = Self::clamp(limits, out.commanded());
+        out.set_applied(input, saturated);
+    }
 
     /// The plant's parameters.
     fn params<L: NormalForceLaw>(plant: &Self::Plant<L>) -> &Self::Params;

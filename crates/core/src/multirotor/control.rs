@@ -51,14 +51,9 @@ use crate::reference::Sample;
 use crate::spatial::rotation::hat;
 use nalgebra::{Matrix3, Vector3, Vector6};
 
-/// What a multirotor controller reads: the state and the contact-force reading f_c \[N\].
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct MeasurementMr {
-    /// The measured state.
-    pub state: StateMr,
-    /// The force sensor's reading \[N\].
-    pub contact_force: f64,
-}
+/// What a multirotor controller reads: the state and the contact-force reading f_c \[N\]
+/// ([`crate::family::Reading`], the one measurement shape).
+pub type MeasurementMr = crate::family::Reading<StateMr>;
 
 /// The reference sample: base position and heading, the joints, the force set point.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -109,6 +104,15 @@ impl OutputMr {
             self.input[i] = v;
             self.saturated[i] = s;
         }
+    }
+}
+
+crate::commanded_output!(OutputMr, InputMr, [bool; INPUTS]);
+
+impl crate::family::ForceSetPoint for ReferenceMr {
+    #[inline]
+    fn force_set_point(&self) -> f64 {
+        self.f_c.value
     }
 }
 

@@ -1,7 +1,6 @@
 //! The multirotor family's [`Family`] implementation (its [`crate::family::Space`] is in
 //! [`super::control`]). The siblings are [`crate::planar`] and [`crate::spatial`].
 
-use super::control::{MeasurementMr, OutputMr, ReferenceMr};
 use super::model::{LimitsMr, ParamsMr, PlantMr};
 use super::{InputMr, LoadsMr, StateMr, INPUTS};
 use crate::contact::{ContactState, NormalForceLaw};
@@ -46,26 +45,6 @@ impl Family for Multirotor {
     #[inline]
     fn input_range(limits: &LimitsMr, i: usize) -> Range {
         limits.ranges[i]
-    }
-    #[inline]
-    fn measurement(state: &StateMr, contact_force: f64) -> MeasurementMr {
-        MeasurementMr { state: *state, contact_force }
-    }
-    #[inline]
-    fn measured_state(m: &MeasurementMr) -> &StateMr {
-        &m.state
-    }
-    #[inline]
-    fn force_set_point(r: &ReferenceMr) -> f64 {
-        r.f_c.value
-    }
-    #[inline]
-    fn applied(out: &OutputMr) -> InputMr {
-        out.input
-    }
-    #[inline]
-    fn clamp_output(out: &mut OutputMr, limits: &LimitsMr) {
-        out.clamp_to(limits);
     }
     #[inline]
     fn params<L: NormalForceLaw>(plant: &PlantMr<L>) -> &ParamsMr {

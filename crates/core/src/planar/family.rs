@@ -45,26 +45,6 @@ impl Family for Planar {
         [limits.thrust, limits.flap, limits.f_m, limits.f_e][i]
     }
     #[inline]
-    fn measurement(state: &State, contact_force: f64) -> Measurement {
-        Measurement::new(*state, contact_force)
-    }
-    #[inline]
-    fn measured_state(m: &Measurement) -> &State {
-        &m.state
-    }
-    #[inline]
-    fn force_set_point(r: &ReferenceSample) -> f64 {
-        r.f_c.value
-    }
-    #[inline]
-    fn applied(out: &ControlOutput) -> Input {
-        out.input
-    }
-    #[inline]
-    fn clamp_output(out: &mut ControlOutput, limits: &ActuatorLimits) {
-        out.clamp_to(limits);
-    }
-    #[inline]
     fn params<L: NormalForceLaw>(plant: &Plant<L>) -> &PlantParams {
         &plant.params
     }

@@ -35,15 +35,9 @@ use crate::params::Range;
 use crate::reference::Sample;
 use nalgebra::{UnitQuaternion, Vector3};
 
-/// What a 3-D controller reads at a control sample.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Measurement3 {
-    /// The state as the sensors report it (the true state without a sensor model).
-    pub state: State3,
-    /// The force sensor's reading of the normal contact force f_c \[N\] (the true f_c without a
-    /// force-sensor model).
-    pub contact_force: f64,
-}
+/// What a 3-D controller reads at a control sample: the state as the sensors report it and the
+/// force sensor's reading f_c \[N\] ([`crate::family::Reading`], the one measurement shape).
+pub type Measurement3 = crate::family::Reading<State3>;
 
 /// The 3-D reference at one instant (values and time derivatives): position, heading yaw*, the
 /// three joints and the force set point.
@@ -121,10 +115,12 @@ impl ControlOutput3 {
     }
 }
 
-impl Measurement3 {
-    /// A measurement of `state` with a contact-force reading `contact_force` \[N\].
-    pub fn new(state: State3, contact_force: f64) -> Self {
-        Self { state, contact_force }
+crate::commanded_output!(ControlOutput3, Input3, [bool; 7]);
+
+impl crate::family::ForceSetPoint for ReferenceSample3 {
+    #[inline]
+    fn force_set_point(&self) -> f64 {
+        self.f_c.value
     }
 }
 

@@ -46,26 +46,6 @@ impl Family for Spatial {
         limits.range(i)
     }
     #[inline]
-    fn measurement(state: &State3, contact_force: f64) -> Measurement3 {
-        Measurement3::new(*state, contact_force)
-    }
-    #[inline]
-    fn measured_state(m: &Measurement3) -> &State3 {
-        &m.state
-    }
-    #[inline]
-    fn force_set_point(r: &ReferenceSample3) -> f64 {
-        r.f_c.value
-    }
-    #[inline]
-    fn applied(out: &ControlOutput3) -> Input3 {
-        out.input
-    }
-    #[inline]
-    fn clamp_output(out: &mut ControlOutput3, limits: &ActuatorLimits3) {
-        out.clamp_to(limits);
-    }
-    #[inline]
     fn params<L: NormalForceLaw>(plant: &Plant3<L>) -> &Params3 {
         &plant.params
     }
