@@ -418,7 +418,7 @@ fn run_scenario<S: run::RunScenario>(
     outputs: Outputs,
     force: bool,
 ) -> Result<(), CliError> {
-    for w in scn.warnings() {
+    for w in scn.facts().warnings {
         eprintln!("warning: {}: {w}", path.display());
     }
     prepare(out, output::Kind::Run, force)?;

@@ -13,6 +13,35 @@ use aeroarm_sim::scenario::Scenario;
 use aeroarm_sim::spatial::{Row3, Scenario3};
 use std::path::Path;
 
+/// What `aeroarm run` reads of every family's scenario alike: the scenario types hold these
+/// under the same names (`name`, `duration`, `sim.steps`, `warnings`, `output.mcap`), gathered
+/// once by [`run_facts!`].
+pub(crate) struct Facts<'a> {
+    /// The scenario's name.
+    pub name: &'a str,
+    /// Duration \[s\].
+    pub duration: f64,
+    /// Grid steps.
+    pub steps: u64,
+    /// Things that are allowed but probably not meant.
+    pub warnings: &'a [String],
+    /// `[output] mcap` of the file (`--mcap` also asks for trajectory.mcap).
+    pub mcap: bool,
+}
+
+/// The [`Facts`] of a scenario of any shipped family.
+macro_rules! run_facts {
+    ($scn:expr) => {
+        Facts {
+            name: &$scn.name,
+            duration: $scn.duration,
+            steps: $scn.sim.steps,
+            warnings: &$scn.warnings,
+            mcap: $scn.output.mcap,
+        }
+    };
+}
+
 /// What `aeroarm run` needs of a family's scenario beyond the runner.
 pub(crate) trait RunScenario {
     /// The plant family.
@@ -26,16 +55,12 @@ pub(crate) trait RunScenario {
     }
     /// What is kept in memory while the rows stream, for the pictures.
     type Keep: Recorder<Self::Row>;
-    /// The scenario's name.
-    fn name(&self) -> &str;
-    /// The name as the lines on stderr give it (a 3-D run says so).
-    fn label(&self) -> String;
-    /// Duration \[s\] and grid steps.
-    fn span(&self) -> (f64, u64);
-    /// Things that are allowed but probably not meant.
-    fn warnings(&self) -> &[String];
-    /// `[output] mcap` of the file (`--mcap` also asks for trajectory.mcap).
-    fn mcap(&self) -> bool;
+    /// The facts every family's scenario holds alike ([`Facts`], [`run_facts!`]).
+    fn facts(&self) -> Facts<'_>;
+    /// The name as the lines on stderr give it (a 3-D run says so). Default: the name.
+    fn label(&self) -> String {
+        self.facts().name.to_string()
+    }
     /// What trajectory.mcap's messages need besides the rows (the arm's mount, the tree).
     fn mcap_layout(&self) -> <Self::Row as Ros2Family>::Layout;
     /// The keeper of the rows the pictures `outputs` asks for need.
@@ -84,13 +109,14 @@ pub(crate) fn run_into_with<S: RunScenario>(
 ) -> Result<(), CliError> {
     // The rows stream to trajectory.csv; what the pictures draw is kept in memory too where the
     // family draws from memory (bounded: aeroarm_io::MAX_MEMORY_ROWS), so nothing re-reads it.
-    let mcap = output::mcap_recorder(out, outputs.mcap || scn.mcap(), || scn.mcap_layout())?;
+    let facts = scn.facts();
+    let mcap = output::mcap_recorder(out, outputs.mcap || facts.mcap, || scn.mcap_layout())?;
     let mut rec = match output::CsvRecorder::<S::Row>::create_with_columns(out, scn.table()) {
         Ok(csv) => aeroarm_io::Tee(aeroarm_io::Tee(csv, S::keep(outputs)), mcap),
         Err(e) => return Err(CliError::Io(format!("cannot write into {}: {e}", out.display()))),
     };
-    let (duration, steps) = scn.span();
-    let (result, wall_time) = crate::with_progress(scn.name(), steps, quiet, |on_progress| {
+    let (name, duration, steps) = (facts.name, facts.duration, facts.steps);
+    let (result, wall_time) = crate::with_progress(name, steps, quiet, |on_progress| {
         simulate(&mut interrupt::Interruptible(&mut rec), on_progress)
     });
     let report = match result {
@@ -98,7 +124,7 @@ pub(crate) fn run_into_with<S: RunScenario>(
         Err(e) => {
             // The rows so far stay under their partial name; no summary: nothing looks complete.
             drop(rec);
-            return Err(crate::run_failed(scn.name(), out, e));
+            return Err(crate::run_failed(name, out, e));
         }
     };
     // Trajectory first, then summary.json (the mark of a finished result), then the page and the
@@ -109,7 +135,7 @@ pub(crate) fn run_into_with<S: RunScenario>(
     if let Err(e) = csv.finish().and_then(|_| output::finish_mcap(mcap)).and_then(|_| summary.write(out)) {
         return Err(CliError::Io(format!("writing results into {} failed: {e}", out.display())));
     }
-    if !crate::report_events_and_stop(scn.name(), out, &summary, report.stop.as_ref()) && !quiet {
+    if !crate::report_events_and_stop(name, out, &summary, report.stop.as_ref()) && !quiet {
         eprintln!(
             "{}; {} -> {}{}",
             crate::simulated(&scn.label(), duration, wall_time, steps),
@@ -130,20 +156,8 @@ impl RunScenario for Scenario {
     type F = aeroarm_core::family::Planar;
     type Row = runner::Row;
     type Keep = aeroarm_io::TrajectoryRecorder;
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn label(&self) -> String {
-        self.name.clone()
-    }
-    fn span(&self) -> (f64, u64) {
-        (self.duration, self.sim.steps)
-    }
-    fn warnings(&self) -> &[String] {
-        &self.warnings
-    }
-    fn mcap(&self) -> bool {
-        self.output.mcap
+    fn facts(&self) -> Facts<'_> {
+        run_facts!(self)
     }
     fn mcap_layout(&self) -> Chain<runner::Row> {
         let p = &self.plant.params;
@@ -205,20 +219,11 @@ impl RunScenario for Scenario3 {
     type F = aeroarm_core::family::Spatial;
     type Row = Row3;
     type Keep = runner::NullRecorder;
-    fn name(&self) -> &str {
-        &self.name
+    fn facts(&self) -> Facts<'_> {
+        run_facts!(self)
     }
     fn label(&self) -> String {
         format!("{} (3-D)", self.name)
-    }
-    fn span(&self) -> (f64, u64) {
-        (self.duration, self.sim.steps)
-    }
-    fn warnings(&self) -> &[String] {
-        &self.warnings
-    }
-    fn mcap(&self) -> bool {
-        self.output.mcap
     }
     fn mcap_layout(&self) -> Chain<Row3> {
         Chain::new(Geometry { mount: [self.params.r, 0.0, 0.0 - self.params.h] })
@@ -300,20 +305,11 @@ impl RunScenario for ScenarioMr {
     fn table(&self) -> aeroarm_io::Table<RowMr> {
         aeroarm_io::columns_multirotor::table(&self.urdf.joint_names, self.params.rotor_count)
     }
-    fn name(&self) -> &str {
-        &self.name
+    fn facts(&self) -> Facts<'_> {
+        run_facts!(self)
     }
     fn label(&self) -> String {
         format!("{} (multirotor)", self.name)
-    }
-    fn span(&self) -> (f64, u64) {
-        (self.duration, self.sim.steps)
-    }
-    fn warnings(&self) -> &[String] {
-        &self.warnings
-    }
-    fn mcap(&self) -> bool {
-        self.output.mcap
     }
     fn mcap_layout(&self) -> MultirotorLayout {
         MultirotorLayout::new(self)

@@ -491,20 +491,11 @@ impl<S: Serve> RunScenario for Served<'_, S> {
     type F = S::F;
     type Row = S::Row;
     type Keep = S::Keep;
-    fn name(&self) -> &str {
-        self.scn.name()
+    fn facts(&self) -> run::Facts<'_> {
+        self.scn.facts()
     }
     fn label(&self) -> String {
         format!("{} (served)", self.scn.label())
-    }
-    fn span(&self) -> (f64, u64) {
-        self.scn.span()
-    }
-    fn warnings(&self) -> &[String] {
-        self.scn.warnings()
-    }
-    fn mcap(&self) -> bool {
-        self.scn.mcap()
     }
     fn table(&self) -> aeroarm_io::Table<Self::Row> {
         self.scn.table()
@@ -581,12 +572,12 @@ pub(crate) fn serve_scenario<S: Serve>(
             return Err(CliError::Input(format!("{flag} {v}: must be a time in seconds in (0, 86400]")));
         }
     }
-    for w in scn.warnings() {
+    for w in scn.facts().warnings {
         eprintln!("warning: {}: {w}", path.display());
     }
     output::prepare_dir(out, output::Kind::Run, force)?;
     let dds = Dds::new(opts.domain)?;
-    let name = scn.name();
+    let name = scn.facts().name;
     if !quiet {
         eprintln!(
             "{name}: serving on DDS domain {} ({}), waiting up to {} s for a subscriber of {}",
