@@ -163,6 +163,25 @@ pub const CONTRACT3: [&str; 43] = [
     "z_e",
 ];
 
+/// The names of the 25 numbers a front end reads as a 3-D state (the Python package's
+/// `STATE3_NAMES`), in order: the file coordinates, their rates and the body rates (the
+/// contract's columns `x` .. `omega_z`, [`CONTRACT3`]) and the attitude quaternion (the columns
+/// `qw` .. `qz`), taken from this one table.
+pub const STATE3_NAMES: [&str; 25] = {
+    let mut names = [""; 25];
+    let mut i = 0;
+    while i < 21 {
+        names[i] = CONTRACT3[1 + i];
+        i += 1;
+    }
+    let quaternion = [Col3::Qw, Col3::Qx, Col3::Qy, Col3::Qz];
+    while i < 25 {
+        names[i] = quaternion[i - 21].name();
+        i += 1;
+    }
+    names
+};
+
 /// A 3-D row's numbers in [`COLUMNS3`] order.
 pub fn values3(row: &Row3) -> [f64; Col3::COUNT] {
     Col3::ALL.map(|c| c.get(row))

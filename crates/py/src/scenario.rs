@@ -14,34 +14,9 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use std::path::Path;
 
-/// The names of the 25 numbers of [`crate::controller::state3_vector`], in order.
-pub const STATE3_NAMES: [&str; 25] = [
-    "x",
-    "y",
-    "z",
-    "roll",
-    "pitch",
-    "yaw",
-    "d_m",
-    "d_l",
-    "d_e",
-    "x_dot",
-    "y_dot",
-    "z_dot",
-    "roll_dot",
-    "pitch_dot",
-    "yaw_dot",
-    "d_m_dot",
-    "d_l_dot",
-    "d_e_dot",
-    "omega_x",
-    "omega_y",
-    "omega_z",
-    "qw",
-    "qx",
-    "qy",
-    "qz",
-];
+/// The names of the 25 numbers of [`crate::controller::state3_vector`], in order (the io
+/// crate's, derived from the 3-D column table).
+pub use aeroarm_io::columns3::STATE3_NAMES;
 
 pub use aeroarm_sim::AnyScenario;
 
