@@ -71,10 +71,6 @@ impl Family for Multirotor {
     fn contact_state<L: NormalForceLaw>(plant: &PlantMr<L>, x: &StateMr) -> ContactState {
         plant.contact_state(x)
     }
-    #[inline]
-    fn has_wall<L: NormalForceLaw>(plant: &PlantMr<L>) -> bool {
-        plant.wall.exists()
-    }
     fn wall<L: NormalForceLaw>(plant: &PlantMr<L>) -> Option<(Vector3<f64>, Vector3<f64>, Vector3<f64>)> {
         let w = &plant.wall;
         w.exists().then_some((w.point, w.normal, w.velocity))

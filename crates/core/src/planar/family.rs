@@ -82,10 +82,6 @@ impl Family for Planar {
     fn contact_state<L: NormalForceLaw>(plant: &Plant<L>, x: &State) -> ContactState {
         plant.contact_state(x)
     }
-    #[inline]
-    fn has_wall<L: NormalForceLaw>(plant: &Plant<L>) -> bool {
-        plant.wall.exists()
-    }
     fn wall<L: NormalForceLaw>(plant: &Plant<L>) -> Option<(Vector3<f64>, Vector3<f64>, Vector3<f64>)> {
         let w = &plant.wall;
         w.exists()

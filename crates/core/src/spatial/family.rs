@@ -70,10 +70,6 @@ impl Family for Spatial {
     fn contact_state<L: NormalForceLaw>(plant: &Plant3<L>, x: &State3) -> ContactState {
         plant.contact_state(x)
     }
-    #[inline]
-    fn has_wall<L: NormalForceLaw>(plant: &Plant3<L>) -> bool {
-        plant.wall.exists()
-    }
     fn wall<L: NormalForceLaw>(plant: &Plant3<L>) -> Option<(Vector3<f64>, Vector3<f64>, Vector3<f64>)> {
         let w = &plant.wall;
         w.exists().then_some((w.point, w.normal, w.velocity))
