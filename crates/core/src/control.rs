@@ -112,15 +112,19 @@ impl AttitudeLaw {
     }
 }
 
-/// Which control law.
+/// Which control law (`controller.kind`), for the family whose input is `I`: one enum for the
+/// planar (`ControllerKind`, `I = Input`) and the 3-D (`spatial::control::ControllerKind3`, `I =
+/// Input3`) laws, which are the same laws on each family's cascade.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum ControllerKind {
-    /// The paper's modified thrust vectoring (Sec. III).
+pub enum ControllerKind<I = Input> {
+    /// The paper's modified thrust vectoring (Sec. III; in 3-D the arm, position, modified
+    /// vectoring and attitude with tau_FF laws extended).
     Paper,
-    /// Standard thrust vectoring that ignores the arm's reaction forces (Fig. 2, left).
+    /// Standard thrust vectoring that ignores the arm's reaction forces (Fig. 2, left; in 3-D
+    /// `T = |v_c|`, `w = [0, 0, |v_c|]`, `tau = tau_FB`).
     VtolBaseline,
-    /// A constant input `u = [T, F, f_m, f_e]`.
-    OpenLoop(Input),
+    /// A constant input (`u = [T, F, f_m, f_e]`, 3-D `[T, F_x, F_y, tau_z, f_m, f_l, f_e]`).
+    OpenLoop(I),
     /// The paper's law with integral action on the UAV position loop
     /// ([`crate::interaction::PaperIntegral`]).
     PaperIntegral(crate::interaction::IntegralGains),
@@ -138,6 +142,23 @@ pub enum ControllerKind {
     /// The same regulation on a momentum observer's estimate of the contact force, no sensor
     /// ([`crate::interaction::ObserverForce`]).
     ObserverForce(crate::interaction::ObserverForceGains),
+}
+
+impl<I> ControllerKind<I> {
+    /// The name a scenario file uses (`"paper"`, `"vtol-baseline"`, `"open-loop"`, ...).
+    pub const fn as_str(&self) -> &'static str {
+        match self {
+            ControllerKind::Paper => "paper",
+            ControllerKind::VtolBaseline => "vtol-baseline",
+            ControllerKind::OpenLoop(_) => "open-loop",
+            ControllerKind::PaperIntegral(_) => "paper-integral",
+            ControllerKind::Impedance(_) => "impedance",
+            ControllerKind::EnergyTank(_) => "energy-tank",
+            ControllerKind::Admittance(_) => "admittance",
+            ControllerKind::HybridForce(_) => "hybrid-force",
+            ControllerKind::ObserverForce(_) => "observer-force",
+        }
+    }
 }
 
 /// What a controller reads at a control sample: the state `[q, q_dot]` as the sensors report it

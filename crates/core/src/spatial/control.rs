@@ -504,47 +504,10 @@ impl PaperLaws3 {
     }
 }
 
-/// Which 3-D law (`controller.kind` of a full-3d scenario).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum ControllerKind3 {
-    /// `paper`: the paper's law extended (arm, position, modified thrust vectoring, attitude
-    /// with tau_FF).
-    Paper,
-    /// `vtol-baseline`: the same arm and position laws, standard vectoring `T = |v_c|`,
-    /// `w = [0, 0, |v_c|]`, `tau = tau_FB`.
-    VtolBaseline,
-    /// `open-loop`: a constant input `[T, F_x, F_y, tau_z, f_m, f_l, f_e]`.
-    OpenLoop(Input3),
-    /// `paper-integral` ([`crate::interaction::PaperIntegral`] on [`Cascade3`]).
-    PaperIntegral(crate::interaction::IntegralGains),
-    /// `impedance` ([`crate::interaction::Impedance`] on [`Cascade3`]).
-    Impedance(crate::interaction::ImpedanceGains),
-    /// `energy-tank` ([`crate::interaction::EnergyTank`] on [`Cascade3`]).
-    EnergyTank(crate::interaction::EnergyTankGains),
-    /// `admittance` ([`crate::interaction::Admittance`] on [`Cascade3`]).
-    Admittance(crate::interaction::AdmittanceGains),
-    /// `hybrid-force` ([`crate::interaction::HybridForce`] on [`Cascade3`]).
-    HybridForce(crate::interaction::HybridForceGains),
-    /// `observer-force` ([`crate::interaction::ObserverForce`] on [`Cascade3`]).
-    ObserverForce(crate::interaction::ObserverForceGains),
-}
-
-impl ControllerKind3 {
-    /// The name a scenario file uses (`"paper"`, `"vtol-baseline"`, `"open-loop"`).
-    pub const fn as_str(&self) -> &'static str {
-        match self {
-            ControllerKind3::Paper => "paper",
-            ControllerKind3::VtolBaseline => "vtol-baseline",
-            ControllerKind3::OpenLoop(_) => "open-loop",
-            ControllerKind3::PaperIntegral(_) => "paper-integral",
-            ControllerKind3::Impedance(_) => "impedance",
-            ControllerKind3::EnergyTank(_) => "energy-tank",
-            ControllerKind3::Admittance(_) => "admittance",
-            ControllerKind3::HybridForce(_) => "hybrid-force",
-            ControllerKind3::ObserverForce(_) => "observer-force",
-        }
-    }
-}
+/// Which 3-D law (`controller.kind` of a full-3d scenario): the one
+/// [`ControllerKind`](crate::control::ControllerKind) at the 3-D input; the interaction laws
+/// run on [`Cascade3`].
+pub type ControllerKind3 = crate::control::ControllerKind<Input3>;
 
 /// The 3-D controllers a scenario file can name, on the paper's cascade `laws`; the
 /// interaction laws push on `wall` (its frame, [`WallFrame`]).
