@@ -457,18 +457,27 @@ pub struct Metrics {
     pub flipped_theta: Option<f64>,
 }
 
-impl core::ops::Deref for Metrics {
-    type Target = CommonMetrics<4>;
-    fn deref(&self) -> &CommonMetrics<4> {
-        &self.common
-    }
+/// `Deref` and `DerefMut` of a family's metrics `$metrics` to the [`CommonMetrics`] of its `$m`
+/// inputs it holds as `common`: the common fields read through, and the metrics are
+/// [`MonitoredMetrics`] (every shipped family's metrics: `Metrics`, `Metrics3`, `MetricsMr`).
+macro_rules! reads_through_common {
+    ($metrics:ty, $m:expr) => {
+        impl core::ops::Deref for $metrics {
+            type Target = $crate::runner::CommonMetrics<{ $m }>;
+            fn deref(&self) -> &Self::Target {
+                &self.common
+            }
+        }
+        impl core::ops::DerefMut for $metrics {
+            fn deref_mut(&mut self) -> &mut Self::Target {
+                &mut self.common
+            }
+        }
+    };
 }
+pub(crate) use reads_through_common;
 
-impl core::ops::DerefMut for Metrics {
-    fn deref_mut(&mut self) -> &mut CommonMetrics<4> {
-        &mut self.common
-    }
-}
+reads_through_common!(Metrics, 4);
 
 /// Max and RMS of the UAV position error |[x - x*, y - y*]| over the control samples of one
 /// phase of a run (free flight or contact).

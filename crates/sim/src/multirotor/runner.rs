@@ -112,18 +112,7 @@ pub struct MetricsMr {
     pub flipped_tilt: Option<f64>,
 }
 
-impl core::ops::Deref for MetricsMr {
-    type Target = CommonMetrics<INPUTS>;
-    fn deref(&self) -> &CommonMetrics<INPUTS> {
-        &self.common
-    }
-}
-
-impl core::ops::DerefMut for MetricsMr {
-    fn deref_mut(&mut self) -> &mut CommonMetrics<INPUTS> {
-        &mut self.common
-    }
-}
+crate::runner::reads_through_common!(MetricsMr, INPUTS);
 
 impl ContactTally for MetricsMr {
     #[inline]

@@ -183,18 +183,7 @@ pub struct Metrics3 {
     pub flipped_tilt: Option<f64>,
 }
 
-impl core::ops::Deref for Metrics3 {
-    type Target = CommonMetrics<7>;
-    fn deref(&self) -> &CommonMetrics<7> {
-        &self.common
-    }
-}
-
-impl core::ops::DerefMut for Metrics3 {
-    fn deref_mut(&mut self) -> &mut CommonMetrics<7> {
-        &mut self.common
-    }
-}
+crate::runner::reads_through_common!(Metrics3, 7);
 
 /// Result of a completed 3-D run.
 pub type RunReport3 = RunReport<Spatial>;
