@@ -7,11 +7,8 @@
 //! here; a new family adds one variant and one arm per method.
 
 use crate::multirotor::{ScenarioMr, ScenarioMrFile};
-use crate::scenario::{
-    locate, parse_text, read_path, table_text, Failed, Family, Scenario, ScenarioError, ScenarioFile, SimConfig,
-};
+use crate::scenario::{locate, parse_text, Failed, Family, Scenario, ScenarioError, ScenarioFile, SimConfig};
 use crate::spatial::{Scenario3, Scenario3File};
-use std::path::Path;
 
 /// A validated scenario of one plant family.
 #[derive(Clone, Debug)]
@@ -25,17 +22,7 @@ pub enum AnyScenario {
 }
 
 impl AnyScenario {
-    /// Read, parse and validate a scenario file of any family.
-    pub fn load(path: &Path) -> Result<Self, ScenarioError> {
-        let (text, stem) = read_path(path)?;
-        Self::parse(&text, &path.display().to_string(), &stem)
-    }
-
-    /// Parse and validate a scenario built as a TOML table (written out and parsed, so that
-    /// errors name a line and column of that text).
-    pub fn from_table(table: &toml::Table, origin: &str, default_name: &str) -> Result<Self, ScenarioError> {
-        Self::parse(&table_text(table, origin)?, origin, default_name)
-    }
+    crate::scenario::load_and_from_table!("a scenario of any family (the one its `[plant] model` names)");
 
     /// Parse and validate scenario text of the family its `[plant] model` names; `origin` names
     /// it in errors, `default_name` is used when the file has no `name`.

@@ -248,23 +248,33 @@ impl<I: InertiaValue> NominalSection<I> {
     }
 }
 
-impl NominalSection<f64> {
-    /// The nominal parameters: the plant's, overridden where the section sets a value.
-    pub fn apply(&self, plant: &PlantParams) -> PlantParams {
-        PlantParams {
-            uav_mass: self.uav_mass.unwrap_or(plant.uav_mass),
-            uav_inertia: self.uav_inertia.unwrap_or(plant.uav_inertia),
-            link_mass: self.link_mass.unwrap_or(plant.link_mass),
-            link_inertia: self.link_inertia.unwrap_or(plant.link_inertia),
-            effector_mass: self.effector_mass.unwrap_or(plant.effector_mass),
-            effector_inertia: self.effector_inertia.unwrap_or(plant.effector_inertia),
-            r: self.r.unwrap_or(plant.r),
-            h: self.h.unwrap_or(plant.h),
-            c: self.c.unwrap_or(plant.c),
-            ..*plant
+/// `NominalSection<$inertia>::apply` for a family's parameters `$params`, which have the paper's
+/// nine mechanical fields (masses, inertias of type `$inertia`, r, h, c): written once for the
+/// planar `PlantParams` and the 3-D `Params3`.
+macro_rules! nominal_apply {
+    ($inertia:ty, $params:ident) => {
+        impl $crate::scenario::NominalSection<$inertia> {
+            /// The nominal parameters: the plant's, overridden where the section sets a value.
+            pub fn apply(&self, plant: &$params) -> $params {
+                $params {
+                    uav_mass: self.uav_mass.unwrap_or(plant.uav_mass),
+                    uav_inertia: self.uav_inertia.unwrap_or(plant.uav_inertia),
+                    link_mass: self.link_mass.unwrap_or(plant.link_mass),
+                    link_inertia: self.link_inertia.unwrap_or(plant.link_inertia),
+                    effector_mass: self.effector_mass.unwrap_or(plant.effector_mass),
+                    effector_inertia: self.effector_inertia.unwrap_or(plant.effector_inertia),
+                    r: self.r.unwrap_or(plant.r),
+                    h: self.h.unwrap_or(plant.h),
+                    c: self.c.unwrap_or(plant.c),
+                    ..*plant
+                }
+            }
         }
-    }
+    };
 }
+pub(crate) use nominal_apply;
+
+nominal_apply!(f64, PlantParams);
 
 impl ControllerSettings<4, f64> {
     /// The shipped controller. The one conversion of `[controller]`: the file names a law and

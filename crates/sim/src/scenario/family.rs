@@ -152,6 +152,34 @@ pub(crate) fn parse_text<S: FamilyScenario>(text: &str, origin: &str, default_na
     })
 }
 
+/// `load(path)` and `from_table(table, origin, default_name)` of a scenario type with a
+/// `parse(text, origin, default_name)`: read the file (its stem the default name) or write the
+/// table out (so that errors name a line and column of that text), then parse. `$what` says
+/// which scenarios (`"a scenario"`, `"a 3-D scenario"`, ...). One body for every family.
+macro_rules! load_and_from_table {
+    ($what:literal) => {
+        #[doc = concat!("Read, parse and validate ", $what, " file.")]
+        pub fn load(path: &std::path::Path) -> Result<Self, $crate::scenario::ScenarioError> {
+            let (text, stem) = $crate::scenario::read_path(path)?;
+            Self::parse(&text, &path.display().to_string(), &stem)
+        }
+
+        #[doc = concat!(
+                            "Parse and validate ", $what, " built as a TOML table (a base with `set_dotted` or ",
+                            "`merge_table` applied). The table is written out and parsed, so that errors name a ",
+                            "line and column of that text, as for a file."
+                        )]
+        pub fn from_table(
+            table: &toml::Table,
+            origin: &str,
+            default_name: &str,
+        ) -> Result<Self, $crate::scenario::ScenarioError> {
+            Self::parse(&$crate::scenario::table_text(table, origin)?, origin, default_name)
+        }
+    };
+}
+pub(crate) use load_and_from_table;
+
 /// Read `path` as text, and its stem (the default name).
 pub(crate) fn read_path(path: &Path) -> Result<(String, String), ScenarioError> {
     let text = std::fs::read_to_string(path)

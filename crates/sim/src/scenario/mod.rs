@@ -35,7 +35,7 @@ mod validate;
 pub use contact::*;
 pub use controller::*;
 pub use errors::*;
-pub(crate) use family::{parse_text, read_path, table_text, Failed};
+pub(crate) use family::{load_and_from_table, parse_text, read_path, table_text, Failed};
 pub use family::{Family, FamilyScenario, MODEL_3D};
 pub use keyed::*;
 pub use realism_sections::*;
@@ -486,18 +486,7 @@ impl Scenario {
         }
     }
 
-    /// Read, parse and validate a scenario file.
-    pub fn load(path: &Path) -> Result<Self, ScenarioError> {
-        let (text, stem) = read_path(path)?;
-        Self::parse(&text, &path.display().to_string(), &stem)
-    }
-
-    /// Parse and validate a scenario built as a TOML table (a base with [`set_dotted`] or
-    /// [`merge_table`] applied). The table is written out and parsed, so that errors name a line
-    /// and column of that text, as for a file.
-    pub fn from_table(table: &toml::Table, origin: &str, default_name: &str) -> Result<Self, ScenarioError> {
-        Self::parse(&table_text(table, origin)?, origin, default_name)
-    }
+    load_and_from_table!("a scenario");
 
     /// Parse and validate scenario text; `origin` names it in errors, `default_name` is used when
     /// the file has no `name`. A 3-D text is refused with a message naming its family

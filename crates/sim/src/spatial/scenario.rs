@@ -22,9 +22,9 @@
 //!   as 3-vectors (inertial frame).
 
 use crate::scenario::{
-    defaults, parse_text, read_path, table_text, validate_star, ActuatorDynamics, ContactName, DisturbanceSection,
-    ExtraKeys, Family, FamilyScenario, KappaSign, KeyError, Keyed, NominalSection, PerInputTable, ScenarioError,
-    SensorSection, SignalSpec, SimConfig, SimSection, Validator,
+    defaults, parse_text, validate_star, ActuatorDynamics, ContactName, DisturbanceSection, ExtraKeys, Family,
+    FamilyScenario, KappaSign, KeyError, Keyed, NominalSection, PerInputTable, ScenarioError, SensorSection,
+    SignalSpec, SimConfig, SimSection, Validator,
 };
 use aeroarm_core::contact::{ContactLaw, Friction};
 use aeroarm_core::interaction::WallFrame;
@@ -33,7 +33,6 @@ use aeroarm_core::spatial::control::{AttitudeLaw3, ControllerKind3, PaperLaws3, 
 use aeroarm_core::spatial::{state_from_q, ActuatorLimits3, Coords3, Input3, Params3, Plane, State3};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
-use std::path::Path;
 
 /// Documented defaults of the 3-D keys that differ from the planar ones.
 pub mod defaults3 {
@@ -397,23 +396,7 @@ pub type Controller3Settings = crate::scenario::ControllerSettings<7, [f64; 3]>;
 /// `[controller.model]` of a 3-D scenario: the planar section with 3-vector inertias.
 pub type Nominal3Section = NominalSection<[f64; 3]>;
 
-impl NominalSection<[f64; 3]> {
-    /// The nominal parameters: the plant's, overridden where the section sets a value.
-    pub fn apply(&self, plant: &Params3) -> Params3 {
-        Params3 {
-            uav_mass: self.uav_mass.unwrap_or(plant.uav_mass),
-            uav_inertia: self.uav_inertia.unwrap_or(plant.uav_inertia),
-            link_mass: self.link_mass.unwrap_or(plant.link_mass),
-            link_inertia: self.link_inertia.unwrap_or(plant.link_inertia),
-            effector_mass: self.effector_mass.unwrap_or(plant.effector_mass),
-            effector_inertia: self.effector_inertia.unwrap_or(plant.effector_inertia),
-            r: self.r.unwrap_or(plant.r),
-            h: self.h.unwrap_or(plant.h),
-            c: self.c.unwrap_or(plant.c),
-            ..*plant
-        }
-    }
-}
+crate::scenario::nominal_apply!([f64; 3], Params3);
 
 /// `[reference]` of a 3-D scenario: x*, y*, z*, the heading yaw*, d_m*, d_l*, d_e* (each
 /// defaulting to the initial value of its coordinate) and the force set point f_c* (default 0).
@@ -552,17 +535,7 @@ impl FamilyScenario for Scenario3 {
 }
 
 impl Scenario3 {
-    /// Read, parse and validate a 3-D scenario file.
-    pub fn load(path: &Path) -> Result<Self, ScenarioError> {
-        let (text, stem) = read_path(path)?;
-        Self::parse(&text, &path.display().to_string(), &stem)
-    }
-
-    /// Parse and validate a 3-D scenario built as a TOML table (written out and parsed, so that
-    /// errors name a line and column of that text).
-    pub fn from_table(table: &toml::Table, origin: &str, default_name: &str) -> Result<Self, ScenarioError> {
-        Self::parse(&table_text(table, origin)?, origin, default_name)
-    }
+    crate::scenario::load_and_from_table!("a 3-D scenario");
 
     /// Parse and validate 3-D scenario text; `origin` names it in errors, `default_name` is used
     /// when the file has no `name`. A planar text is refused with a message naming its family
