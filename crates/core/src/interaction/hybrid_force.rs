@@ -294,7 +294,7 @@ mod tests {
     use super::*;
     use crate::control::{Measurement, Vectoring};
     use crate::params::{ActuatorLimits, PlantParams};
-    use crate::planar::idx;
+    use crate::planar::{idx, State};
     use crate::reference::ReferenceSample;
     use crate::reference::Sample;
 

@@ -172,8 +172,10 @@ pub(crate) mod tests {
     use super::*;
     use crate::control::Measurement;
     use crate::params::{ActuatorLimits, PlantParams};
-    use crate::reference::Sample;
+    use crate::planar::{idx, State};
+    use crate::reference::{ReferenceSample, Sample};
     use approx::assert_relative_eq;
+    use nalgebra::Vector2;
 
     pub(crate) fn paper() -> PaperLaws {
         let p = PlantParams::TABLE_I;
