@@ -112,15 +112,19 @@ impl AttitudeLaw {
     }
 }
 
-/// Which control law.
+/// Which control law (`controller.kind`), for the family whose input is `I`: one enum for the
+/// planar (`ControllerKind`, `I = Input`) and the 3-D (`spatial::control::ControllerKind3`, `I =
+/// Input3`) laws, which are the same laws on each family's cascade.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum ControllerKind {
-    /// The paper's modified thrust vectoring (Sec. III).
+pub enum ControllerKind<I = Input> {
+    /// The paper's modified thrust vectoring (Sec. III; in 3-D the arm, position, modified
+    /// vectoring and attitude with tau_FF laws extended).
     Paper,
-    /// Standard thrust vectoring that ignores the arm's reaction forces (Fig. 2, left).
+    /// Standard thrust vectoring that ignores the arm's reaction forces (Fig. 2, left; in 3-D
+    /// `T = |v_c|`, `w = [0, 0, |v_c|]`, `tau = tau_FB`).
     VtolBaseline,
-    /// A constant input `u = [T, F, f_m, f_e]`.
-    OpenLoop(Input),
+    /// A constant input (`u = [T, F, f_m, f_e]`, 3-D `[T, F_x, F_y, tau_z, f_m, f_l, f_e]`).
+    OpenLoop(I),
     /// The paper's law with integral action on the UAV position loop
     /// ([`crate::interaction::PaperIntegral`]).
     PaperIntegral(crate::interaction::IntegralGains),
@@ -140,24 +144,27 @@ pub enum ControllerKind {
     ObserverForce(crate::interaction::ObserverForceGains),
 }
 
-/// What a controller reads at a control sample.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Measurement {
-    /// The state `[q, q_dot]` as the sensors report it (the true state when no sensor model is
-    /// configured).
-    pub state: State,
-    /// The force/torque sensor's reading of the contact force along the wall normal, f_c \[N\]
-    /// (positive when the wall pushes the end effector; the true f_c at the sample when no force
-    /// sensor model is configured: an ideal sensor). Laws without a force sensor ignore it.
-    pub contact_force: f64,
-}
-
-impl Measurement {
-    /// A measurement of `state` with a contact-force reading `contact_force` \[N\].
-    pub fn new(state: State, contact_force: f64) -> Self {
-        Self { state, contact_force }
+impl<I> ControllerKind<I> {
+    /// The name a scenario file uses (`"paper"`, `"vtol-baseline"`, `"open-loop"`, ...).
+    pub const fn as_str(&self) -> &'static str {
+        match self {
+            ControllerKind::Paper => "paper",
+            ControllerKind::VtolBaseline => "vtol-baseline",
+            ControllerKind::OpenLoop(_) => "open-loop",
+            ControllerKind::PaperIntegral(_) => "paper-integral",
+            ControllerKind::Impedance(_) => "impedance",
+            ControllerKind::EnergyTank(_) => "energy-tank",
+            ControllerKind::Admittance(_) => "admittance",
+            ControllerKind::HybridForce(_) => "hybrid-force",
+            ControllerKind::ObserverForce(_) => "observer-force",
+        }
     }
 }
+
+/// What a controller reads at a control sample: the state `[q, q_dot]` as the sensors report it
+/// and the force sensor's reading f_c \[N\] (the one measurement shape of every family,
+/// [`crate::family::Reading`]; `Measurement::new(state, f_c)` as before).
+pub type Measurement = crate::family::Reading<State>;
 
 /// What a law estimates or stores internally, recorded as trajectory columns (`f_c_est`,
 /// `k_est`, `tank_energy`, `d_e_cmd`); NaN where the law has no such quantity.
@@ -549,6 +556,8 @@ impl ShippedController {
         lhs - Vector2::new(out.v_c[0], out.v_c[1])
     }
 }
+
+crate::commanded_output!(ControlOutput, Input, [bool; 4]);
 
 fn clamp_all(lim: &ActuatorLimits, u: &Input) -> (Input, [bool; 4]) {
     let (t, a) = lim.thrust.clamp(u.thrust);

@@ -85,8 +85,6 @@ use crate::control::{Controller, Diagnostics, PaperLaws};
 use crate::family::Space;
 use crate::interaction::approach;
 use crate::interaction::frame::ContactCascade;
-use crate::planar::State;
-use nalgebra::Vector2;
 
 /// Gains of `hybrid-force` (`[controller.hybrid]` in a scenario file; the field names are the
 /// keys).
@@ -196,15 +194,6 @@ pub struct HybridForce<C = PaperLaws> {
     pub gains: HybridForceGains,
 }
 
-/// The end effector's inertial velocity `[x_e_dot, y_e_dot]` (eq. 2) with the nominal r, h.
-pub(crate) fn effector_velocity(paper: &PaperLaws, x: &State) -> Vector2<f64> {
-    let q = x.fixed_rows::<5>(0).into_owned();
-    let qd = x.fixed_rows::<5>(5).into_owned();
-    let (_, xe_dot, ye_dot) =
-        crate::planar::kinematics::effector_x_and_velocity(&q, &qd, paper.attitude.r, paper.attitude.h);
-    Vector2::new(xe_dot, ye_dot)
-}
-
 /// One sample of the force regulation on the force reading `f` \[N\] (the sensor's, or an
 /// observer's estimate): the law of the module docs, over the contact frame of any family
 /// ([`ContactCascade`]: `F_n` along the wall's inward normal, `v_n = nu . p_e_dot`, `c_e = nu . R
@@ -305,7 +294,7 @@ mod tests {
     use super::*;
     use crate::control::{Measurement, Vectoring};
     use crate::params::{ActuatorLimits, PlantParams};
-    use crate::planar::idx;
+    use crate::planar::{idx, State};
     use crate::reference::ReferenceSample;
     use crate::reference::Sample;
 

@@ -35,15 +35,9 @@ use crate::params::Range;
 use crate::reference::Sample;
 use nalgebra::{UnitQuaternion, Vector3};
 
-/// What a 3-D controller reads at a control sample.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Measurement3 {
-    /// The state as the sensors report it (the true state without a sensor model).
-    pub state: State3,
-    /// The force sensor's reading of the normal contact force f_c \[N\] (the true f_c without a
-    /// force-sensor model).
-    pub contact_force: f64,
-}
+/// What a 3-D controller reads at a control sample: the state as the sensors report it and the
+/// force sensor's reading f_c \[N\] ([`crate::family::Reading`], the one measurement shape).
+pub type Measurement3 = crate::family::Reading<State3>;
 
 /// The 3-D reference at one instant (values and time derivatives): position, heading yaw*, the
 /// three joints and the force set point.
@@ -121,10 +115,12 @@ impl ControlOutput3 {
     }
 }
 
-impl Measurement3 {
-    /// A measurement of `state` with a contact-force reading `contact_force` \[N\].
-    pub fn new(state: State3, contact_force: f64) -> Self {
-        Self { state, contact_force }
+crate::commanded_output!(ControlOutput3, Input3, [bool; 7]);
+
+impl crate::family::ForceSetPoint for ReferenceSample3 {
+    #[inline]
+    fn force_set_point(&self) -> f64 {
+        self.f_c.value
     }
 }
 
@@ -508,47 +504,10 @@ impl PaperLaws3 {
     }
 }
 
-/// Which 3-D law (`controller.kind` of a full-3d scenario).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum ControllerKind3 {
-    /// `paper`: the paper's law extended (arm, position, modified thrust vectoring, attitude
-    /// with tau_FF).
-    Paper,
-    /// `vtol-baseline`: the same arm and position laws, standard vectoring `T = |v_c|`,
-    /// `w = [0, 0, |v_c|]`, `tau = tau_FB`.
-    VtolBaseline,
-    /// `open-loop`: a constant input `[T, F_x, F_y, tau_z, f_m, f_l, f_e]`.
-    OpenLoop(Input3),
-    /// `paper-integral` ([`crate::interaction::PaperIntegral`] on [`Cascade3`]).
-    PaperIntegral(crate::interaction::IntegralGains),
-    /// `impedance` ([`crate::interaction::Impedance`] on [`Cascade3`]).
-    Impedance(crate::interaction::ImpedanceGains),
-    /// `energy-tank` ([`crate::interaction::EnergyTank`] on [`Cascade3`]).
-    EnergyTank(crate::interaction::EnergyTankGains),
-    /// `admittance` ([`crate::interaction::Admittance`] on [`Cascade3`]).
-    Admittance(crate::interaction::AdmittanceGains),
-    /// `hybrid-force` ([`crate::interaction::HybridForce`] on [`Cascade3`]).
-    HybridForce(crate::interaction::HybridForceGains),
-    /// `observer-force` ([`crate::interaction::ObserverForce`] on [`Cascade3`]).
-    ObserverForce(crate::interaction::ObserverForceGains),
-}
-
-impl ControllerKind3 {
-    /// The name a scenario file uses (`"paper"`, `"vtol-baseline"`, `"open-loop"`).
-    pub const fn as_str(&self) -> &'static str {
-        match self {
-            ControllerKind3::Paper => "paper",
-            ControllerKind3::VtolBaseline => "vtol-baseline",
-            ControllerKind3::OpenLoop(_) => "open-loop",
-            ControllerKind3::PaperIntegral(_) => "paper-integral",
-            ControllerKind3::Impedance(_) => "impedance",
-            ControllerKind3::EnergyTank(_) => "energy-tank",
-            ControllerKind3::Admittance(_) => "admittance",
-            ControllerKind3::HybridForce(_) => "hybrid-force",
-            ControllerKind3::ObserverForce(_) => "observer-force",
-        }
-    }
-}
+/// Which 3-D law (`controller.kind` of a full-3d scenario): the one
+/// [`ControllerKind`](crate::control::ControllerKind) at the 3-D input; the interaction laws
+/// run on [`Cascade3`].
+pub type ControllerKind3 = crate::control::ControllerKind<Input3>;
 
 /// The 3-D controllers a scenario file can name, on the paper's cascade `laws`; the
 /// interaction laws push on `wall` (its frame, [`WallFrame`]).

@@ -27,6 +27,7 @@ mod family;
 mod keyed;
 mod realism_sections;
 mod signal;
+pub(crate) mod stop_keys;
 pub(crate) mod strict;
 mod table;
 mod validate;
@@ -34,7 +35,7 @@ mod validate;
 pub use contact::*;
 pub use controller::*;
 pub use errors::*;
-pub(crate) use family::{parse_text, read_path, table_text, Failed};
+pub(crate) use family::{load_and_from_table, parse_text, read_path, table_text, Failed};
 pub use family::{Family, FamilyScenario, MODEL_3D};
 pub use keyed::*;
 pub use realism_sections::*;
@@ -126,7 +127,7 @@ pub struct PlantModel {
     /// `plant.model`: "full" (default) or "reduced".
     pub model: ModelKind,
     /// `joint_stops`, `stop_stiffness`, `stop_damping`, `stroke_d_m`, `stroke_d_e` (extension).
-    pub stops: crate::stops::StopKeys<2>,
+    pub stops: stop_keys::StopKeys<2>,
 }
 
 impl ExtraKeys for PlantModel {
@@ -485,18 +486,7 @@ impl Scenario {
         }
     }
 
-    /// Read, parse and validate a scenario file.
-    pub fn load(path: &Path) -> Result<Self, ScenarioError> {
-        let (text, stem) = read_path(path)?;
-        Self::parse(&text, &path.display().to_string(), &stem)
-    }
-
-    /// Parse and validate a scenario built as a TOML table (a base with [`set_dotted`] or
-    /// [`merge_table`] applied). The table is written out and parsed, so that errors name a line
-    /// and column of that text, as for a file.
-    pub fn from_table(table: &toml::Table, origin: &str, default_name: &str) -> Result<Self, ScenarioError> {
-        Self::parse(&table_text(table, origin)?, origin, default_name)
-    }
+    load_and_from_table!("a scenario");
 
     /// Parse and validate scenario text; `origin` names it in errors, `default_name` is used when
     /// the file has no `name`. A 3-D text is refused with a message naming its family
