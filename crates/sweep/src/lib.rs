@@ -11,12 +11,12 @@
 //! samples (paired comparisons: paper vs baseline on the same noise, walls and lags).
 #![warn(missing_docs)]
 
-use aeroarm_core::multirotor::MAX_ROTORS;
-use aeroarm_sim::batch::{run_lanes_with, Isa, LaneJob};
-use aeroarm_sim::multirotor::{ModelMr, ScenarioMr};
-use aeroarm_sim::runner::{run_model, CommonMetrics, Model, Recorder, RunReport, SimData, StopKind};
+use aeroarm_core::family::{Multirotor, Planar, Spatial};
+use aeroarm_sim::batch::LaneStats;
+use aeroarm_sim::multirotor::ScenarioMr;
+use aeroarm_sim::runner::{run_model, CommonMetrics, Model, Recorder, RunReport, StopKind};
 use aeroarm_sim::scenario::{set_dotted, Family, Scenario, ScenarioError};
-use aeroarm_sim::spatial::{Model3, Scenario3};
+use aeroarm_sim::spatial::Scenario3;
 use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, Normal};
 use rand_pcg::Pcg64Mcg;
@@ -26,7 +26,9 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 pub mod bench;
+mod family;
 mod runs_csv;
+use family::{run_alone_of, run_together};
 pub use runs_csv::{
     merge_runs_csv, parse_runs_csv, runs_csv, runs_csv_header, runs_csv_row, shard_indices, value_text, RunRecord,
     METRICS,
@@ -539,15 +541,26 @@ impl Sweep {
     /// Run the runs `indices` (e.g. a shard) on `threads` threads (0: all cores), calling
     /// `progress(done)` as runs finish. Records come back in index order.
     pub fn run(&self, indices: &[usize], threads: usize, progress: &(dyn Fn(usize) + Sync)) -> Vec<RunRecord> {
+        self.run_counted(indices, threads, progress).0
+    }
+
+    /// [`Sweep::run`], and what the SIMD lanes did: how many runs went in lanes and how many on
+    /// the scalar path ([`aeroarm_sim::batch::eligible`]).
+    pub fn run_counted(
+        &self,
+        indices: &[usize],
+        threads: usize,
+        progress: &(dyn Fn(usize) + Sync),
+    ) -> (Vec<RunRecord>, LaneStats) {
         let done = AtomicUsize::new(0);
         let out = std::sync::Mutex::new(Vec::with_capacity(indices.len()));
-        self.run_each(indices, threads, &|| false, &|r| {
+        let stats = self.run_each(indices, threads, &|| false, &|r| {
             out.lock().unwrap_or_else(|e| e.into_inner()).push(r);
             progress(done.fetch_add(1, Ordering::Relaxed) + 1);
         });
         let mut recs = out.into_inner().unwrap_or_else(|e| e.into_inner());
         recs.sort_by_key(|r| r.index);
-        recs
+        (recs, stats)
     }
 
     /// Run the runs `indices` on `threads` threads (0: all cores), handing each record to
@@ -555,30 +568,34 @@ impl Sweep {
     /// `stop()` is true no run starts and the runs under way are abandoned (their records are
     /// not handed over): every record handed over is complete.
     ///
-    /// The runs go [`LANE_CHUNK`] at a time to a worker, which advances the planar ones in SIMD
-    /// lanes ([`aeroarm_sim::batch`]); a run's record is the one it gets alone
-    /// ([`Sweep::run_one`]), bit for bit, so the result does not depend on the threads, the shards
-    /// or the chunks.
+    /// The runs go [`LANE_CHUNK`] at a time to a worker, which advances them in the SIMD lanes of
+    /// their plant family where the configuration allows ([`aeroarm_sim::batch`]: planar and
+    /// 3-D); a run's record is the one it gets alone ([`Sweep::run_one`]), bit for bit, so the
+    /// result does not depend on the threads, the shards or the chunks. Returns what the lanes
+    /// did.
     pub fn run_each(
         &self,
         indices: &[usize],
         threads: usize,
         stop: &(dyn Fn() -> bool + Sync),
         on_record: &(dyn Fn(RunRecord) + Sync),
-    ) {
+    ) -> LaneStats {
+        let stats = std::sync::Mutex::new(LaneStats::default());
         let work = || {
             indices.par_chunks(LANE_CHUNK).for_each(|chunk| {
                 if stop() {
                     return;
                 }
                 let runs: Vec<(&Sweep, usize)> = chunk.iter().map(|&i| (self, i)).collect();
-                run_together(&runs, stop, &mut |_, r| on_record(r));
+                let s = run_together(&runs, stop, &mut |_, r| on_record(r));
+                *stats.lock().unwrap_or_else(|e| e.into_inner()) += s;
             })
         };
         match rayon::ThreadPoolBuilder::new().num_threads(threads).build() {
             Ok(pool) => pool.install(work),
             Err(_) => work(),
         }
+        stats.into_inner().unwrap_or_else(|e| e.into_inner())
     }
 
     /// Run one index.
@@ -589,9 +606,9 @@ impl Sweep {
     /// Run one index, abandoning it (None) as soon as `stop()` is true.
     pub(crate) fn run_one_until(&self, index: usize, stop: &dyn Fn() -> bool) -> Option<RunRecord> {
         let outcome = match self.family() {
-            Family::Planar => self.run_planar(index, stop),
-            Family::Spatial => self.run3(index, stop),
-            Family::Multirotor => self.run_mr(index, stop),
+            Family::Planar => run_alone_of::<Planar>(self, index, stop),
+            Family::Spatial => run_alone_of::<Spatial>(self, index, stop),
+            Family::Multirotor => run_alone_of::<Multirotor>(self, index, stop),
         };
         self.judge(self.fresh_record(index), outcome)
     }
@@ -702,80 +719,6 @@ enum Ran {
     Failed { status: &'static str, reason: String },
 }
 
-impl Sweep {
-    /// Run `index` with the planar runner.
-    fn run_planar(&self, index: usize, stop: &dyn Fn() -> bool) -> Ran {
-        let model = match self.planar_model(index) {
-            Ok(m) => m,
-            Err(ran) => return ran,
-        };
-        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            run_model(&model, &mut StopRecorder(stop), &mut |_| {})
-        }));
-        match caught(outcome, stop) {
-            Ok(r) => planar_outcome(&r),
-            Err(ran) => ran,
-        }
-    }
-
-    /// The planar model of run `index` (`Err`: an invalid scenario).
-    fn planar_model(&self, index: usize) -> Result<Model, Ran> {
-        let scn = match self.scenario(index) {
-            Ok(s) => s,
-            Err(e) => return Err(Ran::Failed { status: "invalid", reason: e.replace('\n', " ") }),
-        };
-        Ok(Model { metrics_after: self.file.criteria.after, ..scn.model() })
-    }
-
-    /// Run `index` with the 3-D runner (a `full-3d` base).
-    fn run3(&self, index: usize, stop: &dyn Fn() -> bool) -> Ran {
-        let report = match self.scenario3(index).map_err(invalid).and_then(|scn| {
-            let model = Model3 { metrics_after: self.file.criteria.after, ..scn.model() };
-            run_alone(&model, stop)
-        }) {
-            Ok(r) => r,
-            Err(ran) => return ran,
-        };
-        let mt = &report.metrics;
-        // [T, F_x, F_y, tau_z, f_m, f_l, f_e]: runs.csv's F is the more saturated flap
-        let (sf, ss) = (&mt.saturation_fraction, &mt.saturation_seconds);
-        let saturation = [sf[0], sf[1].max(sf[2]), sf[6], sf[4], ss[0], ss[1].max(ss[2]), ss[4], ss[6]];
-        Outcome::of(&report, &mt.common, mt.max_tilt_after, saturation)
-    }
-
-    /// Run `index` with the runner of a multirotor base.
-    fn run_mr(&self, index: usize, stop: &dyn Fn() -> bool) -> Ran {
-        let scn = match self.scenario_mr(index) {
-            Ok(s) => s,
-            Err(e) => return invalid(e),
-        };
-        let model = ModelMr { metrics_after: self.file.criteria.after, ..scn.model() };
-        let report = match run_alone(&model, stop) {
-            Ok(r) => r,
-            Err(ran) => return ran,
-        };
-        let mt = &report.metrics;
-        // runs.csv's T is the most saturated rotor, f_e the most saturated joint; F and f_m
-        // (no flaps, no second arm force) are NaN
-        let (sf, ss) = (&mt.saturation_fraction, &mt.saturation_seconds);
-        let (n, k) = (scn.params.rotor_count, scn.joints());
-        let most = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
-        let (rotors, joints) = (0..n, MAX_ROTORS..MAX_ROTORS + k);
-        let nan = f64::NAN;
-        let saturation = [
-            most(&sf[rotors.clone()]),
-            nan,
-            most(&sf[joints.clone()]),
-            nan,
-            most(&ss[rotors]),
-            nan,
-            nan,
-            most(&ss[joints]),
-        ];
-        Outcome::of(&report, &mt.common, mt.max_tilt_after, saturation)
-    }
-}
-
 impl Outcome {
     /// The outcome of a run of any family from its report, its metrics' common part, its tilt
     /// after `after` (planar |theta|, 3-D and multirotor the angle between z_b and z) and its
@@ -827,15 +770,6 @@ impl Outcome {
     }
 }
 
-/// How a planar run went, from its report.
-fn planar_outcome(report: &RunReport) -> Ran {
-    let mt = &report.metrics;
-    let (sf, ss) = (&mt.saturation_fraction, &mt.saturation_seconds);
-    // [T, F, f_m, f_e]
-    let saturation = [sf[0], sf[1], sf[3], sf[2], ss[0], ss[1], ss[2], ss[3]];
-    Outcome::of(report, &mt.common, mt.max_abs_theta_after, saturation)
-}
-
 /// A scenario that does not load, as a run's outcome.
 fn invalid(e: String) -> Ran {
     Ran::Failed { status: "invalid", reason: e.replace('\n', " ") }
@@ -865,76 +799,6 @@ fn caught<T>(
             status: "panic",
             reason: "the run panicked (a bug: please report it with this sweep)".into(),
         }),
-    }
-}
-
-/// Run `runs` (run `i` of sweep `s` each) together in SIMD lanes ([`aeroarm_sim::batch`]), handing
-/// `on_record(k, record)` the record of `runs[k]` as soon as its run ends (at once for an invalid
-/// scenario; 3-D runs go one by one through their own runner). Each record is the one the run gets
-/// alone ([`Sweep::run_one`]), bit for bit. A panic in any run reruns those not handed over yet one
-/// by one (so the record of the run that panics says so, and the others are what they would have
-/// been). Once `stop()` is true no record is handed over.
-pub(crate) fn run_together(
-    runs: &[(&Sweep, usize)],
-    stop: &dyn Fn() -> bool,
-    on_record: &mut dyn FnMut(usize, RunRecord),
-) {
-    let mut models = Vec::with_capacity(runs.len());
-    let mut which = Vec::with_capacity(runs.len());
-    for (k, &(s, i)) in runs.iter().enumerate() {
-        if s.family() != Family::Planar {
-            if let Some(r) = s.run_one_until(i, stop) {
-                on_record(k, r);
-            }
-            continue;
-        }
-        match s.planar_model(i) {
-            Ok(model) => {
-                models.push(model);
-                which.push(k);
-            }
-            Err(ran) => {
-                if let Some(r) = s.judge(s.fresh_record(i), ran) {
-                    on_record(k, r);
-                }
-            }
-        }
-    }
-    let mut handed = vec![false; models.len()];
-    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        let mut data: Vec<_> = models.iter().map(SimData::new).collect();
-        let mut recorders: Vec<StopRecorder> = models.iter().map(|_| StopRecorder(stop)).collect();
-        let mut jobs: Vec<LaneJob<'_, _>> = models
-            .iter()
-            .zip(data.iter_mut())
-            .zip(recorders.iter_mut())
-            .map(|((m, d), r)| LaneJob::new(m, d, r))
-            .collect();
-        run_lanes_with(&mut jobs, aeroarm_sim::batch::width(), Isa::detected(), &mut |j, job| {
-            handed[j] = true;
-            if stop() {
-                return;
-            }
-            let (s, i) = runs[which[j]];
-            let result = std::mem::replace(&mut job.result, Ok(()));
-            let ran = match caught(Ok(result.map(|_| job.data.report())), stop) {
-                Ok(report) => planar_outcome(&report),
-                Err(ran) => ran,
-            };
-            if let Some(r) = s.judge(s.fresh_record(i), ran) {
-                on_record(which[j], r);
-            }
-        });
-    }));
-    if outcome.is_err() {
-        for (j, &k) in which.iter().enumerate() {
-            if !handed[j] && !stop() {
-                let (s, i) = runs[k];
-                if let Some(r) = s.run_one_until(i, stop) {
-                    on_record(k, r);
-                }
-            }
-        }
     }
 }
 
