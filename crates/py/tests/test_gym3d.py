@@ -1,9 +1,13 @@
 """aeroarm/Dock3D-v0: check_env in both action modes, the native vector env equal to N single
-envs, seeding, the zero residual being the 3-D paper law, the wall plane drawn per episode."""
+envs and, stepped in the SIMD lanes, to the scalar runs bit for bit, seeding, the zero residual
+being the 3-D paper law, the wall plane drawn per episode."""
 
 from __future__ import annotations
 
 import math
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -68,6 +72,46 @@ def test_the_vector_env_equals_n_single_envs(mode):
             assert np.array_equal(vobs[i], o), i
             assert vr[i] == r and vterm[i] == te and vtrunc[i] == tr
     assert ends >= n
+
+
+# One process steps a vector env of `n` environments with seeded random actions across an
+# episode's end and prints a hash of every observation, reward, terminated and truncated.
+_STEPPED = r"""
+import hashlib, sys
+import gymnasium as gym
+import numpy as np
+import aeroarm.gym
+env_id, n, steps = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+venv = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", frame_skip=50)
+obs, _ = venv.reset(seed=11)
+h = hashlib.sha256(obs.tobytes())
+rng = np.random.default_rng(3)
+ends = 0
+for _ in range(steps):
+    obs, r, te, tr, _ = venv.step(rng.uniform(-1, 1, size=venv.action_space.shape).astype(np.float32))
+    ends += int(te.sum() + tr.sum())
+    for x in (obs, r, te, tr):
+        h.update(np.ascontiguousarray(x).tobytes())
+print(h.hexdigest(), ends)
+"""
+
+
+@pytest.mark.parametrize("env_id", [ID, "aeroarm/Dock-v0"])
+def test_the_vector_env_in_lanes_equals_the_scalar_runs_bit_for_bit(env_id):
+    # 37 environments: two chunks of 16 advanced in SIMD lanes and a remainder of 5; 170 steps of
+    # 50 ms cross the 8 s episodes' ends (autoreset). AEROARM_LANES=off runs every environment on
+    # the scalar path (`runner::step`), 4 in lanes of four: the same bytes.
+    def stepped(lanes):
+        env = dict(os.environ, AEROARM_LANES=lanes)
+        out = subprocess.run(
+            [sys.executable, "-c", _STEPPED, env_id, "37", "170"], env=env, capture_output=True, text=True, timeout=600
+        )
+        assert out.returncode == 0, out.stderr
+        return out.stdout.split()
+
+    scalar, lanes = stepped("off"), stepped("4")
+    assert int(scalar[1]) >= 37, scalar  # every environment's episode ended at least once
+    assert lanes == scalar
 
 
 def test_seeding_and_the_drawn_wall():

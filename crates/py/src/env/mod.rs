@@ -6,12 +6,14 @@
 //!
 //! [`Batch`] is the whole of it over a [`Task`] (what a family's tasks add: how an episode's
 //! scenario is built, the observation, the reward, how a chunk of environments advances); the
-//! Python classes are thin: [`planar`] (`EnvBatch`: `Dock-v0`, `ForcePush-v0`, stepped in SIMD
-//! lanes), [`spatial`] (`EnvBatch3`: `Dock3D-v0`) and [`multirotor`] (`EnvBatchMultirotor`:
-//! `DockMultirotor-v0`, whose action is a set point for the law inside, not the raw inputs).
+//! Python classes are thin: [`planar`] (`EnvBatch`: `Dock-v0`, `ForcePush-v0`), [`spatial`]
+//! (`EnvBatch3`: `Dock3D-v0`), both stepped in their family's SIMD lanes ([`advance_in_lanes`]),
+//! and [`multirotor`] (`EnvBatchMultirotor`: `DockMultirotor-v0`, whose action is a set point for
+//! the law inside, not the raw inputs; one environment after the other).
 
 use aeroarm_core::control::Controller;
 use aeroarm_core::family::Family;
+use aeroarm_sim::batch::{run_lanes, LaneFamily, LaneJob};
 use aeroarm_sim::engine::RunFamily;
 use aeroarm_sim::runner::{step, Model, NullRecorder, SimData};
 use numpy::{ndarray::Array2, IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
@@ -35,6 +37,8 @@ pub const DOCK_F_MAX: f64 = 5.0;
 pub const STOP_PENALTY: f64 = -10.0;
 /// Batches at least this large step on rayon's pool.
 pub(crate) const PARALLEL_FROM: usize = 4;
+/// Environments a rayon task advances together in SIMD lanes ([`advance_in_lanes`]).
+pub(crate) const LANE_CHUNK: usize = 16;
 /// Episode parameters per row (every family: three numbers).
 pub const PARAMS: usize = 3;
 
@@ -130,6 +134,24 @@ pub trait Task: Copy + Send + Sync + Sized + 'static {
             }
         }
     }
+}
+
+/// [`Task::advance`] in the SIMD lanes of the task's family ([`aeroarm_sim::batch::run_lanes`]):
+/// every environment of `chunk` advanced by `periods` control periods, the eligible ones
+/// ([`aeroarm_sim::batch::eligible`]) side by side, the others on the scalar path in the same call;
+/// each run the one it has alone, bit for bit. For a task without [`Task::after_period`] (the
+/// lanes do not stop between periods to call it).
+pub fn advance_in_lanes<T: Task, const N: usize>(chunk: &mut [&mut Env<T>], periods: u32)
+where
+    T::F: LaneFamily<N>,
+{
+    let mut recs: Vec<NullRecorder> = chunk.iter().map(|_| NullRecorder).collect();
+    let mut jobs: Vec<LaneJob<'_, T::C, T::F>> = chunk
+        .iter_mut()
+        .zip(recs.iter_mut())
+        .map(|(env, rec)| LaneJob { periods: Some(periods.into()), ..LaneJob::new(&env.model, &mut env.data, rec) })
+        .collect();
+    run_lanes(&mut jobs);
 }
 
 /// `base` with the wall plane through `[wall_x, 0, 0]` whose unit normal into the free side is

@@ -9,16 +9,13 @@ use aeroarm_core::family::Planar;
 use aeroarm_core::params::ActuatorLimits;
 use aeroarm_core::planar::kinematics::p_e;
 use aeroarm_core::planar::{coords, idx, Input};
-use aeroarm_sim::batch::{run_lanes, LaneJob};
-use aeroarm_sim::runner::{Model, NullRecorder};
+use aeroarm_sim::runner::Model;
 use aeroarm_sim::scenario::{set_dotted, Scenario};
 use pyo3::prelude::*;
 
 /// Observation size: state (10), references x*, y*, d_m*, d_e* (4), f_c / F_SCALE, contact,
 /// t / duration, f_ref / F_SCALE.
 pub const OBS_DIM: usize = 18;
-/// Environments a rayon task advances together in SIMD lanes.
-const LANE_CHUNK: usize = 16;
 
 /// Which planar task.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -45,7 +42,7 @@ impl Task for PlanarTask {
     type Held = Input;
     type Episode = Episode;
     type Info = (f64, f64, bool, &'static str, f64, f64);
-    const CHUNK: usize = LANE_CHUNK;
+    const CHUNK: usize = super::LANE_CHUNK;
 
     fn named(name: &str) -> Result<Self, String> {
         match name {
@@ -139,13 +136,7 @@ impl Task for PlanarTask {
     }
 
     fn advance(chunk: &mut [&mut Env<Self>], periods: u32) {
-        let mut recs: Vec<NullRecorder> = chunk.iter().map(|_| NullRecorder).collect();
-        let mut jobs: Vec<LaneJob<'_, Switch>> = chunk
-            .iter_mut()
-            .zip(recs.iter_mut())
-            .map(|(env, rec)| LaneJob { periods: Some(periods.into()), ..LaneJob::new(&env.model, &mut env.data, rec) })
-            .collect();
-        run_lanes(&mut jobs);
+        super::advance_in_lanes(chunk, periods);
     }
 }
 

@@ -1,6 +1,8 @@
 //! `aeroarm/Dock3D-v0` on the core of [`super`]: the 3-D vehicle docking on a wall plane drawn
 //! per episode (its position along x, the yaw of its normal, its stiffness), the 35-number
-//! observation and the Dock reward with the gap along the plane's normal.
+//! observation and the Dock reward with the gap along the plane's normal; the environments
+//! advance in the 3-D SIMD lanes (`aeroarm_sim::batch`, as the planar ones: each environment's run
+//! is the one it would have alone).
 //!
 //! The wall of an episode is the plane through `[wall_x, 0, 0]` with the unit normal
 //! `n = -[cos(wall_yaw), sin(wall_yaw), 0]` into the free side: `wall_yaw = 0` is the planar wall
@@ -45,7 +47,7 @@ impl Task for Dock3D {
     type Held = Input3;
     type Episode = Episode3;
     type Info = (f64, f64, bool, &'static str, f64, f64, f64);
-    const CHUNK: usize = 1;
+    const CHUNK: usize = super::LANE_CHUNK;
 
     fn named(name: &str) -> Result<Self, String> {
         match name {
@@ -125,6 +127,10 @@ impl Task for Dock3D {
     fn info(env: &Env<Self>, (t, f_c, c, status): InfoHead) -> Self::Info {
         let e = &env.episode;
         (t, f_c, c, status, e.wall_x, e.wall_yaw, e.stiffness)
+    }
+
+    fn advance(chunk: &mut [&mut Env<Self>], periods: u32) {
+        super::advance_in_lanes(chunk, periods);
     }
 }
 
