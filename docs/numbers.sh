@@ -483,6 +483,42 @@ if [ "$quick" = 0 ]; then
   jq -r '.controllers[] | "benchmr.tuning.\(.label): candidate \(.chosen_candidate) \(.chosen | tostring)"' "$tmp/benchmr/results.json"
 fi
 
+# --- docs/performance.md "Lanes", the 3-D campaign: campaigns/docking_monte_carlo_3d.toml on one
+# thread with the 3-D SIMD lanes and without them (AEROARM_LANES=off: every run on the scalar
+# path), runs/s of wall time and runs per CPU second, and whether the two runs.csv are the same
+# bytes (they must be: each lane is its scalar run).
+if [ "$quick" = 0 ]; then
+  for mode in lanes scalar; do
+    if [ "$mode" = scalar ]; then lanes_env=off; else lanes_env=; fi
+    AEROARM_LANES="$lanes_env" timed "$bin" sweep campaigns/docking_monte_carlo_3d.toml --out "$tmp/mc3d-$mode" --threads 1
+    cpu=$(awk -F': *' '/User time/ { u = $2 } /System time/ { s = $2 } END { print u + s }' "$tmp/time.txt")
+    n=$(rows "$tmp/mc3d-$mode/runs.csv")
+    say "mc3d.$mode.runs_per_s [machine]" "$(awk -v n="$n" -v w="$WALL" 'BEGIN { printf "%.2f runs/s (%d runs in %.1f s wall)", n / w, n, w }')"
+    say "mc3d.$mode.runs_per_cpu_s [machine]" "$(awk -v n="$n" -v c="$cpu" 'BEGIN { printf "%.2f runs per CPU second (%.1f s CPU)", n / c, c }')"
+  done
+  say "mc3d.passed" "$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "pass") c = i; next } $c == "1" || $c == "true" { p++ } END { printf "%d of %d", p, NR - 1 }' "$tmp/mc3d-lanes/runs.csv")"
+  if cmp -s "$tmp/mc3d-lanes/runs.csv" "$tmp/mc3d-scalar/runs.csv"; then
+    say "mc3d.runs_csv_lanes_vs_scalar" "identical ($(sha256sum <"$tmp/mc3d-lanes/runs.csv" | cut -c1-16))"
+  else
+    say "mc3d.runs_csv_lanes_vs_scalar" "DIFFERENT"
+  fi
+fi
+# --- docs/performance.md "Lanes", the 3-D criterion table (only with LANES_BENCH=1: it builds and
+# runs `cargo bench -p aeroarm-sim --bench lanes -- push_slide_3d`, a few minutes): RK4 steps/s per
+# core of each build (median) and its ratio to the scalar runs.
+if [ "${LANES_BENCH:-0}" = 1 ]; then
+  cargo bench -p aeroarm-sim --bench lanes -- push_slide_3d >"$tmp/last.out" 2>"$tmp/last.err" || {
+    echo "numbers.sh: failed: cargo bench lanes" >&2; cat "$tmp/last.err" >&2; exit 1; }
+  g="${CARGO_TARGET_DIR:-target}/criterion/push_slide_3d_mc_8x10s"
+  per_s() { jq -r --argjson n "$(jq '.throughput.Elements' "$g/$1/new/benchmark.json")" '$n / .median.point_estimate * 1e9' "$g/$1/new/estimates.json"; }
+  scalar=$(per_s scalar)
+  for b in scalar portable_4 baseline_2 avx2_4 avx2_8; do
+    [ -f "$g/$b/new/estimates.json" ] || continue
+    v=$(per_s "$b")
+    say "lanes3d.push_slide_3d_mc_8x10s.$b [machine]" "$(awk -v v="$v" -v s="$scalar" 'BEGIN { printf "%.2f M steps/s per core, %.2fx scalar", v / 1e6, v / s }')"
+  done
+fi
+
 # --- README.md "The first release build": the README's run command on a fresh clone with an empty
 # target directory (minutes of compiling; only with FIRST_BUILD=1).
 # README.md "first release build": the packages the run command builds (deterministic for a commit)

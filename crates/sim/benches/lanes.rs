@@ -15,12 +15,13 @@
 mod common;
 mod common3d;
 
+use aeroarm_core::control::Controller;
 use aeroarm_core::lanes::F64s;
 use aeroarm_core::spatial::control::ShippedController3;
 use aeroarm_core::spatial::lanes::{HeldLanes3, PlantLanes3};
 use aeroarm_core::spatial::model::Plant3;
 use aeroarm_core::spatial::{Input3, State3};
-use aeroarm_sim::batch::{rk4_step, run_lanes_with, Builds, Isa, LaneJob, LaneWidth, StepIn};
+use aeroarm_sim::batch::{rk4_step, run_lanes_with, Builds, Isa, LaneFamily, LaneJob, LaneWidth, StepIn};
 use aeroarm_sim::integrate::{Integrator, Rk4};
 use aeroarm_sim::runner::{Model, NullRecorder, SimData};
 use aeroarm_sim::scenario::{set_dotted, Scenario};
@@ -56,7 +57,8 @@ fn samples(n: usize, duration: f64) -> Vec<Model> {
         .collect()
 }
 
-fn run(models: &[Model], width: usize, isa: Isa) {
+/// Run `models` of any family with lanes (`width` 1: the scalar path, one after the other).
+fn run<F: LaneFamily<N>, C: Controller<F>, const N: usize>(models: &[Model<F, C>], width: usize, isa: Isa) {
     let mut data: Vec<_> = models.iter().map(SimData::new).collect();
     let mut recs: Vec<NullRecorder> = models.iter().map(|_| NullRecorder).collect();
     let mut jobs: Vec<_> =
@@ -64,15 +66,24 @@ fn run(models: &[Model], width: usize, isa: Isa) {
     run_lanes_with(&mut jobs, width, isa, &mut |_, _| {});
 }
 
-fn campaign(c: &mut Criterion<common::ThreadCpuTime>) {
-    let models = samples(8, 20.0);
+/// The benchmark group `name` of the campaign `models` of any family: every variant, throughput
+/// in RK4 steps.
+fn campaign_of<F: LaneFamily<N>, C: Controller<F>, const N: usize>(
+    c: &mut Criterion<common::ThreadCpuTime>,
+    name: &str,
+    models: &[Model<F, C>],
+) {
     let steps: u64 = models.iter().map(|m| m.sim.steps).sum();
-    let mut g = c.benchmark_group("docking_mc_8x20s");
+    let mut g = c.benchmark_group(name);
     g.throughput(Throughput::Elements(steps));
     for (name, width, isa) in variants() {
-        g.bench_function(name, |b| b.iter(|| run(&models, width, isa)));
+        g.bench_function(name, |b| b.iter(|| run(models, width, isa)));
     }
     g.finish();
+}
+
+fn campaign(c: &mut Criterion<common::ThreadCpuTime>) {
+    campaign_of(c, "docking_mc_8x20s", &samples(8, 20.0));
 }
 
 /// `n` push-and-slide samples: the wall's position and stiffness spread over their ranges.
@@ -92,23 +103,8 @@ fn samples3(n: usize, duration: f64) -> Vec<Model3<ShippedController3>> {
         .collect()
 }
 
-fn run3(models: &[Model3<ShippedController3>], width: usize, isa: Isa) {
-    let mut data: Vec<_> = models.iter().map(SimData::new).collect();
-    let mut recs: Vec<NullRecorder> = models.iter().map(|_| NullRecorder).collect();
-    let mut jobs: Vec<_> =
-        models.iter().zip(data.iter_mut()).zip(recs.iter_mut()).map(|((m, d), r)| LaneJob::new(m, d, r)).collect();
-    run_lanes_with(&mut jobs, width, isa, &mut |_, _| {});
-}
-
 fn campaign3(c: &mut Criterion<common::ThreadCpuTime>) {
-    let models = samples3(8, 10.0);
-    let steps: u64 = models.iter().map(|m| m.sim.steps).sum();
-    let mut g = c.benchmark_group("push_slide_3d_mc_8x10s");
-    g.throughput(Throughput::Elements(steps));
-    for (name, width, isa) in variants() {
-        g.bench_function(name, |b| b.iter(|| run3(&models, width, isa)));
-    }
-    g.finish();
+    campaign_of(c, "push_slide_3d_mc_8x10s", &samples3(8, 10.0));
 }
 
 /// The engine's variants: the scalar path and the lane builds this CPU runs.
