@@ -18,6 +18,7 @@ pub mod px4;
 pub mod realism;
 pub mod runner;
 pub mod scenario;
+pub mod set_point;
 pub mod spatial;
 pub mod stops;
 pub mod urdf;
