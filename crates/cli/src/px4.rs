@@ -39,6 +39,9 @@ pub(crate) struct Px4Args {
     pub connect_timeout: f64,
     /// The run's configuration.
     pub config: Px4Config,
+    /// `--ros2`: the DDS domain of the ROS 2 side (the rows' topics and `/clock` published, the
+    /// arm's commands and the set points subscribed; docs/px4.md, "The arm over ROS 2").
+    pub ros2: Option<u16>,
 }
 
 /// The link's counters (px4.json).
@@ -71,6 +74,9 @@ struct LinkStats {
     released_t: Option<f64>,
     /// How the link ended.
     end: String,
+    /// `--ros2`: what came over DDS (the arm's commands, the set points).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ros2: Option<aeroarm_io::ros2::dds::ServePart>,
 }
 
 /// A reader that counts what it reads.
@@ -111,6 +117,10 @@ pub(crate) fn run_px4(
         local.ip()
     );
     let mut stats = LinkStats::default();
+    let dds = match args.ros2 {
+        Some(domain) => Some(crate::serve::Dds::new(domain)?),
+        None => None,
+    };
     let outputs = Outputs { plots: false, view: false, mcap: false };
     let label = format!("px4 (rotors) + {} (joints)", scn.controller_kind.as_str());
     let result = run::run_into_with(
@@ -118,7 +128,7 @@ pub(crate) fn run_px4(
         out,
         quiet,
         outputs,
-        |rec, progress| serve(scn, args, &listener, rec, progress, &mut stats),
+        |rec, progress| serve(scn, args, &listener, dds.as_ref(), rec, progress, &mut stats),
         |s| s.controller = label,
     );
     if !stats.end.is_empty() {
@@ -150,15 +160,33 @@ fn write_stats(out: &Path, stats: &LinkStats) -> std::io::Result<()> {
 
 /// The lockstep session: accept one peer, then sensors out / one actuator message in, until the
 /// scenario's duration or the peer's end.
+#[allow(clippy::too_many_arguments)]
 fn serve(
     scn: &ScenarioMr,
     args: &Px4Args,
     listener: &TcpListener,
+    dds: Option<&crate::serve::Dds>,
     rec: &mut dyn Recorder<RowMr>,
     progress: &mut dyn FnMut(f64),
     stats: &mut LinkStats,
 ) -> Result<RunReportMr, RunError> {
     let mut ls = Lockstep::new(scn, args.config.clone());
+    let mut ros = dds.map(|dds| Ros2Side::new(dds, scn));
+    if let Some(r) = &ros {
+        ls = ls.steered(r.points.clone());
+    }
+    let mut rows = dds.map(|dds| crate::serve::DdsRows {
+        dds,
+        encoder: aeroarm_io::ros2::Encoder::<RowMr>::new(crate::run::RunScenario::mcap_layout(scn)),
+    });
+    let mut both;
+    let rec: &mut dyn Recorder<RowMr> = match &mut rows {
+        Some(rows) => {
+            both = crate::serve::Both(rec, rows);
+            &mut both
+        }
+        None => rec,
+    };
     let end = |ls: &mut Lockstep, stats: &mut LinkStats, rec: &mut dyn Recorder<RowMr>, why: String| {
         stats.end = why.clone();
         ls.stop(why, rec)
@@ -198,6 +226,14 @@ fn serve(
         stats.bytes_dropped = reader_bytes.saturating_sub(framed);
     };
     loop {
+        if ls.done() {
+            // the vehicle stopped the run (crashed, limit, a joint's stroke): the session is over,
+            // PX4's further messages are not applied
+            let stop = ls.report().stop.map(|s| format!("{} at t = {} s: {}", s.kind.as_str(), s.t, s.reason));
+            stats.end = format!("the run stopped ({})", stop.unwrap_or_default());
+            framed += drain(&mut reader, stats);
+            break;
+        }
         if ls.at_end() {
             ls.finish(rec)?;
             stats.end = format!("the scenario's duration ({} s) was reached", scn.duration);
@@ -232,6 +268,9 @@ fn serve(
                         MavMessage::HIL_ACTUATOR_CONTROLS(d) => {
                             let armed = d.mode.contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED);
                             ls.actuate(&d.controls, armed, rec)?;
+                            if let Some(r) = &mut ros {
+                                r.exchange(&mut ls);
+                            }
                             break None;
                         }
                         _ => stats.ignored += 1,
@@ -264,7 +303,40 @@ fn serve(
         progress(ls.t() / duration);
     }
     finish_stats(stats, &ls, reader.get_ref().bytes, framed);
+    stats.ros2 = ros.map(|r| r.part);
     Ok(ls.report())
+}
+
+/// The ROS 2 side of `aeroarm px4 --ros2`: after each actuator message (control sample k
+/// applied), `/clock` at t_{k+1}, and the arm's commands and the set points that came, effective
+/// from sample k + 1 (docs/px4.md, "The arm over ROS 2").
+struct Ros2Side<'a> {
+    dds: &'a crate::serve::Dds,
+    points: aeroarm_sim::set_point::SetPoints,
+    joints: Vec<String>,
+    efforts: Vec<String>,
+    part: aeroarm_io::ros2::dds::ServePart,
+    buf: Vec<u8>,
+}
+
+impl<'a> Ros2Side<'a> {
+    fn new(dds: &'a crate::serve::Dds, scn: &ScenarioMr) -> Self {
+        use aeroarm_io::ros2::Ros2Family;
+        let joints = RowMr::joint_names(&crate::run::RunScenario::mcap_layout(scn));
+        let efforts = (1..=joints.len()).map(|j| format!("tau_{j}")).collect();
+        let part = aeroarm_io::ros2::dds::ServePart { mode: "px4".into(), ..Default::default() };
+        Self { dds, points: Default::default(), joints, efforts, part, buf: Vec::with_capacity(64) }
+    }
+
+    fn exchange(&mut self, ls: &mut Lockstep) {
+        let next = ls.sample_index();
+        let at = crate::serve::SampleClock { k: next.saturating_sub(1), rate: ls.rate() };
+        let late_before = aeroarm_io::ros2::Stamp::from_seconds(next.saturating_sub(2) as f64 / ls.rate()).nanos();
+        let (dds, part) = (self.dds, &mut self.part);
+        crate::serve::take_set_points(dds, part, &self.points, &self.joints, true, at, late_before);
+        crate::serve::take_arm_commands(dds, part, &self.efforts, at, |j, e| ls.command_joint(j, Some(e)));
+        let _ = dds.publish_clock(&mut self.buf, aeroarm_io::ros2::Stamp::from_seconds(next as f64 / ls.rate()));
+    }
 }
 
 /// After the run's end, read what the peer had already sent (bounded: 1 s, 1e6 frames), so that
@@ -500,6 +572,14 @@ pub(crate) struct Px4Cli {
     /// collective thrust first reaches the vehicle's weight: aeroarm has no ground contact).
     #[arg(long)]
     no_ground_hold: bool,
+    /// Also a ROS 2 participant over DDS: the rows' topics and `/clock` published as `aeroarm
+    /// serve` publishes them, the arm's joint efforts taken from `/aeroarm/command` and the
+    /// reference set points from `/aeroarm/set_point/*` (docs/px4.md).
+    #[arg(long)]
+    ros2: bool,
+    /// DDS domain id with --ros2 (ROS_DOMAIN_ID).
+    #[arg(long, default_value_t = 0, requires = "ros2")]
+    domain: u16,
     /// No summary on stderr (the listening line is always printed).
     #[arg(long, short)]
     quiet: bool,
@@ -530,6 +610,7 @@ pub(crate) fn cmd_px4(a: Px4Cli) -> Result<(), CliError> {
         timeout: check_timeout("--timeout", a.timeout)?,
         connect_timeout: check_timeout("--connect-timeout", a.connect_timeout)?,
         config,
+        ros2: a.ros2.then_some(a.domain),
     };
     let (out, force) = (a.out, a.force);
     run_px4(&scn, &args, &out, a.quiet, || crate::prepare(&out, crate::output::Kind::Run, force))

@@ -15,6 +15,7 @@ use aeroarm_io::ros2::dds::{self, Jitter, ServePart};
 use aeroarm_io::ros2::{Encoder, Ros2Family, Stamp, TOPICS};
 use aeroarm_sim::external::{run_external, Ended, External, ExternalFamily, Link, LinkEnd, Offer};
 use aeroarm_sim::runner::{Model, Recorder, RunError, RunReport};
+use aeroarm_sim::set_point::{Channel, SetPointFamily, SetPoints, Steered};
 use rustdds::no_key::{DataReader, DataWriter, Decode, DefaultDecoder, DeserializerAdapter, SerializerAdapter};
 use rustdds::policy::{Durability, History, Reliability};
 use rustdds::{
@@ -117,13 +118,17 @@ fn ros2_default_qos() -> QosPolicies {
         .build()
 }
 
-/// The participant, its writers and the command reader.
-struct Dds {
+type Reader = RefCell<DataReader<Raw, RawAdapter>>;
+
+/// The participant, its writers, the command reader and the set-point readers.
+pub(crate) struct Dds {
     _participant: DomainParticipant,
     rows: Vec<Writer>,
     clock: Writer,
     measurement: Writer,
-    command: RefCell<DataReader<Raw, RawAdapter>>,
+    command: Reader,
+    /// [`dds::SET_POSE`], [`dds::SET_JOINTS`], [`dds::SET_WRENCH`].
+    set_points: [Reader; 3],
 }
 
 fn dds_error(what: &str, e: impl std::fmt::Debug) -> CliError {
@@ -131,7 +136,7 @@ fn dds_error(what: &str, e: impl std::fmt::Debug) -> CliError {
 }
 
 impl Dds {
-    fn new(domain: u16) -> Result<Self, CliError> {
+    pub(crate) fn new(domain: u16) -> Result<Self, CliError> {
         let participant =
             DomainParticipantBuilder::new(domain).build().map_err(|e| dds_error("joining the domain", e))?;
         let qos = ros2_default_qos();
@@ -147,13 +152,28 @@ impl Dds {
         let joint_state = aeroarm_io::ros2::MsgType::JointState.name();
         let clock = writer(dds::CLOCK, dds::CLOCK_TYPE)?;
         let measurement = writer(dds::MEASUREMENT, joint_state)?;
-        let topic = participant
-            .create_topic(dds::dds_topic(dds::COMMAND), dds::dds_type(joint_state), &qos, TopicKind::NoKey)
-            .map_err(|e| dds_error("the command topic", e))?;
-        let command = subscriber
-            .create_datareader_no_key::<Raw, RawAdapter>(&topic, None)
-            .map_err(|e| dds_error("the command reader", e))?;
-        Ok(Self { _participant: participant, rows, clock, measurement, command: RefCell::new(command) })
+        let reader = |name: &str, ty: &str| -> Result<Reader, CliError> {
+            let topic = participant
+                .create_topic(dds::dds_topic(name), dds::dds_type(ty), &qos, TopicKind::NoKey)
+                .map_err(|e| dds_error(&format!("topic {name}"), e))?;
+            let r = subscriber
+                .create_datareader_no_key::<Raw, RawAdapter>(&topic, None)
+                .map_err(|e| dds_error(&format!("the reader of {name}"), e))?;
+            Ok(RefCell::new(r))
+        };
+        let command = reader(dds::COMMAND, joint_state)?;
+        let set_points = [
+            reader(dds::SET_POSE, dds::POSE_STAMPED_TYPE)?,
+            reader(dds::SET_JOINTS, joint_state)?,
+            reader(dds::SET_WRENCH, aeroarm_io::ros2::MsgType::WrenchStamped.name())?,
+        ];
+        Ok(Self { _participant: participant, rows, clock, measurement, command, set_points })
+    }
+
+    /// `/clock` at `stamp` (`buf` the encoding buffer).
+    pub(crate) fn publish_clock(&self, buf: &mut Vec<u8>, stamp: Stamp) -> std::io::Result<()> {
+        dds::clock(buf, stamp);
+        Self::publish(&self.clock, buf)
     }
 
     /// Publish a whole encoded message (header included) on `w`.
@@ -181,9 +201,9 @@ impl Dds {
 }
 
 /// The rows on trajectory.mcap's topics.
-struct DdsRows<'a, R: Ros2Family + 'static> {
-    dds: &'a Dds,
-    encoder: Encoder<R>,
+pub(crate) struct DdsRows<'a, R: Ros2Family + 'static> {
+    pub dds: &'a Dds,
+    pub encoder: Encoder<R>,
 }
 
 impl<R: Ros2Family> Recorder<R> for DdsRows<'_, R> {
@@ -194,7 +214,7 @@ impl<R: Ros2Family> Recorder<R> for DdsRows<'_, R> {
 }
 
 /// Rows to both.
-struct Both<'a, 'b, R>(&'a mut dyn Recorder<R>, &'b mut dyn Recorder<R>);
+pub(crate) struct Both<'a, 'b, R>(pub &'a mut dyn Recorder<R>, pub &'b mut dyn Recorder<R>);
 
 impl<R> Recorder<R> for Both<'_, '_, R> {
     fn record(&mut self, row: &R) -> std::io::Result<()> {
@@ -220,10 +240,24 @@ struct DdsLink<'a> {
     last_command: Option<Instant>,
     last_stamp: Option<Stamp>,
     lateness: (f64, f64, f64, u64, u64),
+    /// The set points taken, for the reference ([`Steered`]).
+    points: SetPoints,
+    /// The arm's joint names (a joint set point's names).
+    joints: Vec<String>,
+    /// Whether the base set point has y* and yaw* (not the planar family).
+    spatial: bool,
+    /// The last sequence number taken from each command writer (gaps are lost commands).
+    sequences: Vec<(rustdds::GUID, i64)>,
 }
 
 impl<'a> DdsLink<'a> {
-    fn new<F: ExternalFamily>(dds: &'a Dds, opts: ServeOptions, rate: f64) -> Self {
+    fn new<F: ExternalFamily + SetPointFamily>(
+        dds: &'a Dds,
+        opts: ServeOptions,
+        rate: f64,
+        points: SetPoints,
+        joints: Vec<String>,
+    ) -> Self {
         let mode = match opts.mode {
             Mode::Lockstep => "lockstep",
             Mode::Realtime => "realtime",
@@ -242,7 +276,36 @@ impl<'a> DdsLink<'a> {
             last_command: None,
             last_stamp: None,
             lateness: (0.0, 0.0, 0.0, 0, 0),
+            points,
+            joints,
+            spatial: F::SPATIAL_BASE,
+            sequences: Vec::new(),
         }
+    }
+
+    /// Count the command samples DDS never handed over: the gap before `sn` in its writer's
+    /// sequence numbers (writers beyond the first 64 are not tracked).
+    fn count_gap(&mut self, id: rustdds::SampleIdentity) {
+        let sn = i64::from(id.sequence_number);
+        let tracked = self.sequences.len();
+        match self.sequences.iter_mut().find(|(w, _)| *w == id.writer_guid) {
+            Some((_, last)) => {
+                self.part.lost_commands += (sn - *last - 1).max(0) as u64;
+                *last = sn.max(*last);
+            }
+            None if tracked < 64 => {
+                // a writer's numbers start at 1: the ones before its first sample were lost too
+                self.part.lost_commands += (sn - 1).max(0) as u64;
+                self.sequences.push((id.writer_guid, sn));
+            }
+            None => {}
+        }
+    }
+
+    /// Every set point waiting, taken at sample `k` ([`take_set_points`]).
+    fn take_set_points(&mut self, k: u64, late_before: u64) {
+        let at = SampleClock { k, rate: self.rate };
+        take_set_points(self.dds, &mut self.part, &self.points, &self.joints, self.spatial, at, late_before);
     }
 
     fn offer(&mut self, offer: &Offer<'_>, stamp: Stamp) -> Result<(), LinkEnd> {
@@ -257,10 +320,14 @@ impl<'a> DdsLink<'a> {
 
     /// Every command waiting: valid ones through `take(stamp, values)`, the others counted.
     fn drain(&mut self, mut take: impl FnMut(&mut ServePart, Stamp, &[f64]) -> bool) -> bool {
-        let mut reader = self.dds.command.borrow_mut();
+        let dds = self.dds;
+        let mut reader = dds.command.borrow_mut();
         loop {
             let sample = match reader.take_next_sample() {
-                Ok(Some(s)) => s.into_value(),
+                Ok(Some(s)) => {
+                    self.count_gap(s.sample_info().sample_identity());
+                    s.into_value()
+                }
                 Ok(None) => return false,
                 Err(e) => {
                     self.part.malformed += 1;
@@ -306,6 +373,7 @@ impl<'a> DdsLink<'a> {
             });
             if got {
                 self.last_stamp = Some(stamp);
+                self.take_set_points(offer.k, stamp.nanos());
                 return Ok(());
             }
             if crate::interrupt::interrupted() {
@@ -391,6 +459,7 @@ impl<'a> DdsLink<'a> {
             fresh = true;
             false
         });
+        self.take_set_points(offer.k, previous);
         let now = Instant::now();
         if fresh {
             self.last_command = Some(now);
@@ -435,9 +504,130 @@ impl Link for DdsLink<'_> {
     }
 }
 
+/// A control sample's index and the control rate: `t_k = k / rate`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SampleClock {
+    /// k.
+    pub k: u64,
+    /// Control rate \[Hz\].
+    pub rate: f64,
+}
+
+/// Every message waiting on `reader` decoded by `read`; stamped after sample `at`: refused;
+/// `take(part, stamp, values)` for each valid one, `refuse(part, topic: problem)` for the others.
+fn take_each(
+    reader: &Reader,
+    at: SampleClock,
+    part: &mut ServePart,
+    read: impl Fn(&[u8]) -> Result<(Stamp, Vec<(Channel, f64)>), dds::Malformed>,
+    mut take: impl FnMut(&mut ServePart, Stamp, Vec<(Channel, f64)>),
+    mut refuse: impl FnMut(&mut ServePart, String),
+) {
+    let now = Stamp::from_seconds(at.k as f64 / at.rate).nanos();
+    let mut reader = reader.borrow_mut();
+    loop {
+        let read = match reader.take_next_sample() {
+            Ok(Some(s)) => {
+                let sample = s.into_value();
+                if sample.plain_le {
+                    read(&sample.body)
+                } else {
+                    Err(dds::Malformed("not little-endian plain CDR (XCDR1)".into()))
+                }
+            }
+            Ok(None) => return,
+            Err(e) => Err(dds::Malformed(format!("unreadable sample: {e:?}"))),
+        };
+        let read = read.and_then(|(stamp, values)| {
+            if stamp.nanos() > now {
+                let t = stamp.nanos() as f64 * 1e-9;
+                Err(dds::Malformed(format!("stamped t = {t} s, after the sample t = {} s", at.k as f64 / at.rate)))
+            } else {
+                Ok((stamp, values))
+            }
+        });
+        match read {
+            Ok((stamp, values)) => take(part, stamp, values),
+            Err(e) => refuse(part, e.0),
+        }
+    }
+}
+
+/// Every set point waiting, taken at sample `at` and effective from sample k + 1
+/// ([`aeroarm_sim::set_point`]); stamped after t_k: refused; before `late_before` \[ns\]:
+/// counted late. `joints`: the arm's joint names; `spatial`: the base has y* and yaw*.
+pub(crate) fn take_set_points(
+    dds: &Dds,
+    part: &mut ServePart,
+    points: &SetPoints,
+    joints: &[String],
+    spatial: bool,
+    at: SampleClock,
+    late_before: u64,
+) {
+    let from = (at.k + 1) as f64 / at.rate;
+    let topics = [dds::SET_POSE, dds::SET_JOINTS, dds::SET_WRENCH];
+    for (i, topic) in topics.into_iter().enumerate() {
+        let read = |body: &[u8]| match i {
+            0 => dds::read_pose_set_point(body, spatial),
+            1 => dds::read_joint_set_point(body, joints),
+            _ => dds::read_wrench_set_point(body),
+        };
+        take_each(
+            &dds.set_points[i],
+            at,
+            part,
+            read,
+            |part, stamp, values| {
+                part.set_points += 1;
+                if stamp.nanos() < late_before {
+                    part.late_set_points += 1;
+                }
+                for (c, v) in values {
+                    points.set(c, v, from);
+                }
+            },
+            |part, problem| {
+                part.malformed_set_points += 1;
+                part.first_malformed_set_point.get_or_insert_with(|| format!("{topic}: {problem}"));
+            },
+        );
+    }
+}
+
+/// `aeroarm px4 --ros2`: every arm command waiting on the command topic (a `JointState` naming
+/// some of `names`, the joints' effort inputs `tau_1 ..`), taken at sample `at`: `apply(j,
+/// effort)` for each joint named, held from sample k + 1 on.
+pub(crate) fn take_arm_commands(
+    dds: &Dds,
+    part: &mut ServePart,
+    names: &[String],
+    at: SampleClock,
+    mut apply: impl FnMut(usize, f64),
+) {
+    take_each(
+        &dds.command,
+        at,
+        part,
+        |body| dds::read_joint_set_point(body, names),
+        |part, _, values| {
+            part.commands += 1;
+            for (c, v) in values {
+                if let Channel::Joint(j) = c {
+                    apply(j, v);
+                }
+            }
+        },
+        |part, problem| {
+            part.malformed += 1;
+            part.first_malformed.get_or_insert(problem);
+        },
+    );
+}
+
 /// A family's scenario as `aeroarm serve` runs it: its model (the law is replaced by the
 /// external controller) and its control rate.
-pub(crate) trait Serve: RunScenario<F: ExternalFamily> {
+pub(crate) trait Serve: RunScenario<F: ExternalFamily + SetPointFamily> {
     /// The scenario's own law (replaced).
     type Law: Controller<Self::F>;
     /// The scenario's model.
@@ -521,9 +711,13 @@ impl<S: Serve> RunScenario for Served<'_, S> {
         progress: &mut dyn FnMut(f64),
     ) -> Result<RunReport<Self::F>, RunError> {
         let started = Instant::now();
-        let link = DdsLink::new::<S::F>(self.dds, self.opts, self.scn.rate());
+        let points = SetPoints::new();
+        let joints = <S::Row as Ros2Family>::joint_names(&self.scn.mcap_layout());
+        let link = DdsLink::new::<S::F>(self.dds, self.opts, self.scn.rate(), points.clone(), joints);
         let inputs = vec![0.0; <S::F as aeroarm_core::family::Family>::INPUT_NAMES.len()];
-        let model = self.scn.model().with_controller(External::<S::F, _>::new(link, &inputs));
+        let mut model = self.scn.model().with_controller(External::<S::F, _>::new(link, &inputs));
+        // the references: the scenario's, moved by the set points the peers send
+        model.reference = <S::F as SetPointFamily>::boxed(Steered::new(model.reference, points));
         let mut rows = DdsRows { dds: self.dds, encoder: Encoder::<S::Row>::new(self.scn.mcap_layout()) };
         let result = run_external(&model, &mut Both(rec, &mut rows), progress);
         *self.part.borrow_mut() = Some(model.controller.link().part());

@@ -496,6 +496,89 @@ def test_silent_peer_and_no_peer_end_as_disconnected(cli, tmp_path):
     assert s["status"] == "disconnected" and "no PX4 connected" in s["stop"]["reason"]
 
 
+def test_a_peer_that_stops_reading_ends_the_run_within_the_timeout(cli, tmp_path):
+    """A stand-in that connects with a small receive buffer and sends actuator messages as fast as
+    it can without ever reading: the server's writes fill the socket buffers and block; after
+    `--timeout` the run ends as `disconnected` ("stopped reading"), trajectory.csv and px4.json
+    written, the process gone within 5 s of the peer's last send (a blocked send of 3 s)."""
+    scn = scenario(tmp_path, 600.0, "stopped_reading")
+    out = tmp_path / "out"
+    srv = Server(cli, scn, out, "--no-noise", "--timeout", "1.0")
+    sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+    sock.settimeout(10)
+    sock.connect(("127.0.0.1", srv.port))
+    mav = common.MAVLink(None, srcSystem=1, srcComponent=1)
+    # below the weight: the ground hold keeps the base (the arm sweeps), the run cannot stop
+    frame = mav.hil_actuator_controls_encode(0, [0.3] * 6 + [0.0] * 10, ARMED, 0).pack(mav)
+    burst = frame * 100
+    # each burst's send is bounded; a slow server (window updates come in 64 KiB steps) is not
+    # one that stopped reading, a blocked server ends within its 1 s and resets our sends
+    sock.settimeout(3.0)
+    sent, deadline = 0, time.monotonic() + 120
+    while time.monotonic() < deadline:
+        try:
+            sock.sendall(burst)
+            sent += len(burst)
+        except (socket.timeout, BlockingIOError, ConnectionError):
+            break  # the server no longer reads (blocked writing to us, or gone)
+    blocked_at = time.monotonic()
+    assert blocked_at < deadline, "the server kept reading for two minutes"
+    rc = srv.wait(timeout=30)
+    ended = time.monotonic() - blocked_at
+    sock.close()
+    assert rc == 7, srv.stderr()
+    assert ended < 5.0, f"the run ended {ended:.1f} s after the peer's sends blocked"
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "disconnected"
+    assert "stopped reading" in summary["stop"]["reason"] and "--timeout" in summary["stop"]["reason"]
+    link = json.loads((out / "px4.json").read_text())
+    assert "stopped reading" in link["end"]
+    traj = read_csv(out / "trajectory.csv")
+    n = link["actuator_applied"]
+    assert n > 100 and len(traj["t"]) == n + 1 and traj["t"][-1] == pytest.approx(n / RATE)
+    assert summary["t_end"] == pytest.approx(n / RATE)
+    print(
+        f"\npx4.stopped_reading: {n} periods before the writes blocked, {sent} bytes sent by the peer, "
+        f"ended {ended:.2f} s after the peer's sends blocked (--timeout 1.0)"
+    )
+
+
+def test_a_run_the_vehicle_stops_ends_the_link(cli, tmp_path):
+    """Hover thrust on every rotor without a ground hold while the arm sweeps: the vehicle tilts
+    past `max_tilt` at t = 0.632 s and the run stops as `limit` (exit 5). The session ends there:
+    the server closes the connection, the actuator messages sent after the stop are not applied
+    (px4.json counts exactly the periods simulated), trajectory.csv ends at the stop. (Before,
+    the lockstep went on "applying" messages to the stopped run until PX4 went away.)"""
+    scn = scenario(tmp_path, 600.0, "tilts")
+    out = tmp_path / "out"
+    srv = Server(cli, scn, out, "--no-noise", "--no-ground-hold", "--timeout", "5")
+    px4 = StandIn(srv.port)
+    px4.sample()
+    applied, closed = 0, False
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        try:
+            px4.actuators([HOVER_U] * 6)
+            applied += 1
+            px4.sample(timeout=5)
+        except (AssertionError, OSError):
+            closed = True  # no further sample: the server closed the connection
+            break
+    rc = srv.wait(timeout=30)
+    px4.close()
+    assert closed and rc == 5, srv.stderr()
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "limit" and "max_tilt" in summary["stop"]["reason"]
+    link = json.loads((out / "px4.json").read_text())
+    stop_k = round(summary["t_end"] * RATE)
+    # the message of the period that began at the stop is counted, none after it
+    assert link["actuator_applied"] == stop_k + 1 and applied <= stop_k + 2, (link, applied)
+    assert link["end"].startswith("the run stopped (limit at t = ")
+    traj = read_csv(out / "trajectory.csv")
+    assert traj["t"][-1] == summary["t_end"] and len(traj["t"]) == stop_k + 1
+
+
 def test_bad_arguments_exit_2_and_write_nothing(cli, tmp_path):
     scn = scenario(tmp_path, 1.0)
     cases = [

@@ -150,6 +150,27 @@ class Odometry(IdlStruct, typename="nav_msgs::msg::dds_::Odometry_"):
 
 @final
 @dataclass
+class PoseStamped(IdlStruct, typename="geometry_msgs::msg::dds_::PoseStamped_"):
+    header: Header
+    pose: Pose
+
+
+@final
+@dataclass
+class Wrench(IdlStruct, typename="geometry_msgs::msg::dds_::Wrench_"):
+    force: Vector3
+    torque: Vector3
+
+
+@final
+@dataclass
+class WrenchStamped(IdlStruct, typename="geometry_msgs::msg::dds_::WrenchStamped_"):
+    header: Header
+    wrench: Wrench
+
+
+@final
+@dataclass
 class Wrong(IdlStruct, typename="std_msgs::msg::dds_::Float64_"):
     data: float64
 
@@ -190,6 +211,11 @@ class Node:
         self.command = DataWriter(self.dp, Topic(self.dp, "rt/aeroarm/command", JointState, qos=QOS), qos=QOS)
         self.clock = DataReader(self.dp, Topic(self.dp, "rt/clock", Clock, qos=QOS), qos=QOS)
         self.odom = DataReader(self.dp, Topic(self.dp, "rt/odom", Odometry, qos=QOS), qos=QOS)
+        self.set_pose = DataWriter(self.dp, Topic(self.dp, "rt/aeroarm/set_point/pose", PoseStamped, qos=QOS), qos=QOS)
+        self.set_joints = DataWriter(self.dp, Topic(self.dp, "rt/aeroarm/set_point/joints", JointState, qos=QOS), qos=QOS)
+        self.set_wrench = DataWriter(
+            self.dp, Topic(self.dp, "rt/aeroarm/set_point/wrench", WrenchStamped, qos=QOS), qos=QOS
+        )
         self.wrong = None
         if wrong_type:
             # a publisher of another type on the command's topic name: DDS keeps it apart
@@ -526,3 +552,241 @@ def test_realtime_counts_late_commands_and_measures_jitter(cli, repo, tmp_path, 
         f"late {s['late_commands']}, held periods {s['held_periods']}, jitter mean {j['mean_s'] * 1e6:.1f} us, "
         f"rms {j['rms_s'] * 1e6:.1f} us, max {j['max_s'] * 1e6:.1f} us, overruns {j['overruns']}"
     )
+
+
+def pose_set_point(stamp: Time, position, q=(0.0, 0.0, 0.0, 1.0), frame="world") -> PoseStamped:
+    return PoseStamped(
+        header=Header(stamp=stamp, frame_id=frame),
+        pose=Pose(position=Point(*position), orientation=Quaternion(*q)),
+    )
+
+
+def wrench_set_point(stamp: Time, force, torque=(0.0, 0.0, 0.0), frame="wall") -> WrenchStamped:
+    return WrenchStamped(
+        header=Header(stamp=stamp, frame_id=frame), wrench=Wrench(force=Vector3(*force), torque=Vector3(*torque))
+    )
+
+
+def test_set_points_moved_mid_run_are_a_scenario_with_the_same_step_bit_for_bit(cli, repo, tmp_path):
+    """A node that, answering the measurement of t = 0.999 s, sends a base pose set point
+    (x* 0.85 -> 0.8 m, y* 1.0 -> 1.05 m), an arm set point (d_m* 0 -> 0.02 m) and a force set point
+    (f_c* 0 -> 2 N), then the paper's law's command for the stepped references: trajectory.csv
+    is `aeroarm run`'s of the scenario whose knot lists step between t = 0.999 s and 1.0 s, in
+    every column to the last bit (the reference columns step at 1.0 s), and the summary counts
+    three set points, none late or malformed; then malformed ones (off-plane, unknown joint,
+    friction, another frame, from the future) are counted and change nothing."""
+    base = contact_scenario(repo, tmp_path, 1.6)
+    text = base.read_text()
+    for a in ["\nx = 0.85\n", "\ny = 1.0\n", "\nd_m = 0.0\n"]:
+        assert a in text, a
+    stepped_text = (
+        text.replace("\nx = 0.85\n", "\nx = [[0.9995, 0.85], [1.0, 0.8]]\n")
+        .replace("\ny = 1.0\n", "\ny = [[0.9995, 1.0], [1.0, 1.05]]\n")
+        .replace("\nd_m = 0.0\n", "\nd_m = [[0.9995, 0.0], [1.0, 0.02]]\nf_c = [[0.9995, 0.0], [1.0, 2.0]]\n")
+    )
+    stepped = tmp_path / "stepped.toml"
+    stepped.write_text(stepped_text)
+    scn = aeroarm.Scenario.load(stepped)
+    run_cli(cli, "run", stepped, "--out", tmp_path / "run", "--no-plots", "--no-view")
+
+    def extra(node, stamp, k):
+        if k == 999:
+            node.set_pose.write(pose_set_point(stamp, (0.8, 0.0, 1.05), q=(0.0, 0.0, 0.0, 0.0)))
+            node.set_joints.write(
+                JointState(header=Header(stamp=stamp, frame_id=""), name=["d_m"], position=[0.02], velocity=[], effort=[])
+            )
+            node.set_wrench.write(wrench_set_point(stamp, (2.0, 0.0, 0.0)))
+        if k == 1200:
+            # malformed: off the plane, an unknown joint, friction, another frame, the future
+            node.set_pose.write(pose_set_point(stamp, (0.8, 0.1, 1.05)))
+            node.set_joints.write(
+                JointState(header=Header(stamp=stamp, frame_id=""), name=["d_l"], position=[0.0], velocity=[], effort=[])
+            )
+            node.set_wrench.write(wrench_set_point(stamp, (2.0, 1.0, 0.0)))
+            node.set_wrench.write(wrench_set_point(stamp, (2.0, 0.0, 0.0), frame="world"))
+            node.set_wrench.write(wrench_set_point(Time(sec=stamp.sec + 5, nanosec=0), (9.0, 0.0, 0.0)))
+
+    domain = _domain()
+    p = serve(cli, base, tmp_path / "served", domain, "--timeout", "10")
+    with Node(domain, scn.rate, paper_law(scn), extra=extra):
+        code, err = finish(p)
+    assert code == 0, err
+    want = read_trajectory(tmp_path / "run" / "trajectory.csv")
+    got = read_trajectory(tmp_path / "served" / "trajectory.csv")
+    assert list(got) == list(want)
+    for name in want:
+        assert same(got[name], want[name]), f"column {name} differs"
+    i = int(np.flatnonzero(want["t"] == 1.0)[0])
+    assert [want[c][i - 1] for c in ("x_ref", "y_ref", "d_m_ref", "f_c_ref")] == [0.85, 1.0, 0.0, 0.0]
+    assert [want[c][i] for c in ("x_ref", "y_ref", "d_m_ref", "f_c_ref")] == [0.8, 1.05, 0.02, 2.0]
+    s = json.loads((tmp_path / "served" / "summary.json").read_text())["serve"]
+    assert (s["set_points"], s["late_set_points"], s["malformed_set_points"]) == (3, 0, 5), s
+    assert s["first_malformed_set_point"].startswith("/aeroarm/set_point/pose: position.y = 0.1"), s
+
+
+def peak_rss_kb(p: subprocess.Popen, stop: threading.Event, out: list):
+    """Poll the process's peak resident set (VmHWM) until it ends."""
+    while not stop.is_set() and p.poll() is None:
+        try:
+            for line in Path(f"/proc/{p.pid}/status").read_text().splitlines():
+                if line.startswith("VmHWM:"):
+                    out.append(int(line.split()[1]))
+        except OSError:
+            break
+        time.sleep(0.02)
+
+
+def test_a_flooding_peer_is_counted_exactly_in_bounded_memory(cli, repo, tmp_path):
+    """A second participant floods the command topic, as fast as Python writes, with commands for
+    another sample and with malformed ones (many times the 1 kHz control rate) during the first
+    part of the run, while the node answers every measurement with the paper's law: the run
+    completes, trajectory.csv is `aeroarm run`'s bit for bit, every flooded message is counted
+    exactly once (for another sample, malformed, or lost in DDS under the flood: a gap in the
+    writer's sequence numbers), and the peak memory stays near an unflooded run's."""
+    scn_path = contact_scenario(repo, tmp_path, 2.0)
+    scn = aeroarm.Scenario.load(scn_path)
+    run_cli(cli, "run", scn_path, "--out", tmp_path / "run", "--no-plots", "--no-view")
+
+    def served(out: Path, flood: bool):
+        domain = _domain()
+        p = serve(cli, scn_path, out, domain, "--timeout", "20")
+        rss: list = []
+        stop = threading.Event()
+        watch = threading.Thread(target=peak_rss_kb, args=(p, stop, rss), daemon=True)
+        watch.start()
+        counts = {"stale": 0, "junk": 0, "bytes": 0}
+        with Node(domain, scn.rate, paper_law(scn)) as node:
+            if flood:
+                dp = DomainParticipant(domain)
+                w = DataWriter(dp, Topic(dp, "rt/aeroarm/command", JointState, qos=QOS), qos=QOS)
+                names = PLANAR_INPUTS
+                stale = JointState(
+                    header=Header(stamp=Time(sec=1000, nanosec=0), frame_id=""),
+                    name=names,
+                    position=[0.0] * 4,
+                    velocity=[],
+                    effort=[],
+                )
+                junk = JointState(
+                    header=Header(stamp=Time(sec=0, nanosec=0), frame_id="x" * 200),
+                    name=["bogus"] * 4,
+                    position=[float("nan")] * 4,
+                    velocity=[1.0] * 50,
+                    effort=[],
+                )
+                deadline = time.monotonic() + 60
+                while node.samples < 1200 and time.monotonic() < deadline and p.poll() is None:
+                    for _ in range(20):
+                        w.write(stale)
+                        counts["stale"] += 1
+                    w.write(junk)
+                    counts["junk"] += 1
+                # one more after a pause: it arrives, so a loss at the flood's end shows as a gap
+                time.sleep(0.3)
+                w.write(stale)
+                counts["stale"] += 1
+                counts["bytes"] = counts["stale"] * 120 + counts["junk"] * 700
+            code, err = finish(p)
+        stop.set()
+        watch.join(timeout=5)
+        assert code == 0, err
+        return json.loads((out / "summary.json").read_text()), max(rss, default=0), counts
+
+    quiet, quiet_rss, _ = served(tmp_path / "quiet", False)
+    loud, loud_rss, counts = served(tmp_path / "loud", True)
+    s = loud["serve"]
+    sent = counts["stale"] + counts["junk"]
+    per_period = sent / max(1, 1200)
+    assert per_period > 5, f"the flood was only {per_period:.1f} messages per control period"
+    # every flooded message counted once: for another sample, malformed, or lost in DDS
+    assert s["late_commands"] + s["malformed"] + s["lost_commands"] == sent, (s, counts)
+    assert s["malformed"] <= counts["junk"] and s["late_commands"] <= counts["stale"]
+    assert s["commands"] == loud["control_samples"] == quiet["control_samples"]
+    want = read_trajectory(tmp_path / "run" / "trajectory.csv")
+    got = read_trajectory(tmp_path / "loud" / "trajectory.csv")
+    for name in want:
+        assert same(got[name], want[name]), f"column {name} differs"
+    # bounded memory: the flood is not buffered
+    assert loud_rss - quiet_rss < 16_000, (loud_rss, quiet_rss, counts)
+    print(
+        f"\nserve.flood [machine]: {sent} flooded messages ({per_period:.0f} per control period, about "
+        f"{counts['bytes'] / 1e6:.1f} MB): {s['late_commands']} for another sample, {s['malformed']} malformed, "
+        f"{s['lost_commands']} lost in DDS; peak RSS {loud_rss} kB flooded, {quiet_rss} kB quiet"
+    )
+
+
+def test_the_arm_over_ros2_while_px4_flies_the_rotors(cli, tmp_path):
+    """`aeroarm px4 --ros2`: a pymavlink stand-in for PX4 drives the lockstep (hover thrust) while
+    a Cyclone DDS node, at the same time, moves the first joint's set point (the scenario's joint
+    law follows it) and then commands the second joint's effort directly. Each takes effect at the
+    sample after the actuator message it came before, exactly; `/clock` and `/joint_states` are
+    published with the CSV's values; px4.json counts what came over DDS."""
+    import test_px4_sitl as px4
+
+    scn = px4.scenario(tmp_path, 0.2, "px4_ros2")
+    out = tmp_path / "out"
+    domain = _domain()
+    srv = px4.Server(cli, scn, out, "--no-noise", "--no-ground-hold", "--timeout", "10", "--ros2", "--domain", str(domain))
+    dp = DomainParticipant(domain)
+    set_joints = DataWriter(dp, Topic(dp, "rt/aeroarm/set_point/joints", JointState, qos=QOS), qos=QOS)
+    command = DataWriter(dp, Topic(dp, "rt/aeroarm/command", JointState, qos=QOS), qos=QOS)
+    clock = DataReader(dp, Topic(dp, "rt/clock", Clock, qos=QOS), qos=QOS)
+    joint_states = DataReader(dp, Topic(dp, "rt/joint_states", JointState, qos=QOS), qos=QOS)
+    stand_in = px4.StandIn(srv.port)
+    stand_in.sample()
+    # discovery both ways before the first message
+    deadline = time.monotonic() + 30
+    while (set_joints.get_matched_subscriptions() == [] or command.get_matched_subscriptions() == []) and (
+        time.monotonic() < deadline
+    ):
+        time.sleep(0.05)
+    assert command.get_matched_subscriptions(), "aeroarm px4 --ros2 did not subscribe"
+    names = None
+    clocks, states = [], []
+    n = int(0.2 * px4.RATE)
+    for k in range(n):
+        stamp = Time(sec=0, nanosec=round(k / px4.RATE * 1e9))
+        if k == 20 or k == 40:
+            if names is None:
+                head = (out / "trajectory.csv.partial").read_text().splitlines()[0].split(",")
+                names = [h[len("q_ref_") :] for h in head if h.startswith("q_ref_")]
+            if k == 20:
+                set_joints.write(
+                    JointState(header=Header(stamp=stamp, frame_id=""), name=[names[0]], position=[0.3], velocity=[], effort=[])
+                )
+            else:
+                command.write(
+                    JointState(header=Header(stamp=stamp, frame_id=""), name=["tau_2"], position=[0.05], velocity=[], effort=[])
+                )
+            time.sleep(0.5)  # lockstep: time waits for the stand-in; the message is there first
+        stand_in.actuators([px4.HOVER_U] * 6)
+        stand_in.sample()
+        clocks += [_nanos(c.clock) for c in clock.take(N=100) if isinstance(c, Clock)]
+        states += [s for s in joint_states.take(N=100) if isinstance(s, JointState)]
+    rc = srv.wait()
+    time.sleep(0.2)
+    clocks += [_nanos(c.clock) for c in clock.take(N=100) if isinstance(c, Clock)]
+    states += [s for s in joint_states.take(N=100) if isinstance(s, JointState)]
+    stand_in.close()
+    assert rc == 0, srv.stderr()
+    traj = px4.read_csv(out / "trajectory.csv")
+    t = traj["t"]
+    q_ref = traj[f"q_ref_{names[0]}"]
+    tau = traj[f"tau_{names[1]}"]
+    after_set = t >= 21 / px4.RATE - 1e-12
+    after_cmd = t >= 41 / px4.RATE - 1e-12
+    assert np.all(q_ref[after_set] == 0.3) and not np.any(q_ref[~after_set] == 0.3)
+    assert np.all(tau[after_cmd] == 0.05) and not np.any(tau[~after_cmd] == 0.05)
+    # the joint law followed the set point: the first joint moved towards 0.3
+    q = traj[f"q_{names[0]}"]
+    assert abs(q[-1] - 0.3) < abs(q[20] - 0.3)
+    link = json.loads((out / "px4.json").read_text())
+    r = link["ros2"]
+    assert (r["set_points"], r["commands"], r["malformed"], r["malformed_set_points"]) == (1, 1, 0, 0), r
+    assert link["actuator_applied"] == n
+    # published as serve publishes: /clock every sample in order, /joint_states with the CSV's rows
+    assert clocks == sorted(clocks) and len(clocks) >= 0.9 * n
+    assert len(states) >= 0.5 * len(t)
+    last = states[-1]
+    i = int(np.argmin(np.abs(t - _nanos(last.header.stamp) / 1e9)))
+    assert list(last.position) == [traj[f"q_{j}"][i] for j in last.name]

@@ -8,6 +8,7 @@
 
 use super::cdr::{Cdr, CDR_LE};
 use super::msgs::{self, Stamp};
+use aeroarm_sim::set_point::Channel;
 use serde::{Deserialize, Serialize};
 
 /// The measurement at every control sample (`sensor_msgs/msg/JointState`): `name` = the family's
@@ -16,6 +17,16 @@ pub const MEASUREMENT: &str = "/aeroarm/measurement";
 /// The command (`sensor_msgs/msg/JointState`): `name` = the family's inputs, `position` = their
 /// values, stamped with the measurement's stamp it answers.
 pub const COMMAND: &str = "/aeroarm/command";
+/// The base's set point (`geometry_msgs/msg/PoseStamped`, frame `world`): x*, y*, z* and yaw*
+/// (docs/ros2.md, "Reference set points").
+pub const SET_POSE: &str = "/aeroarm/set_point/pose";
+/// The arm's set points (`sensor_msgs/msg/JointState`): `name` = joints, `position` = values.
+pub const SET_JOINTS: &str = "/aeroarm/set_point/joints";
+/// The contact-force set point (`geometry_msgs/msg/WrenchStamped`, frame `wall`): `force.x` =
+/// f_c*.
+pub const SET_WRENCH: &str = "/aeroarm/set_point/wrench";
+/// `geometry_msgs/msg/PoseStamped`.
+pub const POSE_STAMPED_TYPE: &str = "geometry_msgs/msg/PoseStamped";
 /// Simulated time (`rosgraph_msgs/msg/Clock`), every control sample.
 pub const CLOCK: &str = "/clock";
 /// `rosgraph_msgs/msg/Clock`.
@@ -205,6 +216,113 @@ pub fn read_command(body: &[u8], inputs: &[&str], record: &[&str], out: &mut [f6
     Ok(m.stamp)
 }
 
+/// A stamped header's stamp and frame, checked (`sec >= 0`, `nanosec < 1e9`).
+fn header<'a>(r: &mut CdrReader<'a>) -> Result<(Stamp, &'a str), Malformed> {
+    let (sec, nanosec) = (r.i32()?, r.u32()?);
+    if sec < 0 || nanosec >= 1_000_000_000 {
+        return Err(Malformed(format!("stamp {sec} s {nanosec} ns is not a time")));
+    }
+    Ok((Stamp { sec, nanosec }, r.string()?))
+}
+
+fn finite(name: &str, v: f64) -> Result<f64, Malformed> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(Malformed(format!("{name} = {v} is not finite")))
+    }
+}
+
+/// The set points of a `geometry_msgs/msg/PoseStamped` body on [`SET_POSE`] (frame `world` or
+/// empty, ENU). `spatial`: x*, y*, z* = the position, yaw* = the orientation's heading (ZYX yaw;
+/// a unit quaternion within 1e-6). Planar: x* = `position.x`, y* = `position.z` (the plane is
+/// `y = 0` of the embedding: `position.y` must be 0), the orientation ignored (the planar
+/// attitude is the law's, not a reference).
+pub fn read_pose_set_point(body: &[u8], spatial: bool) -> Result<(Stamp, Vec<(Channel, f64)>), Malformed> {
+    let mut r = CdrReader::new(body);
+    let (stamp, frame) = header(&mut r)?;
+    if !(frame.is_empty() || frame == super::WORLD) {
+        return Err(Malformed(format!("frame_id {frame:?}: a pose set point is in {}", super::WORLD)));
+    }
+    let p = [finite("position.x", r.f64()?)?, finite("position.y", r.f64()?)?, finite("position.z", r.f64()?)?];
+    let [x, y, z, w] = [
+        finite("orientation.x", r.f64()?)?,
+        finite("orientation.y", r.f64()?)?,
+        finite("orientation.z", r.f64()?)?,
+        finite("orientation.w", r.f64()?)?,
+    ];
+    if !spatial {
+        if p[1] != 0.0 {
+            return Err(Malformed(format!("position.y = {}: the planar family moves in the plane y = 0", p[1])));
+        }
+        return Ok((stamp, vec![(Channel::X, p[0]), (Channel::Z, p[2])]));
+    }
+    let norm = (x * x + y * y + z * z + w * w).sqrt();
+    if (norm - 1.0).abs() > 1e-6 {
+        return Err(Malformed(format!("orientation [{x}, {y}, {z}, {w}] is not a unit quaternion (norm {norm})")));
+    }
+    // the heading; a pure yaw by its half angle (exact for the quarter turns)
+    let yaw = if x == 0.0 && y == 0.0 {
+        let a = 2.0 * z.atan2(w);
+        if a > std::f64::consts::PI {
+            a - std::f64::consts::TAU
+        } else if a <= -std::f64::consts::PI {
+            a + std::f64::consts::TAU
+        } else {
+            a
+        }
+    } else {
+        (2.0 * (w * z + x * y)).atan2(1.0 - 2.0 * (y * y + z * z))
+    };
+    Ok((stamp, vec![(Channel::X, p[0]), (Channel::Y, p[1]), (Channel::Z, p[2]), (Channel::Yaw, yaw)]))
+}
+
+/// The set points of a `sensor_msgs/msg/JointState` body on [`SET_JOINTS`]: `name` some of
+/// `joints` (each at most once, any order), `position` their values, finite; `velocity` and
+/// `effort` ignored (a set point is held: its rates are 0).
+pub fn read_joint_set_point(body: &[u8], joints: &[String]) -> Result<(Stamp, Vec<(Channel, f64)>), Malformed> {
+    let m = read_named_values(body)?;
+    if m.names.is_empty() || m.names.len() != m.values.len() {
+        return Err(Malformed(format!(
+            "{} names and {} values; a joint set point names some of [{}]",
+            m.names.len(),
+            m.values.len(),
+            joints.join(", ")
+        )));
+    }
+    let mut out = Vec::with_capacity(m.names.len());
+    for (i, (name, v)) in m.names.iter().zip(&m.values).enumerate() {
+        let Some(j) = joints.iter().position(|n| n == name) else {
+            return Err(Malformed(format!("unknown joint {name} (the arm's joints are [{}])", joints.join(", "))));
+        };
+        if m.names[..i].contains(name) {
+            return Err(Malformed(format!("{name} named twice")));
+        }
+        out.push((Channel::Joint(j), finite(name, *v)?));
+    }
+    Ok((m.stamp, out))
+}
+
+/// The set point of a `geometry_msgs/msg/WrenchStamped` body on [`SET_WRENCH`] (frame `wall` or
+/// empty): f_c* = `force.x`, the normal force on the wall (the x of
+/// `/aeroarm/contact_wrench_wall`); the friction components and the torque must be 0 (they are
+/// not references).
+pub fn read_wrench_set_point(body: &[u8]) -> Result<(Stamp, Vec<(Channel, f64)>), Malformed> {
+    let mut r = CdrReader::new(body);
+    let (stamp, frame) = header(&mut r)?;
+    if !(frame.is_empty() || frame == super::WALL) {
+        return Err(Malformed(format!("frame_id {frame:?}: a force set point is in {}", super::WALL)));
+    }
+    let f = finite("force.x", r.f64()?)?;
+    for name in ["force.y", "force.z", "torque.x", "torque.y", "torque.z"] {
+        let v = r.f64()?;
+        if v != 0.0 {
+            return Err(Malformed(format!("{name} = {v}: only the normal force force.x is a set point")));
+        }
+    }
+    Ok((stamp, vec![(Channel::Force, f)]))
+}
+
 /// summary.json's `serve` part: how the run was driven over DDS and what came in.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct ServePart {
@@ -229,6 +347,23 @@ pub struct ServePart {
     pub malformed: u64,
     /// The first such message's problem.
     pub first_malformed: Option<String>,
+    /// Samples on the command topic that DDS never handed over (gaps in a writer's sequence
+    /// numbers: overwritten in the reader's history under a flood, or lost).
+    #[serde(default)]
+    pub lost_commands: u64,
+    /// Set-point messages taken (docs/ros2.md, "Reference set points").
+    #[serde(default)]
+    pub set_points: u64,
+    /// Of those, stamped before the sample they were taken at (lockstep) or before the previous
+    /// sample (real time): applied from the next sample all the same.
+    #[serde(default)]
+    pub late_set_points: u64,
+    /// Messages on the set-point topics that were not a valid set point, dropped.
+    #[serde(default)]
+    pub malformed_set_points: u64,
+    /// The first such message's topic and problem.
+    #[serde(default)]
+    pub first_malformed_set_point: Option<String>,
     /// Real time: the control samples' lateness against the wall clock \[s\]: mean, RMS, max,
     /// and the samples over one period late.
     pub jitter: Option<Jitter>,
@@ -299,6 +434,86 @@ mod tests {
         huge[4 + 8..4 + 12].copy_from_slice(&u32::MAX.to_le_bytes()); // the frame id's length
         assert!(read_command(&huge[4..], &inputs, &record, &mut out).is_err());
         assert!(CdrReader::with_header(&[0, 0, 0, 0, 1]).is_err(), "big-endian is refused");
+    }
+
+    /// The three set-point messages read back by family; bad frames, off-plane points,
+    /// non-unit quaternions, unknown joints, friction and torque are refused, not panics.
+    #[test]
+    fn set_points_are_read_and_bad_ones_refused() {
+        let stamp = Stamp::from_seconds(0.48);
+        let pose = |frame: &str, p: [f64; 3], q: [f64; 4]| {
+            let mut b = Vec::new();
+            let mut c = Cdr::new(&mut b);
+            c.i32(stamp.sec).u32(stamp.nanosec).string(frame).f64s(&p).f64s(&q);
+            b
+        };
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        let ok = pose("world", [0.3, -0.2, 1.5], [0.0, 0.0, h, h]);
+        let (s, v) = read_pose_set_point(&ok[4..], true).unwrap();
+        assert_eq!(s, stamp);
+        let want =
+            [(Channel::X, 0.3), (Channel::Y, -0.2), (Channel::Z, 1.5), (Channel::Yaw, std::f64::consts::FRAC_PI_2)];
+        assert_eq!(v, want);
+        // a tilted quaternion: its heading (ZYX yaw 0.3 of roll 0.2, pitch -0.1, yaw 0.3)
+        let (r, pch, y) = (0.2f64, -0.1f64, 0.3f64);
+        let (cr, sr, cp, sp, cy, sy) =
+            ((r / 2.0).cos(), (r / 2.0).sin(), (pch / 2.0).cos(), (pch / 2.0).sin(), (y / 2.0).cos(), (y / 2.0).sin());
+        let q = [
+            sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy,
+            cr * cp * cy + sr * sp * sy,
+        ];
+        let (_, v) = read_pose_set_point(&pose("", [0.0; 3], q)[4..], true).unwrap();
+        assert!((v[3].1 - 0.3).abs() < 1e-15, "{}", v[3].1);
+        // yaw wraps into (-pi, pi]: a half turn and a bit, with w < 0
+        let a = 3.5f64;
+        let (_, v) =
+            read_pose_set_point(&pose("", [0.0; 3], [0.0, 0.0, (a / 2.0).sin(), (a / 2.0).cos()])[4..], true).unwrap();
+        assert!((v[3].1 - (a - std::f64::consts::TAU)).abs() < 1e-15);
+        // planar: x and z, y must be 0, the orientation ignored
+        let (_, v) = read_pose_set_point(&pose("world", [0.3, 0.0, 1.5], [0.0; 4])[4..], false).unwrap();
+        assert_eq!(v, [(Channel::X, 0.3), (Channel::Z, 1.5)]);
+        let err = |b: &[u8], spatial| read_pose_set_point(&b[4..], spatial).unwrap_err().0;
+        assert!(err(&ok, false).contains("position.y = -0.2"));
+        assert!(err(&pose("map", [0.0; 3], [0.0, 0.0, 0.0, 1.0]), true).contains("frame_id \"map\""));
+        assert!(err(&pose("", [0.0; 3], [0.0; 4]), true).contains("not a unit quaternion"));
+        assert!(err(&pose("", [f64::NAN, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]), true).contains("position.x = NaN"));
+        assert!(read_pose_set_point(&ok[4..ok.len() - 3], true).is_err(), "truncated");
+
+        let joints = vec!["d_m".to_string(), "d_e".to_string()];
+        let mut b = Vec::new();
+        named_values(&mut b, stamp, ["d_e"].into_iter(), [0.1].into_iter());
+        assert_eq!(read_joint_set_point(&b[4..], &joints), Ok((stamp, vec![(Channel::Joint(1), 0.1)])));
+        let jerr = |names: &[&str], values: &[f64]| {
+            let mut b = Vec::new();
+            named_values(&mut b, stamp, names.iter().copied(), values.iter().copied());
+            read_joint_set_point(&b[4..], &joints).unwrap_err().0
+        };
+        assert!(jerr(&["d_l"], &[0.1]).contains("unknown joint d_l"));
+        assert!(jerr(&["d_e", "d_e"], &[0.1, 0.2]).contains("named twice"));
+        assert!(jerr(&["d_e"], &[f64::INFINITY]).contains("not finite"));
+        assert!(jerr(&[], &[]).contains("0 names"));
+
+        let wrench = |frame: &str, f: [f64; 3], t: [f64; 3]| {
+            let mut b = Vec::new();
+            msgs::wrench_stamped(&mut Cdr::new(&mut b), stamp, frame, f, t);
+            b
+        };
+        let (_, v) = read_wrench_set_point(&wrench("wall", [4.0, 0.0, 0.0], [0.0; 3])[4..]).unwrap();
+        assert_eq!(v, [(Channel::Force, 4.0)]);
+        assert!(read_wrench_set_point(&wrench("world", [4.0, 0.0, 0.0], [0.0; 3])[4..])
+            .unwrap_err()
+            .0
+            .contains("frame_id"));
+        assert!(read_wrench_set_point(&wrench("", [4.0, 1.0, 0.0], [0.0; 3])[4..])
+            .unwrap_err()
+            .0
+            .contains("force.y = 1"));
+        assert!(read_wrench_set_point(&wrench("", [4.0, 0.0, 0.0], [0.0, 0.0, 2.0])[4..])
+            .unwrap_err()
+            .0
+            .contains("torque.z"));
     }
 
     #[test]

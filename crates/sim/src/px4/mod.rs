@@ -35,6 +35,9 @@ pub struct Px4Controller {
     pub thrust: [f64; MAX_ROTORS],
     /// Rotors of the vehicle.
     pub rotors: usize,
+    /// Joint efforts commanded from outside (`aeroarm px4 --ros2`'s `/aeroarm/command`), held;
+    /// `None`: the scenario's law's effort for that joint \[N m or N\].
+    pub efforts: [Option<f64>; aeroarm_core::multirotor::MAX_JOINTS],
 }
 
 impl Controller<Multirotor> for Px4Controller {
@@ -48,6 +51,12 @@ impl Controller<Multirotor> for Px4Controller {
             let v = if i < self.rotors { self.thrust[i] } else { 0.0 };
             out.input[i] = v;
             out.commanded[i] = v;
+        }
+        for (j, e) in self.efforts.iter().enumerate() {
+            if let Some(e) = *e {
+                out.input[MAX_ROTORS + j] = e;
+                out.commanded[MAX_ROTORS + j] = e;
+            }
         }
         // the law's own base wrench and allocation are not what acts
         out.wrench = [0.0; 6];
@@ -181,7 +190,12 @@ impl Lockstep {
     /// The run of `scn` under `config`, at t = 0.
     pub fn new(scn: &ScenarioMr, config: Px4Config) -> Self {
         let rotors = scn.params.rotor_count;
-        let controller = Px4Controller { joint_law: scn.controller, thrust: [0.0; MAX_ROTORS], rotors };
+        let controller = Px4Controller {
+            joint_law: scn.controller,
+            thrust: [0.0; MAX_ROTORS],
+            rotors,
+            efforts: [None; aeroarm_core::multirotor::MAX_JOINTS],
+        };
         let model = scn.model().with_controller(controller);
         let data = SimData::new(&model);
         let mut ranges = [[0.0; 2]; MAX_ROTORS];
@@ -201,6 +215,23 @@ impl Lockstep {
             holding,
             last_imu_t: None,
             tally: ActuatorTally::default(),
+        }
+    }
+
+    /// The same run with its references moved by `points` (`aeroarm px4 --ros2`: the arm's set
+    /// points for the joint law; [`crate::set_point`]).
+    pub fn steered(mut self, points: crate::set_point::SetPoints) -> Self {
+        use crate::set_point::{SetPointFamily, Steered};
+        let base = self.model.reference;
+        self.model.reference = Multirotor::boxed(Steered::new(base, points));
+        self
+    }
+
+    /// Joint `j`'s effort is `effort` from the next control sample on, instead of the joint
+    /// law's (`None`: the law's again) \[N m or N\].
+    pub fn command_joint(&mut self, j: usize, effort: Option<f64>) {
+        if let Some(e) = self.model.controller.efforts.get_mut(j) {
+            *e = effort;
         }
     }
 
@@ -429,6 +460,43 @@ mod tests {
         ls.actuate(&[1.0; 16], true, &mut rec).unwrap();
         assert_eq!(ls.tally.released_t, Some(0.1));
         assert!(ls.data.state[idx::P + 2] > x0[idx::P + 2]);
+    }
+
+    /// `--ros2`'s two inputs: a joint set point moves the joint law's reference from the sample
+    /// it is made effective at, and a commanded effort replaces the law's from the next sample.
+    #[test]
+    fn set_points_and_commanded_efforts_act_from_the_next_sample() {
+        use crate::set_point::{Channel, SetPoints};
+        let scn = hover();
+        let mut config = Px4Config::new(6);
+        config.ground_hold = false;
+        let points = SetPoints::new();
+        let mut ls = Lockstep::new(&scn, config.clone()).steered(points.clone());
+        let mut plain = Lockstep::new(&scn, config);
+        let (mut rec, mut rec0) = (MemoryRecorderMr::default(), MemoryRecorderMr::default());
+        for k in 0..16u64 {
+            if k == 3 {
+                points.set(Channel::Joint(0), 0.3, 4.0 / ls.rate());
+            }
+            if k == 6 {
+                ls.command_joint(1, Some(0.05));
+            }
+            ls.actuate(&[0.5; 16], true, &mut rec).unwrap();
+            plain.actuate(&[0.5; 16], true, &mut rec0).unwrap();
+        }
+        assert!(rec.rows.len() >= 3);
+        for (a, b) in rec.rows.iter().zip(&rec0.rows) {
+            let k = (a.t * plain.rate()).round() as u64;
+            let q_ref = a.reference.joints[0].value;
+            if k < 4 {
+                assert_eq!(q_ref, b.reference.joints[0].value, "k = {k}");
+                assert_eq!(a.state, b.state);
+            } else {
+                assert_eq!((q_ref, a.reference.joints[0].d1), (0.3, 0.0), "k = {k}");
+                assert_ne!(a.applied[MAX_ROTORS], b.applied[MAX_ROTORS], "the law pulls joint 0 to 0.3");
+            }
+            assert_eq!(a.applied[MAX_ROTORS + 1] == 0.05, k >= 7, "k = {k}");
+        }
     }
 
     #[test]
