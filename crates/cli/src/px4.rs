@@ -171,7 +171,7 @@ fn serve(
     stats: &mut LinkStats,
 ) -> Result<RunReportMr, RunError> {
     let mut ls = Lockstep::new(scn, args.config.clone());
-    let mut ros = dds.map(|dds| Ros2Side::new(dds, scn));
+    let mut ros = dds.map(|dds| Ros2Side::new(dds, scn, args.ros2.unwrap_or(0)));
     if let Some(r) = &ros {
         ls = ls.steered(r.points.clone());
     }
@@ -320,11 +320,11 @@ struct Ros2Side<'a> {
 }
 
 impl<'a> Ros2Side<'a> {
-    fn new(dds: &'a crate::serve::Dds, scn: &ScenarioMr) -> Self {
+    fn new(dds: &'a crate::serve::Dds, scn: &ScenarioMr, domain: u16) -> Self {
         use aeroarm_io::ros2::Ros2Family;
         let joints = RowMr::joint_names(&crate::run::RunScenario::mcap_layout(scn));
         let efforts = (1..=joints.len()).map(|j| format!("tau_{j}")).collect();
-        let part = aeroarm_io::ros2::dds::ServePart { mode: "px4".into(), ..Default::default() };
+        let part = aeroarm_io::ros2::dds::ServePart { mode: "px4".into(), domain, ..Default::default() };
         Self { dds, points: Default::default(), joints, efforts, part, buf: Vec::with_capacity(64) }
     }
 

@@ -120,6 +120,26 @@ fn ros2_default_qos() -> QosPolicies {
 
 type Reader = RefCell<DataReader<Raw, RawAdapter>>;
 
+/// The command reader's samples held until taken: a burst of other messages on the command
+/// topic (a flooding peer: all writers share the no-key topic's one history) evicts the awaited
+/// command only past this many; at most this many messages (a few hundred bytes each) are held.
+const COMMAND_HISTORY: i32 = 4096;
+
+/// ROS 2's default profile with a deep keep-last history ([`COMMAND_HISTORY`]) for the command
+/// reader: the history is the reader's own (not matched against the writers' QoS).
+fn command_qos() -> QosPolicies {
+    QosPolicyBuilder::new()
+        .reliability(Reliability::Reliable { max_blocking_time: rustdds::Duration::from_millis(100) })
+        .durability(Durability::Volatile)
+        .history(History::KeepLast { depth: COMMAND_HISTORY })
+        .resource_limits(rustdds::policy::ResourceLimits {
+            max_samples: COMMAND_HISTORY,
+            max_instances: 1,
+            max_samples_per_instance: COMMAND_HISTORY,
+        })
+        .build()
+}
+
 /// The participant, its writers, the command reader and the set-point readers.
 pub(crate) struct Dds {
     _participant: DomainParticipant,
@@ -152,20 +172,20 @@ impl Dds {
         let joint_state = aeroarm_io::ros2::MsgType::JointState.name();
         let clock = writer(dds::CLOCK, dds::CLOCK_TYPE)?;
         let measurement = writer(dds::MEASUREMENT, joint_state)?;
-        let reader = |name: &str, ty: &str| -> Result<Reader, CliError> {
+        let reader = |name: &str, ty: &str, reader_qos: &QosPolicies| -> Result<Reader, CliError> {
             let topic = participant
                 .create_topic(dds::dds_topic(name), dds::dds_type(ty), &qos, TopicKind::NoKey)
                 .map_err(|e| dds_error(&format!("topic {name}"), e))?;
             let r = subscriber
-                .create_datareader_no_key::<Raw, RawAdapter>(&topic, None)
+                .create_datareader_no_key::<Raw, RawAdapter>(&topic, Some(reader_qos.clone()))
                 .map_err(|e| dds_error(&format!("the reader of {name}"), e))?;
             Ok(RefCell::new(r))
         };
-        let command = reader(dds::COMMAND, joint_state)?;
+        let command = reader(dds::COMMAND, joint_state, &command_qos())?;
         let set_points = [
-            reader(dds::SET_POSE, dds::POSE_STAMPED_TYPE)?,
-            reader(dds::SET_JOINTS, joint_state)?,
-            reader(dds::SET_WRENCH, aeroarm_io::ros2::MsgType::WrenchStamped.name())?,
+            reader(dds::SET_POSE, dds::POSE_STAMPED_TYPE, &qos)?,
+            reader(dds::SET_JOINTS, joint_state, &qos)?,
+            reader(dds::SET_WRENCH, aeroarm_io::ros2::MsgType::WrenchStamped.name(), &qos)?,
         ];
         Ok(Self { _participant: participant, rows, clock, measurement, command, set_points })
     }
@@ -390,13 +410,14 @@ impl<'a> DdsLink<'a> {
                     status: "timeout",
                     reason: format!(
                         "no command on {} for the sample at t = {} s within {} s ({} commands taken, {last}; \
-                         {} malformed, {} for other samples)",
+                         {} malformed, {} for other samples, {} lost in DDS)",
                         dds::COMMAND,
                         offer.t,
                         self.opts.timeout,
                         self.part.commands,
                         self.part.malformed,
-                        self.part.late_commands
+                        self.part.late_commands,
+                        self.part.lost_commands
                     ),
                 });
             }

@@ -577,13 +577,16 @@ def test_set_points_moved_mid_run_are_a_scenario_with_the_same_step_bit_for_bit(
     friction, another frame, from the future) are counted and change nothing."""
     base = contact_scenario(repo, tmp_path, 1.6)
     text = base.read_text()
-    for a in ["\nx = 0.85\n", "\ny = 1.0\n", "\nd_m = 0.0\n"]:
-        assert a in text, a
-    stepped_text = (
-        text.replace("\nx = 0.85\n", "\nx = [[0.9995, 0.85], [1.0, 0.8]]\n")
-        .replace("\ny = 1.0\n", "\ny = [[0.9995, 1.0], [1.0, 1.05]]\n")
-        .replace("\nd_m = 0.0\n", "\nd_m = [[0.9995, 0.0], [1.0, 0.02]]\nf_c = [[0.9995, 0.0], [1.0, 2.0]]\n")
-    )
+    import re
+
+    stepped_text = text
+    for key, line in [
+        ("x = 0.85", "x = [[0.9995, 0.85], [1.0, 0.8]]"),
+        ("y = 1.0", "y = [[0.9995, 1.0], [1.0, 1.05]]"),
+        ("d_m = 0.0", "d_m = [[0.9995, 0.0], [1.0, 0.02]]\nf_c = [[0.9995, 0.0], [1.0, 2.0]]"),
+    ]:
+        stepped_text, n = re.subn(rf"^{re.escape(key)}\b.*$", line, stepped_text, count=1, flags=re.M)
+        assert n == 1, key
     stepped = tmp_path / "stepped.toml"
     stepped.write_text(stepped_text)
     scn = aeroarm.Scenario.load(stepped)
@@ -637,9 +640,9 @@ def peak_rss_kb(p: subprocess.Popen, stop: threading.Event, out: list):
 
 
 def test_a_flooding_peer_is_counted_exactly_in_bounded_memory(cli, repo, tmp_path):
-    """A second participant floods the command topic, as fast as Python writes, with commands for
-    another sample and with malformed ones (many times the 1 kHz control rate) during the first
-    part of the run, while the node answers every measurement with the paper's law: the run
+    """A second participant floods the command topic with commands for another sample and with
+    malformed ones, 42 before each of the node's answers (42 times the 1 kHz control rate) during
+    the first 1,200 of 2,000 samples, while the node answers every measurement with the paper's law: the run
     completes, trajectory.csv is `aeroarm run`'s bit for bit, every flooded message is counted
     exactly once (for another sample, malformed, or lost in DDS under the flood: a gap in the
     writer's sequence numbers), and the peak memory stays near an unflooded run's."""
@@ -655,37 +658,37 @@ def test_a_flooding_peer_is_counted_exactly_in_bounded_memory(cli, repo, tmp_pat
         watch = threading.Thread(target=peak_rss_kb, args=(p, stop, rss), daemon=True)
         watch.start()
         counts = {"stale": 0, "junk": 0, "bytes": 0}
-        with Node(domain, scn.rate, paper_law(scn)) as node:
-            if flood:
-                dp = DomainParticipant(domain)
-                w = DataWriter(dp, Topic(dp, "rt/aeroarm/command", JointState, qos=QOS), qos=QOS)
-                names = PLANAR_INPUTS
-                stale = JointState(
-                    header=Header(stamp=Time(sec=1000, nanosec=0), frame_id=""),
-                    name=names,
-                    position=[0.0] * 4,
-                    velocity=[],
-                    effort=[],
-                )
-                junk = JointState(
-                    header=Header(stamp=Time(sec=0, nanosec=0), frame_id="x" * 200),
-                    name=["bogus"] * 4,
-                    position=[float("nan")] * 4,
-                    velocity=[1.0] * 50,
-                    effort=[],
-                )
-                deadline = time.monotonic() + 60
-                while node.samples < 1200 and time.monotonic() < deadline and p.poll() is None:
-                    for _ in range(20):
-                        w.write(stale)
-                        counts["stale"] += 1
-                    w.write(junk)
-                    counts["junk"] += 1
-                # one more after a pause: it arrives, so a loss at the flood's end shows as a gap
-                time.sleep(0.3)
-                w.write(stale)
-                counts["stale"] += 1
-                counts["bytes"] = counts["stale"] * 120 + counts["junk"] * 700
+        flooder = []
+        if flood:
+            dp = DomainParticipant(domain)
+            flooder.append(DataWriter(dp, Topic(dp, "rt/aeroarm/command", JointState, qos=QOS), qos=QOS))
+        stale = JointState(
+            header=Header(stamp=Time(sec=1000, nanosec=0), frame_id=""),
+            name=PLANAR_INPUTS,
+            position=[0.0] * 4,
+            velocity=[],
+            effort=[],
+        )
+        junk = JointState(
+            header=Header(stamp=Time(sec=0, nanosec=0), frame_id="x" * 200),
+            name=["bogus"] * 4,
+            position=[float("nan")] * 4,
+            velocity=[1.0] * 50,
+            effort=[],
+        )
+
+        def extra(node, stamp, k):
+            # before each of the first 1,200 answers: 40 commands for another sample and 2
+            # malformed ones from another participant, 42 times the control rate
+            if flooder and k < 1200:
+                for _ in range(40):
+                    flooder[0].write(stale)
+                flooder[0].write(junk)
+                flooder[0].write(junk)
+                counts["stale"] += 40
+                counts["junk"] += 2
+
+        with Node(domain, scn.rate, paper_law(scn), extra=extra):
             code, err = finish(p)
         stop.set()
         watch.join(timeout=5)
@@ -696,8 +699,8 @@ def test_a_flooding_peer_is_counted_exactly_in_bounded_memory(cli, repo, tmp_pat
     loud, loud_rss, counts = served(tmp_path / "loud", True)
     s = loud["serve"]
     sent = counts["stale"] + counts["junk"]
-    per_period = sent / max(1, 1200)
-    assert per_period > 5, f"the flood was only {per_period:.1f} messages per control period"
+    per_period = sent / 1200
+    counts["bytes"] = counts["stale"] * 120 + counts["junk"] * 700
     # every flooded message counted once: for another sample, malformed, or lost in DDS
     assert s["late_commands"] + s["malformed"] + s["lost_commands"] == sent, (s, counts)
     assert s["malformed"] <= counts["junk"] and s["late_commands"] <= counts["stale"]
@@ -747,9 +750,11 @@ def test_the_arm_over_ros2_while_px4_flies_the_rotors(cli, tmp_path):
     for k in range(n):
         stamp = Time(sec=0, nanosec=round(k / px4.RATE * 1e9))
         if k == 20 or k == 40:
-            if names is None:
-                head = (out / "trajectory.csv.partial").read_text().splitlines()[0].split(",")
-                names = [h[len("q_ref_") :] for h in head if h.startswith("q_ref_")]
+            wait = time.monotonic() + 20
+            while not states and time.monotonic() < wait:
+                states += [s for s in joint_states.take(N=100) if isinstance(s, JointState)]
+                time.sleep(0.05)
+            names = list(states[-1].name)  # the URDF's joints, as /joint_states names them
             if k == 20:
                 set_joints.write(
                     JointState(header=Header(stamp=stamp, frame_id=""), name=[names[0]], position=[0.3], velocity=[], effort=[])
@@ -760,7 +765,8 @@ def test_the_arm_over_ros2_while_px4_flies_the_rotors(cli, tmp_path):
                 )
             time.sleep(0.5)  # lockstep: time waits for the stand-in; the message is there first
         stand_in.actuators([px4.HOVER_U] * 6)
-        stand_in.sample()
+        if k < n - 1:  # after the last period the run ends: no further sample
+            stand_in.sample()
         clocks += [_nanos(c.clock) for c in clock.take(N=100) if isinstance(c, Clock)]
         states += [s for s in joint_states.take(N=100) if isinstance(s, JointState)]
     rc = srv.wait()
@@ -783,6 +789,7 @@ def test_the_arm_over_ros2_while_px4_flies_the_rotors(cli, tmp_path):
     link = json.loads((out / "px4.json").read_text())
     r = link["ros2"]
     assert (r["set_points"], r["commands"], r["malformed"], r["malformed_set_points"]) == (1, 1, 0, 0), r
+    assert r["mode"] == "px4" and r["domain"] == domain
     assert link["actuator_applied"] == n
     # published as serve publishes: /clock every sample in order, /joint_states with the CSV's rows
     assert clocks == sorted(clocks) and len(clocks) >= 0.9 * n
