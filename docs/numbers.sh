@@ -368,12 +368,13 @@ say "mcap.writer_peak_heap" "$(sed -n 's/^peak heap: //p' "$tmp/last.err")"
 # --- docs/ros2.md "Real-time numbers": `aeroarm serve --realtime` at 250 Hz and 1 kHz with a
 # Cyclone DDS node answering each measurement with the paper's law (the real-time tests of
 # crates/py/tests/test_serve_dds.py print their `serve.realtime.*` lines; needs target/py-venv
-# with aeroarm[test] installed). Machine-dependent: late commands, held periods, jitter.
+# with aeroarm[test] installed). Machine-dependent: late commands, held periods, jitter. Also
+# docs/ros2.md's flood counts and peak RSS (`serve.flood`, the flooding-peer test).
 if [ -x target/py-venv/bin/python ] && target/py-venv/bin/python -c "import aeroarm, cyclonedds" 2>/dev/null; then
-  AEROARM_BIN="$bin" target/py-venv/bin/python -m pytest crates/py/tests/test_serve_dds.py -k realtime -q -s \
+  AEROARM_BIN="$bin" target/py-venv/bin/python -m pytest crates/py/tests/test_serve_dds.py -k "realtime or flooding" -q -s \
     -p no:cacheprovider >"$tmp/last.out" 2>&1 || {
     echo "numbers.sh: failed: test_serve_dds realtime" >&2; cat "$tmp/last.out" >&2; exit 1; }
-  grep '^serve\.realtime\.' "$tmp/last.out"
+  grep -E '^serve\.(realtime\.|flood )' "$tmp/last.out"
 else
   echo "numbers.sh: skipped serve.realtime (no target/py-venv with aeroarm and cyclonedds)" >&2
 fi
