@@ -75,6 +75,18 @@ impl Loads {
     }
 }
 
+/// What [`Multibody::arm_terms`] gives: the arm's reaction, its gravity efforts and its joints'
+/// inertias at one state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArmTerms {
+    /// [`Multibody::arm_reaction`] with the feed-forward's accelerations (`None` without them).
+    pub reaction: Option<ArmReaction>,
+    /// The efforts that hold the arm still against gravity [N m or N].
+    pub gravity: JointVector,
+    /// The mass matrix's joint diagonal `M_jj` [kg m^2 or kg] ([`Multibody::joint_inertias`]).
+    pub joint_inertias: JointVector,
+}
+
 /// Positions and velocities of every body at one state.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Kinematics {
@@ -217,6 +229,21 @@ impl Multibody {
         let mut local = [Transform::identity(); B];
         let mut twist = [Motion::zeros(); B];
         self.local_pass(s, &mut local, &mut twist);
+        self.newton_euler_local(s, &local, &twist, a, loads, with_base)
+    }
+
+    /// RNEA's two passes on the joints' transforms `local` and the bodies' twists `twist` at `s`
+    /// (the local pass's).
+    #[inline(always)]
+    fn newton_euler_local<const B: usize>(
+        &self,
+        s: &State,
+        local: &[Transform; B],
+        twist: &[Motion; B],
+        a: &DofVector,
+        loads: &Loads,
+        with_base: bool,
+    ) -> (Force, JointVector) {
         let mut acc = [Motion::zeros(); B];
         let mut f = [Force::zeros(); B];
         acc[0] = self.base_accel_with_gravity(s, a);
@@ -292,7 +319,15 @@ impl Multibody {
     }
 
     fn joint_inertias_in<const B: usize>(&self, s: &State) -> JointVector {
-        let (_, ic) = self.composite_inertias::<B>(s, false);
+        let mut local = [Transform::identity(); B];
+        let mut twist = [Motion::zeros(); B];
+        self.local_pass(s, &mut local, &mut twist);
+        self.joint_inertias_local(&local)
+    }
+
+    #[inline(always)]
+    fn joint_inertias_local<const B: usize>(&self, local: &[Transform; B]) -> JointVector {
+        let ic = self.composite_local::<B>(local, false);
         let mut d = JointVector::zeros();
         for j in 0..self.n {
             d[j] = self.s_dot(j, &self.times_s(j, &ic[j + 1]));
@@ -307,6 +342,13 @@ impl Multibody {
         let mut local = [Transform::identity(); B];
         let mut twist = [Motion::zeros(); B];
         self.local_pass(s, &mut local, &mut twist);
+        let ic = self.composite_local::<B>(&local, with_base);
+        (local, ic)
+    }
+
+    /// The composite inertias on the joints' transforms `local`.
+    #[inline(always)]
+    fn composite_local<const B: usize>(&self, local: &[Transform; B], with_base: bool) -> [Matrix6<f64>; B] {
         let mut ic = [Matrix6::zeros(); B];
         ic[..=self.n].copy_from_slice(&self.inertia6[..=self.n]);
         for &j in self.order[..self.n].iter().rev() {
@@ -317,7 +359,7 @@ impl Multibody {
                 add_inertia_to_parent(&local[b], &child, &mut ic[p]);
             }
         }
-        (local, ic)
+        ic
     }
 
     /// Forward dynamics by the articulated-body algorithm (RBDA Table 9.6, floating base): the
@@ -335,7 +377,7 @@ impl Multibody {
         let mut local = [Transform::identity(); B];
         let mut twist = [Motion::zeros(); B];
         self.local_pass(s, &mut local, &mut twist);
-        self.aba_local(s, &local, &twist, tau, loads)
+        self.aba_local(s, &local, &twist, tau, loads, None)
     }
 
     /// ABA's three passes after the local pass (each body's pose in its parent and its twist).
@@ -347,6 +389,7 @@ impl Multibody {
         twist: &[Motion; B],
         tau: &DofVector,
         loads: &Loads,
+        extra: Option<(usize, Force)>,
     ) -> DofVector {
         let n = self.n;
         // every body's articulated inertia starts as its rigid one
@@ -359,7 +402,13 @@ impl Multibody {
         let mut uj = [0.0; B];
         for b in 0..=n {
             let v = &twist[b];
-            pa[b] = cross_force(v, &self.inertia[b].apply(v)) - loads.wrench[b];
+            // `extra`: one more wrench on one body (the effector's contact force), added to its
+            // load as `Loads` would add it, without copying the loads
+            let w = match extra {
+                Some((body, f)) if body == b => loads.wrench[b] + f,
+                _ => loads.wrench[b],
+            };
+            pa[b] = cross_force(v, &self.inertia[b].apply(v)) - w;
         }
         for &j in &self.order[..n] {
             let b = j + 1;
@@ -469,12 +518,10 @@ impl Multibody {
         let e = efforts + self.damping_efforts(&s.qd());
         tau.fixed_rows_mut::<MAX_JOINTS>(6).copy_from(&e);
         if f == Vector3::zeros() {
-            return self.aba_local(s, &local, &twist, &tau, loads);
+            return self.aba_local(s, &local, &twist, &tau, loads, None);
         }
-        let mut l = *loads;
         let fb = pose.rotation.transpose() * f;
-        l.wrench[frame.body] += join(&fb, &r.cross(&fb));
-        self.aba_local(s, &local, &twist, &tau, &l)
+        self.aba_local(s, &local, &twist, &tau, loads, Some((frame.body, join(&fb, &r.cross(&fb)))))
     }
 
     /// The inertial acceleration of the base origin `p_ddot = R (v_b_dot + omega x v_b)` [m/s^2]
@@ -499,6 +546,43 @@ impl Multibody {
         // from it: the arm's wrench on the base is its opposite
         let (need, efforts) = self.newton_euler(s, &a, loads, false);
         ArmReaction { wrench: -need, efforts }
+    }
+
+    /// What a joint-space arm law with gravity compensation and the reaction feed-forward needs at
+    /// one measured state, on one set of joint transforms (the joints' `sincos` and the origins'
+    /// products once instead of three times): `reaction`, [`Multibody::arm_reaction`] at `s`
+    /// with `feed_forward = (base_accel, qdd)` and no loads (`None` without it); `gravity`, the
+    /// efforts that hold the arm still against gravity at `s`'s attitude and joints
+    /// ([`Multibody::arm_reaction`]'s efforts at zero rates and accelerations); and
+    /// `joint_inertias`, [`Multibody::joint_inertias`]. The same numbers, bit for bit, as the
+    /// three calls (tested).
+    pub fn arm_terms(&self, s: &State, feed_forward: Option<(&Motion, &JointVector)>) -> ArmTerms {
+        sized!(self.n, B => self.arm_terms_in::<B>(s, feed_forward))
+    }
+
+    #[inline(always)]
+    fn arm_terms_in<const B: usize>(&self, s: &State, feed_forward: Option<(&Motion, &JointVector)>) -> ArmTerms {
+        let mut local = [Transform::identity(); B];
+        let mut twist = [Motion::zeros(); B];
+        self.local_pass(s, &mut local, &mut twist);
+        let none = Loads::zero();
+        let reaction = feed_forward.map(|(base_accel, qdd)| {
+            let mut a = DofVector::zeros();
+            a.fixed_rows_mut::<6>(0).copy_from(base_accel);
+            a.fixed_rows_mut::<MAX_JOINTS>(6).copy_from(qdd);
+            let (need, efforts) = self.newton_euler_local(s, &local, &twist, &a, &none, false);
+            ArmReaction { wrench: -need, efforts }
+        });
+        // at rest: the twists the local pass gives at zero rates, on the same transforms
+        let rest = State { v: DofVector::zeros(), ..*s };
+        let mut still = [Motion::zeros(); B];
+        still[0] = rest.v.fixed_rows::<6>(0).into_owned();
+        for &j in &self.order[..self.n] {
+            let b = j + 1;
+            still[b] = local[b].motion_to_child(&still[self.parent[j]]) + self.subspace(j) * rest.v[6 + j];
+        }
+        let (_, gravity) = self.newton_euler_local(&rest, &local, &still, &DofVector::zeros(), &none, false);
+        ArmTerms { reaction, gravity, joint_inertias: self.joint_inertias_local(&local) }
     }
 
     /// Kinetic and potential energy at `s`.

@@ -61,7 +61,7 @@
 pub mod dynamics;
 pub mod spatial;
 
-pub use dynamics::{ArmReaction, Energy, Kinematics, Loads, PointJacobian};
+pub use dynamics::{ArmReaction, ArmTerms, Energy, Kinematics, Loads, PointJacobian};
 pub use spatial::{Force, Inertia, Motion, Transform};
 
 use nalgebra::{SMatrix, SVector, Vector3};

@@ -199,3 +199,30 @@ fn point_force_path_is_kinematics_then_forward_dynamics() {
         assert_eq!(none, mb.forward_dynamics(&s, &efforts, &loads));
     }
 }
+
+#[test]
+fn arm_terms_are_the_three_separate_recursions() {
+    // one local pass for the feed-forward's reaction, the gravity efforts and M's joint
+    // diagonal: the numbers of arm_reaction (twice) and joint_inertias, bit for bit
+    let mb = shortcut_tree();
+    let mut s = state();
+    for (j, q) in [0.7, -1.1, 0.05, 2.0, -0.4].iter().enumerate() {
+        s.q[j] = *q;
+        s.v[6 + j] = 0.3 * j as f64 - 0.5;
+    }
+    let base_accel = Force::new(0.2, -0.1, 0.4, 0.0, 0.0, 0.0);
+    let qdd = JointVector::from_fn(|j, _| if j < 5 { 0.2 - 0.15 * j as f64 } else { 0.0 });
+    let t = mb.arm_terms(&s, Some((&base_accel, &qdd)));
+    assert_eq!(t.reaction, Some(mb.arm_reaction(&s, &base_accel, &qdd, &Loads::zero())));
+    let rest = State { v: DofVector::zeros(), ..s };
+    let still = mb.arm_reaction(&rest, &Force::zeros(), &JointVector::zeros(), &Loads::zero());
+    assert_eq!(t.gravity, still.efforts);
+    assert_eq!(t.joint_inertias, mb.joint_inertias(&s));
+    let plain = mb.arm_terms(&s, None);
+    assert_eq!((plain.reaction, plain.gravity, plain.joint_inertias), (None, t.gravity, t.joint_inertias));
+    // and the gravity efforts hold the arm: they are RNEA's joint rows at rest with the base held
+    let tau = mb.rnea(&rest, &DofVector::zeros(), &Loads::zero());
+    for j in 0..5 {
+        assert!((tau[6 + j] - t.gravity[j]).abs() <= 1e-12 * (1.0 + tau[6 + j].abs()), "joint {j}");
+    }
+}

@@ -59,8 +59,9 @@
 //! expansion over `+-1 ms` (exact for constant references and for references with constant
 //! second derivatives up to the kinematics' curvature, O(h^2)).
 
-use super::control::{Geometric, MeasurementMr, OutputMr, ReferenceMr};
+use super::geometric::Geometric;
 use super::model::body_state;
+use super::space::{MeasurementMr, OutputMr, ReferenceMr};
 use super::{idx, StateMr, MAX_ROTORS};
 use crate::control::{Controller, Diagnostics};
 use crate::family::{Multirotor, Space};

@@ -8,8 +8,8 @@
 //!   and its allocation matrix;
 //! - [`model`]: the plant ([`model::PlantMr`]: tree, rotors, joint damping, wall), its state
 //!   derivative, contact guard and effector;
-//! - [`control`]: what a multirotor controller measures, follows and returns, and the shipped
-//!   laws (open loop; the geometric SE(3) law of Lee, Leok and McClamroch with control
+//! - [`space`]: what a multirotor controller measures, follows and returns; [`geometric`]: the
+//!   geometric law; [`control`]: the shipped laws (open loop; the geometric SE(3) law of Lee, Leok and McClamroch with control
 //!   allocation and a joint-space PD with gravity compensation; the same with the arm's reaction
 //!   wrench fed forward).
 //!
@@ -29,9 +29,11 @@
 
 pub mod control;
 pub mod family;
+pub mod geometric;
 pub mod interaction;
 pub mod model;
 pub mod rotors;
+pub mod space;
 
 use nalgebra::{SVector, Vector3};
 
