@@ -780,6 +780,16 @@ impl<F: RunFamily, C: Controller<F>, L: NormalForceLaw> Model<F, C, L> {
         F::plant_at(&self.plant, self.motion(), t)
     }
 
+    /// `f` of [`Model::plant_at`]`(t)`, on the plant itself when the wall does not move (what
+    /// `plant_at` would copy: a multirotor's plant is about 13 kB).
+    #[inline]
+    pub fn with_plant_at<R>(&self, t: f64, f: impl FnOnce(&F::Plant<L>) -> R) -> R {
+        match self.motion() {
+            None => f(&self.plant),
+            Some(_) => f(&self.plant_at(t)),
+        }
+    }
+
     /// The wall's motion as the integrator's system takes it.
     #[inline]
     pub(crate) fn motion(&self) -> Option<&F::Motion> {
@@ -995,7 +1005,7 @@ pub(crate) fn begin_segment<F: RunFamily, C: Controller<F>, L: NormalForceLaw>(
         let t_k = k as f64 / model.rate;
         let r = F::reference(&*model.reference, t_k);
         // the true contact force at the sample, with the wall where it is at t_k
-        let f_c = F::contact_state(&model.plant_at(t_k), &data.state).force;
+        let f_c = model.with_plant_at(t_k, |p| F::contact_state(p, &data.state).force);
         let state = match &mut data.sensors {
             Some(s) => s.read(&data.state),
             None => data.state,
@@ -1042,7 +1052,7 @@ pub(crate) fn begin_segment<F: RunFamily, C: Controller<F>, L: NormalForceLaw>(
             external: &data.external,
             applied: &data.applied,
         };
-        rec.record(&F::row(&model.plant_at(t), &*model.reference, &at))?;
+        rec.record(&model.with_plant_at(t, |p| F::row(p, &*model.reference, &at)))?;
         data.rows += 1;
     }
     if let Some(s) = &data.stop {

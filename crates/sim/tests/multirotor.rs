@@ -203,3 +203,51 @@ fn the_realism_sections_name_a_bad_key() {
         assert!(e.contains(needle), "{extra}: {e}");
     }
 }
+
+#[test]
+fn the_geometric_sample_is_its_three_recursions_on_one_local_pass() {
+    // Geometric::update shares one rigid-body state and one set of joint transforms between
+    // the feed-forward's reaction, the gravity compensation and M's joint diagonal: the same
+    // numbers, bit for bit, as the law's parts called one by one
+    use aeroarm_core::multirotor::control::{ReferenceMr, ShippedControllerMr};
+    use aeroarm_core::multirotor::model::body_state;
+    use aeroarm_core::multirotor::{idx, state_from, MAX_ROTORS};
+    for name in ["hover_arm_sweep_ff", "hover_arm_sweep_plain"] {
+        let scn = ScenarioMr::load(&scenario(&format!("{name}.toml"))).expect("loads");
+        let ShippedControllerMr::Geometric(law) = scn.controller else { panic!("{name}: a geometric law") };
+        for k in 0..20 {
+            let f = k as f64;
+            let x = state_from(
+                [0.1 * f.sin(), -0.2, 1.0 + 0.01 * f],
+                [0.1 * (0.3 * f).cos(), -0.05, 0.3 * f.sin()],
+                &[0.3 * f.cos(), -0.4, 0.5 * (0.7 * f).sin()],
+                [0.1, -0.05 * f.cos(), 0.02],
+                [0.3 * f.sin(), -0.2, 0.1],
+                &[0.5, -0.4 * f.sin(), 0.3],
+            );
+            let mut r = ReferenceMr::default();
+            r.z.value = 1.0;
+            (r.x.d2, r.z.d2, r.yaw.value) = (0.3 * f.sin(), -0.2, 0.1 * f);
+            for (j, s) in r.joints.iter_mut().enumerate().take(3) {
+                (s.value, s.d1, s.d2) = (0.1 * j as f64 + 0.05 * f, 0.2 * f.cos(), -0.3 + 0.02 * f);
+            }
+            let out = law.update(&x, &r);
+            // the parts one by one
+            let w = law.base_wrench(&x, &r);
+            let (mut u, sat) = law.allocate(&w);
+            let tg = law.gravity_efforts(&x);
+            let body = &law.model.body;
+            let m_diag = body.joint_inertias(&body_state(&x));
+            let g = &law.gains;
+            for j in 0..law.model.joints() {
+                let (q, qd) = (x[idx::JOINTS + j], x[idx::JOINT_RATES + j]);
+                let s = &r.joints[j];
+                let pd = s.d2 + g.kp_joint * (s.value - q) + g.kd_joint * (s.d1 - qd);
+                u[MAX_ROTORS + j] = tg[j] + body.damping()[j] * s.d1 + m_diag[j] * pd;
+            }
+            assert_eq!(out.input, u, "{name}, state {k}");
+            assert_eq!(out.wrench.as_slice(), w.as_slice(), "{name}, state {k}");
+            assert_eq!(out.allocation_saturated, sat, "{name}, state {k}");
+        }
+    }
+}
