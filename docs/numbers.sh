@@ -428,13 +428,20 @@ done
 # target/peers-venv has pin and mujoco (run benches/peers/run_mr.sh once to create it).
 if command -v valgrind >/dev/null; then
   cargo build --release -q -p aeroarm-sim --example mr_step
-  for mode in derivative contact aba controller; do
+  for mode in derivative contact aba controller controller_hover; do
     for n in 1000 11000; do
       valgrind --tool=callgrind --callgrind-out-file="$tmp/cg.$mode.$n" target/release/examples/mr_step "$mode" "$n" >/dev/null 2>"$tmp/cg.$mode.$n.err"
     done
     ir() { sed -n 's/^==[0-9]*== Collected : //p' "$1"; }
     say "multirotor.$mode.instructions_per_call" "$(( ($(ir "$tmp/cg.$mode.11000.err") - $(ir "$tmp/cg.$mode.1000.err")) / 10000 ))"
   done
+  # the closed loop: hover_arm_sweep_ff cut to 1 s and 2 s (5 000 and 10 000 RK4 steps), the
+  # difference over 5 000 (the loading cancels)
+  for d in 1 2; do
+    sed -e "s|^duration = .*|duration = $d.0|" -e "s|\.\./\.\./models/|$PWD/models/|" scenarios/multirotor/hover_arm_sweep_ff.toml >"$tmp/mr-ff-$d.toml"
+    valgrind --tool=callgrind --callgrind-out-file="$tmp/cg.run.$d" target/release/examples/mr_step run "$tmp/mr-ff-$d.toml" >/dev/null 2>"$tmp/cg.run.$d.err"
+  done
+  say "multirotor.hover_arm_sweep_ff.instructions_per_rk4_step" "$(( ($(ir "$tmp/cg.run.2.err") - $(ir "$tmp/cg.run.1.err")) / 5000 ))"
 fi
 if [ -x target/peers-venv/bin/python ] && target/peers-venv/bin/python -c "import pinocchio, mujoco" 2>/dev/null; then
   PEERS_MR_OUT="$tmp/peers-mr" bash benches/peers/run_mr.sh >"$tmp/last.out" 2>"$tmp/last.err" || {

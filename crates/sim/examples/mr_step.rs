@@ -9,7 +9,8 @@
 //! ```
 //!
 //! `derivative N`, `contact N` (the derivative in contact with a wall through the effector),
-//! `aba N` (`Multibody::aba` alone, the loads given) and `controller N` evaluate the
+//! `aba N` (`Multibody::aba` alone, the loads given), `controller N` and `controller_hover N` (the
+//! control sample at a saturating state and near hover) evaluate the
 //! hexacopter370 + 3-DOF arm (`scenarios/multirotor/hover_arm_sweep_ff.toml`'s plant and
 //! `geometric-ff` law) N times at a general state (attitude off every axis, every rate non-zero,
 //! rotor thrusts near hover, joint efforts) and print a checksum and the process CPU time per
@@ -102,7 +103,22 @@ fn main() {
                 sum += mb.aba(black_box(&s), black_box(&tau), black_box(&loads))[2];
             }
         }
-        "controller" => {
+        "controller" | "controller_hover" => {
+            // `controller`: the general state, 0.5 m above z* and turning, where the allocation
+            // saturates (its bisection is most of the sample); `controller_hover`: near hover
+            // with the arm moving, the closed-loop runs' case (no saturation)
+            let x = if what == "controller" {
+                x
+            } else {
+                state_from(
+                    [0.0, 0.0, 1.0],
+                    [0.01, -0.02, 0.0],
+                    &[0.3, -0.4, 0.5],
+                    [0.0; 3],
+                    [0.0; 3],
+                    &[0.5, -0.4, 0.3],
+                )
+            };
             let m = MeasurementMr { state: x, contact_force: 0.0 };
             let mut r = ReferenceMr::default();
             r.z.value = 1.0;
@@ -114,7 +130,7 @@ fn main() {
                 sum += scn.controller.update(&mut mem, 0.0, black_box(&m), black_box(&r)).input[0];
             }
         }
-        other => panic!("unknown mode {other} (derivative, controller, run)"),
+        other => panic!("unknown mode {other} (derivative, contact, aba, controller, controller_hover, run)"),
     }
     let cpu_s = cpu() - c0;
     println!("{what} x{n}: checksum {sum:.17e}");
