@@ -2,6 +2,7 @@
 //! [`super::control`]). The siblings are [`crate::planar`] and [`crate::spatial`].
 
 use super::model::{LimitsMr, ParamsMr, PlantMr};
+use super::space::{MeasurementMr, OutputMr, ReferenceMr};
 use super::{InputMr, LoadsMr, StateMr, INPUTS};
 use crate::contact::{ContactState, NormalForceLaw};
 use crate::family::{Family, Multirotor};
