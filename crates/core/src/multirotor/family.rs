@@ -1,8 +1,7 @@
 //! The multirotor family's [`Family`] implementation (its [`crate::family::Space`] is in
-//! [`super::control`]). The siblings are [`crate::planar`] and [`crate::spatial`].
+//! [`super::space`]). The siblings are [`crate::planar`] and [`crate::spatial`].
 
 use super::model::{LimitsMr, ParamsMr, PlantMr};
-use super::space::{MeasurementMr, OutputMr, ReferenceMr};
 use super::{InputMr, LoadsMr, StateMr, INPUTS};
 use crate::contact::{ContactState, NormalForceLaw};
 use crate::family::{Family, Multirotor};
