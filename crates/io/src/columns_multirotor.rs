@@ -9,6 +9,12 @@
 //! [`Family::STATE_NAMES`]) and the per-rotor ones once per rotor (`thrust_1` ..). A run writes
 //! [`table`]: the columns of the scenario's joints, renamed `q_<joint>` with the URDF's joint
 //! names, and of its rotors only.
+//!
+//! The extensions keep the 3-D file's names and meanings where they mean the same
+//! (`aeroarm_io::columns3`: `f_t*`, `f_uav_*` (here the base's disturbance force), `f_eff_*`,
+//! `*_meas`, `f_c_ref`, `f_c_meas`, `wall_point_*`, `wall_normal_*`) and the planar file's for the
+//! laws' diagnostics (`f_c_est`, `k_est`, `tank_energy`, `d_e_cmd`); the measured joints are
+//! `q_meas_<joint>` beside `q_ref_<joint>`.
 
 use crate::columns::{columns, Column, Table};
 use aeroarm_core::family::{Family, Multirotor};
@@ -22,6 +28,8 @@ const I: &[&str] = Multirotor::INPUT_NAMES;
 /// The references' and commands' names of the capacity's joints and rotors.
 const Q_REF: [&str; MAX_JOINTS] =
     ["q_ref_1", "q_ref_2", "q_ref_3", "q_ref_4", "q_ref_5", "q_ref_6", "q_ref_7", "q_ref_8"];
+const Q_MEAS: [&str; MAX_JOINTS] =
+    ["q_meas_1", "q_meas_2", "q_meas_3", "q_meas_4", "q_meas_5", "q_meas_6", "q_meas_7", "q_meas_8"];
 const T_CMD: [&str; MAX_ROTORS] = [
     "thrust_cmd_1",
     "thrust_cmd_2",
@@ -65,11 +73,41 @@ columns! {
     ThrustCmd1 [j in ThrustCmd2 ThrustCmd3 ThrustCmd4 ThrustCmd5 ThrustCmd6 ThrustCmd7 ThrustCmd8] (T_CMD[j]) "N" "thrust commanded before clamping" |r| r.control.commanded[j];
     Penetration ("penetration") "m" "penetration delta = -n . (p_e - wall_point)" |r| r.contact.penetration;
     PenetrationRate ("penetration_rate") "m/s" "rate of the penetration (relative to the wall)" |r| r.contact.penetration_rate;
+    DeRef ("d_e_ref") "m" "reference d_e*: the effector's reach along the wall's inward normal from the base, nu . (p_e* - p*) (NaN unset: the joints' set points place the effector)" |r| r.reference.reach.value;
+    Friction ("f_t") "N" "magnitude of the wall friction on the end effector" |r| r.friction.norm();
+    FrictionX ("f_t_x") "N" "wall friction on the end effector, x (inertial)" |r| r.friction[0];
+    FrictionY ("f_t_y") "N" "wall friction on the end effector, y" |r| r.friction[1];
+    FrictionZ ("f_t_z") "N" "wall friction on the end effector, z" |r| r.friction[2];
+    FUavX ("f_uav_x") "N" "disturbance force on the base (wind, gust), x (inertial)" |r| r.external.base[0];
+    FUavY ("f_uav_y") "N" "disturbance force on the base, y" |r| r.external.base[1];
+    FUavZ ("f_uav_z") "N" "disturbance force on the base, z" |r| r.external.base[2];
+    FEffX ("f_eff_x") "N" "disturbance force on the end effector (push), x" |r| r.external.effector[0];
+    FEffY ("f_eff_y") "N" "disturbance force on the end effector, y" |r| r.external.effector[1];
+    FEffZ ("f_eff_z") "N" "disturbance force on the end effector, z" |r| r.external.effector[2];
+    XMeas ("x_meas") "m" "x as measured at the latest control sample" |r| r.measured.state[idx::P];
+    YMeas ("y_meas") "m" "y as measured" |r| r.measured.state[idx::P + 1];
+    ZMeas ("z_meas") "m" "z as measured" |r| r.measured.state[idx::P + 2];
+    RollMeas ("roll_meas") "rad" "roll as measured" |r| r.measured_euler[0];
+    PitchMeas ("pitch_meas") "rad" "pitch as measured" |r| r.measured_euler[1];
+    YawMeas ("yaw_meas") "rad" "yaw as measured" |r| r.measured_euler[2];
+    QMeas1 [j in QMeas2 QMeas3 QMeas4 QMeas5 QMeas6 QMeas7 QMeas8] (Q_MEAS[j]) "rad|m" "joint position as measured" |r| r.measured.state[idx::JOINTS + j];
+    FcRef ("f_c_ref") "N" "contact-force set point f_c* ([reference] f_c)" |r| r.reference.f_c.value;
+    FcMeas ("f_c_meas") "N" "force sensor's f_c reading at the latest control sample" |r| r.measured.contact_force;
+    FcEst ("f_c_est") "N" "the law's contact-force estimate (NaN unless it estimates one)" |r| r.control.diagnostics.f_c_estimate;
+    KEst ("k_est") "N/m" "the law's wall-stiffness estimate (NaN unless it estimates one)" |r| r.control.diagnostics.stiffness_estimate;
+    TankEnergy ("tank_energy") "J" "energy in the law's tank (NaN unless it has one)" |r| r.control.diagnostics.tank_energy;
+    DeCmd ("d_e_cmd") "m" "the reach set point the law commanded where it is not d_e* (admittance: d_e* - x_a; guarded approach: its stroke end; NaN otherwise)" |r| r.control.diagnostics.d_e_command;
+    WallPointX ("wall_point_x") "m" "the wall plane's point at t, x (NaN without a wall)" |r| r.wall_point[0];
+    WallPointY ("wall_point_y") "m" "the wall plane's point at t, y" |r| r.wall_point[1];
+    WallPointZ ("wall_point_z") "m" "the wall plane's point at t, z" |r| r.wall_point[2];
+    WallNormalX ("wall_normal_x") "" "the wall's unit normal (into the free side), x (NaN without a wall)" |r| r.wall_normal[0];
+    WallNormalY ("wall_normal_y") "" "the wall's unit normal, y" |r| r.wall_normal[1];
+    WallNormalZ ("wall_normal_z") "" "the wall's unit normal, z" |r| r.wall_normal[2];
 }
 
 /// Whether a repeated entry is one per joint (else one per rotor).
 const fn per_joint(first: ColMr) -> bool {
-    matches!(first, ColMr::Q1 | ColMr::Qd1 | ColMr::Tau1 | ColMr::QRef1)
+    matches!(first, ColMr::Q1 | ColMr::Qd1 | ColMr::Tau1 | ColMr::QRef1 | ColMr::QMeas1)
 }
 
 /// The columns of a run of a plant with these actuated `joints` (URDF names, in the file's order)
@@ -106,7 +144,10 @@ mod tests {
         let names: Vec<&str> = t.names().collect();
         let expected = "t,x,y,z,roll,pitch,yaw,q_a,q_b,x_dot,y_dot,z_dot,omega_x,omega_y,omega_z,qd_a,qd_b,\
 thrust_1,thrust_2,thrust_3,tau_a,tau_b,f_c,x_e,y_e,z_e,contact,x_ref,y_ref,z_ref,yaw_ref,q_ref_a,q_ref_b,\
-thrust_cmd_1,thrust_cmd_2,thrust_cmd_3,penetration,penetration_rate";
+thrust_cmd_1,thrust_cmd_2,thrust_cmd_3,penetration,penetration_rate,d_e_ref,f_t,f_t_x,f_t_y,f_t_z,\
+f_uav_x,f_uav_y,f_uav_z,f_eff_x,f_eff_y,f_eff_z,x_meas,y_meas,z_meas,roll_meas,pitch_meas,yaw_meas,q_meas_a,q_meas_b,\
+f_c_ref,f_c_meas,f_c_est,k_est,tank_energy,d_e_cmd,wall_point_x,wall_point_y,wall_point_z,wall_normal_x,wall_normal_y,\
+wall_normal_z";
         assert_eq!(names.join(","), expected);
         for (i, c) in ColMr::ALL.iter().enumerate() {
             assert_eq!(*c as usize, i);
@@ -116,6 +157,6 @@ thrust_cmd_1,thrust_cmd_2,thrust_cmd_3,penetration,penetration_rate";
         assert_eq!(ColMr::Q1.repeat(), Some((ColMr::Q1, 0)));
         assert_eq!(ColMr::Yaw.repeat(), None);
         assert_eq!((ColMr::Q8.name(), ColMr::Tau8.name(), ColMr::Thrust8.name()), ("q_8", "tau_8", "thrust_8"));
-        assert_eq!(ColMr::COUNT, 24 + 6 * 8);
+        assert_eq!(ColMr::COUNT, 24 + 6 * 8 + 29 + 8);
     }
 }

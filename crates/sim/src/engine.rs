@@ -8,10 +8,11 @@
 use crate::integrate::{IntegrationError, Integrator, Stats, Switch};
 use crate::realism::RealismFamily;
 use crate::runner::{Held, Stepper, Stop};
-use aeroarm_core::contact::NormalForceLaw;
+use aeroarm_core::contact::{ContactState, NormalForceLaw};
 use aeroarm_core::family::Family;
+use aeroarm_core::spatial::Plane;
 use aeroarm_core::stops::StopMode;
-use nalgebra::SVector;
+use nalgebra::{SVector, Vector3};
 
 /// A family state the runner's held-input system [`Held`] integrates: implemented for every
 /// fixed-size vector `SVector<f64, N>` (the integrators' state), which is what lets
@@ -68,6 +69,44 @@ pub struct SampleAt<'a, F: Family> {
     pub f_c: f64,
     /// Onset of the current contact \[s\] (`None` out of contact).
     pub onset: Option<f64>,
+}
+
+/// The wall, contact and effector part of an output row, for the families whose effector touches
+/// a plane in space (the 3-D [`crate::spatial::Row3`] and the multirotor's
+/// [`crate::multirotor::RowMr`]): written once, each row holds one and reads through it
+/// (`row.contact.force`, `row.effector`, ...: the rows `Deref` to it), and its columns keep one
+/// meaning in both families' trajectory.csv (`f_c`, `x_e`, `penetration`, `f_t_*`,
+/// `wall_point_*`, `wall_normal_*`).
+#[derive(Clone, Copy, Debug)]
+pub struct EffectorContact {
+    /// Tangential friction force on the end effector, inertial \[N\].
+    pub friction: Vector3<f64>,
+    /// Contact quantities at t (penetration along the normal, its rate, f_c, active).
+    pub contact: ContactState,
+    /// The end-effector point p_e, inertial \[m\].
+    pub effector: Vector3<f64>,
+    /// The wall's point at t \[m\] (NaN without a wall).
+    pub wall_point: Vector3<f64>,
+    /// The wall's unit normal into the free side (NaN without a wall).
+    pub wall_normal: Vector3<f64>,
+}
+
+impl EffectorContact {
+    /// The part of a row with the effector at `effector` against `wall` (its point and normal
+    /// NaN when the plant has no wall), `friction` and `contact` as the plant gives them.
+    pub fn new<L: NormalForceLaw>(
+        wall: &Plane<L>,
+        friction: Vector3<f64>,
+        contact: ContactState,
+        effector: Vector3<f64>,
+    ) -> Self {
+        let (wall_point, wall_normal) = if wall.exists() {
+            (wall.point, wall.normal)
+        } else {
+            (Vector3::repeat(f64::NAN), Vector3::repeat(f64::NAN))
+        };
+        EffectorContact { friction, contact, effector, wall_point, wall_normal }
+    }
 }
 
 /// What an output row is made of besides the plant and the references: the run's state at `t`.

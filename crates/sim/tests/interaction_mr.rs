@@ -376,11 +376,12 @@ fn energy_tank_stays_above_its_floor_and_within_its_budget() {
     assert!(rep.stop.is_none(), "{:?}", rep.stop);
     let budget = t0 - t_min;
     println!(
-"energy-tank: lowest tank {:.5} J (floor {t_min}), port energy peak {:.5} J, end {:.5} J (budget {budget:.4} J)",
+"energy-tank: lowest tank {:.9} J (floor {t_min}), port energy peak {:.5} J, end {:.5} J (budget {budget:.4} J)",
 port.tank_min, port.peak, port.energy
     );
     assert!(port.tank_min < t_min + 1e-3, "the tank was not exercised: {}", port.tank_min);
-    assert!(port.tank_min >= 0.999 * t_min, "tank {}", port.tank_min);
+    // the floor holds exactly (the deficit of the zero-order hold is paid from the spring)
+    assert!(port.tank_min >= t_min, "tank {} < T_min {t_min}", port.tank_min);
     assert!(port.peak <= budget + 1e-3, "port energy {} > {budget}", port.peak);
     let imp = push_moving(1000.0, 10.0, 0.0, 40.0, "kind = \"impedance\"", "", 10000.0, 0.03);
     let s = parse(&imp);
@@ -454,4 +455,59 @@ fn the_shipped_interaction_scenarios_push_as_asked() {
             assert!(last.effector.y - first.effector.y > 0.15, "{file}: the gripper did not slide");
         }
     }
+}
+
+/// `reference.d_e` is the effector's reach along the wall's inward normal from the base,
+/// `nu . (p_e* - p*)`: with the base's set point fixed and the reach ramped 3 cm out (free space,
+/// the wall 20 cm beyond), the impedance law's Cartesian arm extends the arm: the effector's reach
+/// by the multibody forward kinematics of the integrated state (the plant's effector point, not
+/// the law's set point) ends within 1 mm of d_e*, its tangential position where the joints' set
+/// points put it (1 mm), while the base holds its position (within 5 mm); the joints moved.
+#[test]
+fn reference_d_e_extends_the_arm_while_the_base_holds() {
+    let g0 = gripper0();
+    let base = Vector3::new(0.0, 0.0, 1.0);
+    let r0 = nu().dot(&(g0 - base));
+    let r1 = r0 + 0.03;
+    let text = push_mr(
+        1000.0,
+        10.0,
+        0.2,
+        6.0,
+        "kind = \"impedance\"",
+        &format!("d_e = [[0.0, {r0:?}], [1.0, {r0:?}], [3.0, {r1:?}]]"),
+        100.0,
+    );
+    let s = parse(&text);
+    let mut rec = MemoryRecorderMr::default();
+    let rep = run_mr(&s, &mut rec, &mut |_| {}).unwrap();
+    assert!(rep.stop.is_none(), "{:?}", rep.stop);
+    let last = rec.rows.last().unwrap();
+    let x = &last.state;
+    let p = Vector3::new(x[idx::P], x[idx::P + 1], x[idx::P + 2]);
+    let p_e = s.plant().effector(x).0;
+    let reach = nu().dot(&(p_e - p));
+    let tangential = (p_e - p) - nu() * reach;
+    let tangential0 = (g0 - base) - nu() * r0;
+    let dq: f64 = (0..3).map(|j| (x[idx::JOINTS + j] - Q0[j]).abs()).sum();
+    println!(
+        "d_e: reach {reach:.5} m (d_e* {r1:.5} m, start {r0:.5}), tangential drift {:.2e} m, base off {:.2e} m, |dq| {dq:.3} rad",
+        (tangential - tangential0).norm(),
+        (p - base).norm()
+    );
+    assert!((reach - r1).abs() < 1e-3, "reach {reach} vs d_e* {r1}");
+    assert!((tangential - tangential0).norm() < 1e-3, "{tangential:?} vs {tangential0:?}");
+    assert!((p - base).norm() < 5e-3, "base moved {:?}", p - base);
+    assert!(dq > 0.05, "the joints did not move: {dq}");
+    assert!((last.reference.reach.value - r1).abs() < 1e-12, "the row's d_e_ref");
+}
+
+/// `reference.d_e` without an interaction law (the joint-space PD has no task-space set point)
+/// is refused, naming the key and what is allowed.
+#[test]
+fn reference_d_e_needs_an_interaction_law() {
+    let text = push_mr(1000.0, 10.0, 0.2, 1.0, "kind = \"geometric\"", "d_e = 0.2", 100.0);
+    let origin = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/multirotor/inline.toml");
+    let e = ScenarioMr::parse(&text, &origin.display().to_string(), "x").unwrap_err().to_string();
+    assert!(e.contains("reference.d_e") && e.contains("interaction law") && e.contains("line"), "{e}");
 }

@@ -165,7 +165,9 @@ fn a_sensor_bias_moves_the_true_state_by_the_bias() {
     let z = rep.final_state[2];
     assert!((z - (1.0 - b)).abs() < 1e-3, "z = {z}, expected {}", 1.0 - b);
     let noisy = |seed: u64| {
-        let s = still_hover(&format!("[sensors]\nseed = {seed}\n[sensors.noise]\nyaw = 0.01\nqd_1 = 0.05\n"));
+        let s = still_hover(&format!(
+            "[sensors]\nseed = {seed}\n[sensors.noise]\nyaw = 0.01\nqd_flying_arm_3__j_base_link_link_1 = 0.05\n"
+        ));
         run_mr(&s, &mut MemoryRecorderMr::default(), &mut |_| {}).unwrap().final_state
     };
     assert_eq!(noisy(1), noisy(1));
@@ -195,11 +197,20 @@ fn the_realism_sections_name_a_bad_key() {
     let origin = scenario("x.toml").display().to_string();
     for (extra, needle) in [
         ("[sensors.noise]\nq_9 = 0.1\n", "q_9"),
+        // the joints by their URDF names: the numbered spelling is not one, and the error says
+        // which names are
+        ("[sensors.bias]\nq_1 = 0.1\n", "sensors.bias.q_1"),
+        ("[sensors.noise]\nqd_1 = 0.1\n", "qd_flying_arm_3__j_link_2_link_3"),
+        (
+            "[sensors.noise]\nq_flying_arm_3__j_base_link_link_1 = -0.1\n",
+            "sensors.noise.q_flying_arm_3__j_base_link_link_1",
+        ),
         ("[actuators.time_constant]\nT_9 = 0.1\n", "T_9"),
         ("[disturbances]\nwind = [1.0, 2.0]\n", "wind"),
         ("[sensors.noise]\nz = -1.0\n", "sensors.noise.z"),
     ] {
         let e = ScenarioMr::parse(&format!("{text}\n{extra}"), &origin, "x").unwrap_err().to_string();
         assert!(e.contains(needle), "{extra}: {e}");
+        assert!(e.contains("x.toml") && e.contains("line"), "{extra}: names the file and line: {e}");
     }
 }

@@ -60,8 +60,9 @@ pub struct MeasurementMr {
     pub contact_force: f64,
 }
 
-/// The reference sample: base position and heading, the joints, the force set point.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+/// The reference sample: base position and heading, the joints, the effector's reach, the force
+/// set point.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ReferenceMr {
     /// x* \[m\]
     pub x: Sample,
@@ -75,9 +76,31 @@ pub struct ReferenceMr {
     pub joints: [Sample; MAX_JOINTS],
     /// f_c* \[N\]
     pub f_c: Sample,
-    /// d_e*: a shift of the effector's set point along the wall's inward normal \[m\] (0 from a
-    /// scenario; the admittance's shaped set point, [`super::interaction`]).
+    /// The scenario's `reference.d_e`: the effector's reach along the wall's inward normal nu
+    /// from the base, `nu . (p_e* - p*)` \[m\] (the planar contract's d_e, the arm's extension
+    /// towards the wall, on an arm of revolute joints; [`super::interaction`], "The effector's
+    /// set point"). A NaN value (the default) leaves the effector where the joints' set points
+    /// put it.
+    pub reach: Sample,
+    /// A shift of the effector's set point along nu on top of that \[m\] (0 from a scenario; the
+    /// admittance's shaped set point, [`super::interaction`]).
     pub d_e: Sample,
+}
+
+impl Default for ReferenceMr {
+    fn default() -> Self {
+        let z = Sample::default();
+        ReferenceMr {
+            x: z,
+            y: z,
+            z,
+            yaw: z,
+            joints: [z; MAX_JOINTS],
+            f_c: z,
+            reach: Sample { value: f64::NAN, ..z },
+            d_e: z,
+        }
+    }
 }
 
 /// What a control sample produces.

@@ -53,8 +53,12 @@
 //!
 //! ## The effector's set point
 //! The references' base pose with a level body at the heading, `(p*, Rz(yaw*))`, and the joints
-//! at `q*`: `p_e* = FK(p*, Rz(yaw*), q*) + nu d_e*` (the 3-D cascade's "level body at the
-//! reference heading"), its rate from the kinematics with the references' rates, its
+//! at `q*`: `p_0* = FK(p*, Rz(yaw*), q*)` (the 3-D cascade's "level body at the reference
+//! heading"). With `reference.d_e` (the reach r*, [`ReferenceMr::reach`]) its normal part is
+//! replaced: `p_e* = p_0* + nu (r* - nu . (p_0* - p*))`, so that `nu . (p_e* - p*) = r*` exactly
+//! and the tangential part stays where the joints put it: the arm reaches towards the wall by r*
+//! while the base holds p* (the planar d_e*, the arm's extension, with the base's set point
+//! fixed). Unset (NaN), `p_e* = p_0*`. The admittance's shift adds `nu d_e` on top. Its rate from the kinematics with the references' rates, its
 //! acceleration the central difference of that rate along the references' second-order Taylor
 //! expansion over `+-1 ms` (exact for constant references and for references with constant
 //! second derivatives up to the kinematics' curvature, O(h^2)).
@@ -347,11 +351,19 @@ impl ContactCascade for CascadeMr {
         self.effector_at(&self.kinematics(x).1)
     }
     fn effector_set_point(&self, r: &ReferenceMr) -> [Vector3<f64>; 3] {
-        let [p, v] = self.set_point_at(r, 0.0);
+        let [mut p, mut v] = self.set_point_at(r, 0.0);
         let [_, v_plus] = self.set_point_at(r, SET_POINT_H);
         let [_, v_minus] = self.set_point_at(r, -SET_POINT_H);
-        let a = (v_plus - v_minus) / (2.0 * SET_POINT_H);
+        let mut a = (v_plus - v_minus) / (2.0 * SET_POINT_H);
         let nu = self.wall.nu;
+        if r.reach.value.is_finite() {
+            // the reach d_e* replaces the normal part of the joints' set point (relative to the
+            // base's set point); its tangential part stays
+            let base = |f: fn(&Sample) -> f64| Vector3::new(f(&r.x), f(&r.y), f(&r.z));
+            p += nu * (r.reach.value - nu.dot(&(p - base(|s| s.value))));
+            v += nu * (r.reach.d1 - nu.dot(&(v - base(|s| s.d1))));
+            a += nu * (r.reach.d2 - nu.dot(&(a - base(|s| s.d2))));
+        }
         [p + nu * r.d_e.value, v + nu * r.d_e.d1, a + nu * r.d_e.d2]
     }
     fn frame_coords(&self, v: Vector3<f64>) -> [f64; 3] {

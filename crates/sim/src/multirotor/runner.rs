@@ -6,7 +6,7 @@
 //! planar and 3-D families.
 
 use super::scenario::{ReferenceMrSpec, ScenarioMr};
-use crate::engine::{ContactTally, RowAt, RunFamily, SampleAt};
+use crate::engine::{ContactTally, EffectorContact, RowAt, RunFamily, SampleAt};
 use crate::integrate::{IntegrationError, Integrator, Stats, Switch};
 use crate::runner::{
     run_model, CommonMetrics, Held, Model, Observed, Recorder, RunError, RunReport, SaturationCounts, Stepper, Stop,
@@ -14,7 +14,7 @@ use crate::runner::{
 };
 use crate::spatial::scenario::Limits3;
 use crate::spatial::PlaneMotion;
-use aeroarm_core::contact::{ContactLaw, ContactState, NormalForceLaw};
+use aeroarm_core::contact::{ContactLaw, NormalForceLaw};
 use aeroarm_core::family::Multirotor;
 use aeroarm_core::multirotor::control::{MeasurementMr, OutputMr, ReferenceMr, ShippedControllerMr};
 use aeroarm_core::multirotor::model::PlantMr;
@@ -43,6 +43,7 @@ impl ReferenceSignalMr for ReferenceMrSpec {
             yaw: self.yaw.signal().sample(t),
             joints,
             f_c: self.f_c.signal().sample(t),
+            reach: self.d_e.as_ref().map_or(Sample { value: f64::NAN, ..Sample::default() }, |s| s.signal().sample(t)),
             d_e: Sample::default(),
         }
     }
@@ -67,18 +68,21 @@ pub struct RowMr {
     pub thrust: [f64; MAX_ROTORS],
     /// What the controller measured at its latest sample (state and force-sensor reading).
     pub measured: MeasurementMr,
+    /// The ZYX Euler angles of the measured state's attitude `[roll, pitch, yaw]` \[rad\].
+    pub measured_euler: Vector3<f64>,
     /// External (disturbance) loads acting at t \[N\].
     pub external: LoadsMr,
-    /// Tangential friction force on the end effector, inertial \[N\].
-    pub friction: Vector3<f64>,
-    /// Contact quantities.
-    pub contact: ContactState,
-    /// The effector point, inertial \[m\].
-    pub effector: Vector3<f64>,
-    /// The wall's point at t \[m\] (NaN without a wall).
-    pub wall_point: Vector3<f64>,
-    /// The wall's unit normal into the free side (NaN without a wall).
-    pub wall_normal: Vector3<f64>,
+    /// The wall, the contact and the effector point at t (read through: `row.contact`,
+    /// `row.effector`, ...; the same part as the 3-D row's).
+    pub at_wall: EffectorContact,
+}
+
+impl core::ops::Deref for RowMr {
+    type Target = EffectorContact;
+    #[inline]
+    fn deref(&self) -> &EffectorContact {
+        &self.at_wall
+    }
 }
 
 /// Multirotor rows kept in memory (tests, small runs): the one [`crate::runner::MemoryRecorder`].
@@ -292,11 +296,6 @@ impl RunFamily for Multirotor {
     }
     fn row<L: NormalForceLaw>(plant: &PlantMr<L>, signal: &Self::Signal, at: &RowAt<'_, Self>) -> RowMr {
         let x = at.state;
-        let (wall_point, wall_normal) = if plant.wall.exists() {
-            (plant.wall.point, plant.wall.normal)
-        } else {
-            (Vector3::repeat(f64::NAN), Vector3::repeat(f64::NAN))
-        };
         RowMr {
             t: at.t,
             state: *x,
@@ -306,12 +305,14 @@ impl RunFamily for Multirotor {
             applied: *at.applied,
             thrust: plant.thrusts(x, at.applied),
             measured: *at.measured,
+            measured_euler: euler(&at.measured.state).add_scalar(0.0),
             external: *at.external,
-            friction: plant.friction_force(x, at.in_contact),
-            contact: plant.contact_state(x),
-            effector: plant.effector(x).0,
-            wall_point,
-            wall_normal,
+            at_wall: EffectorContact::new(
+                &plant.wall,
+                plant.friction_force(x, at.in_contact),
+                plant.contact_state(x),
+                plant.effector(x).0,
+            ),
         }
     }
     fn stop_mode_at(stops: &JointStops<MAX_JOINTS>, x: &StateMr) -> StopMode {

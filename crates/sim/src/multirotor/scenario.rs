@@ -12,7 +12,11 @@
 //! - `controller.kind = "geometric" | "geometric-ff"` with the gains `kx, kv, kr, kw, kp_joint,
 //!   kd_joint` ([`aeroarm_core::multirotor::control`]).
 //! - `[reference]` `x`, `y`, `z`, `yaw` (signals, default: the initial value) and
-//!   `[reference.joints]` a signal per joint by URDF name (default: its initial value); `f_c`.
+//!   `[reference.joints]` a signal per joint by URDF name (default: its initial value); `f_c`;
+//!   `d_e`, the effector's reach along the wall's inward normal nu from the base,
+//!   `nu . (p_e* - p*)` \[m\] (the planar d_e*, the arm's extension towards the wall, on a
+//!   revolute arm: the effector goes there while the base holds p*; only with an interaction
+//!   law and a wall; unset, the joints' set points place the effector).
 //! - `[limits]` `ground_z`, `max_tilt` as in 3-D.
 //! - The six interaction laws by their planar names with their tables (`[controller.hybrid]`
 //!   etc.) and `controller.feed_forward` ([`aeroarm_core::multirotor::interaction`]);
@@ -24,8 +28,9 @@
 
 use super::realism::SENSED;
 use crate::scenario::{
-    parse_text, read_path, table_text, ActuatorDynamics, DisturbanceSection, Family, FamilyScenario, KeyError, Keyed,
-    PerInputTable, ScenarioError, SensorSection, SignalSpec, SimConfig, SimSection, Validator,
+    parse_text, read_path, table_text, ActuatorDynamics, DisturbanceSection, Family, FamilyScenario,
+    ForceSensorSection, KeyError, Keyed, PerInputTable, ScenarioError, SensorSection, SignalSpec, SimConfig,
+    SimSection, Validator,
 };
 use crate::spatial::scenario::{Contact3Section, Limits3};
 use crate::urdf::UrdfModel;
@@ -75,9 +80,10 @@ pub struct ScenarioMrFile {
     /// `[limits]` (`ground_z`, `max_tilt`)
     #[serde(default)]
     pub limits: LimitsMrSection,
-    /// `[sensors]`: noise, bias, delay of the measurements ([`super::realism`]).
+    /// `[sensors]`: noise, bias, delay of the measurements ([`super::realism`]), the joints'
+    /// coordinates by URDF name ([`SensorMrSection`]).
     #[serde(default)]
-    pub sensors: SensorSection<StateMr, SENSED>,
+    pub sensors: SensorMrSection,
     /// `[actuators]`: actuator dynamics per input (the ranges are the rotors' and the URDF's).
     #[serde(default)]
     pub actuators: ActuatorMrSection,
@@ -87,6 +93,80 @@ pub struct ScenarioMrFile {
     /// `[output]` (`mcap = true` also writes trajectory.mcap).
     #[serde(default)]
     pub output: crate::scenario::OutputSection,
+}
+
+/// `[sensors]` of a multirotor scenario: the one [`SensorSection`]'s keys, with the
+/// `[sensors.noise]` / `[sensors.bias]` tables keyed by the measured coordinates' names as the
+/// trajectory.csv has them: `x, y, z, roll, pitch, yaw`, `q_<joint>` per actuated joint (URDF
+/// name), `x_dot, y_dot, z_dot, omega_x, omega_y, omega_z`, `qd_<joint>`. The joints' names are
+/// the URDF's, so the table is resolved once the URDF is read; an
+/// unknown name is an error at its line naming the allowed ones.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(default, deny_unknown_fields)]
+pub struct SensorMrSection {
+    /// Seed of the noise [-].
+    pub seed: u64,
+    /// Measurement delay in whole control periods [-].
+    pub delay: u32,
+    /// Standard deviation of Gaussian noise per measured coordinate, by name.
+    pub noise: BTreeMap<String, f64>,
+    /// Constant bias per measured coordinate, by name.
+    pub bias: BTreeMap<String, f64>,
+    /// `[sensors.force]`, as for every family.
+    pub force: ForceSensorSection,
+}
+
+impl Default for SensorMrSection {
+    fn default() -> Self {
+        let s = SensorSection::<StateMr, SENSED>::default();
+        SensorMrSection { seed: s.seed, delay: s.delay, noise: BTreeMap::new(), bias: BTreeMap::new(), force: s.force }
+    }
+}
+
+impl SensorMrSection {
+    /// The measured coordinates' names of a plant with these actuated `joints` and their index
+    /// into [`super::realism::SENSED`]'s coordinates (`q_<joint>` at the joint's slot).
+    pub fn names(joints: &[String]) -> Vec<(String, usize)> {
+        let base = <StateMr as crate::realism::Sensed<SENSED>>::NAMES;
+        let mut out: Vec<(String, usize)> = (0..6).map(|i| (base[i].to_string(), i)).collect();
+        out.extend(joints.iter().enumerate().map(|(j, n)| (format!("q_{n}"), 6 + j)));
+        out.extend((0..6).map(|i| (base[6 + MAX_JOINTS + i].to_string(), 6 + MAX_JOINTS + i)));
+        out.extend(joints.iter().enumerate().map(|(j, n)| (format!("qd_{n}"), 12 + MAX_JOINTS + j)));
+        out
+    }
+
+    /// The family's [`SensorSection`] for a plant with these actuated `joints` (URDF names):
+    /// every name looked up, an unknown one (or a bad value) reported at `sensors.<table>.<name>`.
+    pub(crate) fn resolve(&self, joints: &[String], v: &mut Validator) -> SensorSection<StateMr, SENSED> {
+        let names = Self::names(joints);
+        let allowed = || names.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>().join(", ");
+        let table = |which: &str, m: &BTreeMap<String, f64>, v: &mut Validator| {
+            let mut out = [0.0; SENSED];
+            for (key, x) in m {
+                let full = format!("sensors.{which}.{key}");
+                match names.iter().find(|(n, _)| n == key) {
+                    None => v.fail(&full, key, &format!("a measured coordinate: {}", allowed())),
+                    Some(&(_, i)) => {
+                        // checked here under its own name (the section's own check sees 0)
+                        let ok = x.is_finite() && (which != "noise" || *x >= 0.0);
+                        if ok {
+                            out[i] = *x;
+                        } else if which == "noise" {
+                            v.fail(&full, x, "a finite number >= 0");
+                        } else {
+                            v.finite(&full, *x);
+                        }
+                    }
+                }
+            }
+            crate::scenario::PerState::from_array(out)
+        };
+        let noise = table("noise", &self.noise, v);
+        let bias = table("bias", &self.bias, v);
+        let s = SensorSection { seed: self.seed, delay: self.delay, noise, bias, force: self.force };
+        s.validate(v);
+        s
+    }
 }
 
 /// A value per input of a multirotor `[actuators.time_constant]` / `rate_limit` table, keyed
@@ -342,6 +422,9 @@ pub struct ReferenceMrSection {
     pub yaw: Option<SignalSpec>,
     /// A signal per joint, by URDF name.
     pub joints: BTreeMap<String, SignalSpec>,
+    /// The effector's reach along the wall's inward normal from the base, `nu . (p_e* - p*)`
+    /// \[m\] (unset: the joints' set points place the effector; module docs).
+    pub d_e: Option<SignalSpec>,
     pub f_c: Option<SignalSpec>,
 }
 
@@ -371,6 +454,8 @@ pub struct ReferenceMrSpec {
     pub z: SignalSpec,
     pub yaw: SignalSpec,
     pub joints: Vec<SignalSpec>,
+    /// `reference.d_e`, the effector's reach (`None`: unset).
+    pub d_e: Option<SignalSpec>,
     pub f_c: SignalSpec,
 }
 
@@ -494,7 +579,7 @@ impl ScenarioMr {
         k.hybrid.problems(&mut v.core("controller.hybrid"));
         k.observer.problems(&mut v.core("controller.observer"));
         let r = &f.reference;
-        for (name, s) in [("x", &r.x), ("y", &r.y), ("z", &r.z), ("yaw", &r.yaw), ("f_c", &r.f_c)] {
+        for (name, s) in [("x", &r.x), ("y", &r.y), ("z", &r.z), ("yaw", &r.yaw), ("d_e", &r.d_e), ("f_c", &r.f_c)] {
             if let Some(s) = s {
                 v.signal(&format!("reference.{name}"), s);
             }
@@ -508,12 +593,12 @@ impl ScenarioMr {
         for (i, x) in f.initial.position.iter().chain(&f.initial.attitude).enumerate() {
             v.finite(&format!("initial.{}", if i < 3 { "position" } else { "attitude" }), *x);
         }
-        f.sensors.validate(&mut v);
         f.actuators.extra.validate(&mut v);
         f.disturbances.validate(&mut v);
         let wall = f.contact.plane();
         let sim = f.sim.config(&mut v, f.duration, k.rate);
         let Some(urdf) = urdf else { return Err(v.errors) };
+        let sensors = f.sensors.resolve(&urdf.joint_names, &mut v);
         let n = urdf.joint_names.len();
         if n > MAX_JOINTS {
             v.fail("plant.urdf", format!("{n} actuated joints"), &format!("at most {MAX_JOINTS} non-fixed joints"));
@@ -594,6 +679,28 @@ impl ScenarioMr {
         for (i, x) in k.input.iter().enumerate() {
             v.finite(&format!("controller.input[{i}]"), *x);
         }
+        if r.d_e.is_some() {
+            // the reach is a task-space set point along the wall's normal: the interaction laws'
+            // Cartesian arm law follows it; the joint-space PD and open loop have none
+            if matches!(
+                k.kind,
+                ControllerMrName::OpenLoop | ControllerMrName::Geometric | ControllerMrName::GeometricFf
+            ) {
+                v.fail(
+                    "reference.d_e",
+                    format!("set with controller.kind = \"{}\"", k.kind.as_str()),
+                    "an interaction law (paper-integral, impedance, admittance, hybrid-force, observer-force, \
+                     energy-tank: their Cartesian arm law follows the reach); the joint-space PD follows \
+                     reference.joints",
+                );
+            } else if !wall.exists() {
+                v.fail(
+                    "reference.d_e",
+                    "set without a wall".to_string(),
+                    "a [contact] wall: d_e is the reach along its normal",
+                );
+            }
+        }
         if !v.errors.is_empty() {
             return Err(v.errors);
         }
@@ -635,6 +742,7 @@ impl ScenarioMr {
             z: or(&r.z, i.position[2]),
             yaw: or(&r.yaw, i.attitude[2]),
             joints: joint_refs,
+            d_e: r.d_e.clone(),
             f_c: or(&r.f_c, 0.0),
         };
         let mut warnings = Vec::new();
@@ -676,8 +784,8 @@ impl ScenarioMr {
             sim,
             envelope: f.limits.envelope(),
             realism: crate::realism::Realism {
-                sensors: f.sensors.sensors(),
-                force_sensor: f.sensors.force_sensor(),
+                sensors: sensors.sensors(),
+                force_sensor: sensors.force_sensor(),
                 actuators: f.actuators.extra.actuators(),
                 disturbances: f.disturbances.disturbances(),
             },

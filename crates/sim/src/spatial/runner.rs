@@ -16,13 +16,13 @@
 //! does not renormalize it (the 3-D plant's docs: `aeroarm_core::spatial::model`).
 
 use super::scenario::{Limits3, PlanePath, Reference3Spec, Scenario3};
-use crate::engine::{ContactTally, RowAt, RunFamily, SampleAt};
+use crate::engine::{ContactTally, EffectorContact, RowAt, RunFamily, SampleAt};
 use crate::integrate::{IntegrationError, Integrator, Stats, Switch};
 use crate::runner::{
     run_model, CommonMetrics, Held, Model, Observed, Recorder, RunError, RunReport, SaturationCounts, SimData, Stepper,
     Stop, StopKind,
 };
-use aeroarm_core::contact::{ContactLaw, ContactState, NormalForceLaw};
+use aeroarm_core::contact::{ContactLaw, NormalForceLaw};
 use aeroarm_core::control::Controller;
 use aeroarm_core::family::Spatial;
 use aeroarm_core::spatial::control::{ControlOutput3, Measurement3, ReferenceSample3};
@@ -129,16 +129,17 @@ pub struct Row3 {
     pub measured_q: (Coords3, Coords3),
     /// External (disturbance) loads acting at t \[N\].
     pub external: Loads3,
-    /// Tangential friction force on the end effector, inertial \[N\].
-    pub friction: Vector3<f64>,
-    /// Contact quantities at t (penetration along the normal, its rate, f_c, active).
-    pub contact: ContactState,
-    /// End-effector position p_e \[m\].
-    pub effector: Vector3<f64>,
-    /// The wall's point at t \[m\] (NaN without a wall).
-    pub wall_point: Vector3<f64>,
-    /// The wall's unit normal (NaN without a wall).
-    pub wall_normal: Vector3<f64>,
+    /// The wall, the contact and the end effector p_e at t (read through: `row.contact`,
+    /// `row.effector`, ...).
+    pub at_wall: EffectorContact,
+}
+
+impl core::ops::Deref for Row3 {
+    type Target = EffectorContact;
+    #[inline]
+    fn deref(&self) -> &EffectorContact {
+        &self.at_wall
+    }
 }
 
 /// 3-D rows kept in memory (tests, small runs): the one [`crate::runner::MemoryRecorder`].
@@ -284,11 +285,6 @@ fn make_row3<L: NormalForceLaw>(
     // `+ 0.0` writes a negative zero (pitch = asin(-0) of a level attitude) as 0
     let (q, q_dot) = q_of(x);
     let (q, q_dot) = (q.add_scalar(0.0), q_dot.add_scalar(0.0));
-    let (wall_point, wall_normal) = if plant.wall.exists() {
-        (plant.wall.point, plant.wall.normal)
-    } else {
-        (Vector3::repeat(f64::NAN), Vector3::repeat(f64::NAN))
-    };
     Row3 {
         t,
         state: *x,
@@ -301,11 +297,12 @@ fn make_row3<L: NormalForceLaw>(
         measured: Measurement3 { state: *x, contact_force: f64::NAN },
         measured_q: (q, q_dot),
         external: Loads3::ZERO,
-        friction: plant.friction_force(x, in_contact),
-        contact: plant.contact_state(x),
-        effector: plant.effector(x).0,
-        wall_point,
-        wall_normal,
+        at_wall: EffectorContact::new(
+            &plant.wall,
+            plant.friction_force(x, in_contact),
+            plant.contact_state(x),
+            plant.effector(x).0,
+        ),
     }
 }
 
