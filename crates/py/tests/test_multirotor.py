@@ -90,6 +90,14 @@ def test_multirotor_columns_and_files_equal_the_cli_bit_for_bit(cli, repo, tmp_p
     assert list(run.columns) == list(ref)
     assert list(ref)[:10] == ["t", "x", "y", "z", "roll", "pitch", "yaw", *[f"q_{j}" for j in JOINTS]]
     assert {"thrust_1", "thrust_6", f"tau_{JOINTS[2]}", "f_c", "x_e", "penetration"} <= set(ref)
+    # the extensions the 3-D and planar files have: measured state, disturbances, the laws'
+    # diagnostics, the wall
+    assert {"x_meas", "yaw_meas", *[f"q_meas_{j}" for j in JOINTS], "f_uav_x", "f_eff_z", "f_t", "f_c_ref",
+            "f_c_meas", "f_c_est", "k_est", "tank_energy", "d_e_ref", "d_e_cmd", "wall_point_x", "wall_normal_z"} <= set(ref)
+    # no sensor model: the measured columns are the state's; no law diagnostics: NaN
+    for c in ("x", "z", "yaw", *[f"q_{j}" for j in JOINTS]):
+        assert same(run.columns[c.replace("q_", "q_meas_", 1) if c.startswith("q_") else f"{c}_meas"], run.columns[c]), c
+    assert np.isnan(run.columns["tank_energy"]).all() and np.isnan(run.columns["d_e_ref"]).all()
     assert len(run) == len(ref["t"])
     for c in ref:
         assert same(run.columns[c], ref[c]), c
