@@ -14,7 +14,6 @@ mod serve;
 mod sweep_cmd;
 mod view;
 
-use aeroarm_sim::scenario::Scenario;
 use clap::{Parser, Subcommand};
 use error::CliError;
 use std::io::IsTerminal;
@@ -108,12 +107,14 @@ enum Command {
         #[arg(long)]
         overlay: Vec<PathBuf>,
     },
-    /// Run several scenarios, overlay them in the same figures and tabulate their metrics.
+    /// Run several scenarios (or take finished runs), overlay them in the same figures and
+    /// tabulate their metrics; every family (planar, 3-D, multirotor), one family per comparison.
     ///
-    /// Each scenario runs into DIR/NAME/ (its own trajectory, summary, figures); DIR gets the
-    /// overlaid figures, compare.md and compare.json.
+    /// Each scenario runs into DIR/NAME/ (its own trajectory, summary, figures); a finished run's
+    /// directory is compared where it is. DIR gets the overlaid figures, compare.md and
+    /// compare.json.
     Compare {
-        /// Scenario files (two or more).
+        /// Scenario files or finished runs' directories (two or more), all of one family.
         #[arg(required = true, num_args = 2..)]
         scenarios: Vec<PathBuf>,
         /// Output directory (created if missing).
@@ -558,11 +559,12 @@ fn dir_name(s: &str) -> String {
     }
 }
 
-/// One subdirectory per scenario: its name, or its file stem where names collide, made unique.
-fn run_labels(scenarios: &[(PathBuf, Scenario)]) -> Vec<String> {
-    let names: Vec<String> = scenarios.iter().map(|(_, s)| dir_name(&s.name)).collect();
+/// One subdirectory per scenario (or label per finished run): its name, or its file stem where
+/// names collide, made unique.
+fn run_labels(inputs: &[(PathBuf, String)]) -> Vec<String> {
+    let names: Vec<String> = inputs.iter().map(|(_, n)| dir_name(n)).collect();
     let mut labels: Vec<String> = Vec::new();
-    for (i, (path, _)) in scenarios.iter().enumerate() {
+    for (i, (path, _)) in inputs.iter().enumerate() {
         let mut l = names[i].clone();
         if names.iter().filter(|n| **n == l).count() > 1 {
             l = dir_name(&path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default());
@@ -598,39 +600,89 @@ fn cmd_plot_overlay(dir: &Path, others: &[PathBuf]) -> Result<(), CliError> {
     Ok(())
 }
 
-fn cmd_compare(paths: &[PathBuf], out: &Path, quiet: bool, outputs: Outputs, force: bool) -> Result<(), CliError> {
-    // Every scenario must be valid before anything runs or is written.
-    let scenarios: Vec<(PathBuf, Scenario)> = paths
-        .iter()
-        .map(|p| match kind::load_any(p)? {
-            kind::AnyScenario::Planar(s) => Ok((p.clone(), *s)),
-            kind::AnyScenario::Spatial(_) | kind::AnyScenario::Multirotor(_) => Err(CliError::Input(format!(
-                "{}: a {} scenario: `aeroarm compare` overlays planar runs only; run it with `aeroarm run {} --out DIR`",
-                p.display(),
-                aeroarm_sim::AnyScenario::load(p).map(|s| s.family().label()).unwrap_or("3-D"),
-                p.display()
-            ))),
-        })
-        .collect::<Result<_, _>>()?;
-    let labels = run_labels(&scenarios);
-    prepare(out, output::Kind::Compare, force)?;
-    let (mut runs, mut metrics) = (Vec::new(), Vec::new());
-    for ((_, scn), label) in scenarios.iter().zip(&labels) {
-        let dir = out.join(label);
-        prepare(&dir, output::Kind::Run, force)?;
-        // A run that stopped early (diverged, crashed, left its envelope) is a result: its
-        // files are complete up to the stop, and the table and the legend give its status.
-        match run::run_into(scn, &dir, quiet, outputs) {
-            Ok(()) | Err(CliError::Stopped(_)) => {}
-            Err(e) => return Err(e),
+/// What `aeroarm compare` was given: a scenario to run, or the directory of a finished run.
+enum CompareInput {
+    /// A scenario file, loaded (any family).
+    Scenario(Box<kind::AnyScenario>),
+    /// A finished run's directory and its summary.
+    Run(Box<aeroarm_io::Summary>),
+}
+
+impl CompareInput {
+    /// Load `p`: a directory is a finished run (its `summary.json`), a file a scenario.
+    fn load(p: &Path) -> Result<Self, CliError> {
+        if p.is_dir() {
+            kind::run_dir(p, "compare")?;
+            let s = aeroarm_io::Summary::read(&p.join("summary.json")).map_err(|e| CliError::Input(e.to_string()))?;
+            return Ok(CompareInput::Run(Box::new(s)));
         }
-        // the figures' rows, thinned (bounded memory whatever the duration); the tables' metrics
-        // stream every row of the file, so they are exact without holding it
-        let mut run = aeroarm_plot::Run::load(&dir)?;
-        run.label = label.clone();
-        let m = aeroarm_plot::compare::metrics_of_file(&run, &dir.join("trajectory.csv"))?;
-        runs.push(run);
-        metrics.push(m);
+        Ok(CompareInput::Scenario(Box::new(kind::load_any(p)?)))
+    }
+
+    fn family(&self) -> aeroarm_sim::scenario::Family {
+        match self {
+            CompareInput::Scenario(s) => s.family(),
+            CompareInput::Run(s) => aeroarm_plot::compare::FamilyColumns::of_summary(s).family,
+        }
+    }
+
+    /// The label's source: the scenario's name, the run directory's name.
+    fn name(&self, p: &Path) -> String {
+        match self {
+            CompareInput::Scenario(s) => s.name().to_string(),
+            CompareInput::Run(_) => p.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
+        }
+    }
+}
+
+/// `aeroarm compare A B ...` of scenarios (run each into `out/LABEL/`) or finished runs' directories
+/// (compared where they are) of one family, any family: the one path for all (the family gives
+/// the columns, `aeroarm_plot::compare`); the overlaid figures, compare.md and compare.json.
+fn cmd_compare(paths: &[PathBuf], out: &Path, quiet: bool, outputs: Outputs, force: bool) -> Result<(), CliError> {
+    // Every input must be valid, and all of one family, before anything runs or is written.
+    let inputs: Vec<CompareInput> = paths.iter().map(|p| CompareInput::load(p)).collect::<Result<_, _>>()?;
+    let family = inputs[0].family();
+    if let Some((i, other)) = inputs.iter().enumerate().find(|(_, x)| x.family() != family) {
+        return Err(CliError::Input(format!(
+            "{} is a {} {}, {} a {} one: `aeroarm compare` compares runs of one plant family (the same columns and \
+             metrics); compare the {} and the {} ones separately",
+            paths[0].display(),
+            family.label(),
+            if matches!(inputs[0], CompareInput::Run(_)) { "run" } else { "scenario" },
+            paths[i].display(),
+            other.family().label(),
+            family.label(),
+            other.family().label(),
+        )));
+    }
+    let named: Vec<(PathBuf, String)> = paths.iter().zip(&inputs).map(|(p, x)| (p.clone(), x.name(p))).collect();
+    let labels = run_labels(&named);
+    prepare(out, output::Kind::Compare, force)?;
+    let mut dirs = Vec::new();
+    let mut metrics = Vec::new();
+    for ((input, label), path) in inputs.iter().zip(&labels).zip(paths) {
+        let dir = match input {
+            CompareInput::Run(_) => path.clone(),
+            CompareInput::Scenario(scn) => {
+                let dir = out.join(label);
+                prepare(&dir, output::Kind::Run, force)?;
+                // A run that stopped early (diverged, crashed, left its envelope) is a result: its
+                // files are complete up to the stop, and the table and the legend give its status.
+                let ran = match &**scn {
+                    kind::AnyScenario::Planar(s) => run::run_into(&**s, &dir, quiet, outputs),
+                    kind::AnyScenario::Spatial(s) => run::run_into(&**s, &dir, quiet, outputs),
+                    kind::AnyScenario::Multirotor(s) => run::run_into(&**s, &dir, quiet, outputs),
+                };
+                match ran {
+                    Ok(()) | Err(CliError::Stopped(_)) => {}
+                    Err(e) => return Err(e),
+                }
+                dir
+            }
+        };
+        // the tables' metrics stream every row of the file: exact without holding it
+        metrics.push(aeroarm_plot::compare::metrics_of_run(label, &dir)?);
+        dirs.push(dir);
     }
     let md = aeroarm_plot::compare::markdown(&metrics);
     let js = aeroarm_plot::compare::json(&metrics);
@@ -639,7 +691,7 @@ fn cmd_compare(paths: &[PathBuf], out: &Path, quiet: bool, outputs: Outputs, for
         Err(e) => return Err(CliError::Io(format!("encoding compare.json: {e}"))),
     };
     if outputs.plots {
-        draw(&runs, out, quiet)?;
+        draw_compare(family, &dirs, &labels, out, quiet)?;
     }
     // The tables last: they exist only when everything else succeeded.
     for (name, bytes) in [("compare.json", js_text.as_bytes()), ("compare.md", md.as_bytes())] {
@@ -650,7 +702,49 @@ fn cmd_compare(paths: &[PathBuf], out: &Path, quiet: bool, outputs: Outputs, for
     }
     print!("{md}");
     if !quiet {
-        eprintln!("compare: {} runs -> {} (compare.md, compare.json)", runs.len(), out.display());
+        eprintln!("compare: {} runs -> {} (compare.md, compare.json)", dirs.len(), out.display());
+    }
+    Ok(())
+}
+
+/// The overlaid figures of `aeroarm compare` into `out`: the planar four (fig4_uav, arm, inputs,
+/// contact), or the 3-D and multirotor base position error and contact force; each run's rows
+/// thinned (bounded memory whatever the duration).
+fn draw_compare(
+    family: aeroarm_sim::scenario::Family,
+    dirs: &[PathBuf],
+    labels: &[String],
+    out: &Path,
+    quiet: bool,
+) -> Result<(), CliError> {
+    if family == aeroarm_sim::scenario::Family::Planar {
+        let mut runs = Vec::new();
+        for (dir, label) in dirs.iter().zip(labels) {
+            let mut run = aeroarm_plot::Run::load(dir)?;
+            run.label = label.clone();
+            runs.push(run);
+        }
+        return draw(&runs, out, quiet);
+    }
+    let cols = ["t", "x", "y", "z", "x_ref", "y_ref", "z_ref", "f_c"];
+    let mut runs = Vec::new();
+    for (dir, label) in dirs.iter().zip(labels) {
+        let mut run = aeroarm_plot::data3d::Run3::load_columns(dir, &cols, &cols, aeroarm_io::MAX_MEMORY_ROWS)
+            .map_err(view::view_error)?;
+        run.label = if run.info.status == "ok" { label.clone() } else { format!("{label} ({})", run.info.status) };
+        runs.push(run);
+    }
+    let refs: Vec<&aeroarm_plot::data3d::Run3> = runs.iter().collect();
+    let started = std::time::Instant::now();
+    let files = aeroarm_plot::figures3d::write_compare_overlays(&refs, out)
+        .map_err(|e| CliError::Io(format!("drawing the figures into {} failed: {e}", out.display())))?;
+    if !quiet {
+        eprintln!(
+            "{} figures (PNG + SVG) in {:.2} s -> {}",
+            files.len() / 2,
+            started.elapsed().as_secs_f64(),
+            out.display()
+        );
     }
     Ok(())
 }

@@ -214,3 +214,121 @@ fn compare_with_a_crashing_run_writes_its_table() {
     assert!(svg.contains("fall (crashed at t = 0.452 s)"), "the legend gives the status");
     assert_eq!(json(&out.join("fall/summary.json"))["status"], "crashed");
 }
+
+/// max and RMS of the base position error |p - p*| (3-D: x, y, z) over every row of a 3-D or
+/// multirotor trajectory.csv, computed here from the columns.
+fn position_error_3d(c: &Csv) -> (f64, f64) {
+    let cols: Vec<Vec<f64>> = ["x", "y", "z", "x_ref", "y_ref", "z_ref"].iter().map(|n| c.col(n)).collect();
+    let e: Vec<f64> = (0..cols[0].len())
+        .map(|i| ((0..3).map(|k| (cols[k][i] - cols[k + 3][i]).powi(2)).sum::<f64>()).sqrt())
+        .collect();
+    (e.iter().copied().fold(0.0, f64::max), (e.iter().map(|v| v * v).sum::<f64>() / e.len() as f64).sqrt())
+}
+
+/// The multirotor hover with and without the arm's reaction feed-forward: `compare` overlays and
+/// tabulates them through the same path as the planar runs, and what it reports is what each
+/// run's own summary.json and trajectory.csv say: the feed-forward's smaller base position error.
+#[test]
+fn compare_multirotor_runs_shows_what_the_reaction_feed_forward_buys() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/multirotor");
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("cmp");
+    let o = aeroarm(&[
+        "compare",
+        &format!("{root}/hover_arm_sweep_ff.toml"),
+        &format!("{root}/hover_arm_sweep_plain.toml"),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in ["position_error.png", "position_error.svg", "contact_force.png", "contact_force.svg"] {
+        assert!(out.join(f).exists(), "overlaid {f} missing");
+    }
+    let svg = std::fs::read_to_string(out.join("position_error.svg")).unwrap();
+    assert!(svg.contains("hover_arm_sweep_ff") && svg.contains("hover_arm_sweep_plain"), "one curve per run");
+    let j = json(&out.join("compare.json"));
+    assert_eq!(j["family"], "multirotor");
+    let runs = j["runs"].as_array().unwrap();
+    let mut max = Vec::new();
+    for (r, name) in runs.iter().zip(["hover_arm_sweep_ff", "hover_arm_sweep_plain"]) {
+        assert_eq!(r["label"], name);
+        let s = json(&out.join(name).join("summary.json"));
+        let m = &r["monitor"];
+        // the summary's numbers, as the run wrote them
+        assert_eq!(m["max_position_error"], s["max_position_error"], "{name}");
+        assert_eq!(m["final_position_error"], s["final_position_error"], "{name}");
+        assert_eq!(m["arm_energy"], s["interaction"]["arm_energy"], "{name}");
+        assert_eq!(m["family"]["rms_position_error_m"], s["multirotor"]["rms_position_error"], "{name}");
+        assert_eq!(m["family"]["max_tilt_rad"], s["multirotor"]["max_tilt"], "{name}");
+        assert_eq!(m["saturation_seconds"], s["multirotor"]["saturation_seconds"], "{name}");
+        // the rows' numbers, as trajectory.csv has them (no contact: every row is free flight)
+        let (emax, erms) = position_error_3d(&Csv::read(&out.join(name).join("trajectory.csv")));
+        assert!((r["free_flight"]["max_position_error"].as_f64().unwrap() - emax).abs() < 1e-15, "{name}");
+        assert!((r["free_flight"]["rms_position_error"].as_f64().unwrap() - erms).abs() < 1e-12, "{name}");
+        assert!(r["contact"].is_null());
+        max.push(s["max_position_error"].as_f64().unwrap());
+    }
+    assert!(max[0] < 0.1 * max[1], "the feed-forward holds the base 10x closer: {} vs {} m", max[0], max[1]);
+    let md = std::fs::read_to_string(out.join("compare.md")).unwrap();
+    assert!(md.contains("| hover_arm_sweep_ff | ok | geometric-ff | multirotor |"), "{md}");
+    assert!(md.contains("max \\|z − z*\\| [m]") && md.contains("err = |[x − x*, y − y*, z − z*]|"), "{md}");
+}
+
+/// The 3-D hover with the paper's law and with the plain VTOL law, through the same path.
+#[test]
+fn compare_3d_runs_tabulates_their_summaries_and_rows() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios/3d");
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("cmp");
+    let (a, b) = (format!("{root}/hover_3d.toml"), format!("{root}/hover_3d_baseline.toml"));
+    let o = aeroarm(&["compare", &a, &b, "--out", out.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.join("position_error.png").exists() && out.join("contact_force.svg").exists());
+    let j = json(&out.join("compare.json"));
+    assert_eq!(j["family"], "3-D");
+    let mut max = Vec::new();
+    for (r, name) in j["runs"].as_array().unwrap().iter().zip(["hover_3d", "hover_3d_baseline"]) {
+        let s = json(&out.join(name).join("summary.json"));
+        assert_eq!(r["monitor"]["max_position_error"], s["max_position_error"], "{name}");
+        assert_eq!(r["monitor"]["family"]["max_tilt_rad"], s["spatial"]["max_tilt"], "{name}");
+        assert_eq!(r["monitor"]["saturation_seconds"], s["spatial"]["saturation_seconds"], "{name}");
+        let c = Csv::read(&out.join(name).join("trajectory.csv"));
+        let f_e = c.col("f_e").into_iter().fold(0.0, |m: f64, v| m.max(v.abs()));
+        assert_eq!(r["max_abs_f_e"].as_f64().unwrap(), f_e, "{name}");
+        let (emax, _) = position_error_3d(&c);
+        assert!((r["free_flight"]["max_position_error"].as_f64().unwrap() - emax).abs() < 1e-15, "{name}");
+        max.push(s["max_position_error"].as_f64().unwrap());
+    }
+    assert!(max[0] < max[1], "the paper's law holds the UAV closer than the baseline: {max:?}");
+    // finished runs' directories compare the same (nothing is run again)
+    let again = tmp.path().join("again");
+    let dirs = [out.join("hover_3d"), out.join("hover_3d_baseline")];
+    let o = aeroarm(&[
+        "compare",
+        dirs[0].to_str().unwrap(),
+        dirs[1].to_str().unwrap(),
+        "--out",
+        again.to_str().unwrap(),
+        "--quiet",
+        "--no-plots",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(json(&again.join("compare.json"))["runs"], j["runs"]);
+}
+
+/// Runs of two families are not one comparison: a clear error naming both files and families,
+/// exit 2, nothing written.
+#[test]
+fn compare_of_two_families_is_refused() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios");
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("cmp");
+    let (mr, planar) = (format!("{root}/multirotor/hover_arm_sweep_ff.toml"), format!("{root}/docking.toml"));
+    let o = aeroarm(&["compare", &mr, &planar, "--out", out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("hover_arm_sweep_ff.toml") && err.contains("docking.toml"), "{err}");
+    assert!(err.contains("multirotor") && err.contains("planar") && !err.contains("panicked"), "{err}");
+    assert!(!out.exists(), "nothing written");
+}

@@ -270,6 +270,19 @@ impl Trajectory {
         Self::scan(r, &path.display().to_string(), Some(&keep), None, &mut f).map(|(names, _)| names)
     }
 
+    /// [`Trajectory::for_each_row`] of the columns named `names` (any family's columns: a 3-D
+    /// run's `z`, a multirotor run's `q_ref_<joint>`).
+    pub fn for_each_row_named(
+        path: &Path,
+        names: &[&str],
+        mut f: impl FnMut(&[String], &[f64]),
+    ) -> Result<Vec<String>, Error> {
+        let file = File::open(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+        let r = std::io::BufReader::with_capacity(1 << 16, file);
+        let keep = |n: &str| names.contains(&n);
+        Self::scan(r, &path.display().to_string(), Some(&keep), None, &mut f).map(|(names, _)| names)
+    }
+
     /// Parse rows, give the kept values of each row in `window` (by `t`) to `sink` (with the
     /// kept names); the kept names and the first and last `t` of the file.
     fn scan(

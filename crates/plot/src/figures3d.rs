@@ -572,7 +572,52 @@ pub fn write_sheets(run: &Run3, sheets: &[SheetDef], out_dir: &Path) -> Result<V
 /// time, overlaid (e.g. a law with and without a feed-forward on the same scenario), each run's
 /// maximum and RMS in the subtitle; into `out_dir`.
 pub fn write_position_error_overlay(runs: &[&Run3], out_dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
-    let mut panel = Panel { y_label: "|p − p*| [mm]".into(), min_span: 1.0, ..Panel::default() };
+    let what = Overlay {
+        stem: "position_error",
+        title: "base position error",
+        y_label: "|p − p*| [mm]",
+        unit: "mm",
+        subtitle: "|p − p*| of the base over each run's rows",
+        columns: &["x", "y", "z", "x_ref", "y_ref", "z_ref"],
+        value: |v| 1000.0 * ((v[0] - v[3]).powi(2) + (v[1] - v[4]).powi(2) + (v[2] - v[5]).powi(2)).sqrt(),
+    };
+    write_overlay(runs, &what, out_dir)
+}
+
+/// `position_error.*` ([`write_position_error_overlay`]) and `contact_force.*` (the normal
+/// contact force f_c \[N\] of each run, overlaid): the figures `aeroarm compare` draws of 3-D and
+/// multirotor runs; into `out_dir`.
+pub fn write_compare_overlays(runs: &[&Run3], out_dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+    let mut files = write_position_error_overlay(runs, out_dir)?;
+    let what = Overlay {
+        stem: "contact_force",
+        title: "contact force",
+        y_label: "f_c [N]",
+        unit: "N",
+        subtitle: "normal contact force f_c over each run's rows",
+        columns: &["f_c"],
+        value: |v| v[0],
+    };
+    files.extend(write_overlay(runs, &what, out_dir)?);
+    Ok(files)
+}
+
+/// One overlaid quantity: the figure's file stem and texts, the columns it reads and its value
+/// from them (in that order).
+struct Overlay {
+    stem: &'static str,
+    title: &'static str,
+    y_label: &'static str,
+    unit: &'static str,
+    subtitle: &'static str,
+    columns: &'static [&'static str],
+    value: fn(&[f64]) -> f64,
+}
+
+/// `STEM.png` and `.svg`: the quantity `what` of each run over time, overlaid, each run's max
+/// and RMS in the subtitle.
+fn write_overlay(runs: &[&Run3], what: &Overlay, out_dir: &Path) -> Result<Vec<PathBuf>, PlotError> {
+    let mut panel = Panel { y_label: what.y_label.into(), min_span: 1.0, ..Panel::default() };
     let (mut t0, mut t1) = (f64::INFINITY, f64::NEG_INFINITY);
     let mut stats = Vec::new();
     for r in runs {
@@ -585,15 +630,21 @@ pub fn write_position_error_overlay(runs: &[&Run3], out_dir: &Path) -> Result<Ve
     }
     for (k, r) in runs.iter().enumerate() {
         let t = r.column("t")?;
-        let c = |n: &str| r.column(n);
-        let (x, y, z, xr, yr, zr) = (c("x")?, c("y")?, c("z")?, c("x_ref")?, c("y_ref")?, c("z_ref")?);
+        let cols = what.columns.iter().map(|n| r.column(n)).collect::<Result<Vec<_>, _>>()?;
+        let mut row = vec![0.0; cols.len()];
         let e: Vec<f64> = (0..t.len())
-            .map(|i| 1000.0 * ((x[i] - xr[i]).powi(2) + (y[i] - yr[i]).powi(2) + (z[i] - zr[i]).powi(2)).sqrt())
+            .map(|i| {
+                for (v, c) in row.iter_mut().zip(&cols) {
+                    *v = c[i];
+                }
+                (what.value)(&row)
+            })
             .collect();
         let finite: Vec<f64> = e.iter().copied().filter(|v| v.is_finite()).collect();
         let max = finite.iter().copied().fold(0.0, f64::max);
         let rms = (finite.iter().map(|v| v * v).sum::<f64>() / finite.len().max(1) as f64).sqrt();
-        stats.push(format!("{}: max {max:.1} mm, RMS {rms:.1} mm", r.label));
+        let unit = what.unit;
+        stats.push(format!("{}: max {max:.1} {unit}, RMS {rms:.1} {unit}", r.label));
         panel.series.push(Series {
             label: r.label.clone(),
             color: PALETTE[k % PALETTE.len()],
@@ -604,16 +655,14 @@ pub fn write_position_error_overlay(runs: &[&Run3], out_dir: &Path) -> Result<Ve
     }
     let names: Vec<&str> = runs.iter().map(|r| r.label.as_str()).collect();
     let spec = Spec {
-        title: format!("base position error — {}", names.join(" vs ")),
-        subtitle: format!("|p − p*| of the base over each run's rows · {}", stats.join(" · ")),
+        title: format!("{} — {}", what.title, names.join(" vs ")),
+        subtitle: format!("{} · {}", what.subtitle, stats.join(" · ")),
         t_range: (t0, t1),
         panels: vec![panel],
     };
     let size = (crate::chart::WIDTH, crate::chart::TITLE_H + crate::chart::PANEL_H + crate::chart::BOTTOM_EXTRA);
-    write_figures(
-        out_dir,
-        [Ok((["position_error.png".to_string(), "position_error.svg".to_string()], render_png_svg(&spec, size)?))],
-    )
+    let files = [format!("{}.png", what.stem), format!("{}.svg", what.stem)];
+    write_figures(out_dir, [Ok((files, render_png_svg(&spec, size)?))])
 }
 
 /// The figure `fig` of a 3-D `run` as PNG bytes and SVG text; `limits`: the actuator ranges
