@@ -448,20 +448,16 @@ pub(crate) fn draw(runs: &[aeroarm_plot::Run], dir: &Path, quiet: bool) -> Resul
     Ok(())
 }
 
-/// `aeroarm plot DIR [--from A] [--to B]` of a run of either family: the whole run, or the rows
-/// of a time window (the same checks of the window for both; the 3-D figures are
-/// `aeroarm_plot::figures3d`'s).
+/// `aeroarm plot DIR [--from A] [--to B]` of a run of any family: the whole run, or the rows
+/// of a time window (the same checks of the window for every family; the 3-D and multirotor
+/// figures are `aeroarm_plot::figures3d`'s).
 fn cmd_plot(dir: &Path, from: Option<f64>, to: Option<f64>, overlay: &[PathBuf]) -> Result<(), CliError> {
     kind::run_dir(dir, "plot")?;
     if !overlay.is_empty() {
         return cmd_plot_overlay(dir, overlay);
     }
-    if aeroarm_plot::data_mr::is_multirotor_run(dir) {
-        if from.is_some() || to.is_some() {
-            return Err(CliError::Input(
-                "--from/--to: not supported for multirotor runs yet (plot the whole run)".into(),
-            ));
-        }
+    let multirotor = aeroarm_plot::data_mr::is_multirotor_run(dir);
+    if multirotor && from.is_none() && to.is_none() {
         let started = std::time::Instant::now();
         let which = view::Pictures3 { figures: true, view: false };
         let files = view::write_run_pictures_mr(dir, None, which, false)?;
@@ -507,8 +503,12 @@ fn cmd_plot(dir: &Path, from: Option<f64>, to: Option<f64>, overlay: &[PathBuf])
     enum Rows {
         Planar(aeroarm_plot::Run),
         Spatial(Option<aeroarm_plot::data3d::Run3>),
+        Multirotor(Option<aeroarm_plot::data_mr::RunMr>),
     }
-    let (rows, (t0, t1)) = if three_d {
+    let (rows, (t0, t1)) = if multirotor {
+        let (run, span) = aeroarm_plot::data_mr::RunMr::load_window(dir, window).map_err(view::view_error)?;
+        (Rows::Multirotor(run), span)
+    } else if three_d {
         let (run, span) = aeroarm_plot::data3d::Run3::load_window(dir, window).map_err(view::view_error)?;
         (Rows::Spatial(run), span)
     } else {
@@ -534,7 +534,8 @@ fn cmd_plot(dir: &Path, from: Option<f64>, to: Option<f64>, overlay: &[PathBuf])
     let (files, family) = match rows {
         Rows::Planar(run) if run.trajectory.is_empty() => return Err(no_rows()),
         Rows::Planar(run) => (aeroarm_plot::draw_all_in(&[run], dir, Some((a, b))).map_err(drawn)?, ""),
-        Rows::Spatial(None) => return Err(no_rows()),
+        Rows::Spatial(None) | Rows::Multirotor(None) => return Err(no_rows()),
+        Rows::Multirotor(Some(run)) => (view::write_figures_mr(&run, None, dir)?, " of a multirotor run"),
         Rows::Spatial(Some(run)) => {
             (aeroarm_plot::figures3d::write_run_figures_3d(&run, None, dir).map_err(drawn)?, " of a 3-D run")
         }

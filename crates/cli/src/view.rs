@@ -602,24 +602,30 @@ pub fn write_run_pictures_mr(
     let run = RunMr::load(dir, aeroarm_io::MAX_MEMORY_ROWS).map_err(view_error)?;
     let mut files = Vec::new();
     if which.figures {
-        let units = match vehicle {
-            Some(v) => aeroarm_plot::vehicle3d::joint_units(v.urdf),
-            None => run
-                .info
-                .urdf
-                .as_deref()
-                .and_then(|p| aeroarm_sim::urdf::load(Path::new(p)).ok())
-                .map(|m| aeroarm_plot::vehicle3d::joint_units(&m))
-                .unwrap_or_default(),
-        };
-        let sheets = aeroarm_plot::figures3d::sheets_mr(&run.info, &units);
-        files.extend(aeroarm_plot::figures3d::write_sheets(&run.run, &sheets, dir).map_err(view_error)?);
+        files.extend(write_figures_mr(&run, vehicle, dir)?);
     }
     if which.view {
         let page = RunMrView::of(run, vehicle, quiet);
         files.insert(0, write_view_of(&page, dir)?);
     }
     Ok(files)
+}
+
+/// The figures of the multirotor run `run` (its rows: the whole run, or a time window's) into
+/// `dir`, the joints' units from `vehicle`'s URDF or the one the summary names.
+pub fn write_figures_mr(run: &RunMr, vehicle: Option<&VehicleMr>, dir: &Path) -> Result<Vec<PathBuf>, ViewError> {
+    let units = match vehicle {
+        Some(v) => aeroarm_plot::vehicle3d::joint_units(v.urdf),
+        None => run
+            .info
+            .urdf
+            .as_deref()
+            .and_then(|p| aeroarm_sim::urdf::load(Path::new(p)).ok())
+            .map(|m| aeroarm_plot::vehicle3d::joint_units(&m))
+            .unwrap_or_default(),
+    };
+    let sheets = aeroarm_plot::figures3d::sheets_mr(&run.info, &units);
+    aeroarm_plot::figures3d::write_sheets(&run.run, &sheets, dir).map_err(view_error)
 }
 
 #[cfg(test)]

@@ -199,3 +199,48 @@ fn the_3d_ducted_fan_pictures_are_unchanged() {
         assert_eq!(got, want, "{f}: {got:#x}");
     }
 }
+
+/// `aeroarm plot --from/--to` of a multirotor run draws the rows of the window, with the window's
+/// checks of the other two families (it was refused before).
+#[test]
+fn plot_draws_a_time_window_of_a_multirotor_run() {
+    let d = run("scenarios/multirotor/hover_arm_sweep_ff.toml");
+    let out = d.path().join("out");
+    let dir = out.to_str().unwrap();
+    let whole = std::fs::read_to_string(out.join("position.svg")).unwrap();
+    let o = aeroarm(&["plot", dir, "--from", "2", "--to", "4"]);
+    ok(&o);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("6 figures of a multirotor run (PNG + SVG) of t = 2 to 4 s"), "{err}");
+    let window = std::fs::read_to_string(out.join("position.svg")).unwrap();
+    assert_ne!(window, whole, "the window's figure is not the whole run's");
+    for f in FIGURES {
+        assert!(out.join(format!("{f}.png")).is_file() && out.join(format!("{f}.svg")).is_file(), "{f}");
+    }
+    // the time axis of the window: its ticks run from 2 to 4 s, the whole run's from 0 to 8 s
+    let ticks = |svg: &str| -> Vec<f64> {
+        let first_axis = "y=\"360\" dy=\"0.76em\"";
+        svg.match_indices(first_axis)
+            .filter_map(|(i, _)| {
+                let rest = &svg[i..];
+                let text = &rest[rest.find('>')? + 1..rest.find("</text>")?];
+                text.trim().parse().ok()
+            })
+            .collect()
+    };
+    let (tw, ta) = (ticks(&window), ticks(&whole));
+    assert_eq!((tw.first(), tw.last()), (Some(&2.0), Some(&4.0)), "the window's axis: {tw:?}");
+    assert_eq!((ta.first(), ta.last()), (Some(&0.0), Some(&8.0)), "the whole run's axis: {ta:?}");
+    for (args, says) in [
+        (vec!["--from", "4", "--to", "2"], "must be less than --to"),
+        (vec!["--from", "9"], "must lie before the end of the run's time span [0, 8] s"),
+        (vec!["--to", "9"], "--to 9: must lie in the run's time span [0, 8] s"),
+        (vec!["--from", "-1"], "finite and >= 0"),
+    ] {
+        let mut a = vec!["plot", dir];
+        a.extend(args);
+        let o = aeroarm(&a);
+        assert_eq!(o.status.code(), Some(2), "{a:?}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains(says), "{a:?}: {}", String::from_utf8_lossy(&o.stderr));
+    }
+}

@@ -353,14 +353,25 @@ impl Run3 {
     /// [`aeroarm_io::MAX_MEMORY_ROWS`]), and the time span of the whole file (as the planar
     /// [`crate::Run::load_window`]); `None` when no row lies in the window.
     pub fn load_window(dir: &Path, window: (f64, f64)) -> Result<(Option<Self>, (f64, f64)), PlotError> {
+        Self::load_columns_window(dir, &FIGURE_COLUMNS_3D, &figure_required(), window)
+    }
+
+    /// [`Run3::load_window`] of the `columns` named (`required` must all be present): the rows
+    /// with `from <= t <= to` (none: `None`) and the whole file's first and last `t`.
+    pub fn load_columns_window(
+        dir: &Path,
+        columns: &[&str],
+        required: &[&str],
+        window: (f64, f64),
+    ) -> Result<(Option<Self>, (f64, f64)), PlotError> {
         let info = read_info(dir)?;
         let csv = dir.join("trajectory.csv");
-        let (t, span) = Trajectory::read_window_named(&csv, &FIGURE_COLUMNS_3D, aeroarm_io::MAX_MEMORY_ROWS, window)
+        let (t, span) = Trajectory::read_window_named(&csv, columns, aeroarm_io::MAX_MEMORY_ROWS, window)
             .map_err(|e| hint(e, dir))?;
         if t.is_empty() {
             return Ok((None, span));
         }
-        Ok((Some(Self::new(info, t, &figure_required(), &csv.display().to_string())?), span))
+        Ok((Some(Self::new(info, t, required, &csv.display().to_string())?), span))
     }
 
     /// A column by name, if present.

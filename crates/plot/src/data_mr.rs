@@ -132,18 +132,35 @@ impl RunMr {
     /// Load `dir`: [`InfoMr::picture_columns`] of `trajectory.csv` (streamed, thinned to at most
     /// `max_rows` rows plus the last), requiring [`InfoMr::required_columns`].
     pub fn load(dir: &Path, max_rows: usize) -> Result<Self, PlotError> {
-        let v = crate::data3d::read_summary_json(dir)?;
-        let path = dir.join("summary.json");
-        let info = InfoMr::from_summary_json(&v).ok_or_else(|| PlotError::Data {
-            origin: path.display().to_string(),
-            message: "not a multirotor run's summary (no `model = \"multirotor\"` with its `multirotor` part)".into(),
-        })?;
+        let info = Self::info(dir)?;
         let cols = info.picture_columns();
         let req = info.required_columns();
         let names: Vec<&str> = cols.iter().map(String::as_str).collect();
         let required: Vec<&str> = req.iter().map(String::as_str).collect();
         let run = Run3::load_columns(dir, &names, &required, max_rows)?;
         Ok(Self { run, info })
+    }
+
+    /// [`RunMr::load`] of the rows with `from <= t <= to` only (thinned among themselves), as
+    /// the other families' `load_window`: `None` when no row lies in the window, and the whole
+    /// file's first and last `t` to check the window against.
+    pub fn load_window(dir: &Path, window: (f64, f64)) -> Result<(Option<Self>, (f64, f64)), PlotError> {
+        let info = Self::info(dir)?;
+        let (cols, req) = (info.picture_columns(), info.required_columns());
+        let names: Vec<&str> = cols.iter().map(String::as_str).collect();
+        let required: Vec<&str> = req.iter().map(String::as_str).collect();
+        let (run, span) = Run3::load_columns_window(dir, &names, &required, window)?;
+        Ok((run.map(|run| Self { run, info }), span))
+    }
+
+    /// The multirotor facts of `dir/summary.json`.
+    fn info(dir: &Path) -> Result<InfoMr, PlotError> {
+        let v = crate::data3d::read_summary_json(dir)?;
+        let path = dir.join("summary.json");
+        InfoMr::from_summary_json(&v).ok_or_else(|| PlotError::Data {
+            origin: path.display().to_string(),
+            message: "not a multirotor run's summary (no `model = \"multirotor\"` with its `multirotor` part)".into(),
+        })
     }
 }
 
