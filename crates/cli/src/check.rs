@@ -599,6 +599,65 @@ impl Check3 {
     }
 }
 
+/// `aeroarm check` of any family through the one report ([`FamilyReport`]): the conditions'
+/// table, the verdict and the notes, as the planar and 3-D reports print theirs (the multirotor's
+/// report; the other two print their design numbers besides, `Check` and `Check3`).
+pub struct CheckFamily {
+    /// The conditions, the verdict and the notes.
+    pub report: aeroarm_sim::check::FamilyReport,
+    /// Scenario name.
+    pub name: String,
+    /// Where it came from.
+    pub origin: String,
+}
+
+impl CheckFamily {
+    /// The exit status the verdict asks for.
+    pub fn exit_status(&self) -> u8 {
+        if self.report.verdict.passes() {
+            0
+        } else {
+            CliError::ConditionsFail.exit_code()
+        }
+    }
+
+    /// The human-readable report.
+    pub fn text(&self) -> String {
+        let mut o = String::new();
+        let _ = writeln!(o, "aeroarm check ({}): {} ({})", self.report.family, self.name, self.origin);
+        o.push('\n');
+        o.push_str(&table(&self.report.conditions));
+        o.push('\n');
+        let n = self.report.conditions.len();
+        let head = match &self.report.verdict {
+            Verdict::AllHold => format!("all {n} conditions hold."),
+            Verdict::Fails { conditions } => {
+                format!("{} of {n} conditions fail: {}.", conditions.len(), conditions.join(", "))
+            }
+            Verdict::NotApplicable { reason } => format!("not applicable: {reason}."),
+        };
+        let _ = writeln!(o, "verdict: {head}");
+        notes_and_exit(&mut o, &self.report.notes, self.exit_status(), &self.report.verdict);
+        o
+    }
+
+    /// The machine-readable report.
+    pub fn json(&self) -> Value {
+        let failed: Vec<&str> = self.report.conditions.iter().filter(|c| !c.holds).map(|c| c.id).collect();
+        json!({
+            "scenario": self.name,
+            "file": self.origin,
+            "family": self.report.family,
+            "all_hold": failed.is_empty(),
+            "outcome": self.report.verdict,
+            "exit_status": self.exit_status(),
+            "failed": failed,
+            "conditions": self.report.conditions,
+            "notes": self.report.notes,
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::num;

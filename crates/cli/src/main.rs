@@ -354,11 +354,10 @@ fn cmd_check(path: &Path, json: bool) -> Result<(), CliError> {
             let c = check::Check3::of(&s, &origin);
             (c.json(), c.text(), c.report.verdict.passes())
         }
-        kind::AnyScenario::Multirotor(_) => {
-            return Err(CliError::Input(format!(
-                "{origin}: a multirotor scenario: `aeroarm check` evaluates the paper's design conditions, which are \
-                 about the ducted-fan vehicle; they do not apply to a multirotor (run it with `aeroarm run`)"
-            )))
+        kind::AnyScenario::Multirotor(s) => {
+            let report = aeroarm_sim::check::FamilyReport::multirotor(&s);
+            let c = check::CheckFamily { report, name: s.name.clone(), origin };
+            (c.json(), c.text(), c.report.verdict.passes())
         }
     };
     if json {

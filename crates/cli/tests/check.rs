@@ -270,3 +270,114 @@ fn prop1_is_not_applicable_to_laws_without_the_bound() {
         }
     }
 }
+
+/// A shipped multirotor scenario with `edits` (pairs of text replaced) and its URDF given by an
+/// absolute path (`urdf`: the file to use, default the shipped one), written into `dir`.
+fn multirotor_variant(dir: &Path, name: &str, edits: &[(&str, &str)], urdf: Option<&Path>) -> String {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let mut text = std::fs::read_to_string(root.join("scenarios/multirotor").join(name)).unwrap();
+    let shipped_urdf = root.join("models/hexacopter370_flying_arm_3.urdf");
+    let urdf = urdf.unwrap_or(&shipped_urdf);
+    text =
+        text.replace("\"../../models/hexacopter370_flying_arm_3.urdf\"", &format!("{:?}", urdf.display().to_string()));
+    for (from, to) in edits {
+        assert!(text.contains(from), "{name} has `{from}`");
+        text = text.replace(from, to);
+    }
+    let p = dir.join(format!("{}-{}", edits.len(), name));
+    std::fs::write(&p, text).unwrap();
+    p.display().to_string()
+}
+
+/// `aeroarm check --json` of `path`: its exit status and `condition id -> holds`.
+fn mr_check(path: &str) -> (Option<i32>, serde_json::Value) {
+    let o = aeroarm(&["check", path, "--json"]);
+    (o.status.code(), json_of(&o))
+}
+
+fn holds(j: &serde_json::Value, id: &str) -> Option<bool> {
+    j["conditions"].as_array().unwrap().iter().find(|c| c["id"] == id).map(|c| c["holds"].as_bool().unwrap())
+}
+
+/// The multirotor's conditions (docs/multirotor.md, "aeroarm check"): each passes on a shipped
+/// scenario and fails on a variant made to break it, and the report is the one report of
+/// every family (conditions with value, bound, equation; verdict; exit status 1 on a failure).
+#[test]
+fn multirotor_conditions_each_pass_and_fail() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    // the shipped ones pass every condition
+    for name in ["hover_arm_sweep_ff.toml", "docking_wall.toml"] {
+        let (code, j) = mr_check(&multirotor_variant(d, name, &[], None));
+        assert_eq!(code, Some(0), "{name}: {j}");
+        assert_eq!(j["family"], "multirotor");
+        assert_eq!(j["outcome"]["kind"], "all_hold", "{name}");
+    }
+    let (_, j) = mr_check(&multirotor_variant(d, "docking_wall.toml", &[], None));
+    for id in [
+        "hover_thrust_max",
+        "hover_thrust_min",
+        "allocation_rank",
+        "effort_initial",
+        "effort_reference",
+        "contact_step",
+    ] {
+        assert_eq!(holds(&j, id), Some(true), "{id}: {j}");
+    }
+    // the weight is the URDF's masses times g (read here from the file's <mass value=..>)
+    let urdf_text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/hexacopter370_flying_arm_3.urdf"),
+    )
+    .unwrap();
+    let mass: f64 =
+        urdf_text.split("<mass value=\"").skip(1).map(|s| s[..s.find('"').unwrap()].parse::<f64>().unwrap()).sum();
+    let c = j["conditions"].as_array().unwrap().iter().find(|c| c["id"] == "hover_thrust_min").unwrap().clone();
+    assert!(close(&c["limit"], mass * 9.81, 1e-9), "M g = {} vs {}", c["limit"], mass * 9.81);
+    assert!(close(&c["value"], 0.0, 0.0) && close(&j["conditions"][0]["limit"], 60.0, 1e-12), "{j}");
+
+    // each condition broken on its own
+    let weak_urdf = d.join("weak.urdf");
+    std::fs::write(&weak_urdf, urdf_text.replace("effort=\"1\"", "effort=\"0.2\"")).unwrap();
+    let lag = |t: &str| format!("drag = 0.016\ntime_constant = {t}\n");
+    let (lag_slow, lag_fast) = (lag("0.02"), lag("0.001"));
+    let cases: Vec<(&str, Vec<(&str, &str)>, Option<&Path>, &str, &[&str])> = vec![
+        (
+            "hover_arm_sweep_ff.toml",
+            vec![("thrust = [0.0, 10.0]", "thrust = [0.0, 5.0]")],
+            None,
+            "hover_thrust_max",
+            &[],
+        ),
+        (
+            "hover_arm_sweep_ff.toml",
+            vec![("thrust = [0.0, 10.0]", "thrust = [5.0, 10.0]")],
+            None,
+            "hover_thrust_min",
+            &[],
+        ),
+        ("hover_arm_sweep_ff.toml", vec![("spin = -1", "spin = 1")], None, "allocation_rank", &[]),
+        // the arm hangs at the start (passes) and is lifted by the reference (fails)
+        ("hover_arm_sweep_ff.toml", vec![], Some(&weak_urdf), "effort_reference", &["effort_initial"]),
+        ("docking_wall.toml", vec![], Some(&weak_urdf), "effort_initial", &[]),
+        ("hover_arm_sweep_ff.toml", vec![("drag = 0.016\n", &lag_fast)], None, "control_period_rotor_lag", &[]),
+        ("docking_wall.toml", vec![("stiffness = 500.0", "stiffness = 1.0e7")], None, "contact_step", &[]),
+    ];
+    for (name, edits, urdf, fails, still_hold) in cases {
+        let (code, j) = mr_check(&multirotor_variant(d, name, &edits, urdf));
+        assert_eq!(code, Some(1), "{fails}: exit 1 on a failing condition: {j}");
+        assert_eq!(holds(&j, fails), Some(false), "{fails}: {j}");
+        assert!(j["failed"].as_array().unwrap().iter().any(|f| f == fails), "{fails}: {j}");
+        for id in still_hold {
+            assert_eq!(holds(&j, id), Some(true), "{id} holds in the {fails} case: {j}");
+        }
+    }
+    // the rotor lag passes when the controller samples faster than the rotors respond
+    let (code, j) = mr_check(&multirotor_variant(d, "hover_arm_sweep_ff.toml", &[("drag = 0.016\n", &lag_slow)], None));
+    assert_eq!((code, holds(&j, "control_period_rotor_lag")), (Some(0), Some(true)), "{j}");
+    // the text report: the table with its equations and the verdict
+    let o = aeroarm(&["check", &multirotor_variant(d, "hover_arm_sweep_ff.toml", &[("spin = -1", "spin = 1")], None)]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.starts_with("aeroarm check (multirotor): hover_arm_sweep_ff"), "{text}");
+    assert!(text.contains("rank B(f_z, tau) >= 4") && text.contains("FAIL"), "{text}");
+    assert!(text.contains("verdict: 1 of 5 conditions fail: allocation_rank."), "{text}");
+}

@@ -1,6 +1,6 @@
 //! The multirotor family through the binary's one code path per front end: `run` (trajectory.csv
 //! with the contract's columns named from the URDF, summary.json's common and multirotor parts,
-//! trajectory.mcap), `validate`, `check` (the paper's conditions do not apply: a clear refusal),
+//! trajectory.mcap), `validate`, `check` (the multirotor's own conditions), `convert` (a clear refusal),
 //! `sweep` (runs.csv of a multirotor base).
 
 use std::path::{Path, PathBuf};
@@ -60,7 +60,7 @@ fn run_writes_the_contract_columns_the_summary_and_the_mcap() {
 }
 
 #[test]
-fn validate_accepts_and_check_refuses_with_a_reason() {
+fn validate_accepts_check_evaluates_and_convert_refuses_with_a_reason() {
     let scn = scenario("hover_arm_sweep_ff.toml");
     let o = aeroarm(&["validate", scn.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -69,10 +69,16 @@ fn validate_accepts_and_check_refuses_with_a_reason() {
         "{}",
         String::from_utf8_lossy(&o.stdout)
     );
+    // `check` evaluates the multirotor's own conditions (crates/cli/tests/check.rs)
     let o = aeroarm(&["check", scn.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("aeroarm check (multirotor)"));
+    // `convert` has nothing to convert it to: a documented refusal naming the file and why
+    let o = aeroarm(&["convert", scn.to_str().unwrap(), "--to-3d"]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("multirotor") && err.contains("do not apply"), "{err}");
+    assert!(err.contains("hover_arm_sweep_ff.toml") && err.contains("no 3-D counterpart"), "{err}");
+    assert!(err.contains("revolute") && !err.contains("panicked") && o.stdout.is_empty(), "{err}");
 }
 
 /// A sweep over a multirotor base goes through the sweep crate's family path: one runs.csv row
