@@ -67,6 +67,23 @@ fn notes_and_exit(o: &mut String, notes: &[impl std::fmt::Display], exit_status:
     let _ = writeln!(o, "exit status: {exit_status} ({meaning})");
 }
 
+/// The conditions' table and the verdict line (`tail` closes a "not applicable" verdict), as
+/// the 3-D and the family reports print them.
+fn table_and_verdict(o: &mut String, conditions: &[ConditionResult], verdict: &Verdict, tail: &str) {
+    o.push('\n');
+    o.push_str(&table(conditions));
+    o.push('\n');
+    let n = conditions.len();
+    let head = match verdict {
+        Verdict::AllHold => format!("all {n} conditions hold."),
+        Verdict::Fails { conditions } => {
+            format!("{} of {n} conditions fail: {}.", conditions.len(), conditions.join(", "))
+        }
+        Verdict::NotApplicable { reason } => format!("not applicable: {reason}{tail}."),
+    };
+    let _ = writeln!(o, "verdict: {head}");
+}
+
 fn table(conditions: &[ConditionResult]) -> String {
     let mut o = String::new();
     let header = ["", "condition", "equation", "value", "limit", "ratio", "diff", ""];
@@ -544,20 +561,12 @@ impl Check3 {
             num(dd[1]),
             num(dd[2])
         );
-        o.push('\n');
-        o.push_str(&table(&self.report.conditions));
-        o.push('\n');
-        let n = self.report.conditions.len();
-        let head = match &self.report.verdict {
-            Verdict::AllHold => format!("all {n} conditions hold."),
-            Verdict::Fails { conditions } => {
-                format!("{} of {n} conditions fail: {}.", conditions.len(), conditions.join(", "))
-            }
-            Verdict::NotApplicable { reason } => {
-                format!("not applicable: {reason}; the lines above are about the gains in the file.")
-            }
-        };
-        let _ = writeln!(o, "verdict: {head}");
+        table_and_verdict(
+            &mut o,
+            &self.report.conditions,
+            &self.report.verdict,
+            "; the lines above are about the gains in the file",
+        );
         notes_and_exit(&mut o, &self.report.notes, self.exit_status(), &self.report.verdict);
         o
     }
@@ -625,18 +634,7 @@ impl CheckFamily {
     pub fn text(&self) -> String {
         let mut o = String::new();
         let _ = writeln!(o, "aeroarm check ({}): {} ({})", self.report.family, self.name, self.origin);
-        o.push('\n');
-        o.push_str(&table(&self.report.conditions));
-        o.push('\n');
-        let n = self.report.conditions.len();
-        let head = match &self.report.verdict {
-            Verdict::AllHold => format!("all {n} conditions hold."),
-            Verdict::Fails { conditions } => {
-                format!("{} of {n} conditions fail: {}.", conditions.len(), conditions.join(", "))
-            }
-            Verdict::NotApplicable { reason } => format!("not applicable: {reason}."),
-        };
-        let _ = writeln!(o, "verdict: {head}");
+        table_and_verdict(&mut o, &self.report.conditions, &self.report.verdict, "");
         notes_and_exit(&mut o, &self.report.notes, self.exit_status(), &self.report.verdict);
         o
     }

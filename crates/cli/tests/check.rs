@@ -340,7 +340,9 @@ fn multirotor_conditions_each_pass_and_fail() {
     std::fs::write(&weak_urdf, urdf_text.replace("effort=\"1\"", "effort=\"0.2\"")).unwrap();
     let lag = |t: &str| format!("drag = 0.016\ntime_constant = {t}\n");
     let (lag_slow, lag_fast) = (lag("0.02"), lag("0.001"));
-    let cases: Vec<(&str, Vec<(&str, &str)>, Option<&Path>, &str, &[&str])> = vec![
+    /// scenario, its edits, its URDF, the condition that fails, those that still hold
+    type Case<'a> = (&'a str, Vec<(&'a str, &'a str)>, Option<&'a Path>, &'a str, &'a [&'a str]);
+    let cases: Vec<Case> = vec![
         (
             "hover_arm_sweep_ff.toml",
             vec![("thrust = [0.0, 10.0]", "thrust = [0.0, 5.0]")],
