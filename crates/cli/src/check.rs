@@ -67,6 +67,23 @@ fn notes_and_exit(o: &mut String, notes: &[impl std::fmt::Display], exit_status:
     let _ = writeln!(o, "exit status: {exit_status} ({meaning})");
 }
 
+/// The conditions' table and the verdict line (`tail` closes a "not applicable" verdict), as
+/// the 3-D and the family reports print them.
+fn table_and_verdict(o: &mut String, conditions: &[ConditionResult], verdict: &Verdict, tail: &str) {
+    o.push('\n');
+    o.push_str(&table(conditions));
+    o.push('\n');
+    let n = conditions.len();
+    let head = match verdict {
+        Verdict::AllHold => format!("all {n} conditions hold."),
+        Verdict::Fails { conditions } => {
+            format!("{} of {n} conditions fail: {}.", conditions.len(), conditions.join(", "))
+        }
+        Verdict::NotApplicable { reason } => format!("not applicable: {reason}{tail}."),
+    };
+    let _ = writeln!(o, "verdict: {head}");
+}
+
 fn table(conditions: &[ConditionResult]) -> String {
     let mut o = String::new();
     let header = ["", "condition", "equation", "value", "limit", "ratio", "diff", ""];
@@ -544,20 +561,12 @@ impl Check3 {
             num(dd[1]),
             num(dd[2])
         );
-        o.push('\n');
-        o.push_str(&table(&self.report.conditions));
-        o.push('\n');
-        let n = self.report.conditions.len();
-        let head = match &self.report.verdict {
-            Verdict::AllHold => format!("all {n} conditions hold."),
-            Verdict::Fails { conditions } => {
-                format!("{} of {n} conditions fail: {}.", conditions.len(), conditions.join(", "))
-            }
-            Verdict::NotApplicable { reason } => {
-                format!("not applicable: {reason}; the lines above are about the gains in the file.")
-            }
-        };
-        let _ = writeln!(o, "verdict: {head}");
+        table_and_verdict(
+            &mut o,
+            &self.report.conditions,
+            &self.report.verdict,
+            "; the lines above are about the gains in the file",
+        );
         notes_and_exit(&mut o, &self.report.notes, self.exit_status(), &self.report.verdict);
         o
     }
@@ -594,6 +603,54 @@ impl Check3 {
             "conditions": self.report.conditions,
             "attitude_loop": attitude,
             "prop1_bound": r.prop1.bound,
+            "notes": self.report.notes,
+        })
+    }
+}
+
+/// `aeroarm check` of any family through the one report ([`FamilyReport`]): the conditions'
+/// table, the verdict and the notes, as the planar and 3-D reports print theirs (the multirotor's
+/// report; the other two print their design numbers besides, `Check` and `Check3`).
+pub struct CheckFamily {
+    /// The conditions, the verdict and the notes.
+    pub report: aeroarm_sim::check::FamilyReport,
+    /// Scenario name.
+    pub name: String,
+    /// Where it came from.
+    pub origin: String,
+}
+
+impl CheckFamily {
+    /// The exit status the verdict asks for.
+    pub fn exit_status(&self) -> u8 {
+        if self.report.verdict.passes() {
+            0
+        } else {
+            CliError::ConditionsFail.exit_code()
+        }
+    }
+
+    /// The human-readable report.
+    pub fn text(&self) -> String {
+        let mut o = String::new();
+        let _ = writeln!(o, "aeroarm check ({}): {} ({})", self.report.family, self.name, self.origin);
+        table_and_verdict(&mut o, &self.report.conditions, &self.report.verdict, "");
+        notes_and_exit(&mut o, &self.report.notes, self.exit_status(), &self.report.verdict);
+        o
+    }
+
+    /// The machine-readable report.
+    pub fn json(&self) -> Value {
+        let failed: Vec<&str> = self.report.conditions.iter().filter(|c| !c.holds).map(|c| c.id).collect();
+        json!({
+            "scenario": self.name,
+            "file": self.origin,
+            "family": self.report.family,
+            "all_hold": failed.is_empty(),
+            "outcome": self.report.verdict,
+            "exit_status": self.exit_status(),
+            "failed": failed,
+            "conditions": self.report.conditions,
             "notes": self.report.notes,
         })
     }
