@@ -29,7 +29,13 @@ fn contract_header() -> String {
     h.extend(["f_c", "x_e", "y_e", "z_e", "contact", "x_ref", "y_ref", "z_ref", "yaw_ref"].map(String::from));
     h.extend(per("q_ref_"));
     h.extend(rotors("thrust_cmd_"));
-    h.extend(["penetration", "penetration_rate"].map(String::from));
+    h.extend(["penetration", "penetration_rate", "d_e_ref", "f_t", "f_t_x", "f_t_y", "f_t_z"].map(String::from));
+    h.extend(["f_uav_x", "f_uav_y", "f_uav_z", "f_eff_x", "f_eff_y", "f_eff_z"].map(String::from));
+    h.extend(["x_meas", "y_meas", "z_meas", "roll_meas", "pitch_meas", "yaw_meas"].map(String::from));
+    h.extend(per("q_meas_"));
+    h.extend(["f_c_ref", "f_c_meas", "f_c_est", "k_est", "tank_energy", "d_e_cmd"].map(String::from));
+    h.extend(["wall_point_x", "wall_point_y", "wall_point_z"].map(String::from));
+    h.extend(["wall_normal_x", "wall_normal_y", "wall_normal_z"].map(String::from));
     h.join(",")
 }
 
