@@ -283,7 +283,7 @@ def test_imu_equals_the_simulation_to_float32(cli, tmp_path):
     model = pin.buildModelFromUrdf(str(URDF), pin.JointModelFreeFlyer())
     data = model.createData()
     model.gravity.linear = np.array([0.0, 0.0, -9.81])
-    joints = [h[len("q_"):] for h in traj if h.startswith("q_") and not h.startswith("q_ref_")]
+    joints = [h[len("q_"):] for h in traj if h.startswith("q_") and not h.startswith(("q_ref_", "q_meas_"))]
     worst_acc = worst_gyro = 0.0
     checked = 0
     for k in range(1, len(traj["t"])):
