@@ -613,7 +613,7 @@ impl Check3 {
 /// report; the other two print their design numbers besides, `Check` and `Check3`).
 pub struct CheckFamily {
     /// The conditions, the verdict and the notes.
-    pub report: aeroarm_sim::check::FamilyReport,
+    pub report: aeroarm_sim::family_check::FamilyReport,
     /// Scenario name.
     pub name: String,
     /// Where it came from.

@@ -355,7 +355,7 @@ fn cmd_check(path: &Path, json: bool) -> Result<(), CliError> {
             (c.json(), c.text(), c.report.verdict.passes())
         }
         kind::AnyScenario::Multirotor(s) => {
-            let report = aeroarm_sim::check::FamilyReport::multirotor(&s);
+            let report = aeroarm_sim::family_check::FamilyReport::multirotor(&s);
             let c = check::CheckFamily { report, name: s.name.clone(), origin };
             (c.json(), c.text(), c.report.verdict.passes())
         }

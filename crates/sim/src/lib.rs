@@ -10,6 +10,7 @@ pub mod batch;
 pub mod check;
 pub mod engine;
 pub mod external;
+pub mod family_check;
 pub mod integrate;
 pub mod loader;
 pub mod multirotor;

@@ -1,0 +1,242 @@
+//! The one report of `aeroarm check` for every family ([`FamilyReport`]): the planar and 3-D
+//! design conditions ([`crate::check`], [`crate::spatial::check`]) and the multirotor's plant and
+//! set-up conditions, as one list of [`ConditionResult`]s with a verdict. Its own module, above
+//! both family checks, so that neither imports the other.
+
+use crate::check::{CheckReport, ConditionResult, Verdict};
+use serde::Serialize;
+
+/// The one report of `aeroarm check` for every family: the conditions that apply to it (each a
+/// [`ConditionResult`]: its name, the measured value, the bound, pass/fail, the paper's or the
+/// source's equation), the verdict and the notes, one sentence each. The planar and 3-D reports
+/// ([`CheckReport`], `spatial::check::CheckReport3`) give theirs through [`FamilyReport::of`]
+/// with the design numbers they print besides; the multirotor's conditions are
+/// [`FamilyReport::multirotor`]'s.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FamilyReport {
+    /// `planar`, `3-D`, `multirotor`.
+    pub family: &'static str,
+    /// The conditions, in report order.
+    pub conditions: Vec<ConditionResult>,
+    /// The verdict.
+    pub verdict: Verdict,
+    /// Remarks that do not change the verdict.
+    pub notes: Vec<String>,
+}
+
+/// The thrust margin of hover feasibility: the rotors' maximum thrust along the base's z must
+/// exceed the weight by this fraction, so that hovering leaves attitude authority (hover at no
+/// more than 1/(1 + margin) = 2/3 of the maximum; a common multirotor design rule).
+pub const HOVER_THRUST_MARGIN: f64 = 0.5;
+
+/// The largest `omega_c h` the contact-stiffness condition allows: at least 2 pi / 0.5 = 12.6
+/// integrator steps per period of the effector's contact oscillation (RK4 is stable up to
+/// `omega h = 2 sqrt 2` on the imaginary axis; accuracy needs far less).
+pub const CONTACT_OMEGA_STEP: f64 = 0.5;
+
+/// How many instants of the run the reference configuration's effort condition samples.
+const REFERENCE_SAMPLES: usize = 400;
+
+fn condition(
+    id: &'static str,
+    group: &'static str,
+    name: &'static str,
+    equation: &'static str,
+    (value, relation, limit): (f64, &'static str, f64),
+    unit: &'static str,
+) -> ConditionResult {
+    let holds = match relation {
+        "<" => value < limit,
+        "<=" => value <= limit,
+        _ => value >= limit,
+    };
+    let (margin_ratio, margin_difference) =
+        if relation == ">=" { (value / limit, value - limit) } else { (limit / value, limit - value) };
+    ConditionResult { id, group, name, equation, value, relation, limit, unit, holds, margin_ratio, margin_difference }
+}
+
+impl FamilyReport {
+    /// The report of a scenario of any family.
+    pub fn of(scn: &crate::AnyScenario) -> Self {
+        match scn {
+            crate::AnyScenario::Planar(s) => Self::from_planar(&CheckReport::of(s)),
+            crate::AnyScenario::Spatial(s) => Self::from_spatial(&crate::spatial::check::CheckReport3::of(s)),
+            crate::AnyScenario::Multirotor(s) => Self::multirotor(s),
+        }
+    }
+
+    /// The planar report's conditions, verdict and notes.
+    pub fn from_planar(r: &CheckReport) -> Self {
+        let notes = r.notes.iter().map(ToString::to_string).collect();
+        Self { family: "planar", conditions: r.conditions.clone(), verdict: r.verdict.clone(), notes }
+    }
+
+    /// The 3-D report's conditions, verdict and notes.
+    pub fn from_spatial(r: &crate::spatial::check::CheckReport3) -> Self {
+        Self { family: "3-D", conditions: r.conditions.clone(), verdict: r.verdict.clone(), notes: r.notes.clone() }
+    }
+
+    /// The conditions of a multirotor scenario (docs/multirotor.md, "aeroarm check"): about the
+    /// vehicle and the run's set-up, whatever the law (the paper's gain conditions are about the
+    /// ducted fan and do not apply):
+    /// - `hover_thrust_max`: `(1 + margin) M g <= sum_i T_max,i (a_i . z_b)`, M the whole tree's
+    ///   mass, a_i the rotor axes (base frame);
+    /// - `hover_thrust_min`: `sum_i T_min,i (a_i . z_b) <= M g` (the rotors can go down to hover);
+    /// - `allocation_rank`: `rank B >= 4`, B the map from the rotor thrusts to `[f_z, tau_x,
+    ///   tau_y, tau_z]` (the rows of the rotors' unit wrenches `[a_i; r_i x a_i - s_i k_i a_i]`
+    ///   the geometric law commands): below 4 the mixer cannot produce some commanded wrench;
+    /// - `effort_initial` / `effort_reference`: `max_j |tau_g,j(q)| / effort_j <= 1`, tau_g the
+    ///   joint efforts that hold the arm against gravity (recursive Newton-Euler at rest), at the
+    ///   initial state and over the joint reference (level base, `REFERENCE_SAMPLES` instants);
+    /// - `control_period_rotor_lag`: `1 / rate <= min_i tau_m,i` (the controller samples faster
+    ///   than the rotors respond), when the rotors have a lag;
+    /// - `contact_step`: `h sqrt(k / m_eff) <= 0.5`, m_eff the effector's effective mass along
+    ///   the wall normal at the initial state (`1 / (n^T J M^-1 J^T n)`), when there is a wall.
+    pub fn multirotor(scn: &crate::multirotor::ScenarioMr) -> Self {
+        use aeroarm_core::multibody::{DofVector, Loads};
+        let p = &scn.params;
+        let body = &p.body;
+        let nj = p.joints();
+        let rotors = &p.rotors[..p.rotor_count];
+        let g = p.g0().norm();
+        let weight = body.total_mass() * g;
+        let mut conditions = Vec::new();
+        let mut notes = Vec::new();
+        let up = |r: &aeroarm_core::multirotor::rotors::Rotor, t: f64| t * r.axis[2];
+        let t_max: f64 = rotors.iter().map(|r| up(r, r.thrust.hi)).sum();
+        let t_min: f64 = rotors.iter().map(|r| up(r, r.thrust.lo)).sum();
+        conditions.push(condition(
+            "hover_thrust_max",
+            "hover",
+            "max thrust lifts the weight with margin",
+            "(1 + 0.5) M g <= sum T_max,i (a_i . z_b)",
+            ((1.0 + HOVER_THRUST_MARGIN) * weight, "<=", t_max),
+            "N",
+        ));
+        conditions.push(condition(
+            "hover_thrust_min",
+            "hover",
+            "min thrust lets it hover",
+            "sum T_min,i (a_i . z_b) <= M g",
+            (t_min, "<=", weight),
+            "N",
+        ));
+        // the unused rotors' columns are zero: they change no rank
+        let b = nalgebra::SMatrix::<f64, 4, { aeroarm_core::multirotor::MAX_ROTORS }>::from_fn(|i, k| {
+            rotors.get(k).map_or(0.0, |r| r.unit_wrench()[2 + i])
+        });
+        let sv = b.svd(false, false).singular_values;
+        let smax = sv.iter().copied().fold(0.0, f64::max);
+        let rank = sv.iter().filter(|&&v| v > 1e-9 * smax.max(1e-300)).count();
+        conditions.push(condition(
+            "allocation_rank",
+            "allocation",
+            "rotors produce any [f_z, tau]",
+            "rank B(f_z, tau) >= 4",
+            (rank as f64, ">=", 4.0),
+            "",
+        ));
+        // the efforts holding the arm at rest against gravity, and the worst joint's share
+        let worst = |state: &aeroarm_core::multibody::State| -> (f64, usize, f64) {
+            let tau = body.rnea(state, &DofVector::zeros(), &Loads::zero());
+            (0..nj)
+                .map(|j| (tau[6 + j].abs() / p.efforts[j].hi.abs().max(1e-300), j, tau[6 + j]))
+                .fold((0.0, 0, 0.0), |a, b| if b.0 > a.0 { b } else { a })
+        };
+        let mut at_rest = aeroarm_core::multirotor::model::body_state(&scn.initial);
+        at_rest.v = DofVector::zeros();
+        let initial = worst(&at_rest);
+        let name = |j: usize| scn.urdf.joint_names.get(j).cloned().unwrap_or_default();
+        if nj > 0 {
+            conditions.push(condition(
+                "effort_initial",
+                "efforts",
+                "efforts hold the arm (initial)",
+                "max_j |tau_g,j(q_0)| / effort_j <= 1",
+                (initial.0, "<=", 1.0),
+                "",
+            ));
+            let mut level = at_rest;
+            level.base.rotation = nalgebra::Matrix3::identity();
+            let mut reference = (0.0, 0, 0.0, 0.0);
+            for k in 0..=REFERENCE_SAMPLES {
+                let t = scn.duration * k as f64 / REFERENCE_SAMPLES as f64;
+                for (j, r) in scn.reference.joints.iter().enumerate().take(nj) {
+                    level.q[j] = r.signal().sample(t).value;
+                }
+                let w = worst(&level);
+                if w.0 > reference.0 {
+                    reference = (w.0, w.1, w.2, t);
+                }
+            }
+            conditions.push(condition(
+                "effort_reference",
+                "efforts",
+                "efforts hold the arm (reference)",
+                "max_t,j |tau_g,j(q*(t))| / effort_j <= 1",
+                (reference.0, "<=", 1.0),
+                "",
+            ));
+            notes.push(format!(
+                "gravity on the arm: at the initial state the largest share is {} ({:.4} of its effort, tau_g = {:.4}); \
+                 over the reference {} at t = {:.3} s ({:.4}, tau_g = {:.4})",
+                name(initial.1),
+                initial.0,
+                initial.2,
+                name(reference.1),
+                reference.3,
+                reference.0,
+                reference.2
+            ));
+        }
+        let lag = rotors.iter().map(|r| r.time_constant).fold(f64::INFINITY, f64::min);
+        if rotors.iter().all(|r| r.time_constant > 0.0) {
+            conditions.push(condition(
+                "control_period_rotor_lag",
+                "timing",
+                "control period within the rotor lag",
+                "1 / rate <= min tau_m,i",
+                (1.0 / scn.rate, "<=", lag),
+                "s",
+            ));
+        } else {
+            notes.push("the rotors have no lag (time_constant = 0): the control period is not bounded by it".into());
+        }
+        if scn.contact.model != crate::scenario::ContactName::None && scn.contact.stiffness > 0.0 {
+            let kin = body.kinematics(&at_rest);
+            let jac = body.point_jacobian(&kin, &p.effector, &p.effector_offset);
+            let n = 6 + nj;
+            // M of the used coordinates, the identity on the unused ones (J^T n is zero there)
+            let mut m = body.crba(&at_rest);
+            for i in n..m.nrows() {
+                m[(i, i)] = 1.0;
+            }
+            let jn =
+                DofVector::from_fn(
+                    |i, _| if i < n { (0..3).map(|r| jac[(r, i)] * scn.wall.normal[r]).sum() } else { 0.0 },
+                );
+            let inv_mass = m.cholesky().map(|c| jn.dot(&c.solve(&jn))).unwrap_or(f64::NAN);
+            let omega = (scn.contact.stiffness * inv_mass).sqrt();
+            conditions.push(condition(
+                "contact_step",
+                "timing",
+                "integrator step resolves the contact",
+                "h sqrt(k / m_eff) <= 0.5",
+                (scn.sim.step * omega, "<=", CONTACT_OMEGA_STEP),
+                "",
+            ));
+            notes.push(format!(
+                "contact: k = {} N/m on the effector's effective mass {:.4} kg along the wall normal: omega_c = {:.1} \
+                 rad/s, {:.1} steps of h = {} s per period",
+                scn.contact.stiffness,
+                1.0 / inv_mass,
+                omega,
+                std::f64::consts::TAU / (omega * scn.sim.step),
+                scn.sim.step
+            ));
+        }
+        let failed: Vec<&'static str> = conditions.iter().filter(|c| !c.holds).map(|c| c.id).collect();
+        let verdict = if failed.is_empty() { Verdict::AllHold } else { Verdict::Fails { conditions: failed } };
+        Self { family: "multirotor", conditions, verdict, notes }
+    }
+}
