@@ -608,7 +608,7 @@ impl Check3 {
     }
 }
 
-/// `aeroarm check` of any family through the one report ([`FamilyReport`]): the conditions'
+/// `aeroarm check` of any family through the one report ([`FamilyReport`](aeroarm_sim::family_check::FamilyReport)): the conditions'
 /// table, the verdict and the notes, as the planar and 3-D reports print theirs (the multirotor's
 /// report; the other two print their design numbers besides, `Check` and `Check3`).
 pub struct CheckFamily {

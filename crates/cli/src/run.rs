@@ -15,7 +15,7 @@ use std::path::Path;
 
 /// What `aeroarm run` reads of every family's scenario alike: the scenario types hold these
 /// under the same names (`name`, `duration`, `sim.steps`, `warnings`, `output.mcap`), gathered
-/// once by [`run_facts!`].
+/// once by `run_facts!`.
 pub(crate) struct Facts<'a> {
     /// The scenario's name.
     pub name: &'a str,
@@ -55,7 +55,7 @@ pub(crate) trait RunScenario {
     }
     /// What is kept in memory while the rows stream, for the pictures.
     type Keep: Recorder<Self::Row>;
-    /// The facts every family's scenario holds alike ([`Facts`], [`run_facts!`]).
+    /// The facts every family's scenario holds alike ([`Facts`], `run_facts!`).
     fn facts(&self) -> Facts<'_>;
     /// The name as the lines on stderr give it (a 3-D run says so). Default: the name.
     fn label(&self) -> String {

@@ -14,8 +14,9 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use std::path::Path;
 
-/// The names of the 25 numbers of [`crate::controller::state3_vector`], in order (the io
-/// crate's, derived from the 3-D column table).
+// The names of the 25 numbers of `crate::controller::state3_vector`, in order: the io crate's,
+// derived from the 3-D column table. (A plain comment: rustdoc 1.95 crashes on a doc link on
+// this re-export.)
 pub use aeroarm_io::columns3::STATE3_NAMES;
 
 pub use aeroarm_sim::AnyScenario;
