@@ -15,7 +15,8 @@
 //!   friction and unilaterality as written.
 //! - `[controller]`: `paper`, `vtol-baseline` and `open-loop` (input `[T, F, 0, 0, f_m, 0, f_e]`),
 //!   the same gains, yaw gains `kp_yaw = kd_yaw = 0.5`, `[controller.model]` mapped as `[plant]`.
-//!   The planar interaction laws have no 3-D law and are refused, so is the reduced model.
+//!   The six interaction laws convert with their tables ([`CONVERTIBLE_KINDS`]); the reduced
+//!   model is refused.
 //! - `[reference]`: `x`, `z = y*`, `y = 0`, `yaw = 0`, `d_m`, `d_l = 0`, `d_e`, `f_c`.
 //! - `[sim]` as written; `[limits]` `ground_z = ground_y`, `max_tilt` (in the plane the tilt is
 //!   |theta|), the strokes of d_m and d_e.
