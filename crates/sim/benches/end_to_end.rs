@@ -64,11 +64,7 @@ fn docking(c: &mut Criterion<common::ThreadCpuTime>) {
 
 fn config() -> Criterion<common::ThreadCpuTime> {
     // One iteration is a whole 60 s simulation: the minimum sample count, little warm-up.
-    Criterion::default()
-        .with_measurement(common::ThreadCpuTime)
-        .sample_size(10)
-        .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(5))
+    common::config(10, Duration::from_millis(500), Duration::from_secs(5))
 }
 
 criterion_group! { name = benches; config = config(); targets = docking }

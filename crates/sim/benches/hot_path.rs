@@ -10,30 +10,19 @@ mod common;
 
 use aeroarm_core::contact::{Friction, Wall};
 use aeroarm_core::planar::plant::{Loads, ModelKind, Plant};
-use aeroarm_core::planar::{full_model, reduced_model, Coords, Input, State};
+use aeroarm_core::planar::{full_model, reduced_model, Coords};
 use aeroarm_sim::integrate::{DormandPrince, Integrator, Rk4};
 use aeroarm_sim::runner::HeldInput;
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
-use std::time::Duration;
-
-/// A state pushing on the docking wall (x_e - wall_x = +1 mm, moving in).
-fn docking_state(plant: &Plant) -> State {
-    let de = plant.wall.x - 0.75 - plant.params.r + 1e-3;
-    State::from_row_slice(&[0.75, 1.0, 0.01, 0.0, de, 0.01, -0.02, 0.05, 0.0, 0.01])
-}
-
-fn hover_input() -> Input {
-    Input { thrust: 18.7, flap: 0.3, f_m: 0.98, f_e: 0.5 }
-}
 
 fn derivatives(c: &mut Criterion<common::ThreadCpuTime>) {
     let scn = common::scenario("docking.toml");
     let full = scn.plant;
     let reduced = Plant { model: ModelKind::Reduced, ..full };
-    let x = docking_state(&full);
+    let x = common::docking_state(&full);
     assert!(full.contact_mode(&x), "the bench state must be in contact");
-    let u = hover_input();
+    let u = common::hover_input();
     let rough = Friction { viscous: 0.5, coulomb: 0.3, velocity_scale: 1e-3 };
     let full_rough = Plant { wall: Wall { friction: rough, ..full.wall }, ..full };
     let full_viscous = Plant { wall: Wall { friction: Friction { coulomb: 0.0, ..rough }, ..full.wall }, ..full };
@@ -139,7 +128,7 @@ fn derivatives(c: &mut Criterion<common::ThreadCpuTime>) {
 
 fn controller(c: &mut Criterion<common::ThreadCpuTime>) {
     let scn = common::scenario("docking.toml");
-    let x = docking_state(&scn.plant);
+    let x = common::docking_state(&scn.plant);
     let reference = scn.reference.reference();
     let r = reference.sample(35.0);
     let ctl = scn.controller;
@@ -155,49 +144,25 @@ fn controller(c: &mut Criterion<common::ThreadCpuTime>) {
 fn steps(c: &mut Criterion<common::ThreadCpuTime>) {
     let scn = common::scenario("docking.toml");
     let plant = scn.plant;
-    let x0 = docking_state(&plant);
-    let sys = HeldInput::new(&plant, hover_input());
+    let x0 = common::docking_state(&plant);
+    let sys = HeldInput::new(&plant, common::hover_input());
     let mut g = c.benchmark_group("step");
     for (name, contact) in [("rk4/free", false), ("rk4/contact", true)] {
-        let x_free =
-            if contact { x0 } else { State::from_row_slice(&[0.0, 1.0, 0.0, 0.0, 0.05, 0.0, 0.0, 0.0, 0.0, 0.0]) };
-        g.bench_function(name, |b| {
-            let mut rk4 = Rk4::new(1e-4);
-            b.iter(|| {
-                let (mut x, mut mode) = (x_free, contact);
-                let st = rk4.advance(&sys, 35.0, 35.0 + 1e-4, &mut x, &mut mode, &mut |_| {});
-                (x, st)
-            })
-        });
+        let x = if contact { x0 } else { common::free_state() };
+        common::bench_advance(&mut g, name, &Rk4::new(1e-4), &sys, (x, contact), 35.0, 35.0 + 1e-4);
     }
     // One accepted DP5 step of 1 ms (7 stages, FSAL not reused across calls) at the docking
     // scenario's tolerances.
-    let mut dp_probe = DormandPrince { rtol: 1e-9, atol: 1e-12, max_step: 1e-3, min_step: 1e-14, h: 1e-3 };
+    let dp = DormandPrince { rtol: 1e-9, atol: 1e-12, max_step: 1e-3, min_step: 1e-14, h: 1e-3 };
     let (mut xp, mut mp) = (x0, true);
-    let st = dp_probe.advance(&sys, 35.0, 35.001, &mut xp, &mut mp, &mut |_| {}).expect("dp5 probe");
+    let st = dp.clone().advance(&sys, 35.0, 35.001, &mut xp, &mut mp, &mut |_| {}).expect("dp5 probe");
     eprintln!(
         "dp5 over 1 ms at the bench state: {} accepted, {} rejected, {} evaluations",
         st.steps, st.rejected, st.evaluations
     );
-    g.bench_function("dp5/contact_1ms", |b| {
-        b.iter(|| {
-            let mut dp = DormandPrince { rtol: 1e-9, atol: 1e-12, max_step: 1e-3, min_step: 1e-14, h: 1e-3 };
-            let (mut x, mut mode) = (x0, true);
-            let st = dp.advance(&sys, 35.0, 35.001, &mut x, &mut mode, &mut |_| {});
-            (x, st)
-        })
-    });
+    common::bench_advance(&mut g, "dp5/contact_1ms", &dp, &sys, (x0, true), 35.0, 35.001);
     g.finish();
 }
 
-fn config() -> Criterion<common::ThreadCpuTime> {
-    // The machine is shared (2 cores): short, few samples.
-    Criterion::default()
-        .with_measurement(common::ThreadCpuTime)
-        .sample_size(30)
-        .warm_up_time(Duration::from_millis(300))
-        .measurement_time(Duration::from_secs(1))
-}
-
-criterion_group! { name = benches; config = config(); targets = derivatives, controller, steps }
+criterion_group! { name = benches; config = common::short(); targets = derivatives, controller, steps }
 criterion_main!(benches);

@@ -198,11 +198,7 @@ fn step3(c: &mut Criterion<common::ThreadCpuTime>) {
 }
 
 fn config() -> Criterion<common::ThreadCpuTime> {
-    Criterion::default()
-        .with_measurement(common::ThreadCpuTime)
-        .sample_size(10)
-        .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(8))
+    common::config(10, Duration::from_millis(500), Duration::from_secs(8))
 }
 
 criterion_group! { name = benches; config = config(); targets = campaign, campaign3, step3 }

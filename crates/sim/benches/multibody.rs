@@ -12,17 +12,15 @@
 //! `cargo bench -p aeroarm-sim --bench multibody`
 
 mod common;
+mod common_mr;
 
 use aeroarm_core::multibody::{DofVector, Force, JointVector, Loads, State, Transform};
-use aeroarm_core::multirotor::{state_from, InputMr, INPUTS, MAX_ROTORS};
 use aeroarm_core::spatial::Plane;
-use aeroarm_sim::multirotor::scenario::ScenarioMr;
 use aeroarm_sim::urdf::load;
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::Vector3;
 use std::hint::black_box;
 use std::path::Path;
-use std::time::Duration;
 
 fn bench(c: &mut Criterion<common::ThreadCpuTime>) {
     let m = load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/hexacopter370_flying_arm_3.urdf")).unwrap();
@@ -61,26 +59,13 @@ fn bench(c: &mut Criterion<common::ThreadCpuTime>) {
     };
     let mut g = c.benchmark_group("multibody_hexacopter370_arm3");
     // the plant's derivative at the same state (examples/mr_step.rs counts its instructions)
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let plant = ScenarioMr::load(&root.join("scenarios/multirotor/hover_arm_sweep_ff.toml")).unwrap().plant();
-    let x = state_from(
-        [0.5, -0.2, 1.5],
-        [0.1, -0.05, 0.3],
-        &[0.3, -0.4, 0.5],
-        [0.1, -0.05, 0.02],
-        [0.3, -0.2, 0.1],
-        &[0.5, -0.4, 0.3],
-    );
-    let mut u: InputMr = [0.0; INPUTS];
-    for (i, t) in u.iter_mut().take(6).enumerate() {
-        *t = 4.0 + 0.1 * i as f64;
-    }
-    u[MAX_ROTORS..MAX_ROTORS + 3].copy_from_slice(&[0.2, -0.1, 0.05]);
+    let plant = common_mr::scenario("hover_arm_sweep_ff.toml").plant();
+    let (x, u) = (common_mr::general_state(), common_mr::general_input());
     g.bench_function("plant_derivative", |b| b.iter(|| plant.derivative(black_box(&x), black_box(&u), false, None)));
     // in contact: a Kelvin-Voigt wall through the effector point, 1 mm deep
     let (p_e, _) = plant.effector(&x);
     let n = Vector3::new(-1.0, 0.0, 0.0);
-    let wall = Plane { point: p_e + n * 1e-3, normal: n, ..scn_wall(&root) };
+    let wall = Plane { point: p_e + n * 1e-3, normal: n, ..common_mr::scenario("docking_wall.toml").wall };
     let touching = aeroarm_core::multirotor::model::PlantMr { wall, ..plant };
     g.bench_function("plant_derivative_in_contact", |b| {
         b.iter(|| touching.derivative(black_box(&x), black_box(&u), true, None))
@@ -107,19 +92,5 @@ fn bench(c: &mut Criterion<common::ThreadCpuTime>) {
     g.finish();
 }
 
-/// The docking scenario's wall (its contact law and friction), to be moved onto the effector.
-fn scn_wall(root: &Path) -> Plane {
-    ScenarioMr::load(&root.join("scenarios/multirotor/docking_wall.toml")).unwrap().wall
-}
-
-fn config() -> Criterion<common::ThreadCpuTime> {
-    // The machine is shared (2 cores): short, few samples.
-    Criterion::default()
-        .with_measurement(common::ThreadCpuTime)
-        .sample_size(30)
-        .warm_up_time(Duration::from_millis(300))
-        .measurement_time(Duration::from_secs(1))
-}
-
-criterion_group! { name = benches; config = config(); targets = bench }
+criterion_group! { name = benches; config = common::short(); targets = bench }
 criterion_main!(benches);

@@ -12,25 +12,13 @@ mod common3d;
 
 use aeroarm_core::contact::{Friction, Wall};
 use aeroarm_core::planar::plant::{Loads, Plant};
-use aeroarm_core::planar::{Input, State};
 use aeroarm_core::spatial::model::{accelerations, accelerations_cholesky, Plant3};
 use aeroarm_core::spatial::{from_planar, idx3, Input3, Loads3, Params3, Plane};
-use aeroarm_sim::integrate::{Integrator, Rk4};
+use aeroarm_sim::integrate::Rk4;
 use aeroarm_sim::runner::HeldInput;
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::Vector3;
 use std::hint::black_box;
-use std::time::Duration;
-
-/// A planar state pushing on the docking wall (x_e - wall_x = +1 mm, moving in): hot_path's.
-fn docking_state(plant: &Plant) -> State {
-    let de = plant.wall.x - 0.75 - plant.params.r + 1e-3;
-    State::from_row_slice(&[0.75, 1.0, 0.01, 0.0, de, 0.01, -0.02, 0.05, 0.0, 0.01])
-}
-
-fn hover_input() -> Input {
-    Input { thrust: 18.7, flap: 0.3, f_m: 0.98, f_e: 0.5 }
-}
 
 /// The docking plant in 3-D (planar inertia on J_yy, J_xx = J_uav, J_zz = 0.03 kg m^2).
 fn plant3_of(planar: &Plant) -> Plant3 {
@@ -43,14 +31,16 @@ fn plant3_of(planar: &Plant) -> Plant3 {
 fn derivatives(c: &mut Criterion<common::ThreadCpuTime>) {
     let scn = common::scenario("docking.toml");
     let planar = scn.plant;
-    let x2 = docking_state(&planar);
+    let x2 = common::docking_state(&planar);
     assert!(planar.contact_mode(&x2), "the planar bench state must be in contact");
     let plant3 = plant3_of(&planar);
     let x3_plane = from_planar(&x2);
     let x3 = common3d::general_state(&plant3);
     assert!(plant3.contact_mode(&x3_plane) && plant3.contact_mode(&x3), "the 3-D bench states must be in contact");
-    let (u2, u3) =
-        (hover_input(), Input3 { flap_y: -0.1, yaw_torque: 0.01, f_l: 0.2, ..Input3::from_planar(&hover_input()) });
+    let (u2, u3) = (
+        common::hover_input(),
+        Input3 { flap_y: -0.1, yaw_torque: 0.01, f_l: 0.2, ..Input3::from_planar(&common::hover_input()) },
+    );
     let rough = Friction { viscous: 0.5, coulomb: 0.3, velocity_scale: 1e-3 };
     let planar_rough = Plant { wall: Wall { friction: rough, ..planar.wall }, ..planar };
     let plant3_rough = Plant3 { wall: Plane { friction: rough, ..plant3.wall }, ..plant3 };
@@ -119,47 +109,24 @@ fn derivatives(c: &mut Criterion<common::ThreadCpuTime>) {
 fn steps(c: &mut Criterion<common::ThreadCpuTime>) {
     let scn = common::scenario("docking.toml");
     let planar = scn.plant;
-    let x2_contact = docking_state(&planar);
-    let x2_free = State::from_row_slice(&[0.0, 1.0, 0.0, 0.0, 0.05, 0.0, 0.0, 0.0, 0.0, 0.0]);
-    let sys2 = HeldInput::new(&planar, hover_input());
+    let x2_contact = common::docking_state(&planar);
+    let x2_free = common::free_state();
+    let sys2 = HeldInput::new(&planar, common::hover_input());
     let plant3 = plant3_of(&planar);
     let x3_contact = common3d::general_state(&plant3);
     let mut x3_free = x3_contact;
     x3_free[idx3::P] = 0.0;
     assert!(!plant3.contact_mode(&x3_free));
-    let sys3 = common3d::Held3 { plant: &plant3, input: Input3::from_planar(&hover_input()), loads: None };
+    let sys3 = common3d::Held3 { plant: &plant3, input: Input3::from_planar(&common::hover_input()), loads: None };
     let mut g = c.benchmark_group("step3");
     for (name, x0, contact) in [("planar_rk4/free", x2_free, false), ("planar_rk4/contact", x2_contact, true)] {
-        g.bench_function(name, |b| {
-            let mut rk4 = Rk4::new(1e-4);
-            b.iter(|| {
-                let (mut x, mut mode) = (x0, contact);
-                let st = rk4.advance(&sys2, 35.0, 35.0 + 1e-4, &mut x, &mut mode, &mut |_| {});
-                (x, st)
-            })
-        });
+        common::bench_advance(&mut g, name, &Rk4::new(1e-4), &sys2, (x0, contact), 35.0, 35.0 + 1e-4);
     }
     for (name, x0, contact) in [("3d_rk4/free", x3_free, false), ("3d_rk4/contact", x3_contact, true)] {
-        g.bench_function(name, |b| {
-            let mut rk4 = Rk4::new(1e-4);
-            b.iter(|| {
-                let (mut x, mut mode) = (x0, contact);
-                let st = rk4.advance(&sys3, 35.0, 35.0 + 1e-4, &mut x, &mut mode, &mut |_| {});
-                (x, st)
-            })
-        });
+        common::bench_advance(&mut g, name, &Rk4::new(1e-4), &sys3, (x0, contact), 35.0, 35.0 + 1e-4);
     }
     g.finish();
 }
 
-fn config() -> Criterion<common::ThreadCpuTime> {
-    // The machine is shared (2 cores): short, few samples.
-    Criterion::default()
-        .with_measurement(common::ThreadCpuTime)
-        .sample_size(30)
-        .warm_up_time(Duration::from_millis(300))
-        .measurement_time(Duration::from_secs(1))
-}
-
-criterion_group! { name = benches; config = config(); targets = derivatives, steps }
+criterion_group! { name = benches; config = common::short(); targets = derivatives, steps }
 criterion_main!(benches);

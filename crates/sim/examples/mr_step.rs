@@ -22,13 +22,16 @@ use aeroarm_core::control::Controller;
 use aeroarm_core::multibody::{DofVector, Loads};
 use aeroarm_core::multirotor::control::{MeasurementMr, ReferenceMr};
 use aeroarm_core::multirotor::model::{body_state, PlantMr};
-use aeroarm_core::multirotor::{rotors, state_from, InputMr, INPUTS, MAX_ROTORS};
+use aeroarm_core::multirotor::{rotors, state_from};
 use aeroarm_core::spatial::Plane;
 use aeroarm_sim::multirotor::runner::run_mr;
 use aeroarm_sim::multirotor::scenario::ScenarioMr;
 use aeroarm_sim::runner::NullRecorder;
 use std::hint::black_box;
 use std::path::Path;
+
+#[path = "../benches/common_mr/mod.rs"]
+mod common_mr;
 
 fn cpu() -> f64 {
     let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
@@ -60,21 +63,9 @@ fn main() {
         return;
     }
     let n: usize = args.get(1).and_then(|v| v.parse().ok()).unwrap_or(10_000);
-    let scn = ScenarioMr::load(&root.join("scenarios/multirotor/hover_arm_sweep_ff.toml")).expect("scenario");
+    let scn = common_mr::scenario("hover_arm_sweep_ff.toml");
     let plant = scn.plant();
-    let x = state_from(
-        [0.5, -0.2, 1.5],
-        [0.1, -0.05, 0.3],
-        &[0.3, -0.4, 0.5],
-        [0.1, -0.05, 0.02],
-        [0.3, -0.2, 0.1],
-        &[0.5, -0.4, 0.3],
-    );
-    let mut u: InputMr = [0.0; INPUTS];
-    for (i, t) in u.iter_mut().take(6).enumerate() {
-        *t = 4.0 + 0.1 * i as f64;
-    }
-    u[MAX_ROTORS..MAX_ROTORS + 3].copy_from_slice(&[0.2, -0.1, 0.05]);
+    let (x, u) = (common_mr::general_state(), common_mr::general_input());
     let mut sum = 0.0;
     let c0 = cpu();
     match what {
@@ -86,7 +77,7 @@ fn main() {
         "contact" => {
             // a wall through the effector point, 1 mm deep (the docking scenario's law)
             let (p_e, _) = plant.effector(&x);
-            let wall = ScenarioMr::load(&root.join("scenarios/multirotor/docking_wall.toml")).expect("scenario").wall;
+            let wall = common_mr::scenario("docking_wall.toml").wall;
             let n_w = wall.normal;
             let touching = PlantMr { wall: Plane { point: p_e + n_w * 1e-3, ..wall }, ..plant };
             for _ in 0..n {

@@ -2,6 +2,9 @@
 
 #![allow(dead_code)]
 
+use aeroarm_core::planar::plant::Plant;
+use aeroarm_core::planar::{Input, State};
+use aeroarm_sim::integrate::{HybridSystem, Integrator};
 use aeroarm_sim::runner::{Recorder, Row};
 use aeroarm_sim::scenario::Scenario;
 use std::fs::File;
@@ -9,6 +12,8 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use criterion::measurement::{Measurement, ValueFormatter, WallTime};
+use criterion::BenchmarkGroup;
+use nalgebra::SVector;
 
 /// CPU time of the benchmarking thread (`CLOCK_THREAD_CPUTIME_ID`) as a criterion measurement.
 ///
@@ -82,4 +87,58 @@ impl Recorder for BenchCsvRecorder {
     fn record(&mut self, row: &Row) -> std::io::Result<()> {
         self.out.write(row)
     }
+}
+
+/// The benches' criterion settings: thread CPU time ([`ThreadCpuTime`]), `samples` samples after
+/// `warm_up`, measured over `measurement`.
+pub fn config(samples: usize, warm_up: Duration, measurement: Duration) -> criterion::Criterion<ThreadCpuTime> {
+    criterion::Criterion::default()
+        .with_measurement(ThreadCpuTime)
+        .sample_size(samples)
+        .warm_up_time(warm_up)
+        .measurement_time(measurement)
+}
+
+/// [`config`] for the benches of one call (a derivative, a step): the machine is shared (2
+/// cores), so short, few samples (30 samples, 0.3 s warm-up, 1 s measured).
+pub fn short() -> criterion::Criterion<ThreadCpuTime> {
+    config(30, Duration::from_millis(300), Duration::from_secs(1))
+}
+
+/// A planar state pushing on the docking wall of `plant` (x_e - wall_x = +1 mm, moving in).
+pub fn docking_state(plant: &Plant) -> State {
+    let de = plant.wall.x - 0.75 - plant.params.r + 1e-3;
+    State::from_row_slice(&[0.75, 1.0, 0.01, 0.0, de, 0.01, -0.02, 0.05, 0.0, 0.01])
+}
+
+/// A planar state 1 m up, the arm out, at rest and away from the wall.
+pub fn free_state() -> State {
+    State::from_row_slice(&[0.0, 1.0, 0.0, 0.0, 0.05, 0.0, 0.0, 0.0, 0.0, 0.0])
+}
+
+/// The planar inputs near hover on the docking wall.
+pub fn hover_input() -> Input {
+    Input { thrust: 18.7, flap: 0.3, f_m: 0.98, f_e: 0.5 }
+}
+
+/// Bench `name` in `g`: `integrator` advancing `sys` from `(x0, mode)` over `[t0, t1]`, from the
+/// same start (and a fresh copy of the integrator, so an adaptive one starts from its initial
+/// step) at every iteration.
+#[allow(clippy::too_many_arguments)]
+pub fn bench_advance<I: Integrator + Clone, const N: usize, S: HybridSystem<N>>(
+    g: &mut BenchmarkGroup<'_, ThreadCpuTime>,
+    name: &str,
+    integrator: &I,
+    sys: &S,
+    (x0, mode): (SVector<f64, N>, S::Mode),
+    t0: f64,
+    t1: f64,
+) {
+    g.bench_function(name, |b| {
+        b.iter(|| {
+            let (mut x, mut mode, mut integrator) = (x0, mode, integrator.clone());
+            let st = integrator.advance(sys, t0, t1, &mut x, &mut mode, &mut |_| {});
+            (x, st)
+        })
+    });
 }
