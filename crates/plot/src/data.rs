@@ -43,18 +43,26 @@ impl From<aeroarm_io::Error> for PlotError {
     }
 }
 
-/// Actuator ranges `[lo, hi]` of `u = [T, F, f_m, f_e]` \[N\] (the scenario's `[actuators]`).
+/// Actuator ranges `[lo, hi]` of a family's `M` inputs, in its `u` order and units (\[N\],
+/// torques \[N m\]): the scenario's `[actuators]`. One type for every family: the planar
+/// [`ActuatorRanges`] and the 3-D [`crate::data3d::InputLimits3`].
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ActuatorRanges {
-    /// Propeller thrust T \[N\].
-    pub thrust: [f64; 2],
-    /// Flap force F \[N\].
-    pub flap: [f64; 2],
-    /// Arm joint force f_m \[N\].
-    pub f_m: [f64; 2],
-    /// Arm joint force f_e \[N\].
-    pub f_e: [f64; 2],
+pub struct InputRanges<const M: usize>(pub [[f64; 2]; M]);
+
+impl<const M: usize> InputRanges<M> {
+    /// The ranges in `u` order.
+    pub fn to_array(&self) -> [[f64; 2]; M] {
+        self.0
+    }
+
+    /// From ranges in `u` order.
+    pub fn from_array(a: [[f64; 2]; M]) -> Self {
+        Self(a)
+    }
 }
+
+/// The planar ranges of `u = [T, F, f_m, f_e]` \[N\].
+pub type ActuatorRanges = InputRanges<4>;
 
 /// What `summary.json` says about the run, as far as figures and comparisons need it.
 #[derive(Clone, Debug, PartialEq)]
@@ -82,7 +90,7 @@ impl RunInfo {
     /// The facts of a summary (read from summary.json or built in memory). A run that stopped
     /// early (docs/hardening.md) is drawn up to its stop, and its label says so.
     pub fn from_summary(v: &Summary) -> Self {
-        let actuators = v.actuators.map(|a| ActuatorRanges { thrust: a.thrust, flap: a.flap, f_m: a.f_m, f_e: a.f_e });
+        let actuators = v.actuators.map(|a| ActuatorRanges::from_array([a.thrust, a.flap, a.f_m, a.f_e]));
         let wall_x = if v.contact_model == "none" { None } else { v.wall_x.filter(|w| !w.is_nan()) };
         let status = match v.status {
             Status::Ok => "ok".to_string(),
@@ -201,7 +209,7 @@ mod tests {
                 "wall_x":1.1,"actuators":{"T":[0,30],"F":[-3,3],"f_m":[-7,7],"f_e":[-6,5]}}"#,
         ));
         assert_eq!(i.wall_x, Some(1.1));
-        assert_eq!(i.actuators.unwrap().f_e, [-6.0, 5.0]);
+        assert_eq!(i.actuators.unwrap().to_array(), [[0.0, 30.0], [-3.0, 3.0], [-7.0, 7.0], [-6.0, 5.0]]);
         let i = RunInfo::from_summary(&s(
             r#"{"status":"ok","scenario":"s","controller":"paper","model":"full","contact_model":"none","wall_x":1.0}"#,
         ));

@@ -6,6 +6,7 @@
 //! A run is 3-D when its header has both `z` and `roll` ([`is_3d_header`]); the planar header has
 //! neither.
 
+use crate::data::InputRanges;
 use crate::PlotError;
 use aeroarm_io::Trajectory;
 use serde_json::{json, Value};
@@ -98,37 +99,11 @@ pub fn is_3d_run(dir: &Path) -> bool {
 
 /// Actuator ranges `[lo, hi]` of the seven inputs `u = [T, F_x, F_y, tau_z, f_m, f_l, f_e]`
 /// (\[N\], tau_z \[N m\]): the scenario's `[actuators]`, with `flap` for both F_x and F_y.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct InputLimits3 {
-    /// Thrust T \[N\].
-    pub thrust: [f64; 2],
-    /// Flap force F_x \[N\].
-    pub f_x: [f64; 2],
-    /// Flap force F_y \[N\].
-    pub f_y: [f64; 2],
-    /// Yaw torque tau_z \[N m\].
-    pub tau_z: [f64; 2],
-    /// Arm joint force f_m \[N\].
-    pub f_m: [f64; 2],
-    /// Arm joint force f_l \[N\].
-    pub f_l: [f64; 2],
-    /// Arm joint force f_e \[N\].
-    pub f_e: [f64; 2],
-}
+pub type InputLimits3 = InputRanges<7>;
 
 impl InputLimits3 {
     /// The inputs' `trajectory.csv` column names, in `u` order.
     pub const COLUMNS: [&'static str; 7] = ["T", "F_x", "F_y", "tau_z", "f_m", "f_l", "f_e"];
-
-    /// The ranges in `u` order.
-    pub fn to_array(&self) -> [[f64; 2]; 7] {
-        [self.thrust, self.f_x, self.f_y, self.tau_z, self.f_m, self.f_l, self.f_e]
-    }
-
-    /// From ranges in `u` order.
-    pub fn from_array(a: [[f64; 2]; 7]) -> Self {
-        Self { thrust: a[0], f_x: a[1], f_y: a[2], tau_z: a[3], f_m: a[4], f_l: a[5], f_e: a[6] }
-    }
 
     /// The summary's `actuators` object: each input under its column name (`T`, `F_x`, `F_y`,
     /// `tau_z`, `f_m`, `f_l`, `f_e`) or its scenario key (`thrust`, `flap` for both flaps,

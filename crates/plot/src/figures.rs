@@ -345,7 +345,7 @@ impl<'a> Builder<'a> {
                 self.panel("d_m [m]", (Col::Dm, "d_m"), Some((Col::DmRef, "d_m* (reference)")), 1.0, 0.01),
             ],
             Figure::Inputs => {
-                let limits = |run: &Run| run.info.actuators.map(|a| [a.thrust, a.flap, a.f_m, a.f_e]);
+                let limits = |run: &Run| run.info.actuators.map(|a| a.to_array());
                 let rows = [
                     ("T [N]", Col::Thrust, "thrust"),
                     ("F [N]", Col::Flap, "flap"),
