@@ -84,6 +84,8 @@ pub trait Measured<S> {
     fn of(state: S, contact_force: f64) -> Self;
     /// The state it carries.
     fn state(&self) -> &S;
+    /// The force sensor's reading of f_c \[N\] (NaN: none).
+    fn contact_force(&self) -> f64;
 }
 
 impl<S> Measured<S> for Reading<S> {
@@ -94,6 +96,10 @@ impl<S> Measured<S> for Reading<S> {
     #[inline]
     fn state(&self) -> &S {
         &self.state
+    }
+    #[inline]
+    fn contact_force(&self) -> f64 {
+        self.contact_force
     }
 }
 
@@ -386,3 +392,56 @@ pub trait Family:
 
 /// The most inputs a family may have (the size of [`Family::clamp`]'s scratch array).
 pub const MAX_INPUTS: usize = 16;
+
+/// The [`Family`] methods that hand the plant's own answers through, written once for the
+/// families whose `Plant<L>` has them: `plant_methods!()` gives `params` (the plant's `params`
+/// field), `guard` and `contact_state` (its methods of those names); `plant_methods!(plane)`
+/// adds `derivative` (a plant without a [`Family::Solver`]), `wall` (a [`crate::spatial::Plane`]
+/// wall's point, normal and velocity) and `effector` (its method of that name).
+macro_rules! plant_methods {
+    () => {
+        #[inline]
+        fn params<L: $crate::contact::NormalForceLaw>(plant: &Self::Plant<L>) -> &Self::Params {
+            &plant.params
+        }
+        #[inline]
+        fn guard<L: $crate::contact::NormalForceLaw>(plant: &Self::Plant<L>, x: &Self::State, in_contact: bool) -> f64 {
+            plant.guard(x, in_contact)
+        }
+        #[inline]
+        fn contact_state<L: $crate::contact::NormalForceLaw>(
+            plant: &Self::Plant<L>,
+            x: &Self::State,
+        ) -> $crate::contact::ContactState {
+            plant.contact_state(x)
+        }
+    };
+    (plane) => {
+        $crate::family::plant_methods!();
+        #[inline]
+        fn derivative<L: $crate::contact::NormalForceLaw>(
+            plant: &Self::Plant<L>,
+            _solver: &(),
+            x: &Self::State,
+            u: &Self::Input,
+            in_contact: bool,
+            loads: Option<&Self::Loads>,
+        ) -> Self::State {
+            plant.derivative(x, u, in_contact, loads)
+        }
+        fn wall<L: $crate::contact::NormalForceLaw>(
+            plant: &Self::Plant<L>,
+        ) -> Option<(nalgebra::Vector3<f64>, nalgebra::Vector3<f64>, nalgebra::Vector3<f64>)> {
+            let w = &plant.wall;
+            w.exists().then_some((w.point, w.normal, w.velocity))
+        }
+        #[inline]
+        fn effector<L: $crate::contact::NormalForceLaw>(
+            plant: &Self::Plant<L>,
+            x: &Self::State,
+        ) -> (nalgebra::Vector3<f64>, nalgebra::Vector3<f64>) {
+            plant.effector(x)
+        }
+    };
+}
+pub(crate) use plant_methods;

@@ -37,8 +37,8 @@
 //! the planar one: `B^T v = [v_x, v_z, -v_y]` is exact (products with 0 and +-1), `nu.R e_1 =
 //! cos(pitch) = C`, `nu.R e_3 = sin(pitch) = -S`, so the 3-D laws restrict to the planar laws.
 
-use crate::control::{ControlOutput, Diagnostics, Measurement, PaperLaws, Vectoring};
-use crate::family::{Planar, Space};
+use crate::control::{ControlOutput, Diagnostics, PaperLaws, Vectoring};
+use crate::family::{ForceSetPoint, Measured, Planar, Space};
 use crate::planar::{idx, State};
 use crate::reference::ReferenceSample;
 use core::ops::{Add, Mul, Sub};
@@ -49,7 +49,7 @@ use nalgebra::{Vector2, Vector3};
 /// `spatial::control::Cascade3` (the 3-D laws and the wall's frame).
 pub trait ContactCascade: Copy + core::fmt::Debug + PartialEq {
     /// The family (what the law measures, follows and returns).
-    type Family: Space;
+    type Family: Space<Measurement: Measured<Self::State>, Reference: ForceSetPoint>;
     /// The plant state the law reads.
     type State;
     /// Joint forces `[f_e, (f_l,) f_m]` \[N\], body axes.
@@ -67,12 +67,21 @@ pub trait ContactCascade: Copy + core::fmt::Debug + PartialEq {
     type Coords: Copy + core::fmt::Debug + Default + PartialEq + AsRef<[f64]> + AsMut<[f64]>;
 
     // --- what is measured and followed
-    /// The measured state.
-    fn state(m: &<Self::Family as Space>::Measurement) -> &Self::State;
-    /// The force sensor's reading of f_c \[N\] (NaN: none).
-    fn contact_force(m: &<Self::Family as Space>::Measurement) -> f64;
-    /// The force set point f_c* \[N\].
-    fn force_set_point(r: &<Self::Family as Space>::Reference) -> f64;
+    /// The measured state. Default: [`Measured::state`].
+    #[inline]
+    fn state(m: &<Self::Family as Space>::Measurement) -> &Self::State {
+        m.state()
+    }
+    /// The force sensor's reading of f_c \[N\] (NaN: none). Default: [`Measured::contact_force`].
+    #[inline]
+    fn contact_force(m: &<Self::Family as Space>::Measurement) -> f64 {
+        m.contact_force()
+    }
+    /// The force set point f_c* \[N\]. Default: [`ForceSetPoint::force_set_point`].
+    #[inline]
+    fn force_set_point(r: &<Self::Family as Space>::Reference) -> f64 {
+        r.force_set_point()
+    }
     /// d_e* \[m\].
     fn d_e_set_point(&self, r: &<Self::Family as Space>::Reference) -> f64;
     /// `r` with `d_e* -= dx`, `d_e*' -= dv` (the admittance's shaped set point).
@@ -250,15 +259,6 @@ impl ContactCascade for PaperLaws {
     type Cart = Vector2<f64>;
     type Coords = [f64; 2];
 
-    fn state(m: &Measurement) -> &State {
-        &m.state
-    }
-    fn contact_force(m: &Measurement) -> f64 {
-        m.contact_force
-    }
-    fn force_set_point(r: &ReferenceSample) -> f64 {
-        r.f_c.value
-    }
     fn d_e_set_point(&self, r: &ReferenceSample) -> f64 {
         r.d_e.value
     }

@@ -3,12 +3,11 @@
 
 use super::model::{LimitsMr, ParamsMr, PlantMr};
 use super::{InputMr, LoadsMr, StateMr, INPUTS};
-use crate::contact::{ContactState, NormalForceLaw};
+use crate::contact::NormalForceLaw;
 use crate::family::{Family, Multirotor};
 use crate::params::Range;
 
 const _: () = assert!(<Multirotor as Family>::INPUT_NAMES.len() == INPUTS);
-use nalgebra::Vector3;
 
 impl Family for Multirotor {
     const NAME: &'static str = "multirotor";
@@ -33,50 +32,9 @@ impl Family for Multirotor {
     type Solver = ();
 
     #[inline]
-    fn input(u: &InputMr, i: usize) -> f64 {
-        u[i]
-    }
-    #[inline]
-    fn input_from(v: &[f64]) -> InputMr {
-        let mut u = [0.0; INPUTS];
-        u.copy_from_slice(&v[..INPUTS]);
-        u
-    }
-    #[inline]
     fn input_range(limits: &LimitsMr, i: usize) -> Range {
         limits.ranges[i]
     }
-    #[inline]
-    fn params<L: NormalForceLaw>(plant: &PlantMr<L>) -> &ParamsMr {
-        &plant.params
-    }
-    #[inline]
-    fn solver<L: NormalForceLaw>(_plant: &PlantMr<L>) {}
-    #[inline]
-    fn derivative<L: NormalForceLaw>(
-        plant: &PlantMr<L>,
-        _solver: &(),
-        x: &StateMr,
-        u: &InputMr,
-        in_contact: bool,
-        loads: Option<&LoadsMr>,
-    ) -> StateMr {
-        plant.derivative(x, u, in_contact, loads)
-    }
-    #[inline]
-    fn guard<L: NormalForceLaw>(plant: &PlantMr<L>, x: &StateMr, in_contact: bool) -> f64 {
-        plant.guard(x, in_contact)
-    }
-    #[inline]
-    fn contact_state<L: NormalForceLaw>(plant: &PlantMr<L>, x: &StateMr) -> ContactState {
-        plant.contact_state(x)
-    }
-    fn wall<L: NormalForceLaw>(plant: &PlantMr<L>) -> Option<(Vector3<f64>, Vector3<f64>, Vector3<f64>)> {
-        let w = &plant.wall;
-        w.exists().then_some((w.point, w.normal, w.velocity))
-    }
-    #[inline]
-    fn effector<L: NormalForceLaw>(plant: &PlantMr<L>, x: &StateMr) -> (Vector3<f64>, Vector3<f64>) {
-        plant.effector(x)
-    }
+
+    crate::family::plant_methods!(plane);
 }

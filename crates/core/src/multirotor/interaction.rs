@@ -65,7 +65,7 @@
 
 use super::geometric::Geometric;
 use super::model::body_state;
-use super::space::{MeasurementMr, OutputMr, ReferenceMr};
+use super::space::{OutputMr, ReferenceMr};
 use super::{idx, StateMr, MAX_ROTORS};
 use crate::control::{Controller, Diagnostics};
 use crate::family::{Multirotor, Space};
@@ -257,15 +257,6 @@ impl ContactCascade for CascadeMr {
     type Cart = Vector3<f64>;
     type Coords = [f64; 3];
 
-    fn state(m: &MeasurementMr) -> &StateMr {
-        &m.state
-    }
-    fn contact_force(m: &MeasurementMr) -> f64 {
-        m.contact_force
-    }
-    fn force_set_point(r: &ReferenceMr) -> f64 {
-        r.f_c.value
-    }
     fn d_e_set_point(&self, r: &ReferenceMr) -> f64 {
         let [p, _, _] = self.effector_set_point(r);
         self.wall.nu.dot(&(p - Vector3::new(r.x.value, r.y.value, r.z.value)))

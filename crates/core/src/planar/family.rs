@@ -3,7 +3,7 @@
 //! [`ControlOutput`].
 
 use super::{coords, rates, Input, State};
-use crate::contact::{ContactState, NormalForceLaw};
+use crate::contact::NormalForceLaw;
 use crate::control::{ControlOutput, Measurement};
 use crate::family::{Family, Planar, Space};
 use crate::params::{ActuatorLimits, PlantParams, Range};
@@ -32,21 +32,11 @@ impl Family for Planar {
     type Plant<L: NormalForceLaw> = Plant<L>;
     type Solver = Option<crate::planar::full_model::BodyFrameSolver>;
 
-    #[inline]
-    fn input(u: &Input, i: usize) -> f64 {
-        u.to_array()[i]
-    }
-    #[inline]
-    fn input_from(values: &[f64]) -> Input {
-        Input::from_array([values[0], values[1], values[2], values[3]])
-    }
+    crate::family::plant_methods!();
+
     #[inline]
     fn input_range(limits: &ActuatorLimits, i: usize) -> Range {
         [limits.thrust, limits.flap, limits.f_m, limits.f_e][i]
-    }
-    #[inline]
-    fn params<L: NormalForceLaw>(plant: &Plant<L>) -> &PlantParams {
-        &plant.params
     }
     #[inline]
     fn solver<L: NormalForceLaw>(plant: &Plant<L>) -> Self::Solver {
@@ -64,10 +54,6 @@ impl Family for Planar {
         plant.derivative(x, u, in_contact, loads, solver.as_ref())
     }
     #[inline]
-    fn guard<L: NormalForceLaw>(plant: &Plant<L>, x: &State, in_contact: bool) -> f64 {
-        plant.guard(x, in_contact)
-    }
-    #[inline]
     fn derivative_and_guard<L: NormalForceLaw>(
         plant: &Plant<L>,
         solver: &Self::Solver,
@@ -77,10 +63,6 @@ impl Family for Planar {
         loads: Option<&Loads>,
     ) -> (State, f64) {
         plant.derivative_and_guard(x, u, in_contact, loads, solver.as_ref())
-    }
-    #[inline]
-    fn contact_state<L: NormalForceLaw>(plant: &Plant<L>, x: &State) -> ContactState {
-        plant.contact_state(x)
     }
     fn wall<L: NormalForceLaw>(plant: &Plant<L>) -> Option<(Vector3<f64>, Vector3<f64>, Vector3<f64>)> {
         let w = &plant.wall;

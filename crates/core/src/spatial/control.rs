@@ -681,15 +681,6 @@ impl ContactCascade for Cascade3 {
     type Cart = Vector3<f64>;
     type Coords = [f64; 3];
 
-    fn state(m: &Measurement3) -> &State3 {
-        &m.state
-    }
-    fn contact_force(m: &Measurement3) -> f64 {
-        m.contact_force
-    }
-    fn force_set_point(r: &ReferenceSample3) -> f64 {
-        r.f_c.value
-    }
     fn d_e_set_point(&self, r: &ReferenceSample3) -> f64 {
         r.d_e.value
     }
