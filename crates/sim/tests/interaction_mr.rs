@@ -2,28 +2,52 @@
 //! family's contact-frame cascade, the laws of crates/core/src/interaction/ unchanged): each law's
 //! defining property on the hexacopter370 with its 3-DOF revolute arm against a wall that is
 //! neither vertical nor facing x (its inward normal yawed 20 deg about z and inclined 10 deg from
-//! the horizontal), as tests/interaction_3d.rs does for the 3-D plant; and the effector
+//! the horizontal), the same checks (written once over the family in tests/laws/) that
+//! tests/interaction_3d.rs runs on the 3-D plant; and the effector
 //! Jacobian's transpose against finite differences of the effector kinematics (virtual work).
 
+mod laws;
+
+use aeroarm_core::control::Diagnostics;
+use aeroarm_core::family::Multirotor;
 use aeroarm_core::interaction::ContactCascade;
 use aeroarm_core::multirotor::control::ShippedControllerMr;
 use aeroarm_core::multirotor::interaction::CascadeMr;
 use aeroarm_core::multirotor::{idx, StateMr};
-use aeroarm_sim::multirotor::{run_mr, MemoryRecorderMr, RowMr, RunReportMr, ScenarioMr};
-use aeroarm_sim::runner::Recorder;
+use aeroarm_sim::multirotor::{run_mr, MemoryRecorderMr, RowMr, ScenarioMr};
+use aeroarm_sim::runner::{Recorder, RunReport};
+use laws::{nu, ok, v, PushFamily, YAW};
 use nalgebra::Vector3;
 use std::path::Path;
 
-const YAW: f64 = 20.0 * std::f64::consts::PI / 180.0;
-const INCLINE: f64 = 10.0 * std::f64::consts::PI / 180.0;
-
-/// The wall's inward unit normal nu (into the wall): horizontal heading 20 deg, tilted 10 deg up.
-fn nu() -> Vector3<f64> {
-    Vector3::new(INCLINE.cos() * YAW.cos(), INCLINE.cos() * YAW.sin(), INCLINE.sin())
-}
-
-fn v(x: Vector3<f64>) -> String {
-    format!("[{:?}, {:?}, {:?}]", x.x, x.y, x.z)
+impl PushFamily for Multirotor {
+    type Scenario = ScenarioMr;
+    type Port = (ScenarioMr, CascadeMr);
+    fn parse(text: &str) -> ScenarioMr {
+        parse(text)
+    }
+    fn run_into(s: &ScenarioMr, rec: &mut dyn Recorder<RowMr>) -> RunReport<Multirotor> {
+        run_mr(s, rec, &mut |_| {}).unwrap()
+    }
+    fn t(r: &RowMr) -> f64 {
+        r.t
+    }
+    fn diagnostics(r: &RowMr) -> &Diagnostics {
+        &r.control.diagnostics
+    }
+    fn base(r: &RowMr) -> Vector3<f64> {
+        let p = r.state;
+        Vector3::new(p[idx::P], p[idx::P + 1], p[idx::P + 2])
+    }
+    fn port(s: &ScenarioMr) -> (ScenarioMr, CascadeMr) {
+        (s.clone(), cascade(s))
+    }
+    /// `F` the force the applied joint efforts put on the effector beyond the arm's weight
+    /// (`J_q^T F = tau - tau_g`, solved by least squares: the cascade's `applied_force`).
+    fn power(port: &(ScenarioMr, CascadeMr), r: &RowMr) -> f64 {
+        let (s, c) = port;
+        c.applied_force(&r.state, &r.control).dot(&s.plant().effector(&r.state).1)
+    }
 }
 
 /// The arm's initial joints: bent forward, the gripper ahead of and below the base.
@@ -155,18 +179,6 @@ Q0[0], Q0[1], Q0[2]
     s.plant().effector(&s.initial).0
 }
 
-fn run(text: &str) -> (Vec<RowMr>, RunReportMr) {
-    let s = parse(text);
-    let mut rec = MemoryRecorderMr::default();
-    let rep = run_mr(&s, &mut rec, &mut |_| {}).unwrap();
-    (rec.rows, rep)
-}
-
-fn ok(rep: &RunReportMr, what: &str) {
-    assert!(rep.stop.is_none(), "{what}: stopped {:?}", rep.stop);
-    assert!(rep.final_in_contact, "{what}: not in contact at the end");
-}
-
 /// The interaction cascade of a scenario's controller.
 fn cascade(s: &ScenarioMr) -> CascadeMr {
     match s.controller {
@@ -225,9 +237,8 @@ fn the_jacobian_transpose_is_the_virtual_work_of_the_effector_kinematics() {
 /// onset to the end, every 1 kHz row.
 #[test]
 fn hybrid_force_holds_the_set_point_within_2_percent_from_1e2_to_1e5_n_per_m() {
-    let f = 2.0;
-    for (k, b) in [(1e2, 10.0), (1e3, 10.0), (1e4, 10.0), (1e5, 10.0), (1e5, 0.0)] {
-        let text = push_mr(
+    laws::hybrid_force_holds_the_set_point::<Multirotor>(|k, b| {
+        push_mr(
             k,
             b,
             0.01,
@@ -235,17 +246,8 @@ fn hybrid_force_holds_the_set_point_within_2_percent_from_1e2_to_1e5_n_per_m() {
             "kind = \"hybrid-force\"\n[controller.hybrid]\napproach_stroke = [0.0, 0.4]",
             "f_c = [[0.0, 0.0], [1.0, 0.0], [1.2, 2.0]]",
             1000.0,
-        );
-        let (rows, rep) = run(&text);
-        ok(&rep, &format!("k = {k}"));
-        let onset = rows.iter().find(|r| r.contact.force > 0.0).expect("no contact").t;
-        let worst =
-            rows.iter().filter(|r| r.t >= onset + 2.0).map(|r| (r.contact.force - f).abs() / f).fold(0.0, f64::max);
-        println!(
-            "hybrid-force k = {k:e} b = {b}: onset {onset:.3} s, max |f_c - f_c*| / f_c* from onset + 2 s: {worst:.2e}"
-        );
-        assert!(worst <= 0.02, "k = {k}, b = {b}: {worst}");
-    }
+        )
+    });
 }
 
 /// impedance at rest against the wall: the contact force is the series spring's,
@@ -259,15 +261,7 @@ fn impedance_gives_the_series_spring_force() {
     // admittance's; here the wall moves instead)
     let gap = -0.02;
     let text = push_mr(k_w, 10.0, gap, 10.0, "kind = \"impedance\"", "", 100.0);
-    let (rows, rep) = run(&text);
-    ok(&rep, "impedance");
-    let last = rows.last().unwrap();
-    let series = k_law * k_w / (k_law + k_w) * 0.02;
-    let law_spring = last.control.diagnostics.f_c_estimate;
-    let f = last.contact.force;
-    println!("impedance: f_c = {f:.4} N, series spring {series:.4} N, K nu.(p_e* - p_e) = {law_spring:.4} N");
-    assert!((f - series).abs() / series < 0.005, "f_c = {f}, series {series}");
-    assert!((f - law_spring).abs() < 1e-3, "f_c = {f}, the law's spring {law_spring}");
+    laws::impedance_gives_the_series_spring_force::<Multirotor>(&text, k_law, k_w, 0.02);
 }
 
 /// admittance reaches f_c* (K_a = 0: its virtual dynamics rest only at f_meas = f_c*).
@@ -282,11 +276,7 @@ fn admittance_reaches_the_set_point() {
         "f_c = [[0.0, 0.0], [1.0, 0.0], [1.2, 3.0]]",
         100.0,
     );
-    let (rows, rep) = run(&text);
-    ok(&rep, "admittance");
-    let f = rows.last().unwrap().contact.force;
-    println!("admittance: f_c at 30 s = {f:.4} N (f_c* = 3 N)");
-    assert!((f - 3.0).abs() < 0.03, "f_c = {f}");
+    laws::admittance_reaches_the_set_point::<Multirotor>(&text, 30.0);
 }
 
 /// observer-force: the momentum observer's estimate within 5 % of the true contact force from
@@ -295,8 +285,8 @@ fn admittance_reaches_the_set_point() {
 /// centimetres, a contact transient the observer's 10 ms filter lags by up to 8 %.
 #[test]
 fn observer_estimate_is_within_5_percent_after_1_s_of_contact() {
-    for k in [1e3, 1e5] {
-        let text = push_mr(
+    laws::observer_estimate_is_within_5_percent::<Multirotor>(|k| {
+        push_mr(
             k,
             10.0,
             0.01,
@@ -304,59 +294,16 @@ fn observer_estimate_is_within_5_percent_after_1_s_of_contact() {
             "kind = \"observer-force\"\n[controller.observer]\napproach_stroke = [0.0, 0.4]",
             "f_c = [[0.0, 0.0], [1.0, 0.0], [2.0, 2.0]]",
             1000.0,
-        );
-        let (rows, rep) = run(&text);
-        ok(&rep, "observer-force");
-        let onset = rows.iter().find(|r| r.contact.force > 0.0).expect("no contact").t;
-        let mut worst = 0.0f64;
-        let mut worst_k = 0.0f64;
-        for r in rows.iter().filter(|r| r.t >= onset + 1.0) {
-            let est = r.control.diagnostics.f_c_estimate;
-            worst = worst.max((est - r.contact.force).abs() / r.contact.force);
-            worst_k = worst_k.max((r.control.diagnostics.stiffness_estimate - k).abs() / k);
-        }
-        let f = rows.last().unwrap().contact.force;
-        println!("observer-force k = {k:e}: max |f_hat - f_c| / f_c {worst:.2e}, max |k_hat - k| / k {worst_k:.2e}, f_c at the end {f:.4} N");
-        assert!(worst < 0.05, "k = {k}: {worst}");
-        assert!(worst_k < 0.02, "k = {k}: stiffness {worst_k}");
-        assert!((f - 2.0).abs() < 0.04, "k = {k}: f_c = {f}");
-    }
-}
-
-/// The port energy `int F . p_e_dot dt` with `F` the force the applied joint efforts put on the
-/// effector beyond the arm's weight (`J_q^T F = tau - tau_g`, solved by least squares: the
-/// cascade's `applied_force`), trapezoid over the rows, and the tank's lowest level.
-struct Port {
-    scn: ScenarioMr,
-    last: Option<(f64, f64)>,
-    energy: f64,
-    peak: f64,
-    tank_min: f64,
-    rows: u64,
-}
-
-impl Recorder<RowMr> for Port {
-    fn record(&mut self, r: &RowMr) -> std::io::Result<()> {
-        let c = cascade(&self.scn);
-        let force = c.applied_force(&r.state, &r.control);
-        let (_, v_e) = self.scn.plant().effector(&r.state);
-        let power = force.dot(&v_e);
-        if let Some((t0, p0)) = self.last {
-            self.energy += 0.5 * (power + p0) * (r.t - t0);
-        }
-        self.peak = self.peak.max(self.energy);
-        self.last = Some((r.t, power));
-        let tank = r.control.diagnostics.tank_energy;
-        self.tank_min = if self.rows == 0 { tank } else { self.tank_min.min(tank) };
-        self.rows += 1;
-        Ok(())
-    }
+        )
+    });
 }
 
 /// energy-tank: the effector's set point moves 3 cm in and out of the wall at 0.5 Hz for 40 s (the base's
 /// set point moves along nu, the arm's joints' set points stay); the tank never drops below
 /// T_min (0.1 %) and the energy delivered at the port never exceeds `T_0 - T_min` (1 mJ of
-/// sampling); the plain impedance on the same task delivers more than that budget.
+/// sampling); the plain impedance on the same task delivers more than that budget. The port's
+/// force is the one the applied joint efforts put on the effector beyond the arm's weight
+/// (`J_q^T F = tau - tau_g`, solved by least squares: the cascade's `applied_force`).
 #[test]
 fn energy_tank_stays_above_its_floor_and_within_its_budget() {
     let (t0, t_min) = (0.055, 0.05);
@@ -370,25 +317,8 @@ fn energy_tank_stays_above_its_floor_and_within_its_budget() {
         10000.0,
         0.03,
     );
-    let s = parse(&tank);
-    let mut port = Port { scn: s.clone(), last: None, energy: 0.0, peak: 0.0, tank_min: f64::NAN, rows: 0 };
-    let rep = run_mr(&s, &mut port, &mut |_| {}).unwrap();
-    assert!(rep.stop.is_none(), "{:?}", rep.stop);
-    let budget = t0 - t_min;
-    println!(
-"energy-tank: lowest tank {:.9} J (floor {t_min}), port energy peak {:.5} J, end {:.5} J (budget {budget:.4} J)",
-port.tank_min, port.peak, port.energy
-    );
-    assert!(port.tank_min < t_min + 1e-3, "the tank was not exercised: {}", port.tank_min);
-    // the floor holds exactly (the deficit of the zero-order hold is paid from the spring)
-    assert!(port.tank_min >= t_min, "tank {} < T_min {t_min}", port.tank_min);
-    assert!(port.peak <= budget + 1e-3, "port energy {} > {budget}", port.peak);
     let imp = push_moving(1000.0, 10.0, 0.0, 40.0, "kind = \"impedance\"", "", 10000.0, 0.03);
-    let s = parse(&imp);
-    let mut port_imp = Port { scn: s.clone(), last: None, energy: 0.0, peak: 0.0, tank_min: f64::NAN, rows: 0 };
-    run_mr(&s, &mut port_imp, &mut |_| {}).unwrap();
-    println!("impedance on the same task: port energy peak {:.5} J", port_imp.peak);
-    assert!(port_imp.peak > budget + 5e-3, "the task must need more than the budget: {}", port_imp.peak);
+    laws::energy_tank_stays_above_its_floor_and_within_its_budget::<Multirotor>(&tank, &imp, (t0, t_min), 9);
 }
 
 /// paper-integral removes the docking offset: the plain geometric base (no reaction
@@ -396,21 +326,12 @@ port.tank_min, port.peak, port.energy
 /// `F / k_x` off its set point; the integral takes it to zero.
 #[test]
 fn paper_integral_removes_the_docking_offset() {
-    let offset = |kind: &str| {
-        let text = push_mr(1000.0, 10.0, -0.02, 30.0, kind, "", 100.0);
-        let (rows, rep) = run(&text);
-        ok(&rep, kind);
-        let last = rows.last().unwrap();
-        let p = last.state;
-        let e = Vector3::new(p[idx::P], p[idx::P + 1], p[idx::P + 2] - 1.0).norm();
-        (e, last.contact.force)
-    };
-    let (plain, f_plain) = offset("kind = \"impedance\"\nfeed_forward = false");
-    let (integral, f_int) =
-        offset("kind = \"paper-integral\"\nfeed_forward = false\n[controller.integral]\nki = 4.0\nlimit = 2.0");
-    println!("docking at 30 s: |p - p*| plain geometric {plain:.4} m (f_c {f_plain:.3} N), paper-integral {integral:.2e} m (f_c {f_int:.3} N)");
-    assert!(plain > 0.01, "the plain law has an offset to remove: {plain}");
-    assert!(integral < 2e-3, "paper-integral: {integral}");
+    let (_, f_int) = laws::paper_integral_removes_the_docking_offset::<Multirotor>(
+        30.0,
+        |kind| push_mr(1000.0, 10.0, -0.02, 30.0, kind, "", 100.0),
+        ("plain geometric", "kind = \"impedance\"\nfeed_forward = false"),
+        "kind = \"paper-integral\"\nfeed_forward = false\n[controller.integral]\nki = 4.0\nlimit = 2.0",
+    );
     assert!(f_int > 0.05, "paper-integral stays in contact: {f_int}");
 }
 
