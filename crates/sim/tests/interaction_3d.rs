@@ -16,12 +16,42 @@ use aeroarm_core::spatial::{attitude, to_planar};
 use aeroarm_sim::runner::{Recorder, RunReport};
 use aeroarm_sim::spatial::{run3, Row3, Scenario3};
 use common::{shipped, simulate};
-use laws::{nu, v, PushFamily, YAW};
+use laws::{nu, Push, PushFamily, YAW};
 use nalgebra::Vector3;
 
 impl PushFamily for Spatial {
     type Scenario = Scenario3;
     type Port = Plant3;
+    const FORCE_GAP: f64 = 0.1;
+    const HOLD: &'static str = "d_e = 0.05\n";
+    fn force_law(kind: &str, _table: &str) -> String {
+        format!("kind = \"{kind}\"")
+    }
+    /// A 3-D push: the UAV hovering at `[0, 0, 1]` facing the wall (yaw 20 deg), the wall `gap`
+    /// m along nu from the effector at d_e = 0.05 m, the arm's d_m and d_l held at 0.
+    fn push(p: &Push) -> String {
+        format!(
+            r#"duration = {duration:?}
+[plant]
+model = "full-3d"
+[initial]
+q = [0.0, 0.0, 1.0, 0.0, 0.0, {YAW:?}, 0.0, 0.0, 0.05]
+{contact}[controller]
+{controller}
+[reference]
+x = 0.0
+y = 0.0
+z = 1.0
+yaw = {YAW:?}
+d_m = 0.0
+d_l = 0.0
+{tail}"#,
+            duration = p.duration,
+            contact = p.contact(effector_at(0.05) + nu() * p.gap),
+            controller = p.controller,
+            tail = p.tail(),
+        )
+    }
     fn parse(text: &str) -> Scenario3 {
         Scenario3::parse(text, "test.toml", "test").unwrap_or_else(|e| panic!("{e}"))
     }
@@ -56,68 +86,11 @@ fn effector_at(d_e: f64) -> Vector3<f64> {
     Vector3::new(0.0, 0.0, 1.0) + Vector3::new(YAW.cos(), YAW.sin(), 0.0) * (0.15 + d_e)
 }
 
-/// A 3-D push: the UAV hovering at `[0, 0, 1]` facing the wall (yaw 20 deg), the wall `gap` m
-/// along nu from the effector at d_e = 0.05 m; `controller` the `[controller]` body after
-/// `kind`, `reference` the extra `[reference]` lines, rows at `rate` Hz.
-fn push3(
-    stiffness: f64,
-    damping: f64,
-    gap: f64,
-    duration: f64,
-    controller: &str,
-    reference: &str,
-    rate: f64,
-) -> String {
-    let point = effector_at(0.05) + nu() * gap;
-    format!(
-        r#"duration = {duration:?}
-[plant]
-model = "full-3d"
-[initial]
-q = [0.0, 0.0, 1.0, 0.0, 0.0, {YAW:?}, 0.0, 0.0, 0.05]
-[contact]
-model = "kelvin-voigt"
-wall_point = {point}
-wall_normal = {normal}
-stiffness = {stiffness:?}
-damping = {damping:?}
-[controller]
-{controller}
-[reference]
-x = 0.0
-y = 0.0
-z = 1.0
-yaw = {YAW:?}
-d_m = 0.0
-d_l = 0.0
-{reference}
-[sim]
-step = 1e-4
-output_rate = {rate:?}
-[limits]
-ground_z = 0.0
-max_tilt = 1.0
-"#,
-        point = v(point),
-        normal = v(-nu()),
-    )
-}
-
 /// hybrid-force holds f_c* = 2 N within 2 % on walls of 1e2 to 1e5 N/m: from 2 s after contact
 /// onset to the end, every 1 kHz row.
 #[test]
 fn hybrid_force_holds_the_set_point_within_2_percent_from_1e2_to_1e5_n_per_m() {
-    laws::hybrid_force_holds_the_set_point::<Spatial>(|k, b| {
-        push3(
-            k,
-            b,
-            0.1,
-            8.0,
-            "kind = \"hybrid-force\"",
-            "d_e = 0.05\nf_c = [[0.0, 0.0], [1.0, 0.0], [1.2, 2.0]]",
-            1000.0,
-        )
-    });
+    laws::hybrid_force_holds_the_set_point::<Spatial>();
 }
 
 /// The extension d_e* that puts the effector's set point 2 cm into the wall along nu, the wall
@@ -137,49 +110,23 @@ fn impedance_gives_the_series_spring_force() {
     let d_star = two_cm_in(gap);
     // the link's mass 0 (plant and model): the law compensates the effector's weight only, and
     // an uncompensated link weight moves the balance along an inclined normal (below)
-    let text = push3(
-        k_w,
-        10.0,
-        gap,
-        30.0,
-        "kind = \"impedance\"",
-        &format!("d_e = [[0.0, 0.05], [5.0, 0.05], [15.0, {d_star:?}]]"),
-        100.0,
-    )
-    .replace("model = \"full-3d\"", "model = \"full-3d\"\nlink_mass = 0.0");
+    let refs = format!("d_e = [[0.0, 0.05], [5.0, 0.05], [15.0, {d_star:?}]]");
+    let text = Spatial::push(&Push::new((k_w, 10.0), gap, 30.0, "kind = \"impedance\"", &refs, 100.0))
+        .replace("model = \"full-3d\"", "model = \"full-3d\"\nlink_mass = 0.0");
     laws::impedance_gives_the_series_spring_force::<Spatial>(&text, k_law, k_w, 0.02);
 }
 
 /// admittance reaches f_c* (K_a = 0: its virtual dynamics rest only at f_meas = f_c*).
 #[test]
 fn admittance_reaches_the_set_point() {
-    let text = push3(
-        5000.0,
-        10.0,
-        0.1,
-        60.0,
-        "kind = \"admittance\"",
-        "d_e = 0.05\nf_c = [[0.0, 0.0], [1.0, 0.0], [1.2, 3.0]]",
-        100.0,
-    );
-    laws::admittance_reaches_the_set_point::<Spatial>(&text, 60.0);
+    laws::admittance_reaches_the_set_point::<Spatial>(60.0);
 }
 
 /// observer-force: the momentum observer's estimate within 5 % of the true contact force from
 /// 1 s after contact onset, and the regulation on it reaches f_c*; no force sensor is read.
 #[test]
 fn observer_estimate_is_within_5_percent_after_1_s_of_contact() {
-    laws::observer_estimate_is_within_5_percent::<Spatial>(|k| {
-        push3(
-            k,
-            10.0,
-            0.1,
-            8.0,
-            "kind = \"observer-force\"",
-            "d_e = 0.05\nf_c = [[0.0, 0.0], [1.0, 0.0], [1.2, 2.0]]",
-            1000.0,
-        )
-    });
+    laws::observer_estimate_is_within_5_percent::<Spatial>(1.2);
 }
 
 /// energy-tank: the set point oscillates 3 cm in and out of the wall at 0.5 Hz; the tank never
@@ -190,15 +137,8 @@ fn observer_estimate_is_within_5_percent_after_1_s_of_contact() {
 fn energy_tank_stays_above_its_floor_and_within_its_budget() {
     let (t0, t_min) = (0.07, 0.05);
     let d_touch = 0.05 + 0.0; // the wall at the effector's initial position
-    let text = push3(
-        1000.0,
-        10.0,
-        0.0,
-        20.0,
-        &format!("kind = \"energy-tank\"\n[controller.energy_tank]\ntank_initial = {t0:?}\ntank_min = {t_min:?}"),
-        &format!("d_e = {{ offset = {d_touch:?}, amplitude = 0.03, frequency = 0.5 }}"),
-        10000.0,
-    );
+    let refs = format!("d_e = {{ offset = {d_touch:?}, amplitude = 0.03, frequency = 0.5 }}");
+    let text = Spatial::push(&Push::new((1000.0, 10.0), 0.0, 20.0, &laws::tank_law(t0, t_min), &refs, 10000.0));
     let imp = text
         .replace("kind = \"energy-tank\"", "kind = \"impedance\"")
         .replace("[controller.energy_tank]", "[controller.impedance]")
@@ -214,7 +154,7 @@ fn paper_integral_removes_the_docking_offset() {
     let refs = format!("d_e = [[0.0, 0.05], [5.0, 0.05], [15.0, {:?}]]", two_cm_in(gap));
     laws::paper_integral_removes_the_docking_offset::<Spatial>(
         60.0,
-        |kind| push3(1000.0, 10.0, gap, 60.0, kind, &refs, 100.0),
+        |kind| Spatial::push(&Push::new((1000.0, 10.0), gap, 60.0, kind, &refs, 100.0)),
         ("paper", "kind = \"paper\""),
         "kind = \"paper-integral\"\n[controller.integral]\nki = 4.0",
     );

@@ -16,13 +16,22 @@ use aeroarm_core::multirotor::interaction::CascadeMr;
 use aeroarm_core::multirotor::{idx, StateMr};
 use aeroarm_sim::multirotor::{run_mr, MemoryRecorderMr, RowMr, ScenarioMr};
 use aeroarm_sim::runner::{Recorder, RunReport};
-use laws::{nu, ok, v, PushFamily, YAW};
+use laws::{nu, ok, v, Push, PushFamily, YAW};
 use nalgebra::Vector3;
 use std::path::Path;
 
 impl PushFamily for Multirotor {
     type Scenario = ScenarioMr;
     type Port = (ScenarioMr, CascadeMr);
+    const FORCE_GAP: f64 = 0.01;
+    const HOLD: &'static str = "";
+    /// The law, its base's approach stroke 0 to 0.4 m.
+    fn force_law(kind: &str, table: &str) -> String {
+        format!("kind = \"{kind}\"\n[controller.{table}]\napproach_stroke = [0.0, 0.4]")
+    }
+    fn push(p: &Push) -> String {
+        push_mr(p)
+    }
     fn parse(text: &str) -> ScenarioMr {
         parse(text)
     }
@@ -86,37 +95,17 @@ drag = 0.016
 thrust = [0.0, 10.0]
 "#;
 
-/// The scenario text of a push: the hexacopter's set point `[0, 0, 1]` facing the wall (yaw
-/// 20 deg), the base starting there (3 cm back along -nu when `gap < 0`), the arm at [`Q0`]; the wall `gap` m along nu
-/// from the gripper at the set point (Kelvin-Voigt, k, b); `controller` the `[controller]` body,
-/// `reference` extra `[reference]` lines, rows at `rate` Hz.
-fn push_mr(
-    stiffness: f64,
-    damping: f64,
-    gap: f64,
-    duration: f64,
-    controller: &str,
-    reference: &str,
-    rate: f64,
-) -> String {
-    push_moving(stiffness, damping, gap, duration, controller, reference, rate, 0.0)
+/// The scenario text of a push ([`Push`]): the hexacopter's set point `[0, 0, 1]` facing the wall
+/// (yaw 20 deg), the base starting there (3 cm back along -nu when `gap < 0`), the arm at
+/// [`Q0`]; the wall `gap` m along nu from the gripper at the set point.
+fn push_mr(p: &Push) -> String {
+    push_moving(p, 0.0)
 }
 
 /// [`push_mr`] with the base's set point oscillating `amplitude` m along nu at 0.5 Hz.
-#[allow(clippy::too_many_arguments)]
-fn push_moving(
-    stiffness: f64,
-    damping: f64,
-    gap: f64,
-    duration: f64,
-    controller: &str,
-    reference: &str,
-    rate: f64,
-    amplitude: f64,
-) -> String {
-    let point = gripper0() + nu() * gap;
+fn push_moving(p: &Push, amplitude: f64) -> String {
     // with the set point inside the wall (gap < 0) the base starts 3 cm back and docks
-    let start = Vector3::new(0.0, 0.0, 1.0) - nu() * if gap < 0.0 { 0.03 } else { 0.0 };
+    let start = Vector3::new(0.0, 0.0, 1.0) - nu() * if p.gap < 0.0 { 0.03 } else { 0.0 };
     let sig = |c: f64, a: f64| format!("{{ offset = {c:?}, amplitude = {a:?}, frequency = 0.5 }}");
     let n = nu() * amplitude;
     format!(
@@ -130,13 +119,7 @@ effector = "flying_arm_3__gripper"
 position = {start}
 attitude = [0.0, 0.0, {YAW:?}]
 joints = [{}, {}, {}]
-[contact]
-model = "kelvin-voigt"
-wall_point = {point}
-wall_normal = {normal}
-stiffness = {stiffness:?}
-damping = {damping:?}
-[controller]
+{contact}[controller]
 rate = 1000.0
 {controller}
 [reference]
@@ -144,23 +127,18 @@ x = {rx}
 y = {ry}
 z = {rz}
 yaw = {YAW:?}
-{reference}
-[sim]
-step = 1e-4
-output_rate = {rate:?}
-[limits]
-ground_z = 0.0
-max_tilt = 1.0
-"#,
+{tail}"#,
         Q0[0],
         Q0[1],
         Q0[2],
-        point = v(point),
-        normal = v(-nu()),
+        duration = p.duration,
+        contact = p.contact(gripper0() + nu() * p.gap),
+        controller = p.controller,
         start = v(start),
         rx = sig(0.0, n.x),
         ry = sig(0.0, n.y),
         rz = sig(1.0, n.z),
+        tail = p.tail(),
     )
 }
 
@@ -192,7 +170,7 @@ fn cascade(s: &ScenarioMr) -> CascadeMr {
 /// columns of the Jacobian equal the effector's motion under the base's own velocity.
 #[test]
 fn the_jacobian_transpose_is_the_virtual_work_of_the_effector_kinematics() {
-    let s = parse(&push_mr(1e3, 10.0, 0.1, 1.0, "kind = \"impedance\"", "", 100.0));
+    let s = parse(&push_mr(&Push::new((1e3, 10.0), 0.1, 1.0, "kind = \"impedance\"", "", 100.0)));
     let c = cascade(&s);
     let plant = s.plant();
     let mut seed = 7u64;
@@ -237,17 +215,7 @@ fn the_jacobian_transpose_is_the_virtual_work_of_the_effector_kinematics() {
 /// onset to the end, every 1 kHz row.
 #[test]
 fn hybrid_force_holds_the_set_point_within_2_percent_from_1e2_to_1e5_n_per_m() {
-    laws::hybrid_force_holds_the_set_point::<Multirotor>(|k, b| {
-        push_mr(
-            k,
-            b,
-            0.01,
-            8.0,
-            "kind = \"hybrid-force\"\n[controller.hybrid]\napproach_stroke = [0.0, 0.4]",
-            "f_c = [[0.0, 0.0], [1.0, 0.0], [1.2, 2.0]]",
-            1000.0,
-        )
-    });
+    laws::hybrid_force_holds_the_set_point::<Multirotor>();
 }
 
 /// impedance at rest against the wall: the contact force is the series spring's,
@@ -260,23 +228,14 @@ fn impedance_gives_the_series_spring_force() {
     // initial gripper, the set point 4 cm along nu (a shift d_e* of the set point is the
     // admittance's; here the wall moves instead)
     let gap = -0.02;
-    let text = push_mr(k_w, 10.0, gap, 10.0, "kind = \"impedance\"", "", 100.0);
+    let text = push_mr(&Push::new((k_w, 10.0), gap, 10.0, "kind = \"impedance\"", "", 100.0));
     laws::impedance_gives_the_series_spring_force::<Multirotor>(&text, k_law, k_w, 0.02);
 }
 
 /// admittance reaches f_c* (K_a = 0: its virtual dynamics rest only at f_meas = f_c*).
 #[test]
 fn admittance_reaches_the_set_point() {
-    let text = push_mr(
-        5000.0,
-        10.0,
-        0.01,
-        30.0,
-        "kind = \"admittance\"\n[controller.admittance]\napproach_stroke = [0.0, 0.4]",
-        "f_c = [[0.0, 0.0], [1.0, 0.0], [1.2, 3.0]]",
-        100.0,
-    );
-    laws::admittance_reaches_the_set_point::<Multirotor>(&text, 30.0);
+    laws::admittance_reaches_the_set_point::<Multirotor>(30.0);
 }
 
 /// observer-force: the momentum observer's estimate within 5 % of the true contact force from
@@ -285,17 +244,7 @@ fn admittance_reaches_the_set_point() {
 /// centimetres, a contact transient the observer's 10 ms filter lags by up to 8 %.
 #[test]
 fn observer_estimate_is_within_5_percent_after_1_s_of_contact() {
-    laws::observer_estimate_is_within_5_percent::<Multirotor>(|k| {
-        push_mr(
-            k,
-            10.0,
-            0.01,
-            8.0,
-            "kind = \"observer-force\"\n[controller.observer]\napproach_stroke = [0.0, 0.4]",
-            "f_c = [[0.0, 0.0], [1.0, 0.0], [2.0, 2.0]]",
-            1000.0,
-        )
-    });
+    laws::observer_estimate_is_within_5_percent::<Multirotor>(2.0);
 }
 
 /// energy-tank: the effector's set point moves 3 cm in and out of the wall at 0.5 Hz for 40 s (the base's
@@ -307,17 +256,8 @@ fn observer_estimate_is_within_5_percent_after_1_s_of_contact() {
 #[test]
 fn energy_tank_stays_above_its_floor_and_within_its_budget() {
     let (t0, t_min) = (0.055, 0.05);
-    let tank = push_moving(
-        1000.0,
-        10.0,
-        0.0,
-        20.0,
-        &format!("kind = \"energy-tank\"\n[controller.energy_tank]\ntank_initial = {t0:?}\ntank_min = {t_min:?}"),
-        "",
-        10000.0,
-        0.03,
-    );
-    let imp = push_moving(1000.0, 10.0, 0.0, 40.0, "kind = \"impedance\"", "", 10000.0, 0.03);
+    let tank = push_moving(&Push::new((1000.0, 10.0), 0.0, 20.0, &laws::tank_law(t0, t_min), "", 10000.0), 0.03);
+    let imp = push_moving(&Push::new((1000.0, 10.0), 0.0, 40.0, "kind = \"impedance\"", "", 10000.0), 0.03);
     laws::energy_tank_stays_above_its_floor_and_within_its_budget::<Multirotor>(&tank, &imp, (t0, t_min), 9);
 }
 
@@ -328,7 +268,7 @@ fn energy_tank_stays_above_its_floor_and_within_its_budget() {
 fn paper_integral_removes_the_docking_offset() {
     let (_, f_int) = laws::paper_integral_removes_the_docking_offset::<Multirotor>(
         30.0,
-        |kind| push_mr(1000.0, 10.0, -0.02, 30.0, kind, "", 100.0),
+        |kind| push_mr(&Push::new((1000.0, 10.0), -0.02, 30.0, kind, "", 100.0)),
         ("plain geometric", "kind = \"impedance\"\nfeed_forward = false"),
         "kind = \"paper-integral\"\nfeed_forward = false\n[controller.integral]\nki = 4.0\nlimit = 2.0",
     );
@@ -339,7 +279,7 @@ fn paper_integral_removes_the_docking_offset() {
 /// the rotors' and gravity's normal impulse less the wall's (joint efforts are internal).
 #[test]
 fn the_observers_momentum_is_newtons_second_law_along_the_normal() {
-    let s = parse(&push_mr(1e3, 10.0, 0.05, 1.0, "kind = \"observer-force\"", "", 100.0));
+    let s = parse(&push_mr(&Push::new((1e3, 10.0), 0.05, 1.0, "kind = \"observer-force\"", "", 100.0)));
     let c = cascade(&s);
     let x: StateMr = s.initial;
     let (p, beta, c_e) = c.momentum(&x);
@@ -390,15 +330,8 @@ fn reference_d_e_extends_the_arm_while_the_base_holds() {
     let base = Vector3::new(0.0, 0.0, 1.0);
     let r0 = nu().dot(&(g0 - base));
     let r1 = r0 + 0.03;
-    let text = push_mr(
-        1000.0,
-        10.0,
-        0.2,
-        6.0,
-        "kind = \"impedance\"",
-        &format!("d_e = [[0.0, {r0:?}], [1.0, {r0:?}], [3.0, {r1:?}]]"),
-        100.0,
-    );
+    let refs = format!("d_e = [[0.0, {r0:?}], [1.0, {r0:?}], [3.0, {r1:?}]]");
+    let text = push_mr(&Push::new((1000.0, 10.0), 0.2, 6.0, "kind = \"impedance\"", &refs, 100.0));
     let s = parse(&text);
     let mut rec = MemoryRecorderMr::default();
     let rep = run_mr(&s, &mut rec, &mut |_| {}).unwrap();
@@ -427,7 +360,7 @@ fn reference_d_e_extends_the_arm_while_the_base_holds() {
 /// is refused, naming the key and what is allowed.
 #[test]
 fn reference_d_e_needs_an_interaction_law() {
-    let text = push_mr(1000.0, 10.0, 0.2, 1.0, "kind = \"geometric\"", "d_e = 0.2", 100.0);
+    let text = push_mr(&Push::new((1000.0, 10.0), 0.2, 1.0, "kind = \"geometric\"", "d_e = 0.2", 100.0));
     let origin = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/multirotor/inline.toml");
     let e = ScenarioMr::parse(&text, &origin.display().to_string(), "x").unwrap_err().to_string();
     assert!(e.contains("reference.d_e") && e.contains("interaction law") && e.contains("line"), "{e}");

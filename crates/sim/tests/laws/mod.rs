@@ -30,12 +30,75 @@ pub fn v(x: Vector3<f64>) -> String {
     format!("[{:?}, {:?}, {:?}]", x.x, x.y, x.z)
 }
 
+/// f_c* stepped in: 0 N to 1 s, ramped to `f` \[N\] at `end` \[s\] (a `[reference] f_c` table).
+pub fn ramp(end: f64, f: f64) -> String {
+    format!("[[0.0, 0.0], [1.0, 0.0], [{end:?}, {f:?}]]")
+}
+
+/// The energy tank's `[controller]` body: `T_0 = t0`, `T_min = t_min` \[J\].
+pub fn tank_law(t0: f64, t_min: f64) -> String {
+    format!("kind = \"energy-tank\"\n[controller.energy_tank]\ntank_initial = {t0:?}\ntank_min = {t_min:?}")
+}
+
+/// A push on the wall: what every family's push scenario states alike (its family's
+/// [`PushFamily::push`] writes the plant, the initial state and the set point around it).
+#[derive(Clone, Copy, Debug)]
+pub struct Push<'a> {
+    /// The Kelvin-Voigt wall: stiffness k \[N/m\] and damping b \[N s/m\].
+    pub wall: (f64, f64),
+    /// The wall's distance along nu from the family's effector at its set point \[m\].
+    pub gap: f64,
+    /// Duration \[s\].
+    pub duration: f64,
+    /// The `[controller]` body (its `kind` and option tables).
+    pub controller: &'a str,
+    /// `[reference]` lines beyond the family's set point.
+    pub reference: &'a str,
+    /// Output rows per second \[Hz\].
+    pub rate: f64,
+}
+
+impl<'a> Push<'a> {
+    /// A push (the fields in order).
+    pub fn new(wall: (f64, f64), gap: f64, duration: f64, controller: &'a str, reference: &'a str, rate: f64) -> Self {
+        Push { wall, gap, duration, controller, reference, rate }
+    }
+
+    /// The `[contact]` section: the wall through `point` with its free side's normal `-nu`.
+    pub fn contact(&self, point: Vector3<f64>) -> String {
+        let (k, b) = self.wall;
+        format!(
+            "[contact]\nmodel = \"kelvin-voigt\"\nwall_point = {}\nwall_normal = {}\nstiffness = {k:?}\ndamping = {b:?}\n",
+            v(point),
+            v(-nu())
+        )
+    }
+
+    /// The push's `[reference]` lines, then `[sim]` (step 0.1 ms, rows at `rate`) and `[limits]`
+    /// (the ground at z = 0, tilt up to 1 rad): the end of the text.
+    pub fn tail(&self) -> String {
+        format!(
+            "{}\n[sim]\nstep = 1e-4\noutput_rate = {:?}\n[limits]\nground_z = 0.0\nmax_tilt = 1.0\n",
+            self.reference, self.rate
+        )
+    }
+}
+
 /// A family whose effector pushes on a plane in space: what the checks need of its runs.
 pub trait PushFamily: RunFamily<Row: Deref<Target = EffectorContact>> {
     /// A validated scenario of the family.
     type Scenario;
     /// What the port's power needs of the scenario (its plant, ...), built once a run.
     type Port;
+    /// The wall's distance along nu in the force-regulation pushes \[m\].
+    const FORCE_GAP: f64;
+    /// The `[reference]` lines before `f_c` in a force-regulation push (holding the arm).
+    const HOLD: &'static str;
+    /// The `[controller]` body of the force-regulating law `kind`, its option table `table`.
+    fn force_law(kind: &str, table: &str) -> String;
+    /// The scenario text of a push (the wall `p.gap` m along nu from the effector at the set
+    /// point, facing it at yaw [`YAW`]).
+    fn push(p: &Push) -> String;
     /// Parse scenario text (panics with the loader's message).
     fn parse(text: &str) -> Self::Scenario;
     /// Run a scenario, sending its rows to `rec`.
@@ -73,12 +136,13 @@ fn onset<F: PushFamily>(rows: &[F::Row]) -> f64 {
 }
 
 /// hybrid-force holds f_c* = 2 N within 2 % on walls of 1e2 to 1e5 N/m: from 2 s after contact
-/// onset to the end, every row; `push(k, b)` the family's push on a wall of stiffness k and
-/// damping b with f_c* ramped to 2 N.
-pub fn hybrid_force_holds_the_set_point<F: PushFamily>(push: impl Fn(f64, f64) -> String) {
+/// onset to the end, every 1 kHz row (f_c* ramped in from 1 to 1.2 s, the runs 8 s).
+pub fn hybrid_force_holds_the_set_point<F: PushFamily>() {
     let f = 2.0;
+    let law = F::force_law("hybrid-force", "hybrid");
+    let refs = format!("{}f_c = {}", F::HOLD, ramp(1.2, f));
     for (k, b) in [(1e2, 10.0), (1e3, 10.0), (1e4, 10.0), (1e5, 10.0), (1e5, 0.0)] {
-        let (rows, rep) = F::run_text(&push(k, b));
+        let (rows, rep) = F::run_text(&F::push(&Push::new((k, b), F::FORCE_GAP, 8.0, &law, &refs, 1000.0)));
         ok(&rep, &format!("k = {k}"));
         let onset = onset::<F>(&rows);
         let worst =
@@ -106,23 +170,27 @@ pub fn impedance_gives_the_series_spring_force<F: PushFamily>(text: &str, k_law:
     assert!((f - law_spring).abs() < 1e-3, "f_c = {f}, the law's spring {law_spring}");
 }
 
-/// admittance reaches f_c* = 3 N (10 mN) by the end of `text`, a run of `duration` s (K_a = 0:
-/// its virtual dynamics rest only at f_meas = f_c*).
-pub fn admittance_reaches_the_set_point<F: PushFamily>(text: &str, duration: f64) {
-    let (rows, rep) = F::run_text(text);
+/// admittance reaches f_c* = 3 N (10 mN) by the end of a push of `duration` s on a wall of
+/// 5e3 N/m (K_a = 0: its virtual dynamics rest only at f_meas = f_c*).
+pub fn admittance_reaches_the_set_point<F: PushFamily>(duration: f64) {
+    let law = F::force_law("admittance", "admittance");
+    let refs = format!("{}f_c = {}", F::HOLD, ramp(1.2, 3.0));
+    let (rows, rep) = F::run_text(&F::push(&Push::new((5000.0, 10.0), F::FORCE_GAP, duration, &law, &refs, 100.0)));
     ok(&rep, "admittance");
     let f = rows.last().unwrap().contact.force;
     println!("admittance: f_c at {duration} s = {f:.4} N (f_c* = 3 N)");
     assert!((f - 3.0).abs() < 0.03, "f_c = {f}");
 }
 
-/// observer-force on walls of 1e3 and 1e5 N/m (`push(k)`, f_c* ramped to 2 N): the momentum
-/// observer's estimate within 5 % of the true contact force from 1 s after contact onset, its
-/// stiffness estimate within 2 %, and the regulation on it reaches f_c* (40 mN); no force sensor
-/// is read.
-pub fn observer_estimate_is_within_5_percent<F: PushFamily>(push: impl Fn(f64) -> String) {
+/// observer-force on walls of 1e3 and 1e5 N/m (f_c* ramped to 2 N from 1 s to `ramp_end` s, the
+/// runs 8 s, rows at 1 kHz): the momentum observer's estimate within 5 % of the true contact
+/// force from 1 s after contact onset, its stiffness estimate within 2 %, and the regulation on
+/// it reaches f_c* (40 mN); no force sensor is read.
+pub fn observer_estimate_is_within_5_percent<F: PushFamily>(ramp_end: f64) {
+    let law = F::force_law("observer-force", "observer");
+    let refs = format!("{}f_c = {}", F::HOLD, ramp(ramp_end, 2.0));
     for k in [1e3, 1e5] {
-        let (rows, rep) = F::run_text(&push(k));
+        let (rows, rep) = F::run_text(&F::push(&Push::new((k, 10.0), F::FORCE_GAP, 8.0, &law, &refs, 1000.0)));
         ok(&rep, "observer-force");
         let onset = onset::<F>(&rows);
         let mut worst = 0.0f64;
