@@ -345,21 +345,8 @@ fn cmd_validate(path: &Path) -> Result<(), CliError> {
 /// condition passes.
 fn cmd_check(path: &Path, json: bool) -> Result<(), CliError> {
     let origin = path.display().to_string();
-    let (report, text, passes) = match kind::load_any(path)? {
-        kind::AnyScenario::Planar(s) => {
-            let c = check::Check::of(&s, &origin);
-            (c.json(), c.text(), c.report.verdict.passes())
-        }
-        kind::AnyScenario::Spatial(s) => {
-            let c = check::Check3::of(&s, &origin);
-            (c.json(), c.text(), c.report.verdict.passes())
-        }
-        kind::AnyScenario::Multirotor(s) => {
-            let report = aeroarm_sim::family_check::FamilyReport::multirotor(&s);
-            let c = check::CheckFamily { report, name: s.name.clone(), origin };
-            (c.json(), c.text(), c.report.verdict.passes())
-        }
-    };
+    let c = check::Check::of(&kind::load_any(path)?, &origin);
+    let (report, text, passes) = (c.json(), c.text(), c.report.verdict.passes());
     if json {
         let s = serde_json::to_string_pretty(&report)
             .map_err(|e| CliError::Io(format!("cannot format the report as JSON: {e}")))?;

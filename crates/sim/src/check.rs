@@ -6,10 +6,13 @@
 //! sign of kappa_m, the sampled attitude loop at the scenario's rate). Formatting (the table, the
 //! sentences, JSON) is the caller's: `aeroarm check` is one.
 
+use crate::check_text::{num, verdict_head};
 use crate::scenario::{ControllerName, KappaSign, Scenario};
 use aeroarm_core::conditions::{check_design, sampled_attitude, Condition, DesignReport, SampledAttitude};
 use serde::Serialize;
+use serde_json::{json, Value};
 use std::fmt;
+use std::fmt::Write as _;
 
 /// One design condition, evaluated: the inequality `value relation limit` and its margin.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -76,6 +79,19 @@ pub enum Verdict {
 }
 
 impl Verdict {
+    /// The verdict of a family's conditions: not applicable (`not_applicable`, the reason: the
+    /// scenario uses none of the gains), every condition holds (`all_hold`), or the ids of those
+    /// that fail.
+    pub fn of(not_applicable: Option<&str>, all_hold: bool, conditions: &[ConditionResult]) -> Self {
+        if let Some(reason) = not_applicable {
+            Verdict::NotApplicable { reason: reason.to_string() }
+        } else if all_hold {
+            Verdict::AllHold
+        } else {
+            Verdict::Fails { conditions: conditions.iter().filter(|c| !c.holds).map(|c| c.id).collect() }
+        }
+    }
+
     /// Whether nothing is wrong with the gains as far as the conditions can tell (every
     /// condition holds, or none applies).
     pub fn passes(&self) -> bool {
@@ -221,13 +237,7 @@ impl CheckReport {
         let k = &scn.gains;
         let attitude = sampled_attitude(k.kp, k.kd, scn.plant.params.uav_inertia, scn.rate);
         let open_loop = scn.controller_kind == ControllerName::OpenLoop;
-        let verdict = if open_loop {
-            Verdict::NotApplicable { reason: OPEN_LOOP_REASON.to_string() }
-        } else if design.all_hold() {
-            Verdict::AllHold
-        } else {
-            Verdict::Fails { conditions: conditions.iter().filter(|c| !c.holds).map(|c| c.id).collect() }
-        };
+        let verdict = Verdict::of(open_loop.then_some(OPEN_LOOP_REASON), design.all_hold(), &conditions);
         let mut notes = Vec::new();
         if scn.controller_kind == ControllerName::VtolBaseline {
             notes.push(Note::VtolBaseline);
@@ -273,6 +283,337 @@ impl CheckReport {
     /// Whether every condition holds (for the gains in the file, used or not).
     pub fn all_hold(&self) -> bool {
         self.design.all_hold()
+    }
+}
+
+/// What `aeroarm check` prints of a planar report besides the table, the verdict line and the
+/// notes ([`crate::family_check::FamilyReport::from_planar`] carries them; one printer prints
+/// every family's report).
+impl CheckReport {
+    /// The plain-language verdict, one item a line (the first: how many conditions hold).
+    pub fn verdict_text(&self) -> Vec<String> {
+        let r = &self.design;
+        let i = &r.inputs;
+        let e = &r.eq23;
+        let mut v = Vec::new();
+        let n = self.conditions.len();
+        v.push(verdict_head(n, &self.verdict, false, "; the lines below are about the gains in the file"));
+        if r.eq10.holds() {
+            v.push(format!(
+                "(10) hold (margins {}x, {}x, {}x).",
+                num(r.eq10.first.ratio()),
+                num(r.eq10.second.ratio()),
+                num(r.eq10.third.ratio())
+            ));
+        } else {
+            let which: Vec<&str> = [("1st", r.eq10.first), ("2nd", r.eq10.second), ("3rd", r.eq10.third)]
+                .iter()
+                .filter(|(_, q)| !q.holds())
+                .map(|(n, _)| *n)
+                .collect();
+            v.push(format!(
+                "(10) fail ({} inequality): the star gains are outside the nested-saturation design of [15, App. D].",
+                which.join(", ")
+            ));
+        }
+        if let Some((lo, hi)) = e.interval() {
+            v.push(format!(
+                "(23) feasible: v_lower in [{}, {}] N (inside (m g, M g) = ({}, {}) N); eps + eps_m = {} of at most {}.",
+                num(lo),
+                num(hi),
+                num(e.mg),
+                num(e.big_mg),
+                num(i.epsilon + i.epsilon_m),
+                num(e.max_sum)
+            ));
+        } else {
+            let mut s = format!(
+                "(23) infeasible: sqrt2 lambda2*(eps+eps_m) = {} N exceeds (M-m)g - m|d''*| = {} N \
+                 (eps + eps_m = {}, at most {} for these masses and references)",
+                num(e.together.value),
+                num(e.together.limit),
+                num(i.epsilon + i.epsilon_m),
+                num(e.max_sum)
+            );
+            if e.together.holds() {
+                s = "(23) infeasible".to_string();
+            }
+            if !e.position_alone.holds() {
+                let _ = write!(
+                    s,
+                    "; the position term alone, sqrt2 lambda2* eps = {} N, already exceeds (M-m)g = {} N",
+                    num(e.position_alone.value),
+                    num(e.position_alone.limit)
+                );
+            }
+            if !e.arm_alone.holds() {
+                let _ = write!(
+                    s,
+                    "; the arm terms alone, m|d''*| + sqrt2 lambda2* eps_m = {} N, exceed (M-m)g = {} N",
+                    num(e.arm_alone.value),
+                    num(e.arm_alone.limit)
+                );
+            }
+            if !e.masses.holds() {
+                s.push_str("; m >= M, so (m g, M g) is empty");
+            }
+            s.push_str(
+                ". These are sufficient conditions, not necessary: the paper's Table II gains fail them too, and \
+                 its experiment worked anyway.",
+            );
+            v.push(s);
+        }
+        let p1 = &r.prop1;
+        if p1.within_f_e.holds() && p1.within_f_m.holds() {
+            v.push(format!(
+                "Prop. 1: |[f_e, f_m]| <= {} N fits the f_e, f_m ranges: the nested saturation, not the actuator \
+                 clamps, bounds the arm forces, whatever f_c is.",
+                num(p1.bound)
+            ));
+        } else {
+            let mut which = Vec::new();
+            if !p1.within_f_e.holds() {
+                which.push(format!("f_e (up to {} N)", num(p1.within_f_e.limit)));
+            }
+            if !p1.within_f_m.holds() {
+                which.push(format!("f_m (up to {} N)", num(p1.within_f_m.limit)));
+            }
+            v.push(format!(
+                "Prop. 1: the force bound {} N exceeds the range of {}: the actuator clamps, not the nested \
+                 saturation, are what bound the arm forces (per component eq. (7) commands up to |f_e| {} N, \
+                 |f_m| {} N); when a clamp acts, eq. (7) is not applied exactly.",
+                num(p1.bound),
+                which.join(" and "),
+                num(p1.component_f_e),
+                num(p1.component_f_m)
+            ));
+        }
+        let p2 = &r.prop2;
+        let t = i.limits.thrust;
+        if p2.upper.holds() && p2.lower.holds() {
+            v.push(format!(
+                "Prop. 2: M g +- sqrt2 lambda2* eps = [{}, {}] N lies inside the thrust range [{}, {}] N.",
+                num(p2.lower.limit),
+                num(p2.upper.value),
+                num(t.lo),
+                num(t.hi)
+            ));
+        } else {
+            v.push(format!(
+                "Prop. 2: M g +- sqrt2 lambda2* eps = [{}, {}] N is not inside the thrust range [{}, {}] N: a large \
+                 position correction saturates the thrust.",
+                num(p2.lower.limit),
+                num(p2.upper.value),
+                num(t.lo),
+                num(t.hi)
+            ));
+        }
+        let q = &r.eq15;
+        if q.vc_nonzero.holds() && q.vc_above_fe.holds() {
+            v.push(format!(
+                "(15) guaranteed a priori: |v_c| >= M g - eps lambda2* = {} N > |f_e| max = {} N.",
+                num(q.min_vc),
+                num(q.max_f_e)
+            ));
+        } else if !q.vc_nonzero.holds() {
+            v.push(format!(
+                "(15) not guaranteed a priori: eps lambda2* = {} N >= M g = {} N, so v_c may vanish; `aeroarm run` \
+                 counts violations (summary.json: assumption_15_violations).",
+                num(q.vc_nonzero.value),
+                num(q.vc_nonzero.limit)
+            ));
+        } else {
+            v.push(format!(
+                "(15) not guaranteed a priori: |f_e| may reach {} N > min |v_c| = M g - eps lambda2* = {} N, so \
+                 eq. (16)'s root can be clipped; `aeroarm run` counts it (summary.json: vc_below_fe_samples).",
+                num(q.max_f_e),
+                num(q.min_vc)
+            ));
+        }
+        v
+    }
+
+    /// The design numbers `aeroarm check` prints above the conditions' table: the masses, the
+    /// star gains and levels, the references' peak derivatives.
+    pub fn input_lines(&self) -> Vec<String> {
+        let i = &self.design.inputs;
+        let b = &i.references;
+        vec![
+            format!(
+                "M = {} kg, m = {} kg, g = {} m/s^2; k1* = {}, k2* = {}, lambda1* = {}, lambda2* = {}; eps = {}, eps_m = {}",
+                num(i.uav_mass),
+                num(i.effector_mass),
+                num(i.gravity),
+                num(i.gains.k1),
+                num(i.gains.k2),
+                num(i.gains.lambda1),
+                num(i.gains.lambda2),
+                num(i.epsilon),
+                num(i.epsilon_m)
+            ),
+            format!(
+                "references: |dd_e*| = {}, |dd_m*| = {} m/s^2, so D-bar* = |[dd_e*, dd_m*]| <= {} m/s^2 (hypot of the \
+                 two peaks: an upper bound); D-bar_e* = |d_e*'''| = {} m/s^3 (|d_m*'''| = {})",
+                num(b.dd_e),
+                num(b.dd_m),
+                num(b.accel_bound()),
+                num(b.ddd_e),
+                num(b.ddd_m)
+            ),
+        ]
+    }
+
+    /// The lines `aeroarm check` prints below the table: (23)'s interval of v_lower and the
+    /// largest levels, Prop. 1's force bound against the arm's ranges, (15)'s bounds.
+    pub fn detail_lines(&self) -> Vec<String> {
+        let r = &self.design;
+        let i = &r.inputs;
+        let e = &r.eq23;
+        let mut o = Vec::new();
+        o.push(match e.interval() {
+            Some((lo, hi)) => format!(
+                "(23) v_lower in [{}, {}] N: m g + m|dd*| + sqrt2 lambda2* eps_m <= v_lower <= M g - sqrt2 lambda2* eps, \
+                 inside (m g, M g) = ({}, {}) N",
+                num(lo),
+                num(hi),
+                num(e.mg),
+                num(e.big_mg)
+            ),
+            None => format!(
+                "(23) v_lower would need m g + m|dd*| + sqrt2 lambda2* eps_m = {} N <= v_lower <= M g - sqrt2 lambda2* eps = {} N \
+                 inside (m g, M g) = ({}, {}) N: no such v_lower",
+                num(e.lower),
+                num(e.upper),
+                num(e.mg),
+                num(e.big_mg)
+            ),
+        });
+        let largest = |x: f64| if x > 0.0 { num(x) } else { "none".to_string() };
+        o.push(format!(
+            "     largest eps for eps_m = {}: {}; largest eps_m for eps = {}: {}; largest eps = eps_m: {} (eps + eps_m <= {})",
+            num(i.epsilon_m),
+            largest(e.max_epsilon),
+            num(i.epsilon),
+            largest(e.max_epsilon_m),
+            largest(e.max_equal_epsilon),
+            num(e.max_sum)
+        ));
+        o.push(format!(
+            "Prop. 1  |[f_e, f_m]| <= {} N (per component |f_e| <= {} N, |f_m| <= {} N); f_e range [{}, {}] N, f_m range [{}, {}] N",
+            num(r.prop1.bound),
+            num(r.prop1.component_f_e),
+            num(r.prop1.component_f_m),
+            num(i.limits.f_e.lo),
+            num(i.limits.f_e.hi),
+            num(i.limits.f_m.lo),
+            num(i.limits.f_m.hi)
+        ));
+        o.push(format!(
+            "(15)     |v_c| >= M g - eps lambda2* = {} N; |f_e| <= {} N (the smaller of its range and the per-component bound)",
+            num(r.eq15.min_vc),
+            num(r.eq15.max_f_e)
+        ));
+        o
+    }
+
+    /// The planar fields of `aeroarm check --json` besides every family's: the sampled attitude
+    /// loop, the design inputs and references, each condition group's numbers, the notes' kinds
+    /// and the verdict in words.
+    pub fn json_fields(&self) -> serde_json::Map<String, Value> {
+        let r = &self.design;
+        let i = &r.inputs;
+        let b = &i.references;
+        let e = &r.eq23;
+        let positive = |x: f64| if x > 0.0 { json!(x) } else { Value::Null };
+        let attitude = &self.attitude;
+        let range = |r: aeroarm_core::params::Range| json!([r.lo, r.hi]);
+        let j = json!({
+            "attitude_loop": {
+                "sampled_spectral_radius": attitude.spectral_radius,
+                "stable_at_rate": attitude.stable(),
+                "min_stable_rate_hz": if attitude.min_rate.is_finite() { json!(attitude.min_rate) } else { Value::Null },
+                "model": "J_uav theta'' = tau, zero-order hold at controller.rate (eq. 22 as printed)",
+            },
+            "inputs": {
+                "uav_mass": i.uav_mass,
+                "effector_mass": i.effector_mass,
+                "gravity": i.gravity,
+                "k1_star": i.gains.k1,
+                "k2_star": i.gains.k2,
+                "lambda1_star": i.gains.lambda1,
+                "lambda2_star": i.gains.lambda2,
+                "epsilon": i.epsilon,
+                "epsilon_m": i.epsilon_m,
+                "actuators": {
+                    "thrust": range(i.limits.thrust),
+                    "flap": range(i.limits.flap),
+                    "f_m": range(i.limits.f_m),
+                    "f_e": range(i.limits.f_e),
+                },
+            },
+            "references": {
+                "max_abs_dd_e": b.dd_e,
+                "max_abs_dd_m": b.dd_m,
+                "accel_bound": b.accel_bound(),
+                "accel_bound_note": "hypot of the two joints' peak accelerations: an upper bound on |[dd_e*, dd_m*]|_inf",
+                "max_abs_ddd_e": b.ddd_e,
+                "max_abs_ddd_m": b.ddd_m,
+                "d_bar_star": b.accel_bound(),
+                "d_bar_e_star": b.ddd_e,
+                "position_constant": b.position_constant,
+            },
+            "eq10": {
+                "holds": r.eq10.holds(),
+                "margin_ratios": [r.eq10.first.ratio(), r.eq10.second.ratio(), r.eq10.third.ratio()],
+            },
+            "eq23": {
+                "feasible": e.feasible(),
+                "v_lower_interval": e.interval().map(|(lo, hi)| json!([lo, hi])),
+                "lower": e.lower,
+                "upper": e.upper,
+                "open_interval": [e.mg, e.big_mg],
+                "position_term": e.position_term,
+                "arm_term": e.arm_term,
+                "budget": e.together.limit,
+                "excess": (-e.together.difference()).max(0.0),
+                "position_alone_holds": e.position_alone.holds(),
+                "arm_alone_holds": e.arm_alone.holds(),
+                "max_epsilon": positive(e.max_epsilon),
+                "max_epsilon_m": positive(e.max_epsilon_m),
+                "max_equal_epsilon": positive(e.max_equal_epsilon),
+                "max_epsilon_sum": positive(e.max_sum),
+            },
+            "prop1": {
+                "force_bound": r.prop1.bound,
+                "component_bound_f_e": r.prop1.component_f_e,
+                "component_bound_f_m": r.prop1.component_f_m,
+                "within_actuator_ranges": r.prop1.within_f_e.holds() && r.prop1.within_f_m.holds(),
+                "bounded_by": if r.prop1.within_f_e.holds() && r.prop1.within_f_m.holds() {
+                    "nested saturation"
+                } else {
+                    "actuator clamps"
+                },
+            },
+            "prop2": {
+                "kappa_bound": r.prop2.kappa_bound,
+                "vc_y_range": [r.prop2.lower.limit, r.prop2.upper.value],
+                "thrust_range": range(i.limits.thrust),
+                "holds": r.prop2.upper.holds() && r.prop2.lower.holds(),
+            },
+            "eq15": {
+                "vc_nonzero_guaranteed": r.eq15.vc_nonzero.holds(),
+                "vc_above_fe_guaranteed": r.eq15.vc_above_fe.holds(),
+                "min_vc": r.eq15.min_vc,
+                "max_f_e": r.eq15.max_f_e,
+            },
+            "note_kinds": self.notes,
+            "verdict": self.verdict_text(),
+            "sufficient_not_necessary": true,
+        });
+        match j {
+            Value::Object(map) => map,
+            _ => unreachable!("json! of an object is an object"),
+        }
     }
 }
 

@@ -8,10 +8,12 @@ use serde::Serialize;
 
 /// The one report of `aeroarm check` for every family: the conditions that apply to it (each a
 /// [`ConditionResult`]: its name, the measured value, the bound, pass/fail, the paper's or the
-/// source's equation), the verdict and the notes, one sentence each. The planar and 3-D reports
-/// ([`CheckReport`], `spatial::check::CheckReport3`) give theirs through [`FamilyReport::of`]
-/// with the design numbers they print besides; the multirotor's conditions are
-/// [`FamilyReport::multirotor`]'s.
+/// source's equation), the verdict and the notes, one sentence each, and what its text prints
+/// besides (the family's design numbers, its verdict in words, its JSON fields). The planar and
+/// 3-D reports ([`CheckReport`], `spatial::check::CheckReport3`) give theirs through
+/// [`FamilyReport::of`]; the multirotor's conditions are [`FamilyReport::multirotor`]'s. One
+/// printer, [`FamilyReport::text`] and [`FamilyReport::json`] (`crate::check_text`), prints every
+/// family's report.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct FamilyReport {
     /// `planar`, `3-D`, `multirotor`.
@@ -22,6 +24,21 @@ pub struct FamilyReport {
     pub verdict: Verdict,
     /// Remarks that do not change the verdict.
     pub notes: Vec<String>,
+    /// Whether every condition holds (for the gains in the file, used or not; the planar
+    /// family counts `m < M` too).
+    pub all_hold: bool,
+    /// The family's design numbers the text prints above the conditions' table, one line each.
+    #[serde(skip)]
+    pub inputs: Vec<String>,
+    /// The family's lines below the table (the planar (23), Prop. 1 and (15) numbers).
+    #[serde(skip)]
+    pub details: Vec<String>,
+    /// The verdict in words: its first line, then the items below it.
+    #[serde(skip)]
+    pub verdict_text: Vec<String>,
+    /// The family's JSON fields besides the common ones ([`FamilyReport::json`]).
+    #[serde(skip)]
+    pub json: serde_json::Map<String, serde_json::Value>,
 }
 
 /// The thrust margin of hover feasibility: the rotors' maximum thrust along the base's z must
@@ -65,15 +82,44 @@ impl FamilyReport {
         }
     }
 
-    /// The planar report's conditions, verdict and notes.
+    /// The planar report: its conditions, verdict and notes, and the design numbers it prints.
     pub fn from_planar(r: &CheckReport) -> Self {
         let notes = r.notes.iter().map(ToString::to_string).collect();
-        Self { family: "planar", conditions: r.conditions.clone(), verdict: r.verdict.clone(), notes }
+        Self {
+            inputs: r.input_lines(),
+            details: r.detail_lines(),
+            verdict_text: r.verdict_text(),
+            json: r.json_fields(),
+            all_hold: r.all_hold(),
+            ..Self::new("planar", r.conditions.clone(), r.verdict.clone(), notes)
+        }
     }
 
-    /// The 3-D report's conditions, verdict and notes.
+    /// The 3-D report: its conditions, verdict and notes, and the design numbers it prints.
     pub fn from_spatial(r: &crate::spatial::check::CheckReport3) -> Self {
-        Self { family: "3-D", conditions: r.conditions.clone(), verdict: r.verdict.clone(), notes: r.notes.clone() }
+        Self {
+            inputs: r.input_lines(),
+            verdict_text: r.verdict_text(),
+            json: r.json_fields(),
+            all_hold: r.design.all_hold(),
+            ..Self::new("3-D", r.conditions.clone(), r.verdict.clone(), r.notes.clone())
+        }
+    }
+
+    /// A family's report of these conditions, verdict and notes, with nothing else to print than
+    /// the table, the verdict (one line, naming the failing conditions) and the notes.
+    pub fn new(family: &'static str, conditions: Vec<ConditionResult>, verdict: Verdict, notes: Vec<String>) -> Self {
+        Self {
+            family,
+            all_hold: conditions.iter().all(|c| c.holds),
+            verdict_text: vec![crate::check_text::verdict_head(conditions.len(), &verdict, true, "")],
+            conditions,
+            verdict,
+            notes,
+            inputs: Vec::new(),
+            details: Vec::new(),
+            json: serde_json::Map::new(),
+        }
     }
 
     /// The conditions of a multirotor scenario (docs/multirotor.md, "aeroarm check"): about the
@@ -235,8 +281,8 @@ impl FamilyReport {
                 scn.sim.step
             ));
         }
-        let failed: Vec<&'static str> = conditions.iter().filter(|c| !c.holds).map(|c| c.id).collect();
-        let verdict = if failed.is_empty() { Verdict::AllHold } else { Verdict::Fails { conditions: failed } };
-        Self { family: "multirotor", conditions, verdict, notes }
+        let verdict = Verdict::of(None, conditions.iter().all(|c| c.holds), &conditions);
+        let json = [("family".to_string(), "multirotor".into())].into_iter().collect();
+        Self { json, ..Self::new("multirotor", conditions, verdict, notes) }
     }
 }

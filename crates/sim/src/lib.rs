@@ -8,6 +8,7 @@
 
 pub mod batch;
 pub mod check;
+pub mod check_text;
 pub mod engine;
 pub mod external;
 pub mod family_check;

@@ -5,11 +5,13 @@
 
 use super::scenario::{Controller3Name, Scenario3};
 use crate::check::{ConditionResult, Verdict};
+use crate::check_text::{num, verdict_head};
 use crate::scenario::KappaSign;
 use aeroarm_core::conditions::StarGains;
 use aeroarm_core::spatial::conditions::{
     check_design3, AttitudeInputs3, DesignInputs3, DesignReport3, ReferenceBounds3,
 };
+use serde_json::{json, Value};
 
 /// What an open-loop scenario's verdict says (the gains in its file are not used).
 const OPEN_LOOP_REASON: &str = "controller.kind = \"open-loop\" uses no feedback gains";
@@ -58,13 +60,7 @@ impl CheckReport3 {
         let design = check_design3(&inputs);
         let conditions: Vec<ConditionResult> = design.conditions().iter().map(ConditionResult::from).collect();
         let open_loop = scn.controller_kind == Controller3Name::OpenLoop;
-        let verdict = if open_loop {
-            Verdict::NotApplicable { reason: OPEN_LOOP_REASON.to_string() }
-        } else if design.all_hold() {
-            Verdict::AllHold
-        } else {
-            Verdict::Fails { conditions: conditions.iter().filter(|c| !c.holds).map(|c| c.id).collect() }
-        };
+        let verdict = Verdict::of(open_loop.then_some(OPEN_LOOP_REASON), design.all_hold(), &conditions);
         let mut notes = Vec::new();
         if scn.controller_kind == Controller3Name::VtolBaseline {
             notes.push(
@@ -116,5 +112,68 @@ impl CheckReport3 {
     /// Whether the sampled attitude loop of some axis is unstable at the scenario's rate.
     pub fn attitude_unstable(&self) -> bool {
         self.design.attitude.iter().any(|a| !a.stable())
+    }
+}
+
+/// What `aeroarm check` prints of a 3-D report besides the table and the notes
+/// ([`crate::family_check::FamilyReport::from_spatial`] carries them; one printer prints every
+/// family's report).
+impl CheckReport3 {
+    /// The design numbers above the conditions' table: the masses, the star gains (every
+    /// component's) and levels, the references' peak accelerations.
+    pub fn input_lines(&self) -> Vec<String> {
+        let i = &self.design.inputs;
+        let g = i.position_gains[0];
+        let dd = i.references.dd;
+        vec![
+            format!(
+                "M = {} kg, m = {} kg, g = {} m/s^2; k1* = {}, k2* = {}, lambda1* = {}, lambda2* = {} (every \
+                 component); eps = {}, eps_m = {}",
+                num(i.uav_mass),
+                num(i.effector_mass),
+                num(i.gravity),
+                num(g.k1),
+                num(g.k2),
+                num(g.lambda1),
+                num(g.lambda2),
+                num(i.epsilon),
+                num(i.epsilon_m)
+            ),
+            format!("references: |dd_e*| = {}, |dd_l*| = {}, |dd_m*| = {} m/s^2", num(dd[0]), num(dd[1]), num(dd[2])),
+        ]
+    }
+
+    /// The verdict in words (one line, naming the failing conditions).
+    pub fn verdict_text(&self) -> Vec<String> {
+        let tail = "; the lines above are about the gains in the file";
+        vec![verdict_head(self.conditions.len(), &self.verdict, true, tail)]
+    }
+
+    /// The 3-D fields of `aeroarm check --json` besides every family's: the model, the sampled
+    /// attitude loop of each axis, Prop. 1's force bound.
+    pub fn json_fields(&self) -> serde_json::Map<String, Value> {
+        let r = &self.design;
+        let attitude: Vec<Value> = r
+            .attitude
+            .iter()
+            .map(|a| {
+                json!({
+                    "axis": a.axis.name(),
+                    "kp": a.kp,
+                    "kd": a.kd,
+                    "uav_inertia": a.uav_inertia,
+                    "locked_inertia": a.locked_inertia,
+                    "sampled_spectral_radius": a.sampled.spectral_radius,
+                    "sampled_spectral_radius_locked": a.sampled_locked.spectral_radius,
+                    "stable_at_rate": a.stable(),
+                    "min_stable_rate_hz": if a.sampled.min_rate.is_finite() { json!(a.sampled.min_rate) } else { Value::Null },
+                })
+            })
+            .collect();
+        let mut j = serde_json::Map::new();
+        j.insert("model".into(), super::MODEL_3D.into());
+        j.insert("attitude_loop".into(), attitude.into());
+        j.insert("prop1_bound".into(), r.prop1.bound.into());
+        j
     }
 }
