@@ -6,41 +6,26 @@ from __future__ import annotations
 
 import json
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 import aeroarm
-from conftest import read_trajectory, run_cli, same
+from conftest import (
+    cli_run,
+    python_open_loop_replays_the_cli,
+    read_trajectory,
+    refused_alike,
+    run_cli,
+    same,
+    shipped_scenario,
+    strip_wall_clock,
+)
 from paper3 import Paper3Again
 
-#: summary.json's wall-clock fields (the only ones that differ between two runs)
-WALL_CLOCK = {"wall_clock_s", "steps_per_s", "real_time_factor"}
 
-
-def _strip(summary: dict) -> dict:
-    assert WALL_CLOCK <= set(summary)
-    return {k: v for k, v in summary.items() if k not in WALL_CLOCK}
-
-
-@pytest.fixture(scope="module")
-def docking3(repo):
-    return aeroarm.Scenario.load(repo / "scenarios/3d/docking_3d.toml")
-
-
-@pytest.fixture(scope="module")
-def hover3(repo):
-    return aeroarm.Scenario.load(repo / "scenarios/3d/hover_3d.toml")
-
-
-def cli_run(cli, scn: aeroarm.Scenario, tmp: Path):
-    src = tmp / "scenario.toml"
-    src.write_text(scn.to_toml_text())
-    out = tmp / "out"
-    p = run_cli(cli, "run", src, "--out", out, "--quiet", "--no-plots", "--no-view", check=False)
-    assert p.returncode in (0, 3, 4, 5), p.stderr
-    return read_trajectory(out / "trajectory.csv"), json.loads((out / "summary.json").read_text()), out
+docking3 = shipped_scenario("docking3", "3d/docking_3d.toml")
+hover3 = shipped_scenario("hover3", "3d/hover_3d.toml")
 
 
 def test_a_3d_scenario_loads_with_its_own_keys(docking3, repo):
@@ -71,21 +56,12 @@ def test_3d_scenario_errors_carry_the_cli_message_and_the_key(cli, repo, tmp_pat
     bad = text.replace("uav_inertia = [0.019, 0.019, 0.03]", "uav_inertia = [0.019, -0.019, 0.03]")
     assert bad != text
     path = tmp_path / "bad.toml"
-    path.write_text(bad)
-    p = run_cli(cli, "validate", path, check=False)
-    assert p.returncode == 2
-    with pytest.raises(aeroarm.ScenarioError) as e:
-        aeroarm.Scenario.load(path)
-    assert p.stderr.strip() == f"error: {e.value}"
-    assert e.value.key == "plant.uav_inertia[1]"
-    assert e.value.line == bad.splitlines().index(next(l for l in bad.splitlines() if "-0.019" in l)) + 1
+    e = refused_alike(cli, path, bad)
+    assert e.key == "plant.uav_inertia[1]"
+    assert e.line == bad.splitlines().index(next(l for l in bad.splitlines() if "-0.019" in l)) + 1
     # an unknown key of the 3-D tables
-    path.write_text(text.replace("kp_yaw = 0.5", "kp_yew = 0.5"))
-    p = run_cli(cli, "validate", path, check=False)
-    with pytest.raises(aeroarm.ScenarioError) as e:
-        aeroarm.Scenario.load(path)
-    assert p.stderr.strip() == f"error: {e.value}"
-    assert e.value.key == "controller.kp_yew"
+    e = refused_alike(cli, path, text.replace("kp_yaw = 0.5", "kp_yew = 0.5"))
+    assert e.key == "controller.kp_yew"
     docking = aeroarm.Scenario.load(repo / "scenarios/3d/docking_3d.toml")
     with pytest.raises(aeroarm.ScenarioError) as e:
         docking.with_values({"actuators.f_l": [7.0, -7.0]})
@@ -107,7 +83,7 @@ def test_3d_columns_equal_the_cli_trajectory_bit_for_bit(cli, repo, tmp_path):
     for name in ref:
         assert same(run.columns[name], ref[name]), name
     assert run.status == ref_summary["status"] == "ok"
-    assert _strip(run.summary) == _strip(ref_summary)
+    assert strip_wall_clock(run.summary) == strip_wall_clock(ref_summary)
     assert run.summary["model"] == "full-3d" and run.summary["spatial"]["max_tilt"] > 0
     assert run.summary["max_f_c"] > 0.5 and run.summary["time_in_contact"] > 10.0 and run.summary["final_in_contact"]
 
@@ -119,19 +95,13 @@ def test_3d_save_writes_the_cli_files(cli, docking3, tmp_path):
     d = run.save(tmp_path / "mine")
     assert (d / "trajectory.csv").read_bytes() == (out / "trajectory.csv").read_bytes()
     mine = json.loads((d / "summary.json").read_text())
-    assert _strip(mine) == _strip(ref_summary)
+    assert strip_wall_clock(mine) == strip_wall_clock(ref_summary)
     assert (d / ".aeroarm-output").read_text() == (out / ".aeroarm-output").read_text()
     run.save(out)  # an earlier run is replaced
     (tmp_path / "foreign").mkdir()
     (tmp_path / "foreign" / "summary.json").write_text("{}")
     with pytest.raises(FileExistsError, match="aeroarm did not write"):
         run.save(tmp_path / "foreign")
-
-
-def test_3d_to_pandas(docking3):
-    pd = pytest.importorskip("pandas")
-    df = aeroarm.run(docking3.with_values({"duration": 1.0})).to_pandas()
-    assert list(df.columns) == list(aeroarm.COLUMNS3) and len(df) == 101
 
 
 #: open loop with every input non-zero (F_x about the one that holds the arm's weight torque); the run
@@ -144,25 +114,17 @@ OPEN_LOOP = {
 
 
 def test_a_python_open_loop_law_reproduces_the_3d_open_loop_run_bit_for_bit(cli, docking3, tmp_path):
-    scn = docking3.with_values(OPEN_LOOP)
-    ref, ref_summary, _ = cli_run(cli, scn, tmp_path)
-    u = OPEN_LOOP["controller.input"]
-    calls = []
-
-    def open_loop(t, state, reference):
-        calls.append(t)
-        assert state.shape == (25,) and state.dtype == np.float64
-        assert set(reference) >= {"x", "z", "z_dot", "yaw", "yaw_ddot", "d_l", "d_l_dddot", "f_c"}
-        return u
-
-    run = aeroarm.run(scn, controller=open_loop)
-    assert len(calls) == ref_summary["control_samples"] > 500  # about 0.9 s at 1 kHz
-    assert run.status == ref_summary["status"]
-    for name in ref:
-        assert same(run.columns[name], ref[name]), name
+    # called about 0.9 s at 1 kHz
+    run, _, _ = python_open_loop_replays_the_cli(
+        cli,
+        docking3.with_values(OPEN_LOOP),
+        OPEN_LOOP["controller.input"],
+        tmp_path,
+        25,
+        {"x", "z", "z_dot", "yaw", "yaw_ddot", "d_l", "d_l_dddot", "f_c"},
+    )
     # the state the law got is the measured state: at each output row its q, q_dot and omega are
     # the row's (no sensor model), its quaternion is unit
-    assert run.summary["controller"] == "python"
     assert np.isnan(run.columns["roll_c"]).all() and np.isnan(run.columns["v_c_z"]).all()
     assert np.abs(run.columns["y"]).max() > 1e-3 and np.abs(run.columns["roll"]).max() > 1e-2
 
@@ -233,35 +195,6 @@ def test_a_3d_law_takes_the_force_reading_and_a_keyword(docking3):
     assert aeroarm.run(scn.with_values({"duration": 0.5}), controller=Keyword()).status == "ok"
 
 
-def test_a_3d_controller_exception_is_reraised_with_its_traceback(docking3):
-    class Boom(RuntimeError):
-        pass
-
-    def bad3(t, state, reference):
-        if t >= 0.25:
-            raise Boom(f"at t = {t}")
-        return [18.9, 0, 0, 0, 0.99, 0, 0]
-
-    with pytest.raises(Boom, match="at t = 0.25") as info:
-        aeroarm.run(docking3.with_values({"duration": 1.0}), controller=bad3)
-    assert any(frame.name == "bad3" for frame in info.traceback)
-
-
-@pytest.mark.parametrize(
-    "ret, match",
-    [
-        ([18.0, 0.0, 0.98, 0.0], "7 numbers \\[T, F_x, F_y, tau_z, f_m, f_l, f_e\\]"),
-        ([18.0, 0, 0, 0, 0.98, 0, float("inf")], "f_e = inf is not finite"),
-        ({"u": [18.0, 0, 0, 0, 0.98, 0, 0], "attitude_c": [0.0]}, "attitude_c` must be 3 numbers"),
-        ({"attitude_c": [0, 0, 0]}, "without `u`"),
-        (None, "7 numbers"),
-    ],
-)
-def test_a_3d_controller_returning_the_wrong_thing_is_a_clear_error(docking3, ret, match):
-    with pytest.raises((ValueError, TypeError), match=match):
-        aeroarm.run(docking3.with_values({"duration": 0.1}), controller=lambda t, s, r: ret)
-
-
 def test_simulator_steps_reproduce_a_3d_run(docking3):
     scn = docking3.with_values({"duration": 2.0})
     ref = aeroarm.run(scn)
@@ -275,7 +208,7 @@ def test_simulator_steps_reproduce_a_3d_run(docking3):
     assert list(sim.columns) == list(aeroarm.COLUMNS3)
     for name in aeroarm.COLUMNS3:
         assert same(sim.columns[name], ref.columns[name]), name
-    assert _strip(sim.summary()) == _strip(ref.summary)
+    assert strip_wall_clock(sim.summary()) == strip_wall_clock(ref.summary)
     # the last row is the final state: state[:21] are its q, q_dot, omega, then the quaternion
     for i, name in enumerate(aeroarm.STATE3_NAMES):
         assert sim.state[i] == ref.columns[name][-1], name
@@ -327,45 +260,3 @@ def test_check_gives_the_3d_conditions_as_aeroarm_check(docking3, cli, repo):
     assert [c["value"] for c in r["conditions"]] == [c["value"] for c in report["conditions"]]
 
 
-CAMPAIGN3 = """
-name = "py-sweep-3d"
-base = "docking_3d.toml"
-seed = 5
-
-[set]
-duration = 3.0
-"reference.x" = [[0.0, 0.0], [2.0, 0.5]]
-"reference.yaw" = [[0.0, 0.0], [2.0, 0.3]]
-"contact.wall_point" = [0.68, 0.0, 0.0]
-"sim.output_rate" = 20.0
-
-[[grid]]
-key = "contact.wall_normal[1]"
-values = [0.0, -0.3]
-
-[[grid]]
-key = "controller.kp_yaw"
-values = [0.3, 0.6]
-
-[monte_carlo]
-samples = 2
-
-[[monte_carlo.parameters]]
-key = "sensors.noise.yaw"
-uniform = [0.0, 0.01]
-"""
-
-
-def test_a_campaign_over_a_3d_base_is_the_cli_runs_csv(cli, repo, tmp_path):
-    """aeroarm_sweep runs a full-3d base through the 3-D loader and runner; from Python too."""
-    (tmp_path / "docking_3d.toml").write_text((repo / "scenarios/3d/docking_3d.toml").read_text())
-    campaign = tmp_path / "py_sweep_3d.toml"
-    campaign.write_text(CAMPAIGN3)
-    out = tmp_path / "sweep"
-    run_cli(cli, "sweep", campaign, "--out", out, "--threads", "1")
-    ref = (out / "runs.csv").read_text()
-    assert ref.count("\n") == 1 + 8 and ",ok," in ref
-    assert aeroarm.sweep_csv(campaign, threads=1) == ref
-    assert aeroarm.sweep_csv(campaign, shards=3) == ref  # in shards, joined as `aeroarm merge` joins them
-    table = aeroarm.Campaign.table(ref)
-    assert set(np.asarray(table["status"])) == {"ok"} and np.asarray(table["time_in_contact"]).min() > 0.1

@@ -3,29 +3,25 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 import aeroarm
-from conftest import read_trajectory, run_cli, same
+from conftest import (
+    cli_run,
+    python_open_loop_replays_the_cli,
+    refused_alike,
+    run_cli,
+    same,
+    shipped_scenario,
+    strip_wall_clock,
+)
 
 SHORT = {"duration": 40.0}  # docking up to contact and a few seconds on the wall
 
 
-@pytest.fixture(scope="module")
-def docking(repo):
-    return aeroarm.Scenario.load(repo / "scenarios/docking.toml").with_values(SHORT)
-
-
-def cli_run(cli, scn: aeroarm.Scenario, tmp: Path):
-    src = tmp / "scenario.toml"
-    src.write_text(scn.to_toml_text())
-    out = tmp / "out"
-    p = run_cli(cli, "run", src, "--out", out, "--quiet", "--no-plots", "--no-view", check=False)
-    assert p.returncode in (0, 3, 4, 5), p.stderr
-    return read_trajectory(out / "trajectory.csv"), json.loads((out / "summary.json").read_text()), out
+docking = shipped_scenario("docking", "docking.toml", SHORT)
 
 
 def test_columns_equal_the_cli_trajectory_column_for_column(cli, docking, tmp_path):
@@ -39,13 +35,6 @@ def test_columns_equal_the_cli_trajectory_column_for_column(cli, docking, tmp_pa
     assert run.summary["max_f_c"] == ref_summary["max_f_c"] > 0
 
 
-#: summary.json's wall-clock fields (the only ones that differ between two runs)
-WALL_CLOCK = {"wall_clock_s", "steps_per_s", "real_time_factor"}
-
-
-def _strip(summary: dict) -> dict:
-    assert WALL_CLOCK <= set(summary)
-    return {k: v for k, v in summary.items() if k not in WALL_CLOCK}
 
 
 def test_save_writes_the_cli_files(cli, docking, tmp_path):
@@ -55,8 +44,8 @@ def test_save_writes_the_cli_files(cli, docking, tmp_path):
     assert (d / "trajectory.csv").read_bytes() == (out / "trajectory.csv").read_bytes()
     mine = json.loads((d / "summary.json").read_text())
     assert set(mine) == set(ref_summary)
-    assert _strip(mine) == _strip(ref_summary)
-    assert _strip(run.summary) == _strip(ref_summary)
+    assert strip_wall_clock(mine) == strip_wall_clock(ref_summary)
+    assert strip_wall_clock(run.summary) == strip_wall_clock(ref_summary)
     # the CLI's marker: `aeroarm run` may replace it, and a Python save replaces an earlier one
     assert (d / ".aeroarm-output").read_text() == (out / ".aeroarm-output").read_text()
     run.save(out)
@@ -67,10 +56,18 @@ def test_save_writes_the_cli_files(cli, docking, tmp_path):
     run.save(tmp_path / "foreign", force=True)
 
 
-def test_to_pandas(docking):
+@pytest.mark.parametrize(
+    "rel, columns", [("docking.toml", "COLUMNS"), ("3d/docking_3d.toml", "COLUMNS3"), ("multirotor/docking_wall.toml", None)]
+)
+def test_to_pandas(repo, rel, columns):
+    """Every family's run as a DataFrame: its columns (the family's table; the multirotor's are
+    named by its URDF) and a row per output sample (1 s at 100 Hz)."""
     pd = pytest.importorskip("pandas")
-    df = aeroarm.run(docking.with_values({"duration": 1.0})).to_pandas()
-    assert isinstance(df, pd.DataFrame) and list(df.columns) == list(aeroarm.COLUMNS) and len(df) == 101
+    run = aeroarm.run(aeroarm.Scenario.load(repo / "scenarios" / rel).with_values({"duration": 1.0}))
+    df = run.to_pandas()
+    names = list(getattr(aeroarm, columns)) if columns else list(run.columns)
+    assert isinstance(df, pd.DataFrame) and list(df.columns) == names and len(df) == 101
+    assert all(same(df[c].to_numpy(), run.columns[c]) for c in names)
 
 
 # open loop is unstable: the run leaves the tilt envelope (status "limit") after about 0.9 s
@@ -78,28 +75,12 @@ OPEN_LOOP = {"duration": 3.0, "controller.kind": "open-loop", "controller.input"
 
 
 def test_a_python_open_loop_controller_reproduces_the_cli_open_loop_run(cli, docking, tmp_path):
-    scn = docking.with_values(OPEN_LOOP)
-    ref, ref_summary, _ = cli_run(cli, scn, tmp_path)
-    u = OPEN_LOOP["controller.input"]
-    calls = []
-
-    def open_loop(t, state, reference):
-        calls.append(t)
-        assert state.shape == (10,) and state.dtype == np.float64
-        assert set(reference) >= {"x", "x_dot", "x_ddot", "d_e", "d_e_dot"}
-        return u
-
-    run = aeroarm.run(scn, controller=open_loop)
-    assert len(calls) == ref_summary["control_samples"] > 500  # every control period at 1 kHz
+    # every control period at 1 kHz, every column bit for bit: the same runner, the same input
+    run, _, calls = python_open_loop_replays_the_cli(
+        cli, docking.with_values(OPEN_LOOP), OPEN_LOOP["controller.input"], tmp_path, 10, {"x", "x_dot", "x_ddot", "d_e", "d_e_dot"}
+    )
     assert calls[1] == 1e-3
-    assert run.status == ref_summary["status"] == "limit"
-    for name in ref:
-        a, b = run.columns[name], ref[name]
-        assert a.shape == b.shape
-        ok = np.isclose(a, b, rtol=0, atol=1e-12) | (np.isnan(a) & np.isnan(b))
-        assert ok.all(), (name, np.max(np.abs(a - b)))
-        assert same(a, b), name  # in fact bit for bit: the same runner, the same input
-    assert run.summary["controller"] == "python"
+    assert run.status == "limit"
 
 
 class PaperAgain:
@@ -157,27 +138,48 @@ def test_a_python_paper_law_reproduces_kind_paper(docking):
         assert ok.all(), (name, np.nanmax(np.abs(a - b)))
 
 
-def test_a_controller_exception_stops_the_run_and_is_reraised_with_its_traceback(docking):
+#: a shipped scenario of each family and an input its Python law may return
+FAMILY_INPUTS = [
+    ("docking.toml", [18.0, 0.0, 0.98, 0.0]),
+    ("3d/docking_3d.toml", [18.9, 0, 0, 0, 0.99, 0, 0]),
+    ("multirotor/tumbling_open_loop.toml", [0.0] * 9),
+]
+
+
+@pytest.mark.parametrize("rel, u", FAMILY_INPUTS)
+def test_a_controller_exception_stops_the_run_and_is_reraised_with_its_traceback(repo, rel, u):
     class Boom(RuntimeError):
         pass
 
     def bad(t, state, reference):
         if t >= 0.25:
             raise Boom(f"at t = {t}")
-        return [18.0, 0.0, 0.98, 0.0]
+        return u
 
     with pytest.raises(Boom, match="at t = 0.25") as info:
-        aeroarm.run(docking, controller=bad)
+        aeroarm.run(aeroarm.Scenario.load(repo / "scenarios" / rel).with_values({"duration": 1.0}), controller=bad)
     assert any(frame.name == "bad" for frame in info.traceback)
 
 
 @pytest.mark.parametrize(
-    "ret, match",
-    [([1.0, 2.0, 3.0], "4 numbers"), ([1.0, 2.0, 3.0, float("nan")], "f_e = NaN is not finite"), ("abcd", "4 numbers"), (None, "4 numbers"), ({"x": 1}, "without `u`")],
+    "rel, ret, match",
+    [
+        ("docking.toml", [1.0, 2.0, 3.0], "4 numbers"),
+        ("docking.toml", [1.0, 2.0, 3.0, float("nan")], "f_e = NaN is not finite"),
+        ("docking.toml", "abcd", "4 numbers"),
+        ("docking.toml", None, "4 numbers"),
+        ("docking.toml", {"x": 1}, "without `u`"),
+        ("3d/docking_3d.toml", [18.0, 0.0, 0.98, 0.0], "7 numbers \\[T, F_x, F_y, tau_z, f_m, f_l, f_e\\]"),
+        ("3d/docking_3d.toml", [18.0, 0, 0, 0, 0.98, 0, float("inf")], "f_e = inf is not finite"),
+        ("3d/docking_3d.toml", {"u": [18.0, 0, 0, 0, 0.98, 0, 0], "attitude_c": [0.0]}, "attitude_c` must be 3 numbers"),
+        ("3d/docking_3d.toml", {"attitude_c": [0, 0, 0]}, "without `u`"),
+        ("3d/docking_3d.toml", None, "7 numbers"),
+    ],
 )
-def test_a_controller_returning_the_wrong_thing_is_a_clear_error(docking, ret, match):
+def test_a_controller_returning_the_wrong_thing_is_a_clear_error(repo, rel, ret, match):
+    scn = aeroarm.Scenario.load(repo / "scenarios" / rel).with_values({"duration": 0.1})
     with pytest.raises((ValueError, TypeError), match=match):
-        aeroarm.run(docking, controller=lambda t, s, r: ret)
+        aeroarm.run(scn, controller=lambda t, s, r: ret)
 
 
 def test_a_controller_object_with_reset_and_update(docking):
@@ -210,7 +212,7 @@ def test_simulator_steps_reproduce_run(docking):
     assert n == 5000 and sim.status == "ok" and sim.done
     for name in aeroarm.COLUMNS:
         assert same(sim.columns[name], ref.columns[name]), name
-    assert _strip(sim.summary()) == _strip(ref.summary)
+    assert strip_wall_clock(sim.summary()) == strip_wall_clock(ref.summary)
     # an external command equal to the open-loop input reproduces the open-loop run
     ol = scn.with_values(OPEN_LOOP)
     sim = aeroarm.Simulator(ol, record=True)
@@ -245,23 +247,13 @@ def test_simulator_state_and_time(docking):
 def test_scenario_errors_carry_the_cli_message_and_the_key(cli, repo, tmp_path):
     bad = (repo / "scenarios/docking.toml").read_text().replace("stiffness = 1000.0", "stiffness = -1000.0")
     path = tmp_path / "bad.toml"
-    path.write_text(bad)
-    p = run_cli(cli, "validate", path, check=False)
-    assert p.returncode == 2
-    with pytest.raises(aeroarm.ScenarioError) as e:
-        aeroarm.Scenario.load(path)
-    assert isinstance(e.value, ValueError)
-    assert p.stderr.strip() == f"error: {e.value}"
-    assert e.value.key == "contact.stiffness"
+    e = refused_alike(cli, path, bad)
+    assert e.key == "contact.stiffness"
     line = bad.splitlines().index("stiffness = -1000.0") + 1
-    assert (e.value.line, e.value.column) == (line, 13)
+    assert (e.line, e.column) == (line, 13)
     # an unknown key
-    path.write_text(bad.replace("stiffness = -1000.0", "stifness = 1000.0"))
-    p = run_cli(cli, "validate", path, check=False)
-    with pytest.raises(aeroarm.ScenarioError) as e:
-        aeroarm.Scenario.load(path)
-    assert p.stderr.strip() == f"error: {e.value}"
-    assert e.value.key == "contact.stifness" and e.value.line == line
+    e = refused_alike(cli, path, bad.replace("stiffness = -1000.0", "stifness = 1000.0"))
+    assert e.key == "contact.stifness" and e.line == line
     # a file that is not there
     with pytest.raises(aeroarm.ScenarioError, match="cannot read scenario"):
         aeroarm.Scenario.load(tmp_path / "missing.toml")

@@ -9,6 +9,7 @@ import pytest
 gym = pytest.importorskip("gymnasium")
 import aeroarm.gym  # noqa: E402
 from aeroarm.gym import AeroarmVectorEnv, DockEnv, ForcePushEnv  # noqa: E402
+from conftest import vector_env_equals_single_envs  # noqa: E402
 
 IDS = ["aeroarm/Dock-v0", "aeroarm/ForcePush-v0"]
 
@@ -40,31 +41,9 @@ def test_make_vec_returns_the_native_vector_env(env_id):
 @pytest.mark.parametrize("env_id", IDS)
 @pytest.mark.parametrize("mode", ["residual", "raw"])
 def test_the_vector_env_equals_n_single_envs(env_id, mode):
-    n, seed, steps = 6, 123, 120
-    kw = dict(action_mode=mode, frame_skip=100)  # 80 (Dock) or 50 (ForcePush) steps per episode
-    venv = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", **kw)
-    envs = [gym.make(env_id, **kw).unwrapped for _ in range(n)]
-    vobs, _ = venv.reset(seed=seed)
-    sobs = np.stack([e.reset(seed=seed + i)[0] for i, e in enumerate(envs)])
-    assert np.array_equal(vobs, sobs)
-    rng = np.random.default_rng(5)
-    pending = [False] * n
-    ends = 0
-    for _ in range(steps):
-        a = rng.uniform(-1, 1, size=(n, 4)).astype(np.float32)
-        vobs, vr, vterm, vtrunc, _ = venv.step(a)
-        for i, e in enumerate(envs):
-            if pending[i]:  # NEXT_STEP autoreset: this step resets
-                o, _ = e.reset()
-                r, te, tr = 0.0, False, False
-                pending[i] = False
-            else:
-                o, r, te, tr, _ = e.step(a[i])
-                pending[i] = te or tr
-                ends += te or tr
-            assert np.array_equal(vobs[i], o), i
-            assert vr[i] == r and vterm[i] == te and vtrunc[i] == tr
-    assert ends >= n  # every env crossed at least one episode boundary
+    # 80 (Dock) or 50 (ForcePush) steps per episode
+    ends = vector_env_equals_single_envs(env_id, 6, 123, 120, 5, action_mode=mode, frame_skip=100)
+    assert ends >= 6  # every env crossed at least one episode boundary
 
 
 def test_seeding_follows_gymnasium():

@@ -16,6 +16,7 @@ gym = pytest.importorskip("gymnasium")
 import aeroarm  # noqa: E402
 import aeroarm.gym  # noqa: E402
 from aeroarm.gym import AeroarmVectorEnv, Dock3DEnv, Dock3DVectorEnv  # noqa: E402
+from conftest import vector_env_equals_single_envs  # noqa: E402
 
 ID = "aeroarm/Dock3D-v0"
 
@@ -47,31 +48,8 @@ def test_registered_with_a_native_vector_env():
 
 @pytest.mark.parametrize("mode", ["residual", "raw"])
 def test_the_vector_env_equals_n_single_envs(mode):
-    n, seed, steps = 5, 321, 100
-    kw = dict(action_mode=mode, frame_skip=100)  # 80 steps per episode
-    venv = gym.make_vec(ID, num_envs=n, vectorization_mode="vector_entry_point", **kw)
-    envs = [gym.make(ID, **kw).unwrapped for _ in range(n)]
-    vobs, _ = venv.reset(seed=seed)
-    sobs = np.stack([e.reset(seed=seed + i)[0] for i, e in enumerate(envs)])
-    assert np.array_equal(vobs, sobs)
-    rng = np.random.default_rng(6)
-    pending = [False] * n
-    ends = 0
-    for _ in range(steps):
-        a = rng.uniform(-1, 1, size=(n, 7)).astype(np.float32)
-        vobs, vr, vterm, vtrunc, _ = venv.step(a)
-        for i, e in enumerate(envs):
-            if pending[i]:  # NEXT_STEP autoreset: this step resets
-                o, _ = e.reset()
-                r, te, tr = 0.0, False, False
-                pending[i] = False
-            else:
-                o, r, te, tr, _ = e.step(a[i])
-                pending[i] = te or tr
-                ends += te or tr
-            assert np.array_equal(vobs[i], o), i
-            assert vr[i] == r and vterm[i] == te and vtrunc[i] == tr
-    assert ends >= n
+    ends = vector_env_equals_single_envs(ID, 5, 321, 100, 6, action_mode=mode, frame_skip=100)  # 80 steps per episode
+    assert ends >= 5
 
 
 # One process steps a vector env of `n` environments with seeded random actions across an

@@ -13,6 +13,7 @@ gym = pytest.importorskip("gymnasium")
 import aeroarm  # noqa: E402
 import aeroarm.gym  # noqa: E402
 from aeroarm.gym import AeroarmVectorEnv, DockMultirotorEnv, DockMultirotorVectorEnv  # noqa: E402
+from conftest import vector_env_equals_single_envs  # noqa: E402
 
 ID = "aeroarm/DockMultirotor-v0"
 NAMES = aeroarm.gym.observation_names_multirotor()
@@ -70,36 +71,19 @@ def _pulled_up():
 def test_the_vector_env_equals_n_single_envs(mode, pulled):
     # random actions: the episodes end at 5 s (25 steps of 0.2 s), or (pulled) by the task's
     # envelope; the batch must equal the single envs across the resets, bit for bit
-    n, seed, steps = 4, 99, 60
+    n, terms = 4, 0
     kw = dict(action_mode=mode, frame_skip=100)
     if pulled:
         kw["scenario"] = _pulled_up()
-    venv = gym.make_vec(ID, num_envs=n, vectorization_mode="vector_entry_point", **kw)
-    envs = [gym.make(ID, **kw).unwrapped for _ in range(n)]
-    vobs, _ = venv.reset(seed=seed)
-    sobs = np.stack([e.reset(seed=seed + i)[0] for i, e in enumerate(envs)])
-    assert np.array_equal(vobs, sobs)
-    rng = np.random.default_rng(3)
-    pending = [False] * n
-    ends = terms = 0
-    for _ in range(steps):
-        a = rng.uniform(-1, 1, size=(n, ACT)).astype(np.float32)
-        vobs, vr, vterm, vtrunc, vinfo = venv.step(a)
-        for i, e in enumerate(envs):
-            if pending[i]:  # NEXT_STEP autoreset: this step resets
-                o, info = e.reset()
-                r, te, tr = 0.0, False, False
-                pending[i] = False
-            else:
-                o, r, te, tr, info = e.step(a[i])
-                pending[i] = te or tr
-                ends += te or tr
-            assert np.array_equal(vobs[i], o), i
-            assert vr[i] == r and vterm[i] == te and vtrunc[i] == tr
-            assert vinfo["status"][i] == info["status"] and vinfo["t"][i] == info["t"]
-            if te:
-                assert pulled and info["status"] == "limit" and r < -9.0
-                terms += 1
+
+    def each(i, vinfo, info, r, te):
+        nonlocal terms
+        assert vinfo["status"][i] == info["status"] and vinfo["t"][i] == info["t"]
+        if te:
+            assert pulled and info["status"] == "limit" and r < -9.0
+            terms += 1
+
+    ends = vector_env_equals_single_envs(ID, n, 99, 60, 3, each=each, **kw)
     assert ends >= n and (terms >= n if pulled else terms == 0)
 
 

@@ -12,16 +12,9 @@ import numpy as np
 import pytest
 
 import aeroarm
-from conftest import read_trajectory, run_cli, same
+from conftest import read_trajectory, refused_alike, run_cli, same, shipped_scenario, strip_wall_clock
 
-#: summary.json's wall-clock fields (the only ones that differ between two runs)
-WALL_CLOCK = {"wall_clock_s", "steps_per_s", "real_time_factor"}
 JOINTS = ["flying_arm_3__j_base_link_link_1", "flying_arm_3__j_link_1_link_2", "flying_arm_3__j_link_2_link_3"]
-
-
-def _strip(summary: dict) -> dict:
-    assert WALL_CLOCK <= set(summary)
-    return {k: v for k, v in summary.items() if k not in WALL_CLOCK}
 
 
 def _nan_equal(a, b) -> bool:
@@ -29,14 +22,8 @@ def _nan_equal(a, b) -> bool:
     return json.dumps(a, sort_keys=True) == json.dumps(b, sort_keys=True)
 
 
-@pytest.fixture(scope="module")
-def docking(repo):
-    return aeroarm.Scenario.load(repo / "scenarios/multirotor/docking_wall.toml")
-
-
-@pytest.fixture(scope="module")
-def tumbling(repo):
-    return aeroarm.Scenario.load(repo / "scenarios/multirotor/tumbling_open_loop.toml")
+docking = shipped_scenario("docking", "multirotor/docking_wall.toml")
+tumbling = shipped_scenario("tumbling", "multirotor/tumbling_open_loop.toml")
 
 
 def cli_files(cli, path: Path, out: Path):
@@ -65,14 +52,8 @@ def test_multirotor_errors_carry_the_cli_message_and_the_key(cli, repo, tmp_path
     bad = text.replace('effector = "flying_arm_3__gripper"', 'effector = "no_such_link"').replace(
         "../../models/", str(repo / "models") + "/"
     )
-    path = tmp_path / "bad.toml"
-    path.write_text(bad)
-    p = run_cli(cli, "validate", path, check=False)
-    assert p.returncode == 2
-    with pytest.raises(aeroarm.ScenarioError) as e:
-        aeroarm.Scenario.load(path)
-    assert p.stderr.strip() == f"error: {e.value}"
-    assert e.value.key == "plant.effector" and "no_such_link" in str(e.value)
+    e = refused_alike(cli, tmp_path / "bad.toml", bad)
+    assert e.key == "plant.effector" and "no_such_link" in str(e)
     # the URDF is found from the scenario's directory: text without a file to be relative to fails there
     with pytest.raises(aeroarm.ScenarioError) as e:
         aeroarm.Scenario.from_toml(text.replace("../../models/", "./no_models_here/"))
@@ -101,11 +82,11 @@ def test_multirotor_columns_and_files_equal_the_cli_bit_for_bit(cli, repo, tmp_p
     assert len(run) == len(ref["t"])
     for c in ref:
         assert same(run.columns[c], ref[c]), c
-    assert _nan_equal(_strip(run.summary), _strip(ref_summary))
+    assert _nan_equal(strip_wall_clock(run.summary), strip_wall_clock(ref_summary))
     assert run.summary["model"] == "multirotor" and run.summary["multirotor"]["joints"] == JOINTS
     d = run.save(tmp_path / "mine")
     assert (d / "trajectory.csv").read_bytes() == (tmp_path / "cli" / "trajectory.csv").read_bytes()
-    assert _nan_equal(_strip(json.loads((d / "summary.json").read_text())), _strip(ref_summary))
+    assert _nan_equal(strip_wall_clock(json.loads((d / "summary.json").read_text())), strip_wall_clock(ref_summary))
     if name == "docking_wall":
         assert run.summary["time_in_contact"] > 3.0 and run.columns["f_c"].max() > 0.3 and run.status == "ok"
     # the directory is marked as a run's, as the CLI marks it
@@ -133,7 +114,7 @@ def test_the_simulator_steps_reproduce_run_and_expose_the_state(docking, tumblin
     assert n == 3000 and sim.status == "ok" and sim.done
     for c in run.columns:
         assert same(sim.columns[c], run.columns[c]), c
-    assert _nan_equal(_strip(sim.summary()), _strip(run.summary))
+    assert _nan_equal(strip_wall_clock(sim.summary()), strip_wall_clock(run.summary))
     assert sim.in_contact == run.summary["final_in_contact"] and sim.contact_force == run.columns["f_c"][-1]
 
     # commands from Python: the open-loop input set every period reproduces the open-loop run

@@ -124,3 +124,47 @@ def test_a_campaign_pickles_and_runs_shard_by_shard(campaign, cli_runs_csv, cli,
     with pytest.raises(aeroarm.ScenarioError) as e:
         aeroarm.Campaign.load(tmp_path / "missing.toml")
     assert p.stderr.strip() == f"error: {e.value}"
+
+
+CAMPAIGN3 = """
+name = "py-sweep-3d"
+base = "docking_3d.toml"
+seed = 5
+
+[set]
+duration = 3.0
+"reference.x" = [[0.0, 0.0], [2.0, 0.5]]
+"reference.yaw" = [[0.0, 0.0], [2.0, 0.3]]
+"contact.wall_point" = [0.68, 0.0, 0.0]
+"sim.output_rate" = 20.0
+
+[[grid]]
+key = "contact.wall_normal[1]"
+values = [0.0, -0.3]
+
+[[grid]]
+key = "controller.kp_yaw"
+values = [0.3, 0.6]
+
+[monte_carlo]
+samples = 2
+
+[[monte_carlo.parameters]]
+key = "sensors.noise.yaw"
+uniform = [0.0, 0.01]
+"""
+
+
+def test_a_campaign_over_a_3d_base_is_the_cli_runs_csv(cli, repo, tmp_path):
+    """aeroarm_sweep runs a full-3d base through the 3-D loader and runner; from Python too."""
+    (tmp_path / "docking_3d.toml").write_text((repo / "scenarios/3d/docking_3d.toml").read_text())
+    campaign = tmp_path / "py_sweep_3d.toml"
+    campaign.write_text(CAMPAIGN3)
+    out = tmp_path / "sweep"
+    run_cli(cli, "sweep", campaign, "--out", out, "--threads", "1")
+    ref = (out / "runs.csv").read_text()
+    assert ref.count("\n") == 1 + 8 and ",ok," in ref
+    assert aeroarm.sweep_csv(campaign, threads=1) == ref
+    assert aeroarm.sweep_csv(campaign, shards=3) == ref  # in shards, joined as `aeroarm merge` joins them
+    table = aeroarm.Campaign.table(ref)
+    assert set(np.asarray(table["status"])) == {"ok"} and np.asarray(table["time_in_contact"]).min() > 0.1
