@@ -4,6 +4,8 @@
 //! spectral radius), the locked-arm inertia is the kinetic energy of the locked body, and the a
 //! priori guarantee of (15) holds on random samples of the 3-D law.
 
+mod common;
+
 use aeroarm_core::conditions::{check_design, sampled_attitude, DesignInputs, ReferenceBounds, StarGains};
 use aeroarm_core::params::{ActuatorLimits, PlantParams, Range};
 use aeroarm_core::reference::{Sample, Signal, Sine};
@@ -15,22 +17,8 @@ use aeroarm_core::spatial::control::{
 };
 use aeroarm_core::spatial::rotation::quat_from_euler;
 use aeroarm_core::spatial::{idx3, ActuatorLimits3, Params3, State3};
+use common::Rng;
 use nalgebra::Vector3;
-
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * ((self.next() >> 11) as f64 / (1u64 << 53) as f64)
-    }
-}
 
 /// The planar scenario's inputs and the 3-D ones of the same vehicle, gains and references
 /// (3-D inertias all different; the lateral stage's range `f_l`).

@@ -17,6 +17,8 @@
 //!
 //! The worst residuals are printed (`cargo test -p aeroarm-core --test control3d -- --nocapture`).
 
+mod common;
+
 use aeroarm_core::control::{ArmLaw, AttitudeLaw, Controller, PaperLaws, PositionLaw, Vectoring};
 use aeroarm_core::math::{arg, NestedSaturation};
 use aeroarm_core::params::{ActuatorLimits, Range};
@@ -28,34 +30,13 @@ use aeroarm_core::spatial::control::{
 };
 use aeroarm_core::spatial::rotation::{euler_from_quat, quat_from_euler, wrap_pi};
 use aeroarm_core::spatial::{self, idx3, ActuatorLimits3, Input3, Params3, State3};
+use common::Rng;
 use core::f64::consts::PI;
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector2, Vector3};
 
 // ---------------------------------------------------------------------------------------------
 // helpers
 // ---------------------------------------------------------------------------------------------
-
-/// SplitMix64: a seeded generator, so every run draws the same samples.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * ((self.next() >> 11) as f64 / (1u64 << 53) as f64)
-    }
-    fn vec3(&mut self, a: f64) -> Vector3<f64> {
-        Vector3::new(self.uniform(-a, a), self.uniform(-a, a), self.uniform(-a, a))
-    }
-    fn sample(&mut self, v: f64, d1: f64, d2: f64) -> Sample {
-        Sample { value: self.uniform(-v, v), d1: self.uniform(-d1, d1), d2: self.uniform(-d2, d2), d3: 0.0 }
-    }
-}
 
 fn rx(a: f64) -> Matrix3<f64> {
     let (s, c) = a.sin_cos();

@@ -1,13 +1,17 @@
 //! Scenario loading: every contract key is parsed into the right place; unknown keys and bad
 //! values are errors that name the key, the value and what is allowed.
 
+#[macro_use]
+mod keys;
+
 use aeroarm_core::contact::ContactLaw;
 use aeroarm_core::control::ControllerKind;
 use aeroarm_core::planar::plant::ModelKind;
 use aeroarm_sim::scenario::{IntegratorConfig, Scenario, ScenarioError};
 
 /// Every key of the contract, each with a distinctive value.
-const ALL_KEYS: &str = r#"
+const ALL_KEYS: &str = concat!(
+    r#"
 name = "all-keys"
 duration = 12.5
 [plant]
@@ -37,18 +41,9 @@ wall_x = 1.2
 stiffness = 2000.0
 damping = 20.0
 exponent = 1.4
-[controller]
-kind = "vtol-baseline"
-rate = 500.0
-k1 = 1.1
-k2 = 151.0
-lambda1 = 5.1
-lambda2 = 152.0
-epsilon = 0.12
-epsilon_m = 0.07
-kp = 31.0
-kd = 0.4
-input = [17.0, 0.1, 0.9, 0.2]
+"#,
+    cascade_keys!(),
+    r#"input = [17.0, 0.1, 0.9, 0.2]
 [reference]
 x = 0.3
 y = [[0.0, 1.0], [5.0, 1.5]]
@@ -58,7 +53,8 @@ d_e = [[0.0, 0.05], [30.0, 0.05], [40.0, 0.20]]
 integrator = "rk4"
 step = 2e-4
 output_rate = 50.0
-"#;
+"#
+);
 
 fn parse(text: &str) -> Result<Scenario, ScenarioError> {
     Scenario::parse(text, "test.toml", "test")

@@ -3,6 +3,9 @@
 //! the line and column; the planar loader points a 3-D file to the 3-D one and back; a converted
 //! planar scenario loads as the planar one mapped.
 
+#[macro_use]
+mod keys;
+
 use aeroarm_core::contact::ContactLaw;
 use aeroarm_core::spatial::{q_of, Input3};
 use aeroarm_sim::scenario::{IntegratorConfig, Scenario, ScenarioError, SignalSpec};
@@ -10,7 +13,8 @@ use aeroarm_sim::spatial::scenario::{Controller3Name, PlanePath};
 use aeroarm_sim::spatial::{ReferenceSignal3, Scenario3};
 
 /// Every 3-D key, each with a distinctive value.
-const ALL_KEYS: &str = r#"
+const ALL_KEYS: &str = concat!(
+    r#"
 name = "all-keys-3d"
 duration = 12.5
 [plant]
@@ -49,18 +53,9 @@ unilateral = false
 friction_viscous = 0.3
 friction_coulomb = 0.2
 friction_velocity = 0.002
-[controller]
-kind = "vtol-baseline"
-rate = 500.0
-k1 = 1.1
-k2 = 151.0
-lambda1 = 5.1
-lambda2 = 152.0
-epsilon = 0.12
-epsilon_m = 0.07
-kp = 31.0
-kd = 0.4
-kp_yaw = 0.6
+"#,
+    cascade_keys!(),
+    r#"kp_yaw = 0.6
 kd_yaw = 0.7
 kappa_m_sign = "stabilizing"
 input = [17.0, 0.1, 0.2, 0.3, 0.9, 0.4, 0.5]
@@ -100,7 +95,8 @@ seed = 4
 wind = [0.1, 0.2, 0.3]
 gust = { model = "dryden", intensity = [0.4, 0.5, 0.6], correlation_time = 0.7 }
 effector_pulse = { force = [0.0, 1.0, 2.0], start = 3.0, length = 0.5 }
-"#;
+"#
+);
 
 fn parse(text: &str) -> Result<Scenario3, ScenarioError> {
     Scenario3::parse(text, "test.toml", "test")
