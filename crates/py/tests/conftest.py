@@ -164,3 +164,36 @@ def vector_env_equals_single_envs(env_id: str, n: int, seed: int, steps: int, rn
                 each(i, vinfo, info, r, te)
     venv.close()
     return ends
+
+
+def registered_with_a_native_vector_env(env_id: str, env_cls, vec_cls, n: int, obs_dim: int) -> None:
+    """`env_id` is registered: `gym.make` gives an `env_cls`, `gym.make_vec` the native `vec_cls`
+    (an `AeroarmVectorEnv`) whose reset and step give `n` observations of `obs_dim` float32s in
+    its observation space, the per-env info (time, contact, status, the drawn wall), and `n`
+    rewards and flags."""
+    import gymnasium as gym
+    from aeroarm.gym import AeroarmVectorEnv
+
+    assert env_id in gym.registry
+    env = gym.make(env_id)
+    assert isinstance(env.unwrapped, env_cls)
+    venv = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point")
+    assert isinstance(venv, vec_cls) and isinstance(venv, AeroarmVectorEnv)
+    obs, info = venv.reset(seed=0)
+    assert obs.shape == (n, obs_dim) and obs.dtype == np.float32 and venv.observation_space.contains(obs)
+    assert set(info) >= {"t", "f_c", "in_contact", "status", "wall_x", "wall_yaw", "stiffness"}
+    obs, r, term, trunc, info = venv.step(venv.action_space.sample())
+    assert r.shape == term.shape == trunc.shape == (n,)
+    venv.close()
+
+
+def zero_action_episode(env, seed: int):
+    """Reset `env` with `seed` and step it with zero actions to its episode's end: every step's
+    time `info["t"]`, and the last step's terminated, truncated and info."""
+    env.reset(seed=seed)
+    ts = []
+    while True:
+        _, _, te, tr, info = env.step(np.zeros(env.action_space.shape, dtype=np.float32))
+        ts.append(info["t"])
+        if te or tr:
+            return ts, te, tr, info

@@ -88,22 +88,6 @@ def test_3d_columns_equal_the_cli_trajectory_bit_for_bit(cli, repo, tmp_path):
     assert run.summary["max_f_c"] > 0.5 and run.summary["time_in_contact"] > 10.0 and run.summary["final_in_contact"]
 
 
-def test_3d_save_writes_the_cli_files(cli, docking3, tmp_path):
-    scn = docking3.with_values({"duration": 2.0})
-    _, ref_summary, out = cli_run(cli, scn, tmp_path)
-    run = aeroarm.run(scn)
-    d = run.save(tmp_path / "mine")
-    assert (d / "trajectory.csv").read_bytes() == (out / "trajectory.csv").read_bytes()
-    mine = json.loads((d / "summary.json").read_text())
-    assert strip_wall_clock(mine) == strip_wall_clock(ref_summary)
-    assert (d / ".aeroarm-output").read_text() == (out / ".aeroarm-output").read_text()
-    run.save(out)  # an earlier run is replaced
-    (tmp_path / "foreign").mkdir()
-    (tmp_path / "foreign" / "summary.json").write_text("{}")
-    with pytest.raises(FileExistsError, match="aeroarm did not write"):
-        run.save(tmp_path / "foreign")
-
-
 #: open loop with every input non-zero (F_x about the one that holds the arm's weight torque); the run
 #: leaves the tilt envelope after about 0.9 s (status "limit"), as the planar open loop does
 OPEN_LOOP = {

@@ -35,11 +35,14 @@ def test_columns_equal_the_cli_trajectory_column_for_column(cli, docking, tmp_pa
     assert run.summary["max_f_c"] == ref_summary["max_f_c"] > 0
 
 
-
-
-def test_save_writes_the_cli_files(cli, docking, tmp_path):
-    _, ref_summary, out = cli_run(cli, docking, tmp_path)
-    run = aeroarm.run(docking)
+@pytest.mark.parametrize(
+    "rel, duration, foreign, text",
+    [("docking.toml", 40.0, "trajectory.csv", "not ours"), ("3d/docking_3d.toml", 2.0, "summary.json", "{}")],
+)
+def test_save_writes_the_cli_files(cli, repo, tmp_path, rel, duration, foreign, text):
+    scn = aeroarm.Scenario.load(repo / "scenarios" / rel).with_values({"duration": duration})
+    _, ref_summary, out = cli_run(cli, scn, tmp_path)
+    run = aeroarm.run(scn)
     d = run.save(tmp_path / "mine")
     assert (d / "trajectory.csv").read_bytes() == (out / "trajectory.csv").read_bytes()
     mine = json.loads((d / "summary.json").read_text())
@@ -49,8 +52,9 @@ def test_save_writes_the_cli_files(cli, docking, tmp_path):
     # the CLI's marker: `aeroarm run` may replace it, and a Python save replaces an earlier one
     assert (d / ".aeroarm-output").read_text() == (out / ".aeroarm-output").read_text()
     run.save(out)
+    # a directory with a file aeroarm did not write is refused, unless forced
     (tmp_path / "foreign").mkdir()
-    (tmp_path / "foreign" / "trajectory.csv").write_text("not ours")
+    (tmp_path / "foreign" / foreign).write_text(text)
     with pytest.raises(FileExistsError, match="aeroarm did not write"):
         run.save(tmp_path / "foreign")
     run.save(tmp_path / "foreign", force=True)

@@ -9,7 +9,7 @@ import pytest
 gym = pytest.importorskip("gymnasium")
 import aeroarm.gym  # noqa: E402
 from aeroarm.gym import AeroarmVectorEnv, DockEnv, ForcePushEnv  # noqa: E402
-from conftest import vector_env_equals_single_envs  # noqa: E402
+from conftest import vector_env_equals_single_envs, zero_action_episode  # noqa: E402
 
 IDS = ["aeroarm/Dock-v0", "aeroarm/ForcePush-v0"]
 
@@ -97,14 +97,7 @@ def test_bad_actions_are_clear_errors():
 def test_an_episode_is_duration_over_the_step_length_steps(env_id, cls, steps):
     # 8 s (Dock) or 5 s (ForcePush) at 50 Hz decisions: 400 or 250 steps, each advancing time by
     # 20 ms; the step that reaches the duration is the truncated one (no step of zero length after it)
-    env = cls(frame_skip=20)
-    env.reset(seed=3)
-    ts = []
-    while True:
-        o, r, te, tr, info = env.step(np.zeros(4, dtype=np.float32))
-        ts.append(info["t"])
-        if te or tr:
-            break
+    ts, te, tr, info = zero_action_episode(cls(frame_skip=20), 3)
     assert tr and not te and info["status"] == "ok"
     assert len(ts) == steps and ts[-1] == steps * 0.02
     assert np.allclose(np.diff(ts), 0.02, rtol=0, atol=1e-9)

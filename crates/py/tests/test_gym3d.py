@@ -15,8 +15,8 @@ import pytest
 gym = pytest.importorskip("gymnasium")
 import aeroarm  # noqa: E402
 import aeroarm.gym  # noqa: E402
-from aeroarm.gym import AeroarmVectorEnv, Dock3DEnv, Dock3DVectorEnv  # noqa: E402
-from conftest import vector_env_equals_single_envs  # noqa: E402
+from aeroarm.gym import Dock3DEnv, Dock3DVectorEnv  # noqa: E402
+from conftest import registered_with_a_native_vector_env, vector_env_equals_single_envs, zero_action_episode  # noqa: E402
 
 ID = "aeroarm/Dock3D-v0"
 
@@ -33,17 +33,7 @@ def test_check_env_passes(mode):
 
 
 def test_registered_with_a_native_vector_env():
-    assert ID in gym.registry
-    env = gym.make(ID)
-    assert isinstance(env.unwrapped, Dock3DEnv)
-    venv = gym.make_vec(ID, num_envs=5, vectorization_mode="vector_entry_point")
-    assert isinstance(venv, Dock3DVectorEnv) and isinstance(venv, AeroarmVectorEnv)
-    obs, info = venv.reset(seed=0)
-    assert obs.shape == (5, 35) and obs.dtype == np.float32 and venv.observation_space.contains(obs)
-    assert set(info) >= {"t", "f_c", "in_contact", "status", "wall_x", "wall_yaw", "stiffness"}
-    obs, r, term, trunc, info = venv.step(venv.action_space.sample())
-    assert r.shape == term.shape == trunc.shape == (5,)
-    venv.close()
+    registered_with_a_native_vector_env(ID, Dock3DEnv, Dock3DVectorEnv, 5, 35)
 
 
 @pytest.mark.parametrize("mode", ["residual", "raw"])
@@ -168,14 +158,7 @@ def test_raw_zero_action_is_mid_range_and_bad_actions_are_clear_errors():
 
 def test_an_episode_is_400_steps():
     # 8 s at 50 Hz decisions: 400 steps of 20 ms; the step that reaches t = 8 s is the truncated one
-    env = Dock3DEnv(frame_skip=20, wall_x=(1.03, 1.05))
-    env.reset(seed=2)
-    ts = []
-    while True:
-        o, r, te, tr, info = env.step(np.zeros(7, dtype=np.float32))
-        ts.append(info["t"])
-        if te or tr:
-            break
+    ts, te, tr, info = zero_action_episode(Dock3DEnv(frame_skip=20, wall_x=(1.03, 1.05)), 2)
     assert tr and not te and info["status"] == "ok"
     assert len(ts) == 400 and ts[-1] == 8.0
     assert np.allclose(np.diff(ts), 0.02, rtol=0, atol=1e-9)

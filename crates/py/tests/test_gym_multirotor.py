@@ -12,8 +12,8 @@ import pytest
 gym = pytest.importorskip("gymnasium")
 import aeroarm  # noqa: E402
 import aeroarm.gym  # noqa: E402
-from aeroarm.gym import AeroarmVectorEnv, DockMultirotorEnv, DockMultirotorVectorEnv  # noqa: E402
-from conftest import vector_env_equals_single_envs  # noqa: E402
+from aeroarm.gym import DockMultirotorEnv, DockMultirotorVectorEnv  # noqa: E402
+from conftest import registered_with_a_native_vector_env, vector_env_equals_single_envs  # noqa: E402
 
 ID = "aeroarm/DockMultirotor-v0"
 NAMES = aeroarm.gym.observation_names_multirotor()
@@ -46,17 +46,7 @@ def test_check_env_passes(mode):
 
 
 def test_registered_with_a_native_vector_env():
-    assert ID in gym.registry
-    env = gym.make(ID)
-    assert isinstance(env.unwrapped, DockMultirotorEnv)
-    venv = gym.make_vec(ID, num_envs=4, vectorization_mode="vector_entry_point")
-    assert isinstance(venv, DockMultirotorVectorEnv) and isinstance(venv, AeroarmVectorEnv)
-    obs, info = venv.reset(seed=0)
-    assert obs.shape == (4, OBS) and obs.dtype == np.float32 and venv.observation_space.contains(obs)
-    assert set(info) >= {"t", "f_c", "in_contact", "status", "wall_x", "wall_yaw", "stiffness"}
-    obs, r, term, trunc, info = venv.step(venv.action_space.sample())
-    assert r.shape == term.shape == trunc.shape == (4,)
-    venv.close()
+    registered_with_a_native_vector_env(ID, DockMultirotorEnv, DockMultirotorVectorEnv, 4, OBS)
 
 
 def _pulled_up():

@@ -15,8 +15,8 @@ use aeroarm_sim::spatial::{ReferenceSignal3, Scenario3};
 /// Every 3-D key, each with a distinctive value.
 const ALL_KEYS: &str = concat!(
     r#"
-name = "all-keys-3d"
 duration = 12.5
+name = "all-keys-3d"
 [plant]
 model = "full-3d"
 gravity = 9.7
