@@ -102,6 +102,24 @@ def python_open_loop_replays_the_cli(cli: Path, scn, u: list, tmp: Path, n_state
     return run, ref_summary, calls
 
 
+def commanded_replays_the_open_loop(ol, u: list, columns, skip=()) -> str:
+    """An `aeroarm.Simulator` of `ol` (an open-loop scenario of input `u`) stepped with `u` as
+    its external command reproduces `aeroarm.run(ol)`: the same status and, bit for bit, every
+    column of `columns` but `skip`; the status."""
+    import aeroarm
+
+    sim = aeroarm.Simulator(ol, record=True)
+    sim.reset(seed=3)
+    while not sim.step(u):
+        pass
+    ref = aeroarm.run(ol)
+    assert sim.status == ref.status
+    for name in columns:
+        if name not in skip:
+            assert same(sim.columns[name], ref.columns[name]), name
+    return sim.status
+
+
 def refused_alike(cli: Path, path: Path, text: str):
     """Write `text` to `path`: `aeroarm validate` refuses it (exit 2) and `aeroarm.Scenario.load`
     raises an `aeroarm.ScenarioError` (a `ValueError`) whose message is the CLI's; the error."""

@@ -13,6 +13,7 @@ import pytest
 import aeroarm
 from conftest import (
     cli_run,
+    commanded_replays_the_open_loop,
     python_open_loop_replays_the_cli,
     read_trajectory,
     refused_alike,
@@ -200,15 +201,7 @@ def test_simulator_steps_reproduce_a_3d_run(docking3):
     assert np.array_equal(p[:3], sim.state[:3]) and np.array_equal(p[7:10], sim.state[6:9])
     assert np.allclose(p[3:7] / np.linalg.norm(p[3:7]), sim.state[21:], rtol=0, atol=1e-15)
     # an external command equal to the open-loop input reproduces the open-loop run
-    ol = scn.with_values(OPEN_LOOP)
-    sim = aeroarm.Simulator(ol, record=True)
-    sim.reset(seed=3)
-    while not sim.step(OPEN_LOOP["controller.input"]):
-        pass
-    ref = aeroarm.run(ol)
-    assert sim.status == ref.status
-    for name in aeroarm.COLUMNS3:
-        assert same(sim.columns[name], ref.columns[name]), name
+    commanded_replays_the_open_loop(scn.with_values(OPEN_LOOP), OPEN_LOOP["controller.input"], aeroarm.COLUMNS3)
 
 
 def test_simulator_3d_commands_and_contact(docking3):

@@ -10,6 +10,7 @@ import pytest
 import aeroarm
 from conftest import (
     cli_run,
+    commanded_replays_the_open_loop,
     python_open_loop_replays_the_cli,
     refused_alike,
     run_cli,
@@ -218,17 +219,8 @@ def test_simulator_steps_reproduce_run(docking):
         assert same(sim.columns[name], ref.columns[name]), name
     assert strip_wall_clock(sim.summary()) == strip_wall_clock(ref.summary)
     # an external command equal to the open-loop input reproduces the open-loop run
-    ol = scn.with_values(OPEN_LOOP)
-    sim = aeroarm.Simulator(ol, record=True)
-    sim.reset(seed=3)
-    while not sim.step(OPEN_LOOP["controller.input"]):
-        pass
-    ref = aeroarm.run(ol)
-    assert sim.status == ref.status == "limit"
-    for name in aeroarm.COLUMNS:
-        if name in ("theta_c", "v_c_x", "v_c_y"):
-            continue
-        assert same(sim.columns[name], ref.columns[name]), name
+    ol, u = scn.with_values(OPEN_LOOP), OPEN_LOOP["controller.input"]
+    assert commanded_replays_the_open_loop(ol, u, aeroarm.COLUMNS, skip=("theta_c", "v_c_x", "v_c_y")) == "limit"
 
 
 def test_simulator_state_and_time(docking):
