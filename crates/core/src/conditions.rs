@@ -437,10 +437,29 @@ pub fn check_design(inputs: &DesignInputs) -> DesignReport {
     }
 }
 
+/// The thrust's rows of every family's report, `[prop2_upper, prop2_lower, eq15_vc]`: Prop. 2's
+/// headroom and floor and (15)'s `|v_c| > 0`, with the family's inequalities and their equations
+/// in the same order (the planar `sqrt2`, the 3-D `sqrt3` and `lambda2*_z`).
+pub(crate) fn thrust_conditions(inequalities: [Inequality; 3], equations: [&'static str; 3]) -> [Condition; 3] {
+    const ROWS: [(&str, Group, &str); 3] = [
+        ("prop2_upper", Group::Prop2, "thrust headroom"),
+        ("prop2_lower", Group::Prop2, "thrust floor"),
+        ("eq15_vc", Group::Eq15, "|v_c| > 0"),
+    ];
+    core::array::from_fn(|i| {
+        let (id, group, name) = ROWS[i];
+        Condition { id, group, name, equation: equations[i], unit: "N", inequality: inequalities[i] }
+    })
+}
+
 impl DesignReport {
     /// Every condition, in the order of the report.
     pub fn conditions(&self) -> [Condition; CONDITION_COUNT] {
         let c = |id, group, name, equation, unit, inequality| Condition { id, group, name, equation, unit, inequality };
+        let [upper, lower, vc] = thrust_conditions(
+            [self.prop2.upper, self.prop2.lower, self.eq15.vc_nonzero],
+            ["M g + sqrt2 lambda2* eps <= T max", "T min <= M g - sqrt2 lambda2* eps", "eps lambda2* < M g"],
+        );
         [
             c("eq10_1", Group::Eq10, "outer vs inner level", "lambda2*/k2* < lambda1*/4", "", self.eq10.first),
             c("eq10_2", Group::Eq10, "inner gain", "4 k1* lambda1* < lambda2*/4", "", self.eq10.second),
@@ -485,16 +504,9 @@ impl DesignReport {
                 "N",
                 self.prop1.within_f_m,
             ),
-            c(
-                "prop2_upper",
-                Group::Prop2,
-                "thrust headroom",
-                "M g + sqrt2 lambda2* eps <= T max",
-                "N",
-                self.prop2.upper,
-            ),
-            c("prop2_lower", Group::Prop2, "thrust floor", "T min <= M g - sqrt2 lambda2* eps", "N", self.prop2.lower),
-            c("eq15_vc", Group::Eq15, "|v_c| > 0", "eps lambda2* < M g", "N", self.eq15.vc_nonzero),
+            upper,
+            lower,
+            vc,
             c(
                 "eq15_fe",
                 Group::Eq15,

@@ -166,6 +166,13 @@ impl<I> ControllerKind<I> {
 /// [`crate::family::Reading`]; `Measurement::new(state, f_c)` as before).
 pub type Measurement = crate::family::Reading<State>;
 
+/// The planar family's controller space: [`Measurement`], [`ReferenceSample`], [`ControlOutput`].
+impl Space for Planar {
+    type Measurement = Measurement;
+    type Reference = ReferenceSample;
+    type Output = ControlOutput;
+}
+
 /// What a law estimates or stores internally, recorded as trajectory columns (`f_c_est`,
 /// `k_est`, `tank_energy`, `d_e_cmd`); NaN where the law has no such quantity.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -34,6 +34,24 @@ pub const FIGURE_COLUMNS: [Col; 18] = [
 /// The columns a run cannot be drawn or compared without.
 const REQUIRED: [Col; 6] = [Col::Time, Col::X, Col::Y, Col::Theta, Col::XRef, Col::YRef];
 
+/// A read error of a file of the run directory `dir` (every family's), with a hint at why an
+/// I/O error happened: the run did not complete (`trajectory.csv.partial` is there) or `dir` is
+/// not a run's output directory.
+pub(crate) fn run_dir_error(e: aeroarm_io::Error, dir: &Path) -> PlotError {
+    match e {
+        aeroarm_io::Error::Io { path, source } => PlotError::Io {
+            path,
+            source,
+            hint: if dir.join("trajectory.csv.partial").exists() {
+                " (trajectory.csv.partial exists: the run did not complete)"
+            } else {
+                " (not the output directory of a completed `aeroarm run`?)"
+            },
+        },
+        e => e.into(),
+    }
+}
+
 impl From<aeroarm_io::Error> for PlotError {
     fn from(e: aeroarm_io::Error) -> Self {
         match e {
@@ -173,18 +191,7 @@ impl Run {
         window: Option<(f64, f64)>,
     ) -> Result<(Self, Option<(f64, f64)>), PlotError> {
         let csv_path = dir.join("trajectory.csv");
-        let hint = |e: aeroarm_io::Error| match e {
-            aeroarm_io::Error::Io { path, source } => PlotError::Io {
-                path,
-                source,
-                hint: if dir.join("trajectory.csv.partial").exists() {
-                    " (trajectory.csv.partial exists: the run did not complete)"
-                } else {
-                    " (not the output directory of a completed `aeroarm run`?)"
-                },
-            },
-            e => e.into(),
-        };
+        let hint = |e: aeroarm_io::Error| run_dir_error(e, dir);
         let summary = Summary::read(&dir.join("summary.json")).map_err(hint)?;
         let (trajectory, span) = match window {
             None => (Trajectory::read_thinned(&csv_path, &FIGURE_COLUMNS, max_rows).map_err(hint)?, None),

@@ -6,7 +6,7 @@
 //! A run is 3-D when its header has both `z` and `roll` ([`is_3d_header`]); the planar header has
 //! neither.
 
-use crate::data::InputRanges;
+use crate::data::{run_dir_error as hint, InputRanges};
 use crate::PlotError;
 use aeroarm_io::Trajectory;
 use serde_json::{json, Value};
@@ -449,21 +449,6 @@ pub fn check_columns(t: &Trajectory, required: &[&str], origin: &str) -> Result<
     match required.iter().find(|c| t.get_named(c).is_none()) {
         Some(c) => Err(missing(c, origin)),
         None => Ok(()),
-    }
-}
-
-fn hint(e: aeroarm_io::Error, dir: &Path) -> PlotError {
-    match e {
-        aeroarm_io::Error::Io { path, source } => PlotError::Io {
-            path,
-            source,
-            hint: if dir.join("trajectory.csv.partial").exists() {
-                " (trajectory.csv.partial exists: the run did not complete)"
-            } else {
-                " (not the output directory of a completed `aeroarm run`?)"
-            },
-        },
-        e => e.into(),
     }
 }
 

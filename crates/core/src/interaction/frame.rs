@@ -160,6 +160,27 @@ pub trait ContactCascade: Copy + core::fmt::Debug + PartialEq {
     fn diagnostics(out: &mut <Self::Family as Space>::Output) -> &mut Diagnostics;
 }
 
+/// The contact-basis methods of a 3-D [`ContactCascade`] (`Cart = Vector3<f64>`, `Coords =
+/// [f64; 3]`) whose wall is its field `wall: WallFrame`, written once for every 3-D family
+/// (`spatial::control::Cascade3`, `multirotor::interaction::CascadeMr`).
+macro_rules! wall_frame_methods {
+    () => {
+        fn frame_coords(&self, v: nalgebra::Vector3<f64>) -> [f64; 3] {
+            self.wall.frame_coords(v)
+        }
+        fn frame_vector(&self, c: [f64; 3]) -> nalgebra::Vector3<f64> {
+            self.wall.frame_vector(c)
+        }
+        fn normal_part(&self, v: nalgebra::Vector3<f64>) -> f64 {
+            self.wall.nu.dot(&v)
+        }
+        fn dot(a: nalgebra::Vector3<f64>, b: nalgebra::Vector3<f64>) -> f64 {
+            a.dot(&b)
+        }
+    };
+}
+pub(crate) use wall_frame_methods;
+
 /// An orthonormal contact basis `[nu, t1, t2]` of a plane wall: `nu` the inward normal, `t1` the
 /// wall's "up" (the inertial z axis projected on the wall; the wall's x-or-y tangent when the
 /// wall is horizontal), `t2 = nu x t1`.

@@ -358,18 +358,7 @@ impl ContactCascade for CascadeMr {
         }
         [p + nu * r.d_e.value, v + nu * r.d_e.d1, a + nu * r.d_e.d2]
     }
-    fn frame_coords(&self, v: Vector3<f64>) -> [f64; 3] {
-        self.wall.frame_coords(v)
-    }
-    fn frame_vector(&self, c: [f64; 3]) -> Vector3<f64> {
-        self.wall.frame_vector(c)
-    }
-    fn normal_part(&self, v: Vector3<f64>) -> f64 {
-        self.wall.nu.dot(&v)
-    }
-    fn dot(a: Vector3<f64>, b: Vector3<f64>) -> f64 {
-        a.dot(&b)
-    }
+    crate::interaction::frame::wall_frame_methods!();
     fn joint_forces(&self, x: &StateMr, force: Vector3<f64>) -> ArmMr {
         ArmMr { tau: self.gravity(x), force: self.wall.frame_coords(force) }
     }

@@ -1,21 +1,12 @@
-//! The planar family's [`Family`] and [`Space`] implementations: the plant
-//! [`crate::planar::plant::Plant`], the controllers' [`Measurement`], [`ReferenceSample`] and
-//! [`ControlOutput`].
+//! The planar family's [`Family`] implementation: the plant [`crate::planar::plant::Plant`] (its
+//! [`crate::family::Space`] is beside the controllers' types, in [`crate::control`]).
 
 use super::{coords, rates, Input, State};
 use crate::contact::NormalForceLaw;
-use crate::control::{ControlOutput, Measurement};
-use crate::family::{Family, Planar, Space};
+use crate::family::{Family, Planar};
 use crate::params::{ActuatorLimits, PlantParams, Range};
 use crate::planar::plant::{Loads, Plant};
-use crate::reference::ReferenceSample;
 use nalgebra::Vector3;
-
-impl Space for Planar {
-    type Measurement = Measurement;
-    type Reference = ReferenceSample;
-    type Output = ControlOutput;
-}
 
 impl Family for Planar {
     const NAME: &'static str = "planar";

@@ -504,20 +504,17 @@ impl DesignReport3 {
                 k += 1;
             }
         }
+        let [upper, lower, vc] = crate::conditions::thrust_conditions(
+            [self.prop2.upper, self.prop2.lower, self.eq15.vc_nonzero],
+            ["M g + sqrt3 lambda2* eps <= T max", "T min <= M g - sqrt3 lambda2* eps", "eps lambda2*_z < M g"],
+        );
         let rest = [
             c("prop1_f_e", Group::Prop1, "force bound in f_e range", p1_eq(0), "N", self.prop1.within_f_e),
             c("prop1_f_l", Group::Prop1, "force bound in f_l range", p1_eq(1), "N", self.prop1.within_f_l),
             c("prop1_f_m", Group::Prop1, "force bound in f_m range", p1_eq(2), "N", self.prop1.within_f_m),
-            c(
-                "prop2_upper",
-                Group::Prop2,
-                "thrust headroom",
-                "M g + sqrt3 lambda2* eps <= T max",
-                "N",
-                self.prop2.upper,
-            ),
-            c("prop2_lower", Group::Prop2, "thrust floor", "T min <= M g - sqrt3 lambda2* eps", "N", self.prop2.lower),
-            c("eq15_vc", Group::Eq15, "|v_c| > 0", "eps lambda2*_z < M g", "N", self.eq15.vc_nonzero),
+            upper,
+            lower,
+            vc,
             c(
                 "eq15_arm",
                 Group::Eq15,

@@ -39,6 +39,13 @@ use nalgebra::{UnitQuaternion, Vector3};
 /// force sensor's reading f_c \[N\] ([`crate::family::Reading`], the one measurement shape).
 pub type Measurement3 = crate::family::Reading<State3>;
 
+/// The 3-D family's controller space: [`Measurement3`], [`ReferenceSample3`], [`ControlOutput3`].
+impl crate::family::Space for Spatial {
+    type Measurement = Measurement3;
+    type Reference = ReferenceSample3;
+    type Output = ControlOutput3;
+}
+
 /// The 3-D reference at one instant (values and time derivatives): position, heading yaw*, the
 /// three joints and the force set point.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -757,18 +764,7 @@ impl ContactCascade for Cascade3 {
         let flat = Vector3::new(a.x, a.y, 0.0);
         [p + rz * a, v + rz * (a1 + j(a) * w1), acc + rz * (a2 + j(a1) * (2.0 * w1) + j(a) * w2 - flat * (w1 * w1))]
     }
-    fn frame_coords(&self, v: Vector3<f64>) -> [f64; 3] {
-        self.wall.frame_coords(v)
-    }
-    fn frame_vector(&self, c: [f64; 3]) -> Vector3<f64> {
-        self.wall.frame_vector(c)
-    }
-    fn normal_part(&self, v: Vector3<f64>) -> f64 {
-        self.wall.nu.dot(&v)
-    }
-    fn dot(a: Vector3<f64>, b: Vector3<f64>) -> f64 {
-        a.dot(&b)
-    }
+    crate::interaction::frame::wall_frame_methods!();
     fn joint_forces(&self, x: &State3, force: Vector3<f64>) -> Vector3<f64> {
         let arm = &self.laws.arm;
         Self::rot(x).transpose() * (force + Vector3::new(0.0, 0.0, arm.mass * arm.gravity))

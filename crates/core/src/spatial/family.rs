@@ -1,19 +1,12 @@
-//! The 3-D family's [`Family`] and [`Space`] implementations: the plant [`Plant3`], the
-//! controllers' [`Measurement3`], [`ReferenceSample3`] and [`ControlOutput3`]. The planar sibling
-//! is [`crate::planar`].
+//! The 3-D family's [`Family`] implementation: the plant [`Plant3`] (its
+//! [`crate::family::Space`] is beside the controllers' types, in [`super::control`]). The planar
+//! sibling is [`crate::planar`].
 
-use super::control::{ControlOutput3, Measurement3, ReferenceSample3};
 use super::model::Plant3;
 use super::{ActuatorLimits3, Input3, Loads3, Params3, State3};
 use crate::contact::NormalForceLaw;
-use crate::family::{Family, Space, Spatial};
+use crate::family::{Family, Spatial};
 use crate::params::Range;
-
-impl Space for Spatial {
-    type Measurement = Measurement3;
-    type Reference = ReferenceSample3;
-    type Output = ControlOutput3;
-}
 
 impl Family for Spatial {
     const NAME: &'static str = "3d";
