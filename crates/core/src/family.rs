@@ -110,6 +110,39 @@ pub trait ForceSetPoint {
     fn force_set_point(&self) -> f64;
 }
 
+/// A reference sample with an arm-reach set point d_e*: what the contact cascade's
+/// `d_e_set_point` and `shift_d_e` defaults ([`crate::interaction::ContactCascade`]) read and shift.
+pub trait ReachSetPoint {
+    /// d_e* and its time derivatives \[m, m/s, m/s^2\].
+    fn d_e(&self) -> &crate::reference::Sample;
+    /// The same, to shift (the admittance's shaped set point).
+    fn d_e_mut(&mut self) -> &mut crate::reference::Sample;
+}
+
+/// [`ForceSetPoint`] and [`ReachSetPoint`] for a reference sample with the fields `f_c` and `d_e`
+/// (both [`crate::reference::Sample`]s): every shipped family's.
+macro_rules! set_points {
+    ($ty:ty) => {
+        impl $crate::family::ForceSetPoint for $ty {
+            #[inline]
+            fn force_set_point(&self) -> f64 {
+                self.f_c.value
+            }
+        }
+        impl $crate::family::ReachSetPoint for $ty {
+            #[inline]
+            fn d_e(&self) -> &$crate::reference::Sample {
+                &self.d_e
+            }
+            #[inline]
+            fn d_e_mut(&mut self) -> &mut $crate::reference::Sample {
+                &mut self.d_e
+            }
+        }
+    };
+}
+pub(crate) use set_points;
+
 /// A control output made of the commanded input, the applied (clamped) one and which inputs
 /// were clamped: what [`Family::applied`]'s and [`Family::clamp_output`]'s defaults read and
 /// write. Implemented by [`Command`] and, through [`commanded_output!`](crate::commanded_output),

@@ -178,12 +178,7 @@ pub struct ReferenceSample {
     pub f_c: Sample,
 }
 
-impl crate::family::ForceSetPoint for ReferenceSample {
-    #[inline]
-    fn force_set_point(&self) -> f64 {
-        self.f_c.value
-    }
-}
+crate::family::set_points!(ReferenceSample);
 
 /// A reference generator: what the controller is asked to follow, sampled at any time. The
 /// shipped [`Reference`] (four [`Signal`]s) implements it; a planner, a teleoperation input or a

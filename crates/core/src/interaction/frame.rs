@@ -38,7 +38,7 @@
 //! cos(pitch) = C`, `nu.R e_3 = sin(pitch) = -S`, so the 3-D laws restrict to the planar laws.
 
 use crate::control::{ControlOutput, Diagnostics, PaperLaws, Vectoring};
-use crate::family::{ForceSetPoint, Measured, Planar, Space};
+use crate::family::{ForceSetPoint, Measured, Planar, ReachSetPoint, Space};
 use crate::planar::{idx, State};
 use crate::reference::ReferenceSample;
 use core::ops::{Add, Mul, Sub};
@@ -49,7 +49,7 @@ use nalgebra::{Vector2, Vector3};
 /// `spatial::control::Cascade3` (the 3-D laws and the wall's frame).
 pub trait ContactCascade: Copy + core::fmt::Debug + PartialEq {
     /// The family (what the law measures, follows and returns).
-    type Family: Space<Measurement: Measured<Self::State>, Reference: ForceSetPoint>;
+    type Family: Space<Measurement: Measured<Self::State>, Reference: ForceSetPoint + ReachSetPoint>;
     /// The plant state the law reads.
     type State;
     /// Joint forces `[f_e, (f_l,) f_m]` \[N\], body axes.
@@ -82,10 +82,16 @@ pub trait ContactCascade: Copy + core::fmt::Debug + PartialEq {
     fn force_set_point(r: &<Self::Family as Space>::Reference) -> f64 {
         r.force_set_point()
     }
-    /// d_e* \[m\].
-    fn d_e_set_point(&self, r: &<Self::Family as Space>::Reference) -> f64;
+    /// d_e* \[m\]. Default: the reference's [`ReachSetPoint::d_e`].
+    fn d_e_set_point(&self, r: &<Self::Family as Space>::Reference) -> f64 {
+        ReachSetPoint::d_e(r).value
+    }
     /// `r` with `d_e* -= dx`, `d_e*' -= dv` (the admittance's shaped set point).
-    fn shift_d_e(r: &mut <Self::Family as Space>::Reference, dx: f64, dv: f64);
+    fn shift_d_e(r: &mut <Self::Family as Space>::Reference, dx: f64, dv: f64) {
+        let d_e = r.d_e_mut();
+        d_e.value -= dx;
+        d_e.d1 -= dv;
+    }
     /// The UAV position error `p - p*` \[m\].
     fn position_error(x: &Self::State, r: &<Self::Family as Space>::Reference) -> Self::Coords;
     /// d_e \[m\] and its rate \[m/s\].
@@ -280,13 +286,6 @@ impl ContactCascade for PaperLaws {
     type Cart = Vector2<f64>;
     type Coords = [f64; 2];
 
-    fn d_e_set_point(&self, r: &ReferenceSample) -> f64 {
-        r.d_e.value
-    }
-    fn shift_d_e(r: &mut ReferenceSample, dx: f64, dv: f64) {
-        r.d_e.value -= dx;
-        r.d_e.d1 -= dv;
-    }
     fn position_error(x: &State, r: &ReferenceSample) -> [f64; 2] {
         [x[idx::X] - r.x.value, x[idx::Y] - r.y.value]
     }

@@ -261,10 +261,6 @@ impl ContactCascade for CascadeMr {
         let [p, _, _] = self.effector_set_point(r);
         self.wall.nu.dot(&(p - Vector3::new(r.x.value, r.y.value, r.z.value)))
     }
-    fn shift_d_e(r: &mut ReferenceMr, dx: f64, dv: f64) {
-        r.d_e.value -= dx;
-        r.d_e.d1 -= dv;
-    }
     fn position_error(x: &StateMr, r: &ReferenceMr) -> [f64; 3] {
         (super::position(x) - Vector3::new(r.x.value, r.y.value, r.z.value)).into()
     }

@@ -90,12 +90,7 @@ impl OutputMr {
 
 crate::commanded_output!(OutputMr, InputMr, [bool; INPUTS]);
 
-impl crate::family::ForceSetPoint for ReferenceMr {
-    #[inline]
-    fn force_set_point(&self) -> f64 {
-        self.f_c.value
-    }
-}
+crate::family::set_points!(ReferenceMr);
 
 impl Space for Multirotor {
     type Measurement = MeasurementMr;

@@ -124,12 +124,7 @@ impl ControlOutput3 {
 
 crate::commanded_output!(ControlOutput3, Input3, [bool; 7]);
 
-impl crate::family::ForceSetPoint for ReferenceSample3 {
-    #[inline]
-    fn force_set_point(&self) -> f64 {
-        self.f_c.value
-    }
-}
+crate::family::set_points!(ReferenceSample3);
 
 /// Arm law, eqs. (7)-(9) extended to the three joints (contract "Arm"):
 /// `[f_e, f_l, f_m] = R^T [0, 0, m g] + m [dd_e*, dd_l*, dd_m*] + kappa_sign kappa_m(d_tilde,
@@ -688,13 +683,6 @@ impl ContactCascade for Cascade3 {
     type Cart = Vector3<f64>;
     type Coords = [f64; 3];
 
-    fn d_e_set_point(&self, r: &ReferenceSample3) -> f64 {
-        r.d_e.value
-    }
-    fn shift_d_e(r: &mut ReferenceSample3, dx: f64, dv: f64) {
-        r.d_e.value -= dx;
-        r.d_e.d1 -= dv;
-    }
     fn position_error(x: &State3, r: &ReferenceSample3) -> [f64; 3] {
         PositionLaw3::errors(x, r).0.into()
     }
