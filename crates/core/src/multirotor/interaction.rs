@@ -261,10 +261,6 @@ impl ContactCascade for CascadeMr {
         let [p, _, _] = self.effector_set_point(r);
         self.wall.nu.dot(&(p - Vector3::new(r.x.value, r.y.value, r.z.value)))
     }
-    fn shift_d_e(r: &mut ReferenceMr, dx: f64, dv: f64) {
-        r.d_e.value -= dx;
-        r.d_e.d1 -= dv;
-    }
     fn position_error(x: &StateMr, r: &ReferenceMr) -> [f64; 3] {
         (super::position(x) - Vector3::new(r.x.value, r.y.value, r.z.value)).into()
     }
@@ -358,18 +354,7 @@ impl ContactCascade for CascadeMr {
         }
         [p + nu * r.d_e.value, v + nu * r.d_e.d1, a + nu * r.d_e.d2]
     }
-    fn frame_coords(&self, v: Vector3<f64>) -> [f64; 3] {
-        self.wall.frame_coords(v)
-    }
-    fn frame_vector(&self, c: [f64; 3]) -> Vector3<f64> {
-        self.wall.frame_vector(c)
-    }
-    fn normal_part(&self, v: Vector3<f64>) -> f64 {
-        self.wall.nu.dot(&v)
-    }
-    fn dot(a: Vector3<f64>, b: Vector3<f64>) -> f64 {
-        a.dot(&b)
-    }
+    crate::interaction::frame::wall_frame_methods!();
     fn joint_forces(&self, x: &StateMr, force: Vector3<f64>) -> ArmMr {
         ArmMr { tau: self.gravity(x), force: self.wall.frame_coords(force) }
     }
