@@ -122,7 +122,7 @@ fn the_tank_and_wall_columns_of_an_energy_tank_docking() {
             assert!((v[wn[i]] - normal[i]).abs() < 1e-15 && (v[wp[i]] - point[i]).abs() < 1e-15);
         }
     }
-    let contract = s.contact.wall_normal;
+    let contract = s.contact.geometry.wall_normal;
     let n = contract.iter().map(|x| x * x).sum::<f64>().sqrt();
     for i in 0..3 {
         assert!((normal[i] - contract[i] / n).abs() < 1e-12, "the file's wall_normal, normalised");

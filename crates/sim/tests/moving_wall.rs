@@ -346,5 +346,5 @@ fn a_sweep_may_set_a_moving_wall_to_a_number() {
     let knots = toml::Value::try_from(vec![vec![0.5, 1.02], vec![1.0, 1.04]]).unwrap();
     aeroarm_sim::scenario::set_dotted(&mut table, "contact.wall_x", knots).unwrap();
     let again = Scenario::from_table(&table, "run 1", "base").unwrap();
-    assert_eq!(again.contact.wall_x, SignalSpec::Knots(vec![[0.5, 1.02], [1.0, 1.04]]));
+    assert_eq!(again.contact.geometry.wall_x, SignalSpec::Knots(vec![[0.5, 1.02], [1.0, 1.04]]));
 }

@@ -354,9 +354,9 @@ fn a_converted_planar_scenario_loads_as_the_planar_one_mapped() {
     let text = std::fs::read_to_string(root.join("scenarios/contact_loss.toml")).unwrap();
     let s = parse(&aeroarm_sim::spatial::convert::planar_to_3d(&text, "p", "p").unwrap()).unwrap();
     let planar = Scenario::parse(&text, "p", "p").unwrap();
-    let SignalSpec::Knots(k) = &s.contact.wall_point[0] else { panic!("a knot list") };
+    let SignalSpec::Knots(k) = &s.contact.geometry.wall_point[0] else { panic!("a knot list") };
     assert_eq!(Some(&SignalSpec::Knots(k.clone())), planar.contact.wall_motion().as_ref());
-    let path = PlanePath(s.contact.wall_point.clone());
+    let path = PlanePath(s.contact.geometry.wall_point.clone());
     assert_eq!(path.at(45.7).0[0], planar.contact.wall_x_at(45.7));
 }
 

@@ -812,7 +812,7 @@ fn interaction_law(
 ) -> ShippedControllerMr {
     use aeroarm_core::interaction::WallFrame;
     use aeroarm_core::multirotor::interaction::{CascadeMr, InteractionMr, LawMr};
-    let frame = WallFrame::new(Vector3::from(contact.wall_normal), contact.point_at(0.0));
+    let frame = WallFrame::new(Vector3::from(contact.geometry.wall_normal), contact.point_at(0.0));
     let kind = match name {
         ControllerMrName::PaperIntegral => LawMr::PaperIntegral(k.integral),
         ControllerMrName::Impedance => LawMr::Impedance(k.impedance),

@@ -75,11 +75,35 @@ impl Gains {
     pub fn star(&self) -> StarGains {
         StarGains { k1: self.k1, k2: self.k2, lambda1: self.lambda1, lambda2: self.lambda2 }
     }
+}
 
-    pub(crate) fn validate(&self, v: &mut Validator) {
+impl GainKeys for Gains {
+    fn validate(&self, v: &mut Validator) {
         validate_star(v, [self.k1, self.k2, self.lambda1, self.lambda2, self.epsilon, self.epsilon_m]);
         v.non_negative("controller.kp", self.kp);
         v.non_negative("controller.kd", self.kd);
+    }
+}
+
+/// The gains of a family's `[controller]`, which check their own values.
+pub(crate) trait GainKeys {
+    /// Every problem of the gains (key, value, range).
+    fn validate(&self, v: &mut Validator);
+}
+
+impl<G, const N: usize, I: InertiaValue> Keyed<G, ControllerSettings<N, I>> {
+    /// Every family's `[controller]` checked: the rate, the gains, `[controller.model]`, the
+    /// interaction laws' tables and the open-loop input.
+    pub(crate) fn validate(&self, v: &mut Validator)
+    where
+        G: GainKeys,
+    {
+        let (gains, k) = (&self.core, &self.extra);
+        v.positive("controller.rate", k.rate);
+        gains.validate(v);
+        k.model.validate(v);
+        k.validate_laws(v);
+        v.finite_all("controller.input", &k.input);
     }
 }
 

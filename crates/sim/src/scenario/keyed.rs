@@ -9,6 +9,9 @@ pub trait ExtraKeys: Default {
     const KEYS: &'static [&'static str];
     /// Whether messages list them before the core type's keys.
     const FIRST: bool;
+    /// How many of the core type's keys messages list before them (default: all or none, as
+    /// [`ExtraKeys::FIRST`] says; `[contact]` lists its wall's keys after `model`).
+    const AFTER: usize = if Self::FIRST { 0 } else { usize::MAX };
     /// Read the value of `key` (one of [`Self::KEYS`]) from `map`.
     fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, key: &str, map: &mut A) -> Result<(), A::Error>;
 }
@@ -27,20 +30,26 @@ pub struct Keyed<T, X> {
 impl<'de, T: Deserialize<'de>, X: ExtraKeys> Deserialize<'de> for Keyed<T, X> {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         let mut extra = X::default();
-        let core = T::deserialize(intercept::Intercept { inner: d, extra: &mut extra })?;
+        let core = T::deserialize(intercept(d, &mut extra))?;
         Ok(Keyed { core, extra })
     }
 }
 
-mod intercept {
+/// A deserializer for a struct that reads the extra keys `X` into `extra` and hands the others to
+/// the struct (for a section whose extra keys are a field of its own, as `[contact]`'s wall).
+pub(crate) fn intercept<D, X>(inner: D, extra: &mut X) -> intercept::Intercept<'_, D, X> {
+    intercept::Intercept { inner, extra }
+}
+
+pub(crate) mod intercept {
     //! `T::deserialize` sees a deserializer whose struct maps skip (and read) the extra keys.
     use super::ExtraKeys;
     use serde::de::{self, DeserializeSeed, MapAccess, Visitor};
     use std::fmt;
 
-    pub(super) struct Intercept<'x, D, X> {
-        pub inner: D,
-        pub extra: &'x mut X,
+    pub(crate) struct Intercept<'x, D, X> {
+        pub(super) inner: D,
+        pub(super) extra: &'x mut X,
     }
 
     impl<'de, D: de::Deserializer<'de>, X: ExtraKeys> de::Deserializer<'de> for Intercept<'_, D, X> {
@@ -135,8 +144,8 @@ mod intercept {
                 let seed = self.seed.take().expect("one core key per call");
                 return seed.deserialize(de::value::StrDeserializer::<E>::new(v)).map(Key::Core);
             }
-            let (a, b) = if X::FIRST { (X::KEYS, self.fields) } else { (self.fields, X::KEYS) };
-            let all: Vec<String> = a.iter().chain(b).map(|k| format!("`{k}`")).collect();
+            let (before, after) = self.fields.split_at(X::AFTER.min(self.fields.len()));
+            let all: Vec<String> = before.iter().chain(X::KEYS).chain(after).map(|k| format!("`{k}`")).collect();
             // the text of serde's `unknown_field` (whose list must be 'static)
             Err(E::custom(match all.len() {
                 0 => format!("unknown field `{v}`, there are no fields"),

@@ -209,18 +209,29 @@ impl<P: PerInputTable> ActuatorDynamics<P> {
     }
 }
 
-/// `[initial]`
+/// `[initial]` of a family with `N` coordinates q (planar 5, 3-D 9): q and its time derivative
+/// (in 3-D the Euler rates); each family's default q is its own.
 #[derive(Clone, Debug, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(default, deny_unknown_fields, bound(deserialize = "[f64; N]: Deserialize<'de>, InitialOf<N>: Default"))]
 #[allow(missing_docs)]
-pub struct InitialSection {
-    pub q: [f64; 5],
-    pub q_dot: [f64; 5],
+pub struct InitialOf<const N: usize> {
+    pub q: [f64; N],
+    pub q_dot: [f64; N],
 }
+
+/// `[initial]` of a planar scenario: `q = [x, y, theta, d_m, d_e]`.
+pub type InitialSection = InitialOf<5>;
 
 impl Default for InitialSection {
     fn default() -> Self {
         Self { q: defaults::Q0, q_dot: [0.0; 5] }
+    }
+}
+
+impl<const N: usize> InitialOf<N> {
+    pub(crate) fn validate(&self, v: &mut Validator) {
+        v.finite_all("initial.q", &self.q);
+        v.finite_all("initial.q_dot", &self.q_dot);
     }
 }
 
@@ -266,6 +277,16 @@ impl Default for SimSection {
 }
 
 impl SimSection {
+    /// [`SimSection::config`] as the last check of a file: every problem found (`v`'s and the
+    /// timing's), or the timing.
+    pub(crate) fn checked(&self, mut v: Validator, duration: f64, rate: f64) -> Result<SimConfig, Vec<KeyError>> {
+        let sim = self.config(&mut v, duration, rate);
+        match sim {
+            Some(sim) if v.errors.is_empty() => Ok(sim),
+            _ => Err(v.errors),
+        }
+    }
+
     /// The run's timing on the integration-step grid, for every family: `duration`, `sim.*` and
     /// the control period checked (each a whole number of steps); `None` with the problems in `v`.
     pub(crate) fn config(&self, v: &mut Validator, duration: f64, rate: f64) -> Option<SimConfig> {
@@ -506,42 +527,19 @@ impl Scenario {
         let a = &f.actuators;
         a.core.problems(&mut v.core("actuators"));
 
-        for (i, x) in f.initial.q.iter().enumerate() {
-            v.finite(&format!("initial.q[{i}]"), *x);
-        }
-        for (i, x) in f.initial.q_dot.iter().enumerate() {
-            v.finite(&format!("initial.q_dot[{i}]"), *x);
-        }
-
+        f.initial.validate(&mut v);
         f.contact.validate(&mut v);
-
-        let (gains, k) = (&f.controller.core, &f.controller.extra);
-        v.positive("controller.rate", k.rate);
-        gains.validate(&mut v);
-        k.model.validate(&mut v);
-        k.validate_laws(&mut v);
-        for (i, x) in k.input.iter().enumerate() {
-            v.finite(&format!("controller.input[{i}]"), *x);
-        }
-
-        let r = &f.reference;
-        let q0 = f.initial.q;
-        for (name, spec) in [("x", &r.x), ("y", &r.y), ("d_m", &r.d_m), ("d_e", &r.d_e), ("f_c", &r.f_c)] {
-            if let Some(s) = spec {
-                v.signal(&format!("reference.{name}"), s);
-            }
-        }
-
+        f.controller.validate(&mut v);
+        v.signals("reference", f.reference.entries());
         f.sensors.validate(&mut v);
         a.extra.validate(&mut v);
         f.disturbances.validate(&mut v);
         f.limits.validate(&mut v);
+        let (gains, k) = (&f.controller.core, &f.controller.extra);
+        let sim = f.sim.checked(v, f.duration, k.rate)?;
 
-        let sim = f.sim.config(&mut v, f.duration, k.rate);
-        if !v.errors.is_empty() {
-            return Err(v.errors);
-        }
-        let sim = sim.expect("validated above");
+        let r = &f.reference;
+        let q0 = f.initial.q;
 
         let plant = Plant { model: f.plant.extra.model, params, wall: f.contact.wall() };
         let nominal = k.model.apply(&params);
@@ -579,12 +577,7 @@ impl Scenario {
             stops: f.plant.extra.stops.stops(),
             warnings: hover_warnings(&plant, &controller, &f.initial.q),
             output: f.output,
-            realism: crate::realism::Realism {
-                sensors: f.sensors.sensors(),
-                force_sensor: f.sensors.force_sensor(),
-                actuators: a.extra.actuators(),
-                disturbances: f.disturbances.disturbances(),
-            },
+            realism: crate::realism::Realism::of_sections(&f.sensors, &a.extra, &f.disturbances),
         })
     }
 }

@@ -335,3 +335,28 @@ impl Limits {
         }
     }
 }
+
+impl<F: crate::realism::RealismFamily> crate::realism::Realism<F> {
+    /// The realism of a family's file: its `[sensors]`, the actuator dynamics of `[actuators]`
+    /// and its `[disturbances]`, each `None` where ideal.
+    pub(crate) fn of_sections<X: Sensed<N>, const N: usize, P, const M: usize, L: PointLoads<D>, const D: usize>(
+        sensors: &SensorSection<X, N>,
+        actuators: &ActuatorDynamics<P>,
+        disturbances: &DisturbanceSection<D>,
+    ) -> Self
+    where
+        F: crate::realism::RealismFamily<
+            Sensors = Sensors<X, N>,
+            Actuators = Actuators<M>,
+            Disturbances = Disturbances<L, D>,
+        >,
+        P: PerInputTable<Channels = [f64; M]>,
+    {
+        Self {
+            sensors: sensors.sensors(),
+            force_sensor: sensors.force_sensor(),
+            actuators: actuators.actuators(),
+            disturbances: disturbances.disturbances(),
+        }
+    }
+}

@@ -123,3 +123,10 @@ pub struct ReferenceSection {
     /// (`hybrid-force`, `observer-force`, `admittance`); default 0, unused by the paper's law.
     pub f_c: Option<SignalSpec>,
 }
+
+impl ReferenceSection {
+    /// Every entry with its key, in file order.
+    pub(crate) fn entries(&self) -> [(&'static str, &Option<SignalSpec>); 5] {
+        [("x", &self.x), ("y", &self.y), ("d_m", &self.d_m), ("d_e", &self.d_e), ("f_c", &self.f_c)]
+    }
+}

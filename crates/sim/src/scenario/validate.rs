@@ -34,6 +34,24 @@ impl Validator {
         self.fail(key, x, aeroarm_core::params::FINITE);
         false
     }
+    /// Every entry `key[i]` of an array finite.
+    pub(crate) fn finite_all(&mut self, key: &str, xs: &[f64]) {
+        for (i, x) in xs.iter().enumerate() {
+            self.finite(&format!("{key}[{i}]"), *x);
+        }
+    }
+    /// The entries of a section of signals that are set (`[reference]`), keyed `section.name`.
+    pub(crate) fn signals<'s>(
+        &mut self,
+        section: &str,
+        entries: impl IntoIterator<Item = (&'s str, &'s Option<SignalSpec>)>,
+    ) {
+        for (name, spec) in entries {
+            if let Some(s) = spec {
+                self.signal(&format!("{section}.{name}"), s);
+            }
+        }
+    }
     pub(crate) fn positive(&mut self, key: &str, x: f64) {
         if self.finite(key, x) && x <= 0.0 {
             self.fail(key, x, aeroarm_core::params::POSITIVE);

@@ -295,8 +295,8 @@ fn write_3d(text: &str, origin: &str, scn: &Scenario, file: &ScenarioFile) -> St
     let _ = writeln!(
         w,
         "wall_point = [{}, 0.0, 0.0]   # the planar wall x = x_bar{}",
-        signal(&c.wall_x),
-        if matches!(c.wall_x, SignalSpec::Constant(_)) { "" } else { "(t): a plane translating along x" }
+        signal(&c.geometry.wall_x),
+        if matches!(c.geometry.wall_x, SignalSpec::Constant(_)) { "" } else { "(t): a plane translating along x" }
     );
     let _ = writeln!(w, "wall_normal = [-1.0, 0.0, 0.0]   # into the free side (towards the vehicle)");
     let _ = writeln!(w, "stiffness = {}", num(c.stiffness));

@@ -26,7 +26,6 @@ use crate::scenario::{
     FamilyScenario, KappaSign, KeyError, Keyed, NominalSection, PerInputTable, ScenarioError, SensorSection,
     SignalSpec, SimConfig, SimSection, Validator,
 };
-use aeroarm_core::contact::{ContactLaw, Friction};
 use aeroarm_core::interaction::WallFrame;
 use aeroarm_core::math::NestedSaturation;
 use aeroarm_core::spatial::control::{AttitudeLaw3, ControllerKind3, PaperLaws3, ShippedController3};
@@ -181,13 +180,7 @@ pub type ActuatorDynamics3 = ActuatorDynamics<PerInput3>;
 
 /// `[initial]`: `q = [x, y, z, roll, pitch, yaw, d_m, d_l, d_e]` and its time derivative
 /// (Euler rates).
-#[derive(Clone, Debug, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-#[allow(missing_docs)]
-pub struct Initial3Section {
-    pub q: [f64; 9],
-    pub q_dot: [f64; 9],
-}
+pub type Initial3Section = crate::scenario::InitialOf<9>;
 
 impl Default for Initial3Section {
     fn default() -> Self {
@@ -195,49 +188,61 @@ impl Default for Initial3Section {
     }
 }
 
-/// `[contact]` of a 3-D scenario: the wall as a plane.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct Contact3Section {
-    /// `"none"`, `"kelvin-voigt"`, `"hunt-crossley"`.
-    pub model: ContactName,
+/// The 3-D wall's geometry in `[contact]`: the plane through `wall_point` with `wall_normal`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WallPlane {
     /// A point of the plane \[m\]; each component a number (fixed) or a knot list or sine (a
     /// translating plane, [`Contact3Section::wall_motion`]).
     pub wall_point: [SignalSpec; 3],
     /// The normal into the free side (normalized when loaded; must not be zero).
     pub wall_normal: [f64; 3],
-    /// k [N/m] (HC: N/m^n).
-    pub stiffness: f64,
-    /// b [N s/m] (HC: lambda).
-    pub damping: f64,
-    /// n, Hunt-Crossley only.
-    pub exponent: f64,
-    /// `false` lets the wall pull while penetrated (default `true`).
-    pub unilateral: bool,
-    /// Viscous friction on the tangential velocity mu_v [N s/m].
-    pub friction_viscous: f64,
-    /// Coulomb friction coefficient mu [-].
-    pub friction_coulomb: f64,
-    /// Coulomb regularization velocity v_s [m/s].
-    pub friction_velocity: f64,
 }
 
-impl Default for Contact3Section {
+impl Default for WallPlane {
     fn default() -> Self {
         Self {
-            model: ContactName::None,
             wall_point: [SignalSpec::Constant(1.0), SignalSpec::Constant(0.0), SignalSpec::Constant(0.0)],
             wall_normal: [-1.0, 0.0, 0.0],
-            stiffness: 1000.0,
-            damping: 10.0,
-            exponent: 1.5,
-            unilateral: true,
-            friction_viscous: 0.0,
-            friction_coulomb: 0.0,
-            friction_velocity: 1e-3,
         }
     }
 }
+
+impl ExtraKeys for WallPlane {
+    const KEYS: &'static [&'static str] = &["wall_point", "wall_normal"];
+    const FIRST: bool = true;
+    const AFTER: usize = 1;
+    fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, key: &str, map: &mut A) -> Result<(), A::Error> {
+        if key == "wall_point" {
+            self.wall_point = map.next_value()?;
+        } else {
+            self.wall_normal = map.next_value()?;
+        }
+        Ok(())
+    }
+}
+
+impl crate::scenario::WallCheck for WallPlane {
+    fn validate(&self, v: &mut Validator) {
+        for (i, s) in self.wall_point.iter().enumerate() {
+            v.signal(&format!("contact.wall_point[{i}]"), s);
+        }
+        let mut finite = true;
+        for (i, x) in self.wall_normal.iter().enumerate() {
+            finite &= v.finite(&format!("contact.wall_normal[{i}]"), *x);
+        }
+        if finite && Vector3::from(self.wall_normal).norm() == 0.0 {
+            let [a, b, d] = self.wall_normal;
+            v.fail(
+                "contact.wall_normal",
+                format!("[{a}, {b}, {d}]"),
+                "a non-zero vector (the plane's normal into the free side; it is normalized)",
+            );
+        }
+    }
+}
+
+/// `[contact]` of a 3-D scenario: the wall as a plane and its contact law.
+pub type Contact3Section = crate::scenario::ContactOf<WallPlane>;
 
 /// The path of a translating plane: each component of its point a signal ([`SignalSpec`]); the
 /// velocity is their analytic derivative.
@@ -257,7 +262,7 @@ impl Contact3Section {
     /// The unit normal (the written one normalized; `[-1, 0, 0]` if it is zero or not finite,
     /// which validation rejects).
     pub fn unit_normal(&self) -> Vector3<f64> {
-        let n = Vector3::from(self.wall_normal);
+        let n = Vector3::from(self.geometry.wall_normal);
         let norm = n.norm();
         if norm.is_finite() && norm > 0.0 {
             n / norm
@@ -268,58 +273,29 @@ impl Contact3Section {
 
     /// The point of the plane at time `t` \[m\] (whether or not there is a wall).
     pub fn point_at(&self, t: f64) -> Vector3<f64> {
-        PlanePath(self.wall_point.clone()).at(t).0
+        PlanePath(self.geometry.wall_point.clone()).at(t).0
     }
 
-    /// The core's plane at t = 0 (the one conversion of a 3-D `[contact]`: flat keys into the
-    /// [`ContactLaw`] enum and a [`Friction`]); [`Plane::NONE`] without a law.
+    /// The core's plane at t = 0 (the law's keys into the [`ContactLaw`](aeroarm_core::contact::ContactLaw) enum and a
+    /// [`Friction`](aeroarm_core::contact::Friction)); [`Plane::NONE`] without a law.
     pub fn plane(&self) -> Plane {
-        let c = self;
-        let law = match c.model {
-            ContactName::None => return Plane::NONE,
-            ContactName::KelvinVoigt => ContactLaw::KelvinVoigt { stiffness: c.stiffness, damping: c.damping },
-            ContactName::HuntCrossley => {
-                ContactLaw::HuntCrossley { stiffness: c.stiffness, damping: c.damping, exponent: c.exponent }
-            }
-        };
-        let friction =
-            Friction { viscous: c.friction_viscous, coulomb: c.friction_coulomb, velocity_scale: c.friction_velocity };
-        let (point, velocity) = PlanePath(c.wall_point.clone()).at(0.0);
-        Plane { point, normal: self.unit_normal(), velocity, law, unilateral: c.unilateral, friction }
+        let Some(law) = self.law() else { return Plane::NONE };
+        let (point, velocity) = PlanePath(self.geometry.wall_point.clone()).at(0.0);
+        Plane {
+            point,
+            normal: self.unit_normal(),
+            velocity,
+            law,
+            unilateral: self.unilateral,
+            friction: self.friction(),
+        }
     }
 
     /// The plane's motion for the runner: `None` without a wall or when every component of
     /// `wall_point` is a number (a fixed plane takes the plant's path untouched).
     pub fn wall_motion(&self) -> Option<PlanePath> {
-        let fixed = self.wall_point.iter().all(|s| matches!(s, SignalSpec::Constant(_)));
-        (self.model != ContactName::None && !fixed).then(|| PlanePath(self.wall_point.clone()))
-    }
-
-    fn validate(&self, v: &mut Validator) {
-        let c = self;
-        for (i, s) in c.wall_point.iter().enumerate() {
-            v.signal(&format!("contact.wall_point[{i}]"), s);
-        }
-        let mut finite = true;
-        for (i, x) in c.wall_normal.iter().enumerate() {
-            finite &= v.finite(&format!("contact.wall_normal[{i}]"), *x);
-        }
-        if finite && Vector3::from(c.wall_normal).norm() == 0.0 {
-            let [a, b, d] = c.wall_normal;
-            v.fail(
-                "contact.wall_normal",
-                format!("[{a}, {b}, {d}]"),
-                "a non-zero vector (the plane's normal into the free side; it is normalized)",
-            );
-        }
-        v.non_negative("contact.stiffness", c.stiffness);
-        v.non_negative("contact.damping", c.damping);
-        if !(c.exponent.is_finite() && c.exponent > 0.0 && c.exponent <= 10.0) {
-            v.fail("contact.exponent", c.exponent, "a number in (0, 10]");
-        }
-        v.non_negative("contact.friction_viscous", c.friction_viscous);
-        v.non_negative("contact.friction_coulomb", c.friction_coulomb);
-        v.positive("contact.friction_velocity", c.friction_velocity);
+        let fixed = self.geometry.wall_point.iter().all(|s| matches!(s, SignalSpec::Constant(_)));
+        (self.model != ContactName::None && !fixed).then(|| PlanePath(self.geometry.wall_point.clone()))
     }
 }
 
@@ -374,7 +350,7 @@ impl Default for Gains3 {
     }
 }
 
-impl Gains3 {
+impl crate::scenario::GainKeys for Gains3 {
     fn validate(&self, v: &mut Validator) {
         let k = self;
         validate_star(v, [k.k1, k.k2, k.lambda1, k.lambda2, k.epsilon, k.epsilon_m]);
@@ -566,36 +542,15 @@ impl Scenario3 {
         let a = &f.actuators;
         a.core.problems(&mut v.core("actuators"));
         a.extra.validate(&mut v);
-        for (i, x) in f.initial.q.iter().enumerate() {
-            v.finite(&format!("initial.q[{i}]"), *x);
-        }
-        for (i, x) in f.initial.q_dot.iter().enumerate() {
-            v.finite(&format!("initial.q_dot[{i}]"), *x);
-        }
+        f.initial.validate(&mut v);
         f.contact.validate(&mut v);
-
-        let (gains, k) = (&f.controller.core, &f.controller.extra);
-        v.positive("controller.rate", k.rate);
-        gains.validate(&mut v);
-        k.model.validate(&mut v);
-        k.validate_laws(&mut v);
-        for (i, x) in k.input.iter().enumerate() {
-            v.finite(&format!("controller.input[{i}]"), *x);
-        }
-        for (name, spec) in f.reference.entries() {
-            if let Some(s) = spec {
-                v.signal(&format!("reference.{name}"), s);
-            }
-        }
+        f.controller.validate(&mut v);
+        v.signals("reference", f.reference.entries());
         f.sensors.validate(&mut v);
         f.disturbances.validate(&mut v);
         f.limits.validate(&mut v);
-
-        let sim = f.sim.config(&mut v, f.duration, k.rate);
-        if !v.errors.is_empty() {
-            return Err(v.errors);
-        }
-        let sim = sim.expect("validated above");
+        let (gains, k) = (&f.controller.core, &f.controller.extra);
+        let sim = f.sim.checked(v, f.duration, k.rate)?;
 
         let q0 = Coords3::from_row_slice(&f.initial.q);
         let qd0 = Coords3::from_row_slice(&f.initial.q_dot);
@@ -616,7 +571,7 @@ impl Scenario3 {
         let mut controller = k.controller(gains, &nominal, a.core);
         // the interaction laws push on the scenario's wall (its plane at t = 0; the contract's
         // default plane without a contact law)
-        controller.wall = WallFrame::new(Vector3::from(f.contact.wall_normal), f.contact.point_at(0.0));
+        controller.wall = WallFrame::new(Vector3::from(f.contact.geometry.wall_normal), f.contact.point_at(0.0));
         if let ControllerKind3::ObserverForce(g) = &mut controller.kind {
             // observer-force's RLS assumes the wall's position known (as in the plane)
             if g.wall_x.is_nan() {
@@ -642,12 +597,7 @@ impl Scenario3 {
             sim,
             limits: f.limits,
             stops: f.plant.extra.stops.stops(),
-            realism: crate::realism::Realism {
-                sensors: f.sensors.sensors(),
-                force_sensor: f.sensors.force_sensor(),
-                actuators: a.extra.actuators(),
-                disturbances: f.disturbances.disturbances(),
-            },
+            realism: crate::realism::Realism::of_sections(&f.sensors, &a.extra, &f.disturbances),
             output: f.output,
             warnings: Vec::new(),
         };
