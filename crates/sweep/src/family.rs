@@ -4,8 +4,8 @@
 //!
 //! The lanes take what [`aeroarm_sim::batch::eligible`] says (the batched plant supports the
 //! plant, a fixed wall, no joint stops, RK4) and run every other job on the scalar path inside the
-//! same call; a family without lanes (today the multirotor) runs its chunk one run after the
-//! other. A family plugs its lanes in by implementing [`aeroarm_sim::batch::LaneFamily`] and
+//! same call (for the multirotor also a run whose tree is not its batch's: the lanes share one
+//! URDF). A family plugs its lanes in by implementing [`aeroarm_sim::batch::LaneFamily`] and
 //! naming its state size in [`run_together`]'s one match.
 
 use crate::{invalid, run_alone, Outcome, Ran, RunRecord, StopRecorder, Sweep};
@@ -103,8 +103,7 @@ pub(crate) fn run_alone_of<F: SweepFamily>(s: &Sweep, index: usize, stop: &dyn F
 
 /// Run `runs` (run `i` of sweep `s` each, of any families) together, handing `on_record(k,
 /// record)` the record of `runs[k]` as soon as its run ends (at once for an invalid scenario):
-/// each family's runs in its SIMD lanes ([`in_lanes`]), a family without lanes one run after the
-/// other. Each record is the one the run gets alone ([`Sweep::run_one`]), bit for bit. A panic in
+/// each family's runs in its SIMD lanes ([`in_lanes`]). Each record is the one the run gets alone ([`Sweep::run_one`]), bit for bit. A panic in
 /// any run reruns those not handed over yet one by one (so the record of the run that panics says
 /// so, and the others are what they would have been). Once `stop()` is true no record is handed
 /// over. Returns what the lanes did.
@@ -124,24 +123,10 @@ pub(crate) fn run_together(
         stats += match family {
             Family::Planar => in_lanes::<Planar, 10>(&these, stop, &mut hand),
             Family::Spatial => in_lanes::<Spatial, 19>(&these, stop, &mut hand),
-            Family::Multirotor => one_by_one(&these, stop, &mut hand),
+            Family::Multirotor => in_lanes::<Multirotor, { aeroarm_core::multirotor::idx::N }>(&these, stop, &mut hand),
         };
     }
     stats
-}
-
-/// Run `runs` one after the other ([`Sweep::run_one`]'s path), as [`run_together`] hands them.
-fn one_by_one(
-    runs: &[(&Sweep, usize)],
-    stop: &dyn Fn() -> bool,
-    on_record: &mut dyn FnMut(usize, RunRecord),
-) -> LaneStats {
-    for (k, &(s, i)) in runs.iter().enumerate() {
-        if let Some(r) = s.run_one_until(i, stop) {
-            on_record(k, r);
-        }
-    }
-    LaneStats { scalar_jobs: runs.len() as u64, ..LaneStats::default() }
 }
 
 /// Run `runs`, every one of family `F`, in `F`'s SIMD lanes ([`run_lanes_with`]: the eligible

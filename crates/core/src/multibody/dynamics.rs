@@ -1,8 +1,14 @@
 //! The algorithms on a [`Multibody`]: kinematics, RNEA, CRBA, ABA, energy, momentum, point
 //! Jacobians, the arm's reaction on the base. Conventions in the [module docs](super).
 
-use super::spatial::{add_inertia_to_parent, ang, cross_force, cross_motion, join, lin, Force, Motion, Transform};
-use super::{DofMatrix, DofVector, Frame, JointVector, Multibody, State, MAX_BODIES, MAX_DOF, MAX_JOINTS};
+use super::spatial::{
+    add_inertia_to_parent, ang, cross_force, cross_motion, join, lin, Force, Inertia, Motion, Scalar, Transform,
+};
+use super::{
+    DofMatrix, DofVector, Frame, JointKind, JointVector, Multibody, State, GENERAL_AXIS, MAX_BODIES, MAX_DOF,
+    MAX_JOINTS,
+};
+use crate::lanes::RealMask;
 use nalgebra::{Matrix6, SMatrix, Vector3, Vector6};
 
 /// `sized!(n, B => expr)`: `expr` with the const `B` (the length of the algorithms' per-body
@@ -35,18 +41,26 @@ pub type PointJacobian = SMatrix<f64, 3, MAX_DOF>;
 /// External wrenches on the bodies, each `[force; torque about the body origin]` in that body's
 /// coordinates (Featherstone's `f^x`). Gravity is not a load: [`Multibody::gravity`].
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Loads {
+pub struct Loads<T = f64> {
     /// Per body (0 the base).
-    pub wrench: [Force; MAX_BODIES],
+    pub wrench: [Force<T>; MAX_BODIES],
 }
 
-impl Default for Loads {
+impl<T: Scalar> Loads<T> {
+    /// No loads (of any scalar; [`Loads::zero`] for `f64`).
+    #[inline(always)]
+    pub fn none() -> Self {
+        Self { wrench: [Force::zeros(); MAX_BODIES] }
+    }
+}
+
+impl Default for Loads<f64> {
     fn default() -> Self {
         Self::zero()
     }
 }
 
-impl Loads {
+impl Loads<f64> {
     /// No loads.
     pub fn zero() -> Self {
         Self { wrench: [Force::zeros(); MAX_BODIES] }
@@ -142,13 +156,7 @@ impl Multibody {
     /// poses), written into the first `n + 1` entries.
     #[inline(always)]
     fn local_pass<const B: usize>(&self, s: &State, local: &mut [Transform; B], twist: &mut [Motion; B]) {
-        twist[0] = s.v.fixed_rows::<6>(0).into_owned();
-        for &j in &self.order[..self.n] {
-            let b = j + 1;
-            let x = self.joint_transform(j, s.q[j]);
-            twist[b] = x.motion_to_child(&twist[self.parent[j]]) + self.subspace(j) * s.v[6 + j];
-            local[b] = x;
-        }
+        self.tree().local_pass(s, local, twist)
     }
 
     /// A point of a link (`offset` \[m\] in `frame`'s link frame) in inertial coordinates.
@@ -367,101 +375,21 @@ impl Multibody {
     /// (base rows: a wrench on the base in base coordinates; joint rows: efforts), the loads and
     /// gravity. No damping (pure rigid body, as Pinocchio's `aba`); see
     /// [`Multibody::forward_dynamics`]. Returns NaN where the articulated inertia is singular
-    /// (which the builder's inertia checks exclude).
+    /// (which the builder's inertia checks exclude). ([`Tree::aba`] on the tree's numbers.)
     pub fn aba(&self, s: &State, tau: &DofVector, loads: &Loads) -> DofVector {
-        sized!(self.n, B => self.aba_in::<B>(s, tau, loads))
+        self.tree().aba(s, tau, loads)
     }
 
-    #[inline(always)]
+    #[cfg(test)]
     pub(super) fn aba_in<const B: usize>(&self, s: &State, tau: &DofVector, loads: &Loads) -> DofVector {
-        let mut local = [Transform::identity(); B];
-        let mut twist = [Motion::zeros(); B];
-        self.local_pass(s, &mut local, &mut twist);
-        self.aba_local(s, &local, &twist, tau, loads, None)
-    }
-
-    /// ABA's three passes after the local pass (each body's pose in its parent and its twist).
-    #[inline(always)]
-    fn aba_local<const B: usize>(
-        &self,
-        s: &State,
-        local: &[Transform; B],
-        twist: &[Motion; B],
-        tau: &DofVector,
-        loads: &Loads,
-        extra: Option<(usize, Force)>,
-    ) -> DofVector {
-        let n = self.n;
-        // every body's articulated inertia starts as its rigid one
-        let mut ia = [Matrix6::zeros(); B];
-        ia[..=n].copy_from_slice(&self.inertia6[..=n]);
-        let mut pa = [Force::zeros(); B];
-        let mut c = [Motion::zeros(); B];
-        let mut u = [Force::zeros(); B];
-        let mut dinv = [0.0; B];
-        let mut uj = [0.0; B];
-        for b in 0..=n {
-            let v = &twist[b];
-            // `extra`: one more wrench on one body (the effector's contact force), added to its
-            // load as `Loads` would add it, without copying the loads
-            let w = match extra {
-                Some((body, f)) if body == b => loads.wrench[b] + f,
-                _ => loads.wrench[b],
-            };
-            pa[b] = cross_force(v, &self.inertia[b].apply(v)) - w;
-        }
-        for &j in &self.order[..n] {
-            let b = j + 1;
-            c[b] = cross_motion(&twist[b], &(self.subspace(j) * s.v[6 + j]));
-        }
-        for &j in self.order[..n].iter().rev() {
-            let b = j + 1;
-            u[j] = self.times_s(j, &ia[b]);
-            let d = self.s_dot(j, &u[j]);
-            dinv[j] = 1.0 / d;
-            uj[j] = tau[6 + j] - self.s_dot(j, &pa[b]);
-            // I^a - U D^-1 U^T, symmetric: computed on and above the diagonal and mirrored
-            let ud = u[j] * dinv[j];
-            let mut iab = ia[b];
-            for col in 0..6 {
-                for row in 0..=col {
-                    let v = ia[b][(row, col)] - ud[row] * u[j][col];
-                    iab[(row, col)] = v;
-                    iab[(col, row)] = v;
-                }
-            }
-            let pab = pa[b] + iab * c[b] + u[j] * (uj[j] * dinv[j]);
-            let p = self.parent[j];
-            add_inertia_to_parent(&local[b], &iab, &mut ia[p]);
-            pa[p] += local[b].force_to_parent(&pab);
-        }
-        let mut acc = [Motion::zeros(); B];
-        let rhs: Force = tau.fixed_rows::<6>(0).into_owned() - pa[0];
-        acc[0] = solve_spd6(&ia[0], &rhs);
-        let mut out = DofVector::zeros();
-        let g = s.base.rotation.transpose() * self.gravity;
-        for r in 0..3 {
-            out[r] = acc[0][r] + g[r];
-            out[3 + r] = acc[0][3 + r];
-        }
-        for &j in &self.order[..n] {
-            let b = j + 1;
-            let ap = local[b].motion_to_child(&acc[self.parent[j]]) + c[b];
-            let qdd = (uj[j] - u[j].dot(&ap)) * dinv[j];
-            out[6 + j] = qdd;
-            acc[b] = ap + self.subspace(j) * qdd;
-        }
-        out
+        self.tree().aba_in::<B>(s, tau, loads)
     }
 
     /// The plant's forward dynamics: [`Multibody::aba`] with the joint efforts `efforts` plus
     /// the damping `-damping_j qd_j`, no generalized force on the base (rotor thrust, contact
     /// and wind come as `loads`).
     pub fn forward_dynamics(&self, s: &State, efforts: &JointVector, loads: &Loads) -> DofVector {
-        let mut tau = DofVector::zeros();
-        let e = efforts + self.damping_efforts(&s.qd());
-        tau.fixed_rows_mut::<MAX_JOINTS>(6).copy_from(&e);
-        self.aba(s, &tau, loads)
+        self.tree().forward_dynamics(s, efforts, loads)
     }
 
     /// [`Multibody::forward_dynamics`] with, besides `loads`, a force that depends on where a
@@ -480,53 +408,12 @@ impl Multibody {
         offset: &Vector3<f64>,
         force: impl FnOnce(&Vector3<f64>, &Vector3<f64>) -> Vector3<f64>,
     ) -> DofVector {
-        sized!(self.n, B => self.point_force_in::<B>(s, efforts, loads, frame, offset, force))
-    }
-
-    #[inline(always)]
-    fn point_force_in<const B: usize>(
-        &self,
-        s: &State,
-        efforts: &JointVector,
-        loads: &Loads,
-        frame: &Frame,
-        offset: &Vector3<f64>,
-        force: impl FnOnce(&Vector3<f64>, &Vector3<f64>) -> Vector3<f64>,
-    ) -> DofVector {
-        let mut local = [Transform::identity(); B];
-        let mut twist = [Motion::zeros(); B];
-        self.local_pass(s, &mut local, &mut twist);
-        // the body's pose: the chain from the base, composed root first (as `kinematics` does)
-        let mut chain = [0usize; MAX_JOINTS];
-        let mut len = 0;
-        let mut b = frame.body;
-        while b != 0 {
-            chain[len] = b;
-            len += 1;
-            b = self.parent[b - 1];
-        }
-        let mut pose = s.base;
-        for &b in chain[..len].iter().rev() {
-            pose = pose.compose(&local[b]);
-        }
-        let r = frame.placement.act_point(offset);
-        let t = &twist[frame.body];
-        let p = pose.act_point(&r);
-        let v = pose.rotation * (lin(t) + ang(t).cross(&r));
-        let f = force(&p, &v);
-        let mut tau = DofVector::zeros();
-        let e = efforts + self.damping_efforts(&s.qd());
-        tau.fixed_rows_mut::<MAX_JOINTS>(6).copy_from(&e);
-        if f == Vector3::zeros() {
-            return self.aba_local(s, &local, &twist, &tau, loads, None);
-        }
-        let fb = pose.rotation.transpose() * f;
-        self.aba_local(s, &local, &twist, &tau, loads, Some((frame.body, join(&fb, &r.cross(&fb)))))
+        self.tree().forward_dynamics_with_point_force(s, efforts, loads, frame.body, &frame.placement, offset, force)
     }
 
     /// The inertial acceleration of the base origin `p_ddot = R (v_b_dot + omega x v_b)` [m/s^2]
     /// from generalized accelerations `a` at state `s` (the contract's state derivative).
-    pub fn p_ddot(&self, s: &State, a: &DofVector) -> Vector3<f64> {
+    pub fn p_ddot<T: Scalar>(&self, s: &State<T>, a: &DofVector<T>) -> Vector3<T> {
         let vb = s.v.fixed_rows::<3>(0).into_owned();
         let w = s.omega();
         s.base.rotation * (a.fixed_rows::<3>(0) + w.cross(&vb))
@@ -626,23 +513,339 @@ impl Multibody {
     }
 }
 
+/// A tree's structure (a [`Multibody`]'s order, parents, joint kinds, axis shortcuts and size)
+/// with its numbers (joint origins and axes, inertias, damping, gravity) in the scalar `T`: `f64`
+/// for one tree ([`Multibody::tree`], the scalar path) or lanes of `f64` for `L` trees of one
+/// structure side by side (`crate::multirotor::lanes`). The forward dynamics (the local pass,
+/// ABA's passes, the base's solve) are written once here, over `T`.
+#[derive(Clone, Copy, Debug)]
+pub struct Tree<'a, T: Scalar> {
+    pub(crate) mb: &'a Multibody,
+    pub(crate) origin: &'a [Transform<T>; MAX_JOINTS],
+    pub(crate) axis: &'a [Vector3<T>; MAX_JOINTS],
+    pub(crate) inertia: &'a [Inertia<T>; MAX_BODIES],
+    pub(crate) inertia6: &'a [Matrix6<T>; MAX_BODIES],
+    pub(crate) damping: &'a JointVector<T>,
+    pub(crate) gravity: &'a Vector3<T>,
+}
+
+/// `a` where `m` is set, else `b`, per entry.
+#[inline(always)]
+pub(crate) fn select6<T: Scalar>(m: T::Mask, a: &Vector6<T>, b: &Vector6<T>) -> Vector6<T> {
+    Vector6::new(
+        T::select(m, a[0], b[0]),
+        T::select(m, a[1], b[1]),
+        T::select(m, a[2], b[2]),
+        T::select(m, a[3], b[3]),
+        T::select(m, a[4], b[4]),
+        T::select(m, a[5], b[5]),
+    )
+}
+
+impl<'a, T: Scalar> Tree<'a, T> {
+    /// The joint's motion subspace `S_j` in its body frame: `[0; axis]` rotational, `[axis; 0]`
+    /// prismatic.
+    #[inline(always)]
+    pub fn subspace(&self, j: usize) -> Motion<T> {
+        let a = self.axis[j];
+        let z = T::zero();
+        if self.mb.kind[j] == JointKind::Prismatic {
+            Motion::new(a[0], a[1], a[2], z, z, z)
+        } else {
+            Motion::new(z, z, z, a[0], a[1], a[2])
+        }
+    }
+
+    /// [`Multibody::joint_transform`].
+    #[inline(always)]
+    pub fn joint_transform(&self, j: usize, q: T) -> Transform<T> {
+        let o = &self.origin[j];
+        if self.mb.kind[j] == JointKind::Prismatic {
+            return Transform { rotation: o.rotation, translation: o.translation + o.rotation * (self.axis[j] * q) };
+        }
+        let r = match self.mb.unit_row[j] {
+            k @ 3..=5 => super::spatial::rot_unit(usize::from(k - 3), q),
+            _ => super::spatial::rot_axis(&self.axis[j], q),
+        };
+        let rotation = if self.mb.plain_origin[j] { r } else { o.rotation * r };
+        Transform { rotation, translation: o.translation }
+    }
+
+    /// `S_j^T f`: the component of a force along joint `j`'s motion subspace.
+    #[inline(always)]
+    pub(crate) fn s_dot(&self, j: usize, f: &Force<T>) -> T {
+        match self.mb.unit_row[j] {
+            GENERAL_AXIS => self.subspace(j).dot(f),
+            r => f[usize::from(r)],
+        }
+    }
+
+    /// `I S_j` for a 6x6 (rigid or articulated) inertia `I`.
+    #[inline(always)]
+    pub(crate) fn times_s(&self, j: usize, i: &Matrix6<T>) -> Force<T> {
+        match self.mb.unit_row[j] {
+            GENERAL_AXIS => i * self.subspace(j),
+            r => i.column(usize::from(r)).into_owned(),
+        }
+    }
+
+    /// The damping efforts `-damping_j qd_j`.
+    #[inline(always)]
+    pub fn damping_efforts(&self, qd: &JointVector<T>) -> JointVector<T> {
+        -self.damping.component_mul(qd)
+    }
+
+    /// A link point's inertial position \[m\] and velocity \[m/s\] at `s`: the point `offset` of
+    /// the link frame at `placement` in body `body` ([`Multibody::point_position`] and
+    /// [`Multibody::point_velocity`] on [`Multibody::kinematics`], the same numbers).
+    #[inline(always)]
+    pub fn point_state(
+        &self,
+        s: &State<T>,
+        body: usize,
+        placement: &Transform<T>,
+        offset: &Vector3<T>,
+    ) -> (Vector3<T>, Vector3<T>) {
+        sized!(self.mb.n, B => {
+            let mut local = [Transform::eye(); B];
+            let mut twist = [Motion::zeros(); B];
+            self.local_pass(s, &mut local, &mut twist);
+            let (p, v, _, _) = self.point_on(s, &local, &twist, body, placement, offset);
+            (p, v)
+        })
+    }
+
+    /// [`Tree::point_state`] on the local pass's transforms and twists, with the body's pose and
+    /// the point in the body frame.
+    #[inline(always)]
+    #[allow(clippy::type_complexity)]
+    fn point_on<const B: usize>(
+        &self,
+        s: &State<T>,
+        local: &[Transform<T>; B],
+        twist: &[Motion<T>; B],
+        body: usize,
+        placement: &Transform<T>,
+        offset: &Vector3<T>,
+    ) -> (Vector3<T>, Vector3<T>, Transform<T>, Vector3<T>) {
+        // the body's pose: the chain from the base, composed root first (as `kinematics` does)
+        let mut chain = [0usize; MAX_JOINTS];
+        let mut len = 0;
+        let mut b = body;
+        while b != 0 {
+            chain[len] = b;
+            len += 1;
+            b = self.mb.parent[b - 1];
+        }
+        let mut pose = s.base;
+        for &b in chain[..len].iter().rev() {
+            pose = pose.compose(&local[b]);
+        }
+        let r = placement.act_point(offset);
+        let t = &twist[body];
+        let p = pose.act_point(&r);
+        let v = pose.rotation * (lin(t) + ang(t).cross(&r));
+        (p, v, pose, r)
+    }
+
+    /// Each body's pose in its parent and its twist (what ABA, RNEA and CRBA need: no world
+    /// poses), written into the first `n + 1` entries.
+    #[inline(always)]
+    pub(crate) fn local_pass<const B: usize>(
+        &self,
+        s: &State<T>,
+        local: &mut [Transform<T>; B],
+        twist: &mut [Motion<T>; B],
+    ) {
+        twist[0] = s.v.fixed_rows::<6>(0).into_owned();
+        for &j in &self.mb.order[..self.mb.n] {
+            let b = j + 1;
+            let x = self.joint_transform(j, s.q[j]);
+            twist[b] = x.motion_to_child(&twist[self.mb.parent[j]]) + self.subspace(j) * s.v[6 + j];
+            local[b] = x;
+        }
+    }
+
+    /// Forward dynamics by the articulated-body algorithm (RBDA Table 9.6, floating base): the
+    /// generalized accelerations `[v_b_dot, omega_dot, qdd]` under the generalized forces `tau`
+    /// (base rows: a wrench on the base in base coordinates; joint rows: efforts), the loads and
+    /// gravity. No damping (pure rigid body, as Pinocchio's `aba`); see
+    /// [`Multibody::forward_dynamics`]. Returns NaN where the articulated inertia is singular
+    /// (which the builder's inertia checks exclude).
+    pub fn aba(&self, s: &State<T>, tau: &DofVector<T>, loads: &Loads<T>) -> DofVector<T> {
+        sized!(self.mb.n, B => self.aba_in::<B>(s, tau, loads))
+    }
+
+    #[inline(always)]
+    pub(super) fn aba_in<const B: usize>(&self, s: &State<T>, tau: &DofVector<T>, loads: &Loads<T>) -> DofVector<T> {
+        let mut local = [Transform::eye(); B];
+        let mut twist = [Motion::zeros(); B];
+        self.local_pass(s, &mut local, &mut twist);
+        self.aba_local(s, &local, &twist, tau, loads, None)
+    }
+
+    /// ABA's three passes after the local pass (each body's pose in its parent and its twist).
+    #[inline(always)]
+    fn aba_local<const B: usize>(
+        &self,
+        s: &State<T>,
+        local: &[Transform<T>; B],
+        twist: &[Motion<T>; B],
+        tau: &DofVector<T>,
+        loads: &Loads<T>,
+        extra: Option<(usize, Force<T>, T::Mask)>,
+    ) -> DofVector<T> {
+        let n = self.mb.n;
+        // every body's articulated inertia starts as its rigid one
+        let mut ia = [Matrix6::zeros(); B];
+        ia[..=n].copy_from_slice(&self.inertia6[..=n]);
+        let mut pa = [Force::zeros(); B];
+        let mut c = [Motion::zeros(); B];
+        let mut u = [Force::zeros(); B];
+        let mut dinv = [T::zero(); B];
+        let mut uj = [T::zero(); B];
+        for b in 0..=n {
+            let v = &twist[b];
+            // `extra`: one more wrench on one body (the effector's contact force), added to its
+            // load as `Loads` would add it, without copying the loads (on the lanes where it is
+            // not zero: the others keep their load's bits)
+            let w = match extra {
+                Some((body, f, on)) if body == b => select6(on, &(loads.wrench[b] + f), &loads.wrench[b]),
+                _ => loads.wrench[b],
+            };
+            pa[b] = cross_force(v, &self.inertia[b].apply(v)) - w;
+        }
+        for &j in &self.mb.order[..n] {
+            let b = j + 1;
+            c[b] = cross_motion(&twist[b], &(self.subspace(j) * s.v[6 + j]));
+        }
+        for &j in self.mb.order[..n].iter().rev() {
+            let b = j + 1;
+            u[j] = self.times_s(j, &ia[b]);
+            let d = self.s_dot(j, &u[j]);
+            dinv[j] = T::one() / d;
+            uj[j] = tau[6 + j] - self.s_dot(j, &pa[b]);
+            // I^a - U D^-1 U^T, symmetric: computed on and above the diagonal and mirrored
+            let ud = u[j] * dinv[j];
+            let mut iab = ia[b];
+            for col in 0..6 {
+                for row in 0..=col {
+                    let v = ia[b][(row, col)] - ud[row] * u[j][col];
+                    iab[(row, col)] = v;
+                    iab[(col, row)] = v;
+                }
+            }
+            let pab = pa[b] + iab * c[b] + u[j] * (uj[j] * dinv[j]);
+            let p = self.mb.parent[j];
+            add_inertia_to_parent(&local[b], &iab, &mut ia[p]);
+            pa[p] += local[b].force_to_parent(&pab);
+        }
+        let mut acc = [Motion::zeros(); B];
+        let rhs: Force<T> = tau.fixed_rows::<6>(0).into_owned() - pa[0];
+        acc[0] = solve_spd6(&ia[0], &rhs);
+        let mut out = DofVector::zeros();
+        let g = s.base.rotation.transpose() * *self.gravity;
+        for r in 0..3 {
+            out[r] = acc[0][r] + g[r];
+            out[3 + r] = acc[0][3 + r];
+        }
+        for &j in &self.mb.order[..n] {
+            let b = j + 1;
+            let ap = local[b].motion_to_child(&acc[self.mb.parent[j]]) + c[b];
+            let qdd = (uj[j] - u[j].dot(&ap)) * dinv[j];
+            out[6 + j] = qdd;
+            acc[b] = ap + self.subspace(j) * qdd;
+        }
+        out
+    }
+
+    /// The plant's forward dynamics: [`Multibody::aba`] with the joint efforts `efforts` plus
+    /// the damping `-damping_j qd_j`, no generalized force on the base (rotor thrust, contact
+    /// and wind come as `loads`).
+    pub fn forward_dynamics(&self, s: &State<T>, efforts: &JointVector<T>, loads: &Loads<T>) -> DofVector<T> {
+        let mut tau = DofVector::<T>::zeros();
+        let e = efforts + self.damping_efforts(&s.qd());
+        tau.fixed_rows_mut::<MAX_JOINTS>(6).copy_from(&e);
+        self.aba(s, &tau, loads)
+    }
+
+    /// [`Tree::forward_dynamics`] with, besides `loads`, a force that depends on where a
+    /// link point is and how fast it moves (a wall's contact force on the end effector):
+    /// `force(p, p_dot)` \[N\], inertial, at the point `offset` \[m\] of `frame`'s link, with
+    /// that point's inertial position and velocity at `s` ([`Multibody::point_position`],
+    /// [`Multibody::point_velocity`]). The same numbers as computing the kinematics, adding the
+    /// force with [`Loads::add_inertial_force`] (when it is not zero) and calling
+    /// `forward_dynamics`, with the joints' transforms computed once for both.
+    pub fn forward_dynamics_with_point_force(
+        &self,
+        s: &State<T>,
+        efforts: &JointVector<T>,
+        loads: &Loads<T>,
+        body: usize,
+        placement: &Transform<T>,
+        offset: &Vector3<T>,
+        force: impl FnOnce(&Vector3<T>, &Vector3<T>) -> Vector3<T>,
+    ) -> DofVector<T> {
+        sized!(self.mb.n, B => self.point_force_in::<B>(s, efforts, loads, body, placement, offset, force))
+    }
+
+    #[inline(always)]
+    fn point_force_in<const B: usize>(
+        &self,
+        s: &State<T>,
+        efforts: &JointVector<T>,
+        loads: &Loads<T>,
+        body: usize,
+        placement: &Transform<T>,
+        offset: &Vector3<T>,
+        force: impl FnOnce(&Vector3<T>, &Vector3<T>) -> Vector3<T>,
+    ) -> DofVector<T> {
+        let mut local = [Transform::eye(); B];
+        let mut twist = [Motion::zeros(); B];
+        self.local_pass(s, &mut local, &mut twist);
+        let (p, v, pose, r) = self.point_on(s, &local, &twist, body, placement, offset);
+        let f = force(&p, &v);
+        let mut tau = DofVector::<T>::zeros();
+        let e = efforts + self.damping_efforts(&s.qd());
+        tau.fixed_rows_mut::<MAX_JOINTS>(6).copy_from(&e);
+        // a zero force (out of contact, no load) is not added: a branch of the scalar path, a mask
+        // on the lanes
+        let z = T::zero();
+        let zero = f[0].eq(z).and(f[1].eq(z)).and(f[2].eq(z));
+        if zero.all() {
+            return self.aba_local(s, &local, &twist, &tau, loads, None);
+        }
+        let fb = pose.rotation.transpose() * f;
+        self.aba_local(s, &local, &twist, &tau, loads, Some((body, join(&fb, &r.cross(&fb)), zero.not())))
+    }
+}
+
 /// Solves `m x = b` for a symmetric positive definite 6x6 `m` (the base's articulated inertia)
 /// by an unrolled Cholesky factorization; NaN when `m` is not positive definite.
 #[inline(always)]
 #[allow(clippy::needless_range_loop)] // triangular index loops read as the textbook's
-fn solve_spd6(m: &Matrix6<f64>, b: &Vector6<f64>) -> Vector6<f64> {
-    let mut l = [[0.0f64; 6]; 6];
+fn solve_spd6<T: Scalar>(m: &Matrix6<T>, b: &Vector6<T>) -> Vector6<T> {
+    let zero = T::zero();
+    let mut l = [[zero; 6]; 6];
+    // lanes whose matrix is not positive definite: the scalar path returns NaN there at once; a
+    // lane finishes the (meaningless) arithmetic and takes NaN at the end
+    let mut bad = <T::Mask as RealMask>::splat(false);
     for j in 0..6 {
         let mut d = m[(j, j)];
         for k in 0..j {
             d -= l[j][k] * l[j][k];
         }
-        if d.is_nan() || d <= 0.0 {
-            return Vector6::repeat(f64::NAN);
+        let not_spd = d.gt(zero).not(); // `d.is_nan() || d <= 0.0`
+        if not_spd.all() {
+            return Vector6::repeat(T::splat(f64::NAN));
         }
-        let dj = libm::sqrt(d);
+        if not_spd.any() {
+            // (never on the scalar path: `any` is `all` there)
+            bad = bad.or(not_spd);
+        }
+        let dj = d.sqrt();
         l[j][j] = dj;
-        let inv = 1.0 / dj;
+        let inv = T::one() / dj;
         for i in j + 1..6 {
             let mut v = m[(i, j)];
             for k in 0..j {
@@ -651,7 +854,7 @@ fn solve_spd6(m: &Matrix6<f64>, b: &Vector6<f64>) -> Vector6<f64> {
             l[i][j] = v * inv;
         }
     }
-    let mut y = [0.0f64; 6];
+    let mut y = [zero; 6];
     for i in 0..6 {
         let mut v = b[i];
         for k in 0..i {
@@ -666,6 +869,12 @@ fn solve_spd6(m: &Matrix6<f64>, b: &Vector6<f64>) -> Vector6<f64> {
             v -= l[k][i] * x[k];
         }
         x[i] = v / l[i][i];
+    }
+    if bad.any() {
+        let nan = T::splat(f64::NAN);
+        for i in 0..6 {
+            x[i] = T::select(bad, nan, x[i]);
+        }
     }
     x
 }

@@ -59,10 +59,11 @@
 //! [`MAX_LINKS`] links before merging); the loops run over the model's actual size only.
 
 pub mod dynamics;
+mod lanes;
 pub mod spatial;
 
-pub use dynamics::{ArmReaction, ArmTerms, Energy, Kinematics, Loads, PointJacobian};
-pub use spatial::{Force, Inertia, Motion, Transform};
+pub use dynamics::{ArmReaction, ArmTerms, Energy, Kinematics, Loads, PointJacobian, Tree};
+pub use spatial::{Force, Inertia, Motion, Scalar, Transform};
 
 use nalgebra::{SMatrix, SVector, Vector3};
 
@@ -76,9 +77,9 @@ pub const MAX_DOF: usize = 6 + MAX_JOINTS;
 pub const MAX_LINKS: usize = 48;
 
 /// Joint positions [rad or m] (or rates, efforts), actuated-joint order; `n` entries used.
-pub type JointVector = SVector<f64, MAX_JOINTS>;
+pub type JointVector<T = f64> = SVector<T, MAX_JOINTS>;
 /// Generalized velocities `[v_b, omega, qd]` (or accelerations, forces); `6 + n` entries used.
-pub type DofVector = SVector<f64, MAX_DOF>;
+pub type DofVector<T = f64> = SVector<T, MAX_DOF>;
 /// A matrix over the generalized velocities (the mass matrix); the top-left `6 + n` block used.
 pub type DofMatrix = SMatrix<f64, MAX_DOF, MAX_DOF>;
 
@@ -576,16 +577,36 @@ impl Multibody {
         Frame { body: 0, placement: Transform::identity() }
     }
 
+    /// The tree's structure with its own numbers: the algorithms' scalar path ([`Tree`]).
+    #[inline(always)]
+    pub fn tree(&self) -> Tree<'_, f64> {
+        Tree {
+            mb: self,
+            origin: &self.origin,
+            axis: &self.axis,
+            inertia: &self.inertia,
+            inertia6: &self.inertia6,
+            damping: &self.damping,
+            gravity: &self.gravity,
+        }
+    }
+
+    /// Whether `other` has this tree's structure (size, order, parents, joint kinds, axis and
+    /// origin shortcuts, rotors aside): the trees one batch of lanes shares ([`Tree`]).
+    pub fn same_structure(&self, other: &Multibody) -> bool {
+        self.n == other.n
+            && self.parent == other.parent
+            && self.order == other.order
+            && self.kind == other.kind
+            && self.unit_row == other.unit_row
+            && self.plain_origin == other.plain_origin
+    }
+
     /// The joint's motion subspace `S_j` in its body frame: `[0; axis]` rotational, `[axis; 0]`
     /// prismatic.
     #[inline(always)]
     pub fn subspace(&self, j: usize) -> Motion {
-        let a = self.axis[j];
-        if self.kind[j] == JointKind::Prismatic {
-            Motion::new(a[0], a[1], a[2], 0.0, 0.0, 0.0)
-        } else {
-            Motion::new(0.0, 0.0, 0.0, a[0], a[1], a[2])
-        }
+        self.tree().subspace(j)
     }
 
     /// Body `j + 1`'s pose in its parent body at joint position `q_j`: the origin, then the
@@ -594,34 +615,19 @@ impl Multibody {
     /// an origin without rotation is not multiplied in: the same numbers either way.
     #[inline(always)]
     pub fn joint_transform(&self, j: usize, q: f64) -> Transform {
-        let o = &self.origin[j];
-        if self.kind[j] == JointKind::Prismatic {
-            return Transform { rotation: o.rotation, translation: o.translation + o.rotation * (self.axis[j] * q) };
-        }
-        let r = match self.unit_row[j] {
-            k @ 3..=5 => spatial::rot_unit(usize::from(k - 3), q),
-            _ => spatial::rot_axis(&self.axis[j], q),
-        };
-        let rotation = if self.plain_origin[j] { r } else { o.rotation * r };
-        Transform { rotation, translation: o.translation }
+        self.tree().joint_transform(j, q)
     }
 
     /// `S_j^T f`: the component of a force along joint `j`'s motion subspace.
     #[inline(always)]
     pub(crate) fn s_dot(&self, j: usize, f: &Force) -> f64 {
-        match self.unit_row[j] {
-            GENERAL_AXIS => self.subspace(j).dot(f),
-            r => f[usize::from(r)],
-        }
+        self.tree().s_dot(j, f)
     }
 
     /// `I S_j` for a 6x6 (rigid or articulated) inertia `I`.
     #[inline(always)]
     pub(crate) fn times_s(&self, j: usize, i: &nalgebra::Matrix6<f64>) -> Force {
-        match self.unit_row[j] {
-            GENERAL_AXIS => i * self.subspace(j),
-            r => i.column(usize::from(r)).into_owned(),
-        }
+        self.tree().times_s(j, i)
     }
 
     /// The same tree with the coordinate-axis and plain-origin shortcuts off (every joint taken
@@ -633,7 +639,7 @@ impl Multibody {
 
     /// The damping efforts `-damping_j qd_j`.
     pub fn damping_efforts(&self, qd: &JointVector) -> JointVector {
-        -self.damping.component_mul(qd)
+        self.tree().damping_efforts(qd)
     }
 }
 
@@ -656,32 +662,32 @@ fn unit_row(kind: JointKind, axis: &Vector3<f64>) -> u8 {
 
 /// The configuration and velocity of a [`Multibody`].
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct State {
+pub struct State<T = f64> {
     /// The base's pose in the inertial frame: `R` (body to inertial) and the root link frame's
     /// origin `p` \[m\].
-    pub base: Transform,
+    pub base: Transform<T>,
     /// Joint positions (actuated order) [rad or m].
-    pub q: JointVector,
+    pub q: JointVector<T>,
     /// Generalized velocity `[v_b, omega, qd]` (base twist in base coordinates).
-    pub v: DofVector,
+    pub v: DofVector<T>,
 }
 
-impl Default for State {
+impl Default for State<f64> {
     fn default() -> Self {
         Self { base: Transform::identity(), q: JointVector::zeros(), v: DofVector::zeros() }
     }
 }
 
-impl State {
+impl<T: Scalar> State<T> {
     /// From the contract's state: `p` \[m\], `R` (body to inertial), joints, inertial `p_dot`
     /// [m/s], body rates `omega` [rad/s], joint rates.
     pub fn from_contract(
-        p: Vector3<f64>,
-        r: nalgebra::Matrix3<f64>,
-        q: &JointVector,
-        p_dot: Vector3<f64>,
-        omega: Vector3<f64>,
-        qd: &JointVector,
+        p: Vector3<T>,
+        r: nalgebra::Matrix3<T>,
+        q: &JointVector<T>,
+        p_dot: Vector3<T>,
+        omega: Vector3<T>,
+        qd: &JointVector<T>,
     ) -> Self {
         let vb = r.transpose() * p_dot;
         let mut v = DofVector::zeros();
@@ -692,17 +698,17 @@ impl State {
     }
 
     /// The inertial velocity of the base origin `p_dot = R v_b` [m/s].
-    pub fn p_dot(&self) -> Vector3<f64> {
+    pub fn p_dot(&self) -> Vector3<T> {
         self.base.rotation * self.v.fixed_rows::<3>(0)
     }
 
     /// The body rates omega [rad/s].
-    pub fn omega(&self) -> Vector3<f64> {
+    pub fn omega(&self) -> Vector3<T> {
         self.v.fixed_rows::<3>(3).into_owned()
     }
 
     /// The joint rates.
-    pub fn qd(&self) -> JointVector {
+    pub fn qd(&self) -> JointVector<T> {
         self.v.fixed_rows::<MAX_JOINTS>(6).into_owned()
     }
 }

@@ -8,37 +8,75 @@
 //! frames without forming 6x6 matrices; [`Transform::motion_matrix`] gives the 6x6 form where
 //! an algorithm needs it (articulated inertias).
 
-use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
+use crate::lanes::Real;
+use nalgebra::{
+    ClosedAddAssign, ClosedDivAssign, ClosedMulAssign, ClosedSubAssign, Matrix3, Matrix6, Vector3, Vector6,
+};
+
+/// The scalar of the algorithms: `f64` (the scalar path) or lanes of `f64` side by side
+/// ([`crate::lanes::F64s`], the batched multirotor), i.e. a [`Real`] that nalgebra's fixed-size
+/// vectors and matrices take (nalgebra's `Scalar` with the closed arithmetic and `Zero`/`One`).
+///
+/// Why nalgebra's types and not plain arrays: the scalar path is written with nalgebra's
+/// fixed-size products, and those are generic code (no `f64` specialisation: nalgebra hands only
+/// dynamically sized products to `matrixmultiply`), so instantiating the same source for lanes
+/// performs each lane's scalar operations in the scalar order, bit for bit, while the `f64`
+/// instantiation stays the code it was. Plain arrays would have needed a copy of nalgebra's
+/// summation orders (its dot products, `gemv`) to keep the scalar trajectories' bits.
+pub trait Scalar:
+    Real
+    + nalgebra::Scalar
+    + ClosedAddAssign
+    + ClosedSubAssign
+    + ClosedMulAssign
+    + ClosedDivAssign
+    + num_traits::Zero
+    + num_traits::One
+{
+}
+
+impl<T> Scalar for T where
+    T: Real
+        + nalgebra::Scalar
+        + ClosedAddAssign
+        + ClosedSubAssign
+        + ClosedMulAssign
+        + ClosedDivAssign
+        + num_traits::Zero
+        + num_traits::One
+{
+}
 
 /// A spatial motion (twist or acceleration) `[linear; angular]` [m/s, rad/s] (or their rates).
-pub type Motion = Vector6<f64>;
+pub type Motion<T = f64> = Vector6<T>;
 /// A spatial force (wrench) `[force; torque about the frame origin]` [N, N m].
-pub type Force = Vector6<f64>;
+pub type Force<T = f64> = Vector6<T>;
 
 /// The skew-symmetric matrix of `v`: `hat(v) x = v x x`.
 #[inline(always)]
-pub fn hat(v: &Vector3<f64>) -> Matrix3<f64> {
-    Matrix3::new(0.0, -v[2], v[1], v[2], 0.0, -v[0], -v[1], v[0], 0.0)
+pub fn hat<T: Scalar>(v: &Vector3<T>) -> Matrix3<T> {
+    let z = T::zero();
+    Matrix3::new(z, -v[2], v[1], v[2], z, -v[0], -v[1], v[0], z)
 }
 
 #[inline(always)]
-pub(crate) fn lin(m: &Vector6<f64>) -> Vector3<f64> {
+pub(crate) fn lin<T: Scalar>(m: &Vector6<T>) -> Vector3<T> {
     Vector3::new(m[0], m[1], m[2])
 }
 
 #[inline(always)]
-pub(crate) fn ang(m: &Vector6<f64>) -> Vector3<f64> {
+pub(crate) fn ang<T: Scalar>(m: &Vector6<T>) -> Vector3<T> {
     Vector3::new(m[3], m[4], m[5])
 }
 
 #[inline(always)]
-pub(crate) fn join(l: &Vector3<f64>, a: &Vector3<f64>) -> Vector6<f64> {
+pub(crate) fn join<T: Scalar>(l: &Vector3<T>, a: &Vector3<T>) -> Vector6<T> {
     Vector6::new(l[0], l[1], l[2], a[0], a[1], a[2])
 }
 
 /// Motion cross product `v x_m u` (Featherstone's `v x`): `[w x u_l + v_l x u_w; w x u_w]`.
 #[inline(always)]
-pub fn cross_motion(v: &Motion, u: &Motion) -> Motion {
+pub fn cross_motion<T: Scalar>(v: &Motion<T>, u: &Motion<T>) -> Motion<T> {
     let (vl, vw) = (lin(v), ang(v));
     let (ul, uw) = (lin(u), ang(u));
     join(&(vw.cross(&ul) + vl.cross(&uw)), &vw.cross(&uw))
@@ -46,7 +84,7 @@ pub fn cross_motion(v: &Motion, u: &Motion) -> Motion {
 
 /// Force cross product `v x_f f` (Featherstone's `v x*`): `[w x f; w x n + v_l x f]`.
 #[inline(always)]
-pub fn cross_force(v: &Motion, f: &Force) -> Force {
+pub fn cross_force<T: Scalar>(v: &Motion<T>, f: &Force<T>) -> Force<T> {
     let (vl, vw) = (lin(v), ang(v));
     let (ff, fn_) = (lin(f), ang(f));
     join(&vw.cross(&ff), &(vw.cross(&fn_) + vl.cross(&ff)))
@@ -54,20 +92,20 @@ pub fn cross_force(v: &Motion, f: &Force) -> Force {
 
 /// The pose of a frame B in a frame A: `x_A = rotation x_B + translation` [-, m].
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Transform {
+pub struct Transform<T = f64> {
     /// Rotation from B to A.
-    pub rotation: Matrix3<f64>,
+    pub rotation: Matrix3<T>,
     /// B's origin in A \[m\].
-    pub translation: Vector3<f64>,
+    pub translation: Vector3<T>,
 }
 
-impl Default for Transform {
+impl Default for Transform<f64> {
     fn default() -> Self {
         Self::identity()
     }
 }
 
-impl Transform {
+impl Transform<f64> {
     /// The identity.
     pub fn identity() -> Self {
         Self { rotation: Matrix3::identity(), translation: Vector3::zeros() }
@@ -84,55 +122,10 @@ impl Transform {
         Self { rotation: rot_rpy(rpy), translation: xyz }
     }
 
-    /// `self * other`: the pose of C in A when `self` is B in A and `other` is C in B.
-    #[inline(always)]
-    pub fn compose(&self, other: &Transform) -> Transform {
-        Transform {
-            rotation: self.rotation * other.rotation,
-            translation: self.translation + self.rotation * other.translation,
-        }
-    }
-
     /// The inverse pose (A in B).
     pub fn inverse(&self) -> Transform {
         let rt = self.rotation.transpose();
         Transform { rotation: rt, translation: -(rt * self.translation) }
-    }
-
-    /// A point of B in A's coordinates.
-    #[inline(always)]
-    pub fn act_point(&self, x: &Vector3<f64>) -> Vector3<f64> {
-        self.rotation * x + self.translation
-    }
-
-    /// A motion in B's coordinates re-expressed in A's (`A X_B v`).
-    #[inline(always)]
-    pub fn motion_to_parent(&self, v: &Motion) -> Motion {
-        let w = self.rotation * ang(v);
-        join(&(self.rotation * lin(v) + self.translation.cross(&w)), &w)
-    }
-
-    /// A motion in A's coordinates re-expressed in B's (`B X_A v`).
-    #[inline(always)]
-    pub fn motion_to_child(&self, v: &Motion) -> Motion {
-        let rt = self.rotation.transpose();
-        let w = ang(v);
-        join(&(rt * (lin(v) - self.translation.cross(&w))), &(rt * w))
-    }
-
-    /// A force in B's coordinates (moment about B's origin) re-expressed in A's.
-    #[inline(always)]
-    pub fn force_to_parent(&self, f: &Force) -> Force {
-        let ff = self.rotation * lin(f);
-        join(&ff, &(self.rotation * ang(f) + self.translation.cross(&ff)))
-    }
-
-    /// A force in A's coordinates re-expressed in B's.
-    #[inline(always)]
-    pub fn force_to_child(&self, f: &Force) -> Force {
-        let rt = self.rotation.transpose();
-        let ff = lin(f);
-        join(&(rt * ff), &(rt * (ang(f) - self.translation.cross(&ff))))
     }
 
     /// The 6x6 matrix of [`Transform::motion_to_child`] (`B X_A`); its transpose is
@@ -147,6 +140,59 @@ impl Transform {
     }
 }
 
+impl<T: Scalar> Transform<T> {
+    /// The identity (of any scalar; [`Transform::identity`] for `f64`).
+    #[inline(always)]
+    pub fn eye() -> Self {
+        Transform { rotation: Matrix3::identity(), translation: Vector3::zeros() }
+    }
+
+    /// `self * other`: the pose of C in A when `self` is B in A and `other` is C in B.
+    #[inline(always)]
+    pub fn compose(&self, other: &Transform<T>) -> Transform<T> {
+        Transform {
+            rotation: self.rotation * other.rotation,
+            translation: self.translation + self.rotation * other.translation,
+        }
+    }
+
+    /// A point of B in A's coordinates.
+    #[inline(always)]
+    pub fn act_point(&self, x: &Vector3<T>) -> Vector3<T> {
+        self.rotation * x + self.translation
+    }
+
+    /// A motion in B's coordinates re-expressed in A's (`A X_B v`).
+    #[inline(always)]
+    pub fn motion_to_parent(&self, v: &Motion<T>) -> Motion<T> {
+        let w = self.rotation * ang(v);
+        join(&(self.rotation * lin(v) + self.translation.cross(&w)), &w)
+    }
+
+    /// A motion in A's coordinates re-expressed in B's (`B X_A v`).
+    #[inline(always)]
+    pub fn motion_to_child(&self, v: &Motion<T>) -> Motion<T> {
+        let rt = self.rotation.transpose();
+        let w = ang(v);
+        join(&(rt * (lin(v) - self.translation.cross(&w))), &(rt * w))
+    }
+
+    /// A force in B's coordinates (moment about B's origin) re-expressed in A's.
+    #[inline(always)]
+    pub fn force_to_parent(&self, f: &Force<T>) -> Force<T> {
+        let ff = self.rotation * lin(f);
+        join(&ff, &(self.rotation * ang(f) + self.translation.cross(&ff)))
+    }
+
+    /// A force in A's coordinates re-expressed in B's.
+    #[inline(always)]
+    pub fn force_to_child(&self, f: &Force<T>) -> Force<T> {
+        let rt = self.rotation.transpose();
+        let ff = lin(f);
+        join(&(rt * ff), &(rt * (ang(f) - self.translation.cross(&ff))))
+    }
+}
+
 /// A symmetric 6x6 inertia-like matrix (a rigid or articulated inertia, `[lin; ang]` ordering)
 /// given in B's coordinates, re-expressed in A's, `x` being B's pose in A: `A X*_B I B X_A`
 /// ([`Transform::force_to_parent`] after `I` after [`Transform::motion_to_child`]), by 3x3
@@ -154,7 +200,7 @@ impl Transform {
 /// temporaries). With `I = [[A, B], [B^T, C]]` and the rotated blocks `A' = R A R^T` (likewise
 /// B', C'): `[[A', B' - A' p^], [(B' - A' p^)^T, C' + p^ B' + (p^ B')^T - p^ A' p^]]`.
 #[inline(always)]
-pub fn inertia_to_parent(x: &Transform, i: &Matrix6<f64>) -> Matrix6<f64> {
+pub fn inertia_to_parent<T: Scalar>(x: &Transform<T>, i: &Matrix6<T>) -> Matrix6<T> {
     let mut out = Matrix6::zeros();
     add_inertia_to_parent(x, i, &mut out);
     out
@@ -166,7 +212,7 @@ pub fn inertia_to_parent(x: &Transform, i: &Matrix6<f64>) -> Matrix6<f64> {
 /// above the diagonal and mirrored, so the result is exactly symmetric, and the products by
 /// `p^` are cross products (`A' p^` has the rows `a_k x p`, `p^ B'` the columns `p x b_k`).
 #[inline(always)]
-pub fn add_inertia_to_parent(x: &Transform, i: &Matrix6<f64>, out: &mut Matrix6<f64>) {
+pub fn add_inertia_to_parent<T: Scalar>(x: &Transform<T>, i: &Matrix6<T>, out: &mut Matrix6<T>) {
     let r = &x.rotation;
     let a = sym_congruence(r, &i.fixed_view::<3, 3>(0, 0).into_owned());
     let b = r * i.fixed_view::<3, 3>(0, 3) * r.transpose();
@@ -206,7 +252,7 @@ pub fn add_inertia_to_parent(x: &Transform, i: &Matrix6<f64>, out: &mut Matrix6<
 
 /// `R S R^T` for a symmetric `S`, computed on and above the diagonal and mirrored.
 #[inline(always)]
-fn sym_congruence(r: &Matrix3<f64>, s: &Matrix3<f64>) -> Matrix3<f64> {
+fn sym_congruence<T: Scalar>(r: &Matrix3<T>, s: &Matrix3<T>) -> Matrix3<T> {
     let m = r * s;
     let mut out = Matrix3::zeros();
     for col in 0..3 {
@@ -241,44 +287,45 @@ pub fn rot_rpy(rpy: Vector3<f64>) -> Matrix3<f64> {
 /// [`rot_axis`] gives for that axis (`1 - (1 - cos)` on the diagonal, as Rodrigues' formula
 /// rounds it), without its products by zero.
 #[inline(always)]
-pub fn rot_unit(k: usize, angle: f64) -> Matrix3<f64> {
-    let (s, c) = libm::sincos(angle);
-    let d = 1.0 - (1.0 - c);
+pub fn rot_unit<T: Scalar>(k: usize, angle: T) -> Matrix3<T> {
+    let (s, c) = angle.sincos();
+    let (one, z) = (T::one(), T::zero());
+    let d = one - (one - c);
     match k {
-        0 => Matrix3::new(1.0, 0.0, 0.0, 0.0, d, -s, 0.0, s, d),
-        1 => Matrix3::new(d, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, d),
-        _ => Matrix3::new(d, -s, 0.0, s, d, 0.0, 0.0, 0.0, 1.0),
+        0 => Matrix3::new(one, z, z, z, d, -s, z, s, d),
+        1 => Matrix3::new(d, z, s, z, one, z, -s, z, d),
+        _ => Matrix3::new(d, -s, z, s, d, z, z, z, one),
     }
 }
 
 /// The rotation by `angle` \[rad\] about the unit `axis` (Rodrigues).
 #[inline(always)]
-pub fn rot_axis(axis: &Vector3<f64>, angle: f64) -> Matrix3<f64> {
-    let (s, c) = libm::sincos(angle);
+pub fn rot_axis<T: Scalar>(axis: &Vector3<T>, angle: T) -> Matrix3<T> {
+    let (s, c) = angle.sincos();
     let k = hat(axis);
-    Matrix3::identity() + k * s + k * k * (1.0 - c)
+    Matrix3::identity() + k * s + k * k * (T::one() - c)
 }
 
 /// The inertia of one rigid body: mass `m` \[kg\], centre of mass `com` \[m\] and the inertia
 /// tensor about the centre of mass `inertia` [kg m^2], both in the coordinates of the frame the
 /// value is attached to (a URDF link frame, or a body frame after merging).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Inertia {
+pub struct Inertia<T = f64> {
     /// m \[kg\]
-    pub mass: f64,
+    pub mass: T,
     /// Centre of mass \[m\].
-    pub com: Vector3<f64>,
+    pub com: Vector3<T>,
     /// Inertia tensor about the centre of mass [kg m^2] (symmetric).
-    pub inertia: Matrix3<f64>,
+    pub inertia: Matrix3<T>,
 }
 
-impl Default for Inertia {
+impl Default for Inertia<f64> {
     fn default() -> Self {
         Self::zero()
     }
 }
 
-impl Inertia {
+impl Inertia<f64> {
     /// No mass.
     pub fn zero() -> Self {
         Self { mass: 0.0, com: Vector3::zeros(), inertia: Matrix3::zeros() }
@@ -326,15 +373,6 @@ impl Inertia {
         x
     }
 
-    /// The momentum `I v` of the body moving with the twist `v` (same frame): `h_l = m (v_l +
-    /// w x c)`, `h_w = I_c w + c x h_l`.
-    #[inline(always)]
-    pub fn apply(&self, v: &Motion) -> Force {
-        let w = ang(v);
-        let hl = (lin(v) + w.cross(&self.com)) * self.mass;
-        join(&hl, &(self.inertia * w + self.com.cross(&hl)))
-    }
-
     /// True when the mass is positive and the tensor about the centre of mass is that of a real
     /// body: symmetric, positive definite, and its principal moments satisfy the triangle
     /// inequality `I_1 + I_2 >= I_3` (every mass distribution does: `I_1 + I_2 - I_3 = 2 sum m
@@ -367,5 +405,16 @@ impl Inertia {
         let min = e.min();
         let ok_sign = if definite { min > 0.0 } else { min >= -tol };
         ok_sign && e[0] + e[1] >= e[2] - tol && e[1] + e[2] >= e[0] - tol && e[0] + e[2] >= e[1] - tol
+    }
+}
+
+impl<T: Scalar> Inertia<T> {
+    /// The momentum `I v` of the body moving with the twist `v` (same frame): `h_l = m (v_l +
+    /// w x c)`, `h_w = I_c w + c x h_l`.
+    #[inline(always)]
+    pub fn apply(&self, v: &Motion<T>) -> Force<T> {
+        let w = ang(v);
+        let hl = (lin(v) + w.cross(&self.com)) * self.mass;
+        join(&hl, &(self.inertia * w + self.com.cross(&hl)))
     }
 }

@@ -31,6 +31,7 @@ pub mod control;
 pub mod family;
 pub mod geometric;
 pub mod interaction;
+pub mod lanes;
 pub mod model;
 pub mod rotors;
 pub mod space;

@@ -206,7 +206,7 @@ pub fn rotation_of(q: &Vector4<f64>) -> Matrix3<f64> {
 
 /// [`rotation_of`] over a scalar `V`, as rows (`R[i][j]`).
 #[inline(always)]
-fn rotation_rows<V: Real>(q: [V; 4]) -> [[V; 3]; 3] {
+pub(crate) fn rotation_rows<V: Real>(q: [V; 4]) -> [[V; 3]; 3] {
     let [w, x, y, z] = q;
     let one = V::splat(1.0);
     let s = V::splat(2.0) / (w * w + x * x + y * y + z * z);

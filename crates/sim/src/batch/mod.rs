@@ -38,8 +38,11 @@ use crate::runner::{begin_segment, end_segment, held_input, record_switch, step,
 use crate::scenario::IntegratorConfig;
 use aeroarm_core::contact::ContactLaw;
 use aeroarm_core::control::Controller;
-use aeroarm_core::family::{Planar, Spatial};
+use aeroarm_core::family::{Multirotor, Planar, Spatial};
 use aeroarm_core::lanes::{F64s, LanePlant};
+use aeroarm_core::multirotor::lanes::{HeldLanesMr, PlantLanesMr};
+use aeroarm_core::multirotor::model::PlantMr;
+use aeroarm_core::multirotor::{InputMr, LoadsMr};
 use aeroarm_core::planar::lanes::{HeldLanes, PlantLanes};
 use aeroarm_core::planar::plant::Loads;
 use aeroarm_core::planar::plant::Plant;
@@ -133,6 +136,40 @@ impl LaneFamily<19> for Spatial {
         held.in_contact.0[i] = in_contact;
     }
     fn set_contact<const L: usize>(held: &mut HeldLanes3<L>, i: usize, in_contact: bool) {
+        held.in_contact.0[i] = in_contact;
+    }
+}
+
+impl LaneFamily<{ aeroarm_core::multirotor::idx::N }> for Multirotor {
+    type Lanes<const L: usize> = PlantLanesMr<L>;
+    fn supports(plant: &PlantMr) -> bool {
+        aeroarm_core::multirotor::lanes::supports(plant)
+    }
+    /// `false` also for a plant whose tree is not the batch's ([`PlantLanesMr::set`]): that job
+    /// runs on the scalar path.
+    fn set<const L: usize>(lanes: &mut PlantLanesMr<L>, i: usize, plant: &PlantMr) -> bool {
+        lanes.set(i, plant)
+    }
+    fn hold<const L: usize>(
+        _lanes: &PlantLanesMr<L>,
+        held: &mut HeldLanesMr<L>,
+        i: usize,
+        input: &InputMr,
+        loads: Option<&LoadsMr>,
+        in_contact: bool,
+    ) {
+        for (k, v) in input.iter().enumerate() {
+            held.u[k].0[i] = *v;
+        }
+        let l = loads.copied().unwrap_or_default();
+        for k in 0..3 {
+            held.base[k].0[i] = l.base[k];
+            held.effector[k].0[i] = l.effector[k];
+        }
+        held.loaded.0[i] = loads.is_some();
+        held.in_contact.0[i] = in_contact;
+    }
+    fn set_contact<const L: usize>(held: &mut HeldLanesMr<L>, i: usize, in_contact: bool) {
         held.in_contact.0[i] = in_contact;
     }
 }
@@ -233,8 +270,9 @@ pub fn run_lanes_with<F: LaneFamily<N>, C: Controller<F>, const N: usize>(
         w if w >= 2 => Engine::<F, 2, N, Portable>::new().run(jobs, &lanes, on_done),
         _ => LaneStats::default(),
     };
-    stats.scalar_jobs = (jobs.len() - lanes.len()) as u64;
-    stats.lane_jobs = lanes.len() as u64;
+    // (the engine counts the jobs it handed back to the scalar path)
+    stats.lane_jobs = lanes.len() as u64 - stats.scalar_jobs;
+    stats.scalar_jobs += (jobs.len() - lanes.len()) as u64;
     stats
 }
 
@@ -467,8 +505,14 @@ impl<F: LaneFamily<N>, const L: usize, const N: usize, K: Kernel<L>> Engine<F, L
         for j in queue.by_ref() {
             let job = &mut jobs[j];
             if !job.data.done && job.periods != Some(0) {
-                let ok = F::set(&mut self.plant, lane, &job.model.plant);
-                debug_assert!(ok, "an eligible job's plant is one the lanes take");
+                if !F::set(&mut self.plant, lane, &job.model.plant) {
+                    // a plant the batch cannot take beside the others (a multirotor of another
+                    // tree): the scalar path
+                    self.stats.scalar_jobs += 1;
+                    run_scalar(job);
+                    on_done(j, job);
+                    continue;
+                }
                 self.seg[lane] = Segment { job: j, ..Segment::default() };
                 for k in 0..N {
                     self.input.x[k].0[lane] = job.data.state[k];
