@@ -10,6 +10,10 @@
 //! batched engine against the scalar runs (`push_slide_3d_mc_8x10s`), and the batched RK4 step
 //! alone against the scalar `Rk4` step of the same 8 states in contact (`rk4_step_3d_x8`).
 //!
+//! The multirotor the same way: push-and-slide samples of the hexacopter370 with its 3-DOF arm
+//! (`scenarios/multirotor/push_slide.toml`, the wall's stiffness varied), 8 samples of 2 s
+//! (`push_slide_mr_mc_8x2s`).
+//!
 //! `cargo bench -p aeroarm-sim --bench lanes`
 
 mod common;
@@ -101,6 +105,25 @@ fn samples3(n: usize, duration: f64) -> Vec<Model3<ShippedController3>> {
             Scenario3::from_table(&t, "bench", "bench").unwrap().model()
         })
         .collect()
+}
+
+/// `n` multirotor push-and-slide samples: the wall's stiffness spread over its range.
+fn samples_mr(n: usize, duration: f64) -> Vec<aeroarm_sim::multirotor::ModelMr> {
+    let path = format!("{}/../../scenarios/multirotor/push_slide.toml", env!("CARGO_MANIFEST_DIR"));
+    let base: toml::Table = std::fs::read_to_string(path).unwrap().parse().unwrap();
+    (0..n)
+        .map(|i| {
+            let u = (i as f64 + 0.5) / n as f64;
+            let mut t = base.clone();
+            set_dotted(&mut t, "duration", toml::Value::Float(duration)).unwrap();
+            set_dotted(&mut t, "contact.stiffness", toml::Value::Float(1000.0 * 3f64.powf(u))).unwrap();
+            aeroarm_sim::multirotor::scenario::ScenarioMr::from_table(&t, "bench", "bench").unwrap().model()
+        })
+        .collect()
+}
+
+fn campaign_mr(c: &mut Criterion<common::ThreadCpuTime>) {
+    campaign_of(c, "push_slide_mr_mc_8x2s", &samples_mr(8, 2.0));
 }
 
 fn campaign3(c: &mut Criterion<common::ThreadCpuTime>) {
@@ -205,5 +228,5 @@ fn config() -> Criterion<common::ThreadCpuTime> {
         .measurement_time(Duration::from_secs(8))
 }
 
-criterion_group! { name = benches; config = config(); targets = campaign, campaign3, step3 }
+criterion_group! { name = benches; config = config(); targets = campaign, campaign3, step3, campaign_mr }
 criterion_main!(benches);
