@@ -369,12 +369,13 @@ say "mcap.writer_peak_heap" "$(sed -n 's/^peak heap: //p' "$tmp/last.err")"
 # Cyclone DDS node answering each measurement with the paper's law (the real-time tests of
 # crates/py/tests/test_serve_dds.py print their `serve.realtime.*` lines; needs target/py-venv
 # with aeroarm[test] installed). Machine-dependent: late commands, held periods, jitter. Also
-# docs/ros2.md's flood counts and peak RSS (`serve.flood`, the flooding-peer test).
+# docs/ros2.md's flood counts and peak RSS (`serve.flood`, the flooding-peer test) and the unpaced
+# flood's counts (`serve.flood.unpaced`).
 if [ -x target/py-venv/bin/python ] && target/py-venv/bin/python -c "import aeroarm, cyclonedds" 2>/dev/null; then
-  AEROARM_BIN="$bin" target/py-venv/bin/python -m pytest crates/py/tests/test_serve_dds.py -k "realtime or flooding" -q -s \
+  AEROARM_BIN="$bin" target/py-venv/bin/python -m pytest crates/py/tests/test_serve_dds.py -k "realtime or flooding or unpaced" -q -s \
     -p no:cacheprovider >"$tmp/last.out" 2>&1 || {
     echo "numbers.sh: failed: test_serve_dds realtime" >&2; cat "$tmp/last.out" >&2; exit 1; }
-  grep -E '^serve\.(realtime\.|flood )' "$tmp/last.out"
+  grep -E '^serve\.(realtime\.|flood |flood\.unpaced )' "$tmp/last.out"
 else
   echo "numbers.sh: skipped serve.realtime (no target/py-venv with aeroarm and cyclonedds)" >&2
 fi

@@ -334,7 +334,17 @@ impl<'a> Ros2Side<'a> {
         let late_before = aeroarm_io::ros2::Stamp::from_seconds(next.saturating_sub(2) as f64 / ls.rate()).nanos();
         let (dds, part) = (self.dds, &mut self.part);
         crate::serve::take_set_points(dds, part, &self.points, &self.joints, true, at, late_before);
-        crate::serve::take_arm_commands(dds, part, &self.efforts, at, |j, e| ls.command_joint(j, Some(e)));
+        crate::serve::take_arm_commands(dds, part, &self.efforts, at, |j, e| ls.command_joint(j, e));
+        // the measurement the joint law read at sample k (as `aeroarm serve` publishes it), then
+        // the time of sample k + 1
+        use aeroarm_core::family::{Family, Multirotor};
+        let stamp = aeroarm_io::ros2::Stamp::from_seconds(at.k as f64 / ls.rate());
+        let m = ls.measured();
+        let x = Multirotor::measured_state(m);
+        let names = Multirotor::STATE_NAMES.iter().copied().chain(std::iter::once("f_c"));
+        let values = (0..Multirotor::STATE_NAMES.len()).map(|i| x[i]).chain(std::iter::once(m.contact_force));
+        let (names, values): (Vec<&str>, Vec<f64>) = (names.collect(), values.collect());
+        let _ = dds.publish_measurement(&mut self.buf, stamp, names.into_iter(), values.into_iter());
         let _ = dds.publish_clock(&mut self.buf, aeroarm_io::ros2::Stamp::from_seconds(next as f64 / ls.rate()));
     }
 }

@@ -15,7 +15,7 @@ use aeroarm_io::ros2::dds::{self, Jitter, ServePart};
 use aeroarm_io::ros2::{Encoder, Ros2Family, Stamp, TOPICS};
 use aeroarm_sim::external::{run_external, Ended, External, ExternalFamily, Link, LinkEnd, Offer};
 use aeroarm_sim::runner::{Model, Recorder, RunError, RunReport};
-use aeroarm_sim::set_point::{Channel, SetPointFamily, SetPoints, Steered};
+use aeroarm_sim::set_point::{SetPointFamily, SetPoints, Steered};
 use rustdds::no_key::{DataReader, DataWriter, Decode, DefaultDecoder, DeserializerAdapter, SerializerAdapter};
 use rustdds::policy::{Durability, History, Reliability};
 use rustdds::{
@@ -140,6 +140,12 @@ fn command_qos() -> QosPolicies {
         .build()
 }
 
+/// After the run, how long the command topic must be quiet before the last messages are taken
+/// as all there is ([`DdsLink::drain_after_end`]).
+const AFTER_END_QUIET: Duration = Duration::from_millis(300);
+/// After the run, the longest the command topic is read.
+const AFTER_END_LIMIT: Duration = Duration::from_secs(3);
+
 /// The participant, its writers, the command reader and the set-point readers.
 pub(crate) struct Dds {
     _participant: DomainParticipant,
@@ -194,6 +200,19 @@ impl Dds {
     pub(crate) fn publish_clock(&self, buf: &mut Vec<u8>, stamp: Stamp) -> std::io::Result<()> {
         dds::clock(buf, stamp);
         Self::publish(&self.clock, buf)
+    }
+
+    /// `/aeroarm/measurement` at `stamp`: `names` (the family's state entries, then `f_c`) and
+    /// their measured `values`.
+    pub(crate) fn publish_measurement<'n>(
+        &self,
+        buf: &mut Vec<u8>,
+        stamp: Stamp,
+        names: impl ExactSizeIterator<Item = &'n str>,
+        values: impl ExactSizeIterator<Item = f64>,
+    ) -> std::io::Result<()> {
+        dds::named_values(buf, stamp, names, values);
+        Self::publish(&self.measurement, buf)
     }
 
     /// Publish a whole encoded message (header included) on `w`.
@@ -334,8 +353,36 @@ impl<'a> DdsLink<'a> {
         Dds::publish(&self.dds.clock, &self.buf).map_err(io)?;
         let names = self.state_names.iter().copied().chain(std::iter::once("f_c"));
         let names: Vec<&str> = names.collect();
-        dds::named_values(&mut self.buf, stamp, names.into_iter(), offer.measured.iter().copied());
-        Dds::publish(&self.dds.measurement, &self.buf).map_err(io)
+        self.dds
+            .publish_measurement(&mut self.buf, stamp, names.into_iter(), offer.measured.iter().copied())
+            .map_err(io)
+    }
+
+    /// Every message on the command topic taken so far, valid or not, and the ones DDS lost.
+    fn heard(&self) -> u64 {
+        let p = &self.part;
+        p.commands + p.late_commands + p.malformed + p.lost_commands + p.after_end
+    }
+
+    /// After the run's last control sample: what still comes on the command topic is read (the
+    /// messages already on their way, a flood that outlasts the run), counted as `after_end`
+    /// (malformed ones as `malformed`, gaps as `lost_commands`), until the topic has been quiet
+    /// for [`AFTER_END_QUIET`] or for at most [`AFTER_END_LIMIT`] in all.
+    fn drain_after_end(&mut self) {
+        let start = Instant::now();
+        let mut last = (start, self.heard());
+        while last.0.elapsed() < AFTER_END_QUIET && start.elapsed() < AFTER_END_LIMIT {
+            self.drain(|part, _, _| {
+                part.after_end += 1;
+                false
+            });
+            let heard = self.heard();
+            if heard != last.1 {
+                last = (Instant::now(), heard);
+            } else {
+                std::thread::sleep(Duration::from_millis(1));
+            }
+        }
     }
 
     /// Every command waiting: valid ones through `take(stamp, values)`, the others counted.
@@ -536,12 +583,12 @@ pub(crate) struct SampleClock {
 
 /// Every message waiting on `reader` decoded by `read`; stamped after sample `at`: refused;
 /// `take(part, stamp, values)` for each valid one, `refuse(part, topic: problem)` for the others.
-fn take_each(
+fn take_each<V>(
     reader: &Reader,
     at: SampleClock,
     part: &mut ServePart,
-    read: impl Fn(&[u8]) -> Result<(Stamp, Vec<(Channel, f64)>), dds::Malformed>,
-    mut take: impl FnMut(&mut ServePart, Stamp, Vec<(Channel, f64)>),
+    read: impl Fn(&[u8]) -> Result<(Stamp, V), dds::Malformed>,
+    mut take: impl FnMut(&mut ServePart, Stamp, V),
     mut refuse: impl FnMut(&mut ServePart, String),
 ) {
     let now = Stamp::from_seconds(at.k as f64 / at.rate).nanos();
@@ -617,26 +664,26 @@ pub(crate) fn take_set_points(
 }
 
 /// `aeroarm px4 --ros2`: every arm command waiting on the command topic (a `JointState` naming
-/// some of `names`, the joints' effort inputs `tau_1 ..`), taken at sample `at`: `apply(j,
-/// effort)` for each joint named, held from sample k + 1 on.
+/// some of `names`, the joints' effort inputs `tau_1 ..`; [`dds::read_arm_command`]), taken at
+/// sample `at`: `apply(j, effort)` for each joint named, held from sample k + 1 on (`None`: the
+/// joint is handed back to the scenario's joint law, counted as `released`).
 pub(crate) fn take_arm_commands(
     dds: &Dds,
     part: &mut ServePart,
     names: &[String],
     at: SampleClock,
-    mut apply: impl FnMut(usize, f64),
+    mut apply: impl FnMut(usize, Option<f64>),
 ) {
     take_each(
         &dds.command,
         at,
         part,
-        |body| dds::read_joint_set_point(body, names),
-        |part, _, values| {
+        |body| dds::read_arm_command(body, names),
+        |part, _, efforts| {
             part.commands += 1;
-            for (c, v) in values {
-                if let Channel::Joint(j) = c {
-                    apply(j, v);
-                }
+            for (j, e) in efforts {
+                part.released += u64::from(e.is_none());
+                apply(j, e);
             }
         },
         |part, problem| {
@@ -732,6 +779,7 @@ impl<S: Serve> RunScenario for Served<'_, S> {
         model.reference = <S::F as SetPointFamily>::boxed(Steered::new(model.reference, points));
         let mut rows = DdsRows { dds: self.dds, encoder: Encoder::<S::Row>::new(self.scn.mcap_layout()) };
         let result = run_external(&model, &mut Both(rec, &mut rows), progress);
+        model.controller.link_mut().drain_after_end();
         *self.part.borrow_mut() = Some(model.controller.link().part());
         self.wall.set(started.elapsed().as_secs_f64());
         match result? {

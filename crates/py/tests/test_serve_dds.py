@@ -554,6 +554,53 @@ def test_realtime_counts_late_commands_and_measures_jitter(cli, repo, tmp_path, 
     )
 
 
+def test_realtime_set_points_are_taken_counted_and_recorded_from_the_next_sample(cli, repo, tmp_path):
+    """Real time at 250 Hz (a row every sample), the node answering each measurement with a held
+    command: answering the measurement of t_K = 1.0 s it sends a base set point (x* 0 -> 0.1 m,
+    y* 1.0 -> 1.05 m) and an arm set point (d_m* -> 0.02 m). Each is taken at the first sample
+    after it came (the wall clock decides which: sample j > K) and is in the reference columns
+    from sample j + 1 on, exactly, the scenario's references before; the summary counts both,
+    and as late exactly those taken after sample K + 1 (stamped before the previous sample)."""
+    rate, k_set = 250.0, 250
+    scn_path = short_scenario(repo, tmp_path, "hover.toml", 2.0)
+    text = scn_path.read_text().replace("[controller]\n", f"[controller]\nrate = {rate}\n", 1)
+    text = text.split("[limits]")[0].replace("output_rate = 100.0", f"output_rate = {rate}")
+    scn_path.write_text(text)
+    scn = aeroarm.Scenario.load(scn_path)
+    run_cli(cli, "run", scn_path, "--out", tmp_path / "run", "--no-plots", "--no-view")
+
+    def extra(node, stamp, k):
+        if k == k_set:
+            node.set_pose.write(pose_set_point(stamp, (0.1, 0.0, 1.05)))
+            node.set_joints.write(
+                JointState(header=Header(stamp=stamp, frame_id=""), name=["d_m"], position=[0.02], velocity=[], effort=[])
+            )
+
+    domain = _domain()
+    out = tmp_path / "served"
+    p = serve(cli, scn_path, out, domain, "--realtime", "--timeout", "5")
+    with Node(domain, scn.rate, held_first_command(scn), extra=extra):
+        code, err = finish(p)
+    assert code == 0, err
+    got = read_trajectory(out / "trajectory.csv")
+    want = read_trajectory(tmp_path / "run" / "trajectory.csv")  # the scenario's references
+    k = np.rint(got["t"] * rate).astype(int)
+    assert np.array_equal(k, np.arange(len(k)))
+    late = 0
+    for cols, values in [(("x_ref", "y_ref"), (0.1, 1.05)), (("d_m_ref",), (0.02,))]:
+        moved = got[cols[0]] == values[0]
+        first = int(np.argmax(moved))
+        assert moved.any() and np.all(moved[first:]), cols
+        j = first - 1  # the sample it was taken at
+        assert j > k_set, (cols, j)
+        for c, v in zip(cols, values):
+            assert np.all(got[c][first:] == v), c
+            assert same(got[c][:first], want[c][:first]), c
+        late += int(j > k_set + 1)
+    s = json.loads((out / "summary.json").read_text())["serve"]
+    assert (s["set_points"], s["late_set_points"], s["malformed_set_points"]) == (2, late, 0), s
+
+
 def pose_set_point(stamp: Time, position, q=(0.0, 0.0, 0.0, 1.0), frame="world") -> PoseStamped:
     return PoseStamped(
         header=Header(stamp=stamp, frame_id=frame),
@@ -625,6 +672,129 @@ def test_set_points_moved_mid_run_are_a_scenario_with_the_same_step_bit_for_bit(
     s = json.loads((tmp_path / "served" / "summary.json").read_text())["serve"]
     assert (s["set_points"], s["late_set_points"], s["malformed_set_points"]) == (3, 0, 5), s
     assert s["first_malformed_set_point"].startswith("/aeroarm/set_point/pose: position.y = 0.1"), s
+
+
+def stepped_knots(text: str, k: int, rate: float, steps) -> str:
+    """`text` with each `key = value` line of `steps` (key, old value, new value) replaced by a
+    knot list stepping from the old to the new value between t_k and t_{k+1} (a set point taken
+    at sample k)."""
+    import re
+
+    a, b = (k + 0.5) / rate, (k + 1) / rate
+    for key, old, new in steps:
+        line = f"{key} = [[{a!r}, {old!r}], [{b!r}, {new!r}]]"
+        text, n = re.subn(rf"^{re.escape(key)} = .*$", line, text, count=1, flags=re.M)
+        assert n == 1, key
+    return text
+
+
+def test_3d_pose_and_yaw_set_points_over_dds_are_the_knot_step_bit_for_bit(cli, repo, tmp_path):
+    """The 3-D family: a node that, answering the measurement of t_K = 0.5 s, sends a base pose
+    set point (x*, y*, z* and a yaw* of 0.1 rad, as a pure-yaw quaternion [0, 0, sin 0.05,
+    cos 0.05]: yaw* = 2 atan2(z, w)) and an arm set point (d_l*), then the paper's law's
+    commands for the stepped references: trajectory.csv is `aeroarm run`'s of the scenario
+    whose knot lists step between 0.5 s and 0.501 s, in every column to the last bit (the
+    reference columns, yaw_ref included, step at 0.501 s)."""
+    import math
+
+    rate, k_set = 1000.0, 500
+    text = (repo / "scenarios" / "3d" / "docking_3d.toml").read_text().replace("duration = 60.0", "duration = 1.0")
+    text = text.replace("x = [[0.0, 0.0], [5.0, 0.0], [25.0, 0.75]]", "x = 0.0")
+    base = tmp_path / "docking_3d_short.toml"
+    base.write_text(text)
+    qz, qw = math.sin(0.05), math.cos(0.05)
+    yaw = 2.0 * math.atan2(qz, qw)  # what aeroarm reads from the quaternion, the same operations
+    point = {"x": 0.05, "y": -0.03, "z": 1.04, "yaw": yaw, "d_l": 0.01}
+    stepped = tmp_path / "stepped_3d.toml"
+    old = {"x": 0.0, "y": 0.0, "z": 1.0, "yaw": 0.0, "d_l": 0.0}
+    stepped.write_text(stepped_knots(text, k_set, rate, [(c, old[c], v) for c, v in point.items()]))
+    scn = aeroarm.Scenario.load(stepped)
+    assert scn.is_3d and scn.rate == rate
+    run_cli(cli, "run", stepped, "--out", tmp_path / "run", "--no-plots", "--no-view")
+
+    def extra(node, stamp, k):
+        if k == k_set:
+            node.set_pose.write(pose_set_point(stamp, (point["x"], point["y"], point["z"]), q=(0.0, 0.0, qz, qw)))
+            node.set_joints.write(
+                JointState(header=Header(stamp=stamp, frame_id=""), name=["d_l"], position=[point["d_l"]], velocity=[], effort=[])
+            )
+
+    domain = _domain()
+    p = serve(cli, base, tmp_path / "served", domain, "--timeout", "10")
+    with Node(domain, scn.rate, paper_law(scn), extra=extra, names=SPATIAL_INPUTS + SPATIAL_RECORD):
+        code, err = finish(p)
+    assert code == 0, err
+    want = read_trajectory(tmp_path / "run" / "trajectory.csv")
+    got = read_trajectory(tmp_path / "served" / "trajectory.csv")
+    assert list(got) == list(want)
+    for name in want:
+        assert same(got[name], want[name]), f"column {name} differs"
+    i = int(np.flatnonzero(want["t"] >= (k_set + 1) / rate)[0])
+    assert [want[f"{c}_ref"][i - 1] for c in point] == [old[c] for c in point]
+    assert [want[f"{c}_ref"][i] for c in point] == list(point.values())
+    # the law followed the new heading: the base turned towards yaw*
+    heading = want["yaw_meas"]
+    assert abs(heading[-1] - yaw) < abs(heading[i] - yaw), (heading[i], heading[-1])
+    s = json.loads((tmp_path / "served" / "summary.json").read_text())["serve"]
+    assert (s["set_points"], s["late_set_points"], s["malformed_set_points"]) == (2, 0, 0), s
+
+
+def test_multirotor_pose_yaw_and_joint_set_points_over_dds_are_the_knot_step_bit_for_bit(cli, repo, tmp_path):
+    """The multirotor family (the open-loop tumbling hexacopter, its 16 inputs from the node):
+    answering the measurement of t_K = 0.2 s the node sends a pose set point with a tilted
+    orientation (roll 0.2, pitch -0.1, yaw 0.4: yaw* is its ZYX heading, computed here with
+    aeroarm's formula, `atan2(2 (w z + x y), 1 - 2 (y^2 + z^2))`) and a joint set point by URDF
+    name: trajectory.csv is `aeroarm run`'s of the scenario whose references step between
+    0.2 s and 0.21 s (x_ref .. yaw_ref, q_ref_<joint>), bit for bit."""
+    import math
+
+    rate, k_set = 100.0, 20
+    joint = "flying_arm_3__j_base_link_link_1"
+    text = (repo / "scenarios" / "multirotor" / "tumbling_open_loop.toml").read_text()
+    text = text.replace("duration = 2.0", "duration = 0.5").replace('urdf = "../../models/', f'urdf = "{repo}/models/')
+    text = text.replace("[sim]", f"[reference]\nx = 0.0\ny = 0.0\nz = 10.0\nyaw = 0.0\n[reference.joints]\n{joint} = 0.0\n\n[sim]")
+    base = tmp_path / "tumbling_short.toml"
+    base.write_text(text)
+    r, pch, y = 0.2, -0.1, 0.4
+    cr, sr, cp, sp, cy, sy = (math.cos(r / 2), math.sin(r / 2), math.cos(pch / 2), math.sin(pch / 2), math.cos(y / 2), math.sin(y / 2))
+    qx, qy = sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy
+    qz, qw = cr * cp * sy - sr * sp * cy, cr * cp * cy + sr * sp * sy
+    yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+    assert abs(yaw - 0.4) < 1e-15
+    point = {"x": 0.3, "y": -0.2, "z": 9.5, "yaw": yaw, joint: 0.25}
+    old = {"x": 0.0, "y": 0.0, "z": 10.0, "yaw": 0.0, joint: 0.0}
+    stepped = tmp_path / "stepped_mr.toml"
+    stepped.write_text(stepped_knots(text, k_set, rate, [(c, old[c], v) for c, v in point.items()]))
+    run_cli(cli, "run", stepped, "--out", tmp_path / "run", "--no-plots", "--no-view")
+    u = [0.0] * 16
+    u[8:11] = [0.05, -0.04, 0.01]  # the file's open-loop efforts
+
+    def law(k, t, measured, f_c):
+        return u, []
+
+    def extra(node, stamp, k):
+        if k == k_set:
+            node.set_pose.write(pose_set_point(stamp, (point["x"], point["y"], point["z"]), q=(qx, qy, qz, qw)))
+            node.set_joints.write(
+                JointState(header=Header(stamp=stamp, frame_id=""), name=[joint], position=[point[joint]], velocity=[], effort=[])
+            )
+
+    domain = _domain()
+    p = serve(cli, base, tmp_path / "served", domain, "--timeout", "10")
+    with Node(domain, rate, law, extra=extra, names=MULTIROTOR_INPUTS):
+        code, err = finish(p)
+    assert code == 0, err
+    want = read_trajectory(tmp_path / "run" / "trajectory.csv")
+    got = read_trajectory(tmp_path / "served" / "trajectory.csv")
+    assert list(got) == list(want)
+    for name in want:
+        assert same(got[name], want[name]), f"column {name} differs"
+    cols = ["x_ref", "y_ref", "z_ref", "yaw_ref", f"q_ref_{joint}"]
+    i = int(np.flatnonzero(want["t"] >= (k_set + 1) / rate)[0])
+    assert [want[c][i - 1] for c in cols] == list(old.values())
+    assert [want[c][i] for c in cols] == list(point.values())
+    s = json.loads((tmp_path / "served" / "summary.json").read_text())["serve"]
+    assert (s["set_points"], s["late_set_points"], s["malformed_set_points"]) == (2, 0, 0), s
 
 
 def peak_rss_kb(p: subprocess.Popen, stop: threading.Event, out: list):
@@ -718,12 +888,94 @@ def test_a_flooding_peer_is_counted_exactly_in_bounded_memory(cli, repo, tmp_pat
     )
 
 
+def test_an_unpaced_flood_is_counted_to_the_last_message(cli, repo, tmp_path):
+    """A second participant writes commands for another sample and malformed ones as fast as a
+    Python thread writes them, unpaced, from the run's first measurement through its last sample
+    and 1,000 more after it (when the run is over), while the node answers every measurement
+    with the paper's law. Every message the flooder wrote (a write DDS accepted) is counted
+    exactly once: for another sample (`late_commands`), `malformed`, lost in DDS before
+    aeroarm saw it (`lost_commands`: gaps in the writer's RTPS sequence numbers, as DDS numbers
+    them), or taken after the run's last sample (`after_end`); the run is aeroarm run's bit for
+    bit. Before `after_end` (the reading after the run) the messages still in the reader's
+    history or on their way when the last sample was taken were in no counter."""
+    scn_path = contact_scenario(repo, tmp_path, 1.0)
+    scn = aeroarm.Scenario.load(scn_path)
+    run_cli(cli, "run", scn_path, "--out", tmp_path / "run", "--no-plots", "--no-view")
+    samples = json.loads((tmp_path / "run" / "summary.json").read_text())["control_samples"]
+    domain = _domain()
+    p = serve(cli, scn_path, tmp_path / "served", domain, "--timeout", "30")
+    dp = DomainParticipant(domain)
+    flooder = DataWriter(dp, Topic(dp, "rt/aeroarm/command", JointState, qos=QOS), qos=QOS)
+    stale = JointState(
+        header=Header(stamp=Time(sec=1000, nanosec=0), frame_id=""),
+        name=PLANAR_INPUTS,
+        position=[0.0] * 4,
+        velocity=[],
+        effort=[],
+    )
+    junk = JointState(
+        header=Header(stamp=Time(sec=0, nanosec=0), frame_id=""),
+        name=["bogus"] * 4,
+        position=[float("nan")] * 4,
+        velocity=[],
+        effort=[],
+    )
+    sent = {"stale": 0, "junk": 0, "refused": 0, "after": 0}
+    node_box: list = []
+
+    def flood():
+        # from the first measurement answered to 1,000 messages past the node's last answer;
+        # bounded by a wall-clock limit
+        deadline = time.monotonic() + 120
+        while (not node_box or node_box[0].samples == 0) and time.monotonic() < deadline:
+            time.sleep(0.001)
+        i = 0
+        while time.monotonic() < deadline and sent["after"] < 1000:
+            msg = junk if i % 20 == 19 else stale
+            try:
+                flooder.write(msg)
+            except Exception:  # a write DDS refused (e.g. timed out): never sent
+                sent["refused"] += 1
+                continue
+            sent["junk" if msg is junk else "stale"] += 1
+            i += 1
+            if node_box[0].samples >= samples:
+                sent["after"] += 1
+
+    thread = threading.Thread(target=flood, daemon=True)
+    thread.start()
+    with Node(domain, scn.rate, paper_law(scn)) as node:
+        node_box.append(node)
+        code, err = finish(p)
+    thread.join(timeout=30)
+    assert not thread.is_alive()
+    assert code == 0, err
+    summary = json.loads((tmp_path / "served" / "summary.json").read_text())
+    s = summary["serve"]
+    total = sent["stale"] + sent["junk"]
+    counted = s["late_commands"] + s["malformed"] + s["lost_commands"] + s.get("after_end", 0)
+    assert counted == total, (s, sent)
+    assert s["commands"] == summary["control_samples"] == samples
+    assert s["malformed"] <= sent["junk"] and s["late_commands"] <= sent["stale"]
+    want = read_trajectory(tmp_path / "run" / "trajectory.csv")
+    got = read_trajectory(tmp_path / "served" / "trajectory.csv")
+    for name in want:
+        assert same(got[name], want[name]), f"column {name} differs"
+    print(
+        f"\nserve.flood.unpaced [machine]: {total} flooded messages ({sent['refused']} writes refused by DDS, not "
+        f"sent): {s['late_commands']} for another sample, {s['malformed']} malformed, {s['lost_commands']} lost in "
+        f"DDS, {s.get('after_end', 0)} after the run's end, over {samples} control samples"
+    )
+
+
 def test_the_arm_over_ros2_while_px4_flies_the_rotors(cli, tmp_path):
     """`aeroarm px4 --ros2`: a pymavlink stand-in for PX4 drives the lockstep (hover thrust) while
     a Cyclone DDS node, at the same time, moves the first joint's set point (the scenario's joint
-    law follows it) and then commands the second joint's effort directly. Each takes effect at the
-    sample after the actuator message it came before, exactly; `/clock` and `/joint_states` are
-    published with the CSV's values; px4.json counts what came over DDS."""
+    law follows it), then commands the second joint's effort directly, then hands that joint back
+    to the joint law (the effort NaN). Each takes effect at the sample after the actuator message
+    it came before, exactly; `/clock`, `/joint_states` and `/aeroarm/measurement` (the
+    multirotor's 37 state entries and f_c, as `aeroarm serve` publishes them) carry the CSV's
+    values; px4.json counts what came over DDS."""
     import test_px4_sitl as px4
 
     scn = px4.scenario(tmp_path, 0.2, "px4_ros2")
@@ -735,6 +987,8 @@ def test_the_arm_over_ros2_while_px4_flies_the_rotors(cli, tmp_path):
     command = DataWriter(dp, Topic(dp, "rt/aeroarm/command", JointState, qos=QOS), qos=QOS)
     clock = DataReader(dp, Topic(dp, "rt/clock", Clock, qos=QOS), qos=QOS)
     joint_states = DataReader(dp, Topic(dp, "rt/joint_states", JointState, qos=QOS), qos=QOS)
+    measurement = DataReader(dp, Topic(dp, "rt/aeroarm/measurement", JointState, qos=QOS), qos=QOS)
+    measured: list = []
     stand_in = px4.StandIn(srv.port)
     stand_in.sample()
     # discovery both ways before the first message
@@ -749,7 +1003,7 @@ def test_the_arm_over_ros2_while_px4_flies_the_rotors(cli, tmp_path):
     n = int(0.2 * px4.RATE)
     for k in range(n):
         stamp = Time(sec=0, nanosec=round(k / px4.RATE * 1e9))
-        if k == 20 or k == 40:
+        if k in (20, 40, 60):
             wait = time.monotonic() + 20
             while not states and time.monotonic() < wait:
                 states += [s for s in joint_states.take(N=100) if isinstance(s, JointState)]
@@ -760,8 +1014,10 @@ def test_the_arm_over_ros2_while_px4_flies_the_rotors(cli, tmp_path):
                     JointState(header=Header(stamp=stamp, frame_id=""), name=[names[0]], position=[0.3], velocity=[], effort=[])
                 )
             else:
+                # the effort, then NaN: the joint handed back to the joint law
+                effort = 0.05 if k == 40 else float("nan")
                 command.write(
-                    JointState(header=Header(stamp=stamp, frame_id=""), name=["tau_2"], position=[0.05], velocity=[], effort=[])
+                    JointState(header=Header(stamp=stamp, frame_id=""), name=["tau_2"], position=[effort], velocity=[], effort=[])
                 )
             time.sleep(0.5)  # lockstep: time waits for the stand-in; the message is there first
         stand_in.actuators([px4.HOVER_U] * 6)
@@ -769,10 +1025,12 @@ def test_the_arm_over_ros2_while_px4_flies_the_rotors(cli, tmp_path):
             stand_in.sample()
         clocks += [_nanos(c.clock) for c in clock.take(N=100) if isinstance(c, Clock)]
         states += [s for s in joint_states.take(N=100) if isinstance(s, JointState)]
+        measured += [s for s in measurement.take(N=100) if isinstance(s, JointState)]
     rc = srv.wait()
     time.sleep(0.2)
     clocks += [_nanos(c.clock) for c in clock.take(N=100) if isinstance(c, Clock)]
     states += [s for s in joint_states.take(N=100) if isinstance(s, JointState)]
+    measured += [s for s in measurement.take(N=100) if isinstance(s, JointState)]
     stand_in.close()
     assert rc == 0, srv.stderr()
     traj = px4.read_csv(out / "trajectory.csv")
@@ -781,14 +1039,18 @@ def test_the_arm_over_ros2_while_px4_flies_the_rotors(cli, tmp_path):
     tau = traj[f"tau_{names[1]}"]
     after_set = t >= 21 / px4.RATE - 1e-12
     after_cmd = t >= 41 / px4.RATE - 1e-12
+    released = t >= 61 / px4.RATE - 1e-12
     assert np.all(q_ref[after_set] == 0.3) and not np.any(q_ref[~after_set] == 0.3)
-    assert np.all(tau[after_cmd] == 0.05) and not np.any(tau[~after_cmd] == 0.05)
+    commanded = after_cmd & ~released
+    assert np.all(tau[commanded] == 0.05) and not np.any(tau[~commanded] == 0.05)
+    # handed back: the joint law's effort again, which moves with the state (a held value would not)
+    assert np.all(np.isfinite(tau[released])) and np.ptp(tau[released]) > 0
     # the joint law followed the set point: the first joint moved towards 0.3
     q = traj[f"q_{names[0]}"]
     assert abs(q[-1] - 0.3) < abs(q[20] - 0.3)
     link = json.loads((out / "px4.json").read_text())
     r = link["ros2"]
-    assert (r["set_points"], r["commands"], r["malformed"], r["malformed_set_points"]) == (1, 1, 0, 0), r
+    assert (r["set_points"], r["commands"], r["released"], r["malformed"], r["malformed_set_points"]) == (1, 2, 1, 0, 0), r
     assert r["mode"] == "px4" and r["domain"] == domain
     assert link["actuator_applied"] == n
     # published as serve publishes: /clock every sample in order, /joint_states with the CSV's rows
@@ -797,3 +1059,17 @@ def test_the_arm_over_ros2_while_px4_flies_the_rotors(cli, tmp_path):
     last = states[-1]
     i = int(np.argmin(np.abs(t - _nanos(last.header.stamp) / 1e9)))
     assert list(last.position) == [traj[f"q_{j}"][i] for j in last.name]
+    # /aeroarm/measurement: what the joint law read at each sample (no sensor models here: the
+    # state of the CSV's row at that sample), stamped with the sample's time
+    state_names = ["x", "y", "z", "qw", "qx", "qy", "qz", *[f"q_{j}" for j in range(1, 9)], "x_dot", "y_dot", "z_dot"]
+    state_names += ["omega_x", "omega_y", "omega_z", *[f"qd_{j}" for j in range(1, 9)], *[f"thrust_{j}" for j in range(1, 9)]]
+    assert len(measured) >= 0.5 * n
+    for m in measured:
+        assert list(m.name) == state_names + ["f_c"]
+        i = round(_nanos(m.header.stamp) * px4.RATE / 1e9)
+        assert _nanos(m.header.stamp) == round(i / px4.RATE * 1e9)
+        v = dict(zip(m.name, m.position))
+        for c in ["x", "y", "z", "x_dot", "y_dot", "z_dot", "omega_x", "omega_y", "omega_z", "f_c"]:
+            assert v[c] == traj[c][i], (c, i)
+        for j, joint in enumerate(names, start=1):
+            assert (v[f"q_{j}"], v[f"qd_{j}"]) == (traj[f"q_{joint}"][i], traj[f"qd_{joint}"][i]), (joint, i)

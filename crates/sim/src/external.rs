@@ -134,6 +134,11 @@ impl<F: ExternalFamily, K: Link> External<F, K> {
     pub fn link(&self) -> std::cell::Ref<'_, K> {
         self.link.borrow()
     }
+
+    /// The link, to be used after the run (e.g. to read what still comes).
+    pub fn link_mut(&self) -> std::cell::RefMut<'_, K> {
+        self.link.borrow_mut()
+    }
 }
 
 impl<F: ExternalFamily, K: Link> Controller<F> for External<F, K> {

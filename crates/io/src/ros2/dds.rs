@@ -303,6 +303,34 @@ pub fn read_joint_set_point(body: &[u8], joints: &[String]) -> Result<(Stamp, Ve
     Ok((m.stamp, out))
 }
 
+/// `aeroarm px4 --ros2`'s arm command in a `sensor_msgs/msg/JointState` body on [`COMMAND`]:
+/// `name` some of `efforts` (the joints' effort inputs `tau_1 ..`; each at most once, any
+/// order), `position` their efforts \[N m or N\]: finite, or NaN to hand the joint back to the
+/// scenario's joint law (`None`); an infinity is refused. `(joint index, effort)` per name.
+pub fn read_arm_command(body: &[u8], efforts: &[String]) -> Result<(Stamp, Vec<(usize, Option<f64>)>), Malformed> {
+    let m = read_named_values(body)?;
+    if m.names.is_empty() || m.names.len() != m.values.len() {
+        return Err(Malformed(format!(
+            "{} names and {} values; an arm command names some of [{}]",
+            m.names.len(),
+            m.values.len(),
+            efforts.join(", ")
+        )));
+    }
+    let mut out = Vec::with_capacity(m.names.len());
+    for (i, (name, v)) in m.names.iter().zip(&m.values).enumerate() {
+        let Some(j) = efforts.iter().position(|n| n == name) else {
+            return Err(Malformed(format!("unknown input {name} (the arm's efforts are [{}])", efforts.join(", "))));
+        };
+        if m.names[..i].contains(name) {
+            return Err(Malformed(format!("{name} named twice")));
+        }
+        let e = if v.is_nan() { None } else { Some(finite(name, *v)?) };
+        out.push((j, e));
+    }
+    Ok((m.stamp, out))
+}
+
 /// The set point of a `geometry_msgs/msg/WrenchStamped` body on [`SET_WRENCH`] (frame `wall` or
 /// empty): f_c* = `force.x`, the normal force on the wall (the x of
 /// `/aeroarm/contact_wrench_wall`); the friction components and the torque must be 0 (they are
@@ -351,6 +379,15 @@ pub struct ServePart {
     /// numbers: overwritten in the reader's history under a flood, or lost).
     #[serde(default)]
     pub lost_commands: u64,
+    /// Messages on the command topic taken after the run's last control sample (read until the
+    /// topic has been quiet for a moment, bounded; docs/ros2.md, "Every message counted"): not
+    /// applied. Malformed ones among them are counted in `malformed`, gaps in `lost_commands`.
+    #[serde(default)]
+    pub after_end: u64,
+    /// `aeroarm px4 --ros2`: joints handed back to the scenario's joint law (a command naming
+    /// `tau_j` with the value NaN; docs/px4.md).
+    #[serde(default)]
+    pub released: u64,
     /// Set-point messages taken (docs/ros2.md, "Reference set points").
     #[serde(default)]
     pub set_points: u64,
@@ -494,6 +531,21 @@ mod tests {
         assert!(jerr(&["d_e", "d_e"], &[0.1, 0.2]).contains("named twice"));
         assert!(jerr(&["d_e"], &[f64::INFINITY]).contains("not finite"));
         assert!(jerr(&[], &[]).contains("0 names"));
+
+        // the arm's efforts (px4 --ros2): NaN hands a joint back, an infinity is refused
+        let efforts = vec!["tau_1".to_string(), "tau_2".to_string()];
+        let mut b = Vec::new();
+        named_values(&mut b, stamp, ["tau_2", "tau_1"].into_iter(), [f64::NAN, 0.5].into_iter());
+        assert_eq!(read_arm_command(&b[4..], &efforts), Ok((stamp, vec![(1, None), (0, Some(0.5))])));
+        let aerr = |names: &[&str], values: &[f64]| {
+            let mut b = Vec::new();
+            named_values(&mut b, stamp, names.iter().copied(), values.iter().copied());
+            read_arm_command(&b[4..], &efforts).unwrap_err().0
+        };
+        assert!(aerr(&["tau_3"], &[0.1]).contains("unknown input tau_3"));
+        assert!(aerr(&["tau_1"], &[f64::NEG_INFINITY]).contains("tau_1 = -inf is not finite"));
+        assert!(aerr(&["tau_1", "tau_1"], &[0.1, f64::NAN]).contains("named twice"));
+        assert!(aerr(&["tau_1"], &[]).contains("1 names and 0 values"));
 
         let wrench = |frame: &str, f: [f64; 3], t: [f64; 3]| {
             let mut b = Vec::new();

@@ -235,6 +235,13 @@ impl Lockstep {
         }
     }
 
+    /// What the controller measured at the latest control sample (the state through the
+    /// scenario's sensor models, the force sensor's f_c): the joint law's input, and what
+    /// `aeroarm px4 --ros2` publishes on `/aeroarm/measurement`.
+    pub fn measured(&self) -> &MeasurementMr {
+        &self.data.measured
+    }
+
     /// Simulated time \[s\] of the current sample.
     pub fn t(&self) -> f64 {
         self.data.t(&self.model)
@@ -463,7 +470,8 @@ mod tests {
     }
 
     /// `--ros2`'s two inputs: a joint set point moves the joint law's reference from the sample
-    /// it is made effective at, and a commanded effort replaces the law's from the next sample.
+    /// it is made effective at, and a commanded effort replaces the law's from the next sample,
+    /// until the joint is handed back (`None`): the law's effort again from the next sample.
     #[test]
     fn set_points_and_commanded_efforts_act_from_the_next_sample() {
         use crate::set_point::{Channel, SetPoints};
@@ -474,12 +482,15 @@ mod tests {
         let mut ls = Lockstep::new(&scn, config.clone()).steered(points.clone());
         let mut plain = Lockstep::new(&scn, config);
         let (mut rec, mut rec0) = (MemoryRecorderMr::default(), MemoryRecorderMr::default());
-        for k in 0..16u64 {
+        for k in 0..26u64 {
             if k == 3 {
                 points.set(Channel::Joint(0), 0.3, 4.0 / ls.rate());
             }
             if k == 6 {
                 ls.command_joint(1, Some(0.05));
+            }
+            if k == 11 {
+                ls.command_joint(1, None);
             }
             ls.actuate(&[0.5; 16], true, &mut rec).unwrap();
             plain.actuate(&[0.5; 16], true, &mut rec0).unwrap();
@@ -495,7 +506,14 @@ mod tests {
                 assert_eq!((q_ref, a.reference.joints[0].d1), (0.3, 0.0), "k = {k}");
                 assert_ne!(a.applied[MAX_ROTORS], b.applied[MAX_ROTORS], "the law pulls joint 0 to 0.3");
             }
-            assert_eq!(a.applied[MAX_ROTORS + 1] == 0.05, k >= 7, "k = {k}");
+            assert_eq!(a.applied[MAX_ROTORS + 1] == 0.05, (7..12).contains(&k), "k = {k}");
+            if k >= 12 {
+                // handed back: the joint law's effort (memoryless geometric law) at the row's
+                // measurement and reference, clamped to the joint's range
+                let law = scn.controller.update(&mut scn.controller.init(), a.t, &a.measured, &a.reference);
+                let range = scn.limits.ranges[MAX_ROTORS + 1];
+                assert_eq!(a.applied[MAX_ROTORS + 1], law.input[MAX_ROTORS + 1].clamp(range.lo, range.hi), "k = {k}");
+            }
         }
     }
 
