@@ -39,8 +39,9 @@ pub(crate) struct Px4Args {
     pub connect_timeout: f64,
     /// The run's configuration.
     pub config: Px4Config,
-    /// `--ros2`: the DDS domain of the ROS 2 side (the rows' topics and `/clock` published, the
-    /// arm's commands and the set points subscribed; docs/px4.md, "The arm over ROS 2").
+    /// `--ros2`: the DDS domain of the ROS 2 side (the rows' topics, the measurement and `/clock`
+    /// published, the arm's commands and the set points subscribed; docs/px4.md, "The arm over
+    /// ROS 2").
     pub ros2: Option<u16>,
 }
 
@@ -308,8 +309,8 @@ fn serve(
 }
 
 /// The ROS 2 side of `aeroarm px4 --ros2`: after each actuator message (control sample k
-/// applied), `/clock` at t_{k+1}, and the arm's commands and the set points that came, effective
-/// from sample k + 1 (docs/px4.md, "The arm over ROS 2").
+/// applied), the arm's commands and the set points that came, effective from sample k + 1, then
+/// the measurement of sample k and `/clock` at t_{k+1} (docs/px4.md, "The arm over ROS 2").
 struct Ros2Side<'a> {
     dds: &'a crate::serve::Dds,
     points: aeroarm_sim::set_point::SetPoints,
@@ -582,9 +583,10 @@ pub(crate) struct Px4Cli {
     /// collective thrust first reaches the vehicle's weight: aeroarm has no ground contact).
     #[arg(long)]
     no_ground_hold: bool,
-    /// Also a ROS 2 participant over DDS: the rows' topics and `/clock` published as `aeroarm
-    /// serve` publishes them, the arm's joint efforts taken from `/aeroarm/command` and the
-    /// reference set points from `/aeroarm/set_point/*` (docs/px4.md).
+    /// Also a ROS 2 participant over DDS: the rows' topics, `/aeroarm/measurement` and `/clock`
+    /// published as `aeroarm serve` publishes them, the arm's joint efforts taken from
+    /// `/aeroarm/command` (an effort NaN hands the joint back to the joint law) and the reference
+    /// set points from `/aeroarm/set_point/*` (docs/px4.md).
     #[arg(long)]
     ros2: bool,
     /// DDS domain id with --ros2 (ROS_DOMAIN_ID).

@@ -968,6 +968,43 @@ def test_an_unpaced_flood_is_counted_to_the_last_message(cli, repo, tmp_path):
     )
 
 
+def test_messages_written_before_aeroarm_listened_are_counted_lost_by_their_sequence_numbers(cli, repo, tmp_path):
+    """A participant writes 500 commands on the command topic before `aeroarm serve` exists (a
+    volatile writer: DDS never delivers them to a reader that matched later), then 10 for
+    another sample during the run: the gap before the first sample aeroarm took from that writer
+    (RTPS numbers a writer's samples 1, 2, ...) is counted in `lost_commands`, so the counters
+    still sum to the 510 written; DDS's numbers, not a difference."""
+    scn_path = short_scenario(repo, tmp_path, "docking.toml", 0.3)
+    scn = aeroarm.Scenario.load(scn_path)
+    domain = _domain()
+    dp = DomainParticipant(domain)
+    early = DataWriter(dp, Topic(dp, "rt/aeroarm/command", JointState, qos=QOS), qos=QOS)
+    stale = JointState(
+        header=Header(stamp=Time(sec=1000, nanosec=0), frame_id=""),
+        name=PLANAR_INPUTS,
+        position=[0.0] * 4,
+        velocity=[],
+        effort=[],
+    )
+    for _ in range(500):
+        early.write(stale)
+
+    def extra(node, stamp, k):
+        if k == 100:
+            for _ in range(10):
+                early.write(stale)
+
+    p = serve(cli, scn_path, tmp_path / "served", domain, "--timeout", "10")
+    with Node(domain, scn.rate, paper_law(scn), extra=extra):
+        code, err = finish(p)
+    assert code == 0, err
+    s = json.loads((tmp_path / "served" / "summary.json").read_text())["serve"]
+    assert s["late_commands"] + s["malformed"] + s["lost_commands"] + s["after_end"] == 510, s
+    # at most the writer's keep-last 10 could have reached the late-joining reader
+    assert s["lost_commands"] >= 490 and s["malformed"] == 0, s
+    print(f"\nserve.lost_before_match: {s['lost_commands']} lost, {s['late_commands']} for another sample of 510")
+
+
 def test_the_arm_over_ros2_while_px4_flies_the_rotors(cli, tmp_path):
     """`aeroarm px4 --ros2`: a pymavlink stand-in for PX4 drives the lockstep (hover thrust) while
     a Cyclone DDS node, at the same time, moves the first joint's set point (the scenario's joint
