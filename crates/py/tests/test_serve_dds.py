@@ -871,8 +871,9 @@ def test_a_flooding_peer_is_counted_exactly_in_bounded_memory(cli, repo, tmp_pat
     sent = counts["stale"] + counts["junk"]
     per_period = sent / 1200
     counts["bytes"] = counts["stale"] * 120 + counts["junk"] * 700
-    # every flooded message counted once: for another sample, malformed, or lost in DDS
-    assert s["late_commands"] + s["malformed"] + s["lost_commands"] == sent, (s, counts)
+    # every flooded message counted once: for another sample, malformed, lost in DDS, or after
+    # the run's end (none here: the flood ends at sample 1,200)
+    assert s["late_commands"] + s["malformed"] + s["lost_commands"] + s["after_end"] == sent, (s, counts)
     assert s["malformed"] <= counts["junk"] and s["late_commands"] <= counts["stale"]
     assert s["commands"] == loud["control_samples"] == quiet["control_samples"]
     want = read_trajectory(tmp_path / "run" / "trajectory.csv")
