@@ -797,6 +797,13 @@ def test_multirotor_pose_yaw_and_joint_set_points_over_dds_are_the_knot_step_bit
     assert (s["set_points"], s["late_set_points"], s["malformed_set_points"]) == (2, 0, 0), s
 
 
+def stale_command() -> JointState:
+    """A valid planar command for another sample (t = 1000 s): counted, never applied."""
+    return JointState(
+        header=Header(stamp=Time(sec=1000, nanosec=0), frame_id=""), name=PLANAR_INPUTS, position=[0.0] * 4, velocity=[], effort=[]
+    )
+
+
 def peak_rss_kb(p: subprocess.Popen, stop: threading.Event, out: list):
     """Poll the process's peak resident set (VmHWM) until it ends."""
     while not stop.is_set() and p.poll() is None:
@@ -832,13 +839,7 @@ def test_a_flooding_peer_is_counted_exactly_in_bounded_memory(cli, repo, tmp_pat
         if flood:
             dp = DomainParticipant(domain)
             flooder.append(DataWriter(dp, Topic(dp, "rt/aeroarm/command", JointState, qos=QOS), qos=QOS))
-        stale = JointState(
-            header=Header(stamp=Time(sec=1000, nanosec=0), frame_id=""),
-            name=PLANAR_INPUTS,
-            position=[0.0] * 4,
-            velocity=[],
-            effort=[],
-        )
+        stale = stale_command()
         junk = JointState(
             header=Header(stamp=Time(sec=0, nanosec=0), frame_id="x" * 200),
             name=["bogus"] * 4,
@@ -907,13 +908,7 @@ def test_an_unpaced_flood_is_counted_to_the_last_message(cli, repo, tmp_path):
     p = serve(cli, scn_path, tmp_path / "served", domain, "--timeout", "30")
     dp = DomainParticipant(domain)
     flooder = DataWriter(dp, Topic(dp, "rt/aeroarm/command", JointState, qos=QOS), qos=QOS)
-    stale = JointState(
-        header=Header(stamp=Time(sec=1000, nanosec=0), frame_id=""),
-        name=PLANAR_INPUTS,
-        position=[0.0] * 4,
-        velocity=[],
-        effort=[],
-    )
+    stale = stale_command()
     junk = JointState(
         header=Header(stamp=Time(sec=0, nanosec=0), frame_id=""),
         name=["bogus"] * 4,
@@ -980,13 +975,7 @@ def test_messages_written_before_aeroarm_listened_are_counted_lost_by_their_sequ
     domain = _domain()
     dp = DomainParticipant(domain)
     early = DataWriter(dp, Topic(dp, "rt/aeroarm/command", JointState, qos=QOS), qos=QOS)
-    stale = JointState(
-        header=Header(stamp=Time(sec=1000, nanosec=0), frame_id=""),
-        name=PLANAR_INPUTS,
-        position=[0.0] * 4,
-        velocity=[],
-        effort=[],
-    )
+    stale = stale_command()
     for _ in range(500):
         early.write(stale)
 

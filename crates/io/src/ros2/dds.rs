@@ -277,58 +277,62 @@ pub fn read_pose_set_point(body: &[u8], spatial: bool) -> Result<(Stamp, Vec<(Ch
     Ok((stamp, vec![(Channel::X, p[0]), (Channel::Y, p[1]), (Channel::Z, p[2]), (Channel::Yaw, yaw)]))
 }
 
-/// The set points of a `sensor_msgs/msg/JointState` body on [`SET_JOINTS`]: `name` some of
-/// `joints` (each at most once, any order), `position` their values, finite; `velocity` and
-/// `effort` ignored (a set point is held: its rates are 0).
-pub fn read_joint_set_point(body: &[u8], joints: &[String]) -> Result<(Stamp, Vec<(Channel, f64)>), Malformed> {
+/// `(index in the known names, name, value)` of each name a message gives.
+type Named<'a> = Vec<(usize, &'a str, f64)>;
+
+/// An arm command's `(joint index, effort)` per joint named (`None`: handed back to the law).
+pub type ArmEfforts = Vec<(usize, Option<f64>)>;
+
+/// The names of a `sensor_msgs/msg/JointState` body, each one of `known` (at most once, any
+/// order), with their `position` values, unchecked: `(index in known, name, value)`. `what`
+/// names the message in errors ("a joint set point"), `kind` and `set` an unknown name's kind
+/// and the allowed set ("joint", "the arm's joints").
+fn named_subset<'a>(
+    body: &'a [u8],
+    known: &[String],
+    what: &str,
+    kind: &str,
+    set: &str,
+) -> Result<(Stamp, Named<'a>), Malformed> {
     let m = read_named_values(body)?;
     if m.names.is_empty() || m.names.len() != m.values.len() {
         return Err(Malformed(format!(
-            "{} names and {} values; a joint set point names some of [{}]",
+            "{} names and {} values; {what} names some of [{}]",
             m.names.len(),
             m.values.len(),
-            joints.join(", ")
+            known.join(", ")
         )));
     }
     let mut out = Vec::with_capacity(m.names.len());
     for (i, (name, v)) in m.names.iter().zip(&m.values).enumerate() {
-        let Some(j) = joints.iter().position(|n| n == name) else {
-            return Err(Malformed(format!("unknown joint {name} (the arm's joints are [{}])", joints.join(", "))));
+        let Some(j) = known.iter().position(|n| n == name) else {
+            return Err(Malformed(format!("unknown {kind} {name} ({set} are [{}])", known.join(", "))));
         };
         if m.names[..i].contains(name) {
             return Err(Malformed(format!("{name} named twice")));
         }
-        out.push((Channel::Joint(j), finite(name, *v)?));
+        out.push((j, *name, *v));
     }
     Ok((m.stamp, out))
+}
+
+/// The set points of a `sensor_msgs/msg/JointState` body on [`SET_JOINTS`]: `name` some of
+/// `joints` (each at most once, any order), `position` their values, finite; `velocity` and
+/// `effort` ignored (a set point is held: its rates are 0).
+pub fn read_joint_set_point(body: &[u8], joints: &[String]) -> Result<(Stamp, Vec<(Channel, f64)>), Malformed> {
+    let (stamp, named) = named_subset(body, joints, "a joint set point", "joint", "the arm's joints")?;
+    let points = named.into_iter().map(|(j, name, v)| Ok((Channel::Joint(j), finite(name, v)?)));
+    Ok((stamp, points.collect::<Result<_, _>>()?))
 }
 
 /// `aeroarm px4 --ros2`'s arm command in a `sensor_msgs/msg/JointState` body on [`COMMAND`]:
 /// `name` some of `efforts` (the joints' effort inputs `tau_1 ..`; each at most once, any
 /// order), `position` their efforts \[N m or N\]: finite, or NaN to hand the joint back to the
 /// scenario's joint law (`None`); an infinity is refused. `(joint index, effort)` per name.
-pub fn read_arm_command(body: &[u8], efforts: &[String]) -> Result<(Stamp, Vec<(usize, Option<f64>)>), Malformed> {
-    let m = read_named_values(body)?;
-    if m.names.is_empty() || m.names.len() != m.values.len() {
-        return Err(Malformed(format!(
-            "{} names and {} values; an arm command names some of [{}]",
-            m.names.len(),
-            m.values.len(),
-            efforts.join(", ")
-        )));
-    }
-    let mut out = Vec::with_capacity(m.names.len());
-    for (i, (name, v)) in m.names.iter().zip(&m.values).enumerate() {
-        let Some(j) = efforts.iter().position(|n| n == name) else {
-            return Err(Malformed(format!("unknown input {name} (the arm's efforts are [{}])", efforts.join(", "))));
-        };
-        if m.names[..i].contains(name) {
-            return Err(Malformed(format!("{name} named twice")));
-        }
-        let e = if v.is_nan() { None } else { Some(finite(name, *v)?) };
-        out.push((j, e));
-    }
-    Ok((m.stamp, out))
+pub fn read_arm_command(body: &[u8], efforts: &[String]) -> Result<(Stamp, ArmEfforts), Malformed> {
+    let (stamp, named) = named_subset(body, efforts, "an arm command", "input", "the arm's efforts")?;
+    let efforts = named.into_iter().map(|(j, name, v)| Ok((j, if v.is_nan() { None } else { Some(finite(name, v)?) })));
+    Ok((stamp, efforts.collect::<Result<_, _>>()?))
 }
 
 /// The set point of a `geometry_msgs/msg/WrenchStamped` body on [`SET_WRENCH`] (frame `wall` or
