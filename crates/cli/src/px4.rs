@@ -39,8 +39,9 @@ pub(crate) struct Px4Args {
     pub connect_timeout: f64,
     /// The run's configuration.
     pub config: Px4Config,
-    /// `--ros2`: the DDS domain of the ROS 2 side (the rows' topics and `/clock` published, the
-    /// arm's commands and the set points subscribed; docs/px4.md, "The arm over ROS 2").
+    /// `--ros2`: the DDS domain of the ROS 2 side (the rows' topics, the measurement and `/clock`
+    /// published, the arm's commands and the set points subscribed; docs/px4.md, "The arm over
+    /// ROS 2").
     pub ros2: Option<u16>,
 }
 
@@ -308,8 +309,8 @@ fn serve(
 }
 
 /// The ROS 2 side of `aeroarm px4 --ros2`: after each actuator message (control sample k
-/// applied), `/clock` at t_{k+1}, and the arm's commands and the set points that came, effective
-/// from sample k + 1 (docs/px4.md, "The arm over ROS 2").
+/// applied), the arm's commands and the set points that came, effective from sample k + 1, then
+/// the measurement of sample k and `/clock` at t_{k+1} (docs/px4.md, "The arm over ROS 2").
 struct Ros2Side<'a> {
     dds: &'a crate::serve::Dds,
     points: aeroarm_sim::set_point::SetPoints,
@@ -334,7 +335,17 @@ impl<'a> Ros2Side<'a> {
         let late_before = aeroarm_io::ros2::Stamp::from_seconds(next.saturating_sub(2) as f64 / ls.rate()).nanos();
         let (dds, part) = (self.dds, &mut self.part);
         crate::serve::take_set_points(dds, part, &self.points, &self.joints, true, at, late_before);
-        crate::serve::take_arm_commands(dds, part, &self.efforts, at, |j, e| ls.command_joint(j, Some(e)));
+        crate::serve::take_arm_commands(dds, part, &self.efforts, at, |j, e| ls.command_joint(j, e));
+        // the measurement the joint law read at sample k (as `aeroarm serve` publishes it), then
+        // the time of sample k + 1
+        use aeroarm_core::family::{Family, Multirotor};
+        let stamp = aeroarm_io::ros2::Stamp::from_seconds(at.k as f64 / ls.rate());
+        let m = ls.measured();
+        let x = Multirotor::measured_state(m);
+        let names = Multirotor::STATE_NAMES.iter().copied().chain(std::iter::once("f_c"));
+        let values = (0..Multirotor::STATE_NAMES.len()).map(|i| x[i]).chain(std::iter::once(m.contact_force));
+        let (names, values): (Vec<&str>, Vec<f64>) = (names.collect(), values.collect());
+        let _ = dds.publish_measurement(&mut self.buf, stamp, names.into_iter(), values.into_iter());
         let _ = dds.publish_clock(&mut self.buf, aeroarm_io::ros2::Stamp::from_seconds(next as f64 / ls.rate()));
     }
 }
@@ -572,9 +583,10 @@ pub(crate) struct Px4Cli {
     /// collective thrust first reaches the vehicle's weight: aeroarm has no ground contact).
     #[arg(long)]
     no_ground_hold: bool,
-    /// Also a ROS 2 participant over DDS: the rows' topics and `/clock` published as `aeroarm
-    /// serve` publishes them, the arm's joint efforts taken from `/aeroarm/command` and the
-    /// reference set points from `/aeroarm/set_point/*` (docs/px4.md).
+    /// Also a ROS 2 participant over DDS: the rows' topics, `/aeroarm/measurement` and `/clock`
+    /// published as `aeroarm serve` publishes them, the arm's joint efforts taken from
+    /// `/aeroarm/command` (an effort NaN hands the joint back to the joint law) and the reference
+    /// set points from `/aeroarm/set_point/*` (docs/px4.md).
     #[arg(long)]
     ros2: bool,
     /// DDS domain id with --ros2 (ROS_DOMAIN_ID).
