@@ -11,6 +11,7 @@
 //! and [`multirotor`] (`EnvBatchMultirotor`: `DockMultirotor-v0`, whose action is a set point for
 //! the law inside, not the raw inputs; one environment after the other).
 
+use aeroarm_core::contact::ContactState;
 use aeroarm_core::control::Controller;
 use aeroarm_core::family::Family;
 use aeroarm_sim::batch::{run_lanes, LaneFamily, LaneJob};
@@ -59,6 +60,23 @@ pub struct Env<T: Task> {
     pub data: SimData<T::F, T::M>,
     /// The episode's parameters.
     pub episode: T::Episode,
+}
+
+/// The contact of `env` now: its wall where the wall's motion puts it at the run's time (the
+/// plant itself when the wall does not move).
+pub fn contact_now<T: Task>(env: &Env<T>) -> ContactState {
+    env.model.with_plant_at(env.data.t(&env.model), |plant| T::F::contact_state(plant, &env.data.state))
+}
+
+/// `contact - gap - 0.1 tilt - 0.1 max(f_c - 5 N, 0)`: the docking reward on a plane wall (the
+/// gap of the effector point to the plane along its normal, clamped to [0, 1] m; `tilt` \[rad\]
+/// of the body's z axis from the inertial z; the force above [`DOCK_F_MAX`], clamped to 20 N).
+/// Dock3D-v0's and DockMultirotor-v0's reward, the planar Dock's with the gap along the normal.
+pub fn plane_dock_reward<T: Task>(env: &Env<T>, tilt: f64) -> f64 {
+    let c = contact_now(env);
+    let gap = (-c.penetration).clamp(0.0, 1.0);
+    let contact = if env.data.in_contact { 1.0 } else { 0.0 };
+    contact - gap - 0.1 * tilt - 0.1 * (c.force - DOCK_F_MAX).clamp(0.0, 20.0)
 }
 
 /// The episode's `(t, f_c, in_contact, status)`: what every family's infos begin with.
@@ -111,8 +129,10 @@ pub trait Task: Copy + Send + Sync + Sized + 'static {
     fn reward(&self, env: &Env<Self>) -> f64;
     /// Hold `u` (a command or a residual, as `mode` says) for the next control samples.
     fn hold(memory: &mut Self::M, u: Self::Held, mode: ActionMode);
-    /// The contact force f_c \[N\] of `env` now.
-    fn contact_force(env: &Env<Self>) -> f64;
+    /// The contact force f_c \[N\] of `env` now (by default [`contact_now`]'s).
+    fn contact_force(env: &Env<Self>) -> f64 {
+        contact_now(env).force
+    }
     /// The infos of `env`, after `head`.
     fn info(env: &Env<Self>, head: InfoHead) -> Self::Info;
 

@@ -24,7 +24,7 @@
 //! the runner stops on its envelope).
 
 use super::spatial::Episode3;
-use super::{ActionMode, Env, InfoHead, Task, DOCK_F_MAX, F_SCALE, PARAMS};
+use super::{plane_dock_reward, ActionMode, Env, InfoHead, Task, F_SCALE, PARAMS};
 use crate::multirotor::{state_vector, SwitchMemoryMr, SwitchMr};
 use aeroarm_core::family::Multirotor;
 use aeroarm_core::multirotor::model::LimitsMr;
@@ -150,14 +150,9 @@ impl Task for DockMultirotor {
         }
     }
 
-    /// `contact - gap - 0.1 tilt - 0.1 max(f_c - 5 N, 0)`: Dock3D-v0's reward (the gap of the
-    /// effector point to the plane along its normal, the tilt of z_b from z).
+    /// [`plane_dock_reward`].
     fn reward(&self, env: &Env<Self>) -> f64 {
-        let x = &env.data.state;
-        let c = env.model.plant_at(env.data.t(&env.model)).contact_state(x);
-        let gap = (-c.penetration).clamp(0.0, 1.0);
-        let contact = if env.data.in_contact { 1.0 } else { 0.0 };
-        contact - gap - 0.1 * tilt_of(x) - 0.1 * (c.force - DOCK_F_MAX).clamp(0.0, 20.0)
+        plane_dock_reward(env, tilt_of(&env.data.state))
     }
 
     fn hold(memory: &mut SwitchMemoryMr, u: HeldMr, mode: ActionMode) {
@@ -170,10 +165,6 @@ impl Task for DockMultirotor {
                 memory.residual = Some(d);
             }
         }
-    }
-
-    fn contact_force(env: &Env<Self>) -> f64 {
-        env.model.plant_at(env.data.t(&env.model)).contact_state(&env.data.state).force
     }
 
     fn info(env: &Env<Self>, (t, f_c, c, status): InfoHead) -> Self::Info {

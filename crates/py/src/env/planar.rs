@@ -127,10 +127,6 @@ impl Task for PlanarTask {
     }
 
     /// The wall the episode's scenario placed (the planar tasks' walls do not move).
-    fn contact_force(env: &Env<Self>) -> f64 {
-        env.model.plant.contact_state(&env.data.state).force
-    }
-
     fn info(env: &Env<Self>, (t, f_c, c, status): InfoHead) -> Self::Info {
         (t, f_c, c, status, env.episode.wall_x, env.episode.f_ref)
     }

@@ -9,7 +9,7 @@
 //! `x = wall_x`; a yawed wall turns about the vertical through that point (the effector, at
 //! `y = 0` when it arrives, meets it at the same `x`, obliquely).
 
-use super::{ActionMode, Env, InfoHead, Task, DOCK_F_MAX, F_SCALE, PARAMS};
+use super::{plane_dock_reward, ActionMode, Env, InfoHead, Task, F_SCALE, PARAMS};
 use crate::controller::{state3_vector, Switch3, SwitchMemory3};
 use aeroarm_core::family::Spatial;
 use aeroarm_core::spatial::{ActuatorLimits3, Input3};
@@ -102,14 +102,9 @@ impl Task for Dock3D {
         out[34] = (t / env.model.duration) as f32;
     }
 
-    /// `contact - gap - 0.1 tilt - 0.1 max(f_c - 5 N, 0)` (the planar Dock reward with the gap
-    /// measured along the plane's normal and the tilt of z_b from z).
+    /// [`plane_dock_reward`].
     fn reward(&self, env: &Env<Self>) -> f64 {
-        let x = &env.data.state;
-        let c = env.model.plant_at(env.data.t(&env.model)).contact_state(x);
-        let gap = (-c.penetration).clamp(0.0, 1.0);
-        let contact = if env.data.in_contact { 1.0 } else { 0.0 };
-        contact - gap - 0.1 * tilt_of(x) - 0.1 * (c.force - DOCK_F_MAX).clamp(0.0, 20.0)
+        plane_dock_reward(env, tilt_of(&env.data.state))
     }
 
     fn hold(memory: &mut SwitchMemory3, u: Input3, mode: ActionMode) {
@@ -117,11 +112,6 @@ impl Task for Dock3D {
             ActionMode::Raw => memory.command = Some(u),
             ActionMode::Residual => memory.residual = Some(u),
         }
-    }
-
-    /// The plane where the wall's motion puts it now.
-    fn contact_force(env: &Env<Self>) -> f64 {
-        env.model.plant_at(env.data.t(&env.model)).contact_state(&env.data.state).force
     }
 
     fn info(env: &Env<Self>, (t, f_c, c, status): InfoHead) -> Self::Info {
