@@ -381,5 +381,93 @@ fn multirotor_conditions_each_pass_and_fail() {
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.starts_with("aeroarm check (multirotor): hover_arm_sweep_ff"), "{text}");
     assert!(text.contains("rank B(f_z, tau) >= 4") && text.contains("FAIL"), "{text}");
-    assert!(text.contains("verdict: 1 of 5 conditions fail: allocation_rank."), "{text}");
+    assert!(text.contains("verdict: 1 of 7 conditions fail: allocation_rank."), "{text}");
+}
+
+/// The multirotor's conditions follow `controller.kind` (docs/multirotor.md, "aeroarm check"):
+/// open loop gets only its input's range (no hover, allocation, gravity or gain condition), the
+/// geometric laws their joint PD's sampling, the interaction laws their arm law's damping and
+/// their own gains' conditions, `reference.d_e` its reachability; each of the kind's own
+/// conditions fails on a variant made to break it.
+#[test]
+fn multirotor_conditions_follow_the_controller_kind() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let ids = |j: &serde_json::Value| -> Vec<String> {
+        j["conditions"].as_array().unwrap().iter().map(|c| c["id"].as_str().unwrap().to_string()).collect()
+    };
+    let feedback = [
+        "hover_thrust_max",
+        "hover_thrust_min",
+        "allocation_rank",
+        "effort_initial",
+        "effort_reference",
+        "attitude_sampling",
+    ];
+    // open loop: only its input's range
+    let (code, j) = mr_check(&multirotor_variant(d, "tumbling_open_loop.toml", &[], None));
+    assert_eq!((code, ids(&j)), (Some(0), vec!["input_range".to_string()]), "{j}");
+    let too_much = [("input = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0,", "input = [20.0, 0.0, 0.0, 0.0, 0.0, 0.0,")];
+    let (code, j) = mr_check(&multirotor_variant(d, "tumbling_open_loop.toml", &too_much, None));
+    assert_eq!((code, holds(&j, "input_range")), (Some(1), Some(false)), "{j}");
+    // the geometric laws: the feedback conditions and the joint PD's sampling
+    let (code, j) = mr_check(&multirotor_variant(d, "hover_arm_sweep_ff.toml", &[], None));
+    let got = ids(&j);
+    assert_eq!(code, Some(0), "{j}");
+    for id in feedback.iter().chain(&["joint_pd_sampling"]) {
+        assert!(got.iter().any(|g| g == id), "{id}: {got:?}");
+    }
+    for id in ["input_range", "arm_damping_sampling", "observer_sampling", "admittance_sampling", "reach_reachable"] {
+        assert!(!got.iter().any(|g| g == id), "{id}: {got:?}");
+    }
+    let stiff = [("rate = 500.0\n", "rate = 500.0\nkd_joint = 2000.0\n")];
+    let (code, j) = mr_check(&multirotor_variant(d, "hover_arm_sweep_ff.toml", &stiff, None));
+    assert_eq!((code, holds(&j, "joint_pd_sampling")), (Some(1), Some(false)), "{j}");
+    let slow = [("rate = 500.0\n", "rate = 20.0\n")];
+    let (code, j) = mr_check(&multirotor_variant(d, "hover_arm_sweep_ff.toml", &slow, None));
+    assert_eq!((code, holds(&j, "attitude_sampling")), (Some(1), Some(false)), "{j}");
+    // the interaction laws: the arm law's damping, and each law's own
+    let law = |kind: &str, table: &str| {
+        let edits = [
+            ("kind = \"hybrid-force\"", format!("kind = \"{kind}\"")),
+            ("# feed_forward = true (default): the base law is geometric-ff\n", table.to_string()),
+        ];
+        let edits: Vec<(&str, &str)> = edits.iter().map(|(a, b)| (*a, b.as_str())).collect();
+        mr_check(&multirotor_variant(d, "force_push.toml", &edits, None))
+    };
+    let cases = [
+        ("hybrid-force", "[controller.hybrid]\ndamping = 100.0\n", "arm_damping_sampling", None),
+        ("impedance", "[controller.impedance]\ndamping = 100.0\n", "arm_damping_sampling", None),
+        ("energy-tank", "[controller.energy_tank]\ndamping = 100.0\n", "arm_damping_sampling", None),
+        ("paper-integral", "kd_joint = 4000.0\n", "arm_damping_sampling", None),
+        (
+            "observer-force",
+            "[controller.observer]\nbandwidth = 1500.0\n",
+            "observer_sampling",
+            Some("observer_sampling"),
+        ),
+        ("admittance", "[controller.admittance]\nmass = 0.001\n", "admittance_sampling", Some("admittance_sampling")),
+    ];
+    for (kind, breaks, fails, own) in cases {
+        let (code, j) = law(kind, "");
+        let got = ids(&j);
+        assert_eq!(code, Some(0), "{kind}: {j}");
+        for id in feedback.iter().chain(&["arm_damping_sampling", "contact_step"]).chain(own.as_slice()) {
+            assert!(got.iter().any(|g| g == id), "{kind}: {id}: {got:?}");
+        }
+        assert!(!got.iter().any(|g| g == "joint_pd_sampling" || g == "input_range"), "{kind}: {got:?}");
+        let (code, j) = law(kind, breaks);
+        assert_eq!((code, holds(&j, fails)), (Some(1), Some(false)), "{kind}: {breaks}: {j}");
+    }
+    // the reach set point: reachable within 1 mm, or not
+    let reach = |d_e: &str| {
+        let f = "f_c = [[0.0, 0.0], [1.0, 0.0], [2.0, 2.0]]";
+        let edits = [(f, format!("{f}\nd_e = {d_e}"))];
+        let edits: Vec<(&str, &str)> = edits.iter().map(|(a, b)| (*a, b.as_str())).collect();
+        mr_check(&multirotor_variant(d, "force_push.toml", &edits, None))
+    };
+    let (code, j) = reach("0.2");
+    assert_eq!((code, holds(&j, "reach_reachable")), (Some(0), Some(true)), "{j}");
+    let (code, j) = reach("0.5");
+    assert_eq!((code, holds(&j, "reach_reachable")), (Some(1), Some(false)), "{j}");
 }

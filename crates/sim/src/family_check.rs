@@ -77,8 +77,18 @@ impl FamilyReport {
     }
 
     /// The conditions of a multirotor scenario (docs/multirotor.md, "aeroarm check"): about the
-    /// vehicle and the run's set-up, whatever the law (the paper's gain conditions are about the
-    /// ducted fan and do not apply):
+    /// vehicle, the run's set-up and what the configured law (`controller.kind`) needs (the
+    /// paper's gain conditions are about the ducted fan and do not apply). Every kind:
+    /// - `contact_step`: `h sqrt(k / m_eff) <= 0.5`, m_eff the effector's effective mass along
+    ///   the wall normal at the initial state (`1 / (n^T J M^-1 J^T n)`), when there is a wall.
+    ///
+    /// `open-loop` (no feedback: no hover, allocation, gravity compensation or gain conditions):
+    /// - `input_range`: `max_i dist(u_i, [lo_i, hi_i]) <= 0`, the file's constant input within
+    ///   the rotors' thrust ranges and the joints' URDF efforts (else the runner clamps it and the
+    ///   run is not the input written).
+    ///
+    /// Every feedback law (`geometric`, `geometric-ff` and the interaction laws, which run on the
+    /// geometric base law and its allocation):
     /// - `hover_thrust_max`: `(1 + margin) M g <= sum_i T_max,i (a_i . z_b)`, M the whole tree's
     ///   mass, a_i the rotor axes (base frame);
     /// - `hover_thrust_min`: `sum_i T_min,i (a_i . z_b) <= M g` (the rotors can go down to hover);
@@ -90,8 +100,25 @@ impl FamilyReport {
     ///   initial state and over the joint reference (level base, `REFERENCE_SAMPLES` instants);
     /// - `control_period_rotor_lag`: `1 / rate <= min_i tau_m,i` (the controller samples faster
     ///   than the rotors respond), when the rotors have a lag;
-    /// - `contact_step`: `h sqrt(k / m_eff) <= 0.5`, m_eff the effector's effective mass along
-    ///   the wall normal at the initial state (`1 / (n^T J M^-1 J^T n)`), when there is a wall.
+    /// - `attitude_sampling`: `k_W T / J_min <= 1`, the attitude law's rate feedback sampled at
+    ///   `T = 1 / rate` on the base's smallest principal inertia about its origin;
+    /// - `reach_reachable` (with `reference.d_e`): `max_t |p_e*(t) - FK(IK(p_e*(t)))| <= 1 mm`
+    ///   over the reference (`REFERENCE_SAMPLES` instants): the arm can put the effector at its
+    ///   set point within its joint limits ([`aeroarm_core::multirotor::reach::ArmIk`]).
+    ///
+    /// `geometric`, `geometric-ff` (the joint-space PD):
+    /// - `joint_pd_sampling`: `k_d,joint T <= 1` (the PD's rate feedback per joint, scaled by the
+    ///   joint's inertia).
+    ///
+    /// The interaction laws (the Cartesian arm law on the effector's apparent mass m_e):
+    /// - `arm_damping_sampling`: `D T / m_e <= 1`, D the law's damping on the effector (its
+    ///   `damping` key: impedance, energy-tank, hybrid-force, observer-force; `m_e kd_joint` for
+    ///   paper-integral and admittance, whose arm law is the Cartesian PD);
+    /// - `admittance_sampling` (admittance): `D_a T / M_a <= 1`, its virtual dynamics sampled;
+    /// - `observer_sampling` (observer-force): `K_O T <= 1`, the sampled momentum observer.
+    ///
+    /// A sampled rate feedback `v_{k+1} = (1 - c T) v_k` is stable for `c T < 2` and flips sign
+    /// from sample to sample above 1: the bound 1 (the planar check's note on `K_O T`).
     pub fn multirotor(scn: &crate::multirotor::ScenarioMr) -> Self {
         use aeroarm_core::multibody::{DofVector, Loads};
         let p = &scn.params;
@@ -102,40 +129,68 @@ impl FamilyReport {
         let weight = body.total_mass() * g;
         let mut conditions = Vec::new();
         let mut notes = Vec::new();
+        let feedback = scn.controller_kind != crate::multirotor::ControllerMrName::OpenLoop;
         let up = |r: &aeroarm_core::multirotor::rotors::Rotor, t: f64| t * r.axis[2];
         let t_max: f64 = rotors.iter().map(|r| up(r, r.thrust.hi)).sum();
         let t_min: f64 = rotors.iter().map(|r| up(r, r.thrust.lo)).sum();
-        conditions.push(condition(
-            "hover_thrust_max",
-            "hover",
-            "max thrust lifts the weight with margin",
-            "(1 + 0.5) M g <= sum T_max,i (a_i . z_b)",
-            ((1.0 + HOVER_THRUST_MARGIN) * weight, "<=", t_max),
-            "N",
-        ));
-        conditions.push(condition(
-            "hover_thrust_min",
-            "hover",
-            "min thrust lets it hover",
-            "sum T_min,i (a_i . z_b) <= M g",
-            (t_min, "<=", weight),
-            "N",
-        ));
-        // the unused rotors' columns are zero: they change no rank
-        let b = nalgebra::SMatrix::<f64, 4, { aeroarm_core::multirotor::MAX_ROTORS }>::from_fn(|i, k| {
-            rotors.get(k).map_or(0.0, |r| r.unit_wrench()[2 + i])
-        });
-        let sv = b.svd(false, false).singular_values;
-        let smax = sv.iter().copied().fold(0.0, f64::max);
-        let rank = sv.iter().filter(|&&v| v > 1e-9 * smax.max(1e-300)).count();
-        conditions.push(condition(
-            "allocation_rank",
-            "allocation",
-            "rotors produce any [f_z, tau]",
-            "rank B(f_z, tau) >= 4",
-            (rank as f64, ">=", 4.0),
-            "",
-        ));
+        if let aeroarm_core::multirotor::control::ShippedControllerMr::OpenLoop(u) = &scn.controller {
+            // the used inputs: the rotors', then the joints'
+            let used = (0..p.rotor_count).chain((0..nj).map(|j| aeroarm_core::multirotor::MAX_ROTORS + j));
+            let (worst, i) = used
+                .map(|i| {
+                    let r = scn.limits.ranges[i];
+                    let half = 0.5 * (r.hi - r.lo);
+                    ((u[i] - 0.5 * (r.hi + r.lo)).abs() / half.max(1e-300), i)
+                })
+                .fold((0.0, 0), |a, b| if b.0 > a.0 { b } else { a });
+            conditions.push(condition(
+                "input_range",
+                "inputs",
+                "open-loop input within the actuators' ranges",
+                "max_i |u_i - mid_i| / half_i <= 1",
+                (worst, "<=", 1.0),
+                "",
+            ));
+            notes.push(format!(
+                "controller.kind = open-loop: the constant input is applied as written (its largest share of a \
+                 range is input {}, {worst:.4}); the feedback conditions (hover, allocation, gravity compensation, \
+                 sampling) do not apply",
+                <aeroarm_core::family::Multirotor as aeroarm_core::family::Family>::INPUT_NAMES[i]
+            ));
+        }
+        if feedback {
+            conditions.push(condition(
+                "hover_thrust_max",
+                "hover",
+                "max thrust lifts the weight with margin",
+                "(1 + 0.5) M g <= sum T_max,i (a_i . z_b)",
+                ((1.0 + HOVER_THRUST_MARGIN) * weight, "<=", t_max),
+                "N",
+            ));
+            conditions.push(condition(
+                "hover_thrust_min",
+                "hover",
+                "min thrust lets it hover",
+                "sum T_min,i (a_i . z_b) <= M g",
+                (t_min, "<=", weight),
+                "N",
+            ));
+            // the unused rotors' columns are zero: they change no rank
+            let b = nalgebra::SMatrix::<f64, 4, { aeroarm_core::multirotor::MAX_ROTORS }>::from_fn(|i, k| {
+                rotors.get(k).map_or(0.0, |r| r.unit_wrench()[2 + i])
+            });
+            let sv = b.svd(false, false).singular_values;
+            let smax = sv.iter().copied().fold(0.0, f64::max);
+            let rank = sv.iter().filter(|&&v| v > 1e-9 * smax.max(1e-300)).count();
+            conditions.push(condition(
+                "allocation_rank",
+                "allocation",
+                "rotors produce any [f_z, tau]",
+                "rank B(f_z, tau) >= 4",
+                (rank as f64, ">=", 4.0),
+                "",
+            ));
+        }
         // the efforts holding the arm at rest against gravity, and the worst joint's share
         let worst = |state: &aeroarm_core::multibody::State| -> (f64, usize, f64) {
             let tau = body.rnea(state, &DofVector::zeros(), &Loads::zero());
@@ -147,7 +202,7 @@ impl FamilyReport {
         at_rest.v = DofVector::zeros();
         let initial = worst(&at_rest);
         let name = |j: usize| scn.urdf.joint_names.get(j).cloned().unwrap_or_default();
-        if nj > 0 {
+        if nj > 0 && feedback {
             conditions.push(condition(
                 "effort_initial",
                 "efforts",
@@ -190,7 +245,8 @@ impl FamilyReport {
             ));
         }
         let lag = rotors.iter().map(|r| r.time_constant).fold(f64::INFINITY, f64::min);
-        if rotors.iter().all(|r| r.time_constant > 0.0) {
+        if !feedback {
+        } else if rotors.iter().all(|r| r.time_constant > 0.0) {
             conditions.push(condition(
                 "control_period_rotor_lag",
                 "timing",
@@ -201,6 +257,9 @@ impl FamilyReport {
             ));
         } else {
             notes.push("the rotors have no lag (time_constant = 0): the control period is not bounded by it".into());
+        }
+        if feedback {
+            law_conditions(scn, &mut conditions, &mut notes);
         }
         if scn.contact.model != crate::scenario::ContactName::None && scn.contact.stiffness > 0.0 {
             let kin = body.kinematics(&at_rest);
@@ -240,3 +299,119 @@ impl FamilyReport {
         Self { family: "multirotor", conditions, verdict, notes }
     }
 }
+
+/// The conditions of what the configured feedback law needs ([`FamilyReport::multirotor`]): the
+/// attitude law's and the arm law's sampling, the interaction laws' own gains, the reach's
+/// reachability.
+fn law_conditions(scn: &crate::multirotor::ScenarioMr, conditions: &mut Vec<ConditionResult>, notes: &mut Vec<String>) {
+    use aeroarm_core::multirotor::control::ShippedControllerMr as Law;
+    use aeroarm_core::multirotor::interaction::LawMr;
+    let t = 1.0 / scn.rate;
+    let body = &scn.params.body;
+    let gains = match &scn.controller {
+        Law::Geometric(g) => g.gains,
+        Law::Interaction(i) => i.cascade.law.gains,
+        Law::OpenLoop(_) => return,
+    };
+    // the base's rotational inertia about its origin, its smallest principal moment
+    let base = body.body_inertia(0);
+    let hc = aeroarm_core::spatial::rotation::hat(&base.com);
+    let j0 = base.inertia - hc * hc * base.mass;
+    let j_min = j0.symmetric_eigenvalues().iter().copied().fold(f64::INFINITY, f64::min);
+    conditions.push(condition(
+        "attitude_sampling",
+        "sampling",
+        "attitude rate feedback resolved by the control rate",
+        "k_W T / J_min <= 1",
+        (gains.kw * t / j_min, "<=", 1.0),
+        "",
+    ));
+    match &scn.controller {
+        Law::Geometric(_) => conditions.push(condition(
+            "joint_pd_sampling",
+            "sampling",
+            "joint PD's rate feedback resolved by the control rate",
+            "k_d,joint T <= 1",
+            (gains.kd_joint * t, "<=", 1.0),
+            "",
+        )),
+        Law::Interaction(i) => {
+            let m_e = i.cascade.effector_mass;
+            let (damping, key) = match i.kind {
+                LawMr::Impedance(g) => (g.damping, "controller.impedance.damping"),
+                LawMr::EnergyTank(g) => (g.damping, "controller.energy_tank.damping"),
+                LawMr::HybridForce(g) => (g.damping, "controller.hybrid.damping"),
+                LawMr::ObserverForce(g) => (g.damping, "controller.observer.damping"),
+                LawMr::PaperIntegral(_) | LawMr::Admittance(_) => (m_e * gains.kd_joint, "m_e controller.kd_joint"),
+            };
+            conditions.push(condition(
+                "arm_damping_sampling",
+                "sampling",
+                "arm law's damping on the effector resolved by the control rate",
+                "D T / m_e <= 1",
+                (damping * t / m_e, "<=", 1.0),
+                "",
+            ));
+            notes.push(format!(
+                "the arm law's damping D = {damping} N s/m ({key}) on the effector's apparent mass m_e = {m_e:.4} kg \
+                 along the wall normal: D T / m_e = {:.3}",
+                damping * t / m_e
+            ));
+            if let LawMr::Admittance(g) = i.kind {
+                conditions.push(condition(
+                    "admittance_sampling",
+                    "sampling",
+                    "admittance's virtual dynamics resolved by the control rate",
+                    "D_a T / M_a <= 1",
+                    (g.damping * t / g.mass, "<=", 1.0),
+                    "",
+                ));
+            }
+            if let LawMr::ObserverForce(g) = i.kind {
+                conditions.push(condition(
+                    "observer_sampling",
+                    "sampling",
+                    "momentum observer resolved by the control rate",
+                    "K_O T <= 1",
+                    (g.bandwidth * t, "<=", 1.0),
+                    "",
+                ));
+            }
+        }
+        Law::OpenLoop(_) => {}
+    }
+    if scn.reference.d_e.is_some() {
+        use crate::multirotor::ReferenceSignalMr;
+        let nu = aeroarm_core::interaction::WallFrame::new(
+            nalgebra::Vector3::from(scn.contact.wall_normal),
+            nalgebra::Vector3::zeros(),
+        )
+        .nu;
+        let ik = aeroarm_core::multirotor::reach::ArmIk::new(nu);
+        let (mut worst, mut at) = (0.0, 0.0);
+        for k in 0..=REFERENCE_SAMPLES {
+            let time = scn.duration * k as f64 / REFERENCE_SAMPLES as f64;
+            let (start, target) = ik.target(&scn.params, &scn.reference.sample(time), 0.0);
+            let e = ik.solve(&scn.params, &start, &target).residual.norm();
+            if !(e <= worst) {
+                (worst, at) = (e, time);
+            }
+        }
+        conditions.push(condition(
+            "reach_reachable",
+            "reach",
+            "the arm reaches the effector's set point",
+            "max_t |p_e* - FK(IK(p_e*))| <= 0.001 m",
+            (worst, "<=", REACH_TOLERANCE),
+            "m",
+        ));
+        notes.push(format!(
+            "reach: the effector's set point from reference.d_e is reached by the arm's inverse kinematics within \
+             {worst:.3e} m at worst (t = {at:.3} s)"
+        ));
+    }
+}
+
+/// The largest distance \[m\] between the effector's set point and what the arm's inverse
+/// kinematics reaches that `reach_reachable` allows (1 mm: the bench's gaps are cm).
+pub const REACH_TOLERANCE: f64 = 1e-3;

@@ -502,12 +502,141 @@ fn reference_d_e_extends_the_arm_while_the_base_holds() {
     assert!((last.reference.reach.value - r1).abs() < 1e-12, "the row's d_e_ref");
 }
 
-/// `reference.d_e` without an interaction law (the joint-space PD has no task-space set point)
-/// is refused, naming the key and what is allowed.
+/// `reference.d_e` with open loop (which follows no reference) is refused, naming the key and
+/// what is allowed (the geometric laws follow it through the arm's inverse kinematics,
+/// `the_geometric_laws_reach_the_effector_set_point_*`).
 #[test]
 fn reference_d_e_needs_an_interaction_law() {
-    let text = push_mr(1000.0, 10.0, 0.2, 1.0, "kind = \"geometric\"", "d_e = 0.2", 100.0);
+    let open = "kind = \"open-loop\"\ninput = [4.3, 4.3, 4.3, 4.3, 4.3, 4.3, 0.0, 0.0, 0.0]";
+    let text = push_mr(1000.0, 10.0, 0.2, 1.0, open, "d_e = 0.2", 100.0);
     let origin = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/multirotor/inline.toml");
     let e = ScenarioMr::parse(&text, &origin.display().to_string(), "x").unwrap_err().to_string();
     assert!(e.contains("reference.d_e") && e.contains("interaction law") && e.contains("line"), "{e}");
+    assert!(e.contains("open-loop") && e.contains("geometric-ff"), "{e}");
+}
+
+/// The effector where the arm's joints of `x` put it with the base at its set point `[0, 0, 1]`
+/// facing the wall: the plant's forward kinematics, the base's own tracking error taken out.
+fn arm_effector(s: &ScenarioMr, x: &StateMr) -> Vector3<f64> {
+    let q: Vec<f64> = (0..3).map(|j| x[idx::JOINTS + j]).collect();
+    let at = aeroarm_core::multirotor::state_from([0.0, 0.0, 1.0], [0.0, 0.0, YAW], &q, [0.0; 3], [0.0; 3], &[0.0; 3]);
+    s.plant().effector(&at).0
+}
+
+/// The geometric laws' task-space set point (crates/core/src/multirotor/reach.rs): with
+/// `reference.d_e` ramped 3 cm out, the base's set point fixed and the wall 20 cm away, the
+/// arm's joints put the effector at `p_e* = p_e(0) + nu 0.03` (p_e(0) the forward kinematics of
+/// the initial state, which is the set point's configuration), read from the plant's forward
+/// kinematics of the integrated joints with the base at its set point: within 10 um (the joint
+/// PD's steady state is exact, its gravity compensation is the true model's; what is left is
+/// the ramp's transient, decaying at 20 rad/s for 3 s). The effector itself is off by what the
+/// base is off (the geometric law's steady offset, 0.6 mm here; 0.2 mm allowed for the tilt
+/// over the arm's 0.2 m).
+#[test]
+fn the_geometric_laws_reach_the_effector_set_point_in_free_flight() {
+    let g0 = gripper0();
+    let base = Vector3::new(0.0, 0.0, 1.0);
+    let r0 = nu().dot(&(g0 - base));
+    let r1 = r0 + 0.03;
+    let target = g0 + nu() * 0.03;
+    for kind in ["geometric-ff", "geometric"] {
+        let text = push_mr(
+            1000.0,
+            10.0,
+            0.2,
+            6.0,
+            &format!("kind = \"{kind}\""),
+            &format!("d_e = [[0.0, {r0:?}], [1.0, {r0:?}], [3.0, {r1:?}]]"),
+            100.0,
+        );
+        let s = parse(&text);
+        let mut rec = MemoryRecorderMr::default();
+        let rep = run_mr(&s, &mut rec, &mut |_| {}).unwrap();
+        assert!(rep.stop.is_none() && !rep.final_in_contact, "{kind}: {:?}", rep.stop);
+        let last = rec.rows.last().unwrap();
+        let x = &last.state;
+        let p_e = s.plant().effector(x).0;
+        let p = Vector3::new(x[idx::P], x[idx::P + 1], x[idx::P + 2]);
+        let dq: f64 = (0..3).map(|j| (x[idx::JOINTS + j] - Q0[j]).abs()).sum();
+        let arm = (arm_effector(&s, x) - target).norm();
+        println!(
+            "{kind}: the arm's |FK(p*, q) - p_e*| {arm:.2e} m; |p_e - p_e*| {:.2e} m, base off {:.2e} m, reach \
+             {:.5} m (d_e* {r1:.5}), |dq| {dq:.3} rad",
+            (p_e - target).norm(),
+            (p - base).norm(),
+            nu().dot(&(p_e - p)),
+        );
+        assert!(arm < 1e-5, "{kind}: the arm puts the effector {arm} m from p_e*");
+        assert!((p_e - target).norm() < (p - base).norm() + 2e-4, "{kind}: {:?}", p_e - target);
+        assert!(dq > 0.05, "{kind}: the joints did not move: {dq}");
+        assert!((last.reference.reach.value - r1).abs() < 1e-12, "the row's d_e_ref");
+    }
+}
+
+/// The same against the wall: the effector's set point 0.2 mm inside a 1000 N/m wall 1 cm
+/// ahead. The arm's joint PD is far softer than the wall, so the effector stops at the surface,
+/// in contact, and the wall's push `F = -f_c nu` holds the joints off the inverse kinematics'
+/// `q*` by the PD's statics, `q - q* = K^-1 J_q^T F` (`K = diag(M_jj kp_joint)`, the law's
+/// stiffness per joint; gravity is compensated exactly): the effector (the arm's joints with the
+/// base at its set point, as above) is off p_e* by `J_q K^-1 J_q^T F`, to 50 um (the
+/// linearisation over the wrist's 0.02 rad deflection, about 1e-5 m, and the base's tilt). 60 s:
+/// the wrist's URDF damping (0.1 N m s/rad, not compensated at the measured rate) against its
+/// PD stiffness `M_jj kp_joint` = 0.01 N m/rad is a 10 s time constant. `geometric-ff` only: the
+/// plain law's base sits 13 cm off its set point with the arm bent forward (no feed-forward of
+/// the arm's moment, the free-flight test above), so against the wall its base, not the arm,
+/// decides where the effector is.
+#[test]
+fn the_geometric_laws_reach_the_effector_set_point_against_the_wall() {
+    let g0 = gripper0();
+    let base = Vector3::new(0.0, 0.0, 1.0);
+    let r0 = nu().dot(&(g0 - base));
+    let r1 = r0 + 0.0102;
+    let target = g0 + nu() * 0.0102;
+    let wall = nu().dot(&(g0 + nu() * 0.01));
+    for kind in ["geometric-ff"] {
+        let text = push_mr(
+            1000.0,
+            10.0,
+            0.01,
+            60.0,
+            &format!("kind = \"{kind}\""),
+            &format!("d_e = [[0.0, {r0:?}], [1.0, {r0:?}], [3.0, {r1:?}]]"),
+            100.0,
+        );
+        let s = parse(&text);
+        let mut rec = MemoryRecorderMr::default();
+        let rep = run_mr(&s, &mut rec, &mut |_| {}).unwrap();
+        ok(&rep, kind);
+        let last = rec.rows.last().unwrap();
+        let x = &last.state;
+        let p_e = s.plant().effector(x).0;
+        let e = arm_effector(&s, x) - target;
+        // the PD's statics under the wall's push
+        let body = &s.params.body;
+        let state = aeroarm_core::multirotor::model::body_state(x);
+        let jac = body.point_jacobian(&body.kinematics(&state), &s.params.effector, &s.params.effector_offset);
+        let m_jj = body.joint_inertias(&state);
+        let kp = match s.controller {
+            ShippedControllerMr::Geometric(g) => g.gains.kp_joint,
+            other => panic!("{other:?}"),
+        };
+        let force = -nu() * last.contact.force;
+        let mut predicted = Vector3::zeros();
+        for j in 0..3 {
+            let c = jac.fixed_view::<3, 1>(0, 6 + j).into_owned();
+            predicted += c * (c.dot(&force) / (m_jj[j] * kp));
+        }
+        let penetration = nu().dot(&p_e) - wall;
+        println!(
+            "{kind}: the arm's effector off p_e* by {:.3e} m, the PD's statics predict {:.3e} m: differ by {:.2e} m; \
+             penetration {penetration:.2e} m, f_c {:.4} N",
+            e.norm(),
+            predicted.norm(),
+            (e - predicted).norm(),
+            last.contact.force
+        );
+        assert!((e - predicted).norm() < 5e-5, "{kind}: {e:?} vs {predicted:?}");
+        assert!(penetration > 0.0 && penetration < 1e-4, "{kind}: at the surface: {penetration}");
+        assert!(last.contact.force > 0.0 && last.contact.force < 0.05, "{kind}: f_c {}", last.contact.force);
+    }
 }

@@ -262,3 +262,106 @@ fn the_geometric_sample_is_its_three_recursions_on_one_local_pass() {
         }
     }
 }
+
+/// The arm's inverse kinematics (crates/core/src/multirotor/reach.rs) on the hexacopter's arm:
+/// for 200 random configurations within 0.5 rad of the initial joints (and the URDF limits),
+/// the effector point they put somewhere is reached again from the initial joints, checked on
+/// the multibody's forward kinematics (within 1e-10 m; the arm's three parallel joints reach the
+/// plane they move in, so every such target is reachable). Damped least squares is a local
+/// method: from the whole joint range (targets across the workspace, the limits clamping on the
+/// way) it can stop in a local minimum, which is why set points start it from
+/// `reference.joints`, near where they want the arm. A target out of the arm's plane or beyond its reach leaves a residual
+/// equal to the distance from the point the solution reaches and no larger than where it
+/// started (the 5 cm out of the plane stay, the 1 m ahead shrinks by what the stretched arm
+/// gains), never NaN, the joints within their limits.
+#[test]
+fn the_arms_inverse_kinematics_reaches_what_the_forward_kinematics_puts_nearby() {
+    use aeroarm_core::multibody::{JointVector, State};
+    use aeroarm_core::multirotor::reach::ArmIk;
+    use nalgebra::{Matrix3, Vector3};
+    let scn = ScenarioMr::load(&scenario("hover_arm_sweep_ff.toml")).unwrap();
+    let p = &scn.params;
+    let body = &p.body;
+    let fk = |s: &State| body.point_position(&body.kinematics(s), &p.effector, &p.effector_offset);
+    let (lo, hi) = (body.lower(), body.upper());
+    let mut seed = 11u64;
+    let mut rnd = || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let ik = ArmIk::new(Vector3::x());
+    let yaw: f64 = 0.4;
+    let rz = Matrix3::new(yaw.cos(), -yaw.sin(), 0.0, yaw.sin(), yaw.cos(), 0.0, 0.0, 0.0, 1.0);
+    let mut q0 = JointVector::zeros();
+    q0.fixed_rows_mut::<3>(0).copy_from_slice(&[0.7, 1.1, 0.6]);
+    let start = State::from_contract(
+        Vector3::new(0.3, -0.2, 1.0),
+        rz,
+        &q0,
+        Vector3::zeros(),
+        Vector3::zeros(),
+        &JointVector::zeros(),
+    );
+    let (mut worst, mut steps) = (0.0f64, 0usize);
+    for _ in 0..200 {
+        let mut s = start;
+        for j in 0..3 {
+            s.q[j] = (start.q[j] + 0.5 * (2.0 * rnd() - 1.0)).clamp(lo[j], hi[j]);
+        }
+        let target = fk(&s);
+        let sol = ik.solve(p, &start, &target);
+        let mut reached = start;
+        reached.q = sol.q;
+        worst = worst.max((fk(&reached) - target).norm());
+        steps = steps.max(sol.iterations);
+        assert!((0..3).all(|j| sol.q[j] >= lo[j] && sol.q[j] <= hi[j]), "{:?}", sol.q);
+    }
+    println!("IK: worst |FK(IK(p)) - p| {worst:.2e} m over 200 targets, at most {steps} steps");
+    assert!(worst < 1e-10, "{worst}");
+    // out of the plane and beyond reach: the residual is what is left, the joints in range
+    for off in [Vector3::new(0.0, 0.05, 0.0), Vector3::new(1.0, 0.0, 0.0)] {
+        let target = fk(&start) + rz * off;
+        let sol = ik.solve(p, &start, &target);
+        let mut reached = start;
+        reached.q = sol.q;
+        let left = (target - fk(&reached)).norm();
+        println!("IK: target {off:?} off in the base frame: residual {:.4e} m", sol.residual.norm());
+        assert!(sol.residual.iter().all(|x| x.is_finite()) && (sol.residual.norm() - left).abs() < 1e-12);
+        assert!(sol.residual.norm() > 0.01, "{off:?}: {}", sol.residual.norm());
+        // it walked towards the target: no farther than it started
+        assert!(sol.residual.norm() <= off.norm() + 1e-12, "{off:?}: {}", sol.residual.norm());
+        assert!((0..3).all(|j| sol.q[j] >= lo[j] && sol.q[j] <= hi[j]), "{:?}", sol.q);
+    }
+}
+
+/// `[controller]`'s gains are the core's `GeometricGains` (its serde keys, through the loader's
+/// `Keyed` section): an unknown key still lists the section's keys in their order, a bad value
+/// or type still names the key and what is allowed, unset gains are the core's defaults.
+#[test]
+fn the_controller_gains_are_the_core_type_with_the_same_messages() {
+    use aeroarm_core::multirotor::control::{GeometricGains, ShippedControllerMr};
+    let text = std::fs::read_to_string(scenario("hover_arm_sweep_ff.toml")).unwrap();
+    let origin = scenario("x.toml").display().to_string();
+    let with = |line: &str| text.replace("rate = 500.0\n", &format!("rate = 500.0\n{line}\n"));
+    let err = |line: &str| ScenarioMr::parse(&with(line), &origin, "x").unwrap_err().to_string();
+    let e = err("kq = 3.0");
+    assert!(
+        e.contains(
+            "unknown field `kq`, expected one of `kind`, `rate`, `input`, `kx`, `kv`, `kr`, `kw`, `kp_joint`, \
+             `kd_joint`, `feed_forward`, `integral`, `impedance`, `energy_tank`, `admittance`, `hybrid`, `observer`"
+        ) && e.contains("line 56, column 1"),
+        "{e}"
+    );
+    let e = err("kx = -3.0");
+    assert!(e.contains("line 56, column 6: controller.kx = -3: a number >= 0"), "{e}");
+    let e = err("kv = \"x\"");
+    assert!(e.contains("line 56, column 6") && e.contains("invalid type: string \"x\", expected f64"), "{e}");
+    let gains = |s: &ScenarioMr| match s.controller {
+        ShippedControllerMr::Geometric(g) => g.gains,
+        other => panic!("{other:?}"),
+    };
+    let s = ScenarioMr::parse(&text, &origin, "x").unwrap();
+    assert_eq!(gains(&s), GeometricGains::DEFAULT);
+    let s = ScenarioMr::parse(&with("kp_joint = 300.0\nkw = 0.5"), &origin, "x").unwrap();
+    assert_eq!(gains(&s), GeometricGains { kp_joint: 300.0, kw: 0.5, ..GeometricGains::DEFAULT });
+}

@@ -28,8 +28,13 @@
 //! scaled by the joint's own inertia `M_jj` (the diagonal of the mass matrix,
 //! [`Multibody::joint_inertias`]) so that `k_p` \[1/s^2\] and `k_d` \[1/s\] set the same natural frequency
 //! on a 0.03 kg wrist as on the 0.12 kg first link.
+//!
+//! With a task-space set point (`reference.d_e`, [`Geometric::reach`]) the joints' set points
+//! `q*, q_dot*, q_ddot*` are the arm's inverse kinematics of the effector's set point
+//! ([`ArmIk`], damped least squares) instead of `reference.joints`, which then only start it.
 
 use super::model::{body_state, ParamsMr};
+use super::reach::ArmIk;
 use super::rotors::Allocation;
 use super::space::{OutputMr, ReferenceMr};
 use super::{idx, InputMr, StateMr, INPUTS, MAX_ROTORS};
@@ -39,8 +44,11 @@ use crate::multibody::{DofVector, JointVector, Loads, State};
 use crate::spatial::rotation::hat;
 use nalgebra::{Matrix3, Vector3, Vector6};
 
-/// The gains of the geometric law and the joint PD.
+/// The gains of the geometric law and the joint PD. With the `serde` feature, the field names
+/// are the scenario file's `[controller]` keys (unset: [`GeometricGains::DEFAULT`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct GeometricGains {
     /// k_x \[N/m\].
     pub kx: f64,
@@ -61,6 +69,12 @@ impl GeometricGains {
     pub const DEFAULT: Self = Self { kx: 16.0, kv: 8.0, kr: 4.0, kw: 0.6, kp_joint: 400.0, kd_joint: 40.0 };
 }
 
+impl Default for GeometricGains {
+    fn default() -> Self {
+        Self::DEFAULT
+    }
+}
+
 /// The geometric SE(3) law with allocation and the joint PD (module docs).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Geometric {
@@ -72,12 +86,37 @@ pub struct Geometric {
     pub allocation: Allocation,
     /// Feed the arm's reaction wrench forward (`geometric-ff`) or not (`geometric`).
     pub feed_forward: bool,
+    /// The task-space set point: with `reference.d_e` the joints' set points come from the arm's
+    /// inverse kinematics of the effector's set point ([`ArmIk`]; `None`: `reference.joints`).
+    pub reach: Option<ArmIk>,
 }
 
 impl Geometric {
     /// The law for `model`.
     pub fn new(gains: GeometricGains, model: ParamsMr, feed_forward: bool) -> Self {
-        Geometric { gains, model, allocation: Allocation::new(&model.rotors, model.rotor_count), feed_forward }
+        Geometric {
+            gains,
+            model,
+            allocation: Allocation::new(&model.rotors, model.rotor_count),
+            feed_forward,
+            reach: None,
+        }
+    }
+
+    /// The law with the reach set point along the wall's inward normal `nu` ([`ArmIk`]).
+    pub fn with_reach(mut self, nu: Vector3<f64>) -> Self {
+        self.reach = Some(ArmIk::new(nu));
+        self
+    }
+
+    /// The reference the joint PD follows: `r` with the joints' set points from the inverse
+    /// kinematics when [`Geometric::reach`] is set and the reach is (module docs).
+    pub fn joint_reference(&self, r: &ReferenceMr) -> ReferenceMr {
+        let mut out = *r;
+        if let Some((joints, _)) = self.reach.and_then(|ik| ik.joint_set_points(&self.model, r)) {
+            out.joints = joints;
+        }
+        out
     }
 
     /// The wrench the base exerts on the arm `[f; n]` (base frame, at its origin) with the base
@@ -175,6 +214,13 @@ impl Geometric {
     /// one [`Multibody::arm_terms`]: one rigid-body state and one set of joint transforms for
     /// the three recursions (tested against the separate calls).
     pub fn update(&self, x: &StateMr, r: &ReferenceMr) -> OutputMr {
+        let ik;
+        let r = if self.reach.is_some() {
+            ik = self.joint_reference(r);
+            &ik
+        } else {
+            r
+        };
         let body = &self.model.body;
         let s = body_state(x);
         let mut qdd = JointVector::zeros();

@@ -65,6 +65,7 @@
 
 use super::geometric::Geometric;
 use super::model::body_state;
+use super::reach::{with_reach, SET_POINT_H};
 use super::space::{MeasurementMr, OutputMr, ReferenceMr};
 use super::{idx, StateMr, MAX_ROTORS};
 use crate::control::{Controller, Diagnostics};
@@ -100,9 +101,6 @@ pub struct CascadeMr {
     /// m_e \[kg\]: the effector's apparent mass along the normal (module docs).
     pub effector_mass: f64,
 }
-
-/// The step of the set point's central difference \[s\].
-const SET_POINT_H: f64 = 1e-3;
 
 impl CascadeMr {
     /// The cascade of `law` pushing on `wall`, its apparent mass taken at the state `x0`.
@@ -183,26 +181,9 @@ impl CascadeMr {
 
     /// The effector point and its rate for the references advanced by `dt` along their
     /// second-order Taylor expansion (level body at the heading, joints at `q*`), without the
-    /// shift `d_e*`.
+    /// shift `d_e*` ([`super::reach::effector_reference`]).
     fn set_point_at(&self, r: &ReferenceMr, dt: f64) -> [Vector3<f64>; 2] {
-        let at = |s: &Sample| (s.value + dt * s.d1 + 0.5 * dt * dt * s.d2, s.d1 + dt * s.d2);
-        let ((x, vx), (y, vy), (z, vz), (yaw, wz)) = (at(&r.x), at(&r.y), at(&r.z), at(&r.yaw));
-        let mut q = JointVector::zeros();
-        let mut qd = JointVector::zeros();
-        for j in 0..self.law.model.joints() {
-            (q[j], qd[j]) = at(&r.joints[j]);
-        }
-        let (sy, cy) = libm::sincos(yaw);
-        let rz = Matrix3::new(cy, -sy, 0.0, sy, cy, 0.0, 0.0, 0.0, 1.0);
-        let s = State::from_contract(
-            Vector3::new(x, y, z),
-            rz,
-            &q,
-            Vector3::new(vx, vy, vz),
-            Vector3::new(0.0, 0.0, wz),
-            &qd,
-        );
-        self.effector_at(&self.law.model.body.kinematics(&s))
+        super::reach::effector_reference(&self.law.model, r, dt)
     }
 
     /// The efforts `tau_g` that hold the arm still against gravity at `x`.
@@ -361,9 +342,9 @@ impl ContactCascade for CascadeMr {
             // the reach d_e* replaces the normal part of the joints' set point (relative to the
             // base's set point); its tangential part stays
             let base = |f: fn(&Sample) -> f64| Vector3::new(f(&r.x), f(&r.y), f(&r.z));
-            p += nu * (r.reach.value - nu.dot(&(p - base(|s| s.value))));
-            v += nu * (r.reach.d1 - nu.dot(&(v - base(|s| s.d1))));
-            a += nu * (r.reach.d2 - nu.dot(&(a - base(|s| s.d2))));
+            p = with_reach(p, &nu, base(|s| s.value), r.reach.value);
+            v = with_reach(v, &nu, base(|s| s.d1), r.reach.d1);
+            a = with_reach(a, &nu, base(|s| s.d2), r.reach.d2);
         }
         [p + nu * r.d_e.value, v + nu * r.d_e.d1, a + nu * r.d_e.d2]
     }

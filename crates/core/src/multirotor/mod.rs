@@ -9,7 +9,7 @@
 //! - [`model`]: the plant ([`model::PlantMr`]: tree, rotors, joint damping, wall), its state
 //!   derivative, contact guard and effector;
 //! - [`space`]: what a multirotor controller measures, follows and returns; [`geometric`]: the
-//!   geometric law; [`control`]: the shipped laws (open loop; the geometric SE(3) law of Lee, Leok and McClamroch with control
+//!   geometric law; [`reach`]: the effector's set point and the arm's inverse kinematics; [`control`]: the shipped laws (open loop; the geometric SE(3) law of Lee, Leok and McClamroch with control
 //!   allocation and a joint-space PD with gravity compensation; the same with the arm's reaction
 //!   wrench fed forward).
 //!
@@ -32,6 +32,7 @@ pub mod family;
 pub mod geometric;
 pub mod interaction;
 pub mod model;
+pub mod reach;
 pub mod rotors;
 pub mod space;
 

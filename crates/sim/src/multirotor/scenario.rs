@@ -15,8 +15,10 @@
 //!   `[reference.joints]` a signal per joint by URDF name (default: its initial value); `f_c`;
 //!   `d_e`, the effector's reach along the wall's inward normal nu from the base,
 //!   `nu . (p_e* - p*)` \[m\] (the planar d_e*, the arm's extension towards the wall, on a
-//!   revolute arm: the effector goes there while the base holds p*; only with an interaction
-//!   law and a wall; unset, the joints' set points place the effector).
+//!   revolute arm: the effector goes there while the base holds p*; the interaction laws follow
+//!   it with their Cartesian arm law, the geometric laws with the arm's inverse kinematics
+//!   ([`aeroarm_core::multirotor::reach`]); not open loop; only with a wall; unset, the joints'
+//!   set points place the effector).
 //! - `[limits]` `ground_z`, `max_tilt` as in 3-D.
 //! - The six interaction laws by their planar names with their tables (`[controller.hybrid]`
 //!   etc.) and `controller.feed_forward` ([`aeroarm_core::multirotor::interaction`]);
@@ -353,22 +355,20 @@ impl ControllerMrName {
     }
 }
 
-/// `[controller]`.
-#[derive(Clone, Debug, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-#[allow(missing_docs)]
-pub struct ControllerMrSection {
+/// `[controller]`: the geometric law's gains ([`GeometricGains`], the core type: `kx, kv, kr,
+/// kw, kp_joint, kd_joint`, unset = [`GeometricGains::DEFAULT`]) plus the keys that choose and
+/// build the law ([`ControllerMrSettings`]).
+pub type ControllerMrSection = Keyed<GeometricGains, ControllerMrSettings>;
+
+/// The keys of a multirotor `[controller]` besides the geometric gains.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ControllerMrSettings {
+    /// `controller.kind`
     pub kind: ControllerMrName,
     /// \[Hz\]
     pub rate: f64,
     /// `open-loop`: `[T_1 .. T_n, tau_1 .. tau_k]`.
     pub input: Vec<f64>,
-    pub kx: f64,
-    pub kv: f64,
-    pub kr: f64,
-    pub kw: f64,
-    pub kp_joint: f64,
-    pub kd_joint: f64,
     /// The interaction laws: the base law with the arm's reaction fed forward (default) or the
     /// plain geometric law.
     pub feed_forward: bool,
@@ -387,19 +387,12 @@ pub struct ControllerMrSection {
     pub observer: aeroarm_core::interaction::ObserverForceGains,
 }
 
-impl Default for ControllerMrSection {
+impl Default for ControllerMrSettings {
     fn default() -> Self {
-        let g = GeometricGains::DEFAULT;
         Self {
             kind: ControllerMrName::OpenLoop,
             rate: crate::scenario::defaults::RATE,
             input: Vec::new(),
-            kx: g.kx,
-            kv: g.kv,
-            kr: g.kr,
-            kw: g.kw,
-            kp_joint: g.kp_joint,
-            kd_joint: g.kd_joint,
             feed_forward: true,
             integral: Default::default(),
             impedance: Default::default(),
@@ -408,6 +401,40 @@ impl Default for ControllerMrSection {
             hybrid: Default::default(),
             observer: Default::default(),
         }
+    }
+}
+
+impl crate::scenario::ExtraKeys for ControllerMrSettings {
+    const KEYS: &'static [&'static str] = &[
+        "kind",
+        "rate",
+        "input",
+        "feed_forward",
+        "integral",
+        "impedance",
+        "energy_tank",
+        "admittance",
+        "hybrid",
+        "observer",
+    ];
+    const FIRST: bool = true;
+    // `kind, rate, input`, the gains, then the rest: the order of the section's keys before the
+    // gains were the core type
+    const CORE_AFTER: usize = 3;
+    fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, key: &str, map: &mut A) -> Result<(), A::Error> {
+        match key {
+            "kind" => self.kind = map.next_value()?,
+            "rate" => self.rate = map.next_value()?,
+            "input" => self.input = map.next_value()?,
+            "feed_forward" => self.feed_forward = map.next_value()?,
+            "integral" => self.integral = map.next_value()?,
+            "impedance" => self.impedance = map.next_value()?,
+            "energy_tank" => self.energy_tank = map.next_value()?,
+            "admittance" => self.admittance = map.next_value()?,
+            "hybrid" => self.hybrid = map.next_value()?,
+            _ => self.observer = map.next_value()?,
+        }
+        Ok(())
     }
 }
 
@@ -560,15 +587,15 @@ impl ScenarioMr {
             v.finite(&format!("plant.effector_offset[{i}]"), *x);
         }
         let rotors = rotor_table(&f, &mut v);
-        let k = &f.controller;
+        let (k, gains) = (&f.controller.extra, f.controller.core);
         v.positive("controller.rate", k.rate);
         for (key, x) in [
-            ("controller.kx", k.kx),
-            ("controller.kv", k.kv),
-            ("controller.kr", k.kr),
-            ("controller.kw", k.kw),
-            ("controller.kp_joint", k.kp_joint),
-            ("controller.kd_joint", k.kd_joint),
+            ("controller.kx", gains.kx),
+            ("controller.kv", gains.kv),
+            ("controller.kr", gains.kr),
+            ("controller.kw", gains.kw),
+            ("controller.kp_joint", gains.kp_joint),
+            ("controller.kd_joint", gains.kd_joint),
         ] {
             v.non_negative(key, x);
         }
@@ -681,17 +708,15 @@ impl ScenarioMr {
         }
         if r.d_e.is_some() {
             // the reach is a task-space set point along the wall's normal: the interaction laws'
-            // Cartesian arm law follows it; the joint-space PD and open loop have none
-            if matches!(
-                k.kind,
-                ControllerMrName::OpenLoop | ControllerMrName::Geometric | ControllerMrName::GeometricFf
-            ) {
+            // Cartesian arm law follows it, the geometric laws through the arm's inverse
+            // kinematics; open loop follows nothing
+            if k.kind == ControllerMrName::OpenLoop {
                 v.fail(
                     "reference.d_e",
                     format!("set with controller.kind = \"{}\"", k.kind.as_str()),
-                    "an interaction law (paper-integral, impedance, admittance, hybrid-force, observer-force, \
-                     energy-tank: their Cartesian arm law follows the reach); the joint-space PD follows \
-                     reference.joints",
+                    "a feedback law: geometric, geometric-ff (the arm's inverse kinematics of the reach) or an \
+                     interaction law (paper-integral, impedance, admittance, hybrid-force, observer-force, \
+                     energy-tank: their Cartesian arm law follows the reach); open loop follows no reference",
                 );
             } else if !wall.exists() {
                 v.fail(
@@ -727,12 +752,17 @@ impl ScenarioMr {
             input[..rotor_count].copy_from_slice(&k.input[..rotor_count]);
             input[MAX_ROTORS..MAX_ROTORS + n].copy_from_slice(&k.input[rotor_count..]);
         }
-        let gains =
-            GeometricGains { kx: k.kx, kv: k.kv, kr: k.kr, kw: k.kw, kp_joint: k.kp_joint, kd_joint: k.kd_joint };
+        // the geometric laws' task-space set point: the reach along the wall's inward normal
+        let geometric = |ff: bool| {
+            let g = Geometric::new(gains, params, ff);
+            let nu =
+                aeroarm_core::interaction::WallFrame::new(Vector3::from(f.contact.wall_normal), Vector3::zeros()).nu;
+            ShippedControllerMr::Geometric(if r.d_e.is_some() { g.with_reach(nu) } else { g })
+        };
         let controller = match k.kind {
             ControllerMrName::OpenLoop => ShippedControllerMr::OpenLoop(input),
-            ControllerMrName::Geometric => ShippedControllerMr::Geometric(Geometric::new(gains, params, false)),
-            ControllerMrName::GeometricFf => ShippedControllerMr::Geometric(Geometric::new(gains, params, true)),
+            ControllerMrName::Geometric => geometric(false),
+            ControllerMrName::GeometricFf => geometric(true),
             law => interaction_law(law, k, Geometric::new(gains, params, k.feed_forward), &f.contact, &initial),
         };
         let or = |s: &Option<SignalSpec>, v0: f64| s.clone().unwrap_or(SignalSpec::Constant(v0));
@@ -805,7 +835,7 @@ impl ScenarioMr {
 /// inward normal), the apparent mass taken at the initial state.
 fn interaction_law(
     name: ControllerMrName,
-    k: &ControllerMrSection,
+    k: &ControllerMrSettings,
     base: Geometric,
     contact: &Contact3Section,
     initial: &StateMr,

@@ -9,6 +9,10 @@ pub trait ExtraKeys: Default {
     const KEYS: &'static [&'static str];
     /// Whether messages list them before the core type's keys.
     const FIRST: bool;
+    /// How many of [`Self::KEYS`] messages list before the core type's keys (default: all of
+    /// them when [`Self::FIRST`], none otherwise): a section whose keys were once one struct's
+    /// keeps its message's order.
+    const CORE_AFTER: usize = if Self::FIRST { Self::KEYS.len() } else { 0 };
     /// Read the value of `key` (one of [`Self::KEYS`]) from `map`.
     fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, key: &str, map: &mut A) -> Result<(), A::Error>;
 }
@@ -135,8 +139,8 @@ mod intercept {
                 let seed = self.seed.take().expect("one core key per call");
                 return seed.deserialize(de::value::StrDeserializer::<E>::new(v)).map(Key::Core);
             }
-            let (a, b) = if X::FIRST { (X::KEYS, self.fields) } else { (self.fields, X::KEYS) };
-            let all: Vec<String> = a.iter().chain(b).map(|k| format!("`{k}`")).collect();
+            let (a, b) = X::KEYS.split_at(X::CORE_AFTER.min(X::KEYS.len()));
+            let all: Vec<String> = a.iter().chain(self.fields).chain(b).map(|k| format!("`{k}`")).collect();
             // the text of serde's `unknown_field` (whose list must be 'static)
             Err(E::custom(match all.len() {
                 0 => format!("unknown field `{v}`, there are no fields"),
