@@ -393,7 +393,7 @@ fn law_conditions(scn: &crate::multirotor::ScenarioMr, conditions: &mut Vec<Cond
             let time = scn.duration * k as f64 / REFERENCE_SAMPLES as f64;
             let (start, target) = ik.target(&scn.params, &scn.reference.sample(time), 0.0);
             let e = ik.solve(&scn.params, &start, &target).residual.norm();
-            if !(e <= worst) {
+            if e > worst || e.is_nan() {
                 (worst, at) = (e, time);
             }
         }

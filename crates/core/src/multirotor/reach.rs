@@ -178,7 +178,7 @@ impl ArmIk {
                 s.q[j] = q;
             }
             iterations += 1;
-            if !(step > IK_TOLERANCE) {
+            if step <= IK_TOLERANCE || step.is_nan() {
                 let k = body.kinematics(&s);
                 break target - body.point_position(&k, &model.effector, &model.effector_offset);
             }
