@@ -9,9 +9,14 @@ pub trait ExtraKeys: Default {
     const KEYS: &'static [&'static str];
     /// Whether messages list them before the core type's keys.
     const FIRST: bool;
-    /// How many of the core type's keys messages list before them (default: all or none, as
-    /// [`ExtraKeys::FIRST`] says; `[contact]` lists its wall's keys after `model`).
-    const AFTER: usize = if Self::FIRST { 0 } else { usize::MAX };
+    /// How many of the core type's keys messages list first (default none; `[contact]` lists its
+    /// wall's `model` first). Messages list the core keys before `AFTER`, then the first
+    /// [`ExtraKeys::CORE_AFTER`] of [`Self::KEYS`], then the other core keys, then the other keys.
+    const AFTER: usize = 0;
+    /// How many of [`Self::KEYS`] messages list before the core type's other keys (default: all of
+    /// them when [`Self::FIRST`], none otherwise): a section whose keys were once one struct's
+    /// keeps its message's order.
+    const CORE_AFTER: usize = if Self::FIRST { Self::KEYS.len() } else { 0 };
     /// Read the value of `key` (one of [`Self::KEYS`]) from `map`.
     fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, key: &str, map: &mut A) -> Result<(), A::Error>;
 }
@@ -144,8 +149,10 @@ pub(crate) mod intercept {
                 let seed = self.seed.take().expect("one core key per call");
                 return seed.deserialize(de::value::StrDeserializer::<E>::new(v)).map(Key::Core);
             }
-            let (before, after) = self.fields.split_at(X::AFTER.min(self.fields.len()));
-            let all: Vec<String> = before.iter().chain(X::KEYS).chain(after).map(|k| format!("`{k}`")).collect();
+            let (core_a, core_b) = self.fields.split_at(X::AFTER.min(self.fields.len()));
+            let (keys_a, keys_b) = X::KEYS.split_at(X::CORE_AFTER.min(X::KEYS.len()));
+            let all: Vec<String> =
+                core_a.iter().chain(keys_a).chain(core_b).chain(keys_b).map(|k| format!("`{k}`")).collect();
             // the text of serde's `unknown_field` (whose list must be 'static)
             Err(E::custom(match all.len() {
                 0 => format!("unknown field `{v}`, there are no fields"),
