@@ -318,6 +318,16 @@ def paper_law(scn: aeroarm.Scenario):
     return f
 
 
+def same_trajectory(run: Path, served: Path) -> dict:
+    """`served`'s trajectory.csv is `run`'s: the same columns, every value to the last bit; `run`'s."""
+    want = read_trajectory(run / "trajectory.csv")
+    got = read_trajectory(served / "trajectory.csv")
+    assert list(got) == list(want)
+    for name in want:
+        assert same(got[name], want[name]), f"column {name} differs"
+    return want
+
+
 def test_the_paper_law_over_dds_in_lockstep_is_aeroarm_run_bit_for_bit(cli, repo, tmp_path):
     scn_path = contact_scenario(repo, tmp_path, 2.0)
     scn = aeroarm.Scenario.load(scn_path)
@@ -327,11 +337,7 @@ def test_the_paper_law_over_dds_in_lockstep_is_aeroarm_run_bit_for_bit(cli, repo
     with Node(domain, scn.rate, paper_law(scn)) as node:
         code, err = finish(p)
     assert code == 0, err
-    want = read_trajectory(tmp_path / "run" / "trajectory.csv")
-    got = read_trajectory(tmp_path / "served" / "trajectory.csv")
-    assert list(got) == list(want)
-    for name in want:
-        assert same(got[name], want[name]), f"column {name} differs"
+    want = same_trajectory(tmp_path / "run", tmp_path / "served")
     # the run pushed on the wall and clamped an input: contact and saturation were exercised
     assert want["f_c"].max() > 4.0 and np.any(want["F_cmd"] != want["F"])
     summary = json.loads((tmp_path / "served" / "summary.json").read_text())
@@ -363,11 +369,7 @@ def test_a_3d_run_over_dds_is_aeroarm_run_bit_for_bit(cli, repo, tmp_path):
     with Node(domain, scn.rate, paper_law(scn), names=SPATIAL_INPUTS + SPATIAL_RECORD) as node:
         code, err = finish(p)
     assert code == 0, err
-    want = read_trajectory(tmp_path / "run" / "trajectory.csv")
-    got = read_trajectory(tmp_path / "served" / "trajectory.csv")
-    assert list(got) == list(want)
-    for name in want:
-        assert same(got[name], want[name]), f"column {name} differs"
+    want = same_trajectory(tmp_path / "run", tmp_path / "served")
     assert node.samples == json.loads((tmp_path / "served" / "summary.json").read_text())["control_samples"]
 
 
@@ -391,11 +393,7 @@ def test_a_multirotor_run_over_dds_is_aeroarm_run_bit_for_bit(cli, repo, tmp_pat
     with Node(domain, 100.0, lambda k, t, measured, f_c: (u, []), names=MULTIROTOR_INPUTS) as node:
         code, err = finish(p)
     assert code == 0, err
-    want = read_trajectory(tmp_path / "run" / "trajectory.csv")
-    got = read_trajectory(tmp_path / "served" / "trajectory.csv")
-    assert list(got) == list(want)
-    for name in want:
-        assert same(got[name], want[name]), f"column {name} differs"
+    want = same_trajectory(tmp_path / "run", tmp_path / "served")
     assert np.ptp(want["q_flying_arm_3__j_base_link_link_1"]) > 0.01, "the arm moved"
     assert node.samples == json.loads((tmp_path / "served" / "summary.json").read_text())["control_samples"]
 
@@ -661,11 +659,7 @@ def test_set_points_moved_mid_run_are_a_scenario_with_the_same_step_bit_for_bit(
     with Node(domain, scn.rate, paper_law(scn), extra=extra):
         code, err = finish(p)
     assert code == 0, err
-    want = read_trajectory(tmp_path / "run" / "trajectory.csv")
-    got = read_trajectory(tmp_path / "served" / "trajectory.csv")
-    assert list(got) == list(want)
-    for name in want:
-        assert same(got[name], want[name]), f"column {name} differs"
+    want = same_trajectory(tmp_path / "run", tmp_path / "served")
     i = int(np.flatnonzero(want["t"] == 1.0)[0])
     assert [want[c][i - 1] for c in ("x_ref", "y_ref", "d_m_ref", "f_c_ref")] == [0.85, 1.0, 0.0, 0.0]
     assert [want[c][i] for c in ("x_ref", "y_ref", "d_m_ref", "f_c_ref")] == [0.8, 1.05, 0.02, 2.0]
@@ -724,11 +718,7 @@ def test_3d_pose_and_yaw_set_points_over_dds_are_the_knot_step_bit_for_bit(cli, 
     with Node(domain, scn.rate, paper_law(scn), extra=extra, names=SPATIAL_INPUTS + SPATIAL_RECORD):
         code, err = finish(p)
     assert code == 0, err
-    want = read_trajectory(tmp_path / "run" / "trajectory.csv")
-    got = read_trajectory(tmp_path / "served" / "trajectory.csv")
-    assert list(got) == list(want)
-    for name in want:
-        assert same(got[name], want[name]), f"column {name} differs"
+    want = same_trajectory(tmp_path / "run", tmp_path / "served")
     i = int(np.flatnonzero(want["t"] >= (k_set + 1) / rate)[0])
     assert [want[f"{c}_ref"][i - 1] for c in point] == [old[c] for c in point]
     assert [want[f"{c}_ref"][i] for c in point] == list(point.values())
@@ -784,11 +774,7 @@ def test_multirotor_pose_yaw_and_joint_set_points_over_dds_are_the_knot_step_bit
     with Node(domain, rate, law, extra=extra, names=MULTIROTOR_INPUTS):
         code, err = finish(p)
     assert code == 0, err
-    want = read_trajectory(tmp_path / "run" / "trajectory.csv")
-    got = read_trajectory(tmp_path / "served" / "trajectory.csv")
-    assert list(got) == list(want)
-    for name in want:
-        assert same(got[name], want[name]), f"column {name} differs"
+    want = same_trajectory(tmp_path / "run", tmp_path / "served")
     cols = ["x_ref", "y_ref", "z_ref", "yaw_ref", f"q_ref_{joint}"]
     i = int(np.flatnonzero(want["t"] >= (k_set + 1) / rate)[0])
     assert [want[c][i - 1] for c in cols] == list(old.values())
