@@ -110,14 +110,14 @@ fn samples3(n: usize, duration: f64) -> Vec<Model3<ShippedController3>> {
 /// `n` multirotor push-and-slide samples: the wall's stiffness spread over its range.
 fn samples_mr(n: usize, duration: f64) -> Vec<aeroarm_sim::multirotor::ModelMr> {
     let path = format!("{}/../../scenarios/multirotor/push_slide.toml", env!("CARGO_MANIFEST_DIR"));
-    let base: toml::Table = std::fs::read_to_string(path).unwrap().parse().unwrap();
+    let base: toml::Table = std::fs::read_to_string(&path).unwrap().parse().unwrap();
     (0..n)
         .map(|i| {
             let u = (i as f64 + 0.5) / n as f64;
             let mut t = base.clone();
             set_dotted(&mut t, "duration", toml::Value::Float(duration)).unwrap();
             set_dotted(&mut t, "contact.stiffness", toml::Value::Float(1000.0 * 3f64.powf(u))).unwrap();
-            aeroarm_sim::multirotor::scenario::ScenarioMr::from_table(&t, "bench", "bench").unwrap().model()
+            aeroarm_sim::multirotor::scenario::ScenarioMr::from_table(&t, &path, "bench").unwrap().model()
         })
         .collect()
 }

@@ -53,11 +53,13 @@ fn assert_same(name: &str, a: &(RunReportMr, MemoryRecorderMr), b: &(RunReportMr
 
 #[test]
 fn every_multirotor_lane_is_its_scalar_run_bit_for_bit() {
-    let names = ["docking_wall", "force_push", "push_slide", "hover_arm_sweep_ff", "quad_force_push_inclined", "docking_wall"];
+    let names =
+        ["docking_wall", "force_push", "push_slide", "hover_arm_sweep_ff", "quad_force_push_inclined", "docking_wall"];
     let mut models: Vec<ModelMr> = names.iter().map(|n| model(n, 1.5)).collect();
     // the second docking: a stiffer wall, another contact onset
     if let aeroarm_core::contact::ContactLaw::KelvinVoigt { stiffness, damping } = models[5].plant.wall.law {
-        models[5].plant.wall.law = aeroarm_core::contact::ContactLaw::KelvinVoigt { stiffness: 3.0 * stiffness, damping };
+        models[5].plant.wall.law =
+            aeroarm_core::contact::ContactLaw::KelvinVoigt { stiffness: 3.0 * stiffness, damping };
     }
     let want: Vec<_> = models.iter().map(scalar).collect();
     assert!(want.iter().any(|w| w.0.metrics.common.contact_onsets > 0), "some run touches its wall");
