@@ -776,6 +776,7 @@ impl<'a, T: Scalar> Tree<'a, T> {
     /// [`Multibody::point_velocity`]). The same numbers as computing the kinematics, adding the
     /// force with [`Loads::add_inertial_force`] (when it is not zero) and calling
     /// `forward_dynamics`, with the joints' transforms computed once for both.
+    #[allow(clippy::too_many_arguments)] // the body, placement and offset of a point, as `Frame` splits them
     pub fn forward_dynamics_with_point_force(
         &self,
         s: &State<T>,
@@ -790,6 +791,7 @@ impl<'a, T: Scalar> Tree<'a, T> {
     }
 
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)] // the body, placement and offset of a point, as `Frame` splits them
     fn point_force_in<const B: usize>(
         &self,
         s: &State<T>,

@@ -19,6 +19,8 @@
 //!
 //! The lanes take the plants [`supports`] accepts: the shipped Kelvin-Voigt law or no wall.
 
+#![allow(clippy::needless_range_loop)] // lanes and state rows are indexed in lockstep
+
 use super::model::{body_state_of, derivative_of, select3, PlantMr, RotorsOf};
 use super::{idx, INPUTS, MAX_ROTORS};
 use crate::contact::{ContactLaw, WallLawLanes};
