@@ -2,9 +2,12 @@
 //! model bit for bit (rows, metrics, work counters, stop), on a batch with mixed contact timing
 //! and realism on, for every lane width and instruction set, run to the end or period by period.
 
-use aeroarm_sim::batch::{run_lanes_with, Isa, LaneJob, LaneStats};
-use aeroarm_sim::runner::{run_model, step, MemoryRecorder, Model, RunReport, SimData};
+mod batch_runs;
+
+use aeroarm_sim::batch::{run_lanes_with, Isa, LaneJob};
+use aeroarm_sim::runner::{step, MemoryRecorder, Model, SimData};
 use aeroarm_sim::scenario::{set_dotted, Scenario};
+use batch_runs::{assert_same, lanes_and_stats, scalar};
 use toml::Value;
 
 fn shipped(name: &str) -> toml::Table {
@@ -60,44 +63,6 @@ fn batch(duration: f64) -> Vec<Scenario> {
     v
 }
 
-fn scalar(model: &Model) -> (RunReport, MemoryRecorder) {
-    let mut rec = MemoryRecorder::default();
-    let rep = run_model(model, &mut rec, &mut |_| {}).unwrap();
-    (rep, rec)
-}
-
-fn lanes(models: &[Model], width: usize, isa: Isa) -> Vec<(RunReport, MemoryRecorder)> {
-    lanes_and_stats(models, width, isa).0
-}
-
-fn lanes_and_stats(models: &[Model], width: usize, isa: Isa) -> (Vec<(RunReport, MemoryRecorder)>, LaneStats) {
-    let mut data: Vec<_> = models.iter().map(SimData::new).collect();
-    let mut recs: Vec<MemoryRecorder> = models.iter().map(|_| MemoryRecorder::default()).collect();
-    let mut jobs: Vec<_> =
-        models.iter().zip(data.iter_mut()).zip(recs.iter_mut()).map(|((m, d), r)| LaneJob::new(m, d, r)).collect();
-    let mut done = vec![0; models.len()];
-    let stats = run_lanes_with(&mut jobs, width, isa, &mut |i, j| {
-        assert!(j.data.done);
-        done[i] += 1;
-    });
-    assert!(done.iter().all(|&d| d == 1), "every job is handed over once: {done:?}");
-    for j in &jobs {
-        assert!(j.result.is_ok());
-    }
-    drop(jobs);
-    (data.iter().map(|d| d.report()).zip(recs).collect(), stats)
-}
-
-/// Bit-for-bit equality of two runs (Debug prints every f64 exactly: shortest round trip), and
-/// the largest difference of any row field, for the record.
-fn assert_same(name: &str, a: &(RunReport, MemoryRecorder), b: &(RunReport, MemoryRecorder)) {
-    assert_eq!(format!("{:?}", a.0), format!("{:?}", b.0), "{name}: reports differ");
-    assert_eq!(a.1.rows.len(), b.1.rows.len(), "{name}: row counts differ");
-    for (ra, rb) in a.1.rows.iter().zip(&b.1.rows) {
-        assert_eq!(format!("{ra:?}"), format!("{rb:?}"), "{name}: rows at t = {} differ", ra.t);
-    }
-}
-
 #[test]
 fn every_lane_is_its_scalar_run_bit_for_bit_over_a_60_s_docking_with_realism() {
     let scns = batch(60.0);
@@ -127,14 +92,14 @@ fn lanes_of_every_width_and_order_agree_and_period_by_period_is_step_by_step() {
     let mut models: Vec<Model> = scns.iter().map(Scenario::model).collect();
     let want: Vec<_> = models.iter().map(scalar).collect();
     for (width, isa) in [(1, Isa::detected()), (2, Isa::Portable), (4, Isa::Baseline), (8, Isa::detected())] {
-        let got = lanes(&models, width, isa);
+        let got = lanes_and_stats(&models, width, isa).0;
         for (g, w) in got.iter().zip(&want) {
             assert_same(&format!("width {width}"), g, w);
         }
     }
     // another order (other lane mates) changes nothing
     models.reverse();
-    let got = lanes(&models, 4, Isa::detected());
+    let got = lanes_and_stats(&models, 4, Isa::detected()).0;
     for (g, w) in got.iter().zip(want.iter().rev()) {
         assert_same("reversed", g, w);
     }
@@ -179,7 +144,7 @@ fn lanes_of_every_width_and_order_agree_and_period_by_period_is_step_by_step() {
 #[test]
 fn every_3d_lane_is_its_scalar_run_bit_for_bit() {
     use aeroarm_core::spatial::control::ShippedController3;
-    use aeroarm_sim::spatial::{MemoryRecorder3, Model3, RunReport3, Scenario3};
+    use aeroarm_sim::spatial::{Model3, Scenario3};
     let dir = format!("{}/../../scenarios/3d", env!("CARGO_MANIFEST_DIR"));
     let load = |name: &str, settings: &[(&str, Value)]| {
         let mut t: toml::Table = std::fs::read_to_string(format!("{dir}/{name}.toml")).unwrap().parse().unwrap();
@@ -202,35 +167,16 @@ fn every_3d_lane_is_its_scalar_run_bit_for_bit() {
         load("hover_3d", &[]),
     ];
     let models: Vec<Model3<ShippedController3>> = scns.iter().map(Scenario3::model).collect();
-    let run_scalar = |m: &Model3<ShippedController3>| {
-        let mut rec = MemoryRecorder3::default();
-        let rep = run_model(m, &mut rec, &mut |_| {}).unwrap();
-        (rep, rec)
-    };
-    let same = |name: &str, a: &(RunReport3, MemoryRecorder3), b: &(RunReport3, MemoryRecorder3)| {
-        assert_eq!(format!("{:?}", a.0), format!("{:?}", b.0), "{name}: reports differ");
-        assert_eq!(a.1.rows.len(), b.1.rows.len(), "{name}: row counts differ");
-        for (ra, rb) in a.1.rows.iter().zip(&b.1.rows) {
-            assert_eq!(format!("{ra:?}"), format!("{rb:?}"), "{name}: rows at t = {} differ", ra.t);
-        }
-    };
-    let want: Vec<_> = models.iter().map(run_scalar).collect();
+    let want: Vec<_> = models.iter().map(scalar).collect();
     let onsets: Vec<Option<f64>> = want.iter().map(|w| w.0.metrics.first_contact_t).collect();
     assert!(onsets.iter().flatten().count() >= 5 && onsets.iter().any(Option::is_none), "{onsets:?}");
     for (width, isa) in [(4, Isa::detected()), (2, Isa::Baseline), (4, Isa::Portable), (8, Isa::detected())] {
-        let mut data: Vec<_> = models.iter().map(SimData::new).collect();
-        let mut recs: Vec<MemoryRecorder3> = models.iter().map(|_| MemoryRecorder3::default()).collect();
-        let mut jobs: Vec<_> =
-            models.iter().zip(data.iter_mut()).zip(recs.iter_mut()).map(|((m, d), r)| LaneJob::new(m, d, r)).collect();
-        let stats = run_lanes_with(&mut jobs, width, isa, &mut |_, j| assert!(j.data.done));
-        assert!(jobs.iter().all(|j| j.result.is_ok()));
-        drop(jobs);
+        let (got, stats) = lanes_and_stats(&models, width, isa);
         eprintln!("3-D, width {width}, {}: {stats:?}", isa.as_str());
         assert_eq!((stats.scalar_jobs, stats.lane_jobs), (1, models.len() as u64 - 1));
         assert!(stats.redone_steps > 5 && stats.batched_steps > 100 * stats.redone_steps, "{stats:?}");
-        let got: Vec<_> = data.iter().map(|d| d.report()).zip(recs).collect();
         for (i, (g, w)) in got.iter().zip(&want).enumerate() {
-            same(&format!("3-D run {i} ({}), width {width}, {}", scns[i].name, isa.as_str()), g, w);
+            assert_same(&format!("3-D run {i} ({}), width {width}, {}", scns[i].name, isa.as_str()), g, w);
         }
     }
 }

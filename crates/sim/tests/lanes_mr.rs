@@ -5,10 +5,12 @@
 //! width and instruction set; a plant of another tree (the quadrotor beside the hexacopters) runs
 //! on the scalar path inside the same call.
 
-use aeroarm_sim::batch::{run_lanes_with, Isa, LaneJob, LaneStats};
+mod batch_runs;
+
+use aeroarm_sim::batch::Isa;
 use aeroarm_sim::multirotor::scenario::ScenarioMr;
-use aeroarm_sim::multirotor::{MemoryRecorderMr, ModelMr, RunReportMr};
-use aeroarm_sim::runner::{run_model, SimData};
+use aeroarm_sim::multirotor::ModelMr;
+use batch_runs::{assert_same, lanes_and_stats, scalar};
 use std::path::Path;
 
 fn model(name: &str, duration: f64) -> ModelMr {
@@ -16,39 +18,6 @@ fn model(name: &str, duration: f64) -> ModelMr {
     let mut m = ScenarioMr::load(&path).unwrap_or_else(|e| panic!("{name}: {e}")).model();
     m.duration = m.duration.min(duration);
     m
-}
-
-fn scalar(model: &ModelMr) -> (RunReportMr, MemoryRecorderMr) {
-    let mut rec = MemoryRecorderMr::default();
-    let rep = run_model(model, &mut rec, &mut |_| {}).unwrap();
-    (rep, rec)
-}
-
-fn lanes(models: &[ModelMr], width: usize, isa: Isa) -> (Vec<(RunReportMr, MemoryRecorderMr)>, LaneStats) {
-    let mut data: Vec<_> = models.iter().map(SimData::new).collect();
-    let mut recs: Vec<MemoryRecorderMr> = models.iter().map(|_| MemoryRecorderMr::default()).collect();
-    let mut jobs: Vec<_> =
-        models.iter().zip(data.iter_mut()).zip(recs.iter_mut()).map(|((m, d), r)| LaneJob::new(m, d, r)).collect();
-    let mut done = vec![0; models.len()];
-    let stats = run_lanes_with(&mut jobs, width, isa, &mut |i, j| {
-        assert!(j.data.done);
-        done[i] += 1;
-    });
-    assert!(done.iter().all(|&d| d == 1), "every job is handed over once: {done:?}");
-    for j in &jobs {
-        assert!(j.result.is_ok());
-    }
-    drop(jobs);
-    (data.iter().map(|d| d.report()).zip(recs).collect(), stats)
-}
-
-/// Bit-for-bit equality of two runs (Debug prints every f64 exactly: shortest round trip).
-fn assert_same(name: &str, a: &(RunReportMr, MemoryRecorderMr), b: &(RunReportMr, MemoryRecorderMr)) {
-    assert_eq!(format!("{:?}", a.0), format!("{:?}", b.0), "{name}: reports differ");
-    assert_eq!(a.1.rows.len(), b.1.rows.len(), "{name}: row counts differ");
-    for (ra, rb) in a.1.rows.iter().zip(&b.1.rows) {
-        assert_eq!(format!("{ra:?}"), format!("{rb:?}"), "{name}: rows at t = {} differ", ra.t);
-    }
 }
 
 #[test]
@@ -64,7 +33,7 @@ fn every_multirotor_lane_is_its_scalar_run_bit_for_bit() {
     let want: Vec<_> = models.iter().map(scalar).collect();
     assert!(want.iter().any(|w| w.0.metrics.common.contact_onsets > 0), "some run touches its wall");
     for (width, isa) in [(4, Isa::detected()), (2, Isa::Baseline), (4, Isa::Portable)] {
-        let (got, stats) = lanes(&models, width, isa);
+        let (got, stats) = lanes_and_stats(&models, width, isa);
         for ((n, g), w) in names.iter().zip(&got).zip(&want) {
             assert_same(&format!("{n} (width {width}, {})", isa.as_str()), w, g);
         }

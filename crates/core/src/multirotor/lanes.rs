@@ -4,7 +4,7 @@
 //! mode), in structure-of-arrays form ([`crate::lanes::F64s`]).
 //!
 //! **The scalar plant's formulas, not a copy of them.** The derivative is
-//! [`super::model::derivative_of`] and the forward dynamics [`crate::multibody::Tree`]'s (the
+//! `super::model::derivative_of` and the forward dynamics [`crate::multibody::Tree`]'s (the
 //! local pass, ABA's passes, the base's Cholesky solve), written once over the algorithms'
 //! scalar and instantiated here for lanes; the wall's penetration and friction are the 3-D
 //! lanes' plane (`spatial::model::PlaneOf`), the Kelvin-Voigt force and guard

@@ -398,7 +398,7 @@ impl<L: NormalForceLaw> PlantMr<L> {
         self.wall.friction_at(self.wall.law.branch_force(d, dd), &v)
     }
 
-    /// The state derivative (module docs): [`derivative_of`] on this plant's tree, rotors and
+    /// The state derivative (module docs): `derivative_of` on this plant's tree, rotors and
     /// wall.
     pub fn derivative(&self, x: &StateMr, u: &InputMr, in_contact: bool, loads: Option<&LoadsMr>) -> StateMr {
         let prm = &self.params;
