@@ -405,37 +405,22 @@ impl Default for ControllerMrSettings {
 }
 
 impl crate::scenario::ExtraKeys for ControllerMrSettings {
-    const KEYS: &'static [&'static str] = &[
-        "kind",
-        "rate",
-        "input",
-        "feed_forward",
-        "integral",
-        "impedance",
-        "energy_tank",
-        "admittance",
-        "hybrid",
-        "observer",
-    ];
     const FIRST: bool = true;
     // `kind, rate, input`, the gains, then the rest: the order of the section's keys before the
     // gains were the core type
     const CORE_AFTER: usize = 3;
-    fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, key: &str, map: &mut A) -> Result<(), A::Error> {
-        match key {
-            "kind" => self.kind = map.next_value()?,
-            "rate" => self.rate = map.next_value()?,
-            "input" => self.input = map.next_value()?,
-            "feed_forward" => self.feed_forward = map.next_value()?,
-            "integral" => self.integral = map.next_value()?,
-            "impedance" => self.impedance = map.next_value()?,
-            "energy_tank" => self.energy_tank = map.next_value()?,
-            "admittance" => self.admittance = map.next_value()?,
-            "hybrid" => self.hybrid = map.next_value()?,
-            _ => self.observer = map.next_value()?,
-        }
-        Ok(())
-    }
+    crate::scenario::fields_as_keys!(
+        kind,
+        rate,
+        input,
+        feed_forward,
+        integral,
+        impedance,
+        energy_tank,
+        admittance,
+        hybrid,
+        observer,
+    );
 }
 
 /// `[reference]`.

@@ -167,24 +167,8 @@ where
     [f64; N]: for<'a> Deserialize<'a>,
     NominalSection<I>: for<'a> Deserialize<'a>,
 {
-    const KEYS: &'static [&'static str] =
-        &["kind", "rate", "input", "model", "integral", "impedance", "energy_tank", "admittance", "hybrid", "observer"];
     const FIRST: bool = true;
-    fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, key: &str, map: &mut A) -> Result<(), A::Error> {
-        match key {
-            "kind" => self.kind = map.next_value()?,
-            "rate" => self.rate = map.next_value()?,
-            "input" => self.input = map.next_value()?,
-            "integral" => self.integral = map.next_value()?,
-            "impedance" => self.impedance = map.next_value()?,
-            "energy_tank" => self.energy_tank = map.next_value()?,
-            "admittance" => self.admittance = map.next_value()?,
-            "hybrid" => self.hybrid = map.next_value()?,
-            "observer" => self.observer = map.next_value()?,
-            _ => self.model = map.next_value()?,
-        }
-        Ok(())
-    }
+    super::fields_as_keys!(kind, rate, input, model, integral, impedance, energy_tank, admittance, hybrid, observer);
 }
 
 impl<const N: usize, I> ControllerSettings<N, I> {

@@ -2,6 +2,23 @@
 
 use super::*;
 
+/// [`ExtraKeys::KEYS`] and [`ExtraKeys::read`] of a section whose extra keys are its fields of
+/// the same names, listed once (in the order messages list them): each key's value is read into
+/// its field.
+macro_rules! fields_as_keys {
+    ($($field:ident),+ $(,)?) => {
+        const KEYS: &'static [&'static str] = &[$(stringify!($field)),+];
+        fn read<'de, A: serde::de::MapAccess<'de>>(&mut self, key: &str, map: &mut A) -> Result<(), A::Error> {
+            match key {
+                $(stringify!($field) => self.$field = map.next_value()?,)+
+                _ => return Err(<A::Error as serde::de::Error>::custom(format!("`{key}` is not one of {:?}", Self::KEYS))),
+            }
+            Ok(())
+        }
+    };
+}
+pub(crate) use fields_as_keys;
+
 /// The keys a section has besides those of its core type `T` (e.g. `plant.model` besides
 /// [`PlantParams`]).
 pub trait ExtraKeys: Default {
