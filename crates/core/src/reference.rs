@@ -178,8 +178,6 @@ pub struct ReferenceSample {
     pub f_c: Sample,
 }
 
-crate::family::set_points!(ReferenceSample);
-
 /// A reference generator: what the controller is asked to follow, sampled at any time. The
 /// shipped [`Reference`] (four [`Signal`]s) implements it; a planner, a teleoperation input or a
 /// recorded trajectory can too.

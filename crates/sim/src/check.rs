@@ -7,97 +7,13 @@
 //! sentences, JSON) is the caller's: `aeroarm check` is one.
 
 use crate::check_text::{num, verdict_head};
+pub use crate::check_text::{ConditionResult, Verdict};
 use crate::scenario::{ControllerName, KappaSign, Scenario};
-use aeroarm_core::conditions::{check_design, sampled_attitude, Condition, DesignReport, SampledAttitude};
+use aeroarm_core::conditions::{check_design, sampled_attitude, DesignReport, SampledAttitude};
 use serde::Serialize;
 use serde_json::{json, Value};
 use std::fmt;
 use std::fmt::Write as _;
-
-/// One design condition, evaluated: the inequality `value relation limit` and its margin.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct ConditionResult {
-    /// Stable identifier (`eq10_first`, `eq23_together`, ...).
-    pub id: &'static str,
-    /// Which group of the paper it belongs to (`(10)`, `(23)`, `Prop. 1`, ...).
-    pub group: &'static str,
-    /// Short description.
-    pub name: &'static str,
-    /// The inequality as written in the paper.
-    pub equation: &'static str,
-    /// The left-hand side.
-    pub value: f64,
-    /// `<` or `<=`.
-    pub relation: &'static str,
-    /// The right-hand side.
-    pub limit: f64,
-    /// Unit of value and limit (empty: none).
-    pub unit: &'static str,
-    /// Whether the inequality holds.
-    pub holds: bool,
-    /// `limit / value` (> 1 with room to spare).
-    pub margin_ratio: f64,
-    /// `limit - value` (> 0 with room to spare).
-    pub margin_difference: f64,
-}
-
-impl From<&Condition> for ConditionResult {
-    fn from(c: &Condition) -> Self {
-        let q = c.inequality;
-        Self {
-            id: c.id,
-            group: c.group.label(),
-            name: c.name,
-            equation: c.equation,
-            value: q.value,
-            relation: q.relation.symbol(),
-            limit: q.limit,
-            unit: c.unit,
-            holds: q.holds(),
-            margin_ratio: q.ratio(),
-            margin_difference: q.difference(),
-        }
-    }
-}
-
-/// What the conditions say about a scenario.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
-pub enum Verdict {
-    /// Every condition holds.
-    AllHold,
-    /// These conditions (ids) fail. They are sufficient, not necessary.
-    Fails {
-        /// The ids of the failing conditions, in report order.
-        conditions: Vec<&'static str>,
-    },
-    /// The conditions are about gains the scenario does not use.
-    NotApplicable {
-        /// Why.
-        reason: String,
-    },
-}
-
-impl Verdict {
-    /// The verdict of a family's conditions: not applicable (`not_applicable`, the reason: the
-    /// scenario uses none of the gains), every condition holds (`all_hold`), or the ids of those
-    /// that fail.
-    pub fn of(not_applicable: Option<&str>, all_hold: bool, conditions: &[ConditionResult]) -> Self {
-        if let Some(reason) = not_applicable {
-            Verdict::NotApplicable { reason: reason.to_string() }
-        } else if all_hold {
-            Verdict::AllHold
-        } else {
-            Verdict::Fails { conditions: conditions.iter().filter(|c| !c.holds).map(|c| c.id).collect() }
-        }
-    }
-
-    /// Whether nothing is wrong with the gains as far as the conditions can tell (every
-    /// condition holds, or none applies).
-    pub fn passes(&self) -> bool {
-        !matches!(self, Verdict::Fails { .. })
-    }
-}
 
 /// A remark that does not change the verdict.
 #[derive(Clone, Debug, PartialEq, Serialize)]

@@ -1,12 +1,98 @@
-//! How `aeroarm check` prints the one report of every family ([`FamilyReport`]): one text and
-//! one JSON, whatever the family. A family gives its design numbers as lines (above and below the
-//! conditions' table), its verdict in words and its JSON fields; the title, the table, the
-//! verdict line, the notes, the exit status and the common JSON keys are written here, once.
+//! What every family's `aeroarm check` is made of: a condition evaluated
+//! ([`ConditionResult`]), the verdict ([`Verdict`]), and how they print (numbers, the
+//! conditions' table, the verdict line). The one report of every family
+//! (`family_check::FamilyReport`) prints its text and JSON from these; the families' checks
+//! (`check`, `spatial::check`, `family_check`) stand above this module, which imports none of
+//! them.
 
-use crate::check::{ConditionResult, Verdict};
-use crate::family_check::FamilyReport;
-use serde_json::{json, Value};
+use aeroarm_core::conditions::Condition;
+use serde::Serialize;
 use std::fmt::Write as _;
+
+/// One design condition, evaluated: the inequality `value relation limit` and its margin.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ConditionResult {
+    /// Stable identifier (`eq10_first`, `eq23_together`, ...).
+    pub id: &'static str,
+    /// Which group of the paper it belongs to (`(10)`, `(23)`, `Prop. 1`, ...).
+    pub group: &'static str,
+    /// Short description.
+    pub name: &'static str,
+    /// The inequality as written in the paper.
+    pub equation: &'static str,
+    /// The left-hand side.
+    pub value: f64,
+    /// `<` or `<=`.
+    pub relation: &'static str,
+    /// The right-hand side.
+    pub limit: f64,
+    /// Unit of value and limit (empty: none).
+    pub unit: &'static str,
+    /// Whether the inequality holds.
+    pub holds: bool,
+    /// `limit / value` (> 1 with room to spare).
+    pub margin_ratio: f64,
+    /// `limit - value` (> 0 with room to spare).
+    pub margin_difference: f64,
+}
+
+impl From<&Condition> for ConditionResult {
+    fn from(c: &Condition) -> Self {
+        let q = c.inequality;
+        Self {
+            id: c.id,
+            group: c.group.label(),
+            name: c.name,
+            equation: c.equation,
+            value: q.value,
+            relation: q.relation.symbol(),
+            limit: q.limit,
+            unit: c.unit,
+            holds: q.holds(),
+            margin_ratio: q.ratio(),
+            margin_difference: q.difference(),
+        }
+    }
+}
+
+/// What the conditions say about a scenario.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Verdict {
+    /// Every condition holds.
+    AllHold,
+    /// These conditions (ids) fail. They are sufficient, not necessary.
+    Fails {
+        /// The ids of the failing conditions, in report order.
+        conditions: Vec<&'static str>,
+    },
+    /// The conditions are about gains the scenario does not use.
+    NotApplicable {
+        /// Why.
+        reason: String,
+    },
+}
+
+impl Verdict {
+    /// The verdict of a family's conditions: not applicable (`not_applicable`, the reason: the
+    /// scenario uses none of the gains), every condition holds (`all_hold`), or the ids of those
+    /// that fail.
+    pub fn of(not_applicable: Option<&str>, all_hold: bool, conditions: &[ConditionResult]) -> Self {
+        if let Some(reason) = not_applicable {
+            Verdict::NotApplicable { reason: reason.to_string() }
+        } else if all_hold {
+            Verdict::AllHold
+        } else {
+            Verdict::Fails { conditions: conditions.iter().filter(|c| !c.holds).map(|c| c.id).collect() }
+        }
+    }
+
+    /// Whether nothing is wrong with the gains as far as the conditions can tell (every
+    /// condition holds, or none applies).
+    pub fn passes(&self) -> bool {
+        !matches!(self, Verdict::Fails { .. })
+    }
+}
 
 /// A number with about four significant digits, trailing zeros trimmed.
 pub fn num(x: f64) -> String {
@@ -65,7 +151,7 @@ pub fn verdict_head(n: usize, verdict: &Verdict, ids: bool, tail: &str) -> Strin
 
 /// The conditions as an aligned table (one line each: group, name, equation, value, limit, ratio,
 /// difference, OK/FAIL).
-fn table(conditions: &[ConditionResult]) -> String {
+pub(crate) fn table(conditions: &[ConditionResult]) -> String {
     let mut o = String::new();
     let header = ["", "condition", "equation", "value", "limit", "ratio", "diff", ""];
     let mut rows: Vec<[String; 8]> = vec![header.map(String::from)];
@@ -104,65 +190,6 @@ fn table(conditions: &[ConditionResult]) -> String {
         let _ = writeln!(o, "{}", line.trim_end());
     }
     o
-}
-
-impl FamilyReport {
-    /// The human-readable report of scenario `name` read from `origin`, closing with the exit
-    /// status the command gives (`exit_status`): the title (the planar report, the paper's, is
-    /// untagged; the others name their family), the design numbers, the conditions' table, the
-    /// family's lines below it, the verdict and its items, the notes.
-    pub fn text(&self, name: &str, origin: &str, exit_status: u8) -> String {
-        let mut o = String::new();
-        let tag = if self.family == "planar" { String::new() } else { format!(" ({})", self.family) };
-        let _ = writeln!(o, "aeroarm check{tag}: {name} ({origin})");
-        for line in &self.inputs {
-            let _ = writeln!(o, "  {line}");
-        }
-        o.push('\n');
-        o.push_str(&table(&self.conditions));
-        o.push('\n');
-        for line in &self.details {
-            let _ = writeln!(o, "  {line}");
-        }
-        if !self.details.is_empty() {
-            o.push('\n');
-        }
-        let (head, items) = self.verdict_text.split_first().map_or(("", &[][..]), |(h, i)| (h.as_str(), i));
-        let _ = writeln!(o, "verdict: {head}");
-        for line in items {
-            let _ = writeln!(o, "  - {line}");
-        }
-        for n in &self.notes {
-            let _ = writeln!(o, "note: {n}");
-        }
-        let meaning = match self.verdict {
-            Verdict::AllHold => "all hold",
-            Verdict::Fails { .. } => "some condition fails",
-            Verdict::NotApplicable { .. } => "not applicable",
-        };
-        let _ = writeln!(o, "exit status: {exit_status} ({meaning})");
-        o
-    }
-
-    /// The machine-readable report: the keys every family has (`scenario`, `file`, `all_hold`,
-    /// `outcome`, `exit_status`, `failed`, `conditions`, `notes`) and the family's own.
-    pub fn json(&self, name: &str, origin: &str, exit_status: u8) -> Value {
-        let failed: Vec<&str> = self.conditions.iter().filter(|c| !c.holds).map(|c| c.id).collect();
-        let mut j = json!({
-            "scenario": name,
-            "file": origin,
-            "all_hold": self.all_hold,
-            "outcome": self.verdict,
-            "exit_status": exit_status,
-            "failed": failed,
-            "conditions": self.conditions,
-            "notes": self.notes,
-        });
-        if let Value::Object(map) = &mut j {
-            map.extend(self.json.iter().map(|(k, v)| (k.clone(), v.clone())));
-        }
-        j
-    }
 }
 
 #[cfg(test)]

@@ -3,8 +3,11 @@
 //! set-up conditions, as one list of [`ConditionResult`]s with a verdict. Its own module, above
 //! both family checks, so that neither imports the other.
 
-use crate::check::{CheckReport, ConditionResult, Verdict};
+use crate::check::CheckReport;
+use crate::check_text::{table, ConditionResult, Verdict};
 use serde::Serialize;
+use serde_json::{json, Value};
+use std::fmt::Write as _;
 
 /// The one report of `aeroarm check` for every family: the conditions that apply to it (each a
 /// [`ConditionResult`]: its name, the measured value, the bound, pass/fail, the paper's or the
@@ -461,3 +464,62 @@ fn law_conditions(scn: &crate::multirotor::ScenarioMr, conditions: &mut Vec<Cond
 /// The largest distance \[m\] between the effector's set point and what the arm's inverse
 /// kinematics reaches that `reach_reachable` allows (1 mm: the bench's gaps are cm).
 pub const REACH_TOLERANCE: f64 = 1e-3;
+
+impl FamilyReport {
+    /// The human-readable report of scenario `name` read from `origin`, closing with the exit
+    /// status the command gives (`exit_status`): the title (the planar report, the paper's, is
+    /// untagged; the others name their family), the design numbers, the conditions' table, the
+    /// family's lines below it, the verdict and its items, the notes.
+    pub fn text(&self, name: &str, origin: &str, exit_status: u8) -> String {
+        let mut o = String::new();
+        let tag = if self.family == "planar" { String::new() } else { format!(" ({})", self.family) };
+        let _ = writeln!(o, "aeroarm check{tag}: {name} ({origin})");
+        for line in &self.inputs {
+            let _ = writeln!(o, "  {line}");
+        }
+        o.push('\n');
+        o.push_str(&table(&self.conditions));
+        o.push('\n');
+        for line in &self.details {
+            let _ = writeln!(o, "  {line}");
+        }
+        if !self.details.is_empty() {
+            o.push('\n');
+        }
+        let (head, items) = self.verdict_text.split_first().map_or(("", &[][..]), |(h, i)| (h.as_str(), i));
+        let _ = writeln!(o, "verdict: {head}");
+        for line in items {
+            let _ = writeln!(o, "  - {line}");
+        }
+        for n in &self.notes {
+            let _ = writeln!(o, "note: {n}");
+        }
+        let meaning = match self.verdict {
+            Verdict::AllHold => "all hold",
+            Verdict::Fails { .. } => "some condition fails",
+            Verdict::NotApplicable { .. } => "not applicable",
+        };
+        let _ = writeln!(o, "exit status: {exit_status} ({meaning})");
+        o
+    }
+
+    /// The machine-readable report: the keys every family has (`scenario`, `file`, `all_hold`,
+    /// `outcome`, `exit_status`, `failed`, `conditions`, `notes`) and the family's own.
+    pub fn json(&self, name: &str, origin: &str, exit_status: u8) -> Value {
+        let failed: Vec<&str> = self.conditions.iter().filter(|c| !c.holds).map(|c| c.id).collect();
+        let mut j = json!({
+            "scenario": name,
+            "file": origin,
+            "all_hold": self.all_hold,
+            "outcome": self.verdict,
+            "exit_status": exit_status,
+            "failed": failed,
+            "conditions": self.conditions,
+            "notes": self.notes,
+        });
+        if let Value::Object(map) = &mut j {
+            map.extend(self.json.iter().map(|(k, v)| (k.clone(), v.clone())));
+        }
+        j
+    }
+}

@@ -8,6 +8,10 @@ use crate::params::{ActuatorLimits, PlantParams, Range};
 use crate::planar::plant::{Loads, Plant};
 use nalgebra::Vector3;
 
+// the planar reference sample's set points (here, beside the family: `reference` stands below
+// `family` and imports none of it)
+crate::family::set_points!(crate::reference::ReferenceSample);
+
 impl Family for Planar {
     const NAME: &'static str = "planar";
     const STATE_NAMES: &'static [&'static str] =

@@ -4,8 +4,8 @@
 //! attitude loop per axis is a note, as in the plane: it is not one of the paper's conditions).
 
 use super::scenario::{Controller3Name, Scenario3};
-use crate::check::{ConditionResult, Verdict};
 use crate::check_text::{num, verdict_head};
+use crate::check_text::{ConditionResult, Verdict};
 use crate::scenario::KappaSign;
 use aeroarm_core::conditions::StarGains;
 use aeroarm_core::spatial::conditions::{
