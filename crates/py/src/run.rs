@@ -297,12 +297,20 @@ pub fn run(py: Python<'_>, scenario: &PyScenario, controller: Option<&Bound<'_, 
 pub fn check(scenario: &PyScenario) -> PyResult<String> {
     let scn = match &scenario.scn {
         AnyScenario::Planar(s) => s,
-        AnyScenario::Multirotor(_) => {
-            return Err(PyValueError::new_err(format!(
-                "{}: a multirotor scenario: `aeroarm check` evaluates the paper's design conditions, which are about \
-                 the ducted-fan vehicle; they do not apply to a multirotor (run it with `aeroarm.run`)",
-                scenario.origin
-            )))
+        AnyScenario::Multirotor(s) => {
+            // the one report of every family (`aeroarm check --json`'s keys: `outcome` is the
+            // verdict, `exit_status` the CLI's, 1 when a condition fails), with the keys every
+            // family's `check` gives here (`passes`, `verdict`)
+            let r = aeroarm_sim::family_check::FamilyReport::of(&scenario.scn);
+            let mut v = r.json(&s.name, &scenario.origin, if r.verdict.passes() { 0 } else { 1 });
+            if let serde_json::Value::Object(map) = &mut v {
+                map.insert("passes".into(), r.verdict.passes().into());
+                map.insert(
+                    "verdict".into(),
+                    serde_json::to_value(&r.verdict).map_err(|e| PyRuntimeError::new_err(e.to_string()))?,
+                );
+            }
+            return serde_json::to_string(&v).map_err(|e| PyRuntimeError::new_err(e.to_string()));
         }
         AnyScenario::Spatial(s) => {
             let r = aeroarm_sim::spatial::check::CheckReport3::of(s);

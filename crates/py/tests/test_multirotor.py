@@ -169,13 +169,39 @@ def test_a_python_law_on_a_multirotor_reproduces_the_cli_open_loop_run(cli, repo
         aeroarm.run(tumbling, boom)
 
 
-def test_check_is_refused_and_mcap_is_written_through_the_cli_writer(docking, tmp_path):
-    """`check` has no multirotor conditions (the paper's are about the ducted fan): refused with a
-    message. `Run.save(dir, mcap=True)` writes trajectory.mcap and metadata.yaml (the CLI's writer,
+def test_check_gives_the_cli_conditions(cli, repo, tmp_path):
+    """`aeroarm.check` of a multirotor scenario gives `aeroarm check --json`'s report (the
+    vehicle's, the set-up's and the law's conditions, docs/multirotor.md): the same conditions
+    with the same values and verdict; a variant that breaks one (gravity 30 m/s^2: the six 10 N
+    rotors cannot hover the vehicle with the 1.5 margin) fails it in both."""
+    import json
+    import subprocess
+
+    shipped = repo / "scenarios/multirotor/docking_wall.toml"
+    heavy = tmp_path / "heavy.toml"
+    text = shipped.read_text().replace("gravity = 9.81", "gravity = 30.0")
+    heavy.write_text(text.replace('"../../models/', '"' + str(repo / "models") + "/"))
+    for path in (shipped, heavy):
+        p = subprocess.run([str(cli), "check", str(path), "--json"], capture_output=True, text=True)
+        ref = json.loads(p.stdout)
+        mine = aeroarm.check(aeroarm.Scenario.load(path))
+        assert mine["failed"] == ref["failed"] and mine["all_hold"] == ref["all_hold"], (mine, ref)
+        assert mine["verdict"] == ref["outcome"] and mine["passes"] == (p.returncode == 0)
+        assert [(c["id"], c["value"], c["holds"]) for c in mine["conditions"]] == [
+            (c["id"], c["value"], c["holds"]) for c in ref["conditions"]
+        ]
+        ids = {c["id"] for c in mine["conditions"]}
+        assert {"hover_thrust_max", "allocation_rank", "contact_step"} <= ids
+        if path == heavy:
+            assert "hover_thrust_max" in mine["failed"] and not mine["passes"]
+        else:
+            assert mine["passes"], mine["failed"]
+
+
+def test_mcap_is_written_through_the_cli_writer(docking, tmp_path):
+    """`Run.save(dir, mcap=True)` writes trajectory.mcap and metadata.yaml (the CLI's writer,
     the multirotor's layout: /joint_states by URDF joint name), one message per row and topic,
     and a rosbag2 reader opens it; without it no bag is written."""
-    with pytest.raises(ValueError, match="do not apply to a multirotor"):
-        aeroarm.check(docking)
     run = aeroarm.run(docking.with_values({"duration": 0.1}))
     d = run.save(tmp_path / "bag", mcap=True)
     assert (d / "trajectory.mcap").exists() and (d / "metadata.yaml").exists()

@@ -167,7 +167,9 @@ def check(scenario: Union[Scenario, PathLike]) -> Dict[str, Any]:
     ``conditions`` (a list of dicts: id, group, name, equation, value, relation, limit, unit,
     holds, margins), ``verdict``, ``passes``, ``failed``, ``notes``, ``attitude_loop``. A 3-D
     scenario gives the 3-D conditions (per component and per axis; ``attitude_loop`` is then a
-    list of the roll, pitch and yaw loops), as ``aeroarm check`` does."""
+    list of the roll, pitch and yaw loops), as ``aeroarm check`` does; a multirotor scenario
+    gives the multirotor's conditions (the vehicle's, the set-up's, the configured law's) with
+    ``aeroarm check --json``'s keys plus ``passes`` and ``verdict``."""
     return _json.loads(_native.check(_scenario(scenario)))
 
 
